@@ -1,0 +1,168 @@
+//! Controllers: the common step interface and its signal breakdown.
+//!
+//! Every controller runs at a fixed sample period `dt` (s). Each call of
+//! [`Controller::step`] takes the reference (r, r', r'') and the
+//! measurement (y and, where it is measured, y') of the current sample and
+//! returns an [`Output`]: the command `u` (V, always finite and within
+//! `[-u_max, u_max]`) and the terms it was built from.
+//!
+//! Where y' is not measured, wrap the controller in
+//! [`crate::derivative::WithEstimator`], which fills it in from y. A bare
+//! controller given no y' raises [`Status::FAULT`] and holds its output.
+
+/// Reference sample: set point and its first two time derivatives, in
+/// model units (krpm, krpm/s, krpm/s^2).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reference<T> {
+    /// Set point `yr`, krpm.
+    pub r: T,
+    /// `yr'`, krpm/s.
+    pub r_dot: T,
+    /// `yr''`, krpm/s^2.
+    pub r_ddot: T,
+}
+
+impl<T: crate::Real> Reference<T> {
+    /// A constant set point (derivatives zero).
+    pub fn constant(r: T) -> Self {
+        Self { r, r_dot: T::zero(), r_ddot: T::zero() }
+    }
+    /// A set point with derivatives.
+    pub fn new(r: T, r_dot: T, r_ddot: T) -> Self {
+        Self { r, r_dot, r_ddot }
+    }
+    pub(crate) fn is_finite(&self) -> bool {
+        self.r.is_finite() && self.r_dot.is_finite() && self.r_ddot.is_finite()
+    }
+}
+
+/// Measurement sample, in model units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measurement<T> {
+    /// Measured speed `ym`, krpm.
+    pub y: T,
+    /// Measured (or estimated) acceleration `ym'`, krpm/s; `None` when only
+    /// the speed is measured.
+    pub y_dot: Option<T>,
+}
+
+impl<T: crate::Real> Measurement<T> {
+    /// Speed and its derivative both measured.
+    pub fn full(y: T, y_dot: T) -> Self {
+        Self { y, y_dot: Some(y_dot) }
+    }
+    /// Speed only.
+    pub fn speed(y: T) -> Self {
+        Self { y, y_dot: None }
+    }
+}
+
+/// Status flags of one step, a bit set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub struct Status(pub u8);
+
+impl Status {
+    /// No flag raised.
+    pub const NONE: Status = Status(0);
+    /// The unconstrained command exceeded `u_max` and was clamped.
+    pub const SATURATED: Status = Status(1);
+    /// Anti-windup held at least one integrator this step.
+    pub const WINDUP_HELD: Status = Status(1 << 1);
+    /// An input was non-finite (or the step produced a non-finite value);
+    /// the state was not updated and the last good command was held.
+    pub const FAULT: Status = Status(1 << 2);
+    /// y' was estimated from y by a differentiator.
+    pub const ESTIMATED_DERIVATIVE: Status = Status(1 << 3);
+    /// First step after construction or reset (bumpless initialisation).
+    pub const STARTED: Status = Status(1 << 4);
+
+    /// True when every flag of `other` is raised in `self`.
+    #[inline]
+    pub const fn contains(self, other: Status) -> bool {
+        self.0 & other.0 == other.0
+    }
+    /// The union of two flag sets.
+    #[inline]
+    pub const fn union(self, other: Status) -> Status {
+        Status(self.0 | other.0)
+    }
+    /// Raises the flags of `other`.
+    #[inline]
+    pub fn insert(&mut self, other: Status) {
+        self.0 |= other.0;
+    }
+    /// True when no flag is raised.
+    #[inline]
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+}
+
+impl core::ops::BitOr for Status {
+    type Output = Status;
+    fn bitor(self, rhs: Status) -> Status {
+        self.union(rhs)
+    }
+}
+
+/// The breakdown of one control step, after pid-rs's `ControlOutput`: every
+/// term can be logged and plotted. Fields that a controller does not have
+/// (`s` of a PID, say) are zero.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Output<T> {
+    /// Command applied to the plant, V; finite and `|u| <= u_max`.
+    pub u: T,
+    /// Equivalent-control part before saturation, V.
+    pub u_eq: T,
+    /// Switching (or, for the PID, integral + derivative) part before
+    /// saturation, V.
+    pub u_sw: T,
+    /// Sliding variable `s` at this sample.
+    pub s: T,
+    /// Its derivative `s'` at this sample.
+    pub s_dot: T,
+    /// Tracking error `e = yr - ym`, krpm.
+    pub e: T,
+    /// `e' = yr' - ym'`, krpm/s.
+    pub e_dot: T,
+    /// Flags raised by this step.
+    pub status: Status,
+}
+
+/// A discrete-time controller stepped at its fixed sample period.
+///
+/// Contract: `step` never panics and never allocates; its `u` is finite and
+/// within `[-u_max, u_max]` whatever the inputs; a step with a non-finite
+/// input leaves the state as it was and raises [`Status::FAULT`]; the next
+/// step with finite inputs proceeds normally.
+pub trait Controller<T: crate::Real> {
+    /// One control step at the current sample.
+    fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T>;
+    /// Returns to the state of a freshly built controller: the next step is
+    /// a bumpless start again.
+    fn reset(&mut self);
+    /// The sample period `dt`, s.
+    fn dt(&self) -> T;
+    /// The input limit `u_max`, V.
+    fn u_max(&self) -> T;
+}
+
+impl<T: crate::Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
+    fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
+        (**self).step(reference, measurement)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn dt(&self) -> T {
+        (**self).dt()
+    }
+    fn u_max(&self) -> T {
+        (**self).u_max()
+    }
+}
+
+pub mod pid;
+pub mod second_order;
+pub mod smc;
+pub mod super_twisting;

@@ -1,0 +1,4 @@
+//! Derivative estimation for speed-only measurement.
+
+pub mod filtered;
+pub mod levant;

@@ -1,0 +1,81 @@
+//! Typed, allocation-free errors. Every variant names the offending
+//! parameter by the symbol used in the paper and in this crate's docs.
+
+use core::fmt;
+
+/// Why a parameter was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Error {
+    /// The parameter is NaN or infinite.
+    NonFinite(&'static str),
+    /// The parameter must be strictly positive.
+    NotPositive(&'static str),
+    /// The parameter must be non-negative.
+    Negative(&'static str),
+    /// The parameter lies outside its admissible open or closed interval,
+    /// given in the message.
+    OutOfRange {
+        /// Parameter name.
+        name: &'static str,
+        /// Human-readable admissible range, e.g. `"(0, 1)"`.
+        range: &'static str,
+    },
+    /// Two parameters are inconsistent with each other.
+    Inconsistent(&'static str),
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::NonFinite(p) => write!(f, "parameter `{p}` must be finite"),
+            Error::NotPositive(p) => write!(f, "parameter `{p}` must be positive"),
+            Error::Negative(p) => write!(f, "parameter `{p}` must be non-negative"),
+            Error::OutOfRange { name, range } => {
+                write!(f, "parameter `{name}` must lie in {range}")
+            }
+            Error::Inconsistent(msg) => write!(f, "inconsistent parameters: {msg}"),
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
+/// Result alias of this crate.
+pub type Result<T> = core::result::Result<T, Error>;
+
+/// Parameter checks shared by every constructor.
+pub(crate) mod check {
+    use super::{Error, Result};
+    use crate::real::Real;
+
+    /// `x` must be finite.
+    #[inline]
+    pub fn finite<T: Real>(name: &'static str, x: T) -> Result<T> {
+        if x.is_finite() { Ok(x) } else { Err(Error::NonFinite(name)) }
+    }
+    /// `x` must be finite and `> 0`.
+    #[inline]
+    pub fn positive<T: Real>(name: &'static str, x: T) -> Result<T> {
+        let x = finite(name, x)?;
+        if x > T::zero() { Ok(x) } else { Err(Error::NotPositive(name)) }
+    }
+    /// `x` must be finite and `>= 0`.
+    #[inline]
+    pub fn non_negative<T: Real>(name: &'static str, x: T) -> Result<T> {
+        let x = finite(name, x)?;
+        if x >= T::zero() { Ok(x) } else { Err(Error::Negative(name)) }
+    }
+    /// `x` must be finite and in the open interval `(lo, hi)`.
+    #[inline]
+    pub fn open_interval<T: Real>(
+        name: &'static str,
+        x: T,
+        lo: T,
+        hi: T,
+        range: &'static str,
+    ) -> Result<T> {
+        let x = finite(name, x)?;
+        if x > lo && x < hi { Ok(x) } else { Err(Error::OutOfRange { name, range }) }
+    }
+}

@@ -1,0 +1,4 @@
+//! Sliding surfaces: where `s` comes from.
+
+pub mod linear;
+pub mod pid;
