@@ -52,19 +52,31 @@ pub(crate) mod check {
     /// `x` must be finite.
     #[inline]
     pub fn finite<T: Real>(name: &'static str, x: T) -> Result<T> {
-        if x.is_finite() { Ok(x) } else { Err(Error::NonFinite(name)) }
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(Error::NonFinite(name))
+        }
     }
     /// `x` must be finite and `> 0`.
     #[inline]
     pub fn positive<T: Real>(name: &'static str, x: T) -> Result<T> {
         let x = finite(name, x)?;
-        if x > T::zero() { Ok(x) } else { Err(Error::NotPositive(name)) }
+        if x > T::zero() {
+            Ok(x)
+        } else {
+            Err(Error::NotPositive(name))
+        }
     }
     /// `x` must be finite and `>= 0`.
     #[inline]
     pub fn non_negative<T: Real>(name: &'static str, x: T) -> Result<T> {
         let x = finite(name, x)?;
-        if x >= T::zero() { Ok(x) } else { Err(Error::Negative(name)) }
+        if x >= T::zero() {
+            Ok(x)
+        } else {
+            Err(Error::Negative(name))
+        }
     }
     /// `x` must be finite and in the open interval `(lo, hi)`.
     #[inline]
@@ -76,6 +88,10 @@ pub(crate) mod check {
         range: &'static str,
     ) -> Result<T> {
         let x = finite(name, x)?;
-        if x > lo && x < hi { Ok(x) } else { Err(Error::OutOfRange { name, range }) }
+        if x > lo && x < hi {
+            Ok(x)
+        } else {
+            Err(Error::OutOfRange { name, range })
+        }
     }
 }

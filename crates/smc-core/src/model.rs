@@ -37,7 +37,11 @@ impl<T: Real> Fopdt<T> {
     /// The paper's identified motor: `k = 0.822`, `Td = 0.009 s`,
     /// `T = 0.1418 s` (Section 5.1).
     pub fn paper() -> Self {
-        Self { k: T::c(0.822), td: T::c(0.009), t: T::c(0.1418) }
+        Self {
+            k: T::c(0.822),
+            td: T::c(0.009),
+            t: T::c(0.1418),
+        }
     }
 }
 
@@ -78,13 +82,21 @@ impl<T: Real> NominalModel<T> {
     pub fn paper() -> Self {
         let f = Fopdt::<f64>::paper();
         let p = f.td * f.t;
-        Self { an: T::c((f.td + f.t) / p), bn: T::c(1.0 / p), cn: T::c(f.k / p) }
+        Self {
+            an: T::c((f.td + f.t) / p),
+            bn: T::c(1.0 / p),
+            cn: T::c(f.k / p),
+        }
     }
 
     /// The coefficients exactly as printed in the paper, including its
     /// `An = 118.1663` (NOTES erratum E9; the formula gives 118.1633).
     pub fn paper_printed() -> Self {
-        Self { an: T::c(118.1663), bn: T::c(783.5762), cn: T::c(644.0997) }
+        Self {
+            an: T::c(118.1663),
+            bn: T::c(783.5762),
+            cn: T::c(644.0997),
+        }
     }
 
     /// `y''` of the model for speed `y`, its derivative `y_dot`, input `u`

@@ -25,7 +25,11 @@ pub struct Reference<T> {
 impl<T: crate::Real> Reference<T> {
     /// A constant set point (derivatives zero).
     pub fn constant(r: T) -> Self {
-        Self { r, r_dot: T::zero(), r_ddot: T::zero() }
+        Self {
+            r,
+            r_dot: T::zero(),
+            r_ddot: T::zero(),
+        }
     }
     /// A set point with derivatives.
     pub fn new(r: T, r_dot: T, r_ddot: T) -> Self {
@@ -49,7 +53,10 @@ pub struct Measurement<T> {
 impl<T: crate::Real> Measurement<T> {
     /// Speed and its derivative both measured.
     pub fn full(y: T, y_dot: T) -> Self {
-        Self { y, y_dot: Some(y_dot) }
+        Self {
+            y,
+            y_dot: Some(y_dot),
+        }
     }
     /// Speed only.
     pub fn speed(y: T) -> Self {
@@ -162,7 +169,15 @@ impl<T: crate::Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
     }
 }
 
+mod common;
 pub mod pid;
 pub mod second_order;
 pub mod smc;
 pub mod super_twisting;
+
+pub use second_order::{
+    Eker2Smc, EquivalentForm, EquivalentTerm, MeasuredRate, Prrl2Smc, ReachingTerm,
+    SecondOrderConfig, SecondOrderSmc,
+};
+pub use smc::{Smc, SmcConfig};
+pub use super_twisting::{SuperTwisting, SuperTwistingConfig};

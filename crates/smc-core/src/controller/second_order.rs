@@ -1,1 +1,517 @@
-//! (in progress)
+//! Second-order sliding mode control on the PID surface: Eker's 2-SMC
+//! (Eq. 12-17) and the paper's power-rate-reaching-law 2-SMC (Eq. 21-26).
+//!
+//! Both share the surface `s' + beta s = kp e + ki int(e) + kd e'`
+//! ([`PidSurface`]) and the switching control `u_sw = lambda1 s + ks w(s')`.
+//! They differ in the damping term of the equivalent control:
+//!
+//! ```text
+//! u_eq = [ki e + kp e' + kd (yr'' + An ym' + Bn ym) + TERM] / (kd Cn)
+//!   Eker 2-SMC:  TERM = -beta s'                       (s'' = 0, D = 0)
+//!   PRRL 2-SMC:  TERM = +beta k |s|^alpha sign(s)      (s' = -k|s|^alpha sign s)
+//! ```
+//!
+//! These are the laws as they follow from the paper's derivation (NOTES),
+//! not as printed: the equivalent control comes from `s'' = 0` (the text
+//! says `s' = 0`, E2); the whole bracket is divided by `kd Cn` (the printed
+//! Eq. 13 closes the bracket early, E3); the smooth switching is `tanh`
+//! (printed "sin", E4); and the term `kd Bn ym`, which Eq. 24, 25 and 40 drop
+//! (E12), is kept. The printed PRRL law is available as
+//! [`EquivalentForm::PrintedE12`] for ablation only; it is never the
+//! default.
+//!
+//! Closed loop of the sliding variable (NOTES):
+//!
+//! ```text
+//! Eker:  s'' = -kd Cn (lambda1 s + ks w(s')) - kd D
+//! PRRL:  s'' = -beta (s' + k|s|^alpha sign s) - kd Cn (lambda1 s + ks w(s')) - kd D
+//! ```
+//!
+//! # Saturation and anti-windup
+//! The command is clamped to `[-u_max, u_max]` (`Status::SATURATED`). While
+//! clamped at `+u_max`, neither the error integral `z` nor the filter state
+//! `s` may increase (at `-u_max`, decrease): conditional integration, chosen
+//! because `lambda1 s`, which `z` drives through `sigma`, is the term of `u`
+//! that grows without bound under windup. `Status::WINDUP_HELD` reports it.
+//!
+//! # Start, reset, faults
+//! With `bumpless` set (the default), the first step sets `z = 0` and
+//! `s = sigma / beta` so that `s' = 0`: engaging the controller on a running
+//! motor does not kick. Without it, `s` starts at 0 and a reference step
+//! enters as `s' = kp e(0)`. A step with a non-finite input (or without
+//! `y'`) returns the last good command with `Status::FAULT` and leaves the
+//! state untouched.
+
+use super::common::{Inputs, Plant, fault_output, read_inputs, saturate};
+use super::{Controller, Measurement, Output, Reference, Status};
+use crate::error::{Result, check};
+use crate::model::NominalModel;
+use crate::reaching::{PowerRate, ReachingLaw};
+use crate::real::Real;
+use crate::surface::{PidSurface, PidSurfaceState, SlidingSurface, Windup};
+use crate::switching::{Sign, SwitchingFunction, Tanh};
+
+/// Which model terms the equivalent control contains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EquivalentForm {
+    /// `kd (yr'' + An ym' + Bn ym)`, as derived (NOTES). The default.
+    #[default]
+    Derived,
+    /// `kd (yr'' + An ym')`, as printed in Eq. 25/40 (drops `kd Bn ym`,
+    /// erratum E12). For the ablation study only.
+    PrintedE12,
+}
+
+/// The damping term of the equivalent control; see the module docs.
+pub trait EquivalentTerm<T: Real> {
+    /// The term added inside the bracket of `u_eq`, given `beta`, `s`, `s'`.
+    fn term(&self, beta: T, s: T, s_dot: T) -> T;
+}
+
+/// Eker's term `-beta s'`, from `s'' = 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MeasuredRate;
+
+impl<T: Real> EquivalentTerm<T> for MeasuredRate {
+    #[inline(always)]
+    fn term(&self, beta: T, _s: T, s_dot: T) -> T {
+        -beta * s_dot
+    }
+}
+
+/// The reaching-law term `beta rate(s)`, from `s'' = 0` and
+/// `s' = -rate(s)` (Eq. 23 with the PRRL; any [`ReachingLaw`] works).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReachingTerm<R>(pub R);
+
+impl<T: Real, R: ReachingLaw<T>> EquivalentTerm<T> for ReachingTerm<R> {
+    #[inline(always)]
+    fn term(&self, beta: T, s: T, _s_dot: T) -> T {
+        beta * self.0.rate(s)
+    }
+}
+
+/// Parameters shared by both second-order controllers, with their units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SecondOrderConfig<T> {
+    /// Nominal model (An, Bn, Cn).
+    pub model: NominalModel<T>,
+    /// Proportional surface gain `kp`, 1/s (of `s` per krpm; `s` is in
+    /// krpm/s units when `kd` is dimensionless).
+    pub kp: T,
+    /// Integral surface gain `ki`, 1/s^2.
+    pub ki: T,
+    /// Derivative surface gain `kd` (> 0).
+    pub kd: T,
+    /// Surface filter pole `beta`, 1/s (> 0).
+    pub beta: T,
+    /// Switching gain on `s`, `lambda1`, V per unit of `s`.
+    pub lambda1: T,
+    /// Switching gain on `w(s')`, `ks`, V.
+    pub ks: T,
+    /// Sample period `dt`, s.
+    pub dt: T,
+    /// Input limit `u_max`, V.
+    pub u_max: T,
+    /// Bumpless start (`s' = 0` at the first sample).
+    pub bumpless: bool,
+    /// Model terms of the equivalent control.
+    pub form: EquivalentForm,
+}
+
+impl<T: Real> SecondOrderConfig<T> {
+    /// The paper's surface gains `kp, ki, kd = 40, 2, 0.5` on the paper's
+    /// model, with the given `beta`, `lambda1`, `ks`, `dt`, `u_max`,
+    /// bumpless start and the derived equivalent control.
+    pub fn paper(beta: T, lambda1: T, ks: T, dt: T, u_max: T) -> Self {
+        Self {
+            model: NominalModel::paper(),
+            kp: T::c(40.0),
+            ki: T::c(2.0),
+            kd: T::c(0.5),
+            beta,
+            lambda1,
+            ks,
+            dt,
+            u_max,
+            bumpless: true,
+            form: EquivalentForm::Derived,
+        }
+    }
+}
+
+/// State of a [`SecondOrderSmc`]: 16 bytes in f32.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SecondOrderState<T> {
+    /// Surface filter state (`z`, `s`).
+    pub surface: PidSurfaceState<T>,
+    /// Last command applied, V (held on a fault).
+    pub last_u: T,
+    /// False until the first good step.
+    pub started: bool,
+}
+
+/// A second-order SMC on the PID surface, generic over its equivalent-
+/// control term `E` and switching function `W`. Use the aliases
+/// [`Prrl2Smc`] and [`Eker2Smc`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SecondOrderSmc<T, E, W> {
+    plant: Plant<T>,
+    surface: PidSurface<T>,
+    term: E,
+    w: W,
+    lambda1: T,
+    ks: T,
+    inv_kd_cn: T,
+    bn_used: T,
+    bumpless: bool,
+    state: SecondOrderState<T>,
+}
+
+/// The paper's controller: 2-SMC with the power rate reaching law and
+/// `tanh` switching.
+pub type Prrl2Smc<T> = SecondOrderSmc<T, ReachingTerm<PowerRate<T>>, Tanh<T>>;
+
+/// Eker's 2-SMC with switching function `W` ([`Sign`], Eq. 15, or
+/// [`Tanh`], Eq. 17).
+pub type Eker2Smc<T, W = Sign> = SecondOrderSmc<T, MeasuredRate, W>;
+
+impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E, W> {
+    /// Builds the controller from validated parameters.
+    pub fn new(config: SecondOrderConfig<T>, term: E, w: W) -> Result<Self> {
+        let plant = Plant::new(config.model, config.dt, config.u_max)?;
+        let surface = PidSurface::new(config.kp, config.ki, config.kd, config.beta, config.dt)?;
+        let lambda1 = check::non_negative("lambda1", config.lambda1)?;
+        let ks = check::non_negative("ks", config.ks)?;
+        let inv_kd_cn = T::one() / (config.kd * plant.model.cn);
+        check::finite("kd*cn", inv_kd_cn)?;
+        let bn_used = match config.form {
+            EquivalentForm::Derived => plant.model.bn,
+            EquivalentForm::PrintedE12 => T::zero(),
+        };
+        Ok(Self {
+            plant,
+            surface,
+            term,
+            w,
+            lambda1,
+            ks,
+            inv_kd_cn,
+            bn_used,
+            bumpless: config.bumpless,
+            state: SecondOrderState::default(),
+        })
+    }
+
+    /// The surface.
+    pub fn surface(&self) -> &PidSurface<T> {
+        &self.surface
+    }
+    /// The nominal model.
+    pub fn model(&self) -> &NominalModel<T> {
+        &self.plant.model
+    }
+    /// `lambda1`.
+    pub fn lambda1(&self) -> T {
+        self.lambda1
+    }
+    /// `ks`, V.
+    pub fn ks(&self) -> T {
+        self.ks
+    }
+    /// The current state.
+    pub fn state(&self) -> &SecondOrderState<T> {
+        &self.state
+    }
+    /// The equivalent-control term.
+    pub fn term(&self) -> &E {
+        &self.term
+    }
+
+    #[inline(always)]
+    fn compute(&self, inp: &Inputs<T>) -> Option<(Output<T>, SecondOrderState<T>)> {
+        let mut next = self.state;
+        let mut status = Status::NONE;
+        if !next.started {
+            if self.bumpless {
+                self.surface.start(&mut next.surface, inp.e, inp.e_dot);
+            } else {
+                next.surface = PidSurfaceState::default();
+            }
+            next.started = true;
+            status.insert(Status::STARTED);
+        }
+        let (s, s_dot) = self.surface.evaluate(&next.surface, inp.e, inp.e_dot);
+        let m = &self.plant.model;
+        let model_terms = inp.r_ddot + m.an * inp.y_dot + self.bn_used * inp.y;
+        let beta = self.surface.beta();
+        let numerator = self.surface.ki() * inp.e
+            + self.surface.kp() * inp.e_dot
+            + self.surface.kd() * model_terms
+            + self.term.term(beta, s, s_dot);
+        let u_eq = numerator * self.inv_kd_cn;
+        let u_sw = self.lambda1 * s + self.ks * self.w.eval(s_dot);
+        let u_raw = u_eq + u_sw;
+        let (u, sat) = saturate(u_raw, self.plant.u_max)?;
+        status.insert(sat);
+        let windup = Windup::from_command(u_raw, self.plant.u_max);
+        if self
+            .surface
+            .advance(&mut next.surface, inp.e, inp.e_dot, windup)
+        {
+            status.insert(Status::WINDUP_HELD);
+        }
+        next.last_u = u;
+        let finite = next.surface.s.is_finite() && next.surface.z.is_finite();
+        finite.then_some((
+            Output {
+                u,
+                u_eq,
+                u_sw,
+                s,
+                s_dot,
+                e: inp.e,
+                e_dot: inp.e_dot,
+                status,
+            },
+            next,
+        ))
+    }
+}
+
+impl<T: Real> Prrl2Smc<T> {
+    /// The PRRL 2-SMC with reaching gain `k > 0`, exponent `alpha` in
+    /// `(0, 1)` and `tanh` width `omega > 0` (units of `s'`).
+    pub fn prrl(config: SecondOrderConfig<T>, k: T, alpha: T, omega: T) -> Result<Self> {
+        Self::new(
+            config,
+            ReachingTerm(PowerRate::new(k, alpha)?),
+            Tanh::new(omega)?,
+        )
+    }
+}
+
+impl<T: Real, W: SwitchingFunction<T>> Eker2Smc<T, W> {
+    /// Eker's 2-SMC with switching function `w`.
+    pub fn eker(config: SecondOrderConfig<T>, w: W) -> Result<Self> {
+        Self::new(config, MeasuredRate, w)
+    }
+}
+
+impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
+    for SecondOrderSmc<T, E, W>
+{
+    #[inline]
+    fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
+        match read_inputs(reference, measurement).and_then(|inp| self.compute(&inp)) {
+            Some((out, next)) => {
+                self.state = next;
+                out
+            }
+            None => fault_output(self.state.last_u),
+        }
+    }
+    fn reset(&mut self) {
+        self.state = SecondOrderState::default();
+    }
+    fn dt(&self) -> T {
+        self.plant.dt
+    }
+    fn u_max(&self) -> T {
+        self.plant.u_max
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::switching::Tanh;
+
+    fn config<T: Real>() -> SecondOrderConfig<T> {
+        SecondOrderConfig::paper(T::c(10.0), T::c(0.05), T::c(0.5), T::c(1e-4), T::c(12.0))
+    }
+    fn prrl<T: Real>() -> Prrl2Smc<T> {
+        Prrl2Smc::prrl(config(), T::c(20.0), T::c(0.5), T::c(50.0)).unwrap()
+    }
+    fn close<T: Real>(a: T, b: f64, tol: f64) -> bool {
+        (a.to_f64_lossless() - b).abs() <= tol * (1.0 + b.abs())
+    }
+
+    /// Expected values computed by hand (in f64, see the formulas in the
+    /// module docs) for: e = 1, e' = 0 at start, then y = 0.01, y' = 2.
+    fn prrl_two_steps<T: Real>(tol: f64) {
+        let mut c = prrl::<T>();
+        let r = Reference::constant(T::one());
+        let o = c.step(&r, &Measurement::full(T::zero(), T::zero()));
+        // bumpless: s = kp e / beta = 4, s' = 0
+        assert!(close(o.s, 4.0, tol) && close(o.s_dot, 0.0, tol));
+        // u_eq = (ki e + beta k sqrt(4)) / (kd Cn) = 402 / 322.0498354...
+        assert!(close(o.u_eq, 1.248_254_014_598_540_1, tol), "{:?}", o.u_eq);
+        assert!(close(o.u_sw, 0.2, tol));
+        assert!(close(o.u, 1.448_254_014_598_54, tol));
+        assert!(o.status.contains(Status::STARTED));
+        assert!(!o.status.contains(Status::SATURATED));
+        let o = c.step(&r, &Measurement::full(T::c(0.01), T::c(2.0)));
+        assert!(close(o.s, 4.0, tol));
+        assert!(close(o.s_dot, -1.3998, tol));
+        assert!(close(o.u_eq, 1.378_858_579_075_426, tol), "{:?}", o.u_eq);
+        assert!(close(o.u_sw, 0.186_005_655_952_715_73, tol));
+        assert!(close(o.u, 1.564_864_235_028_141_6, tol));
+        assert!(o.status.is_empty());
+    }
+
+    #[test]
+    fn prrl_hand_computed_f64() {
+        prrl_two_steps::<f64>(1e-12);
+    }
+
+    #[test]
+    fn prrl_hand_computed_f32() {
+        prrl_two_steps::<f32>(2e-5);
+    }
+
+    #[test]
+    fn eker_and_printed_hand_computed() {
+        let r = Reference::constant(1.0_f64);
+        let mut eker = Eker2Smc::eker(config::<f64>(), Tanh::new(50.0).unwrap()).unwrap();
+        eker.step(&r, &Measurement::full(0.0, 0.0));
+        let o = eker.step(&r, &Measurement::full(0.01, 2.0));
+        assert!(close(o.u_eq, 0.180_280_106_082_725_13, 1e-12), "{}", o.u_eq);
+        assert!(close(o.u, 0.366_285_762_035_440_83, 1e-12));
+        let mut cfg = config::<f64>();
+        cfg.form = EquivalentForm::PrintedE12;
+        let mut printed = Prrl2Smc::prrl(cfg, 20.0, 0.5, 50.0).unwrap();
+        printed.step(&r, &Measurement::full(0.0, 0.0));
+        let o = printed.step(&r, &Measurement::full(0.01, 2.0));
+        assert!(close(o.u_eq, 1.366_693_128_953_771_4, 1e-12), "{}", o.u_eq);
+        // Eker with sign: u_sw = lambda1 s + ks sign(s')
+        let mut eker = Eker2Smc::eker(config::<f64>(), Sign).unwrap();
+        eker.step(&r, &Measurement::full(0.0, 0.0));
+        let o = eker.step(&r, &Measurement::full(0.01, 2.0));
+        assert!(close(o.u_sw, 0.05 * 4.0 - 0.5, 1e-12));
+    }
+
+    #[test]
+    fn non_bumpless_start_enters_with_s_dot_kp_e() {
+        let mut cfg = config::<f64>();
+        cfg.bumpless = false;
+        let mut c = Prrl2Smc::prrl(cfg, 20.0, 0.5, 50.0).unwrap();
+        let o = c.step(&Reference::constant(1.0), &Measurement::full(0.0, 0.0));
+        assert_eq!(o.s, 0.0);
+        assert!(close(o.s_dot, 40.0, 1e-15));
+    }
+
+    #[test]
+    fn saturation_and_anti_windup() {
+        let mut c = prrl::<f64>();
+        // a 100 krpm step demands far more than 12 V
+        let r = Reference::constant(100.0);
+        let m = Measurement::full(0.0, 0.0);
+        let o = c.step(&r, &m);
+        assert_eq!(o.u, 12.0);
+        assert!(o.status.contains(Status::SATURATED | Status::WINDUP_HELD));
+        let held = *c.state();
+        for _ in 0..1000 {
+            let o = c.step(&r, &m);
+            assert_eq!(o.u, 12.0);
+        }
+        // e > 0 drives z and s up; both held at their values
+        assert_eq!(c.state().surface.z, held.surface.z);
+        assert!(c.state().surface.s <= held.surface.s);
+        // once the error reverses, the integrators move down again at once
+        c.step(&Reference::constant(0.0), &Measurement::full(1.0, 0.0));
+        assert!(c.state().surface.z < held.surface.z);
+        assert!(c.state().surface.s < held.surface.s);
+    }
+
+    #[test]
+    fn faults_hold_the_last_command_and_recover() {
+        let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for x in bad {
+            let mut c = prrl::<f64>();
+            let r = Reference::constant(1.0);
+            let good = c.step(&r, &Measurement::full(0.0, 0.0));
+            let before = *c.state();
+            let inputs = [
+                (Reference::constant(x), Measurement::full(0.0, 0.0)),
+                (Reference::new(1.0, x, 0.0), Measurement::full(0.0, 0.0)),
+                (Reference::new(1.0, 0.0, x), Measurement::full(0.0, 0.0)),
+                (r, Measurement::full(x, 0.0)),
+                (r, Measurement::full(0.0, x)),
+                (r, Measurement::speed(0.0)),
+            ];
+            for (ri, mi) in inputs {
+                let o = c.step(&ri, &mi);
+                assert_eq!(o.u, good.u);
+                assert!(o.status.contains(Status::FAULT));
+                assert!(o.s.is_finite() && o.u_eq.is_finite());
+                assert_eq!(*c.state(), before);
+            }
+            let o = c.step(&r, &Measurement::full(0.0, 0.0));
+            assert!(!o.status.contains(Status::FAULT));
+            assert!(o.u.is_finite());
+        }
+    }
+
+    #[test]
+    fn huge_finite_inputs_stay_bounded() {
+        let mut c = prrl::<f32>();
+        for y in [3e38_f32, -3e38, 1e30, f32::MIN_POSITIVE / 2.0] {
+            let o = c.step(
+                &Reference::new(-3e38, 3e38, 3e38),
+                &Measurement::full(y, -y),
+            );
+            assert!(o.u.is_finite() && o.u.abs() <= 12.0, "{o:?}");
+        }
+    }
+
+    #[test]
+    fn fault_before_start_defers_bumpless_start() {
+        let mut c = prrl::<f64>();
+        let o = c.step(&Reference::constant(f64::NAN), &Measurement::full(0.0, 0.0));
+        assert_eq!(o.u, 0.0);
+        assert!(!c.state().started);
+        let o = c.step(&Reference::constant(1.0), &Measurement::full(0.0, 0.0));
+        assert!(o.status.contains(Status::STARTED));
+        assert!(close(o.s, 4.0, 1e-15));
+    }
+
+    #[test]
+    fn reset_restarts() {
+        let mut c = prrl::<f64>();
+        let r = Reference::constant(1.0);
+        let first = c.step(&r, &Measurement::full(0.0, 0.0));
+        c.step(&r, &Measurement::full(0.2, 5.0));
+        c.reset();
+        assert_eq!(c.step(&r, &Measurement::full(0.0, 0.0)), first);
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        use crate::Error;
+        let bad = |f: fn(&mut SecondOrderConfig<f64>)| {
+            let mut cfg = config::<f64>();
+            f(&mut cfg);
+            Prrl2Smc::prrl(cfg, 20.0, 0.5, 50.0).unwrap_err()
+        };
+        assert_eq!(bad(|c| c.dt = 0.0), Error::NotPositive("dt"));
+        assert_eq!(bad(|c| c.u_max = -1.0), Error::NotPositive("u_max"));
+        assert_eq!(bad(|c| c.u_max = f64::INFINITY), Error::NonFinite("u_max"));
+        assert_eq!(bad(|c| c.beta = 0.0), Error::NotPositive("beta"));
+        assert_eq!(bad(|c| c.kd = 0.0), Error::NotPositive("kd"));
+        assert_eq!(bad(|c| c.lambda1 = -1.0), Error::Negative("lambda1"));
+        assert_eq!(bad(|c| c.ks = f64::NAN), Error::NonFinite("ks"));
+        assert_eq!(bad(|c| c.model.cn = 0.0), Error::NotPositive("cn"));
+        assert_eq!(
+            Prrl2Smc::prrl(config::<f64>(), 20.0, 1.0, 50.0).unwrap_err(),
+            Error::OutOfRange {
+                name: "alpha",
+                range: "(0, 1)"
+            }
+        );
+        assert_eq!(
+            Prrl2Smc::prrl(config::<f64>(), 20.0, 0.5, 0.0).unwrap_err(),
+            Error::NotPositive("omega")
+        );
+    }
+}

@@ -1,1 +1,238 @@
-//! (in progress)
+//! Super-twisting SMC (Levant 1993) on the linear surface `s = e' + lc e`.
+//!
+//! Not in the paper; offered as the standard continuous second-order
+//! sliding algorithm to compare against. The equivalent control is that of
+//! the first-order SMC; the switching part imposes on the surface
+//!
+//! ```text
+//! s' = -k1 |s|^(1/2) sign(s) - v,   v' = k2 sign(s)       (+ disturbance)
+//! u = u_eq + (k1 |s|^(1/2) sign(s) + v) / Cn
+//! ```
+//!
+//! which reaches `s = s' = 0` in finite time when the disturbance's effect
+//! on `s'` has a derivative bounded by `L` and, for instance,
+//! `k1 = 1.5 sqrt(L)`, `k2 = 1.1 L` (Levant's classic choice;
+//! [`SuperTwistingConfig::from_lipschitz`]). The integrator `v` (units of
+//! `s'`) is discretised by the rectangle rule and is held by anti-windup
+//! while the command is clamped in the direction `v` would push it.
+
+use super::common::{Plant, fault_output, read_inputs, saturate};
+use super::{Controller, Measurement, Output, Reference, Status};
+use crate::error::{Result, check};
+use crate::model::NominalModel;
+use crate::real::{Real, sign, signed_pow};
+use crate::surface::linear::LinearSurfaceState;
+use crate::surface::{LinearSurface, SlidingSurface, Windup};
+
+/// Parameters of the super-twisting controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SuperTwistingConfig<T> {
+    /// Nominal model.
+    pub model: NominalModel<T>,
+    /// Surface slope `lc`, 1/s.
+    pub lc: T,
+    /// Gain of the square-root term `k1`, (krpm/s^2)^(1/2).
+    pub k1: T,
+    /// Gain of the integral term `k2`, krpm/s^3.
+    pub k2: T,
+    /// Sample period, s.
+    pub dt: T,
+    /// Input limit, V.
+    pub u_max: T,
+}
+
+impl<T: Real> SuperTwistingConfig<T> {
+    /// `k1 = 1.5 sqrt(L)`, `k2 = 1.1 L` for a perturbation of `s'` whose
+    /// derivative is bounded by `lipschitz` (krpm/s^3).
+    pub fn from_lipschitz(
+        model: NominalModel<T>,
+        lc: T,
+        lipschitz: T,
+        dt: T,
+        u_max: T,
+    ) -> Result<Self> {
+        let l = check::positive("lipschitz", lipschitz)?;
+        Ok(Self {
+            model,
+            lc,
+            k1: T::c(1.5) * l.sqrt(),
+            k2: T::c(1.1) * l,
+            dt,
+            u_max,
+        })
+    }
+}
+
+/// State of a [`SuperTwisting`] controller.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SuperTwistingState<T> {
+    surface: LinearSurfaceState<T>,
+    /// The integral term `v`, units of `s'`.
+    pub v: T,
+    last_u: T,
+    started: bool,
+}
+
+/// Super-twisting SMC.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SuperTwisting<T> {
+    plant: Plant<T>,
+    surface: LinearSurface<T>,
+    k1: T,
+    k2: T,
+    inv_cn: T,
+    state: SuperTwistingState<T>,
+}
+
+impl<T: Real> SuperTwisting<T> {
+    /// Builds the controller; `k1, k2 > 0`.
+    pub fn new(config: SuperTwistingConfig<T>) -> Result<Self> {
+        let plant = Plant::new(config.model, config.dt, config.u_max)?;
+        Ok(Self {
+            surface: LinearSurface::new(config.lc, config.dt)?,
+            k1: check::positive("k1", config.k1)?,
+            k2: check::positive("k2", config.k2)?,
+            inv_cn: T::one() / plant.model.cn,
+            plant,
+            state: SuperTwistingState::default(),
+        })
+    }
+    /// The current state.
+    pub fn state(&self) -> &SuperTwistingState<T> {
+        &self.state
+    }
+}
+
+impl<T: Real> Controller<T> for SuperTwisting<T> {
+    #[inline]
+    fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
+        let Some(inp) = read_inputs(reference, measurement) else {
+            return fault_output(self.state.last_u);
+        };
+        let mut next = self.state;
+        let mut status = Status::NONE;
+        if !next.started {
+            self.surface.start(&mut next.surface, inp.e, inp.e_dot);
+            next.v = T::zero();
+            next.started = true;
+            status.insert(Status::STARTED);
+        }
+        let (s, s_dot) = self.surface.evaluate(&next.surface, inp.e, inp.e_dot);
+        let u_eq = (self.surface.lc() * inp.e_dot + self.plant.model_terms(&inp)) * self.inv_cn;
+        let u_sw = (self.k1 * signed_pow(s, T::c(0.5)) + next.v) * self.inv_cn;
+        let u_raw = u_eq + u_sw;
+        let Some((u, sat)) = saturate(u_raw, self.plant.u_max) else {
+            return fault_output(self.state.last_u);
+        };
+        status.insert(sat);
+        let windup = Windup::from_command(u_raw, self.plant.u_max);
+        let (v, held) = windup.admit(next.v, next.v + self.plant.dt * self.k2 * sign(s));
+        if held {
+            status.insert(Status::WINDUP_HELD);
+        }
+        if !(v.is_finite() && s_dot.is_finite()) {
+            return fault_output(self.state.last_u);
+        }
+        next.v = v;
+        self.surface
+            .advance(&mut next.surface, inp.e, inp.e_dot, windup);
+        next.last_u = u;
+        self.state = next;
+        Output {
+            u,
+            u_eq,
+            u_sw,
+            s,
+            s_dot,
+            e: inp.e,
+            e_dot: inp.e_dot,
+            status,
+        }
+    }
+    fn reset(&mut self) {
+        self.state = SuperTwistingState::default();
+    }
+    fn dt(&self) -> T {
+        self.plant.dt
+    }
+    fn u_max(&self) -> T {
+        self.plant.u_max
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config<T: Real>() -> SuperTwistingConfig<T> {
+        SuperTwistingConfig {
+            model: NominalModel::paper(),
+            lc: T::c(50.0),
+            k1: T::c(30.0),
+            k2: T::c(100.0),
+            dt: T::c(1e-4),
+            u_max: T::c(12.0),
+        }
+    }
+
+    fn hand_computed<T: Real>(tol: f64) {
+        let mut c = SuperTwisting::new(config::<T>()).unwrap();
+        let r = Reference::constant(T::one());
+        let m = Measurement::full(T::c(0.2), T::c(3.0));
+        let ok = |a: T, b: f64| (a.to_f64_lossless() - b).abs() <= tol * (1.0 + b.abs());
+        // s = 37; u_sw = 30 sqrt(37) / Cn; v then = dt k2 = 0.01
+        let o = c.step(&r, &m);
+        assert!(ok(o.u_eq, 0.560_790_754_257_907_7));
+        assert!(ok(o.u_sw, 0.283_314_654_787_101_7), "{:?}", o.u_sw);
+        assert!(ok(o.u, 0.844_105_409_045_009_4));
+        assert!(ok(c.state().v, 0.01));
+        let o = c.step(&r, &m);
+        assert!(ok(
+            o.u_sw,
+            0.283_314_654_787_101_7 + 0.01 / 644.099_670_897_978_4
+        ));
+    }
+
+    #[test]
+    fn hand_computed_f64() {
+        hand_computed::<f64>(1e-12);
+    }
+
+    #[test]
+    fn hand_computed_f32() {
+        hand_computed::<f32>(2e-5);
+    }
+
+    #[test]
+    fn anti_windup_holds_v() {
+        let mut c = SuperTwisting::new(config::<f64>()).unwrap();
+        let r = Reference::new(50.0, 200.0, 0.0);
+        let m = Measurement::full(0.0, 0.0);
+        for _ in 0..100 {
+            let o = c.step(&r, &m);
+            assert_eq!(o.u, 12.0);
+            assert!(o.status.contains(Status::WINDUP_HELD));
+        }
+        assert_eq!(c.state().v, 0.0);
+        assert_eq!(
+            SuperTwistingConfig::from_lipschitz(
+                NominalModel::<f64>::paper(),
+                50.0,
+                0.0,
+                1e-4,
+                12.0
+            )
+            .unwrap_err(),
+            crate::Error::NotPositive("lipschitz")
+        );
+        let cfg = SuperTwistingConfig::from_lipschitz(
+            NominalModel::<f64>::paper(),
+            50.0,
+            400.0,
+            1e-4,
+            12.0,
+        )
+        .unwrap();
+        assert!((cfg.k1 - 30.0).abs() < 1e-12 && (cfg.k2 - 440.0).abs() < 1e-12);
+    }
+}

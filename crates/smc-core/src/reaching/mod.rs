@@ -1,6 +1,33 @@
-//! Reaching laws: the desired `s' = -rate(s)`.
+//! Reaching laws: the desired dynamics `s' = -rate(s)` of the sliding
+//! variable while it is driven to the surface `s = 0`.
+//!
+//! A law is an odd function `rate(s)` with `s rate(s) > 0` for `s != 0`, in
+//! units of `s` per second. The first-order SMC imposes it on `s'`
+//! directly; the PRRL 2-SMC uses it in the equivalent control (NOTES). To
+//! add one, create a file here with a `Copy` struct implementing
+//! [`ReachingLaw`].
+
+use crate::real::Real;
 
 pub mod constant_rate;
 pub mod double_power;
 pub mod exponential;
 pub mod power_rate;
+
+pub use constant_rate::ConstantRate;
+pub use double_power::DoublePower;
+pub use exponential::Exponential;
+pub use power_rate::PowerRate;
+
+/// A reaching law `s' = -rate(s)`.
+pub trait ReachingLaw<T: Real> {
+    /// `rate(s)`: finite for finite `s`, odd, same sign as `s`.
+    fn rate(&self, s: T) -> T;
+}
+
+impl<T: Real, R: ReachingLaw<T> + ?Sized> ReachingLaw<T> for &R {
+    #[inline(always)]
+    fn rate(&self, s: T) -> T {
+        (**self).rate(s)
+    }
+}

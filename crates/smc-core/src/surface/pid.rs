@@ -1,1 +1,196 @@
-//! (in progress)
+//! The PID sliding surface of the second-order SMC (Eq. 10):
+//! `s' + beta s = kp e + ki int(e) + kd e'`.
+
+use super::{SlidingSurface, Windup};
+use crate::error::{Result, check};
+use crate::real::Real;
+
+/// The PID surface. `s` is a filter state, not an algebraic function of
+/// `e` (NOTES): with `z' = e` and `sigma = kp e + ki z + kd e'`,
+/// `s' = sigma - beta s`.
+///
+/// Discretisation at the sample period `dt`, with `e` and `e'` held over
+/// the period (zero-order hold, as the controller sees them):
+/// - the `beta` filter exactly: `s[k+1] = a s[k] + (1 - a)/beta sigma[k]`,
+///   `a = exp(-beta dt)` (computed with `expm1` for accuracy at small
+///   `beta dt`);
+/// - the integral by the rectangle rule, `z[k+1] = z[k] + dt e[k]`, exact
+///   for the held `e`.
+///
+/// `s'` at a sample is the filter's own derivative `sigma[k] - beta s[k]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidSurface<T> {
+    kp: T,
+    ki: T,
+    kd: T,
+    beta: T,
+    dt: T,
+    decay: T,
+    gain: T,
+}
+
+/// State of [`PidSurface`]: the error integral `z` (krpm s) and the filter
+/// output `s`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PidSurfaceState<T> {
+    /// `int(e) dt`, krpm s.
+    pub z: T,
+    /// The sliding variable `s`.
+    pub s: T,
+}
+
+impl<T: Real> PidSurface<T> {
+    /// Gains `kp, ki >= 0`, `kd > 0` (the 2-SMC divides by `kd Cn`),
+    /// `beta > 0` (1/s), `dt > 0` (s).
+    pub fn new(kp: T, ki: T, kd: T, beta: T, dt: T) -> Result<Self> {
+        let kp = check::non_negative("kp", kp)?;
+        let ki = check::non_negative("ki", ki)?;
+        let kd = check::positive("kd", kd)?;
+        let beta = check::positive("beta", beta)?;
+        let dt = check::positive("dt", dt)?;
+        let em1 = (-beta * dt).exp_m1();
+        let gain = -em1 / beta;
+        check::positive("beta*dt", gain)?;
+        Ok(Self {
+            kp,
+            ki,
+            kd,
+            beta,
+            dt,
+            decay: T::one() + em1,
+            gain,
+        })
+    }
+    /// `kp`.
+    pub fn kp(&self) -> T {
+        self.kp
+    }
+    /// `ki`.
+    pub fn ki(&self) -> T {
+        self.ki
+    }
+    /// `kd`.
+    pub fn kd(&self) -> T {
+        self.kd
+    }
+    /// `beta`, 1/s.
+    pub fn beta(&self) -> T {
+        self.beta
+    }
+    /// `sigma = kp e + ki z + kd e'`, the filter input.
+    #[inline(always)]
+    pub fn sigma(&self, state: &PidSurfaceState<T>, e: T, e_dot: T) -> T {
+        self.kp * e + self.ki * state.z + self.kd * e_dot
+    }
+}
+
+impl<T: Real> SlidingSurface<T> for PidSurface<T> {
+    type State = PidSurfaceState<T>;
+
+    /// Bumpless start: `z = 0` and `s = sigma / beta`, so `s' = 0`.
+    fn start(&self, state: &mut Self::State, e: T, e_dot: T) {
+        state.z = T::zero();
+        state.s = self.sigma(state, e, e_dot) / self.beta;
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, state: &Self::State, e: T, e_dot: T) -> (T, T) {
+        (state.s, self.sigma(state, e, e_dot) - self.beta * state.s)
+    }
+
+    #[inline(always)]
+    fn advance(&self, state: &mut Self::State, e: T, e_dot: T, windup: Windup) -> bool {
+        let sigma = self.sigma(state, e, e_dot);
+        let (s, held_s) = windup.admit(state.s, self.decay * state.s + self.gain * sigma);
+        let (z, held_z) = windup.admit(state.z, state.z + self.dt * e);
+        state.s = s;
+        state.z = z;
+        held_s || held_z
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hand_computed_steps() {
+        // kp=40, ki=2, kd=0.5, beta=10, dt=1e-3: a = exp(-0.01)
+        let surf = PidSurface::new(40.0_f64, 2.0, 0.5, 10.0, 1e-3).unwrap();
+        let a = (-0.01_f64).exp();
+        let g = (1.0 - a) / 10.0;
+        let mut st = PidSurfaceState::default();
+        surf.start(&mut st, 1.0, 0.0);
+        // sigma = 40, s = 4, s' = 0
+        assert_eq!(surf.evaluate(&st, 1.0, 0.0), (4.0, 0.0));
+        surf.advance(&mut st, 1.0, 0.0, Windup::FREE);
+        assert!((st.z - 1e-3).abs() < 1e-18);
+        assert!((st.s - (a * 4.0 + g * 40.0)).abs() < 1e-14);
+        // next sample, e = 0.9, e' = -100: sigma = 36 + 0.002 - 50 = -13.998
+        let (s, sd) = surf.evaluate(&st, 0.9, -100.0);
+        assert!((s - 4.0).abs() < 1e-12);
+        assert!((sd - (-13.998 - 40.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn exact_filter_matches_closed_form() {
+        // constant sigma: s(t) = sigma/beta + (s0 - sigma/beta) e^(-beta t)
+        let surf = PidSurface::new(1.0_f64, 0.0, 1.0, 5.0, 0.01).unwrap();
+        let mut st = PidSurfaceState { z: 0.0, s: 0.0 };
+        for _ in 0..100 {
+            surf.advance(&mut st, 2.0, 0.0, Windup::FREE);
+        }
+        let exact = 2.0 / 5.0 * (1.0 - (-5.0_f64).exp());
+        assert!((st.s - exact).abs() < 1e-14, "{} vs {exact}", st.s);
+    }
+
+    #[test]
+    fn windup_holds() {
+        let surf = PidSurface::new(40.0_f32, 2.0, 0.5, 10.0, 1e-3).unwrap();
+        let mut st = PidSurfaceState { z: 0.5, s: 1.0 };
+        let held = surf.advance(
+            &mut st,
+            1.0,
+            0.0,
+            Windup {
+                hold_up: true,
+                hold_down: false,
+            },
+        );
+        assert!(held);
+        assert_eq!(st, PidSurfaceState { z: 0.5, s: 1.0 });
+        // decreasing motion is still admitted
+        let held = surf.advance(
+            &mut st,
+            -1.0,
+            0.0,
+            Windup {
+                hold_up: true,
+                hold_down: false,
+            },
+        );
+        assert!(!held);
+        assert!(st.z < 0.5 && st.s < 1.0);
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        use crate::Error;
+        assert_eq!(
+            PidSurface::new(-1.0_f64, 2.0, 0.5, 1.0, 1e-3),
+            Err(Error::Negative("kp"))
+        );
+        assert_eq!(
+            PidSurface::new(1.0_f64, 2.0, 0.0, 1.0, 1e-3),
+            Err(Error::NotPositive("kd"))
+        );
+        assert_eq!(
+            PidSurface::new(1.0_f64, 2.0, 0.5, 0.0, 1e-3),
+            Err(Error::NotPositive("beta"))
+        );
+        assert_eq!(
+            PidSurface::new(1.0_f64, 2.0, 0.5, 1.0, f64::NAN),
+            Err(Error::NonFinite("dt"))
+        );
+    }
+}

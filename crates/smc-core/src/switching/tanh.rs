@@ -1,1 +1,50 @@
-//! (in progress)
+//! `w(x) = tanh(x / Omega)` (Eq. 17; the paper prints "sin", NOTES E4).
+
+use super::SwitchingFunction;
+use crate::error::{Result, check};
+use crate::real::Real;
+
+/// Hyperbolic-tangent switching `tanh(x / omega)`: slope `1/omega` at 0,
+/// within 1 % of `sign(x)` for `|x| > 2.65 omega`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tanh<T> {
+    inv_omega: T,
+}
+
+impl<T: Real> Tanh<T> {
+    /// `omega > 0`: the width of the smooth region, in the units of the
+    /// switched variable (for the 2-SMC, units of `s'`).
+    pub fn new(omega: T) -> Result<Self> {
+        Ok(Self {
+            inv_omega: T::one() / check::positive("omega", omega)?,
+        })
+    }
+    /// The width `omega`.
+    pub fn omega(&self) -> T {
+        T::one() / self.inv_omega
+    }
+}
+
+impl<T: Real> SwitchingFunction<T> for Tanh<T> {
+    #[inline(always)]
+    fn eval(&self, x: T) -> T {
+        (x * self.inv_omega).tanh()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn values() {
+        let w = Tanh::new(2.0_f64).unwrap();
+        // tanh(0.5) = 0.46211715726000974
+        assert!((w.eval(1.0) - 0.462_117_157_260_009_7).abs() < 1e-15);
+        assert_eq!(w.eval(0.0), 0.0);
+        assert_eq!(w.eval(1e300), 1.0);
+        let w = Tanh::new(2.0_f32).unwrap();
+        assert!((w.eval(-1.0) + 0.462_117_16).abs() < 1e-6);
+        assert_eq!(Tanh::new(0.0_f64), Err(crate::Error::NotPositive("omega")));
+        assert_eq!(Tanh::new(f64::NAN), Err(crate::Error::NonFinite("omega")));
+    }
+}
