@@ -1,1 +1,285 @@
-//! (in progress)
+//! Filtered backward difference: `(y[k] - y[k-1]) / dt` through a
+//! first-order low-pass `1 / (tau s + 1)`.
+//!
+//! The low-pass is discretised exactly at the sample period: with
+//! `a = exp(-dt / tau)` its pole maps to `z = a`, and the filtered estimate
+//! obeys
+//!
+//! ```text
+//! v[k] = (y[k] - y[k-1]) / dt
+//! d[k] = a d[k-1] + (1 - a) v[k]
+//! ```
+//!
+//! The current raw difference `v[k]` enters without an extra sample of
+//! delay, so a ramp of slope `m` gives `d[k] -> m` geometrically with ratio
+//! `a`, and `tau = 0` (`a = 0`) is the plain backward difference. The
+//! difference itself lags the true derivative by half a sample (`dt / 2`),
+//! the low-pass by about `tau` more.
+
+use super::DerivativeEstimator;
+use crate::error::{Result, check};
+use crate::real::Real;
+
+/// The pole `a = exp(-dt / tau)` of the exactly discretised low-pass;
+/// `tau = 0` gives `a = 0` (no filtering). `dt > 0`, `tau >= 0` are the
+/// caller's to check.
+#[inline]
+pub(crate) fn pole<T: Real>(dt: T, tau: T) -> T {
+    if tau > T::zero() {
+        (-dt / tau).exp()
+    } else {
+        T::zero()
+    }
+}
+
+/// One step of the filtered difference: the new estimate from the previous
+/// sample `x_prev`, the previous estimate `d_prev` and the sample `x`.
+/// Returns `None` when the result is not finite (an overflow of the
+/// difference), so that the caller can keep its state.
+#[inline]
+pub(crate) fn step<T: Real>(a: T, dt: T, x_prev: T, d_prev: T, x: T) -> Option<T> {
+    let v = (x - x_prev) / dt;
+    let d = a * d_prev + (T::one() - a) * v;
+    if d.is_finite() { Some(d) } else { None }
+}
+
+/// Backward difference through a first-order low-pass of time constant
+/// `tau`, discretised exactly (see the [module documentation](self)).
+///
+/// ```
+/// use smc_core::derivative::{DerivativeEstimator, filtered::FilteredDifference};
+/// // dt = 0.1 s, tau = 0.1 s: a = exp(-1) = 0.367879...
+/// let mut d = FilteredDifference::<f64>::new(0.1, 0.1).unwrap();
+/// assert_eq!(d.update(0.0), 0.0); // first sample: bumpless, estimate 0
+/// // v = (1 - 0)/0.1 = 10, d = (1 - a) 10 = 6.321206
+/// assert!((d.update(1.0) - 6.321_205_588).abs() < 1e-8);
+///
+/// let mut d = FilteredDifference::<f32>::new(0.1, 0.1).unwrap();
+/// d.update(0.0);
+/// assert!((d.update(1.0) - 6.321_206).abs() < 1e-5);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilteredDifference<T> {
+    dt: T,
+    tau: T,
+    a: T,
+    y_prev: T,
+    d: T,
+    started: bool,
+}
+
+impl<T: Real> FilteredDifference<T> {
+    /// A filtered difference at sample period `dt` (s, `> 0`) with low-pass
+    /// time constant `tau` (s, `>= 0`; `0` is the plain difference).
+    ///
+    /// Errors: [`Error::NonFinite`](crate::Error::NonFinite),
+    /// [`Error::NotPositive`](crate::Error::NotPositive) naming `dt`;
+    /// [`Error::NonFinite`](crate::Error::NonFinite),
+    /// [`Error::Negative`](crate::Error::Negative) naming `tau`.
+    pub fn new(dt: T, tau: T) -> Result<Self> {
+        let dt = check::positive("dt", dt)?;
+        let tau = check::non_negative("tau", tau)?;
+        Ok(Self {
+            dt,
+            tau,
+            a: pole(dt, tau),
+            y_prev: T::zero(),
+            d: T::zero(),
+            started: false,
+        })
+    }
+
+    /// The low-pass time constant `tau`, s.
+    pub fn tau(&self) -> T {
+        self.tau
+    }
+
+    /// The discrete pole `a = exp(-dt / tau)` (dimensionless, in `[0, 1)`).
+    pub fn pole(&self) -> T {
+        self.a
+    }
+}
+
+impl<T: Real> DerivativeEstimator<T> for FilteredDifference<T> {
+    /// Feeds the sample `y` and returns the estimate of `y'` (units of `y`
+    /// per second). The first sample after construction or reset only
+    /// initialises (estimate 0). A non-finite `y`, or a difference that
+    /// overflows, leaves the state untouched and returns the last estimate.
+    fn update(&mut self, y: T) -> T {
+        if !y.is_finite() {
+            return self.d;
+        }
+        if !self.started {
+            self.init(y, T::zero());
+            return self.d;
+        }
+        if let Some(d) = step(self.a, self.dt, self.y_prev, self.d, y) {
+            self.y_prev = y;
+            self.d = d;
+        }
+        self.d
+    }
+
+    fn init(&mut self, y: T, y_dot: T) {
+        if y.is_finite() {
+            self.y_prev = y;
+            self.d = if y_dot.is_finite() { y_dot } else { T::zero() };
+            self.started = true;
+        }
+    }
+
+    fn reset(&mut self) {
+        self.y_prev = T::zero();
+        self.d = T::zero();
+        self.started = false;
+    }
+
+    fn estimate(&self) -> T {
+        self.d
+    }
+
+    fn is_started(&self) -> bool {
+        self.started
+    }
+
+    fn dt(&self) -> T {
+        self.dt
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Error;
+
+    fn close<T: Real>(got: T, want: f64, tol: f64) {
+        let g = got.to_f64_lossless();
+        assert!((g - want).abs() <= tol, "got {g}, want {want} (tol {tol})");
+    }
+
+    /// dt = 0.1, tau = 0.1, a = exp(-1) = 0.36787944117144233.
+    /// y = 0, 1, 3, 3:
+    ///   k=0: init, d = 0
+    ///   k=1: v = 10, d = (1 - a) 10                 = 6.321205588285577
+    ///   k=2: v = 20, d = a 6.3212055883 + (1-a) 20  = 14.967852755
+    ///   k=3: v = 0,  d = a 14.967852755             = 5.506343...
+    fn hand_steps<T: Real>(tol: f64) {
+        let mut f = FilteredDifference::<T>::new(T::c(0.1), T::c(0.1)).unwrap();
+        close(f.pole(), 0.367_879_441_171_442_33, tol);
+        assert!(!f.is_started());
+        close(f.update(T::zero()), 0.0, 0.0);
+        assert!(f.is_started());
+        close(f.update(T::one()), 6.321_205_588_285_577, tol * 10.0);
+        let d2 = 0.367_879_441_171_442_33 * 6.321_205_588_285_577
+            + (1.0 - 0.367_879_441_171_442_33) * 20.0;
+        close(f.update(T::c(3.0)), d2, tol * 30.0);
+        close(
+            f.update(T::c(3.0)),
+            0.367_879_441_171_442_33 * d2,
+            tol * 30.0,
+        );
+        close(f.estimate(), 0.367_879_441_171_442_33 * d2, tol * 30.0);
+    }
+
+    #[test]
+    fn hand_computed_steps() {
+        hand_steps::<f32>(1e-6);
+        hand_steps::<f64>(1e-13);
+    }
+
+    /// tau = 0 is the plain backward difference: y = 1, 1.5, 1.25 at
+    /// dt = 0.5 gives 0, 1, -0.5 exactly.
+    fn plain<T: Real>() {
+        let mut f = FilteredDifference::<T>::new(T::c(0.5), T::zero()).unwrap();
+        assert_eq!(f.pole(), T::zero());
+        assert_eq!(f.update(T::one()), T::zero());
+        assert_eq!(f.update(T::c(1.5)), T::one());
+        assert_eq!(f.update(T::c(1.25)), T::c(-0.5));
+    }
+
+    #[test]
+    fn plain_difference() {
+        plain::<f32>();
+        plain::<f64>();
+    }
+
+    /// A ramp of slope 3 starting at an offset: the first estimate is 0
+    /// (no spike from the offset), then d[k] = 3 (1 - a^k) -> 3.
+    fn ramp<T: Real>(tol: f64) {
+        let dt = 1e-3;
+        let mut f = FilteredDifference::<T>::new(T::c(dt), T::c(5e-3)).unwrap();
+        let a = (-0.2_f64).exp();
+        for k in 0..200 {
+            let y = T::c(100.0 + 3.0 * dt * k as f64);
+            let d = f.update(y);
+            if k == 0 {
+                assert_eq!(d, T::zero());
+            } else {
+                close(d, 3.0 * (1.0 - a.powi(k)), tol);
+            }
+        }
+        close(f.estimate(), 3.0, tol);
+    }
+
+    #[test]
+    fn ramp_converges_to_slope() {
+        // f32: y ~ 100 with ulp ~ 7.6e-6, divided by dt = 1e-3.
+        ramp::<f32>(2e-2);
+        ramp::<f64>(1e-8);
+    }
+
+    fn faults<T: Real>() {
+        let mut f = FilteredDifference::<T>::new(T::c(0.1), T::c(0.2)).unwrap();
+        // a non-finite first sample does not start the estimator
+        assert_eq!(f.update(T::nan()), T::zero());
+        assert!(!f.is_started());
+        f.update(T::one());
+        let d = f.update(T::c(2.0));
+        let before = f;
+        for bad in [T::nan(), T::infinity(), T::neg_infinity()] {
+            assert_eq!(f.update(bad), d);
+            assert_eq!(f, before);
+        }
+        // an overflowing difference keeps the state
+        let mut g = FilteredDifference::<T>::new(T::c(0.1), T::zero()).unwrap();
+        g.update(-T::max_value());
+        assert_eq!(g.update(T::max_value()), T::zero());
+        // reset returns to a fresh estimator
+        f.reset();
+        assert_eq!(f, FilteredDifference::new(T::c(0.1), T::c(0.2)).unwrap());
+        // init with a given value: the estimate starts there
+        f.init(T::one(), T::c(4.0));
+        assert_eq!(f.estimate(), T::c(4.0));
+        assert!(f.is_started());
+    }
+
+    #[test]
+    fn non_finite_samples_keep_state() {
+        faults::<f32>();
+        faults::<f64>();
+    }
+
+    #[test]
+    fn invalid_parameters() {
+        assert_eq!(
+            FilteredDifference::new(0.0, 0.1).unwrap_err(),
+            Error::NotPositive("dt")
+        );
+        assert_eq!(
+            FilteredDifference::new(-1.0_f32, 0.1).unwrap_err(),
+            Error::NotPositive("dt")
+        );
+        assert_eq!(
+            FilteredDifference::new(f64::NAN, 0.1).unwrap_err(),
+            Error::NonFinite("dt")
+        );
+        assert_eq!(
+            FilteredDifference::new(0.1, -0.1).unwrap_err(),
+            Error::Negative("tau")
+        );
+        assert_eq!(
+            FilteredDifference::new(0.1_f32, f32::INFINITY).unwrap_err(),
+            Error::NonFinite("tau")
+        );
+    }
+}
