@@ -1,0 +1,20 @@
+//! Host side of the embedded check: runs every loop-core case on the build
+//! machine and prints the same `RESULT` lines as the firmware.
+
+#![forbid(unsafe_code)]
+
+use loop_core::{Case, Visit, for_each_case, result_line, run};
+use smc_core::Controller;
+
+struct Printer;
+
+impl Visit for Printer {
+    fn visit<C: Controller<f32>>(&mut self, case: &Case, mut ctrl: C) {
+        let r = run(&mut ctrl);
+        println!("{}", result_line(case.name, &r).as_str());
+    }
+}
+
+fn main() {
+    for_each_case(&mut Printer);
+}

@@ -1,0 +1,209 @@
+//! The controllers under test, built once here so that the firmware and the
+//! host construct exactly the same objects.
+
+use core::mem::size_of;
+
+use smc_core::controller::pid::{Pid, PidState};
+use smc_core::controller::second_order::{Eker2Smc, Prrl2Smc, SecondOrderConfig, SecondOrderState};
+use smc_core::controller::smc::{Smc, SmcConfig, SmcState};
+use smc_core::controller::super_twisting::{
+    SuperTwisting, SuperTwistingConfig, SuperTwistingState,
+};
+use smc_core::reaching::ConstantRate;
+use smc_core::switching::Sign;
+use smc_core::tuning::{ZnRule, ultimate_gain};
+use smc_core::{Controller, Fopdt, Measurement, NominalModel, Output, Reference, Status};
+
+use crate::{H, U_MAX};
+
+/// Static facts about one case.
+#[derive(Debug, Clone, Copy)]
+pub struct Case {
+    /// Short name printed in every line.
+    pub name: &'static str,
+    /// `size_of` the controller as stepped (configuration and state).
+    pub struct_bytes: usize,
+    /// `size_of` its mutable state alone, where the type separates it.
+    pub state_bytes: Option<usize>,
+}
+
+/// Receives each case in turn with its concrete controller type, so that
+/// the firmware can monomorphise its probes per controller.
+pub trait Visit {
+    /// Called once per case.
+    fn visit<C: Controller<f32>>(&mut self, case: &Case, ctrl: C);
+}
+
+// Gains. The paper gives only the surface gains kp, ki, kd = 40, 2, 0.5
+// (set by `SecondOrderConfig::paper`); the others are the values of
+// smc-core's own unit tests for each controller, so that the firmware runs
+// the configurations the library is tested with.
+/// Surface filter pole `beta`, 1/s.
+pub const BETA: f32 = 10.0;
+/// Switching gain on `s`, `lambda1`.
+pub const LAMBDA1: f32 = 0.05;
+/// Switching gain on `w(s')`, `ks`, V.
+pub const KS: f32 = 0.5;
+/// Power-rate reaching gain `k`.
+pub const PRRL_K: f32 = 20.0;
+/// Power-rate exponent `alpha`.
+pub const PRRL_ALPHA: f32 = 0.5;
+/// `tanh` width `Omega`, units of `s'`.
+pub const OMEGA: f32 = 50.0;
+/// Slope `lc` of the linear surface (first-order SMC, super-twisting), 1/s.
+pub const LC: f32 = 50.0;
+/// Switching gain of the first-order SMC, V.
+pub const SMC_K_SW: f32 = 0.5;
+/// Super-twisting gains `k1`, `k2`.
+pub const ST_K1: f32 = 30.0;
+/// See [`ST_K1`].
+pub const ST_K2: f32 = 100.0;
+
+fn built<C>(r: smc_core::Result<C>, name: &str) -> C {
+    match r {
+        Ok(c) => c,
+        Err(e) => panic!("{name}: {e}"),
+    }
+}
+
+fn second_order_config() -> SecondOrderConfig<f32> {
+    SecondOrderConfig::paper(BETA, LAMBDA1, KS, H, U_MAX)
+}
+
+/// The paper's controller: PRRL 2-SMC, `tanh` switching.
+pub fn prrl2smc() -> Prrl2Smc<f32> {
+    built(
+        Prrl2Smc::prrl(second_order_config(), PRRL_K, PRRL_ALPHA, OMEGA),
+        "PRRL2SMC",
+    )
+}
+
+/// Eker's 2-SMC with `sign` switching (Eq. 15).
+pub fn eker2smc() -> Eker2Smc<f32, Sign> {
+    built(Eker2Smc::eker(second_order_config(), Sign), "EKER2SMC")
+}
+
+/// First-order SMC, classic law `u_eq + K sign(s)`.
+pub fn smc() -> Smc<f32, ConstantRate<f32, Sign>> {
+    let cfg = SmcConfig {
+        model: NominalModel::paper(),
+        lc: LC,
+        dt: H,
+        u_max: U_MAX,
+    };
+    built(Smc::classic(cfg, SMC_K_SW, Sign), "SMC")
+}
+
+/// Super-twisting SMC.
+pub fn super_twisting() -> SuperTwisting<f32> {
+    let cfg = SuperTwistingConfig {
+        model: NominalModel::paper(),
+        lc: LC,
+        k1: ST_K1,
+        k2: ST_K2,
+        dt: H,
+        u_max: U_MAX,
+    };
+    built(SuperTwisting::new(cfg), "SUPERTWISTING")
+}
+
+/// PID tuned by the Ziegler-Nichols ultimate-gain rule on the paper's FOPDT
+/// (the paper's baseline), default derivative filter, derivative on the
+/// measurement.
+pub fn pid_zn() -> Pid<f32> {
+    let gains = built(ultimate_gain(&Fopdt::<f32>::paper(), ZnRule::Pid), "PID_ZN");
+    built(gains.pid_config(H, U_MAX).and_then(Pid::new), "PID_ZN")
+}
+
+/// Visits every case, in the order the lines are printed.
+pub fn for_each_case<V: Visit>(v: &mut V) {
+    v.visit(
+        &Case {
+            name: "PRRL2SMC",
+            struct_bytes: size_of::<Prrl2Smc<f32>>(),
+            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+        },
+        prrl2smc(),
+    );
+    v.visit(
+        &Case {
+            name: "EKER2SMC_SIGN",
+            struct_bytes: size_of::<Eker2Smc<f32, Sign>>(),
+            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+        },
+        eker2smc(),
+    );
+    v.visit(
+        &Case {
+            name: "SMC_SIGN",
+            struct_bytes: size_of::<Smc<f32, ConstantRate<f32, Sign>>>(),
+            state_bytes: Some(size_of::<SmcState<f32>>()),
+        },
+        smc(),
+    );
+    v.visit(
+        &Case {
+            name: "SUPERTWISTING",
+            struct_bytes: size_of::<SuperTwisting<f32>>(),
+            state_bytes: Some(size_of::<SuperTwistingState<f32>>()),
+        },
+        super_twisting(),
+    );
+    v.visit(
+        &Case {
+            name: "PID_ZN",
+            struct_bytes: size_of::<Pid<f32>>(),
+            state_bytes: Some(size_of::<PidState<f32>>()),
+        },
+        pid_zn(),
+    );
+    // Not a library controller: checks the pipeline itself.
+    v.visit(
+        &Case {
+            name: "PIPECHECK_P",
+            struct_bytes: size_of::<Proportional>(),
+            state_bytes: Some(size_of::<f32>()),
+        },
+        Proportional::new(5.0),
+    );
+}
+
+/// A proportional speed controller, `u = clamp(kp e)`: not part of
+/// smc-core, it only checks the build/QEMU/compare pipeline itself.
+#[derive(Debug, Clone, Copy)]
+pub struct Proportional {
+    kp: f32,
+    last_u: f32,
+}
+
+impl Proportional {
+    /// `kp` in V/krpm.
+    pub fn new(kp: f32) -> Self {
+        Self { kp, last_u: 0.0 }
+    }
+}
+
+impl Controller<f32> for Proportional {
+    fn step(&mut self, r: &Reference<f32>, m: &Measurement<f32>) -> Output<f32> {
+        let e = r.r - m.y;
+        let u = (self.kp * e).clamp(-U_MAX, U_MAX);
+        self.last_u = u;
+        Output {
+            u,
+            u_eq: 0.0,
+            u_sw: u,
+            e,
+            status: Status::NONE,
+            ..Output::default()
+        }
+    }
+    fn reset(&mut self) {
+        self.last_u = 0.0;
+    }
+    fn dt(&self) -> f32 {
+        crate::H
+    }
+    fn u_max(&self) -> f32 {
+        U_MAX
+    }
+}

@@ -1,0 +1,179 @@
+//! The closed loop that the firmware and the host both run, so that the two
+//! sides execute the same source on the same inputs.
+//!
+//! Plant: the f32 nominal motor model `y'' = -An y' - Bn y + Cn u`
+//! ([`NominalModel::paper`]), integrated by classical RK4 with one substep
+//! of `H = 1e-4 s` per controller sample; the command is held over the
+//! substep (zero-order hold). Controller at 10 kHz, reference a constant
+//! 1 krpm from rest, [`STEPS`] = 5000 samples (0.5 s). The measurement is
+//! the exact model state (speed and acceleration): no noise, no estimator.
+//!
+//! Everything here is `f32` arithmetic that Rust compiles without
+//! contraction (no fused multiply-add unless asked for), and every
+//! transcendental goes through the pure-Rust `libm` behind `num-traits`, so
+//! the results are expected to agree bit for bit between a Cortex-M4F and
+//! an x86-64 host.
+
+#![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+use smc_core::{Controller, Measurement, NominalModel, Output, Reference};
+
+pub mod cases;
+
+pub use cases::{Case, Visit, for_each_case};
+
+/// Integration step and controller sample period, s.
+pub const H: f32 = 1e-4;
+/// Number of controller samples (0.5 s at 10 kHz).
+pub const STEPS: u32 = 5000;
+/// Constant set point, krpm (1000 rpm, the paper's step test).
+pub const SET_POINT: f32 = 1.0;
+/// Input limit of every controller, V.
+pub const U_MAX: f32 = 12.0;
+
+/// What one closed-loop run leaves behind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LoopResult {
+    /// Bits of the speed after the last substep, krpm (`f32::to_bits`).
+    pub final_speed_bits: u32,
+    /// FNV-1a (32 bit) over the little-endian bytes of `u.to_bits()` of
+    /// every step, in order.
+    pub checksum: u32,
+    /// Largest `|u|` seen, as bits (to spot a saturating controller).
+    pub max_abs_u_bits: u32,
+    /// Steps whose output raised any status flag other than `STARTED`.
+    pub flagged_steps: u32,
+}
+
+impl LoopResult {
+    /// The final speed, krpm.
+    pub fn final_speed(&self) -> f32 {
+        f32::from_bits(self.final_speed_bits)
+    }
+    /// The largest `|u|`, V.
+    pub fn max_abs_u(&self) -> f32 {
+        f32::from_bits(self.max_abs_u_bits)
+    }
+}
+
+const FNV_OFFSET: u32 = 0x811c_9dc5;
+const FNV_PRIME: u32 = 0x0100_0193;
+
+/// FNV-1a over the four little-endian bytes of `word`, continuing `hash`.
+#[inline]
+pub fn fnv1a_u32(mut hash: u32, word: u32) -> u32 {
+    for byte in word.to_le_bytes() {
+        hash ^= u32::from(byte);
+        hash = hash.wrapping_mul(FNV_PRIME);
+    }
+    hash
+}
+
+/// Model state: speed `y` (krpm) and its derivative `v` (krpm/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Plant {
+    /// Speed, krpm.
+    pub y: f32,
+    /// Acceleration, krpm/s.
+    pub v: f32,
+}
+
+impl Plant {
+    /// One classical RK4 step of length `h` with the input `u` held.
+    #[inline]
+    pub fn rk4(&mut self, m: &NominalModel<f32>, u: f32, h: f32) {
+        let f = |y: f32, v: f32| (v, m.accel(y, v, u, 0.0));
+        let half = 0.5 * h;
+        let (k1y, k1v) = f(self.y, self.v);
+        let (k2y, k2v) = f(self.y + half * k1y, self.v + half * k1v);
+        let (k3y, k3v) = f(self.y + half * k2y, self.v + half * k2v);
+        let (k4y, k4v) = f(self.y + h * k3y, self.v + h * k3v);
+        let sixth = h / 6.0;
+        self.y += sixth * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
+        self.v += sixth * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    }
+}
+
+/// Runs the closed loop from rest for [`STEPS`] samples.
+pub fn run<C: Controller<f32>>(ctrl: &mut C) -> LoopResult {
+    let model = NominalModel::<f32>::paper();
+    let reference = Reference::constant(SET_POINT);
+    let mut plant = Plant::default();
+    let mut checksum = FNV_OFFSET;
+    let mut max_abs_u = 0.0f32;
+    let mut flagged_steps = 0;
+    for _ in 0..STEPS {
+        let out: Output<f32> = ctrl.step(&reference, &Measurement::full(plant.y, plant.v));
+        checksum = fnv1a_u32(checksum, out.u.to_bits());
+        max_abs_u = max_abs_u.max(out.u.abs());
+        let mut flags = out.status;
+        flags.0 &= !smc_core::Status::STARTED.0;
+        if !flags.is_empty() {
+            flagged_steps += 1;
+        }
+        plant.rk4(&model, out.u, H);
+    }
+    LoopResult {
+        final_speed_bits: plant.y.to_bits(),
+        checksum,
+        max_abs_u_bits: max_abs_u.to_bits(),
+        flagged_steps,
+    }
+}
+
+/// A fixed-size text buffer for formatting without allocation (the
+/// firmware has no heap; the host uses it too, so both print the same
+/// bytes through the same `core::fmt` code).
+pub struct Line {
+    buf: [u8; 160],
+    len: usize,
+}
+
+impl Default for Line {
+    fn default() -> Self {
+        Self {
+            buf: [0; 160],
+            len: 0,
+        }
+    }
+}
+
+impl Line {
+    /// The text written so far.
+    pub fn as_str(&self) -> &str {
+        // Only whole `&str`s are ever appended, and a write that does not
+        // fit is refused whole, so the buffer is always valid UTF-8.
+        core::str::from_utf8(&self.buf[..self.len]).unwrap_or("<invalid>")
+    }
+}
+
+impl core::fmt::Write for Line {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        let end = self.len + s.len();
+        if end > self.buf.len() {
+            return Err(core::fmt::Error);
+        }
+        self.buf[self.len..end].copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+/// The result line both sides print and `run.sh` compares:
+/// `RESULT <name> final_speed_bits=0x... checksum=0x... ...`.
+pub fn result_line(name: &str, r: &LoopResult) -> Line {
+    use core::fmt::Write;
+    let mut line = Line::default();
+    let _ = write!(
+        line,
+        "RESULT {name} final_speed_bits={:#010x} checksum={:#010x} final_speed_krpm={:?} max_abs_u_V={:?} flagged_steps={}",
+        r.final_speed_bits,
+        r.checksum,
+        r.final_speed(),
+        r.max_abs_u(),
+        r.flagged_steps
+    );
+    line
+}
