@@ -463,4 +463,60 @@ mod tests {
         );
         assert_eq!(ultimate_point(&tiny), Err(Error::NonFinite("ku")));
     }
+
+    /// The paper's FOPDT with its true dead time, simulated at `dt` (plant
+    /// by Euler at the same step, dead time as a ring buffer of whole
+    /// samples) in closed loop with `ctl`, which maps the speed `y` to the
+    /// command. Returns the peak of `y` and the largest `|y - ss|` over the
+    /// last quarter of the run.
+    fn closed_loop(dt: f64, seconds: f64, mut ctl: impl FnMut(f64) -> f64, ss: f64) -> (f64, f64) {
+        let f = Fopdt::<f64>::paper();
+        const DELAY: usize = 900; // 9 ms at dt = 10 us
+        let delay = (f.td / dt).round() as usize;
+        assert_eq!(delay, DELAY);
+        let mut buf = [0.0_f64; DELAY];
+        let (mut y, mut peak, mut late) = (0.0_f64, 0.0_f64, 0.0_f64);
+        let steps = (seconds / dt) as usize;
+        for k in 0..steps {
+            let u_delayed = buf[k % DELAY];
+            buf[k % DELAY] = ctl(y);
+            y += dt * (f.k * u_delayed - y) / f.t;
+            peak = peak.max(y);
+            if k > steps * 3 / 4 {
+                late = late.max((y - ss).abs());
+            }
+        }
+        (peak, late)
+    }
+
+    /// Proportional feedback at 0.97 Ku decays, at 1.03 Ku grows: the
+    /// computed ultimate gain is the stability limit of the delayed loop.
+    #[test]
+    fn ultimate_gain_is_the_stability_limit() {
+        let f = Fopdt::<f64>::paper();
+        let u = ultimate_point(&f).unwrap();
+        let late = |scale: f64| {
+            let kp = scale * u.ku;
+            let ss = kp * f.k / (1.0 + kp * f.k);
+            closed_loop(1e-5, 1.0, |y| kp * (1.0 - y), ss).1
+        };
+        assert!(late(0.97) < 0.3, "{}", late(0.97));
+        assert!(late(1.03) > 3.0, "{}", late(1.03));
+    }
+
+    /// The ZN ultimate-gain PID (N = 10, derivative on the measurement) on
+    /// the FOPDT with its true dead time, unit step: about 65 % overshoot
+    /// (65.8 % at dt = 10 us; 63-70 % over N = 5..1000 and either
+    /// derivative placement). NOTES quotes 50-65 % and the paper 57.8 %.
+    #[test]
+    fn zn_pid_overshoot_on_true_dead_time() {
+        use crate::controller::pid::Pid;
+        use crate::{Controller, Measurement, Reference};
+        let g = ultimate_gain(&Fopdt::<f64>::paper(), ZnRule::Pid).unwrap();
+        let mut pid = Pid::new(g.pid_config(1e-5, 1e6).unwrap()).unwrap();
+        let r = Reference::constant(1.0);
+        let (peak, late) = closed_loop(1e-5, 1.0, |y| pid.step(&r, &Measurement::speed(y)).u, 1.0);
+        assert!((peak - 1.658).abs() < 0.01, "overshoot {}", peak - 1.0);
+        assert!(late < 0.01, "not settled: {late}");
+    }
 }
