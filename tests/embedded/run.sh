@@ -42,15 +42,18 @@ for t in llvm-nm llvm-objdump; do
 done
 
 # --- build -----------------------------------------------------------------
-cargo build --release --target "$target" -p firmware
+profiles="release size"   # opt-level 3 and "s", see Cargo.toml
+for profile in $profiles; do
+    cargo build --profile "$profile" --target "$target" -p firmware
+done
 cargo build --release -p host
-firmware="$here/target/$target/release/firmware"
 host="$here/target/release/host"
+host_triple="$(rustc -vV | sed -n 's/^host: //p')"
 
 # Bit-for-bit agreement relies on both sides using the pure-Rust libm
 # through num-traits, not the platform's: num-traits' `std` feature must be
 # off on both targets.
-for t in "$target" "$(rustc -vV | sed -n 's/^host: //p')"; do
+for t in "$target" "$host_triple"; do
     pkg=host
     [ "$t" = "$target" ] && pkg=firmware
     feats="$(cargo tree -p "$pkg" --target "$t" -e features -i num-traits 2>/dev/null || true)"
@@ -63,51 +66,60 @@ for t in "$target" "$(rustc -vV | sed -n 's/^host: //p')"; do
     fi
 done
 
-# --- run -------------------------------------------------------------------
+"$host" >"$out/host.log"
+grep '^RESULT ' "$out/host.log" >"$out/host.results" || true
+cat "$out/host.log"
+
+# --- run and compare, footprint ----------------------------------------------
 # -icount shift=6: virtual time advances 64 ns per instruction, so the 25 MHz
 # SysTick (40 ns) ticks at least once per instruction and the firmware can
 # count instructions; the results do not depend on it.
-set +e
-timeout "$qemu_timeout" qemu-system-arm -M mps2-an386 -nographic \
-    -semihosting-config enable=on,target=native \
-    -icount shift=6,align=off,sleep=off \
-    -kernel "$firmware" </dev/null >"$out/firmware.log" 2>&1
-qemu_rc=$?
-set -e
-cat "$out/firmware.log"
-if [ "$qemu_rc" = 0 ] && grep -q '^DONE' "$out/firmware.log"; then
-    pass "firmware ran to completion under QEMU and exited 0"
-else
-    fail "firmware run: exit code $qemu_rc (124 = timed out after ${qemu_timeout}s)"
-fi
+for profile in $profiles; do
+    firmware="$here/target/$target/$profile/firmware"
+    log="$out/firmware-$profile.log"
+    echo "--- firmware, profile $profile"
+    set +e
+    timeout "$qemu_timeout" qemu-system-arm -M mps2-an386 -nographic \
+        -semihosting-config enable=on,target=native \
+        -icount shift=6,align=off,sleep=off \
+        -kernel "$firmware" </dev/null >"$log" 2>&1
+    qemu_rc=$?
+    set -e
+    cat "$log"
+    if [ "$qemu_rc" = 0 ] && grep -q '^DONE' "$log"; then
+        pass "[$profile] firmware ran to completion under QEMU and exited 0"
+    else
+        fail "[$profile] firmware run: exit code $qemu_rc (124 = timed out after ${qemu_timeout}s)"
+    fi
 
-"$host" >"$out/host.log"
-grep '^RESULT ' "$out/firmware.log" | tr -d '\r' >"$out/firmware.results" || true
-grep '^RESULT ' "$out/host.log" >"$out/host.results" || true
-n="$(wc -l <"$out/host.results")"
-if [ "$n" -gt 0 ] && diff -u "$out/host.results" "$out/firmware.results"; then
-    pass "all $n RESULT lines identical on Cortex-M4F (QEMU) and host"
-else
-    fail "RESULT lines differ between host (-) and firmware (+)"
-fi
+    grep '^RESULT ' "$log" | tr -d '\r' >"$out/firmware-$profile.results" || true
+    n="$(wc -l <"$out/host.results")"
+    if [ "$n" -gt 0 ] && diff -u "$out/host.results" "$out/firmware-$profile.results"; then
+        pass "[$profile] all $n RESULT lines identical on Cortex-M4F (QEMU) and host"
+    else
+        fail "[$profile] RESULT lines differ between host (-) and firmware (+)"
+    fi
 
-# --- footprint -------------------------------------------------------------
-if [ "$have_llvm" = yes ]; then
-    python3 "$here/footprint.py" "$llvm_bin" "$firmware" "$out/firmware.log" | tee "$out/footprint.md"
-    row="$(grep '^| PRRL2SMC ' "$out/footprint.md" || true)"
+    if [ "$have_llvm" != yes ]; then
+        echo "note: llvm-tools not available; footprint table skipped"
+        continue
+    fi
+    echo
+    echo "Footprint, profile $profile:"
+    echo
+    python3 "$here/footprint.py" "$llvm_bin" "$firmware" "$log" | tee "$out/footprint-$profile.md"
+    row="$(grep '^| PRRL2SMC ' "$out/footprint-$profile.md" || true)"
     if [ -n "$row" ]; then
         text="$(echo "$row" | awk -F'|' '{gsub(/ /, "", $4); print $4}')"
         state="$(echo "$row" | awk -F'|' '{gsub(/ /, "", $7); print $7}')"
-        if [ "$text" -le 4096 ]; then pass "PRRL2SMC step text ${text} B <= 4096 B"
-        else fail "PRRL2SMC step text ${text} B > 4096 B"; fi
-        if [ "$state" != n/a ] && [ "$state" -le 64 ]; then pass "PRRL2SMC state ${state} B <= 64 B"
-        else fail "PRRL2SMC state ${state} B, target <= 64 B"; fi
+        if [ "$text" -le 4096 ]; then pass "[$profile] PRRL2SMC step text ${text} B <= 4096 B"
+        else fail "[$profile] PRRL2SMC step text ${text} B > 4096 B"; fi
+        if [ "$state" != n/a ] && [ "$state" -le 64 ]; then pass "[$profile] PRRL2SMC state ${state} B <= 64 B"
+        else fail "[$profile] PRRL2SMC state ${state} B, target <= 64 B"; fi
     else
         echo "note: no PRRL2SMC case in this build; footprint targets not checked"
     fi
-else
-    echo "note: llvm-tools not available; footprint table skipped"
-fi
+done
 
 echo "embedded: $passed passed, $failed failed"
 [ "$failed" = 0 ]
