@@ -12,7 +12,7 @@ prints a Markdown table on stdout:
   reaches through direct calls (libm, compiler builtins), each counted once;
 - RAM: `size_of` the controller and of its state, printed by the firmware;
 - stack: painted high-water mark of one `step_of` call, over all steps;
-- instructions per step: mean over the closed loop, from SysTick under
+- instructions per step: mean, fewest and most over the closed loop, from SysTick under
   QEMU `-icount` (virtual time advances a fixed amount per instruction),
   calibrated with a loop of known instruction count. These are executed
   instructions, not cycles: QEMU models no pipeline, wait states or FPU
@@ -83,7 +83,7 @@ def main():
     empty = int(calib["empty_interval_ticks"]) / int(calib["intervals"])
 
     print("| controller (f32) | step text, B | step + callees, B | callees | "
-          "struct RAM, B | state RAM, B | stack of one step, B | instructions/step |")
+          "struct RAM, B | state RAM, B | stack of one step, B | instructions/step, mean (min-max) |")
     print("|---|---:|---:|---|---:|---:|---:|---:|")
     for name, kv in foots:
         root = int(kv["step_fn"], 16)
@@ -101,8 +101,12 @@ def main():
         state = "n/a" if state == "-1" else state
         steps = int(kv["steps"])
         if insn_per_tick:
-            insns = int(kv["step_ticks"]) / steps * insn_per_tick - empty * insn_per_tick
-            insns = f"{insns:.0f}"
+            def count(ticks):
+                return ticks * insn_per_tick - empty * insn_per_tick
+
+            mean = count(int(kv["step_ticks"]) / steps)
+            lo, hi = count(int(kv["min_ticks"])), count(int(kv["max_ticks"]))
+            insns = f"{mean:.0f} ({lo:.0f}-{hi:.0f})"
         else:
             insns = "n/a"
         print(f"| {name} | {own} | {total} | {callees} | {kv['struct_bytes']} | "

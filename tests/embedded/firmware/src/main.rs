@@ -47,6 +47,8 @@ fn ticks_between(start: u32, end: u32) -> u32 {
 struct Timed<C> {
     inner: C,
     ticks: u64,
+    min: u32,
+    max: u32,
 }
 
 impl<C: Controller<f32>> Controller<f32> for Timed<C> {
@@ -57,7 +59,10 @@ impl<C: Controller<f32>> Controller<f32> for Timed<C> {
         let t0 = SYST::get_current();
         let out = step_of(&mut self.inner, r, m);
         let t1 = SYST::get_current();
-        self.ticks += u64::from(ticks_between(t0, t1));
+        let dt = ticks_between(t0, t1);
+        self.ticks += u64::from(dt);
+        self.min = self.min.min(dt);
+        self.max = self.max.max(dt);
         out
     }
     fn reset(&mut self) {
@@ -153,6 +158,8 @@ impl Visit for Firmware {
         let mut timed = Timed {
             inner: ctrl,
             ticks: 0,
+            min: u32::MAX,
+            max: 0,
         };
         timed.inner.reset();
         let result = run(&mut timed);
@@ -181,13 +188,15 @@ impl Visit for Firmware {
             None => -1,
         };
         hprintln!(
-            "FOOT {} step_fn={:#010x} struct_bytes={} state_bytes={} stack_bytes={} step_ticks={} steps={}",
+            "FOOT {} step_fn={:#010x} struct_bytes={} state_bytes={} stack_bytes={} step_ticks={} min_ticks={} max_ticks={} steps={}",
             case.name,
             step_fn as usize & !1, // clear the Thumb bit: the symbol's address
             case.struct_bytes,
             state,
             probe.max_used,
             timed.ticks,
+            timed.min,
+            timed.max,
             STEPS
         );
     }
