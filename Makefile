@@ -6,14 +6,14 @@ SHELL := /bin/bash
 CARGO ?= cargo
 EMBEDDED_TARGET := thumbv7em-none-eabihf
 
-.PHONY: help test test-rust lint doc embedded-build
+.PHONY: help test test-rust lint doc embedded-build embedded-test
 
 help:
 	@echo "make demo   run the paper's comparison (writes out/paper)"
 	@echo "make test   run every test and check (CI runs this)"
 
 ## Everything CI checks, in order of increasing cost.
-test: lint test-rust doc embedded-build
+test: lint test-rust doc embedded-build embedded-test
 	@echo "make test: all checks passed"
 
 lint:
@@ -31,3 +31,8 @@ doc:
 embedded-build:
 	rustup target add $(EMBEDDED_TARGET) >/dev/null 2>&1 || true
 	$(CARGO) build -p smc-core --target $(EMBEDDED_TARGET) --release
+
+## The firmware on an emulated Cortex-M4F (QEMU mps2-an386), compared bit
+## for bit with the host; installs qemu-system-arm if missing.
+embedded-test:
+	bash tests/embedded/run.sh

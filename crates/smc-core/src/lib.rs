@@ -14,7 +14,13 @@ pub mod surface;
 pub mod switching;
 pub mod tuning;
 
-pub use controller::{Controller, Measurement, Output, Reference, Status};
+pub use controller::pid::{DerivativeOn, Pid, PidConfig};
+pub use controller::{
+    Controller, Eker2Smc, Measurement, Output, Prrl2Smc, Reference, SecondOrderConfig, Smc,
+    SmcConfig, Status, SuperTwisting, SuperTwistingConfig,
+};
+pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};
 pub use error::{Error, Result};
+pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT};
 pub use real::Real;

@@ -179,7 +179,10 @@ mod tests {
     #[test]
     fn faults_and_saturation() {
         let mut c = Smc::classic(config::<f64>(), 0.5, Sign).unwrap();
-        let o = c.step(&Reference::new(1.0, 200.0, 0.0), &Measurement::full(0.0, 0.0));
+        let o = c.step(
+            &Reference::new(1.0, 200.0, 0.0),
+            &Measurement::full(0.0, 0.0),
+        );
         assert_eq!(o.u, 12.0);
         assert!(o.status.contains(Status::SATURATED));
         let o = c.step(&Reference::constant(f64::NAN), &Measurement::full(0.0, 0.0));

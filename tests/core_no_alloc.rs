@@ -1,0 +1,94 @@
+//! A controller step never allocates: a counting global allocator wraps the
+//! system one in this test binary, and each controller is stepped through
+//! ordinary, saturated and faulted samples with the counter armed.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use smc_core::controller::second_order::SecondOrderConfig;
+use smc_core::controller::smc::SmcConfig;
+use smc_core::controller::super_twisting::SuperTwistingConfig;
+use smc_core::switching::{Sign, Tanh};
+use smc_core::{
+    Controller, Eker2Smc, Measurement, NominalModel, Prrl2Smc, Reference, Smc, SuperTwisting,
+};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator unchanged; only counts calls.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during<C: Controller<f64>>(c: &mut C) -> usize {
+    let samples = [
+        (Reference::constant(1.0), Measurement::full(0.0, 0.0)),
+        (Reference::new(1.0, 5.0, -3.0), Measurement::full(0.3, 20.0)),
+        (Reference::constant(1e6), Measurement::full(0.0, 0.0)),
+        (Reference::constant(f64::NAN), Measurement::full(0.0, 0.0)),
+        (Reference::constant(1.0), Measurement::speed(0.2)),
+        (
+            Reference::constant(1.0),
+            Measurement::full(f64::INFINITY, 0.0),
+        ),
+    ];
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for _ in 0..100 {
+        for (r, m) in &samples {
+            std::hint::black_box(c.step(r, m));
+        }
+    }
+    c.reset();
+    ALLOCS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn no_controller_step_allocates() {
+    let so = SecondOrderConfig::paper(10.0, 0.05, 0.5, 1e-4, 12.0);
+    let model = NominalModel::paper();
+    let mut prrl = Prrl2Smc::prrl(so, 20.0, 0.5, 50.0).unwrap();
+    let mut eker = Eker2Smc::eker(so, Sign).unwrap();
+    let mut eker_tanh = Eker2Smc::eker(so, Tanh::new(50.0).unwrap()).unwrap();
+    let mut smc = Smc::classic(
+        SmcConfig {
+            model,
+            lc: 50.0,
+            dt: 1e-4,
+            u_max: 12.0,
+        },
+        0.5,
+        Sign,
+    )
+    .unwrap();
+    let mut st = SuperTwisting::new(SuperTwistingConfig {
+        model,
+        lc: 50.0,
+        k1: 30.0,
+        k2: 100.0,
+        dt: 1e-4,
+        u_max: 12.0,
+    })
+    .unwrap();
+    assert_eq!(allocations_during(&mut prrl), 0, "PRRL 2-SMC");
+    assert_eq!(allocations_during(&mut eker), 0, "Eker 2-SMC (sign)");
+    assert_eq!(allocations_during(&mut eker_tanh), 0, "Eker 2-SMC (tanh)");
+    assert_eq!(allocations_during(&mut smc), 0, "first-order SMC");
+    assert_eq!(allocations_during(&mut st), 0, "super-twisting");
+    // the counter works: a Vec allocates
+    let before = ALLOCS.load(Ordering::SeqCst);
+    std::hint::black_box(vec![1u8; 16]);
+    assert!(ALLOCS.load(Ordering::SeqCst) > before);
+}

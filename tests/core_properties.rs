@@ -1,0 +1,144 @@
+//! Property tests of the controllers' safety contract over random valid
+//! gains, models and inputs (including NaN, +-inf, huge and subnormal
+//! values): `u` is finite and `|u| <= u_max` at every step, a fault never
+//! corrupts the state, and f32 agrees with f64.
+//!
+//! Case counts: `PROPTEST_CASES` overrides the default below.
+
+use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
+use smc_core::controller::second_order::SecondOrderConfig;
+use smc_core::controller::smc::SmcConfig;
+use smc_core::controller::super_twisting::SuperTwistingConfig;
+use smc_core::switching::{Sign, Tanh};
+use smc_core::{
+    Controller, Eker2Smc, Measurement, NominalModel, Prrl2Smc, Reference, Smc, Status,
+    SuperTwisting,
+};
+use smc_tests::{finite_input, input, prrl_law, sample, second_order_config};
+
+fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    ProptestConfig {
+        cases: cases.unwrap_or(2000),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "proptest-regressions/core_properties.txt",
+        ))),
+        ..ProptestConfig::default()
+    }
+}
+
+/// A sample with at least one non-finite entry.
+fn bad_sample() -> impl Strategy<Value = [f64; 5]> {
+    (
+        sample(finite_input()),
+        0usize..5,
+        prop_oneof![Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)],
+    )
+        .prop_map(|(mut x, i, v)| {
+            x[i] = v;
+            x
+        })
+}
+
+fn drive<C: Controller<f64>>(c: &mut C, samples: &[[f64; 5]]) -> Result<(), TestCaseError> {
+    let u_max = c.u_max();
+    for x in samples {
+        let r = Reference::new(x[0], x[1], x[2]);
+        let m = Measurement::full(x[3], x[4]);
+        let o = c.step(&r, &m);
+        prop_assert!(o.u.is_finite(), "u = {} for {:?}", o.u, x);
+        prop_assert!(o.u.abs() <= u_max, "|u| = {} > {u_max}", o.u.abs());
+        if x.iter().any(|v| !v.is_finite()) {
+            prop_assert!(o.status.contains(Status::FAULT));
+        }
+        for v in [o.u_eq, o.u_sw, o.s, o.s_dot, o.e, o.e_dot] {
+            prop_assert!(!v.is_nan(), "NaN in breakdown {o:?}");
+        }
+    }
+    // recovery: a finite sample after anything is a normal step
+    let o = c.step(&Reference::constant(1.0), &Measurement::full(0.5, 0.0));
+    prop_assert!(!o.status.contains(Status::FAULT), "no recovery: {o:?}");
+    prop_assert!(o.u.is_finite() && o.u.abs() <= u_max);
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn prrl_output_is_bounded(cfg in second_order_config(), (k, alpha, omega) in prrl_law(),
+                              samples in prop::collection::vec(sample(input()), 1..40)) {
+        let mut c = Prrl2Smc::prrl(cfg, k, alpha, omega).unwrap();
+        drive(&mut c, &samples)?;
+    }
+
+    #[test]
+    fn eker_output_is_bounded(cfg in second_order_config(), omega in 0.1f64..100.0,
+                              samples in prop::collection::vec(sample(input()), 1..40)) {
+        drive(&mut Eker2Smc::eker(cfg, Sign).unwrap(), &samples)?;
+        drive(&mut Eker2Smc::eker(cfg, Tanh::new(omega).unwrap()).unwrap(), &samples)?;
+    }
+
+    #[test]
+    fn smc_and_super_twisting_are_bounded(cfg in second_order_config(), lc in 1.0f64..500.0,
+                              k_sw in 0.01f64..10.0, k1 in 0.1f64..100.0, k2 in 0.1f64..1000.0,
+                              samples in prop::collection::vec(sample(input()), 1..40)) {
+        let smc = SmcConfig { model: cfg.model, lc, dt: cfg.dt, u_max: cfg.u_max };
+        drive(&mut Smc::classic(smc, k_sw, Sign).unwrap(), &samples)?;
+        let st = SuperTwistingConfig { model: cfg.model, lc, k1, k2, dt: cfg.dt, u_max: cfg.u_max };
+        drive(&mut SuperTwisting::new(st).unwrap(), &samples)?;
+    }
+
+    /// A fault leaves the controller exactly as it was: the step after it
+    /// equals the step of a twin that never saw the bad sample.
+    #[test]
+    fn faults_do_not_corrupt_state(cfg in second_order_config(), (k, alpha, omega) in prrl_law(),
+                                   before in prop::collection::vec(sample(finite_input()), 1..10),
+                                   bad in bad_sample(), after in sample(finite_input())) {
+        let mut a = Prrl2Smc::prrl(cfg, k, alpha, omega).unwrap();
+        let mut b = a;
+        let step = |c: &mut Prrl2Smc<f64>, x: &[f64; 5]| {
+            c.step(&Reference::new(x[0], x[1], x[2]), &Measurement::full(x[3], x[4]))
+        };
+        for x in &before {
+            step(&mut a, x);
+            step(&mut b, x);
+        }
+        let o = step(&mut a, &bad);
+        prop_assert!(o.status.contains(Status::FAULT));
+        prop_assert_eq!(step(&mut a, &after), step(&mut b, &after));
+    }
+
+    /// f32 agrees with f64 on the first steps from the same inputs. The
+    /// stated tolerance: 1e-4 relative to the magnitude of the terms that
+    /// are summed (the equivalent control cancels large terms, so the
+    /// rounding error scales with them, not with `u`), plus the f32
+    /// rounding of `s'` amplified by the `tanh` slope `ks / omega`.
+    #[test]
+    fn f32_agrees_with_f64(cfg in second_order_config(), (k, alpha, omega) in prrl_law(),
+                           samples in prop::collection::vec(sample(finite_input()), 1..4)) {
+        let c32 = SecondOrderConfig::<f32> {
+            model: NominalModel { an: cfg.model.an as f32, bn: cfg.model.bn as f32, cn: cfg.model.cn as f32 },
+            kp: cfg.kp as f32, ki: cfg.ki as f32, kd: cfg.kd as f32, beta: cfg.beta as f32,
+            lambda1: cfg.lambda1 as f32, ks: cfg.ks as f32, dt: cfg.dt as f32, u_max: cfg.u_max as f32,
+            bumpless: cfg.bumpless, form: cfg.form,
+        };
+        let mut a = Prrl2Smc::prrl(cfg, k, alpha, omega).unwrap();
+        let mut b = Prrl2Smc::prrl(c32, k as f32, alpha as f32, omega as f32).unwrap();
+        for x in &samples {
+            let x32 = x.map(|v| v as f32);
+            let o64 = a.step(&Reference::new(x[0], x[1], x[2]), &Measurement::full(x[3], x[4]));
+            let o32 = b.step(&Reference::new(x32[0], x32[1], x32[2]), &Measurement::full(x32[3], x32[4]));
+            let scale = 1.0 + o64.u_eq.abs() + o64.u_sw.abs() + cfg.lambda1 * o64.s.abs()
+                + (cfg.kp * o64.e_dot.abs() + cfg.kd * (cfg.model.an * x[4].abs() + cfg.model.bn * x[3].abs()))
+                    / (cfg.kd * cfg.model.cn)
+                + cfg.ks * (1.0 + o64.s_dot.abs() / omega);
+            let tol = 1e-4 * scale;
+            prop_assert!((f64::from(o32.u) - o64.u).abs() <= tol,
+                "u32 = {} u64 = {} tol = {tol}", o32.u, o64.u);
+        }
+    }
+}

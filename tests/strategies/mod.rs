@@ -1,0 +1,97 @@
+//! Named, bounded proptest strategies shared by the integration tests, and
+//! the small helpers they need (a reference closed loop on the nominal
+//! model). Ranges are chosen to cover every physically sensible design of
+//! a small DC drive, not just the paper's.
+
+use proptest::prelude::*;
+use smc_core::controller::second_order::{EquivalentForm, SecondOrderConfig};
+use smc_core::{Fopdt, NominalModel};
+
+/// A nominal model from an FOPDT with gain 0.2-5 krpm/V, dead time 2-50 ms
+/// and time constant 20 ms - 1 s.
+pub fn model() -> impl Strategy<Value = NominalModel<f64>> {
+    (0.2f64..5.0, 0.002f64..0.05, 0.02f64..1.0).prop_map(|(k, td, t)| {
+        NominalModel::from_fopdt(&Fopdt { k, td, t }).expect("strategy yields valid FOPDT")
+    })
+}
+
+/// Valid second-order SMC parameters on a random model.
+pub fn second_order_config() -> impl Strategy<Value = SecondOrderConfig<f64>> {
+    (
+        model(),
+        (0.0f64..100.0, 0.0f64..50.0, 0.05f64..5.0, 0.1f64..100.0),
+        (0.0f64..1.0, 0.0f64..5.0),
+        (1e-5f64..1e-2, 0.1f64..100.0),
+        any::<bool>(),
+        prop_oneof![
+            Just(EquivalentForm::Derived),
+            Just(EquivalentForm::PrintedE12)
+        ],
+    )
+        .prop_map(
+            |(model, (kp, ki, kd, beta), (lambda1, ks), (dt, u_max), bumpless, form)| {
+                SecondOrderConfig {
+                    model,
+                    kp,
+                    ki,
+                    kd,
+                    beta,
+                    lambda1,
+                    ks,
+                    dt,
+                    u_max,
+                    bumpless,
+                    form,
+                }
+            },
+        )
+}
+
+/// Power-rate law parameters `(k, alpha)` and `tanh` width `omega`.
+pub fn prrl_law() -> impl Strategy<Value = (f64, f64, f64)> {
+    (0.1f64..100.0, 0.05f64..0.95, 0.1f64..100.0)
+}
+
+/// A scalar input: mostly ordinary values, sometimes huge, subnormal or
+/// non-finite.
+pub fn input() -> impl Strategy<Value = f64> + Clone {
+    prop_oneof![
+        8 => -5.0f64..5.0,
+        2 => -1e4f64..1e4,
+        1 => prop_oneof![
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            Just(1e300),
+            Just(-1e300),
+            Just(f64::MIN_POSITIVE / 4.0),
+            Just(0.0),
+        ],
+    ]
+}
+
+/// A finite, moderate input.
+pub fn finite_input() -> impl Strategy<Value = f64> + Clone {
+    -5.0f64..5.0
+}
+
+/// One sample of (r, r', r'', y, y').
+pub fn sample(x: impl Strategy<Value = f64> + Clone) -> impl Strategy<Value = [f64; 5]> {
+    [x.clone(), x.clone(), x.clone(), x.clone(), x]
+}
+
+/// The nominal model `y'' = -An y' - Bn y + Cn u` integrated by classical
+/// RK4 over `h` with `u` held: the reference plant of the core's tests
+/// (the plant crate has the full-featured one; this one keeps the core's
+/// tests free of it).
+pub fn rk4_nominal(m: &NominalModel<f64>, y: f64, y_dot: f64, u: f64, h: f64) -> (f64, f64) {
+    let f = |y: f64, v: f64| (v, m.accel(y, v, u, 0.0));
+    let (k1y, k1v) = f(y, y_dot);
+    let (k2y, k2v) = f(y + 0.5 * h * k1y, y_dot + 0.5 * h * k1v);
+    let (k3y, k3v) = f(y + 0.5 * h * k2y, y_dot + 0.5 * h * k2v);
+    let (k4y, k4v) = f(y + h * k3y, y_dot + h * k3v);
+    (
+        y + h / 6.0 * (k1y + 2.0 * k2y + 2.0 * k3y + k4y),
+        y_dot + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+    )
+}
