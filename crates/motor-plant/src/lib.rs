@@ -2,12 +2,18 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod disturbance;
 pub mod error;
 pub mod identification;
 pub mod plant;
+pub mod reference;
 pub mod rk4;
 pub mod rng;
+pub mod sensor;
+pub mod sim;
+pub mod uncertainty;
 
 pub use error::ParamError;
 pub use identification::{IdentError, Identified, identify_step};
 pub use plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant, PlantOutput};
+pub use sim::{ModelSpec, PlantSpec, Run, Sample, Scenario, SimError, simulate, simulate_plant};

@@ -1,0 +1,233 @@
+//! Speed sensor: encoder quantisation, additive noise and a delay of whole
+//! controller samples. Speeds in rpm.
+//!
+//! Processing order at each controller sample `k` (period `dt`):
+//!
+//! 1. Speed. Without an encoder, the true speed. With an encoder of `cpr`
+//!    counts per revolution the speed is what firmware computes by counting
+//!    edges over the last controller period:
+//!    `y = (N_k - N_{k-1}) / cpr / dt * 60` rpm, with
+//!    `N_k = floor(angle_k * cpr)` the count at sample `k`. It is the mean
+//!    speed over the period (lagging by `dt/2`), quantised to
+//!    `60 / (cpr dt)` rpm.
+//! 2. Noise. Independent Gaussian noise of RMS `noise_rms` (rpm) on `y`
+//!    and `y_dot_noise_rms` (rpm/s) on `y'` (the true `y'`, as an
+//!    accelerometer or observer would give), from one generator seeded
+//!    with `seed`.
+//! 3. Delay. The controller receives the values of sample
+//!    `k - delay_samples` (the plant's initial output before the start).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ParamError, check};
+use crate::rng::Rng;
+
+/// Sensor configuration, plain data.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SensorSpec {
+    /// RMS of the Gaussian noise on the speed, rpm (0: none).
+    pub noise_rms: f64,
+    /// RMS of the Gaussian noise on `y'`, rpm/s (0: none).
+    pub y_dot_noise_rms: f64,
+    /// Seed of the noise generator.
+    pub seed: u64,
+    /// Encoder counts per revolution of the output shaft; `None`: the
+    /// speed is measured directly.
+    pub encoder_cpr: Option<u32>,
+    /// Measurement delay, whole controller samples.
+    pub delay_samples: u32,
+}
+
+impl Default for SensorSpec {
+    /// An ideal sensor: no noise, no encoder, no delay.
+    fn default() -> Self {
+        Self {
+            noise_rms: 0.0,
+            y_dot_noise_rms: 0.0,
+            seed: 0,
+            encoder_cpr: None,
+            delay_samples: 0,
+        }
+    }
+}
+
+impl SensorSpec {
+    /// Checks the configuration (noise RMS non-negative and finite, a
+    /// given `encoder_cpr` non-zero, delay at most 1e6 samples).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check::non_negative("sensor.noise_rms", self.noise_rms)?;
+        check::non_negative("sensor.y_dot_noise_rms", self.y_dot_noise_rms)?;
+        if self.encoder_cpr == Some(0) {
+            return Err(ParamError::NotPositive("sensor.encoder_cpr"));
+        }
+        if self.delay_samples > 1_000_000 {
+            return Err(ParamError::OutOfRange {
+                name: "sensor.delay_samples",
+                range: "[0, 1e6]",
+            });
+        }
+        Ok(())
+    }
+
+    /// True when the sensor is ideal.
+    pub fn is_ideal(&self) -> bool {
+        self.noise_rms == 0.0
+            && self.y_dot_noise_rms == 0.0
+            && self.encoder_cpr.is_none()
+            && self.delay_samples == 0
+    }
+}
+
+/// Runtime sensor. Built once per run (one allocation for the delay line);
+/// [`Sensor::measure`] allocates nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensor {
+    spec: SensorSpec,
+    dt: f64,
+    rng: Rng,
+    last_count: i64,
+    /// Delay line of `(y, y')`, length `delay_samples + 1`.
+    line: Vec<(f64, f64)>,
+    head: usize,
+}
+
+impl Sensor {
+    /// A sensor sampled every `dt` (s), for a plant whose output starts at
+    /// speed `y0` (rpm), derivative `y_dot0` (rpm/s) and angle `angle0`
+    /// (revolutions).
+    pub fn new(
+        spec: &SensorSpec,
+        dt: f64,
+        y0: f64,
+        y_dot0: f64,
+        angle0: f64,
+    ) -> Result<Self, ParamError> {
+        spec.validate()?;
+        let dt = check::positive("dt", dt)?;
+        let len = spec.delay_samples as usize + 1;
+        let last_count = match spec.encoder_cpr {
+            Some(cpr) => (angle0 * f64::from(cpr)).floor() as i64,
+            None => 0,
+        };
+        Ok(Self {
+            spec: *spec,
+            dt,
+            rng: Rng::new(spec.seed),
+            last_count,
+            line: vec![(y0, y_dot0); len],
+            head: 0,
+        })
+    }
+
+    /// The measurement `(y rpm, y' rpm/s)` at one controller sample, from
+    /// the true speed `y` (rpm), its derivative `y_dot` (rpm/s) and the
+    /// output shaft angle `angle` (revolutions, used by the encoder).
+    #[inline]
+    pub fn measure(&mut self, y: f64, y_dot: f64, angle: f64) -> (f64, f64) {
+        let mut ym = match self.spec.encoder_cpr {
+            Some(cpr) => {
+                let cpr = f64::from(cpr);
+                let count = (angle * cpr).floor() as i64;
+                let edges = count - self.last_count;
+                self.last_count = count;
+                edges as f64 / cpr / self.dt * 60.0
+            }
+            None => y,
+        };
+        let mut ydm = y_dot;
+        if self.spec.noise_rms > 0.0 {
+            ym += self.spec.noise_rms * self.rng.gaussian();
+        }
+        if self.spec.y_dot_noise_rms > 0.0 {
+            ydm += self.spec.y_dot_noise_rms * self.rng.gaussian();
+        }
+        let len = self.line.len();
+        if len == 1 {
+            return (ym, ydm);
+        }
+        // Write the newest value, advance, and read the oldest one: with
+        // `len = delay + 1` slots it was written `delay` samples ago.
+        self.line[self.head] = (ym, ydm);
+        self.head = (self.head + 1) % len;
+        self.line[self.head]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn delay_by_whole_samples() {
+        let spec = SensorSpec {
+            delay_samples: 3,
+            ..SensorSpec::default()
+        };
+        let mut s = Sensor::new(&spec, 1e-3, -1.0, 0.0, 0.0).expect("valid");
+        let got: Vec<f64> = (0..8).map(|k| s.measure(k as f64, 0.0, 0.0).0).collect();
+        assert_eq!(got, vec![-1.0, -1.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0]);
+    }
+
+    #[test]
+    fn encoder_counts_edges_per_period() {
+        // 1000 rpm = 16.667 rev/s; 1024 cpr; dt = 1 ms: 17.07 counts per
+        // period, so the measured speed alternates between 17 and 18
+        // counts (996.1 and 1054.7 rpm) and averages 1000 rpm.
+        let spec = SensorSpec {
+            encoder_cpr: Some(1024),
+            ..SensorSpec::default()
+        };
+        let dt = 1e-3;
+        let mut s = Sensor::new(&spec, dt, 0.0, 0.0, 0.0).expect("valid");
+        let rev_s = 1000.0 / 60.0;
+        let n = 3000;
+        let mut sum = 0.0;
+        for k in 1..=n {
+            let (y, _) = s.measure(1000.0, 0.0, rev_s * k as f64 * dt);
+            let counts = y * 1024.0 * dt / 60.0;
+            assert!(
+                (counts - counts.round()).abs() < 1e-9 && (17.0..=18.0).contains(&counts.round())
+            );
+            sum += y;
+        }
+        assert!((sum / n as f64 - 1000.0).abs() < 0.1);
+    }
+
+    #[test]
+    fn noise_reproducible() {
+        let spec = SensorSpec {
+            noise_rms: 2.0,
+            seed: 9,
+            ..SensorSpec::default()
+        };
+        let run = |spec: &SensorSpec| {
+            let mut s = Sensor::new(spec, 1e-3, 0.0, 0.0, 0.0).expect("valid");
+            (0..100)
+                .map(|_| s.measure(5.0, 0.0, 0.0).0.to_bits())
+                .collect::<Vec<u64>>()
+        };
+        assert_eq!(run(&spec), run(&spec));
+        assert_ne!(run(&spec), run(&SensorSpec { seed: 10, ..spec }));
+    }
+
+    #[test]
+    fn validation() {
+        let bad = SensorSpec {
+            encoder_cpr: Some(0),
+            ..SensorSpec::default()
+        };
+        assert_eq!(
+            bad.validate(),
+            Err(ParamError::NotPositive("sensor.encoder_cpr"))
+        );
+        let bad = SensorSpec {
+            noise_rms: f64::NAN,
+            ..SensorSpec::default()
+        };
+        assert_eq!(
+            bad.validate(),
+            Err(ParamError::NonFinite("sensor.noise_rms"))
+        );
+    }
+}

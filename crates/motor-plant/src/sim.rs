@@ -1,0 +1,609 @@
+//! Closed-loop simulation of a controller and a plant.
+//!
+//! A [`Scenario`] is plain data (serde), so it can be built in code, read
+//! from a JSON file or sent from Python. [`simulate`] runs it with any
+//! [`smc_core::Controller`]:
+//!
+//! * the controller runs every `dt` seconds; its command is held (zero-order
+//!   hold) and clamped to the actuator limit;
+//! * the plant is integrated over each sample by `substeps` RK4 substeps of
+//!   `h = dt / substeps`, with the disturbance sampled at the start, middle
+//!   and end of each substep;
+//! * at every sample `k` (time `t_k = k dt`, `k = 0 .. n-1`,
+//!   `n = round(duration / dt)`) the reference, the true and measured
+//!   output, the whole controller breakdown, the plant state and the
+//!   disturbance are recorded into a [`Run`], whose buffers are allocated
+//!   once with exact capacity before the loop (nothing is allocated per
+//!   step).
+//!
+//! # Units
+//!
+//! Speeds in the scenario and in the [`Run`] are in rpm (references,
+//! true and measured speed), derivatives in rpm/s and rpm/s^2; the
+//! controller works in model units (krpm, V, s) and the conversion uses
+//! [`smc_core::RPM_PER_UNIT`]. The recorded controller breakdown (`e`, `e'`,
+//! `s`, `s'`) stays in the controller's units. The plant states are in the
+//! plant's own units (see [`crate::plant`]).
+//!
+//! # Order of events within sample `k`
+//!
+//! 1. `r(t_k)`; true output `y(t_k)`, `y'(t_k)` (with the command of the
+//!    previous sample acting); measurement through the sensor model.
+//! 2. Controller step; command clamped to `actuator_limit`.
+//! 3. Everything recorded.
+//! 4. Plant integrated from `t_k` to `t_{k+1}` with that command held.
+
+use core::fmt;
+
+use serde::{Deserialize, Serialize};
+use smc_core::{Controller, Fopdt, Measurement, NominalModel, RPM_PER_UNIT, Reference};
+
+use crate::disturbance::{Disturbance, DisturbanceSpec};
+use crate::error::{ParamError, check};
+use crate::plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant};
+use crate::reference::ReferenceSpec;
+use crate::sensor::{Sensor, SensorSpec};
+use crate::uncertainty::UncertaintySpec;
+
+/// The nominal model of a [`PlantSpec::Nominal`] plant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ModelSpec {
+    /// [`NominalModel::paper`]: computed from `(k, Td, T) = (0.822, 0.009,
+    /// 0.1418)`, `An = 118.1633`.
+    #[default]
+    Paper,
+    /// [`NominalModel::paper_printed`]: the paper's printed coefficients,
+    /// `An = 118.1663` (NOTES E9).
+    PaperPrinted,
+    /// [`NominalModel::from_fopdt`] of `k` (krpm/V), `td` (s), `t` (s).
+    FromFopdt {
+        /// Gain, krpm/V.
+        k: f64,
+        /// Dead time (replaced by a lag), s.
+        td: f64,
+        /// Time constant, s.
+        t: f64,
+    },
+    /// Explicit coefficients.
+    Coefficients {
+        /// `An`, 1/s.
+        an: f64,
+        /// `Bn`, 1/s^2.
+        bn: f64,
+        /// `Cn`, krpm/(V s^2).
+        cn: f64,
+    },
+}
+
+impl ModelSpec {
+    /// The model, validated.
+    pub fn model(&self) -> Result<NominalModel<f64>, smc_core::Error> {
+        match *self {
+            ModelSpec::Paper => Ok(NominalModel::paper()),
+            ModelSpec::PaperPrinted => Ok(NominalModel::paper_printed()),
+            ModelSpec::FromFopdt { k, td, t } => NominalModel::from_fopdt(&Fopdt { k, td, t }),
+            ModelSpec::Coefficients { an, bn, cn } => NominalModel::new(an, bn, cn),
+        }
+    }
+}
+
+/// Which plant a scenario simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum PlantSpec {
+    /// The nominal second-order model (with the scenario's uncertainty).
+    Nominal {
+        /// Its coefficients.
+        #[serde(default)]
+        model: ModelSpec,
+    },
+    /// FOPDT with its true transport delay.
+    Fopdt {
+        /// Gain, krpm/V.
+        k: f64,
+        /// Dead time, s.
+        td: f64,
+        /// Time constant, s.
+        t: f64,
+    },
+    /// The two-inertia drive.
+    Drive {
+        /// Its parameters (SI).
+        #[serde(default)]
+        params: DriveParams,
+    },
+}
+
+impl Default for PlantSpec {
+    fn default() -> Self {
+        PlantSpec::Nominal {
+            model: ModelSpec::Paper,
+        }
+    }
+}
+
+/// A closed-loop simulation, plain data. Missing fields of a JSON scenario
+/// take the values of [`Scenario::default`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Scenario {
+    /// The plant.
+    pub plant: PlantSpec,
+    /// Deviations of the true plant from the nominal model (nominal plant
+    /// only).
+    pub uncertainty: UncertaintySpec,
+    /// Disturbance components, summed (unit: the plant's disturbance
+    /// input, see [`crate::disturbance`]).
+    pub disturbances: Vec<DisturbanceSpec>,
+    /// Speed sensor.
+    pub sensor: SensorSpec,
+    /// Speed reference (rpm).
+    pub reference: ReferenceSpec,
+    /// Controller sample period, s; must equal the controller's `dt()`.
+    pub dt: f64,
+    /// RK4 substeps of the plant per controller sample, at least 1.
+    pub substeps: u32,
+    /// Simulated time, s; `round(duration / dt)` samples are recorded.
+    pub duration: f64,
+    /// Actuator voltage limit, V: the applied voltage is clamped to
+    /// `[-limit, limit]`; `None`: no limit beyond the controller's own.
+    pub actuator_limit: Option<f64>,
+    /// Whether the controller is given `y'` (measured) or only `y`.
+    pub measure_y_dot: bool,
+}
+
+impl Default for Scenario {
+    /// The paper's test: nominal model, speed step 0 -> 1000 rpm, 10 kHz
+    /// control with one substep, 0.5 s, 12 V limit, `y'` measured, ideal
+    /// sensor, no disturbance.
+    fn default() -> Self {
+        Self {
+            plant: PlantSpec::default(),
+            uncertainty: UncertaintySpec::None,
+            disturbances: Vec::new(),
+            sensor: SensorSpec::default(),
+            reference: ReferenceSpec::default(),
+            dt: 1e-4,
+            substeps: 1,
+            duration: 0.5,
+            actuator_limit: Some(12.0),
+            measure_y_dot: true,
+        }
+    }
+}
+
+/// Largest number of samples of one run.
+pub const MAX_SAMPLES: usize = 100_000_000;
+
+impl Scenario {
+    /// The number of recorded samples, `round(duration / dt)`.
+    pub fn samples(&self) -> usize {
+        (self.duration / self.dt).round() as usize
+    }
+
+    /// Checks every field; the error names the first offending parameter.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let dt = check::positive("dt", self.dt)?;
+        let duration = check::positive("duration", self.duration)?;
+        if self.substeps == 0 {
+            return Err(ParamError::NotPositive("substeps").into());
+        }
+        let n = (duration / dt).round();
+        if !(1.0..=MAX_SAMPLES as f64).contains(&n) {
+            return Err(ParamError::OutOfRange {
+                name: "duration",
+                range: "[dt, 1e8 dt]",
+            }
+            .into());
+        }
+        if let Some(limit) = self.actuator_limit {
+            check::positive("actuator_limit", limit)?;
+        }
+        self.reference.validate()?;
+        self.sensor.validate()?;
+        for d in &self.disturbances {
+            d.validate()?;
+        }
+        let dev = self.uncertainty.resolve()?;
+        match &self.plant {
+            PlantSpec::Nominal { model } => {
+                NominalPlant::with_deviations(&model.model()?, &dev)?;
+            }
+            PlantSpec::Fopdt { k, td, t } => {
+                if !self.uncertainty.is_none() {
+                    return Err(not_nominal().into());
+                }
+                FopdtPlant::new(
+                    &Fopdt {
+                        k: *k,
+                        td: *td,
+                        t: *t,
+                    },
+                    dt / f64::from(self.substeps),
+                )?;
+            }
+            PlantSpec::Drive { params } => {
+                if !self.uncertainty.is_none() {
+                    return Err(not_nominal().into());
+                }
+                params.validate()?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn not_nominal() -> ParamError {
+    ParamError::Inconsistent {
+        name: "uncertainty",
+        why: "deviations dA, dB, dC apply to the nominal plant only",
+    }
+}
+
+/// Why a simulation could not run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A scenario parameter is invalid (the error names it).
+    Param(ParamError),
+    /// The nominal model of the scenario is invalid.
+    Model(smc_core::Error),
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::Param(e) => write!(f, "invalid scenario: {e}"),
+            SimError::Model(e) => write!(f, "invalid plant model: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SimError::Param(e) => Some(e),
+            SimError::Model(e) => Some(e),
+        }
+    }
+}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        SimError::Param(e)
+    }
+}
+
+impl From<smc_core::Error> for SimError {
+    fn from(e: smc_core::Error) -> Self {
+        SimError::Model(e)
+    }
+}
+
+/// Everything recorded by a simulation, one entry per controller sample
+/// `k` (time `t[k] = k dt`) in every `Vec`, except `states` (row-major,
+/// `n_states` entries per sample).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Run {
+    /// Controller sample period, s.
+    pub dt: f64,
+    /// RK4 substeps per sample.
+    pub substeps: u32,
+    /// Whether `y'` was given to the controller.
+    pub measure_y_dot: bool,
+    /// Names of the plant states (with units), `n_states` of them.
+    pub state_names: Vec<String>,
+    /// Number of plant states.
+    pub n_states: usize,
+    /// Time `t_k`, s.
+    pub t: Vec<f64>,
+    /// Reference `r`, rpm.
+    pub r: Vec<f64>,
+    /// Reference derivative `r'`, rpm/s.
+    pub r_dot: Vec<f64>,
+    /// Reference second derivative `r''`, rpm/s^2.
+    pub r_ddot: Vec<f64>,
+    /// True output speed `y`, rpm.
+    pub y_true: Vec<f64>,
+    /// True `y'`, rpm/s.
+    pub y_dot_true: Vec<f64>,
+    /// Measured speed (after encoder, noise, delay), rpm.
+    pub y_meas: Vec<f64>,
+    /// Measured `y'`, rpm/s (given to the controller only when
+    /// `measure_y_dot`).
+    pub y_dot_meas: Vec<f64>,
+    /// Controller command `u`, V (already within the controller's `u_max`).
+    pub u: Vec<f64>,
+    /// Voltage applied to the plant (`u` clamped to the actuator limit), V.
+    pub u_applied: Vec<f64>,
+    /// Equivalent-control part `u_eq`, V (controller breakdown).
+    pub u_eq: Vec<f64>,
+    /// Switching part `u_sw`, V (controller breakdown).
+    pub u_sw: Vec<f64>,
+    /// Sliding variable `s`, controller units (built from krpm errors).
+    pub s: Vec<f64>,
+    /// `s'`, controller units per second.
+    pub s_dot: Vec<f64>,
+    /// Tracking error `e = r - ym` as the controller saw it, krpm.
+    pub e: Vec<f64>,
+    /// `e'`, krpm/s.
+    pub e_dot: Vec<f64>,
+    /// Controller status flags ([`smc_core::Status`] bits).
+    pub status: Vec<u8>,
+    /// Disturbance `d(t_k)`, the plant's disturbance unit.
+    pub d: Vec<f64>,
+    /// Plant states at `t_k`, row-major, plant units.
+    pub states: Vec<f64>,
+    /// Set when the plant state became non-finite: the time (s) of the
+    /// first non-finite sample; the buffers end before it.
+    pub diverged_at: Option<f64>,
+}
+
+impl Run {
+    /// A run with every buffer allocated for exactly `n` samples of a
+    /// plant with `names.len()` states.
+    fn with_capacity(n: usize, names: &[&str], dt: f64, substeps: u32, y_dot: bool) -> Self {
+        let v = || Vec::with_capacity(n);
+        Self {
+            dt,
+            substeps,
+            measure_y_dot: y_dot,
+            state_names: names.iter().map(|s| (*s).to_owned()).collect(),
+            n_states: names.len(),
+            t: v(),
+            r: v(),
+            r_dot: v(),
+            r_ddot: v(),
+            y_true: v(),
+            y_dot_true: v(),
+            y_meas: v(),
+            y_dot_meas: v(),
+            u: v(),
+            u_applied: v(),
+            u_eq: v(),
+            u_sw: v(),
+            s: v(),
+            s_dot: v(),
+            e: v(),
+            e_dot: v(),
+            status: Vec::with_capacity(n),
+            d: v(),
+            states: Vec::with_capacity(n * names.len()),
+            diverged_at: None,
+        }
+    }
+
+    /// Number of recorded samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// The plant state at sample `k`, plant units.
+    pub fn state(&self, k: usize) -> Option<&[f64]> {
+        self.states.get(k * self.n_states..(k + 1) * self.n_states)
+    }
+
+    /// Sample `k` as one row, for logging.
+    pub fn sample(&self, k: usize) -> Option<Sample<'_>> {
+        Some(Sample {
+            t: *self.t.get(k)?,
+            r: self.r[k],
+            r_dot: self.r_dot[k],
+            r_ddot: self.r_ddot[k],
+            y_true: self.y_true[k],
+            y_dot_true: self.y_dot_true[k],
+            y_meas: self.y_meas[k],
+            y_dot_meas: self.y_dot_meas[k],
+            u: self.u[k],
+            u_applied: self.u_applied[k],
+            u_eq: self.u_eq[k],
+            u_sw: self.u_sw[k],
+            s: self.s[k],
+            s_dot: self.s_dot[k],
+            e: self.e[k],
+            e_dot: self.e_dot[k],
+            status: self.status[k],
+            d: self.d[k],
+            states: self.state(k)?,
+        })
+    }
+}
+
+/// One sample of a closed loop, the row of a [`Run`]; same units as the
+/// [`Run`] fields of the same name.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample<'a> {
+    /// Time, s.
+    pub t: f64,
+    /// Reference, rpm.
+    pub r: f64,
+    /// `r'`, rpm/s.
+    pub r_dot: f64,
+    /// `r''`, rpm/s^2.
+    pub r_ddot: f64,
+    /// True speed, rpm.
+    pub y_true: f64,
+    /// True `y'`, rpm/s.
+    pub y_dot_true: f64,
+    /// Measured speed, rpm.
+    pub y_meas: f64,
+    /// Measured `y'`, rpm/s.
+    pub y_dot_meas: f64,
+    /// Command, V.
+    pub u: f64,
+    /// Applied voltage, V.
+    pub u_applied: f64,
+    /// `u_eq`, V.
+    pub u_eq: f64,
+    /// `u_sw`, V.
+    pub u_sw: f64,
+    /// `s`, controller units.
+    pub s: f64,
+    /// `s'`, controller units per second.
+    pub s_dot: f64,
+    /// `e`, krpm.
+    pub e: f64,
+    /// `e'`, krpm/s.
+    pub e_dot: f64,
+    /// Status bits.
+    pub status: u8,
+    /// Disturbance, plant unit.
+    pub d: f64,
+    /// Plant states, plant units.
+    pub states: &'a [f64],
+}
+
+/// Runs `scenario` in closed loop with `controller` (reset first). The
+/// controller's sample period must equal `scenario.dt`.
+pub fn simulate<C: Controller<f64>>(
+    scenario: &Scenario,
+    controller: &mut C,
+) -> Result<Run, SimError> {
+    scenario.validate()?;
+    let h = scenario.dt / f64::from(scenario.substeps);
+    match &scenario.plant {
+        PlantSpec::Nominal { model } => {
+            let dev = scenario.uncertainty.resolve()?;
+            let plant = NominalPlant::with_deviations(&model.model()?, &dev)?;
+            simulate_plant(scenario, plant, controller)
+        }
+        PlantSpec::Fopdt { k, td, t } => {
+            let plant = FopdtPlant::new(
+                &Fopdt {
+                    k: *k,
+                    td: *td,
+                    t: *t,
+                },
+                h,
+            )?;
+            simulate_plant(scenario, plant, controller)
+        }
+        PlantSpec::Drive { params } => {
+            simulate_plant(scenario, DrivePlant::new(params)?, controller)
+        }
+    }
+}
+
+/// Runs `scenario` with a given `plant` in place of `scenario.plant` (which
+/// is then ignored, as is `scenario.uncertainty`): the entry point for a
+/// plant of one's own. Monomorphised for the plant and the controller.
+pub fn simulate_plant<const N: usize, P: Plant<N>, C: Controller<f64>>(
+    scenario: &Scenario,
+    mut plant: P,
+    controller: &mut C,
+) -> Result<Run, SimError> {
+    let dt = check::positive("dt", scenario.dt)?;
+    let c_dt = controller.dt();
+    if !c_dt.is_finite() || (c_dt - dt).abs() > 1e-9 * dt {
+        return Err(ParamError::Inconsistent {
+            name: "dt",
+            why: "differs from the controller's sample period",
+        }
+        .into());
+    }
+    // Validation of everything but the plant (the plant is given).
+    let mut probe = scenario.clone();
+    probe.plant = PlantSpec::default();
+    probe.uncertainty = UncertaintySpec::None;
+    probe.validate()?;
+
+    let n = scenario.samples();
+    let substeps = scenario.substeps;
+    let h = dt / f64::from(substeps);
+    let limit = scenario.actuator_limit.unwrap_or(f64::INFINITY);
+    let y_dot_given = scenario.measure_y_dot;
+    let reference = scenario.reference;
+
+    plant.reset();
+    controller.reset();
+    let mut x = plant.initial_state();
+    let mut dist = Disturbance::new(&scenario.disturbances)?;
+    let mut d_now = dist.eval(0.0);
+    let out0 = plant.output(&x, 0.0, d_now);
+    let has_angle = plant.angle_rev(&x).is_some();
+    let mut angle = plant.angle_rev(&x).unwrap_or(0.0);
+    let need_angle = scenario.sensor.encoder_cpr.is_some();
+    let integrate_angle = need_angle && !has_angle;
+    let ideal_sensor = scenario.sensor.is_ideal();
+    let mut sensor = Sensor::new(&scenario.sensor, dt, out0.y, out0.y_dot, angle)?;
+
+    let mut run = Run::with_capacity(n, &P::STATE_NAMES, dt, substeps, y_dot_given);
+    let mut u_applied = 0.0;
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let rs = reference.eval(t);
+        let out = plant.output(&x, u_applied, d_now);
+        if !(out.y.is_finite() && out.y_dot.is_finite()) {
+            run.diverged_at = Some(t);
+            break;
+        }
+        if has_angle && need_angle {
+            angle = plant.angle_rev(&x).unwrap_or(angle);
+        }
+        let (ym, ydm) = if ideal_sensor {
+            (out.y, out.y_dot)
+        } else {
+            sensor.measure(out.y, out.y_dot, angle)
+        };
+        let r = Reference::new(
+            rs.r / RPM_PER_UNIT,
+            rs.r_dot / RPM_PER_UNIT,
+            rs.r_ddot / RPM_PER_UNIT,
+        );
+        let m = Measurement {
+            y: ym / RPM_PER_UNIT,
+            y_dot: if y_dot_given {
+                Some(ydm / RPM_PER_UNIT)
+            } else {
+                None
+            },
+        };
+        let o = controller.step(&r, &m);
+        let u = if o.u.is_finite() { o.u } else { 0.0 };
+        u_applied = u.clamp(-limit, limit);
+
+        run.t.push(t);
+        run.r.push(rs.r);
+        run.r_dot.push(rs.r_dot);
+        run.r_ddot.push(rs.r_ddot);
+        run.y_true.push(out.y);
+        run.y_dot_true.push(out.y_dot);
+        run.y_meas.push(ym);
+        run.y_dot_meas.push(ydm);
+        run.u.push(o.u);
+        run.u_applied.push(u_applied);
+        run.u_eq.push(o.u_eq);
+        run.u_sw.push(o.u_sw);
+        run.s.push(o.s);
+        run.s_dot.push(o.s_dot);
+        run.e.push(o.e);
+        run.e_dot.push(o.e_dot);
+        run.status.push(o.status.0);
+        run.d.push(d_now);
+        run.states.extend_from_slice(x.as_slice());
+
+        let mut d0 = d_now;
+        for j in 0..substeps {
+            let t0 = t + f64::from(j) * h;
+            let dm = dist.eval(t0 + 0.5 * h);
+            let d1 = dist.eval(t0 + h);
+            if integrate_angle {
+                let y0 = plant.output(&x, u_applied, d0).y;
+                plant.advance(&mut x, u_applied, [d0, dm, d1], h);
+                let y1 = plant.output(&x, u_applied, d1).y;
+                angle += 0.5 * (y0 + y1) / 60.0 * h;
+            } else {
+                plant.advance(&mut x, u_applied, [d0, dm, d1], h);
+            }
+            d0 = d1;
+        }
+        d_now = d0;
+    }
+    Ok(run)
+}
