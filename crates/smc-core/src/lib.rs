@@ -5,6 +5,7 @@
 
 pub mod controller;
 pub mod derivative;
+pub mod design;
 pub mod error;
 pub mod gains;
 pub mod model;
@@ -20,6 +21,7 @@ pub use controller::{
     SmcConfig, Status, SuperTwisting, SuperTwistingConfig,
 };
 pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};
+pub use design::{Design, DesignSpec};
 pub use error::{Error, Result};
 pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT};
