@@ -5,6 +5,8 @@
 pub mod disturbance;
 pub mod error;
 pub mod identification;
+pub mod mcap_log;
+pub mod metrics;
 pub mod plant;
 pub mod reference;
 pub mod rk4;

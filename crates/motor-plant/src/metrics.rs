@@ -1,0 +1,480 @@
+//! Performance metrics of a recorded response, on plain slices.
+//!
+//! Time `t` in s (strictly increasing), signals in any consistent unit
+//! (rpm for speeds, V for the command). Integrals use the trapezoidal rule
+//! on the samples, except [`control_energy`], which integrates the
+//! zero-order-held command exactly. Every function checks its input and
+//! returns a [`MetricError`] rather than NaN.
+
+use core::fmt;
+
+/// Why a metric could not be computed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum MetricError {
+    /// The named input is empty (or too short: at least 2 samples).
+    Empty(&'static str),
+    /// Two inputs differ in length.
+    LengthMismatch {
+        /// First input.
+        a: &'static str,
+        /// Second input.
+        b: &'static str,
+    },
+    /// The named input or parameter is NaN or infinite.
+    NonFinite(&'static str),
+    /// `t` is not strictly increasing.
+    NotMonotonic(&'static str),
+    /// The named parameter is out of its range (for example a zero step
+    /// size or a non-positive band).
+    BadParameter(&'static str),
+    /// The signal never reaches the level the metric needs (for example
+    /// the 90 % level of a rise time, or a band it ends outside of).
+    NotReached(&'static str),
+}
+
+impl fmt::Display for MetricError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MetricError::Empty(p) => write!(f, "`{p}` needs at least 2 samples"),
+            MetricError::LengthMismatch { a, b } => write!(f, "`{a}` and `{b}` differ in length"),
+            MetricError::NonFinite(p) => write!(f, "`{p}` must be finite"),
+            MetricError::NotMonotonic(p) => write!(f, "`{p}` must be strictly increasing"),
+            MetricError::BadParameter(p) => write!(f, "parameter `{p}` is out of range"),
+            MetricError::NotReached(what) => write!(f, "the signal never reaches {what}"),
+        }
+    }
+}
+
+impl std::error::Error for MetricError {}
+
+type Result<T> = core::result::Result<T, MetricError>;
+
+fn check_signal(name: &'static str, x: &[f64]) -> Result<()> {
+    if x.len() < 2 {
+        return Err(MetricError::Empty(name));
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(MetricError::NonFinite(name));
+    }
+    Ok(())
+}
+
+fn check_pair(t: &[f64], name: &'static str, y: &[f64]) -> Result<()> {
+    check_signal("t", t)?;
+    check_signal(name, y)?;
+    if t.len() != y.len() {
+        return Err(MetricError::LengthMismatch { a: "t", b: name });
+    }
+    if t.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(MetricError::NotMonotonic("t"));
+    }
+    Ok(())
+}
+
+fn finite(name: &'static str, x: f64) -> Result<f64> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(MetricError::NonFinite(name))
+    }
+}
+
+/// First time (interpolated) at which `y` reaches `level` going in the
+/// direction `up`, from index `from`.
+fn first_crossing(t: &[f64], y: &[f64], level: f64, up: bool, from: usize) -> Option<f64> {
+    let reached = |v: f64| if up { v >= level } else { v <= level };
+    if from < y.len() && reached(y[from]) {
+        return Some(t[from]);
+    }
+    for i in from + 1..y.len() {
+        if reached(y[i]) {
+            let (y0, y1) = (y[i - 1], y[i]);
+            let a = if y1 != y0 {
+                (level - y0) / (y1 - y0)
+            } else {
+                1.0
+            };
+            return Some(t[i - 1] + a * (t[i] - t[i - 1]));
+        }
+    }
+    None
+}
+
+/// Rise time (s) from 10 % to 90 % of the step from `initial` to `final_value`:
+/// `t90 - t10`, first crossings interpolated linearly. For a first-order
+/// step response `1 - e^(-t/T)` it is `T ln 9`.
+pub fn rise_time(t: &[f64], y: &[f64], initial: f64, final_value: f64) -> Result<f64> {
+    check_pair(t, "y", y)?;
+    let y0 = finite("initial", initial)?;
+    let y1 = finite("final_value", final_value)?;
+    let dy = y1 - y0;
+    if dy == 0.0 {
+        return Err(MetricError::BadParameter("final_value"));
+    }
+    let up = dy > 0.0;
+    let t10 = first_crossing(t, y, y0 + 0.1 * dy, up, 0).ok_or(MetricError::NotReached("10 %"))?;
+    let t90 = first_crossing(t, y, y0 + 0.9 * dy, up, 0).ok_or(MetricError::NotReached("90 %"))?;
+    Ok(t90 - t10)
+}
+
+/// Settling time (s, measured from `t[0]`): the time after which `y` stays
+/// within `band * |final_value - initial|` of `final_value` (e.g. `band =
+/// 0.02` for the 2 % band), the exit from the band interpolated linearly.
+/// For `1 - e^(-t/T)` and the 2 % band it is `T ln 50`. Error
+/// [`MetricError::NotReached`] if the last sample lies outside the band.
+pub fn settling_time(
+    t: &[f64],
+    y: &[f64],
+    initial: f64,
+    final_value: f64,
+    band: f64,
+) -> Result<f64> {
+    check_pair(t, "y", y)?;
+    let y0 = finite("initial", initial)?;
+    let y1 = finite("final_value", final_value)?;
+    let band = finite("band", band)?;
+    if band <= 0.0 {
+        return Err(MetricError::BadParameter("band"));
+    }
+    let dy = (y1 - y0).abs();
+    if dy == 0.0 {
+        return Err(MetricError::BadParameter("final_value"));
+    }
+    let tol = band * dy;
+    let dev = |i: usize| (y[i] - y1).abs();
+    let n = y.len();
+    if dev(n - 1) > tol {
+        return Err(MetricError::NotReached("the settling band"));
+    }
+    match (0..n).rev().find(|&i| dev(i) > tol) {
+        None => Ok(0.0),
+        Some(i) => {
+            // Interpolate the instant the deviation falls to tol between i, i+1.
+            let (d0, d1) = (dev(i), dev(i + 1));
+            let a = if d0 != d1 {
+                (d0 - tol) / (d0 - d1)
+            } else {
+                1.0
+            };
+            Ok(t[i] + a * (t[i + 1] - t[i]) - t[0])
+        }
+    }
+}
+
+/// Overshoot, %: `100 (peak - final_value) / (final_value - initial)`, with
+/// the peak taken in the direction of the step; 0 when `y` never passes
+/// `final_value`. For a second-order system of damping ratio `z < 1` it is
+/// `100 exp(-z pi / sqrt(1 - z^2))`.
+pub fn overshoot_percent(y: &[f64], initial: f64, final_value: f64) -> Result<f64> {
+    check_signal("y", y)?;
+    let y0 = finite("initial", initial)?;
+    let y1 = finite("final_value", final_value)?;
+    let dy = y1 - y0;
+    if dy == 0.0 {
+        return Err(MetricError::BadParameter("final_value"));
+    }
+    let peak = if dy > 0.0 {
+        y.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+    } else {
+        y.iter().cloned().fold(f64::INFINITY, f64::min)
+    };
+    Ok((100.0 * (peak - y1) / dy).max(0.0))
+}
+
+/// Steady-state error: the mean of `r - y` over the samples with
+/// `t >= t.last() - window` (window in s, positive), in the unit of `y`.
+pub fn steady_state_error(t: &[f64], r: &[f64], y: &[f64], window: f64) -> Result<f64> {
+    check_pair(t, "y", y)?;
+    check_pair(t, "r", r)?;
+    let window = finite("window", window)?;
+    if window <= 0.0 {
+        return Err(MetricError::BadParameter("window"));
+    }
+    let t_from = t[t.len() - 1] - window;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for i in 0..t.len() {
+        if t[i] >= t_from {
+            sum += r[i] - y[i];
+            n += 1;
+        }
+    }
+    Ok(sum / n as f64)
+}
+
+/// Response to a disturbance applied at `t_dist` (s) while `y` should stay
+/// at `reference`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Recovery {
+    /// Largest `|y - reference|` at or after `t_dist`, unit of `y`.
+    pub peak_deviation: f64,
+    /// Time (s) of that peak.
+    pub t_peak: f64,
+    /// Time (s) from `t_dist` after which `|y - reference| <= band` for
+    /// good (0 if it never leaves the band).
+    pub recovery_time: f64,
+}
+
+/// Peak deviation and recovery time after a disturbance at `t_dist`;
+/// `band` is absolute, in the unit of `y`. For `y = A e^(-(t - t_d)/T)`
+/// the peak is `A` and the recovery time `T ln(A / band)`.
+pub fn disturbance_recovery(
+    t: &[f64],
+    y: &[f64],
+    reference: f64,
+    t_dist: f64,
+    band: f64,
+) -> Result<Recovery> {
+    check_pair(t, "y", y)?;
+    let reference = finite("reference", reference)?;
+    let t_dist = finite("t_dist", t_dist)?;
+    let band = finite("band", band)?;
+    if band <= 0.0 {
+        return Err(MetricError::BadParameter("band"));
+    }
+    let start = t
+        .iter()
+        .position(|&x| x >= t_dist)
+        .ok_or(MetricError::BadParameter("t_dist"))?;
+    let dev = |i: usize| (y[i] - reference).abs();
+    let (mut peak, mut i_peak) = (0.0, start);
+    for i in start..y.len() {
+        if dev(i) > peak {
+            peak = dev(i);
+            i_peak = i;
+        }
+    }
+    let n = y.len();
+    if dev(n - 1) > band {
+        return Err(MetricError::NotReached("the recovery band"));
+    }
+    let recovery_time = match (start..n).rev().find(|&i| dev(i) > band) {
+        None => 0.0,
+        Some(i) => {
+            let (d0, d1) = (dev(i), dev(i + 1));
+            let a = if d0 != d1 {
+                (d0 - band) / (d0 - d1)
+            } else {
+                1.0
+            };
+            t[i] + a * (t[i + 1] - t[i]) - t_dist
+        }
+    };
+    Ok(Recovery {
+        peak_deviation: peak,
+        t_peak: t[i_peak],
+        recovery_time,
+    })
+}
+
+fn trapezoid(t: &[f64], f: impl Fn(usize) -> f64) -> f64 {
+    (1..t.len())
+        .map(|i| 0.5 * (f(i - 1) + f(i)) * (t[i] - t[i - 1]))
+        .sum()
+}
+
+/// Integral of the absolute error, `IAE = int |e| dt` (unit of `e` times s).
+/// For `e = e^(-t/T)` on `[0, inf)` it is `T`.
+pub fn iae(t: &[f64], e: &[f64]) -> Result<f64> {
+    check_pair(t, "e", e)?;
+    Ok(trapezoid(t, |i| e[i].abs()))
+}
+
+/// Integral of the squared error, `ISE = int e^2 dt`. For `e^(-t/T)` it is
+/// `T/2`.
+pub fn ise(t: &[f64], e: &[f64]) -> Result<f64> {
+    check_pair(t, "e", e)?;
+    Ok(trapezoid(t, |i| e[i] * e[i]))
+}
+
+/// Integral of time-weighted absolute error, `ITAE = int (t - t0) |e| dt`
+/// with `t0 = t[0]`. For `e^(-t/T)` it is `T^2`.
+pub fn itae(t: &[f64], e: &[f64]) -> Result<f64> {
+    check_pair(t, "e", e)?;
+    Ok(trapezoid(t, |i| (t[i] - t[0]) * e[i].abs()))
+}
+
+/// Total variation of the command, `TV = sum |u[k+1] - u[k]|` (V): a
+/// measure of chattering. For `u` alternating between `+a` and `-a` over
+/// `n` samples it is `2 a (n - 1)`.
+pub fn total_variation(u: &[f64]) -> Result<f64> {
+    check_signal("u", u)?;
+    Ok(u.windows(2).map(|w| (w[1] - w[0]).abs()).sum())
+}
+
+/// Control energy `int u^2 dt` (V^2 s) of the zero-order-held command:
+/// `sum u[k]^2 (t[k+1] - t[k])` (the last sample holds for no time). For a
+/// constant `c` over `[t0, t1]` it is `c^2 (t1 - t0)`.
+pub fn control_energy(t: &[f64], u: &[f64]) -> Result<f64> {
+    check_pair(t, "u", u)?;
+    Ok((1..t.len())
+        .map(|i| u[i - 1] * u[i - 1] * (t[i] - t[i - 1]))
+        .sum())
+}
+
+/// Reaching time (s, from `t[0]`): the first sample time from which
+/// `|s| <= eps` holds until the end. [`MetricError::NotReached`] if the last
+/// sample has `|s| > eps`.
+pub fn reaching_time(t: &[f64], s: &[f64], eps: f64) -> Result<f64> {
+    check_pair(t, "s", s)?;
+    let eps = finite("eps", eps)?;
+    if eps < 0.0 {
+        return Err(MetricError::BadParameter("eps"));
+    }
+    let n = s.len();
+    if s[n - 1].abs() > eps {
+        return Err(MetricError::NotReached("|s| <= eps"));
+    }
+    let first = match (0..n).rev().find(|&i| s[i].abs() > eps) {
+        None => 0,
+        Some(i) => i + 1,
+    };
+    Ok(t[first] - t[0])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const T: f64 = 0.1418;
+
+    fn grid(h: f64, t_end: f64) -> Vec<f64> {
+        (0..=(t_end / h).round() as usize)
+            .map(|i| i as f64 * h)
+            .collect()
+    }
+
+    fn first_order() -> (Vec<f64>, Vec<f64>) {
+        let t = grid(1e-5, 12.0 * T);
+        let y = t.iter().map(|&t| 1000.0 * (1.0 - (-t / T).exp())).collect();
+        (t, y)
+    }
+
+    #[test]
+    fn first_order_rise_and_settling() {
+        let (t, y) = first_order();
+        let tr = rise_time(&t, &y, 0.0, 1000.0).expect("ok");
+        assert!((tr - T * 9f64.ln()).abs() < 1e-6, "{tr}");
+        let ts = settling_time(&t, &y, 0.0, 1000.0, 0.02).expect("ok");
+        assert!((ts - T * 50f64.ln()).abs() < 1e-6, "{ts}");
+        let ts5 = settling_time(&t, &y, 0.0, 1000.0, 0.05).expect("ok");
+        assert!((ts5 - T * 20f64.ln()).abs() < 1e-6, "{ts5}");
+        assert_eq!(overshoot_percent(&y, 0.0, 1000.0).expect("ok"), 0.0);
+        // Falling step: the same numbers.
+        let yd: Vec<f64> = y.iter().map(|v| 1000.0 - v).collect();
+        let tr = rise_time(&t, &yd, 1000.0, 0.0).expect("ok");
+        assert!((tr - T * 9f64.ln()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn second_order_overshoot() {
+        let (z, wn) = (0.3f64, 50.0f64);
+        let wd = wn * (1.0 - z * z).sqrt();
+        let phi = (z / (1.0 - z * z).sqrt()).atan();
+        let t = grid(1e-5, 1.0);
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&t| 1.0 - (-z * wn * t).exp() * ((wd * t).cos() + phi.tan() * (wd * t).sin()))
+            .collect();
+        let os = overshoot_percent(&y, 0.0, 1.0).expect("ok");
+        let expect = 100.0 * (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp();
+        assert!((os - expect).abs() < 1e-4, "{os} vs {expect}");
+    }
+
+    #[test]
+    fn error_integrals_of_an_exponential() {
+        let t = grid(1e-5, 40.0 * T);
+        let e: Vec<f64> = t.iter().map(|&t| (-t / T).exp()).collect();
+        assert!((iae(&t, &e).expect("ok") - T).abs() < 1e-8);
+        assert!((ise(&t, &e).expect("ok") - T / 2.0).abs() < 1e-8);
+        assert!((itae(&t, &e).expect("ok") - T * T).abs() < 1e-8);
+        let neg: Vec<f64> = e.iter().map(|v| -v).collect();
+        assert!((iae(&t, &neg).expect("ok") - T).abs() < 1e-8);
+    }
+
+    #[test]
+    fn steady_state_error_of_an_offset() {
+        let t = grid(1e-3, 1.0);
+        let r = vec![1000.0; t.len()];
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&t| if t < 0.5 { 0.0 } else { 990.0 })
+            .collect();
+        assert!((steady_state_error(&t, &r, &y, 0.2).expect("ok") - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn recovery_from_an_exponential_dip() {
+        let (a, td, band) = (50.0, 0.3, 1.0);
+        let t = grid(1e-5, 2.0);
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if t < td {
+                    1500.0
+                } else {
+                    1500.0 - a * (-(t - td) / T).exp()
+                }
+            })
+            .collect();
+        let rec = disturbance_recovery(&t, &y, 1500.0, td, band).expect("ok");
+        assert!((rec.peak_deviation - a).abs() < 1e-9);
+        assert!((rec.t_peak - td).abs() < 1e-9);
+        assert!(
+            (rec.recovery_time - T * (a / band).ln()).abs() < 1e-6,
+            "{rec:?}"
+        );
+    }
+
+    #[test]
+    fn chattering_energy_reaching() {
+        let n = 101;
+        let u: Vec<f64> = (0..n)
+            .map(|i| if i % 2 == 0 { 2.0 } else { -2.0 })
+            .collect();
+        assert!((total_variation(&u).expect("ok") - 4.0 * (n - 1) as f64).abs() < 1e-12);
+        let t = grid(1e-3, 0.1);
+        let c = vec![3.0; t.len()];
+        assert!((control_energy(&t, &c).expect("ok") - 9.0 * 0.1).abs() < 1e-12);
+        // s = e^(-t/T): |s| <= eps from t = T ln(1/eps) on.
+        let t = grid(1e-5, 1.0);
+        let s: Vec<f64> = t.iter().map(|&t| (-t / T).exp()).collect();
+        let tr = reaching_time(&t, &s, 0.01).expect("ok");
+        assert!((tr - T * 100f64.ln()).abs() < 2e-5, "{tr}");
+        assert!(matches!(
+            reaching_time(&t, &s, 1e-9),
+            Err(MetricError::NotReached(_))
+        ));
+    }
+
+    #[test]
+    fn typed_errors() {
+        assert_eq!(iae(&[], &[]), Err(MetricError::Empty("t")));
+        assert_eq!(
+            iae(&[0.0, 1.0, 2.0], &[0.0, 1.0]),
+            Err(MetricError::LengthMismatch { a: "t", b: "e" })
+        );
+        assert_eq!(
+            ise(&[0.0, 0.0], &[1.0, 1.0]),
+            Err(MetricError::NotMonotonic("t"))
+        );
+        assert_eq!(
+            itae(&[0.0, 1.0], &[1.0, f64::NAN]),
+            Err(MetricError::NonFinite("e"))
+        );
+        assert_eq!(
+            rise_time(&[0.0, 1.0], &[0.0, 1.0], 1.0, 1.0),
+            Err(MetricError::BadParameter("final_value"))
+        );
+        assert_eq!(
+            settling_time(&[0.0, 1.0], &[0.0, 1.0], 0.0, 1.0, 0.0),
+            Err(MetricError::BadParameter("band"))
+        );
+        assert!(matches!(
+            rise_time(&[0.0, 1.0], &[0.0, 0.5], 0.0, 1.0),
+            Err(MetricError::NotReached(_))
+        ));
+        assert_eq!(total_variation(&[1.0]), Err(MetricError::Empty("u")));
+        assert!(MetricError::Empty("t").to_string().contains("`t`"));
+    }
+}

@@ -1,0 +1,117 @@
+//! An MCAP log written from a run reads back with the mcap crate.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use common::Pi;
+use motor_plant::mcap_log::{McapFile, TOPICS, write_run};
+use motor_plant::{DriveParams, PlantSpec, Scenario, simulate};
+
+#[test]
+fn run_reads_back_with_channels_counts_and_values() {
+    let sc = Scenario {
+        plant: PlantSpec::Drive {
+            params: DriveParams::default(),
+        },
+        dt: 1e-3,
+        substeps: 5,
+        duration: 0.2,
+        ..Scenario::default()
+    };
+    let mut pi = Pi::new(1.0, 10.0, sc.dt, 12.0);
+    let run = simulate(&sc, &mut pi).expect("runs");
+    let dir = std::env::temp_dir().join(format!("motor-plant-mcap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("run.mcap");
+    let written = write_run(&path, &run).expect("writes");
+    assert_eq!(written, path);
+    // No temporary file left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+
+    let bytes = std::fs::read(&path).expect("reads");
+    let summary = mcap::Summary::read(&bytes)
+        .expect("summary")
+        .expect("has summary");
+    let mut topics: Vec<&str> = summary
+        .channels
+        .values()
+        .map(|c| c.topic.as_str())
+        .collect();
+    topics.sort();
+    let mut expect = TOPICS.to_vec();
+    expect.sort();
+    assert_eq!(topics, expect);
+    for c in summary.channels.values() {
+        assert_eq!(c.message_encoding, "json");
+        assert_eq!(c.schema.as_ref().expect("schema").encoding, "jsonschema");
+    }
+    let stats = summary.stats.expect("statistics");
+    assert_eq!(stats.message_count, 5 * run.len() as u64);
+    assert!(!summary.chunk_indexes.is_empty());
+    assert!(
+        summary
+            .chunk_indexes
+            .iter()
+            .all(|c| c.compression == "zstd")
+    );
+
+    let mut per_topic: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).expect("stream") {
+        let m = m.expect("message");
+        let v: serde_json::Value = serde_json::from_slice(&m.data).expect("json");
+        let t = v["t"].as_f64().expect("t");
+        assert_eq!(m.log_time, (t * 1e9).round() as u64);
+        assert_eq!(m.publish_time, m.log_time);
+        per_topic
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push(v);
+    }
+    for topic in TOPICS {
+        assert_eq!(per_topic[topic].len(), run.len(), "{topic}");
+    }
+    // serde_json's default float parser may be off by one ulp (the writer
+    // is exact), so compare to 1e-15 relative.
+    let same = |v: &serde_json::Value, x: f64| {
+        let got = v.as_f64().expect("number");
+        assert!((got - x).abs() <= 1e-15 * x.abs(), "{got} vs {x}");
+    };
+    let k = 150;
+    let plant = &per_topic["/plant"][k];
+    same(&plant["y"], run.y_true[k]);
+    same(&plant["states"]["i_a"], run.state(k).expect("state")[0]);
+    same(&per_topic["/controller"][k]["u"], run.u[k]);
+    same(&per_topic["/controller"][k]["e"], run.e[k]);
+    same(&per_topic["/reference"][k]["r"], run.r[k]);
+    same(&per_topic["/measurement"][k]["y"], run.y_meas[k]);
+    same(&per_topic["/disturbance"][k]["d"], run.d[k]);
+
+    // Streaming writer: dropped unfinished, it leaves nothing behind.
+    let p2 = dir.join("live.mcap");
+    {
+        let mut live = McapFile::create(&p2, &run.state_names).expect("creates");
+        live.write_sample(&run.sample(0).expect("sample"))
+            .expect("writes");
+    }
+    assert!(!p2.exists());
+    let count = std::fs::read_dir(&dir).expect("dir").count();
+    assert_eq!(count, 1, "only run.mcap remains");
+    let mut live = McapFile::create(&p2, &run.state_names).expect("creates");
+    for k in 0..10 {
+        live.write_sample(&run.sample(k).expect("sample"))
+            .expect("writes");
+    }
+    live.finish().expect("finishes");
+    let bytes = std::fs::read(&p2).expect("reads");
+    assert_eq!(
+        mcap::MessageStream::new(&bytes).expect("stream").count(),
+        50
+    );
+    std::fs::remove_dir_all(&dir).expect("cleanup");
+}
