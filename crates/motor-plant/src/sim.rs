@@ -524,6 +524,7 @@ pub fn simulate_plant<const N: usize, P: Plant<N>, C: Controller<f64>>(
     controller.reset();
     let mut x = plant.initial_state();
     let mut dist = Disturbance::new(&scenario.disturbances)?;
+    let has_dist = !dist.is_empty();
     let mut d_now = dist.eval(0.0);
     let out0 = plant.output(&x, 0.0, d_now);
     let has_angle = plant.angle_rev(&x).is_some();
@@ -591,8 +592,11 @@ pub fn simulate_plant<const N: usize, P: Plant<N>, C: Controller<f64>>(
         let mut d0 = d_now;
         for j in 0..substeps {
             let t0 = t + f64::from(j) * h;
-            let dm = dist.eval(t0 + 0.5 * h);
-            let d1 = dist.eval(t0 + h);
+            let (dm, d1) = if has_dist {
+                (dist.eval(t0 + 0.5 * h), dist.eval(t0 + h))
+            } else {
+                (0.0, 0.0)
+            };
             if integrate_angle {
                 let y0 = plant.output(&x, u_applied, d0).y;
                 plant.advance(&mut x, u_applied, [d0, dm, d1], h);

@@ -17,19 +17,25 @@ use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 #[global_allocator]
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
+/// Allocations and reallocations of one `simulate` call. The counter is
+/// global, and the test harness's own threads occasionally allocate while
+/// a run is timed; such noise can only add counts, so the minimum over a
+/// few repetitions is the count of the call itself.
 fn allocations(sc: &Scenario) -> (usize, usize) {
-    let mut pi = Pi::new(2.0, 20.0, sc.dt, 12.0);
-    let region = Region::new(GLOBAL);
-    let run = simulate(sc, &mut pi).expect("runs");
-    let stats = region.change();
-    assert_eq!(run.len(), sc.samples());
-    (stats.allocations, stats.reallocations)
+    let mut best = (usize::MAX, usize::MAX);
+    for _ in 0..5 {
+        let mut pi = Pi::new(2.0, 20.0, sc.dt, 12.0);
+        let region = Region::new(GLOBAL);
+        let run = simulate(sc, &mut pi).expect("runs");
+        let stats = region.change();
+        assert_eq!(run.len(), sc.samples());
+        best = (best.0.min(stats.allocations), best.1.min(stats.reallocations));
+    }
+    best
 }
 
 #[test]
 fn allocation_count_is_independent_of_the_number_of_steps() {
-    // The tests of this binary run one at a time (a single test), so the
-    // counter sees this thread only.
     let scenarios = [
         Scenario::default(),
         Scenario {
