@@ -29,7 +29,10 @@ fn allocations(sc: &Scenario) -> (usize, usize) {
         let run = simulate(sc, &mut pi).expect("runs");
         let stats = region.change();
         assert_eq!(run.len(), sc.samples());
-        best = (best.0.min(stats.allocations), best.1.min(stats.reallocations));
+        best = (
+            best.0.min(stats.allocations),
+            best.1.min(stats.reallocations),
+        );
     }
     best
 }
