@@ -2,6 +2,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod controllers;
 pub mod disturbance;
 pub mod error;
 pub mod identification;
@@ -15,6 +16,7 @@ pub mod sensor;
 pub mod sim;
 pub mod uncertainty;
 
+pub use controllers::{AnyController, ControllerSetup, ControllerSpec};
 pub use error::ParamError;
 pub use identification::{IdentError, Identified, identify_step};
 pub use plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant, PlantOutput};
