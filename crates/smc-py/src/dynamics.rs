@@ -1,0 +1,482 @@
+//! Stateful objects stepped from Python: the derivative estimators and the
+//! plants.
+
+use motor_plant::controllers::EstimatorSpec;
+use motor_plant::plant::{DriveParams, DrivePlant as CoreDrive, FopdtPlant as CoreFopdt};
+use motor_plant::plant::{NominalPlant as CoreNominal, Plant as CorePlant};
+use motor_plant::{ModelSpec, PlantSpec};
+use nalgebra::SVector;
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use smc_core::derivative::levant::{LAMBDA0, LAMBDA1};
+use smc_core::{DerivativeEstimator, FilteredDifference as CoreFiltered, Levant as CoreLevant};
+use smc_core::{Fopdt as CoreFopdtModel, RPM_PER_UNIT};
+
+use crate::convert::{core_err, param_err, positive, u32_arg, value_error, vec_arg};
+use crate::data::{repr_of, to_py};
+use crate::laws::NominalModel;
+
+// ---------------------------------------------------------------------------
+// Differentiators
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Estimator {
+    Filtered(CoreFiltered<f64>),
+    Levant(CoreLevant<f64>),
+}
+
+macro_rules! each {
+    ($e:expr, $d:ident => $body:expr) => {
+        match $e {
+            Estimator::Filtered($d) => $body,
+            Estimator::Levant($d) => $body,
+        }
+    };
+}
+
+/// Base class of the derivative estimators (for speed-only sensing).
+/// `update(y)` feeds one sample and returns the estimate of `y'`, in the
+/// units of `y` per second; `update_many(ys)` feeds a whole 1-D array and
+/// returns the estimates. The first sample after construction or `reset()`
+/// only initialises (estimate 0). Non-finite samples are skipped (the last
+/// estimate is returned).
+///
+/// As the `estimator=` of a controller, the sample period must be the
+/// controller's `dt`, and the signal is the speed in rpm (a Levant bound
+/// `l` is given in rpm/s^2 and converted to the controller's krpm).
+#[pyclass(module = "smc._native", subclass)]
+#[derive(Debug, Clone)]
+pub struct Differentiator {
+    est: Estimator,
+}
+
+impl Differentiator {
+    /// The closed-loop form for a controller of sample period `dt`.
+    pub fn estimator_spec(&self, dt: f64) -> PyResult<EstimatorSpec> {
+        let own_dt = each!(&self.est, d => DerivativeEstimator::dt(d));
+        if (own_dt - dt).abs() > 1e-12 * dt {
+            return Err(value_error(format!(
+                "`estimator`: its dt ({own_dt:?} s) differs from the controller's dt ({dt:?} s)"
+            )));
+        }
+        match &self.est {
+            Estimator::Filtered(f) => Ok(EstimatorSpec::FilteredDifference { tau: f.tau() }),
+            Estimator::Levant(l) => {
+                if l.gains() != (LAMBDA1, LAMBDA0) || l.substeps() != 1 {
+                    return Err(value_error(
+                        "`estimator`: in closed loop a Levant differentiator must have the \
+                         default lambda1, lambda0 and substeps",
+                    ));
+                }
+                Ok(EstimatorSpec::Levant {
+                    l: l.lipschitz() / RPM_PER_UNIT,
+                })
+            }
+        }
+    }
+}
+
+#[pymethods]
+impl Differentiator {
+    /// Feeds sample `y` and returns the estimate of `y'`.
+    fn update(&mut self, y: f64) -> f64 {
+        each!(&mut self.est, d => d.update(y))
+    }
+    /// Feeds every sample of the 1-D array `ys` in order and returns the
+    /// estimates, one per sample.
+    fn update_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        ys: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let ys = vec_arg("ys", ys, 0)?;
+        let out: Vec<f64> = ys
+            .iter()
+            .map(|&y| each!(&mut self.est, d => d.update(y)))
+            .collect();
+        Ok(out.into_pyarray(py))
+    }
+    /// Initialises from sample `y` with a known derivative `y_dot`.
+    fn init(&mut self, y: f64, y_dot: f64) {
+        each!(&mut self.est, d => d.init(y, y_dot))
+    }
+    /// Back to the freshly built state.
+    fn reset(&mut self) {
+        each!(&mut self.est, d => d.reset())
+    }
+    /// The last estimate (0 before the first sample).
+    #[getter]
+    fn estimate(&self) -> f64 {
+        each!(&self.est, d => d.estimate())
+    }
+    /// True once a finite sample has initialised the state.
+    #[getter]
+    fn started(&self) -> bool {
+        each!(&self.est, d => d.is_started())
+    }
+    /// The sample period, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        each!(&self.est, d => DerivativeEstimator::dt(d))
+    }
+    fn __repr__(&self) -> String {
+        match &self.est {
+            Estimator::Filtered(f) => format!(
+                "FilteredDifference(tau={:?}, dt={:?})",
+                f.tau(),
+                DerivativeEstimator::dt(f)
+            ),
+            Estimator::Levant(l) => {
+                let (l1, l0) = l.gains();
+                format!(
+                    "Levant(l={:?}, dt={:?}, lambda1={l1:?}, lambda0={l0:?}, substeps={})",
+                    l.lipschitz(),
+                    DerivativeEstimator::dt(l),
+                    l.substeps()
+                )
+            }
+        }
+    }
+}
+
+/// Backward difference through a first-order low-pass of time constant
+/// `tau` (s, `>= 0`; 0 is the plain difference), at sample period `dt` (s).
+#[pyclass(module = "smc._native", extends = Differentiator)]
+pub struct FilteredDifference;
+
+#[pymethods]
+impl FilteredDifference {
+    #[new]
+    #[pyo3(signature = (tau = 1e-3, dt = 1e-4))]
+    fn new(tau: f64, dt: f64) -> PyResult<PyClassInitializer<Self>> {
+        let f = CoreFiltered::new(dt, tau).map_err(core_err)?;
+        Ok(PyClassInitializer::from(Differentiator {
+            est: Estimator::Filtered(f),
+        })
+        .add_subclass(FilteredDifference))
+    }
+    /// The low-pass time constant, s.
+    #[getter]
+    fn tau(slf: PyRef<'_, Self>) -> f64 {
+        match &slf.as_super().est {
+            Estimator::Filtered(f) => f.tau(),
+            Estimator::Levant(_) => f64::NAN,
+        }
+    }
+}
+
+/// Levant's robust exact differentiator for signals with `|y''| <= l`
+/// (units of `y` per s^2), at sample period `dt` (s), with gains
+/// `lambda1 = 1.5`, `lambda0 = 1.1` and `substeps` Euler steps per sample.
+#[pyclass(module = "smc._native", extends = Differentiator)]
+pub struct Levant;
+
+#[pymethods]
+impl Levant {
+    #[new]
+    #[pyo3(signature = (l, dt = 1e-4, *, lambda1 = LAMBDA1, lambda0 = LAMBDA0, substeps = None))]
+    fn new(
+        l: f64,
+        dt: f64,
+        lambda1: f64,
+        lambda0: f64,
+        substeps: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let substeps = match substeps {
+            Some(s) => u16::try_from(u32_arg("substeps", s, 1)?)
+                .map_err(|_| value_error("`substeps` must be an integer in [1, 65535]"))?,
+            None => 1,
+        };
+        let d = CoreLevant::with_gains(l, dt, lambda1, lambda0, substeps).map_err(core_err)?;
+        Ok(PyClassInitializer::from(Differentiator {
+            est: Estimator::Levant(d),
+        })
+        .add_subclass(Levant))
+    }
+    /// The state `(z0, z1)`: estimates of `y` and `y'`.
+    #[getter]
+    fn state(slf: PyRef<'_, Self>) -> (f64, f64) {
+        match &slf.as_super().est {
+            Estimator::Levant(l) => l.state(),
+            Estimator::Filtered(_) => (f64::NAN, f64::NAN),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Plants
+
+#[derive(Debug, Clone)]
+enum Runtime {
+    Nominal(CoreNominal, SVector<f64, 2>),
+    Fopdt(CoreFopdt, SVector<f64, 1>),
+    Drive(CoreDrive, SVector<f64, 5>),
+}
+
+fn runtime(spec: &PlantSpec, h: f64) -> PyResult<Runtime> {
+    Ok(match spec {
+        PlantSpec::Nominal { model } => {
+            let p = CoreNominal::new(&model.model().map_err(core_err)?);
+            let x = p.initial_state();
+            Runtime::Nominal(p, x)
+        }
+        PlantSpec::Fopdt { k, td, t } => {
+            let f = CoreFopdtModel {
+                k: *k,
+                td: *td,
+                t: *t,
+            };
+            let p = CoreFopdt::new(&f, h).map_err(param_err)?;
+            let x = p.initial_state();
+            Runtime::Fopdt(p, x)
+        }
+        PlantSpec::Drive { params } => {
+            let p = CoreDrive::new(params).map_err(param_err)?;
+            let x = p.initial_state();
+            Runtime::Drive(p, x)
+        }
+    })
+}
+
+macro_rules! each_plant {
+    ($rt:expr, $p:ident, $x:ident => $body:expr) => {
+        match $rt {
+            Runtime::Nominal($p, $x) => $body,
+            Runtime::Fopdt($p, $x) => $body,
+            Runtime::Drive($p, $x) => $body,
+        }
+    };
+}
+
+/// Base class of the plants. As a scenario's `plant` it is plain data; it
+/// can also be stepped from Python: `step(u, dt)` holds the voltage `u`
+/// (V) for `dt` seconds (RK4 in `substeps` substeps, disturbance `d` held,
+/// in the plant's disturbance unit) and returns the speed (rpm) and its
+/// derivative (rpm/s).
+#[pyclass(module = "smc._native", subclass)]
+#[derive(Debug, Clone)]
+pub struct Plant {
+    /// The plain-data form.
+    pub spec: PlantSpec,
+    rt: Runtime,
+    h: f64,
+}
+
+impl Plant {
+    fn build(spec: PlantSpec, h: f64) -> PyResult<Self> {
+        let h = positive("h", h)?;
+        Ok(Self {
+            rt: runtime(&spec, h)?,
+            spec,
+            h,
+        })
+    }
+}
+
+/// A Python object of the concrete class of `spec`.
+pub fn plant_object(py: Python<'_>, spec: PlantSpec) -> PyResult<Py<PyAny>> {
+    let base = PyClassInitializer::from(Plant::build(spec, 1e-4)?);
+    Ok(match spec {
+        PlantSpec::Nominal { .. } => Py::new(py, base.add_subclass(NominalPlant))?.into_any(),
+        PlantSpec::Fopdt { .. } => Py::new(py, base.add_subclass(FopdtPlant))?.into_any(),
+        PlantSpec::Drive { .. } => Py::new(py, base.add_subclass(DrivePlant))?.into_any(),
+    })
+}
+
+#[pymethods]
+impl Plant {
+    /// Advances by `dt` seconds with voltage `u` (V) and disturbance `d`
+    /// held; returns `(y rpm, y_dot rpm/s)` at the end.
+    #[pyo3(signature = (u, dt, *, d = 0.0, substeps = None))]
+    fn step(
+        &mut self,
+        u: f64,
+        dt: f64,
+        d: f64,
+        substeps: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<(f64, f64)> {
+        let u = crate::convert::finite("u", u)?;
+        let d = crate::convert::finite("d", d)?;
+        let dt = positive("dt", dt)?;
+        let n = match substeps {
+            Some(s) => u32_arg("substeps", s, 1)?,
+            None => 1,
+        };
+        let h = dt / f64::from(n);
+        if matches!(self.rt, Runtime::Fopdt(..)) && (h - self.h).abs() > 1e-12 * self.h {
+            return Err(value_error(format!(
+                "`dt`: dt / substeps ({h:?} s) differs from this FOPDT plant's substep h ({:?} s)",
+                self.h
+            )));
+        }
+        let out = each_plant!(&mut self.rt, p, x => {
+            for _ in 0..n {
+                p.advance(x, u, [d, d, d], h);
+            }
+            p.output(x, u, d)
+        });
+        Ok((out.y, out.y_dot))
+    }
+    /// `(y rpm, y_dot rpm/s)` in the current state with `u` (V) and `d`
+    /// acting.
+    #[pyo3(signature = (u = 0.0, d = 0.0))]
+    fn output(&self, u: f64, d: f64) -> (f64, f64) {
+        let out = each_plant!(&self.rt, p, x => p.output(x, u, d));
+        (out.y, out.y_dot)
+    }
+    /// Back to rest (and an empty delay line).
+    fn reset(&mut self) -> PyResult<()> {
+        self.rt = runtime(&self.spec, self.h)?;
+        Ok(())
+    }
+    /// The state vector, plant units (see `state_names`).
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = each_plant!(&self.rt, _p, x => x.as_slice().to_vec());
+        v.into_pyarray(py)
+    }
+    /// Names (with units) of the states.
+    #[getter]
+    fn state_names(&self) -> Vec<&'static str> {
+        match &self.rt {
+            Runtime::Nominal(..) => CoreNominal::STATE_NAMES.to_vec(),
+            Runtime::Fopdt(..) => CoreFopdt::STATE_NAMES.to_vec(),
+            Runtime::Drive(..) => CoreDrive::STATE_NAMES.to_vec(),
+        }
+    }
+    /// The plain-data form, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.spec)
+    }
+    /// The plain-data form, as JSON text.
+    fn to_json(&self) -> PyResult<String> {
+        crate::data::to_json(&self.spec)
+    }
+    /// The plant described by JSON text.
+    #[classmethod]
+    fn from_json(
+        _cls: &Bound<'_, pyo3::types::PyType>,
+        py: Python<'_>,
+        text: &str,
+    ) -> PyResult<Py<PyAny>> {
+        let spec: PlantSpec =
+            serde_json::from_str(text).map_err(|e| crate::convert::json_err("text", e))?;
+        plant_object(py, spec)
+    }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let f = slf.py().get_type::<Plant>().getattr("from_json")?;
+        Ok((f, (crate::data::to_json(&slf.borrow().spec)?,)))
+    }
+    fn __repr__(&self) -> String {
+        let name = match self.spec {
+            PlantSpec::Nominal { .. } => "NominalPlant",
+            PlantSpec::Fopdt { .. } => "FopdtPlant",
+            PlantSpec::Drive { .. } => "DrivePlant",
+        };
+        repr_of(name, &self.spec)
+    }
+}
+
+/// The nominal second-order plant `y'' = -An y' - Bn y + Cn u + D` with
+/// `model` (default `NominalModel.paper()`); states `[y krpm, y' krpm/s]`,
+/// disturbance `D` in krpm/s^2.
+#[pyclass(module = "smc._native", extends = Plant)]
+pub struct NominalPlant;
+
+#[pymethods]
+impl NominalPlant {
+    #[new]
+    #[pyo3(signature = (model = None))]
+    fn new(model: Option<PyRef<'_, NominalModel>>) -> PyResult<PyClassInitializer<Self>> {
+        let model = model.map(|m| m.spec).unwrap_or(ModelSpec::Paper);
+        Ok(
+            PyClassInitializer::from(Plant::build(PlantSpec::Nominal { model }, 1e-4)?)
+                .add_subclass(NominalPlant),
+        )
+    }
+}
+
+/// The FOPDT `k e^(-td s)/(t s + 1)` with its true dead time (default: the
+/// paper's motor, `k` krpm/V, `td`, `t` in s); state `[y krpm]`,
+/// disturbance added to `y'` in krpm/s. `h` (s) is the RK4 substep used
+/// when stepped from Python (the dead time is a delay line of that step); a
+/// scenario uses its own `dt / substeps`.
+#[pyclass(module = "smc._native", extends = Plant)]
+pub struct FopdtPlant;
+
+#[pymethods]
+impl FopdtPlant {
+    #[new]
+    #[pyo3(signature = (k = None, td = None, t = None, *, h = 1e-4))]
+    fn new(
+        k: Option<f64>,
+        td: Option<f64>,
+        t: Option<f64>,
+        h: f64,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let p = CoreFopdtModel::<f64>::paper();
+        let spec = PlantSpec::Fopdt {
+            k: k.unwrap_or(p.k),
+            td: td.unwrap_or(p.td),
+            t: t.unwrap_or(p.t),
+        };
+        Ok(PyClassInitializer::from(Plant::build(spec, h)?).add_subclass(FopdtPlant))
+    }
+}
+
+/// The two-inertia electromechanical drive (NOTES Eq. 27-30), SI
+/// parameters (defaults: the calibrated motor of motor-plant); states
+/// `[i A, wm rad/s, wL rad/s, thm rad, thL rad]`, disturbance = load
+/// torque in N m.
+#[pyclass(module = "smc._native", extends = Plant)]
+pub struct DrivePlant;
+
+#[pymethods]
+impl DrivePlant {
+    #[new]
+    #[pyo3(signature = (*, la = None, ra = None, km = None, jm = None, rm = None, jl = None, rl = None, ksh = None, bsh = None, tc_m = None, tc_l = None, w_coulomb = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        la: Option<f64>,
+        ra: Option<f64>,
+        km: Option<f64>,
+        jm: Option<f64>,
+        rm: Option<f64>,
+        jl: Option<f64>,
+        rl: Option<f64>,
+        ksh: Option<f64>,
+        bsh: Option<f64>,
+        tc_m: Option<f64>,
+        tc_l: Option<f64>,
+        w_coulomb: Option<f64>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let d = DriveParams::default();
+        let params = DriveParams {
+            la: la.unwrap_or(d.la),
+            ra: ra.unwrap_or(d.ra),
+            km: km.unwrap_or(d.km),
+            jm: jm.unwrap_or(d.jm),
+            rm: rm.unwrap_or(d.rm),
+            jl: jl.unwrap_or(d.jl),
+            rl: rl.unwrap_or(d.rl),
+            ksh: ksh.unwrap_or(d.ksh),
+            bsh: bsh.unwrap_or(d.bsh),
+            tc_m: tc_m.unwrap_or(d.tc_m),
+            tc_l: tc_l.unwrap_or(d.tc_l),
+            w_coulomb: w_coulomb.unwrap_or(d.w_coulomb),
+        };
+        params.validate().map_err(param_err)?;
+        Ok(
+            PyClassInitializer::from(Plant::build(PlantSpec::Drive { params }, 1e-4)?)
+                .add_subclass(DrivePlant),
+        )
+    }
+    /// Steady-state load speed (rpm) at constant voltage `v` (V) without
+    /// load torque.
+    fn steady_speed_rpm(slf: PyRef<'_, Self>, v: f64) -> f64 {
+        match &slf.as_super().spec {
+            PlantSpec::Drive { params } => params.steady_speed_rpm(v),
+            _ => f64::NAN,
+        }
+    }
+}

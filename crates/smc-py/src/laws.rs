@@ -1,0 +1,712 @@
+//! Switching functions, reaching laws, sliding surfaces and the nominal
+//! model: small value classes, evaluated elementwise on floats or numpy
+//! arrays.
+
+use motor_plant::ModelSpec;
+use motor_plant::controllers::{AnyReaching, AnySwitching, ReachingSpec, SwitchingSpec};
+use pyo3::prelude::*;
+use pyo3::types::PyType;
+use smc_core::reaching::ReachingLaw;
+use smc_core::surface::{LinearSurface as CoreLinear, PidSurface as CorePid, PidSurfaceState};
+use smc_core::surface::{SlidingSurface, Windup};
+use smc_core::switching::SwitchingFunction as CoreSwitching;
+use smc_core::{Fopdt as CoreFopdt, NominalModel as CoreModel};
+
+use crate::convert::{core_err, json_err, map_float_or_array};
+use crate::data::{repr_of, to_json, to_py};
+
+// ---------------------------------------------------------------------------
+// Switching functions
+
+/// Base class of the switching functions `w(x)`: odd, into `[-1, 1]`,
+/// `w(0) = 0`. Call it (or `eval`) on a float or a numpy array.
+#[pyclass(module = "smc._native", subclass, frozen, eq)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwitchingFunction {
+    /// The plain-data form.
+    pub spec: SwitchingSpec,
+    w: AnySwitching,
+}
+
+impl SwitchingFunction {
+    fn build(spec: SwitchingSpec) -> PyResult<Self> {
+        Ok(Self {
+            w: spec.build().map_err(core_err)?,
+            spec,
+        })
+    }
+}
+
+/// A Python object of the concrete class of `spec`.
+pub fn switching_object(py: Python<'_>, spec: SwitchingSpec) -> PyResult<Py<PyAny>> {
+    let base = PyClassInitializer::from(SwitchingFunction::build(spec)?);
+    Ok(match spec {
+        SwitchingSpec::Sign => Py::new(py, base.add_subclass(Sign))?.into_any(),
+        SwitchingSpec::Tanh { .. } => Py::new(py, base.add_subclass(Tanh))?.into_any(),
+        SwitchingSpec::Saturation { .. } => Py::new(py, base.add_subclass(Saturation))?.into_any(),
+        SwitchingSpec::Smooth { .. } => Py::new(py, base.add_subclass(Smooth))?.into_any(),
+    })
+}
+
+#[pymethods]
+impl SwitchingFunction {
+    /// `w(x)`, elementwise for an array.
+    fn eval<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let w = self.w;
+        map_float_or_array(py, "x", x, move |v| w.eval(v))
+    }
+    /// `w(x)`, elementwise for an array.
+    fn __call__<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        self.eval(py, x)
+    }
+    /// The plain-data form, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.spec)
+    }
+    /// The plain-data form, as JSON text.
+    fn to_json(&self) -> PyResult<String> {
+        to_json(&self.spec)
+    }
+    /// The switching function described by JSON text (as `to_json` gives).
+    #[classmethod]
+    fn from_json(_cls: &Bound<'_, PyType>, py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
+        let spec: SwitchingSpec = serde_json::from_str(text).map_err(|e| json_err("text", e))?;
+        switching_object(py, spec)
+    }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let py = slf.py();
+        let f = py.get_type::<SwitchingFunction>().getattr("from_json")?;
+        Ok((f, (to_json(&slf.get().spec)?,)))
+    }
+    fn __repr__(&self) -> String {
+        let name = match self.spec {
+            SwitchingSpec::Sign => "Sign",
+            SwitchingSpec::Tanh { .. } => "Tanh",
+            SwitchingSpec::Saturation { .. } => "Saturation",
+            SwitchingSpec::Smooth { .. } => "Smooth",
+        };
+        repr_of(name, &self.spec)
+    }
+}
+
+/// The ideal relay `sign(x)` (Eq. 15), with `sign(0) = 0`.
+#[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
+pub struct Sign;
+
+#[pymethods]
+impl Sign {
+    #[new]
+    fn new() -> PyResult<PyClassInitializer<Self>> {
+        Ok(
+            PyClassInitializer::from(SwitchingFunction::build(SwitchingSpec::Sign)?)
+                .add_subclass(Sign),
+        )
+    }
+}
+
+/// `tanh(x / omega)` (Eq. 17; the paper prints "sin", NOTES E4).
+/// `omega > 0` is the width, in the units of `x` (for the 2-SMC, `s'`).
+#[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
+pub struct Tanh;
+
+#[pymethods]
+impl Tanh {
+    #[new]
+    #[pyo3(signature = (omega))]
+    fn new(omega: f64) -> PyResult<PyClassInitializer<Self>> {
+        Ok(
+            PyClassInitializer::from(SwitchingFunction::build(SwitchingSpec::Tanh { omega })?)
+                .add_subclass(Tanh),
+        )
+    }
+    /// The width `omega`, units of `x`.
+    #[getter]
+    fn omega(slf: PyRef<'_, Self>) -> f64 {
+        match slf.as_super().spec {
+            SwitchingSpec::Tanh { omega } => omega,
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// Boundary layer `clamp(x / phi, -1, 1)`; `phi > 0` in the units of `x`.
+#[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
+pub struct Saturation;
+
+#[pymethods]
+impl Saturation {
+    #[new]
+    #[pyo3(signature = (phi))]
+    fn new(phi: f64) -> PyResult<PyClassInitializer<Self>> {
+        Ok(
+            PyClassInitializer::from(SwitchingFunction::build(SwitchingSpec::Saturation { phi })?)
+                .add_subclass(Saturation),
+        )
+    }
+    /// The half-width `phi`, units of `x`.
+    #[getter]
+    fn phi(slf: PyRef<'_, Self>) -> f64 {
+        match slf.as_super().spec {
+            SwitchingSpec::Saturation { phi } => phi,
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// Rational sigmoid `x / (|x| + delta)`; `delta > 0` in the units of `x`.
+#[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
+pub struct Smooth;
+
+#[pymethods]
+impl Smooth {
+    #[new]
+    #[pyo3(signature = (delta))]
+    fn new(delta: f64) -> PyResult<PyClassInitializer<Self>> {
+        Ok(
+            PyClassInitializer::from(SwitchingFunction::build(SwitchingSpec::Smooth { delta })?)
+                .add_subclass(Smooth),
+        )
+    }
+    /// The width `delta`, units of `x`.
+    #[getter]
+    fn delta(slf: PyRef<'_, Self>) -> f64 {
+        match slf.as_super().spec {
+            SwitchingSpec::Smooth { delta } => delta,
+            _ => f64::NAN,
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Reaching laws
+
+/// Base class of the reaching laws `s' = -rate(s)`. `rate` (or calling the
+/// law) evaluates `rate(s)` on a float or a numpy array, in units of `s`
+/// per second.
+#[pyclass(module = "smc._native", subclass, frozen, eq)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachingLawBase {
+    /// The plain-data form.
+    pub spec: ReachingSpec,
+    law: AnyReaching,
+}
+
+impl ReachingLawBase {
+    fn build(spec: ReachingSpec) -> PyResult<Self> {
+        Ok(Self {
+            law: spec.build().map_err(core_err)?,
+            spec,
+        })
+    }
+}
+
+/// A Python object of the concrete class of `spec`.
+pub fn reaching_object(py: Python<'_>, spec: ReachingSpec) -> PyResult<Py<PyAny>> {
+    let base = PyClassInitializer::from(ReachingLawBase::build(spec)?);
+    Ok(match spec {
+        ReachingSpec::ConstantRate { .. } => {
+            Py::new(py, base.add_subclass(ConstantRate))?.into_any()
+        }
+        ReachingSpec::Exponential { .. } => Py::new(py, base.add_subclass(Exponential))?.into_any(),
+        ReachingSpec::PowerRate { .. } => Py::new(py, base.add_subclass(PowerRate))?.into_any(),
+        ReachingSpec::DoublePower { .. } => Py::new(py, base.add_subclass(DoublePower))?.into_any(),
+    })
+}
+
+#[pymethods]
+impl ReachingLawBase {
+    /// `rate(s)`, elementwise for an array.
+    fn rate<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let law = self.law;
+        map_float_or_array(py, "s", s, move |v| law.rate(v))
+    }
+    /// `rate(s)`, elementwise for an array.
+    fn __call__<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        self.rate(py, s)
+    }
+    /// The plain-data form, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.spec)
+    }
+    /// The plain-data form, as JSON text.
+    fn to_json(&self) -> PyResult<String> {
+        to_json(&self.spec)
+    }
+    /// The law described by JSON text (as `to_json` gives).
+    #[classmethod]
+    fn from_json(_cls: &Bound<'_, PyType>, py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
+        let spec: ReachingSpec = serde_json::from_str(text).map_err(|e| json_err("text", e))?;
+        reaching_object(py, spec)
+    }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let py = slf.py();
+        let f = py.get_type::<ReachingLawBase>().getattr("from_json")?;
+        Ok((f, (to_json(&slf.get().spec)?,)))
+    }
+    fn __repr__(&self) -> String {
+        let name = match self.spec {
+            ReachingSpec::ConstantRate { .. } => "ConstantRate",
+            ReachingSpec::Exponential { .. } => "Exponential",
+            ReachingSpec::PowerRate { .. } => "PowerRate",
+            ReachingSpec::DoublePower { .. } => "DoublePower",
+        };
+        repr_of(name, &self.spec)
+    }
+}
+
+/// The switching function argument of a law, `Sign()` when omitted.
+fn switching_spec(w: Option<PyRef<'_, SwitchingFunction>>) -> SwitchingSpec {
+    w.map(|w| w.spec).unwrap_or(SwitchingSpec::Sign)
+}
+
+/// Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
+/// `s` per second, `switching` defaults to `Sign()`.
+#[pyclass(module = "smc._native", extends = ReachingLawBase, frozen)]
+pub struct ConstantRate;
+
+#[pymethods]
+impl ConstantRate {
+    #[new]
+    #[pyo3(signature = (eps, switching = None))]
+    fn new(
+        eps: f64,
+        switching: Option<PyRef<'_, SwitchingFunction>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let switching = switching_spec(switching);
+        Ok(
+            PyClassInitializer::from(ReachingLawBase::build(ReachingSpec::ConstantRate {
+                eps,
+                switching,
+            })?)
+            .add_subclass(ConstantRate),
+        )
+    }
+}
+
+/// Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
+/// `q > 0` (1/s), `switching` defaults to `Sign()`.
+#[pyclass(module = "smc._native", extends = ReachingLawBase, frozen)]
+pub struct Exponential;
+
+#[pymethods]
+impl Exponential {
+    #[new]
+    #[pyo3(signature = (eps, q, switching = None))]
+    fn new(
+        eps: f64,
+        q: f64,
+        switching: Option<PyRef<'_, SwitchingFunction>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let switching = switching_spec(switching);
+        Ok(
+            PyClassInitializer::from(ReachingLawBase::build(ReachingSpec::Exponential {
+                eps,
+                q,
+                switching,
+            })?)
+            .add_subclass(Exponential),
+        )
+    }
+}
+
+/// The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
+/// (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
+/// Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
+#[pyclass(module = "smc._native", extends = ReachingLawBase, frozen)]
+pub struct PowerRate;
+
+#[pymethods]
+impl PowerRate {
+    #[new]
+    #[pyo3(signature = (k = None, alpha = None))]
+    fn new(k: Option<f64>, alpha: Option<f64>) -> PyResult<PyClassInitializer<Self>> {
+        let d = smc_core::Design::<f64>::paper();
+        let spec = ReachingSpec::PowerRate {
+            k: k.unwrap_or(d.k),
+            alpha: alpha.unwrap_or(d.alpha),
+        };
+        Ok(PyClassInitializer::from(ReachingLawBase::build(spec)?).add_subclass(PowerRate))
+    }
+    /// Finite reaching time (s) of `s' = -rate(s)` from `s0`,
+    /// `|s0|^(1-alpha) / (k (1-alpha))`; elementwise for an array.
+    fn reaching_time<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+        s0: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        match slf.as_super().spec {
+            ReachingSpec::PowerRate { k, alpha } => {
+                let law = smc_core::reaching::PowerRate::new(k, alpha).map_err(core_err)?;
+                map_float_or_array(py, "s0", s0, move |v| law.reaching_time(v))
+            }
+            _ => Err(crate::convert::value_error("not a power rate law")),
+        }
+    }
+}
+
+/// Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
+/// `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
+#[pyclass(module = "smc._native", extends = ReachingLawBase, frozen)]
+pub struct DoublePower;
+
+#[pymethods]
+impl DoublePower {
+    #[new]
+    #[pyo3(signature = (k1, alpha1, k2, alpha2))]
+    fn new(k1: f64, alpha1: f64, k2: f64, alpha2: f64) -> PyResult<PyClassInitializer<Self>> {
+        let spec = ReachingSpec::DoublePower {
+            k1,
+            alpha1,
+            k2,
+            alpha2,
+        };
+        Ok(PyClassInitializer::from(ReachingLawBase::build(spec)?).add_subclass(DoublePower))
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Sliding surfaces
+
+/// The linear surface of the first-order SMC and super-twisting,
+/// `s = e' + lc e` (Eq. 6 as corrected by NOTES E1): `lc > 0` in 1/s,
+/// `dt > 0` the sample period in s (for the difference `s'`).
+#[pyclass(module = "smc._native", frozen)]
+pub struct LinearSurface {
+    surface: CoreLinear<f64>,
+}
+
+#[pymethods]
+impl LinearSurface {
+    #[new]
+    #[pyo3(signature = (lc = None, dt = 1e-4))]
+    fn new(lc: Option<f64>, dt: f64) -> PyResult<Self> {
+        let lc = lc.unwrap_or(smc_core::Design::<f64>::paper().lambda);
+        Ok(Self {
+            surface: CoreLinear::new(lc, dt).map_err(core_err)?,
+        })
+    }
+    /// The slope `lc`, 1/s.
+    #[getter]
+    fn lc(&self) -> f64 {
+        self.surface.lc()
+    }
+    /// `s = e' + lc e` for error `e` (krpm) and `e'` (krpm/s), floats or
+    /// arrays of one shape.
+    fn s<'py>(
+        &self,
+        py: Python<'py>,
+        e: &Bound<'py, PyAny>,
+        e_dot: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let lc = self.surface.lc();
+        let np = py.import("numpy")?;
+        let e_arr = np.call_method1("asarray", (e, "float64"))?;
+        let e_dot_arr = np.call_method1("asarray", (e_dot, "float64"))?;
+        let e_shape = e_arr.getattr("shape")?;
+        if !e_shape.eq(e_dot_arr.getattr("shape")?)? {
+            return Err(crate::convert::value_error(
+                "`e` and `e_dot` must have the same shape",
+            ));
+        }
+        let out = e_dot_arr.add(e_arr.mul(lc)?)?;
+        if e.is_instance_of::<pyo3::types::PyFloat>() || e.is_instance_of::<pyo3::types::PyInt>() {
+            return Ok(pyo3::types::PyFloat::new(py, out.extract::<f64>()?).into_any());
+        }
+        Ok(out)
+    }
+    fn __repr__(&self) -> String {
+        format!("LinearSurface(lc={:?})", self.surface.lc())
+    }
+}
+
+/// The PID surface of the 2-SMC, `s' + beta s = kp e + ki int(e) + kd e'`
+/// (Eq. 10), as a filter stepped once per sample (NOTES): `kp, ki >= 0`,
+/// `kd > 0`, `beta > 0` (1/s), `dt > 0` (s). Errors are in krpm (model
+/// units). Defaults: the paper's `kp, ki, kd = 40, 2, 0.5` and the designed
+/// `beta = 160`.
+#[pyclass(module = "smc._native")]
+pub struct PidSurface {
+    surface: CorePid<f64>,
+    state: PidSurfaceState<f64>,
+    started: bool,
+}
+
+#[pymethods]
+impl PidSurface {
+    #[new]
+    #[pyo3(signature = (*, kp = None, ki = None, kd = None, beta = None, dt = 1e-4))]
+    fn new(
+        kp: Option<f64>,
+        ki: Option<f64>,
+        kd: Option<f64>,
+        beta: Option<f64>,
+        dt: f64,
+    ) -> PyResult<Self> {
+        let d = smc_core::Design::<f64>::paper();
+        let surface = CorePid::new(
+            kp.unwrap_or(d.spec.kp),
+            ki.unwrap_or(d.spec.ki),
+            kd.unwrap_or(d.spec.kd),
+            beta.unwrap_or(d.beta),
+            dt,
+        )
+        .map_err(core_err)?;
+        Ok(Self {
+            surface,
+            state: PidSurfaceState::default(),
+            started: false,
+        })
+    }
+    /// One sample: returns `(s, s')` at this sample for error `e` (krpm) and
+    /// `e'` (krpm/s), then advances the filter. The first sample (after
+    /// construction or `reset`) is a bumpless start (`s' = 0`) unless
+    /// `bumpless=False`.
+    #[pyo3(signature = (e, e_dot, bumpless = true))]
+    fn step(&mut self, e: f64, e_dot: f64, bumpless: bool) -> PyResult<(f64, f64)> {
+        crate::convert::finite("e", e)?;
+        crate::convert::finite("e_dot", e_dot)?;
+        if !self.started {
+            if bumpless {
+                self.surface.start(&mut self.state, e, e_dot);
+            }
+            self.started = true;
+        }
+        let out = self.surface.evaluate(&self.state, e, e_dot);
+        self.surface
+            .advance(&mut self.state, e, e_dot, Windup::FREE);
+        Ok(out)
+    }
+    /// Back to the freshly built state.
+    fn reset(&mut self) {
+        self.state = PidSurfaceState::default();
+        self.started = false;
+    }
+    /// The state `(z, s)`: error integral (krpm s) and `s`.
+    #[getter]
+    fn state(&self) -> (f64, f64) {
+        (self.state.z, self.state.s)
+    }
+    /// `beta`, 1/s.
+    #[getter]
+    fn beta(&self) -> f64 {
+        self.surface.beta()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "PidSurface(kp={:?}, ki={:?}, kd={:?}, beta={:?})",
+            self.surface.kp(),
+            self.surface.ki(),
+            self.surface.kd(),
+            self.surface.beta()
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Nominal model and FOPDT
+
+/// The nominal model `Cn / (s^2 + An s + Bn)` from armature voltage (V) to
+/// speed in model units (krpm): `an >= 0` (1/s), `bn >= 0` (1/s^2), `cn > 0`
+/// (krpm/(V s^2)). `NominalModel.paper()` (the default everywhere) is
+/// computed from the paper's FOPDT; `paper_printed()` has the printed
+/// `An = 118.1663` (NOTES E9).
+#[pyclass(module = "smc._native", frozen, eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NominalModel {
+    /// The plain-data form.
+    pub spec: ModelSpec,
+    /// The validated model.
+    pub model: CoreModel<f64>,
+}
+
+impl NominalModel {
+    /// From the plain-data form, validated.
+    pub fn from_spec(spec: ModelSpec) -> PyResult<Self> {
+        Ok(Self {
+            model: spec.model().map_err(core_err)?,
+            spec,
+        })
+    }
+}
+
+#[pymethods]
+impl NominalModel {
+    #[new]
+    #[pyo3(signature = (an, bn, cn))]
+    fn new(an: f64, bn: f64, cn: f64) -> PyResult<Self> {
+        Self::from_spec(ModelSpec::Coefficients { an, bn, cn })
+    }
+    /// The paper's model computed from `(k, Td, T) = (0.822, 0.009, 0.1418)`.
+    #[classmethod]
+    fn paper(_cls: &Bound<'_, PyType>) -> PyResult<Self> {
+        Self::from_spec(ModelSpec::Paper)
+    }
+    /// The coefficients as printed in the paper (`An = 118.1663`, NOTES E9).
+    #[classmethod]
+    fn paper_printed(_cls: &Bound<'_, PyType>) -> PyResult<Self> {
+        Self::from_spec(ModelSpec::PaperPrinted)
+    }
+    /// The model of an FOPDT `k e^(-td s)/(t s + 1)` with the dead time
+    /// replaced by a lag (Eq. 42): `k` krpm/V, `td`, `t` in s.
+    #[classmethod]
+    #[pyo3(signature = (k, td, t))]
+    fn from_fopdt(_cls: &Bound<'_, PyType>, k: f64, td: f64, t: f64) -> PyResult<Self> {
+        Self::from_spec(ModelSpec::FromFopdt { k, td, t })
+    }
+    /// `An`, 1/s.
+    #[getter]
+    fn an(&self) -> f64 {
+        self.model.an
+    }
+    /// `Bn`, 1/s^2.
+    #[getter]
+    fn bn(&self) -> f64 {
+        self.model.bn
+    }
+    /// `Cn`, krpm/(V s^2).
+    #[getter]
+    fn cn(&self) -> f64 {
+        self.model.cn
+    }
+    /// Steady-state gain `Cn / Bn`, krpm/V (`inf` for `Bn = 0`).
+    fn dc_gain(&self) -> f64 {
+        self.model.dc_gain()
+    }
+    /// The poles as complex numbers.
+    fn poles(&self) -> (num_complex_pair::C, num_complex_pair::C) {
+        let (re1, re2, im) = self.model.poles();
+        if im == 0.0 {
+            ((re1, 0.0).into(), (re2, 0.0).into())
+        } else {
+            ((re1, im).into(), (re2, -im).into())
+        }
+    }
+    /// `(num, den)` coefficient lists of the transfer function, highest
+    /// power first: `([cn], [1, an, bn])`.
+    fn transfer_function(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![self.model.cn], vec![1.0, self.model.an, self.model.bn])
+    }
+    /// The plain-data form, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.spec)
+    }
+    /// The plain-data form, as JSON text.
+    fn to_json(&self) -> PyResult<String> {
+        to_json(&self.spec)
+    }
+    /// The model described by JSON text.
+    #[classmethod]
+    fn from_json(_cls: &Bound<'_, PyType>, text: &str) -> PyResult<Self> {
+        Self::from_spec(serde_json::from_str(text).map_err(|e| json_err("text", e))?)
+    }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let f = slf.get_type().getattr("from_json")?;
+        Ok((f, (to_json(&slf.get().spec)?,)))
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "NominalModel(an={:?}, bn={:?}, cn={:?})",
+            self.model.an, self.model.bn, self.model.cn
+        )
+    }
+}
+
+/// Complex numbers for `poles`, converted by pyo3 to Python `complex`.
+mod num_complex_pair {
+    use pyo3::prelude::*;
+    use pyo3::types::PyComplex;
+
+    /// A complex number `(re, im)`.
+    pub struct C(f64, f64);
+
+    impl From<(f64, f64)> for C {
+        fn from((re, im): (f64, f64)) -> Self {
+            C(re, im)
+        }
+    }
+
+    impl<'py> IntoPyObject<'py> for C {
+        type Target = PyComplex;
+        type Output = Bound<'py, PyComplex>;
+        type Error = std::convert::Infallible;
+        fn into_pyobject(self, py: Python<'py>) -> Result<Self::Output, Self::Error> {
+            Ok(PyComplex::from_doubles(py, self.0, self.1))
+        }
+    }
+}
+
+/// A first-order-plus-dead-time model `k e^(-td s) / (t s + 1)`: gain `k`
+/// (krpm/V), dead time `td` and time constant `t` (s), all positive.
+/// `Fopdt()` is the paper's motor (0.822, 0.009, 0.1418).
+#[pyclass(module = "smc._native", frozen, eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fopdt {
+    /// The validated model.
+    pub fopdt: CoreFopdt<f64>,
+}
+
+#[pymethods]
+impl Fopdt {
+    #[new]
+    #[pyo3(signature = (k = None, td = None, t = None))]
+    fn new(k: Option<f64>, td: Option<f64>, t: Option<f64>) -> PyResult<Self> {
+        let p = CoreFopdt::<f64>::paper();
+        Ok(Self {
+            fopdt: CoreFopdt::new(k.unwrap_or(p.k), td.unwrap_or(p.td), t.unwrap_or(p.t))
+                .map_err(core_err)?,
+        })
+    }
+    /// Gain, krpm/V.
+    #[getter]
+    fn k(&self) -> f64 {
+        self.fopdt.k
+    }
+    /// Dead time, s.
+    #[getter]
+    fn td(&self) -> f64 {
+        self.fopdt.td
+    }
+    /// Time constant, s.
+    #[getter]
+    fn t(&self) -> f64 {
+        self.fopdt.t
+    }
+    /// The nominal model with the dead time replaced by a lag (Eq. 42).
+    fn nominal_model(&self) -> PyResult<NominalModel> {
+        NominalModel::from_spec(ModelSpec::FromFopdt {
+            k: self.fopdt.k,
+            td: self.fopdt.td,
+            t: self.fopdt.t,
+        })
+    }
+    /// Ziegler-Nichols PID gains `(kp, ki, kd)` in the parallel form (V/krpm,
+    /// V/(krpm s), V s/krpm); `method` is `"ultimate_gain"` or
+    /// `"reaction_curve"`.
+    #[pyo3(signature = (method = "ultimate_gain"))]
+    fn ziegler_nichols(&self, method: &str) -> PyResult<(f64, f64, f64)> {
+        use smc_core::tuning::{ZnRule, reaction_curve, ultimate_gain};
+        let g = match method {
+            "ultimate_gain" => ultimate_gain(&self.fopdt, ZnRule::Pid),
+            "reaction_curve" => reaction_curve(&self.fopdt, ZnRule::Pid),
+            _ => {
+                return Err(crate::convert::value_error(
+                    "`method` must be 'ultimate_gain' or 'reaction_curve'",
+                ));
+            }
+        }
+        .map_err(core_err)?
+        .parallel();
+        Ok((g.kp, g.ki, g.kd))
+    }
+    /// The ultimate point `(ku V/krpm, pu s)` of the FOPDT in a P loop.
+    fn ultimate_point(&self) -> PyResult<(f64, f64)> {
+        let u = smc_core::tuning::ultimate_point(&self.fopdt).map_err(core_err)?;
+        Ok((u.ku, u.pu))
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Fopdt(k={:?}, td={:?}, t={:?})",
+            self.fopdt.k, self.fopdt.td, self.fopdt.t
+        )
+    }
+}

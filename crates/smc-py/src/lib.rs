@@ -1,0 +1,101 @@
+#![doc = include_str!("../README.md")]
+
+mod controllers;
+mod convert;
+mod data;
+mod dynamics;
+mod laws;
+mod mc;
+mod signals;
+mod sim;
+mod tools;
+
+use pyo3::prelude::*;
+
+/// The native module `smc._native`; the `smc` package re-exports it.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("RPM_PER_UNIT", smc_core::RPM_PER_UNIT)?;
+    m.add("METRIC_NAMES", sim::METRIC_NAMES.to_vec())?;
+    m.add("SIGNAL_NAMES", sim::SIGNAL_NAMES.to_vec())?;
+    // laws
+    m.add_class::<laws::SwitchingFunction>()?;
+    m.add_class::<laws::Sign>()?;
+    m.add_class::<laws::Tanh>()?;
+    m.add_class::<laws::Saturation>()?;
+    m.add_class::<laws::Smooth>()?;
+    m.add_class::<laws::ReachingLawBase>()?;
+    m.add_class::<laws::ConstantRate>()?;
+    m.add_class::<laws::Exponential>()?;
+    m.add_class::<laws::PowerRate>()?;
+    m.add_class::<laws::DoublePower>()?;
+    m.add_class::<laws::LinearSurface>()?;
+    m.add_class::<laws::PidSurface>()?;
+    m.add_class::<laws::NominalModel>()?;
+    m.add_class::<laws::Fopdt>()?;
+    // signals
+    m.add_class::<signals::Reference>()?;
+    m.add_class::<signals::ConstantReference>()?;
+    m.add_class::<signals::StepReference>()?;
+    m.add_class::<signals::SquareReference>()?;
+    m.add_class::<signals::RampReference>()?;
+    m.add_class::<signals::SmoothStepReference>()?;
+    m.add_class::<signals::Disturbance>()?;
+    m.add_class::<signals::StepDisturbance>()?;
+    m.add_class::<signals::PulseDisturbance>()?;
+    m.add_class::<signals::SineDisturbance>()?;
+    m.add_class::<signals::NoiseDisturbance>()?;
+    m.add_class::<signals::Sensor>()?;
+    m.add_class::<signals::Uncertainty>()?;
+    m.add_class::<signals::NoUncertainty>()?;
+    m.add_class::<signals::FixedUncertainty>()?;
+    m.add_class::<signals::UniformUncertainty>()?;
+    // dynamics
+    m.add_class::<dynamics::Differentiator>()?;
+    m.add_class::<dynamics::FilteredDifference>()?;
+    m.add_class::<dynamics::Levant>()?;
+    m.add_class::<dynamics::Plant>()?;
+    m.add_class::<dynamics::NominalPlant>()?;
+    m.add_class::<dynamics::FopdtPlant>()?;
+    m.add_class::<dynamics::DrivePlant>()?;
+    // controllers
+    m.add_class::<controllers::StepOutput>()?;
+    m.add_class::<controllers::Controller>()?;
+    m.add_class::<controllers::Prrl2Smc>()?;
+    m.add_class::<controllers::Eker2Smc>()?;
+    m.add_class::<controllers::Reaching2Smc>()?;
+    m.add_class::<controllers::Smc>()?;
+    m.add_class::<controllers::SmcReaching>()?;
+    m.add_class::<controllers::SuperTwisting>()?;
+    m.add_class::<controllers::Pid>()?;
+    m.add_class::<controllers::PidZn>()?;
+    // simulation
+    m.add_class::<sim::Scenario>()?;
+    m.add_class::<sim::Run>()?;
+    m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_class::<mc::Progress>()?;
+    m.add_function(wrap_pyfunction!(mc::montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(mc::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(mc::py_run_seed, m)?)?;
+    // tools
+    m.add_class::<tools::Identification>()?;
+    for f in [
+        wrap_pyfunction!(tools::rise_time, m)?,
+        wrap_pyfunction!(tools::settling_time, m)?,
+        wrap_pyfunction!(tools::overshoot_percent, m)?,
+        wrap_pyfunction!(tools::steady_state_error, m)?,
+        wrap_pyfunction!(tools::iae, m)?,
+        wrap_pyfunction!(tools::ise, m)?,
+        wrap_pyfunction!(tools::itae, m)?,
+        wrap_pyfunction!(tools::total_variation, m)?,
+        wrap_pyfunction!(tools::control_energy, m)?,
+        wrap_pyfunction!(tools::reaching_time, m)?,
+        wrap_pyfunction!(tools::disturbance_recovery, m)?,
+        wrap_pyfunction!(tools::identify_step, m)?,
+        wrap_pyfunction!(tools::paper_design, m)?,
+    ] {
+        m.add_function(f)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,458 @@
+//! The scenario, the closed-loop simulation (GIL released) and the metrics
+//! of a recorded run.
+
+use motor_plant::controllers::ControllerSetup;
+use motor_plant::metrics as m;
+use motor_plant::uncertainty::UncertaintySpec;
+use motor_plant::{PlantSpec, Run as CoreRun, Scenario as CoreScenario};
+use numpy::{IntoPyArray, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyType};
+
+use crate::controllers::{Controller, controller_object};
+use crate::convert::{json_err, log_err, non_negative, positive, sim_err, u32_arg, value_error};
+use crate::data::{to_json, to_py};
+use crate::dynamics::{Plant, plant_object};
+use crate::signals::{
+    Disturbance, Reference, Sensor, Uncertainty, disturbance_object, reference_object,
+    uncertainty_object,
+};
+
+/// A closed-loop simulation, plain data: plant, uncertainty, disturbances,
+/// sensor, reference (rpm), controller sample period `dt` (s), RK4
+/// `substeps` per sample, `duration` (s), actuator limit (V, `None`: only
+/// the controller's own) and whether `y'` is measured. `Scenario()` is the
+/// paper's test: nominal model, 0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s,
+/// 12 V, ideal sensor.
+#[pyclass(module = "smc._native", frozen)]
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The plain-data form.
+    pub spec: CoreScenario,
+}
+
+#[pymethods]
+impl Scenario {
+    #[new]
+    #[pyo3(signature = (*, plant = None, uncertainty = None, disturbances = None, sensor = None, reference = None, dt = 1e-4, substeps = None, duration = 0.5, actuator_limit = Some(12.0), measure_y_dot = true))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        plant: Option<PyRef<'_, Plant>>,
+        uncertainty: Option<PyRef<'_, Uncertainty>>,
+        disturbances: Option<&Bound<'_, PyAny>>,
+        sensor: Option<PyRef<'_, Sensor>>,
+        reference: Option<PyRef<'_, Reference>>,
+        dt: f64,
+        substeps: Option<&Bound<'_, PyAny>>,
+        duration: f64,
+        actuator_limit: Option<f64>,
+        measure_y_dot: bool,
+    ) -> PyResult<Self> {
+        let mut spec = CoreScenario::default();
+        if let Some(p) = plant {
+            spec.plant = p.spec;
+        }
+        if let Some(u) = uncertainty {
+            spec.uncertainty = u.spec;
+        }
+        if let Some(ds) = disturbances {
+            let mut v = Vec::new();
+            for item in ds.try_iter().map_err(|_| {
+                crate::convert::type_error("`disturbances` must be a sequence of disturbances")
+            })? {
+                let item = item?;
+                let d = item.cast::<Disturbance>().map_err(|_| {
+                    crate::convert::type_error(format!(
+                        "`disturbances` must hold disturbances, not {}",
+                        crate::convert::type_name(&item)
+                    ))
+                })?;
+                v.push(d.get().spec);
+            }
+            spec.disturbances = v;
+        }
+        if let Some(s) = sensor {
+            spec.sensor = s.spec;
+        }
+        if let Some(r) = reference {
+            spec.reference = r.spec;
+        }
+        spec.dt = dt;
+        spec.substeps = match substeps {
+            Some(s) => u32_arg("substeps", s, 1)?,
+            None => 1,
+        };
+        spec.duration = duration;
+        spec.actuator_limit = actuator_limit;
+        spec.measure_y_dot = measure_y_dot;
+        spec.validate().map_err(sim_err)?;
+        Ok(Self { spec })
+    }
+    /// Controller sample period, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.spec.dt
+    }
+    /// RK4 substeps per sample.
+    #[getter]
+    fn substeps(&self) -> u32 {
+        self.spec.substeps
+    }
+    /// Simulated time, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.spec.duration
+    }
+    /// Actuator limit, V (`None`: none).
+    #[getter]
+    fn actuator_limit(&self) -> Option<f64> {
+        self.spec.actuator_limit
+    }
+    /// Whether `y'` is given to the controller.
+    #[getter]
+    fn measure_y_dot(&self) -> bool {
+        self.spec.measure_y_dot
+    }
+    /// Number of recorded samples, `round(duration / dt)`.
+    #[getter]
+    fn n_samples(&self) -> usize {
+        self.spec.samples()
+    }
+    /// The plant.
+    #[getter]
+    fn plant(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        plant_object(py, self.spec.plant)
+    }
+    /// The reference.
+    #[getter]
+    fn reference(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        reference_object(py, self.spec.reference)
+    }
+    /// The uncertainty.
+    #[getter]
+    fn uncertainty(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        uncertainty_object(py, self.spec.uncertainty)
+    }
+    /// The sensor.
+    #[getter]
+    fn sensor(&self) -> Sensor {
+        Sensor {
+            spec: self.spec.sensor,
+        }
+    }
+    /// The disturbance components.
+    #[getter]
+    fn disturbances(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        self.spec
+            .disturbances
+            .iter()
+            .map(|d| disturbance_object(py, *d))
+            .collect()
+    }
+    /// The plain-data form, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.spec)
+    }
+    /// The plain-data form, as JSON text.
+    fn to_json(&self) -> PyResult<String> {
+        to_json(&self.spec)
+    }
+    /// The scenario described by JSON text (missing fields take the
+    /// defaults), validated.
+    #[classmethod]
+    fn from_json(_cls: &Bound<'_, PyType>, text: &str) -> PyResult<Self> {
+        let spec: CoreScenario = serde_json::from_str(text).map_err(|e| json_err("text", e))?;
+        spec.validate().map_err(sim_err)?;
+        Ok(Self { spec })
+    }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let f = slf.get_type().getattr("from_json")?;
+        Ok((f, (to_json(&slf.get().spec)?,)))
+    }
+    fn __repr__(&self) -> PyResult<String> {
+        Ok(format!("Scenario.from_json('{}')", to_json(&self.spec)?))
+    }
+}
+
+/// Metric options shared by `Run.metrics` and the Monte Carlo.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricOptions {
+    /// Settling band, fraction of the step.
+    pub band: f64,
+    /// Steady-state window, s (`None`: the last 10 % of the run).
+    pub window: Option<f64>,
+    /// `|s|` threshold of the reaching time.
+    pub reaching_eps: f64,
+}
+
+impl MetricOptions {
+    /// Checked options; errors name the parameter.
+    pub fn new(band: f64, window: Option<f64>, reaching_eps: f64) -> PyResult<Self> {
+        Ok(Self {
+            band: positive("band", band)?,
+            window: window.map(|w| positive("window", w)).transpose()?,
+            reaching_eps: non_negative("reaching_eps", reaching_eps)?,
+        })
+    }
+}
+
+/// Names of the metrics, in the order of [`metrics_of`].
+pub const METRIC_NAMES: [&str; 12] = [
+    "rise_time",
+    "settling_time",
+    "overshoot",
+    "steady_state_error",
+    "iae",
+    "ise",
+    "itae",
+    "total_variation",
+    "control_energy",
+    "reaching_time",
+    "max_abs_u",
+    "final_speed",
+];
+
+/// The metrics of a run: the step response of the true speed from its
+/// first sample to the last reference value (rise time 10-90 % and
+/// settling time in s, overshoot in %, steady-state error in rpm), error
+/// integrals of `r - y` in rpm (IAE rpm s, ISE rpm^2 s, ITAE rpm s^2),
+/// total variation of `u` (V), control energy of the applied voltage
+/// (V^2 s), reaching time of `|s| <= reaching_eps` (s), max `|u|` (V) and
+/// the final speed (rpm). A metric that does not apply (the response never
+/// reaches its level, a diverged run) is NaN.
+pub fn metrics_of(run: &CoreRun, opts: &MetricOptions) -> [f64; 12] {
+    let nan = f64::NAN;
+    let mut out = [nan; 12];
+    let n = run.len();
+    if n < 2 {
+        return out;
+    }
+    let t = &run.t;
+    let y = &run.y_true;
+    let y0 = y[0];
+    let yf = run.r[n - 1];
+    let ok = |r: Result<f64, m::MetricError>| r.unwrap_or(nan);
+    let e: Vec<f64> = run.r.iter().zip(y).map(|(r, y)| r - y).collect();
+    let duration = t[n - 1] - t[0];
+    let window = opts.window.unwrap_or(0.1 * duration).max(f64::MIN_POSITIVE);
+    out[0] = ok(m::rise_time(t, y, y0, yf));
+    out[1] = ok(m::settling_time(t, y, y0, yf, opts.band));
+    out[2] = ok(m::overshoot_percent(y, y0, yf));
+    out[3] = ok(m::steady_state_error(t, &run.r, y, window));
+    out[4] = ok(m::iae(t, &e));
+    out[5] = ok(m::ise(t, &e));
+    out[6] = ok(m::itae(t, &e));
+    out[7] = ok(m::total_variation(&run.u));
+    out[8] = ok(m::control_energy(t, &run.u_applied));
+    out[9] = ok(m::reaching_time(t, &run.s, opts.reaching_eps));
+    out[10] = run.u.iter().fold(0.0, |a: f64, u| a.max(u.abs()));
+    out[11] = y[n - 1];
+    if run.diverged_at.is_some() {
+        // The buffers end before the divergence: nothing but the fact is
+        // meaningful.
+        out = [nan; 12];
+    }
+    out
+}
+
+/// A recorded closed-loop run (motor-plant's `Run`) with the configuration
+/// it came from. The Python `smc.SimulationResult` wraps it.
+#[pyclass(module = "smc._native", frozen)]
+pub struct Run {
+    run: CoreRun,
+    setup: ControllerSetup,
+    scenario: CoreScenario,
+}
+
+/// Names of the recorded 1-D signals, time first.
+pub const SIGNAL_NAMES: [&str; 19] = [
+    "t",
+    "r",
+    "r_dot",
+    "r_ddot",
+    "y_true",
+    "y_dot_true",
+    "y_meas",
+    "y_dot_meas",
+    "u",
+    "u_applied",
+    "u_eq",
+    "u_sw",
+    "s",
+    "s_dot",
+    "e",
+    "e_dot",
+    "status",
+    "d",
+    "states",
+];
+
+fn signal<'a>(run: &'a CoreRun, name: &str) -> Option<&'a [f64]> {
+    Some(match name {
+        "t" => &run.t,
+        "r" => &run.r,
+        "r_dot" => &run.r_dot,
+        "r_ddot" => &run.r_ddot,
+        "y_true" => &run.y_true,
+        "y_dot_true" => &run.y_dot_true,
+        "y_meas" => &run.y_meas,
+        "y_dot_meas" => &run.y_dot_meas,
+        "u" => &run.u,
+        "u_applied" => &run.u_applied,
+        "u_eq" => &run.u_eq,
+        "u_sw" => &run.u_sw,
+        "s" => &run.s,
+        "s_dot" => &run.s_dot,
+        "e" => &run.e,
+        "e_dot" => &run.e_dot,
+        "d" => &run.d,
+        _ => return None,
+    })
+}
+
+#[pymethods]
+impl Run {
+    /// Every recorded signal as a dict of numpy arrays, time `t` first (in
+    /// the order of `SIGNAL_NAMES`); `status` is uint8 and `states` is 2-D
+    /// (samples x states, plant units).
+    fn signals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for name in SIGNAL_NAMES {
+            match name {
+                "status" => d.set_item(name, self.run.status.clone().into_pyarray(py))?,
+                "states" => {
+                    let rows: Vec<Vec<f64>> = (0..self.run.len())
+                        .filter_map(|k| self.run.state(k).map(<[f64]>::to_vec))
+                        .collect();
+                    let arr = if rows.is_empty() {
+                        numpy::PyArray2::<f64>::zeros(py, [0, self.run.n_states], false)
+                    } else {
+                        PyArray2::from_vec2(py, &rows)
+                            .map_err(|e| value_error(format!("states: {e}")))?
+                    };
+                    d.set_item(name, arr)?
+                }
+                _ => {
+                    if let Some(s) = signal(&self.run, name) {
+                        d.set_item(name, s.to_vec().into_pyarray(py))?
+                    }
+                }
+            }
+        }
+        Ok(d)
+    }
+    /// Names of the plant states (with units).
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        self.run.state_names.clone()
+    }
+    /// Controller sample period, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.run.dt
+    }
+    /// Time (s) of the first non-finite plant state, if the run diverged.
+    #[getter]
+    fn diverged_at(&self) -> Option<f64> {
+        self.run.diverged_at
+    }
+    /// The controller setup, as JSON text.
+    #[getter]
+    fn controller_json(&self) -> PyResult<String> {
+        to_json(&self.setup)
+    }
+    /// The scenario, as JSON text.
+    #[getter]
+    fn scenario_json(&self) -> PyResult<String> {
+        to_json(&self.scenario)
+    }
+    /// A fresh controller object of the run's setup.
+    fn controller(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        controller_object(py, self.setup)
+    }
+    /// The scenario object.
+    fn scenario(&self) -> Scenario {
+        Scenario {
+            spec: self.scenario.clone(),
+        }
+    }
+    fn __len__(&self) -> usize {
+        self.run.len()
+    }
+    /// The metrics (see `METRIC_NAMES`) as a dict of floats, computed by
+    /// motor-plant's metrics: `band` is the settling band (fraction of the
+    /// step, default 2 %), `window` the steady-state window (s, default the
+    /// last 10 % of the run), `reaching_eps` the `|s|` threshold of the
+    /// reaching time.
+    #[pyo3(signature = (*, band = 0.02, window = None, reaching_eps = 0.01))]
+    fn metrics<'py>(
+        &self,
+        py: Python<'py>,
+        band: f64,
+        window: Option<f64>,
+        reaching_eps: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let opts = MetricOptions::new(band, window, reaching_eps)?;
+        let d = PyDict::new(py);
+        for (name, v) in METRIC_NAMES.iter().zip(metrics_of(&self.run, &opts)) {
+            d.set_item(*name, v)?;
+        }
+        Ok(d)
+    }
+    /// Writes the run as an MCAP file with motor-plant's writer (topics
+    /// `/reference`, `/controller`, `/plant`, `/disturbance`,
+    /// `/measurement`; JSON messages, zstd chunks), atomically. Returns the
+    /// path written.
+    fn to_mcap(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
+        let run = &self.run;
+        let written = py
+            .detach(|| motor_plant::mcap_log::write_run(&path, run))
+            .map_err(log_err)?;
+        Ok(written.to_string_lossy().into_owned())
+    }
+}
+
+/// Runs the closed loop in Rust with the GIL released: `controller`
+/// (default `Prrl2Smc()`) is rebuilt from its setup (the object you pass is
+/// not stepped) and `scenario` defaults to `Scenario()`.
+#[pyfunction]
+#[pyo3(signature = (controller = None, scenario = None))]
+pub fn simulate(
+    py: Python<'_>,
+    controller: Option<PyRef<'_, Controller>>,
+    scenario: Option<PyRef<'_, Scenario>>,
+) -> PyResult<Run> {
+    let setup = controller.map(|c| c.setup).unwrap_or_default();
+    let scenario = scenario.map(|s| s.spec.clone()).unwrap_or_default();
+    let run = run_setup(py, &setup, &scenario)?;
+    Ok(Run {
+        run,
+        setup,
+        scenario,
+    })
+}
+
+fn run_setup(
+    py: Python<'_>,
+    setup: &ControllerSetup,
+    scenario: &CoreScenario,
+) -> PyResult<CoreRun> {
+    let mut ctrl = setup.build().map_err(crate::convert::core_err)?;
+    py.detach(|| motor_plant::simulate(scenario, &mut ctrl))
+        .map_err(sim_err)
+}
+
+/// True when `scenario` can take uncertainty (a nominal plant).
+pub fn is_nominal(scenario: &CoreScenario) -> bool {
+    matches!(scenario.plant, PlantSpec::Nominal { .. })
+}
+
+/// `UncertaintySpec::Uniform` with the given bounds and seed.
+pub fn uniform(da_max: f64, db_max: f64, dc_max: f64, seed: u64) -> UncertaintySpec {
+    UncertaintySpec::Uniform {
+        da_max,
+        db_max,
+        dc_max,
+        seed,
+    }
+}

@@ -1,0 +1,402 @@
+"""Monte Carlo runs and parameter sweeps, in Rust on all cores.
+
+Every run is a pure function of its index: run ``i`` of a Monte Carlo with
+base ``seed`` draws its plant deviations and noise from
+``smc.run_seed(seed, i)``. The results therefore do not depend on the
+number of threads, nor on how the index range is cut into shards, so a
+study that outgrows one machine can be handed to any
+``concurrent.futures.Executor`` (a process pool, Dask's or Ray's client):
+the shards are contiguous index ranges, described by plain JSON, run by
+the module-level function :func:`run_shard`, and merged in index order
+into exactly what a local run returns.
+
+Progress: with ``progress=True`` a tqdm bar follows a counter that the Rust
+workers update. Ctrl-C: the Rust work runs in a helper thread while the
+calling thread waits in Python; a ``KeyboardInterrupt`` there cancels the
+workers (they stop before their next run) and is re-raised.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from smc import _native
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+__all__ = ["MonteCarloResult", "montecarlo", "sweep", "run_shard"]
+
+_POLL_S = 0.05
+
+
+class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
+    """Per-run arrays of a Monte Carlo or a sweep: the metrics (see
+    ``smc.METRIC_NAMES``), ``ok`` (the run could be built and simulated),
+    ``diverged``, and for a Monte Carlo ``run``, ``seed``, ``da``, ``db``,
+    ``dc`` (the drawn deviations, model units), for a sweep one column per
+    swept parameter."""
+
+    __slots__ = ("_columns",)
+
+    def __init__(self, columns: Mapping[str, npt.NDArray[Any]]) -> None:
+        self._columns = {k: np.asarray(v) for k, v in columns.items()}
+
+    def __getitem__(self, name: str) -> npt.NDArray[Any]:
+        try:
+            return self._columns[name]
+        except KeyError:
+            raise KeyError(f"no column {name!r}; the columns are {', '.join(self._columns)}") from None
+
+    def __iter__(self):  # type: ignore[no-untyped-def]
+        return iter(self._columns)
+
+    def __len__(self) -> int:
+        return len(self._columns)
+
+    def __getattr__(self, name: str) -> npt.NDArray[Any]:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self._columns[name]
+        except KeyError:
+            raise AttributeError(f"MonteCarloResult has no column {name!r}") from None
+
+    @property
+    def n_runs(self) -> int:
+        """Number of runs."""
+        first = next(iter(self._columns.values()), None)
+        return 0 if first is None else int(first.shape[0])
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The columns as a DataFrame (one row per run). Requires pandas."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover
+            raise ImportError("to_pandas() needs pandas: pip install 'smc[pandas]'") from e
+        return pd.DataFrame(self._columns)
+
+    def __repr__(self) -> str:
+        return f"MonteCarloResult({self.n_runs} runs, columns={list(self._columns)})"
+
+
+def _run_in_thread(
+    work: Callable[[_native.Progress], dict[str, Any]],
+    total: int,
+    progress: bool,
+    desc: str,
+) -> dict[str, Any]:
+    """Runs ``work`` (a native call that releases the GIL) in a helper
+    thread; the calling thread polls the shared counter for the bar and is
+    the one a Ctrl-C reaches."""
+    prog = _native.Progress()
+    box: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            box["result"] = work(prog)
+        except BaseException as e:  # noqa: BLE001 - re-raised in the caller
+            box["error"] = e
+
+    bar = _bar(total, progress, desc)
+    thread = threading.Thread(target=target, name="smc-montecarlo", daemon=True)
+    thread.start()
+    try:
+        shown = 0
+        while thread.is_alive():
+            thread.join(_POLL_S)
+            if bar is not None:
+                done = prog.done
+                bar.update(done - shown)
+                shown = done
+        if bar is not None:
+            bar.update(prog.done - shown)
+    except KeyboardInterrupt:
+        prog.cancel()
+        thread.join()
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    if "error" in box:
+        raise box["error"]
+    result: dict[str, Any] = box["result"]
+    return result
+
+
+def _bar(total: int, progress: bool, desc: str) -> Any:
+    if not progress:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError as e:  # pragma: no cover
+        raise ImportError("progress=True needs tqdm: pip install 'smc[progress]'") from e
+    return tqdm(total=total, desc=desc, unit="run")
+
+
+def _check_count(name: str, value: object) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"`{name}` must be an integer, not {type(value).__name__}")
+    if value < 0:
+        raise ValueError(f"`{name}` must be a non-negative integer")
+    return int(value)
+
+
+def _shard_ranges(n: int, shards: int) -> list[tuple[int, int]]:
+    """Contiguous ``(start, count)`` ranges covering ``0..n``."""
+    shards = max(1, min(shards, n)) if n else 1
+    base, extra = divmod(n, shards)
+    out, start = [], 0
+    for k in range(shards):
+        count = base + (1 if k < extra else 0)
+        out.append((start, count))
+        start += count
+    return out
+
+
+def run_shard(payload: str) -> dict[str, npt.NDArray[Any]]:
+    """Runs one shard described by JSON text (as :func:`montecarlo` or
+    :func:`sweep` make them for an executor) in this process and returns
+    its columns. Module-level and given plain data, so it pickles for any
+    executor."""
+    p = json.loads(payload)
+    controller = _native.Controller.from_json(p["controller"])
+    scenario = _native.Scenario.from_json(p["scenario"])
+    opts = p["metrics"]
+    if p["kind"] == "montecarlo":
+        return dict(
+            _native.montecarlo(
+                controller,
+                scenario,
+                p["count"],
+                da_max=p["da_max"],
+                db_max=p["db_max"],
+                dc_max=p["dc_max"],
+                seed=p["seed"],
+                start=p["start"],
+                n_threads=p["n_threads"],
+                **opts,
+            )
+        )
+    values = np.asarray(p["values"], dtype=np.float64).reshape(-1, len(p["names"]))
+    return dict(
+        _native.sweep(
+            controller, scenario, p["names"], values, n_threads=p["n_threads"], **opts
+        )
+    )
+
+
+def _merge(parts: Sequence[Mapping[str, npt.NDArray[Any]]]) -> dict[str, npt.NDArray[Any]]:
+    keys = list(parts[0])
+    return {k: np.concatenate([np.asarray(p[k]) for p in parts]) for k in keys}
+
+
+def _run_on_executor(
+    executor: Executor, payloads: list[str], counts: list[int], progress: bool, desc: str
+) -> dict[str, npt.NDArray[Any]]:
+    from concurrent.futures import wait, FIRST_EXCEPTION
+
+    futures = [executor.submit(run_shard, p) for p in payloads]
+    bar = _bar(sum(counts), progress, desc)
+    try:
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=_POLL_S, return_when=FIRST_EXCEPTION)
+            for f in done:
+                if f.exception() is not None:
+                    raise f.exception()  # type: ignore[misc]
+                if bar is not None:
+                    bar.update(counts[futures.index(f)])
+    except BaseException:
+        for f in futures:
+            f.cancel()
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    return _merge([f.result() for f in futures])
+
+
+def montecarlo(
+    controller: _native.Controller | None = None,
+    scenario: _native.Scenario | None = None,
+    n_runs: int = 1000,
+    *,
+    da_max: float = 0.0,
+    db_max: float = 0.0,
+    dc_max: float = 0.0,
+    seed: int = 0,
+    n_threads: int | None = None,
+    progress: bool = False,
+    executor: Executor | None = None,
+    shards: int | None = None,
+    band: float = 0.02,
+    window: float | None = None,
+    reaching_eps: float = 0.01,
+) -> MonteCarloResult:
+    """``n_runs`` closed-loop runs of ``controller`` (default ``Prrl2Smc()``)
+    on ``scenario`` (default ``Scenario()``) with the nominal plant's
+    deviations drawn uniformly in ``[-da_max, da_max]`` (1/s),
+    ``[-db_max, db_max]`` (1/s^2), ``[-dc_max, dc_max]`` (krpm/(V s^2))
+    and all noise re-seeded; run ``i`` from ``run_seed(seed, i)``.
+
+    ``n_threads`` (default all cores) sizes the Rust pool; the result does
+    not depend on it. With ``executor``, the runs are split into ``shards``
+    contiguous index ranges (default: 4 per worker, or 8) submitted as
+    :func:`run_shard` calls, and merged in order: the result equals a local
+    run's. ``band``, ``window``, ``reaching_eps`` are the metric options of
+    ``SimulationResult.metrics``.
+    """
+    controller = controller if controller is not None else _native.Prrl2Smc()
+    scenario = scenario if scenario is not None else _native.Scenario()
+    n = _check_count("n_runs", n_runs)
+    opts: dict[str, Any] = {"band": band, "window": window, "reaching_eps": reaching_eps}
+    if executor is None:
+
+        def work(prog: _native.Progress) -> dict[str, Any]:
+            return dict(
+                _native.montecarlo(
+                    controller,
+                    scenario,
+                    n,
+                    da_max=da_max,
+                    db_max=db_max,
+                    dc_max=dc_max,
+                    seed=seed,
+                    n_threads=n_threads,
+                    progress=prog,
+                    **opts,
+                )
+            )
+
+        return MonteCarloResult(_run_in_thread(work, n, progress, "Monte Carlo"))
+    if not isinstance(executor, Executor):
+        raise TypeError(
+            f"`executor` must be a concurrent.futures.Executor, not {type(executor).__name__}"
+        )
+    # Validate everything here, so that bad arguments raise in the caller
+    # rather than in a worker.
+    _native.montecarlo(
+        controller, scenario, 0, da_max=da_max, db_max=db_max, dc_max=dc_max,
+        seed=seed, n_threads=n_threads, **opts,
+    )
+    ranges = _shard_ranges(n, _default_shards(executor) if shards is None else _check_shards(shards))
+    payloads = [
+        json.dumps(
+            {
+                "kind": "montecarlo",
+                "controller": controller.to_json(),
+                "scenario": scenario.to_json(),
+                "count": count,
+                "start": start,
+                "seed": seed,
+                "da_max": da_max,
+                "db_max": db_max,
+                "dc_max": dc_max,
+                "n_threads": n_threads,
+                "metrics": opts,
+            }
+        )
+        for start, count in ranges
+    ]
+    counts = [c for _, c in ranges]
+    return MonteCarloResult(_run_on_executor(executor, payloads, counts, progress, "Monte Carlo"))
+
+
+def _check_shards(shards: object) -> int:
+    k = _check_count("shards", shards)
+    if k < 1:
+        raise ValueError("`shards` must be at least 1")
+    return k
+
+
+def _default_shards(executor: Executor) -> int:
+    workers = getattr(executor, "_max_workers", None)
+    return 4 * int(workers) if isinstance(workers, int) and workers > 0 else 8
+
+
+def grid(**axes: Sequence[float] | npt.ArrayLike) -> tuple[list[str], npt.NDArray[np.float64]]:
+    """The cartesian product of parameter axes, as ``(names, values)`` with
+    one row per point (the last axis varying fastest)."""
+    if not axes:
+        raise ValueError("grid() needs at least one axis")
+    names = list(axes)
+    arrays = []
+    for k, v in axes.items():
+        a = np.asarray(v, dtype=np.float64)
+        if a.ndim != 1 or a.size == 0:
+            raise ValueError(f"`{k}` must be a non-empty 1-D sequence of numbers")
+        arrays.append(a)
+    mesh = np.meshgrid(*arrays, indexing="ij")
+    return names, np.stack([m.ravel() for m in mesh], axis=1)
+
+
+def sweep(
+    controller: _native.Controller | None = None,
+    scenario: _native.Scenario | None = None,
+    *,
+    n_threads: int | None = None,
+    progress: bool = False,
+    executor: Executor | None = None,
+    shards: int | None = None,
+    band: float = 0.02,
+    window: float | None = None,
+    reaching_eps: float = 0.01,
+    **axes: Sequence[float] | npt.ArrayLike,
+) -> MonteCarloResult:
+    """One run per point of the grid of controller parameters given as
+    keyword axes, e.g. ``sweep(Prrl2Smc(), k=[10, 20, 40], alpha=[0.3,
+    0.5, 0.7])`` (names as the controller's keywords; values in its
+    units). Every point is validated before any run. Returns the swept
+    parameters as columns next to the metrics. ``n_threads``,
+    ``progress``, ``executor``, ``shards`` and the metric options as
+    :func:`montecarlo`.
+    """
+    controller = controller if controller is not None else _native.Prrl2Smc()
+    scenario = scenario if scenario is not None else _native.Scenario()
+    names, values = grid(**axes)
+    opts: dict[str, Any] = {"band": band, "window": window, "reaching_eps": reaching_eps}
+    columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
+    if executor is None:
+
+        def work(prog: _native.Progress) -> dict[str, Any]:
+            return dict(
+                _native.sweep(
+                    controller, scenario, names, values, n_threads=n_threads, progress=prog, **opts
+                )
+            )
+
+        out = _run_in_thread(work, values.shape[0], progress, "sweep")
+    else:
+        if not isinstance(executor, Executor):
+            raise TypeError(
+                f"`executor` must be a concurrent.futures.Executor, not {type(executor).__name__}"
+            )
+        _native.sweep(controller, scenario, names, values[:0], n_threads=n_threads, **opts)
+        ranges = _shard_ranges(
+            values.shape[0], _default_shards(executor) if shards is None else _check_shards(shards)
+        )
+        payloads = [
+            json.dumps(
+                {
+                    "kind": "sweep",
+                    "controller": controller.to_json(),
+                    "scenario": scenario.to_json(),
+                    "names": names,
+                    "values": values[start : start + count].tolist(),
+                    "n_threads": n_threads,
+                    "metrics": opts,
+                }
+            )
+            for start, count in ranges
+        ]
+        out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress, "sweep")
+    columns.update(out)
+    return MonteCarloResult(columns)

@@ -1,0 +1,219 @@
+"""The result of a closed-loop simulation: time-indexed numpy arrays with
+named access, metrics, and export to pandas, MCAP and matplotlib.
+
+Units: time in s; references and speeds in rpm (``r``, ``y_true``,
+``y_meas``), their derivatives in rpm/s and rpm/s^2; the commands ``u``,
+``u_applied``, ``u_eq``, ``u_sw`` in V; the controller's own breakdown
+``s``, ``s_dot``, ``e`` (krpm), ``e_dot`` (krpm/s) in model units, as the
+controller saw them; ``status`` the bit set of ``smc_core::Status``;
+``d`` the disturbance in the plant's unit; ``states`` (samples x states)
+in plant units (see ``state_names``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from smc import _native
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+__all__ = ["SimulationResult", "simulate"]
+
+
+class SimulationResult(Mapping[str, npt.NDArray[Any]]):
+    """A recorded closed-loop run.
+
+    Signals are numpy arrays of one entry per controller sample, ``t``
+    first (see ``names``); access them as ``res["u"]`` or ``res.u``. The
+    object is a read-only mapping from signal names to arrays.
+    """
+
+    __slots__ = ("_run", "_signals")
+
+    def __init__(self, run: _native.Run) -> None:
+        if not isinstance(run, _native.Run):
+            raise TypeError(f"`run` must be an smc._native.Run, not {type(run).__name__}")
+        self._run = run
+        signals = run.signals()
+        for a in signals.values():
+            a.setflags(write=False)
+        self._signals: dict[str, npt.NDArray[Any]] = signals
+
+    # -- mapping -----------------------------------------------------------
+    def __getitem__(self, name: str) -> npt.NDArray[Any]:
+        try:
+            return self._signals[name]
+        except KeyError:
+            raise KeyError(
+                f"no signal {name!r}; the signals are {', '.join(self._signals)}"
+            ) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._signals)
+
+    def __len__(self) -> int:
+        return len(self._signals)
+
+    def __getattr__(self, name: str) -> npt.NDArray[Any]:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self._signals[name]
+        except KeyError:
+            raise AttributeError(f"SimulationResult has no signal or attribute {name!r}") from None
+
+    def __dir__(self) -> list[str]:
+        return sorted(set(super().__dir__()) | set(self._signals))
+
+    def __repr__(self) -> str:
+        n = self.n_samples
+        return (
+            f"SimulationResult({self.controller().label}, {n} samples, dt={self.dt} s, "
+            f"signals={list(self._signals)})"
+        )
+
+    # -- metadata ----------------------------------------------------------
+    @property
+    def names(self) -> list[str]:
+        """The signal names, time ``t`` first."""
+        return list(self._signals)
+
+    @property
+    def n_samples(self) -> int:
+        """Number of recorded samples."""
+        return len(self._run)
+
+    @property
+    def dt(self) -> float:
+        """Controller sample period, s."""
+        return self._run.dt
+
+    @property
+    def state_names(self) -> list[str]:
+        """Names (with units) of the columns of ``states``."""
+        return self._run.state_names
+
+    @property
+    def diverged_at(self) -> float | None:
+        """Time (s) at which the plant state became non-finite, if it did."""
+        return self._run.diverged_at
+
+    @property
+    def native(self) -> _native.Run:
+        """The native run."""
+        return self._run
+
+    def controller(self) -> _native.Controller:
+        """A fresh controller of the setup that produced the run."""
+        return self._run.controller()
+
+    def scenario(self) -> _native.Scenario:
+        """The scenario that was simulated."""
+        return self._run.scenario()
+
+    # -- analysis and export ---------------------------------------------
+    def metrics(
+        self, *, band: float = 0.02, window: float | None = None, reaching_eps: float = 0.01
+    ) -> dict[str, float]:
+        """Step-response and effort metrics, computed in Rust by motor-plant.
+
+        ``rise_time`` (s, 10-90 %), ``settling_time`` (s, into ``band`` of
+        the step), ``overshoot`` (%), ``steady_state_error`` (rpm, mean of
+        ``r - y`` over the last ``window`` s, default the last 10 %), the
+        error integrals ``iae`` (rpm s), ``ise`` (rpm^2 s), ``itae``
+        (rpm s^2) of ``r - y_true``, ``total_variation`` of ``u`` (V),
+        ``control_energy`` of ``u_applied`` (V^2 s), ``reaching_time`` of
+        ``|s| <= reaching_eps`` (s), ``max_abs_u`` (V), ``final_speed``
+        (rpm). The step runs from the first true speed to the last
+        reference value. A metric that does not apply is NaN.
+        """
+        return self._run.metrics(band=band, window=window, reaching_eps=reaching_eps)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The signals as a DataFrame indexed by time ``t`` (s), one column
+        per signal and one ``state:<name>`` column per plant state.
+        Requires pandas."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the env
+            raise ImportError("to_pandas() needs pandas: pip install 'smc[pandas]'") from e
+        cols: dict[str, npt.NDArray[Any]] = {
+            k: v for k, v in self._signals.items() if k not in ("t", "states")
+        }
+        states = self._signals["states"]
+        for j, name in enumerate(self.state_names):
+            cols[f"state:{name}"] = states[:, j]
+        return pd.DataFrame(cols, index=pd.Index(self._signals["t"], name="t"))
+
+    def to_mcap(self, path: str | Any) -> str:
+        """Writes the run as an MCAP file with motor-plant's Rust writer
+        (topics ``/reference``, ``/controller``, ``/plant``,
+        ``/disturbance``, ``/measurement``; JSON messages with JSON
+        schemas; zstd chunks; written atomically). Returns the path."""
+        import os
+
+        return self._run.to_mcap(os.fspath(path))
+
+    def plot(self, *, signals: tuple[str, ...] = ("y_true", "u"), figsize: tuple[float, float] | None = None) -> Figure:
+        """Plots the speed against the reference and the command, sharing
+        the time axis, and returns the matplotlib figure. Commands (``u``,
+        ``u_applied``, ``u_eq``, ``u_sw``) are drawn as steps
+        (``drawstyle="steps-post"``): the controller holds them over each
+        sample, and steps show chattering honestly. Requires matplotlib."""
+        try:
+            from matplotlib.figure import Figure
+        except ImportError as e:  # pragma: no cover - depends on the env
+            raise ImportError("plot() needs matplotlib: pip install 'smc[plot]'") from e
+        for s in signals:
+            if s not in self._signals or s == "states":
+                raise ValueError(f"`signals`: no 1-D signal {s!r}")
+        fig = Figure(figsize=figsize or (7.0, 2.2 * len(signals)))
+        axes = fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
+        t = self._signals["t"]
+        label = self.controller().label
+        steps = {"u", "u_applied", "u_eq", "u_sw", "status"}
+        units = {
+            "r": "rpm", "y_true": "rpm", "y_meas": "rpm", "u": "V", "u_applied": "V",
+            "u_eq": "V", "u_sw": "V", "e": "krpm", "e_dot": "krpm/s",
+            "y_dot_true": "rpm/s", "y_dot_meas": "rpm/s",
+        }
+        for ax, name in zip(axes, signals):
+            if name in ("y_true", "y_meas"):
+                ax.plot(t, self._signals["r"], color="0.5", lw=1.0, ls="--", label="r")
+            ax.plot(
+                t,
+                self._signals[name],
+                drawstyle="steps-post" if name in steps else "default",
+                lw=1.0,
+                label=f"{name} ({label})",
+            )
+            unit = units.get(name)
+            ax.set_ylabel(f"{name} [{unit}]" if unit else name)
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc="best", fontsize="small")
+        axes[-1].set_xlabel("t [s]")
+        fig.tight_layout()
+        return fig
+
+
+def simulate(
+    controller: _native.Controller | None = None,
+    scenario: _native.Scenario | None = None,
+) -> SimulationResult:
+    """Runs the closed loop in Rust (motor-plant's ``simulate``, the GIL
+    released) and returns a :class:`SimulationResult`.
+
+    ``controller`` defaults to ``Prrl2Smc()`` (the paper's controller with
+    the designed gains) and ``scenario`` to ``Scenario()`` (the paper's
+    0 -> 1000 rpm step on the nominal model, 0.5 s at 10 kHz). The
+    controller object is not stepped: a fresh one is built from its setup,
+    exactly as the Rust crates build it.
+    """
+    return SimulationResult(_native.simulate(controller, scenario))
