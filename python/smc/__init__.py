@@ -89,7 +89,7 @@ from smc.interop import (
     model_from_coefficients,
     model_from_transfer_function,
 )
-from smc.montecarlo import MonteCarloResult, grid, montecarlo, run_shard, sweep
+from smc.batch import MonteCarloResult, grid, montecarlo, run_shard, sweep
 from smc.results import SimulationResult, simulate
 
 ReachingLaw = ReachingLawBase

@@ -91,16 +91,18 @@ def model_from_transfer_function(tf: Any, *, speed_unit: str = "krpm") -> _nativ
         return model_from_coefficients(tf[0], tf[1], speed_unit=speed_unit)
     num = getattr(tf, "num", None)
     den = getattr(tf, "den", None)
-    if num is None or den is None:
+    if (num is None or den is None) and type(tf).__module__.split(".")[0] == "control":
         try:
-            import control  # type: ignore[import-untyped]
+            import control
 
             num, den = control.tfdata(tf)
         except Exception:
-            raise TypeError(
-                "`tf` must be a transfer function (an object with `num` and `den`, "
-                f"or a (num, den) pair), not {type(tf).__name__}"
-            ) from None
+            num = den = None
+    if num is None or den is None:
+        raise TypeError(
+            "`tf` must be a transfer function (an object with `num` and `den`, "
+            f"or a (num, den) pair), not {type(tf).__name__}"
+        )
     # python-control stores SISO systems as nested lists [[array]].
     num, den = _siso("num", num), _siso("den", den)
     if getattr(tf, "dt", None) not in (None, 0):

@@ -174,7 +174,7 @@ pub struct Levant;
 #[pymethods]
 impl Levant {
     #[new]
-    #[pyo3(signature = (l, dt = 1e-4, *, lambda1 = LAMBDA1, lambda0 = LAMBDA0, substeps = None))]
+    #[pyo3(signature = (l, dt = 1e-4, *, lambda1 = 1.5, lambda0 = 1.1, substeps = None))]
     fn new(
         l: f64,
         dt: f64,

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 import threading
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from typing import TYPE_CHECKING, Any
 
@@ -55,7 +55,7 @@ class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
         except KeyError:
             raise KeyError(f"no column {name!r}; the columns are {', '.join(self._columns)}") from None
 
-    def __iter__(self):  # type: ignore[no-untyped-def]
+    def __iter__(self) -> Iterator[str]:
         return iter(self._columns)
 
     def __len__(self) -> int:
@@ -201,7 +201,7 @@ def _merge(parts: Sequence[Mapping[str, npt.NDArray[Any]]]) -> dict[str, npt.NDA
 def _run_on_executor(
     executor: Executor, payloads: list[str], counts: list[int], progress: bool, desc: str
 ) -> dict[str, npt.NDArray[Any]]:
-    from concurrent.futures import wait, FIRST_EXCEPTION
+    from concurrent.futures import FIRST_EXCEPTION, wait
 
     futures = [executor.submit(run_shard, p) for p in payloads]
     bar = _bar(sum(counts), progress, desc)
@@ -210,8 +210,9 @@ def _run_on_executor(
         while pending:
             done, pending = wait(pending, timeout=_POLL_S, return_when=FIRST_EXCEPTION)
             for f in done:
-                if f.exception() is not None:
-                    raise f.exception()  # type: ignore[misc]
+                exc = f.exception()
+                if exc is not None:
+                    raise exc
                 if bar is not None:
                     bar.update(counts[futures.index(f)])
     except BaseException:

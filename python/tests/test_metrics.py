@@ -1,0 +1,103 @@
+"""Metrics (motor-plant's, in Rust) against signals whose metrics are known
+in closed form, and Run.metrics against numpy on the recorded arrays."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import smc
+
+T = 0.1418
+
+
+def grid(h: float, t_end: float) -> np.ndarray:
+    return np.arange(round(t_end / h) + 1) * h
+
+
+def test_first_order_step() -> None:
+    t = grid(1e-5, 12 * T)
+    y = 1000.0 * (1.0 - np.exp(-t / T))
+    assert smc.rise_time(t, y, 0.0, 1000.0) == pytest.approx(T * math.log(9.0), abs=1e-6)
+    assert smc.settling_time(t, y, 0.0, 1000.0) == pytest.approx(T * math.log(50.0), abs=1e-6)
+    assert smc.settling_time(t, y, 0.0, 1000.0, band=0.05) == pytest.approx(T * math.log(20.0), abs=1e-6)
+    assert smc.overshoot_percent(y, 0.0, 1000.0) == 0.0
+
+
+def test_second_order_overshoot() -> None:
+    z, wn = 0.3, 50.0
+    wd = wn * math.sqrt(1 - z * z)
+    t = grid(1e-5, 1.0)
+    y = 1 - np.exp(-z * wn * t) * (np.cos(wd * t) + z / math.sqrt(1 - z * z) * np.sin(wd * t))
+    expected = 100 * math.exp(-z * math.pi / math.sqrt(1 - z * z))
+    assert smc.overshoot_percent(y, 0.0, 1.0) == pytest.approx(expected, rel=1e-6)
+
+
+def test_error_integrals_of_an_exponential() -> None:
+    t = grid(1e-5, 40 * T)
+    e = np.exp(-t / T)
+    assert smc.iae(t, e) == pytest.approx(T, rel=1e-6)
+    assert smc.iae(t, -e) == pytest.approx(T, rel=1e-6)
+    assert smc.ise(t, e) == pytest.approx(T / 2, rel=1e-6)
+    assert smc.itae(t, e) == pytest.approx(T * T, rel=1e-6)
+
+
+def test_effort_and_chattering() -> None:
+    u = np.where(np.arange(101) % 2 == 0, 2.0, -2.0)
+    assert smc.total_variation(u) == pytest.approx(2 * 2.0 * 100)
+    t = grid(1e-3, 0.1)
+    assert smc.control_energy(t, np.full(t.size, 3.0)) == pytest.approx(9.0 * 0.1)
+
+
+def test_reaching_and_steady_state_and_recovery() -> None:
+    t = grid(1e-5, 1.0)
+    s = np.exp(-t / T)
+    assert smc.reaching_time(t, s, 0.01) == pytest.approx(T * math.log(100.0), abs=2e-5)
+    t = grid(1e-3, 1.0)
+    r = np.full(t.size, 1000.0)
+    y = np.where(t < 0.5, 0.0, 990.0)
+    assert smc.steady_state_error(t, r, y, 0.2) == pytest.approx(10.0)
+    a, td, band = 50.0, 0.3, 1.0
+    t = grid(1e-5, 2.0)
+    y = np.where(t < td, 1500.0, 1500.0 - a * np.exp(-(t - td) / T))
+    rec = smc.disturbance_recovery(t, y, 1500.0, td, band)
+    assert rec["peak_deviation"] == pytest.approx(a, rel=1e-9)
+    assert rec["recovery_time"] == pytest.approx(T * math.log(a / band), abs=1e-6)
+
+
+def test_lists_and_integer_arrays_are_accepted() -> None:
+    assert smc.total_variation([0, 1, 0]) == 2.0
+    assert smc.iae(np.arange(3), np.array([1, 1, 1])) == 2.0
+
+
+def test_run_metrics_match_numpy_on_the_recorded_arrays() -> None:
+    res = smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=0.3))
+    m = res.metrics()
+    assert list(m) == list(smc.METRIC_NAMES)
+    t, r, y, u = res.t, res.r, res.y_true, res.u
+    e = r - y
+    trap = lambda f: float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)))  # noqa: E731
+    assert m["iae"] == pytest.approx(trap(np.abs(e)), rel=1e-12)
+    assert m["ise"] == pytest.approx(trap(e * e), rel=1e-12)
+    assert m["itae"] == pytest.approx(trap((t - t[0]) * np.abs(e)), rel=1e-12)
+    assert m["total_variation"] == pytest.approx(float(np.sum(np.abs(np.diff(u)))), rel=1e-12)
+    ua = res.u_applied
+    assert m["control_energy"] == pytest.approx(float(np.sum(ua[:-1] ** 2 * np.diff(t))), rel=1e-12)
+    assert m["max_abs_u"] == float(np.max(np.abs(u)))
+    assert m["final_speed"] == y[-1]
+    assert m["rise_time"] == smc.rise_time(t, y, y[0], r[-1])
+    assert m["settling_time"] == smc.settling_time(t, y, y[0], r[-1], 0.02)
+    assert m["overshoot"] == smc.overshoot_percent(y, y[0], r[-1])
+    # The paper's qualitative claims with the designed gains.
+    assert m["overshoot"] < 1.0 and m["settling_time"] < 0.1
+
+
+def test_a_metric_that_does_not_apply_is_nan() -> None:
+    res = smc.simulate(
+        smc.Prrl2Smc(), smc.Scenario(reference=smc.ConstantReference(0.0), duration=0.05)
+    )
+    m = res.metrics()
+    assert math.isnan(m["rise_time"]) and math.isnan(m["overshoot"])
+    assert m["iae"] == 0.0

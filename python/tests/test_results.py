@@ -1,0 +1,49 @@
+"""The result object: arrays, named access, pandas, plot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import smc
+
+
+@pytest.fixture(scope="module")
+def res() -> smc.SimulationResult:
+    return smc.simulate(smc.Eker2Smc(switching=smc.Sign()), smc.Scenario(duration=0.05))
+
+
+def test_arrays_and_named_access(res: smc.SimulationResult) -> None:
+    assert res.names[0] == "t" and res.names == list(smc.SIGNAL_NAMES)
+    assert res["u"] is res.u and res.u.dtype == np.float64 and res.status.dtype == np.uint8
+    assert res.t.shape == (500,) and res.states.shape == (500, 2)
+    np.testing.assert_allclose(res.t, np.arange(500) * 1e-4)
+    assert not res.u.flags.writeable
+    with pytest.raises(KeyError, match="no signal"):
+        res["nope"]
+    with pytest.raises(AttributeError):
+        res.nope  # noqa: B018
+    assert set(res) == set(smc.SIGNAL_NAMES) and len(res) == len(smc.SIGNAL_NAMES)
+    assert "u" in dir(res)
+    assert isinstance(res.controller(), smc.Eker2Smc) and res.scenario().duration == 0.05
+
+
+def test_to_pandas(res: smc.SimulationResult) -> None:
+    df = res.to_pandas()
+    assert df.index.name == "t" and df.shape[0] == 500
+    np.testing.assert_array_equal(df["u"].to_numpy(), res.u)
+    assert [c for c in df.columns if c.startswith("state:")] == [f"state:{n}" for n in res.state_names]
+
+
+def test_plot_draws_the_command_as_steps(res: smc.SimulationResult) -> None:
+    fig = res.plot(signals=("y_true", "u", "u_eq"))
+    axes = fig.get_axes()
+    assert len(axes) == 3
+    speed_lines = axes[0].get_lines()
+    assert [ln.get_drawstyle() for ln in speed_lines] == ["default", "default"]  # r and y
+    (u_line,) = axes[1].get_lines()
+    assert u_line.get_drawstyle() == "steps-post"
+    np.testing.assert_array_equal(u_line.get_ydata(), res.u)
+    assert axes[2].get_lines()[0].get_drawstyle() == "steps-post"
+    with pytest.raises(ValueError, match="signals"):
+        res.plot(signals=("states",))
