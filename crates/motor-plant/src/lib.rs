@@ -8,6 +8,7 @@ pub mod error;
 pub mod identification;
 pub mod mcap_log;
 pub mod metrics;
+pub mod paper;
 pub mod plant;
 pub mod reference;
 pub mod rk4;
