@@ -13,6 +13,9 @@ use motor_plant::controllers::{ControllerSetup, ControllerSpec};
 use motor_plant::{Run, Scenario, simulate};
 use smc_core::{Design, NominalModel};
 
+/// A Lyapunov function `V(s, s')`.
+type Lyapunov<'a> = &'a dyn Fn(f64, f64) -> f64;
+
 fn run(spec: ControllerSpec, dt: f64) -> Run {
     let scenario = Scenario {
         dt,
@@ -36,7 +39,7 @@ fn run(spec: ControllerSpec, dt: f64) -> Run {
 
 /// Largest rise of V above its running minimum, relative to V0, and
 /// V_end / V0.
-fn worst_rise(run: &Run, v: &dyn Fn(f64, f64) -> f64) -> (f64, f64) {
+fn worst_rise(run: &Run, v: Lyapunov) -> (f64, f64) {
     let v0 = v(run.s[0], run.s_dot[0]);
     let mut min = v0;
     let mut worst = 0.0f64;
@@ -60,7 +63,7 @@ fn prrl_and_eker_lyapunov_functions_never_increase_in_simulation() {
     let prrl = move |s: f64, sd: f64| {
         kd_cn_l1 * s * s / 2.0 + beta * k * s.abs().powf(a + 1.0) / (a + 1.0) + sd * sd / 2.0
     };
-    let cases: [(&str, ControllerSpec, &dyn Fn(f64, f64) -> f64); 2] = [
+    let cases: [(&str, ControllerSpec, Lyapunov); 2] = [
         ("eker", ControllerSpec::eker_tanh(), &eker),
         ("prrl", ControllerSpec::prrl(), &prrl),
     ];
