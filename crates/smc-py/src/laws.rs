@@ -511,7 +511,7 @@ impl PidSurface {
 /// computed from the paper's FOPDT; `paper_printed()` has the printed
 /// `An = 118.1663` (NOTES E9).
 #[pyclass(module = "smc._native", frozen, eq)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct NominalModel {
     /// The plain-data form.
     pub spec: ModelSpec,
@@ -639,7 +639,7 @@ mod num_complex_pair {
 /// (krpm/V), dead time `td` and time constant `t` (s), all positive.
 /// `Fopdt()` is the paper's motor (0.822, 0.009, 0.1418).
 #[pyclass(module = "smc._native", frozen, eq)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Fopdt {
     /// The validated model.
     pub fopdt: CoreFopdt<f64>,

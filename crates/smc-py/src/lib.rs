@@ -6,6 +6,7 @@ mod data;
 mod dynamics;
 mod laws;
 mod mc;
+mod paper;
 mod signals;
 mod sim;
 mod tools;
@@ -94,6 +95,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(tools::disturbance_recovery, m)?,
         wrap_pyfunction!(tools::identify_step, m)?,
         wrap_pyfunction!(tools::paper_design, m)?,
+        wrap_pyfunction!(paper::paper_cases, m)?,
+        wrap_pyfunction!(paper::paper_controllers, m)?,
     ] {
         m.add_function(f)?;
     }

@@ -262,11 +262,11 @@ fn set_param(setup: &mut Value, name: &str, value: f64) -> Result<(), String> {
     if name == "dt" {
         return Err("`dt` cannot be swept (it must equal the scenario's)".to_owned());
     }
-    if name == "u_max" {
-        if let Some(obj) = setup.as_object_mut() {
-            obj.insert(name.to_owned(), v);
-            return Ok(());
-        }
+    if name == "u_max"
+        && let Some(obj) = setup.as_object_mut()
+    {
+        obj.insert(name.to_owned(), v);
+        return Ok(());
     }
     let ctrl = setup
         .get_mut("controller")
@@ -276,11 +276,11 @@ fn set_param(setup: &mut Value, name: &str, value: f64) -> Result<(), String> {
         ctrl.insert(name.to_owned(), v);
         return Ok(());
     }
-    if let Some(surface) = ctrl.get_mut("surface").and_then(Value::as_object_mut) {
-        if surface.contains_key(name) {
-            surface.insert(name.to_owned(), v);
-            return Ok(());
-        }
+    if let Some(surface) = ctrl.get_mut("surface").and_then(Value::as_object_mut)
+        && surface.contains_key(name)
+    {
+        surface.insert(name.to_owned(), v);
+        return Ok(());
     }
     Err(format!(
         "`{name}` is not a numeric parameter of this controller"

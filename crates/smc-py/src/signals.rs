@@ -58,7 +58,7 @@ macro_rules! plain_data_base {
 /// `(r, r', r'')` in rpm, rpm/s, rpm/s^2 for a float or an array of times
 /// (s).
 #[pyclass(module = "smc._native", subclass, frozen, eq)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Reference {
     /// The plain-data form.
     pub spec: ReferenceSpec,
@@ -110,9 +110,10 @@ plain_data_base!(
             py: Python<'py>,
             t: &Bound<'py, PyAny>,
         ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-            if let Ok(x) = crate::convert::float_arg("t", t) {
-                if t.is_instance_of::<pyo3::types::PyFloat>()
-                    || t.is_instance_of::<pyo3::types::PyInt>()
+            if (t.is_instance_of::<pyo3::types::PyFloat>()
+                || t.is_instance_of::<pyo3::types::PyInt>())
+                && let Ok(x) = crate::convert::float_arg("t", t)
+            {
                 {
                     let s = self.spec.eval(x);
                     let f = |v: f64| pyo3::types::PyFloat::new(py, v).into_any();
@@ -265,7 +266,7 @@ impl SmoothStepReference {
 /// `y'` term of the FOPDT in krpm/s, the load torque of the drive in N m.
 /// `eval(t)` samples the component on a float or a 1-D array of times (s).
 #[pyclass(module = "smc._native", subclass, frozen, eq)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Disturbance {
     /// The plain-data form.
     pub spec: DisturbanceSpec,
@@ -416,7 +417,7 @@ impl NoiseDisturbance {
 /// optional encoder of `encoder_cpr` counts per revolution; a delay of
 /// `delay_samples` controller samples. `Sensor()` is ideal.
 #[pyclass(module = "smc._native", frozen, eq)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Sensor {
     /// The plain-data form.
     pub spec: SensorSpec,
@@ -471,7 +472,7 @@ plain_data_base!(Sensor, SensorSpec, sensor_object, sensor_name, {
 /// `dC` (krpm/(V s^2), multiplies `u`) added to the nominal model (NOTES
 /// E13).
 #[pyclass(module = "smc._native", subclass, frozen, eq)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Uncertainty {
     /// The plain-data form.
     pub spec: UncertaintySpec,
