@@ -1,0 +1,217 @@
+//! Per-step cost of every `smc-core` controller, reaching law and switching
+//! function, in `f32` and `f64`, and the floor of the PRRL 2-SMC step: one
+//! `powf` and one `tanh` on the arguments the step sees. After the
+//! benchmarks the binary prints the ratio PRRL step / floor from the
+//! estimates of this run.
+//!
+//! Every benchmark replays the same recorded trajectory (see
+//! `smc_benches::Trajectory`): each iteration takes the next sample through
+//! `black_box`, and the controllers themselves go through `black_box` once
+//! at construction, so the optimiser can neither fold an input nor a gain.
+//! The replay costs the same in every benchmark; `overhead` measures it.
+
+use std::hint::black_box;
+use std::time::{Duration, SystemTime};
+
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group};
+use smc_benches::{Cycle, Trajectory, estimates, floor, prrl_floor_params};
+use smc_core::reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
+use smc_core::switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};
+use smc_core::{Controller, Design, Real};
+
+/// Settings that keep the whole `cargo bench` within a few minutes on two
+/// cores: 50 samples over 2 s after 0.5 s of warm-up per benchmark.
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(50)
+}
+
+/// Names of the precisions, used in the group names.
+trait Precision: Real {
+    const NAME: &'static str;
+}
+impl Precision for f32 {
+    const NAME: &'static str = "f32";
+}
+impl Precision for f64 {
+    const NAME: &'static str = "f64";
+}
+
+fn step<T: Real, C: Controller<T>>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    id: &str,
+    controller: C,
+    tr: &Trajectory<T>,
+) {
+    let mut c = black_box(controller);
+    let mut cycle = Cycle::new(tr.len());
+    g.bench_function(id, |b| {
+        b.iter(|| {
+            let i = cycle.next_index();
+            c.step(black_box(&tr.reference[i]), black_box(&tr.measurement[i]))
+        })
+    });
+}
+
+fn steps_of<T: Precision>(c: &mut Criterion) {
+    let tr = Trajectory::<T>::record();
+    let mut g = c.benchmark_group(format!("step_{}", T::NAME));
+    step(&mut g, "prrl", smc_benches::prrl::<T>(), &tr);
+    step(&mut g, "eker_tanh", smc_benches::eker_tanh::<T>(), &tr);
+    step(&mut g, "eker_sign", smc_benches::eker_sign::<T>(), &tr);
+    step(&mut g, "smc", smc_benches::smc::<T>(), &tr);
+    step(&mut g, "super_twisting", smc_benches::super_twisting::<T>(), &tr);
+    step(&mut g, "pid", smc_benches::pid::<T>(), &tr);
+    g.finish();
+}
+
+fn steps(c: &mut Criterion) {
+    steps_of::<f32>(c);
+    steps_of::<f64>(c);
+    // The dispatching controller that motor-plant and the Python package
+    // build from data, for comparison with the concrete type.
+    let tr = Trajectory::<f64>::record();
+    let mut g = c.benchmark_group("step_any_f64");
+    let any = motor_plant::ControllerSetup::default()
+        .build()
+        .expect("the default controller builds");
+    step(&mut g, "prrl", any, &tr);
+    g.finish();
+}
+
+fn law<T: Real, R: ReachingLaw<T>>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    id: &str,
+    law: R,
+    tr: &Trajectory<T>,
+) {
+    let law = black_box(law);
+    let mut cycle = Cycle::new(tr.len());
+    g.bench_function(id, |b| {
+        b.iter(|| law.rate(black_box(tr.s[cycle.next_index()])))
+    });
+}
+
+fn laws_of<T: Precision>(c: &mut Criterion) {
+    let tr = Trajectory::<T>::record();
+    let d = Design::<T>::paper();
+    let mut g = c.benchmark_group(format!("reaching_{}", T::NAME));
+    let sign_rate = ConstantRate::new(d.k, Sign).expect("k > 0");
+    law(&mut g, "constant_rate", sign_rate, &tr);
+    let exp = Exponential::new(d.k, d.beta, Sign).expect("k, beta > 0");
+    law(&mut g, "exponential", exp, &tr);
+    let pr = PowerRate::new(d.k, d.alpha).expect("valid");
+    law(&mut g, "power_rate", pr, &tr);
+    let dp = DoublePower::new(d.k, T::c(1.5), d.k, d.alpha).expect("valid");
+    law(&mut g, "double_power", dp, &tr);
+    g.finish();
+}
+
+fn laws(c: &mut Criterion) {
+    laws_of::<f32>(c);
+    laws_of::<f64>(c);
+}
+
+fn switch<T: Real, W: SwitchingFunction<T>>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    id: &str,
+    w: W,
+    tr: &Trajectory<T>,
+) {
+    let w = black_box(w);
+    let mut cycle = Cycle::new(tr.len());
+    g.bench_function(id, |b| {
+        b.iter(|| w.eval(black_box(tr.s_dot[cycle.next_index()])))
+    });
+}
+
+fn switching_of<T: Precision>(c: &mut Criterion) {
+    let tr = Trajectory::<T>::record();
+    let omega = Design::<T>::paper().omega;
+    let mut g = c.benchmark_group(format!("switching_{}", T::NAME));
+    switch(&mut g, "sign", Sign, &tr);
+    switch(&mut g, "tanh", Tanh::new(omega).expect("omega > 0"), &tr);
+    let sat = Saturation::new(omega).expect("omega > 0");
+    switch(&mut g, "saturation", sat, &tr);
+    switch(&mut g, "smooth", Smooth::new(omega).expect("omega > 0"), &tr);
+    g.finish();
+}
+
+fn switching(c: &mut Criterion) {
+    switching_of::<f32>(c);
+    switching_of::<f64>(c);
+}
+
+fn floors_of<T: Precision>(c: &mut Criterion) {
+    let tr = Trajectory::<T>::record();
+    let (alpha, inv_omega) = black_box(prrl_floor_params::<T>());
+    let mut g = c.benchmark_group(format!("floor_{}", T::NAME));
+    let mut cycle = Cycle::new(tr.len());
+    g.bench_function("powf_tanh", |b| {
+        b.iter(|| {
+            let i = cycle.next_index();
+            floor(alpha, inv_omega, black_box(tr.s[i]), black_box(tr.s_dot[i]))
+        })
+    });
+    g.bench_function("powf", |b| {
+        b.iter(|| black_box(tr.s[cycle.next_index()]).abs().powf(alpha))
+    });
+    g.bench_function("tanh", |b| {
+        b.iter(|| (black_box(tr.s_dot[cycle.next_index()]) * inv_omega).tanh())
+    });
+    // The replay alone: the index, two loads through black_box.
+    g.bench_function("overhead", |b| {
+        b.iter(|| {
+            let i = cycle.next_index();
+            black_box(tr.s[i]) + black_box(tr.s_dot[i])
+        })
+    });
+    g.finish();
+}
+
+fn floors(c: &mut Criterion) {
+    floors_of::<f32>(c);
+    floors_of::<f64>(c);
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = steps, laws, switching, floors
+}
+
+/// The ratio of the PRRL step to its floor, from the estimates this run
+/// wrote (medians, ns per step); benchmarks filtered out of this run are
+/// reported as such rather than read from an older run.
+fn summary(since: SystemTime) {
+    println!();
+    println!("PRRL 2-SMC step against its floor (one powf + one tanh), medians of this run:");
+    for p in ["f32", "f64"] {
+        let step = estimates::read(&format!("step_{p}"), "prrl", since);
+        let floor = estimates::read(&format!("floor_{p}"), "powf_tanh", since);
+        let overhead = estimates::read(&format!("floor_{p}"), "overhead", since);
+        match (step, floor) {
+            (Some(s), Some(f)) => {
+                let ratio = s.median / f.median;
+                let verdict = if ratio <= 1.5 { "met" } else { "missed" };
+                let oh = overhead.map_or(String::from("n/a"), |o| format!("{:.2} ns", o.median));
+                println!(
+                    "  {p}: step {:.2} ns, floor {:.2} ns, ratio {ratio:.2} \
+                     (target <= 1.5: {verdict}); replay overhead {oh}",
+                    s.median, f.median
+                );
+            }
+            _ => println!("  {p}: not measured in this run"),
+        }
+    }
+}
+
+fn main() {
+    let since = SystemTime::now();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    summary(since);
+}

@@ -1,0 +1,219 @@
+//! The simulation loop is bit-reproducible: every buffer of a [`Run`] of
+//! a set of scenarios that exercises each branch of the loop (plants,
+//! substeps, sensor models, disturbances, uncertainty, speed-only
+//! measurement, actuator limit, references) hashes to a value stored here.
+//!
+//! The stored values were computed with the straightforward loop before it
+//! was optimised (buffer reuse, branches hoisted out of the loop), so the
+//! optimised loop is checked to give exactly the previous results; the
+//! reused-buffer entry point must give the same bits as a fresh run.
+
+use motor_plant::disturbance::DisturbanceSpec;
+use motor_plant::reference::{ReferenceSpec, SmoothShape};
+use motor_plant::sensor::SensorSpec;
+use motor_plant::uncertainty::UncertaintySpec;
+use motor_plant::{
+    ControllerSetup, ControllerSpec, DriveParams, PlantSpec, Run, Scenario, simulate,
+};
+
+/// FNV-1a over the bit patterns of every recorded value.
+fn checksum(run: &Run) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    eat(run.len() as u64);
+    eat(run.diverged_at.map_or(u64::MAX, f64::to_bits));
+    for v in [
+        &run.t,
+        &run.r,
+        &run.r_dot,
+        &run.r_ddot,
+        &run.y_true,
+        &run.y_dot_true,
+        &run.y_meas,
+        &run.y_dot_meas,
+        &run.u,
+        &run.u_applied,
+        &run.u_eq,
+        &run.u_sw,
+        &run.s,
+        &run.s_dot,
+        &run.e,
+        &run.e_dot,
+        &run.d,
+        &run.states,
+    ] {
+        eat(v.len() as u64);
+        for x in v {
+            eat(x.to_bits());
+        }
+    }
+    for s in &run.status {
+        eat(u64::from(*s));
+    }
+    h
+}
+
+fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
+    let noisy = SensorSpec {
+        noise_rms: 2.0,
+        y_dot_noise_rms: 50.0,
+        seed: 11,
+        encoder_cpr: None,
+        delay_samples: 0,
+    };
+    let encoder = SensorSpec {
+        noise_rms: 0.5,
+        y_dot_noise_rms: 0.0,
+        seed: 3,
+        encoder_cpr: Some(1024),
+        delay_samples: 2,
+    };
+    let disturbances = vec![
+        DisturbanceSpec::Step {
+            at: 0.2,
+            amplitude: -150.0,
+        },
+        DisturbanceSpec::Sine {
+            amplitude: 20.0,
+            frequency: 7.0,
+            phase: 0.3,
+        },
+        DisturbanceSpec::Noise {
+            rms: 10.0,
+            bandwidth: 200.0,
+            seed: 5,
+        },
+        DisturbanceSpec::Pulse {
+            start: 0.1,
+            period: 0.05,
+            width: 0.01,
+            amplitude: 30.0,
+        },
+    ];
+    let square = ReferenceSpec::Square {
+        offset: 1500.0,
+        amplitude: 100.0,
+        period: 0.1,
+        start: 0.05,
+    };
+    vec![
+        (
+            "paper default",
+            Scenario::default(),
+            ControllerSpec::prrl(),
+        ),
+        (
+            "square, noise, disturbances, uncertainty",
+            Scenario {
+                reference: square,
+                sensor: noisy,
+                disturbances: disturbances.clone(),
+                uncertainty: UncertaintySpec::Uniform {
+                    da_max: 20.0,
+                    db_max: 30.0,
+                    dc_max: 100.0,
+                    seed: 9,
+                },
+                ..Scenario::default()
+            },
+            ControllerSpec::prrl(),
+        ),
+        (
+            "speed only, encoder and delay, smooth step, 3 substeps",
+            Scenario {
+                reference: ReferenceSpec::SmoothStep {
+                    initial: 200.0,
+                    final_value: 1200.0,
+                    at: 0.02,
+                    duration: 0.1,
+                    shape: SmoothShape::Quintic,
+                },
+                sensor: encoder,
+                measure_y_dot: false,
+                substeps: 3,
+                ..Scenario::default()
+            },
+            ControllerSpec::eker_tanh(),
+        ),
+        (
+            "drive, encoder on the load angle, disturbances, 10 substeps",
+            Scenario {
+                plant: PlantSpec::Drive {
+                    params: DriveParams::default(),
+                },
+                sensor: encoder,
+                disturbances: vec![DisturbanceSpec::Step {
+                    at: 0.25,
+                    amplitude: 2e-3,
+                }],
+                substeps: 10,
+                duration: 0.3,
+                ..Scenario::default()
+            },
+            ControllerSpec::prrl(),
+        ),
+        (
+            "fopdt, ramp, no actuator limit, super-twisting",
+            Scenario {
+                plant: PlantSpec::Fopdt {
+                    k: 0.822,
+                    td: 0.009,
+                    t: 0.1418,
+                },
+                reference: ReferenceSpec::Ramp {
+                    initial: 0.0,
+                    slope: 4000.0,
+                    at: 0.01,
+                    final_value: 800.0,
+                },
+                actuator_limit: None,
+                measure_y_dot: false,
+                substeps: 2,
+                ..Scenario::default()
+            },
+            ControllerSpec::super_twisting(),
+        ),
+        (
+            "nominal, fixed uncertainty, sine disturbance, PID",
+            Scenario {
+                uncertainty: UncertaintySpec::Fixed {
+                    da: -10.0,
+                    db: 5.0,
+                    dc: -60.0,
+                },
+                disturbances: vec![disturbances[1]],
+                actuator_limit: Some(9.0),
+                ..Scenario::default()
+            },
+            ControllerSpec::pid_zn(),
+        ),
+    ]
+}
+
+/// Checksums of the loop before its optimisation (see the module docs).
+const EXPECTED: [u64; 6] = [
+    0x3e9f_0284_d539_d98c,
+    0x644d_3fa1_c00c_af02,
+    0x1e2e_cd4b_2abe_8f05,
+    0xf352_a5f4_f62c_faaa,
+    0x7a7c_c027_d803_a2a2,
+    0x806f_33e4_900a_973e,
+];
+
+#[test]
+fn runs_are_bit_identical_to_the_stored_checksums() {
+    let mut got = Vec::new();
+    for (name, sc, spec) in scenarios() {
+        let mut c = ControllerSetup::new(spec).build().expect("builds");
+        let run = simulate(&sc, &mut c).expect(name);
+        assert!(run.len() > 1000, "{name}");
+        got.push(checksum(&run));
+    }
+    println!("checksums: {got:#018x?}");
+    assert_eq!(got, EXPECTED);
+}
