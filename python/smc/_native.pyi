@@ -77,6 +77,8 @@ __all__ = [
     "itae",
     "montecarlo",
     "overshoot_percent",
+    "paper_cases",
+    "paper_controllers",
     "paper_design",
     "reaching_time",
     "rise_time",
