@@ -28,9 +28,11 @@ import argparse
 import csv
 import json
 import math
+import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -157,9 +159,14 @@ def compute_metrics(case: dict[str, Any], res: SimulationResult) -> dict[str, fl
             np.mean(e_rpm[_window(res, start - half / 2.0, start)])
         )
     if cid == "load" and case["disturbance_at"] is not None:
-        rec = _native.disturbance_recovery(t, res.y_true, case["step"][1], case["disturbance_at"], 0.02)
-        m["peak_deviation_rpm"] = float(rec["peak_deviation"])
-        m["recovery_time_ms"] = 1e3 * float(rec["recovery_time"])
+        at = float(case["disturbance_at"])
+        after = _window(res, at, duration)
+        m["peak_deviation_rpm"] = float(np.max(np.abs(e_rpm[after])))
+        try:
+            rec = _native.disturbance_recovery(t, res.y_true, case["step"][1], at, 0.02)
+            m["recovery_time_ms"] = 1e3 * float(rec["recovery_time"])
+        except ValueError:  # never back within the band: no recovery time
+            m["recovery_time_ms"] = math.nan
     m["iae"] = _native.iae(t, e_rpm)
     m["itae"] = _native.itae(t, e_rpm)
     m["total_variation_v"] = _native.total_variation(res.u)
@@ -178,7 +185,8 @@ def run_all(
 
     ``horizon`` scales the scenario durations (1: the paper's). With
     ``pid_on_fopdt`` the ZN PID also runs the step on the FOPDT plant with
-    its true dead time (case ``step``, plant ``fopdt``), where the paper's
+    its true dead time (case ``step``, plant ``fopdt``), and once more
+    without the 12 V limit (plant ``fopdt_unlimited``), where the paper's
     PID overshoot claim is checked.
     """
     if not isinstance(horizon, (int, float)) or not math.isfinite(horizon) or horizon <= 0:
@@ -198,6 +206,15 @@ def run_all(
         fopdt["plant"] = "fopdt"
         pid = next(c for c in controllers if c[0] == "pid_zn")
         jobs.append((fopdt, pid[0], pid[1], pid[2]))
+        # the same loop without the 12 V limit: the linear loop that the
+        # Ziegler-Nichols rules (and, presumably, the paper's figure) describe
+        unlimited = dict(fopdt)
+        scen = dict(scen, actuator_limit=None)
+        unlimited["scenario"] = json.dumps(scen)
+        unlimited["plant"] = "fopdt_unlimited"
+        setup = json.loads(pid[2])
+        setup["u_max"] = 1e6
+        jobs.append((unlimited, pid[0], pid[1], json.dumps(setup)))
     runs: list[PaperRun] = []
     for case, cid, label, setup in _progress(jobs, progress):
         controller = _native.Controller.from_json(setup)
@@ -216,7 +233,8 @@ def _progress(jobs: Sequence[Any], enabled: bool) -> Iterable[Any]:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is an optional extra
         return jobs
-    return tqdm(jobs, desc="paper scenarios", unit="run", file=sys.stderr)
+    bar: Iterable[Any] = tqdm(jobs, desc="paper scenarios", unit="run", file=sys.stderr)
+    return bar
 
 
 # -- claims ------------------------------------------------------------------
@@ -304,7 +322,7 @@ def evaluate_claims(runs: Sequence[PaperRun]) -> list[Claim]:
                     bool(math.isfinite(ripple) and ripple <= PAPER_RIPPLE_RPM),
                 )
             )
-    for plant in ("nominal", "drive", "fopdt"):
+    for plant in ("nominal", "drive", "fopdt", "fopdt_unlimited"):
         pid = _find(runs, "step", plant, "pid_zn")
         if pid is None:
             continue
@@ -382,7 +400,8 @@ sensor and measured acceleration, the paper's design case; **drive** is the
 full two-inertia electromechanical drive (model mismatch) seen through a
 16-bit encoder, with the acceleration estimated by the controller's filtered
 difference, as on a bench; **fopdt** is the FOPDT fit with its true dead time
-(PID only, where the paper's PID overshoot is checked).
+(PID only, where the paper's PID overshoot is checked), and
+**fopdt_unlimited** the same without the 12 V input limit.
 
 ## Claims
 
@@ -403,8 +422,9 @@ def _plot_all(runs: Sequence[PaperRun], fig_dir: Path) -> list[Path]:
 
     def save(fig: Any, name: str) -> None:
         path = fig_dir / name
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
+        # fixed margins: tight_layout would draw every figure twice
+        fig.subplots_adjust(left=0.09, right=0.98, bottom=0.13, top=0.86, wspace=0.1, hspace=0.3)
+        fig.savefig(path, dpi=90)
         plt.close(fig)
         written.append(path)
 
@@ -425,7 +445,8 @@ def _plot_all(runs: Sequence[PaperRun], fig_dir: Path) -> list[Path]:
                 run = _find(runs, case, plant, cid)
                 if run is not None:
                     draw(ax, run.result)
-                ax.set_title(f"{title}: {label} ({plant})")
+                ax.set_title(label)
+            fig.suptitle(f"{title} ({plant} plant)")
             save(fig, f"{name}_{plant}.png")
         # combined comparisons (Figs. 15-17)
         for fig_no, name, draw in (
@@ -454,29 +475,54 @@ def _plot_all(runs: Sequence[PaperRun], fig_dir: Path) -> list[Path]:
     return written
 
 
+#: Lines longer than this are drawn as their min/max envelope per bin.
+_MAX_POINTS = 3000
+
+
+def _envelope(t: Any, y: Any) -> tuple[Any, Any]:
+    """A line of at most ``2 * _MAX_POINTS`` points whose extremes are those
+    of ``y``: each bin contributes its minimum and maximum, in time order,
+    so chattering keeps its true amplitude in the figure."""
+    n = len(t)
+    if n <= 2 * _MAX_POINTS:
+        return t, y
+    bins = n // _MAX_POINTS
+    m = (n // bins) * bins
+    yb = np.asarray(y[:m]).reshape(-1, bins)
+    tb = np.asarray(t[:m]).reshape(-1, bins)
+    i_min, i_max = np.argmin(yb, axis=1), np.argmax(yb, axis=1)
+    first = np.minimum(i_min, i_max)
+    second = np.maximum(i_min, i_max)
+    rows = np.arange(yb.shape[0])
+    tt = np.column_stack([tb[rows, first], tb[rows, second]]).ravel()
+    yy = np.column_stack([yb[rows, first], yb[rows, second]]).ravel()
+    return tt, yy
+
+
 def _speed_panel(ax: Any, res: SimulationResult, label: str | None = None) -> None:
     if label is None:
-        ax.plot(res.t, res.r, "k--", lw=0.8, label="reference")
-    ax.plot(res.t, res.y_true, lw=1.0, label=label or "speed")
+        ax.plot(*_envelope(res.t, res.r), "k--", lw=0.8, label="reference")
+    ax.plot(*_envelope(res.t, res.y_true), lw=1.0, label=label or "speed")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("speed (rpm)")
 
 
 def _u_panel(ax: Any, res: SimulationResult, label: str | None = None) -> None:
     # the command is held between samples: draw it as steps
-    ax.plot(res.t, res.u, drawstyle="steps-post", lw=0.7, label=label or "u")
+    ax.plot(*_envelope(res.t, res.u), drawstyle="steps-post", lw=0.7, label=label or "u")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("u (V)")
 
 
 def _phase_panel(ax: Any, res: SimulationResult, label: str | None = None) -> None:
-    ax.plot(res.e, res.e_dot, lw=0.8, label=label)
+    step = max(1, len(res.e) // (2 * _MAX_POINTS))
+    ax.plot(res.e[::step], res.e_dot[::step], lw=0.8, label=label)
     ax.set_xlabel("e (krpm)")
     ax.set_ylabel("e' (krpm/s)")
 
 
 def _surface_panel(ax: Any, res: SimulationResult, label: str | None = None) -> None:
-    ax.plot(res.t, res.s, lw=0.8, label=label)
+    ax.plot(*_envelope(res.t, res.s), lw=0.8, label=label)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("s")
 
@@ -503,10 +549,11 @@ def write_outputs(
     if mcap:
         mdir = out / "mcap"
         mdir.mkdir(parents=True, exist_ok=True)
-        for r in runs:
-            path = mdir / f"{r.case}_{r.plant}_{r.controller}.mcap"
-            r.result.to_mcap(str(path))
-            written["mcap"].append(path)
+        paths = [mdir / f"{r.case}_{r.plant}_{r.controller}.mcap" for r in runs]
+        # the writer releases the GIL: one thread per core
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            list(pool.map(lambda rp: rp[0].result.to_mcap(str(rp[1])), zip(runs, paths)))
+        written["mcap"] = paths
     return written
 
 
@@ -542,7 +589,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--no-mcap", action="store_true", help="skip the MCAP logs")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument(
-        "--results-doc", default=None, help="also write RESULTS.md to this path (e.g. docs/RESULTS.md)"
+        "--results-doc",
+        default=None,
+        help="also write RESULTS.md to this path and claims.json beside it (e.g. docs/RESULTS.md)",
     )
     args = parser.parse_args(argv)
     if not math.isfinite(args.horizon) or args.horizon <= 0:
@@ -555,6 +604,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         runs, out, figures=not args.no_figures, mcap=not args.no_mcap, command=command
     )
     if args.results_doc:
-        Path(args.results_doc).write_text((out / "RESULTS.md").read_text())
+        doc = Path(args.results_doc)
+        doc.write_text((out / "RESULTS.md").read_text())
+        # the claims beside the document: the tests hold us to them
+        (doc.parent / "claims.json").write_text((out / "claims.json").read_text())
     print(_summary(runs, written["claims"], out, time.perf_counter() - t0))
     return 0

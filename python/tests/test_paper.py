@@ -1,0 +1,104 @@
+"""The main job, ``python -m smc paper``: its scenarios run, its outputs are
+written and read back, and the claims we report as holding in
+docs/claims.json still hold (so a change that breaks one fails here)."""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+
+import pytest
+from mcap.reader import make_reader
+
+from smc import paper
+from smc.__main__ import main as cli_main
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def full_runs() -> list[paper.PaperRun]:
+    return paper.run_all(1.0, progress=False)
+
+
+def test_every_case_and_controller_runs(full_runs: list[paper.PaperRun]) -> None:
+    cases = {(r.case, r.plant) for r in full_runs}
+    assert {c for c, _ in cases} == {"step", "square", "load", "uncertain"}
+    assert {p for _, p in cases} == {"nominal", "drive", "fopdt", "fopdt_unlimited"}
+    controllers = {r.controller for r in full_runs}
+    assert controllers == {"pid_zn", "smc", "eker", "prrl", "super_twisting", "prrl_printed"}
+    for r in full_runs:
+        assert r.result.diverged_at is None, (r.case, r.plant, r.controller)
+        assert set(r.metrics) == set(paper.METRIC_COLUMNS)
+        for name in ("iae", "total_variation_v", "control_energy"):
+            assert math.isfinite(r.metrics[name]), (r.case, r.plant, r.controller, name)
+
+
+def test_claims_reported_as_holding_still_hold(full_runs: list[paper.PaperRun]) -> None:
+    recorded = json.loads((ROOT / "docs" / "claims.json").read_text())
+    computed = {(c.id, c.plant): c for c in paper.evaluate_claims(full_runs)}
+    assert len(recorded) == len(computed)
+    for rec in recorded:
+        key = (rec["id"], rec["plant"])
+        assert key in computed, f"claim {key} is no longer evaluated"
+        if rec["holds"]:
+            assert computed[key].holds, f"claim {key} reported as holding no longer holds: {computed[key].evidence}"
+
+
+def test_results_document_matches_the_claims(full_runs: list[paper.PaperRun]) -> None:
+    doc = (ROOT / "docs" / "RESULTS.md").read_text()
+    for c in paper.evaluate_claims(full_runs):
+        assert c.text in doc
+
+
+def test_metric_of_a_known_run(full_runs: list[paper.PaperRun]) -> None:
+    # the PRRL step on the nominal plant: the design's headline numbers
+    prrl = next(r for r in full_runs if (r.case, r.plant, r.controller) == ("step", "nominal", "prrl"))
+    assert prrl.metrics["overshoot_pct"] < 1.0
+    assert 30.0 < prrl.metrics["settling_time_ms"] < 80.0
+
+
+def test_command_writes_figures_tables_and_mcap(tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "paper"
+    assert cli_main(["paper", "--out", str(out), "--horizon", "0.2", "--no-progress"]) == 0
+    for name in ("metrics.md", "metrics.csv", "claims.md", "claims.json", "RESULTS.md"):
+        assert (out / name).stat().st_size > 0, name
+    figures = sorted((out / "figures").glob("*.png"))
+    expected = {
+        f"{kind}_{plant}.png"
+        for plant in ("nominal", "drive")
+        for kind in (
+            "tracking",
+            "control_effort",
+            "speed_change",
+            "control_signal",
+            "phase_plane",
+            "sliding_surface",
+            "fig15_speed",
+            "fig16_control_signal",
+            "fig17_phase_trajectory",
+        )
+    }
+    assert expected <= {f.name for f in figures}
+    for f in figures:
+        assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f.stat().st_size > 5000, f.name
+    logs = sorted((out / "mcap").glob("*.mcap"))
+    assert len(logs) == 50
+    for path in logs:
+        with path.open("rb") as f:
+            reader = make_reader(f)
+            summary = reader.get_summary()
+            assert summary is not None and summary.statistics is not None
+            n = summary.statistics.message_count
+            topics = {ch.topic for ch in summary.channels.values()}
+            assert n > 0 and "/controller" in topics
+            assert sum(1 for _ in reader.iter_messages(topics=["/controller"])) == n // 5
+
+
+def test_cli_rejects_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli_main(["nonsense"]) == 2
+    with pytest.raises(SystemExit):
+        cli_main(["paper", "--horizon", "-1"])
+    with pytest.raises(ValueError, match="horizon"):
+        paper.run_all(float("nan"))
