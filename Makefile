@@ -6,14 +6,18 @@ SHELL := /bin/bash
 CARGO ?= cargo
 EMBEDDED_TARGET := thumbv7em-none-eabihf
 
-.PHONY: help test test-rust lint doc embedded-build embedded-test
+.PHONY: help demo test test-rust lint doc embedded-build embedded-test python-test
 
 help:
 	@echo "make demo   run the paper's comparison (writes out/paper)"
 	@echo "make test   run every test and check (CI runs this)"
 
+## The main job: the paper's comparison with defaults (sets up .venv first).
+demo:
+	bash scripts/demo.sh --out out/paper
+
 ## Everything CI checks, in order of increasing cost.
-test: lint test-rust doc embedded-build embedded-test
+test: lint test-rust doc embedded-build embedded-test python-test
 	@echo "make test: all checks passed"
 
 lint:
@@ -36,3 +40,8 @@ embedded-build:
 ## for bit with the host; installs qemu-system-arm if missing.
 embedded-test:
 	bash tests/embedded/run.sh
+
+## The Python package: builds it into .venv, stubtest, mypy, pytest, and a
+## wheel installed into a clean venv.
+python-test:
+	bash scripts/python-test.sh
