@@ -12,7 +12,7 @@ use smc_core::controller::super_twisting::{
 use smc_core::reaching::ConstantRate;
 use smc_core::switching::Sign;
 use smc_core::tuning::{ZnRule, ultimate_gain};
-use smc_core::{Controller, Fopdt, Measurement, NominalModel, Output, Reference, Status};
+use smc_core::{Controller, Design, Fopdt, Measurement, Output, Reference, Status};
 
 use crate::{H, U_MAX};
 
@@ -34,30 +34,13 @@ pub trait Visit {
     fn visit<C: Controller<f32>>(&mut self, case: &Case, ctrl: C);
 }
 
-// Gains. The paper gives only the surface gains kp, ki, kd = 40, 2, 0.5
-// (set by `SecondOrderConfig::paper`); the others are the values of
-// smc-core's own unit tests for each controller, so that the firmware runs
-// the configurations the library is tested with.
-/// Surface filter pole `beta`, 1/s.
-pub const BETA: f32 = 10.0;
-/// Switching gain on `s`, `lambda1`.
-pub const LAMBDA1: f32 = 0.05;
-/// Switching gain on `w(s')`, `ks`, V.
-pub const KS: f32 = 0.5;
-/// Power-rate reaching gain `k`.
-pub const PRRL_K: f32 = 20.0;
-/// Power-rate exponent `alpha`.
-pub const PRRL_ALPHA: f32 = 0.5;
-/// `tanh` width `Omega`, units of `s'`.
-pub const OMEGA: f32 = 50.0;
-/// Slope `lc` of the linear surface (first-order SMC, super-twisting), 1/s.
-pub const LC: f32 = 50.0;
-/// Switching gain of the first-order SMC, V.
-pub const SMC_K_SW: f32 = 0.5;
-/// Super-twisting gains `k1`, `k2`.
-pub const ST_K1: f32 = 30.0;
-/// See [`ST_K1`].
-pub const ST_K2: f32 = 100.0;
+// Gains: the designed defaults of `smc_core::Design::paper()` (the procedure
+// of `smc_core::design`, written up in docs/DESIGN.md), in f32, so that the
+// firmware runs the configuration the project ships. The design's sample
+// period and input limit equal `H` and `U_MAX`.
+fn design() -> Design<f32> {
+    Design::paper()
+}
 
 fn built<C>(r: smc_core::Result<C>, name: &str) -> C {
     match r {
@@ -67,13 +50,22 @@ fn built<C>(r: smc_core::Result<C>, name: &str) -> C {
 }
 
 fn second_order_config() -> SecondOrderConfig<f32> {
-    SecondOrderConfig::paper(BETA, LAMBDA1, KS, H, U_MAX)
+    SecondOrderConfig {
+        dt: H,
+        u_max: U_MAX,
+        ..design().second_order()
+    }
 }
 
 /// The paper's controller: PRRL 2-SMC, `tanh` switching.
 pub fn prrl2smc() -> Prrl2Smc<f32> {
     built(
-        Prrl2Smc::prrl(second_order_config(), PRRL_K, PRRL_ALPHA, OMEGA),
+        Prrl2Smc::prrl(
+            second_order_config(),
+            design().k,
+            design().alpha,
+            design().omega,
+        ),
         "PRRL2SMC",
     )
 }
@@ -86,23 +78,19 @@ pub fn eker2smc() -> Eker2Smc<f32, Sign> {
 /// First-order SMC, classic law `u_eq + K sign(s)`.
 pub fn smc() -> Smc<f32, ConstantRate<f32, Sign>> {
     let cfg = SmcConfig {
-        model: NominalModel::paper(),
-        lc: LC,
         dt: H,
         u_max: U_MAX,
+        ..design().smc()
     };
-    built(Smc::classic(cfg, SMC_K_SW, Sign), "SMC")
+    built(Smc::classic(cfg, design().ks, Sign), "SMC")
 }
 
 /// Super-twisting SMC.
 pub fn super_twisting() -> SuperTwisting<f32> {
     let cfg = SuperTwistingConfig {
-        model: NominalModel::paper(),
-        lc: LC,
-        k1: ST_K1,
-        k2: ST_K2,
         dt: H,
         u_max: U_MAX,
+        ..design().super_twisting()
     };
     built(SuperTwisting::new(cfg), "SUPERTWISTING")
 }
