@@ -10,7 +10,8 @@ use smc_core::controller::smc::SmcConfig;
 use smc_core::controller::super_twisting::SuperTwistingConfig;
 use smc_core::switching::{Sign, Tanh};
 use smc_core::{
-    Controller, Eker2Smc, Measurement, NominalModel, Prrl2Smc, Reference, Smc, SuperTwisting,
+    Controller, Eker2Smc, FilteredDifference, Levant, Measurement, NominalModel, Pid, Prrl2Smc,
+    Reference, Smc, SuperTwisting, WithEstimator,
 };
 
 struct Counting;
@@ -87,6 +88,14 @@ fn no_controller_step_allocates() {
     assert_eq!(allocations_during(&mut eker_tanh), 0, "Eker 2-SMC (tanh)");
     assert_eq!(allocations_during(&mut smc), 0, "first-order SMC");
     assert_eq!(allocations_during(&mut st), 0, "super-twisting");
+    let fopdt = smc_core::Fopdt::paper();
+    let zn = smc_core::tuning::ultimate_gain(&fopdt, smc_core::tuning::ZnRule::Pid).unwrap();
+    let mut pid = Pid::new(zn.pid_config(1e-4, 12.0).unwrap()).unwrap();
+    assert_eq!(allocations_during(&mut pid), 0, "PID");
+    let mut estimated = WithEstimator::new(prrl, FilteredDifference::new(1e-4, 1e-3).unwrap());
+    assert_eq!(allocations_during(&mut estimated), 0, "PRRL with estimator");
+    let mut levant = WithEstimator::new(eker, Levant::new(1e4, 1e-4).unwrap());
+    assert_eq!(allocations_during(&mut levant), 0, "Eker with Levant");
     // the counter works: a Vec allocates
     let before = ALLOCS.load(Ordering::SeqCst);
     std::hint::black_box(vec![1u8; 16]);
