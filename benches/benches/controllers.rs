@@ -63,7 +63,12 @@ fn steps_of<T: Precision>(c: &mut Criterion) {
     step(&mut g, "eker_tanh", smc_benches::eker_tanh::<T>(), &tr);
     step(&mut g, "eker_sign", smc_benches::eker_sign::<T>(), &tr);
     step(&mut g, "smc", smc_benches::smc::<T>(), &tr);
-    step(&mut g, "super_twisting", smc_benches::super_twisting::<T>(), &tr);
+    step(
+        &mut g,
+        "super_twisting",
+        smc_benches::super_twisting::<T>(),
+        &tr,
+    );
     step(&mut g, "pid", smc_benches::pid::<T>(), &tr);
     g.finish();
 }
@@ -136,7 +141,12 @@ fn switching_of<T: Precision>(c: &mut Criterion) {
     switch(&mut g, "tanh", Tanh::new(omega).expect("omega > 0"), &tr);
     let sat = Saturation::new(omega).expect("omega > 0");
     switch(&mut g, "saturation", sat, &tr);
-    switch(&mut g, "smooth", Smooth::new(omega).expect("omega > 0"), &tr);
+    switch(
+        &mut g,
+        "smooth",
+        Smooth::new(omega).expect("omega > 0"),
+        &tr,
+    );
     g.finish();
 }
 
@@ -154,6 +164,26 @@ fn floors_of<T: Precision>(c: &mut Criterion) {
         b.iter(|| {
             let i = cycle.next_index();
             floor(alpha, inv_omega, black_box(tr.s[i]), black_box(tr.s_dot[i]))
+        })
+    });
+    // The same work as a dependency chain: each call's arguments depend on
+    // the previous result (through `+ prev * 0`, which the optimiser may
+    // not fold and which leaves the arguments unchanged), as the state of
+    // one PRRL step depends on the step before. This measures latency, as
+    // the controller's own benchmark does; `powf_tanh` above measures
+    // throughput (the iterations overlap in the out-of-order core).
+    let mut prev = T::zero();
+    g.bench_function("powf_tanh_chained", |b| {
+        b.iter(|| {
+            let i = cycle.next_index();
+            let z = prev * T::zero();
+            prev = floor(
+                alpha,
+                inv_omega,
+                black_box(tr.s[i]) + z,
+                black_box(tr.s_dot[i]) + z,
+            );
+            prev
         })
     });
     g.bench_function("powf", |b| {
@@ -193,18 +223,24 @@ fn summary(since: SystemTime) {
         let step = estimates::read(&format!("step_{p}"), "prrl", since);
         let floor = estimates::read(&format!("floor_{p}"), "powf_tanh", since);
         let overhead = estimates::read(&format!("floor_{p}"), "overhead", since);
-        match (step, floor) {
-            (Some(s), Some(f)) => {
+        let chained = estimates::read(&format!("floor_{p}"), "powf_tanh_chained", since);
+        let Some(s) = step else {
+            println!("  {p}: not measured in this run");
+            continue;
+        };
+        println!("  {p}: PRRL step {:.2} ns", s.median);
+        for (what, f) in [("throughput", floor), ("latency (chained)", chained)] {
+            if let Some(f) = f {
                 let ratio = s.median / f.median;
                 let verdict = if ratio <= 1.5 { "met" } else { "missed" };
-                let oh = overhead.map_or(String::from("n/a"), |o| format!("{:.2} ns", o.median));
                 println!(
-                    "  {p}: step {:.2} ns, floor {:.2} ns, ratio {ratio:.2} \
-                     (target <= 1.5: {verdict}); replay overhead {oh}",
-                    s.median, f.median
+                    "    floor, {what}: {:.2} ns; ratio {ratio:.2} (target <= 1.5: {verdict})",
+                    f.median
                 );
             }
-            _ => println!("  {p}: not measured in this run"),
+        }
+        if let Some(o) = overhead {
+            println!("    replay overhead (index + loads): {:.2} ns", o.median);
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Plant and closed-loop costs: one RK4 step of the nominal model and of
 //! the two-inertia drive, one closed-loop sample (plant + PRRL 2-SMC +
 //! recording) written out by hand, and whole 0.5 s runs at 10 kHz through
-//! `motor_plant::simulate`. The binary ends with the per-sample cost of the
+//! `motor_plant::simulate` (fresh buffers) and `simulate_into` (reused). The binary ends with the per-sample cost of the
 //! whole runs from the estimates of this run.
 
 use std::hint::black_box;
@@ -92,7 +92,11 @@ fn closed_loop_step(c: &mut Criterion) {
         })
     });
     // Read the records back, so that the recording cannot be elided.
-    black_box(ring.iter().map(|r| r.y + r.y_dot + r.u + r.out.s).sum::<f64>());
+    black_box(
+        ring.iter()
+            .map(|r| r.y + r.y_dot + r.u + r.out.s)
+            .sum::<f64>(),
+    );
     g.finish();
 }
 
@@ -110,6 +114,14 @@ fn whole_runs(c: &mut Criterion) {
     let mut prrl = smc_benches::prrl::<f64>();
     g.bench_function("simulate_nominal_prrl", |b| {
         b.iter(|| motor_plant::simulate(black_box(&nominal), &mut prrl).expect("runs"))
+    });
+    // The same run into a reused Run: no allocation, no page fault.
+    let mut reused = motor_plant::Run::default();
+    g.bench_function("simulate_into_nominal_prrl", |b| {
+        b.iter(|| {
+            motor_plant::simulate_into(black_box(&nominal), &mut prrl, &mut reused).expect("runs");
+            reused.y_true[reused.len() - 1]
+        })
     });
     let mut any = motor_plant::ControllerSetup::default()
         .build()
@@ -137,6 +149,7 @@ fn summary(since: SystemTime) {
         println!("  hand-written loop: {:.1} ns/step", e.median);
     }
     for id in [
+        "simulate_into_nominal_prrl",
         "simulate_nominal_prrl",
         "simulate_nominal_any_prrl",
         "simulate_drive_prrl_10_substeps",

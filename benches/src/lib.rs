@@ -16,8 +16,8 @@ use smc_core::reaching::{ConstantRate, ReachingLaw};
 use smc_core::switching::{Saturation, Sign, SwitchingFunction, Tanh};
 use smc_core::tuning::{self, ZnRule};
 use smc_core::{
-    Controller, Design, Eker2Smc, Fopdt, Measurement, Pid, PidConfig, Prrl2Smc, RPM_PER_UNIT,
-    Real, Reference, Smc, SuperTwisting,
+    Controller, Design, Eker2Smc, Fopdt, Measurement, Pid, PidConfig, Prrl2Smc, RPM_PER_UNIT, Real,
+    Reference, Smc, SuperTwisting,
 };
 
 pub mod estimates;

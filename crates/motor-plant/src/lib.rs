@@ -21,4 +21,7 @@ pub use controllers::{AnyController, ControllerSetup, ControllerSpec};
 pub use error::ParamError;
 pub use identification::{IdentError, Identified, identify_step};
 pub use plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant, PlantOutput};
-pub use sim::{ModelSpec, PlantSpec, Run, Sample, Scenario, SimError, simulate, simulate_plant};
+pub use sim::{
+    ModelSpec, PlantSpec, Run, Sample, Scenario, SimError, simulate, simulate_into, simulate_plant,
+    simulate_plant_into,
+};

@@ -14,7 +14,18 @@
 //!   output, the whole controller breakdown, the plant state and the
 //!   disturbance are recorded into a [`Run`], whose buffers are allocated
 //!   once with exact capacity before the loop (nothing is allocated per
-//!   step).
+//!   step); [`simulate_into`] reuses the buffers of an earlier run, so that
+//!   a loop of runs (a Monte Carlo study, a benchmark) allocates nothing.
+//!
+//! # Performance
+//!
+//! The loop is monomorphised on the plant, the controller, an ideal sensor
+//! and the presence of a disturbance, records into a block of samples on
+//! the stack that is appended to the [`Run`] every 64 samples, and
+//! converts the reference to model units only when it changes. None of
+//! this changes a bit of the results: `tests/sim_checksum.rs` compares
+//! every buffer of a set of scenarios with checksums of the loop as it was
+//! before these optimisations.
 //!
 //! # Units
 //!
@@ -41,7 +52,7 @@ use smc_core::{Controller, Fopdt, Measurement, NominalModel, RPM_PER_UNIT, Refer
 use crate::disturbance::{Disturbance, DisturbanceSpec};
 use crate::error::{ParamError, check};
 use crate::plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant};
-use crate::reference::ReferenceSpec;
+use crate::reference::{RefSample, ReferenceSpec};
 use crate::sensor::{Sensor, SensorSpec};
 use crate::uncertainty::UncertaintySpec;
 
@@ -184,6 +195,13 @@ impl Scenario {
 
     /// Checks every field; the error names the first offending parameter.
     pub fn validate(&self) -> Result<(), SimError> {
+        self.validate_except_plant()?;
+        self.validate_plant()
+    }
+
+    /// Checks every field but `plant` and `uncertainty` (for a run with a
+    /// plant of one's own).
+    fn validate_except_plant(&self) -> Result<(), SimError> {
         let dt = check::positive("dt", self.dt)?;
         let duration = check::positive("duration", self.duration)?;
         if self.substeps == 0 {
@@ -205,6 +223,12 @@ impl Scenario {
         for d in &self.disturbances {
             d.validate()?;
         }
+        Ok(())
+    }
+
+    /// Checks `plant` and `uncertainty`.
+    fn validate_plant(&self) -> Result<(), SimError> {
+        let dt = self.dt;
         let dev = self.uncertainty.resolve()?;
         match &self.plant {
             PlantSpec::Nominal { model } => {
@@ -341,37 +365,56 @@ pub struct Run {
 }
 
 impl Run {
-    /// A run with every buffer allocated for exactly `n` samples of a
-    /// plant with `names.len()` states.
-    fn with_capacity(n: usize, names: &[&str], dt: f64, substeps: u32, y_dot: bool) -> Self {
-        let v = || Vec::with_capacity(n);
-        Self {
-            dt,
-            substeps,
-            measure_y_dot: y_dot,
-            state_names: names.iter().map(|s| (*s).to_owned()).collect(),
-            n_states: names.len(),
-            t: v(),
-            r: v(),
-            r_dot: v(),
-            r_ddot: v(),
-            y_true: v(),
-            y_dot_true: v(),
-            y_meas: v(),
-            y_dot_meas: v(),
-            u: v(),
-            u_applied: v(),
-            u_eq: v(),
-            u_sw: v(),
-            s: v(),
-            s_dot: v(),
-            e: v(),
-            e_dot: v(),
-            status: Vec::with_capacity(n),
-            d: v(),
-            states: Vec::with_capacity(n * names.len()),
-            diverged_at: None,
+    /// Empties every buffer and reserves room for exactly `n` samples of a
+    /// plant with `names.len()` states: a fresh `Run` gets buffers of
+    /// exactly that capacity, a reused one keeps its allocations (and
+    /// grows them only when `n` exceeds them), so repeated runs allocate
+    /// nothing.
+    fn prepare(&mut self, n: usize, names: &[&str], dt: f64, substeps: u32, y_dot: bool) {
+        self.dt = dt;
+        self.substeps = substeps;
+        self.measure_y_dot = y_dot;
+        if !self
+            .state_names
+            .iter()
+            .map(String::as_str)
+            .eq(names.iter().copied())
+        {
+            self.state_names = names.iter().map(|s| (*s).to_owned()).collect();
         }
+        self.n_states = names.len();
+        self.diverged_at = None;
+        for v in self.f64_buffers() {
+            v.clear();
+            v.reserve_exact(n);
+        }
+        self.status.clear();
+        self.status.reserve_exact(n);
+        self.states.clear();
+        self.states.reserve_exact(n * names.len());
+    }
+
+    /// Every per-sample `f64` buffer but `states`, in declaration order.
+    fn f64_buffers(&mut self) -> [&mut Vec<f64>; 17] {
+        [
+            &mut self.t,
+            &mut self.r,
+            &mut self.r_dot,
+            &mut self.r_ddot,
+            &mut self.y_true,
+            &mut self.y_dot_true,
+            &mut self.y_meas,
+            &mut self.y_dot_meas,
+            &mut self.u,
+            &mut self.u_applied,
+            &mut self.u_eq,
+            &mut self.u_sw,
+            &mut self.s,
+            &mut self.s_dot,
+            &mut self.e,
+            &mut self.e_dot,
+            &mut self.d,
+        ]
     }
 
     /// Number of recorded samples.
@@ -460,18 +503,34 @@ pub struct Sample<'a> {
 }
 
 /// Runs `scenario` in closed loop with `controller` (reset first). The
-/// controller's sample period must equal `scenario.dt`.
+/// controller's sample period must equal `scenario.dt`. Allocates a fresh
+/// [`Run`]; to run many scenarios without allocating, reuse one with
+/// [`simulate_into`].
 pub fn simulate<C: Controller<f64>>(
     scenario: &Scenario,
     controller: &mut C,
 ) -> Result<Run, SimError> {
+    let mut run = Run::default();
+    simulate_into(scenario, controller, &mut run)?;
+    Ok(run)
+}
+
+/// [`simulate`] into an existing [`Run`], whose buffers are emptied and
+/// reused (grown only when this run is longer than any before): the
+/// results are bit-identical to [`simulate`]'s, and a loop of runs
+/// allocates nothing after the first. On an error `run` is left untouched.
+pub fn simulate_into<C: Controller<f64>>(
+    scenario: &Scenario,
+    controller: &mut C,
+    run: &mut Run,
+) -> Result<(), SimError> {
     scenario.validate()?;
     let h = scenario.dt / f64::from(scenario.substeps);
     match &scenario.plant {
         PlantSpec::Nominal { model } => {
             let dev = scenario.uncertainty.resolve()?;
             let plant = NominalPlant::with_deviations(&model.model()?, &dev)?;
-            simulate_plant(scenario, plant, controller)
+            simulate_plant_into(scenario, plant, controller, run)
         }
         PlantSpec::Fopdt { k, td, t } => {
             let plant = FopdtPlant::new(
@@ -482,10 +541,10 @@ pub fn simulate<C: Controller<f64>>(
                 },
                 h,
             )?;
-            simulate_plant(scenario, plant, controller)
+            simulate_plant_into(scenario, plant, controller, run)
         }
         PlantSpec::Drive { params } => {
-            simulate_plant(scenario, DrivePlant::new(params)?, controller)
+            simulate_plant_into(scenario, DrivePlant::new(params)?, controller, run)
         }
     }
 }
@@ -495,9 +554,21 @@ pub fn simulate<C: Controller<f64>>(
 /// plant of one's own. Monomorphised for the plant and the controller.
 pub fn simulate_plant<const N: usize, P: Plant<N>, C: Controller<f64>>(
     scenario: &Scenario,
-    mut plant: P,
+    plant: P,
     controller: &mut C,
 ) -> Result<Run, SimError> {
+    let mut run = Run::default();
+    simulate_plant_into(scenario, plant, controller, &mut run)?;
+    Ok(run)
+}
+
+/// [`simulate_plant`] into an existing [`Run`] (see [`simulate_into`]).
+pub fn simulate_plant_into<const N: usize, P: Plant<N>, C: Controller<f64>>(
+    scenario: &Scenario,
+    plant: P,
+    controller: &mut C,
+    run: &mut Run,
+) -> Result<(), SimError> {
     let dt = check::positive("dt", scenario.dt)?;
     let c_dt = controller.dt();
     if !c_dt.is_finite() || (c_dt - dt).abs() > 1e-9 * dt {
@@ -508,11 +579,155 @@ pub fn simulate_plant<const N: usize, P: Plant<N>, C: Controller<f64>>(
         .into());
     }
     // Validation of everything but the plant (the plant is given).
-    let mut probe = scenario.clone();
-    probe.plant = PlantSpec::default();
-    probe.uncertainty = UncertaintySpec::None;
-    probe.validate()?;
+    scenario.validate_except_plant()?;
+    let dist = Disturbance::new(&scenario.disturbances)?;
+    // Hoist the two per-step decisions that cost most when taken at run
+    // time: an ideal sensor (no sensor model, no angle) and the absence of
+    // a disturbance (no evaluation at the substep instants). Each of the
+    // four combinations is its own monomorphised loop.
+    match (scenario.sensor.is_ideal(), dist.is_empty()) {
+        (true, true) => run_loop::<N, P, C, true, false>(scenario, plant, controller, dist, run),
+        (true, false) => run_loop::<N, P, C, true, true>(scenario, plant, controller, dist, run),
+        (false, true) => run_loop::<N, P, C, false, false>(scenario, plant, controller, dist, run),
+        (false, false) => run_loop::<N, P, C, false, true>(scenario, plant, controller, dist, run),
+    }
+}
 
+/// Samples buffered on the stack before they are appended to the [`Run`]:
+/// one `extend_from_slice` per buffer and block instead of one push per
+/// buffer and sample.
+const BLOCK: usize = 64;
+
+/// One block of recorded samples, the fields of [`Run`] by sample.
+struct Block<const N: usize> {
+    t: [f64; BLOCK],
+    r: [f64; BLOCK],
+    r_dot: [f64; BLOCK],
+    r_ddot: [f64; BLOCK],
+    y_true: [f64; BLOCK],
+    y_dot_true: [f64; BLOCK],
+    y_meas: [f64; BLOCK],
+    y_dot_meas: [f64; BLOCK],
+    u: [f64; BLOCK],
+    u_applied: [f64; BLOCK],
+    u_eq: [f64; BLOCK],
+    u_sw: [f64; BLOCK],
+    s: [f64; BLOCK],
+    s_dot: [f64; BLOCK],
+    e: [f64; BLOCK],
+    e_dot: [f64; BLOCK],
+    d: [f64; BLOCK],
+    status: [u8; BLOCK],
+    states: [[f64; N]; BLOCK],
+}
+
+impl<const N: usize> Block<N> {
+    fn new() -> Self {
+        let z = [0.0; BLOCK];
+        Self {
+            t: z,
+            r: z,
+            r_dot: z,
+            r_ddot: z,
+            y_true: z,
+            y_dot_true: z,
+            y_meas: z,
+            y_dot_meas: z,
+            u: z,
+            u_applied: z,
+            u_eq: z,
+            u_sw: z,
+            s: z,
+            s_dot: z,
+            e: z,
+            e_dot: z,
+            d: z,
+            status: [0; BLOCK],
+            states: [[0.0; N]; BLOCK],
+        }
+    }
+
+    /// Appends the first `len` samples to `run`.
+    fn flush(&self, run: &mut Run, len: usize) {
+        let fields = [
+            &self.t,
+            &self.r,
+            &self.r_dot,
+            &self.r_ddot,
+            &self.y_true,
+            &self.y_dot_true,
+            &self.y_meas,
+            &self.y_dot_meas,
+            &self.u,
+            &self.u_applied,
+            &self.u_eq,
+            &self.u_sw,
+            &self.s,
+            &self.s_dot,
+            &self.e,
+            &self.e_dot,
+            &self.d,
+        ];
+        for (buf, field) in run.f64_buffers().into_iter().zip(fields) {
+            buf.extend_from_slice(&field[..len]);
+        }
+        run.status.extend_from_slice(&self.status[..len]);
+        run.states
+            .extend_from_slice(self.states[..len].as_flattened());
+    }
+}
+
+/// The controller's reference from one in rpm. Consecutive samples of most
+/// references are equal (a step is constant but for one sample), so the
+/// three divisions are redone only when the sample changes; the bits
+/// compared, the result is the same as dividing every time.
+struct ReferenceCache {
+    rpm: [u64; 3],
+    model: Reference<f64>,
+}
+
+impl ReferenceCache {
+    fn new() -> Self {
+        let nan = f64::NAN.to_bits();
+        Self {
+            rpm: [nan; 3],
+            model: Reference::default(),
+        }
+    }
+
+    #[inline(always)]
+    fn convert(&mut self, rs: &RefSample) -> Reference<f64> {
+        let bits = [rs.r.to_bits(), rs.r_dot.to_bits(), rs.r_ddot.to_bits()];
+        if bits != self.rpm {
+            self.rpm = bits;
+            self.model = Reference::new(
+                rs.r / RPM_PER_UNIT,
+                rs.r_dot / RPM_PER_UNIT,
+                rs.r_ddot / RPM_PER_UNIT,
+            );
+        }
+        self.model
+    }
+}
+
+/// The closed loop, monomorphised on an ideal sensor (`IDEAL`: no sensor
+/// model and no angle) and on the presence of a disturbance (`DIST`).
+/// Exactly the order of events of the module docs.
+#[inline(never)]
+fn run_loop<
+    const N: usize,
+    P: Plant<N>,
+    C: Controller<f64>,
+    const IDEAL: bool,
+    const DIST: bool,
+>(
+    scenario: &Scenario,
+    mut plant: P,
+    controller: &mut C,
+    mut dist: Disturbance,
+    run: &mut Run,
+) -> Result<(), SimError> {
+    let dt = scenario.dt;
     let n = scenario.samples();
     let substeps = scenario.substeps;
     let h = dt / f64::from(substeps);
@@ -523,91 +738,99 @@ pub fn simulate_plant<const N: usize, P: Plant<N>, C: Controller<f64>>(
     plant.reset();
     controller.reset();
     let mut x = plant.initial_state();
-    let mut dist = Disturbance::new(&scenario.disturbances)?;
-    let has_dist = !dist.is_empty();
-    let mut d_now = dist.eval(0.0);
+    let mut d_now = if DIST { dist.eval(0.0) } else { 0.0 };
     let out0 = plant.output(&x, 0.0, d_now);
     let has_angle = plant.angle_rev(&x).is_some();
     let mut angle = plant.angle_rev(&x).unwrap_or(0.0);
-    let need_angle = scenario.sensor.encoder_cpr.is_some();
+    let need_angle = !IDEAL && scenario.sensor.encoder_cpr.is_some();
     let integrate_angle = need_angle && !has_angle;
-    let ideal_sensor = scenario.sensor.is_ideal();
     let mut sensor = Sensor::new(&scenario.sensor, dt, out0.y, out0.y_dot, angle)?;
 
-    let mut run = Run::with_capacity(n, &P::STATE_NAMES, dt, substeps, y_dot_given);
+    run.prepare(n, &P::STATE_NAMES, dt, substeps, y_dot_given);
+    let mut block = Block::<N>::new();
+    let mut refs = ReferenceCache::new();
     let mut u_applied = 0.0;
-    for k in 0..n {
-        let t = k as f64 * dt;
-        let rs = reference.eval(t);
-        let out = plant.output(&x, u_applied, d_now);
-        if !(out.y.is_finite() && out.y_dot.is_finite()) {
-            run.diverged_at = Some(t);
-            break;
-        }
-        if has_angle && need_angle {
-            angle = plant.angle_rev(&x).unwrap_or(angle);
-        }
-        let (ym, ydm) = if ideal_sensor {
-            (out.y, out.y_dot)
-        } else {
-            sensor.measure(out.y, out.y_dot, angle)
-        };
-        let r = Reference::new(
-            rs.r / RPM_PER_UNIT,
-            rs.r_dot / RPM_PER_UNIT,
-            rs.r_ddot / RPM_PER_UNIT,
-        );
-        let m = Measurement {
-            y: ym / RPM_PER_UNIT,
-            y_dot: if y_dot_given {
-                Some(ydm / RPM_PER_UNIT)
-            } else {
-                None
-            },
-        };
-        let o = controller.step(&r, &m);
-        let u = if o.u.is_finite() { o.u } else { 0.0 };
-        u_applied = u.clamp(-limit, limit);
-
-        run.t.push(t);
-        run.r.push(rs.r);
-        run.r_dot.push(rs.r_dot);
-        run.r_ddot.push(rs.r_ddot);
-        run.y_true.push(out.y);
-        run.y_dot_true.push(out.y_dot);
-        run.y_meas.push(ym);
-        run.y_dot_meas.push(ydm);
-        run.u.push(o.u);
-        run.u_applied.push(u_applied);
-        run.u_eq.push(o.u_eq);
-        run.u_sw.push(o.u_sw);
-        run.s.push(o.s);
-        run.s_dot.push(o.s_dot);
-        run.e.push(o.e);
-        run.e_dot.push(o.e_dot);
-        run.status.push(o.status.0);
-        run.d.push(d_now);
-        run.states.extend_from_slice(x.as_slice());
-
-        let mut d0 = d_now;
-        for j in 0..substeps {
-            let t0 = t + f64::from(j) * h;
-            let (dm, d1) = if has_dist {
-                (dist.eval(t0 + 0.5 * h), dist.eval(t0 + h))
-            } else {
-                (0.0, 0.0)
-            };
-            if integrate_angle {
-                let y0 = plant.output(&x, u_applied, d0).y;
-                plant.advance(&mut x, u_applied, [d0, dm, d1], h);
-                let y1 = plant.output(&x, u_applied, d1).y;
-                angle += 0.5 * (y0 + y1) / 60.0 * h;
-            } else {
-                plant.advance(&mut x, u_applied, [d0, dm, d1], h);
+    let mut k = 0;
+    while k < n {
+        let len = BLOCK.min(n - k);
+        for j in 0..len {
+            let t = (k + j) as f64 * dt;
+            let rs = reference.eval(t);
+            let out = plant.output(&x, u_applied, d_now);
+            if !(out.y.is_finite() && out.y_dot.is_finite()) {
+                block.flush(run, j);
+                run.diverged_at = Some(t);
+                return Ok(());
             }
-            d0 = d1;
+            let (ym, ydm) = if IDEAL {
+                (out.y, out.y_dot)
+            } else {
+                if has_angle && need_angle {
+                    angle = plant.angle_rev(&x).unwrap_or(angle);
+                }
+                sensor.measure(out.y, out.y_dot, angle)
+            };
+            let r = refs.convert(&rs);
+            let m = Measurement {
+                y: ym / RPM_PER_UNIT,
+                y_dot: if y_dot_given {
+                    Some(ydm / RPM_PER_UNIT)
+                } else {
+                    None
+                },
+            };
+            let o = controller.step(&r, &m);
+            let u = if o.u.is_finite() { o.u } else { 0.0 };
+            u_applied = u.clamp(-limit, limit);
+
+            block.t[j] = t;
+            block.r[j] = rs.r;
+            block.r_dot[j] = rs.r_dot;
+            block.r_ddot[j] = rs.r_ddot;
+            block.y_true[j] = out.y;
+            block.y_dot_true[j] = out.y_dot;
+            block.y_meas[j] = ym;
+            block.y_dot_meas[j] = ydm;
+            block.u[j] = o.u;
+            block.u_applied[j] = u_applied;
+            block.u_eq[j] = o.u_eq;
+            block.u_sw[j] = o.u_sw;
+            block.s[j] = o.s;
+            block.s_dot[j] = o.s_dot;
+            block.e[j] = o.e;
+            block.e_dot[j] = o.e_dot;
+            block.status[j] = o.status.0;
+            block.d[j] = d_now;
+            block.states[j].copy_from_slice(x.as_slice());
+
+            if !DIST && !integrate_angle {
+                for _ in 0..substeps {
+                    plant.advance(&mut x, u_applied, [0.0; 3], h);
+                }
+                continue;
+            }
+            let mut d0 = d_now;
+            for i in 0..substeps {
+                let t0 = t + f64::from(i) * h;
+                let (dm, d1) = if DIST {
+                    (dist.eval(t0 + 0.5 * h), dist.eval(t0 + h))
+                } else {
+                    (0.0, 0.0)
+                };
+                if integrate_angle {
+                    let y0 = plant.output(&x, u_applied, d0).y;
+                    plant.advance(&mut x, u_applied, [d0, dm, d1], h);
+                    let y1 = plant.output(&x, u_applied, d1).y;
+                    angle += 0.5 * (y0 + y1) / 60.0 * h;
+                } else {
+                    plant.advance(&mut x, u_applied, [d0, dm, d1], h);
+                }
+                d0 = d1;
+            }
+            d_now = d0;
         }
-        d_now = d0;
+        block.flush(run, len);
+        k += len;
     }
-    Ok(run)
+    Ok(())
 }

@@ -13,7 +13,7 @@ use motor_plant::reference::{ReferenceSpec, SmoothShape};
 use motor_plant::sensor::SensorSpec;
 use motor_plant::uncertainty::UncertaintySpec;
 use motor_plant::{
-    ControllerSetup, ControllerSpec, DriveParams, PlantSpec, Run, Scenario, simulate,
+    ControllerSetup, ControllerSpec, DriveParams, PlantSpec, Run, Scenario, simulate, simulate_into,
 };
 
 /// FNV-1a over the bit patterns of every recorded value.
@@ -102,11 +102,7 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
         start: 0.05,
     };
     vec![
-        (
-            "paper default",
-            Scenario::default(),
-            ControllerSpec::prrl(),
-        ),
+        ("paper default", Scenario::default(), ControllerSpec::prrl()),
         (
             "square, noise, disturbances, uncertainty",
             Scenario {
@@ -216,4 +212,20 @@ fn runs_are_bit_identical_to_the_stored_checksums() {
     }
     println!("checksums: {got:#018x?}");
     assert_eq!(got, EXPECTED);
+}
+
+#[test]
+fn a_reused_run_gives_the_same_bits_as_a_fresh_one() {
+    // One Run reused across all scenarios (different plants, lengths and
+    // state counts), in order and then in reverse order.
+    let mut run = Run::default();
+    let mut all: Vec<_> = scenarios().into_iter().zip(EXPECTED).collect();
+    let reversed: Vec<_> = all.iter().rev().cloned().collect();
+    all.extend(reversed);
+    for ((name, sc, spec), expected) in all {
+        let mut c = ControllerSetup::new(spec).build().expect("builds");
+        simulate_into(&sc, &mut c, &mut run).expect(name);
+        assert_eq!(checksum(&run), expected, "{name}");
+        assert_eq!(run.n_states * run.len(), run.states.len(), "{name}");
+    }
 }
