@@ -8,32 +8,11 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-PYTHON="${PYTHON:-python3}"
-VENV="$ROOT/.venv"
-REQ="$ROOT/python/requirements-dev.txt"
-# A target folder of its own, so that this script and plain cargo commands
-# do not wait on each other's lock; maturin honours it too.
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target/py}"
-
 step() { printf '\n== %s\n' "$*"; }
 
-step "venv and pinned dev requirements"
-if [ ! -x "$VENV/bin/python" ]; then
-    "$PYTHON" -m venv "$VENV"
-fi
-# Reinstall only when the pinned list changed.
-stamp="$VENV/.requirements-dev.sha256"
-want="$(sha256sum "$REQ" | cut -d' ' -f1)"
-if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
-    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --upgrade pip
-    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r "$REQ"
-    echo "$want" > "$stamp"
-fi
-export VIRTUAL_ENV="$VENV"
-export PATH="$VENV/bin:$PATH"
-
-step "build and install the package (maturin develop --release)"
-maturin develop --release --quiet
+step "venv, pinned dev requirements, build and install the package (maturin develop --release)"
+# shellcheck source=scripts/venv.sh
+source "$ROOT/scripts/venv.sh"
 
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
