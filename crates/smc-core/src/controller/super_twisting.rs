@@ -16,11 +16,11 @@
 //! `s'`) is discretised by the rectangle rule and is held by anti-windup
 //! while the command is clamped in the direction `v` would push it.
 
-use super::common::{Plant, fault_output, read_inputs, saturate};
+use super::common::{Plant, fault_output, logged, read_inputs, saturate};
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
-use crate::real::{Real, sign, signed_pow};
+use crate::real::{Real, sign};
 use crate::surface::linear::LinearSurfaceState;
 use crate::surface::{LinearSurface, SlidingSurface, Windup};
 
@@ -119,7 +119,10 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
         }
         let (s, s_dot) = self.surface.evaluate(&next.surface, inp.e, inp.e_dot);
         let u_eq = (self.surface.lc() * inp.e_dot + self.plant.model_terms(&inp)) * self.inv_cn;
-        let u_sw = (self.k1 * signed_pow(s, T::c(0.5)) + next.v) * self.inv_cn;
+        // `sqrt`, not `powf(.., 0.5)`: the optimiser rewrites a constant-0.5
+        // `powf` into `sqrt` in release builds only, which would make debug
+        // and release results differ in the last bit.
+        let u_sw = (self.k1 * sign(s) * s.abs().sqrt() + next.v) * self.inv_cn;
         let u_raw = u_eq + u_sw;
         let Some((u, sat)) = saturate(u_raw, self.plant.u_max) else {
             return fault_output(self.state.last_u);
@@ -130,9 +133,11 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
         if held {
             status.insert(Status::WINDUP_HELD);
         }
-        if !(v.is_finite() && s_dot.is_finite()) {
+        if !v.is_finite() {
             return fault_output(self.state.last_u);
         }
+        // `s'` is only logged; its overflow must not fault (see `Smc`).
+        let s_dot = logged(s_dot);
         next.v = v;
         self.surface
             .advance(&mut next.surface, inp.e, inp.e_dot, windup);
