@@ -1,12 +1,29 @@
 //! The paper's closed loop (nominal plant, PRRL 2-SMC, 10 kHz, 0.5 s) run
 //! `REPS` times (first argument, default 200) through `motor_plant`, for
-//! profiling (`valgrind --tool=callgrind`) and a quick ns/step figure.
+//! profiling (`valgrind --tool=callgrind`) and quick per-step figures.
+//! The last line is JSON (best of `REPS`, ns per simulated step), read by
+//! `benches/compare.py` as the native reference for the Python API:
+//!
+//! * `into_concrete`: `simulate_into` (reused buffers), concrete `Prrl2Smc`;
+//! * `fresh_concrete`: `simulate` (fresh buffers), concrete `Prrl2Smc`;
+//! * `fresh_any`: `simulate` with the `AnyController` that the Python
+//!   package steps (what `smc.simulate` runs, minus the conversion).
 //!
 //! `cargo run --release -p smc-benches --example sim_loop -- 200`
 
 use std::time::Instant;
 
-use motor_plant::{Run, Scenario};
+use motor_plant::{ControllerSetup, Run, Scenario};
+
+fn best_of(reps: usize, mut f: impl FnMut() -> usize) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..reps {
+        let start = Instant::now();
+        let n = f();
+        best = best.min(start.elapsed().as_secs_f64() / n as f64);
+    }
+    best * 1e9
+}
 
 fn main() {
     let reps: usize = std::env::args()
@@ -14,23 +31,27 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(200);
     let sc = Scenario::default();
-    let mut c = smc_benches::prrl::<f64>();
+    let mut prrl = smc_benches::prrl::<f64>();
+    let mut any = ControllerSetup::default()
+        .build()
+        .expect("the default controller builds");
     let mut run = Run::default();
-    let mut best = f64::INFINITY;
-    let mut checksum = 0.0;
-    for _ in 0..reps {
-        let start = Instant::now();
-        motor_plant::simulate_into(&sc, &mut c, &mut run).expect("runs");
-        best = best.min(start.elapsed().as_secs_f64());
-        checksum += run.y_true[run.len() - 1];
-    }
-    let fresh = Instant::now();
-    let r = motor_plant::simulate(&sc, &mut c).expect("runs");
-    let fresh = fresh.elapsed().as_secs_f64();
+    let into_concrete = best_of(reps, || {
+        motor_plant::simulate_into(&sc, &mut prrl, &mut run).expect("runs");
+        run.len()
+    });
+    let fresh_concrete = best_of(reps, || {
+        motor_plant::simulate(&sc, &mut prrl).expect("runs").len()
+    });
+    let fresh_any = best_of(reps, || {
+        motor_plant::simulate(&sc, &mut any).expect("runs").len()
+    });
     println!(
-        "simulate_into: best {:.1} ns/step over {reps} runs; simulate (fresh buffers): {:.1} ns/step; check {checksum:.6} {}",
-        best / sc.samples() as f64 * 1e9,
-        fresh / r.len() as f64 * 1e9,
-        r.len()
+        "ns/step, best of {reps}: simulate_into {into_concrete:.1}, simulate {fresh_concrete:.1}, \
+         simulate with AnyController {fresh_any:.1}"
+    );
+    println!(
+        "{{\"reps\": {reps}, \"into_concrete\": {into_concrete:.3}, \
+         \"fresh_concrete\": {fresh_concrete:.3}, \"fresh_any\": {fresh_any:.3}}}"
     );
 }

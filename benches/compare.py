@@ -1,0 +1,413 @@
+#!/usr/bin/env python3
+"""The paper's closed loop in four simulators, timed and cross-checked.
+
+Scenario (the same everywhere): the paper plant Cn / (s^2 + An s + Bn) of
+the FOPDT (k, Td, T) = (0.822 krpm/V, 9 ms, 0.1418 s), a speed step
+0 -> 1000 rpm at t = 0, control at 10 kHz with the command held over each
+sample, RK4 with one step per sample, 0.5 s, 12 V limit, y and y' measured.
+
+Simulators:
+
+* ``ours``: ``smc.simulate`` (Rust, through the Python API), PRRL 2-SMC with
+  the designed gains;
+* ``numpy``: the same PRRL 2-SMC law and RK4 written out in Python (floats
+  in a loop, numpy arrays for the records); it must agree with ours to
+  ~1e-9 (it uses the same libm functions, so in practice bit for bit);
+* ``python-control``: ``control.input_output_response`` on a discrete-time
+  ``nlsys`` whose update is the same law plus the same RK4 step, so it must
+  agree as closely;
+* ``OpenSMC`` 2.0.0: it has no second-order SMC and no power-rate 2-SMC; its
+  closest controller is ``ClassicalSMC`` (first-order, s = e' + c e) with
+  its ``PowerRate`` reaching law, run by its own RK4 ``Simulator``. Its
+  trajectory is a different controller's, so only that both reach the set
+  point is checked, and the time per step is compared.
+
+Then a 10,000-run Monte Carlo (ours only, uniform deviations of An, Bn, Cn)
+on 1 thread and on all cores, and the Python-vs-native overhead of one run
+(the native figure comes from the Rust example ``sim_loop``).
+
+Run from anywhere: ``python3 benches/compare.py``. On first use it makes
+``benches/.venv``, installs the pinned peers of ``benches/requirements.txt``
+and our package (``pip install .`` from the repository root), and re-runs
+itself there. ``--reinstall`` rebuilds our package; ``--quick`` uses fewer
+repetitions and 1,000 Monte Carlo runs. Results go to stdout and, as JSON,
+to ``target/compare.json`` (``--out``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+VENV = HERE / ".venv"
+REQUIREMENTS = HERE / "requirements.txt"
+
+# The scenario, in the units of each piece.
+DT = 1e-4
+DURATION = 0.5
+N = round(DURATION / DT)
+U_MAX = 12.0
+R_RPM = 1000.0
+RPM = 1000.0  # rpm per model unit (krpm)
+FOPDT = (0.822, 0.009, 0.1418)
+
+
+def paper_model() -> tuple[float, float, float]:
+    """(An, Bn, Cn) of the FOPDT with its dead time as a lag, computed in
+    the same order as ``NominalModel::paper``."""
+    k, td, t = FOPDT
+    p = td * t
+    return (td + t) / p, 1.0 / p, k / p
+
+
+# --------------------------------------------------------------------------
+# virtual environment
+
+
+def venv_python() -> Path:
+    return VENV / ("Scripts/python.exe" if os.name == "nt" else "bin/python")
+
+
+def ensure_venv(reinstall: bool) -> None:
+    """Creates benches/.venv with the pinned peers and our package, then
+    re-executes this script in it."""
+    py = venv_python()
+    if not py.exists():
+        print(f"creating {VENV.relative_to(ROOT)}", flush=True)
+        subprocess.run([sys.executable, "-m", "venv", str(VENV)], check=True)
+    pip = [str(py), "-m", "pip", "--disable-pip-version-check", "--quiet"]
+    stamp = VENV / ".requirements.sha256"
+    want = hashlib.sha256(REQUIREMENTS.read_bytes()).hexdigest()
+    if not stamp.exists() or stamp.read_text().strip() != want:
+        print("installing the pinned peers (benches/requirements.txt)", flush=True)
+        subprocess.run([*pip, "install", "-r", str(REQUIREMENTS)], check=True)
+        stamp.write_text(want)
+    has_smc = subprocess.run([str(py), "-c", "import smc"], capture_output=True).returncode == 0
+    if reinstall or not has_smc:
+        print("building and installing our package (pip install . from the repository root)",
+              flush=True)
+        env = dict(os.environ)
+        env.setdefault("CARGO_TARGET_DIR", str(ROOT / "target" / "compare"))
+        subprocess.run([*pip, "install", "--force-reinstall", "--no-deps", str(ROOT)],
+                       check=True, env=env)
+    args = [a for a in sys.argv[1:] if a != "--reinstall"]
+    os.execv(str(py), [str(py), str(Path(__file__).resolve()), "--in-venv", *args])
+
+
+# --------------------------------------------------------------------------
+# timing
+
+
+def best_time(fn, reps: int) -> tuple[float, object]:
+    """Best wall time of ``reps`` calls of ``fn`` and the last result."""
+    best = math.inf
+    out = None
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+# --------------------------------------------------------------------------
+# the PRRL 2-SMC written out in Python (mirrors smc-core's arithmetic order)
+
+
+class PrrlParams:
+    """The designed PRRL 2-SMC gains, read from our package so that both
+    implementations use the same numbers."""
+
+    def __init__(self, controller_dict: dict) -> None:
+        c = controller_dict["controller"]
+        self.kp = c["surface"]["kp"]
+        self.ki = c["surface"]["ki"]
+        self.kd = c["surface"]["kd"]
+        self.beta = c["surface"]["beta"]
+        self.lambda1 = c["lambda1"]
+        self.ks = c["ks"]
+        self.omega = c["omega"]
+        self.k = c["k"]
+        self.alpha = c["alpha"]
+        self.an, self.bn, self.cn = paper_model()
+        self.inv_kd_cn = 1.0 / (self.kd * self.cn)
+        self.inv_omega = 1.0 / self.omega
+        em1 = math.expm1(-self.beta * DT)
+        self.decay = 1.0 + em1
+        self.gain = -em1 / self.beta
+
+
+def sign(x: float) -> float:
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+def prrl_step(p: PrrlParams, state: list, r: float, y: float, y_dot: float) -> float:
+    """One PRRL 2-SMC step (model units); ``state = [z, s, started]`` is
+    updated in place; returns the command u (V)."""
+    e = r - y
+    e_dot = 0.0 - y_dot
+    z, s, started = state
+    if not started:
+        z = 0.0
+        s = (p.kp * e + p.ki * z + p.kd * e_dot) / p.beta
+    sigma = p.kp * e + p.ki * z + p.kd * e_dot
+    s_dot = sigma - p.beta * s
+    model_terms = 0.0 + p.an * y_dot + p.bn * y
+    term = p.beta * (p.k * (sign(s) * abs(s) ** p.alpha))
+    numerator = p.ki * e + p.kp * e_dot + p.kd * model_terms + term
+    u_eq = numerator * p.inv_kd_cn
+    u_sw = p.lambda1 * s + p.ks * math.tanh(s_dot * p.inv_omega)
+    u_raw = u_eq + u_sw
+    u = min(max(u_raw, -U_MAX), U_MAX)
+    hold_up = u_raw > U_MAX
+    hold_down = u_raw < -U_MAX
+    s_new = p.decay * s + p.gain * sigma
+    z_new = z + DT * e
+    if not ((hold_up and s_new > s) or (hold_down and s_new < s)):
+        s = s_new
+    if not ((hold_up and z_new > z) or (hold_down and z_new < z)):
+        z = z_new
+    state[0], state[1], state[2] = z, s, True
+    return u
+
+
+def rk4_plant(a: float, b: float, c: float, x0: float, x1: float, u: float, h: float):
+    """One RK4 step of y'' = -a y' - b y + c u (model units), in the order
+    of motor-plant's ``rk4_step``."""
+    half = 0.5 * h
+
+    def f(y, yd):
+        return yd, -a * yd - b * y + c * u + 0.0
+
+    k1 = f(x0, x1)
+    k2 = f(x0 + k1[0] * half, x1 + k1[1] * half)
+    k3 = f(x0 + k2[0] * half, x1 + k2[1] * half)
+    k4 = f(x0 + k3[0] * h, x1 + k3[1] * h)
+    w = h / 6.0
+    return (
+        x0 + (k1[0] + (k2[0] + k3[0]) * 2.0 + k4[0]) * w,
+        x1 + (k1[1] + (k2[1] + k3[1]) * 2.0 + k4[1]) * w,
+    )
+
+
+def run_numpy(p: PrrlParams):
+    import numpy as np
+
+    y_rec = np.empty(N)
+    u_rec = np.empty(N)
+    x0 = x1 = 0.0
+    state = [0.0, 0.0, False]
+    a, b, c = p.an, p.bn, p.cn
+    r = R_RPM / RPM
+    for k in range(N):
+        y = x0 * RPM
+        y_dot = x1 * RPM
+        u = prrl_step(p, state, r, y / RPM, y_dot / RPM)
+        u = min(max(u, -U_MAX), U_MAX)
+        y_rec[k] = y
+        u_rec[k] = u
+        x0, x1 = rk4_plant(a, b, c, x0, x1, u, DT)
+    return y_rec, u_rec
+
+
+def run_python_control(p: PrrlParams):
+    import control as ct
+    import numpy as np
+
+    a, b, c = p.an, p.bn, p.cn
+
+    def update(t, x, u_in, params):
+        x0, x1, z, s, started = x
+        state = [z, s, started > 0.5]
+        y = x0 * RPM
+        y_dot = x1 * RPM
+        u = prrl_step(p, state, u_in[0] / RPM, y / RPM, y_dot / RPM)
+        u = min(max(u, -U_MAX), U_MAX)
+        x0, x1 = rk4_plant(a, b, c, x0, x1, u, DT)
+        return [x0, x1, state[0], state[1], 1.0]
+
+    def output(t, x, u_in, params):
+        return [x[0] * RPM]
+
+    sys_ = ct.nlsys(update, output, inputs=["r"], outputs=["y"],
+                    states=["y", "y_dot", "z", "s", "started"], dt=DT, name="prrl_loop")
+    t = np.arange(N) * DT
+    resp = ct.input_output_response(sys_, t, np.full(N, R_RPM), [0.0] * 5)
+    return np.asarray(resp.outputs).reshape(-1)
+
+
+# --------------------------------------------------------------------------
+# OpenSMC
+
+
+def run_opensmc(p: PrrlParams):
+    import numpy as np
+    from opensmc.controllers import ClassicalSMC
+    from opensmc.core import Plant
+    from opensmc.reaching import PowerRate
+    from opensmc.simulator import Simulator
+    from opensmc.surfaces import LinearSurface
+
+    a, b, c = p.an, p.bn, p.cn
+
+    class PaperPlant(Plant):
+        """y'' = -An y' - Bn y + Cn sat(u), state [y, y'] in krpm."""
+
+        def __init__(self):
+            super().__init__(n_states=2, n_inputs=1, n_outputs=1, name="paper")
+
+        def dynamics(self, t, x, u, d=None):
+            v = min(max(float(np.atleast_1d(u)[0]), -U_MAX), U_MAX)
+            return np.array([x[1], -a * x[1] - b * x[0] + c * v])
+
+    # First-order SMC on s = e' + lc e (lc = kp / kd = 80 1/s, the sliding
+    # bandwidth of our design) with OpenSMC's power-rate law and our k and
+    # alpha: u = J k |s|^alpha sign(s). With a pluggable surface OpenSMC's
+    # ClassicalSMC has no equivalent control, so J (V per unit of the law)
+    # is a plain gain, chosen so that the loop settles within 2 % in 0.5 s.
+    lc = p.kp / p.kd
+    ctl = ClassicalSMC(surface=LinearSurface(c=lc), reaching=PowerRate(k=p.k, alpha=p.alpha),
+                       J=2.5)
+    sim = Simulator(dt=DT, T=DURATION - DT, method="rk4")
+    res = sim.run(ctl, PaperPlant(), ref_fn=lambda t: np.array([R_RPM / RPM, 0.0]))
+    return res["x"][:, 0] * RPM, len(res["t"])
+
+
+# --------------------------------------------------------------------------
+
+
+def native_ns_per_step() -> dict | None:
+    """Runs the Rust example ``sim_loop`` (release) and returns its JSON."""
+    cmd = ["cargo", "run", "--quiet", "--release", "-p", "smc-benches", "--example",
+           "sim_loop", "--", "100"]
+    try:
+        out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True)
+    except (OSError, subprocess.CalledProcessError) as err:
+        print(f"  (native reference not available: {err})")
+        return None
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--in-venv", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--no-venv", action="store_true",
+                    help="run in the current interpreter (peers must be installed)")
+    ap.add_argument("--reinstall", action="store_true", help="rebuild our package")
+    ap.add_argument("--quick", action="store_true", help="fewer repetitions, 1,000 MC runs")
+    ap.add_argument("--out", default=str(ROOT / "target" / "compare.json"))
+    args = ap.parse_args()
+    if not (args.in_venv or args.no_venv):
+        ensure_venv(args.reinstall)
+
+    import numpy as np
+    import smc
+
+    import control
+    import opensmc
+
+    reps_fast = 5 if args.quick else 20
+    reps_slow = 1 if args.quick else 3
+    mc_runs = 1_000 if args.quick else 10_000
+    results: dict = {
+        "machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
+                    "load_before": os.getloadavg()[0]},
+        "versions": {"smc": smc.__version__, "opensmc": opensmc.__version__,
+                     "control": control.__version__, "numpy": np.__version__},
+    }
+
+    controller = smc.Prrl2Smc()
+    scenario = smc.Scenario()
+    assert scenario.n_samples == N
+    p = PrrlParams(controller.to_dict())
+
+    print(f"scenario: paper plant, PRRL 2-SMC, step to {R_RPM:.0f} rpm, RK4, "
+          f"{1 / DT:.0f} Hz, {DURATION} s ({N} steps)")
+
+    t_ours, res = best_time(lambda: smc.simulate(controller, scenario), reps_fast)
+    y_ours = np.asarray(res.y_true)
+    u_ours = np.asarray(res.u_applied)
+    t_np, (y_np, u_np) = best_time(lambda: run_numpy(p), reps_slow)
+    # python-control takes about 2 ms per step here: one repetition.
+    t_pc, y_pc = best_time(lambda: run_python_control(p), 1)
+    t_os, (y_os, n_os) = best_time(lambda: run_opensmc(p), reps_slow)
+
+    dy_np = float(np.max(np.abs(y_ours - y_np)))
+    du_np = float(np.max(np.abs(u_ours - u_np)))
+    dy_pc = float(np.max(np.abs(y_ours - y_pc)))
+    agree = dy_np <= 1e-9 * R_RPM and du_np <= 1e-9 * U_MAX and dy_pc <= 1e-9 * R_RPM
+    print("\nagreement with ours (max abs difference over the run):")
+    print(f"  numpy re-implementation: y {dy_np:.3e} rpm, u {du_np:.3e} V"
+          f"{'  (bit-identical)' if dy_np == 0.0 and du_np == 0.0 else ''}")
+    print(f"  python-control (same law in an nlsys): y {dy_pc:.3e} rpm")
+    print(f"  OpenSMC (a different controller): final speed {y_os[-1]:.1f} rpm vs ours "
+          f"{y_ours[-1]:.1f} rpm; both within 2 % of the set point: "
+          f"{abs(y_os[-1] - R_RPM) < 20 and abs(y_ours[-1] - R_RPM) < 20}")
+    print(f"  -> same-law trajectories agree to 1e-9: {agree}")
+
+    per = {
+        "ours (smc.simulate)": t_ours / N,
+        "numpy (Python loop)": t_np / N,
+        "python-control input_output_response": t_pc / N,
+        "OpenSMC ClassicalSMC + PowerRate": t_os / n_os,
+    }
+    base = per["ours (smc.simulate)"]
+    print("\ntime per simulated step (best of the repetitions):")
+    for name, s in per.items():
+        print(f"  {name:40s} {s * 1e9:12.1f} ns   {s / base:10.1f} x ours")
+    ratio_os = per["OpenSMC ClassicalSMC + PowerRate"] / base
+
+    native = native_ns_per_step()
+    if native is not None:
+        over = base * 1e9 / native["fresh_any"] - 1.0
+        print(f"\nPython smc.simulate vs the native run of the same controller "
+              f"(Rust simulate, AnyController): {base * 1e9:.1f} vs "
+              f"{native['fresh_any']:.1f} ns/step: {100 * over:+.1f} % "
+              f"(target within 10 %: {'met' if over <= 0.10 else 'missed'})")
+        print(f"  native with reused buffers and the concrete controller: "
+              f"{native['into_concrete']:.1f} ns/step")
+
+    print(f"\nMonte Carlo, ours: {mc_runs} runs x {DURATION} s at {1 / DT:.0f} Hz, "
+          "dA, dB, dC uniform within 20 % of An, Bn, Cn")
+    an, bn, cn = paper_model()
+    mc = {}
+    threads = sorted({1, os.cpu_count() or 1})
+    for nt in threads:
+        t0 = time.perf_counter()
+        out = smc.montecarlo(controller, scenario, mc_runs, da_max=0.2 * an, db_max=0.2 * bn,
+                             dc_max=0.2 * cn, seed=1, n_threads=nt)
+        el = time.perf_counter() - t0
+        mc[nt] = el
+        print(f"  {nt} thread(s): {el:.2f} s, {el / (mc_runs * N) * 1e9:.1f} ns/step"
+              f"{'' if nt == 1 else f', speed-up {mc[1] / el:.2f}x'}")
+    all_cores = mc[threads[-1]] * (10_000 / mc_runs)
+    print(f"  10,000 runs on {threads[-1]} cores: {all_cores:.2f} s "
+          f"(target <= 5 s: {'met' if all_cores <= 5.0 else 'missed'})")
+    del out
+
+    results.update({
+        "steps": N,
+        "ns_per_step": {k: v * 1e9 for k, v in per.items()},
+        "opensmc_over_ours": ratio_os,
+        "agreement": {"numpy_y": dy_np, "numpy_u": du_np, "python_control_y": dy_pc},
+        "native": native,
+        "montecarlo": {"runs": mc_runs, "seconds_by_threads": mc},
+        "load_after": os.getloadavg()[0],
+    })
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(results, indent=2))
+    print(f"\nresults written to {args.out}; load average {os.getloadavg()[0]:.2f}")
+    return 0 if agree else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
