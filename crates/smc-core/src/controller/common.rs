@@ -86,3 +86,15 @@ impl<T: Real> Plant<T> {
         inp.r_ddot + self.model.an * inp.y_dot + self.model.bn * inp.y
     }
 }
+
+/// A value that is only logged, made finite: an overflow keeps its sign
+/// at the largest finite magnitude, and NaN (`0 * inf` of a difference
+/// quotient over a subnormal `dt`, whose true value is 0) becomes 0.
+#[inline(always)]
+pub(crate) fn logged<T: Real>(x: T) -> T {
+    if x.is_nan() {
+        T::zero()
+    } else {
+        clamp_sym(x, T::max_value())
+    }
+}
