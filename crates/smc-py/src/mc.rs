@@ -11,6 +11,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use motor_plant::Run as CoreRun;
 use motor_plant::Scenario as CoreScenario;
 use motor_plant::controllers::ControllerSetup;
 use motor_plant::disturbance::DisturbanceSpec;
@@ -77,12 +78,19 @@ impl Progress {
 /// One finished run: its metrics, whether it ran and whether it diverged.
 type Row = ([f64; 12], bool, bool);
 
-fn run_one(setup: &ControllerSetup, scenario: &CoreScenario, opts: &MetricOptions) -> Row {
+/// One run into `run`, a buffer reused across the runs of one worker
+/// thread (no allocation or page faults per run once it has grown).
+fn run_one(
+    setup: &ControllerSetup,
+    scenario: &CoreScenario,
+    opts: &MetricOptions,
+    run: &mut CoreRun,
+) -> Row {
     let Ok(mut ctrl) = setup.build() else {
         return ([f64::NAN; 12], false, false);
     };
-    match motor_plant::simulate(scenario, &mut ctrl) {
-        Ok(run) => (metrics_of(&run, opts), true, run.diverged_at.is_some()),
+    match motor_plant::simulate_into(scenario, &mut ctrl, run) {
+        Ok(()) => (metrics_of(run, opts), true, run.diverged_at.is_some()),
         Err(_) => ([f64::NAN; 12], false, false),
     }
 }
@@ -97,7 +105,7 @@ fn run_parallel<F>(
     job: F,
 ) -> PyResult<Vec<Row>>
 where
-    F: Fn(usize) -> Row + Send + Sync,
+    F: Fn(usize, &mut CoreRun) -> Row + Send + Sync,
 {
     // A pool of its own for every call (not rayon's global one), so that a
     // worker process forked after an earlier call still works.
@@ -114,11 +122,11 @@ where
         pool.install(|| {
             (0..n)
                 .into_par_iter()
-                .map(|i| {
+                .map_init(CoreRun::default, |run, i| {
                     if cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
                         return None;
                     }
-                    let row = job(i);
+                    let row = job(i, run);
                     if let Some(d) = &done {
                         d.fetch_add(1, Ordering::Relaxed);
                     }
@@ -226,9 +234,9 @@ pub fn montecarlo<'py>(
         ));
     }
     let index = |i: usize| start.wrapping_add(i as u64);
-    let rows = run_parallel(py, n, n_threads, progress.as_deref(), |i| {
+    let rows = run_parallel(py, n, n_threads, progress.as_deref(), |i, run| {
         let s = seeded(&base, bounds, run_seed(base_seed, index(i)));
-        run_one(&setup, &s, &opts)
+        run_one(&setup, &s, &opts, run)
     })?;
     let d = PyDict::new(py);
     let runs: Vec<u64> = (0..n).map(index).collect();
@@ -349,9 +357,13 @@ pub fn sweep<'py>(
             .map_err(|e| value_error(format!("`values[{i}]`: {e}")))?;
         setups.push(setup);
     }
-    let rows = run_parallel(py, setups.len(), n_threads, progress.as_deref(), |i| {
-        run_one(&setups[i], &scenario, &opts)
-    })?;
+    let rows = run_parallel(
+        py,
+        setups.len(),
+        n_threads,
+        progress.as_deref(),
+        |i, run| run_one(&setups[i], &scenario, &opts, run),
+    )?;
     let d = PyDict::new(py);
     put_rows(py, &d, &rows)?;
     Ok(d)
