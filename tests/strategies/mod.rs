@@ -95,3 +95,38 @@ pub fn rk4_nominal(m: &NominalModel<f64>, y: f64, y_dot: f64, u: f64, h: f64) ->
         y_dot + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
     )
 }
+
+/// A valid PRRL / Eker 2-SMC design near the designed paper gains
+/// (`smc_core::Design::paper`: beta 160, lambda1 79.5, ks 1.49, Omega 1.5,
+/// k 20, alpha 0.5 on kp, ki, kd = 40, 2, 0.5), each gain within a factor
+/// of about two, on the paper's model, at sample period `dt`, without an
+/// input limit (`u_max = 1e9`). Returns the configuration and the
+/// power-rate `(k, alpha)` and `tanh` width `omega`.
+pub fn near_paper_design(
+    dt: f64,
+) -> impl Strategy<Value = (SecondOrderConfig<f64>, f64, f64, f64)> {
+    (
+        (20.0f64..80.0, 0.0f64..4.0, 0.25f64..1.0, 80.0f64..320.0),
+        (40.0f64..160.0, 0.75f64..3.0, 0.75f64..3.0),
+        (10.0f64..40.0, 0.3f64..0.8),
+        any::<bool>(),
+    )
+        .prop_map(
+            move |((kp, ki, kd, beta), (lambda1, ks, omega), (k, alpha), bumpless)| {
+                let cfg = SecondOrderConfig {
+                    model: NominalModel::paper(),
+                    kp,
+                    ki,
+                    kd,
+                    beta,
+                    lambda1,
+                    ks,
+                    dt,
+                    u_max: 1e9,
+                    bumpless,
+                    form: EquivalentForm::Derived,
+                };
+                (cfg, k, alpha, omega)
+            },
+        )
+}

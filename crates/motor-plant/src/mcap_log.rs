@@ -20,6 +20,14 @@
 //! Files are written atomically: to a temporary file in the same folder,
 //! renamed over the destination only once complete, so a reader never sees
 //! a half-written log.
+//!
+//! **Crash safety.** [`McapFile`] ends a chunk every
+//! [`STREAM_CHUNK_SAMPLES`] samples (or as set by
+//! [`McapFile::create_with_chunk`]) and flushes it to the OS at once. A
+//! process killed mid-run (even by SIGKILL, which runs no destructor)
+//! leaves its temporary file holding every completed chunk intact; a
+//! streaming reader recovers them all, up to the truncated last one
+//! (`tests/mcap_crash.rs` checks this with the Python `mcap` reader).
 
 use core::fmt;
 use std::collections::BTreeMap;
@@ -165,6 +173,11 @@ fn to_ns(t: f64) -> u64 {
     if t > 0.0 { (t * 1e9).round() as u64 } else { 0 }
 }
 
+/// Samples per chunk of an [`McapFile`]: 0.2 s at 10 kHz, 10,000
+/// messages, about as large as the `mcap` crate's default chunk of 1 MiB
+/// (uncompressed).
+pub const STREAM_CHUNK_SAMPLES: u32 = 2000;
+
 /// A streaming MCAP writer of closed-loop samples to any seekable sink.
 pub struct McapWriter<W: Write + Seek> {
     writer: Writer<W>,
@@ -172,12 +185,36 @@ pub struct McapWriter<W: Write + Seek> {
     sequence: u32,
     state_names: Vec<String>,
     buf: Vec<u8>,
+    chunk_samples: Option<u32>,
+    in_chunk: u32,
 }
 
 impl<W: Write + Seek> McapWriter<W> {
-    /// Starts a log on `sink` for a plant with the given state names.
+    /// Starts a log on `sink` for a plant with the given state names,
+    /// chunked by size (the `mcap` crate's default chunk size).
     pub fn new(sink: W, state_names: &[String]) -> Result<Self, LogError> {
-        let options = WriteOptions::new()
+        Self::with_chunk_samples(sink, state_names, None)
+    }
+
+    /// Starts a log whose chunks hold `chunk_samples` samples each (five
+    /// messages per sample): every completed chunk is written out and the
+    /// sink flushed (see [`flush`](Self::flush)) before the next sample.
+    /// `None`: chunked by size, as [`new`](Self::new). Errors:
+    /// [`LogError::BadArgument`] naming `chunk_samples` for `Some(0)`.
+    pub fn with_chunk_samples(
+        sink: W,
+        state_names: &[String],
+        chunk_samples: Option<u32>,
+    ) -> Result<Self, LogError> {
+        if chunk_samples == Some(0) {
+            return Err(LogError::BadArgument("chunk_samples"));
+        }
+        let mut options = WriteOptions::new();
+        if chunk_samples.is_some() {
+            // chunks end only where `flush` ends them
+            options = options.chunk_size(None);
+        }
+        let options = options
             .compression(Some(Compression::Zstd))
             .compression_threads(0)
             .profile("")
@@ -202,7 +239,20 @@ impl<W: Write + Seek> McapWriter<W> {
             sequence: 0,
             state_names: state_names.to_vec(),
             buf: Vec::with_capacity(512),
+            chunk_samples,
+            in_chunk: 0,
         })
+    }
+
+    /// Ends the current chunk, writes it to the sink and flushes the sink
+    /// (for a `BufWriter<File>`, hands the bytes to the OS): a reader of
+    /// the file as it is now finds every sample written so far. Called by
+    /// [`write_sample`](Self::write_sample) at every chunk boundary when
+    /// the writer was made [`with_chunk_samples`](Self::with_chunk_samples).
+    pub fn flush(&mut self) -> Result<(), LogError> {
+        self.writer.flush()?;
+        self.in_chunk = 0;
+        Ok(())
     }
 
     fn put<M: Serialize>(&mut self, ch: usize, t: f64, msg: &M) -> Result<(), LogError> {
@@ -278,6 +328,10 @@ impl<W: Write + Seek> McapWriter<W> {
             },
         )?;
         self.sequence = self.sequence.wrapping_add(1);
+        self.in_chunk += 1;
+        if self.chunk_samples.is_some_and(|n| self.in_chunk >= n) {
+            self.flush()?;
+        }
         Ok(())
     }
 
@@ -299,8 +353,10 @@ pub fn write_run_to<W: Write + Seek>(sink: W, run: &Run) -> Result<W, LogError> 
 }
 
 /// A streaming MCAP log to a file, written atomically: samples go to a
-/// temporary file beside `path`, which [`McapFile::finish`] renames to
-/// `path`. Dropped without `finish`, the temporary file is removed.
+/// temporary file beside `path` (named `.<file name>.tmp<pid>`), which
+/// [`McapFile::finish`] renames to `path`. Dropped without `finish`, the
+/// temporary file is removed; a killed process leaves it, holding every
+/// completed chunk (see the module docs).
 pub struct McapFile {
     writer: Option<McapWriter<BufWriter<File>>>,
     tmp: PathBuf,
@@ -308,8 +364,23 @@ pub struct McapFile {
 }
 
 impl McapFile {
-    /// Starts a log that will end up at `path`.
+    /// Starts a log that will end up at `path`, with chunks of
+    /// [`STREAM_CHUNK_SAMPLES`] samples, each flushed to the OS when
+    /// complete.
     pub fn create(path: impl AsRef<Path>, state_names: &[String]) -> Result<Self, LogError> {
+        Self::create_with_chunk(path, state_names, STREAM_CHUNK_SAMPLES)
+    }
+
+    /// The same with chunks of `chunk_samples` samples (`> 0`, else
+    /// [`LogError::BadArgument`]).
+    pub fn create_with_chunk(
+        path: impl AsRef<Path>,
+        state_names: &[String],
+        chunk_samples: u32,
+    ) -> Result<Self, LogError> {
+        if chunk_samples == 0 {
+            return Err(LogError::BadArgument("chunk_samples"));
+        }
         let path = path.as_ref().to_path_buf();
         let name = path.file_name().ok_or(LogError::BadArgument("path"))?;
         let mut tmp_name = std::ffi::OsString::from(".");
@@ -317,7 +388,11 @@ impl McapFile {
         tmp_name.push(format!(".tmp{}", std::process::id()));
         let tmp = path.with_file_name(tmp_name);
         let file = File::create(&tmp)?;
-        let writer = match McapWriter::new(BufWriter::new(file), state_names) {
+        let writer = match McapWriter::with_chunk_samples(
+            BufWriter::new(file),
+            state_names,
+            Some(chunk_samples),
+        ) {
             Ok(w) => w,
             Err(e) => {
                 let _ = std::fs::remove_file(&tmp);
@@ -337,6 +412,12 @@ impl McapFile {
             Some(w) => w.write_sample(s),
             None => Err(LogError::BadArgument("finished writer")),
         }
+    }
+
+    /// The temporary file being written (the destination appears only at
+    /// [`finish`](Self::finish)).
+    pub fn temp_path(&self) -> &Path {
+        &self.tmp
     }
 
     /// Completes the file and moves it to its destination.

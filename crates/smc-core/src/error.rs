@@ -78,6 +78,22 @@ pub(crate) mod check {
             Err(Error::Negative(name))
         }
     }
+    /// `x` must be finite and `> 0` with a finite reciprocal; returns
+    /// `1 / x`. A positive `x` so small that `1 / x` overflows is
+    /// [`Error::OutOfRange`]: a controller built on it could not take a
+    /// single step.
+    #[inline]
+    pub fn reciprocal<T: Real>(name: &'static str, x: T) -> Result<T> {
+        let inv = T::one() / positive(name, x)?;
+        if inv.is_finite() {
+            Ok(inv)
+        } else {
+            Err(Error::OutOfRange {
+                name,
+                range: "(0, inf) with a finite reciprocal",
+            })
+        }
+    }
     /// `x` must be finite and in the open interval `(lo, hi)`.
     #[inline]
     pub fn open_interval<T: Real>(

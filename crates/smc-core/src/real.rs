@@ -61,8 +61,15 @@ pub fn signed_pow<T: Real>(x: T, p: T) -> T {
 }
 
 /// Clamps `x` to `[-limit, limit]`; `limit` must be non-negative. NaN stays NaN
-/// (callers check finiteness separately).
+/// (callers check finiteness separately). `Float::max` alone would not keep
+/// it: `NaN.max(-limit)` is `-limit`, which made `Saturation` map a NaN
+/// `s'` to -1 and a step proceed on it (found by the fuzz target
+/// `construct`).
 #[inline(always)]
 pub fn clamp_sym<T: Real>(x: T, limit: T) -> T {
-    x.max(-limit).min(limit)
+    if x.is_nan() {
+        x
+    } else {
+        x.max(-limit).min(limit)
+    }
 }

@@ -48,6 +48,12 @@
 //! leaves the state untouched, returns the last good `u` with zero
 //! breakdown terms, and raises [`Status::FAULT`]; the next finite step
 //! proceeds from the untouched state.
+//! Two exceptions keep a huge but finite sample from faulting every later
+//! step: a derivative that overflows (or makes the command overflow)
+//! against the previous sample restarts at 0 from the current sample, as
+//! the first step does; an integral that would overflow is held
+//! ([`Status::WINDUP_HELD`]); and a state that overflows on finite inputs
+//! restarts fresh ([`Status::STARTED`]).
 //!
 //! ```
 //! use smc_core::controller::pid::{Pid, PidConfig};
@@ -229,6 +235,77 @@ impl<T: Real> Pid<T> {
         self.a
     }
 
+    /// The step from state `st` with derivative `d` (of `x`, the
+    /// differentiated signal):
+    /// the output and the next state, `None` when a value is not finite.
+    fn attempt(
+        &self,
+        st: &PidState<T>,
+        reference: &Reference<T>,
+        e: T,
+        x: T,
+        d: T,
+    ) -> Option<(Output<T>, PidState<T>)> {
+        let c = &self.config;
+        let e_dot = match c.derivative_on {
+            DerivativeOn::Error => d,
+            DerivativeOn::Measurement => reference.r_dot + d,
+        };
+        let p = c.kp * e;
+        let dterm = c.kd * e_dot;
+        let increment = c.ki * e * c.dt;
+        let mut status = if st.started {
+            Status::NONE
+        } else {
+            Status::STARTED
+        };
+        // An integral that would overflow is held (it cannot be used, and
+        // faulting would keep every later step faulting).
+        let i_new = st.integral + e * c.dt;
+        let overflow = !i_new.is_finite();
+        let i_new = if overflow { st.integral } else { i_new };
+        let mut integral = i_new;
+        let mut v = p + c.ki * i_new + dterm;
+        let deeper =
+            (v > c.u_max && increment > T::zero()) || (v < -c.u_max && increment < T::zero());
+        if deeper {
+            integral = st.integral;
+            v = p + c.ki * integral + dterm;
+        }
+        if deeper || overflow {
+            status.insert(Status::WINDUP_HELD);
+        }
+        let u_sw = c.ki * integral + dterm;
+        let finite = [e, e_dot, p, u_sw, integral, v]
+            .iter()
+            .all(|x| x.is_finite());
+        if !finite {
+            return None;
+        }
+        if v.abs() > c.u_max {
+            status.insert(Status::SATURATED);
+        }
+        let u = clamp_sym(v, c.u_max);
+        let state = PidState {
+            integral,
+            x_prev: x,
+            d,
+            u,
+            started: true,
+        };
+        let out = Output {
+            u,
+            u_eq: p,
+            u_sw,
+            s: T::zero(),
+            s_dot: T::zero(),
+            e,
+            e_dot,
+            status,
+        };
+        Some((out, state))
+    }
+
     fn fault(&self) -> Output<T> {
         Output {
             u: self.state.u,
@@ -257,58 +334,24 @@ impl<T: Real> Controller<T> for Pid<T> {
         } else {
             (x, T::zero())
         };
-        let Some(d) = filtered::step(self.a, c.dt, x_prev, d_prev, x) else {
-            return self.fault();
-        };
-        let e_dot = match c.derivative_on {
-            DerivativeOn::Error => d,
-            DerivativeOn::Measurement => reference.r_dot + d,
-        };
-        let p = c.kp * e;
-        let dterm = c.kd * e_dot;
-        let increment = c.ki * e * c.dt;
-        let i_new = st.integral + e * c.dt;
-        let mut status = if st.started {
-            Status::NONE
-        } else {
-            Status::STARTED
-        };
-        let mut integral = i_new;
-        let mut v = p + c.ki * i_new + dterm;
-        let deeper =
-            (v > c.u_max && increment > T::zero()) || (v < -c.u_max && increment < T::zero());
-        if deeper {
-            integral = st.integral;
-            v = p + c.ki * integral + dterm;
-            status.insert(Status::WINDUP_HELD);
-        }
-        let u_sw = c.ki * integral + dterm;
-        let finite = [e, e_dot, p, u_sw, integral, v]
-            .iter()
-            .all(|x| x.is_finite());
-        if !finite {
-            return self.fault();
-        }
-        if v.abs() > c.u_max {
-            status.insert(Status::SATURATED);
-        }
-        let u = clamp_sym(v, c.u_max);
-        self.state = PidState {
-            integral,
-            x_prev: x,
-            d,
-            u,
-            started: true,
-        };
-        Output {
-            u,
-            u_eq: p,
-            u_sw,
-            s: T::zero(),
-            s_dot: T::zero(),
-            e,
-            e_dot,
-            status,
+        let d = filtered::step(self.a, c.dt, x_prev, d_prev, x);
+        // A derivative that overflows, or makes the command overflow (the
+        // previous sample was huge but finite), restarts from this sample
+        // at 0, as the first step does: faulting instead would keep that
+        // sample as the previous one, and every later step would fault too.
+        // If the state itself overflows (an integral grown from huge but
+        // finite past samples), the step restarts from a fresh state.
+        let st = self.state;
+        let attempt = d
+            .and_then(|d| self.attempt(&st, reference, e, x, d))
+            .or_else(|| self.attempt(&st, reference, e, x, T::zero()))
+            .or_else(|| self.attempt(&PidState::default(), reference, e, x, T::zero()));
+        match attempt {
+            Some((out, state)) => {
+                self.state = state;
+                out
+            }
+            None => self.fault(),
         }
     }
 

@@ -40,7 +40,10 @@
 //! motor does not kick. Without it, `s` starts at 0 and a reference step
 //! enters as `s' = kp e(0)`. A step with a non-finite input (or without
 //! `y'`) returns the last good command with `Status::FAULT` and leaves the
-//! state untouched.
+//! state untouched. A step with finite inputs on which the state overflows
+//! (`z`, `s` integrated from huge but finite past samples) restarts from
+//! this sample as the first step does (`Status::STARTED`), so that the
+//! controller recovers instead of faulting for ever.
 
 use super::common::{Inputs, Plant, fault_output, read_inputs, saturate};
 use super::{Controller, Measurement, Output, Reference, Status};
@@ -183,8 +186,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         let surface = PidSurface::new(config.kp, config.ki, config.kd, config.beta, config.dt)?;
         let lambda1 = check::non_negative("lambda1", config.lambda1)?;
         let ks = check::non_negative("ks", config.ks)?;
-        let inv_kd_cn = T::one() / (config.kd * plant.model.cn);
-        check::finite("kd*cn", inv_kd_cn)?;
+        let inv_kd_cn = check::reciprocal("kd*cn", config.kd * plant.model.cn)?;
         let bn_used = match config.form {
             EquivalentForm::Derived => plant.model.bn,
             EquivalentForm::PrintedE12 => T::zero(),
@@ -230,7 +232,18 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
 
     #[inline(always)]
     fn compute(&self, inp: &Inputs<T>) -> Option<(Output<T>, SecondOrderState<T>)> {
-        let mut next = self.state;
+        self.compute_from(self.state, inp)
+    }
+
+    /// The step from `state`: the output and the next state, `None` when
+    /// the command is NaN or the next state not finite.
+    #[inline(always)]
+    fn compute_from(
+        &self,
+        state: SecondOrderState<T>,
+        inp: &Inputs<T>,
+    ) -> Option<(Output<T>, SecondOrderState<T>)> {
+        let mut next = state;
         let mut status = Status::NONE;
         if !next.started {
             if self.bumpless {
@@ -242,6 +255,10 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
             status.insert(Status::STARTED);
         }
         let (s, s_dot) = self.surface.evaluate(&next.surface, inp.e, inp.e_dot);
+        // `s'` enters the law; `sign` maps NaN to 0, so check it here
+        if s_dot.is_nan() {
+            return None;
+        }
         let m = &self.plant.model;
         let model_terms = inp.r_ddot + m.an * inp.y_dot + self.bn_used * inp.y;
         let beta = self.surface.beta();
@@ -279,6 +296,21 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     }
 }
 
+impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E, W> {
+    /// The step from a fresh state (as after [`Controller::reset`]), for
+    /// finite inputs on which the current state overflows: `z` and `s`
+    /// integrated from huge but finite past samples. Faulting instead would
+    /// keep that state, and every later step would fault too. Cold path.
+    #[cold]
+    fn restart(&self, inp: &Inputs<T>) -> Option<(Output<T>, SecondOrderState<T>)> {
+        let fresh = SecondOrderState {
+            last_u: self.state.last_u,
+            ..SecondOrderState::default()
+        };
+        self.compute_from(fresh, inp)
+    }
+}
+
 impl<T: Real> Prrl2Smc<T> {
     /// The PRRL 2-SMC with reaching gain `k > 0`, exponent `alpha` in
     /// `(0, 1)` and `tanh` width `omega > 0` (units of `s'`).
@@ -303,7 +335,10 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
 {
     #[inline]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
-        match read_inputs(reference, measurement).and_then(|inp| self.compute(&inp)) {
+        let Some(inp) = read_inputs(reference, measurement) else {
+            return fault_output(self.state.last_u);
+        };
+        match self.compute(&inp).or_else(|| self.restart(&inp)) {
             Some((out, next)) => {
                 self.state = next;
                 out

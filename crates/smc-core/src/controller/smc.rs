@@ -15,7 +15,7 @@
 //! command is simply clamped (`Status::SATURATED`). Faults as for every
 //! controller of this crate: the last good command is held.
 
-use super::common::{Plant, fault_output, read_inputs, saturate};
+use super::common::{Plant, fault_output, logged, read_inputs, saturate};
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
@@ -62,7 +62,7 @@ impl<T: Real, R: ReachingLaw<T>> Smc<T, R> {
     pub fn new(config: SmcConfig<T>, law: R) -> Result<Self> {
         let plant = Plant::new(config.model, config.dt, config.u_max)?;
         let surface = LinearSurface::new(config.lc, config.dt)?;
-        let inv_cn = T::one() / plant.model.cn;
+        let inv_cn = check::reciprocal("cn", plant.model.cn)?;
         Ok(Self {
             plant,
             surface,
@@ -107,9 +107,10 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
         let Some((u, sat)) = saturate(u_raw, self.plant.u_max) else {
             return fault_output(self.state.last_u);
         };
-        if !s_dot.is_finite() {
-            return fault_output(self.state.last_u);
-        }
+        // `s'` is only logged: its overflow (after a huge but finite
+        // sample, say) must not fault the step, or the state that caused it
+        // would never be replaced and every later step would fault too.
+        let s_dot = logged(s_dot);
         status.insert(sat);
         self.surface
             .advance(&mut next.surface, inp.e, inp.e_dot, Windup::FREE);

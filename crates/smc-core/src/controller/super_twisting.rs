@@ -14,9 +14,11 @@
 //! `k1 = 1.5 sqrt(L)`, `k2 = 1.1 L` (Levant's classic choice;
 //! [`SuperTwistingConfig::from_lipschitz`]). The integrator `v` (units of
 //! `s'`) is discretised by the rectangle rule and is held by anti-windup
-//! while the command is clamped in the direction `v` would push it.
+//! while the command is clamped in the direction `v` would push it. A step
+//! with finite inputs on which `v` overflows restarts from a fresh state
+//! (`Status::STARTED`) instead of faulting for ever.
 
-use super::common::{Plant, fault_output, logged, read_inputs, saturate};
+use super::common::{Inputs, Plant, fault_output, logged, read_inputs, saturate};
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
@@ -88,11 +90,14 @@ impl<T: Real> SuperTwisting<T> {
     /// Builds the controller; `k1, k2 > 0`.
     pub fn new(config: SuperTwistingConfig<T>) -> Result<Self> {
         let plant = Plant::new(config.model, config.dt, config.u_max)?;
+        let k2 = check::positive("k2", config.k2)?;
+        // the increment of `v` per sample must not overflow
+        check::finite("k2*dt", k2 * plant.dt)?;
         Ok(Self {
             surface: LinearSurface::new(config.lc, config.dt)?,
             k1: check::positive("k1", config.k1)?,
-            k2: check::positive("k2", config.k2)?,
-            inv_cn: T::one() / plant.model.cn,
+            k2,
+            inv_cn: check::reciprocal("cn", plant.model.cn)?,
             plant,
             state: SuperTwistingState::default(),
         })
@@ -100,6 +105,70 @@ impl<T: Real> SuperTwisting<T> {
     /// The current state.
     pub fn state(&self) -> &SuperTwistingState<T> {
         &self.state
+    }
+
+    /// The step from `state`: the output and the next state, `None` when
+    /// the command is NaN or `v` not finite.
+    #[inline(always)]
+    fn compute_from(
+        &self,
+        state: SuperTwistingState<T>,
+        inp: &Inputs<T>,
+    ) -> Option<(Output<T>, SuperTwistingState<T>)> {
+        let mut next = state;
+        let mut status = Status::NONE;
+        if !next.started {
+            self.surface.start(&mut next.surface, inp.e, inp.e_dot);
+            next.v = T::zero();
+            next.started = true;
+            status.insert(Status::STARTED);
+        }
+        let (s, s_dot) = self.surface.evaluate(&next.surface, inp.e, inp.e_dot);
+        let u_eq = (self.surface.lc() * inp.e_dot + self.plant.model_terms(inp)) * self.inv_cn;
+        // `sqrt`, not `powf(.., 0.5)`: the optimiser rewrites a constant-0.5
+        // `powf` into `sqrt` in release builds only, which would make debug
+        // and release results differ in the last bit.
+        let u_sw = (self.k1 * sign(s) * s.abs().sqrt() + next.v) * self.inv_cn;
+        let u_raw = u_eq + u_sw;
+        let (u, sat) = saturate(u_raw, self.plant.u_max)?;
+        status.insert(sat);
+        let windup = Windup::from_command(u_raw, self.plant.u_max);
+        let (v, held) = windup.admit(next.v, next.v + self.plant.dt * self.k2 * sign(s));
+        if held {
+            status.insert(Status::WINDUP_HELD);
+        }
+        if !v.is_finite() {
+            return None;
+        }
+        // `s'` is only logged; its overflow must not fault (see `Smc`).
+        let s_dot = logged(s_dot);
+        next.v = v;
+        self.surface
+            .advance(&mut next.surface, inp.e, inp.e_dot, windup);
+        next.last_u = u;
+        let out = Output {
+            u,
+            u_eq,
+            u_sw,
+            s,
+            s_dot,
+            e: inp.e,
+            e_dot: inp.e_dot,
+            status,
+        };
+        Some((out, next))
+    }
+
+    /// The step from a fresh state, for finite inputs on which `v`
+    /// (integrated from huge but finite past samples) overflows: faulting
+    /// instead would keep it, and every later step would fault too.
+    #[cold]
+    fn restart(&self, inp: &Inputs<T>) -> Option<(Output<T>, SuperTwistingState<T>)> {
+        let fresh = SuperTwistingState {
+            last_u: self.state.last_u,
+            ..SuperTwistingState::default()
+        };
+        self.compute_from(fresh, inp)
     }
 }
 
@@ -109,49 +178,15 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
         let Some(inp) = read_inputs(reference, measurement) else {
             return fault_output(self.state.last_u);
         };
-        let mut next = self.state;
-        let mut status = Status::NONE;
-        if !next.started {
-            self.surface.start(&mut next.surface, inp.e, inp.e_dot);
-            next.v = T::zero();
-            next.started = true;
-            status.insert(Status::STARTED);
-        }
-        let (s, s_dot) = self.surface.evaluate(&next.surface, inp.e, inp.e_dot);
-        let u_eq = (self.surface.lc() * inp.e_dot + self.plant.model_terms(&inp)) * self.inv_cn;
-        // `sqrt`, not `powf(.., 0.5)`: the optimiser rewrites a constant-0.5
-        // `powf` into `sqrt` in release builds only, which would make debug
-        // and release results differ in the last bit.
-        let u_sw = (self.k1 * sign(s) * s.abs().sqrt() + next.v) * self.inv_cn;
-        let u_raw = u_eq + u_sw;
-        let Some((u, sat)) = saturate(u_raw, self.plant.u_max) else {
-            return fault_output(self.state.last_u);
-        };
-        status.insert(sat);
-        let windup = Windup::from_command(u_raw, self.plant.u_max);
-        let (v, held) = windup.admit(next.v, next.v + self.plant.dt * self.k2 * sign(s));
-        if held {
-            status.insert(Status::WINDUP_HELD);
-        }
-        if !v.is_finite() {
-            return fault_output(self.state.last_u);
-        }
-        // `s'` is only logged; its overflow must not fault (see `Smc`).
-        let s_dot = logged(s_dot);
-        next.v = v;
-        self.surface
-            .advance(&mut next.surface, inp.e, inp.e_dot, windup);
-        next.last_u = u;
-        self.state = next;
-        Output {
-            u,
-            u_eq,
-            u_sw,
-            s,
-            s_dot,
-            e: inp.e,
-            e_dot: inp.e_dot,
-            status,
+        match self
+            .compute_from(self.state, &inp)
+            .or_else(|| self.restart(&inp))
+        {
+            Some((out, next)) => {
+                self.state = next;
+                out
+            }
+            None => fault_output(self.state.last_u),
         }
     }
     fn reset(&mut self) {

@@ -41,12 +41,15 @@ pub struct PidSurfaceState<T> {
 
 impl<T: Real> PidSurface<T> {
     /// Gains `kp, ki >= 0`, `kd > 0` (the 2-SMC divides by `kd Cn`),
-    /// `beta > 0` (1/s), `dt > 0` (s).
+    /// `beta > 0` (1/s, with `1 / beta` finite: the bumpless start divides
+    /// by it), `dt > 0` (s).
     pub fn new(kp: T, ki: T, kd: T, beta: T, dt: T) -> Result<Self> {
         let kp = check::non_negative("kp", kp)?;
         let ki = check::non_negative("ki", ki)?;
         let kd = check::positive("kd", kd)?;
         let beta = check::positive("beta", beta)?;
+        // the bumpless start divides by beta
+        check::reciprocal("beta", beta)?;
         let dt = check::positive("dt", dt)?;
         let em1 = (-beta * dt).exp_m1();
         let gain = -em1 / beta;

@@ -15,7 +15,7 @@ impl<T: Real> Saturation<T> {
     /// `phi > 0`: the boundary-layer half-width, in the units of `x`.
     pub fn new(phi: T) -> Result<Self> {
         Ok(Self {
-            inv_phi: T::one() / check::positive("phi", phi)?,
+            inv_phi: check::reciprocal("phi", phi)?,
         })
     }
 }

@@ -12,11 +12,11 @@ pub struct Tanh<T> {
 }
 
 impl<T: Real> Tanh<T> {
-    /// `omega > 0`: the width of the smooth region, in the units of the
+    /// `omega > 0` (with `1 / omega` finite): the width of the smooth region, in the units of the
     /// switched variable (for the 2-SMC, units of `s'`).
     pub fn new(omega: T) -> Result<Self> {
         Ok(Self {
-            inv_omega: T::one() / check::positive("omega", omega)?,
+            inv_omega: check::reciprocal("omega", omega)?,
         })
     }
     /// The width `omega`.

@@ -1,0 +1,319 @@
+//! Input types and contract checks shared by the fuzz targets.
+//!
+//! The contract under test is the one of `smc_core::Controller::step`:
+//! `u` finite and `|u| <= u_max` whatever the inputs; a step with a
+//! non-finite input raises `Status::FAULT`, returns the last good command
+//! and leaves the controller's state untouched; the next finite sample
+//! proceeds normally (no FAULT).
+
+use core::fmt::Debug;
+
+use libfuzzer_sys::arbitrary::{self, Arbitrary, Unstructured};
+use smc_core::reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
+use smc_core::switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};
+use smc_core::{
+    Controller, DerivativeEstimator, FilteredDifference, Levant, Measurement, Output, Real,
+    Reference, Status,
+};
+
+/// A scalar input in which special values are frequent: NaN, +-inf,
+/// subnormals, `f64::MAX`, values that overflow `f32`, raw bit patterns,
+/// and (most often) moderate values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl<'a> Arbitrary<'a> for Num {
+    fn arbitrary(u: &mut Unstructured<'a>) -> arbitrary::Result<Self> {
+        let tag = u8::arbitrary(u)?;
+        let x = match tag & 0x0f {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => f64::MIN_POSITIVE / 1024.0,
+            3 => f64::MAX,
+            4 => 1e300,
+            5 => 0.0,
+            6 => f64::from_bits(1),
+            7 | 8 => f64::from_bits(u64::arbitrary(u)?),
+            9 => {
+                if tag & 0x10 == 0 {
+                    // overflows to inf when converted to f32
+                    f64::from(f32::MAX) * 1.5
+                } else {
+                    // an f32 subnormal
+                    1e-40
+                }
+            }
+            _ => f64::from(i16::arbitrary(u)?) / 1000.0,
+        };
+        Ok(Num(if tag & 0x80 != 0 { -x } else { x }))
+    }
+}
+
+impl Num {
+    /// The value in precision `T` (`as` conversion: out-of-range values
+    /// become infinite in `f32`). Records whether it is moderate (see
+    /// [`moderate_case`]).
+    pub fn get<T: Real>(self) -> T {
+        let a = self.0.abs();
+        if self.0.is_finite() && a != 0.0 && !(1e-12..=1e12).contains(&a) {
+            MODERATE.with(|m| m.set(false));
+        }
+        T::c(self.0)
+    }
+}
+
+std::thread_local! {
+    static MODERATE: core::cell::Cell<bool> = const { core::cell::Cell::new(true) };
+}
+
+/// Starts a case: every parameter read with [`Num::get`] is moderate so
+/// far.
+pub fn begin_case() {
+    MODERATE.with(|m| m.set(true));
+}
+
+/// True when every finite, non-zero parameter read since [`begin_case`]
+/// lies within `[1e-12, 1e12]` in magnitude.
+///
+/// The recovery clause of the contract ("the next finite sample gives a
+/// normal step") is asserted only then. Constructors reject what is
+/// non-finite, non-positive, or has an overflowing reciprocal or product
+/// that every step uses; they do not (and cannot cheaply) reject every
+/// combination whose products overflow for any input, such as gains of
+/// `1e300` at `dt = 1e300`. Such a controller still honours the safety
+/// clauses (finite, bounded, held command), which are asserted always.
+pub fn moderate_case() -> bool {
+    MODERATE.with(|m| m.get())
+}
+
+/// A positive scale factor `10^(b / 16)` for a signed byte `b`: 1 for 0,
+/// from `1e-8` to `~8e7`. Parameters of the stepping target are the
+/// designed gains times such a factor, so every one of them is valid but
+/// their range spans sixteen decades.
+pub fn factor(b: i8) -> f64 {
+    10f64.powf(f64::from(b) / 16.0)
+}
+
+/// A switching function chosen at run time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnySw<T> {
+    /// `sign`.
+    Sign(Sign),
+    /// `tanh`.
+    Tanh(Tanh<T>),
+    /// Saturation.
+    Sat(Saturation<T>),
+    /// Rational sigmoid.
+    Smooth(Smooth<T>),
+}
+
+impl<T: Real> SwitchingFunction<T> for AnySw<T> {
+    fn eval(&self, x: T) -> T {
+        match self {
+            AnySw::Sign(w) => w.eval(x),
+            AnySw::Tanh(w) => w.eval(x),
+            AnySw::Sat(w) => w.eval(x),
+            AnySw::Smooth(w) => w.eval(x),
+        }
+    }
+}
+
+/// A reaching law chosen at run time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnyLaw<T> {
+    /// Constant rate.
+    Constant(ConstantRate<T, AnySw<T>>),
+    /// Exponential.
+    Exponential(Exponential<T, AnySw<T>>),
+    /// Power rate.
+    PowerRate(PowerRate<T>),
+    /// Double power.
+    DoublePower(DoublePower<T>),
+}
+
+impl<T: Real> ReachingLaw<T> for AnyLaw<T> {
+    fn rate(&self, s: T) -> T {
+        match self {
+            AnyLaw::Constant(r) => r.rate(s),
+            AnyLaw::Exponential(r) => r.rate(s),
+            AnyLaw::PowerRate(r) => r.rate(s),
+            AnyLaw::DoublePower(r) => r.rate(s),
+        }
+    }
+}
+
+/// A derivative estimator chosen at run time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnyEst<T> {
+    /// Filtered difference.
+    Filtered(FilteredDifference<T>),
+    /// Levant's differentiator.
+    Levant(Levant<T>),
+}
+
+impl<T: Real> DerivativeEstimator<T> for AnyEst<T> {
+    fn update(&mut self, y: T) -> T {
+        match self {
+            AnyEst::Filtered(e) => e.update(y),
+            AnyEst::Levant(e) => e.update(y),
+        }
+    }
+    fn init(&mut self, y: T, y_dot: T) {
+        match self {
+            AnyEst::Filtered(e) => e.init(y, y_dot),
+            AnyEst::Levant(e) => e.init(y, y_dot),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            AnyEst::Filtered(e) => e.reset(),
+            AnyEst::Levant(e) => e.reset(),
+        }
+    }
+    fn estimate(&self) -> T {
+        match self {
+            AnyEst::Filtered(e) => e.estimate(),
+            AnyEst::Levant(e) => e.estimate(),
+        }
+    }
+    fn is_started(&self) -> bool {
+        match self {
+            AnyEst::Filtered(e) => e.is_started(),
+            AnyEst::Levant(e) => e.is_started(),
+        }
+    }
+    fn dt(&self) -> T {
+        match self {
+            AnyEst::Filtered(e) => DerivativeEstimator::dt(e),
+            AnyEst::Levant(e) => DerivativeEstimator::dt(e),
+        }
+    }
+}
+
+/// One measurement and reference sample, applied `1 + repeat` times in a
+/// row (repeats drive the integrators into windup).
+#[derive(Debug, Clone, Copy, Arbitrary)]
+pub struct Sample {
+    /// `r`.
+    pub r: Num,
+    /// `r'`.
+    pub r_dot: Num,
+    /// `r''`.
+    pub r_ddot: Num,
+    /// `y`.
+    pub y: Num,
+    /// `y'`, or speed only.
+    pub y_dot: Option<Num>,
+    /// Extra repetitions.
+    pub repeat: u8,
+}
+
+/// One operation of a stepping sequence.
+#[derive(Debug, Clone, Copy, Arbitrary)]
+pub enum Op {
+    /// Steps the controller.
+    Step(Sample),
+    /// `Controller::reset`.
+    Reset,
+    /// Rebuilds the controller with the sample period scaled by
+    /// `factor(b)`: a sample-period change mid-sequence (a rejected period
+    /// keeps the old controller).
+    Rebuild(i8),
+}
+
+/// The benign sample of the recovery check.
+pub fn benign<T: Real>() -> (Reference<T>, Measurement<T>) {
+    (
+        Reference::constant(T::one()),
+        Measurement::full(T::c(0.5), T::zero()),
+    )
+}
+
+/// Asserts the output part of the contract for one step.
+pub fn check_output<T: Real>(o: &Output<T>, u_max: T, what: &dyn Debug) {
+    assert!(
+        o.u.is_finite() && o.u.abs() <= u_max,
+        "u = {:?} outside +-{:?}: {what:?} -> {o:?}",
+        o.u,
+        u_max
+    );
+    for v in [o.u_eq, o.u_sw, o.s, o.s_dot, o.e, o.e_dot] {
+        assert!(!v.is_nan(), "NaN in the breakdown: {what:?} -> {o:?}");
+    }
+}
+
+/// Runs `ops` on `c` and checks the contract at every step.
+///
+/// `rebuild(dt)` builds a fresh controller for sample period `dt`;
+/// `core(c)` is the part of the controller whose state a fault must leave
+/// untouched (for a [`smc_core::WithEstimator`] the inner controller: the
+/// estimator keeps running on a finite `y`, as documented).
+pub fn run_ops<T, C, S>(
+    mut c: C,
+    base_dt: T,
+    rebuild: impl Fn(T) -> Option<C>,
+    core: impl Fn(&C) -> S,
+    ops: &[Op],
+) where
+    T: Real,
+    C: Controller<T> + Clone + Debug,
+    S: PartialEq + Debug,
+{
+    let mut last_u = T::zero();
+    for op in ops {
+        match *op {
+            Op::Reset => {
+                c.reset();
+                last_u = T::zero();
+            }
+            Op::Rebuild(b) => {
+                if let Some(fresh) = rebuild(base_dt * T::c(factor(b))) {
+                    c = fresh;
+                    last_u = T::zero();
+                }
+            }
+            Op::Step(x) => {
+                // inputs, not parameters: `T::c`, not the recording `get`
+                let r = Reference::new(T::c(x.r.0), T::c(x.r_dot.0), T::c(x.r_ddot.0));
+                let m = Measurement {
+                    y: T::c(x.y.0),
+                    y_dot: x.y_dot.map(|v| T::c(v.0)),
+                };
+                let bad = !(r.r.is_finite()
+                    && r.r_dot.is_finite()
+                    && r.r_ddot.is_finite()
+                    && m.y.is_finite()
+                    && m.y_dot.is_none_or(|v| v.is_finite()));
+                for _ in 0..=x.repeat {
+                    let before = core(&c);
+                    let o = c.step(&r, &m);
+                    check_output(&o, c.u_max(), &(&r, &m));
+                    if bad {
+                        assert!(o.status.contains(Status::FAULT), "no FAULT: {r:?} {m:?}");
+                    }
+                    if o.status.contains(Status::FAULT) {
+                        assert_eq!(o.u, last_u, "a fault must hold the last command");
+                        assert_eq!(core(&c), before, "a fault changed the state");
+                        recovers(&c);
+                    } else {
+                        last_u = o.u;
+                    }
+                }
+            }
+        }
+    }
+    recovers(&c);
+}
+
+/// The next finite (benign) sample after anything gives a normal step
+/// (asserted for a [`moderate_case`]; the output is checked always).
+pub fn recovers<T: Real, C: Controller<T> + Clone + Debug>(c: &C) {
+    let mut twin = c.clone();
+    let (r, m) = benign::<T>();
+    let o = twin.step(&r, &m);
+    check_output(&o, twin.u_max(), &"recovery");
+    assert!(
+        !moderate_case() || !o.status.contains(Status::FAULT),
+        "no recovery after a finite sample: {o:?} from {c:?}"
+    );
+}
