@@ -6,7 +6,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 EMBEDDED_TARGET := thumbv7em-none-eabihf
 
-.PHONY: help demo test test-rust lint doc embedded-build embedded-test python-test
+.PHONY: help demo test test-rust test-properties lint doc embedded-build embedded-test python-test test-reliability
 
 help:
 	@echo "make demo   run the paper's comparison (writes out/paper)"
@@ -17,7 +17,7 @@ demo:
 	bash scripts/demo.sh --out out/paper
 
 ## Everything CI checks, in order of increasing cost.
-test: lint test-rust doc embedded-build embedded-test python-test
+test: lint test-rust test-properties doc embedded-build embedded-test python-test test-reliability
 	@echo "make test: all checks passed"
 
 lint:
@@ -26,6 +26,11 @@ lint:
 
 test-rust:
 	$(CARGO) test --workspace
+
+## The core safety properties at 10,000 cases each (bounded finite output,
+## Lyapunov non-increase), in release mode.
+test-properties:
+	PROPTEST_CASES=10000 $(CARGO) test -p smc-tests --release --test core_properties --test lyapunov_properties
 
 doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
@@ -45,3 +50,10 @@ embedded-test:
 ## wheel installed into a clean venv.
 python-test:
 	bash scripts/python-test.sh
+
+## Slow reliability tests (release): 10^8 closed-loop steps, and an MCAP
+## writer killed by SIGKILL read back with the Python reader of .venv
+## (built by python-test).
+test-reliability:
+	$(CARGO) test -p smc-tests --release --test long_run -- --ignored
+	$(CARGO) test -p smc-tests --release --test mcap_crash -- --ignored

@@ -236,8 +236,11 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     }
 
     /// The step from `state`: the output and the next state, `None` when
-    /// the command is NaN or the next state not finite.
-    #[inline(always)]
+    /// the command is NaN or the next state not finite. An inlining hint,
+    /// not `always`: the cold restart path calls it too, and forcing it
+    /// inline there would double the step's code (the f32 PRRL step must
+    /// fit in 4 KiB on a Cortex-M4F, see the README).
+    #[inline]
     fn compute_from(
         &self,
         state: SecondOrderState<T>,
