@@ -233,12 +233,18 @@ OOM = textwrap.dedent(
 )
 
 
-@pytest.mark.xfail(strict=True, reason="allocation failure aborts the interpreter (reported)")
 @pytest.mark.parametrize(
     "call",
     [
+        # fixed: the run's buffers are reserved fallibly (motor-plant
+        # Run::prepare), a ValueError naming `duration`
         "smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=1e4))",
-        "smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(duration=1e-3), 100_000_000)",
+        pytest.param(
+            "smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(duration=1e-3), 100_000_000)",
+            marks=pytest.mark.xfail(
+                strict=True, reason="allocation failure aborts the interpreter (reported)"
+            ),
+        ),
     ],
     ids=["simulate 1e8 samples", "montecarlo 1e8 runs"],
 )

@@ -370,7 +370,17 @@ impl Run {
     /// exactly that capacity, a reused one keeps its allocations (and
     /// grows them only when `n` exceeds them), so repeated runs allocate
     /// nothing.
-    fn prepare(&mut self, n: usize, names: &[&str], dt: f64, substeps: u32, y_dot: bool) {
+    /// Sizes every buffer for `n` samples. The reservations are fallible: a
+    /// run too long for the memory at hand is an error naming `duration`,
+    /// not an abort of the process.
+    fn prepare(
+        &mut self,
+        n: usize,
+        names: &[&str],
+        dt: f64,
+        substeps: u32,
+        y_dot: bool,
+    ) -> Result<(), ParamError> {
         self.dt = dt;
         self.substeps = substeps;
         self.measure_y_dot = y_dot;
@@ -384,14 +394,22 @@ impl Run {
         }
         self.n_states = names.len();
         self.diverged_at = None;
+        let too_long = ParamError::OutOfRange {
+            name: "duration",
+            range: "(0, a length whose buffers fit in memory]",
+        };
         for v in self.f64_buffers() {
             v.clear();
-            v.reserve_exact(n);
+            v.try_reserve_exact(n).map_err(|_| too_long)?;
         }
         self.status.clear();
-        self.status.reserve_exact(n);
+        self.status.try_reserve_exact(n).map_err(|_| too_long)?;
         self.states.clear();
-        self.states.reserve_exact(n * names.len());
+        let n_states = n.checked_mul(names.len()).ok_or(too_long)?;
+        self.states
+            .try_reserve_exact(n_states)
+            .map_err(|_| too_long)?;
+        Ok(())
     }
 
     /// Every per-sample `f64` buffer but `states`, in declaration order.
@@ -746,7 +764,7 @@ fn run_loop<
     let integrate_angle = need_angle && !has_angle;
     let mut sensor = Sensor::new(&scenario.sensor, dt, out0.y, out0.y_dot, angle)?;
 
-    run.prepare(n, &P::STATE_NAMES, dt, substeps, y_dot_given);
+    run.prepare(n, &P::STATE_NAMES, dt, substeps, y_dot_given)?;
     let mut block = Block::<N>::new();
     let mut refs = ReferenceCache::new();
     let mut u_applied = 0.0;
