@@ -5,12 +5,20 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 CARGO ?= cargo
 EMBEDDED_TARGET := thumbv7em-none-eabihf
+# The property tests draw their cases from a fixed seed under `make test`,
+# so a CI verdict is reproducible: the same cases every run, and a failure
+# reruns exactly. `make explore` draws fresh random cases (run it before a
+# change to the core lands; a failure it finds is persisted under
+# tests/proptest-regressions and then replayed by every run).
+PROPTEST_RNG_SEED ?= 20261214
+export PROPTEST_RNG_SEED
 
-.PHONY: help demo test test-rust test-properties lint doc embedded-build embedded-test python-test test-reliability
+.PHONY: help demo test explore test-rust test-properties lint doc embedded-build embedded-test python-test test-reliability
 
 help:
 	@echo "make demo   run the paper's comparison (writes out/paper)"
 	@echo "make test   run every test and check (CI runs this)"
+	@echo "make explore  property tests on 100,000 fresh random cases each"
 
 ## The main job: the paper's comparison with defaults (sets up .venv first).
 demo:
@@ -19,6 +27,11 @@ demo:
 ## Everything CI checks, in order of increasing cost.
 test: lint test-rust test-properties doc embedded-build embedded-test python-test test-reliability
 	@echo "make test: all checks passed"
+
+## Random exploration of the property tests: 100,000 fresh cases per
+## property (not part of `make test`; a few minutes on 2 cores).
+explore:
+	env -u PROPTEST_RNG_SEED PROPTEST_CASES=100000 $(CARGO) test -p smc-tests --release --test core_properties --test lyapunov_properties
 
 lint:
 	$(CARGO) fmt --all --check

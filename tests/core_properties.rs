@@ -112,11 +112,24 @@ proptest! {
         prop_assert_eq!(step(&mut a, &after), step(&mut b, &after));
     }
 
-    /// f32 agrees with f64 on the first steps from the same inputs. The
-    /// stated tolerance: 1e-4 relative to the magnitude of the terms that
-    /// are summed (the equivalent control cancels large terms, so the
-    /// rounding error scales with them, not with `u`), plus the f32
-    /// rounding of `s'` amplified by the `tanh` slope `ks / omega`.
+    /// f32 agrees with f64 on the first steps from the same inputs, within
+    /// a first-order rounding bound (not a fitted constant):
+    ///
+    /// - `1e-4` of the magnitudes summed into `u` (the equivalent control
+    ///   cancels large terms, so the rounding error scales with them, not
+    ///   with `u`);
+    /// - the f32 error of `s` and `s'` carried through the laws. `s` is built
+    ///   by cancellation (`kp e + kd e'`, and `e = r - y`), so its absolute
+    ///   error `ds` is bounded by `1e-6` (about 17 f32 ulps) of the
+    ///   magnitudes it is built from, not of `s` itself; `s'` likewise with
+    ///   `beta ds`. Through `beta k |s|^alpha sign(s)` that gives
+    ///   `alpha (|s| - ds)^(alpha - 1) ds` away from 0 and the Hoelder bound
+    ///   `2 ds^alpha` near it (the power law is steep at 0, which is where
+    ///   the bumpless start puts `s`); through `tanh(s' / omega)` at most
+    ///   `min(2, ds' / omega)`.
+    ///
+    /// A CI run found the case with `kp e` and `kd e'` cancelling to 3e-4
+    /// of their size, which the former bound (relative to `s'` only) missed.
     #[test]
     fn f32_agrees_with_f64(cfg in second_order_config(), (k, alpha, omega) in prrl_law(),
                            samples in prop::collection::vec(sample(finite_input()), 1..4)) {
@@ -128,17 +141,38 @@ proptest! {
         };
         let mut a = Prrl2Smc::prrl(cfg, k, alpha, omega).unwrap();
         let mut b = Prrl2Smc::prrl(c32, k as f32, alpha as f32, omega as f32).unwrap();
+        let m = cfg.model;
+        let kdcn = cfg.kd * m.cn;
+        // magnitude of what `s` is built from, the largest so far (the
+        // filter state carries earlier samples' rounding)
+        let mut s_size = 0.0f64;
+        let mut z_size = 0.0f64;
         for x in &samples {
             let x32 = x.map(|v| v as f32);
             let o64 = a.step(&Reference::new(x[0], x[1], x[2]), &Measurement::full(x[3], x[4]));
             let o32 = b.step(&Reference::new(x32[0], x32[1], x32[2]), &Measurement::full(x32[3], x32[4]));
-            let scale = 1.0 + o64.u_eq.abs() + o64.u_sw.abs() + cfg.lambda1 * o64.s.abs()
-                + (cfg.kp * o64.e_dot.abs() + cfg.kd * (cfg.model.an * x[4].abs() + cfg.model.bn * x[3].abs()))
-                    / (cfg.kd * cfg.model.cn)
-                + cfg.ks * (1.0 + o64.s_dot.abs() / omega);
-            let tol = 1e-4 * scale;
+            let [r, r_dot, r_ddot, y, y_dot] = x.map(f64::abs);
+            let sigma_size = cfg.kp * (r + y) + cfg.kd * (r_dot + y_dot) + cfg.ki * z_size;
+            s_size = s_size.max(sigma_size / cfg.beta + o64.s.abs());
+            z_size += cfg.dt * (r + y);
+            let ds = 1e-6 * s_size;
+            let ds_dot = cfg.beta * ds;
+            let sum = cfg.ki * (r + y) + cfg.kp * (r_dot + y_dot)
+                + cfg.kd * (r_ddot + m.an * y_dot + m.bn * y);
+            let summed = 1.0 + o64.u_eq.abs() + o64.u_sw.abs() + cfg.lambda1 * o64.s.abs()
+                + sum / kdcn + cfg.ks * (1.0 + o64.s_dot.abs() / omega);
+            let s = o64.s.abs();
+            let power = if s > 2.0 * ds {
+                alpha * (s - ds).powf(alpha - 1.0) * ds
+            } else {
+                2.0 * ds.powf(alpha)
+            };
+            let carried = cfg.beta * k * power / kdcn
+                + cfg.lambda1 * ds
+                + cfg.ks * (ds_dot / omega).min(2.0);
+            let tol = 1e-4 * summed + carried;
             prop_assert!((f64::from(o32.u) - o64.u).abs() <= tol,
-                "u32 = {} u64 = {} tol = {tol}", o32.u, o64.u);
+                "u32 = {} u64 = {} tol = {tol} (summed {summed}, carried {carried})", o32.u, o64.u);
         }
     }
 }

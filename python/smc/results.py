@@ -12,6 +12,7 @@ in plant units (see ``state_names``).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator, Mapping
 from typing import TYPE_CHECKING, Any
 
@@ -152,14 +153,23 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
             cols[f"state:{name}"] = states[:, j]
         return pd.DataFrame(cols, index=pd.Index(self._signals["t"], name="t"))
 
-    def to_mcap(self, path: str | Any) -> str:
+    def to_mcap(self, path: str | os.PathLike[str]) -> str:
         """Writes the run as an MCAP file with motor-plant's Rust writer
         (topics ``/reference``, ``/controller``, ``/plant``,
         ``/disturbance``, ``/measurement``; JSON messages with JSON
-        schemas; zstd chunks; written atomically). Returns the path."""
-        import os
+        schemas; zstd chunks; written atomically). Returns the path.
 
-        return self._run.to_mcap(os.fspath(path))
+        Raises ``TypeError`` naming ``path`` unless it is a ``str`` or an
+        ``os.PathLike`` of ``str``."""
+        try:
+            name = os.fspath(path)
+        except TypeError:
+            raise TypeError(
+                f"parameter `path`: expected a str or os.PathLike, got {type(path).__name__}"
+            ) from None
+        if not isinstance(name, str):
+            raise TypeError(f"parameter `path`: expected a str path, got {type(name).__name__}")
+        return self._run.to_mcap(name)
 
     def plot(self, *, signals: tuple[str, ...] = ("y_true", "u"), figsize: tuple[float, float] | None = None) -> Figure:
         """Plots the speed against the reference and the command, sharing

@@ -214,11 +214,11 @@ def test_risky_calls_raise_in_a_subprocess_without_crashing() -> None:
 
 # Found by this suite (see the reliability report): sizes the validation
 # admits but memory does not. Scenario caps a run at 1e8 samples and
-# montecarlo at 1e8 runs, but the results are allocated up front (about
-# 150 bytes per sample, about 100 per run), and Rust aborts the process on
-# an allocation failure. Recorded as strict xfails, so that a fix (a
-# fallible allocation raising MemoryError/ValueError, or a lower cap) makes
-# them fail and prompts moving them to RISKY.
+# montecarlo at 1e8 runs, and the results are allocated up front (about
+# 150 bytes per sample, about 100 per run); an infallible Rust allocation
+# aborts the process when memory runs out. Both are now reserved
+# fallibly, so under a 2 GiB address-space limit the call raises, naming
+# the parameter, and the interpreter lives on.
 OOM = textwrap.dedent(
     """
     import resource
@@ -226,35 +226,37 @@ OOM = textwrap.dedent(
     import smc
     try:
         {call}
-    except (ValueError, TypeError, MemoryError):
-        pass
+    except (ValueError, TypeError, MemoryError) as e:
+        print(type(e).__name__, e)
     print("ok")
     """
 )
 
 
 @pytest.mark.parametrize(
-    "call",
+    "call, fragment",
     [
-        # fixed: the run's buffers are reserved fallibly (motor-plant
-        # Run::prepare), a ValueError naming `duration`
-        "smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=1e4))",
-        pytest.param(
+        # motor-plant Run::prepare reserves the run's buffers fallibly
+        ("smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=1e4))", "`duration`"),
+        # smc-py mc.rs reserves the result columns fallibly (MemoryError)
+        (
             "smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(duration=1e-3), 100_000_000)",
-            marks=pytest.mark.xfail(
-                strict=True, reason="allocation failure aborts the interpreter (reported)"
-            ),
+            "`n_runs`",
         ),
     ],
     ids=["simulate 1e8 samples", "montecarlo 1e8 runs"],
 )
-def test_admitted_huge_sizes_do_not_abort(call: str) -> None:
+def test_admitted_huge_sizes_do_not_abort(call: str, fragment: str) -> None:
     out = _child(OOM.format(call=call))
     assert out.returncode == 0, (out.returncode, out.stderr[-500:])
+    assert out.stdout.strip().endswith("ok")
+    assert fragment in out.stdout, out.stdout
 
 
-@pytest.mark.xfail(strict=True, reason="the TypeError does not name `path` (reported)")
 def test_to_mcap_path_of_wrong_type_names_it() -> None:
     with pytest.raises(TypeError) as info:
         smc.simulate(CTRL, SCEN).to_mcap(3)
-    assert "path" in _text(info.value)
+    assert "`path`" in _text(info.value)
+    with pytest.raises(TypeError) as info:
+        smc.simulate(CTRL, SCEN).to_mcap(b"run.mcap")
+    assert "`path`" in _text(info.value)

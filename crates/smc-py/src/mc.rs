@@ -18,7 +18,7 @@ use motor_plant::disturbance::DisturbanceSpec;
 use motor_plant::rng::splitmix64;
 use motor_plant::uncertainty::UncertaintySpec;
 use numpy::IntoPyArray;
-use pyo3::exceptions::PyKeyboardInterrupt;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
@@ -95,15 +95,33 @@ fn run_one(
     }
 }
 
+/// An empty vector with room for `n` items, reserved fallibly: a size the
+/// arguments admit but memory does not raises a `MemoryError` naming
+/// `param` (an infallible `Vec` growth would abort the interpreter).
+fn room<T>(n: usize, param: &str) -> PyResult<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| {
+        let mib = n.saturating_mul(size_of::<T>()) >> 20;
+        PyMemoryError::new_err(format!(
+            "parameter `{param}`: no memory for the results of {n} runs \
+             (one array of them needs {mib} MiB)"
+        ))
+    })?;
+    Ok(v)
+}
+
 /// Runs `jobs(i)` for every `i` in `0..n` on a pool of `n_threads` (all
-/// cores for `None`), with the GIL released; `None` when cancelled.
+/// cores for `None`), with the GIL released. The results' memory is
+/// reserved before any run (a `MemoryError` naming `param` when it cannot
+/// be); `KeyboardInterrupt` when cancelled.
 fn run_parallel<F>(
     py: Python<'_>,
     n: usize,
+    param: &str,
     n_threads: Option<usize>,
     progress: Option<&Progress>,
     job: F,
-) -> PyResult<Vec<Row>>
+) -> PyResult<Vec<Option<Row>>>
 where
     F: Fn(usize, &mut CoreRun) -> Row + Send + Sync,
 {
@@ -118,7 +136,8 @@ where
         .map_err(|e| value_error(format!("`n_threads`: cannot start the pool: {e}")))?;
     let done = progress.map(|p| p.done.clone());
     let cancel = progress.map(|p| p.cancel.clone());
-    let rows: Vec<Option<Row>> = py.detach(|| {
+    let mut rows: Vec<Option<Row>> = room(n, param)?;
+    py.detach(|| {
         pool.install(|| {
             (0..n)
                 .into_par_iter()
@@ -132,23 +151,34 @@ where
                     }
                     Some(row)
                 })
-                .collect()
-        })
+                // into the reserved room: no reallocation
+                .collect_into_vec(&mut rows);
+        });
     });
-    rows.into_iter()
-        .collect::<Option<Vec<Row>>>()
-        .ok_or_else(|| PyKeyboardInterrupt::new_err("cancelled"))
+    if rows.iter().any(Option::is_none) {
+        return Err(PyKeyboardInterrupt::new_err("cancelled"));
+    }
+    Ok(rows)
 }
 
-fn put_rows(py: Python<'_>, d: &Bound<'_, PyDict>, rows: &[Row]) -> PyResult<()> {
+/// One column of the results, reserved fallibly.
+fn column<T>(rows: &[Option<Row>], param: &str, f: impl Fn(&Row) -> T) -> PyResult<Vec<T>> {
+    let mut col = room(rows.len(), param)?;
+    col.extend(rows.iter().flatten().map(f));
+    Ok(col)
+}
+
+fn put_rows(
+    py: Python<'_>,
+    d: &Bound<'_, PyDict>,
+    rows: &[Option<Row>],
+    param: &str,
+) -> PyResult<()> {
     for (j, name) in METRIC_NAMES.iter().enumerate() {
-        let col: Vec<f64> = rows.iter().map(|r| r.0[j]).collect();
-        d.set_item(*name, col.into_pyarray(py))?;
+        d.set_item(*name, column(rows, param, |r| r.0[j])?.into_pyarray(py))?;
     }
-    let ok: Vec<bool> = rows.iter().map(|r| r.1).collect();
-    let div: Vec<bool> = rows.iter().map(|r| r.2).collect();
-    d.set_item("ok", ok.into_pyarray(py))?;
-    d.set_item("diverged", div.into_pyarray(py))?;
+    d.set_item("ok", column(rows, param, |r| r.1)?.into_pyarray(py))?;
+    d.set_item("diverged", column(rows, param, |r| r.2)?.into_pyarray(py))?;
     Ok(())
 }
 
@@ -234,18 +264,16 @@ pub fn montecarlo<'py>(
         ));
     }
     let index = |i: usize| start.wrapping_add(i as u64);
-    let rows = run_parallel(py, n, n_threads, progress.as_deref(), |i, run| {
+    let rows = run_parallel(py, n, "n_runs", n_threads, progress.as_deref(), |i, run| {
         let s = seeded(&base, bounds, run_seed(base_seed, index(i)));
         run_one(&setup, &s, &opts, run)
     })?;
     let d = PyDict::new(py);
-    let runs: Vec<u64> = (0..n).map(index).collect();
-    let seeds: Vec<u64> = runs.iter().map(|&i| run_seed(base_seed, i)).collect();
-    let mut dev = (
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    );
+    let mut runs: Vec<u64> = room(n, "n_runs")?;
+    runs.extend((0..n).map(index));
+    let mut seeds: Vec<u64> = room(n, "n_runs")?;
+    seeds.extend(runs.iter().map(|&i| run_seed(base_seed, i)));
+    let mut dev = (room(n, "n_runs")?, room(n, "n_runs")?, room(n, "n_runs")?);
     for &s in &seeds {
         let sc = seeded(&base, bounds, s);
         let dv = sc.uncertainty.resolve().unwrap_or_default();
@@ -258,7 +286,7 @@ pub fn montecarlo<'py>(
     d.set_item("da", dev.0.into_pyarray(py))?;
     d.set_item("db", dev.1.into_pyarray(py))?;
     d.set_item("dc", dev.2.into_pyarray(py))?;
-    put_rows(py, &d, &rows)?;
+    put_rows(py, &d, &rows, "n_runs")?;
     Ok(d)
 }
 
@@ -360,12 +388,13 @@ pub fn sweep<'py>(
     let rows = run_parallel(
         py,
         setups.len(),
+        "values",
         n_threads,
         progress.as_deref(),
         |i, run| run_one(&setups[i], &scenario, &opts, run),
     )?;
     let d = PyDict::new(py);
-    put_rows(py, &d, &rows)?;
+    put_rows(py, &d, &rows, "values")?;
     Ok(d)
 }
 
