@@ -5,7 +5,9 @@ use motor_plant::controllers::ControllerSetup;
 use motor_plant::metrics as m;
 use motor_plant::uncertainty::UncertaintySpec;
 use motor_plant::{PlantSpec, Run as CoreRun, Scenario as CoreScenario};
-use numpy::{IntoPyArray, PyArray2};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
 
@@ -221,14 +223,46 @@ pub const METRIC_NAMES: [&str; 12] = [
 /// the final speed (rpm). A metric that does not apply (the response never
 /// reaches its level, a diverged run) is NaN.
 pub fn metrics_of(run: &CoreRun, opts: &MetricOptions) -> [f64; 12] {
+    metrics_of_signals(
+        &MetricSignals {
+            t: &run.t,
+            r: &run.r,
+            y_true: &run.y_true,
+            u: &run.u,
+            u_applied: &run.u_applied,
+            s: &run.s,
+            diverged: run.diverged_at.is_some(),
+        },
+        opts,
+    )
+}
+
+/// The signals the metrics read, wherever they are stored (a motor-plant
+/// run, or the numpy arrays of a [`Run`]).
+pub struct MetricSignals<'a> {
+    pub t: &'a [f64],
+    pub r: &'a [f64],
+    pub y_true: &'a [f64],
+    pub u: &'a [f64],
+    pub u_applied: &'a [f64],
+    pub s: &'a [f64],
+    pub diverged: bool,
+}
+
+pub fn metrics_of_signals(run: &MetricSignals<'_>, opts: &MetricOptions) -> [f64; 12] {
     let nan = f64::NAN;
     let mut out = [nan; 12];
-    let n = run.len();
-    if n < 2 {
+    let n = run.t.len();
+    let same = [run.r, run.y_true, run.u, run.u_applied, run.s]
+        .iter()
+        .all(|v| v.len() == n);
+    // The buffers end before a divergence: nothing but the fact is
+    // meaningful.
+    if n < 2 || !same || run.diverged {
         return out;
     }
-    let t = &run.t;
-    let y = &run.y_true;
+    let t = run.t;
+    let y = run.y_true;
     let y0 = y[0];
     let yf = run.r[n - 1];
     let ok = |r: Result<f64, m::MetricError>| r.unwrap_or(nan);
@@ -238,33 +272,39 @@ pub fn metrics_of(run: &CoreRun, opts: &MetricOptions) -> [f64; 12] {
     out[0] = ok(m::rise_time(t, y, y0, yf));
     out[1] = ok(m::settling_time(t, y, y0, yf, opts.band));
     out[2] = ok(m::overshoot_percent(y, y0, yf));
-    out[3] = ok(m::steady_state_error(t, &run.r, y, window));
+    out[3] = ok(m::steady_state_error(t, run.r, y, window));
     out[4] = ok(m::iae(t, &e));
     out[5] = ok(m::ise(t, &e));
     out[6] = ok(m::itae(t, &e));
-    out[7] = ok(m::total_variation(&run.u));
-    out[8] = ok(m::control_energy(t, &run.u_applied));
-    out[9] = ok(m::reaching_time(t, &run.s, opts.reaching_eps));
+    out[7] = ok(m::total_variation(run.u));
+    out[8] = ok(m::control_energy(t, run.u_applied));
+    out[9] = ok(m::reaching_time(t, run.s, opts.reaching_eps));
     out[10] = run.u.iter().fold(0.0, |a: f64, u| a.max(u.abs()));
     out[11] = y[n - 1];
-    if run.diverged_at.is_some() {
-        // The buffers end before the divergence: nothing but the fact is
-        // meaningful.
-        out = [nan; 12];
-    }
     out
 }
 
-/// A recorded closed-loop run (motor-plant's `Run`) with the configuration
-/// it came from. The Python `smc.SimulationResult` wraps it.
+/// A recorded run. When the run finishes its signal buffers are moved, not
+/// copied, into read-only numpy arrays (`signals()` hands out the same
+/// arrays on every call, so a result costs no copy and no fresh memory);
+/// the metrics read those arrays in place and `to_mcap` copies them back
+/// into a motor-plant run.
 #[pyclass(module = "smc._native", frozen)]
 pub struct Run {
-    run: CoreRun,
+    /// The run's scalars (dt, substeps, state names, divergence); its
+    /// buffers are empty, their contents live in the arrays below.
+    meta: CoreRun,
+    /// The 1-D f64 signals, in the order of [`F64_SIGNALS`].
+    f64s: Vec<Py<PyArray1<f64>>>,
+    status: Py<PyArray1<u8>>,
+    /// `(samples x states)`, a view of the run's row-major buffer.
+    states: Py<PyArray2<f64>>,
     setup: ControllerSetup,
     scenario: CoreScenario,
 }
 
-/// Names of the recorded 1-D signals, time first.
+/// Names of the recorded signals, time first, in the order `signals()`
+/// returns them.
 pub const SIGNAL_NAMES: [&str; 19] = [
     "t",
     "r",
@@ -287,54 +327,145 @@ pub const SIGNAL_NAMES: [&str; 19] = [
     "states",
 ];
 
-fn signal<'a>(run: &'a CoreRun, name: &str) -> Option<&'a [f64]> {
+/// The 1-D f64 signals (every name of [`SIGNAL_NAMES`] but `status` and
+/// `states`).
+const F64_SIGNALS: [&str; 17] = [
+    "t",
+    "r",
+    "r_dot",
+    "r_ddot",
+    "y_true",
+    "y_dot_true",
+    "y_meas",
+    "y_dot_meas",
+    "u",
+    "u_applied",
+    "u_eq",
+    "u_sw",
+    "s",
+    "s_dot",
+    "e",
+    "e_dot",
+    "d",
+];
+
+/// The buffer of 1-D f64 signal `name` (one of [`F64_SIGNALS`]).
+fn signal_mut<'a>(run: &'a mut CoreRun, name: &str) -> Option<&'a mut Vec<f64>> {
     Some(match name {
-        "t" => &run.t,
-        "r" => &run.r,
-        "r_dot" => &run.r_dot,
-        "r_ddot" => &run.r_ddot,
-        "y_true" => &run.y_true,
-        "y_dot_true" => &run.y_dot_true,
-        "y_meas" => &run.y_meas,
-        "y_dot_meas" => &run.y_dot_meas,
-        "u" => &run.u,
-        "u_applied" => &run.u_applied,
-        "u_eq" => &run.u_eq,
-        "u_sw" => &run.u_sw,
-        "s" => &run.s,
-        "s_dot" => &run.s_dot,
-        "e" => &run.e,
-        "e_dot" => &run.e_dot,
-        "d" => &run.d,
+        "t" => &mut run.t,
+        "r" => &mut run.r,
+        "r_dot" => &mut run.r_dot,
+        "r_ddot" => &mut run.r_ddot,
+        "y_true" => &mut run.y_true,
+        "y_dot_true" => &mut run.y_dot_true,
+        "y_meas" => &mut run.y_meas,
+        "y_dot_meas" => &mut run.y_dot_meas,
+        "u" => &mut run.u,
+        "u_applied" => &mut run.u_applied,
+        "u_eq" => &mut run.u_eq,
+        "u_sw" => &mut run.u_sw,
+        "s" => &mut run.s,
+        "s_dot" => &mut run.s_dot,
+        "e" => &mut run.e,
+        "e_dot" => &mut run.e_dot,
+        "d" => &mut run.d,
         _ => return None,
     })
 }
 
+/// Marks `arr` read-only (numpy's `setflags(write=False)`).
+fn freeze<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    arr: Bound<'py, numpy::PyArray<T, D>>,
+) -> PyResult<Py<numpy::PyArray<T, D>>> {
+    let kw = PyDict::new(arr.py());
+    kw.set_item("write", false)?;
+    arr.call_method("setflags", (), Some(&kw))?;
+    Ok(arr.unbind())
+}
+
+impl Run {
+    /// Moves the buffers of `run` into numpy arrays (no copy).
+    fn new(
+        py: Python<'_>,
+        mut run: CoreRun,
+        setup: ControllerSetup,
+        scenario: CoreScenario,
+    ) -> PyResult<Self> {
+        let n = run.len();
+        let mut f64s = Vec::with_capacity(F64_SIGNALS.len());
+        for name in F64_SIGNALS {
+            let buf = signal_mut(&mut run, name).map(std::mem::take);
+            f64s.push(freeze(buf.unwrap_or_default().into_pyarray(py))?);
+        }
+        let status = freeze(std::mem::take(&mut run.status).into_pyarray(py))?;
+        let flat = std::mem::take(&mut run.states).into_pyarray(py);
+        let states = freeze(
+            flat.reshape([n, run.n_states])
+                .map_err(|e| value_error(format!("states: {e}")))?,
+        )?;
+        Ok(Self {
+            meta: run,
+            f64s,
+            status,
+            states,
+            setup,
+            scenario,
+        })
+    }
+
+    /// The f64 signal `name`, read in place.
+    fn array<'py>(&self, py: Python<'py>, name: &str) -> PyResult<PyReadonlyArray1<'py, f64>> {
+        let i = F64_SIGNALS
+            .iter()
+            .position(|n| *n == name)
+            .ok_or_else(|| value_error(format!("no signal `{name}`")))?;
+        self.f64s[i]
+            .bind(py)
+            .try_readonly()
+            .map_err(|e| value_error(format!("signal `{name}`: {e}")))
+    }
+
+    /// A motor-plant run holding copies of the arrays.
+    fn to_core(&self, py: Python<'_>) -> PyResult<CoreRun> {
+        let mut run = self.meta.clone();
+        for (name, arr) in F64_SIGNALS.iter().zip(&self.f64s) {
+            if let Some(buf) = signal_mut(&mut run, name) {
+                *buf = arr
+                    .bind(py)
+                    .to_vec()
+                    .map_err(|e| value_error(e.to_string()))?;
+            }
+        }
+        run.status = self
+            .status
+            .bind(py)
+            .to_vec()
+            .map_err(|e| value_error(e.to_string()))?;
+        let states = self
+            .states
+            .bind(py)
+            .try_readonly()
+            .map_err(|e| value_error(e.to_string()))?;
+        run.states = states.as_array().iter().copied().collect();
+        Ok(run)
+    }
+}
+
 #[pymethods]
 impl Run {
-    /// Every recorded signal as a dict of numpy arrays, time `t` first (in
-    /// the order of `SIGNAL_NAMES`); `status` is uint8 and `states` is 2-D
-    /// (samples x states, plant units).
+    /// Every recorded signal as a dict of read-only numpy arrays, time `t`
+    /// first (in the order of `SIGNAL_NAMES`); `status` is uint8 and
+    /// `states` is 2-D (samples x states, plant units). Every call returns
+    /// the same arrays (no copy); `.copy()` one to modify it.
     fn signals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for name in SIGNAL_NAMES {
             match name {
-                "status" => d.set_item(name, self.run.status.clone().into_pyarray(py))?,
-                "states" => {
-                    let rows: Vec<Vec<f64>> = (0..self.run.len())
-                        .filter_map(|k| self.run.state(k).map(<[f64]>::to_vec))
-                        .collect();
-                    let arr = if rows.is_empty() {
-                        numpy::PyArray2::<f64>::zeros(py, [0, self.run.n_states], false)
-                    } else {
-                        PyArray2::from_vec2(py, &rows)
-                            .map_err(|e| value_error(format!("states: {e}")))?
-                    };
-                    d.set_item(name, arr)?
-                }
+                "status" => d.set_item(name, self.status.bind(py))?,
+                "states" => d.set_item(name, self.states.bind(py))?,
                 _ => {
-                    if let Some(s) = signal(&self.run, name) {
-                        d.set_item(name, s.to_vec().into_pyarray(py))?
+                    if let Some(i) = F64_SIGNALS.iter().position(|n| *n == name) {
+                        d.set_item(name, self.f64s[i].bind(py))?
                     }
                 }
             }
@@ -344,17 +475,17 @@ impl Run {
     /// Names of the plant states (with units).
     #[getter]
     fn state_names(&self) -> Vec<String> {
-        self.run.state_names.clone()
+        self.meta.state_names.clone()
     }
     /// Controller sample period, s.
     #[getter]
     fn dt(&self) -> f64 {
-        self.run.dt
+        self.meta.dt
     }
     /// Time (s) of the first non-finite plant state, if the run diverged.
     #[getter]
     fn diverged_at(&self) -> Option<f64> {
-        self.run.diverged_at
+        self.meta.diverged_at
     }
     /// The controller setup, as JSON text.
     #[getter]
@@ -376,8 +507,8 @@ impl Run {
             spec: self.scenario.clone(),
         }
     }
-    fn __len__(&self) -> usize {
-        self.run.len()
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.f64s[0].bind(py).len()
     }
     /// The metrics (see `METRIC_NAMES`) as a dict of floats, computed by
     /// motor-plant's metrics: `band` is the settling band (fraction of the
@@ -393,8 +524,30 @@ impl Run {
         reaching_eps: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let opts = MetricOptions::new(band, window, reaching_eps)?;
+        let (t, r, y_true) = (
+            self.array(py, "t")?,
+            self.array(py, "r")?,
+            self.array(py, "y_true")?,
+        );
+        let (u, u_applied, s) = (
+            self.array(py, "u")?,
+            self.array(py, "u_applied")?,
+            self.array(py, "s")?,
+        );
+        fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
+            a.as_slice().map_err(|e| value_error(e.to_string()))
+        }
+        let signals = MetricSignals {
+            t: slice(&t)?,
+            r: slice(&r)?,
+            y_true: slice(&y_true)?,
+            u: slice(&u)?,
+            u_applied: slice(&u_applied)?,
+            s: slice(&s)?,
+            diverged: self.meta.diverged_at.is_some(),
+        };
         let d = PyDict::new(py);
-        for (name, v) in METRIC_NAMES.iter().zip(metrics_of(&self.run, &opts)) {
+        for (name, v) in METRIC_NAMES.iter().zip(metrics_of_signals(&signals, &opts)) {
             d.set_item(*name, v)?;
         }
         Ok(d)
@@ -404,9 +557,9 @@ impl Run {
     /// `/measurement`; JSON messages, zstd chunks), atomically. Returns the
     /// path written.
     fn to_mcap(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
-        let run = &self.run;
+        let run = self.to_core(py)?;
         let written = py
-            .detach(|| motor_plant::mcap_log::write_run(&path, run))
+            .detach(|| motor_plant::mcap_log::write_run(&path, &run))
             .map_err(log_err)?;
         Ok(written.to_string_lossy().into_owned())
     }
@@ -425,11 +578,7 @@ pub fn simulate(
     let setup = controller.map(|c| c.setup).unwrap_or_default();
     let scenario = scenario.map(|s| s.spec.clone()).unwrap_or_default();
     let run = run_setup(py, &setup, &scenario)?;
-    Ok(Run {
-        run,
-        setup,
-        scenario,
-    })
+    Run::new(py, run, setup, scenario)
 }
 
 fn run_setup(
