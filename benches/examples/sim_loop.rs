@@ -7,7 +7,9 @@
 //! * `into_concrete`: `simulate_into` (reused buffers), concrete `Prrl2Smc`;
 //! * `fresh_concrete`: `simulate` (fresh buffers), concrete `Prrl2Smc`;
 //! * `fresh_any`: `simulate` with the `AnyController` that the Python
-//!   package steps (what `smc.simulate` runs, minus the conversion).
+//!   package steps (what `smc.simulate` runs, minus the conversion);
+//! * `into_any`: `simulate_into` with the `AnyController` (what every
+//!   worker of `smc.montecarlo` runs per run, minus the metrics).
 //!
 //! `cargo run --release -p smc-benches --example sim_loop -- 200`
 
@@ -46,12 +48,17 @@ fn main() {
     let fresh_any = best_of(reps, || {
         motor_plant::simulate(&sc, &mut any).expect("runs").len()
     });
+    let into_any = best_of(reps, || {
+        motor_plant::simulate_into(&sc, &mut any, &mut run).expect("runs");
+        run.len()
+    });
     println!(
         "ns/step, best of {reps}: simulate_into {into_concrete:.1}, simulate {fresh_concrete:.1}, \
-         simulate with AnyController {fresh_any:.1}"
+         simulate with AnyController {fresh_any:.1}, simulate_into with AnyController {into_any:.1}"
     );
     println!(
         "{{\"reps\": {reps}, \"into_concrete\": {into_concrete:.3}, \
-         \"fresh_concrete\": {fresh_concrete:.3}, \"fresh_any\": {fresh_any:.3}}}"
+         \"fresh_concrete\": {fresh_concrete:.3}, \"fresh_any\": {fresh_any:.3}, \
+         \"into_any\": {into_any:.3}}}"
     );
 }

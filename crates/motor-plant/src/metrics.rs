@@ -54,7 +54,10 @@ fn check_signal(name: &'static str, x: &[f64]) -> Result<()> {
     if x.len() < 2 {
         return Err(MetricError::Empty(name));
     }
-    if x.iter().any(|v| !v.is_finite()) {
+    // A full pass without an early exit: the compiler vectorises it, where
+    // a short-circuiting `any` runs element by element (a run's metrics
+    // check every signal once per metric).
+    if !x.iter().fold(true, |ok, v| ok & v.is_finite()) {
         return Err(MetricError::NonFinite(name));
     }
     Ok(())
@@ -66,7 +69,9 @@ fn check_pair(t: &[f64], name: &'static str, y: &[f64]) -> Result<()> {
     if t.len() != y.len() {
         return Err(MetricError::LengthMismatch { a: "t", b: name });
     }
-    if t.windows(2).any(|w| w[1] <= w[0]) {
+    // `!(b > a)`, so that a NaN counts as out of order (the finiteness
+    // check above already excludes it); folded like `check_signal`.
+    if !t.windows(2).fold(true, |ok, w| ok & (w[1] > w[0])) {
         return Err(MetricError::NotMonotonic("t"));
     }
     Ok(())
