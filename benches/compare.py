@@ -29,7 +29,9 @@ on 1 thread and on all cores, and the Python-vs-native overhead of one run
 Run from anywhere: ``python3 benches/compare.py``. On first use it makes
 ``benches/.venv``, installs the pinned peers of ``benches/requirements.txt``
 and our package (``pip install .`` from the repository root), and re-runs
-itself there. ``--reinstall`` rebuilds our package; ``--quick`` uses fewer
+itself there; our package is rebuilt whenever its sources changed since the
+last install (a stale build would time old code). ``--reinstall`` forces
+the rebuild; ``--quick`` uses fewer
 repetitions and 1,000 Monte Carlo runs. Results go to stdout and, as JSON,
 to ``target/compare.json`` (``--out``).
 """
@@ -78,6 +80,20 @@ def venv_python() -> Path:
     return VENV / ("Scripts/python.exe" if os.name == "nt" else "bin/python")
 
 
+def source_digest() -> str:
+    """A hash of everything our installed package is built from: the Rust
+    crates, the Python package and the build files."""
+    h = hashlib.sha256()
+    files = [ROOT / "Cargo.toml", ROOT / "Cargo.lock", ROOT / "pyproject.toml"]
+    for top in (ROOT / "crates", ROOT / "python" / "smc"):
+        files += sorted(p for p in top.rglob("*") if p.is_file() and "target" not in p.parts)
+    for f in files:
+        if f.exists():
+            h.update(str(f.relative_to(ROOT)).encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()
+
+
 def ensure_venv(reinstall: bool) -> None:
     """Creates benches/.venv with the pinned peers and our package, then
     re-executes this script in it."""
@@ -93,13 +109,17 @@ def ensure_venv(reinstall: bool) -> None:
         subprocess.run([*pip, "install", "-r", str(REQUIREMENTS)], check=True)
         stamp.write_text(want)
     has_smc = subprocess.run([str(py), "-c", "import smc"], capture_output=True).returncode == 0
-    if reinstall or not has_smc:
+    built = VENV / ".smc-sources.sha256"
+    digest = source_digest()
+    stale = not built.exists() or built.read_text().strip() != digest
+    if reinstall or not has_smc or stale:
         print("building and installing our package (pip install . from the repository root)",
               flush=True)
         env = dict(os.environ)
         env.setdefault("CARGO_TARGET_DIR", str(ROOT / "target" / "compare"))
         subprocess.run([*pip, "install", "--force-reinstall", "--no-deps", str(ROOT)],
                        check=True, env=env)
+        built.write_text(digest)
     args = [a for a in sys.argv[1:] if a != "--reinstall"]
     os.execv(str(py), [str(py), str(Path(__file__).resolve()), "--in-venv", *args])
 
