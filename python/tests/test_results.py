@@ -47,3 +47,29 @@ def test_plot_draws_the_command_as_steps(res: smc.SimulationResult) -> None:
     assert axes[2].get_lines()[0].get_drawstyle() == "steps-post"
     with pytest.raises(ValueError, match="signals"):
         res.plot(signals=("states",))
+
+
+def test_native_signals_are_shared_read_only_views_of_the_run() -> None:
+    """The run's buffers are moved into numpy once: every ``signals()``
+    call returns the same read-only arrays, ``states`` is a C-ordered
+    (samples x states) view, and writing needs an explicit copy."""
+    from smc import _native
+
+    run = _native.simulate(smc.Prrl2Smc(), smc.Scenario(duration=0.02))
+    a, b = run.signals(), run.signals()
+    assert list(a) == list(smc.SIGNAL_NAMES)
+    assert all(a[k] is b[k] for k in a)
+    for k, v in a.items():
+        assert not v.flags.writeable, k
+        assert len(v) == len(run) == 200, k
+    assert a["states"].shape == (200, 2) and a["states"].flags.c_contiguous
+    with pytest.raises(ValueError, match="read-only"):
+        a["u"][0] = 0.0
+    u0 = float(a["u"][0])
+    c = a["u"].copy()
+    c[0] = u0 + 1.0
+    assert a["u"][0] == u0 and run.signals()["u"][0] == u0
+    # the metrics read the same arrays: equal to the ones of the result
+    m = run.metrics()
+    assert m["final_speed"] == a["y_true"][-1]
+    assert m["max_abs_u"] == np.abs(a["u"]).max()
