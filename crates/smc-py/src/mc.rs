@@ -264,16 +264,18 @@ pub fn montecarlo<'py>(
         ));
     }
     let index = |i: usize| start.wrapping_add(i as u64);
-    let rows = run_parallel(py, n, "n_runs", n_threads, progress.as_deref(), |i, run| {
-        let s = seeded(&base, bounds, run_seed(base_seed, index(i)));
-        run_one(&setup, &s, &opts, run)
-    })?;
-    let d = PyDict::new(py);
+    // The per-run columns first, so that most of the memory a size needs
+    // is known to be there before hours of runs.
     let mut runs: Vec<u64> = room(n, "n_runs")?;
     runs.extend((0..n).map(index));
     let mut seeds: Vec<u64> = room(n, "n_runs")?;
     seeds.extend(runs.iter().map(|&i| run_seed(base_seed, i)));
     let mut dev = (room(n, "n_runs")?, room(n, "n_runs")?, room(n, "n_runs")?);
+    let rows = run_parallel(py, n, "n_runs", n_threads, progress.as_deref(), |i, run| {
+        let s = seeded(&base, bounds, run_seed(base_seed, index(i)));
+        run_one(&setup, &s, &opts, run)
+    })?;
+    let d = PyDict::new(py);
     for &s in &seeds {
         let sc = seeded(&base, bounds, s);
         let dv = sc.uncertainty.resolve().unwrap_or_default();
