@@ -29,7 +29,7 @@ test: lint test-rust test-properties doc embedded-build embedded-test python-tes
 	@echo "make test: all checks passed"
 
 ## Random exploration of the property tests: 100,000 fresh cases per
-## property (not part of `make test`; a few minutes on 2 cores).
+## property (not part of `make test`; about 10 minutes on 2 cores).
 explore:
 	env -u PROPTEST_RNG_SEED PROPTEST_CASES=100000 $(CARGO) test -p smc-tests --release --test core_properties --test lyapunov_properties
 
