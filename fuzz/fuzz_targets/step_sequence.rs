@@ -285,9 +285,7 @@ fn setup(which: u8, p: &Params, dt: f64) -> ControllerSetup {
         dt,
         u_max: scaled(d.spec.u_max, p.u_max),
         estimator: if p.printed {
-            EstimatorSpec::Levant {
-                l: scaled(1e4, p.l),
-            }
+            EstimatorSpec::levant(scaled(1e4, p.l))
         } else {
             EstimatorSpec::FilteredDifference {
                 tau: scaled(1e-3, p.tau),

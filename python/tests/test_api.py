@@ -175,3 +175,20 @@ def test_simulate_releases_the_gil() -> None:
     during = [t for t in ticks if t0 < t < t1]
     assert t1 - t0 > 0.02
     assert len(during) >= 3, (len(during), t1 - t0)
+
+
+def test_levant_gains_and_substeps_reach_the_closed_loop() -> None:
+    """A Levant differentiator with its own gains and substeps is accepted
+    as a controller's estimator, keeps them in the controller's data form,
+    and changes the run (y' estimated); the JSON round trip runs the same."""
+    import json
+
+    scen = smc.Scenario(duration=0.05, measure_y_dot=False)
+    own = smc.Prrl2Smc(estimator=smc.Levant(2.0e6, lambda1=2.0, lambda0=1.3, substeps=4))
+    est = json.loads(own.to_json())["estimator"]
+    assert est == {"kind": "levant", "l": 2000.0, "lambda1": 2.0, "lambda0": 1.3, "substeps": 4}
+    plain = smc.Prrl2Smc(estimator=smc.Levant(2.0e6))
+    a, b = smc.simulate(own, scen), smc.simulate(plain, scen)
+    assert np.all(np.isfinite(a.u)) and not np.array_equal(a.u, b.u)
+    again = smc.simulate(type(own).from_json(own.to_json()), scen)
+    np.testing.assert_array_equal(again.u, a.u)

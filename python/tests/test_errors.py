@@ -33,7 +33,7 @@ CASES: list[tuple[str, Callable[[], Any], type[Exception], str]] = [
     ("prrl model wrong", lambda: smc.Prrl2Smc(model=3.0), TypeError, "model"),  # type: ignore[arg-type]
     ("prrl estimator wrong", lambda: smc.Prrl2Smc(estimator=smc.Tanh(1.0)), TypeError, "estimator"),  # type: ignore[arg-type]
     ("prrl estimator dt", lambda: smc.Prrl2Smc(estimator=smc.FilteredDifference(dt=1e-3)), ValueError, "estimator"),
-    ("prrl levant gains", lambda: smc.Prrl2Smc(estimator=smc.Levant(1e6, lambda1=2.0)), ValueError, "estimator"),
+    ("prrl levant lambda0 0", lambda: smc.Prrl2Smc(estimator=smc.Levant(1e6, lambda0=0.0)), ValueError, "lambda0"),
     ("prrl unknown kw", lambda: smc.Prrl2Smc(kk=1.0), TypeError, "kk"),  # type: ignore[call-arg]
     ("prrl positional", lambda: smc.Prrl2Smc(40.0), TypeError, "positional"),  # type: ignore[misc]
     ("eker switching wrong", lambda: smc.Eker2Smc(switching=smc.PowerRate()), TypeError, "switching"),  # type: ignore[arg-type]

@@ -516,11 +516,47 @@ pub enum EstimatorSpec {
         /// Filter time constant, s (0: plain difference).
         tau: f64,
     },
-    /// Levant's robust exact differentiator.
+    /// Levant's robust exact differentiator. The gains and the substeps
+    /// may be left out of the JSON form (Levant's `lambda1 = 1.5`,
+    /// `lambda0 = 1.1`, one Euler step per sample).
     Levant {
         /// Lipschitz bound of `y'`, krpm/s^2.
         l: f64,
+        /// Gain of the `|z0 - y|^(1/2)` term (dimensionless, > 0).
+        #[serde(default = "levant_lambda1")]
+        lambda1: f64,
+        /// Gain of the `sign(z0 - y)` term (dimensionless, > 0).
+        #[serde(default = "levant_lambda0")]
+        lambda0: f64,
+        /// Euler steps per sample, `1..=65535`.
+        #[serde(default = "levant_substeps")]
+        substeps: u16,
     },
+}
+
+fn levant_lambda1() -> f64 {
+    smc_core::derivative::levant::LAMBDA1
+}
+
+fn levant_lambda0() -> f64 {
+    smc_core::derivative::levant::LAMBDA0
+}
+
+fn levant_substeps() -> u16 {
+    1
+}
+
+impl EstimatorSpec {
+    /// Levant's differentiator with bound `l` (krpm/s^2) and the default
+    /// gains and substeps.
+    pub fn levant(l: f64) -> Self {
+        EstimatorSpec::Levant {
+            l,
+            lambda1: levant_lambda1(),
+            lambda0: levant_lambda0(),
+            substeps: levant_substeps(),
+        }
+    }
 }
 
 impl Default for EstimatorSpec {
@@ -547,7 +583,12 @@ impl EstimatorSpec {
             EstimatorSpec::FilteredDifference { tau } => {
                 AnyEstimator::FilteredDifference(FilteredDifference::new(dt, tau)?)
             }
-            EstimatorSpec::Levant { l } => AnyEstimator::Levant(Levant::new(l, dt)?),
+            EstimatorSpec::Levant {
+                l,
+                lambda1,
+                lambda0,
+                substeps,
+            } => AnyEstimator::Levant(Levant::with_gains(l, dt, lambda1, lambda0, substeps)?),
         })
     }
 }
@@ -917,6 +958,44 @@ mod tests {
         );
     }
 
+    /// A Levant estimator written before its gains were part of the spec
+    /// reads with Levant's defaults; explicit gains and substeps round-trip
+    /// and reach the built differentiator.
+    #[test]
+    fn levant_estimator_gains() {
+        let old: EstimatorSpec =
+            serde_json::from_str(r#"{"kind": "levant", "l": 2000.0}"#).unwrap();
+        assert_eq!(old, EstimatorSpec::levant(2000.0));
+        let spec = EstimatorSpec::Levant {
+            l: 2000.0,
+            lambda1: 2.0,
+            lambda0: 1.2,
+            substeps: 4,
+        };
+        let back: EstimatorSpec =
+            serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
+        assert_eq!(back, spec);
+        let AnyEstimator::Levant(lev) = spec.build(1e-4).unwrap() else {
+            panic!("not a Levant differentiator");
+        };
+        assert_eq!(lev.gains(), (2.0, 1.2));
+        assert_eq!(lev.substeps(), 4);
+        assert_eq!(lev.lipschitz(), 2000.0);
+        let zero = EstimatorSpec::Levant {
+            l: 2000.0,
+            lambda1: 2.0,
+            lambda0: 1.2,
+            substeps: 0,
+        };
+        assert_eq!(
+            zero.build(1e-4).unwrap_err(),
+            Error::OutOfRange {
+                name: "substeps",
+                range: "[1, 65535]"
+            }
+        );
+    }
+
     #[test]
     fn bad_parameters_name_the_parameter() {
         let s = ControllerSetup {
@@ -948,9 +1027,19 @@ mod tests {
         });
         assert_eq!(s.build().unwrap_err(), Error::NonFinite("k_sw"));
         let s = ControllerSetup {
-            estimator: EstimatorSpec::Levant { l: -1.0 },
+            estimator: EstimatorSpec::levant(-1.0),
             ..ControllerSetup::default()
         };
         assert_eq!(s.build().unwrap_err(), Error::NotPositive("l"));
+        let s = ControllerSetup {
+            estimator: EstimatorSpec::Levant {
+                l: 1.0,
+                lambda1: 1.5,
+                lambda0: 0.0,
+                substeps: 1,
+            },
+            ..ControllerSetup::default()
+        };
+        assert_eq!(s.build().unwrap_err(), Error::NotPositive("lambda0"));
     }
 }

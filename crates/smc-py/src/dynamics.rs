@@ -8,7 +8,6 @@ use motor_plant::{ModelSpec, PlantSpec};
 use nalgebra::SVector;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
-use smc_core::derivative::levant::{LAMBDA0, LAMBDA1};
 use smc_core::{DerivativeEstimator, FilteredDifference as CoreFiltered, Levant as CoreLevant};
 use smc_core::{Fopdt as CoreFopdtModel, RPM_PER_UNIT};
 
@@ -62,14 +61,12 @@ impl Differentiator {
         match &self.est {
             Estimator::Filtered(f) => Ok(EstimatorSpec::FilteredDifference { tau: f.tau() }),
             Estimator::Levant(l) => {
-                if l.gains() != (LAMBDA1, LAMBDA0) || l.substeps() != 1 {
-                    return Err(value_error(
-                        "`estimator`: in closed loop a Levant differentiator must have the \
-                         default lambda1, lambda0 and substeps",
-                    ));
-                }
+                let (lambda1, lambda0) = l.gains();
                 Ok(EstimatorSpec::Levant {
                     l: l.lipschitz() / RPM_PER_UNIT,
+                    lambda1,
+                    lambda0,
+                    substeps: l.substeps(),
                 })
             }
         }
