@@ -111,6 +111,10 @@ fn first_crossing(t: &[f64], y: &[f64], level: f64, up: bool, from: usize) -> Op
 /// step response `1 - e^(-t/T)` it is `T ln 9`.
 pub fn rise_time(t: &[f64], y: &[f64], initial: f64, final_value: f64) -> Result<f64> {
     check_pair(t, "y", y)?;
+    rise_time_checked(t, y, initial, final_value)
+}
+
+fn rise_time_checked(t: &[f64], y: &[f64], initial: f64, final_value: f64) -> Result<f64> {
     let y0 = finite("initial", initial)?;
     let y1 = finite("final_value", final_value)?;
     let dy = y1 - y0;
@@ -136,6 +140,16 @@ pub fn settling_time(
     band: f64,
 ) -> Result<f64> {
     check_pair(t, "y", y)?;
+    settling_time_checked(t, y, initial, final_value, band)
+}
+
+fn settling_time_checked(
+    t: &[f64],
+    y: &[f64],
+    initial: f64,
+    final_value: f64,
+    band: f64,
+) -> Result<f64> {
     let y0 = finite("initial", initial)?;
     let y1 = finite("final_value", final_value)?;
     let band = finite("band", band)?;
@@ -173,6 +187,10 @@ pub fn settling_time(
 /// `100 exp(-z pi / sqrt(1 - z^2))`.
 pub fn overshoot_percent(y: &[f64], initial: f64, final_value: f64) -> Result<f64> {
     check_signal("y", y)?;
+    overshoot_checked(y, initial, final_value)
+}
+
+fn overshoot_checked(y: &[f64], initial: f64, final_value: f64) -> Result<f64> {
     let y0 = finite("initial", initial)?;
     let y1 = finite("final_value", final_value)?;
     let dy = y1 - y0;
@@ -192,6 +210,10 @@ pub fn overshoot_percent(y: &[f64], initial: f64, final_value: f64) -> Result<f6
 pub fn steady_state_error(t: &[f64], r: &[f64], y: &[f64], window: f64) -> Result<f64> {
     check_pair(t, "y", y)?;
     check_pair(t, "r", r)?;
+    steady_state_error_checked(t, r, y, window)
+}
+
+fn steady_state_error_checked(t: &[f64], r: &[f64], y: &[f64], window: f64) -> Result<f64> {
     let window = finite("window", window)?;
     if window <= 0.0 {
         return Err(MetricError::BadParameter("window"));
@@ -282,6 +304,10 @@ fn trapezoid(t: &[f64], f: impl Fn(usize) -> f64) -> f64 {
 /// For `e = e^(-t/T)` on `[0, inf)` it is `T`.
 pub fn iae(t: &[f64], e: &[f64]) -> Result<f64> {
     check_pair(t, "e", e)?;
+    iae_checked(t, e)
+}
+
+fn iae_checked(t: &[f64], e: &[f64]) -> Result<f64> {
     Ok(trapezoid(t, |i| e[i].abs()))
 }
 
@@ -289,6 +315,10 @@ pub fn iae(t: &[f64], e: &[f64]) -> Result<f64> {
 /// `T/2`.
 pub fn ise(t: &[f64], e: &[f64]) -> Result<f64> {
     check_pair(t, "e", e)?;
+    ise_checked(t, e)
+}
+
+fn ise_checked(t: &[f64], e: &[f64]) -> Result<f64> {
     Ok(trapezoid(t, |i| e[i] * e[i]))
 }
 
@@ -296,6 +326,10 @@ pub fn ise(t: &[f64], e: &[f64]) -> Result<f64> {
 /// with `t0 = t[0]`. For `e^(-t/T)` it is `T^2`.
 pub fn itae(t: &[f64], e: &[f64]) -> Result<f64> {
     check_pair(t, "e", e)?;
+    itae_checked(t, e)
+}
+
+fn itae_checked(t: &[f64], e: &[f64]) -> Result<f64> {
     Ok(trapezoid(t, |i| (t[i] - t[0]) * e[i].abs()))
 }
 
@@ -304,6 +338,10 @@ pub fn itae(t: &[f64], e: &[f64]) -> Result<f64> {
 /// `n` samples it is `2 a (n - 1)`.
 pub fn total_variation(u: &[f64]) -> Result<f64> {
     check_signal("u", u)?;
+    total_variation_checked(u)
+}
+
+fn total_variation_checked(u: &[f64]) -> Result<f64> {
     Ok(u.windows(2).map(|w| (w[1] - w[0]).abs()).sum())
 }
 
@@ -312,6 +350,10 @@ pub fn total_variation(u: &[f64]) -> Result<f64> {
 /// constant `c` over `[t0, t1]` it is `c^2 (t1 - t0)`.
 pub fn control_energy(t: &[f64], u: &[f64]) -> Result<f64> {
     check_pair(t, "u", u)?;
+    control_energy_checked(t, u)
+}
+
+fn control_energy_checked(t: &[f64], u: &[f64]) -> Result<f64> {
     Ok((1..t.len())
         .map(|i| u[i - 1] * u[i - 1] * (t[i] - t[i - 1]))
         .sum())
@@ -322,6 +364,10 @@ pub fn control_energy(t: &[f64], u: &[f64]) -> Result<f64> {
 /// sample has `|s| > eps`.
 pub fn reaching_time(t: &[f64], s: &[f64], eps: f64) -> Result<f64> {
     check_pair(t, "s", s)?;
+    reaching_time_checked(t, s, eps)
+}
+
+fn reaching_time_checked(t: &[f64], s: &[f64], eps: f64) -> Result<f64> {
     let eps = finite("eps", eps)?;
     if eps < 0.0 {
         return Err(MetricError::BadParameter("eps"));
@@ -335,6 +381,107 @@ pub fn reaching_time(t: &[f64], s: &[f64], eps: f64) -> Result<f64> {
         Some(i) => i + 1,
     };
     Ok(t[first] - t[0])
+}
+
+/// The signals of one recorded step response, for [`StepMetrics::compute`].
+#[derive(Debug, Clone, Copy)]
+pub struct StepResponse<'a> {
+    /// Time, s (strictly increasing).
+    pub t: &'a [f64],
+    /// Reference.
+    pub r: &'a [f64],
+    /// Output (the true speed of a run), in the unit of `r`.
+    pub y: &'a [f64],
+    /// Command, V.
+    pub u: &'a [f64],
+    /// Command after the actuator limit, V.
+    pub u_applied: &'a [f64],
+    /// Sliding variable.
+    pub s: &'a [f64],
+}
+
+/// The metrics of a step response, all at once. Each field is exactly what
+/// the function of the same name returns on these inputs, errors included
+/// (with `e = r - y` for the integrals), bit for bit (tested): the
+/// difference is that every input is checked once, not once per metric,
+/// which halves the cost of a Monte Carlo run's metrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepMetrics {
+    /// [`rise_time`]`(t, y, initial, final_value)`.
+    pub rise_time: Result<f64>,
+    /// [`settling_time`]`(t, y, initial, final_value, band)`.
+    pub settling_time: Result<f64>,
+    /// [`overshoot_percent`]`(y, initial, final_value)`.
+    pub overshoot_percent: Result<f64>,
+    /// [`steady_state_error`]`(t, r, y, window)`.
+    pub steady_state_error: Result<f64>,
+    /// [`iae`]`(t, r - y)`.
+    pub iae: Result<f64>,
+    /// [`ise`]`(t, r - y)`.
+    pub ise: Result<f64>,
+    /// [`itae`]`(t, r - y)`.
+    pub itae: Result<f64>,
+    /// [`total_variation`]`(u)`.
+    pub total_variation: Result<f64>,
+    /// [`control_energy`]`(t, u_applied)`.
+    pub control_energy: Result<f64>,
+    /// [`reaching_time`]`(t, s, reaching_eps)`.
+    pub reaching_time: Result<f64>,
+}
+
+impl StepMetrics {
+    /// Computes every field; `initial` and `final_value` as for
+    /// [`rise_time`], `band` as for [`settling_time`], `window` (s) as for
+    /// [`steady_state_error`], `reaching_eps` as for [`reaching_time`].
+    pub fn compute(
+        x: &StepResponse<'_>,
+        initial: f64,
+        final_value: f64,
+        band: f64,
+        window: f64,
+        reaching_eps: f64,
+    ) -> Self {
+        let t = x.t;
+        // The checks of `check_pair`, each done once and combined in its
+        // order: `t`, the signal, the lengths, `t` increasing.
+        let t_ok = check_signal("t", t);
+        let t_mono = if t.windows(2).fold(true, |ok, w| ok & (w[1] > w[0])) {
+            Ok(())
+        } else {
+            Err(MetricError::NotMonotonic("t"))
+        };
+        let pair = |name: &'static str, sig: Result<()>, v: &[f64]| -> Result<()> {
+            t_ok?;
+            sig?;
+            if t.len() != v.len() {
+                return Err(MetricError::LengthMismatch { a: "t", b: name });
+            }
+            t_mono
+        };
+        let e: Vec<f64> = x.r.iter().zip(x.y).map(|(r, y)| r - y).collect();
+        let y_sig = check_signal("y", x.y);
+        let y_pair = pair("y", y_sig, x.y);
+        let r_pair = pair("r", check_signal("r", x.r), x.r);
+        let e_pair = pair("e", check_signal("e", &e), &e);
+        let u_sig = check_signal("u", x.u);
+        let ua_pair = pair("u", check_signal("u", x.u_applied), x.u_applied);
+        let s_pair = pair("s", check_signal("s", x.s), x.s);
+        StepMetrics {
+            rise_time: y_pair.and_then(|()| rise_time_checked(t, x.y, initial, final_value)),
+            settling_time: y_pair
+                .and_then(|()| settling_time_checked(t, x.y, initial, final_value, band)),
+            overshoot_percent: y_sig.and_then(|()| overshoot_checked(x.y, initial, final_value)),
+            steady_state_error: y_pair
+                .and(r_pair)
+                .and_then(|()| steady_state_error_checked(t, x.r, x.y, window)),
+            iae: e_pair.and_then(|()| iae_checked(t, &e)),
+            ise: e_pair.and_then(|()| ise_checked(t, &e)),
+            itae: e_pair.and_then(|()| itae_checked(t, &e)),
+            total_variation: u_sig.and_then(|()| total_variation_checked(x.u)),
+            control_energy: ua_pair.and_then(|()| control_energy_checked(t, x.u_applied)),
+            reaching_time: s_pair.and_then(|()| reaching_time_checked(t, x.s, reaching_eps)),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -481,5 +628,107 @@ mod tests {
         ));
         assert_eq!(total_variation(&[1.0]), Err(MetricError::Empty("u")));
         assert!(MetricError::Empty("t").to_string().contains("`t`"));
+    }
+
+    /// `Ok` values compared by their bits, errors as they are.
+    fn bits(r: Result<f64>) -> core::result::Result<u64, MetricError> {
+        r.map(f64::to_bits)
+    }
+
+    /// StepMetrics equals the separate functions on `x`, field by field.
+    fn same_as_separate(x: &StepResponse<'_>, initial: f64, final_value: f64) {
+        let (band, window, eps) = (0.02, 0.05, 0.01);
+        let m = StepMetrics::compute(x, initial, final_value, band, window, eps);
+        let e: Vec<f64> = x.r.iter().zip(x.y).map(|(r, y)| r - y).collect();
+        let t = x.t;
+        let want = [
+            rise_time(t, x.y, initial, final_value),
+            settling_time(t, x.y, initial, final_value, band),
+            overshoot_percent(x.y, initial, final_value),
+            steady_state_error(t, x.r, x.y, window),
+            iae(t, &e),
+            ise(t, &e),
+            itae(t, &e),
+            total_variation(x.u),
+            control_energy(t, x.u_applied),
+            reaching_time(t, x.s, eps),
+        ];
+        let got = [
+            m.rise_time,
+            m.settling_time,
+            m.overshoot_percent,
+            m.steady_state_error,
+            m.iae,
+            m.ise,
+            m.itae,
+            m.total_variation,
+            m.control_energy,
+            m.reaching_time,
+        ];
+        for (k, (g, w)) in got.into_iter().zip(want).enumerate() {
+            assert_eq!(bits(g), bits(w), "field {k}");
+        }
+    }
+
+    #[test]
+    fn step_metrics_equal_the_separate_functions() {
+        let n = 2000;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-4).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&t| 1000.0 * (1.0 - (-t / 0.02).exp() * (1.0 + 0.3 * (300.0 * t).sin())))
+            .collect();
+        let r = vec![1000.0; n];
+        let u: Vec<f64> = t
+            .iter()
+            .map(|&t| 12.0 * (-t / 0.01).exp() - 0.5 * (900.0 * t).cos())
+            .collect();
+        let ua: Vec<f64> = u.iter().map(|u| u.clamp(-10.0, 10.0)).collect();
+        let s: Vec<f64> = t.iter().map(|&t| 5.0 * (-t / 0.03).exp()).collect();
+        let ok = StepResponse {
+            t: &t,
+            r: &r,
+            y: &y,
+            u: &u,
+            u_applied: &ua,
+            s: &s,
+        };
+        same_as_separate(&ok, y[0], r[n - 1]);
+        let m = StepMetrics::compute(&ok, y[0], r[n - 1], 0.02, 0.05, 0.01);
+        assert!(
+            m.rise_time.is_ok() && m.iae.is_ok() && m.reaching_time.is_ok(),
+            "{m:?}"
+        );
+        // zero step: the step metrics are errors, the integrals are not
+        same_as_separate(&ok, 1000.0, 1000.0);
+        // an input with a NaN, a non-increasing t, a short signal
+        let mut y_nan = y.clone();
+        y_nan[7] = f64::NAN;
+        same_as_separate(&StepResponse { y: &y_nan, ..ok }, 0.0, 1000.0);
+        let mut t_back = t.clone();
+        t_back[100] = t_back[99];
+        same_as_separate(&StepResponse { t: &t_back, ..ok }, 0.0, 1000.0);
+        same_as_separate(&StepResponse { s: &s[..10], ..ok }, 0.0, 1000.0);
+        same_as_separate(
+            &StepResponse {
+                u: &u[..1],
+                r: &r[..5],
+                ..ok
+            },
+            0.0,
+            1000.0,
+        );
+        let mut ua_inf = ua.clone();
+        ua_inf[3] = f64::INFINITY;
+        same_as_separate(
+            &StepResponse {
+                u_applied: &ua_inf,
+                ..ok
+            },
+            0.0,
+            1000.0,
+        );
+        // never settles or reaches
+        same_as_separate(&StepResponse { y: &u, s: &u, ..ok }, 0.0, 1000.0);
     }
 }

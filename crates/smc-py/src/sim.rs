@@ -263,22 +263,36 @@ pub fn metrics_of_signals(run: &MetricSignals<'_>, opts: &MetricOptions) -> [f64
     }
     let t = run.t;
     let y = run.y_true;
-    let y0 = y[0];
-    let yf = run.r[n - 1];
     let ok = |r: Result<f64, m::MetricError>| r.unwrap_or(nan);
-    let e: Vec<f64> = run.r.iter().zip(y).map(|(r, y)| r - y).collect();
     let duration = t[n - 1] - t[0];
     let window = opts.window.unwrap_or(0.1 * duration).max(f64::MIN_POSITIVE);
-    out[0] = ok(m::rise_time(t, y, y0, yf));
-    out[1] = ok(m::settling_time(t, y, y0, yf, opts.band));
-    out[2] = ok(m::overshoot_percent(y, y0, yf));
-    out[3] = ok(m::steady_state_error(t, run.r, y, window));
-    out[4] = ok(m::iae(t, &e));
-    out[5] = ok(m::ise(t, &e));
-    out[6] = ok(m::itae(t, &e));
-    out[7] = ok(m::total_variation(run.u));
-    out[8] = ok(m::control_energy(t, run.u_applied));
-    out[9] = ok(m::reaching_time(t, run.s, opts.reaching_eps));
+    // all at once: every signal checked once (equal to the separate
+    // functions, bit for bit)
+    let sm = m::StepMetrics::compute(
+        &m::StepResponse {
+            t,
+            r: run.r,
+            y,
+            u: run.u,
+            u_applied: run.u_applied,
+            s: run.s,
+        },
+        y[0],
+        run.r[n - 1],
+        opts.band,
+        window,
+        opts.reaching_eps,
+    );
+    out[0] = ok(sm.rise_time);
+    out[1] = ok(sm.settling_time);
+    out[2] = ok(sm.overshoot_percent);
+    out[3] = ok(sm.steady_state_error);
+    out[4] = ok(sm.iae);
+    out[5] = ok(sm.ise);
+    out[6] = ok(sm.itae);
+    out[7] = ok(sm.total_variation);
+    out[8] = ok(sm.control_energy);
+    out[9] = ok(sm.reaching_time);
     out[10] = run.u.iter().fold(0.0, |a: f64, u| a.max(u.abs()));
     out[11] = y[n - 1];
     out
