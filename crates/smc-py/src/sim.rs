@@ -224,59 +224,46 @@ pub const METRIC_NAMES: [&str; 12] = [
 /// reaches its level, a diverged run) is NaN.
 pub fn metrics_of(run: &CoreRun, opts: &MetricOptions) -> [f64; 12] {
     metrics_of_signals(
-        &MetricSignals {
+        &m::StepResponse {
             t: &run.t,
             r: &run.r,
-            y_true: &run.y_true,
+            y: &run.y_true,
             u: &run.u,
             u_applied: &run.u_applied,
             s: &run.s,
-            diverged: run.diverged_at.is_some(),
         },
+        run.diverged_at.is_some(),
         opts,
     )
 }
 
-/// The signals the metrics read, wherever they are stored (a motor-plant
-/// run, or the numpy arrays of a [`Run`]).
-pub struct MetricSignals<'a> {
-    pub t: &'a [f64],
-    pub r: &'a [f64],
-    pub y_true: &'a [f64],
-    pub u: &'a [f64],
-    pub u_applied: &'a [f64],
-    pub s: &'a [f64],
-    pub diverged: bool,
-}
-
-pub fn metrics_of_signals(run: &MetricSignals<'_>, opts: &MetricOptions) -> [f64; 12] {
+/// The metrics of `run`'s signals, wherever they are stored (a motor-plant
+/// run, or the numpy arrays of a [`Run`]); all NaN when `diverged`.
+pub fn metrics_of_signals(
+    run: &m::StepResponse<'_>,
+    diverged: bool,
+    opts: &MetricOptions,
+) -> [f64; 12] {
     let nan = f64::NAN;
     let mut out = [nan; 12];
     let n = run.t.len();
-    let same = [run.r, run.y_true, run.u, run.u_applied, run.s]
+    let same = [run.r, run.y, run.u, run.u_applied, run.s]
         .iter()
         .all(|v| v.len() == n);
     // The buffers end before a divergence: nothing but the fact is
     // meaningful.
-    if n < 2 || !same || run.diverged {
+    if n < 2 || !same || diverged {
         return out;
     }
     let t = run.t;
-    let y = run.y_true;
+    let y = run.y;
     let ok = |r: Result<f64, m::MetricError>| r.unwrap_or(nan);
     let duration = t[n - 1] - t[0];
     let window = opts.window.unwrap_or(0.1 * duration).max(f64::MIN_POSITIVE);
     // all at once: every signal checked once (equal to the separate
     // functions, bit for bit)
     let sm = m::StepMetrics::compute(
-        &m::StepResponse {
-            t,
-            r: run.r,
-            y,
-            u: run.u,
-            u_applied: run.u_applied,
-            s: run.s,
-        },
+        run,
         y[0],
         run.r[n - 1],
         opts.band,
@@ -308,8 +295,9 @@ pub struct Run {
     /// The run's scalars (dt, substeps, state names, divergence); its
     /// buffers are empty, their contents live in the arrays below.
     meta: CoreRun,
-    /// The 1-D f64 signals, in the order of [`F64_SIGNALS`].
-    f64s: Vec<Py<PyArray1<f64>>>,
+    /// The 1-D f64 signals by name, in the order of [`SIGNAL_NAMES`] (time
+    /// first).
+    f64s: Vec<(&'static str, Py<PyArray1<f64>>)>,
     status: Py<PyArray1<u8>>,
     /// `(samples x states)`, a view of the run's row-major buffer.
     states: Py<PyArray2<f64>>,
@@ -341,29 +329,8 @@ pub const SIGNAL_NAMES: [&str; 19] = [
     "states",
 ];
 
-/// The 1-D f64 signals (every name of [`SIGNAL_NAMES`] but `status` and
-/// `states`).
-const F64_SIGNALS: [&str; 17] = [
-    "t",
-    "r",
-    "r_dot",
-    "r_ddot",
-    "y_true",
-    "y_dot_true",
-    "y_meas",
-    "y_dot_meas",
-    "u",
-    "u_applied",
-    "u_eq",
-    "u_sw",
-    "s",
-    "s_dot",
-    "e",
-    "e_dot",
-    "d",
-];
-
-/// The buffer of 1-D f64 signal `name` (one of [`F64_SIGNALS`]).
+/// The buffer of 1-D f64 signal `name`: every name of [`SIGNAL_NAMES`]
+/// but `status` and `states`, which are `None`.
 fn signal_mut<'a>(run: &'a mut CoreRun, name: &str) -> Option<&'a mut Vec<f64>> {
     Some(match name {
         "t" => &mut run.t,
@@ -406,10 +373,11 @@ impl Run {
         scenario: CoreScenario,
     ) -> PyResult<Self> {
         let n = run.len();
-        let mut f64s = Vec::with_capacity(F64_SIGNALS.len());
-        for name in F64_SIGNALS {
-            let buf = signal_mut(&mut run, name).map(std::mem::take);
-            f64s.push(freeze(buf.unwrap_or_default().into_pyarray(py))?);
+        let mut f64s = Vec::with_capacity(SIGNAL_NAMES.len());
+        for name in SIGNAL_NAMES {
+            if let Some(buf) = signal_mut(&mut run, name) {
+                f64s.push((name, freeze(std::mem::take(buf).into_pyarray(py))?));
+            }
         }
         let status = freeze(std::mem::take(&mut run.status).into_pyarray(py))?;
         let flat = std::mem::take(&mut run.states).into_pyarray(py);
@@ -429,12 +397,12 @@ impl Run {
 
     /// The f64 signal `name`, read in place.
     fn array<'py>(&self, py: Python<'py>, name: &str) -> PyResult<PyReadonlyArray1<'py, f64>> {
-        let i = F64_SIGNALS
+        let (_, arr) = self
+            .f64s
             .iter()
-            .position(|n| *n == name)
+            .find(|(n, _)| *n == name)
             .ok_or_else(|| value_error(format!("no signal `{name}`")))?;
-        self.f64s[i]
-            .bind(py)
+        arr.bind(py)
             .try_readonly()
             .map_err(|e| value_error(format!("signal `{name}`: {e}")))
     }
@@ -442,7 +410,7 @@ impl Run {
     /// A motor-plant run holding copies of the arrays.
     fn to_core(&self, py: Python<'_>) -> PyResult<CoreRun> {
         let mut run = self.meta.clone();
-        for (name, arr) in F64_SIGNALS.iter().zip(&self.f64s) {
+        for (name, arr) in &self.f64s {
             if let Some(buf) = signal_mut(&mut run, name) {
                 *buf = arr
                     .bind(py)
@@ -473,13 +441,15 @@ impl Run {
     /// the same arrays (no copy); `.copy()` one to modify it.
     fn signals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
+        let mut f64s = self.f64s.iter();
         for name in SIGNAL_NAMES {
             match name {
                 "status" => d.set_item(name, self.status.bind(py))?,
                 "states" => d.set_item(name, self.states.bind(py))?,
+                // the f64 signals come in the same order
                 _ => {
-                    if let Some(i) = F64_SIGNALS.iter().position(|n| *n == name) {
-                        d.set_item(name, self.f64s[i].bind(py))?
+                    if let Some((_, arr)) = f64s.next() {
+                        d.set_item(name, arr.bind(py))?
                     }
                 }
             }
@@ -522,7 +492,7 @@ impl Run {
         }
     }
     fn __len__(&self, py: Python<'_>) -> usize {
-        self.f64s[0].bind(py).len()
+        self.f64s.first().map_or(0, |(_, t)| t.bind(py).len())
     }
     /// The metrics (see `METRIC_NAMES`) as a dict of floats, computed by
     /// motor-plant's metrics: `band` is the settling band (fraction of the
@@ -551,17 +521,17 @@ impl Run {
         fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
             a.as_slice().map_err(|e| value_error(e.to_string()))
         }
-        let signals = MetricSignals {
+        let signals = m::StepResponse {
             t: slice(&t)?,
             r: slice(&r)?,
-            y_true: slice(&y_true)?,
+            y: slice(&y_true)?,
             u: slice(&u)?,
             u_applied: slice(&u_applied)?,
             s: slice(&s)?,
-            diverged: self.meta.diverged_at.is_some(),
         };
+        let values = metrics_of_signals(&signals, self.meta.diverged_at.is_some(), &opts);
         let d = PyDict::new(py);
-        for (name, v) in METRIC_NAMES.iter().zip(metrics_of_signals(&signals, &opts)) {
+        for (name, v) in METRIC_NAMES.iter().zip(values) {
             d.set_item(*name, v)?;
         }
         Ok(d)
