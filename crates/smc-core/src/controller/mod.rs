@@ -48,6 +48,11 @@ pub struct Measurement<T> {
     /// Measured (or estimated) acceleration `ym'`, krpm/s; `None` when only
     /// the speed is measured.
     pub y_dot: Option<T>,
+    /// The raw value of the encoder's position counter at this sample,
+    /// counts (wrapping), where there is one. Only an encoder observer
+    /// ([`crate::observer::Observed`]) reads it; every other controller
+    /// ignores it.
+    pub count: Option<u32>,
 }
 
 impl<T: crate::Real> Measurement<T> {
@@ -56,11 +61,32 @@ impl<T: crate::Real> Measurement<T> {
         Self {
             y,
             y_dot: Some(y_dot),
+            count: None,
         }
     }
     /// Speed only.
     pub fn speed(y: T) -> Self {
-        Self { y, y_dot: None }
+        Self {
+            y,
+            y_dot: None,
+            count: None,
+        }
+    }
+    /// The encoder count only: no speed (`y` is NaN, so a controller
+    /// without an observer faults rather than act on a made-up speed).
+    pub fn count(count: u32) -> Self {
+        Self {
+            y: T::nan(),
+            y_dot: None,
+            count: Some(count),
+        }
+    }
+    /// The same measurement with the encoder count `count` attached.
+    pub fn with_count(self, count: u32) -> Self {
+        Self {
+            count: Some(count),
+            ..self
+        }
     }
 }
 
@@ -82,6 +108,8 @@ impl Status {
     pub const ESTIMATED_DERIVATIVE: Status = Status(1 << 3);
     /// First step after construction or reset (bumpless initialisation).
     pub const STARTED: Status = Status(1 << 4);
+    /// y (and y') were estimated by an encoder observer from the count.
+    pub const ESTIMATED_SPEED: Status = Status(1 << 5);
 
     /// True when every flag of `other` is raised in `self`.
     #[inline]
@@ -152,11 +180,24 @@ pub trait Controller<T: crate::Real> {
     fn dt(&self) -> T;
     /// The input limit `u_max`, V.
     fn u_max(&self) -> T;
+    /// Tells the controller the command actually applied over the coming
+    /// sample period (V), where it differs from the `u` of the last step
+    /// (an actuator limit below `u_max`, a bridge on a sagging bus). Only
+    /// the parts that model the plant (an encoder observer) use it; the
+    /// default does nothing.
+    #[inline(always)]
+    fn applied(&mut self, u: T) {
+        let _ = u;
+    }
 }
 
 impl<T: crate::Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
         (**self).step(reference, measurement)
+    }
+    #[inline(always)]
+    fn applied(&mut self, u: T) {
+        (**self).applied(u)
     }
     fn reset(&mut self) {
         (**self).reset()

@@ -691,6 +691,7 @@ mod tests {
             let m = Measurement {
                 y: T::c(y),
                 y_dot: y_dot.map(T::c),
+                count: None,
             };
             let o = pid.step(&Reference::new(T::c(r), T::c(r_dot), T::zero()), &m);
             prop_assert!(o.u.is_finite(), "u = {:?}", o.u);

@@ -140,8 +140,8 @@ impl<T: Real, C: Controller<T>, D: DerivativeEstimator<T>> Controller<T> for Wit
                     self.estimator.estimate()
                 };
                 let m = Measurement {
-                    y,
                     y_dot: Some(y_dot),
+                    ..*measurement
                 };
                 let mut out = self.inner.step(reference, &m);
                 out.status.insert(Status::ESTIMATED_DERIVATIVE);
@@ -153,6 +153,11 @@ impl<T: Real, C: Controller<T>, D: DerivativeEstimator<T>> Controller<T> for Wit
     fn reset(&mut self) {
         self.inner.reset();
         self.estimator.reset();
+    }
+
+    #[inline(always)]
+    fn applied(&mut self, u: T) {
+        self.inner.applied(u);
     }
 
     fn dt(&self) -> T {

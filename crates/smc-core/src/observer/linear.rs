@@ -1,0 +1,218 @@
+//! The linear count observer both encoder observers are built on.
+//!
+//! States are kept in counts and samples, so that every number is of the
+//! order of one whatever the encoder and the sample rate:
+//!
+//! - `x[0]`: position in counts, measured from an integer anchor (the
+//!   anchor follows the count, so `x[0]` stays in `[0, 1)` after every
+//!   step and keeps its full precision however far the shaft turns);
+//! - `x[1]`: speed, counts per sample;
+//! - `x[2]`: acceleration, counts per sample^2;
+//! - `x[3]` (model-based observer only): the lumped disturbance, counts
+//!   per sample^3.
+//!
+//! Each sample: predict with the exactly discretised model and the
+//! command applied over the last period (`x = F x + G u`), compare with the
+//! count (`nu = count + 1/2 - x[0]`: a count of `N` means the position is
+//! in `[N, N + 1)`, whose middle is `N + 1/2`), correct (`x += L nu`), and
+//! move the integer part of `x[0]` into the anchor.
+//!
+//! The count is a free-running hardware counter of `bits` bits: the
+//! difference to the anchor is taken modulo `2^bits` and read as signed,
+//! so the counter may wrap any number of times. The innovation is limited
+//! to half the counter range or half a revolution, whichever is smaller:
+//! a count farther away than that cannot be told apart from an alias, and
+//! the limit keeps a glitch of any size (a bit flip, a counter reset) a
+//! bounded disturbance whose effect decays at the observer's rate.
+
+use super::{Encoder, Estimate};
+use crate::real::Real;
+
+/// The observer's matrices and state; `N` = 3 (tracking) or 4 (model).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CountObserver<T, const N: usize> {
+    /// Transition matrix, per sample.
+    f: [[T; N]; N],
+    /// Input vector, states per volt.
+    g: [T; N],
+    /// Correction gain.
+    l: [T; N],
+    /// Largest innovation taken, counts.
+    nu_max: T,
+    /// Integer anchor of the position, counts (wrapping, masked).
+    anchor: u32,
+    /// Scaled states, see the module docs.
+    x: [T; N],
+    /// Command applied over the current sample period, V.
+    u: T,
+    started: bool,
+    /// Counter mask `2^bits - 1` and the shift that sign-extends a
+    /// `bits`-bit difference.
+    mask: u32,
+    shift: u32,
+    /// From counts per sample (and per sample^2, ^3) to krpm (krpm/s,
+    /// krpm/s^2): `60 / (cpr dt RPM_PER_UNIT)`, then divided by `dt` once
+    /// and twice.
+    to_speed: T,
+    to_accel: T,
+    to_dist: T,
+    dt: T,
+}
+
+impl<T: Real, const N: usize> CountObserver<T, N> {
+    /// From matrices computed in `f64` (rounded once to `T`).
+    pub(crate) fn new(
+        enc: &Encoder,
+        dt: f64,
+        f: &[[f64; N]; N],
+        g: &[f64; N],
+        l: &[f64; N],
+    ) -> Self {
+        let cast = |v: &[f64; N]| {
+            let mut out = [T::zero(); N];
+            for (o, x) in out.iter_mut().zip(v) {
+                *o = T::c(*x);
+            }
+            out
+        };
+        let mut ft = [[T::zero(); N]; N];
+        for (row, src) in ft.iter_mut().zip(f) {
+            *row = cast(src);
+        }
+        let bits = u32::from(enc.counter_bits);
+        let to_speed = 60.0 / (f64::from(enc.cpr) * dt * crate::RPM_PER_UNIT);
+        // Half the counter's range, or half a revolution.
+        let half_range = (1u64 << (bits - 1)) as f64;
+        let nu_max = half_range.min(0.5 * f64::from(enc.cpr));
+        Self {
+            f: ft,
+            g: cast(g),
+            l: cast(l),
+            nu_max: T::c(nu_max),
+            anchor: 0,
+            x: [T::zero(); N],
+            u: T::zero(),
+            started: false,
+            mask: if bits == 32 {
+                u32::MAX
+            } else {
+                (1u32 << bits) - 1
+            },
+            shift: 32 - bits,
+            to_speed: T::c(to_speed),
+            to_accel: T::c(to_speed / dt),
+            to_dist: T::c(to_speed / (dt * dt)),
+            dt: T::c(dt),
+        }
+    }
+
+    /// The count's signed distance from the anchor, modulo `2^bits`.
+    #[inline(always)]
+    fn offset(&self, count: u32) -> i32 {
+        let d = (count & self.mask).wrapping_sub(self.anchor) << self.shift;
+        (d as i32) >> self.shift
+    }
+
+    #[inline]
+    #[allow(clippy::needless_range_loop)] // x = F x + G u, read as algebra
+    pub(crate) fn update(&mut self, count: u32) -> Estimate<T> {
+        if !self.started {
+            self.anchor = count & self.mask;
+            self.x = [T::zero(); N];
+            self.x[0] = T::c(0.5);
+            self.started = true;
+            return self.estimate();
+        }
+        // Predict.
+        let mut p = [T::zero(); N];
+        for i in 0..N {
+            let mut s = self.g[i] * self.u;
+            for j in 0..N {
+                s = s + self.f[i][j] * self.x[j];
+            }
+            p[i] = s;
+        }
+        // Innovation, limited.
+        let z = T::c(f64::from(self.offset(count))) + T::c(0.5);
+        let nu = crate::real::clamp_sym(z - p[0], self.nu_max);
+        let mut x = p;
+        for i in 0..N {
+            x[i] = x[i] + self.l[i] * nu;
+        }
+        if !x.iter().all(|v| v.is_finite()) {
+            return self.estimate();
+        }
+        // Re-anchor: the integer part of the position moves to the anchor.
+        let whole = x[0].floor();
+        if let Some(n) = whole.to_i32() {
+            x[0] = x[0] - whole;
+            self.anchor = self.anchor.wrapping_add(n as u32) & self.mask;
+        }
+        self.x = x;
+        self.estimate()
+    }
+
+    #[inline]
+    pub(crate) fn apply(&mut self, u: T) {
+        self.u = if u.is_finite() { u } else { T::zero() };
+    }
+
+    pub(crate) fn init(&mut self, count: u32, y: T) {
+        self.reset();
+        self.anchor = count & self.mask;
+        self.x[0] = T::c(0.5);
+        if y.is_finite() {
+            self.x[1] = y / self.to_speed;
+        }
+        self.started = true;
+    }
+
+    pub(crate) fn reset(&mut self) {
+        self.x = [T::zero(); N];
+        self.anchor = 0;
+        self.u = T::zero();
+        self.started = false;
+    }
+
+    #[inline(always)]
+    pub(crate) fn speed_counts(&self) -> T {
+        self.x[1]
+    }
+
+    #[inline(always)]
+    pub(crate) fn speed_scale(&self) -> T {
+        self.to_speed
+    }
+
+    #[inline]
+    pub(crate) fn estimate(&self) -> Estimate<T> {
+        Estimate {
+            y: self.x[1] * self.to_speed,
+            y_dot: self.x[2] * self.to_accel,
+            d: if N > 3 {
+                self.x[N - 1] * self.to_dist
+            } else {
+                T::zero()
+            },
+        }
+    }
+
+    pub(crate) fn is_started(&self) -> bool {
+        self.started
+    }
+
+    pub(crate) fn dt(&self) -> T {
+        self.dt
+    }
+
+    pub(crate) fn gain(&self) -> [T; N] {
+        self.l
+    }
+
+    /// The position, counts, modulo the counter: the anchor and the
+    /// fraction above it.
+    #[cfg(test)]
+    pub(crate) fn position_counts(&self) -> (u32, T) {
+        (self.anchor, self.x[0])
+    }
+}

@@ -1,0 +1,290 @@
+//! Speed and acceleration from an incremental encoder's count.
+//!
+//! A drive seen through an encoder does not measure speed: it reads a
+//! position counter once per sample. Dividing the count difference by the
+//! sample period resolves only `60 / (cpr dt)` rpm (9.2 rpm for 65,536
+//! counts per revolution at 10 kHz), and differentiating that again for
+//! the `y'` every sliding-mode law needs amplifies the quantisation by
+//! `1 / dt` once more: the command chatters. Real drives run an observer
+//! on the count instead. This module has two, both fed by the raw counter
+//! value, both implementing [`EncoderObserver`]:
+//!
+//! - [`TrackingObserver`]: a tracking loop (a phase-locked loop on the
+//!   count, as ODrive and moteus run) with states position, speed and
+//!   acceleration and all three poles at one bandwidth; it knows nothing of
+//!   the plant;
+//! - [`ModelObserver`]: an extended state observer on the nominal model
+//!   `y'' = -An y' - Bn y + Cn u + D`, driven by the command actually
+//!   applied and corrected by the count, with the lumped disturbance `D` as
+//!   a fourth state, so that model mismatch (friction, the shaft, the
+//!   armature lag) does not bias the speed estimate. It gives `y'` without
+//!   differentiating anything.
+//!
+//! Both are discretised exactly at the sample period and place the poles
+//! of their error dynamics at `exp(-bandwidth dt)` (see [`linear`] for the
+//! state scaling, the wrap-around of the counter and the glitch limit).
+//! [`Observed`] puts one in front of any [`Controller`]: the controller
+//! gets the observer's speed and acceleration, and the observer gets the
+//! command the controller produced (or the one actually applied, through
+//! [`Controller::applied`]).
+//!
+//! ```
+//! use smc_core::observer::{Encoder, ModelObserver, Observed};
+//! use smc_core::{Controller, Design, Measurement, Prrl2Smc, Reference, Status};
+//!
+//! let d = Design::<f32>::paper();
+//! let ctl = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).unwrap();
+//! let encoder = Encoder::new(8192, 16).unwrap(); // 2048 lines x4, 16-bit timer
+//! let obs = ModelObserver::designed(&d, encoder).unwrap();
+//! let mut loop_ = Observed::new(ctl, obs).unwrap();
+//! let out = loop_.step(&Reference::constant(1.0), &Measurement::count(0));
+//! assert!(out.status.contains(Status::ESTIMATED_SPEED));
+//! assert!(out.u > 0.0 && out.u <= 12.0);
+//! loop_.applied(out.u); // what the bridge really applied, if it differs
+//! ```
+
+use crate::controller::{Controller, Measurement, Output, Reference, Status};
+use crate::error::{Error, Result, check};
+use crate::real::Real;
+
+mod linalg;
+pub mod linear;
+pub mod model;
+pub mod tracking;
+
+pub use model::ModelObserver;
+pub use tracking::TrackingObserver;
+
+/// An incremental encoder as a timer sees it: `cpr` counts per revolution
+/// of the measured shaft (a quadrature encoder of `n` lines decoded x4
+/// gives `4 n`) into a free-running counter of `counter_bits` bits that
+/// wraps modulo `2^counter_bits`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Encoder {
+    /// Counts per revolution (after quadrature decoding), `>= 1`.
+    pub cpr: u32,
+    /// Width of the hardware counter, bits, `2..=32`.
+    pub counter_bits: u8,
+}
+
+impl Encoder {
+    /// A validated encoder. Errors: [`Error::NotPositive`] naming `cpr`,
+    /// [`Error::OutOfRange`] naming `counter_bits`.
+    pub const fn new(cpr: u32, counter_bits: u8) -> Result<Self> {
+        if cpr == 0 {
+            return Err(Error::NotPositive("cpr"));
+        }
+        if counter_bits < 2 || counter_bits > 32 {
+            return Err(Error::OutOfRange {
+                name: "counter_bits",
+                range: "[2, 32]",
+            });
+        }
+        Ok(Self { cpr, counter_bits })
+    }
+
+    /// A quadrature encoder of `lines` lines per revolution decoded x4
+    /// (`cpr = 4 lines`) into a counter of `counter_bits` bits.
+    pub const fn quadrature(lines: u32, counter_bits: u8) -> Result<Self> {
+        match lines.checked_mul(4) {
+            Some(cpr) if lines > 0 => Self::new(cpr, counter_bits),
+            Some(_) => Err(Error::NotPositive("lines")),
+            None => Err(Error::OutOfRange {
+                name: "lines",
+                range: "[1, 2^30)",
+            }),
+        }
+    }
+
+    /// One count per sample period, in krpm: the resolution of a speed
+    /// computed by differencing the count at sample period `dt` (s).
+    pub fn speed_resolution(&self, dt: f64) -> f64 {
+        60.0 / (f64::from(self.cpr) * dt * crate::RPM_PER_UNIT)
+    }
+}
+
+/// An observer's estimate, in model units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Estimate<T> {
+    /// Speed `y`, krpm.
+    pub y: T,
+    /// Acceleration `y'`, krpm/s.
+    pub y_dot: T,
+    /// Lumped disturbance `D` of the nominal model, krpm/s^2 (0 for an
+    /// observer without a disturbance state).
+    pub d: T,
+}
+
+/// An observer of speed and acceleration fed by an encoder's raw count,
+/// stepped once per sample at its fixed sample period.
+///
+/// Contract: no method panics or allocates; every estimate is finite
+/// whatever the counts (wrap-around, glitches of any size); the first
+/// count after construction or [`reset`](Self::reset) only initialises
+/// (the shaft taken at rest at that count: estimate 0).
+pub trait EncoderObserver<T: Real> {
+    /// Feeds the counter value read at this sample and returns the
+    /// estimate.
+    fn update(&mut self, count: u32) -> Estimate<T>;
+    /// The command (V) that will act over the coming sample period. The
+    /// tracking observer ignores it; a non-finite `u` is taken as 0.
+    fn apply(&mut self, u: T);
+    /// Starts at the counter value `count` with a known speed `y` (krpm; a
+    /// non-finite `y` is taken as 0) instead of at rest.
+    fn init(&mut self, count: u32, y: T);
+    /// Returns to the freshly built state.
+    fn reset(&mut self);
+    /// The last estimate (zero before the first count).
+    fn estimate(&self) -> Estimate<T>;
+    /// True once a count has initialised the state.
+    fn is_started(&self) -> bool;
+    /// The sample period `dt`, s.
+    fn dt(&self) -> T;
+}
+
+impl<T: Real, O: EncoderObserver<T> + ?Sized> EncoderObserver<T> for &mut O {
+    fn update(&mut self, count: u32) -> Estimate<T> {
+        (**self).update(count)
+    }
+    fn apply(&mut self, u: T) {
+        (**self).apply(u)
+    }
+    fn init(&mut self, count: u32, y: T) {
+        (**self).init(count, y)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn estimate(&self) -> Estimate<T> {
+        (**self).estimate()
+    }
+    fn is_started(&self) -> bool {
+        (**self).is_started()
+    }
+    fn dt(&self) -> T {
+        (**self).dt()
+    }
+}
+
+/// The bandwidth (rad/s) and the sample period (s) of an observer,
+/// checked: both finite and positive, `bandwidth dt <= 2` (beyond that the
+/// discrete poles `exp(-bandwidth dt) < 0.14` leave nothing to filter and
+/// the correction is the raw count), and the conversions to model units
+/// finite. Returns the discrete pole.
+pub(crate) fn check_rate<T: Real>(enc: &Encoder, dt: T, bandwidth: T) -> Result<(f64, f64, f64)> {
+    let dt = check::positive("dt", dt)?.to_f64_lossless();
+    let bw = check::positive("bandwidth", bandwidth)?.to_f64_lossless();
+    if bw * dt > 2.0 {
+        return Err(Error::OutOfRange {
+            name: "bandwidth",
+            range: "(0, 2 / dt]",
+        });
+    }
+    let to_speed = enc.speed_resolution(dt);
+    let to_dist = to_speed / (dt * dt);
+    if !(to_dist.is_finite() && to_speed > 0.0 && T::c(to_dist).is_finite()) {
+        return Err(Error::OutOfRange {
+            name: "dt",
+            range: "a sample period whose unit conversions are finite",
+        });
+    }
+    Ok((dt, bw, num_traits::Float::exp(-bw * dt)))
+}
+
+/// A controller fed by an encoder observer.
+///
+/// On each step with a count (`measurement.count = Some(n)`): the observer
+/// takes `n`, the inner controller gets its speed and acceleration as the
+/// measurement `(y, y')` (the measured `y` and `y'` are not used), the
+/// output raises [`Status::ESTIMATED_SPEED`] and
+/// [`Status::ESTIMATED_DERIVATIVE`], and the command is handed to the
+/// observer as the one that will act over the coming period. Where the
+/// actuator applies something else (a bridge limited by its bus voltage),
+/// call [`Controller::applied`] with that value before the next step.
+///
+/// A step without a count passes the measurement to the inner controller
+/// unchanged and leaves the observer as it was.
+///
+/// [`reset`](Controller::reset) resets both.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observed<C, O> {
+    /// The wrapped controller.
+    pub inner: C,
+    /// The observer.
+    pub observer: O,
+}
+
+impl<C, O> Observed<C, O> {
+    /// `inner` fed by `observer`; their sample periods must agree (to
+    /// 1e-9 relative). Error: [`Error::Inconsistent`] naming `dt`.
+    pub fn new<T: Real>(inner: C, observer: O) -> Result<Self>
+    where
+        C: Controller<T>,
+        O: EncoderObserver<T>,
+    {
+        let (a, b) = (
+            inner.dt().to_f64_lossless(),
+            observer.dt().to_f64_lossless(),
+        );
+        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+            return Err(Error::Inconsistent(
+                "dt: the observer's sample period differs from the controller's",
+            ));
+        }
+        Ok(Self { inner, observer })
+    }
+}
+
+/// One step of `inner` fed by `observer` with the counter value `count`
+/// (what [`Observed`] does on a step with a count; exposed for containers
+/// that hold the two apart).
+#[inline(always)]
+pub fn observed_step<T: Real, C: Controller<T> + ?Sized, O: EncoderObserver<T> + ?Sized>(
+    inner: &mut C,
+    observer: &mut O,
+    reference: &Reference<T>,
+    count: u32,
+) -> Output<T> {
+    let est = observer.update(count);
+    let m = Measurement {
+        y: est.y,
+        y_dot: Some(est.y_dot),
+        count: Some(count),
+    };
+    let mut out = inner.step(reference, &m);
+    out.status
+        .insert(Status::ESTIMATED_SPEED.union(Status::ESTIMATED_DERIVATIVE));
+    observer.apply(out.u);
+    out
+}
+
+impl<T: Real, C: Controller<T>, O: EncoderObserver<T>> Controller<T> for Observed<C, O> {
+    #[inline]
+    fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
+        match measurement.count {
+            Some(n) => observed_step(&mut self.inner, &mut self.observer, reference, n),
+            None => self.inner.step(reference, measurement),
+        }
+    }
+
+    fn applied(&mut self, u: T) {
+        self.observer.apply(u);
+        self.inner.applied(u);
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.observer.reset();
+    }
+
+    fn dt(&self) -> T {
+        self.inner.dt()
+    }
+
+    fn u_max(&self) -> T {
+        self.inner.u_max()
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,428 @@
+//! Tests of the encoder observers against closed forms: the error decay
+//! rate of the placed poles, the quantisation noise predicted by the
+//! observer's covariance, wrap-around, glitches and the wrapper.
+
+use super::linear::CountObserver;
+use super::*;
+use crate::controller::pid::{Pid, PidConfig};
+use crate::design::Design;
+use crate::model::NominalModel;
+
+/// The paper's model driven by a constant `u` from rest, in closed form:
+/// speed (krpm) and shaft position (revolutions) at time `t`, with a
+/// constant lumped disturbance `d` (krpm/s^2) acting as well.
+fn closed_form(m: &NominalModel<f64>, u: f64, d: f64, t: f64) -> (f64, f64) {
+    let (p1, p2, im) = m.poles();
+    assert_eq!(im, 0.0);
+    let gain = (m.cn * u + d) / m.bn; // krpm
+    let y = gain * (1.0 + (p2 * (p1 * t).exp() - p1 * (p2 * t).exp()) / (p1 - p2));
+    let integral = gain
+        * (t + (p2 / p1 * ((p1 * t).exp() - 1.0) - p1 / p2 * ((p2 * t).exp() - 1.0)) / (p1 - p2));
+    // krpm * s -> revolutions: 1 krpm = 1000/60 rev/s
+    (y, integral * crate::RPM_PER_UNIT / 60.0)
+}
+
+fn count_of(rev: f64, cpr: u32) -> u32 {
+    (rev * f64::from(cpr)).floor() as i64 as u32
+}
+
+/// The error of a linear observer on an exact model obeys the linear
+/// recurrence of its characteristic polynomial, `(z - p)^N` as designed,
+/// and so does the error taken every `m` samples, with `p^m`. Fit
+/// `e[k+N m] = sum_j a_j e[k+j m]` by least squares over the recorded
+/// errors and return the mean of the fitted poles, `(a_(N-1) / N)^(1/m)`
+/// (the sum of the roots is the next-to-leading coefficient). A stride of
+/// about one time constant keeps the fit well conditioned.
+fn fitted_pole<const N: usize>(errors: &[f64], m: usize) -> f64 {
+    let mut ata = [[0.0; N]; N];
+    let mut atb = [0.0; N];
+    for k in 0..errors.len() - N * m {
+        let w = |j: usize| errors[k + j * m];
+        for i in 0..N {
+            for j in 0..N {
+                ata[i][j] += w(i) * w(j);
+            }
+            atb[i] += w(i) * w(N);
+        }
+    }
+    let a = linalg::solve(&ata, &atb).expect("well-posed fit");
+    (a[N - 1] / N as f64).powf(1.0 / m as f64)
+}
+
+/// On the exact model, with a position so finely resolved that the
+/// quantisation is negligible, a wrong initial speed decays at the
+/// designed rate `-bandwidth dt` per sample (fitted within 1 %), and the
+/// estimates converge to the true motion. The model-based observer
+/// watches the paper's model driven by a constant command (closed form);
+/// the tracking observer, whose model is a constant acceleration, watches
+/// a shaft under constant acceleration.
+#[test]
+fn error_decays_at_the_designed_rate() {
+    let m = NominalModel::<f64>::paper();
+    let dt = 1e-4;
+    let enc = Encoder::new(1 << 24, 32).unwrap();
+    let u = 2.0;
+    // speed (krpm) and position (rev) of each motion
+    let model_motion = |t: f64| closed_form(&m, u, 0.0, t);
+    let (v0, acc) = (0.2, 3.0); // krpm, krpm/s
+    let ramp = |t: f64| (v0 + acc * t, (v0 * t + 0.5 * acc * t * t) * 1000.0 / 60.0);
+    for (bw, model_based) in [
+        (300.0, true),
+        (1000.0, true),
+        (300.0, false),
+        (1000.0, false),
+    ] {
+        let mut model_obs = ModelObserver::new(&m, enc, dt, bw).unwrap();
+        let mut track = TrackingObserver::new(enc, dt, bw)
+            .unwrap()
+            .without_dead_band();
+        let motion = |t: f64| {
+            if model_based {
+                model_motion(t)
+            } else {
+                ramp(t)
+            }
+        };
+        // Start with a speed error of 0.5 krpm.
+        let (y0, th0) = motion(0.0);
+        if model_based {
+            model_obs.init(count_of(th0, enc.cpr), y0 + 0.5);
+            model_obs.apply(u);
+        } else {
+            track.init(count_of(th0, enc.cpr), y0 + 0.5);
+        }
+        let mut errors = Vec::new();
+        let mut last = (Estimate::default(), 0.0);
+        for k in 1..4000 {
+            let (y, th) = motion(k as f64 * dt);
+            let est = if model_based {
+                let e = model_obs.update(count_of(th, enc.cpr));
+                model_obs.apply(u);
+                e
+            } else {
+                track.update(count_of(th, enc.cpr))
+            };
+            // From 1 to 12 time constants: the error stands far above the
+            // quantisation of the count throughout.
+            let kk = k as f64 * bw * dt;
+            if (1.0..12.0).contains(&kk) {
+                errors.push(est.y - y);
+            }
+            last = (est, y);
+        }
+        let stride = (1.0 / (bw * dt)).round() as usize;
+        let pole = if model_based {
+            fitted_pole::<4>(&errors, stride)
+        } else {
+            fitted_pole::<3>(&errors, stride)
+        };
+        let (rate, want) = (pole.ln(), -bw * dt);
+        assert!(
+            (rate / want - 1.0).abs() < 0.01,
+            "bw {bw} model {model_based}: fitted {rate} per sample, designed {want}"
+        );
+        let (est, y) = last;
+        assert!((est.y - y).abs() < 1e-6, "{est:?} vs {y}");
+        if model_based {
+            // D is 0; its estimate carries the count quantisation / dt^3
+            assert!(est.d.abs() < 0.5, "{est:?}");
+        } else {
+            assert!((est.y_dot - acc).abs() < 1e-3, "{est:?}");
+        }
+    }
+}
+
+/// A constant disturbance the model does not know (a load, friction):
+/// the disturbance state takes it up, the speed estimate is unbiased and
+/// `Estimate::d` converges to it.
+#[test]
+fn disturbance_state_removes_the_bias() {
+    let m = NominalModel::<f64>::paper();
+    let dt = 1e-4;
+    let enc = Encoder::new(1 << 20, 32).unwrap();
+    let mut obs = ModelObserver::new(&m, enc, dt, 320.0).unwrap();
+    let (u, d) = (3.0, -400.0);
+    obs.init(0, 0.0);
+    obs.apply(u);
+    let mut last = Estimate::default();
+    for k in 1..6000 {
+        let (_, th) = closed_form(&m, u, d, k as f64 * dt);
+        last = obs.update(count_of(th, enc.cpr));
+        obs.apply(u);
+    }
+    let (y, _) = closed_form(&m, u, d, 5999.0 * dt);
+    assert!((last.y - y).abs() < 1e-4, "{last:?} vs {y}");
+    assert!((last.d - d).abs() < 1.0, "{last:?}");
+}
+
+/// The steady-state covariance of the error `e[k] = A e[k-1] - L n[k]`,
+/// `A = (I - L H) F`, for white measurement noise of variance `var`:
+/// `P = sum_j A^j L L^T (A^j)^T var`.
+fn predicted_speed_std(f: &[[f64; 3]; 3], l: &[f64; 3], var: f64) -> f64 {
+    let mut a = *f;
+    for j in 0..3 {
+        for i in 0..3 {
+            a[i][j] = f[i][j] - l[i] * f[0][j];
+        }
+    }
+    let mut v = *l;
+    let mut p11 = 0.0;
+    for _ in 0..200_000 {
+        p11 += v[1] * v[1] * var;
+        v = linalg::mul_vec(&a, &v);
+    }
+    p11.sqrt()
+}
+
+/// Quantised counts at a constant speed whose fractional count per sample
+/// is irrational: the speed estimate's noise agrees with the prediction
+/// of uniform quantisation noise (variance 1/12 count^2) through the
+/// observer within a factor of 2.
+#[test]
+fn quantisation_noise_as_predicted() {
+    let dt = 1e-4;
+    let enc = Encoder::new(65_536, 16).unwrap();
+    let speed = 109.0 + core::f64::consts::SQRT_2 * 0.37; // counts per sample
+    for bw in [300.0, 1000.0, 3000.0] {
+        let mut obs = TrackingObserver::<f64>::new(enc, dt, bw).unwrap();
+        let chain = [[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]];
+        let l = obs.gains();
+        let want = predicted_speed_std(&chain, &l, 1.0 / 12.0) * enc.speed_resolution(dt);
+        obs.init(0, speed * enc.speed_resolution(dt));
+        let (mut sum, mut sum2, mut n) = (0.0, 0.0, 0.0);
+        for k in 1..200_000u32 {
+            let est = obs.update((f64::from(k) * speed).floor() as u64 as u32);
+            if k > 20_000 {
+                let e = est.y - speed * enc.speed_resolution(dt);
+                sum += e;
+                sum2 += e * e;
+                n += 1.0;
+            }
+        }
+        let mean = sum / n;
+        let got = (sum2 / n - mean * mean).sqrt();
+        assert!(
+            got < 2.0 * want && got > 0.5 * want,
+            "bw {bw}: std {got} krpm, predicted {want}"
+        );
+        // unbiased: the mean error is a small fraction of one count per sample
+        assert!(mean.abs() < 0.05 * enc.speed_resolution(dt), "{mean}");
+    }
+}
+
+/// A 16-bit counter that wraps many times gives exactly the estimates of
+/// a 32-bit one, forwards and in reverse.
+#[test]
+fn counter_wraps() {
+    let dt = 2e-4;
+    for speed in [1234.567, -987.25] {
+        let e16 = Encoder::new(8192, 16).unwrap();
+        let e32 = Encoder::new(8192, 32).unwrap();
+        let d = Design::<f64>::paper();
+        let mut a = ModelObserver::new(&d.spec.model, e16, dt, 300.0).unwrap();
+        let mut b = ModelObserver::new(&d.spec.model, e32, dt, 300.0).unwrap();
+        let mut c = TrackingObserver::new(e16, dt, 1000.0).unwrap();
+        let mut e = TrackingObserver::new(e32, dt, 1000.0).unwrap();
+        for k in 0..20_000u32 {
+            let n = (f64::from(k) * speed).floor() as i64 as u32;
+            let (x, y) = (a.update(n & 0xFFFF), b.update(n));
+            assert_eq!(x, y, "sample {k}");
+            a.apply(1.0);
+            b.apply(1.0);
+            assert_eq!(c.update(n & 0xFFFF), e.update(n));
+        }
+        assert!(a.estimate().y * speed > 0.0);
+    }
+}
+
+/// A glitch of any size gives finite estimates, and its effect decays:
+/// 2000 samples later the estimate is back within 1e-9 krpm of the
+/// glitch-free run.
+#[test]
+fn glitches_decay() {
+    let dt = 1e-4;
+    let enc = Encoder::new(65_536, 32).unwrap();
+    for glitch in [1u32 << 31, u32::MAX, 12_345, 3] {
+        let mut clean = TrackingObserver::<f64>::new(enc, dt, 1000.0).unwrap();
+        let mut hit = clean;
+        let mut mclean = ModelObserver::<f32>::designed(&Design::paper(), enc).unwrap();
+        let mut mhit = mclean;
+        for k in 0..5000u32 {
+            let n = k.wrapping_mul(37);
+            let bad = if k == 1000 { n.wrapping_add(glitch) } else { n };
+            let (a, b) = (clean.update(n), hit.update(bad));
+            let (c, d) = (mclean.update(n), mhit.update(bad));
+            for v in [a.y, a.y_dot, b.y, b.y_dot] {
+                assert!(v.is_finite());
+            }
+            for v in [c.y, c.y_dot, c.d, d.y, d.y_dot, d.d] {
+                assert!(v.is_finite());
+            }
+            if k == 4999 {
+                assert!((a.y - b.y).abs() < 1e-9, "{glitch}: {a:?} {b:?}");
+                assert!((c.y - d.y).abs() < 1e-3, "{glitch}: {c:?} {d:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn standstill_dead_band() {
+    let enc = Encoder::new(4096, 16).unwrap();
+    let mut obs = TrackingObserver::<f32>::new(enc, 1e-4, 1000.0).unwrap();
+    assert!(obs.dead_band() > 0.0);
+    // a shaft at rest on an edge: the count flickers between 100 and 101
+    let mut max = 0.0_f32;
+    for k in 0..10_000u32 {
+        let e = obs.update(100 + (k % 3 == 0) as u32);
+        if k > 2000 {
+            max = max.max(e.y.abs());
+        }
+    }
+    assert_eq!(max, 0.0);
+    let mut raw = obs.without_dead_band();
+    raw.reset();
+    let mut max = 0.0_f32;
+    for k in 0..10_000u32 {
+        let e = raw.update(100 + (k % 3 == 0) as u32);
+        if k > 2000 {
+            max = max.max(e.y.abs());
+        }
+    }
+    assert!(max > 0.0);
+}
+
+#[test]
+fn f32_agrees_with_f64() {
+    let d32 = Design::<f32>::paper();
+    let d64 = Design::<f64>::paper();
+    let enc = Encoder::new(65_536, 16).unwrap();
+    let mut a = ModelObserver::designed(&d32, enc).unwrap();
+    let mut b = ModelObserver::designed(&d64, enc).unwrap();
+    for k in 0..10_000u32 {
+        let n = (k as f64 * (k as f64 * 0.003).min(50.0)) as u32;
+        let (x, y) = (a.update(n), b.update(n));
+        let u = 3.0 * (k as f64 * 1e-3).sin();
+        a.apply(u as f32);
+        b.apply(u);
+        assert!(
+            (f64::from(x.y) - y.y).abs() < 1e-4 * (1.0 + y.y.abs()),
+            "{k}"
+        );
+    }
+}
+
+#[test]
+fn invalid_parameters() {
+    assert_eq!(Encoder::new(0, 16), Err(Error::NotPositive("cpr")));
+    assert!(matches!(
+        Encoder::new(100, 1),
+        Err(Error::OutOfRange {
+            name: "counter_bits",
+            ..
+        })
+    ));
+    assert!(matches!(
+        Encoder::new(100, 33),
+        Err(Error::OutOfRange {
+            name: "counter_bits",
+            ..
+        })
+    ));
+    assert_eq!(Encoder::quadrature(2048, 16).unwrap().cpr, 8192);
+    assert_eq!(Encoder::quadrature(0, 16), Err(Error::NotPositive("lines")));
+    let enc = Encoder::new(1000, 32).unwrap();
+    let m = NominalModel::<f64>::paper();
+    assert_eq!(
+        TrackingObserver::new(enc, 0.0, 100.0).unwrap_err(),
+        Error::NotPositive("dt")
+    );
+    assert_eq!(
+        TrackingObserver::new(enc, f64::NAN, 100.0).unwrap_err(),
+        Error::NonFinite("dt")
+    );
+    assert_eq!(
+        ModelObserver::new(&m, enc, 1e-4, -1.0).unwrap_err(),
+        Error::NotPositive("bandwidth")
+    );
+    assert!(matches!(
+        ModelObserver::new(&m, enc, 1e-4, 3e4),
+        Err(Error::OutOfRange {
+            name: "bandwidth",
+            ..
+        })
+    ));
+    assert!(matches!(
+        TrackingObserver::new(enc, 1e-300_f64, 1.0),
+        Err(Error::OutOfRange { name: "dt", .. })
+    ));
+    let bad = NominalModel {
+        an: 1.0,
+        bn: 1.0,
+        cn: -1.0,
+    };
+    assert_eq!(
+        ModelObserver::new(&bad, enc, 1e-4, 100.0).unwrap_err(),
+        Error::NotPositive("cn")
+    );
+    assert!(matches!(
+        ModelObserver::new(&m, enc, 100.0, 0.01),
+        Err(Error::OutOfRange { name: "dt", .. })
+    ));
+}
+
+/// The wrapper: sample periods checked, flags raised, a step without a
+/// count passes through, `applied` reaches the observer.
+#[test]
+fn observed_wrapper() {
+    let enc = Encoder::new(1000, 32).unwrap();
+    let pid = Pid::new(PidConfig::new(2.0_f64, 0.0, 0.0, 1e-3, 12.0)).unwrap();
+    let wrong = TrackingObserver::new(enc, 2e-3, 100.0).unwrap();
+    assert!(matches!(
+        Observed::new(pid, wrong),
+        Err(Error::Inconsistent(m)) if m.starts_with("dt")
+    ));
+    let d = Design::<f64>::paper();
+    let obs = ModelObserver::new(&d.spec.model, enc, 1e-3, 100.0).unwrap();
+    let mut c = Observed::new(pid, obs).unwrap();
+    let r = Reference::constant(1.0);
+    let out = c.step(&r, &Measurement::count(5));
+    assert!(out.status.contains(Status::ESTIMATED_SPEED));
+    assert!(out.status.contains(Status::ESTIMATED_DERIVATIVE));
+    assert_eq!(out.e, 1.0); // the observer starts at rest
+    assert_eq!(out.u, 2.0);
+    // without a count: the measurement goes to the PID unchanged
+    let before = c.observer;
+    let out = c.step(&r, &Measurement::speed(0.25));
+    assert!(!out.status.contains(Status::ESTIMATED_SPEED));
+    assert_eq!(out.e, 0.75);
+    assert_eq!(c.observer, before);
+    // applied: the prediction uses the applied command
+    let mut a = c;
+    let mut b = c;
+    a.applied(0.0);
+    b.applied(12.0);
+    let (ea, eb) = (a.observer.update(5), b.observer.update(5));
+    assert!(eb.y > ea.y, "{ea:?} {eb:?}");
+    // a non-finite applied command counts as 0
+    let mut z = c;
+    z.applied(f64::NAN);
+    assert_eq!(z.observer.update(5), ea);
+    c.reset();
+    assert!(!c.observer.is_started());
+}
+
+/// The internal position stays in [0, 1) counts from the anchor, so its
+/// precision does not erode as the shaft turns.
+#[test]
+fn position_stays_anchored() {
+    let enc = Encoder::new(65_536, 32).unwrap();
+    let f = [[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]];
+    let l = linalg::current_observer_gain(&f, 0.9).unwrap();
+    let mut o = CountObserver::<f32, 3>::new(&enc, 1e-4, &f, &[0.0; 3], &l);
+    for k in 0..100_000u32 {
+        o.update(k.wrapping_mul(1_000_003));
+        let (_, x) = o.position_counts();
+        assert!((0.0..1.0).contains(&x), "{k}: {x}");
+    }
+}
