@@ -278,6 +278,7 @@ pub fn run_ops<T, C, S>(
                 let m = Measurement {
                     y: T::c(x.y.0),
                     y_dot: x.y_dot.map(|v| T::c(v.0)),
+                    count: None,
                 };
                 let bad = !(r.r.is_finite()
                     && r.r_dot.is_finite()

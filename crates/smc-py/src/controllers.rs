@@ -111,6 +111,7 @@ impl Controller {
             &Measurement {
                 y: y * k,
                 y_dot: y_dot.map(|v| v * k),
+                count: None,
             },
         );
         StepOutput {

@@ -33,6 +33,7 @@ fn count_of(rev: f64, cpr: u32) -> u32 {
 /// errors and return the mean of the fitted poles, `(a_(N-1) / N)^(1/m)`
 /// (the sum of the roots is the next-to-leading coefficient). A stride of
 /// about one time constant keeps the fit well conditioned.
+#[allow(clippy::needless_range_loop)] // normal equations, indexed as written
 fn fitted_pole<const N: usize>(errors: &[f64], m: usize) -> f64 {
     let mut ata = [[0.0; N]; N];
     let mut atb = [0.0; N];
