@@ -22,6 +22,9 @@ use smc_core::{
     Fopdt, Levant, Measurement, Output, Pid, PidConfig, Prrl2Smc, Reference, SecondOrderConfig,
     Smc, SmcConfig, SuperTwisting, SuperTwistingConfig, WithEstimator,
 };
+use smc_core::observer::{
+    self, Encoder, EncoderObserver, Estimate, ModelObserver, TrackingObserver,
+};
 
 use crate::sim::ModelSpec;
 
@@ -624,9 +627,140 @@ impl DerivativeEstimator<f64> for AnyEstimator {
     }
 }
 
+/// An encoder observer that feeds the controller from the raw count (see
+/// [`smc_core::observer`]). The encoder (`cpr`, `counter_bits`) is the
+/// firmware's knowledge of its hardware and must match the scenario's
+/// sensor (the Python API checks it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObserverSpec {
+    /// Tracking observer (PLL): position, speed, acceleration, triple pole.
+    Tracking {
+        /// Counts per revolution (after x4 decoding).
+        cpr: u32,
+        /// Width of the hardware counter, bits.
+        #[serde(default = "d_counter_bits")]
+        counter_bits: u8,
+        /// Bandwidth, rad/s; `None`: the tuning rule,
+        /// `min(1000, 0.25 / dt)`.
+        #[serde(default)]
+        bandwidth: Option<f64>,
+    },
+    /// Model-based extended state observer on the setup's nominal model.
+    Model {
+        /// Counts per revolution (after x4 decoding).
+        cpr: u32,
+        /// Width of the hardware counter, bits.
+        #[serde(default = "d_counter_bits")]
+        counter_bits: u8,
+        /// Bandwidth, rad/s; `None`: the tuning rule,
+        /// `min(2 omega_s, 0.25 / dt)` with `omega_s = sqrt(kd Cn lambda1)`
+        /// of a 2-SMC controller (the design's reaching bandwidth for the
+        /// others).
+        #[serde(default)]
+        bandwidth: Option<f64>,
+    },
+}
+
+fn d_counter_bits() -> u8 {
+    32
+}
+
+/// A built encoder observer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnyObserver {
+    /// Tracking observer.
+    Tracking(TrackingObserver<f64>),
+    /// Model-based observer.
+    Model(ModelObserver<f64>),
+}
+
+impl ObserverSpec {
+    /// The encoder it expects.
+    pub fn encoder(&self) -> Result<Encoder, Error> {
+        match *self {
+            ObserverSpec::Tracking {
+                cpr, counter_bits, ..
+            }
+            | ObserverSpec::Model {
+                cpr, counter_bits, ..
+            } => Encoder::new(cpr, counter_bits),
+        }
+    }
+
+    /// The bandwidth given, or that of the tuning rule for sample period
+    /// `dt` and reaching bandwidth `omega_s` (rad/s).
+    pub fn bandwidth(&self, dt: f64, omega_s: f64) -> f64 {
+        match *self {
+            ObserverSpec::Tracking { bandwidth, .. } => {
+                bandwidth.unwrap_or_else(|| observer::tracking::default_bandwidth(dt))
+            }
+            ObserverSpec::Model { bandwidth, .. } => {
+                bandwidth.unwrap_or_else(|| observer::model::default_bandwidth(omega_s, dt))
+            }
+        }
+    }
+
+    /// Validates and builds for `model`, sample period `dt` and reaching
+    /// bandwidth `omega_s`.
+    pub fn build(
+        &self,
+        model: &smc_core::NominalModel<f64>,
+        dt: f64,
+        omega_s: f64,
+    ) -> Result<AnyObserver, Error> {
+        let enc = self.encoder()?;
+        let bw = self.bandwidth(dt, omega_s);
+        Ok(match self {
+            ObserverSpec::Tracking { .. } => {
+                AnyObserver::Tracking(TrackingObserver::new(enc, dt, bw)?)
+            }
+            ObserverSpec::Model { .. } => {
+                AnyObserver::Model(ModelObserver::new(model, enc, dt, bw)?)
+            }
+        })
+    }
+}
+
+macro_rules! each_observer {
+    ($self:expr, $o:ident => $body:expr) => {
+        match $self {
+            AnyObserver::Tracking($o) => $body,
+            AnyObserver::Model($o) => $body,
+        }
+    };
+}
+
+impl EncoderObserver<f64> for AnyObserver {
+    #[inline(always)]
+    fn update(&mut self, count: u32) -> Estimate<f64> {
+        each_observer!(self, o => o.update(count))
+    }
+    #[inline(always)]
+    fn apply(&mut self, u: f64) {
+        each_observer!(self, o => o.apply(u))
+    }
+    fn init(&mut self, count: u32, y: f64) {
+        each_observer!(self, o => o.init(count, y))
+    }
+    fn reset(&mut self) {
+        each_observer!(self, o => o.reset())
+    }
+    fn estimate(&self) -> Estimate<f64> {
+        each_observer!(self, o => o.estimate())
+    }
+    fn is_started(&self) -> bool {
+        each_observer!(self, o => o.is_started())
+    }
+    fn dt(&self) -> f64 {
+        each_observer!(self, o => EncoderObserver::dt(o))
+    }
+}
+
 /// A controller with everything it needs: which one, the nominal model it
-/// is designed on, its sample period and input limit, and the estimator
-/// that supplies `y'` when it is not measured.
+/// is designed on, its sample period and input limit, the estimator that
+/// supplies `y'` when it is not measured, and optionally an encoder
+/// observer that supplies `y` and `y'` from the raw count.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerSetup {
@@ -641,6 +775,9 @@ pub struct ControllerSetup {
     pub u_max: f64,
     /// `y'` estimator for speed-only measurement.
     pub estimator: EstimatorSpec,
+    /// Encoder observer; `None`: the controller uses the sensor's speed
+    /// (with an encoder, the count difference per period).
+    pub observer: Option<ObserverSpec>,
 }
 
 impl Default for ControllerSetup {
@@ -661,6 +798,38 @@ impl ControllerSetup {
             dt: d.spec.dt,
             u_max: d.spec.u_max,
             estimator: EstimatorSpec::default(),
+            observer: None,
+        }
+    }
+
+    /// The same setup fed by the encoder observer `observer`.
+    pub fn with_observer(self, observer: ObserverSpec) -> Self {
+        Self {
+            observer: Some(observer),
+            ..self
+        }
+    }
+
+    /// The reaching bandwidth `omega_s` (rad/s) the observer's tuning rule
+    /// refers to: `sqrt(kd Cn lambda1)` for a 2-SMC controller, the
+    /// design's otherwise.
+    fn omega_s(&self, cn: f64) -> f64 {
+        let w = match &self.controller {
+            ControllerSpec::Prrl {
+                surface, lambda1, ..
+            }
+            | ControllerSpec::Eker {
+                surface, lambda1, ..
+            }
+            | ControllerSpec::Reaching2Smc {
+                surface, lambda1, ..
+            } => (surface.kd * cn * lambda1).sqrt(),
+            _ => design().omega_s,
+        };
+        if w.is_finite() && w > 0.0 {
+            w
+        } else {
+            design().omega_s
         }
     }
 
@@ -807,8 +976,13 @@ impl ControllerSetup {
                 ))?)
             }
         };
+        let observer = match &self.observer {
+            Some(o) => Some(o.build(&model, dt, self.omega_s(model.cn))?),
+            None => None,
+        };
         Ok(AnyController {
             inner: WithEstimator::new(inner, self.estimator.build(dt)?),
+            observer,
         })
     }
 }
@@ -878,20 +1052,39 @@ impl Controller<f64> for Inner {
 }
 
 /// Any controller of `smc-core`, built from a [`ControllerSetup`], with `y'`
-/// estimated when the measurement lacks it.
+/// estimated when the measurement lacks it, and fed by an encoder observer
+/// when it has one and the measurement carries a count (the two apart, as
+/// [`smc_core::observer::observed_step`] lets them be, so that a setup
+/// without an observer steps exactly as before).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnyController {
     /// The controller and its estimator.
     pub inner: WithEstimator<Inner, AnyEstimator>,
+    /// The encoder observer, if any.
+    pub observer: Option<AnyObserver>,
 }
 
 impl Controller<f64> for AnyController {
     #[inline(always)]
     fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
-        self.inner.step(reference, measurement)
+        match (&mut self.observer, measurement.count) {
+            (Some(obs), Some(count)) => {
+                observer::observed_step(&mut self.inner, obs, reference, count)
+            }
+            _ => self.inner.step(reference, measurement),
+        }
+    }
+    #[inline(always)]
+    fn applied(&mut self, u: f64) {
+        if let Some(obs) = &mut self.observer {
+            obs.apply(u);
+        }
     }
     fn reset(&mut self) {
-        self.inner.reset()
+        self.inner.reset();
+        if let Some(obs) = &mut self.observer {
+            obs.reset();
+        }
     }
     fn dt(&self) -> f64 {
         self.inner.dt()

@@ -4,18 +4,22 @@
 //! Processing order at each controller sample `k` (period `dt`):
 //!
 //! 1. Speed. Without an encoder, the true speed. With an encoder of `cpr`
-//!    counts per revolution the speed is what firmware computes by counting
-//!    edges over the last controller period:
-//!    `y = (N_k - N_{k-1}) / cpr / dt * 60` rpm, with
-//!    `N_k = floor(angle_k * cpr)` the count at sample `k`. It is the mean
-//!    speed over the period (lagging by `dt/2`), quantised to
-//!    `60 / (cpr dt)` rpm.
+//!    counts per revolution (a quadrature encoder of `n` lines decoded x4
+//!    has `4 n`) the timer's position counter reads
+//!    `N_k = floor(angle_k * cpr)` at sample `k`, kept modulo
+//!    `2^counter_bits` as a hardware counter wraps; that raw value is the
+//!    `count` of the [`Reading`], what an encoder observer is fed. The
+//!    speed is what simple firmware computes by counting edges over the
+//!    last controller period: `y = (N_k - N_{k-1}) / cpr / dt * 60` rpm. It
+//!    is the mean speed over the period (lagging by `dt/2`), quantised to
+//!    `60 / (cpr dt)` rpm: the baseline the observers are compared with.
 //! 2. Noise. Independent Gaussian noise of RMS `noise_rms` (rpm) on `y`
 //!    and `y_dot_noise_rms` (rpm/s) on `y'` (the true `y'`, as an
 //!    accelerometer or observer would give), from one generator seeded
 //!    with `seed`.
 //! 3. Delay. The controller receives the values of sample
-//!    `k - delay_samples` (the plant's initial output before the start).
+//!    `k - delay_samples` (the plant's initial output before the start),
+//!    the count included.
 
 use serde::{Deserialize, Serialize};
 
@@ -37,6 +41,22 @@ pub struct SensorSpec {
     pub encoder_cpr: Option<u32>,
     /// Measurement delay, whole controller samples.
     pub delay_samples: u32,
+    /// Width of the encoder's hardware counter, bits (`2..=32`; the count
+    /// wraps modulo `2^counter_bits`), default 32.
+    pub counter_bits: u8,
+}
+
+/// What the sensor gives at one controller sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reading {
+    /// Measured speed, rpm (with an encoder: the count difference per
+    /// period).
+    pub y: f64,
+    /// Measured `y'`, rpm/s.
+    pub y_dot: f64,
+    /// The encoder's raw counter value (wrapping), where there is an
+    /// encoder.
+    pub count: Option<u32>,
 }
 
 impl Default for SensorSpec {
@@ -48,6 +68,7 @@ impl Default for SensorSpec {
             seed: 0,
             encoder_cpr: None,
             delay_samples: 0,
+            counter_bits: 32,
         }
     }
 }
@@ -60,6 +81,12 @@ impl SensorSpec {
         check::non_negative("sensor.y_dot_noise_rms", self.y_dot_noise_rms)?;
         if self.encoder_cpr == Some(0) {
             return Err(ParamError::NotPositive("sensor.encoder_cpr"));
+        }
+        if !(2..=32).contains(&self.counter_bits) {
+            return Err(ParamError::OutOfRange {
+                name: "sensor.counter_bits",
+                range: "[2, 32]",
+            });
         }
         if self.delay_samples > 1_000_000 {
             return Err(ParamError::OutOfRange {
@@ -87,8 +114,10 @@ pub struct Sensor {
     dt: f64,
     rng: Rng,
     last_count: i64,
-    /// Delay line of `(y, y')`, length `delay_samples + 1`.
-    line: Vec<(f64, f64)>,
+    /// `2^counter_bits - 1`.
+    mask: u64,
+    /// Delay line of readings, length `delay_samples + 1`.
+    line: Vec<Reading>,
     head: usize,
 }
 
@@ -110,30 +139,40 @@ impl Sensor {
             Some(cpr) => (angle0 * f64::from(cpr)).floor() as i64,
             None => 0,
         };
+        let mask = (1u64 << spec.counter_bits) - 1;
+        let first = Reading {
+            y: y0,
+            y_dot: y_dot0,
+            count: spec.encoder_cpr.map(|_| (last_count as u64 & mask) as u32),
+        };
         Ok(Self {
             spec: *spec,
             dt,
             rng: Rng::new(spec.seed),
             last_count,
-            line: vec![(y0, y_dot0); len],
+            mask,
+            line: vec![first; len],
             head: 0,
         })
     }
 
-    /// The measurement `(y rpm, y' rpm/s)` at one controller sample, from
-    /// the true speed `y` (rpm), its derivative `y_dot` (rpm/s) and the
-    /// output shaft angle `angle` (revolutions, used by the encoder).
+    /// The reading at one controller sample, from the true speed `y`
+    /// (rpm), its derivative `y_dot` (rpm/s) and the output shaft angle
+    /// `angle` (revolutions, used by the encoder).
     #[inline]
-    pub fn measure(&mut self, y: f64, y_dot: f64, angle: f64) -> (f64, f64) {
-        let mut ym = match self.spec.encoder_cpr {
+    pub fn measure(&mut self, y: f64, y_dot: f64, angle: f64) -> Reading {
+        let (mut ym, count) = match self.spec.encoder_cpr {
             Some(cpr) => {
                 let cpr = f64::from(cpr);
                 let count = (angle * cpr).floor() as i64;
                 let edges = count - self.last_count;
                 self.last_count = count;
-                edges as f64 / cpr / self.dt * 60.0
+                (
+                    edges as f64 / cpr / self.dt * 60.0,
+                    Some((count as u64 & self.mask) as u32),
+                )
             }
-            None => y,
+            None => (y, None),
         };
         let mut ydm = y_dot;
         if self.spec.noise_rms > 0.0 {
@@ -142,13 +181,18 @@ impl Sensor {
         if self.spec.y_dot_noise_rms > 0.0 {
             ydm += self.spec.y_dot_noise_rms * self.rng.gaussian();
         }
+        let now = Reading {
+            y: ym,
+            y_dot: ydm,
+            count,
+        };
         let len = self.line.len();
         if len == 1 {
-            return (ym, ydm);
+            return now;
         }
         // Write the newest value, advance, and read the oldest one: with
         // `len = delay + 1` slots it was written `delay` samples ago.
-        self.line[self.head] = (ym, ydm);
+        self.line[self.head] = now;
         self.head = (self.head + 1) % len;
         self.line[self.head]
     }
@@ -165,7 +209,7 @@ mod tests {
             ..SensorSpec::default()
         };
         let mut s = Sensor::new(&spec, 1e-3, -1.0, 0.0, 0.0).expect("valid");
-        let got: Vec<f64> = (0..8).map(|k| s.measure(k as f64, 0.0, 0.0).0).collect();
+        let got: Vec<f64> = (0..8).map(|k| s.measure(k as f64, 0.0, 0.0).y).collect();
         assert_eq!(got, vec![-1.0, -1.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0]);
     }
 
@@ -184,7 +228,7 @@ mod tests {
         let n = 3000;
         let mut sum = 0.0;
         for k in 1..=n {
-            let (y, _) = s.measure(1000.0, 0.0, rev_s * k as f64 * dt);
+            let y = s.measure(1000.0, 0.0, rev_s * k as f64 * dt).y;
             let counts = y * 1024.0 * dt / 60.0;
             assert!(
                 (counts - counts.round()).abs() < 1e-9 && (17.0..=18.0).contains(&counts.round())
@@ -192,6 +236,39 @@ mod tests {
             sum += y;
         }
         assert!((sum / n as f64 - 1000.0).abs() < 0.1);
+    }
+
+    /// The raw count wraps modulo 2^counter_bits, backwards too, and is
+    /// delayed with the speed.
+    #[test]
+    fn count_wraps_and_is_delayed() {
+        let spec = SensorSpec {
+            encoder_cpr: Some(1000),
+            counter_bits: 8,
+            delay_samples: 1,
+            ..SensorSpec::default()
+        };
+        let mut s = Sensor::new(&spec, 1e-3, 0.0, 0.0, 0.25).expect("valid");
+        // angle 0.25 rev = 250 counts; 8 bits: 250
+        assert_eq!(s.measure(0.0, 0.0, 0.3).count, Some(250));
+        // 0.3 rev = 300 counts = 44 mod 256, seen one sample late
+        assert_eq!(s.measure(0.0, 0.0, -0.001).count, Some(44));
+        // -1 count = 255 mod 256
+        assert_eq!(s.measure(0.0, 0.0, 0.0).count, Some(255));
+        let ideal = SensorSpec::default();
+        let mut s = Sensor::new(&ideal, 1e-3, 0.0, 0.0, 0.0).expect("valid");
+        assert_eq!(s.measure(1.0, 0.0, 0.0).count, None);
+        let bad = SensorSpec {
+            counter_bits: 33,
+            ..SensorSpec::default()
+        };
+        assert!(matches!(
+            bad.validate(),
+            Err(ParamError::OutOfRange {
+                name: "sensor.counter_bits",
+                ..
+            })
+        ));
     }
 
     #[test]
@@ -204,7 +281,7 @@ mod tests {
         let run = |spec: &SensorSpec| {
             let mut s = Sensor::new(spec, 1e-3, 0.0, 0.0, 0.0).expect("valid");
             (0..100)
-                .map(|_| s.measure(5.0, 0.0, 0.0).0.to_bits())
+                .map(|_| s.measure(5.0, 0.0, 0.0).y.to_bits())
                 .collect::<Vec<u64>>()
         };
         assert_eq!(run(&spec), run(&spec));

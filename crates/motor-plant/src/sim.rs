@@ -40,7 +40,10 @@
 //!
 //! 1. `r(t_k)`; true output `y(t_k)`, `y'(t_k)` (with the command of the
 //!    previous sample acting); measurement through the sensor model.
-//! 2. Controller step; command clamped to `actuator_limit`.
+//! 2. Controller step (given the encoder's raw count too, where the sensor
+//!    has an encoder); command clamped to `actuator_limit`, and the
+//!    clamped value told to the controller ([`Controller::applied`], which
+//!    an encoder observer uses to predict the next sample).
 //! 3. Everything recorded.
 //! 4. Plant integrated from `t_k` to `t_{k+1}` with that command held.
 
@@ -780,13 +783,14 @@ fn run_loop<
                 run.diverged_at = Some(t);
                 return Ok(());
             }
-            let (ym, ydm) = if IDEAL {
-                (out.y, out.y_dot)
+            let (ym, ydm, count) = if IDEAL {
+                (out.y, out.y_dot, None)
             } else {
                 if has_angle && need_angle {
                     angle = plant.angle_rev(&x).unwrap_or(angle);
                 }
-                sensor.measure(out.y, out.y_dot, angle)
+                let reading = sensor.measure(out.y, out.y_dot, angle);
+                (reading.y, reading.y_dot, reading.count)
             };
             let r = refs.convert(&rs);
             let m = Measurement {
@@ -796,10 +800,12 @@ fn run_loop<
                 } else {
                     None
                 },
+                count,
             };
             let o = controller.step(&r, &m);
             let u = if o.u.is_finite() { o.u } else { 0.0 };
             u_applied = u.clamp(-limit, limit);
+            controller.applied(u_applied);
 
             block.t[j] = t;
             block.r[j] = rs.r;
