@@ -31,6 +31,8 @@ pub enum MetricError {
     /// The signal never reaches the level the metric needs (for example
     /// the 90 % level of a rise time, or a band it ends outside of).
     NotReached(&'static str),
+    /// `t` is not uniformly sampled (to [`UNIFORM_RTOL`]), as a DFT needs.
+    NotUniform(&'static str),
 }
 
 impl fmt::Display for MetricError {
@@ -42,6 +44,7 @@ impl fmt::Display for MetricError {
             MetricError::NotMonotonic(p) => write!(f, "`{p}` must be strictly increasing"),
             MetricError::BadParameter(p) => write!(f, "parameter `{p}` is out of range"),
             MetricError::NotReached(what) => write!(f, "the signal never reaches {what}"),
+            MetricError::NotUniform(p) => write!(f, "`{p}` must be uniformly sampled"),
         }
     }
 }
@@ -480,6 +483,314 @@ impl StepMetrics {
             total_variation: u_sig.and_then(|()| total_variation_checked(x.u)),
             control_energy: ua_pair.and_then(|()| control_energy_checked(t, x.u_applied)),
             reaching_time: s_pair.and_then(|()| reaching_time_checked(t, x.s, reaching_eps)),
+        }
+    }
+}
+
+// Chattering: the command's variation, spectrum and spread over the
+// steady window of a run.
+
+/// Default fraction of a run taken as its steady window by
+/// [`ChatteringMetrics::compute`]: the last 40 % (see [`steady_window`]).
+pub const DEFAULT_WINDOW_FRACTION: f64 = 0.4;
+
+/// Default cutoff (Hz) of [`rms_above`] in [`ChatteringMetrics::compute`]:
+/// 50 Hz, twice the closed-loop bandwidth of the designed loop
+/// (`omega_s = 160 rad/s`, about 25 Hz), so that the command's content above
+/// it is chattering, not tracking.
+pub const DEFAULT_CUTOFF_HZ: f64 = 50.0;
+
+/// Relative tolerance of the uniform-sampling check of the spectral metrics
+/// ([`rms_above`], [`dominant_frequency`]): every step `t[k+1] - t[k]` must
+/// lie within `UNIFORM_RTOL` times the mean step `(t_end - t_0) / (n - 1)` of
+/// it, else [`MetricError::NotUniform`]. A grid `t[k] = k dt`, or one summed
+/// step by step, passes by many orders of magnitude; a missing sample fails.
+pub const UNIFORM_RTOL: f64 = 1e-6;
+
+/// A power of two `s` with `max |x| * s` in `[1, 2)` (clamped at the ends of
+/// the `f64` range), and `1 / s`. Scaling by it is exact and commutes with the
+/// rounding of `+ - * / sqrt`, so a metric computed on `s x` and multiplied by
+/// `1 / s` is the unscaled one bit for bit, without overflowing its sums of
+/// squares or its DFT for `|x|` up to `f64::MAX`.
+fn pow2_scale(x: &[f64]) -> (f64, f64) {
+    let m = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let e = (((m.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1022, 1022);
+    let s = f64::from_bits(((1023 - e) as u64) << 52);
+    let inv = f64::from_bits(((1023 + e) as u64) << 52);
+    (s, inv)
+}
+
+/// The uniform step of `t` (already checked by `check_pair`).
+fn uniform_step(t: &[f64]) -> Result<f64> {
+    let n = t.len();
+    let h = (t[n - 1] - t[0]) / (n - 1) as f64;
+    let tol = UNIFORM_RTOL * h;
+    // Folded like `check_signal`; a NaN step counts as non-uniform.
+    if !t
+        .windows(2)
+        .fold(true, |ok, w| ok & ((w[1] - w[0] - h).abs() <= tol))
+    {
+        return Err(MetricError::NotUniform("t"));
+    }
+    Ok(h)
+}
+
+/// Chattering index (V/s for a command in V): the total variation of `u`
+/// per second, `sum |u[k+1] - u[k]| / (t_end - t_0)` (the "chattering index"
+/// of the OpenSMC benchmark); `t` need not be uniform. For
+/// `c + A sin(2 pi f t)` over whole periods, sampled `N` times a period, it
+/// is exactly `4 A f` when the peaks fall on samples (`N` a multiple of 4,
+/// phase 0) and `4 A f cos(pi / N)` when they fall midway between samples
+/// (`N` even): `4 A f` in the limit of fine sampling.
+pub fn chattering_index(t: &[f64], u: &[f64]) -> Result<f64> {
+    check_pair(t, "u", u)?;
+    Ok(chattering_index_checked(t, u))
+}
+
+fn chattering_index_checked(t: &[f64], u: &[f64]) -> f64 {
+    let (s, inv) = pow2_scale(u);
+    let tv: f64 = u.windows(2).map(|w| (w[1] * s - w[0] * s).abs()).sum();
+    tv / (t[t.len() - 1] - t[0]) * inv
+}
+
+/// The DFT of `u` with its mean removed, scaled by [`pow2_scale`].
+struct Spectrum {
+    bins: Vec<rustfft::num_complex::Complex<f64>>,
+    inv_scale: f64,
+}
+
+fn spectrum(u: &[f64]) -> Spectrum {
+    use rustfft::num_complex::Complex;
+    let (s, inv_scale) = pow2_scale(u);
+    let n = u.len();
+    let mean = u.iter().map(|v| v * s).sum::<f64>() / n as f64;
+    let mut bins: Vec<Complex<f64>> = u.iter().map(|v| Complex::new(v * s - mean, 0.0)).collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(n)
+        .process(&mut bins);
+    Spectrum { bins, inv_scale }
+}
+
+/// `cutoff_hz`, checked against the Nyquist frequency `1 / (2 h)`.
+fn cutoff_checked(h: f64, cutoff_hz: f64) -> Result<f64> {
+    let c = finite("cutoff_hz", cutoff_hz)?;
+    if !(c >= 0.0 && c < 0.5 / h) {
+        return Err(MetricError::BadParameter("cutoff_hz"));
+    }
+    Ok(c)
+}
+
+fn rms_above_spectrum(sp: &Spectrum, h: f64, cutoff: f64) -> f64 {
+    let n = sp.bins.len();
+    // Bin k is the frequency min(k, n - k) / (n h), Hz.
+    let df = 1.0 / (n as f64 * h);
+    let power = match (1..=n / 2).find(|&k| k as f64 * df > cutoff) {
+        None => 0.0,
+        Some(k) => sp.bins[k..=n - k].iter().map(|c| c.norm_sqr()).sum(),
+    };
+    // Parseval: mean of x^2 = sum |X_k|^2 / n^2.
+    power.sqrt() / n as f64 * sp.inv_scale
+}
+
+/// RMS (V for a command in V) of the content of `u` strictly above
+/// `cutoff_hz` (Hz, in `[0, Nyquist)`, Nyquist `= 1 / (2 dt)`; else
+/// [`MetricError::BadParameter`]): the mean is removed, the DFT taken of the
+/// whole window (`t` uniform, [`UNIFORM_RTOL`], else
+/// [`MetricError::NotUniform`]; FFT by `rustfft`) and the power of the bins
+/// above the cutoff summed, positive and negative frequencies, by Parseval:
+/// `sqrt(sum |X_k|^2) / n`. No window function is applied: for
+/// `c + A sin(2 pi f t)` over whole periods it is `A / sqrt(2)` with `f`
+/// above the cutoff and 0 (to rounding) below it; over a non-integer number
+/// of periods, leakage spreads the sine's power over all bins, so part of a
+/// tone below the cutoff is counted above it (and the reverse). With
+/// `cutoff_hz = 0` it is [`std_dev`] (Parseval, to rounding).
+pub fn rms_above(t: &[f64], u: &[f64], cutoff_hz: f64) -> Result<f64> {
+    check_pair(t, "u", u)?;
+    let h = uniform_step(t)?;
+    let cutoff = cutoff_checked(h, cutoff_hz)?;
+    Ok(rms_above_spectrum(&spectrum(u), h, cutoff))
+}
+
+fn not_constant(u: &[f64]) -> Result<()> {
+    if u.iter().fold(true, |same, &v| same & (v == u[0])) {
+        return Err(MetricError::NotReached("a spectral peak: it is constant"));
+    }
+    Ok(())
+}
+
+fn dominant_frequency_spectrum(sp: &Spectrum, h: f64) -> Result<f64> {
+    let n = sp.bins.len();
+    let (mut k, mut peak) = (0, 0.0);
+    for j in 1..=n / 2 {
+        let p = sp.bins[j].norm_sqr();
+        if p > peak {
+            (k, peak) = (j, p);
+        }
+    }
+    if k == 0 {
+        return Err(MetricError::NotReached("a spectral peak: it is constant"));
+    }
+    // Jacobsen's three-bin interpolation on the complex bins k - 1, k, k + 1
+    // with Candan's bias correction tan(pi/n)/(pi/n) (k + 1 taken modulo n:
+    // past n / 2 it mirrors a lower bin, as the spectrum of a real signal is
+    // symmetric), clamped to half a bin.
+    let bin = |j: usize| sp.bins[j % n];
+    let (a, b, c) = (bin(k - 1), bin(k), bin(k + 1));
+    let den = b * 2.0 - a - c;
+    let p = if den.norm_sqr() > 0.0 {
+        let x = std::f64::consts::PI / n as f64;
+        ((a - c) / den).re * (x.tan() / x)
+    } else {
+        0.0
+    };
+    // (`den` tiny but not zero could make `p` infinite, never NaN; guarded
+    // all the same, as `clamp` keeps a NaN.)
+    let p = if p.is_nan() { 0.0 } else { p.clamp(-0.5, 0.5) };
+    Ok((k as f64 + p) / (n as f64 * h))
+}
+
+/// Dominant frequency (Hz) of `u`: the largest peak of its periodogram
+/// `|X_k|^2` over the bins `1 ..= n / 2` (mean removed, no window function,
+/// `t` uniform as for [`rms_above`]; bin width `1 / (n dt)`), refined
+/// between bins by interpolating the complex DFT of the peak bin and its two
+/// neighbours: Jacobsen's estimator, the offset (bins)
+/// `Re((X[k-1] - X[k+1]) / (2 X[k] - X[k-1] - X[k+1]))`, times Candan's
+/// correction factor `tan(pi/n) / (pi/n)` and clamped to half a bin. It is
+/// the complex counterpart of parabolic interpolation, which on magnitudes
+/// errs by up to a quarter of a bin without a window function; this errs by
+/// under 0.001 bin for a sine of at least 10 periods (tested under 0.01), by
+/// under 0.5 bin for 1 to 3 periods (the DC neighbour is removed). For a sine
+/// of frequency `f` over whole periods it is `f` to rounding. Error
+/// [`MetricError::NotReached`] when `u` is constant (no peak).
+pub fn dominant_frequency(t: &[f64], u: &[f64]) -> Result<f64> {
+    check_pair(t, "u", u)?;
+    let h = uniform_step(t)?;
+    not_constant(u)?;
+    dominant_frequency_spectrum(&spectrum(u), h)
+}
+
+/// Population standard deviation (unit of `u`, V for a command):
+/// `sqrt(sum (u - mean)^2 / n)`, in two passes. For `c + A sin(2 pi f t)`
+/// over whole periods of at least 3 samples each it is `A / sqrt(2)`.
+pub fn std_dev(u: &[f64]) -> Result<f64> {
+    check_signal("u", u)?;
+    Ok(std_dev_checked(u))
+}
+
+fn std_dev_checked(u: &[f64]) -> f64 {
+    let (s, inv) = pow2_scale(u);
+    let n = u.len() as f64;
+    let mean = u.iter().map(|v| v * s).sum::<f64>() / n;
+    let var = u
+        .iter()
+        .map(|v| {
+            let d = v * s - mean;
+            d * d
+        })
+        .sum::<f64>()
+        / n;
+    var.sqrt() * inv
+}
+
+/// Root mean square (unit of `x`): `sqrt(sum x^2 / n)`, e.g. of the sliding
+/// variable `s` over the steady window. For `c + A sin(2 pi f t)` over whole
+/// periods of at least 3 samples each it is `sqrt(c^2 + A^2 / 2)`.
+pub fn rms(x: &[f64]) -> Result<f64> {
+    check_signal("x", x)?;
+    Ok(rms_checked(x))
+}
+
+fn rms_checked(x: &[f64]) -> f64 {
+    let (s, inv) = pow2_scale(x);
+    let ms = x.iter().map(|v| (v * s) * (v * s)).sum::<f64>() / x.len() as f64;
+    ms.sqrt() * inv
+}
+
+/// The steady window of a run: the index range of the samples with
+/// `t >= t_0 + (1 - fraction) (t_end - t_0)`, the last `fraction` of its
+/// duration ([`DEFAULT_WINDOW_FRACTION`] = 0.4: the last 40 %, after the
+/// transient of a step). For `t = 0, 1, ..., 10` and `fraction = 0.4` it is
+/// `6..11`. `t` is checked as everywhere here; error
+/// [`MetricError::BadParameter`] if `fraction` is not in `(0, 1]` or the
+/// window holds fewer than 2 samples.
+pub fn steady_window(t: &[f64], fraction: f64) -> Result<core::ops::Range<usize>> {
+    check_signal("t", t)?;
+    if !t.windows(2).fold(true, |ok, w| ok & (w[1] > w[0])) {
+        return Err(MetricError::NotMonotonic("t"));
+    }
+    let fraction = finite("fraction", fraction)?;
+    if !(fraction > 0.0 && fraction <= 1.0) {
+        return Err(MetricError::BadParameter("fraction"));
+    }
+    let n = t.len();
+    let t_from = t[0] + (1.0 - fraction) * (t[n - 1] - t[0]);
+    let start = t.partition_point(|&x| x < t_from);
+    if n - start < 2 {
+        return Err(MetricError::BadParameter("fraction"));
+    }
+    Ok(start..n)
+}
+
+/// The chattering metrics of a run over its steady window `w =`
+/// [`steady_window`]`(t, window_fraction)`, all at once. Each field is
+/// exactly what the function it names returns on the window, errors
+/// included, bit for bit (tested); where the window itself is an error
+/// (from `t` or `window_fraction`), every field is that error, and where `u`
+/// or `s` differs from `t` in length, the fields of that signal are
+/// [`MetricError::LengthMismatch`]. The spectrum is computed once for
+/// [`rms_above`] and [`dominant_frequency`], each input checked once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChatteringMetrics {
+    /// [`chattering_index`]`(t[w], u[w])`, V/s.
+    pub index: Result<f64>,
+    /// [`rms_above`]`(t[w], u[w], cutoff_hz)`, V.
+    pub rms_above: Result<f64>,
+    /// [`dominant_frequency`]`(t[w], u[w])`, Hz.
+    pub dominant_frequency: Result<f64>,
+    /// [`std_dev`]`(u[w])`, V.
+    pub std_u: Result<f64>,
+    /// [`rms`]`(s[w])`, unit of `s`.
+    pub rms_s: Result<f64>,
+}
+
+impl ChatteringMetrics {
+    /// Computes every field from the time `t` (s), the command `u` (V) and
+    /// the sliding variable `s`; `window_fraction` as for [`steady_window`]
+    /// (default [`DEFAULT_WINDOW_FRACTION`]), `cutoff_hz` as for
+    /// [`rms_above`] (default [`DEFAULT_CUTOFF_HZ`]).
+    pub fn compute(t: &[f64], u: &[f64], s: &[f64], window_fraction: f64, cutoff_hz: f64) -> Self {
+        let w = steady_window(t, window_fraction);
+        let of = |name: &'static str, v: &[f64]| -> Result<core::ops::Range<usize>> {
+            let w = w.clone()?;
+            if v.len() != t.len() {
+                return Err(MetricError::LengthMismatch { a: "t", b: name });
+            }
+            Ok(w)
+        };
+        let (wu, ws) = (of("u", u), of("s", s));
+        // `t[w]` is checked by `steady_window`: as in `check_pair`, what is
+        // left is the signal, then (spectral metrics) the uniform step.
+        let tu = wu.map(|w| (&t[w.clone()], &u[w]));
+        let u_ok = tu.and_then(|(tw, uw)| check_signal("u", uw).map(|()| (tw, uw)));
+        let uniform = u_ok.and_then(|(tw, uw)| uniform_step(tw).map(|h| (h, uw)));
+        let sp = core::cell::OnceCell::new();
+        let spec = |uw: &[f64]| sp.get_or_init(|| spectrum(uw));
+        ChatteringMetrics {
+            index: u_ok.map(|(tw, uw)| chattering_index_checked(tw, uw)),
+            rms_above: uniform.and_then(|(h, uw)| {
+                let c = cutoff_checked(h, cutoff_hz)?;
+                Ok(rms_above_spectrum(spec(uw), h, c))
+            }),
+            dominant_frequency: uniform.and_then(|(h, uw)| {
+                not_constant(uw)?;
+                dominant_frequency_spectrum(spec(uw), h)
+            }),
+            std_u: u_ok.map(|(_, uw)| std_dev_checked(uw)),
+            rms_s: ws.and_then(|w| {
+                let sw = &s[w];
+                check_signal("x", sw)?;
+                Ok(rms_checked(sw))
+            }),
         }
     }
 }
