@@ -14,6 +14,9 @@
 
 use serde::{Deserialize, Serialize};
 use smc_core::controller::second_order::{EquivalentForm, ReachingTerm, SecondOrderSmc};
+use smc_core::observer::{
+    self, Encoder, EncoderObserver, Estimate, ModelObserver, TrackingObserver,
+};
 use smc_core::reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
 use smc_core::switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};
 use smc_core::tuning::{self, ZnRule};
@@ -21,9 +24,6 @@ use smc_core::{
     Controller, DerivativeEstimator, DerivativeOn, Design, Eker2Smc, Error, FilteredDifference,
     Fopdt, Levant, Measurement, Output, Pid, PidConfig, Prrl2Smc, Reference, SecondOrderConfig,
     Smc, SmcConfig, SuperTwisting, SuperTwistingConfig, WithEstimator,
-};
-use smc_core::observer::{
-    self, Encoder, EncoderObserver, Estimate, ModelObserver, TrackingObserver,
 };
 
 use crate::sim::ModelSpec;
@@ -808,6 +808,40 @@ impl ControllerSetup {
             observer: Some(observer),
             ..self
         }
+    }
+
+    /// Checks that the encoder the observer expects is the one `sensor`
+    /// has (counts per revolution and counter width): a mismatch would
+    /// scale every speed estimate silently. Error naming
+    /// `sensor.encoder_cpr` or `sensor.counter_bits`.
+    pub fn check_sensor(
+        &self,
+        sensor: &crate::sensor::SensorSpec,
+    ) -> Result<(), crate::ParamError> {
+        let Some(obs) = &self.observer else {
+            return Ok(());
+        };
+        let (cpr, bits) = match *obs {
+            ObserverSpec::Tracking {
+                cpr, counter_bits, ..
+            }
+            | ObserverSpec::Model {
+                cpr, counter_bits, ..
+            } => (cpr, counter_bits),
+        };
+        if sensor.encoder_cpr != Some(cpr) {
+            return Err(crate::ParamError::Inconsistent {
+                name: "sensor.encoder_cpr",
+                why: "differs from the cpr of the controller's encoder observer (or the sensor has no encoder)",
+            });
+        }
+        if sensor.counter_bits != bits {
+            return Err(crate::ParamError::Inconsistent {
+                name: "sensor.counter_bits",
+                why: "differs from the counter_bits of the controller's encoder observer",
+            });
+        }
+        Ok(())
     }
 
     /// The reaching bandwidth `omega_s` (rad/s) the observer's tuning rule

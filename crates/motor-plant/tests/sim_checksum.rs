@@ -65,6 +65,7 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
         seed: 11,
         encoder_cpr: None,
         delay_samples: 0,
+        counter_bits: 32,
     };
     let encoder = SensorSpec {
         noise_rms: 0.5,
@@ -72,6 +73,7 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
         seed: 3,
         encoder_cpr: Some(1024),
         delay_samples: 2,
+        counter_bits: 32,
     };
     let disturbances = vec![
         DisturbanceSpec::Step {

@@ -116,6 +116,7 @@ fn realistic_drive() -> Scenario {
             seed: 3,
             encoder_cpr: Some(2048),
             delay_samples: 1,
+            counter_bits: 32,
         },
         reference: ReferenceSpec::SmoothStep {
             initial: 0.0,

@@ -129,6 +129,25 @@ impl Controller {
     fn reset(&mut self) {
         self.ctrl.reset();
     }
+    /// The same controller fed by the encoder observer `observer` (a
+    /// `TrackingObserver` or `ModelObserver` of this controller's `dt`): in
+    /// a simulation whose sensor has the observer's encoder, the controller
+    /// then takes its speed and acceleration from the observer, fed with
+    /// the raw count and the applied voltage. `None` removes it.
+    fn with_observer(
+        &self,
+        py: Python<'_>,
+        observer: Option<PyRef<'_, crate::observers::EncoderObserver>>,
+    ) -> PyResult<Py<PyAny>> {
+        let mut setup = self.setup;
+        setup.observer = observer.map(|o| o.spec_for(setup.dt)).transpose()?;
+        controller_object(py, setup)
+    }
+    /// The encoder observer's plain-data form (dict), or `None`.
+    #[getter]
+    fn observer<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.setup.observer.map(|o| to_py(py, &o)).transpose()
+    }
     /// The sample period, s.
     #[getter]
     fn dt(&self) -> f64 {

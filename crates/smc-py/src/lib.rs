@@ -6,6 +6,7 @@ mod data;
 mod dynamics;
 mod laws;
 mod mc;
+mod observers;
 mod paper;
 mod signals;
 mod sim;
@@ -20,6 +21,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RPM_PER_UNIT", smc_core::RPM_PER_UNIT)?;
     m.add("METRIC_NAMES", sim::METRIC_NAMES.to_vec())?;
     m.add("SIGNAL_NAMES", sim::SIGNAL_NAMES.to_vec())?;
+    m.add("CHATTERING_NAMES", sim::CHATTERING_NAMES.to_vec())?;
     // laws
     m.add_class::<laws::SwitchingFunction>()?;
     m.add_class::<laws::Sign>()?;
@@ -60,6 +62,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<dynamics::NominalPlant>()?;
     m.add_class::<dynamics::FopdtPlant>()?;
     m.add_class::<dynamics::DrivePlant>()?;
+    // encoder observers
+    m.add_class::<observers::EncoderObserver>()?;
+    m.add_class::<observers::TrackingObserver>()?;
+    m.add_class::<observers::ModelObserver>()?;
     // controllers
     m.add_class::<controllers::StepOutput>()?;
     m.add_class::<controllers::Controller>()?;

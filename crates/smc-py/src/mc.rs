@@ -258,6 +258,9 @@ pub fn montecarlo<'py>(
     let probe = seeded(&base, bounds, run_seed(base_seed, start));
     probe.validate().map_err(crate::convert::sim_err)?;
     setup.build().map_err(core_err)?;
+    setup
+        .check_sensor(&base.sensor)
+        .map_err(crate::convert::param_err)?;
     if (setup.dt - base.dt).abs() > 1e-9 * base.dt {
         return Err(value_error(
             "parameter `dt`: the controller's dt differs from the scenario's",
@@ -367,6 +370,10 @@ pub fn sweep<'py>(
     let base = serde_json::to_value(controller.setup)
         .map_err(|e| value_error(format!("cannot encode the controller: {e}")))?;
     let scenario = scenario.spec.clone();
+    controller
+        .setup
+        .check_sensor(&scenario.sensor)
+        .map_err(crate::convert::param_err)?;
     if (controller.setup.dt - scenario.dt).abs() > 1e-9 * scenario.dt {
         return Err(value_error(
             "parameter `dt`: the controller's dt differs from the scenario's",

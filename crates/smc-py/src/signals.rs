@@ -414,8 +414,12 @@ impl NoiseDisturbance {
 
 /// The speed sensor: Gaussian noise of RMS `noise_rms` (rpm) on the speed
 /// and `y_dot_noise_rms` (rpm/s) on its derivative, from `seed`; an
-/// optional encoder of `encoder_cpr` counts per revolution; a delay of
-/// `delay_samples` controller samples. `Sensor()` is ideal.
+/// optional encoder of `encoder_cpr` counts per revolution (a quadrature
+/// encoder of n lines decoded x4 has 4 n) read through a hardware counter
+/// of `counter_bits` bits (2..32, it wraps; the raw count is what an
+/// encoder observer is fed, the count difference per period is the
+/// measured speed); a delay of `delay_samples` controller samples.
+/// `Sensor()` is ideal.
 #[pyclass(module = "smc._native", frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sensor {
@@ -434,14 +438,19 @@ fn sensor_name(_: &SensorSpec) -> &'static str {
 
 plain_data_base!(Sensor, SensorSpec, sensor_object, sensor_name, {
     #[new]
-    #[pyo3(signature = (*, noise_rms = 0.0, y_dot_noise_rms = 0.0, seed = None, encoder_cpr = None, delay_samples = None))]
+    #[pyo3(signature = (*, noise_rms = 0.0, y_dot_noise_rms = 0.0, seed = None, encoder_cpr = None, delay_samples = None, counter_bits = None))]
     fn new(
         noise_rms: f64,
         y_dot_noise_rms: f64,
         seed: Option<&Bound<'_, PyAny>>,
         encoder_cpr: Option<&Bound<'_, PyAny>>,
         delay_samples: Option<&Bound<'_, PyAny>>,
+        counter_bits: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let counter_bits = match counter_bits {
+            Some(b) => crate::convert::int_in("counter_bits", b, 2, 32)? as u8,
+            None => 32,
+        };
         let spec = SensorSpec {
             noise_rms,
             y_dot_noise_rms,
@@ -453,6 +462,7 @@ plain_data_base!(Sensor, SensorSpec, sensor_object, sensor_name, {
                 .map(|d| u32_arg("delay_samples", d, 0))
                 .transpose()?
                 .unwrap_or(0),
+            counter_bits,
         };
         spec.validate().map_err(param_err)?;
         Ok(Self { spec })

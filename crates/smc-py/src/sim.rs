@@ -198,6 +198,39 @@ impl MetricOptions {
     }
 }
 
+/// Names of the chattering metrics `Run.metrics()` adds (not computed by
+/// the Monte Carlo), in the order of [`chattering_of`].
+pub const CHATTERING_NAMES: [&str; 5] = [
+    "chattering_index",
+    "rms_above_cutoff",
+    "chattering_frequency",
+    "std_u",
+    "rms_s",
+];
+
+/// The chattering metrics of motor-plant over the steady window (the last
+/// `window_fraction` of the run): total variation of `u` per second (V/s),
+/// RMS of `u` above `cutoff_hz` (V), the dominant frequency of `u` (Hz),
+/// the standard deviation of `u` (V) and the RMS of `s`; NaN where one
+/// does not apply (a constant `u` has no dominant frequency).
+pub fn chattering_of(
+    t: &[f64],
+    u: &[f64],
+    s: &[f64],
+    window_fraction: f64,
+    cutoff_hz: f64,
+) -> [f64; 5] {
+    let c = m::ChatteringMetrics::compute(t, u, s, window_fraction, cutoff_hz);
+    let ok = |r: Result<f64, m::MetricError>| r.unwrap_or(f64::NAN);
+    [
+        ok(c.index),
+        ok(c.rms_above),
+        ok(c.dominant_frequency),
+        ok(c.std_u),
+        ok(c.rms_s),
+    ]
+}
+
 /// Names of the metrics, in the order of [`metrics_of`].
 pub const METRIC_NAMES: [&str; 12] = [
     "rise_time",
@@ -494,20 +527,35 @@ impl Run {
     fn __len__(&self, py: Python<'_>) -> usize {
         self.f64s.first().map_or(0, |(_, t)| t.bind(py).len())
     }
-    /// The metrics (see `METRIC_NAMES`) as a dict of floats, computed by
-    /// motor-plant's metrics: `band` is the settling band (fraction of the
-    /// step, default 2 %), `window` the steady-state window (s, default the
-    /// last 10 % of the run), `reaching_eps` the `|s|` threshold of the
-    /// reaching time.
-    #[pyo3(signature = (*, band = 0.02, window = None, reaching_eps = 0.01))]
+    /// The metrics (see `METRIC_NAMES`, then `CHATTERING_NAMES`) as a dict
+    /// of floats, computed by motor-plant's metrics: `band` is the settling
+    /// band (fraction of the step, default 2 %), `window` the steady-state
+    /// window (s, default the last 10 % of the run), `reaching_eps` the
+    /// `|s|` threshold of the reaching time; the chattering metrics are
+    /// taken over the last `chattering_window` of the run (fraction,
+    /// default 0.4) with the spectral cutoff `cutoff_hz` (default 50 Hz,
+    /// above the designed loop's 25 Hz reaching bandwidth).
+    #[pyo3(signature = (*, band = 0.02, window = None, reaching_eps = 0.01, chattering_window = 0.4, cutoff_hz = 50.0))]
     fn metrics<'py>(
         &self,
         py: Python<'py>,
         band: f64,
         window: Option<f64>,
         reaching_eps: f64,
+        chattering_window: f64,
+        cutoff_hz: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let opts = MetricOptions::new(band, window, reaching_eps)?;
+        if !(chattering_window > 0.0 && chattering_window <= 1.0) {
+            return Err(value_error(format!(
+                "`chattering_window` must lie in (0, 1], got {chattering_window}"
+            )));
+        }
+        if !(cutoff_hz.is_finite() && cutoff_hz >= 0.0) {
+            return Err(value_error(format!(
+                "`cutoff_hz` must be finite and non-negative, got {cutoff_hz}"
+            )));
+        }
         let (t, r, y_true) = (
             self.array(py, "t")?,
             self.array(py, "r")?,
@@ -532,6 +580,21 @@ impl Run {
         let values = metrics_of_signals(&signals, self.meta.diverged_at.is_some(), &opts);
         let d = PyDict::new(py);
         for (name, v) in METRIC_NAMES.iter().zip(values) {
+            d.set_item(*name, v)?;
+        }
+        let diverged = self.meta.diverged_at.is_some();
+        let chatter = if diverged {
+            [f64::NAN; 5]
+        } else {
+            chattering_of(
+                signals.t,
+                signals.u,
+                signals.s,
+                chattering_window,
+                cutoff_hz,
+            )
+        };
+        for (name, v) in CHATTERING_NAMES.iter().zip(chatter) {
             d.set_item(*name, v)?;
         }
         Ok(d)
@@ -571,6 +634,9 @@ fn run_setup(
     scenario: &CoreScenario,
 ) -> PyResult<CoreRun> {
     let mut ctrl = setup.build().map_err(crate::convert::core_err)?;
+    setup
+        .check_sensor(&scenario.sensor)
+        .map_err(crate::convert::param_err)?;
     py.detach(|| motor_plant::simulate(scenario, &mut ctrl))
         .map_err(sim_err)
 }

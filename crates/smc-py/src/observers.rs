@@ -1,0 +1,242 @@
+//! The encoder observers (`smc_core::observer`) for Python: plain data for
+//! a controller (`Controller.with_observer`), and stepped on their own for
+//! analysis (`update(count)`, `apply(u)`).
+
+use motor_plant::controllers::{AnyObserver, ObserverSpec};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use smc_core::observer::EncoderObserver as _;
+use smc_core::{Design, RPM_PER_UNIT};
+
+use crate::convert::{core_err, int_in, positive, value_error};
+use crate::data::{repr_of, to_json, to_py};
+use crate::laws::NominalModel;
+
+/// Base class of the encoder observers: they take the raw count of an
+/// encoder's hardware counter (wrapping) once per sample and estimate the
+/// speed (rpm), its derivative (rpm/s) and, for the model-based observer,
+/// the lumped disturbance of the nominal model (rpm/s^2).
+///
+/// As a controller's observer (`controller.with_observer(obs)`), its
+/// `cpr` and `counter_bits` must match the scenario's `Sensor`, its `dt`
+/// the controller's, and an unset `bandwidth` takes the tuning rule for
+/// that controller. Stepped on its own: `update(count)` returns
+/// `(y, y_dot, d)`, `apply(u)` gives the command (V) of the coming period,
+/// `update_many(counts, u=None)` runs a whole record.
+#[pyclass(module = "smc._native", subclass)]
+#[derive(Debug, Clone)]
+pub struct EncoderObserver {
+    /// The plain-data form (what a controller setup holds).
+    pub spec: ObserverSpec,
+    dt: f64,
+    obs: AnyObserver,
+}
+
+impl EncoderObserver {
+    fn build(
+        spec: ObserverSpec,
+        dt: f64,
+        model: Option<PyRef<'_, NominalModel>>,
+    ) -> PyResult<Self> {
+        let dt = positive("dt", dt)?;
+        let d = Design::<f64>::paper();
+        let model = match model {
+            Some(m) => m.spec.model().map_err(core_err)?,
+            None => d.spec.model,
+        };
+        let obs = spec.build(&model, dt, d.omega_s).map_err(core_err)?;
+        Ok(Self { spec, dt, obs })
+    }
+
+    /// Checks that this observer can feed a controller of sample period
+    /// `dt` (s).
+    pub fn spec_for(&self, dt: f64) -> PyResult<ObserverSpec> {
+        if (self.dt - dt).abs() > 1e-12 * dt {
+            return Err(value_error(format!(
+                "`observer`: its dt ({:?} s) differs from the controller's dt ({dt:?} s)",
+                self.dt
+            )));
+        }
+        Ok(self.spec)
+    }
+}
+
+fn in_rpm(e: smc_core::observer::Estimate<f64>) -> (f64, f64, f64) {
+    (
+        e.y * RPM_PER_UNIT,
+        e.y_dot * RPM_PER_UNIT,
+        e.d * RPM_PER_UNIT,
+    )
+}
+
+fn counter_bits(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u8> {
+    // int_in bounds the value to [2, 32]
+    Ok(obj
+        .map(|b| int_in("counter_bits", b, 2, 32))
+        .transpose()?
+        .map_or(32, |b| b as u8))
+}
+
+fn count_arg(obj: &Bound<'_, PyAny>) -> PyResult<u32> {
+    Ok(int_in("count", obj, 0, i128::from(u32::MAX))? as u32)
+}
+
+#[pymethods]
+impl EncoderObserver {
+    /// Feeds the counter value `count` (an integer in [0, 2^32)) and
+    /// returns `(y rpm, y_dot rpm/s, d rpm/s^2)`.
+    fn update(&mut self, count: &Bound<'_, PyAny>) -> PyResult<(f64, f64, f64)> {
+        Ok(in_rpm(self.obs.update(count_arg(count)?)))
+    }
+    /// The command (V) that acts over the coming sample period (ignored by
+    /// the tracking observer; a non-finite value counts as 0).
+    fn apply(&mut self, u: f64) {
+        self.obs.apply(u);
+    }
+    /// Runs a whole record: `counts` (1-D integers) and optionally the
+    /// command `u` (V) applied after each count; returns the arrays
+    /// `(y, y_dot, d)` in rpm, rpm/s, rpm/s^2.
+    #[pyo3(signature = (counts, u = None))]
+    #[allow(clippy::type_complexity)]
+    fn update_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        counts: &Bound<'py, PyAny>,
+        u: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
+        let counts: Vec<i128> = counts
+            .try_iter()?
+            .map(|c| int_in("counts", &c?, 0, i128::from(u32::MAX)))
+            .collect::<PyResult<_>>()?;
+        let u = match u {
+            Some(u) => Some(crate::convert::vec_arg("u", u, 0)?),
+            None => None,
+        };
+        if let Some(u) = &u
+            && u.len() != counts.len()
+        {
+            return Err(value_error(format!(
+                "`u` has {} samples, `counts` {}",
+                u.len(),
+                counts.len()
+            )));
+        }
+        let (mut y, mut yd, mut d) = (
+            Vec::with_capacity(counts.len()),
+            Vec::with_capacity(counts.len()),
+            Vec::with_capacity(counts.len()),
+        );
+        for (k, c) in counts.iter().enumerate() {
+            let (a, b, e) = in_rpm(self.obs.update(*c as u32));
+            y.push(a);
+            yd.push(b);
+            d.push(e);
+            if let Some(u) = &u {
+                self.obs.apply(u[k]);
+            }
+        }
+        Ok((y.into_pyarray(py), yd.into_pyarray(py), d.into_pyarray(py)))
+    }
+    /// Back to the freshly built state.
+    fn reset(&mut self) {
+        self.obs.reset();
+    }
+    /// The last estimate `(y, y_dot, d)`, rpm, rpm/s, rpm/s^2.
+    #[getter]
+    fn estimate(&self) -> (f64, f64, f64) {
+        in_rpm(self.obs.estimate())
+    }
+    /// The sample period, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// The bandwidth this observer runs at, rad/s (the rule's where none
+    /// was given, for the paper's design).
+    #[getter]
+    fn bandwidth(&self) -> f64 {
+        match &self.obs {
+            AnyObserver::Tracking(o) => o.bandwidth(),
+            AnyObserver::Model(o) => o.bandwidth(),
+        }
+    }
+    /// Counts per revolution.
+    #[getter]
+    fn cpr(&self) -> PyResult<u32> {
+        Ok(self.spec.encoder().map_err(core_err)?.cpr)
+    }
+    /// The plain-data form, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.spec)
+    }
+    /// The plain-data form, as JSON text.
+    fn to_json(&self) -> PyResult<String> {
+        to_json(&self.spec)
+    }
+    fn __repr__(&self) -> String {
+        repr_of("EncoderObserver", &self.spec)
+    }
+}
+
+/// Tracking observer (a phase-locked loop on the count, as ODrive and
+/// moteus run) with states position, speed and acceleration and a triple
+/// pole at `bandwidth` (rad/s; default `min(1000, 0.25/dt)`), on an
+/// encoder of `cpr` counts per revolution read through a `counter_bits`
+/// counter, at sample period `dt` (s). Knows nothing of the plant; a
+/// standstill dead band reports 0 rpm at rest.
+#[pyclass(module = "smc._native", extends = EncoderObserver)]
+pub struct TrackingObserver;
+
+#[pymethods]
+impl TrackingObserver {
+    #[new]
+    #[pyo3(signature = (cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4))]
+    fn new(
+        cpr: &Bound<'_, PyAny>,
+        counter_bits: Option<&Bound<'_, PyAny>>,
+        bandwidth: Option<f64>,
+        dt: f64,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let spec = ObserverSpec::Tracking {
+            cpr: int_in("cpr", cpr, 1, i128::from(u32::MAX))? as u32,
+            counter_bits: self::counter_bits(counter_bits)?,
+            bandwidth,
+        };
+        Ok(PyClassInitializer::from(EncoderObserver::build(spec, dt, None)?).add_subclass(Self))
+    }
+}
+
+/// Model-based extended state observer: the nominal `model` (default the
+/// paper's) driven by the applied command, corrected by the count, with
+/// the lumped disturbance as a fourth state (no speed bias from model
+/// mismatch), discretised exactly at `dt` (s), four poles at `bandwidth`
+/// (rad/s; default twice the controller's reaching bandwidth, 320 rad/s
+/// for the paper's design, capped at 0.25/dt), on an encoder of `cpr`
+/// counts per revolution read through a `counter_bits` counter. As a
+/// controller's observer it uses the controller's model.
+#[pyclass(module = "smc._native", extends = EncoderObserver)]
+pub struct ModelObserver;
+
+#[pymethods]
+impl ModelObserver {
+    #[new]
+    #[pyo3(signature = (cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4, model = None))]
+    fn new(
+        cpr: &Bound<'_, PyAny>,
+        counter_bits: Option<&Bound<'_, PyAny>>,
+        bandwidth: Option<f64>,
+        dt: f64,
+        model: Option<PyRef<'_, NominalModel>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let spec = ObserverSpec::Model {
+            cpr: int_in("cpr", cpr, 1, i128::from(u32::MAX))? as u32,
+            counter_bits: self::counter_bits(counter_bits)?,
+            bandwidth,
+        };
+        Ok(PyClassInitializer::from(EncoderObserver::build(spec, dt, model)?).add_subclass(Self))
+    }
+}
