@@ -45,11 +45,15 @@ fn allocations_during<C: Controller<f64>>(c: &mut C) -> usize {
             Reference::constant(1.0),
             Measurement::full(f64::INFINITY, 0.0),
         ),
+        (Reference::constant(1.0), Measurement::count(12_345)),
+        (Reference::constant(1.0), Measurement::count(u32::MAX)),
+        (Reference::constant(f64::NAN), Measurement::count(7)),
     ];
     let before = ALLOCS.load(Ordering::SeqCst);
     for _ in 0..100 {
         for (r, m) in &samples {
-            std::hint::black_box(c.step(r, m));
+            let out = c.step(r, m);
+            c.applied(std::hint::black_box(out.u));
         }
     }
     c.reset();
@@ -96,6 +100,22 @@ fn no_controller_step_allocates() {
     assert_eq!(allocations_during(&mut estimated), 0, "PRRL with estimator");
     let mut levant = WithEstimator::new(eker, Levant::new(1e4, 1e-4).unwrap());
     assert_eq!(allocations_during(&mut levant), 0, "Eker with Levant");
+    let enc = smc_core::Encoder::new(65_536, 16).unwrap();
+    let d = smc_core::Design::<f64>::paper();
+    let model_obs = smc_core::ModelObserver::designed(&d, enc).unwrap();
+    let mut observed = smc_core::Observed::new(prrl, model_obs).unwrap();
+    assert_eq!(
+        allocations_during(&mut observed),
+        0,
+        "PRRL with the model observer"
+    );
+    let pll = smc_core::TrackingObserver::new(enc, 1e-4, 1000.0).unwrap();
+    let mut tracked = smc_core::Observed::new(eker_tanh, pll).unwrap();
+    assert_eq!(
+        allocations_during(&mut tracked),
+        0,
+        "Eker with the tracking observer"
+    );
     // the counter works: a Vec allocates
     let before = ALLOCS.load(Ordering::SeqCst);
     std::hint::black_box(vec![1u8; 16]);

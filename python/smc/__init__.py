@@ -15,7 +15,11 @@ model units (speed in krpm, ``RPM_PER_UNIT = 1000``), so the paper's numbers
 """
 
 from smc._native import (
+    CHATTERING_NAMES,
+    EncoderObserver,
     METRIC_NAMES,
+    ModelObserver,
+    TrackingObserver,
     RPM_PER_UNIT,
     SIGNAL_NAMES,
     ConstantRate,
@@ -96,7 +100,11 @@ ReachingLaw = ReachingLawBase
 """Base class of the reaching laws (alias of ``ReachingLawBase``)."""
 
 __all__ = [
+    "CHATTERING_NAMES",
+    "EncoderObserver",
     "METRIC_NAMES",
+    "ModelObserver",
+    "TrackingObserver",
     "RPM_PER_UNIT",
     "SIGNAL_NAMES",
     "ConstantRate",

@@ -50,6 +50,10 @@ __all__ = [
     "Reference",
     "Run",
     "SIGNAL_NAMES",
+    "CHATTERING_NAMES",
+    "EncoderObserver",
+    "TrackingObserver",
+    "ModelObserver",
     "Saturation",
     "Scenario",
     "Sensor",
@@ -93,6 +97,7 @@ __version__: str
 RPM_PER_UNIT: float
 METRIC_NAMES: list[str]
 SIGNAL_NAMES: list[str]
+CHATTERING_NAMES: list[str]
 
 # -- switching functions ------------------------------------------------------
 
@@ -295,6 +300,7 @@ class Sensor:
         seed: int | None = None,
         encoder_cpr: int | None = None,
         delay_samples: int | None = None,
+        counter_bits: int | None = None,
     ) -> Self: ...
     @property
     def ideal(self) -> bool: ...
@@ -363,6 +369,50 @@ class Levant(Differentiator):
     ) -> Self: ...
     @property
     def state(self) -> tuple[float, float]: ...
+
+# -- encoder observers ---------------------------------------------------------
+
+@disjoint_base
+class EncoderObserver:
+    def update(self, count: int) -> tuple[float, float, float]: ...
+    def apply(self, u: float) -> None: ...
+    def update_many(
+        self, counts: _ArrayLike, u: _ArrayLike | None = None
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def reset(self) -> None: ...
+    @property
+    def estimate(self) -> tuple[float, float, float]: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def bandwidth(self) -> float: ...
+    @property
+    def cpr(self) -> int: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def to_json(self) -> str: ...
+
+@final
+class TrackingObserver(EncoderObserver):
+    def __new__(
+        cls,
+        cpr: int,
+        *,
+        counter_bits: int | None = None,
+        bandwidth: float | None = None,
+        dt: float = 0.0001,
+    ) -> Self: ...
+
+@final
+class ModelObserver(EncoderObserver):
+    def __new__(
+        cls,
+        cpr: int,
+        *,
+        counter_bits: int | None = None,
+        bandwidth: float | None = None,
+        dt: float = 0.0001,
+        model: NominalModel | None = None,
+    ) -> Self: ...
 
 @disjoint_base
 class Plant:
@@ -444,6 +494,9 @@ class Controller:
         r_ddot: float = 0.0,
     ) -> StepOutput: ...
     def reset(self) -> None: ...
+    def with_observer(self, observer: EncoderObserver | None) -> Controller: ...
+    @property
+    def observer(self) -> dict[str, Any] | None: ...
     @property
     def dt(self) -> float: ...
     @property
@@ -650,7 +703,13 @@ class Run:
     def scenario(self) -> Scenario: ...
     def __len__(self) -> int: ...
     def metrics(
-        self, *, band: float = 0.02, window: float | None = None, reaching_eps: float = 0.01
+        self,
+        *,
+        band: float = 0.02,
+        window: float | None = None,
+        reaching_eps: float = 0.01,
+        chattering_window: float = 0.4,
+        cutoff_hz: float = 50.0,
     ) -> dict[str, float]: ...
     def to_mcap(self, path: str) -> str: ...
 

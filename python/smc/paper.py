@@ -44,6 +44,7 @@ from smc.results import SimulationResult
 
 __all__ = [
     "METRIC_COLUMNS",
+    "PLANTS",
     "Claim",
     "PaperRun",
     "evaluate_claims",
@@ -66,6 +67,20 @@ METRIC_COLUMNS: dict[str, str] = {
     "total_variation_v": "total variation of u (V)",
     "control_energy": "control energy (V^2 s)",
     "reaching_time_ms": "reaching time, |s| <= 2 % of max |s| (ms)",
+    "chattering_index_v_s": "chattering index, last 40 % (V/s)",
+    "std_u_v": "std(u), last 40 % (V)",
+    "rms_above_cutoff_v": "RMS of u above 50 Hz, last 40 % (V)",
+}
+
+#: The plants of the comparison, in table order, with one line each.
+PLANTS: dict[str, str] = {
+    "nominal": "the identified second-order model, ideal sensor, acceleration measured "
+    "(the paper's design case)",
+    "drive": "the two-inertia drive through a 16-bit encoder, speed by the count "
+    "difference per period and acceleration by the controller's filtered difference "
+    "(the baseline of a bench)",
+    "drive_observer": "the same drive and encoder, speed and acceleration from the "
+    "model-based encoder observer fed by the raw 16-bit count and the applied voltage",
 }
 
 #: The PID overshoot the paper reports (%).
@@ -106,8 +121,9 @@ def _transient(
     t, y = res.t[sl], res.y_true[sl]
     return {
         "rise_time_ms": 1e3 * _nan_if_error(lambda: _native.rise_time(t, y, initial, final)),
+        # settling_time already measures from t[0], the start of the window
         "settling_time_ms": 1e3
-        * _nan_if_error(lambda: _native.settling_time(t, y, initial, final, 0.02) - t[0]),
+        * _nan_if_error(lambda: _native.settling_time(t, y, initial, final, 0.02)),
         "overshoot_pct": _nan_if_error(lambda: _native.overshoot_percent(y, initial, final)),
     }
 
@@ -129,7 +145,10 @@ def compute_metrics(case: dict[str, Any], res: SimulationResult) -> dict[str, fl
     - ``load``: the initial 0 -> 1500 rpm transient; peak deviation and
       recovery time (back into a 2 % band of 1500 rpm) after the load.
     - For all: IAE and ITAE of ``r - y`` (rpm), total variation of ``u``,
-      control energy, reaching time of ``|s|`` into 2 % of its largest value.
+      control energy, reaching time of ``|s|`` into 2 % of its largest value,
+      and the chattering metrics of ``Run.metrics()`` over the last 40 % of
+      the run (chattering index = total variation of ``u`` per second,
+      ``std(u)``, RMS of ``u`` above 50 Hz).
     """
     t = res.t
     duration = float(t[-1] + res.dt)
@@ -175,6 +194,10 @@ def compute_metrics(case: dict[str, Any], res: SimulationResult) -> dict[str, fl
     if np.max(s_abs) > 0.0:
         eps = 0.02 * float(np.max(s_abs))
         m["reaching_time_ms"] = 1e3 * _nan_if_error(lambda: _native.reaching_time(t, res.s, eps))
+    chatter = res.metrics()
+    m["chattering_index_v_s"] = chatter["chattering_index"]
+    m["std_u_v"] = chatter["std_u"]
+    m["rms_above_cutoff_v"] = chatter["rms_above_cutoff"]
     return m
 
 
@@ -217,6 +240,11 @@ def run_all(
         jobs.append((unlimited, pid[0], pid[1], json.dumps(setup)))
     runs: list[PaperRun] = []
     for case, cid, label, setup in _progress(jobs, progress):
+        if case.get("observer"):
+            # the plant's encoder observer feeds every controller
+            with_obs = json.loads(setup)
+            with_obs["observer"] = json.loads(case["observer"])
+            setup = json.dumps(with_obs)
         controller = _native.Controller.from_json(setup)
         scenario = _native.Scenario.from_json(case["scenario"])
         res = SimulationResult(_native.simulate(controller, scenario))
@@ -270,7 +298,7 @@ def _find(runs: Sequence[PaperRun], case: str, plant: str, controller: str) -> P
 def evaluate_claims(runs: Sequence[PaperRun]) -> list[Claim]:
     """Each claim of the paper, computed from the runs, per plant."""
     claims: list[Claim] = []
-    for plant in ("nominal", "drive"):
+    for plant in PLANTS:
         prrl = _find(runs, "step", plant, "prrl")
         eker = _find(runs, "step", plant, "eker")
         smc = _find(runs, "step", plant, "smc")
@@ -294,6 +322,18 @@ def evaluate_claims(runs: Sequence[PaperRun]) -> list[Claim]:
                 plant,
                 f"TV(u) {p['total_variation_v']:.1f} V vs {e['total_variation_v']:.1f} V",
                 _lt(p["total_variation_v"], e["total_variation_v"]),
+            )
+        )
+        claims.append(
+            Claim(
+                "prrl_chatters_less_steady",
+                "PRRL 2-SMC chatters less than the 2-SMC in steady state "
+                "(std(u) and chattering index, last 40 % of the step)",
+                plant,
+                f"std(u) {p['std_u_v']:.4f} V vs {e['std_u_v']:.4f} V, "
+                f"index {p['chattering_index_v_s']:.1f} V/s vs {e['chattering_index_v_s']:.1f} V/s",
+                _lt(p["std_u_v"], e["std_u_v"])
+                and _lt(p["chattering_index_v_s"], e["chattering_index_v_s"]),
             )
         )
         for name, other in (("first-order SMC", smc), ("PID", pid)):
@@ -322,7 +362,7 @@ def evaluate_claims(runs: Sequence[PaperRun]) -> list[Claim]:
                     bool(math.isfinite(ripple) and ripple <= PAPER_RIPPLE_RPM),
                 )
             )
-    for plant in ("nominal", "drive", "fopdt", "fopdt_unlimited"):
+    for plant in (*PLANTS, "fopdt", "fopdt_unlimited"):
         pid = _find(runs, "step", plant, "pid_zn")
         if pid is None:
             continue
@@ -388,6 +428,7 @@ def _write_csv(path: Path, runs: Sequence[PaperRun]) -> None:
 def results_document(runs: Sequence[PaperRun], claims: Sequence[Claim], command: str) -> str:
     design = _native.paper_design()
     gains = ", ".join(f"{k} = {v:.4g}" for k, v in design.items())
+    plants = "; ".join(f"**{k}** is {v}" for k, v in PLANTS.items())
     return f"""# Results: the paper's claims on our plants
 
 Generated by `{command}` (do not edit by hand; rerun it). The scenarios,
@@ -395,11 +436,7 @@ plants and controllers are defined in `crates/motor-plant/src/paper.rs`; the
 default gains come from the design procedure of `crates/smc-core/src/design.rs`
 (documented in `docs/DESIGN.md`): {gains}.
 
-Plants: **nominal** is the identified second-order model with an ideal
-sensor and measured acceleration, the paper's design case; **drive** is the
-full two-inertia electromechanical drive (model mismatch) seen through a
-16-bit encoder, with the acceleration estimated by the controller's filtered
-difference, as on a bench; **fopdt** is the FOPDT fit with its true dead time
+Plants: {plants}; **fopdt** is the FOPDT fit with its true dead time
 (PID only, where the paper's PID overshoot is checked), and
 **fopdt_unlimited** the same without the 12 V input limit.
 
@@ -429,7 +466,19 @@ def _plot_all(runs: Sequence[PaperRun], fig_dir: Path) -> list[Path]:
         written.append(path)
 
     pair = (("eker", "2-SMC"), ("prrl", "PRRL 2-SMC"))
-    for plant in ("nominal", "drive"):
+    # the command of the PRRL 2-SMC on the drive: count difference and
+    # filtered difference (left) against the encoder observer (right)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
+    for ax, (plant, title) in zip(
+        axes, (("drive", "count difference (baseline)"), ("drive_observer", "encoder observer"))
+    ):
+        run = _find(runs, "step", plant, "prrl")
+        if run is not None:
+            _u_panel(ax, run.result)
+        ax.set_title(f"PRRL 2-SMC, {title}")
+    fig.suptitle("Control signal on the drive through a 16-bit encoder (0 -> 1000 rpm)")
+    save(fig, "u_prrl_drive_baseline_vs_observer.png")
+    for plant in PLANTS:
         # per-controller figures of the paper (Figs. 3-14): 2-SMC left, PRRL right
         panels: list[tuple[str, str, str, Callable[[Any, SimulationResult], None]]] = [
             ("tracking", "square", "Tracking at 1500 rpm", _speed_panel),

@@ -121,7 +121,13 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
 
     # -- analysis and export ---------------------------------------------
     def metrics(
-        self, *, band: float = 0.02, window: float | None = None, reaching_eps: float = 0.01
+        self,
+        *,
+        band: float = 0.02,
+        window: float | None = None,
+        reaching_eps: float = 0.01,
+        chattering_window: float = 0.4,
+        cutoff_hz: float = 50.0,
     ) -> dict[str, float]:
         """Step-response and effort metrics, computed in Rust by motor-plant.
 
@@ -134,8 +140,21 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
         ``|s| <= reaching_eps`` (s), ``max_abs_u`` (V), ``final_speed``
         (rpm). The step runs from the first true speed to the last
         reference value. A metric that does not apply is NaN.
+
+        The chattering metrics (``CHATTERING_NAMES``) over the last
+        ``chattering_window`` of the run (fraction, default 0.4):
+        ``chattering_index`` (total variation of ``u`` per second, V/s),
+        ``rms_above_cutoff`` (RMS of ``u`` above ``cutoff_hz``, V),
+        ``chattering_frequency`` (dominant frequency of ``u``, Hz),
+        ``std_u`` (V) and ``rms_s`` (RMS of ``s``).
         """
-        return self._run.metrics(band=band, window=window, reaching_eps=reaching_eps)
+        return self._run.metrics(
+            band=band,
+            window=window,
+            reaching_eps=reaching_eps,
+            chattering_window=chattering_window,
+            cutoff_hz=cutoff_hz,
+        )
 
     def to_pandas(self) -> pd.DataFrame:
         """The signals as a DataFrame indexed by time ``t`` (s), one column

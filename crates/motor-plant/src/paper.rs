@@ -18,6 +18,10 @@
 //!   through a 16-bit encoder (65536 counts/rev, speed by counting edges
 //!   over each 100 us period: 9.2 rpm resolution) with `y'` estimated by
 //!   the controller's differentiator, as on a real bench.
+//! - **`drive_observer`**: the same drive and encoder (its raw 16-bit
+//!   count), with every controller fed by the model-based encoder observer
+//!   ([`observer`]): speed and acceleration estimated from the count and
+//!   the applied voltage, as a real drive would.
 //!
 //! The load is chosen to need the same effort on both plants: an additive
 //! `D = -500` krpm/s^2 on the nominal model (an open-loop speed drop of
@@ -32,7 +36,7 @@
 
 use smc_core::{NominalModel, RPM_PER_UNIT};
 
-use crate::controllers::{ControllerSetup, ControllerSpec};
+use crate::controllers::{ControllerSetup, ControllerSpec, ObserverSpec};
 use crate::disturbance::DisturbanceSpec;
 use crate::plant::DriveParams;
 use crate::reference::ReferenceSpec;
@@ -54,15 +58,42 @@ pub enum PaperPlant {
     Nominal,
     /// The two-inertia drive, encoder, `y'` estimated.
     Drive,
+    /// The drive and encoder, `y` and `y'` from the encoder observer.
+    DriveObserver,
 }
 
 impl PaperPlant {
-    /// `"nominal"` or `"drive"`.
+    /// `"nominal"`, `"drive"` or `"drive_observer"`.
     pub fn id(self) -> &'static str {
         match self {
             PaperPlant::Nominal => "nominal",
             PaperPlant::Drive => "drive",
+            PaperPlant::DriveObserver => "drive_observer",
         }
+    }
+
+    /// The encoder observer this plant's controllers run with, if any.
+    pub fn observer(self) -> Option<ObserverSpec> {
+        match self {
+            PaperPlant::DriveObserver => Some(observer()),
+            PaperPlant::Nominal | PaperPlant::Drive => None,
+        }
+    }
+}
+
+/// Width of the drive's encoder counter: a 16-bit timer, so that the
+/// observer runs across the counter's wrap-around (every 65,536 counts, one
+/// revolution of the 16-bit encoder: 25 times a second at 1500 rpm).
+pub const COUNTER_BITS: u8 = 16;
+
+/// The observer of the `drive_observer` plant: the model-based observer
+/// on the controller's nominal model with the bandwidth of its tuning
+/// rule, on the drive's encoder.
+pub fn observer() -> ObserverSpec {
+    ObserverSpec::Model {
+        cpr: ENCODER_CPR,
+        counter_bits: COUNTER_BITS,
+        bandwidth: None,
     }
 }
 
@@ -82,6 +113,9 @@ pub struct PaperCase {
     pub step: (f64, f64),
     /// When the load is applied, s (the `load` scenario).
     pub disturbance_at: Option<f64>,
+    /// The encoder observer the case's controllers run with (`None`: the
+    /// controller uses the sensor's speed).
+    pub observer: Option<ObserverSpec>,
 }
 
 /// The controllers of the comparison, in the order of the tables:
@@ -103,12 +137,13 @@ pub fn controllers() -> Vec<(&'static str, ControllerSetup)> {
 fn base(plant: PaperPlant) -> Scenario {
     match plant {
         PaperPlant::Nominal => Scenario::default(),
-        PaperPlant::Drive => Scenario {
+        PaperPlant::Drive | PaperPlant::DriveObserver => Scenario {
             plant: PlantSpec::Drive {
                 params: DriveParams::default(),
             },
             sensor: SensorSpec {
                 encoder_cpr: Some(ENCODER_CPR),
+                counter_bits: COUNTER_BITS,
                 ..SensorSpec::default()
             },
             substeps: 10,
@@ -137,8 +172,12 @@ pub fn cases(horizon: f64) -> Vec<PaperCase> {
     } else {
         1.0
     };
-    let mut out = Vec::with_capacity(8);
-    for plant in [PaperPlant::Nominal, PaperPlant::Drive] {
+    let mut out = Vec::with_capacity(12);
+    for plant in [
+        PaperPlant::Nominal,
+        PaperPlant::Drive,
+        PaperPlant::DriveObserver,
+    ] {
         let step = ReferenceSpec::Step {
             initial: 0.0,
             final_value: 1000.0,
@@ -155,6 +194,7 @@ pub fn cases(horizon: f64) -> Vec<PaperCase> {
             },
             step: (0.0, 1000.0),
             disturbance_at: None,
+            observer: plant.observer(),
         });
         out.push(PaperCase {
             id: "square",
@@ -172,11 +212,14 @@ pub fn cases(horizon: f64) -> Vec<PaperCase> {
             },
             step: (0.0, 1500.0),
             disturbance_at: None,
+            observer: plant.observer(),
         });
         let at = 0.5 * h;
         let load = match plant {
             PaperPlant::Nominal => LOAD_D,
-            PaperPlant::Drive => drive_load_torque(&DriveParams::default()),
+            PaperPlant::Drive | PaperPlant::DriveObserver => {
+                drive_load_torque(&DriveParams::default())
+            }
         };
         out.push(PaperCase {
             id: "load",
@@ -193,6 +236,7 @@ pub fn cases(horizon: f64) -> Vec<PaperCase> {
             },
             step: (0.0, 1500.0),
             disturbance_at: Some(at),
+            observer: plant.observer(),
         });
         let mut uncertain = Scenario {
             reference: step,
@@ -211,7 +255,7 @@ pub fn cases(horizon: f64) -> Vec<PaperCase> {
                     model: ModelSpec::Paper,
                 };
             }
-            PaperPlant::Drive => {
+            PaperPlant::Drive | PaperPlant::DriveObserver => {
                 let mut p = DriveParams::default();
                 p.ra *= 1.0 + UNCERTAINTY;
                 p.jl *= 1.0 + UNCERTAINTY;
@@ -226,6 +270,7 @@ pub fn cases(horizon: f64) -> Vec<PaperCase> {
             scenario: uncertain,
             step: (0.0, 1000.0),
             disturbance_at: None,
+            observer: plant.observer(),
         });
     }
     out
@@ -241,6 +286,11 @@ mod tests {
         for case in cases(0.1) {
             case.scenario.validate().unwrap();
             for (id, setup) in controllers() {
+                let setup = ControllerSetup {
+                    observer: case.observer,
+                    ..setup
+                };
+                setup.check_sensor(&case.scenario.sensor).unwrap();
                 let mut c = setup.build().unwrap();
                 let run = simulate(&case.scenario, &mut c).unwrap();
                 assert_eq!(run.len(), case.scenario.samples(), "{} {id}", case.id);

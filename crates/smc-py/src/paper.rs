@@ -6,9 +6,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// Every case of the paper at `horizon` times its durations: a list of
-/// dicts with `id`, `title`, `plant` (`"nominal"` or `"drive"`), `scenario`
-/// (JSON of `smc.Scenario`), `step` (`(initial, final)` rpm) and
-/// `disturbance_at` (s or `None`).
+/// dicts with `id`, `title`, `plant` (`"nominal"`, `"drive"` or
+/// `"drive_observer"`), `scenario` (JSON of `smc.Scenario`), `step`
+/// (`(initial, final)` rpm), `disturbance_at` (s or `None`) and `observer`
+/// (JSON of the encoder observer the case's controllers run with, or
+/// `None`).
 #[pyfunction]
 #[pyo3(signature = (horizon = 1.0))]
 pub fn paper_cases(py: Python<'_>, horizon: f64) -> PyResult<Vec<Bound<'_, PyDict>>> {
@@ -28,6 +30,12 @@ pub fn paper_cases(py: Python<'_>, horizon: f64) -> PyResult<Vec<Bound<'_, PyDic
         d.set_item("scenario", json)?;
         d.set_item("step", case.step)?;
         d.set_item("disturbance_at", case.disturbance_at)?;
+        let observer = case
+            .observer
+            .map(|o| serde_json::to_string(&o))
+            .transpose()
+            .map_err(|e| PyValueError::new_err(format!("observer: {e}")))?;
+        d.set_item("observer", observer)?;
         out.push(d);
     }
     Ok(out)

@@ -1,0 +1,128 @@
+//! The encoder observers in closed loop on the two-inertia drive through a
+//! 16-bit encoder (the paper's `drive` plant): the targets of the observer
+//! work, asserted, for the designed PRRL 2-SMC with the model-based
+//! observer at 10 kHz and, with the same rules, for a 2048-line encoder
+//! (8192 counts/rev) at 5 kHz. The figures are printed by
+//! `cargo run --release -p motor-plant --example observer_targets`.
+
+use motor_plant::controllers::{ControllerSetup, ControllerSpec, ObserverSpec};
+use motor_plant::metrics::{self, ChatteringMetrics};
+use motor_plant::paper::{self, PaperPlant};
+use motor_plant::{Run, Scenario, simulate};
+
+fn drive_step(cpr: u32, dt: f64) -> Scenario {
+    let mut sc = paper::cases(1.0)
+        .into_iter()
+        .find(|c| c.id == "step" && c.plant == PaperPlant::Drive)
+        .expect("the drive step")
+        .scenario;
+    sc.dt = dt;
+    sc.sensor.encoder_cpr = Some(cpr);
+    sc
+}
+
+fn run(sc: &Scenario, setup: &ControllerSetup) -> Run {
+    setup.check_sensor(&sc.sensor).expect("matching encoder");
+    let mut c = setup.build().expect("valid setup");
+    simulate(sc, &mut c).expect("runs")
+}
+
+fn steady(run: &Run) -> ChatteringMetrics {
+    ChatteringMetrics::compute(&run.t, &run.u, &run.s, 0.4, 50.0)
+}
+
+fn steady_error(run: &Run) -> f64 {
+    let w = metrics::steady_window(&run.t, 0.4).unwrap();
+    let n = w.len() as f64;
+    run.r[w.clone()]
+        .iter()
+        .zip(&run.y_true[w])
+        .map(|(r, y)| r - y)
+        .sum::<f64>()
+        / n
+}
+
+fn model_observer(sc: &Scenario) -> ObserverSpec {
+    ObserverSpec::Model {
+        cpr: sc.sensor.encoder_cpr.unwrap(),
+        counter_bits: sc.sensor.counter_bits,
+        bandwidth: None,
+    }
+}
+
+#[test]
+fn prrl_with_the_model_observer_meets_the_targets() {
+    let sc = drive_step(65_536, 1e-4);
+    let base = ControllerSetup::new(ControllerSpec::prrl());
+    let baseline = run(&sc, &base);
+    let observed = run(&sc, &base.with_observer(model_observer(&sc)));
+    let (b, o) = (steady(&baseline), steady(&observed));
+    let std_u = o.std_u.unwrap();
+    let index = o.index.unwrap();
+    assert!(std_u <= 0.01, "std(u) {std_u} V");
+    assert!(index <= 100.0, "chattering index {index} V/s");
+    // the baseline chatters: the observer is what makes the difference
+    assert!(b.std_u.unwrap() > 50.0 * std_u, "{b:?} vs {o:?}");
+    let settle = metrics::settling_time(&observed.t, &observed.y_true, 0.0, 1000.0, 0.02).unwrap();
+    let overshoot = metrics::overshoot_percent(&observed.y_true, 0.0, 1000.0).unwrap();
+    let err = steady_error(&observed);
+    assert!(settle <= 0.055, "settling {settle} s");
+    assert!(overshoot <= 1.0, "overshoot {overshoot} %");
+    assert!(err.abs() <= 0.5, "steady error of the true speed {err} rpm");
+    // every step was fed by the observer
+    let flag = smc_core::Status::ESTIMATED_SPEED.0;
+    assert!(observed.status.iter().all(|s| s & flag == flag));
+}
+
+#[test]
+fn same_rules_at_5_khz_with_a_2048_line_encoder() {
+    let sc = drive_step(8192, 2e-4);
+    let setup = ControllerSetup {
+        dt: 2e-4,
+        ..ControllerSetup::new(ControllerSpec::prrl())
+    }
+    .with_observer(model_observer(&sc));
+    let observed = run(&sc, &setup);
+    let std_u = steady(&observed).std_u.unwrap();
+    let err = steady_error(&observed);
+    assert!(std_u <= 0.05, "std(u) {std_u} V");
+    assert!(err.abs() <= 1.0, "steady error {err} rpm");
+}
+
+#[test]
+fn load_step_on_the_drive_is_rejected() {
+    let case = paper::cases(1.0)
+        .into_iter()
+        .find(|c| c.id == "load" && c.plant == PaperPlant::DriveObserver)
+        .expect("the load case");
+    let setup = ControllerSetup {
+        observer: case.observer,
+        ..ControllerSetup::new(ControllerSpec::prrl())
+    };
+    let r = run(&case.scenario, &setup);
+    let at = case.disturbance_at.unwrap();
+    let rec = metrics::disturbance_recovery(&r.t, &r.y_true, 1500.0, at, 0.02 * 1500.0)
+        .expect("recovers");
+    assert!(rec.recovery_time.is_finite(), "{rec:?}");
+    let end = *r.y_true.last().unwrap();
+    assert!((end - 1500.0).abs() <= 0.02 * 1500.0, "{end}");
+}
+
+#[test]
+fn a_mismatched_encoder_is_refused() {
+    let sc = drive_step(65_536, 1e-4);
+    let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
+        cpr: 8192,
+        counter_bits: 16,
+        bandwidth: None,
+    });
+    let err = setup.check_sensor(&sc.sensor).unwrap_err();
+    assert!(err.to_string().contains("sensor.encoder_cpr"), "{err}");
+    let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
+        cpr: 65_536,
+        counter_bits: 32,
+        bandwidth: None,
+    });
+    let err = setup.check_sensor(&sc.sensor).unwrap_err();
+    assert!(err.to_string().contains("sensor.counter_bits"), "{err}");
+}

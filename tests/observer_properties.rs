@@ -1,0 +1,134 @@
+//! Properties of the encoder observers over arbitrary count sequences:
+//! wrap-around, glitches of up to +-2^31 counts, standstill and reversal
+//! give finite estimates and never panic, and a glitch's effect decays.
+
+use proptest::prelude::*;
+use smc_core::observer::{Encoder, EncoderObserver, Estimate, ModelObserver, TrackingObserver};
+use smc_core::{Design, NominalModel};
+
+/// A count sequence: a motion (speed in counts per sample, possibly
+/// reversing) plus glitches at random samples, read through a counter of
+/// `bits` bits.
+#[derive(Debug, Clone)]
+struct Counts {
+    bits: u8,
+    start: u32,
+    speed: f64,
+    reverse_at: usize,
+    glitches: Vec<(usize, i64)>,
+    len: usize,
+}
+
+fn counts() -> impl Strategy<Value = Counts> {
+    (
+        prop_oneof![Just(16u8), Just(32u8), 2u8..=32],
+        any::<u32>(),
+        prop_oneof![Just(0.0), -3000.0..3000.0f64, -0.5..0.5f64],
+        0usize..3000,
+        prop::collection::vec(
+            (
+                0usize..3000,
+                prop_oneof![Just(1i64 << 31), Just(-(1i64 << 31)), -1000i64..1000],
+            ),
+            0..4,
+        ),
+        500usize..3000,
+    )
+        .prop_map(|(bits, start, speed, reverse_at, glitches, len)| Counts {
+            bits,
+            start,
+            speed,
+            reverse_at,
+            glitches,
+            len,
+        })
+}
+
+impl Counts {
+    fn sequence(&self, with_glitches: bool) -> Vec<u32> {
+        let mask = if self.bits == 32 {
+            u32::MAX as i64
+        } else {
+            (1i64 << self.bits) - 1
+        };
+        let mut pos = f64::from(self.start);
+        (0..self.len)
+            .map(|k| {
+                pos += if k < self.reverse_at {
+                    self.speed
+                } else {
+                    -self.speed
+                };
+                let mut n = pos.floor() as i64;
+                if with_glitches {
+                    for &(at, g) in &self.glitches {
+                        if at == k {
+                            n = n.wrapping_add(g);
+                        }
+                    }
+                }
+                (n & mask) as u32
+            })
+            .collect()
+    }
+}
+
+fn finite(e: &Estimate<f64>) -> bool {
+    e.y.is_finite() && e.y_dot.is_finite() && e.d.is_finite()
+}
+
+fn observers(
+    bits: u8,
+) -> (
+    TrackingObserver<f64>,
+    ModelObserver<f64>,
+    ModelObserver<f32>,
+) {
+    let enc = Encoder::new(65_536, bits).unwrap();
+    let d = Design::<f64>::paper();
+    (
+        TrackingObserver::new(enc, 1e-4, 1000.0).unwrap(),
+        ModelObserver::designed(&d, enc).unwrap(),
+        ModelObserver::new(&NominalModel::<f32>::paper(), enc, 1e-4, 320.0).unwrap(),
+    )
+}
+
+proptest! {
+    /// Finite estimates whatever the counts, the commands included.
+    #[test]
+    fn estimates_are_always_finite(c in counts(), u in -1e6..1e6f64) {
+        let (mut t, mut m, mut m32) = observers(c.bits);
+        for (k, n) in c.sequence(true).into_iter().enumerate() {
+            let a = t.update(n);
+            let b = m.update(n);
+            let e = m32.update(n);
+            prop_assert!(finite(&a), "tracking at {}: {:?}", k, a);
+            prop_assert!(finite(&b), "model at {}: {:?}", k, b);
+            prop_assert!(e.y.is_finite() && e.y_dot.is_finite() && e.d.is_finite(), "f32 at {}: {:?}", k, e);
+            let u_k = if k % 7 == 0 { f64::NAN } else { u * ((k % 5) as f64 - 2.0) };
+            m.apply(u_k);
+            m32.apply(u_k as f32);
+        }
+    }
+
+    /// A glitch's effect decays: 2000 samples after the last glitch the
+    /// estimates of the glitched and the clean sequence agree.
+    #[test]
+    fn glitches_decay(c in counts()) {
+        let last = c.glitches.iter().map(|g| g.0).max().unwrap_or(0);
+        let len = last + 2500;
+        let c = Counts { len, reverse_at: c.reverse_at.min(last), ..c };
+        let (clean, hit) = (c.sequence(false), c.sequence(true));
+        let (mut t1, mut m1, _) = observers(c.bits);
+        let (mut t2, mut m2, _) = observers(c.bits);
+        let mut end = (Estimate::default(), Estimate::default(), Estimate::default(), Estimate::default());
+        for (a, b) in clean.iter().zip(&hit) {
+            end = (t1.update(*a), t2.update(*b), m1.update(*a), m2.update(*b));
+        }
+        let (a, b, x, y) = end;
+        // 2000 samples at 1000 rad/s and 320 rad/s: e^-200 and e^-64 of
+        // a glitch of at most half a revolution
+        prop_assert!((a.y - b.y).abs() < 1e-9, "tracking {:?} vs {:?}", a, b);
+        prop_assert!((x.y - y.y).abs() < 1e-9, "model {:?} vs {:?}", x, y);
+    }
+}
