@@ -44,11 +44,15 @@ from smc.results import SimulationResult
 
 __all__ = [
     "METRIC_COLUMNS",
+    "OBSERVER_STUDY_ENCODERS",
+    "OBSERVER_TARGETS",
     "PLANTS",
     "Claim",
+    "ObserverRow",
     "PaperRun",
     "evaluate_claims",
     "main",
+    "observer_study",
     "run_all",
     "write_outputs",
 ]
@@ -379,6 +383,81 @@ def evaluate_claims(runs: Sequence[PaperRun]) -> list[Claim]:
     return claims
 
 
+#: The encoders of the observer study: (counts per revolution, sample
+#: period s), both read through a 16-bit counter: the paper's 16-bit
+#: encoder at 10 kHz, and a 2048-line quadrature encoder at 5 kHz.
+OBSERVER_STUDY_ENCODERS: tuple[tuple[int, float], ...] = ((65536, 1e-4), (8192, 2e-4))
+
+#: The targets the model-based observer is held to on the drive (the PRRL
+#: 2-SMC, 0 -> 1000 rpm): per encoder, the bounds on std(u) (V) and on the
+#: steady error of the true speed (rpm).
+OBSERVER_TARGETS: dict[int, tuple[float, float]] = {65536: (0.01, 0.5), 8192: (0.05, 1.0)}
+
+
+@dataclass
+class ObserverRow:
+    """One run of the observer study."""
+
+    cpr: int
+    dt: float
+    controller: str
+    front: str
+    metrics: dict[str, float]
+
+
+def observer_study(duration: float = 0.5) -> list[ObserverRow]:
+    """The drive through an encoder, 0 -> 1000 rpm, with the PRRL 2-SMC and
+    the 2-SMC fed three ways: the count difference per period with the
+    default filtered difference for ``y'`` (the baseline), the tracking
+    observer, and the model-based observer, each with its tuning rule (no
+    hand tuning), for each encoder of ``OBSERVER_STUDY_ENCODERS``."""
+    rows: list[ObserverRow] = []
+    for cpr, dt in OBSERVER_STUDY_ENCODERS:
+        sc = _native.Scenario(
+            plant=_native.DrivePlant(),
+            sensor=_native.Sensor(encoder_cpr=cpr, counter_bits=16),
+            dt=dt,
+            substeps=10,
+            duration=duration,
+            measure_y_dot=False,
+        )
+        for cid, make in (("prrl", _native.Prrl2Smc), ("eker", _native.Eker2Smc)):
+            fronts: list[tuple[str, _native.EncoderObserver | None]] = [
+                ("count difference", None),
+                ("tracking observer", _native.TrackingObserver(cpr, counter_bits=16, dt=dt)),
+                ("model observer", _native.ModelObserver(cpr, counter_bits=16, dt=dt)),
+            ]
+            for front, obs in fronts:
+                ctl = make(dt=dt, estimator=_native.FilteredDifference(1e-3, dt))
+                if obs is not None:
+                    ctl = ctl.with_observer(obs)
+                res = SimulationResult(_native.simulate(ctl, sc))
+                m = res.metrics()
+                tail = _window(res, 0.6 * duration, duration)
+                m["steady_error_rpm"] = float(np.mean((res.r - res.y_true)[tail]))
+                rows.append(ObserverRow(cpr, dt, cid, front, m))
+    return rows
+
+
+def observer_markdown(rows: Sequence[ObserverRow]) -> str:
+    lines = [
+        "| encoder, rate | controller | speed from | std(u) (V) | chattering index (V/s) "
+        "| RMS of u above 50 Hz (V) | settling 2 % (ms) | overshoot (%) "
+        "| steady error of the true speed (rpm) |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    names = {"prrl": "PRRL 2-SMC", "eker": "2-SMC"}
+    for r in rows:
+        m = r.metrics
+        lines.append(
+            f"| {r.cpr} counts/rev, {1e-3 / r.dt:.0f} kHz | {names[r.controller]} | {r.front} "
+            f"| {_fmt(m['std_u'])} | {_fmt(m['chattering_index'])} | {_fmt(m['rms_above_cutoff'])} "
+            f"| {_fmt(1e3 * m['settling_time'])} | {_fmt(m['overshoot'])} "
+            f"| {_fmt(m['steady_error_rpm'])} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def _lt(a: float, b: float) -> bool:
     return bool(math.isfinite(a) and math.isfinite(b) and a < b)
 
@@ -425,7 +504,12 @@ def _write_csv(path: Path, runs: Sequence[PaperRun]) -> None:
             w.writerow([r.case, r.plant, r.controller, r.label, *(r.metrics[c] for c in METRIC_COLUMNS)])
 
 
-def results_document(runs: Sequence[PaperRun], claims: Sequence[Claim], command: str) -> str:
+def results_document(
+    runs: Sequence[PaperRun],
+    claims: Sequence[Claim],
+    command: str,
+    observers: Sequence[ObserverRow] = (),
+) -> str:
     design = _native.paper_design()
     gains = ", ".join(f"{k} = {v:.4g}" for k, v in design.items())
     plants = "; ".join(f"**{k}** is {v}" for k, v in PLANTS.items())
@@ -443,6 +527,15 @@ Plants: {plants}; **fopdt** is the FOPDT fit with its true dead time
 ## Claims
 
 {claims_markdown(claims)}
+## Encoder observers on the drive
+
+The drive through an encoder, 0 -> 1000 rpm, 0.5 s, designed gains and the
+observers' tuning rules (no hand tuning); the chattering metrics over the
+last 40 % of the run (`Run.metrics()`), the steady error of the true speed
+over the same window. "count difference" is the baseline: speed by
+counting edges over each period, `y'` by the 1 ms filtered difference.
+
+{observer_markdown(observers) if observers else "(not run)"}
 ## Metrics
 
 {metrics_markdown(runs)}"""
@@ -591,7 +684,9 @@ def write_outputs(
     _write_csv(out / "metrics.csv", runs)
     (out / "claims.md").write_text(claims_markdown(claims))
     (out / "claims.json").write_text(json.dumps([c.to_dict() for c in claims], indent=2) + "\n")
-    (out / "RESULTS.md").write_text(results_document(runs, claims, command))
+    observers = observer_study()
+    (out / "observers.md").write_text(observer_markdown(observers))
+    (out / "RESULTS.md").write_text(results_document(runs, claims, command, observers))
     written: dict[str, Any] = {"claims": claims, "figures": [], "mcap": []}
     if figures:
         written["figures"] = _plot_all(runs, out / "figures")

@@ -25,7 +25,9 @@ def full_runs() -> list[paper.PaperRun]:
 def test_every_case_and_controller_runs(full_runs: list[paper.PaperRun]) -> None:
     cases = {(r.case, r.plant) for r in full_runs}
     assert {c for c, _ in cases} == {"step", "square", "load", "uncertain"}
-    assert {p for _, p in cases} == {"nominal", "drive", "fopdt", "fopdt_unlimited"}
+    assert {p for _, p in cases} == {
+        "nominal", "drive", "drive_observer", "fopdt", "fopdt_unlimited"
+    }
     controllers = {r.controller for r in full_runs}
     assert controllers == {"pid_zn", "smc", "eker", "prrl", "super_twisting", "prrl_printed"}
     for r in full_runs:
@@ -67,7 +69,7 @@ def test_command_writes_figures_tables_and_mcap(tmp_path: pathlib.Path) -> None:
     figures = sorted((out / "figures").glob("*.png"))
     expected = {
         f"{kind}_{plant}.png"
-        for plant in ("nominal", "drive")
+        for plant in ("nominal", "drive", "drive_observer")
         for kind in (
             "tracking",
             "control_effort",
@@ -80,11 +82,12 @@ def test_command_writes_figures_tables_and_mcap(tmp_path: pathlib.Path) -> None:
             "fig17_phase_trajectory",
         )
     }
+    expected.add("u_prrl_drive_baseline_vs_observer.png")
     assert expected <= {f.name for f in figures}
     for f in figures:
         assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f.stat().st_size > 5000, f.name
     logs = sorted((out / "mcap").glob("*.mcap"))
-    assert len(logs) == 50
+    assert len(logs) == 74  # 3 plants x 4 scenarios x 6 controllers + 2 PID on the FOPDT
     for path in logs:
         with path.open("rb") as f:
             reader = make_reader(f)
@@ -94,6 +97,42 @@ def test_command_writes_figures_tables_and_mcap(tmp_path: pathlib.Path) -> None:
             topics = {ch.topic for ch in summary.channels.values()}
             assert n > 0 and "/controller" in topics
             assert sum(1 for _ in reader.iter_messages(topics=["/controller"])) == n // 5
+
+
+def test_transient_metrics_are_never_negative(full_runs: list[paper.PaperRun]) -> None:
+    # times and overshoots are measured from the start of their window
+    for r in full_runs:
+        for name in ("rise_time_ms", "settling_time_ms", "overshoot_pct", "reaching_time_ms"):
+            v = r.metrics[name]
+            assert math.isnan(v) or v >= 0.0, (r.case, r.plant, r.controller, name, v)
+
+
+def test_square_wave_settling_is_measured_from_the_set_point_change(
+    full_runs: list[paper.PaperRun],
+) -> None:
+    # the first edge is at 0.4 s (1500 -> 1600 rpm); the PRRL 2-SMC on the
+    # nominal plant settles within the half-period, in tens of ms
+    r = next(r for r in full_runs if (r.case, r.plant, r.controller) == ("square", "nominal", "prrl"))
+    assert 5.0 < r.metrics["settling_time_ms"] < 200.0, r.metrics["settling_time_ms"]
+
+
+def test_observer_study_meets_its_targets() -> None:
+    rows = paper.observer_study()
+    assert len(rows) == 2 * 2 * 3
+    for r in rows:
+        if r.controller == "prrl" and r.front == "model observer":
+            std_max, err_max = paper.OBSERVER_TARGETS[r.cpr]
+            assert r.metrics["std_u"] <= std_max, (r.cpr, r.metrics)
+            assert abs(r.metrics["steady_error_rpm"]) <= err_max, (r.cpr, r.metrics)
+        if r.cpr == 65536 and r.controller == "prrl" and r.front == "model observer":
+            assert r.metrics["chattering_index"] <= 100.0
+            assert r.metrics["settling_time"] <= 0.055
+            assert r.metrics["overshoot"] <= 1.0
+    # the observer is what removes the chattering
+    by = {(r.cpr, r.controller, r.front): r.metrics for r in rows}
+    for cpr, _ in paper.OBSERVER_STUDY_ENCODERS:
+        base = by[(cpr, "prrl", "count difference")]["std_u"]
+        assert by[(cpr, "prrl", "model observer")]["std_u"] < base / 20.0
 
 
 def test_cli_rejects_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:

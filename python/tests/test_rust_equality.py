@@ -61,6 +61,18 @@ def python_configs() -> dict[str, tuple[smc.Controller, smc.Scenario]]:
                 measure_y_dot=False,
             ),
         ),
+        "prrl_drive_observer": (
+            smc.Prrl2Smc().with_observer(
+                smc.ModelObserver(65536, counter_bits=16, bandwidth=320.0)
+            ),
+            smc.Scenario(
+                plant=smc.DrivePlant(),
+                sensor=smc.Sensor(encoder_cpr=65536, counter_bits=16),
+                substeps=4,
+                duration=0.25,
+                measure_y_dot=False,
+            ),
+        ),
     }
 
 

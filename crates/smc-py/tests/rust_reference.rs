@@ -23,7 +23,8 @@ use smc_core::controller::pid::{DerivativeOn, Pid};
 use smc_core::switching::{Saturation, Sign};
 use smc_core::tuning::{ZnRule, ultimate_gain};
 use smc_core::{
-    Controller, Design, Eker2Smc, FilteredDifference, Fopdt, Levant, Prrl2Smc, Smc, WithEstimator,
+    Controller, Design, Eker2Smc, Encoder, FilteredDifference, Fopdt, Levant, ModelObserver,
+    Observed, Prrl2Smc, Smc, WithEstimator,
 };
 
 fn run<C: Controller<f64>>(scenario: &Scenario, mut c: C) -> Run {
@@ -119,6 +120,29 @@ fn reference_runs() -> BTreeMap<&'static str, Run> {
         ..Scenario::default()
     };
     out.insert("prrl_drive_encoder", run(&s, WithEstimator::new(prrl, fd)));
+
+    // 6. The same drive through the raw count of a 16-bit counter, the
+    //    PRRL 2-SMC fed by the model-based encoder observer at 320 rad/s.
+    let prrl = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).expect("prrl");
+    let fd = FilteredDifference::new(d.spec.dt, 1e-3).expect("fd");
+    let enc = Encoder::new(65_536, 16).expect("encoder");
+    let obs = ModelObserver::new(&d.spec.model, enc, d.spec.dt, 320.0).expect("observer");
+    let s = Scenario {
+        plant: PlantSpec::Drive {
+            params: DriveParams::default(),
+        },
+        sensor: SensorSpec {
+            encoder_cpr: Some(65_536),
+            counter_bits: 16,
+            ..SensorSpec::default()
+        },
+        substeps: 4,
+        duration: 0.25,
+        measure_y_dot: false,
+        ..Scenario::default()
+    };
+    let observed = Observed::new(WithEstimator::new(prrl, fd), obs).expect("observed");
+    out.insert("prrl_drive_observer", run(&s, observed));
     out
 }
 

@@ -12,7 +12,10 @@ use smc_core::controller::super_twisting::{
 use smc_core::reaching::ConstantRate;
 use smc_core::switching::Sign;
 use smc_core::tuning::{ZnRule, ultimate_gain};
-use smc_core::{Controller, Design, Fopdt, Measurement, Output, Reference, Status};
+use smc_core::{
+    Controller, Design, Encoder, Fopdt, Measurement, ModelObserver, Observed, Output, Reference,
+    Status,
+};
 
 use crate::{H, U_MAX};
 
@@ -70,6 +73,17 @@ pub fn prrl2smc() -> Prrl2Smc<f32> {
     )
 }
 
+/// The paper's controller fed by the model-based encoder observer on the
+/// raw 16-bit count: no speed or acceleration measured at all.
+pub fn prrl2smc_observed() -> Observed<Prrl2Smc<f32>, ModelObserver<f32>> {
+    let enc = built(
+        Encoder::new(crate::CPR, crate::COUNTER_BITS),
+        "PRRL2SMC_MODELOBS",
+    );
+    let obs = built(ModelObserver::designed(&design(), enc), "PRRL2SMC_MODELOBS");
+    built(Observed::new(prrl2smc(), obs), "PRRL2SMC_MODELOBS")
+}
+
 /// Eker's 2-SMC with `sign` switching (Eq. 15).
 pub fn eker2smc() -> Eker2Smc<f32, Sign> {
     built(Eker2Smc::eker(second_order_config(), Sign), "EKER2SMC")
@@ -112,6 +126,14 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
         },
         prrl2smc(),
+    );
+    v.visit(
+        &Case {
+            name: "PRRL2SMC_MODELOBS",
+            struct_bytes: size_of::<Observed<Prrl2Smc<f32>, ModelObserver<f32>>>(),
+            state_bytes: None,
+        },
+        prrl2smc_observed(),
     );
     v.visit(
         &Case {

@@ -78,6 +78,26 @@ pub struct Plant {
     pub y: f32,
     /// Acceleration, krpm/s.
     pub v: f32,
+    /// Shaft angle, revolutions (read by the encoder).
+    pub theta: f32,
+}
+
+/// Counts per revolution of the loop's encoder (16-bit encoder).
+pub const CPR: u32 = 65_536;
+/// The encoder's counter width, bits (a 16-bit timer: it wraps).
+pub const COUNTER_BITS: u8 = 16;
+
+impl Plant {
+    /// The encoder's raw counter value: `floor(theta * CPR)` modulo
+    /// `2^COUNTER_BITS`.
+    pub fn count(&self) -> u32 {
+        let x = self.theta * CPR as f32;
+        let mut n = x as i64;
+        if (n as f32) > x {
+            n -= 1;
+        }
+        (n as u32) & ((1u32 << COUNTER_BITS) - 1)
+    }
 }
 
 impl Plant {
@@ -91,6 +111,14 @@ impl Plant {
         let (k3y, k3v) = f(self.y + half * k2y, self.v + half * k2v);
         let (k4y, k4v) = f(self.y + h * k3y, self.v + h * k3v);
         let sixth = h / 6.0;
+        // theta' = y (krpm) * 1000 / 60 rev/s, with the stages of y
+        let rev_per_s = 1000.0 / 60.0;
+        self.theta += sixth
+            * rev_per_s
+            * (self.y
+                + 2.0 * (self.y + half * k1y)
+                + 2.0 * (self.y + half * k2y)
+                + (self.y + h * k3y));
         self.y += sixth * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
         self.v += sixth * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     }
@@ -105,7 +133,10 @@ pub fn run<C: Controller<f32>>(ctrl: &mut C) -> LoopResult {
     let mut max_abs_u = 0.0f32;
     let mut flagged_steps = 0;
     for _ in 0..STEPS {
-        let out: Output<f32> = ctrl.step(&reference, &Measurement::full(plant.y, plant.v));
+        // Every case gets the encoder count too; only an encoder observer
+        // reads it (the others' results do not depend on it).
+        let m = Measurement::full(plant.y, plant.v).with_count(plant.count());
+        let out: Output<f32> = ctrl.step(&reference, &m);
         checksum = fnv1a_u32(checksum, out.u.to_bits());
         max_abs_u = max_abs_u.max(out.u.abs());
         let mut flags = out.status;

@@ -1,0 +1,111 @@
+"""The encoder observers from Python: stepped on their own, as a
+controller's observer in a simulation, validated inputs, plain data."""
+
+from __future__ import annotations
+
+import json
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+import smc
+
+
+def drive_scenario(cpr: int = 65536, bits: int = 16, **kw: object) -> smc.Scenario:
+    return smc.Scenario(
+        plant=smc.DrivePlant(),
+        sensor=smc.Sensor(encoder_cpr=cpr, counter_bits=bits),
+        substeps=10,
+        measure_y_dot=False,
+        **kw,  # type: ignore[arg-type]
+    )
+
+
+def test_tracking_observer_follows_a_constant_speed() -> None:
+    # 600 rpm = 10 rev/s = 10,000 counts/s at 1000 counts/rev: 1 count/sample at 1 kHz... here 10 kHz
+    obs = smc.TrackingObserver(1000, counter_bits=16, dt=1e-4, bandwidth=500.0)
+    counts = (np.arange(20000) * 1.0).astype(np.int64) % 65536  # 1 count per sample
+    y, y_dot, d = obs.update_many(counts)
+    # 1 count per 100 us = 10,000 counts/s = 10 rev/s = 600 rpm
+    assert abs(float(np.mean(y[-1000:])) - 600.0) < 1e-6
+    assert abs(float(np.mean(y_dot[-1000:]))) < 1e-3
+    assert np.all(d == 0.0)
+    assert obs.estimate[0] == pytest.approx(600.0)
+
+
+def test_model_observer_uses_the_applied_voltage() -> None:
+    a = smc.ModelObserver(65536)
+    b = smc.ModelObserver(65536)
+    assert a.bandwidth == pytest.approx(320.0)  # 2 x the design's 160 rad/s
+    a.update(0)
+    b.update(0)
+    a.apply(0.0)
+    b.apply(12.0)
+    ya = a.update(0)[0]
+    yb = b.update(0)[0]
+    assert yb > ya
+    with pytest.raises(ValueError, match="`u` has 2 samples"):
+        a.update_many([1, 2, 3], u=[0.0, 1.0])
+
+
+def test_observer_in_closed_loop_removes_the_chattering() -> None:
+    sc = drive_scenario(duration=0.5)
+    base = smc.simulate(smc.Prrl2Smc(), sc).metrics()
+    ctl = smc.Prrl2Smc().with_observer(smc.ModelObserver(65536, counter_bits=16))
+    assert ctl.observer is not None and ctl.observer["kind"] == "model"
+    res = smc.simulate(ctl, sc)
+    m = res.metrics()
+    assert set(smc.CHATTERING_NAMES) <= set(m)
+    assert m["std_u"] <= 0.01 < base["std_u"]
+    assert m["chattering_index"] <= 100.0 < base["chattering_index"]
+    assert abs(m["steady_state_error"]) <= 0.5
+    # every sample was observed (status bit ESTIMATED_SPEED = 32)
+    assert np.all(res.status & 32)
+
+
+def test_with_observer_round_trips_and_pickles() -> None:
+    ctl = smc.Eker2Smc().with_observer(smc.TrackingObserver(8192, counter_bits=16))
+    back = smc.Controller.from_json(ctl.to_json())
+    assert back.to_json() == ctl.to_json()
+    assert pickle.loads(pickle.dumps(ctl)).to_json() == ctl.to_json()
+    assert json.loads(ctl.to_json())["observer"] == {
+        "kind": "tracking",
+        "cpr": 8192,
+        "counter_bits": 16,
+        "bandwidth": None,
+    }
+    assert ctl.with_observer(None).observer is None
+
+
+def test_bad_parameters_name_themselves() -> None:
+    with pytest.raises(ValueError, match="cpr"):
+        smc.ModelObserver(0)
+    with pytest.raises(TypeError, match="cpr"):
+        smc.ModelObserver(1.5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="counter_bits"):
+        smc.TrackingObserver(1000, counter_bits=40)
+    with pytest.raises(ValueError, match="bandwidth"):
+        smc.TrackingObserver(1000, bandwidth=-5.0)
+    with pytest.raises(ValueError, match="bandwidth"):
+        smc.ModelObserver(1000, bandwidth=math.nan)
+    with pytest.raises(ValueError, match="dt"):
+        smc.ModelObserver(1000, dt=0.0)
+    with pytest.raises(ValueError, match="count"):
+        smc.TrackingObserver(1000).update(-1)
+    with pytest.raises(ValueError, match="counter_bits"):
+        smc.Sensor(encoder_cpr=100, counter_bits=1)
+    # the observer's dt must be the controller's
+    with pytest.raises(ValueError, match="dt"):
+        smc.Prrl2Smc().with_observer(smc.ModelObserver(1000, dt=2e-4))
+    # the observer's encoder must be the scenario's
+    ctl = smc.Prrl2Smc().with_observer(smc.ModelObserver(8192, counter_bits=16))
+    with pytest.raises(ValueError, match="sensor.encoder_cpr"):
+        smc.simulate(ctl, drive_scenario(65536, 16, duration=0.01))
+    with pytest.raises(ValueError, match="sensor.counter_bits"):
+        smc.simulate(ctl, drive_scenario(8192, 32, duration=0.01))
+    with pytest.raises(ValueError, match="sensor.encoder_cpr"):
+        smc.montecarlo(ctl, drive_scenario(65536, 16, duration=0.01), n_runs=2)
+    with pytest.raises(ValueError, match="chattering_window"):
+        smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=0.01)).metrics(chattering_window=0.0)
