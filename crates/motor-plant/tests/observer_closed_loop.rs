@@ -2,8 +2,8 @@
 //! 16-bit encoder (the paper's `drive` plant): the targets of the observer
 //! work, asserted, for the designed PRRL 2-SMC with the model-based
 //! observer at 10 kHz and, with the same rules, for a 2048-line encoder
-//! (8192 counts/rev) at 5 kHz. The figures are printed by
-//! `cargo run --release -p motor-plant --example observer_targets`.
+//! (8192 counts/rev) at 5 kHz. The figures themselves are in
+//! docs/RESULTS.md (`python -m smc paper`, its observer study).
 
 use motor_plant::controllers::{ControllerSetup, ControllerSpec, ObserverSpec};
 use motor_plant::metrics::{self, ChatteringMetrics};
