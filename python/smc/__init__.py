@@ -17,6 +17,7 @@ model units (speed in krpm, ``RPM_PER_UNIT = 1000``), so the paper's numbers
 from smc._native import (
     CHATTERING_NAMES,
     EncoderObserver,
+    chattering_metrics,
     METRIC_NAMES,
     ModelObserver,
     TrackingObserver,
@@ -102,6 +103,7 @@ ReachingLaw = ReachingLawBase
 __all__ = [
     "CHATTERING_NAMES",
     "EncoderObserver",
+    "chattering_metrics",
     "METRIC_NAMES",
     "ModelObserver",
     "TrackingObserver",

@@ -51,6 +51,7 @@ __all__ = [
     "Run",
     "SIGNAL_NAMES",
     "CHATTERING_NAMES",
+    "chattering_metrics",
     "EncoderObserver",
     "TrackingObserver",
     "ModelObserver",
@@ -714,6 +715,14 @@ class Run:
     def to_mcap(self, path: str) -> str: ...
 
 def simulate(controller: Controller | None = None, scenario: Scenario | None = None) -> Run: ...
+def chattering_metrics(
+    t: _ArrayLike,
+    u: _ArrayLike,
+    s: _ArrayLike | None = None,
+    *,
+    window_fraction: float = 0.4,
+    cutoff_hz: float = 50.0,
+) -> dict[str, float]: ...
 
 @final
 class Progress:

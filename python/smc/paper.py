@@ -428,7 +428,7 @@ def observer_study(duration: float = 0.5) -> list[ObserverRow]:
                 ("model observer", _native.ModelObserver(cpr, counter_bits=16, dt=dt)),
             ]
             for front, obs in fronts:
-                ctl = make(dt=dt, estimator=_native.FilteredDifference(1e-3, dt))
+                ctl: _native.Controller = make(dt=dt, estimator=_native.FilteredDifference(1e-3, dt))
                 if obs is not None:
                     ctl = ctl.with_observer(obs)
                 res = SimulationResult(_native.simulate(ctl, sc))

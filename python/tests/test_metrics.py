@@ -75,7 +75,7 @@ def test_lists_and_integer_arrays_are_accepted() -> None:
 def test_run_metrics_match_numpy_on_the_recorded_arrays() -> None:
     res = smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=0.3))
     m = res.metrics()
-    assert list(m) == list(smc.METRIC_NAMES)
+    assert list(m) == [*smc.METRIC_NAMES, *smc.CHATTERING_NAMES]
     t, r, y, u = res.t, res.r, res.y_true, res.u
     e = r - y
     trap = lambda f: float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)))  # noqa: E731
@@ -92,6 +92,36 @@ def test_run_metrics_match_numpy_on_the_recorded_arrays() -> None:
     assert m["overshoot"] == smc.overshoot_percent(y, y[0], r[-1])
     # The paper's qualitative claims with the designed gains.
     assert m["overshoot"] < 1.0 and m["settling_time"] < 0.1
+    # the chattering metrics over the last 40 % of the run
+    k0 = len(t) - int(0.4 * len(t))
+    w = slice(k0, None)
+    assert m["std_u"] == pytest.approx(float(np.std(u[w])), rel=1e-9, abs=1e-15)
+    assert m["rms_s"] == pytest.approx(float(np.sqrt(np.mean(res.s[w] ** 2))), rel=1e-9)
+    tv = float(np.sum(np.abs(np.diff(u[w]))))
+    assert m["chattering_index"] == pytest.approx(tv / (t[-1] - t[k0]), rel=1e-12)
+
+
+def test_chattering_metrics_of_a_known_command() -> None:
+    # a 200 Hz sine of amplitude 0.5 V on 3 V, whole periods in the window
+    t = np.arange(0, 1.0, 1e-4)
+    u = 3.0 + 0.5 * np.sin(2 * np.pi * 200.0 * t)
+    m = smc.chattering_metrics(t, u, window_fraction=0.5)
+    assert list(m) == list(smc.CHATTERING_NAMES)
+    assert m["std_u"] == pytest.approx(0.5 / math.sqrt(2), rel=1e-9)
+    assert m["rms_above_cutoff"] == pytest.approx(0.5 / math.sqrt(2), rel=1e-6)
+    assert m["chattering_frequency"] == pytest.approx(200.0, rel=1e-6)
+    # total variation per second of a sine: 4 A f, sampled at 50 points a period
+    assert m["chattering_index"] == pytest.approx(4 * 0.5 * 200.0, rel=2e-3)
+    assert math.isnan(m["rms_s"])  # no s given
+    # below the cutoff: nothing counts as chattering
+    slow = smc.chattering_metrics(t, 3.0 + 0.5 * np.sin(2 * np.pi * 10.0 * t))
+    assert slow["rms_above_cutoff"] < 1e-9
+    with pytest.raises(ValueError, match="window_fraction"):
+        smc.chattering_metrics(t, u, window_fraction=1.5)
+    with pytest.raises(ValueError, match="cutoff_hz"):
+        smc.chattering_metrics(t, u, cutoff_hz=-1.0)
+    with pytest.raises(ValueError, match="`u`"):
+        smc.chattering_metrics(t, u[:-1])
 
 
 def test_a_metric_that_does_not_apply_is_nan() -> None:

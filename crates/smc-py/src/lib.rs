@@ -81,6 +81,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Scenario>()?;
     m.add_class::<sim::Run>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::chattering_metrics, m)?)?;
     m.add_class::<mc::Progress>()?;
     m.add_function(wrap_pyfunction!(mc::montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(mc::sweep, m)?)?;

@@ -209,18 +209,12 @@ pub const CHATTERING_NAMES: [&str; 5] = [
 ];
 
 /// The chattering metrics of motor-plant over the steady window (the last
-/// `window_fraction` of the run): total variation of `u` per second (V/s),
+/// `window_fraction` of the run, as computed by
+/// [`m::ChatteringMetrics::compute`]) as floats: total variation of `u` per second (V/s),
 /// RMS of `u` above `cutoff_hz` (V), the dominant frequency of `u` (Hz),
 /// the standard deviation of `u` (V) and the RMS of `s`; NaN where one
 /// does not apply (a constant `u` has no dominant frequency).
-pub fn chattering_of(
-    t: &[f64],
-    u: &[f64],
-    s: &[f64],
-    window_fraction: f64,
-    cutoff_hz: f64,
-) -> [f64; 5] {
-    let c = m::ChatteringMetrics::compute(t, u, s, window_fraction, cutoff_hz);
+pub fn chattering_of(c: &m::ChatteringMetrics) -> [f64; 5] {
     let ok = |r: Result<f64, m::MetricError>| r.unwrap_or(f64::NAN);
     [
         ok(c.index),
@@ -229,6 +223,63 @@ pub fn chattering_of(
         ok(c.std_u),
         ok(c.rms_s),
     ]
+}
+
+/// The chattering metrics of a recorded command (see `CHATTERING_NAMES`)
+/// as a dict: `t` (s, uniform), `u` (V) and optionally `s`, over the last
+/// `window_fraction` of the record, with the spectral cutoff `cutoff_hz`
+/// (Hz). For a bench log as much as for a run: `chattering_index` (V/s),
+/// `rms_above_cutoff` (V), `chattering_frequency` (Hz), `std_u` (V),
+/// `rms_s` (NaN without `s`); NaN where a metric does not apply.
+#[pyfunction]
+#[pyo3(signature = (t, u, s = None, *, window_fraction = 0.4, cutoff_hz = 50.0))]
+pub fn chattering_metrics<'py>(
+    py: Python<'py>,
+    t: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    s: Option<&Bound<'py, PyAny>>,
+    window_fraction: f64,
+    cutoff_hz: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    check_chattering_options("window_fraction", window_fraction, cutoff_hz)?;
+    let t = crate::convert::vec_arg("t", t, 2)?;
+    let u = crate::convert::vec_arg("u", u, 2)?;
+    if u.len() != t.len() {
+        return Err(value_error(format!(
+            "`u` has {} samples, `t` {}",
+            u.len(),
+            t.len()
+        )));
+    }
+    let s = match s {
+        Some(s) => crate::convert::vec_arg("s", s, 2)?,
+        None => vec![f64::NAN; t.len()],
+    };
+    let m = m::ChatteringMetrics::compute(&t, &u, &s, window_fraction, cutoff_hz);
+    // the window and the time base are checked once, for every metric
+    if let Err(e @ (m::MetricError::NotUniform(_) | m::MetricError::NotMonotonic(_))) = m.index {
+        return Err(crate::convert::metric_err(e));
+    }
+    let values = chattering_of(&m);
+    let d = PyDict::new(py);
+    for (name, v) in CHATTERING_NAMES.iter().zip(values) {
+        d.set_item(*name, v)?;
+    }
+    Ok(d)
+}
+
+fn check_chattering_options(name: &str, fraction: f64, cutoff_hz: f64) -> PyResult<()> {
+    if !(fraction > 0.0 && fraction <= 1.0) {
+        return Err(value_error(format!(
+            "`{name}` must lie in (0, 1], got {fraction}"
+        )));
+    }
+    if !(cutoff_hz.is_finite() && cutoff_hz >= 0.0) {
+        return Err(value_error(format!(
+            "`cutoff_hz` must be finite and non-negative, got {cutoff_hz}"
+        )));
+    }
+    Ok(())
 }
 
 /// Names of the metrics, in the order of [`metrics_of`].
@@ -546,16 +597,7 @@ impl Run {
         cutoff_hz: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let opts = MetricOptions::new(band, window, reaching_eps)?;
-        if !(chattering_window > 0.0 && chattering_window <= 1.0) {
-            return Err(value_error(format!(
-                "`chattering_window` must lie in (0, 1], got {chattering_window}"
-            )));
-        }
-        if !(cutoff_hz.is_finite() && cutoff_hz >= 0.0) {
-            return Err(value_error(format!(
-                "`cutoff_hz` must be finite and non-negative, got {cutoff_hz}"
-            )));
-        }
+        check_chattering_options("chattering_window", chattering_window, cutoff_hz)?;
         let (t, r, y_true) = (
             self.array(py, "t")?,
             self.array(py, "r")?,
@@ -586,13 +628,13 @@ impl Run {
         let chatter = if diverged {
             [f64::NAN; 5]
         } else {
-            chattering_of(
+            chattering_of(&m::ChatteringMetrics::compute(
                 signals.t,
                 signals.u,
                 signals.s,
                 chattering_window,
                 cutoff_hz,
-            )
+            ))
         };
         for (name, v) in CHATTERING_NAMES.iter().zip(chatter) {
             d.set_item(*name, v)?;
