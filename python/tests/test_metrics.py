@@ -110,8 +110,9 @@ def test_chattering_metrics_of_a_known_command() -> None:
     assert m["std_u"] == pytest.approx(0.5 / math.sqrt(2), rel=1e-9)
     assert m["rms_above_cutoff"] == pytest.approx(0.5 / math.sqrt(2), rel=1e-6)
     assert m["chattering_frequency"] == pytest.approx(200.0, rel=1e-6)
-    # total variation per second of a sine: 4 A f, sampled at 50 points a period
-    assert m["chattering_index"] == pytest.approx(4 * 0.5 * 200.0, rel=2e-3)
+    # total variation per second of a sine: 4 A f, times cos(pi / N) when
+    # its N = 50 samples a period fall symmetrically about the peaks
+    assert m["chattering_index"] == pytest.approx(4 * 0.5 * 200.0 * math.cos(math.pi / 50), rel=1e-3)
     assert math.isnan(m["rms_s"])  # no s given
     # below the cutoff: nothing counts as chattering
     slow = smc.chattering_metrics(t, 3.0 + 0.5 * np.sin(2 * np.pi * 10.0 * t))
