@@ -1,4 +1,4 @@
-//! The Lyapunov functions of NOTES never increase along a finely
+//! The Lyapunov functions of docs/PAPER.md never increase along a finely
 //! integrated closed loop of the nominal model (D = 0, no saturation):
 //!
 //! - Eker 2-SMC (tanh):  V = kd Cn l1 s^2/2 + s'^2/2
@@ -82,8 +82,8 @@ fn prrl_lyapunov_never_increases() {
     }
 }
 
-/// The test can fail: the paper's printed V = s^2/2 + s'^2/2 (NOTES E10)
-/// does increase along the same loop, which is why NOTES replaces it.
+/// The test can fail: the paper's printed V = s^2/2 + s'^2/2 (docs/PAPER.md, E10)
+/// does increase along the same loop, which is why docs/PAPER.md replaces it.
 #[test]
 fn printed_lyapunov_function_does_increase() {
     let c = Eker2Smc::eker(config(false), Tanh::new(50.0).unwrap()).unwrap();

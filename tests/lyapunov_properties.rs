@@ -1,4 +1,4 @@
-//! The NOTES Lyapunov functions never rise, over random valid designs near
+//! The Lyapunov functions of docs/PAPER.md never rise, over random valid designs near
 //! the paper's (`smc_tests::near_paper_design`): the nominal closed loop
 //! (D = 0, no saturation) is integrated finely (RK4, zero-order hold of
 //! `u`, `dt = 10 us`) for a short horizon from rest towards a random set

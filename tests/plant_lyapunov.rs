@@ -1,4 +1,4 @@
-//! The NOTES Lyapunov property over the real closed loop: `motor-plant`'s
+//! The Lyapunov property of docs/PAPER.md over the real closed loop: `motor-plant`'s
 //! simulation (RK4 nominal plant, zero-order hold, recorded breakdown) with
 //! the PRRL 2-SMC and Eker's 2-SMC (tanh) at the designed gains, D = 0 and
 //! no saturation. V is computed from the recorded `s`, `s'` of every sample.

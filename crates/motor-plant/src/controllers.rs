@@ -282,7 +282,7 @@ pub enum ControllerSpec {
         #[serde(default = "d_true")]
         bumpless: bool,
         /// `false`: as derived (default); `true`: as printed in Eq. 25/40
-        /// without `kd Bn ym` (NOTES E12), for the ablation only.
+        /// without `kd Bn ym` (docs/PAPER.md, E12), for the ablation only.
         #[serde(default)]
         printed: bool,
     },
@@ -421,7 +421,7 @@ impl ControllerSpec {
             printed: false,
         }
     }
-    /// The PRRL law exactly as printed (NOTES E12), for the ablation.
+    /// The PRRL law exactly as printed (docs/PAPER.md, E12), for the ablation.
     pub fn prrl_printed() -> Self {
         match Self::prrl() {
             ControllerSpec::Prrl {

@@ -11,7 +11,7 @@
 //! | `load` | load-torque step at 1500 rpm | 1500 rpm; load from 0.5 s | 1.0 s |
 //! | `uncertain` | the step with the plant 20 % off its nominal model | step 0 -> 1000 rpm | 0.5 s |
 //!
-//! - **`nominal`**: the nominal model (computed coefficients, NOTES E9)
+//! - **`nominal`**: the nominal model (computed coefficients, docs/PAPER.md, E9)
 //!   with an ideal sensor and `y'` measured: the paper's design case.
 //! - **`drive`**: the full two-inertia electromechanical drive (model
 //!   mismatch: armature lag, shaft resonance, Coulomb friction) seen

@@ -65,7 +65,7 @@ pub enum ModelSpec {
     #[default]
     Paper,
     /// [`NominalModel::paper_printed`]: the paper's printed coefficients,
-    /// `An = 118.1663` (NOTES E9).
+    /// `An = 118.1663` (docs/PAPER.md, E9).
     PaperPrinted,
     /// [`NominalModel::from_fopdt`] of `k` (krpm/V), `td` (s), `t` (s).
     FromFopdt {

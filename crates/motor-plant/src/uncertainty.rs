@@ -1,5 +1,5 @@
 //! Parameter uncertainty of the nominal plant: deviations `dA`, `dB`, `dC`
-//! (NOTES E13: `dA` multiplies `y'`, `dB` multiplies `y`, `dC` multiplies
+//! (docs/PAPER.md, E13: `dA` multiplies `y'`, `dB` multiplies `y`, `dC` multiplies
 //! `u`), fixed or drawn uniformly within bounds from a seed.
 
 use serde::{Deserialize, Serialize};

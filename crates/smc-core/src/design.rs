@@ -2,7 +2,7 @@
 //!
 //! The paper gives the surface gains `kp, ki, kd = 40, 2, 0.5` and nothing
 //! else. The remaining parameters follow from the closed-loop dynamics of
-//! the sliding variable (NOTES), in this order:
+//! the sliding variable (docs/PAPER.md), in this order:
 //!
 //! 1. **Sliding error dynamics.** On `s = s' = 0` the error obeys
 //!    `kd e'' + kp e' + ki e = 0`; for the paper's gains its dominant pole
@@ -13,14 +13,14 @@
 //! 2. **Stiffness** of the s-oscillator `s'' = -kd Cn lambda1 s - ...`:
 //!    `kd Cn lambda1 = omega_s^2`, so `lambda1 = omega_s^2 / (kd Cn)`.
 //! 3. **Robustness**: `ks = margin * Dmax / Cn` (default margin 1.2), which
-//!    satisfies `ks > Dmax / Cn` of Eq. 15 (NOTES E8) for the stated
+//!    satisfies `ks > Dmax / Cn` of Eq. 15 (docs/PAPER.md, E8) for the stated
 //!    disturbance bound `Dmax` (krpm/s^2).
 //! 4. **Boundary layer**: in its linear region `ks tanh(s'/Omega)` is a
 //!    damper `kd Cn ks / Omega`; critical damping of Eker's loop at
 //!    `omega_s` gives `Omega = kd Cn ks / (2 omega_s)`.
 //! 5. **Filter pole**: `beta = omega_s`, so the surface filter is as fast as
 //!    the loop it feeds. In the PRRL loop `beta` is also the viscous damping
-//!    of `s'` and the weight of the power-rate term (NOTES).
+//!    of `s'` and the weight of the power-rate term (docs/PAPER.md).
 //! 6. **Power rate law**: `alpha = 1/2` (the middle of `(0, 1)`, Gao and
 //!    Hung's usual choice) and `k` such that the law alone,
 //!    `s' = -k |s|^alpha sign(s)`, reaches `s = 0` in `t_reach` from the

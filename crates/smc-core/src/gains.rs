@@ -1,9 +1,9 @@
 //! The gain conditions of the 2-SMC (printed with Eq. 15, corrected by
-//! NOTES E8): `lambda1 > 1 / (Cn kd)` and `ks > Dmax / Cn`.
+//! docs/PAPER.md, E8): `lambda1 > 1 / (Cn kd)` and `ks > Dmax / Cn`.
 //!
 //! The second condition is what makes the Lyapunov function
 //! `V = kd Cn lambda1 s^2/2 + s'^2/2` decrease despite a disturbance
-//! `|D| <= Dmax`: `V' <= -kd |s'| (Cn ks - Dmax)` with `w = sign` (NOTES).
+//! `|D| <= Dmax`: `V' <= -kd |s'| (Cn ks - Dmax)` with `w = sign` (docs/PAPER.md).
 //! The first is the paper's; with the corrected Lyapunov function it is no
 //! longer needed for stability but is kept as the paper states it.
 

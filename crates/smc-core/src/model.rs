@@ -1,6 +1,6 @@
 //! The nominal plant model `y'' = -An y' - Bn y + Cn u + D(t)`.
 //!
-//! Units (the paper gives none; this project's convention, see NOTES):
+//! Units (the paper gives none; this project's convention, see docs/PAPER.md):
 //! input `u` is the armature voltage in volts, output `y` is shaft speed in
 //! krpm (one model unit is [`RPM_PER_UNIT`] rpm), time in seconds. Hence
 //! `An` is in 1/s, `Bn` in 1/s^2 and `Cn` in krpm/(V s^2).
@@ -90,7 +90,7 @@ impl<T: Real> NominalModel<T> {
     }
 
     /// The coefficients exactly as printed in the paper, including its
-    /// `An = 118.1663` (NOTES erratum E9; the formula gives 118.1633).
+    /// `An = 118.1663` (docs/PAPER.md, E9; the formula gives 118.1633).
     pub fn paper_printed() -> Self {
         Self {
             an: T::c(118.1663),

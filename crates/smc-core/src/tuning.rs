@@ -25,7 +25,7 @@
 //! use smc_core::Fopdt;
 //! use smc_core::tuning::{ZnRule, ultimate_gain, ultimate_point};
 //!
-//! // The paper's motor: NOTES gives Ku = 30.9, Pu = 35.1 ms.
+//! // The paper's motor: docs/PAPER.md gives Ku = 30.9, Pu = 35.1 ms.
 //! let u = ultimate_point(&Fopdt::<f64>::paper()).unwrap();
 //! assert!((u.ku - 30.9).abs() < 0.1);
 //! assert!((u.pu - 0.0351).abs() < 1e-4);
@@ -264,7 +264,7 @@ mod tests {
         );
     }
 
-    /// The paper's FOPDT: NOTES gives Ku = 30.9, Pu = 35.1 ms.
+    /// The paper's FOPDT: docs/PAPER.md gives Ku = 30.9, Pu = 35.1 ms.
     /// Hand check: r = T/L = 15.7556; x = wL near pi/2 + 1/(r x):
     /// x = 1.6102, wu = 178.9 rad/s, wu T = 25.37, Ku = 25.39/0.822 = 30.89.
     fn paper<T: Real>(tol: f64) {
@@ -507,7 +507,7 @@ mod tests {
     /// The ZN ultimate-gain PID (N = 10, derivative on the measurement) on
     /// the FOPDT with its true dead time, unit step: about 65 % overshoot
     /// (65.8 % at dt = 10 us; 63-70 % over N = 5..1000 and either
-    /// derivative placement). NOTES quotes 50-65 % and the paper 57.8 %.
+    /// derivative placement). docs/PAPER.md quotes 50-65 % and the paper 57.8 %.
     #[test]
     fn zn_pid_overshoot_on_true_dead_time() {
         use crate::controller::pid::Pid;

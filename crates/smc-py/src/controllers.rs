@@ -227,7 +227,7 @@ fn design() -> Design<f64> {
 /// The paper's controller: second-order SMC on the PID surface
 /// `s' + beta s = kp e + ki int(e) + kd e'` with the power rate reaching
 /// law `s' = -k |s|^alpha sign(s)` in the equivalent control and
-/// `u_sw = lambda1 s + ks tanh(s'/omega)` (NOTES, derived law).
+/// `u_sw = lambda1 s + ks tanh(s'/omega)` (docs/PAPER.md, derived law).
 ///
 /// Units (model units, errors in krpm): `kp` 1/s, `ki` 1/s^2, `kd`
 /// dimensionless, `beta` 1/s, `lambda1` V per unit of `s`, `ks` V, `omega`
@@ -235,7 +235,7 @@ fn design() -> Design<f64> {
 /// `u_max` V. `None` takes the designed default of `smc.paper_design()`
 /// (kp 40, ki 2, kd 0.5, beta 160, lambda1 79.49, ks 1.490, omega 1.500,
 /// k 20, alpha 0.5, dt 1e-4, u_max 12). `printed=True` drops the term
-/// `kd Bn ym` as Eq. 25/40 print it (NOTES E12), for ablation only.
+/// `kd Bn ym` as Eq. 25/40 print it (docs/PAPER.md, E12), for ablation only.
 #[pyclass(module = "smc._native", extends = Controller)]
 pub struct Prrl2Smc;
 
@@ -378,7 +378,7 @@ impl Reaching2Smc {
     }
 }
 
-/// First-order (traditional) SMC on `s = e' + lc e` (Eq. 6-9, NOTES E1):
+/// First-order (traditional) SMC on `s = e' + lc e` (Eq. 6-9, docs/PAPER.md, E1):
 /// `u = u_eq + k_sw w(s)` with `lc` (1/s, default 80), switching gain
 /// `k_sw` (V, default 1.490) and `switching` (default the boundary layer
 /// `Saturation(phi=6.0)`).

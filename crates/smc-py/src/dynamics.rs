@@ -421,7 +421,7 @@ impl FopdtPlant {
     }
 }
 
-/// The two-inertia electromechanical drive (NOTES Eq. 27-30), SI
+/// The two-inertia electromechanical drive (docs/PAPER.md, Eq. 27-30), SI
 /// parameters (defaults: the calibrated motor of motor-plant); states
 /// `[i A, wm rad/s, wL rad/s, thm rad, thL rad]`, disturbance = load
 /// torque in N m.

@@ -104,7 +104,7 @@ impl Sign {
     }
 }
 
-/// `tanh(x / omega)` (Eq. 17; the paper prints "sin", NOTES E4).
+/// `tanh(x / omega)` (Eq. 17; the paper prints "sin", docs/PAPER.md, E4).
 /// `omega > 0` is the width, in the units of `x` (for the 2-SMC, `s'`).
 #[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
 pub struct Tanh;
@@ -368,7 +368,7 @@ impl DoublePower {
 // Sliding surfaces
 
 /// The linear surface of the first-order SMC and super-twisting,
-/// `s = e' + lc e` (Eq. 6 as corrected by NOTES E1): `lc > 0` in 1/s,
+/// `s = e' + lc e` (Eq. 6 as corrected by docs/PAPER.md, E1): `lc > 0` in 1/s,
 /// `dt > 0` the sample period in s (for the difference `s'`).
 #[pyclass(module = "smc._native", frozen)]
 pub struct LinearSurface {
@@ -420,7 +420,7 @@ impl LinearSurface {
 }
 
 /// The PID surface of the 2-SMC, `s' + beta s = kp e + ki int(e) + kd e'`
-/// (Eq. 10), as a filter stepped once per sample (NOTES): `kp, ki >= 0`,
+/// (Eq. 10), as a filter stepped once per sample (docs/PAPER.md): `kp, ki >= 0`,
 /// `kd > 0`, `beta > 0` (1/s), `dt > 0` (s). Errors are in krpm (model
 /// units). Defaults: the paper's `kp, ki, kd = 40, 2, 0.5` and the designed
 /// `beta = 160`.
@@ -509,7 +509,7 @@ impl PidSurface {
 /// speed in model units (krpm): `an >= 0` (1/s), `bn >= 0` (1/s^2), `cn > 0`
 /// (krpm/(V s^2)). `NominalModel.paper()` (the default everywhere) is
 /// computed from the paper's FOPDT; `paper_printed()` has the printed
-/// `An = 118.1663` (NOTES E9).
+/// `An = 118.1663` (docs/PAPER.md, E9).
 #[pyclass(module = "smc._native", frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct NominalModel {
@@ -541,7 +541,7 @@ impl NominalModel {
     fn paper(_cls: &Bound<'_, PyType>) -> PyResult<Self> {
         Self::from_spec(ModelSpec::Paper)
     }
-    /// The coefficients as printed in the paper (`An = 118.1663`, NOTES E9).
+    /// The coefficients as printed in the paper (`An = 118.1663`, docs/PAPER.md, E9).
     #[classmethod]
     fn paper_printed(_cls: &Bound<'_, PyType>) -> PyResult<Self> {
         Self::from_spec(ModelSpec::PaperPrinted)

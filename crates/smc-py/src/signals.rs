@@ -469,8 +469,8 @@ plain_data_base!(Sensor, SensorSpec, sensor_object, sensor_name, {
 
 /// Base class of the parameter uncertainty of the nominal plant:
 /// deviations `dA` (1/s, multiplies `y'`), `dB` (1/s^2, multiplies `y`) and
-/// `dC` (krpm/(V s^2), multiplies `u`) added to the nominal model (NOTES
-/// E13).
+/// `dC` (krpm/(V s^2), multiplies `u`) added to the nominal model
+/// (docs/PAPER.md, E13).
 #[pyclass(module = "smc._native", subclass, frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Uncertainty {

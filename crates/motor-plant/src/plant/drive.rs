@@ -1,4 +1,4 @@
-//! The full two-inertia electromechanical drive of NOTES (paper Eq. 27-30,
+//! The full two-inertia electromechanical drive of docs/PAPER.md (paper Eq. 27-30,
 //! with errata E5-E7): a permanent-magnet DC motor driving a load inertia
 //! through a compliant shaft.
 //!

@@ -4,7 +4,7 @@
 //! | --- | --- | --- | --- |
 //! | [`NominalPlant`] `y'' = -(An+dA) y' - (Bn+dB) y + (Cn+dC) u + D` | `nominal.rs` | `[y krpm, y' krpm/s]` | `D`, krpm/s^2 |
 //! | [`FopdtPlant`] `k e^(-Td s)/(T s + 1)` with its true dead time | `fopdt.rs` | `[y krpm]` | added to `y'`, krpm/s |
-//! | [`DrivePlant`] two-inertia electromechanical drive (NOTES Eq. 27-30) | `drive.rs` | `[i A, wm rad/s, wL rad/s, thm rad, thL rad]` | load torque `Td_load`, N m |
+//! | [`DrivePlant`] two-inertia electromechanical drive (docs/PAPER.md, Eq. 27-30) | `drive.rs` | `[i A, wm rad/s, wL rad/s, thm rad, thL rad]` | load torque `Td_load`, N m |
 //!
 //! Internally each plant keeps its natural units (model units for the
 //! nominal and FOPDT plants, SI for the drive); [`Plant::output`] converts

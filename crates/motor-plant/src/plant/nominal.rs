@@ -6,7 +6,7 @@
 //! ```
 //!
 //! `y` is the speed in krpm (model units), `u` the armature voltage in V,
-//! `D` in krpm/s^2. Following NOTES erratum E13, `dA` multiplies the speed
+//! `D` in krpm/s^2. Following erratum E13 (docs/PAPER.md), `dA` multiplies the speed
 //! derivative and `dB` the speed (Eq. 3; Eq. 33 prints them swapped).
 
 use nalgebra::{SVector, Vector2};
@@ -16,7 +16,7 @@ use smc_core::{NominalModel, RPM_PER_UNIT};
 use super::{Plant, PlantOutput};
 use crate::error::{ParamError, check};
 
-/// Deviations of the true plant from the nominal model (NOTES E13).
+/// Deviations of the true plant from the nominal model (docs/PAPER.md, E13).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Deviations {
     /// `dA`, added to `An`, 1/s (multiplies `y'`).

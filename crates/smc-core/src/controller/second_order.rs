@@ -11,7 +11,7 @@
 //!   PRRL 2-SMC:  TERM = +beta k |s|^alpha sign(s)      (s' = -k|s|^alpha sign s)
 //! ```
 //!
-//! These are the laws as they follow from the paper's derivation (NOTES),
+//! These are the laws as they follow from the paper's derivation (docs/PAPER.md),
 //! not as printed: the equivalent control comes from `s'' = 0` (the text
 //! says `s' = 0`, E2); the whole bracket is divided by `kd Cn` (the printed
 //! Eq. 13 closes the bracket early, E3); the smooth switching is `tanh`
@@ -20,7 +20,7 @@
 //! [`EquivalentForm::PrintedE12`] for ablation only; it is never the
 //! default.
 //!
-//! Closed loop of the sliding variable (NOTES):
+//! Closed loop of the sliding variable (docs/PAPER.md):
 //!
 //! ```text
 //! Eker:  s'' = -kd Cn (lambda1 s + ks w(s')) - kd D
@@ -57,11 +57,11 @@ use crate::switching::{Sign, SwitchingFunction, Tanh};
 /// Which model terms the equivalent control contains.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EquivalentForm {
-    /// `kd (yr'' + An ym' + Bn ym)`, as derived (NOTES). The default.
+    /// `kd (yr'' + An ym' + Bn ym)`, as derived (docs/PAPER.md). The default.
     #[default]
     Derived,
     /// `kd (yr'' + An ym')`, as printed in Eq. 25/40 (drops `kd Bn ym`,
-    /// erratum E12). For the ablation study only.
+    /// docs/PAPER.md, E12). For the ablation study only.
     PrintedE12,
 }
 

@@ -1,5 +1,5 @@
 //! First-order (traditional) SMC on the linear surface `s = e' + lc e`
-//! (Eq. 6-9, with the surface as corrected by NOTES E1).
+//! (Eq. 6-9, with the surface as corrected by docs/PAPER.md, E1).
 //!
 //! From `s' = e'' + lc e'` and Eq. 9, imposing a reaching law
 //! `s' = -rate(s)` with `D = 0` gives

@@ -3,7 +3,7 @@
 //!
 //! A law is an odd function `rate(s)` with `s rate(s) > 0` for `s != 0`, in
 //! units of `s` per second. The first-order SMC imposes it on `s'`
-//! directly; the PRRL 2-SMC uses it in the equivalent control (NOTES). To
+//! directly; the PRRL 2-SMC uses it in the equivalent control (docs/PAPER.md). To
 //! add one, create a file here with a `Copy` struct implementing
 //! [`ReachingLaw`].
 

@@ -1,5 +1,5 @@
 //! The linear surface `s = e' + lc e` of the first-order SMC (Eq. 6 for
-//! n = 2, as corrected by NOTES E1).
+//! n = 2, as corrected by docs/PAPER.md, E1).
 
 use super::{SlidingSurface, Windup};
 use crate::error::{Result, check};

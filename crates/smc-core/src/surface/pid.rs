@@ -6,7 +6,7 @@ use crate::error::{Result, check};
 use crate::real::Real;
 
 /// The PID surface. `s` is a filter state, not an algebraic function of
-/// `e` (NOTES): with `z' = e` and `sigma = kp e + ki z + kd e'`,
+/// `e` (docs/PAPER.md): with `z' = e` and `sigma = kp e + ki z + kd e'`,
 /// `s' = sigma - beta s`.
 ///
 /// Discretisation at the sample period `dt`, with `e` and `e'` held over

@@ -1,4 +1,4 @@
-//! `w(x) = tanh(x / Omega)` (Eq. 17; the paper prints "sin", NOTES E4).
+//! `w(x) = tanh(x / Omega)` (Eq. 17; the paper prints "sin", docs/PAPER.md, E4).
 
 use super::SwitchingFunction;
 use crate::error::{Result, check};
