@@ -13,7 +13,7 @@ EMBEDDED_TARGET := thumbv7em-none-eabihf
 PROPTEST_RNG_SEED ?= 20261214
 export PROPTEST_RNG_SEED
 
-.PHONY: help demo test explore test-rust test-properties lint doc embedded-build embedded-test python-test test-reliability
+.PHONY: help demo test explore self-contained test-rust test-properties lint doc package embedded-build embedded-test python-test test-reliability
 
 help:
 	@echo "make demo   run the paper's comparison (writes out/paper)"
@@ -25,13 +25,18 @@ demo:
 	bash scripts/demo.sh --out out/paper
 
 ## Everything CI checks, in order of increasing cost.
-test: lint test-rust test-properties doc embedded-build embedded-test python-test test-reliability
+test: self-contained lint test-rust test-properties doc package embedded-build embedded-test python-test test-reliability
 	@echo "make test: all checks passed"
 
 ## Random exploration of the property tests: 100,000 fresh cases per
 ## property (not part of `make test`; about 10 minutes on 2 cores).
 explore:
 	env -u PROPTEST_RNG_SEED PROPTEST_CASES=100000 $(CARGO) test -p smc-tests --release --test core_properties --test lyapunov_properties
+
+## The repository stands on its own: nothing cites the reading notes of
+## the paper kept outside it (the specification is docs/PAPER.md).
+self-contained:
+	bash scripts/check-self-contained.sh
 
 lint:
 	$(CARGO) fmt --all --check
@@ -47,6 +52,15 @@ test-properties:
 
 doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
+
+## The two published crates package and build from their .crate files,
+## together: cargo verifies motor-plant against the packaged smc-core
+## through a local registry overlay, as it will resolve on the registry.
+## CI packages its clean clone as is; elsewhere uncommitted changes are
+## allowed (PACKAGE_FLAGS= to refuse them as CI does).
+PACKAGE_FLAGS ?= $(if $(CI),,--allow-dirty)
+package:
+	$(CARGO) package -p smc-core -p motor-plant $(PACKAGE_FLAGS)
 
 ## smc-core must build for a Cortex-M4F; the pinned toolchain file lists the
 ## target, and the explicit add covers a toolchain installed without it.
