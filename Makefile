@@ -13,7 +13,7 @@ EMBEDDED_TARGET := thumbv7em-none-eabihf
 PROPTEST_RNG_SEED ?= 20261214
 export PROPTEST_RNG_SEED
 
-.PHONY: help demo test explore self-contained test-rust test-properties lint doc package embedded-build embedded-test python-test test-reliability
+.PHONY: help demo test explore self-contained test-rust test-properties lint doc package python-doc embedded-build embedded-test python-test test-reliability
 
 help:
 	@echo "make demo   run the paper's comparison (writes out/paper)"
@@ -62,6 +62,11 @@ PACKAGE_FLAGS ?= $(if $(CI),,--allow-dirty)
 package:
 	$(CARGO) package -p smc-core -p motor-plant $(PACKAGE_FLAGS)
 
+## The Python API reference (pdoc, warnings are errors) in
+## target/python-doc; python-test builds it too.
+python-doc:
+	bash scripts/python-doc.sh
+
 ## smc-core must build for a Cortex-M4F; the pinned toolchain file lists the
 ## target, and the explicit add covers a toolchain installed without it.
 embedded-build:
@@ -73,8 +78,10 @@ embedded-build:
 embedded-test:
 	bash tests/embedded/run.sh
 
-## The Python package: builds it into .venv, stubtest, mypy, pytest, and a
-## wheel installed into a clean venv.
+## The Python package: builds it into .venv, stubtest, mypy, pytest (the
+## Dask cluster and README tests included), the API reference, the abi3
+## manylinux wheel installed into a clean venv without Rust, and the sdist
+## built and installed into another.
 python-test:
 	bash scripts/python-test.sh
 
