@@ -5,7 +5,8 @@ base ``seed`` draws its plant deviations and noise from
 ``smc.run_seed(seed, i)``. The results therefore do not depend on the
 number of threads, nor on how the index range is cut into shards, so a
 study that outgrows one machine can be handed to any
-``concurrent.futures.Executor`` (a process pool, Dask's or Ray's client):
+``concurrent.futures.Executor`` (a process pool, or a Dask cluster through
+``distributed.Client.get_executor()``; Ray has no such executor):
 the shards are contiguous index ranges, described by plain JSON, run by
 the module-level function :func:`run_shard`, and merged in index order
 into exactly what a local run returns.
