@@ -102,7 +102,7 @@ sdists=("$TMP"/sdist/*.tar.gz)
 toolchain="$(sed -n 's/^channel *= *"\(.*\)"/\1/p' "$ROOT/rust-toolchain.toml")"
 (cd "$TMP" && env -u VIRTUAL_ENV RUSTUP_TOOLCHAIN="$toolchain" PATH="$TMP/venv-sdist/bin:$PATH" \
     "$TMP/venv-sdist/bin/python" -m pip install --quiet --disable-pip-version-check \
-    --no-build-isolation "${sdists[0]}")
+    --no-build-isolation --no-binary smc "${sdists[0]}")
 check_installed "$TMP/venv-sdist/bin/python"
 
 step "python tests passed"
