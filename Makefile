@@ -19,6 +19,8 @@ help:
 	@echo "make demo   run the paper's comparison (writes out/paper)"
 	@echo "make test   run every test and check (CI runs this)"
 	@echo "make explore  property tests on 100,000 fresh random cases each"
+	@echo "make package  cargo package of smc-core and motor-plant"
+	@echo "make python-doc  the Python API reference -> target/python-doc"
 
 ## The main job: the paper's comparison with defaults (sets up .venv first).
 demo:
