@@ -602,7 +602,7 @@ class Scenario:
         dt: float = 0.0001,
         substeps: int | None = None,
         duration: float = 0.5,
-        actuator_limit: float | None = ...,
+        actuator_limit: float | None = None,
         measure_y_dot: bool = True,
     ) -> Self: ...
     @property
@@ -665,6 +665,11 @@ class Progress:
     @property
     def cancelled(self) -> bool: ...
 
+# The native layer of the public `smc.montecarlo` and `smc.sweep`
+# (python/smc/batch.py, which adds the defaults for `controller` and
+# `scenario`, the tqdm bar, Ctrl-C, executors and the keyword grid of a
+# sweep). The options they share have the same names and defaults here;
+# `seed`/`start` None mean 0.
 def montecarlo(
     controller: Controller,
     scenario: Scenario,
@@ -723,7 +728,13 @@ def total_variation(u: _ArrayLike) -> float: ...
 def control_energy(t: _ArrayLike, u: _ArrayLike) -> float: ...
 def reaching_time(t: _ArrayLike, s: _ArrayLike, eps: float) -> float: ...
 def disturbance_recovery(
-    t: _ArrayLike, y: _ArrayLike, reference: float, t_dist: float, band: float
+    t: _ArrayLike,
+    y: _ArrayLike,
+    reference: float,
+    t_dist: float,
+    band: float = 0.02,
+    *,
+    band_rpm: float | None = None,
 ) -> dict[str, float]: ...
 def identify_step(t: _ArrayLike, y: _ArrayLike, step: float) -> Identification: ...
 def paper_design() -> dict[str, float]: ...

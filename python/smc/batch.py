@@ -87,16 +87,38 @@ class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
         return f"MonteCarloResult({self.n_runs} runs, columns={list(self._columns)})"
 
 
+def _check_progress(progress: object, executor: object) -> bool | _native.Progress:
+    """``progress`` is a bool (a tqdm bar or none) or an ``smc.Progress``
+    (the caller's own counter and cancel handle, local runs only)."""
+    if isinstance(progress, _native.Progress):
+        if executor is not None:
+            raise TypeError(
+                "`progress`: an smc.Progress counts the runs of a local call; "
+                "with `executor` pass progress=True (a bar) or False"
+            )
+        return progress
+    if not isinstance(progress, (bool, np.bool_)):
+        raise TypeError(
+            f"`progress` must be a bool or an smc.Progress, not {type(progress).__name__}"
+        )
+    return bool(progress)
+
+
 def _run_in_thread(
     work: Callable[[_native.Progress], dict[str, Any]],
     total: int,
-    progress: bool,
+    progress: bool | _native.Progress,
     desc: str,
 ) -> dict[str, Any]:
     """Runs ``work`` (a native call that releases the GIL) in a helper
     thread; the calling thread polls the shared counter for the bar and is
-    the one a Ctrl-C reaches."""
-    prog = _native.Progress()
+    the one a Ctrl-C reaches. An ``smc.Progress`` given as ``progress`` is
+    the counter the workers update (its ``done`` grows by one per finished
+    run, its ``cancel()`` stops them), without a bar."""
+    if isinstance(progress, _native.Progress):
+        prog, progress = progress, False
+    else:
+        prog = _native.Progress()
     box: dict[str, Any] = {}
 
     def target() -> None:
@@ -235,7 +257,7 @@ def montecarlo(
     dc_max: float = 0.0,
     seed: int = 0,
     n_threads: int | None = None,
-    progress: bool = False,
+    progress: bool | _native.Progress = False,
     executor: Executor | None = None,
     shards: int | None = None,
     band: float = 0.02,
@@ -252,12 +274,15 @@ def montecarlo(
     not depend on it. With ``executor``, the runs are split into ``shards``
     contiguous index ranges (default: 4 per worker, or 8) submitted as
     :func:`run_shard` calls, and merged in order: the result equals a local
-    run's. ``band``, ``window``, ``reaching_eps`` are the metric options of
-    ``SimulationResult.metrics``.
+    run's. ``progress`` is ``True`` for a tqdm bar, or an ``smc.Progress``
+    that the workers update (poll ``done`` or call ``cancel()`` from
+    another thread; local runs only). ``band``, ``window``,
+    ``reaching_eps`` are the metric options of ``SimulationResult.metrics``.
     """
     controller = controller if controller is not None else _native.Prrl2Smc()
     scenario = scenario if scenario is not None else _native.Scenario()
     n = _check_count("n_runs", n_runs)
+    progress = _check_progress(progress, executor)
     opts: dict[str, Any] = {"band": band, "window": window, "reaching_eps": reaching_eps}
     if executor is None:
 
@@ -308,7 +333,7 @@ def montecarlo(
         for start, count in ranges
     ]
     counts = [c for _, c in ranges]
-    return MonteCarloResult(_run_on_executor(executor, payloads, counts, progress, "Monte Carlo"))
+    return MonteCarloResult(_run_on_executor(executor, payloads, counts, progress is True, "Monte Carlo"))
 
 
 def _check_shards(shards: object) -> int:
@@ -344,7 +369,7 @@ def sweep(
     scenario: _native.Scenario | None = None,
     *,
     n_threads: int | None = None,
-    progress: bool = False,
+    progress: bool | _native.Progress = False,
     executor: Executor | None = None,
     shards: int | None = None,
     band: float = 0.02,
@@ -362,6 +387,7 @@ def sweep(
     """
     controller = controller if controller is not None else _native.Prrl2Smc()
     scenario = scenario if scenario is not None else _native.Scenario()
+    progress = _check_progress(progress, executor)
     names, values = grid(**axes)
     opts: dict[str, Any] = {"band": band, "window": window, "reaching_eps": reaching_eps}
     columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
@@ -398,6 +424,6 @@ def sweep(
             )
             for start, count in ranges
         ]
-        out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress, "sweep")
+        out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, "sweep")
     columns.update(out)
     return MonteCarloResult(columns)

@@ -57,7 +57,9 @@ def model_from_coefficients(
     is the unit of the transfer function's output, ``"krpm"`` (model units,
     the default) or ``"rpm"`` (``Cn`` is then divided by 1000). The model is
     then validated (``An, Bn >= 0``, ``Cn > 0``); errors name ``num`` or
-    ``den``.
+    ``den``. A steady-state gain above ``MAX_PLAUSIBLE_GAIN_KRPM_PER_V``
+    (50 krpm/V) warns (``UserWarning``): it is almost surely a transfer
+    function in rpm read as krpm (``speed_unit`` left at its default).
     """
     if speed_unit not in _SPEED_UNITS:
         raise ValueError("`speed_unit` must be 'krpm' or 'rpm'")
@@ -75,10 +77,39 @@ def model_from_coefficients(
         if not math.isfinite(v):
             raise ValueError(f"`{label}`: the normalised coefficients overflow")
     try:
-        return _native.NominalModel(an, bn, cn)
+        model = _native.NominalModel(an, bn, cn)
     except ValueError as e:
         which = "num" if "`cn`" in str(e) else "den"
         raise ValueError(f"`{which}`: {e}") from None
+    _warn_implausible_gain(model, speed_unit)
+    return model
+
+
+#: Largest steady-state gain (krpm/V) taken without a warning: 50 krpm/V
+#: is 50,000 rpm per volt, beyond any DC motor (the same bound as the
+#: native ``Fopdt``/``PidZn`` check on ``k``).
+MAX_PLAUSIBLE_GAIN_KRPM_PER_V = 50.0
+
+
+def _warn_implausible_gain(model: _native.NominalModel, speed_unit: str) -> None:
+    if model.bn <= 0.0:
+        return
+    gain = model.cn / model.bn
+    if gain > MAX_PLAUSIBLE_GAIN_KRPM_PER_V:
+        import warnings
+
+        hint = (
+            "pass speed_unit='rpm' if the transfer function's output is in rpm"
+            if speed_unit == "krpm"
+            else "check the transfer function's units"
+        )
+        warnings.warn(
+            f"the transfer function's steady-state gain is {gain:g} krpm/V "
+            f"({gain * _native.RPM_PER_UNIT:g} rpm per volt) read with speed_unit={speed_unit!r}: "
+            f"no DC motor is that fast; {hint} (Cn would be {_native.RPM_PER_UNIT:g} times smaller)",
+            UserWarning,
+            stacklevel=3,
+        )
 
 
 def model_from_transfer_function(tf: Any, *, speed_unit: str = "krpm") -> _native.NominalModel:

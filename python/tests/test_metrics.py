@@ -62,7 +62,7 @@ def test_reaching_and_steady_state_and_recovery() -> None:
     a, td, band = 50.0, 0.3, 1.0
     t = grid(1e-5, 2.0)
     y = np.where(t < td, 1500.0, 1500.0 - a * np.exp(-(t - td) / T))
-    rec = smc.disturbance_recovery(t, y, 1500.0, td, band)
+    rec = smc.disturbance_recovery(t, y, 1500.0, td, band_rpm=band)
     assert rec["peak_deviation"] == pytest.approx(a, rel=1e-9)
     assert rec["recovery_time"] == pytest.approx(T * math.log(a / band), abs=1e-6)
 

@@ -539,6 +539,7 @@ impl PidZn {
     #[pyo3(signature = (*, method = "ultimate_gain", k = None, td = None, t = None, n = None, derivative_on_error = true, dt = None, u_max = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         method: &str,
         k: Option<f64>,
         td: Option<f64>,
@@ -572,6 +573,8 @@ impl PidZn {
             u_max,
             estimator: None,
         };
-        Ok(PyClassInitializer::from(common.setup(spec)?).add_subclass(PidZn))
+        let c = common.setup(spec)?;
+        crate::convert::warn_gain_unit(py, "k", k.unwrap_or(p.k))?;
+        Ok(PyClassInitializer::from(c).add_subclass(PidZn))
     }
 }

@@ -213,3 +213,31 @@ pub fn map_float_or_array<'py>(
     let out = arr.as_array().mapv(f);
     Ok(out.into_pyarray(py).into_any())
 }
+
+/// Largest steady-state gain, krpm/V, that the API takes without a
+/// warning: 50 krpm/V is 50,000 rpm per volt, beyond any DC motor. A gain
+/// above it is almost always one in rpm/V given where krpm/V is meant
+/// (1000 times too big).
+pub const MAX_PLAUSIBLE_GAIN_KRPM_PER_V: f64 = 50.0;
+
+/// Warns (`UserWarning`) when the gain `k` (krpm/V) of parameter `name`
+/// exceeds [`MAX_PLAUSIBLE_GAIN_KRPM_PER_V`], naming the unit and the
+/// value it probably was meant to be.
+pub fn warn_gain_unit(py: Python<'_>, name: &str, k: f64) -> PyResult<()> {
+    if k.is_finite() && k > MAX_PLAUSIBLE_GAIN_KRPM_PER_V {
+        let msg = format!(
+            "`{name}` = {k} krpm/V ({} rpm per volt) is not a DC motor's gain: `{name}` is in \
+             krpm/V (1 krpm = 1000 rpm); a motor of {k} rpm/V has `{name}` = {}",
+            k * smc_core::RPM_PER_UNIT,
+            k / smc_core::RPM_PER_UNIT
+        );
+        let msg = std::ffi::CString::new(msg).unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &msg,
+            1,
+        )?;
+    }
+    Ok(())
+}

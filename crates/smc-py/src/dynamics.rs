@@ -406,6 +406,7 @@ impl FopdtPlant {
     #[new]
     #[pyo3(signature = (k = None, td = None, t = None, *, h = 1e-4))]
     fn new(
+        py: Python<'_>,
         k: Option<f64>,
         td: Option<f64>,
         t: Option<f64>,
@@ -417,7 +418,9 @@ impl FopdtPlant {
             td: td.unwrap_or(p.td),
             t: t.unwrap_or(p.t),
         };
-        Ok(PyClassInitializer::from(Plant::build(spec, h)?).add_subclass(FopdtPlant))
+        let plant = Plant::build(spec, h)?;
+        crate::convert::warn_gain_unit(py, "k", k.unwrap_or(p.k))?;
+        Ok(PyClassInitializer::from(plant).add_subclass(FopdtPlant))
     }
 }
 

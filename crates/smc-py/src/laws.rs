@@ -551,7 +551,9 @@ impl NominalModel {
     #[classmethod]
     #[pyo3(signature = (k, td, t))]
     fn from_fopdt(_cls: &Bound<'_, PyType>, k: f64, td: f64, t: f64) -> PyResult<Self> {
-        Self::from_spec(ModelSpec::FromFopdt { k, td, t })
+        let m = Self::from_spec(ModelSpec::FromFopdt { k, td, t })?;
+        crate::convert::warn_gain_unit(_cls.py(), "k", k)?;
+        Ok(m)
     }
     /// `An`, 1/s.
     #[getter]
@@ -649,12 +651,12 @@ pub struct Fopdt {
 impl Fopdt {
     #[new]
     #[pyo3(signature = (k = None, td = None, t = None))]
-    fn new(k: Option<f64>, td: Option<f64>, t: Option<f64>) -> PyResult<Self> {
+    fn new(py: Python<'_>, k: Option<f64>, td: Option<f64>, t: Option<f64>) -> PyResult<Self> {
         let p = CoreFopdt::<f64>::paper();
-        Ok(Self {
-            fopdt: CoreFopdt::new(k.unwrap_or(p.k), td.unwrap_or(p.td), t.unwrap_or(p.t))
-                .map_err(core_err)?,
-        })
+        let fopdt = CoreFopdt::new(k.unwrap_or(p.k), td.unwrap_or(p.td), t.unwrap_or(p.t))
+            .map_err(core_err)?;
+        crate::convert::warn_gain_unit(py, "k", fopdt.k)?;
+        Ok(Self { fopdt })
     }
     /// Gain, krpm/V.
     #[getter]

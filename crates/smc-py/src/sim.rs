@@ -22,10 +22,14 @@ use crate::signals::{
 
 /// A closed-loop simulation, plain data: plant, uncertainty, disturbances,
 /// sensor, reference (rpm), controller sample period `dt` (s), RK4
-/// `substeps` per sample, `duration` (s), actuator limit (V, `None`: only
-/// the controller's own) and whether `y'` is measured. `Scenario()` is the
-/// paper's test: nominal model, 0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s,
-/// 12 V, ideal sensor.
+/// `substeps` per sample, `duration` (s), actuator limit (V; the default
+/// `None` means the controller's own `u_max` is the only limit, so the
+/// input limit follows the controller: a 24 V controller drives the plant
+/// with up to 24 V; set it to model an actuator weaker than the
+/// controller assumes, and compare `u` with `u_applied`) and whether `y'`
+/// is measured. `Scenario()` is the paper's test: nominal model,
+/// 0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s, the controller's limit (12 V for
+/// the defaults), ideal sensor.
 #[pyclass(module = "smc._native", frozen)]
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -36,7 +40,7 @@ pub struct Scenario {
 #[pymethods]
 impl Scenario {
     #[new]
-    #[pyo3(signature = (*, plant = None, uncertainty = None, disturbances = None, sensor = None, reference = None, dt = 1e-4, substeps = None, duration = 0.5, actuator_limit = Some(12.0), measure_y_dot = true))]
+    #[pyo3(signature = (*, plant = None, uncertainty = None, disturbances = None, sensor = None, reference = None, dt = 1e-4, substeps = None, duration = 0.5, actuator_limit = None, measure_y_dot = true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         plant: Option<PyRef<'_, Plant>>,
@@ -105,7 +109,7 @@ impl Scenario {
     fn duration(&self) -> f64 {
         self.spec.duration
     }
-    /// Actuator limit, V (`None`: none).
+    /// Actuator limit, V (`None`: the controller's own `u_max` only).
     #[getter]
     fn actuator_limit(&self) -> Option<f64> {
         self.spec.actuator_limit
@@ -160,10 +164,17 @@ impl Scenario {
         to_json(&self.spec)
     }
     /// The scenario described by JSON text (missing fields take the
-    /// defaults), validated.
+    /// defaults of `Scenario()`: a missing `actuator_limit` is `None`, the
+    /// controller's own limit), validated.
     #[classmethod]
     fn from_json(_cls: &Bound<'_, PyType>, text: &str) -> PyResult<Self> {
-        let spec: CoreScenario = serde_json::from_str(text).map_err(|e| json_err("text", e))?;
+        let mut value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| json_err("text", e))?;
+        if let Some(obj) = value.as_object_mut() {
+            obj.entry("actuator_limit")
+                .or_insert(serde_json::Value::Null);
+        }
+        let spec: CoreScenario = serde_json::from_value(value).map_err(|e| json_err("text", e))?;
         spec.validate().map_err(sim_err)?;
         Ok(Self { spec })
     }

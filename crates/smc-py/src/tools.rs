@@ -123,11 +123,19 @@ pub fn reaching_time(t: &Bound<'_, PyAny>, s: &Bound<'_, PyAny>, eps: f64) -> Py
     m::reaching_time(&arr("t", t)?, &arr("s", s)?, eps).map_err(metric_err)
 }
 
-/// Peak deviation from `reference` after a disturbance at `t_dist` (s),
-/// its time, and the recovery time into the absolute `band`: a dict
-/// `{"peak_deviation", "t_peak", "recovery_time"}`.
+/// Peak deviation from `reference` (rpm) after a disturbance at `t_dist`
+/// (s), its time, and the recovery time: the time from `t_dist` after
+/// which `|y - reference|` stays within the band for good. `band` is
+/// relative, as in `settling_time`: a fraction of `|reference|` (default
+/// 0.02, the 2 % band); `band_rpm` gives an absolute band in rpm instead
+/// (and then `band` is ignored). Returns a dict `{"peak_deviation",
+/// "t_peak", "recovery_time", "band_rpm"}`; like the run metrics, the
+/// recovery time is NaN (not an error) when `y` ends outside the band.
+/// Bad input (lengths, non-finite values, a band <= 0, `t_dist` after the
+/// record, a relative band around a zero reference) raises `ValueError`
+/// naming the parameter.
 #[pyfunction]
-#[pyo3(signature = (t, y, reference, t_dist, band))]
+#[pyo3(signature = (t, y, reference, t_dist, band = 0.02, *, band_rpm = None))]
 pub fn disturbance_recovery<'py>(
     py: Python<'py>,
     t: &Bound<'py, PyAny>,
@@ -135,13 +143,40 @@ pub fn disturbance_recovery<'py>(
     reference: f64,
     t_dist: f64,
     band: f64,
+    band_rpm: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let r = m::disturbance_recovery(&arr("t", t)?, &arr("y", y)?, reference, t_dist, band)
-        .map_err(metric_err)?;
+    let (t, y) = (arr("t", t)?, arr("y", y)?);
+    let abs_band = match band_rpm {
+        Some(b) => crate::convert::positive("band_rpm", b)?,
+        None => {
+            let b = crate::convert::positive("band", band)?;
+            let r = crate::convert::finite("reference", reference)?;
+            if r == 0.0 {
+                return Err(crate::convert::value_error(
+                    "`band` is relative to |reference| (rpm), which is 0 here: \
+                     give `band_rpm` (an absolute band in rpm) instead",
+                ));
+            }
+            b * r.abs()
+        }
+    };
+    let r = match m::disturbance_recovery(&t, &y, reference, t_dist, abs_band) {
+        Ok(r) => r,
+        Err(m::MetricError::NotReached(_)) => {
+            // Never back in the band: the peak still exists, the recovery
+            // time does not (NaN, as the run metrics report it).
+            let mut r =
+                m::disturbance_recovery(&t, &y, reference, t_dist, f64::MAX).map_err(metric_err)?;
+            r.recovery_time = f64::NAN;
+            r
+        }
+        Err(e) => return Err(metric_err(e)),
+    };
     let d = PyDict::new(py);
     d.set_item("peak_deviation", r.peak_deviation)?;
     d.set_item("t_peak", r.t_peak)?;
     d.set_item("recovery_time", r.recovery_time)?;
+    d.set_item("band_rpm", abs_band)?;
     Ok(d)
 }
 
