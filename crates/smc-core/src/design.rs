@@ -41,12 +41,19 @@
 //! gives `beta = 160`, `lambda1 = 79.49`, `ks = 1.490`, `Omega = 1.500`,
 //! `alpha = 0.5`, `k = 20.0`.
 
+use core::fmt;
+
+use crate::controller::pid::{DerivativeOn, Pid, PidConfig};
 use crate::controller::second_order::{EquivalentForm, SecondOrderConfig};
 use crate::controller::smc::SmcConfig;
 use crate::controller::super_twisting::SuperTwistingConfig;
-use crate::error::{Result, check};
-use crate::model::NominalModel;
+use crate::controller::{Eker2Smc, Prrl2Smc, Smc, SuperTwisting};
+use crate::error::{Error, Result, check};
+use crate::gains::GainReport;
+use crate::model::{Fopdt, NominalModel};
 use crate::real::Real;
+use crate::switching::{Saturation, Tanh};
+use crate::tuning::{ParallelGains, ZnRule, ultimate_gain};
 
 /// What the design starts from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,6 +105,151 @@ impl<T: Real> DesignSpec<T> {
     }
 }
 
+/// Closed-loop time constants `1/lambda` the power-rate law is given to
+/// reach the surface from a reference step: `t_reach = 4 / lambda` (the
+/// paper's 50 ms at `lambda = 80`).
+pub const REACH_TIME_CONSTANTS: f64 = 4.0;
+
+/// `(1 + x) e^(-x) = 0.02` at `x = 5.8339`: the 2 % settling time of the
+/// critically damped error dynamics is `5.8339 / lambda`.
+pub const SETTLING_2PCT_LAMBDA: f64 = 5.833_921_701_917_39;
+
+/// How fast the speed error on the sliding surface must decay.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bandwidth<T> {
+    /// The double pole `lambda` of the error dynamics, rad/s (the
+    /// closed-loop time constant is `1/lambda`).
+    Lambda(T),
+    /// The 2 % settling time of the error on the surface, s:
+    /// `lambda = 5.8339 / t_s` ([`SETTLING_2PCT_LAMBDA`]).
+    SettlingTime(T),
+}
+
+/// What a design for any plant is asked to achieve: the rule
+/// [`Design::from_requirements`] applies.
+///
+/// **Surface gains from the error dynamics.** On the sliding surface
+/// (`s = s' = 0`) the error obeys `kd e'' + kp e' + ki e = 0`. The design
+/// puts both roots at `-lambda` (critical damping: no overshoot of the
+/// error, the fastest decay for the bandwidth):
+/// `kp = 2 kd lambda`, `ki = kd lambda^2`. A constant load then leaves no
+/// offset: its error decays as `(1 + lambda t) e^(-lambda t)`, within 2 %
+/// after `5.834 / lambda` (the paper's `ki = 2` instead leaves a mode at
+/// `ki/kp = 0.05/s`, a 20 s time constant). `kd` (default 0.5, the
+/// paper's) only scales `s`. The remaining gains follow the module docs
+/// with this `lambda`: `omega_s = ratio lambda`, `beta = omega_s`,
+/// `lambda1`, `ks = margin Dmax / Cn`, `Omega`, `k` with
+/// `t_reach = 4 / lambda`, first-order SMC and super-twisting on
+/// `lc = lambda`, PID by Ziegler-Nichols on the plant's FOPDT.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Requirements<T> {
+    /// Sample period, s.
+    pub dt: T,
+    /// Input limit, V.
+    pub u_max: T,
+    /// Disturbance bound `Dmax`, krpm/s^2 (see [`dmax_from_uncertainty`]).
+    pub dmax: T,
+    /// Requested error dynamics.
+    pub bandwidth: Bandwidth<T>,
+    /// Surface gain `kd` (> 0), default 0.5.
+    pub kd: T,
+    /// `omega_s / lambda`, default 2.
+    pub ratio: T,
+    /// `ks / (Dmax / Cn)` (> 1), default 1.2.
+    pub margin: T,
+    /// Power-rate exponent in (0, 1), default 0.5.
+    pub alpha: T,
+    /// Reference step the reaching time refers to, krpm (default 1).
+    pub step: T,
+}
+
+impl<T: Real> Requirements<T> {
+    /// Requirements with the defaults of the other fields.
+    pub fn new(dt: T, u_max: T, dmax: T, bandwidth: Bandwidth<T>) -> Self {
+        Self {
+            dt,
+            u_max,
+            dmax,
+            bandwidth,
+            kd: T::c(0.5),
+            ratio: T::c(2.0),
+            margin: T::c(1.2),
+            alpha: T::c(0.5),
+            step: T::one(),
+        }
+    }
+
+    /// The requested `lambda`, rad/s (checked: finite, positive).
+    pub fn lambda(&self) -> Result<T> {
+        match self.bandwidth {
+            Bandwidth::Lambda(l) => check::positive("bandwidth", l),
+            Bandwidth::SettlingTime(ts) => {
+                let ts = check::positive("settling_time", ts)?;
+                check::positive("settling_time", T::c(SETTLING_2PCT_LAMBDA) / ts)
+            }
+        }
+    }
+}
+
+/// Relative uncertainty of the nominal coefficients: the true `An`, `Bn`,
+/// `Cn` lie within `(1 +- an)`, `(1 +- bn)`, `(1 +- cn)` times the nominal
+/// ones (e.g. 0.2 for 20 %).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RelativeUncertainty<T> {
+    /// Fraction of `An`.
+    pub an: T,
+    /// Fraction of `Bn`.
+    pub bn: T,
+    /// Fraction of `Cn`.
+    pub cn: T,
+}
+
+/// The disturbance bound the design must reject, with the arithmetic of
+/// docs/DESIGN.md: at the operating speed `speed` (krpm) the plant needs
+/// `u = Bn speed / Cn` (V), so an error `dB` of `Bn` contributes
+/// `rel.bn Bn speed`, an error of `Cn` at that voltage
+/// `rel.cn Cn u = rel.cn Bn speed`, an error of `An` at the largest
+/// acceleration `accel` (krpm/s) `rel.an An accel`, and a load `load`
+/// (krpm/s^2, as a lumped disturbance of the model) adds `|load|`:
+///
+/// `Dmax = rel.an An |accel| + (rel.bn + rel.cn) Bn |speed| + |load|`.
+///
+/// For the paper (20 % of `Bn` and `Cn` at 1.5 krpm, no load) this is
+/// 470.1 krpm/s^2; its 800 also covers the load step of 500.
+pub fn dmax_from_uncertainty<T: Real>(
+    model: &NominalModel<T>,
+    rel: RelativeUncertainty<T>,
+    speed: T,
+    accel: T,
+    load: T,
+) -> Result<T> {
+    let model = NominalModel::new(model.an, model.bn, model.cn)?;
+    let ra = check::non_negative("uncertainty.an", rel.an)?;
+    let rb = check::non_negative("uncertainty.bn", rel.bn)?;
+    let rc = check::non_negative("uncertainty.cn", rel.cn)?;
+    let speed = check::finite("speed", speed)?.abs();
+    let accel = check::finite("accel", accel)?.abs();
+    let load = check::finite("load", load)?.abs();
+    check::finite(
+        "dmax",
+        ra * model.an * accel + (rb + rc) * model.bn * speed + load,
+    )
+}
+
+/// The FOPDT equivalent of a nominal model (Eq. 42 read backwards): the
+/// model `Cn / ((s + p1)(s + p2))` with real poles `p1 >= p2 > 0` is
+/// `k / ((Td s + 1)(T s + 1))` with `T = 1/p2` (the slow pole), `Td = 1/p1`
+/// (the fast one, standing for the dead time) and `k = Cn / Bn`. `None`
+/// for complex poles or `Bn = 0`.
+pub fn fopdt_of<T: Real>(model: &NominalModel<T>) -> Option<Fopdt<T>> {
+    let (re1, re2, im) = model.poles();
+    if im != T::zero() || re1 >= T::zero() || re2 >= T::zero() {
+        return None;
+    }
+    // re1 >= re2: re1 is the slow pole
+    Fopdt::new(model.cn / model.bn, -T::one() / re2, -T::one() / re1).ok()
+}
+
 /// The designed parameters of every controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Design<T> {
@@ -125,11 +277,29 @@ pub struct Design<T> {
     pub k1: T,
     /// Super-twisting gain `k2`.
     pub k2: T,
+    /// PID baseline: Ziegler-Nichols ultimate-gain rules on the FOPDT of
+    /// the plant (parallel gains V/krpm, V/(krpm s), V s/krpm); `None`
+    /// when the model has no FOPDT equivalent (complex poles or `Bn = 0`,
+    /// see [`fopdt_of`]).
+    pub pid: Option<ParallelGains<T>>,
+    /// The FOPDT the PID was tuned on.
+    pub fopdt: Option<Fopdt<T>>,
 }
 
 impl<T: Real> Design<T> {
-    /// Runs the procedure of the module docs.
+    /// Runs the procedure of the module docs, with the sliding error
+    /// bandwidth `lambda = kp / kd` (the paper's rule). The PID baseline is
+    /// tuned on the FOPDT equivalent of the model ([`fopdt_of`]).
     pub fn new(spec: DesignSpec<T>) -> Result<Self> {
+        let kp = check::positive("kp", spec.kp)?;
+        let kd = check::positive("kd", spec.kd)?;
+        let fopdt = fopdt_of(&spec.model);
+        Self::with_lambda(spec, kp / kd, fopdt)
+    }
+
+    /// The procedure with a given sliding error bandwidth `lambda` (rad/s)
+    /// and the FOPDT the PID baseline is tuned on (`None`: no PID).
+    fn with_lambda(spec: DesignSpec<T>, lambda: T, fopdt: Option<Fopdt<T>>) -> Result<Self> {
         let model = NominalModel::new(spec.model.an, spec.model.bn, spec.model.cn)?;
         let kp = check::positive("kp", spec.kp)?;
         check::non_negative("ki", spec.ki)?;
@@ -148,15 +318,19 @@ impl<T: Real> Design<T> {
         let t_reach = check::positive("t_reach", spec.t_reach)?;
         check::positive("dt", spec.dt)?;
         check::positive("u_max", spec.u_max)?;
+        let lambda = check::positive("lambda", lambda)?;
         let kd_cn = kd * model.cn;
-        let lambda = kp / kd;
         let omega_s = ratio * lambda;
         let beta = omega_s;
         let ks = margin * dmax / model.cn;
         let one_minus = T::one() - alpha;
         let s0 = kp * step / beta;
         let l = dmax * omega_s;
-        Ok(Self {
+        // A PID that the rules cannot tune does not block the SMC design.
+        let pid = fopdt
+            .and_then(|f| ultimate_gain(&f, ZnRule::Pid).ok())
+            .map(|g| g.parallel());
+        let d = Self {
             spec,
             lambda,
             omega_s,
@@ -169,14 +343,130 @@ impl<T: Real> Design<T> {
             phi: model.cn * ks / omega_s,
             k1: T::c(1.5) * l.sqrt(),
             k2: T::c(1.1) * l,
-        })
+            pid,
+            fopdt,
+        };
+        for (name, v) in [
+            ("lambda1", d.lambda1),
+            ("ks", d.ks),
+            ("omega", d.omega),
+            ("k", d.k),
+            ("phi", d.phi),
+            ("k1", d.k1),
+            ("k2", d.k2),
+        ] {
+            check::positive(name, v)?;
+        }
+        Ok(d)
+    }
+
+    /// The design for any plant from [`Requirements`]: the surface gains
+    /// from the requested error dynamics (the rule of [`Requirements`]),
+    /// then the procedure of the module docs with `lambda` the requested
+    /// bandwidth. `fopdt` (when the model came from one) is what the PID
+    /// baseline is tuned on; without it the model's FOPDT equivalent
+    /// ([`fopdt_of`]) is used.
+    pub fn from_requirements(
+        model: NominalModel<T>,
+        fopdt: Option<Fopdt<T>>,
+        req: &Requirements<T>,
+    ) -> Result<Self> {
+        let model = NominalModel::new(model.an, model.bn, model.cn)?;
+        let lambda = req.lambda()?;
+        let kd = check::positive("kd", req.kd)?;
+        let fopdt = match fopdt {
+            Some(f) => Some(Fopdt::new(f.k, f.td, f.t)?),
+            None => fopdt_of(&model),
+        };
+        let spec = DesignSpec {
+            model,
+            kp: T::c(2.0) * kd * lambda,
+            ki: kd * lambda * lambda,
+            kd,
+            dmax: check::positive("dmax", req.dmax)?,
+            ratio: req.ratio,
+            margin: req.margin,
+            alpha: req.alpha,
+            step: req.step,
+            t_reach: T::c(REACH_TIME_CONSTANTS) / lambda,
+            dt: check::positive("dt", req.dt)?,
+            u_max: check::positive("u_max", req.u_max)?,
+        };
+        Self::with_lambda(spec, lambda, fopdt)
+    }
+
+    /// The design for an FOPDT plant `(k krpm/V, Td s, T s)`: its nominal
+    /// model (Eq. 42) and [`Design::from_requirements`], with the PID
+    /// tuned on the FOPDT itself.
+    pub fn from_fopdt(fopdt: Fopdt<T>, req: &Requirements<T>) -> Result<Self> {
+        let model = NominalModel::from_fopdt(&fopdt)?;
+        Self::from_requirements(model, Some(fopdt), req)
+    }
+
+    /// The gain conditions `lambda1 > 1/(Cn kd)` and `ks > Dmax/Cn`
+    /// evaluated for this design (which holds, and by what margin).
+    pub fn report(&self) -> Result<GainReport<T>> {
+        GainReport::new(
+            self.spec.model.cn,
+            self.spec.kd,
+            self.lambda1,
+            self.ks,
+            self.spec.dmax,
+        )
+    }
+
+    /// The closed-loop time constant of the error on the surface,
+    /// `1 / lambda`, s.
+    pub fn time_constant(&self) -> T {
+        T::one() / self.lambda
+    }
+
+    /// The PRRL 2-SMC of this design.
+    pub fn prrl(&self) -> Result<Prrl2Smc<T>> {
+        Prrl2Smc::prrl(self.second_order(), self.k, self.alpha, self.omega)
+    }
+
+    /// Eker's 2-SMC of this design (`tanh` switching, width `omega`).
+    pub fn eker(&self) -> Result<Eker2Smc<T, Tanh<T>>> {
+        Eker2Smc::eker(self.second_order(), Tanh::new(self.omega)?)
+    }
+
+    /// The first-order SMC of this design (boundary layer `phi`, switching
+    /// gain `ks`).
+    pub fn first_order(&self) -> Result<Smc<T, crate::reaching::ConstantRate<T, Saturation<T>>>> {
+        Smc::classic(self.smc(), self.ks, Saturation::new(self.phi)?)
+    }
+
+    /// The super-twisting controller of this design.
+    pub fn super_twister(&self) -> Result<SuperTwisting<T>> {
+        SuperTwisting::new(self.super_twisting())
+    }
+
+    /// The PID configuration (derivative on the error, filter `N = 10`, as
+    /// the Ziegler-Nichols rules assume); error [`Error::Inconsistent`]
+    /// when the design has no PID.
+    pub fn pid_config(&self) -> Result<PidConfig<T>> {
+        let g = self.pid.ok_or(Error::Inconsistent(
+            "pid: the model has no FOPDT equivalent",
+        ))?;
+        let cfg = PidConfig::new(g.kp, g.ki, g.kd, self.spec.dt, self.spec.u_max)
+            .with_derivative_on(DerivativeOn::Error);
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// The PID baseline of this design.
+    pub fn pid(&self) -> Result<Pid<T>> {
+        Pid::new(self.pid_config()?)
     }
 
     /// The paper's design ([`DesignSpec::paper`]).
     pub fn paper() -> Self {
         // The paper's specification is valid, so this cannot fail; the
         // fallback keeps the function panic-free all the same.
-        Self::new(DesignSpec::paper()).unwrap_or_else(|_| Self::fallback())
+        let spec = DesignSpec::paper();
+        Self::with_lambda(spec, spec.kp / spec.kd, Some(Fopdt::paper()))
+            .unwrap_or_else(|_| Self::fallback())
     }
 
     fn fallback() -> Self {
@@ -195,6 +485,8 @@ impl<T: Real> Design<T> {
             phi: T::one(),
             k1: T::one(),
             k2: T::one(),
+            pid: None,
+            fopdt: None,
         }
     }
 
@@ -236,6 +528,80 @@ impl<T: Real> Design<T> {
             k2: self.k2,
             dt: self.spec.dt,
             u_max: self.spec.u_max,
+        }
+    }
+}
+
+impl<T: Real + fmt::Display> fmt::Display for Design<T> {
+    /// Every gain of every controller as a table (model units: speed in
+    /// krpm), then the gain conditions.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = &self.spec;
+        let m = &s.model;
+        writeln!(
+            f,
+            "model: An = {} 1/s, Bn = {} 1/s^2, Cn = {} krpm/(V s^2); dt = {} s, u_max = {} V, Dmax = {} krpm/s^2",
+            m.an, m.bn, m.cn, s.dt, s.u_max, s.dmax
+        )?;
+        writeln!(
+            f,
+            "error dynamics: lambda = {} rad/s (time constant {} s), reaching omega_s = {} rad/s",
+            self.lambda,
+            self.time_constant(),
+            self.omega_s
+        )?;
+        writeln!(f, "| controller | parameter | value | unit |")?;
+        writeln!(f, "|---|---|---|---|")?;
+        let rows: [(&str, &str, T, &str); 15] = [
+            ("PRRL/Eker 2-SMC", "kp", s.kp, "1/s"),
+            ("PRRL/Eker 2-SMC", "ki", s.ki, "1/s^2"),
+            ("PRRL/Eker 2-SMC", "kd", s.kd, "-"),
+            ("PRRL/Eker 2-SMC", "beta", self.beta, "1/s"),
+            (
+                "PRRL/Eker 2-SMC",
+                "lambda1",
+                self.lambda1,
+                "V per unit of s",
+            ),
+            ("PRRL/Eker 2-SMC", "ks", self.ks, "V"),
+            ("PRRL/Eker 2-SMC", "omega", self.omega, "units of s'"),
+            ("PRRL 2-SMC", "k", self.k, "s^(1-alpha)/s"),
+            ("PRRL 2-SMC", "alpha", self.alpha, "-"),
+            ("first-order SMC", "lc", self.lambda, "1/s"),
+            ("first-order SMC", "k_sw", self.ks, "V"),
+            ("first-order SMC", "phi", self.phi, "units of s"),
+            ("super-twisting", "lc", self.lambda, "1/s"),
+            ("super-twisting", "k1", self.k1, "(krpm/s^2)^(1/2)"),
+            ("super-twisting", "k2", self.k2, "krpm/s^3"),
+        ];
+        for (c, p, v, u) in rows {
+            writeln!(f, "| {c} | {p} | {v} | {u} |")?;
+        }
+        match self.pid {
+            Some(g) => {
+                writeln!(f, "| PID (ZN) | kp | {} | V/krpm |", g.kp)?;
+                writeln!(f, "| PID (ZN) | ki | {} | V/(krpm s) |", g.ki)?;
+                writeln!(f, "| PID (ZN) | kd | {} | V s/krpm |", g.kd)?;
+            }
+            None => writeln!(f, "| PID (ZN) | - | no FOPDT equivalent | - |")?,
+        }
+        match self.report() {
+            Ok(r) => {
+                for (name, c, rule) in
+                    [("lambda1", r.lambda1, "1/(Cn kd)"), ("ks", r.ks, "Dmax/Cn")]
+                {
+                    writeln!(
+                        f,
+                        "condition {name} > {rule}: {} > {} {} (margin {})",
+                        c.value,
+                        c.bound,
+                        if c.holds() { "holds" } else { "FAILS" },
+                        c.margin()
+                    )?;
+                }
+                Ok(())
+            }
+            Err(e) => writeln!(f, "conditions: {e}"),
         }
     }
 }
@@ -300,5 +666,152 @@ mod tests {
             Design::new(s).unwrap_err(),
             crate::Error::NotPositive("dmax")
         );
+    }
+
+    fn own_motor() -> Fopdt<f64> {
+        // 125 rpm/V, 4 ms dead time, 60 ms time constant
+        Fopdt {
+            k: 0.125,
+            td: 0.004,
+            t: 0.06,
+        }
+    }
+
+    #[test]
+    fn requirements_rule_places_a_double_pole() {
+        let req = Requirements::new(1e-4, 24.0, 2000.0, Bandwidth::Lambda(40.0));
+        let d = Design::from_fopdt(own_motor(), &req).unwrap();
+        let s = d.spec;
+        assert_eq!(d.lambda, 40.0);
+        assert_eq!(s.kp, 2.0 * 0.5 * 40.0);
+        assert_eq!(s.ki, 0.5 * 1600.0);
+        // kd x^2 + kp x + ki has the double root -lambda
+        let disc = s.kp * s.kp - 4.0 * s.kd * s.ki;
+        assert!(disc.abs() < 1e-9, "{disc}");
+        assert!((s.kp / (2.0 * s.kd) - d.lambda).abs() < 1e-12);
+        assert_eq!(d.omega_s, 80.0);
+        assert!((s.t_reach - 0.1).abs() < 1e-15);
+        let r = d.report().unwrap();
+        assert!(r.holds());
+        assert!((r.ks.value / r.ks.bound - 1.2).abs() < 1e-12);
+        // every controller builds
+        assert!(d.prrl().is_ok() && d.eker().is_ok() && d.first_order().is_ok());
+        assert!(d.super_twister().is_ok() && d.pid().is_ok());
+        let pid = d.pid.unwrap();
+        let zn = ultimate_gain(&own_motor(), ZnRule::Pid).unwrap().parallel();
+        assert_eq!(pid, zn);
+        // settling time form
+        let ts = Requirements::new(
+            1e-4,
+            24.0,
+            2000.0,
+            Bandwidth::SettlingTime(SETTLING_2PCT_LAMBDA / 40.0),
+        );
+        let d2 = Design::from_fopdt(own_motor(), &ts).unwrap();
+        assert!((d2.lambda - 40.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn settling_constant_is_the_two_percent_point() {
+        let x = SETTLING_2PCT_LAMBDA;
+        assert!(((1.0 + x) * (-x).exp() - 0.02).abs() < 1e-12);
+    }
+
+    #[test]
+    fn requirements_errors_name_the_parameter() {
+        let m = NominalModel::<f64>::paper();
+        let bad = |b| Requirements::new(1e-4, 12.0, 800.0, b);
+        assert_eq!(
+            Design::from_requirements(m, None, &bad(Bandwidth::Lambda(-1.0))).unwrap_err(),
+            Error::NotPositive("bandwidth")
+        );
+        assert_eq!(
+            Design::from_requirements(m, None, &bad(Bandwidth::SettlingTime(f64::NAN)))
+                .unwrap_err(),
+            Error::NonFinite("settling_time")
+        );
+        let mut r = bad(Bandwidth::Lambda(50.0));
+        r.dmax = 0.0;
+        assert_eq!(
+            Design::from_requirements(m, None, &r).unwrap_err(),
+            Error::NotPositive("dmax")
+        );
+        let mut r = bad(Bandwidth::Lambda(50.0));
+        r.u_max = f64::INFINITY;
+        assert_eq!(
+            Design::from_requirements(m, None, &r).unwrap_err(),
+            Error::NonFinite("u_max")
+        );
+    }
+
+    #[test]
+    fn dmax_helper_reproduces_design_md() {
+        let m = NominalModel::<f64>::paper();
+        let rel = RelativeUncertainty {
+            an: 0.2,
+            bn: 0.2,
+            cn: 0.2,
+        };
+        let d = dmax_from_uncertainty(&m, rel, 1.5, 0.0, 0.0).unwrap();
+        // 0.2 * 783.6 * 1.5 = 235 twice
+        assert!((d - 0.4 * m.bn * 1.5).abs() < 1e-9);
+        assert!((d - 470.15).abs() < 0.01, "{d}");
+        let d = dmax_from_uncertainty(&m, rel, -1.5, 10.0, -500.0).unwrap();
+        assert!((d - (0.2 * m.an * 10.0 + 0.4 * m.bn * 1.5 + 500.0)).abs() < 1e-9);
+        assert_eq!(
+            dmax_from_uncertainty(
+                &m,
+                RelativeUncertainty {
+                    an: 0.0,
+                    bn: -0.1,
+                    cn: 0.0
+                },
+                1.0,
+                0.0,
+                0.0
+            ),
+            Err(Error::Negative("uncertainty.bn"))
+        );
+    }
+
+    #[test]
+    fn fopdt_of_inverts_eq_42() {
+        let f = own_motor();
+        let m = NominalModel::from_fopdt(&f).unwrap();
+        let g = fopdt_of(&m).unwrap();
+        assert!((g.k - f.k).abs() < 1e-12 && (g.td - f.td).abs() < 1e-12);
+        assert!((g.t - f.t).abs() < 1e-12);
+        // complex poles: none
+        assert!(fopdt_of(&NominalModel::new(1.0, 100.0, 1.0).unwrap()).is_none());
+    }
+
+    #[test]
+    fn paper_preset_pid_is_the_pid_zn_default() {
+        let d = Design::<f64>::paper();
+        let zn = ultimate_gain(&Fopdt::paper(), ZnRule::Pid)
+            .unwrap()
+            .parallel();
+        assert_eq!(d.pid, Some(zn));
+        assert!((zn.kp - 18.53).abs() < 0.01);
+        let text = std::format!("{d}");
+        assert!(text.contains("| PRRL 2-SMC | k | 20 |"), "{text}");
+        assert!(text.contains("condition ks > Dmax/Cn"), "{text}");
+        assert!(!text.contains("FAILS"), "{text}");
+    }
+
+    #[test]
+    fn paper_preset_is_bit_for_bit_the_old_procedure() {
+        // the numbers as the procedure computed them before requirements
+        let s = DesignSpec::<f64>::paper();
+        let d = Design::<f64>::paper();
+        let lambda = s.kp / s.kd;
+        let omega_s = s.ratio * lambda;
+        let kd_cn = s.kd * s.model.cn;
+        let ks = s.margin * s.dmax / s.model.cn;
+        assert_eq!(d.lambda1.to_bits(), (omega_s * omega_s / kd_cn).to_bits());
+        assert_eq!(d.omega.to_bits(), (kd_cn * ks / (2.0 * omega_s)).to_bits());
+        assert_eq!(d.ks.to_bits(), ks.to_bits());
+        let s0: f64 = s.kp * s.step / omega_s;
+        assert_eq!(d.k.to_bits(), (s0.powf(0.5) / (0.5 * s.t_reach)).to_bits());
     }
 }

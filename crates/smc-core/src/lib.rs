@@ -21,7 +21,10 @@ pub use controller::{
     SmcConfig, Status, SuperTwisting, SuperTwistingConfig,
 };
 pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};
-pub use design::{Design, DesignSpec};
+pub use design::{
+    Bandwidth, Design, DesignSpec, RelativeUncertainty, Requirements, dmax_from_uncertainty,
+    fopdt_of,
+};
 pub use error::{Error, Result};
 pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT};
