@@ -92,6 +92,9 @@ from smc.interop import (
 from smc.batch import MonteCarloResult, grid, montecarlo, run_shard, sweep
 from smc.results import SimulationResult, simulate
 
+# design for any plant, identification with fit quality (issue #12)
+from smc._native import Design, dmax_from_uncertainty
+
 ReachingLaw = ReachingLawBase
 """Base class of the reaching laws (alias of ``ReachingLawBase``)."""
 
@@ -175,4 +178,7 @@ __all__ = [
     "steady_state_error",
     "sweep",
     "total_variation",
+    # issue #12
+    "Design",
+    "dmax_from_uncertainty",
 ]

@@ -69,6 +69,9 @@ __all__ = [
     "Uncertainty",
     "UniformUncertainty",
     "__version__",
+    # issue #12
+    "Design",
+    "dmax_from_uncertainty",
     "control_energy",
     "disturbance_recovery",
     "iae",
@@ -740,3 +743,55 @@ def identify_step(t: _ArrayLike, y: _ArrayLike, step: float) -> Identification: 
 def paper_design() -> dict[str, float]: ...
 def paper_cases(horizon: float = 1.0) -> list[dict[str, Any]]: ...
 def paper_controllers() -> list[tuple[str, str, str]]: ...
+
+# -- design for any plant (issue #12) ----------------------------------------
+
+@final
+class Design:
+    def __new__(
+        cls,
+        model: NominalModel | Fopdt,
+        *,
+        dt: float = 0.0001,
+        u_max: float = 12.0,
+        dmax: float | None = None,
+        uncertainty: float | tuple[float, float, float] | None = None,
+        speed: float | None = None,
+        accel: float = 0.0,
+        load: float = 0.0,
+        bandwidth: float | None = None,
+        settling_time: float | None = None,
+        kd: float = 0.5,
+        ratio: float = 2.0,
+        margin: float = 1.2,
+        alpha: float = 0.5,
+        step: float = 1000.0,
+    ) -> Self: ...
+    @classmethod
+    def paper(cls) -> Design: ...
+    @property
+    def gains(self) -> dict[str, float]: ...
+    @property
+    def model(self) -> NominalModel: ...
+    @property
+    def fopdt(self) -> Fopdt | None: ...
+    @property
+    def time_constant(self) -> float: ...
+    @property
+    def holds(self) -> bool: ...
+    def report(self) -> dict[str, dict[str, Any]]: ...
+    def prrl(self) -> Prrl2Smc: ...
+    def eker(self) -> Eker2Smc: ...
+    def smc(self) -> Smc: ...
+    def super_twisting(self) -> SuperTwisting: ...
+    def pid(self) -> PidZn: ...
+    def controllers(self) -> dict[str, Controller]: ...
+
+def dmax_from_uncertainty(
+    model: NominalModel | Fopdt,
+    uncertainty: float | tuple[float, float, float],
+    speed: float,
+    *,
+    accel: float = 0.0,
+    load: float = 0.0,
+) -> float: ...

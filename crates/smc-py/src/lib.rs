@@ -3,6 +3,7 @@
 mod controllers;
 mod convert;
 mod data;
+mod design;
 mod dynamics;
 mod laws;
 mod mc;
@@ -100,5 +101,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     ] {
         m.add_function(f)?;
     }
+    // design for any plant (issue #12)
+    m.add_class::<design::PyDesign>()?;
+    m.add_function(wrap_pyfunction!(design::py_dmax_from_uncertainty, m)?)?;
     Ok(())
 }

@@ -1,0 +1,403 @@
+//! The gain design for any plant (`smc_core::design`), for Python: every
+//! gain of every controller, the gain-condition report, the controllers it
+//! builds and a printable table.
+//!
+//! Units at this boundary: speeds in rpm (`speed`, `step`), accelerations
+//! in rpm/s (`accel`), the disturbance bound `dmax` and the load in the
+//! nominal model's unit krpm/s^2 (the unit of a `NominalPlant`'s
+//! disturbance input), times in s, bandwidths in rad/s, voltages in V.
+//! The gains themselves are in the controllers' model units (krpm).
+
+use motor_plant::ModelSpec;
+use motor_plant::controllers::{
+    ControllerSetup, ControllerSpec, EstimatorSpec, SurfaceSpec, SwitchingSpec, ZnMethod,
+};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyType};
+use smc_core::design::{
+    Bandwidth, Design as CoreDesign, RelativeUncertainty, Requirements, dmax_from_uncertainty,
+};
+use smc_core::{Fopdt as CoreFopdt, RPM_PER_UNIT};
+
+use crate::controllers::controller_object;
+use crate::convert::{core_err, finite, type_error, value_error};
+use crate::laws::{Fopdt, NominalModel};
+
+/// A relative uncertainty: one fraction for `An`, `Bn`, `Cn`, or a
+/// triple `(an, bn, cn)`.
+fn relative(value: &Bound<'_, PyAny>) -> PyResult<RelativeUncertainty<f64>> {
+    if let Ok(x) = value.extract::<f64>() {
+        return Ok(RelativeUncertainty {
+            an: x,
+            bn: x,
+            cn: x,
+        });
+    }
+    let (an, bn, cn): (f64, f64, f64) = value.extract().map_err(|_| {
+        type_error(
+            "`uncertainty` must be a fraction (0.2 for 20 %) or a triple (an, bn, cn) of fractions",
+        )
+    })?;
+    Ok(RelativeUncertainty { an, bn, cn })
+}
+
+fn design_err(e: smc_core::Error) -> PyErr {
+    core_err(e)
+}
+
+/// The model and (when known) the FOPDT of `plant`: a `NominalModel` or
+/// an `Fopdt`.
+fn plant_of(
+    plant: &Bound<'_, PyAny>,
+) -> PyResult<(
+    ModelSpec,
+    smc_core::NominalModel<f64>,
+    Option<CoreFopdt<f64>>,
+)> {
+    if let Ok(f) = plant.cast::<Fopdt>() {
+        let f = f.get().fopdt;
+        let model = smc_core::NominalModel::from_fopdt(&f).map_err(core_err)?;
+        return Ok((
+            ModelSpec::FromFopdt {
+                k: f.k,
+                td: f.td,
+                t: f.t,
+            },
+            model,
+            Some(f),
+        ));
+    }
+    if let Ok(m) = plant.cast::<NominalModel>() {
+        let m = m.get();
+        return Ok((m.spec, m.model, None));
+    }
+    Err(type_error(format!(
+        "`model` must be an smc.NominalModel or an smc.Fopdt, not {}",
+        crate::convert::type_name(plant)
+    )))
+}
+
+/// The disturbance bound `Dmax` (krpm/s^2, the nominal model's unit) for
+/// relative parameter errors `uncertainty` (a fraction, 0.2 for 20 %, or a
+/// triple `(an, bn, cn)`) at the operating `speed` (rpm), the largest
+/// acceleration `accel` (rpm/s) and a load `load` (krpm/s^2), with the
+/// arithmetic of docs/DESIGN.md:
+/// `Dmax = an An |accel| + (bn + cn) Bn |speed| + |load|` (speeds in krpm).
+#[pyfunction]
+#[pyo3(name = "dmax_from_uncertainty", signature = (model, uncertainty, speed, *, accel = 0.0, load = 0.0))]
+pub fn py_dmax_from_uncertainty(
+    model: &Bound<'_, PyAny>,
+    uncertainty: &Bound<'_, PyAny>,
+    speed: f64,
+    accel: f64,
+    load: f64,
+) -> PyResult<f64> {
+    let (_, m, _) = plant_of(model)?;
+    let k = 1.0 / RPM_PER_UNIT;
+    dmax_from_uncertainty(&m, relative(uncertainty)?, speed * k, accel * k, load)
+        .map_err(design_err)
+}
+
+/// The gains of every controller (PRRL 2-SMC, Eker 2-SMC, first-order SMC,
+/// super-twisting, Ziegler-Nichols PID) designed for `model` (an
+/// `smc.Fopdt` or an `smc.NominalModel`) from requirements:
+///
+/// - `dt` (s) the sample period and `u_max` (V) the input limit;
+/// - the disturbance bound: `dmax` (krpm/s^2), or the relative
+///   `uncertainty` it comes from (a fraction or `(an, bn, cn)`) with the
+///   operating `speed` (rpm), `accel` (rpm/s) and `load` (krpm/s^2), see
+///   `smc.dmax_from_uncertainty`;
+/// - the error dynamics: `bandwidth` (rad/s, the double pole `lambda` of
+///   the error on the surface, closed-loop time constant `1/lambda`) or
+///   `settling_time` (s, 2 % band: `lambda = 5.834 / settling_time`);
+/// - optional: `kd` (0.5), `ratio` (2, `omega_s / lambda`), `margin` (1.2
+///   on `ks > Dmax/Cn`), `alpha` (0.5), `step` (rpm, the reference step
+///   the reaching time refers to, default 1000).
+///
+/// The surface gains are `kp = 2 kd lambda`, `ki = kd lambda^2` (both
+/// error poles at `-lambda`: a constant load is removed within
+/// `5.83 / lambda`); the rest follows docs/DESIGN.md. `Design.paper()` is
+/// the paper's design, the defaults of every controller class. `str()`
+/// prints every gain as a table with the gain conditions.
+#[pyclass(module = "smc._native", name = "Design", frozen)]
+pub struct PyDesign {
+    d: CoreDesign<f64>,
+    model: ModelSpec,
+}
+
+#[pymethods]
+impl PyDesign {
+    #[new]
+    #[pyo3(signature = (model, *, dt = 1e-4, u_max = 12.0, dmax = None, uncertainty = None, speed = None, accel = 0.0, load = 0.0, bandwidth = None, settling_time = None, kd = 0.5, ratio = 2.0, margin = 1.2, alpha = 0.5, step = 1000.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: &Bound<'_, PyAny>,
+        dt: f64,
+        u_max: f64,
+        dmax: Option<f64>,
+        uncertainty: Option<&Bound<'_, PyAny>>,
+        speed: Option<f64>,
+        accel: f64,
+        load: f64,
+        bandwidth: Option<f64>,
+        settling_time: Option<f64>,
+        kd: f64,
+        ratio: f64,
+        margin: f64,
+        alpha: f64,
+        step: f64,
+    ) -> PyResult<Self> {
+        let (spec, m, fopdt) = plant_of(model)?;
+        let k = 1.0 / RPM_PER_UNIT;
+        let dmax = match (dmax, uncertainty) {
+            (Some(d), None) => d,
+            (None, Some(u)) => {
+                let speed = speed.ok_or_else(|| {
+                    value_error("`speed` (rpm): the operating speed is needed with `uncertainty`")
+                })?;
+                dmax_from_uncertainty(&m, relative(u)?, speed * k, accel * k, load)
+                    .map_err(design_err)?
+            }
+            (Some(_), Some(_)) => {
+                return Err(value_error(
+                    "give `dmax` (krpm/s^2) or `uncertainty` (with `speed`), not both",
+                ));
+            }
+            (None, None) => {
+                return Err(value_error(
+                    "`dmax`: give the disturbance bound (krpm/s^2) or the `uncertainty` \
+                     (fraction) and operating `speed` (rpm) it comes from",
+                ));
+            }
+        };
+        let bw = match (bandwidth, settling_time) {
+            (Some(l), None) => Bandwidth::Lambda(l),
+            (None, Some(ts)) => Bandwidth::SettlingTime(ts),
+            _ => {
+                return Err(value_error(
+                    "give exactly one of `bandwidth` (rad/s) and `settling_time` (s)",
+                ));
+            }
+        };
+        let mut req = Requirements::new(dt, u_max, dmax, bw);
+        req.kd = kd;
+        req.ratio = ratio;
+        req.margin = margin;
+        req.alpha = alpha;
+        req.step = finite("step", step)? * k;
+        let d = CoreDesign::from_requirements(m, fopdt, &req).map_err(design_err)?;
+        Ok(Self { d, model: spec })
+    }
+
+    /// The paper's design (`smc_core::Design::paper()`): the defaults of
+    /// every controller class, bit for bit.
+    #[classmethod]
+    fn paper(_cls: &Bound<'_, PyType>) -> Self {
+        Self {
+            d: CoreDesign::paper(),
+            model: ModelSpec::Paper,
+        }
+    }
+
+    /// Every designed number by name (model units; see `str()` for the
+    /// units): the requirements (`dt`, `u_max`, `dmax`, `kp`, `ki`, `kd`)
+    /// and the gains (`lambda`, `omega_s`, `beta`, `lambda1`, `ks`,
+    /// `omega`, `k`, `alpha`, `phi`, `k1`, `k2`, `t_reach`) and the PID's
+    /// `pid_kp`, `pid_ki`, `pid_kd` (absent without a PID).
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = &self.d;
+        let out = PyDict::new(py);
+        for (k, v) in [
+            ("kp", d.spec.kp),
+            ("ki", d.spec.ki),
+            ("kd", d.spec.kd),
+            ("dmax", d.spec.dmax),
+            ("dt", d.spec.dt),
+            ("u_max", d.spec.u_max),
+            ("t_reach", d.spec.t_reach),
+            ("lambda", d.lambda),
+            ("omega_s", d.omega_s),
+            ("beta", d.beta),
+            ("lambda1", d.lambda1),
+            ("ks", d.ks),
+            ("omega", d.omega),
+            ("k", d.k),
+            ("alpha", d.alpha),
+            ("phi", d.phi),
+            ("k1", d.k1),
+            ("k2", d.k2),
+        ] {
+            out.set_item(k, v)?;
+        }
+        if let Some(p) = d.pid {
+            out.set_item("pid_kp", p.kp)?;
+            out.set_item("pid_ki", p.ki)?;
+            out.set_item("pid_kd", p.kd)?;
+        }
+        Ok(out)
+    }
+    /// The nominal model the design is for.
+    #[getter]
+    fn model(&self) -> PyResult<NominalModel> {
+        NominalModel::from_spec(self.model)
+    }
+    /// The FOPDT the PID is tuned on (`None` without one).
+    #[getter]
+    fn fopdt(&self) -> Option<Fopdt> {
+        self.d.fopdt.map(|fopdt| Fopdt { fopdt })
+    }
+    /// The closed-loop time constant of the error, `1 / lambda`, s.
+    #[getter]
+    fn time_constant(&self) -> f64 {
+        self.d.time_constant()
+    }
+    /// The gain conditions: `{"lambda1": {...}, "ks": {...}}`, each with
+    /// `value`, `bound`, `margin` (value - bound) and `holds`; the rules
+    /// are `lambda1 > 1/(Cn kd)` and `ks > Dmax/Cn`.
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let r = self.d.report().map_err(design_err)?;
+        let out = PyDict::new(py);
+        for (name, c, rule) in [
+            ("lambda1", r.lambda1, "lambda1 > 1/(Cn kd)"),
+            ("ks", r.ks, "ks > Dmax/Cn"),
+        ] {
+            let e = PyDict::new(py);
+            e.set_item("rule", rule)?;
+            e.set_item("value", c.value)?;
+            e.set_item("bound", c.bound)?;
+            e.set_item("margin", c.margin())?;
+            e.set_item("holds", c.holds())?;
+            out.set_item(name, e)?;
+        }
+        Ok(out)
+    }
+    /// True when both gain conditions hold.
+    #[getter]
+    fn holds(&self) -> PyResult<bool> {
+        Ok(self.d.report().map_err(design_err)?.holds())
+    }
+    /// The PRRL 2-SMC of this design (an `smc.Prrl2Smc`).
+    fn prrl(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let d = &self.d;
+        self.build(
+            py,
+            ControllerSpec::Prrl {
+                surface: self.surface(),
+                lambda1: d.lambda1,
+                ks: d.ks,
+                omega: d.omega,
+                k: d.k,
+                alpha: d.alpha,
+                bumpless: true,
+                printed: false,
+            },
+        )
+    }
+    /// Eker's 2-SMC of this design (`tanh` switching of width `omega`).
+    fn eker(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let d = &self.d;
+        self.build(
+            py,
+            ControllerSpec::Eker {
+                surface: self.surface(),
+                lambda1: d.lambda1,
+                ks: d.ks,
+                switching: SwitchingSpec::Tanh { omega: d.omega },
+                bumpless: true,
+            },
+        )
+    }
+    /// The first-order SMC of this design (`lc = lambda`, `k_sw = ks`,
+    /// boundary layer `phi`).
+    fn smc(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let d = &self.d;
+        self.build(
+            py,
+            ControllerSpec::Smc {
+                lc: d.lambda,
+                k_sw: d.ks,
+                switching: SwitchingSpec::Saturation { phi: d.phi },
+            },
+        )
+    }
+    /// The super-twisting controller of this design.
+    fn super_twisting(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let d = &self.d;
+        self.build(
+            py,
+            ControllerSpec::SuperTwisting {
+                lc: d.lambda,
+                k1: d.k1,
+                k2: d.k2,
+            },
+        )
+    }
+    /// The Ziegler-Nichols PID of this design (an `smc.PidZn` on the
+    /// design's FOPDT); `ValueError` naming `pid` when the model has no
+    /// FOPDT equivalent.
+    fn pid(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let f = self.d.fopdt.ok_or_else(|| {
+            value_error("`pid`: the model has complex poles or Bn = 0, no FOPDT to tune a PID on")
+        })?;
+        self.build(
+            py,
+            ControllerSpec::PidZn {
+                method: ZnMethod::UltimateGain,
+                k: f.k,
+                td: f.td,
+                t: f.t,
+                n: smc_core::controller::pid::DEFAULT_FILTER_N,
+                derivative_on_error: true,
+            },
+        )
+    }
+    /// The controllers by label: `{"prrl": ..., "eker": ..., "smc": ...,
+    /// "super_twisting": ..., "pid": ...}` (no `"pid"` without one).
+    fn controllers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        out.set_item("prrl", self.prrl(py)?)?;
+        out.set_item("eker", self.eker(py)?)?;
+        out.set_item("smc", self.smc(py)?)?;
+        out.set_item("super_twisting", self.super_twisting(py)?)?;
+        if self.d.fopdt.is_some() {
+            out.set_item("pid", self.pid(py)?)?;
+        }
+        Ok(out)
+    }
+    fn __str__(&self) -> String {
+        self.d.to_string()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Design(lambda={:?}, kp={:?}, ki={:?}, kd={:?}, dmax={:?}, dt={:?}, u_max={:?})",
+            self.d.lambda,
+            self.d.spec.kp,
+            self.d.spec.ki,
+            self.d.spec.kd,
+            self.d.spec.dmax,
+            self.d.spec.dt,
+            self.d.spec.u_max
+        )
+    }
+}
+
+impl PyDesign {
+    fn surface(&self) -> SurfaceSpec {
+        SurfaceSpec {
+            kp: self.d.spec.kp,
+            ki: self.d.spec.ki,
+            kd: self.d.spec.kd,
+            beta: self.d.beta,
+        }
+    }
+    fn build(&self, py: Python<'_>, spec: ControllerSpec) -> PyResult<Py<PyAny>> {
+        let mut setup = ControllerSetup::new(spec);
+        setup.model = self.model;
+        setup.dt = self.d.spec.dt;
+        setup.u_max = self.d.spec.u_max;
+        setup.estimator = EstimatorSpec::default();
+        setup.build().map_err(core_err)?;
+        controller_object(py, setup)
+    }
+}
