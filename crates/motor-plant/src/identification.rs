@@ -55,6 +55,13 @@ pub enum IdentError {
         /// Length of `y`.
         y: usize,
     },
+    /// The input signal `u` and `t` differ in length.
+    InputLength {
+        /// Length of `t`.
+        t: usize,
+        /// Length of `u`.
+        u: usize,
+    },
     /// A value of the named input is NaN or infinite.
     NonFinite(&'static str),
     /// `t` is not strictly increasing.
@@ -78,6 +85,9 @@ impl fmt::Display for IdentError {
             }
             IdentError::LengthMismatch { t, y } => {
                 write!(f, "`t` has {t} samples but `y` has {y}")
+            }
+            IdentError::InputLength { t, u } => {
+                write!(f, "`t` has {t} samples but `u` has {u}")
             }
             IdentError::NonFinite(p) => write!(f, "`{p}` contains a non-finite value"),
             IdentError::NotMonotonic(p) => write!(f, "`{p}` must be strictly increasing"),
@@ -187,6 +197,264 @@ pub fn identify_step(t: &[f64], y: &[f64], step: f64) -> Result<Identified, Iden
     })
 }
 
+/// What excited the plant: the logged input signal, or the step's size
+/// and time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Excitation<'a> {
+    /// The input voltage (V) at every sample of `t`: the step's time is
+    /// the first sample where the input has moved half of the way from
+    /// its first value to its final one (the mean of the last
+    /// [`TAIL_FRACTION`]), its size the final minus the first value.
+    Input(&'a [f64]),
+    /// A step of `size` V applied at time `at` (s, on the axis of `t`).
+    Step {
+        /// Step size, V.
+        size: f64,
+        /// Time of the step, s.
+        at: f64,
+    },
+}
+
+/// How well the fitted FOPDT reproduces the log (over the samples from
+/// the step on).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitQuality {
+    /// Root-mean-square error of the fit, rpm.
+    pub rms: f64,
+    /// Coefficient of determination `1 - SS_res / SS_tot` (1 is perfect).
+    pub r2: f64,
+    /// Samples fitted.
+    pub samples: usize,
+}
+
+/// Result of [`identify`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepFit {
+    /// The least-squares FOPDT `(k krpm/V, Td s, T s)`; `Td` is measured
+    /// from the step, not from the start of the log.
+    pub fopdt: Fopdt<f64>,
+    /// Its nominal model (Eq. 42).
+    pub model: NominalModel<f64>,
+    /// Smith's two-point estimate on the same data (the starting point).
+    pub two_point: Fopdt<f64>,
+    /// Time of the step, s.
+    pub t_step: f64,
+    /// Step size, V.
+    pub step: f64,
+    /// Initial (pre-step) speed, rpm, fitted.
+    pub y0: f64,
+    /// Fit quality.
+    pub quality: FitQuality,
+}
+
+/// Below this R^2 a fit is poor (an FOPDT does not describe the log).
+pub const POOR_FIT_R2: f64 = 0.99;
+
+/// Identifies an FOPDT from a step log that may start with an idle part:
+/// `t` (s, increasing), `y` (rpm) and the excitation (the logged input or
+/// the step's size and time).
+///
+/// 1. The step time and size come from the excitation; the samples
+///    before the step are the idle part: their mean is the initial speed
+///    (or `y` at the step when there are none).
+/// 2. Smith's two-point method ([`identify_step`]'s) on the samples from
+///    the step on, times measured from the step, gives the start.
+/// 3. Levenberg-Marquardt least squares of
+///    `y = y0 + g (1 - e^(-(t - t_step - Td)/T))` (for `t > t_step + Td`,
+///    `y0` before) over every sample from the step on refines
+///    `(y0, g, Td, T)`, so noise on the few samples near the two levels
+///    does not bias the result; `k = g / step`.
+/// 4. The fit's RMS error and R^2 are returned; R^2 below
+///    [`POOR_FIT_R2`] means the log is not an FOPDT step response.
+///
+/// Errors as [`identify_step`], `InputLength` for an input
+/// of the wrong length, `ZeroStep("u")` for an input that does not step,
+/// and `NonFinite("at")` / `ZeroStep("step")` for a bad step.
+pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<StepFit, IdentError> {
+    if t.len() != y.len() {
+        return Err(IdentError::LengthMismatch {
+            t: t.len(),
+            y: y.len(),
+        });
+    }
+    if t.len() < 8 {
+        return Err(IdentError::TooShort { len: t.len() });
+    }
+    if t.iter().any(|v| !v.is_finite()) {
+        return Err(IdentError::NonFinite("t"));
+    }
+    if y.iter().any(|v| !v.is_finite()) {
+        return Err(IdentError::NonFinite("y"));
+    }
+    if t.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(IdentError::NotMonotonic("t"));
+    }
+    let n = t.len();
+    let (size, at) = match excitation {
+        Excitation::Step { size, at } => {
+            if !size.is_finite() {
+                return Err(IdentError::NonFinite("step"));
+            }
+            if size == 0.0 {
+                return Err(IdentError::ZeroStep("step"));
+            }
+            if !at.is_finite() {
+                return Err(IdentError::NonFinite("t_step"));
+            }
+            (size, at)
+        }
+        Excitation::Input(u) => {
+            if u.len() != n {
+                return Err(IdentError::InputLength { t: n, u: u.len() });
+            }
+            if u.iter().any(|v| !v.is_finite()) {
+                return Err(IdentError::NonFinite("u"));
+            }
+            let tail = ((n as f64 * TAIL_FRACTION).ceil() as usize).clamp(1, n);
+            let u_end = u[n - tail..].iter().sum::<f64>() / tail as f64;
+            let du = u_end - u[0];
+            if du == 0.0 {
+                return Err(IdentError::ZeroStep("u"));
+            }
+            let i = u
+                .iter()
+                .position(|&v| (v - u[0]).abs() >= 0.5 * du.abs())
+                .ok_or(IdentError::ZeroStep("u"))?;
+            (du, t[i])
+        }
+    };
+    // from the step on
+    let i0 = t.partition_point(|&x| x < at);
+    if n - i0 < 8 {
+        return Err(IdentError::LevelNotReached("t_step"));
+    }
+    let y0_idle = if i0 > 0 {
+        y[..i0].iter().sum::<f64>() / i0 as f64
+    } else {
+        y[0]
+    };
+    let (ts, ys) = (&t[i0..], &y[i0..]);
+    let m = ts.len();
+    let tail = ((m as f64 * TAIL_FRACTION).ceil() as usize).clamp(1, m);
+    let y_final = ys[m - tail..].iter().sum::<f64>() / tail as f64;
+    let dy = y_final - y0_idle;
+    if dy == 0.0 || !dy.is_finite() {
+        return Err(IdentError::NoResponse);
+    }
+    let rising = dy > 0.0;
+    let t28 = crossing(ts, ys, y0_idle + LEVEL_28 * dy, rising)
+        .ok_or(IdentError::LevelNotReached("t28"))?;
+    let t63 = crossing(ts, ys, y0_idle + LEVEL_63 * dy, rising)
+        .ok_or(IdentError::LevelNotReached("t63"))?;
+    let tau0 = 1.5 * (t63 - t28);
+    // a noisy log can put the crossings close: keep the start usable
+    let span = ts[m - 1] - at;
+    let tau0 = if tau0 > 0.0 { tau0 } else { 0.1 * span };
+    let td0 = (t63 - tau0 - at).max(0.0);
+    let two_point = Fopdt::new(dy / size / RPM_PER_UNIT, td0.max(f64::MIN_POSITIVE), tau0)?;
+    let mut p = [y0_idle, dy, td0, tau0];
+    let rel: Vec<f64> = ts.iter().map(|&x| x - at).collect();
+    let (p, sse) = levenberg_marquardt(&rel, ys, &mut p, span);
+    let [y0, g, td, tau] = p;
+    let mean = ys.iter().sum::<f64>() / m as f64;
+    let sst: f64 = ys.iter().map(|v| (v - mean) * (v - mean)).sum();
+    let quality = FitQuality {
+        rms: (sse / m as f64).sqrt(),
+        r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
+        samples: m,
+    };
+    let fopdt = Fopdt::new(g / size / RPM_PER_UNIT, td, tau)?;
+    let model = NominalModel::from_fopdt(&fopdt)?;
+    Ok(StepFit {
+        fopdt,
+        model,
+        two_point,
+        t_step: at,
+        step: size,
+        y0,
+        quality,
+    })
+}
+
+/// The FOPDT step response and its partial derivatives at `x` (time from
+/// the step) for `p = [y0, g, td, tau]`.
+fn fopdt_eval(x: f64, p: &[f64; 4]) -> (f64, [f64; 4]) {
+    let [y0, g, td, tau] = *p;
+    let a = x - td;
+    if a <= 0.0 {
+        return (y0, [1.0, 0.0, 0.0, 0.0]);
+    }
+    let e = (-a / tau).exp();
+    (
+        y0 + g * (1.0 - e),
+        [1.0, 1.0 - e, -g * e / tau, -g * e * a / (tau * tau)],
+    )
+}
+
+fn sse_of(x: &[f64], y: &[f64], p: &[f64; 4]) -> f64 {
+    x.iter()
+        .zip(y)
+        .map(|(&xi, &yi)| {
+            let r = yi - fopdt_eval(xi, p).0;
+            r * r
+        })
+        .sum()
+}
+
+/// Levenberg-Marquardt on `p = [y0, g, td, tau]` with `td` kept in
+/// `[0, span)` and `tau` positive. Returns the parameters and the sum of
+/// squared residuals. Never worse than the start.
+fn levenberg_marquardt(x: &[f64], y: &[f64], p: &mut [f64; 4], span: f64) -> ([f64; 4], f64) {
+    use nalgebra::{Matrix4, Vector4};
+    let mut sse = sse_of(x, y, p);
+    let mut mu = 1e-3;
+    for _ in 0..200 {
+        let mut jtj = Matrix4::<f64>::zeros();
+        let mut jtr = Vector4::<f64>::zeros();
+        for (&xi, &yi) in x.iter().zip(y) {
+            let (f, j) = fopdt_eval(xi, p);
+            let j = Vector4::from(j);
+            jtj += j * j.transpose();
+            jtr += j * (yi - f);
+        }
+        let mut improved = false;
+        for _ in 0..30 {
+            let mut a = jtj;
+            for k in 0..4 {
+                a[(k, k)] += mu * jtj[(k, k)].max(1e-12);
+            }
+            let Some(step) = a.lu().solve(&jtr) else {
+                mu *= 10.0;
+                continue;
+            };
+            let mut q = *p;
+            for k in 0..4 {
+                q[k] += step[k];
+            }
+            q[2] = q[2].clamp(0.0, 0.5 * span);
+            q[3] = q[3].max(1e-9 * span.max(1e-12));
+            if !q.iter().all(|v| v.is_finite()) {
+                mu *= 10.0;
+                continue;
+            }
+            let s = sse_of(x, y, &q);
+            if s < sse {
+                let done = (sse - s) <= 1e-12 * sse;
+                *p = q;
+                sse = s;
+                mu = (mu * 0.3).max(1e-12);
+                improved = !done;
+                break;
+            }
+            mu *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    (*p, sse)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -281,5 +549,135 @@ mod tests {
         );
         let e = identify_step(&t, &y, 1.0);
         assert!(e.is_ok(), "{e:?}");
+    }
+
+    /// An FOPDT step log with an idle part, noise from a fixed seed.
+    fn raw_log(
+        f: &Fopdt<f64>,
+        du: f64,
+        h: f64,
+        idle: f64,
+        t_end: f64,
+        noise: f64,
+    ) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut rng = crate::rng::Rng::new(7);
+        let n = (t_end / h) as usize + 1;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * h).collect();
+        let u: Vec<f64> = t
+            .iter()
+            .map(|&x| if x >= idle { du } else { 0.0 })
+            .collect();
+        let y = t
+            .iter()
+            .map(|&x| {
+                let a = x - idle - f.td;
+                let clean = if a <= 0.0 {
+                    0.0
+                } else {
+                    f.k * RPM_PER_UNIT * du * (1.0 - (-a / f.t).exp())
+                };
+                clean + noise * rng.gaussian()
+            })
+            .collect();
+        (t, y, u)
+    }
+
+    #[test]
+    fn raw_log_with_idle_part_and_noise_within_two_percent() {
+        let f = Fopdt {
+            k: 0.125,
+            td: 0.004,
+            t: 0.06,
+        };
+        let (t, y, u) = raw_log(&f, 24.0, 1e-3, 0.020, 0.6, 5.0);
+        // the old method takes the idle part for dead time
+        let old = identify_step(&t, &y, 24.0).expect("identifies");
+        assert!(old.fopdt.td > 0.015, "{old:?}");
+        for exc in [
+            Excitation::Input(&u),
+            Excitation::Step {
+                size: 24.0,
+                at: 0.020,
+            },
+        ] {
+            let id = identify(&t, &y, exc).expect("identifies");
+            let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+            assert!((id.t_step - 0.020).abs() < 1e-12, "{id:?}");
+            assert!(rel(id.fopdt.k, f.k) < 0.02, "{id:?}");
+            assert!(rel(id.fopdt.td, f.td) < 0.05, "{id:?}");
+            assert!(rel(id.fopdt.t, f.t) < 0.02, "{id:?}");
+            assert!((id.quality.rms - 5.0).abs() < 1.0, "{id:?}");
+            assert!(id.quality.r2 > 0.999, "{id:?}");
+        }
+    }
+
+    #[test]
+    fn exact_log_is_recovered_to_high_precision() {
+        let f = Fopdt::paper();
+        let (t, y, u) = raw_log(&f, 6.0, 1e-4, 0.05, 1.5, 0.0);
+        let id = identify(&t, &y, Excitation::Input(&u)).expect("identifies");
+        assert!((id.fopdt.k / f.k - 1.0).abs() < 1e-6, "{id:?}");
+        assert!((id.fopdt.td / f.td - 1.0).abs() < 1e-4, "{id:?}");
+        assert!((id.fopdt.t / f.t - 1.0).abs() < 1e-6, "{id:?}");
+        assert!(
+            id.quality.rms < 1e-3 && id.quality.r2 > 1.0 - 1e-9,
+            "{id:?}"
+        );
+    }
+
+    #[test]
+    fn a_second_order_underdamped_log_is_a_poor_fit() {
+        // y = 1 - e^(-zw t)(cos + ...) with zeta = 0.2: not an FOPDT
+        let t: Vec<f64> = (0..2000).map(|i| i as f64 * 1e-3).collect();
+        let (z, w) = (0.2f64, 30.0f64);
+        let wd = w * (1.0 - z * z).sqrt();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&x| {
+                1000.0 * (1.0 - (-z * w * x).exp() * ((wd * x).cos() + z * w / wd * (wd * x).sin()))
+            })
+            .collect();
+        let id = identify(&t, &y, Excitation::Step { size: 1.0, at: 0.0 }).expect("fits");
+        assert!(id.quality.r2 < POOR_FIT_R2, "{id:?}");
+    }
+
+    #[test]
+    fn identify_errors_name_the_input() {
+        let t: Vec<f64> = (0..20).map(f64::from).collect();
+        let y: Vec<f64> = t.iter().map(|x| 1.0 - (-x / 3.0).exp()).collect();
+        assert_eq!(
+            identify(&t, &y, Excitation::Input(&[0.0; 3])),
+            Err(IdentError::InputLength { t: 20, u: 3 })
+        );
+        assert_eq!(
+            identify(&t, &y, Excitation::Input(&[1.0; 20])),
+            Err(IdentError::ZeroStep("u"))
+        );
+        assert_eq!(
+            identify(
+                &t,
+                &y,
+                Excitation::Step {
+                    size: 1.0,
+                    at: f64::NAN
+                }
+            ),
+            Err(IdentError::NonFinite("t_step"))
+        );
+        assert_eq!(
+            identify(&t, &y, Excitation::Step { size: 0.0, at: 0.0 }),
+            Err(IdentError::ZeroStep("step"))
+        );
+        assert_eq!(
+            identify(
+                &t,
+                &y,
+                Excitation::Step {
+                    size: 1.0,
+                    at: 15.0
+                }
+            ),
+            Err(IdentError::LevelNotReached("t_step"))
+        );
     }
 }

@@ -19,7 +19,9 @@ pub mod uncertainty;
 
 pub use controllers::{AnyController, ControllerSetup, ControllerSpec};
 pub use error::ParamError;
-pub use identification::{IdentError, Identified, identify_step};
+pub use identification::{
+    Excitation, FitQuality, IdentError, Identified, StepFit, identify, identify_step,
+};
 pub use plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant, PlantOutput};
 pub use sim::{
     ModelSpec, PlantSpec, Run, Sample, Scenario, SimError, simulate, simulate_into, simulate_plant,
