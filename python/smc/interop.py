@@ -150,11 +150,19 @@ def _siso(name: str, x: Any) -> Any:
 
 
 def identify_step_response(
-    t: npt.ArrayLike, y: npt.ArrayLike, step: float
+    t: npt.ArrayLike,
+    y: npt.ArrayLike,
+    step: float | None = None,
+    *,
+    u: npt.ArrayLike | None = None,
+    t_step: float | None = None,
 ) -> _native.Identification:
     """Identifies an FOPDT and its nominal model (Eq. 42) from a measured
-    open-loop step response by Smith's two-point method, in Rust
-    (motor-plant's identification): ``t`` in s (strictly increasing), ``y``
-    the speed in rpm from rest, ``step`` the voltage step in V applied at
-    ``t[0]``. Arrays must have the same length (at least 8 samples)."""
-    return _native.identify_step(t, y, step)
+    open-loop step log, in Rust (motor-plant's identification): ``t`` in s
+    (strictly increasing), ``y`` the speed in rpm, and either the logged
+    input ``u`` (V) or the voltage ``step`` (V) applied at ``t_step`` (s,
+    default ``t[0]``). Samples before the step are ignored for the dead
+    time; Smith's two-point estimate is refined by least squares, and the
+    result reports ``rms`` (rpm) and ``r2``, with a ``UserWarning`` when
+    the fit is poor. See ``smc.identify_step``."""
+    return _native.identify_step(t, y, step, u=u, t_step=t_step)

@@ -227,6 +227,13 @@ pub struct FitQuality {
     pub samples: usize,
 }
 
+impl FitQuality {
+    /// True when R^2 is below [`POOR_FIT_R2`] (or undefined).
+    pub fn is_poor(&self) -> bool {
+        self.r2.is_nan() || self.r2 < POOR_FIT_R2
+    }
+}
+
 /// Result of [`identify`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepFit {
@@ -243,6 +250,12 @@ pub struct StepFit {
     pub step: f64,
     /// Initial (pre-step) speed, rpm, fitted.
     pub y0: f64,
+    /// Time of the 28.3 % crossing of the two-point start, s (absolute).
+    pub t28: f64,
+    /// Time of the 63.2 % crossing, s (absolute).
+    pub t63: f64,
+    /// Final value (mean of the tail), rpm.
+    pub y_final: f64,
     /// Fit quality.
     pub quality: FitQuality,
 }
@@ -372,6 +385,9 @@ pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<Step
         t_step: at,
         step: size,
         y0,
+        t28,
+        t63,
+        y_final,
         quality,
     })
 }

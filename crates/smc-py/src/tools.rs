@@ -1,7 +1,6 @@
 //! Metric functions on numpy arrays, step-response identification and the
 //! designed default gains.
 
-use motor_plant::identification::identify_step as core_identify;
 use motor_plant::metrics as m;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -180,50 +179,139 @@ pub fn disturbance_recovery<'py>(
     Ok(d)
 }
 
-/// The result of a step-response identification.
+/// The result of a step-response identification: the least-squares FOPDT
+/// and its nominal model, Smith's two-point start, the step found, and
+/// the fit quality.
 #[pyclass(module = "smc._native", frozen, get_all)]
 pub struct Identification {
-    /// The FOPDT fit (krpm/V, s, s).
+    /// The FOPDT fit (krpm/V, s, s); `td` is measured from the step.
     pub fopdt: Fopdt,
     /// Its nominal model (Eq. 42).
     pub model: NominalModel,
+    /// Smith's two-point estimate (the least-squares start).
+    pub two_point: Fopdt,
+    /// Time of the step, s (on the axis of `t`).
+    pub t_step: f64,
+    /// Step size, V.
+    pub step: f64,
+    /// Initial speed, rpm (fitted).
+    pub y0: f64,
     /// Time of the 28.3 % crossing, s.
     pub t28: f64,
     /// Time of the 63.2 % crossing, s.
     pub t63: f64,
     /// Final value used, rpm.
     pub y_final: f64,
+    /// RMS error of the fit, rpm.
+    pub rms: f64,
+    /// Coefficient of determination of the fit (1 is perfect).
+    pub r2: f64,
+    /// Samples fitted (from the step on).
+    pub samples: usize,
 }
 
 #[pymethods]
 impl Identification {
+    /// True when R^2 is below `POOR_FIT_R2` (0.99): an FOPDT does not
+    /// describe the log.
+    #[getter]
+    fn poor(&self) -> bool {
+        self.r2.is_nan() || self.r2 < motor_plant::identification::POOR_FIT_R2
+    }
     fn __repr__(&self) -> String {
         format!(
-            "Identification(k={:?}, td={:?}, t={:?}, t28={:?}, t63={:?}, y_final={:?})",
+            "Identification(k={:?}, td={:?}, t={:?}, t_step={:?}, step={:?}, rms={:?}, r2={:?})",
             self.fopdt.fopdt.k,
             self.fopdt.fopdt.td,
             self.fopdt.fopdt.t,
-            self.t28,
-            self.t63,
-            self.y_final
+            self.t_step,
+            self.step,
+            self.rms,
+            self.r2
         )
     }
 }
 
+/// Dead time over time constant above which an identification that took
+/// the step at `t[0]` warns that the log may start with an idle part.
+const IDLE_SUSPECT_TD_OVER_T: f64 = 0.25;
+
 /// Identifies an FOPDT (and its nominal model) from a measured open-loop
-/// step response by Smith's two-point method: times `t` (s), speeds `y`
-/// (rpm, at rest at `y[0]` when the step of `step` volts is applied at
-/// `t[0]`).
+/// step log: times `t` (s), speeds `y` (rpm), and the excitation, either
+/// the logged input voltage `u` (V, one per sample: the step's time and
+/// size are read from it) or the step size `step` (V) applied at `t_step`
+/// (s; default `t[0]`). Samples before the step are the idle part: they
+/// give the initial speed and are not taken for dead time. Smith's
+/// two-point estimate is refined by least squares over the whole log;
+/// `rms` (rpm) and `r2` report the fit. Warns (`UserWarning`) when the fit
+/// is poor (`r2 < 0.99`), and when the step was assumed at `t[0]` but the
+/// identified dead time exceeds a quarter of the time constant (the log
+/// probably starts before the step: pass `u` or `t_step`).
 #[pyfunction]
-#[pyo3(signature = (t, y, step))]
+#[pyo3(signature = (t, y, step = None, *, u = None, t_step = None))]
 pub fn identify_step(
+    py: Python<'_>,
     t: &Bound<'_, PyAny>,
     y: &Bound<'_, PyAny>,
-    step: &Bound<'_, PyAny>,
+    step: Option<&Bound<'_, PyAny>>,
+    u: Option<&Bound<'_, PyAny>>,
+    t_step: Option<f64>,
 ) -> PyResult<Identification> {
+    use motor_plant::identification::{Excitation, identify};
     let (t, y) = (arr("t", t)?, arr("y", y)?);
-    let step = float_arg("step", step)?;
-    let id = core_identify(&t, &y, step).map_err(ident_err)?;
+    let step = step.map(|s| float_arg("step", s)).transpose()?;
+    let u = u.map(|u| arr("u", u)).transpose()?;
+    let exc = match (&u, step) {
+        (Some(u), None) => {
+            if t_step.is_some() {
+                return Err(crate::convert::value_error(
+                    "`t_step`: the step time is read from `u`; give one or the other",
+                ));
+            }
+            Excitation::Input(u)
+        }
+        (None, Some(size)) => Excitation::Step {
+            size,
+            at: t_step.unwrap_or_else(|| t.first().copied().unwrap_or(0.0)),
+        },
+        (Some(_), Some(_)) => {
+            return Err(crate::convert::value_error(
+                "give the input signal `u` or the step size `step` (V), not both",
+            ));
+        }
+        (None, None) => {
+            return Err(crate::convert::type_error(
+                "identify_step() needs the step size `step` (V, with `t_step`) or the input signal `u` (V)",
+            ));
+        }
+    };
+    let id = identify(&t, &y, exc).map_err(ident_err)?;
+    let warn = |msg: String| -> PyResult<()> {
+        let msg = std::ffi::CString::new(msg).unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &msg,
+            1,
+        )
+    };
+    if u.is_none() && t_step.is_none() && id.fopdt.td > IDLE_SUSPECT_TD_OVER_T * id.fopdt.t {
+        warn(format!(
+            "identify_step: the step was taken at t[0] = {} s and the dead time came out {:.4} s, \
+             {:.0} % of the time constant: if the log starts before the step, that idle part \
+             is counted as dead time; pass the input signal `u` or `t_step`",
+            id.t_step,
+            id.fopdt.td,
+            100.0 * id.fopdt.td / id.fopdt.t
+        ))?;
+    }
+    if id.quality.is_poor() {
+        warn(format!(
+            "identify_step: poor fit, R^2 = {:.4} (RMS error {:.3} rpm): the log is not an \
+             FOPDT step response (check the step time, the units, or the plant)",
+            id.quality.r2, id.quality.rms
+        ))?;
+    }
     Ok(Identification {
         fopdt: Fopdt { fopdt: id.fopdt },
         model: NominalModel::from_spec(motor_plant::ModelSpec::Coefficients {
@@ -231,9 +319,18 @@ pub fn identify_step(
             bn: id.model.bn,
             cn: id.model.cn,
         })?,
+        two_point: Fopdt {
+            fopdt: id.two_point,
+        },
+        t_step: id.t_step,
+        step: id.step,
+        y0: id.y0,
         t28: id.t28,
         t63: id.t63,
         y_final: id.y_final,
+        rms: id.quality.rms,
+        r2: id.quality.r2,
+        samples: id.quality.samples,
     })
 }
 
