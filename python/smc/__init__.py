@@ -94,6 +94,7 @@ from smc.results import SimulationResult, simulate
 
 # design for any plant, identification with fit quality (issue #12)
 from smc._native import Design, dmax_from_uncertainty
+from smc.batch import MonteCarloSummary
 
 ReachingLaw = ReachingLawBase
 """Base class of the reaching laws (alias of ``ReachingLawBase``)."""
@@ -180,5 +181,6 @@ __all__ = [
     "total_variation",
     # issue #12
     "Design",
+    "MonteCarloSummary",
     "dmax_from_uncertainty",
 ]

@@ -378,6 +378,11 @@ class Plant:
     def state(self) -> npt.NDArray[np.float64]: ...
     @property
     def state_names(self) -> list[str]: ...
+    @property
+    def parameter_names(self) -> list[str]: ...
+    def perturbed(
+        self, relative: dict[str, float] | None = None, *, absolute: dict[str, float] | None = None
+    ) -> Plant: ...
     def to_dict(self) -> dict[str, Any]: ...
     def to_json(self) -> str: ...
     @classmethod
@@ -681,6 +686,8 @@ def montecarlo(
     da_max: float = 0.0,
     db_max: float = 0.0,
     dc_max: float = 0.0,
+    uncertainty: float | dict[str, float] | None = None,
+    uncertainty_abs: dict[str, float] | None = None,
     seed: int | None = None,
     start: int | None = None,
     n_threads: int | None = None,
@@ -688,6 +695,10 @@ def montecarlo(
     band: float = 0.02,
     window: float | None = None,
     reaching_eps: float = 0.01,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    disturbance_at: float | None = None,
+    recovery_band: float = 0.02,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def sweep(
     controller: Controller,
@@ -700,6 +711,10 @@ def sweep(
     band: float = 0.02,
     window: float | None = None,
     reaching_eps: float = 0.01,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    disturbance_at: float | None = None,
+    recovery_band: float = 0.02,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def run_seed(base: int, index: int) -> int: ...
 

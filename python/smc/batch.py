@@ -19,6 +19,7 @@ workers (they stop before their next run) and is re-raised.
 from __future__ import annotations
 
 import json
+import math
 import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
@@ -32,7 +33,7 @@ from smc import _native
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
-__all__ = ["MonteCarloResult", "montecarlo", "sweep", "run_shard"]
+__all__ = ["MonteCarloResult", "MonteCarloSummary", "montecarlo", "sweep", "run_shard"]
 
 _POLL_S = 0.05
 
@@ -85,6 +86,105 @@ class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
 
     def __repr__(self) -> str:
         return f"MonteCarloResult({self.n_runs} runs, columns={list(self._columns)})"
+
+    def summary(self, percentiles: Sequence[float] = (5.0, 50.0, 95.0)) -> MonteCarloSummary:
+        """A step_info-like table of every metric over the runs: how many
+        runs have it (``n``, the NaN-free ones), their fraction, the mean
+        and the given ``percentiles`` (default 5, 50, 95), min and max.
+        ``settled`` is the fraction of runs with a settling time (and,
+        with a disturbance, a recovery time)."""
+        ps = [float(p) for p in percentiles]
+        if not ps or any(not (0.0 <= p <= 100.0) for p in ps):
+            raise ValueError("`percentiles` must be numbers in [0, 100]")
+        skip = {"run", "seed", "ok", "diverged"}
+        rows: dict[str, dict[str, float]] = {}
+        for name, col in self._columns.items():
+            if name in skip or col.dtype.kind != "f":
+                continue
+            x = col[np.isfinite(col)]
+            row = {"n": float(x.size), "fraction": x.size / col.size if col.size else math.nan}
+            if x.size:
+                row["mean"] = float(np.mean(x))
+                for p, v in zip(ps, np.percentile(x, ps)):
+                    row[f"p{p:g}"] = float(v)
+                row["min"], row["max"] = float(np.min(x)), float(np.max(x))
+            else:
+                for key in ["mean", *(f"p{p:g}" for p in ps), "min", "max"]:
+                    row[key] = math.nan
+            rows[name] = row
+        n = self.n_runs
+        settled = np.isfinite(self._columns["settling_time"]) if "settling_time" in self._columns else np.zeros(n, bool)
+        if "recovery_time" in self._columns:
+            settled = settled & np.isfinite(self._columns["recovery_time"])
+        return MonteCarloSummary(rows, n, float(np.mean(settled)) if n else math.nan, ps)
+
+
+#: Units of the metric columns, for the summary table.
+METRIC_UNITS = {
+    "rise_time": "s",
+    "settling_time": "s",
+    "overshoot": "%",
+    "steady_state_error": "rpm",
+    "iae": "rpm s",
+    "ise": "rpm^2 s",
+    "itae": "rpm s^2",
+    "total_variation": "V",
+    "control_energy": "V^2 s",
+    "reaching_time": "s",
+    "max_abs_u": "V",
+    "final_speed": "rpm",
+    "peak_deviation": "rpm",
+    "recovery_time": "s",
+    "da": "1/s",
+    "db": "1/s^2",
+    "dc": "krpm/(V s^2)",
+}
+
+
+class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
+    """The summary of a :class:`MonteCarloResult`: one row per metric
+    (``summary["settling_time"]["p95"]``), ``n_runs``, ``settled`` (the
+    fraction of runs that settled), and ``str()`` a Markdown table."""
+
+    __slots__ = ("_rows", "n_runs", "settled", "percentiles")
+
+    def __init__(
+        self, rows: dict[str, dict[str, float]], n_runs: int, settled: float, percentiles: list[float]
+    ) -> None:
+        self._rows = rows
+        self.n_runs = n_runs
+        self.settled = settled
+        self.percentiles = percentiles
+
+    def __getitem__(self, name: str) -> Mapping[str, float]:
+        try:
+            return self._rows[name]
+        except KeyError:
+            raise KeyError(f"no metric {name!r}; the metrics are {', '.join(self._rows)}") from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._rows)
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    def __str__(self) -> str:
+        stats = ["mean", *(f"p{p:g}" for p in self.percentiles), "min", "max"]
+        head = ["metric", "unit", "runs with it", *stats]
+        lines = [
+            f"{self.n_runs} runs, {100.0 * self.settled:.1f} % settled",
+            "",
+            "| " + " | ".join(head) + " |",
+            "|" + "---|" * len(head),
+        ]
+        for name, row in self._rows.items():
+            unit = METRIC_UNITS.get(name, "fraction" if name.startswith("dev_") else "")
+            cells = [name, unit, f"{int(row['n'])}", *(f"{row[k]:.6g}" for k in stats)]
+            lines.append("| " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return f"MonteCarloSummary({self.n_runs} runs, settled={self.settled:.4f})"
 
 
 def _check_progress(progress: object, executor: object) -> bool | _native.Progress:
@@ -204,6 +304,7 @@ def run_shard(payload: str) -> dict[str, npt.NDArray[Any]]:
                 seed=p["seed"],
                 start=p["start"],
                 n_threads=p["n_threads"],
+                **p.get("spread", {}),
                 **opts,
             )
         )
@@ -255,6 +356,8 @@ def montecarlo(
     da_max: float = 0.0,
     db_max: float = 0.0,
     dc_max: float = 0.0,
+    uncertainty: float | Mapping[str, float] | None = None,
+    uncertainty_abs: Mapping[str, float] | None = None,
     seed: int = 0,
     n_threads: int | None = None,
     progress: bool | _native.Progress = False,
@@ -263,12 +366,35 @@ def montecarlo(
     band: float = 0.02,
     window: float | None = None,
     reaching_eps: float = 0.01,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    disturbance_at: float | None = None,
+    recovery_band: float = 0.02,
 ) -> MonteCarloResult:
     """``n_runs`` closed-loop runs of ``controller`` (default ``Prrl2Smc()``)
-    on ``scenario`` (default ``Scenario()``) with the nominal plant's
-    deviations drawn uniformly in ``[-da_max, da_max]`` (1/s),
-    ``[-db_max, db_max]`` (1/s^2), ``[-dc_max, dc_max]`` (krpm/(V s^2))
+    on ``scenario`` (default ``Scenario()``) with the plant drawn per run
     and all noise re-seeded; run ``i`` from ``run_seed(seed, i)``.
+
+    The spread of the plant, on any plant:
+
+    - ``uncertainty``: relative bounds on the plant's own parameters (see
+      ``Plant.parameter_names``: ``an``, ``bn``, ``cn`` of a
+      ``NominalPlant``, ``k``, ``td``, ``t`` of an ``FopdtPlant``, the
+      physical parameters of a ``DrivePlant``), one fraction for all
+      (``0.2``: each within +-20 %) or a dict of fractions by name;
+    - ``uncertainty_abs``: a dict of absolute bounds (the parameters' own
+      units);
+    - ``da_max``, ``db_max``, ``dc_max``: the nominal plant's deviations
+      drawn in ``[-da_max, da_max]`` (1/s), ``[-db_max, db_max]``
+      (1/s^2), ``[-dc_max, dc_max]`` (krpm/(V s^2)), absolute bounds (one
+      under 1 % of its coefficient warns: it is probably a fraction).
+
+    The columns ``dev_<name>`` hold each run's relative change of the
+    parameter. Metrics are taken over ``[t_start, t_end]`` (s; default
+    the whole run, or up to ``disturbance_at``); with ``disturbance_at``
+    (s) the recovery after it adds ``peak_deviation`` (rpm) and
+    ``recovery_time`` (s, NaN when the speed never gets back within
+    ``recovery_band`` times the reference). ``summary()`` tabulates it all.
 
     ``n_threads`` (default all cores) sizes the Rust pool; the result does
     not depend on it. With ``executor``, the runs are split into ``shards``
@@ -283,7 +409,19 @@ def montecarlo(
     scenario = scenario if scenario is not None else _native.Scenario()
     n = _check_count("n_runs", n_runs)
     progress = _check_progress(progress, executor)
-    opts: dict[str, Any] = {"band": band, "window": window, "reaching_eps": reaching_eps}
+    opts: dict[str, Any] = {
+        "band": band,
+        "window": window,
+        "reaching_eps": reaching_eps,
+        "t_start": t_start,
+        "t_end": t_end,
+        "disturbance_at": disturbance_at,
+        "recovery_band": recovery_band,
+    }
+    spread: dict[str, Any] = {
+        "uncertainty": dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
+        "uncertainty_abs": dict(uncertainty_abs) if uncertainty_abs is not None else None,
+    }
     if executor is None:
 
         def work(prog: _native.Progress) -> dict[str, Any]:
@@ -298,6 +436,7 @@ def montecarlo(
                     seed=seed,
                     n_threads=n_threads,
                     progress=prog,
+                    **spread,
                     **opts,
                 )
             )
@@ -311,7 +450,7 @@ def montecarlo(
     # rather than in a worker.
     _native.montecarlo(
         controller, scenario, 0, da_max=da_max, db_max=db_max, dc_max=dc_max,
-        seed=seed, n_threads=n_threads, **opts,
+        seed=seed, n_threads=n_threads, **spread, **opts,
     )
     ranges = _shard_ranges(n, _default_shards(executor) if shards is None else _check_shards(shards))
     payloads = [
@@ -326,6 +465,7 @@ def montecarlo(
                 "da_max": da_max,
                 "db_max": db_max,
                 "dc_max": dc_max,
+                "spread": spread,
                 "n_threads": n_threads,
                 "metrics": opts,
             }
@@ -375,6 +515,10 @@ def sweep(
     band: float = 0.02,
     window: float | None = None,
     reaching_eps: float = 0.01,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    disturbance_at: float | None = None,
+    recovery_band: float = 0.02,
     **axes: Sequence[float] | npt.ArrayLike,
 ) -> MonteCarloResult:
     """One run per point of the grid of controller parameters given as
@@ -382,14 +526,23 @@ def sweep(
     0.5, 0.7])`` (names as the controller's keywords; values in its
     units). Every point is validated before any run. Returns the swept
     parameters as columns next to the metrics. ``n_threads``,
-    ``progress``, ``executor``, ``shards`` and the metric options as
-    :func:`montecarlo`.
+    ``progress``, ``executor``, ``shards`` and the metric options
+    (``band``, ``window``, ``reaching_eps``, ``t_start``, ``t_end``,
+    ``disturbance_at``, ``recovery_band``) as :func:`montecarlo`.
     """
     controller = controller if controller is not None else _native.Prrl2Smc()
     scenario = scenario if scenario is not None else _native.Scenario()
     progress = _check_progress(progress, executor)
     names, values = grid(**axes)
-    opts: dict[str, Any] = {"band": band, "window": window, "reaching_eps": reaching_eps}
+    opts: dict[str, Any] = {
+        "band": band,
+        "window": window,
+        "reaching_eps": reaching_eps,
+        "t_start": t_start,
+        "t_end": t_end,
+        "disturbance_at": disturbance_at,
+        "recovery_band": recovery_band,
+    }
     columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
     if executor is None:
 

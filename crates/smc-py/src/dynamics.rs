@@ -282,6 +282,54 @@ pub fn plant_object(py: Python<'_>, spec: PlantSpec) -> PyResult<Py<PyAny>> {
 
 #[pymethods]
 impl Plant {
+    /// The names of this plant's parameters that `perturbed` and the
+    /// Monte Carlo's `uncertainty` take (`an`, `bn`, `cn` of the nominal
+    /// plant; `k`, `td`, `t` of the FOPDT; the drive's physical ones).
+    #[getter]
+    fn parameter_names(&self) -> Vec<&'static str> {
+        motor_plant::uncertainty::plant_parameters(&self.spec)
+            .1
+            .to_vec()
+    }
+    /// A copy of this plant with parameters changed: `relative` a dict of
+    /// signed fractions (`{"k": -0.2}`: 20 % less gain), `absolute` a dict
+    /// of signed changes in the parameters' units (`{"td": 0.001}`: 1 ms
+    /// more dead time). Names as `parameter_names`; the result is
+    /// validated (errors name the parameter).
+    #[pyo3(signature = (relative = None, *, absolute = None))]
+    fn perturbed(
+        &self,
+        py: Python<'_>,
+        relative: Option<std::collections::BTreeMap<String, f64>>,
+        absolute: Option<std::collections::BTreeMap<String, f64>>,
+    ) -> PyResult<Py<PyAny>> {
+        use motor_plant::uncertainty::{Bound, check_spread, perturb_plant};
+        let mut moves = Vec::new();
+        let items = relative
+            .into_iter()
+            .flatten()
+            .map(|(k, v)| (k, v, true))
+            .chain(absolute.into_iter().flatten().map(|(k, v)| (k, v, false)));
+        for (name, v, rel) in items {
+            let b = if rel {
+                Bound::Relative(v.abs())
+            } else {
+                Bound::Absolute(v.abs())
+            };
+            let checked =
+                check_spread(&self.spec, &[(name, b)]).map_err(|e| value_error(e.to_string()))?;
+            let x = if v < 0.0 { -1.0 } else { 1.0 };
+            moves.extend(checked.into_iter().map(|(n, b)| (n, b, x)));
+        }
+        let (spec, _) =
+            perturb_plant(&self.spec, &moves).map_err(|e| value_error(e.to_string()))?;
+        let base = PyClassInitializer::from(Plant::build(spec, self.h)?);
+        Ok(match spec {
+            PlantSpec::Nominal { .. } => Py::new(py, base.add_subclass(NominalPlant))?.into_any(),
+            PlantSpec::Fopdt { .. } => Py::new(py, base.add_subclass(FopdtPlant))?.into_any(),
+            PlantSpec::Drive { .. } => Py::new(py, base.add_subclass(DrivePlant))?.into_any(),
+        })
+    }
     /// Advances by `dt` seconds with voltage `u` (V) and disturbance `d`
     /// held; returns `(y rpm, y_dot rpm/s)` at the end.
     #[pyo3(signature = (u, dt, *, d = 0.0, substeps = None))]

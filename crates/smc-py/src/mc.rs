@@ -16,7 +16,9 @@ use motor_plant::Scenario as CoreScenario;
 use motor_plant::controllers::ControllerSetup;
 use motor_plant::disturbance::DisturbanceSpec;
 use motor_plant::rng::splitmix64;
-use motor_plant::uncertainty::UncertaintySpec;
+use motor_plant::uncertainty::{
+    Bound as SpreadBound, UncertaintySpec, check_spread, draw_plant, plant_parameters,
+};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError};
 use pyo3::prelude::*;
@@ -26,7 +28,9 @@ use serde_json::Value;
 
 use crate::controllers::Controller;
 use crate::convert::{core_err, finite, non_negative, u64_arg, usize_arg, value_error};
-use crate::sim::{METRIC_NAMES, MetricOptions, Scenario, is_nominal, metrics_of, uniform};
+use crate::sim::{
+    METRIC_NAMES, MetricOptions, Scenario, is_nominal, metrics_of, metrics_of_signals, uniform,
+};
 
 /// The seed of run `index` of a Monte Carlo with base seed `base`: two
 /// SplitMix64 steps, a bijection of `index` for a fixed `base`.
@@ -75,8 +79,88 @@ impl Progress {
     }
 }
 
-/// One finished run: its metrics, whether it ran and whether it diverged.
-type Row = ([f64; 12], bool, bool);
+/// One finished run: its metrics, whether it ran and whether it diverged,
+/// and the recovery metrics after a disturbance (peak deviation rpm,
+/// recovery time s; NaN without one).
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    metrics: [f64; 12],
+    ok: bool,
+    diverged: bool,
+    recovery: [f64; 2],
+}
+
+impl Row {
+    fn failed() -> Self {
+        Row {
+            metrics: [f64::NAN; 12],
+            ok: false,
+            diverged: false,
+            recovery: [f64::NAN; 2],
+        }
+    }
+}
+
+/// Where and how the metrics of a run are taken: the span `[t_start,
+/// t_end]` (s) of the step metrics, and a disturbance time after which the
+/// recovery is measured with a band relative to the reference there.
+#[derive(Debug, Clone, Copy, Default)]
+struct Span {
+    t_start: Option<f64>,
+    t_end: Option<f64>,
+    disturbance_at: Option<f64>,
+    recovery_band: f64,
+}
+
+impl Span {
+    /// `[i0, i1)`: the samples of the step metrics.
+    fn range(&self, t: &[f64]) -> (usize, usize) {
+        let end = self.t_end.or(self.disturbance_at);
+        let i0 = self.t_start.map_or(0, |a| t.partition_point(|&x| x < a));
+        let i1 = end.map_or(t.len(), |b| t.partition_point(|&x| x < b));
+        (i0, i1.max(i0))
+    }
+}
+
+/// The metrics of `run` over `span`, and its recovery after the
+/// disturbance.
+fn span_metrics(run: &CoreRun, opts: &MetricOptions, span: &Span) -> ([f64; 12], [f64; 2]) {
+    let (i0, i1) = span.range(&run.t);
+    let n = run.t.len();
+    let same = [&run.r, &run.y_true, &run.u, &run.u_applied, &run.s]
+        .iter()
+        .all(|v| v.len() == n);
+    let diverged = run.diverged_at.is_some();
+    if !same {
+        return ([f64::NAN; 12], [f64::NAN; 2]);
+    }
+    let metrics = metrics_of_signals(
+        &motor_plant::metrics::StepResponse {
+            t: &run.t[i0..i1],
+            r: &run.r[i0..i1],
+            y: &run.y_true[i0..i1],
+            u: &run.u[i0..i1],
+            u_applied: &run.u_applied[i0..i1],
+            s: &run.s[i0..i1],
+        },
+        diverged,
+        opts,
+    );
+    let mut rec = [f64::NAN; 2];
+    if let Some(td) = span.disturbance_at
+        && !diverged
+    {
+        let k = run.t.partition_point(|&x| x < td).min(n.saturating_sub(1));
+        if n > 0 {
+            let reference = run.r[k];
+            let band = span.recovery_band * reference.abs();
+            if let Ok(r) = crate::tools::recovery(&run.t, &run.y_true, reference, td, band) {
+                rec = [r.peak_deviation, r.recovery_time];
+            }
+        }
+    }
+    (metrics, rec)
+}
 
 /// One run into `run`, a buffer reused across the runs of one worker
 /// thread (no allocation or page faults per run once it has grown).
@@ -84,14 +168,30 @@ fn run_one(
     setup: &ControllerSetup,
     scenario: &CoreScenario,
     opts: &MetricOptions,
+    span: &Span,
     run: &mut CoreRun,
 ) -> Row {
     let Ok(mut ctrl) = setup.build() else {
-        return ([f64::NAN; 12], false, false);
+        return Row::failed();
     };
     match motor_plant::simulate_into(scenario, &mut ctrl, run) {
-        Ok(()) => (metrics_of(run, opts), true, run.diverged_at.is_some()),
-        Err(_) => ([f64::NAN; 12], false, false),
+        Ok(()) => {
+            let (metrics, recovery) = if span.t_start.is_none()
+                && span.t_end.is_none()
+                && span.disturbance_at.is_none()
+            {
+                (metrics_of(run, opts), [f64::NAN; 2])
+            } else {
+                span_metrics(run, opts, span)
+            };
+            Row {
+                metrics,
+                ok: true,
+                diverged: run.diverged_at.is_some(),
+                recovery,
+            }
+        }
+        Err(_) => Row::failed(),
     }
 }
 
@@ -173,12 +273,129 @@ fn put_rows(
     d: &Bound<'_, PyDict>,
     rows: &[Option<Row>],
     param: &str,
+    span: &Span,
 ) -> PyResult<()> {
     for (j, name) in METRIC_NAMES.iter().enumerate() {
-        d.set_item(*name, column(rows, param, |r| r.0[j])?.into_pyarray(py))?;
+        d.set_item(
+            *name,
+            column(rows, param, |r| r.metrics[j])?.into_pyarray(py),
+        )?;
     }
-    d.set_item("ok", column(rows, param, |r| r.1)?.into_pyarray(py))?;
-    d.set_item("diverged", column(rows, param, |r| r.2)?.into_pyarray(py))?;
+    if span.disturbance_at.is_some() {
+        for (j, name) in ["peak_deviation", "recovery_time"].iter().enumerate() {
+            d.set_item(
+                *name,
+                column(rows, param, |r| r.recovery[j])?.into_pyarray(py),
+            )?;
+        }
+    }
+    d.set_item("ok", column(rows, param, |r| r.ok)?.into_pyarray(py))?;
+    d.set_item(
+        "diverged",
+        column(rows, param, |r| r.diverged)?.into_pyarray(py),
+    )?;
+    Ok(())
+}
+
+fn span_of(
+    t_start: Option<f64>,
+    t_end: Option<f64>,
+    disturbance_at: Option<f64>,
+    recovery_band: f64,
+) -> PyResult<Span> {
+    let t_start = t_start.map(|x| non_negative("t_start", x)).transpose()?;
+    let t_end = t_end.map(|x| non_negative("t_end", x)).transpose()?;
+    let disturbance_at = disturbance_at
+        .map(|x| non_negative("disturbance_at", x))
+        .transpose()?;
+    if let (Some(a), Some(b)) = (t_start, t_end.or(disturbance_at))
+        && b <= a
+    {
+        return Err(value_error(
+            "`t_end` (or `disturbance_at`) must come after `t_start`",
+        ));
+    }
+    Ok(Span {
+        t_start,
+        t_end,
+        disturbance_at,
+        recovery_band: crate::convert::positive("recovery_band", recovery_band)?,
+    })
+}
+
+/// The bounds of `uncertainty` (relative: a fraction for every parameter,
+/// or a dict of fractions) and `uncertainty_abs` (a dict of absolute
+/// bounds in the parameters' units) on `plant`'s parameters.
+fn spread_of(
+    plant: &motor_plant::PlantSpec,
+    relative: Option<&Bound<'_, PyAny>>,
+    absolute: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<(&'static str, SpreadBound)>> {
+    let (_, known) = plant_parameters(plant);
+    let mut bounds: Vec<(String, SpreadBound)> = Vec::new();
+    if let Some(r) = relative {
+        if let Ok(f) = r.extract::<f64>() {
+            bounds.extend(
+                known
+                    .iter()
+                    .map(|n| ((*n).to_owned(), SpreadBound::Relative(f))),
+            );
+        } else {
+            let m: std::collections::BTreeMap<String, f64> = r.extract().map_err(|_| {
+                crate::convert::type_error(
+                    "`uncertainty` must be a fraction (0.2 for +-20 % on every parameter) \
+                     or a dict of fractions by parameter name",
+                )
+            })?;
+            bounds.extend(m.into_iter().map(|(k, v)| (k, SpreadBound::Relative(v))));
+        }
+    }
+    if let Some(a) = absolute {
+        let m: std::collections::BTreeMap<String, f64> = a.extract().map_err(|_| {
+            crate::convert::type_error(
+                "`uncertainty_abs` must be a dict of absolute bounds by parameter name",
+            )
+        })?;
+        bounds.extend(m.into_iter().map(|(k, v)| (k, SpreadBound::Absolute(v))));
+    }
+    check_spread(plant, &bounds).map_err(|e| value_error(e.to_string()))
+}
+
+/// The seed stream of the parameter spread (apart from the uncertainty
+/// draw, the sensor and the noise disturbances).
+const SPREAD_STREAM: u64 = 1 << 32;
+
+/// Warns when an absolute deviation bound of the nominal plant is under
+/// 1 % of its coefficient: almost certainly a fraction meant as a bound.
+fn warn_tiny_bounds(py: Python<'_>, base: &CoreScenario, bounds: (f64, f64, f64)) -> PyResult<()> {
+    let motor_plant::PlantSpec::Nominal { model } = base.plant else {
+        return Ok(());
+    };
+    let Ok(m) = model.model() else {
+        return Ok(());
+    };
+    for (name, b, c, sym, unit) in [
+        ("da_max", bounds.0, m.an, "An", "1/s"),
+        ("db_max", bounds.1, m.bn, "Bn", "1/s^2"),
+        ("dc_max", bounds.2, m.cn, "Cn", "krpm/(V s^2)"),
+    ] {
+        if b > 0.0 && b < 0.01 * c {
+            let msg = format!(
+                "`{name}` = {b} is an absolute bound in {unit}: {:.3} % of {sym} = {c}; \
+                 for a relative spread pass uncertainty={b} (a fraction of every parameter) \
+                 or uncertainty={{\"{}\": {b}}}",
+                100.0 * b / c,
+                sym.to_lowercase()
+            );
+            let msg = std::ffi::CString::new(msg).unwrap_or_default();
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+                &msg,
+                1,
+            )?;
+        }
+    }
     Ok(())
 }
 
@@ -209,13 +426,29 @@ fn seeded(base: &CoreScenario, bounds: Option<(f64, f64, f64)>, seed: u64) -> Co
 }
 
 /// Monte Carlo: runs `start .. start + n_runs` of `controller` on
-/// `scenario` with the plant's deviations drawn uniformly within
-/// `(da_max, db_max, dc_max)` (model units; all zero keeps the scenario's
-/// own uncertainty, re-seeded when it is uniform) and the noise re-seeded,
-/// run `i` from `run_seed(seed, i)`. Returns a dict of arrays: `run`,
-/// `seed`, `da`, `db`, `dc`, the metrics, `ok`, `diverged`.
+/// `scenario` with the noise re-seeded, run `i` from `run_seed(seed, i)`,
+/// and the plant drawn per run:
+///
+/// - `uncertainty`: relative bounds on the plant's own parameters (any
+///   plant: `an`, `bn`, `cn` of the nominal one, `k`, `td`, `t` of the
+///   FOPDT, the drive's physical parameters), a fraction for all of them
+///   (0.2: each within +-20 %) or a dict of fractions by name;
+///   `uncertainty_abs`: a dict of absolute bounds in the parameters'
+///   units. Each parameter is drawn uniformly; columns `dev_<name>` give
+///   the relative change drawn.
+/// - `da_max`, `db_max`, `dc_max`: absolute bounds of the nominal plant's
+///   deviations (model units; all zero keeps the scenario's own
+///   uncertainty, re-seeded when it is uniform); a bound under 1 % of its
+///   coefficient warns.
+///
+/// Metrics: over `[t_start, t_end]` (s; default the whole run, or up to
+/// `disturbance_at`), and with `disturbance_at` (s) the recovery after it:
+/// columns `peak_deviation` (rpm) and `recovery_time` (s, NaN when never
+/// back within `recovery_band` times the reference there). Returns a dict
+/// of arrays: `run`, `seed`, `da`, `db`, `dc`, the metrics, `ok`,
+/// `diverged`.
 #[pyfunction]
-#[pyo3(signature = (controller, scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, seed = None, start = None, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01))]
+#[pyo3(signature = (controller, scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02))]
 #[allow(clippy::too_many_arguments)]
 pub fn montecarlo<'py>(
     py: Python<'py>,
@@ -225,6 +458,8 @@ pub fn montecarlo<'py>(
     da_max: f64,
     db_max: f64,
     dc_max: f64,
+    uncertainty: Option<&Bound<'py, PyAny>>,
+    uncertainty_abs: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
     start: Option<&Bound<'py, PyAny>>,
     n_threads: Option<&Bound<'py, PyAny>>,
@@ -232,6 +467,10 @@ pub fn montecarlo<'py>(
     band: f64,
     window: Option<f64>,
     reaching_eps: f64,
+    t_start: Option<f64>,
+    t_end: Option<f64>,
+    disturbance_at: Option<f64>,
+    recovery_band: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = usize_arg("n_runs", n_runs, 0, 100_000_000)?;
     let base_seed = seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0);
@@ -240,6 +479,7 @@ pub fn montecarlo<'py>(
         .map(|t| usize_arg("n_threads", t, 1, 1024))
         .transpose()?;
     let opts = MetricOptions::new(band, window, reaching_eps)?;
+    let span = span_of(t_start, t_end, disturbance_at, recovery_band)?;
     let bounds = (
         non_negative("da_max", da_max)?,
         non_negative("db_max", db_max)?,
@@ -249,13 +489,32 @@ pub fn montecarlo<'py>(
     let base = scenario.spec.clone();
     if bounds.is_some() && !is_nominal(&base) {
         return Err(value_error(
-            "`da_max`, `db_max`, `dc_max`: deviations apply to the nominal plant only",
+            "`da_max`, `db_max`, `dc_max`: deviations apply to the nominal plant only; \
+             for any plant pass `uncertainty` (fractions) or `uncertainty_abs`",
         ));
     }
+    if let Some(b) = bounds {
+        warn_tiny_bounds(py, &base, b)?;
+    }
+    let spread = spread_of(&base.plant, uncertainty, uncertainty_abs)?;
     let setup = controller.setup;
+    // The scenario of run `seed`: the deviations, the noise, the plant.
+    let scenario_of = |seed: u64| -> (CoreScenario, Vec<f64>) {
+        let mut s = seeded(&base, bounds, seed);
+        if spread.is_empty() {
+            return (s, Vec::new());
+        }
+        match draw_plant(&s.plant, &spread, stream_seed(seed, SPREAD_STREAM)) {
+            Ok((plant, devs)) => {
+                s.plant = plant;
+                (s, devs)
+            }
+            Err(_) => (s, vec![f64::NAN; spread.len()]),
+        }
+    };
     // Check the configuration once, up front, so that a bad one raises
     // rather than filling the result with failed runs.
-    let probe = seeded(&base, bounds, run_seed(base_seed, start));
+    let probe = scenario_of(run_seed(base_seed, start)).0;
     probe.validate().map_err(crate::convert::sim_err)?;
     setup.build().map_err(core_err)?;
     if (setup.dt - base.dt).abs() > 1e-9 * base.dt {
@@ -272,23 +531,33 @@ pub fn montecarlo<'py>(
     seeds.extend(runs.iter().map(|&i| run_seed(base_seed, i)));
     let mut dev = (room(n, "n_runs")?, room(n, "n_runs")?, room(n, "n_runs")?);
     let rows = run_parallel(py, n, "n_runs", n_threads, progress.as_deref(), |i, run| {
-        let s = seeded(&base, bounds, run_seed(base_seed, index(i)));
-        run_one(&setup, &s, &opts, run)
+        let (s, _) = scenario_of(run_seed(base_seed, index(i)));
+        run_one(&setup, &s, &opts, &span, run)
     })?;
     let d = PyDict::new(py);
+    let mut spread_cols: Vec<Vec<f64>> = spread
+        .iter()
+        .map(|_| room(n, "n_runs"))
+        .collect::<PyResult<_>>()?;
     for &s in &seeds {
-        let sc = seeded(&base, bounds, s);
+        let (sc, devs) = scenario_of(s);
         let dv = sc.uncertainty.resolve().unwrap_or_default();
         dev.0.push(dv.da);
         dev.1.push(dv.db);
         dev.2.push(dv.dc);
+        for (col, v) in spread_cols.iter_mut().zip(devs) {
+            col.push(v);
+        }
     }
     d.set_item("run", runs.into_pyarray(py))?;
     d.set_item("seed", seeds.into_pyarray(py))?;
     d.set_item("da", dev.0.into_pyarray(py))?;
     d.set_item("db", dev.1.into_pyarray(py))?;
     d.set_item("dc", dev.2.into_pyarray(py))?;
-    put_rows(py, &d, &rows, "n_runs")?;
+    for ((name, _), col) in spread.iter().zip(spread_cols) {
+        d.set_item(format!("dev_{name}"), col.into_pyarray(py))?;
+    }
+    put_rows(py, &d, &rows, "n_runs", &span)?;
     Ok(d)
 }
 
@@ -331,7 +600,7 @@ fn set_param(setup: &mut Value, name: &str, value: f64) -> Result<(), String> {
 /// `"alpha"`, `"beta"`, `"lambda1"`, `"u_max"`). Every point is validated
 /// before any runs. Returns a dict of metric arrays plus `ok`, `diverged`.
 #[pyfunction]
-#[pyo3(signature = (controller, scenario, names, values, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01))]
+#[pyo3(signature = (controller, scenario, names, values, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -344,11 +613,16 @@ pub fn sweep<'py>(
     band: f64,
     window: Option<f64>,
     reaching_eps: f64,
+    t_start: Option<f64>,
+    t_end: Option<f64>,
+    disturbance_at: Option<f64>,
+    recovery_band: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n_threads = n_threads
         .map(|t| usize_arg("n_threads", t, 1, 1024))
         .transpose()?;
     let opts = MetricOptions::new(band, window, reaching_eps)?;
+    let span = span_of(t_start, t_end, disturbance_at, recovery_band)?;
     if names.is_empty() {
         return Err(value_error("`names` must not be empty"));
     }
@@ -393,10 +667,10 @@ pub fn sweep<'py>(
         "values",
         n_threads,
         progress.as_deref(),
-        |i, run| run_one(&setups[i], &scenario, &opts, run),
+        |i, run| run_one(&setups[i], &scenario, &opts, &span, run),
     )?;
     let d = PyDict::new(py);
-    put_rows(py, &d, &rows, "values")?;
+    put_rows(py, &d, &rows, "values", &span)?;
     Ok(d)
 }
 

@@ -179,6 +179,26 @@ pub fn disturbance_recovery<'py>(
     Ok(d)
 }
 
+/// `motor_plant::metrics::disturbance_recovery` with an absolute `band`,
+/// except that a response that never gets back into the band has a NaN
+/// recovery time (and its peak), as the run metrics report it.
+pub fn recovery(
+    t: &[f64],
+    y: &[f64],
+    reference: f64,
+    t_dist: f64,
+    band: f64,
+) -> Result<m::Recovery, m::MetricError> {
+    match m::disturbance_recovery(t, y, reference, t_dist, band) {
+        Err(m::MetricError::NotReached(_)) => {
+            let mut r = m::disturbance_recovery(t, y, reference, t_dist, f64::MAX)?;
+            r.recovery_time = f64::NAN;
+            Ok(r)
+        }
+        other => other,
+    }
+}
+
 /// The result of a step-response identification: the least-squares FOPDT
 /// and its nominal model, Smith's two-point start, the step found, and
 /// the fit quality.

@@ -1,0 +1,99 @@
+"""Uncertainty on every plant (relative or absolute), in simulate and the
+Monte Carlo; metrics over a window and after a disturbance; the summary."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import smc
+
+OWN = (0.125, 0.004, 0.06)
+
+
+def test_plant_perturbed_relative_and_absolute() -> None:
+    p = smc.FopdtPlant(*OWN)
+    assert p.parameter_names == ["k", "td", "t"]
+    q = p.perturbed({"k": -0.2}, absolute={"td": 0.001})
+    d = q.to_dict()
+    assert d["k"] == pytest.approx(0.1) and d["td"] == pytest.approx(0.005) and d["t"] == 0.06
+    n = smc.NominalPlant().perturbed({"bn": 0.1})
+    assert n.to_dict()["model"]["bn"] == pytest.approx(1.1 * smc.NominalModel.paper().bn)
+    dr = smc.DrivePlant().perturbed({"jl": 0.3})
+    assert dr.to_dict()["params"]["jl"] == pytest.approx(1.3 * smc.DrivePlant().to_dict()["params"]["jl"])
+    with pytest.raises(ValueError, match="no parameter `an`"):
+        p.perturbed({"an": 0.1})
+    with pytest.raises(ValueError, match="uncertainty.k"):
+        p.perturbed({"k": -1.0})
+
+
+def test_montecarlo_relative_uncertainty_on_the_fopdt_plant() -> None:
+    ctrl = smc.PidZn(k=OWN[0], td=OWN[1], t=OWN[2], u_max=24.0)
+    scen = smc.Scenario(plant=smc.FopdtPlant(*OWN), reference=smc.StepReference(0.0, 2000.0), duration=0.3)
+    res = smc.montecarlo(ctrl, scen, 40, uncertainty=0.2, seed=4)
+    for name in ("k", "td", "t"):
+        dev = res[f"dev_{name}"]
+        assert np.all(np.abs(dev) <= 0.2 + 1e-12) and np.std(dev) > 0.05, name
+    assert res.ok.all()
+    # run i is the simulation of the plant it drew
+    i = 7
+    plant = smc.FopdtPlant(*OWN).perturbed({n: float(res[f"dev_{n}"][i]) for n in ("k", "td", "t")})
+    one = smc.simulate(ctrl, smc.Scenario(plant=plant, reference=smc.StepReference(0.0, 2000.0), duration=0.3))
+    assert one.metrics()["iae"] == pytest.approx(res.iae[i], rel=1e-9)
+    # per parameter, and absolute
+    res = smc.montecarlo(ctrl, scen, 10, uncertainty={"td": 0.5}, uncertainty_abs={"k": 0.01})
+    assert set(res) >= {"dev_k", "dev_td"} and "dev_t" not in res
+    assert np.all(np.abs(res["dev_k"]) <= 0.01 / OWN[0] + 1e-12)
+
+
+def test_montecarlo_uncertainty_on_the_drive() -> None:
+    scen = smc.Scenario(plant=smc.DrivePlant(), duration=0.1, substeps=4)
+    res = smc.montecarlo(smc.Prrl2Smc(), scen, 6, uncertainty={"jl": 0.3, "ra": 0.1})
+    assert res.ok.all() and np.std(res["dev_jl"]) > 0.0
+
+
+def test_an_absolute_bound_that_is_a_fraction_warns() -> None:
+    with pytest.warns(UserWarning, match="uncertainty=0.2"):
+        smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(duration=0.02), 2, da_max=0.2)
+
+
+def test_metrics_before_and_after_a_disturbance() -> None:
+    scen = smc.Scenario(
+        reference=smc.StepReference(0.0, 1500.0),
+        disturbances=[smc.StepDisturbance(at=0.5, amplitude=-500.0)],
+        duration=1.0,
+    )
+    whole = smc.montecarlo(smc.Prrl2Smc(), scen, 20, uncertainty=0.2, seed=1)
+    split = smc.montecarlo(smc.Prrl2Smc(), scen, 20, uncertainty=0.2, seed=1, disturbance_at=0.5)
+    # the step metrics end at the disturbance; the recovery is per run
+    assert np.isfinite(split.settling_time).all()
+    assert np.all(split.settling_time < 0.5)
+    assert np.isfinite(split.peak_deviation).all() and np.all(split.peak_deviation > 0)
+    assert "recovery_time" in split and "recovery_time" not in whole
+    # a window of its own
+    win = smc.montecarlo(smc.Prrl2Smc(), scen, 20, uncertainty=0.2, seed=1, t_start=0.0, t_end=0.5)
+    np.testing.assert_array_equal(win.settling_time, split.settling_time)
+    with pytest.raises(ValueError, match="t_end"):
+        smc.montecarlo(smc.Prrl2Smc(), scen, 2, t_start=0.5, t_end=0.2)
+    s = split.summary()
+    assert s.n_runs == 20 and 0.0 <= s.settled <= 1.0
+    row = s["settling_time"]
+    assert row["p5"] <= row["p50"] <= row["p95"] and row["n"] == 20
+    text = str(s)
+    assert "| settling_time | s | 20 |" in text and "% settled" in text and "p95" in text
+    with pytest.raises(ValueError, match="percentiles"):
+        split.summary(percentiles=(120.0,))
+
+
+def test_executor_shards_carry_the_spread_and_the_span() -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    scen = smc.Scenario(plant=smc.FopdtPlant(*OWN), reference=smc.StepReference(0.0, 2000.0), duration=0.2)
+    ctrl = smc.PidZn(k=OWN[0], td=OWN[1], t=OWN[2], u_max=24.0)
+    opts = dict(uncertainty={"k": 0.2, "t": 0.1}, disturbance_at=0.1, seed=9)
+    local = smc.montecarlo(ctrl, scen, 12, **opts)  # type: ignore[arg-type]
+    with ThreadPoolExecutor(2) as ex:
+        remote = smc.montecarlo(ctrl, scen, 12, executor=ex, shards=3, **opts)  # type: ignore[arg-type]
+    assert list(local) == list(remote)
+    for k in local:
+        np.testing.assert_array_equal(local[k], remote[k], err_msg=k)
