@@ -29,3 +29,6 @@ pub use error::{Error, Result};
 pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT};
 pub use real::Real;
+// The names a firmware snippet exported by `smc.Design.to_rust()` uses.
+pub use controller::second_order::EquivalentForm;
+pub use switching::{Saturation, Tanh};

@@ -365,6 +365,136 @@ impl PyDesign {
         }
         Ok(out)
     }
+    /// A Rust snippet for firmware that builds this design's `controller`
+    /// (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`) with
+    /// smc-core in `float` (`"f32"` or `"f64"`) precision: a function
+    /// `name() -> Result<impl Controller<T>, smc_core::Error>` with every
+    /// number written out exactly (for f32 the nearest f32 of each f64
+    /// gain), using only names re-exported at smc-core's crate root. Its
+    /// f64 controller steps bit for bit like the Python one (given inputs
+    /// in krpm: the Python API divides rpm by 1000 first).
+    #[pyo3(signature = (controller = "prrl", float = "f32", name = "controller"))]
+    fn to_rust(&self, controller: &str, float: &str, name: &str) -> PyResult<String> {
+        let f32_ = match float {
+            "f32" => true,
+            "f64" => false,
+            _ => return Err(value_error("`float` must be 'f32' or 'f64'")),
+        };
+        if name.is_empty()
+            || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            || name.starts_with(|c: char| c.is_ascii_digit())
+        {
+            return Err(value_error("`name` must be a Rust identifier"));
+        }
+        let ty = if f32_ { "f32" } else { "f64" };
+        let lit = |x: f64| -> String {
+            let s = if f32_ {
+                format!("{:?}", x as f32)
+            } else {
+                format!("{x:?}")
+            };
+            format!("{s}_{ty}")
+        };
+        let d = &self.d;
+        let m = self.model.model().map_err(core_err)?;
+        let sp = &d.spec;
+        let model = format!(
+            "NominalModel::new({}, {}, {})?",
+            lit(m.an),
+            lit(m.bn),
+            lit(m.cn)
+        );
+        let (uses, body) = match controller {
+            "prrl" | "eker" => {
+                let cfg = format!(
+                    "    let config = SecondOrderConfig {{\n        model: {model},\n        kp: {},\n        ki: {},\n        kd: {},\n        beta: {},\n        lambda1: {},\n        ks: {},\n        dt: {},\n        u_max: {},\n        bumpless: true,\n        form: EquivalentForm::Derived,\n    }};\n",
+                    lit(sp.kp),
+                    lit(sp.ki),
+                    lit(sp.kd),
+                    lit(d.beta),
+                    lit(d.lambda1),
+                    lit(d.ks),
+                    lit(sp.dt),
+                    lit(sp.u_max)
+                );
+                if controller == "prrl" {
+                    (
+                        "Controller, EquivalentForm, NominalModel, Prrl2Smc, SecondOrderConfig",
+                        format!(
+                            "{cfg}    // power rate reaching law: k, alpha; tanh width omega\n    Prrl2Smc::prrl(config, {}, {}, {})\n",
+                            lit(d.k),
+                            lit(d.alpha),
+                            lit(d.omega)
+                        ),
+                    )
+                } else {
+                    (
+                        "Controller, Eker2Smc, EquivalentForm, NominalModel, SecondOrderConfig, Tanh",
+                        format!(
+                            "{cfg}    Eker2Smc::eker(config, Tanh::new({})?)\n",
+                            lit(d.omega)
+                        ),
+                    )
+                }
+            }
+            "smc" => (
+                "Controller, NominalModel, Saturation, Smc, SmcConfig",
+                format!(
+                    "    let config = SmcConfig {{\n        model: {model},\n        lc: {},\n        dt: {},\n        u_max: {},\n    }};\n    // switching gain k_sw (V) inside the boundary layer phi\n    Smc::classic(config, {}, Saturation::new({})?)\n",
+                    lit(d.lambda),
+                    lit(sp.dt),
+                    lit(sp.u_max),
+                    lit(d.ks),
+                    lit(d.phi)
+                ),
+            ),
+            "super_twisting" => (
+                "Controller, NominalModel, SuperTwisting, SuperTwistingConfig",
+                format!(
+                    "    SuperTwisting::new(SuperTwistingConfig {{\n        model: {model},\n        lc: {},\n        k1: {},\n        k2: {},\n        dt: {},\n        u_max: {},\n    }})\n",
+                    lit(d.lambda),
+                    lit(d.k1),
+                    lit(d.k2),
+                    lit(sp.dt),
+                    lit(sp.u_max)
+                ),
+            ),
+            "pid" => {
+                let g = d.pid.ok_or_else(|| {
+                    value_error("`controller`: this design has no PID (no FOPDT equivalent)")
+                })?;
+                (
+                    "Controller, DerivativeOn, Pid, PidConfig",
+                    format!(
+                        "    // Ziegler-Nichols gains: kp V/krpm, ki V/(krpm s), kd V s/krpm\n    Pid::new(\n        PidConfig::new({}, {}, {}, {}, {})\n            .with_filter({})\n            .with_derivative_on(DerivativeOn::Error),\n    )\n",
+                        lit(g.kp),
+                        lit(g.ki),
+                        lit(g.kd),
+                        lit(sp.dt),
+                        lit(sp.u_max),
+                        lit(smc_core::controller::pid::DEFAULT_FILTER_N)
+                    ),
+                )
+            }
+            _ => {
+                return Err(value_error(
+                    "`controller` must be 'prrl', 'eker', 'smc', 'super_twisting' or 'pid'",
+                ));
+            }
+        };
+        Ok(format!(
+            "// Generated by smc.Design.to_rust(controller={controller:?}, float={float:?}).\n\
+             // Units: speed in krpm (rpm / 1000), voltage in V, time in s.\n\
+             // Design: lambda = {} rad/s (time constant {} s), Dmax = {} krpm/s^2.\n\
+             use smc_core::{{{uses}}};\n\n\
+             /// The designed controller; call `step` once every {} s.\n\
+             pub fn {name}() -> Result<impl Controller<{ty}>, smc_core::Error> {{\n{body}}}\n",
+            d.lambda,
+            d.time_constant(),
+            sp.dmax,
+            sp.dt
+        ))
+    }
     fn __str__(&self) -> String {
         self.d.to_string()
     }
