@@ -95,6 +95,7 @@ from smc.results import SimulationResult, simulate
 # design for any plant, identification with fit quality (issue #12)
 from smc._native import Design, dmax_from_uncertainty
 from smc.batch import MonteCarloSummary
+from smc.results import plot_runs
 
 ReachingLaw = ReachingLawBase
 """Base class of the reaching laws (alias of ``ReachingLawBase``)."""
@@ -183,4 +184,5 @@ __all__ = [
     "Design",
     "MonteCarloSummary",
     "dmax_from_uncertainty",
+    "plot_runs",
 ]

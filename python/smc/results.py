@@ -25,7 +25,7 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["SimulationResult", "simulate"]
+__all__ = ["SimulationResult", "plot_runs", "simulate"]
 
 
 class SimulationResult(Mapping[str, npt.NDArray[Any]]):
@@ -171,12 +171,28 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
             raise TypeError(f"parameter `path`: expected a str path, got {type(name).__name__}")
         return self._run.to_mcap(name)
 
-    def plot(self, *, signals: tuple[str, ...] = ("y_true", "u"), figsize: tuple[float, float] | None = None) -> Figure:
+    def plot(
+        self,
+        *,
+        signals: tuple[str, ...] = ("y_true", "u"),
+        figsize: tuple[float, float] | None = None,
+        ax: Any = None,
+        label: str | None = None,
+        reference: bool = True,
+    ) -> Figure:
         """Plots the speed against the reference and the command, sharing
         the time axis, and returns the matplotlib figure. Commands (``u``,
         ``u_applied``, ``u_eq``, ``u_sw``) are drawn as steps
         (``drawstyle="steps-post"``): the controller holds them over each
-        sample, and steps show chattering honestly. Requires matplotlib."""
+        sample, and steps show chattering honestly. Every axis is labelled
+        with its unit. Requires matplotlib.
+
+        ``ax``: draw into existing axes instead of a new figure, one
+        ``Axes`` per signal (a single ``Axes`` for one signal); the
+        figure returned is theirs. Call it again with the same axes to
+        overlay runs (``label`` names this run in the legend, default the
+        controller's label; ``reference=False`` skips redrawing ``r``), or
+        use :func:`plot_runs`."""
         try:
             from matplotlib.figure import Figure
         except ImportError as e:  # pragma: no cover - depends on the env
@@ -184,33 +200,86 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
         for s in signals:
             if s not in self._signals or s == "states":
                 raise ValueError(f"`signals`: no 1-D signal {s!r}")
-        fig = Figure(figsize=figsize or (7.0, 2.2 * len(signals)))
-        axes = fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
+        if ax is None:
+            fig = Figure(figsize=figsize or (7.0, 2.2 * len(signals)))
+            axes = list(fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0])
+            own = True
+        else:
+            axes = list(ax) if isinstance(ax, (list, tuple, np.ndarray)) else [ax]
+            if len(axes) != len(signals) or not all(hasattr(a, "plot") for a in axes):
+                raise ValueError(
+                    f"`ax` must be one matplotlib Axes per signal ({len(signals)}), got {len(axes)}"
+                )
+            fig = axes[0].figure
+            own = False
         t = self._signals["t"]
-        label = self.controller().label
+        name_of_run = label if label is not None else self.controller().label
         steps = {"u", "u_applied", "u_eq", "u_sw", "status"}
-        units = {
-            "r": "rpm", "y_true": "rpm", "y_meas": "rpm", "u": "V", "u_applied": "V",
-            "u_eq": "V", "u_sw": "V", "e": "krpm", "e_dot": "krpm/s",
-            "y_dot_true": "rpm/s", "y_dot_meas": "rpm/s",
-        }
-        for ax, name in zip(axes, signals):
-            if name in ("y_true", "y_meas"):
-                ax.plot(t, self._signals["r"], color="0.5", lw=1.0, ls="--", label="r")
-            ax.plot(
+        units = self.units()
+        for a, name in zip(axes, signals):
+            if reference and name in ("y_true", "y_meas"):
+                a.plot(t, self._signals["r"], color="0.5", lw=1.0, ls="--", label="r")
+            a.plot(
                 t,
                 self._signals[name],
                 drawstyle="steps-post" if name in steps else "default",
                 lw=1.0,
-                label=f"{name} ({label})",
+                label=f"{name} ({name_of_run})",
             )
             unit = units.get(name)
-            ax.set_ylabel(f"{name} [{unit}]" if unit else name)
-            ax.grid(True, alpha=0.3)
-            ax.legend(loc="best", fontsize="small")
+            a.set_ylabel(f"{name} [{unit}]" if unit else name)
+            a.grid(True, alpha=0.3)
+            a.legend(loc="best", fontsize="small")
         axes[-1].set_xlabel("t [s]")
-        fig.tight_layout()
+        if own:
+            fig.tight_layout()
         return fig
+
+    def units(self) -> dict[str, str]:
+        """The unit of every 1-D signal (``d`` in the plant's disturbance
+        unit: krpm/s^2 for the nominal plant, krpm/s for the FOPDT, N m of
+        load torque for the drive)."""
+        plant = type(self.scenario().plant).__name__
+        d_unit = {"NominalPlant": "krpm/s^2", "FopdtPlant": "krpm/s", "DrivePlant": "N m"}.get(plant, "")
+        return {
+            "t": "s", "r": "rpm", "r_dot": "rpm/s", "r_ddot": "rpm/s^2",
+            "y_true": "rpm", "y_dot_true": "rpm/s", "y_meas": "rpm", "y_dot_meas": "rpm/s",
+            "u": "V", "u_applied": "V", "u_eq": "V", "u_sw": "V",
+            "s": "krpm-based", "s_dot": "krpm-based/s", "e": "krpm", "e_dot": "krpm/s",
+            "status": "bits", "d": d_unit,
+        }
+
+
+def plot_runs(
+    runs: Any,
+    *,
+    signals: tuple[str, ...] = ("y_true", "u"),
+    labels: Any = None,
+    figsize: tuple[float, float] | None = None,
+) -> Figure:
+    """Overlays several runs (a sequence of :class:`SimulationResult`, or a
+    mapping label -> result) on shared axes, one per signal, with units on
+    every axis; the reference is drawn once. Returns the figure."""
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as e:  # pragma: no cover - depends on the env
+        raise ImportError("plot_runs() needs matplotlib: pip install 'smc[plot]'") from e
+    if isinstance(runs, Mapping):
+        labels, runs = list(runs.keys()), list(runs.values())
+    runs = list(runs)
+    if not runs or not all(isinstance(r, SimulationResult) for r in runs):
+        raise TypeError("`runs` must be a non-empty sequence (or mapping) of SimulationResult")
+    if labels is None:
+        labels = [None] * len(runs)
+    labels = list(labels)
+    if len(labels) != len(runs):
+        raise ValueError(f"`labels` has {len(labels)} entries for {len(runs)} runs")
+    fig = Figure(figsize=figsize or (7.0, 2.2 * len(signals)))
+    axes = list(fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0])
+    for i, (res, lab) in enumerate(zip(runs, labels)):
+        res.plot(signals=signals, ax=axes, label=lab, reference=(i == 0))
+    fig.tight_layout()
+    return fig
 
 
 def simulate(

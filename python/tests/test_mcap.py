@@ -55,3 +55,21 @@ def test_mcap_into_a_missing_folder_is_an_os_error(tmp_path: pathlib.Path) -> No
         assert "path" in str(e)
     else:  # pragma: no cover
         raise AssertionError("expected OSError")
+
+
+def test_mcap_says_which_controller_and_scenario_produced_it(tmp_path: pathlib.Path) -> None:
+    ctrl = smc.Prrl2Smc(k=17.25, u_max=24.0)
+    scen = smc.Scenario(duration=0.01, reference=smc.StepReference(0.0, 1500.0))
+    res = smc.simulate(ctrl, scen)
+    path = tmp_path / "meta.mcap"
+    res.to_mcap(path)
+    with open(path, "rb") as f:
+        records = list(make_reader(f).iter_metadata())
+    assert [m.name for m in records] == ["smc.run"]
+    meta = records[0].metadata
+    assert meta["library"].startswith("smc ")
+    assert smc.Controller.from_json(meta["controller"]).to_json() == ctrl.to_json()
+    assert smc.Scenario.from_json(meta["scenario"]).to_json() == scen.to_json()
+    # the log reproduces its run
+    again = smc.simulate(smc.Controller.from_json(meta["controller"]), smc.Scenario.from_json(meta["scenario"]))
+    np.testing.assert_array_equal(again.u, res.u)

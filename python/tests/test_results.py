@@ -73,3 +73,27 @@ def test_native_signals_are_shared_read_only_views_of_the_run() -> None:
     m = run.metrics()
     assert m["final_speed"] == a["y_true"][-1]
     assert m["max_abs_u"] == np.abs(a["u"]).max()
+
+
+def test_plot_into_given_axes_and_overlay_runs() -> None:
+    from matplotlib.figure import Figure
+
+    a = smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=0.05))
+    b = smc.simulate(smc.Eker2Smc(), smc.Scenario(duration=0.05))
+    fig = Figure()
+    axes = fig.subplots(2, 1)
+    got = a.plot(ax=list(axes), label="A")
+    assert got is fig
+    b.plot(ax=list(axes), label="B", reference=False)
+    assert len(axes[0].lines) == 3 and len(axes[1].lines) == 2  # r once, two runs
+    one = Figure().subplots()
+    a.plot(signals=("u",), ax=one)
+    assert one.get_ylabel() == "u [V]"
+    with pytest.raises(ValueError, match="ax"):
+        a.plot(ax=one)  # two signals, one axes
+    over = smc.plot_runs({"PRRL": a, "Eker": b}, signals=("y_true", "u", "d", "s"))
+    labels = [ax.get_ylabel() for ax in over.axes]
+    assert labels == ["y_true [rpm]", "u [V]", "d [krpm/s^2]", "s [krpm-based]"]
+    assert over.axes[-1].get_xlabel() == "t [s]"
+    with pytest.raises(TypeError, match="runs"):
+        smc.plot_runs([1, 2])

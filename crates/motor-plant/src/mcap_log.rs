@@ -335,6 +335,23 @@ impl<W: Write + Seek> McapWriter<W> {
         Ok(())
     }
 
+    /// Writes a metadata record `name` with string `entries` (for
+    /// example the controller and scenario JSON a run came from); it
+    /// ends the current chunk. Readers list it in the summary's metadata
+    /// index.
+    pub fn write_metadata(
+        &mut self,
+        name: &str,
+        entries: &BTreeMap<String, String>,
+    ) -> Result<(), LogError> {
+        self.writer.write_metadata(&mcap::records::Metadata {
+            name: name.to_owned(),
+            metadata: entries.clone(),
+        })?;
+        self.in_chunk = 0;
+        Ok(())
+    }
+
     /// Finishes the file (summary, indexes, footer) and returns the sink.
     pub fn finish(mut self) -> Result<W, LogError> {
         self.writer.finish()?;
@@ -414,6 +431,18 @@ impl McapFile {
         }
     }
 
+    /// Writes a metadata record (see [`McapWriter::write_metadata`]).
+    pub fn write_metadata(
+        &mut self,
+        name: &str,
+        entries: &BTreeMap<String, String>,
+    ) -> Result<(), LogError> {
+        match &mut self.writer {
+            Some(w) => w.write_metadata(name, entries),
+            None => Err(LogError::BadArgument("finished writer")),
+        }
+    }
+
     /// The temporary file being written (the destination appears only at
     /// [`finish`](Self::finish)).
     pub fn temp_path(&self) -> &Path {
@@ -447,6 +476,27 @@ impl Drop for McapFile {
 /// Writes `run` to the MCAP file `path` atomically.
 pub fn write_run(path: impl AsRef<Path>, run: &Run) -> Result<PathBuf, LogError> {
     let mut f = McapFile::create(path, &run.state_names)?;
+    for k in 0..run.len() {
+        let s = run.sample(k).ok_or(LogError::BadArgument("run"))?;
+        f.write_sample(&s)?;
+    }
+    f.finish()
+}
+
+/// Name of the metadata record that says which controller and scenario
+/// produced a run ([`write_run_with_metadata`]).
+pub const RUN_METADATA: &str = "smc.run";
+
+/// Writes `run` to the MCAP file `path` atomically, preceded by a metadata
+/// record [`RUN_METADATA`] holding `entries` (e.g. `controller` and
+/// `scenario`, their JSON, and `library`).
+pub fn write_run_with_metadata(
+    path: impl AsRef<Path>,
+    run: &Run,
+    entries: &BTreeMap<String, String>,
+) -> Result<PathBuf, LogError> {
+    let mut f = McapFile::create(path, &run.state_names)?;
+    f.write_metadata(RUN_METADATA, entries)?;
     for k in 0..run.len() {
         let s = run.sample(k).ok_or(LogError::BadArgument("run"))?;
         f.write_sample(&s)?;

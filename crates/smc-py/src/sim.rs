@@ -549,12 +549,21 @@ impl Run {
     }
     /// Writes the run as an MCAP file with motor-plant's writer (topics
     /// `/reference`, `/controller`, `/plant`, `/disturbance`,
-    /// `/measurement`; JSON messages, zstd chunks), atomically. Returns the
-    /// path written.
+    /// `/measurement`; JSON messages, zstd chunks), atomically, with a
+    /// metadata record `smc.run` holding the `controller` and `scenario`
+    /// that produced it (their JSON, as `to_json` gives) and the
+    /// `library` version. Returns the path written.
     fn to_mcap(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
         let run = self.to_core(py)?;
+        let mut meta = std::collections::BTreeMap::new();
+        meta.insert("controller".to_owned(), to_json(&self.setup)?);
+        meta.insert("scenario".to_owned(), to_json(&self.scenario)?);
+        meta.insert(
+            "library".to_owned(),
+            concat!("smc ", env!("CARGO_PKG_VERSION")).to_owned(),
+        );
         let written = py
-            .detach(|| motor_plant::mcap_log::write_run(&path, &run))
+            .detach(|| motor_plant::mcap_log::write_run_with_metadata(&path, &run, &meta))
             .map_err(log_err)?;
         Ok(written.to_string_lossy().into_owned())
     }
