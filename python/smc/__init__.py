@@ -97,6 +97,11 @@ from smc.interop import (
 from smc.batch import MonteCarloResult, grid, montecarlo, run_shard, sweep
 from smc.results import SimulationResult, simulate
 
+# design for any plant, identification with fit quality (issue #12)
+from smc._native import Design, dmax_from_uncertainty
+from smc.batch import MonteCarloSummary
+from smc.results import plot_runs
+
 ReachingLaw = ReachingLawBase
 """Base class of the reaching laws (alias of ``ReachingLawBase``)."""
 
@@ -185,4 +190,9 @@ __all__ = [
     "steady_state_error",
     "sweep",
     "total_variation",
+    # issue #12
+    "Design",
+    "MonteCarloSummary",
+    "dmax_from_uncertainty",
+    "plot_runs",
 ]

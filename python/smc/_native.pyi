@@ -74,6 +74,9 @@ __all__ = [
     "Uncertainty",
     "UniformUncertainty",
     "__version__",
+    # issue #12
+    "Design",
+    "dmax_from_uncertainty",
     "control_energy",
     "disturbance_recovery",
     "iae",
@@ -426,6 +429,11 @@ class Plant:
     def state(self) -> npt.NDArray[np.float64]: ...
     @property
     def state_names(self) -> list[str]: ...
+    @property
+    def parameter_names(self) -> list[str]: ...
+    def perturbed(
+        self, relative: dict[str, float] | None = None, *, absolute: dict[str, float] | None = None
+    ) -> Plant: ...
     def to_dict(self) -> dict[str, Any]: ...
     def to_json(self) -> str: ...
     @classmethod
@@ -656,7 +664,7 @@ class Scenario:
         dt: float = 0.0001,
         substeps: int | None = None,
         duration: float = 0.5,
-        actuator_limit: float | None = ...,
+        actuator_limit: float | None = None,
         measure_y_dot: bool = True,
     ) -> Self: ...
     @property
@@ -733,6 +741,11 @@ class Progress:
     @property
     def cancelled(self) -> bool: ...
 
+# The native layer of the public `smc.montecarlo` and `smc.sweep`
+# (python/smc/batch.py, which adds the defaults for `controller` and
+# `scenario`, the tqdm bar, Ctrl-C, executors and the keyword grid of a
+# sweep). The options they share have the same names and defaults here;
+# `seed`/`start` None mean 0.
 def montecarlo(
     controller: Controller,
     scenario: Scenario,
@@ -741,6 +754,8 @@ def montecarlo(
     da_max: float = 0.0,
     db_max: float = 0.0,
     dc_max: float = 0.0,
+    uncertainty: float | dict[str, float] | None = None,
+    uncertainty_abs: dict[str, float] | None = None,
     seed: int | None = None,
     start: int | None = None,
     n_threads: int | None = None,
@@ -748,6 +763,10 @@ def montecarlo(
     band: float = 0.02,
     window: float | None = None,
     reaching_eps: float = 0.01,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    disturbance_at: float | None = None,
+    recovery_band: float = 0.02,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def sweep(
     controller: Controller,
@@ -760,6 +779,10 @@ def sweep(
     band: float = 0.02,
     window: float | None = None,
     reaching_eps: float = 0.01,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    disturbance_at: float | None = None,
+    recovery_band: float = 0.02,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def run_seed(base: int, index: int) -> int: ...
 
@@ -772,11 +795,27 @@ class Identification:
     @property
     def model(self) -> NominalModel: ...
     @property
+    def two_point(self) -> Fopdt: ...
+    @property
+    def t_step(self) -> float: ...
+    @property
+    def step(self) -> float: ...
+    @property
+    def y0(self) -> float: ...
+    @property
     def t28(self) -> float: ...
     @property
     def t63(self) -> float: ...
     @property
     def y_final(self) -> float: ...
+    @property
+    def rms(self) -> float: ...
+    @property
+    def r2(self) -> float: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def poor(self) -> bool: ...
 
 def rise_time(t: _ArrayLike, y: _ArrayLike, initial: float, final_value: float) -> float: ...
 def settling_time(
@@ -791,9 +830,75 @@ def total_variation(u: _ArrayLike) -> float: ...
 def control_energy(t: _ArrayLike, u: _ArrayLike) -> float: ...
 def reaching_time(t: _ArrayLike, s: _ArrayLike, eps: float) -> float: ...
 def disturbance_recovery(
-    t: _ArrayLike, y: _ArrayLike, reference: float, t_dist: float, band: float
+    t: _ArrayLike,
+    y: _ArrayLike,
+    reference: float,
+    t_dist: float,
+    band: float = 0.02,
+    *,
+    band_rpm: float | None = None,
 ) -> dict[str, float]: ...
-def identify_step(t: _ArrayLike, y: _ArrayLike, step: float) -> Identification: ...
+def identify_step(
+    t: _ArrayLike,
+    y: _ArrayLike,
+    step: float | None = None,
+    *,
+    u: _ArrayLike | None = None,
+    t_step: float | None = None,
+) -> Identification: ...
 def paper_design() -> dict[str, float]: ...
 def paper_cases(horizon: float = 1.0) -> list[dict[str, Any]]: ...
 def paper_controllers() -> list[tuple[str, str, str]]: ...
+
+# -- design for any plant (issue #12) ----------------------------------------
+
+@final
+class Design:
+    def __new__(
+        cls,
+        model: NominalModel | Fopdt,
+        *,
+        dt: float = 0.0001,
+        u_max: float = 12.0,
+        dmax: float | None = None,
+        uncertainty: float | tuple[float, float, float] | None = None,
+        speed: float | None = None,
+        accel: float = 0.0,
+        load: float = 0.0,
+        bandwidth: float | None = None,
+        settling_time: float | None = None,
+        kd: float = 0.5,
+        ratio: float = 2.0,
+        margin: float = 1.2,
+        alpha: float = 0.5,
+        step: float = 1000.0,
+    ) -> Self: ...
+    @classmethod
+    def paper(cls) -> Design: ...
+    @property
+    def gains(self) -> dict[str, float]: ...
+    @property
+    def model(self) -> NominalModel: ...
+    @property
+    def fopdt(self) -> Fopdt | None: ...
+    @property
+    def time_constant(self) -> float: ...
+    @property
+    def holds(self) -> bool: ...
+    def report(self) -> dict[str, dict[str, Any]]: ...
+    def prrl(self) -> Prrl2Smc: ...
+    def eker(self) -> Eker2Smc: ...
+    def smc(self) -> Smc: ...
+    def super_twisting(self) -> SuperTwisting: ...
+    def pid(self) -> PidZn: ...
+    def controllers(self) -> dict[str, Controller]: ...
+    def to_rust(self, controller: str = "prrl", float: str = "f32", name: str = "controller") -> str: ...
+
+def dmax_from_uncertainty(
+    model: NominalModel | Fopdt,
+    uncertainty: float | tuple[float, float, float],
+    speed: float,
+    *,
+    accel: float = 0.0,
+    load: float = 0.0,
+) -> float: ...

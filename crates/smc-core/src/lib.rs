@@ -22,9 +22,15 @@ pub use controller::{
     SmcConfig, Status, SuperTwisting, SuperTwistingConfig,
 };
 pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};
-pub use design::{Design, DesignSpec};
+pub use design::{
+    Bandwidth, Design, DesignSpec, RelativeUncertainty, Requirements, dmax_from_uncertainty,
+    fopdt_of,
+};
 pub use error::{Error, Result};
 pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT};
 pub use observer::{Encoder, EncoderObserver, Estimate, ModelObserver, Observed, TrackingObserver};
 pub use real::Real;
+// The names a firmware snippet exported by `smc.Design.to_rust()` uses.
+pub use controller::second_order::EquivalentForm;
+pub use switching::{Saturation, Tanh};
