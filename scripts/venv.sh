@@ -23,4 +23,8 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
 fi
 export VIRTUAL_ENV="$VENV"
 export PATH="$VENV/bin:$PATH"
+# The extension is built for the stable ABI (abi3): a per-interpreter
+# build left by an older checkout (`_native.cpython-*.so`) would shadow it,
+# since Python prefers the more specific suffix.
+rm -f "$ROOT"/python/smc/_native.cpython-*.so
 (cd "$ROOT" && maturin develop --release --quiet)
