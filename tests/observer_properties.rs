@@ -3,6 +3,7 @@
 //! give finite estimates and never panic, and a glitch's effect decays.
 
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 use smc_core::observer::{Encoder, EncoderObserver, Estimate, ModelObserver, TrackingObserver};
 use smc_core::{Design, NominalModel};
 
@@ -93,7 +94,22 @@ fn observers(
     )
 }
 
+fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    ProptestConfig {
+        cases: cases.unwrap_or(256),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "proptest-regressions/observer_properties.txt",
+        ))),
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
+    #![proptest_config(config())]
+
     /// Finite estimates whatever the counts, the commands included.
     #[test]
     fn estimates_are_always_finite(c in counts(), u in -1e6..1e6f64) {
@@ -111,13 +127,20 @@ proptest! {
         }
     }
 
-    /// A glitch's effect decays: 2000 samples after the last glitch the
-    /// estimates of the glitched and the clean sequence agree.
+    /// A glitch's effect decays: 2500 samples after the last glitch the
+    /// estimates of the glitched and the clean sequence agree, for any
+    /// motion the encoder resolves.
     #[test]
     fn glitches_decay(c in counts()) {
         let last = c.glitches.iter().map(|g| g.0).max().unwrap_or(0);
         let len = last + 2500;
-        let c = Counts { len, reverse_at: c.reverse_at.min(last), ..c };
+        // A motion the encoder can resolve: well under half the counter's
+        // range and half a revolution per sample (beyond that the count
+        // aliases, and a glitch may leave the observer locked to another
+        // alias; the estimates stay finite, the other property checks).
+        let limit = ((1u64 << (c.bits - 1)) as f64).min(32_768.0) / 4.0;
+        let speed = c.speed.clamp(-limit, limit);
+        let c = Counts { len, speed, reverse_at: c.reverse_at.min(last), ..c };
         let (clean, hit) = (c.sequence(false), c.sequence(true));
         let (mut t1, mut m1, _) = observers(c.bits);
         let (mut t2, mut m2, _) = observers(c.bits);

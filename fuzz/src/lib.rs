@@ -3,6 +3,8 @@
 //! The contract under test is the one of `smc_core::Controller::step`:
 //! `u` finite and `|u| <= u_max` whatever the inputs; a step with a
 //! non-finite input raises `Status::FAULT`, returns the last good command
+//! (0 with `Status::COASTING` once the fault outlasts the default policy's
+//! hold)
 //! and leaves the controller's state untouched; the next finite sample
 //! proceeds normally (no FAULT).
 
@@ -293,7 +295,13 @@ pub fn run_ops<T, C, S>(
                         assert!(o.status.contains(Status::FAULT), "no FAULT: {r:?} {m:?}");
                     }
                     if o.status.contains(Status::FAULT) {
-                        assert_eq!(o.u, last_u, "a fault must hold the last command");
+                        // the default fault policy: held, or 0 once the
+                        // fault outlasts its hold
+                        if o.status.contains(Status::COASTING) {
+                            assert_eq!(o.u, T::zero(), "a coasting fault must output 0");
+                        } else {
+                            assert_eq!(o.u, last_u, "a fault must hold the last command");
+                        }
                         assert_eq!(core(&c), before, "a fault changed the state");
                         recovers(&c);
                     } else {

@@ -18,8 +18,8 @@ pub mod tuning;
 
 pub use controller::pid::{DerivativeOn, Pid, PidConfig};
 pub use controller::{
-    Controller, Eker2Smc, Measurement, Output, Prrl2Smc, Reference, SecondOrderConfig, Smc,
-    SmcConfig, Status, SuperTwisting, SuperTwistingConfig,
+    Controller, DEFAULT_FAULT_HOLD_STEPS, Eker2Smc, FaultPolicy, Measurement, Output, Prrl2Smc,
+    Reference, SecondOrderConfig, Smc, SmcConfig, Status, SuperTwisting, SuperTwistingConfig,
 };
 pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};
 pub use design::{
@@ -28,9 +28,13 @@ pub use design::{
 };
 pub use error::{Error, Result};
 pub use gains::GainReport;
-pub use model::{Fopdt, NominalModel, RPM_PER_UNIT};
+pub use model::{Fopdt, NominalModel, RPM_PER_UNIT, rpm_to_units, units_to_rpm};
 pub use observer::{Encoder, EncoderObserver, Estimate, ModelObserver, Observed, TrackingObserver};
 pub use real::Real;
-// The names a firmware snippet exported by `smc.Design.to_rust()` uses.
-pub use controller::second_order::EquivalentForm;
-pub use switching::{Saturation, Tanh};
+// The names a firmware snippet (`smc.Design.to_rust()`, the examples) uses,
+// so that `use smc_core::*;` or one `use smc_core::{..}` line is enough.
+pub use controller::second_order::{
+    EquivalentForm, EquivalentTerm, MeasuredRate, ReachingTerm, SecondOrderSmc,
+};
+pub use reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
+pub use switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};

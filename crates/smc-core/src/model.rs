@@ -12,6 +12,25 @@ use crate::real::Real;
 /// (plant, Python) API speaks rpm.
 pub const RPM_PER_UNIT: f64 = 1000.0;
 
+/// A speed in rpm (or rpm/s, rpm/s^2) in model units (krpm, krpm/s,
+/// krpm/s^2), in `f32` or `f64`.
+///
+/// ```
+/// assert_eq!(smc_core::rpm_to_units(1500.0_f32), 1.5);
+/// assert_eq!(smc_core::units_to_rpm(1.5_f64), 1500.0);
+/// ```
+#[inline(always)]
+pub fn rpm_to_units<T: Real>(rpm: T) -> T {
+    rpm / T::c(RPM_PER_UNIT)
+}
+
+/// A speed in model units (krpm, krpm/s, krpm/s^2) in rpm (rpm/s,
+/// rpm/s^2), in `f32` or `f64`.
+#[inline(always)]
+pub fn units_to_rpm<T: Real>(units: T) -> T {
+    units * T::c(RPM_PER_UNIT)
+}
+
 /// A first-order-plus-dead-time model `k e^(-Td s) / (T s + 1)`, as
 /// identified from a process reaction curve.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,7 +1,7 @@
 //! Pieces every model-based controller of this module shares: reading and
 //! checking the inputs, saturating the command, and the fault output.
 
-use super::{Measurement, Output, Reference, Status};
+use super::{FaultPolicy, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
 use crate::real::{Real, clamp_sym};
@@ -36,14 +36,70 @@ pub(crate) fn read_inputs<T: Real>(r: &Reference<T>, m: &Measurement<T>) -> Opti
     }
 }
 
-/// The output of a faulted step: the last good command, every other field
-/// zero, and the FAULT flag.
-#[inline(always)]
-pub(crate) fn fault_output<T: Real>(last_u: T) -> Output<T> {
-    Output {
-        u: last_u,
-        status: Status::FAULT,
-        ..Output::default()
+/// `with_fault_policy` and `fault_policy` for a controller whose field
+/// `faults` is its [`FaultGuard`]: one definition for every controller.
+macro_rules! fault_policy_methods {
+    () => {
+        /// The same controller with fault policy `policy` (default
+        /// [`FaultPolicy::default`](crate::FaultPolicy::default): hold the
+        /// last command for
+        /// [`DEFAULT_FAULT_HOLD_STEPS`](crate::DEFAULT_FAULT_HOLD_STEPS)
+        /// faulted steps, then 0).
+        pub fn with_fault_policy(mut self, policy: crate::FaultPolicy) -> Self {
+            self.faults = super::common::FaultGuard::new(policy);
+            self
+        }
+        /// The fault policy.
+        pub fn fault_policy(&self) -> crate::FaultPolicy {
+            self.faults.policy
+        }
+    };
+}
+pub(crate) use fault_policy_methods;
+
+/// The fault policy of a controller and its count of consecutive faulted
+/// steps (kept apart from the control state, which a fault never changes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct FaultGuard {
+    pub policy: FaultPolicy,
+    faulted: u16,
+}
+
+impl FaultGuard {
+    /// A guard with `policy`, no fault counted.
+    pub fn new(policy: FaultPolicy) -> Self {
+        Self { policy, faulted: 0 }
+    }
+
+    /// A good step: the count starts again.
+    #[inline(always)]
+    pub fn clear(&mut self) {
+        self.faulted = 0;
+    }
+
+    /// The output of a faulted step: the last good command while the
+    /// policy holds it, else 0 with [`Status::COASTING`]; every other field
+    /// zero, and the FAULT flag.
+    #[inline]
+    pub fn output<T: Real>(&mut self, last_u: T) -> Output<T> {
+        self.faulted = self.faulted.saturating_add(1);
+        let hold = match self.policy {
+            FaultPolicy::HoldThenZero { steps } => self.faulted <= steps,
+            FaultPolicy::ZeroAtOnce => false,
+        };
+        if hold {
+            Output {
+                u: last_u,
+                status: Status::FAULT,
+                ..Output::default()
+            }
+        } else {
+            Output {
+                u: T::zero(),
+                status: Status::FAULT.union(Status::COASTING),
+                ..Output::default()
+            }
+        }
     }
 }
 

@@ -110,6 +110,57 @@ impl Status {
     pub const STARTED: Status = Status(1 << 4);
     /// y (and y') were estimated by an encoder observer from the count.
     pub const ESTIMATED_SPEED: Status = Status(1 << 5);
+    /// The fault outlasted the [`FaultPolicy`]'s hold: the command is 0
+    /// (raised with [`Status::FAULT`]).
+    pub const COASTING: Status = Status(1 << 6);
+
+    /// Every flag with its name, in bit order (for [`Display`](core::fmt::Display)).
+    pub const NAMES: [(Status, &'static str); 7] = [
+        (Status::SATURATED, "SATURATED"),
+        (Status::WINDUP_HELD, "WINDUP_HELD"),
+        (Status::FAULT, "FAULT"),
+        (Status::ESTIMATED_DERIVATIVE, "ESTIMATED_DERIVATIVE"),
+        (Status::STARTED, "STARTED"),
+        (Status::ESTIMATED_SPEED, "ESTIMATED_SPEED"),
+        (Status::COASTING, "COASTING"),
+    ];
+
+    /// The command was clamped to `u_max`.
+    #[inline]
+    pub const fn is_saturated(self) -> bool {
+        self.contains(Status::SATURATED)
+    }
+    /// Anti-windup held an integrator.
+    #[inline]
+    pub const fn is_windup_held(self) -> bool {
+        self.contains(Status::WINDUP_HELD)
+    }
+    /// An input was non-finite: the state was kept and the command is the
+    /// held one or 0 (see [`is_coasting`](Self::is_coasting)).
+    #[inline]
+    pub const fn is_fault(self) -> bool {
+        self.contains(Status::FAULT)
+    }
+    /// The fault outlasted the hold of the [`FaultPolicy`]: the command is 0.
+    #[inline]
+    pub const fn is_coasting(self) -> bool {
+        self.contains(Status::COASTING)
+    }
+    /// `y'` was estimated (by a differentiator or an observer).
+    #[inline]
+    pub const fn is_estimated_derivative(self) -> bool {
+        self.contains(Status::ESTIMATED_DERIVATIVE)
+    }
+    /// `y` and `y'` came from an encoder observer.
+    #[inline]
+    pub const fn is_estimated_speed(self) -> bool {
+        self.contains(Status::ESTIMATED_SPEED)
+    }
+    /// The first step after construction or reset.
+    #[inline]
+    pub const fn is_started(self) -> bool {
+        self.contains(Status::STARTED)
+    }
 
     /// True when every flag of `other` is raised in `self`.
     #[inline]
@@ -130,6 +181,65 @@ impl Status {
     #[inline]
     pub const fn is_empty(self) -> bool {
         self.0 == 0
+    }
+}
+
+impl core::fmt::Display for Status {
+    /// The raised flags by name, joined by `|`; `OK` when none is raised;
+    /// unknown bits as hexadecimal.
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if self.is_empty() {
+            return f.write_str("OK");
+        }
+        let mut first = true;
+        let mut rest = self.0;
+        for (flag, name) in Status::NAMES {
+            if self.contains(flag) {
+                if !first {
+                    f.write_str("|")?;
+                }
+                f.write_str(name)?;
+                first = false;
+                rest &= !flag.0;
+            }
+        }
+        if rest != 0 {
+            if !first {
+                f.write_str("|")?;
+            }
+            write!(f, "{rest:#04x}")?;
+        }
+        Ok(())
+    }
+}
+
+/// What a controller outputs while its inputs stay faulted (non-finite
+/// reference or measurement, or a step that cannot be computed). The state
+/// is kept either way, and the first good step proceeds from it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultPolicy {
+    /// Hold the last good command for at most `steps` consecutive faulted
+    /// steps, then output 0 ([`Status::COASTING`]). The default, with
+    /// [`DEFAULT_FAULT_HOLD_STEPS`]: a glitch of one or a few samples does
+    /// not drop the drive, and a lost sensor does not leave the bridge at
+    /// full duty.
+    HoldThenZero {
+        /// Faulted steps the last command is held for.
+        steps: u16,
+    },
+    /// Output 0 from the first faulted step.
+    ZeroAtOnce,
+}
+
+/// The default hold of [`FaultPolicy::HoldThenZero`]: 10 samples (1 ms at
+/// the designed 10 kHz).
+pub const DEFAULT_FAULT_HOLD_STEPS: u16 = 10;
+
+impl Default for FaultPolicy {
+    fn default() -> Self {
+        FaultPolicy::HoldThenZero {
+            steps: DEFAULT_FAULT_HOLD_STEPS,
+        }
     }
 }
 
@@ -168,8 +278,9 @@ pub struct Output<T> {
 ///
 /// Contract: `step` never panics and never allocates; its `u` is finite and
 /// within `[-u_max, u_max]` whatever the inputs; a step with a non-finite
-/// input leaves the state as it was and raises [`Status::FAULT`]; the next
-/// step with finite inputs proceeds normally.
+/// input leaves the state as it was, raises [`Status::FAULT`] and outputs
+/// what the controller's [`FaultPolicy`] says (the last good command for a
+/// few steps, then 0); the next step with finite inputs proceeds normally.
 pub trait Controller<T: crate::Real> {
     /// One control step at the current sample.
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T>;
@@ -222,3 +333,28 @@ pub use second_order::{
 };
 pub use smc::{Smc, SmcConfig};
 pub use super_twisting::{SuperTwisting, SuperTwistingConfig};
+
+#[cfg(test)]
+mod status_tests {
+    use super::Status;
+
+    #[test]
+    fn display_and_predicates() {
+        extern crate std;
+        use std::string::ToString;
+        assert_eq!(Status::NONE.to_string(), "OK");
+        let s = Status::SATURATED | Status::ESTIMATED_SPEED;
+        assert_eq!(s.to_string(), "SATURATED|ESTIMATED_SPEED");
+        assert!(s.is_saturated() && s.is_estimated_speed() && !s.is_fault());
+        assert_eq!(Status(1 << 7 | 1).to_string(), "SATURATED|0x80");
+        assert_eq!(Status(1 << 7).to_string(), "0x80");
+        let all = Status::NAMES.iter().fold(Status::NONE, |a, (f, _)| a | *f);
+        assert!(
+            all.is_windup_held()
+                && all.is_coasting()
+                && all.is_estimated_derivative()
+                && all.is_started()
+        );
+        assert_eq!(all.0, 0x7f);
+    }
+}

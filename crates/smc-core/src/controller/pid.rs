@@ -71,6 +71,7 @@
 //! assert!((out.u - 2.01).abs() < 1e-6);
 //! ```
 
+use super::common::{FaultGuard, fault_policy_methods};
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::derivative::filtered;
 use crate::error::{Error, Result, check};
@@ -204,6 +205,8 @@ pub struct Pid<T> {
     /// Pole of the derivative filter, `exp(-dt / Tf)`, derived from
     /// `config`.
     a: T,
+    /// Fault policy and count.
+    faults: FaultGuard,
 }
 
 impl<T: Real> Pid<T> {
@@ -216,8 +219,11 @@ impl<T: Real> Pid<T> {
             config,
             state: PidState::default(),
             a,
+            faults: FaultGuard::default(),
         })
     }
+
+    fault_policy_methods!();
 
     /// The parameters.
     pub fn config(&self) -> &PidConfig<T> {
@@ -306,12 +312,8 @@ impl<T: Real> Pid<T> {
         Some((out, state))
     }
 
-    fn fault(&self) -> Output<T> {
-        Output {
-            u: self.state.u,
-            status: Status::FAULT,
-            ..Output::default()
-        }
+    fn fault(&mut self) -> Output<T> {
+        self.faults.output(self.state.u)
     }
 }
 
@@ -349,6 +351,7 @@ impl<T: Real> Controller<T> for Pid<T> {
         match attempt {
             Some((out, state)) => {
                 self.state = state;
+                self.faults.clear();
                 out
             }
             None => self.fault(),
@@ -357,6 +360,7 @@ impl<T: Real> Controller<T> for Pid<T> {
 
     fn reset(&mut self) {
         self.state = PidState::default();
+        self.faults.clear();
     }
 
     fn dt(&self) -> T {
@@ -522,7 +526,10 @@ mod tests {
 
     fn faults<T: Real>() {
         let cfg = PidConfig::new(T::c(3.0), T::c(20.0), T::c(0.05), T::c(0.01), T::c(4.0));
-        let mut pid = Pid::new(cfg).unwrap();
+        // held through all the faulted steps below (the default would
+        // coast after 10 of them; the policy has its own tests)
+        let hold = crate::FaultPolicy::HoldThenZero { steps: u16::MAX };
+        let mut pid = Pid::new(cfg).unwrap().with_fault_policy(hold);
         // a fault before the first good step: u = 0, not started
         let o = step(&mut pid, f64::NAN, 0.0);
         assert_eq!(o.u, T::zero());
@@ -566,7 +573,7 @@ mod tests {
         assert_eq!(o.status, Status::FAULT);
         assert_eq!(*pid.state(), saved);
         // recovery: as if the faulty steps never happened
-        let mut twin = Pid::new(cfg).unwrap();
+        let mut twin = Pid::new(cfg).unwrap().with_fault_policy(hold);
         step(&mut twin, 1.0, 0.0);
         step(&mut twin, 1.0, 0.9);
         let o = step(&mut pid, 1.0, 0.95);

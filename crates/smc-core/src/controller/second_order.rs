@@ -45,7 +45,7 @@
 //! this sample as the first step does (`Status::STARTED`), so that the
 //! controller recovers instead of faulting for ever.
 
-use super::common::{Inputs, Plant, fault_output, read_inputs, saturate};
+use super::common::{FaultGuard, Inputs, Plant, fault_policy_methods, read_inputs, saturate};
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
@@ -169,6 +169,7 @@ pub struct SecondOrderSmc<T, E, W> {
     bn_used: T,
     bumpless: bool,
     state: SecondOrderState<T>,
+    faults: FaultGuard,
 }
 
 /// The paper's controller: 2-SMC with the power rate reaching law and
@@ -202,8 +203,11 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
             bn_used,
             bumpless: config.bumpless,
             state: SecondOrderState::default(),
+            faults: FaultGuard::default(),
         })
     }
+
+    fault_policy_methods!();
 
     /// The surface.
     pub fn surface(&self) -> &PidSurface<T> {
@@ -339,18 +343,20 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     #[inline]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
         let Some(inp) = read_inputs(reference, measurement) else {
-            return fault_output(self.state.last_u);
+            return self.faults.output(self.state.last_u);
         };
         match self.compute(&inp).or_else(|| self.restart(&inp)) {
             Some((out, next)) => {
                 self.state = next;
+                self.faults.clear();
                 out
             }
-            None => fault_output(self.state.last_u),
+            None => self.faults.output(self.state.last_u),
         }
     }
     fn reset(&mut self) {
         self.state = SecondOrderState::default();
+        self.faults.clear();
     }
     fn dt(&self) -> T {
         self.plant.dt

@@ -15,7 +15,7 @@
 //! command is simply clamped (`Status::SATURATED`). Faults as for every
 //! controller of this crate: the last good command is held.
 
-use super::common::{Plant, fault_output, logged, read_inputs, saturate};
+use super::common::{FaultGuard, Plant, fault_policy_methods, logged, read_inputs, saturate};
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
@@ -54,6 +54,7 @@ pub struct Smc<T, R> {
     law: R,
     inv_cn: T,
     state: SmcState<T>,
+    faults: FaultGuard,
 }
 
 impl<T: Real, R: ReachingLaw<T>> Smc<T, R> {
@@ -69,8 +70,10 @@ impl<T: Real, R: ReachingLaw<T>> Smc<T, R> {
             law,
             inv_cn,
             state: SmcState::default(),
+            faults: FaultGuard::default(),
         })
     }
+    fault_policy_methods!();
     /// The surface.
     pub fn surface(&self) -> &LinearSurface<T> {
         &self.surface
@@ -91,7 +94,7 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
     #[inline]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
         let Some(inp) = read_inputs(reference, measurement) else {
-            return fault_output(self.state.last_u);
+            return self.faults.output(self.state.last_u);
         };
         let mut next = self.state;
         let mut status = Status::NONE;
@@ -105,7 +108,7 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
         let u_sw = self.law.rate(s) * self.inv_cn;
         let u_raw = u_eq + u_sw;
         let Some((u, sat)) = saturate(u_raw, self.plant.u_max) else {
-            return fault_output(self.state.last_u);
+            return self.faults.output(self.state.last_u);
         };
         // `s'` is only logged: its overflow (after a huge but finite
         // sample, say) must not fault the step, or the state that caused it
@@ -116,6 +119,7 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
             .advance(&mut next.surface, inp.e, inp.e_dot, Windup::FREE);
         next.last_u = u;
         self.state = next;
+        self.faults.clear();
         Output {
             u,
             u_eq,

@@ -18,7 +18,9 @@
 //! with finite inputs on which `v` overflows restarts from a fresh state
 //! (`Status::STARTED`) instead of faulting for ever.
 
-use super::common::{Inputs, Plant, fault_output, logged, read_inputs, saturate};
+use super::common::{
+    FaultGuard, Inputs, Plant, fault_policy_methods, logged, read_inputs, saturate,
+};
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
@@ -84,6 +86,7 @@ pub struct SuperTwisting<T> {
     k2: T,
     inv_cn: T,
     state: SuperTwistingState<T>,
+    faults: FaultGuard,
 }
 
 impl<T: Real> SuperTwisting<T> {
@@ -100,8 +103,10 @@ impl<T: Real> SuperTwisting<T> {
             inv_cn: check::reciprocal("cn", plant.model.cn)?,
             plant,
             state: SuperTwistingState::default(),
+            faults: FaultGuard::default(),
         })
     }
+    fault_policy_methods!();
     /// The current state.
     pub fn state(&self) -> &SuperTwistingState<T> {
         &self.state
@@ -176,7 +181,7 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
     #[inline]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
         let Some(inp) = read_inputs(reference, measurement) else {
-            return fault_output(self.state.last_u);
+            return self.faults.output(self.state.last_u);
         };
         match self
             .compute_from(self.state, &inp)
@@ -184,13 +189,15 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
         {
             Some((out, next)) => {
                 self.state = next;
+                self.faults.clear();
                 out
             }
-            None => fault_output(self.state.last_u),
+            None => self.faults.output(self.state.last_u),
         }
     }
     fn reset(&mut self) {
         self.state = SuperTwistingState::default();
+        self.faults.clear();
     }
     fn dt(&self) -> T {
         self.plant.dt

@@ -25,6 +25,7 @@
 //! ```
 
 use crate::controller::{Controller, Measurement, Output, Reference, Status};
+use crate::error::{Error, Result};
 use crate::real::Real;
 
 pub mod filtered;
@@ -113,9 +114,31 @@ pub struct WithEstimator<C, D> {
 }
 
 impl<C, D> WithEstimator<C, D> {
-    /// Wraps `inner` with `estimator`.
+    /// Wraps `inner` with `estimator`; their sample periods are the
+    /// caller's to match (see [`checked`](Self::checked)).
     pub fn new(inner: C, estimator: D) -> Self {
         Self { inner, estimator }
+    }
+
+    /// Wraps `inner` with `estimator`, checking that their sample periods
+    /// agree (to 1e-9 relative): a differentiator at another rate would
+    /// scale every `y'` it gives. Error: [`Error::Inconsistent`] naming
+    /// `dt`.
+    pub fn checked<T: Real>(inner: C, estimator: D) -> Result<Self>
+    where
+        C: Controller<T>,
+        D: DerivativeEstimator<T>,
+    {
+        let (a, b) = (
+            inner.dt().to_f64_lossless(),
+            estimator.dt().to_f64_lossless(),
+        );
+        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+            return Err(Error::Inconsistent(
+                "dt: the estimator's sample period differs from the controller's",
+            ));
+        }
+        Ok(Self { inner, estimator })
     }
 }
 
@@ -259,6 +282,18 @@ mod tests {
     fn wrapper_fills_and_passes_through() {
         wrapper::<f32>();
         wrapper::<f64>();
+    }
+
+    #[test]
+    fn checked_compares_the_sample_periods() {
+        let pid = crate::Pid::new(crate::PidConfig::new(2.0_f64, 0.0, 0.0, 1e-3, 12.0)).unwrap();
+        let same = FilteredDifference::new(1e-3, 0.0).unwrap();
+        assert!(WithEstimator::checked(pid, same).is_ok());
+        let other = FilteredDifference::new(1e-4, 0.0).unwrap();
+        assert!(matches!(
+            WithEstimator::checked(pid, other),
+            Err(Error::Inconsistent(m)) if m.starts_with("dt")
+        ));
     }
 
     #[test]
