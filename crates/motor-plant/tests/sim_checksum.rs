@@ -194,14 +194,76 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
 }
 
 /// Checksums of the loop before its optimisation (see the module docs).
+/// The second and fourth (the PRRL 2-SMC at `alpha = 1/2`) changed once
+/// since, on purpose: the power rate of `alpha = 1/2` takes a square root
+/// instead of `powf` (equal within an ulp per step; the trajectories are
+/// compared with the `powf` law in `alpha_half_square_root_is_the_power_law`
+/// below).
 const EXPECTED: [u64; 6] = [
     0x3e9f_0284_d539_d98c,
-    0x644d_3fa1_c00c_af02,
+    0x2095_57ce_81f6_820f,
     0x1e2e_cd4b_2abe_8f05,
-    0xf352_a5f4_f62c_faaa,
+    0x0540_9cc3_70fa_372c,
     0x7a7c_c027_d803_a2a2,
     0x806f_33e4_900a_973e,
 ];
+
+/// The law as it was: `k powf(|s|, alpha) sign(s)`, whatever `alpha`.
+#[derive(Debug, Clone, Copy)]
+struct PowfRate(f64, f64);
+
+impl smc_core::reaching::ReachingLaw<f64> for PowfRate {
+    fn rate(&self, s: f64) -> f64 {
+        self.0 * smc_core::real::signed_pow(s, self.1)
+    }
+}
+
+/// The square root of `alpha = 1/2` changes the closed loop by rounding
+/// only: over every PRRL scenario above, the command differs from that of
+/// the `powf` law by less than 1e-9 V at every sample and the true speed by
+/// less than 1e-9 rpm.
+#[test]
+fn alpha_half_square_root_is_the_power_law() {
+    use smc_core::controller::second_order::{ReachingTerm, SecondOrderSmc};
+    let d = smc_core::Design::<f64>::paper();
+    let mut compared = 0;
+    for (name, sc, spec) in scenarios() {
+        if !matches!(spec, ControllerSpec::Prrl { .. }) {
+            continue;
+        }
+        let mut c = ControllerSetup::new(spec).build().expect("builds");
+        let sqrt_run = simulate(&sc, &mut c).expect(name);
+        let powf = SecondOrderSmc::new(
+            d.second_order(),
+            ReachingTerm(PowfRate(d.k, d.alpha)),
+            smc_core::Tanh::new(d.omega).unwrap(),
+        )
+        .unwrap();
+        let mut powf = smc_core::WithEstimator::new(
+            powf,
+            smc_core::FilteredDifference::new(d.spec.dt, 1e-3).unwrap(),
+        );
+        let powf_run = simulate(&sc, &mut powf).expect(name);
+        let du = sqrt_run
+            .u
+            .iter()
+            .zip(&powf_run.u)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let dy = sqrt_run
+            .y_true
+            .iter()
+            .zip(&powf_run.y_true)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            du < 1e-9 && dy < 1e-9,
+            "{name}: |du| {du:e} V, |dy| {dy:e} rpm"
+        );
+        compared += 1;
+    }
+    assert!(compared >= 2);
+}
 
 #[test]
 fn runs_are_bit_identical_to_the_stored_checksums() {
