@@ -416,6 +416,7 @@ class ModelObserver(EncoderObserver):
         bandwidth: float | None = None,
         dt: float = 0.0001,
         model: NominalModel | None = None,
+        feed_forward: bool = False,
     ) -> Self: ...
 
 @disjoint_base

@@ -409,7 +409,8 @@ def observer_study(duration: float = 0.5) -> list[ObserverRow]:
     """The drive through an encoder, 0 -> 1000 rpm, with the PRRL 2-SMC and
     the 2-SMC fed three ways: the count difference per period with the
     default filtered difference for ``y'`` (the baseline), the tracking
-    observer, and the model-based observer, each with its tuning rule (no
+    observer, the model-based observer, and the model-based observer with
+    its disturbance estimate fed forward, each with its tuning rule (no
     hand tuning), for each encoder of ``OBSERVER_STUDY_ENCODERS``."""
     rows: list[ObserverRow] = []
     for cpr, dt in OBSERVER_STUDY_ENCODERS:
@@ -426,6 +427,10 @@ def observer_study(duration: float = 0.5) -> list[ObserverRow]:
                 ("count difference", None),
                 ("tracking observer", _native.TrackingObserver(cpr, counter_bits=16, dt=dt)),
                 ("model observer", _native.ModelObserver(cpr, counter_bits=16, dt=dt)),
+                (
+                    "model observer, D fed forward",
+                    _native.ModelObserver(cpr, counter_bits=16, dt=dt, feed_forward=True),
+                ),
             ]
             for front, obs in fronts:
                 ctl: _native.Controller = make(dt=dt, estimator=_native.FilteredDifference(1e-3, dt))
@@ -533,7 +538,9 @@ The drive through an encoder, 0 -> 1000 rpm, 0.5 s, designed gains and the
 observers' tuning rules (no hand tuning); the chattering metrics over the
 last 40 % of the run (`Run.metrics()`), the steady error of the true speed
 over the same window. "count difference" is the baseline: speed by
-counting edges over each period, `y'` by the 1 ms filtered difference.
+counting edges over each period, `y'` by the 1 ms filtered difference;
+"D fed forward": the observer's disturbance estimate enters the
+equivalent control as well.
 
 {observer_markdown(observers) if observers else "(not run)"}
 ## Metrics

@@ -109,3 +109,24 @@ def test_bad_parameters_name_themselves() -> None:
         smc.montecarlo(ctl, drive_scenario(65536, 16, duration=0.01), n_runs=2)
     with pytest.raises(ValueError, match="chattering_window"):
         smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=0.01)).metrics(chattering_window=0.0)
+
+
+def test_feed_forward_removes_the_load_offset() -> None:
+    load = smc.StepDisturbance(at=0.25, amplitude=3.7e-3)  # N m on the drive's load
+    sc = smc.Scenario(
+        plant=smc.DrivePlant(),
+        sensor=smc.Sensor(encoder_cpr=65536, counter_bits=16),
+        reference=smc.ConstantReference(1500.0),
+        disturbances=[load],
+        substeps=10,
+        duration=0.6,
+        measure_y_dot=False,
+    )
+    offsets = []
+    for ff in (False, True):
+        obs = smc.ModelObserver(65536, counter_bits=16, feed_forward=ff)
+        assert json.loads(obs.to_json())["feed_forward"] is ff
+        res = smc.simulate(smc.Prrl2Smc().with_observer(obs), sc)
+        tail = res.t > 0.5
+        offsets.append(float(np.mean((res.r - res.y_true)[tail])))
+    assert abs(offsets[0]) > 2.0 and abs(offsets[1]) < 0.5, offsets

@@ -118,7 +118,7 @@ def test_square_wave_settling_is_measured_from_the_set_point_change(
 
 def test_observer_study_meets_its_targets() -> None:
     rows = paper.observer_study()
-    assert len(rows) == 2 * 2 * 3
+    assert len(rows) == 2 * 2 * 4
     for r in rows:
         if r.controller == "prrl" and r.front == "model observer":
             std_max, err_max = paper.OBSERVER_TARGETS[r.cpr]

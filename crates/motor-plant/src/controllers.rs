@@ -659,6 +659,10 @@ pub enum ObserverSpec {
         /// others).
         #[serde(default)]
         bandwidth: Option<f64>,
+        /// Feed the disturbance estimate forward into the equivalent
+        /// control (see [`smc_core::observer::Observed`]); default off.
+        #[serde(default)]
+        feed_forward: bool,
     },
 }
 
@@ -699,6 +703,17 @@ impl ObserverSpec {
                 bandwidth.unwrap_or_else(|| observer::model::default_bandwidth(omega_s, dt))
             }
         }
+    }
+
+    /// Whether the disturbance estimate is fed forward.
+    pub fn feed_forward(&self) -> bool {
+        matches!(
+            self,
+            ObserverSpec::Model {
+                feed_forward: true,
+                ..
+            }
+        )
     }
 
     /// Validates and builds for `model`, sample period `dt` and reaching
@@ -1017,6 +1032,7 @@ impl ControllerSetup {
         Ok(AnyController {
             inner: WithEstimator::new(inner, self.estimator.build(dt)?),
             observer,
+            feed_forward: self.observer.is_some_and(|o| o.feed_forward()),
         })
     }
 }
@@ -1096,6 +1112,8 @@ pub struct AnyController {
     pub inner: WithEstimator<Inner, AnyEstimator>,
     /// The encoder observer, if any.
     pub observer: Option<AnyObserver>,
+    /// Whether the observer's disturbance estimate is fed forward.
+    pub feed_forward: bool,
 }
 
 impl Controller<f64> for AnyController {
@@ -1103,7 +1121,7 @@ impl Controller<f64> for AnyController {
     fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
         match (&mut self.observer, measurement.count) {
             (Some(obs), Some(count)) => {
-                observer::observed_step(&mut self.inner, obs, reference, count)
+                observer::observed_step(&mut self.inner, obs, reference, count, self.feed_forward)
             }
             _ => self.inner.step(reference, measurement),
         }

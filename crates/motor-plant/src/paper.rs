@@ -94,6 +94,7 @@ pub fn observer() -> ObserverSpec {
         cpr: ENCODER_CPR,
         counter_bits: COUNTER_BITS,
         bandwidth: None,
+        feed_forward: false,
     }
 }
 

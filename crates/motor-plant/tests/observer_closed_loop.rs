@@ -47,6 +47,7 @@ fn model_observer(sc: &Scenario) -> ObserverSpec {
         cpr: sc.sensor.encoder_cpr.unwrap(),
         counter_bits: sc.sensor.counter_bits,
         bandwidth: None,
+        feed_forward: false,
     }
 }
 
@@ -115,6 +116,7 @@ fn a_mismatched_encoder_is_refused() {
         cpr: 8192,
         counter_bits: 16,
         bandwidth: None,
+        feed_forward: false,
     });
     let err = setup.check_sensor(&sc.sensor).unwrap_err();
     assert!(err.to_string().contains("sensor.encoder_cpr"), "{err}");
@@ -122,7 +124,57 @@ fn a_mismatched_encoder_is_refused() {
         cpr: 65_536,
         counter_bits: 32,
         bandwidth: None,
+        feed_forward: false,
     });
     let err = setup.check_sensor(&sc.sensor).unwrap_err();
     assert!(err.to_string().contains("sensor.counter_bits"), "{err}");
+}
+
+/// The disturbance feed-forward removes the load at the observer's
+/// bandwidth: on the drive's load step, the PRRL 2-SMC without it still
+/// carries an offset at the end of the run (the paper's `ki = 2` integral
+/// is slow), with it the true speed is back at the set point.
+#[test]
+fn disturbance_feed_forward_removes_the_load_offset() {
+    let case = paper::cases(1.0)
+        .into_iter()
+        .find(|c| c.id == "load" && c.plant == PaperPlant::DriveObserver)
+        .expect("the load case");
+    let offset = |ff: bool| {
+        let sc = &case.scenario;
+        let setup =
+            ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
+                cpr: sc.sensor.encoder_cpr.unwrap(),
+                counter_bits: sc.sensor.counter_bits,
+                bandwidth: None,
+                feed_forward: ff,
+            });
+        let r = run(sc, &setup);
+        let tail = metrics::steady_window(&r.t, 0.1).unwrap();
+        let n = tail.len() as f64;
+        let err = r.r[tail.clone()]
+            .iter()
+            .zip(&r.y_true[tail])
+            .map(|(a, b)| a - b)
+            .sum::<f64>()
+            / n;
+        let rec = metrics::disturbance_recovery(
+            &r.t,
+            &r.y_true,
+            1500.0,
+            case.disturbance_at.unwrap(),
+            3.0,
+        )
+        .ok();
+        (err, rec)
+    };
+    let (plain, plain_rec) = offset(false);
+    let (ff, ff_rec) = offset(true);
+    println!("load offset {plain} rpm -> {ff} rpm; recovery {plain_rec:?} -> {ff_rec:?}");
+    assert!(plain.abs() > 2.0, "{plain}");
+    assert!(ff.abs() < 0.5, "{ff}");
+    // back within 0.2 % (3 rpm) with the feed-forward; never without
+    assert!(plain_rec.is_none(), "{plain_rec:?}");
+    let rec = ff_rec.expect("recovers with the feed-forward");
+    assert!(rec.recovery_time < 0.1, "{rec:?}");
 }

@@ -217,25 +217,30 @@ impl TrackingObserver {
 /// (rad/s; default twice the controller's reaching bandwidth, 320 rad/s
 /// for the paper's design, capped at 0.25/dt), on an encoder of `cpr`
 /// counts per revolution read through a `counter_bits` counter. As a
-/// controller's observer it uses the controller's model.
+/// controller's observer it uses the controller's model; with
+/// `feed_forward=True` its disturbance estimate also enters the
+/// controller's equivalent control (a load is then removed at the
+/// observer's bandwidth rather than by the surface's slow integral).
 #[pyclass(module = "smc._native", extends = EncoderObserver)]
 pub struct ModelObserver;
 
 #[pymethods]
 impl ModelObserver {
     #[new]
-    #[pyo3(signature = (cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4, model = None))]
+    #[pyo3(signature = (cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4, model = None, feed_forward = false))]
     fn new(
         cpr: &Bound<'_, PyAny>,
         counter_bits: Option<&Bound<'_, PyAny>>,
         bandwidth: Option<f64>,
         dt: f64,
         model: Option<PyRef<'_, NominalModel>>,
+        feed_forward: bool,
     ) -> PyResult<PyClassInitializer<Self>> {
         let spec = ObserverSpec::Model {
             cpr: int_in("cpr", cpr, 1, i128::from(u32::MAX))? as u32,
             counter_bits: self::counter_bits(counter_bits)?,
             bandwidth,
+            feed_forward,
         };
         Ok(PyClassInitializer::from(EncoderObserver::build(spec, dt, model)?).add_subclass(Self))
     }

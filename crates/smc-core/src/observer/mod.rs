@@ -205,6 +205,21 @@ pub(crate) fn check_rate<T: Real>(enc: &Encoder, dt: T, bandwidth: T) -> Result<
 /// A step without a count passes the measurement to the inner controller
 /// unchanged and leaves the observer as it was.
 ///
+/// **Disturbance feed-forward** ([`with_feed_forward`](Self::with_feed_forward),
+/// off by default): the observer's estimate `D^` of the lumped disturbance
+/// enters the equivalent control of the model-based controllers (2-SMC,
+/// PRRL 2-SMC, first-order SMC, super-twisting) as the known part of `D`:
+/// the model terms `yr'' + An ym' + Bn ym` of `e''` become
+/// `yr'' + An ym' + Bn ym - D^` (passed as the reference's `r_ddot`, the
+/// only place those controllers read it; the PID does not use it). The
+/// sliding dynamics then see `D - D^` instead of `D`, so the gain condition
+/// `ks > Dmax / Cn` is needed only for the estimation error: for a
+/// constant load, zero once the observer has converged (at its bandwidth),
+/// and a transient of the size of the load's step otherwise. The designed
+/// `ks` (for the whole `Dmax`) is kept, so the margin grows. Without it, a
+/// load is removed by the surface's integral alone (`ki`, slow with the
+/// paper's gains).
+///
 /// [`reset`](Controller::reset) resets both.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Observed<C, O> {
@@ -212,6 +227,8 @@ pub struct Observed<C, O> {
     pub inner: C,
     /// The observer.
     pub observer: O,
+    /// Whether the disturbance estimate is fed forward (see above).
+    pub feed_forward: bool,
 }
 
 impl<C, O> Observed<C, O> {
@@ -231,19 +248,33 @@ impl<C, O> Observed<C, O> {
                 "dt: the observer's sample period differs from the controller's",
             ));
         }
-        Ok(Self { inner, observer })
+        Ok(Self {
+            inner,
+            observer,
+            feed_forward: false,
+        })
+    }
+
+    /// The same wrapper with the disturbance feed-forward on or off.
+    pub fn with_feed_forward(self, on: bool) -> Self {
+        Self {
+            feed_forward: on,
+            ..self
+        }
     }
 }
 
-/// One step of `inner` fed by `observer` with the counter value `count`
-/// (what [`Observed`] does on a step with a count; exposed for containers
-/// that hold the two apart).
+/// One step of `inner` fed by `observer` with the counter value `count`,
+/// with the disturbance estimate fed forward when `feed_forward` (what
+/// [`Observed`] does on a step with a count; exposed for containers that
+/// hold the two apart).
 #[inline(always)]
 pub fn observed_step<T: Real, C: Controller<T> + ?Sized, O: EncoderObserver<T> + ?Sized>(
     inner: &mut C,
     observer: &mut O,
     reference: &Reference<T>,
     count: u32,
+    feed_forward: bool,
 ) -> Output<T> {
     let est = observer.update(count);
     let m = Measurement {
@@ -251,7 +282,15 @@ pub fn observed_step<T: Real, C: Controller<T> + ?Sized, O: EncoderObserver<T> +
         y_dot: Some(est.y_dot),
         count: Some(count),
     };
-    let mut out = inner.step(reference, &m);
+    let r = if feed_forward {
+        Reference {
+            r_ddot: reference.r_ddot - est.d,
+            ..*reference
+        }
+    } else {
+        *reference
+    };
+    let mut out = inner.step(&r, &m);
     out.status
         .insert(Status::ESTIMATED_SPEED.union(Status::ESTIMATED_DERIVATIVE));
     observer.apply(out.u);
@@ -262,7 +301,13 @@ impl<T: Real, C: Controller<T>, O: EncoderObserver<T>> Controller<T> for Observe
     #[inline]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
         match measurement.count {
-            Some(n) => observed_step(&mut self.inner, &mut self.observer, reference, n),
+            Some(n) => observed_step(
+                &mut self.inner,
+                &mut self.observer,
+                reference,
+                n,
+                self.feed_forward,
+            ),
             None => self.inner.step(reference, measurement),
         }
     }

@@ -427,3 +427,55 @@ fn position_stays_anchored() {
         assert!((0.0..1.0).contains(&x), "{k}: {x}");
     }
 }
+
+/// A controller that records the reference it was given.
+#[derive(Debug, Clone, Copy, Default)]
+struct RefProbe {
+    seen: Reference<f64>,
+}
+
+impl Controller<f64> for RefProbe {
+    fn step(&mut self, r: &Reference<f64>, _m: &Measurement<f64>) -> Output<f64> {
+        self.seen = *r;
+        Output::default()
+    }
+    fn reset(&mut self) {}
+    fn dt(&self) -> f64 {
+        1e-4
+    }
+    fn u_max(&self) -> f64 {
+        12.0
+    }
+}
+
+/// With the feed-forward, the disturbance estimate reaches the controller
+/// as the known part of `D`: `r''` lowered by `D^`; without it, `r''` as
+/// given.
+#[test]
+fn feed_forward_passes_the_disturbance_estimate() {
+    let d = Design::<f64>::paper();
+    let enc = Encoder::new(1 << 20, 32).unwrap();
+    let obs = ModelObserver::new(&d.spec.model, enc, 1e-4, 320.0).unwrap();
+    let mut plain = Observed::new(RefProbe::default(), obs).unwrap();
+    let mut ff = Observed::new(RefProbe::default(), obs)
+        .unwrap()
+        .with_feed_forward(true);
+    assert!(!plain.feed_forward && ff.feed_forward);
+    let r = Reference::new(1.0, 0.5, 7.0);
+    // a shaft that does not move while 3 V are applied: the model expects
+    // it to accelerate, so the observer attributes a braking D
+    for k in 0..3000 {
+        plain.step(&r, &Measurement::count(1000));
+        ff.step(&r, &Measurement::count(1000));
+        plain.applied(3.0);
+        ff.applied(3.0);
+        if k == 2999 {
+            let est = ff.observer.estimate();
+            assert!(est.d < -100.0, "{est:?}");
+            assert_eq!(plain.inner.seen, r);
+            assert_eq!(ff.inner.seen.r, 1.0);
+            assert_eq!(ff.inner.seen.r_dot, 0.5);
+            assert_eq!(ff.inner.seen.r_ddot, 7.0 - est.d);
+        }
+    }
+}
