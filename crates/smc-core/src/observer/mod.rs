@@ -218,7 +218,9 @@ pub(crate) fn check_rate<T: Real>(enc: &Encoder, dt: T, bandwidth: T) -> Result<
 /// and a transient of the size of the load's step otherwise. The designed
 /// `ks` (for the whole `Dmax`) is kept, so the margin grows. Without it, a
 /// load is removed by the surface's integral alone (`ki`, slow with the
-/// paper's gains).
+/// paper's gains). The price: `D^` is the estimate the count's
+/// quantisation reaches most, so the command is noisier (on the paper's
+/// drive, std(u) 0.015 V against 0.002 V in steady state).
 ///
 /// [`reset`](Controller::reset) resets both.
 #[derive(Debug, Clone, Copy, PartialEq)]
