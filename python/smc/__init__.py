@@ -96,6 +96,7 @@ from smc.results import SimulationResult, simulate
 from smc._native import Design, dmax_from_uncertainty
 from smc.batch import MonteCarloSummary
 from smc.results import plot_runs
+from smc.interop import load_disturbance
 
 ReachingLaw = ReachingLawBase
 """Base class of the reaching laws (alias of ``ReachingLawBase``)."""
@@ -184,5 +185,6 @@ __all__ = [
     "Design",
     "MonteCarloSummary",
     "dmax_from_uncertainty",
+    "load_disturbance",
     "plot_runs",
 ]

@@ -101,6 +101,8 @@ class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
         for name, col in self._columns.items():
             if name in skip or col.dtype.kind != "f":
                 continue
+            if name in ("da", "db", "dc") and not np.any(col):
+                continue  # no absolute deviations were drawn
             x = col[np.isfinite(col)]
             row = {"n": float(x.size), "fraction": x.size / col.size if col.size else math.nan}
             if x.size:

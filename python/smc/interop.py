@@ -7,6 +7,7 @@ typing (``num``/``den`` attributes, or ``control.tfdata``).
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -16,7 +17,12 @@ import numpy.typing as npt
 
 from smc import _native
 
-__all__ = ["model_from_coefficients", "model_from_transfer_function", "identify_step_response"]
+__all__ = [
+    "model_from_coefficients",
+    "model_from_transfer_function",
+    "identify_step_response",
+    "load_disturbance",
+]
 
 _SPEED_UNITS = {"krpm": 1.0, "rpm": 1.0 / _native.RPM_PER_UNIT}
 
@@ -166,3 +172,32 @@ def identify_step_response(
     result reports ``rms`` (rpm) and ``r2``, with a ``UserWarning`` when
     the fit is poor. See ``smc.identify_step``."""
     return _native.identify_step(t, y, step, u=u, t_step=t_step)
+
+
+def load_disturbance(plant: _native.Plant | _native.NominalModel | _native.Fopdt, volts: float) -> float:
+    """The disturbance amplitude, in the unit of ``plant``'s disturbance
+    input, of a load that costs ``volts`` (V) of input at steady state
+    (negative for a braking load): ``-Cn volts`` krpm/s^2 for a
+    ``NominalPlant`` or ``NominalModel`` (the unit of ``Design``'s
+    ``load`` and ``dmax``), ``-k volts / T`` krpm/s for an ``FopdtPlant``
+    or ``Fopdt``, and the load torque ``km volts / ra`` N m for a
+    ``DrivePlant`` (positive: its disturbance is a load torque). One load,
+    three units: use this rather than converting by hand."""
+    if isinstance(volts, bool) or not isinstance(volts, (int, float)) or not math.isfinite(volts):
+        raise ValueError("`volts` must be a finite number (V)")
+    if isinstance(plant, _native.NominalModel):
+        return -plant.cn * float(volts)
+    if isinstance(plant, _native.Fopdt):
+        return -plant.k * float(volts) / plant.t
+    if not isinstance(plant, _native.Plant):
+        raise TypeError(
+            "`plant` must be a Plant, a NominalModel or an Fopdt, "
+            f"not {type(plant).__name__}"
+        )
+    d = plant.to_dict()
+    if d["kind"] == "nominal":
+        return -_native.NominalModel.from_json(json.dumps(d["model"])).cn * float(volts)
+    if d["kind"] == "fopdt":
+        return -float(d["k"]) * float(volts) / float(d["t"])
+    p = d["params"]
+    return float(p["km"]) * float(volts) / float(p["ra"])
