@@ -174,7 +174,8 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         stats = ["mean", *(f"p{p:g}" for p in self.percentiles), "min", "max"]
         head = ["metric", "unit", "runs with it", *stats]
         lines = [
-            f"{self.n_runs} runs, {100.0 * self.settled:.1f} % settled",
+            f"{self.n_runs} runs, {round(self.settled * self.n_runs)} settled "
+            f"({100.0 * self.settled:.2f} %)",
             "",
             "| " + " | ".join(head) + " |",
             "|" + "---|" * len(head),

@@ -80,7 +80,7 @@ def test_metrics_before_and_after_a_disturbance() -> None:
     row = s["settling_time"]
     assert row["p5"] <= row["p50"] <= row["p95"] and row["n"] == 20
     text = str(s)
-    assert "| settling_time | s | 20 |" in text and "% settled" in text and "p95" in text
+    assert "| settling_time | s | 20 |" in text and "settled (" in text and "p95" in text
     with pytest.raises(ValueError, match="percentiles"):
         split.summary(percentiles=(120.0,))
 
