@@ -9,6 +9,7 @@ pub mod design;
 pub mod error;
 pub mod gains;
 pub mod model;
+pub mod observer;
 pub mod reaching;
 pub mod real;
 pub mod surface;
@@ -28,6 +29,7 @@ pub use design::{
 pub use error::{Error, Result};
 pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT};
+pub use observer::{Encoder, EncoderObserver, Estimate, ModelObserver, Observed, TrackingObserver};
 pub use real::Real;
 // The names a firmware snippet exported by `smc.Design.to_rust()` uses.
 pub use controller::second_order::EquivalentForm;

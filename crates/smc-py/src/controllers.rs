@@ -111,6 +111,7 @@ impl Controller {
             &Measurement {
                 y: y * k,
                 y_dot: y_dot.map(|v| v * k),
+                count: None,
             },
         );
         StepOutput {
@@ -127,6 +128,25 @@ impl Controller {
     /// Back to the freshly built state (the next step is a bumpless start).
     fn reset(&mut self) {
         self.ctrl.reset();
+    }
+    /// The same controller fed by the encoder observer `observer` (a
+    /// `TrackingObserver` or `ModelObserver` of this controller's `dt`): in
+    /// a simulation whose sensor has the observer's encoder, the controller
+    /// then takes its speed and acceleration from the observer, fed with
+    /// the raw count and the applied voltage. `None` removes it.
+    fn with_observer(
+        &self,
+        py: Python<'_>,
+        observer: Option<PyRef<'_, crate::observers::EncoderObserver>>,
+    ) -> PyResult<Py<PyAny>> {
+        let mut setup = self.setup;
+        setup.observer = observer.map(|o| o.spec_for(setup.dt)).transpose()?;
+        controller_object(py, setup)
+    }
+    /// The encoder observer's plain-data form (dict), or `None`.
+    #[getter]
+    fn observer<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.setup.observer.map(|o| to_py(py, &o)).transpose()
     }
     /// The sample period, s.
     #[getter]
@@ -227,7 +247,7 @@ fn design() -> Design<f64> {
 /// The paper's controller: second-order SMC on the PID surface
 /// `s' + beta s = kp e + ki int(e) + kd e'` with the power rate reaching
 /// law `s' = -k |s|^alpha sign(s)` in the equivalent control and
-/// `u_sw = lambda1 s + ks tanh(s'/omega)` (NOTES, derived law).
+/// `u_sw = lambda1 s + ks tanh(s'/omega)` (docs/PAPER.md, derived law).
 ///
 /// Units (model units, errors in krpm): `kp` 1/s, `ki` 1/s^2, `kd`
 /// dimensionless, `beta` 1/s, `lambda1` V per unit of `s`, `ks` V, `omega`
@@ -235,7 +255,7 @@ fn design() -> Design<f64> {
 /// `u_max` V. `None` takes the designed default of `smc.paper_design()`
 /// (kp 40, ki 2, kd 0.5, beta 160, lambda1 79.49, ks 1.490, omega 1.500,
 /// k 20, alpha 0.5, dt 1e-4, u_max 12). `printed=True` drops the term
-/// `kd Bn ym` as Eq. 25/40 print it (NOTES E12), for ablation only.
+/// `kd Bn ym` as Eq. 25/40 print it (docs/PAPER.md, E12), for ablation only.
 #[pyclass(module = "smc._native", extends = Controller)]
 pub struct Prrl2Smc;
 
@@ -378,7 +398,7 @@ impl Reaching2Smc {
     }
 }
 
-/// First-order (traditional) SMC on `s = e' + lc e` (Eq. 6-9, NOTES E1):
+/// First-order (traditional) SMC on `s = e' + lc e` (Eq. 6-9, docs/PAPER.md, E1):
 /// `u = u_eq + k_sw w(s)` with `lc` (1/s, default 80), switching gain
 /// `k_sw` (V, default 1.490) and `switching` (default the boundary layer
 /// `Saturation(phi=6.0)`).
