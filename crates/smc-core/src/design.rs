@@ -40,6 +40,16 @@
 //! `Bn` and `Cn` at 1500 rpm plus a load step, see the scenarios) this
 //! gives `beta = 160`, `lambda1 = 79.49`, `ks = 1.490`, `Omega = 1.500`,
 //! `alpha = 0.5`, `k = 20.0`.
+//!
+//! **Another motor.** [`Design::from_requirements`] and
+//! [`Design::from_fopdt`] run the same steps for any plant from
+//! [`Requirements`] (sample period, input limit, `Dmax`, a bandwidth or a
+//! settling time), with the surface gains from the requested error
+//! dynamics instead of the paper's (see [`Requirements`] for the rule);
+//! [`dmax_from_uncertainty`] computes `Dmax` from relative parameter
+//! errors, the operating speed and a load; [`Design::report`] evaluates
+//! the gain conditions and `Display` prints every gain as a table.
+//! [`Design::paper`] stays the paper's preset, bit for bit.
 
 use core::fmt;
 
