@@ -102,6 +102,8 @@ class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
         for name, col in self._columns.items():
             if name in skip or col.dtype.kind != "f":
                 continue
+            if name in ("da", "db", "dc") and not np.any(col):
+                continue  # no absolute deviations were drawn
             x = col[np.isfinite(col)]
             row = {"n": float(x.size), "fraction": x.size / col.size if col.size else math.nan}
             if x.size:
@@ -173,7 +175,8 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         stats = ["mean", *(f"p{p:g}" for p in self.percentiles), "min", "max"]
         head = ["metric", "unit", "runs with it", *stats]
         lines = [
-            f"{self.n_runs} runs, {100.0 * self.settled:.1f} % settled",
+            f"{self.n_runs} runs, {round(self.settled * self.n_runs)} settled "
+            f"({100.0 * self.settled:.2f} %)",
             "",
             "| " + " | ".join(head) + " |",
             "|" + "---|" * len(head),
