@@ -207,6 +207,9 @@ pub struct Pid<T> {
     a: T,
     /// Fault policy and count.
     faults: FaultGuard,
+    /// Set by a re-tuning: the next good step sets the integral so that
+    /// the command is continuous.
+    rebase: bool,
 }
 
 impl<T: Real> Pid<T> {
@@ -220,7 +223,41 @@ impl<T: Real> Pid<T> {
             state: PidState::default(),
             a,
             faults: FaultGuard::default(),
+            rebase: false,
         })
+    }
+
+    /// Live re-tuning: new parameters, validated as by [`new`](Self::new)
+    /// (on an error the controller is unchanged). Bumpless, the classic
+    /// way: the next good step first sets the integral so that the new
+    /// gains give the command of the last step (with `ki = 0` there is no
+    /// integral to move, and `u` follows the new gains at once). The
+    /// derivative filter's state is kept.
+    pub fn set_config(&mut self, config: PidConfig<T>) -> Result<()> {
+        let fresh = Self::new(config)?;
+        let (state, faults) = (self.state, self.faults);
+        *self = Self {
+            state,
+            faults,
+            rebase: state.started,
+            ..fresh
+        };
+        Ok(())
+    }
+
+    /// Restores a state saved with [`state`](Self::state). Error:
+    /// [`Error::NonFinite`](crate::Error::NonFinite) naming `state` for a
+    /// non-finite field.
+    pub fn set_state(&mut self, state: PidState<T>) -> Result<()> {
+        let ok = [state.integral, state.x_prev, state.d, state.u]
+            .iter()
+            .all(|v| v.is_finite());
+        if !ok {
+            return Err(Error::NonFinite("state"));
+        }
+        self.state = state;
+        self.rebase = false;
+        Ok(())
     }
 
     fault_policy_methods!();
@@ -337,6 +374,22 @@ impl<T: Real> Controller<T> for Pid<T> {
             (x, T::zero())
         };
         let d = filtered::step(self.a, c.dt, x_prev, d_prev, x);
+        if self.rebase {
+            self.rebase = false;
+            // u = kp e + ki (integral + e dt) + kd e' = last u
+            if let Some(dv) = d
+                && c.ki > T::zero()
+            {
+                let e_dot = match c.derivative_on {
+                    DerivativeOn::Error => dv,
+                    DerivativeOn::Measurement => reference.r_dot + dv,
+                };
+                let integral = (self.state.u - c.kp * e - c.kd * e_dot) / c.ki - e * c.dt;
+                if integral.is_finite() {
+                    self.state.integral = integral;
+                }
+            }
+        }
         // A derivative that overflows, or makes the command overflow (the
         // previous sample was huge but finite), restarts from this sample
         // at 0, as the first step does: faulting instead would keep that
@@ -361,6 +414,7 @@ impl<T: Real> Controller<T> for Pid<T> {
     fn reset(&mut self) {
         self.state = PidState::default();
         self.faults.clear();
+        self.rebase = false;
     }
 
     fn dt(&self) -> T {

@@ -170,6 +170,9 @@ pub struct SecondOrderSmc<T, E, W> {
     bumpless: bool,
     state: SecondOrderState<T>,
     faults: FaultGuard,
+    /// Set by a re-tuning: the next good step re-initialises `s` so that
+    /// the command is continuous.
+    rebase: bool,
 }
 
 /// The paper's controller: 2-SMC with the power rate reaching law and
@@ -204,7 +207,82 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
             bumpless: config.bumpless,
             state: SecondOrderState::default(),
             faults: FaultGuard::default(),
+            rebase: false,
         })
+    }
+
+    /// The configuration the controller runs with (its equivalent-control
+    /// term and switching function are [`term`](Self::term) and
+    /// [`switching`](Self::switching)).
+    pub fn config(&self) -> SecondOrderConfig<T> {
+        SecondOrderConfig {
+            model: self.plant.model,
+            kp: self.surface.kp(),
+            ki: self.surface.ki(),
+            kd: self.surface.kd(),
+            beta: self.surface.beta(),
+            lambda1: self.lambda1,
+            ks: self.ks,
+            dt: self.plant.dt,
+            u_max: self.plant.u_max,
+            bumpless: self.bumpless,
+            form: if self.bn_used == self.plant.model.bn {
+                EquivalentForm::Derived
+            } else {
+                EquivalentForm::PrintedE12
+            },
+        }
+    }
+
+    /// The switching function.
+    pub fn switching(&self) -> &W {
+        &self.w
+    }
+
+    /// Live re-tuning: new gains (and term and switching function),
+    /// validated as by [`new`](Self::new), whose errors name the parameter;
+    /// on an error the controller is unchanged. The state is kept (the
+    /// error integral `z` too), and the change is bumpless: the next good
+    /// step first moves the surface filter state `s` to the value at which
+    /// the new law gives the command of the last step (found by bisection,
+    /// once), so that `u` is continuous across the change; from there the
+    /// new law runs. A controller that has not started yet simply starts
+    /// with the new gains. The fault policy is kept.
+    pub fn retune(&mut self, config: SecondOrderConfig<T>, term: E, w: W) -> Result<()> {
+        let fresh = Self::new(config, term, w)?;
+        let (state, faults) = (self.state, self.faults);
+        *self = Self {
+            state,
+            faults,
+            rebase: state.started,
+            ..fresh
+        };
+        Ok(())
+    }
+
+    /// [`retune`](Self::retune) with new gains only (the same term and
+    /// switching function).
+    pub fn set_config(&mut self, config: SecondOrderConfig<T>) -> Result<()>
+    where
+        E: Clone,
+        W: Clone,
+    {
+        self.retune(config, self.term.clone(), self.w.clone())
+    }
+
+    /// Restores a state saved with [`state`](Self::state) (a hand-over
+    /// from another controller of the same surface, say). Error:
+    /// [`Error::NonFinite`](crate::Error::NonFinite) naming `state` for a
+    /// non-finite `z`, `s` or `last_u`.
+    pub fn set_state(&mut self, state: SecondOrderState<T>) -> Result<()> {
+        let ok =
+            state.surface.z.is_finite() && state.surface.s.is_finite() && state.last_u.is_finite();
+        if !ok {
+            return Err(crate::Error::NonFinite("state"));
+        }
+        self.state = state;
+        self.rebase = false;
+        Ok(())
     }
 
     fault_policy_methods!();
@@ -239,6 +317,94 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         self.compute_from(self.state, inp)
     }
 
+    /// The law at one state: `(u_eq, u_sw, s, s')` before saturation;
+    /// `None` for a NaN `s'`.
+    #[inline(always)]
+    fn law(&self, surface: &PidSurfaceState<T>, inp: &Inputs<T>) -> Option<(T, T, T, T)> {
+        let (s, s_dot) = self.surface.evaluate(surface, inp.e, inp.e_dot);
+        // `s'` enters the law; `sign` maps NaN to 0, so check it here
+        if s_dot.is_nan() {
+            return None;
+        }
+        let m = &self.plant.model;
+        let model_terms = inp.r_ddot + m.an * inp.y_dot + self.bn_used * inp.y;
+        let beta = self.surface.beta();
+        let numerator = self.surface.ki() * inp.e
+            + self.surface.kp() * inp.e_dot
+            + self.surface.kd() * model_terms
+            + self.term.term(beta, s, s_dot);
+        let u_eq = numerator * self.inv_kd_cn;
+        let u_sw = self.lambda1 * s + self.ks * self.w.eval(s_dot);
+        Some((u_eq, u_sw, s, s_dot))
+    }
+
+    /// After a re-tuning: the state with `s` moved so that the law gives
+    /// the last command, `u(s) = last_u` (`z` kept). `u(s)` is continuous
+    /// and grows without bound in `s` (the `lambda1 s` term, and the
+    /// term's `beta^2 s` or `beta k |s|^alpha`), so a root exists: it is
+    /// bracketed by doubling steps from the current `s` and bisected to
+    /// the last bits. `None` when no bracket is found (the state is then
+    /// kept as it is). Cold: once per re-tuning.
+    #[cold]
+    fn rebased(&self, inp: &Inputs<T>) -> Option<SecondOrderState<T>> {
+        let target = self.state.last_u;
+        let f = |s: T| -> Option<T> {
+            let surface = PidSurfaceState {
+                s,
+                ..self.state.surface
+            };
+            let (u_eq, u_sw, _, _) = self.law(&surface, inp)?;
+            let d = u_eq + u_sw - target;
+            d.is_finite().then_some(d)
+        };
+        let s0 = self.state.surface.s;
+        let f0 = f(s0)?;
+        if f0 == T::zero() {
+            return Some(self.state);
+        }
+        // step against the sign of f until it changes
+        let dir = if f0 > T::zero() { -T::one() } else { T::one() };
+        let mut step = s0.abs().max(T::c(1e-6));
+        let (mut lo, mut hi) = (s0, s0);
+        let mut found = false;
+        for _ in 0..256 {
+            let s1 = s0 + dir * step;
+            let f1 = f(s1)?;
+            if (f1 > T::zero()) != (f0 > T::zero()) || f1 == T::zero() {
+                (lo, hi) = if dir > T::zero() { (s0, s1) } else { (s1, s0) };
+                found = true;
+                break;
+            }
+            step = step + step;
+        }
+        if !found {
+            return None;
+        }
+        // f(lo) and f(hi) have opposite signs; keep it so
+        let f_lo_pos = f(lo)? > T::zero();
+        for _ in 0..200 {
+            let mid = lo + (hi - lo) * T::c(0.5);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            let fm = f(mid)?;
+            if fm == T::zero() {
+                (lo, hi) = (mid, mid);
+                break;
+            }
+            if (fm > T::zero()) == f_lo_pos {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        // the end whose command is the closer
+        let pick = if f(lo)?.abs() <= f(hi)?.abs() { lo } else { hi };
+        let mut st = self.state;
+        st.surface.s = pick;
+        Some(st)
+    }
+
     /// The step from `state`: the output and the next state, `None` when
     /// the command is NaN or the next state not finite. An inlining hint,
     /// not `always`: the cold restart path calls it too, and forcing it
@@ -261,20 +427,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
             next.started = true;
             status.insert(Status::STARTED);
         }
-        let (s, s_dot) = self.surface.evaluate(&next.surface, inp.e, inp.e_dot);
-        // `s'` enters the law; `sign` maps NaN to 0, so check it here
-        if s_dot.is_nan() {
-            return None;
-        }
-        let m = &self.plant.model;
-        let model_terms = inp.r_ddot + m.an * inp.y_dot + self.bn_used * inp.y;
-        let beta = self.surface.beta();
-        let numerator = self.surface.ki() * inp.e
-            + self.surface.kp() * inp.e_dot
-            + self.surface.kd() * model_terms
-            + self.term.term(beta, s, s_dot);
-        let u_eq = numerator * self.inv_kd_cn;
-        let u_sw = self.lambda1 * s + self.ks * self.w.eval(s_dot);
+        let (u_eq, u_sw, s, s_dot) = self.law(&next.surface, inp)?;
         let u_raw = u_eq + u_sw;
         let (u, sat) = saturate(u_raw, self.plant.u_max)?;
         status.insert(sat);
@@ -330,6 +483,25 @@ impl<T: Real> Prrl2Smc<T> {
     }
 }
 
+impl<T: Real> Prrl2Smc<T> {
+    /// [`retune`](SecondOrderSmc::retune) of the PRRL 2-SMC: new gains,
+    /// reaching gain `k`, exponent `alpha` and `tanh` width `omega`,
+    /// validated as by [`prrl`](Self::prrl); bumpless.
+    pub fn retune_prrl(
+        &mut self,
+        config: SecondOrderConfig<T>,
+        k: T,
+        alpha: T,
+        omega: T,
+    ) -> Result<()> {
+        self.retune(
+            config,
+            ReachingTerm(PowerRate::new(k, alpha)?),
+            Tanh::new(omega)?,
+        )
+    }
+}
+
 impl<T: Real, W: SwitchingFunction<T>> Eker2Smc<T, W> {
     /// Eker's 2-SMC with switching function `w`.
     pub fn eker(config: SecondOrderConfig<T>, w: W) -> Result<Self> {
@@ -345,6 +517,12 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
         let Some(inp) = read_inputs(reference, measurement) else {
             return self.faults.output(self.state.last_u);
         };
+        if self.rebase {
+            if let Some(st) = self.rebased(&inp) {
+                self.state = st;
+            }
+            self.rebase = false;
+        }
         match self.compute(&inp).or_else(|| self.restart(&inp)) {
             Some((out, next)) => {
                 self.state = next;
@@ -357,6 +535,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     fn reset(&mut self) {
         self.state = SecondOrderState::default();
         self.faults.clear();
+        self.rebase = false;
     }
     fn dt(&self) -> T {
         self.plant.dt
@@ -495,6 +674,87 @@ mod tests {
             assert!(!o.status.contains(Status::FAULT));
             assert!(o.u.is_finite());
         }
+    }
+
+    /// A closed loop on the nominal model (RK4, one step per sample) to a
+    /// steady state at 1 krpm under a constant load, then new gains: the
+    /// command is continuous across the change (to rounding), the error
+    /// integral is kept, and the loop goes on to the set point with the
+    /// new gains. Without the rebase (the new controller handed the old
+    /// state as it is) the command jumps.
+    fn retune_is_bumpless<T: Real>(tol: f64) {
+        let d = crate::Design::<T>::paper();
+        let mut c = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).unwrap();
+        let m = d.spec.model;
+        let (mut y, mut v) = (T::zero(), T::zero());
+        let h = d.spec.dt;
+        let load = T::c(-300.0);
+        let mut step = |c: &mut Prrl2Smc<T>, y: &mut T, v: &mut T| {
+            let o = c.step(&Reference::constant(T::one()), &Measurement::full(*y, *v));
+            let f = |y: T, v: T| (v, m.accel(y, v, o.u, load));
+            let (k1y, k1v) = f(*y, *v);
+            let half = h * T::c(0.5);
+            let (k2y, k2v) = f(*y + half * k1y, *v + half * k1v);
+            let (k3y, k3v) = f(*y + half * k2y, *v + half * k2v);
+            let (k4y, k4v) = f(*y + h * k3y, *v + h * k3v);
+            let sixth = h / T::c(6.0);
+            *y = *y + sixth * (k1y + T::c(2.0) * k2y + T::c(2.0) * k3y + k4y);
+            *v = *v + sixth * (k1v + T::c(2.0) * k2v + T::c(2.0) * k3v + k4v);
+            o
+        };
+        let mut last = Output::default();
+        for _ in 0..3000 {
+            last = step(&mut c, &mut y, &mut v);
+        }
+        let mut new_cfg = c.config();
+        assert_eq!(new_cfg, d.second_order());
+        new_cfg.kp = T::c(55.0);
+        new_cfg.lambda1 = new_cfg.lambda1 * T::c(1.5);
+        new_cfg.ks = new_cfg.ks * T::c(0.8);
+        // the unbumped alternative: a new controller with the old state
+        let mut jumpy = Prrl2Smc::prrl(new_cfg, d.k * T::c(1.3), d.alpha, d.omega).unwrap();
+        jumpy.set_state(*c.state()).unwrap();
+        let (mut yj, mut vj) = (y, v);
+        let jump = step(&mut jumpy, &mut yj, &mut vj).u - last.u;
+
+        let z = c.state().surface.z;
+        c.retune_prrl(new_cfg, d.k * T::c(1.3), d.alpha, d.omega)
+            .unwrap();
+        assert_eq!(c.config(), new_cfg);
+        assert_eq!(c.state().surface.z, z, "the integral is kept by the retune");
+        let after = step(&mut c, &mut y, &mut v);
+        let du = (after.u - last.u).to_f64_lossless().abs();
+        // the rebase solves u(s) = last u at this very sample: equal to the
+        // bisection's last bits (measured: exactly equal), where keeping
+        // the old state jumps by 0.22 V
+        assert!(du < tol, "bumpless: |du| = {du} V");
+        assert!(
+            jump.to_f64_lossless().abs() > 100.0 * du.max(1e-6),
+            "the unbumped jump {jump:?} vs {du}"
+        );
+        for _ in 0..5000 {
+            last = step(&mut c, &mut y, &mut v);
+        }
+        assert!((y - T::one()).abs() < T::c(5e-3), "{y:?} {last:?}");
+        // a bad configuration is refused and changes nothing
+        let before = c;
+        let mut bad = new_cfg;
+        bad.kd = T::zero();
+        assert_eq!(c.set_config(bad), Err(crate::Error::NotPositive("kd")));
+        assert_eq!(c, before);
+        assert_eq!(
+            c.set_state(SecondOrderState {
+                last_u: T::nan(),
+                ..*c.state()
+            }),
+            Err(crate::Error::NonFinite("state"))
+        );
+    }
+
+    #[test]
+    fn live_retune_is_bumpless() {
+        retune_is_bumpless::<f32>(1e-4);
+        retune_is_bumpless::<f64>(1e-9);
     }
 
     #[test]

@@ -78,6 +78,33 @@ impl<T: Real, R: ReachingLaw<T>> Smc<T, R> {
     pub fn surface(&self) -> &LinearSurface<T> {
         &self.surface
     }
+    /// The reaching law.
+    pub fn law(&self) -> &R {
+        &self.law
+    }
+    /// The configuration the controller runs with.
+    pub fn config(&self) -> SmcConfig<T> {
+        SmcConfig {
+            model: self.plant.model,
+            lc: self.surface.lc(),
+            dt: self.plant.dt,
+            u_max: self.plant.u_max,
+        }
+    }
+    /// Live re-tuning: a new configuration and reaching law, validated as
+    /// by [`new`](Self::new) (on an error the controller is unchanged); the
+    /// state and the fault policy are kept. Not bumpless: the first-order
+    /// SMC has no state that shapes `u` (`s = e' + lc e` is algebraic), so
+    /// the command follows the new gains at once.
+    pub fn retune(&mut self, config: SmcConfig<T>, law: R) -> Result<()> {
+        let fresh = Self::new(config, law)?;
+        *self = Self {
+            state: self.state,
+            faults: self.faults,
+            ..fresh
+        };
+        Ok(())
+    }
 }
 
 impl<T: Real, W: SwitchingFunction<T>> Smc<T, ConstantRate<T, W>> {

@@ -87,6 +87,9 @@ pub struct SuperTwisting<T> {
     inv_cn: T,
     state: SuperTwistingState<T>,
     faults: FaultGuard,
+    /// Set by a re-tuning: the next good step sets `v` so that the command
+    /// is continuous.
+    rebase: bool,
 }
 
 impl<T: Real> SuperTwisting<T> {
@@ -104,7 +107,57 @@ impl<T: Real> SuperTwisting<T> {
             plant,
             state: SuperTwistingState::default(),
             faults: FaultGuard::default(),
+            rebase: false,
         })
+    }
+
+    /// The configuration the controller runs with.
+    pub fn config(&self) -> SuperTwistingConfig<T> {
+        SuperTwistingConfig {
+            model: self.plant.model,
+            lc: self.surface.lc(),
+            k1: self.k1,
+            k2: self.k2,
+            dt: self.plant.dt,
+            u_max: self.plant.u_max,
+        }
+    }
+
+    /// Live re-tuning: new gains, validated as by [`new`](Self::new) (on
+    /// an error the controller is unchanged). Bumpless: the next good step
+    /// first sets the integral term `v` so that the new law gives the
+    /// command of the last step, then runs the new law (`v` is the only
+    /// state that shapes `u`, so it is the one moved).
+    pub fn set_config(&mut self, config: SuperTwistingConfig<T>) -> Result<()> {
+        let fresh = Self::new(config)?;
+        let (state, faults) = (self.state, self.faults);
+        *self = Self {
+            state,
+            faults,
+            rebase: state.started,
+            ..fresh
+        };
+        Ok(())
+    }
+
+    /// Restores a state saved with [`state`](Self::state). Error:
+    /// [`Error::NonFinite`](crate::Error::NonFinite) naming `state` for a
+    /// non-finite `v`.
+    pub fn set_state(&mut self, state: SuperTwistingState<T>) -> Result<()> {
+        if !(state.v.is_finite() && state.last_u.is_finite()) {
+            return Err(crate::Error::NonFinite("state"));
+        }
+        self.state = state;
+        self.rebase = false;
+        Ok(())
+    }
+
+    /// `(s, s', u_eq)` of the law at `state`.
+    #[inline(always)]
+    fn parts(&self, state: &SuperTwistingState<T>, inp: &Inputs<T>) -> (T, T, T) {
+        let (s, s_dot) = self.surface.evaluate(&state.surface, inp.e, inp.e_dot);
+        let u_eq = (self.surface.lc() * inp.e_dot + self.plant.model_terms(inp)) * self.inv_cn;
+        (s, s_dot, u_eq)
     }
     fault_policy_methods!();
     /// The current state.
@@ -128,8 +181,7 @@ impl<T: Real> SuperTwisting<T> {
             next.started = true;
             status.insert(Status::STARTED);
         }
-        let (s, s_dot) = self.surface.evaluate(&next.surface, inp.e, inp.e_dot);
-        let u_eq = (self.surface.lc() * inp.e_dot + self.plant.model_terms(inp)) * self.inv_cn;
+        let (s, s_dot, u_eq) = self.parts(&next, inp);
         // `sqrt`, not `powf(.., 0.5)`: the optimiser rewrites a constant-0.5
         // `powf` into `sqrt` in release builds only, which would make debug
         // and release results differ in the last bit.
@@ -183,6 +235,16 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
         let Some(inp) = read_inputs(reference, measurement) else {
             return self.faults.output(self.state.last_u);
         };
+        if self.rebase {
+            // u = u_eq + (k1 sign(s) |s|^(1/2) + v) / Cn = last u
+            let (s, _, u_eq) = self.parts(&self.state, &inp);
+            let v = (self.state.last_u - u_eq) * self.plant.model.cn
+                - self.k1 * sign(s) * s.abs().sqrt();
+            if v.is_finite() {
+                self.state.v = v;
+            }
+            self.rebase = false;
+        }
         match self
             .compute_from(self.state, &inp)
             .or_else(|| self.restart(&inp))
@@ -198,6 +260,7 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
     fn reset(&mut self) {
         self.state = SuperTwistingState::default();
         self.faults.clear();
+        self.rebase = false;
     }
     fn dt(&self) -> T {
         self.plant.dt
