@@ -689,7 +689,7 @@ mod tests {
         let (mut y, mut v) = (T::zero(), T::zero());
         let h = d.spec.dt;
         let load = T::c(-300.0);
-        let mut step = |c: &mut Prrl2Smc<T>, y: &mut T, v: &mut T| {
+        let step = |c: &mut Prrl2Smc<T>, y: &mut T, v: &mut T| {
             let o = c.step(&Reference::constant(T::one()), &Measurement::full(*y, *v));
             let f = |y: T, v: T| (v, m.accel(y, v, o.u, load));
             let (k1y, k1v) = f(*y, *v);
