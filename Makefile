@@ -82,8 +82,8 @@ embedded-test:
 
 ## The Python package: builds it into .venv, stubtest, mypy, pytest (the
 ## Dask cluster and README tests included), the API reference, the abi3
-## manylinux wheel installed into a clean venv without Rust, and the sdist
-## built and installed into another.
+## manylinux2014 wheel installed into a clean venv without Rust and tested
+## there, and the sdist built and installed into another.
 python-test:
 	bash scripts/python-test.sh
 

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The Python side of the test command: builds the `smc` package (crates/smc-py
 # with maturin) into the repo's .venv, checks the stub, runs pytest, builds
-# the API reference, and checks the release artefacts: the abi3 manylinux
-# wheel installs into a clean venv without a Rust toolchain, and the sdist
-# builds and installs into another. Exits non-zero on any failure. Run from
+# the API reference, and checks the release artefacts: the abi3
+# manylinux2014 wheel installs into a clean venv without a Rust toolchain
+# and passes the suite there, and the sdist builds and installs into
+# another. Exits non-zero on any failure. Run from
 # anywhere: bash scripts/python-test.sh
 set -euo pipefail
 
@@ -59,21 +60,26 @@ print("installed ok:", smc.__version__, smc.__file__)
 }
 
 # One wheel serves every CPython >= 3.10 (pyo3's abi3-py310, set in
-# pyproject.toml) on any Linux with glibc >= 2.34. maturin checks the
-# manylinux policy (`--auditwheel check` fails on a symbol or library the
-# policy does not allow, instead of bundling it), and auditwheel checks the
-# built wheel again, independently.
-MANYLINUX="manylinux_2_34"
-step "the abi3 $MANYLINUX wheel (maturin build, auditwheel show)"
-maturin build --release --quiet --compatibility "$MANYLINUX" --auditwheel check -o "$TMP/wheels"
+# pyproject.toml) on any Linux with glibc >= 2.17 (manylinux2014, i.e.
+# manylinux_2_17): maturin links it with zig (the pinned `ziglang`) against
+# glibc 2.17's symbol versions, whatever the build machine's glibc, and
+# checks the policy (`--auditwheel check` fails on a symbol or library the
+# policy does not allow, instead of bundling it); auditwheel then checks
+# the built wheel again, independently. The zig build has a target folder
+# of its own: it compiles the C code and links with other tools than
+# `maturin develop`, which would otherwise rebuild after it every time.
+MANYLINUX="manylinux_2_17"
+step "the abi3 $MANYLINUX wheel (maturin build --zig, auditwheel show)"
+CARGO_TARGET_DIR="$ROOT/target/py-zig" maturin build --release --quiet --zig \
+    --compatibility manylinux2014 --auditwheel check -o "$TMP/wheels"
 wheels=("$TMP"/wheels/*.whl)
 [ "${#wheels[@]}" -eq 1 ] || { echo "error: expected one wheel, got: ${wheels[*]}" >&2; exit 1; }
 WHEEL="${wheels[0]}"
 name="$(basename "$WHEEL")"
 echo "wheel: $name"
 case "$name" in
-    smc-*-cp310-abi3-"$MANYLINUX"_*.whl) ;;
-    *) echo "error: $name is not tagged cp310-abi3-$MANYLINUX" >&2; exit 1 ;;
+    smc-*-cp310-abi3-*"$MANYLINUX"_*.whl) ;;
+    *) echo "error: $name is not tagged cp310-abi3-...$MANYLINUX" >&2; exit 1 ;;
 esac
 auditwheel show "$WHEEL" | tee "$TMP/auditwheel.txt"
 # auditwheel wraps its lines; compare with the whitespace folded.
@@ -81,13 +87,22 @@ tr -s ' \n' '  ' < "$TMP/auditwheel.txt" \
     | grep -qF "is consistent with the following platform tag: \"${MANYLINUX}_" \
     || { echo "error: auditwheel does not confirm $MANYLINUX for $name" >&2; exit 1; }
 
-step "the wheel installs into a clean venv without a Rust toolchain"
+step "the wheel installs into a clean venv without a Rust toolchain; pytest against it"
 "$PYTHON" -m venv "$TMP/venv"
 # Binaries only, and no cargo or rustc on PATH: nothing may be compiled.
-(cd "$TMP" && env -u CARGO_TARGET_DIR -u VIRTUAL_ENV PATH="/usr/bin:/bin" \
-    "$TMP/venv/bin/python" -m pip install --quiet --disable-pip-version-check \
-    --only-binary :all: "$WHEEL")
+no_rust=(env -u CARGO_TARGET_DIR -u VIRTUAL_ENV PATH="/usr/bin:/bin")
+(cd "$TMP" && "${no_rust[@]}" "$TMP/venv/bin/python" -m pip install --quiet \
+    --disable-pip-version-check --only-binary :all: "$WHEEL")
 check_installed "$TMP/venv/bin/python"
+# The whole suite on the release artefact itself (abi3 numpy interop, the
+# Rust equality checks), with the pinned test requirements and nothing
+# that builds.
+grep -vE '^(maturin|ziglang|auditwheel|pdoc|mypy)==' "$REQ" > "$TMP/requirements-test.txt"
+(cd "$TMP" && "${no_rust[@]}" "$TMP/venv/bin/python" -m pip install --quiet \
+    --disable-pip-version-check --only-binary :all: -r "$TMP/requirements-test.txt")
+"${no_rust[@]}" "$TMP/venv/bin/python" -c \
+    'import smc, sys; assert smc.__file__.startswith(sys.prefix), smc.__file__'
+"${no_rust[@]}" "$TMP/venv/bin/python" -m pytest -p no:cacheprovider -q python/tests
 
 step "the sdist (maturin sdist) builds and installs into a clean venv"
 maturin sdist --out "$TMP/sdist"
