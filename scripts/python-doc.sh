@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The Python API reference: pdoc renders the `smc` package (its docstrings,
-# and the signatures of the native module from python/smc/_native.pyi) to
+# The Python API reference: pdoc renders the `smc` package (its
+# docstrings) and its native module `smc._native` (the docstrings of the
+# Rust bindings with the signatures and types of python/smc/_native.pyi) to
 # target/python-doc/ (under the ignored target/, never committed). Any
 # warning of pdoc is an error. Sets up .venv first unless the caller
 # (scripts/python-test.sh) already did. Run from anywhere:
@@ -21,7 +22,7 @@ trap 'rm -f "$log"' EXIT
 # -W error turns pdoc's warnings (an unresolvable name in __all__, a
 # docstring it cannot parse, ...) into a failure; the grep catches any
 # that pdoc reports without the warnings module.
-if ! python -W error -m pdoc --docformat restructuredtext -o "$OUT" smc 2>"$log"; then
+if ! python -W error -m pdoc --docformat restructuredtext -o "$OUT" smc smc._native 2>"$log"; then
     cat "$log" >&2
     echo "error: pdoc failed (a warning is an error here)" >&2
     exit 1
@@ -31,5 +32,5 @@ if grep -q . "$log"; then
     echo "error: pdoc printed warnings" >&2
     exit 1
 fi
-test -s "$OUT/smc.html"
+test -s "$OUT/smc.html" && test -s "$OUT/smc/_native.html"
 echo "API reference: target/python-doc/index.html"

@@ -2,6 +2,10 @@
 # the built extension by `python -m mypy.stubtest smc._native`.
 # Units: speeds in rpm at the API; controller gains and the nominal model
 # in the paper's model units (krpm); voltages in V; times in s.
+# (The future import lets pdoc evaluate the stub's forward references when
+# it builds the API reference, scripts/python-doc.sh.)
+
+from __future__ import annotations
 
 from typing import Any, final
 
