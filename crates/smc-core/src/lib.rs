@@ -12,6 +12,7 @@ pub mod model;
 pub mod observer;
 pub mod reaching;
 pub mod real;
+pub mod speed_loop;
 pub mod surface;
 pub mod switching;
 pub mod tuning;
@@ -31,6 +32,7 @@ pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT, rpm_to_units, units_to_rpm};
 pub use observer::{Encoder, EncoderObserver, Estimate, ModelObserver, Observed, TrackingObserver};
 pub use real::Real;
+pub use speed_loop::{SpeedLoop, Tick};
 // The names a firmware snippet (`smc.Design.to_rust()`, the examples) uses,
 // so that `use smc_core::*;` or one `use smc_core::{..}` line is enough.
 pub use controller::second_order::{

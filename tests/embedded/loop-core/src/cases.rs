@@ -14,7 +14,7 @@ use smc_core::switching::Sign;
 use smc_core::tuning::{ZnRule, ultimate_gain};
 use smc_core::{
     Controller, Design, Encoder, Fopdt, Measurement, ModelObserver, Observed, Output, Reference,
-    Status,
+    SpeedLoop, Status,
 };
 
 use crate::{H, U_MAX};
@@ -84,6 +84,71 @@ pub fn prrl2smc_observed() -> Observed<Prrl2Smc<f32>, ModelObserver<f32>> {
     built(Observed::new(prrl2smc(), obs), "PRRL2SMC_MODELOBS")
 }
 
+/// The example speed loop (`smc_core::speed_loop`) as the timer interrupt
+/// of a firmware: the raw count in, the voltage on an 11 V bus out (the
+/// bus limits the 12 V controller in the transient), disabled for the first
+/// 100 ticks and then enabled (bumpless start), and a live re-tuning of
+/// `lambda1` at tick 2500 (bumpless too).
+#[derive(Debug, Clone, Copy)]
+pub struct SpeedLoopIsr {
+    sl: SpeedLoop<f32, Prrl2Smc<f32>, ModelObserver<f32>>,
+    fresh: SpeedLoop<f32, Prrl2Smc<f32>, ModelObserver<f32>>,
+    ticks: u32,
+}
+
+/// The bus voltage of the speed-loop case, V.
+pub const VBUS: f32 = 11.0;
+
+impl SpeedLoopIsr {
+    /// The loop around [`prrl2smc_observed`].
+    pub fn new() -> Self {
+        let sl = SpeedLoop::new(prrl2smc_observed());
+        Self {
+            sl,
+            fresh: sl,
+            ticks: 0,
+        }
+    }
+}
+
+impl Default for SpeedLoopIsr {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Controller<f32> for SpeedLoopIsr {
+    fn step(&mut self, r: &Reference<f32>, m: &Measurement<f32>) -> Output<f32> {
+        if self.ticks == 100 {
+            self.sl.enable();
+        }
+        if self.ticks == 2500 {
+            let ctl = &mut self.sl.controller_mut().inner;
+            let mut cfg = ctl.config();
+            cfg.lambda1 *= 1.25;
+            // validated; a refused configuration would leave the old one
+            let _ = ctl.set_config(cfg);
+        }
+        self.ticks = self.ticks.wrapping_add(1);
+        let t = self.sl.tick(r, m.count.unwrap_or(0), VBUS);
+        Output {
+            u: t.u_applied,
+            status: t.status,
+            ..Output::default()
+        }
+    }
+    fn reset(&mut self) {
+        self.sl = self.fresh;
+        self.ticks = 0;
+    }
+    fn dt(&self) -> f32 {
+        H
+    }
+    fn u_max(&self) -> f32 {
+        VBUS
+    }
+}
+
 /// Eker's 2-SMC with `sign` switching (Eq. 15).
 pub fn eker2smc() -> Eker2Smc<f32, Sign> {
     built(Eker2Smc::eker(second_order_config(), Sign), "EKER2SMC")
@@ -134,6 +199,14 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             state_bytes: None,
         },
         prrl2smc_observed(),
+    );
+    v.visit(
+        &Case {
+            name: "SPEEDLOOP_ISR",
+            struct_bytes: size_of::<SpeedLoopIsr>(),
+            state_bytes: None,
+        },
+        SpeedLoopIsr::new(),
     );
     v.visit(
         &Case {

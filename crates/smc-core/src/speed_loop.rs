@@ -1,0 +1,245 @@
+//! A speed loop as firmware runs it, once per timer interrupt: the
+//! encoder's raw count in, a PWM duty out.
+//!
+//! [`SpeedLoop`] holds a controller fed by an encoder observer
+//! ([`Observed`]) and adds what a drive needs around it:
+//!
+//! - the bus voltage: the command (V) becomes a duty `u / vbus` in
+//!   `[-1, 1]`, limited by what the bus can give, and the observer is told
+//!   the voltage actually applied;
+//! - enable and disable: disabled, the bridge is off (duty 0) and the
+//!   observer keeps tracking the shaft (told that 0 V is applied), so that
+//!   enabling later starts from a warm speed estimate; enabling resets the
+//!   controller, whose next step is its bumpless start;
+//! - faults: the controller's [`FaultPolicy`](crate::FaultPolicy) decides
+//!   what a faulted step outputs (the last command for a few steps, then
+//!   0); a bus voltage that is not finite and positive turns the bridge
+//!   off for that tick (duty 0, [`Status::FAULT`]).
+//!
+//! Gains change live through [`controller_mut`](SpeedLoop::controller_mut)
+//! and the controller's own `set_config` / `retune` (bumpless).
+//!
+//! ```
+//! use smc_core::speed_loop::SpeedLoop;
+//! use smc_core::{Design, Encoder, ModelObserver, Observed, Prrl2Smc, Reference};
+//!
+//! // 2048-line encoder (x4) on a 16-bit timer, 24 V bus
+//! let d = Design::<f32>::paper();
+//! let ctl = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).unwrap();
+//! let obs = ModelObserver::designed(&d, Encoder::quadrature(2048, 16).unwrap()).unwrap();
+//! let mut speed = SpeedLoop::new(Observed::new(ctl, obs).unwrap());
+//!
+//! // in the timer interrupt:
+//! let r = Reference::constant(smc_core::rpm_to_units(1000.0_f32));
+//! let tick = speed.tick(&r, 0, 24.0);
+//! assert_eq!(tick.duty, 0.0); // disabled until enabled
+//! speed.enable();
+//! let tick = speed.tick(&r, 0, 24.0);
+//! assert!(tick.duty > 0.0 && tick.duty <= 1.0);
+//! assert!(tick.status.is_estimated_speed());
+//! ```
+
+use core::marker::PhantomData;
+
+use crate::controller::{Controller, Measurement, Reference, Status};
+use crate::observer::{EncoderObserver, Observed};
+use crate::real::Real;
+
+/// What one tick of the loop gives the bridge.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Tick<T> {
+    /// PWM duty in `[-1, 1]` (sign: direction), `u_applied / vbus`.
+    pub duty: T,
+    /// The controller's command, V (before the bus limit).
+    pub u: T,
+    /// The voltage applied, V (the command within `[-vbus, vbus]`).
+    pub u_applied: T,
+    /// The speed estimate, krpm.
+    pub y: T,
+    /// The controller's status (and [`Status::FAULT`] for a bad bus
+    /// voltage).
+    pub status: Status,
+}
+
+/// A controller fed by an encoder observer, driving a bridge on a bus
+/// (see the [module docs](self)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedLoop<T, C, O> {
+    ctl: Observed<C, O>,
+    enabled: bool,
+    _scalar: PhantomData<T>,
+}
+
+impl<T, C, O> SpeedLoop<T, C, O> {
+    /// A loop around `ctl`, disabled (duty 0 until [`enable`](Self::enable)).
+    pub fn new(ctl: Observed<C, O>) -> Self {
+        Self {
+            ctl,
+            enabled: false,
+            _scalar: PhantomData,
+        }
+    }
+
+    /// True while enabled.
+    pub fn is_enabled(&self) -> bool {
+        self.enabled
+    }
+
+    /// The controller and its observer (for live re-tuning, logging).
+    pub fn controller(&self) -> &Observed<C, O> {
+        &self.ctl
+    }
+
+    /// The controller and its observer, mutable: re-tune the controller
+    /// with its `set_config` / `retune` (bumpless) between ticks.
+    pub fn controller_mut(&mut self) -> &mut Observed<C, O> {
+        &mut self.ctl
+    }
+}
+
+impl<T: Real, C: Controller<T>, O: EncoderObserver<T>> SpeedLoop<T, C, O> {
+    /// Enables the bridge: the controller is reset, so its next step is
+    /// its bumpless start; the observer keeps its estimate.
+    pub fn enable(&mut self) {
+        if !self.enabled {
+            self.ctl.inner.reset();
+            self.enabled = true;
+        }
+    }
+
+    /// Disables the bridge (duty 0 from the next tick); the observer keeps
+    /// tracking the shaft.
+    pub fn disable(&mut self) {
+        self.enabled = false;
+    }
+
+    /// One tick: the raw counter value `count` read this period, the bus
+    /// voltage `vbus` (V); returns the duty for the coming period. Never
+    /// panics; the duty is always finite and within `[-1, 1]`.
+    #[inline]
+    pub fn tick(&mut self, reference: &Reference<T>, count: u32, vbus: T) -> Tick<T> {
+        let bus_ok = vbus.is_finite() && vbus > T::zero();
+        if !self.enabled || !bus_ok {
+            // bridge off: the observer tracks the coasting shaft
+            let est = self.ctl.observer.update(count);
+            self.ctl.observer.apply(T::zero());
+            return Tick {
+                y: est.y,
+                status: if bus_ok { Status::NONE } else { Status::FAULT },
+                ..Tick::default()
+            };
+        }
+        let out = self.ctl.step(reference, &Measurement::count(count));
+        let u_applied = crate::real::clamp_sym(out.u, vbus);
+        // `out.u` is finite by the controller's contract; keep the duty so
+        let u_applied = if u_applied.is_finite() {
+            u_applied
+        } else {
+            T::zero()
+        };
+        self.ctl.applied(u_applied);
+        let duty = crate::real::clamp_sym(u_applied / vbus, T::one());
+        Tick {
+            duty,
+            u: out.u,
+            u_applied,
+            y: self.ctl.observer.estimate().y,
+            status: out.status,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Design, Encoder, FaultPolicy, ModelObserver, Prrl2Smc};
+
+    type Loop = SpeedLoop<f64, Prrl2Smc<f64>, ModelObserver<f64>>;
+
+    fn speed_loop(policy: FaultPolicy) -> Loop {
+        let d = Design::<f64>::paper();
+        let ctl = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega)
+            .unwrap()
+            .with_fault_policy(policy);
+        let obs = ModelObserver::designed(&d, Encoder::new(65_536, 16).unwrap()).unwrap();
+        SpeedLoop::new(Observed::new(ctl, obs).unwrap())
+    }
+
+    /// The nominal model integrated over one tick (RK4) with its angle.
+    fn plant(y: &mut f64, v: &mut f64, theta: &mut f64, u: f64) {
+        let m = crate::NominalModel::<f64>::paper();
+        let h = 1e-4;
+        let f = |y: f64, v: f64| (v, m.accel(y, v, u, 0.0));
+        let (k1y, k1v) = f(*y, *v);
+        let (k2y, k2v) = f(*y + 0.5 * h * k1y, *v + 0.5 * h * k1v);
+        let (k3y, k3v) = f(*y + 0.5 * h * k2y, *v + 0.5 * h * k2v);
+        let (k4y, k4v) = f(*y + h * k3y, *v + h * k3v);
+        *theta += h / 6.0
+            * (*y + 2.0 * (*y + 0.5 * h * k1y) + 2.0 * (*y + 0.5 * h * k2y) + (*y + h * k3y))
+            * 1000.0
+            / 60.0;
+        *y += h / 6.0 * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
+        *v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    }
+
+    fn count(theta: f64) -> u32 {
+        ((theta * 65_536.0).floor() as i64 & 0xFFFF) as u32
+    }
+
+    #[test]
+    fn closes_the_loop_on_a_bus() {
+        let mut sl = speed_loop(FaultPolicy::default());
+        let r = Reference::constant(1.0);
+        let (mut y, mut v, mut th) = (0.0, 0.0, 0.0);
+        let vbus = 10.0; // below the controller's 12 V limit
+        let mut saturated = 0;
+        for k in 0..6000 {
+            if k == 100 {
+                sl.enable();
+            }
+            let t = sl.tick(&r, count(th), vbus);
+            assert!(t.duty.abs() <= 1.0 && t.u_applied.abs() <= vbus);
+            if k < 100 {
+                assert_eq!(t.duty, 0.0);
+            }
+            if t.u.abs() > vbus {
+                saturated += 1;
+            }
+            plant(&mut y, &mut v, &mut th, t.u_applied);
+        }
+        assert!(saturated > 0, "the bus limit was exercised");
+        assert!((y - 1.0).abs() < 2e-3, "{y}");
+        // the observer followed: its estimate is the speed
+        assert!((sl.controller().observer.estimate().y - y).abs() < 2e-3);
+    }
+
+    #[test]
+    fn faults_and_the_bus() {
+        let mut sl = speed_loop(FaultPolicy::default());
+        sl.enable();
+        let r = Reference::constant(1.0);
+        let good = sl.tick(&r, 0, 12.0);
+        assert!(good.duty > 0.0);
+        // a bad bus voltage: bridge off for that tick
+        for vbus in [f64::NAN, 0.0, -5.0, f64::INFINITY] {
+            let t = sl.tick(&r, 0, vbus);
+            assert_eq!(t.duty, 0.0);
+            assert!(t.status.is_fault());
+        }
+        // a NaN set point: held for the policy's steps, then 0
+        let nan = Reference::constant(f64::NAN);
+        let mut last = good;
+        for _ in 0..=crate::DEFAULT_FAULT_HOLD_STEPS {
+            last = sl.tick(&nan, 0, 12.0);
+        }
+        assert_eq!(last.duty, 0.0);
+        assert!(last.status.is_coasting());
+        // disable: duty 0 and the observer still runs
+        sl.disable();
+        assert!(!sl.is_enabled());
+        let before = sl.controller().observer;
+        let t = sl.tick(&r, 500, 12.0);
+        assert_eq!(t.duty, 0.0);
+        assert_ne!(sl.controller().observer, before);
+    }
+}
