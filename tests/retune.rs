@@ -32,19 +32,28 @@ fn drive<C: Controller<f64>>(c: &mut C, n: usize) -> (f64, Measurement<f64>) {
 #[test]
 fn eker_retune_is_bumpless() {
     let d = Design::<f64>::paper();
-    let mut c = Eker2Smc::eker(d.second_order(), Tanh::new(d.omega).unwrap()).unwrap();
+    let w = Tanh::new(d.omega).unwrap();
+    let mut c = Eker2Smc::eker(d.second_order(), w).unwrap();
     let (u, next) = drive(&mut c, 500);
+    // what one more sample changes without a re-tuning
+    let natural = c.clone().step(&Reference::constant(1.0), &next).u - u;
     let mut cfg = c.config();
     cfg.beta *= 1.4;
     cfg.lambda1 *= 0.7;
-    c.retune(
-        cfg,
-        smc_core::MeasuredRate,
-        Tanh::new(2.0 * d.omega).unwrap(),
-    )
-    .unwrap();
-    let after = c.step(&Reference::constant(1.0), &next).u;
-    assert!((after - u).abs() < 1e-9, "{u} -> {after}");
+    let w2 = Tanh::new(2.0 * d.omega).unwrap();
+    // the unbumped alternative: the new gains with the old state as it is
+    let mut jumpy = Eker2Smc::eker(cfg, w2).unwrap();
+    jumpy.set_state(*c.state()).unwrap();
+    let jump = jumpy.step(&Reference::constant(1.0), &next).u - u;
+    // the 2-SMC is re-based at the last step's inputs (between steps):
+    // the next command differs from the last by about one sample's change
+    c.retune(cfg, smc_core::MeasuredRate, w2).unwrap();
+    let after = c.step(&Reference::constant(1.0), &next).u - u;
+    assert!(
+        after.abs() <= 3.0 * natural.abs() + 1e-12,
+        "after {after}, natural {natural}"
+    );
+    assert!(jump.abs() > 10.0 * after.abs(), "jump {jump} vs {after}");
 }
 
 #[test]

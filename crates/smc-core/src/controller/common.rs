@@ -7,7 +7,7 @@ use crate::model::NominalModel;
 use crate::real::{Real, clamp_sym};
 
 /// The checked inputs of one step.
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Inputs<T> {
     pub e: T,
     pub e_dot: T,

@@ -170,9 +170,8 @@ pub struct SecondOrderSmc<T, E, W> {
     bumpless: bool,
     state: SecondOrderState<T>,
     faults: FaultGuard,
-    /// Set by a re-tuning: the next good step re-initialises `s` so that
-    /// the command is continuous.
-    rebase: bool,
+    /// The inputs of the last good step, for a bumpless re-tuning.
+    last_inputs: Inputs<T>,
 }
 
 /// The paper's controller: 2-SMC with the power rate reaching law and
@@ -207,7 +206,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
             bumpless: config.bumpless,
             state: SecondOrderState::default(),
             faults: FaultGuard::default(),
-            rebase: false,
+            last_inputs: Inputs::default(),
         })
     }
 
@@ -242,21 +241,28 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     /// Live re-tuning: new gains (and term and switching function),
     /// validated as by [`new`](Self::new), whose errors name the parameter;
     /// on an error the controller is unchanged. The state is kept (the
-    /// error integral `z` too), and the change is bumpless: the next good
-    /// step first moves the surface filter state `s` to the value at which
-    /// the new law gives the command of the last step (found by bisection,
-    /// once), so that `u` is continuous across the change; from there the
-    /// new law runs. A controller that has not started yet simply starts
-    /// with the new gains. The fault policy is kept.
+    /// error integral `z` too), and the change is bumpless: the surface
+    /// filter state `s` is moved to the value at which the new law, at the
+    /// inputs of the last step, gives the command of the last step (found
+    /// by bisection, here, once), so that the next command differs from
+    /// the last only by what one sample of motion changes. A controller
+    /// that has not started yet simply starts with the new gains. The fault
+    /// policy is kept. The work is done here, between steps, so that the
+    /// step itself carries no code for it.
     pub fn retune(&mut self, config: SecondOrderConfig<T>, term: E, w: W) -> Result<()> {
         let fresh = Self::new(config, term, w)?;
-        let (state, faults) = (self.state, self.faults);
-        *self = Self {
-            state,
-            faults,
-            rebase: state.started,
+        let mut next = Self {
+            state: self.state,
+            faults: self.faults,
+            last_inputs: self.last_inputs,
             ..fresh
         };
+        if next.state.started
+            && let Some(st) = next.rebased(&next.last_inputs)
+        {
+            next.state = st;
+        }
+        *self = next;
         Ok(())
     }
 
@@ -281,7 +287,6 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
             return Err(crate::Error::NonFinite("state"));
         }
         self.state = state;
-        self.rebase = false;
         Ok(())
     }
 
@@ -338,14 +343,13 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         Some((u_eq, u_sw, s, s_dot))
     }
 
-    /// After a re-tuning: the state with `s` moved so that the law gives
-    /// the last command, `u(s) = last_u` (`z` kept). `u(s)` is continuous
+    /// For a re-tuning: the state with `s` moved so that the law gives the
+    /// last command at `inp`, `u(s) = last_u` (`z` kept). `u(s)` is continuous
     /// and grows without bound in `s` (the `lambda1 s` term, and the
     /// term's `beta^2 s` or `beta k |s|^alpha`), so a root exists: it is
     /// bracketed by doubling steps from the current `s` and bisected to
     /// the last bits. `None` when no bracket is found (the state is then
-    /// kept as it is). Cold: once per re-tuning.
-    #[cold]
+    /// kept as it is). Once per re-tuning, never from a step.
     fn rebased(&self, inp: &Inputs<T>) -> Option<SecondOrderState<T>> {
         let target = self.state.last_u;
         let f = |s: T| -> Option<T> {
@@ -517,15 +521,10 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
         let Some(inp) = read_inputs(reference, measurement) else {
             return self.faults.output(self.state.last_u);
         };
-        if self.rebase {
-            if let Some(st) = self.rebased(&inp) {
-                self.state = st;
-            }
-            self.rebase = false;
-        }
         match self.compute(&inp).or_else(|| self.restart(&inp)) {
             Some((out, next)) => {
                 self.state = next;
+                self.last_inputs = inp;
                 self.faults.clear();
                 out
             }
@@ -535,7 +534,6 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     fn reset(&mut self) {
         self.state = SecondOrderState::default();
         self.faults.clear();
-        self.rebase = false;
     }
     fn dt(&self) -> T {
         self.plant.dt
@@ -724,9 +722,9 @@ mod tests {
         assert_eq!(c.state().surface.z, z, "the integral is kept by the retune");
         let after = step(&mut c, &mut y, &mut v);
         let du = (after.u - last.u).to_f64_lossless().abs();
-        // the rebase solves u(s) = last u at this very sample: equal to the
-        // bisection's last bits (measured: exactly equal), where keeping
-        // the old state jumps by 0.22 V
+        // the rebase solves u(s) = last u at the last step's inputs: the
+        // next command differs by one sample of motion only (at this steady
+        // state, below 1e-4 V), where keeping the old state jumps by 0.22 V
         assert!(du < tol, "bumpless: |du| = {du} V");
         assert!(
             jump.to_f64_lossless().abs() > 100.0 * du.max(1e-6),
@@ -754,7 +752,7 @@ mod tests {
     #[test]
     fn live_retune_is_bumpless() {
         retune_is_bumpless::<f32>(1e-4);
-        retune_is_bumpless::<f64>(1e-9);
+        retune_is_bumpless::<f64>(1e-4);
     }
 
     #[test]
