@@ -20,7 +20,8 @@ pub mod tuning;
 pub use controller::pid::{DerivativeOn, Pid, PidConfig};
 pub use controller::{
     Controller, DEFAULT_FAULT_HOLD_STEPS, Eker2Smc, FaultPolicy, Measurement, Output, Prrl2Smc,
-    Reference, SecondOrderConfig, Smc, SmcConfig, Status, SuperTwisting, SuperTwistingConfig,
+    Prrl2SmcSqrt, Reference, SecondOrderConfig, Smc, SmcConfig, Status, SuperTwisting,
+    SuperTwistingConfig,
 };
 pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};
 pub use design::{
@@ -38,5 +39,5 @@ pub use speed_loop::{SpeedLoop, Tick};
 pub use controller::second_order::{
     EquivalentForm, EquivalentTerm, MeasuredRate, ReachingTerm, SecondOrderSmc,
 };
-pub use reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
+pub use reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw, SqrtRate};
 pub use switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};

@@ -79,8 +79,10 @@ impl FaultGuard {
 
     /// The output of a faulted step: the last good command while the
     /// policy holds it, else 0 with [`Status::COASTING`]; every other field
-    /// zero, and the FAULT flag.
-    #[inline]
+    /// zero, and the FAULT flag. Cold and out of line: one copy serves
+    /// every fault path of a step, away from the hot code.
+    #[cold]
+    #[inline(never)]
     pub fn output<T: Real>(&mut self, last_u: T) -> Output<T> {
         self.faulted = self.faulted.saturating_add(1);
         let hold = match self.policy {

@@ -328,7 +328,7 @@ pub mod smc;
 pub mod super_twisting;
 
 pub use second_order::{
-    Eker2Smc, EquivalentForm, EquivalentTerm, MeasuredRate, Prrl2Smc, ReachingTerm,
+    Eker2Smc, EquivalentForm, EquivalentTerm, MeasuredRate, Prrl2Smc, Prrl2SmcSqrt, ReachingTerm,
     SecondOrderConfig, SecondOrderSmc,
 };
 pub use smc::{Smc, SmcConfig};

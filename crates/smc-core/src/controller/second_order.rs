@@ -49,7 +49,7 @@ use super::common::{FaultGuard, Inputs, Plant, fault_policy_methods, read_inputs
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
-use crate::reaching::{PowerRate, ReachingLaw};
+use crate::reaching::{PowerRate, ReachingLaw, SqrtRate};
 use crate::real::Real;
 use crate::surface::{PidSurface, PidSurfaceState, SlidingSurface, Windup};
 use crate::switching::{Sign, SwitchingFunction, Tanh};
@@ -177,6 +177,12 @@ pub struct SecondOrderSmc<T, E, W> {
 /// The paper's controller: 2-SMC with the power rate reaching law and
 /// `tanh` switching.
 pub type Prrl2Smc<T> = SecondOrderSmc<T, ReachingTerm<PowerRate<T>>, Tanh<T>>;
+
+/// The paper's controller at the designed `alpha = 1/2`, with the
+/// exponent in the type ([`SqrtRate`]): the same numbers as [`Prrl2Smc`]
+/// at `alpha = 0.5`, bit for bit, without a general power in its step (the
+/// smaller firmware).
+pub type Prrl2SmcSqrt<T> = SecondOrderSmc<T, ReachingTerm<SqrtRate<T>>, Tanh<T>>;
 
 /// Eker's 2-SMC with switching function `W` ([`Sign`], Eq. 15, or
 /// [`Tanh`], Eq. 17).
@@ -503,6 +509,14 @@ impl<T: Real> Prrl2Smc<T> {
             ReachingTerm(PowerRate::new(k, alpha)?),
             Tanh::new(omega)?,
         )
+    }
+}
+
+impl<T: Real> Prrl2SmcSqrt<T> {
+    /// The PRRL 2-SMC at `alpha = 1/2` with reaching gain `k > 0` and
+    /// `tanh` width `omega > 0`.
+    pub fn prrl_sqrt(config: SecondOrderConfig<T>, k: T, omega: T) -> Result<Self> {
+        Self::new(config, ReachingTerm(SqrtRate::new(k)?), Tanh::new(omega)?)
     }
 }
 

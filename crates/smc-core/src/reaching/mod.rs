@@ -13,11 +13,13 @@ pub mod constant_rate;
 pub mod double_power;
 pub mod exponential;
 pub mod power_rate;
+pub mod sqrt_rate;
 
 pub use constant_rate::ConstantRate;
 pub use double_power::DoublePower;
 pub use exponential::Exponential;
 pub use power_rate::PowerRate;
+pub use sqrt_rate::SqrtRate;
 
 /// A reaching law `s' = -rate(s)`.
 pub trait ReachingLaw<T: Real> {

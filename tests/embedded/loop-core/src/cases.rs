@@ -13,8 +13,8 @@ use smc_core::reaching::ConstantRate;
 use smc_core::switching::Sign;
 use smc_core::tuning::{ZnRule, ultimate_gain};
 use smc_core::{
-    Controller, Design, Encoder, Fopdt, Measurement, ModelObserver, Observed, Output, Reference,
-    SpeedLoop, Status,
+    Controller, Design, Encoder, Fopdt, Measurement, ModelObserver, Observed, Output, Prrl2SmcSqrt,
+    Reference, SpeedLoop, Status,
 };
 
 use crate::{H, U_MAX};
@@ -73,15 +73,26 @@ pub fn prrl2smc() -> Prrl2Smc<f32> {
     )
 }
 
-/// The paper's controller fed by the model-based encoder observer on the
-/// raw 16-bit count: no speed or acceleration measured at all.
-pub fn prrl2smc_observed() -> Observed<Prrl2Smc<f32>, ModelObserver<f32>> {
+/// The paper's controller at the designed `alpha = 1/2` with the exponent
+/// in its type (`Prrl2SmcSqrt`): the same numbers as [`prrl2smc`], bit
+/// for bit, without the software `powf`.
+pub fn prrl2smc_sqrt() -> Prrl2SmcSqrt<f32> {
+    built(
+        Prrl2SmcSqrt::prrl_sqrt(second_order_config(), design().k, design().omega),
+        "PRRL2SMC_SQRT",
+    )
+}
+
+/// The paper's controller (at `alpha = 1/2`, as firmware would build it)
+/// fed by the model-based encoder observer on the raw 16-bit count: no
+/// speed or acceleration measured at all.
+pub fn prrl2smc_observed() -> Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> {
     let enc = built(
         Encoder::new(crate::CPR, crate::COUNTER_BITS),
         "PRRL2SMC_MODELOBS",
     );
     let obs = built(ModelObserver::designed(&design(), enc), "PRRL2SMC_MODELOBS");
-    built(Observed::new(prrl2smc(), obs), "PRRL2SMC_MODELOBS")
+    built(Observed::new(prrl2smc_sqrt(), obs), "PRRL2SMC_MODELOBS")
 }
 
 /// The example speed loop (`smc_core::speed_loop`) as the timer interrupt
@@ -91,8 +102,8 @@ pub fn prrl2smc_observed() -> Observed<Prrl2Smc<f32>, ModelObserver<f32>> {
 /// `lambda1` at tick 2500 (bumpless too).
 #[derive(Debug, Clone, Copy)]
 pub struct SpeedLoopIsr {
-    sl: SpeedLoop<f32, Prrl2Smc<f32>, ModelObserver<f32>>,
-    fresh: SpeedLoop<f32, Prrl2Smc<f32>, ModelObserver<f32>>,
+    sl: SpeedLoop<f32, Prrl2SmcSqrt<f32>, ModelObserver<f32>>,
+    fresh: SpeedLoop<f32, Prrl2SmcSqrt<f32>, ModelObserver<f32>>,
     ticks: u32,
 }
 
@@ -194,8 +205,16 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
     );
     v.visit(
         &Case {
+            name: "PRRL2SMC_SQRT",
+            struct_bytes: size_of::<Prrl2SmcSqrt<f32>>(),
+            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+        },
+        prrl2smc_sqrt(),
+    );
+    v.visit(
+        &Case {
             name: "PRRL2SMC_MODELOBS",
-            struct_bytes: size_of::<Observed<Prrl2Smc<f32>, ModelObserver<f32>>>(),
+            struct_bytes: size_of::<Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>>>(),
             state_bytes: None,
         },
         prrl2smc_observed(),
