@@ -12,6 +12,7 @@ pub mod model;
 pub mod observer;
 pub mod reaching;
 pub mod real;
+pub mod speed_loop;
 pub mod surface;
 pub mod switching;
 pub mod tuning;
@@ -19,7 +20,8 @@ pub mod tuning;
 pub use controller::pid::{DerivativeOn, Pid, PidConfig};
 pub use controller::{
     Controller, DEFAULT_FAULT_HOLD_STEPS, Eker2Smc, FaultPolicy, Measurement, Output, Prrl2Smc,
-    Reference, SecondOrderConfig, Smc, SmcConfig, Status, SuperTwisting, SuperTwistingConfig,
+    Prrl2SmcSqrt, Reference, SecondOrderConfig, Smc, SmcConfig, Status, SuperTwisting,
+    SuperTwistingConfig,
 };
 pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};
 pub use design::{
@@ -31,10 +33,11 @@ pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT, rpm_to_units, units_to_rpm};
 pub use observer::{Encoder, EncoderObserver, Estimate, ModelObserver, Observed, TrackingObserver};
 pub use real::Real;
+pub use speed_loop::{SpeedLoop, Tick};
 // The names a firmware snippet (`smc.Design.to_rust()`, the examples) uses,
 // so that `use smc_core::*;` or one `use smc_core::{..}` line is enough.
 pub use controller::second_order::{
     EquivalentForm, EquivalentTerm, MeasuredRate, ReachingTerm, SecondOrderSmc,
 };
-pub use reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
+pub use reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw, SqrtRate};
 pub use switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};

@@ -7,7 +7,7 @@ use crate::model::NominalModel;
 use crate::real::{Real, clamp_sym};
 
 /// The checked inputs of one step.
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Inputs<T> {
     pub e: T,
     pub e_dot: T,
@@ -79,8 +79,10 @@ impl FaultGuard {
 
     /// The output of a faulted step: the last good command while the
     /// policy holds it, else 0 with [`Status::COASTING`]; every other field
-    /// zero, and the FAULT flag.
-    #[inline]
+    /// zero, and the FAULT flag. Cold and out of line: one copy serves
+    /// every fault path of a step, away from the hot code.
+    #[cold]
+    #[inline(never)]
     pub fn output<T: Real>(&mut self, last_u: T) -> Output<T> {
         self.faulted = self.faulted.saturating_add(1);
         let hold = match self.policy {
