@@ -6,7 +6,6 @@
 //! Case counts: `PROPTEST_CASES` overrides the default below.
 
 use proptest::prelude::*;
-use proptest::test_runner::FileFailurePersistence;
 use smc_core::controller::second_order::SecondOrderConfig;
 use smc_core::controller::smc::SmcConfig;
 use smc_core::controller::super_twisting::SuperTwistingConfig;
@@ -18,16 +17,7 @@ use smc_core::{
 use smc_tests::{finite_input, input, prrl_law, sample, second_order_config};
 
 fn config() -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok());
-    ProptestConfig {
-        cases: cases.unwrap_or(2000),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/core_properties.txt",
-        ))),
-        ..ProptestConfig::default()
-    }
+    smc_tests::config("proptest-regressions/core_properties.txt", 2000)
 }
 
 /// A sample with at least one non-finite entry.

@@ -4,7 +4,6 @@
 //! after the fault proceeds from the kept state.
 
 use proptest::prelude::*;
-use proptest::test_runner::FileFailurePersistence;
 use smc_core::controller::smc::SmcConfig;
 use smc_core::controller::super_twisting::SuperTwistingConfig;
 use smc_core::switching::Sign;
@@ -128,16 +127,7 @@ fn a_lost_sensor_coasts_too() {
 }
 
 fn config() -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok());
-    ProptestConfig {
-        cases: cases.unwrap_or(256),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/fault_policy.txt",
-        ))),
-        ..ProptestConfig::default()
-    }
+    smc_tests::config("proptest-regressions/fault_policy.txt", 256)
 }
 
 proptest! {

@@ -24,7 +24,6 @@
 //! 10,000).
 
 use proptest::prelude::*;
-use proptest::test_runner::FileFailurePersistence;
 use smc_core::controller::second_order::SecondOrderConfig;
 use smc_core::switching::Tanh;
 use smc_core::{Controller, Eker2Smc, Measurement, NominalModel, Output, Prrl2Smc, Reference};
@@ -44,16 +43,7 @@ const TOL: f64 = 1e-2;
 const TOL_FINE: f64 = 1e-5;
 
 fn config() -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok());
-    ProptestConfig {
-        cases: cases.unwrap_or(1000),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/lyapunov_properties.txt",
-        ))),
-        ..ProptestConfig::default()
-    }
+    smc_tests::config("proptest-regressions/lyapunov_properties.txt", 1000)
 }
 
 /// Runs the loop for the horizon `STEPS * DT` and returns the largest rise

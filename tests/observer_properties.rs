@@ -3,7 +3,6 @@
 //! give finite estimates and never panic, and a glitch's effect decays.
 
 use proptest::prelude::*;
-use proptest::test_runner::FileFailurePersistence;
 use smc_core::observer::{Encoder, EncoderObserver, Estimate, ModelObserver, TrackingObserver};
 use smc_core::{Design, NominalModel};
 
@@ -95,16 +94,7 @@ fn observers(
 }
 
 fn config() -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok());
-    ProptestConfig {
-        cases: cases.unwrap_or(256),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/observer_properties.txt",
-        ))),
-        ..ProptestConfig::default()
-    }
+    smc_tests::config("proptest-regressions/observer_properties.txt", 256)
 }
 
 proptest! {

@@ -4,8 +4,24 @@
 //! a small DC drive, not just the paper's.
 
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 use smc_core::controller::second_order::{EquivalentForm, SecondOrderConfig};
 use smc_core::{Fopdt, NominalModel};
+
+/// The configuration of a property test: `default_cases` cases unless
+/// `PROPTEST_CASES` says otherwise, failures saved to and replayed from
+/// `regressions` (a path relative to `tests/`, under
+/// `proptest-regressions/`).
+pub fn config(regressions: &'static str, default_cases: u32) -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    ProptestConfig {
+        cases: cases.unwrap_or(default_cases),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(regressions))),
+        ..ProptestConfig::default()
+    }
+}
 
 /// A nominal model from an FOPDT with gain 0.2-5 krpm/V, dead time 2-50 ms
 /// and time constant 20 ms - 1 s.

@@ -94,6 +94,19 @@ pub(crate) mod check {
             })
         }
     }
+    /// Two sample periods `a` and `b` (s) must agree to 1e-9 relative:
+    /// the parts of a loop that are stepped together (a controller and its
+    /// estimator or observer) must run at one rate. Error:
+    /// [`Error::Inconsistent`] with `why`, which names `dt`.
+    #[inline]
+    pub fn same_period<T: Real>(a: T, b: T, why: &'static str) -> Result<()> {
+        let (a, b) = (a.to_f64_lossless(), b.to_f64_lossless());
+        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+            Err(Error::Inconsistent(why))
+        } else {
+            Ok(())
+        }
+    }
     /// `x` must be finite and in the open interval `(lo, hi)`.
     #[inline]
     pub fn open_interval<T: Real>(

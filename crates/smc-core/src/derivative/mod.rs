@@ -25,7 +25,7 @@
 //! ```
 
 use crate::controller::{Controller, Measurement, Output, Reference, Status};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::real::Real;
 
 pub mod filtered;
@@ -129,15 +129,11 @@ impl<C, D> WithEstimator<C, D> {
         C: Controller<T>,
         D: DerivativeEstimator<T>,
     {
-        let (a, b) = (
-            inner.dt().to_f64_lossless(),
-            estimator.dt().to_f64_lossless(),
-        );
-        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
-            return Err(Error::Inconsistent(
-                "dt: the estimator's sample period differs from the controller's",
-            ));
-        }
+        crate::error::check::same_period(
+            inner.dt(),
+            estimator.dt(),
+            "dt: the estimator's sample period differs from the controller's",
+        )?;
         Ok(Self { inner, estimator })
     }
 }
@@ -286,6 +282,7 @@ mod tests {
 
     #[test]
     fn checked_compares_the_sample_periods() {
+        use crate::Error;
         let pid = crate::Pid::new(crate::PidConfig::new(2.0_f64, 0.0, 0.0, 1e-3, 12.0)).unwrap();
         let same = FilteredDifference::new(1e-3, 0.0).unwrap();
         assert!(WithEstimator::checked(pid, same).is_ok());

@@ -241,15 +241,11 @@ impl<C, O> Observed<C, O> {
         C: Controller<T>,
         O: EncoderObserver<T>,
     {
-        let (a, b) = (
-            inner.dt().to_f64_lossless(),
-            observer.dt().to_f64_lossless(),
-        );
-        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
-            return Err(Error::Inconsistent(
-                "dt: the observer's sample period differs from the controller's",
-            ));
-        }
+        check::same_period(
+            inner.dt(),
+            observer.dt(),
+            "dt: the observer's sample period differs from the controller's",
+        )?;
         Ok(Self {
             inner,
             observer,
