@@ -98,6 +98,36 @@ pub fn py_dmax_from_uncertainty(
         .map_err(design_err)
 }
 
+/// The gains every design has, by name (model units): `kp`, `ki`, `kd`,
+/// `dmax`, `dt`, `u_max`, `lambda`, `omega_s`, `beta`, `lambda1`, `ks`,
+/// `omega`, `k`, `alpha`, `phi`, `k1`, `k2`. `Design.gains` and
+/// `smc.paper_design()` are built on it.
+pub fn gains_dict<'py>(py: Python<'py>, d: &CoreDesign<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    for (k, v) in [
+        ("kp", d.spec.kp),
+        ("ki", d.spec.ki),
+        ("kd", d.spec.kd),
+        ("dmax", d.spec.dmax),
+        ("dt", d.spec.dt),
+        ("u_max", d.spec.u_max),
+        ("lambda", d.lambda),
+        ("omega_s", d.omega_s),
+        ("beta", d.beta),
+        ("lambda1", d.lambda1),
+        ("ks", d.ks),
+        ("omega", d.omega),
+        ("k", d.k),
+        ("alpha", d.alpha),
+        ("phi", d.phi),
+        ("k1", d.k1),
+        ("k2", d.k2),
+    ] {
+        out.set_item(k, v)?;
+    }
+    Ok(out)
+}
+
 /// The gains of every controller (PRRL 2-SMC, Eker 2-SMC, first-order SMC,
 /// super-twisting, Ziegler-Nichols PID) designed for `model` (an
 /// `smc.Fopdt` or an `smc.NominalModel`) from requirements:
@@ -207,29 +237,8 @@ impl PyDesign {
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = &self.d;
-        let out = PyDict::new(py);
-        for (k, v) in [
-            ("kp", d.spec.kp),
-            ("ki", d.spec.ki),
-            ("kd", d.spec.kd),
-            ("dmax", d.spec.dmax),
-            ("dt", d.spec.dt),
-            ("u_max", d.spec.u_max),
-            ("t_reach", d.spec.t_reach),
-            ("lambda", d.lambda),
-            ("omega_s", d.omega_s),
-            ("beta", d.beta),
-            ("lambda1", d.lambda1),
-            ("ks", d.ks),
-            ("omega", d.omega),
-            ("k", d.k),
-            ("alpha", d.alpha),
-            ("phi", d.phi),
-            ("k1", d.k1),
-            ("k2", d.k2),
-        ] {
-            out.set_item(k, v)?;
-        }
+        let out = gains_dict(py, d)?;
+        out.set_item("t_reach", d.spec.t_reach)?;
         if let Some(p) = d.pid {
             out.set_item("pid_kp", p.kp)?;
             out.set_item("pid_ki", p.ki)?;

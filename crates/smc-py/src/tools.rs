@@ -358,28 +358,5 @@ pub fn identify_step(
 /// units): every controller's `None` defaults come from here.
 #[pyfunction]
 pub fn paper_design(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let d = smc_core::Design::<f64>::paper();
-    let out = PyDict::new(py);
-    for (k, v) in [
-        ("kp", d.spec.kp),
-        ("ki", d.spec.ki),
-        ("kd", d.spec.kd),
-        ("dmax", d.spec.dmax),
-        ("dt", d.spec.dt),
-        ("u_max", d.spec.u_max),
-        ("lambda", d.lambda),
-        ("omega_s", d.omega_s),
-        ("beta", d.beta),
-        ("lambda1", d.lambda1),
-        ("ks", d.ks),
-        ("omega", d.omega),
-        ("k", d.k),
-        ("alpha", d.alpha),
-        ("phi", d.phi),
-        ("k1", d.k1),
-        ("k2", d.k2),
-    ] {
-        out.set_item(k, v)?;
-    }
-    Ok(out)
+    crate::design::gains_dict(py, &smc_core::Design::<f64>::paper())
 }
