@@ -231,13 +231,19 @@ pub fn warn_gain_unit(py: Python<'_>, name: &str, k: f64) -> PyResult<()> {
             k * smc_core::RPM_PER_UNIT,
             k / smc_core::RPM_PER_UNIT
         );
-        let msg = std::ffi::CString::new(msg).unwrap_or_default();
-        PyErr::warn(
-            py,
-            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-            &msg,
-            1,
-        )?;
+        user_warning(py, msg)?;
     }
     Ok(())
+}
+
+/// Raises a Python `UserWarning` with `msg` (an error when the warnings
+/// filter turns it into one).
+pub fn user_warning(py: Python<'_>, msg: String) -> PyResult<()> {
+    let msg = std::ffi::CString::new(msg).unwrap_or_default();
+    PyErr::warn(
+        py,
+        &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+        &msg,
+        1,
+    )
 }

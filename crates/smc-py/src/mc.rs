@@ -387,13 +387,7 @@ fn warn_tiny_bounds(py: Python<'_>, base: &CoreScenario, bounds: (f64, f64, f64)
                 100.0 * b / c,
                 sym.to_lowercase()
             );
-            let msg = std::ffi::CString::new(msg).unwrap_or_default();
-            PyErr::warn(
-                py,
-                &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-                &msg,
-                1,
-            )?;
+            crate::convert::user_warning(py, msg)?;
         }
     }
     Ok(())

@@ -306,15 +306,7 @@ pub fn identify_step(
         }
     };
     let id = identify(&t, &y, exc).map_err(ident_err)?;
-    let warn = |msg: String| -> PyResult<()> {
-        let msg = std::ffi::CString::new(msg).unwrap_or_default();
-        PyErr::warn(
-            py,
-            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-            &msg,
-            1,
-        )
-    };
+    let warn = |msg: String| crate::convert::user_warning(py, msg);
     if u.is_none() && t_step.is_none() && id.fopdt.td > IDLE_SUSPECT_TD_OVER_T * id.fopdt.t {
         warn(format!(
             "identify_step: the step was taken at t[0] = {} s and the dead time came out {:.4} s, \
