@@ -246,7 +246,7 @@ impl<T: Real> Pid<T> {
     }
 
     /// Restores a state saved with [`state`](Self::state). Error:
-    /// [`Error::NonFinite`](crate::Error::NonFinite) naming `state` for a
+    /// [`Error::NonFinite`] naming `state` for a
     /// non-finite field.
     pub fn set_state(&mut self, state: PidState<T>) -> Result<()> {
         let ok = [state.integral, state.x_prev, state.d, state.u]

@@ -122,7 +122,7 @@ impl<C, D> WithEstimator<C, D> {
 
     /// Wraps `inner` with `estimator`, checking that their sample periods
     /// agree (to 1e-9 relative): a differentiator at another rate would
-    /// scale every `y'` it gives. Error: [`Error::Inconsistent`] naming
+    /// scale every `y'` it gives. Error: [`Error::Inconsistent`](crate::Error::Inconsistent) naming
     /// `dt`.
     pub fn checked<T: Real>(inner: C, estimator: D) -> Result<Self>
     where
