@@ -182,7 +182,9 @@ def prrl_step(p: PrrlParams, state: list, r: float, y: float, y_dot: float) -> f
     sigma = p.kp * e + p.ki * z + p.kd * e_dot
     s_dot = sigma - p.beta * s
     model_terms = 0.0 + p.an * y_dot + p.bn * y
-    term = p.beta * (p.k * (sign(s) * abs(s) ** p.alpha))
+    # ours takes the square root at alpha = 1/2 (within an ulp of the power)
+    power = math.sqrt(abs(s)) if p.alpha == 0.5 else abs(s) ** p.alpha
+    term = p.beta * (p.k * (sign(s) * power))
     numerator = p.ki * e + p.kp * e_dot + p.kd * model_terms + term
     u_eq = numerator * p.inv_kd_cn
     u_sw = p.lambda1 * s + p.ks * math.tanh(s_dot * p.inv_omega)
@@ -361,6 +363,29 @@ def main() -> int:
     t_pc, y_pc = best_time(lambda: run_python_control(p), 1)
     t_os, (y_os, n_os) = best_time(lambda: run_opensmc(p), reps_slow)
 
+    # the peers a performance-minded user picks: numba and JAX, compiled
+    # before timing (their compile time is reported apart)
+    import jax
+
+    import fast_peers as fp
+
+    pr = fp.params_tuple(p, DT, U_MAX)
+    r_model = R_RPM / RPM
+    t0 = time.perf_counter()
+    nb_run, nb_mc = fp.numba_runner()
+    nb_run(pr, r_model, N)
+    compile_nb = time.perf_counter() - t0
+    t_nb, (y_nb, u_nb) = best_time(lambda: nb_run(pr, r_model, N), reps_fast)
+    t0 = time.perf_counter()
+    jx_run, jx_mc, jax_version = fp.jax_runner(pr, r_model, N)
+    jax.block_until_ready(jx_run())
+    compile_jx = time.perf_counter() - t0
+    t_jx, (y_jx, u_jx) = best_time(lambda: jax.block_until_ready(jx_run()), reps_fast)
+    y_jx, u_jx = np.asarray(y_jx), np.asarray(u_jx)
+    import numba
+
+    results["versions"].update({"numba": numba.__version__, "jax": jax_version})
+
     dy_np = float(np.max(np.abs(y_ours - y_np)))
     du_np = float(np.max(np.abs(u_ours - u_np)))
     dy_pc = float(np.max(np.abs(y_ours - y_pc)))
@@ -372,10 +397,20 @@ def main() -> int:
     print(f"  OpenSMC (a different controller): final speed {y_os[-1]:.1f} rpm vs ours "
           f"{y_ours[-1]:.1f} rpm; both within 2 % of the set point: "
           f"{abs(y_os[-1] - R_RPM) < 20 and abs(y_ours[-1] - R_RPM) < 20}")
+    dy_nb = float(np.max(np.abs(y_ours - y_nb)))
+    du_nb = float(np.max(np.abs(u_ours - u_nb)))
+    dy_jx = float(np.max(np.abs(y_ours - y_jx)))
+    du_jx = float(np.max(np.abs(u_ours - u_jx)))
+    print(f"  numba (@njit, same law and order): y {dy_nb:.3e} rpm, u {du_nb:.3e} V")
+    print(f"  JAX (lax.scan, jit, float64): y {dy_jx:.3e} rpm, u {du_jx:.3e} V "
+          "(XLA's tanh is its own polynomial, not libm's)")
+    agree = agree and dy_nb <= 1e-9 * R_RPM and du_nb <= 1e-9 * U_MAX
     print(f"  -> same-law trajectories agree to 1e-9: {agree}")
 
     per = {
         "ours (smc.simulate)": t_ours / N,
+        "numba @njit loop": t_nb / N,
+        "JAX lax.scan (jit)": t_jx / N,
         "numpy (Python loop)": t_np / N,
         "python-control input_output_response": t_pc / N,
         "OpenSMC ClassicalSMC + PowerRate": t_os / n_os,
@@ -385,6 +420,10 @@ def main() -> int:
     for name, s in per.items():
         print(f"  {name:40s} {s * 1e9:12.1f} ns   {s / base:10.1f} x ours")
     ratio_os = per["OpenSMC ClassicalSMC + PowerRate"] / base
+    fastest_peer = min(per["numba @njit loop"], per["JAX lax.scan (jit)"])
+    print(f"  (compile, not timed above: numba {compile_nb:.2f} s, JAX {compile_jx:.2f} s)")
+    print(f"  ours vs the faster of numba and JAX: {fastest_peer / base:.2f}x "
+          f"(target >= 1.3x: {'met' if fastest_peer / base >= 1.3 else 'missed'})")
 
     native = native_ns_per_step()
     if native is not None:
@@ -409,6 +448,18 @@ def main() -> int:
         mc[nt] = el
         print(f"  {nt} thread(s): {el:.2f} s, {el / (mc_runs * N) * 1e9:.1f} ns/step"
               f"{'' if nt == 1 else f', speed-up {mc[1] / el:.2f}x'}")
+    da, db, dc = fp.uniform_deviations(mc_runs, an, bn, cn)
+    nb_mc(pr, r_model, N, da[:2], db[:2], dc[:2])
+    t_nbmc, fin_nb = best_time(lambda: nb_mc(pr, r_model, N, da, db, dc), reps_slow)
+    jax.block_until_ready(jx_mc(da, db, dc))
+    t_jxmc, fin_jx = best_time(lambda: jax.block_until_ready(jx_mc(da, db, dc)), reps_slow)
+    print(f"  numba prange (final speed only): {t_nbmc:.2f} s; JAX vmap (final speed only): "
+          f"{t_jxmc:.2f} s; both settle near {float(np.median(fin_nb)):.1f} / "
+          f"{float(np.median(np.asarray(fin_jx))):.1f} rpm (median final speed)")
+    best_mc_peer = min(t_nbmc, t_jxmc)
+    print(f"  ours (with the per-run metrics) vs the faster of them: "
+          f"{best_mc_peer / mc[threads[-1]]:.2f}x (target >= 2x: "
+          f"{'met' if best_mc_peer / mc[threads[-1]] >= 2.0 else 'missed'})")
     all_cores = mc[threads[-1]] * (10_000 / mc_runs)
     print(f"  10,000 runs on {threads[-1]} cores: {all_cores:.2f} s "
           f"(target <= 5 s: {'met' if all_cores <= 5.0 else 'missed'})")
@@ -420,7 +471,12 @@ def main() -> int:
         "opensmc_over_ours": ratio_os,
         "agreement": {"numpy_y": dy_np, "numpy_u": du_np, "python_control_y": dy_pc},
         "native": native,
-        "montecarlo": {"runs": mc_runs, "seconds_by_threads": mc},
+        "montecarlo": {"runs": mc_runs, "seconds_by_threads": mc,
+                       "numba_prange": t_nbmc, "jax_vmap": t_jxmc},
+        "peers": {"numba_ns_per_step": t_nb / N * 1e9, "jax_ns_per_step": t_jx / N * 1e9,
+                  "compile_s": {"numba": compile_nb, "jax": compile_jx},
+                  "agreement": {"numba_y": dy_nb, "numba_u": du_nb, "jax_y": dy_jx,
+                                "jax_u": du_jx}},
         "load_after": os.getloadavg()[0],
     })
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
