@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The paper's closed loop in four simulators, timed and cross-checked.
+"""The paper's closed loop in six simulators, timed and cross-checked.
 
 Scenario (the same everywhere): the paper plant Cn / (s^2 + An s + Bn) of
 the FOPDT (k, Td, T) = (0.822 krpm/V, 9 ms, 0.1418 s), a speed step
@@ -16,6 +16,11 @@ Simulators:
 * ``python-control``: ``control.input_output_response`` on a discrete-time
   ``nlsys`` whose update is the same law plus the same RK4 step, so it must
   agree as closely;
+* ``numba`` (``@njit``) and ``JAX`` (``lax.scan`` under ``jit``, float64):
+  the same law, written as a performance-minded user would
+  (``fast_peers.py``), compiled before timing; numba must agree to ~1e-12
+  (in practice bit for bit), JAX to ~1e-9 (XLA's own ``tanh``); their Monte
+  Carlo versions (``prange``, ``vmap``) return the final speed only;
 * ``OpenSMC`` 2.0.0: it has no second-order SMC and no power-rate 2-SMC; its
   closest controller is ``ClassicalSMC`` (first-order, s = e' + c e) with
   its ``PowerRate`` reaching law, run by its own RK4 ``Simulator``. Its
