@@ -18,6 +18,23 @@ import math
 RPM = 1000.0
 
 
+def rk4(a, b, c, x0, x1, u, dt):
+    """One RK4 step of y'' = -a y' - b y + c u over one sample, in the order
+    of motor-plant's ``rk4_step``: plain arithmetic, which numba compiles
+    and JAX traces alike."""
+    half = 0.5 * dt
+    k10, k11 = x1, -a * x1 - b * x0 + c * u + 0.0
+    p0, p1 = x0 + k10 * half, x1 + k11 * half
+    k20, k21 = p1, -a * p1 - b * p0 + c * u + 0.0
+    p0, p1 = x0 + k20 * half, x1 + k21 * half
+    k30, k31 = p1, -a * p1 - b * p0 + c * u + 0.0
+    p0, p1 = x0 + k30 * dt, x1 + k31 * dt
+    k40, k41 = p1, -a * p1 - b * p0 + c * u + 0.0
+    w = dt / 6.0
+    return (x0 + (k10 + (k20 + k30) * 2.0 + k40) * w,
+            x1 + (k11 + (k21 + k31) * 2.0 + k41) * w)
+
+
 def params_tuple(p, dt: float, u_max: float) -> tuple:
     """The numbers of the law, in a flat tuple (numba and JAX take them so)."""
     return (p.kp, p.ki, p.kd, p.beta, p.lambda1, p.ks, p.inv_omega, p.k, p.alpha,
@@ -33,6 +50,8 @@ def numba_runner():
     (``compare.py`` calls each once before timing)."""
     import numba as nb
     import numpy as np
+
+    rk4_nb = nb.njit(inline="always")(rk4)
 
     @nb.njit(inline="always")
     def sign(x):
@@ -73,18 +92,7 @@ def numba_runner():
             s = s_new
         if not ((hold_up and z_new > z) or (hold_down and z_new < z)):
             z = z_new
-        # RK4 of y'' = -a y' - b y + c u over one sample
-        half = 0.5 * dt
-        k10, k11 = x1, -a * x1 - b * x0 + c * u + 0.0
-        p0, p1 = x0 + k10 * half, x1 + k11 * half
-        k20, k21 = p1, -a * p1 - b * p0 + c * u + 0.0
-        p0, p1 = x0 + k20 * half, x1 + k21 * half
-        k30, k31 = p1, -a * p1 - b * p0 + c * u + 0.0
-        p0, p1 = x0 + k30 * dt, x1 + k31 * dt
-        k40, k41 = p1, -a * p1 - b * p0 + c * u + 0.0
-        w = dt / 6.0
-        x0n = x0 + (k10 + (k20 + k30) * 2.0 + k40) * w
-        x1n = x1 + (k11 + (k21 + k31) * 2.0 + k41) * w
+        x0n, x1n = rk4_nb(a, b, c, x0, x1, u, dt)
         return y, u, (x0n, x1n, z, s, True)
 
     @nb.njit
@@ -167,17 +175,7 @@ def jax_runner(pr: tuple, r: float, n: int):
             z_new = z + dt * e
             s = jnp.where((hold_up & (s_new > s)) | (hold_down & (s_new < s)), s, s_new)
             z = jnp.where((hold_up & (z_new > z)) | (hold_down & (z_new < z)), z, z_new)
-            half = 0.5 * dt
-            k10, k11 = x1, -a * x1 - b * x0 + c * u + 0.0
-            p0, p1 = x0 + k10 * half, x1 + k11 * half
-            k20, k21 = p1, -a * p1 - b * p0 + c * u + 0.0
-            p0, p1 = x0 + k20 * half, x1 + k21 * half
-            k30, k31 = p1, -a * p1 - b * p0 + c * u + 0.0
-            p0, p1 = x0 + k30 * dt, x1 + k31 * dt
-            k40, k41 = p1, -a * p1 - b * p0 + c * u + 0.0
-            w = dt / 6.0
-            x0n = x0 + (k10 + (k20 + k30) * 2.0 + k40) * w
-            x1n = x1 + (k11 + (k21 + k31) * 2.0 + k41) * w
+            x0n, x1n = rk4(a, b, c, x0, x1, u, dt)
             return (x0n, x1n, z, s, jnp.bool_(True)), (y, u)
         return step
 
