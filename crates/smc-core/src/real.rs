@@ -67,9 +67,14 @@ pub fn signed_pow<T: Real>(x: T, p: T) -> T {
 /// `construct`).
 #[inline(always)]
 pub fn clamp_sym<T: Real>(x: T, limit: T) -> T {
-    if x.is_nan() {
-        x
+    // Comparisons, not `max`/`min`: the same value for every input (NaN
+    // passes through either way; a zero keeps its sign), without the
+    // library calls `fmaxf`/`fminf` that a Cortex-M4F makes for them.
+    if x > limit {
+        limit
+    } else if x < -limit {
+        -limit
     } else {
-        x.max(-limit).min(limit)
+        x
     }
 }

@@ -45,12 +45,12 @@
 //! this sample as the first step does (`Status::STARTED`), so that the
 //! controller recovers instead of faulting for ever.
 
-use super::common::{FaultGuard, Inputs, Plant, fault_policy_methods, read_inputs, saturate};
+use super::common::{FaultGuard, Inputs, Plant, fault_policy_methods, read_inputs};
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Result, check};
 use crate::model::NominalModel;
 use crate::reaching::{PowerRate, ReachingLaw, SqrtRate};
-use crate::real::Real;
+use crate::real::{Real, clamp_sym};
 use crate::surface::{PidSurface, PidSurfaceState, SlidingSurface, Windup};
 use crate::switching::{Sign, SwitchingFunction, Tanh};
 
@@ -323,11 +323,6 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         &self.term
     }
 
-    #[inline(always)]
-    fn compute(&self, inp: &Inputs<T>) -> Option<(Output<T>, SecondOrderState<T>)> {
-        self.compute_from(self.state, inp)
-    }
-
     /// The law at one state: `(u_eq, u_sw, s, s')` before saturation;
     /// `None` for a NaN `s'`.
     #[inline(always)]
@@ -415,69 +410,105 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         Some(st)
     }
 
-    /// The step from `state`: the output and the next state, `None` when
-    /// the command is NaN or the next state not finite. An inlining hint,
-    /// not `always`: the cold restart path calls it too, and forcing it
-    /// inline there would double the step's code (the f32 PRRL step must
-    /// fit in 4 KiB on a Cortex-M4F, see the README).
-    #[inline]
-    fn compute_from(
-        &self,
-        state: SecondOrderState<T>,
+    /// The step from surface state `surface` (`status` so far): on
+    /// success the new state is stored and the output returned; `None`,
+    /// with nothing changed, for a NaN `s'` or command or a non-finite
+    /// next state. The common sample (command within the limits) runs
+    /// straight through; a saturated one takes [`saturated`]
+    /// (Self::saturated), out of line. The next state is chosen by a
+    /// branch on the command, not selected by it, so that on a processor
+    /// that speculates it stays off the critical path of the square root
+    /// and the `tanh` of the law. Out of line itself, so that the law,
+    /// which the restart evaluates too, exists once in the firmware.
+    #[inline(never)]
+    fn attempt(
+        &mut self,
+        surface: PidSurfaceState<T>,
+        mut status: Status,
         inp: &Inputs<T>,
-    ) -> Option<(Output<T>, SecondOrderState<T>)> {
-        let mut next = state;
-        let mut status = Status::NONE;
-        if !next.started {
-            if self.bumpless {
-                self.surface.start(&mut next.surface, inp.e, inp.e_dot);
-            } else {
-                next.surface = PidSurfaceState::default();
-            }
-            next.started = true;
-            status.insert(Status::STARTED);
-        }
-        let (u_eq, u_sw, s, s_dot) = self.law(&next.surface, inp)?;
+    ) -> Option<Output<T>> {
+        let (u_eq, u_sw, s, s_dot) = self.law(&surface, inp)?;
         let u_raw = u_eq + u_sw;
-        let (u, sat) = saturate(u_raw, self.plant.u_max)?;
-        status.insert(sat);
-        let windup = Windup::from_command(u_raw, self.plant.u_max);
-        if self
-            .surface
-            .advance(&mut next.surface, inp.e, inp.e_dot, windup)
+        let u_max = self.plant.u_max;
+        let (u, next) = if u_raw <= u_max && u_raw >= -u_max {
+            let mut next = surface;
+            self.surface
+                .advance(&mut next, inp.e, inp.e_dot, Windup::FREE);
+            (u_raw, next)
+        } else if u_raw.is_nan() {
+            return None;
+        } else {
+            let (u, sat, next) = self.saturated(&surface, inp, u_raw);
+            status.insert(sat);
+            (u, next)
+        };
+        if !(next.s.is_finite() && next.z.is_finite()) {
+            return None;
+        }
+        self.state = SecondOrderState {
+            surface: next,
+            last_u: u,
+            started: true,
+        };
+        self.last_inputs = *inp;
+        self.faults.clear();
+        Some(Output {
+            u,
+            u_eq,
+            u_sw,
+            s,
+            s_dot,
+            e: inp.e,
+            e_dot: inp.e_dot,
+            status,
+        })
+    }
+
+    /// The second try of a step whose first failed: from a fresh state
+    /// (when the first was not already one), else the fault output.
+    #[cold]
+    #[inline(never)]
+    fn restart(&mut self, inp: &Inputs<T>) -> Output<T> {
+        if self.state.started
+            && let Some(out) = self.attempt(self.started_state(inp), Status::STARTED, inp)
         {
+            return out;
+        }
+        self.faults.output(self.state.last_u)
+    }
+
+    /// The bumpless (or zero) initial surface state for the first sample.
+    /// Cold: once per start.
+    #[cold]
+    #[inline(never)]
+    fn started_state(&self, inp: &Inputs<T>) -> PidSurfaceState<T> {
+        let mut surface = PidSurfaceState::default();
+        if self.bumpless {
+            self.surface.start(&mut surface, inp.e, inp.e_dot);
+        }
+        surface
+    }
+
+    /// A command outside `[-u_max, u_max]` (not NaN): the clamped command,
+    /// its status and the next surface state under anti-windup. Out of
+    /// line: the transient's path, not the steady state's.
+    #[cold]
+    #[inline(never)]
+    fn saturated(
+        &self,
+        surface: &PidSurfaceState<T>,
+        inp: &Inputs<T>,
+        u_raw: T,
+    ) -> (T, Status, PidSurfaceState<T>) {
+        let u_max = self.plant.u_max;
+        let u = clamp_sym(u_raw, u_max);
+        let mut status = Status::SATURATED;
+        let mut next = *surface;
+        let windup = Windup::from_command(u_raw, u_max);
+        if self.surface.advance(&mut next, inp.e, inp.e_dot, windup) {
             status.insert(Status::WINDUP_HELD);
         }
-        next.last_u = u;
-        let finite = next.surface.s.is_finite() && next.surface.z.is_finite();
-        finite.then_some((
-            Output {
-                u,
-                u_eq,
-                u_sw,
-                s,
-                s_dot,
-                e: inp.e,
-                e_dot: inp.e_dot,
-                status,
-            },
-            next,
-        ))
-    }
-}
-
-impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E, W> {
-    /// The step from a fresh state (as after [`Controller::reset`]), for
-    /// finite inputs on which the current state overflows: `z` and `s`
-    /// integrated from huge but finite past samples. Faulting instead would
-    /// keep that state, and every later step would fault too. Cold path.
-    #[cold]
-    fn restart(&self, inp: &Inputs<T>) -> Option<(Output<T>, SecondOrderState<T>)> {
-        let fresh = SecondOrderState {
-            last_u: self.state.last_u,
-            ..SecondOrderState::default()
-        };
-        self.compute_from(fresh, inp)
+        (u, status, next)
     }
 }
 
@@ -530,19 +561,26 @@ impl<T: Real, W: SwitchingFunction<T>> Eker2Smc<T, W> {
 impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     for SecondOrderSmc<T, E, W>
 {
+    /// One sample: [`attempt`](SecondOrderSmc::attempt) from the current
+    /// state (or, at the first sample, from the start state), and, should
+    /// that fail, once more from a fresh state, as after
+    /// [`reset`](Controller::reset) (`Status::STARTED`): a state that
+    /// would overflow (`z`, `s` integrated from huge but finite past
+    /// samples) or a NaN command must not fault every later step too.
+    /// Only when the fresh state fails as well is the step a fault.
     #[inline]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
         let Some(inp) = read_inputs(reference, measurement) else {
             return self.faults.output(self.state.last_u);
         };
-        match self.compute(&inp).or_else(|| self.restart(&inp)) {
-            Some((out, next)) => {
-                self.state = next;
-                self.last_inputs = inp;
-                self.faults.clear();
-                out
-            }
-            None => self.faults.output(self.state.last_u),
+        let out = if self.state.started {
+            self.attempt(self.state.surface, Status::NONE, &inp)
+        } else {
+            self.attempt(self.started_state(&inp), Status::STARTED, &inp)
+        };
+        match out {
+            Some(out) => out,
+            None => self.restart(&inp),
         }
     }
     fn reset(&mut self) {
