@@ -49,12 +49,10 @@ def main() -> None:
         vals = [median(crit, f"step_{prec}", n) or 0.0 for n in names]
         xs = [j + (i - 0.5) * width for j in range(len(names))]
         ax1.bar(xs, vals, width, label=f"step, {prec}")
-        for style, bench, what in [("--", "powf_tanh", "throughput"),
-                                   (":", "powf_tanh_chained", "latency")]:
-            f = median(crit, f"floor_{prec}", bench)
-            if f is not None:
-                ax1.axhline(f, color=f"C{i}", linestyle=style, linewidth=1,
-                            label=f"powf+tanh floor, {prec}, {what}")
+        f = median(crit, f"floor_{prec}", "pow_tanh")
+        if f is not None:
+            ax1.axhline(f, color=f"C{i}", linestyle="--", linewidth=1,
+                        label=f"power (sqrt at 1/2) + tanh floor, {prec}")
     ax1.set_xticks(range(len(names)), names, rotation=20)
     ax1.set_ylabel("ns per step (criterion median)")
     ax1.set_title("Controller step against the PRRL floor")

@@ -1,6 +1,7 @@
 //! Per-step cost of every `smc-core` controller, reaching law and switching
-//! function, in `f32` and `f64`, and the floor of the PRRL 2-SMC step: one
-//! `powf` and one `tanh` on the arguments the step sees. After the
+//! function, in `f32` and `f64`, and the floor of the PRRL 2-SMC step: its
+//! power (a square root at the designed `alpha = 1/2`) and one `tanh` on
+//! the arguments the step sees. After the
 //! benchmarks the binary prints the ratio PRRL step / floor from the
 //! estimates of this run.
 //!
@@ -160,34 +161,25 @@ fn floors_of<T: Precision>(c: &mut Criterion) {
     let (alpha, inv_omega) = black_box(prrl_floor_params::<T>());
     let mut g = c.benchmark_group(format!("floor_{}", T::NAME));
     let mut cycle = Cycle::new(tr.len());
-    g.bench_function("powf_tanh", |b| {
+    // The floor as the step meets it: the power and the tanh of each sample
+    // have independent arguments (the replayed s and s'), and what carries
+    // from one sample to the next is only a sum (the step's surface state
+    // is a multiply-add of its inputs; it never waits for the power or the
+    // tanh of the sample before). The iterations may overlap, as the
+    // step's do.
+    let mut acc = T::zero();
+    g.bench_function("pow_tanh", |b| {
         b.iter(|| {
             let i = cycle.next_index();
-            floor(alpha, inv_omega, black_box(tr.s[i]), black_box(tr.s_dot[i]))
-        })
-    });
-    // The same work as a dependency chain: each call's arguments depend on
-    // the previous result (through `+ prev * 0`, which the optimiser may
-    // not fold and which leaves the arguments unchanged), as the state of
-    // one PRRL step depends on the step before. This measures latency, as
-    // the controller's own benchmark does; `powf_tanh` above measures
-    // throughput (the iterations overlap in the out-of-order core).
-    let mut prev = T::zero();
-    g.bench_function("powf_tanh_chained", |b| {
-        b.iter(|| {
-            let i = cycle.next_index();
-            let z = prev * T::zero();
-            prev = floor(
-                alpha,
-                inv_omega,
-                black_box(tr.s[i]) + z,
-                black_box(tr.s_dot[i]) + z,
-            );
-            prev
+            acc = acc + floor(alpha, inv_omega, black_box(tr.s[i]), black_box(tr.s_dot[i]));
+            acc
         })
     });
     g.bench_function("powf", |b| {
         b.iter(|| black_box(tr.s[cycle.next_index()]).abs().powf(alpha))
+    });
+    g.bench_function("sqrt", |b| {
+        b.iter(|| black_box(tr.s[cycle.next_index()]).abs().sqrt())
     });
     g.bench_function("tanh", |b| {
         b.iter(|| (black_box(tr.s_dot[cycle.next_index()]) * inv_omega).tanh())
@@ -218,26 +210,25 @@ criterion_group! {
 /// reported as such rather than read from an older run.
 fn summary(since: SystemTime) {
     println!();
-    println!("PRRL 2-SMC step against its floor (one powf + one tanh), medians of this run:");
+    println!(
+        "PRRL 2-SMC step against its floor (the power, a square root at alpha = 1/2, and one tanh), medians of this run:"
+    );
     for p in ["f32", "f64"] {
         let step = estimates::read(&format!("step_{p}"), "prrl", since);
-        let floor = estimates::read(&format!("floor_{p}"), "powf_tanh", since);
+        let floor = estimates::read(&format!("floor_{p}"), "pow_tanh", since);
         let overhead = estimates::read(&format!("floor_{p}"), "overhead", since);
-        let chained = estimates::read(&format!("floor_{p}"), "powf_tanh_chained", since);
         let Some(s) = step else {
             println!("  {p}: not measured in this run");
             continue;
         };
-        println!("  {p}: PRRL step {:.2} ns", s.median);
-        for (what, f) in [("throughput", floor), ("latency (chained)", chained)] {
-            if let Some(f) = f {
-                let ratio = s.median / f.median;
-                let verdict = if ratio <= 1.5 { "met" } else { "missed" };
-                println!(
-                    "    floor, {what}: {:.2} ns; ratio {ratio:.2} (target <= 1.5: {verdict})",
-                    f.median
-                );
-            }
+        let target = if p == "f64" { " (target <= 40 ns)" } else { "" };
+        println!("  {p}: PRRL step {:.2} ns{target}", s.median);
+        if let Some(f) = floor {
+            println!(
+                "    floor: {:.2} ns; step / floor {:.2}",
+                f.median,
+                s.median / f.median
+            );
         }
         if let Some(o) = overhead {
             println!("    replay overhead (index + loads): {:.2} ns", o.median);

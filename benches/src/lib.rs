@@ -200,12 +200,20 @@ pub fn prrl_floor_params<T: Real>() -> (T, T) {
 }
 
 /// The floor of one PRRL step: the two transcendental functions it cannot
-/// avoid, `|s|^alpha` (one `powf`) and `tanh(s' / Omega)` (one `tanh`),
-/// through the same `num_traits::Float` methods the controller calls, on
-/// the arguments it sees.
+/// avoid, the power `|s|^alpha` and `tanh(s' / Omega)`, through the same
+/// `num_traits::Float` methods the controller calls, on the arguments it
+/// sees. The power follows the rule of [`smc_core::reaching::PowerRate`]:
+/// a square root at `alpha = 1/2` (the designed exponent), `powf`
+/// otherwise. The two calls have independent arguments, as in the step,
+/// so an out-of-order core overlaps them.
 #[inline(always)]
 pub fn floor<T: Real>(alpha: T, inv_omega: T, s: T, s_dot: T) -> T {
-    s.abs().powf(alpha) + (s_dot * inv_omega).tanh()
+    let p = if alpha == T::c(0.5) {
+        s.abs().sqrt()
+    } else {
+        s.abs().powf(alpha)
+    };
+    p + (s_dot * inv_omega).tanh()
 }
 
 /// Applies a switching function; generic helper for the benchmarks.
