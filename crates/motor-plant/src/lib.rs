@@ -13,6 +13,7 @@ pub mod plant;
 pub mod reference;
 pub mod rk4;
 pub mod rng;
+pub mod scenario;
 pub mod sensor;
 pub mod sim;
 pub mod uncertainty;

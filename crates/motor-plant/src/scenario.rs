@@ -1,0 +1,265 @@
+//! The specification of a closed-loop simulation: the [`Scenario`] (plain
+//! serde data: plant, uncertainty, disturbances, sensor, reference, timing,
+//! actuator limit), its validation, and the [`SimError`] of a scenario that
+//! cannot run. The run itself is [`crate::sim`].
+
+use core::fmt;
+
+use serde::{Deserialize, Serialize};
+use smc_core::{Fopdt, NominalModel};
+
+use crate::disturbance::DisturbanceSpec;
+use crate::error::{ParamError, check};
+use crate::plant::{DriveParams, FopdtPlant, NominalPlant};
+use crate::reference::ReferenceSpec;
+use crate::sensor::SensorSpec;
+use crate::uncertainty::UncertaintySpec;
+
+/// The nominal model of a [`PlantSpec::Nominal`] plant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ModelSpec {
+    /// [`NominalModel::paper`]: computed from `(k, Td, T) = (0.822, 0.009,
+    /// 0.1418)`, `An = 118.1633`.
+    #[default]
+    Paper,
+    /// [`NominalModel::paper_printed`]: the paper's printed coefficients,
+    /// `An = 118.1663` (docs/PAPER.md, E9).
+    PaperPrinted,
+    /// [`NominalModel::from_fopdt`] of `k` (krpm/V), `td` (s), `t` (s).
+    FromFopdt {
+        /// Gain, krpm/V.
+        k: f64,
+        /// Dead time (replaced by a lag), s.
+        td: f64,
+        /// Time constant, s.
+        t: f64,
+    },
+    /// Explicit coefficients.
+    Coefficients {
+        /// `An`, 1/s.
+        an: f64,
+        /// `Bn`, 1/s^2.
+        bn: f64,
+        /// `Cn`, krpm/(V s^2).
+        cn: f64,
+    },
+}
+
+impl ModelSpec {
+    /// The model, validated.
+    pub fn model(&self) -> Result<NominalModel<f64>, smc_core::Error> {
+        match *self {
+            ModelSpec::Paper => Ok(NominalModel::paper()),
+            ModelSpec::PaperPrinted => Ok(NominalModel::paper_printed()),
+            ModelSpec::FromFopdt { k, td, t } => NominalModel::from_fopdt(&Fopdt { k, td, t }),
+            ModelSpec::Coefficients { an, bn, cn } => NominalModel::new(an, bn, cn),
+        }
+    }
+}
+
+/// Which plant a scenario simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum PlantSpec {
+    /// The nominal second-order model (with the scenario's uncertainty).
+    Nominal {
+        /// Its coefficients.
+        #[serde(default)]
+        model: ModelSpec,
+    },
+    /// FOPDT with its true transport delay.
+    Fopdt {
+        /// Gain, krpm/V.
+        k: f64,
+        /// Dead time, s.
+        td: f64,
+        /// Time constant, s.
+        t: f64,
+    },
+    /// The two-inertia drive.
+    Drive {
+        /// Its parameters (SI).
+        #[serde(default)]
+        params: DriveParams,
+    },
+}
+
+impl Default for PlantSpec {
+    fn default() -> Self {
+        PlantSpec::Nominal {
+            model: ModelSpec::Paper,
+        }
+    }
+}
+
+/// A closed-loop simulation, plain data. Missing fields of a JSON scenario
+/// take the values of [`Scenario::default`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Scenario {
+    /// The plant.
+    pub plant: PlantSpec,
+    /// Deviations of the true plant from the nominal model (nominal plant
+    /// only).
+    pub uncertainty: UncertaintySpec,
+    /// Disturbance components, summed (unit: the plant's disturbance
+    /// input, see [`crate::disturbance`]).
+    pub disturbances: Vec<DisturbanceSpec>,
+    /// Speed sensor.
+    pub sensor: SensorSpec,
+    /// Speed reference (rpm).
+    pub reference: ReferenceSpec,
+    /// Controller sample period, s; must equal the controller's `dt()`.
+    pub dt: f64,
+    /// RK4 substeps of the plant per controller sample, at least 1.
+    pub substeps: u32,
+    /// Simulated time, s; `round(duration / dt)` samples are recorded.
+    pub duration: f64,
+    /// Actuator voltage limit, V: the applied voltage is clamped to
+    /// `[-limit, limit]`; `None`: no limit beyond the controller's own.
+    pub actuator_limit: Option<f64>,
+    /// Whether the controller is given `y'` (measured) or only `y`.
+    pub measure_y_dot: bool,
+}
+
+impl Default for Scenario {
+    /// The paper's test: nominal model, speed step 0 -> 1000 rpm, 10 kHz
+    /// control with one substep, 0.5 s, 12 V limit, `y'` measured, ideal
+    /// sensor, no disturbance.
+    fn default() -> Self {
+        Self {
+            plant: PlantSpec::default(),
+            uncertainty: UncertaintySpec::None,
+            disturbances: Vec::new(),
+            sensor: SensorSpec::default(),
+            reference: ReferenceSpec::default(),
+            dt: 1e-4,
+            substeps: 1,
+            duration: 0.5,
+            actuator_limit: Some(12.0),
+            measure_y_dot: true,
+        }
+    }
+}
+
+/// Largest number of samples of one run.
+pub const MAX_SAMPLES: usize = 100_000_000;
+
+impl Scenario {
+    /// The number of recorded samples, `round(duration / dt)`.
+    pub fn samples(&self) -> usize {
+        (self.duration / self.dt).round() as usize
+    }
+
+    /// Checks every field; the error names the first offending parameter.
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.validate_except_plant()?;
+        self.validate_plant()
+    }
+
+    /// Checks every field but `plant` and `uncertainty` (for a run with a
+    /// plant of one's own).
+    pub(crate) fn validate_except_plant(&self) -> Result<(), SimError> {
+        let dt = check::positive("dt", self.dt)?;
+        let duration = check::positive("duration", self.duration)?;
+        if self.substeps == 0 {
+            return Err(ParamError::NotPositive("substeps").into());
+        }
+        let n = (duration / dt).round();
+        if !(1.0..=MAX_SAMPLES as f64).contains(&n) {
+            return Err(ParamError::OutOfRange {
+                name: "duration",
+                range: "[dt, 1e8 dt]",
+            }
+            .into());
+        }
+        if let Some(limit) = self.actuator_limit {
+            check::positive("actuator_limit", limit)?;
+        }
+        self.reference.validate()?;
+        self.sensor.validate()?;
+        for d in &self.disturbances {
+            d.validate()?;
+        }
+        Ok(())
+    }
+
+    /// Checks `plant` and `uncertainty`.
+    fn validate_plant(&self) -> Result<(), SimError> {
+        let dt = self.dt;
+        let dev = self.uncertainty.resolve()?;
+        match &self.plant {
+            PlantSpec::Nominal { model } => {
+                NominalPlant::with_deviations(&model.model()?, &dev)?;
+            }
+            PlantSpec::Fopdt { k, td, t } => {
+                if !self.uncertainty.is_none() {
+                    return Err(not_nominal().into());
+                }
+                FopdtPlant::new(
+                    &Fopdt {
+                        k: *k,
+                        td: *td,
+                        t: *t,
+                    },
+                    dt / f64::from(self.substeps),
+                )?;
+            }
+            PlantSpec::Drive { params } => {
+                if !self.uncertainty.is_none() {
+                    return Err(not_nominal().into());
+                }
+                params.validate()?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn not_nominal() -> ParamError {
+    ParamError::Inconsistent {
+        name: "uncertainty",
+        why: "deviations dA, dB, dC apply to the nominal plant only",
+    }
+}
+
+/// Why a simulation could not run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A scenario parameter is invalid (the error names it).
+    Param(ParamError),
+    /// The nominal model of the scenario is invalid.
+    Model(smc_core::Error),
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::Param(e) => write!(f, "invalid scenario: {e}"),
+            SimError::Model(e) => write!(f, "invalid plant model: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SimError::Param(e) => Some(e),
+            SimError::Model(e) => Some(e),
+        }
+    }
+}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        SimError::Param(e)
+    }
+}
+
+impl From<smc_core::Error> for SimError {
+    fn from(e: smc_core::Error) -> Self {
+        SimError::Model(e)
+    }
+}
