@@ -25,6 +25,6 @@ pub use identification::{
 };
 pub use plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant, PlantOutput};
 pub use sim::{
-    ModelSpec, PlantSpec, Run, Sample, Scenario, SimError, simulate, simulate_into, simulate_plant,
-    simulate_plant_into,
+    ModelSpec, PlantSpec, Record, Run, Sample, Scenario, SimError, simulate, simulate_into,
+    simulate_plant, simulate_plant_into,
 };

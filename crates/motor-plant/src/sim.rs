@@ -58,11 +58,141 @@ use crate::reference::RefSample;
 pub use crate::scenario::{MAX_SAMPLES, ModelSpec, PlantSpec, Scenario, SimError};
 use crate::sensor::Sensor;
 
+/// The signals a [`Run`] records, a set of the names of its buffers:
+/// [`Record::ALL`] by default. A run that records fewer signals costs
+/// less memory (8 bytes per sample and signal) and less time per sample;
+/// the buffers of the signals left out stay empty, and the time `t` is
+/// always recorded (it is the run's length). Nothing else changes: the
+/// signals recorded are bit for bit those of a run that records all.
+///
+/// ```
+/// use motor_plant::{ControllerSetup, Record, Run, Scenario, simulate_into};
+/// let mut run = Run::recording(Record::from_names(["y_true", "u"]).unwrap());
+/// let mut c = ControllerSetup::default().build().unwrap();
+/// simulate_into(&Scenario::default(), &mut c, &mut run).unwrap();
+/// assert_eq!(run.u.len(), run.len());
+/// assert!(run.s.is_empty() && run.states.is_empty());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "Vec<String>", into = "Vec<String>")]
+pub struct Record(u32);
+
+impl Record {
+    /// The names of the signals, in the order of the bits (and of the
+    /// fields of [`Run`]): every per-sample `f64` buffer, then `status`
+    /// and `states`.
+    pub const NAMES: [&'static str; 19] = [
+        "t",
+        "r",
+        "r_dot",
+        "r_ddot",
+        "y_true",
+        "y_dot_true",
+        "y_meas",
+        "y_dot_meas",
+        "u",
+        "u_applied",
+        "u_eq",
+        "u_sw",
+        "s",
+        "s_dot",
+        "e",
+        "e_dot",
+        "d",
+        "status",
+        "states",
+    ];
+    /// Every signal (the default).
+    pub const ALL: Record = Record((1 << 19) - 1);
+    /// The time alone (always recorded).
+    pub const T: Record = Record(1);
+    /// What the step metrics of [`crate::metrics::StepResponse`] read:
+    /// `t, r, y_true, u, u_applied, s`.
+    pub const METRICS: Record = Record(1 | 1 << 1 | 1 << 4 | 1 << 8 | 1 << 9 | 1 << 12);
+
+    /// The set of the named signals (and `t`). Error:
+    /// [`ParamError::Inconsistent`] naming `record` for an unknown name.
+    pub fn from_names<S: AsRef<str>>(
+        names: impl IntoIterator<Item = S>,
+    ) -> Result<Self, ParamError> {
+        let mut bits = Self::T.0;
+        for name in names {
+            let i = Self::NAMES.iter().position(|n| *n == name.as_ref()).ok_or(
+                ParamError::Inconsistent {
+                    name: "record",
+                    why: "names a signal that a run does not have (see Record::NAMES)",
+                },
+            )?;
+            bits |= 1 << i;
+        }
+        Ok(Self(bits))
+    }
+
+    /// Whether the signal of index `i` of [`NAMES`](Self::NAMES) is
+    /// recorded.
+    #[inline(always)]
+    pub const fn has_index(self, i: usize) -> bool {
+        self.0 & (1 << i) != 0
+    }
+
+    /// Whether the named signal is recorded (false for an unknown name).
+    pub fn has(self, name: &str) -> bool {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == name)
+            .is_some_and(|i| self.has_index(i))
+    }
+
+    /// Whether every signal of `other` is recorded.
+    pub const fn contains(self, other: Record) -> bool {
+        self.0 & other.0 == other.0
+    }
+
+    /// The union of two sets.
+    pub const fn union(self, other: Record) -> Record {
+        Record(self.0 | other.0)
+    }
+
+    /// The names of the recorded signals, in the order of
+    /// [`NAMES`](Self::NAMES).
+    pub fn names(self) -> impl Iterator<Item = &'static str> {
+        Self::NAMES
+            .iter()
+            .enumerate()
+            .filter(move |(i, _)| self.has_index(*i))
+            .map(|(_, n)| *n)
+    }
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+impl TryFrom<Vec<String>> for Record {
+    type Error = ParamError;
+    fn try_from(names: Vec<String>) -> Result<Self, ParamError> {
+        Self::from_names(names)
+    }
+}
+
+impl From<Record> for Vec<String> {
+    fn from(r: Record) -> Self {
+        r.names().map(str::to_owned).collect()
+    }
+}
+
 /// Everything recorded by a simulation, one entry per controller sample
-/// `k` (time `t[k] = k dt`) in every `Vec`, except `states` (row-major,
-/// `n_states` entries per sample).
+/// `k` (time `t[k] = k dt`) in every `Vec` of a recorded signal (see
+/// [`Record`]; all by default), except `states` (row-major, `n_states`
+/// entries per sample). The buffers of the signals not recorded are empty.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Run {
+    /// The signals recorded (all unless the run was made with
+    /// [`Run::recording`]); a reused run keeps its set.
+    #[serde(default)]
+    pub recorded: Record,
     /// Controller sample period, s.
     pub dt: f64,
     /// RK4 substeps per sample.
@@ -117,7 +247,20 @@ pub struct Run {
     pub diverged_at: Option<f64>,
 }
 
+/// Index of `status` in [`Record::NAMES`].
+const STATUS: usize = 17;
+/// Index of `states` in [`Record::NAMES`].
+const STATES: usize = 18;
+
 impl Run {
+    /// An empty run that records the signals of `record` (and `t`).
+    pub fn recording(record: Record) -> Self {
+        Self {
+            recorded: record.union(Record::T),
+            ..Self::default()
+        }
+    }
+
     /// Empties every buffer and reserves room for exactly `n` samples of a
     /// plant with `names.len()` states: a fresh `Run` gets buffers of
     /// exactly that capacity, a reused one keeps its allocations (and
@@ -151,17 +294,24 @@ impl Run {
             name: "duration",
             range: "(0, a length whose buffers fit in memory]",
         };
-        for v in self.f64_buffers() {
+        let rec = self.recorded.union(Record::T);
+        for (i, v) in self.f64_buffers().into_iter().enumerate() {
             v.clear();
-            v.try_reserve_exact(n).map_err(|_| too_long)?;
+            if rec.has_index(i) {
+                v.try_reserve_exact(n).map_err(|_| too_long)?;
+            }
         }
         self.status.clear();
-        self.status.try_reserve_exact(n).map_err(|_| too_long)?;
+        if rec.has_index(STATUS) {
+            self.status.try_reserve_exact(n).map_err(|_| too_long)?;
+        }
         self.states.clear();
-        let n_states = n.checked_mul(names.len()).ok_or(too_long)?;
-        self.states
-            .try_reserve_exact(n_states)
-            .map_err(|_| too_long)?;
+        if rec.has_index(STATES) {
+            let n_states = n.checked_mul(names.len()).ok_or(too_long)?;
+            self.states
+                .try_reserve_exact(n_states)
+                .map_err(|_| too_long)?;
+        }
         Ok(())
     }
 
@@ -203,27 +353,31 @@ impl Run {
         self.states.get(k * self.n_states..(k + 1) * self.n_states)
     }
 
-    /// Sample `k` as one row, for logging.
+    /// Sample `k` as one row, for logging: `None` past the end, or when
+    /// the run does not record every signal (a row has them all).
     pub fn sample(&self, k: usize) -> Option<Sample<'_>> {
+        if !self.recorded.contains(Record::ALL) {
+            return None;
+        }
         Some(Sample {
             t: *self.t.get(k)?,
-            r: self.r[k],
-            r_dot: self.r_dot[k],
-            r_ddot: self.r_ddot[k],
-            y_true: self.y_true[k],
-            y_dot_true: self.y_dot_true[k],
-            y_meas: self.y_meas[k],
-            y_dot_meas: self.y_dot_meas[k],
-            u: self.u[k],
-            u_applied: self.u_applied[k],
-            u_eq: self.u_eq[k],
-            u_sw: self.u_sw[k],
-            s: self.s[k],
-            s_dot: self.s_dot[k],
-            e: self.e[k],
-            e_dot: self.e_dot[k],
-            status: self.status[k],
-            d: self.d[k],
+            r: *self.r.get(k)?,
+            r_dot: *self.r_dot.get(k)?,
+            r_ddot: *self.r_ddot.get(k)?,
+            y_true: *self.y_true.get(k)?,
+            y_dot_true: *self.y_dot_true.get(k)?,
+            y_meas: *self.y_meas.get(k)?,
+            y_dot_meas: *self.y_dot_meas.get(k)?,
+            u: *self.u.get(k)?,
+            u_applied: *self.u_applied.get(k)?,
+            u_eq: *self.u_eq.get(k)?,
+            u_sw: *self.u_sw.get(k)?,
+            s: *self.s.get(k)?,
+            s_dot: *self.s_dot.get(k)?,
+            e: *self.e.get(k)?,
+            e_dot: *self.e_dot.get(k)?,
+            status: *self.status.get(k)?,
+            d: *self.d.get(k)?,
             states: self.state(k)?,
         })
     }
@@ -439,12 +593,19 @@ impl<const N: usize> Block<N> {
             &self.e_dot,
             &self.d,
         ];
-        for (buf, field) in run.f64_buffers().into_iter().zip(fields) {
-            buf.extend_from_slice(&field[..len]);
+        let rec = run.recorded.union(Record::T);
+        for (i, (buf, field)) in run.f64_buffers().into_iter().zip(fields).enumerate() {
+            if rec.has_index(i) {
+                buf.extend_from_slice(&field[..len]);
+            }
         }
-        run.status.extend_from_slice(&self.status[..len]);
-        run.states
-            .extend_from_slice(self.states[..len].as_flattened());
+        if rec.has_index(STATUS) {
+            run.status.extend_from_slice(&self.status[..len]);
+        }
+        if rec.has_index(STATES) {
+            run.states
+                .extend_from_slice(self.states[..len].as_flattened());
+        }
     }
 }
 

@@ -13,7 +13,8 @@ use motor_plant::reference::{ReferenceSpec, SmoothShape};
 use motor_plant::sensor::SensorSpec;
 use motor_plant::uncertainty::UncertaintySpec;
 use motor_plant::{
-    ControllerSetup, ControllerSpec, DriveParams, PlantSpec, Run, Scenario, simulate, simulate_into,
+    ControllerSetup, ControllerSpec, DriveParams, PlantSpec, Record, Run, Scenario, simulate,
+    simulate_into,
 };
 
 /// FNV-1a over the bit patterns of every recorded value.
@@ -292,4 +293,102 @@ fn a_reused_run_gives_the_same_bits_as_a_fresh_one() {
         assert_eq!(checksum(&run), expected, "{name}");
         assert_eq!(run.n_states * run.len(), run.states.len(), "{name}");
     }
+}
+
+/// The buffers of `run` by the names of [`Record::NAMES`] (`status` as
+/// bits widened to f64).
+fn buffers(run: &Run) -> Vec<(&'static str, Vec<u64>)> {
+    let f = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let all = [
+        &run.t,
+        &run.r,
+        &run.r_dot,
+        &run.r_ddot,
+        &run.y_true,
+        &run.y_dot_true,
+        &run.y_meas,
+        &run.y_dot_meas,
+        &run.u,
+        &run.u_applied,
+        &run.u_eq,
+        &run.u_sw,
+        &run.s,
+        &run.s_dot,
+        &run.e,
+        &run.e_dot,
+        &run.d,
+    ];
+    let mut out: Vec<_> = Record::NAMES
+        .iter()
+        .zip(all)
+        .map(|(n, v)| (*n, f(v)))
+        .collect();
+    out.push(("status", run.status.iter().map(|&b| u64::from(b)).collect()));
+    out.push(("states", f(&run.states)));
+    out
+}
+
+#[test]
+fn recording_fewer_signals_changes_no_bit_of_those_recorded() {
+    let subsets: [&[&str]; 4] = [
+        &["y_true", "u"],
+        &[],
+        &["r", "y_true", "u", "u_applied", "s"],
+        &["states", "status", "d", "e_dot", "y_meas"],
+    ];
+    // one reused run per subset, across every scenario
+    let mut runs: Vec<Run> = subsets
+        .iter()
+        .map(|names| Run::recording(Record::from_names(names.iter()).expect("known names")))
+        .collect();
+    for (name, sc, spec) in scenarios() {
+        let setup = ControllerSetup::new(spec);
+        let full = simulate(&sc, &mut setup.build().expect("builds")).expect(name);
+        let full_buffers = buffers(&full);
+        for (names, run) in subsets.iter().zip(&mut runs) {
+            simulate_into(&sc, &mut setup.build().expect("builds"), run).expect(name);
+            assert_eq!(run.len(), full.len(), "{name}: {names:?}");
+            assert_eq!(run.diverged_at, full.diverged_at, "{name}");
+            for ((signal, got), (_, want)) in buffers(run).into_iter().zip(&full_buffers) {
+                if signal == "t" || names.contains(&signal) {
+                    assert_eq!(
+                        &got, want,
+                        "{name}: {signal} differs when recording {names:?}"
+                    );
+                } else {
+                    assert!(
+                        got.is_empty(),
+                        "{name}: {signal} recorded but not asked for"
+                    );
+                }
+            }
+            assert!(run.sample(0).is_none(), "a partial run has no full rows");
+        }
+    }
+    assert!(
+        Record::METRICS
+            .contains(Record::from_names(["r", "y_true", "u", "u_applied", "s"]).unwrap())
+    );
+}
+
+#[test]
+fn record_names_are_checked_and_round_trip() {
+    let err = Record::from_names(["y_true", "speed"]).unwrap_err();
+    assert!(err.to_string().contains("record"), "{err}");
+    let r = Record::from_names(["u", "states"]).unwrap();
+    assert_eq!(r.names().collect::<Vec<_>>(), ["t", "u", "states"]);
+    let json = serde_json::to_string(&r).unwrap();
+    assert_eq!(json, r#"["t","u","states"]"#);
+    assert_eq!(serde_json::from_str::<Record>(&json).unwrap(), r);
+    assert!(serde_json::from_str::<Record>(r#"["x"]"#).is_err());
+    assert_eq!(Record::default(), Record::ALL);
+    assert_eq!(Record::ALL.names().count(), Record::NAMES.len());
+    // a run read back from JSON written before `recorded` existed records all
+    let run: Run = serde_json::from_str(
+        &serde_json::to_string(&Run::default())
+            .unwrap()
+            .replace(r#""recorded":["t","r","r_dot","r_ddot","y_true","y_dot_true","y_meas","y_dot_meas","u","u_applied","u_eq","u_sw","s","s_dot","e","e_dot","d","status","states"],"#, ""),
+    )
+    .unwrap();
+    assert_eq!(run.recorded, Record::ALL);
 }

@@ -16,6 +16,7 @@ use motor_plant::Scenario as CoreScenario;
 use motor_plant::controllers::ControllerSetup;
 use motor_plant::disturbance::DisturbanceSpec;
 use motor_plant::rng::splitmix64;
+use motor_plant::sim::Record;
 use motor_plant::uncertainty::{
     Bound as SpreadBound, UncertaintySpec, check_spread, draw_plant, plant_parameters,
 };
@@ -241,16 +242,19 @@ where
         pool.install(|| {
             (0..n)
                 .into_par_iter()
-                .map_init(CoreRun::default, |run, i| {
-                    if cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
-                        return None;
-                    }
-                    let row = job(i, run);
-                    if let Some(d) = &done {
-                        d.fetch_add(1, Ordering::Relaxed);
-                    }
-                    Some(row)
-                })
+                .map_init(
+                    || CoreRun::recording(Record::METRICS),
+                    |run, i| {
+                        if cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
+                            return None;
+                        }
+                        let row = job(i, run);
+                        if let Some(d) = &done {
+                            d.fetch_add(1, Ordering::Relaxed);
+                        }
+                        Some(row)
+                    },
+                )
                 // into the reserved room: no reallocation
                 .collect_into_vec(&mut rows);
         });
