@@ -68,6 +68,15 @@ done
 
 "$host" >"$out/host.log"
 grep '^RESULT ' "$out/host.log" >"$out/host.results" || true
+# The controller built by the compiler (a `static`, const constructors)
+# equals the one built at run time and steps alike.
+static_line="$(grep '^RESULT PRRL2SMC_STATIC ' "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true)"
+sqrt_line="$(grep '^RESULT PRRL2SMC_SQRT ' "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true)"
+if [ -n "$static_line" ] && [ "$static_line" = "$sqrt_line" ]; then
+    pass "the const-built PRRL 2-SMC (a static) equals the run-time one and steps alike"
+else
+    fail "the const-built PRRL 2-SMC differs from the run-time one"
+fi
 cat "$out/host.log"
 
 # --- run and compare, footprint ----------------------------------------------

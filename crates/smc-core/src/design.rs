@@ -500,6 +500,18 @@ impl<T: Real> Design<T> {
         }
     }
 
+    /// `exp_m1(-beta dt)`, the one number of a 2-SMC that takes a
+    /// transcendental function to compute (the decay of its surface
+    /// filter), as this build computes it: the argument that the const
+    /// constructors ([`crate::konst`]) take, computed offline. Built
+    /// without `std` (firmware), `exp_m1` is the `libm` crate's; a host
+    /// build with `std` may compute it with the platform's library, which
+    /// can differ in the last bit, so export it from a build like the
+    /// target's (`smc.Design.to_rust(..., form="const")` does).
+    pub fn exp_m1_beta_dt(&self) -> T {
+        (-self.beta * self.spec.dt).exp_m1()
+    }
+
     /// The second-order configuration (derived equivalent control, bumpless
     /// start) shared by the PRRL and Eker controllers.
     pub fn second_order(&self) -> SecondOrderConfig<T> {

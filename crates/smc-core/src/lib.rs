@@ -8,6 +8,7 @@ pub mod derivative;
 pub mod design;
 pub mod error;
 pub mod gains;
+pub mod konst;
 pub mod model;
 pub mod observer;
 pub mod reaching;

@@ -45,7 +45,7 @@ macro_rules! fault_policy_methods {
         /// last command for
         /// [`DEFAULT_FAULT_HOLD_STEPS`](crate::DEFAULT_FAULT_HOLD_STEPS)
         /// faulted steps, then 0).
-        pub fn with_fault_policy(mut self, policy: crate::FaultPolicy) -> Self {
+        pub const fn with_fault_policy(mut self, policy: crate::FaultPolicy) -> Self {
             self.faults = super::common::FaultGuard::new(policy);
             self
         }
@@ -62,12 +62,12 @@ pub(crate) use fault_policy_methods;
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct FaultGuard {
     pub policy: FaultPolicy,
-    faulted: u16,
+    pub(crate) faulted: u16,
 }
 
 impl FaultGuard {
     /// A guard with `policy`, no fault counted.
-    pub fn new(policy: FaultPolicy) -> Self {
+    pub const fn new(policy: FaultPolicy) -> Self {
         Self { policy, faulted: 0 }
     }
 

@@ -321,7 +321,7 @@ impl<T: crate::Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
     }
 }
 
-mod common;
+pub(crate) mod common;
 pub mod pid;
 pub mod second_order;
 pub mod smc;

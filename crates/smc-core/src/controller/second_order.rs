@@ -159,19 +159,19 @@ pub struct SecondOrderState<T> {
 /// [`Prrl2Smc`] and [`Eker2Smc`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SecondOrderSmc<T, E, W> {
-    plant: Plant<T>,
-    surface: PidSurface<T>,
-    term: E,
-    w: W,
-    lambda1: T,
-    ks: T,
-    inv_kd_cn: T,
-    bn_used: T,
-    bumpless: bool,
-    state: SecondOrderState<T>,
-    faults: FaultGuard,
+    pub(crate) plant: Plant<T>,
+    pub(crate) surface: PidSurface<T>,
+    pub(crate) term: E,
+    pub(crate) w: W,
+    pub(crate) lambda1: T,
+    pub(crate) ks: T,
+    pub(crate) inv_kd_cn: T,
+    pub(crate) bn_used: T,
+    pub(crate) bumpless: bool,
+    pub(crate) state: SecondOrderState<T>,
+    pub(crate) faults: FaultGuard,
     /// The inputs of the last good step, for a bumpless re-tuning.
-    last_inputs: Inputs<T>,
+    pub(crate) last_inputs: Inputs<T>,
 }
 
 /// The paper's controller: 2-SMC with the power rate reaching law and
@@ -561,7 +561,7 @@ impl<T: Real, W: SwitchingFunction<T>> Eker2Smc<T, W> {
 impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     for SecondOrderSmc<T, E, W>
 {
-    /// One sample: [`attempt`](SecondOrderSmc::attempt) from the current
+    /// One sample: the law (one attempt) from the current
     /// state (or, at the first sample, from the start state), and, should
     /// that fail, once more from a fresh state, as after
     /// [`reset`](Controller::reset) (`Status::STARTED`): a state that

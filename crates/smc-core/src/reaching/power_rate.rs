@@ -17,10 +17,10 @@ use crate::real::{Real, sign, signed_pow};
 /// The choice is made once, at construction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PowerRate<T> {
-    k: T,
-    alpha: T,
+    pub(crate) k: T,
+    pub(crate) alpha: T,
     /// `alpha == 1/2`: the rate takes a square root.
-    half: bool,
+    pub(crate) half: bool,
 }
 
 impl<T: Real> PowerRate<T> {

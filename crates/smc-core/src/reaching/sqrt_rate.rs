@@ -14,7 +14,7 @@ use crate::real::{Real, sign};
 /// leaves out the 1.4 KB software `powf`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SqrtRate<T> {
-    k: T,
+    pub(crate) k: T,
 }
 
 impl<T: Real> SqrtRate<T> {

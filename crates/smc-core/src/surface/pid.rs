@@ -20,13 +20,13 @@ use crate::real::Real;
 /// `s'` at a sample is the filter's own derivative `sigma[k] - beta s[k]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PidSurface<T> {
-    kp: T,
-    ki: T,
-    kd: T,
-    beta: T,
-    dt: T,
-    decay: T,
-    gain: T,
+    pub(crate) kp: T,
+    pub(crate) ki: T,
+    pub(crate) kd: T,
+    pub(crate) beta: T,
+    pub(crate) dt: T,
+    pub(crate) decay: T,
+    pub(crate) gain: T,
 }
 
 /// State of [`PidSurface`]: the error integral `z` (krpm s) and the filter

@@ -8,7 +8,7 @@ use crate::real::Real;
 /// within 1 % of `sign(x)` for `|x| > 2.65 omega`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tanh<T> {
-    inv_omega: T,
+    pub(crate) inv_omega: T,
 }
 
 impl<T: Real> Tanh<T> {

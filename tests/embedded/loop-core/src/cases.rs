@@ -13,8 +13,8 @@ use smc_core::reaching::ConstantRate;
 use smc_core::switching::Sign;
 use smc_core::tuning::{ZnRule, ultimate_gain};
 use smc_core::{
-    Controller, Design, Encoder, Fopdt, Measurement, ModelObserver, Observed, Output, Prrl2SmcSqrt,
-    Reference, SpeedLoop, Status,
+    Controller, Design, Encoder, EquivalentForm, Fopdt, Measurement, ModelObserver, NominalModel,
+    Observed, Output, Prrl2SmcSqrt, ReachingTerm, Reference, SpeedLoop, SqrtRate, Status, Tanh,
 };
 
 use crate::{H, U_MAX};
@@ -82,6 +82,45 @@ pub fn prrl2smc_sqrt() -> Prrl2SmcSqrt<f32> {
         "PRRL2SMC_SQRT",
     )
 }
+
+/// The designed configuration of [`prrl2smc_sqrt`] written out as numbers
+/// (the f32 bits `Design::<f32>::paper()` gives, as
+/// `smc.Design.to_rust(form="const")` prints them).
+const STATIC_CONFIG: SecondOrderConfig<f32> = SecondOrderConfig {
+    model: NominalModel {
+        an: f32::from_bits(0x42ec_539c),
+        bn: f32::from_bits(0x4443_e4e1),
+        cn: f32::from_bits(0x4421_0661),
+    },
+    kp: 40.0,
+    ki: 2.0,
+    kd: 0.5,
+    beta: 160.0,
+    lambda1: f32::from_bits(0x429e_fb4b),
+    ks: f32::from_bits(0x3fbe_c727),
+    dt: H,
+    u_max: U_MAX,
+    bumpless: true,
+    form: EquivalentForm::Derived,
+};
+
+/// [`prrl2smc_sqrt`] built by the compiler, in a `static`: the const
+/// constructors, with `exp_m1(-beta dt)` as libm computes it in f32.
+pub static PRRL2SMC_STATIC: Prrl2SmcSqrt<f32> = match Prrl2SmcSqrt::<f32>::new_const(
+    &STATIC_CONFIG,
+    f32::from_bits(0xbc82_076c),
+    match SqrtRate::<f32>::new_const(20.0) {
+        Ok(r) => ReachingTerm(r),
+        Err(e) => e.fail_build(),
+    },
+    match Tanh::<f32>::new_const(f32::from_bits(0x3fc0_0001)) {
+        Ok(w) => w,
+        Err(e) => e.fail_build(),
+    },
+) {
+    Ok(c) => c,
+    Err(e) => e.fail_build(),
+};
 
 /// The paper's controller (at `alpha = 1/2`, as firmware would build it)
 /// fed by the model-based encoder observer on the raw 16-bit count: no
@@ -210,6 +249,21 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
         },
         prrl2smc_sqrt(),
+    );
+    // The static equals the run-time construction field for field (then
+    // its RESULT line equals PRRL2SMC_SQRT's, which run.sh checks).
+    let name = if PRRL2SMC_STATIC == prrl2smc_sqrt() {
+        "PRRL2SMC_STATIC"
+    } else {
+        "PRRL2SMC_STATIC_DIFFERS_FROM_RUNTIME"
+    };
+    v.visit(
+        &Case {
+            name,
+            struct_bytes: size_of::<Prrl2SmcSqrt<f32>>(),
+            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+        },
+        PRRL2SMC_STATIC,
     );
     v.visit(
         &Case {
