@@ -4,66 +4,95 @@
 //! in `f64`, so that an `f32` observer gets the same gains, rounded once,
 //! on the host and on a microcontroller.
 
-// Matrix code indexes rows and columns by number; iterator chains would
-// hide the algebra.
-#![allow(clippy::needless_range_loop)]
 
 /// An `N x N` matrix, row-major.
 pub(crate) type Mat<const N: usize> = [[f64; N]; N];
 
-pub(crate) fn identity<const N: usize>() -> Mat<N> {
+// Every function is a `const fn` (so that an observer can be built by the
+// compiler, see `crate::konst`), hence `while` loops instead of `for`:
+// the same operations in the same order either way, so a run-time and a
+// compile-time construction agree bit for bit.
+
+pub(crate) const fn identity<const N: usize>() -> Mat<N> {
     let mut m = [[0.0; N]; N];
-    for (i, row) in m.iter_mut().enumerate() {
-        row[i] = 1.0;
+    let mut i = 0;
+    while i < N {
+        m[i][i] = 1.0;
+        i += 1;
     }
     m
 }
 
-pub(crate) fn mul<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Mat<N> {
+pub(crate) const fn mul<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Mat<N> {
     let mut c = [[0.0; N]; N];
-    for i in 0..N {
-        for j in 0..N {
+    let mut i = 0;
+    while i < N {
+        let mut j = 0;
+        while j < N {
             let mut s = 0.0;
-            for k in 0..N {
+            let mut k = 0;
+            while k < N {
                 s += a[i][k] * b[k][j];
+                k += 1;
             }
             c[i][j] = s;
+            j += 1;
         }
+        i += 1;
     }
     c
 }
 
-pub(crate) fn mul_vec<const N: usize>(a: &Mat<N>, x: &[f64; N]) -> [f64; N] {
+pub(crate) const fn mul_vec<const N: usize>(a: &Mat<N>, x: &[f64; N]) -> [f64; N] {
     let mut y = [0.0; N];
-    for i in 0..N {
+    let mut i = 0;
+    while i < N {
         let mut s = 0.0;
-        for k in 0..N {
+        let mut k = 0;
+        while k < N {
             s += a[i][k] * x[k];
+            k += 1;
         }
         y[i] = s;
+        i += 1;
     }
     y
 }
 
-fn norm1<const N: usize>(a: &Mat<N>) -> f64 {
+const fn norm1<const N: usize>(a: &Mat<N>) -> f64 {
     let mut best = 0.0;
-    for j in 0..N {
+    let mut j = 0;
+    while j < N {
         let mut s = 0.0;
-        for row in a {
-            s += row[j].abs();
+        let mut i = 0;
+        while i < N {
+            s += a[i][j].abs();
+            i += 1;
         }
         if s > best {
             best = s;
         }
+        j += 1;
     }
     best
+}
+
+const fn all_finite<const N: usize>(v: &[f64; N]) -> bool {
+    let mut i = 0;
+    while i < N {
+        if !v[i].is_finite() {
+            return false;
+        }
+        i += 1;
+    }
+    true
 }
 
 /// `exp(A)` by scaling and squaring: `A` is halved until `||A||_1 <= 1/2`,
 /// the Taylor series is summed to 20 terms (truncation below `1e-30`
 /// relative for that norm), and the result squared back. `None` for a
 /// non-finite matrix or one so large that the squaring would overflow.
-pub(crate) fn expm<const N: usize>(a: &Mat<N>) -> Option<Mat<N>> {
+pub(crate) const fn expm<const N: usize>(a: &Mat<N>) -> Option<Mat<N>> {
     let n1 = norm1(a);
     if !n1.is_finite() || n1 > 1e6 {
         return None;
@@ -75,71 +104,100 @@ pub(crate) fn expm<const N: usize>(a: &Mat<N>) -> Option<Mat<N>> {
         squarings += 1;
     }
     let mut x = *a;
-    for row in x.iter_mut() {
-        for v in row.iter_mut() {
-            *v *= scale;
+    let mut i = 0;
+    while i < N {
+        let mut j = 0;
+        while j < N {
+            x[i][j] *= scale;
+            j += 1;
         }
+        i += 1;
     }
     let mut sum = identity::<N>();
     let mut term = identity::<N>();
-    for k in 1..=20 {
+    let mut k = 1;
+    while k <= 20 {
         term = mul(&term, &x);
-        let inv = 1.0 / f64::from(k);
-        for row in term.iter_mut() {
-            for v in row.iter_mut() {
-                *v *= inv;
-            }
-        }
-        for i in 0..N {
-            for j in 0..N {
+        let inv = 1.0 / (k as f64);
+        let mut i = 0;
+        while i < N {
+            let mut j = 0;
+            while j < N {
+                term[i][j] *= inv;
                 sum[i][j] += term[i][j];
+                j += 1;
             }
+            i += 1;
         }
+        k += 1;
     }
-    for _ in 0..squarings {
+    while squarings > 0 {
         sum = mul(&sum, &sum);
+        squarings -= 1;
     }
-    let finite = sum.iter().flatten().all(|v| v.is_finite());
-    finite.then_some(sum)
+    let mut i = 0;
+    while i < N {
+        if !all_finite(&sum[i]) {
+            return None;
+        }
+        i += 1;
+    }
+    Some(sum)
 }
 
 /// Solves `A x = b` by Gaussian elimination with partial pivoting; `None`
 /// when `A` is singular to working precision.
-pub(crate) fn solve<const N: usize>(a: &Mat<N>, b: &[f64; N]) -> Option<[f64; N]> {
+pub(crate) const fn solve<const N: usize>(a: &Mat<N>, b: &[f64; N]) -> Option<[f64; N]> {
     let mut m = *a;
     let mut x = *b;
     let scale = norm1(a);
     if !(scale.is_finite() && scale > 0.0) {
         return None;
     }
-    for col in 0..N {
+    let mut col = 0;
+    while col < N {
         let mut piv = col;
-        for r in col + 1..N {
+        let mut r = col + 1;
+        while r < N {
             if m[r][col].abs() > m[piv][col].abs() {
                 piv = r;
             }
+            r += 1;
         }
         if m[piv][col].abs() <= 1e-14 * scale {
             return None;
         }
-        m.swap(col, piv);
-        x.swap(col, piv);
-        for r in col + 1..N {
+        let row = m[col];
+        m[col] = m[piv];
+        m[piv] = row;
+        let v = x[col];
+        x[col] = x[piv];
+        x[piv] = v;
+        let mut r = col + 1;
+        while r < N {
             let f = m[r][col] / m[col][col];
-            for c in col..N {
+            let mut c = col;
+            while c < N {
                 m[r][c] -= f * m[col][c];
+                c += 1;
             }
             x[r] -= f * x[col];
+            r += 1;
         }
+        col += 1;
     }
-    for col in (0..N).rev() {
+    let mut col = N;
+    while col > 0 {
+        col -= 1;
         let mut s = x[col];
-        for c in col + 1..N {
+        let mut c = col + 1;
+        while c < N {
             s -= m[col][c] * x[c];
+            c += 1;
         }
         x[col] = s / m[col][col];
     }
-    x.iter().all(|v| v.is_finite()).then_some(x)
+    if all_finite(&x) { Some(x) } else { None }
 }
 
 /// The gain `L` of a current (predict, then correct) observer of
@@ -151,27 +209,35 @@ pub(crate) fn solve<const N: usize>(a: &Mat<N>, b: &[f64; N]) -> Option<[f64; N]
 /// `L = (F - p I)^N O^-1 e_N`, with `O` the observability matrix whose
 /// rows are `H F, H F^2, ..., H F^N`. `None` when the pair is not
 /// observable.
-pub(crate) fn current_observer_gain<const N: usize>(f: &Mat<N>, p: f64) -> Option<[f64; N]> {
+pub(crate) const fn current_observer_gain<const N: usize>(f: &Mat<N>, p: f64) -> Option<[f64; N]> {
     // Rows of O: H F^j for j = 1..N; H F^j is the first row of F^j.
     let mut o = [[0.0; N]; N];
     let mut fj = *f;
-    for row in o.iter_mut() {
-        *row = fj[0];
+    let mut r = 0;
+    while r < N {
+        o[r] = fj[0];
         fj = mul(&fj, f);
+        r += 1;
     }
     let mut e_n = [0.0; N];
     e_n[N - 1] = 1.0;
-    let w = solve(&o, &e_n)?;
+    let Some(w) = solve(&o, &e_n) else {
+        return None;
+    };
     // (F - p I)^N w, applied factor by factor.
     let mut shifted = *f;
-    for (i, row) in shifted.iter_mut().enumerate() {
-        row[i] -= p;
+    let mut i = 0;
+    while i < N {
+        shifted[i][i] -= p;
+        i += 1;
     }
     let mut l = w;
-    for _ in 0..N {
+    let mut k = 0;
+    while k < N {
         l = mul_vec(&shifted, &l);
+        k += 1;
     }
-    l.iter().all(|v| v.is_finite()).then_some(l)
+    if all_finite(&l) { Some(l) } else { None }
 }
 
 #[cfg(test)]

@@ -42,6 +42,62 @@ pub fn default_bandwidth(omega_s: f64, dt: f64) -> f64 {
     (RATIO * omega_s).min(0.25 / dt)
 }
 
+/// The observer's matrices in `f64`, per sample in scaled states: the
+/// transition `F`, the input `G` and the gain `L` that puts the four poles
+/// at `p`, for the model `(an, bn, cn)` seen through `cpr` counts per
+/// revolution at sample period `dt` (s). A `const fn`, shared by the
+/// run-time and the compile-time constructions (which so agree bit for
+/// bit).
+pub(crate) const fn matrices(
+    an: f64,
+    bn: f64,
+    cn: f64,
+    cpr: u32,
+    dt: f64,
+    p: f64,
+) -> Result<([[f64; 4]; 4], [f64; 4], [f64; 4])> {
+    // Counts per sample per krpm.
+    let c = (cpr as f64) * crate::RPM_PER_UNIT / 60.0 * dt;
+    // The continuous model in samples as the time unit, with the input as
+    // a fifth, constant state.
+    let mut m = [[0.0; 5]; 5];
+    m[0][1] = 1.0;
+    m[1][2] = 1.0;
+    m[2][1] = -bn * dt * dt;
+    m[2][2] = -an * dt;
+    m[2][3] = 1.0;
+    m[2][4] = c * cn * dt * dt;
+    let bad_dt = Error::OutOfRange {
+        name: "dt",
+        range: "a sample period at which the model can be discretised",
+    };
+    if !(m[2][1].abs() <= 1e5 && m[2][2].abs() <= 1e5 && m[2][4].is_finite()) {
+        return Err(bad_dt);
+    }
+    let Some(e) = linalg::expm(&m) else {
+        return Err(bad_dt);
+    };
+    let mut f = [[0.0; 4]; 4];
+    let mut g = [0.0; 4];
+    let mut i = 0;
+    while i < 4 {
+        let mut j = 0;
+        while j < 4 {
+            f[i][j] = e[i][j];
+            j += 1;
+        }
+        g[i] = e[i][4];
+        i += 1;
+    }
+    let Some(l) = linalg::current_observer_gain(&f, p) else {
+        return Err(Error::OutOfRange {
+            name: "bandwidth",
+            range: "a bandwidth whose gains are finite",
+        });
+    };
+    Ok((f, g, l))
+}
+
 /// Extended state observer on the nominal model (see the
 /// [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,40 +120,14 @@ impl<T: Real> ModelObserver<T> {
         let model = NominalModel::new(model.an, model.bn, model.cn)?;
         let encoder = Encoder::new(encoder.cpr, encoder.counter_bits)?;
         let (dt64, _, p) = check_rate(&encoder, dt, bandwidth)?;
-        let (an, bn, cn) = (
+        let (f, g, l) = matrices(
             model.an.to_f64_lossless(),
             model.bn.to_f64_lossless(),
             model.cn.to_f64_lossless(),
-        );
-        // Counts per sample per krpm.
-        let c = f64::from(encoder.cpr) * crate::RPM_PER_UNIT / 60.0 * dt64;
-        // The continuous model in samples as the time unit, with the
-        // input as a fifth, constant state.
-        let mut m = [[0.0; 5]; 5];
-        m[0][1] = 1.0;
-        m[1][2] = 1.0;
-        m[2][1] = -bn * dt64 * dt64;
-        m[2][2] = -an * dt64;
-        m[2][3] = 1.0;
-        m[2][4] = c * cn * dt64 * dt64;
-        let bad_dt = Error::OutOfRange {
-            name: "dt",
-            range: "a sample period at which the model can be discretised",
-        };
-        if !(m[2][1].abs() <= 1e5 && m[2][2].abs() <= 1e5 && m[2][4].is_finite()) {
-            return Err(bad_dt);
-        }
-        let e = linalg::expm(&m).ok_or(bad_dt)?;
-        let mut f = [[0.0; 4]; 4];
-        let mut g = [0.0; 4];
-        for i in 0..4 {
-            f[i].copy_from_slice(&e[i][..4]);
-            g[i] = e[i][4];
-        }
-        let l = linalg::current_observer_gain(&f, p).ok_or(Error::OutOfRange {
-            name: "bandwidth",
-            range: "a bandwidth whose gains are finite",
-        })?;
+            encoder.cpr,
+            dt64,
+            p,
+        )?;
         Ok(Self {
             core: CountObserver::new(&encoder, dt64, &f, &g, &l),
             model,
