@@ -14,8 +14,9 @@ use core::f64::consts::TAU;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ParamError, check};
+use crate::ParamError;
 use crate::rng::Rng;
+use smc_core::error::check;
 
 /// One disturbance component, plain data. Times in s, frequencies in Hz,
 /// amplitudes in the plant's disturbance unit.

@@ -4,7 +4,6 @@
 
 pub mod controllers;
 pub mod disturbance;
-pub mod error;
 pub mod identification;
 pub mod mcap_log;
 pub mod metrics;
@@ -19,7 +18,6 @@ pub mod sim;
 pub mod uncertainty;
 
 pub use controllers::{AnyController, ControllerSetup, ControllerSpec};
-pub use error::ParamError;
 pub use identification::{
     Excitation, FitQuality, IdentError, Identified, StepFit, identify, identify_step,
 };
@@ -28,3 +26,6 @@ pub use sim::{
     ModelSpec, PlantSpec, Run, Sample, Scenario, SimError, simulate, simulate_into, simulate_plant,
     simulate_plant_into,
 };
+/// The parameter error of every check of this crate: smc-core's
+/// [`smc_core::Error`], named for the scenario's parameters it reports.
+pub use smc_core::Error as ParamError;

@@ -11,7 +11,8 @@ use core::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ParamError, check};
+use crate::ParamError;
+use smc_core::error::check;
 
 /// Shape of a [`ReferenceSpec::SmoothStep`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]

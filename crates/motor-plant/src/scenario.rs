@@ -8,12 +8,13 @@ use core::fmt;
 use serde::{Deserialize, Serialize};
 use smc_core::{Fopdt, NominalModel};
 
+use crate::ParamError;
 use crate::disturbance::DisturbanceSpec;
-use crate::error::{ParamError, check};
 use crate::plant::{DriveParams, FopdtPlant, NominalPlant};
 use crate::reference::ReferenceSpec;
 use crate::sensor::SensorSpec;
 use crate::uncertainty::UncertaintySpec;
+use smc_core::error::check;
 
 /// The nominal model of a [`PlantSpec::Nominal`] plant.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
@@ -191,7 +192,7 @@ impl Scenario {
         let dev = self.uncertainty.resolve()?;
         match &self.plant {
             PlantSpec::Nominal { model } => {
-                NominalPlant::with_deviations(&model.model()?, &dev)?;
+                NominalPlant::with_deviations(&model.model().map_err(SimError::Model)?, &dev)?;
             }
             PlantSpec::Fopdt { k, td, t } => {
                 if !self.uncertainty.is_none() {
@@ -224,7 +225,9 @@ fn not_nominal() -> ParamError {
     }
 }
 
-/// Why a simulation could not run.
+/// Why a simulation could not run. Both variants hold the one parameter
+/// error type, [`ParamError`] (= [`smc_core::Error`]); `Model` is the one
+/// raised by the nominal model of the scenario ([`ModelSpec::model`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum SimError {
@@ -255,11 +258,5 @@ impl std::error::Error for SimError {
 impl From<ParamError> for SimError {
     fn from(e: ParamError) -> Self {
         SimError::Param(e)
-    }
-}
-
-impl From<smc_core::Error> for SimError {
-    fn from(e: smc_core::Error) -> Self {
-        SimError::Model(e)
     }
 }

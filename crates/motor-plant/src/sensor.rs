@@ -23,8 +23,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ParamError, check};
+use crate::ParamError;
 use crate::rng::Rng;
+use smc_core::error::check;
 
 /// Sensor configuration, plain data.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

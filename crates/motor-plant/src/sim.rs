@@ -51,12 +51,13 @@
 use serde::{Deserialize, Serialize};
 use smc_core::{Controller, Fopdt, Measurement, RPM_PER_UNIT, Reference};
 
+use crate::ParamError;
 use crate::disturbance::Disturbance;
-use crate::error::{ParamError, check};
 use crate::plant::{DrivePlant, FopdtPlant, NominalPlant, Plant};
 use crate::reference::RefSample;
 pub use crate::scenario::{MAX_SAMPLES, ModelSpec, PlantSpec, Scenario, SimError};
 use crate::sensor::Sensor;
+use smc_core::error::check;
 
 /// Everything recorded by a simulation, one entry per controller sample
 /// `k` (time `t[k] = k dt`) in every `Vec`, except `states` (row-major,
@@ -300,7 +301,8 @@ pub fn simulate_into<C: Controller<f64>>(
     match &scenario.plant {
         PlantSpec::Nominal { model } => {
             let dev = scenario.uncertainty.resolve()?;
-            let plant = NominalPlant::with_deviations(&model.model()?, &dev)?;
+            let plant =
+                NominalPlant::with_deviations(&model.model().map_err(SimError::Model)?, &dev)?;
             simulate_plant_into(scenario, plant, controller, run)
         }
         PlantSpec::Fopdt { k, td, t } => {

@@ -4,10 +4,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ParamError, check};
+use crate::ParamError;
 use crate::plant::Deviations;
 use crate::rng::Rng;
 use crate::{ModelSpec, PlantSpec};
+use smc_core::error::check;
 
 /// How the true plant deviates from the nominal model. Applies to the
 /// nominal plant only; the FOPDT and drive plants are perturbed by editing

@@ -456,9 +456,10 @@ impl<T: Real> Design<T> {
     /// the Ziegler-Nichols rules assume); error [`Error::Inconsistent`]
     /// when the design has no PID.
     pub fn pid_config(&self) -> Result<PidConfig<T>> {
-        let g = self.pid.ok_or(Error::Inconsistent(
-            "pid: the model has no FOPDT equivalent",
-        ))?;
+        let g = self.pid.ok_or(Error::Inconsistent {
+            name: "pid",
+            why: "the model has no FOPDT equivalent",
+        })?;
         let cfg = PidConfig::new(g.kp, g.ki, g.kd, self.spec.dt, self.spec.u_max)
             .with_derivative_on(DerivativeOn::Error);
         cfg.validate()?;

@@ -1,5 +1,14 @@
-//! Typed, allocation-free errors. Every variant names the offending
-//! parameter by the symbol used in the paper and in this crate's docs.
+//! Typed, allocation-free parameter errors: the one error type of every
+//! parameter check in the project. Every variant names the offending
+//! parameter: by the symbol used in the paper and in this crate's docs
+//! (`lambda1`, `dt`), or, where the data is nested (a scenario of the plant
+//! crate, a controller specification), by its field path
+//! (`"sensor.encoder_cpr"`).
+//!
+//! The [`check`] helpers are public so that the crates built on this one
+//! (the plant simulator, the Python bindings) validate their own data with
+//! the same rules and the same messages; `motor_plant::ParamError` is this
+//! [`Error`].
 
 use core::fmt;
 
@@ -21,8 +30,27 @@ pub enum Error {
         /// Human-readable admissible range, e.g. `"(0, 1)"`.
         range: &'static str,
     },
-    /// Two parameters are inconsistent with each other.
-    Inconsistent(&'static str),
+    /// The parameter does not fit the rest of the configuration (another
+    /// parameter, the controller it is combined with); `why` says how.
+    Inconsistent {
+        /// Parameter name.
+        name: &'static str,
+        /// What does not fit.
+        why: &'static str,
+    },
+}
+
+impl Error {
+    /// The name of the offending parameter.
+    pub fn name(&self) -> &'static str {
+        match *self {
+            Error::NonFinite(n)
+            | Error::NotPositive(n)
+            | Error::Negative(n)
+            | Error::OutOfRange { name: n, .. }
+            | Error::Inconsistent { name: n, .. } => n,
+        }
+    }
 }
 
 impl fmt::Display for Error {
@@ -34,7 +62,7 @@ impl fmt::Display for Error {
             Error::OutOfRange { name, range } => {
                 write!(f, "parameter `{name}` must lie in {range}")
             }
-            Error::Inconsistent(msg) => write!(f, "inconsistent parameters: {msg}"),
+            Error::Inconsistent { name, why } => write!(f, "parameter `{name}`: {why}"),
         }
     }
 }
@@ -44,8 +72,10 @@ impl core::error::Error for Error {}
 /// Result alias of this crate.
 pub type Result<T> = core::result::Result<T, Error>;
 
-/// Parameter checks shared by every constructor.
-pub(crate) mod check {
+/// Parameter checks shared by every constructor (of this crate and of the
+/// crates built on it): each returns the value checked, or the [`Error`]
+/// naming `name`.
+pub mod check {
     use super::{Error, Result};
     use crate::real::Real;
 
@@ -97,12 +127,12 @@ pub(crate) mod check {
     /// Two sample periods `a` and `b` (s) must agree to 1e-9 relative:
     /// the parts of a loop that are stepped together (a controller and its
     /// estimator or observer) must run at one rate. Error:
-    /// [`Error::Inconsistent`] with `why`, which names `dt`.
+    /// [`Error::Inconsistent`] naming `dt`, with `why`.
     #[inline]
     pub fn same_period<T: Real>(a: T, b: T, why: &'static str) -> Result<()> {
         let (a, b) = (a.to_f64_lossless(), b.to_f64_lossless());
         if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
-            Err(Error::Inconsistent(why))
+            Err(Error::Inconsistent { name: "dt", why })
         } else {
             Ok(())
         }

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyType;
 use smc_core::{Controller as CoreController, Design, Measurement, RPM_PER_UNIT, Reference};
 
-use crate::convert::{core_err, json_err, value_error};
+use crate::convert::{json_err, param_err, value_error};
 use crate::data::{to_json, to_py};
 use crate::dynamics::Differentiator;
 use crate::laws::{NominalModel, ReachingLawBase, SwitchingFunction};
@@ -70,7 +70,7 @@ impl Controller {
     /// Validates and builds `setup`.
     pub fn build(setup: ControllerSetup) -> PyResult<Self> {
         Ok(Self {
-            ctrl: setup.build().map_err(core_err)?,
+            ctrl: setup.build().map_err(param_err)?,
             setup,
         })
     }

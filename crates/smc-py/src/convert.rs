@@ -26,12 +26,9 @@ pub fn type_error(msg: impl Into<String>) -> PyErr {
     PyTypeError::new_err(msg.into())
 }
 
-/// `smc_core::Error` (a controller, surface, law or model parameter).
-pub fn core_err(e: smc_core::Error) -> PyErr {
-    value_error(e.to_string())
-}
-
-/// `motor_plant::ParamError` (a scenario, plant or sensor parameter).
+/// The one parameter error, `smc_core::Error` (re-exported as
+/// `motor_plant::ParamError`): a controller, surface, law, model, scenario,
+/// plant or sensor parameter.
 pub fn param_err(e: ParamError) -> PyErr {
     value_error(e.to_string())
 }

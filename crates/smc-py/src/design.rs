@@ -20,7 +20,7 @@ use smc_core::design::{
 use smc_core::{Fopdt as CoreFopdt, RPM_PER_UNIT};
 
 use crate::controllers::controller_object;
-use crate::convert::{core_err, finite, type_error, value_error};
+use crate::convert::{finite, param_err, type_error, value_error};
 use crate::laws::{Fopdt, NominalModel};
 
 /// A relative uncertainty: one fraction for `An`, `Bn`, `Cn`, or a
@@ -41,10 +41,6 @@ fn relative(value: &Bound<'_, PyAny>) -> PyResult<RelativeUncertainty<f64>> {
     Ok(RelativeUncertainty { an, bn, cn })
 }
 
-fn design_err(e: smc_core::Error) -> PyErr {
-    core_err(e)
-}
-
 /// The model and (when known) the FOPDT of `plant`: a `NominalModel` or
 /// an `Fopdt`.
 fn plant_of(
@@ -56,7 +52,7 @@ fn plant_of(
 )> {
     if let Ok(f) = plant.cast::<Fopdt>() {
         let f = f.get().fopdt;
-        let model = smc_core::NominalModel::from_fopdt(&f).map_err(core_err)?;
+        let model = smc_core::NominalModel::from_fopdt(&f).map_err(param_err)?;
         return Ok((
             ModelSpec::FromFopdt {
                 k: f.k,
@@ -94,8 +90,7 @@ pub fn py_dmax_from_uncertainty(
 ) -> PyResult<f64> {
     let (_, m, _) = plant_of(model)?;
     let k = 1.0 / RPM_PER_UNIT;
-    dmax_from_uncertainty(&m, relative(uncertainty)?, speed * k, accel * k, load)
-        .map_err(design_err)
+    dmax_from_uncertainty(&m, relative(uncertainty)?, speed * k, accel * k, load).map_err(param_err)
 }
 
 /// The gains every design has, by name (model units): `kp`, `ki`, `kd`,
@@ -186,7 +181,7 @@ impl PyDesign {
                     value_error("`speed` (rpm): the operating speed is needed with `uncertainty`")
                 })?;
                 dmax_from_uncertainty(&m, relative(u)?, speed * k, accel * k, load)
-                    .map_err(design_err)?
+                    .map_err(param_err)?
             }
             (Some(_), Some(_)) => {
                 return Err(value_error(
@@ -215,7 +210,7 @@ impl PyDesign {
         req.margin = margin;
         req.alpha = alpha;
         req.step = finite("step", step)? * k;
-        let d = CoreDesign::from_requirements(m, fopdt, &req).map_err(design_err)?;
+        let d = CoreDesign::from_requirements(m, fopdt, &req).map_err(param_err)?;
         Ok(Self { d, model: spec })
     }
 
@@ -265,7 +260,7 @@ impl PyDesign {
     /// `value`, `bound`, `margin` (value - bound) and `holds`; the rules
     /// are `lambda1 > 1/(Cn kd)` and `ks > Dmax/Cn`.
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.d.report().map_err(design_err)?;
+        let r = self.d.report().map_err(param_err)?;
         let out = PyDict::new(py);
         for (name, c, rule) in [
             ("lambda1", r.lambda1, "lambda1 > 1/(Cn kd)"),
@@ -284,7 +279,7 @@ impl PyDesign {
     /// True when both gain conditions hold.
     #[getter]
     fn holds(&self) -> PyResult<bool> {
-        Ok(self.d.report().map_err(design_err)?.holds())
+        Ok(self.d.report().map_err(param_err)?.holds())
     }
     /// The PRRL 2-SMC of this design (an `smc.Prrl2Smc`).
     fn prrl(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
@@ -405,7 +400,7 @@ impl PyDesign {
             format!("{s}_{ty}")
         };
         let d = &self.d;
-        let m = self.model.model().map_err(core_err)?;
+        let m = self.model.model().map_err(param_err)?;
         let sp = &d.spec;
         let model = format!(
             "NominalModel::new({}, {}, {})?",
@@ -536,7 +531,7 @@ impl PyDesign {
         setup.dt = self.d.spec.dt;
         setup.u_max = self.d.spec.u_max;
         setup.estimator = EstimatorSpec::default();
-        setup.build().map_err(core_err)?;
+        setup.build().map_err(param_err)?;
         controller_object(py, setup)
     }
 }

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use smc_core::{DerivativeEstimator, FilteredDifference as CoreFiltered, Levant as CoreLevant};
 use smc_core::{Fopdt as CoreFopdtModel, RPM_PER_UNIT};
 
-use crate::convert::{core_err, param_err, positive, u32_arg, value_error, vec_arg};
+use crate::convert::{param_err, positive, u32_arg, value_error, vec_arg};
 use crate::data::{repr_of, to_py};
 use crate::laws::NominalModel;
 
@@ -146,7 +146,7 @@ impl FilteredDifference {
     #[new]
     #[pyo3(signature = (tau = 1e-3, dt = 1e-4))]
     fn new(tau: f64, dt: f64) -> PyResult<PyClassInitializer<Self>> {
-        let f = CoreFiltered::new(dt, tau).map_err(core_err)?;
+        let f = CoreFiltered::new(dt, tau).map_err(param_err)?;
         Ok(PyClassInitializer::from(Differentiator {
             est: Estimator::Filtered(f),
         })
@@ -184,7 +184,7 @@ impl Levant {
                 .map_err(|_| value_error("`substeps` must be an integer in [1, 65535]"))?,
             None => 1,
         };
-        let d = CoreLevant::with_gains(l, dt, lambda1, lambda0, substeps).map_err(core_err)?;
+        let d = CoreLevant::with_gains(l, dt, lambda1, lambda0, substeps).map_err(param_err)?;
         Ok(PyClassInitializer::from(Differentiator {
             est: Estimator::Levant(d),
         })
@@ -213,7 +213,7 @@ enum Runtime {
 fn runtime(spec: &PlantSpec, h: f64) -> PyResult<Runtime> {
     Ok(match spec {
         PlantSpec::Nominal { model } => {
-            let p = CoreNominal::new(&model.model().map_err(core_err)?);
+            let p = CoreNominal::new(&model.model().map_err(param_err)?);
             let x = p.initial_state();
             Runtime::Nominal(p, x)
         }

@@ -12,7 +12,7 @@ use smc_core::surface::{SlidingSurface, Windup};
 use smc_core::switching::SwitchingFunction as CoreSwitching;
 use smc_core::{Fopdt as CoreFopdt, NominalModel as CoreModel};
 
-use crate::convert::{core_err, json_err, map_float_or_array};
+use crate::convert::{json_err, map_float_or_array, param_err};
 use crate::data::{repr_of, to_json, to_py};
 
 // ---------------------------------------------------------------------------
@@ -31,7 +31,7 @@ pub struct SwitchingFunction {
 impl SwitchingFunction {
     fn build(spec: SwitchingSpec) -> PyResult<Self> {
         Ok(Self {
-            w: spec.build().map_err(core_err)?,
+            w: spec.build().map_err(param_err)?,
             spec,
         })
     }
@@ -194,7 +194,7 @@ pub struct ReachingLawBase {
 impl ReachingLawBase {
     fn build(spec: ReachingSpec) -> PyResult<Self> {
         Ok(Self {
-            law: spec.build().map_err(core_err)?,
+            law: spec.build().map_err(param_err)?,
             spec,
         })
     }
@@ -336,7 +336,7 @@ impl PowerRate {
     ) -> PyResult<Bound<'py, PyAny>> {
         match slf.as_super().spec {
             ReachingSpec::PowerRate { k, alpha } => {
-                let law = smc_core::reaching::PowerRate::new(k, alpha).map_err(core_err)?;
+                let law = smc_core::reaching::PowerRate::new(k, alpha).map_err(param_err)?;
                 map_float_or_array(py, "s0", s0, move |v| law.reaching_time(v))
             }
             _ => Err(crate::convert::value_error("not a power rate law")),
@@ -382,7 +382,7 @@ impl LinearSurface {
     fn new(lc: Option<f64>, dt: f64) -> PyResult<Self> {
         let lc = lc.unwrap_or(smc_core::Design::<f64>::paper().lambda);
         Ok(Self {
-            surface: CoreLinear::new(lc, dt).map_err(core_err)?,
+            surface: CoreLinear::new(lc, dt).map_err(param_err)?,
         })
     }
     /// The slope `lc`, 1/s.
@@ -450,7 +450,7 @@ impl PidSurface {
             beta.unwrap_or(d.beta),
             dt,
         )
-        .map_err(core_err)?;
+        .map_err(param_err)?;
         Ok(Self {
             surface,
             state: PidSurfaceState::default(),
@@ -523,7 +523,7 @@ impl NominalModel {
     /// From the plain-data form, validated.
     pub fn from_spec(spec: ModelSpec) -> PyResult<Self> {
         Ok(Self {
-            model: spec.model().map_err(core_err)?,
+            model: spec.model().map_err(param_err)?,
             spec,
         })
     }
@@ -654,7 +654,7 @@ impl Fopdt {
     fn new(py: Python<'_>, k: Option<f64>, td: Option<f64>, t: Option<f64>) -> PyResult<Self> {
         let p = CoreFopdt::<f64>::paper();
         let fopdt = CoreFopdt::new(k.unwrap_or(p.k), td.unwrap_or(p.td), t.unwrap_or(p.t))
-            .map_err(core_err)?;
+            .map_err(param_err)?;
         crate::convert::warn_gain_unit(py, "k", fopdt.k)?;
         Ok(Self { fopdt })
     }
@@ -696,13 +696,13 @@ impl Fopdt {
                 ));
             }
         }
-        .map_err(core_err)?
+        .map_err(param_err)?
         .parallel();
         Ok((g.kp, g.ki, g.kd))
     }
     /// The ultimate point `(ku V/krpm, pu s)` of the FOPDT in a P loop.
     fn ultimate_point(&self) -> PyResult<(f64, f64)> {
-        let u = smc_core::tuning::ultimate_point(&self.fopdt).map_err(core_err)?;
+        let u = smc_core::tuning::ultimate_point(&self.fopdt).map_err(param_err)?;
         Ok((u.ku, u.pu))
     }
     fn __repr__(&self) -> String {

@@ -27,7 +27,7 @@ use rayon::prelude::*;
 use serde_json::Value;
 
 use crate::controllers::Controller;
-use crate::convert::{core_err, finite, non_negative, u64_arg, usize_arg, value_error};
+use crate::convert::{finite, non_negative, param_err, u64_arg, usize_arg, value_error};
 use crate::sim::{
     METRIC_NAMES, MetricOptions, Scenario, is_nominal, metrics_of, metrics_of_signals, uniform,
 };
@@ -510,7 +510,7 @@ pub fn montecarlo<'py>(
     // rather than filling the result with failed runs.
     let probe = scenario_of(run_seed(base_seed, start)).0;
     probe.validate().map_err(crate::convert::sim_err)?;
-    setup.build().map_err(core_err)?;
+    setup.build().map_err(param_err)?;
     setup
         .check_sensor(&base.sensor)
         .map_err(crate::convert::param_err)?;

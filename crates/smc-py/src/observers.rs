@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use smc_core::observer::EncoderObserver as _;
 use smc_core::{Design, RPM_PER_UNIT};
 
-use crate::convert::{core_err, int_in, positive, value_error};
+use crate::convert::{int_in, param_err, positive, value_error};
 use crate::data::{repr_of, to_json, to_py};
 use crate::laws::NominalModel;
 
@@ -41,10 +41,10 @@ impl EncoderObserver {
         let dt = positive("dt", dt)?;
         let d = Design::<f64>::paper();
         let model = match model {
-            Some(m) => m.spec.model().map_err(core_err)?,
+            Some(m) => m.spec.model().map_err(param_err)?,
             None => d.spec.model,
         };
-        let obs = spec.build(&model, dt, d.omega_s).map_err(core_err)?;
+        let obs = spec.build(&model, dt, d.omega_s).map_err(param_err)?;
         Ok(Self { spec, dt, obs })
     }
 
@@ -167,7 +167,7 @@ impl EncoderObserver {
     /// Counts per revolution.
     #[getter]
     fn cpr(&self) -> PyResult<u32> {
-        Ok(self.spec.encoder().map_err(core_err)?.cpr)
+        Ok(self.spec.encoder().map_err(param_err)?.cpr)
     }
     /// The plain-data form, as a dict.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {

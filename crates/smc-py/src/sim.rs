@@ -695,7 +695,7 @@ fn run_setup(
     setup: &ControllerSetup,
     scenario: &CoreScenario,
 ) -> PyResult<CoreRun> {
-    let mut ctrl = setup.build().map_err(crate::convert::core_err)?;
+    let mut ctrl = setup.build().map_err(crate::convert::param_err)?;
     setup
         .check_sensor(&scenario.sensor)
         .map_err(crate::convert::param_err)?;

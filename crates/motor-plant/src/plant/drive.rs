@@ -63,7 +63,8 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use super::{Plant, PlantOutput};
-use crate::error::{ParamError, check};
+use crate::ParamError;
+use smc_core::error::check;
 
 /// The voltage step (V, from rest at 0 V) at which the default parameters
 /// identify as the paper's FOPDT. Coulomb friction makes the identified

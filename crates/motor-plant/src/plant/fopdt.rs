@@ -19,8 +19,9 @@ use nalgebra::{SVector, Vector1};
 use smc_core::{Fopdt, RPM_PER_UNIT};
 
 use super::{Plant, PlantOutput};
-use crate::error::{ParamError, check};
+use crate::ParamError;
 use crate::rk4::{Stage, rk4_step};
+use smc_core::error::check;
 
 /// FOPDT plant with an exact transport delay.
 #[derive(Debug, Clone, PartialEq)]

@@ -14,7 +14,8 @@ use serde::{Deserialize, Serialize};
 use smc_core::{NominalModel, RPM_PER_UNIT};
 
 use super::{Plant, PlantOutput};
-use crate::error::{ParamError, check};
+use crate::ParamError;
+use smc_core::error::check;
 
 /// Deviations of the true plant from the nominal model (docs/PAPER.md, E13).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

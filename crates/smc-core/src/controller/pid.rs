@@ -156,9 +156,10 @@ impl<T: Real> PidConfig<T> {
         check::positive("dt", self.dt)?;
         check::positive("u_max", self.u_max)?;
         if self.kd > T::zero() && self.kp == T::zero() {
-            return Err(Error::Inconsistent(
-                "kd > 0 needs kp > 0: the derivative filter time is Tf = kd / (kp n)",
-            ));
+            return Err(Error::Inconsistent {
+                name: "kd",
+                why: "kd > 0 needs kp > 0: the derivative filter time is Tf = kd / (kp n)",
+            });
         }
         Ok(())
     }
@@ -702,7 +703,10 @@ mod tests {
             kp: 0.0_f32,
             ..PidConfig::new(1.0, 1.0, 0.1, 1e-3, 12.0)
         };
-        assert!(matches!(bad.validate(), Err(Error::Inconsistent(_))));
+        assert!(matches!(
+            bad.validate(),
+            Err(Error::Inconsistent { name: "kd", .. })
+        ));
         // kp = 0 without derivative is a valid I controller
         assert!(
             PidConfig::new(0.0_f32, 1.0, 0.0, 1e-3, 12.0)

@@ -132,7 +132,7 @@ impl<C, D> WithEstimator<C, D> {
         crate::error::check::same_period(
             inner.dt(),
             estimator.dt(),
-            "dt: the estimator's sample period differs from the controller's",
+            "the estimator's sample period differs from the controller's",
         )?;
         Ok(Self { inner, estimator })
     }
@@ -289,7 +289,7 @@ mod tests {
         let other = FilteredDifference::new(1e-4, 0.0).unwrap();
         assert!(matches!(
             WithEstimator::checked(pid, other),
-            Err(Error::Inconsistent(m)) if m.starts_with("dt")
+            Err(Error::Inconsistent { name: "dt", .. })
         ));
     }
 

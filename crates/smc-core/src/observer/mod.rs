@@ -244,7 +244,7 @@ impl<C, O> Observed<C, O> {
         check::same_period(
             inner.dt(),
             observer.dt(),
-            "dt: the observer's sample period differs from the controller's",
+            "the observer's sample period differs from the controller's",
         )?;
         Ok(Self {
             inner,

@@ -381,7 +381,7 @@ fn observed_wrapper() {
     let wrong = TrackingObserver::new(enc, 2e-3, 100.0).unwrap();
     assert!(matches!(
         Observed::new(pid, wrong),
-        Err(Error::Inconsistent(m)) if m.starts_with("dt")
+        Err(Error::Inconsistent { name: "dt", .. })
     ));
     let d = Design::<f64>::paper();
     let obs = ModelObserver::new(&d.spec.model, enc, 1e-3, 100.0).unwrap();
