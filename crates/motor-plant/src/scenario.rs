@@ -6,7 +6,10 @@
 use core::fmt;
 
 use serde::{Deserialize, Serialize};
-use smc_core::{Fopdt, NominalModel};
+use smc_core::Fopdt;
+/// The nominal model of a [`PlantSpec::Nominal`] plant (and of a
+/// controller setup): [`smc_core::spec::ModelSpec`].
+pub use smc_core::spec::ModelSpec;
 
 use crate::ParamError;
 use crate::disturbance::DisturbanceSpec;
@@ -15,49 +18,6 @@ use crate::reference::ReferenceSpec;
 use crate::sensor::SensorSpec;
 use crate::uncertainty::UncertaintySpec;
 use smc_core::error::check;
-
-/// The nominal model of a [`PlantSpec::Nominal`] plant.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum ModelSpec {
-    /// [`NominalModel::paper`]: computed from `(k, Td, T) = (0.822, 0.009,
-    /// 0.1418)`, `An = 118.1633`.
-    #[default]
-    Paper,
-    /// [`NominalModel::paper_printed`]: the paper's printed coefficients,
-    /// `An = 118.1663` (docs/PAPER.md, E9).
-    PaperPrinted,
-    /// [`NominalModel::from_fopdt`] of `k` (krpm/V), `td` (s), `t` (s).
-    FromFopdt {
-        /// Gain, krpm/V.
-        k: f64,
-        /// Dead time (replaced by a lag), s.
-        td: f64,
-        /// Time constant, s.
-        t: f64,
-    },
-    /// Explicit coefficients.
-    Coefficients {
-        /// `An`, 1/s.
-        an: f64,
-        /// `Bn`, 1/s^2.
-        bn: f64,
-        /// `Cn`, krpm/(V s^2).
-        cn: f64,
-    },
-}
-
-impl ModelSpec {
-    /// The model, validated.
-    pub fn model(&self) -> Result<NominalModel<f64>, smc_core::Error> {
-        match *self {
-            ModelSpec::Paper => Ok(NominalModel::paper()),
-            ModelSpec::PaperPrinted => Ok(NominalModel::paper_printed()),
-            ModelSpec::FromFopdt { k, td, t } => NominalModel::from_fopdt(&Fopdt { k, td, t }),
-            ModelSpec::Coefficients { an, bn, cn } => NominalModel::new(an, bn, cn),
-        }
-    }
-}
 
 /// Which plant a scenario simulates.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

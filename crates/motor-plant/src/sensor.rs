@@ -47,6 +47,15 @@ pub struct SensorSpec {
     pub counter_bits: u8,
 }
 
+impl smc_core::spec::EncoderSensor for SensorSpec {
+    fn encoder_cpr(&self) -> Option<u32> {
+        self.encoder_cpr
+    }
+    fn counter_bits(&self) -> u8 {
+        self.counter_bits
+    }
+}
+
 /// What the sensor gives at one controller sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reading {

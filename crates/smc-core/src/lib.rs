@@ -12,6 +12,8 @@ pub mod model;
 pub mod observer;
 pub mod reaching;
 pub mod real;
+#[cfg(feature = "serde")]
+pub mod spec;
 pub mod speed_loop;
 pub mod surface;
 pub mod switching;

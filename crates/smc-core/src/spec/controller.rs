@@ -1,0 +1,843 @@
+//! Controllers as data: [`ControllerSpec`] (which controller, with its own
+//! parameters), [`ControllerSetup`] (with the model, sample period, limit,
+//! estimator and observer) and the built [`AnyController`].
+
+use super::design;
+use super::estimator::{AnyEstimator, EstimatorSpec};
+use super::model::ModelSpec;
+use super::observer::{AnyObserver, ObserverSpec};
+use super::reaching::{AnyReaching, ReachingSpec};
+use super::surface::SurfaceSpec;
+use super::switching::{AnySwitching, SwitchingSpec};
+use crate::controller::second_order::{EquivalentForm, ReachingTerm, SecondOrderSmc};
+use crate::observer::{self, EncoderObserver};
+use crate::reaching::ConstantRate;
+use crate::tuning::{self, ZnRule};
+use crate::{
+    Controller, DerivativeOn, Eker2Smc, Error, Fopdt, Measurement, Output, Pid, PidConfig,
+    Prrl2Smc, Reference, SecondOrderConfig, Smc, SmcConfig, SuperTwisting, SuperTwistingConfig,
+    WithEstimator,
+};
+use serde::{Deserialize, Serialize};
+
+fn d_lambda1() -> f64 {
+    design().lambda1
+}
+fn d_ks() -> f64 {
+    design().ks
+}
+fn d_omega() -> f64 {
+    design().omega
+}
+fn d_k() -> f64 {
+    design().k
+}
+fn d_alpha() -> f64 {
+    design().alpha
+}
+fn d_true() -> bool {
+    true
+}
+fn d_lc() -> f64 {
+    design().lambda
+}
+fn d_k1() -> f64 {
+    design().k1
+}
+fn d_k2() -> f64 {
+    design().k2
+}
+fn d_tanh() -> SwitchingSpec {
+    SwitchingSpec::Tanh {
+        omega: design().omega,
+    }
+}
+fn d_boundary_layer() -> SwitchingSpec {
+    SwitchingSpec::Saturation { phi: design().phi }
+}
+fn d_pid_n() -> f64 {
+    crate::controller::pid::DEFAULT_FILTER_N
+}
+
+/// Which Ziegler-Nichols rule set tunes a [`ControllerSpec::PidZn`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ZnMethod {
+    /// Ultimate gain and period of the FOPDT (closed-loop rules).
+    #[default]
+    UltimateGain,
+    /// Process reaction curve (open-loop rules).
+    ReactionCurve,
+}
+
+/// Which controller, with its own parameters (plant model, sample period
+/// and limit are in [`ControllerSetup`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControllerSpec {
+    /// The paper's PRRL 2-SMC (derived law, `tanh` switching).
+    Prrl {
+        /// Surface.
+        #[serde(default)]
+        surface: SurfaceSpec,
+        /// `lambda1`, V per unit of `s`.
+        #[serde(default = "d_lambda1")]
+        lambda1: f64,
+        /// `ks`, V.
+        #[serde(default = "d_ks")]
+        ks: f64,
+        /// `tanh` width `Omega`, units of `s'`.
+        #[serde(default = "d_omega")]
+        omega: f64,
+        /// Power-rate gain `k`.
+        #[serde(default = "d_k")]
+        k: f64,
+        /// Power-rate exponent `alpha`.
+        #[serde(default = "d_alpha")]
+        alpha: f64,
+        /// Bumpless start.
+        #[serde(default = "d_true")]
+        bumpless: bool,
+        /// `false`: as derived (default); `true`: as printed in Eq. 25/40
+        /// without `kd Bn ym` (docs/PAPER.md, E12), for the ablation only.
+        #[serde(default)]
+        printed: bool,
+    },
+    /// Eker's 2-SMC.
+    Eker {
+        /// Surface.
+        #[serde(default)]
+        surface: SurfaceSpec,
+        /// `lambda1`, V per unit of `s`.
+        #[serde(default = "d_lambda1")]
+        lambda1: f64,
+        /// `ks`, V.
+        #[serde(default = "d_ks")]
+        ks: f64,
+        /// Switching function on `s'` (default `tanh(s'/Omega)`, Eq. 17).
+        #[serde(default = "d_tanh")]
+        switching: SwitchingSpec,
+        /// Bumpless start.
+        #[serde(default = "d_true")]
+        bumpless: bool,
+    },
+    /// A 2-SMC on the PID surface with any reaching law in the equivalent
+    /// control (the PRRL generalised).
+    Reaching2Smc {
+        /// Surface.
+        #[serde(default)]
+        surface: SurfaceSpec,
+        /// `lambda1`, V per unit of `s`.
+        #[serde(default = "d_lambda1")]
+        lambda1: f64,
+        /// `ks`, V.
+        #[serde(default = "d_ks")]
+        ks: f64,
+        /// Switching function on `s'`.
+        #[serde(default = "d_tanh")]
+        switching: SwitchingSpec,
+        /// Reaching law.
+        reaching: ReachingSpec,
+        /// Bumpless start.
+        #[serde(default = "d_true")]
+        bumpless: bool,
+    },
+    /// First-order SMC `u = u_eq + k_sw w(s)` on `s = e' + lc e`.
+    Smc {
+        /// Surface slope, 1/s.
+        #[serde(default = "d_lc")]
+        lc: f64,
+        /// Switching gain, V.
+        #[serde(default = "d_ks")]
+        k_sw: f64,
+        /// Switching function (default: boundary layer `phi`).
+        #[serde(default = "d_boundary_layer")]
+        switching: SwitchingSpec,
+    },
+    /// First-order SMC with any reaching law.
+    SmcReaching {
+        /// Surface slope, 1/s.
+        #[serde(default = "d_lc")]
+        lc: f64,
+        /// Reaching law.
+        reaching: ReachingSpec,
+    },
+    /// Super-twisting on `s = e' + lc e`.
+    SuperTwisting {
+        /// Surface slope, 1/s.
+        #[serde(default = "d_lc")]
+        lc: f64,
+        /// Square-root gain.
+        #[serde(default = "d_k1")]
+        k1: f64,
+        /// Integral gain.
+        #[serde(default = "d_k2")]
+        k2: f64,
+    },
+    /// PID with explicit gains (V/krpm, V/(krpm s), V s/krpm).
+    Pid {
+        /// Proportional gain.
+        kp: f64,
+        /// Integral gain.
+        ki: f64,
+        /// Derivative gain.
+        kd: f64,
+        /// Derivative filter coefficient `N`.
+        #[serde(default = "d_pid_n")]
+        n: f64,
+        /// Derivative on error or on measurement.
+        #[serde(default)]
+        derivative_on_error: bool,
+    },
+    /// PID tuned by Ziegler-Nichols from an FOPDT (default: the paper's).
+    PidZn {
+        /// Rule set.
+        #[serde(default)]
+        method: ZnMethod,
+        /// FOPDT gain, krpm/V.
+        #[serde(default = "fopdt_k")]
+        k: f64,
+        /// FOPDT dead time, s.
+        #[serde(default = "fopdt_td")]
+        td: f64,
+        /// FOPDT time constant, s.
+        #[serde(default = "fopdt_t")]
+        t: f64,
+        /// Derivative filter coefficient `N`.
+        #[serde(default = "d_pid_n")]
+        n: f64,
+        /// Derivative on error (the textbook form the rules assume; the
+        /// default here) or on measurement.
+        #[serde(default = "d_true")]
+        derivative_on_error: bool,
+    },
+}
+
+fn fopdt_k() -> f64 {
+    Fopdt::<f64>::paper().k
+}
+fn fopdt_td() -> f64 {
+    Fopdt::<f64>::paper().td
+}
+fn fopdt_t() -> f64 {
+    Fopdt::<f64>::paper().t
+}
+
+impl ControllerSpec {
+    /// The paper's PRRL 2-SMC with the designed gains.
+    pub fn prrl() -> Self {
+        let d = design();
+        ControllerSpec::Prrl {
+            surface: SurfaceSpec::default(),
+            lambda1: d.lambda1,
+            ks: d.ks,
+            omega: d.omega,
+            k: d.k,
+            alpha: d.alpha,
+            bumpless: true,
+            printed: false,
+        }
+    }
+    /// The PRRL law exactly as printed (docs/PAPER.md, E12), for the ablation.
+    pub fn prrl_printed() -> Self {
+        match Self::prrl() {
+            ControllerSpec::Prrl {
+                surface,
+                lambda1,
+                ks,
+                omega,
+                k,
+                alpha,
+                bumpless,
+                ..
+            } => ControllerSpec::Prrl {
+                surface,
+                lambda1,
+                ks,
+                omega,
+                k,
+                alpha,
+                bumpless,
+                printed: true,
+            },
+            other => other,
+        }
+    }
+    /// Eker's 2-SMC with the designed gains and the given switching.
+    pub fn eker(switching: SwitchingSpec) -> Self {
+        let d = design();
+        ControllerSpec::Eker {
+            surface: SurfaceSpec::default(),
+            lambda1: d.lambda1,
+            ks: d.ks,
+            switching,
+            bumpless: true,
+        }
+    }
+    /// Eker's 2-SMC with `tanh(s'/Omega)` (Eq. 17).
+    pub fn eker_tanh() -> Self {
+        Self::eker(d_tanh())
+    }
+    /// First-order SMC with the designed boundary layer.
+    pub fn smc() -> Self {
+        ControllerSpec::Smc {
+            lc: d_lc(),
+            k_sw: d_ks(),
+            switching: d_boundary_layer(),
+        }
+    }
+    /// Super-twisting with the designed gains.
+    pub fn super_twisting() -> Self {
+        ControllerSpec::SuperTwisting {
+            lc: d_lc(),
+            k1: d_k1(),
+            k2: d_k2(),
+        }
+    }
+    /// PID by the Ziegler-Nichols ultimate-gain rules on the paper's FOPDT.
+    pub fn pid_zn() -> Self {
+        ControllerSpec::PidZn {
+            method: ZnMethod::UltimateGain,
+            k: fopdt_k(),
+            td: fopdt_td(),
+            t: fopdt_t(),
+            n: d_pid_n(),
+            derivative_on_error: true,
+        }
+    }
+    /// A short label for tables and plots.
+    pub fn label(&self) -> &'static str {
+        match self {
+            ControllerSpec::Prrl { printed: false, .. } => "PRRL 2-SMC",
+            ControllerSpec::Prrl { printed: true, .. } => "PRRL 2-SMC (as printed)",
+            ControllerSpec::Eker {
+                switching: SwitchingSpec::Sign,
+                ..
+            } => "2-SMC (sign)",
+            ControllerSpec::Eker { .. } => "2-SMC",
+            ControllerSpec::Reaching2Smc { .. } => "reaching-law 2-SMC",
+            ControllerSpec::Smc { .. } | ControllerSpec::SmcReaching { .. } => "SMC",
+            ControllerSpec::SuperTwisting { .. } => "super-twisting",
+            ControllerSpec::Pid { .. } => "PID",
+            ControllerSpec::PidZn { .. } => "PID (ZN)",
+        }
+    }
+}
+
+/// A controller with everything it needs: which one, the nominal model it
+/// is designed on, its sample period and input limit, the estimator that
+/// supplies `y'` when it is not measured, and optionally an encoder
+/// observer that supplies `y` and `y'` from the raw count.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerSetup {
+    /// Which controller.
+    pub controller: ControllerSpec,
+    /// The nominal model the controller uses (the true plant is the
+    /// scenario's).
+    pub model: ModelSpec,
+    /// Sample period, s.
+    pub dt: f64,
+    /// Input limit, V.
+    pub u_max: f64,
+    /// `y'` estimator for speed-only measurement.
+    pub estimator: EstimatorSpec,
+    /// Encoder observer; `None`: the controller uses the sensor's speed
+    /// (with an encoder, the count difference per period).
+    pub observer: Option<ObserverSpec>,
+}
+
+impl Default for ControllerSetup {
+    /// The paper's PRRL 2-SMC on the paper's model at 10 kHz, 12 V.
+    fn default() -> Self {
+        Self::new(ControllerSpec::prrl())
+    }
+}
+
+impl ControllerSetup {
+    /// `controller` on the paper's model, with the designed sample period,
+    /// limit and the default estimator.
+    pub fn new(controller: ControllerSpec) -> Self {
+        let d = design();
+        Self {
+            controller,
+            model: ModelSpec::Paper,
+            dt: d.spec.dt,
+            u_max: d.spec.u_max,
+            estimator: EstimatorSpec::default(),
+            observer: None,
+        }
+    }
+
+    /// The same setup fed by the encoder observer `observer`.
+    pub fn with_observer(self, observer: ObserverSpec) -> Self {
+        Self {
+            observer: Some(observer),
+            ..self
+        }
+    }
+
+    /// Checks that the encoder the observer expects is the one `sensor`
+    /// has (counts per revolution and counter width): a mismatch would
+    /// scale every speed estimate silently. Error naming
+    /// `sensor.encoder_cpr` or `sensor.counter_bits`.
+    pub fn check_sensor<S: EncoderSensor + ?Sized>(&self, sensor: &S) -> Result<(), Error> {
+        let Some(obs) = &self.observer else {
+            return Ok(());
+        };
+        let (cpr, bits) = obs.encoder_cpr_bits();
+        if sensor.encoder_cpr() != Some(cpr) {
+            return Err(Error::Inconsistent {
+                name: "sensor.encoder_cpr",
+                why: "differs from the cpr of the controller's encoder observer (or the sensor has no encoder)",
+            });
+        }
+        if sensor.counter_bits() != bits {
+            return Err(Error::Inconsistent {
+                name: "sensor.counter_bits",
+                why: "differs from the counter_bits of the controller's encoder observer",
+            });
+        }
+        Ok(())
+    }
+
+    /// The reaching bandwidth `omega_s` (rad/s) the observer's tuning rule
+    /// refers to: `sqrt(kd Cn lambda1)` for a 2-SMC controller, the
+    /// design's otherwise.
+    fn omega_s(&self, cn: f64) -> f64 {
+        let w = match &self.controller {
+            ControllerSpec::Prrl {
+                surface, lambda1, ..
+            }
+            | ControllerSpec::Eker {
+                surface, lambda1, ..
+            }
+            | ControllerSpec::Reaching2Smc {
+                surface, lambda1, ..
+            } => num_traits::Float::sqrt(surface.kd * cn * lambda1),
+            _ => design().omega_s,
+        };
+        if w.is_finite() && w > 0.0 {
+            w
+        } else {
+            design().omega_s
+        }
+    }
+
+    /// Validates every parameter and builds the controller.
+    pub fn build(&self) -> Result<AnyController, Error> {
+        let model = self.model.model()?;
+        let (dt, u_max) = (self.dt, self.u_max);
+        let so = |surface: &SurfaceSpec, lambda1, ks, bumpless, printed: bool| SecondOrderConfig {
+            model,
+            kp: surface.kp,
+            ki: surface.ki,
+            kd: surface.kd,
+            beta: surface.beta,
+            lambda1,
+            ks,
+            dt,
+            u_max,
+            bumpless,
+            form: if printed {
+                EquivalentForm::PrintedE12
+            } else {
+                EquivalentForm::Derived
+            },
+        };
+        let inner = match &self.controller {
+            ControllerSpec::Prrl {
+                surface,
+                lambda1,
+                ks,
+                omega,
+                k,
+                alpha,
+                bumpless,
+                printed,
+            } => Inner::Prrl(Prrl2Smc::prrl(
+                so(surface, *lambda1, *ks, *bumpless, *printed),
+                *k,
+                *alpha,
+                *omega,
+            )?),
+            ControllerSpec::Eker {
+                surface,
+                lambda1,
+                ks,
+                switching,
+                bumpless,
+            } => Inner::Eker(Eker2Smc::eker(
+                so(surface, *lambda1, *ks, *bumpless, false),
+                switching.build()?,
+            )?),
+            ControllerSpec::Reaching2Smc {
+                surface,
+                lambda1,
+                ks,
+                switching,
+                reaching,
+                bumpless,
+            } => Inner::Reaching2Smc(SecondOrderSmc::new(
+                so(surface, *lambda1, *ks, *bumpless, false),
+                ReachingTerm(reaching.build()?),
+                switching.build()?,
+            )?),
+            ControllerSpec::Smc {
+                lc,
+                k_sw,
+                switching,
+            } => {
+                let k_sw = if k_sw.is_finite() && *k_sw > 0.0 {
+                    *k_sw
+                } else {
+                    return Err(if k_sw.is_finite() {
+                        Error::NotPositive("k_sw")
+                    } else {
+                        Error::NonFinite("k_sw")
+                    });
+                };
+                let law = ConstantRate::new(k_sw * model.cn, switching.build()?)?;
+                Inner::Smc(Smc::new(
+                    SmcConfig {
+                        model,
+                        lc: *lc,
+                        dt,
+                        u_max,
+                    },
+                    AnyReaching::ConstantRate(law),
+                )?)
+            }
+            ControllerSpec::SmcReaching { lc, reaching } => Inner::Smc(Smc::new(
+                SmcConfig {
+                    model,
+                    lc: *lc,
+                    dt,
+                    u_max,
+                },
+                reaching.build()?,
+            )?),
+            ControllerSpec::SuperTwisting { lc, k1, k2 } => {
+                Inner::SuperTwisting(SuperTwisting::new(SuperTwistingConfig {
+                    model,
+                    lc: *lc,
+                    k1: *k1,
+                    k2: *k2,
+                    dt,
+                    u_max,
+                })?)
+            }
+            ControllerSpec::Pid {
+                kp,
+                ki,
+                kd,
+                n,
+                derivative_on_error,
+            } => Inner::Pid(Pid::new(pid_config(
+                *kp,
+                *ki,
+                *kd,
+                *n,
+                *derivative_on_error,
+                dt,
+                u_max,
+            ))?),
+            ControllerSpec::PidZn {
+                method,
+                k,
+                td,
+                t,
+                n,
+                derivative_on_error,
+            } => {
+                let f = Fopdt::new(*k, *td, *t)?;
+                let gains = match method {
+                    ZnMethod::UltimateGain => tuning::ultimate_gain(&f, ZnRule::Pid)?,
+                    ZnMethod::ReactionCurve => tuning::reaction_curve(&f, ZnRule::Pid)?,
+                }
+                .parallel();
+                Inner::Pid(Pid::new(pid_config(
+                    gains.kp,
+                    gains.ki,
+                    gains.kd,
+                    *n,
+                    *derivative_on_error,
+                    dt,
+                    u_max,
+                ))?)
+            }
+        };
+        let observer = match &self.observer {
+            Some(o) => Some(o.build(&model, dt, self.omega_s(model.cn))?),
+            None => None,
+        };
+        Ok(AnyController {
+            inner: WithEstimator::new(inner, self.estimator.build(dt)?),
+            observer,
+            feed_forward: self.observer.is_some_and(|o| o.feed_forward()),
+        })
+    }
+}
+
+fn pid_config(
+    kp: f64,
+    ki: f64,
+    kd: f64,
+    n: f64,
+    on_error: bool,
+    dt: f64,
+    u_max: f64,
+) -> PidConfig<f64> {
+    PidConfig::new(kp, ki, kd, dt, u_max)
+        .with_filter(n)
+        .with_derivative_on(if on_error {
+            DerivativeOn::Error
+        } else {
+            DerivativeOn::Measurement
+        })
+}
+
+/// The controllers an [`AnyController`] can hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Inner {
+    /// PRRL 2-SMC (also as printed).
+    Prrl(Prrl2Smc<f64>),
+    /// Eker's 2-SMC.
+    Eker(Eker2Smc<f64, AnySwitching>),
+    /// 2-SMC with any reaching law.
+    Reaching2Smc(SecondOrderSmc<f64, ReachingTerm<AnyReaching>, AnySwitching>),
+    /// First-order SMC.
+    Smc(Smc<f64, AnyReaching>),
+    /// Super-twisting.
+    SuperTwisting(SuperTwisting<f64>),
+    /// PID.
+    Pid(Pid<f64>),
+}
+
+macro_rules! each_inner {
+    ($self:expr, $c:ident => $body:expr) => {
+        match $self {
+            Inner::Prrl($c) => $body,
+            Inner::Eker($c) => $body,
+            Inner::Reaching2Smc($c) => $body,
+            Inner::Smc($c) => $body,
+            Inner::SuperTwisting($c) => $body,
+            Inner::Pid($c) => $body,
+        }
+    };
+}
+
+impl Controller<f64> for Inner {
+    #[inline(always)]
+    fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
+        each_inner!(self, c => c.step(reference, measurement))
+    }
+    fn reset(&mut self) {
+        each_inner!(self, c => c.reset())
+    }
+    fn dt(&self) -> f64 {
+        each_inner!(self, c => c.dt())
+    }
+    fn u_max(&self) -> f64 {
+        each_inner!(self, c => c.u_max())
+    }
+}
+
+/// Any controller of `smc-core`, built from a [`ControllerSetup`], with `y'`
+/// estimated when the measurement lacks it, and fed by an encoder observer
+/// when it has one and the measurement carries a count (the two apart, as
+/// [`crate::observer::observed_step`] lets them be, so that a setup
+/// without an observer steps exactly as before).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnyController {
+    /// The controller and its estimator.
+    pub inner: WithEstimator<Inner, AnyEstimator>,
+    /// The encoder observer, if any.
+    pub observer: Option<AnyObserver>,
+    /// Whether the observer's disturbance estimate is fed forward.
+    pub feed_forward: bool,
+}
+
+impl Controller<f64> for AnyController {
+    #[inline(always)]
+    fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
+        match (&mut self.observer, measurement.count) {
+            (Some(obs), Some(count)) => {
+                observer::observed_step(&mut self.inner, obs, reference, count, self.feed_forward)
+            }
+            _ => self.inner.step(reference, measurement),
+        }
+    }
+    #[inline(always)]
+    fn applied(&mut self, u: f64) {
+        if let Some(obs) = &mut self.observer {
+            obs.apply(u);
+        }
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+        if let Some(obs) = &mut self.observer {
+            obs.reset();
+        }
+    }
+    fn dt(&self) -> f64 {
+        self.inner.dt()
+    }
+    fn u_max(&self) -> f64 {
+        self.inner.u_max()
+    }
+}
+
+/// A speed sensor with (or without) an encoder, as
+/// [`ControllerSetup::check_sensor`] compares it with the setup's observer
+/// (the plant crate's `SensorSpec` implements it).
+pub trait EncoderSensor {
+    /// Counts per revolution of its encoder, `None` without one.
+    fn encoder_cpr(&self) -> Option<u32>;
+    /// Width of its hardware counter, bits.
+    fn counter_bits(&self) -> u8;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Design;
+
+    #[test]
+    fn every_default_builds_and_steps() {
+        for spec in [
+            ControllerSpec::prrl(),
+            ControllerSpec::prrl_printed(),
+            ControllerSpec::eker_tanh(),
+            ControllerSpec::eker(SwitchingSpec::Sign),
+            ControllerSpec::smc(),
+            ControllerSpec::super_twisting(),
+            ControllerSpec::pid_zn(),
+        ] {
+            let mut c = ControllerSetup::new(spec).build().unwrap();
+            let o = c.step(&Reference::constant(1.0), &Measurement::speed(0.0));
+            assert!(o.u.is_finite() && o.u.abs() <= 12.0, "{spec:?}");
+            assert!(o.status.contains(crate::Status::ESTIMATED_DERIVATIVE));
+        }
+    }
+
+    #[test]
+    fn any_controller_equals_the_concrete_one() {
+        let d = Design::<f64>::paper();
+        let mut concrete = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).unwrap();
+        let mut any = ControllerSetup::default().build().unwrap();
+        for k in 0..100 {
+            let m = Measurement::full(0.01 * k as f64, 3.0);
+            let r = Reference::constant(1.0);
+            assert_eq!(any.step(&r, &m), concrete.step(&r, &m));
+        }
+    }
+
+    #[test]
+    fn json_round_trip_and_defaults() {
+        let setup: ControllerSetup =
+            serde_json::from_str(r#"{"controller": {"kind": "prrl", "k": 30.0}}"#).unwrap();
+        match setup.controller {
+            ControllerSpec::Prrl {
+                k, alpha, surface, ..
+            } => {
+                assert_eq!(k, 30.0);
+                assert_eq!(alpha, 0.5);
+                assert_eq!(surface.beta, 160.0);
+            }
+            other => panic!("{other:?}"),
+        }
+        let text = serde_json::to_string(&ControllerSetup::new(ControllerSpec::smc())).unwrap();
+        let back: ControllerSetup = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, ControllerSetup::new(ControllerSpec::smc()));
+        assert!(
+            serde_json::from_str::<ControllerSetup>(r#"{"controller": {"kind": "prrl", "kk": 1}}"#)
+                .is_err()
+        );
+    }
+
+    /// A Levant estimator written before its gains were part of the spec
+    /// reads with Levant's defaults; explicit gains and substeps round-trip
+    /// and reach the built differentiator.
+    #[test]
+    fn levant_estimator_gains() {
+        let old: EstimatorSpec =
+            serde_json::from_str(r#"{"kind": "levant", "l": 2000.0}"#).unwrap();
+        assert_eq!(old, EstimatorSpec::levant(2000.0));
+        let spec = EstimatorSpec::Levant {
+            l: 2000.0,
+            lambda1: 2.0,
+            lambda0: 1.2,
+            substeps: 4,
+        };
+        let back: EstimatorSpec =
+            serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
+        assert_eq!(back, spec);
+        let AnyEstimator::Levant(lev) = spec.build(1e-4).unwrap() else {
+            panic!("not a Levant differentiator");
+        };
+        assert_eq!(lev.gains(), (2.0, 1.2));
+        assert_eq!(lev.substeps(), 4);
+        assert_eq!(lev.lipschitz(), 2000.0);
+        let zero = EstimatorSpec::Levant {
+            l: 2000.0,
+            lambda1: 2.0,
+            lambda0: 1.2,
+            substeps: 0,
+        };
+        assert_eq!(
+            zero.build(1e-4).unwrap_err(),
+            Error::OutOfRange {
+                name: "substeps",
+                range: "[1, 65535]"
+            }
+        );
+    }
+
+    #[test]
+    fn bad_parameters_name_the_parameter() {
+        let s = ControllerSetup {
+            dt: 0.0,
+            ..ControllerSetup::default()
+        };
+        assert_eq!(s.build().unwrap_err(), Error::NotPositive("dt"));
+        let s = ControllerSetup::new(ControllerSpec::Prrl {
+            surface: SurfaceSpec::default(),
+            lambda1: 1.0,
+            ks: 1.0,
+            omega: 1.0,
+            k: 1.0,
+            alpha: 1.5,
+            bumpless: true,
+            printed: false,
+        });
+        assert_eq!(
+            s.build().unwrap_err(),
+            Error::OutOfRange {
+                name: "alpha",
+                range: "(0, 1)"
+            }
+        );
+        let s = ControllerSetup::new(ControllerSpec::Smc {
+            lc: 80.0,
+            k_sw: f64::NAN,
+            switching: SwitchingSpec::Sign,
+        });
+        assert_eq!(s.build().unwrap_err(), Error::NonFinite("k_sw"));
+        let s = ControllerSetup {
+            estimator: EstimatorSpec::levant(-1.0),
+            ..ControllerSetup::default()
+        };
+        assert_eq!(s.build().unwrap_err(), Error::NotPositive("l"));
+        let s = ControllerSetup {
+            estimator: EstimatorSpec::Levant {
+                l: 1.0,
+                lambda1: 1.5,
+                lambda0: 0.0,
+                substeps: 1,
+            },
+            ..ControllerSetup::default()
+        };
+        assert_eq!(s.build().unwrap_err(), Error::NotPositive("lambda0"));
+    }
+}

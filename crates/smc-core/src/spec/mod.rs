@@ -1,0 +1,240 @@
+//! Controllers as plain data (feature `serde`): a [`ControllerSpec`] names
+//! a controller of this crate and its parameters, and
+//! [`ControllerSetup::build`] turns it into an [`AnyController`], one
+//! concrete type that the simulation (`motor-plant`), the Python bindings
+//! and the benchmarks all step. Building from data in one place is what
+//! makes a Python run and a Rust run of the same scenario identical.
+//!
+//! # Why here
+//!
+//! The specifications are a `serde` feature of this crate rather than a
+//! crate of their own because every layer above needs them: the plant
+//! crate's scenarios name a [`ModelSpec`] and its paper cases name
+//! controllers, the bindings build from them, the benchmarks and fuzz
+//! targets too. Below the plant crate they can only live in this crate or
+//! in a third published crate; the feature keeps the layering `smc-core`
+//! -> `motor-plant` -> bindings with nothing new to publish. The specs are
+//! `Copy` and allocation-free, so the feature builds for `no_std` targets
+//! as well; without it this module does not exist and `serde` is not a
+//! dependency.
+//!
+//! # One file per family, one declaration per member
+//!
+//! | family | file | spec | built | trait |
+//! |---|---|---|---|---|
+//! | switching functions | `switching.rs` | [`SwitchingSpec`] | [`AnySwitching`] | [`SwitchingFunction`](crate::SwitchingFunction) |
+//! | reaching laws | `reaching.rs` | [`ReachingSpec`] | [`AnyReaching`] | [`ReachingLaw`](crate::ReachingLaw) |
+//! | `y'` estimators | `estimator.rs` | [`EstimatorSpec`] | [`AnyEstimator`] | [`DerivativeEstimator`](crate::DerivativeEstimator) |
+//! | encoder observers | `observer.rs` | [`ObserverSpec`] | [`AnyObserver`] | [`EncoderObserver`](crate::EncoderObserver) |
+//! | sliding surface | `surface.rs` | [`SurfaceSpec`] | - | - |
+//! | nominal model | `model.rs` | [`ModelSpec`] | [`NominalModel`](crate::NominalModel) | - |
+//! | controllers | `controller.rs` | [`ControllerSpec`], [`ControllerSetup`] | [`AnyController`] | [`Controller`](crate::Controller) |
+//!
+//! The members of a family are one table, a `family!` invocation: each
+//! entry declares the variant of the spec (its fields, their docs and
+//! serde defaults), the built type, how it is built and one example. From
+//! it the macro generates the spec enum (serde, `kind`-tagged snake case),
+//! the `Any*` enum, `build`, the trait implementation that dispatches to
+//! the member with a `match` (no `dyn`, no allocation), `NAMES` (the
+//! members' names, which are also the names of their Python classes) and
+//! `examples()`. A new reaching law is therefore its file in `reaching/`
+//! and one entry in `spec/reaching.rs`; the bindings and the Python
+//! package list their classes from `NAMES` and their tests fail when a
+//! member has no Python class, no stub entry or no JSON round trip.
+//!
+//! Defaults (every field with one may be omitted in JSON) are those of
+//! [`Design::paper`](crate::Design::paper); see [`crate::design`] for the
+//! procedure.
+
+/// One family of specifications: the spec enum, the `Any*` enum of the
+/// built members, `build`, `NAMES`, `name`, `examples` and the dispatching
+/// implementation of the family's trait, from one table. See the module
+/// docs.
+macro_rules! family {
+    (
+        $(#[$spec_meta:meta])*
+        pub enum $Spec:ident;
+        $(#[$any_meta:meta])*
+        pub enum $Any:ident: $Trait:ident;
+        build($($ctx:ident: $ctx_ty:ty),*);
+        dispatch { $($methods:tt)* }
+        $(
+            $(#[$vmeta:meta])*
+            $V:ident $({ $( $(#[$fmeta:meta])* $f:ident: $fty:ty ),* $(,)? })?
+                => $Built:ty = $build:expr, example $ex:expr;
+        )*
+    ) => {
+        $(#[$spec_meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+        pub enum $Spec {
+            $( $(#[$vmeta])* $V $({ $( $(#[$fmeta])* $f: $fty ),* })?, )*
+        }
+
+        $(#[$any_meta])*
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub enum $Any {
+            $(
+                #[doc = concat!("Built from [`", stringify!($Spec), "::", stringify!($V), "`].")]
+                $V($Built),
+            )*
+        }
+
+        impl $Spec {
+            /// The names of the members, in declaration order (also the
+            /// names of their Python classes).
+            pub const NAMES: &'static [&'static str] = &[$(stringify!($V)),*];
+
+            /// The name of this member (one of [`Self::NAMES`]).
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $( Self::$V { .. } => stringify!($V), )*
+                }
+            }
+
+            /// Validates and builds; the error names the first invalid
+            /// parameter.
+            #[allow(unused_variables)] // a field read elsewhere (a flag)
+            pub fn build(&self, $($ctx: $ctx_ty),*) -> Result<$Any, crate::Error> {
+                Ok(match *self {
+                    $( Self::$V $({ $($f),* })? => $Any::$V($build), )*
+                })
+            }
+
+            /// One valid example of every member, in declaration order (for
+            /// the tests of every layer).
+            pub fn examples() -> impl Iterator<Item = Self> {
+                [$($ex),*].into_iter()
+            }
+        }
+
+        family!(@dispatch $Any $Trait [$($V)*] $($methods)*);
+    };
+    (@dispatch $Any:ident $Trait:ident $vs:tt
+        $( $(#[$mmeta:meta])* $recv:ident fn $m:ident($($arg:ident: $aty:ty),*) $(-> $ret:ty)?; )*
+    ) => {
+        impl $Trait<f64> for $Any {
+            $( family!(@method $recv [$(#[$mmeta])*] $Trait $vs $m ($($arg: $aty),*) $(-> $ret)?); )*
+        }
+    };
+    (@arms $self:ident $Trait:ident::$m:ident [$($V:ident)*] $args:tt) => {
+        match $self {
+            $( Self::$V(x) => family!(@call $Trait::$m(x, $args)), )*
+        }
+    };
+    (@call $Trait:ident::$m:ident($x:ident, ($($arg:ident),*))) => {
+        $Trait::$m($x, $($arg),*)
+    };
+    (@method ref [$($mmeta:tt)*] $Trait:ident [$($V:ident)*] $m:ident ($($arg:ident: $aty:ty),*) $(-> $ret:ty)?) => {
+        $($mmeta)*
+        fn $m(&self, $($arg: $aty),*) $(-> $ret)? {
+            family!(@arms self $Trait::$m [$($V)*] ($($arg),*))
+        }
+    };
+    (@method mut [$($mmeta:tt)*] $Trait:ident [$($V:ident)*] $m:ident ($($arg:ident: $aty:ty),*) $(-> $ret:ty)?) => {
+        $($mmeta)*
+        fn $m(&mut self, $($arg: $aty),*) $(-> $ret)? {
+            family!(@arms self $Trait::$m [$($V)*] ($($arg),*))
+        }
+    };
+}
+
+pub mod controller;
+pub mod estimator;
+pub mod model;
+pub mod observer;
+pub mod reaching;
+pub mod surface;
+pub mod switching;
+
+pub use controller::{
+    AnyController, ControllerSetup, ControllerSpec, EncoderSensor, Inner, ZnMethod,
+};
+pub use estimator::{AnyEstimator, EstimatorSpec};
+pub use model::ModelSpec;
+pub use observer::{AnyObserver, ObserverSpec};
+pub use reaching::{AnyReaching, ReachingSpec};
+pub use surface::SurfaceSpec;
+pub use switching::{AnySwitching, SwitchingSpec};
+
+/// The design every default comes from.
+pub(crate) fn design() -> crate::Design<f64> {
+    crate::Design::paper()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every member of a family: one example, named as in `NAMES`, that
+    /// builds and survives a JSON round trip.
+    fn check_family<S, B>(
+        names: &[&str],
+        examples: impl Iterator<Item = S>,
+        build: impl Fn(&S) -> B,
+    ) where
+        S: serde::Serialize + serde::de::DeserializeOwned + PartialEq + core::fmt::Debug,
+    {
+        let examples: Vec<S> = examples.collect();
+        assert_eq!(examples.len(), names.len());
+        for ex in &examples {
+            build(ex);
+            let text = serde_json::to_string(ex).unwrap();
+            let back: S = serde_json::from_str(&text).unwrap();
+            assert_eq!(&back, ex, "{text}");
+        }
+    }
+
+    #[test]
+    fn every_member_builds_and_round_trips() {
+        let names = |it: &mut dyn Iterator<Item = &'static str>| it.collect::<Vec<_>>();
+        assert_eq!(
+            names(&mut SwitchingSpec::examples().map(|s| s.name())),
+            SwitchingSpec::NAMES
+        );
+        assert_eq!(
+            names(&mut ReachingSpec::examples().map(|s| s.name())),
+            ReachingSpec::NAMES
+        );
+        assert_eq!(
+            names(&mut EstimatorSpec::examples().map(|s| s.name())),
+            EstimatorSpec::NAMES
+        );
+        assert_eq!(
+            names(&mut ObserverSpec::examples().map(|s| s.name())),
+            ObserverSpec::NAMES
+        );
+        check_family(SwitchingSpec::NAMES, SwitchingSpec::examples(), |s| {
+            s.build().unwrap()
+        });
+        check_family(ReachingSpec::NAMES, ReachingSpec::examples(), |s| {
+            s.build().unwrap()
+        });
+        check_family(EstimatorSpec::NAMES, EstimatorSpec::examples(), |s| {
+            s.build(1e-4).unwrap()
+        });
+        let model = crate::NominalModel::paper();
+        check_family(ObserverSpec::NAMES, ObserverSpec::examples(), |s| {
+            s.build(&model, 1e-4, 100.0).unwrap()
+        });
+    }
+
+    /// The dispatch is the member's own: the same values, bit for bit.
+    #[test]
+    fn dispatch_is_the_members() {
+        use crate::{ReachingLaw, SwitchingFunction};
+        let law = crate::PowerRate::new(20.0, 0.5).unwrap();
+        let any = ReachingSpec::PowerRate {
+            k: 20.0,
+            alpha: 0.5,
+        }
+        .build()
+        .unwrap();
+        let w = crate::Tanh::new(0.5).unwrap();
+        let any_w = SwitchingSpec::Tanh { omega: 0.5 }.build().unwrap();
+        for s in [-3.0, -0.1, 0.0, 1e-9, 2.5] {
+            assert_eq!(any.rate(s).to_bits(), law.rate(s).to_bits());
+            assert_eq!(any_w.eval(s).to_bits(), w.eval(s).to_bits());
+        }
+    }
+}

@@ -1,0 +1,121 @@
+//! Encoder observers as data: one entry per member of [`crate::observer`].
+
+use crate::NominalModel;
+use crate::observer::{self, Encoder, EncoderObserver, Estimate, ModelObserver, TrackingObserver};
+
+family! {
+    /// An encoder observer that feeds the controller from the raw count (see
+    /// [`crate::observer`]). The encoder (`cpr`, `counter_bits`) is the
+    /// firmware's knowledge of its hardware and must match the scenario's
+    /// sensor ([`ControllerSetup::check_sensor`](super::ControllerSetup::check_sensor)).
+    pub enum ObserverSpec;
+    /// A built encoder observer.
+    pub enum AnyObserver: EncoderObserver;
+    build(model: &NominalModel<f64>, dt: f64, omega_s: f64);
+    dispatch {
+        #[inline(always)]
+        mut fn update(count: u32) -> Estimate<f64>;
+        #[inline(always)]
+        mut fn apply(u: f64);
+        mut fn init(count: u32, y: f64);
+        mut fn reset();
+        ref fn estimate() -> Estimate<f64>;
+        ref fn is_started() -> bool;
+        ref fn dt() -> f64;
+    }
+
+    /// Tracking observer (PLL): position, speed, acceleration, triple pole.
+    Tracking {
+        /// Counts per revolution (after x4 decoding).
+        cpr: u32,
+        /// Width of the hardware counter, bits.
+        #[serde(default = "d_counter_bits")]
+        counter_bits: u8,
+        /// Bandwidth, rad/s; `None`: the tuning rule,
+        /// `min(1000, 0.25 / dt)`.
+        #[serde(default)]
+        bandwidth: Option<f64>,
+    } => TrackingObserver<f64> = TrackingObserver::new(
+        Encoder::new(cpr, counter_bits)?,
+        dt,
+        tracking_bandwidth(bandwidth, dt),
+    )?, example Self::Tracking { cpr: 4096, counter_bits: 16, bandwidth: None };
+    /// Model-based extended state observer on the setup's nominal model.
+    Model {
+        /// Counts per revolution (after x4 decoding).
+        cpr: u32,
+        /// Width of the hardware counter, bits.
+        #[serde(default = "d_counter_bits")]
+        counter_bits: u8,
+        /// Bandwidth, rad/s; `None`: the tuning rule,
+        /// `min(2 omega_s, 0.25 / dt)` with `omega_s = sqrt(kd Cn lambda1)`
+        /// of a 2-SMC controller (the design's reaching bandwidth for the
+        /// others).
+        #[serde(default)]
+        bandwidth: Option<f64>,
+        /// Feed the disturbance estimate forward into the equivalent
+        /// control (see [`crate::observer::Observed`]); default off.
+        #[serde(default)]
+        feed_forward: bool,
+    } => ModelObserver<f64> = ModelObserver::new(
+        model,
+        Encoder::new(cpr, counter_bits)?,
+        dt,
+        model_bandwidth(bandwidth, omega_s, dt),
+    )?, example Self::Model { cpr: 4096, counter_bits: 32, bandwidth: Some(300.0), feed_forward: true };
+}
+
+fn d_counter_bits() -> u8 {
+    32
+}
+
+/// The bandwidth of a tracking observer: `given`, or the tuning rule.
+fn tracking_bandwidth(given: Option<f64>, dt: f64) -> f64 {
+    given.unwrap_or_else(|| observer::tracking::default_bandwidth(dt))
+}
+
+/// The bandwidth of a model observer: `given`, or the tuning rule.
+fn model_bandwidth(given: Option<f64>, omega_s: f64, dt: f64) -> f64 {
+    given.unwrap_or_else(|| observer::model::default_bandwidth(omega_s, dt))
+}
+
+impl ObserverSpec {
+    /// The counts per revolution and counter width of the encoder it
+    /// expects, unchecked.
+    pub fn encoder_cpr_bits(&self) -> (u32, u8) {
+        match *self {
+            ObserverSpec::Tracking {
+                cpr, counter_bits, ..
+            }
+            | ObserverSpec::Model {
+                cpr, counter_bits, ..
+            } => (cpr, counter_bits),
+        }
+    }
+
+    /// The encoder it expects.
+    pub fn encoder(&self) -> Result<Encoder, crate::Error> {
+        let (cpr, bits) = self.encoder_cpr_bits();
+        Encoder::new(cpr, bits)
+    }
+
+    /// The bandwidth given, or that of the tuning rule for sample period
+    /// `dt` and reaching bandwidth `omega_s` (rad/s).
+    pub fn bandwidth(&self, dt: f64, omega_s: f64) -> f64 {
+        match *self {
+            ObserverSpec::Tracking { bandwidth, .. } => tracking_bandwidth(bandwidth, dt),
+            ObserverSpec::Model { bandwidth, .. } => model_bandwidth(bandwidth, omega_s, dt),
+        }
+    }
+
+    /// Whether the disturbance estimate is fed forward.
+    pub fn feed_forward(&self) -> bool {
+        matches!(
+            self,
+            ObserverSpec::Model {
+                feed_forward: true,
+                ..
+            }
+        )
+    }
+}
