@@ -19,25 +19,18 @@ from smc._native import (
     EncoderObserver,
     chattering_metrics,
     METRIC_NAMES,
-    ModelObserver,
-    TrackingObserver,
     RPM_PER_UNIT,
     SIGNAL_NAMES,
-    ConstantRate,
     ConstantReference,
     Controller,
     Differentiator,
     Disturbance,
-    DoublePower,
     DrivePlant,
     Eker2Smc,
-    Exponential,
-    FilteredDifference,
     FixedUncertainty,
     Fopdt,
     FopdtPlant,
     Identification,
-    Levant,
     LinearSurface,
     NoiseDisturbance,
     NominalModel,
@@ -47,7 +40,6 @@ from smc._native import (
     PidSurface,
     PidZn,
     Plant,
-    PowerRate,
     Progress,
     Prrl2Smc,
     PulseDisturbance,
@@ -55,14 +47,11 @@ from smc._native import (
     Reaching2Smc,
     ReachingLawBase,
     Reference,
-    Saturation,
     Scenario,
     Sensor,
-    Sign,
     SineDisturbance,
     Smc,
     SmcReaching,
-    Smooth,
     SmoothStepReference,
     SquareReference,
     StepDisturbance,
@@ -70,7 +59,6 @@ from smc._native import (
     StepReference,
     SuperTwisting,
     SwitchingFunction,
-    Tanh,
     Uncertainty,
     UniformUncertainty,
     __version__,
@@ -103,6 +91,25 @@ from smc.batch import MonteCarloSummary
 from smc.results import plot_runs
 from smc.interop import load_disturbance
 
+# The members of the families of controller parts (switching functions,
+# reaching laws, estimators, encoder observers): one line each, exported
+# below from the native module's own list (python/tests/test_families.py
+# fails when a member the Rust tables declare is missing here or in the
+# stub).
+from smc._native import Sign as Sign
+from smc._native import Tanh as Tanh
+from smc._native import Saturation as Saturation
+from smc._native import Smooth as Smooth
+from smc._native import ConstantRate as ConstantRate
+from smc._native import Exponential as Exponential
+from smc._native import PowerRate as PowerRate
+from smc._native import DoublePower as DoublePower
+from smc._native import FilteredDifference as FilteredDifference
+from smc._native import Levant as Levant
+from smc._native import TrackingObserver as TrackingObserver
+from smc._native import ModelObserver as ModelObserver
+from smc._native import _FAMILIES
+
 ReachingLaw = ReachingLawBase
 """Base class of the reaching laws (alias of ``ReachingLawBase``)."""
 
@@ -111,25 +118,18 @@ __all__ = [
     "EncoderObserver",
     "chattering_metrics",
     "METRIC_NAMES",
-    "ModelObserver",
-    "TrackingObserver",
     "RPM_PER_UNIT",
     "SIGNAL_NAMES",
-    "ConstantRate",
     "ConstantReference",
     "Controller",
     "Differentiator",
     "Disturbance",
-    "DoublePower",
     "DrivePlant",
     "Eker2Smc",
-    "Exponential",
-    "FilteredDifference",
     "FixedUncertainty",
     "Fopdt",
     "FopdtPlant",
     "Identification",
-    "Levant",
     "LinearSurface",
     "MonteCarloResult",
     "NoiseDisturbance",
@@ -140,7 +140,6 @@ __all__ = [
     "PidSurface",
     "PidZn",
     "Plant",
-    "PowerRate",
     "Progress",
     "Prrl2Smc",
     "PulseDisturbance",
@@ -149,15 +148,12 @@ __all__ = [
     "ReachingLaw",
     "ReachingLawBase",
     "Reference",
-    "Saturation",
     "Scenario",
     "Sensor",
-    "Sign",
     "SimulationResult",
     "SineDisturbance",
     "Smc",
     "SmcReaching",
-    "Smooth",
     "SmoothStepReference",
     "SquareReference",
     "StepDisturbance",
@@ -165,7 +161,6 @@ __all__ = [
     "StepReference",
     "SuperTwisting",
     "SwitchingFunction",
-    "Tanh",
     "Uncertainty",
     "UniformUncertainty",
     "__version__",
@@ -198,3 +193,4 @@ __all__ = [
     "load_disturbance",
     "plot_runs",
 ]
+__all__ += [name for members in _FAMILIES.values() for name, _ in members]

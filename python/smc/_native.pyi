@@ -102,6 +102,9 @@ __all__ = [
     "total_variation",
 ]
 __version__: str
+# {base class: [(member class, example JSON), ...]} from the Rust family
+# tables (smc_core::spec); not exported.
+_FAMILIES: dict[str, list[tuple[str, str]]]
 RPM_PER_UNIT: float
 METRIC_NAMES: list[str]
 SIGNAL_NAMES: list[str]

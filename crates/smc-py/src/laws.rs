@@ -15,6 +15,54 @@ use smc_core::{Fopdt as CoreFopdt, NominalModel as CoreModel};
 use crate::convert::{json_err, map_float_or_array, param_err};
 use crate::data::{repr_of, to_json, to_py};
 
+/// The Python classes of the members of one family (switching functions,
+/// reaching laws): one entry per member, `Name(signature) (arguments) =>
+/// spec; { extra methods }`, generating the class (a subclass of `base`
+/// holding the spec), its constructor, `object` (the Python object of the
+/// class of a spec: a `match` over the spec that does not compile when a
+/// member has no class here) and `register` (adds the base and every
+/// class to the module).
+macro_rules! py_members {
+    (
+        base $Base:ident, spec $Spec:ident, object $object:ident, register $register:ident;
+        $(
+            $(#[$doc:meta])*
+            $V:ident($($sig:tt)*) ($($arg:ident: $aty:ty),*) => $spec:expr; { $($extra:tt)* }
+        )*
+    ) => {
+        $(
+            $(#[$doc])*
+            #[pyclass(module = "smc._native", extends = $Base, frozen)]
+            pub struct $V;
+
+            #[pymethods]
+            impl $V {
+                #[new]
+                #[pyo3(signature = ($($sig)*))]
+                fn new($($arg: $aty),*) -> PyResult<PyClassInitializer<Self>> {
+                    Ok(PyClassInitializer::from($Base::build($spec)?).add_subclass($V))
+                }
+                $($extra)*
+            }
+        )*
+
+        /// A Python object of the concrete class of `spec`.
+        pub fn $object(py: Python<'_>, spec: $Spec) -> PyResult<Py<PyAny>> {
+            let base = PyClassInitializer::from($Base::build(spec)?);
+            Ok(match spec {
+                $( $Spec::$V { .. } => Py::new(py, base.add_subclass($V))?.into_any(), )*
+            })
+        }
+
+        /// Adds the base class and every member's class to `m`.
+        pub fn $register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+            m.add_class::<$Base>()?;
+            $( m.add_class::<$V>()?; )*
+            Ok(())
+        }
+    };
+}
+
 // ---------------------------------------------------------------------------
 // Switching functions
 
@@ -35,17 +83,6 @@ impl SwitchingFunction {
             spec,
         })
     }
-}
-
-/// A Python object of the concrete class of `spec`.
-pub fn switching_object(py: Python<'_>, spec: SwitchingSpec) -> PyResult<Py<PyAny>> {
-    let base = PyClassInitializer::from(SwitchingFunction::build(spec)?);
-    Ok(match spec {
-        SwitchingSpec::Sign => Py::new(py, base.add_subclass(Sign))?.into_any(),
-        SwitchingSpec::Tanh { .. } => Py::new(py, base.add_subclass(Tanh))?.into_any(),
-        SwitchingSpec::Saturation { .. } => Py::new(py, base.add_subclass(Saturation))?.into_any(),
-        SwitchingSpec::Smooth { .. } => Py::new(py, base.add_subclass(Smooth))?.into_any(),
-    })
 }
 
 #[pymethods]
@@ -79,100 +116,50 @@ impl SwitchingFunction {
         Ok((f, (to_json(&slf.get().spec)?,)))
     }
     fn __repr__(&self) -> String {
-        let name = match self.spec {
-            SwitchingSpec::Sign => "Sign",
-            SwitchingSpec::Tanh { .. } => "Tanh",
-            SwitchingSpec::Saturation { .. } => "Saturation",
-            SwitchingSpec::Smooth { .. } => "Smooth",
-        };
-        repr_of(name, &self.spec)
+        repr_of(self.spec.name(), &self.spec)
     }
 }
 
-/// The ideal relay `sign(x)` (Eq. 15), with `sign(0) = 0`.
-#[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
-pub struct Sign;
+py_members! {
+    base SwitchingFunction, spec SwitchingSpec, object switching_object, register register_switching;
 
-#[pymethods]
-impl Sign {
-    #[new]
-    fn new() -> PyResult<PyClassInitializer<Self>> {
-        Ok(
-            PyClassInitializer::from(SwitchingFunction::build(SwitchingSpec::Sign)?)
-                .add_subclass(Sign),
-        )
-    }
-}
+    /// The ideal relay `sign(x)` (Eq. 15), with `sign(0) = 0`.
+    Sign() () => SwitchingSpec::Sign; {}
 
-/// `tanh(x / omega)` (Eq. 17; the paper prints "sin", docs/PAPER.md, E4).
-/// `omega > 0` is the width, in the units of `x` (for the 2-SMC, `s'`).
-#[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
-pub struct Tanh;
-
-#[pymethods]
-impl Tanh {
-    #[new]
-    #[pyo3(signature = (omega))]
-    fn new(omega: f64) -> PyResult<PyClassInitializer<Self>> {
-        Ok(
-            PyClassInitializer::from(SwitchingFunction::build(SwitchingSpec::Tanh { omega })?)
-                .add_subclass(Tanh),
-        )
-    }
-    /// The width `omega`, units of `x`.
-    #[getter]
-    fn omega(slf: PyRef<'_, Self>) -> f64 {
-        match slf.as_super().spec {
-            SwitchingSpec::Tanh { omega } => omega,
-            _ => f64::NAN,
+    /// `tanh(x / omega)` (Eq. 17; the paper prints "sin", docs/PAPER.md, E4).
+    /// `omega > 0` is the width, in the units of `x` (for the 2-SMC, `s'`).
+    Tanh(omega) (omega: f64) => SwitchingSpec::Tanh { omega }; {
+        /// The width `omega`, units of `x`.
+        #[getter]
+        fn omega(slf: PyRef<'_, Self>) -> f64 {
+            match slf.as_super().spec {
+                SwitchingSpec::Tanh { omega } => omega,
+                _ => f64::NAN,
+            }
         }
     }
-}
 
-/// Boundary layer `clamp(x / phi, -1, 1)`; `phi > 0` in the units of `x`.
-#[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
-pub struct Saturation;
-
-#[pymethods]
-impl Saturation {
-    #[new]
-    #[pyo3(signature = (phi))]
-    fn new(phi: f64) -> PyResult<PyClassInitializer<Self>> {
-        Ok(
-            PyClassInitializer::from(SwitchingFunction::build(SwitchingSpec::Saturation { phi })?)
-                .add_subclass(Saturation),
-        )
-    }
-    /// The half-width `phi`, units of `x`.
-    #[getter]
-    fn phi(slf: PyRef<'_, Self>) -> f64 {
-        match slf.as_super().spec {
-            SwitchingSpec::Saturation { phi } => phi,
-            _ => f64::NAN,
+    /// Boundary layer `clamp(x / phi, -1, 1)`; `phi > 0` in the units of `x`.
+    Saturation(phi) (phi: f64) => SwitchingSpec::Saturation { phi }; {
+        /// The half-width `phi`, units of `x`.
+        #[getter]
+        fn phi(slf: PyRef<'_, Self>) -> f64 {
+            match slf.as_super().spec {
+                SwitchingSpec::Saturation { phi } => phi,
+                _ => f64::NAN,
+            }
         }
     }
-}
 
-/// Rational sigmoid `x / (|x| + delta)`; `delta > 0` in the units of `x`.
-#[pyclass(module = "smc._native", extends = SwitchingFunction, frozen)]
-pub struct Smooth;
-
-#[pymethods]
-impl Smooth {
-    #[new]
-    #[pyo3(signature = (delta))]
-    fn new(delta: f64) -> PyResult<PyClassInitializer<Self>> {
-        Ok(
-            PyClassInitializer::from(SwitchingFunction::build(SwitchingSpec::Smooth { delta })?)
-                .add_subclass(Smooth),
-        )
-    }
-    /// The width `delta`, units of `x`.
-    #[getter]
-    fn delta(slf: PyRef<'_, Self>) -> f64 {
-        match slf.as_super().spec {
-            SwitchingSpec::Smooth { delta } => delta,
-            _ => f64::NAN,
+    /// Rational sigmoid `x / (|x| + delta)`; `delta > 0` in the units of `x`.
+    Smooth(delta) (delta: f64) => SwitchingSpec::Smooth { delta }; {
+        /// The width `delta`, units of `x`.
+        #[getter]
+        fn delta(slf: PyRef<'_, Self>) -> f64 {
+            match slf.as_super().spec {
+                SwitchingSpec::Smooth { delta } => delta,
+                _ => f64::NAN,
+            }
         }
     }
 }
@@ -198,19 +185,6 @@ impl ReachingLawBase {
             spec,
         })
     }
-}
-
-/// A Python object of the concrete class of `spec`.
-pub fn reaching_object(py: Python<'_>, spec: ReachingSpec) -> PyResult<Py<PyAny>> {
-    let base = PyClassInitializer::from(ReachingLawBase::build(spec)?);
-    Ok(match spec {
-        ReachingSpec::ConstantRate { .. } => {
-            Py::new(py, base.add_subclass(ConstantRate))?.into_any()
-        }
-        ReachingSpec::Exponential { .. } => Py::new(py, base.add_subclass(Exponential))?.into_any(),
-        ReachingSpec::PowerRate { .. } => Py::new(py, base.add_subclass(PowerRate))?.into_any(),
-        ReachingSpec::DoublePower { .. } => Py::new(py, base.add_subclass(DoublePower))?.into_any(),
-    })
 }
 
 #[pymethods]
@@ -244,13 +218,7 @@ impl ReachingLawBase {
         Ok((f, (to_json(&slf.get().spec)?,)))
     }
     fn __repr__(&self) -> String {
-        let name = match self.spec {
-            ReachingSpec::ConstantRate { .. } => "ConstantRate",
-            ReachingSpec::Exponential { .. } => "Exponential",
-            ReachingSpec::PowerRate { .. } => "PowerRate",
-            ReachingSpec::DoublePower { .. } => "DoublePower",
-        };
-        repr_of(name, &self.spec)
+        repr_of(self.spec.name(), &self.spec)
     }
 }
 
@@ -259,109 +227,55 @@ fn switching_spec(w: Option<PyRef<'_, SwitchingFunction>>) -> SwitchingSpec {
     w.map(|w| w.spec).unwrap_or(SwitchingSpec::Sign)
 }
 
-/// Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
-/// `s` per second, `switching` defaults to `Sign()`.
-#[pyclass(module = "smc._native", extends = ReachingLawBase, frozen)]
-pub struct ConstantRate;
+py_members! {
+    base ReachingLawBase, spec ReachingSpec, object reaching_object, register register_reaching;
 
-#[pymethods]
-impl ConstantRate {
-    #[new]
-    #[pyo3(signature = (eps, switching = None))]
-    fn new(
-        eps: f64,
-        switching: Option<PyRef<'_, SwitchingFunction>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let switching = switching_spec(switching);
-        Ok(
-            PyClassInitializer::from(ReachingLawBase::build(ReachingSpec::ConstantRate {
-                eps,
-                switching,
-            })?)
-            .add_subclass(ConstantRate),
-        )
-    }
-}
+    /// Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
+    /// `s` per second, `switching` defaults to `Sign()`.
+    ConstantRate(eps, switching = None)
+        (eps: f64, switching: Option<PyRef<'_, SwitchingFunction>>)
+        => ReachingSpec::ConstantRate { eps, switching: switching_spec(switching) }; {}
 
-/// Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
-/// `q > 0` (1/s), `switching` defaults to `Sign()`.
-#[pyclass(module = "smc._native", extends = ReachingLawBase, frozen)]
-pub struct Exponential;
+    /// Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
+    /// `q > 0` (1/s), `switching` defaults to `Sign()`.
+    Exponential(eps, q, switching = None)
+        (eps: f64, q: f64, switching: Option<PyRef<'_, SwitchingFunction>>)
+        => ReachingSpec::Exponential { eps, q, switching: switching_spec(switching) }; {}
 
-#[pymethods]
-impl Exponential {
-    #[new]
-    #[pyo3(signature = (eps, q, switching = None))]
-    fn new(
-        eps: f64,
-        q: f64,
-        switching: Option<PyRef<'_, SwitchingFunction>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let switching = switching_spec(switching);
-        Ok(
-            PyClassInitializer::from(ReachingLawBase::build(ReachingSpec::Exponential {
-                eps,
-                q,
-                switching,
-            })?)
-            .add_subclass(Exponential),
-        )
-    }
-}
-
-/// The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
-/// (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
-/// Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
-#[pyclass(module = "smc._native", extends = ReachingLawBase, frozen)]
-pub struct PowerRate;
-
-#[pymethods]
-impl PowerRate {
-    #[new]
-    #[pyo3(signature = (k = None, alpha = None))]
-    fn new(k: Option<f64>, alpha: Option<f64>) -> PyResult<PyClassInitializer<Self>> {
-        let d = smc_core::Design::<f64>::paper();
-        let spec = ReachingSpec::PowerRate {
-            k: k.unwrap_or(d.k),
-            alpha: alpha.unwrap_or(d.alpha),
-        };
-        Ok(PyClassInitializer::from(ReachingLawBase::build(spec)?).add_subclass(PowerRate))
-    }
-    /// Finite reaching time (s) of `s' = -rate(s)` from `s0`,
-    /// `|s0|^(1-alpha) / (k (1-alpha))`; elementwise for an array.
-    fn reaching_time<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-        s0: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        match slf.as_super().spec {
-            ReachingSpec::PowerRate { k, alpha } => {
-                let law = smc_core::reaching::PowerRate::new(k, alpha).map_err(param_err)?;
-                map_float_or_array(py, "s0", s0, move |v| law.reaching_time(v))
+    /// The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
+    /// (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
+    /// Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
+    PowerRate(k = None, alpha = None)
+        (k: Option<f64>, alpha: Option<f64>)
+        => {
+            let d = smc_core::Design::<f64>::paper();
+            ReachingSpec::PowerRate {
+                k: k.unwrap_or(d.k),
+                alpha: alpha.unwrap_or(d.alpha),
             }
-            _ => Err(crate::convert::value_error("not a power rate law")),
+        }; {
+        /// Finite reaching time (s) of `s' = -rate(s)` from `s0`,
+        /// `|s0|^(1-alpha) / (k (1-alpha))`; elementwise for an array.
+        fn reaching_time<'py>(
+            slf: PyRef<'_, Self>,
+            py: Python<'py>,
+            s0: &Bound<'py, PyAny>,
+        ) -> PyResult<Bound<'py, PyAny>> {
+            match slf.as_super().spec {
+                ReachingSpec::PowerRate { k, alpha } => {
+                    let law = smc_core::reaching::PowerRate::new(k, alpha).map_err(param_err)?;
+                    map_float_or_array(py, "s0", s0, move |v| law.reaching_time(v))
+                }
+                _ => Err(crate::convert::value_error("not a power rate law")),
+            }
         }
     }
-}
 
-/// Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
-/// `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
-#[pyclass(module = "smc._native", extends = ReachingLawBase, frozen)]
-pub struct DoublePower;
-
-#[pymethods]
-impl DoublePower {
-    #[new]
-    #[pyo3(signature = (k1, alpha1, k2, alpha2))]
-    fn new(k1: f64, alpha1: f64, k2: f64, alpha2: f64) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ReachingSpec::DoublePower {
-            k1,
-            alpha1,
-            k2,
-            alpha2,
-        };
-        Ok(PyClassInitializer::from(ReachingLawBase::build(spec)?).add_subclass(DoublePower))
-    }
+    /// Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
+    /// `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
+    DoublePower(k1, alpha1, k2, alpha2)
+        (k1: f64, alpha1: f64, k2: f64, alpha2: f64)
+        => ReachingSpec::DoublePower { k1, alpha1, k2, alpha2 }; {}
 }
 
 // ---------------------------------------------------------------------------
@@ -711,4 +625,45 @@ impl Fopdt {
             self.fopdt.k, self.fopdt.td, self.fopdt.t
         )
     }
+}
+
+// ---------------------------------------------------------------------------
+// The families, as the Python package and its tests see them
+
+/// `{base class name: [(member class name, example JSON), ...]}` for every
+/// family of `smc_core::spec` that has Python classes, from the family
+/// tables themselves: `smc/__init__.py` exports the members by these names
+/// and `python/tests/test_families.py` checks that each has a class, a
+/// stub entry and (where the base reads JSON) a JSON round trip.
+pub fn families(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+    use motor_plant::controllers::{EstimatorSpec, ObserverSpec};
+    /// Each member's class name (its name in the table, plus the
+    /// family's `suffix`) and example.
+    fn members<S: serde::Serialize>(
+        examples: impl Iterator<Item = S>,
+        name: impl Fn(&S) -> &'static str,
+        suffix: &str,
+    ) -> PyResult<Vec<(String, String)>> {
+        examples
+            .map(|s| Ok((format!("{}{suffix}", name(&s)), to_json(&s)?)))
+            .collect()
+    }
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item(
+        "SwitchingFunction",
+        members(SwitchingSpec::examples(), SwitchingSpec::name, "")?,
+    )?;
+    d.set_item(
+        "ReachingLawBase",
+        members(ReachingSpec::examples(), ReachingSpec::name, "")?,
+    )?;
+    d.set_item(
+        "Differentiator",
+        members(EstimatorSpec::examples(), EstimatorSpec::name, "")?,
+    )?;
+    d.set_item(
+        "EncoderObserver",
+        members(ObserverSpec::examples(), ObserverSpec::name, "Observer")?,
+    )?;
+    Ok(d)
 }

@@ -24,16 +24,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SIGNAL_NAMES", sim::SIGNAL_NAMES.to_vec())?;
     m.add("CHATTERING_NAMES", sim::CHATTERING_NAMES.to_vec())?;
     // laws
-    m.add_class::<laws::SwitchingFunction>()?;
-    m.add_class::<laws::Sign>()?;
-    m.add_class::<laws::Tanh>()?;
-    m.add_class::<laws::Saturation>()?;
-    m.add_class::<laws::Smooth>()?;
-    m.add_class::<laws::ReachingLawBase>()?;
-    m.add_class::<laws::ConstantRate>()?;
-    m.add_class::<laws::Exponential>()?;
-    m.add_class::<laws::PowerRate>()?;
-    m.add_class::<laws::DoublePower>()?;
+    laws::register_switching(m)?;
+    laws::register_reaching(m)?;
+    // not in `__all__`: the families as the package and its tests see them
+    m.setattr("_FAMILIES", laws::families(m.py())?)?;
     m.add_class::<laws::LinearSurface>()?;
     m.add_class::<laws::PidSurface>()?;
     m.add_class::<laws::NominalModel>()?;

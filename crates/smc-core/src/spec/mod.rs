@@ -81,8 +81,9 @@ macro_rules! family {
         }
 
         impl $Spec {
-            /// The names of the members, in declaration order (also the
-            /// names of their Python classes).
+            /// The names of the members, in declaration order (the Python
+            /// class of a member is named after it, with the family's
+            /// suffix where it has one: `Tracking`, `TrackingObserver`).
             pub const NAMES: &'static [&'static str] = &[$(stringify!($V)),*];
 
             /// The name of this member (one of [`Self::NAMES`]).
