@@ -6,57 +6,18 @@
 use core::fmt;
 
 use serde::{Deserialize, Serialize};
-use smc_core::{Fopdt, NominalModel};
+use smc_core::Fopdt;
+/// The nominal model of a [`PlantSpec::Nominal`] plant (and of a
+/// controller setup): [`smc_core::spec::ModelSpec`].
+pub use smc_core::spec::ModelSpec;
 
+use crate::ParamError;
 use crate::disturbance::DisturbanceSpec;
-use crate::error::{ParamError, check};
 use crate::plant::{DriveParams, FopdtPlant, NominalPlant};
 use crate::reference::ReferenceSpec;
 use crate::sensor::SensorSpec;
 use crate::uncertainty::UncertaintySpec;
-
-/// The nominal model of a [`PlantSpec::Nominal`] plant.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum ModelSpec {
-    /// [`NominalModel::paper`]: computed from `(k, Td, T) = (0.822, 0.009,
-    /// 0.1418)`, `An = 118.1633`.
-    #[default]
-    Paper,
-    /// [`NominalModel::paper_printed`]: the paper's printed coefficients,
-    /// `An = 118.1663` (docs/PAPER.md, E9).
-    PaperPrinted,
-    /// [`NominalModel::from_fopdt`] of `k` (krpm/V), `td` (s), `t` (s).
-    FromFopdt {
-        /// Gain, krpm/V.
-        k: f64,
-        /// Dead time (replaced by a lag), s.
-        td: f64,
-        /// Time constant, s.
-        t: f64,
-    },
-    /// Explicit coefficients.
-    Coefficients {
-        /// `An`, 1/s.
-        an: f64,
-        /// `Bn`, 1/s^2.
-        bn: f64,
-        /// `Cn`, krpm/(V s^2).
-        cn: f64,
-    },
-}
-
-impl ModelSpec {
-    /// The model, validated.
-    pub fn model(&self) -> Result<NominalModel<f64>, smc_core::Error> {
-        match *self {
-            ModelSpec::Paper => Ok(NominalModel::paper()),
-            ModelSpec::PaperPrinted => Ok(NominalModel::paper_printed()),
-            ModelSpec::FromFopdt { k, td, t } => NominalModel::from_fopdt(&Fopdt { k, td, t }),
-            ModelSpec::Coefficients { an, bn, cn } => NominalModel::new(an, bn, cn),
-        }
-    }
-}
+use smc_core::error::check;
 
 /// Which plant a scenario simulates.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -191,7 +152,7 @@ impl Scenario {
         let dev = self.uncertainty.resolve()?;
         match &self.plant {
             PlantSpec::Nominal { model } => {
-                NominalPlant::with_deviations(&model.model()?, &dev)?;
+                NominalPlant::with_deviations(&model.model().map_err(SimError::Model)?, &dev)?;
             }
             PlantSpec::Fopdt { k, td, t } => {
                 if !self.uncertainty.is_none() {
@@ -224,7 +185,9 @@ fn not_nominal() -> ParamError {
     }
 }
 
-/// Why a simulation could not run.
+/// Why a simulation could not run. Both variants hold the one parameter
+/// error type, [`ParamError`] (= [`smc_core::Error`]); `Model` is the one
+/// raised by the nominal model of the scenario ([`ModelSpec::model`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum SimError {
@@ -255,11 +218,5 @@ impl std::error::Error for SimError {
 impl From<ParamError> for SimError {
     fn from(e: ParamError) -> Self {
         SimError::Param(e)
-    }
-}
-
-impl From<smc_core::Error> for SimError {
-    fn from(e: smc_core::Error) -> Self {
-        SimError::Model(e)
     }
 }

@@ -23,8 +23,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ParamError, check};
+use crate::ParamError;
 use crate::rng::Rng;
+use smc_core::error::check;
 
 /// Sensor configuration, plain data.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -44,6 +45,15 @@ pub struct SensorSpec {
     /// Width of the encoder's hardware counter, bits (`2..=32`; the count
     /// wraps modulo `2^counter_bits`), default 32.
     pub counter_bits: u8,
+}
+
+impl smc_core::spec::EncoderSensor for SensorSpec {
+    fn encoder_cpr(&self) -> Option<u32> {
+        self.encoder_cpr
+    }
+    fn counter_bits(&self) -> u8 {
+        self.counter_bits
+    }
 }
 
 /// What the sensor gives at one controller sample.
