@@ -119,9 +119,23 @@ proptest! {
 
     /// A glitch's effect decays: 2500 samples after the last glitch the
     /// estimates of the glitched and the clean sequence agree, for any
-    /// motion the encoder resolves.
+    /// motion the encoder resolves, on a counter of 8 bits or more.
+    ///
+    /// Below 8 bits it need not: a glitch is seen modulo the counter's
+    /// range, up to half of it, and the estimated speed's transient after
+    /// a jump that large can pass the alias limit of a tiny counter, after
+    /// which the observer follows another alias of the motion (a random
+    /// run found it: a 4-bit counter at 2 counts per sample, a glitch of 6
+    /// counts, kept in tests/proptest-regressions). The estimates stay
+    /// finite (the property above); real encoder counters have 16 or 32.
+    /// A "glitch" of the very first sample is not one: that count anchors
+    /// the observer, and the clean sequence then differs from it by a
+    /// position offset (up to 2^31 counts), not by a decaying disturbance
+    /// (also found by a random run).
     #[test]
     fn glitches_decay(c in counts()) {
+        prop_assume!(c.bits >= 8);
+        prop_assume!(c.glitches.iter().all(|g| g.0 > 0));
         let last = c.glitches.iter().map(|g| g.0).max().unwrap_or(0);
         let len = last + 2500;
         // A motion the encoder can resolve: well under half the counter's

@@ -191,8 +191,9 @@ impl Error {
             Error::NonFinite(name) | Error::NotPositive(name) | Error::Negative(name) => {
                 panic!("{}", name)
             }
-            Error::OutOfRange { name, .. } => panic!("{}", name),
-            Error::Inconsistent(why) => panic!("{}", why),
+            Error::OutOfRange { name, .. } | Error::Inconsistent { name, .. } => {
+                panic!("{}", name)
+            }
         }
     }
 }

@@ -4,7 +4,6 @@
 //! in `f64`, so that an `f32` observer gets the same gains, rounded once,
 //! on the host and on a microcontroller.
 
-
 /// An `N x N` matrix, row-major.
 pub(crate) type Mat<const N: usize> = [[f64; N]; N];
 

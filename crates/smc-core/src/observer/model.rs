@@ -42,6 +42,9 @@ pub fn default_bandwidth(omega_s: f64, dt: f64) -> f64 {
     (RATIO * omega_s).min(0.25 / dt)
 }
 
+/// `(F, G, L)` of [`matrices`].
+pub(crate) type Matrices = ([[f64; 4]; 4], [f64; 4], [f64; 4]);
+
 /// The observer's matrices in `f64`, per sample in scaled states: the
 /// transition `F`, the input `G` and the gain `L` that puts the four poles
 /// at `p`, for the model `(an, bn, cn)` seen through `cpr` counts per
@@ -55,7 +58,7 @@ pub(crate) const fn matrices(
     cpr: u32,
     dt: f64,
     p: f64,
-) -> Result<([[f64; 4]; 4], [f64; 4], [f64; 4])> {
+) -> Result<Matrices> {
     // Counts per sample per krpm.
     let c = (cpr as f64) * crate::RPM_PER_UNIT / 60.0 * dt;
     // The continuous model in samples as the time unit, with the input as
