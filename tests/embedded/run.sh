@@ -77,6 +77,13 @@ if [ -n "$static_line" ] && [ "$static_line" = "$sqrt_line" ]; then
 else
     fail "the const-built PRRL 2-SMC differs from the run-time one"
 fi
+static_line="$(grep '^RESULT PRRL2SMC_MODELOBS_STATIC ' "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true)"
+obs_line="$(grep '^RESULT PRRL2SMC_MODELOBS ' "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true)"
+if [ -n "$static_line" ] && [ "$static_line" = "$obs_line" ]; then
+    pass "the const-built PRRL 2-SMC + model observer (a static) equals the run-time one and steps alike"
+else
+    fail "the const-built PRRL 2-SMC + model observer differs from the run-time one"
+fi
 cat "$out/host.log"
 
 # --- run and compare, footprint ----------------------------------------------

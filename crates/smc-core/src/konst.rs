@@ -6,7 +6,14 @@
 //! methods, and the 2-SMC's surface needs `exp_m1`. So every type a
 //! 2-SMC is built from has a `new_const` for `f32` and for `f64`, which
 //! performs the same checks as its `new`, in the same order, and returns
-//! the same [`Error`] for the same bad number. The one number that needs a
+//! the same [`Error`] for the same bad number; so do the model observer
+//! ([`ModelObserver::new_const`](crate::ModelObserver::<f32>::new_const),
+//! whose matrices come from the same `const fn` as at run time) and the
+//! wrapper that feeds a 2-SMC from it (`Observed::new_const`, for a
+//! [`SecondOrderSmc`] and a [`ModelObserver`]).
+//! The observer's one transcendental number is its pole `exp(-bandwidth
+//! dt)` ([`ModelObserver::pole`](crate::ModelObserver::pole)), an
+//! argument checked the same way. The one number of a 2-SMC that needs a
 //! transcendental function, `exp_m1(-beta dt)` of the surface filter, is
 //! an argument: computed offline (by
 //! [`Design::exp_m1_beta_dt`](crate::Design::exp_m1_beta_dt), or `smc.Design.to_rust(...,
@@ -59,6 +66,9 @@ use crate::controller::second_order::{
 use crate::controller::{DEFAULT_FAULT_HOLD_STEPS, FaultPolicy};
 use crate::error::{Error, Result};
 use crate::model::NominalModel;
+use crate::observer::linear::CountObserver;
+use crate::observer::model::matrices;
+use crate::observer::{Encoder, ModelObserver, Observed};
 use crate::reaching::{PowerRate, SqrtRate};
 use crate::surface::{PidSurface, PidSurfaceState};
 use crate::switching::Tanh;
@@ -333,6 +343,125 @@ macro_rules! const_constructors {
                 })
             }
         }
+
+        impl ModelObserver<$t> {
+            /// [`new`](ModelObserver::new) in const context: the same
+            /// checks and errors, and the same matrices (built by the same
+            /// `const fn`), given `pole = exp(-bandwidth dt)` in `f64`
+            /// computed offline ([`ModelObserver::pole`]), which must agree
+            /// with the compiler's evaluation to 1e-12 relative (else
+            /// [`Error::OutOfRange`] naming `pole`).
+            pub const fn new_const(
+                model: &NominalModel<$t>,
+                encoder: Encoder,
+                dt: $t,
+                bandwidth: $t,
+                pole: f64,
+            ) -> Result<Self> {
+                let model = tri!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
+                let encoder = tri!(Encoder::new(encoder.cpr, encoder.counter_bits));
+                // check_rate
+                tri!(positive("dt", dt as f64));
+                tri!(positive("bandwidth", bandwidth as f64));
+                let (dt64, bw) = (dt as f64, bandwidth as f64);
+                if bw * dt64 > 2.0 {
+                    return Err(Error::OutOfRange {
+                        name: "bandwidth",
+                        range: "(0, 2 / dt]",
+                    });
+                }
+                let to_speed = 60.0 / ((encoder.cpr as f64) * dt64 * crate::RPM_PER_UNIT);
+                let to_dist = to_speed / (dt64 * dt64);
+                if !(to_dist.is_finite() && to_speed > 0.0 && ((to_dist as $t) as f64).is_finite())
+                {
+                    return Err(Error::OutOfRange {
+                        name: "dt",
+                        range: "a sample period whose unit conversions are finite",
+                    });
+                }
+                tri!(agrees("pole", pole, 1.0 + exp_m1(-bw * dt64), 1e-12));
+                let (f, g, l) = tri!(matrices(
+                    model.an as f64,
+                    model.bn as f64,
+                    model.cn as f64,
+                    encoder.cpr,
+                    dt64,
+                    pole,
+                ));
+                // CountObserver::new
+                let mut ft = [[0.0 as $t; 4]; 4];
+                let (mut gt, mut lt) = ([0.0 as $t; 4], [0.0 as $t; 4]);
+                let mut i = 0;
+                while i < 4 {
+                    let mut j = 0;
+                    while j < 4 {
+                        ft[i][j] = f[i][j] as $t;
+                        j += 1;
+                    }
+                    gt[i] = g[i] as $t;
+                    lt[i] = l[i] as $t;
+                    i += 1;
+                }
+                let bits = encoder.counter_bits as u32;
+                let half_range = (1u64 << (bits - 1)) as f64;
+                let half_rev = 0.5 * (encoder.cpr as f64);
+                let nu_max = if half_range < half_rev {
+                    half_range
+                } else {
+                    half_rev
+                };
+                Ok(Self {
+                    core: CountObserver {
+                        f: ft,
+                        g: gt,
+                        l: lt,
+                        nu_max: nu_max as $t,
+                        anchor: 0,
+                        x: [0.0; 4],
+                        u: 0.0,
+                        started: false,
+                        mask: if bits == 32 {
+                            u32::MAX
+                        } else {
+                            (1u32 << bits) - 1
+                        },
+                        shift: 32 - bits,
+                        to_speed: to_speed as $t,
+                        to_accel: (to_speed / dt64) as $t,
+                        to_dist: to_dist as $t,
+                        dt: dt64 as $t,
+                    },
+                    model,
+                    bandwidth,
+                    encoder,
+                })
+            }
+        }
+
+        impl<E: Copy, W: Copy> Observed<SecondOrderSmc<$t, E, W>, ModelObserver<$t>> {
+            /// [`new`](Observed::new) in const context, for a 2-SMC fed by
+            /// the model observer: the two sample periods must agree (to
+            /// 1e-9 relative), else [`Error::Inconsistent`] naming `dt`.
+            pub const fn new_const(
+                inner: SecondOrderSmc<$t, E, W>,
+                observer: ModelObserver<$t>,
+            ) -> Result<Self> {
+                let (a, b) = (inner.plant.dt as f64, observer.core.dt as f64);
+                let diff = if a > b { a - b } else { b - a };
+                let mag = if a > b { a } else { b };
+                if diff > 1e-9 * mag {
+                    return Err(Error::Inconsistent {
+                        name: "dt",
+                        why: "the observer's sample period differs from the controller's",
+                    });
+                }
+                Ok(Self {
+                    inner,
+                    observer,
+                    feed_forward: false,
+                })
+            }
+        }
     };
 }
 
@@ -360,6 +489,7 @@ mod tests {
     }
 
     use crate::controller::second_order::{Prrl2Smc, Prrl2SmcSqrt, ReachingTerm};
+    use crate::observer::{Encoder, ModelObserver, Observed};
     use crate::{Controller, Design, Eker2Smc, Measurement, Real, Reference, Sign};
 
     /// Configurations around the designed one: each field scaled, the
@@ -497,6 +627,76 @@ mod tests {
     }
     same_as_runtime!(const_2smc_equals_runtime_f32, f32);
     same_as_runtime!(const_2smc_equals_runtime_f64, f64);
+
+    macro_rules! observer_same_as_runtime {
+        ($name:ident, $t:ty) => {
+            #[test]
+            fn $name() {
+                let d = Design::<$t>::paper();
+                let m = d.spec.model;
+                for (cpr, bits, dt, bw) in [
+                    (65_536, 16, 1e-4, 320.0),
+                    (8192, 32, 2e-4, 320.0),
+                    (4096, 12, 1e-3, 250.0),
+                    (1000, 8, 1e-4, 2.0e4),
+                ] {
+                    let enc = Encoder::new(cpr, bits).unwrap();
+                    let (dt, bw) = (dt as $t, bw as $t);
+                    let pole = ModelObserver::<$t>::pole(bw, dt);
+                    let k = ModelObserver::<$t>::new_const(&m, enc, dt, bw, pole);
+                    let r = ModelObserver::<$t>::new(&m, enc, dt, bw);
+                    assert_eq!(k, r, "{cpr} {bits} {dt} {bw}");
+                }
+                // bad numbers: the run-time errors
+                let enc = Encoder::new(65_536, 16).unwrap();
+                let bad = [<$t>::NAN, -1.0, 0.0, <$t>::INFINITY];
+                for b in bad {
+                    for (dt, bw) in [(b, 320.0), (1e-4, b), (1e-4, 3.0e4)] {
+                        let pole = if (dt * bw).is_finite() {
+                            ModelObserver::<$t>::pole(bw, dt)
+                        } else {
+                            0.5
+                        };
+                        assert_eq!(
+                            ModelObserver::<$t>::new_const(&m, enc, dt, bw, pole).err(),
+                            ModelObserver::<$t>::new(&m, enc, dt, bw).err(),
+                            "{dt} {bw}"
+                        );
+                    }
+                    let mut mb = m;
+                    mb.cn = b;
+                    let pole = ModelObserver::<$t>::pole(320.0, 1e-4);
+                    assert_eq!(
+                        ModelObserver::<$t>::new_const(&mb, enc, 1e-4, 320.0, pole).err(),
+                        ModelObserver::<$t>::new(&mb, enc, 1e-4, 320.0).err()
+                    );
+                }
+                // a stale pole (the bandwidth changed since it was computed)
+                let stale = ModelObserver::<$t>::pole(300.0, 1e-4);
+                assert!(matches!(
+                    ModelObserver::<$t>::new_const(&m, enc, 1e-4, 320.0, stale),
+                    Err(Error::OutOfRange { name: "pole", .. })
+                ));
+                // the wrapper checks the periods as `new` does
+                let c = d.second_order();
+                let term = ReachingTerm(SqrtRate::<$t>::new_const(20.0).unwrap());
+                let w = Tanh::<$t>::new_const(1.5).unwrap();
+                let ctrl = Prrl2SmcSqrt::<$t>::new_const(&c, em1(&c), term, w).unwrap();
+                let obs = ModelObserver::<$t>::new(&m, enc, c.dt, 320.0).unwrap();
+                assert_eq!(
+                    Observed::<Prrl2SmcSqrt<$t>, ModelObserver<$t>>::new_const(ctrl, obs).unwrap(),
+                    Observed::new(ctrl, obs).unwrap()
+                );
+                let slow = ModelObserver::<$t>::new(&m, enc, 2e-4, 320.0).unwrap();
+                assert_eq!(
+                    Observed::<Prrl2SmcSqrt<$t>, ModelObserver<$t>>::new_const(ctrl, slow).err(),
+                    Observed::new(ctrl, slow).err()
+                );
+            }
+        };
+    }
+    observer_same_as_runtime!(const_observer_equals_runtime_f32, f32);
+    observer_same_as_runtime!(const_observer_equals_runtime_f64, f64);
 
     fn libm_exp_m1(x: f64) -> f64 {
         num_traits::Float::exp_m1(x)

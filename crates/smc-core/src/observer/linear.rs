@@ -32,31 +32,31 @@ use crate::real::Real;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct CountObserver<T, const N: usize> {
     /// Transition matrix, per sample.
-    f: [[T; N]; N],
+    pub(crate) f: [[T; N]; N],
     /// Input vector, states per volt.
-    g: [T; N],
+    pub(crate) g: [T; N],
     /// Correction gain.
-    l: [T; N],
+    pub(crate) l: [T; N],
     /// Largest innovation taken, counts.
-    nu_max: T,
+    pub(crate) nu_max: T,
     /// Integer anchor of the position, counts (wrapping, masked).
-    anchor: u32,
+    pub(crate) anchor: u32,
     /// Scaled states, see the module docs.
-    x: [T; N],
+    pub(crate) x: [T; N],
     /// Command applied over the current sample period, V.
-    u: T,
-    started: bool,
+    pub(crate) u: T,
+    pub(crate) started: bool,
     /// Counter mask `2^bits - 1` and the shift that sign-extends a
     /// `bits`-bit difference.
-    mask: u32,
-    shift: u32,
+    pub(crate) mask: u32,
+    pub(crate) shift: u32,
     /// From counts per sample (and per sample^2, ^3) to krpm (krpm/s,
     /// krpm/s^2): `60 / (cpr dt RPM_PER_UNIT)`, then divided by `dt` once
     /// and twice.
-    to_speed: T,
-    to_accel: T,
-    to_dist: T,
-    dt: T,
+    pub(crate) to_speed: T,
+    pub(crate) to_accel: T,
+    pub(crate) to_dist: T,
+    pub(crate) dt: T,
 }
 
 impl<T: Real, const N: usize> CountObserver<T, N> {

@@ -105,10 +105,10 @@ pub(crate) const fn matrices(
 /// [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelObserver<T> {
-    core: CountObserver<T, 4>,
-    model: NominalModel<T>,
-    bandwidth: T,
-    encoder: Encoder,
+    pub(crate) core: CountObserver<T, 4>,
+    pub(crate) model: NominalModel<T>,
+    pub(crate) bandwidth: T,
+    pub(crate) encoder: Encoder,
 }
 
 impl<T: Real> ModelObserver<T> {
@@ -137,6 +137,16 @@ impl<T: Real> ModelObserver<T> {
             bandwidth,
             encoder,
         })
+    }
+
+    /// `exp(-bandwidth dt)` in `f64`, the pole every error mode of the
+    /// observer is placed at, as this build computes it: the argument the
+    /// const constructor ([`new_const`](ModelObserver::<f32>::new_const))
+    /// takes, computed offline. Built without `std` (firmware), `exp` is
+    /// the `libm` crate's; a host build with `std` may use the platform's,
+    /// which can differ in the last bit.
+    pub fn pole(bandwidth: T, dt: T) -> f64 {
+        num_traits::Float::exp(-bandwidth.to_f64_lossless() * dt.to_f64_lossless())
     }
 
     /// The observer of a design: its model and sample period, and the

@@ -106,7 +106,33 @@ const STATIC_CONFIG: SecondOrderConfig<f32> = SecondOrderConfig {
 
 /// [`prrl2smc_sqrt`] built by the compiler, in a `static`: the const
 /// constructors, with `exp_m1(-beta dt)` as libm computes it in f32.
-pub static PRRL2SMC_STATIC: Prrl2SmcSqrt<f32> = match Prrl2SmcSqrt::<f32>::new_const(
+pub static PRRL2SMC_STATIC: Prrl2SmcSqrt<f32> = PRRL2SMC_CONST;
+
+/// [`prrl2smc_observed`] built by the compiler, in a `static`: the model
+/// observer's const constructor with the pole `exp(-320 rad/s * 1e-4 s)`
+/// as libm computes it in f64 (the designed bandwidth, `2 omega_s`).
+pub static PRRL2SMC_MODELOBS_STATIC: Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
+    match Observed::<Prrl2SmcSqrt<f32>, ModelObserver<f32>>::new_const(
+        PRRL2SMC_CONST,
+        match ModelObserver::<f32>::new_const(
+            &STATIC_CONFIG.model,
+            match Encoder::new(crate::CPR, crate::COUNTER_BITS) {
+                Ok(e) => e,
+                Err(e) => e.fail_build(),
+            },
+            H,
+            320.0,
+            f64::from_bits(0x3fee_fe01_846b_5044),
+        ) {
+            Ok(o) => o,
+            Err(e) => e.fail_build(),
+        },
+    ) {
+        Ok(c) => c,
+        Err(e) => e.fail_build(),
+    };
+
+const PRRL2SMC_CONST: Prrl2SmcSqrt<f32> = match Prrl2SmcSqrt::<f32>::new_const(
     &STATIC_CONFIG,
     f32::from_bits(0xbc82_076c),
     match SqrtRate::<f32>::new_const(20.0) {
@@ -272,6 +298,19 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             state_bytes: None,
         },
         prrl2smc_observed(),
+    );
+    let name = if PRRL2SMC_MODELOBS_STATIC == prrl2smc_observed() {
+        "PRRL2SMC_MODELOBS_STATIC"
+    } else {
+        "PRRL2SMC_MODELOBS_STATIC_DIFFERS_FROM_RUNTIME"
+    };
+    v.visit(
+        &Case {
+            name,
+            struct_bytes: size_of::<Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>>>(),
+            state_bytes: None,
+        },
+        PRRL2SMC_MODELOBS_STATIC,
     );
     v.visit(
         &Case {
