@@ -85,9 +85,11 @@ pub struct Scenario {
 }
 
 impl Default for Scenario {
-    /// The paper's test: nominal model, speed step 0 -> 1000 rpm, 10 kHz
-    /// control with one substep, 0.5 s, 12 V limit, `y'` measured, ideal
-    /// sensor, no disturbance.
+    /// The paper's test: nominal model, speed step 0 -> 1000 rpm, the
+    /// design's sample period and input limit as `dt` and actuator limit
+    /// ([`smc_core::spec::defaults::dt`], [`u_max`](smc_core::spec::defaults::u_max):
+    /// 10 kHz, 12 V), one substep, 0.5 s, `y'` measured, ideal sensor, no
+    /// disturbance.
     fn default() -> Self {
         Self {
             plant: PlantSpec::default(),
@@ -95,10 +97,10 @@ impl Default for Scenario {
             disturbances: Vec::new(),
             sensor: SensorSpec::default(),
             reference: ReferenceSpec::default(),
-            dt: 1e-4,
+            dt: smc_core::spec::defaults::dt(),
             substeps: 1,
             duration: 0.5,
-            actuator_limit: Some(12.0),
+            actuator_limit: Some(smc_core::spec::defaults::u_max()),
             measure_y_dot: true,
         }
     }

@@ -3,12 +3,12 @@
 
 use motor_plant::ModelSpec;
 use motor_plant::controllers::{
-    AnyController, ControllerSetup, ControllerSpec, EstimatorSpec, SurfaceSpec, SwitchingSpec,
-    ZnMethod,
+    AnyController, ControllerSetup, ControllerSpec, EstimatorSpec, SurfaceSpec, ZnMethod,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyType;
-use smc_core::{Controller as CoreController, Design, Measurement, RPM_PER_UNIT, Reference};
+use smc_core::spec::defaults;
+use smc_core::{Controller as CoreController, Measurement, RPM_PER_UNIT, Reference};
 
 use crate::convert::{json_err, param_err, value_error};
 use crate::data::{to_json, to_py};
@@ -240,10 +240,6 @@ fn surface(kp: Option<f64>, ki: Option<f64>, kd: Option<f64>, beta: Option<f64>)
     }
 }
 
-fn design() -> Design<f64> {
-    Design::paper()
-}
-
 /// The paper's controller: second-order SMC on the PID surface
 /// `s' + beta s = kp e + ki int(e) + kd e'` with the power rate reaching
 /// law `s' = -k |s|^alpha sign(s)` in the equivalent control and
@@ -281,14 +277,13 @@ impl Prrl2Smc {
         u_max: Option<f64>,
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let d = design();
         let spec = ControllerSpec::Prrl {
             surface: surface(kp, ki, kd, beta),
-            lambda1: lambda1.unwrap_or(d.lambda1),
-            ks: ks.unwrap_or(d.ks),
-            omega: omega.unwrap_or(d.omega),
-            k: k.unwrap_or(d.k),
-            alpha: alpha.unwrap_or(d.alpha),
+            lambda1: lambda1.unwrap_or_else(defaults::lambda1),
+            ks: ks.unwrap_or_else(defaults::ks),
+            omega: omega.unwrap_or_else(defaults::omega),
+            k: k.unwrap_or_else(defaults::k),
+            alpha: alpha.unwrap_or_else(defaults::alpha),
             bumpless,
             printed,
         };
@@ -329,14 +324,11 @@ impl Eker2Smc {
         u_max: Option<f64>,
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let d = design();
         let spec = ControllerSpec::Eker {
             surface: surface(kp, ki, kd, beta),
-            lambda1: lambda1.unwrap_or(d.lambda1),
-            ks: ks.unwrap_or(d.ks),
-            switching: switching
-                .map(|w| w.spec)
-                .unwrap_or(SwitchingSpec::Tanh { omega: d.omega }),
+            lambda1: lambda1.unwrap_or_else(defaults::lambda1),
+            ks: ks.unwrap_or_else(defaults::ks),
+            switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
             bumpless,
         };
         let c = Common {
@@ -376,14 +368,11 @@ impl Reaching2Smc {
         u_max: Option<f64>,
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let d = design();
         let spec = ControllerSpec::Reaching2Smc {
             surface: surface(kp, ki, kd, beta),
-            lambda1: lambda1.unwrap_or(d.lambda1),
-            ks: ks.unwrap_or(d.ks),
-            switching: switching
-                .map(|w| w.spec)
-                .unwrap_or(SwitchingSpec::Tanh { omega: d.omega }),
+            lambda1: lambda1.unwrap_or_else(defaults::lambda1),
+            ks: ks.unwrap_or_else(defaults::ks),
+            switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
             reaching: reaching.spec,
             bumpless,
         };
@@ -419,13 +408,12 @@ impl Smc {
         u_max: Option<f64>,
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let d = design();
         let spec = ControllerSpec::Smc {
-            lc: lc.unwrap_or(d.lambda),
-            k_sw: k_sw.unwrap_or(d.ks),
+            lc: lc.unwrap_or_else(defaults::lc),
+            k_sw: k_sw.unwrap_or_else(defaults::ks),
             switching: switching
                 .map(|w| w.spec)
-                .unwrap_or(SwitchingSpec::Saturation { phi: d.phi }),
+                .unwrap_or_else(defaults::boundary_layer),
         };
         let c = Common {
             model,
@@ -456,7 +444,7 @@ impl SmcReaching {
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
         let spec = ControllerSpec::SmcReaching {
-            lc: lc.unwrap_or(design().lambda),
+            lc: lc.unwrap_or_else(defaults::lc),
             reaching: reaching.spec,
         };
         let c = Common {
@@ -490,11 +478,10 @@ impl SuperTwisting {
         u_max: Option<f64>,
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let d = design();
         let spec = ControllerSpec::SuperTwisting {
-            lc: lc.unwrap_or(d.lambda),
-            k1: k1.unwrap_or(d.k1),
-            k2: k2.unwrap_or(d.k2),
+            lc: lc.unwrap_or_else(defaults::lc),
+            k1: k1.unwrap_or_else(defaults::k1),
+            k2: k2.unwrap_or_else(defaults::k2),
         };
         let c = Common {
             model,
@@ -533,7 +520,7 @@ impl Pid {
             kp,
             ki,
             kd,
-            n: n.unwrap_or(smc_core::controller::pid::DEFAULT_FILTER_N),
+            n: n.unwrap_or_else(defaults::pid_n),
             derivative_on_error,
         };
         let common = Common {
@@ -584,7 +571,7 @@ impl PidZn {
             k: k.unwrap_or(p.k),
             td: td.unwrap_or(p.td),
             t: t.unwrap_or(p.t),
-            n: n.unwrap_or(smc_core::controller::pid::DEFAULT_FILTER_N),
+            n: n.unwrap_or_else(defaults::pid_n),
             derivative_on_error,
         };
         let common = Common {

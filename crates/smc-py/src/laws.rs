@@ -247,12 +247,9 @@ py_members! {
     /// Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
     PowerRate(k = None, alpha = None)
         (k: Option<f64>, alpha: Option<f64>)
-        => {
-            let d = smc_core::Design::<f64>::paper();
-            ReachingSpec::PowerRate {
-                k: k.unwrap_or(d.k),
-                alpha: alpha.unwrap_or(d.alpha),
-            }
+        => ReachingSpec::PowerRate {
+            k: k.unwrap_or_else(smc_core::spec::defaults::k),
+            alpha: alpha.unwrap_or_else(smc_core::spec::defaults::alpha),
         }; {
         /// Finite reaching time (s) of `s' = -rate(s)` from `s0`,
         /// `|s0|^(1-alpha) / (k (1-alpha))`; elementwise for an array.
@@ -294,7 +291,7 @@ impl LinearSurface {
     #[new]
     #[pyo3(signature = (lc = None, dt = 1e-4))]
     fn new(lc: Option<f64>, dt: f64) -> PyResult<Self> {
-        let lc = lc.unwrap_or(smc_core::Design::<f64>::paper().lambda);
+        let lc = lc.unwrap_or_else(smc_core::spec::defaults::lc);
         Ok(Self {
             surface: CoreLinear::new(lc, dt).map_err(param_err)?,
         })

@@ -2,13 +2,13 @@
 //! parameters), [`ControllerSetup`] (with the model, sample period, limit,
 //! estimator and observer) and the built [`AnyController`].
 
-use super::design;
 use super::estimator::{AnyEstimator, EstimatorSpec};
 use super::model::ModelSpec;
 use super::observer::{AnyObserver, ObserverSpec};
 use super::reaching::{AnyReaching, ReachingSpec};
 use super::surface::SurfaceSpec;
 use super::switching::{AnySwitching, SwitchingSpec};
+use super::{defaults, design};
 use crate::controller::second_order::{EquivalentForm, ReachingTerm, SecondOrderSmc};
 use crate::observer::{self, EncoderObserver};
 use crate::reaching::ConstantRate;
@@ -19,45 +19,6 @@ use crate::{
     WithEstimator,
 };
 use serde::{Deserialize, Serialize};
-
-fn d_lambda1() -> f64 {
-    design().lambda1
-}
-fn d_ks() -> f64 {
-    design().ks
-}
-fn d_omega() -> f64 {
-    design().omega
-}
-fn d_k() -> f64 {
-    design().k
-}
-fn d_alpha() -> f64 {
-    design().alpha
-}
-fn d_true() -> bool {
-    true
-}
-fn d_lc() -> f64 {
-    design().lambda
-}
-fn d_k1() -> f64 {
-    design().k1
-}
-fn d_k2() -> f64 {
-    design().k2
-}
-fn d_tanh() -> SwitchingSpec {
-    SwitchingSpec::Tanh {
-        omega: design().omega,
-    }
-}
-fn d_boundary_layer() -> SwitchingSpec {
-    SwitchingSpec::Saturation { phi: design().phi }
-}
-fn d_pid_n() -> f64 {
-    crate::controller::pid::DEFAULT_FILTER_N
-}
 
 /// Which Ziegler-Nichols rule set tunes a [`ControllerSpec::PidZn`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -81,22 +42,22 @@ pub enum ControllerSpec {
         #[serde(default)]
         surface: SurfaceSpec,
         /// `lambda1`, V per unit of `s`.
-        #[serde(default = "d_lambda1")]
+        #[serde(default = "defaults::lambda1")]
         lambda1: f64,
         /// `ks`, V.
-        #[serde(default = "d_ks")]
+        #[serde(default = "defaults::ks")]
         ks: f64,
         /// `tanh` width `Omega`, units of `s'`.
-        #[serde(default = "d_omega")]
+        #[serde(default = "defaults::omega")]
         omega: f64,
         /// Power-rate gain `k`.
-        #[serde(default = "d_k")]
+        #[serde(default = "defaults::k")]
         k: f64,
         /// Power-rate exponent `alpha`.
-        #[serde(default = "d_alpha")]
+        #[serde(default = "defaults::alpha")]
         alpha: f64,
         /// Bumpless start.
-        #[serde(default = "d_true")]
+        #[serde(default = "defaults::yes")]
         bumpless: bool,
         /// `false`: as derived (default); `true`: as printed in Eq. 25/40
         /// without `kd Bn ym` (docs/PAPER.md, E12), for the ablation only.
@@ -109,16 +70,16 @@ pub enum ControllerSpec {
         #[serde(default)]
         surface: SurfaceSpec,
         /// `lambda1`, V per unit of `s`.
-        #[serde(default = "d_lambda1")]
+        #[serde(default = "defaults::lambda1")]
         lambda1: f64,
         /// `ks`, V.
-        #[serde(default = "d_ks")]
+        #[serde(default = "defaults::ks")]
         ks: f64,
         /// Switching function on `s'` (default `tanh(s'/Omega)`, Eq. 17).
-        #[serde(default = "d_tanh")]
+        #[serde(default = "defaults::tanh")]
         switching: SwitchingSpec,
         /// Bumpless start.
-        #[serde(default = "d_true")]
+        #[serde(default = "defaults::yes")]
         bumpless: bool,
     },
     /// A 2-SMC on the PID surface with any reaching law in the equivalent
@@ -128,36 +89,36 @@ pub enum ControllerSpec {
         #[serde(default)]
         surface: SurfaceSpec,
         /// `lambda1`, V per unit of `s`.
-        #[serde(default = "d_lambda1")]
+        #[serde(default = "defaults::lambda1")]
         lambda1: f64,
         /// `ks`, V.
-        #[serde(default = "d_ks")]
+        #[serde(default = "defaults::ks")]
         ks: f64,
         /// Switching function on `s'`.
-        #[serde(default = "d_tanh")]
+        #[serde(default = "defaults::tanh")]
         switching: SwitchingSpec,
         /// Reaching law.
         reaching: ReachingSpec,
         /// Bumpless start.
-        #[serde(default = "d_true")]
+        #[serde(default = "defaults::yes")]
         bumpless: bool,
     },
     /// First-order SMC `u = u_eq + k_sw w(s)` on `s = e' + lc e`.
     Smc {
         /// Surface slope, 1/s.
-        #[serde(default = "d_lc")]
+        #[serde(default = "defaults::lc")]
         lc: f64,
         /// Switching gain, V.
-        #[serde(default = "d_ks")]
+        #[serde(default = "defaults::ks")]
         k_sw: f64,
         /// Switching function (default: boundary layer `phi`).
-        #[serde(default = "d_boundary_layer")]
+        #[serde(default = "defaults::boundary_layer")]
         switching: SwitchingSpec,
     },
     /// First-order SMC with any reaching law.
     SmcReaching {
         /// Surface slope, 1/s.
-        #[serde(default = "d_lc")]
+        #[serde(default = "defaults::lc")]
         lc: f64,
         /// Reaching law.
         reaching: ReachingSpec,
@@ -165,13 +126,13 @@ pub enum ControllerSpec {
     /// Super-twisting on `s = e' + lc e`.
     SuperTwisting {
         /// Surface slope, 1/s.
-        #[serde(default = "d_lc")]
+        #[serde(default = "defaults::lc")]
         lc: f64,
         /// Square-root gain.
-        #[serde(default = "d_k1")]
+        #[serde(default = "defaults::k1")]
         k1: f64,
         /// Integral gain.
-        #[serde(default = "d_k2")]
+        #[serde(default = "defaults::k2")]
         k2: f64,
     },
     /// PID with explicit gains (V/krpm, V/(krpm s), V s/krpm).
@@ -183,7 +144,7 @@ pub enum ControllerSpec {
         /// Derivative gain.
         kd: f64,
         /// Derivative filter coefficient `N`.
-        #[serde(default = "d_pid_n")]
+        #[serde(default = "defaults::pid_n")]
         n: f64,
         /// Derivative on error or on measurement.
         #[serde(default)]
@@ -195,45 +156,34 @@ pub enum ControllerSpec {
         #[serde(default)]
         method: ZnMethod,
         /// FOPDT gain, krpm/V.
-        #[serde(default = "fopdt_k")]
+        #[serde(default = "defaults::fopdt_k")]
         k: f64,
         /// FOPDT dead time, s.
-        #[serde(default = "fopdt_td")]
+        #[serde(default = "defaults::fopdt_td")]
         td: f64,
         /// FOPDT time constant, s.
-        #[serde(default = "fopdt_t")]
+        #[serde(default = "defaults::fopdt_t")]
         t: f64,
         /// Derivative filter coefficient `N`.
-        #[serde(default = "d_pid_n")]
+        #[serde(default = "defaults::pid_n")]
         n: f64,
         /// Derivative on error (the textbook form the rules assume; the
         /// default here) or on measurement.
-        #[serde(default = "d_true")]
+        #[serde(default = "defaults::yes")]
         derivative_on_error: bool,
     },
-}
-
-fn fopdt_k() -> f64 {
-    Fopdt::<f64>::paper().k
-}
-fn fopdt_td() -> f64 {
-    Fopdt::<f64>::paper().td
-}
-fn fopdt_t() -> f64 {
-    Fopdt::<f64>::paper().t
 }
 
 impl ControllerSpec {
     /// The paper's PRRL 2-SMC with the designed gains.
     pub fn prrl() -> Self {
-        let d = design();
         ControllerSpec::Prrl {
             surface: SurfaceSpec::default(),
-            lambda1: d.lambda1,
-            ks: d.ks,
-            omega: d.omega,
-            k: d.k,
-            alpha: d.alpha,
+            lambda1: defaults::lambda1(),
+            ks: defaults::ks(),
+            omega: defaults::omega(),
+            k: defaults::k(),
+            alpha: defaults::alpha(),
             bumpless: true,
             printed: false,
         }
@@ -265,43 +215,42 @@ impl ControllerSpec {
     }
     /// Eker's 2-SMC with the designed gains and the given switching.
     pub fn eker(switching: SwitchingSpec) -> Self {
-        let d = design();
         ControllerSpec::Eker {
             surface: SurfaceSpec::default(),
-            lambda1: d.lambda1,
-            ks: d.ks,
+            lambda1: defaults::lambda1(),
+            ks: defaults::ks(),
             switching,
             bumpless: true,
         }
     }
     /// Eker's 2-SMC with `tanh(s'/Omega)` (Eq. 17).
     pub fn eker_tanh() -> Self {
-        Self::eker(d_tanh())
+        Self::eker(defaults::tanh())
     }
     /// First-order SMC with the designed boundary layer.
     pub fn smc() -> Self {
         ControllerSpec::Smc {
-            lc: d_lc(),
-            k_sw: d_ks(),
-            switching: d_boundary_layer(),
+            lc: defaults::lc(),
+            k_sw: defaults::ks(),
+            switching: defaults::boundary_layer(),
         }
     }
     /// Super-twisting with the designed gains.
     pub fn super_twisting() -> Self {
         ControllerSpec::SuperTwisting {
-            lc: d_lc(),
-            k1: d_k1(),
-            k2: d_k2(),
+            lc: defaults::lc(),
+            k1: defaults::k1(),
+            k2: defaults::k2(),
         }
     }
     /// PID by the Ziegler-Nichols ultimate-gain rules on the paper's FOPDT.
     pub fn pid_zn() -> Self {
         ControllerSpec::PidZn {
             method: ZnMethod::UltimateGain,
-            k: fopdt_k(),
-            td: fopdt_td(),
-            t: fopdt_t(),
-            n: d_pid_n(),
+            k: defaults::fopdt_k(),
+            td: defaults::fopdt_td(),
+            t: defaults::fopdt_t(),
+            n: defaults::pid_n(),
             derivative_on_error: true,
         }
     }
@@ -358,12 +307,11 @@ impl ControllerSetup {
     /// `controller` on the paper's model, with the designed sample period,
     /// limit and the default estimator.
     pub fn new(controller: ControllerSpec) -> Self {
-        let d = design();
         Self {
             controller,
             model: ModelSpec::Paper,
-            dt: d.spec.dt,
-            u_max: d.spec.u_max,
+            dt: defaults::dt(),
+            u_max: defaults::u_max(),
             estimator: EstimatorSpec::default(),
             observer: None,
         }

@@ -26,6 +26,7 @@
 //! | reaching laws | `reaching.rs` | [`ReachingSpec`] | [`AnyReaching`] | [`ReachingLaw`](crate::ReachingLaw) |
 //! | `y'` estimators | `estimator.rs` | [`EstimatorSpec`] | [`AnyEstimator`] | [`DerivativeEstimator`](crate::DerivativeEstimator) |
 //! | encoder observers | `observer.rs` | [`ObserverSpec`] | [`AnyObserver`] | [`EncoderObserver`](crate::EncoderObserver) |
+//! | defaults | `defaults.rs` | - | - | - |
 //! | sliding surface | `surface.rs` | [`SurfaceSpec`] | - | - |
 //! | nominal model | `model.rs` | [`ModelSpec`] | [`NominalModel`](crate::NominalModel) | - |
 //! | controllers | `controller.rs` | [`ControllerSpec`], [`ControllerSetup`] | [`AnyController`] | [`Controller`](crate::Controller) |
@@ -43,8 +44,8 @@
 //! member has no Python class, no stub entry or no JSON round trip.
 //!
 //! Defaults (every field with one may be omitted in JSON) are those of
-//! [`Design::paper`](crate::Design::paper); see [`crate::design`] for the
-//! procedure.
+//! [`Design::paper`](crate::Design::paper), each read by one rule of
+//! [`defaults`]; see [`crate::design`] for the procedure.
 
 /// One family of specifications: the spec enum, the `Any*` enum of the
 /// built members, `build`, `NAMES`, `name`, `examples` and the dispatching
@@ -141,6 +142,7 @@ macro_rules! family {
 }
 
 pub mod controller;
+pub mod defaults;
 pub mod estimator;
 pub mod model;
 pub mod observer;
