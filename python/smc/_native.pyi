@@ -1,5 +1,8 @@
 # Hand-written stub of the native module (crates/smc-py), checked against
-# the built extension by `python -m mypy.stubtest smc._native`.
+# the built extension by `python -m mypy.stubtest smc._native`. The
+# docstrings are the extension's (the Rust doc comments), written by
+# `python scripts/stub_docs.py` and checked by python/tests/test_stub_docs.py:
+# edit the Rust docs, then rerun the script.
 # Units: speeds in rpm at the API; controller gains and the nominal model
 # in the paper's model units (krpm); voltages in V; times in s.
 # (The future import lets pdoc evaluate the stub's forward references when
@@ -114,78 +117,132 @@ CHATTERING_NAMES: list[str]
 
 @disjoint_base
 class SwitchingFunction:
-    def eval(self, x: _ArrayLike) -> Any: ...
+    """Base class of the switching functions `w(x)`: odd, into `[-1, 1]`,
+    `w(0) = 0`. Call it (or `eval`) on a float or a numpy array.
+    """
+    def eval(self, x: _ArrayLike) -> Any:
+        """`w(x)`, elementwise for an array."""
     def __call__(self, x: _ArrayLike) -> Any: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> SwitchingFunction: ...
+    def from_json(cls, text: str) -> SwitchingFunction:
+        """The switching function described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class Sign(SwitchingFunction):
+    """The ideal relay `sign(x)` (Eq. 15), with `sign(0) = 0`."""
     def __new__(cls) -> Self: ...
 
 @final
 class Tanh(SwitchingFunction):
+    """`tanh(x / omega)` (Eq. 17; the paper prints "sin", docs/PAPER.md, E4).
+    `omega > 0` is the width, in the units of `x` (for the 2-SMC, `s'`).
+    """
     def __new__(cls, omega: float) -> Self: ...
     @property
-    def omega(self) -> float: ...
+    def omega(self) -> float:
+        """The width `omega`, units of `x`."""
 
 @final
 class Saturation(SwitchingFunction):
+    """Boundary layer `clamp(x / phi, -1, 1)`; `phi > 0` in the units of `x`."""
     def __new__(cls, phi: float) -> Self: ...
     @property
-    def phi(self) -> float: ...
+    def phi(self) -> float:
+        """The half-width `phi`, units of `x`."""
 
 @final
 class Smooth(SwitchingFunction):
+    """Rational sigmoid `x / (|x| + delta)`; `delta > 0` in the units of `x`."""
     def __new__(cls, delta: float) -> Self: ...
     @property
-    def delta(self) -> float: ...
+    def delta(self) -> float:
+        """The width `delta`, units of `x`."""
 
 # -- reaching laws ------------------------------------------------------------
 
 @disjoint_base
 class ReachingLawBase:
-    def rate(self, s: _ArrayLike) -> Any: ...
+    """Base class of the reaching laws `s' = -rate(s)`. `rate` (or calling the
+    law) evaluates `rate(s)` on a float or a numpy array, in units of `s`
+    per second.
+    """
+    def rate(self, s: _ArrayLike) -> Any:
+        """`rate(s)`, elementwise for an array."""
     def __call__(self, s: _ArrayLike) -> Any: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> ReachingLawBase: ...
+    def from_json(cls, text: str) -> ReachingLawBase:
+        """The law described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class ConstantRate(ReachingLawBase):
+    """Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
+    `s` per second, `switching` defaults to `Sign()`.
+    """
     def __new__(cls, eps: float, switching: SwitchingFunction | None = None) -> Self: ...
 
 @final
 class Exponential(ReachingLawBase):
+    """Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
+    `q > 0` (1/s), `switching` defaults to `Sign()`.
+    """
     def __new__(cls, eps: float, q: float, switching: SwitchingFunction | None = None) -> Self: ...
 
 @final
 class PowerRate(ReachingLawBase):
+    """The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
+    (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
+    Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
+    """
     def __new__(cls, k: float | None = None, alpha: float | None = None) -> Self: ...
-    def reaching_time(self, s0: _ArrayLike) -> Any: ...
+    def reaching_time(self, s0: _ArrayLike) -> Any:
+        """Finite reaching time (s) of `s' = -rate(s)` from `s0`,
+        `|s0|^(1-alpha) / (k (1-alpha))`; elementwise for an array.
+        """
 
 @final
 class DoublePower(ReachingLawBase):
+    """Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
+    `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
+    """
     def __new__(cls, k1: float, alpha1: float, k2: float, alpha2: float) -> Self: ...
 
 # -- surfaces, models -------------------------------------------------------
 
 @final
 class LinearSurface:
+    """The linear surface of the first-order SMC and super-twisting,
+    `s = e' + lc e` (Eq. 6 as corrected by docs/PAPER.md, E1): `lc > 0` in 1/s,
+    `dt > 0` the sample period in s (for the difference `s'`).
+    """
     def __new__(cls, lc: float | None = None, dt: float = 0.0001) -> Self: ...
     @property
-    def lc(self) -> float: ...
-    def s(self, e: _ArrayLike, e_dot: _ArrayLike) -> Any: ...
+    def lc(self) -> float:
+        """The slope `lc`, 1/s."""
+    def s(self, e: _ArrayLike, e_dot: _ArrayLike) -> Any:
+        """`s = e' + lc e` for error `e` (krpm) and `e'` (krpm/s), floats or
+        arrays of one shape.
+        """
 
 @final
 class PidSurface:
+    """The PID surface of the 2-SMC, `s' + beta s = kp e + ki int(e) + kd e'`
+    (Eq. 10), as a filter stepped once per sample (docs/PAPER.md): `kp, ki >= 0`,
+    `kd > 0`, `beta > 0` (1/s), `dt > 0` (s). Errors are in krpm (model
+    units). Defaults: the paper's `kp, ki, kd = 40, 2, 0.5` and the designed
+    `beta = 160`.
+    """
     def __new__(
         cls,
         *,
@@ -195,114 +252,209 @@ class PidSurface:
         beta: float | None = None,
         dt: float = 0.0001,
     ) -> Self: ...
-    def step(self, e: float, e_dot: float, bumpless: bool = True) -> tuple[float, float]: ...
-    def reset(self) -> None: ...
+    def step(self, e: float, e_dot: float, bumpless: bool = True) -> tuple[float, float]:
+        """One sample: returns `(s, s')` at this sample for error `e` (krpm) and
+        `e'` (krpm/s), then advances the filter. The first sample (after
+        construction or `reset`) is a bumpless start (`s' = 0`) unless
+        `bumpless=False`.
+        """
+    def reset(self) -> None:
+        """Back to the freshly built state."""
     @property
-    def state(self) -> tuple[float, float]: ...
+    def state(self) -> tuple[float, float]:
+        """The state `(z, s)`: error integral (krpm s) and `s`."""
     @property
-    def beta(self) -> float: ...
+    def beta(self) -> float:
+        """`beta`, 1/s."""
 
 @final
 class NominalModel:
+    """The nominal model `Cn / (s^2 + An s + Bn)` from armature voltage (V) to
+    speed in model units (krpm): `an >= 0` (1/s), `bn >= 0` (1/s^2), `cn > 0`
+    (krpm/(V s^2)). `NominalModel.paper()` (the default everywhere) is
+    computed from the paper's FOPDT; `paper_printed()` has the printed
+    `An = 118.1663` (docs/PAPER.md, E9).
+    """
     def __new__(cls, an: float, bn: float, cn: float) -> Self: ...
     @classmethod
-    def paper(cls) -> NominalModel: ...
+    def paper(cls) -> NominalModel:
+        """The paper's model computed from `(k, Td, T) = (0.822, 0.009, 0.1418)`."""
     @classmethod
-    def paper_printed(cls) -> NominalModel: ...
+    def paper_printed(cls) -> NominalModel:
+        """The coefficients as printed in the paper (`An = 118.1663`, docs/PAPER.md, E9)."""
     @classmethod
-    def from_fopdt(cls, k: float, td: float, t: float) -> NominalModel: ...
+    def from_fopdt(cls, k: float, td: float, t: float) -> NominalModel:
+        """The model of an FOPDT `k e^(-td s)/(t s + 1)` with the dead time
+        replaced by a lag (Eq. 42): `k` krpm/V, `td`, `t` in s.
+        """
     @property
-    def an(self) -> float: ...
+    def an(self) -> float:
+        """`An`, 1/s."""
     @property
-    def bn(self) -> float: ...
+    def bn(self) -> float:
+        """`Bn`, 1/s^2."""
     @property
-    def cn(self) -> float: ...
-    def dc_gain(self) -> float: ...
-    def poles(self) -> tuple[complex, complex]: ...
-    def transfer_function(self) -> tuple[list[float], list[float]]: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    def cn(self) -> float:
+        """`Cn`, krpm/(V s^2)."""
+    def dc_gain(self) -> float:
+        """Steady-state gain `Cn / Bn`, krpm/V (`inf` for `Bn = 0`)."""
+    def poles(self) -> tuple[complex, complex]:
+        """The poles as complex numbers."""
+    def transfer_function(self) -> tuple[list[float], list[float]]:
+        """`(num, den)` coefficient lists of the transfer function, highest
+        power first: `([cn], [1, an, bn])`.
+        """
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> NominalModel: ...
+    def from_json(cls, text: str) -> NominalModel:
+        """The model described by JSON text."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class Fopdt:
+    """A first-order-plus-dead-time model `k e^(-td s) / (t s + 1)`: gain `k`
+    (krpm/V), dead time `td` and time constant `t` (s), all positive.
+    `Fopdt()` is the paper's motor (0.822, 0.009, 0.1418).
+    """
     def __new__(cls, k: float | None = None, td: float | None = None, t: float | None = None) -> Self: ...
     @property
-    def k(self) -> float: ...
+    def k(self) -> float:
+        """Gain, krpm/V."""
     @property
-    def td(self) -> float: ...
+    def td(self) -> float:
+        """Dead time, s."""
     @property
-    def t(self) -> float: ...
-    def nominal_model(self) -> NominalModel: ...
-    def ziegler_nichols(self, method: str = "ultimate_gain") -> tuple[float, float, float]: ...
-    def ultimate_point(self) -> tuple[float, float]: ...
+    def t(self) -> float:
+        """Time constant, s."""
+    def nominal_model(self) -> NominalModel:
+        """The nominal model with the dead time replaced by a lag (Eq. 42)."""
+    def ziegler_nichols(self, method: str = "ultimate_gain") -> tuple[float, float, float]:
+        """Ziegler-Nichols PID gains `(kp, ki, kd)` in the parallel form (V/krpm,
+        V/(krpm s), V s/krpm); `method` is `"ultimate_gain"` or
+        `"reaction_curve"`.
+        """
+    def ultimate_point(self) -> tuple[float, float]:
+        """The ultimate point `(ku V/krpm, pu s)` of the FOPDT in a P loop."""
     def __eq__(self, value: object, /) -> bool: ...
 
 # -- references, disturbances, sensor, uncertainty ---------------------------
 
 @disjoint_base
 class Reference:
-    def eval(self, t: _ArrayLike) -> tuple[Any, Any, Any]: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    """Base class of the speed references (rpm). `eval(t)` gives
+    `(r, r', r'')` in rpm, rpm/s, rpm/s^2 for a float or an array of times
+    (s).
+    """
+    def eval(self, t: _ArrayLike) -> tuple[Any, Any, Any]:
+        """`(r, r_dot, r_ddot)` at the times `t` (s; a float or a 1-D array),
+        rpm, rpm/s, rpm/s^2.
+        """
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> Reference: ...
+    def from_json(cls, text: str) -> Reference:
+        """The object described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class ConstantReference(Reference):
+    """A constant set point `value` (rpm)."""
     def __new__(cls, value: float) -> Self: ...
 
 @final
 class StepReference(Reference):
+    """A step from `initial` to `final_value` (rpm) at time `at` (s). The
+    default is the paper's test, 0 -> 1000 rpm at `t = 0`.
+    """
     def __new__(cls, initial: float = 0.0, final_value: float = 1000.0, at: float = 0.0) -> Self: ...
 
 @final
 class SquareReference(Reference):
+    """Square wave `offset +- amplitude` (rpm) of `period` (s) from `start` (s);
+    the paper's test is 1500 +- 100 rpm.
+    """
     def __new__(cls, offset: float, amplitude: float, period: float, start: float = 0.0) -> Self: ...
 
 @final
 class RampReference(Reference):
+    """`initial` (rpm) until `at` (s), then a ramp of `slope` (rpm/s) until
+    `final_value` (rpm).
+    """
     def __new__(cls, initial: float, slope: float, at: float, final_value: float) -> Self: ...
 
 @final
 class SmoothStepReference(Reference):
+    """A smooth transition from `initial` to `final_value` (rpm) over
+    `[at, at + duration]` (s) with exact derivatives; `shape` is
+    `"quintic"` (default) or `"cosine"`.
+    """
     def __new__(
         cls, initial: float, final_value: float, at: float, duration: float, shape: str = "quintic"
     ) -> Self: ...
 
 @disjoint_base
 class Disturbance:
-    def eval(self, t: _ArrayLike) -> Any: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    """Base class of the disturbance components. Amplitudes are in the plant's
+    disturbance unit: `D` of the nominal model in krpm/s^2 (model units), a
+    `y'` term of the FOPDT in krpm/s, the load torque of the drive in N m.
+    `eval(t)` samples the component on a float or a 1-D array of times (s).
+    """
+    def eval(self, t: _ArrayLike) -> Any:
+        """`d(t)` for a float or a 1-D array of times (s)."""
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> Disturbance: ...
+    def from_json(cls, text: str) -> Disturbance:
+        """The object described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class StepDisturbance(Disturbance):
+    """`amplitude` from time `at` (s) on."""
     def __new__(cls, at: float, amplitude: float) -> Self: ...
 
 @final
 class PulseDisturbance(Disturbance):
+    """Rectangular pulses of `amplitude` and `width` (s), one per `period` (s),
+    the first at `start` (s).
+    """
     def __new__(cls, start: float, period: float, width: float, amplitude: float) -> Self: ...
 
 @final
 class SineDisturbance(Disturbance):
+    """`amplitude sin(2 pi frequency t + phase)`: `frequency` in Hz, `phase`
+    in rad.
+    """
     def __new__(cls, amplitude: float, frequency: float, phase: float = 0.0) -> Self: ...
 
 @final
 class NoiseDisturbance(Disturbance):
+    """Seeded band-limited Gaussian noise of time-averaged RMS `rms` and
+    `bandwidth` (Hz).
+    """
     def __new__(cls, rms: float, bandwidth: float, seed: int | None = None) -> Self: ...
 
 @final
 class Sensor:
+    """The speed sensor: Gaussian noise of RMS `noise_rms` (rpm) on the speed
+    and `y_dot_noise_rms` (rpm/s) on its derivative, from `seed`; an
+    optional encoder of `encoder_cpr` counts per revolution (a quadrature
+    encoder of n lines decoded x4 has 4 n) read through a hardware counter
+    of `counter_bits` bits (2..32, it wraps; the raw count is what an
+    encoder observer is fed, the count difference per period is the
+    measured speed); a delay of `delay_samples` controller samples.
+    `Sensor()` is ideal.
+    """
     def __new__(
         cls,
         *,
@@ -314,34 +466,54 @@ class Sensor:
         counter_bits: int | None = None,
     ) -> Self: ...
     @property
-    def ideal(self) -> bool: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    def ideal(self) -> bool:
+        """True when the sensor is ideal."""
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> Sensor: ...
+    def from_json(cls, text: str) -> Sensor:
+        """The object described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @disjoint_base
 class Uncertainty:
-    def resolve(self) -> tuple[float, float, float]: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    """Base class of the parameter uncertainty of the nominal plant:
+    deviations `dA` (1/s, multiplies `y'`), `dB` (1/s^2, multiplies `y`) and
+    `dC` (krpm/(V s^2), multiplies `u`) added to the nominal model
+    (docs/PAPER.md, E13).
+    """
+    def resolve(self) -> tuple[float, float, float]:
+        """The deviations `(da, db, dc)` it stands for (drawn for a uniform
+        one; the same seed always gives the same draw).
+        """
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> Uncertainty: ...
+    def from_json(cls, text: str) -> Uncertainty:
+        """The object described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class NoUncertainty(Uncertainty):
+    """The true plant is the nominal model."""
     def __new__(cls) -> Self: ...
 
 @final
 class FixedUncertainty(Uncertainty):
+    """Fixed deviations `da` (1/s), `db` (1/s^2), `dc` (krpm/(V s^2))."""
     def __new__(cls, da: float = 0.0, db: float = 0.0, dc: float = 0.0) -> Self: ...
 
 @final
 class UniformUncertainty(Uncertainty):
+    """Deviations drawn uniformly in `[-max, max]` (units as
+    `FixedUncertainty`) from `seed`.
+    """
     def __new__(
         cls, da_max: float = 0.0, db_max: float = 0.0, dc_max: float = 0.0, seed: int | None = None
     ) -> Self: ...
@@ -350,25 +522,53 @@ class UniformUncertainty(Uncertainty):
 
 @disjoint_base
 class Differentiator:
-    def update(self, y: float) -> float: ...
-    def update_many(self, ys: _ArrayLike) -> npt.NDArray[np.float64]: ...
-    def init(self, y: float, y_dot: float) -> None: ...
-    def reset(self) -> None: ...
+    """Base class of the derivative estimators (for speed-only sensing).
+    `update(y)` feeds one sample and returns the estimate of `y'`, in the
+    units of `y` per second; `update_many(ys)` feeds a whole 1-D array and
+    returns the estimates. The first sample after construction or `reset()`
+    only initialises (estimate 0). Non-finite samples are skipped (the last
+    estimate is returned).
+
+    As the `estimator=` of a controller, the sample period must be the
+    controller's `dt`, and the signal is the speed in rpm (a Levant bound
+    `l` is given in rpm/s^2 and converted to the controller's krpm).
+    """
+    def update(self, y: float) -> float:
+        """Feeds sample `y` and returns the estimate of `y'`."""
+    def update_many(self, ys: _ArrayLike) -> npt.NDArray[np.float64]:
+        """Feeds every sample of the 1-D array `ys` in order and returns the
+        estimates, one per sample.
+        """
+    def init(self, y: float, y_dot: float) -> None:
+        """Initialises from sample `y` with a known derivative `y_dot`."""
+    def reset(self) -> None:
+        """Back to the freshly built state."""
     @property
-    def estimate(self) -> float: ...
+    def estimate(self) -> float:
+        """The last estimate (0 before the first sample)."""
     @property
-    def started(self) -> bool: ...
+    def started(self) -> bool:
+        """True once a finite sample has initialised the state."""
     @property
-    def dt(self) -> float: ...
+    def dt(self) -> float:
+        """The sample period, s."""
 
 @final
 class FilteredDifference(Differentiator):
+    """Backward difference through a first-order low-pass of time constant
+    `tau` (s, `>= 0`; 0 is the plain difference), at sample period `dt` (s).
+    """
     def __new__(cls, tau: float = 0.001, dt: float = 0.0001) -> Self: ...
     @property
-    def tau(self) -> float: ...
+    def tau(self) -> float:
+        """The low-pass time constant, s."""
 
 @final
 class Levant(Differentiator):
+    """Levant's robust exact differentiator for signals with `|y''| <= l`
+    (units of `y` per s^2), at sample period `dt` (s), with gains
+    `lambda1 = 1.5`, `lambda0 = 1.1` and `substeps` Euler steps per sample.
+    """
     def __new__(
         cls,
         l: float,
@@ -379,31 +579,70 @@ class Levant(Differentiator):
         substeps: int | None = None,
     ) -> Self: ...
     @property
-    def state(self) -> tuple[float, float]: ...
+    def state(self) -> tuple[float, float]:
+        """The state `(z0, z1)`: estimates of `y` and `y'`."""
 
 # -- encoder observers ---------------------------------------------------------
 
 @disjoint_base
 class EncoderObserver:
-    def update(self, count: int) -> tuple[float, float, float]: ...
-    def apply(self, u: float) -> None: ...
+    """Base class of the encoder observers: they take the raw count of an
+    encoder's hardware counter (wrapping) once per sample and estimate the
+    speed (rpm), its derivative (rpm/s) and, for the model-based observer,
+    the lumped disturbance of the nominal model (rpm/s^2).
+
+    As a controller's observer (`controller.with_observer(obs)`), its
+    `cpr` and `counter_bits` must match the scenario's `Sensor`, its `dt`
+    the controller's, and an unset `bandwidth` takes the tuning rule for
+    that controller. Stepped on its own: `update(count)` returns
+    `(y, y_dot, d)`, `apply(u)` gives the command (V) of the coming period,
+    `update_many(counts, u=None)` runs a whole record.
+    """
+    def update(self, count: int) -> tuple[float, float, float]:
+        """Feeds the counter value `count` (an integer in [0, 2^32)) and
+        returns `(y rpm, y_dot rpm/s, d rpm/s^2)`.
+        """
+    def apply(self, u: float) -> None:
+        """The command (V) that acts over the coming sample period (ignored by
+        the tracking observer; a non-finite value counts as 0).
+        """
     def update_many(
         self, counts: _ArrayLike, u: _ArrayLike | None = None
-    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-    def reset(self) -> None: ...
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Runs a whole record: `counts` (1-D integers) and optionally the
+        command `u` (V) applied after each count; returns the arrays
+        `(y, y_dot, d)` in rpm, rpm/s, rpm/s^2.
+        """
+    def reset(self) -> None:
+        """Back to the freshly built state."""
     @property
-    def estimate(self) -> tuple[float, float, float]: ...
+    def estimate(self) -> tuple[float, float, float]:
+        """The last estimate `(y, y_dot, d)`, rpm, rpm/s, rpm/s^2."""
     @property
-    def dt(self) -> float: ...
+    def dt(self) -> float:
+        """The sample period, s."""
     @property
-    def bandwidth(self) -> float: ...
+    def bandwidth(self) -> float:
+        """The bandwidth this observer runs at, rad/s (the rule's where none
+        was given, for the paper's design).
+        """
     @property
-    def cpr(self) -> int: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    def cpr(self) -> int:
+        """Counts per revolution."""
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
 
 @final
 class TrackingObserver(EncoderObserver):
+    """Tracking observer (a phase-locked loop on the count, as ODrive and
+    moteus run) with states position, speed and acceleration and a triple
+    pole at `bandwidth` (rad/s; default `min(1000, 0.25/dt)`), on an
+    encoder of `cpr` counts per revolution read through a `counter_bits`
+    counter, at sample period `dt` (s). Knows nothing of the plant; a
+    standstill dead band reports 0 rpm at rest.
+    """
     def __new__(
         cls,
         cpr: int,
@@ -415,6 +654,18 @@ class TrackingObserver(EncoderObserver):
 
 @final
 class ModelObserver(EncoderObserver):
+    """Model-based extended state observer: the nominal `model` (default the
+    paper's) driven by the applied command, corrected by the count, with
+    the lumped disturbance as a fourth state (no speed bias from model
+    mismatch), discretised exactly at `dt` (s), four poles at `bandwidth`
+    (rad/s; default twice the controller's reaching bandwidth, 320 rad/s
+    for the paper's design, capped at 0.25/dt), on an encoder of `cpr`
+    counts per revolution read through a `counter_bits` counter. As a
+    controller's observer it uses the controller's model; with
+    `feed_forward=True` its disturbance estimate also enters the
+    controller's equivalent control (a load is then removed at the
+    observer's bandwidth rather than by the surface's slow integral).
+    """
     def __new__(
         cls,
         cpr: int,
@@ -428,38 +679,81 @@ class ModelObserver(EncoderObserver):
 
 @disjoint_base
 class Plant:
+    """Base class of the plants. As a scenario's `plant` it is plain data; it
+    can also be stepped from Python: `step(u, dt)` holds the voltage `u`
+    (V) for `dt` seconds (RK4 in `substeps` substeps, disturbance `d` held,
+    in the plant's disturbance unit) and returns the speed (rpm) and its
+    derivative (rpm/s).
+    """
     def step(
         self, u: float, dt: float, *, d: float = 0.0, substeps: int | None = None
-    ) -> tuple[float, float]: ...
-    def output(self, u: float = 0.0, d: float = 0.0) -> tuple[float, float]: ...
-    def reset(self) -> None: ...
+    ) -> tuple[float, float]:
+        """Advances by `dt` seconds with voltage `u` (V) and disturbance `d`
+        held; returns `(y rpm, y_dot rpm/s)` at the end.
+        """
+    def output(self, u: float = 0.0, d: float = 0.0) -> tuple[float, float]:
+        """`(y rpm, y_dot rpm/s)` in the current state with `u` (V) and `d`
+        acting.
+        """
+    def reset(self) -> None:
+        """Back to rest (and an empty delay line)."""
     @property
-    def state(self) -> npt.NDArray[np.float64]: ...
+    def state(self) -> npt.NDArray[np.float64]:
+        """The state vector, plant units (see `state_names`)."""
     @property
-    def state_names(self) -> list[str]: ...
+    def state_names(self) -> list[str]:
+        """Names (with units) of the states."""
     @property
-    def parameter_names(self) -> list[str]: ...
+    def parameter_names(self) -> list[str]:
+        """The names of this plant's parameters that `perturbed` and the
+        Monte Carlo's `uncertainty` take (`an`, `bn`, `cn` of the nominal
+        plant; `k`, `td`, `t` of the FOPDT; the drive's physical ones).
+        """
     def perturbed(
         self, relative: dict[str, float] | None = None, *, absolute: dict[str, float] | None = None
-    ) -> Plant: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    ) -> Plant:
+        """A copy of this plant with parameters changed: `relative` a dict of
+        signed fractions (`{"k": -0.2}`: 20 % less gain), `absolute` a dict
+        of signed changes in the parameters' units (`{"td": 0.001}`: 1 ms
+        more dead time). Names as `parameter_names`; the result is
+        validated (errors name the parameter).
+        """
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> Plant: ...
+    def from_json(cls, text: str) -> Plant:
+        """The plant described by JSON text."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
 @final
 class NominalPlant(Plant):
+    """The nominal second-order plant `y'' = -An y' - Bn y + Cn u + D` with
+    `model` (default `NominalModel.paper()`); states `[y krpm, y' krpm/s]`,
+    disturbance `D` in krpm/s^2.
+    """
     def __new__(cls, model: NominalModel | None = None) -> Self: ...
 
 @final
 class FopdtPlant(Plant):
+    """The FOPDT `k e^(-td s)/(t s + 1)` with its true dead time (default: the
+    paper's motor, `k` krpm/V, `td`, `t` in s); state `[y krpm]`,
+    disturbance added to `y'` in krpm/s. `h` (s) is the RK4 substep used
+    when stepped from Python (the dead time is a delay line of that step); a
+    scenario uses its own `dt / substeps`.
+    """
     def __new__(
         cls, k: float | None = None, td: float | None = None, t: float | None = None, *, h: float = 0.0001
     ) -> Self: ...
 
 @final
 class DrivePlant(Plant):
+    """The two-inertia electromechanical drive (docs/PAPER.md, Eq. 27-30), SI
+    parameters (defaults: the calibrated motor of motor-plant); states
+    `[i A, wm rad/s, wL rad/s, thm rad, thL rad]`, disturbance = load
+    torque in N m.
+    """
     def __new__(
         cls,
         *,
@@ -476,31 +770,56 @@ class DrivePlant(Plant):
         tc_l: float | None = None,
         w_coulomb: float | None = None,
     ) -> Self: ...
-    def steady_speed_rpm(self, v: float) -> float: ...
+    def steady_speed_rpm(self, v: float) -> float:
+        """Steady-state load speed (rpm) at constant voltage `v` (V) without
+        load torque.
+        """
 
 # -- controllers --------------------------------------------------------------
 
 @final
 class StepOutput:
+    """The breakdown of one control step (pid-rs's `ControlOutput`): `u`,
+    `u_eq`, `u_sw` in V; `s`, `s_dot` in controller units; `e` in krpm and
+    `e_dot` in krpm/s (model units, as the controller sees them); `status`
+    the bit set of `smc_core::Status` (1 saturated, 2 windup held, 4 fault,
+    8 estimated derivative, 16 started).
+    """
     @property
-    def u(self) -> float: ...
+    def u(self) -> float:
+        """Command, V."""
     @property
-    def u_eq(self) -> float: ...
+    def u_eq(self) -> float:
+        """Equivalent control, V."""
     @property
-    def u_sw(self) -> float: ...
+    def u_sw(self) -> float:
+        """Switching control, V."""
     @property
-    def s(self) -> float: ...
+    def s(self) -> float:
+        """Sliding variable."""
     @property
-    def s_dot(self) -> float: ...
+    def s_dot(self) -> float:
+        """Its derivative."""
     @property
-    def e(self) -> float: ...
+    def e(self) -> float:
+        """Error, krpm."""
     @property
-    def e_dot(self) -> float: ...
+    def e_dot(self) -> float:
+        """Error derivative, krpm/s."""
     @property
-    def status(self) -> int: ...
+    def status(self) -> int:
+        """Status bits."""
 
 @disjoint_base
 class Controller:
+    """Base class of the controllers. Every controller runs at the fixed
+    sample period `dt` (s) and limits its command to `u_max` (V);
+    `step(r, y, y_dot)` takes the reference and the measurement in rpm
+    (rpm/s) and returns a `StepOutput`. Without `y_dot` the controller's
+    `estimator` supplies it. `to_dict()` / `to_json()` give the plain-data
+    setup of motor-plant (model units), which `smc.simulate` and the Monte
+    Carlo build controllers from.
+    """
     def step(
         self,
         r: float,
@@ -509,25 +828,59 @@ class Controller:
         *,
         r_dot: float = 0.0,
         r_ddot: float = 0.0,
-    ) -> StepOutput: ...
-    def reset(self) -> None: ...
-    def with_observer(self, observer: EncoderObserver | None) -> Controller: ...
+    ) -> StepOutput:
+        """One control step with reference `r` (rpm), `r_dot` (rpm/s),
+        `r_ddot` (rpm/s^2) and measurement `y` (rpm), `y_dot` (rpm/s, or
+        `None` to estimate it). A non-finite input holds the last command
+        and raises the fault flag (status bit 4), as the Rust contract says.
+        """
+    def reset(self) -> None:
+        """Back to the freshly built state (the next step is a bumpless start)."""
+    def with_observer(self, observer: EncoderObserver | None) -> Controller:
+        """The same controller fed by the encoder observer `observer` (a
+        `TrackingObserver` or `ModelObserver` of this controller's `dt`): in
+        a simulation whose sensor has the observer's encoder, the controller
+        then takes its speed and acceleration from the observer, fed with
+        the raw count and the applied voltage. `None` removes it.
+        """
     @property
-    def observer(self) -> dict[str, Any] | None: ...
+    def observer(self) -> dict[str, Any] | None:
+        """The encoder observer's plain-data form (dict), or `None`."""
     @property
-    def dt(self) -> float: ...
+    def dt(self) -> float:
+        """The sample period, s."""
     @property
-    def u_max(self) -> float: ...
+    def u_max(self) -> float:
+        """The input limit, V."""
     @property
-    def label(self) -> str: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    def label(self) -> str:
+        """A short label for tables and plots."""
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data setup, as a dict (model units)."""
+    def to_json(self) -> str:
+        """The plain-data setup, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> Controller: ...
+    def from_json(cls, text: str) -> Controller:
+        """The controller described by JSON text (as `to_json` gives; missing
+        fields take the designed defaults).
+        """
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
 @final
 class Prrl2Smc(Controller):
+    """The paper's controller: second-order SMC on the PID surface
+    `s' + beta s = kp e + ki int(e) + kd e'` with the power rate reaching
+    law `s' = -k |s|^alpha sign(s)` in the equivalent control and
+    `u_sw = lambda1 s + ks tanh(s'/omega)` (docs/PAPER.md, derived law).
+
+    Units (model units, errors in krpm): `kp` 1/s, `ki` 1/s^2, `kd`
+    dimensionless, `beta` 1/s, `lambda1` V per unit of `s`, `ks` V, `omega`
+    units of `s'`, `k` units of `s^(1-alpha)`/s, `alpha` in (0, 1); `dt` s,
+    `u_max` V. `None` takes the designed default of `smc.paper_design()`
+    (kp 40, ki 2, kd 0.5, beta 160, lambda1 79.49, ks 1.490, omega 1.500,
+    k 20, alpha 0.5, dt 1e-4, u_max 12). `printed=True` drops the term
+    `kd Bn ym` as Eq. 25/40 print it (docs/PAPER.md, E12), for ablation only.
+    """
     def __new__(
         cls,
         *,
@@ -550,6 +903,11 @@ class Prrl2Smc(Controller):
 
 @final
 class Eker2Smc(Controller):
+    """Eker's second-order SMC (Eq. 12-17) on the PID surface: the equivalent
+    control from `s'' = 0` and `u_sw = lambda1 s + ks w(s')` with
+    `switching` `w` (default `Tanh(omega=1.5)`, Eq. 17; `Sign()` is
+    Eq. 15). Units and defaults as `Prrl2Smc`.
+    """
     def __new__(
         cls,
         *,
@@ -569,6 +927,10 @@ class Eker2Smc(Controller):
 
 @final
 class Reaching2Smc(Controller):
+    """A second-order SMC on the PID surface with any `reaching` law in the
+    equivalent control (the PRRL generalised); `switching` on `s'` defaults
+    to `Tanh(omega=1.5)`. Units and defaults as `Prrl2Smc`.
+    """
     def __new__(
         cls,
         *,
@@ -589,6 +951,11 @@ class Reaching2Smc(Controller):
 
 @final
 class Smc(Controller):
+    """First-order (traditional) SMC on `s = e' + lc e` (Eq. 6-9, docs/PAPER.md, E1):
+    `u = u_eq + k_sw w(s)` with `lc` (1/s, default 80), switching gain
+    `k_sw` (V, default 1.490) and `switching` (default the boundary layer
+    `Saturation(phi=6.0)`).
+    """
     def __new__(
         cls,
         *,
@@ -603,6 +970,9 @@ class Smc(Controller):
 
 @final
 class SmcReaching(Controller):
+    """First-order SMC on `s = e' + lc e` imposing any `reaching` law
+    `s' = -rate(s)` (rate in krpm/s^2).
+    """
     def __new__(
         cls,
         *,
@@ -616,6 +986,10 @@ class SmcReaching(Controller):
 
 @final
 class SuperTwisting(Controller):
+    """Super-twisting SMC (Levant) on `s = e' + lc e`: `lc` 1/s (default 80),
+    `k1` (krpm/s^2)^(1/2) and `k2` krpm/s^3 (defaults from
+    `L = Dmax omega_s`: 536.7 and 140800).
+    """
     def __new__(
         cls,
         *,
@@ -630,6 +1004,12 @@ class SuperTwisting(Controller):
 
 @final
 class Pid(Controller):
+    """Parallel PID `u = kp e + ki int(e) + kd d` with a filtered derivative
+    (`Tf = kd / (kp n)`), output limit and conditional-integration
+    anti-windup: `kp` V/krpm, `ki` V/(krpm s), `kd` V s/krpm, filter
+    coefficient `n` (default 10); the derivative acts on the measurement
+    unless `derivative_on_error=True`.
+    """
     def __new__(
         cls,
         *,
@@ -644,6 +1024,11 @@ class Pid(Controller):
 
 @final
 class PidZn(Controller):
+    """PID tuned by Ziegler-Nichols from the FOPDT `(k krpm/V, td s, t s)`
+    (default: the paper's motor); `method` is `"ultimate_gain"` (default)
+    or `"reaction_curve"`; derivative on the error by default (the textbook
+    form the rules assume).
+    """
     def __new__(
         cls,
         *,
@@ -661,6 +1046,17 @@ class PidZn(Controller):
 
 @final
 class Scenario:
+    """A closed-loop simulation, plain data: plant, uncertainty, disturbances,
+    sensor, reference (rpm), controller sample period `dt` (s), RK4
+    `substeps` per sample, `duration` (s), actuator limit (V; the default
+    `None` means the controller's own `u_max` is the only limit, so the
+    input limit follows the controller: a 24 V controller drives the plant
+    with up to 24 V; set it to model an actuator weaker than the
+    controller assumes, and compare `u` with `u_applied`) and whether `y'`
+    is measured. `Scenario()` is the paper's test: nominal model,
+    0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s, the controller's limit (12 V for
+    the defaults), ideal sensor.
+    """
     def __new__(
         cls,
         *,
@@ -676,48 +1072,83 @@ class Scenario:
         measure_y_dot: bool = True,
     ) -> Self: ...
     @property
-    def dt(self) -> float: ...
+    def dt(self) -> float:
+        """Controller sample period, s."""
     @property
-    def substeps(self) -> int: ...
+    def substeps(self) -> int:
+        """RK4 substeps per sample."""
     @property
-    def duration(self) -> float: ...
+    def duration(self) -> float:
+        """Simulated time, s."""
     @property
-    def actuator_limit(self) -> float | None: ...
+    def actuator_limit(self) -> float | None:
+        """Actuator limit, V (`None`: the controller's own `u_max` only)."""
     @property
-    def measure_y_dot(self) -> bool: ...
+    def measure_y_dot(self) -> bool:
+        """Whether `y'` is given to the controller."""
     @property
-    def n_samples(self) -> int: ...
+    def n_samples(self) -> int:
+        """Number of recorded samples, `round(duration / dt)`."""
     @property
-    def plant(self) -> Plant: ...
+    def plant(self) -> Plant:
+        """The plant."""
     @property
-    def reference(self) -> Reference: ...
+    def reference(self) -> Reference:
+        """The reference."""
     @property
-    def uncertainty(self) -> Uncertainty: ...
+    def uncertainty(self) -> Uncertainty:
+        """The uncertainty."""
     @property
-    def sensor(self) -> Sensor: ...
+    def sensor(self) -> Sensor:
+        """The sensor."""
     @property
-    def disturbances(self) -> list[Disturbance]: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def to_json(self) -> str: ...
+    def disturbances(self) -> list[Disturbance]:
+        """The disturbance components."""
+    def to_dict(self) -> dict[str, Any]:
+        """The plain-data form, as a dict."""
+    def to_json(self) -> str:
+        """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> Scenario: ...
+    def from_json(cls, text: str) -> Scenario:
+        """The scenario described by JSON text (missing fields take the
+        defaults of `Scenario()`: a missing `actuator_limit` is `None`, the
+        controller's own limit), validated.
+        """
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
 @final
 class Run:
-    def signals(self) -> dict[str, npt.NDArray[Any]]: ...
+    """A recorded run. When the run finishes its signal buffers are moved, not
+    copied, into read-only numpy arrays (`signals()` hands out the same
+    arrays on every call, so a result costs no copy and no fresh memory);
+    the metrics read those arrays in place and `to_mcap` copies them back
+    into a motor-plant run.
+    """
+    def signals(self) -> dict[str, npt.NDArray[Any]]:
+        """Every recorded signal as a dict of read-only numpy arrays, time `t`
+        first (in the order of `SIGNAL_NAMES`); `status` is uint8 and
+        `states` is 2-D (samples x states, plant units). Every call returns
+        the same arrays (no copy); `.copy()` one to modify it.
+        """
     @property
-    def state_names(self) -> list[str]: ...
+    def state_names(self) -> list[str]:
+        """Names of the plant states (with units)."""
     @property
-    def dt(self) -> float: ...
+    def dt(self) -> float:
+        """Controller sample period, s."""
     @property
-    def diverged_at(self) -> float | None: ...
+    def diverged_at(self) -> float | None:
+        """Time (s) of the first non-finite plant state, if the run diverged."""
     @property
-    def controller_json(self) -> str: ...
+    def controller_json(self) -> str:
+        """The controller setup, as JSON text."""
     @property
-    def scenario_json(self) -> str: ...
-    def controller(self) -> Controller: ...
-    def scenario(self) -> Scenario: ...
+    def scenario_json(self) -> str:
+        """The scenario, as JSON text."""
+    def controller(self) -> Controller:
+        """A fresh controller object of the run's setup."""
+    def scenario(self) -> Scenario:
+        """The scenario object."""
     def __len__(self) -> int: ...
     def metrics(
         self,
@@ -727,10 +1158,30 @@ class Run:
         reaching_eps: float = 0.01,
         chattering_window: float = 0.4,
         cutoff_hz: float = 50.0,
-    ) -> dict[str, float]: ...
-    def to_mcap(self, path: str) -> str: ...
+    ) -> dict[str, float]:
+        """The metrics (see `METRIC_NAMES`, then `CHATTERING_NAMES`) as a dict
+        of floats, computed by motor-plant's metrics: `band` is the settling
+        band (fraction of the step, default 2 %), `window` the steady-state
+        window (s, default the last 10 % of the run), `reaching_eps` the
+        `|s|` threshold of the reaching time; the chattering metrics are
+        taken over the last `chattering_window` of the run (fraction,
+        default 0.4) with the spectral cutoff `cutoff_hz` (default 50 Hz,
+        above the designed loop's 25 Hz reaching bandwidth).
+        """
+    def to_mcap(self, path: str) -> str:
+        """Writes the run as an MCAP file with motor-plant's writer (topics
+        `/reference`, `/controller`, `/plant`, `/disturbance`,
+        `/measurement`; JSON messages, zstd chunks), atomically, with a
+        metadata record `smc.run` holding the `controller` and `scenario`
+        that produced it (their JSON, as `to_json` gives) and the
+        `library` version. Returns the path written.
+        """
 
-def simulate(controller: Controller | None = None, scenario: Scenario | None = None) -> Run: ...
+def simulate(controller: Controller | None = None, scenario: Scenario | None = None) -> Run:
+    """Runs the closed loop in Rust with the GIL released: `controller`
+    (default `Prrl2Smc()`) is rebuilt from its setup (the object you pass is
+    not stepped) and `scenario` defaults to `Scenario()`.
+    """
 def chattering_metrics(
     t: _ArrayLike,
     u: _ArrayLike,
@@ -738,16 +1189,32 @@ def chattering_metrics(
     *,
     window_fraction: float = 0.4,
     cutoff_hz: float = 50.0,
-) -> dict[str, float]: ...
+) -> dict[str, float]:
+    """The chattering metrics of a recorded command (see `CHATTERING_NAMES`)
+    as a dict: `t` (s, uniform), `u` (V) and optionally `s`, over the last
+    `window_fraction` of the record, with the spectral cutoff `cutoff_hz`
+    (Hz). For a bench log as much as for a run: `chattering_index` (V/s),
+    `rms_above_cutoff` (V), `chattering_frequency` (Hz), `std_u` (V),
+    `rms_s` (NaN without `s`); NaN where a metric does not apply.
+    """
 
 @final
 class Progress:
+    """Progress and cancellation shared between Python and the Rust workers:
+    `done` counts finished runs; `cancel()` makes the workers stop before
+    their next run.
+    """
     def __new__(cls) -> Self: ...
     @property
-    def done(self) -> int: ...
-    def cancel(self) -> None: ...
+    def done(self) -> int:
+        """Runs finished so far."""
+    def cancel(self) -> None:
+        """Asks the workers to stop; the running call raises
+        `KeyboardInterrupt`.
+        """
     @property
-    def cancelled(self) -> bool: ...
+    def cancelled(self) -> bool:
+        """True once `cancel()` was called."""
 
 # The native layer of the public `smc.montecarlo` and `smc.sweep`
 # (python/smc/batch.py, which adds the defaults for `controller` and
@@ -775,7 +1242,30 @@ def montecarlo(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
-) -> dict[str, npt.NDArray[Any]]: ...
+) -> dict[str, npt.NDArray[Any]]:
+    """Monte Carlo: runs `start .. start + n_runs` of `controller` on
+    `scenario` with the noise re-seeded, run `i` from `run_seed(seed, i)`,
+    and the plant drawn per run:
+
+    - `uncertainty`: relative bounds on the plant's own parameters (any
+      plant: `an`, `bn`, `cn` of the nominal one, `k`, `td`, `t` of the
+      FOPDT, the drive's physical parameters), a fraction for all of them
+      (0.2: each within +-20 %) or a dict of fractions by name;
+      `uncertainty_abs`: a dict of absolute bounds in the parameters'
+      units. Each parameter is drawn uniformly; columns `dev_<name>` give
+      the relative change drawn.
+    - `da_max`, `db_max`, `dc_max`: absolute bounds of the nominal plant's
+      deviations (model units; all zero keeps the scenario's own
+      uncertainty, re-seeded when it is uniform); a bound under 1 % of its
+      coefficient warns.
+
+    Metrics: over `[t_start, t_end]` (s; default the whole run, or up to
+    `disturbance_at`), and with `disturbance_at` (s) the recovery after it:
+    columns `peak_deviation` (rpm) and `recovery_time` (s, NaN when never
+    back within `recovery_band` times the reference there). Returns a dict
+    of arrays: `run`, `seed`, `da`, `db`, `dc`, the metrics, `ok`,
+    `diverged`.
+    """
 def sweep(
     controller: Controller,
     scenario: Scenario,
@@ -791,52 +1281,92 @@ def sweep(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
-) -> dict[str, npt.NDArray[Any]]: ...
-def run_seed(base: int, index: int) -> int: ...
+) -> dict[str, npt.NDArray[Any]]:
+    """Parameter sweep: one run of `scenario` per row of `values` (shape
+    `(n_points, len(names))`), with the controller's parameters `names` set
+    to the row (names as in the controller's keywords, e.g. `"k"`,
+    `"alpha"`, `"beta"`, `"lambda1"`, `"u_max"`). Every point is validated
+    before any runs. Returns a dict of metric arrays plus `ok`, `diverged`.
+    """
+def run_seed(base: int, index: int) -> int:
+    """`run_seed(base, index)` for Python (documentation and tests)."""
 
 # -- metrics, identification, design -----------------------------------------
 
 @final
 class Identification:
+    """The result of a step-response identification: the least-squares FOPDT
+    and its nominal model, Smith's two-point start, the step found, and
+    the fit quality.
+    """
     @property
-    def fopdt(self) -> Fopdt: ...
+    def fopdt(self) -> Fopdt:
+        """The FOPDT fit (krpm/V, s, s); `td` is measured from the step."""
     @property
-    def model(self) -> NominalModel: ...
+    def model(self) -> NominalModel:
+        """Its nominal model (Eq. 42)."""
     @property
-    def two_point(self) -> Fopdt: ...
+    def two_point(self) -> Fopdt:
+        """Smith's two-point estimate (the least-squares start)."""
     @property
-    def t_step(self) -> float: ...
+    def t_step(self) -> float:
+        """Time of the step, s (on the axis of `t`)."""
     @property
-    def step(self) -> float: ...
+    def step(self) -> float:
+        """Step size, V."""
     @property
-    def y0(self) -> float: ...
+    def y0(self) -> float:
+        """Initial speed, rpm (fitted)."""
     @property
-    def t28(self) -> float: ...
+    def t28(self) -> float:
+        """Time of the 28.3 % crossing, s."""
     @property
-    def t63(self) -> float: ...
+    def t63(self) -> float:
+        """Time of the 63.2 % crossing, s."""
     @property
-    def y_final(self) -> float: ...
+    def y_final(self) -> float:
+        """Final value used, rpm."""
     @property
-    def rms(self) -> float: ...
+    def rms(self) -> float:
+        """RMS error of the fit, rpm."""
     @property
-    def r2(self) -> float: ...
+    def r2(self) -> float:
+        """Coefficient of determination of the fit (1 is perfect)."""
     @property
-    def samples(self) -> int: ...
+    def samples(self) -> int:
+        """Samples fitted (from the step on)."""
     @property
-    def poor(self) -> bool: ...
+    def poor(self) -> bool:
+        """True when R^2 is below `POOR_FIT_R2` (0.99): an FOPDT does not
+        describe the log.
+        """
 
-def rise_time(t: _ArrayLike, y: _ArrayLike, initial: float, final_value: float) -> float: ...
+def rise_time(t: _ArrayLike, y: _ArrayLike, initial: float, final_value: float) -> float:
+    """Rise time (s) from 10 % to 90 % of the step from `initial` to
+    `final_value` (first crossings, interpolated).
+    """
 def settling_time(
     t: _ArrayLike, y: _ArrayLike, initial: float, final_value: float, band: float = 0.02
-) -> float: ...
-def overshoot_percent(y: _ArrayLike, initial: float, final_value: float) -> float: ...
-def steady_state_error(t: _ArrayLike, r: _ArrayLike, y: _ArrayLike, window: float) -> float: ...
-def iae(t: _ArrayLike, e: _ArrayLike) -> float: ...
-def ise(t: _ArrayLike, e: _ArrayLike) -> float: ...
-def itae(t: _ArrayLike, e: _ArrayLike) -> float: ...
-def total_variation(u: _ArrayLike) -> float: ...
-def control_energy(t: _ArrayLike, u: _ArrayLike) -> float: ...
-def reaching_time(t: _ArrayLike, s: _ArrayLike, eps: float) -> float: ...
+) -> float:
+    """Settling time (s from `t[0]`) into the band `band * |step|` around
+    `final_value`.
+    """
+def overshoot_percent(y: _ArrayLike, initial: float, final_value: float) -> float:
+    """Overshoot, % of the step (0 when `y` never passes `final_value`)."""
+def steady_state_error(t: _ArrayLike, r: _ArrayLike, y: _ArrayLike, window: float) -> float:
+    """Mean of `r - y` over the last `window` seconds."""
+def iae(t: _ArrayLike, e: _ArrayLike) -> float:
+    """`int |e| dt` (trapezoidal)."""
+def ise(t: _ArrayLike, e: _ArrayLike) -> float:
+    """`int e^2 dt` (trapezoidal)."""
+def itae(t: _ArrayLike, e: _ArrayLike) -> float:
+    """`int (t - t0) |e| dt` (trapezoidal)."""
+def total_variation(u: _ArrayLike) -> float:
+    """`sum |u[k+1] - u[k]|` (V): chattering."""
+def control_energy(t: _ArrayLike, u: _ArrayLike) -> float:
+    """`int u^2 dt` of the zero-order-held command (V^2 s)."""
+def reaching_time(t: _ArrayLike, s: _ArrayLike, eps: float) -> float:
+    """First time (s from `t[0]`) from which `|s| <= eps` holds to the end."""
 def disturbance_recovery(
     t: _ArrayLike,
     y: _ArrayLike,
@@ -845,7 +1375,19 @@ def disturbance_recovery(
     band: float = 0.02,
     *,
     band_rpm: float | None = None,
-) -> dict[str, float]: ...
+) -> dict[str, float]:
+    """Peak deviation from `reference` (rpm) after a disturbance at `t_dist`
+    (s), its time, and the recovery time: the time from `t_dist` after
+    which `|y - reference|` stays within the band for good. `band` is
+    relative, as in `settling_time`: a fraction of `|reference|` (default
+    0.02, the 2 % band); `band_rpm` gives an absolute band in rpm instead
+    (and then `band` is ignored). Returns a dict `{"peak_deviation",
+    "t_peak", "recovery_time", "band_rpm"}`; like the run metrics, the
+    recovery time is NaN (not an error) when `y` ends outside the band.
+    Bad input (lengths, non-finite values, a band <= 0, `t_dist` after the
+    record, a relative band around a zero reference) raises `ValueError`
+    naming the parameter.
+    """
 def identify_step(
     t: _ArrayLike,
     y: _ArrayLike,
@@ -853,15 +1395,62 @@ def identify_step(
     *,
     u: _ArrayLike | None = None,
     t_step: float | None = None,
-) -> Identification: ...
-def paper_design() -> dict[str, float]: ...
-def paper_cases(horizon: float = 1.0) -> list[dict[str, Any]]: ...
-def paper_controllers() -> list[tuple[str, str, str]]: ...
+) -> Identification:
+    """Identifies an FOPDT (and its nominal model) from a measured open-loop
+    step log: times `t` (s), speeds `y` (rpm), and the excitation, either
+    the logged input voltage `u` (V, one per sample: the step's time and
+    size are read from it) or the step size `step` (V) applied at `t_step`
+    (s; default `t[0]`). Samples before the step are the idle part: they
+    give the initial speed and are not taken for dead time. Smith's
+    two-point estimate is refined by least squares over the whole log;
+    `rms` (rpm) and `r2` report the fit. Warns (`UserWarning`) when the fit
+    is poor (`r2 < 0.99`), and when the step was assumed at `t[0]` but the
+    identified dead time exceeds a quarter of the time constant (the log
+    probably starts before the step: pass `u` or `t_step`).
+    """
+def paper_design() -> dict[str, float]:
+    """The designed default parameters (`smc_core::Design::paper()`, model
+    units): every controller's `None` defaults come from here.
+    """
+def paper_cases(horizon: float = 1.0) -> list[dict[str, Any]]:
+    """Every case of the paper at `horizon` times its durations: a list of
+    dicts with `id`, `title`, `plant` (`"nominal"`, `"drive"` or
+    `"drive_observer"`), `scenario` (JSON of `smc.Scenario`), `step`
+    (`(initial, final)` rpm), `disturbance_at` (s or `None`) and `observer`
+    (JSON of the encoder observer the case's controllers run with, or
+    `None`).
+    """
+def paper_controllers() -> list[tuple[str, str, str]]:
+    """The controllers of the comparison: `(id, label, setup JSON)` in table
+    order; `smc.Controller.from_json(setup)` builds each.
+    """
 
 # -- design for any plant (issue #12) ----------------------------------------
 
 @final
 class Design:
+    """The gains of every controller (PRRL 2-SMC, Eker 2-SMC, first-order SMC,
+    super-twisting, Ziegler-Nichols PID) designed for `model` (an
+    `smc.Fopdt` or an `smc.NominalModel`) from requirements:
+
+    - `dt` (s) the sample period and `u_max` (V) the input limit;
+    - the disturbance bound: `dmax` (krpm/s^2), or the relative
+      `uncertainty` it comes from (a fraction or `(an, bn, cn)`) with the
+      operating `speed` (rpm), `accel` (rpm/s) and `load` (krpm/s^2), see
+      `smc.dmax_from_uncertainty`;
+    - the error dynamics: `bandwidth` (rad/s, the double pole `lambda` of
+      the error on the surface, closed-loop time constant `1/lambda`) or
+      `settling_time` (s, 2 % band: `lambda = 5.834 / settling_time`);
+    - optional: `kd` (0.5), `ratio` (2, `omega_s / lambda`), `margin` (1.2
+      on `ks > Dmax/Cn`), `alpha` (0.5), `step` (rpm, the reference step
+      the reaching time refers to, default 1000).
+
+    The surface gains are `kp = 2 kd lambda`, `ki = kd lambda^2` (both
+    error poles at `-lambda`: a constant load is removed within
+    `5.83 / lambda`); the rest follows docs/DESIGN.md. `Design.paper()` is
+    the paper's design, the defaults of every controller class. `str()`
+    prints every gain as a table with the gain conditions.
+    """
     def __new__(
         cls,
         model: NominalModel | Fopdt,
@@ -882,25 +1471,64 @@ class Design:
         step: float = 1000.0,
     ) -> Self: ...
     @classmethod
-    def paper(cls) -> Design: ...
+    def paper(cls) -> Design:
+        """The paper's design (`smc_core::Design::paper()`): the defaults of
+        every controller class, bit for bit.
+        """
     @property
-    def gains(self) -> dict[str, float]: ...
+    def gains(self) -> dict[str, float]:
+        """Every designed number by name (model units; see `str()` for the
+        units): the requirements (`dt`, `u_max`, `dmax`, `kp`, `ki`, `kd`)
+        and the gains (`lambda`, `omega_s`, `beta`, `lambda1`, `ks`,
+        `omega`, `k`, `alpha`, `phi`, `k1`, `k2`, `t_reach`) and the PID's
+        `pid_kp`, `pid_ki`, `pid_kd` (absent without a PID).
+        """
     @property
-    def model(self) -> NominalModel: ...
+    def model(self) -> NominalModel:
+        """The nominal model the design is for."""
     @property
-    def fopdt(self) -> Fopdt | None: ...
+    def fopdt(self) -> Fopdt | None:
+        """The FOPDT the PID is tuned on (`None` without one)."""
     @property
-    def time_constant(self) -> float: ...
+    def time_constant(self) -> float:
+        """The closed-loop time constant of the error, `1 / lambda`, s."""
     @property
-    def holds(self) -> bool: ...
-    def report(self) -> dict[str, dict[str, Any]]: ...
-    def prrl(self) -> Prrl2Smc: ...
-    def eker(self) -> Eker2Smc: ...
-    def smc(self) -> Smc: ...
-    def super_twisting(self) -> SuperTwisting: ...
-    def pid(self) -> PidZn: ...
-    def controllers(self) -> dict[str, Controller]: ...
-    def to_rust(self, controller: str = "prrl", float: str = "f32", name: str = "controller") -> str: ...
+    def holds(self) -> bool:
+        """True when both gain conditions hold."""
+    def report(self) -> dict[str, dict[str, Any]]:
+        """The gain conditions: `{"lambda1": {...}, "ks": {...}}`, each with
+        `value`, `bound`, `margin` (value - bound) and `holds`; the rules
+        are `lambda1 > 1/(Cn kd)` and `ks > Dmax/Cn`.
+        """
+    def prrl(self) -> Prrl2Smc:
+        """The PRRL 2-SMC of this design (an `smc.Prrl2Smc`)."""
+    def eker(self) -> Eker2Smc:
+        """Eker's 2-SMC of this design (`tanh` switching of width `omega`)."""
+    def smc(self) -> Smc:
+        """The first-order SMC of this design (`lc = lambda`, `k_sw = ks`,
+        boundary layer `phi`).
+        """
+    def super_twisting(self) -> SuperTwisting:
+        """The super-twisting controller of this design."""
+    def pid(self) -> PidZn:
+        """The Ziegler-Nichols PID of this design (an `smc.PidZn` on the
+        design's FOPDT); `ValueError` naming `pid` when the model has no
+        FOPDT equivalent.
+        """
+    def controllers(self) -> dict[str, Controller]:
+        """The controllers by label: `{"prrl": ..., "eker": ..., "smc": ...,
+        "super_twisting": ..., "pid": ...}` (no `"pid"` without one).
+        """
+    def to_rust(self, controller: str = "prrl", float: str = "f32", name: str = "controller") -> str:
+        """A Rust snippet for firmware that builds this design's `controller`
+        (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`) with
+        smc-core in `float` (`"f32"` or `"f64"`) precision: a function
+        `name() -> Result<impl Controller<T>, smc_core::Error>` with every
+        number written out exactly (for f32 the nearest f32 of each f64
+        gain), using only names re-exported at smc-core's crate root. Its
+        f64 controller steps bit for bit like the Python one (given inputs
+        in krpm: the Python API divides rpm by 1000 first).
+        """
 
 def dmax_from_uncertainty(
     model: NominalModel | Fopdt,
@@ -909,4 +1537,11 @@ def dmax_from_uncertainty(
     *,
     accel: float = 0.0,
     load: float = 0.0,
-) -> float: ...
+) -> float:
+    """The disturbance bound `Dmax` (krpm/s^2, the nominal model's unit) for
+    relative parameter errors `uncertainty` (a fraction, 0.2 for 20 %, or a
+    triple `(an, bn, cn)`) at the operating `speed` (rpm), the largest
+    acceleration `accel` (rpm/s) and a load `load` (krpm/s^2), with the
+    arithmetic of docs/DESIGN.md:
+    `Dmax = an An |accel| + (bn + cn) Bn |speed| + |load|` (speeds in krpm).
+    """
