@@ -1,0 +1,54 @@
+"""The paper's comparison, end to end: ``python -m smc paper --out DIR``.
+
+Runs every scenario of the paper (Section 5.2) on both plants with every
+controller of the comparison, then writes into ``DIR``:
+
+- ``metrics.csv`` and ``metrics.md``: one row per (scenario, plant,
+  controller) with rise and settling time, overshoot, steady-state error,
+  peak deviation and recovery under load, IAE, ITAE, total variation of u
+  (chattering), control energy and reaching time;
+- ``claims.md`` and ``claims.json``: each claim of the paper with our number
+  and whether it holds, on which plant;
+- ``RESULTS.md``: both tables with the set-up, as a document;
+- ``figures/*.png``: the paper's figures (tracking, control effort,
+  response to the speed change, control signal, phase plane, sliding
+  surface, for the 2-SMC and the PRRL 2-SMC) and the combined comparisons
+  of Figs. 15-17, plus every controller on the step, the load and the
+  uncertain plant;
+- ``mcap/*.mcap``: the log of every run (readable by the ``mcap`` reader
+  and Foxglove).
+
+The scenarios, plants and controllers are defined once, in Rust
+(``motor_plant::paper``); this package runs them, measures and reports:
+``metrics`` (the runs and their metrics), ``claims`` (the paper's claims
+and the observer study), ``report`` (tables, documents, the command line)
+and ``figures``.
+"""
+
+from __future__ import annotations
+
+from smc.paper.claims import (
+    OBSERVER_STUDY_ENCODERS,
+    OBSERVER_TARGETS,
+    Claim,
+    ObserverRow,
+    evaluate_claims,
+    observer_study,
+)
+from smc.paper.metrics import METRIC_COLUMNS, PLANTS, PaperRun, run_all
+from smc.paper.report import main, write_outputs
+
+__all__ = [
+    "METRIC_COLUMNS",
+    "OBSERVER_STUDY_ENCODERS",
+    "OBSERVER_TARGETS",
+    "PLANTS",
+    "Claim",
+    "ObserverRow",
+    "PaperRun",
+    "evaluate_claims",
+    "main",
+    "observer_study",
+    "run_all",
+    "write_outputs",
+]
