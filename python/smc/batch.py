@@ -30,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from smc import _native
+from smc.results import _Arrays
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -39,42 +40,24 @@ __all__ = ["MonteCarloResult", "MonteCarloSummary", "montecarlo", "sweep", "run_
 _POLL_S = 0.05
 
 
-class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
+class MonteCarloResult(_Arrays):
     """Per-run arrays of a Monte Carlo or a sweep: the metrics (see
     ``smc.METRIC_NAMES``), ``ok`` (the run could be built and simulated),
     ``diverged``, and for a Monte Carlo ``run``, ``seed``, ``da``, ``db``,
     ``dc`` (the drawn deviations, model units), for a sweep one column per
     swept parameter."""
 
-    __slots__ = ("_columns",)
+    __slots__ = ()
+    _KIND = "column"
+    _ATTRIBUTE = "column"
 
     def __init__(self, columns: Mapping[str, npt.NDArray[Any]]) -> None:
-        self._columns = {k: np.asarray(v) for k, v in columns.items()}
-
-    def __getitem__(self, name: str) -> npt.NDArray[Any]:
-        try:
-            return self._columns[name]
-        except KeyError:
-            raise KeyError(f"no column {name!r}; the columns are {', '.join(self._columns)}") from None
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._columns)
-
-    def __len__(self) -> int:
-        return len(self._columns)
-
-    def __getattr__(self, name: str) -> npt.NDArray[Any]:
-        if name.startswith("_"):
-            raise AttributeError(name)
-        try:
-            return self._columns[name]
-        except KeyError:
-            raise AttributeError(f"MonteCarloResult has no column {name!r}") from None
+        super().__init__({k: np.asarray(v) for k, v in columns.items()})
 
     @property
     def n_runs(self) -> int:
         """Number of runs."""
-        first = next(iter(self._columns.values()), None)
+        first = next(iter(self._arrays.values()), None)
         return 0 if first is None else int(first.shape[0])
 
     def to_pandas(self) -> pd.DataFrame:
@@ -83,10 +66,10 @@ class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
             import pandas as pd
         except ImportError as e:  # pragma: no cover
             raise ImportError("to_pandas() needs pandas: pip install 'smc[pandas]'") from e
-        return pd.DataFrame(self._columns)
+        return pd.DataFrame(self._arrays)
 
     def __repr__(self) -> str:
-        return f"MonteCarloResult({self.n_runs} runs, columns={list(self._columns)})"
+        return f"MonteCarloResult({self.n_runs} runs, columns={list(self._arrays)})"
 
     def summary(self, percentiles: Sequence[float] = (5.0, 50.0, 95.0)) -> MonteCarloSummary:
         """A step_info-like table of every metric over the runs: how many
@@ -99,7 +82,7 @@ class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
             raise ValueError("`percentiles` must be numbers in [0, 100]")
         skip = {"run", "seed", "ok", "diverged"}
         rows: dict[str, dict[str, float]] = {}
-        for name, col in self._columns.items():
+        for name, col in self._arrays.items():
             if name in skip or col.dtype.kind != "f":
                 continue
             if name in ("da", "db", "dc") and not np.any(col):
@@ -116,9 +99,9 @@ class MonteCarloResult(Mapping[str, npt.NDArray[Any]]):
                     row[key] = math.nan
             rows[name] = row
         n = self.n_runs
-        settled = np.isfinite(self._columns["settling_time"]) if "settling_time" in self._columns else np.zeros(n, bool)
-        if "recovery_time" in self._columns:
-            settled = settled & np.isfinite(self._columns["recovery_time"])
+        settled = np.isfinite(self._arrays["settling_time"]) if "settling_time" in self._arrays else np.zeros(n, bool)
+        if "recovery_time" in self._arrays:
+            settled = settled & np.isfinite(self._arrays["recovery_time"])
         return MonteCarloSummary(rows, n, float(np.mean(settled)) if n else math.nan, ps)
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterator, Mapping
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 import numpy.typing as npt
@@ -28,7 +28,46 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["SimulationResult", "plot_runs", "simulate"]
 
 
-class SimulationResult(Mapping[str, npt.NDArray[Any]]):
+class _Arrays(Mapping[str, npt.NDArray[Any]]):
+    """The result mapping shared by ``SimulationResult`` (its signals) and
+    ``smc.MonteCarloResult`` (its columns): read-only, from names to numpy
+    arrays, each also an attribute; a missing name is a ``KeyError`` (an
+    ``AttributeError`` as an attribute) that lists the names there are."""
+
+    __slots__ = ("_arrays",)
+    #: What an entry is called in the error messages.
+    _KIND: ClassVar[str] = "entry"
+    #: What a missing attribute is said not to be.
+    _ATTRIBUTE: ClassVar[str] = "entry"
+
+    def __init__(self, arrays: dict[str, npt.NDArray[Any]]) -> None:
+        self._arrays = arrays
+
+    def __getitem__(self, name: str) -> npt.NDArray[Any]:
+        try:
+            return self._arrays[name]
+        except KeyError:
+            raise KeyError(f"no {self._KIND} {name!r}; the {self._KIND}s are {', '.join(self._arrays)}") from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._arrays)
+
+    def __len__(self) -> int:
+        return len(self._arrays)
+
+    def __getattr__(self, name: str) -> npt.NDArray[Any]:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self._arrays[name]
+        except KeyError:
+            raise AttributeError(f"{type(self).__name__} has no {self._ATTRIBUTE} {name!r}") from None
+
+    def __dir__(self) -> list[str]:
+        return sorted(set(super().__dir__()) | set(self._arrays))
+
+
+class SimulationResult(_Arrays):
     """A recorded closed-loop run.
 
     Signals are numpy arrays of one entry per controller sample, ``t``
@@ -36,7 +75,9 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
     object is a read-only mapping from signal names to arrays.
     """
 
-    __slots__ = ("_run", "_signals")
+    __slots__ = ("_run",)
+    _KIND = "signal"
+    _ATTRIBUTE = "signal or attribute"
 
     def __init__(self, run: _native.Run) -> None:
         if not isinstance(run, _native.Run):
@@ -45,46 +86,20 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
         signals = run.signals()
         for a in signals.values():
             a.setflags(write=False)
-        self._signals: dict[str, npt.NDArray[Any]] = signals
-
-    # -- mapping -----------------------------------------------------------
-    def __getitem__(self, name: str) -> npt.NDArray[Any]:
-        try:
-            return self._signals[name]
-        except KeyError:
-            raise KeyError(
-                f"no signal {name!r}; the signals are {', '.join(self._signals)}"
-            ) from None
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._signals)
-
-    def __len__(self) -> int:
-        return len(self._signals)
-
-    def __getattr__(self, name: str) -> npt.NDArray[Any]:
-        if name.startswith("_"):
-            raise AttributeError(name)
-        try:
-            return self._signals[name]
-        except KeyError:
-            raise AttributeError(f"SimulationResult has no signal or attribute {name!r}") from None
-
-    def __dir__(self) -> list[str]:
-        return sorted(set(super().__dir__()) | set(self._signals))
+        super().__init__(signals)
 
     def __repr__(self) -> str:
         n = self.n_samples
         return (
             f"SimulationResult({self.controller().label}, {n} samples, dt={self.dt} s, "
-            f"signals={list(self._signals)})"
+            f"signals={list(self._arrays)})"
         )
 
     # -- metadata ----------------------------------------------------------
     @property
     def names(self) -> list[str]:
         """The signal names, time ``t`` first."""
-        return list(self._signals)
+        return list(self._arrays)
 
     @property
     def n_samples(self) -> int:
@@ -165,12 +180,12 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
         except ImportError as e:  # pragma: no cover - depends on the env
             raise ImportError("to_pandas() needs pandas: pip install 'smc[pandas]'") from e
         cols: dict[str, npt.NDArray[Any]] = {
-            k: v for k, v in self._signals.items() if k not in ("t", "states")
+            k: v for k, v in self._arrays.items() if k not in ("t", "states")
         }
-        states = self._signals["states"]
+        states = self._arrays["states"]
         for j, name in enumerate(self.state_names):
             cols[f"state:{name}"] = states[:, j]
-        return pd.DataFrame(cols, index=pd.Index(self._signals["t"], name="t"))
+        return pd.DataFrame(cols, index=pd.Index(self._arrays["t"], name="t"))
 
     def to_mcap(self, path: str | os.PathLike[str]) -> str:
         """Writes the run as an MCAP file with motor-plant's Rust writer
@@ -217,7 +232,7 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
         except ImportError as e:  # pragma: no cover - depends on the env
             raise ImportError("plot() needs matplotlib: pip install 'smc[plot]'") from e
         for s in signals:
-            if s not in self._signals or s == "states":
+            if s not in self._arrays or s == "states":
                 raise ValueError(f"`signals`: no 1-D signal {s!r}")
         if ax is None:
             fig = Figure(figsize=figsize or (7.0, 2.2 * len(signals)))
@@ -231,16 +246,16 @@ class SimulationResult(Mapping[str, npt.NDArray[Any]]):
                 )
             fig = axes[0].figure
             own = False
-        t = self._signals["t"]
+        t = self._arrays["t"]
         name_of_run = label if label is not None else self.controller().label
         steps = {"u", "u_applied", "u_eq", "u_sw", "status"}
         units = self.units()
         for a, name in zip(axes, signals):
             if reference and name in ("y_true", "y_meas"):
-                a.plot(t, self._signals["r"], color="0.5", lw=1.0, ls="--", label="r")
+                a.plot(t, self._arrays["r"], color="0.5", lw=1.0, ls="--", label="r")
             a.plot(
                 t,
-                self._signals[name],
+                self._arrays[name],
                 drawstyle="steps-post" if name in steps else "default",
                 lw=1.0,
                 label=f"{name} ({name_of_run})",
