@@ -1519,7 +1519,14 @@ class Design:
         """The controllers by label: `{"prrl": ..., "eker": ..., "smc": ...,
         "super_twisting": ..., "pid": ...}` (no `"pid"` without one).
         """
-    def to_rust(self, controller: str = "prrl", float: str = "f32", name: str = "controller") -> str:
+    def to_rust(
+        self,
+        controller: str = "prrl",
+        float: str = "f32",
+        name: str = "controller",
+        form: str = "fn",
+        encoder: tuple[int, int] | None = None,
+    ) -> str:
         """A Rust snippet for firmware that builds this design's `controller`
         (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`) with
         smc-core in `float` (`"f32"` or `"f64"`) precision: a function
@@ -1528,6 +1535,18 @@ class Design:
         gain), using only names re-exported at smc-core's crate root. Its
         f64 controller steps bit for bit like the Python one (given inputs
         in krpm: the Python API divides rpm by 1000 first).
+
+        With `form="const"` (`"prrl"` and `"eker"` only) the snippet is a
+        `static` named `name` in upper case instead, built by the compiler
+        with smc-core's const constructors (no allocation, no `Option`, no
+        run-time validation: a bad number fails the build), with the one
+        transcendental number of the controller, `exp_m1(-beta dt)`,
+        written out as the target computes it (the `libm` crate, as
+        smc-core uses it without `std`). Given `encoder=(cpr,
+        counter_bits)`, the static is the controller fed by the model-based
+        encoder observer at the designed bandwidth (its pole written out the
+        same way). On the target the static equals the controller the `fn`
+        form builds there, field for field.
         """
 
 def dmax_from_uncertainty(

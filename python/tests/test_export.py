@@ -133,3 +133,94 @@ def test_snippets_compile_and_match_the_python_controllers(tmp_path: Path) -> No
         # f32 state drifts a little from f64 over the run; the command agrees
         # to well within a percent of the input limit
         assert np.max(np.abs(f32 - want)) <= 0.01 * 24.0, (c, np.max(np.abs(f32 - want)))
+
+
+def _scratch_project(tmp_path: Path, modules: dict[str, str], main: str) -> dict[str, str]:
+    """A cargo project depending on smc-core by path, with num-traits
+    without `std`: smc-core then computes exp_m1 and exp with the libm
+    crate, as on a microcontroller."""
+    (tmp_path / "src").mkdir(exist_ok=True)
+    for name, text in modules.items():
+        (tmp_path / "src" / f"{name}.rs").write_text(text)
+    (tmp_path / "src" / "main.rs").write_text("\n".join(f"mod {m};" for m in modules) + "\n" + main)
+    core = (ROOT / "crates" / "smc-core").as_posix()
+    (tmp_path / "Cargo.toml").write_text(
+        '[package]\nname = "const-check"\nversion = "0.0.0"\nedition = "2024"\npublish = false\n\n'
+        f'[dependencies]\nsmc-core = {{ path = "{core}" }}\n\n[workspace]\n'
+    )
+    shutil.copy(ROOT / "Cargo.lock", tmp_path / "Cargo.lock")
+    env = dict(os.environ)
+    tc = toolchain()
+    if tc:
+        env["RUSTUP_TOOLCHAIN"] = tc
+    env["CARGO_TARGET_DIR"] = str(tmp_path / "target")
+    return env
+
+
+@pytest.mark.skipif(shutil.which("cargo") is None, reason="needs cargo")
+def test_const_snippets_equal_the_run_time_controllers(tmp_path: Path) -> None:
+    """form="const": the static the compiler builds steps bit for bit like
+    the controller the fn form builds at run time (on a build without std,
+    as firmware is), with and without the observer; a bad number in it
+    fails the build and the message names the parameter."""
+    d = design()
+    cases = [("prrl", "f32"), ("prrl", "f64"), ("eker", "f32")]
+    modules: dict[str, str] = {}
+    for c, fl in cases:
+        modules[f"{c}_{fl}_fn"] = d.to_rust(c, fl)
+        modules[f"{c}_{fl}_const"] = d.to_rust(c, fl, name="designed", form="const")
+    modules["obs_const"] = d.to_rust("prrl", "f32", name="designed", form="const", encoder=(65536, 16))
+    assert "pub static DESIGNED: Observed<" in modules["obs_const"]
+    with pytest.raises(ValueError, match="form"):
+        d.to_rust("smc", "f32", form="const")
+    with pytest.raises(ValueError, match="form"):
+        d.to_rust("prrl", "f32", form="static")
+    with pytest.raises(ValueError, match="encoder"):
+        d.to_rust("prrl", "f32", encoder=(65536, 16))
+    dt = d.gains["dt"]
+    bw = min(2.0 * d.gains["omega_s"], 0.25 / dt)
+    compare = "".join(
+        f'    same("{c}_{fl}", {c}_{fl}_fn::controller().expect("builds"), {c}_{fl}_const::DESIGNED);\n'
+        for c, fl in cases
+    )
+    main = (
+        "use smc_core::{Controller, Encoder, Measurement, ModelObserver, Real, Reference};\n"
+        "fn same<T: Real, A: Controller<T>, B: Controller<T>>(name: &str, mut a: A, mut b: B) {\n"
+        "    for k in 0..2000 {\n"
+        "        let y = T::c(2.0 * (1.0 - (-(k as f64) / 300.0).exp()) + 0.01 * (k as f64 / 7.0).sin());\n"
+        "        let m = Measurement::full(y, T::c(0.5));\n"
+        "        let r = Reference::constant(T::c(2.0));\n"
+        "        assert_eq!(a.step(&r, &m), b.step(&r, &m), \"{name} at {k}\");\n"
+        "    }\n"
+        "    println!(\"same {name}\");\n"
+        "}\n"
+        "fn main() {\n"
+        + compare
+        + "    let s = obs_const::DESIGNED;\n"
+        + "    let enc = Encoder::new(65536, 16).unwrap();\n"
+        + f"    let runtime = ModelObserver::<f32>::new(&obs_const::DESIGNED_CONFIG.model, enc, {dt!r}_f64 as f32, {bw!r}_f64 as f32).unwrap();\n"
+        + "    assert_eq!(s.observer, runtime);\n"
+        + "    same(\"obs_inner\", prrl_f32_fn::controller().expect(\"builds\"), s.inner);\n"
+        + "    let mut c = s;\n"
+        + "    for k in 0..500u32 {\n"
+        + "        let o = c.step(&Reference::constant(2.0), &Measurement::count(k * 3));\n"
+        + "        assert!(o.u.is_finite());\n"
+        + "    }\n"
+        + "    println!(\"same observer\");\n"
+        + "}\n"
+    )
+    env = _scratch_project(tmp_path, modules, main)
+    out = subprocess.run(["cargo", "run", "--quiet", "--offline"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, out.stderr[-4000:]
+    for c, fl in cases:
+        assert f"same {c}_{fl}" in out.stdout
+    assert "same observer" in out.stdout
+    # a mistyped number: the build fails, naming the parameter
+    bad = re.sub(r"lambda1: [0-9.e+-]+", "lambda1: -1.0", modules["prrl_f32_const"], count=1)
+    assert bad != modules["prrl_f32_const"]
+    (tmp_path / "src" / "prrl_f32_const.rs").write_text(bad)
+    out = subprocess.run(["cargo", "build", "--quiet", "--offline"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=900)
+    assert out.returncode != 0
+    assert "evaluation panicked: lambda1" in out.stderr, out.stderr[-3000:]

@@ -377,8 +377,27 @@ impl PyDesign {
     /// gain), using only names re-exported at smc-core's crate root. Its
     /// f64 controller steps bit for bit like the Python one (given inputs
     /// in krpm: the Python API divides rpm by 1000 first).
-    #[pyo3(signature = (controller = "prrl", float = "f32", name = "controller"))]
-    fn to_rust(&self, controller: &str, float: &str, name: &str) -> PyResult<String> {
+    ///
+    /// With `form="const"` (`"prrl"` and `"eker"` only) the snippet is a
+    /// `static` named `name` in upper case instead, built by the compiler
+    /// with smc-core's const constructors (no allocation, no `Option`, no
+    /// run-time validation: a bad number fails the build), with the one
+    /// transcendental number of the controller, `exp_m1(-beta dt)`,
+    /// written out as the target computes it (the `libm` crate, as
+    /// smc-core uses it without `std`). Given `encoder=(cpr,
+    /// counter_bits)`, the static is the controller fed by the model-based
+    /// encoder observer at the designed bandwidth (its pole written out the
+    /// same way). On the target the static equals the controller the `fn`
+    /// form builds there, field for field.
+    #[pyo3(signature = (controller = "prrl", float = "f32", name = "controller", form = "fn", encoder = None))]
+    fn to_rust(
+        &self,
+        controller: &str,
+        float: &str,
+        name: &str,
+        form: &str,
+        encoder: Option<(u32, u8)>,
+    ) -> PyResult<String> {
         let f32_ = match float {
             "f32" => true,
             "f64" => false,
@@ -389,6 +408,16 @@ impl PyDesign {
             || name.starts_with(|c: char| c.is_ascii_digit())
         {
             return Err(value_error("`name` must be a Rust identifier"));
+        }
+        match (form, encoder) {
+            ("const", _) => return self.to_rust_const(controller, f32_, name, encoder),
+            ("fn", None) => {}
+            ("fn", Some(_)) => {
+                return Err(value_error(
+                    "`encoder`: the observer is exported with form='const' only",
+                ));
+            }
+            _ => return Err(value_error("`form` must be 'fn' or 'const'")),
         }
         let ty = if f32_ { "f32" } else { "f64" };
         let lit = |x: f64| -> String {
@@ -517,6 +546,167 @@ impl PyDesign {
 }
 
 impl PyDesign {
+    /// The `form="const"` snippet of [`to_rust`](PyDesign::to_rust).
+    fn to_rust_const(
+        &self,
+        controller: &str,
+        f32_: bool,
+        name: &str,
+        encoder: Option<(u32, u8)>,
+    ) -> PyResult<String> {
+        let ty = if f32_ { "f32" } else { "f64" };
+        // every number as the target holds it, written out exactly
+        let val = |x: f64| -> f64 { if f32_ { f64::from(x as f32) } else { x } };
+        let lit = |x: f64| -> String {
+            if f32_ {
+                format!("{:?}", x as f32)
+            } else {
+                format!("{x:?}")
+            }
+        };
+        let d = &self.d;
+        let m = self.model.model().map_err(param_err)?;
+        let sp = &d.spec;
+        // exp_m1(-beta dt) in the target's precision, by libm (smc-core's
+        // exp_m1 without std)
+        let em1 = if f32_ {
+            f64::from(libm::expm1f(-(d.beta as f32) * (sp.dt as f32)))
+        } else {
+            libm::expm1(-d.beta * sp.dt)
+        };
+        let (ctrl_ty, term, w) = match controller {
+            "prrl" if val(d.alpha) == 0.5 => (
+                format!("Prrl2SmcSqrt<{ty}>"),
+                format!(
+                    "match SqrtRate::<{ty}>::new_const({}) {{\n        Ok(r) => ReachingTerm(r),\n        Err(e) => e.fail_build(),\n    }}",
+                    lit(d.k)
+                ),
+                format!(
+                    "match Tanh::<{ty}>::new_const({}) {{\n        Ok(w) => w,\n        Err(e) => e.fail_build(),\n    }}",
+                    lit(d.omega)
+                ),
+            ),
+            "prrl" => (
+                format!("Prrl2Smc<{ty}>"),
+                format!(
+                    "match PowerRate::<{ty}>::new_const({}, {}) {{\n        Ok(r) => ReachingTerm(r),\n        Err(e) => e.fail_build(),\n    }}",
+                    lit(d.k),
+                    lit(d.alpha)
+                ),
+                format!(
+                    "match Tanh::<{ty}>::new_const({}) {{\n        Ok(w) => w,\n        Err(e) => e.fail_build(),\n    }}",
+                    lit(d.omega)
+                ),
+            ),
+            "eker" => (
+                format!("Eker2Smc<{ty}, Tanh<{ty}>>"),
+                "MeasuredRate".to_owned(),
+                format!(
+                    "match Tanh::<{ty}>::new_const({}) {{\n        Ok(w) => w,\n        Err(e) => e.fail_build(),\n    }}",
+                    lit(d.omega)
+                ),
+            ),
+            "smc" | "super_twisting" | "pid" => {
+                return Err(value_error(
+                    "`form`: 'const' is available for the 2-SMC controllers ('prrl', 'eker')",
+                ));
+            }
+            _ => {
+                return Err(value_error(
+                    "`controller` must be 'prrl', 'eker', 'smc', 'super_twisting' or 'pid'",
+                ));
+            }
+        };
+        let upper = name.to_ascii_uppercase();
+        let config = format!(
+            "/// The designed configuration; units: speed in krpm (rpm / 1000),\n\
+             /// voltage in V, time in s.\n\
+             pub const {upper}_CONFIG: SecondOrderConfig<{ty}> = SecondOrderConfig {{\n    \
+             model: NominalModel {{\n        an: {},\n        bn: {},\n        cn: {},\n    }},\n    \
+             kp: {},\n    ki: {},\n    kd: {},\n    beta: {},\n    lambda1: {},\n    ks: {},\n    \
+             dt: {},\n    u_max: {},\n    bumpless: true,\n    form: EquivalentForm::Derived,\n}};\n\n\
+             /// `exp_m1(-beta dt)`, the surface filter's decay minus one, as the\n\
+             /// target computes it (checked by the compiler against the\n\
+             /// configuration).\n\
+             pub const {upper}_EXP_M1_BETA_DT: {ty} = {};\n\n",
+            lit(m.an),
+            lit(m.bn),
+            lit(m.cn),
+            lit(sp.kp),
+            lit(sp.ki),
+            lit(sp.kd),
+            lit(d.beta),
+            lit(d.lambda1),
+            lit(d.ks),
+            lit(sp.dt),
+            lit(sp.u_max),
+            lit(em1),
+        );
+        let build = format!(
+            "match {}::new_const(\n    &{upper}_CONFIG,\n    {upper}_EXP_M1_BETA_DT,\n    {term},\n    {w},\n) {{\n    Ok(c) => c,\n    Err(e) => e.fail_build(),\n}}",
+            ctrl_ty.replacen('<', "::<", 1)
+        );
+        let mut uses = vec![
+            "EquivalentForm",
+            "NominalModel",
+            "SecondOrderConfig",
+            "Tanh",
+        ];
+        uses.extend(match (controller, ctrl_ty.starts_with("Prrl2SmcSqrt")) {
+            ("prrl", true) => ["Prrl2SmcSqrt", "ReachingTerm", "SqrtRate"].as_slice(),
+            ("prrl", false) => ["PowerRate", "Prrl2Smc", "ReachingTerm"].as_slice(),
+            _ => ["Eker2Smc", "MeasuredRate"].as_slice(),
+        });
+        let body = match encoder {
+            None => format!(
+                "/// The designed controller, built by the compiler; copy it (or put\n\
+                 /// it in your interrupt's state) and call `step` once every {} s.\n\
+                 pub static {upper}: {ctrl_ty} = {build};\n",
+                sp.dt
+            ),
+            Some((cpr, bits)) => {
+                let enc = smc_core::Encoder::new(cpr, bits).map_err(param_err)?;
+                let bw64 = smc_core::observer::model::default_bandwidth(d.omega_s, sp.dt);
+                let bw = val(bw64);
+                let dt = val(sp.dt);
+                let pole = libm::exp(-bw * dt);
+                uses.extend(["Encoder", "ModelObserver", "Observed"]);
+                format!(
+                    "/// The designed controller alone.\n\
+                     pub const {upper}_CONTROLLER: {ctrl_ty} = {build};\n\n\
+                     /// `exp(-bandwidth dt)`, the observer's pole, as the target\n\
+                     /// computes it (bandwidth {bw64} rad/s: twice the reaching\n\
+                     /// bandwidth, capped at 0.25 / dt).\n\
+                     pub const {upper}_OBSERVER_POLE: f64 = {pole:?};\n\n\
+                     /// The designed controller fed by the model-based observer on the\n\
+                     /// raw count of a {bits}-bit counter of {cpr} counts per revolution,\n\
+                     /// built by the compiler; step it once every {} s with\n\
+                     /// `Measurement::count(n)`.\n\
+                     pub static {upper}: Observed<{ctrl_ty}, ModelObserver<{ty}>> = match Observed::<{ctrl_ty}, ModelObserver<{ty}>>::new_const(\n    \
+                     {upper}_CONTROLLER,\n    \
+                     match ModelObserver::<{ty}>::new_const(\n        &{upper}_CONFIG.model,\n        \
+                     match Encoder::new({}, {}) {{\n            Ok(e) => e,\n            Err(e) => e.fail_build(),\n        }},\n        \
+                     {},\n        {},\n        {upper}_OBSERVER_POLE,\n    ) {{\n        Ok(o) => o,\n        Err(e) => e.fail_build(),\n    }},\n) {{\n    Ok(c) => c,\n    Err(e) => e.fail_build(),\n}};\n",
+                    sp.dt,
+                    enc.cpr,
+                    enc.counter_bits,
+                    lit(sp.dt),
+                    lit(bw64),
+                )
+            }
+        };
+        uses.sort_unstable();
+        Ok(format!(
+            "// Generated by smc.Design.to_rust(controller={controller:?}, float={ty:?}, form=\"const\").\n\
+             // Design: lambda = {} rad/s (time constant {} s), Dmax = {} krpm/s^2.\n\
+             use smc_core::{{{}}};\n\n{config}{body}",
+            d.lambda,
+            d.time_constant(),
+            sp.dmax,
+            uses.join(", ")
+        ))
+    }
+
     fn surface(&self) -> SurfaceSpec {
         SurfaceSpec {
             kp: self.d.spec.kp,
