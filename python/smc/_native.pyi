@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, final
 
 import numpy as np
@@ -1126,9 +1127,10 @@ class Run:
     """
     def signals(self) -> dict[str, npt.NDArray[Any]]:
         """Every recorded signal as a dict of read-only numpy arrays, time `t`
-        first (in the order of `SIGNAL_NAMES`); `status` is uint8 and
-        `states` is 2-D (samples x states, plant units). Every call returns
-        the same arrays (no copy); `.copy()` one to modify it.
+        first (in the order of `SIGNAL_NAMES`; only those of `record` when
+        the run was simulated with it); `status` is uint8 and `states` is
+        2-D (samples x states, plant units). Every call returns the same
+        arrays (no copy); `.copy()` one to modify it.
         """
     @property
     def state_names(self) -> list[str]:
@@ -1177,10 +1179,19 @@ class Run:
         `library` version. Returns the path written.
         """
 
-def simulate(controller: Controller | None = None, scenario: Scenario | None = None) -> Run:
+def simulate(
+    controller: Controller | None = None,
+    scenario: Scenario | None = None,
+    *,
+    record: Sequence[str] | None = None,
+) -> Run:
     """Runs the closed loop in Rust with the GIL released: `controller`
     (default `Prrl2Smc()`) is rebuilt from its setup (the object you pass is
-    not stepped) and `scenario` defaults to `Scenario()`.
+    not stepped) and `scenario` defaults to `Scenario()`. `record`, a list
+    of names of `SIGNAL_NAMES`, records only those signals (and `t`),
+    bit for bit as a full run records them: less memory and time per
+    sample; the metrics need `r`, `y_true`, `u`, `u_applied` and `s`, and
+    `to_mcap` every signal. Default: all.
     """
 def chattering_metrics(
     t: _ArrayLike,

@@ -13,7 +13,7 @@ in plant units (see ``state_names``).
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -319,6 +319,8 @@ def plot_runs(
 def simulate(
     controller: _native.Controller | None = None,
     scenario: _native.Scenario | None = None,
+    *,
+    record: Sequence[str] | None = None,
 ) -> SimulationResult:
     """Runs the closed loop in Rust (motor-plant's ``simulate``, the GIL
     released) and returns a :class:`SimulationResult`.
@@ -328,5 +330,14 @@ def simulate(
     0 -> 1000 rpm step on the nominal model, 0.5 s at 10 kHz). The
     controller object is not stepped: a fresh one is built from its setup,
     exactly as the Rust crates build it.
+
+    ``record`` (names of ``SIGNAL_NAMES``; default all) records only those
+    signals and the time ``t``, bit for bit as a full run does: less memory
+    and a little less time per sample. ``metrics()`` needs ``r``,
+    ``y_true``, ``u``, ``u_applied`` and ``s``; ``to_mcap`` every signal.
     """
-    return SimulationResult(_native.simulate(controller, scenario))
+    if record is not None:
+        if isinstance(record, str):
+            raise TypeError("`record` must be a sequence of signal names, not a string")
+        record = list(record)
+    return SimulationResult(_native.simulate(controller, scenario, record=record))

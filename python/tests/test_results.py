@@ -97,3 +97,29 @@ def test_plot_into_given_axes_and_overlay_runs() -> None:
     assert over.axes[-1].get_xlabel() == "t [s]"
     with pytest.raises(TypeError, match="runs"):
         smc.plot_runs([1, 2])
+
+
+def test_record_only_some_signals_bit_for_bit() -> None:
+    """`record`: only the signals asked for (and `t`), each equal bit for
+    bit to a full run's; metrics work when their inputs are recorded and
+    say which are missing otherwise; to_mcap needs everything."""
+    sc = smc.Scenario(duration=0.05)
+    full = smc.simulate(smc.Prrl2Smc(), sc)
+    part = smc.simulate(smc.Prrl2Smc(), sc, record=["y_true", "u", "states"])
+    assert part.names == ["t", "y_true", "u", "states"]
+    for name in part.names:
+        np.testing.assert_array_equal(part[name], full[name])
+    assert part.n_samples == full.n_samples
+    with pytest.raises(KeyError, match="the signals are t, y_true, u, states"):
+        part["s"]
+    with pytest.raises(ValueError, match="metrics need"):
+        part.metrics()
+    enough = smc.simulate(smc.Prrl2Smc(), sc, record=["r", "y_true", "u", "u_applied", "s"])
+    assert enough.metrics() == pytest.approx(full.metrics(), nan_ok=True)
+    with pytest.raises(ValueError, match="record"):
+        part.to_mcap("never-written.mcap")
+    with pytest.raises(ValueError, match="record"):
+        smc.simulate(smc.Prrl2Smc(), sc, record=["speed"])
+    with pytest.raises(TypeError, match="record"):
+        smc.simulate(smc.Prrl2Smc(), sc, record="u")
+    assert smc.simulate(smc.Prrl2Smc(), sc, record=[]).names == ["t"]

@@ -4,7 +4,7 @@
 use motor_plant::controllers::ControllerSetup;
 use motor_plant::metrics as m;
 use motor_plant::uncertainty::UncertaintySpec;
-use motor_plant::{PlantSpec, Run as CoreRun, Scenario as CoreScenario};
+use motor_plant::{PlantSpec, Record, Run as CoreRun, Scenario as CoreScenario};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods,
 };
@@ -393,9 +393,11 @@ pub struct Run {
     /// The 1-D f64 signals by name, in the order of [`SIGNAL_NAMES`] (time
     /// first).
     f64s: Vec<(&'static str, Py<PyArray1<f64>>)>,
-    status: Py<PyArray1<u8>>,
-    /// `(samples x states)`, a view of the run's row-major buffer.
-    states: Py<PyArray2<f64>>,
+    /// `None` when the run did not record it.
+    status: Option<Py<PyArray1<u8>>>,
+    /// `(samples x states)`, a view of the run's row-major buffer; `None`
+    /// when the run did not record it.
+    states: Option<Py<PyArray2<f64>>>,
     setup: ControllerSetup,
     scenario: CoreScenario,
 }
@@ -468,18 +470,30 @@ impl Run {
         scenario: CoreScenario,
     ) -> PyResult<Self> {
         let n = run.len();
+        let rec = run.recorded;
         let mut f64s = Vec::with_capacity(SIGNAL_NAMES.len());
         for name in SIGNAL_NAMES {
+            if !(name == "t" || rec.has(name)) {
+                continue;
+            }
             if let Some(buf) = signal_mut(&mut run, name) {
                 f64s.push((name, freeze(std::mem::take(buf).into_pyarray(py))?));
             }
         }
-        let status = freeze(std::mem::take(&mut run.status).into_pyarray(py))?;
-        let flat = std::mem::take(&mut run.states).into_pyarray(py);
-        let states = freeze(
-            flat.reshape([n, run.n_states])
-                .map_err(|e| value_error(format!("states: {e}")))?,
-        )?;
+        let status = if rec.has("status") {
+            Some(freeze(std::mem::take(&mut run.status).into_pyarray(py))?)
+        } else {
+            None
+        };
+        let states = if rec.has("states") {
+            let flat = std::mem::take(&mut run.states).into_pyarray(py);
+            Some(freeze(
+                flat.reshape([n, run.n_states])
+                    .map_err(|e| value_error(format!("states: {e}")))?,
+            )?)
+        } else {
+            None
+        };
         Ok(Self {
             meta: run,
             f64s,
@@ -492,18 +506,30 @@ impl Run {
 
     /// The f64 signal `name`, read in place.
     fn array<'py>(&self, py: Python<'py>, name: &str) -> PyResult<PyReadonlyArray1<'py, f64>> {
-        let (_, arr) = self
-            .f64s
-            .iter()
-            .find(|(n, _)| *n == name)
-            .ok_or_else(|| value_error(format!("no signal `{name}`")))?;
+        let (_, arr) = self.f64s.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+            value_error(format!(
+                "no signal `{name}`: the run was simulated with `record` without it \
+                 (the metrics need t, r, y_true, u, u_applied and s)"
+            ))
+        })?;
         arr.bind(py)
             .try_readonly()
             .map_err(|e| value_error(format!("signal `{name}`: {e}")))
     }
 
-    /// A motor-plant run holding copies of the arrays.
+    /// A motor-plant run holding copies of the arrays; an error for a run
+    /// that did not record every signal.
     fn to_core(&self, py: Python<'_>) -> PyResult<CoreRun> {
+        let (Some(status), Some(states)) = (&self.status, &self.states) else {
+            return Err(value_error(
+                "`record`: this run did not record every signal (simulate without `record`)",
+            ));
+        };
+        if self.f64s.len() != SIGNAL_NAMES.len() - 2 {
+            return Err(value_error(
+                "`record`: this run did not record every signal (simulate without `record`)",
+            ));
+        }
         let mut run = self.meta.clone();
         for (name, arr) in &self.f64s {
             if let Some(buf) = signal_mut(&mut run, name) {
@@ -513,13 +539,11 @@ impl Run {
                     .map_err(|e| value_error(e.to_string()))?;
             }
         }
-        run.status = self
-            .status
+        run.status = status
             .bind(py)
             .to_vec()
             .map_err(|e| value_error(e.to_string()))?;
-        let states = self
-            .states
+        let states = states
             .bind(py)
             .try_readonly()
             .map_err(|e| value_error(e.to_string()))?;
@@ -531,19 +555,26 @@ impl Run {
 #[pymethods]
 impl Run {
     /// Every recorded signal as a dict of read-only numpy arrays, time `t`
-    /// first (in the order of `SIGNAL_NAMES`); `status` is uint8 and
-    /// `states` is 2-D (samples x states, plant units). Every call returns
-    /// the same arrays (no copy); `.copy()` one to modify it.
+    /// first (in the order of `SIGNAL_NAMES`; only those of `record` when
+    /// the run was simulated with it); `status` is uint8 and `states` is
+    /// 2-D (samples x states, plant units). Every call returns the same
+    /// arrays (no copy); `.copy()` one to modify it.
     fn signals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let mut f64s = self.f64s.iter();
         for name in SIGNAL_NAMES {
             match name {
-                "status" => d.set_item(name, self.status.bind(py))?,
-                "states" => d.set_item(name, self.states.bind(py))?,
-                // the f64 signals come in the same order
+                "status" => {
+                    if let Some(a) = &self.status {
+                        d.set_item(name, a.bind(py))?
+                    }
+                }
+                "states" => {
+                    if let Some(a) = &self.states {
+                        d.set_item(name, a.bind(py))?
+                    }
+                }
                 _ => {
-                    if let Some((_, arr)) = f64s.next() {
+                    if let Some((_, arr)) = self.f64s.iter().find(|(n, _)| *n == name) {
                         d.set_item(name, arr.bind(py))?
                     }
                 }
@@ -676,17 +707,31 @@ impl Run {
 
 /// Runs the closed loop in Rust with the GIL released: `controller`
 /// (default `Prrl2Smc()`) is rebuilt from its setup (the object you pass is
-/// not stepped) and `scenario` defaults to `Scenario()`.
+/// not stepped) and `scenario` defaults to `Scenario()`. `record`, a list
+/// of names of `SIGNAL_NAMES`, records only those signals (and `t`),
+/// bit for bit as a full run records them: less memory and time per
+/// sample; the metrics need `r`, `y_true`, `u`, `u_applied` and `s`, and
+/// `to_mcap` every signal. Default: all.
 #[pyfunction]
-#[pyo3(signature = (controller = None, scenario = None))]
+#[pyo3(signature = (controller = None, scenario = None, *, record = None))]
 pub fn simulate(
     py: Python<'_>,
     controller: Option<PyRef<'_, Controller>>,
     scenario: Option<PyRef<'_, Scenario>>,
+    record: Option<Vec<String>>,
 ) -> PyResult<Run> {
     let setup = controller.map(|c| c.setup).unwrap_or_default();
     let scenario = scenario.map(|s| s.spec.clone()).unwrap_or_default();
-    let run = run_setup(py, &setup, &scenario)?;
+    let record = match record {
+        None => Record::ALL,
+        Some(names) => Record::from_names(&names).map_err(|_| {
+            value_error(format!(
+                "`record`: {names:?} names a signal that a run does not have; the signals are {}",
+                SIGNAL_NAMES.join(", ")
+            ))
+        })?,
+    };
+    let run = run_setup(py, &setup, &scenario, record)?;
     Run::new(py, run, setup, scenario)
 }
 
@@ -694,13 +739,16 @@ fn run_setup(
     py: Python<'_>,
     setup: &ControllerSetup,
     scenario: &CoreScenario,
+    record: Record,
 ) -> PyResult<CoreRun> {
     let mut ctrl = setup.build().map_err(crate::convert::param_err)?;
     setup
         .check_sensor(&scenario.sensor)
         .map_err(crate::convert::param_err)?;
-    py.detach(|| motor_plant::simulate(scenario, &mut ctrl))
-        .map_err(sim_err)
+    let mut run = CoreRun::recording(record);
+    py.detach(|| motor_plant::simulate_into(scenario, &mut ctrl, &mut run))
+        .map_err(sim_err)?;
+    Ok(run)
 }
 
 /// True when `scenario` can take uncertainty (a nominal plant).
