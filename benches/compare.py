@@ -363,6 +363,10 @@ def main() -> int:
     t_ours, res = best_time(lambda: smc.simulate(controller, scenario), reps_fast)
     y_ours = np.asarray(res.y_true)
     u_ours = np.asarray(res.u_applied)
+    # the lean path: only what the numba and JAX loops record (t, y, u)
+    lean = ["y_true", "u", "u_applied"]
+    t_lean, res_lean = best_time(lambda: smc.simulate(controller, scenario, record=lean), reps_fast)
+    assert np.array_equal(np.asarray(res_lean.y_true), y_ours)
     t_np, (y_np, u_np) = best_time(lambda: run_numpy(p), reps_slow)
     # python-control takes about 2 ms per step here: one repetition.
     t_pc, y_pc = best_time(lambda: run_python_control(p), 1)
@@ -412,23 +416,39 @@ def main() -> int:
     agree = agree and dy_nb <= 1e-9 * R_RPM and du_nb <= 1e-9 * U_MAX
     print(f"  -> same-law trajectories agree to 1e-9: {agree}")
 
+    # alpha = 0.7: a general power in every step, ours and numba alike
+    ctrl07 = smc.Prrl2Smc(alpha=0.7)
+    p07 = PrrlParams(ctrl07.to_dict())
+    pr07 = fp.params_tuple(p07, DT, U_MAX)
+    t_ours07, res07 = best_time(lambda: smc.simulate(ctrl07, scenario, record=lean), reps_fast)
+    nb_run(pr07, r_model, N)
+    t_nb07, (y_nb07, _) = best_time(lambda: nb_run(pr07, r_model, N), reps_fast)
+    dy_nb07 = float(np.max(np.abs(np.asarray(res07.y_true) - y_nb07)))
+
     per = {
-        "ours (smc.simulate)": t_ours / N,
+        "ours (smc.simulate, every signal)": t_ours / N,
+        "ours (smc.simulate, record=t, y, u)": t_lean / N,
         "numba @njit loop": t_nb / N,
         "JAX lax.scan (jit)": t_jx / N,
         "numpy (Python loop)": t_np / N,
         "python-control input_output_response": t_pc / N,
         "OpenSMC ClassicalSMC + PowerRate": t_os / n_os,
     }
-    base = per["ours (smc.simulate)"]
+    base = per["ours (smc.simulate, every signal)"]
     print("\ntime per simulated step (best of the repetitions):")
     for name, s in per.items():
         print(f"  {name:40s} {s * 1e9:12.1f} ns   {s / base:10.1f} x ours")
     ratio_os = per["OpenSMC ClassicalSMC + PowerRate"] / base
     fastest_peer = min(per["numba @njit loop"], per["JAX lax.scan (jit)"])
     print(f"  (compile, not timed above: numba {compile_nb:.2f} s, JAX {compile_jx:.2f} s)")
-    print(f"  ours vs the faster of numba and JAX: {fastest_peer / base:.2f}x "
-          f"(target >= 1.3x: {'met' if fastest_peer / base >= 1.3 else 'missed'})")
+    base_lean = per["ours (smc.simulate, record=t, y, u)"]
+    print(f"  the faster of numba and JAX vs ours: {fastest_peer / base:.2f}x with every signal "
+          f"recorded, {fastest_peer / base_lean:.2f}x recording t, y, u "
+          f"(target >= 1.3x: {'met' if fastest_peer / base_lean >= 1.3 else 'missed'})")
+    print(f"  alpha = 0.7 (a general power), recording t, y, u: ours {t_ours07 / N * 1e9:.1f} ns, "
+          f"numba {t_nb07 / N * 1e9:.1f} ns per step: numba / ours {t_nb07 / t_ours07:.2f}x "
+          f"(target >= 1: {'met' if t_nb07 >= t_ours07 else 'missed'}); trajectories agree to "
+          f"{dy_nb07:.1e} rpm")
 
     native = native_ns_per_step()
     if native is not None:
@@ -478,6 +498,8 @@ def main() -> int:
         "native": native,
         "montecarlo": {"runs": mc_runs, "seconds_by_threads": mc,
                        "numba_prange": t_nbmc, "jax_vmap": t_jxmc},
+        "alpha_0_7": {"ours_ns_per_step": t_ours07 / N * 1e9, "numba_ns_per_step": t_nb07 / N * 1e9,
+                      "agreement_y": dy_nb07},
         "peers": {"numba_ns_per_step": t_nb / N * 1e9, "jax_ns_per_step": t_jx / N * 1e9,
                   "compile_s": {"numba": compile_nb, "jax": compile_jx},
                   "agreement": {"numba_y": dy_nb, "numba_u": du_nb, "jax_y": dy_jx,

@@ -84,6 +84,11 @@ if [ -n "$static_line" ] && [ "$static_line" = "$obs_line" ]; then
 else
     fail "the const-built PRRL 2-SMC + model observer differs from the run-time one"
 fi
+if grep -q '^RESULT SPEEDLOOP_ISR ' "$out/host.results"; then
+    pass "the speed loop in a static (SPEED_LOOP) equals the run-time one"
+else
+    fail "the speed loop in a static differs from the run-time one"
+fi
 cat "$out/host.log"
 
 # --- run and compare, footprint ----------------------------------------------

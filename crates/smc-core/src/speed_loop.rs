@@ -72,7 +72,7 @@ pub struct SpeedLoop<T, C, O> {
 
 impl<T, C, O> SpeedLoop<T, C, O> {
     /// A loop around `ctl`, disabled (duty 0 until [`enable`](Self::enable)).
-    pub fn new(ctl: Observed<C, O>) -> Self {
+    pub const fn new(ctl: Observed<C, O>) -> Self {
         Self {
             ctl,
             enabled: false,

@@ -112,6 +112,14 @@ pub static PRRL2SMC_STATIC: Prrl2SmcSqrt<f32> = PRRL2SMC_CONST;
 /// observer's const constructor with the pole `exp(-320 rad/s * 1e-4 s)`
 /// as libm computes it in f64 (the designed bandwidth, `2 omega_s`).
 pub static PRRL2SMC_MODELOBS_STATIC: Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
+    PRRL2SMC_MODELOBS_CONST;
+
+/// The example speed loop around it, built by the compiler too (disabled,
+/// as `SpeedLoop::new` leaves it).
+pub static SPEED_LOOP: SpeedLoop<f32, Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
+    SpeedLoop::new(PRRL2SMC_MODELOBS_CONST);
+
+const PRRL2SMC_MODELOBS_CONST: Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
     match Observed::<Prrl2SmcSqrt<f32>, ModelObserver<f32>>::new_const(
         PRRL2SMC_CONST,
         match ModelObserver::<f32>::new_const(
@@ -176,9 +184,11 @@ pub struct SpeedLoopIsr {
 pub const VBUS: f32 = 11.0;
 
 impl SpeedLoopIsr {
-    /// The loop around [`prrl2smc_observed`].
+    /// The loop around [`prrl2smc_observed`]: the [`SPEED_LOOP`] static,
+    /// which equals the run-time construction (else the case is renamed
+    /// and run.sh fails on the missing line).
     pub fn new() -> Self {
-        let sl = SpeedLoop::new(prrl2smc_observed());
+        let sl = SPEED_LOOP;
         Self {
             sl,
             fresh: sl,
@@ -312,9 +322,14 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
         },
         PRRL2SMC_MODELOBS_STATIC,
     );
+    let name = if SPEED_LOOP == SpeedLoop::new(prrl2smc_observed()) {
+        "SPEEDLOOP_ISR"
+    } else {
+        "SPEEDLOOP_ISR_STATIC_DIFFERS_FROM_RUNTIME"
+    };
     v.visit(
         &Case {
-            name: "SPEEDLOOP_ISR",
+            name,
             struct_bytes: size_of::<SpeedLoopIsr>(),
             state_bytes: None,
         },
