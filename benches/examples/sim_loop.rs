@@ -15,7 +15,7 @@
 
 use std::time::Instant;
 
-use motor_plant::{ControllerSetup, Run, Scenario};
+use motor_plant::{ControllerSetup, Record, Run, Scenario};
 
 fn best_of(reps: usize, mut f: impl FnMut() -> usize) -> f64 {
     let mut best = f64::INFINITY;
@@ -25,6 +25,84 @@ fn best_of(reps: usize, mut f: impl FnMut() -> usize) -> f64 {
         best = best.min(start.elapsed().as_secs_f64() / n as f64);
     }
     best * 1e9
+}
+
+/// The closed loop as the numba peer of `benches/fast_peers.py` writes it:
+/// the same law and RK4 in the same arithmetic order, no contract (no
+/// input checks, fault handling, status or breakdown), recording only the
+/// true speed and the command. Its time is what this arithmetic costs on
+/// this machine, whoever compiles it: the per-sample chain (command ->
+/// RK4 -> speed -> `s'` -> `tanh` -> command) is serial. Returns the final
+/// speed, rpm, and fills `y` and `u`.
+fn minimal_loop(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
+    let d = smc_core::Design::<f64>::paper();
+    let m = smc_core::NominalModel::<f64>::paper();
+    let (kp, ki, kd, beta) = (d.spec.kp, d.spec.ki, d.spec.kd, d.beta);
+    let (lambda1, ks, k) = (d.lambda1, d.ks, d.k);
+    let inv_omega = 1.0 / d.omega;
+    let (an, bn, cn) = (m.an, m.bn, m.cn);
+    let inv_kd_cn = 1.0 / (kd * cn);
+    let dt = d.spec.dt;
+    let u_max = d.spec.u_max;
+    let em1 = (-beta * dt).exp_m1();
+    let (decay, gain) = (1.0 + em1, -em1 / beta);
+    let rpm = smc_core::RPM_PER_UNIT;
+    let r = 1.0;
+    let (mut x0, mut x1, mut z, mut s) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    let mut started = false;
+    let sign = |v: f64| {
+        if v > 0.0 {
+            1.0
+        } else if v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
+    };
+    for (yk, uk) in y_rec.iter_mut().zip(u_rec.iter_mut()) {
+        let y = x0 * rpm;
+        let y_dot = x1 * rpm;
+        let ym = y / rpm;
+        let ydm = y_dot / rpm;
+        let e = r - ym;
+        let e_dot = 0.0 - ydm;
+        if !started {
+            z = 0.0;
+            s = (kp * e + ki * z + kd * e_dot) / beta;
+            started = true;
+        }
+        let sigma = kp * e + ki * z + kd * e_dot;
+        let s_dot = sigma - beta * s;
+        let model_terms = 0.0 + an * ydm + bn * ym;
+        let term = beta * (k * (sign(s) * s.abs().sqrt()));
+        let numerator = ki * e + kp * e_dot + kd * model_terms + term;
+        let u_eq = numerator * inv_kd_cn;
+        let u_sw = lambda1 * s + ks * (s_dot * inv_omega).tanh();
+        let u_raw = u_eq + u_sw;
+        let u = u_raw.max(-u_max).min(u_max);
+        let (hold_up, hold_down) = (u_raw > u_max, u_raw < -u_max);
+        let s_new = decay * s + gain * sigma;
+        let z_new = z + dt * e;
+        if !((hold_up && s_new > s) || (hold_down && s_new < s)) {
+            s = s_new;
+        }
+        if !((hold_up && z_new > z) || (hold_down && z_new < z)) {
+            z = z_new;
+        }
+        // RK4 of y'' = -an y' - bn y + cn u over one sample
+        let f = |p0: f64, p1: f64| (p1, -an * p1 - bn * p0 + cn * u + 0.0);
+        let half = 0.5 * dt;
+        let (k10, k11) = f(x0, x1);
+        let (k20, k21) = f(x0 + k10 * half, x1 + k11 * half);
+        let (k30, k31) = f(x0 + k20 * half, x1 + k21 * half);
+        let (k40, k41) = f(x0 + k30 * dt, x1 + k31 * dt);
+        let w = dt / 6.0;
+        x0 += (k10 + (k20 + k30) * 2.0 + k40) * w;
+        x1 += (k11 + (k21 + k31) * 2.0 + k41) * w;
+        *yk = y;
+        *uk = u;
+    }
+    x0 * rpm
 }
 
 fn main() {
@@ -52,13 +130,29 @@ fn main() {
         motor_plant::simulate_into(&sc, &mut any, &mut run).expect("runs");
         run.len()
     });
+    let mut lean = Run::recording(Record::from_names(["y_true", "u"]).expect("known names"));
+    let into_lean = best_of(reps, || {
+        motor_plant::simulate_into(&sc, &mut prrl, &mut lean).expect("runs");
+        lean.len()
+    });
+    let n = sc.samples();
+    let (mut y_min, mut u_min) = (vec![0.0; n], vec![0.0; n]);
+    let minimal = best_of(reps, || {
+        std::hint::black_box(minimal_loop(&mut y_min, &mut u_min));
+        n
+    });
+    // the same trajectory as ours, bit for bit (else the comparison is void)
+    let same = y_min == lean.y_true && u_min == lean.u;
     println!(
         "ns/step, best of {reps}: simulate_into {into_concrete:.1}, simulate {fresh_concrete:.1}, \
-         simulate with AnyController {fresh_any:.1}, simulate_into with AnyController {into_any:.1}"
+         simulate with AnyController {fresh_any:.1}, simulate_into with AnyController {into_any:.1}, \
+         simulate_into recording y and u {into_lean:.1}; the bare loop (numba's arithmetic, \
+         no contract) {minimal:.1}, bit for bit the same trajectory: {same}"
     );
     println!(
         "{{\"reps\": {reps}, \"into_concrete\": {into_concrete:.3}, \
          \"fresh_concrete\": {fresh_concrete:.3}, \"fresh_any\": {fresh_any:.3}, \
-         \"into_any\": {into_any:.3}}}"
+         \"into_any\": {into_any:.3}, \"into_lean\": {into_lean:.3}, \
+         \"bare_loop\": {minimal:.3}, \"bare_loop_same_bits\": {same}}}"
     );
 }

@@ -418,9 +418,16 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     /// (Self::saturated), out of line. The next state is chosen by a
     /// branch on the command, not selected by it, so that on a processor
     /// that speculates it stays off the critical path of the square root
-    /// and the `tanh` of the law. Out of line itself, so that the law,
-    /// which the restart evaluates too, exists once in the firmware.
-    #[inline(never)]
+    /// and the `tanh` of the law. On a bare-metal target (`target_os =
+    /// "none"`) it is out of line, so that the law, which the restart
+    /// evaluates too, exists once in the firmware (0.8 KiB instead of
+    /// 1.5); elsewhere it is inlined into the step, which saves a call and
+    /// the trip of the command through memory on the loop's critical path
+    /// (11 ns of 78 per closed-loop step on the x86-64 benchmark machine).
+    /// Inlining changes no result (Rust neither contracts nor reorders
+    /// floating-point operations).
+    #[cfg_attr(target_os = "none", inline(never))]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn attempt(
         &mut self,
         surface: PidSurfaceState<T>,
