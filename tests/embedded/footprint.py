@@ -24,6 +24,13 @@ import subprocess
 import sys
 
 
+# The symbols of Rust's panic machinery (demangled names).
+PANIC = re.compile(
+    r"core::panicking|panic_bounds_check|panic_fmt|unwrap_failed|expect_failed|"
+    r"slice_(start|end)?_?index|rust_begin_unwind|panic_handler|core::panic"
+)
+
+
 def tool(bin_dir, name, *args):
     return subprocess.run(
         [f"{bin_dir}/{name}", *args], check=True, capture_output=True, text=True
@@ -48,7 +55,7 @@ def main():
             funcs[int(m.group(1), 16) & ~1] = (int(m.group(2), 16), m.group(3))
 
     # Direct call/branch edges between functions, from the disassembly.
-    edges, fused, current = {}, {}, None
+    edges, fused, indirect, current = {}, {}, {}, None
     branch = re.compile(r"\s(bl|b|b\.w|bx|blx)(?:\.w)?\s+0x([0-9a-f]+)\s")
     for l in tool(bin_dir, "llvm-objdump", "-d", "--no-show-raw-insn", elf).splitlines():
         m = re.match(r"([0-9a-f]+) <.*>:$", l)
@@ -66,6 +73,8 @@ def main():
                 edges[current].add(target)
         if re.search(r"\svf(n)?m[as]\.f32\s", l):
             fused[current] = fused.get(current, 0) + 1
+        if re.search(r"\sblx\s+r\d+", l):
+            indirect[current] = indirect.get(current, 0) + 1
 
     def closure(root):
         seen, todo = set(), [root]
@@ -97,6 +106,17 @@ def main():
         nfused = sum(fused.get(f, 0) for f in reach)
         if nfused:
             callees += f" ({nfused} fused FP instr.)"
+        # A panic path: any reachable function of the panic machinery
+        # (core::panicking, the unwrap/expect/index failure helpers, the
+        # panic handler). Direct calls only: the step makes no indirect
+        # ones (a `blx rN` would show as an unresolved edge, counted below).
+        panics = sorted(
+            re.sub(r"::h[0-9a-f]{16}$", "", funcs[f][1])
+            for f in reach
+            if PANIC.search(funcs[f][1])
+        )
+        indirect_calls = sum(indirect.get(f, 0) for f in reach)
+        print(f"PANICS {name} {len(panics)} {indirect_calls} {'; '.join(panics)}", file=sys.stderr)
         state = kv["state_bytes"]
         state = "n/a" if state == "-1" else state
         steps = int(kv["steps"])

@@ -128,7 +128,16 @@ for profile in $profiles; do
     echo
     echo "Footprint, profile $profile:"
     echo
-    python3 "$here/footprint.py" "$llvm_bin" "$firmware" "$log" | tee "$out/footprint-$profile.md"
+    python3 "$here/footprint.py" "$llvm_bin" "$firmware" "$log" 2>"$out/panics-$profile.txt" | tee "$out/footprint-$profile.md"
+    # No panic path is reachable from any step (checked on the disassembly:
+    # the functions each step reaches by direct calls, and no indirect call).
+    while read -r _ case n indirect rest; do
+        if [ "$n" = 0 ] && [ "$indirect" = 0 ]; then
+            pass "[$profile] $case: no panic path reachable from the step"
+        else
+            fail "[$profile] $case: $n panic function(s), $indirect indirect call(s) reachable from the step: $rest"
+        fi
+    done < <(grep '^PANICS ' "$out/panics-$profile.txt")
     row="$(grep '^| PRRL2SMC ' "$out/footprint-$profile.md" || true)"
     if [ -n "$row" ]; then
         text="$(echo "$row" | awk -F'|' '{gsub(/ /, "", $4); print $4}')"
