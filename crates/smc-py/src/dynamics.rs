@@ -1,7 +1,7 @@
 //! Stateful objects stepped from Python: the derivative estimators and the
 //! plants.
 
-use motor_plant::controllers::EstimatorSpec;
+use motor_plant::controllers::{AnyEstimator, EstimatorSpec};
 use motor_plant::plant::{DriveParams, DrivePlant as CoreDrive, FopdtPlant as CoreFopdt};
 use motor_plant::plant::{NominalPlant as CoreNominal, Plant as CorePlant};
 use motor_plant::{ModelSpec, PlantSpec};
@@ -18,21 +18,6 @@ use crate::laws::NominalModel;
 // ---------------------------------------------------------------------------
 // Differentiators
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Estimator {
-    Filtered(CoreFiltered<f64>),
-    Levant(CoreLevant<f64>),
-}
-
-macro_rules! each {
-    ($e:expr, $d:ident => $body:expr) => {
-        match $e {
-            Estimator::Filtered($d) => $body,
-            Estimator::Levant($d) => $body,
-        }
-    };
-}
-
 /// Base class of the derivative estimators (for speed-only sensing).
 /// `update(y)` feeds one sample and returns the estimate of `y'`, in the
 /// units of `y` per second; `update_many(ys)` feeds a whole 1-D array and
@@ -46,21 +31,24 @@ macro_rules! each {
 #[pyclass(module = "smc._native", subclass)]
 #[derive(Debug, Clone)]
 pub struct Differentiator {
-    est: Estimator,
+    /// The estimator, the generated dispatch of `smc_core::spec`.
+    est: AnyEstimator,
 }
 
 impl Differentiator {
     /// The closed-loop form for a controller of sample period `dt`.
     pub fn estimator_spec(&self, dt: f64) -> PyResult<EstimatorSpec> {
-        let own_dt = each!(&self.est, d => DerivativeEstimator::dt(d));
+        let own_dt = DerivativeEstimator::dt(&self.est);
         if (own_dt - dt).abs() > 1e-12 * dt {
             return Err(value_error(format!(
                 "`estimator`: its dt ({own_dt:?} s) differs from the controller's dt ({dt:?} s)"
             )));
         }
         match &self.est {
-            Estimator::Filtered(f) => Ok(EstimatorSpec::FilteredDifference { tau: f.tau() }),
-            Estimator::Levant(l) => {
+            AnyEstimator::FilteredDifference(f) => {
+                Ok(EstimatorSpec::FilteredDifference { tau: f.tau() })
+            }
+            AnyEstimator::Levant(l) => {
                 let (lambda1, lambda0) = l.gains();
                 Ok(EstimatorSpec::Levant {
                     l: l.lipschitz() / RPM_PER_UNIT,
@@ -77,7 +65,7 @@ impl Differentiator {
 impl Differentiator {
     /// Feeds sample `y` and returns the estimate of `y'`.
     fn update(&mut self, y: f64) -> f64 {
-        each!(&mut self.est, d => d.update(y))
+        self.est.update(y)
     }
     /// Feeds every sample of the 1-D array `ys` in order and returns the
     /// estimates, one per sample.
@@ -87,43 +75,40 @@ impl Differentiator {
         ys: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let ys = vec_arg("ys", ys, 0)?;
-        let out: Vec<f64> = ys
-            .iter()
-            .map(|&y| each!(&mut self.est, d => d.update(y)))
-            .collect();
+        let out: Vec<f64> = ys.iter().map(|&y| self.est.update(y)).collect();
         Ok(out.into_pyarray(py))
     }
     /// Initialises from sample `y` with a known derivative `y_dot`.
     fn init(&mut self, y: f64, y_dot: f64) {
-        each!(&mut self.est, d => d.init(y, y_dot))
+        self.est.init(y, y_dot)
     }
     /// Back to the freshly built state.
     fn reset(&mut self) {
-        each!(&mut self.est, d => d.reset())
+        self.est.reset()
     }
     /// The last estimate (0 before the first sample).
     #[getter]
     fn estimate(&self) -> f64 {
-        each!(&self.est, d => d.estimate())
+        self.est.estimate()
     }
     /// True once a finite sample has initialised the state.
     #[getter]
     fn started(&self) -> bool {
-        each!(&self.est, d => d.is_started())
+        self.est.is_started()
     }
     /// The sample period, s.
     #[getter]
     fn dt(&self) -> f64 {
-        each!(&self.est, d => DerivativeEstimator::dt(d))
+        DerivativeEstimator::dt(&self.est)
     }
     fn __repr__(&self) -> String {
         match &self.est {
-            Estimator::Filtered(f) => format!(
+            AnyEstimator::FilteredDifference(f) => format!(
                 "FilteredDifference(tau={:?}, dt={:?})",
                 f.tau(),
                 DerivativeEstimator::dt(f)
             ),
-            Estimator::Levant(l) => {
+            AnyEstimator::Levant(l) => {
                 let (l1, l0) = l.gains();
                 format!(
                     "Levant(l={:?}, dt={:?}, lambda1={l1:?}, lambda0={l0:?}, substeps={})",
@@ -148,7 +133,7 @@ impl FilteredDifference {
     fn new(tau: f64, dt: f64) -> PyResult<PyClassInitializer<Self>> {
         let f = CoreFiltered::new(dt, tau).map_err(param_err)?;
         Ok(PyClassInitializer::from(Differentiator {
-            est: Estimator::Filtered(f),
+            est: AnyEstimator::FilteredDifference(f),
         })
         .add_subclass(FilteredDifference))
     }
@@ -156,8 +141,8 @@ impl FilteredDifference {
     #[getter]
     fn tau(slf: PyRef<'_, Self>) -> f64 {
         match &slf.as_super().est {
-            Estimator::Filtered(f) => f.tau(),
-            Estimator::Levant(_) => f64::NAN,
+            AnyEstimator::FilteredDifference(f) => f.tau(),
+            AnyEstimator::Levant(_) => f64::NAN,
         }
     }
 }
@@ -186,7 +171,7 @@ impl Levant {
         };
         let d = CoreLevant::with_gains(l, dt, lambda1, lambda0, substeps).map_err(param_err)?;
         Ok(PyClassInitializer::from(Differentiator {
-            est: Estimator::Levant(d),
+            est: AnyEstimator::Levant(d),
         })
         .add_subclass(Levant))
     }
@@ -194,8 +179,8 @@ impl Levant {
     #[getter]
     fn state(slf: PyRef<'_, Self>) -> (f64, f64) {
         match &slf.as_super().est {
-            Estimator::Levant(l) => l.state(),
-            Estimator::Filtered(_) => (f64::NAN, f64::NAN),
+            AnyEstimator::Levant(l) => l.state(),
+            AnyEstimator::FilteredDifference(_) => (f64::NAN, f64::NAN),
         }
     }
 }
