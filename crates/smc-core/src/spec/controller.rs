@@ -9,6 +9,7 @@ use super::reaching::{AnyReaching, ReachingSpec};
 use super::surface::SurfaceSpec;
 use super::switching::{AnySwitching, SwitchingSpec};
 use super::{defaults, design};
+use crate::NominalModel;
 use crate::controller::second_order::{EquivalentForm, ReachingTerm, SecondOrderSmc};
 use crate::observer::{self, EncoderObserver};
 use crate::reaching::ConstantRate;
@@ -31,11 +32,22 @@ pub enum ZnMethod {
     ReactionCurve,
 }
 
-/// Which controller, with its own parameters (plant model, sample period
-/// and limit are in [`ControllerSetup`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ControllerSpec {
+family! {
+    /// Which controller, with its own parameters (plant model, sample period
+    /// and limit are in [`ControllerSetup`]).
+    pub enum ControllerSpec;
+    /// The controllers an [`AnyController`] can hold, built by
+    /// [`ControllerSpec::build`].
+    pub enum Inner: Controller;
+    build(model: &NominalModel<f64>, dt: f64, u_max: f64);
+    dispatch {
+        #[inline(always)]
+        mut fn step(reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64>;
+        mut fn reset();
+        ref fn dt() -> f64;
+        ref fn u_max() -> f64;
+    }
+
     /// The paper's PRRL 2-SMC (derived law, `tanh` switching).
     Prrl {
         /// Surface.
@@ -63,7 +75,13 @@ pub enum ControllerSpec {
         /// without `kd Bn ym` (docs/PAPER.md, E12), for the ablation only.
         #[serde(default)]
         printed: bool,
-    },
+    } => Prrl2Smc<f64> = Prrl2Smc::prrl(
+        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, printed),
+        k,
+        alpha,
+        omega,
+    )?,
+        example Self::prrl();
     /// Eker's 2-SMC.
     Eker {
         /// Surface.
@@ -81,7 +99,11 @@ pub enum ControllerSpec {
         /// Bumpless start.
         #[serde(default = "defaults::yes")]
         bumpless: bool,
-    },
+    } => Eker2Smc<f64, AnySwitching> = Eker2Smc::eker(
+        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, false),
+        switching.build()?,
+    )?,
+        example Self::eker_tanh();
     /// A 2-SMC on the PID surface with any reaching law in the equivalent
     /// control (the PRRL generalised).
     Reaching2Smc {
@@ -102,7 +124,19 @@ pub enum ControllerSpec {
         /// Bumpless start.
         #[serde(default = "defaults::yes")]
         bumpless: bool,
-    },
+    } => SecondOrderSmc<f64, ReachingTerm<AnyReaching>, AnySwitching> = SecondOrderSmc::new(
+        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, false),
+        ReachingTerm(reaching.build()?),
+        switching.build()?,
+    )?,
+        example Self::Reaching2Smc {
+            surface: SurfaceSpec::default(),
+            lambda1: defaults::lambda1(),
+            ks: defaults::ks(),
+            switching: defaults::tanh(),
+            reaching: ReachingSpec::PowerRate { k: 20.0, alpha: 0.5 },
+            bumpless: true,
+        };
     /// First-order SMC `u = u_eq + k_sw w(s)` on `s = e' + lc e`.
     Smc {
         /// Surface slope, 1/s.
@@ -114,7 +148,8 @@ pub enum ControllerSpec {
         /// Switching function (default: boundary layer `phi`).
         #[serde(default = "defaults::boundary_layer")]
         switching: SwitchingSpec,
-    },
+    } => Smc<f64, AnyReaching> = first_order(model, dt, u_max, lc, k_sw, switching)?,
+        example Self::smc();
     /// First-order SMC with any reaching law.
     SmcReaching {
         /// Surface slope, 1/s.
@@ -122,7 +157,11 @@ pub enum ControllerSpec {
         lc: f64,
         /// Reaching law.
         reaching: ReachingSpec,
-    },
+    } => Smc<f64, AnyReaching> = Smc::new(SmcConfig { model: *model, lc, dt, u_max }, reaching.build()?)?,
+        example Self::SmcReaching {
+            lc: 80.0,
+            reaching: ReachingSpec::Exponential { eps: 2.0, q: 5.0, switching: SwitchingSpec::Sign },
+        };
     /// Super-twisting on `s = e' + lc e`.
     SuperTwisting {
         /// Surface slope, 1/s.
@@ -134,7 +173,9 @@ pub enum ControllerSpec {
         /// Integral gain.
         #[serde(default = "defaults::k2")]
         k2: f64,
-    },
+    } => SuperTwisting<f64> =
+        SuperTwisting::new(SuperTwistingConfig { model: *model, lc, k1, k2, dt, u_max })?,
+        example Self::super_twisting();
     /// PID with explicit gains (V/krpm, V/(krpm s), V s/krpm).
     Pid {
         /// Proportional gain.
@@ -149,7 +190,8 @@ pub enum ControllerSpec {
         /// Derivative on error or on measurement.
         #[serde(default)]
         derivative_on_error: bool,
-    },
+    } => Pid<f64> = Pid::new(pid_config(kp, ki, kd, n, derivative_on_error, dt, u_max))?,
+        example Self::Pid { kp: 2.0, ki: 20.0, kd: 0.01, n: 10.0, derivative_on_error: false };
     /// PID tuned by Ziegler-Nichols from an FOPDT (default: the paper's).
     PidZn {
         /// Rule set.
@@ -171,7 +213,8 @@ pub enum ControllerSpec {
         /// default here) or on measurement.
         #[serde(default = "defaults::yes")]
         derivative_on_error: bool,
-    },
+    } => Pid<f64> = pid_zn(dt, u_max, method, k, td, t, n, derivative_on_error)?,
+        example Self::pid_zn();
 }
 
 impl ControllerSpec {
@@ -376,145 +419,7 @@ impl ControllerSetup {
     pub fn build(&self) -> Result<AnyController, Error> {
         let model = self.model.model()?;
         let (dt, u_max) = (self.dt, self.u_max);
-        let so = |surface: &SurfaceSpec, lambda1, ks, bumpless, printed: bool| SecondOrderConfig {
-            model,
-            kp: surface.kp,
-            ki: surface.ki,
-            kd: surface.kd,
-            beta: surface.beta,
-            lambda1,
-            ks,
-            dt,
-            u_max,
-            bumpless,
-            form: if printed {
-                EquivalentForm::PrintedE12
-            } else {
-                EquivalentForm::Derived
-            },
-        };
-        let inner = match &self.controller {
-            ControllerSpec::Prrl {
-                surface,
-                lambda1,
-                ks,
-                omega,
-                k,
-                alpha,
-                bumpless,
-                printed,
-            } => Inner::Prrl(Prrl2Smc::prrl(
-                so(surface, *lambda1, *ks, *bumpless, *printed),
-                *k,
-                *alpha,
-                *omega,
-            )?),
-            ControllerSpec::Eker {
-                surface,
-                lambda1,
-                ks,
-                switching,
-                bumpless,
-            } => Inner::Eker(Eker2Smc::eker(
-                so(surface, *lambda1, *ks, *bumpless, false),
-                switching.build()?,
-            )?),
-            ControllerSpec::Reaching2Smc {
-                surface,
-                lambda1,
-                ks,
-                switching,
-                reaching,
-                bumpless,
-            } => Inner::Reaching2Smc(SecondOrderSmc::new(
-                so(surface, *lambda1, *ks, *bumpless, false),
-                ReachingTerm(reaching.build()?),
-                switching.build()?,
-            )?),
-            ControllerSpec::Smc {
-                lc,
-                k_sw,
-                switching,
-            } => {
-                let k_sw = if k_sw.is_finite() && *k_sw > 0.0 {
-                    *k_sw
-                } else {
-                    return Err(if k_sw.is_finite() {
-                        Error::NotPositive("k_sw")
-                    } else {
-                        Error::NonFinite("k_sw")
-                    });
-                };
-                let law = ConstantRate::new(k_sw * model.cn, switching.build()?)?;
-                Inner::Smc(Smc::new(
-                    SmcConfig {
-                        model,
-                        lc: *lc,
-                        dt,
-                        u_max,
-                    },
-                    AnyReaching::ConstantRate(law),
-                )?)
-            }
-            ControllerSpec::SmcReaching { lc, reaching } => Inner::Smc(Smc::new(
-                SmcConfig {
-                    model,
-                    lc: *lc,
-                    dt,
-                    u_max,
-                },
-                reaching.build()?,
-            )?),
-            ControllerSpec::SuperTwisting { lc, k1, k2 } => {
-                Inner::SuperTwisting(SuperTwisting::new(SuperTwistingConfig {
-                    model,
-                    lc: *lc,
-                    k1: *k1,
-                    k2: *k2,
-                    dt,
-                    u_max,
-                })?)
-            }
-            ControllerSpec::Pid {
-                kp,
-                ki,
-                kd,
-                n,
-                derivative_on_error,
-            } => Inner::Pid(Pid::new(pid_config(
-                *kp,
-                *ki,
-                *kd,
-                *n,
-                *derivative_on_error,
-                dt,
-                u_max,
-            ))?),
-            ControllerSpec::PidZn {
-                method,
-                k,
-                td,
-                t,
-                n,
-                derivative_on_error,
-            } => {
-                let f = Fopdt::new(*k, *td, *t)?;
-                let gains = match method {
-                    ZnMethod::UltimateGain => tuning::ultimate_gain(&f, ZnRule::Pid)?,
-                    ZnMethod::ReactionCurve => tuning::reaction_curve(&f, ZnRule::Pid)?,
-                }
-                .parallel();
-                Inner::Pid(Pid::new(pid_config(
-                    gains.kp,
-                    gains.ki,
-                    gains.kd,
-                    *n,
-                    *derivative_on_error,
-                    dt,
-                    u_max,
-                ))?)
-            }
-        };
+        let inner = self.controller.build(&model, dt, u_max)?;
         let observer = match &self.observer {
             Some(o) => Some(o.build(&model, dt, self.omega_s(model.cn))?),
             None => None,
@@ -525,6 +430,98 @@ impl ControllerSetup {
             feed_forward: self.observer.is_some_and(|o| o.feed_forward()),
         })
     }
+}
+
+/// The configuration of a 2-SMC on the PID surface.
+#[allow(clippy::too_many_arguments)]
+fn second_order(
+    model: &NominalModel<f64>,
+    dt: f64,
+    u_max: f64,
+    surface: &SurfaceSpec,
+    lambda1: f64,
+    ks: f64,
+    bumpless: bool,
+    printed: bool,
+) -> SecondOrderConfig<f64> {
+    SecondOrderConfig {
+        model: *model,
+        kp: surface.kp,
+        ki: surface.ki,
+        kd: surface.kd,
+        beta: surface.beta,
+        lambda1,
+        ks,
+        dt,
+        u_max,
+        bumpless,
+        form: if printed {
+            EquivalentForm::PrintedE12
+        } else {
+            EquivalentForm::Derived
+        },
+    }
+}
+
+/// The first-order SMC `u = u_eq + k_sw w(s)`: the constant-rate law
+/// `eps = k_sw Cn` (error naming `k_sw`).
+fn first_order(
+    model: &NominalModel<f64>,
+    dt: f64,
+    u_max: f64,
+    lc: f64,
+    k_sw: f64,
+    switching: SwitchingSpec,
+) -> Result<Smc<f64, AnyReaching>, Error> {
+    let k_sw = if k_sw.is_finite() && k_sw > 0.0 {
+        k_sw
+    } else {
+        return Err(if k_sw.is_finite() {
+            Error::NotPositive("k_sw")
+        } else {
+            Error::NonFinite("k_sw")
+        });
+    };
+    let law = ConstantRate::new(k_sw * model.cn, switching.build()?)?;
+    Smc::new(
+        SmcConfig {
+            model: *model,
+            lc,
+            dt,
+            u_max,
+        },
+        AnyReaching::ConstantRate(law),
+    )
+}
+
+/// The PID tuned by the Ziegler-Nichols rules `method` on the FOPDT
+/// `(k, td, t)`.
+#[allow(clippy::too_many_arguments)]
+fn pid_zn(
+    dt: f64,
+    u_max: f64,
+    method: ZnMethod,
+    k: f64,
+    td: f64,
+    t: f64,
+    n: f64,
+    derivative_on_error: bool,
+) -> Result<Pid<f64>, Error> {
+    let f = Fopdt::new(k, td, t)?;
+    let gains = match method {
+        ZnMethod::UltimateGain => tuning::ultimate_gain(&f, ZnRule::Pid)?,
+        ZnMethod::ReactionCurve => tuning::reaction_curve(&f, ZnRule::Pid)?,
+    }
+    .parallel();
+    Pid::new(pid_config(
+        gains.kp,
+        gains.ki,
+        gains.kd,
+        n,
+        derivative_on_error,
+        dt,
+        u_max,
+    ))
 }
 
 fn pid_config(
@@ -543,52 +540,6 @@ fn pid_config(
         } else {
             DerivativeOn::Measurement
         })
-}
-
-/// The controllers an [`AnyController`] can hold.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Inner {
-    /// PRRL 2-SMC (also as printed).
-    Prrl(Prrl2Smc<f64>),
-    /// Eker's 2-SMC.
-    Eker(Eker2Smc<f64, AnySwitching>),
-    /// 2-SMC with any reaching law.
-    Reaching2Smc(SecondOrderSmc<f64, ReachingTerm<AnyReaching>, AnySwitching>),
-    /// First-order SMC.
-    Smc(Smc<f64, AnyReaching>),
-    /// Super-twisting.
-    SuperTwisting(SuperTwisting<f64>),
-    /// PID.
-    Pid(Pid<f64>),
-}
-
-macro_rules! each_inner {
-    ($self:expr, $c:ident => $body:expr) => {
-        match $self {
-            Inner::Prrl($c) => $body,
-            Inner::Eker($c) => $body,
-            Inner::Reaching2Smc($c) => $body,
-            Inner::Smc($c) => $body,
-            Inner::SuperTwisting($c) => $body,
-            Inner::Pid($c) => $body,
-        }
-    };
-}
-
-impl Controller<f64> for Inner {
-    #[inline(always)]
-    fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
-        each_inner!(self, c => c.step(reference, measurement))
-    }
-    fn reset(&mut self) {
-        each_inner!(self, c => c.reset())
-    }
-    fn dt(&self) -> f64 {
-        each_inner!(self, c => c.dt())
-    }
-    fn u_max(&self) -> f64 {
-        each_inner!(self, c => c.u_max())
-    }
 }
 
 /// Any controller of `smc-core`, built from a [`ControllerSetup`], with `y'`

@@ -29,7 +29,7 @@
 //! | defaults | `defaults.rs` | - | - | - |
 //! | sliding surface | `surface.rs` | [`SurfaceSpec`] | - | - |
 //! | nominal model | `model.rs` | [`ModelSpec`] | [`NominalModel`](crate::NominalModel) | - |
-//! | controllers | `controller.rs` | [`ControllerSpec`], [`ControllerSetup`] | [`AnyController`] | [`Controller`](crate::Controller) |
+//! | controllers | `controller.rs` | [`ControllerSpec`] (in a [`ControllerSetup`]) | [`Inner`] (in an [`AnyController`]) | [`Controller`](crate::Controller) |
 //!
 //! The members of a family are one table, a `family!` invocation: each
 //! entry declares the variant of the spec (its fields, their docs and
@@ -219,6 +219,13 @@ mod tests {
         let model = crate::NominalModel::paper();
         check_family(ObserverSpec::NAMES, ObserverSpec::examples(), |s| {
             s.build(&model, 1e-4, 100.0).unwrap()
+        });
+        assert_eq!(
+            names(&mut ControllerSpec::examples().map(|s| s.name())),
+            ControllerSpec::NAMES
+        );
+        check_family(ControllerSpec::NAMES, ControllerSpec::examples(), |s| {
+            s.build(&model, 1e-4, 12.0).unwrap()
         });
     }
 
