@@ -39,9 +39,11 @@
 //! the member with a `match` (no `dyn`, no allocation), `NAMES` (the
 //! members' names, which are also the names of their Python classes) and
 //! `examples()`. A new reaching law is therefore its file in `reaching/`
-//! and one entry in `spec/reaching.rs`; the bindings and the Python
-//! package list their classes from `NAMES` and their tests fail when a
-//! member has no Python class, no stub entry or no JSON round trip.
+//! and one entry in `spec/reaching.rs` (JSON and the dispatch follow); the
+//! bindings' class table does not compile without its class, and the
+//! Python tests, which list the members from `NAMES` and `examples()`,
+//! fail when it has no class in the package, no stub entry or no JSON
+//! round trip.
 //!
 //! Defaults (every field with one may be omitted in JSON) are those of
 //! [`Design::paper`](crate::Design::paper), each read by one rule of

@@ -27,3 +27,23 @@ impl Default for SurfaceSpec {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// The numbers the field docs quote are the design's.
+    #[test]
+    fn quoted_numbers_are_the_designs() {
+        let d = super::design();
+        let src = include_str!("surface.rs");
+        for (field, value) in [
+            ("`kp` (paper: ", d.spec.kp),
+            ("`ki` (paper: ", d.spec.ki),
+            ("`kd` (paper: ", d.spec.kd),
+            ("`beta`, 1/s (designed: ", d.beta),
+        ] {
+            let at = src.find(field).expect(field) + field.len();
+            let quoted: f64 = src[at..].split(')').next().unwrap().parse().unwrap();
+            assert_eq!(quoted, value, "{field}");
+        }
+    }
+}
