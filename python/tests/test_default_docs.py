@@ -63,7 +63,8 @@ def test_constructors_build_the_designs_defaults() -> None:
     # the scenario's sample period is the design's (its actuator limit is
     # off by default in Python: the controller's own u_max applies)
     assert smc.Scenario().dt == DESIGN["dt"]
-    for cls in (smc.Scenario, smc.LinearSurface, smc.PidSurface):
+    with_dt = (smc.Scenario, smc.LinearSurface, smc.PidSurface, smc.FilteredDifference, smc.Levant)
+    for cls in (*with_dt, smc.TrackingObserver, smc.ModelObserver):
         assert inspect.signature(cls).parameters["dt"].default == DESIGN["dt"], cls
     smc_ = smc.Smc().to_dict()["controller"]
     assert (smc_["lc"], smc_["k_sw"], smc_["switching"]["phi"]) == (DESIGN["lambda"], DESIGN["ks"], DESIGN["phi"])
