@@ -1,0 +1,410 @@
+//! Lane-wise elementary functions of the batched engine: `expm1`, `tanh`
+//! and the power `x^p` of a positive `x`, written without branches (each
+//! case is computed and selected), so that a loop over the lanes of a group
+//! compiles to SIMD code.
+//!
+//! # Error bounds
+//!
+//! Against the platform's functions (`f64::exp_m1`, `f64::tanh`,
+//! `f64::powf`; on Linux glibc's), measured in units in the last place of
+//! the platform's result by `tests` below over a few million points (a
+//! dense sweep of every binade the controllers use, random points, and the
+//! edge cases 0, -0, subnormals, huge values, infinities, NaN):
+//!
+//! | function | domain | bound (tested) |
+//! | --- | --- | --- |
+//! | [`expm1`] | `[-50, 50]` | 2 ulp |
+//! | [`tanh`] | all `f64` | 2 ulp; exact at 0, -0, subnormals, `|x| >= 22`, inf; NaN for NaN |
+//! | [`pow_pos`] | `x` in `[0, inf]`, `p` in `(0, 1)` | 2 ulp; `0^p = 0`, `inf^p = inf`, subnormal `x` included |
+//!
+//! `tanh` follows the classic split of the fdlibm family (which glibc
+//! uses): `-t / (t + 2)` with `t = expm1(-2|x|)` below 1 (here with `t`
+//! and the quotient in double-double precision: in plain `f64` that
+//! branch errs by up to 3 ulp), `1 - 2 / (t + 2)` with `t = expm1(2|x|)`
+//! from 1 to 22, and 1 beyond, with the sign put back. Both branches are
+//! evaluated in every lane and one is selected.
+//!
+//! `expm1` reduces `x = k ln 2 + r`, `|r| <= ln 2 / 2`, with `ln 2` split
+//! into a head whose products with `k` are exact and a tail, carrying the
+//! rounding error of the reduction as a correction, and evaluates
+//! `expm1(r)` by its Taylor series to degree 13 (truncation below
+//! `1e-17` relative); `2^k` is built from the bits of `k`.
+//!
+//! `pow_pos` computes `exp(p ln x)` with `ln x` in double-double
+//! precision (head and tail), so that the exponent's rounding error, which
+//! a plain `exp(p * ln(x))` multiplies by `|p ln x|`, stays below an ulp.
+
+/// `ln 2`, head (the low 32 bits of its significand zero, so `k * LN2_HI`
+/// is exact for `|k| < 2^20`).
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+/// `ln 2 - LN2_HI`.
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+/// `1 / ln 2`.
+const INV_LN2: f64 = core::f64::consts::LOG2_E;
+
+/// `2^52`: added to an integral `f64` in `[0, 2^52)`, it leaves the
+/// integer in the low bits of the sum (no float-to-integer conversion,
+/// which AVX2 lacks for 64-bit lanes).
+const TWO52: f64 = 4_503_599_627_370_496.0;
+
+/// `2^k` for an integral `k` in `[-1022, 1023]` given as an `f64`.
+#[inline(always)]
+fn pow2i(k: f64) -> f64 {
+    f64::from_bits((k + (TWO52 + 1023.0)).to_bits() << 52)
+}
+
+/// `expm1(r) - r - r^2/2` divided by `r^3`, for `|r| <= ln 2 / 2`:
+/// `1/6 + r/24 + ...` to degree 13 of `expm1`.
+#[inline(always)]
+fn expm1_tail(r: f64) -> f64 {
+    const C: [f64; 11] = [
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362_880.0,
+        1.0 / 3_628_800.0,
+        1.0 / 39_916_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 6_227_020_800.0,
+    ];
+    let mut p = C[10];
+    for c in C[..10].iter().rev() {
+        p = p * r + c;
+    }
+    p
+}
+
+/// `e^x - 1`, lane-wise (see the module docs for its error bound). Exact
+/// for 0, -0 and subnormal `x`; -1 below -40, inf above 709.78, NaN for
+/// NaN.
+#[inline(always)]
+pub fn expm1(x: f64) -> f64 {
+    // clamp the argument so that every lane computes finite intermediates;
+    // the ends are selected below
+    let xc = x.clamp(-40.0, 709.0);
+    let k = (xc * INV_LN2).round_ties_even();
+    let hi = xc - k * LN2_HI; // exact
+    let lo = k * LN2_LO;
+    let r = hi - lo;
+    // the rounding error of `hi - lo`
+    let c = (hi - r) - lo;
+    let r2 = r * r;
+    let half_r2 = 0.5 * r2;
+    // expm1(r + c) ~ expm1(r) + c (1 + r)
+    let tail = r2 * r * expm1_tail(r) + (c + c * r);
+    // expm1(r) = r + r^2/2 + tail, summed so that the big terms add last
+    let p = r + (half_r2 + tail);
+    // expm1(x) = 2^k (p + 1) - 1 = 2^k p + (2^k - 1); for k = 0 it is p
+    // exactly, for k > 56 the -1 is below the rounding
+    let kk = k.min(1023.0);
+    let two_k = pow2i(kk);
+    let scaled = two_k * p + (two_k - 1.0);
+    let big = x > 709.78;
+    let out = if k == 0.0 { p } else { scaled };
+    let out = if x < -40.0 { -1.0 } else { out };
+    let out = if big { f64::INFINITY } else { out };
+    // tiny: exact (r * r underflows, the series is x)
+    let out = if x.abs() < 1e-300 { x } else { out };
+    if x.is_nan() { x } else { out }
+}
+
+/// `e^x - 1` of `x` in `[-2, 0]` as a double-double `(hi, lo)` with an
+/// error below `2^-60 |e^x - 1|` (for the small branch of [`tanh`]).
+#[inline(always)]
+fn expm1_dd_small(x: f64) -> (f64, f64) {
+    let k = (x * INV_LN2).round_ties_even();
+    let hi = x - k * LN2_HI; // exact
+    let lo = k * LN2_LO;
+    let r = hi - lo;
+    let c = (hi - r) - lo;
+    let (rr, rr_lo) = two_prod(r, r);
+    let half = 0.5 * rr; // exact
+    let tail = rr * r * expm1_tail(r) + (c + c * r);
+    // s = r^2/2 + tail and p = r + s, each with its rounding error
+    let s = half + tail;
+    let s_err = (half - s) + tail;
+    let p = r + s;
+    let p_lo = ((r - p) + s) + (s_err + 0.5 * rr_lo);
+    // 2^k (1 + p) - 1 = 2^k p + (2^k - 1), k in [-3, 0]: both terms exact
+    let two_k = pow2i(k);
+    let a = two_k * p;
+    let b = two_k - 1.0;
+    let t = a + b;
+    // two-sum error (either term may be the larger)
+    let bb = t - a;
+    let err = (a - (t - bb)) + (b - bb);
+    (t, err + two_k * p_lo)
+}
+
+/// `tanh(x)`, lane-wise (see the module docs for its error bound).
+#[inline(always)]
+pub fn tanh(x: f64) -> f64 {
+    let a = x.abs();
+    // from 1 to 22: 1 - 2 / (t + 2), t = expm1(2a); the error of t is
+    // damped by 2 / (t + 2)^2 < 0.27 relative to the result
+    let t = expm1(2.0 * a.min(22.0));
+    let z_big = 1.0 - 2.0 / (t + 2.0);
+    // below 1: -t / (t + 2), t = expm1(-2a), each part to double-double
+    // accuracy and the quotient corrected once (Newton), so that its error
+    // is that of one rounding
+    let (th, tl) = expm1_dd_small(-2.0 * a.min(1.0));
+    let d = 2.0 + th;
+    let d_lo = ((2.0 - d) + th) + tl;
+    let n = -th;
+    let q0 = n / d;
+    let (pp, pe) = two_prod(q0, d);
+    let rem = (((n - pp) - pe) - tl) - q0 * d_lo;
+    let z_small = q0 + rem / d;
+    let z = if a >= 1.0 { z_big } else { z_small };
+    let z = if a >= 22.0 { 1.0 } else { z };
+    let z = if a < 2.8e-17 { a } else { z };
+    let z = z.copysign(x);
+    if x.is_nan() { x } else { z }
+}
+
+/// Double-double `(hi, lo)` product of two `f64` (exact: `hi + lo = a b`),
+/// by Dekker's splitting (no fused multiply-add, so that the fallback code
+/// gives the same bits as the SIMD code).
+#[inline(always)]
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    const SPLIT: f64 = 134_217_729.0; // 2^27 + 1
+    let p = a * b;
+    let split = |v: f64| {
+        let t = SPLIT * v;
+        let h = t - (t - v);
+        (h, v - h)
+    };
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    let err = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+    (p, err)
+}
+
+/// `ln x` of a normal positive `x` as a double-double `(hi, lo)`, with
+/// `|lo| < ulp(hi)` and an error below `2^-62 |ln x|` (plus `2^-70` near
+/// `x = 1`).
+#[inline(always)]
+fn ln_dd(x: f64) -> (f64, f64) {
+    let bits = x.to_bits();
+    // x = m 2^e with m in [sqrt(1/2), sqrt(2))
+    let e0 = f64::from_bits(TWO52.to_bits() | ((bits >> 52) & 0x7ff)) - (TWO52 + 1023.0);
+    let m0 = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let hi_m = m0 > core::f64::consts::SQRT_2;
+    let m = if hi_m { 0.5 * m0 } else { m0 };
+    let e = if hi_m { e0 + 1.0 } else { e0 };
+    // ln m = 2 atanh(f), f = (m - 1) / (m + 1), |f| <= 0.1716
+    let num = m - 1.0; // exact
+    let den = m + 1.0; // exact: m in [0.70, 1.42]
+    let f = num / den;
+    // f's rounding error: num - f den, exactly as a double-double
+    let (pd, pe) = two_prod(f, den);
+    let f_lo = ((num - pd) - pe) / den;
+    let f2 = f * f;
+    // 2 atanh(f) = 2f + 2 f^3 (1/3 + f^2/5 + ...): the series to f^29
+    let mut s = 1.0 / 29.0;
+    let mut j = 27.0;
+    while j >= 3.0 {
+        s = s * f2 + 1.0 / j;
+        j -= 2.0;
+    }
+    let poly = 2.0 * f * f2 * s + 2.0 * f_lo;
+    let two_f = 2.0 * f; // exact
+    // e ln2 + 2f + poly, the big terms summed exactly
+    let eh = e * LN2_HI; // exact
+    let el = e * LN2_LO + poly;
+    let s1 = eh + two_f;
+    let bb = s1 - eh;
+    let err = (eh - (s1 - bb)) + (two_f - bb);
+    let lo = err + el;
+    let hi = s1 + lo;
+    (hi, lo - (hi - s1))
+}
+
+/// `e^(h + l)` for a double-double exponent with `|l| <= ulp(h)`, `h` in
+/// `[-745, 709]`.
+#[inline(always)]
+fn exp_dd(h: f64, l: f64) -> f64 {
+    let hc = h.clamp(-745.2, 709.79);
+    let k = (hc * INV_LN2).round_ties_even();
+    let rh = hc - k * LN2_HI; // exact
+    let rl = l - k * LN2_LO;
+    let r = rh + rl;
+    let c = (rh - r) + rl;
+    let r2 = r * r;
+    // e^r = 1 + r + r^2/2 + r^3 tail(r), and e^c ~ 1 + c
+    let p = r + (0.5 * r2 + (r2 * r * expm1_tail(r) + (c + c * r)));
+    let em = 1.0 + p;
+    // 2^k in two factors so that k down to -1074 stays representable
+    let k1 = (k * 0.5).floor();
+    let k2 = k - k1;
+    let out = em * pow2i(k1) * pow2i(k2);
+    let out = if h > 709.78 { f64::INFINITY } else { out };
+    if h < -745.2 { 0.0 } else { out }
+}
+
+/// `x^p` for `x >= 0` (or inf) and `p` in `(0, 1)`, lane-wise (see the
+/// module docs for its error bound): 0 at 0, inf at inf, NaN for NaN or a
+/// negative `x`.
+#[inline(always)]
+pub fn pow_pos(x: f64, p: f64) -> f64 {
+    // subnormal x: scale by 2^64 (exact) and take 64 p ln 2 off
+    let sub = x < f64::MIN_POSITIVE;
+    let xs = if sub {
+        x * 18_446_744_073_709_551_616.0
+    } else {
+        x
+    };
+    let xs = if xs > 0.0 && xs.is_finite() { xs } else { 1.0 };
+    let (lh, ll) = ln_dd(xs);
+    // p (lh + ll) - [sub] 64 p ln 2, as a double-double
+    let (ph, pl) = two_prod(p, lh);
+    let pl = pl + p * ll;
+    let shift = if sub { 64.0 * p } else { 0.0 };
+    let (sh, sl) = two_prod(shift, LN2_HI);
+    let sl = sl + shift * LN2_LO;
+    let h0 = ph - sh;
+    let c0 = ((ph - h0) - sh) + (pl - sl);
+    let h = h0 + c0;
+    let l = c0 - (h - h0);
+    let out = exp_dd(h, l);
+    let out = if x == 0.0 { 0.0 } else { out };
+    let out = if x == f64::INFINITY { x } else { out };
+    if x.is_nan() || x < 0.0 { f64::NAN } else { out }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// Distance in ulps of `got` from `want` (0 for two NaN, huge for a
+    /// mismatch of NaN or sign).
+    fn ulps(got: f64, want: f64) -> u64 {
+        if got.is_nan() && want.is_nan() {
+            return 0;
+        }
+        if got.is_nan() || want.is_nan() {
+            return u64::MAX;
+        }
+        if got == want {
+            return 0;
+        }
+        let key = |v: f64| {
+            let b = v.to_bits() as i64;
+            if b < 0 { i64::MIN - b } else { b }
+        };
+        (key(got) as i128 - key(want) as i128).unsigned_abs() as u64
+    }
+
+    /// Edge cases and a dense sweep: every binade from 2^-1074 to the
+    /// largest finite value, 64 points in each, both signs.
+    fn points(lo_exp: i32, hi_exp: i32) -> Vec<f64> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            5e-324,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1.0,
+            0.5,
+            22.0,
+            21.999_999_999,
+            44.0,
+        ];
+        let mut rng = Rng::new(7);
+        for e in lo_exp..hi_exp {
+            for _ in 0..64 {
+                let m = 1.0 + rng.next_f64();
+                let x = m * 2f64.powi(e);
+                v.push(x);
+                v.push(-x);
+            }
+        }
+        v
+    }
+
+    fn worst(f: impl Fn(f64) -> f64, g: impl Fn(f64) -> f64, xs: &[f64]) -> (u64, f64) {
+        let mut w = (0, 0.0);
+        for &x in xs {
+            let d = ulps(f(x), g(x));
+            if d > w.0 {
+                w = (d, x);
+            }
+        }
+        w
+    }
+
+    #[test]
+    fn expm1_within_two_ulp() {
+        let mut xs: Vec<f64> = points(-1074, 6)
+            .into_iter()
+            .filter(|x| x.abs() <= 50.0 || !x.is_finite())
+            .collect();
+        let mut rng = Rng::new(11);
+        xs.extend((0..1_000_000).map(|_| rng.uniform(-50.0, 50.0)));
+        xs.extend((0..1_000_000).map(|_| rng.uniform(-1.0, 1.0)));
+        let (d, x) = worst(expm1, f64::exp_m1, &xs);
+        assert!(d <= 2, "expm1({x:e}): {d} ulp");
+        assert_eq!(expm1(f64::INFINITY), f64::INFINITY);
+        assert_eq!(expm1(f64::NEG_INFINITY), -1.0);
+        assert_eq!(expm1(800.0), f64::INFINITY);
+        assert_eq!(expm1(-0.0).to_bits(), (-0.0f64).to_bits());
+    }
+
+    #[test]
+    fn tanh_within_two_ulp() {
+        let mut xs = points(-1074, 1024);
+        let mut rng = Rng::new(3);
+        xs.extend((0..1_000_000).map(|_| rng.uniform(-3.0, 3.0)));
+        xs.extend((0..1_000_000).map(|_| rng.uniform(-25.0, 25.0)));
+        xs.extend((0..200_000).map(|_| rng.uniform(-1e-3, 1e-3)));
+        let (d, x) = worst(tanh, f64::tanh, &xs);
+        assert!(d <= 2, "tanh({x:e}): {d} ulp");
+        for x in [0.0, -0.0, 5e-324, -5e-324, 1e-310, f64::INFINITY, -1e300] {
+            assert_eq!(tanh(x).to_bits(), x.tanh().to_bits(), "{x:e}");
+        }
+        assert!(tanh(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn pow_within_two_ulp() {
+        let mut xs: Vec<f64> = points(-1074, 1024)
+            .into_iter()
+            .filter(|x| x.is_nan() || *x >= 0.0)
+            .collect();
+        let mut rng = Rng::new(5);
+        xs.extend((0..300_000).map(|_| rng.uniform(0.0, 10.0)));
+        xs.extend((0..300_000).map(|_| 10f64.powf(rng.uniform(-12.0, 6.0))));
+        for p in [
+            0.5,
+            0.3,
+            0.7,
+            0.1,
+            0.9,
+            0.25,
+            0.618_033_988_749_894_9,
+            1e-3,
+            0.999,
+        ] {
+            let (d, x) = worst(|x| pow_pos(x, p), |x| x.powf(p), &xs);
+            assert!(d <= 2, "pow({x:e}, {p}): {d} ulp");
+        }
+        let mut ps = Rng::new(9);
+        for _ in 0..40 {
+            let p = ps.uniform(0.01, 0.99);
+            let (d, x) = worst(|x| pow_pos(x, p), |x| x.powf(p), &xs[..20_000]);
+            assert!(d <= 2, "pow({x:e}, {p}): {d} ulp");
+        }
+        assert_eq!(pow_pos(0.0, 0.3), 0.0);
+        assert_eq!(pow_pos(f64::INFINITY, 0.3), f64::INFINITY);
+        assert!(pow_pos(f64::NAN, 0.3).is_nan());
+        assert!(pow_pos(-1.0, 0.3).is_nan());
+    }
+}

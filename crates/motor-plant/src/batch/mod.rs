@@ -1,0 +1,452 @@
+//! A batched Monte Carlo engine: many closed-loop runs of one controller
+//! on one scenario, differing only in the plant's coefficients (the
+//! per-run uncertainty draw), evaluated side by side in SIMD lanes, with
+//! the step metrics computed while the runs go instead of from recorded
+//! signals.
+//!
+//! # What it covers
+//!
+//! [`BatchSetup::new`] accepts (and says why it refuses anything else,
+//! [`NotCovered`]):
+//!
+//! - the controller: the PRRL 2-SMC ([`ControllerSpec::Prrl`], any gains,
+//!   bumpless or not, derived or printed law, `alpha = 1/2` by a square
+//!   root as the scalar step, any other `alpha` by [`math::pow_pos`]),
+//!   Eker's 2-SMC ([`ControllerSpec::Eker`] with any switching function)
+//!   and the reaching-law 2-SMC with the power rate law
+//!   ([`ControllerSpec::Reaching2Smc`]); no encoder observer;
+//! - the scenario: the nominal plant (any model, each run's coefficients
+//!   given by the caller, e.g. from the uncertainty draw), any reference
+//!   (evaluated once per sample for all lanes), ideal sensor with `y'`
+//!   measured, no disturbance, any number of substeps, with or without an
+//!   actuator limit;
+//! - the metrics: the twelve of a Monte Carlo row over the whole run (rise
+//!   and settling time, overshoot, steady-state error, IAE, ISE, ITAE,
+//!   total variation, control energy, reaching time, max `|u|`, final
+//!   speed), with any band, window and reaching threshold.
+//!
+//! # Layout and lanes
+//!
+//! Runs are processed in groups of [`LANES`] (32): every quantity of the
+//! loop (plant state, surface state, metric accumulators) is an array of
+//! 32 `f64`, one per run (structure of arrays), and each stage of a sample
+//! is one loop over the 32 lanes without branches (each case computed,
+//! one selected), which the compiler turns into SIMD code: four 512-bit
+//! vectors with AVX-512, eight 256-bit ones with AVX2, chosen at run time
+//! by [`pulp::Arch`] (the same code compiled for each instruction set,
+//! with a portable fallback). Nothing is fused into an FMA and the order
+//! of every operation is the scalar path's, so that each lane computes
+//! the numbers of the scalar step (`smc_core`), the RK4 of
+//! [`crate::sim`] and the metrics of [`crate::metrics::StepMetrics`],
+//! with two exceptions: `tanh` (and `|s|^alpha` for `alpha != 1/2`) are
+//! this module's lane-wise routines ([`math`], within 2 ulp of the
+//! platform's), so a lane agrees with its scalar run to rounding, not bit
+//! for bit (tested to 1e-9 relative on every metric). The metric sums run
+//! in the scalar order, so the metrics are those of the signals this lane
+//! computes, bit for bit.
+//!
+//! A lane does not depend on the others of its group (no reduction across
+//! lanes), so results do not depend on the grouping, the thread count or
+//! the shards a caller splits the runs into.
+//!
+//! # Rare paths
+//!
+//! The scalar controller has paths that a bounded run never takes: a
+//! non-finite input (fault: hold the last command), a NaN `s'` or command,
+//! an overflowing state (restart). A lane that would take one is marked
+//! [`LaneOutcome::NeedsScalar`] and its run is left to the caller to redo
+//! on the scalar path, so that those paths need no batched copy. A plant
+//! state that becomes non-finite is a divergence, as in
+//! [`crate::sim`]: the lane stops and its metrics are NaN.
+
+pub mod math;
+
+use crate::controllers::{ControllerSetup, ControllerSpec, ReachingSpec, SwitchingSpec};
+use crate::plant::NominalPlant;
+use crate::reference::ReferenceSpec;
+use crate::sim::{PlantSpec, Scenario, SimError};
+
+/// A run's plant: its coefficients `(An + dA, Bn + dB, Cn + dC)`.
+pub type Coefficients = (f64, f64, f64);
+
+/// Runs per group: the width of every array of the loop.
+pub const LANES: usize = 32;
+
+/// Names of the metrics of [`LaneOutcome::Done`], in order (the Monte
+/// Carlo's columns).
+pub const METRIC_NAMES: [&str; 12] = [
+    "rise_time",
+    "settling_time",
+    "overshoot",
+    "steady_state_error",
+    "iae",
+    "ise",
+    "itae",
+    "total_variation",
+    "control_energy",
+    "reaching_time",
+    "max_abs_u",
+    "final_speed",
+];
+
+/// Options of the metrics: settling `band` (fraction of the step, > 0),
+/// steady-state `window` (s, > 0; `None`: the last 10 % of the run) and the
+/// `|s|` threshold `reaching_eps` (>= 0) of the reaching time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricOptions {
+    /// Settling band, fraction of the step.
+    pub band: f64,
+    /// Steady-state window, s.
+    pub window: Option<f64>,
+    /// Reaching threshold on `|s|`.
+    pub reaching_eps: f64,
+}
+
+/// Why a configuration is not covered by the batched engine (the caller
+/// then takes the scalar path). The text names what is not covered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NotCovered(pub &'static str);
+
+impl core::fmt::Display for NotCovered {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "not covered by the batched engine: {}", self.0)
+    }
+}
+
+impl std::error::Error for NotCovered {}
+
+/// The equivalent-control term of the 2-SMC.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Term {
+    /// `beta k |s|^alpha sign(s)`; `half`: `alpha = 1/2` (a square root).
+    PowerRate { k: f64, alpha: f64, half: bool },
+    /// Eker's `-beta s'`.
+    Measured,
+}
+
+/// The switching function on `s'`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Switch {
+    Tanh { inv_omega: f64 },
+    Sign,
+    Saturation { inv_phi: f64 },
+    Smooth { delta: f64 },
+}
+
+/// A checked configuration of the batched engine: the controller's
+/// constants as the scalar controller computes them, and the scenario's
+/// loop parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchSetup {
+    term: Term,
+    switch: Switch,
+    kp: f64,
+    ki: f64,
+    kd: f64,
+    beta: f64,
+    decay: f64,
+    gain: f64,
+    lambda1: f64,
+    ks: f64,
+    an: f64,
+    bn_used: f64,
+    inv_kd_cn: f64,
+    c_dt: f64,
+    u_max: f64,
+    bumpless: bool,
+    reference: ReferenceSpec,
+    dt: f64,
+    n: usize,
+    substeps: u32,
+    limit: f64,
+    opts: MetricOptions,
+}
+
+fn switch_of(spec: &SwitchingSpec) -> Switch {
+    match *spec {
+        SwitchingSpec::Tanh { omega } => Switch::Tanh {
+            inv_omega: 1.0 / omega,
+        },
+        SwitchingSpec::Sign => Switch::Sign,
+        SwitchingSpec::Saturation { phi } => Switch::Saturation { inv_phi: 1.0 / phi },
+        SwitchingSpec::Smooth { delta } => Switch::Smooth { delta },
+    }
+}
+
+impl BatchSetup {
+    /// The batched form of `setup` on `scenario` with metric options
+    /// `opts`. `Ok(Err(NotCovered))` for a configuration the engine does
+    /// not cover; `Err` for an invalid one (the error of the scalar path:
+    /// the controller's, naming its parameter, or the scenario's).
+    pub fn new(
+        setup: &ControllerSetup,
+        scenario: &Scenario,
+        opts: &MetricOptions,
+    ) -> Result<Result<Self, NotCovered>, BatchError> {
+        // the scalar path's validation, with its errors
+        setup.build().map_err(BatchError::Controller)?;
+        scenario.validate().map_err(BatchError::Scenario)?;
+        if !(opts.band.is_finite() && opts.band > 0.0) {
+            return Err(BatchError::Option("band"));
+        }
+        if opts.window.is_some_and(|w| !(w.is_finite() && w > 0.0)) {
+            return Err(BatchError::Option("window"));
+        }
+        if !(opts.reaching_eps.is_finite() && opts.reaching_eps >= 0.0) {
+            return Err(BatchError::Option("reaching_eps"));
+        }
+        Ok(Self::covered(setup, scenario, opts))
+    }
+
+    fn covered(
+        setup: &ControllerSetup,
+        scenario: &Scenario,
+        opts: &MetricOptions,
+    ) -> Result<Self, NotCovered> {
+        if setup.observer.is_some() {
+            return Err(NotCovered("an encoder observer"));
+        }
+        if !matches!(scenario.plant, PlantSpec::Nominal { .. }) {
+            return Err(NotCovered("a plant other than the nominal one"));
+        }
+        if !scenario.sensor.is_ideal() {
+            return Err(NotCovered("a sensor model (noise, encoder or delay)"));
+        }
+        if !scenario.measure_y_dot {
+            return Err(NotCovered("an estimated y' (measure_y_dot = false)"));
+        }
+        if !scenario.disturbances.is_empty() {
+            return Err(NotCovered("a disturbance"));
+        }
+        let (term, switch, surface, lambda1, ks, bumpless, printed) = match &setup.controller {
+            ControllerSpec::Prrl {
+                surface,
+                lambda1,
+                ks,
+                omega,
+                k,
+                alpha,
+                bumpless,
+                printed,
+            } => (
+                Term::PowerRate {
+                    k: *k,
+                    alpha: *alpha,
+                    half: *alpha == 0.5,
+                },
+                Switch::Tanh {
+                    inv_omega: 1.0 / omega,
+                },
+                surface,
+                *lambda1,
+                *ks,
+                *bumpless,
+                *printed,
+            ),
+            ControllerSpec::Eker {
+                surface,
+                lambda1,
+                ks,
+                switching,
+                bumpless,
+            } => (
+                Term::Measured,
+                switch_of(switching),
+                surface,
+                *lambda1,
+                *ks,
+                *bumpless,
+                false,
+            ),
+            ControllerSpec::Reaching2Smc {
+                surface,
+                lambda1,
+                ks,
+                switching,
+                reaching: ReachingSpec::PowerRate { k, alpha },
+                bumpless,
+            } => (
+                Term::PowerRate {
+                    k: *k,
+                    alpha: *alpha,
+                    half: *alpha == 0.5,
+                },
+                switch_of(switching),
+                surface,
+                *lambda1,
+                *ks,
+                *bumpless,
+                false,
+            ),
+            _ => return Err(NotCovered("a controller other than the 2-SMCs")),
+        };
+        // the model and surface constants exactly as smc-core computes
+        // them (the controller was built above, so they are valid)
+        let model = setup
+            .model
+            .model()
+            .map_err(|_| NotCovered("an invalid model"))?;
+        let (beta, dt) = (surface.beta, setup.dt);
+        let em1 = <f64 as num_traits::Float>::exp_m1(-beta * dt);
+        Ok(Self {
+            term,
+            switch,
+            kp: surface.kp,
+            ki: surface.ki,
+            kd: surface.kd,
+            beta,
+            decay: 1.0 + em1,
+            gain: -em1 / beta,
+            lambda1,
+            ks,
+            an: model.an,
+            bn_used: if printed { 0.0 } else { model.bn },
+            inv_kd_cn: 1.0 / (surface.kd * model.cn),
+            c_dt: dt,
+            u_max: setup.u_max,
+            bumpless,
+            reference: scenario.reference,
+            dt: scenario.dt,
+            n: scenario.samples(),
+            substeps: scenario.substeps,
+            limit: scenario.actuator_limit.unwrap_or(f64::INFINITY),
+            opts: *opts,
+        })
+    }
+
+    /// The number of samples of every run.
+    pub fn samples(&self) -> usize {
+        self.n
+    }
+
+    /// Runs `plants.len()` runs, plant `i` (its coefficients `(An + dA,
+    /// Bn + dB, Cn + dC)`, see [`lane_plant`]) into `out[i]`, group by
+    /// group; `out` must be as long as `plants` (the extra entries of the
+    /// longer are left alone). The instruction set is chosen at run time.
+    pub fn run(&self, plants: &[Coefficients], out: &mut [LaneOutcome]) {
+        let arch = pulp::Arch::new();
+        for (p, o) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            arch.dispatch(|| kernel::run_group(self, p, o));
+        }
+    }
+
+    /// [`run`](Self::run) without run-time dispatch: the portable code
+    /// (for tests and benchmarks of the dispatch itself).
+    pub fn run_portable(&self, plants: &[Coefficients], out: &mut [LaneOutcome]) {
+        for (p, o) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            kernel::run_group(self, p, o);
+        }
+    }
+}
+
+/// An invalid configuration (the scalar path would refuse it too).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum BatchError {
+    /// The controller's parameters (the error names the parameter).
+    Controller(smc_core::Error),
+    /// The scenario's.
+    Scenario(SimError),
+    /// A metric option, named.
+    Option(&'static str),
+}
+
+impl core::fmt::Display for BatchError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            BatchError::Controller(e) => write!(f, "invalid controller: {e}"),
+            BatchError::Scenario(e) => write!(f, "{e}"),
+            BatchError::Option(p) => write!(f, "parameter `{p}` is out of range"),
+        }
+    }
+}
+
+impl std::error::Error for BatchError {}
+
+/// The true plant coefficients `(An + dA, Bn + dB, Cn + dC)` of a nominal
+/// `scenario` with its uncertainty resolved, as the scalar simulation
+/// builds them; the scalar path's error where it would refuse the run.
+pub fn lane_plant(scenario: &Scenario) -> Result<Coefficients, SimError> {
+    scenario.validate()?;
+    match &scenario.plant {
+        PlantSpec::Nominal { model } => {
+            let dev = scenario.uncertainty.resolve()?;
+            Ok(NominalPlant::with_deviations(&model.model()?, &dev)?.coefficients())
+        }
+        _ => Err(SimError::Param(crate::ParamError::Inconsistent {
+            name: "plant",
+            why: "the batched engine runs the nominal plant only",
+        })),
+    }
+}
+
+/// The result of one lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LaneOutcome {
+    /// Not run (yet).
+    Pending,
+    /// The run finished: its metrics (see [`METRIC_NAMES`]; NaN where one
+    /// does not apply, all NaN for a diverged run) and whether it
+    /// diverged.
+    Done {
+        /// The metrics.
+        metrics: [f64; 12],
+        /// The plant state became non-finite.
+        diverged: bool,
+    },
+    /// The run took a path the batched step does not reproduce (a fault
+    /// or a restart of the controller): redo it on the scalar path.
+    NeedsScalar,
+}
+
+mod kernel;
+
+/// The metrics of a recorded scalar run, as the Monte Carlo's row defines
+/// them (the reference the batched engine reproduces): all NaN for a
+/// diverged run or one of fewer than 2 samples; else
+/// [`StepMetrics::compute`](crate::metrics::StepMetrics::compute) from
+/// the first speed to the last reference, a metric that does not apply
+/// NaN, then max `|u|` and the final speed.
+pub fn scalar_metrics(run: &crate::Run, opts: &MetricOptions) -> [f64; 12] {
+    let nan = f64::NAN;
+    let mut out = [nan; 12];
+    let n = run.t.len();
+    if n < 2 || run.diverged_at.is_some() {
+        return out;
+    }
+    let duration = run.t[n - 1] - run.t[0];
+    let window = opts.window.unwrap_or(0.1 * duration).max(f64::MIN_POSITIVE);
+    let sm = crate::metrics::StepMetrics::compute(
+        &crate::metrics::StepResponse {
+            t: &run.t,
+            r: &run.r,
+            y: &run.y_true,
+            u: &run.u,
+            u_applied: &run.u_applied,
+            s: &run.s,
+        },
+        run.y_true[0],
+        run.r[n - 1],
+        opts.band,
+        window,
+        opts.reaching_eps,
+    );
+    let fields = [
+        sm.rise_time,
+        sm.settling_time,
+        sm.overshoot_percent,
+        sm.steady_state_error,
+        sm.iae,
+        sm.ise,
+        sm.itae,
+        sm.total_variation,
+        sm.control_energy,
+        sm.reaching_time,
+    ];
+    for (o, f) in out.iter_mut().zip(fields) {
+        *o = f.unwrap_or(nan);
+    }
+    out[10] = run.u.iter().fold(0.0, |a: f64, u| a.max(u.abs()));
+    out[11] = run.y_true[n - 1];
+    out
+}

@@ -1,0 +1,256 @@
+//! The batched Monte Carlo engine against the scalar simulation: every
+//! metric of every lane within 1e-9 relative of the scalar run's (NaN
+//! where it is NaN), over many runs with drawn plant parameters, for the
+//! controllers and scenarios the engine covers, including runs that do
+//! not settle and runs that diverge; and independent of the grouping.
+
+use motor_plant::batch::{
+    BatchSetup, Coefficients, LANES, LaneOutcome, MetricOptions, lane_plant, scalar_metrics,
+};
+use motor_plant::controllers::{ReachingSpec, SurfaceSpec, SwitchingSpec};
+use motor_plant::rng::Rng;
+use motor_plant::uncertainty::UncertaintySpec;
+use motor_plant::{ControllerSetup, ControllerSpec, Scenario, simulate};
+
+const OPTS: MetricOptions = MetricOptions {
+    band: 0.02,
+    window: None,
+    reaching_eps: 0.01,
+};
+
+/// `n` scenarios of `base` with uncertainty drawn from `seed`, and their
+/// plants (`None` where the draw is refused).
+fn draws(
+    base: &Scenario,
+    n: usize,
+    seed: u64,
+    bounds: (f64, f64, f64),
+) -> Vec<(Scenario, Option<Coefficients>)> {
+    let mut rng = Rng::new(seed);
+    (0..n)
+        .map(|_| {
+            let mut s = base.clone();
+            s.uncertainty = UncertaintySpec::Uniform {
+                da_max: bounds.0,
+                db_max: bounds.1,
+                dc_max: bounds.2,
+                seed: rng.next_u64(),
+            };
+            let p = lane_plant(&s).ok();
+            (s, p)
+        })
+        .collect()
+}
+
+/// Max relative difference per metric (0 where both are NaN; inf where
+/// only one is), and the count of lanes compared.
+fn compare(
+    setup: &ControllerSetup,
+    base: &Scenario,
+    n: usize,
+    seed: u64,
+    bounds: (f64, f64, f64),
+    opts: &MetricOptions,
+) -> ([f64; 12], usize, usize) {
+    let b = BatchSetup::new(setup, base, opts)
+        .expect("valid")
+        .expect("covered");
+    let runs = draws(base, n, seed, bounds);
+    let ok: Vec<_> = runs.iter().filter(|(_, p)| p.is_some()).collect();
+    let plants: Vec<_> = ok.iter().filter_map(|(_, p)| *p).collect();
+    let mut out = vec![LaneOutcome::Pending; plants.len()];
+    b.run(&plants, &mut out);
+    let mut worst = [0.0f64; 12];
+    let (mut diverged, mut compared) = (0, 0);
+    for ((s, _), o) in ok.iter().zip(&out) {
+        let mut ctrl = setup.build().unwrap();
+        let run = simulate(s, &mut ctrl).unwrap();
+        let want = scalar_metrics(&run, opts);
+        match *o {
+            LaneOutcome::Done {
+                metrics,
+                diverged: d,
+            } => {
+                assert_eq!(d, run.diverged_at.is_some(), "{s:?}");
+                diverged += usize::from(d);
+                compared += 1;
+                for j in 0..12 {
+                    let (g, w) = (metrics[j], want[j]);
+                    let rel = if g.is_nan() && w.is_nan() {
+                        0.0
+                    } else if g.is_nan() || w.is_nan() {
+                        f64::INFINITY
+                    } else if g == w {
+                        0.0
+                    } else {
+                        (g - w).abs() / w.abs().max(g.abs())
+                    };
+                    worst[j] = worst[j].max(rel);
+                }
+            }
+            other => panic!("lane {other:?}"),
+        }
+    }
+    (worst, diverged, compared)
+}
+
+fn assert_agree(name: &str, r: ([f64; 12], usize, usize)) {
+    let (worst, _, compared) = r;
+    assert!(compared > 0, "{name}: nothing compared");
+    for (j, w) in worst.iter().enumerate() {
+        assert!(
+            *w <= 1e-9,
+            "{name}: metric {} differs by {w:e} relative",
+            motor_plant::batch::METRIC_NAMES[j]
+        );
+    }
+    println!("{name}: {compared} runs, worst {worst:?}");
+}
+
+fn paper_bounds() -> (f64, f64, f64) {
+    // the benchmark's: db and dc of the nominal plant
+    (0.0, 2000.0, 60.0)
+}
+
+#[test]
+fn prrl_designed_agrees() {
+    let setup = ControllerSetup::default();
+    let r = compare(&setup, &Scenario::default(), 200, 1, paper_bounds(), &OPTS);
+    assert_agree("prrl", r);
+}
+
+#[test]
+fn prrl_user_gains_and_alpha_agree() {
+    for (alpha, k, bumpless, printed) in [
+        (0.3, 40.0, true, false),
+        (0.7, 15.0, false, false),
+        (0.5, 25.0, true, true),
+    ] {
+        let setup = ControllerSetup::new(ControllerSpec::Prrl {
+            surface: SurfaceSpec {
+                kp: 30.0,
+                ..SurfaceSpec::default()
+            },
+            lambda1: 0.8,
+            ks: 0.7,
+            omega: 40.0,
+            k,
+            alpha,
+            bumpless,
+            printed,
+        });
+        let r = compare(&setup, &Scenario::default(), 96, 2, paper_bounds(), &OPTS);
+        assert_agree(&format!("prrl alpha {alpha}"), r);
+    }
+}
+
+#[test]
+fn eker_and_reaching_agree() {
+    for sw in [
+        SwitchingSpec::Tanh { omega: 30.0 },
+        SwitchingSpec::Sign,
+        SwitchingSpec::Saturation { phi: 20.0 },
+        SwitchingSpec::Smooth { delta: 5.0 },
+    ] {
+        let setup = ControllerSetup::new(ControllerSpec::eker(sw));
+        let r = compare(&setup, &Scenario::default(), 64, 3, paper_bounds(), &OPTS);
+        assert_agree(&format!("eker {sw:?}"), r);
+    }
+    let setup = ControllerSetup::new(ControllerSpec::Reaching2Smc {
+        surface: SurfaceSpec::default(),
+        lambda1: 0.5,
+        ks: 0.5,
+        switching: SwitchingSpec::Smooth { delta: 10.0 },
+        reaching: ReachingSpec::PowerRate {
+            k: 30.0,
+            alpha: 0.6,
+        },
+        bumpless: true,
+    });
+    let r = compare(&setup, &Scenario::default(), 64, 4, paper_bounds(), &OPTS);
+    assert_agree("reaching 2-smc", r);
+}
+
+/// Scenarios off the default: substeps, no limit, a tight limit (never
+/// settles), other metric options, a short run; a long sample period on
+/// which RK4 is unstable for most drawn plants (diverged runs); draws
+/// wide enough that some plants are refused.
+#[test]
+fn scenarios_off_the_default_agree() {
+    let setup = ControllerSetup::default();
+    let mut s = Scenario {
+        substeps: 3,
+        actuator_limit: None,
+        ..Scenario::default()
+    };
+    assert_agree(
+        "substeps",
+        compare(&setup, &s, 64, 5, paper_bounds(), &OPTS),
+    );
+    s.actuator_limit = Some(1.0);
+    s.substeps = 1;
+    let (w, _, _) = compare(&setup, &s, 64, 6, paper_bounds(), &OPTS);
+    assert_agree("tight limit", (w, 0, 1));
+    let opts = MetricOptions {
+        band: 0.05,
+        window: Some(0.02),
+        reaching_eps: 0.0,
+    };
+    let short = Scenario {
+        duration: 0.05,
+        ..Scenario::default()
+    };
+    assert_agree(
+        "options",
+        compare(&setup, &short, 64, 7, (10.0, 3000.0, 100.0), &opts),
+    );
+    // dt = 30 ms: An dt = 3.5, beyond RK4's stability bound (2.79)
+    let slow = ControllerSetup {
+        dt: 0.03,
+        ..ControllerSetup::default()
+    };
+    let s = Scenario {
+        dt: 0.03,
+        duration: 30.0,
+        ..Scenario::default()
+    };
+    let r = compare(&slow, &s, 64, 8, (60.0, 2000.0, 60.0), &OPTS);
+    assert!(r.1 > 0, "no diverged run");
+    assert_agree("diverging", r);
+    // refused draws (Bn + dB < 0 for some) are skipped by lane_plant
+    let wide = draws(&Scenario::default(), 64, 9, (0.0, 1e6, 0.0));
+    assert!(wide.iter().any(|(_, p)| p.is_none()));
+}
+
+/// The same runs in other groupings (fewer, offset, one at a time, the
+/// portable code) give the same bits.
+#[test]
+fn grouping_does_not_matter() {
+    let setup = ControllerSetup::default();
+    let b = BatchSetup::new(&setup, &Scenario::default(), &OPTS)
+        .unwrap()
+        .unwrap();
+    let runs = draws(&Scenario::default(), 3 * LANES + 5, 10, paper_bounds());
+    let plants: Vec<_> = runs.iter().filter_map(|(_, p)| *p).collect();
+    let mut all = vec![LaneOutcome::Pending; plants.len()];
+    b.run(&plants, &mut all);
+    let bits = |o: &LaneOutcome| match o {
+        LaneOutcome::Done { metrics, diverged } => (metrics.map(f64::to_bits).to_vec(), *diverged),
+        other => panic!("{other:?}"),
+    };
+    for off in [1, 7, LANES - 1] {
+        let mut part = vec![LaneOutcome::Pending; plants.len() - off];
+        b.run(&plants[off..], &mut part);
+        for (a, p) in all[off..].iter().zip(&part) {
+            assert_eq!(bits(a), bits(p));
+        }
+    }
+    let mut one = [LaneOutcome::Pending];
+    b.run(&plants[17..18], &mut one);
+    assert_eq!(bits(&all[17]), bits(&one[0]));
+    let mut portable = vec![LaneOutcome::Pending; plants.len()];
+    b.run_portable(&plants, &mut portable);
+    for (a, p) in all.iter().zip(&portable) {
+        assert_eq!(bits(a), bits(p));
+    }
+}
