@@ -1,25 +1,36 @@
-//! The loop of one group of [`LANES`] runs: structure of arrays, one
-//! branch-free loop over the lanes per stage of a sample (see the module
-//! docs of [`super`]).
+//! The loop of one group of [`LANES`] runs: structure of arrays of
+//! [`V`] (eight lanes each), every stage of a sample straight-line vector
+//! code without branches (see the module docs of [`super`]).
 
+use super::lane::{Lane, Mk, V, W};
 use super::{BatchSetup, Coefficients, LANES, LaneOutcome, Switch, Term, math};
 use smc_core::RPM_PER_UNIT;
 
-type L = [f64; LANES];
-type M = [bool; LANES];
+/// Vectors per group.
+const C: usize = LANES / W;
 
-const ZERO: L = [0.0; LANES];
+type L = [V; C];
+type M = [Mk; C];
+
+#[inline(always)]
+fn c(x: f64) -> V {
+    V::splat(x)
+}
+
+const fn splat(x: f64) -> L {
+    [V([x; W]); C]
+}
+
+const FALSE: M = [Mk([0; W]); C];
 
 /// `sign(x)` with `sign(0) = 0`, as `smc_core::real::sign`.
 #[inline(always)]
-fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+fn sign(x: V) -> V {
+    V::select(
+        x.gt(c(0.0)),
+        c(1.0),
+        V::select(x.lt(c(0.0)), c(-1.0), c(0.0)),
+    )
 }
 
 /// The state of a group: plant, controller and metric accumulators, one
@@ -75,54 +86,155 @@ struct Group {
 impl Group {
     fn new(plants: &[Coefficients]) -> Self {
         let pad = plants.first().copied().unwrap_or((1.0, 1.0, 1.0));
+        let z = splat(0.0);
         let mut g = Group {
-            a: ZERO,
-            b: ZERO,
-            c: ZERO,
-            x0: ZERO,
-            x1: ZERO,
-            z: ZERO,
-            s: ZERO,
-            ua: ZERO,
-            diverged: [false; LANES],
-            rare: [false; LANES],
-            y_init: ZERO,
-            l10: ZERO,
-            l90: ZERO,
-            tol: ZERO,
-            t10: [f64::NAN; LANES],
-            t90: [f64::NAN; LANES],
-            y_prev: ZERO,
-            dev_prev: ZERO,
-            exit_t0: ZERO,
-            exit_t1: ZERO,
-            exit_d0: ZERO,
-            exit_d1: ZERO,
-            has_exit: [false; LANES],
-            y_max: [f64::NEG_INFINITY; LANES],
-            y_min: [f64::INFINITY; LANES],
-            sse: ZERO,
-            iae: [-0.0; LANES],
-            ise: [-0.0; LANES],
-            itae: [-0.0; LANES],
-            tv: [-0.0; LANES],
-            energy: [-0.0; LANES],
-            f_iae: ZERO,
-            f_ise: ZERO,
-            f_itae: ZERO,
-            u_prev: ZERO,
-            ua_prev: ZERO,
-            reach_t: ZERO,
-            max_u: ZERO,
-            s_last: ZERO,
+            a: z,
+            b: z,
+            c: z,
+            x0: z,
+            x1: z,
+            z,
+            s: z,
+            ua: z,
+            diverged: FALSE,
+            rare: FALSE,
+            y_init: z,
+            l10: z,
+            l90: z,
+            tol: z,
+            t10: splat(f64::NAN),
+            t90: splat(f64::NAN),
+            y_prev: z,
+            dev_prev: z,
+            exit_t0: z,
+            exit_t1: z,
+            exit_d0: z,
+            exit_d1: z,
+            has_exit: FALSE,
+            y_max: splat(f64::NEG_INFINITY),
+            y_min: splat(f64::INFINITY),
+            sse: z,
+            iae: splat(-0.0),
+            ise: splat(-0.0),
+            itae: splat(-0.0),
+            tv: splat(-0.0),
+            energy: splat(-0.0),
+            f_iae: z,
+            f_ise: z,
+            f_itae: z,
+            u_prev: z,
+            ua_prev: z,
+            reach_t: z,
+            max_u: z,
+            s_last: z,
         };
         for l in 0..LANES {
-            let (a, b, c) = plants.get(l).copied().unwrap_or(pad);
-            g.a[l] = a;
-            g.b[l] = b;
-            g.c[l] = c;
+            let (a, b, cc) = plants.get(l).copied().unwrap_or(pad);
+            g.a[l / W].0[l % W] = a;
+            g.b[l / W].0[l % W] = b;
+            g.c[l / W].0[l % W] = cc;
         }
         g
+    }
+}
+
+/// The equivalent-control term `term(s, s')` of a 2-SMC (structs with
+/// inlined methods rather than closures, which the compiler may keep out
+/// of line and so out of the SIMD context).
+trait TermFn: Copy {
+    fn term(&self, s: V, sd: V) -> V;
+}
+
+/// A switching function `w(s')`.
+trait SwitchFn: Copy {
+    fn eval(&self, x: V) -> V;
+}
+
+/// `beta k sqrt(|s|) sign(s)`.
+#[derive(Clone, Copy)]
+struct SqrtTerm {
+    beta: f64,
+    k: f64,
+}
+
+impl TermFn for SqrtTerm {
+    #[inline(always)]
+    fn term(&self, s: V, _sd: V) -> V {
+        c(self.beta) * (c(self.k) * (sign(s) * s.abs().sqrt()))
+    }
+}
+
+/// `beta k |s|^alpha sign(s)`.
+#[derive(Clone, Copy)]
+struct PowTerm {
+    beta: f64,
+    k: f64,
+    alpha: f64,
+}
+
+impl TermFn for PowTerm {
+    #[inline(always)]
+    fn term(&self, s: V, _sd: V) -> V {
+        c(self.beta) * (c(self.k) * (sign(s) * math::pow_pos(s.abs(), c(self.alpha))))
+    }
+}
+
+/// Eker's `-beta s'`.
+#[derive(Clone, Copy)]
+struct MeasuredTerm {
+    beta: f64,
+}
+
+impl TermFn for MeasuredTerm {
+    #[inline(always)]
+    fn term(&self, _s: V, sd: V) -> V {
+        c(-self.beta) * sd
+    }
+}
+
+/// `tanh(x / omega)`, by its inverse width.
+#[derive(Clone, Copy)]
+struct TanhSw(f64);
+
+impl SwitchFn for TanhSw {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        math::tanh(x * c(self.0))
+    }
+}
+
+/// `sign(x)`.
+#[derive(Clone, Copy)]
+struct SignSw;
+
+impl SwitchFn for SignSw {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        sign(x)
+    }
+}
+
+/// `clamp_sym(x / phi, 1)` (NaN stays NaN), by the inverse width.
+#[derive(Clone, Copy)]
+struct SatSw(f64);
+
+impl SwitchFn for SatSw {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        let v = x * c(self.0);
+        V::select(v.is_nan(), v, v.max(c(-1.0)).min(c(1.0)))
+    }
+}
+
+/// `x / (|x| + delta)`, its sign where that is NaN.
+#[derive(Clone, Copy)]
+struct SmoothSw(f64);
+
+impl SwitchFn for SmoothSw {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        let r = x / (x.abs() + c(self.0));
+        V::select(r.is_nan() & !x.is_nan(), x.signum(), r)
     }
 }
 
@@ -130,65 +242,27 @@ impl Group {
 #[inline(always)]
 pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [LaneOutcome]) {
     // one monomorphised loop per term and switching function, so that the
-    // lane loops carry no dispatch
-    match (b.term, b.switch) {
-        (Term::PowerRate { half: true, k, .. }, sw) => {
-            with_switch(b, plants, out, sw, move |s| k * (sign(s) * s.abs().sqrt()))
-        }
-        (Term::PowerRate { k, alpha, .. }, sw) => with_switch(b, plants, out, sw, move |s| {
-            k * (sign(s) * math::pow_pos(s.abs(), alpha))
-        }),
-        (Term::Measured, sw) => with_measured(b, plants, out, sw),
+    // lane code carries no dispatch
+    let beta = b.beta;
+    match b.term {
+        Term::PowerRate { half: true, k, .. } => with_switch(b, plants, out, SqrtTerm { beta, k }),
+        Term::PowerRate { k, alpha, .. } => with_switch(b, plants, out, PowTerm { beta, k, alpha }),
+        Term::Measured => with_switch(b, plants, out, MeasuredTerm { beta }),
     }
 }
 
-/// The power-rate term `beta rate(s)`, with switching function `sw`.
 #[inline(always)]
 fn with_switch(
     b: &BatchSetup,
     plants: &[Coefficients],
     out: &mut [LaneOutcome],
-    sw: Switch,
-    rate: impl Fn(f64) -> f64 + Copy,
+    term: impl TermFn,
 ) {
-    let beta = b.beta;
-    let term = move |s: f64, _sd: f64| beta * rate(s);
-    dispatch_switch(b, plants, out, sw, term);
-}
-
-/// Eker's term `-beta s'`.
-#[inline(always)]
-fn with_measured(b: &BatchSetup, plants: &[Coefficients], out: &mut [LaneOutcome], sw: Switch) {
-    let beta = b.beta;
-    dispatch_switch(b, plants, out, sw, move |_s: f64, sd: f64| -beta * sd);
-}
-
-#[inline(always)]
-fn dispatch_switch(
-    b: &BatchSetup,
-    plants: &[Coefficients],
-    out: &mut [LaneOutcome],
-    sw: Switch,
-    term: impl Fn(f64, f64) -> f64 + Copy,
-) {
-    match sw {
-        Switch::Tanh { inv_omega } => {
-            group_loop(b, plants, out, term, move |x| math::tanh(x * inv_omega))
-        }
-        Switch::Sign => group_loop(b, plants, out, term, sign),
-        Switch::Saturation { inv_phi } => group_loop(b, plants, out, term, move |x| {
-            let v = x * inv_phi;
-            // clamp_sym of smc-core: NaN stays NaN
-            v.clamp(-1.0, 1.0)
-        }),
-        Switch::Smooth { delta } => group_loop(b, plants, out, term, move |x| {
-            let r = x / (x.abs() + delta);
-            if r.is_nan() && !x.is_nan() {
-                x.signum()
-            } else {
-                r
-            }
-        }),
+    match b.switch {
+        Switch::Tanh { inv_omega } => group_loop(b, plants, out, term, TanhSw(inv_omega)),
+        Switch::Sign => group_loop(b, plants, out, term, SignSw),
+        Switch::Saturation { inv_phi } => group_loop(b, plants, out, term, SatSw(inv_phi)),
+        Switch::Smooth { delta } => group_loop(b, plants, out, term, SmoothSw(delta)),
     }
 }
 
@@ -200,21 +274,22 @@ fn group_loop(
     b: &BatchSetup,
     plants: &[Coefficients],
     out: &mut [LaneOutcome],
-    term: impl Fn(f64, f64) -> f64 + Copy,
-    sw: impl Fn(f64) -> f64 + Copy,
+    term: impl TermFn,
+    sw: impl SwitchFn,
 ) {
     let mut g = Group::new(plants);
     let n = b.n;
     let dt = b.dt;
     let h = dt / f64::from(b.substeps);
-    let half = 0.5 * h;
-    let h6 = h / 6.0;
-    let (kp, ki, kd, beta) = (b.kp, b.ki, b.kd, b.beta);
-    let (decay, gain, c_dt) = (b.decay, b.gain, b.c_dt);
-    let (lambda1, ks, an, bn, inv) = (b.lambda1, b.ks, b.an, b.bn_used, b.inv_kd_cn);
-    let (u_max, limit, bumpless) = (b.u_max, b.limit, b.bumpless);
+    let (half, hh, h6) = (c(0.5 * h), c(h), c(h / 6.0));
+    let (kp, ki, kd, beta) = (c(b.kp), c(b.ki), c(b.kd), c(b.beta));
+    let (decay, gain, c_dt) = (c(b.decay), c(b.gain), c(b.c_dt));
+    let (lambda1, ks, an, bn, inv) = (c(b.lambda1), c(b.ks), c(b.an), c(b.bn_used), c(b.inv_kd_cn));
+    let (u_max, limit, bumpless) = (c(b.u_max), c(b.limit), b.bumpless);
+    let rpm = c(RPM_PER_UNIT);
     let t_last = n.saturating_sub(1) as f64 * dt;
-    let r_fin = b.reference.eval(t_last).r;
+    let r_fin_s = b.reference.eval(t_last).r;
+    let r_fin = c(r_fin_s);
     let duration = t_last - 0.0 * dt;
     let window = b
         .opts
@@ -222,196 +297,193 @@ fn group_loop(
         .unwrap_or(0.1 * duration)
         .max(f64::MIN_POSITIVE);
     let t_from = t_last - window;
-    let (band, eps) = (b.opts.band, b.opts.reaching_eps);
+    let (band, eps) = (c(b.opts.band), c(b.opts.reaching_eps));
     let mut sse_count = 0usize;
-    let mut t_prev = 0.0;
+    let mut t_prev_s = 0.0;
     for k in 0..n {
-        let t = k as f64 * dt;
-        let t_next = (k + 1) as f64 * dt;
-        let rs = b.reference.eval(t);
+        let t_s = k as f64 * dt;
+        let rs = b.reference.eval(t_s);
         let (rm, rdm, rddm) = (
-            rs.r / RPM_PER_UNIT,
-            rs.r_dot / RPM_PER_UNIT,
-            rs.r_ddot / RPM_PER_UNIT,
+            c(rs.r / RPM_PER_UNIT),
+            c(rs.r_dot / RPM_PER_UNIT),
+            c(rs.r_ddot / RPM_PER_UNIT),
         );
+        let r_rpm = c(rs.r);
         let first = k == 0;
-        let in_window = t >= t_from;
+        let fm = Mk::splat(first);
+        let in_window = t_s >= t_from;
         if in_window {
             sse_count += 1;
         }
-        let dts = t - t_prev;
-        for l in 0..LANES {
-            let y = g.x0[l] * RPM_PER_UNIT;
-            let yd = g.x1[l] * RPM_PER_UNIT;
-            let live0 = !g.diverged[l] & !g.rare[l];
+        let (t, t_prev, t_next) = (c(t_s), c(t_prev_s), c((k + 1) as f64 * dt));
+        let dts = c(t_s - t_prev_s);
+        let t_rel = c(t_s - 0.0 * dt);
+        for j in 0..C {
+            let y = g.x0[j] * rpm;
+            let yd = g.x1[j] * rpm;
+            let live0 = !g.diverged[j] & !g.rare[j];
             let fin = y.is_finite() & yd.is_finite();
-            g.diverged[l] |= live0 & !fin;
+            g.diverged[j] = g.diverged[j] | (live0 & !fin);
             let live = live0 & fin;
             // the controller step (smc-core's SecondOrderSmc)
-            let my = y / RPM_PER_UNIT;
-            let myd = yd / RPM_PER_UNIT;
+            let my = y / rpm;
+            let myd = yd / rpm;
             let e = rm - my;
             let ed = rdm - myd;
             let inputs_ok = e.is_finite() & ed.is_finite() & rddm.is_finite();
-            let s_start = if bumpless {
-                (kp * e + ki * 0.0 + kd * ed) / beta
+            // the first step starts the surface (bumpless: s = sigma / beta
+            // with z = 0), a branch on the sample, not on the lanes
+            let (z0, s0) = if first {
+                let s_start = if bumpless {
+                    (kp * e + ki * c(0.0) + kd * ed) / beta
+                } else {
+                    c(0.0)
+                };
+                (c(0.0), s_start)
             } else {
-                0.0
+                (g.z[j], g.s[j])
             };
-            let z0 = if first { 0.0 } else { g.z[l] };
-            let s0 = if first { s_start } else { g.s[l] };
             let sigma = kp * e + ki * z0 + kd * ed;
             let sd = sigma - beta * s0;
             let model_terms = rddm + an * myd + bn * my;
-            let numerator = ki * e + kp * ed + kd * model_terms + term(s0, sd);
+            let numerator = ki * e + kp * ed + kd * model_terms + term.term(s0, sd);
             let u_eq = numerator * inv;
-            let u_sw = lambda1 * s0 + ks * sw(sd);
+            let u_sw = lambda1 * s0 + ks * sw.eval(sd);
             let u_raw = u_eq + u_sw;
-            let u = if u_raw.is_nan() {
-                u_raw
-            } else {
-                u_raw.max(-u_max).min(u_max)
-            };
-            let hold_up = u_raw > u_max;
-            let hold_down = u_raw < -u_max;
+            let u = V::select(u_raw.is_nan(), u_raw, u_raw.max(-u_max).min(u_max));
+            let hold_up = u_raw.gt(u_max);
+            let hold_down = u_raw.lt(-u_max);
             let s_new = decay * s0 + gain * sigma;
-            let s_adm = if (hold_up & (s_new > s0)) | (hold_down & (s_new < s0)) {
-                s0
-            } else {
-                s_new
-            };
+            let held_s = (hold_up & s_new.gt(s0)) | (hold_down & s_new.lt(s0));
+            let s_adm = V::select(held_s, s0, s_new);
             let z_new = z0 + c_dt * e;
-            let z_adm = if (hold_up & (z_new > z0)) | (hold_down & (z_new < z0)) {
-                z0
-            } else {
-                z_new
-            };
+            let held_z = (hold_up & z_new.gt(z0)) | (hold_down & z_new.lt(z0));
+            let z_adm = V::select(held_z, z0, z_new);
             // the simulator: the command clamped to the actuator limit
-            let ua = if u < -limit { -limit } else { u };
-            let ua = if ua > limit { limit } else { ua };
-            let e_rpm = rs.r - y;
+            let ua = V::select(u.lt(-limit), -limit, u);
+            let ua = V::select(ua.gt(limit), limit, ua);
+            let e_rpm = r_rpm - y;
             let ok = inputs_ok
                 & !sd.is_nan()
                 & !u_raw.is_nan()
                 & s_adm.is_finite()
                 & z_adm.is_finite()
                 & e_rpm.is_finite();
-            g.rare[l] |= live & !ok;
+            g.rare[j] = g.rare[j] | (live & !ok);
             let live = live & ok;
-            g.z[l] = if live { z_adm } else { g.z[l] };
-            g.s[l] = if live { s_adm } else { g.s[l] };
-            g.ua[l] = if live { ua } else { 0.0 };
+            let keep = |new: V, old: V| V::select(live, new, old);
+            g.z[j] = keep(z_adm, g.z[j]);
+            g.s[j] = keep(s_adm, g.s[j]);
+            g.ua[j] = keep(ua, c(0.0));
 
             // the metrics, as StepMetrics::compute on the recorded signals
-            let y_init = if first { y } else { g.y_init[l] };
+            let y_init = V::select(fm, y, g.y_init[j]);
             let dy = r_fin - y_init;
-            let up = dy > 0.0;
-            let l10 = if first { y_init + 0.1 * dy } else { g.l10[l] };
-            let l90 = if first { y_init + 0.9 * dy } else { g.l90[l] };
-            let tol = if first {
-                band * (r_fin - y_init).abs()
-            } else {
-                g.tol[l]
-            };
-            let yp = g.y_prev[l];
-            let a_int = |level: f64| {
-                let a = if y != yp {
-                    (level - yp) / (y - yp)
-                } else {
-                    1.0
-                };
+            let up = dy.gt(c(0.0));
+            let l10 = V::select(fm, y_init + c(0.1) * dy, g.l10[j]);
+            let l90 = V::select(fm, y_init + c(0.9) * dy, g.l90[j]);
+            let tol = V::select(fm, band * (r_fin - y_init).abs(), g.tol[j]);
+            let yp = g.y_prev[j];
+            let a_int = |level: V| {
+                let a = V::select(y.ne(yp), (level - yp) / (y - yp), c(1.0));
                 t_prev + a * (t - t_prev)
             };
-            let r10 = if up { y >= l10 } else { y <= l10 };
-            let r90 = if up { y >= l90 } else { y <= l90 };
-            let c10 = if first { t } else { a_int(l10) };
-            let c90 = if first { t } else { a_int(l90) };
-            let t10 = g.t10[l];
-            let t90 = g.t90[l];
-            let t10 = if t10.is_nan() & r10 { c10 } else { t10 };
-            let t90 = if t90.is_nan() & r90 { c90 } else { t90 };
+            let reached = |level: V| (up & y.ge(level)) | (!up & y.le(level));
+            // a crossing is interpolated (a division) only in the samples
+            // where some lane crosses
+            let cross = |old: V, level: V| {
+                let now = old.is_nan() & reached(level);
+                if !now.any() {
+                    old
+                } else if first {
+                    V::select(now, t, old)
+                } else {
+                    V::select(now, a_int(level), old)
+                }
+            };
+            let t10 = cross(g.t10[j], l10);
+            let t90 = cross(g.t90[j], l90);
             let dev = (y - r_fin).abs();
-            let exit = !first & (dev <= tol) & (g.dev_prev[l] > tol);
+            let exit = !fm & dev.le(tol) & g.dev_prev[j].gt(tol);
             let f_iae = e_rpm.abs();
             let f_ise = e_rpm * e_rpm;
-            let f_itae = (t - 0.0 * dt) * e_rpm.abs();
-            let trap = |f0: f64, f1: f64| 0.5 * (f0 + f1) * dts;
-            let sums_on = live & !first;
-            if live {
-                g.y_init[l] = y_init;
-                g.l10[l] = l10;
-                g.l90[l] = l90;
-                g.tol[l] = tol;
-                g.t10[l] = t10;
-                g.t90[l] = t90;
+            let f_itae = t_rel * e_rpm.abs();
+            let trap = |f0: V, f1: V| c(0.5) * (f0 + f1) * dts;
+            let sums_on = live & !fm;
+            let on_exit = live & exit;
+            // fields that change in few samples are stored only then
+            if first {
+                g.y_init[j] = keep(y_init, g.y_init[j]);
+                g.l10[j] = keep(l10, g.l10[j]);
+                g.l90[j] = keep(l90, g.l90[j]);
+                g.tol[j] = keep(tol, g.tol[j]);
             }
-            if live & exit {
-                g.exit_t0[l] = t_prev;
-                g.exit_t1[l] = t;
-                g.exit_d0[l] = g.dev_prev[l];
-                g.exit_d1[l] = dev;
-                g.has_exit[l] = true;
+            g.t10[j] = keep(t10, g.t10[j]);
+            g.t90[j] = keep(t90, g.t90[j]);
+            if on_exit.any() {
+                g.exit_t0[j] = V::select(on_exit, t_prev, g.exit_t0[j]);
+                g.exit_t1[j] = V::select(on_exit, t, g.exit_t1[j]);
+                g.exit_d0[j] = V::select(on_exit, g.dev_prev[j], g.exit_d0[j]);
+                g.exit_d1[j] = V::select(on_exit, dev, g.exit_d1[j]);
+                g.has_exit[j] = g.has_exit[j] | on_exit;
             }
-            if live {
-                g.dev_prev[l] = dev;
-                g.y_prev[l] = y;
-                g.y_max[l] = g.y_max[l].max(y);
-                g.y_min[l] = g.y_min[l].min(y);
-                if in_window {
-                    g.sse[l] += rs.r - y;
-                }
+            g.dev_prev[j] = keep(dev, g.dev_prev[j]);
+            g.y_prev[j] = keep(y, g.y_prev[j]);
+            g.y_max[j] = keep(g.y_max[j].max(y), g.y_max[j]);
+            g.y_min[j] = keep(g.y_min[j].min(y), g.y_min[j]);
+            if in_window {
+                g.sse[j] = keep(g.sse[j] + (r_rpm - y), g.sse[j]);
             }
-            if sums_on {
-                g.iae[l] += trap(g.f_iae[l], f_iae);
-                g.ise[l] += trap(g.f_ise[l], f_ise);
-                g.itae[l] += trap(g.f_itae[l], f_itae);
-                g.tv[l] += (u - g.u_prev[l]).abs();
-                g.energy[l] += g.ua_prev[l] * g.ua_prev[l] * dts;
+            let sum = |acc: V, term: V| V::select(sums_on, acc + term, acc);
+            g.iae[j] = sum(g.iae[j], trap(g.f_iae[j], f_iae));
+            g.ise[j] = sum(g.ise[j], trap(g.f_ise[j], f_ise));
+            g.itae[j] = sum(g.itae[j], trap(g.f_itae[j], f_itae));
+            g.tv[j] = sum(g.tv[j], (u - g.u_prev[j]).abs());
+            g.energy[j] = sum(g.energy[j], g.ua_prev[j] * g.ua_prev[j] * dts);
+            g.f_iae[j] = keep(f_iae, g.f_iae[j]);
+            g.f_ise[j] = keep(f_ise, g.f_ise[j]);
+            g.f_itae[j] = keep(f_itae, g.f_itae[j]);
+            g.u_prev[j] = keep(u, g.u_prev[j]);
+            g.ua_prev[j] = keep(ua, g.ua_prev[j]);
+            let off = live & s0.abs().gt(eps);
+            if off.any() {
+                g.reach_t[j] = V::select(off, t_next, g.reach_t[j]);
             }
-            if live {
-                g.f_iae[l] = f_iae;
-                g.f_ise[l] = f_ise;
-                g.f_itae[l] = f_itae;
-                g.u_prev[l] = u;
-                g.ua_prev[l] = ua;
-                if s0.abs() > eps {
-                    g.reach_t[l] = t_next;
-                }
-                g.max_u[l] = g.max_u[l].max(u.abs());
-                g.s_last[l] = s0;
-            }
+            g.max_u[j] = keep(g.max_u[j].max(u.abs()), g.max_u[j]);
+            g.s_last[j] = keep(s0, g.s_last[j]);
         }
         // the plant: `substeps` RK4 steps with the command held
         for _ in 0..b.substeps {
-            for l in 0..LANES {
-                let (a, bb, c, u) = (g.a[l], g.b[l], g.c[l], g.ua[l]);
-                let f = |x0: f64, x1: f64| (x1, -a * x1 - bb * x0 + c * u + 0.0);
-                let (x0, x1) = (g.x0[l], g.x1[l]);
+            for j in 0..C {
+                let (a, bb, cc, u) = (g.a[j], g.b[j], g.c[j], g.ua[j]);
+                let f = |x0: V, x1: V| (x1, -a * x1 - bb * x0 + cc * u + c(0.0));
+                let (x0, x1) = (g.x0[j], g.x1[j]);
                 let (k1a, k1b) = f(x0, x1);
                 let (k2a, k2b) = f(x0 + k1a * half, x1 + k1b * half);
                 let (k3a, k3b) = f(x0 + k2a * half, x1 + k2b * half);
-                let (k4a, k4b) = f(x0 + k3a * h, x1 + k3b * h);
-                g.x0[l] = x0 + (k1a + (k2a + k3a) * 2.0 + k4a) * h6;
-                g.x1[l] = x1 + (k1b + (k2b + k3b) * 2.0 + k4b) * h6;
+                let (k4a, k4b) = f(x0 + k3a * hh, x1 + k3b * hh);
+                g.x0[j] = x0 + (k1a + (k2a + k3a) * c(2.0) + k4a) * h6;
+                g.x1[j] = x1 + (k1b + (k2b + k3b) * c(2.0) + k4b) * h6;
             }
         }
-        t_prev = t;
-        if k % 256 == 255 && (0..LANES).all(|l| g.diverged[l] | g.rare[l]) {
+        t_prev_s = t_s;
+        if k % 256 == 255 && (0..C).all(|j| (g.diverged[j] | g.rare[j]).all()) {
             break;
         }
     }
     let count = sse_count as f64;
     for (l, o) in out.iter_mut().enumerate().take(LANES) {
-        *o = if g.rare[l] {
+        let (j, i) = (l / W, l % W);
+        *o = if g.rare[j].get(i) {
             LaneOutcome::NeedsScalar
-        } else if g.diverged[l] {
+        } else if g.diverged[j].get(i) {
             LaneOutcome::Done {
                 metrics: [f64::NAN; 12],
                 diverged: true,
             }
         } else {
             LaneOutcome::Done {
-                metrics: finish(&g, l, n, r_fin, count, eps),
+                metrics: finish(&g, l, n, r_fin_s, count, b.opts.reaching_eps),
                 diverged: false,
             }
         };
@@ -425,46 +497,52 @@ fn finish(g: &Group, l: usize, n: usize, y1: f64, count: f64, eps: f64) -> [f64;
     if n < 2 {
         return [nan; 12];
     }
-    let y0 = g.y_init[l];
+    let at = |v: &L| v[l / W].0[l % W];
+    let y0 = at(&g.y_init);
     let dy = y1 - y0;
-    let rise = if dy == 0.0 { nan } else { g.t90[l] - g.t10[l] };
-    let settle = if dy.abs() == 0.0 || g.dev_prev[l] > g.tol[l] {
+    let tol = at(&g.tol);
+    let rise = if dy == 0.0 {
         nan
-    } else if !g.has_exit[l] {
+    } else {
+        at(&g.t90) - at(&g.t10)
+    };
+    let settle = if dy.abs() == 0.0 || at(&g.dev_prev) > tol {
+        nan
+    } else if !g.has_exit[l / W].get(l % W) {
         0.0
     } else {
-        let (d0, d1, tol) = (g.exit_d0[l], g.exit_d1[l], g.tol[l]);
+        let (d0, d1) = (at(&g.exit_d0), at(&g.exit_d1));
         let a = if d0 != d1 {
             (d0 - tol) / (d0 - d1)
         } else {
             1.0
         };
-        let (ti, tj) = (g.exit_t0[l], g.exit_t1[l]);
+        let (ti, tj) = (at(&g.exit_t0), at(&g.exit_t1));
         ti + a * (tj - ti) - 0.0
     };
     let overshoot = if dy == 0.0 {
         nan
     } else {
-        let peak = if dy > 0.0 { g.y_max[l] } else { g.y_min[l] };
+        let peak = if dy > 0.0 { at(&g.y_max) } else { at(&g.y_min) };
         (100.0 * (peak - y1) / dy).max(0.0)
     };
-    let reach = if g.s_last[l].abs() > eps {
+    let reach = if at(&g.s_last).abs() > eps {
         nan
     } else {
-        g.reach_t[l] - 0.0
+        at(&g.reach_t) - 0.0
     };
     [
         rise,
         settle,
         overshoot,
-        g.sse[l] / count,
-        g.iae[l],
-        g.ise[l],
-        g.itae[l],
-        g.tv[l],
-        g.energy[l],
+        at(&g.sse) / count,
+        at(&g.iae),
+        at(&g.ise),
+        at(&g.itae),
+        at(&g.tv),
+        at(&g.energy),
         reach,
-        g.max_u[l],
-        g.y_prev[l],
+        at(&g.max_u),
+        at(&g.y_prev),
     ]
 }

@@ -34,6 +34,8 @@
 //! precision (head and tail), so that the exponent's rounding error, which
 //! a plain `exp(p * ln(x))` multiplies by `|p ln x|`, stays below an ulp.
 
+use super::lane::Lane;
+
 /// `ln 2`, head (the low 32 bits of its significand zero, so `k * LN2_HI`
 /// is exact for `|k| < 2^20`).
 const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
@@ -45,18 +47,23 @@ const INV_LN2: f64 = core::f64::consts::LOG2_E;
 /// `2^52`: added to an integral `f64` in `[0, 2^52)`, it leaves the
 /// integer in the low bits of the sum (no float-to-integer conversion,
 /// which AVX2 lacks for 64-bit lanes).
-const TWO52: f64 = 4_503_599_627_370_496.0;
+pub(super) const TWO52: f64 = 4_503_599_627_370_496.0;
 
-/// `2^k` for an integral `k` in `[-1022, 1023]` given as an `f64`.
 #[inline(always)]
-fn pow2i(k: f64) -> f64 {
-    f64::from_bits((k + (TWO52 + 1023.0)).to_bits() << 52)
+fn c<L: Lane>(x: f64) -> L {
+    L::splat(x)
+}
+
+/// `2^k` for an integral `k` in `[-1022, 1023]`.
+#[inline(always)]
+fn pow2i<L: Lane>(k: L) -> L {
+    (k + c(TWO52 + 1023.0)).shl52()
 }
 
 /// `expm1(r) - r - r^2/2` divided by `r^3`, for `|r| <= ln 2 / 2`:
 /// `1/6 + r/24 + ...` to degree 13 of `expm1`.
 #[inline(always)]
-fn expm1_tail(r: f64) -> f64 {
+fn expm1_tail<L: Lane>(r: L) -> L {
     const C: [f64; 11] = [
         1.0 / 6.0,
         1.0 / 24.0,
@@ -70,9 +77,9 @@ fn expm1_tail(r: f64) -> f64 {
         1.0 / 479_001_600.0,
         1.0 / 6_227_020_800.0,
     ];
-    let mut p = C[10];
-    for c in C[..10].iter().rev() {
-        p = p * r + c;
+    let mut p: L = c(C[10]);
+    for k in C[..10].iter().rev() {
+        p = p * r + c(*k);
     }
     p
 }
@@ -81,57 +88,57 @@ fn expm1_tail(r: f64) -> f64 {
 /// for 0, -0 and subnormal `x`; -1 below -40, inf above 709.78, NaN for
 /// NaN.
 #[inline(always)]
-pub fn expm1(x: f64) -> f64 {
+pub fn expm1<L: Lane>(x: L) -> L {
     // clamp the argument so that every lane computes finite intermediates;
     // the ends are selected below
-    let xc = x.clamp(-40.0, 709.0);
-    let k = (xc * INV_LN2).round_ties_even();
-    let hi = xc - k * LN2_HI; // exact
-    let lo = k * LN2_LO;
+    let xc = x.max(c(-40.0)).min(c(709.0));
+    let k = (xc * c(INV_LN2)).round_ties_even();
+    let hi = xc - k * c(LN2_HI); // exact
+    let lo = k * c(LN2_LO);
     let r = hi - lo;
     // the rounding error of `hi - lo`
-    let c = (hi - r) - lo;
+    let cc = (hi - r) - lo;
     let r2 = r * r;
-    let half_r2 = 0.5 * r2;
+    let half_r2 = c::<L>(0.5) * r2;
     // expm1(r + c) ~ expm1(r) + c (1 + r)
-    let tail = r2 * r * expm1_tail(r) + (c + c * r);
+    let tail = r2 * r * expm1_tail(r) + (cc + cc * r);
     // expm1(r) = r + r^2/2 + tail, summed so that the big terms add last
     let p = r + (half_r2 + tail);
     // expm1(x) = 2^k (p + 1) - 1 = 2^k p + (2^k - 1); for k = 0 it is p
-    // exactly, for k > 56 the -1 is below the rounding
-    let kk = k.min(1023.0);
-    let two_k = pow2i(kk);
-    let scaled = two_k * p + (two_k - 1.0);
-    let big = x > 709.78;
-    let out = if k == 0.0 { p } else { scaled };
-    let out = if x < -40.0 { -1.0 } else { out };
-    let out = if big { f64::INFINITY } else { out };
+    // exactly
+    let two_k = pow2i(k.min(c(1023.0)));
+    let scaled = two_k * p + (two_k - c(1.0));
+    let out = L::select(k.eq(c(0.0)), p, scaled);
+    let out = L::select(x.lt(c(-40.0)), c(-1.0), out);
+    let out = L::select(x.gt(c(709.78)), c(f64::INFINITY), out);
     // tiny: exact (r * r underflows, the series is x)
-    let out = if x.abs() < 1e-300 { x } else { out };
-    if x.is_nan() { x } else { out }
+    let out = L::select(x.abs().lt(c(1e-300)), x, out);
+    L::select(x.is_nan(), x, out)
 }
 
-/// `e^x - 1` of `x` in `[-2, 0]` as a double-double `(hi, lo)` with an
-/// error below `2^-60 |e^x - 1|` (for the small branch of [`tanh`]).
+/// `e^x - 1` of `x` in `[-2, 44]` as a double-double `(hi, lo)`, with
+/// an error below `2^-60 |e^x - 1|` for `x <= 0` (the small branch of
+/// [`tanh`]) and below an ulp above (where `tanh` damps it).
 #[inline(always)]
-fn expm1_dd_small(x: f64) -> (f64, f64) {
-    let k = (x * INV_LN2).round_ties_even();
-    let hi = x - k * LN2_HI; // exact
-    let lo = k * LN2_LO;
+fn expm1_dd<L: Lane>(x: L) -> (L, L) {
+    let k = (x * c(INV_LN2)).round_ties_even();
+    let hi = x - k * c(LN2_HI); // exact
+    let lo = k * c(LN2_LO);
     let r = hi - lo;
-    let c = (hi - r) - lo;
+    let cc = (hi - r) - lo;
     let (rr, rr_lo) = two_prod(r, r);
-    let half = 0.5 * rr; // exact
-    let tail = rr * r * expm1_tail(r) + (c + c * r);
+    let half = c::<L>(0.5) * rr; // exact
+    let tail = rr * r * expm1_tail(r) + (cc + cc * r);
     // s = r^2/2 + tail and p = r + s, each with its rounding error
     let s = half + tail;
     let s_err = (half - s) + tail;
     let p = r + s;
-    let p_lo = ((r - p) + s) + (s_err + 0.5 * rr_lo);
-    // 2^k (1 + p) - 1 = 2^k p + (2^k - 1), k in [-3, 0]: both terms exact
+    let p_lo = ((r - p) + s) + (s_err + c::<L>(0.5) * rr_lo);
+    // 2^k (1 + p) - 1 = 2^k p + (2^k - 1), both terms exact for k in
+    // [-3, 53]
     let two_k = pow2i(k);
     let a = two_k * p;
-    let b = two_k - 1.0;
+    let b = two_k - c(1.0);
     let t = a + b;
     // two-sum error (either term may be the larger)
     let bb = t - a;
@@ -141,39 +148,39 @@ fn expm1_dd_small(x: f64) -> (f64, f64) {
 
 /// `tanh(x)`, lane-wise (see the module docs for its error bound).
 #[inline(always)]
-pub fn tanh(x: f64) -> f64 {
+pub fn tanh<L: Lane>(x: L) -> L {
     let a = x.abs();
-    // from 1 to 22: 1 - 2 / (t + 2), t = expm1(2a); the error of t is
-    // damped by 2 / (t + 2)^2 < 0.27 relative to the result
-    let t = expm1(2.0 * a.min(22.0));
-    let z_big = 1.0 - 2.0 / (t + 2.0);
-    // below 1: -t / (t + 2), t = expm1(-2a), each part to double-double
-    // accuracy and the quotient corrected once (Newton), so that its error
-    // is that of one rounding
-    let (th, tl) = expm1_dd_small(-2.0 * a.min(1.0));
-    let d = 2.0 + th;
-    let d_lo = ((2.0 - d) + th) + tl;
-    let n = -th;
-    let q0 = n / d;
+    let big = a.ge(c(1.0));
+    // one expm1 for both branches, to double-double accuracy: of 2a from
+    // 1 on (tanh = 1 - 2 / (t + 2)), of -2a below (tanh = -t / (t + 2))
+    let q = L::select(big, c::<L>(2.0) * a.min(c(22.0)), c::<L>(-2.0) * a);
+    let (th, tl) = expm1_dd(q);
+    let d = c::<L>(2.0) + th;
+    let d_lo = ((c::<L>(2.0) - d) + th) + tl;
+    let n = L::select(big, c(2.0), -th);
+    let n_lo = L::select(big, c(0.0), -tl);
+    // one division, then one Newton correction of the quotient with the
+    // exact residual: the quotient of the double-doubles to about 2^-100
+    let rd = c::<L>(1.0) / d;
+    let q0 = n * rd;
     let (pp, pe) = two_prod(q0, d);
-    let rem = (((n - pp) - pe) - tl) - q0 * d_lo;
-    let z_small = q0 + rem / d;
-    let z = if a >= 1.0 { z_big } else { z_small };
-    let z = if a >= 22.0 { 1.0 } else { z };
-    let z = if a < 2.8e-17 { a } else { z };
+    let rem = (((n - pp) - pe) + n_lo) - q0 * d_lo;
+    let f = q0 + rem * rd;
+    let z = L::select(big, c::<L>(1.0) - f, f);
+    let z = L::select(a.ge(c(22.0)), c(1.0), z);
+    let z = L::select(a.lt(c(2.8e-17)), a, z);
     let z = z.copysign(x);
-    if x.is_nan() { x } else { z }
+    L::select(x.is_nan(), x, z)
 }
 
 /// Double-double `(hi, lo)` product of two `f64` (exact: `hi + lo = a b`),
 /// by Dekker's splitting (no fused multiply-add, so that the fallback code
 /// gives the same bits as the SIMD code).
 #[inline(always)]
-fn two_prod(a: f64, b: f64) -> (f64, f64) {
-    const SPLIT: f64 = 134_217_729.0; // 2^27 + 1
+fn two_prod<L: Lane>(a: L, b: L) -> (L, L) {
     let p = a * b;
-    let split = |v: f64| {
-        let t = SPLIT * v;
+    let split = |v: L| {
+        let t = c::<L>(134_217_729.0) * v; // 2^27 + 1
         let h = t - (t - v);
         (h, v - h)
     };
@@ -187,34 +194,33 @@ fn two_prod(a: f64, b: f64) -> (f64, f64) {
 /// `|lo| < ulp(hi)` and an error below `2^-62 |ln x|` (plus `2^-70` near
 /// `x = 1`).
 #[inline(always)]
-fn ln_dd(x: f64) -> (f64, f64) {
-    let bits = x.to_bits();
+fn ln_dd<L: Lane>(x: L) -> (L, L) {
     // x = m 2^e with m in [sqrt(1/2), sqrt(2))
-    let e0 = f64::from_bits(TWO52.to_bits() | ((bits >> 52) & 0x7ff)) - (TWO52 + 1023.0);
-    let m0 = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    let hi_m = m0 > core::f64::consts::SQRT_2;
-    let m = if hi_m { 0.5 * m0 } else { m0 };
-    let e = if hi_m { e0 + 1.0 } else { e0 };
+    let e0 = x.exponent_field() - c(TWO52 + 1023.0);
+    let m0 = x.significand();
+    let hi_m = m0.gt(c(core::f64::consts::SQRT_2));
+    let m = L::select(hi_m, c::<L>(0.5) * m0, m0);
+    let e = L::select(hi_m, e0 + c(1.0), e0);
     // ln m = 2 atanh(f), f = (m - 1) / (m + 1), |f| <= 0.1716
-    let num = m - 1.0; // exact
-    let den = m + 1.0; // exact: m in [0.70, 1.42]
+    let num = m - c(1.0); // exact
+    let den = m + c(1.0); // exact: m in [0.70, 1.42]
     let f = num / den;
     // f's rounding error: num - f den, exactly as a double-double
     let (pd, pe) = two_prod(f, den);
     let f_lo = ((num - pd) - pe) / den;
     let f2 = f * f;
     // 2 atanh(f) = 2f + 2 f^3 (1/3 + f^2/5 + ...): the series to f^29
-    let mut s = 1.0 / 29.0;
+    let mut s: L = c(1.0 / 29.0);
     let mut j = 27.0;
     while j >= 3.0 {
-        s = s * f2 + 1.0 / j;
+        s = s * f2 + c(1.0 / j);
         j -= 2.0;
     }
-    let poly = 2.0 * f * f2 * s + 2.0 * f_lo;
-    let two_f = 2.0 * f; // exact
+    let poly = c::<L>(2.0) * f * f2 * s + c::<L>(2.0) * f_lo;
+    let two_f = c::<L>(2.0) * f; // exact
     // e ln2 + 2f + poly, the big terms summed exactly
-    let eh = e * LN2_HI; // exact
-    let el = e * LN2_LO + poly;
+    let eh = e * c(LN2_HI); // exact
+    let el = e * c(LN2_LO) + poly;
     let s1 = eh + two_f;
     let bb = s1 - eh;
     let err = (eh - (s1 - bb)) + (two_f - bb);
@@ -226,53 +232,49 @@ fn ln_dd(x: f64) -> (f64, f64) {
 /// `e^(h + l)` for a double-double exponent with `|l| <= ulp(h)`, `h` in
 /// `[-745, 709]`.
 #[inline(always)]
-fn exp_dd(h: f64, l: f64) -> f64 {
-    let hc = h.clamp(-745.2, 709.79);
-    let k = (hc * INV_LN2).round_ties_even();
-    let rh = hc - k * LN2_HI; // exact
-    let rl = l - k * LN2_LO;
+fn exp_dd<L: Lane>(h: L, l: L) -> L {
+    let hc = h.max(c(-745.2)).min(c(709.79));
+    let k = (hc * c(INV_LN2)).round_ties_even();
+    let rh = hc - k * c(LN2_HI); // exact
+    let rl = l - k * c(LN2_LO);
     let r = rh + rl;
-    let c = (rh - r) + rl;
+    let cc = (rh - r) + rl;
     let r2 = r * r;
     // e^r = 1 + r + r^2/2 + r^3 tail(r), and e^c ~ 1 + c
-    let p = r + (0.5 * r2 + (r2 * r * expm1_tail(r) + (c + c * r)));
-    let em = 1.0 + p;
-    // 2^k in two factors so that k down to -1074 stays representable
-    let k1 = (k * 0.5).floor();
+    let p = r + (c::<L>(0.5) * r2 + (r2 * r * expm1_tail(r) + (cc + cc * r)));
+    let em = c::<L>(1.0) + p;
+    // 2^k in two factors so that k down to -1075 stays representable
+    let k1 = (k * c(0.5)).round_ties_even();
     let k2 = k - k1;
     let out = em * pow2i(k1) * pow2i(k2);
-    let out = if h > 709.78 { f64::INFINITY } else { out };
-    if h < -745.2 { 0.0 } else { out }
+    let out = L::select(h.gt(c(709.78)), c(f64::INFINITY), out);
+    L::select(h.lt(c(-745.2)), c(0.0), out)
 }
 
 /// `x^p` for `x >= 0` (or inf) and `p` in `(0, 1)`, lane-wise (see the
 /// module docs for its error bound): 0 at 0, inf at inf, NaN for NaN or a
 /// negative `x`.
 #[inline(always)]
-pub fn pow_pos(x: f64, p: f64) -> f64 {
+pub fn pow_pos<L: Lane>(x: L, p: L) -> L {
     // subnormal x: scale by 2^64 (exact) and take 64 p ln 2 off
-    let sub = x < f64::MIN_POSITIVE;
-    let xs = if sub {
-        x * 18_446_744_073_709_551_616.0
-    } else {
-        x
-    };
-    let xs = if xs > 0.0 && xs.is_finite() { xs } else { 1.0 };
+    let sub = x.lt(c(f64::MIN_POSITIVE));
+    let xs = L::select(sub, x * c(18_446_744_073_709_551_616.0), x);
+    let xs = L::select(xs.gt(c(0.0)) & xs.is_finite(), xs, c(1.0));
     let (lh, ll) = ln_dd(xs);
     // p (lh + ll) - [sub] 64 p ln 2, as a double-double
     let (ph, pl) = two_prod(p, lh);
     let pl = pl + p * ll;
-    let shift = if sub { 64.0 * p } else { 0.0 };
-    let (sh, sl) = two_prod(shift, LN2_HI);
-    let sl = sl + shift * LN2_LO;
+    let shift = L::select(sub, c::<L>(64.0) * p, c(0.0));
+    let (sh, sl) = two_prod(shift, c(LN2_HI));
+    let sl = sl + shift * c(LN2_LO);
     let h0 = ph - sh;
     let c0 = ((ph - h0) - sh) + (pl - sl);
     let h = h0 + c0;
     let l = c0 - (h - h0);
     let out = exp_dd(h, l);
-    let out = if x == 0.0 { 0.0 } else { out };
-    let out = if x == f64::INFINITY { x } else { out };
-    if x.is_nan() || x < 0.0 { f64::NAN } else { out }
+    let out = L::select(x.eq(c(0.0)), c(0.0), out);
+    let out = L::select(x.eq(c(f64::INFINITY)), x, out);
+    L::select(x.is_nan() | x.lt(c(0.0)), c(f64::NAN), out)
 }
 
 #[cfg(test)]
@@ -350,12 +352,12 @@ mod tests {
         let mut rng = Rng::new(11);
         xs.extend((0..1_000_000).map(|_| rng.uniform(-50.0, 50.0)));
         xs.extend((0..1_000_000).map(|_| rng.uniform(-1.0, 1.0)));
-        let (d, x) = worst(expm1, f64::exp_m1, &xs);
+        let (d, x) = worst(expm1::<f64>, f64::exp_m1, &xs);
         assert!(d <= 2, "expm1({x:e}): {d} ulp");
-        assert_eq!(expm1(f64::INFINITY), f64::INFINITY);
-        assert_eq!(expm1(f64::NEG_INFINITY), -1.0);
-        assert_eq!(expm1(800.0), f64::INFINITY);
-        assert_eq!(expm1(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(expm1::<f64>(f64::INFINITY), f64::INFINITY);
+        assert_eq!(expm1::<f64>(f64::NEG_INFINITY), -1.0);
+        assert_eq!(expm1::<f64>(800.0), f64::INFINITY);
+        assert_eq!(expm1::<f64>(-0.0).to_bits(), (-0.0f64).to_bits());
     }
 
     #[test]
@@ -365,12 +367,21 @@ mod tests {
         xs.extend((0..1_000_000).map(|_| rng.uniform(-3.0, 3.0)));
         xs.extend((0..1_000_000).map(|_| rng.uniform(-25.0, 25.0)));
         xs.extend((0..200_000).map(|_| rng.uniform(-1e-3, 1e-3)));
-        let (d, x) = worst(tanh, f64::tanh, &xs);
+        let (d, x) = worst(tanh::<f64>, f64::tanh, &xs);
         assert!(d <= 2, "tanh({x:e}): {d} ulp");
         for x in [0.0, -0.0, 5e-324, -5e-324, 1e-310, f64::INFINITY, -1e300] {
-            assert_eq!(tanh(x).to_bits(), x.tanh().to_bits(), "{x:e}");
+            assert_eq!(tanh::<f64>(x).to_bits(), x.tanh().to_bits(), "{x:e}");
         }
-        assert!(tanh(f64::NAN).is_nan());
+        assert!(tanh::<f64>(f64::NAN).is_nan());
+        // the vector lanes compute the same bits as the scalar ones
+        use super::super::lane::{V, W};
+        for chunk in xs.chunks_exact(W).take(100_000) {
+            let v = V(core::array::from_fn(|i| chunk[i]));
+            let got = tanh(v);
+            for (g, x) in got.0.iter().zip(chunk) {
+                assert_eq!(g.to_bits(), tanh::<f64>(*x).to_bits());
+            }
+        }
     }
 
     #[test]
@@ -393,18 +404,18 @@ mod tests {
             1e-3,
             0.999,
         ] {
-            let (d, x) = worst(|x| pow_pos(x, p), |x| x.powf(p), &xs);
+            let (d, x) = worst(|x| pow_pos::<f64>(x, p), |x| x.powf(p), &xs);
             assert!(d <= 2, "pow({x:e}, {p}): {d} ulp");
         }
         let mut ps = Rng::new(9);
         for _ in 0..40 {
             let p = ps.uniform(0.01, 0.99);
-            let (d, x) = worst(|x| pow_pos(x, p), |x| x.powf(p), &xs[..20_000]);
+            let (d, x) = worst(|x| pow_pos::<f64>(x, p), |x| x.powf(p), &xs[..20_000]);
             assert!(d <= 2, "pow({x:e}, {p}): {d} ulp");
         }
-        assert_eq!(pow_pos(0.0, 0.3), 0.0);
-        assert_eq!(pow_pos(f64::INFINITY, 0.3), f64::INFINITY);
-        assert!(pow_pos(f64::NAN, 0.3).is_nan());
-        assert!(pow_pos(-1.0, 0.3).is_nan());
+        assert_eq!(pow_pos::<f64>(0.0, 0.3), 0.0);
+        assert_eq!(pow_pos::<f64>(f64::INFINITY, 0.3), f64::INFINITY);
+        assert!(pow_pos::<f64>(f64::NAN, 0.3).is_nan());
+        assert!(pow_pos::<f64>(-1.0, 0.3).is_nan());
     }
 }

@@ -59,6 +59,7 @@
 //! state that becomes non-finite is a divergence, as in
 //! [`crate::sim`]: the lane stops and its metrics are NaN.
 
+pub mod lane;
 pub mod math;
 
 use crate::controllers::{ControllerSetup, ControllerSpec, ReachingSpec, SwitchingSpec};
@@ -325,8 +326,12 @@ impl BatchSetup {
     /// longer are left alone). The instruction set is chosen at run time.
     pub fn run(&self, plants: &[Coefficients], out: &mut [LaneOutcome]) {
         let arch = pulp::Arch::new();
-        for (p, o) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
-            arch.dispatch(|| kernel::run_group(self, p, o));
+        for (plants, out) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            arch.dispatch(Group {
+                setup: self,
+                plants,
+                out,
+            });
         }
     }
 
@@ -336,6 +341,24 @@ impl BatchSetup {
         for (p, o) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
             kernel::run_group(self, p, o);
         }
+    }
+}
+
+/// One group as a [`pulp::WithSimd`] operation: its `with_simd` and the
+/// whole loop are inlined into the function pulp compiles for each
+/// instruction set (a closure would be compiled once, without them).
+struct Group<'a> {
+    setup: &'a BatchSetup,
+    plants: &'a [Coefficients],
+    out: &'a mut [LaneOutcome],
+}
+
+impl pulp::WithSimd for Group<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        kernel::run_group(self.setup, self.plants, self.out);
     }
 }
 

@@ -1,0 +1,90 @@
+//! The batched Monte Carlo engine (`motor_plant::batch`): one group of
+//! runs (32 lanes) of the designed PRRL 2-SMC on the nominal plant with
+//! drawn `dB`, `dC`, over 0.5 s at 10 kHz (5000 samples), with the
+//! instruction set chosen at run time and with the portable code, and the
+//! same for Eker's 2-SMC and a PRRL at `alpha = 0.3` (the lane-wise
+//! power). Throughput is in lane-steps (one sample of one run), so the
+//! reported time per element is the cost of one lane-step.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use motor_plant::batch::{BatchSetup, Coefficients, LANES, LaneOutcome, MetricOptions};
+use motor_plant::controllers::{SurfaceSpec, SwitchingSpec};
+use motor_plant::rng::Rng;
+use motor_plant::{ControllerSetup, ControllerSpec, Scenario};
+use smc_core::NominalModel;
+
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3))
+        .sample_size(20)
+}
+
+/// `LANES` plants with `dB`, `dC` drawn as the benchmark of the Monte
+/// Carlo does (within 2000 and 60).
+fn plants() -> Vec<Coefficients> {
+    let m = NominalModel::<f64>::paper();
+    let mut rng = Rng::new(1);
+    (0..LANES)
+        .map(|_| {
+            let db = rng.uniform(-2000.0, 2000.0);
+            let dc = rng.uniform(-60.0, 60.0);
+            (m.an, m.bn + db, m.cn + dc)
+        })
+        .collect()
+}
+
+fn batch(c: &mut Criterion) {
+    let opts = MetricOptions {
+        band: 0.02,
+        window: None,
+        reaching_eps: 0.01,
+    };
+    let scenario = Scenario::default();
+    let p = plants();
+    let mut g = c.benchmark_group("batch_lane_step");
+    g.throughput(Throughput::Elements((LANES * scenario.samples()) as u64));
+    let prrl_03 = ControllerSpec::Prrl {
+        surface: SurfaceSpec::default(),
+        lambda1: 0.5,
+        ks: 0.5,
+        omega: 50.0,
+        k: 20.0,
+        alpha: 0.3,
+        bumpless: true,
+        printed: false,
+    };
+    for (name, spec) in [
+        ("prrl", ControllerSpec::prrl()),
+        (
+            "eker_tanh",
+            ControllerSpec::eker(SwitchingSpec::Tanh { omega: 50.0 }),
+        ),
+        ("prrl_alpha_0.3", prrl_03),
+    ] {
+        let setup = ControllerSetup::new(spec);
+        let b = BatchSetup::new(&setup, &scenario, &opts)
+            .expect("valid")
+            .expect("covered");
+        let mut out = vec![LaneOutcome::Pending; LANES];
+        g.bench_function(format!("{name}/dispatched"), |bn| {
+            bn.iter(|| b.run(black_box(&p), &mut out))
+        });
+        if name == "prrl" {
+            g.bench_function(format!("{name}/portable"), |bn| {
+                bn.iter(|| b.run_portable(black_box(&p), &mut out))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = batch
+}
+criterion_main!(benches);

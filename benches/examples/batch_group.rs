@@ -1,0 +1,57 @@
+//! Runs groups of the batched Monte Carlo engine for a profiler or a CPU
+//! timer: `batch_group [dispatched|portable] [groups]` runs that many
+//! groups of 32 lanes (default 20) of the designed PRRL 2-SMC over the
+//! default scenario, and prints the CPU-independent count of lane-steps
+//! and a checksum of the final speeds.
+
+use motor_plant::batch::{BatchSetup, LANES, LaneOutcome, MetricOptions};
+use motor_plant::rng::Rng;
+use motor_plant::{ControllerSetup, Scenario};
+use smc_core::NominalModel;
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let mode = args.next().unwrap_or_else(|| "dispatched".to_owned());
+    let groups: usize = args.next().and_then(|g| g.parse().ok()).unwrap_or(20);
+    let opts = MetricOptions {
+        band: 0.02,
+        window: None,
+        reaching_eps: 0.01,
+    };
+    let scenario = Scenario::default();
+    let Ok(Ok(b)) = BatchSetup::new(&ControllerSetup::default(), &scenario, &opts) else {
+        eprintln!("the default setup is not covered");
+        std::process::exit(1);
+    };
+    let m = NominalModel::<f64>::paper();
+    let mut rng = Rng::new(1);
+    let plants: Vec<_> = (0..groups * LANES)
+        .map(|_| {
+            (
+                m.an,
+                m.bn + rng.uniform(-2000.0, 2000.0),
+                m.cn + rng.uniform(-60.0, 60.0),
+            )
+        })
+        .collect();
+    let mut out = vec![LaneOutcome::Pending; plants.len()];
+    let start = std::time::Instant::now();
+    if mode == "portable" {
+        b.run_portable(&plants, &mut out);
+    } else {
+        b.run(&plants, &mut out);
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let sum: f64 = out
+        .iter()
+        .map(|o| match o {
+            LaneOutcome::Done { metrics, .. } => metrics[11],
+            _ => f64::NAN,
+        })
+        .sum();
+    let steps = plants.len() * b.samples();
+    println!(
+        "{mode}: {steps} lane-steps in {secs:.3} s wall ({:.2} ns per lane-step), checksum {sum}",
+        secs * 1e9 / steps as f64
+    );
+}
