@@ -1,6 +1,6 @@
 //! The batched Monte Carlo engine (`motor_plant::batch`): one group of
 //! runs (32 lanes) of the designed PRRL 2-SMC on the nominal plant with
-//! drawn `dB`, `dC`, over 0.5 s at 10 kHz (5000 samples), with the
+//! `dB`, `dC` drawn within 20 %, over 0.5 s at 10 kHz (5000 samples), with the
 //! instruction set chosen at run time and with the portable code, and the
 //! same for Eker's 2-SMC and a PRRL at `alpha = 0.3` (the lane-wise
 //! power). Throughput is in lane-steps (one sample of one run), so the
@@ -23,15 +23,14 @@ fn config() -> Criterion {
         .sample_size(20)
 }
 
-/// `LANES` plants with `dB`, `dC` drawn as the benchmark of the Monte
-/// Carlo does (within 2000 and 60).
+/// `LANES` plants with `dB`, `dC` drawn within 20 % of `Bn`, `Cn`.
 fn plants() -> Vec<Coefficients> {
     let m = NominalModel::<f64>::paper();
     let mut rng = Rng::new(1);
     (0..LANES)
         .map(|_| {
-            let db = rng.uniform(-2000.0, 2000.0);
-            let dc = rng.uniform(-60.0, 60.0);
+            let db = rng.uniform(-0.2, 0.2) * m.bn;
+            let dc = rng.uniform(-0.2, 0.2) * m.cn;
             (m.an, m.bn + db, m.cn + dc)
         })
         .collect()

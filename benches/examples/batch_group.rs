@@ -29,8 +29,8 @@ fn main() {
         .map(|_| {
             (
                 m.an,
-                m.bn + rng.uniform(-2000.0, 2000.0),
-                m.cn + rng.uniform(-60.0, 60.0),
+                m.bn + rng.uniform(-0.2, 0.2) * m.bn,
+                m.cn + rng.uniform(-0.2, 0.2) * m.cn,
             )
         })
         .collect();

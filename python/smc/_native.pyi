@@ -772,6 +772,7 @@ def montecarlo(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
+    engine: str | None = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def sweep(
     controller: Controller,

@@ -374,6 +374,7 @@ def montecarlo(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
+    engine: str = "auto",
 ) -> MonteCarloResult:
     """``n_runs`` closed-loop runs of ``controller`` (default ``Prrl2Smc()``)
     on ``scenario`` (default ``Scenario()``) with the plant drawn per run
@@ -408,6 +409,15 @@ def montecarlo(
     that the workers update (poll ``done`` or call ``cancel()`` from
     another thread; local runs only). ``band``, ``window``,
     ``reaching_eps`` are the metric options of ``SimulationResult.metrics``.
+
+    ``engine``: ``"auto"`` runs the configurations the batched engine
+    covers (the 2-SMCs on the nominal plant with an ideal sensor, ``y'``
+    measured, no disturbance, metrics over the whole run) side by side in
+    SIMD lanes, with the metrics computed while the runs go (equal to the
+    scalar path's to rounding: its ``tanh`` and ``|s|^alpha`` are its own,
+    within 2 ulp), and the others on the scalar path; ``"batched"``
+    insists (a ``ValueError`` naming what is not covered), ``"scalar"``
+    takes the scalar path.
     """
     controller = controller if controller is not None else _native.Prrl2Smc()
     scenario = scenario if scenario is not None else _native.Scenario()
@@ -421,6 +431,7 @@ def montecarlo(
         "t_end": t_end,
         "disturbance_at": disturbance_at,
         "recovery_band": recovery_band,
+        "engine": engine,
     }
     spread: dict[str, Any] = {
         "uncertainty": dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,

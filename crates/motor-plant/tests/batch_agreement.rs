@@ -108,8 +108,9 @@ fn assert_agree(name: &str, r: ([f64; 12], usize, usize)) {
 }
 
 fn paper_bounds() -> (f64, f64, f64) {
-    // the benchmark's: db and dc of the nominal plant
-    (0.0, 2000.0, 60.0)
+    // the benchmark's (benches/compare.py): dA, dB, dC within 20 % of An,
+    // Bn, Cn
+    (23.6, 156.7, 128.8)
 }
 
 #[test]

@@ -8,6 +8,8 @@
 //! sensor noise (stream 1) and the `j`-th noise disturbance (stream
 //! `2 + j`) get their own seeds, [`stream_seed`]`(seed, k)`.
 
+mod batched;
+
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -441,8 +443,14 @@ fn seeded(base: &CoreScenario, bounds: Option<(f64, f64, f64)>, seed: u64) -> Co
 /// back within `recovery_band` times the reference there). Returns a dict
 /// of arrays: `run`, `seed`, `da`, `db`, `dc`, the metrics, `ok`,
 /// `diverged`.
+///
+/// `engine`: `"auto"` (default) runs the configurations motor-plant's
+/// batched engine covers on it (the runs side by side in SIMD lanes; the
+/// metrics agree with the scalar path's to rounding) and the others on the
+/// scalar path; `"batched"` insists (an error naming what is not covered),
+/// `"scalar"` takes the scalar path.
 #[pyfunction]
-#[pyo3(signature = (controller, scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02))]
+#[pyo3(signature = (controller, scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, engine = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn montecarlo<'py>(
     py: Python<'py>,
@@ -465,6 +473,7 @@ pub fn montecarlo<'py>(
     t_end: Option<f64>,
     disturbance_at: Option<f64>,
     recovery_band: f64,
+    engine: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = usize_arg("n_runs", n_runs, 0, 100_000_000)?;
     let base_seed = seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0);
@@ -527,10 +536,24 @@ pub fn montecarlo<'py>(
     let mut seeds: Vec<u64> = room(n, "n_runs")?;
     seeds.extend(runs.iter().map(|&i| run_seed(base_seed, i)));
     let mut dev = (room(n, "n_runs")?, room(n, "n_runs")?, room(n, "n_runs")?);
-    let rows = run_parallel(py, n, "n_runs", n_threads, progress.as_deref(), |i, run| {
-        let (s, _) = scenario_of(run_seed(base_seed, index(i)));
-        run_one(&setup, &s, &opts, &span, run)
-    })?;
+    // the batched engine where it covers the configuration (`engine`)
+    let rows = match batched::choose(engine, &setup, &probe, &opts, &span)? {
+        Some(b) => batched::run(
+            py,
+            n,
+            n_threads,
+            progress.as_deref(),
+            &b,
+            &setup,
+            &opts,
+            &span,
+            |i| scenario_of(run_seed(base_seed, index(i))).0,
+        )?,
+        None => run_parallel(py, n, "n_runs", n_threads, progress.as_deref(), |i, run| {
+            let (s, _) = scenario_of(run_seed(base_seed, index(i)));
+            run_one(&setup, &s, &opts, &span, run)
+        })?,
+    };
     let d = PyDict::new(py);
     let mut spread_cols: Vec<Vec<f64>> = spread
         .iter()

@@ -266,6 +266,38 @@ fn with_switch(
     }
 }
 
+/// The first crossing of a level by the speed `y` (from `yp` at
+/// `t_prev` to `y` at `t`, upwards for `up`), as `first_crossing` of the
+/// metrics: at the first sample its time, later interpolated linearly.
+struct Crossing {
+    y: V,
+    yp: V,
+    up: Mk,
+    t: V,
+    t_prev: V,
+    first: bool,
+}
+
+impl Crossing {
+    /// `old` (NaN: not crossed yet), or the time of this sample's crossing
+    /// of `level`; the interpolation (a division) only in the samples
+    /// where some lane crosses.
+    #[inline(always)]
+    fn first_time(&self, old: V, level: V) -> V {
+        let (y, yp) = (self.y, self.yp);
+        let reached = (self.up & y.ge(level)) | (!self.up & y.le(level));
+        let now = old.is_nan() & reached;
+        if !now.any() {
+            old
+        } else if self.first {
+            V::select(now, self.t, old)
+        } else {
+            let a = V::select(y.ne(yp), (level - yp) / (y - yp), c(1.0));
+            V::select(now, self.t_prev + a * (self.t - self.t_prev), old)
+        }
+    }
+}
+
 /// The closed loop of one group, in the order of events of
 /// [`crate::sim`]: output, controller step, command clamped, recorded
 /// (here: the metrics updated), plant integrated.
@@ -384,25 +416,16 @@ fn group_loop(
             let l90 = V::select(fm, y_init + c(0.9) * dy, g.l90[j]);
             let tol = V::select(fm, band * (r_fin - y_init).abs(), g.tol[j]);
             let yp = g.y_prev[j];
-            let a_int = |level: V| {
-                let a = V::select(y.ne(yp), (level - yp) / (y - yp), c(1.0));
-                t_prev + a * (t - t_prev)
+            let cr = Crossing {
+                y,
+                yp,
+                up,
+                t,
+                t_prev,
+                first,
             };
-            let reached = |level: V| (up & y.ge(level)) | (!up & y.le(level));
-            // a crossing is interpolated (a division) only in the samples
-            // where some lane crosses
-            let cross = |old: V, level: V| {
-                let now = old.is_nan() & reached(level);
-                if !now.any() {
-                    old
-                } else if first {
-                    V::select(now, t, old)
-                } else {
-                    V::select(now, a_int(level), old)
-                }
-            };
-            let t10 = cross(g.t10[j], l10);
-            let t90 = cross(g.t90[j], l90);
+            let t10 = cr.first_time(g.t10[j], l10);
+            let t90 = cr.first_time(g.t90[j], l90);
             let dev = (y - r_fin).abs();
             let exit = !fm & dev.le(tol) & g.dev_prev[j].gt(tol);
             let f_iae = e_rpm.abs();

@@ -116,9 +116,8 @@ pub fn expm1<L: Lane>(x: L) -> L {
     L::select(x.is_nan(), x, out)
 }
 
-/// `e^x - 1` of `x` in `[-2, 44]` as a double-double `(hi, lo)`, with
-/// an error below `2^-60 |e^x - 1|` for `x <= 0` (the small branch of
-/// [`tanh`]) and below an ulp above (where `tanh` damps it).
+/// `e^x - 1` of `x` in `[0, 44]` as a double-double `(hi, lo)`, with
+/// an error far below an ulp of `hi` (for [`tanh`]).
 #[inline(always)]
 fn expm1_dd<L: Lane>(x: L) -> (L, L) {
     let k = (x * c(INV_LN2)).round_ties_even();
@@ -135,7 +134,7 @@ fn expm1_dd<L: Lane>(x: L) -> (L, L) {
     let p = r + s;
     let p_lo = ((r - p) + s) + (s_err + c::<L>(0.5) * rr_lo);
     // 2^k (1 + p) - 1 = 2^k p + (2^k - 1), both terms exact for k in
-    // [-3, 53]
+    // [0, 53] (and the rounding of 2^k - 1 beyond is far below p's)
     let two_k = pow2i(k);
     let a = two_k * p;
     let b = two_k - c(1.0);
@@ -150,23 +149,21 @@ fn expm1_dd<L: Lane>(x: L) -> (L, L) {
 #[inline(always)]
 pub fn tanh<L: Lane>(x: L) -> L {
     let a = x.abs();
-    let big = a.ge(c(1.0));
-    // one expm1 for both branches, to double-double accuracy: of 2a from
-    // 1 on (tanh = 1 - 2 / (t + 2)), of -2a below (tanh = -t / (t + 2))
-    let q = L::select(big, c::<L>(2.0) * a.min(c(22.0)), c::<L>(-2.0) * a);
-    let (th, tl) = expm1_dd(q);
-    let d = c::<L>(2.0) + th;
-    let d_lo = ((c::<L>(2.0) - d) + th) + tl;
-    let n = L::select(big, c(2.0), -th);
-    let n_lo = L::select(big, c(0.0), -tl);
-    // one division, then one Newton correction of the quotient with the
-    // exact residual: the quotient of the double-doubles to about 2^-100
+    // tanh a = t / (t + 2) with t = expm1(2a) >= 0 (whose error the
+    // quotient does not amplify: its relative sensitivity to t is
+    // 2 / (t + 2) <= 1), t as a double-double and the quotient corrected
+    // once (Newton) with its exact residual, so that the result errs by
+    // about one rounding (in plain f64 it errs by up to 3 ulp)
+    let (th, tl) = expm1_dd(c::<L>(2.0) * a.min(c(22.0)));
+    let d = th + c(2.0);
+    // two-sum error of th + 2 (either may be the larger)
+    let bb = d - th;
+    let d_lo = ((th - (d - bb)) + (c::<L>(2.0) - bb)) + tl;
     let rd = c::<L>(1.0) / d;
-    let q0 = n * rd;
+    let q0 = th * rd;
     let (pp, pe) = two_prod(q0, d);
-    let rem = (((n - pp) - pe) + n_lo) - q0 * d_lo;
-    let f = q0 + rem * rd;
-    let z = L::select(big, c::<L>(1.0) - f, f);
+    let rem = (((th - pp) - pe) + tl) - q0 * d_lo;
+    let z = q0 + rem * rd;
     let z = L::select(a.ge(c(22.0)), c(1.0), z);
     let z = L::select(a.lt(c(2.8e-17)), a, z);
     let z = z.copysign(x);

@@ -1,0 +1,166 @@
+#!/usr/bin/env python3
+"""Scaling of ``smc.montecarlo``: time against the number of runs and
+against the run length, with 1 and 2 threads, on the batched engine and on
+the scalar path, and the memory per run; writes a plot
+(``docs/scaling.png``, with matplotlib) and a Markdown table
+(``docs/scaling.md``).
+
+The configuration is the benchmark's: the designed PRRL 2-SMC, the
+nominal plant with dA, dB, dC drawn within 20 % of An, Bn, Cn (as in compare.py),
+10 kHz, the per-run metrics. Each point is the best of ``--reps`` runs
+(wall clock); the scalar path is timed up to ``--scalar-max`` runs (it
+scales linearly beyond). Memory: the peak resident set of a fresh
+process running ``--mem-runs`` runs minus that of one running none,
+divided by the runs. Run with the package installed (``bash
+scripts/python-test.sh`` builds it into ``.venv``)::
+
+    .venv/bin/python benches/scaling.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+# compare.py's spread: dA, dB, dC within 20 % of An, Bn, Cn
+AN, BN, CN = 118.16329728882623, 783.5762419683435, 644.0996708979784
+BOUNDS = dict(da_max=0.2 * AN, db_max=0.2 * BN, dc_max=0.2 * CN)
+
+
+def timed(n: int, duration: float, threads: int, engine: str, reps: int) -> float:
+    import smc
+
+    ctrl, scen = smc.Prrl2Smc(), smc.Scenario(duration=duration)
+    best = float("inf")
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        smc.montecarlo(ctrl, scen, n, seed=1, n_threads=threads, engine=engine, **BOUNDS)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+CHILD = """
+import resource, sys, smc
+n, engine, threads = int(sys.argv[1]), sys.argv[2], int(sys.argv[3])
+smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(), 1, engine=engine)
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(), n, engine=engine, n_threads=threads,
+               da_max=23.6, db_max=156.7, dc_max=128.8)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base)
+"""
+
+
+def peak_kib(n: int, engine: str, threads: int) -> int:
+    out = subprocess.run(
+        [sys.executable, "-c", CHILD, str(n), engine, str(threads)],
+        check=True, capture_output=True, text=True,
+    )
+    return int(out.stdout.strip().splitlines()[-1])
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="fewer points and repetitions")
+    ap.add_argument("--reps", type=int, default=None)
+    ap.add_argument("--scalar-max", type=int, default=10_000)
+    ap.add_argument("--mem-runs", type=int, default=100_000)
+    ap.add_argument("--out", default=str(ROOT / "docs" / "scaling"))
+    args = ap.parse_args()
+    reps = args.reps or (1 if args.quick else 3)
+    counts = [100, 1_000, 10_000] + ([] if args.quick else [100_000])
+    lengths = [0.05, 0.1, 0.25, 0.5, 1.0] + ([] if args.quick else [2.0])
+    n_len = 1_000
+    cores = os.cpu_count() or 1
+    threads = sorted({1, min(2, cores)})
+    res: dict[str, dict[str, list[list[float]]]] = {"runs": {}, "length": {}}
+    for engine in ("batched", "scalar"):
+        for t in threads:
+            key = f"{engine}, {t} thread{'s' if t > 1 else ''}"
+            res["runs"][key] = [
+                [n, timed(n, 0.5, t, engine, reps)]
+                for n in counts if engine == "batched" or n <= args.scalar_max
+            ]
+            res["length"][key] = [[d, timed(n_len, d, t, engine, reps)] for d in lengths]
+            print(key, res["runs"][key], res["length"][key], flush=True)
+    mem = {e: peak_kib(args.mem_runs, e, threads[-1]) * 1024 / args.mem_runs
+           for e in ("batched", "scalar")}
+    load = os.getloadavg()[0]
+    lines = [
+        "# Monte Carlo scaling",
+        "",
+        "Written by `benches/scaling.py`: the designed PRRL 2-SMC on the nominal plant "
+        "(dA, dB, dC drawn within 20 %), 10 kHz, the per-run metrics; best of "
+        f"{reps} wall-clock run(s); load average {load:.2f} on {cores} CPU(s) at the end "
+        "(a shared machine's figures are noisy).",
+        "",
+        "## Time against the number of runs (0.5 s each)",
+        "",
+        "| path | " + " | ".join(f"{n:,} runs" for n in counts) + " | ns per run-step (largest) |",
+        "| --- | " + " | ".join("---" for _ in counts) + " | --- |",
+    ]
+    for key, pts in res["runs"].items():
+        cells = {int(n): s for n, s in pts}
+        big = max(cells)
+        lines.append(
+            f"| {key} | " + " | ".join(f"{cells[n]:.3f} s" if n in cells else "-" for n in counts)
+            + f" | {cells[big] / (big * 5000) * 1e9:.1f} |"
+        )
+    lines += [
+        "",
+        f"## Time against the run length ({n_len:,} runs)",
+        "",
+        "| path | " + " | ".join(f"{d} s" for d in lengths) + " |",
+        "| --- | " + " | ".join("---" for _ in lengths) + " |",
+    ]
+    for key, pts in res["length"].items():
+        lines.append(f"| {key} | " + " | ".join(f"{s:.3f} s" for _, s in pts) + " |")
+    lines += [
+        "",
+        f"## Memory per run ({args.mem_runs:,} runs of 0.5 s, {threads[-1]} thread(s))",
+        "",
+        "| path | peak resident set per run |",
+        "| --- | --- |",
+    ] + [f"| {e} | {m:.0f} B |" for e, m in mem.items()] + [""]
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".md").write_text("\n".join(lines))
+    out.with_suffix(".json").write_text(json.dumps({"results": res, "memory_bytes_per_run": mem,
+                                                    "load_average": load}, indent=2))
+    print("\n".join(lines))
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib not installed: no plot", file=sys.stderr)
+        return 0
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for key, pts in res["runs"].items():
+        a.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=key)
+    a.set_xlabel("runs (0.5 s each)")
+    a.set_ylabel("wall time, s")
+    a.set_title("time against the number of runs")
+    a.grid(True, which="both", alpha=0.3)
+    a.legend(fontsize=8)
+    for key, pts in res["length"].items():
+        b.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=key)
+    b.set_xlabel("run length, s")
+    b.set_ylabel("wall time, s")
+    b.set_title(f"time against the run length ({n_len:,} runs)")
+    b.grid(True, which="both", alpha=0.3)
+    fig.suptitle(f"smc.montecarlo, batched engine vs scalar path (load average {load:.1f})")
+    fig.tight_layout()
+    fig.savefig(out.with_suffix(".png"), dpi=110)
+    print(f"wrote {out.with_suffix('.png')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
