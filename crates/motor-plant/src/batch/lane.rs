@@ -291,9 +291,7 @@ impl Lane for V {
     }
     #[inline(always)]
     fn select(m: Mk, a: Self, b: Self) -> Self {
-        V(core::array::from_fn(|i| {
-            f64::from_bits((a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i]))
-        }))
+        V(core::array::from_fn(|i| if m.0[i] != 0 { a.0[i] } else { b.0[i] }))
     }
     #[inline(always)]
     fn round_ties_even(self) -> Self {
