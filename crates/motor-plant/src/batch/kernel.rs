@@ -266,6 +266,52 @@ fn with_switch(
     }
 }
 
+/// Runs `$body` for each of the `C` (4) vectors of a group, `$j` bound to
+/// its index: written out rather than looped, so that the compiler does
+/// not vectorise across the vectors (which turned their fields into
+/// gathers and scatters).
+macro_rules! each_chunk {
+    ($j:ident => $body:block) => {{
+        const _: () = assert!(C == 4);
+        {
+            let $j = 0;
+            $body
+        }
+        {
+            let $j = 1;
+            $body
+        }
+        {
+            let $j = 2;
+            $body
+        }
+        {
+            let $j = 3;
+            $body
+        }
+    }};
+}
+
+/// The nominal plant's derivative `(x1, -a x1 - b x0 + c u + 0)` (the
+/// disturbance is 0), `p = (a, b, c, u)`, as `NominalPlant::derivative`.
+#[inline(always)]
+fn deriv(p: (V, V, V, V), x0: V, x1: V) -> (V, V) {
+    let (a, b, cc, u) = p;
+    (x1, -a * x1 - b * x0 + cc * u + c(0.0))
+}
+
+/// One trapezoid of the metric integrals: `0.5 (f0 + f1) dt`.
+#[inline(always)]
+fn trap(f0: V, f1: V, dts: V) -> V {
+    c(0.5) * (f0 + f1) * dts
+}
+
+/// `acc + term` where `m`, else `acc`.
+#[inline(always)]
+fn add_if(m: Mk, acc: V, term: V) -> V {
+    V::select(m, acc + term, acc)
+}
+
 /// The first crossing of a level by the speed `y` (from `yp` at
 /// `t_prev` to `y` at `t`, upwards for `up`), as `first_crossing` of the
 /// metrics: at the first sample its time, later interpolated linearly.
@@ -350,7 +396,7 @@ fn group_loop(
         let (t, t_prev, t_next) = (c(t_s), c(t_prev_s), c((k + 1) as f64 * dt));
         let dts = c(t_s - t_prev_s);
         let t_rel = c(t_s - 0.0 * dt);
-        for j in 0..C {
+        each_chunk!(j => {
             let y = g.x0[j] * rpm;
             let yd = g.x1[j] * rpm;
             let live0 = !g.diverged[j] & !g.rare[j];
@@ -403,10 +449,9 @@ fn group_loop(
                 & e_rpm.is_finite();
             g.rare[j] = g.rare[j] | (live & !ok);
             let live = live & ok;
-            let keep = |new: V, old: V| V::select(live, new, old);
-            g.z[j] = keep(z_adm, g.z[j]);
-            g.s[j] = keep(s_adm, g.s[j]);
-            g.ua[j] = keep(ua, c(0.0));
+            g.z[j] = V::select(live, z_adm, g.z[j]);
+            g.s[j] = V::select(live, s_adm, g.s[j]);
+            g.ua[j] = V::select(live, ua, c(0.0));
 
             // the metrics, as StepMetrics::compute on the recorded signals
             let y_init = V::select(fm, y, g.y_init[j]);
@@ -431,18 +476,17 @@ fn group_loop(
             let f_iae = e_rpm.abs();
             let f_ise = e_rpm * e_rpm;
             let f_itae = t_rel * e_rpm.abs();
-            let trap = |f0: V, f1: V| c(0.5) * (f0 + f1) * dts;
             let sums_on = live & !fm;
             let on_exit = live & exit;
             // fields that change in few samples are stored only then
             if first {
-                g.y_init[j] = keep(y_init, g.y_init[j]);
-                g.l10[j] = keep(l10, g.l10[j]);
-                g.l90[j] = keep(l90, g.l90[j]);
-                g.tol[j] = keep(tol, g.tol[j]);
+                g.y_init[j] = V::select(live, y_init, g.y_init[j]);
+                g.l10[j] = V::select(live, l10, g.l10[j]);
+                g.l90[j] = V::select(live, l90, g.l90[j]);
+                g.tol[j] = V::select(live, tol, g.tol[j]);
             }
-            g.t10[j] = keep(t10, g.t10[j]);
-            g.t90[j] = keep(t90, g.t90[j]);
+            g.t10[j] = V::select(live, t10, g.t10[j]);
+            g.t90[j] = V::select(live, t90, g.t90[j]);
             if on_exit.any() {
                 g.exit_t0[j] = V::select(on_exit, t_prev, g.exit_t0[j]);
                 g.exit_t1[j] = V::select(on_exit, t, g.exit_t1[j]);
@@ -450,44 +494,42 @@ fn group_loop(
                 g.exit_d1[j] = V::select(on_exit, dev, g.exit_d1[j]);
                 g.has_exit[j] = g.has_exit[j] | on_exit;
             }
-            g.dev_prev[j] = keep(dev, g.dev_prev[j]);
-            g.y_prev[j] = keep(y, g.y_prev[j]);
-            g.y_max[j] = keep(g.y_max[j].max(y), g.y_max[j]);
-            g.y_min[j] = keep(g.y_min[j].min(y), g.y_min[j]);
+            g.dev_prev[j] = V::select(live, dev, g.dev_prev[j]);
+            g.y_prev[j] = V::select(live, y, g.y_prev[j]);
+            g.y_max[j] = V::select(live, g.y_max[j].max(y), g.y_max[j]);
+            g.y_min[j] = V::select(live, g.y_min[j].min(y), g.y_min[j]);
             if in_window {
-                g.sse[j] = keep(g.sse[j] + (r_rpm - y), g.sse[j]);
+                g.sse[j] = V::select(live, g.sse[j] + (r_rpm - y), g.sse[j]);
             }
-            let sum = |acc: V, term: V| V::select(sums_on, acc + term, acc);
-            g.iae[j] = sum(g.iae[j], trap(g.f_iae[j], f_iae));
-            g.ise[j] = sum(g.ise[j], trap(g.f_ise[j], f_ise));
-            g.itae[j] = sum(g.itae[j], trap(g.f_itae[j], f_itae));
-            g.tv[j] = sum(g.tv[j], (u - g.u_prev[j]).abs());
-            g.energy[j] = sum(g.energy[j], g.ua_prev[j] * g.ua_prev[j] * dts);
-            g.f_iae[j] = keep(f_iae, g.f_iae[j]);
-            g.f_ise[j] = keep(f_ise, g.f_ise[j]);
-            g.f_itae[j] = keep(f_itae, g.f_itae[j]);
-            g.u_prev[j] = keep(u, g.u_prev[j]);
-            g.ua_prev[j] = keep(ua, g.ua_prev[j]);
+            g.iae[j] = add_if(sums_on, g.iae[j], trap(g.f_iae[j], f_iae, dts));
+            g.ise[j] = add_if(sums_on, g.ise[j], trap(g.f_ise[j], f_ise, dts));
+            g.itae[j] = add_if(sums_on, g.itae[j], trap(g.f_itae[j], f_itae, dts));
+            g.tv[j] = add_if(sums_on, g.tv[j], (u - g.u_prev[j]).abs());
+            g.energy[j] = add_if(sums_on, g.energy[j], g.ua_prev[j] * g.ua_prev[j] * dts);
+            g.f_iae[j] = V::select(live, f_iae, g.f_iae[j]);
+            g.f_ise[j] = V::select(live, f_ise, g.f_ise[j]);
+            g.f_itae[j] = V::select(live, f_itae, g.f_itae[j]);
+            g.u_prev[j] = V::select(live, u, g.u_prev[j]);
+            g.ua_prev[j] = V::select(live, ua, g.ua_prev[j]);
             let off = live & s0.abs().gt(eps);
             if off.any() {
                 g.reach_t[j] = V::select(off, t_next, g.reach_t[j]);
             }
-            g.max_u[j] = keep(g.max_u[j].max(u.abs()), g.max_u[j]);
-            g.s_last[j] = keep(s0, g.s_last[j]);
-        }
+            g.max_u[j] = V::select(live, g.max_u[j].max(u.abs()), g.max_u[j]);
+            g.s_last[j] = V::select(live, s0, g.s_last[j]);
+        });
         // the plant: `substeps` RK4 steps with the command held
         for _ in 0..b.substeps {
-            for j in 0..C {
-                let (a, bb, cc, u) = (g.a[j], g.b[j], g.c[j], g.ua[j]);
-                let f = |x0: V, x1: V| (x1, -a * x1 - bb * x0 + cc * u + c(0.0));
+            each_chunk!(j => {
+                let p = (g.a[j], g.b[j], g.c[j], g.ua[j]);
                 let (x0, x1) = (g.x0[j], g.x1[j]);
-                let (k1a, k1b) = f(x0, x1);
-                let (k2a, k2b) = f(x0 + k1a * half, x1 + k1b * half);
-                let (k3a, k3b) = f(x0 + k2a * half, x1 + k2b * half);
-                let (k4a, k4b) = f(x0 + k3a * hh, x1 + k3b * hh);
+                let (k1a, k1b) = deriv(p, x0, x1);
+                let (k2a, k2b) = deriv(p, x0 + k1a * half, x1 + k1b * half);
+                let (k3a, k3b) = deriv(p, x0 + k2a * half, x1 + k2b * half);
+                let (k4a, k4b) = deriv(p, x0 + k3a * hh, x1 + k3b * hh);
                 g.x0[j] = x0 + (k1a + (k2a + k3a) * c(2.0) + k4a) * h6;
                 g.x1[j] = x1 + (k1b + (k2b + k3b) * c(2.0) + k4b) * h6;
-            }
+            });
         }
         t_prev_s = t_s;
         if k % 256 == 255 && (0..C).all(|j| (g.diverged[j] | g.rare[j]).all()) {

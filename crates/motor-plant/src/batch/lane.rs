@@ -291,7 +291,9 @@ impl Lane for V {
     }
     #[inline(always)]
     fn select(m: Mk, a: Self, b: Self) -> Self {
-        V(core::array::from_fn(|i| if m.0[i] != 0 { a.0[i] } else { b.0[i] }))
+        V(core::array::from_fn(|i| {
+            if m.0[i] != 0 { a.0[i] } else { b.0[i] }
+        }))
     }
     #[inline(always)]
     fn round_ties_even(self) -> Self {

@@ -11,18 +11,20 @@
 //! dense sweep of every binade the controllers use, random points, and the
 //! edge cases 0, -0, subnormals, huge values, infinities, NaN):
 //!
-//! | function | domain | bound (tested) |
-//! | --- | --- | --- |
-//! | [`expm1`] | `[-50, 50]` | 2 ulp |
-//! | [`tanh`] | all `f64` | 2 ulp; exact at 0, -0, subnormals, `|x| >= 22`, inf; NaN for NaN |
-//! | [`pow_pos`] | `x` in `[0, inf]`, `p` in `(0, 1)` | 2 ulp; `0^p = 0`, `inf^p = inf`, subnormal `x` included |
+//! | function | domain | bound (tested) | largest seen |
+//! | --- | --- | --- | --- |
+//! | [`expm1`] | `[-50, 50]` | 2 ulp | 1 ulp (2.1 million points) |
+//! | [`tanh`] | all `f64` | 2 ulp; exact at 0, -0, subnormals, `|x| >= 22`, inf; NaN for NaN | 2 ulp (2.5 million points) |
+//! | [`pow_pos`] | `x` in `[0, inf]`, `p` in `(0, 1)` | 2 ulp; `0^p = 0`, `inf^p = inf`, subnormal `x` included | 1 ulp (0.74 million points, 49 exponents) |
 //!
-//! `tanh` follows the classic split of the fdlibm family (which glibc
-//! uses): `-t / (t + 2)` with `t = expm1(-2|x|)` below 1 (here with `t`
-//! and the quotient in double-double precision: in plain `f64` that
-//! branch errs by up to 3 ulp), `1 - 2 / (t + 2)` with `t = expm1(2|x|)`
-//! from 1 to 22, and 1 beyond, with the sign put back. Both branches are
-//! evaluated in every lane and one is selected.
+//! `tanh |x| = t / (t + 2)` with `t = expm1(2|x|) >= 0`, whose error the
+//! quotient does not amplify (its relative sensitivity to `t` is
+//! `2 / (t + 2) <= 1`; the `expm1(-2|x|)` form of the fdlibm family
+//! amplifies it by up to 1.76), with `t` as a double-double and the
+//! quotient corrected once by its exact residual (in plain `f64` it errs
+//! by up to 3 ulp); 1 from `|x| = 22` on, the sign put back. The platform's
+//! own `tanh` errs by up to about 2 ulp from the correctly rounded value,
+//! which is where the 2 ulp between the two come from.
 //!
 //! `expm1` reduces `x = k ln 2 + r`, `|r| <= ln 2 / 2`, with `ln 2` split
 //! into a head whose products with `k` are exact and a tail, carrying the
@@ -350,6 +352,7 @@ mod tests {
         xs.extend((0..1_000_000).map(|_| rng.uniform(-50.0, 50.0)));
         xs.extend((0..1_000_000).map(|_| rng.uniform(-1.0, 1.0)));
         let (d, x) = worst(expm1::<f64>, f64::exp_m1, &xs);
+        println!("expm1: worst {d} ulp at {x:e} over {} points", xs.len());
         assert!(d <= 2, "expm1({x:e}): {d} ulp");
         assert_eq!(expm1::<f64>(f64::INFINITY), f64::INFINITY);
         assert_eq!(expm1::<f64>(f64::NEG_INFINITY), -1.0);
@@ -365,6 +368,7 @@ mod tests {
         xs.extend((0..1_000_000).map(|_| rng.uniform(-25.0, 25.0)));
         xs.extend((0..200_000).map(|_| rng.uniform(-1e-3, 1e-3)));
         let (d, x) = worst(tanh::<f64>, f64::tanh, &xs);
+        println!("tanh: worst {d} ulp at {x:e} over {} points", xs.len());
         assert!(d <= 2, "tanh({x:e}): {d} ulp");
         for x in [0.0, -0.0, 5e-324, -5e-324, 1e-310, f64::INFINITY, -1e300] {
             assert_eq!(tanh::<f64>(x).to_bits(), x.tanh().to_bits(), "{x:e}");
@@ -402,6 +406,10 @@ mod tests {
             0.999,
         ] {
             let (d, x) = worst(|x| pow_pos::<f64>(x, p), |x| x.powf(p), &xs);
+            println!(
+                "pow p = {p}: worst {d} ulp at {x:e} over {} points",
+                xs.len()
+            );
             assert!(d <= 2, "pow({x:e}, {p}): {d} ulp");
         }
         let mut ps = Rng::new(9);

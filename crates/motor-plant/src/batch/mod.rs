@@ -29,21 +29,27 @@
 //!
 //! Runs are processed in groups of [`LANES`] (32): every quantity of the
 //! loop (plant state, surface state, metric accumulators) is an array of
-//! 32 `f64`, one per run (structure of arrays), and each stage of a sample
-//! is one loop over the 32 lanes without branches (each case computed,
-//! one selected), which the compiler turns into SIMD code: four 512-bit
-//! vectors with AVX-512, eight 256-bit ones with AVX2, chosen at run time
-//! by [`pulp::Arch`] (the same code compiled for each instruction set,
-//! with a portable fallback). Nothing is fused into an FMA and the order
-//! of every operation is the scalar path's, so that each lane computes
-//! the numbers of the scalar step (`smc_core`), the RK4 of
-//! [`crate::sim`] and the metrics of [`crate::metrics::StepMetrics`],
-//! with two exceptions: `tanh` (and `|s|^alpha` for `alpha != 1/2`) are
-//! this module's lane-wise routines ([`math`], within 2 ulp of the
-//! platform's), so a lane agrees with its scalar run to rounding, not bit
-//! for bit (tested to 1e-9 relative on every metric). The metric sums run
-//! in the scalar order, so the metrics are those of the signals this lane
-//! computes, bit for bit.
+//! four [`lane::V`], eight `f64` each, one lane per run (structure of
+//! arrays). Every operation on a `V` is eight independent scalar
+//! operations, which the compiler emits as one 512-bit instruction with
+//! AVX-512 or two 256-bit ones with AVX2; each branch of the scalar code
+//! is a per-lane selection (both sides computed). The instruction set is
+//! chosen at run time by [`pulp::Arch`]: the loop is inlined into the
+//! function pulp compiles for each (x86-64-v4, v3, and the portable
+//! baseline), with no `unsafe` here. Nothing is fused into an FMA and the
+//! order of every operation is the scalar path's, so that each lane
+//! computes the numbers of the scalar step (`smc_core`), the RK4 of
+//! [`crate::sim`] and the metrics of [`crate::metrics::StepMetrics`]
+//! (reproduced by [`scalar_metrics`]), with two exceptions: `tanh` (and
+//! `|s|^alpha` for `alpha != 1/2`) are this module's lane-wise routines
+//! ([`math`], within 2 ulp of the platform's; `alpha = 1/2` takes the
+//! correctly rounded square root, as the scalar step), so a lane agrees
+//! with its scalar run to rounding, not bit for bit (tested to 1e-9
+//! relative on every metric; the largest difference seen is 4e-12, on the
+//! steady-state error, a difference of nearly equal numbers). The metric
+//! sums run in the scalar order, from the same starting values. The
+//! metrics need no recorded signal: a group's whole state is about 12 KB,
+//! whatever the run length.
 //!
 //! A lane does not depend on the others of its group (no reduction across
 //! lanes), so results do not depend on the grouping, the thread count or
