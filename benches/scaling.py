@@ -9,9 +9,8 @@ The configuration is the benchmark's: the designed PRRL 2-SMC, the
 nominal plant with dA, dB, dC drawn within 20 % of An, Bn, Cn (as in compare.py),
 10 kHz, the per-run metrics. Each point is the best of ``--reps`` runs
 (wall clock); the scalar path is timed up to ``--scalar-max`` runs (it
-scales linearly beyond). Memory: the peak resident set of a fresh
-process running ``--mem-runs`` runs minus that of one running none,
-divided by the runs. Run with the package installed (``bash
+scales linearly beyond). Memory: what each path holds while it runs,
+from the sizes of its buffers. Run with the package installed (``bash
 scripts/python-test.sh`` builds it into ``.venv``)::
 
     .venv/bin/python benches/scaling.py [--quick]
@@ -22,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -45,23 +43,23 @@ def timed(n: int, duration: float, threads: int, engine: str, reps: int) -> floa
     return best
 
 
-CHILD = """
-import resource, sys, smc
-n, engine, threads = int(sys.argv[1]), sys.argv[2], int(sys.argv[3])
-smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(), 1, engine=engine)
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(), n, engine=engine, n_threads=threads,
-               da_max=23.6, db_max=156.7, dc_max=128.8)
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base)
-"""
+# Memory: what each path holds while it runs, from the sizes of its
+# buffers (a peak resident set measured around a call moved by less than
+# the allocator's and numpy's own noise in a first version of this script).
+ROW_BYTES = 12 * 8 + 5 * 8 + 2  # metrics, run/seed/dA/dB/dC, ok/diverged
+BATCH_LANE_BYTES = 45 * 8  # the group's state per lane (45 f64 fields)
+SCALAR_SAMPLE_BYTES = (17 + 2) * 8 + 1  # a Run's f64 buffers, states, status
 
 
-def peak_kib(n: int, engine: str, threads: int) -> int:
-    out = subprocess.run(
-        [sys.executable, "-c", CHILD, str(n), engine, str(threads)],
-        check=True, capture_output=True, text=True,
-    )
-    return int(out.stdout.strip().splitlines()[-1])
+def memory(samples: int, threads: int) -> dict[str, str]:
+    """Bytes per run held by each path for `samples` samples per run."""
+    return {
+        "batched": f"{ROW_BYTES} B per run (results) + {BATCH_LANE_BYTES} B per run in flight "
+                   f"(32 x {threads} in flight), whatever the run length",
+        "scalar": f"{ROW_BYTES} B per run (results) + {SCALAR_SAMPLE_BYTES * samples / 1024:.0f} KiB "
+                  f"of recorded signals per worker thread ({threads}), {SCALAR_SAMPLE_BYTES} B per "
+                  "sample",
+    }
 
 
 def main() -> int:
@@ -69,7 +67,6 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="fewer points and repetitions")
     ap.add_argument("--reps", type=int, default=None)
     ap.add_argument("--scalar-max", type=int, default=10_000)
-    ap.add_argument("--mem-runs", type=int, default=100_000)
     ap.add_argument("--out", default=str(ROOT / "docs" / "scaling"))
     args = ap.parse_args()
     reps = args.reps or (1 if args.quick else 3)
@@ -88,8 +85,7 @@ def main() -> int:
             ]
             res["length"][key] = [[d, timed(n_len, d, t, engine, reps)] for d in lengths]
             print(key, res["runs"][key], res["length"][key], flush=True)
-    mem = {e: peak_kib(args.mem_runs, e, threads[-1]) * 1024 / args.mem_runs
-           for e in ("batched", "scalar")}
+    mem = memory(5000, threads[-1])
     load = os.getloadavg()[0]
     lines = [
         "# Monte Carlo scaling",
@@ -122,15 +118,15 @@ def main() -> int:
         lines.append(f"| {key} | " + " | ".join(f"{s:.3f} s" for _, s in pts) + " |")
     lines += [
         "",
-        f"## Memory per run ({args.mem_runs:,} runs of 0.5 s, {threads[-1]} thread(s))",
+        f"## Memory (runs of 0.5 s, {threads[-1]} thread(s))",
         "",
-        "| path | peak resident set per run |",
+        "| path | held while running |",
         "| --- | --- |",
-    ] + [f"| {e} | {m:.0f} B |" for e, m in mem.items()] + [""]
+    ] + [f"| {e} | {m} |" for e, m in mem.items()] + [""]
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".md").write_text("\n".join(lines))
-    out.with_suffix(".json").write_text(json.dumps({"results": res, "memory_bytes_per_run": mem,
+    out.with_suffix(".json").write_text(json.dumps({"results": res, "memory": mem,
                                                     "load_average": load}, indent=2))
     print("\n".join(lines))
     try:

@@ -13,20 +13,8 @@ import pytest
 
 import smc
 
-METRICS = [
-    "rise_time",
-    "settling_time",
-    "overshoot",
-    "steady_state_error",
-    "iae",
-    "ise",
-    "itae",
-    "total_variation",
-    "control_energy",
-    "reaching_time",
-    "max_abs_u",
-    "final_speed",
-]
+# the columns that are not metrics (the rest are)
+NOT_METRICS = {"run", "seed", "da", "db", "dc", "ok", "diverged"}
 # compare.py's spread: dA, dB, dC within 20 % of An, Bn, Cn
 AN, BN, CN = 118.16329728882623, 783.5762419683435, 644.0996708979784
 BENCH = dict(da_max=0.2 * AN, db_max=0.2 * BN, dc_max=0.2 * CN)
@@ -48,9 +36,11 @@ def assert_agree(ctrl: smc.Controller, scen: smc.Scenario, n: int, **kw: object)
     fast = smc.montecarlo(ctrl, scen, n, engine="batched", **kw)
     slow = smc.montecarlo(ctrl, scen, n, engine="scalar", **kw)
     assert list(fast) == list(slow)
-    for k in ("run", "seed", "da", "db", "dc", "ok", "diverged"):
+    for k in sorted(NOT_METRICS):
         np.testing.assert_array_equal(fast[k], slow[k], err_msg=k)
-    worst = {m: max_rel(fast[m], slow[m]) for m in METRICS}
+    metrics = [k for k in fast if k not in NOT_METRICS]
+    assert len(metrics) == 12
+    worst = {m: max_rel(fast[m], slow[m]) for m in metrics}
     for m, w in worst.items():
         assert w <= 1e-9, f"{m}: {w:e}"
     return worst
@@ -61,8 +51,8 @@ def test_benchmark_configuration_agrees() -> None:
     # the default is the batched path
     auto = smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(), 256, seed=3, **BENCH)
     fast = smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(), 256, seed=3, engine="batched", **BENCH)
-    for m in METRICS:
-        np.testing.assert_array_equal(auto[m], fast[m])
+    for m in fast:
+        np.testing.assert_array_equal(auto[m], fast[m], err_msg=m)
     assert max(worst.values()) <= 1e-9
 
 

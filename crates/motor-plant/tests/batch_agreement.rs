@@ -100,8 +100,7 @@ fn assert_agree(name: &str, r: ([f64; 12], usize, usize)) {
     for (j, w) in worst.iter().enumerate() {
         assert!(
             *w <= 1e-9,
-            "{name}: metric {} differs by {w:e} relative",
-            motor_plant::batch::METRIC_NAMES[j]
+            "{name}: metric {j} (in the order of scalar_metrics) differs by {w:e} relative"
         );
     }
     println!("{name}: {compared} runs, worst {worst:?}");

@@ -212,6 +212,19 @@ fn room<T>(n: usize, param: &str) -> PyResult<Vec<T>> {
     Ok(v)
 }
 
+/// A pool of `n_threads` (all cores for `None`) of its own for every call
+/// (not rayon's global one), so that a worker process forked after an
+/// earlier call still works.
+fn pool_of(n_threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = n_threads {
+        builder = builder.num_threads(t);
+    }
+    builder
+        .build()
+        .map_err(|e| value_error(format!("`n_threads`: cannot start the pool: {e}")))
+}
+
 /// Runs `jobs(i)` for every `i` in `0..n` on a pool of `n_threads` (all
 /// cores for `None`), with the GIL released. The results' memory is
 /// reserved before any run (a `MemoryError` naming `param` when it cannot
@@ -227,15 +240,7 @@ fn run_parallel<F>(
 where
     F: Fn(usize, &mut CoreRun) -> Row + Send + Sync,
 {
-    // A pool of its own for every call (not rayon's global one), so that a
-    // worker process forked after an earlier call still works.
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = n_threads {
-        builder = builder.num_threads(t);
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| value_error(format!("`n_threads`: cannot start the pool: {e}")))?;
+    let pool = pool_of(n_threads)?;
     let done = progress.map(|p| p.done.clone());
     let cancel = progress.map(|p| p.cancel.clone());
     let mut rows: Vec<Option<Row>> = room(n, param)?;

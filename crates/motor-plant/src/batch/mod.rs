@@ -79,23 +79,6 @@ pub type Coefficients = (f64, f64, f64);
 /// Runs per group: the width of every array of the loop.
 pub const LANES: usize = 32;
 
-/// Names of the metrics of [`LaneOutcome::Done`], in order (the Monte
-/// Carlo's columns).
-pub const METRIC_NAMES: [&str; 12] = [
-    "rise_time",
-    "settling_time",
-    "overshoot",
-    "steady_state_error",
-    "iae",
-    "ise",
-    "itae",
-    "total_variation",
-    "control_energy",
-    "reaching_time",
-    "max_abs_u",
-    "final_speed",
-];
-
 /// Options of the metrics: settling `band` (fraction of the step, > 0),
 /// steady-state `window` (s, > 0; `None`: the last 10 % of the run) and the
 /// `|s|` threshold `reaching_eps` (>= 0) of the reaching time.
@@ -414,9 +397,11 @@ pub fn lane_plant(scenario: &Scenario) -> Result<Coefficients, SimError> {
 pub enum LaneOutcome {
     /// Not run (yet).
     Pending,
-    /// The run finished: its metrics (see [`METRIC_NAMES`]; NaN where one
-    /// does not apply, all NaN for a diverged run) and whether it
-    /// diverged.
+    /// The run finished: its metrics (in the order of [`scalar_metrics`]:
+    /// rise time, settling time, overshoot, steady-state error, IAE, ISE,
+    /// ITAE, total variation, control energy, reaching time, max `|u|`,
+    /// final speed; NaN where one does not apply, all NaN for a diverged
+    /// run) and whether it diverged.
     Done {
         /// The metrics.
         metrics: [f64; 12],

@@ -17,7 +17,7 @@ use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-use super::{Progress, Row, Span, room, run_one};
+use super::{Progress, Row, Span, pool_of, room, run_one};
 use crate::convert::value_error;
 use crate::sim::MetricOptions;
 
@@ -81,13 +81,7 @@ pub(super) fn run<F>(
 where
     F: Fn(usize) -> CoreScenario + Send + Sync,
 {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = n_threads {
-        builder = builder.num_threads(t);
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| value_error(format!("`n_threads`: cannot start the pool: {e}")))?;
+    let pool = pool_of(n_threads)?;
     let done = progress.map(|p| p.done.clone());
     let cancel = progress.map(|p| p.cancel.clone());
     let mut rows: Vec<Option<Row>> = room(n, "n_runs")?;
