@@ -1253,6 +1253,7 @@ def montecarlo(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
+    engine: str | None = None,
 ) -> dict[str, npt.NDArray[Any]]:
     """Monte Carlo: runs `start .. start + n_runs` of `controller` on
     `scenario` with the noise re-seeded, run `i` from `run_seed(seed, i)`,
@@ -1276,6 +1277,12 @@ def montecarlo(
     back within `recovery_band` times the reference there). Returns a dict
     of arrays: `run`, `seed`, `da`, `db`, `dc`, the metrics, `ok`,
     `diverged`.
+
+    `engine`: `"auto"` (default) runs the configurations motor-plant's
+    batched engine covers on it (the runs side by side in SIMD lanes; the
+    metrics agree with the scalar path's to rounding) and the others on the
+    scalar path; `"batched"` insists (an error naming what is not covered),
+    `"scalar"` takes the scalar path.
     """
 def sweep(
     controller: Controller,

@@ -1,0 +1,613 @@
+//! The loop of one group of [`LANES`] runs: structure of arrays of
+//! [`V`] (eight lanes each), every stage of a sample straight-line vector
+//! code without branches (see the module docs of [`super`]).
+
+use super::lane::{Lane, Mk, V, W};
+use super::{BatchSetup, Coefficients, LANES, LaneOutcome, Switch, Term, math};
+use smc_core::RPM_PER_UNIT;
+
+/// Vectors per group.
+const C: usize = LANES / W;
+
+type L = [V; C];
+type M = [Mk; C];
+
+#[inline(always)]
+fn c(x: f64) -> V {
+    V::splat(x)
+}
+
+const fn splat(x: f64) -> L {
+    [V([x; W]); C]
+}
+
+const FALSE: M = [Mk([0; W]); C];
+
+/// `sign(x)` with `sign(0) = 0`, as `smc_core::real::sign`.
+#[inline(always)]
+fn sign(x: V) -> V {
+    V::select(
+        x.gt(c(0.0)),
+        c(1.0),
+        V::select(x.lt(c(0.0)), c(-1.0), c(0.0)),
+    )
+}
+
+/// The state of a group: plant, controller and metric accumulators, one
+/// entry per lane.
+struct Group {
+    // plant coefficients and state (krpm, krpm/s)
+    a: L,
+    b: L,
+    c: L,
+    x0: L,
+    x1: L,
+    // surface filter state
+    z: L,
+    s: L,
+    // the voltage applied this sample
+    ua: L,
+    // lane flags: diverged, needs the scalar path
+    diverged: M,
+    rare: M,
+    // metrics: initial speed, rise crossings, settling exit, extremes
+    y_init: L,
+    l10: L,
+    l90: L,
+    tol: L,
+    t10: L,
+    t90: L,
+    y_prev: L,
+    dev_prev: L,
+    exit_t0: L,
+    exit_t1: L,
+    exit_d0: L,
+    exit_d1: L,
+    has_exit: M,
+    y_max: L,
+    y_min: L,
+    // sums, in the scalar order
+    sse: L,
+    iae: L,
+    ise: L,
+    itae: L,
+    tv: L,
+    energy: L,
+    f_iae: L,
+    f_ise: L,
+    f_itae: L,
+    u_prev: L,
+    ua_prev: L,
+    reach_t: L,
+    max_u: L,
+    s_last: L,
+}
+
+impl Group {
+    fn new(plants: &[Coefficients]) -> Self {
+        let pad = plants.first().copied().unwrap_or((1.0, 1.0, 1.0));
+        let z = splat(0.0);
+        let mut g = Group {
+            a: z,
+            b: z,
+            c: z,
+            x0: z,
+            x1: z,
+            z,
+            s: z,
+            ua: z,
+            diverged: FALSE,
+            rare: FALSE,
+            y_init: z,
+            l10: z,
+            l90: z,
+            tol: z,
+            t10: splat(f64::NAN),
+            t90: splat(f64::NAN),
+            y_prev: z,
+            dev_prev: z,
+            exit_t0: z,
+            exit_t1: z,
+            exit_d0: z,
+            exit_d1: z,
+            has_exit: FALSE,
+            y_max: splat(f64::NEG_INFINITY),
+            y_min: splat(f64::INFINITY),
+            sse: z,
+            iae: splat(-0.0),
+            ise: splat(-0.0),
+            itae: splat(-0.0),
+            tv: splat(-0.0),
+            energy: splat(-0.0),
+            f_iae: z,
+            f_ise: z,
+            f_itae: z,
+            u_prev: z,
+            ua_prev: z,
+            reach_t: z,
+            max_u: z,
+            s_last: z,
+        };
+        for l in 0..LANES {
+            let (a, b, cc) = plants.get(l).copied().unwrap_or(pad);
+            g.a[l / W].0[l % W] = a;
+            g.b[l / W].0[l % W] = b;
+            g.c[l / W].0[l % W] = cc;
+        }
+        g
+    }
+}
+
+/// The equivalent-control term `term(s, s')` of a 2-SMC (structs with
+/// inlined methods rather than closures, which the compiler may keep out
+/// of line and so out of the SIMD context).
+trait TermFn: Copy {
+    fn term(&self, s: V, sd: V) -> V;
+}
+
+/// A switching function `w(s')`.
+trait SwitchFn: Copy {
+    fn eval(&self, x: V) -> V;
+}
+
+/// `beta k sqrt(|s|) sign(s)`.
+#[derive(Clone, Copy)]
+struct SqrtTerm {
+    beta: f64,
+    k: f64,
+}
+
+impl TermFn for SqrtTerm {
+    #[inline(always)]
+    fn term(&self, s: V, _sd: V) -> V {
+        c(self.beta) * (c(self.k) * (sign(s) * s.abs().sqrt()))
+    }
+}
+
+/// `beta k |s|^alpha sign(s)`.
+#[derive(Clone, Copy)]
+struct PowTerm {
+    beta: f64,
+    k: f64,
+    alpha: f64,
+}
+
+impl TermFn for PowTerm {
+    #[inline(always)]
+    fn term(&self, s: V, _sd: V) -> V {
+        c(self.beta) * (c(self.k) * (sign(s) * math::pow_pos(s.abs(), c(self.alpha))))
+    }
+}
+
+/// Eker's `-beta s'`.
+#[derive(Clone, Copy)]
+struct MeasuredTerm {
+    beta: f64,
+}
+
+impl TermFn for MeasuredTerm {
+    #[inline(always)]
+    fn term(&self, _s: V, sd: V) -> V {
+        c(-self.beta) * sd
+    }
+}
+
+/// `tanh(x / omega)`, by its inverse width.
+#[derive(Clone, Copy)]
+struct TanhSw(f64);
+
+impl SwitchFn for TanhSw {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        math::tanh(x * c(self.0))
+    }
+}
+
+/// `sign(x)`.
+#[derive(Clone, Copy)]
+struct SignSw;
+
+impl SwitchFn for SignSw {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        sign(x)
+    }
+}
+
+/// `clamp_sym(x / phi, 1)` (NaN stays NaN), by the inverse width.
+#[derive(Clone, Copy)]
+struct SatSw(f64);
+
+impl SwitchFn for SatSw {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        let v = x * c(self.0);
+        V::select(v.is_nan(), v, v.max(c(-1.0)).min(c(1.0)))
+    }
+}
+
+/// `x / (|x| + delta)`, its sign where that is NaN.
+#[derive(Clone, Copy)]
+struct SmoothSw(f64);
+
+impl SwitchFn for SmoothSw {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        let r = x / (x.abs() + c(self.0));
+        V::select(r.is_nan() & !x.is_nan(), x.signum(), r)
+    }
+}
+
+/// One group: `plants.len() <= LANES` runs into `out`.
+#[inline(always)]
+pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [LaneOutcome]) {
+    // one monomorphised loop per term and switching function, so that the
+    // lane code carries no dispatch
+    let beta = b.beta;
+    match b.term {
+        Term::PowerRate { half: true, k, .. } => with_switch(b, plants, out, SqrtTerm { beta, k }),
+        Term::PowerRate { k, alpha, .. } => with_switch(b, plants, out, PowTerm { beta, k, alpha }),
+        Term::Measured => with_switch(b, plants, out, MeasuredTerm { beta }),
+    }
+}
+
+#[inline(always)]
+fn with_switch(
+    b: &BatchSetup,
+    plants: &[Coefficients],
+    out: &mut [LaneOutcome],
+    term: impl TermFn,
+) {
+    match b.switch {
+        Switch::Tanh { inv_omega } => group_loop(b, plants, out, term, TanhSw(inv_omega)),
+        Switch::Sign => group_loop(b, plants, out, term, SignSw),
+        Switch::Saturation { inv_phi } => group_loop(b, plants, out, term, SatSw(inv_phi)),
+        Switch::Smooth { delta } => group_loop(b, plants, out, term, SmoothSw(delta)),
+    }
+}
+
+/// Runs `$body` for each of the `C` (4) vectors of a group, `$j` bound to
+/// its index: written out rather than looped, so that the compiler does
+/// not vectorise across the vectors (which turned their fields into
+/// gathers and scatters).
+macro_rules! each_chunk {
+    ($j:ident => $body:block) => {{
+        const _: () = assert!(C == 4);
+        {
+            let $j = 0;
+            $body
+        }
+        {
+            let $j = 1;
+            $body
+        }
+        {
+            let $j = 2;
+            $body
+        }
+        {
+            let $j = 3;
+            $body
+        }
+    }};
+}
+
+/// The nominal plant's derivative `(x1, -a x1 - b x0 + c u + 0)` (the
+/// disturbance is 0), `p = (a, b, c, u)`, as `NominalPlant::derivative`.
+#[inline(always)]
+fn deriv(p: (V, V, V, V), x0: V, x1: V) -> (V, V) {
+    let (a, b, cc, u) = p;
+    (x1, -a * x1 - b * x0 + cc * u + c(0.0))
+}
+
+/// One trapezoid of the metric integrals: `0.5 (f0 + f1) dt`.
+#[inline(always)]
+fn trap(f0: V, f1: V, dts: V) -> V {
+    c(0.5) * (f0 + f1) * dts
+}
+
+/// `acc + term` where `m`, else `acc`.
+#[inline(always)]
+fn add_if(m: Mk, acc: V, term: V) -> V {
+    V::select(m, acc + term, acc)
+}
+
+/// The first crossing of a level by the speed `y` (from `yp` at
+/// `t_prev` to `y` at `t`, upwards for `up`), as `first_crossing` of the
+/// metrics: at the first sample its time, later interpolated linearly.
+struct Crossing {
+    y: V,
+    yp: V,
+    up: Mk,
+    t: V,
+    t_prev: V,
+    first: bool,
+}
+
+impl Crossing {
+    /// `old` (NaN: not crossed yet), or the time of this sample's crossing
+    /// of `level`; the interpolation (a division) only in the samples
+    /// where some lane crosses.
+    #[inline(always)]
+    fn first_time(&self, old: V, level: V) -> V {
+        let (y, yp) = (self.y, self.yp);
+        let reached = (self.up & y.ge(level)) | (!self.up & y.le(level));
+        let now = old.is_nan() & reached;
+        if !now.any() {
+            old
+        } else if self.first {
+            V::select(now, self.t, old)
+        } else {
+            let a = V::select(y.ne(yp), (level - yp) / (y - yp), c(1.0));
+            V::select(now, self.t_prev + a * (self.t - self.t_prev), old)
+        }
+    }
+}
+
+/// The closed loop of one group, in the order of events of
+/// [`crate::sim`]: output, controller step, command clamped, recorded
+/// (here: the metrics updated), plant integrated.
+#[inline(always)]
+fn group_loop(
+    b: &BatchSetup,
+    plants: &[Coefficients],
+    out: &mut [LaneOutcome],
+    term: impl TermFn,
+    sw: impl SwitchFn,
+) {
+    let mut g = Group::new(plants);
+    let n = b.n;
+    let dt = b.dt;
+    let h = dt / f64::from(b.substeps);
+    let (half, hh, h6) = (c(0.5 * h), c(h), c(h / 6.0));
+    let (kp, ki, kd, beta) = (c(b.kp), c(b.ki), c(b.kd), c(b.beta));
+    let (decay, gain, c_dt) = (c(b.decay), c(b.gain), c(b.c_dt));
+    let (lambda1, ks, an, bn, inv) = (c(b.lambda1), c(b.ks), c(b.an), c(b.bn_used), c(b.inv_kd_cn));
+    let (u_max, limit, bumpless) = (c(b.u_max), c(b.limit), b.bumpless);
+    let rpm = c(RPM_PER_UNIT);
+    let t_last = n.saturating_sub(1) as f64 * dt;
+    let r_fin_s = b.reference.eval(t_last).r;
+    let r_fin = c(r_fin_s);
+    let duration = t_last - 0.0 * dt;
+    let window = b
+        .opts
+        .window
+        .unwrap_or(0.1 * duration)
+        .max(f64::MIN_POSITIVE);
+    let t_from = t_last - window;
+    let (band, eps) = (c(b.opts.band), c(b.opts.reaching_eps));
+    let mut sse_count = 0usize;
+    let mut t_prev_s = 0.0;
+    for k in 0..n {
+        let t_s = k as f64 * dt;
+        let rs = b.reference.eval(t_s);
+        let (rm, rdm, rddm) = (
+            c(rs.r / RPM_PER_UNIT),
+            c(rs.r_dot / RPM_PER_UNIT),
+            c(rs.r_ddot / RPM_PER_UNIT),
+        );
+        let r_rpm = c(rs.r);
+        let first = k == 0;
+        let fm = Mk::splat(first);
+        let in_window = t_s >= t_from;
+        if in_window {
+            sse_count += 1;
+        }
+        let (t, t_prev, t_next) = (c(t_s), c(t_prev_s), c((k + 1) as f64 * dt));
+        let dts = c(t_s - t_prev_s);
+        let t_rel = c(t_s - 0.0 * dt);
+        each_chunk!(j => {
+            let y = g.x0[j] * rpm;
+            let yd = g.x1[j] * rpm;
+            let live0 = !g.diverged[j] & !g.rare[j];
+            let fin = y.is_finite() & yd.is_finite();
+            g.diverged[j] = g.diverged[j] | (live0 & !fin);
+            let live = live0 & fin;
+            // the controller step (smc-core's SecondOrderSmc)
+            let my = y / rpm;
+            let myd = yd / rpm;
+            let e = rm - my;
+            let ed = rdm - myd;
+            let inputs_ok = e.is_finite() & ed.is_finite() & rddm.is_finite();
+            // the first step starts the surface (bumpless: s = sigma / beta
+            // with z = 0), a branch on the sample, not on the lanes
+            let (z0, s0) = if first {
+                let s_start = if bumpless {
+                    (kp * e + ki * c(0.0) + kd * ed) / beta
+                } else {
+                    c(0.0)
+                };
+                (c(0.0), s_start)
+            } else {
+                (g.z[j], g.s[j])
+            };
+            let sigma = kp * e + ki * z0 + kd * ed;
+            let sd = sigma - beta * s0;
+            let model_terms = rddm + an * myd + bn * my;
+            let numerator = ki * e + kp * ed + kd * model_terms + term.term(s0, sd);
+            let u_eq = numerator * inv;
+            let u_sw = lambda1 * s0 + ks * sw.eval(sd);
+            let u_raw = u_eq + u_sw;
+            let u = V::select(u_raw.is_nan(), u_raw, u_raw.max(-u_max).min(u_max));
+            let hold_up = u_raw.gt(u_max);
+            let hold_down = u_raw.lt(-u_max);
+            let s_new = decay * s0 + gain * sigma;
+            let held_s = (hold_up & s_new.gt(s0)) | (hold_down & s_new.lt(s0));
+            let s_adm = V::select(held_s, s0, s_new);
+            let z_new = z0 + c_dt * e;
+            let held_z = (hold_up & z_new.gt(z0)) | (hold_down & z_new.lt(z0));
+            let z_adm = V::select(held_z, z0, z_new);
+            // the simulator: the command clamped to the actuator limit
+            let ua = V::select(u.lt(-limit), -limit, u);
+            let ua = V::select(ua.gt(limit), limit, ua);
+            let e_rpm = r_rpm - y;
+            let ok = inputs_ok
+                & !sd.is_nan()
+                & !u_raw.is_nan()
+                & s_adm.is_finite()
+                & z_adm.is_finite()
+                & e_rpm.is_finite();
+            g.rare[j] = g.rare[j] | (live & !ok);
+            let live = live & ok;
+            g.z[j] = V::select(live, z_adm, g.z[j]);
+            g.s[j] = V::select(live, s_adm, g.s[j]);
+            g.ua[j] = V::select(live, ua, c(0.0));
+
+            // the metrics, as StepMetrics::compute on the recorded signals
+            let y_init = V::select(fm, y, g.y_init[j]);
+            let dy = r_fin - y_init;
+            let up = dy.gt(c(0.0));
+            let l10 = V::select(fm, y_init + c(0.1) * dy, g.l10[j]);
+            let l90 = V::select(fm, y_init + c(0.9) * dy, g.l90[j]);
+            let tol = V::select(fm, band * (r_fin - y_init).abs(), g.tol[j]);
+            let yp = g.y_prev[j];
+            let cr = Crossing {
+                y,
+                yp,
+                up,
+                t,
+                t_prev,
+                first,
+            };
+            let t10 = cr.first_time(g.t10[j], l10);
+            let t90 = cr.first_time(g.t90[j], l90);
+            let dev = (y - r_fin).abs();
+            let exit = !fm & dev.le(tol) & g.dev_prev[j].gt(tol);
+            let f_iae = e_rpm.abs();
+            let f_ise = e_rpm * e_rpm;
+            let f_itae = t_rel * e_rpm.abs();
+            let sums_on = live & !fm;
+            let on_exit = live & exit;
+            // fields that change in few samples are stored only then
+            if first {
+                g.y_init[j] = V::select(live, y_init, g.y_init[j]);
+                g.l10[j] = V::select(live, l10, g.l10[j]);
+                g.l90[j] = V::select(live, l90, g.l90[j]);
+                g.tol[j] = V::select(live, tol, g.tol[j]);
+            }
+            g.t10[j] = V::select(live, t10, g.t10[j]);
+            g.t90[j] = V::select(live, t90, g.t90[j]);
+            if on_exit.any() {
+                g.exit_t0[j] = V::select(on_exit, t_prev, g.exit_t0[j]);
+                g.exit_t1[j] = V::select(on_exit, t, g.exit_t1[j]);
+                g.exit_d0[j] = V::select(on_exit, g.dev_prev[j], g.exit_d0[j]);
+                g.exit_d1[j] = V::select(on_exit, dev, g.exit_d1[j]);
+                g.has_exit[j] = g.has_exit[j] | on_exit;
+            }
+            g.dev_prev[j] = V::select(live, dev, g.dev_prev[j]);
+            g.y_prev[j] = V::select(live, y, g.y_prev[j]);
+            g.y_max[j] = V::select(live, g.y_max[j].max(y), g.y_max[j]);
+            g.y_min[j] = V::select(live, g.y_min[j].min(y), g.y_min[j]);
+            if in_window {
+                g.sse[j] = V::select(live, g.sse[j] + (r_rpm - y), g.sse[j]);
+            }
+            g.iae[j] = add_if(sums_on, g.iae[j], trap(g.f_iae[j], f_iae, dts));
+            g.ise[j] = add_if(sums_on, g.ise[j], trap(g.f_ise[j], f_ise, dts));
+            g.itae[j] = add_if(sums_on, g.itae[j], trap(g.f_itae[j], f_itae, dts));
+            g.tv[j] = add_if(sums_on, g.tv[j], (u - g.u_prev[j]).abs());
+            g.energy[j] = add_if(sums_on, g.energy[j], g.ua_prev[j] * g.ua_prev[j] * dts);
+            g.f_iae[j] = V::select(live, f_iae, g.f_iae[j]);
+            g.f_ise[j] = V::select(live, f_ise, g.f_ise[j]);
+            g.f_itae[j] = V::select(live, f_itae, g.f_itae[j]);
+            g.u_prev[j] = V::select(live, u, g.u_prev[j]);
+            g.ua_prev[j] = V::select(live, ua, g.ua_prev[j]);
+            let off = live & s0.abs().gt(eps);
+            if off.any() {
+                g.reach_t[j] = V::select(off, t_next, g.reach_t[j]);
+            }
+            g.max_u[j] = V::select(live, g.max_u[j].max(u.abs()), g.max_u[j]);
+            g.s_last[j] = V::select(live, s0, g.s_last[j]);
+        });
+        // the plant: `substeps` RK4 steps with the command held
+        for _ in 0..b.substeps {
+            each_chunk!(j => {
+                let p = (g.a[j], g.b[j], g.c[j], g.ua[j]);
+                let (x0, x1) = (g.x0[j], g.x1[j]);
+                let (k1a, k1b) = deriv(p, x0, x1);
+                let (k2a, k2b) = deriv(p, x0 + k1a * half, x1 + k1b * half);
+                let (k3a, k3b) = deriv(p, x0 + k2a * half, x1 + k2b * half);
+                let (k4a, k4b) = deriv(p, x0 + k3a * hh, x1 + k3b * hh);
+                g.x0[j] = x0 + (k1a + (k2a + k3a) * c(2.0) + k4a) * h6;
+                g.x1[j] = x1 + (k1b + (k2b + k3b) * c(2.0) + k4b) * h6;
+            });
+        }
+        t_prev_s = t_s;
+        if k % 256 == 255 && (0..C).all(|j| (g.diverged[j] | g.rare[j]).all()) {
+            break;
+        }
+    }
+    let count = sse_count as f64;
+    for (l, o) in out.iter_mut().enumerate().take(LANES) {
+        let (j, i) = (l / W, l % W);
+        *o = if g.rare[j].get(i) {
+            LaneOutcome::NeedsScalar
+        } else if g.diverged[j].get(i) {
+            LaneOutcome::Done {
+                metrics: [f64::NAN; 12],
+                diverged: true,
+            }
+        } else {
+            LaneOutcome::Done {
+                metrics: finish(&g, l, n, r_fin_s, count, b.opts.reaching_eps),
+                diverged: false,
+            }
+        };
+    }
+}
+
+/// The metrics of lane `l` at the end of a run of `n` samples, as
+/// `StepMetrics::compute` and the Monte Carlo's row give them.
+fn finish(g: &Group, l: usize, n: usize, y1: f64, count: f64, eps: f64) -> [f64; 12] {
+    let nan = f64::NAN;
+    if n < 2 {
+        return [nan; 12];
+    }
+    let at = |v: &L| v[l / W].0[l % W];
+    let y0 = at(&g.y_init);
+    let dy = y1 - y0;
+    let tol = at(&g.tol);
+    let rise = if dy == 0.0 {
+        nan
+    } else {
+        at(&g.t90) - at(&g.t10)
+    };
+    let settle = if dy.abs() == 0.0 || at(&g.dev_prev) > tol {
+        nan
+    } else if !g.has_exit[l / W].get(l % W) {
+        0.0
+    } else {
+        let (d0, d1) = (at(&g.exit_d0), at(&g.exit_d1));
+        let a = if d0 != d1 {
+            (d0 - tol) / (d0 - d1)
+        } else {
+            1.0
+        };
+        let (ti, tj) = (at(&g.exit_t0), at(&g.exit_t1));
+        ti + a * (tj - ti) - 0.0
+    };
+    let overshoot = if dy == 0.0 {
+        nan
+    } else {
+        let peak = if dy > 0.0 { at(&g.y_max) } else { at(&g.y_min) };
+        (100.0 * (peak - y1) / dy).max(0.0)
+    };
+    let reach = if at(&g.s_last).abs() > eps {
+        nan
+    } else {
+        at(&g.reach_t) - 0.0
+    };
+    [
+        rise,
+        settle,
+        overshoot,
+        at(&g.sse) / count,
+        at(&g.iae),
+        at(&g.ise),
+        at(&g.itae),
+        at(&g.tv),
+        at(&g.energy),
+        reach,
+        at(&g.max_u),
+        at(&g.y_prev),
+    ]
+}

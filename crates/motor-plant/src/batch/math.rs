@@ -1,0 +1,426 @@
+//! Lane-wise elementary functions of the batched engine: `expm1`, `tanh`
+//! and the power `x^p` of a positive `x`, written without branches (each
+//! case is computed and selected), so that a loop over the lanes of a group
+//! compiles to SIMD code.
+//!
+//! # Error bounds
+//!
+//! Against the platform's functions (`f64::exp_m1`, `f64::tanh`,
+//! `f64::powf`; on Linux glibc's), measured in units in the last place of
+//! the platform's result by `tests` below over a few million points (a
+//! dense sweep of every binade the controllers use, random points, and the
+//! edge cases 0, -0, subnormals, huge values, infinities, NaN):
+//!
+//! | function | domain | bound (tested) | largest seen |
+//! | --- | --- | --- | --- |
+//! | [`expm1`] | `[-50, 50]` | 2 ulp | 1 ulp (2.1 million points) |
+//! | [`tanh`] | all `f64` | 2 ulp; exact at 0, -0, subnormals, `|x| >= 22`, inf; NaN for NaN | 2 ulp (2.5 million points) |
+//! | [`pow_pos`] | `x` in `[0, inf]`, `p` in `(0, 1)` | 2 ulp; `0^p = 0`, `inf^p = inf`, subnormal `x` included | 1 ulp (0.74 million points, 49 exponents) |
+//!
+//! `tanh |x| = t / (t + 2)` with `t = expm1(2|x|) >= 0`, whose error the
+//! quotient does not amplify (its relative sensitivity to `t` is
+//! `2 / (t + 2) <= 1`; the `expm1(-2|x|)` form of the fdlibm family
+//! amplifies it by up to 1.76), with `t` as a double-double and the
+//! quotient corrected once by its exact residual (in plain `f64` it errs
+//! by up to 3 ulp); 1 from `|x| = 22` on, the sign put back. The platform's
+//! own `tanh` errs by up to about 2 ulp from the correctly rounded value,
+//! which is where the 2 ulp between the two come from.
+//!
+//! `expm1` reduces `x = k ln 2 + r`, `|r| <= ln 2 / 2`, with `ln 2` split
+//! into a head whose products with `k` are exact and a tail, carrying the
+//! rounding error of the reduction as a correction, and evaluates
+//! `expm1(r)` by its Taylor series to degree 13 (truncation below
+//! `1e-17` relative); `2^k` is built from the bits of `k`.
+//!
+//! `pow_pos` computes `exp(p ln x)` with `ln x` in double-double
+//! precision (head and tail), so that the exponent's rounding error, which
+//! a plain `exp(p * ln(x))` multiplies by `|p ln x|`, stays below an ulp.
+
+use super::lane::Lane;
+
+/// `ln 2`, head (the low 32 bits of its significand zero, so `k * LN2_HI`
+/// is exact for `|k| < 2^20`).
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+/// `ln 2 - LN2_HI`.
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+/// `1 / ln 2`.
+const INV_LN2: f64 = core::f64::consts::LOG2_E;
+
+/// `2^52`: added to an integral `f64` in `[0, 2^52)`, it leaves the
+/// integer in the low bits of the sum (no float-to-integer conversion,
+/// which AVX2 lacks for 64-bit lanes).
+pub(super) const TWO52: f64 = 4_503_599_627_370_496.0;
+
+#[inline(always)]
+fn c<L: Lane>(x: f64) -> L {
+    L::splat(x)
+}
+
+/// `2^k` for an integral `k` in `[-1022, 1023]`.
+#[inline(always)]
+fn pow2i<L: Lane>(k: L) -> L {
+    (k + c(TWO52 + 1023.0)).shl52()
+}
+
+/// `expm1(r) - r - r^2/2` divided by `r^3`, for `|r| <= ln 2 / 2`:
+/// `1/6 + r/24 + ...` to degree 13 of `expm1`.
+#[inline(always)]
+fn expm1_tail<L: Lane>(r: L) -> L {
+    const C: [f64; 11] = [
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362_880.0,
+        1.0 / 3_628_800.0,
+        1.0 / 39_916_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 6_227_020_800.0,
+    ];
+    let mut p: L = c(C[10]);
+    for k in C[..10].iter().rev() {
+        p = p * r + c(*k);
+    }
+    p
+}
+
+/// `e^x - 1`, lane-wise (see the module docs for its error bound). Exact
+/// for 0, -0 and subnormal `x`; -1 below -40, inf above 709.78, NaN for
+/// NaN.
+#[inline(always)]
+pub fn expm1<L: Lane>(x: L) -> L {
+    // clamp the argument so that every lane computes finite intermediates;
+    // the ends are selected below
+    let xc = x.max(c(-40.0)).min(c(709.0));
+    let k = (xc * c(INV_LN2)).round_ties_even();
+    let hi = xc - k * c(LN2_HI); // exact
+    let lo = k * c(LN2_LO);
+    let r = hi - lo;
+    // the rounding error of `hi - lo`
+    let cc = (hi - r) - lo;
+    let r2 = r * r;
+    let half_r2 = c::<L>(0.5) * r2;
+    // expm1(r + c) ~ expm1(r) + c (1 + r)
+    let tail = r2 * r * expm1_tail(r) + (cc + cc * r);
+    // expm1(r) = r + r^2/2 + tail, summed so that the big terms add last
+    let p = r + (half_r2 + tail);
+    // expm1(x) = 2^k (p + 1) - 1 = 2^k p + (2^k - 1); for k = 0 it is p
+    // exactly
+    let two_k = pow2i(k.min(c(1023.0)));
+    let scaled = two_k * p + (two_k - c(1.0));
+    let out = L::select(k.eq(c(0.0)), p, scaled);
+    let out = L::select(x.lt(c(-40.0)), c(-1.0), out);
+    let out = L::select(x.gt(c(709.78)), c(f64::INFINITY), out);
+    // tiny: exact (r * r underflows, the series is x)
+    let out = L::select(x.abs().lt(c(1e-300)), x, out);
+    L::select(x.is_nan(), x, out)
+}
+
+/// `e^x - 1` of `x` in `[0, 44]` as a double-double `(hi, lo)`, with
+/// an error far below an ulp of `hi` (for [`tanh`]).
+#[inline(always)]
+fn expm1_dd<L: Lane>(x: L) -> (L, L) {
+    let k = (x * c(INV_LN2)).round_ties_even();
+    let hi = x - k * c(LN2_HI); // exact
+    let lo = k * c(LN2_LO);
+    let r = hi - lo;
+    let cc = (hi - r) - lo;
+    let (rr, rr_lo) = two_prod(r, r);
+    let half = c::<L>(0.5) * rr; // exact
+    let tail = rr * r * expm1_tail(r) + (cc + cc * r);
+    // s = r^2/2 + tail and p = r + s, each with its rounding error
+    let s = half + tail;
+    let s_err = (half - s) + tail;
+    let p = r + s;
+    let p_lo = ((r - p) + s) + (s_err + c::<L>(0.5) * rr_lo);
+    // 2^k (1 + p) - 1 = 2^k p + (2^k - 1), both terms exact for k in
+    // [0, 53] (and the rounding of 2^k - 1 beyond is far below p's)
+    let two_k = pow2i(k);
+    let a = two_k * p;
+    let b = two_k - c(1.0);
+    let t = a + b;
+    // two-sum error (either term may be the larger)
+    let bb = t - a;
+    let err = (a - (t - bb)) + (b - bb);
+    (t, err + two_k * p_lo)
+}
+
+/// `tanh(x)`, lane-wise (see the module docs for its error bound).
+#[inline(always)]
+pub fn tanh<L: Lane>(x: L) -> L {
+    let a = x.abs();
+    // tanh a = t / (t + 2) with t = expm1(2a) >= 0 (whose error the
+    // quotient does not amplify: its relative sensitivity to t is
+    // 2 / (t + 2) <= 1), t as a double-double and the quotient corrected
+    // once (Newton) with its exact residual, so that the result errs by
+    // about one rounding (in plain f64 it errs by up to 3 ulp)
+    let (th, tl) = expm1_dd(c::<L>(2.0) * a.min(c(22.0)));
+    let d = th + c(2.0);
+    // two-sum error of th + 2 (either may be the larger)
+    let bb = d - th;
+    let d_lo = ((th - (d - bb)) + (c::<L>(2.0) - bb)) + tl;
+    let rd = c::<L>(1.0) / d;
+    let q0 = th * rd;
+    let (pp, pe) = two_prod(q0, d);
+    let rem = (((th - pp) - pe) + tl) - q0 * d_lo;
+    let z = q0 + rem * rd;
+    let z = L::select(a.ge(c(22.0)), c(1.0), z);
+    let z = L::select(a.lt(c(2.8e-17)), a, z);
+    let z = z.copysign(x);
+    L::select(x.is_nan(), x, z)
+}
+
+/// Double-double `(hi, lo)` product of two `f64` (exact: `hi + lo = a b`),
+/// by Dekker's splitting (no fused multiply-add, so that the fallback code
+/// gives the same bits as the SIMD code).
+#[inline(always)]
+fn two_prod<L: Lane>(a: L, b: L) -> (L, L) {
+    let p = a * b;
+    let split = |v: L| {
+        let t = c::<L>(134_217_729.0) * v; // 2^27 + 1
+        let h = t - (t - v);
+        (h, v - h)
+    };
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    let err = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+    (p, err)
+}
+
+/// `ln x` of a normal positive `x` as a double-double `(hi, lo)`, with
+/// `|lo| < ulp(hi)` and an error below `2^-62 |ln x|` (plus `2^-70` near
+/// `x = 1`).
+#[inline(always)]
+fn ln_dd<L: Lane>(x: L) -> (L, L) {
+    // x = m 2^e with m in [sqrt(1/2), sqrt(2))
+    let e0 = x.exponent_field() - c(TWO52 + 1023.0);
+    let m0 = x.significand();
+    let hi_m = m0.gt(c(core::f64::consts::SQRT_2));
+    let m = L::select(hi_m, c::<L>(0.5) * m0, m0);
+    let e = L::select(hi_m, e0 + c(1.0), e0);
+    // ln m = 2 atanh(f), f = (m - 1) / (m + 1), |f| <= 0.1716
+    let num = m - c(1.0); // exact
+    let den = m + c(1.0); // exact: m in [0.70, 1.42]
+    let f = num / den;
+    // f's rounding error: num - f den, exactly as a double-double
+    let (pd, pe) = two_prod(f, den);
+    let f_lo = ((num - pd) - pe) / den;
+    let f2 = f * f;
+    // 2 atanh(f) = 2f + 2 f^3 (1/3 + f^2/5 + ...): the series to f^29
+    let mut s: L = c(1.0 / 29.0);
+    let mut j = 27.0;
+    while j >= 3.0 {
+        s = s * f2 + c(1.0 / j);
+        j -= 2.0;
+    }
+    let poly = c::<L>(2.0) * f * f2 * s + c::<L>(2.0) * f_lo;
+    let two_f = c::<L>(2.0) * f; // exact
+    // e ln2 + 2f + poly, the big terms summed exactly
+    let eh = e * c(LN2_HI); // exact
+    let el = e * c(LN2_LO) + poly;
+    let s1 = eh + two_f;
+    let bb = s1 - eh;
+    let err = (eh - (s1 - bb)) + (two_f - bb);
+    let lo = err + el;
+    let hi = s1 + lo;
+    (hi, lo - (hi - s1))
+}
+
+/// `e^(h + l)` for a double-double exponent with `|l| <= ulp(h)`, `h` in
+/// `[-745, 709]`.
+#[inline(always)]
+fn exp_dd<L: Lane>(h: L, l: L) -> L {
+    let hc = h.max(c(-745.2)).min(c(709.79));
+    let k = (hc * c(INV_LN2)).round_ties_even();
+    let rh = hc - k * c(LN2_HI); // exact
+    let rl = l - k * c(LN2_LO);
+    let r = rh + rl;
+    let cc = (rh - r) + rl;
+    let r2 = r * r;
+    // e^r = 1 + r + r^2/2 + r^3 tail(r), and e^c ~ 1 + c
+    let p = r + (c::<L>(0.5) * r2 + (r2 * r * expm1_tail(r) + (cc + cc * r)));
+    let em = c::<L>(1.0) + p;
+    // 2^k in two factors so that k down to -1075 stays representable
+    let k1 = (k * c(0.5)).round_ties_even();
+    let k2 = k - k1;
+    let out = em * pow2i(k1) * pow2i(k2);
+    let out = L::select(h.gt(c(709.78)), c(f64::INFINITY), out);
+    L::select(h.lt(c(-745.2)), c(0.0), out)
+}
+
+/// `x^p` for `x >= 0` (or inf) and `p` in `(0, 1)`, lane-wise (see the
+/// module docs for its error bound): 0 at 0, inf at inf, NaN for NaN or a
+/// negative `x`.
+#[inline(always)]
+pub fn pow_pos<L: Lane>(x: L, p: L) -> L {
+    // subnormal x: scale by 2^64 (exact) and take 64 p ln 2 off
+    let sub = x.lt(c(f64::MIN_POSITIVE));
+    let xs = L::select(sub, x * c(18_446_744_073_709_551_616.0), x);
+    let xs = L::select(xs.gt(c(0.0)) & xs.is_finite(), xs, c(1.0));
+    let (lh, ll) = ln_dd(xs);
+    // p (lh + ll) - [sub] 64 p ln 2, as a double-double
+    let (ph, pl) = two_prod(p, lh);
+    let pl = pl + p * ll;
+    let shift = L::select(sub, c::<L>(64.0) * p, c(0.0));
+    let (sh, sl) = two_prod(shift, c(LN2_HI));
+    let sl = sl + shift * c(LN2_LO);
+    let h0 = ph - sh;
+    let c0 = ((ph - h0) - sh) + (pl - sl);
+    let h = h0 + c0;
+    let l = c0 - (h - h0);
+    let out = exp_dd(h, l);
+    let out = L::select(x.eq(c(0.0)), c(0.0), out);
+    let out = L::select(x.eq(c(f64::INFINITY)), x, out);
+    L::select(x.is_nan() | x.lt(c(0.0)), c(f64::NAN), out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// Distance in ulps of `got` from `want` (0 for two NaN, huge for a
+    /// mismatch of NaN or sign).
+    fn ulps(got: f64, want: f64) -> u64 {
+        if got.is_nan() && want.is_nan() {
+            return 0;
+        }
+        if got.is_nan() || want.is_nan() {
+            return u64::MAX;
+        }
+        if got == want {
+            return 0;
+        }
+        let key = |v: f64| {
+            let b = v.to_bits() as i64;
+            if b < 0 { i64::MIN - b } else { b }
+        };
+        (key(got) as i128 - key(want) as i128).unsigned_abs() as u64
+    }
+
+    /// Edge cases and a dense sweep: every binade from 2^-1074 to the
+    /// largest finite value, 64 points in each, both signs.
+    fn points(lo_exp: i32, hi_exp: i32) -> Vec<f64> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            5e-324,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1.0,
+            0.5,
+            22.0,
+            21.999_999_999,
+            44.0,
+        ];
+        let mut rng = Rng::new(7);
+        for e in lo_exp..hi_exp {
+            for _ in 0..64 {
+                let m = 1.0 + rng.next_f64();
+                let x = m * 2f64.powi(e);
+                v.push(x);
+                v.push(-x);
+            }
+        }
+        v
+    }
+
+    fn worst(f: impl Fn(f64) -> f64, g: impl Fn(f64) -> f64, xs: &[f64]) -> (u64, f64) {
+        let mut w = (0, 0.0);
+        for &x in xs {
+            let d = ulps(f(x), g(x));
+            if d > w.0 {
+                w = (d, x);
+            }
+        }
+        w
+    }
+
+    #[test]
+    fn expm1_within_two_ulp() {
+        let mut xs: Vec<f64> = points(-1074, 6)
+            .into_iter()
+            .filter(|x| x.abs() <= 50.0 || !x.is_finite())
+            .collect();
+        let mut rng = Rng::new(11);
+        xs.extend((0..1_000_000).map(|_| rng.uniform(-50.0, 50.0)));
+        xs.extend((0..1_000_000).map(|_| rng.uniform(-1.0, 1.0)));
+        let (d, x) = worst(expm1::<f64>, f64::exp_m1, &xs);
+        println!("expm1: worst {d} ulp at {x:e} over {} points", xs.len());
+        assert!(d <= 2, "expm1({x:e}): {d} ulp");
+        assert_eq!(expm1::<f64>(f64::INFINITY), f64::INFINITY);
+        assert_eq!(expm1::<f64>(f64::NEG_INFINITY), -1.0);
+        assert_eq!(expm1::<f64>(800.0), f64::INFINITY);
+        assert_eq!(expm1::<f64>(-0.0).to_bits(), (-0.0f64).to_bits());
+    }
+
+    #[test]
+    fn tanh_within_two_ulp() {
+        let mut xs = points(-1074, 1024);
+        let mut rng = Rng::new(3);
+        xs.extend((0..1_000_000).map(|_| rng.uniform(-3.0, 3.0)));
+        xs.extend((0..1_000_000).map(|_| rng.uniform(-25.0, 25.0)));
+        xs.extend((0..200_000).map(|_| rng.uniform(-1e-3, 1e-3)));
+        let (d, x) = worst(tanh::<f64>, f64::tanh, &xs);
+        println!("tanh: worst {d} ulp at {x:e} over {} points", xs.len());
+        assert!(d <= 2, "tanh({x:e}): {d} ulp");
+        for x in [0.0, -0.0, 5e-324, -5e-324, 1e-310, f64::INFINITY, -1e300] {
+            assert_eq!(tanh::<f64>(x).to_bits(), x.tanh().to_bits(), "{x:e}");
+        }
+        assert!(tanh::<f64>(f64::NAN).is_nan());
+        // the vector lanes compute the same bits as the scalar ones
+        use super::super::lane::{V, W};
+        for chunk in xs.chunks_exact(W).take(100_000) {
+            let v = V(core::array::from_fn(|i| chunk[i]));
+            let got = tanh(v);
+            for (g, x) in got.0.iter().zip(chunk) {
+                assert_eq!(g.to_bits(), tanh::<f64>(*x).to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn pow_within_two_ulp() {
+        let mut xs: Vec<f64> = points(-1074, 1024)
+            .into_iter()
+            .filter(|x| x.is_nan() || *x >= 0.0)
+            .collect();
+        let mut rng = Rng::new(5);
+        xs.extend((0..300_000).map(|_| rng.uniform(0.0, 10.0)));
+        xs.extend((0..300_000).map(|_| 10f64.powf(rng.uniform(-12.0, 6.0))));
+        for p in [
+            0.5,
+            0.3,
+            0.7,
+            0.1,
+            0.9,
+            0.25,
+            0.618_033_988_749_894_9,
+            1e-3,
+            0.999,
+        ] {
+            let (d, x) = worst(|x| pow_pos::<f64>(x, p), |x| x.powf(p), &xs);
+            println!(
+                "pow p = {p}: worst {d} ulp at {x:e} over {} points",
+                xs.len()
+            );
+            assert!(d <= 2, "pow({x:e}, {p}): {d} ulp");
+        }
+        let mut ps = Rng::new(9);
+        for _ in 0..40 {
+            let p = ps.uniform(0.01, 0.99);
+            let (d, x) = worst(|x| pow_pos::<f64>(x, p), |x| x.powf(p), &xs[..20_000]);
+            assert!(d <= 2, "pow({x:e}, {p}): {d} ulp");
+        }
+        assert_eq!(pow_pos::<f64>(0.0, 0.3), 0.0);
+        assert_eq!(pow_pos::<f64>(f64::INFINITY, 0.3), f64::INFINITY);
+        assert!(pow_pos::<f64>(f64::NAN, 0.3).is_nan());
+        assert!(pow_pos::<f64>(-1.0, 0.3).is_nan());
+    }
+}
