@@ -314,22 +314,59 @@ impl BatchSetup {
     /// group; `out` must be as long as `plants` (the extra entries of the
     /// longer are left alone). The instruction set is chosen at run time.
     pub fn run(&self, plants: &[Coefficients], out: &mut [LaneOutcome]) {
-        let arch = pulp::Arch::new();
-        for (plants, out) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
-            arch.dispatch(Group {
-                setup: self,
-                plants,
-                out,
-            });
-        }
+        roomy(|| {
+            let arch = pulp::Arch::new();
+            for (plants, out) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
+                arch.dispatch(Group {
+                    setup: self,
+                    plants,
+                    out,
+                });
+            }
+        });
     }
 
     /// [`run`](Self::run) without run-time dispatch: the portable code
     /// (for tests and benchmarks of the dispatch itself).
     pub fn run_portable(&self, plants: &[Coefficients], out: &mut [LaneOutcome]) {
-        for (p, o) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
-            kernel::run_group(self, p, o);
+        roomy(|| {
+            for (p, o) in plants.chunks(LANES).zip(out.chunks_mut(LANES)) {
+                kernel::run_group(self, p, o);
+            }
+        });
+    }
+}
+
+/// Stack for the loop of an unoptimised build, which keeps every
+/// temporary of the written-out vector code in its frame (megabytes; an
+/// optimised build needs a few kilobytes).
+const DEBUG_STACK: usize = 256 << 20;
+
+/// Runs `f` here in an optimised build; in an unoptimised one (debug
+/// assertions on) on a scoped thread with [`DEBUG_STACK`] of stack, or
+/// here when no thread can be started.
+fn roomy(f: impl FnOnce() + Send) {
+    if !cfg!(debug_assertions) {
+        f();
+        return;
+    }
+    let mut f = Some(f);
+    std::thread::scope(|scope| {
+        let spawned = std::thread::Builder::new()
+            .stack_size(DEBUG_STACK)
+            .spawn_scoped(scope, || {
+                if let Some(f) = f.take() {
+                    f();
+                }
+            });
+        if let Ok(handle) = spawned {
+            // a panic of the loop (there is none to expect) leaves the
+            // lanes `Pending`
+            let _ = handle.join();
         }
+    });
+    if let Some(f) = f.take() {
+        f();
     }
 }
 
