@@ -17,18 +17,10 @@ use motor_plant::{
     simulate_into,
 };
 
-/// FNV-1a over the bit patterns of every recorded value.
-fn checksum(run: &Run) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |x: u64| {
-        for b in x.to_le_bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-    };
-    eat(run.len() as u64);
-    eat(run.diverged_at.map_or(u64::MAX, f64::to_bits));
-    for v in [
+/// The per-sample `f64` buffers of a run, in the order of its fields (and
+/// of [`Record::NAMES`]).
+fn f64_fields(run: &Run) -> [&Vec<f64>; 17] {
+    [
         &run.t,
         &run.r,
         &run.r_dot,
@@ -46,8 +38,21 @@ fn checksum(run: &Run) -> u64 {
         &run.e,
         &run.e_dot,
         &run.d,
-        &run.states,
-    ] {
+    ]
+}
+
+/// FNV-1a over the bit patterns of every recorded value.
+fn checksum(run: &Run) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    eat(run.len() as u64);
+    eat(run.diverged_at.map_or(u64::MAX, f64::to_bits));
+    for v in f64_fields(run).into_iter().chain([&run.states]) {
         eat(v.len() as u64);
         for x in v {
             eat(x.to_bits());
@@ -299,28 +304,9 @@ fn a_reused_run_gives_the_same_bits_as_a_fresh_one() {
 /// bits widened to f64).
 fn buffers(run: &Run) -> Vec<(&'static str, Vec<u64>)> {
     let f = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    let all = [
-        &run.t,
-        &run.r,
-        &run.r_dot,
-        &run.r_ddot,
-        &run.y_true,
-        &run.y_dot_true,
-        &run.y_meas,
-        &run.y_dot_meas,
-        &run.u,
-        &run.u_applied,
-        &run.u_eq,
-        &run.u_sw,
-        &run.s,
-        &run.s_dot,
-        &run.e,
-        &run.e_dot,
-        &run.d,
-    ];
     let mut out: Vec<_> = Record::NAMES
         .iter()
-        .zip(all)
+        .zip(f64_fields(run))
         .map(|(n, v)| (*n, f(v)))
         .collect();
     out.push(("status", run.status.iter().map(|&b| u64::from(b)).collect()));
