@@ -57,12 +57,14 @@ doc:
 
 ## The two published crates package and build from their .crate files,
 ## together: cargo verifies motor-plant against the packaged smc-core
-## through a local registry overlay, as it will resolve on the registry.
+## through a local registry overlay, as it will resolve on the registry
+## (the script first drops cargo's cached extractions of our own crates,
+## which cargo would otherwise reuse across checkouts at the same path).
 ## CI packages its clean clone as is; elsewhere uncommitted changes are
 ## allowed (PACKAGE_FLAGS= to refuse them as CI does).
 PACKAGE_FLAGS ?= $(if $(CI),,--allow-dirty)
 package:
-	$(CARGO) package -p smc-core -p motor-plant $(PACKAGE_FLAGS)
+	CARGO="$(CARGO)" bash scripts/package.sh $(PACKAGE_FLAGS)
 
 ## The Python API reference (pdoc, warnings are errors) in
 ## target/python-doc; python-test builds it too.
