@@ -9,6 +9,9 @@ use smc_core::RPM_PER_UNIT;
 /// Vectors per group.
 const C: usize = LANES / W;
 
+/// `1 / RPM_PER_UNIT`, correctly rounded (for [`math::div_by`]).
+const INV_RPM: f64 = 1.0 / RPM_PER_UNIT;
+
 type L = [V; C];
 type M = [Mk; C];
 
@@ -404,8 +407,8 @@ fn group_loop(
             g.diverged[j] = g.diverged[j] | (live0 & !fin);
             let live = live0 & fin;
             // the controller step (smc-core's SecondOrderSmc)
-            let my = y / rpm;
-            let myd = yd / rpm;
+            let my = math::div_by(y, RPM_PER_UNIT, INV_RPM);
+            let myd = math::div_by(yd, RPM_PER_UNIT, INV_RPM);
             let e = rm - my;
             let ed = rdm - myd;
             let inputs_ok = e.is_finite() & ed.is_finite() & rddm.is_finite();

@@ -65,6 +65,10 @@ pub trait Lane:
     fn copysign(self, sign: Self) -> Self;
     /// `f64::signum`.
     fn signum(self) -> Self;
+    /// `f64::mul_add`: `self * a + b` with one rounding (an FMA
+    /// instruction where the instruction set has one, else the library's
+    /// exact software routine).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// `f64::from_bits(self.to_bits() << 52)`.
     fn shl52(self) -> Self;
     /// The biased exponent field of `self` as the integer part of
@@ -73,6 +77,9 @@ pub trait Lane:
     /// `self` with its exponent set to that of 1 (the significand in
     /// `[1, 2)`).
     fn significand(self) -> Self;
+    /// True when every lane of `m` is set (a branch on the whole vector,
+    /// for a cheaper path that every lane may take).
+    fn all(m: Self::M) -> bool;
 }
 
 impl Lane for f64 {
@@ -146,6 +153,10 @@ impl Lane for f64 {
         f64::signum(self)
     }
     #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f64::mul_add(self, a, b)
+    }
+    #[inline(always)]
     fn shl52(self) -> Self {
         f64::from_bits(self.to_bits() << 52)
     }
@@ -156,6 +167,10 @@ impl Lane for f64 {
     #[inline(always)]
     fn significand(self) -> Self {
         f64::from_bits((self.to_bits() & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000)
+    }
+    #[inline(always)]
+    fn all(m: bool) -> bool {
+        m
     }
 }
 
@@ -308,6 +323,10 @@ impl Lane for V {
         v_map!(self, f64::signum)
     }
     #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        V(core::array::from_fn(|i| self.0[i].mul_add(a.0[i], b.0[i])))
+    }
+    #[inline(always)]
     fn shl52(self) -> Self {
         v_map!(self, |x| f64::from_bits(x.to_bits() << 52))
     }
@@ -318,5 +337,9 @@ impl Lane for V {
     #[inline(always)]
     fn significand(self) -> Self {
         v_map!(self, <f64 as Lane>::significand)
+    }
+    #[inline(always)]
+    fn all(m: Mk) -> bool {
+        m.all()
     }
 }
