@@ -1,5 +1,5 @@
 //! The batched Monte Carlo engine (`motor_plant::batch`): one group of
-//! runs (32 lanes) of the designed PRRL 2-SMC on the nominal plant with
+//! runs (64 lanes) of the designed PRRL 2-SMC on the nominal plant with
 //! `dB`, `dC` drawn within 20 %, over 0.5 s at 10 kHz (5000 samples), with the
 //! instruction set chosen at run time and with the portable code, and the
 //! same for Eker's 2-SMC and a PRRL at `alpha = 0.3` (the lane-wise

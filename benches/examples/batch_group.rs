@@ -1,6 +1,6 @@
 //! Runs groups of the batched Monte Carlo engine for a profiler or a CPU
 //! timer: `batch_group [dispatched|portable] [groups]` runs that many
-//! groups of 32 lanes (default 20) of the designed PRRL 2-SMC over the
+//! groups of 64 lanes (default 20) of the designed PRRL 2-SMC over the
 //! default scenario, and prints the CPU-independent count of lane-steps
 //! and a checksum of the final speeds.
 

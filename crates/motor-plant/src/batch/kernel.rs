@@ -244,38 +244,78 @@ impl SwitchFn for SmoothSw {
 /// One group: `plants.len() <= LANES` runs into `out`.
 #[inline(always)]
 pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [LaneOutcome]) {
-    // one monomorphised loop per term and switching function, so that the
-    // lane code carries no dispatch
+    // a loop monomorphised for the PRRL with the tanh switching (the
+    // paper's design, at alpha = 1/2 and at any other alpha), where the
+    // lane code carries no dispatch; every other pairing of a term and a
+    // switching function shares one loop that chooses them by a branch
+    // per vector (taken the same way in every sample, so predicted), which
+    // keeps the build time of the eight written-out vectors in check (12
+    // monomorphised loops per instruction set took minutes to compile)
     let beta = b.beta;
-    match b.term {
-        Term::PowerRate { half: true, k, .. } => with_switch(b, plants, out, SqrtTerm { beta, k }),
-        Term::PowerRate { k, alpha, .. } => with_switch(b, plants, out, PowTerm { beta, k, alpha }),
-        Term::Measured => with_switch(b, plants, out, MeasuredTerm { beta }),
+    match (b.term, b.switch) {
+        (Term::PowerRate { half: true, k, .. }, Switch::Tanh { inv_omega }) => {
+            group_loop(b, plants, out, SqrtTerm { beta, k }, TanhSw(inv_omega))
+        }
+        (
+            Term::PowerRate {
+                k,
+                alpha,
+                half: false,
+            },
+            Switch::Tanh { inv_omega },
+        ) => group_loop(
+            b,
+            plants,
+            out,
+            PowTerm { beta, k, alpha },
+            TanhSw(inv_omega),
+        ),
+        (term, switch) => group_loop(b, plants, out, AnyTerm { term, beta }, AnySwitch(switch)),
     }
 }
 
-#[inline(always)]
-fn with_switch(
-    b: &BatchSetup,
-    plants: &[Coefficients],
-    out: &mut [LaneOutcome],
-    term: impl TermFn,
-) {
-    match b.switch {
-        Switch::Tanh { inv_omega } => group_loop(b, plants, out, term, TanhSw(inv_omega)),
-        Switch::Sign => group_loop(b, plants, out, term, SignSw),
-        Switch::Saturation { inv_phi } => group_loop(b, plants, out, term, SatSw(inv_phi)),
-        Switch::Smooth { delta } => group_loop(b, plants, out, term, SmoothSw(delta)),
+/// Any term, chosen by a branch.
+#[derive(Clone, Copy)]
+struct AnyTerm {
+    term: Term,
+    beta: f64,
+}
+
+impl TermFn for AnyTerm {
+    #[inline(always)]
+    fn term(&self, s: V, sd: V) -> V {
+        let beta = self.beta;
+        match self.term {
+            Term::PowerRate { half: true, k, .. } => SqrtTerm { beta, k }.term(s, sd),
+            Term::PowerRate { k, alpha, .. } => PowTerm { beta, k, alpha }.term(s, sd),
+            Term::Measured => MeasuredTerm { beta }.term(s, sd),
+        }
     }
 }
 
-/// Runs `$body` for each of the `C` (4) vectors of a group, `$j` bound to
+/// Any switching function, chosen by a branch.
+#[derive(Clone, Copy)]
+struct AnySwitch(Switch);
+
+impl SwitchFn for AnySwitch {
+    #[inline(always)]
+    fn eval(&self, x: V) -> V {
+        match self.0 {
+            Switch::Tanh { inv_omega } => TanhSw(inv_omega).eval(x),
+            Switch::Sign => SignSw.eval(x),
+            Switch::Saturation { inv_phi } => SatSw(inv_phi).eval(x),
+            Switch::Smooth { delta } => SmoothSw(delta).eval(x),
+        }
+    }
+}
+
+/// Runs `$body` for each of the `C` (8) vectors of a group, `$j` bound to
 /// its index: written out rather than looped, so that the compiler does
 /// not vectorise across the vectors (which turned their fields into
 /// gathers and scatters).
 macro_rules! each_chunk {
     ($j:ident => $body:block) => {{
-        const _: () = assert!(C == 4);
+        const _: () = assert!(C == 8);
         {
             let $j = 0;
             $body
@@ -290,6 +330,22 @@ macro_rules! each_chunk {
         }
         {
             let $j = 3;
+            $body
+        }
+        {
+            let $j = 4;
+            $body
+        }
+        {
+            let $j = 5;
+            $body
+        }
+        {
+            let $j = 6;
+            $body
+        }
+        {
+            let $j = 7;
             $body
         }
     }};

@@ -23,7 +23,7 @@
 //! spends nearly all of a run, is the odd polynomial [`tanh_small`]
 //! (about 25 operations). Against 40-digit arithmetic (150,000 points of
 //! `[0, 0.5)`, the same operations in Python floats and mpmath) it errs
-//! by at most 0.71 ulp and glibc's `tanh` by up to 2.1 ulp, so the 2 ulp
+//! by at most 0.79 ulp and glibc's `tanh` by up to 2.1 ulp, so the 2 ulp
 //! between them are mostly the platform's (at `x = 0.19515...` glibc is
 //! 1.6 ulp above the true value, ours 0.4 below). Elsewhere,
 //! `tanh |x| = t / (t + 2)` with `t = expm1(2|x|) >= 0`, whose error the
@@ -230,10 +230,17 @@ const TANH_SMALL_C: [f64; 11] = [
 pub fn tanh_small<L: Lane>(x: L) -> L {
     let a = x.abs();
     let w = a * a;
-    let mut p: L = c(TANH_SMALL_C[10]);
-    for k in TANH_SMALL_C[..10].iter().rev() {
-        p = p * w + c(*k);
-    }
+    // Estrin's scheme: the pairs, then pairs of pairs, so that the chain
+    // of dependent operations is 8 long instead of Horner's 20 (the
+    // loop's critical path goes through it)
+    let k = |i: usize| c::<L>(TANH_SMALL_C[i]);
+    let w2 = w * w;
+    let w4 = w2 * w2;
+    let w8 = w4 * w4;
+    let q0 = (k(0) + k(1) * w) + w2 * (k(2) + k(3) * w);
+    let q1 = (k(4) + k(5) * w) + w2 * (k(6) + k(7) * w);
+    let q2 = (k(8) + k(9) * w) + w2 * k(10);
+    let p = (q0 + w4 * q1) + w8 * q2;
     (a + a * (w * p)).copysign(x)
 }
 

@@ -27,16 +27,22 @@
 //!
 //! # Layout and lanes
 //!
-//! Runs are processed in groups of [`LANES`] (32): every quantity of the
+//! Runs are processed in groups of [`LANES`] (64): every quantity of the
 //! loop (plant state, surface state, metric accumulators) is an array of
-//! four [`lane::V`], eight `f64` each, one lane per run (structure of
-//! arrays). Every operation on a `V` is eight independent scalar
+//! eight [`lane::V`], eight `f64` each, one lane per run (structure of
+//! arrays). Eight vectors rather than four because the loop is bound by
+//! the latency of a sample's chain of dependent operations (the
+//! controller, then the four stages of RK4), not by the arithmetic: twice
+//! as many independent vectors per sample nearly halved the time per
+//! lane-step (12.8 to 6.7 ns on the 2-vCPU AVX-512 machine of
+//! BENCHMARKS.md) while the chain stayed as long. Every operation on a `V` is eight independent scalar
 //! operations, which the compiler emits as one 512-bit instruction with
 //! AVX-512 or two 256-bit ones with AVX2; each branch of the scalar code
 //! is a per-lane selection (both sides computed). The instruction set is
 //! chosen at run time by [`pulp::Arch`]: the loop is inlined into the
 //! function pulp compiles for each (x86-64-v4, v3, and the portable
-//! baseline), with no `unsafe` here. Nothing is fused into an FMA and the
+//! baseline), with no `unsafe` here. Nothing is fused into an FMA (the one FMA pair of
+//! [`math::div_by`] reproduces a division bit for bit) and the
 //! order of every operation is the scalar path's, so that each lane
 //! computes the numbers of the scalar step (`smc_core`), the RK4 of
 //! [`crate::sim`] and the metrics of [`crate::metrics::StepMetrics`]
@@ -48,8 +54,26 @@
 //! relative on every metric; the largest difference seen is 4e-12, on the
 //! steady-state error, a difference of nearly equal numbers). The metric
 //! sums run in the scalar order, from the same starting values. The
-//! metrics need no recorded signal: a group's whole state is about 12 KB,
+//! metrics need no recorded signal: a group's whole state is about 24 KB,
 //! whatever the run length.
+//!
+//! Two loops are monomorphised, the PRRL with the `tanh` switching at
+//! `alpha = 1/2` and at any other `alpha`; every other pairing of a term
+//! and a switching function runs one shared loop that chooses them by a
+//! branch per vector (12 monomorphised loops of eight written-out vectors,
+//! for each of the three instruction sets, took ten minutes to compile).
+//! On the portable baseline the FMA of [`math::div_by`] is the library's
+//! software `fma`: exact, and slower than the division it replaces there.
+//!
+//! Tried and left out: the plant's RK4 step as its 2x2 matrix
+//! (`x+ = P x + Q u`, the same map in exact arithmetic, a tenth of the
+//! operations and halving the time per lane-step) rounds differently from
+//! the simulator's stage-by-stage RK4; in a closed loop near the edge of
+//! stability (the 30 ms test of tests/batch_agreement.rs) the difference
+//! grows to the first digit of the final speed, and two ill-conditioned
+//! metrics (overshoot, steady-state error) exceed 1e-9 on the designed
+//! runs. Agreement with the scalar path is the engine's contract, so the
+//! stages stay.
 //!
 //! A lane does not depend on the others of its group (no reduction across
 //! lanes), so results do not depend on the grouping, the thread count or
@@ -77,7 +101,7 @@ use crate::sim::{PlantSpec, Scenario, SimError};
 pub type Coefficients = (f64, f64, f64);
 
 /// Runs per group: the width of every array of the loop.
-pub const LANES: usize = 32;
+pub const LANES: usize = 64;
 
 /// Options of the metrics: settling `band` (fraction of the step, > 0),
 /// steady-state `window` (s, > 0; `None`: the last 10 % of the run) and the

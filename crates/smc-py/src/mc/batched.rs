@@ -62,7 +62,7 @@ pub(super) fn choose(
 
 /// Runs per parallel task: a few groups, so that a task's cost dwarfs its
 /// scheduling.
-const TASK: usize = 4 * LANES;
+const TASK: usize = 2 * LANES;
 
 /// The rows of runs `0..n` on the batched engine, `scenario_of(i)` the
 /// scenario of run `i`, on a pool of `n_threads` with the GIL released.
