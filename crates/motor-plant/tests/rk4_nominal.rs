@@ -57,3 +57,54 @@ fn closed_form_is_the_step_response_of_g() {
     assert!(slope.abs() < 1e-3);
     assert!((y_inf - model.dc_gain()).abs() < 1e-12);
 }
+
+/// The nominal plant's substep is RK4 written as its linear map
+/// (`Rk4Map`): against the four stages of `rk4_step` on the plant's
+/// derivative, from random states, inputs, disturbances (zero and not) and
+/// coefficients, the two agree to rounding: 1e-15 of the state's scale at
+/// the substeps of the scenarios (at most 1 ms), 1e-13 at 30 ms, where
+/// `|M| = h (An + dA)` reaches 10 and the terms of `P` cancel (RK4 is
+/// unstable there anyway).
+#[test]
+fn the_map_is_the_four_stages() {
+    use motor_plant::plant::{Deviations, Rk4Map};
+    use motor_plant::rk4::rk4_step;
+    use motor_plant::rng::Rng;
+    let model = NominalModel::<f64>::paper();
+    let mut rng = Rng::new(17);
+    let mut worst = [0.0f64; 4];
+    for case in 0..20_000 {
+        let dev = Deviations {
+            da: rng.uniform(-0.5, 2.0) * model.an,
+            db: rng.uniform(-0.5, 2.0) * model.bn,
+            dc: rng.uniform(-0.5, 2.0) * model.cn,
+        };
+        let mut plant = NominalPlant::with_deviations(&model, &dev).expect("valid");
+        let h = [1e-4, 2.5e-5, 1e-3, 3e-2][case % 4];
+        let x = nalgebra::Vector2::new(rng.uniform(-3.0, 3.0), rng.uniform(-300.0, 300.0));
+        let u = rng.uniform(-24.0, 24.0);
+        let d = if case % 3 == 0 {
+            [0.0; 3]
+        } else {
+            [
+                rng.uniform(-50.0, 50.0),
+                rng.uniform(-50.0, 50.0),
+                rng.uniform(-50.0, 50.0),
+            ]
+        };
+        let stages = rk4_step(&x, h, |stage, xs| plant.derivative(xs, u, d[stage.index()]));
+        let mut mapped = x;
+        plant.advance(&mut mapped, u, d, h);
+        let (a, b, c) = plant.coefficients();
+        assert_eq!(
+            [mapped[0], mapped[1]],
+            Rk4Map::new(a, b, c, h).apply([x[0], x[1]], u, d)
+        );
+        let scale = x.abs().max() + stages.abs().max() + h * (u.abs() + 1.0);
+        let w = &mut worst[case % 4];
+        *w = w.max((mapped - stages).abs().max() / scale);
+    }
+    println!("map against stages, h = 0.1, 0.025, 1, 30 ms: worst {worst:?} of the scale");
+    assert!(worst[..3].iter().all(|w| *w <= 1e-15), "{worst:?}");
+    assert!(worst[3] <= 1e-13, "{worst:?}");
+}

@@ -200,19 +200,88 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
 }
 
 /// Checksums of the loop before its optimisation (see the module docs).
-/// The second and fourth (the PRRL 2-SMC at `alpha = 1/2`) changed once
-/// since, on purpose: the power rate of `alpha = 1/2` takes a square root
-/// instead of `powf` (equal within an ulp per step; the trajectories are
-/// compared with the `powf` law in `alpha_half_square_root_is_the_power_law`
-/// below).
+/// They changed twice since, on purpose:
+/// - the second and fourth (the PRRL 2-SMC at `alpha = 1/2`): the power
+///   rate of `alpha = 1/2` takes a square root instead of `powf` (equal
+///   within an ulp per step; the trajectories are compared with the `powf`
+///   law in `alpha_half_square_root_is_the_power_law` below);
+/// - the four on the nominal plant (first, second, third, sixth): its RK4
+///   substep is the linear map of the four stages (`plant::Rk4Map`; equal
+///   in exact arithmetic, within 1e-15 per substep in floating point;
+///   the trajectories are compared with the stages in
+///   `the_nominal_map_is_the_stages_in_closed_loop` below).
 const EXPECTED: [u64; 6] = [
-    0x3e9f_0284_d539_d98c,
-    0x2095_57ce_81f6_820f,
-    0x1e2e_cd4b_2abe_8f05,
+    0x6cc2_04f6_8a55_e932,
+    0xb3a1_609f_ed09_b4c3,
+    0x1e8a_9030_2547_fded,
     0x0540_9cc3_70fa_372c,
     0x7a7c_c027_d803_a2a2,
-    0x806f_33e4_900a_973e,
+    0x2f32_a17f_b22f_6f37,
 ];
+
+/// The nominal plant integrated stage by stage (the default
+/// [`Plant::advance`]) instead of by its map.
+struct Stages(motor_plant::NominalPlant);
+
+impl motor_plant::Plant<2> for Stages {
+    const STATE_NAMES: [&'static str; 2] = motor_plant::NominalPlant::STATE_NAMES;
+    fn initial_state(&self) -> nalgebra::SVector<f64, 2> {
+        self.0.initial_state()
+    }
+    fn derivative(
+        &self,
+        x: &nalgebra::SVector<f64, 2>,
+        u: f64,
+        d: f64,
+    ) -> nalgebra::SVector<f64, 2> {
+        self.0.derivative(x, u, d)
+    }
+    fn output(&self, x: &nalgebra::SVector<f64, 2>, u: f64, d: f64) -> motor_plant::PlantOutput {
+        self.0.output(x, u, d)
+    }
+}
+
+/// The nominal plant's RK4 map changes the closed loop by rounding only:
+/// over every nominal scenario above (with uncertainty, disturbances, an
+/// encoder, substeps), the command differs from that of the same loop on
+/// the stage-by-stage plant by less than 1e-9 V at every sample and the
+/// true speed by less than 1e-9 rpm.
+#[test]
+fn the_nominal_map_is_the_stages_in_closed_loop() {
+    let mut compared = 0;
+    for (name, sc, spec) in scenarios() {
+        if !matches!(sc.plant, PlantSpec::Nominal { .. }) {
+            continue;
+        }
+        let mut c = ControllerSetup::new(spec).build().expect("builds");
+        let mapped = simulate(&sc, &mut c).expect(name);
+        let PlantSpec::Nominal { model } = &sc.plant else {
+            unreachable!()
+        };
+        let dev = sc.uncertainty.resolve().expect(name);
+        let plant = motor_plant::NominalPlant::with_deviations(&model.model().expect(name), &dev)
+            .expect(name);
+        let mut c = ControllerSetup::new(spec).build().expect("builds");
+        let staged = motor_plant::simulate_plant(&sc, Stages(plant), &mut c).expect(name);
+        let worst = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        let (du, dy) = (
+            worst(&mapped.u, &staged.u),
+            worst(&mapped.y_true, &staged.y_true),
+        );
+        assert_eq!(mapped.len(), staged.len(), "{name}");
+        assert!(
+            du < 1e-9 && dy < 1e-9,
+            "{name}: |du| {du:e} V, |dy| {dy:e} rpm"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 4);
+}
 
 /// The law as it was: `k powf(|s|, alpha) sign(s)`, whatever `alpha`.
 #[derive(Debug, Clone, Copy)]

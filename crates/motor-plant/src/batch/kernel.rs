@@ -4,6 +4,7 @@
 
 use super::lane::{Lane, Mk, V, W};
 use super::{BatchSetup, Coefficients, LANES, LaneOutcome, Switch, Term, math};
+use crate::plant::Rk4Map;
 use smc_core::RPM_PER_UNIT;
 
 /// Vectors per group.
@@ -39,10 +40,14 @@ fn sign(x: V) -> V {
 /// The state of a group: plant, controller and metric accumulators, one
 /// entry per lane.
 struct Group {
-    // plant coefficients and state (krpm, krpm/s)
-    a: L,
-    b: L,
-    c: L,
+    // the plant's RK4 substep as its map (`Rk4Map`: P by rows, Q) and
+    // its state (krpm, krpm/s)
+    p00: L,
+    p01: L,
+    p10: L,
+    p11: L,
+    q0: L,
+    q1: L,
     x0: L,
     x1: L,
     // surface filter state
@@ -87,13 +92,16 @@ struct Group {
 }
 
 impl Group {
-    fn new(plants: &[Coefficients]) -> Self {
+    fn new(plants: &[Coefficients], h: f64) -> Self {
         let pad = plants.first().copied().unwrap_or((1.0, 1.0, 1.0));
         let z = splat(0.0);
         let mut g = Group {
-            a: z,
-            b: z,
-            c: z,
+            p00: z,
+            p01: z,
+            p10: z,
+            p11: z,
+            q0: z,
+            q1: z,
             x0: z,
             x1: z,
             z,
@@ -133,9 +141,15 @@ impl Group {
         };
         for l in 0..LANES {
             let (a, b, cc) = plants.get(l).copied().unwrap_or(pad);
-            g.a[l / W].0[l % W] = a;
-            g.b[l / W].0[l % W] = b;
-            g.c[l / W].0[l % W] = cc;
+            // the simulator's map of the same plant, so the same bits
+            let m = Rk4Map::new(a, b, cc, h);
+            let (j, i) = (l / W, l % W);
+            g.p00[j].0[i] = m.p[0][0];
+            g.p01[j].0[i] = m.p[0][1];
+            g.p10[j].0[i] = m.p[1][0];
+            g.p11[j].0[i] = m.p[1][1];
+            g.q0[j].0[i] = m.q[0];
+            g.q1[j].0[i] = m.q[1];
         }
         g
     }
@@ -351,14 +365,6 @@ macro_rules! each_chunk {
     }};
 }
 
-/// The nominal plant's derivative `(x1, -a x1 - b x0 + c u + 0)` (the
-/// disturbance is 0), `p = (a, b, c, u)`, as `NominalPlant::derivative`.
-#[inline(always)]
-fn deriv(p: (V, V, V, V), x0: V, x1: V) -> (V, V) {
-    let (a, b, cc, u) = p;
-    (x1, -a * x1 - b * x0 + cc * u + c(0.0))
-}
-
 /// One trapezoid of the metric integrals: `0.5 (f0 + f1) dt`.
 #[inline(always)]
 fn trap(f0: V, f1: V, dts: V) -> V {
@@ -414,11 +420,9 @@ fn group_loop(
     term: impl TermFn,
     sw: impl SwitchFn,
 ) {
-    let mut g = Group::new(plants);
     let n = b.n;
     let dt = b.dt;
-    let h = dt / f64::from(b.substeps);
-    let (half, hh, h6) = (c(0.5 * h), c(h), c(h / 6.0));
+    let mut g = Group::new(plants, dt / f64::from(b.substeps));
     let (kp, ki, kd, beta) = (c(b.kp), c(b.ki), c(b.kd), c(b.beta));
     let (decay, gain, c_dt) = (c(b.decay), c(b.gain), c(b.c_dt));
     let (lambda1, ks, an, bn, inv) = (c(b.lambda1), c(b.ks), c(b.an), c(b.bn_used), c(b.inv_kd_cn));
@@ -577,17 +581,13 @@ fn group_loop(
             g.max_u[j] = V::select(live, g.max_u[j].max(u.abs()), g.max_u[j]);
             g.s_last[j] = V::select(live, s0, g.s_last[j]);
         });
-        // the plant: `substeps` RK4 steps with the command held
+        // the plant: `substeps` RK4 substeps with the command held, as
+        // `Rk4Map::apply` without a disturbance
         for _ in 0..b.substeps {
             each_chunk!(j => {
-                let p = (g.a[j], g.b[j], g.c[j], g.ua[j]);
-                let (x0, x1) = (g.x0[j], g.x1[j]);
-                let (k1a, k1b) = deriv(p, x0, x1);
-                let (k2a, k2b) = deriv(p, x0 + k1a * half, x1 + k1b * half);
-                let (k3a, k3b) = deriv(p, x0 + k2a * half, x1 + k2b * half);
-                let (k4a, k4b) = deriv(p, x0 + k3a * hh, x1 + k3b * hh);
-                g.x0[j] = x0 + (k1a + (k2a + k3a) * c(2.0) + k4a) * h6;
-                g.x1[j] = x1 + (k1b + (k2b + k3b) * c(2.0) + k4b) * h6;
+                let (x0, x1, u) = (g.x0[j], g.x1[j], g.ua[j]);
+                g.x0[j] = (g.p00[j] * x0 + g.p01[j] * x1) + g.q0[j] * u;
+                g.x1[j] = (g.p10[j] * x0 + g.p11[j] * x1) + g.q1[j] * u;
             });
         }
         t_prev_s = t_s;

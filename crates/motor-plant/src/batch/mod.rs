@@ -32,7 +32,7 @@
 //! eight [`lane::V`], eight `f64` each, one lane per run (structure of
 //! arrays). Eight vectors rather than four because the loop is bound by
 //! the latency of a sample's chain of dependent operations (the
-//! controller, then the four stages of RK4), not by the arithmetic: twice
+//! controller, then the plant), not by the arithmetic: twice
 //! as many independent vectors per sample nearly halved the time per
 //! lane-step (12.8 to 6.7 ns on the 2-vCPU AVX-512 machine of
 //! BENCHMARKS.md) while the chain stayed as long. Every operation on a `V` is eight independent scalar
@@ -45,7 +45,8 @@
 //! [`math::div_by`] reproduces a division bit for bit) and the
 //! order of every operation is the scalar path's, so that each lane
 //! computes the numbers of the scalar step (`smc_core`), the RK4 of
-//! [`crate::sim`] and the metrics of [`crate::metrics::StepMetrics`]
+//! [`crate::sim`] (the substep as its map, [`crate::plant::Rk4Map`], with
+//! the same coefficients from the same function) and the metrics of [`crate::metrics::StepMetrics`]
 //! (reproduced by [`scalar_metrics`]), with two exceptions: `tanh` (and
 //! `|s|^alpha` for `alpha != 1/2`) are this module's lane-wise routines
 //! ([`math`], within 2 ulp of the platform's; `alpha = 1/2` takes the
@@ -64,16 +65,6 @@
 //! for each of the three instruction sets, took ten minutes to compile).
 //! On the portable baseline the FMA of [`math::div_by`] is the library's
 //! software `fma`: exact, and slower than the division it replaces there.
-//!
-//! Tried and left out: the plant's RK4 step as its 2x2 matrix
-//! (`x+ = P x + Q u`, the same map in exact arithmetic, a tenth of the
-//! operations and halving the time per lane-step) rounds differently from
-//! the simulator's stage-by-stage RK4; in a closed loop near the edge of
-//! stability (the 30 ms test of tests/batch_agreement.rs) the difference
-//! grows to the first digit of the final speed, and two ill-conditioned
-//! metrics (overshoot, steady-state error) exceed 1e-9 on the designed
-//! runs. Agreement with the scalar path is the engine's contract, so the
-//! stages stay.
 //!
 //! A lane does not depend on the others of its group (no reduction across
 //! lanes), so results do not depend on the grouping, the thread count or

@@ -25,7 +25,7 @@ pub mod nominal;
 
 pub use drive::{DriveParams, DrivePlant};
 pub use fopdt::FopdtPlant;
-pub use nominal::{Deviations, NominalPlant};
+pub use nominal::{Deviations, NominalPlant, Rk4Map};
 
 /// Outputs of a plant at one instant, in the public units of this crate.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
