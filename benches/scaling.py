@@ -47,7 +47,7 @@ def timed(n: int, duration: float, threads: int, engine: str, reps: int) -> floa
 # buffers (a peak resident set measured around a call moved by less than
 # the allocator's and numpy's own noise in a first version of this script).
 ROW_BYTES = 12 * 8 + 5 * 8 + 2  # metrics, run/seed/dA/dB/dC, ok/diverged
-BATCH_LANE_BYTES = 45 * 8  # the group's state per lane (45 f64 fields)
+BATCH_LANE_BYTES = 42 * 8  # the group's state per lane (39 f64 fields, 3 masks)
 SCALAR_SAMPLE_BYTES = (17 + 2) * 8 + 1  # a Run's f64 buffers, states, status
 
 
@@ -55,7 +55,7 @@ def memory(samples: int, threads: int) -> dict[str, str]:
     """Bytes per run held by each path for `samples` samples per run."""
     return {
         "batched": f"{ROW_BYTES} B per run (results) + {BATCH_LANE_BYTES} B per run in flight "
-                   f"(32 x {threads} in flight), whatever the run length",
+                   f"(64 x {threads} in flight), whatever the run length",
         "scalar": f"{ROW_BYTES} B per run (results) + {SCALAR_SAMPLE_BYTES * samples / 1024:.0f} KiB "
                   f"of recorded signals per worker thread ({threads}), {SCALAR_SAMPLE_BYTES} B per "
                   "sample",

@@ -32,9 +32,11 @@ fn best_of(reps: usize, mut f: impl FnMut() -> usize) -> f64 {
 /// input checks, fault handling, status or breakdown), recording only the
 /// true speed and the command. Its time is what this arithmetic costs on
 /// this machine, whoever compiles it: the per-sample chain (command ->
-/// RK4 -> speed -> `s'` -> `tanh` -> command) is serial. Returns the final
-/// speed, rpm, and fills `y` and `u`.
-fn minimal_loop(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
+/// RK4 -> speed -> `s'` -> `tanh` -> command) is serial. With `MAP` the
+/// plant's substep is our RK4 map (`motor_plant::plant::Rk4Map`) instead
+/// of numba's four stages: then it computes our trajectory bit for bit.
+/// Returns the final speed, rpm, and fills `y` and `u`.
+fn minimal_loop<const MAP: bool>(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
     let d = smc_core::Design::<f64>::paper();
     let m = smc_core::NominalModel::<f64>::paper();
     let (kp, ki, kd, beta) = (d.spec.kp, d.spec.ki, d.spec.kd, d.beta);
@@ -47,6 +49,7 @@ fn minimal_loop(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
     let em1 = (-beta * dt).exp_m1();
     let (decay, gain) = (1.0 + em1, -em1 / beta);
     let rpm = smc_core::RPM_PER_UNIT;
+    let map = motor_plant::plant::Rk4Map::new(an, bn, cn, dt);
     let r = 1.0;
     let (mut x0, mut x1, mut z, mut s) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
     let mut started = false;
@@ -90,15 +93,19 @@ fn minimal_loop(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
             z = z_new;
         }
         // RK4 of y'' = -an y' - bn y + cn u over one sample
-        let f = |p0: f64, p1: f64| (p1, -an * p1 - bn * p0 + cn * u + 0.0);
-        let half = 0.5 * dt;
-        let (k10, k11) = f(x0, x1);
-        let (k20, k21) = f(x0 + k10 * half, x1 + k11 * half);
-        let (k30, k31) = f(x0 + k20 * half, x1 + k21 * half);
-        let (k40, k41) = f(x0 + k30 * dt, x1 + k31 * dt);
-        let w = dt / 6.0;
-        x0 += (k10 + (k20 + k30) * 2.0 + k40) * w;
-        x1 += (k11 + (k21 + k31) * 2.0 + k41) * w;
+        if MAP {
+            [x0, x1] = map.apply([x0, x1], u, [0.0; 3]);
+        } else {
+            let f = |p0: f64, p1: f64| (p1, -an * p1 - bn * p0 + cn * u + 0.0);
+            let half = 0.5 * dt;
+            let (k10, k11) = f(x0, x1);
+            let (k20, k21) = f(x0 + k10 * half, x1 + k11 * half);
+            let (k30, k31) = f(x0 + k20 * half, x1 + k21 * half);
+            let (k40, k41) = f(x0 + k30 * dt, x1 + k31 * dt);
+            let w = dt / 6.0;
+            x0 += (k10 + (k20 + k30) * 2.0 + k40) * w;
+            x1 += (k11 + (k21 + k31) * 2.0 + k41) * w;
+        }
         *yk = y;
         *uk = u;
     }
@@ -138,21 +145,36 @@ fn main() {
     let n = sc.samples();
     let (mut y_min, mut u_min) = (vec![0.0; n], vec![0.0; n]);
     let minimal = best_of(reps, || {
-        std::hint::black_box(minimal_loop(&mut y_min, &mut u_min));
+        std::hint::black_box(minimal_loop::<false>(&mut y_min, &mut u_min));
         n
     });
-    // the same trajectory as ours, bit for bit (else the comparison is void)
-    let same = y_min == lean.y_true && u_min == lean.u;
+    // numba's stages: our trajectory to rounding (else the comparison is void)
+    let worst = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let stages_dy = worst(&y_min, &lean.y_true);
+    let (mut y_map, mut u_map) = (vec![0.0; n], vec![0.0; n]);
+    let minimal_map = best_of(reps, || {
+        std::hint::black_box(minimal_loop::<true>(&mut y_map, &mut u_map));
+        n
+    });
+    // our map: our trajectory bit for bit
+    let same = y_map == lean.y_true && u_map == lean.u;
     println!(
         "ns/step, best of {reps}: simulate_into {into_concrete:.1}, simulate {fresh_concrete:.1}, \
          simulate with AnyController {fresh_any:.1}, simulate_into with AnyController {into_any:.1}, \
          simulate_into recording y and u {into_lean:.1}; the bare loop (numba's arithmetic, \
-         no contract) {minimal:.1}, bit for bit the same trajectory: {same}"
+         no contract) {minimal:.1}, within {stages_dy:.1e} rpm of ours; the bare loop with our \
+         RK4 map {minimal_map:.1}, bit for bit our trajectory: {same}"
     );
     println!(
         "{{\"reps\": {reps}, \"into_concrete\": {into_concrete:.3}, \
          \"fresh_concrete\": {fresh_concrete:.3}, \"fresh_any\": {fresh_any:.3}, \
          \"into_any\": {into_any:.3}, \"into_lean\": {into_lean:.3}, \
-         \"bare_loop\": {minimal:.3}, \"bare_loop_same_bits\": {same}}}"
+         \"bare_loop\": {minimal:.3}, \"bare_loop_dy\": {stages_dy:e}, \
+         \"bare_loop_map\": {minimal_map:.3}, \"bare_loop_map_same_bits\": {same}}}"
     );
 }

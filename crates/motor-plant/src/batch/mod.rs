@@ -55,7 +55,7 @@
 //! relative on every metric; the largest difference seen is 4e-12, on the
 //! steady-state error, a difference of nearly equal numbers). The metric
 //! sums run in the scalar order, from the same starting values. The
-//! metrics need no recorded signal: a group's whole state is about 24 KB,
+//! metrics need no recorded signal: a group's whole state is about 21 KB,
 //! whatever the run length.
 //!
 //! Two loops are monomorphised, the PRRL with the `tanh` switching at
