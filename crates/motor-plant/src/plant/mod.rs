@@ -13,7 +13,10 @@
 //!
 //! A new plant goes in a new file of this folder: implement
 //! [`Plant::derivative`] and [`Plant::output`]; the provided
-//! [`Plant::advance`] integrates it by one RK4 substep.
+//! [`Plant::advance`] integrates it by one RK4 substep. The nominal plant,
+//! linear and time-invariant, overrides it with the same RK4 substep
+//! written as its linear map ([`Rk4Map`]: equal in exact arithmetic, a
+//! fraction of the operations).
 
 use nalgebra::SVector;
 
