@@ -1,6 +1,8 @@
 //! The loop of one group of [`LANES`] runs: structure of arrays of
 //! [`V`] (eight lanes each), every stage of a sample straight-line vector
-//! code without branches (see the module docs of [`super`]).
+//! code whose only branches are on whole vectors (a shorter path that every
+//! lane of the vector may take, such as the `tanh` polynomial, giving each
+//! lane the bits it would get alone; see the module docs of [`super`]).
 
 use super::lane::{Lane, Mk, V, W};
 use super::{BatchSetup, Coefficients, LANES, LaneOutcome, Switch, Term, math};
