@@ -403,6 +403,21 @@ pub struct StepResponse<'a> {
     pub s: &'a [f64],
 }
 
+impl StepResponse<'_> {
+    /// The samples `range` of every signal (panics, as slicing does, if
+    /// the range exceeds a signal).
+    pub fn samples(&self, range: core::ops::Range<usize>) -> Self {
+        Self {
+            t: &self.t[range.clone()],
+            r: &self.r[range.clone()],
+            y: &self.y[range.clone()],
+            u: &self.u[range.clone()],
+            u_applied: &self.u_applied[range.clone()],
+            s: &self.s[range],
+        }
+    }
+}
+
 /// The metrics of a step response, all at once. Each field is exactly what
 /// the function of the same name returns on these inputs, errors included
 /// (with `e = r - y` for the integrals), bit for bit (tested): the

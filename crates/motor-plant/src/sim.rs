@@ -254,6 +254,19 @@ const STATUS: usize = 17;
 const STATES: usize = 18;
 
 impl Run {
+    /// The signals the step metrics read (true speed, command, applied
+    /// command, `s`), for [`crate::metrics::StepMetrics::compute`].
+    pub fn step_response(&self) -> crate::metrics::StepResponse<'_> {
+        crate::metrics::StepResponse {
+            t: &self.t,
+            r: &self.r,
+            y: &self.y_true,
+            u: &self.u,
+            u_applied: &self.u_applied,
+            s: &self.s,
+        }
+    }
+
     /// An empty run that records the signals of `record` (and `t`).
     pub fn recording(record: Record) -> Self {
         Self {

@@ -137,18 +137,7 @@ fn span_metrics(run: &CoreRun, opts: &MetricOptions, span: &Span) -> ([f64; 12],
     if !same {
         return ([f64::NAN; 12], [f64::NAN; 2]);
     }
-    let metrics = metrics_of_signals(
-        &motor_plant::metrics::StepResponse {
-            t: &run.t[i0..i1],
-            r: &run.r[i0..i1],
-            y: &run.y_true[i0..i1],
-            u: &run.u[i0..i1],
-            u_applied: &run.u_applied[i0..i1],
-            s: &run.s[i0..i1],
-        },
-        diverged,
-        opts,
-    );
+    let metrics = metrics_of_signals(&run.step_response().samples(i0..i1), diverged, opts);
     let mut rec = [f64::NAN; 2];
     if let Some(td) = span.disturbance_at
         && !diverged

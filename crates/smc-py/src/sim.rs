@@ -318,18 +318,7 @@ pub const METRIC_NAMES: [&str; 12] = [
 /// the final speed (rpm). A metric that does not apply (the response never
 /// reaches its level, a diverged run) is NaN.
 pub fn metrics_of(run: &CoreRun, opts: &MetricOptions) -> [f64; 12] {
-    metrics_of_signals(
-        &m::StepResponse {
-            t: &run.t,
-            r: &run.r,
-            y: &run.y_true,
-            u: &run.u,
-            u_applied: &run.u_applied,
-            s: &run.s,
-        },
-        run.diverged_at.is_some(),
-        opts,
-    )
+    metrics_of_signals(&run.step_response(), run.diverged_at.is_some(), opts)
 }
 
 /// The metrics of `run`'s signals, wherever they are stored (a motor-plant

@@ -156,6 +156,11 @@ fn expm1_dd<L: Lane>(x: L) -> (L, L) {
     (t, err + two_k * p_lo)
 }
 
+/// `2^-900` and `2^1000`: the range of `|y|` where [`div_by`] corrects the
+/// reciprocal product (far from underflow and overflow).
+const DIV_LOW: f64 = f64::from_bits(0x07b0_0000_0000_0000);
+const DIV_HIGH: f64 = f64::from_bits(0x7e70_0000_0000_0000);
+
 /// `y / d`, correctly rounded (the bits of the division), for a constant
 /// divisor given with its correctly rounded reciprocal `inv = 1 / d`,
 /// without a division instruction: the product `q = y inv` is within an
@@ -174,8 +179,7 @@ pub fn div_by<L: Lane>(y: L, d: f64, inv: f64) -> L {
     let r = (-q).mul_add(c(d), y);
     let q = r.mul_add(c(inv), q);
     let a = y.abs();
-    let ordinary = a.ge(c(f64::from_bits(0x07b0_0000_0000_0000)))
-        & a.le(c(f64::from_bits(0x7e70_0000_0000_0000)));
+    let ordinary = a.ge(c(DIV_LOW)) & a.le(c(DIV_HIGH));
     if L::all(ordinary) {
         q
     } else {

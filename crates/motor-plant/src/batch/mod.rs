@@ -483,14 +483,7 @@ pub fn scalar_metrics(run: &crate::Run, opts: &MetricOptions) -> [f64; 12] {
     let duration = run.t[n - 1] - run.t[0];
     let window = opts.window.unwrap_or(0.1 * duration).max(f64::MIN_POSITIVE);
     let sm = crate::metrics::StepMetrics::compute(
-        &crate::metrics::StepResponse {
-            t: &run.t,
-            r: &run.r,
-            y: &run.y_true,
-            u: &run.u,
-            u_applied: &run.u_applied,
-            s: &run.s,
-        },
+        &run.step_response(),
         run.y_true[0],
         run.r[n - 1],
         opts.band,
