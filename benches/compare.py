@@ -12,14 +12,16 @@ Simulators:
   the designed gains;
 * ``numpy``: the same PRRL 2-SMC law and RK4 written out in Python (floats
   in a loop, numpy arrays for the records); it must agree with ours to
-  ~1e-9 (it uses the same libm functions, so in practice bit for bit);
+  ~1e-9 (it uses the platform's ``tanh`` where ours takes a polynomial
+  within 2 ulp of it, and the RK4 stages where ours takes their linear map,
+  so it agrees to rounding, about 1e-11);
 * ``python-control``: ``control.input_output_response`` on a discrete-time
   ``nlsys`` whose update is the same law plus the same RK4 step, so it must
   agree as closely;
 * ``numba`` (``@njit``) and ``JAX`` (``lax.scan`` under ``jit``, float64):
   the same law, written as a performance-minded user would
-  (``fast_peers.py``), compiled before timing; numba must agree to ~1e-12
-  (in practice bit for bit), JAX to ~1e-9 (XLA's own ``tanh``); their Monte
+  (``fast_peers.py``), compiled before timing; numba must agree to ~1e-11
+  (as numpy), JAX to ~1e-9 (XLA's own ``tanh``); their Monte
   Carlo versions (``prange``, ``vmap``) return the final speed only;
 * ``OpenSMC`` 2.0.0: it has no second-order SMC and no power-rate 2-SMC; its
   closest controller is ``ClassicalSMC`` (first-order, s = e' + c e) with

@@ -34,7 +34,8 @@ fn best_of(reps: usize, mut f: impl FnMut() -> usize) -> f64 {
 /// this machine, whoever compiles it: the per-sample chain (command ->
 /// RK4 -> speed -> `s'` -> `tanh` -> command) is serial. With `MAP` the
 /// plant's substep is our RK4 map (`motor_plant::plant::Rk4Map`) instead
-/// of numba's four stages: then it computes our trajectory bit for bit.
+/// of numba's four stages and the `tanh` is ours (`smc_core::math`)
+/// instead of the platform's: then it computes our trajectory bit for bit.
 /// Returns the final speed, rpm, and fills `y` and `u`.
 fn minimal_loop<const MAP: bool>(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
     let d = smc_core::Design::<f64>::paper();
@@ -80,7 +81,15 @@ fn minimal_loop<const MAP: bool>(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
         let term = beta * (k * (sign(s) * s.abs().sqrt()));
         let numerator = ki * e + kp * e_dot + kd * model_terms + term;
         let u_eq = numerator * inv_kd_cn;
-        let u_sw = lambda1 * s + ks * (s_dot * inv_omega).tanh();
+        // numba's tanh is the platform's; ours (`smc_core::math`) is a
+        // polynomial below 0.5, where the loop spends nearly all its steps
+        let x = s_dot * inv_omega;
+        let u_sw = lambda1 * s
+            + ks * if MAP {
+                smc_core::math::tanh_f64(x)
+            } else {
+                x.tanh()
+            };
         let u_raw = u_eq + u_sw;
         let u = u_raw.max(-u_max).min(u_max);
         let (hold_up, hold_down) = (u_raw > u_max, u_raw < -u_max);
@@ -168,7 +177,7 @@ fn main() {
          simulate with AnyController {fresh_any:.1}, simulate_into with AnyController {into_any:.1}, \
          simulate_into recording y and u {into_lean:.1}; the bare loop (numba's arithmetic, \
          no contract) {minimal:.1}, within {stages_dy:.1e} rpm of ours; the bare loop with our \
-         RK4 map {minimal_map:.1}, bit for bit our trajectory: {same}"
+         RK4 map and tanh {minimal_map:.1}, bit for bit our trajectory: {same}"
     );
     println!(
         "{{\"reps\": {reps}, \"into_concrete\": {into_concrete:.3}, \

@@ -209,11 +209,17 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
 ///   substep is the linear map of the four stages (`plant::Rk4Map`; equal
 ///   in exact arithmetic, within 1e-15 per substep in floating point;
 ///   the trajectories are compared with the stages in
-///   `the_nominal_map_is_the_stages_in_closed_loop` below).
+///   `the_nominal_map_is_the_stages_in_closed_loop` below);
+/// - the first three (`tanh` switching on the nominal plant):
+///   `smc_core::math::tanh` is a polynomial for `|x| < 0.5` (within 2 ulp
+///   of the platform's `tanh`; the trajectories are compared with the
+///   platform's in `our_tanh_is_the_platforms_in_closed_loop` below). The
+///   fourth, the drive through an encoder, kept its bits (no sample of
+///   it changed).
 const EXPECTED: [u64; 6] = [
-    0x6cc2_04f6_8a55_e932,
-    0xb3a1_609f_ed09_b4c3,
-    0x1e8a_9030_2547_fded,
+    0xd455_3c3f_88ff_40ac,
+    0xba17_8027_0b95_1770,
+    0xb9d4_2193_6907_75d9,
     0x0540_9cc3_70fa_372c,
     0x7a7c_c027_d803_a2a2,
     0x2f32_a17f_b22f_6f37,
@@ -281,6 +287,78 @@ fn the_nominal_map_is_the_stages_in_closed_loop() {
         compared += 1;
     }
     assert_eq!(compared, 4);
+}
+
+/// `tanh(x / omega)` by the platform's `tanh` (the switching function as
+/// it was before `smc_core::math::tanh`).
+#[derive(Debug, Clone, Copy)]
+struct PlatformTanh(f64);
+
+impl smc_core::SwitchingFunction<f64> for PlatformTanh {
+    fn eval(&self, x: f64) -> f64 {
+        (x * self.0).tanh()
+    }
+}
+
+/// The designed PRRL 2-SMC at `alpha = 1/2`, as `ControllerSpec::prrl()`
+/// builds it, with the switching function `sw`.
+fn prrl_with<W: smc_core::SwitchingFunction<f64>>(
+    d: &smc_core::Design<f64>,
+    sw: W,
+) -> impl smc_core::Controller<f64> {
+    use smc_core::controller::second_order::{ReachingTerm, SecondOrderSmc};
+    let c = SecondOrderSmc::new(
+        d.second_order(),
+        ReachingTerm(smc_core::SqrtRate::new(d.k).unwrap()),
+        sw,
+    )
+    .unwrap();
+    smc_core::WithEstimator::new(
+        c,
+        smc_core::FilteredDifference::new(d.spec.dt, 1e-3).unwrap(),
+    )
+}
+
+/// The polynomial `tanh` of `smc_core::math` (within 2 ulp of the
+/// platform's) changes the closed loop by rounding only: over every PRRL
+/// scenario above, the command differs from that of the same controller
+/// with the platform's `tanh` by less than 1e-9 V at every sample and the
+/// true speed by less than 1e-9 rpm, and the runs do differ (the
+/// comparison is not void).
+#[test]
+fn our_tanh_is_the_platforms_in_closed_loop() {
+    let d = smc_core::Design::<f64>::paper();
+    let (mut compared, mut differ) = (0, 0);
+    for (name, sc, spec) in scenarios() {
+        if !matches!(spec, ControllerSpec::Prrl { .. }) {
+            continue;
+        }
+        let ours = simulate(
+            &sc,
+            &mut prrl_with(&d, smc_core::Tanh::new(d.omega).unwrap()),
+        );
+        let theirs = simulate(&sc, &mut prrl_with(&d, PlatformTanh(1.0 / d.omega)));
+        let (ours, theirs) = (ours.expect(name), theirs.expect(name));
+        let worst = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        let (du, dy) = (
+            worst(&ours.u, &theirs.u),
+            worst(&ours.y_true, &theirs.y_true),
+        );
+        assert_eq!(ours.len(), theirs.len(), "{name}");
+        assert!(
+            du < 1e-9 && dy < 1e-9,
+            "{name}: |du| {du:e} V, |dy| {dy:e} rpm"
+        );
+        compared += 1;
+        differ += usize::from(du > 0.0);
+    }
+    assert!(compared >= 2);
+    assert!(differ >= 1, "the two tanh gave the same bits everywhere");
 }
 
 /// The law as it was: `k powf(|s|, alpha) sign(s)`, whatever `alpha`.

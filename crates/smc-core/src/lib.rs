@@ -9,6 +9,7 @@ pub mod design;
 pub mod error;
 pub mod gains;
 pub mod konst;
+pub mod math;
 pub mod model;
 pub mod observer;
 pub mod reaching;

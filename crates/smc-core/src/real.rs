@@ -16,6 +16,11 @@ pub trait Real: Float + FloatConst + Debug + Default + Send + Sync + 'static {
     fn c(x: f64) -> Self;
     /// Converts `self` to `f64` (exact for both implementations).
     fn to_f64_lossless(self) -> f64;
+    /// `tanh(self)` by this crate's routine ([`crate::math::tanh`]): in
+    /// `f64` a polynomial for `|x| < 0.5` (within 2 ulp of the
+    /// platform's, and closer to the true value) and the platform's
+    /// `tanh` elsewhere; in `f32` the platform's `tanhf`.
+    fn tanh_own(self) -> Self;
 }
 
 impl Real for f32 {
@@ -27,6 +32,10 @@ impl Real for f32 {
     fn to_f64_lossless(self) -> f64 {
         f64::from(self)
     }
+    #[inline(always)]
+    fn tanh_own(self) -> Self {
+        Float::tanh(self)
+    }
 }
 
 impl Real for f64 {
@@ -37,6 +46,10 @@ impl Real for f64 {
     #[inline(always)]
     fn to_f64_lossless(self) -> f64 {
         self
+    }
+    #[inline(always)]
+    fn tanh_own(self) -> Self {
+        crate::math::tanh_f64(self)
     }
 }
 

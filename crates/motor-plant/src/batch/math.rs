@@ -21,11 +21,12 @@
 //!
 //! `tanh x` for `|x| < 0.5`, where a controller's switching function
 //! spends nearly all of a run, is the odd polynomial [`tanh_small`]
-//! (about 25 operations). Against 40-digit arithmetic (150,000 points of
-//! `[0, 0.5)`, the same operations in Python floats and mpmath) it errs
-//! by at most 0.79 ulp and glibc's `tanh` by up to 2.1 ulp, so the 2 ulp
-//! between them are mostly the platform's (at `x = 0.19515...` glibc is
-//! 1.6 ulp above the true value, ours 0.4 below). Elsewhere,
+//! (about 25 operations), the scalar step's own
+//! ([`smc_core::math::tanh_small_abs`]), so a lane and its scalar run
+//! compute the same bits there. Against a 100-bit reference (150,000
+//! points of `(0, 0.5)`, `smc_core::math`'s tests) it errs by at most
+//! 0.79 ulp and glibc's `tanh` by up to 2.1 ulp, so the 2 ulp between
+//! them are mostly the platform's. Elsewhere,
 //! `tanh |x| = t / (t + 2)` with `t = expm1(2|x|) >= 0`, whose error the
 //! quotient does not amplify (its relative sensitivity to `t` is
 //! `2 / (t + 2) <= 1`; the `expm1(-2|x|)` form of the fdlibm family
@@ -188,7 +189,7 @@ pub fn div_by<L: Lane>(y: L, d: f64, inv: f64) -> L {
 }
 
 /// `|x|` below which [`tanh`] takes its polynomial ([`tanh_small`]).
-pub const TANH_SMALL: f64 = 0.5;
+pub const TANH_SMALL: f64 = smc_core::math::TANH_SMALL;
 
 /// `tanh(x)`, lane-wise (see the module docs for its error bound): the
 /// polynomial [`tanh_small`] in the lanes with `|x| < 0.5`, the quotient
@@ -207,45 +208,14 @@ pub fn tanh<L: Lane>(x: L) -> L {
     }
 }
 
-/// `(tanh(sqrt w) - sqrt w) / w^(3/2)` on `w` in `[0, 1/4]`: the
-/// coefficients (lowest degree first) of a near-minimax polynomial of
-/// degree 10 (Chebyshev fit in 60-digit arithmetic), whose truncation with
-/// the coefficients rounded to `f64` errs by at most 0.05 ulp of `tanh x`.
-const TANH_SMALL_C: [f64; 11] = [
-    -0.333_333_333_333_333_3,
-    0.133_333_333_333_332_3,
-    -0.053_968_253_968_089_755,
-    0.021_869_488_525_867_6,
-    -0.008_863_235_198_659_135,
-    0.003_592_121_796_949_870_4,
-    -0.001_455_760_813_865_587_3,
-    0.000_589_466_741_910_190_5,
-    -0.000_236_353_642_941_362_44,
-    0.000_088_195_803_057_450_65,
-    -0.000_022_953_304_653_337_33,
-];
-
-/// `tanh(x)` for `|x| < 0.5` ([`TANH_SMALL`]): `a + a (w P(w))` with
-/// `a = |x|`, `w = a^2`, the sign put back. The correction `a w P(w)` is
-/// at most a twelfth of `a`, so its rounding errors reach the result
-/// divided by 12: about half an ulp in all. Exact for 0, -0 and
-/// subnormals (`w` underflows to 0); meaningless for larger `|x|`.
+/// `tanh(x)` for `|x| < 0.5` ([`TANH_SMALL`]): the polynomial of the
+/// scalar step, [`smc_core::math::tanh_small_abs`] (the same coefficients
+/// and operations, so the same bits as `smc_core::math::tanh` there), of
+/// `|x|`, the sign put back. Exact for 0, -0 and subnormals; meaningless
+/// for larger `|x|`.
 #[inline(always)]
 pub fn tanh_small<L: Lane>(x: L) -> L {
-    let a = x.abs();
-    let w = a * a;
-    // Estrin's scheme: the pairs, then pairs of pairs, so that the chain
-    // of dependent operations is 8 long instead of Horner's 20 (the
-    // loop's critical path goes through it)
-    let k = |i: usize| c::<L>(TANH_SMALL_C[i]);
-    let w2 = w * w;
-    let w4 = w2 * w2;
-    let w8 = w4 * w4;
-    let q0 = (k(0) + k(1) * w) + w2 * (k(2) + k(3) * w);
-    let q1 = (k(4) + k(5) * w) + w2 * (k(6) + k(7) * w);
-    let q2 = (k(8) + k(9) * w) + w2 * k(10);
-    let p = (q0 + w4 * q1) + w8 * q2;
-    (a + a * (w * p)).copysign(x)
+    smc_core::math::tanh_small_abs(x.abs(), c::<L>).copysign(x)
 }
 
 /// `tanh(x)` for any `x` as the quotient `t / (t + 2)` of
@@ -490,6 +460,14 @@ mod tests {
             small.len()
         );
         assert!(d <= 2, "tanh_small({x:e}): {d} ulp");
+        // the scalar step's tanh, bit for bit, where it takes the polynomial
+        for &x in &small {
+            assert_eq!(
+                tanh::<f64>(x).to_bits(),
+                smc_core::math::tanh_f64(x).to_bits(),
+                "{x:e}"
+            );
+        }
         let (d, x) = worst(tanh_quotient::<f64>, f64::tanh, &xs);
         println!(
             "tanh_quotient: worst {d} ulp at {x:e} over {} points",

@@ -47,10 +47,12 @@
 //! computes the numbers of the scalar step (`smc_core`), the RK4 of
 //! [`crate::sim`] (the substep as its map, [`crate::plant::Rk4Map`], with
 //! the same coefficients from the same function) and the metrics of [`crate::metrics::StepMetrics`]
-//! (reproduced by [`scalar_metrics`]), with two exceptions: `tanh` (and
-//! `|s|^alpha` for `alpha != 1/2`) are this module's lane-wise routines
-//! ([`math`], within 2 ulp of the platform's; `alpha = 1/2` takes the
-//! correctly rounded square root, as the scalar step), so a lane agrees
+//! (reproduced by [`scalar_metrics`]), with two exceptions: `tanh` of
+//! `|x| >= 0.5` (and `|s|^alpha` for `alpha != 1/2`) are this module's
+//! lane-wise routines ([`math`], within 2 ulp of the platform's, which
+//! the scalar step takes there; below 0.5 both take the polynomial of
+//! `smc_core::math`, and `alpha = 1/2` the correctly rounded square root),
+//! so a lane agrees
 //! with its scalar run to rounding, not bit for bit (tested to 1e-9
 //! relative on every metric; the largest difference seen is 4e-12, on the
 //! steady-state error, a difference of nearly equal numbers). The metric

@@ -5,7 +5,9 @@ use crate::error::{Result, check};
 use crate::real::Real;
 
 /// Hyperbolic-tangent switching `tanh(x / omega)`: slope `1/omega` at 0,
-/// within 1 % of `sign(x)` for `|x| > 2.65 omega`.
+/// within 1 % of `sign(x)` for `|x| > 2.65 omega`. In `f64` the `tanh`
+/// is [`crate::math::tanh`]: a polynomial where `|x| < 0.5 omega` (within
+/// 2 ulp of the platform's), the platform's elsewhere.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tanh<T> {
     pub(crate) inv_omega: T,
@@ -28,7 +30,7 @@ impl<T: Real> Tanh<T> {
 impl<T: Real> SwitchingFunction<T> for Tanh<T> {
     #[inline(always)]
     fn eval(&self, x: T) -> T {
-        (x * self.inv_omega).tanh()
+        crate::math::tanh(x * self.inv_omega)
     }
 }
 

@@ -1,0 +1,279 @@
+//! Elementary functions of this crate's own, where the platform's are
+//! slower than a controller's step can afford: `tanh` of a small argument.
+//!
+//! A `tanh` switching function (the paper's 2-SMC, Eker's) evaluates
+//! `tanh(s' / omega)` once per step, and on the sliding surface `s'` is
+//! small: `|s' / omega| < 0.5` for nearly all of a run. There [`tanh`]
+//! is an odd polynomial ([`tanh_small_abs`], about 25 operations with no
+//! branch) instead of the platform's `tanh`, which on Linux (glibc)
+//! computes `expm1` and a quotient (on a Cortex-M4F the `libm` crate's
+//! does the same in software). For larger `|x|` it is the platform's.
+//!
+//! # Accuracy
+//!
+//! For `|x| < 0.5`, in `f64`: at most 0.79 ulp from the true value
+//! (150,000 points against 40-digit arithmetic; the same operations in
+//! Python floats and mpmath), where glibc's `tanh` errs by up to 2.1 ulp;
+//! the two differ by at most 2 ulp (tested below over a dense sweep).
+//! Exact at 0, -0 and subnormals; NaN for NaN; the platform's result for
+//! `|x| >= 0.5`, infinities included. So a controller's command differs
+//! from one computed with the platform's `tanh` by rounding only, and it
+//! is the same on every platform wherever the polynomial is used.
+//!
+//! `f32` takes the platform's `tanhf` throughout (see [`Real::tanh_own`]).
+//!
+//! The batched Monte Carlo engine of `motor-plant` evaluates the same
+//! polynomial with the same coefficients in the same order
+//! ([`tanh_small_abs`] is generic over the number type for that), so its
+//! lanes and this scalar step give the same bits for `|x| < 0.5`.
+
+use core::ops::{Add, Mul};
+
+use crate::real::Real;
+
+/// `|x|` below which [`tanh`] takes the polynomial [`tanh_small_abs`].
+pub const TANH_SMALL: f64 = 0.5;
+
+/// `(tanh(sqrt w) - sqrt w) / w^(3/2)` on `w` in `[0, 1/4]`: the
+/// coefficients (lowest degree first) of a near-minimax polynomial of
+/// degree 10 (Chebyshev fit in 60-digit arithmetic), whose truncation with
+/// the coefficients rounded to `f64` errs by at most 0.05 ulp of `tanh x`.
+pub const TANH_SMALL_C: [f64; 11] = [
+    -0.333_333_333_333_333_3,
+    0.133_333_333_333_332_3,
+    -0.053_968_253_968_089_755,
+    0.021_869_488_525_867_6,
+    -0.008_863_235_198_659_135,
+    0.003_592_121_796_949_870_4,
+    -0.001_455_760_813_865_587_3,
+    0.000_589_466_741_910_190_5,
+    -0.000_236_353_642_941_362_44,
+    0.000_088_195_803_057_450_65,
+    -0.000_022_953_304_653_337_33,
+];
+
+/// `tanh(a)` for `0 <= a < 0.5` ([`TANH_SMALL`]): `a + a (w P(w))`
+/// with `w = a^2` and `P` of [`TANH_SMALL_C`]; meaningless for larger `a`
+/// (the caller puts the sign back).
+///
+/// Generic over the number type `V` (`f64`, or a SIMD vector of `f64`
+/// whose `splat` is `k`), so that the scalar step and the batched engine
+/// share one evaluation: Estrin's scheme (pairs, then pairs of pairs), a
+/// chain of 8 dependent operations instead of Horner's 20, because the
+/// control loop's critical path goes through it. The correction
+/// `a w P(w)` is at most a twelfth of `a`, so its rounding errors reach the
+/// result divided by 12: about half an ulp in all. Exact for 0 and
+/// subnormals (`w` underflows to 0).
+#[inline(always)]
+pub fn tanh_small_abs<V>(a: V, k: impl Fn(f64) -> V) -> V
+where
+    V: Copy + Add<Output = V> + Mul<Output = V>,
+{
+    let c = |i: usize| k(TANH_SMALL_C[i]);
+    let w = a * a;
+    let w2 = w * w;
+    let w4 = w2 * w2;
+    let w8 = w4 * w4;
+    let q0 = (c(0) + c(1) * w) + w2 * (c(2) + c(3) * w);
+    let q1 = (c(4) + c(5) * w) + w2 * (c(6) + c(7) * w);
+    let q2 = (c(8) + c(9) * w) + w2 * c(10);
+    let p = (q0 + w4 * q1) + w8 * q2;
+    a + a * (w * p)
+}
+
+/// `tanh(x)` in `f64`: the polynomial [`tanh_small_abs`] for
+/// `|x| < 0.5`, else the platform's `tanh` (see the module docs for the
+/// error bound).
+#[inline(always)]
+pub fn tanh_f64(x: f64) -> f64 {
+    let a = num_traits::Float::abs(x);
+    if a < TANH_SMALL {
+        num_traits::Float::copysign(tanh_small_abs(a, |v| v), x)
+    } else {
+        num_traits::Float::tanh(x)
+    }
+}
+
+/// `tanh(x)` by this crate's routine for `T` ([`Real::tanh_own`]): in
+/// `f64` [`tanh_f64`], in `f32` the platform's `tanhf`.
+#[inline(always)]
+pub fn tanh<T: Real>(x: T) -> T {
+    x.tanh_own()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Distance in units in the last place (0 for equal bits).
+    fn ulps(a: f64, b: f64) -> u64 {
+        if a.to_bits() == b.to_bits() {
+            return 0;
+        }
+        let key = |v: f64| {
+            let b = v.to_bits() as i64;
+            if b < 0 { i64::MIN - b } else { b }
+        };
+        key(a).abs_diff(key(b))
+    }
+
+    #[test]
+    fn small_arguments_within_two_ulp_of_the_platform() {
+        // every binade of (0, 0.5) densely, and a uniform sweep
+        let mut xs = Vec::new();
+        for e in -1074..=-2 {
+            let lo = 2f64.powi(e);
+            for j in 0..512 {
+                xs.push(lo * (1.0 + j as f64 / 512.0));
+            }
+        }
+        let n = 1_000_000;
+        xs.extend((0..n).map(|i| 0.5 * (i as f64 + 0.5) / n as f64));
+        let mut worst = (0, 0.0);
+        for &x in xs.iter().filter(|x| **x < TANH_SMALL) {
+            for x in [x, -x] {
+                let d = ulps(tanh_f64(x), x.tanh());
+                if d > worst.0 {
+                    worst = (d, x);
+                }
+            }
+        }
+        assert!(worst.0 <= 2, "tanh({:e}): {} ulp", worst.1, worst.0);
+    }
+
+    #[test]
+    fn edges_and_the_large_range_are_the_platforms() {
+        for x in [0.0, -0.0, 5e-324, -5e-324, 1e-310, 1e-300] {
+            assert_eq!(tanh_f64(x).to_bits(), x.to_bits(), "{x:e}");
+        }
+        for x in [
+            0.5,
+            -0.5,
+            0.75,
+            3.0,
+            -22.0,
+            1e300,
+            f64::INFINITY,
+            -f64::INFINITY,
+        ] {
+            assert_eq!(tanh_f64(x).to_bits(), x.tanh().to_bits(), "{x:e}");
+        }
+        assert!(tanh_f64(f64::NAN).is_nan());
+        // odd, and monotone across the switch at 0.5
+        let below = f64::from_bits(0.5f64.to_bits() - 1);
+        assert!(tanh_f64(below) <= tanh_f64(0.5));
+        assert_eq!(tanh_f64(-0.3), -tanh_f64(0.3));
+        // f32 is the platform's
+        assert_eq!(tanh(0.3_f32), 0.3_f32.tanh());
+        assert_eq!(tanh(0.3_f64), tanh_f64(0.3));
+    }
+
+    /// `tanh x` for `0 < x < 0.5` to about 100 bits, independently of the
+    /// polynomial: `t / (t + 2)` with `t = expm1(2x)` summed as its Taylor
+    /// series (no cancellation) in double-double arithmetic, as `(hi, lo)`.
+    fn tanh_reference(x: f64) -> (f64, f64) {
+        type Dd = (f64, f64);
+        fn two_sum(a: f64, b: f64) -> Dd {
+            let s = a + b;
+            let bb = s - a;
+            (s, (a - (s - bb)) + (b - bb))
+        }
+        fn add(a: Dd, b: Dd) -> Dd {
+            let (s, e) = two_sum(a.0, b.0);
+            let e = e + a.1 + b.1;
+            two_sum(s, e)
+        }
+        fn mul_f(a: Dd, b: f64) -> Dd {
+            let p = a.0 * b;
+            let e = a.0.mul_add(b, -p) + a.1 * b;
+            two_sum(p, e)
+        }
+        fn div(a: Dd, b: Dd) -> Dd {
+            // long division: q1 + q2 + q3 with exact remainders
+            let q1 = a.0 / b.0;
+            let r = add(a, mul_neg(b, q1));
+            let q2 = r.0 / b.0;
+            let r = add(r, mul_neg(b, q2));
+            let q3 = r.0 / b.0;
+            add(two_sum(q1, q2), (q3, 0.0))
+        }
+        fn mul_neg(a: Dd, b: f64) -> Dd {
+            let m = mul_f(a, b);
+            (-m.0, -m.1)
+        }
+        let y = 2.0 * x; // exact
+        let mut term: Dd = (y, 0.0);
+        let mut t: Dd = term;
+        for n in 2..40 {
+            term = mul_f(term, y);
+            // term / n, to double-double accuracy
+            term = div(term, (n as f64, 0.0));
+            t = add(t, term);
+        }
+        div(t, add(t, (2.0, 0.0)))
+    }
+
+    /// Error of `v` from `(hi, lo)`, in units in the last place of `v`.
+    fn ulp_error(v: f64, (hi, lo): (f64, f64)) -> f64 {
+        let ulp = f64::from_bits(v.to_bits() + 1) - v;
+        ((v - hi) - lo).abs() / ulp
+    }
+
+    #[test]
+    fn small_arguments_within_0_8_ulp_of_the_true_value() {
+        // the reference checked where tanh is known: tanh(0.25) and
+        // tanh(0.5) to 20 digits (exactly computable from e)
+        let r = tanh_reference(0.25);
+        assert!((r.0 - 0.244_918_662_403_709_13).abs() < 1e-17, "{r:?}");
+        let r = tanh_reference(0.5);
+        assert!((r.0 - 0.462_117_157_260_009_76).abs() < 1e-17, "{r:?}");
+        let mut worst_ours = (0.0_f64, 0.0);
+        let mut worst_platform = 0.0_f64;
+        let n = 150_000;
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for i in 0..n {
+            // uniform on (0, 0.5), and a tenth log-uniform down to 1e-8
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let x = if i % 10 == 0 {
+                0.5 * 10f64.powf(-8.0 * u)
+            } else {
+                0.5 * u
+            };
+            if x == 0.0 || x >= TANH_SMALL {
+                continue;
+            }
+            let r = tanh_reference(x);
+            let e = ulp_error(tanh_f64(x), r);
+            if e > worst_ours.0 {
+                worst_ours = (e, x);
+            }
+            worst_platform = worst_platform.max(ulp_error(x.tanh(), r));
+        }
+        assert!(
+            worst_ours.0 <= 0.8,
+            "tanh({:e}) errs by {} ulp",
+            worst_ours.1,
+            worst_ours.0
+        );
+        // printed for the docs (--nocapture): the platform's for comparison
+        println!(
+            "tanh on (0, 0.5): ours within {:.3} ulp (at {:e}), the platform's within {:.3} ulp",
+            worst_ours.0, worst_ours.1, worst_platform
+        );
+    }
+
+    #[test]
+    fn monotone_over_the_polynomial() {
+        let mut prev = tanh_f64(0.0);
+        let n = 200_000;
+        for i in 1..=n {
+            let x = 0.5 * i as f64 / n as f64;
+            let t = tanh_f64(x);
+            assert!(t >= prev, "tanh not monotone at {x:e}");
+            prev = t;
+        }
+    }
+}
