@@ -575,7 +575,12 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     /// would overflow (`z`, `s` integrated from huge but finite past
     /// samples) or a NaN command must not fault every later step too.
     /// Only when the fresh state fails as well is the step a fault.
-    #[inline]
+    /// Inlined into its caller off bare metal (as [`attempt`](Self::attempt)
+    /// is into it): in the simulation loop that saves the call and the
+    /// trip of the output through memory, 68 to 64 ns per closed-loop
+    /// step (`benches/examples/sim_loop.rs`, recording y and u).
+    #[cfg_attr(target_os = "none", inline)]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
         let Some(inp) = read_inputs(reference, measurement) else {
             return self.faults.output(self.state.last_u);
