@@ -9,7 +9,11 @@
 //! * `fresh_any`: `simulate` with the `AnyController` that the Python
 //!   package steps (what `smc.simulate` runs, minus the conversion);
 //! * `into_any`: `simulate_into` with the `AnyController` (what every
-//!   worker of `smc.montecarlo` runs per run, minus the metrics).
+//!   worker of `smc.montecarlo` runs per run, minus the metrics);
+//! * `into_lean`, `into_lean_alpha_0_7`: `simulate_into` recording the
+//!   true speed and the command only (what `smc.simulate(...,
+//!   record=...)` runs), at the designed `alpha = 1/2` (concrete
+//!   controller) and at `alpha = 0.7` (`AnyController`, the general power).
 //!
 //! `cargo run --release -p smc-benches --example sim_loop -- 200`
 
@@ -151,6 +155,19 @@ fn main() {
         motor_plant::simulate_into(&sc, &mut prrl, &mut lean).expect("runs");
         lean.len()
     });
+    // alpha = 0.7: the general power (`powf`) in every step
+    let mut spec07 = motor_plant::ControllerSpec::prrl();
+    if let motor_plant::ControllerSpec::Prrl { alpha, .. } = &mut spec07 {
+        *alpha = 0.7;
+    }
+    let mut any07 = ControllerSetup::new(spec07)
+        .build()
+        .expect("the alpha = 0.7 controller builds");
+    let mut lean07 = Run::recording(Record::from_names(["y_true", "u"]).expect("known names"));
+    let into_lean_07 = best_of(reps, || {
+        motor_plant::simulate_into(&sc, &mut any07, &mut lean07).expect("runs");
+        lean07.len()
+    });
     let n = sc.samples();
     let (mut y_min, mut u_min) = (vec![0.0; n], vec![0.0; n]);
     let minimal = best_of(reps, || {
@@ -175,14 +192,15 @@ fn main() {
     println!(
         "ns/step, best of {reps}: simulate_into {into_concrete:.1}, simulate {fresh_concrete:.1}, \
          simulate with AnyController {fresh_any:.1}, simulate_into with AnyController {into_any:.1}, \
-         simulate_into recording y and u {into_lean:.1}; the bare loop (numba's arithmetic, \
+         simulate_into recording y and u {into_lean:.1}, the same at alpha = 0.7 \
+         (AnyController) {into_lean_07:.1}; the bare loop (numba's arithmetic, \
          no contract) {minimal:.1}, within {stages_dy:.1e} rpm of ours; the bare loop with our \
          RK4 map and tanh {minimal_map:.1}, bit for bit our trajectory: {same}"
     );
     println!(
         "{{\"reps\": {reps}, \"into_concrete\": {into_concrete:.3}, \
          \"fresh_concrete\": {fresh_concrete:.3}, \"fresh_any\": {fresh_any:.3}, \
-         \"into_any\": {into_any:.3}, \"into_lean\": {into_lean:.3}, \
+         \"into_any\": {into_any:.3}, \"into_lean\": {into_lean:.3}, \"into_lean_alpha_0_7\": {into_lean_07:.3}, \
          \"bare_loop\": {minimal:.3}, \"bare_loop_dy\": {stages_dy:e}, \
          \"bare_loop_map\": {minimal_map:.3}, \"bare_loop_map_same_bits\": {same}}}"
     );

@@ -397,8 +397,8 @@ def montecarlo(
     covers (the 2-SMCs on the nominal plant with an ideal sensor, ``y'``
     measured, no disturbance, metrics over the whole run) side by side in
     SIMD lanes, with the metrics computed while the runs go (equal to the
-    scalar path's to rounding: its ``tanh`` and ``|s|^alpha`` are its own,
-    within 2 ulp), and the others on the scalar path; ``"batched"``
+    scalar path's to rounding: its ``tanh`` of arguments beyond 0.5 and
+    its ``|s|^alpha`` are its own, within 2 ulp), and the others on the scalar path; ``"batched"``
     insists (a ``ValueError`` naming what is not covered), ``"scalar"``
     takes the scalar path.
     """
