@@ -40,8 +40,9 @@ fn best_of(reps: usize, mut f: impl FnMut() -> usize) -> f64 {
 /// plant's substep is our RK4 map (`motor_plant::plant::Rk4Map`) instead
 /// of numba's four stages and the `tanh` is ours (`smc_core::math`)
 /// instead of the platform's: then it computes our trajectory bit for bit.
-/// Returns the final speed, rpm, and fills `y` and `u`.
-fn minimal_loop<const MAP: bool>(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
+/// `alpha` is the power rate's exponent (the designed 1/2, or 0.7 for the
+/// general power). Returns the final speed, rpm, and fills `y` and `u`.
+fn minimal_loop<const MAP: bool>(y_rec: &mut [f64], u_rec: &mut [f64], alpha: f64) -> f64 {
     let d = smc_core::Design::<f64>::paper();
     let m = smc_core::NominalModel::<f64>::paper();
     let (kp, ki, kd, beta) = (d.spec.kp, d.spec.ki, d.spec.kd, d.beta);
@@ -82,7 +83,13 @@ fn minimal_loop<const MAP: bool>(y_rec: &mut [f64], u_rec: &mut [f64]) -> f64 {
         let sigma = kp * e + ki * z + kd * e_dot;
         let s_dot = sigma - beta * s;
         let model_terms = 0.0 + an * ydm + bn * ym;
-        let term = beta * (k * (sign(s) * s.abs().sqrt()));
+        // the designed alpha = 1/2 by the square root, as ours and numba's
+        let power = if alpha == 0.5 {
+            s.abs().sqrt()
+        } else {
+            s.abs().powf(alpha)
+        };
+        let term = beta * (k * (sign(s) * power));
         let numerator = ki * e + kp * e_dot + kd * model_terms + term;
         let u_eq = numerator * inv_kd_cn;
         // numba's tanh is the platform's; ours (`smc_core::math`) is a
@@ -171,7 +178,7 @@ fn main() {
     let n = sc.samples();
     let (mut y_min, mut u_min) = (vec![0.0; n], vec![0.0; n]);
     let minimal = best_of(reps, || {
-        std::hint::black_box(minimal_loop::<false>(&mut y_min, &mut u_min));
+        std::hint::black_box(minimal_loop::<false>(&mut y_min, &mut u_min, 0.5));
         n
     });
     // numba's stages: our trajectory to rounding (else the comparison is void)
@@ -184,9 +191,20 @@ fn main() {
     let stages_dy = worst(&y_min, &lean.y_true);
     let (mut y_map, mut u_map) = (vec![0.0; n], vec![0.0; n]);
     let minimal_map = best_of(reps, || {
-        std::hint::black_box(minimal_loop::<true>(&mut y_map, &mut u_map));
+        std::hint::black_box(minimal_loop::<true>(&mut y_map, &mut u_map, 0.5));
         n
     });
+    // alpha = 0.7 (`powf`): both bare loops
+    let (mut y07, mut u07) = (vec![0.0; n], vec![0.0; n]);
+    let minimal_07 = best_of(reps, || {
+        std::hint::black_box(minimal_loop::<false>(&mut y07, &mut u07, 0.7));
+        n
+    });
+    let minimal_map_07 = best_of(reps, || {
+        std::hint::black_box(minimal_loop::<true>(&mut y07, &mut u07, 0.7));
+        n
+    });
+    let same_07 = y07 == lean07.y_true && u07 == lean07.u;
     // our map: our trajectory bit for bit
     let same = y_map == lean.y_true && u_map == lean.u;
     println!(
@@ -195,13 +213,17 @@ fn main() {
          simulate_into recording y and u {into_lean:.1}, the same at alpha = 0.7 \
          (AnyController) {into_lean_07:.1}; the bare loop (numba's arithmetic, \
          no contract) {minimal:.1}, within {stages_dy:.1e} rpm of ours; the bare loop with our \
-         RK4 map and tanh {minimal_map:.1}, bit for bit our trajectory: {same}"
+         RK4 map and tanh {minimal_map:.1}, bit for bit our trajectory: {same}; at \
+         alpha = 0.7 the bare loop {minimal_07:.1}, with our map and tanh {minimal_map_07:.1} \
+         (bit for bit ours: {same_07})"
     );
     println!(
         "{{\"reps\": {reps}, \"into_concrete\": {into_concrete:.3}, \
          \"fresh_concrete\": {fresh_concrete:.3}, \"fresh_any\": {fresh_any:.3}, \
          \"into_any\": {into_any:.3}, \"into_lean\": {into_lean:.3}, \"into_lean_alpha_0_7\": {into_lean_07:.3}, \
          \"bare_loop\": {minimal:.3}, \"bare_loop_dy\": {stages_dy:e}, \
-         \"bare_loop_map\": {minimal_map:.3}, \"bare_loop_map_same_bits\": {same}}}"
+         \"bare_loop_map\": {minimal_map:.3}, \"bare_loop_map_same_bits\": {same}, \
+         \"bare_loop_alpha_0_7\": {minimal_07:.3}, \"bare_loop_map_alpha_0_7\": {minimal_map_07:.3}, \
+         \"bare_loop_map_alpha_0_7_same_bits\": {same_07}}}"
     );
 }
