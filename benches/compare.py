@@ -444,9 +444,14 @@ def main() -> int:
     fastest_peer = min(per["numba @njit loop"], per["JAX lax.scan (jit)"])
     print(f"  (compile, not timed above: numba {compile_nb:.2f} s, JAX {compile_jx:.2f} s)")
     base_lean = per["ours (smc.simulate, record=t, y, u)"]
+    # issue 14's target is against the numba loop; the faster of the two
+    # peers (JAX on some runs) is the stricter comparison, printed as well
+    nb_over_lean = per["numba @njit loop"] / base_lean
+    print(f"  numba vs ours recording t, y, u: {nb_over_lean:.2f}x "
+          f"(target >= 1.3x: {'met' if nb_over_lean >= 1.3 else 'missed'})")
     print(f"  the faster of numba and JAX vs ours: {fastest_peer / base:.2f}x with every signal "
           f"recorded, {fastest_peer / base_lean:.2f}x recording t, y, u "
-          f"(target >= 1.3x: {'met' if fastest_peer / base_lean >= 1.3 else 'missed'})")
+          f"({'at least' if fastest_peer / base_lean >= 1.3 else 'below'} 1.3x)")
     print(f"  alpha = 0.7 (a general power), recording t, y, u: ours {t_ours07 / N * 1e9:.1f} ns, "
           f"numba {t_nb07 / N * 1e9:.1f} ns per step: numba / ours {t_nb07 / t_ours07:.2f}x "
           f"(target >= 1: {'met' if t_nb07 >= t_ours07 else 'missed'}); trajectories agree to "

@@ -575,7 +575,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     /// would overflow (`z`, `s` integrated from huge but finite past
     /// samples) or a NaN command must not fault every later step too.
     /// Only when the fresh state fails as well is the step a fault.
-    /// Inlined into its caller off bare metal (as [`attempt`](Self::attempt)
+    /// Inlined into its caller off bare metal (as its `attempt`
     /// is into it): in the simulation loop that saves the call and the
     /// trip of the output through memory, 68 to 64 ns per closed-loop
     /// step (`benches/examples/sim_loop.rs`, recording y and u).
