@@ -225,6 +225,20 @@ const EXPECTED: [u64; 6] = [
     0x2f32_a17f_b22f_6f37,
 ];
 
+/// The largest differences between two runs of scenario `name`, which
+/// must have the same length: of the command (V) and of the true speed
+/// (rpm), over every sample.
+fn worst_du_dy(a: &Run, b: &Run, name: &str) -> (f64, f64) {
+    assert_eq!(a.len(), b.len(), "{name}");
+    let worst = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+    };
+    (worst(&a.u, &b.u), worst(&a.y_true, &b.y_true))
+}
+
 /// The nominal plant integrated stage by stage (the default
 /// [`Plant::advance`]) instead of by its map.
 struct Stages(motor_plant::NominalPlant);
@@ -269,17 +283,7 @@ fn the_nominal_map_is_the_stages_in_closed_loop() {
             .expect(name);
         let mut c = ControllerSetup::new(spec).build().expect("builds");
         let staged = motor_plant::simulate_plant(&sc, Stages(plant), &mut c).expect(name);
-        let worst = |a: &[f64], b: &[f64]| {
-            a.iter()
-                .zip(b)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max)
-        };
-        let (du, dy) = (
-            worst(&mapped.u, &staged.u),
-            worst(&mapped.y_true, &staged.y_true),
-        );
-        assert_eq!(mapped.len(), staged.len(), "{name}");
+        let (du, dy) = worst_du_dy(&mapped, &staged, name);
         assert!(
             du < 1e-9 && dy < 1e-9,
             "{name}: |du| {du:e} V, |dy| {dy:e} rpm"
@@ -339,17 +343,7 @@ fn our_tanh_is_the_platforms_in_closed_loop() {
         );
         let theirs = simulate(&sc, &mut prrl_with(&d, PlatformTanh(1.0 / d.omega)));
         let (ours, theirs) = (ours.expect(name), theirs.expect(name));
-        let worst = |a: &[f64], b: &[f64]| {
-            a.iter()
-                .zip(b)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max)
-        };
-        let (du, dy) = (
-            worst(&ours.u, &theirs.u),
-            worst(&ours.y_true, &theirs.y_true),
-        );
-        assert_eq!(ours.len(), theirs.len(), "{name}");
+        let (du, dy) = worst_du_dy(&ours, &theirs, name);
         assert!(
             du < 1e-9 && dy < 1e-9,
             "{name}: |du| {du:e} V, |dy| {dy:e} rpm"
@@ -397,18 +391,7 @@ fn alpha_half_square_root_is_the_power_law() {
             smc_core::FilteredDifference::new(d.spec.dt, 1e-3).unwrap(),
         );
         let powf_run = simulate(&sc, &mut powf).expect(name);
-        let du = sqrt_run
-            .u
-            .iter()
-            .zip(&powf_run.u)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        let dy = sqrt_run
-            .y_true
-            .iter()
-            .zip(&powf_run.y_true)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+        let (du, dy) = worst_du_dy(&sqrt_run, &powf_run, name);
         assert!(
             du < 1e-9 && dy < 1e-9,
             "{name}: |du| {du:e} V, |dy| {dy:e} rpm"
