@@ -12,8 +12,8 @@
 //! # Accuracy
 //!
 //! For `|x| < 0.5`, in `f64`: at most 0.79 ulp from the true value
-//! (150,000 points against 40-digit arithmetic; the same operations in
-//! Python floats and mpmath), where glibc's `tanh` errs by up to 2.1 ulp;
+//! (150,000 points against a double-double reference computed without the
+//! polynomial, tested below), where glibc's `tanh` errs by up to 2.1 ulp;
 //! the two differ by at most 2 ulp (tested below over a dense sweep).
 //! Exact at 0, -0 and subnormals; NaN for NaN; the platform's result for
 //! `|x| >= 0.5`, infinities included. So a controller's command differs
