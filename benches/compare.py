@@ -29,9 +29,15 @@ Simulators:
   trajectory is a different controller's, so only that both reach the set
   point is checked, and the time per step is compared.
 
-Then a 10,000-run Monte Carlo (ours only, uniform deviations of An, Bn, Cn)
-on 1 thread and on all cores, and the Python-vs-native overhead of one run
-(the native figure comes from the Rust example ``sim_loop``).
+Then a 10,000-run Monte Carlo (uniform deviations of An, Bn, Cn), ours on
+1 thread and on all cores against numba's and JAX's, and the
+Python-vs-native overhead of one run (the native figure comes from the Rust
+example ``sim_loop``).
+
+Every time is a best of several calls. Where ours is compared with numba
+and JAX (one run, alpha = 0.7, the Monte Carlo) the calls take turns, one
+of each per round, so that a change of the machine's speed during the
+comparison reaches all of them alike (``interleaved``).
 
 Run from anywhere: ``python3 benches/compare.py``. On first use it makes
 ``benches/.venv``, installs the pinned peers of ``benches/requirements.txt``
@@ -137,13 +143,27 @@ def ensure_venv(reinstall: bool) -> None:
 
 def best_time(fn, reps: int) -> tuple[float, object]:
     """Best wall time of ``reps`` calls of ``fn`` and the last result."""
-    best = math.inf
-    out = None
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
+    return interleaved({"only": fn}, reps)["only"]
+
+
+def interleaved(fns: dict, reps: int) -> dict:
+    """Best wall time of ``reps`` calls of each function of ``fns`` and its
+    last result, by name. The calls take turns (one of each per round, the
+    order rotated every round), so that a change in the machine's speed
+    during the comparison (a shared virtual machine runs the same code up
+    to 1.6x slower for seconds to minutes at a time) reaches every
+    contender alike, and the ratio of two best times compares them under
+    the same conditions; timed one after the other, each best-of saw
+    different minutes."""
+    names = list(fns)
+    best = {n: math.inf for n in names}
+    out: dict = {}
+    for k in range(reps):
+        for n in names[k % len(names):] + names[:k % len(names)]:
+            t0 = time.perf_counter()
+            out[n] = fns[n]()
+            best[n] = min(best[n], time.perf_counter() - t0)
+    return {n: (best[n], out[n]) for n in names}
 
 
 # --------------------------------------------------------------------------
@@ -362,13 +382,8 @@ def main() -> int:
     print(f"scenario: paper plant, PRRL 2-SMC, step to {R_RPM:.0f} rpm, RK4, "
           f"{1 / DT:.0f} Hz, {DURATION} s ({N} steps)")
 
-    t_ours, res = best_time(lambda: smc.simulate(controller, scenario), reps_fast)
-    y_ours = np.asarray(res.y_true)
-    u_ours = np.asarray(res.u_applied)
     # the lean path: only what the numba and JAX loops record (t, y, u)
     lean = ["y_true", "u", "u_applied"]
-    t_lean, res_lean = best_time(lambda: smc.simulate(controller, scenario, record=lean), reps_fast)
-    assert np.array_equal(np.asarray(res_lean.y_true), y_ours)
     t_np, (y_np, u_np) = best_time(lambda: run_numpy(p), reps_slow)
     # python-control takes about 2 ms per step here: one repetition.
     t_pc, y_pc = best_time(lambda: run_python_control(p), 1)
@@ -386,12 +401,24 @@ def main() -> int:
     nb_run, nb_mc = fp.numba_runner()
     nb_run(pr, r_model, N)
     compile_nb = time.perf_counter() - t0
-    t_nb, (y_nb, u_nb) = best_time(lambda: nb_run(pr, r_model, N), reps_fast)
     t0 = time.perf_counter()
     jx_run, jx_mc, jax_version = fp.jax_runner(pr, r_model, N)
     jax.block_until_ready(jx_run())
     compile_jx = time.perf_counter() - t0
-    t_jx, (y_jx, u_jx) = best_time(lambda: jax.block_until_ready(jx_run()), reps_fast)
+    # ours and the two compiled peers take turns (see `interleaved`)
+    single = interleaved({
+        "ours": lambda: smc.simulate(controller, scenario),
+        "lean": lambda: smc.simulate(controller, scenario, record=lean),
+        "numba": lambda: nb_run(pr, r_model, N),
+        "jax": lambda: jax.block_until_ready(jx_run()),
+    }, reps_fast)
+    t_ours, res = single["ours"]
+    t_lean, res_lean = single["lean"]
+    t_nb, (y_nb, u_nb) = single["numba"]
+    t_jx, (y_jx, u_jx) = single["jax"]
+    y_ours = np.asarray(res.y_true)
+    u_ours = np.asarray(res.u_applied)
+    assert np.array_equal(np.asarray(res_lean.y_true), y_ours)
     y_jx, u_jx = np.asarray(y_jx), np.asarray(u_jx)
     import numba
 
@@ -422,9 +449,13 @@ def main() -> int:
     ctrl07 = smc.Prrl2Smc(alpha=0.7)
     p07 = PrrlParams(ctrl07.to_dict())
     pr07 = fp.params_tuple(p07, DT, U_MAX)
-    t_ours07, res07 = best_time(lambda: smc.simulate(ctrl07, scenario, record=lean), reps_fast)
     nb_run(pr07, r_model, N)
-    t_nb07, (y_nb07, _) = best_time(lambda: nb_run(pr07, r_model, N), reps_fast)
+    at07 = interleaved({
+        "ours": lambda: smc.simulate(ctrl07, scenario, record=lean),
+        "numba": lambda: nb_run(pr07, r_model, N),
+    }, reps_fast)
+    t_ours07, res07 = at07["ours"]
+    t_nb07, (y_nb07, _) = at07["numba"]
     dy_nb07 = float(np.max(np.abs(np.asarray(res07.y_true) - y_nb07)))
 
     per = {
@@ -470,21 +501,29 @@ def main() -> int:
     print(f"\nMonte Carlo, ours: {mc_runs} runs x {DURATION} s at {1 / DT:.0f} Hz, "
           "dA, dB, dC uniform within 20 % of An, Bn, Cn")
     an, bn, cn = paper_model()
-    mc = {}
     threads = sorted({1, os.cpu_count() or 1})
-    for nt in threads:
-        t0 = time.perf_counter()
-        out = smc.montecarlo(controller, scenario, mc_runs, da_max=0.2 * an, db_max=0.2 * bn,
-                             dc_max=0.2 * cn, seed=1, n_threads=nt)
-        el = time.perf_counter() - t0
-        mc[nt] = el
-        print(f"  {nt} thread(s): {el:.2f} s, {el / (mc_runs * N) * 1e9:.1f} ns/step"
-              f"{'' if nt == 1 else f', speed-up {mc[1] / el:.2f}x'}")
+
+    def ours_mc(nt: int):
+        return smc.montecarlo(controller, scenario, mc_runs, da_max=0.2 * an, db_max=0.2 * bn,
+                              dc_max=0.2 * cn, seed=1, n_threads=nt)
+
     da, db, dc = fp.uniform_deviations(mc_runs, an, bn, cn)
     nb_mc(pr, r_model, N, da[:2], db[:2], dc[:2])
-    t_nbmc, fin_nb = best_time(lambda: nb_mc(pr, r_model, N, da, db, dc), reps_slow)
     jax.block_until_ready(jx_mc(da, db, dc))
-    t_jxmc, fin_jx = best_time(lambda: jax.block_until_ready(jx_mc(da, db, dc)), reps_slow)
+    # ours on every thread count and the two peers take turns, best of
+    # reps_slow each (see `interleaved`)
+    contenders = {f"ours {nt}": (lambda nt=nt: ours_mc(nt)) for nt in threads}
+    contenders["numba"] = lambda: nb_mc(pr, r_model, N, da, db, dc)
+    contenders["jax"] = lambda: jax.block_until_ready(jx_mc(da, db, dc))
+    timed = interleaved(contenders, reps_slow)
+    mc = {nt: timed[f"ours {nt}"][0] for nt in threads}
+    out = timed[f"ours {threads[-1]}"][1]
+    for nt in threads:
+        el = mc[nt]
+        print(f"  {nt} thread(s): {el:.2f} s, {el / (mc_runs * N) * 1e9:.1f} ns/step"
+              f"{'' if nt == 1 else f', speed-up {mc[1] / el:.2f}x'}")
+    t_nbmc, fin_nb = timed["numba"]
+    t_jxmc, fin_jx = timed["jax"]
     print(f"  numba prange (final speed only): {t_nbmc:.2f} s; JAX vmap (final speed only): "
           f"{t_jxmc:.2f} s; both settle near {float(np.median(fin_nb)):.1f} / "
           f"{float(np.median(np.asarray(fin_jx))):.1f} rpm (median final speed)")
