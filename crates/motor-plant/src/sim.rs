@@ -698,8 +698,11 @@ fn run_loop<
     let mut refs = ReferenceCache::new();
     let mut u_applied = 0.0;
     let mut k = 0;
+    let upper = crate::cpu::UpperGuard::new();
     while k < n {
         let len = BLOCK.min(n - k);
+        // no stale upper register halves slowing the block (crate::cpu)
+        upper.clear();
         for j in 0..len {
             let t = (k + j) as f64 * dt;
             let rs = reference.eval(t);
