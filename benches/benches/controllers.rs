@@ -10,6 +10,9 @@
 //! `black_box`, and the controllers themselves go through `black_box` once
 //! at construction, so the optimiser can neither fold an input nor a gain.
 //! The replay costs the same in every benchmark; `overhead` measures it.
+//! Each benchmark clears the upper halves of the vector registers before
+//! it runs (`motor_plant::cpu`): left dirty by whatever ran before, they
+//! make the same step take 1.5x its time.
 
 use std::hint::black_box;
 use std::time::{Duration, SystemTime};
@@ -50,6 +53,8 @@ fn step<T: Real, C: Controller<T>>(
     let mut c = black_box(controller);
     let mut cycle = Cycle::new(tr.len());
     g.bench_function(id, |b| {
+        // stale upper register halves would slow the SSE code (motor_plant::cpu)
+        motor_plant::cpu::clear_upper_state();
         b.iter(|| {
             let i = cycle.next_index();
             c.step(black_box(&tr.reference[i]), black_box(&tr.measurement[i]))
@@ -97,6 +102,8 @@ fn law<T: Real, R: ReachingLaw<T>>(
     let law = black_box(law);
     let mut cycle = Cycle::new(tr.len());
     g.bench_function(id, |b| {
+        // stale upper register halves would slow the SSE code (motor_plant::cpu)
+        motor_plant::cpu::clear_upper_state();
         b.iter(|| law.rate(black_box(tr.s[cycle.next_index()])))
     });
 }
@@ -130,6 +137,8 @@ fn switch<T: Real, W: SwitchingFunction<T>>(
     let w = black_box(w);
     let mut cycle = Cycle::new(tr.len());
     g.bench_function(id, |b| {
+        // stale upper register halves would slow the SSE code (motor_plant::cpu)
+        motor_plant::cpu::clear_upper_state();
         b.iter(|| w.eval(black_box(tr.s_dot[cycle.next_index()])))
     });
 }
@@ -169,6 +178,8 @@ fn floors_of<T: Precision>(c: &mut Criterion) {
     // step's do.
     let mut acc = T::zero();
     g.bench_function("pow_tanh", |b| {
+        // stale upper register halves would slow the SSE code (motor_plant::cpu)
+        motor_plant::cpu::clear_upper_state();
         b.iter(|| {
             let i = cycle.next_index();
             acc = acc + floor(alpha, inv_omega, black_box(tr.s[i]), black_box(tr.s_dot[i]));
@@ -176,16 +187,24 @@ fn floors_of<T: Precision>(c: &mut Criterion) {
         })
     });
     g.bench_function("powf", |b| {
+        // stale upper register halves would slow the SSE code (motor_plant::cpu)
+        motor_plant::cpu::clear_upper_state();
         b.iter(|| black_box(tr.s[cycle.next_index()]).abs().powf(alpha))
     });
     g.bench_function("sqrt", |b| {
+        // stale upper register halves would slow the SSE code (motor_plant::cpu)
+        motor_plant::cpu::clear_upper_state();
         b.iter(|| black_box(tr.s[cycle.next_index()]).abs().sqrt())
     });
     g.bench_function("tanh", |b| {
+        // stale upper register halves would slow the SSE code (motor_plant::cpu)
+        motor_plant::cpu::clear_upper_state();
         b.iter(|| (black_box(tr.s_dot[cycle.next_index()]) * inv_omega).tanh())
     });
     // The replay alone: the index, two loads through black_box.
     g.bench_function("overhead", |b| {
+        // stale upper register halves would slow the SSE code (motor_plant::cpu)
+        motor_plant::cpu::clear_upper_state();
         b.iter(|| {
             let i = cycle.next_index();
             black_box(tr.s[i]) + black_box(tr.s_dot[i])

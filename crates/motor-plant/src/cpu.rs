@@ -25,6 +25,15 @@
 //! behind its run-time detection of AVX, so that the crate keeps no
 //! `unsafe` code of its own.
 
+/// `vzeroupper` where the processor has AVX, else nothing: for a loop of
+/// one's own around a controller's step on x86-64 (a benchmark, a
+/// hardware-in-the-loop rig), to be called before the loop and every few
+/// thousand steps, as [`simulate`](crate::simulate) does before every block
+/// of 64 samples. See the module docs.
+pub fn clear_upper_state() {
+    UpperGuard::new().clear();
+}
+
 /// Clears the upper halves of the vector registers where the processor
 /// has them; see the module docs.
 #[derive(Debug, Clone, Copy)]
@@ -63,6 +72,7 @@ mod tests {
         let g = UpperGuard::new();
         let x = std::hint::black_box(1.25_f64);
         g.clear();
+        clear_upper_state();
         assert_eq!(std::hint::black_box(x) * 2.0, 2.5);
     }
 }

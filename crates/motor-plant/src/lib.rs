@@ -4,7 +4,7 @@
 
 pub mod batch;
 pub mod controllers;
-mod cpu;
+pub mod cpu;
 pub mod disturbance;
 pub mod identification;
 pub mod mcap_log;
