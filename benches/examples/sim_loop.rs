@@ -42,7 +42,11 @@ fn best_of(reps: usize, mut f: impl FnMut() -> usize) -> f64 {
 /// instead of the platform's: then it computes our trajectory bit for bit.
 /// `alpha` is the power rate's exponent (the designed 1/2, or 0.7 for the
 /// general power). Returns the final speed, rpm, and fills `y` and `u`.
+/// It clears the upper register state first (`motor_plant::cpu`), as
+/// `simulate` does before each block of samples, so that both loops are
+/// timed under the same conditions.
 fn minimal_loop<const MAP: bool>(y_rec: &mut [f64], u_rec: &mut [f64], alpha: f64) -> f64 {
+    motor_plant::cpu::clear_upper_state();
     let d = smc_core::Design::<f64>::paper();
     let m = smc_core::NominalModel::<f64>::paper();
     let (kp, ki, kd, beta) = (d.spec.kp, d.spec.ki, d.spec.kd, d.beta);
