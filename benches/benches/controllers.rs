@@ -18,7 +18,7 @@ use std::hint::black_box;
 use std::time::{Duration, SystemTime};
 
 use criterion::measurement::WallTime;
-use criterion::{BenchmarkGroup, Criterion, criterion_group};
+use criterion::{Bencher, BenchmarkGroup, Criterion, criterion_group};
 use smc_benches::{Cycle, Trajectory, estimates, floor, prrl_floor_params};
 use smc_core::reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
 use smc_core::switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};
@@ -44,6 +44,19 @@ impl Precision for f64 {
     const NAME: &'static str = "f64";
 }
 
+/// `g.bench_function(id, routine)`, with the upper register state cleared
+/// before each call of `routine` (`motor_plant::cpu`).
+fn bench(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    id: &str,
+    mut routine: impl FnMut(&mut Bencher<'_, WallTime>),
+) {
+    g.bench_function(id, |b| {
+        motor_plant::cpu::clear_upper_state();
+        routine(b)
+    });
+}
+
 fn step<T: Real, C: Controller<T>>(
     g: &mut BenchmarkGroup<'_, WallTime>,
     id: &str,
@@ -52,9 +65,7 @@ fn step<T: Real, C: Controller<T>>(
 ) {
     let mut c = black_box(controller);
     let mut cycle = Cycle::new(tr.len());
-    g.bench_function(id, |b| {
-        // stale upper register halves would slow the SSE code (motor_plant::cpu)
-        motor_plant::cpu::clear_upper_state();
+    bench(g, id, |b| {
         b.iter(|| {
             let i = cycle.next_index();
             c.step(black_box(&tr.reference[i]), black_box(&tr.measurement[i]))
@@ -101,9 +112,7 @@ fn law<T: Real, R: ReachingLaw<T>>(
 ) {
     let law = black_box(law);
     let mut cycle = Cycle::new(tr.len());
-    g.bench_function(id, |b| {
-        // stale upper register halves would slow the SSE code (motor_plant::cpu)
-        motor_plant::cpu::clear_upper_state();
+    bench(g, id, |b| {
         b.iter(|| law.rate(black_box(tr.s[cycle.next_index()])))
     });
 }
@@ -136,9 +145,7 @@ fn switch<T: Real, W: SwitchingFunction<T>>(
 ) {
     let w = black_box(w);
     let mut cycle = Cycle::new(tr.len());
-    g.bench_function(id, |b| {
-        // stale upper register halves would slow the SSE code (motor_plant::cpu)
-        motor_plant::cpu::clear_upper_state();
+    bench(g, id, |b| {
         b.iter(|| w.eval(black_box(tr.s_dot[cycle.next_index()])))
     });
 }
@@ -177,34 +184,24 @@ fn floors_of<T: Precision>(c: &mut Criterion) {
     // tanh of the sample before). The iterations may overlap, as the
     // step's do.
     let mut acc = T::zero();
-    g.bench_function("pow_tanh", |b| {
-        // stale upper register halves would slow the SSE code (motor_plant::cpu)
-        motor_plant::cpu::clear_upper_state();
+    bench(&mut g, "pow_tanh", |b| {
         b.iter(|| {
             let i = cycle.next_index();
             acc = acc + floor(alpha, inv_omega, black_box(tr.s[i]), black_box(tr.s_dot[i]));
             acc
         })
     });
-    g.bench_function("powf", |b| {
-        // stale upper register halves would slow the SSE code (motor_plant::cpu)
-        motor_plant::cpu::clear_upper_state();
+    bench(&mut g, "powf", |b| {
         b.iter(|| black_box(tr.s[cycle.next_index()]).abs().powf(alpha))
     });
-    g.bench_function("sqrt", |b| {
-        // stale upper register halves would slow the SSE code (motor_plant::cpu)
-        motor_plant::cpu::clear_upper_state();
+    bench(&mut g, "sqrt", |b| {
         b.iter(|| black_box(tr.s[cycle.next_index()]).abs().sqrt())
     });
-    g.bench_function("tanh", |b| {
-        // stale upper register halves would slow the SSE code (motor_plant::cpu)
-        motor_plant::cpu::clear_upper_state();
+    bench(&mut g, "tanh", |b| {
         b.iter(|| (black_box(tr.s_dot[cycle.next_index()]) * inv_omega).tanh())
     });
     // The replay alone: the index, two loads through black_box.
-    g.bench_function("overhead", |b| {
-        // stale upper register halves would slow the SSE code (motor_plant::cpu)
-        motor_plant::cpu::clear_upper_state();
+    bench(&mut g, "overhead", |b| {
         b.iter(|| {
             let i = cycle.next_index();
             black_box(tr.s[i]) + black_box(tr.s_dot[i])
