@@ -172,6 +172,63 @@ impl ReferenceSpec {
         Ok(())
     }
 
+    /// The time (s) up to which, exclusive, the reference keeps its value
+    /// at `t` bit for bit: [`eval`](Self::eval) at every `t'` in
+    /// `[t, held_until(t))` returns `eval(t)`. `f64::INFINITY` once it is
+    /// constant for good; `t` itself (nothing held) where it varies, and
+    /// for a square wave after its start, whose switching instants come
+    /// from a rounded `fract` and are not worth predicting. The
+    /// simulation calls `eval` only when a sample reaches this time, so a
+    /// step costs one comparison per sample instead of an evaluation.
+    /// `t` must not be NaN.
+    pub fn held_until(&self, t: f64) -> f64 {
+        // `eval` tests `t <= at` at these corners: held while below the
+        // next double above `at`
+        let held_through = |at: f64| if t <= at { at.next_up() } else { t };
+        match *self {
+            ReferenceSpec::Constant { .. } => f64::INFINITY,
+            ReferenceSpec::Step { at, .. } => {
+                if t >= at {
+                    f64::INFINITY
+                } else {
+                    at
+                }
+            }
+            ReferenceSpec::Square { start, .. } => {
+                if t < start {
+                    start
+                } else {
+                    t
+                }
+            }
+            ReferenceSpec::Ramp {
+                initial,
+                slope,
+                at,
+                final_value,
+            } => {
+                if slope == 0.0 {
+                    f64::INFINITY
+                } else if t <= at {
+                    held_through(at)
+                } else if t >= at + (final_value - initial) / slope {
+                    f64::INFINITY
+                } else {
+                    t
+                }
+            }
+            ReferenceSpec::SmoothStep { at, duration, .. } => {
+                if t <= at {
+                    held_through(at)
+                } else if t >= at + duration {
+                    f64::INFINITY
+                } else {
+                    t
+                }
+            }
+        }
+    }
+
     /// The reference at time `t` (s).
     #[inline]
     pub fn eval(&self, t: f64) -> RefSample {
@@ -364,5 +421,72 @@ mod tests {
             bad.validate(),
             Err(ParamError::NonFinite("reference.initial"))
         );
+    }
+
+    /// `held_until` keeps its promise: on a grid of instants (the samples
+    /// of 1 kHz and 10 kHz runs, and every corner with the doubles next to
+    /// it) `eval` is the same, bit for bit, at every instant from `t` up
+    /// to (excluding) `held_until(t)`; and it holds something where the
+    /// reference is flat, so the simulation gains.
+    #[test]
+    fn held_until_is_exact_and_useful() {
+        let refs = [
+            ReferenceSpec::Constant { value: 3.0 },
+            ReferenceSpec::default(),
+            ReferenceSpec::Step {
+                initial: 100.0,
+                final_value: -200.0,
+                at: 0.0123,
+            },
+            ReferenceSpec::Square {
+                offset: 1500.0,
+                amplitude: 100.0,
+                period: 0.02,
+                start: 0.011,
+            },
+            ReferenceSpec::Ramp {
+                initial: 0.0,
+                slope: 1e4,
+                at: 0.01,
+                final_value: 100.0,
+            },
+            ReferenceSpec::Ramp {
+                initial: 5.0,
+                slope: 0.0,
+                at: 0.01,
+                final_value: 5.0,
+            },
+            ReferenceSpec::SmoothStep {
+                initial: 0.0,
+                final_value: 1000.0,
+                at: 0.005,
+                duration: 0.0101,
+                shape: SmoothShape::Cosine,
+            },
+        ];
+        let corners: [f64; 8] = [0.0, 0.005, 0.01, 0.011, 0.0123, 0.0151, 0.02, 0.031];
+        let mut ts: Vec<f64> = (0..400).map(|k| k as f64 * 1e-4).collect();
+        ts.extend((0..40).map(|k| k as f64 * 1e-3));
+        for c in corners {
+            ts.extend([c.next_down(), c, c.next_up()]);
+        }
+        ts.sort_by(f64::total_cmp);
+        ts.dedup();
+        let bits = |r: RefSample| [r.r.to_bits(), r.r_dot.to_bits(), r.r_ddot.to_bits()];
+        for spec in refs {
+            spec.validate().expect("valid");
+            let mut held = 0;
+            for (i, &t) in ts.iter().enumerate() {
+                let until = spec.held_until(t);
+                assert!(until >= t, "{spec:?} at {t}: {until}");
+                let at_t = bits(spec.eval(t));
+                for &later in ts[i..].iter().take_while(|&&x| x < until) {
+                    assert_eq!(bits(spec.eval(later)), at_t, "{spec:?}: {t} -> {later}");
+                }
+                held += usize::from(until > t);
+            }
+            // flat somewhere in every one of these references
+            assert!(held > ts.len() / 4, "{spec:?}: held at {held} instants");
+        }
     }
 }

@@ -54,7 +54,7 @@ use smc_core::{Controller, Fopdt, Measurement, RPM_PER_UNIT, Reference};
 use crate::ParamError;
 use crate::disturbance::Disturbance;
 use crate::plant::{DrivePlant, FopdtPlant, NominalPlant, Plant};
-use crate::reference::RefSample;
+use crate::reference::{RefSample, ReferenceSpec};
 pub use crate::scenario::{MAX_SAMPLES, ModelSpec, PlantSpec, Scenario, SimError};
 use crate::sensor::Sensor;
 use smc_core::error::check;
@@ -624,36 +624,48 @@ impl<const N: usize> Block<N> {
     }
 }
 
-/// The controller's reference from one in rpm. Consecutive samples of most
-/// references are equal (a step is constant but for one sample), so the
-/// three divisions are redone only when the sample changes; the bits
-/// compared, the result is the same as dividing every time.
-struct ReferenceCache {
-    rpm: [u64; 3],
+/// The reference of the current sample, in rpm (what is recorded) and in
+/// the controller's units, evaluated again only when the sample time
+/// reaches the end of the interval over which the reference holds its
+/// value ([`ReferenceSpec::held_until`]): a step or a constant costs one
+/// comparison per sample instead of a call and three divisions, and the
+/// values are the same, bit for bit, as evaluating every sample.
+struct HeldReference {
+    spec: ReferenceSpec,
+    until: f64,
+    rpm: RefSample,
     model: Reference<f64>,
 }
 
-impl ReferenceCache {
-    fn new() -> Self {
-        let nan = f64::NAN.to_bits();
+impl HeldReference {
+    fn new(spec: ReferenceSpec) -> Self {
         Self {
-            rpm: [nan; 3],
+            spec,
+            until: f64::NEG_INFINITY,
+            rpm: RefSample::default(),
             model: Reference::default(),
         }
     }
 
+    /// The reference at `t` (s, not NaN).
     #[inline(always)]
-    fn convert(&mut self, rs: &RefSample) -> Reference<f64> {
-        let bits = [rs.r.to_bits(), rs.r_dot.to_bits(), rs.r_ddot.to_bits()];
-        if bits != self.rpm {
-            self.rpm = bits;
-            self.model = Reference::new(
-                rs.r / RPM_PER_UNIT,
-                rs.r_dot / RPM_PER_UNIT,
-                rs.r_ddot / RPM_PER_UNIT,
-            );
+    fn at(&mut self, t: f64) -> (RefSample, Reference<f64>) {
+        if t >= self.until {
+            self.evaluate(t);
         }
-        self.model
+        (self.rpm, self.model)
+    }
+
+    #[inline(never)]
+    fn evaluate(&mut self, t: f64) {
+        let rs = self.spec.eval(t);
+        self.rpm = rs;
+        self.model = Reference::new(
+            rs.r / RPM_PER_UNIT,
+            rs.r_dot / RPM_PER_UNIT,
+            rs.r_ddot / RPM_PER_UNIT,
+        );
+        self.until = self.spec.held_until(t);
     }
 }
 
@@ -680,7 +692,6 @@ fn run_loop<
     let h = dt / f64::from(substeps);
     let limit = scenario.actuator_limit.unwrap_or(f64::INFINITY);
     let y_dot_given = scenario.measure_y_dot;
-    let reference = scenario.reference;
 
     plant.reset();
     controller.reset();
@@ -695,17 +706,18 @@ fn run_loop<
 
     run.prepare(n, &P::STATE_NAMES, dt, substeps, y_dot_given)?;
     let mut block = Block::<N>::new();
-    let mut refs = ReferenceCache::new();
+    let mut reference = HeldReference::new(scenario.reference);
     let mut u_applied = 0.0;
     let mut k = 0;
     let upper = crate::cpu::UpperGuard::new();
+    let rec = run.recorded;
     while k < n {
         let len = BLOCK.min(n - k);
         // no stale upper register halves slowing the block (crate::cpu)
         upper.clear();
         for j in 0..len {
             let t = (k + j) as f64 * dt;
-            let rs = reference.eval(t);
+            let (rs, r) = reference.at(t);
             let out = plant.output(&x, u_applied, d_now);
             if !(out.y.is_finite() && out.y_dot.is_finite()) {
                 block.flush(run, j);
@@ -721,7 +733,6 @@ fn run_loop<
                 let reading = sensor.measure(out.y, out.y_dot, angle);
                 (reading.y, reading.y_dot, reading.count)
             };
-            let r = refs.convert(&rs);
             let m = Measurement {
                 y: ym / RPM_PER_UNIT,
                 y_dot: if y_dot_given {
@@ -736,25 +747,40 @@ fn run_loop<
             u_applied = u.clamp(-limit, limit);
             controller.applied(u_applied);
 
+            // Only the recorded signals are stored (a test of a bit held
+            // in a register per signal, against a store): a store that
+            // nothing reads still takes a slot of the store buffer, which
+            // a busy sibling hyperthread halves (BENCHMARKS.md, session 8).
+            macro_rules! put {
+                ($($field:ident [$i:expr] = $v:expr;)*) => {$(
+                    if rec.has_index($i) {
+                        block.$field[j] = $v;
+                    }
+                )*};
+            }
             block.t[j] = t;
-            block.r[j] = rs.r;
-            block.r_dot[j] = rs.r_dot;
-            block.r_ddot[j] = rs.r_ddot;
-            block.y_true[j] = out.y;
-            block.y_dot_true[j] = out.y_dot;
-            block.y_meas[j] = ym;
-            block.y_dot_meas[j] = ydm;
-            block.u[j] = o.u;
-            block.u_applied[j] = u_applied;
-            block.u_eq[j] = o.u_eq;
-            block.u_sw[j] = o.u_sw;
-            block.s[j] = o.s;
-            block.s_dot[j] = o.s_dot;
-            block.e[j] = o.e;
-            block.e_dot[j] = o.e_dot;
-            block.status[j] = o.status.0;
-            block.d[j] = d_now;
-            block.states[j].copy_from_slice(x.as_slice());
+            put! {
+                r[1] = rs.r;
+                r_dot[2] = rs.r_dot;
+                r_ddot[3] = rs.r_ddot;
+                y_true[4] = out.y;
+                y_dot_true[5] = out.y_dot;
+                y_meas[6] = ym;
+                y_dot_meas[7] = ydm;
+                u[8] = o.u;
+                u_applied[9] = u_applied;
+                u_eq[10] = o.u_eq;
+                u_sw[11] = o.u_sw;
+                s[12] = o.s;
+                s_dot[13] = o.s_dot;
+                e[14] = o.e;
+                e_dot[15] = o.e_dot;
+                d[16] = d_now;
+                status[STATUS] = o.status.0;
+            }
+            if rec.has_index(STATES) {
+                block.states[j].copy_from_slice(x.as_slice());
+            }
 
             if !DIST && !integrate_angle {
                 for _ in 0..substeps {
