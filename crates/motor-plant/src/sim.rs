@@ -524,12 +524,27 @@ pub fn simulate_plant_into<const N: usize, P: Plant<N>, C: Controller<f64>>(
     // Hoist the two per-step decisions that cost most when taken at run
     // time: an ideal sensor (no sensor model, no angle) and the absence of
     // a disturbance (no evaluation at the substep instants). Each of the
-    // four combinations is its own monomorphised loop.
-    match (scenario.sensor.is_ideal(), dist.is_empty()) {
-        (true, true) => run_loop::<N, P, C, true, false>(scenario, plant, controller, dist, run),
-        (true, false) => run_loop::<N, P, C, true, true>(scenario, plant, controller, dist, run),
-        (false, true) => run_loop::<N, P, C, false, false>(scenario, plant, controller, dist, run),
-        (false, false) => run_loop::<N, P, C, false, true>(scenario, plant, controller, dist, run),
+    // four combinations is its own monomorphised loop. The ideal loop
+    // without disturbance, the fast path, has a second variant for a run
+    // that records no more than `Record::METRICS` (the lean runs and the
+    // Monte Carlo workers): it stores only those signals per sample.
+    let lean = Record::METRICS.contains(run.recorded);
+    match (scenario.sensor.is_ideal(), dist.is_empty(), lean) {
+        (true, true, true) => {
+            run_loop::<N, P, C, true, false, true>(scenario, plant, controller, dist, run)
+        }
+        (true, true, false) => {
+            run_loop::<N, P, C, true, false, false>(scenario, plant, controller, dist, run)
+        }
+        (true, false, _) => {
+            run_loop::<N, P, C, true, true, false>(scenario, plant, controller, dist, run)
+        }
+        (false, true, _) => {
+            run_loop::<N, P, C, false, false, false>(scenario, plant, controller, dist, run)
+        }
+        (false, false, _) => {
+            run_loop::<N, P, C, false, true, false>(scenario, plant, controller, dist, run)
+        }
     }
 }
 
@@ -670,7 +685,9 @@ impl HeldReference {
 }
 
 /// The closed loop, monomorphised on an ideal sensor (`IDEAL`: no sensor
-/// model and no angle) and on the presence of a disturbance (`DIST`).
+/// model and no angle), on the presence of a disturbance (`DIST`) and on
+/// a recorded set within `Record::METRICS` (`LEAN`: only those signals are
+/// stored per sample).
 /// Exactly the order of events of the module docs.
 #[inline(never)]
 fn run_loop<
@@ -679,6 +696,7 @@ fn run_loop<
     C: Controller<f64>,
     const IDEAL: bool,
     const DIST: bool,
+    const LEAN: bool,
 >(
     scenario: &Scenario,
     mut plant: P,
@@ -710,7 +728,6 @@ fn run_loop<
     let mut u_applied = 0.0;
     let mut k = 0;
     let upper = crate::cpu::UpperGuard::new();
-    let rec = run.recorded;
     while k < n {
         let len = BLOCK.min(n - k);
         // no stale upper register halves slowing the block (crate::cpu)
@@ -747,38 +764,34 @@ fn run_loop<
             u_applied = u.clamp(-limit, limit);
             controller.applied(u_applied);
 
-            // Only the recorded signals are stored (a test of a bit held
-            // in a register per signal, against a store): a store that
-            // nothing reads still takes a slot of the store buffer, which
-            // a busy sibling hyperthread halves (BENCHMARKS.md, session 8).
-            macro_rules! put {
-                ($($field:ident [$i:expr] = $v:expr;)*) => {$(
-                    if rec.has_index($i) {
-                        block.$field[j] = $v;
-                    }
-                )*};
-            }
             block.t[j] = t;
-            put! {
-                r[1] = rs.r;
-                r_dot[2] = rs.r_dot;
-                r_ddot[3] = rs.r_ddot;
-                y_true[4] = out.y;
-                y_dot_true[5] = out.y_dot;
-                y_meas[6] = ym;
-                y_dot_meas[7] = ydm;
-                u[8] = o.u;
-                u_applied[9] = u_applied;
-                u_eq[10] = o.u_eq;
-                u_sw[11] = o.u_sw;
-                s[12] = o.s;
-                s_dot[13] = o.s_dot;
-                e[14] = o.e;
-                e_dot[15] = o.e_dot;
-                d[16] = d_now;
-                status[STATUS] = o.status.0;
-            }
-            if rec.has_index(STATES) {
+            if LEAN {
+                // the signals of `Record::METRICS`, the recorded set being
+                // among them: unrecorded signals are not stored (a store
+                // nobody reads still takes a slot of the store buffer)
+                block.r[j] = rs.r;
+                block.y_true[j] = out.y;
+                block.u[j] = o.u;
+                block.u_applied[j] = u_applied;
+                block.s[j] = o.s;
+            } else {
+                block.r[j] = rs.r;
+                block.r_dot[j] = rs.r_dot;
+                block.r_ddot[j] = rs.r_ddot;
+                block.y_true[j] = out.y;
+                block.y_dot_true[j] = out.y_dot;
+                block.y_meas[j] = ym;
+                block.y_dot_meas[j] = ydm;
+                block.u[j] = o.u;
+                block.u_applied[j] = u_applied;
+                block.u_eq[j] = o.u_eq;
+                block.u_sw[j] = o.u_sw;
+                block.s[j] = o.s;
+                block.s_dot[j] = o.s_dot;
+                block.e[j] = o.e;
+                block.e_dot[j] = o.e_dot;
+                block.status[j] = o.status.0;
+                block.d[j] = d_now;
                 block.states[j].copy_from_slice(x.as_slice());
             }
 
