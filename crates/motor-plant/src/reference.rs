@@ -211,7 +211,7 @@ impl ReferenceSpec {
                     f64::INFINITY
                 } else if t <= at {
                     held_through(at)
-                } else if t >= at + (final_value - initial) / slope {
+                } else if t >= ramp_end(initial, slope, at, final_value) {
                     f64::INFINITY
                 } else {
                     t
@@ -278,7 +278,7 @@ impl ReferenceSpec {
                         ..RefSample::default()
                     };
                 }
-                let t_end = at + (final_value - initial) / slope;
+                let t_end = ramp_end(initial, slope, at, final_value);
                 if t >= t_end {
                     RefSample {
                         r: final_value,
@@ -333,6 +333,13 @@ impl ReferenceSpec {
             }
         }
     }
+}
+
+/// The instant (s) a ramp reaches its final value, one expression for
+/// [`ReferenceSpec::eval`] and [`ReferenceSpec::held_until`] so that both
+/// round it alike. `slope` must not be 0.
+fn ramp_end(initial: f64, slope: f64, at: f64, final_value: f64) -> f64 {
+    at + (final_value - initial) / slope
 }
 
 #[cfg(test)]
