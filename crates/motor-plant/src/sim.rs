@@ -521,7 +521,7 @@ pub fn simulate_plant_into<const N: usize, P: Plant<N>, C: Controller<f64>>(
     // Validation of everything but the plant (the plant is given).
     scenario.validate_except_plant()?;
     let dist = Disturbance::new(&scenario.disturbances)?;
-    // Hoist the two per-step decisions that cost most when taken at run
+    // Hoist the per-step decisions that cost most when taken at run
     // time: an ideal sensor (no sensor model, no angle) and the absence of
     // a disturbance (no evaluation at the substep instants). Each of the
     // four combinations is its own monomorphised loop. The ideal loop
@@ -767,8 +767,8 @@ fn run_loop<
             block.t[j] = t;
             if LEAN {
                 // the signals of `Record::METRICS`, the recorded set being
-                // among them: unrecorded signals are not stored (a store
-                // nobody reads still takes a slot of the store buffer)
+                // among them; none outside it is stored (a store nobody
+                // reads still takes a slot of the store buffer)
                 block.r[j] = rs.r;
                 block.y_true[j] = out.y;
                 block.u[j] = o.u;
