@@ -19,6 +19,12 @@
 //! cycles per block and bounds the slow stretch to one block, whoever
 //! dirtied the state and whenever.
 //!
+//! What it cannot do: `vzeroupper` leaves the registers 16-31 of AVX-512
+//! as they are. A 512-bit value left in one of them slowed the same loop
+//! too (71 to 95 ns per step), in the SSE and the VEX encodings alike, and
+//! safe code cannot name a register to clear it (BENCHMARKS.md, "Session
+//! 8").
+//!
 //! Where the processor lacks AVX (or off x86-64) the guard does nothing:
 //! such a processor has no upper halves to clear. The guard changes no
 //! number, only the timing. It uses pulp's safe wrapper of the instruction,
