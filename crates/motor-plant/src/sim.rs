@@ -58,6 +58,7 @@ use crate::reference::{RefSample, ReferenceSpec};
 pub use crate::scenario::{MAX_SAMPLES, ModelSpec, PlantSpec, Scenario, SimError};
 use crate::sensor::Sensor;
 use smc_core::error::check;
+use smc_core::real::all_finite;
 
 /// The signals a [`Run`] records, a set of the names of its buffers:
 /// [`Record::ALL`] by default. A run that records fewer signals costs
@@ -733,10 +734,13 @@ fn run_loop<
         // no stale upper register halves slowing the block (crate::cpu)
         upper.clear();
         for j in 0..len {
-            let t = (k + j) as f64 * dt;
+            // through i64, exact as usize (k + j < n, a buffer length, is
+            // at most isize::MAX): one conversion instruction instead of
+            // the unsigned sequence
+            let t = (k + j) as i64 as f64 * dt;
             let (rs, r) = reference.at(t);
             let out = plant.output(&x, u_applied, d_now);
-            if !(out.y.is_finite() && out.y_dot.is_finite()) {
+            if !all_finite([out.y, out.y_dot]) {
                 block.flush(run, j);
                 run.diverged_at = Some(t);
                 return Ok(());
@@ -760,8 +764,17 @@ fn run_loop<
                 count,
             };
             let o = controller.step(&r, &m);
-            let u = if o.u.is_finite() { o.u } else { 0.0 };
-            u_applied = u.clamp(-limit, limit);
+            let u = if all_finite([o.u]) { o.u } else { 0.0 };
+            // `f64::clamp`'s two comparisons (`maxsd`, `minsd`), without its
+            // check per sample that the bounds are ordered (`limit` is
+            // positive, validated)
+            u_applied = u;
+            if u_applied < -limit {
+                u_applied = -limit;
+            }
+            if u_applied > limit {
+                u_applied = limit;
+            }
             controller.applied(u_applied);
 
             block.t[j] = t;

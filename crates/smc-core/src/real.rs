@@ -66,6 +66,26 @@ pub fn sign<T: Real>(x: T) -> T {
     }
 }
 
+/// Whether every value of `xs` is finite, as one floating-point test:
+/// `x - x` is `+0` for a finite `x` and NaN for an infinity or a NaN, so
+/// the sum of those differences is zero exactly when all are finite. The
+/// same answer as `xs.iter().all(|x| x.is_finite())`, in two instructions
+/// per value and one compare; `is_finite` itself compiles on x86-64 to a
+/// move into an integer register, a mask and a compare per value (about
+/// 6 instructions each), which in the simulation loop came to 50 of its
+/// 320 instructions per sample.
+#[inline(always)]
+pub fn all_finite<T: Real, const N: usize>(xs: [T; N]) -> bool {
+    let mut sum = T::zero();
+    for x in xs {
+        // `x - x` on purpose: zero exactly when `x` is finite
+        #[allow(clippy::eq_op)]
+        let zero_if_finite = x - x;
+        sum = sum + zero_if_finite;
+    }
+    sum == T::zero()
+}
+
 /// `|x|^p sign(x)`, the signed power used by the power-rate and
 /// super-twisting laws. Continuous at 0 for `p > 0`; returns 0 at 0.
 #[inline(always)]
@@ -89,5 +109,64 @@ pub fn clamp_sym<T: Real>(x: T, limit: T) -> T {
         -limit
     } else {
         x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `all_finite` answers as `is_finite` on every class of value (zeros
+    /// of both signs, subnormals, the largest values, infinities, NaNs of
+    /// both signs and payloads), alone and in every pair and triple, in
+    /// both precisions.
+    fn all_finite_is_is_finite<T: Real>(specials: &[T]) {
+        for &a in specials {
+            assert_eq!(all_finite([a]), a.is_finite(), "{a:?}");
+            for &b in specials {
+                assert_eq!(all_finite([a, b]), a.is_finite() && b.is_finite());
+                for &c in specials {
+                    let want = a.is_finite() && b.is_finite() && c.is_finite();
+                    assert_eq!(all_finite([a, b, c]), want, "{a:?} {b:?} {c:?}");
+                }
+            }
+        }
+        assert!(all_finite::<T, 0>([]));
+    }
+
+    #[test]
+    fn all_finite_matches_is_finite() {
+        all_finite_is_is_finite::<f64>(&[
+            0.0,
+            -0.0,
+            1.0,
+            -3.5e7,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+            f64::from_bits(0xfff8_dead_beef_0001),
+        ]);
+        all_finite_is_is_finite::<f32>(&[
+            0.0,
+            -0.0,
+            1.0,
+            -3.5e7,
+            f32::MIN_POSITIVE,
+            1e-45,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7f80_0001),
+        ]);
     }
 }

@@ -79,28 +79,37 @@ impl FaultGuard {
 
     /// The output of a faulted step: the last good command while the
     /// policy holds it, else 0 with [`Status::COASTING`]; every other field
-    /// zero, and the FAULT flag. Cold and out of line: one copy serves
-    /// every fault path of a step, away from the hot code.
+    /// zero, and the FAULT flag. The decision is [`fault`](Self::fault),
+    /// cold and out of line (one copy serves every fault path of a step);
+    /// the output is assembled here, in the step, so that the step's
+    /// caller receives the output of every path in registers (a cold
+    /// function returning the whole output writes it to memory, and then
+    /// the common path's output goes through that memory too: 21 of 298
+    /// instructions per sample of the simulation loop).
+    #[inline(always)]
+    pub fn output<T: Real>(&mut self, last_u: T) -> Output<T> {
+        let (u, status) = self.fault(last_u);
+        Output {
+            u,
+            status,
+            ..Output::default()
+        }
+    }
+
+    /// The command and status of a faulted step (see
+    /// [`output`](Self::output)), the count advanced.
     #[cold]
     #[inline(never)]
-    pub fn output<T: Real>(&mut self, last_u: T) -> Output<T> {
+    fn fault<T: Real>(&mut self, last_u: T) -> (T, Status) {
         self.faulted = self.faulted.saturating_add(1);
         let hold = match self.policy {
             FaultPolicy::HoldThenZero { steps } => self.faulted <= steps,
             FaultPolicy::ZeroAtOnce => false,
         };
         if hold {
-            Output {
-                u: last_u,
-                status: Status::FAULT,
-                ..Output::default()
-            }
+            (last_u, Status::FAULT)
         } else {
-            Output {
-                u: T::zero(),
-                status: Status::FAULT.union(Status::COASTING),
-                ..Output::default()
-            }
+            (T::zero(), Status::FAULT.union(Status::COASTING))
         }
     }
 }

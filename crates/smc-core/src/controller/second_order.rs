@@ -419,8 +419,8 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     /// branch on the command, not selected by it, so that on a processor
     /// that speculates it stays off the critical path of the square root
     /// and the `tanh` of the law. On a bare-metal target (`target_os =
-    /// "none"`) it is out of line, so that the law, which the restart
-    /// evaluates too, exists once in the firmware (0.8 KiB instead of
+    /// "none"`) it is out of line, so that the law, which the second attempt
+    /// (from a fresh state) evaluates too, exists once in the firmware (0.8 KiB instead of
     /// 1.5); elsewhere it is inlined into the step, which saves a call and
     /// the trip of the command through memory on the loop's critical path
     /// (11 ns of 78 per closed-loop step on the x86-64 benchmark machine).
@@ -445,11 +445,11 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         } else if u_raw.is_nan() {
             return None;
         } else {
-            let (u, sat, next) = self.saturated(&surface, inp, u_raw);
+            let (u, sat, next) = self.saturated(surface, inp.e, inp.e_dot, u_raw);
             status.insert(sat);
             (u, next)
         };
-        if !(next.s.is_finite() && next.z.is_finite()) {
+        if !crate::real::all_finite([next.s, next.z]) {
             return None;
         }
         self.state = SecondOrderState {
@@ -471,27 +471,14 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         })
     }
 
-    /// The second try of a step whose first failed: from a fresh state
-    /// (when the first was not already one), else the fault output.
-    #[cold]
-    #[inline(never)]
-    fn restart(&mut self, inp: &Inputs<T>) -> Output<T> {
-        if self.state.started
-            && let Some(out) = self.attempt(self.started_state(inp), Status::STARTED, inp)
-        {
-            return out;
-        }
-        self.faults.output(self.state.last_u)
-    }
-
     /// The bumpless (or zero) initial surface state for the first sample.
     /// Cold: once per start.
     #[cold]
     #[inline(never)]
-    fn started_state(&self, inp: &Inputs<T>) -> PidSurfaceState<T> {
+    fn started_state(&self, e: T, e_dot: T) -> PidSurfaceState<T> {
         let mut surface = PidSurfaceState::default();
         if self.bumpless {
-            self.surface.start(&mut surface, inp.e, inp.e_dot);
+            self.surface.start(&mut surface, e, e_dot);
         }
         surface
     }
@@ -503,16 +490,17 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     #[inline(never)]
     fn saturated(
         &self,
-        surface: &PidSurfaceState<T>,
-        inp: &Inputs<T>,
+        surface: PidSurfaceState<T>,
+        e: T,
+        e_dot: T,
         u_raw: T,
     ) -> (T, Status, PidSurfaceState<T>) {
         let u_max = self.plant.u_max;
         let u = clamp_sym(u_raw, u_max);
         let mut status = Status::SATURATED;
-        let mut next = *surface;
+        let mut next = surface;
         let windup = Windup::from_command(u_raw, u_max);
-        if self.surface.advance(&mut next, inp.e, inp.e_dot, windup) {
+        if self.surface.advance(&mut next, e, e_dot, windup) {
             status.insert(Status::WINDUP_HELD);
         }
         (u, status, next)
@@ -582,18 +570,30 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     #[cfg_attr(target_os = "none", inline)]
     #[cfg_attr(not(target_os = "none"), inline(always))]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
-        let Some(inp) = read_inputs(reference, measurement) else {
-            return self.faults.output(self.state.last_u);
-        };
-        let out = if self.state.started {
-            self.attempt(self.state.surface, Status::NONE, &inp)
-        } else {
-            self.attempt(self.started_state(&inp), Status::STARTED, &inp)
-        };
-        match out {
-            Some(out) => out,
-            None => self.restart(&inp),
+        if let Some(inp) = read_inputs(reference, measurement) {
+            let mut fresh = !self.state.started;
+            let (mut surface, mut status) = if fresh {
+                (self.started_state(inp.e, inp.e_dot), Status::STARTED)
+            } else {
+                (self.state.surface, Status::NONE)
+            };
+            // At most two attempts, the second from a fresh state. In the
+            // step rather than in a cold function returning the output: such
+            // a function writes its output to memory, and the common path's
+            // output then goes through that memory as well (16 stores and
+            // loads per sample in the simulation loop).
+            loop {
+                if let Some(out) = self.attempt(surface, status, &inp) {
+                    return out;
+                }
+                if fresh {
+                    break;
+                }
+                (surface, status, fresh) =
+                    (self.started_state(inp.e, inp.e_dot), Status::STARTED, true);
+            }
         }
+        self.faults.output(self.state.last_u)
     }
     fn reset(&mut self) {
         self.state = SecondOrderState::default();
