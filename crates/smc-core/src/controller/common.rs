@@ -29,7 +29,7 @@ pub(crate) fn read_inputs<T: Real>(r: &Reference<T>, m: &Measurement<T>) -> Opti
     };
     // e and e' are finite only if r, r', y, y' are (and their differences
     // do not overflow).
-    if inp.e.is_finite() && inp.e_dot.is_finite() && inp.r_ddot.is_finite() {
+    if crate::real::all_finite([inp.e, inp.e_dot, inp.r_ddot]) {
         Some(inp)
     } else {
         None
