@@ -6,14 +6,17 @@
 //!
 //! * `into_concrete`: `simulate_into` (reused buffers), concrete `Prrl2Smc`;
 //! * `fresh_concrete`: `simulate` (fresh buffers), concrete `Prrl2Smc`;
-//! * `fresh_any`: `simulate` with the `AnyController` that the Python
-//!   package steps (what `smc.simulate` runs, minus the conversion);
-//! * `into_any`: `simulate_into` with the `AnyController` (what every
-//!   worker of `smc.montecarlo` runs per run, minus the metrics);
+//! * `fresh_any`: `simulate_any_into` into a fresh `Run` with the
+//!   `AnyController` that the Python package builds (what `smc.simulate`
+//!   runs, minus the conversion);
+//! * `into_any`: `simulate_any_into` with the `AnyController` into a
+//!   reused `Run` (what every worker of `smc.montecarlo` runs per run,
+//!   minus the metrics);
 //! * `into_lean`, `into_lean_alpha_0_7`: `simulate_into` recording the
 //!   true speed and the command only (what `smc.simulate(...,
 //!   record=...)` runs), at the designed `alpha = 1/2` (concrete
-//!   controller) and at `alpha = 0.7` (`AnyController`, the general power).
+//!   controller) and at `alpha = 0.7` (`AnyController` through
+//!   `simulate_any_into`, the general power).
 //!
 //! `cargo run --release -p smc-benches --example sim_loop -- 200`
 
@@ -155,10 +158,12 @@ fn main() {
         motor_plant::simulate(&sc, &mut prrl).expect("runs").len()
     });
     let fresh_any = best_of(reps, || {
-        motor_plant::simulate(&sc, &mut any).expect("runs").len()
+        let mut fresh = Run::default();
+        motor_plant::simulate_any_into(&sc, &mut any, &mut fresh).expect("runs");
+        fresh.len()
     });
     let into_any = best_of(reps, || {
-        motor_plant::simulate_into(&sc, &mut any, &mut run).expect("runs");
+        motor_plant::simulate_any_into(&sc, &mut any, &mut run).expect("runs");
         run.len()
     });
     let mut lean = Run::recording(Record::from_names(["y_true", "u"]).expect("known names"));
@@ -176,7 +181,7 @@ fn main() {
         .expect("the alpha = 0.7 controller builds");
     let mut lean07 = Run::recording(Record::from_names(["y_true", "u"]).expect("known names"));
     let into_lean_07 = best_of(reps, || {
-        motor_plant::simulate_into(&sc, &mut any07, &mut lean07).expect("runs");
+        motor_plant::simulate_any_into(&sc, &mut any07, &mut lean07).expect("runs");
         lean07.len()
     });
     let n = sc.samples();

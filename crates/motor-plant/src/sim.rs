@@ -26,7 +26,9 @@
 //! converts the reference to model units only when it changes. None of
 //! this changes a bit of the results: `tests/sim_checksum.rs` compares
 //! every buffer of a set of scenarios with checksums of the loop as it was
-//! before these optimisations.
+//! before these optimisations. [`simulate_any_into`] runs a built
+//! [`ControllerSetup`](crate::ControllerSetup) with the parts its scenario
+//! leaves idle (a `y'` estimator when `y'` is measured) out of the loop.
 //!
 //! # Units
 //!
@@ -487,6 +489,38 @@ pub fn simulate_into<C: Controller<f64>>(
         PlantSpec::Drive { params } => {
             simulate_plant_into(scenario, DrivePlant::new(params)?, controller, run)
         }
+    }
+}
+
+/// [`simulate_into`] for the [`AnyController`](crate::AnyController) a
+/// [`ControllerSetup`](crate::ControllerSetup) builds (what the Python
+/// package and the Monte Carlo run), with the work that the scenario makes
+/// idle left out at construction instead of paid per sample. The results
+/// are bit for bit those of `simulate_into(scenario, controller, run)`
+/// (tested on every scenario of `tests/sim_checksum.rs` with every default
+/// controller).
+///
+/// When the scenario gives the controller `y'` (`measure_y_dot`) and the
+/// setup has no encoder observer, the wrapper's `y'` estimator never
+/// supplies a value (a measured `y'` passes through it unchanged) and the
+/// observer is absent, so the loop steps the inner controller alone; and
+/// when that is the PRRL 2-SMC, the loop is monomorphised on it (no enum
+/// dispatch per sample). That leaves the estimator not fed during this
+/// run: it is reset (as `simulate_into` resets the whole controller
+/// first), so a caller who steps the controller afterwards with speed-only
+/// samples starts it cold. Otherwise this is `simulate_into` itself.
+pub fn simulate_any_into(
+    scenario: &Scenario,
+    controller: &mut crate::AnyController,
+    run: &mut Run,
+) -> Result<(), SimError> {
+    // the whole reset (the estimator included) before the inner one is
+    // stepped alone
+    controller.reset();
+    match controller.measured_inner(scenario.measure_y_dot) {
+        Some(smc_core::spec::Inner::Prrl(c)) => simulate_into(scenario, c, run),
+        Some(inner) => simulate_into(scenario, inner, run),
+        None => simulate_into(scenario, controller, run),
     }
 }
 

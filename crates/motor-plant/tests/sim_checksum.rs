@@ -14,7 +14,7 @@ use motor_plant::sensor::SensorSpec;
 use motor_plant::uncertainty::UncertaintySpec;
 use motor_plant::{
     ControllerSetup, ControllerSpec, DriveParams, PlantSpec, Record, Run, Scenario, simulate,
-    simulate_into,
+    simulate_any_into, simulate_into,
 };
 
 /// The per-sample `f64` buffers of a run, in the order of its fields (and
@@ -507,4 +507,54 @@ fn record_names_are_checked_and_round_trip() {
     )
     .unwrap();
     assert_eq!(run.recorded, Record::ALL);
+}
+
+#[test]
+fn the_setup_loop_gives_the_bits_of_the_any_controller_loop() {
+    // `simulate_any_into` leaves the idle y' estimator out (and steps the
+    // PRRL 2-SMC monomorphised) when y' is measured: every scenario here,
+    // with every default controller, must give the same bits as stepping
+    // the whole AnyController, through one reused run each.
+    let specs = [
+        ControllerSpec::prrl(),
+        ControllerSpec::prrl_printed(),
+        ControllerSpec::eker_tanh(),
+        ControllerSpec::smc(),
+        ControllerSpec::super_twisting(),
+        ControllerSpec::pid_zn(),
+    ];
+    let (mut full, mut lean) = (Run::default(), Run::default());
+    let mut lean_taken = 0;
+    for (name, sc, _) in scenarios() {
+        for spec in specs {
+            let setup = ControllerSetup::new(spec);
+            simulate_into(&sc, &mut setup.build().expect("builds"), &mut full).expect(name);
+            let mut c = setup.build().expect("builds");
+            simulate_any_into(&sc, &mut c, &mut lean).expect(name);
+            assert_eq!(buffers(&lean), buffers(&full), "{name}: {spec:?}");
+            assert_eq!(lean.diverged_at, full.diverged_at, "{name}: {spec:?}");
+            lean_taken += usize::from(sc.measure_y_dot);
+        }
+    }
+    assert!(
+        lean_taken >= 20,
+        "the lean path was exercised {lean_taken} times"
+    );
+
+    // With an encoder observer the whole controller is stepped.
+    let mut sc = Scenario::default();
+    sc.sensor.encoder_cpr = Some(4096);
+    let setup = ControllerSetup {
+        observer: Some(motor_plant::controllers::ObserverSpec::Model {
+            cpr: 4096,
+            counter_bits: sc.sensor.counter_bits,
+            bandwidth: None,
+            feed_forward: false,
+        }),
+        ..ControllerSetup::default()
+    };
+    setup.check_sensor(&sc.sensor).expect("matching encoder");
+    simulate_into(&sc, &mut setup.build().expect("builds"), &mut full).expect("observer");
+    simulate_any_into(&sc, &mut setup.build().expect("builds"), &mut lean).expect("observer");
+    assert_eq!(buffers(&lean), buffers(&full), "observer");
 }

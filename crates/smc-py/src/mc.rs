@@ -166,7 +166,7 @@ fn run_one(
     let Ok(mut ctrl) = setup.build() else {
         return Row::failed();
     };
-    match motor_plant::simulate_into(scenario, &mut ctrl, run) {
+    match motor_plant::simulate_any_into(scenario, &mut ctrl, run) {
         Ok(()) => {
             let (metrics, recovery) = if span.t_start.is_none()
                 && span.t_end.is_none()

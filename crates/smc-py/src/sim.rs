@@ -735,7 +735,7 @@ fn run_setup(
         .check_sensor(&scenario.sensor)
         .map_err(crate::convert::param_err)?;
     let mut run = CoreRun::recording(record);
-    py.detach(|| motor_plant::simulate_into(scenario, &mut ctrl, &mut run))
+    py.detach(|| motor_plant::simulate_any_into(scenario, &mut ctrl, &mut run))
         .map_err(sim_err)?;
     Ok(run)
 }

@@ -557,6 +557,27 @@ pub struct AnyController {
     pub feed_forward: bool,
 }
 
+impl AnyController {
+    /// The inner controller alone, where stepping it gives the outputs of
+    /// stepping the whole: `y_dot_measured` says the caller gives `y'` at
+    /// every sample, so the estimator passes the measurement through and
+    /// its state reaches no output (see [`WithEstimator`]), and the setup
+    /// has no encoder observer. `None` otherwise. Stepping the inner
+    /// controller alone leaves the estimator as it is, not fed; and
+    /// [`applied`](Controller::applied) reaches the inner controller
+    /// directly, where the whole passes it to the observer only (no
+    /// controller of [`Inner`] uses it). A loop that checks this once
+    /// saves the estimator, the observer check and a level of dispatch per
+    /// sample (motor-plant's `simulate_any_into`).
+    pub fn measured_inner(&mut self, y_dot_measured: bool) -> Option<&mut Inner> {
+        if y_dot_measured && self.observer.is_none() {
+            Some(&mut self.inner.inner)
+        } else {
+            None
+        }
+    }
+}
+
 impl Controller<f64> for AnyController {
     #[inline(always)]
     fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
