@@ -1,5 +1,32 @@
-//! A guard for the scalar closed loop on x86-64: it clears the upper
-//! halves of the vector registers before every block of samples.
+//! What the scalar closed loop does about the x86-64 processor it runs on:
+//! it is compiled a second time for x86-64-v3 and that copy is chosen at
+//! run time where the processor has it ([`host_encoded`]), and a guard
+//! clears the upper halves of the vector registers before every block of
+//! samples ([`clear_upper_state`]).
+//!
+//! # The VEX encoding
+//!
+//! The loop is scalar `f64` arithmetic with more live values than the
+//! baseline's 16 vector registers hold. In the SSE encoding of the x86-64
+//! baseline an arithmetic instruction overwrites one of its operands, so
+//! the compiler copies every value it still needs before using it (`movapd`
+//! register to register) and spills more of them to the stack; the VEX
+//! encoding of AVX names a separate destination. The same loop compiled
+//! with the features of x86-64-v3 (AVX2, FMA, BMI) takes 253 instructions
+//! per sample instead of 300 for the PRRL 2-SMC on the nominal plant
+//! (callgrind, BENCHMARKS.md, "Session 11"). The results are the same, bit
+//! for bit: Rust rounds every operation as written whatever the target
+//! features (it never fuses a product and a sum into an FMA on its own, and
+//! `powf`, `tanh`, `exp_m1` are the same library calls), and
+//! `tests/sim_checksum.rs` checks every buffer of a set of scenarios. pulp
+//! detects the features at run time (once per process, cached) and its
+//! safe `vectorize` compiles the loop for them; a processor without them
+//! runs the baseline copy. Only x86-64-v3 is compiled, not v4 (AVX-512):
+//! the loop needs the encoding, not wider vectors, and a third copy of
+//! every loop would grow the build for a gain (16 more registers) we could
+//! not measure here.
+//!
+//! # The upper halves
 //!
 //! The loop is scalar `f64` code in the SSE encoding of the x86-64
 //! baseline. On the Intel cores we measure on, an SSE instruction that
@@ -64,6 +91,43 @@ impl UpperGuard {
         if let Some(avx) = self.avx {
             avx._mm256_zeroupper();
         }
+    }
+}
+
+/// Runs `op` as compiled for x86-64-v3 (the VEX encoding, see the module
+/// docs) where the processor has those features, else as compiled for the
+/// baseline. The results are the same either way; only the instructions
+/// differ.
+#[inline(always)]
+pub(crate) fn host_encoded<Op: pulp::WithSimd>(op: Op) -> Op::Output {
+    #[cfg(test)]
+    if BASELINE_ONLY.get() {
+        return op.with_simd(pulp::Scalar::new());
+    }
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = pulp::x86::V3::try_new() {
+        return pulp::Simd::vectorize(v3, op);
+    }
+    op.with_simd(pulp::Scalar::new())
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Tests set it to run the baseline copy on a processor that has the
+    /// features of x86-64-v3, to compare the two copies' results.
+    pub(crate) static BASELINE_ONLY: core::cell::Cell<bool> = const { core::cell::Cell::new(false) };
+}
+
+/// Whether [`host_encoded`] runs the x86-64-v3 copy on this processor.
+#[cfg(test)]
+pub(crate) fn has_v3() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        pulp::x86::V3::try_new().is_some()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 

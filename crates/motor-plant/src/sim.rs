@@ -723,9 +723,69 @@ impl HeldReference {
 /// model and no angle), on the presence of a disturbance (`DIST`) and on
 /// a recorded set within `Record::METRICS` (`LEAN`: only those signals are
 /// stored per sample).
-/// Exactly the order of events of the module docs.
+/// Exactly the order of events of the module docs. Compiled for the
+/// processor's encoding where it has one ([`crate::cpu::host_encoded`]).
 #[inline(never)]
 fn run_loop<
+    const N: usize,
+    P: Plant<N>,
+    C: Controller<f64>,
+    const IDEAL: bool,
+    const DIST: bool,
+    const LEAN: bool,
+>(
+    scenario: &Scenario,
+    plant: P,
+    controller: &mut C,
+    dist: Disturbance,
+    run: &mut Run,
+) -> Result<(), SimError> {
+    crate::cpu::host_encoded(Loop::<N, P, C, IDEAL, DIST, LEAN> {
+        scenario,
+        plant,
+        controller,
+        dist,
+        run,
+    })
+}
+
+/// The arguments of [`run_loop`] as a [`pulp::WithSimd`] operation: its
+/// `with_simd` and the whole loop ([`loop_body`]) are inlined into the
+/// function pulp compiles for the features it enables.
+struct Loop<'a, const N: usize, P, C, const IDEAL: bool, const DIST: bool, const LEAN: bool> {
+    scenario: &'a Scenario,
+    plant: P,
+    controller: &'a mut C,
+    dist: Disturbance,
+    run: &'a mut Run,
+}
+
+impl<
+    const N: usize,
+    P: Plant<N>,
+    C: Controller<f64>,
+    const IDEAL: bool,
+    const DIST: bool,
+    const LEAN: bool,
+> pulp::WithSimd for Loop<'_, N, P, C, IDEAL, DIST, LEAN>
+{
+    type Output = Result<(), SimError>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        loop_body::<N, P, C, IDEAL, DIST, LEAN>(
+            self.scenario,
+            self.plant,
+            self.controller,
+            self.dist,
+            self.run,
+        )
+    }
+}
+
+/// The body of [`run_loop`].
+#[inline(always)]
+fn loop_body<
     const N: usize,
     P: Plant<N>,
     C: Controller<f64>,
@@ -872,4 +932,100 @@ fn run_loop<
         k += len;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::disturbance::DisturbanceSpec;
+    use crate::sensor::SensorSpec;
+    use crate::{ControllerSetup, ControllerSpec};
+
+    /// Every recorded buffer as bits.
+    fn bits(run: &mut Run) -> Vec<Vec<u64>> {
+        let mut out: Vec<Vec<u64>> = run
+            .f64_buffers()
+            .into_iter()
+            .map(|b| b.iter().map(|v| v.to_bits()).collect())
+            .collect();
+        out.push(run.status.iter().map(|&v| u64::from(v)).collect());
+        out.push(run.states.iter().map(|v| v.to_bits()).collect());
+        out
+    }
+
+    /// The loop compiled for x86-64-v3 gives the baseline copy's bits
+    /// (crate::cpu): every variant of the loop (ideal or modelled sensor,
+    /// with or without a disturbance, lean or whole record), the designed
+    /// and the general power, a two-state and a four-state plant.
+    #[test]
+    fn both_encodings_give_the_same_bits() {
+        if !crate::cpu::has_v3() {
+            eprintln!("no x86-64-v3 here: the baseline copy is compared with itself");
+        }
+        let encoder = SensorSpec {
+            noise_rms: 0.5,
+            seed: 3,
+            encoder_cpr: Some(1024),
+            delay_samples: 1,
+            ..SensorSpec::default()
+        };
+        let step = DisturbanceSpec::Step {
+            at: 0.1,
+            amplitude: -120.0,
+        };
+        let mut cases = Vec::new();
+        for (spec, alpha) in [
+            (ControllerSpec::prrl(), None),
+            (ControllerSpec::prrl(), Some(0.7)),
+        ] {
+            let mut spec = spec;
+            if let (ControllerSpec::Prrl { alpha: a, .. }, Some(v)) = (&mut spec, alpha) {
+                *a = v;
+            }
+            cases.push((Scenario::default(), spec));
+            cases.push((
+                Scenario {
+                    disturbances: vec![step],
+                    ..Scenario::default()
+                },
+                spec,
+            ));
+            cases.push((
+                Scenario {
+                    sensor: encoder,
+                    ..Scenario::default()
+                },
+                spec,
+            ));
+        }
+        cases.push((
+            Scenario {
+                plant: PlantSpec::Drive {
+                    params: crate::DriveParams::default(),
+                },
+                sensor: encoder,
+                disturbances: vec![DisturbanceSpec::Step {
+                    at: 0.1,
+                    amplitude: 2e-3,
+                }],
+                substeps: 4,
+                duration: 0.2,
+                ..Scenario::default()
+            },
+            ControllerSpec::eker_tanh(),
+        ));
+        for (sc, spec) in cases {
+            for record in [Record::ALL, Record::from_names(["y_true", "u"]).unwrap()] {
+                let setup = ControllerSetup::new(spec);
+                let (mut host, mut base) = (Run::recording(record), Run::recording(record));
+                simulate_any_into(&sc, &mut setup.build().unwrap(), &mut host).unwrap();
+                crate::cpu::BASELINE_ONLY.set(true);
+                let r = simulate_any_into(&sc, &mut setup.build().unwrap(), &mut base);
+                crate::cpu::BASELINE_ONLY.set(false);
+                r.unwrap();
+                assert!(host.len() > 1000, "{spec:?}");
+                assert_eq!(bits(&mut host), bits(&mut base), "{spec:?} {sc:?}");
+            }
+        }
+    }
 }
