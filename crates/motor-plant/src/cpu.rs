@@ -1,6 +1,6 @@
 //! What the scalar closed loop does about the x86-64 processor it runs on:
 //! it is compiled a second time for x86-64-v3 and that copy is chosen at
-//! run time where the processor has it ([`host_encoded`]), and a guard
+//! run time where the processor has it (see "The VEX encoding"), and a guard
 //! clears the upper halves of the vector registers before every block of
 //! samples ([`clear_upper_state`]).
 //!
