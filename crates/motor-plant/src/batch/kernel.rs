@@ -373,12 +373,6 @@ fn trap(f0: V, f1: V, dts: V) -> V {
     c(0.5) * (f0 + f1) * dts
 }
 
-/// `acc + term` where `m`, else `acc`.
-#[inline(always)]
-fn add_if(m: Mk, acc: V, term: V) -> V {
-    V::select(m, acc + term, acc)
-}
-
 /// The first crossing of a level by the speed `y` (from `yp` at
 /// `t_prev` to `y` at `t`, upwards for `up`), as `first_crossing` of the
 /// metrics: at the first sample its time, later interpolated linearly.
@@ -514,8 +508,16 @@ fn group_loop(
                 & e_rpm.is_finite();
             g.rare[j] = g.rare[j] | (live & !ok);
             let live = live & ok;
-            g.z[j] = V::select(live, z_adm, g.z[j]);
-            g.s[j] = V::select(live, s_adm, g.s[j]);
+            // The state and the metric fields are stored in every lane,
+            // live or not: a lane that is no longer live (diverged, or
+            // marked rare) is never read again (its outcome is NaN metrics
+            // or `NeedsScalar`, see the end of `run_group`), so nothing needs
+            // freezing. Freezing by `select(live, new, stored)`, as the loop
+            // did, made the compiler emit masked stores (`vmaskmovpd`), which
+            // are slow on AMD's Zen cores: 15-20 % of the group's time there
+            // (BENCHMARKS.md, "Session 11").
+            g.z[j] = z_adm;
+            g.s[j] = s_adm;
             g.ua[j] = V::select(live, ua, c(0.0));
 
             // the metrics, as StepMetrics::compute on the recorded signals
@@ -541,17 +543,16 @@ fn group_loop(
             let f_iae = e_rpm.abs();
             let f_ise = e_rpm * e_rpm;
             let f_itae = t_rel * e_rpm.abs();
-            let sums_on = live & !fm;
             let on_exit = live & exit;
             // fields that change in few samples are stored only then
             if first {
-                g.y_init[j] = V::select(live, y_init, g.y_init[j]);
-                g.l10[j] = V::select(live, l10, g.l10[j]);
-                g.l90[j] = V::select(live, l90, g.l90[j]);
-                g.tol[j] = V::select(live, tol, g.tol[j]);
+                g.y_init[j] = y_init;
+                g.l10[j] = l10;
+                g.l90[j] = l90;
+                g.tol[j] = tol;
             }
-            g.t10[j] = V::select(live, t10, g.t10[j]);
-            g.t90[j] = V::select(live, t90, g.t90[j]);
+            g.t10[j] = t10;
+            g.t90[j] = t90;
             if on_exit.any() {
                 g.exit_t0[j] = V::select(on_exit, t_prev, g.exit_t0[j]);
                 g.exit_t1[j] = V::select(on_exit, t, g.exit_t1[j]);
@@ -559,29 +560,32 @@ fn group_loop(
                 g.exit_d1[j] = V::select(on_exit, dev, g.exit_d1[j]);
                 g.has_exit[j] = g.has_exit[j] | on_exit;
             }
-            g.dev_prev[j] = V::select(live, dev, g.dev_prev[j]);
-            g.y_prev[j] = V::select(live, y, g.y_prev[j]);
-            g.y_max[j] = V::select(live, g.y_max[j].max(y), g.y_max[j]);
-            g.y_min[j] = V::select(live, g.y_min[j].min(y), g.y_min[j]);
+            g.dev_prev[j] = dev;
+            g.y_prev[j] = y;
+            g.y_max[j] = g.y_max[j].max(y);
+            g.y_min[j] = g.y_min[j].min(y);
             if in_window {
-                g.sse[j] = V::select(live, g.sse[j] + (r_rpm - y), g.sse[j]);
+                g.sse[j] = g.sse[j] + (r_rpm - y);
             }
-            g.iae[j] = add_if(sums_on, g.iae[j], trap(g.f_iae[j], f_iae, dts));
-            g.ise[j] = add_if(sums_on, g.ise[j], trap(g.f_ise[j], f_ise, dts));
-            g.itae[j] = add_if(sums_on, g.itae[j], trap(g.f_itae[j], f_itae, dts));
-            g.tv[j] = add_if(sums_on, g.tv[j], (u - g.u_prev[j]).abs());
-            g.energy[j] = add_if(sums_on, g.energy[j], g.ua_prev[j] * g.ua_prev[j] * dts);
-            g.f_iae[j] = V::select(live, f_iae, g.f_iae[j]);
-            g.f_ise[j] = V::select(live, f_ise, g.f_ise[j]);
-            g.f_itae[j] = V::select(live, f_itae, g.f_itae[j]);
-            g.u_prev[j] = V::select(live, u, g.u_prev[j]);
-            g.ua_prev[j] = V::select(live, ua, g.ua_prev[j]);
+            // the integrals and sums, from the second sample on
+            if !first {
+                g.iae[j] = g.iae[j] + trap(g.f_iae[j], f_iae, dts);
+                g.ise[j] = g.ise[j] + trap(g.f_ise[j], f_ise, dts);
+                g.itae[j] = g.itae[j] + trap(g.f_itae[j], f_itae, dts);
+                g.tv[j] = g.tv[j] + (u - g.u_prev[j]).abs();
+                g.energy[j] = g.energy[j] + g.ua_prev[j] * g.ua_prev[j] * dts;
+            }
+            g.f_iae[j] = f_iae;
+            g.f_ise[j] = f_ise;
+            g.f_itae[j] = f_itae;
+            g.u_prev[j] = u;
+            g.ua_prev[j] = ua;
             let off = live & s0.abs().gt(eps);
             if off.any() {
                 g.reach_t[j] = V::select(off, t_next, g.reach_t[j]);
             }
-            g.max_u[j] = V::select(live, g.max_u[j].max(u.abs()), g.max_u[j]);
-            g.s_last[j] = V::select(live, s0, g.s_last[j]);
+            g.max_u[j] = g.max_u[j].max(u.abs());
+            g.s_last[j] = s0;
         });
         // the plant: `substeps` RK4 substeps with the command held, as
         // `Rk4Map::apply` without a disturbance
