@@ -750,8 +750,8 @@ fn run_loop<
 }
 
 /// The arguments of [`run_loop`] as a [`pulp::WithSimd`] operation: its
-/// `with_simd` and the whole loop ([`loop_body`]) are inlined into the
-/// function pulp compiles for the features it enables.
+/// `with_simd`, the whole loop, is inlined into the function pulp compiles
+/// for the features it enables.
 struct Loop<'a, const N: usize, P, C, const IDEAL: bool, const DIST: bool, const LEAN: bool> {
     scenario: &'a Scenario,
     plant: P,
@@ -771,167 +771,150 @@ impl<
 {
     type Output = Result<(), SimError>;
 
+    /// The whole loop, inlined into the function pulp compiles.
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
-        loop_body::<N, P, C, IDEAL, DIST, LEAN>(
-            self.scenario,
-            self.plant,
-            self.controller,
-            self.dist,
-            self.run,
-        )
-    }
-}
+        let Loop {
+            scenario,
+            mut plant,
+            controller,
+            mut dist,
+            run,
+        } = self;
+        let dt = scenario.dt;
+        let n = scenario.samples();
+        let substeps = scenario.substeps;
+        let h = dt / f64::from(substeps);
+        let limit = scenario.actuator_limit.unwrap_or(f64::INFINITY);
+        let y_dot_given = scenario.measure_y_dot;
 
-/// The body of [`run_loop`].
-#[inline(always)]
-fn loop_body<
-    const N: usize,
-    P: Plant<N>,
-    C: Controller<f64>,
-    const IDEAL: bool,
-    const DIST: bool,
-    const LEAN: bool,
->(
-    scenario: &Scenario,
-    mut plant: P,
-    controller: &mut C,
-    mut dist: Disturbance,
-    run: &mut Run,
-) -> Result<(), SimError> {
-    let dt = scenario.dt;
-    let n = scenario.samples();
-    let substeps = scenario.substeps;
-    let h = dt / f64::from(substeps);
-    let limit = scenario.actuator_limit.unwrap_or(f64::INFINITY);
-    let y_dot_given = scenario.measure_y_dot;
+        plant.reset();
+        controller.reset();
+        let mut x = plant.initial_state();
+        let mut d_now = if DIST { dist.eval(0.0) } else { 0.0 };
+        let out0 = plant.output(&x, 0.0, d_now);
+        let has_angle = plant.angle_rev(&x).is_some();
+        let mut angle = plant.angle_rev(&x).unwrap_or(0.0);
+        let need_angle = !IDEAL && scenario.sensor.encoder_cpr.is_some();
+        let integrate_angle = need_angle && !has_angle;
+        let mut sensor = Sensor::new(&scenario.sensor, dt, out0.y, out0.y_dot, angle)?;
 
-    plant.reset();
-    controller.reset();
-    let mut x = plant.initial_state();
-    let mut d_now = if DIST { dist.eval(0.0) } else { 0.0 };
-    let out0 = plant.output(&x, 0.0, d_now);
-    let has_angle = plant.angle_rev(&x).is_some();
-    let mut angle = plant.angle_rev(&x).unwrap_or(0.0);
-    let need_angle = !IDEAL && scenario.sensor.encoder_cpr.is_some();
-    let integrate_angle = need_angle && !has_angle;
-    let mut sensor = Sensor::new(&scenario.sensor, dt, out0.y, out0.y_dot, angle)?;
-
-    run.prepare(n, &P::STATE_NAMES, dt, substeps, y_dot_given)?;
-    let mut block = Block::<N>::new();
-    let mut reference = HeldReference::new(scenario.reference);
-    let mut u_applied = 0.0;
-    let mut k = 0;
-    let upper = crate::cpu::UpperGuard::new();
-    while k < n {
-        let len = BLOCK.min(n - k);
-        // no stale upper register halves slowing the block (crate::cpu)
-        upper.clear();
-        for j in 0..len {
-            // through i64, exact as usize (k + j < n, a buffer length, is
-            // at most isize::MAX): one conversion instruction instead of
-            // the unsigned sequence
-            let t = (k + j) as i64 as f64 * dt;
-            let (rs, r) = reference.at(t);
-            let out = plant.output(&x, u_applied, d_now);
-            if !all_finite([out.y, out.y_dot]) {
-                block.flush(run, j);
-                run.diverged_at = Some(t);
-                return Ok(());
-            }
-            let (ym, ydm, count) = if IDEAL {
-                (out.y, out.y_dot, None)
-            } else {
-                if has_angle && need_angle {
-                    angle = plant.angle_rev(&x).unwrap_or(angle);
+        run.prepare(n, &P::STATE_NAMES, dt, substeps, y_dot_given)?;
+        let mut block = Block::<N>::new();
+        let mut reference = HeldReference::new(scenario.reference);
+        let mut u_applied = 0.0;
+        let mut k = 0;
+        let upper = crate::cpu::UpperGuard::new();
+        while k < n {
+            let len = BLOCK.min(n - k);
+            // no stale upper register halves slowing the block (crate::cpu)
+            upper.clear();
+            for j in 0..len {
+                // through i64, exact as usize (k + j < n, a buffer length, is
+                // at most isize::MAX): one conversion instruction instead of
+                // the unsigned sequence
+                let t = (k + j) as i64 as f64 * dt;
+                let (rs, r) = reference.at(t);
+                let out = plant.output(&x, u_applied, d_now);
+                if !all_finite([out.y, out.y_dot]) {
+                    block.flush(run, j);
+                    run.diverged_at = Some(t);
+                    return Ok(());
                 }
-                let reading = sensor.measure(out.y, out.y_dot, angle);
-                (reading.y, reading.y_dot, reading.count)
-            };
-            let m = Measurement {
-                y: ym / RPM_PER_UNIT,
-                y_dot: if y_dot_given {
-                    Some(ydm / RPM_PER_UNIT)
+                let (ym, ydm, count) = if IDEAL {
+                    (out.y, out.y_dot, None)
                 } else {
-                    None
-                },
-                count,
-            };
-            let o = controller.step(&r, &m);
-            let u = if all_finite([o.u]) { o.u } else { 0.0 };
-            // `f64::clamp`'s two comparisons (`maxsd`, `minsd`), without its
-            // check per sample that the bounds are ordered (`limit` is
-            // positive, validated)
-            u_applied = u;
-            if u_applied < -limit {
-                u_applied = -limit;
-            }
-            if u_applied > limit {
-                u_applied = limit;
-            }
-            controller.applied(u_applied);
-
-            block.t[j] = t;
-            if LEAN {
-                // the signals of `Record::METRICS`, the recorded set being
-                // among them; none outside it is stored (a store nobody
-                // reads still takes a slot of the store buffer)
-                block.r[j] = rs.r;
-                block.y_true[j] = out.y;
-                block.u[j] = o.u;
-                block.u_applied[j] = u_applied;
-                block.s[j] = o.s;
-            } else {
-                block.r[j] = rs.r;
-                block.r_dot[j] = rs.r_dot;
-                block.r_ddot[j] = rs.r_ddot;
-                block.y_true[j] = out.y;
-                block.y_dot_true[j] = out.y_dot;
-                block.y_meas[j] = ym;
-                block.y_dot_meas[j] = ydm;
-                block.u[j] = o.u;
-                block.u_applied[j] = u_applied;
-                block.u_eq[j] = o.u_eq;
-                block.u_sw[j] = o.u_sw;
-                block.s[j] = o.s;
-                block.s_dot[j] = o.s_dot;
-                block.e[j] = o.e;
-                block.e_dot[j] = o.e_dot;
-                block.status[j] = o.status.0;
-                block.d[j] = d_now;
-                block.states[j].copy_from_slice(x.as_slice());
-            }
-
-            if !DIST && !integrate_angle {
-                for _ in 0..substeps {
-                    plant.advance(&mut x, u_applied, [0.0; 3], h);
-                }
-                continue;
-            }
-            let mut d0 = d_now;
-            for i in 0..substeps {
-                let t0 = t + f64::from(i) * h;
-                let (dm, d1) = if DIST {
-                    (dist.eval(t0 + 0.5 * h), dist.eval(t0 + h))
-                } else {
-                    (0.0, 0.0)
+                    if has_angle && need_angle {
+                        angle = plant.angle_rev(&x).unwrap_or(angle);
+                    }
+                    let reading = sensor.measure(out.y, out.y_dot, angle);
+                    (reading.y, reading.y_dot, reading.count)
                 };
-                if integrate_angle {
-                    let y0 = plant.output(&x, u_applied, d0).y;
-                    plant.advance(&mut x, u_applied, [d0, dm, d1], h);
-                    let y1 = plant.output(&x, u_applied, d1).y;
-                    angle += 0.5 * (y0 + y1) / 60.0 * h;
-                } else {
-                    plant.advance(&mut x, u_applied, [d0, dm, d1], h);
+                let m = Measurement {
+                    y: ym / RPM_PER_UNIT,
+                    y_dot: if y_dot_given {
+                        Some(ydm / RPM_PER_UNIT)
+                    } else {
+                        None
+                    },
+                    count,
+                };
+                let o = controller.step(&r, &m);
+                let u = if all_finite([o.u]) { o.u } else { 0.0 };
+                // `f64::clamp`'s two comparisons (`maxsd`, `minsd`), without its
+                // check per sample that the bounds are ordered (`limit` is
+                // positive, validated)
+                u_applied = u;
+                if u_applied < -limit {
+                    u_applied = -limit;
                 }
-                d0 = d1;
+                if u_applied > limit {
+                    u_applied = limit;
+                }
+                controller.applied(u_applied);
+
+                block.t[j] = t;
+                if LEAN {
+                    // the signals of `Record::METRICS`, the recorded set being
+                    // among them; none outside it is stored (a store nobody
+                    // reads still takes a slot of the store buffer)
+                    block.r[j] = rs.r;
+                    block.y_true[j] = out.y;
+                    block.u[j] = o.u;
+                    block.u_applied[j] = u_applied;
+                    block.s[j] = o.s;
+                } else {
+                    block.r[j] = rs.r;
+                    block.r_dot[j] = rs.r_dot;
+                    block.r_ddot[j] = rs.r_ddot;
+                    block.y_true[j] = out.y;
+                    block.y_dot_true[j] = out.y_dot;
+                    block.y_meas[j] = ym;
+                    block.y_dot_meas[j] = ydm;
+                    block.u[j] = o.u;
+                    block.u_applied[j] = u_applied;
+                    block.u_eq[j] = o.u_eq;
+                    block.u_sw[j] = o.u_sw;
+                    block.s[j] = o.s;
+                    block.s_dot[j] = o.s_dot;
+                    block.e[j] = o.e;
+                    block.e_dot[j] = o.e_dot;
+                    block.status[j] = o.status.0;
+                    block.d[j] = d_now;
+                    block.states[j].copy_from_slice(x.as_slice());
+                }
+
+                if !DIST && !integrate_angle {
+                    for _ in 0..substeps {
+                        plant.advance(&mut x, u_applied, [0.0; 3], h);
+                    }
+                    continue;
+                }
+                let mut d0 = d_now;
+                for i in 0..substeps {
+                    let t0 = t + f64::from(i) * h;
+                    let (dm, d1) = if DIST {
+                        (dist.eval(t0 + 0.5 * h), dist.eval(t0 + h))
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    if integrate_angle {
+                        let y0 = plant.output(&x, u_applied, d0).y;
+                        plant.advance(&mut x, u_applied, [d0, dm, d1], h);
+                        let y1 = plant.output(&x, u_applied, d1).y;
+                        angle += 0.5 * (y0 + y1) / 60.0 * h;
+                    } else {
+                        plant.advance(&mut x, u_applied, [d0, dm, d1], h);
+                    }
+                    d0 = d1;
+                }
+                d_now = d0;
             }
-            d_now = d0;
+            block.flush(run, len);
+            k += len;
         }
-        block.flush(run, len);
-        k += len;
+        Ok(())
     }
-    Ok(())
 }
 
 #[cfg(test)]
