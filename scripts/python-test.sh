@@ -83,8 +83,9 @@ case "$name" in
 esac
 auditwheel show "$WHEEL" | tee "$TMP/auditwheel.txt"
 # auditwheel wraps its lines; compare with the whitespace folded.
-tr -s ' \n' '  ' < "$TMP/auditwheel.txt" \
-    | grep -qF "is consistent with the following platform tag: \"${MANYLINUX}_" \
+# (No pipe into grep -q: under pipefail its early exit can fail the writer.)
+folded="$(tr -s ' \n' '  ' < "$TMP/auditwheel.txt")"
+grep -qF "is consistent with the following platform tag: \"${MANYLINUX}_" <<<"$folded" \
     || { echo "error: auditwheel does not confirm $MANYLINUX for $name" >&2; exit 1; }
 
 step "the wheel installs into a clean venv without a Rust toolchain; pytest against it"

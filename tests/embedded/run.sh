@@ -31,7 +31,7 @@ if ! command -v qemu-system-arm >/dev/null 2>&1; then
     $sudo apt-get update -q
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends qemu-system-arm
 fi
-qemu-system-arm --version | head -n 1
+qemu-system-arm --version | sed -n 1p   # sed reads it all: no SIGPIPE
 
 rustup target add "$target" >/dev/null 2>&1 || true
 rustup component add llvm-tools >/dev/null 2>&1 || true
@@ -56,13 +56,18 @@ host_triple="$(rustc -vV | sed -n 's/^host: //p')"
 for t in "$target" "$host_triple"; do
     pkg=host
     [ "$t" = "$target" ] && pkg=firmware
-    feats="$(cargo tree -p "$pkg" --target "$t" -e features -i num-traits 2>/dev/null || true)"
-    if echo "$feats" | grep -q 'num-traits feature "std"'; then
+    tree_err="$out/cargo-tree-$t.stderr"
+    feats="$(cargo tree -p "$pkg" --target "$t" -e features -i num-traits 2>"$tree_err" || true)"
+    # Here-strings, not `echo | grep -q`: bash's echo writes line by line,
+    # and grep -q leaving at the first match would kill it with SIGPIPE,
+    # which pipefail turns into a failed test (seen once in CI).
+    if grep -q 'num-traits feature "std"' <<<"$feats"; then
         fail "num-traits has its std feature on $t"
-    elif echo "$feats" | grep -q 'num-traits feature "libm"'; then
+    elif grep -q 'num-traits feature "libm"' <<<"$feats"; then
         pass "num-traits uses libm, not std, on $t"
     else
         fail "could not read num-traits features on $t"
+        sed 's/^/    cargo tree: /' "$tree_err"
     fi
 done
 
