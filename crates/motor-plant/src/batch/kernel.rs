@@ -265,8 +265,9 @@ pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [Lane
     // lane code carries no dispatch; every other pairing of a term and a
     // switching function shares one loop that chooses them by a branch
     // per vector (taken the same way in every sample, so predicted), which
-    // keeps the build time of the eight written-out vectors in check (12
-    // monomorphised loops per instruction set took minutes to compile)
+    // keeps the build time and the code size in check (12 monomorphised
+    // loops per instruction set took minutes to compile when the vectors
+    // were written out)
     let beta = b.beta;
     match (b.term, b.switch) {
         (Term::PowerRate { half: true, k, .. }, Switch::Tanh { inv_omega }) => {
@@ -325,46 +326,22 @@ impl SwitchFn for AnySwitch {
     }
 }
 
-/// Runs `$body` for each of the `C` (8) vectors of a group, `$j` bound to
-/// its index: written out rather than looped, so that the compiler does
-/// not vectorise across the vectors (which turned their fields into
-/// gathers and scatters).
-macro_rules! each_chunk {
-    ($j:ident => $body:block) => {{
-        const _: () = assert!(C == 8);
-        {
-            let $j = 0;
-            $body
-        }
-        {
-            let $j = 1;
-            $body
-        }
-        {
-            let $j = 2;
-            $body
-        }
-        {
-            let $j = 3;
-            $body
-        }
-        {
-            let $j = 4;
-            $body
-        }
-        {
-            let $j = 5;
-            $body
-        }
-        {
-            let $j = 6;
-            $body
-        }
-        {
-            let $j = 7;
-            $body
-        }
-    }};
+/// The index of a vector of the group, hidden from the optimiser.
+///
+/// The loops over the `C` vectors of a group are loops, not written out:
+/// written out, a sample's code was about 85 KB per loop on AVX2, more
+/// than the 32 KiB L1 instruction cache, and the core fetched it from L2
+/// every sample (cachegrind: an I1 miss rate of 11 %, 12 misses per
+/// lane-step; BENCHMARKS.md, "Session 12"). As a loop, the body is one
+/// vector's code, which stays in the cache. But the compiler then
+/// vectorises the loop across the vectors (lane `i` of vectors `0..C` as
+/// one register), which turns every field access into a gather or scatter;
+/// the index passed through [`core::hint::black_box`] is opaque to it, so
+/// it keeps one vector per iteration. The remainder by `C` (a mask: `C` is
+/// a power of two) lets it drop the bounds checks.
+#[inline(always)]
+fn opaque(j: usize) -> usize {
+    core::hint::black_box(j) % C
 }
 
 /// One trapezoid of the metric integrals: `0.5 (f0 + f1) dt`.
@@ -455,7 +432,8 @@ fn group_loop(
         let (t, t_prev, t_next) = (c(t_s), c(t_prev_s), c((k + 1) as f64 * dt));
         let dts = c(t_s - t_prev_s);
         let t_rel = c(t_s - 0.0 * dt);
-        each_chunk!(j => {
+        for j in 0..C {
+            let j = opaque(j);
             let y = g.x0[j] * rpm;
             let yd = g.x1[j] * rpm;
             let live0 = !g.diverged[j] & !g.rare[j];
@@ -586,15 +564,16 @@ fn group_loop(
             }
             g.max_u[j] = g.max_u[j].max(u.abs());
             g.s_last[j] = s0;
-        });
+        }
         // the plant: `substeps` RK4 substeps with the command held, as
         // `Rk4Map::apply` without a disturbance
         for _ in 0..b.substeps {
-            each_chunk!(j => {
+            for j in 0..C {
+                let j = opaque(j);
                 let (x0, x1, u) = (g.x0[j], g.x1[j], g.ua[j]);
                 g.x0[j] = (g.p00[j] * x0 + g.p01[j] * x1) + g.q0[j] * u;
                 g.x1[j] = (g.p10[j] * x0 + g.p11[j] * x1) + g.q1[j] * u;
-            });
+            }
         }
         t_prev_s = t_s;
         if k % 256 == 255 && (0..C).all(|j| (g.diverged[j] | g.rare[j]).all()) {

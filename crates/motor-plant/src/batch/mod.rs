@@ -60,11 +60,17 @@
 //! metrics need no recorded signal: a group's whole state is about 21 KB,
 //! whatever the run length.
 //!
+//! A sample runs the controller and metrics over the group's vectors, then
+//! the plant, as two loops over the vectors (not written out: eight copies
+//! of a vector's code, 85 KB per loop on AVX2, did not fit the instruction
+//! cache, see `opaque` in the kernel).
+//!
 //! Two loops are monomorphised, the PRRL with the `tanh` switching at
 //! `alpha = 1/2` and at any other `alpha`; every other pairing of a term
 //! and a switching function runs one shared loop that chooses them by a
-//! branch per vector (12 monomorphised loops of eight written-out vectors,
-//! for each of the three instruction sets, took ten minutes to compile).
+//! branch per vector (12 monomorphised loops, for each of the three
+//! instruction sets, took ten minutes to compile when the eight vectors
+//! were written out).
 //! On the portable baseline the FMA of [`math::div_by`] is the library's
 //! software `fma`: exact, and slower than the division it replaces there.
 //!
@@ -355,7 +361,7 @@ impl BatchSetup {
 }
 
 /// Stack for the loop of an unoptimised build, which keeps every
-/// temporary of the written-out vector code in its frame (megabytes; an
+/// temporary of the vector code in its frame (megabytes; an
 /// optimised build needs a few kilobytes).
 const DEBUG_STACK: usize = 256 << 20;
 
