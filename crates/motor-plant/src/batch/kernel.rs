@@ -55,8 +55,6 @@ struct Group {
     // surface filter state
     z: L,
     s: L,
-    // the voltage applied this sample
-    ua: L,
     // lane flags: diverged, needs the scalar path
     diverged: M,
     rare: M,
@@ -108,7 +106,6 @@ impl Group {
             x1: z,
             z,
             s: z,
-            ua: z,
             diverged: FALSE,
             rare: FALSE,
             y_init: z,
@@ -328,19 +325,21 @@ impl SwitchFn for AnySwitch {
 
 /// The index of a vector of the group, hidden from the optimiser.
 ///
-/// The loops over the `C` vectors of a group are loops, not written out:
+/// The loop over the `C` vectors of a group is a loop, not written out:
 /// written out, a sample's code was about 85 KB per loop on AVX2, more
 /// than the 32 KiB L1 instruction cache, and the core fetched it from L2
 /// every sample (cachegrind: an I1 miss rate of 11 %, 12 misses per
 /// lane-step; BENCHMARKS.md, "Session 12"). As a loop, the body is one
 /// vector's code, which stays in the cache. But the compiler then
 /// vectorises the loop across the vectors (lane `i` of vectors `0..C` as
-/// one register), which turns every field access into a gather or scatter;
-/// the index passed through [`core::hint::black_box`] is opaque to it, so
-/// it keeps one vector per iteration. The remainder by `C` (a mask: `C` is
-/// a power of two) lets it drop the bounds checks.
+/// one register), which turns every field access into a gather or scatter
+/// (1352 of them in the AVX-512 copy); the index passed through
+/// [`core::hint::black_box`] is opaque to it, so it keeps one vector per
+/// iteration. The remainder by `C` (a mask: `C` is a power of two) lets
+/// it drop the bounds checks.
 #[inline(always)]
 fn opaque(j: usize) -> usize {
+    const _: () = assert!(C.is_power_of_two());
     core::hint::black_box(j) % C
 }
 
@@ -496,7 +495,6 @@ fn group_loop(
             // (BENCHMARKS.md, "Session 11").
             g.z[j] = z_adm;
             g.s[j] = s_adm;
-            g.ua[j] = V::select(live, ua, c(0.0));
 
             // the metrics, as StepMetrics::compute on the recorded signals
             let y_init = V::select(fm, y, g.y_init[j]);
@@ -564,16 +562,20 @@ fn group_loop(
             }
             g.max_u[j] = g.max_u[j].max(u.abs());
             g.s_last[j] = s0;
-        }
-        // the plant: `substeps` RK4 substeps with the command held, as
-        // `Rk4Map::apply` without a disturbance
-        for _ in 0..b.substeps {
-            for j in 0..C {
-                let j = opaque(j);
-                let (x0, x1, u) = (g.x0[j], g.x1[j], g.ua[j]);
-                g.x0[j] = (g.p00[j] * x0 + g.p01[j] * x1) + g.q0[j] * u;
-                g.x1[j] = (g.p10[j] * x0 + g.p11[j] * x1) + g.q1[j] * u;
+
+            // the plant: `substeps` RK4 substeps with the command held, as
+            // `Rk4Map::apply` without a disturbance (here, in the vector's
+            // own iteration: a lane's plant reads only its own command,
+            // and this sample's output was read above)
+            let ua_live = V::select(live, ua, c(0.0));
+            let (mut x0, mut x1) = (g.x0[j], g.x1[j]);
+            for _ in 0..b.substeps {
+                let x0_next = (g.p00[j] * x0 + g.p01[j] * x1) + g.q0[j] * ua_live;
+                x1 = (g.p10[j] * x0 + g.p11[j] * x1) + g.q1[j] * ua_live;
+                x0 = x0_next;
             }
+            g.x0[j] = x0;
+            g.x1[j] = x1;
         }
         t_prev_s = t_s;
         if k % 256 == 255 && (0..C).all(|j| (g.diverged[j] | g.rare[j]).all()) {

@@ -60,10 +60,10 @@
 //! metrics need no recorded signal: a group's whole state is about 21 KB,
 //! whatever the run length.
 //!
-//! A sample runs the controller and metrics over the group's vectors, then
-//! the plant, as two loops over the vectors (not written out: eight copies
-//! of a vector's code, 85 KB per loop on AVX2, did not fit the instruction
-//! cache, see `opaque` in the kernel).
+//! A sample is one loop over the group's vectors, each running the
+//! controller, the metrics and the plant's substeps of its lanes (a loop,
+//! not written out: eight copies of a vector's code, 85 KB per loop on
+//! AVX2, did not fit the instruction cache; see `opaque` in the kernel).
 //!
 //! Two loops are monomorphised, the PRRL with the `tanh` switching at
 //! `alpha = 1/2` and at any other `alpha`; every other pairing of a term
