@@ -65,6 +65,11 @@ struct Group {
     tol: L,
     t10: L,
     t90: L,
+    // per vector: some lane has not crossed both levels yet (while false,
+    // the crossings are not computed: they cannot change)
+    crossing: [bool; C],
+    // the direction of the step (`dy > 0`), from the first sample
+    up: M,
     y_prev: L,
     dev_prev: L,
     exit_t0: L,
@@ -114,6 +119,8 @@ impl Group {
             tol: z,
             t10: splat(f64::NAN),
             t90: splat(f64::NAN),
+            crossing: [true; C],
+            up: FALSE,
             y_prev: z,
             dev_prev: z,
             exit_t0: z,
@@ -496,24 +503,33 @@ fn group_loop(
             g.z[j] = z_adm;
             g.s[j] = s_adm;
 
-            // the metrics, as StepMetrics::compute on the recorded signals
-            let y_init = V::select(fm, y, g.y_init[j]);
-            let dy = r_fin - y_init;
-            let up = dy.gt(c(0.0));
-            let l10 = V::select(fm, y_init + c(0.1) * dy, g.l10[j]);
-            let l90 = V::select(fm, y_init + c(0.9) * dy, g.l90[j]);
-            let tol = V::select(fm, band * (r_fin - y_init).abs(), g.tol[j]);
-            let yp = g.y_prev[j];
-            let cr = Crossing {
-                y,
-                yp,
-                up,
-                t,
-                t_prev,
-                first,
-            };
-            let t10 = cr.first_time(g.t10[j], l10);
-            let t90 = cr.first_time(g.t90[j], l90);
+            // the metrics, as StepMetrics::compute on the recorded signals;
+            // the fields fixed by the first sample computed only then
+            if first {
+                let y_init = y;
+                let dy = r_fin - y_init;
+                g.y_init[j] = y_init;
+                g.up[j] = dy.gt(c(0.0));
+                g.l10[j] = y_init + c(0.1) * dy;
+                g.l90[j] = y_init + c(0.9) * dy;
+                g.tol[j] = band * (r_fin - y_init).abs();
+            }
+            let tol = g.tol[j];
+            if g.crossing[j] {
+                let cr = Crossing {
+                    y,
+                    yp: g.y_prev[j],
+                    up: g.up[j],
+                    t,
+                    t_prev,
+                    first,
+                };
+                let t10 = cr.first_time(g.t10[j], g.l10[j]);
+                let t90 = cr.first_time(g.t90[j], g.l90[j]);
+                g.t10[j] = t10;
+                g.t90[j] = t90;
+                g.crossing[j] = (t10.is_nan() | t90.is_nan()).any();
+            }
             let dev = (y - r_fin).abs();
             let exit = !fm & dev.le(tol) & g.dev_prev[j].gt(tol);
             let f_iae = e_rpm.abs();
@@ -521,14 +537,6 @@ fn group_loop(
             let f_itae = t_rel * e_rpm.abs();
             let on_exit = live & exit;
             // fields that change in few samples are stored only then
-            if first {
-                g.y_init[j] = y_init;
-                g.l10[j] = l10;
-                g.l90[j] = l90;
-                g.tol[j] = tol;
-            }
-            g.t10[j] = t10;
-            g.t90[j] = t90;
             if on_exit.any() {
                 g.exit_t0[j] = V::select(on_exit, t_prev, g.exit_t0[j]);
                 g.exit_t1[j] = V::select(on_exit, t, g.exit_t1[j]);
