@@ -1,8 +1,8 @@
 //! Runs groups of the batched Monte Carlo engine for a profiler or a CPU
 //! timer: `batch_group [dispatched|portable] [groups]` runs that many
 //! groups of 64 lanes (default 20) of the designed PRRL 2-SMC over the
-//! default scenario, and prints the CPU-independent count of lane-steps
-//! and a checksum of the final speeds.
+//! default scenario, and prints the CPU-independent count of lane-steps,
+//! a checksum of the final speeds and a hash of the bits of every metric.
 
 use motor_plant::batch::{BatchSetup, LANES, LaneOutcome, MetricOptions};
 use motor_plant::rng::Rng;
@@ -49,9 +49,20 @@ fn main() {
             _ => f64::NAN,
         })
         .sum();
+    // every bit of every metric of every lane (FNV-1a over the bits, in
+    // order), for checking that a change of the engine gives the same bits
+    let bits = out
+        .iter()
+        .flat_map(|o| match o {
+            LaneOutcome::Done { metrics, .. } => metrics.map(f64::to_bits),
+            _ => [u64::MAX; 12],
+        })
+        .fold(0xcbf2_9ce4_8422_2325_u64, |h, x| {
+            (h ^ x).wrapping_mul(0x0000_0100_0000_01b3)
+        });
     let steps = plants.len() * b.samples();
     println!(
-        "{mode}: {steps} lane-steps in {secs:.3} s wall ({:.2} ns per lane-step), checksum {sum}",
+        "{mode}: {steps} lane-steps in {secs:.3} s wall ({:.2} ns per lane-step), checksum {sum}, metric bits {bits:016x}",
         secs * 1e9 / steps as f64
     );
 }
