@@ -31,6 +31,20 @@ AN, BN, CN = 118.16329728882623, 783.5762419683435, 644.0996708979784
 BOUNDS = dict(da_max=0.2 * AN, db_max=0.2 * BN, dc_max=0.2 * CN)
 
 
+def cpu_model() -> str:
+    """The processor's model name (Linux), or the platform's description."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    import platform
+
+    return platform.processor() or platform.machine()
+
+
 def timed(n: int, duration: float, threads: int, engine: str, reps: int) -> float:
     import smc
 
@@ -92,7 +106,8 @@ def main() -> int:
         "",
         "Written by `benches/scaling.py`: the designed PRRL 2-SMC on the nominal plant "
         "(dA, dB, dC drawn within 20 %), 10 kHz, the per-run metrics; best of "
-        f"{reps} wall-clock run(s); load average {load:.2f} on {cores} CPU(s) at the end "
+        f"{reps} wall-clock run(s); load average {load:.2f} on {cores} CPU(s) "
+        f"({cpu_model()}) at the end "
         "(a shared machine's figures are noisy).",
         "",
         "## Time against the number of runs (0.5 s each)",
