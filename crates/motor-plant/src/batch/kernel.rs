@@ -429,6 +429,11 @@ fn group_loop(
             c(rs.r_ddot / RPM_PER_UNIT),
         );
         let r_rpm = c(rs.r);
+        let refs_ok = Mk::splat(
+            (rs.r / RPM_PER_UNIT).is_finite()
+                && (rs.r_dot / RPM_PER_UNIT).is_finite()
+                && (rs.r_ddot / RPM_PER_UNIT).is_finite(),
+        );
         let first = k == 0;
         let fm = Mk::splat(first);
         let in_window = t_s >= t_from;
@@ -451,7 +456,12 @@ fn group_loop(
             let myd = math::div_by(yd, RPM_PER_UNIT, INV_RPM);
             let e = rm - my;
             let ed = rdm - myd;
-            let inputs_ok = e.is_finite() & ed.is_finite() & rddm.is_finite();
+            // the step checks e, e' and r'' for finiteness; for a live lane
+            // (y and y' finite) e and e' are finite exactly when the
+            // reference's r and r' are (|y / 1000| and |r / 1000| are below
+            // 1.8e305, so their difference cannot overflow), so the test is
+            // the sample's, made once for all lanes
+            let inputs_ok = refs_ok;
             // the first step starts the surface (bumpless: s = sigma / beta
             // with z = 0), a branch on the sample, not on the lanes
             let (z0, s0) = if first {
