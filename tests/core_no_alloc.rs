@@ -1,8 +1,14 @@
 //! A controller step never allocates: a counting global allocator wraps the
 //! system one in this test binary, and each controller is stepped through
 //! ordinary, saturated and faulted samples with the counter armed.
+//!
+//! The counter is armed for the test's own thread only: the harness's
+//! other threads may allocate while a test runs (a count of 4 from outside
+//! the step failed this test once in CI when every allocation of the
+//! process was counted).
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use smc_core::controller::second_order::SecondOrderConfig;
@@ -17,11 +23,28 @@ use smc_core::{
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    // const-initialised and without a destructor, so reading it from the
+    // allocator never allocates
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Counts the allocations `f` makes on this thread.
+fn count_allocations(f: impl FnOnce()) -> usize {
+    let before = ALLOCS.load(Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
+    f();
+    ARMED.with(|a| a.set(false));
+    ALLOCS.load(Ordering::SeqCst) - before
+}
+
 // SAFETY: forwards to the system allocator unchanged; only counts calls.
 #[allow(unsafe_code)]
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        if ARMED.try_with(Cell::get).unwrap_or(false) {
+            ALLOCS.fetch_add(1, Ordering::SeqCst);
+        }
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -49,15 +72,15 @@ fn allocations_during<C: Controller<f64>>(c: &mut C) -> usize {
         (Reference::constant(1.0), Measurement::count(u32::MAX)),
         (Reference::constant(f64::NAN), Measurement::count(7)),
     ];
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for _ in 0..100 {
-        for (r, m) in &samples {
-            let out = c.step(r, m);
-            c.applied(std::hint::black_box(out.u));
+    count_allocations(|| {
+        for _ in 0..100 {
+            for (r, m) in &samples {
+                let out = c.step(r, m);
+                c.applied(std::hint::black_box(out.u));
+            }
         }
-    }
-    c.reset();
-    ALLOCS.load(Ordering::SeqCst) - before
+        c.reset();
+    })
 }
 
 #[test]
@@ -117,7 +140,9 @@ fn no_controller_step_allocates() {
         "Eker with the tracking observer"
     );
     // the counter works: a Vec allocates
-    let before = ALLOCS.load(Ordering::SeqCst);
-    std::hint::black_box(vec![1u8; 16]);
-    assert!(ALLOCS.load(Ordering::SeqCst) > before);
+    assert!(
+        count_allocations(|| {
+            std::hint::black_box(vec![1u8; 16]);
+        }) > 0
+    );
 }
