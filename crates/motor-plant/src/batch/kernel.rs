@@ -423,17 +423,14 @@ fn group_loop(
     for k in 0..n {
         let t_s = k as f64 * dt;
         let rs = b.reference.eval(t_s);
-        let (rm, rdm, rddm) = (
-            c(rs.r / RPM_PER_UNIT),
-            c(rs.r_dot / RPM_PER_UNIT),
-            c(rs.r_ddot / RPM_PER_UNIT),
-        );
+        let refs = [
+            rs.r / RPM_PER_UNIT,
+            rs.r_dot / RPM_PER_UNIT,
+            rs.r_ddot / RPM_PER_UNIT,
+        ];
+        let refs_ok = Mk::splat(smc_core::real::all_finite(refs));
+        let [rm, rdm, rddm] = refs.map(c);
         let r_rpm = c(rs.r);
-        let refs_ok = Mk::splat(
-            (rs.r / RPM_PER_UNIT).is_finite()
-                && (rs.r_dot / RPM_PER_UNIT).is_finite()
-                && (rs.r_ddot / RPM_PER_UNIT).is_finite(),
-        );
         let first = k == 0;
         let fm = Mk::splat(first);
         let in_window = t_s >= t_from;
@@ -456,12 +453,6 @@ fn group_loop(
             let myd = math::div_by(yd, RPM_PER_UNIT, INV_RPM);
             let e = rm - my;
             let ed = rdm - myd;
-            // the step checks e, e' and r'' for finiteness; for a live lane
-            // (y and y' finite) e and e' are finite exactly when the
-            // reference's r and r' are (|y / 1000| and |r / 1000| are below
-            // 1.8e305, so their difference cannot overflow), so the test is
-            // the sample's, made once for all lanes
-            let inputs_ok = refs_ok;
             // the first step starts the surface (bumpless: s = sigma / beta
             // with z = 0), a branch on the sample, not on the lanes
             let (z0, s0) = if first {
@@ -494,7 +485,12 @@ fn group_loop(
             let ua = V::select(u.lt(-limit), -limit, u);
             let ua = V::select(ua.gt(limit), limit, ua);
             let e_rpm = r_rpm - y;
-            let ok = inputs_ok
+            // the step checks e, e' and r'' for finiteness; for a live lane
+            // (y and y' finite) e and e' are finite exactly when the
+            // reference's r and r' are (|y / 1000| and |r / 1000| are below
+            // 1.8e305, so their difference cannot overflow), so that test is
+            // the sample's, made once for all lanes (`refs_ok`)
+            let ok = refs_ok
                 & !sd.is_nan()
                 & !u_raw.is_nan()
                 & s_adm.is_finite()
