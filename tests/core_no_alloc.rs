@@ -2,10 +2,10 @@
 //! system one in this test binary, and each controller is stepped through
 //! ordinary, saturated and faulted samples with the counter armed.
 //!
-//! The counter is armed for the test's own thread only: the harness's
-//! other threads may allocate while a test runs (a count of 4 from outside
-//! the step failed this test once in CI when every allocation of the
-//! process was counted).
+//! The counter is armed for the test's own thread only: other threads of
+//! the process (presumably the harness's) may allocate while a test runs,
+//! and a count of 4 failed this test once in a CI dry run when every
+//! allocation of the process was counted.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
