@@ -2,7 +2,9 @@
 //! metric of every lane within 1e-9 relative of the scalar run's (NaN
 //! where it is NaN), over many runs with drawn plant parameters, for the
 //! controllers and scenarios the engine covers, including runs that do
-//! not settle and runs that diverge; and independent of the grouping.
+//! not settle; a lane is left to the scalar path exactly when its run
+//! diverges there (or, near the largest `f64`, may overflow); and the
+//! results are independent of the grouping.
 
 use motor_plant::batch::{
     BatchSetup, Coefficients, LANES, LaneOutcome, MetricOptions, lane_plant, scalar_metrics,
@@ -42,8 +44,20 @@ fn draws(
         .collect()
 }
 
+/// The scalar run left the common path of the step: it diverged, or a
+/// step after the first faulted or restarted.
+fn left_the_common_path(run: &motor_plant::Run) -> bool {
+    run.diverged_at.is_some()
+        || run.status.iter().skip(1).any(|&b| {
+            let st = smc_core::Status(b);
+            st.is_fault() || st.is_started()
+        })
+}
+
 /// Max relative difference per metric (0 where both are NaN; inf where
-/// only one is), and the count of lanes compared.
+/// only one is), the count of lanes that the engine left to the scalar
+/// path (each of which, it is asserted, left the common path there:
+/// diverged, faulted or restarted) and the count of lanes compared.
 fn compare(
     setup: &ControllerSetup,
     base: &Scenario,
@@ -61,18 +75,20 @@ fn compare(
     let mut out = vec![LaneOutcome::Pending; plants.len()];
     b.run(&plants, &mut out);
     let mut worst = [0.0f64; 12];
-    let (mut diverged, mut compared) = (0, 0);
+    let (mut to_scalar, mut compared) = (0, 0);
     for ((s, _), o) in ok.iter().zip(&out) {
         let mut ctrl = setup.build().unwrap();
         let run = simulate(s, &mut ctrl).unwrap();
         let want = scalar_metrics(&run, opts);
         match *o {
-            LaneOutcome::Done {
-                metrics,
-                diverged: d,
-            } => {
-                assert_eq!(d, run.diverged_at.is_some(), "{s:?}");
-                diverged += usize::from(d);
+            LaneOutcome::NeedsScalar => {
+                assert!(left_the_common_path(&run), "{s:?}");
+                to_scalar += 1;
+            }
+            LaneOutcome::Done { metrics } => {
+                // a lane that the engine finished did not diverge, and
+                // took the common path throughout
+                assert!(!left_the_common_path(&run), "{s:?}");
                 compared += 1;
                 for j in 0..12 {
                     let (g, w) = (metrics[j], want[j]);
@@ -91,7 +107,7 @@ fn compare(
             other => panic!("lane {other:?}"),
         }
     }
-    (worst, diverged, compared)
+    (worst, to_scalar, compared)
 }
 
 fn assert_agree(name: &str, r: ([f64; 12], usize, usize)) {
@@ -235,7 +251,7 @@ fn grouping_does_not_matter() {
     let mut all = vec![LaneOutcome::Pending; plants.len()];
     b.run(&plants, &mut all);
     let bits = |o: &LaneOutcome| match o {
-        LaneOutcome::Done { metrics, diverged } => (metrics.map(f64::to_bits).to_vec(), *diverged),
+        LaneOutcome::Done { metrics } => metrics.map(f64::to_bits).to_vec(),
         other => panic!("{other:?}"),
     };
     for off in [1, 7, LANES - 1] {
@@ -253,4 +269,58 @@ fn grouping_does_not_matter() {
     for (a, p) in all.iter().zip(&portable) {
         assert_eq!(bits(a), bits(p));
     }
+}
+
+/// Set points near the largest `f64`: the engine's check is a sum of the
+/// sample's values, which overflows there, so some lanes go to the scalar
+/// path although their scalar run stays on the common path (a false
+/// alarm costs time, never a result); every lane the engine finishes
+/// agrees with its scalar run.
+#[test]
+fn huge_set_points_agree_or_go_to_the_scalar_path() {
+    let setup = ControllerSetup::default();
+    let opts = OPTS;
+    let mut flagged_any = false;
+    for value in [1e306, 1.5e308, 1.79e308] {
+        let base = Scenario {
+            reference: motor_plant::reference::ReferenceSpec::Constant { value },
+            duration: 0.05,
+            ..Scenario::default()
+        };
+        let b = BatchSetup::new(&setup, &base, &opts).unwrap().unwrap();
+        let runs = draws(&base, 64, 11, paper_bounds());
+        let ok: Vec<_> = runs.iter().filter(|(_, p)| p.is_some()).collect();
+        let plants: Vec<_> = ok.iter().filter_map(|(_, p)| *p).collect();
+        let mut out = vec![LaneOutcome::Pending; plants.len()];
+        b.run(&plants, &mut out);
+        let mut flagged = 0;
+        for ((s, _), o) in ok.iter().zip(&out) {
+            let mut ctrl = setup.build().unwrap();
+            let run = simulate(s, &mut ctrl).unwrap();
+            match *o {
+                LaneOutcome::NeedsScalar => flagged += 1,
+                LaneOutcome::Done { metrics } => {
+                    assert!(!left_the_common_path(&run));
+                    let want = scalar_metrics(&run, &opts);
+                    for (g, w) in metrics.iter().zip(&want) {
+                        assert!(
+                            g.to_bits() == w.to_bits() || (g - w).abs() <= 1e-9 * w.abs(),
+                            "set point {value:e}: {g:e} against {w:e}"
+                        );
+                    }
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        println!(
+            "set point {value:e}: {flagged} of {} lanes to the scalar path",
+            out.len()
+        );
+        flagged_any |= flagged > 0;
+        if value < 1e307 {
+            assert_eq!(flagged, 0, "set point {value:e}");
+        }
+    }
+    // the overflowing sum is caught, not missed
+    assert!(flagged_any);
 }

@@ -55,9 +55,10 @@ struct Group {
     // surface filter state
     z: L,
     s: L,
-    // lane flags: diverged, needs the scalar path
-    diverged: M,
-    rare: M,
+    // the check of every lane (see `probe` in `group_loop`): zero while
+    // the lane has taken none of the scalar step's rare paths, NaN or
+    // infinite from the sample on where it may have
+    probe: L,
     // metrics: initial speed, rise crossings, settling exit, extremes
     y_init: L,
     l10: L,
@@ -111,8 +112,7 @@ impl Group {
             x1: z,
             z,
             s: z,
-            diverged: FALSE,
-            rare: FALSE,
+            probe: z,
             y_init: z,
             l10: z,
             l90: z,
@@ -350,6 +350,20 @@ fn opaque(j: usize) -> usize {
     core::hint::black_box(j) % C
 }
 
+/// `a.max(b)` for operands that are not NaN (the same value: `b` where
+/// `b > a`, else `a`), one instruction instead of `f64::max`'s three
+/// (`vmaxpd` and the selection that gives the non-NaN operand).
+#[inline(always)]
+fn max_nn(a: V, b: V) -> V {
+    V::select(b.gt(a), b, a)
+}
+
+/// `a.min(b)` for operands that are not NaN, as [`max_nn`].
+#[inline(always)]
+fn min_nn(a: V, b: V) -> V {
+    V::select(b.lt(a), b, a)
+}
+
 /// One trapezoid of the metric integrals: `0.5 (f0 + f1) dt`.
 #[inline(always)]
 fn trap(f0: V, f1: V, dts: V) -> V {
@@ -420,6 +434,9 @@ fn group_loop(
     let (band, eps) = (c(b.opts.band), c(b.opts.reaching_eps));
     let mut sse_count = 0usize;
     let mut t_prev_s = 0.0;
+    // some sample's r, r' or r'' was not finite (every lane to the scalar
+    // path, whose step faults on it)
+    let mut refs_bad = false;
     for k in 0..n {
         let t_s = k as f64 * dt;
         let rs = b.reference.eval(t_s);
@@ -428,7 +445,7 @@ fn group_loop(
             rs.r_dot / RPM_PER_UNIT,
             rs.r_ddot / RPM_PER_UNIT,
         ];
-        let refs_ok = Mk::splat(smc_core::real::all_finite(refs));
+        refs_bad |= !smc_core::real::all_finite(refs);
         let [rm, rdm, rddm] = refs.map(c);
         let r_rpm = c(rs.r);
         let first = k == 0;
@@ -444,10 +461,6 @@ fn group_loop(
             let j = opaque(j);
             let y = g.x0[j] * rpm;
             let yd = g.x1[j] * rpm;
-            let live0 = !g.diverged[j] & !g.rare[j];
-            let fin = y.is_finite() & yd.is_finite();
-            g.diverged[j] = g.diverged[j] | (live0 & !fin);
-            let live = live0 & fin;
             // the controller step (smc-core's SecondOrderSmc)
             let my = math::div_by(y, RPM_PER_UNIT, INV_RPM);
             let myd = math::div_by(yd, RPM_PER_UNIT, INV_RPM);
@@ -472,7 +485,8 @@ fn group_loop(
             let u_eq = numerator * inv;
             let u_sw = lambda1 * s0 + ks * sw.eval(sd);
             let u_raw = u_eq + u_sw;
-            let u = V::select(u_raw.is_nan(), u_raw, u_raw.max(-u_max).min(u_max));
+            // (a NaN `u_raw` is caught by the probe below)
+            let u = min_nn(max_nn(u_raw, -u_max), u_max);
             let hold_up = u_raw.gt(u_max);
             let hold_down = u_raw.lt(-u_max);
             let s_new = decay * s0 + gain * sigma;
@@ -482,30 +496,37 @@ fn group_loop(
             let held_z = (hold_up & z_new.gt(z0)) | (hold_down & z_new.lt(z0));
             let z_adm = V::select(held_z, z0, z_new);
             // the simulator: the command clamped to the actuator limit
-            let ua = V::select(u.lt(-limit), -limit, u);
-            let ua = V::select(ua.gt(limit), limit, ua);
+            let ua = min_nn(max_nn(u, -limit), limit);
             let e_rpm = r_rpm - y;
-            // the step checks e, e' and r'' for finiteness; for a live lane
-            // (y and y' finite) e and e' are finite exactly when the
-            // reference's r and r' are (|y / 1000| and |r / 1000| are below
-            // 1.8e305, so their difference cannot overflow), so that test is
-            // the sample's, made once for all lanes (`refs_ok`)
-            let ok = refs_ok
-                & !sd.is_nan()
-                & !u_raw.is_nan()
-                & s_adm.is_finite()
-                & z_adm.is_finite()
-                & e_rpm.is_finite();
-            g.rare[j] = g.rare[j] | (live & !ok);
-            let live = live & ok;
-            // The state and the metric fields are stored in every lane,
-            // live or not: a lane that is no longer live (diverged, or
-            // marked rare) is never read again (its outcome is NaN metrics
-            // or `NeedsScalar`, see the end of `run_group`), so nothing needs
-            // freezing. Freezing by `select(live, new, stored)`, as the loop
-            // did, made the compiler emit masked stores (`vmaskmovpd`), which
-            // are slow on AMD's Zen cores: 15-20 % of the group's time there
-            // (BENCHMARKS.md, "Session 11").
+            // The probe: the scalar run of a lane leaves the path computed
+            // here (a divergence: y or y' not finite; a rare path of the
+            // step: e, e' or r'' not finite, a NaN s' or command, a state s
+            // or z that overflows) only at a sample where one of these is
+            // not finite, so their sum is then not finite (a false alarm
+            // where the sum of finite values overflows or s' or u_raw is
+            // infinite, which the scalar path allows, only sends the lane
+            // to the scalar path too). Times zero and summed over the
+            // samples, the probe stays zero until that sample and NaN from
+            // it on: y and y' reach it through e_rpm and s' (e' = r' -
+            // y'/1000 is in s' = kp e + ki z + kd e' - beta s, and 0 * inf
+            // is NaN); r, r' and r'' are tested once per sample for all
+            // lanes (`refs_bad`). A lane whose probe ends non-zero is
+            // redone on the scalar path, which finds what happened, where
+            // and with which outcome (`NeedsScalar`; a diverging run's NaN
+            // metrics come from there). One multiply and five additions
+            // replace the per-sample masks of the lanes that diverged or
+            // needed the scalar path (and the selections that froze them),
+            // about 13 instructions per lane-step (BENCHMARKS.md, "Session
+            // 13").
+            let sum = (((e_rpm + u_raw) + sd) + s_adm) + z_adm;
+            g.probe[j] = g.probe[j] + sum * c(0.0);
+            // The state and the metric fields are stored in every lane: a
+            // lane whose probe is no longer zero is never read again (its
+            // outcome is `NeedsScalar`, see the end of `group_loop`), so
+            // nothing needs freezing. Freezing by `select(live, new,
+            // stored)`, as the loop once did, made the compiler emit masked
+            // stores (`vmaskmovpd`), which are slow on AMD's Zen cores: 15-20
+            // % of the group's time there (BENCHMARKS.md, "Session 11").
             g.z[j] = z_adm;
             g.s[j] = s_adm;
 
@@ -541,7 +562,7 @@ fn group_loop(
             let f_iae = e_rpm.abs();
             let f_ise = e_rpm * e_rpm;
             let f_itae = t_rel * e_rpm.abs();
-            let on_exit = live & exit;
+            let on_exit = exit;
             // fields that change in few samples are stored only then
             if on_exit.any() {
                 g.exit_t0[j] = V::select(on_exit, t_prev, g.exit_t0[j]);
@@ -552,8 +573,16 @@ fn group_loop(
             }
             g.dev_prev[j] = dev;
             g.y_prev[j] = y;
-            g.y_max[j] = g.y_max[j].max(y);
-            g.y_min[j] = g.y_min[j].min(y);
+            // y is not NaN in a lane that is read (see the probe)
+            // stored through an index the compiler cannot prove equal to
+            // `j`: `store(select(m, y, load(p)), p)`, which `max_nn` is
+            // here, it turns into a masked store (`vmaskmovpd`), slow on
+            // AMD's Zen cores (this loop took as long with its 14 fewer
+            // instructions per lane-step as before them; BENCHMARKS.md,
+            // "Session 13")
+            let js = opaque(j);
+            g.y_max[js] = max_nn(g.y_max[j], y);
+            g.y_min[js] = min_nn(g.y_min[j], y);
             if in_window {
                 g.sse[j] = g.sse[j] + (r_rpm - y);
             }
@@ -570,46 +599,39 @@ fn group_loop(
             g.f_itae[j] = f_itae;
             g.u_prev[j] = u;
             g.ua_prev[j] = ua;
-            let off = live & s0.abs().gt(eps);
+            let off = s0.abs().gt(eps);
             if off.any() {
                 g.reach_t[j] = V::select(off, t_next, g.reach_t[j]);
             }
-            g.max_u[j] = g.max_u[j].max(u.abs());
+            g.max_u[js] = max_nn(g.max_u[j], u.abs());
             g.s_last[j] = s0;
 
             // the plant: `substeps` RK4 substeps with the command held, as
             // `Rk4Map::apply` without a disturbance (here, in the vector's
             // own iteration: a lane's plant reads only its own command,
             // and this sample's output was read above)
-            let ua_live = V::select(live, ua, c(0.0));
             let (mut x0, mut x1) = (g.x0[j], g.x1[j]);
             for _ in 0..b.substeps {
-                let x0_next = (g.p00[j] * x0 + g.p01[j] * x1) + g.q0[j] * ua_live;
-                x1 = (g.p10[j] * x0 + g.p11[j] * x1) + g.q1[j] * ua_live;
+                let x0_next = (g.p00[j] * x0 + g.p01[j] * x1) + g.q0[j] * ua;
+                x1 = (g.p10[j] * x0 + g.p11[j] * x1) + g.q1[j] * ua;
                 x0 = x0_next;
             }
             g.x0[j] = x0;
             g.x1[j] = x1;
         }
         t_prev_s = t_s;
-        if k % 256 == 255 && (0..C).all(|j| (g.diverged[j] | g.rare[j]).all()) {
+        if k % 256 == 255 && (refs_bad || (0..C).all(|j| g.probe[j].ne(c(0.0)).all())) {
             break;
         }
     }
     let count = sse_count as f64;
     for (l, o) in out.iter_mut().enumerate().take(LANES) {
         let (j, i) = (l / W, l % W);
-        *o = if g.rare[j].get(i) {
+        *o = if refs_bad || g.probe[j].0[i] != 0.0 {
             LaneOutcome::NeedsScalar
-        } else if g.diverged[j].get(i) {
-            LaneOutcome::Done {
-                metrics: [f64::NAN; 12],
-                diverged: true,
-            }
         } else {
             LaneOutcome::Done {
                 metrics: finish(&g, l, n, r_fin_s, count, b.opts.reaching_eps),
-                diverged: false,
             }
         };
     }

@@ -84,9 +84,15 @@
 //! non-finite input (fault: hold the last command), a NaN `s'` or command,
 //! an overflowing state (restart). A lane that would take one is marked
 //! [`LaneOutcome::NeedsScalar`] and its run is left to the caller to redo
-//! on the scalar path, so that those paths need no batched copy. A plant
-//! state that becomes non-finite is a divergence, as in
-//! [`crate::sim`]: the lane stops and its metrics are NaN.
+//! on the scalar path, so that those paths need no batched copy. So is a
+//! run that diverges (a plant state that becomes non-finite, whose
+//! metrics [`crate::sim`] makes NaN): it is found there, with the sample
+//! where it happened. The test is one per lane and sample, a sum of the
+//! values the scalar step checks, times zero, accumulated: zero while
+//! they are all finite, NaN for ever after one is not (see `probe` in the
+//! kernel). Where the sum of finite values overflows (values near the
+//! largest `f64`) it is a false alarm, which costs the scalar run and
+//! changes no result.
 
 pub mod lane;
 pub mod math;
@@ -457,19 +463,18 @@ pub fn lane_plant(scenario: &Scenario) -> Result<Coefficients, SimError> {
 pub enum LaneOutcome {
     /// Not run (yet).
     Pending,
-    /// The run finished: its metrics (in the order of [`scalar_metrics`]:
-    /// rise time, settling time, overshoot, steady-state error, IAE, ISE,
-    /// ITAE, total variation, control energy, reaching time, max `|u|`,
-    /// final speed; NaN where one does not apply, all NaN for a diverged
-    /// run) and whether it diverged.
+    /// The run finished on the common path of the step, without
+    /// diverging: its metrics (in the order of [`scalar_metrics`]: rise
+    /// time, settling time, overshoot, steady-state error, IAE, ISE, ITAE,
+    /// total variation, control energy, reaching time, max `|u|`, final
+    /// speed; NaN where one does not apply).
     Done {
         /// The metrics.
         metrics: [f64; 12],
-        /// The plant state became non-finite.
-        diverged: bool,
     },
-    /// The run took a path the batched step does not reproduce (a fault
-    /// or a restart of the controller): redo it on the scalar path.
+    /// The run diverged, or took a path the batched step does not
+    /// reproduce (a fault or a restart of the controller), or may have
+    /// (see "Rare paths" in the module docs): redo it on the scalar path.
     NeedsScalar,
 }
 

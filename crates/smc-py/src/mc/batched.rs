@@ -115,10 +115,10 @@ where
                     let mut scratch: Option<CoreRun> = None;
                     for (&k, o) in which.iter().zip(&out) {
                         chunk[k] = Some(match *o {
-                            LaneOutcome::Done { metrics, diverged } => Row {
+                            LaneOutcome::Done { metrics } => Row {
                                 metrics,
                                 ok: true,
-                                diverged,
+                                diverged: false,
                                 recovery: [f64::NAN; 2],
                             },
                             _ => {
