@@ -161,6 +161,18 @@ impl Group {
     }
 }
 
+impl Group {
+    /// One RK4 substep of vector `j` from `(x0, x1)` with the command `ua`
+    /// held, as `Rk4Map::apply` without a disturbance.
+    #[inline(always)]
+    fn substep(&self, j: usize, x0: V, x1: V, ua: V) -> (V, V) {
+        (
+            (self.p00[j] * x0 + self.p01[j] * x1) + self.q0[j] * ua,
+            (self.p10[j] * x0 + self.p11[j] * x1) + self.q1[j] * ua,
+        )
+    }
+}
+
 /// The equivalent-control term `term(s, s')` of a 2-SMC (structs with
 /// inlined methods rather than closures, which the compiler may keep out
 /// of line and so out of the SIMD context).
@@ -364,10 +376,15 @@ fn min_nn(a: V, b: V) -> V {
     V::select(b.lt(a), b, a)
 }
 
-/// One trapezoid of the metric integrals: `0.5 (f0 + f1) dt`.
+/// One trapezoid of the metric integrals, `0.5 (f0 + f1) dt`, by the
+/// half step `half_dt = 0.5 dt`: `(f0 + f1) half_dt`, one multiplication
+/// fewer. The same bits as the scalar metrics' `0.5 (f0 + f1) dt` wherever
+/// `f0 + f1` is 0 or at least `2^-1021` (halving it is then exact, and both
+/// forms round the same product once); below that, a difference of
+/// 1e-308 scale in one term.
 #[inline(always)]
-fn trap(f0: V, f1: V, dts: V) -> V {
-    c(0.5) * (f0 + f1) * dts
+fn trap(f0: V, f1: V, half_dt: V) -> V {
+    (f0 + f1) * half_dt
 }
 
 /// The first crossing of a level by the speed `y` (from `yp` at
@@ -415,6 +432,7 @@ fn group_loop(
 ) {
     let n = b.n;
     let dt = b.dt;
+    let substeps = b.substeps;
     let mut g = Group::new(plants, dt / f64::from(b.substeps));
     let (kp, ki, kd, beta) = (c(b.kp), c(b.ki), c(b.kd), c(b.beta));
     let (decay, gain, c_dt) = (c(b.decay), c(b.gain), c(b.c_dt));
@@ -456,6 +474,7 @@ fn group_loop(
         }
         let (t, t_prev, t_next) = (c(t_s), c(t_prev_s), c((k + 1) as f64 * dt));
         let dts = c(t_s - t_prev_s);
+        let half_dts = c(0.5 * (t_s - t_prev_s));
         let t_rel = c(t_s - 0.0 * dt);
         for j in 0..C {
             let j = opaque(j);
@@ -588,9 +607,9 @@ fn group_loop(
             }
             // the integrals and sums, from the second sample on
             if !first {
-                g.iae[j] = g.iae[j] + trap(g.f_iae[j], f_iae, dts);
-                g.ise[j] = g.ise[j] + trap(g.f_ise[j], f_ise, dts);
-                g.itae[j] = g.itae[j] + trap(g.f_itae[j], f_itae, dts);
+                g.iae[j] = g.iae[j] + trap(g.f_iae[j], f_iae, half_dts);
+                g.ise[j] = g.ise[j] + trap(g.f_ise[j], f_ise, half_dts);
+                g.itae[j] = g.itae[j] + trap(g.f_itae[j], f_itae, half_dts);
                 g.tv[j] = g.tv[j] + (u - g.u_prev[j]).abs();
                 g.energy[j] = g.energy[j] + g.ua_prev[j] * g.ua_prev[j] * dts;
             }
@@ -599,10 +618,12 @@ fn group_loop(
             g.f_itae[j] = f_itae;
             g.u_prev[j] = u;
             g.ua_prev[j] = ua;
+            // every sample, without a branch on `off.any()`: the branch
+            // made the compiler pack the mask (about ten instructions), and
+            // during the reaching phase it is taken anyway; stored through
+            // `js` as the extremes are
             let off = s0.abs().gt(eps);
-            if off.any() {
-                g.reach_t[j] = V::select(off, t_next, g.reach_t[j]);
-            }
+            g.reach_t[js] = V::select(off, t_next, g.reach_t[j]);
             g.max_u[js] = max_nn(g.max_u[j], u.abs());
             g.s_last[j] = s0;
 
@@ -611,10 +632,14 @@ fn group_loop(
             // own iteration: a lane's plant reads only its own command,
             // and this sample's output was read above)
             let (mut x0, mut x1) = (g.x0[j], g.x1[j]);
-            for _ in 0..b.substeps {
-                let x0_next = (g.p00[j] * x0 + g.p01[j] * x1) + g.q0[j] * ua;
-                x1 = (g.p10[j] * x0 + g.p11[j] * x1) + g.q1[j] * ua;
-                x0 = x0_next;
+            // one substep (the default) without the loop, whose form made
+            // the compiler copy the map's coefficients to the stack first
+            if substeps == 1 {
+                (x0, x1) = g.substep(j, x0, x1, ua);
+            } else {
+                for _ in 0..substeps {
+                    (x0, x1) = g.substep(j, x0, x1, ua);
+                }
             }
             g.x0[j] = x0;
             g.x1[j] = x1;

@@ -172,6 +172,10 @@ const DIV_HIGH: f64 = f64::from_bits(0x7e70_0000_0000_0000);
 /// residual away from underflow and overflow, so lanes with `|y|` outside
 /// `[2^-900, 2^1000]` (zeros, infinities, NaN) take the division, behind a
 /// branch that the loop of a group does not take after its first samples.
+/// There every lane takes the division, which is what `q` is in the
+/// others: a selection by the mask would make the compiler keep the mask
+/// in a packed form for it, and pack it on the common path too (about ten
+/// instructions per test on AVX2, against a `vtestps`).
 /// Tested against the division bit for bit (the divisor 1000 of the speed
 /// units) below.
 #[inline(always)]
@@ -179,13 +183,14 @@ pub fn div_by<L: Lane>(y: L, d: f64, inv: f64) -> L {
     let q = y * c(inv);
     let r = (-q).mul_add(c(d), y);
     let q = r.mul_add(c(inv), q);
+    // `DIV_LOW <= |y| <= DIV_HIGH` as one comparison: the product is >= 0
+    // (or +inf) inside, at most -2^47 below (a difference from DIV_LOW is
+    // at least its half-ulp, 2^-953), -inf above and for infinities, NaN
+    // for NaN. Two comparisons and their AND made the compiler test the
+    // mask in a packed form, about ten instructions more per test on AVX2.
     let a = y.abs();
-    let ordinary = a.ge(c(DIV_LOW)) & a.le(c(DIV_HIGH));
-    if L::all(ordinary) {
-        q
-    } else {
-        L::select(ordinary, q, y / c(d))
-    }
+    let ordinary = ((a - c(DIV_LOW)) * (c::<L>(DIV_HIGH) - a)).ge(c(0.0));
+    if L::all(ordinary) { q } else { y / c(d) }
 }
 
 /// `|x|` below which [`tanh`] takes its polynomial ([`tanh_small`]).
@@ -200,10 +205,14 @@ pub const TANH_SMALL: f64 = smc_core::math::TANH_SMALL;
 /// neighbours (the grouping of runs changes no bit).
 #[inline(always)]
 pub fn tanh<L: Lane>(x: L) -> L {
-    let small = x.abs().lt(c(TANH_SMALL));
-    if L::all(small) {
+    if L::all(x.abs().lt(c(TANH_SMALL))) {
         tanh_small(x)
     } else {
+        // the same lanes as `|x| < 0.5`, by another test: the compiler
+        // would otherwise keep the branch's mask for this selection, in a
+        // packed form that costs the common path about ten instructions
+        // (see `div_by`)
+        let small = x.gt(c(-TANH_SMALL)) & x.lt(c(TANH_SMALL));
         L::select(small, tanh_small(x), tanh_quotient(x))
     }
 }
@@ -489,6 +498,13 @@ mod tests {
     #[test]
     fn division_by_a_constant_is_the_division() {
         let mut xs = points(-1074, 1024);
+        // the ends of the corrected range and their neighbours, both signs
+        for e in [DIV_LOW, DIV_HIGH] {
+            for b in [e.to_bits() - 1, e.to_bits(), e.to_bits() + 1] {
+                xs.extend([f64::from_bits(b), -f64::from_bits(b)]);
+            }
+        }
+        xs.extend([0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, f64::MAX]);
         let mut rng = Rng::new(11);
         xs.extend((0..2_000_000).map(|_| rng.uniform(-5e3, 5e3)));
         xs.extend((0..2_000_000).map(|_| 10f64.powf(rng.uniform(-300.0, 300.0))));
