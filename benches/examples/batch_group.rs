@@ -1,8 +1,10 @@
 //! Runs groups of the batched Monte Carlo engine for a profiler or a CPU
-//! timer: `batch_group [dispatched|portable] [groups]` runs that many
-//! groups of 64 lanes (default 20) of the designed PRRL 2-SMC over the
-//! default scenario, and prints the CPU-independent count of lane-steps,
-//! a checksum of the final speeds and a hash of the bits of every metric.
+//! timer: `batch_group [dispatched|portable] [groups] [threads]` runs that
+//! many groups of 64 lanes (default 20) of the designed PRRL 2-SMC over
+//! the default scenario, on that many threads (default 1; each takes an
+//! equal share of the groups), and prints the CPU-independent count of
+//! lane-steps, a checksum of the final speeds and a hash of the bits of
+//! every metric.
 
 use motor_plant::batch::{BatchSetup, LANES, LaneOutcome, MetricOptions};
 use motor_plant::rng::Rng;
@@ -13,6 +15,11 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let mode = args.next().unwrap_or_else(|| "dispatched".to_owned());
     let groups: usize = args.next().and_then(|g| g.parse().ok()).unwrap_or(20);
+    let threads: usize = args
+        .next()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(1)
+        .clamp(1, groups.max(1));
     let opts = MetricOptions {
         band: 0.02,
         window: None,
@@ -36,11 +43,20 @@ fn main() {
         .collect();
     let mut out = vec![LaneOutcome::Pending; plants.len()];
     let start = std::time::Instant::now();
-    if mode == "portable" {
-        b.run_portable(&plants, &mut out);
-    } else {
-        b.run(&plants, &mut out);
-    }
+    let share = groups.div_ceil(threads) * LANES;
+    std::thread::scope(|scope| {
+        for (p, o) in plants.chunks(share).zip(out.chunks_mut(share)) {
+            let b = &b;
+            let portable = mode == "portable";
+            scope.spawn(move || {
+                if portable {
+                    b.run_portable(p, o);
+                } else {
+                    b.run(p, o);
+                }
+            });
+        }
+    });
     let secs = start.elapsed().as_secs_f64();
     let sum: f64 = out
         .iter()

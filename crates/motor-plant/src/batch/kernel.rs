@@ -437,7 +437,7 @@ fn group_loop(
     let (kp, ki, kd, beta) = (c(b.kp), c(b.ki), c(b.kd), c(b.beta));
     let (decay, gain, c_dt) = (c(b.decay), c(b.gain), c(b.c_dt));
     let (lambda1, ks, an, bn, inv) = (c(b.lambda1), c(b.ks), c(b.an), c(b.bn_used), c(b.inv_kd_cn));
-    let (u_max, limit, bumpless) = (c(b.u_max), c(b.limit), b.bumpless);
+    let (u_max, ua_max, bumpless) = (c(b.u_max), c(b.u_max.min(b.limit)), b.bumpless);
     let rpm = c(RPM_PER_UNIT);
     let t_last = n.saturating_sub(1) as f64 * dt;
     let r_fin_s = b.reference.eval(t_last).r;
@@ -515,7 +515,11 @@ fn group_loop(
             let held_z = (hold_up & z_new.gt(z0)) | (hold_down & z_new.lt(z0));
             let z_adm = V::select(held_z, z0, z_new);
             // the simulator: the command clamped to the actuator limit
-            let ua = min_nn(max_nn(u, -limit), limit);
+            // clamped to the tighter of the two limits at once (the same
+            // value as clamping u, for a u_raw that is not NaN), which
+            // takes two of the four dependent operations off the path
+            // from the speed to the plant's next state
+            let ua = min_nn(max_nn(u_raw, -ua_max), ua_max);
             let e_rpm = r_rpm - y;
             // The probe: the scalar run of a lane leaves the path computed
             // here (a divergence: y or y' not finite; a rare path of the

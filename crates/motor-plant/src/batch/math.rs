@@ -504,7 +504,14 @@ mod tests {
                 xs.extend([f64::from_bits(b), -f64::from_bits(b)]);
             }
         }
-        xs.extend([0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, f64::MAX]);
+        xs.extend([
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MAX,
+        ]);
         let mut rng = Rng::new(11);
         xs.extend((0..2_000_000).map(|_| rng.uniform(-5e3, 5e3)));
         xs.extend((0..2_000_000).map(|_| 10f64.powf(rng.uniform(-300.0, 300.0))));
