@@ -55,9 +55,9 @@ struct Group {
     // surface filter state
     z: L,
     s: L,
-    // the check of every lane (see `probe` in `group_loop`): zero while
-    // the lane has taken none of the scalar step's rare paths, NaN or
-    // infinite from the sample on where it may have
+    // the check of every lane (see the probe in `group_loop`): zero
+    // while the lane's run has stayed on the common path of the scalar
+    // step, NaN from the sample on where it may have left it
     probe: L,
     // metrics: initial speed, rise crossings, settling exit, extremes
     y_init: L,
@@ -596,13 +596,13 @@ fn group_loop(
             }
             g.dev_prev[j] = dev;
             g.y_prev[j] = y;
-            // y is not NaN in a lane that is read (see the probe)
-            // stored through an index the compiler cannot prove equal to
-            // `j`: `store(select(m, y, load(p)), p)`, which `max_nn` is
-            // here, it turns into a masked store (`vmaskmovpd`), slow on
-            // AMD's Zen cores (this loop took as long with its 14 fewer
-            // instructions per lane-step as before them; BENCHMARKS.md,
-            // "Session 13")
+            // the extremes by `max_nn` and `min_nn` (y is not NaN in a lane
+            // that is read, see the probe), stored through an index the
+            // compiler cannot prove equal to `j`: it turns
+            // `store(select(m, y, load(p)), p)`, which they are here, into
+            // a masked store (`vmaskmovpd`), slow on AMD's Zen cores (the
+            // loop took as long with its 14 fewer instructions per
+            // lane-step as before them; BENCHMARKS.md, "Session 13")
             let js = opaque(j);
             g.y_max[js] = max_nn(g.y_max[j], y);
             g.y_min[js] = min_nn(g.y_min[j], y);

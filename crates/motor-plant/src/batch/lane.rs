@@ -241,10 +241,7 @@ impl Mk {
     /// True when every lane is set.
     #[inline(always)]
     pub fn all(self) -> bool {
-        // every word all ones (a mask's words are all ones or zero): the
-        // form the compiler tests by one `vptest` of the AND of the
-        // halves; `!= 0` took it 10 instructions of packing per test
-        self.0.iter().fold(u64::MAX, |a, &b| a & b) == u64::MAX
+        self.0.iter().fold(u64::MAX, |a, &b| a & b) != 0
     }
 }
 
