@@ -54,6 +54,34 @@ fn left_the_common_path(run: &motor_plant::Run) -> bool {
         })
 }
 
+/// The drawn runs of `base` whose plant is accepted, each with the
+/// engine's outcome and its scalar run.
+fn lanes(
+    setup: &ControllerSetup,
+    base: &Scenario,
+    n: usize,
+    seed: u64,
+    bounds: (f64, f64, f64),
+    opts: &MetricOptions,
+) -> Vec<(Scenario, LaneOutcome, motor_plant::Run)> {
+    let b = BatchSetup::new(setup, base, opts)
+        .expect("valid")
+        .expect("covered");
+    let runs = draws(base, n, seed, bounds);
+    let ok: Vec<_> = runs.iter().filter(|(_, p)| p.is_some()).collect();
+    let plants: Vec<_> = ok.iter().filter_map(|(_, p)| *p).collect();
+    let mut out = vec![LaneOutcome::Pending; plants.len()];
+    b.run(&plants, &mut out);
+    ok.iter()
+        .zip(out)
+        .map(|((s, _), o)| {
+            let mut ctrl = setup.build().unwrap();
+            let run = simulate(s, &mut ctrl).unwrap();
+            (s.clone(), o, run)
+        })
+        .collect()
+}
+
 /// Max relative difference per metric (0 where both are NaN; inf where
 /// only one is), the count of lanes that the engine left to the scalar
 /// path (each of which, it is asserted, left the common path there:
@@ -66,21 +94,11 @@ fn compare(
     bounds: (f64, f64, f64),
     opts: &MetricOptions,
 ) -> ([f64; 12], usize, usize) {
-    let b = BatchSetup::new(setup, base, opts)
-        .expect("valid")
-        .expect("covered");
-    let runs = draws(base, n, seed, bounds);
-    let ok: Vec<_> = runs.iter().filter(|(_, p)| p.is_some()).collect();
-    let plants: Vec<_> = ok.iter().filter_map(|(_, p)| *p).collect();
-    let mut out = vec![LaneOutcome::Pending; plants.len()];
-    b.run(&plants, &mut out);
     let mut worst = [0.0f64; 12];
     let (mut to_scalar, mut compared) = (0, 0);
-    for ((s, _), o) in ok.iter().zip(&out) {
-        let mut ctrl = setup.build().unwrap();
-        let run = simulate(s, &mut ctrl).unwrap();
+    for (s, o, run) in lanes(setup, base, n, seed, bounds, opts) {
         let want = scalar_metrics(&run, opts);
-        match *o {
+        match o {
             LaneOutcome::NeedsScalar => {
                 assert!(left_the_common_path(&run), "{s:?}");
                 to_scalar += 1;
@@ -287,21 +305,14 @@ fn huge_set_points_agree_or_go_to_the_scalar_path() {
             duration: 0.05,
             ..Scenario::default()
         };
-        let b = BatchSetup::new(&setup, &base, &opts).unwrap().unwrap();
-        let runs = draws(&base, 64, 11, paper_bounds());
-        let ok: Vec<_> = runs.iter().filter(|(_, p)| p.is_some()).collect();
-        let plants: Vec<_> = ok.iter().filter_map(|(_, p)| *p).collect();
-        let mut out = vec![LaneOutcome::Pending; plants.len()];
-        b.run(&plants, &mut out);
+        let all = lanes(&setup, &base, 64, 11, paper_bounds(), &opts);
         let mut flagged = 0;
-        for ((s, _), o) in ok.iter().zip(&out) {
-            let mut ctrl = setup.build().unwrap();
-            let run = simulate(s, &mut ctrl).unwrap();
+        for (_, o, run) in &all {
             match *o {
                 LaneOutcome::NeedsScalar => flagged += 1,
                 LaneOutcome::Done { metrics } => {
-                    assert!(!left_the_common_path(&run));
-                    let want = scalar_metrics(&run, &opts);
+                    assert!(!left_the_common_path(run));
+                    let want = scalar_metrics(run, &opts);
                     for (g, w) in metrics.iter().zip(&want) {
                         assert!(
                             g.to_bits() == w.to_bits() || (g - w).abs() <= 1e-9 * w.abs(),
@@ -314,7 +325,7 @@ fn huge_set_points_agree_or_go_to_the_scalar_path() {
         }
         println!(
             "set point {value:e}: {flagged} of {} lanes to the scalar path",
-            out.len()
+            all.len()
         );
         flagged_any |= flagged > 0;
         if value < 1e307 {

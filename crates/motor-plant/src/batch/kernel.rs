@@ -585,14 +585,13 @@ fn group_loop(
             let f_iae = e_rpm.abs();
             let f_ise = e_rpm * e_rpm;
             let f_itae = t_rel * e_rpm.abs();
-            let on_exit = exit;
             // fields that change in few samples are stored only then
-            if on_exit.any() {
-                g.exit_t0[j] = V::select(on_exit, t_prev, g.exit_t0[j]);
-                g.exit_t1[j] = V::select(on_exit, t, g.exit_t1[j]);
-                g.exit_d0[j] = V::select(on_exit, g.dev_prev[j], g.exit_d0[j]);
-                g.exit_d1[j] = V::select(on_exit, dev, g.exit_d1[j]);
-                g.has_exit[j] = g.has_exit[j] | on_exit;
+            if exit.any() {
+                g.exit_t0[j] = V::select(exit, t_prev, g.exit_t0[j]);
+                g.exit_t1[j] = V::select(exit, t, g.exit_t1[j]);
+                g.exit_d0[j] = V::select(exit, g.dev_prev[j], g.exit_d0[j]);
+                g.exit_d1[j] = V::select(exit, dev, g.exit_d1[j]);
+                g.has_exit[j] = g.has_exit[j] | exit;
             }
             g.dev_prev[j] = dev;
             g.y_prev[j] = y;
