@@ -43,7 +43,7 @@ fn main() {
         .collect();
     let mut out = vec![LaneOutcome::Pending; plants.len()];
     let start = std::time::Instant::now();
-    let share = groups.div_ceil(threads) * LANES;
+    let share = groups.div_ceil(threads).max(1) * LANES;
     std::thread::scope(|scope| {
         for (p, o) in plants.chunks(share).zip(out.chunks_mut(share)) {
             let b = &b;
