@@ -155,7 +155,8 @@ def test_simulate_releases_the_gil() -> None:
     import threading
     import time
 
-    scen = smc.Scenario(duration=20.0)
+    # long enough to take tens of milliseconds (2e6 steps, 16 MB of y)
+    scen = smc.Scenario(duration=200.0)
     ticks: list[float] = []
     stop = threading.Event()
 
@@ -168,7 +169,7 @@ def test_simulate_releases_the_gil() -> None:
     th.start()
     time.sleep(0.01)
     t0 = time.perf_counter()
-    smc.simulate(smc.Prrl2Smc(), scen)
+    smc.simulate(smc.Prrl2Smc(), scen, record=["y_true"])
     t1 = time.perf_counter()
     stop.set()
     th.join()

@@ -15,6 +15,27 @@ mod tools;
 
 use pyo3::prelude::*;
 
+/// The extension's allocator: mimalloc instead of the C library's.
+///
+/// The signals a simulation records are handed to numpy without a copy,
+/// and freed with the array. With glibc's allocator, buffers of 128 KiB and
+/// more (a signal of 16,384 samples and up) were mapped afresh for every
+/// call and unmapped when freed, and a heap whose top was free was
+/// trimmed, so each call faulted its output pages in again: minor page
+/// faults per `simulate` recording t, y and u, 46 at 1 s, 124 at 2 s, 359
+/// at 5 s; recording every signal, 153 at 0.5 s and 715 at 2 s. On the
+/// machine of BENCHMARKS.md ("Session 14") that made a 2 s run 1.5x as
+/// slow per step as with mimalloc, and recording every signal of a 0.5 s
+/// run 2-3x as slow. mimalloc keeps freed pages for reuse: the same calls
+/// fault no page (`python/tests/test_memory.py` counts them), and a call
+/// that faulted none before runs the same instructions. It is the
+/// extension's own choice (the Rust crates set no allocator), and only
+/// the extension's Rust code allocates through it: numpy, Python and other
+/// extensions keep theirs. The local-dynamic TLS model (Cargo.toml)
+/// because Python loads the extension with `dlopen`.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The native module `smc._native`; the `smc` package re-exports it.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
