@@ -127,7 +127,7 @@ proptest! {
             model: NominalModel { an: cfg.model.an as f32, bn: cfg.model.bn as f32, cn: cfg.model.cn as f32 },
             kp: cfg.kp as f32, ki: cfg.ki as f32, kd: cfg.kd as f32, beta: cfg.beta as f32,
             lambda1: cfg.lambda1 as f32, ks: cfg.ks as f32, dt: cfg.dt as f32, u_max: cfg.u_max as f32,
-            bumpless: cfg.bumpless, form: cfg.form,
+            bumpless: cfg.bumpless, on_surface: cfg.on_surface, form: cfg.form,
         };
         let mut a = Prrl2Smc::prrl(cfg, k, alpha, omega).unwrap();
         let mut b = Prrl2Smc::prrl(c32, k as f32, alpha as f32, omega as f32).unwrap();

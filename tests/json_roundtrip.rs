@@ -55,7 +55,7 @@ proptest! {
         u_max in finite_f64(),
     ) {
         let mut setup = ControllerSetup::new(ControllerSpec::Prrl {
-            surface: SurfaceSpec { kp, ki, kd, beta },
+            surface: SurfaceSpec { kp, ki, kd, beta, on_surface: false },
             lambda1,
             ks,
             omega: 1.5,

@@ -194,6 +194,7 @@ fn second_order<T: Real>(case: &Case) {
         dt: dt.get(),
         u_max: u_max.get(),
         bumpless: *bumpless,
+        on_surface: false,
         form: if *printed {
             EquivalentForm::PrintedE12
         } else {

@@ -160,6 +160,7 @@ fn build<T: Real>(kind: Kind, p: &Params, dt: T) -> Option<Bare<T>> {
         dt,
         u_max,
         bumpless: p.bumpless,
+        on_surface: false,
         form: if p.printed {
             EquivalentForm::PrintedE12
         } else {
@@ -246,6 +247,7 @@ fn setup(which: u8, p: &Params, dt: f64) -> ControllerSetup {
         ki: scaled(d.spec.ki, p.ki),
         kd: scaled(d.spec.kd, p.kd),
         beta: scaled(d.beta, p.beta),
+        on_surface: false,
     };
     let spec = match which % 9 {
         0 => ControllerSpec::prrl(),

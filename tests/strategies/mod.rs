@@ -57,6 +57,7 @@ pub fn second_order_config() -> impl Strategy<Value = SecondOrderConfig<f64>> {
                     dt,
                     u_max,
                     bumpless,
+                    on_surface: false,
                     form,
                 }
             },
@@ -140,6 +141,7 @@ pub fn near_paper_design(
                     dt,
                     u_max: 1e9,
                     bumpless,
+                    on_surface: false,
                     form: EquivalentForm::Derived,
                 };
                 (cfg, k, alpha, omega)

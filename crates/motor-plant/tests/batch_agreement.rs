@@ -179,6 +179,39 @@ fn prrl_user_gains_and_alpha_agree() {
 }
 
 #[test]
+fn start_on_the_surface_agrees() {
+    // the critically damped surface of a design at lambda = 40
+    let surface = SurfaceSpec {
+        kp: 40.0,
+        ki: 800.0,
+        kd: 0.5,
+        beta: 80.0,
+        on_surface: true,
+    };
+    let prrl = ControllerSetup::new(ControllerSpec::Prrl {
+        surface,
+        lambda1: 0.8,
+        ks: 0.7,
+        omega: 40.0,
+        k: 20.0,
+        alpha: 0.5,
+        bumpless: true,
+        printed: false,
+    });
+    let r = compare(&prrl, &Scenario::default(), 96, 5, paper_bounds(), &OPTS);
+    assert_agree("prrl on the surface", r);
+    let eker = ControllerSetup::new(ControllerSpec::Eker {
+        surface,
+        lambda1: 0.8,
+        ks: 0.7,
+        switching: SwitchingSpec::Tanh { omega: 30.0 },
+        bumpless: true,
+    });
+    let r = compare(&eker, &Scenario::default(), 64, 6, paper_bounds(), &OPTS);
+    assert_agree("eker on the surface", r);
+}
+
+#[test]
 fn eker_and_reaching_agree() {
     for sw in [
         SwitchingSpec::Tanh { omega: 30.0 },

@@ -76,6 +76,7 @@ fn designed_prrl_removes_the_load_within_five_time_constants() {
 
     // the paper's surface gains (ki = 2) with the same switching gains
     let mut cfg = d.second_order();
+    cfg.on_surface = false;
     cfg.kp = 40.0;
     cfg.ki = 2.0;
     cfg.kd = 0.5;

@@ -92,6 +92,10 @@ pub struct DesignSpec<T> {
     pub dt: T,
     /// Input limit, V, default 12.
     pub u_max: T,
+    /// The 2-SMC controllers start on the surface
+    /// ([`SecondOrderConfig::on_surface`]): `false` for the paper's
+    /// preset, `true` for a design from [`Requirements`].
+    pub on_surface: bool,
 }
 
 impl<T: Real> DesignSpec<T> {
@@ -111,6 +115,7 @@ impl<T: Real> DesignSpec<T> {
             t_reach: T::c(0.05),
             dt: T::c(1e-4),
             u_max: T::c(12.0),
+            on_surface: false,
         }
     }
 }
@@ -401,6 +406,7 @@ impl<T: Real> Design<T> {
             t_reach: T::c(REACH_TIME_CONSTANTS) / lambda,
             dt: check::positive("dt", req.dt)?,
             u_max: check::positive("u_max", req.u_max)?,
+            on_surface: true,
         };
         Self::with_lambda(spec, lambda, fopdt)
     }
@@ -528,6 +534,7 @@ impl<T: Real> Design<T> {
             dt: s.dt,
             u_max: s.u_max,
             bumpless: true,
+            on_surface: s.on_surface,
             form: EquivalentForm::Derived,
         }
     }

@@ -31,7 +31,7 @@
 //!     model: NominalModel { an: 118.1633, bn: 783.57623, cn: 644.0997 },
 //!     kp: 40.0, ki: 2.0, kd: 0.5, beta: 160.0,
 //!     lambda1: 79.49081, ks: 1.4904526, dt: 1e-4, u_max: 12.0,
-//!     bumpless: true, form: EquivalentForm::Derived,
+//!     bumpless: true, on_surface: false, form: EquivalentForm::Derived,
 //! };
 //! // exp_m1(-beta dt) = exp_m1(-0.016), as the target computes it
 //! const EM1: f32 = -0.01587268;
@@ -61,7 +61,7 @@
 
 use crate::controller::common::{FaultGuard, Inputs, Plant};
 use crate::controller::second_order::{
-    EquivalentForm, SecondOrderConfig, SecondOrderSmc, SecondOrderState,
+    EquivalentForm, SecondOrderConfig, SecondOrderSmc, SecondOrderState, check_on_surface,
 };
 use crate::controller::{DEFAULT_FAULT_HOLD_STEPS, FaultPolicy};
 use crate::error::{Error, Result};
@@ -299,6 +299,7 @@ macro_rules! const_constructors {
                 tri!(positive("kd*cn", (c.kd * model.cn) as f64));
                 let inv_kd_cn = 1.0 / (c.kd * model.cn);
                 tri!(finite_reciprocal("kd*cn", inv_kd_cn as f64));
+                tri!(check_on_surface(c.on_surface, c.bumpless, c.ki > 0.0));
                 let bn_used = match c.form {
                     EquivalentForm::Derived => model.bn,
                     EquivalentForm::PrintedE12 => 0.0,
@@ -325,6 +326,7 @@ macro_rules! const_constructors {
                     inv_kd_cn,
                     bn_used,
                     bumpless: c.bumpless,
+                    on_surface: c.on_surface,
                     state: SecondOrderState {
                         surface: PidSurfaceState { z: 0.0, s: 0.0 },
                         last_u: 0.0,
@@ -493,10 +495,10 @@ mod tests {
     use crate::{Controller, Design, Eker2Smc, Measurement, Real, Reference, Sign};
 
     /// Configurations around the designed one: each field scaled, the
-    /// other equivalent form, no bumpless start.
-    fn configs<T: Real>() -> [SecondOrderConfig<T>; 8] {
+    /// other equivalent form, no bumpless start, the start on the surface.
+    fn configs<T: Real>() -> [SecondOrderConfig<T>; 9] {
         let base = Design::<T>::paper().second_order();
-        let mut out = [base; 8];
+        let mut out = [base; 9];
         out[1].beta = base.beta * T::c(3.7);
         out[2].dt = T::c(1e-3);
         out[3].lambda1 = T::zero();
@@ -506,6 +508,7 @@ mod tests {
         out[6].ki = T::c(123.4);
         out[7].model.bn = T::c(25.0);
         out[7].u_max = T::c(24.0);
+        out[8].on_surface = true;
         out
     }
 

@@ -230,13 +230,20 @@ impl Common<'_, '_> {
     }
 }
 
-fn surface(kp: Option<f64>, ki: Option<f64>, kd: Option<f64>, beta: Option<f64>) -> SurfaceSpec {
+fn surface(
+    kp: Option<f64>,
+    ki: Option<f64>,
+    kd: Option<f64>,
+    beta: Option<f64>,
+    on_surface: bool,
+) -> SurfaceSpec {
     let d = SurfaceSpec::default();
     SurfaceSpec {
         kp: kp.unwrap_or(d.kp),
         ki: ki.unwrap_or(d.ki),
         kd: kd.unwrap_or(d.kd),
         beta: beta.unwrap_or(d.beta),
+        on_surface,
     }
 }
 
@@ -252,13 +259,18 @@ fn surface(kp: Option<f64>, ki: Option<f64>, kd: Option<f64>, beta: Option<f64>)
 /// (kp 40, ki 2, kd 0.5, beta 160, lambda1 79.49, ks 1.490, omega 1.500,
 /// k 20, alpha 0.5, dt 1e-4, u_max 12). `printed=True` drops the term
 /// `kd Bn ym` as Eq. 25/40 print it (docs/PAPER.md, E12), for ablation only.
+/// `bumpless=True` (default) starts with `s = sigma / beta`, `s' = 0`;
+/// `on_surface=True` (the controllers of an `smc.Design`; needs `ki > 0`)
+/// also sets the error integral so that `s = s' = 0` at the first step:
+/// no reaching phase, and with a design's critically damped surface a
+/// step from rest without overshoot (docs/DESIGN.md).
 #[pyclass(module = "smc._native", extends = Controller)]
 pub struct Prrl2Smc;
 
 #[pymethods]
 impl Prrl2Smc {
     #[new]
-    #[pyo3(signature = (*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, omega = None, k = None, alpha = None, bumpless = true, printed = false, model = None, dt = None, u_max = None, estimator = None))]
+    #[pyo3(signature = (*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, omega = None, k = None, alpha = None, bumpless = true, on_surface = false, printed = false, model = None, dt = None, u_max = None, estimator = None))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
         kp: Option<f64>,
@@ -271,6 +283,7 @@ impl Prrl2Smc {
         k: Option<f64>,
         alpha: Option<f64>,
         bumpless: bool,
+        on_surface: bool,
         printed: bool,
         model: Option<PyRef<'py, NominalModel>>,
         dt: Option<f64>,
@@ -278,7 +291,7 @@ impl Prrl2Smc {
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
         let spec = ControllerSpec::Prrl {
-            surface: surface(kp, ki, kd, beta),
+            surface: surface(kp, ki, kd, beta, on_surface),
             lambda1: lambda1.unwrap_or_else(defaults::lambda1),
             ks: ks.unwrap_or_else(defaults::ks),
             omega: omega.unwrap_or_else(defaults::omega),
@@ -308,7 +321,7 @@ pub struct Eker2Smc;
 #[pymethods]
 impl Eker2Smc {
     #[new]
-    #[pyo3(signature = (*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, model = None, dt = None, u_max = None, estimator = None))]
+    #[pyo3(signature = (*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
         kp: Option<f64>,
@@ -319,13 +332,14 @@ impl Eker2Smc {
         ks: Option<f64>,
         switching: Option<PyRef<'py, SwitchingFunction>>,
         bumpless: bool,
+        on_surface: bool,
         model: Option<PyRef<'py, NominalModel>>,
         dt: Option<f64>,
         u_max: Option<f64>,
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
         let spec = ControllerSpec::Eker {
-            surface: surface(kp, ki, kd, beta),
+            surface: surface(kp, ki, kd, beta, on_surface),
             lambda1: lambda1.unwrap_or_else(defaults::lambda1),
             ks: ks.unwrap_or_else(defaults::ks),
             switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
@@ -351,7 +365,7 @@ pub struct Reaching2Smc;
 #[pymethods]
 impl Reaching2Smc {
     #[new]
-    #[pyo3(signature = (*, reaching, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, model = None, dt = None, u_max = None, estimator = None))]
+    #[pyo3(signature = (*, reaching, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
         reaching: PyRef<'py, ReachingLawBase>,
@@ -363,13 +377,14 @@ impl Reaching2Smc {
         ks: Option<f64>,
         switching: Option<PyRef<'py, SwitchingFunction>>,
         bumpless: bool,
+        on_surface: bool,
         model: Option<PyRef<'py, NominalModel>>,
         dt: Option<f64>,
         u_max: Option<f64>,
         estimator: Option<PyRef<'py, Differentiator>>,
     ) -> PyResult<PyClassInitializer<Self>> {
         let spec = ControllerSpec::Reaching2Smc {
-            surface: surface(kp, ki, kd, beta),
+            surface: surface(kp, ki, kd, beta, on_surface),
             lambda1: lambda1.unwrap_or_else(defaults::lambda1),
             ks: ks.unwrap_or_else(defaults::ks),
             switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),

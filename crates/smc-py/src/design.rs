@@ -440,7 +440,7 @@ impl PyDesign {
         let (uses, body) = match controller {
             "prrl" | "eker" => {
                 let cfg = format!(
-                    "    let config = SecondOrderConfig {{\n        model: {model},\n        kp: {},\n        ki: {},\n        kd: {},\n        beta: {},\n        lambda1: {},\n        ks: {},\n        dt: {},\n        u_max: {},\n        bumpless: true,\n        form: EquivalentForm::Derived,\n    }};\n",
+                    "    let config = SecondOrderConfig {{\n        model: {model},\n        kp: {},\n        ki: {},\n        kd: {},\n        beta: {},\n        lambda1: {},\n        ks: {},\n        dt: {},\n        u_max: {},\n        bumpless: true,\n        on_surface: {},\n        form: EquivalentForm::Derived,\n    }};\n",
                     lit(sp.kp),
                     lit(sp.ki),
                     lit(sp.kd),
@@ -448,7 +448,8 @@ impl PyDesign {
                     lit(d.lambda1),
                     lit(d.ks),
                     lit(sp.dt),
-                    lit(sp.u_max)
+                    lit(sp.u_max),
+                    sp.on_surface
                 );
                 if controller == "prrl" {
                     (
@@ -624,7 +625,7 @@ impl PyDesign {
              pub const {upper}_CONFIG: SecondOrderConfig<{ty}> = SecondOrderConfig {{\n    \
              model: NominalModel {{\n        an: {},\n        bn: {},\n        cn: {},\n    }},\n    \
              kp: {},\n    ki: {},\n    kd: {},\n    beta: {},\n    lambda1: {},\n    ks: {},\n    \
-             dt: {},\n    u_max: {},\n    bumpless: true,\n    form: EquivalentForm::Derived,\n}};\n\n\
+             dt: {},\n    u_max: {},\n    bumpless: true,\n    on_surface: {},\n    form: EquivalentForm::Derived,\n}};\n\n\
              /// `exp_m1(-beta dt)`, the surface filter's decay minus one, as the\n\
              /// target computes it (checked by the compiler against the\n\
              /// configuration).\n\
@@ -640,6 +641,7 @@ impl PyDesign {
             lit(d.ks),
             lit(sp.dt),
             lit(sp.u_max),
+            sp.on_surface,
             lit(em1),
         );
         let build = format!(
@@ -713,6 +715,7 @@ impl PyDesign {
             ki: self.d.spec.ki,
             kd: self.d.spec.kd,
             beta: self.d.beta,
+            on_surface: self.d.spec.on_surface,
         }
     }
     fn build(&self, py: Python<'_>, spec: ControllerSpec) -> PyResult<Py<PyAny>> {

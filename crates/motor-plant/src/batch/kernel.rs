@@ -438,6 +438,7 @@ fn group_loop(
     let (decay, gain, c_dt) = (c(b.decay), c(b.gain), c(b.c_dt));
     let (lambda1, ks, an, bn, inv) = (c(b.lambda1), c(b.ks), c(b.an), c(b.bn_used), c(b.inv_kd_cn));
     let (u_max, ua_max, bumpless) = (c(b.u_max), c(b.u_max.min(b.limit)), b.bumpless);
+    let on_surface = b.on_surface;
     let rpm = c(RPM_PER_UNIT);
     let t_last = n.saturating_sub(1) as f64 * dt;
     let r_fin_s = b.reference.eval(t_last).r;
@@ -486,14 +487,16 @@ fn group_loop(
             let e = rm - my;
             let ed = rdm - myd;
             // the first step starts the surface (bumpless: s = sigma / beta
-            // with z = 0), a branch on the sample, not on the lanes
+            // with z = 0; on the surface: z = -(kp e + kd e') / ki with
+            // s = 0), a branch on the sample, not on the lanes
             let (z0, s0) = if first {
-                let s_start = if bumpless {
-                    (kp * e + ki * c(0.0) + kd * ed) / beta
+                if on_surface {
+                    (-(kp * e + kd * ed) / ki, c(0.0))
+                } else if bumpless {
+                    (c(0.0), (kp * e + ki * c(0.0) + kd * ed) / beta)
                 } else {
-                    c(0.0)
-                };
-                (c(0.0), s_start)
+                    (c(0.0), c(0.0))
+                }
             } else {
                 (g.z[j], g.s[j])
             };

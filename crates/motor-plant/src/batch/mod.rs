@@ -10,7 +10,7 @@
 //! [`NotCovered`]):
 //!
 //! - the controller: the PRRL 2-SMC ([`ControllerSpec::Prrl`], any gains,
-//!   bumpless or not, derived or printed law, `alpha = 1/2` by a square
+//!   any start (bumpless, on the surface or neither), derived or printed law, `alpha = 1/2` by a square
 //!   root as the scalar step, any other `alpha` by [`math::pow_pos`]),
 //!   Eker's 2-SMC ([`ControllerSpec::Eker`] with any switching function)
 //!   and the reaching-law 2-SMC with the power rate law
@@ -173,6 +173,7 @@ pub struct BatchSetup {
     c_dt: f64,
     u_max: f64,
     bumpless: bool,
+    on_surface: bool,
     reference: ReferenceSpec,
     dt: f64,
     n: usize,
@@ -324,6 +325,7 @@ impl BatchSetup {
             c_dt: dt,
             u_max: setup.u_max,
             bumpless,
+            on_surface: surface.on_surface,
             reference: scenario.reference,
             dt: scenario.dt,
             n: scenario.samples(),

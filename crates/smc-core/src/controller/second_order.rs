@@ -38,7 +38,12 @@
 //! With `bumpless` set (the default), the first step sets `z = 0` and
 //! `s = sigma / beta` so that `s' = 0`: engaging the controller on a running
 //! motor does not kick. Without it, `s` starts at 0 and a reference step
-//! enters as `s' = kp e(0)`. A step with a non-finite input (or without
+//! enters as `s' = kp e(0)`. With `on_surface` as well (a design's
+//! controllers), the first step sets `z = -(kp e + kd e') / ki` and `s = 0`
+//! instead: the controller starts on the surface, so there is no reaching
+//! phase, and with the critically damped gains of a design a step from
+//! rest decays as `e(0) (1 + lambda t) e^(-lambda t)`, without overshoot
+//! (docs/DESIGN.md). A step with a non-finite input (or without
 //! `y'`) returns the last good command with `Status::FAULT` and leaves the
 //! state untouched. A step with finite inputs on which the state overflows
 //! (`z`, `s` integrated from huge but finite past samples) restarts from
@@ -118,6 +123,12 @@ pub struct SecondOrderConfig<T> {
     pub u_max: T,
     /// Bumpless start (`s' = 0` at the first sample).
     pub bumpless: bool,
+    /// With `bumpless`: start on the surface, the error integral `z` set
+    /// so that `s = s' = 0` at the first sample
+    /// ([`PidSurface::start_on_surface`]): no reaching phase, and with the
+    /// critically damped gains of a design no overshoot of a step from
+    /// rest. Needs `bumpless` and `ki > 0`. The paper's preset: `false`.
+    pub on_surface: bool,
     /// Model terms of the equivalent control.
     pub form: EquivalentForm,
 }
@@ -138,9 +149,34 @@ impl<T: Real> SecondOrderConfig<T> {
             dt,
             u_max,
             bumpless: true,
+            on_surface: false,
             form: EquivalentForm::Derived,
         }
     }
+}
+
+/// The start on the surface needs the bumpless start it refines and an
+/// integral to place (`ki > 0`): [`Error::Inconsistent`](crate::Error::Inconsistent)
+/// naming `on_surface` otherwise. A `const fn`, shared with the const
+/// constructors.
+pub(crate) const fn check_on_surface(
+    on_surface: bool,
+    bumpless: bool,
+    ki_positive: bool,
+) -> Result<()> {
+    if on_surface && !bumpless {
+        return Err(crate::Error::Inconsistent {
+            name: "on_surface",
+            why: "the start on the surface is a bumpless start: it needs bumpless = true",
+        });
+    }
+    if on_surface && !ki_positive {
+        return Err(crate::Error::Inconsistent {
+            name: "on_surface",
+            why: "the start on the surface places the error integral: it needs ki > 0",
+        });
+    }
+    Ok(())
 }
 
 /// State of a [`SecondOrderSmc`]: 16 bytes in f32.
@@ -168,6 +204,7 @@ pub struct SecondOrderSmc<T, E, W> {
     pub(crate) inv_kd_cn: T,
     pub(crate) bn_used: T,
     pub(crate) bumpless: bool,
+    pub(crate) on_surface: bool,
     pub(crate) state: SecondOrderState<T>,
     pub(crate) faults: FaultGuard,
     /// The inputs of the last good step, for a bumpless re-tuning.
@@ -196,6 +233,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         let lambda1 = check::non_negative("lambda1", config.lambda1)?;
         let ks = check::non_negative("ks", config.ks)?;
         let inv_kd_cn = check::reciprocal("kd*cn", config.kd * plant.model.cn)?;
+        check_on_surface(config.on_surface, config.bumpless, config.ki > T::zero())?;
         let bn_used = match config.form {
             EquivalentForm::Derived => plant.model.bn,
             EquivalentForm::PrintedE12 => T::zero(),
@@ -210,6 +248,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
             inv_kd_cn,
             bn_used,
             bumpless: config.bumpless,
+            on_surface: config.on_surface,
             state: SecondOrderState::default(),
             faults: FaultGuard::default(),
             last_inputs: Inputs::default(),
@@ -231,6 +270,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
             dt: self.plant.dt,
             u_max: self.plant.u_max,
             bumpless: self.bumpless,
+            on_surface: self.on_surface,
             form: if self.bn_used == self.plant.model.bn {
                 EquivalentForm::Derived
             } else {
@@ -477,7 +517,9 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     #[inline(never)]
     fn started_state(&self, e: T, e_dot: T) -> PidSurfaceState<T> {
         let mut surface = PidSurfaceState::default();
-        if self.bumpless {
+        if self.on_surface {
+            self.surface.start_on_surface(&mut surface, e, e_dot);
+        } else if self.bumpless {
             self.surface.start(&mut surface, e, e_dot);
         }
         surface

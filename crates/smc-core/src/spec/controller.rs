@@ -455,6 +455,7 @@ fn second_order(
         dt,
         u_max,
         bumpless,
+        on_surface: surface.on_surface,
         form: if printed {
             EquivalentForm::PrintedE12
         } else {

@@ -14,6 +14,13 @@ pub struct SurfaceSpec {
     pub kd: f64,
     /// Filter pole `beta`, 1/s (designed: 160).
     pub beta: f64,
+    /// Start on the surface: the bumpless start also sets the error
+    /// integral so that `s = s' = 0` at the first sample
+    /// (`SecondOrderConfig::on_surface`; needs `ki > 0`). Default `false`
+    /// (the paper's start), left out of the JSON when `false`; `true` in
+    /// the controllers of a design from requirements.
+    #[serde(skip_serializing_if = "core::ops::Not::not")]
+    pub on_surface: bool,
 }
 
 impl Default for SurfaceSpec {
@@ -24,6 +31,7 @@ impl Default for SurfaceSpec {
             ki: d.spec.ki,
             kd: d.spec.kd,
             beta: d.beta,
+            on_surface: d.spec.on_surface,
         }
     }
 }

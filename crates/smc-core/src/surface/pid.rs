@@ -85,6 +85,28 @@ impl<T: Real> PidSurface<T> {
     pub fn sigma(&self, state: &PidSurfaceState<T>, e: T, e_dot: T) -> T {
         self.kp * e + self.ki * state.z + self.kd * e_dot
     }
+
+    /// The start on the surface: `z = -(kp e + kd e') / ki` and `s = 0`,
+    /// so that `sigma = 0` and `s = s' = 0` at the first sample (with
+    /// `ki = 0` there is no such `z`: `z = 0` and `s = sigma / beta`, the
+    /// bumpless start of [`SlidingSurface::start`]).
+    ///
+    /// On the surface the integral obeys `kd z'' + kp z' + ki z = 0` with
+    /// `z(0)` as set here and `z'(0) = e(0)`. For the critically damped
+    /// gains of a design (`kp = 2 kd lambda`, `ki = kd lambda^2`) and a
+    /// start from rest (`e'(0) = 0`) this is `z(0) = -2 e(0) / lambda`,
+    /// and the error then decays as `e(0) (1 + lambda t) e^(-lambda t)`:
+    /// monotonically, without the undershoot of `e^-2` (13.5 %) that
+    /// `z(0) = 0` gives (`e(0) (1 - lambda t) e^(-lambda t)`), and with
+    /// no reaching phase (docs/DESIGN.md).
+    pub fn start_on_surface(&self, state: &mut PidSurfaceState<T>, e: T, e_dot: T) {
+        if self.ki > T::zero() {
+            state.z = -(self.kp * e + self.kd * e_dot) / self.ki;
+            state.s = T::zero();
+        } else {
+            self.start(state, e, e_dot);
+        }
+    }
 }
 
 impl<T: Real> SlidingSurface<T> for PidSurface<T> {
@@ -133,6 +155,31 @@ mod tests {
         let (s, sd) = surf.evaluate(&st, 0.9, -100.0);
         assert!((s - 4.0).abs() < 1e-12);
         assert!((sd - (-13.998 - 40.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn start_on_surface_zeroes_sigma() {
+        // kp = 2 kd lambda, ki = kd lambda^2 at lambda = 40: z(0) = -2 e0 / lambda
+        let (kd, lambda) = (0.5_f64, 40.0);
+        let surf =
+            PidSurface::new(2.0 * kd * lambda, kd * lambda * lambda, kd, 80.0, 1e-4).unwrap();
+        let mut st = PidSurfaceState { z: 7.0, s: 3.0 };
+        surf.start_on_surface(&mut st, 0.5, 0.0);
+        assert_eq!(st.s, 0.0);
+        assert!((st.z - (-2.0 * 0.5 / lambda)).abs() < 1e-15, "{}", st.z);
+        let (s, s_dot) = surf.evaluate(&st, 0.5, 0.0);
+        assert_eq!(s, 0.0);
+        assert!(s_dot.abs() < 1e-12, "{s_dot}");
+        // with a moving error: sigma = 0 still
+        surf.start_on_surface(&mut st, -0.3, 12.0);
+        assert!(surf.sigma(&st, -0.3, 12.0).abs() < 1e-12);
+        // ki = 0: no integral to place, the bumpless start
+        let flat = PidSurface::new(40.0_f64, 0.0, 0.5, 10.0, 1e-3).unwrap();
+        let mut a = PidSurfaceState::default();
+        let mut b = PidSurfaceState::default();
+        flat.start_on_surface(&mut a, 1.0, 0.0);
+        flat.start(&mut b, 1.0, 0.0);
+        assert_eq!(a, b);
     }
 
     #[test]

@@ -101,6 +101,7 @@ const STATIC_CONFIG: SecondOrderConfig<f32> = SecondOrderConfig {
     dt: H,
     u_max: U_MAX,
     bumpless: true,
+    on_surface: false,
     form: EquivalentForm::Derived,
 };
 
