@@ -1,16 +1,17 @@
 """Your own motor, from a step log to firmware: identify, design, verify,
 export.
 
-The motor of issue #12: 24 V, 125 rpm/V, 4 ms dead time, 60 ms time
+The README's own motor: 24 V, 125 rpm/V, 4 ms dead time, 60 ms time
 constant. Its step log (1 kHz, 5 rpm of noise, 20 ms idle before a 24 V
 step) is made here from a simulated FOPDT and written as CSV, then read
 back as a user would read theirs. Then:
 
 1. identify the FOPDT from the raw log, input signal included;
-2. design every controller for it (requirements: 10 kHz, 24 V, +-20 %
-   parameter uncertainty at 2000 rpm plus a load worth 2.9 V, a closed-loop
-   bandwidth of 40 rad/s) and print the gain table and conditions;
-3. simulate a 0 -> 2000 rpm step and a load step on the motor (FOPDT with
+2. design every controller for it from requirements only (10 kHz, 24 V,
+   +-20 % parameter uncertainty at 1200 rpm plus a load worth 2.9 V; the
+   bandwidth is the fastest every condition allows) and print the gain
+   table and every condition;
+3. simulate a 0 -> 1200 rpm step and a load step on the motor (FOPDT with
    its true dead time);
 4. run a Monte Carlo over +-20 % of k, Td and T and print its summary;
 5. write a figure, an MCAP log and the firmware snippet.
@@ -33,9 +34,8 @@ import smc
 
 TRUTH = smc.Fopdt(k=0.125, td=0.004, t=0.06)  # 125 rpm/V = 0.125 krpm/V
 U_MAX = 24.0  # V
-SPEED = 2000.0  # rpm, the operating point
+SPEED = 1200.0  # rpm, the operating point
 LOAD_V = 2.9  # V: the load costs 2.9 V of input at steady state
-BANDWIDTH = 40.0  # rad/s: closed-loop time constant 25 ms
 T_LOAD = 0.5  # s
 
 
@@ -53,6 +53,22 @@ def make_log(path: pathlib.Path, *, idle: float = 0.020, step: float = 24.0, noi
         y[i] = plant.step(float(u[i - 1]), 1e-3, substeps=10)[0]
     y = y + noise * rng.standard_normal(t.size)
     np.savetxt(path, np.column_stack([t, u, y]), delimiter=",", header="t_s,u_V,y_rpm", comments="")
+
+
+def predicted_recovery(design: smc.Design, load: float, band: float) -> float:
+    """The load's recovery in closed-loop time constants, from the surface
+    (docs/DESIGN.md): a constant load `D` (krpm/s^2) leaves the error
+    `(D / (omega_s lambda)) x e^(-x)`, `x = lambda t`, which is back within
+    `band` (krpm) for good at the `x > 1` where it falls to the band."""
+    g = design.gains
+    target = band * g["omega_s"] * g["lambda"] / abs(load)
+    if target >= math.exp(-1.0):
+        return 0.0  # the load never moves the speed out of the band
+    lo, hi = 1.0, 100.0  # x e^-x decreases on x > 1
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if mid * math.exp(-mid) > target else (lo, mid)
+    return hi
 
 
 def main(argv: list[str] | None = None) -> dict[str, float]:
@@ -83,11 +99,14 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
 
     # -- 2. design --------------------------------------------------------------
     load = abs(smc.load_disturbance(f.nominal_model(), LOAD_V))  # krpm/s^2
-    design = smc.Design(f, u_max=U_MAX, uncertainty=0.2, speed=SPEED, load=load, bandwidth=BANDWIDTH)
+    design = smc.Design(f, u_max=U_MAX, uncertainty=0.2, speed=SPEED, load=load)
     print(f"\ndesign: Dmax = {design.gains['dmax']:.1f} krpm/s^2 "
-          f"(+-20 % of Bn and Cn at {SPEED:.0f} rpm + a {LOAD_V} V load)")
+          f"(+-20 % of An, Bn and Cn at {SPEED:.0f} rpm + a {LOAD_V} V load); "
+          f"bandwidth {design.gains['lambda']:.1f} rad/s, the fastest the conditions allow "
+          f"(bounded by `{design.bounded_by}`)")
     print(design)
     assert design.holds, design.report()
+    numbers["lambda"] = design.gains["lambda"]
     tau = design.time_constant
 
     # -- 3. step and load step on the motor ------------------------------------
@@ -109,8 +128,13 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
         rec = smc.disturbance_recovery(res.t, res.y_true, SPEED, T_LOAD, 0.01)
         print(f"| {label} | {1e3 * ts:.1f} | {ov:.2f} | {rec['peak_deviation']:.1f} | "
               f"{1e3 * rec['recovery_time']:.1f} | {rec['recovery_time'] / tau:.2f} |")
+        if label in ("prrl", "eker"):
+            numbers[f"{label}_overshoot"] = ov
         if label == "prrl":
             numbers["prrl_recovery_tau"] = rec["recovery_time"] / tau
+            numbers["prrl_recovery_predicted_tau"] = predicted_recovery(design, load, 0.01 * SPEED / 1000.0)
+            print(f"(PRRL: {numbers['prrl_recovery_tau']:.2f} time constants; the surface's closed form "
+                  f"{numbers['prrl_recovery_predicted_tau']:.2f})")
             numbers["prrl_settling_time"] = ts
 
     # -- 4. Monte Carlo ---------------------------------------------------------
@@ -140,7 +164,8 @@ if __name__ == "__main__":
     result = main()
     ok = (
         all(abs(result[f"ident_err_{n}"]) < 0.05 for n in ("k", "td", "t"))
-        and result["prrl_recovery_tau"] <= 5.0
+        and result["prrl_recovery_tau"] <= 1.2 * result["prrl_recovery_predicted_tau"]
+        and max(result["prrl_overshoot"], result["eker_overshoot"]) <= 1.0
         and result["mc_settled"] >= 0.99
         and math.isfinite(result["prrl_settling_time"])
     )

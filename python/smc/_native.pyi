@@ -881,6 +881,11 @@ class Prrl2Smc(Controller):
     (kp 40, ki 2, kd 0.5, beta 160, lambda1 79.49, ks 1.490, omega 1.500,
     k 20, alpha 0.5, dt 1e-4, u_max 12). `printed=True` drops the term
     `kd Bn ym` as Eq. 25/40 print it (docs/PAPER.md, E12), for ablation only.
+    `bumpless=True` (default) starts with `s = sigma / beta`, `s' = 0`;
+    `on_surface=True` (the controllers of an `smc.Design`; needs `ki > 0`)
+    also sets the error integral so that `s = s' = 0` at the first step:
+    no reaching phase, and with a design's critically damped surface a
+    step from rest without overshoot (docs/DESIGN.md).
     """
     def __new__(
         cls,
@@ -1461,16 +1466,29 @@ class Design:
       `smc.dmax_from_uncertainty`;
     - the error dynamics: `bandwidth` (rad/s, the double pole `lambda` of
       the error on the surface, closed-loop time constant `1/lambda`) or
-      `settling_time` (s, 2 % band: `lambda = 5.834 / settling_time`);
+      `settling_time` (s, 2 % band: `lambda = 5.834 / settling_time`); with
+      neither, the fastest bandwidth that every condition of `report()`
+      allows, and `bounded_by` names the condition that bounded it;
+    - the operating `speed` (rpm; default `step`): the step from rest the
+      design makes within the input limit and the speed it holds;
+    - `dead_time` (s): the plant's true dead time (default: an `smc.Fopdt`'s
+      `td`; none for an `smc.NominalModel`);
     - optional: `kd` (0.5), `ratio` (2, `omega_s / lambda`), `margin` (1.2
-      on `ks > Dmax/Cn`), `alpha` (0.5), `step` (rpm, the reference step
-      the reaching time refers to, default 1000).
+      on `ks > Dmax/Cn` and on the command), `alpha` (0.5), `step` (rpm,
+      the reference step the reaching time refers to, default 1000).
 
     The surface gains are `kp = 2 kd lambda`, `ki = kd lambda^2` (both
     error poles at `-lambda`: a constant load is removed within
-    `5.83 / lambda`); the rest follows docs/DESIGN.md. `Design.paper()` is
-    the paper's design, the defaults of every controller class. `str()`
-    prints every gain as a table with the gain conditions.
+    `5.83 / lambda`), and the 2-SMC controllers start on the surface
+    (`on_surface=True`: a step from rest without overshoot); the rest
+    follows docs/DESIGN.md. `report()` evaluates every condition (the gain
+    conditions, the uncertainty's sign, the operating speed and the
+    worst-case command of the designed step against `u_max`, the sample
+    period and the loop's delay); `holds` is true when all hold, and
+    building a controller (or firmware) from a design that does not hold
+    warns, naming the conditions that fail. `Design.paper()` is the
+    paper's design, the defaults of every controller class. `str()`
+    prints every gain as a table with the conditions.
     """
     def __new__(
         cls,
@@ -1485,6 +1503,7 @@ class Design:
         load: float = 0.0,
         bandwidth: float | None = None,
         settling_time: float | None = None,
+        dead_time: float | None = None,
         kd: float = 0.5,
         ratio: float = 2.0,
         margin: float = 1.2,
@@ -1515,11 +1534,28 @@ class Design:
         """The closed-loop time constant of the error, `1 / lambda`, s."""
     @property
     def holds(self) -> bool:
-        """True when both gain conditions hold."""
+        """True when every condition of `report()` holds."""
+    @property
+    def bounded_by(self) -> str | None:
+        """The condition that bounded the bandwidth when the design chose it
+        (neither `bandwidth` nor `settling_time` given): `"command"`,
+        `"delay"`, `"sampling"`, ... (or, when no bandwidth meets every
+        condition, the first that fails); `None` when the bandwidth was
+        given.
+        """
     def report(self) -> dict[str, dict[str, Any]]:
-        """The gain conditions: `{"lambda1": {...}, "ks": {...}}`, each with
-        `value`, `bound`, `margin` (value - bound) and `holds`; the rules
-        are `lambda1 > 1/(Cn kd)` and `ks > Dmax/Cn`.
+        """Every condition of the design, by name, each a dict with `rule`,
+        `value`, `bound`, `margin` (how far inside the bound: positive when
+        it holds) and `holds`: `lambda1` (`lambda1 > 1/(Cn kd)`), `ks`
+        (`ks > Dmax/Cn`), `uncertainty` (the relative uncertainty of `Cn`
+        below 1, when given), `speed` (the operating speed below
+        `u_max Cn / Bn`, krpm), `command` (the worst-case command of the
+        designed step, over the uncertainty box and the load, below
+        `u_max / margin`, V), `sampling` (`max(lambda, omega_s) dt < 0.125`)
+        and `delay` (the phase the model lacks at the reaching loop's
+        crossover below half its margin, rad); docs/DESIGN.md derives each.
+        The paper's preset has no operating point: no `uncertainty`,
+        `speed` or `command`.
         """
     def prrl(self) -> Prrl2Smc:
         """The PRRL 2-SMC of this design (an `smc.Prrl2Smc`)."""

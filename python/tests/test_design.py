@@ -15,7 +15,9 @@ OWN = (0.125, 0.004, 0.06)  # 125 rpm/V, 4 ms dead time, 60 ms time constant
 
 
 def own_design(**kw: float) -> smc.Design:
-    args: dict[str, float] = dict(u_max=24.0, uncertainty=0.2, speed=2000.0, load=1500.0, bandwidth=40.0)
+    # +-10 % at 1200 rpm with a load: the worst-case command of the step at
+    # 40 rad/s stays below 24 V / 1.2 (at +-20 % and 2000 rpm it would not)
+    args: dict[str, float] = dict(u_max=24.0, uncertainty=0.1, speed=1200.0, load=1500.0, bandwidth=40.0)
     args.update(kw)
     return smc.Design(smc.Fopdt(*OWN), **args)  # type: ignore[arg-type]
 
@@ -41,9 +43,9 @@ def test_surface_gains_place_a_double_pole_at_the_bandwidth() -> None:
     assert g["kp"] == pytest.approx(2.0 * kd * lam) and g["ki"] == pytest.approx(kd * lam**2)
     roots = np.roots([g["kd"], g["kp"], g["ki"]])
     assert np.allclose(roots, -lam, atol=1e-6)
-    # Dmax from the uncertainty: (0.2 + 0.2) Bn speed + load
+    # Dmax from the uncertainty: (0.1 + 0.1) Bn speed + load
     m = smc.NominalModel.from_fopdt(*OWN)
-    assert g["dmax"] == pytest.approx(0.4 * m.bn * 2.0 + 1500.0)
+    assert g["dmax"] == pytest.approx(0.2 * m.bn * 1.2 + 1500.0)
     rep = d.report()
     assert rep["ks"]["holds"] and rep["lambda1"]["holds"]
     assert rep["ks"]["value"] / rep["ks"]["bound"] == pytest.approx(1.2)
@@ -90,7 +92,7 @@ def test_design_errors_name_the_parameter() -> None:
     with pytest.raises(ValueError, match="speed"):
         smc.Design(f, uncertainty=0.2, bandwidth=40.0)
     with pytest.raises(ValueError, match="bandwidth"):
-        smc.Design(f, dmax=100.0)
+        smc.Design(f, dmax=100.0, bandwidth=40.0, settling_time=0.1)
     with pytest.raises(ValueError, match="bandwidth"):
         smc.Design(f, dmax=100.0, bandwidth=-1.0)
     with pytest.raises(ValueError, match="settling_time"):
@@ -118,3 +120,108 @@ def test_dmax_helper_has_the_arithmetic_of_design_md() -> None:
     assert smc.dmax_from_uncertainty(m, (0.1, 0.2, 0.3), -1500.0, accel=2000.0, load=-500.0) == pytest.approx(
         0.1 * m.an * 2.0 + 0.5 * m.bn * 1.5 + 500.0
     )
+
+
+GEAR = smc.Fopdt(0.25, 0.002, 0.035)  # a 12 V gearmotor: 250 rpm/V, 2 ms, 35 ms
+
+
+def failing(d: smc.Design) -> set[str]:
+    return {name for name, c in d.report().items() if not c["holds"]}
+
+
+def test_a_design_that_cannot_be_driven_does_not_hold_and_says_why() -> None:
+    # each a design whose gain conditions hold
+    cases = [
+        # a typo: 25 for 0.25 (ks in the hundreds of volts)
+        (dict(u_max=12.0, uncertainty=25.0, speed=1500.0, bandwidth=40.0), {"uncertainty", "command"}),
+        # the plant gain may change sign
+        (dict(u_max=12.0, uncertainty=1.5, speed=1500.0, bandwidth=40.0), {"uncertainty", "command"}),
+        # 2000 rpm at 250 rpm/V needs 8 V before any uncertainty
+        (dict(u_max=5.0, uncertainty=0.2, speed=2000.0, bandwidth=40.0), {"speed", "command"}),
+        # reaching bandwidth times dt = 200
+        (dict(u_max=12.0, dt=1e-4, uncertainty=0.2, speed=1500.0, bandwidth=1e6), {"command", "sampling", "delay"}),
+    ]
+    for kw, want in cases:
+        d = smc.Design(GEAR, **kw)  # type: ignore[arg-type]
+        rep = d.report()
+        assert rep["ks"]["holds"] and rep["lambda1"]["holds"], kw
+        assert not d.holds and failing(d) == want, (kw, failing(d))
+        with pytest.warns(UserWarning, match="does not hold") as rec:
+            d.prrl()
+        for name in want:
+            assert f"`{name}`" in str(rec[0].message), (name, str(rec[0].message))
+        with pytest.warns(UserWarning, match="firmware"):
+            d.to_rust("prrl", "f64")
+        assert "FAILS" in str(d)
+    # 50000 rpm on the paper's 822 rpm/V motor at 12 V (about 61 V)
+    d = smc.Design(smc.NominalModel.paper(), dmax=800.0, speed=50000.0, bandwidth=40.0)
+    assert failing(d) == {"speed", "command"}
+    assert d.report()["speed"]["bound"] == pytest.approx(12.0 * 644.0997 / 783.5762, rel=1e-6)
+    # 300 to 1000 rad/s at 2 kHz with the 2 ms dead time
+    for bw in (300.0, 1000.0):
+        d = smc.Design(GEAR, u_max=12.0, dt=5e-4, dmax=100.0, speed=500.0, bandwidth=bw)
+        assert {"sampling", "delay"} <= failing(d), (bw, failing(d))
+
+
+def test_the_report_holds_every_condition_with_its_margin() -> None:
+    d = own_design()
+    rep = d.report()
+    assert list(rep) == ["lambda1", "ks", "uncertainty", "speed", "command", "sampling", "delay"]
+    for name, c in rep.items():
+        assert c["holds"], name
+        assert set(c) == {"rule", "value", "bound", "margin", "holds"}
+        assert c["margin"] > 0.0
+    assert rep["sampling"]["value"] == pytest.approx(80.0 * 1e-4)
+    assert rep["command"]["bound"] == pytest.approx(24.0 / 1.2)
+    assert d.holds and d.bounded_by is None
+    # the paper's preset has no operating point
+    assert set(smc.Design.paper().report()) == {"lambda1", "ks", "sampling", "delay"}
+
+
+def test_the_bandwidth_is_chosen_when_none_is_given() -> None:
+    for kw in (dict(dt=5e-4, uncertainty=0.2, speed=1500.0), dict(dt=1e-4, dmax=200.0, speed=500.0)):
+        d = smc.Design(GEAR, u_max=12.0, **kw)  # type: ignore[arg-type]
+        assert d.holds, (kw, str(d))
+        bound = d.bounded_by
+        assert bound in {"command", "delay", "sampling"}, bound
+        c = d.report()[bound]
+        assert c["margin"] <= 1e-9 * max(1.0, abs(c["bound"])), (bound, c)
+        assert "bounded by " + bound in str(d)
+        # a little faster fails the bounding condition
+        faster = smc.Design(GEAR, u_max=12.0, bandwidth=d.gains["lambda"] * 1.001, **kw)  # type: ignore[arg-type]
+        assert not faster.report()[bound]["holds"]
+    # no bandwidth reaches 2000 rpm at 5 V: the design says so
+    d = smc.Design(GEAR, u_max=5.0, uncertainty=0.2, speed=2000.0)
+    assert not d.holds and d.bounded_by == "speed"
+
+
+def test_a_designed_step_does_not_overshoot_its_model() -> None:
+    d = smc.Design(GEAR, u_max=12.0, dt=5e-4, uncertainty=0.2, speed=2000.0 * 0.75)
+    plant = smc.NominalPlant(GEAR.nominal_model())
+    for step in (100.0, 500.0, 1500.0):
+        scen = smc.Scenario(plant=plant, reference=smc.StepReference(0.0, step), dt=5e-4, duration=0.5)
+        for ctrl in (d.prrl(), d.eker()):
+            res = smc.simulate(ctrl, scen)
+            ov = smc.overshoot_percent(res.y_true, 0.0, step)
+            assert ov <= 1.0, (step, ctrl.label, ov)
+    # the same gains with the integral started at zero undershoot the error
+    g = d.gains
+    zero = smc.Prrl2Smc(model=GEAR.nominal_model(), kp=g["kp"], ki=g["ki"], kd=g["kd"], beta=g["beta"],
+                        lambda1=g["lambda1"], ks=g["ks"], omega=g["omega"], k=g["k"], dt=5e-4, u_max=12.0)
+    scen = smc.Scenario(plant=plant, reference=smc.StepReference(0.0, 500.0), dt=5e-4, duration=0.5)
+    assert smc.overshoot_percent(smc.simulate(zero, scen).y_true, 0.0, 500.0) > 10.0
+    assert "on_surface" in d.prrl().to_json() and "on_surface" not in zero.to_json()
+
+
+def test_export_refuses_what_would_not_compile() -> None:
+    d = own_design()
+    for kw in ("fn", "type", "self", "_", "match"):
+        with pytest.raises(ValueError, match="keyword"):
+            d.to_rust("prrl", "f32", name=kw)
+    assert "pub fn r#fn" not in d.to_rust("prrl", "f32", name="fn_")
+    # a gain beyond f32
+    big = smc.Design(smc.NominalModel(1.0, 1.0, 1e-30), dmax=1e10, bandwidth=10.0, speed=1e-9)
+    with pytest.raises(ValueError, match="`ks` = .* overflows f32"):
+        big.to_rust("prrl", "f32")
+    with pytest.warns(UserWarning):
+        assert "inf" not in big.to_rust("prrl", "f64")

@@ -1,7 +1,9 @@
-"""examples/own_motor.py runs end to end and meets issue #12's targets:
-identification within 5 % from the raw log, load step removed within 1 %
-in at most 5 closed-loop time constants, >= 99 % of a 2000-run Monte Carlo
-over +-20 % settled; it writes its CSV, figure, MCAP log and snippet."""
+"""examples/own_motor.py runs end to end and meets its targets:
+identification within 5 % from the raw log, a design from requirements
+only that holds, a step without overshoot (<= 1 %), the load step removed
+within 1 % no later than 1.2 times the surface's closed form, >= 99 % of a
+2000-run Monte Carlo over +-20 % settled; it writes its CSV, figure, MCAP
+log and snippet."""
 
 from __future__ import annotations
 
@@ -28,7 +30,8 @@ def test_own_motor_example_meets_the_targets(tmp_path: pathlib.Path, capsys: pyt
     numbers = mod.main(["--out", str(tmp_path), "--runs", "2000"])  # type: ignore[attr-defined]
     for n in ("k", "td", "t"):
         assert abs(numbers[f"ident_err_{n}"]) < 0.05, (n, numbers)
-    assert numbers["prrl_recovery_tau"] <= 5.0, numbers
+    assert numbers["prrl_recovery_tau"] <= 1.2 * numbers["prrl_recovery_predicted_tau"], numbers
+    assert numbers["prrl_overshoot"] <= 1.0 and numbers["eker_overshoot"] <= 1.0, numbers
     assert numbers["mc_settled"] >= 0.99, numbers
     for name in ("step_log.csv", "own_motor.png", "own_motor_prrl.mcap", "own_motor_controller.rs"):
         assert (tmp_path / name).stat().st_size > 0, name

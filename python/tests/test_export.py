@@ -22,7 +22,7 @@ N = 400
 
 
 def design() -> smc.Design:
-    return smc.Design(smc.Fopdt(0.125, 0.004, 0.06), u_max=24.0, uncertainty=0.2, speed=2000.0,
+    return smc.Design(smc.Fopdt(0.125, 0.004, 0.06), u_max=24.0, uncertainty=0.1, speed=1200.0,
                       load=1500.0, bandwidth=40.0)
 
 

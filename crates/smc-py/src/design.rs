@@ -23,6 +23,16 @@ use crate::controllers::controller_object;
 use crate::convert::{finite, param_err, type_error, value_error};
 use crate::laws::{Fopdt, NominalModel};
 
+/// The words Rust reserves (strict, reserved and edition-2024 keywords,
+/// and `_`): no name of an exported function.
+const RUST_KEYWORDS: [&str; 53] = [
+    "_", "abstract", "as", "async", "await", "become", "box", "break", "const", "continue",
+    "crate", "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if",
+    "impl", "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub",
+    "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "try", "type",
+    "typeof", "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
+];
+
 /// A relative uncertainty: one fraction for `An`, `Bn`, `Cn`, or a
 /// triple `(an, bn, cn)`.
 fn relative(value: &Bound<'_, PyAny>) -> PyResult<RelativeUncertainty<f64>> {
@@ -134,16 +144,29 @@ pub fn gains_dict<'py>(py: Python<'py>, d: &CoreDesign<f64>) -> PyResult<Bound<'
 ///   `smc.dmax_from_uncertainty`;
 /// - the error dynamics: `bandwidth` (rad/s, the double pole `lambda` of
 ///   the error on the surface, closed-loop time constant `1/lambda`) or
-///   `settling_time` (s, 2 % band: `lambda = 5.834 / settling_time`);
+///   `settling_time` (s, 2 % band: `lambda = 5.834 / settling_time`); with
+///   neither, the fastest bandwidth that every condition of `report()`
+///   allows, and `bounded_by` names the condition that bounded it;
+/// - the operating `speed` (rpm; default `step`): the step from rest the
+///   design makes within the input limit and the speed it holds;
+/// - `dead_time` (s): the plant's true dead time (default: an `smc.Fopdt`'s
+///   `td`; none for an `smc.NominalModel`);
 /// - optional: `kd` (0.5), `ratio` (2, `omega_s / lambda`), `margin` (1.2
-///   on `ks > Dmax/Cn`), `alpha` (0.5), `step` (rpm, the reference step
-///   the reaching time refers to, default 1000).
+///   on `ks > Dmax/Cn` and on the command), `alpha` (0.5), `step` (rpm,
+///   the reference step the reaching time refers to, default 1000).
 ///
 /// The surface gains are `kp = 2 kd lambda`, `ki = kd lambda^2` (both
 /// error poles at `-lambda`: a constant load is removed within
-/// `5.83 / lambda`); the rest follows docs/DESIGN.md. `Design.paper()` is
-/// the paper's design, the defaults of every controller class. `str()`
-/// prints every gain as a table with the gain conditions.
+/// `5.83 / lambda`), and the 2-SMC controllers start on the surface
+/// (`on_surface=True`: a step from rest without overshoot); the rest
+/// follows docs/DESIGN.md. `report()` evaluates every condition (the gain
+/// conditions, the uncertainty's sign, the operating speed and the
+/// worst-case command of the designed step against `u_max`, the sample
+/// period and the loop's delay); `holds` is true when all hold, and
+/// building a controller (or firmware) from a design that does not hold
+/// warns, naming the conditions that fail. `Design.paper()` is the
+/// paper's design, the defaults of every controller class. `str()`
+/// prints every gain as a table with the conditions.
 #[pyclass(module = "smc._native", name = "Design", frozen)]
 pub struct PyDesign {
     d: CoreDesign<f64>,
@@ -153,7 +176,7 @@ pub struct PyDesign {
 #[pymethods]
 impl PyDesign {
     #[new]
-    #[pyo3(signature = (model, *, dt = 1e-4, u_max = 12.0, dmax = None, uncertainty = None, speed = None, accel = 0.0, load = 0.0, bandwidth = None, settling_time = None, kd = 0.5, ratio = 2.0, margin = 1.2, alpha = 0.5, step = 1000.0))]
+    #[pyo3(signature = (model, *, dt = 1e-4, u_max = 12.0, dmax = None, uncertainty = None, speed = None, accel = 0.0, load = 0.0, bandwidth = None, settling_time = None, dead_time = None, kd = 0.5, ratio = 2.0, margin = 1.2, alpha = 0.5, step = 1000.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &Bound<'_, PyAny>,
@@ -166,6 +189,7 @@ impl PyDesign {
         load: f64,
         bandwidth: Option<f64>,
         settling_time: Option<f64>,
+        dead_time: Option<f64>,
         kd: f64,
         ratio: f64,
         margin: f64,
@@ -174,14 +198,14 @@ impl PyDesign {
     ) -> PyResult<Self> {
         let (spec, m, fopdt) = plant_of(model)?;
         let k = 1.0 / RPM_PER_UNIT;
-        let dmax = match (dmax, uncertainty) {
+        let rel = uncertainty.map(relative).transpose()?;
+        let dmax = match (dmax, rel) {
             (Some(d), None) => d,
             (None, Some(u)) => {
                 let speed = speed.ok_or_else(|| {
                     value_error("`speed` (rpm): the operating speed is needed with `uncertainty`")
                 })?;
-                dmax_from_uncertainty(&m, relative(u)?, speed * k, accel * k, load)
-                    .map_err(param_err)?
+                dmax_from_uncertainty(&m, u, speed * k, accel * k, load).map_err(param_err)?
             }
             (Some(_), Some(_)) => {
                 return Err(value_error(
@@ -198,9 +222,11 @@ impl PyDesign {
         let bw = match (bandwidth, settling_time) {
             (Some(l), None) => Bandwidth::Lambda(l),
             (None, Some(ts)) => Bandwidth::SettlingTime(ts),
-            _ => {
+            (None, None) => Bandwidth::Fastest,
+            (Some(_), Some(_)) => {
                 return Err(value_error(
-                    "give exactly one of `bandwidth` (rad/s) and `settling_time` (s)",
+                    "give one of `bandwidth` (rad/s) and `settling_time` (s), or neither for the \
+                     fastest the conditions allow",
                 ));
             }
         };
@@ -210,6 +236,12 @@ impl PyDesign {
         req.margin = margin;
         req.alpha = alpha;
         req.step = finite("step", step)? * k;
+        req.speed = speed
+            .map(|v| finite("speed", v).map(|v| v * k))
+            .transpose()?;
+        req.uncertainty = rel;
+        req.load = load;
+        req.dead_time = dead_time;
         let d = CoreDesign::from_requirements(m, fopdt, &req).map_err(param_err)?;
         Ok(Self { d, model: spec })
     }
@@ -256,30 +288,45 @@ impl PyDesign {
     fn time_constant(&self) -> f64 {
         self.d.time_constant()
     }
-    /// The gain conditions: `{"lambda1": {...}, "ks": {...}}`, each with
-    /// `value`, `bound`, `margin` (value - bound) and `holds`; the rules
-    /// are `lambda1 > 1/(Cn kd)` and `ks > Dmax/Cn`.
+    /// Every condition of the design, by name, each a dict with `rule`,
+    /// `value`, `bound`, `margin` (how far inside the bound: positive when
+    /// it holds) and `holds`: `lambda1` (`lambda1 > 1/(Cn kd)`), `ks`
+    /// (`ks > Dmax/Cn`), `uncertainty` (the relative uncertainty of `Cn`
+    /// below 1, when given), `speed` (the operating speed below
+    /// `u_max Cn / Bn`, krpm), `command` (the worst-case command of the
+    /// designed step, over the uncertainty box and the load, below
+    /// `u_max / margin`, V), `sampling` (`max(lambda, omega_s) dt < 0.125`)
+    /// and `delay` (the phase the model lacks at the reaching loop's
+    /// crossover below half its margin, rad); docs/DESIGN.md derives each.
+    /// The paper's preset has no operating point: no `uncertainty`,
+    /// `speed` or `command`.
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.d.report().map_err(param_err)?;
+        let r = self.d.feasibility().map_err(param_err)?;
         let out = PyDict::new(py);
-        for (name, c, rule) in [
-            ("lambda1", r.lambda1, "lambda1 > 1/(Cn kd)"),
-            ("ks", r.ks, "ks > Dmax/Cn"),
-        ] {
+        for c in r.checks() {
             let e = PyDict::new(py);
-            e.set_item("rule", rule)?;
+            e.set_item("rule", c.rule)?;
             e.set_item("value", c.value)?;
             e.set_item("bound", c.bound)?;
             e.set_item("margin", c.margin())?;
             e.set_item("holds", c.holds())?;
-            out.set_item(name, e)?;
+            out.set_item(c.name, e)?;
         }
         Ok(out)
     }
-    /// True when both gain conditions hold.
+    /// True when every condition of `report()` holds.
     #[getter]
     fn holds(&self) -> PyResult<bool> {
-        Ok(self.d.report().map_err(param_err)?.holds())
+        Ok(self.d.feasibility().map_err(param_err)?.holds())
+    }
+    /// The condition that bounded the bandwidth when the design chose it
+    /// (neither `bandwidth` nor `settling_time` given): `"command"`,
+    /// `"delay"`, `"sampling"`, ... (or, when no bandwidth meets every
+    /// condition, the first that fails); `None` when the bandwidth was
+    /// given.
+    #[getter]
+    fn bounded_by(&self) -> Option<&'static str> {
+        self.d.bandwidth_bound
     }
     /// The PRRL 2-SMC of this design (an `smc.Prrl2Smc`).
     fn prrl(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
@@ -392,6 +439,7 @@ impl PyDesign {
     #[pyo3(signature = (controller = "prrl", float = "f32", name = "controller", form = "fn", encoder = None))]
     fn to_rust(
         &self,
+        py: Python<'_>,
         controller: &str,
         float: &str,
         name: &str,
@@ -409,6 +457,15 @@ impl PyDesign {
         {
             return Err(value_error("`name` must be a Rust identifier"));
         }
+        if RUST_KEYWORDS.contains(&name) {
+            return Err(value_error(format!(
+                "`name`: {name:?} is a Rust keyword, not an identifier; choose another name"
+            )));
+        }
+        if f32_ {
+            self.fits_f32()?;
+        }
+        self.warn_unless_holds(py, "firmware")?;
         match (form, encoder) {
             ("const", _) => return self.to_rust_const(controller, f32_, name, encoder),
             ("fn", None) => {}
@@ -718,7 +775,73 @@ impl PyDesign {
             on_surface: self.d.spec.on_surface,
         }
     }
+    /// Every number an export writes is a finite `f32`: `ValueError`
+    /// naming the first that overflows.
+    fn fits_f32(&self) -> PyResult<()> {
+        let d = &self.d;
+        let m = self.model.model().map_err(param_err)?;
+        let mut numbers = vec![
+            ("an", m.an),
+            ("bn", m.bn),
+            ("cn", m.cn),
+            ("kp", d.spec.kp),
+            ("ki", d.spec.ki),
+            ("kd", d.spec.kd),
+            ("dt", d.spec.dt),
+            ("u_max", d.spec.u_max),
+            ("lambda", d.lambda),
+            ("beta", d.beta),
+            ("lambda1", d.lambda1),
+            ("ks", d.ks),
+            ("omega", d.omega),
+            ("k", d.k),
+            ("phi", d.phi),
+            ("k1", d.k1),
+            ("k2", d.k2),
+        ];
+        if let Some(p) = d.pid {
+            numbers.extend([("pid_kp", p.kp), ("pid_ki", p.ki), ("pid_kd", p.kd)]);
+        }
+        match numbers.into_iter().find(|(_, x)| !(*x as f32).is_finite()) {
+            Some((name, x)) => Err(value_error(format!(
+                "`{name}` = {x:e} overflows f32 (largest {:e}): export with float='f64', or \
+                 revise the design",
+                f32::MAX
+            ))),
+            None => Ok(()),
+        }
+    }
+    /// A `UserWarning` naming every condition that fails, when the design
+    /// does not hold.
+    fn warn_unless_holds(&self, py: Python<'_>, what: &str) -> PyResult<()> {
+        let r = self.d.feasibility().map_err(param_err)?;
+        if r.holds() {
+            return Ok(());
+        }
+        let fails: Vec<String> = r
+            .checks()
+            .filter(|c| !c.holds())
+            .map(|c| {
+                format!(
+                    "`{}` ({}: {} {} {} fails)",
+                    c.name,
+                    c.rule,
+                    c.value,
+                    c.operator(),
+                    c.bound
+                )
+            })
+            .collect();
+        crate::convert::user_warning(
+            py,
+            format!(
+                "{what} from a design that does not hold: {}; see Design.report()",
+                fails.join("; ")
+            ),
+        )
+    }
     fn build(&self, py: Python<'_>, spec: ControllerSpec) -> PyResult<Py<PyAny>> {
+        self.warn_unless_holds(py, "a controller")?;
         let mut setup = ControllerSetup::new(spec);
         setup.model = self.model;
         setup.dt = self.d.spec.dt;

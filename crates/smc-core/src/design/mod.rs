@@ -50,6 +50,23 @@
 //! errors, the operating speed and a load; [`Design::report`] evaluates
 //! the gain conditions and `Display` prints every gain as a table.
 //! [`Design::paper`] stays the paper's preset, bit for bit.
+//!
+//! **Feasibility.** [`Design::feasibility`] evaluates every condition a
+//! design must meet to be driven ([`feasibility`]: the gain conditions,
+//! the uncertainty's sign, the operating speed and the designed step's
+//! worst-case command against the input limit, the sample period and the
+//! loop's delay), each a value against a bound. Given
+//! [`Bandwidth::Fastest`], [`Design::from_requirements`] chooses the
+//! fastest error bandwidth that every condition allows and says which
+//! condition bounded it ([`Design::bandwidth_bound`]).
+//!
+//! **No overshoot.** The 2-SMC controllers of a design from requirements
+//! start on the surface ([`SecondOrderConfig::on_surface`]): the error
+//! integral is set so that `s = s' = 0` at the first sample, and a step
+//! from rest then follows the critically damped error
+//! `e0 (1 + lambda t) e^(-lambda t)`, which never crosses zero.
+
+pub mod feasibility;
 
 use core::fmt;
 
@@ -64,6 +81,7 @@ use crate::model::{Fopdt, NominalModel};
 use crate::real::Real;
 use crate::switching::{Saturation, Tanh};
 use crate::tuning::{ParallelGains, ZnRule, ultimate_gain};
+pub use feasibility::{Check, Envelope, Feasibility};
 
 /// What the design starts from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -138,6 +156,10 @@ pub enum Bandwidth<T> {
     /// The 2 % settling time of the error on the surface, s:
     /// `lambda = 5.8339 / t_s` ([`SETTLING_2PCT_LAMBDA`]).
     SettlingTime(T),
+    /// The fastest `lambda` that every condition of the design's
+    /// [`Feasibility`] allows (chosen by [`Design::from_requirements`],
+    /// which records the condition that bounded it).
+    Fastest,
 }
 
 /// What a design for any plant is asked to achieve: the rule
@@ -145,9 +167,12 @@ pub enum Bandwidth<T> {
 ///
 /// **Surface gains from the error dynamics.** On the sliding surface
 /// (`s = s' = 0`) the error obeys `kd e'' + kp e' + ki e = 0`. The design
-/// puts both roots at `-lambda` (critical damping: no overshoot of the
-/// error, the fastest decay for the bandwidth):
-/// `kp = 2 kd lambda`, `ki = kd lambda^2`. A constant load then leaves no
+/// puts both roots at `-lambda` (critical damping, the fastest decay for
+/// the bandwidth without oscillation): `kp = 2 kd lambda`,
+/// `ki = kd lambda^2`; with the start on the surface the error of a step
+/// from rest is `e0 (1 + lambda t) e^(-lambda t)`, which never crosses
+/// zero (with the integral started at zero it would undershoot by
+/// `e^-2`, module docs). A constant load then leaves no
 /// offset: its error decays as `(1 + lambda t) e^(-lambda t)`, within 2 %
 /// after `5.834 / lambda` (the paper's `ki = 2` instead leaves a mode at
 /// `ki/kp = 0.05/s`, a 20 s time constant). `kd` (default 0.5, the
@@ -176,6 +201,19 @@ pub struct Requirements<T> {
     pub alpha: T,
     /// Reference step the reaching time refers to, krpm (default 1).
     pub step: T,
+    /// The operating (rated) speed, krpm: the largest step from rest the
+    /// design makes within the input limit, and the speed it holds
+    /// (default `None`: `step`).
+    pub speed: Option<T>,
+    /// The relative uncertainty `dmax` was computed from
+    /// ([`dmax_from_uncertainty`]); the worst-case command is then taken
+    /// over this box (default `None`: `dmax` stands for everything).
+    pub uncertainty: Option<RelativeUncertainty<T>>,
+    /// With `uncertainty`: the load on top of it, krpm/s^2 (default 0).
+    pub load: T,
+    /// The plant's true dead time, s (default `None`;
+    /// [`Design::from_fopdt`] takes the FOPDT's `Td`).
+    pub dead_time: Option<T>,
 }
 
 impl<T: Real> Requirements<T> {
@@ -191,18 +229,49 @@ impl<T: Real> Requirements<T> {
             margin: T::c(1.2),
             alpha: T::c(0.5),
             step: T::one(),
+            speed: None,
+            uncertainty: None,
+            load: T::zero(),
+            dead_time: None,
         }
     }
 
-    /// The requested `lambda`, rad/s (checked: finite, positive).
-    pub fn lambda(&self) -> Result<T> {
+    /// The requested `lambda`, rad/s (checked: finite, positive); `None`
+    /// for [`Bandwidth::Fastest`].
+    pub fn lambda(&self) -> Result<Option<T>> {
         match self.bandwidth {
-            Bandwidth::Lambda(l) => check::positive("bandwidth", l),
+            Bandwidth::Lambda(l) => check::positive("bandwidth", l).map(Some),
             Bandwidth::SettlingTime(ts) => {
                 let ts = check::positive("settling_time", ts)?;
-                check::positive("settling_time", T::c(SETTLING_2PCT_LAMBDA) / ts)
+                check::positive("settling_time", T::c(SETTLING_2PCT_LAMBDA) / ts).map(Some)
             }
+            Bandwidth::Fastest => Ok(None),
         }
+    }
+
+    /// The validated [`Envelope`] of these requirements, with `dead_time`
+    /// when the requirements give none (an FOPDT's `Td`). Errors name
+    /// `speed`, `uncertainty.an` (`.bn`, `.cn`), `load` or `dead_time`.
+    pub fn envelope(&self, dead_time: Option<T>) -> Result<Envelope<T>> {
+        let speed = check::positive("speed", self.speed.unwrap_or(self.step).abs())?;
+        let uncertainty = match self.uncertainty {
+            Some(u) => Some(RelativeUncertainty {
+                an: check::non_negative("uncertainty.an", u.an)?,
+                bn: check::non_negative("uncertainty.bn", u.bn)?,
+                cn: check::non_negative("uncertainty.cn", u.cn)?,
+            }),
+            None => None,
+        };
+        let dead_time = match self.dead_time.or(dead_time) {
+            Some(td) => Some(check::non_negative("dead_time", td)?),
+            None => None,
+        };
+        Ok(Envelope {
+            speed,
+            uncertainty,
+            load: check::finite("load", self.load)?.abs(),
+            dead_time,
+        })
     }
 }
 
@@ -299,6 +368,14 @@ pub struct Design<T> {
     pub pid: Option<ParallelGains<T>>,
     /// The FOPDT the PID was tuned on.
     pub fopdt: Option<Fopdt<T>>,
+    /// What a design from requirements must hold beyond its gains
+    /// ([`Feasibility`]); `None` for a design from a [`DesignSpec`] (the
+    /// paper's preset).
+    pub envelope: Option<Envelope<T>>,
+    /// The condition that bounded the bandwidth when it was chosen
+    /// ([`Bandwidth::Fastest`]): its name (`"command"`, `"delay"`,
+    /// `"sampling"`, ...), or `None` when the bandwidth was given.
+    pub bandwidth_bound: Option<&'static str>,
 }
 
 impl<T: Real> Design<T> {
@@ -309,12 +386,17 @@ impl<T: Real> Design<T> {
         let kp = check::positive("kp", spec.kp)?;
         let kd = check::positive("kd", spec.kd)?;
         let fopdt = fopdt_of(&spec.model);
-        Self::with_lambda(spec, kp / kd, fopdt)
+        Self::with_lambda(spec, kp / kd, fopdt, None)
     }
 
     /// The procedure with a given sliding error bandwidth `lambda` (rad/s)
     /// and the FOPDT the PID baseline is tuned on (`None`: no PID).
-    fn with_lambda(spec: DesignSpec<T>, lambda: T, fopdt: Option<Fopdt<T>>) -> Result<Self> {
+    fn with_lambda(
+        spec: DesignSpec<T>,
+        lambda: T,
+        fopdt: Option<Fopdt<T>>,
+        envelope: Option<Envelope<T>>,
+    ) -> Result<Self> {
         let model = NominalModel::new(spec.model.an, spec.model.bn, spec.model.cn)?;
         let kp = check::positive("kp", spec.kp)?;
         check::non_negative("ki", spec.ki)?;
@@ -360,6 +442,8 @@ impl<T: Real> Design<T> {
             k2: T::c(1.1) * l,
             pid,
             fopdt,
+            envelope,
+            bandwidth_bound: None,
         };
         for (name, v) in [
             ("lambda1", d.lambda1),
@@ -378,37 +462,127 @@ impl<T: Real> Design<T> {
     /// The design for any plant from [`Requirements`]: the surface gains
     /// from the requested error dynamics (the rule of [`Requirements`]),
     /// then the procedure of the module docs with `lambda` the requested
-    /// bandwidth. `fopdt` (when the model came from one) is what the PID
-    /// baseline is tuned on; without it the model's FOPDT equivalent
-    /// ([`fopdt_of`]) is used.
+    /// bandwidth, or with [`Bandwidth::Fastest`] the fastest that every
+    /// condition of [`Design::feasibility`] allows (found by bisection in
+    /// `log lambda` below the sampling limit; the design records the
+    /// condition that bounded it in [`Design::bandwidth_bound`]). When no
+    /// bandwidth meets every condition (a speed out of reach, a command
+    /// beyond the limit even at steady state, an uncertainty that may flip
+    /// the gain's sign) the design is the fastest at which the sample
+    /// period and the delay hold and the step's worst-case command is no
+    /// larger than at the slowest bandwidth (its steady state); it does not
+    /// hold, and `bandwidth_bound` names the first condition that fails. `fopdt` (when the model came from
+    /// one) is what the PID baseline is tuned on, and its `Td` is the
+    /// plant's dead time unless `req.dead_time` says otherwise; without it
+    /// the model's FOPDT equivalent ([`fopdt_of`]) is used for the PID and
+    /// the model is taken for the plant (no dead time of its own).
     pub fn from_requirements(
         model: NominalModel<T>,
         fopdt: Option<Fopdt<T>>,
         req: &Requirements<T>,
     ) -> Result<Self> {
         let model = NominalModel::new(model.an, model.bn, model.cn)?;
-        let lambda = req.lambda()?;
+        let requested = req.lambda()?;
         let kd = check::positive("kd", req.kd)?;
-        let fopdt = match fopdt {
+        let given = match fopdt {
             Some(f) => Some(Fopdt::new(f.k, f.td, f.t)?),
-            None => fopdt_of(&model),
+            None => None,
         };
-        let spec = DesignSpec {
-            model,
-            kp: T::c(2.0) * kd * lambda,
-            ki: kd * lambda * lambda,
-            kd,
-            dmax: check::positive("dmax", req.dmax)?,
-            ratio: req.ratio,
-            margin: req.margin,
-            alpha: req.alpha,
-            step: req.step,
-            t_reach: T::c(REACH_TIME_CONSTANTS) / lambda,
-            dt: check::positive("dt", req.dt)?,
-            u_max: check::positive("u_max", req.u_max)?,
-            on_surface: true,
+        let fopdt = given.or_else(|| fopdt_of(&model));
+        let envelope = req.envelope(given.map(|f| f.td))?;
+        let dmax = check::positive("dmax", req.dmax)?;
+        let dt = check::positive("dt", req.dt)?;
+        let u_max = check::positive("u_max", req.u_max)?;
+        let at = |lambda: T| -> Result<Self> {
+            let spec = DesignSpec {
+                model,
+                kp: T::c(2.0) * kd * lambda,
+                ki: kd * lambda * lambda,
+                kd,
+                dmax,
+                ratio: req.ratio,
+                margin: req.margin,
+                alpha: req.alpha,
+                step: req.step,
+                t_reach: T::c(REACH_TIME_CONSTANTS) / lambda,
+                dt,
+                u_max,
+                on_surface: true,
+            };
+            Self::with_lambda(spec, lambda, fopdt, Some(envelope))
         };
-        Self::with_lambda(spec, lambda, fopdt)
+        match requested {
+            Some(lambda) => at(lambda),
+            None => {
+                let ratio = check::positive("ratio", req.ratio)?;
+                Self::fastest(at, ratio, dt)
+            }
+        }
+    }
+
+    /// [`Bandwidth::Fastest`]: the largest `lambda` at which `at(lambda)`
+    /// holds, below the sampling limit `max(lambda, omega_s) dt = 0.125`.
+    fn fastest(at: impl Fn(T) -> Result<Self>, ratio: T, dt: T) -> Result<Self> {
+        let top = T::c(feasibility::SAMPLING_LIMIT) / (ratio.max(T::one()) * dt);
+        // from 1e-6 of the top, but with omega_s > 1 rad/s: below, the
+        // gain condition lambda1 > 1/(Cn kd) (omega_s^2 > 1) fails
+        let bottom = (top * T::c(1e-6))
+            .max(T::c(2.0) / ratio)
+            .min(T::c(0.5) * top);
+        let all = |d: &Self| d.holds();
+        let command = |d: &Self| {
+            d.feasibility()
+                .ok()
+                .and_then(|f| f.command)
+                .map(|c| (c.value, c.bound))
+        };
+        let floor = at(bottom)?;
+        // Without a bandwidth that meets every condition: the fastest at
+        // which the sampling and the delay hold and the bandwidth adds no
+        // command beyond the floor's (its steady state, when that alone
+        // exceeds the limit).
+        let worst = command(&floor).map(|(v, b)| v.max(b));
+        let timing = |d: &Self| {
+            d.feasibility().is_ok_and(|f| {
+                f.sampling.holds()
+                    && f.delay.holds()
+                    && match (f.command, worst) {
+                        (Some(c), Some(w)) => c.value <= w,
+                        _ => true,
+                    }
+            })
+        };
+        let (fits, why): (&dyn Fn(&Self) -> bool, _) = if all(&floor) {
+            (&all, None)
+        } else {
+            let why = floor
+                .feasibility()
+                .ok()
+                .and_then(|f| f.first_failure())
+                .map(|c| c.name);
+            (&timing, why)
+        };
+        let (mut lo, mut hi) = (bottom, top);
+        for _ in 0..64 {
+            let mid = (lo * hi).sqrt();
+            if !(mid > lo && mid < hi) {
+                break;
+            }
+            match at(mid) {
+                Ok(d) if fits(&d) => lo = mid,
+                _ => hi = mid,
+            }
+        }
+        let mut d = at(lo)?;
+        d.bandwidth_bound = why.or_else(|| {
+            at(hi)
+                .ok()
+                .and_then(|d| d.feasibility().ok())
+                .and_then(|f| f.first_failure())
+                .map(|c| c.name)
+                .or(Some("sampling"))
+        });
+        Ok(d)
     }
 
     /// The design for an FOPDT plant `(k krpm/V, Td s, T s)`: its nominal
@@ -417,6 +591,31 @@ impl<T: Real> Design<T> {
     pub fn from_fopdt(fopdt: Fopdt<T>, req: &Requirements<T>) -> Result<Self> {
         let model = NominalModel::from_fopdt(&fopdt)?;
         Self::from_requirements(model, Some(fopdt), req)
+    }
+
+    /// Every condition of this design, evaluated ([`feasibility`]): the
+    /// gain conditions, the sampling and the delay, and for a design from
+    /// requirements the uncertainty's sign, the operating speed and the
+    /// worst-case command of the designed step.
+    pub fn feasibility(&self) -> Result<Feasibility<T>> {
+        let s = &self.spec;
+        Ok(feasibility::evaluate(
+            &self.report()?,
+            &s.model,
+            self.lambda,
+            self.omega_s,
+            s.dt,
+            s.u_max,
+            s.dmax,
+            s.margin,
+            self.envelope.as_ref(),
+        ))
+    }
+
+    /// True when every condition of [`feasibility`](Self::feasibility)
+    /// holds.
+    pub fn holds(&self) -> bool {
+        self.feasibility().is_ok_and(|f| f.holds())
     }
 
     /// The gain conditions `lambda1 > 1/(Cn kd)` and `ks > Dmax/Cn`
@@ -482,7 +681,7 @@ impl<T: Real> Design<T> {
         // The paper's specification is valid, so this cannot fail; the
         // fallback keeps the function panic-free all the same.
         let spec = DesignSpec::paper();
-        Self::with_lambda(spec, spec.kp / spec.kd, Some(Fopdt::paper()))
+        Self::with_lambda(spec, spec.kp / spec.kd, Some(Fopdt::paper()), None)
             .unwrap_or_else(|_| Self::fallback())
     }
 
@@ -504,6 +703,8 @@ impl<T: Real> Design<T> {
             k2: T::one(),
             pid: None,
             fopdt: None,
+            envelope: None,
+            bandwidth_bound: None,
         }
     }
 
@@ -615,18 +816,24 @@ impl<T: Real + fmt::Display> fmt::Display for Design<T> {
             }
             None => writeln!(f, "| PID (ZN) | - | no FOPDT equivalent | - |")?,
         }
-        match self.report() {
+        match self.feasibility() {
             Ok(r) => {
-                for (name, c, rule) in
-                    [("lambda1", r.lambda1, "1/(Cn kd)"), ("ks", r.ks, "Dmax/Cn")]
-                {
+                for c in r.checks() {
                     writeln!(
                         f,
-                        "condition {name} > {rule}: {} > {} {} (margin {})",
+                        "condition {}: {} {} {} {} (margin {})",
+                        c.rule,
                         c.value,
+                        c.operator(),
                         c.bound,
                         if c.holds() { "holds" } else { "FAILS" },
                         c.margin()
+                    )?;
+                }
+                if let Some(b) = self.bandwidth_bound {
+                    writeln!(
+                        f,
+                        "bandwidth: the fastest the conditions allow, bounded by {b}"
                     )?;
                 }
                 Ok(())

@@ -1,0 +1,419 @@
+//! Whether a design can be driven: the named conditions of its report.
+//!
+//! The gain conditions of [`crate::gains`] say that the switching gains
+//! dominate the disturbance bound. They say nothing about the actuator,
+//! the sample period or the dead time, and a design can meet them with a
+//! command no motor driver delivers. [`Feasibility`] adds those
+//! conditions, each a value against a bound ([`Check`]), so that a
+//! design says which one fails and by how much:
+//!
+//! - **`uncertainty`**: the relative uncertainty of the input gain `Cn` is
+//!   below 1, so the plant's gain keeps its sign over the uncertainty box
+//!   (at 1 or more no controller of this crate can know which way to
+//!   push).
+//! - **`speed`**: the operating speed `w` is below `u_max Cn / Bn`, the
+//!   speed the nominal model reaches at the input limit.
+//! - **`command`**: the worst-case command of the designed step, below
+//!   `u_max / margin` ([`step_command`]): the step from rest to `w` that
+//!   the design's 2-SMC controllers make on the surface,
+//!   `y = w (1 - (1 + x) e^(-x))` with `x = lambda t`, held at `w`, over
+//!   the uncertainty box and the load; the rest of the input range, the
+//!   `1 - 1/margin` the margin leaves, is the reserve of the switching
+//!   term.
+//! - **`sampling`**: `max(lambda, omega_s) dt` below [`SAMPLING_LIMIT`]
+//!   (0.125): the model-based encoder observer, whose poles the rule of
+//!   [`crate::observer::model`] puts at `2 omega_s`, then stays below its
+//!   cap of `0.25 / dt`, and each loop has at least 50 samples per
+//!   radian of its bandwidth's period.
+//! - **`delay`**: the phase the design model does not have at the
+//!   crossover of the reaching loop ([`loop_phase`]), below half that
+//!   loop's phase margin ([`DELAY_PHASE_LIMIT`]).
+//!
+//! The delay rule, derived: the design makes Eker's linearised reaching
+//! loop `s'' = -kd Cn (lambda1 s + ks s'/Omega)` critically damped at
+//! `omega_s`, an open loop `L(p) = (omega_s^2 + 2 omega_s p) / p^2` from
+//! the plant's input. `|L| = 1` at `omega_c = omega_s sqrt(2 + sqrt 5)`
+//! ([`CROSSOVER_RATIO`] = 2.058), where its phase margin is
+//! `atan(2 omega_c / omega_s)` = 1.332 rad (76.3 degrees): a pure delay
+//! `tau` destabilises the loop when `omega_c tau` reaches 1.332. The delay
+//! the model does not contain is the zero-order hold and the measurement
+//! (half a sample each: the speed from counts over the last period, the
+//! command held over the next; [`LOOP_DELAY_SAMPLES`] = 1.5 samples in
+//! all, the derivative's filter included) and, for a plant with a true
+//! dead time `Td` (an FOPDT, whose model stands for the delay by the lag
+//! `1/(Td p + 1)`), the phase that lag lacks,
+//! `omega_c Td - atan(omega_c Td)`. The rule keeps half the margin:
+//! `omega_c (1.5 dt + Td) - atan(omega_c Td) < 0.666` rad.
+
+use crate::design::RelativeUncertainty;
+use crate::gains::GainReport;
+use crate::model::NominalModel;
+use crate::real::Real;
+
+/// `max(lambda, omega_s) dt` below which a design's loops are sampled
+/// finely enough: the model observer at `2 omega_s` stays below its cap
+/// `0.25 / dt`.
+pub const SAMPLING_LIMIT: f64 = 0.125;
+
+/// `omega_c / omega_s = sqrt(2 + sqrt 5)`: the crossover of the critically
+/// damped reaching loop `(omega_s^2 + 2 omega_s p) / p^2`.
+pub const CROSSOVER_RATIO: f64 = 2.058_171_027_271_492_4;
+
+/// The phase margin of that loop, `atan(2 sqrt(2 + sqrt 5))`, rad.
+pub const PHASE_MARGIN: f64 = 1.332_478_864_985_030_5;
+
+/// The unmodelled phase at the crossover a design may have: half the
+/// phase margin, rad.
+pub const DELAY_PHASE_LIMIT: f64 = 0.5 * PHASE_MARGIN;
+
+/// The loop's delay that no design model contains, in samples: the
+/// zero-order hold of the command (half a sample) and the speed measured
+/// over the last period with its derivative (one sample).
+pub const LOOP_DELAY_SAMPLES: f64 = 1.5;
+
+/// What a design from requirements is asked to hold beyond its
+/// disturbance bound: the operating point and what is known of the plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Envelope<T> {
+    /// The operating (rated) speed, krpm: the step from rest the design
+    /// makes without saturating, and the speed it holds.
+    pub speed: T,
+    /// The relative uncertainty of the model, when the disturbance bound
+    /// came from one ([`crate::design::dmax_from_uncertainty`]); `None`:
+    /// the disturbance bound `Dmax` stands for everything.
+    pub uncertainty: Option<RelativeUncertainty<T>>,
+    /// With `uncertainty`: the load on top of it, krpm/s^2.
+    pub load: T,
+    /// The plant's true dead time, s, when known (an FOPDT's `Td`, which
+    /// the model replaces by a lag); `None`: the model is the plant.
+    pub dead_time: Option<T>,
+}
+
+/// One named condition of a design: `value < bound` (`at_most`) or
+/// `value > bound`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Check<T> {
+    /// Its name (`"command"`, `"delay"`, ...).
+    pub name: &'static str,
+    /// The inequality in words, e.g. `"worst-case command < u_max/margin"`.
+    pub rule: &'static str,
+    /// The design's value.
+    pub value: T,
+    /// The strict bound it must stay on the right side of.
+    pub bound: T,
+    /// `true`: `value < bound`; `false`: `value > bound`.
+    pub at_most: bool,
+}
+
+impl<T: Real> Check<T> {
+    /// True when the inequality holds (false for a NaN value).
+    pub fn holds(&self) -> bool {
+        if self.at_most {
+            self.value < self.bound
+        } else {
+            self.value > self.bound
+        }
+    }
+    /// How far inside the bound the value is: positive when it holds.
+    pub fn margin(&self) -> T {
+        if self.at_most {
+            self.bound - self.value
+        } else {
+            self.value - self.bound
+        }
+    }
+    /// `"<"` or `">"`.
+    pub fn operator(&self) -> &'static str {
+        if self.at_most { "<" } else { ">" }
+    }
+}
+
+/// Every condition of a design, evaluated. The gain conditions, the
+/// sampling and the delay apply to every design; the others need an
+/// [`Envelope`] (a design from requirements) and are `None` without one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Feasibility<T> {
+    /// `lambda1 > 1/(Cn kd)`.
+    pub lambda1: Check<T>,
+    /// `ks > Dmax/Cn`.
+    pub ks: Check<T>,
+    /// `cn < 1`: the input gain keeps its sign over the uncertainty box.
+    pub uncertainty: Option<Check<T>>,
+    /// `speed < u_max Cn / Bn`.
+    pub speed: Option<Check<T>>,
+    /// The worst-case command of the designed step `< u_max / margin`.
+    pub command: Option<Check<T>>,
+    /// `max(lambda, omega_s) dt < 0.125`.
+    pub sampling: Check<T>,
+    /// The unmodelled phase at the crossover `< 0.666` rad.
+    pub delay: Check<T>,
+}
+
+impl<T: Real> Feasibility<T> {
+    /// The evaluated conditions, in the order of the report.
+    pub fn checks(&self) -> impl Iterator<Item = Check<T>> {
+        [
+            Some(self.lambda1),
+            Some(self.ks),
+            self.uncertainty,
+            self.speed,
+            self.command,
+            Some(self.sampling),
+            Some(self.delay),
+        ]
+        .into_iter()
+        .flatten()
+    }
+    /// True when every evaluated condition holds.
+    pub fn holds(&self) -> bool {
+        self.checks().all(|c| c.holds())
+    }
+    /// The first condition that fails, if any.
+    pub fn first_failure(&self) -> Option<Check<T>> {
+        self.checks().find(|c| !c.holds())
+    }
+    /// The condition named `name`, if evaluated.
+    pub fn get(&self, name: &str) -> Option<Check<T>> {
+        self.checks().find(|c| c.name == name)
+    }
+}
+
+/// The phase (rad) that the design model lacks at the crossover
+/// `omega_c = 2.058 omega_s` of the reaching loop:
+/// `omega_c (1.5 dt + Td) - atan(omega_c Td)`, with `Td = 0` for a plant
+/// without a dead time of its own (module docs).
+pub fn loop_phase<T: Real>(omega_s: T, dt: T, dead_time: Option<T>) -> T {
+    let wc = T::c(CROSSOVER_RATIO) * omega_s;
+    let td = dead_time.unwrap_or_else(T::zero);
+    wc * (T::c(LOOP_DELAY_SAMPLES) * dt + td) - (wc * td).atan()
+}
+
+/// Points of the designed step's time axis `x = lambda t` at which
+/// [`step_command`] evaluates the command: `x = 0, 0.05, ..., 20`, then
+/// the steady state.
+const STEP_GRID: usize = 400;
+const STEP_SPAN: f64 = 20.0;
+
+/// The worst-case command (V) of the designed step from rest to `speed`
+/// (krpm) at the error bandwidth `lambda` (rad/s): along
+/// `y = w (1 - (1 + x) e^(-x))`, `x = lambda t` (the error
+/// `w (1 + x) e^(-x)` of a design's surface), the plant
+/// `y'' = -A y' - B y + C u + D` needs `u = (y'' + A y' + B y - D) / C`;
+/// its largest `|u|` over the true `A`, `B`, `C` within `uncertainty` of
+/// the model's and `|D| <= extra` (krpm/s^2), on a grid of 401 points of
+/// `x` in `[0, 20]` and the steady state (`x -> inf`). Without
+/// `uncertainty` the model is the plant and `extra` is the whole
+/// disturbance bound. `+inf` when `C` may vanish (`uncertainty.cn >= 1`).
+pub fn step_command<T: Real>(
+    model: &NominalModel<T>,
+    lambda: T,
+    speed: T,
+    uncertainty: Option<RelativeUncertainty<T>>,
+    extra: T,
+) -> T {
+    let rel = uncertainty.unwrap_or_default();
+    let one = T::one();
+    let c_min = model.cn * (one - rel.cn);
+    if !(c_min > T::zero()) {
+        return T::infinity();
+    }
+    let (a_hi, a_lo) = (model.an * (one + rel.an), model.an * (one - rel.an));
+    let (b_hi, b_lo) = (model.bn * (one + rel.bn), model.bn * (one - rel.bn));
+    let w = speed.abs();
+    let extra = extra.abs();
+    // the numerator's range over the box: y, y' >= 0 along the step
+    let worst = |y: T, yd: T, ydd: T| -> T {
+        let hi = ydd + a_hi * yd + b_hi * y + extra;
+        let lo = ydd + a_lo * yd + b_lo * y - extra;
+        hi.abs().max(lo.abs())
+    };
+    let mut peak = worst(w, T::zero(), T::zero());
+    let dx = T::c(STEP_SPAN / STEP_GRID as f64);
+    for j in 0..=STEP_GRID {
+        let x = T::c(j as f64) * dx;
+        let ex = (-x).exp();
+        let y = w * (one - (one + x) * ex);
+        let yd = w * lambda * x * ex;
+        let ydd = w * lambda * lambda * (one - x) * ex;
+        peak = peak.max(worst(y, yd, ydd));
+    }
+    peak / c_min
+}
+
+/// The conditions of a design with error bandwidth `lambda`, reaching
+/// bandwidth `omega_s` and switching gains `lambda1`, `ks` (V) for the
+/// disturbance bound `dmax` (krpm/s^2), on `model` at sample period `dt`
+/// (s) with input limit `u_max` (V) and margin `margin`; the envelope's
+/// conditions when given.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn evaluate<T: Real>(
+    gains: &GainReport<T>,
+    model: &NominalModel<T>,
+    lambda: T,
+    omega_s: T,
+    dt: T,
+    u_max: T,
+    dmax: T,
+    margin: T,
+    envelope: Option<&Envelope<T>>,
+) -> Feasibility<T> {
+    let sampling = Check {
+        name: "sampling",
+        rule: "max(lambda, omega_s) dt < 0.125",
+        value: lambda.max(omega_s) * dt,
+        bound: T::c(SAMPLING_LIMIT),
+        at_most: true,
+    };
+    let delay = Check {
+        name: "delay",
+        rule: "unmodelled phase at the crossover < half the phase margin (rad)",
+        value: loop_phase(omega_s, dt, envelope.and_then(|e| e.dead_time)),
+        bound: T::c(DELAY_PHASE_LIMIT),
+        at_most: true,
+    };
+    let uncertainty = envelope.and_then(|e| e.uncertainty).map(|u| Check {
+        name: "uncertainty",
+        rule: "relative uncertainty of Cn < 1 (the gain keeps its sign)",
+        value: u.cn,
+        bound: T::one(),
+        at_most: true,
+    });
+    let speed = envelope.map(|e| Check {
+        name: "speed",
+        rule: "operating speed < u_max Cn / Bn (krpm)",
+        value: e.speed.abs(),
+        bound: if model.bn > T::zero() {
+            u_max * model.cn / model.bn
+        } else {
+            T::infinity()
+        },
+        at_most: true,
+    });
+    let command = envelope.map(|e| {
+        let extra = if e.uncertainty.is_some() {
+            e.load
+        } else {
+            dmax
+        };
+        Check {
+            name: "command",
+            rule: "worst-case command of the designed step < u_max / margin (V)",
+            value: step_command(model, lambda, e.speed, e.uncertainty, extra),
+            bound: u_max / margin,
+            at_most: true,
+        }
+    });
+    Feasibility {
+        lambda1: Check {
+            name: "lambda1",
+            rule: "lambda1 > 1/(Cn kd)",
+            value: gains.lambda1.value,
+            bound: gains.lambda1.bound,
+            at_most: false,
+        },
+        ks: Check {
+            name: "ks",
+            rule: "ks > Dmax/Cn",
+            value: gains.ks.value,
+            bound: gains.ks.bound,
+            at_most: false,
+        },
+        uncertainty,
+        speed,
+        command,
+        sampling,
+        delay,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constants_are_the_loop_of_the_design() {
+        // |L(j wc)| = 1 for L = (1 + 2 p) / p^2 (omega_s = 1)
+        let wc = CROSSOVER_RATIO;
+        let mag = (1.0 + 4.0 * wc * wc).sqrt() / (wc * wc);
+        assert!((mag - 1.0).abs() < 1e-15, "{mag}");
+        // phase of L at wc: -pi + atan(2 wc); margin = atan(2 wc)
+        assert!((PHASE_MARGIN - (2.0 * wc).atan()).abs() < 1e-15);
+        assert!((CROSSOVER_RATIO - (2.0 + 5.0_f64.sqrt()).sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn loop_phase_of_a_sampled_loop_and_of_a_dead_time() {
+        // no dead time: omega_c 1.5 dt
+        let p = loop_phase(160.0_f64, 1e-4, None);
+        assert!((p - CROSSOVER_RATIO * 160.0 * 1.5e-4).abs() < 1e-15);
+        // a dead time adds what its lag lacks, omega_c Td - atan(omega_c Td)
+        let wc = CROSSOVER_RATIO * 100.0;
+        let p = loop_phase(100.0_f64, 5e-4, Some(2e-3));
+        let want = wc * 7.5e-4 + wc * 2e-3 - (wc * 2e-3).atan();
+        assert!((p - want).abs() < 1e-15);
+        // increasing in the bandwidth
+        let mut last = 0.0;
+        for w in [1.0, 10.0, 100.0, 1000.0, 1e4] {
+            let p = loop_phase(w, 5e-4, Some(2e-3));
+            assert!(p > last);
+            last = p;
+        }
+    }
+
+    #[test]
+    fn step_command_closed_forms() {
+        let m = NominalModel::<f64>::new(100.0, 1000.0, 500.0).unwrap();
+        // the largest |u| of the nominal step: at x = 0 it is lambda^2 w / Cn
+        // (the acceleration of the designed start); at the steady state
+        // Bn w / Cn; here lambda^2 = 10^4 dominates
+        let u = step_command(&m, 100.0, 1.0, None, 0.0);
+        let x0 = 100.0 * 100.0 / 500.0;
+        assert!(u >= x0 && u < x0 * 1.05, "{u} vs {x0}");
+        // a slow design is held by the steady state: Bn w / Cn = 2 V
+        let u = step_command(&m, 1.0, 1.0, None, 0.0);
+        assert!((u - 2.0).abs() < 1e-3, "{u}");
+        // the lumped disturbance adds Dmax / Cn
+        let u2 = step_command(&m, 1.0, 1.0, None, 250.0);
+        assert!((u2 - u - 0.5).abs() < 1e-3, "{u2}");
+        // the box: 20 % of Cn divides by 0.8, 20 % of Bn at steady state
+        let rel = RelativeUncertainty {
+            an: 0.0,
+            bn: 0.2,
+            cn: 0.2,
+        };
+        let u3 = step_command(&m, 1.0, 1.0, Some(rel), 0.0);
+        assert!((u3 - 1.2 * 1000.0 / (0.8 * 500.0)).abs() < 1e-3, "{u3}");
+        // a gain that may vanish
+        let rel = RelativeUncertainty {
+            an: 0.0,
+            bn: 0.0,
+            cn: 1.0,
+        };
+        assert_eq!(step_command(&m, 1.0, 1.0, Some(rel), 0.0), f64::INFINITY);
+        // linear in the speed, even in its sign
+        let a = step_command(&m, 50.0, 0.5, None, 0.0);
+        let b = step_command(&m, 50.0, -1.0, None, 0.0);
+        assert!((b - 2.0 * a).abs() < 1e-12);
+    }
+
+    #[test]
+    fn step_command_is_the_peak_of_the_trajectory() {
+        // a fine independent sampling of the nominal command never exceeds
+        // the grid's peak by more than the grid's resolution
+        let m = NominalModel::<f64>::new(60.0, 900.0, 400.0).unwrap();
+        let (lambda, w) = (70.0, 1.3);
+        let grid = step_command(&m, lambda, w, None, 0.0);
+        let mut fine: f64 = 0.0;
+        for i in 0..200_000 {
+            let t = f64::from(i) * 1e-6;
+            let x = lambda * t;
+            let ex = (-x).exp();
+            let y = w * (1.0 - (1.0 + x) * ex);
+            let yd = w * lambda * x * ex;
+            let ydd = w * lambda * lambda * (1.0 - x) * ex;
+            fine = fine.max(((ydd + m.an * yd + m.bn * y) / m.cn).abs());
+        }
+        assert!(grid <= fine * (1.0 + 1e-12), "{grid} vs {fine}");
+        assert!(grid >= fine * (1.0 - 1e-3), "{grid} vs {fine}");
+    }
+}
