@@ -214,7 +214,7 @@ pub fn step_command<T: Real>(
     let rel = uncertainty.unwrap_or_default();
     let one = T::one();
     let c_min = model.cn * (one - rel.cn);
-    if !(c_min > T::zero()) {
+    if c_min.is_nan() || c_min <= T::zero() {
         return T::infinity();
     }
     let (a_hi, a_lo) = (model.an * (one + rel.an), model.an * (one - rel.an));
