@@ -130,3 +130,30 @@ def test_feed_forward_removes_the_load_offset() -> None:
         tail = res.t > 0.5
         offsets.append(float(np.mean((res.r - res.y_true)[tail])))
     assert abs(offsets[0]) > 2.0 and abs(offsets[1]) < 0.5, offsets
+
+
+def test_an_absurd_command_leaves_the_model_observer_finite() -> None:
+    obs = smc.ModelObserver(65536, counter_bits=16)
+    ref = smc.ModelObserver(65536, counter_bits=16)
+    counts = np.arange(4000) // 10  # a slow, steady turn
+    for k, c in enumerate(counts[:2000]):
+        obs.update(int(c))
+        ref.update(int(c))
+        obs.apply(1e308 if k == 1000 else 1.0)
+        ref.apply(1.0)
+    # the absurd command is a fault, taken as 0 V like a non-finite one
+    y, y_dot, d = obs.update_many(counts[2000:], np.ones(2000))
+    assert np.isfinite(y).all() and np.isfinite(y_dot).all() and np.isfinite(d).all()
+    zero = smc.ModelObserver(65536, counter_bits=16)
+    for k, c in enumerate(counts[:2000]):
+        zero.update(int(c))
+        zero.apply(0.0 if k == 1000 else 1.0)
+    y0, yd0, d0 = zero.update_many(counts[2000:], np.ones(2000))
+    np.testing.assert_array_equal(y, y0)
+    np.testing.assert_array_equal(d, d0)
+    # a large but possible command is integrated
+    one, hundred = smc.ModelObserver(65536, counter_bits=16), smc.ModelObserver(65536, counter_bits=16)
+    for o, u in ((one, 1.0), (hundred, 100.0)):
+        o.update(0)
+        o.apply(u)
+    assert hundred.update(0)[1] == pytest.approx(100.0 * one.update(0)[1], rel=1e-9)

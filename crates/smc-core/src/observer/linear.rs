@@ -152,9 +152,24 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
         self.estimate()
     }
 
+    /// The command of the coming period. A command is a fault, taken as
+    /// 0 V, when it is not finite or when by itself it would change the
+    /// speed within one sample by more than the innovation limit
+    /// (`|g[1] u| > nu_max`, counts per sample: a speed the count cannot
+    /// tell from an alias, so no drive can apply it and no count could
+    /// correct it). The tracking observer's `g` is zero: it only refuses
+    /// a non-finite command.
     #[inline]
     pub(crate) fn apply(&mut self, u: T) {
-        self.u = if u.is_finite() { u } else { T::zero() };
+        let plausible = u.is_finite() && (self.g[1] * u).abs() <= self.nu_max;
+        self.u = if plausible { u } else { T::zero() };
+    }
+
+    /// The largest command (V) [`apply`](Self::apply) takes, `nu_max /
+    /// |g[1]|` (infinite for the tracking observer).
+    #[cfg(test)]
+    pub(crate) fn u_limit(&self) -> T {
+        self.nu_max / self.g[1].abs()
     }
 
     pub(crate) fn init(&mut self, count: u32, y: T) {

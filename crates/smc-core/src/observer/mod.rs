@@ -127,7 +127,13 @@ pub trait EncoderObserver<T: Real> {
     /// estimate.
     fn update(&mut self, count: u32) -> Estimate<T>;
     /// The command (V) that will act over the coming sample period. The
-    /// tracking observer ignores it; a non-finite `u` is taken as 0.
+    /// tracking observer ignores it. A command that is not finite, or that
+    /// by itself would change the speed within one sample by more than the
+    /// innovation limit (half the counter range or half a revolution per
+    /// sample: a speed the count cannot tell from an alias, so no count
+    /// could correct it; 9.4e7 V for the paper's model at 10 kHz through
+    /// 65,536 counts per revolution), is a fault and is taken as 0 V, so
+    /// the estimates stay finite whatever the command.
     fn apply(&mut self, u: T);
     /// Starts at the counter value `count` with a known speed `y` (krpm; a
     /// non-finite `y` is taken as 0) instead of at rest.

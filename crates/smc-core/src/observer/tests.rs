@@ -267,6 +267,63 @@ fn glitches_decay() {
     }
 }
 
+/// A finite command no drive can apply (beyond the one that alone would
+/// change the speed by the innovation limit within one sample) is a fault
+/// like a non-finite one: taken as 0 V, so the estimates stay finite and
+/// equal those of a run given 0 V there; a command within the limit is
+/// integrated.
+#[test]
+fn absurd_commands_are_taken_as_zero() {
+    let d = Design::<f64>::paper();
+    let enc = Encoder::new(65_536, 16).unwrap();
+    let base = ModelObserver::<f64>::designed(&d, enc).unwrap();
+    let limit = base.core.u_limit();
+    // the paper's model at 10 kHz through 65,536 counts per revolution:
+    // 1 V changes the speed by 3.5e-4 counts per sample within a sample,
+    // the limit is 32,768 counts per sample
+    assert!((limit / 9.352e7 - 1.0).abs() < 1e-3, "{limit}");
+    for absurd in [1e308, -1e308, f64::MAX, 1.01 * limit] {
+        let (mut hit, mut zero) = (base, base);
+        for k in 0..3000u32 {
+            let n = k / 10;
+            let (a, b) = (hit.update(n), zero.update(n));
+            for v in [a.y, a.y_dot, a.d] {
+                assert!(v.is_finite(), "{absurd}: {a:?}");
+            }
+            assert_eq!(a, b, "{absurd} at {k}");
+            hit.apply(if k == 1000 { absurd } else { 1.0 });
+            zero.apply(if k == 1000 { 0.0 } else { 1.0 });
+        }
+    }
+    // within the limit the command counts, in proportion
+    let (mut one, mut near) = (base, base);
+    one.update(0);
+    near.update(0);
+    one.apply(1.0);
+    near.apply(0.99 * limit);
+    let (a, b) = (one.update(0), near.update(0));
+    assert!(
+        (b.y_dot / a.y_dot / (0.99 * limit) - 1.0).abs() < 1e-9,
+        "{a:?} {b:?}"
+    );
+    // f32: the largest finite command as well
+    let mut f = ModelObserver::<f32>::designed(&Design::paper(), enc).unwrap();
+    let mut g = f;
+    f.update(0);
+    g.update(0);
+    f.apply(f32::MAX);
+    g.apply(0.0);
+    assert_eq!(f.update(1), g.update(1));
+    // the tracking observer ignores the command, absurd or not
+    let mut t = TrackingObserver::<f64>::new(enc, 1e-4, 1000.0).unwrap();
+    let mut u = t;
+    t.update(0);
+    u.update(0);
+    t.apply(1e308);
+    u.apply(-3.0);
+    assert_eq!(t.update(1), u.update(1));
+}
+
 #[test]
 fn standstill_dead_band() {
     let enc = Encoder::new(4096, 16).unwrap();
