@@ -132,3 +132,53 @@ def test_a_metric_that_does_not_apply_is_nan() -> None:
     m = res.metrics()
     assert math.isnan(m["rise_time"]) and math.isnan(m["overshoot"])
     assert m["iae"] == 0.0
+
+
+def test_chattering_metrics_refuses_what_total_variation_refuses() -> None:
+    # the inputs every metric function refuses, naming the parameter:
+    # a non-finite sample, a time base that is not uniform, too few samples
+    t = np.arange(0, 0.1, 1e-4)
+    u = 3.0 + 0.5 * np.sin(2 * np.pi * 200.0 * t)
+    bad = u.copy()
+    bad[-10] = np.nan
+    with pytest.raises(ValueError, match="`u`"):
+        smc.total_variation(bad)
+    with pytest.raises(ValueError, match="`u`.*finite"):
+        smc.chattering_metrics(t, bad)
+    early = u.copy()
+    early[0] = np.inf  # outside the steady window, still not a valid record
+    with pytest.raises(ValueError, match="`u`.*finite"):
+        smc.chattering_metrics(t, early)
+    with pytest.raises(ValueError, match="`t`.*finite"):
+        smc.chattering_metrics(np.where(t > 0.09, np.nan, t), u)
+    with pytest.raises(ValueError, match="`s`.*finite"):
+        smc.chattering_metrics(t, u, np.full(t.size, np.nan))
+    skew = t.copy()
+    skew[-100:] += 3e-5
+    with pytest.raises(ValueError, match="`t`.*uniform"):
+        smc.chattering_metrics(skew, u)
+    for n in (2, 3):
+        with pytest.raises(ValueError, match="window_fraction.*2 samples"):
+            smc.chattering_metrics(t[:n], u[:n])
+    with pytest.raises(ValueError, match="cutoff_hz"):
+        smc.chattering_metrics(t, u, cutoff_hz=6000.0)  # above Nyquist (5 kHz)
+    # what does not apply stays NaN: a constant command has no frequency
+    m = smc.chattering_metrics(t, np.full(t.size, 2.0))
+    assert math.isnan(m["chattering_frequency"]) and m["std_u"] == 0.0
+
+
+def test_a_direct_metric_call_is_nan_where_run_metrics_are() -> None:
+    # a run too short to settle: metrics() reports NaN, and so do the
+    # functions on the same arrays; bad input still raises
+    res = smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=0.01))
+    m = res.metrics()
+    t, y, r, s = res.t, res.y_true, res.r, res.s
+    assert math.isnan(m["settling_time"]) and math.isnan(m["rise_time"])
+    assert math.isnan(smc.settling_time(t, y, y[0], r[-1]))
+    assert math.isnan(smc.rise_time(t, y, y[0], r[-1]))
+    assert math.isnan(m["reaching_time"])
+    assert math.isnan(smc.reaching_time(t, s, 0.01))
+    with pytest.raises(ValueError, match="band"):
+        smc.settling_time(t, y, y[0], r[-1], band=0.0)
+    with pytest.raises(ValueError, match="`y`"):
+        smc.settling_time(t, y[:-1], y[0], r[-1])

@@ -241,7 +241,12 @@ pub fn chattering_of(c: &m::ChatteringMetrics) -> [f64; 5] {
 /// `window_fraction` of the record, with the spectral cutoff `cutoff_hz`
 /// (Hz). For a bench log as much as for a run: `chattering_index` (V/s),
 /// `rms_above_cutoff` (V), `chattering_frequency` (Hz), `std_u` (V),
-/// `rms_s` (NaN without `s`); NaN where a metric does not apply.
+/// `rms_s` (NaN without `s`). NaN only where a metric does not apply to
+/// a valid record (a constant `u` has no frequency); what the other metric
+/// functions refuse raises `ValueError` naming the parameter here too: a
+/// non-finite sample of `t`, `u` or `s`, lengths that differ, a `t` that is
+/// not strictly increasing or not uniform, a window of fewer than 2
+/// samples, a `cutoff_hz` at or above the Nyquist frequency.
 #[pyfunction]
 #[pyo3(signature = (t, u, s = None, *, window_fraction = 0.4, cutoff_hz = 50.0))]
 pub fn chattering_metrics<'py>(
@@ -262,16 +267,46 @@ pub fn chattering_metrics<'py>(
             t.len()
         )));
     }
+    let given_s = s.is_some();
     let s = match s {
         Some(s) => crate::convert::vec_arg("s", s, 2)?,
-        None => vec![f64::NAN; t.len()],
+        None => vec![0.0; t.len()],
     };
-    let m = m::ChatteringMetrics::compute(&t, &u, &s, window_fraction, cutoff_hz);
-    // the window and the time base are checked once, for every metric
-    if let Err(e @ (m::MetricError::NotUniform(_) | m::MetricError::NotMonotonic(_))) = m.index {
-        return Err(crate::convert::metric_err(e));
+    if s.len() != t.len() {
+        return Err(value_error(format!(
+            "`s` has {} samples, `t` {}",
+            s.len(),
+            t.len()
+        )));
     }
-    let values = chattering_of(&m);
+    // every sample, not only the window's: a record with a non-finite
+    // sample is refused as by the other metric functions
+    for (name, v) in [("t", &t), ("u", &u), ("s", &s)] {
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            return Err(value_error(format!(
+                "`{name}` must be finite (sample {k} is {})",
+                v[k]
+            )));
+        }
+    }
+    let m = m::ChatteringMetrics::compute(&t, &u, &s, window_fraction, cutoff_hz);
+    // an error other than "does not apply" is the input's
+    for r in [m.index, m.rms_above, m.dominant_frequency, m.std_u, m.rms_s] {
+        match r {
+            Ok(_) | Err(m::MetricError::NotReached(_)) => {}
+            Err(m::MetricError::BadParameter("fraction")) => {
+                return Err(value_error(format!(
+                    "`window_fraction`: the last {window_fraction} of the record \
+                     holds fewer than 2 samples"
+                )));
+            }
+            Err(e) => return Err(crate::convert::metric_err(e)),
+        }
+    }
+    let mut values = chattering_of(&m);
+    if !given_s {
+        values[4] = f64::NAN;
+    }
     let d = PyDict::new(py);
     for (name, v) in CHATTERING_NAMES.iter().zip(values) {
         d.set_item(*name, v)?;

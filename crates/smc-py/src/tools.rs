@@ -12,8 +12,22 @@ fn arr(name: &str, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     vec_arg(name, x, 0)
 }
 
+/// The rule of the metric functions, shared with `Run.metrics()`: a valid
+/// record on which the metric does not apply (the signal never reaches
+/// the level it needs) gives NaN, as `metrics()` reports it; invalid input
+/// raises `ValueError` naming the parameter.
+fn or_nan(r: Result<f64, m::MetricError>) -> PyResult<f64> {
+    match r {
+        Err(m::MetricError::NotReached(_)) => Ok(f64::NAN),
+        other => other.map_err(metric_err),
+    }
+}
+
 /// Rise time (s) from 10 % to 90 % of the step from `initial` to
-/// `final_value` (first crossings, interpolated).
+/// `final_value` (first crossings, interpolated); NaN when `y` never
+/// reaches the 90 % level (as `metrics()` reports it). Invalid input
+/// (lengths, non-finite samples, `final_value == initial`) raises
+/// `ValueError` naming the parameter.
 #[pyfunction]
 #[pyo3(signature = (t, y, initial, final_value))]
 pub fn rise_time(
@@ -22,17 +36,19 @@ pub fn rise_time(
     initial: &Bound<'_, PyAny>,
     final_value: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
-    m::rise_time(
+    or_nan(m::rise_time(
         &arr("t", t)?,
         &arr("y", y)?,
         float_arg("initial", initial)?,
         float_arg("final_value", final_value)?,
-    )
-    .map_err(metric_err)
+    ))
 }
 
 /// Settling time (s from `t[0]`) into the band `band * |step|` around
-/// `final_value`.
+/// `final_value`; NaN when `y` ends outside the band (it never settles,
+/// as `metrics()` reports it). Invalid input (lengths, non-finite
+/// samples, a band <= 0, `final_value == initial`) raises `ValueError`
+/// naming the parameter.
 #[pyfunction]
 #[pyo3(signature = (t, y, initial, final_value, band = 0.02))]
 pub fn settling_time(
@@ -42,14 +58,13 @@ pub fn settling_time(
     final_value: &Bound<'_, PyAny>,
     band: f64,
 ) -> PyResult<f64> {
-    m::settling_time(
+    or_nan(m::settling_time(
         &arr("t", t)?,
         &arr("y", y)?,
         float_arg("initial", initial)?,
         float_arg("final_value", final_value)?,
         band,
-    )
-    .map_err(metric_err)
+    ))
 }
 
 /// Overshoot, % of the step (0 when `y` never passes `final_value`).
@@ -115,11 +130,13 @@ pub fn control_energy(t: &Bound<'_, PyAny>, u: &Bound<'_, PyAny>) -> PyResult<f6
     m::control_energy(&arr("t", t)?, &arr("u", u)?).map_err(metric_err)
 }
 
-/// First time (s from `t[0]`) from which `|s| <= eps` holds to the end.
+/// First time (s from `t[0]`) from which `|s| <= eps` holds to the end;
+/// NaN when `|s|` ends above `eps` (as `metrics()` reports it). Invalid
+/// input raises `ValueError` naming the parameter.
 #[pyfunction]
 #[pyo3(signature = (t, s, eps))]
 pub fn reaching_time(t: &Bound<'_, PyAny>, s: &Bound<'_, PyAny>, eps: f64) -> PyResult<f64> {
-    m::reaching_time(&arr("t", t)?, &arr("s", s)?, eps).map_err(metric_err)
+    or_nan(m::reaching_time(&arr("t", t)?, &arr("s", s)?, eps))
 }
 
 /// Peak deviation from `reference` (rpm) after a disturbance at `t_dist`
