@@ -43,7 +43,9 @@ _POLL_S = 0.05
 class MonteCarloResult(_Arrays):
     """Per-run arrays of a Monte Carlo or a sweep: the metrics (see
     ``smc.METRIC_NAMES``), ``ok`` (the run could be built and simulated),
-    ``diverged``, and for a Monte Carlo ``run``, ``seed``, ``da``, ``db``,
+    ``diverged``, ``failed_saturated`` (the run did not settle, or did not
+    recover from the disturbance, with the actuator held at its voltage
+    limit: see :class:`MonteCarloSummary`), and for a Monte Carlo ``run``, ``seed``, ``da``, ``db``,
     ``dc`` (the drawn deviations, model units), for a sweep one column per
     swept parameter."""
 
@@ -74,13 +76,16 @@ class MonteCarloResult(_Arrays):
     def summary(self, percentiles: Sequence[float] = (5.0, 50.0, 95.0)) -> MonteCarloSummary:
         """A step_info-like table of every metric over the runs: how many
         runs have it (``n``, the NaN-free ones), their fraction, the mean
-        and the given ``percentiles`` (default 5, 50, 95), min and max.
-        ``settled`` is the fraction of runs with a settling time (and,
-        with a disturbance, a recovery time)."""
+        and the given ``percentiles`` (default 5, 50, 95), min and max;
+        and the runs counted by outcome (see :class:`MonteCarloSummary`):
+        settled the step, recovered from the disturbance, failed with the
+        actuator saturated, diverged, not run. ``settled`` is the fraction
+        of runs with a settling time (and, with a disturbance, a recovery
+        time)."""
         ps = [float(p) for p in percentiles]
         if not ps or any(not (0.0 <= p <= 100.0) for p in ps):
             raise ValueError("`percentiles` must be numbers in [0, 100]")
-        skip = {"run", "seed", "ok", "diverged"}
+        skip = {"run", "seed", "ok", "diverged", "failed_saturated"}
         rows: dict[str, dict[str, float]] = {}
         for name, col in self._arrays.items():
             if name in skip or col.dtype.kind != "f":
@@ -99,10 +104,31 @@ class MonteCarloResult(_Arrays):
                     row[key] = math.nan
             rows[name] = row
         n = self.n_runs
-        settled = np.isfinite(self._arrays["settling_time"]) if "settling_time" in self._arrays else np.zeros(n, bool)
-        if "recovery_time" in self._arrays:
-            settled = settled & np.isfinite(self._arrays["recovery_time"])
-        return MonteCarloSummary(rows, n, float(np.mean(settled)) if n else math.nan, ps)
+        a = self._arrays
+
+        def count(name: str) -> int | None:
+            return int(np.count_nonzero(a[name])) if name in a else None
+
+        def finite(name: str) -> npt.NDArray[np.bool_] | None:
+            return np.isfinite(a[name]) if name in a else None
+
+        settled_step = finite("settling_time")
+        recovered = finite("recovery_time")
+        both = settled_step if settled_step is not None else np.zeros(n, bool)
+        if recovered is not None:
+            both = both & recovered
+        ok = count("ok")
+        return MonteCarloSummary(
+            rows,
+            n,
+            float(np.mean(both)) if n else math.nan,
+            ps,
+            n_settled=int(np.count_nonzero(settled_step)) if settled_step is not None else 0,
+            n_recovered=int(np.count_nonzero(recovered)) if recovered is not None else None,
+            n_failed_saturated=count("failed_saturated") or 0,
+            n_diverged=count("diverged") or 0,
+            n_not_run=n - ok if ok is not None else 0,
+        )
 
 
 #: Units of the metric columns, for the summary table.
@@ -129,18 +155,62 @@ METRIC_UNITS = {
 
 class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
     """The summary of a :class:`MonteCarloResult`: one row per metric
-    (``summary["settling_time"]["p95"]``), ``n_runs``, ``settled`` (the
-    fraction of runs that settled), and ``str()`` a Markdown table."""
+    (``summary["settling_time"]["p95"]``), the runs counted by outcome,
+    and ``str()`` the counts over a Markdown table.
 
-    __slots__ = ("_rows", "n_runs", "settled", "percentiles")
+    The counts, each a number of runs out of ``n_runs``:
+
+    - ``n_settled``: settled the step (a settling time; over
+      ``[t_start, t_end]`` or up to ``disturbance_at`` when given);
+    - ``n_recovered``: recovered from the disturbance (a recovery time:
+      back within ``recovery_band`` for good); ``None`` without
+      ``disturbance_at``;
+    - ``n_failed_saturated``: did not settle or did not recover, with the
+      applied voltage held at its limit (the smaller of the controller's
+      ``u_max`` and the scenario's actuator limit) with one sign over the
+      final window of the span that failed: the plant asked for more than
+      the actuator gives (column ``failed_saturated``);
+    - ``n_diverged``: the plant state became non-finite;
+    - ``n_not_run``: the run could not be built or simulated (``ok``
+      false: a plant draw refused).
+
+    ``settled`` is the fraction of runs that settled the step and, with a
+    disturbance, also recovered from it (what every metric needs)."""
+
+    __slots__ = (
+        "_rows",
+        "n_runs",
+        "settled",
+        "percentiles",
+        "n_settled",
+        "n_recovered",
+        "n_failed_saturated",
+        "n_diverged",
+        "n_not_run",
+    )
 
     def __init__(
-        self, rows: dict[str, dict[str, float]], n_runs: int, settled: float, percentiles: list[float]
+        self,
+        rows: dict[str, dict[str, float]],
+        n_runs: int,
+        settled: float,
+        percentiles: list[float],
+        *,
+        n_settled: int = 0,
+        n_recovered: int | None = None,
+        n_failed_saturated: int = 0,
+        n_diverged: int = 0,
+        n_not_run: int = 0,
     ) -> None:
         self._rows = rows
         self.n_runs = n_runs
         self.settled = settled
         self.percentiles = percentiles
+        self.n_settled = n_settled
+        self.n_recovered = n_recovered
+        self.n_failed_saturated = n_failed_saturated
+        self.n_diverged = n_diverged
+        self.n_not_run = n_not_run
 
     def __getitem__(self, name: str) -> Mapping[str, float]:
         try:
@@ -154,12 +224,31 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
     def __len__(self) -> int:
         return len(self._rows)
 
+    def _share(self, k: int) -> str:
+        pct = 100.0 * k / self.n_runs if self.n_runs else math.nan
+        return f"{k} ({pct:.2f} %)"
+
+    def outcome_lines(self) -> list[str]:
+        """The counts by outcome, one line each (the head of ``str()``)."""
+        lines = [f"{self.n_runs} runs", f"- settled the step: {self._share(self.n_settled)}"]
+        if self.n_recovered is not None:
+            lines.append(f"- recovered from the disturbance: {self._share(self.n_recovered)}")
+        lines.append(
+            "- failed (did not settle"
+            + (" or did not recover" if self.n_recovered is not None else "")
+            + f") with the actuator held at its voltage limit: {self._share(self.n_failed_saturated)}"
+        )
+        if self.n_diverged:
+            lines.append(f"- diverged: {self._share(self.n_diverged)}")
+        if self.n_not_run:
+            lines.append(f"- not run (a plant draw refused): {self._share(self.n_not_run)}")
+        return lines
+
     def __str__(self) -> str:
         stats = ["mean", *(f"p{p:g}" for p in self.percentiles), "min", "max"]
         head = ["metric", "unit", "runs with it", *stats]
         lines = [
-            f"{self.n_runs} runs, {round(self.settled * self.n_runs)} settled "
-            f"({100.0 * self.settled:.2f} %)",
+            *self.outcome_lines(),
             "",
             "| " + " | ".join(head) + " |",
             "|" + "---|" * len(head),
@@ -171,7 +260,11 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         return "\n".join(lines)
 
     def __repr__(self) -> str:
-        return f"MonteCarloSummary({self.n_runs} runs, settled={self.settled:.4f})"
+        rec = "" if self.n_recovered is None else f", recovered={self.n_recovered}"
+        return (
+            f"MonteCarloSummary({self.n_runs} runs, settled_step={self.n_settled}{rec}, "
+            f"failed_saturated={self.n_failed_saturated}, settled={self.settled:.4f})"
+        )
 
 
 def _check_progress(progress: object, executor: object) -> bool | _native.Progress:
@@ -382,7 +475,11 @@ def montecarlo(
     the whole run, or up to ``disturbance_at``); with ``disturbance_at``
     (s) the recovery after it adds ``peak_deviation`` (rpm) and
     ``recovery_time`` (s, NaN when the speed never gets back within
-    ``recovery_band`` times the reference). ``summary()`` tabulates it all.
+    ``recovery_band`` times the reference); a ``disturbance_at`` after the
+    run's last sample, or a ``t_start`` at or after it, raises
+    ``ValueError``. ``failed_saturated`` marks the runs that did not
+    settle (or recover) with the actuator held at its voltage limit.
+    ``summary()`` counts the runs by outcome and tabulates the metrics.
 
     ``n_threads`` (default all cores) sizes the Rust pool; the result does
     not depend on it. With ``executor``, the runs are split into ``shards``

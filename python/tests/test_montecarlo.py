@@ -141,3 +141,20 @@ def test_keyboard_interrupt_stops_the_workers(monkeypatch: pytest.MonkeyPatch) -
     with pytest.raises(KeyboardInterrupt):
         mc.montecarlo(smc.Prrl2Smc(), smc.Scenario(duration=0.5), 100_000)
     assert time.perf_counter() - t0 < 5.0
+
+
+def test_a_span_after_the_end_of_the_run_is_refused() -> None:
+    # the run's last sample is at 0.4999 s: nothing to measure after 0.6 s
+    scen = smc.Scenario()
+    for kw, name in ((dict(disturbance_at=0.6), "disturbance_at"), (dict(t_start=0.6), "t_start")):
+        with pytest.raises(ValueError, match=f"`{name}`.*0.5 s"):
+            smc.montecarlo(smc.Prrl2Smc(), scen, 4, **kw)  # type: ignore[arg-type]
+        with pytest.raises(ValueError, match=f"`{name}`.*0.5 s"):
+            smc.sweep(smc.Prrl2Smc(), scen, k=[20.0, 30.0], **kw)  # type: ignore[arg-type]
+    # as disturbance_recovery refuses a t_dist after the record
+    res = smc.simulate(smc.Prrl2Smc(), scen)
+    with pytest.raises(ValueError, match="t_dist"):
+        smc.disturbance_recovery(res.t, res.y_true, 1000.0, 0.6)
+    # inside the run it measures
+    mc = smc.montecarlo(smc.Prrl2Smc(), scen, 4, disturbance_at=0.3, t_start=0.01)
+    assert mc["ok"].all() and np.isfinite(mc["peak_deviation"]).all()

@@ -14,7 +14,7 @@ import pytest
 import smc
 
 # the columns that are not metrics (the rest are)
-NOT_METRICS = {"run", "seed", "da", "db", "dc", "ok", "diverged"}
+NOT_METRICS = {"run", "seed", "da", "db", "dc", "ok", "diverged", "failed_saturated"}
 # compare.py's spread: dA, dB, dC within 20 % of An, Bn, Cn
 AN, BN, CN = 118.16329728882623, 783.5762419683435, 644.0996708979784
 BENCH = dict(da_max=0.2 * AN, db_max=0.2 * BN, dc_max=0.2 * CN)
@@ -64,6 +64,10 @@ def test_other_covered_configurations_agree() -> None:
     tight = smc.Scenario(duration=0.2, actuator_limit=1.0)
     r = smc.montecarlo(smc.Prrl2Smc(), tight, 64, seed=6, engine="batched", **BENCH)
     assert np.isnan(r["settling_time"]).any()
+    # held at 1 V, short of the step: failed with the actuator saturated,
+    # on both paths alike (compared in assert_agree)
+    assert r["failed_saturated"].any()
+    assert not (r["failed_saturated"] & np.isfinite(r["settling_time"])).any()
     assert_agree(smc.Prrl2Smc(), tight, 64, seed=6, **BENCH)
     # draws wide enough that some plants are refused (ok = False; Bn + dB
     # < 0), from a seed whose first run is not (which the call checks)

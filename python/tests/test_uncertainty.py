@@ -80,7 +80,9 @@ def test_metrics_before_and_after_a_disturbance() -> None:
     row = s["settling_time"]
     assert row["p5"] <= row["p50"] <= row["p95"] and row["n"] == 20
     text = str(s)
-    assert "| settling_time | s | 20 |" in text and "settled (" in text and "p95" in text
+    assert "| settling_time | s | 20 |" in text and "p95" in text
+    assert "settled the step: 20 (100.00 %)" in text
+    assert f"recovered from the disturbance: {s.n_recovered} (" in text
     with pytest.raises(ValueError, match="percentiles"):
         split.summary(percentiles=(120.0,))
 
@@ -97,3 +99,48 @@ def test_executor_shards_carry_the_spread_and_the_span() -> None:
     assert list(local) == list(remote)
     for k in local:
         np.testing.assert_array_equal(local[k], remote[k], err_msg=k)
+
+
+def test_summary_counts_settled_recovered_and_saturated_apart() -> None:
+    # 0 -> 1500 rpm, then a load the 2.7 V actuator cannot hold for every
+    # drawn plant: in steady state the load asks (Bn 1.5 krpm + 500) / Cn V
+    limit = 2.7
+    scen = smc.Scenario(
+        reference=smc.StepReference(0.0, 1500.0),
+        disturbances=[smc.StepDisturbance(at=0.5, amplitude=-500.0)],
+        duration=1.0,
+        actuator_limit=limit,
+    )
+    mc = smc.montecarlo(smc.Prrl2Smc(), scen, 200, uncertainty=0.2, seed=1, disturbance_at=0.5)
+    bn = 783.5762419683435 * (1.0 + mc["dev_bn"])
+    cn = 644.0996708979784 * (1.0 + mc["dev_cn"])
+    need = (bn * 1.5 + 500.0) / cn
+    settled = np.isfinite(mc.settling_time)
+    recovered = np.isfinite(mc.recovery_time)
+    sat = mc.failed_saturated
+    assert sat.dtype == np.bool_
+    assert settled.all()  # every run settles the step (it needs under 2.3 V)
+    # the runs the limit cannot carry fail saturated; the others recover
+    assert sat[need > 1.02 * limit].all() and (~recovered[need > 1.02 * limit]).all()
+    assert (~sat[need < limit]).all() and recovered[need < limit].all()
+    assert 20 < sat.sum() < 180
+    assert not (sat & recovered).any()
+    s = mc.summary()
+    assert s.n_settled == 200 and s.n_recovered == int(recovered.sum())
+    assert s.n_failed_saturated == int(sat.sum()) and s.n_diverged == 0 and s.n_not_run == 0
+    assert s.settled == pytest.approx(recovered.mean())
+    head = str(s).split("\n\n")[0].splitlines()
+    k = int(sat.sum())
+    assert head == [
+        "200 runs",
+        "- settled the step: 200 (100.00 %)",
+        f"- recovered from the disturbance: {200 - k} ({100 * (200 - k) / 200:.2f} %)",
+        "- failed (did not settle or did not recover) with the actuator held at its "
+        f"voltage limit: {k} ({100 * k / 200:.2f} %)",
+    ]
+    assert "failed_saturated" not in s  # a count, not a metric row
+    # without a disturbance: no recovery count; a run that settles is no failure
+    step = smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(actuator_limit=0.5), 8, uncertainty=0.2)
+    t = step.summary()
+    assert t.n_recovered is None and "recovered" not in str(t)
+    assert t.n_settled == 0 and t.n_failed_saturated == 8

@@ -83,14 +83,16 @@ impl Progress {
 }
 
 /// One finished run: its metrics, whether it ran and whether it diverged,
-/// and the recovery metrics after a disturbance (peak deviation rpm,
-/// recovery time s; NaN without one).
+/// the recovery metrics after a disturbance (peak deviation rpm, recovery
+/// time s; NaN without one), and whether it failed with the actuator
+/// saturated (see [`failed_saturated`]).
 #[derive(Debug, Clone, Copy)]
 struct Row {
     metrics: [f64; 12],
     ok: bool,
     diverged: bool,
     recovery: [f64; 2],
+    failed_saturated: bool,
 }
 
 impl Row {
@@ -100,8 +102,58 @@ impl Row {
             ok: false,
             diverged: false,
             recovery: [f64::NAN; 2],
+            failed_saturated: false,
         }
     }
+}
+
+/// Index of the settling time in the metrics of a row.
+const SETTLING: usize = 1;
+
+/// The voltage limit of a run: the smaller of the controller's `u_max`
+/// and the scenario's actuator limit, V.
+fn voltage_limit(setup: &ControllerSetup, scenario: &CoreScenario) -> f64 {
+    scenario
+        .actuator_limit
+        .map_or(setup.u_max, |a| a.min(setup.u_max))
+}
+
+/// Whether a run that did not diverge failed with the actuator saturated:
+/// it did not settle the step (settling time NaN) or, with a disturbance,
+/// did not recover from it (recovery time NaN), and over the final
+/// window of the span that failed (the last `window` seconds, default the
+/// last 10 % of that span, as for the steady-state error) the applied
+/// voltage stayed at the limit `limit` (to 1e-9 relative) with one sign:
+/// the actuator was held at its limit, the plant asking for more.
+fn failed_saturated(
+    run: &CoreRun,
+    metrics: &[f64; 12],
+    recovery: &[f64; 2],
+    opts: &MetricOptions,
+    span: &Span,
+    limit: f64,
+) -> bool {
+    let n = run.t.len();
+    if run.diverged_at.is_some() || n < 2 || run.u_applied.len() != n {
+        return false;
+    }
+    let (from, to) = match span.disturbance_at {
+        Some(td) if recovery[1].is_nan() => (run.t.partition_point(|&x| x < td), n),
+        _ if metrics[SETTLING].is_nan() => span.range(&run.t),
+        _ => return false,
+    };
+    if to < from + 2 {
+        return false;
+    }
+    let t = &run.t[from..to];
+    let window = opts
+        .window
+        .unwrap_or(0.1 * (t[t.len() - 1] - t[0]))
+        .max(0.0);
+    let w0 = t.partition_point(|&x| x < t[t.len() - 1] - window);
+    let u = &run.u_applied[from + w0..to];
+    let at = limit * (1.0 - 1e-9);
+    u.iter().all(|&v| v >= at) || u.iter().all(|&v| v <= -at)
 }
 
 /// Where and how the metrics of a run are taken: the span `[t_start,
@@ -176,11 +228,13 @@ fn run_one(
             } else {
                 span_metrics(run, opts, span)
             };
+            let limit = voltage_limit(setup, scenario);
             Row {
                 metrics,
                 ok: true,
                 diverged: run.diverged_at.is_some(),
                 recovery,
+                failed_saturated: failed_saturated(run, &metrics, &recovery, opts, span, limit),
             }
         }
         Err(_) => Row::failed(),
@@ -294,6 +348,10 @@ fn put_rows(
         "diverged",
         column(rows, param, |r| r.diverged)?.into_pyarray(py),
     )?;
+    d.set_item(
+        "failed_saturated",
+        column(rows, param, |r| r.failed_saturated)?.into_pyarray(py),
+    )?;
     Ok(())
 }
 
@@ -321,6 +379,34 @@ fn span_of(
         disturbance_at,
         recovery_band: crate::convert::positive("recovery_band", recovery_band)?,
     })
+}
+
+/// Refuses a span that starts after the run ends: a `disturbance_at`
+/// after the last sample of a run of `scenario`, or a `t_start` at or
+/// after it, would leave nothing to measure (every run NaN, yet `ok`),
+/// where `disturbance_recovery` refuses the same `t_dist`.
+fn check_span_in(span: &Span, scenario: &CoreScenario) -> PyResult<()> {
+    let n = scenario.samples();
+    let t_last = n.saturating_sub(1) as f64 * scenario.dt;
+    if let Some(at) = span.disturbance_at
+        && at > t_last
+    {
+        return Err(value_error(format!(
+            "`disturbance_at` ({at} s) lies after the end of the run: its duration is {} s, \
+             its last sample at {t_last} s",
+            scenario.duration
+        )));
+    }
+    if let Some(a) = span.t_start
+        && a >= t_last
+    {
+        return Err(value_error(format!(
+            "`t_start` ({a} s) leaves fewer than 2 samples of the run: its duration is {} s, \
+             its last sample at {t_last} s",
+            scenario.duration
+        )));
+    }
+    Ok(())
 }
 
 /// The bounds of `uncertainty` (relative: a fraction for every parameter,
@@ -440,7 +526,12 @@ fn seeded(base: &CoreScenario, bounds: Option<(f64, f64, f64)>, seed: u64) -> Co
 /// columns `peak_deviation` (rpm) and `recovery_time` (s, NaN when never
 /// back within `recovery_band` times the reference there). Returns a dict
 /// of arrays: `run`, `seed`, `da`, `db`, `dc`, the metrics, `ok`,
-/// `diverged`.
+/// `diverged`, `failed_saturated` (the run did not settle, or with
+/// `disturbance_at` did not recover, and the applied voltage stayed at the
+/// limit, the smaller of `u_max` and the actuator limit, with one sign
+/// over the final window of that span: the last `window` seconds, default
+/// its last 10 %). A `disturbance_at` after the run's last sample, or a
+/// `t_start` at or after it, raises `ValueError`.
 ///
 /// `engine`: `"auto"` (default) runs the configurations motor-plant's
 /// batched engine covers on it (the runs side by side in SIMD lanes; the
@@ -517,6 +608,7 @@ pub fn montecarlo<'py>(
     // rather than filling the result with failed runs.
     let probe = scenario_of(run_seed(base_seed, start)).0;
     probe.validate().map_err(crate::convert::sim_err)?;
+    check_span_in(&span, &probe)?;
     setup.build().map_err(param_err)?;
     setup
         .check_sensor(&base.sensor)
@@ -616,7 +708,8 @@ fn set_param(setup: &mut Value, name: &str, value: f64) -> Result<(), String> {
 /// `(n_points, len(names))`), with the controller's parameters `names` set
 /// to the row (names as in the controller's keywords, e.g. `"k"`,
 /// `"alpha"`, `"beta"`, `"lambda1"`, `"u_max"`). Every point is validated
-/// before any runs. Returns a dict of metric arrays plus `ok`, `diverged`.
+/// before any runs. Returns a dict of metric arrays plus `ok`, `diverged`,
+/// `failed_saturated` (as for `montecarlo`).
 #[pyfunction]
 #[pyo3(signature = (controller, scenario, names, values, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02))]
 #[allow(clippy::too_many_arguments)]
@@ -659,6 +752,7 @@ pub fn sweep<'py>(
     let base = serde_json::to_value(controller.setup)
         .map_err(|e| value_error(format!("cannot encode the controller: {e}")))?;
     let scenario = scenario.spec.clone();
+    check_span_in(&span, &scenario)?;
     controller
         .setup
         .check_sensor(&scenario.sensor)

@@ -2,7 +2,9 @@
 //! (`motor_plant::batch`): the runs in groups of lanes, each group a pure
 //! function of its runs' indices, on the same rayon pool as the scalar
 //! path. A run the engine hands back (a fault or restart of the
-//! controller) is redone on the scalar path, and a run whose plant draw is
+//! controller), and one that does not settle (whether it failed with the
+//! actuator saturated needs its recorded command, which the engine does
+//! not keep), is redone on the scalar path, and a run whose plant draw is
 //! refused fails as it does there, so the rows are the scalar path's to
 //! rounding (`tanh`, `|s|^alpha`; see the engine's docs), whatever the
 //! thread count, the grouping or the shards.
@@ -17,7 +19,7 @@ use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-use super::{Progress, Row, Span, pool_of, room, run_one};
+use super::{Progress, Row, SETTLING, Span, pool_of, room, run_one};
 use crate::convert::value_error;
 use crate::sim::MetricOptions;
 
@@ -115,11 +117,16 @@ where
                     let mut scratch: Option<CoreRun> = None;
                     for (&k, o) in which.iter().zip(&out) {
                         chunk[k] = Some(match *o {
-                            LaneOutcome::Done { metrics } => Row {
+                            // a settled run cannot have failed, saturated
+                            // or not; one that did not settle is redone on
+                            // the scalar path, which records the command
+                            // `failed_saturated` reads
+                            LaneOutcome::Done { metrics } if !metrics[SETTLING].is_nan() => Row {
                                 metrics,
                                 ok: true,
                                 diverged: false,
                                 recovery: [f64::NAN; 2],
+                                failed_saturated: false,
                             },
                             _ => {
                                 let run = scratch.get_or_insert_with(CoreRun::default);
