@@ -605,7 +605,11 @@ class EncoderObserver:
         """
     def apply(self, u: float) -> None:
         """The command (V) that acts over the coming sample period (ignored by
-        the tracking observer; a non-finite value counts as 0).
+        the tracking observer). A non-finite value, or one that by itself
+        would change the speed within one sample by more than the count can
+        tell from an alias (9.4e7 V for the paper's model at 10 kHz through
+        65,536 counts per revolution), is a fault and counts as 0 V: the
+        estimates stay finite.
         """
     def update_many(
         self, counts: _ArrayLike, u: _ArrayLike | None = None
@@ -1206,7 +1210,12 @@ def chattering_metrics(
     `window_fraction` of the record, with the spectral cutoff `cutoff_hz`
     (Hz). For a bench log as much as for a run: `chattering_index` (V/s),
     `rms_above_cutoff` (V), `chattering_frequency` (Hz), `std_u` (V),
-    `rms_s` (NaN without `s`); NaN where a metric does not apply.
+    `rms_s` (NaN without `s`). NaN only where a metric does not apply to
+    a valid record (a constant `u` has no frequency); what the other metric
+    functions refuse raises `ValueError` naming the parameter here too: a
+    non-finite sample of `t`, `u` or `s`, lengths that differ, a `t` that is
+    not strictly increasing or not uniform, a window of fewer than 2
+    samples, a `cutoff_hz` at or above the Nyquist frequency.
     """
 
 @final
@@ -1276,7 +1285,12 @@ def montecarlo(
     columns `peak_deviation` (rpm) and `recovery_time` (s, NaN when never
     back within `recovery_band` times the reference there). Returns a dict
     of arrays: `run`, `seed`, `da`, `db`, `dc`, the metrics, `ok`,
-    `diverged`.
+    `diverged`, `failed_saturated` (the run did not settle, or with
+    `disturbance_at` did not recover, and the applied voltage stayed at the
+    limit, the smaller of `u_max` and the actuator limit, with one sign
+    over the final window of that span: the last `window` seconds, default
+    its last 10 %). A `disturbance_at` after the run's last sample, or a
+    `t_start` at or after it, raises `ValueError`.
 
     `engine`: `"auto"` (default) runs the configurations motor-plant's
     batched engine covers on it (the runs side by side in SIMD lanes; the
@@ -1304,7 +1318,8 @@ def sweep(
     `(n_points, len(names))`), with the controller's parameters `names` set
     to the row (names as in the controller's keywords, e.g. `"k"`,
     `"alpha"`, `"beta"`, `"lambda1"`, `"u_max"`). Every point is validated
-    before any runs. Returns a dict of metric arrays plus `ok`, `diverged`.
+    before any runs. Returns a dict of metric arrays plus `ok`, `diverged`,
+    `failed_saturated` (as for `montecarlo`).
     """
 def run_seed(base: int, index: int) -> int:
     """`run_seed(base, index)` for Python (documentation and tests)."""
@@ -1361,13 +1376,19 @@ class Identification:
 
 def rise_time(t: _ArrayLike, y: _ArrayLike, initial: float, final_value: float) -> float:
     """Rise time (s) from 10 % to 90 % of the step from `initial` to
-    `final_value` (first crossings, interpolated).
+    `final_value` (first crossings, interpolated); NaN when `y` never
+    reaches the 90 % level (as `metrics()` reports it). Invalid input
+    (lengths, non-finite samples, `final_value == initial`) raises
+    `ValueError` naming the parameter.
     """
 def settling_time(
     t: _ArrayLike, y: _ArrayLike, initial: float, final_value: float, band: float = 0.02
 ) -> float:
     """Settling time (s from `t[0]`) into the band `band * |step|` around
-    `final_value`.
+    `final_value`; NaN when `y` ends outside the band (it never settles,
+    as `metrics()` reports it). Invalid input (lengths, non-finite
+    samples, a band <= 0, `final_value == initial`) raises `ValueError`
+    naming the parameter.
     """
 def overshoot_percent(y: _ArrayLike, initial: float, final_value: float) -> float:
     """Overshoot, % of the step (0 when `y` never passes `final_value`)."""
@@ -1384,7 +1405,10 @@ def total_variation(u: _ArrayLike) -> float:
 def control_energy(t: _ArrayLike, u: _ArrayLike) -> float:
     """`int u^2 dt` of the zero-order-held command (V^2 s)."""
 def reaching_time(t: _ArrayLike, s: _ArrayLike, eps: float) -> float:
-    """First time (s from `t[0]`) from which `|s| <= eps` holds to the end."""
+    """First time (s from `t[0]`) from which `|s| <= eps` holds to the end;
+    NaN when `|s|` ends above `eps` (as `metrics()` reports it). Invalid
+    input raises `ValueError` naming the parameter.
+    """
 def disturbance_recovery(
     t: _ArrayLike,
     y: _ArrayLike,

@@ -89,7 +89,11 @@ impl EncoderObserver {
         Ok(in_rpm(self.obs.update(count_arg(count)?)))
     }
     /// The command (V) that acts over the coming sample period (ignored by
-    /// the tracking observer; a non-finite value counts as 0).
+    /// the tracking observer). A non-finite value, or one that by itself
+    /// would change the speed within one sample by more than the count can
+    /// tell from an alias (9.4e7 V for the paper's model at 10 kHz through
+    /// 65,536 counts per revolution), is a fault and counts as 0 V: the
+    /// estimates stay finite.
     fn apply(&mut self, u: f64) {
         self.obs.apply(u);
     }
