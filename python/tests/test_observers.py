@@ -157,3 +157,13 @@ def test_an_absurd_command_leaves_the_model_observer_finite() -> None:
         o.update(0)
         o.apply(u)
     assert hundred.update(0)[1] == pytest.approx(100.0 * one.update(0)[1], rel=1e-9)
+
+
+def test_feed_forward_on_a_pid_is_refused() -> None:
+    # the PID has no equivalent control to take the disturbance estimate
+    for pid in (smc.PidZn(), smc.Pid()):
+        with pytest.raises(ValueError, match="feed_forward"):
+            pid.with_observer(smc.ModelObserver(65536, counter_bits=16, feed_forward=True))
+        # without feed-forward the observer feeds the PID as before
+        assert pid.with_observer(smc.ModelObserver(65536, counter_bits=16)).observer is not None
+    assert smc.Prrl2Smc().with_observer(smc.ModelObserver(65536, counter_bits=16, feed_forward=True)).observer

@@ -420,6 +420,19 @@ impl ControllerSetup {
         let model = self.model.model()?;
         let (dt, u_max) = (self.dt, self.u_max);
         let inner = self.controller.build(&model, dt, u_max)?;
+        let feeds_forward = self.observer.is_some_and(|o| o.feed_forward());
+        if feeds_forward
+            && matches!(
+                self.controller,
+                ControllerSpec::Pid { .. } | ControllerSpec::PidZn { .. }
+            )
+        {
+            return Err(Error::Inconsistent {
+                name: "feed_forward",
+                why: "the PID does not use the disturbance estimate (only the model-based \
+                      controllers' equivalent control does): turn feed_forward off",
+            });
+        }
         let observer = match &self.observer {
             Some(o) => Some(o.build(&model, dt, self.omega_s(model.cn))?),
             None => None,
@@ -427,7 +440,7 @@ impl ControllerSetup {
         Ok(AnyController {
             inner: WithEstimator::new(inner, self.estimator.build(dt)?),
             observer,
-            feed_forward: self.observer.is_some_and(|o| o.feed_forward()),
+            feed_forward: feeds_forward,
         })
     }
 }
