@@ -864,6 +864,8 @@ class Controller:
         """The plain-data setup, as a dict (model units)."""
     def to_json(self) -> str:
         """The plain-data setup, as JSON text."""
+    def to_rust(self, float: str = "f32", name: str = "controller", form: str = "fn") -> str:
+        """Rust source for firmware."""
     @classmethod
     def from_json(cls, text: str) -> Controller:
         """The controller described by JSON text (as `to_json` gives; missing

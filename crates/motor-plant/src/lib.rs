@@ -6,6 +6,7 @@ pub mod batch;
 pub mod controllers;
 pub mod cpu;
 pub mod disturbance;
+pub mod export;
 pub mod identification;
 pub mod mcap_log;
 pub mod metrics;

@@ -64,6 +64,7 @@ use crate::controller::second_order::{
     EquivalentForm, SecondOrderConfig, SecondOrderSmc, SecondOrderState, check_on_surface,
 };
 use crate::controller::{DEFAULT_FAULT_HOLD_STEPS, FaultPolicy};
+use crate::derivative::{FilteredDifference, WithEstimator};
 use crate::error::{Error, Result};
 use crate::model::NominalModel;
 use crate::observer::linear::CountObserver;
@@ -436,6 +437,69 @@ macro_rules! const_constructors {
                     model,
                     bandwidth,
                     encoder,
+                })
+            }
+        }
+
+        impl FilteredDifference<$t> {
+            /// [`new`](FilteredDifference::new) in const context: the same
+            /// checks and errors, given `pole = exp(-dt / tau)` in this
+            /// precision computed offline (`0` for `tau = 0`, the plain
+            /// difference), which must agree with the compiler's evaluation
+            /// (to 1e-5 relative in `f32`, 1e-12 in `f64`; else
+            /// [`Error::OutOfRange`] naming `pole`).
+            pub const fn new_const(dt: $t, tau: $t, pole: $t) -> Result<Self> {
+                tri!(positive("dt", dt as f64));
+                tri!(non_negative("tau", tau as f64));
+                if tau > 0.0 {
+                    let rel = if <$t>::EPSILON as f64 > 1e-10 {
+                        1e-5
+                    } else {
+                        1e-12
+                    };
+                    let want = 1.0 + exp_m1(-(dt as f64) / (tau as f64));
+                    tri!(agrees("pole", pole as f64, want, rel));
+                } else if pole != 0.0 {
+                    return Err(Error::OutOfRange {
+                        name: "pole",
+                        range: "0 (the plain difference, tau = 0)",
+                    });
+                }
+                Ok(Self {
+                    dt,
+                    tau,
+                    a: pole,
+                    y_prev: 0.0,
+                    d: 0.0,
+                    started: false,
+                })
+            }
+        }
+
+        impl<E: Copy, W: Copy, D: Copy>
+            Observed<WithEstimator<SecondOrderSmc<$t, E, W>, D>, ModelObserver<$t>>
+        {
+            /// [`new`](Observed::new) in const context, for a 2-SMC with its
+            /// `y'` estimator fed by the model observer: the two sample
+            /// periods must agree (to 1e-9 relative), else
+            /// [`Error::Inconsistent`] naming `dt`.
+            pub const fn new_const(
+                inner: WithEstimator<SecondOrderSmc<$t, E, W>, D>,
+                observer: ModelObserver<$t>,
+            ) -> Result<Self> {
+                let (a, b) = (inner.inner.plant.dt as f64, observer.core.dt as f64);
+                let diff = if a > b { a - b } else { b - a };
+                let mag = if a > b { a } else { b };
+                if diff > 1e-9 * mag {
+                    return Err(Error::Inconsistent {
+                        name: "dt",
+                        why: "the observer's sample period differs from the controller's",
+                    });
+                }
+                Ok(Self {
+                    inner,
+                    observer,
+                    feed_forward: false,
                 })
             }
         }

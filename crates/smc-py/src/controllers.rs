@@ -76,6 +76,24 @@ impl Controller {
     }
 }
 
+/// `motor_plant::export::to_rust` of `setup` with the Python spelling of
+/// its arguments; every error a `ValueError` naming the parameter.
+pub fn export_rust(
+    setup: &ControllerSetup,
+    float: &str,
+    name: &str,
+    form: &str,
+) -> PyResult<String> {
+    use motor_plant::export::{self, ExportError, Float, Form};
+    let err = |e: ExportError| match e {
+        ExportError::Invalid(e) => param_err(e),
+        e => value_error(e.to_string()),
+    };
+    let float = Float::parse(float).map_err(err)?;
+    let form = Form::parse(form).map_err(err)?;
+    export::to_rust(setup, float, form, name).map_err(err)
+}
+
 /// A Python object of the concrete class of `setup.controller`.
 pub fn controller_object(py: Python<'_>, setup: ControllerSetup) -> PyResult<Py<PyAny>> {
     let base = PyClassInitializer::from(Controller::build(setup)?);
@@ -142,6 +160,31 @@ impl Controller {
         let mut setup = self.setup;
         setup.observer = observer.map(|o| o.spec_for(setup.dt)).transpose()?;
         controller_object(py, setup)
+    }
+    /// Rust source for firmware that builds exactly this controller with
+    /// smc-core (`motor_plant::export::to_rust` of its setup, `to_json()`):
+    /// its law with every number written out (in `float="f32"` the nearest
+    /// f32 of each), its `y'` estimator (stepped with
+    /// `Measurement::speed(y)` it estimates `y'` as `step(r, y)` does here)
+    /// and its encoder observer (stepped with `Measurement::count(n)`).
+    /// Inputs in krpm: this class takes rpm and divides by 1000 first. In
+    /// f64 the Rust controller steps bit for bit like this one.
+    ///
+    /// `form="fn"` (every controller): a function `name() ->
+    /// Result<impl Controller<T>, smc_core::Error>`. `form="const"`:
+    /// `static` items named `name` in upper case, built by the compiler
+    /// with smc-core's const constructors (a bad number fails the build),
+    /// the transcendental numbers (`exp_m1(-beta dt)`, the estimator's
+    /// and the observer's poles) written out as the target computes them
+    /// (the `libm` crate); for `Prrl2Smc`, `Eker2Smc` with `Sign` or
+    /// `Tanh`, `Reaching2Smc` with `PowerRate` and `Sign` or `Tanh`, the
+    /// `FilteredDifference` estimator, and no observer or the
+    /// `ModelObserver`. `ValueError` naming `float`, `form` (what has no
+    /// const constructor), `name` (not an identifier, or a Rust keyword)
+    /// or the number that overflows f32.
+    #[pyo3(signature = (float = "f32", name = "controller", form = "fn"))]
+    fn to_rust(&self, float: &str, name: &str, form: &str) -> PyResult<String> {
+        export_rust(&self.setup, float, name, form)
     }
     /// The encoder observer's plain-data form (dict), or `None`.
     #[getter]

@@ -417,25 +417,17 @@ impl PyDesign {
         Ok(out)
     }
     /// A Rust snippet for firmware that builds this design's `controller`
-    /// (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`) with
-    /// smc-core in `float` (`"f32"` or `"f64"`) precision: a function
-    /// `name() -> Result<impl Controller<T>, smc_core::Error>` with every
-    /// number written out exactly (for f32 the nearest f32 of each f64
-    /// gain), using only names re-exported at smc-core's crate root. Its
-    /// f64 controller steps bit for bit like the Python one (given inputs
-    /// in krpm: the Python API divides rpm by 1000 first).
-    ///
-    /// With `form="const"` (`"prrl"` and `"eker"` only) the snippet is a
-    /// `static` named `name` in upper case instead, built by the compiler
-    /// with smc-core's const constructors (no allocation, no `Option`, no
-    /// run-time validation: a bad number fails the build), with the one
-    /// transcendental number of the controller, `exp_m1(-beta dt)`,
-    /// written out as the target computes it (the `libm` crate, as
-    /// smc-core uses it without `std`). Given `encoder=(cpr,
-    /// counter_bits)`, the static is the controller fed by the model-based
-    /// encoder observer at the designed bandwidth (its pole written out the
-    /// same way). On the target the static equals the controller the `fn`
-    /// form builds there, field for field.
+    /// (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`: the
+    /// object `controllers()[controller]` holds, with its `y'` estimator)
+    /// with smc-core in `float` (`"f32"` or `"f64"`) precision: that
+    /// controller's `to_rust(float, name, form)` (see
+    /// `Controller.to_rust`). Given `encoder=(cpr, counter_bits)`, the
+    /// controller is fed by the model-based encoder observer at the
+    /// tuning rule's bandwidth, as `with_observer(ModelObserver(cpr,
+    /// counter_bits=counter_bits))` builds it. Its f64 controller steps bit
+    /// for bit like the Python one (given inputs in krpm: the Python API
+    /// divides rpm by 1000 first). `form="const"`: `static` items built by
+    /// the compiler (the 2-SMC controllers `"prrl"` and `"eker"` only).
     #[pyo3(signature = (controller = "prrl", float = "f32", name = "controller", form = "fn", encoder = None))]
     fn to_rust(
         &self,
@@ -466,125 +458,11 @@ impl PyDesign {
             self.fits_f32()?;
         }
         self.warn_unless_holds(py, "firmware")?;
-        match (form, encoder) {
-            ("const", _) => return self.to_rust_const(controller, f32_, name, encoder),
-            ("fn", None) => {}
-            ("fn", Some(_)) => {
-                return Err(value_error(
-                    "`encoder`: the observer is exported with form='const' only",
-                ));
-            }
-            _ => return Err(value_error("`form` must be 'fn' or 'const'")),
+        if !matches!(form, "fn" | "const") {
+            return Err(value_error("`form` must be 'fn' or 'const'"));
         }
-        let ty = if f32_ { "f32" } else { "f64" };
-        let lit = |x: f64| -> String {
-            let s = if f32_ {
-                format!("{:?}", x as f32)
-            } else {
-                format!("{x:?}")
-            };
-            format!("{s}_{ty}")
-        };
-        let d = &self.d;
-        let m = self.model.model().map_err(param_err)?;
-        let sp = &d.spec;
-        let model = format!(
-            "NominalModel::new({}, {}, {})?",
-            lit(m.an),
-            lit(m.bn),
-            lit(m.cn)
-        );
-        let (uses, body) = match controller {
-            "prrl" | "eker" => {
-                let cfg = format!(
-                    "    let config = SecondOrderConfig {{\n        model: {model},\n        kp: {},\n        ki: {},\n        kd: {},\n        beta: {},\n        lambda1: {},\n        ks: {},\n        dt: {},\n        u_max: {},\n        bumpless: true,\n        on_surface: {},\n        form: EquivalentForm::Derived,\n    }};\n",
-                    lit(sp.kp),
-                    lit(sp.ki),
-                    lit(sp.kd),
-                    lit(d.beta),
-                    lit(d.lambda1),
-                    lit(d.ks),
-                    lit(sp.dt),
-                    lit(sp.u_max),
-                    sp.on_surface
-                );
-                if controller == "prrl" {
-                    (
-                        "Controller, EquivalentForm, NominalModel, Prrl2Smc, SecondOrderConfig",
-                        format!(
-                            "{cfg}    // power rate reaching law: k, alpha; tanh width omega\n    Prrl2Smc::prrl(config, {}, {}, {})\n",
-                            lit(d.k),
-                            lit(d.alpha),
-                            lit(d.omega)
-                        ),
-                    )
-                } else {
-                    (
-                        "Controller, Eker2Smc, EquivalentForm, NominalModel, SecondOrderConfig, Tanh",
-                        format!(
-                            "{cfg}    Eker2Smc::eker(config, Tanh::new({})?)\n",
-                            lit(d.omega)
-                        ),
-                    )
-                }
-            }
-            "smc" => (
-                "Controller, NominalModel, Saturation, Smc, SmcConfig",
-                format!(
-                    "    let config = SmcConfig {{\n        model: {model},\n        lc: {},\n        dt: {},\n        u_max: {},\n    }};\n    // switching gain k_sw (V) inside the boundary layer phi\n    Smc::classic(config, {}, Saturation::new({})?)\n",
-                    lit(d.lambda),
-                    lit(sp.dt),
-                    lit(sp.u_max),
-                    lit(d.ks),
-                    lit(d.phi)
-                ),
-            ),
-            "super_twisting" => (
-                "Controller, NominalModel, SuperTwisting, SuperTwistingConfig",
-                format!(
-                    "    SuperTwisting::new(SuperTwistingConfig {{\n        model: {model},\n        lc: {},\n        k1: {},\n        k2: {},\n        dt: {},\n        u_max: {},\n    }})\n",
-                    lit(d.lambda),
-                    lit(d.k1),
-                    lit(d.k2),
-                    lit(sp.dt),
-                    lit(sp.u_max)
-                ),
-            ),
-            "pid" => {
-                let g = d.pid.ok_or_else(|| {
-                    value_error("`controller`: this design has no PID (no FOPDT equivalent)")
-                })?;
-                (
-                    "Controller, DerivativeOn, Pid, PidConfig",
-                    format!(
-                        "    // Ziegler-Nichols gains: kp V/krpm, ki V/(krpm s), kd V s/krpm\n    Pid::new(\n        PidConfig::new({}, {}, {}, {}, {})\n            .with_filter({})\n            .with_derivative_on(DerivativeOn::Error),\n    )\n",
-                        lit(g.kp),
-                        lit(g.ki),
-                        lit(g.kd),
-                        lit(sp.dt),
-                        lit(sp.u_max),
-                        lit(smc_core::controller::pid::DEFAULT_FILTER_N)
-                    ),
-                )
-            }
-            _ => {
-                return Err(value_error(
-                    "`controller` must be 'prrl', 'eker', 'smc', 'super_twisting' or 'pid'",
-                ));
-            }
-        };
-        Ok(format!(
-            "// Generated by smc.Design.to_rust(controller={controller:?}, float={float:?}).\n\
-             // Units: speed in krpm (rpm / 1000), voltage in V, time in s.\n\
-             // Design: lambda = {} rad/s (time constant {} s), Dmax = {} krpm/s^2.\n\
-             use smc_core::{{{uses}}};\n\n\
-             /// The designed controller; call `step` once every {} s.\n\
-             pub fn {name}() -> Result<impl Controller<{ty}>, smc_core::Error> {{\n{body}}}\n",
-            d.lambda,
-            d.time_constant(),
-            sp.dmax,
-            sp.dt
-        ))
+        let setup = self.to_rust_const(controller, encoder)?;
+        crate::controllers::export_rust(&setup, float, name, form)
     }
     fn __str__(&self) -> String {
         self.d.to_string()
@@ -604,70 +482,55 @@ impl PyDesign {
 }
 
 impl PyDesign {
-    /// The `form="const"` snippet of [`to_rust`](PyDesign::to_rust).
+    /// The setup [`to_rust`](PyDesign::to_rust) exports: the design's
+    /// `controller` as [`build`](PyDesign::build) sets it up (with the
+    /// model observer on `encoder` when given).
     fn to_rust_const(
         &self,
         controller: &str,
-        f32_: bool,
-        name: &str,
         encoder: Option<(u32, u8)>,
-    ) -> PyResult<String> {
-        let ty = if f32_ { "f32" } else { "f64" };
-        // every number as the target holds it, written out exactly
-        let val = |x: f64| -> f64 { if f32_ { f64::from(x as f32) } else { x } };
-        let lit = |x: f64| -> String {
-            if f32_ {
-                format!("{:?}", x as f32)
-            } else {
-                format!("{x:?}")
-            }
-        };
+    ) -> PyResult<ControllerSetup> {
         let d = &self.d;
-        let m = self.model.model().map_err(param_err)?;
-        let sp = &d.spec;
-        // exp_m1(-beta dt) in the target's precision, by libm (smc-core's
-        // exp_m1 without std)
-        let em1 = if f32_ {
-            f64::from(libm::expm1f(-(d.beta as f32) * (sp.dt as f32)))
-        } else {
-            libm::expm1(-d.beta * sp.dt)
-        };
-        let (ctrl_ty, term, w) = match controller {
-            "prrl" if val(d.alpha) == 0.5 => (
-                format!("Prrl2SmcSqrt<{ty}>"),
-                format!(
-                    "match SqrtRate::<{ty}>::new_const({}) {{\n        Ok(r) => ReachingTerm(r),\n        Err(e) => e.fail_build(),\n    }}",
-                    lit(d.k)
-                ),
-                format!(
-                    "match Tanh::<{ty}>::new_const({}) {{\n        Ok(w) => w,\n        Err(e) => e.fail_build(),\n    }}",
-                    lit(d.omega)
-                ),
-            ),
-            "prrl" => (
-                format!("Prrl2Smc<{ty}>"),
-                format!(
-                    "match PowerRate::<{ty}>::new_const({}, {}) {{\n        Ok(r) => ReachingTerm(r),\n        Err(e) => e.fail_build(),\n    }}",
-                    lit(d.k),
-                    lit(d.alpha)
-                ),
-                format!(
-                    "match Tanh::<{ty}>::new_const({}) {{\n        Ok(w) => w,\n        Err(e) => e.fail_build(),\n    }}",
-                    lit(d.omega)
-                ),
-            ),
-            "eker" => (
-                format!("Eker2Smc<{ty}, Tanh<{ty}>>"),
-                "MeasuredRate".to_owned(),
-                format!(
-                    "match Tanh::<{ty}>::new_const({}) {{\n        Ok(w) => w,\n        Err(e) => e.fail_build(),\n    }}",
-                    lit(d.omega)
-                ),
-            ),
-            "smc" | "super_twisting" | "pid" => {
-                return Err(value_error(
-                    "`form`: 'const' is available for the 2-SMC controllers ('prrl', 'eker')",
-                ));
+        let spec = match controller {
+            "prrl" => ControllerSpec::Prrl {
+                surface: self.surface(),
+                lambda1: d.lambda1,
+                ks: d.ks,
+                omega: d.omega,
+                k: d.k,
+                alpha: d.alpha,
+                bumpless: true,
+                printed: false,
+            },
+            "eker" => ControllerSpec::Eker {
+                surface: self.surface(),
+                lambda1: d.lambda1,
+                ks: d.ks,
+                switching: SwitchingSpec::Tanh { omega: d.omega },
+                bumpless: true,
+            },
+            "smc" => ControllerSpec::Smc {
+                lc: d.lambda,
+                k_sw: d.ks,
+                switching: SwitchingSpec::Saturation { phi: d.phi },
+            },
+            "super_twisting" => ControllerSpec::SuperTwisting {
+                lc: d.lambda,
+                k1: d.k1,
+                k2: d.k2,
+            },
+            "pid" => {
+                let f = d.fopdt.ok_or_else(|| {
+                    value_error("`controller`: this design has no PID (no FOPDT equivalent)")
+                })?;
+                ControllerSpec::PidZn {
+                    method: ZnMethod::UltimateGain,
+                    k: f.k,
+                    td: f.td,
+                    t: f.t,
+                    n: smc_core::controller::pid::DEFAULT_FILTER_N,
+                    derivative_on_error: true,
+                }
             }
             _ => {
                 return Err(value_error(
@@ -675,95 +538,22 @@ impl PyDesign {
                 ));
             }
         };
-        let upper = name.to_ascii_uppercase();
-        let config = format!(
-            "/// The designed configuration; units: speed in krpm (rpm / 1000),\n\
-             /// voltage in V, time in s.\n\
-             pub const {upper}_CONFIG: SecondOrderConfig<{ty}> = SecondOrderConfig {{\n    \
-             model: NominalModel {{\n        an: {},\n        bn: {},\n        cn: {},\n    }},\n    \
-             kp: {},\n    ki: {},\n    kd: {},\n    beta: {},\n    lambda1: {},\n    ks: {},\n    \
-             dt: {},\n    u_max: {},\n    bumpless: true,\n    on_surface: {},\n    form: EquivalentForm::Derived,\n}};\n\n\
-             /// `exp_m1(-beta dt)`, the surface filter's decay minus one, as the\n\
-             /// target computes it (checked by the compiler against the\n\
-             /// configuration).\n\
-             pub const {upper}_EXP_M1_BETA_DT: {ty} = {};\n\n",
-            lit(m.an),
-            lit(m.bn),
-            lit(m.cn),
-            lit(sp.kp),
-            lit(sp.ki),
-            lit(sp.kd),
-            lit(d.beta),
-            lit(d.lambda1),
-            lit(d.ks),
-            lit(sp.dt),
-            lit(sp.u_max),
-            sp.on_surface,
-            lit(em1),
-        );
-        let build = format!(
-            "match {}::new_const(\n    &{upper}_CONFIG,\n    {upper}_EXP_M1_BETA_DT,\n    {term},\n    {w},\n) {{\n    Ok(c) => c,\n    Err(e) => e.fail_build(),\n}}",
-            ctrl_ty.replacen('<', "::<", 1)
-        );
-        let mut uses = vec![
-            "EquivalentForm",
-            "NominalModel",
-            "SecondOrderConfig",
-            "Tanh",
-        ];
-        uses.extend(match (controller, ctrl_ty.starts_with("Prrl2SmcSqrt")) {
-            ("prrl", true) => ["Prrl2SmcSqrt", "ReachingTerm", "SqrtRate"].as_slice(),
-            ("prrl", false) => ["PowerRate", "Prrl2Smc", "ReachingTerm"].as_slice(),
-            _ => ["Eker2Smc", "MeasuredRate"].as_slice(),
-        });
-        let body = match encoder {
-            None => format!(
-                "/// The designed controller, built by the compiler; copy it (or put\n\
-                 /// it in your interrupt's state) and call `step` once every {} s.\n\
-                 pub static {upper}: {ctrl_ty} = {build};\n",
-                sp.dt
-            ),
-            Some((cpr, bits)) => {
-                let enc = smc_core::Encoder::new(cpr, bits).map_err(param_err)?;
-                let bw64 = smc_core::observer::model::default_bandwidth(d.omega_s, sp.dt);
-                let bw = val(bw64);
-                let dt = val(sp.dt);
-                let pole = libm::exp(-bw * dt);
-                uses.extend(["Encoder", "ModelObserver", "Observed"]);
-                format!(
-                    "/// The designed controller alone.\n\
-                     pub const {upper}_CONTROLLER: {ctrl_ty} = {build};\n\n\
-                     /// `exp(-bandwidth dt)`, the observer's pole, as the target\n\
-                     /// computes it (bandwidth {bw64} rad/s: twice the reaching\n\
-                     /// bandwidth, capped at 0.25 / dt).\n\
-                     pub const {upper}_OBSERVER_POLE: f64 = {pole:?};\n\n\
-                     /// The designed controller fed by the model-based observer on the\n\
-                     /// raw count of a {bits}-bit counter of {cpr} counts per revolution,\n\
-                     /// built by the compiler; step it once every {} s with\n\
-                     /// `Measurement::count(n)`.\n\
-                     pub static {upper}: Observed<{ctrl_ty}, ModelObserver<{ty}>> = match Observed::<{ctrl_ty}, ModelObserver<{ty}>>::new_const(\n    \
-                     {upper}_CONTROLLER,\n    \
-                     match ModelObserver::<{ty}>::new_const(\n        &{upper}_CONFIG.model,\n        \
-                     match Encoder::new({}, {}) {{\n            Ok(e) => e,\n            Err(e) => e.fail_build(),\n        }},\n        \
-                     {},\n        {},\n        {upper}_OBSERVER_POLE,\n    ) {{\n        Ok(o) => o,\n        Err(e) => e.fail_build(),\n    }},\n) {{\n    Ok(c) => c,\n    Err(e) => e.fail_build(),\n}};\n",
-                    sp.dt,
-                    enc.cpr,
-                    enc.counter_bits,
-                    lit(sp.dt),
-                    lit(bw64),
-                )
-            }
-        };
-        uses.sort_unstable();
-        Ok(format!(
-            "// Generated by smc.Design.to_rust(controller={controller:?}, float={ty:?}, form=\"const\").\n\
-             // Design: lambda = {} rad/s (time constant {} s), Dmax = {} krpm/s^2.\n\
-             use smc_core::{{{}}};\n\n{config}{body}",
-            d.lambda,
-            d.time_constant(),
-            sp.dmax,
-            uses.join(", ")
-        ))
+        let mut setup = ControllerSetup::new(spec);
+        setup.model = self.model;
+        setup.dt = d.spec.dt;
+        setup.u_max = d.spec.u_max;
+        setup.estimator = EstimatorSpec::default();
+        if let Some((cpr, counter_bits)) = encoder {
+            smc_core::Encoder::new(cpr, counter_bits)
+                .map_err(|e| value_error(format!("`encoder`: {e}")))?;
+            setup.observer = Some(motor_plant::controllers::ObserverSpec::Model {
+                cpr,
+                counter_bits,
+                bandwidth: None,
+                feed_forward: false,
+            });
+        }
+        Ok(setup)
     }
 
     fn surface(&self) -> SurfaceSpec {

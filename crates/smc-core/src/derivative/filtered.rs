@@ -60,12 +60,12 @@ pub(crate) fn step<T: Real>(a: T, dt: T, x_prev: T, d_prev: T, x: T) -> Option<T
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FilteredDifference<T> {
-    dt: T,
-    tau: T,
-    a: T,
-    y_prev: T,
-    d: T,
-    started: bool,
+    pub(crate) dt: T,
+    pub(crate) tau: T,
+    pub(crate) a: T,
+    pub(crate) y_prev: T,
+    pub(crate) d: T,
+    pub(crate) started: bool,
 }
 
 impl<T: Real> FilteredDifference<T> {

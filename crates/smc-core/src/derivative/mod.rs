@@ -115,8 +115,9 @@ pub struct WithEstimator<C, D> {
 
 impl<C, D> WithEstimator<C, D> {
     /// Wraps `inner` with `estimator`; their sample periods are the
-    /// caller's to match (see [`checked`](Self::checked)).
-    pub fn new(inner: C, estimator: D) -> Self {
+    /// caller's to match (see [`checked`](Self::checked)). A `const fn`,
+    /// for a controller in a `static` (see [`crate::konst`]).
+    pub const fn new(inner: C, estimator: D) -> Self {
         Self { inner, estimator }
     }
 
