@@ -865,7 +865,28 @@ class Controller:
     def to_json(self) -> str:
         """The plain-data setup, as JSON text."""
     def to_rust(self, float: str = "f32", name: str = "controller", form: str = "fn") -> str:
-        """Rust source for firmware."""
+        """Rust source for firmware that builds exactly this controller with
+        smc-core (`motor_plant::export::to_rust` of its setup, `to_json()`):
+        its law with every number written out (in `float="f32"` the nearest
+        f32 of each), its `y'` estimator (stepped with
+        `Measurement::speed(y)` it estimates `y'` as `step(r, y)` does here)
+        and its encoder observer (stepped with `Measurement::count(n)`).
+        Inputs in krpm: this class takes rpm and divides by 1000 first. In
+        f64 the Rust controller steps bit for bit like this one.
+
+        `form="fn"` (every controller): a function `name() ->
+        Result<impl Controller<T>, smc_core::Error>`. `form="const"`:
+        `static` items named `name` in upper case, built by the compiler
+        with smc-core's const constructors (a bad number fails the build),
+        the transcendental numbers (`exp_m1(-beta dt)`, the estimator's
+        and the observer's poles) written out as the target computes them
+        (the `libm` crate); for `Prrl2Smc`, `Eker2Smc` with `Sign` or
+        `Tanh`, `Reaching2Smc` with `PowerRate` and `Sign` or `Tanh`, the
+        `FilteredDifference` estimator, and no observer or the
+        `ModelObserver`. `ValueError` naming `float`, `form` (what has no
+        const constructor), `name` (not an identifier, or a Rust keyword)
+        or the number that overflows f32.
+        """
     @classmethod
     def from_json(cls, text: str) -> Controller:
         """The controller described by JSON text (as `to_json` gives; missing
@@ -1611,25 +1632,17 @@ class Design:
         encoder: tuple[int, int] | None = None,
     ) -> str:
         """A Rust snippet for firmware that builds this design's `controller`
-        (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`) with
-        smc-core in `float` (`"f32"` or `"f64"`) precision: a function
-        `name() -> Result<impl Controller<T>, smc_core::Error>` with every
-        number written out exactly (for f32 the nearest f32 of each f64
-        gain), using only names re-exported at smc-core's crate root. Its
-        f64 controller steps bit for bit like the Python one (given inputs
-        in krpm: the Python API divides rpm by 1000 first).
-
-        With `form="const"` (`"prrl"` and `"eker"` only) the snippet is a
-        `static` named `name` in upper case instead, built by the compiler
-        with smc-core's const constructors (no allocation, no `Option`, no
-        run-time validation: a bad number fails the build), with the one
-        transcendental number of the controller, `exp_m1(-beta dt)`,
-        written out as the target computes it (the `libm` crate, as
-        smc-core uses it without `std`). Given `encoder=(cpr,
-        counter_bits)`, the static is the controller fed by the model-based
-        encoder observer at the designed bandwidth (its pole written out the
-        same way). On the target the static equals the controller the `fn`
-        form builds there, field for field.
+        (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`: the
+        object `controllers()[controller]` holds, with its `y'` estimator)
+        with smc-core in `float` (`"f32"` or `"f64"`) precision: that
+        controller's `to_rust(float, name, form)` (see
+        `Controller.to_rust`). Given `encoder=(cpr, counter_bits)`, the
+        controller is fed by the model-based encoder observer at the
+        tuning rule's bandwidth, as `with_observer(ModelObserver(cpr,
+        counter_bits=counter_bits))` builds it. Its f64 controller steps bit
+        for bit like the Python one (given inputs in krpm: the Python API
+        divides rpm by 1000 first). `form="const"`: `static` items built by
+        the compiler (the 2-SMC controllers `"prrl"` and `"eker"` only).
         """
 
 def dmax_from_uncertainty(

@@ -1,7 +1,15 @@
-"""The firmware snippet of smc.Design.to_rust() compiles as printed in a
-scratch cargo project that depends on smc-core by path (built offline),
-and the controller it builds steps like the Python one: bit for bit in
-f64, within f32 rounding in f32."""
+"""The Rust export of a controller (`Controller.to_rust`, `Design.to_rust`,
+motor_plant::export::to_rust) compiles as printed in a scratch cargo
+project that depends on smc-core by path (built offline), and builds the
+controller the Python object holds: every family, both floats, with its
+`y'` estimator and its encoder observer, stepped on one recorded sequence
+of measurements (measured `y` and `y'`; `y` alone, through the
+estimator; the raw count, through either observer). In f64 the outputs
+are the Python controller's bit for bit (for the count, which Python
+does not step, the outputs of the controller built in Rust from the
+Python object's JSON, `ControllerSetup::build`, the object Python holds).
+Python has no f32 controllers: the f32 export is checked against the f64
+outputs within f32's drift, and bit for bit against its const form."""
 
 from __future__ import annotations
 
@@ -17,8 +25,10 @@ import pytest
 import smc
 
 ROOT = Path(__file__).resolve().parents[2]
-CONTROLLERS = ("prrl", "eker", "smc", "super_twisting", "pid")
+DESIGNED = ("prrl", "eker", "smc", "super_twisting", "pid")
 N = 400
+CPR, BITS = 65536, 16
+FAULT = 4
 
 
 def design() -> smc.Design:
@@ -26,18 +36,61 @@ def design() -> smc.Design:
                       load=1500.0, bandwidth=40.0)
 
 
-def inputs() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A reference of 2000 rpm and a measured speed that rises with some
-    ripple (rpm, rpm/s)."""
+def families() -> dict[str, smc.Controller]:
+    """One controller per family and member: every switching function and
+    reaching law of the spec tables, both estimators."""
+    return {
+        "prrl": smc.Prrl2Smc(),
+        "prrl_printed": smc.Prrl2Smc(printed=True, alpha=0.7),
+        "prrl_on_surface": smc.Prrl2Smc(on_surface=True),
+        "eker_tanh": smc.Eker2Smc(),
+        "eker_sign": smc.Eker2Smc(switching=smc.Sign()),
+        "eker_sat": smc.Eker2Smc(switching=smc.Saturation(0.5)),
+        "eker_smooth": smc.Eker2Smc(switching=smc.Smooth(0.2), bumpless=False),
+        "r2_constant": smc.Reaching2Smc(reaching=smc.ConstantRate(2.0, smc.Tanh(0.5))),
+        "r2_exponential": smc.Reaching2Smc(reaching=smc.Exponential(2.0, 5.0), switching=smc.Sign()),
+        "r2_power": smc.Reaching2Smc(reaching=smc.PowerRate(20.0, 0.6)),
+        "r2_double": smc.Reaching2Smc(reaching=smc.DoublePower(2.0, 1.5, 3.0, 0.5)),
+        "smc": smc.Smc(),
+        "smc_reaching": smc.SmcReaching(reaching=smc.Exponential(2.0, 5.0, smc.Smooth(0.3))),
+        "super_twisting": smc.SuperTwisting(),
+        "pid": smc.Pid(kp=2.0, ki=20.0, kd=0.01),
+        "pid_zn": smc.PidZn(),
+        "pid_zn_curve": smc.PidZn(method="reaction_curve", derivative_on_error=False),
+        "prrl_levant": smc.Prrl2Smc(estimator=smc.Levant(2000.0, substeps=2)),
+        "smc_difference": smc.Smc(estimator=smc.FilteredDifference(0.0)),
+    }
+
+
+def observed(name: str, c: smc.Controller) -> dict[str, smc.Controller]:
+    """`c` fed by either observer (the model observer's feed-forward too,
+    where the controller takes it)."""
+    out = {
+        f"{name}_tracking": c.with_observer(smc.TrackingObserver(CPR, counter_bits=BITS)),
+        f"{name}_model": c.with_observer(smc.ModelObserver(CPR, counter_bits=BITS)),
+    }
+    if not name.startswith("pid"):
+        out[f"{name}_ff"] = c.with_observer(smc.ModelObserver(CPR, counter_bits=BITS, feed_forward=True))
+    return out
+
+
+def inputs() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A reference of 2000 rpm, a measured speed that rises with some
+    ripple (rpm, rpm/s), and the count of a 16-bit counter on an encoder
+    of 65,536 counts per revolution turning at that speed."""
     i = np.arange(N)
     y = 2000.0 * (1.0 - np.exp(-i / 80.0)) + 15.0 * np.sin(i / 7.0)
     y_dot = np.gradient(y, 1e-4)
-    return np.full(N, 2000.0), y, y_dot
+    revs = np.cumsum(y / 60.0 * 1e-4)
+    counts = np.floor(revs * CPR).astype(np.int64) % (1 << BITS)
+    return np.full(N, 2000.0), y, y_dot, counts
 
 
-def python_run(ctrl: smc.Controller) -> np.ndarray:
-    r, y, y_dot = inputs()
-    return np.array([ctrl.step(r[k], y[k], y_dot[k]).u for k in range(N)])
+def python_run(ctrl: smc.Controller, measured: bool) -> tuple[np.ndarray, np.ndarray]:
+    r, y, y_dot, _ = inputs()
+    ctrl.reset()
+    outs = [ctrl.step(r[k], y[k], y_dot[k] if measured else None) for k in range(N)]
+    return np.array([o.u for o in outs]), np.array([o.status for o in outs])
 
 
 def toolchain() -> str | None:
@@ -46,107 +99,51 @@ def toolchain() -> str | None:
     return m.group(1) if m else None
 
 
-def test_snippet_text_names_only_root_exports() -> None:
-    d = design()
-    for c in CONTROLLERS:
-        text = d.to_rust(c, "f32")
-        assert "use smc_core::{" in text and "pub fn controller()" in text
-        assert "smc_core::controller::" not in text and "smc_core::switching::" not in text
-        assert "_f32" in text and "_f64" not in text
-    with pytest.raises(ValueError, match="controller"):
-        d.to_rust("lqr")
-    with pytest.raises(ValueError, match="float"):
-        d.to_rust("prrl", "f16")
-    with pytest.raises(ValueError, match="name"):
-        d.to_rust("prrl", name="not an ident")
+def _bits(x: float) -> str:
+    return f"0x{int(np.float64(x).view(np.uint64)):016x}"
 
 
-@pytest.mark.skipif(shutil.which("cargo") is None, reason="needs cargo")
-def test_snippets_compile_and_match_the_python_controllers(tmp_path: Path) -> None:
-    d = design()
-    r, y, y_dot = inputs()
+def _inputs_table() -> str:
+    r, y, y_dot, counts = inputs()
     k = 1.0 / smc.RPM_PER_UNIT  # the Python API's rpm -> krpm, as the bindings do it
-    def bits(x: float) -> str:
-        return f"0x{int(np.float64(x).view(np.uint64)):016x}"
-
-    rows = ",\n".join(f"    ({bits(a * k)}, {bits(b * k)}, {bits(c * k)})" for a, b, c in zip(r, y, y_dot))
-    (tmp_path / "src").mkdir()
-    mods, calls = [], []
-    for c in CONTROLLERS:
-        for fl in ("f32", "f64"):
-            name = f"{c}_{fl}"
-            (tmp_path / "src" / f"{name}.rs").write_text(d.to_rust(c, fl))
-            mods.append(f"mod {name};")
-            calls.append(f'    run_{fl}("{name}", {name}::controller().expect("builds"));')
-    main = (
-        "\n".join(mods)
-        + "\nuse smc_core::{Controller, Measurement, Reference};\n"
-        + "fn hex(b: u64) -> f64 {\n    f64::from_bits(b)\n}\n"
-        + f"const INPUTS: [(u64, u64, u64); {N}] = [\n{rows}\n];\n"
-        + "fn run_f64(name: &str, mut c: impl Controller<f64>) {\n"
-        + "    for (r, y, yd) in INPUTS {\n"
-        + "        let o = c.step(&Reference::new(hex(r), 0.0, 0.0), &Measurement::full(hex(y), hex(yd)));\n"
-        + "        println!(\"{name} {}\", o.u.to_bits());\n"
-        + "    }\n"
-        + "}\n"
-        + "fn run_f32(name: &str, mut c: impl Controller<f32>) {\n"
-        + "    for (r, y, yd) in INPUTS {\n"
-        + "        let o = c.step(&Reference::new(hex(r) as f32, 0.0, 0.0), &Measurement::full(hex(y) as f32, hex(yd) as f32));\n"
-        + "        println!(\"{name} {}\", (o.u as f64).to_bits());\n"
-        + "    }\n"
-        + "}\n"
-        + "fn main() {\n" + "\n".join(calls) + "\n}\n"
+    rows = ",\n".join(
+        f"    ({_bits(a * k)}, {_bits(b * k)}, {_bits(c * k)}, {int(n)})" for a, b, c, n in zip(r, y, y_dot, counts)
     )
-    (tmp_path / "src" / "main.rs").write_text(main)
+    return f"const INPUTS: [(u64, u64, u64, u32); {N}] = [\n{rows}\n];\n"
+
+
+RUN = """use smc_core::{Controller, Measurement, Real, Reference};
+fn hex(b: u64) -> f64 {
+    f64::from_bits(b)
+}
+/// `sensing`: 0 measured y and y', 1 y alone, 2 the raw count.
+fn outputs<T: Real, C: Controller<T>>(sensing: u8, mut c: C) -> Vec<(u64, u8)> {
+    INPUTS
+        .iter()
+        .map(|&(r, y, yd, n)| {
+            let m = match sensing {
+                0 => Measurement::full(T::c(hex(y)), T::c(hex(yd))),
+                1 => Measurement::speed(T::c(hex(y))),
+                _ => Measurement::count(n),
+            };
+            let o = c.step(&Reference::new(T::c(hex(r)), T::zero(), T::zero()), &m);
+            (o.u.to_f64_lossless().to_bits(), o.status.0)
+        })
+        .collect()
+}
+fn run<T: Real, C: Controller<T>>(name: &str, sensing: u8, c: C) {
+    for (u, status) in outputs(sensing, c) {
+        println!("{name} {u} {status}");
+    }
+}
+"""
+
+
+def _cargo(tmp_path: Path, deps: str) -> dict[str, str]:
     core = (ROOT / "crates" / "smc-core").as_posix()
     (tmp_path / "Cargo.toml").write_text(
-        '[package]\nname = "snippet-check"\nversion = "0.0.0"\nedition = "2024"\npublish = false\n\n'
-        f'[dependencies]\nsmc-core = {{ path = "{core}" }}\n'
-        # The bindings are built with num-traits' `std` (nalgebra enables
-        # it), so powf/exp are the host's; enable it here too, so that the
-        # f64 comparison is bit for bit (firmware uses libm's).
-        'num-traits = { version = "0.2.19", default-features = false, features = ["std", "libm"] }\n'
-        "\n[workspace]\n"
-    )
-    shutil.copy(ROOT / "Cargo.lock", tmp_path / "Cargo.lock")
-    env = dict(os.environ)
-    tc = toolchain()
-    if tc:
-        env["RUSTUP_TOOLCHAIN"] = tc
-    env["CARGO_TARGET_DIR"] = str(tmp_path / "target")
-    out = subprocess.run(
-        ["cargo", "run", "--quiet", "--offline"], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900
-    )
-    assert out.returncode == 0, out.stderr[-4000:]
-    got: dict[str, list[float]] = {}
-    for line in out.stdout.split("\n"):
-        if line:
-            name, bits = line.split()
-            got.setdefault(name, []).append(float(np.uint64(int(bits)).view(np.float64)))
-    ctrls = d.controllers()
-    for c in CONTROLLERS:
-        want = python_run(ctrls[c])
-        f64 = np.array(got[f"{c}_f64"])
-        assert np.array_equal(f64.view(np.uint64), want.view(np.uint64)), c
-        f32 = np.array(got[f"{c}_f32"])
-        assert np.all(np.isfinite(f32)), c
-        # f32 state drifts a little from f64 over the run; the command agrees
-        # to well within a percent of the input limit
-        assert np.max(np.abs(f32 - want)) <= 0.01 * 24.0, (c, np.max(np.abs(f32 - want)))
-
-
-def _scratch_project(tmp_path: Path, modules: dict[str, str], main: str) -> dict[str, str]:
-    """A cargo project depending on smc-core by path, with num-traits
-    without `std`: smc-core then computes exp_m1 and exp with the libm
-    crate, as on a microcontroller."""
-    (tmp_path / "src").mkdir(exist_ok=True)
-    for name, text in modules.items():
-        (tmp_path / "src" / f"{name}.rs").write_text(text)
-    (tmp_path / "src" / "main.rs").write_text("\n".join(f"mod {m};" for m in modules) + "\n" + main)
-    core = (ROOT / "crates" / "smc-core").as_posix()
-    (tmp_path / "Cargo.toml").write_text(
-        '[package]\nname = "const-check"\nversion = "0.0.0"\nedition = "2024"\npublish = false\n\n'
-        f'[dependencies]\nsmc-core = {{ path = "{core}" }}\n\n[workspace]\n'
+        '[package]\nname = "export-check"\nversion = "0.0.0"\nedition = "2024"\npublish = false\n\n'
+        "[dependencies]\n" + deps.replace("CORE", core) + "\n[workspace]\n"
     )
     shutil.copy(ROOT / "Cargo.lock", tmp_path / "Cargo.lock")
     env = dict(os.environ)
@@ -157,70 +154,209 @@ def _scratch_project(tmp_path: Path, modules: dict[str, str], main: str) -> dict
     return env
 
 
-@pytest.mark.skipif(shutil.which("cargo") is None, reason="needs cargo")
-def test_const_snippets_equal_the_run_time_controllers(tmp_path: Path) -> None:
-    """form="const": the static the compiler builds steps bit for bit like
-    the controller the fn form builds at run time (on a build without std,
-    as firmware is), with and without the observer; a bad number in it
-    fails the build and the message names the parameter."""
+def _parse(stdout: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    rows: dict[str, list[tuple[int, int]]] = {}
+    for line in stdout.split("\n"):
+        if line:
+            name, u, status = line.split()
+            rows.setdefault(name, []).append((int(u), int(status)))
+    return {
+        name: (np.array([u for u, _ in v], dtype=np.uint64).view(np.float64), np.array([s for _, s in v]))
+        for name, v in rows.items()
+    }
+
+
+def test_snippet_text_and_refusals() -> None:
     d = design()
-    cases = [("prrl", "f32"), ("prrl", "f64"), ("eker", "f32")]
-    modules: dict[str, str] = {}
-    for c, fl in cases:
-        modules[f"{c}_{fl}_fn"] = d.to_rust(c, fl)
-        modules[f"{c}_{fl}_const"] = d.to_rust(c, fl, name="designed", form="const")
-    modules["obs_const"] = d.to_rust("prrl", "f32", name="designed", form="const", encoder=(65536, 16))
-    assert "pub static DESIGNED: Observed<" in modules["obs_const"]
-    with pytest.raises(ValueError, match="form"):
-        d.to_rust("smc", "f32", form="const")
-    with pytest.raises(ValueError, match="form"):
-        d.to_rust("prrl", "f32", form="static")
+    for c in DESIGNED:
+        text = d.to_rust(c, "f32")
+        assert "pub fn controller()" in text and "use smc_core::{" in text
+        assert "smc_core::controller::" not in text and "smc_core::switching::" not in text
+        assert "_f32" in text and "_f64" not in text
+        assert "WithEstimator::checked" in text and "FilteredDifference::new" in text
+    assert "ModelObserver::new" in d.to_rust("prrl", "f64", encoder=(CPR, BITS))
+    with pytest.raises(ValueError, match="controller"):
+        d.to_rust("lqr")
+    with pytest.raises(ValueError, match="float"):
+        d.to_rust("prrl", "f16")
+    with pytest.raises(ValueError, match="name"):
+        d.to_rust("prrl", name="not an ident")
     with pytest.raises(ValueError, match="encoder"):
-        d.to_rust("prrl", "f32", encoder=(65536, 16))
-    dt = d.gains["dt"]
-    bw = min(2.0 * d.gains["omega_s"], 0.25 / dt)
-    compare = "".join(
-        f'    same("{c}_{fl}", {c}_{fl}_fn::controller().expect("builds"), {c}_{fl}_const::DESIGNED);\n'
-        for c, fl in cases
-    )
+        d.to_rust("prrl", encoder=(0, 16))
+    c = smc.Prrl2Smc()
+    for kwargs, param in [({"float": "f16"}, "float"), ({"form": "static"}, "form"),
+                          ({"name": "fn"}, "name"), ({"name": "9a"}, "name")]:
+        with pytest.raises(ValueError, match=f"`{param}`"):
+            c.to_rust(**kwargs)
+    # what has no const constructor: refused naming `form`
+    fams = families()
+    for name in ("smc", "smc_reaching", "super_twisting", "pid", "pid_zn", "eker_sat", "eker_smooth",
+                 "r2_constant", "r2_exponential", "r2_double", "prrl_levant"):
+        with pytest.raises(ValueError, match="`form`"):
+            fams[name].to_rust("f32", form="const")
+    with pytest.raises(ValueError, match="`form`.*tracking"):
+        fams["prrl"].with_observer(smc.TrackingObserver(CPR, counter_bits=BITS)).to_rust(form="const")
+    with pytest.raises(ValueError, match="`k2`"):
+        smc.SuperTwisting(k2=1e40).to_rust("f32")
+
+
+@pytest.mark.skipif(shutil.which("cargo") is None, reason="needs cargo")
+def test_exports_build_the_python_controllers(tmp_path: Path) -> None:
+    """Every family x float x sensing, `fn` form, in one scratch crate
+    (with num-traits' `std`, as the bindings are built: the f64 comparison
+    is bit for bit)."""
+    d = design()
+    ctrls: dict[str, smc.Controller] = {}
+    for name, c in families().items():
+        ctrls[name] = c
+        ctrls.update(observed(name, c))
+    for c in DESIGNED:
+        ctrls[f"design_{c}"] = d.controllers()[c]
+    ctrls["design_prrl_encoder"] = d.controllers()["prrl"].with_observer(smc.ModelObserver(CPR, counter_bits=BITS))
+    (tmp_path / "src").mkdir()
+    mods, calls = [], []
+    for name, c in ctrls.items():
+        sensings = (2,) if c.observer is not None else (0, 1)
+        for fl in ("f32", "f64"):
+            mod = f"{name}_{fl}"
+            if name.startswith("design_"):
+                enc = (CPR, BITS) if name.endswith("_encoder") else None
+                text = d.to_rust(name.removeprefix("design_").removesuffix("_encoder"), fl, encoder=enc)
+            else:
+                text = c.to_rust(fl)
+            (tmp_path / "src" / f"{mod}.rs").write_text(text)
+            mods.append(f"mod {mod};")
+            for s in sensings:
+                calls.append(f'    run("{mod}_{s}", {s}, {mod}::controller().expect("builds"));')
+        for s in sensings:
+            # the controller Python holds, built in Rust from its JSON
+            calls.append(f'    reference("{name}_ref_{s}", {s}, r#"{c.to_json()}"#);')
     main = (
-        "use smc_core::{Controller, Encoder, Measurement, ModelObserver, Real, Reference};\n"
-        "fn same<T: Real, A: Controller<T>, B: Controller<T>>(name: &str, mut a: A, mut b: B) {\n"
-        "    for k in 0..2000 {\n"
-        "        let y = T::c(2.0 * (1.0 - (-(k as f64) / 300.0).exp()) + 0.01 * (k as f64 / 7.0).sin());\n"
-        "        let m = Measurement::full(y, T::c(0.5));\n"
-        "        let r = Reference::constant(T::c(2.0));\n"
-        "        assert_eq!(a.step(&r, &m), b.step(&r, &m), \"{name} at {k}\");\n"
-        "    }\n"
-        "    println!(\"same {name}\");\n"
-        "}\n"
-        "fn main() {\n"
-        + compare
-        + "    let s = obs_const::DESIGNED;\n"
-        + "    let enc = Encoder::new(65536, 16).unwrap();\n"
-        + f"    let runtime = ModelObserver::<f32>::new(&obs_const::DESIGNED_CONFIG.model, enc, {dt!r}_f64 as f32, {bw!r}_f64 as f32).unwrap();\n"
-        + "    assert_eq!(s.observer, runtime);\n"
-        + "    same(\"obs_inner\", prrl_f32_fn::controller().expect(\"builds\"), s.inner);\n"
-        + "    let mut c = s;\n"
-        + "    for k in 0..500u32 {\n"
-        + "        let o = c.step(&Reference::constant(2.0), &Measurement::count(k * 3));\n"
-        + "        assert!(o.u.is_finite());\n"
-        + "    }\n"
-        + "    println!(\"same observer\");\n"
-        + "}\n"
+        "\n".join(mods) + "\n" + RUN + _inputs_table()
+        + "fn reference(name: &str, sensing: u8, json: &str) {\n"
+        + "    let setup: smc_core::spec::ControllerSetup = serde_json::from_str(json).unwrap();\n"
+        + "    run::<f64, _>(name, sensing, setup.build().unwrap());\n}\n"
+        + "fn main() {\n" + "\n".join(calls) + "\n}\n"
     )
-    env = _scratch_project(tmp_path, modules, main)
-    out = subprocess.run(["cargo", "run", "--quiet", "--offline"], cwd=tmp_path, env=env,
-                         capture_output=True, text=True, timeout=900)
+    (tmp_path / "src" / "main.rs").write_text(main)
+    env = _cargo(
+        tmp_path,
+        'smc-core = { path = "CORE", features = ["serde"] }\n'
+        'serde_json = { version = "1.0", features = ["float_roundtrip"] }\n'
+        # The bindings are built with num-traits' `std` (nalgebra enables
+        # it), so powf/exp are the host's; enable it here too, so that the
+        # f64 comparison is bit for bit (firmware uses libm's).
+        'num-traits = { version = "0.2.19", default-features = false, features = ["std", "libm"] }\n',
+    )
+    out = subprocess.run(
+        ["cargo", "run", "--quiet", "--offline"], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=1800
+    )
     assert out.returncode == 0, out.stderr[-4000:]
-    for c, fl in cases:
-        assert f"same {c}_{fl}" in out.stdout
-    assert "same observer" in out.stdout
+    got = _parse(out.stdout)
+    for name, c in ctrls.items():
+        sensings = (2,) if c.observer is not None else (0, 1)
+        for s in sensings:
+            ref_u, ref_status = got[f"{name}_ref_{s}"]
+            if s < 2:
+                # the JSON round trip builds the controller Python steps
+                want_u, want_status = python_run(c, measured=s == 0)
+                assert np.array_equal(ref_u.view(np.uint64), want_u.view(np.uint64)), (name, s)
+                assert np.array_equal(ref_status, want_status), (name, s)
+            u, status = got[f"{name}_f64_{s}"]
+            assert np.array_equal(u.view(np.uint64), ref_u.view(np.uint64)), (name, s)
+            assert np.array_equal(status, ref_status), (name, s)
+            assert not np.any(status & FAULT), (name, s)
+            u32, status32 = got[f"{name}_f32_{s}"]
+            assert np.all(np.isfinite(u32)) and not np.any(status32 & FAULT), (name, s)
+            u_max = c.u_max
+            assert np.max(np.abs(u32 - ref_u)) <= TOLERANCE.get(name, 0.01) * u_max, (
+                name, s, np.max(np.abs(u32 - ref_u)) / u_max)
+
+
+# f32 state drifts from f64 over the run; the command agrees to within a
+# percent of the input limit, except where a discontinuous switching
+# function turns on the sign of a sliding variable near zero
+TOLERANCE: dict[str, float] = {}
+
+
+@pytest.mark.skipif(shutil.which("cargo") is None, reason="needs cargo")
+def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
+    """form="const": the statics the compiler builds step bit for bit like
+    the controllers the fn form builds at run time, for every setup the
+    const constructors cover, both floats, with the estimator (y alone)
+    and the model observer (the raw count), on a build without std (the
+    transcendental numbers are libm's, as on a microcontroller); a bad
+    number fails the build and the message names the parameter."""
+    d = design()
+    fams = families()
+    ctrls: dict[str, smc.Controller] = {}
+    for name in ("prrl", "prrl_printed", "prrl_on_surface", "eker_tanh", "eker_sign", "r2_power"):
+        c = fams[name]
+        ctrls[name] = c
+        ctrls[f"{name}_model"] = c.with_observer(smc.ModelObserver(CPR, counter_bits=BITS))
+    ctrls["prrl_ff"] = fams["prrl"].with_observer(smc.ModelObserver(CPR, counter_bits=BITS, feed_forward=True))
+    ctrls["prrl_plain_difference"] = smc.Prrl2Smc(estimator=smc.FilteredDifference(0.0))
+    modules: dict[str, str] = {}
+    calls = []
+    for name, c in ctrls.items():
+        for fl in ("f32", "f64"):
+            modules[f"{name}_{fl}_fn"] = c.to_rust(fl)
+            modules[f"{name}_{fl}_const"] = c.to_rust(fl, name="exported", form="const")
+            for s in ((2,) if c.observer is not None else (0, 1)):
+                calls.append(
+                    f'    same("{name}_{fl}_{s}", {s}, {name}_{fl}_fn::controller().expect("builds"), '
+                    f"{name}_{fl}_const::EXPORTED);"
+                )
+    for c in ("prrl", "eker"):
+        for fl in ("f32", "f64"):
+            modules[f"design_{c}_{fl}_fn"] = d.to_rust(c, fl)
+            modules[f"design_{c}_{fl}_const"] = d.to_rust(c, fl, name="exported", form="const")
+            calls.append(
+                f'    same("design_{c}_{fl}_1", 1, design_{c}_{fl}_fn::controller().expect("builds"), '
+                f"design_{c}_{fl}_const::EXPORTED);"
+            )
+    enc = d.to_rust("prrl", "f32", name="exported", form="const", encoder=(CPR, BITS))
+    assert "pub static EXPORTED: smc_core::Observed<" in enc
+    modules["design_enc_f32_fn"] = d.to_rust("prrl", "f32", encoder=(CPR, BITS))
+    modules["design_enc_f32_const"] = enc
+    calls.append('    same("design_enc_f32_2", 2, design_enc_f32_fn::controller().expect("builds"), '
+                 "design_enc_f32_const::EXPORTED);")
+    main = (
+        "\n".join(f"mod {m};" for m in modules) + "\n" + RUN + _inputs_table()
+        + "fn same<T: Real, A: Controller<T>, B: Controller<T>>(name: &str, sensing: u8, a: A, b: B) {\n"
+        + "    let (a, b) = (outputs(sensing, a), outputs(sensing, b));\n"
+        + "    assert!(a.iter().all(|o| o.1 & 4 == 0), \"{name}: fault\");\n"
+        + "    assert_eq!(a, b, \"{name}\");\n"
+        + "    println!(\"same {name}\");\n}\n"
+        + "fn main() {\n" + "\n".join(calls) + "\n    let _ = run::<f64, smc_core::Pid<f64>>;\n}\n"
+    )
+    (tmp_path / "src").mkdir()
+    for mod, text in modules.items():
+        (tmp_path / "src" / f"{mod}.rs").write_text(text)
+    (tmp_path / "src" / "main.rs").write_text(main)
+    # num-traits without `std`: smc-core computes exp_m1 and exp with the
+    # libm crate, as on a microcontroller
+    env = _cargo(tmp_path, 'smc-core = { path = "CORE" }\n')
+    out = subprocess.run(["cargo", "run", "--quiet", "--offline"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=1800)
+    assert out.returncode == 0, out.stderr[-4000:]
+    for call in calls:
+        label = call.split('"')[1]
+        assert f"same {label}" in out.stdout, label
     # a mistyped number: the build fails, naming the parameter
-    bad = re.sub(r"lambda1: [0-9.e+-]+", "lambda1: -1.0", modules["prrl_f32_const"], count=1)
-    assert bad != modules["prrl_f32_const"]
+    good = modules["prrl_f32_const"]
+    bad = re.sub(r"lambda1: [0-9.e+-]+", "lambda1: -1.0", good, count=1)
+    assert bad != good
     (tmp_path / "src" / "prrl_f32_const.rs").write_text(bad)
     out = subprocess.run(["cargo", "build", "--quiet", "--offline"], cwd=tmp_path, env=env,
                          capture_output=True, text=True, timeout=900)
     assert out.returncode != 0
     assert "evaluation panicked: lambda1" in out.stderr, out.stderr[-3000:]
+    # a stale estimator pole (tau changed since it was computed)
+    bad = re.sub(r"(EXPORTED_ESTIMATOR_POLE: f32 = )[0-9.e+-]+", r"\g<1>0.5", good, count=1)
+    assert bad != good
+    (tmp_path / "src" / "prrl_f32_const.rs").write_text(bad)
+    out = subprocess.run(["cargo", "build", "--quiet", "--offline"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=900)
+    assert out.returncode != 0
+    assert "evaluation panicked: pole" in out.stderr, out.stderr[-3000:]
