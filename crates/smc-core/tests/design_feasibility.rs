@@ -2,7 +2,7 @@
 //! user met with a design that said it held and could not be driven, and
 //! the bandwidth chosen for the user.
 
-use smc_core::design::feasibility::{DELAY_PHASE_LIMIT, SAMPLING_LIMIT, loop_phase};
+use smc_core::design::feasibility::{DELAY_INDEX_LIMIT, SAMPLING_LIMIT, delay_index};
 use smc_core::design::{
     Bandwidth, Design, RelativeUncertainty, Requirements, dmax_from_uncertainty,
 };
@@ -165,7 +165,7 @@ fn the_fastest_bandwidth_sits_on_its_bounding_condition() {
     println!("10 kHz: lambda {} rad/s, bounded by {bound}", d.lambda);
     assert!(bound == "delay" || bound == "command", "{bound}");
     assert!(
-        loop_phase(d.omega_s, 1e-4, Some(0.002)) <= DELAY_PHASE_LIMIT * (1.0 + 1e-12),
+        delay_index(d.omega_s, 1e-4, Some(0.002)) <= DELAY_INDEX_LIMIT * (1.0 + 1e-12),
         "{d}"
     );
 }

@@ -25,25 +25,26 @@
 //!   [`crate::observer::model`] puts at `2 omega_s`, then stays below its
 //!   cap of `0.25 / dt`, and each loop has at least 50 samples per
 //!   radian of its bandwidth's period.
-//! - **`delay`**: the phase the design model does not have at the
-//!   crossover of the reaching loop ([`loop_phase`]), below half that
-//!   loop's phase margin ([`DELAY_PHASE_LIMIT`]).
+//! - **`delay`**: the reaching loop stays stable with what the design
+//!   model leaves out, by the small-gain theorem ([`delay_index`] below
+//!   1).
 //!
 //! The delay rule, derived: the design makes Eker's linearised reaching
 //! loop `s'' = -kd Cn (lambda1 s + ks s'/Omega)` critically damped at
 //! `omega_s`, an open loop `L(p) = (omega_s^2 + 2 omega_s p) / p^2` from
-//! the plant's input. `|L| = 1` at `omega_c = omega_s sqrt(2 + sqrt 5)`
-//! ([`CROSSOVER_RATIO`] = 2.058), where its phase margin is
-//! `atan(2 omega_c / omega_s)` = 1.332 rad (76.3 degrees): a pure delay
-//! `tau` destabilises the loop when `omega_c tau` reaches 1.332. The delay
-//! the model does not contain is the zero-order hold and the measurement
-//! (half a sample each: the speed from counts over the last period, the
-//! command held over the next; [`LOOP_DELAY_SAMPLES`] = 1.5 samples in
-//! all, the derivative's filter included) and, for a plant with a true
-//! dead time `Td` (an FOPDT, whose model stands for the delay by the lag
-//! `1/(Td p + 1)`), the phase that lag lacks,
-//! `omega_c Td - atan(omega_c Td)`. The rule keeps half the margin:
-//! `omega_c (1.5 dt + Td) - atan(omega_c Td) < 0.666` rad.
+//! the plant's input, whose complementary sensitivity is
+//! `T(p) = (omega_s^2 + 2 omega_s p) / (p + omega_s)^2`. The design model
+//! leaves out the loop's sampling delay (the zero-order hold and the speed
+//! measured over the last period with its derivative: about
+//! [`LOOP_DELAY_SAMPLES`] = 1.5 samples) and, for a plant with a true dead
+//! time `Td` (an FOPDT, whose model stands for `e^(-Td p)` by the lag
+//! `1/(Td p + 1)`), what that lag misses: the true plant is the model
+//! times `Delta(p) = (Td p + 1) e^(-(Td + 1.5 dt) p)`. A loop that is
+//! stable on the model stays stable with that multiplicative error when
+//! `|T(j w)| |Delta(j w) - 1| < 1` at every frequency (the small-gain
+//! theorem): the delay index is the largest value of the left-hand side.
+//! Its high-frequency limit is `2 omega_s Td`, so a dead time bounds the
+//! reaching bandwidth below `1 / (2 Td)` whatever the sample rate.
 
 use crate::design::RelativeUncertainty;
 use crate::gains::GainReport;
@@ -55,16 +56,8 @@ use crate::real::Real;
 /// `0.25 / dt`.
 pub const SAMPLING_LIMIT: f64 = 0.125;
 
-/// `omega_c / omega_s = sqrt(2 + sqrt 5)`: the crossover of the critically
-/// damped reaching loop `(omega_s^2 + 2 omega_s p) / p^2`.
-pub const CROSSOVER_RATIO: f64 = 2.058_171_027_271_492_4;
-
-/// The phase margin of that loop, `atan(2 sqrt(2 + sqrt 5))`, rad.
-pub const PHASE_MARGIN: f64 = 1.332_478_864_985_030_5;
-
-/// The unmodelled phase at the crossover a design may have: half the
-/// phase margin, rad.
-pub const DELAY_PHASE_LIMIT: f64 = 0.5 * PHASE_MARGIN;
+/// The bound of [`delay_index`]: the small-gain theorem's 1.
+pub const DELAY_INDEX_LIMIT: f64 = 1.0;
 
 /// The loop's delay that no design model contains, in samples: the
 /// zero-order hold of the command (half a sample) and the speed measured
@@ -145,7 +138,7 @@ pub struct Feasibility<T> {
     pub command: Option<Check<T>>,
     /// `max(lambda, omega_s) dt < 0.125`.
     pub sampling: Check<T>,
-    /// The unmodelled phase at the crossover `< 0.666` rad.
+    /// The delay index `sup |T| |Delta - 1| < 1`.
     pub delay: Check<T>,
 }
 
@@ -178,14 +171,39 @@ impl<T: Real> Feasibility<T> {
     }
 }
 
-/// The phase (rad) that the design model lacks at the crossover
-/// `omega_c = 2.058 omega_s` of the reaching loop:
-/// `omega_c (1.5 dt + Td) - atan(omega_c Td)`, with `Td = 0` for a plant
-/// without a dead time of its own (module docs).
-pub fn loop_phase<T: Real>(omega_s: T, dt: T, dead_time: Option<T>) -> T {
-    let wc = T::c(CROSSOVER_RATIO) * omega_s;
+/// Points per decade of the frequency grid of [`delay_index`], and its
+/// span in decades around `omega_s`.
+const INDEX_PER_DECADE: usize = 200;
+const INDEX_DECADES: (i32, i32) = (-2, 4);
+
+/// The delay index of a design (module docs): the largest
+/// `|T(j w)| |Delta(j w) - 1|` over `w` from `omega_s / 100` to
+/// `10^4 omega_s` (200 points per decade, and the high-frequency limit
+/// `2 omega_s Td`), with `T = (omega_s^2 + 2 omega_s p) / (p + omega_s)^2`
+/// the reaching loop's complementary sensitivity and
+/// `Delta = (Td p + 1) e^(-(Td + 1.5 dt) p)` what the design model leaves
+/// out (`Td = 0` without a dead time of the plant's own). Below 1 the
+/// loop is stable with it.
+pub fn delay_index<T: Real>(omega_s: T, dt: T, dead_time: Option<T>) -> T {
     let td = dead_time.unwrap_or_else(T::zero);
-    wc * (T::c(LOOP_DELAY_SAMPLES) * dt + td) - (wc * td).atan()
+    let tau = td + T::c(LOOP_DELAY_SAMPLES) * dt;
+    let ws2 = omega_s * omega_s;
+    let two = T::c(2.0);
+    let mut peak = two * omega_s * td;
+    let (lo, hi) = INDEX_DECADES;
+    let n = INDEX_PER_DECADE * (hi - lo) as usize;
+    let step = T::c(1.0 / INDEX_PER_DECADE as f64);
+    for i in 0..=n {
+        let w = omega_s * T::c(10.0).powf(T::c(f64::from(lo)) + T::c(i as f64) * step);
+        let w2 = w * w;
+        let t = (ws2 * ws2 + T::c(4.0) * ws2 * w2).sqrt() / (ws2 + w2);
+        let (sin, cos) = (w * tau).sin_cos();
+        let wt = w * td;
+        let re = cos + wt * sin - T::one();
+        let im = wt * cos - sin;
+        peak = peak.max(t * (re * re + im * im).sqrt());
+    }
+    peak
 }
 
 /// Points of the designed step's time axis `x = lambda t` at which
@@ -266,9 +284,9 @@ pub(crate) fn evaluate<T: Real>(
     };
     let delay = Check {
         name: "delay",
-        rule: "unmodelled phase at the crossover < half the phase margin (rad)",
-        value: loop_phase(omega_s, dt, envelope.and_then(|e| e.dead_time)),
-        bound: T::c(DELAY_PHASE_LIMIT),
+        rule: "delay index sup |T| |Delta - 1| < 1 (small gain)",
+        value: delay_index(omega_s, dt, envelope.and_then(|e| e.dead_time)),
+        bound: T::c(DELAY_INDEX_LIMIT),
         at_most: true,
     };
     let uncertainty = envelope.and_then(|e| e.uncertainty).map(|u| Check {
@@ -330,34 +348,50 @@ pub(crate) fn evaluate<T: Real>(
 mod tests {
     use super::*;
 
-    #[test]
-    fn constants_are_the_loop_of_the_design() {
-        // |L(j wc)| = 1 for L = (1 + 2 p) / p^2 (omega_s = 1)
-        let wc = CROSSOVER_RATIO;
-        let mag = (1.0 + 4.0 * wc * wc).sqrt() / (wc * wc);
-        assert!((mag - 1.0).abs() < 1e-15, "{mag}");
-        // phase of L at wc: -pi + atan(2 wc); margin = atan(2 wc)
-        assert!((PHASE_MARGIN - (2.0 * wc).atan()).abs() < 1e-15);
-        assert!((CROSSOVER_RATIO - (2.0 + 5.0_f64.sqrt()).sqrt()).abs() < 1e-15);
+    /// The index by complex arithmetic written out, on a fine grid.
+    fn index_by_complex(ws: f64, dt: f64, td: f64) -> f64 {
+        let mut peak: f64 = 0.0;
+        for i in 0..600_000 {
+            let w = ws * 10f64.powf(-2.0 + 6.0 * f64::from(i) / 600_000.0);
+            // T = (ws^2 + 2 ws jw) / (ws + jw)^2
+            let (nr, ni) = (ws * ws, 2.0 * ws * w);
+            let (dr, di) = (ws * ws - w * w, 2.0 * ws * w);
+            let t = (nr * nr + ni * ni).sqrt() / (dr * dr + di * di).sqrt();
+            // Delta - 1 = (1 + j w td) e^(-j w tau) - 1
+            let tau = td + 1.5 * dt;
+            let (c, s) = ((w * tau).cos(), -(w * tau).sin());
+            let (er, ei) = (c - w * td * s, s + w * td * c);
+            peak = peak.max(t * ((er - 1.0).powi(2) + ei * ei).sqrt());
+        }
+        peak
     }
 
     #[test]
-    fn loop_phase_of_a_sampled_loop_and_of_a_dead_time() {
-        // no dead time: omega_c 1.5 dt
-        let p = loop_phase(160.0_f64, 1e-4, None);
-        assert!((p - CROSSOVER_RATIO * 160.0 * 1.5e-4).abs() < 1e-15);
-        // a dead time adds what its lag lacks, omega_c Td - atan(omega_c Td)
-        let wc = CROSSOVER_RATIO * 100.0;
-        let p = loop_phase(100.0_f64, 5e-4, Some(2e-3));
-        let want = wc * 7.5e-4 + wc * 2e-3 - (wc * 2e-3).atan();
-        assert!((p - want).abs() < 1e-15);
-        // increasing in the bandwidth
-        let mut last = 0.0;
-        for w in [1.0, 10.0, 100.0, 1000.0, 1e4] {
-            let p = loop_phase(w, 5e-4, Some(2e-3));
-            assert!(p > last);
-            last = p;
+    fn delay_index_is_the_small_gain_peak() {
+        for (ws, dt, td) in [
+            (160.0, 1e-4, 0.0),
+            (80.0, 1e-4, 0.004),
+            (177.0, 5e-4, 0.002),
+            (376.0, 1e-4, 0.002),
+        ] {
+            let got = delay_index(ws, dt, Some(td));
+            let want = index_by_complex(ws, dt, td).max(2.0 * ws * td);
+            assert!(
+                (got - want).abs() <= 2e-3 * want,
+                "{ws} {dt} {td}: {got} vs {want}"
+            );
         }
+        // without a dead time: small at the paper's 10 kHz, and it grows
+        // with the bandwidth
+        assert!(delay_index(160.0_f64, 1e-4, None) < 0.06);
+        let mut last = 0.0;
+        for ws in [10.0, 100.0, 300.0, 1000.0] {
+            let x = delay_index(ws, 5e-4, Some(0.002));
+            assert!(x > last);
+            last = x;
+        }
+        // the dead time's limit: 2 omega_s Td
+        assert!(delay_index(260.0_f64, 1e-6, Some(0.002)) >= 1.04);
     }
 
     #[test]
