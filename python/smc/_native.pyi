@@ -1576,8 +1576,9 @@ class Design:
         `u_max Cn / Bn`, krpm), `command` (the worst-case command of the
         designed step, over the uncertainty box and the load, below
         `u_max / margin`, V), `sampling` (`max(lambda, omega_s) dt < 0.125`)
-        and `delay` (the phase the model lacks at the reaching loop's
-        crossover below half its margin, rad); docs/DESIGN.md derives each.
+        and `delay` (the small-gain index of the reaching loop against the
+        sampling delay and a true dead time, below 1); docs/DESIGN.md
+        derives each.
         The paper's preset has no operating point: no `uncertainty`,
         `speed` or `command`.
         """

@@ -161,7 +161,7 @@ def test_an_absurd_command_leaves_the_model_observer_finite() -> None:
 
 def test_feed_forward_on_a_pid_is_refused() -> None:
     # the PID has no equivalent control to take the disturbance estimate
-    for pid in (smc.PidZn(), smc.Pid()):
+    for pid in (smc.PidZn(), smc.Pid(kp=18.0, ki=1000.0, kd=0.05)):
         with pytest.raises(ValueError, match="feed_forward"):
             pid.with_observer(smc.ModelObserver(65536, counter_bits=16, feed_forward=True))
         # without feed-forward the observer feeds the PID as before
