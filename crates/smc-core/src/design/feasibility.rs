@@ -23,8 +23,8 @@
 //! - **`sampling`**: `max(lambda, omega_s) dt` below [`SAMPLING_LIMIT`]
 //!   (0.125): the model-based encoder observer, whose poles the rule of
 //!   [`crate::observer::model`] puts at `2 omega_s`, then stays below its
-//!   cap of `0.25 / dt`, and each loop has at least 50 samples per
-//!   radian of its bandwidth's period.
+//!   cap of `0.25 / dt`, and each loop has more than 50 samples in the
+//!   period `2 pi / omega` of its bandwidth.
 //! - **`delay`**: the reaching loop stays stable with what the design
 //!   model leaves out, by the small-gain theorem ([`delay_index`] below
 //!   1).
