@@ -109,25 +109,7 @@ pub fn py_dmax_from_uncertainty(
 /// `smc.paper_design()` are built on it.
 pub fn gains_dict<'py>(py: Python<'py>, d: &CoreDesign<f64>) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
-    for (k, v) in [
-        ("kp", d.spec.kp),
-        ("ki", d.spec.ki),
-        ("kd", d.spec.kd),
-        ("dmax", d.spec.dmax),
-        ("dt", d.spec.dt),
-        ("u_max", d.spec.u_max),
-        ("lambda", d.lambda),
-        ("omega_s", d.omega_s),
-        ("beta", d.beta),
-        ("lambda1", d.lambda1),
-        ("ks", d.ks),
-        ("omega", d.omega),
-        ("k", d.k),
-        ("alpha", d.alpha),
-        ("phi", d.phi),
-        ("k1", d.k1),
-        ("k2", d.k2),
-    ] {
+    for (k, v) in d.named_gains() {
         out.set_item(k, v)?;
     }
     Ok(out)
@@ -781,25 +763,8 @@ impl PyDesign {
     fn fits_f32(&self) -> PyResult<()> {
         let d = &self.d;
         let m = self.model.model().map_err(param_err)?;
-        let mut numbers = vec![
-            ("an", m.an),
-            ("bn", m.bn),
-            ("cn", m.cn),
-            ("kp", d.spec.kp),
-            ("ki", d.spec.ki),
-            ("kd", d.spec.kd),
-            ("dt", d.spec.dt),
-            ("u_max", d.spec.u_max),
-            ("lambda", d.lambda),
-            ("beta", d.beta),
-            ("lambda1", d.lambda1),
-            ("ks", d.ks),
-            ("omega", d.omega),
-            ("k", d.k),
-            ("phi", d.phi),
-            ("k1", d.k1),
-            ("k2", d.k2),
-        ];
+        let mut numbers = vec![("an", m.an), ("bn", m.bn), ("cn", m.cn)];
+        numbers.extend(d.named_gains());
         if let Some(p) = d.pid {
             numbers.extend([("pid_kp", p.kp), ("pid_ki", p.ki), ("pid_kd", p.kd)]);
         }

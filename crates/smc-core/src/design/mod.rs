@@ -630,6 +630,33 @@ impl<T: Real> Design<T> {
         )
     }
 
+    /// Every designed number by name, in model units: the requirements
+    /// (`kp`, `ki`, `kd`, `dmax`, `dt`, `u_max`) and the gains (`lambda`,
+    /// `omega_s`, `beta`, `lambda1`, `ks`, `omega`, `k`, `alpha`, `phi`,
+    /// `k1`, `k2`); the PID's are in [`pid`](Self::pid).
+    pub fn named_gains(&self) -> [(&'static str, T); 17] {
+        let s = &self.spec;
+        [
+            ("kp", s.kp),
+            ("ki", s.ki),
+            ("kd", s.kd),
+            ("dmax", s.dmax),
+            ("dt", s.dt),
+            ("u_max", s.u_max),
+            ("lambda", self.lambda),
+            ("omega_s", self.omega_s),
+            ("beta", self.beta),
+            ("lambda1", self.lambda1),
+            ("ks", self.ks),
+            ("omega", self.omega),
+            ("k", self.k),
+            ("alpha", self.alpha),
+            ("phi", self.phi),
+            ("k1", self.k1),
+            ("k2", self.k2),
+        ]
+    }
+
     /// The closed-loop time constant of the error on the surface,
     /// `1 / lambda`, s.
     pub fn time_constant(&self) -> T {
