@@ -221,7 +221,7 @@ def test_export_refuses_what_would_not_compile() -> None:
     assert "pub fn r#fn" not in d.to_rust("prrl", "f32", name="fn_")
     # a gain beyond f32
     big = smc.Design(smc.NominalModel(1.0, 1.0, 1e-30), dmax=1e10, bandwidth=10.0, speed=1e-9)
-    with pytest.raises(ValueError, match="`ks` = .* overflows f32"):
+    with pytest.raises(ValueError, match="overflows f32"):
         big.to_rust("prrl", "f32")
     with pytest.warns(UserWarning):
         assert "inf" not in big.to_rust("prrl", "f64")

@@ -23,16 +23,6 @@ use crate::controllers::controller_object;
 use crate::convert::{finite, param_err, type_error, value_error};
 use crate::laws::{Fopdt, NominalModel};
 
-/// The words Rust reserves (strict, reserved and edition-2024 keywords,
-/// and `_`): no name of an exported function.
-const RUST_KEYWORDS: [&str; 53] = [
-    "_", "abstract", "as", "async", "await", "become", "box", "break", "const", "continue",
-    "crate", "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if",
-    "impl", "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub",
-    "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "try", "type",
-    "typeof", "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
-];
-
 /// A relative uncertainty: one fraction for `An`, `Bn`, `Cn`, or a
 /// triple `(an, bn, cn)`.
 fn relative(value: &Bound<'_, PyAny>) -> PyResult<RelativeUncertainty<f64>> {
@@ -421,31 +411,10 @@ impl PyDesign {
         form: &str,
         encoder: Option<(u32, u8)>,
     ) -> PyResult<String> {
-        let f32_ = match float {
-            "f32" => true,
-            "f64" => false,
-            _ => return Err(value_error("`float` must be 'f32' or 'f64'")),
-        };
-        if name.is_empty()
-            || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-            || name.starts_with(|c: char| c.is_ascii_digit())
-        {
-            return Err(value_error("`name` must be a Rust identifier"));
-        }
-        if RUST_KEYWORDS.contains(&name) {
-            return Err(value_error(format!(
-                "`name`: {name:?} is a Rust keyword, not an identifier; choose another name"
-            )));
-        }
-        if f32_ {
-            self.fits_f32()?;
-        }
+        let setup = self.export_setup(controller, encoder)?;
+        let text = crate::controllers::export_rust(&setup, float, name, form)?;
         self.warn_unless_holds(py, "firmware")?;
-        if !matches!(form, "fn" | "const") {
-            return Err(value_error("`form` must be 'fn' or 'const'"));
-        }
-        let setup = self.to_rust_const(controller, encoder)?;
-        crate::controllers::export_rust(&setup, float, name, form)
+        Ok(text)
     }
     fn __str__(&self) -> String {
         self.d.to_string()
@@ -468,7 +437,7 @@ impl PyDesign {
     /// The setup [`to_rust`](PyDesign::to_rust) exports: the design's
     /// `controller` as [`build`](PyDesign::build) sets it up (with the
     /// model observer on `encoder` when given).
-    fn to_rust_const(
+    fn export_setup(
         &self,
         controller: &str,
         encoder: Option<(u32, u8)>,
@@ -546,25 +515,6 @@ impl PyDesign {
             kd: self.d.spec.kd,
             beta: self.d.beta,
             on_surface: self.d.spec.on_surface,
-        }
-    }
-    /// Every number an export writes is a finite `f32`: `ValueError`
-    /// naming the first that overflows.
-    fn fits_f32(&self) -> PyResult<()> {
-        let d = &self.d;
-        let m = self.model.model().map_err(param_err)?;
-        let mut numbers = vec![("an", m.an), ("bn", m.bn), ("cn", m.cn)];
-        numbers.extend(d.named_gains());
-        if let Some(p) = d.pid {
-            numbers.extend([("pid_kp", p.kp), ("pid_ki", p.ki), ("pid_kd", p.kd)]);
-        }
-        match numbers.into_iter().find(|(_, x)| !(*x as f32).is_finite()) {
-            Some((name, x)) => Err(value_error(format!(
-                "`{name}` = {x:e} overflows f32 (largest {:e}): export with float='f64', or \
-                 revise the design",
-                f32::MAX
-            ))),
-            None => Ok(()),
         }
     }
     /// A `UserWarning` naming every condition that fails, when the design
