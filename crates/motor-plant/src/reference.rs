@@ -172,6 +172,33 @@ impl ReferenceSpec {
         Ok(())
     }
 
+    /// The largest `|r|` (rpm) the reference takes at any time: every
+    /// shape moves monotonically between its values (the smooth steps
+    /// included), so it is the largest of their magnitudes.
+    pub fn peak(&self) -> f64 {
+        match *self {
+            ReferenceSpec::Constant { value } => value.abs(),
+            ReferenceSpec::Square {
+                offset, amplitude, ..
+            } => (offset + amplitude).abs().max((offset - amplitude).abs()),
+            ReferenceSpec::Step {
+                initial,
+                final_value,
+                ..
+            }
+            | ReferenceSpec::Ramp {
+                initial,
+                final_value,
+                ..
+            }
+            | ReferenceSpec::SmoothStep {
+                initial,
+                final_value,
+                ..
+            } => initial.abs().max(final_value.abs()),
+        }
+    }
+
     /// The time (s) up to which, exclusive, the reference keeps its value
     /// at `t` bit for bit: [`eval`](Self::eval) at every `t'` in
     /// `[t, held_until(t))` returns `eval(t)`. `f64::INFINITY` once it is

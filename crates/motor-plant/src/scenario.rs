@@ -109,13 +109,76 @@ impl Default for Scenario {
 /// Largest number of samples of one run.
 pub const MAX_SAMPLES: usize = 100_000_000;
 
+/// The extent of RK4's stability region along the negative real axis:
+/// `|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1` for real `z` in
+/// `[-2.7853, 0]` (along the imaginary axis it reaches `2 sqrt 2`). A
+/// substep `h` whose product with the plant's fastest pole exceeds it
+/// makes the integration itself diverge.
+pub const RK4_STABILITY_LIMIT: f64 = 2.785_293_563_405_282;
+
+/// The speeds a scenario's sensor must follow, as a multiple of the
+/// reference's peak: the loop's overshoot, and the rise or dip under a
+/// load, stay within the reference's peak again (an overshoot of 100 %).
+pub const SPEED_MARGIN: f64 = 2.0;
+
 impl Scenario {
     /// The number of recorded samples, `round(duration / dt)`.
     pub fn samples(&self) -> usize {
         (self.duration / self.dt).round() as usize
     }
 
+    /// The speed (rpm) the scenario's sensor must follow: the reference's
+    /// peak ([`ReferenceSpec::peak`]) times [`SPEED_MARGIN`]. A sensor
+    /// whose counter cannot ([`SensorSpec::check_speed`](crate::sensor::SensorSpec::check_speed))
+    /// makes the scenario invalid.
+    pub fn speed_to_follow_rpm(&self) -> f64 {
+        SPEED_MARGIN * self.reference.peak()
+    }
+
+    /// What aliases when the sensor is read every `dt` at the scenario's
+    /// speeds ([`speed_to_follow_rpm`](Self::speed_to_follow_rpm)), with
+    /// the numbers: the explanation of the error [`validate`](Self::validate)
+    /// returns naming `sensor.counter_bits`. `None` when it follows them.
+    pub fn aliasing(&self) -> Option<crate::sensor::Aliasing> {
+        self.sensor.aliasing(self.dt, self.speed_to_follow_rpm())
+    }
+
+    /// The magnitude (1/s) of the plant's fastest pole, what bounds the
+    /// RK4 step `h = dt / substeps` (stable while `h` times it is within
+    /// [`RK4_STABILITY_LIMIT`]): for the nominal plant the larger root of
+    /// `s^2 + (An + dA) s + (Bn + dB)` (the deviations of the scenario's
+    /// uncertainty), for the FOPDT `1 / T`, for the drive the largest of
+    /// its armature rate `Ra / La`, its shaft's torsional frequency
+    /// `sqrt(Ksh (1/Jm + 1/JL))` and the stiffness of its smoothed Coulomb
+    /// friction `(Tcm/Jm + TcL/JL) / w_c`. `None` for a plant or
+    /// uncertainty that is not valid.
+    pub fn fastest_plant_rate(&self) -> Option<f64> {
+        let rate = match &self.plant {
+            PlantSpec::Nominal { model } => {
+                let m = model.model().ok()?;
+                let dev = self.uncertainty.resolve().ok()?;
+                let (a, b) = (m.an + dev.da, m.bn + dev.db);
+                let disc = a * a - 4.0 * b;
+                if disc >= 0.0 {
+                    0.5 * (a.abs() + disc.sqrt())
+                } else {
+                    b.sqrt()
+                }
+            }
+            PlantSpec::Fopdt { t, .. } => 1.0 / *t,
+            PlantSpec::Drive { params: p } => {
+                p.validate().ok()?;
+                let shaft = (p.ksh * (1.0 / p.jm + 1.0 / p.jl)).sqrt();
+                let friction = (p.tc_m / p.jm + p.tc_l / p.jl) / p.w_coulomb;
+                (p.ra / p.la).max(shaft).max(friction)
+            }
+        };
+        rate.is_finite().then_some(rate)
+    }
+
     /// Checks every field; the error names the first offending parameter.
+    /// Besides each field's own range, the sensor's counter must follow
+    /// the scenario's speeds ([`aliasing`](Self::aliasing)).
     pub fn validate(&self) -> Result<(), SimError> {
         self.validate_except_plant()?;
         self.validate_plant()
@@ -142,6 +205,7 @@ impl Scenario {
         }
         self.reference.validate()?;
         self.sensor.validate()?;
+        self.sensor.check_speed(dt, self.speed_to_follow_rpm())?;
         for d in &self.disturbances {
             d.validate()?;
         }

@@ -107,12 +107,122 @@ impl SensorSpec {
         Ok(())
     }
 
+    /// The largest speed (rpm) whose count this sensor's counter follows
+    /// when read every `dt` (s): the count may change by less than half
+    /// the counter's range, `2^(counter_bits - 1)` counts, per sample, so
+    /// `60 2^(counter_bits - 1) / (encoder_cpr dt)` rpm (strictly below
+    /// it). A faster shaft moves the count by half the range or more
+    /// between two reads, and the wrapped count is then the same as that
+    /// of a slower shaft, or of one turning the other way (an alias): an
+    /// encoder observer of the count, like firmware counting edges on the
+    /// wrapping counter, locks to that alias. `None` without an encoder.
+    pub fn max_speed_rpm(&self, dt: f64) -> Option<f64> {
+        let cpr = self.encoder_cpr?;
+        let half_range = (1u64 << self.counter_bits.clamp(2, 32).saturating_sub(1)) as f64;
+        Some(60.0 * half_range / (f64::from(cpr) * dt))
+    }
+
+    /// What aliases when this sensor is read every `dt` (s) on a shaft
+    /// turning at up to `speed_rpm` (rpm): `None` when the counter follows
+    /// that speed (or there is no encoder).
+    pub fn aliasing(&self, dt: f64, speed_rpm: f64) -> Option<Aliasing> {
+        let cpr = self.encoder_cpr?;
+        let max = self.max_speed_rpm(dt)?;
+        let speed = speed_rpm.abs();
+        if speed < max {
+            return None;
+        }
+        // the narrowest counter whose half range exceeds the counts per
+        // sample at `speed`
+        let counts = speed * f64::from(cpr) * dt / 60.0;
+        let needed = (2..=64u32)
+            .find(|b| 2f64.powi(*b as i32 - 1) > counts)
+            .unwrap_or(64);
+        Some(Aliasing {
+            counter_bits: self.counter_bits,
+            encoder_cpr: cpr,
+            dt,
+            max_speed_rpm: max,
+            speed_rpm: speed,
+            counter_bits_needed: needed,
+        })
+    }
+
+    /// Checks that the counter follows `speed_rpm` (rpm) read every `dt`
+    /// (s) ([`max_speed_rpm`](Self::max_speed_rpm)). Error:
+    /// [`ParamError::Inconsistent`] naming `sensor.counter_bits`, whose
+    /// message is [`ALIASING`] (the numbers: [`aliasing`](Self::aliasing)).
+    pub fn check_speed(&self, dt: f64, speed_rpm: f64) -> Result<(), ParamError> {
+        match self.aliasing(dt, speed_rpm) {
+            None => Ok(()),
+            Some(_) => Err(ParamError::Inconsistent {
+                name: "sensor.counter_bits",
+                why: ALIASING,
+            }),
+        }
+    }
+
     /// True when the sensor is ideal.
     pub fn is_ideal(&self) -> bool {
         self.noise_rms == 0.0
             && self.y_dot_noise_rms == 0.0
             && self.encoder_cpr.is_none()
             && self.delay_samples == 0
+    }
+}
+
+/// Why [`SensorSpec::check_speed`] refuses a sensor.
+pub const ALIASING: &str = "the counter cannot follow the speed: the count changes by half the \
+     counter's range or more per sample, so an encoder observer (or edge counting on the \
+     wrapping counter) locks to an alias; the largest speed followed is \
+     60 2^(counter_bits - 1) / (encoder_cpr dt) rpm (a wider counter, fewer counts per \
+     revolution or a shorter dt follow faster)";
+
+/// A sensor whose counter cannot follow a speed, with the numbers
+/// ([`SensorSpec::aliasing`]); its `Display` is the whole explanation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aliasing {
+    /// Width of the counter, bits.
+    pub counter_bits: u8,
+    /// Counts per revolution of the encoder.
+    pub encoder_cpr: u32,
+    /// Sample period, s.
+    pub dt: f64,
+    /// The largest speed the counter follows, rpm.
+    pub max_speed_rpm: f64,
+    /// The speed it was asked to follow, rpm.
+    pub speed_rpm: f64,
+    /// The narrowest counter that follows `speed_rpm`, bits (beyond 32:
+    /// none does at this `encoder_cpr` and `dt`).
+    pub counter_bits_needed: u32,
+}
+
+impl core::fmt::Display for Aliasing {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "a {}-bit counter (`counter_bits`) on an encoder of {} counts per revolution \
+             (`encoder_cpr`) read every dt = {} s follows at most {:.1} rpm (the count must \
+             change by less than half the counter's range, {} counts, per sample), but the \
+             speeds to follow reach {} rpm: an encoder observer of this count locks to an \
+             alias",
+            self.counter_bits,
+            self.encoder_cpr,
+            self.dt,
+            self.max_speed_rpm,
+            1u64 << (self.counter_bits.clamp(2, 32) - 1),
+            self.speed_rpm,
+        )?;
+        if self.counter_bits_needed <= 32 {
+            write!(
+                f,
+                "; a counter of {} bits or more follows it (or fewer counts per revolution, \
+                 or a shorter dt)",
+                self.counter_bits_needed
+            )
+        } else {
+            write!(f, "; fewer counts per revolution or a shorter dt follow it")
+        }
     }
 }
 

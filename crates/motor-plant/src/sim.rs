@@ -49,6 +49,11 @@
 //!    an encoder observer uses to predict the next sample).
 //! 3. Everything recorded.
 //! 4. Plant integrated from `t_k` to `t_{k+1}` with that command held.
+//!
+//! A sample whose true speed lies beyond [`MAX_SPEED_RPM`] (1e7 rpm, the
+//! physical range) or is not finite ends the run at step 1: the run
+//! diverged, [`Run::diverged_at`] says when, and the buffers end before
+//! that sample.
 
 use serde::{Deserialize, Serialize};
 use smc_core::{Controller, Fopdt, Measurement, RPM_PER_UNIT, Reference};
@@ -246,10 +251,23 @@ pub struct Run {
     pub d: Vec<f64>,
     /// Plant states at `t_k`, row-major, plant units.
     pub states: Vec<f64>,
-    /// Set when the plant state became non-finite: the time (s) of the
-    /// first non-finite sample; the buffers end before it.
+    /// Set when the run diverged: the time (s) of the first sample whose
+    /// true speed lies beyond [`MAX_SPEED_RPM`] (or is not finite) or
+    /// whose `y'` is not finite; the run stops there and the buffers end
+    /// before it.
     pub diverged_at: Option<f64>,
 }
+
+/// The physical range of a simulated speed, rpm: a run whose true speed
+/// leaves `[-MAX_SPEED_RPM, MAX_SPEED_RPM]` has diverged
+/// ([`Run::diverged_at`]). 1e7 rpm is ten times the fastest electric
+/// machines built, and a rotor of 1 mm radius turning at it has a tip
+/// speed of 1 km/s, beyond the burst speed of any rotor material: no
+/// drive reaches it, so a speed beyond it is the closed loop or the
+/// integration diverging (a sample period or RK4 step too long for the
+/// plant, gains that destabilise it), not a motor. The loop tests it where
+/// it tests that the speed is finite, at no cost per sample.
+pub const MAX_SPEED_RPM: f64 = 1e7;
 
 /// Index of `status` in [`Record::NAMES`].
 const STATUS: usize = 17;
@@ -816,7 +834,8 @@ impl<
                 let t = (k + j) as i64 as f64 * dt;
                 let (rs, r) = reference.at(t);
                 let out = plant.output(&x, u_applied, d_now);
-                if !all_finite([out.y, out.y_dot]) {
+                // within the physical range (NaN is not), `y'` finite
+                if !(out.y.abs() <= MAX_SPEED_RPM && all_finite([out.y_dot])) {
                     block.flush(run, j);
                     run.diverged_at = Some(t);
                     return Ok(());
