@@ -1056,7 +1056,10 @@ class Scenario:
     controller assumes, and compare `u` with `u_applied`) and whether `y'`
     is measured. `Scenario()` is the paper's test: nominal model,
     0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s, the controller's limit (12 V for
-    the defaults), ideal sensor.
+    the defaults), ideal sensor. A sensor whose counter cannot follow the
+    scenario's speeds (twice the reference's peak) is refused: the count
+    would alias (`ValueError` naming `sensor.counter_bits`, with the
+    largest speed it follows).
     """
     def __new__(
         cls,
@@ -1140,7 +1143,10 @@ class Run:
         """Controller sample period, s."""
     @property
     def diverged_at(self) -> float | None:
-        """Time (s) of the first non-finite plant state, if the run diverged."""
+        """Time (s) of the first sample whose speed left the physical range
+        (|y| <= 1e7 rpm, or not finite), if the run diverged; the run stops
+        there.
+        """
     @property
     def controller_json(self) -> str:
         """The controller setup, as JSON text."""
@@ -1191,7 +1197,9 @@ def simulate(
     of names of `SIGNAL_NAMES`, records only those signals (and `t`),
     bit for bit as a full run records them: less memory and time per
     sample; the metrics need `r`, `y_true`, `u`, `u_applied` and `s`, and
-    `to_mcap` every signal. Default: all.
+    `to_mcap` every signal. Default: all. A run whose speed leaves the
+    physical range (|y| <= 1e7 rpm) stops there (`diverged_at`, NaN
+    metrics) and warns (`UserWarning`) with the likely cause.
     """
 def chattering_metrics(
     t: _ArrayLike,

@@ -118,7 +118,9 @@ class SimulationResult(_Arrays):
 
     @property
     def diverged_at(self) -> float | None:
-        """Time (s) at which the plant state became non-finite, if it did."""
+        """Time (s) of the first sample whose speed left the physical range
+        (``|y| <= 1e7 rpm``, or not finite), if the run diverged; the run
+        stops there and ``simulate`` warned."""
         return self._run.diverged_at
 
     @property

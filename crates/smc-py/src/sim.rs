@@ -29,7 +29,10 @@ use crate::signals::{
 /// controller assumes, and compare `u` with `u_applied`) and whether `y'`
 /// is measured. `Scenario()` is the paper's test: nominal model,
 /// 0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s, the controller's limit (12 V for
-/// the defaults), ideal sensor.
+/// the defaults), ideal sensor. A sensor whose counter cannot follow the
+/// scenario's speeds (twice the reference's peak) is refused: the count
+/// would alias (`ValueError` naming `sensor.counter_bits`, with the
+/// largest speed it follows).
 #[pyclass(module = "smc._native", frozen)]
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -91,7 +94,7 @@ impl Scenario {
         spec.duration = duration;
         spec.actuator_limit = actuator_limit;
         spec.measure_y_dot = measure_y_dot;
-        spec.validate().map_err(sim_err)?;
+        spec.validate().map_err(|e| scenario_err(&spec, e))?;
         Ok(Self { spec })
     }
     /// Controller sample period, s.
@@ -175,7 +178,7 @@ impl Scenario {
                 .or_insert(serde_json::Value::Null);
         }
         let spec: CoreScenario = serde_json::from_value(value).map_err(|e| json_err("text", e))?;
-        spec.validate().map_err(sim_err)?;
+        spec.validate().map_err(|e| scenario_err(&spec, e))?;
         Ok(Self { spec })
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
@@ -581,7 +584,9 @@ impl Run {
     fn dt(&self) -> f64 {
         self.meta.dt
     }
-    /// Time (s) of the first non-finite plant state, if the run diverged.
+    /// Time (s) of the first sample whose speed left the physical range
+    /// (|y| <= 1e7 rpm, or not finite), if the run diverged; the run stops
+    /// there.
     #[getter]
     fn diverged_at(&self) -> Option<f64> {
         self.meta.diverged_at
@@ -700,7 +705,9 @@ impl Run {
 /// of names of `SIGNAL_NAMES`, records only those signals (and `t`),
 /// bit for bit as a full run records them: less memory and time per
 /// sample; the metrics need `r`, `y_true`, `u`, `u_applied` and `s`, and
-/// `to_mcap` every signal. Default: all.
+/// `to_mcap` every signal. Default: all. A run whose speed leaves the
+/// physical range (|y| <= 1e7 rpm) stops there (`diverged_at`, NaN
+/// metrics) and warns (`UserWarning`) with the likely cause.
 #[pyfunction]
 #[pyo3(signature = (controller = None, scenario = None, *, record = None))]
 pub fn simulate(
@@ -721,6 +728,9 @@ pub fn simulate(
         })?,
     };
     let run = run_setup(py, &setup, &scenario, record)?;
+    if let Some(at) = run.diverged_at {
+        crate::convert::user_warning(py, divergence_warning(&scenario, at))?;
+    }
     Run::new(py, run, setup, scenario)
 }
 
@@ -736,8 +746,68 @@ fn run_setup(
         .map_err(crate::convert::param_err)?;
     let mut run = CoreRun::recording(record);
     py.detach(|| motor_plant::simulate_any_into(scenario, &mut ctrl, &mut run))
-        .map_err(sim_err)?;
+        .map_err(|e| scenario_err(scenario, e))?;
     Ok(run)
+}
+
+/// The error of a scenario that does not validate: `sim_err`, with the
+/// numbers of a counter that aliases at the scenario's speeds.
+pub fn scenario_err(scenario: &CoreScenario, e: motor_plant::SimError) -> PyErr {
+    use motor_plant::{ParamError, SimError};
+    if let (
+        SimError::Param(ParamError::Inconsistent {
+            name: "sensor.counter_bits",
+            ..
+        }),
+        Some(a),
+    ) = (e, scenario.aliasing())
+    {
+        return value_error(format!(
+            "invalid scenario: parameter `sensor.counter_bits`: {a} (the scenario's speeds \
+             are {} times the reference's peak of {} rpm)",
+            motor_plant::scenario::SPEED_MARGIN,
+            scenario.reference.peak()
+        ));
+    }
+    sim_err(e)
+}
+
+/// The warning of a run that diverged ([`CoreRun::diverged_at`]), with
+/// the likely cause: an RK4 substep beyond the stability limit for the
+/// plant's fastest pole, else the closed loop itself.
+fn divergence_warning(scenario: &CoreScenario, at: f64) -> String {
+    use motor_plant::scenario::RK4_STABILITY_LIMIT;
+    use motor_plant::sim::MAX_SPEED_RPM;
+    let h = scenario.dt / f64::from(scenario.substeps);
+    let head = format!(
+        "simulate: the run diverged at t = {at} s: the true speed left the physical range \
+         |y| <= {MAX_SPEED_RPM:e} rpm (or y' stopped being finite); the run stops there \
+         (`diverged_at`) and its metrics are NaN"
+    );
+    match scenario.fastest_plant_rate() {
+        Some(rate) if h * rate > RK4_STABILITY_LIMIT => {
+            let substeps = (scenario.dt * rate / RK4_STABILITY_LIMIT).floor() + 1.0;
+            format!(
+                "{head}. Likely cause: the RK4 step dt / substeps = {h} s is beyond the \
+                 stability limit of RK4 for this plant ({RK4_STABILITY_LIMIT:.3} / {rate:.4} \
+                 1/s, the plant's fastest pole, = {:.3e} s), so the integration itself \
+                 diverges: raise `substeps` to at least {substeps} or shorten `dt`",
+                RK4_STABILITY_LIMIT / rate
+            )
+        }
+        _ => format!(
+            "{head}. Likely cause: the closed loop is unstable (the RK4 step is within its \
+             stability limit for this plant): the controller's gains or its sample period \
+             dt = {} s do not stabilise this plant (or the model the controller was designed \
+             on is far from it){}",
+            scenario.dt,
+            if scenario.disturbances.is_empty() {
+                ""
+            } else {
+                ", or a disturbance drives the plant beyond what the actuator holds"
+            }
+        ),
+    }
 }
 
 /// True when `scenario` can take uncertainty (a nominal plant).
