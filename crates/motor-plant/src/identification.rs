@@ -26,6 +26,12 @@
 //! the response to settle (about five time constants or more). Speeds are
 //! in rpm; the returned [`Fopdt`] is in model units (krpm/V, s), and the
 //! nominal model follows from [`NominalModel::from_fopdt`] (Eq. 42).
+//!
+//! [`identify`] and [`identify_with`] also say what biases their result
+//! ([`IdentNotes`]): a quantised log ([`quantum`]), an input stepping from
+//! an offset at which the plant's gain is not the step's (friction); and
+//! [`identify_with`] takes the lag of a speed measured by edge counting
+//! off the dead time ([`edge_count_lag`]).
 
 use core::fmt;
 
@@ -234,6 +240,95 @@ impl FitQuality {
     }
 }
 
+/// What [`identify_with`] knows of the log beyond its samples.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
+pub struct IdentOptions {
+    /// The speed was measured by counting encoder edges over periods of
+    /// this length (s), as [`crate::sensor`] and simple firmware do: each
+    /// sample is the mean speed over the period before it, which lags the
+    /// speed by about half a period. `None`: a speed without that lag.
+    pub edge_count_dt: Option<f64>,
+}
+
+impl IdentOptions {
+    /// Options for a log measured by counting edges over periods of
+    /// `dt` (s).
+    pub fn edge_count(dt: f64) -> Self {
+        Self {
+            edge_count_dt: Some(dt),
+        }
+    }
+}
+
+/// What an identification found about the log that biases its result,
+/// and the correction it applied ([`StepFit::notes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
+pub struct IdentNotes {
+    /// The log is quantised ([`quantum`]): the spacing of its levels, rpm,
+    /// and the number of distinct levels from the step on.
+    pub quantised: Option<(f64, usize)>,
+    /// The input steps from a non-zero offset and the plant's gain there,
+    /// `y0 / u0` (krpm/V), differs from the step's gain `k` by more than
+    /// [`GAIN_SPREAD`] (friction, an offset: the gain depends on the step
+    /// size); the value is `y0 / u0`.
+    pub offset_gain: Option<f64>,
+    /// The lag (s) taken off the dead time for a log measured by edge
+    /// counting ([`IdentOptions::edge_count_dt`], [`edge_count_lag`]); 0
+    /// otherwise.
+    pub edge_lag: f64,
+}
+
+/// The relative difference between the plant's gain at the input's
+/// offset and the step's gain beyond which [`IdentNotes::offset_gain`] is
+/// set: 2 %, the accuracy the identification reaches on a noisy log.
+pub const GAIN_SPREAD: f64 = 0.02;
+
+/// The level spacing of a quantised log, as a fraction of the step's
+/// response, from which a log is quantised (with most samples repeating a
+/// level, see [`quantum`]): 0.1 %, where a level crossed at the 28.3 %
+/// point's slope `0.72 dy / T` moves the crossing by 0.14 % of `T`.
+pub const QUANTUM_FRACTION: f64 = 1e-3;
+
+/// Whether the speeds `ys` (rpm, from the step on) of a response of size
+/// `dy` (rpm) are quantised, and how: `Some((spacing rpm, levels))` when
+/// they take at most half as many distinct values as there are samples
+/// (a measured speed without quantisation repeats a value only at rest)
+/// and the smallest spacing of two distinct values, the level, is at
+/// least [`QUANTUM_FRACTION`] of `|dy|` (fewer than about a thousand
+/// levels across the step: the crossing times then move by a level over
+/// the slope). The smallest spacing, not a typical one: where the speed
+/// moves by several levels per sample the levels it skips widen the
+/// others, and near the final value it crosses the levels one by one.
+/// `None` otherwise.
+pub fn quantum(ys: &[f64], dy: f64) -> Option<(f64, usize)> {
+    let mut v: Vec<f64> = ys.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    let levels = v.len();
+    if levels < 2 || 2 * levels > ys.len() {
+        return None;
+    }
+    let q = v
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    (q >= QUANTUM_FRACTION * dy.abs()).then_some((q, levels))
+}
+
+/// The lag (s) of a speed measured by counting edges over periods of
+/// `dt` (s) on an FOPDT response of time constant `tau` (s): the mean of
+/// `1 - e^(-(s - Td)/T)` over the period `[t - dt, t]` is
+/// `1 - c e^(-(t - Td)/T)` with `c = T (e^(dt/T) - 1) / dt`, the response
+/// delayed by exactly `T ln c` (`dt/2 + dt^2 / (24 T)` to second order):
+/// the dead time identified on such a log is longer by this much.
+pub fn edge_count_lag(dt: f64, tau: f64) -> f64 {
+    let x = dt / tau;
+    // exp_m1 keeps the digits of a period short against T
+    tau * (x.exp_m1() / x).ln()
+}
+
 /// Result of [`identify`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepFit {
@@ -258,6 +353,9 @@ pub struct StepFit {
     pub y_final: f64,
     /// Fit quality.
     pub quality: FitQuality,
+    /// What biases the result (a quantised log, a gain that depends on
+    /// the step size) and the edge-counting lag taken off the dead time.
+    pub notes: IdentNotes,
 }
 
 /// Below this R^2 a fit is poor (an FOPDT does not describe the log).
@@ -284,6 +382,34 @@ pub const POOR_FIT_R2: f64 = 0.99;
 /// of the wrong length, `ZeroStep("u")` for an input that does not step,
 /// and `NonFinite("at")` / `ZeroStep("step")` for a bad step.
 pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<StepFit, IdentError> {
+    identify_with(t, y, excitation, &IdentOptions::default())
+}
+
+/// [`identify`] with what is known of the log ([`IdentOptions`]). With
+/// [`IdentOptions::edge_count_dt`], the dead time of the least-squares and
+/// the two-point fits is shortened by the lag of edge counting
+/// ([`edge_count_lag`] at the fitted `T`; the crossing times stay those
+/// of the log) and the nominal model follows from the corrected FOPDT.
+/// Without options the result is [`identify`]'s. In both, the
+/// [`IdentNotes`] say whether the log is quantised ([`quantum`]) and,
+/// for an input that steps from a non-zero offset, whether the gain
+/// depends on the step size ([`GAIN_SPREAD`]). Errors as [`identify`],
+/// and `NonFinite("edge_count_dt")` / `ZeroStep("edge_count_dt")` for a
+/// period that is not finite and positive.
+pub fn identify_with(
+    t: &[f64],
+    y: &[f64],
+    excitation: Excitation<'_>,
+    options: &IdentOptions,
+) -> Result<StepFit, IdentError> {
+    if let Some(p) = options.edge_count_dt {
+        if !p.is_finite() {
+            return Err(IdentError::NonFinite("edge_count_dt"));
+        }
+        if p <= 0.0 {
+            return Err(IdentError::ZeroStep("edge_count_dt"));
+        }
+    }
     if t.len() != y.len() {
         return Err(IdentError::LengthMismatch {
             t: t.len(),
@@ -303,7 +429,7 @@ pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<Step
         return Err(IdentError::NotMonotonic("t"));
     }
     let n = t.len();
-    let (size, at) = match excitation {
+    let (size, at, u0) = match excitation {
         Excitation::Step { size, at } => {
             if !size.is_finite() {
                 return Err(IdentError::NonFinite("step"));
@@ -314,7 +440,7 @@ pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<Step
             if !at.is_finite() {
                 return Err(IdentError::NonFinite("t_step"));
             }
-            (size, at)
+            (size, at, None)
         }
         Excitation::Input(u) => {
             if u.len() != n {
@@ -333,7 +459,7 @@ pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<Step
                 .iter()
                 .position(|&v| (v - u[0]).abs() >= 0.5 * du.abs())
                 .ok_or(IdentError::ZeroStep("u"))?;
-            (du, t[i])
+            (du, t[i], Some(u[0]))
         }
     };
     // from the step on
@@ -376,8 +502,31 @@ pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<Step
         r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
         samples: m,
     };
-    let fopdt = Fopdt::new(g / size / RPM_PER_UNIT, td, tau)?;
+    let k = g / size / RPM_PER_UNIT;
+    let edge_lag = options
+        .edge_count_dt
+        .map_or(0.0, |p| edge_count_lag(p, tau));
+    let fopdt = Fopdt::new(k, td - edge_lag, tau)?;
+    let two_point = if edge_lag > 0.0 {
+        Fopdt::new(
+            two_point.k,
+            (two_point.td - edge_lag).max(f64::MIN_POSITIVE),
+            two_point.t,
+        )?
+    } else {
+        two_point
+    };
     let model = NominalModel::from_fopdt(&fopdt)?;
+    // the plant's gain at the input's offset against the step's
+    let offset_gain = u0.filter(|&u| u != 0.0).and_then(|u| {
+        let k0 = y0 / u / RPM_PER_UNIT;
+        ((k0 - k).abs() > GAIN_SPREAD * k.abs()).then_some(k0)
+    });
+    let notes = IdentNotes {
+        quantised: quantum(ys, dy),
+        offset_gain,
+        edge_lag,
+    };
     Ok(StepFit {
         fopdt,
         model,
@@ -389,6 +538,7 @@ pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<Step
         t63,
         y_final,
         quality,
+        notes,
     })
 }
 
@@ -695,5 +845,154 @@ mod tests {
             ),
             Err(IdentError::LevelNotReached("t_step"))
         );
+    }
+
+    /// The FOPDT response of `f` to `du` V at `idle` s, as edge counting
+    /// over periods of `dt` measures it: at `t_k` the mean speed over
+    /// `[t_k - dt, t_k]`, in closed form.
+    fn edge_counted_log(f: &Fopdt<f64>, du: f64, dt: f64, idle: f64, t_end: f64) -> Vec<f64> {
+        let g = f.k * RPM_PER_UNIT * du;
+        // integral of the response from the step's effect on, up to time x
+        let int = |x: f64| {
+            let a = x - idle - f.td;
+            if a <= 0.0 {
+                0.0
+            } else {
+                g * (a - f.t * (1.0 - (-a / f.t).exp()))
+            }
+        };
+        let n = (t_end / dt) as usize + 1;
+        (0..n)
+            .map(|i| {
+                let t = i as f64 * dt;
+                (int(t) - int(t - dt)) / dt
+            })
+            .collect()
+    }
+
+    #[test]
+    fn edge_count_lag_is_half_a_period_to_first_order() {
+        let (dt, tau) = (1e-3, 0.1418);
+        let lag = edge_count_lag(dt, tau);
+        assert!(
+            (lag - (dt / 2.0 + dt * dt / (24.0 * tau))).abs() < 1e-10,
+            "{lag}"
+        );
+        // exact: the mean of e^(-s/T) over [t - dt, t] is c e^(-t/T)
+        let c = tau * ((dt / tau).exp() - 1.0) / dt;
+        assert!((lag - tau * c.ln()).abs() < 1e-13);
+    }
+
+    /// An exact FOPDT log measured by edge counting (no quantisation): the
+    /// dead time comes out longer by the lag, and the correction recovers
+    /// it; `k` and `T` do not move.
+    #[test]
+    fn the_lag_of_edge_counting_is_taken_off_the_dead_time() {
+        let f = Fopdt::paper();
+        let (dt, idle) = (1e-3, 0.05);
+        let t: Vec<f64> = (0..=1550).map(|i| i as f64 * dt).collect();
+        let y = edge_counted_log(&f, 6.0, dt, idle, 1.55);
+        let u: Vec<f64> = t
+            .iter()
+            .map(|&x| if x >= idle { 6.0 } else { 0.0 })
+            .collect();
+        let plain = identify(&t, &y, Excitation::Input(&u)).expect("identifies");
+        let lag = edge_count_lag(dt, f.t);
+        assert!(
+            (plain.fopdt.td - f.td - lag).abs() < 0.02 * f.td,
+            "{plain:?}"
+        );
+        assert_eq!(plain.notes.edge_lag, 0.0);
+        let id = identify_with(&t, &y, Excitation::Input(&u), &IdentOptions::edge_count(dt))
+            .expect("identifies");
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        assert!(rel(id.fopdt.td, f.td) < 0.01, "{id:?}");
+        assert!(
+            rel(id.fopdt.k, f.k) < 1e-4 && rel(id.fopdt.t, f.t) < 1e-3,
+            "{id:?}"
+        );
+        assert!((id.notes.edge_lag - edge_count_lag(dt, id.fopdt.t)).abs() < 1e-15);
+        assert!(
+            rel(plain.fopdt.td - id.fopdt.td, lag) < 1e-3,
+            "{plain:?} {id:?}"
+        );
+        assert_eq!(id.notes.quantised, None);
+        assert_eq!(
+            identify_with(
+                &t,
+                &y,
+                Excitation::Input(&u),
+                &IdentOptions::edge_count(0.0)
+            ),
+            Err(IdentError::ZeroStep("edge_count_dt"))
+        );
+    }
+
+    /// The same log quantised to 29.3 rpm (2048 counts per revolution
+    /// counted over 1 ms) is flagged with its spacing; the clean and the
+    /// noisy logs are not.
+    #[test]
+    fn a_quantised_log_is_flagged() {
+        let f = Fopdt::paper();
+        let dt = 1e-3;
+        let q = 60.0 / (2048.0 * dt);
+        let clean = edge_counted_log(&f, 6.0, dt, 0.0, 1.5);
+        let quantised: Vec<f64> = clean.iter().map(|v| (v / q).round() * q).collect();
+        let t: Vec<f64> = (0..clean.len()).map(|i| i as f64 * dt).collect();
+        let exc = Excitation::Step { size: 6.0, at: 0.0 };
+        let id = identify(&t, &quantised, exc).expect("identifies");
+        let (spacing, levels) = id.notes.quantised.expect("quantised");
+        assert!((spacing - q).abs() < 1e-9, "{spacing}");
+        // 4932 rpm in steps of 29.3 rpm
+        assert!((150..=170).contains(&levels), "{levels}");
+        assert_eq!(identify(&t, &clean, exc).unwrap().notes.quantised, None);
+        let f2 = Fopdt {
+            k: 0.125,
+            td: 0.004,
+            t: 0.06,
+        };
+        let (t, y, u) = raw_log(&f2, 24.0, 1e-3, 0.020, 0.6, 5.0);
+        let id = identify(&t, &y, Excitation::Input(&u)).unwrap();
+        assert_eq!(id.notes.quantised, None, "{id:?}");
+        // a fine quantum (0.05 % of the step) is not flagged
+        let fine: Vec<f64> = clean.iter().map(|v| (v / 2.5).round() * 2.5).collect();
+        let t: Vec<f64> = (0..clean.len()).map(|i| i as f64 * dt).collect();
+        assert_eq!(identify(&t, &fine, exc).unwrap().notes.quantised, None);
+    }
+
+    /// A plant with a dead zone (friction: `y = k (u - 0.5 V)` at steady
+    /// state) stepped from 2 V to 6 V: its gain at the offset, `y0 / u0 =
+    /// 0.75 k`, is not the step's; without the dead zone they agree.
+    #[test]
+    fn a_gain_that_depends_on_the_step_size_is_flagged() {
+        let f = Fopdt::<f64>::paper();
+        let h = 1e-4;
+        let t: Vec<f64> = (0..15_000).map(|i| i as f64 * h).collect();
+        for (dead_zone, flagged) in [(0.5, true), (0.0, false)] {
+            let gain = f.k * RPM_PER_UNIT;
+            let (u0, u1, at) = (2.0, 6.0, 0.05);
+            let u: Vec<f64> = t.iter().map(|&x| if x >= at { u1 } else { u0 }).collect();
+            let y: Vec<f64> = t
+                .iter()
+                .map(|&x| {
+                    let a = x - at - f.td;
+                    let base = gain * (u0 - dead_zone);
+                    if a <= 0.0 {
+                        base
+                    } else {
+                        base + gain * (u1 - u0) * (1.0 - (-a / f.t).exp())
+                    }
+                })
+                .collect();
+            let id = identify(&t, &y, Excitation::Input(&u)).expect("identifies");
+            assert!((id.fopdt.k / f.k - 1.0).abs() < 1e-6, "{id:?}");
+            match id.notes.offset_gain {
+                Some(k0) => {
+                    assert!(flagged);
+                    assert!((k0 / f.k - 0.75).abs() < 1e-6, "{k0}");
+                }
+                None => assert!(!flagged, "{id:?}"),
+            }
+        }
     }
 }

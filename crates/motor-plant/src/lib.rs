@@ -21,7 +21,8 @@ pub mod uncertainty;
 
 pub use controllers::{AnyController, ControllerSetup, ControllerSpec};
 pub use identification::{
-    Excitation, FitQuality, IdentError, Identified, StepFit, identify, identify_step,
+    Excitation, FitQuality, IdentError, IdentNotes, IdentOptions, Identified, StepFit, identify,
+    identify_step, identify_with,
 };
 pub use plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant, PlantOutput};
 pub use sim::{

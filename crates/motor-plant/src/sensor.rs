@@ -13,6 +13,9 @@
 //!    last controller period: `y = (N_k - N_{k-1}) / cpr / dt * 60` rpm. It
 //!    is the mean speed over the period (lagging by `dt/2`), quantised to
 //!    `60 / (cpr dt)` rpm: the baseline the observers are compared with.
+//!    The counter follows speeds below
+//!    [`SensorSpec::max_speed_rpm`] (the count changing by less than half
+//!    its range per sample); a scenario whose speeds exceed it is refused.
 //! 2. Noise. Independent Gaussian noise of RMS `noise_rms` (rpm) on `y`
 //!    and `y_dot_noise_rms` (rpm/s) on `y'` (the true `y'`, as an
 //!    accelerometer or observer would give), from one generator seeded
