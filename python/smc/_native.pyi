@@ -1362,6 +1362,24 @@ class Identification:
     def samples(self) -> int:
         """Samples fitted (from the step on)."""
     @property
+    def quantum(self) -> float | None:
+        """The spacing of the log's levels, rpm, when it is quantised (at most
+        half as many distinct speeds as samples from the step on, and a
+        level at least 0.1 % of the step's response); `None` otherwise.
+        """
+    @property
+    def offset_gain(self) -> float | None:
+        """The plant's gain at the input's offset, `y0 / u0` (krpm/V), when
+        the input steps from a non-zero `u0` and it differs from `k` by
+        more than 2 % (friction: the gain depends on the step size);
+        `None` otherwise.
+        """
+    @property
+    def edge_lag(self) -> float:
+        """The lag of edge counting taken off `td` (s; 0 without
+        `edge_count_dt`).
+        """
+    @property
     def poor(self) -> bool:
         """True when R^2 is below `POOR_FIT_R2` (0.99): an FOPDT does not
         describe the log.
@@ -1421,6 +1439,7 @@ def identify_step(
     *,
     u: _ArrayLike | None = None,
     t_step: float | None = None,
+    edge_count_dt: float | None = None,
 ) -> Identification:
     """Identifies an FOPDT (and its nominal model) from a measured open-loop
     step log: times `t` (s), speeds `y` (rpm), and the excitation, either
@@ -1432,7 +1451,13 @@ def identify_step(
     `rms` (rpm) and `r2` report the fit. Warns (`UserWarning`) when the fit
     is poor (`r2 < 0.99`), and when the step was assumed at `t[0]` but the
     identified dead time exceeds a quarter of the time constant (the log
-    probably starts before the step: pass `u` or `t_step`).
+    probably starts before the step: pass `u` or `t_step`). Warns too when
+    the log is quantised (`quantum`: the crossing times move by a level)
+    and when the input steps from a non-zero offset at which the plant's
+    gain differs from the step's (`offset_gain`: friction). `edge_count_dt`
+    (s): the speed was measured by counting encoder edges per period of
+    that length, whose mean over the period lags the speed by about half a
+    period; that lag (`edge_lag`) is taken off the dead time.
     """
 def paper_design() -> dict[str, float]:
     """The designed default parameters (`smc_core::Design::paper()`, model

@@ -162,6 +162,7 @@ def identify_step_response(
     *,
     u: npt.ArrayLike | None = None,
     t_step: float | None = None,
+    edge_count_dt: float | None = None,
 ) -> _native.Identification:
     """Identifies an FOPDT and its nominal model (Eq. 42) from a measured
     open-loop step log, in Rust (motor-plant's identification): ``t`` in s
@@ -170,8 +171,11 @@ def identify_step_response(
     default ``t[0]``). Samples before the step are ignored for the dead
     time; Smith's two-point estimate is refined by least squares, and the
     result reports ``rms`` (rpm) and ``r2``, with a ``UserWarning`` when
-    the fit is poor. See ``smc.identify_step``."""
-    return _native.identify_step(t, y, step, u=u, t_step=t_step)
+    the fit is poor, the log quantised or the gain dependent on the step
+    size; ``edge_count_dt`` (s) takes the half-period lag of a speed
+    counted in encoder edges per period off the dead time. See
+    ``smc.identify_step``."""
+    return _native.identify_step(t, y, step, u=u, t_step=t_step, edge_count_dt=edge_count_dt)
 
 
 def load_disturbance(plant: _native.Plant | _native.NominalModel | _native.Fopdt, volts: float) -> float:

@@ -89,3 +89,75 @@ def test_a_counter_that_follows_the_speeds_is_accepted() -> None:
         sensor=smc.Sensor(encoder_cpr=2**20, counter_bits=8),
         reference=smc.ConstantReference(30.0),
     )
+
+
+# -- identification -----------------------------------------------------------
+
+K, TD, T = 0.822, 0.009, 0.1418  # the paper's FOPDT, krpm/V, s, s
+
+
+def _angle_rev(t: np.ndarray, du: float, at: float) -> np.ndarray:
+    """Shaft angle (rev) of the FOPDT stepped by ``du`` V at ``at``: the
+    integral of its speed, in closed form."""
+    g = K * 1000.0 * du / 60.0  # rev/s
+    a = np.maximum(t - at - TD, 0.0)
+    return np.asarray(g * (a - T * (1.0 - np.exp(-a / T))))
+
+
+def _edge_counted(cpr: int, dt: float, du: float = 6.0, at: float = 0.05, end: float = 1.55) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The speed as edge counting over periods of ``dt`` measures it."""
+    t = np.arange(round(end / dt) + 1) * dt
+    counts = np.floor(_angle_rev(t, du, at) * cpr)
+    y = np.diff(counts, prepend=0.0) / cpr / dt * 60.0
+    u = np.where(t >= at, du, 0.0)
+    return t, y, u
+
+
+def test_a_quantised_edge_count_warns_and_its_lag_is_corrected() -> None:
+    # 2048 counts/rev over 1 ms: 29.3 rpm per count
+    t, y, u = _edge_counted(2048, 1e-3)
+    with pytest.warns(UserWarning, match="the log is quantised") as rec:
+        plain = smc.identify_step(t, y, u=u)
+    assert "edge_count_dt" in str(rec[0].message)
+    assert plain.quantum == pytest.approx(60.0 / 2.048)
+    assert plain.edge_lag == 0.0
+    with pytest.warns(UserWarning, match="the log is quantised"):
+        fixed = smc.identify_step(t, y, u=u, edge_count_dt=1e-3)
+    # the lag: T ln((e^(dt/T) - 1) / (dt/T)), half a period to first order
+    x = 1e-3 / fixed.fopdt.t
+    assert fixed.edge_lag == pytest.approx(fixed.fopdt.t * math.log(math.expm1(x) / x), rel=1e-12)
+    assert fixed.edge_lag == pytest.approx(5e-4, rel=0.01)
+    assert fixed.fopdt.td == pytest.approx(plain.fopdt.td - fixed.edge_lag, rel=1e-9)
+    assert abs(fixed.fopdt.td - TD) < abs(plain.fopdt.td - TD)
+    assert abs(fixed.fopdt.td / TD - 1.0) < 0.03, fixed
+    assert fixed.fopdt.k == plain.fopdt.k and fixed.fopdt.t == plain.fopdt.t
+
+
+def test_a_fine_edge_count_does_not_warn_and_the_lag_is_all_of_the_bias() -> None:
+    # 2^20 counts/rev: 0.06 rpm per count, 0.001 % of the step
+    t, y, u = _edge_counted(2**20, 1e-3)
+    plain = smc.identify_step(t, y, u=u)
+    fixed = smc.identify_step(t, y, u=u, edge_count_dt=1e-3)
+    assert plain.quantum is None
+    assert abs(plain.fopdt.td / TD - 1.0) > 0.05  # half a period of 9 ms
+    assert abs(fixed.fopdt.td / TD - 1.0) < 0.005, fixed
+    with pytest.raises(ValueError, match="edge_count_dt"):
+        smc.identify_step(t, y, u=u, edge_count_dt=0.0)
+
+
+def test_a_gain_that_depends_on_the_step_size_warns() -> None:
+    # friction as a dead zone of 0.5 V: y = k (u - 0.5) at steady state,
+    # stepped from 2 V to 6 V: y0 / u0 = 0.75 k
+    h, at = 1e-4, 0.05
+    t = np.arange(15000) * h
+    a = np.maximum(t - at - TD, 0.0)
+    y = K * 1000.0 * (1.5 + 4.0 * (1.0 - np.exp(-a / T)))
+    u = np.where(t >= at, 6.0, 2.0)
+    with pytest.warns(UserWarning, match="the gain depends on the step size") as rec:
+        id_ = smc.identify_step(t, y, u=u)
+    assert "-25.0 %" in str(rec[0].message) and "0.500 V" in str(rec[0].message), rec[0].message
+    assert id_.fopdt.k == pytest.approx(K, rel=1e-6)
+    assert id_.offset_gain == pytest.approx(0.75 * K, rel=1e-6)
+    # without the dead zone the gains agree: no warning (warnings are errors here)
+    y = K * 1000.0 * (2.0 + 4.0 * (1.0 - np.exp(-a / T)))
+    assert smc.identify_step(t, y, u=u).offset_gain is None

@@ -228,6 +228,18 @@ pub struct Identification {
     pub r2: f64,
     /// Samples fitted (from the step on).
     pub samples: usize,
+    /// The spacing of the log's levels, rpm, when it is quantised (at most
+    /// half as many distinct speeds as samples from the step on, and a
+    /// level at least 0.1 % of the step's response); `None` otherwise.
+    pub quantum: Option<f64>,
+    /// The plant's gain at the input's offset, `y0 / u0` (krpm/V), when
+    /// the input steps from a non-zero `u0` and it differs from `k` by
+    /// more than 2 % (friction: the gain depends on the step size);
+    /// `None` otherwise.
+    pub offset_gain: Option<f64>,
+    /// The lag of edge counting taken off `td` (s; 0 without
+    /// `edge_count_dt`).
+    pub edge_lag: f64,
 }
 
 #[pymethods]
@@ -266,9 +278,15 @@ const IDLE_SUSPECT_TD_OVER_T: f64 = 0.25;
 /// `rms` (rpm) and `r2` report the fit. Warns (`UserWarning`) when the fit
 /// is poor (`r2 < 0.99`), and when the step was assumed at `t[0]` but the
 /// identified dead time exceeds a quarter of the time constant (the log
-/// probably starts before the step: pass `u` or `t_step`).
+/// probably starts before the step: pass `u` or `t_step`). Warns too when
+/// the log is quantised (`quantum`: the crossing times move by a level)
+/// and when the input steps from a non-zero offset at which the plant's
+/// gain differs from the step's (`offset_gain`: friction). `edge_count_dt`
+/// (s): the speed was measured by counting encoder edges per period of
+/// that length, whose mean over the period lags the speed by about half a
+/// period; that lag (`edge_lag`) is taken off the dead time.
 #[pyfunction]
-#[pyo3(signature = (t, y, step = None, *, u = None, t_step = None))]
+#[pyo3(signature = (t, y, step = None, *, u = None, t_step = None, edge_count_dt = None))]
 pub fn identify_step(
     py: Python<'_>,
     t: &Bound<'_, PyAny>,
@@ -276,8 +294,9 @@ pub fn identify_step(
     step: Option<&Bound<'_, PyAny>>,
     u: Option<&Bound<'_, PyAny>>,
     t_step: Option<f64>,
+    edge_count_dt: Option<f64>,
 ) -> PyResult<Identification> {
-    use motor_plant::identification::{Excitation, identify};
+    use motor_plant::identification::{Excitation, IdentOptions, identify_with};
     let (t, y) = (arr("t", t)?, arr("y", y)?);
     let step = step.map(|s| float_arg("step", s)).transpose()?;
     let u = u.map(|u| arr("u", u)).transpose()?;
@@ -305,8 +324,45 @@ pub fn identify_step(
             ));
         }
     };
-    let id = identify(&t, &y, exc).map_err(ident_err)?;
+    let options = match edge_count_dt {
+        Some(dt) => IdentOptions::edge_count(dt),
+        None => IdentOptions::default(),
+    };
+    let id = identify_with(&t, &y, exc, &options).map_err(ident_err)?;
     let warn = |msg: String| crate::convert::user_warning(py, msg);
+    if let Some((q, levels)) = id.notes.quantised {
+        let dy = (id.y_final - id.y0).abs();
+        warn(format!(
+            "identify_step: the log is quantised: the speed takes {levels} distinct levels \
+             {q:.4} rpm apart over a step of {dy:.1} rpm ({:.2} % of it per level), so the \
+             two-point crossings move by up to a level over the slope (about {:.2e} s at the \
+             28 % level) and the fitted Td and T are less certain; {}",
+            100.0 * q / dy,
+            q / ((1.0 - motor_plant::identification::LEVEL_28) * dy) * id.fopdt.t,
+            if edge_count_dt.is_some() {
+                "a finer encoder, a longer counting period or a speed filtered before logging \
+                 resolves it better"
+            } else {
+                "if it is an edge count per period (60 / (cpr dt) rpm per count), pass \
+                 `edge_count_dt=dt` to take its half-period lag off the dead time"
+            }
+        ))?;
+    }
+    if let Some(k0) = id.notes.offset_gain {
+        let u0 = u
+            .as_ref()
+            .and_then(|u| u.first().copied())
+            .unwrap_or(f64::NAN);
+        warn(format!(
+            "identify_step: the gain depends on the step size: the step from u0 = {u0} V \
+             gives k = {:.4} krpm/V, but the plant's gain at u0 is y0 / u0 = {k0:.4} krpm/V \
+             ({:+.1} %): friction (or an offset) the FOPDT does not model takes about \
+             {:.3} V of the input; k holds for steps around this operating point only",
+            id.fopdt.k,
+            100.0 * (k0 / id.fopdt.k - 1.0),
+            u0 - id.y0 / (id.fopdt.k * smc_core::RPM_PER_UNIT)
+        ))?;
+    }
     if u.is_none() && t_step.is_none() && id.fopdt.td > IDLE_SUSPECT_TD_OVER_T * id.fopdt.t {
         warn(format!(
             "identify_step: the step was taken at t[0] = {} s and the dead time came out {:.4} s, \
@@ -343,6 +399,9 @@ pub fn identify_step(
         rms: id.quality.rms,
         r2: id.quality.r2,
         samples: id.quality.samples,
+        quantum: id.notes.quantised.map(|(q, _)| q),
+        offset_gain: id.notes.offset_gain,
+        edge_lag: id.notes.edge_lag,
     })
 }
 
