@@ -1091,7 +1091,10 @@ class Scenario:
     controller assumes, and compare `u` with `u_applied`) and whether `y'`
     is measured. `Scenario()` is the paper's test: nominal model,
     0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s, the controller's limit (12 V for
-    the defaults), ideal sensor.
+    the defaults), ideal sensor. A sensor whose counter cannot follow the
+    scenario's speeds (twice the reference's peak) is refused: the count
+    would alias (`ValueError` naming `sensor.counter_bits`, with the
+    largest speed it follows).
     """
     def __new__(
         cls,
@@ -1175,7 +1178,10 @@ class Run:
         """Controller sample period, s."""
     @property
     def diverged_at(self) -> float | None:
-        """Time (s) of the first non-finite plant state, if the run diverged."""
+        """Time (s) of the first sample whose speed left the physical range
+        (|y| <= 1e7 rpm, or not finite), if the run diverged; the run stops
+        there.
+        """
     @property
     def controller_json(self) -> str:
         """The controller setup, as JSON text."""
@@ -1226,7 +1232,9 @@ def simulate(
     of names of `SIGNAL_NAMES`, records only those signals (and `t`),
     bit for bit as a full run records them: less memory and time per
     sample; the metrics need `r`, `y_true`, `u`, `u_applied` and `s`, and
-    `to_mcap` every signal. Default: all.
+    `to_mcap` every signal. Default: all. A run whose speed leaves the
+    physical range (|y| <= 1e7 rpm) stops there (`diverged_at`, NaN
+    metrics) and warns (`UserWarning`) with the likely cause.
     """
 def chattering_metrics(
     t: _ArrayLike,
@@ -1400,6 +1408,24 @@ class Identification:
     def samples(self) -> int:
         """Samples fitted (from the step on)."""
     @property
+    def quantum(self) -> float | None:
+        """The spacing of the log's levels, rpm, when it is quantised (at most
+        half as many distinct speeds as samples from the step on, and a
+        level at least 0.1 % of the step's response); `None` otherwise.
+        """
+    @property
+    def offset_gain(self) -> float | None:
+        """The plant's gain at the input's offset, `y0 / u0` (krpm/V), when
+        the input steps from a non-zero `u0` and it differs from `k` by
+        more than 2 % (friction: the gain depends on the step size);
+        `None` otherwise.
+        """
+    @property
+    def edge_lag(self) -> float:
+        """The lag of edge counting taken off `td` (s; 0 without
+        `edge_count_dt`).
+        """
+    @property
     def poor(self) -> bool:
         """True when R^2 is below `POOR_FIT_R2` (0.99): an FOPDT does not
         describe the log.
@@ -1468,6 +1494,7 @@ def identify_step(
     *,
     u: _ArrayLike | None = None,
     t_step: float | None = None,
+    edge_count_dt: float | None = None,
 ) -> Identification:
     """Identifies an FOPDT (and its nominal model) from a measured open-loop
     step log: times `t` (s), speeds `y` (rpm), and the excitation, either
@@ -1479,7 +1506,13 @@ def identify_step(
     `rms` (rpm) and `r2` report the fit. Warns (`UserWarning`) when the fit
     is poor (`r2 < 0.99`), and when the step was assumed at `t[0]` but the
     identified dead time exceeds a quarter of the time constant (the log
-    probably starts before the step: pass `u` or `t_step`).
+    probably starts before the step: pass `u` or `t_step`). Warns too when
+    the log is quantised (`quantum`: the crossing times move by a level)
+    and when the input steps from a non-zero offset at which the plant's
+    gain differs from the step's (`offset_gain`: friction). `edge_count_dt`
+    (s): the speed was measured by counting encoder edges per period of
+    that length, whose mean over the period lags the speed by about half a
+    period; that lag (`edge_lag`) is taken off the dead time.
     """
 def paper_design() -> dict[str, float]:
     """The designed default parameters (`smc_core::Design::paper()`, model
