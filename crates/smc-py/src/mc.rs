@@ -607,7 +607,9 @@ pub fn montecarlo<'py>(
     // Check the configuration once, up front, so that a bad one raises
     // rather than filling the result with failed runs.
     let probe = scenario_of(run_seed(base_seed, start)).0;
-    probe.validate().map_err(crate::convert::sim_err)?;
+    probe
+        .validate()
+        .map_err(|e| crate::sim::scenario_err(&probe, e))?;
     check_span_in(&span, &probe)?;
     setup.build().map_err(param_err)?;
     setup

@@ -658,7 +658,11 @@ fn group_loop(
     let count = sse_count as f64;
     for (l, o) in out.iter_mut().enumerate().take(LANES) {
         let (j, i) = (l / W, l % W);
-        *o = if refs_bad || g.probe[j].0[i] != 0.0 {
+        // a speed beyond the physical range diverged on the scalar path,
+        // which stops the run there: the lane goes to it
+        let out_of_range = g.y_max[j].0[i] > crate::sim::MAX_SPEED_RPM
+            || g.y_min[j].0[i] < -crate::sim::MAX_SPEED_RPM;
+        *o = if refs_bad || g.probe[j].0[i] != 0.0 || out_of_range {
             LaneOutcome::NeedsScalar
         } else {
             LaneOutcome::Done {
