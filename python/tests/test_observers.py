@@ -164,6 +164,6 @@ def test_feed_forward_on_a_pid_is_refused() -> None:
     for pid in (smc.PidZn(), smc.Pid(kp=18.0, ki=1000.0, kd=0.05)):
         with pytest.raises(ValueError, match="feed_forward"):
             pid.with_observer(smc.ModelObserver(65536, counter_bits=16, feed_forward=True))
-        # without feed-forward the observer feeds the PID as before
+        # without feed-forward the observer feeds the PID
         assert pid.with_observer(smc.ModelObserver(65536, counter_bits=16)).observer is not None
     assert smc.Prrl2Smc().with_observer(smc.ModelObserver(65536, counter_bits=16, feed_forward=True)).observer
