@@ -303,78 +303,31 @@ impl PyDesign {
     }
     /// The PRRL 2-SMC of this design (an `smc.Prrl2Smc`).
     fn prrl(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let d = &self.d;
-        self.build(
-            py,
-            ControllerSpec::Prrl {
-                surface: self.surface(),
-                lambda1: d.lambda1,
-                ks: d.ks,
-                omega: d.omega,
-                k: d.k,
-                alpha: d.alpha,
-                bumpless: true,
-                printed: false,
-            },
-        )
+        self.build(py, "prrl")
     }
     /// Eker's 2-SMC of this design (`tanh` switching of width `omega`).
     fn eker(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let d = &self.d;
-        self.build(
-            py,
-            ControllerSpec::Eker {
-                surface: self.surface(),
-                lambda1: d.lambda1,
-                ks: d.ks,
-                switching: SwitchingSpec::Tanh { omega: d.omega },
-                bumpless: true,
-            },
-        )
+        self.build(py, "eker")
     }
     /// The first-order SMC of this design (`lc = lambda`, `k_sw = ks`,
     /// boundary layer `phi`).
     fn smc(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let d = &self.d;
-        self.build(
-            py,
-            ControllerSpec::Smc {
-                lc: d.lambda,
-                k_sw: d.ks,
-                switching: SwitchingSpec::Saturation { phi: d.phi },
-            },
-        )
+        self.build(py, "smc")
     }
     /// The super-twisting controller of this design.
     fn super_twisting(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let d = &self.d;
-        self.build(
-            py,
-            ControllerSpec::SuperTwisting {
-                lc: d.lambda,
-                k1: d.k1,
-                k2: d.k2,
-            },
-        )
+        self.build(py, "super_twisting")
     }
     /// The Ziegler-Nichols PID of this design (an `smc.PidZn` on the
     /// design's FOPDT); `ValueError` naming `pid` when the model has no
     /// FOPDT equivalent.
     fn pid(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let f = self.d.fopdt.ok_or_else(|| {
-            value_error("`pid`: the model has complex poles or Bn = 0, no FOPDT to tune a PID on")
-        })?;
-        self.build(
-            py,
-            ControllerSpec::PidZn {
-                method: ZnMethod::UltimateGain,
-                k: f.k,
-                td: f.td,
-                t: f.t,
-                n: smc_core::controller::pid::DEFAULT_FILTER_N,
-                derivative_on_error: true,
-            },
-        )
+        if self.d.fopdt.is_none() {
+            return Err(value_error(
+                "`pid`: the model has complex poles or Bn = 0, no FOPDT to tune a PID on",
+            ));
+        }
+        self.build(py, "pid")
     }
     /// The controllers by label: `{"prrl": ..., "eker": ..., "smc": ...,
     /// "super_twisting": ..., "pid": ...}` (no `"pid"` without one).
@@ -411,7 +364,7 @@ impl PyDesign {
         form: &str,
         encoder: Option<(u32, u8)>,
     ) -> PyResult<String> {
-        let setup = self.export_setup(controller, encoder)?;
+        let setup = self.setup_of(controller, encoder)?;
         let text = crate::controllers::export_rust(&setup, float, name, form)?;
         self.warn_unless_holds(py, "firmware")?;
         Ok(text)
@@ -434,14 +387,11 @@ impl PyDesign {
 }
 
 impl PyDesign {
-    /// The setup [`to_rust`](PyDesign::to_rust) exports: the design's
-    /// `controller` as [`build`](PyDesign::build) sets it up (with the
-    /// model observer on `encoder` when given).
-    fn export_setup(
-        &self,
-        controller: &str,
-        encoder: Option<(u32, u8)>,
-    ) -> PyResult<ControllerSetup> {
+    /// The setup of the design's `controller` (`"prrl"`, `"eker"`,
+    /// `"smc"`, `"super_twisting"` or `"pid"`), with the model observer on
+    /// `encoder` when given: what [`build`](PyDesign::build) builds and
+    /// [`to_rust`](PyDesign::to_rust) exports.
+    fn setup_of(&self, controller: &str, encoder: Option<(u32, u8)>) -> PyResult<ControllerSetup> {
         let d = &self.d;
         let spec = match controller {
             "prrl" => ControllerSpec::Prrl {
@@ -546,14 +496,8 @@ impl PyDesign {
             ),
         )
     }
-    fn build(&self, py: Python<'_>, spec: ControllerSpec) -> PyResult<Py<PyAny>> {
+    fn build(&self, py: Python<'_>, controller: &str) -> PyResult<Py<PyAny>> {
         self.warn_unless_holds(py, "a controller")?;
-        let mut setup = ControllerSetup::new(spec);
-        setup.model = self.model;
-        setup.dt = self.d.spec.dt;
-        setup.u_max = self.d.spec.u_max;
-        setup.estimator = EstimatorSpec::default();
-        setup.build().map_err(param_err)?;
-        controller_object(py, setup)
+        controller_object(py, self.setup_of(controller, None)?)
     }
 }
