@@ -338,6 +338,31 @@ impl Gen {
     /// The fields of a `SecondOrderConfig` literal (after `model`),
     /// indented by `ind`.
     #[allow(clippy::too_many_arguments)]
+    /// `let config = SecondOrderConfig { model, .. };` of a 2-SMC at the
+    /// function's `dt` and `u_max`.
+    fn second_order_config(
+        &mut self,
+        setup: &ControllerSetup,
+        surface: &SurfaceSpec,
+        lambda1: f64,
+        ks: f64,
+        bumpless: bool,
+        printed: bool,
+    ) -> String {
+        let f = self.second_order_fields(
+            setup,
+            surface,
+            lambda1,
+            ks,
+            bumpless,
+            printed,
+            "        ",
+            ("dt", "u_max"),
+        );
+        self.use_("SecondOrderConfig");
+        format!("    let config = SecondOrderConfig {{\n        model,\n{f}    }};\n")
+    }
+
     fn second_order_fields(
         &mut self,
         setup: &ControllerSetup,
@@ -414,19 +439,10 @@ impl Gen {
                 printed,
             } => {
                 needs_model = true;
-                let f = self.second_order_fields(
-                    setup,
-                    &surface,
-                    lambda1,
-                    ks,
-                    bumpless,
-                    printed,
-                    "        ",
-                    ("dt", "u_max"),
-                );
-                self.use_("SecondOrderConfig");
+                let config =
+                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, printed);
                 format!(
-                    "    let config = SecondOrderConfig {{\n        model,\n{f}    }};\n    \
+                    "{config}    \
                      // power rate reaching law: k, alpha; tanh width omega\n    \
                      let controller = {}::prrl(config, {}, {}, {})?;\n",
                     self.use_("Prrl2Smc"),
@@ -443,20 +459,11 @@ impl Gen {
                 bumpless,
             } => {
                 needs_model = true;
-                let f = self.second_order_fields(
-                    setup,
-                    &surface,
-                    lambda1,
-                    ks,
-                    bumpless,
-                    false,
-                    "        ",
-                    ("dt", "u_max"),
-                );
-                self.use_("SecondOrderConfig");
+                let config =
+                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, false);
                 let w = self.switching(&switching);
                 format!(
-                    "    let config = SecondOrderConfig {{\n        model,\n{f}    }};\n    \
+                    "{config}    \
                      let controller = {}::eker(config, {w})?;\n",
                     self.use_("Eker2Smc"),
                 )
@@ -470,21 +477,12 @@ impl Gen {
                 bumpless,
             } => {
                 needs_model = true;
-                let f = self.second_order_fields(
-                    setup,
-                    &surface,
-                    lambda1,
-                    ks,
-                    bumpless,
-                    false,
-                    "        ",
-                    ("dt", "u_max"),
-                );
-                self.use_("SecondOrderConfig");
+                let config =
+                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, false);
                 let r = self.reaching(&reaching);
                 let w = self.switching(&switching);
                 format!(
-                    "    let config = SecondOrderConfig {{\n        model,\n{f}    }};\n    \
+                    "{config}    \
                      let controller = {}::new(config, {}({r}), {w})?;\n",
                     self.use_("SecondOrderSmc"),
                     self.use_("ReachingTerm"),

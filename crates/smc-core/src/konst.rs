@@ -75,6 +75,20 @@ use crate::surface::{PidSurface, PidSurfaceState};
 use crate::switching::Tanh;
 
 /// `match` on a `Result` in const context, where `?` is not available.
+/// The controller's sample period `a` and the observer's `b` (s) agree to
+/// 1e-9 relative, else [`Error::Inconsistent`] naming `dt`.
+const fn same_dt(a: f64, b: f64) -> Result<()> {
+    let diff = if a > b { a - b } else { b - a };
+    let mag = if a > b { a } else { b };
+    if diff > 1e-9 * mag {
+        return Err(Error::Inconsistent {
+            name: "dt",
+            why: "the observer's sample period differs from the controller's",
+        });
+    }
+    Ok(())
+}
+
 macro_rules! tri {
     ($e:expr) => {
         match $e {
@@ -488,14 +502,7 @@ macro_rules! const_constructors {
                 observer: ModelObserver<$t>,
             ) -> Result<Self> {
                 let (a, b) = (inner.inner.plant.dt as f64, observer.core.dt as f64);
-                let diff = if a > b { a - b } else { b - a };
-                let mag = if a > b { a } else { b };
-                if diff > 1e-9 * mag {
-                    return Err(Error::Inconsistent {
-                        name: "dt",
-                        why: "the observer's sample period differs from the controller's",
-                    });
-                }
+                tri!(same_dt(a, b));
                 Ok(Self {
                     inner,
                     observer,
@@ -513,14 +520,7 @@ macro_rules! const_constructors {
                 observer: ModelObserver<$t>,
             ) -> Result<Self> {
                 let (a, b) = (inner.plant.dt as f64, observer.core.dt as f64);
-                let diff = if a > b { a - b } else { b - a };
-                let mag = if a > b { a } else { b };
-                if diff > 1e-9 * mag {
-                    return Err(Error::Inconsistent {
-                        name: "dt",
-                        why: "the observer's sample period differs from the controller's",
-                    });
-                }
+                tri!(same_dt(a, b));
                 Ok(Self {
                     inner,
                     observer,
