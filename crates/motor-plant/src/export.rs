@@ -335,9 +335,6 @@ impl Gen {
         }
     }
 
-    /// The fields of a `SecondOrderConfig` literal (after `model`),
-    /// indented by `ind`.
-    #[allow(clippy::too_many_arguments)]
     /// `let config = SecondOrderConfig { model, .. };` of a 2-SMC at the
     /// function's `dt` and `u_max`.
     fn second_order_config(
@@ -363,6 +360,9 @@ impl Gen {
         format!("    let config = SecondOrderConfig {{\n        model,\n{f}    }};\n")
     }
 
+    /// The fields of a `SecondOrderConfig` literal (after `model`),
+    /// indented by `ind`.
+    #[allow(clippy::too_many_arguments)]
     fn second_order_fields(
         &mut self,
         setup: &ControllerSetup,
