@@ -55,6 +55,9 @@ assert abs(res.y_true[-1] - 1000.0) < 5.0, res.y_true[-1]
 assert isinstance(res.y_true, np.ndarray) and res.y_true.dtype == np.float64
 assert smc.__file__.startswith(sys.prefix), smc.__file__
 assert shutil.which("cargo") is None and shutil.which("rustc") is None
+# The distribution is `sliding-mode` (the import name is `smc`).
+from importlib.metadata import version
+assert version("sliding-mode") == smc.__version__, version("sliding-mode")
 print("installed ok:", smc.__version__, smc.__file__)
 ')
 }
@@ -78,7 +81,7 @@ WHEEL="${wheels[0]}"
 name="$(basename "$WHEEL")"
 echo "wheel: $name"
 case "$name" in
-    smc-*-cp310-abi3-*"$MANYLINUX"_*.whl) ;;
+    sliding_mode-*-cp310-abi3-*"$MANYLINUX"_*.whl) ;;
     *) echo "error: $name is not tagged cp310-abi3-...$MANYLINUX" >&2; exit 1 ;;
 esac
 auditwheel show "$WHEEL" | tee "$TMP/auditwheel.txt"
@@ -118,7 +121,7 @@ sdists=("$TMP"/sdist/*.tar.gz)
 toolchain="$(sed -n 's/^channel *= *"\(.*\)"/\1/p' "$ROOT/rust-toolchain.toml")"
 (cd "$TMP" && env -u VIRTUAL_ENV RUSTUP_TOOLCHAIN="$toolchain" PATH="$TMP/venv-sdist/bin:$PATH" \
     "$TMP/venv-sdist/bin/python" -m pip install --quiet --disable-pip-version-check \
-    --no-build-isolation --no-binary smc "${sdists[0]}")
+    --no-build-isolation --no-binary sliding-mode "${sdists[0]}")
 check_installed "$TMP/venv-sdist/bin/python"
 
 step "python tests passed"
