@@ -9,7 +9,7 @@ EMBEDDED_TARGET := thumbv7em-none-eabihf
 # so a CI verdict is reproducible: the same cases every run, and a failure
 # reruns exactly. `make explore` draws fresh random cases (run it before a
 # change to the core lands; a failure it finds is persisted under
-# tests/proptest-regressions and then replayed by every run).
+# crates/smc-core/tests/proptest-regressions and then replayed by every run).
 PROPTEST_RNG_SEED ?= 20261214
 export PROPTEST_RNG_SEED
 
@@ -33,7 +33,7 @@ test: self-contained lint test-rust test-properties doc package embedded-build e
 ## Random exploration of the property tests: 100,000 fresh cases per
 ## property (not part of `make test`; about 10 minutes on 2 cores).
 explore:
-	env -u PROPTEST_RNG_SEED PROPTEST_CASES=100000 $(CARGO) test -p smc-tests --release --test core_properties --test lyapunov_properties
+	env -u PROPTEST_RNG_SEED PROPTEST_CASES=100000 $(CARGO) test -p smc-core --release --test core_properties --test lyapunov_properties
 
 ## The repository stands on its own: nothing cites the reading notes of
 ## the paper kept outside it (the specification is docs/PAPER.md).
@@ -50,7 +50,7 @@ test-rust:
 ## The core safety properties at 10,000 cases each (bounded finite output,
 ## Lyapunov non-increase), in release mode.
 test-properties:
-	PROPTEST_CASES=10000 $(CARGO) test -p smc-tests --release --test core_properties --test lyapunov_properties
+	PROPTEST_CASES=10000 $(CARGO) test -p smc-core --release --test core_properties --test lyapunov_properties
 
 doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps

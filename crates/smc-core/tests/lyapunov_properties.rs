@@ -1,5 +1,5 @@
 //! The Lyapunov functions of docs/PAPER.md never rise, over random valid designs near
-//! the paper's (`smc_tests::near_paper_design`): the nominal closed loop
+//! the paper's (`strategies::near_paper_design`): the nominal closed loop
 //! (D = 0, no saturation) is integrated finely (RK4, zero-order hold of
 //! `u`, `dt = 10 us`) for a short horizon from rest towards a random set
 //! point, and
@@ -16,18 +16,20 @@
 //! `beta s'^2` (PRRL), both `<= 0`; the sampled loop may rise by a
 //! discretisation error of order `(omega dt)` relative to V0, with
 //! `omega` the fastest pole of the s-loop (here at most about 2000 rad/s,
-//! so `omega dt <= 0.02`). `tests/core_lyapunov.rs` (fixed gains, 1 s) and
+//! so `omega dt <= 0.02`). `crates/smc-core/tests/core_lyapunov.rs` (fixed gains, 1 s) and
 //! `tests/plant_lyapunov.rs` (the plant crate's loop, designed gains) check
 //! the same functions; this test covers the gain space.
 //!
 //! Case counts: `PROPTEST_CASES` overrides the default below (CI runs
 //! 10,000).
 
+mod strategies;
+
 use proptest::prelude::*;
 use smc_core::controller::second_order::SecondOrderConfig;
 use smc_core::switching::Tanh;
 use smc_core::{Controller, Eker2Smc, Measurement, NominalModel, Output, Prrl2Smc, Reference};
-use smc_tests::{near_paper_design, rk4_nominal};
+use strategies::{near_paper_design, rk4_nominal};
 
 /// Sample period of the integration, s.
 const DT: f64 = 1e-5;
@@ -43,7 +45,7 @@ const TOL: f64 = 1e-2;
 const TOL_FINE: f64 = 1e-5;
 
 fn config() -> ProptestConfig {
-    smc_tests::config("proptest-regressions/lyapunov_properties.txt", 1000)
+    strategies::config("tests/proptest-regressions/lyapunov_properties.txt", 1000)
 }
 
 /// Runs the loop for the horizon `STEPS * DT` and returns the largest rise

@@ -1,7 +1,10 @@
 //! Named, bounded proptest strategies shared by the integration tests, and
 //! the small helpers they need (a reference closed loop on the nominal
 //! model). Ranges are chosen to cover every physically sensible design of
-//! a small DC drive, not just the paper's.
+//! a small DC drive, not just the paper's. Each test binary includes this
+//! module (`mod strategies;`) and uses a part of it.
+
+#![allow(dead_code)]
 
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
@@ -10,8 +13,8 @@ use smc_core::{Fopdt, NominalModel};
 
 /// The configuration of a property test: `default_cases` cases unless
 /// `PROPTEST_CASES` says otherwise, failures saved to and replayed from
-/// `regressions` (a path relative to `tests/`, under
-/// `proptest-regressions/`).
+/// `regressions` (a path relative to the crate, under
+/// `tests/proptest-regressions/`).
 pub fn config(regressions: &'static str, default_cases: u32) -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()

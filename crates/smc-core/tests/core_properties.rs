@@ -5,6 +5,8 @@
 //!
 //! Case counts: `PROPTEST_CASES` overrides the default below.
 
+mod strategies;
+
 use proptest::prelude::*;
 use smc_core::controller::second_order::SecondOrderConfig;
 use smc_core::controller::smc::SmcConfig;
@@ -14,10 +16,10 @@ use smc_core::{
     Controller, Eker2Smc, Measurement, NominalModel, Prrl2Smc, Reference, Smc, Status,
     SuperTwisting,
 };
-use smc_tests::{finite_input, input, prrl_law, sample, second_order_config};
+use strategies::{finite_input, input, prrl_law, sample, second_order_config};
 
 fn config() -> ProptestConfig {
-    smc_tests::config("proptest-regressions/core_properties.txt", 2000)
+    strategies::config("tests/proptest-regressions/core_properties.txt", 2000)
 }
 
 /// A sample with at least one non-finite entry.

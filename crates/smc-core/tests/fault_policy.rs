@@ -3,6 +3,8 @@
 //! status says whether the command is held or 0, and the first good step
 //! after the fault proceeds from the kept state.
 
+mod strategies;
+
 use proptest::prelude::*;
 use smc_core::controller::smc::SmcConfig;
 use smc_core::controller::super_twisting::SuperTwistingConfig;
@@ -127,7 +129,7 @@ fn a_lost_sensor_coasts_too() {
 }
 
 fn config() -> ProptestConfig {
-    smc_tests::config("proptest-regressions/fault_policy.txt", 256)
+    strategies::config("tests/proptest-regressions/fault_policy.txt", 256)
 }
 
 proptest! {

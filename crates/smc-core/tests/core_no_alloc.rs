@@ -1,15 +1,9 @@
-//! A controller step never allocates: a counting global allocator wraps the
-//! system one in this test binary, and each controller is stepped through
-//! ordinary, saturated and faulted samples with the counter armed.
-//!
-//! The counter is armed for the test's own thread only: other threads of
-//! the process (presumably the harness's) may allocate while a test runs,
-//! and a count of 4 failed this test once in a CI dry run when every
-//! allocation of the process was counted.
+//! A controller step never allocates: a counting global allocator
+//! (stats_alloc's instrumented system allocator) wraps this test binary,
+//! and each controller is stepped through ordinary, saturated and faulted
+//! samples while it counts.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::alloc::System;
 
 use smc_core::controller::second_order::SecondOrderConfig;
 use smc_core::controller::smc::SmcConfig;
@@ -19,43 +13,26 @@ use smc_core::{
     Controller, Eker2Smc, FilteredDifference, Levant, Measurement, NominalModel, Pid, Prrl2Smc,
     Reference, Smc, SuperTwisting, WithEstimator,
 };
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    // const-initialised and without a destructor, so reading it from the
-    // allocator never allocates
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-}
-
-/// Counts the allocations `f` makes on this thread.
-fn count_allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCS.load(Ordering::SeqCst);
-    ARMED.with(|a| a.set(true));
-    f();
-    ARMED.with(|a| a.set(false));
-    ALLOCS.load(Ordering::SeqCst) - before
-}
-
-// SAFETY: forwards to the system allocator unchanged; only counts calls.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.try_with(Cell::get).unwrap_or(false) {
-            ALLOCS.fetch_add(1, Ordering::SeqCst);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+/// The allocations and reallocations `f` makes. The counter is global,
+/// and the test harness's own threads may allocate while `f` runs; that
+/// noise can only add counts, so the least count over a few repetitions
+/// is the count of `f` itself.
+fn count_allocations(mut f: impl FnMut()) -> usize {
+    (0..5)
+        .map(|_| {
+            let region = Region::new(GLOBAL);
+            f();
+            let stats = region.change();
+            stats.allocations + stats.reallocations
+        })
+        .min()
+        .unwrap_or(usize::MAX)
+}
 
 fn allocations_during<C: Controller<f64>>(c: &mut C) -> usize {
     let samples = [

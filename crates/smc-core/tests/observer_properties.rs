@@ -2,6 +2,8 @@
 //! wrap-around, glitches of up to +-2^31 counts, standstill and reversal
 //! give finite estimates and never panic, and a glitch's effect decays.
 
+mod strategies;
+
 use proptest::prelude::*;
 use smc_core::observer::{Encoder, EncoderObserver, Estimate, ModelObserver, TrackingObserver};
 use smc_core::{Design, NominalModel};
@@ -94,7 +96,7 @@ fn observers(
 }
 
 fn config() -> ProptestConfig {
-    smc_tests::config("proptest-regressions/observer_properties.txt", 256)
+    strategies::config("tests/proptest-regressions/observer_properties.txt", 256)
 }
 
 proptest! {

@@ -9,10 +9,12 @@
 //! the sample period; the test bounds each rise by `tol * V0` with a `tol`
 //! that shrinks with `dt`, and checks the overall decrease.
 
+mod strategies;
+
 use smc_core::controller::second_order::SecondOrderConfig;
 use smc_core::switching::Tanh;
 use smc_core::{Controller, Eker2Smc, Measurement, NominalModel, Output, Prrl2Smc, Reference};
-use smc_tests::rk4_nominal;
+use strategies::rk4_nominal;
 
 const DT: f64 = 1e-5;
 
