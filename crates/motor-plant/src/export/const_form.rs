@@ -1,0 +1,276 @@
+//! The [`Form::Const`] generator: `static` items the compiler builds with
+//! smc-core's const constructors.
+
+use super::*;
+
+impl Gen {
+    /// `match $call { Ok(x) => x, Err(e) => e.fail_build() }`, indented.
+    fn tri(call: &str, ind: &str) -> String {
+        format!(
+            "match {call} {{\n{ind}    Ok(x) => x,\n{ind}    Err(e) => e.fail_build(),\n{ind}}}"
+        )
+    }
+
+    /// The `const` form.
+    pub(super) fn const_form(
+        &mut self,
+        setup: &ControllerSetup,
+        name: &str,
+        observer_bw: Option<f64>,
+    ) -> Result<String, ExportError> {
+        let ty = self.ty();
+        let up = name.to_ascii_uppercase();
+        let no_const = |what: &str| {
+            ExportError::refused(
+                "form",
+                format!(
+                    "'const' is not available for {what}: smc-core has no const constructor for \
+                     it (use form='fn')"
+                ),
+            )
+        };
+        let sw_const = |g: &mut Gen, w: &SwitchingSpec| -> Result<(String, String), ExportError> {
+            match *w {
+                SwitchingSpec::Sign => Ok(("smc_core::Sign".into(), "smc_core::Sign".into())),
+                SwitchingSpec::Tanh { omega } => Ok((
+                    format!("smc_core::Tanh<{ty}>"),
+                    Gen::tri(
+                        &format!(
+                            "smc_core::Tanh::<{ty}>::new_const({})",
+                            g.lit("omega", omega)
+                        ),
+                        "    ",
+                    ),
+                )),
+                _ => Err(no_const(&format!("the switching function {}", w.name()))),
+            }
+        };
+        let power_rate = |g: &mut Gen, k: f64, alpha: f64| {
+            format!(
+                "smc_core::ReachingTerm({})",
+                Gen::tri(
+                    &format!(
+                        "smc_core::PowerRate::<{ty}>::new_const({}, {})",
+                        g.lit("k", k),
+                        g.lit("alpha", alpha)
+                    ),
+                    "    "
+                )
+            )
+        };
+        let (surface, lambda1, ks, bumpless, printed, ctrl_ty, term, w) = match setup.controller {
+            ControllerSpec::Prrl {
+                surface,
+                lambda1,
+                ks,
+                omega,
+                k,
+                alpha,
+                bumpless,
+                printed,
+            } => {
+                let (wt, w) = sw_const(self, &SwitchingSpec::Tanh { omega })?;
+                let _ = wt;
+                (
+                    surface,
+                    lambda1,
+                    ks,
+                    bumpless,
+                    printed,
+                    format!("smc_core::Prrl2Smc<{ty}>"),
+                    power_rate(self, k, alpha),
+                    w,
+                )
+            }
+            ControllerSpec::Eker {
+                surface,
+                lambda1,
+                ks,
+                switching,
+                bumpless,
+            } => {
+                let (wt, w) = sw_const(self, &switching)?;
+                (
+                    surface,
+                    lambda1,
+                    ks,
+                    bumpless,
+                    false,
+                    format!("smc_core::Eker2Smc<{ty}, {wt}>"),
+                    "smc_core::MeasuredRate".to_owned(),
+                    w,
+                )
+            }
+            ControllerSpec::Reaching2Smc {
+                surface,
+                lambda1,
+                ks,
+                switching,
+                reaching,
+                bumpless,
+            } => {
+                let ReachingSpec::PowerRate { k, alpha } = reaching else {
+                    return Err(no_const(&format!("the reaching law {}", reaching.name())));
+                };
+                let (wt, w) = sw_const(self, &switching)?;
+                (
+                    surface,
+                    lambda1,
+                    ks,
+                    bumpless,
+                    false,
+                    format!(
+                        "smc_core::SecondOrderSmc<{ty}, smc_core::ReachingTerm<smc_core::PowerRate<{ty}>>, {wt}>"
+                    ),
+                    power_rate(self, k, alpha),
+                    w,
+                )
+            }
+            other => {
+                return Err(no_const(&format!(
+                    "the controller {} (only the 2-SMC controllers Prrl, Eker, Reaching2Smc have one)",
+                    other.name()
+                )));
+            }
+        };
+        let EstimatorSpec::FilteredDifference { tau } = setup.estimator else {
+            return Err(no_const("the Levant estimator"));
+        };
+        let obs = match setup.observer {
+            None => None,
+            Some(ObserverSpec::Model {
+                cpr,
+                counter_bits,
+                feed_forward,
+                ..
+            }) => Some((
+                cpr,
+                counter_bits,
+                feed_forward,
+                observer_bw.unwrap_or(f64::NAN),
+            )),
+            Some(ObserverSpec::Tracking { .. }) => {
+                return Err(no_const("the tracking observer"));
+            }
+        };
+        let m = setup.model.model()?;
+        let fields = self.second_order_fields(
+            setup,
+            &surface,
+            lambda1,
+            ks,
+            bumpless,
+            printed,
+            "    ",
+            ("", ""),
+        );
+        // the transcendental numbers, as the target computes them (libm)
+        let (dt, beta) = (self.val(setup.dt), self.val(surface.beta));
+        let em1 = match self.float {
+            Float::F32 => f64::from(libm::expm1f(-(beta as f32) * (dt as f32))),
+            Float::F64 => libm::expm1(-beta * dt),
+        };
+        let tau_v = self.val(tau);
+        let est_pole = if tau_v > 0.0 {
+            match self.float {
+                Float::F32 => f64::from(libm::expf(-(dt as f32) / (tau_v as f32))),
+                Float::F64 => libm::exp(-dt / tau_v),
+            }
+        } else {
+            0.0
+        };
+        let mut out = format!(
+            "/// The configuration of the 2-SMC.\n\
+             pub const {up}_CONFIG: smc_core::SecondOrderConfig<{ty}> = smc_core::SecondOrderConfig {{\n    \
+             model: smc_core::NominalModel {{\n        an: {},\n        bn: {},\n        cn: {},\n    }},\n\
+             {fields}}};\n\n\
+             /// `exp_m1(-beta dt)`, the surface filter's decay minus one, as the\n\
+             /// target computes it (checked by the compiler against the\n\
+             /// configuration).\n\
+             pub const {up}_EXP_M1_BETA_DT: {ty} = {};\n\n\
+             /// The 2-SMC alone (it needs `y'` measured).\n\
+             pub const {up}_CONTROLLER: {ctrl_ty} = {};\n\n\
+             /// `exp(-dt / tau)`, the pole of the `y'` estimator's low-pass, as the\n\
+             /// target computes it.\n\
+             pub const {up}_ESTIMATOR_POLE: {ty} = {};\n\n\
+             /// The `y'` estimator (filtered difference, tau = {tau:?} s).\n\
+             pub const {up}_ESTIMATOR: smc_core::FilteredDifference<{ty}> = {};\n\n",
+            self.lit("an", m.an),
+            self.lit("bn", m.bn),
+            self.lit("cn", m.cn),
+            self.lit("exp_m1_beta_dt", em1),
+            Gen::tri(
+                &format!(
+                    "{}::new_const(\n    &{up}_CONFIG,\n    {up}_EXP_M1_BETA_DT,\n    {term},\n    {w},\n)",
+                    ctrl_ty.replacen('<', "::<", 1)
+                ),
+                ""
+            ),
+            self.lit("pole", est_pole),
+            Gen::tri(
+                &format!(
+                    "smc_core::FilteredDifference::<{ty}>::new_const({}, {}, {up}_ESTIMATOR_POLE)",
+                    self.lit("dt", setup.dt),
+                    self.lit("tau", tau)
+                ),
+                ""
+            ),
+        );
+        let with_est =
+            format!("smc_core::WithEstimator<{ctrl_ty}, smc_core::FilteredDifference<{ty}>>");
+        match obs {
+            None => out.push_str(&format!(
+                "/// The controller with its `y'` estimator, built by the compiler; copy\n\
+                 /// it (or put it in your interrupt's state) and call `step` once every\n\
+                 /// {:?} s with `Measurement::speed(y)` (`y'` estimated) or\n\
+                 /// `Measurement::full(y, y_dot)`.\n\
+                 pub static {up}: {with_est} = smc_core::WithEstimator::new({up}_CONTROLLER, {up}_ESTIMATOR);\n",
+                setup.dt
+            )),
+            Some((cpr, bits, ff, bw)) => {
+                let bw_v = self.val(bw);
+                let pole = libm::exp(-bw_v * dt);
+                let full = format!("smc_core::Observed<{with_est}, smc_core::ModelObserver<{ty}>>");
+                let built = Gen::tri(
+                    &format!(
+                        "smc_core::Observed::<{with_est}, smc_core::ModelObserver<{ty}>>::new_const(\n    \
+                         smc_core::WithEstimator::new({up}_CONTROLLER, {up}_ESTIMATOR),\n    {up}_OBSERVER,\n)"
+                    ),
+                    "",
+                );
+                let built = if ff {
+                    format!("smc_core::Observed {{\n    feed_forward: true,\n    ..{built}\n}}")
+                } else {
+                    built
+                };
+                out.push_str(&format!(
+                    "/// `exp(-bandwidth dt)`, the observer's pole, as the target computes it\n\
+                     /// (bandwidth {bw:?} rad/s).\n\
+                     pub const {up}_OBSERVER_POLE: f64 = {pole:?};\n\n\
+                     /// The model-based encoder observer on the raw count of a {bits}-bit\n\
+                     /// counter of {cpr} counts per revolution.\n\
+                     pub const {up}_OBSERVER: smc_core::ModelObserver<{ty}> = {};\n\n\
+                     /// The controller with its `y'` estimator, fed by the observer{}, built\n\
+                     /// by the compiler; step it once every {:?} s with `Measurement::count(n)`.\n\
+                     pub static {up}: {full} = {built};\n",
+                    Gen::tri(
+                        &format!(
+                            "smc_core::ModelObserver::<{ty}>::new_const(\n    &{up}_CONFIG.model,\n    {},\n    {},\n    {},\n    {up}_OBSERVER_POLE,\n)",
+                            Gen::tri(&format!("smc_core::Encoder::new({cpr}, {bits})"), "    "),
+                            self.lit("dt", setup.dt),
+                            self.lit("bandwidth", bw),
+                        ),
+                        ""
+                    ),
+                    if ff {
+                        " (its disturbance estimate fed forward)"
+                    } else {
+                        ""
+                    },
+                    setup.dt
+                ));
+            }
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,277 @@
+//! The [`Form::Fn`] generator: a function that builds the controller at
+//! run time with the constructors smc-core checks.
+
+use super::*;
+
+impl Gen {
+    /// The `fn` form.
+    pub(super) fn fn_form(
+        &mut self,
+        setup: &ControllerSetup,
+        name: &str,
+        observer_bw: Option<f64>,
+    ) -> Result<String, ExportError> {
+        let ty = self.ty();
+        let m = setup.model.model()?;
+        let mut body = String::new();
+        let model_line = format!(
+            "    let model = {}::new({}, {}, {})?;\n",
+            "NominalModel",
+            self.lit("an", m.an),
+            self.lit("bn", m.bn),
+            self.lit("cn", m.cn)
+        );
+        let mut needs_model = matches!(setup.observer, Some(ObserverSpec::Model { .. }));
+        body.push_str(&format!(
+            "    let dt = {};\n    let u_max = {};\n",
+            self.lit("dt", setup.dt),
+            self.lit("u_max", setup.u_max)
+        ));
+        self.use_("Controller");
+        let ctrl = match setup.controller {
+            ControllerSpec::Prrl {
+                surface,
+                lambda1,
+                ks,
+                omega,
+                k,
+                alpha,
+                bumpless,
+                printed,
+            } => {
+                needs_model = true;
+                let config =
+                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, printed);
+                format!(
+                    "{config}    \
+                     // power rate reaching law: k, alpha; tanh width omega\n    \
+                     let controller = {}::prrl(config, {}, {}, {})?;\n",
+                    self.use_("Prrl2Smc"),
+                    self.lit("k", k),
+                    self.lit("alpha", alpha),
+                    self.lit("omega", omega)
+                )
+            }
+            ControllerSpec::Eker {
+                surface,
+                lambda1,
+                ks,
+                switching,
+                bumpless,
+            } => {
+                needs_model = true;
+                let config =
+                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, false);
+                let w = self.switching(&switching);
+                format!(
+                    "{config}    \
+                     let controller = {}::eker(config, {w})?;\n",
+                    self.use_("Eker2Smc"),
+                )
+            }
+            ControllerSpec::Reaching2Smc {
+                surface,
+                lambda1,
+                ks,
+                switching,
+                reaching,
+                bumpless,
+            } => {
+                needs_model = true;
+                let config =
+                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, false);
+                let r = self.reaching(&reaching);
+                let w = self.switching(&switching);
+                format!(
+                    "{config}    \
+                     let controller = {}::new(config, {}({r}), {w})?;\n",
+                    self.use_("SecondOrderSmc"),
+                    self.use_("ReachingTerm"),
+                )
+            }
+            ControllerSpec::Smc {
+                lc,
+                k_sw,
+                switching,
+            } => {
+                needs_model = true;
+                let w = self.switching(&switching);
+                format!(
+                    "    let config = {} {{ model, lc: {}, dt, u_max }};\n    \
+                     // switching gain k_sw (V): the constant rate k_sw Cn\n    \
+                     let controller = {}::classic(config, {}, {w})?;\n",
+                    self.use_("SmcConfig"),
+                    self.lit("lc", lc),
+                    self.use_("Smc"),
+                    self.lit("k_sw", k_sw),
+                )
+            }
+            ControllerSpec::SmcReaching { lc, reaching } => {
+                needs_model = true;
+                let r = self.reaching(&reaching);
+                format!(
+                    "    let config = {} {{ model, lc: {}, dt, u_max }};\n    \
+                     let controller = {}::new(config, {r})?;\n",
+                    self.use_("SmcConfig"),
+                    self.lit("lc", lc),
+                    self.use_("Smc"),
+                )
+            }
+            ControllerSpec::SuperTwisting { lc, k1, k2 } => {
+                needs_model = true;
+                format!(
+                    "    let controller = {}::new({} {{\n        model,\n        lc: {},\n        \
+                     k1: {},\n        k2: {},\n        dt,\n        u_max,\n    }})?;\n",
+                    self.use_("SuperTwisting"),
+                    self.use_("SuperTwistingConfig"),
+                    self.lit("lc", lc),
+                    self.lit("k1", k1),
+                    self.lit("k2", k2),
+                )
+            }
+            ControllerSpec::Pid {
+                kp,
+                ki,
+                kd,
+                n,
+                derivative_on_error,
+            } => self.pid(kp, ki, kd, n, derivative_on_error, None),
+            ControllerSpec::PidZn {
+                method,
+                k,
+                td,
+                t,
+                n,
+                derivative_on_error,
+            } => {
+                let f = smc_core::Fopdt::new(k, td, t)?;
+                let gains = match method {
+                    ZnMethod::UltimateGain => tuning::ultimate_gain(&f, ZnRule::Pid)?,
+                    ZnMethod::ReactionCurve => tuning::reaction_curve(&f, ZnRule::Pid)?,
+                }
+                .parallel();
+                let rule = match method {
+                    ZnMethod::UltimateGain => "ultimate-gain",
+                    ZnMethod::ReactionCurve => "reaction-curve",
+                };
+                self.pid(
+                    gains.kp,
+                    gains.ki,
+                    gains.kd,
+                    n,
+                    derivative_on_error,
+                    Some(format!(
+                        "Ziegler-Nichols {rule} rules on the FOPDT k = {k:?} krpm/V, td = {td:?} s, t = {t:?} s"
+                    )),
+                )
+            }
+        };
+        if needs_model {
+            self.use_("NominalModel");
+            body.insert_str(0, &model_line);
+        }
+        body.push_str(&ctrl);
+        let est = self.estimator_fn(&setup.estimator);
+        body.push_str(&format!(
+            "    // y' for the steps that do not measure it (a measured y' passes through)\n    \
+             let controller = {}::checked(controller, {est})?;\n",
+            self.use_("WithEstimator")
+        ));
+        match (setup.observer, observer_bw) {
+            (Some(obs), Some(bw)) => {
+                let (cpr, bits) = obs.encoder_cpr_bits();
+                self.use_("Encoder");
+                let bw_lit = self.lit("bandwidth", bw);
+                let (ty_name, args, ff) = match obs {
+                    ObserverSpec::Tracking { .. } => (
+                        self.use_("TrackingObserver"),
+                        format!("Encoder::new({cpr}, {bits})?, dt, {bw_lit}"),
+                        false,
+                    ),
+                    ObserverSpec::Model { feed_forward, .. } => (
+                        self.use_("ModelObserver"),
+                        format!("&model, Encoder::new({cpr}, {bits})?, dt, {bw_lit}"),
+                        feed_forward,
+                    ),
+                };
+                self.use_("Observed");
+                body.push_str(&format!(
+                    "    // speed and acceleration from the raw count (steps with Measurement::count)\n    \
+                     let observer = {ty_name}::new({args})?;\n"
+                ));
+                if ff {
+                    body.push_str(
+                        "    Ok(Observed::new(controller, observer)?.with_feed_forward(true))\n",
+                    );
+                } else {
+                    body.push_str("    Observed::new(controller, observer)\n");
+                }
+            }
+            _ => body.push_str("    Ok(controller)\n"),
+        }
+        let uses: Vec<&str> = self.uses.iter().copied().collect();
+        let sensing = match setup.observer {
+            Some(_) => {
+                "`Measurement::count(n)` (the raw count, through the encoder observer), or \
+                 `Measurement::speed(y)` / `Measurement::full(y, y_dot)`"
+            }
+            None => "`Measurement::speed(y)` (`y'` estimated) or `Measurement::full(y, y_dot)`",
+        };
+        Ok(format!(
+            "/// The controller ({}); call `step` once every {:?} s with\n\
+             /// {sensing}.\n\
+             pub fn {name}() -> Result<impl smc_core::Controller<{ty}>, smc_core::Error> {{\n    \
+             use smc_core::{{{}}};\n{body}}}\n",
+            setup.controller.label(),
+            setup.dt,
+            uses.join(", ")
+        ))
+    }
+
+    fn pid(
+        &mut self,
+        kp: f64,
+        ki: f64,
+        kd: f64,
+        n: f64,
+        on_error: bool,
+        note: Option<String>,
+    ) -> String {
+        self.use_("PidConfig");
+        self.use_("DerivativeOn");
+        let note = note.map(|n| format!("    // {n}\n")).unwrap_or_default();
+        format!(
+            "{note}    // gains: kp V/krpm, ki V/(krpm s), kd V s/krpm; derivative filter N\n    \
+             let controller = {}::new(\n        PidConfig::new({}, {}, {}, dt, u_max)\n            \
+             .with_filter({})\n            .with_derivative_on(DerivativeOn::{}),\n    )?;\n",
+            self.use_("Pid"),
+            self.lit("kp", kp),
+            self.lit("ki", ki),
+            self.lit("kd", kd),
+            self.lit("n", n),
+            if on_error { "Error" } else { "Measurement" }
+        )
+    }
+
+    fn estimator_fn(&mut self, e: &EstimatorSpec) -> String {
+        match *e {
+            EstimatorSpec::FilteredDifference { tau } => format!(
+                "{}::new(dt, {})?",
+                self.use_("FilteredDifference"),
+                self.lit("tau", tau)
+            ),
+            EstimatorSpec::Levant {
+                l,
+                lambda1,
+                lambda0,
+                substeps,
+            } => format!(
+                "{}::with_gains({}, dt, {}, {}, {substeps})?",
+                self.use_("Levant"),
+                self.lit("l", l),
+                self.lit("lambda1", lambda1),
+                self.lit("lambda0", lambda0),
+            ),
+        }
+    }
+}

@@ -1,0 +1,526 @@
+//! Rust source for firmware from a [`ControllerSetup`]: the code that
+//! builds, with `smc-core` alone (`no_std`), exactly the controller
+//! [`ControllerSetup::build`] builds for the simulation, in `f32` or `f64`.
+//!
+//! The generated code constructs the same types the setup builds: the
+//! controller of its [`ControllerSpec`], wrapped in its `y'` estimator
+//! ([`WithEstimator`](smc_core::WithEstimator): a step with
+//! `Measurement::speed(y)` estimates `y'` as the simulation does, a
+//! measured `y'` passes through), fed by its encoder observer when it has
+//! one ([`Observed`](smc_core::Observed): a step with
+//! `Measurement::count(n)` takes speed and acceleration from the raw
+//! count). Every number is written out exactly: in `f64` the setup's
+//! number (`{:?}`, which reads back to the same bits), in `f32` the nearest
+//! `f32` of it. Numbers the setup derives (the model of a
+//! [`ModelSpec`](smc_core::spec::ModelSpec) other than explicit
+//! coefficients, the Ziegler-Nichols gains of a `PidZn`, the observer's
+//! bandwidth from its tuning rule) are written as the setup computes them
+//! in `f64`. Stepped on the same inputs, the `f64` function's controller
+//! gives the outputs of the built [`AnyController`](smc_core::spec::AnyController)
+//! bit for bit.
+//!
+//! Two forms ([`Form`]):
+//!
+//! - [`Form::Fn`]: a function `name() -> Result<impl Controller<T>,
+//!   smc_core::Error>` built at run time; every setup that builds.
+//! - [`Form::Const`]: `static` items built by the compiler with the const
+//!   constructors of [`smc_core::konst`] (a bad number fails the build),
+//!   with the transcendental numbers of the construction (`exp_m1(-beta
+//!   dt)` of the surface filter, the estimator's pole `exp(-dt / tau)`, the
+//!   observer's pole `exp(-bandwidth dt)`) written out as the target
+//!   computes them (the `libm` crate, which smc-core uses without `std`).
+//!   The const constructors cover the 2-SMC controllers whose laws have
+//!   one (`Prrl`; `Eker` with `Sign` or `Tanh`; `Reaching2Smc` with the
+//!   power rate law and `Sign` or `Tanh`), the filtered-difference
+//!   estimator and the model observer; anything else is refused with an
+//!   error naming `form`.
+//!
+//! The names used are those of smc-core's crate root, written in full
+//! (`smc_core::Tanh`), so that several generated items can share a module.
+//!
+//! # From a build script
+//!
+//! ```
+//! use motor_plant::controllers::{ControllerSetup, ControllerSpec};
+//! use motor_plant::export::{Float, Form, to_rust};
+//!
+//! // in build.rs: the setup (here the paper's PRRL 2-SMC; in practice
+//! // `serde_json::from_str` of the JSON the simulation ran, e.g.
+//! // `smc.Controller.to_json()` in Python) ...
+//! let setup = ControllerSetup::new(ControllerSpec::prrl());
+//! let code = to_rust(&setup, Float::F32, Form::Fn, "controller").unwrap();
+//! assert!(code.contains("pub fn controller()"));
+//! // ... written to OUT_DIR and included by the firmware:
+//! // std::fs::write(Path::new(&env::var("OUT_DIR")?).join("controller.rs"), code)?;
+//! // in src/main.rs: include!(concat!(env!("OUT_DIR"), "/controller.rs"));
+//! ```
+
+mod const_form;
+mod fn_form;
+
+use core::fmt;
+use std::collections::BTreeSet;
+
+use smc_core::spec::{
+    AnyObserver, ControllerSetup, ControllerSpec, EstimatorSpec, ObserverSpec, ReachingSpec,
+    SurfaceSpec, SwitchingSpec, ZnMethod,
+};
+use smc_core::tuning::{self, ZnRule};
+
+/// The precision of the generated controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Float {
+    /// `f32` (single-precision FPU microcontrollers).
+    F32,
+    /// `f64`: bit for bit the simulated controller.
+    F64,
+}
+
+impl Float {
+    /// `"f32"` or `"f64"`; otherwise an error naming `float`.
+    pub fn parse(text: &str) -> Result<Self, ExportError> {
+        match text {
+            "f32" => Ok(Float::F32),
+            "f64" => Ok(Float::F64),
+            _ => Err(ExportError::refused("float", "must be 'f32' or 'f64'")),
+        }
+    }
+    /// The Rust type's name.
+    pub fn ty(self) -> &'static str {
+        match self {
+            Float::F32 => "f32",
+            Float::F64 => "f64",
+        }
+    }
+}
+
+/// The shape of the generated code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Form {
+    /// A function building the controller at run time.
+    Fn,
+    /// `static` items built by the compiler (const constructors).
+    Const,
+}
+
+impl Form {
+    /// `"fn"` or `"const"`; otherwise an error naming `form`.
+    pub fn parse(text: &str) -> Result<Self, ExportError> {
+        match text {
+            "fn" => Ok(Form::Fn),
+            "const" => Ok(Form::Const),
+            _ => Err(ExportError::refused("form", "must be 'fn' or 'const'")),
+        }
+    }
+}
+
+/// Why a setup was not exported.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExportError {
+    /// The setup does not build: the error names the parameter.
+    Invalid(smc_core::Error),
+    /// The export is refused: `name` is the parameter (of [`to_rust`] or of
+    /// the setup), `why` says why.
+    Refused {
+        /// The parameter.
+        name: &'static str,
+        /// Why.
+        why: String,
+    },
+}
+
+impl ExportError {
+    fn refused(name: &'static str, why: impl Into<String>) -> Self {
+        ExportError::Refused {
+            name,
+            why: why.into(),
+        }
+    }
+    /// The parameter the error names.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ExportError::Invalid(e) => e.name(),
+            ExportError::Refused { name, .. } => name,
+        }
+    }
+}
+
+impl fmt::Display for ExportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ExportError::Invalid(e) => write!(f, "{e}"),
+            ExportError::Refused { name, why } => write!(f, "`{name}`: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for ExportError {}
+
+impl From<smc_core::Error> for ExportError {
+    fn from(e: smc_core::Error) -> Self {
+        ExportError::Invalid(e)
+    }
+}
+
+/// The words Rust reserves (strict, reserved and edition-2024 keywords,
+/// and `_`): no name of a generated item.
+const RUST_KEYWORDS: [&str; 53] = [
+    "_", "abstract", "as", "async", "await", "become", "box", "break", "const", "continue",
+    "crate", "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if",
+    "impl", "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub",
+    "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "try", "type",
+    "typeof", "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
+];
+
+/// `name` is an ASCII identifier and no keyword: an error naming `name`.
+pub fn check_name(name: &str) -> Result<(), ExportError> {
+    if name.is_empty()
+        || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        || name.starts_with(|c: char| c.is_ascii_digit())
+    {
+        return Err(ExportError::refused("name", "must be a Rust identifier"));
+    }
+    if RUST_KEYWORDS.contains(&name) {
+        return Err(ExportError::refused(
+            "name",
+            format!("{name:?} is a Rust keyword, not an identifier; choose another name"),
+        ));
+    }
+    Ok(())
+}
+
+/// The Rust source that builds `setup`'s controller in `float` precision,
+/// as a function (`Form::Fn`) or `static` items (`Form::Const`) named after
+/// `name` (see the module docs). Errors: the setup's own (it is built
+/// first), `name` not an identifier, a number that overflows `f32`
+/// (naming it), `form` for what has no const constructor.
+pub fn to_rust(
+    setup: &ControllerSetup,
+    float: Float,
+    form: Form,
+    name: &str,
+) -> Result<String, ExportError> {
+    check_name(name)?;
+    let built = setup.build()?;
+    let mut g = Gen {
+        float,
+        uses: BTreeSet::new(),
+        overflow: None,
+    };
+    let observer_bw = built.observer.map(|o| match o {
+        AnyObserver::Tracking(t) => t.bandwidth(),
+        AnyObserver::Model(m) => m.bandwidth(),
+    });
+    let json = serde_json::to_string(setup)
+        .map_err(|e| ExportError::refused("setup", format!("has no JSON form ({e})")))?;
+    let code = match form {
+        Form::Fn => g.fn_form(setup, name, observer_bw)?,
+        Form::Const => g.const_form(setup, name, observer_bw)?,
+    };
+    if let Some((what, x)) = g.overflow {
+        return Err(ExportError::Refused {
+            name: what,
+            why: format!(
+                "{x:e} overflows f32 (largest {:e}): export with float='f64'",
+                f32::MAX
+            ),
+        });
+    }
+    let form_text = match form {
+        Form::Fn => "fn",
+        Form::Const => "const",
+    };
+    Ok(format!(
+        "// Generated by motor_plant::export::to_rust(float={:?}, form={form_text:?}) from the\n\
+         // controller's setup (the data the simulation builds it from):\n\
+         // {json}\n\
+         // Units: speed in krpm (rpm / 1000), voltage in V, time in s.\n\n{code}",
+        float.ty()
+    ))
+}
+
+/// The generator's state: the precision, the names used (for the
+/// function's `use` line) and the first number that overflows `f32`.
+struct Gen {
+    float: Float,
+    uses: BTreeSet<&'static str>,
+    overflow: Option<(&'static str, f64)>,
+}
+
+impl Gen {
+    /// `x` as a literal of the target type, with its suffix: in `f32` the
+    /// nearest `f32`.
+    fn lit(&mut self, what: &'static str, x: f64) -> String {
+        match self.float {
+            Float::F64 => format!("{x:?}_f64"),
+            Float::F32 => {
+                let v = x as f32;
+                if !v.is_finite() && x.is_finite() && self.overflow.is_none() {
+                    self.overflow = Some((what, x));
+                }
+                format!("{v:?}_f32")
+            }
+        }
+    }
+
+    /// The value the target holds for `x` (in `f64`).
+    fn val(&self, x: f64) -> f64 {
+        match self.float {
+            Float::F64 => x,
+            Float::F32 => f64::from(x as f32),
+        }
+    }
+
+    fn ty(&self) -> &'static str {
+        self.float.ty()
+    }
+
+    fn use_(&mut self, name: &'static str) -> &'static str {
+        self.uses.insert(name);
+        name
+    }
+
+    /// A switching function, built at run time.
+    fn switching(&mut self, w: &SwitchingSpec) -> String {
+        match *w {
+            SwitchingSpec::Sign => self.use_("Sign").to_owned(),
+            SwitchingSpec::Tanh { omega } => {
+                format!("{}::new({})?", self.use_("Tanh"), self.lit("omega", omega))
+            }
+            SwitchingSpec::Saturation { phi } => {
+                format!(
+                    "{}::new({})?",
+                    self.use_("Saturation"),
+                    self.lit("phi", phi)
+                )
+            }
+            SwitchingSpec::Smooth { delta } => {
+                format!(
+                    "{}::new({})?",
+                    self.use_("Smooth"),
+                    self.lit("delta", delta)
+                )
+            }
+        }
+    }
+
+    /// A reaching law, built at run time.
+    fn reaching(&mut self, r: &ReachingSpec) -> String {
+        match *r {
+            ReachingSpec::ConstantRate { eps, switching } => {
+                let eps = self.lit("eps", eps);
+                let w = self.switching(&switching);
+                format!("{}::new({eps}, {w})?", self.use_("ConstantRate"))
+            }
+            ReachingSpec::Exponential { eps, q, switching } => {
+                let (eps, q) = (self.lit("eps", eps), self.lit("q", q));
+                let w = self.switching(&switching);
+                format!("{}::new({eps}, {q}, {w})?", self.use_("Exponential"))
+            }
+            ReachingSpec::PowerRate { k, alpha } => {
+                let (k, alpha) = (self.lit("k", k), self.lit("alpha", alpha));
+                format!("{}::new({k}, {alpha})?", self.use_("PowerRate"))
+            }
+            ReachingSpec::DoublePower {
+                k1,
+                alpha1,
+                k2,
+                alpha2,
+            } => {
+                let args = [
+                    self.lit("k1", k1),
+                    self.lit("alpha1", alpha1),
+                    self.lit("k2", k2),
+                    self.lit("alpha2", alpha2),
+                ];
+                format!("{}::new({})?", self.use_("DoublePower"), args.join(", "))
+            }
+        }
+    }
+
+    /// `let config = SecondOrderConfig { model, .. };` of a 2-SMC at the
+    /// function's `dt` and `u_max`.
+    fn second_order_config(
+        &mut self,
+        setup: &ControllerSetup,
+        surface: &SurfaceSpec,
+        lambda1: f64,
+        ks: f64,
+        bumpless: bool,
+        printed: bool,
+    ) -> String {
+        let f = self.second_order_fields(
+            setup,
+            surface,
+            lambda1,
+            ks,
+            bumpless,
+            printed,
+            "        ",
+            ("dt", "u_max"),
+        );
+        self.use_("SecondOrderConfig");
+        format!("    let config = SecondOrderConfig {{\n        model,\n{f}    }};\n")
+    }
+
+    /// The fields of a `SecondOrderConfig` literal (after `model`),
+    /// indented by `ind`.
+    #[allow(clippy::too_many_arguments)]
+    fn second_order_fields(
+        &mut self,
+        setup: &ControllerSetup,
+        surface: &SurfaceSpec,
+        lambda1: f64,
+        ks: f64,
+        bumpless: bool,
+        printed: bool,
+        ind: &str,
+        dt_u_max: (&str, &str),
+    ) -> String {
+        self.use_("EquivalentForm");
+        let form = if printed { "PrintedE12" } else { "Derived" };
+        let (dt, u_max) = if dt_u_max.0.is_empty() {
+            (
+                format!("dt: {}", self.lit("dt", setup.dt)),
+                format!("u_max: {}", self.lit("u_max", setup.u_max)),
+            )
+        } else {
+            (dt_u_max.0.to_owned(), dt_u_max.1.to_owned())
+        };
+        let q = if dt_u_max.0.is_empty() {
+            "smc_core::"
+        } else {
+            ""
+        };
+        format!(
+            "{ind}kp: {},\n{ind}ki: {},\n{ind}kd: {},\n{ind}beta: {},\n{ind}lambda1: {},\n{ind}ks: {},\n\
+             {ind}{dt},\n{ind}{u_max},\n{ind}bumpless: {bumpless},\n{ind}on_surface: {},\n\
+             {ind}form: {q}EquivalentForm::{form},\n",
+            self.lit("kp", surface.kp),
+            self.lit("ki", surface.ki),
+            self.lit("kd", surface.kd),
+            self.lit("beta", surface.beta),
+            self.lit("lambda1", lambda1),
+            self.lit("ks", ks),
+            surface.on_surface,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use smc_core::spec::ObserverSpec;
+
+    fn setups() -> Vec<ControllerSetup> {
+        let mut out = Vec::new();
+        for spec in ControllerSpec::examples() {
+            let base = ControllerSetup::new(spec);
+            out.push(base);
+            out.push(base.with_observer(ObserverSpec::Tracking {
+                cpr: 4096,
+                counter_bits: 16,
+                bandwidth: None,
+            }));
+            out.push(base.with_observer(ObserverSpec::Model {
+                cpr: 65_536,
+                counter_bits: 16,
+                bandwidth: None,
+                feed_forward: false,
+            }));
+        }
+        out
+    }
+
+    /// Every family, both precisions: a function with the estimator and
+    /// (when the setup has one) the observer, and only the precision's
+    /// literals.
+    #[test]
+    fn every_family_exports_as_a_function() {
+        for s in setups() {
+            for float in [Float::F32, Float::F64] {
+                let code = to_rust(&s, float, Form::Fn, "ctrl").unwrap();
+                assert!(code.contains("pub fn ctrl()"), "{code}");
+                assert!(code.contains("WithEstimator::checked"), "{code}");
+                assert_eq!(
+                    code.contains("Observed::new"),
+                    s.observer.is_some(),
+                    "{code}"
+                );
+                let other = match float {
+                    Float::F32 => "_f64",
+                    Float::F64 => "_f32",
+                };
+                assert!(!code.contains(other), "{code}");
+            }
+        }
+    }
+
+    /// The const form where smc-core has const constructors; `form`
+    /// named otherwise.
+    #[test]
+    fn const_form_or_an_error_naming_form() {
+        for s in setups() {
+            let supported = matches!(
+                s.controller,
+                ControllerSpec::Prrl { .. }
+                    | ControllerSpec::Eker {
+                        switching: SwitchingSpec::Sign | SwitchingSpec::Tanh { .. },
+                        ..
+                    }
+                    | ControllerSpec::Reaching2Smc {
+                        reaching: ReachingSpec::PowerRate { .. },
+                        switching: SwitchingSpec::Sign | SwitchingSpec::Tanh { .. },
+                        ..
+                    }
+            ) && !matches!(s.observer, Some(ObserverSpec::Tracking { .. }));
+            match to_rust(&s, Float::F32, Form::Const, "ctrl") {
+                Ok(code) => {
+                    assert!(supported, "{s:?}");
+                    assert!(code.contains("pub static CTRL: "), "{code}");
+                }
+                Err(e) => {
+                    assert!(!supported, "{s:?}: {e}");
+                    assert_eq!(e.name(), "form", "{e}");
+                }
+            }
+        }
+        let levant = ControllerSetup {
+            estimator: EstimatorSpec::levant(2000.0),
+            ..ControllerSetup::default()
+        };
+        assert_eq!(
+            to_rust(&levant, Float::F64, Form::Const, "c")
+                .unwrap_err()
+                .name(),
+            "form"
+        );
+        assert!(to_rust(&levant, Float::F64, Form::Fn, "c").is_ok());
+    }
+
+    #[test]
+    fn bad_arguments_name_the_parameter() {
+        let s = ControllerSetup::default();
+        for bad in ["", "1x", "a b", "fn", "static", "Self"] {
+            assert_eq!(
+                to_rust(&s, Float::F32, Form::Fn, bad).unwrap_err().name(),
+                "name"
+            );
+        }
+        assert_eq!(Float::parse("f16").unwrap_err().name(), "float");
+        assert_eq!(Form::parse("static").unwrap_err().name(), "form");
+        let bad = ControllerSetup { dt: 0.0, ..s };
+        assert_eq!(
+            to_rust(&bad, Float::F32, Form::Fn, "c").unwrap_err(),
+            ExportError::Invalid(smc_core::Error::NotPositive("dt"))
+        );
+        let big = ControllerSetup::new(ControllerSpec::SuperTwisting {
+            lc: 80.0,
+            k1: 500.0,
+            k2: 1e40,
+        });
+        let e = to_rust(&big, Float::F32, Form::Fn, "c").unwrap_err();
+        assert_eq!(e.name(), "k2", "{e}");
+        assert!(to_rust(&big, Float::F64, Form::Fn, "c").is_ok());
+    }
+}
