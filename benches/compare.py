@@ -475,7 +475,7 @@ def main() -> int:
     fastest_peer = min(per["numba @njit loop"], per["JAX lax.scan (jit)"])
     print(f"  (compile, not timed above: numba {compile_nb:.2f} s, JAX {compile_jx:.2f} s)")
     base_lean = per["ours (smc.simulate, record=t, y, u)"]
-    # issue 14's target is against the numba loop; the faster of the two
+    # the target is set against the numba loop; the faster of the two
     # peers (JAX on some runs) is the stricter comparison, printed as well
     nb_over_lean = per["numba @njit loop"] / base_lean
     print(f"  numba vs ours recording t, y, u: {nb_over_lean:.2f}x "

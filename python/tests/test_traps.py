@@ -1,5 +1,5 @@
-"""Issue #12's traps: each case here failed (or passed silently with a
-wrong number) before the fix."""
+"""Traps of a design for another motor: each case is a wrong input or a
+wrong number that must be refused or computed right."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-//! A design from requirements for another motor (issue #12's: 125 rpm/V,
+//! A design from requirements for another motor (125 rpm/V,
 //! 4 ms dead time, 60 ms time constant, 24 V) removes a load step on the
 //! FOPDT plant with its true dead time within 1 % of the speed in at most
 //! five closed-loop time constants, where the paper's surface gains on the

@@ -355,7 +355,8 @@ fn our_tanh_is_the_platforms_in_closed_loop() {
     assert!(differ >= 1, "the two tanh gave the same bits everywhere");
 }
 
-/// The law as it was: `k powf(|s|, alpha) sign(s)`, whatever `alpha`.
+/// The power rate law by `powf` alone: `k powf(|s|, alpha) sign(s)`,
+/// whatever `alpha` (the shipped law takes a square root at `alpha = 1/2`).
 #[derive(Debug, Clone, Copy)]
 struct PowfRate(f64, f64);
 
