@@ -3,8 +3,15 @@
 //!
 //! A surface may carry state (the PID surface is a filter). The state lives
 //! in a separate `Copy` struct owned by the controller, so the surface
-//! itself is configuration only. To add a surface, create a file here and
-//! implement [`SlidingSurface`].
+//! itself is configuration only.
+//!
+//! The controllers do not take a surface as a type parameter: each holds
+//! the concrete surface its equivalent control is derived for, because
+//! `u_eq` depends on the surface's gains ([`PidSurface`] in the 2-SMC
+//! controllers, [`LinearSurface`] in the first-order SMC and
+//! super-twisting). A new surface is a file here implementing
+//! [`SlidingSurface`], plus the controller whose equivalent control it
+//! needs (in `controller/`).
 
 use crate::real::Real;
 
