@@ -97,7 +97,7 @@
 pub mod lane;
 pub mod math;
 
-use crate::controllers::{ControllerSetup, ControllerSpec, ReachingSpec, SwitchingSpec};
+use crate::controllers::{ControllerSetup, ReachingSpec, SwitchingSpec};
 use crate::plant::NominalPlant;
 use crate::reference::ReferenceSpec;
 use crate::sim::{PlantSpec, Scenario, SimError};
@@ -238,68 +238,21 @@ impl BatchSetup {
         if !scenario.disturbances.is_empty() {
             return Err(NotCovered("a disturbance"));
         }
-        let (term, switch, surface, lambda1, ks, bumpless, printed) = match &setup.controller {
-            ControllerSpec::Prrl {
-                surface,
-                lambda1,
-                ks,
-                omega,
+        let Some(p) = setup.controller.second_order() else {
+            return Err(NotCovered("a controller other than the 2-SMCs"));
+        };
+        let term = match p.law.reaching() {
+            None => Term::Measured,
+            Some(ReachingSpec::PowerRate { k, alpha }) => Term::PowerRate {
                 k,
                 alpha,
-                bumpless,
-                printed,
-            } => (
-                Term::PowerRate {
-                    k: *k,
-                    alpha: *alpha,
-                    half: *alpha == 0.5,
-                },
-                Switch::Tanh {
-                    inv_omega: 1.0 / omega,
-                },
-                surface,
-                *lambda1,
-                *ks,
-                *bumpless,
-                *printed,
-            ),
-            ControllerSpec::Eker {
-                surface,
-                lambda1,
-                ks,
-                switching,
-                bumpless,
-            } => (
-                Term::Measured,
-                switch_of(switching),
-                surface,
-                *lambda1,
-                *ks,
-                *bumpless,
-                false,
-            ),
-            ControllerSpec::Reaching2Smc {
-                surface,
-                lambda1,
-                ks,
-                switching,
-                reaching: ReachingSpec::PowerRate { k, alpha },
-                bumpless,
-            } => (
-                Term::PowerRate {
-                    k: *k,
-                    alpha: *alpha,
-                    half: *alpha == 0.5,
-                },
-                switch_of(switching),
-                surface,
-                *lambda1,
-                *ks,
-                *bumpless,
-                false,
-            ),
-            _ => return Err(NotCovered("a controller other than the 2-SMCs")),
+                half: alpha == 0.5,
+            },
+            Some(_) => return Err(NotCovered("a controller other than the 2-SMCs")),
         };
+        let switch = switch_of(&p.law.switching());
+        let (surface, lambda1, ks, bumpless, printed) =
+            (p.surface, p.lambda1, p.ks, p.bumpless, p.printed);
         // the model and surface constants exactly as smc-core computes
         // them (the controller was built above, so they are valid)
         let model = setup

@@ -58,67 +58,38 @@ impl Gen {
                 )
             )
         };
-        let (surface, lambda1, ks, bumpless, printed, ctrl_ty, term, w) = match setup.controller {
-            ControllerSpec::Prrl {
-                surface,
-                lambda1,
-                ks,
-                omega,
-                k,
-                alpha,
-                bumpless,
-                printed,
-            } => {
-                let (wt, w) = sw_const(self, &SwitchingSpec::Tanh { omega })?;
-                let _ = wt;
+        let Some(p) = setup.controller.second_order() else {
+            return Err(no_const(&format!(
+                "the controller {} (only the 2-SMC controllers Prrl, Eker, Reaching2Smc have one)",
+                setup.controller.name()
+            )));
+        };
+        let (ctrl_ty, term, w) = match p.law {
+            SecondOrderLaw::Prrl { omega, k, alpha } => {
+                let (_, w) = sw_const(self, &SwitchingSpec::Tanh { omega })?;
                 (
-                    surface,
-                    lambda1,
-                    ks,
-                    bumpless,
-                    printed,
                     format!("smc_core::Prrl2Smc<{ty}>"),
                     power_rate(self, k, alpha),
                     w,
                 )
             }
-            ControllerSpec::Eker {
-                surface,
-                lambda1,
-                ks,
-                switching,
-                bumpless,
-            } => {
+            SecondOrderLaw::Eker { switching } => {
                 let (wt, w) = sw_const(self, &switching)?;
                 (
-                    surface,
-                    lambda1,
-                    ks,
-                    bumpless,
-                    false,
                     format!("smc_core::Eker2Smc<{ty}, {wt}>"),
                     "smc_core::MeasuredRate".to_owned(),
                     w,
                 )
             }
-            ControllerSpec::Reaching2Smc {
-                surface,
-                lambda1,
-                ks,
-                switching,
+            SecondOrderLaw::Reaching {
                 reaching,
-                bumpless,
+                switching,
             } => {
                 let ReachingSpec::PowerRate { k, alpha } = reaching else {
                     return Err(no_const(&format!("the reaching law {}", reaching.name())));
                 };
                 let (wt, w) = sw_const(self, &switching)?;
                 (
-                    surface,
-                    lambda1,
-                    ks,
-                    bumpless,
-                    false,
                     format!(
                         "smc_core::SecondOrderSmc<{ty}, smc_core::ReachingTerm<smc_core::PowerRate<{ty}>>, {wt}>"
                     ),
@@ -126,13 +97,9 @@ impl Gen {
                     w,
                 )
             }
-            other => {
-                return Err(no_const(&format!(
-                    "the controller {} (only the 2-SMC controllers Prrl, Eker, Reaching2Smc have one)",
-                    other.name()
-                )));
-            }
         };
+        let (surface, lambda1, ks, bumpless, printed) =
+            (p.surface, p.lambda1, p.ks, p.bumpless, p.printed);
         let EstimatorSpec::FilteredDifference { tau } = setup.estimator else {
             return Err(no_const("the Levant estimator"));
         };

@@ -29,65 +29,11 @@ impl Gen {
         ));
         self.use_("Controller");
         let ctrl = match setup.controller {
-            ControllerSpec::Prrl {
-                surface,
-                lambda1,
-                ks,
-                omega,
-                k,
-                alpha,
-                bumpless,
-                printed,
-            } => {
+            ControllerSpec::Prrl { .. }
+            | ControllerSpec::Eker { .. }
+            | ControllerSpec::Reaching2Smc { .. } => {
                 needs_model = true;
-                let config =
-                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, printed);
-                format!(
-                    "{config}    \
-                     // power rate reaching law: k, alpha; tanh width omega\n    \
-                     let controller = {}::prrl(config, {}, {}, {})?;\n",
-                    self.use_("Prrl2Smc"),
-                    self.lit("k", k),
-                    self.lit("alpha", alpha),
-                    self.lit("omega", omega)
-                )
-            }
-            ControllerSpec::Eker {
-                surface,
-                lambda1,
-                ks,
-                switching,
-                bumpless,
-            } => {
-                needs_model = true;
-                let config =
-                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, false);
-                let w = self.switching(&switching);
-                format!(
-                    "{config}    \
-                     let controller = {}::eker(config, {w})?;\n",
-                    self.use_("Eker2Smc"),
-                )
-            }
-            ControllerSpec::Reaching2Smc {
-                surface,
-                lambda1,
-                ks,
-                switching,
-                reaching,
-                bumpless,
-            } => {
-                needs_model = true;
-                let config =
-                    self.second_order_config(setup, &surface, lambda1, ks, bumpless, false);
-                let r = self.reaching(&reaching);
-                let w = self.switching(&switching);
-                format!(
-                    "{config}    \
-                     let controller = {}::new(config, {}({r}), {w})?;\n",
-                    self.use_("SecondOrderSmc"),
-                    self.use_("ReachingTerm"),
-                )
+                self.second_order_fn(setup)?
             }
             ControllerSpec::Smc {
                 lc,
@@ -273,5 +219,50 @@ impl Gen {
                 self.lit("lambda0", lambda0),
             ),
         }
+    }
+
+    /// The lines that build a 2-SMC controller (`config`, then
+    /// `controller`) in the `fn` form.
+    fn second_order_fn(&mut self, setup: &ControllerSetup) -> Result<String, ExportError> {
+        let Some(p) = setup.controller.second_order() else {
+            return Err(ExportError::refused(
+                "controller",
+                format!("{} is not a 2-SMC controller", setup.controller.name()),
+            ));
+        };
+        let config =
+            self.second_order_config(setup, &p.surface, p.lambda1, p.ks, p.bumpless, p.printed);
+        Ok(match p.law {
+            SecondOrderLaw::Prrl { omega, k, alpha } => format!(
+                "{config}    \
+                 // power rate reaching law: k, alpha; tanh width omega\n    \
+                 let controller = {}::prrl(config, {}, {}, {})?;\n",
+                self.use_("Prrl2Smc"),
+                self.lit("k", k),
+                self.lit("alpha", alpha),
+                self.lit("omega", omega)
+            ),
+            SecondOrderLaw::Eker { switching } => {
+                let w = self.switching(&switching);
+                format!(
+                    "{config}    \
+                     let controller = {}::eker(config, {w})?;\n",
+                    self.use_("Eker2Smc"),
+                )
+            }
+            SecondOrderLaw::Reaching {
+                reaching,
+                switching,
+            } => {
+                let r = self.reaching(&reaching);
+                let w = self.switching(&switching);
+                format!(
+                    "{config}    \
+                     let controller = {}::new(config, {}({r}), {w})?;\n",
+                    self.use_("SecondOrderSmc"),
+                    self.use_("ReachingTerm"),
+                )
+            }
+        })
     }
 }

@@ -63,7 +63,7 @@ use std::collections::BTreeSet;
 
 use smc_core::spec::{
     AnyObserver, ControllerSetup, ControllerSpec, EstimatorSpec, ObserverSpec, ReachingSpec,
-    SurfaceSpec, SwitchingSpec, ZnMethod,
+    SecondOrderLaw, SurfaceSpec, SwitchingSpec, ZnMethod,
 };
 use smc_core::tuning::{self, ZnRule};
 

@@ -153,7 +153,8 @@ pub mod surface;
 pub mod switching;
 
 pub use controller::{
-    AnyController, ControllerSetup, ControllerSpec, EncoderSensor, Inner, ZnMethod,
+    AnyController, ControllerSetup, ControllerSpec, EncoderSensor, Inner, SecondOrderLaw,
+    SecondOrderSpec, ZnMethod,
 };
 pub use estimator::{AnyEstimator, EstimatorSpec};
 pub use model::ModelSpec;
