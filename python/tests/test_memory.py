@@ -5,8 +5,8 @@ allocated, freed with the arrays. With the C library's allocator, buffers
 of 128 KiB and more were mapped afresh for each call and returned to the
 system when freed, so each call faulted its pages in again (124 minor
 page faults per call for a 2 s run recording t, y and u, 359 at 5 s; 1.5x
-the time per step of a 2 s run on the machine of BENCHMARKS.md, "Session
-14"). The extension's allocator keeps freed pages for reuse
+the time per step of a 2 s run on the machine of BENCHMARKS.md,
+"Mimalloc"). The extension's allocator keeps freed pages for reuse
 (crates/smc-py/src/lib.rs). The count is read in a fresh interpreter, away
 from whatever the other tests left running; it is a count, not a time.
 """

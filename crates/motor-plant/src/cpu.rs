@@ -14,7 +14,7 @@
 //! encoding of AVX names a separate destination. The same loop compiled
 //! with the features of x86-64-v3 (AVX2, FMA, BMI) takes 253 instructions
 //! per sample instead of 300 for the PRRL 2-SMC on the nominal plant
-//! (callgrind, BENCHMARKS.md, "Session 11"). The results are the same, bit
+//! (callgrind, BENCHMARKS.md, "VEX encoding"). The results are the same, bit
 //! for bit: Rust rounds every operation as written whatever the target
 //! features (it never fuses a product and a sum into an FMA on its own, and
 //! `powf`, `tanh`, `exp_m1` are the same library calls), and
@@ -40,7 +40,7 @@
 //! instructions that leave the state as it is. The same binary then runs
 //! the closed loop 1.6x slower (118.6 against 72.1 ns per step at the
 //! designed `alpha = 1/2`, 157 against 95 at `alpha = 0.7`, on the
-//! benchmark machine of BENCHMARKS.md), for as long as the state stays
+//! Intel machine of BENCHMARKS.md, "Upper register state"), for as long as the state stays
 //! dirty: seconds to minutes. `vzeroupper`, an AVX instruction, clears
 //! the state; issued before every block of 64 samples, it costs a few
 //! cycles per block and bounds the slow stretch to one block, whoever
@@ -49,8 +49,8 @@
 //! What it cannot do: `vzeroupper` leaves the registers 16-31 of AVX-512
 //! as they are. A 512-bit value left in one of them slowed the same loop
 //! too (71 to 95 ns per step), in the SSE and the VEX encodings alike, and
-//! safe code cannot name a register to clear it (BENCHMARKS.md, "Session
-//! 8").
+//! safe code cannot name a register to clear it (BENCHMARKS.md, "Registers
+//! 16-31").
 //!
 //! Where the processor lacks AVX (or off x86-64) the guard does nothing:
 //! such a processor has no upper halves to clear. The guard changes no

@@ -24,7 +24,7 @@ use pyo3::prelude::*;
 /// trimmed, so each call faulted its output pages in again: minor page
 /// faults per `simulate` recording t, y and u, 46 at 1 s, 124 at 2 s, 359
 /// at 5 s; recording every signal, 153 at 0.5 s and 715 at 2 s. On the
-/// machine of BENCHMARKS.md ("Session 14") that made a 2 s run 1.5x as
+/// machine of BENCHMARKS.md ("Mimalloc") that made a 2 s run 1.5x as
 /// slow per step as with mimalloc, and recording every signal of a 0.5 s
 /// run 2-3x as slow. mimalloc keeps freed pages for reuse: the same calls
 /// fault no page (`python/tests/test_memory.py` counts them), and a call

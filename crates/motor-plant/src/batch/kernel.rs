@@ -281,9 +281,9 @@ pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [Lane
     // lane code carries no dispatch; every other pairing of a term and a
     // switching function shares one loop that chooses them by a branch
     // per vector (taken the same way in every sample, so predicted), which
-    // keeps the build time and the code size in check (12 monomorphised
-    // loops per instruction set took minutes to compile when the vectors
-    // were written out)
+    // keeps the build time and the code size in check (monomorphising all
+    // 12 pairings per instruction set would take minutes to compile;
+    // BENCHMARKS.md, "Shared loop")
     let beta = b.beta;
     match (b.term, b.switch) {
         (Term::PowerRate { half: true, k, .. }, Switch::Tanh { inv_omega }) => {
@@ -345,10 +345,10 @@ impl SwitchFn for AnySwitch {
 /// The index of a vector of the group, hidden from the optimiser.
 ///
 /// The loop over the `C` vectors of a group is a loop, not written out:
-/// written out, a sample's code was about 85 KB per loop on AVX2, more
-/// than the 32 KiB L1 instruction cache, and the core fetched it from L2
+/// written out, a sample's code is about 85 KB per loop on AVX2, more
+/// than the 32 KiB L1 instruction cache, and the core fetches it from L2
 /// every sample (cachegrind: an I1 miss rate of 11 %, 12 misses per
-/// lane-step; BENCHMARKS.md, "Session 12"). As a loop, the body is one
+/// lane-step; BENCHMARKS.md, "Instruction cache"). As a loop, the body is one
 /// vector's code, which stays in the cache. But the compiler then
 /// vectorises the loop across the vectors (lane `i` of vectors `0..C` as
 /// one register), which turns every field access into a gather or scatter
@@ -542,17 +542,17 @@ fn group_loop(
             // metrics come from there). One multiply and five additions
             // replace the per-sample masks of the lanes that diverged or
             // needed the scalar path (and the selections that froze them),
-            // about 13 instructions per lane-step (BENCHMARKS.md, "Session
-            // 13").
+            // about 13 instructions per lane-step (BENCHMARKS.md, "Probe
+            // per lane").
             let sum = (((e_rpm + u_raw) + sd) + s_adm) + z_adm;
             g.probe[j] = g.probe[j] + sum * c(0.0);
             // The state and the metric fields are stored in every lane: a
             // lane whose probe is no longer zero is never read again (its
             // outcome is `NeedsScalar`, see the end of `group_loop`), so
             // nothing needs freezing. Freezing by `select(live, new,
-            // stored)`, as the loop once did, made the compiler emit masked
-            // stores (`vmaskmovpd`), which are slow on AMD's Zen cores: 15-20
-            // % of the group's time there (BENCHMARKS.md, "Session 11").
+            // stored)` would make the compiler emit masked stores
+            // (`vmaskmovpd`), which are slow on AMD's Zen cores: 15-20 % of
+            // the group's time there (BENCHMARKS.md, "Masked stores").
             g.z[j] = z_adm;
             g.s[j] = s_adm;
 
@@ -602,9 +602,9 @@ fn group_loop(
             // that is read, see the probe), stored through an index the
             // compiler cannot prove equal to `j`: it turns
             // `store(select(m, y, load(p)), p)`, which they are here, into
-            // a masked store (`vmaskmovpd`), slow on AMD's Zen cores (the
-            // loop took as long with its 14 fewer instructions per
-            // lane-step as before them; BENCHMARKS.md, "Session 13")
+            // a masked store (`vmaskmovpd`), slow on AMD's Zen cores (with
+            // them, the 14 instructions per lane-step the probe saves gain
+            // no time; BENCHMARKS.md, "Masked stores")
             let js = opaque(j);
             g.y_max[js] = max_nn(g.y_max[j], y);
             g.y_min[js] = min_nn(g.y_min[j], y);

@@ -33,9 +33,10 @@
 //! arrays). Eight vectors rather than four because the loop is bound by
 //! the latency of a sample's chain of dependent operations (the
 //! controller, then the plant), not by the arithmetic: twice
-//! as many independent vectors per sample nearly halved the time per
-//! lane-step (12.8 to 6.7 ns on the 2-vCPU AVX-512 machine of
-//! BENCHMARKS.md) while the chain stayed as long. Every operation on a `V` is eight independent scalar
+//! as many independent vectors per sample nearly halve the time per
+//! lane-step (12.8 against 6.7 ns on the 2-vCPU AVX-512 machine of
+//! BENCHMARKS.md, "Sixty-four lanes"), the chain being as long. Every
+//! operation on a `V` is eight independent scalar
 //! operations, which the compiler emits as one 512-bit instruction with
 //! AVX-512 or two 256-bit ones with AVX2; each branch of the scalar code
 //! is a per-lane selection (both sides computed). The instruction set is
@@ -63,14 +64,14 @@
 //! A sample is one loop over the group's vectors, each running the
 //! controller, the metrics and the plant's substeps of its lanes (a loop,
 //! not written out: eight copies of a vector's code, 85 KB per loop on
-//! AVX2, did not fit the instruction cache; see `opaque` in the kernel).
+//! AVX2, would not fit the instruction cache; see `opaque` in the kernel).
 //!
 //! Two loops are monomorphised, the PRRL with the `tanh` switching at
 //! `alpha = 1/2` and at any other `alpha`; every other pairing of a term
 //! and a switching function runs one shared loop that chooses them by a
-//! branch per vector (12 monomorphised loops, for each of the three
-//! instruction sets, took ten minutes to compile when the eight vectors
-//! were written out).
+//! branch per vector (monomorphising all 12 pairings, for each of the
+//! three instruction sets, would take minutes to compile; BENCHMARKS.md,
+//! "Shared loop").
 //! On the portable baseline the FMA of [`math::div_by`] is the library's
 //! software `fma`: exact, and slower than the division it replaces there.
 //!

@@ -81,7 +81,7 @@ impl PartialEq for NominalPlant {
 /// multiplications and 4 additions, with a chain of 2 dependent operations
 /// instead of 13: the loop of a closed-loop run is bound by that chain (the
 /// controller's step, then the plant's), so this is most of what a run of
-/// the nominal plant costs less than the stages (BENCHMARKS.md). It rounds
+/// the nominal plant costs less than the stages (BENCHMARKS.md, "RK4 map"). It rounds
 /// differently from the stages (about 1e-16 relative per substep).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rk4Map {
