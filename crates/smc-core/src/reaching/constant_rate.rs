@@ -10,7 +10,7 @@ use crate::switching::SwitchingFunction;
 /// surface (chattering).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConstantRate<T, W> {
-    eps: T,
+    pub(crate) eps: T,
     w: W,
 }
 

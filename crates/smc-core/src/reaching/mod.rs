@@ -12,12 +12,14 @@ use crate::real::Real;
 pub mod constant_rate;
 pub mod double_power;
 pub mod exponential;
+pub mod implicit;
 pub mod power_rate;
 pub mod sqrt_rate;
 
 pub use constant_rate::ConstantRate;
 pub use double_power::DoublePower;
 pub use exponential::Exponential;
+pub use implicit::ImplicitRate;
 pub use power_rate::PowerRate;
 pub use sqrt_rate::SqrtRate;
 
