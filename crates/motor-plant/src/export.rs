@@ -24,7 +24,7 @@
 //! - [`Form::Fn`]: a function `name() -> Result<impl Controller<T>,
 //!   smc_core::Error>` built at run time; every setup that builds.
 //! - [`Form::Const`]: `static` items built by the compiler with the const
-//!   constructors of [`smc_core::konst`] (a bad number fails the build),
+//!   constructors of [`smc_core::const_build`] (a bad number fails the build),
 //!   with the transcendental numbers of the construction (`exp_m1(-beta
 //!   dt)` of the surface filter, the estimator's pole `exp(-dt / tau)`, the
 //!   observer's pole `exp(-bandwidth dt)`) written out as the target

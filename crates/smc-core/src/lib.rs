@@ -3,12 +3,12 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod const_build;
 pub mod controller;
 pub mod derivative;
 pub mod design;
 pub mod error;
 pub mod gains;
-pub mod konst;
 pub mod math;
 pub mod model;
 pub mod observer;

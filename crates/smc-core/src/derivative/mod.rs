@@ -116,7 +116,7 @@ pub struct WithEstimator<C, D> {
 impl<C, D> WithEstimator<C, D> {
     /// Wraps `inner` with `estimator`; their sample periods are the
     /// caller's to match (see [`checked`](Self::checked)). A `const fn`,
-    /// for a controller in a `static` (see [`crate::konst`]).
+    /// for a controller in a `static` (see [`crate::const_build`]).
     pub const fn new(inner: C, estimator: D) -> Self {
         Self { inner, estimator }
     }

@@ -738,7 +738,7 @@ impl<T: Real> Design<T> {
     /// `exp_m1(-beta dt)`, the one number of a 2-SMC that takes a
     /// transcendental function to compute (the decay of its surface
     /// filter), as this build computes it: the argument that the const
-    /// constructors ([`crate::konst`]) take, computed offline. Built
+    /// constructors ([`crate::const_build`]) take, computed offline. Built
     /// without `std` (firmware), `exp_m1` is the `libm` crate's; a host
     /// build with `std` may compute it with the platform's library, which
     /// can differ in the last bit, so export it from a build like the

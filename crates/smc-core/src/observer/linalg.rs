@@ -8,7 +8,7 @@
 pub(crate) type Mat<const N: usize> = [[f64; N]; N];
 
 // Every function is a `const fn` (so that an observer can be built by the
-// compiler, see `crate::konst`), hence `while` loops instead of `for`:
+// compiler, see `crate::const_build`), hence `while` loops instead of `for`:
 // the same operations in the same order either way, so a run-time and a
 // compile-time construction agree bit for bit.
 

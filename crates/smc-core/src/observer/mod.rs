@@ -21,7 +21,7 @@
 //!   differentiating anything.
 //!
 //! Both are discretised exactly at the sample period and place the poles
-//! of their error dynamics at `exp(-bandwidth dt)` (see [`linear`] for the
+//! of their error dynamics at `exp(-bandwidth dt)` (see [`count_observer`] for the
 //! state scaling, the wrap-around of the counter and the glitch limit).
 //! [`Observed`] puts one in front of any [`Controller`]: the controller
 //! gets the observer's speed and acceleration, and the observer gets the
@@ -47,8 +47,8 @@ use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::error::{Error, Result, check};
 use crate::real::Real;
 
+pub mod count_observer;
 mod linalg;
-pub mod linear;
 pub mod model;
 pub mod tracking;
 

@@ -13,7 +13,7 @@
 //! discretised exactly for a command held over each sample (the matrix
 //! exponential of the augmented system, computed once at construction),
 //! with the four poles of the error dynamics at `exp(-bandwidth dt)`
-//! (exact placement, see [`super::linear`]). Because `D` is estimated, a
+//! (exact placement, see [`super::count_observer`]). Because `D` is estimated, a
 //! constant mismatch between the model and the plant (friction, a load,
 //! wrong coefficients) leaves no bias on the speed and acceleration
 //! estimates; the estimate of `D` itself is reported in
@@ -26,7 +26,7 @@
 //! rad/s for the paper's design), capped at `0.25 / dt`.
 //! [`ModelObserver::designed`] applies it.
 
-use super::linear::CountObserver;
+use super::count_observer::CountObserver;
 use super::{Encoder, EncoderObserver, Estimate, check_rate, linalg};
 use crate::design::Design;
 use crate::error::{Error, Result};

@@ -2,7 +2,7 @@
 //! rate of the placed poles, the quantisation noise predicted by the
 //! observer's covariance, wrap-around, glitches and the wrapper.
 
-use super::linear::CountObserver;
+use super::count_observer::CountObserver;
 use super::*;
 use crate::controller::pid::{Pid, PidConfig};
 use crate::design::Design;

@@ -9,7 +9,7 @@
 //! pole, the discrete image `exp(-bandwidth dt)` of a critically damped
 //! continuous loop at `bandwidth`. In continuous time its gains would be
 //! `3 w, 3 w^2, w^3` (position, speed, acceleration per unit of position
-//! error); the discrete gains are placed exactly (see [`super::linear`]).
+//! error); the discrete gains are placed exactly (see [`super::count_observer`]).
 //!
 //! **Tuning rule.** [`DEFAULT_BANDWIDTH`] = 1000 rad/s, the drives' usual
 //! choice, capped at `0.25 / dt` so that the loop stays well inside the
@@ -23,7 +23,7 @@
 //! 0: a shaft at rest on the edge between two counts reads as at rest,
 //! not as dithering (the state itself runs on, so no bias builds up).
 
-use super::linear::CountObserver;
+use super::count_observer::CountObserver;
 use super::{Encoder, EncoderObserver, Estimate, check_rate, linalg};
 use crate::error::{Error, Result};
 use crate::real::Real;

@@ -38,7 +38,7 @@ family! {
     pub enum ControllerSpec;
     /// The controllers an [`AnyController`] can hold, built by
     /// [`ControllerSpec::build`].
-    pub enum Inner: Controller;
+    pub enum BareController: Controller;
     build(model: &NominalModel<f64>, dt: f64, u_max: f64);
     dispatch {
         #[inline(always)]
@@ -556,6 +556,11 @@ fn pid_config(
         })
 }
 
+/// [`BareController`] under the name motor-plant's simulator matches on
+/// (`spec::Inner::Prrl`); other code names [`BareController`].
+#[doc(hidden)]
+pub type Inner = BareController;
+
 /// Any controller of `smc-core`, built from a [`ControllerSetup`], with `y'`
 /// estimated when the measurement lacks it, and fed by an encoder observer
 /// when it has one and the measurement carries a count (the two apart, as
@@ -564,7 +569,7 @@ fn pid_config(
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnyController {
     /// The controller and its estimator.
-    pub inner: WithEstimator<Inner, AnyEstimator>,
+    pub inner: WithEstimator<BareController, AnyEstimator>,
     /// The encoder observer, if any.
     pub observer: Option<AnyObserver>,
     /// Whether the observer's disturbance estimate is fed forward.
@@ -580,10 +585,10 @@ impl AnyController {
     /// controller alone leaves the estimator as it is, not fed; and
     /// [`applied`](Controller::applied) reaches the inner controller
     /// directly, where the whole passes it to the observer only (no
-    /// controller of [`Inner`] uses it). A loop that checks this once
+    /// controller of [`BareController`] uses it). A loop that checks this once
     /// saves the estimator, the observer check and a level of dispatch per
     /// sample (motor-plant's `simulate_any_into`).
-    pub fn measured_inner(&mut self, y_dot_measured: bool) -> Option<&mut Inner> {
+    pub fn measured_inner(&mut self, y_dot_measured: bool) -> Option<&mut BareController> {
         if y_dot_measured && self.observer.is_none() {
             Some(&mut self.inner.inner)
         } else {

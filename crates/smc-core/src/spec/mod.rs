@@ -29,7 +29,7 @@
 //! | defaults | `defaults.rs` | - | - | - |
 //! | sliding surface | `surface.rs` | [`SurfaceSpec`] | - | - |
 //! | nominal model | `model.rs` | [`ModelSpec`] | [`NominalModel`](crate::NominalModel) | - |
-//! | controllers | `controller.rs` | [`ControllerSpec`] (in a [`ControllerSetup`]) | [`Inner`] (in an [`AnyController`]) | [`Controller`](crate::Controller) |
+//! | controllers | `controller.rs` | [`ControllerSpec`] (in a [`ControllerSetup`]) | [`BareController`] (in an [`AnyController`]) | [`Controller`](crate::Controller) |
 //!
 //! The members of a family are one table, a `family!` invocation: each
 //! entry declares the variant of the spec (its fields, their docs and
@@ -153,7 +153,7 @@ pub mod surface;
 pub mod switching;
 
 pub use controller::{
-    AnyController, ControllerSetup, ControllerSpec, EncoderSensor, Inner, ZnMethod,
+    AnyController, BareController, ControllerSetup, ControllerSpec, EncoderSensor, Inner, ZnMethod,
 };
 pub use estimator::{AnyEstimator, EstimatorSpec};
 pub use model::ModelSpec;

@@ -67,7 +67,7 @@ use crate::controller::{DEFAULT_FAULT_HOLD_STEPS, FaultPolicy};
 use crate::derivative::{FilteredDifference, WithEstimator};
 use crate::error::{Error, Result};
 use crate::model::NominalModel;
-use crate::observer::linear::CountObserver;
+use crate::observer::count_observer::CountObserver;
 use crate::observer::model::matrices;
 use crate::observer::{Encoder, ModelObserver, Observed};
 use crate::reaching::{PowerRate, SqrtRate};
@@ -89,7 +89,7 @@ const fn same_dt(a: f64, b: f64) -> Result<()> {
     Ok(())
 }
 
-macro_rules! tri {
+macro_rules! const_try {
     ($e:expr) => {
         match $e {
             Ok(v) => v,
@@ -109,7 +109,7 @@ pub(crate) const fn finite(name: &'static str, x: f64) -> Result<()> {
 
 /// `x` must be finite and `> 0`.
 pub(crate) const fn positive(name: &'static str, x: f64) -> Result<()> {
-    tri!(finite(name, x));
+    const_try!(finite(name, x));
     if x > 0.0 {
         Ok(())
     } else {
@@ -119,7 +119,7 @@ pub(crate) const fn positive(name: &'static str, x: f64) -> Result<()> {
 
 /// `x` must be finite and `>= 0`.
 pub(crate) const fn non_negative(name: &'static str, x: f64) -> Result<()> {
-    tri!(finite(name, x));
+    const_try!(finite(name, x));
     if x >= 0.0 {
         Ok(())
     } else {
@@ -135,7 +135,7 @@ pub(crate) const fn open_interval(
     hi: f64,
     range: &'static str,
 ) -> Result<()> {
-    tri!(finite(name, x));
+    const_try!(finite(name, x));
     if x > lo && x < hi {
         Ok(())
     } else {
@@ -192,7 +192,7 @@ pub(crate) const fn exp_m1(x: f64) -> f64 {
 /// `want` to `rel` (relative): [`Error::OutOfRange`] naming `name`
 /// otherwise.
 pub(crate) const fn agrees(name: &'static str, got: f64, want: f64, rel: f64) -> Result<()> {
-    tri!(finite(name, got));
+    const_try!(finite(name, got));
     let diff = if got > want { got - want } else { want - got };
     let mag = if want < 0.0 { -want } else { want };
     if diff <= rel * mag {
@@ -230,9 +230,9 @@ macro_rules! const_constructors {
             /// [`new`](NominalModel::new) in const context: the same checks
             /// and errors.
             pub const fn new_const(an: $t, bn: $t, cn: $t) -> Result<Self> {
-                tri!(non_negative("an", an as f64));
-                tri!(non_negative("bn", bn as f64));
-                tri!(positive("cn", cn as f64));
+                const_try!(non_negative("an", an as f64));
+                const_try!(non_negative("bn", bn as f64));
+                const_try!(positive("cn", cn as f64));
                 Ok(Self { an, bn, cn })
             }
         }
@@ -240,7 +240,7 @@ macro_rules! const_constructors {
         impl SqrtRate<$t> {
             /// [`new`](SqrtRate::new) in const context.
             pub const fn new_const(k: $t) -> Result<Self> {
-                tri!(positive("k", k as f64));
+                const_try!(positive("k", k as f64));
                 Ok(Self { k })
             }
         }
@@ -248,8 +248,8 @@ macro_rules! const_constructors {
         impl PowerRate<$t> {
             /// [`new`](PowerRate::new) in const context.
             pub const fn new_const(k: $t, alpha: $t) -> Result<Self> {
-                tri!(open_interval("alpha", alpha as f64, 0.0, 1.0, "(0, 1)"));
-                tri!(positive("k", k as f64));
+                const_try!(open_interval("alpha", alpha as f64, 0.0, 1.0, "(0, 1)"));
+                const_try!(positive("k", k as f64));
                 Ok(Self {
                     k,
                     alpha,
@@ -261,9 +261,9 @@ macro_rules! const_constructors {
         impl Tanh<$t> {
             /// [`new`](Tanh::new) in const context.
             pub const fn new_const(omega: $t) -> Result<Self> {
-                tri!(positive("omega", omega as f64));
+                const_try!(positive("omega", omega as f64));
                 let inv_omega = 1.0 / omega;
-                tri!(finite_reciprocal("omega", inv_omega as f64));
+                const_try!(finite_reciprocal("omega", inv_omega as f64));
                 Ok(Self { inv_omega })
             }
         }
@@ -286,17 +286,17 @@ macro_rules! const_constructors {
                 w: W,
             ) -> Result<Self> {
                 let c = config;
-                let model = tri!(NominalModel::<$t>::new_const(
+                let model = const_try!(NominalModel::<$t>::new_const(
                     c.model.an, c.model.bn, c.model.cn
                 ));
-                tri!(positive("dt", c.dt as f64));
-                tri!(positive("u_max", c.u_max as f64));
+                const_try!(positive("dt", c.dt as f64));
+                const_try!(positive("u_max", c.u_max as f64));
                 // the surface, as PidSurface::new
-                tri!(non_negative("kp", c.kp as f64));
-                tri!(non_negative("ki", c.ki as f64));
-                tri!(positive("kd", c.kd as f64));
-                tri!(positive("beta", c.beta as f64));
-                tri!(finite_reciprocal("beta", (1.0 / c.beta) as f64));
+                const_try!(non_negative("kp", c.kp as f64));
+                const_try!(non_negative("ki", c.ki as f64));
+                const_try!(positive("kd", c.kd as f64));
+                const_try!(positive("beta", c.beta as f64));
+                const_try!(finite_reciprocal("beta", (1.0 / c.beta) as f64));
                 let em1 = exp_m1_beta_dt;
                 let x = -c.beta * c.dt;
                 let rel = if <$t>::EPSILON as f64 > 1e-10 {
@@ -304,17 +304,17 @@ macro_rules! const_constructors {
                 } else {
                     1e-12
                 };
-                tri!(agrees("exp_m1_beta_dt", em1 as f64, exp_m1(x as f64), rel));
+                const_try!(agrees("exp_m1_beta_dt", em1 as f64, exp_m1(x as f64), rel));
                 let gain = -em1 / c.beta;
-                tri!(positive("beta*dt", gain as f64));
+                const_try!(positive("beta*dt", gain as f64));
                 let decay = 1.0 + em1;
                 // the law, as SecondOrderSmc::new
-                tri!(non_negative("lambda1", c.lambda1 as f64));
-                tri!(non_negative("ks", c.ks as f64));
-                tri!(positive("kd*cn", (c.kd * model.cn) as f64));
+                const_try!(non_negative("lambda1", c.lambda1 as f64));
+                const_try!(non_negative("ks", c.ks as f64));
+                const_try!(positive("kd*cn", (c.kd * model.cn) as f64));
                 let inv_kd_cn = 1.0 / (c.kd * model.cn);
-                tri!(finite_reciprocal("kd*cn", inv_kd_cn as f64));
-                tri!(check_on_surface(c.on_surface, c.bumpless, c.ki > 0.0));
+                const_try!(finite_reciprocal("kd*cn", inv_kd_cn as f64));
+                const_try!(check_on_surface(c.on_surface, c.bumpless, c.ki > 0.0));
                 let bn_used = match c.form {
                     EquivalentForm::Derived => model.bn,
                     EquivalentForm::PrintedE12 => 0.0,
@@ -375,11 +375,11 @@ macro_rules! const_constructors {
                 bandwidth: $t,
                 pole: f64,
             ) -> Result<Self> {
-                let model = tri!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
-                let encoder = tri!(Encoder::new(encoder.cpr, encoder.counter_bits));
+                let model = const_try!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
+                let encoder = const_try!(Encoder::new(encoder.cpr, encoder.counter_bits));
                 // check_rate
-                tri!(positive("dt", dt as f64));
-                tri!(positive("bandwidth", bandwidth as f64));
+                const_try!(positive("dt", dt as f64));
+                const_try!(positive("bandwidth", bandwidth as f64));
                 let (dt64, bw) = (dt as f64, bandwidth as f64);
                 if bw * dt64 > 2.0 {
                     return Err(Error::OutOfRange {
@@ -396,8 +396,8 @@ macro_rules! const_constructors {
                         range: "a sample period whose unit conversions are finite",
                     });
                 }
-                tri!(agrees("pole", pole, 1.0 + exp_m1(-bw * dt64), 1e-12));
-                let (f, g, l) = tri!(matrices(
+                const_try!(agrees("pole", pole, 1.0 + exp_m1(-bw * dt64), 1e-12));
+                let (f, g, l) = const_try!(matrices(
                     model.an as f64,
                     model.bn as f64,
                     model.cn as f64,
@@ -463,8 +463,8 @@ macro_rules! const_constructors {
             /// (to 1e-5 relative in `f32`, 1e-12 in `f64`; else
             /// [`Error::OutOfRange`] naming `pole`).
             pub const fn new_const(dt: $t, tau: $t, pole: $t) -> Result<Self> {
-                tri!(positive("dt", dt as f64));
-                tri!(non_negative("tau", tau as f64));
+                const_try!(positive("dt", dt as f64));
+                const_try!(non_negative("tau", tau as f64));
                 if tau > 0.0 {
                     let rel = if <$t>::EPSILON as f64 > 1e-10 {
                         1e-5
@@ -472,7 +472,7 @@ macro_rules! const_constructors {
                         1e-12
                     };
                     let want = 1.0 + exp_m1(-(dt as f64) / (tau as f64));
-                    tri!(agrees("pole", pole as f64, want, rel));
+                    const_try!(agrees("pole", pole as f64, want, rel));
                 } else if pole != 0.0 {
                     return Err(Error::OutOfRange {
                         name: "pole",
@@ -502,7 +502,7 @@ macro_rules! const_constructors {
                 observer: ModelObserver<$t>,
             ) -> Result<Self> {
                 let (a, b) = (inner.inner.plant.dt as f64, observer.core.dt as f64);
-                tri!(same_dt(a, b));
+                const_try!(same_dt(a, b));
                 Ok(Self {
                     inner,
                     observer,
@@ -520,7 +520,7 @@ macro_rules! const_constructors {
                 observer: ModelObserver<$t>,
             ) -> Result<Self> {
                 let (a, b) = (inner.plant.dt as f64, observer.core.dt as f64);
-                tri!(same_dt(a, b));
+                const_try!(same_dt(a, b));
                 Ok(Self {
                     inner,
                     observer,
