@@ -4,24 +4,46 @@
 //! The generic constructors (`new`, `prrl`, ...) cannot run in a `const`:
 //! they are generic over [`Real`](crate::Real), whose methods are trait
 //! methods, and the 2-SMC's surface needs `exp_m1`. So every type a
-//! 2-SMC is built from has a `new_const` for `f32` and for `f64`, which
-//! performs the same checks as its `new`, in the same order, and returns
-//! the same [`Error`] for the same bad number; so do the model observer
-//! ([`ModelObserver::new_const`](crate::ModelObserver::<f32>::new_const),
-//! whose matrices come from the same `const fn` as at run time) and the
-//! wrapper that feeds a 2-SMC from it (`Observed::new_const`, for a
-//! [`SecondOrderSmc`] and a [`ModelObserver`]).
-//! The observer's one transcendental number is its pole `exp(-bandwidth
-//! dt)` ([`ModelObserver::pole`](crate::ModelObserver::pole)), an
-//! argument checked the same way. The one number of a 2-SMC that needs a
-//! transcendental function, `exp_m1(-beta dt)` of the surface filter, is
-//! an argument: computed offline (by
-//! [`Design::exp_m1_beta_dt`](crate::Design::exp_m1_beta_dt), or `smc.Design.to_rust(...,
-//! form="const")` in Python) and checked here against a series evaluated
-//! by the compiler, so that a stale or mistyped value fails the build
-//! instead of detuning the loop. Given the value the target's own `exp_m1`
-//! returns, the controller is the one `new` builds there, bit for bit
-//! (`PartialEq`, tested on the host and on the Cortex-M4F).
+//! 2-SMC is built from has a `new_const` for `f32` and for `f64`: the body
+//! its `new` runs (see below), so that it returns the same value, and the
+//! same [`Error`] for the same bad number; so do the model observer
+//! ([`ModelObserver::new_const`](crate::ModelObserver::<f32>::new_const)),
+//! the filtered difference
+//! ([`FilteredDifference::new_const`](crate::FilteredDifference::<f32>::new_const))
+//! and the wrapper that feeds a 2-SMC from the observer
+//! (`Observed::new_const`, for a [`SecondOrderSmc`] and a
+//! [`ModelObserver`]). The transcendental numbers of a construction are
+//! arguments, computed offline: `exp_m1(-beta dt)` of the surface filter
+//! (by [`Design::exp_m1_beta_dt`](crate::Design::exp_m1_beta_dt), or
+//! `smc.Design.to_rust(..., form="const")` in Python), the observer's pole
+//! `exp(-bandwidth dt)` ([`ModelObserver::pole`](crate::ModelObserver::pole))
+//! and the estimator's `exp(-dt / tau)`; each is checked against a series
+//! evaluated by the compiler, so that a stale or mistyped value fails the
+//! build instead of detuning the loop. Given the value the target's own
+//! math library returns, the controller is the one `new` builds there,
+//! bit for bit (`PartialEq`, tested on the host and on the Cortex-M4F).
+//!
+//! # One body per constructor
+//!
+//! Each of these types has one constructor body per precision, a
+//! `const fn` written once for `f32` and `f64` by a macro in this module:
+//! `new_const` is that body, and the generic run-time `new` reaches it
+//! through [`Real`](crate::Real), whose sealed supertrait
+//! `PerPrecision` (implemented here for `f32` and `f64`, and nowhere
+//! else) forwards each constructor to the body of its precision. So the
+//! two constructions agree by construction: the same checks, in the same
+//! order, the same errors, the same arithmetic in the same precision. A
+//! body cannot be generic (the arithmetic of [`Real`](crate::Real) is
+//! trait methods, which a `const fn` cannot call), and checks written
+//! once over `f64` alone would still leave two bodies to keep in step;
+//! hence the dispatch. The rules themselves are the `const fn`s of
+//! [`check`](crate::error::check), over `f64`.
+//!
+//! The one difference is where a transcendental number comes from. The
+//! run-time constructor computes it (`exp_m1`, `exp`) with the build's
+//! math library before the body runs, and the body takes it as it is;
+//! `new_const` takes it as an argument, and the body first checks it
+//! against the compiler's own series evaluation.
 //!
 //! ```
 //! use smc_core::{EquivalentForm, NominalModel, Prrl2SmcSqrt, SecondOrderConfig, SqrtRate, Tanh};
@@ -65,30 +87,22 @@ use crate::controller::second_order::{
 };
 use crate::controller::{DEFAULT_FAULT_HOLD_STEPS, FaultPolicy};
 use crate::derivative::{FilteredDifference, WithEstimator};
+use crate::error::check::{
+    finite_f64, finite_reciprocal_f64, non_negative_f64, open_interval_f64, positive_f64,
+    same_period_f64,
+};
 use crate::error::{Error, Result};
 use crate::model::NominalModel;
 use crate::observer::count_observer::CountObserver;
 use crate::observer::model::matrices;
-use crate::observer::{Encoder, ModelObserver, Observed};
+use crate::observer::tracking::TrackingObserver;
+use crate::observer::{Encoder, ModelObserver, Observed, PERIODS_DIFFER, linalg};
 use crate::reaching::{PowerRate, SqrtRate};
 use crate::surface::{PidSurface, PidSurfaceState};
 use crate::switching::Tanh;
 
-/// `match` on a `Result` in const context, where `?` is not available.
-/// The controller's sample period `a` and the observer's `b` (s) agree to
-/// 1e-9 relative, else [`Error::Inconsistent`] naming `dt`.
-const fn same_dt(a: f64, b: f64) -> Result<()> {
-    let diff = if a > b { a - b } else { b - a };
-    let mag = if a > b { a } else { b };
-    if diff > 1e-9 * mag {
-        return Err(Error::Inconsistent {
-            name: "dt",
-            why: "the observer's sample period differs from the controller's",
-        });
-    }
-    Ok(())
-}
-
+/// `?` for a `Result` in const context, where `?` is not available: the
+/// `Ok` value, or a return of the `Err`.
 macro_rules! const_try {
     ($e:expr) => {
         match $e {
@@ -96,64 +110,6 @@ macro_rules! const_try {
             Err(e) => return Err(e),
         }
     };
-}
-
-/// `x` must be finite (checked in `f64`, which holds every `f32` exactly).
-pub(crate) const fn finite(name: &'static str, x: f64) -> Result<()> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::NonFinite(name))
-    }
-}
-
-/// `x` must be finite and `> 0`.
-pub(crate) const fn positive(name: &'static str, x: f64) -> Result<()> {
-    const_try!(finite(name, x));
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::NotPositive(name))
-    }
-}
-
-/// `x` must be finite and `>= 0`.
-pub(crate) const fn non_negative(name: &'static str, x: f64) -> Result<()> {
-    const_try!(finite(name, x));
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::Negative(name))
-    }
-}
-
-/// `x` must be finite and in `(lo, hi)`.
-pub(crate) const fn open_interval(
-    name: &'static str,
-    x: f64,
-    lo: f64,
-    hi: f64,
-    range: &'static str,
-) -> Result<()> {
-    const_try!(finite(name, x));
-    if x > lo && x < hi {
-        Ok(())
-    } else {
-        Err(Error::OutOfRange { name, range })
-    }
-}
-
-/// `inv = 1 / x` (computed by the caller in its own precision) must be
-/// finite: the second half of the generic `reciprocal` check.
-pub(crate) const fn finite_reciprocal(name: &'static str, inv: f64) -> Result<()> {
-    if inv.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::OutOfRange {
-            name,
-            range: "(0, inf) with a finite reciprocal",
-        })
-    }
 }
 
 /// `exp(x) - 1` in `f64`, by the compiler: halve `x` until `|x| <= 1/4`,
@@ -192,7 +148,7 @@ pub(crate) const fn exp_m1(x: f64) -> f64 {
 /// `want` to `rel` (relative): [`Error::OutOfRange`] naming `name`
 /// otherwise.
 pub(crate) const fn agrees(name: &'static str, got: f64, want: f64, rel: f64) -> Result<()> {
-    const_try!(finite(name, got));
+    const_try!(finite_f64(name, got));
     let diff = if got > want { got - want } else { want - got };
     let mag = if want < 0.0 { -want } else { want };
     if diff <= rel * mag {
@@ -202,6 +158,31 @@ pub(crate) const fn agrees(name: &'static str, got: f64, want: f64, rel: f64) ->
             name,
             range: "the value the configuration implies (computed offline from the same numbers)",
         })
+    }
+}
+
+/// A transcendental number a constructor body takes ready-made, and where
+/// it was computed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Transcendental<T> {
+    /// By the build's math library, for the run-time constructor: taken
+    /// as it is.
+    Computed(T),
+    /// Offline, passed to a `new_const`: checked by the body against the
+    /// compiler's evaluation ([`agrees`]).
+    Offline(T),
+}
+
+impl<T: Copy> Transcendental<T> {
+    /// The number.
+    pub(crate) const fn value(self) -> T {
+        match self {
+            Transcendental::Computed(v) | Transcendental::Offline(v) => v,
+        }
+    }
+    /// Whether the body checks it.
+    pub(crate) const fn is_offline(self) -> bool {
+        matches!(self, Transcendental::Offline(_))
     }
 }
 
@@ -223,33 +204,143 @@ impl Error {
     }
 }
 
-/// The `new_const` constructors of one precision.
-macro_rules! const_constructors {
+/// The dispatch from the generic constructors to the bodies of one
+/// precision (see the [module docs](super)).
+pub(crate) mod dispatch {
+    use super::*;
+
+    /// The constructor bodies of one precision, for the generic
+    /// constructors: a supertrait of [`Real`](crate::Real), implemented
+    /// for `f32` and `f64` only. Each method forwards to the body of its
+    /// type; a transcendental argument is the value the run-time
+    /// constructor computed.
+    pub trait PerPrecision: Sized {
+        /// [`NominalModel::new`].
+        fn nominal_model(an: Self, bn: Self, cn: Self) -> Result<NominalModel<Self>>;
+        /// [`SqrtRate::new`].
+        fn sqrt_rate(k: Self) -> Result<SqrtRate<Self>>;
+        /// [`PowerRate::new`].
+        fn power_rate(k: Self, alpha: Self) -> Result<PowerRate<Self>>;
+        /// [`Tanh::new`].
+        fn tanh_switching(omega: Self) -> Result<Tanh<Self>>;
+        /// The parameters every model-based controller shares.
+        fn plant(model: NominalModel<Self>, dt: Self, u_max: Self) -> Result<Plant<Self>>;
+        /// [`PidSurface::new`], given `exp_m1(-beta dt)`.
+        fn pid_surface(
+            gains: [Self; 3],
+            beta: Self,
+            dt: Self,
+            exp_m1_beta_dt: Self,
+        ) -> Result<PidSurface<Self>>;
+        /// [`SecondOrderSmc::new`] without its term and switching
+        /// function, given `exp_m1(-beta dt)`.
+        fn second_order(
+            config: &SecondOrderConfig<Self>,
+            exp_m1_beta_dt: Self,
+        ) -> Result<SecondOrderSmc<Self, (), ()>>;
+        /// [`ModelObserver::new`], given the pole `exp(-bandwidth dt)`.
+        fn model_observer(
+            model: &NominalModel<Self>,
+            encoder: Encoder,
+            dt: Self,
+            bandwidth: Self,
+            pole: f64,
+        ) -> Result<ModelObserver<Self>>;
+        /// [`TrackingObserver::new`], given the pole `exp(-bandwidth dt)`.
+        fn tracking_observer(
+            encoder: Encoder,
+            dt: Self,
+            bandwidth: Self,
+            pole: f64,
+        ) -> Result<TrackingObserver<Self>>;
+        /// [`FilteredDifference::new`], given the pole `exp(-dt / tau)`
+        /// (`0` for `tau = 0`).
+        fn filtered_difference(dt: Self, tau: Self, pole: Self)
+        -> Result<FilteredDifference<Self>>;
+    }
+}
+
+/// The constructor bodies of one precision, and its dispatch.
+macro_rules! constructors {
     ($t:ty) => {
+        impl dispatch::PerPrecision for $t {
+            fn nominal_model(an: $t, bn: $t, cn: $t) -> Result<NominalModel<$t>> {
+                NominalModel::<$t>::new_const(an, bn, cn)
+            }
+            fn sqrt_rate(k: $t) -> Result<SqrtRate<$t>> {
+                SqrtRate::<$t>::new_const(k)
+            }
+            fn power_rate(k: $t, alpha: $t) -> Result<PowerRate<$t>> {
+                PowerRate::<$t>::new_const(k, alpha)
+            }
+            fn tanh_switching(omega: $t) -> Result<Tanh<$t>> {
+                Tanh::<$t>::new_const(omega)
+            }
+            fn plant(model: NominalModel<$t>, dt: $t, u_max: $t) -> Result<Plant<$t>> {
+                Plant::<$t>::checked(model, dt, u_max)
+            }
+            fn pid_surface(
+                gains: [$t; 3],
+                beta: $t,
+                dt: $t,
+                exp_m1_beta_dt: $t,
+            ) -> Result<PidSurface<$t>> {
+                let em1 = Transcendental::Computed(exp_m1_beta_dt);
+                PidSurface::<$t>::checked(gains, beta, dt, em1)
+            }
+            fn second_order(
+                config: &SecondOrderConfig<$t>,
+                exp_m1_beta_dt: $t,
+            ) -> Result<SecondOrderSmc<$t, (), ()>> {
+                let em1 = Transcendental::Computed(exp_m1_beta_dt);
+                SecondOrderSmc::<$t, (), ()>::checked(config, em1)
+            }
+            fn model_observer(
+                model: &NominalModel<$t>,
+                encoder: Encoder,
+                dt: $t,
+                bandwidth: $t,
+                pole: f64,
+            ) -> Result<ModelObserver<$t>> {
+                let pole = Transcendental::Computed(pole);
+                ModelObserver::<$t>::checked(model, encoder, dt, bandwidth, pole)
+            }
+            fn tracking_observer(
+                encoder: Encoder,
+                dt: $t,
+                bandwidth: $t,
+                pole: f64,
+            ) -> Result<TrackingObserver<$t>> {
+                TrackingObserver::<$t>::checked(encoder, dt, bandwidth, pole)
+            }
+            fn filtered_difference(dt: $t, tau: $t, pole: $t) -> Result<FilteredDifference<$t>> {
+                FilteredDifference::<$t>::checked(dt, tau, Transcendental::Computed(pole))
+            }
+        }
+
         impl NominalModel<$t> {
-            /// [`new`](NominalModel::new) in const context: the same checks
-            /// and errors.
+            /// [`new`](NominalModel::new) in const context (its body).
             pub const fn new_const(an: $t, bn: $t, cn: $t) -> Result<Self> {
-                const_try!(non_negative("an", an as f64));
-                const_try!(non_negative("bn", bn as f64));
-                const_try!(positive("cn", cn as f64));
+                const_try!(non_negative_f64("an", an as f64));
+                const_try!(non_negative_f64("bn", bn as f64));
+                const_try!(positive_f64("cn", cn as f64));
                 Ok(Self { an, bn, cn })
             }
         }
 
         impl SqrtRate<$t> {
-            /// [`new`](SqrtRate::new) in const context.
+            /// [`new`](SqrtRate::new) in const context (its body).
             pub const fn new_const(k: $t) -> Result<Self> {
-                const_try!(positive("k", k as f64));
+                const_try!(positive_f64("k", k as f64));
                 Ok(Self { k })
             }
         }
 
         impl PowerRate<$t> {
-            /// [`new`](PowerRate::new) in const context.
+            /// [`new`](PowerRate::new) in const context (its body).
             pub const fn new_const(k: $t, alpha: $t) -> Result<Self> {
-                const_try!(open_interval("alpha", alpha as f64, 0.0, 1.0, "(0, 1)"));
-                const_try!(positive("k", k as f64));
+                const_try!(open_interval_f64("alpha", alpha as f64, 0.0, 1.0, "(0, 1)"));
+                const_try!(positive_f64("k", k as f64));
                 Ok(Self {
                     k,
                     alpha,
@@ -259,83 +350,100 @@ macro_rules! const_constructors {
         }
 
         impl Tanh<$t> {
-            /// [`new`](Tanh::new) in const context.
+            /// [`new`](Tanh::new) in const context (its body).
             pub const fn new_const(omega: $t) -> Result<Self> {
-                const_try!(positive("omega", omega as f64));
+                const_try!(positive_f64("omega", omega as f64));
                 let inv_omega = 1.0 / omega;
-                const_try!(finite_reciprocal("omega", inv_omega as f64));
+                const_try!(finite_reciprocal_f64("omega", inv_omega as f64));
                 Ok(Self { inv_omega })
             }
         }
 
-        impl<E: Copy, W: Copy> SecondOrderSmc<$t, E, W> {
-            /// [`new`](SecondOrderSmc::new) in const context, with the
-            /// equivalent-control term and switching function already
-            /// built (by their `new_const`) and `exp_m1_beta_dt`, the value
-            /// of `exp_m1(-beta dt)` in this precision, computed offline
-            /// ([`Design::exp_m1_beta_dt`](crate::Design::exp_m1_beta_dt)).
-            /// The checks and errors of `new`, in its order, and then
-            /// [`Error::OutOfRange`] naming `exp_m1_beta_dt` when that value
-            /// is not `exp(-beta dt) - 1` (to 1e-5 relative in `f32`, 1e-12
-            /// in `f64`). With the value the target's `exp_m1` gives, the
-            /// controller equals the one `new` builds there.
-            pub const fn new_const(
-                config: &SecondOrderConfig<$t>,
-                exp_m1_beta_dt: $t,
-                term: E,
-                w: W,
+        impl Plant<$t> {
+            /// The body of `Plant::new`: the model, then `dt > 0`, then
+            /// `u_max > 0`.
+            const fn checked(model: NominalModel<$t>, dt: $t, u_max: $t) -> Result<Self> {
+                let model = const_try!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
+                const_try!(positive_f64("dt", dt as f64));
+                const_try!(positive_f64("u_max", u_max as f64));
+                Ok(Self { model, u_max, dt })
+            }
+        }
+
+        impl PidSurface<$t> {
+            /// The body of [`PidSurface::new`], for gains `[kp, ki, kd]`.
+            /// An offline `exp_m1(-beta dt)` must agree with the compiler's
+            /// (to 1e-5 relative in `f32`, 1e-12 in `f64`), else
+            /// [`Error::OutOfRange`] naming `exp_m1_beta_dt`.
+            const fn checked(
+                [kp, ki, kd]: [$t; 3],
+                beta: $t,
+                dt: $t,
+                exp_m1_beta_dt: Transcendental<$t>,
             ) -> Result<Self> {
-                let c = config;
-                let model = const_try!(NominalModel::<$t>::new_const(
-                    c.model.an, c.model.bn, c.model.cn
+                const_try!(non_negative_f64("kp", kp as f64));
+                const_try!(non_negative_f64("ki", ki as f64));
+                const_try!(positive_f64("kd", kd as f64));
+                const_try!(positive_f64("beta", beta as f64));
+                // the bumpless start divides by beta
+                const_try!(finite_reciprocal_f64("beta", (1.0 / beta) as f64));
+                const_try!(positive_f64("dt", dt as f64));
+                let em1 = exp_m1_beta_dt.value();
+                if exp_m1_beta_dt.is_offline() {
+                    let rel = if <$t>::EPSILON as f64 > 1e-10 {
+                        1e-5
+                    } else {
+                        1e-12
+                    };
+                    let want = exp_m1((-beta * dt) as f64);
+                    const_try!(agrees("exp_m1_beta_dt", em1 as f64, want, rel));
+                }
+                let gain = -em1 / beta;
+                const_try!(positive_f64("beta*dt", gain as f64));
+                Ok(Self {
+                    kp,
+                    ki,
+                    kd,
+                    beta,
+                    dt,
+                    decay: 1.0 + em1,
+                    gain,
+                })
+            }
+        }
+
+        impl SecondOrderSmc<$t, (), ()> {
+            /// The body of [`SecondOrderSmc::new`], before the term and
+            /// the switching function are put in
+            /// ([`with_law`](SecondOrderSmc::with_law)).
+            const fn checked(
+                c: &SecondOrderConfig<$t>,
+                exp_m1_beta_dt: Transcendental<$t>,
+            ) -> Result<Self> {
+                let plant = const_try!(Plant::<$t>::checked(c.model, c.dt, c.u_max));
+                let gains = [c.kp, c.ki, c.kd];
+                let surface = const_try!(PidSurface::<$t>::checked(
+                    gains,
+                    c.beta,
+                    c.dt,
+                    exp_m1_beta_dt
                 ));
-                const_try!(positive("dt", c.dt as f64));
-                const_try!(positive("u_max", c.u_max as f64));
-                // the surface, as PidSurface::new
-                const_try!(non_negative("kp", c.kp as f64));
-                const_try!(non_negative("ki", c.ki as f64));
-                const_try!(positive("kd", c.kd as f64));
-                const_try!(positive("beta", c.beta as f64));
-                const_try!(finite_reciprocal("beta", (1.0 / c.beta) as f64));
-                let em1 = exp_m1_beta_dt;
-                let x = -c.beta * c.dt;
-                let rel = if <$t>::EPSILON as f64 > 1e-10 {
-                    1e-5
-                } else {
-                    1e-12
-                };
-                const_try!(agrees("exp_m1_beta_dt", em1 as f64, exp_m1(x as f64), rel));
-                let gain = -em1 / c.beta;
-                const_try!(positive("beta*dt", gain as f64));
-                let decay = 1.0 + em1;
-                // the law, as SecondOrderSmc::new
-                const_try!(non_negative("lambda1", c.lambda1 as f64));
-                const_try!(non_negative("ks", c.ks as f64));
-                const_try!(positive("kd*cn", (c.kd * model.cn) as f64));
-                let inv_kd_cn = 1.0 / (c.kd * model.cn);
-                const_try!(finite_reciprocal("kd*cn", inv_kd_cn as f64));
+                const_try!(non_negative_f64("lambda1", c.lambda1 as f64));
+                const_try!(non_negative_f64("ks", c.ks as f64));
+                let kd_cn = c.kd * plant.model.cn;
+                const_try!(positive_f64("kd*cn", kd_cn as f64));
+                let inv_kd_cn = 1.0 / kd_cn;
+                const_try!(finite_reciprocal_f64("kd*cn", inv_kd_cn as f64));
                 const_try!(check_on_surface(c.on_surface, c.bumpless, c.ki > 0.0));
                 let bn_used = match c.form {
-                    EquivalentForm::Derived => model.bn,
+                    EquivalentForm::Derived => plant.model.bn,
                     EquivalentForm::PrintedE12 => 0.0,
                 };
                 Ok(Self {
-                    plant: Plant {
-                        model,
-                        u_max: c.u_max,
-                        dt: c.dt,
-                    },
-                    surface: PidSurface {
-                        kp: c.kp,
-                        ki: c.ki,
-                        kd: c.kd,
-                        beta: c.beta,
-                        dt: c.dt,
-                        decay,
-                        gain,
-                    },
-                    term,
-                    w,
+                    plant,
+                    surface,
+                    term: (),
+                    w: (),
                     lambda1: c.lambda1,
                     ks: c.ks,
                     inv_kd_cn,
@@ -361,57 +469,77 @@ macro_rules! const_constructors {
             }
         }
 
-        impl ModelObserver<$t> {
-            /// [`new`](ModelObserver::new) in const context: the same
-            /// checks and errors, and the same matrices (built by the same
-            /// `const fn`), given `pole = exp(-bandwidth dt)` in `f64`
-            /// computed offline ([`ModelObserver::pole`]), which must agree
-            /// with the compiler's evaluation to 1e-12 relative (else
-            /// [`Error::OutOfRange`] naming `pole`).
+        impl<E: Copy, W: Copy> SecondOrderSmc<$t, E, W> {
+            /// [`new`](SecondOrderSmc::new) in const context (its body),
+            /// with the equivalent-control term and switching function
+            /// already built (by their `new_const`) and `exp_m1_beta_dt`,
+            /// the value of `exp_m1(-beta dt)` in this precision, computed
+            /// offline ([`Design::exp_m1_beta_dt`](crate::Design::exp_m1_beta_dt)).
+            /// The checks and errors of `new`, and
+            /// [`Error::OutOfRange`] naming `exp_m1_beta_dt` (after the
+            /// checks of `beta` and `dt`) when that value is not
+            /// `exp(-beta dt) - 1` (to 1e-5 relative in `f32`, 1e-12 in
+            /// `f64`). With the value the target's `exp_m1` gives, the
+            /// controller equals the one `new` builds there.
             pub const fn new_const(
-                model: &NominalModel<$t>,
-                encoder: Encoder,
+                config: &SecondOrderConfig<$t>,
+                exp_m1_beta_dt: $t,
+                term: E,
+                w: W,
+            ) -> Result<Self> {
+                let em1 = Transcendental::Offline(exp_m1_beta_dt);
+                let base = const_try!(SecondOrderSmc::<$t, (), ()>::checked(config, em1));
+                Ok(base.with_law(term, w))
+            }
+        }
+
+        impl<const N: usize> CountObserver<$t, N> {
+            /// The sample period `dt` (s) and the bandwidth (rad/s) of an
+            /// observer, checked: both finite and positive, `bandwidth dt
+            /// <= 2` (beyond that the discrete poles `exp(-bandwidth dt) <
+            /// 0.14` leave nothing to filter and the correction is the raw
+            /// count), and the conversions to model units finite. Returns
+            /// `dt` in `f64`.
+            pub(crate) const fn checked_rate(
+                encoder: &Encoder,
                 dt: $t,
                 bandwidth: $t,
-                pole: f64,
-            ) -> Result<Self> {
-                let model = const_try!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
-                let encoder = const_try!(Encoder::new(encoder.cpr, encoder.counter_bits));
-                // check_rate
-                const_try!(positive("dt", dt as f64));
-                const_try!(positive("bandwidth", bandwidth as f64));
-                let (dt64, bw) = (dt as f64, bandwidth as f64);
-                if bw * dt64 > 2.0 {
+            ) -> Result<f64> {
+                const_try!(positive_f64("dt", dt as f64));
+                const_try!(positive_f64("bandwidth", bandwidth as f64));
+                let (dt, bw) = (dt as f64, bandwidth as f64);
+                if bw * dt > 2.0 {
                     return Err(Error::OutOfRange {
                         name: "bandwidth",
                         range: "(0, 2 / dt]",
                     });
                 }
-                let to_speed = 60.0 / ((encoder.cpr as f64) * dt64 * crate::RPM_PER_UNIT);
-                let to_dist = to_speed / (dt64 * dt64);
-                if !(to_dist.is_finite() && to_speed > 0.0 && ((to_dist as $t) as f64).is_finite())
-                {
+                let to_speed = encoder.speed_resolution(dt);
+                let to_dist = to_speed / (dt * dt);
+                if !(to_dist.is_finite() && to_speed > 0.0 && (to_dist as $t).is_finite()) {
                     return Err(Error::OutOfRange {
                         name: "dt",
                         range: "a sample period whose unit conversions are finite",
                     });
                 }
-                const_try!(agrees("pole", pole, 1.0 + exp_m1(-bw * dt64), 1e-12));
-                let (f, g, l) = const_try!(matrices(
-                    model.an as f64,
-                    model.bn as f64,
-                    model.cn as f64,
-                    encoder.cpr,
-                    dt64,
-                    pole,
-                ));
-                // CountObserver::new
-                let mut ft = [[0.0 as $t; 4]; 4];
-                let (mut gt, mut lt) = ([0.0 as $t; 4], [0.0 as $t; 4]);
+                Ok(dt)
+            }
+
+            /// The body of the count observer: from matrices computed in
+            /// `f64` (rounded once to this precision).
+            pub(crate) const fn from_f64(
+                encoder: &Encoder,
+                dt: f64,
+                f: &[[f64; N]; N],
+                g: &[f64; N],
+                l: &[f64; N],
+            ) -> Self {
+                let mut ft = [[0.0 as $t; N]; N];
+                let (mut gt, mut lt) = ([0.0 as $t; N], [0.0 as $t; N]);
                 let mut i = 0;
-                while i < 4 {
+                while i < N {
                     let mut j = 0;
-                    while j < 4 {
+                    while j < N {
                         ft[i][j] = f[i][j] as $t;
                         j += 1;
                     }
@@ -420,60 +548,131 @@ macro_rules! const_constructors {
                     i += 1;
                 }
                 let bits = encoder.counter_bits as u32;
+                let to_speed = encoder.speed_resolution(dt);
+                // Half the counter's range, or half a revolution.
                 let half_range = (1u64 << (bits - 1)) as f64;
-                let half_rev = 0.5 * (encoder.cpr as f64);
-                let nu_max = if half_range < half_rev {
-                    half_range
-                } else {
-                    half_rev
-                };
-                Ok(Self {
-                    core: CountObserver {
-                        f: ft,
-                        g: gt,
-                        l: lt,
-                        nu_max: nu_max as $t,
-                        anchor: 0,
-                        x: [0.0; 4],
-                        u: 0.0,
-                        started: false,
-                        mask: if bits == 32 {
-                            u32::MAX
-                        } else {
-                            (1u32 << bits) - 1
-                        },
-                        shift: 32 - bits,
-                        to_speed: to_speed as $t,
-                        to_accel: (to_speed / dt64) as $t,
-                        to_dist: to_dist as $t,
-                        dt: dt64 as $t,
+                let nu_max = half_range.min(0.5 * (encoder.cpr as f64));
+                Self {
+                    f: ft,
+                    g: gt,
+                    l: lt,
+                    nu_max: nu_max as $t,
+                    anchor: 0,
+                    x: [0.0; N],
+                    u: 0.0,
+                    started: false,
+                    mask: if bits == 32 {
+                        u32::MAX
+                    } else {
+                        (1u32 << bits) - 1
                     },
+                    shift: 32 - bits,
+                    to_speed: to_speed as $t,
+                    to_accel: (to_speed / dt) as $t,
+                    to_dist: (to_speed / (dt * dt)) as $t,
+                    dt: dt as $t,
+                }
+            }
+        }
+
+        impl ModelObserver<$t> {
+            /// The body of [`ModelObserver::new`]. An offline pole must
+            /// agree with the compiler's evaluation to 1e-12 relative, else
+            /// [`Error::OutOfRange`] naming `pole`.
+            const fn checked(
+                model: &NominalModel<$t>,
+                encoder: Encoder,
+                dt: $t,
+                bandwidth: $t,
+                pole: Transcendental<f64>,
+            ) -> Result<Self> {
+                let model = const_try!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
+                let encoder = const_try!(Encoder::new(encoder.cpr, encoder.counter_bits));
+                let dt64 = const_try!(CountObserver::<$t, 4>::checked_rate(
+                    &encoder, dt, bandwidth
+                ));
+                let p = pole.value();
+                if pole.is_offline() {
+                    let want = 1.0 + exp_m1(-(bandwidth as f64) * dt64);
+                    const_try!(agrees("pole", p, want, 1e-12));
+                }
+                let (f, g, l) = const_try!(matrices(
+                    model.an as f64,
+                    model.bn as f64,
+                    model.cn as f64,
+                    encoder.cpr,
+                    dt64,
+                    p,
+                ));
+                Ok(Self {
+                    core: CountObserver::<$t, 4>::from_f64(&encoder, dt64, &f, &g, &l),
                     model,
                     bandwidth,
                     encoder,
                 })
             }
+
+            /// [`new`](ModelObserver::new) in const context (its body),
+            /// given `pole = exp(-bandwidth dt)` in `f64` computed offline
+            /// ([`ModelObserver::pole`]), which must agree with the
+            /// compiler's evaluation to 1e-12 relative (else
+            /// [`Error::OutOfRange`] naming `pole`, after the checks of
+            /// `dt` and `bandwidth`).
+            pub const fn new_const(
+                model: &NominalModel<$t>,
+                encoder: Encoder,
+                dt: $t,
+                bandwidth: $t,
+                pole: f64,
+            ) -> Result<Self> {
+                let pole = Transcendental::Offline(pole);
+                Self::checked(model, encoder, dt, bandwidth, pole)
+            }
+        }
+
+        impl TrackingObserver<$t> {
+            /// The body of [`TrackingObserver::new`], given the pole
+            /// `exp(-bandwidth dt)`.
+            const fn checked(encoder: Encoder, dt: $t, bandwidth: $t, pole: f64) -> Result<Self> {
+                let encoder = const_try!(Encoder::new(encoder.cpr, encoder.counter_bits));
+                let dt64 = const_try!(CountObserver::<$t, 3>::checked_rate(
+                    &encoder, dt, bandwidth
+                ));
+                let f = [[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]];
+                let Some(l) = linalg::current_observer_gain(&f, pole) else {
+                    return Err(Error::OutOfRange {
+                        name: "bandwidth",
+                        range: "a bandwidth whose gains are finite",
+                    });
+                };
+                Ok(Self {
+                    core: CountObserver::<$t, 3>::from_f64(&encoder, dt64, &f, &[0.0; 3], &l),
+                    bandwidth,
+                    encoder,
+                    dead_band: (0.5 * l[1]) as $t,
+                    standstill: true,
+                })
+            }
         }
 
         impl FilteredDifference<$t> {
-            /// [`new`](FilteredDifference::new) in const context: the same
-            /// checks and errors, given `pole = exp(-dt / tau)` in this
-            /// precision computed offline (`0` for `tau = 0`, the plain
-            /// difference), which must agree with the compiler's evaluation
-            /// (to 1e-5 relative in `f32`, 1e-12 in `f64`; else
-            /// [`Error::OutOfRange`] naming `pole`).
-            pub const fn new_const(dt: $t, tau: $t, pole: $t) -> Result<Self> {
-                const_try!(positive("dt", dt as f64));
-                const_try!(non_negative("tau", tau as f64));
-                if tau > 0.0 {
+            /// The body of [`FilteredDifference::new`]. An offline pole
+            /// must agree with the compiler's evaluation (to 1e-5 relative
+            /// in `f32`, 1e-12 in `f64`), and be `0` for `tau = 0`, else
+            /// [`Error::OutOfRange`] naming `pole`.
+            const fn checked(dt: $t, tau: $t, pole: Transcendental<$t>) -> Result<Self> {
+                const_try!(positive_f64("dt", dt as f64));
+                const_try!(non_negative_f64("tau", tau as f64));
+                let a = pole.value();
+                if pole.is_offline() && tau > 0.0 {
                     let rel = if <$t>::EPSILON as f64 > 1e-10 {
                         1e-5
                     } else {
                         1e-12
                     };
                     let want = 1.0 + exp_m1(-(dt as f64) / (tau as f64));
-                    const_try!(agrees("pole", pole as f64, want, rel));
-                } else if pole != 0.0 {
+                    const_try!(agrees("pole", a as f64, want, rel));
+                } else if pole.is_offline() && a != 0.0 {
                     return Err(Error::OutOfRange {
                         name: "pole",
                         range: "0 (the plain difference, tau = 0)",
@@ -482,11 +681,21 @@ macro_rules! const_constructors {
                 Ok(Self {
                     dt,
                     tau,
-                    a: pole,
+                    a,
                     y_prev: 0.0,
                     d: 0.0,
                     started: false,
                 })
+            }
+
+            /// [`new`](FilteredDifference::new) in const context (its
+            /// body), given `pole = exp(-dt / tau)` in this precision
+            /// computed offline (`0` for `tau = 0`, the plain difference),
+            /// which must agree with the compiler's evaluation (to 1e-5
+            /// relative in `f32`, 1e-12 in `f64`; else
+            /// [`Error::OutOfRange`] naming `pole`).
+            pub const fn new_const(dt: $t, tau: $t, pole: $t) -> Result<Self> {
+                Self::checked(dt, tau, Transcendental::Offline(pole))
             }
         }
 
@@ -502,12 +711,8 @@ macro_rules! const_constructors {
                 observer: ModelObserver<$t>,
             ) -> Result<Self> {
                 let (a, b) = (inner.inner.plant.dt as f64, observer.core.dt as f64);
-                const_try!(same_dt(a, b));
-                Ok(Self {
-                    inner,
-                    observer,
-                    feed_forward: false,
-                })
+                const_try!(same_period_f64(a, b, PERIODS_DIFFER));
+                Ok(Self::unchecked(inner, observer))
             }
         }
 
@@ -520,30 +725,28 @@ macro_rules! const_constructors {
                 observer: ModelObserver<$t>,
             ) -> Result<Self> {
                 let (a, b) = (inner.plant.dt as f64, observer.core.dt as f64);
-                const_try!(same_dt(a, b));
-                Ok(Self {
-                    inner,
-                    observer,
-                    feed_forward: false,
-                })
+                const_try!(same_period_f64(a, b, PERIODS_DIFFER));
+                Ok(Self::unchecked(inner, observer))
             }
         }
     };
 }
 
-const_constructors!(f32);
-const_constructors!(f64);
+constructors!(f32);
+constructors!(f64);
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::controller::second_order::{Prrl2SmcSqrt, ReachingTerm};
+    use crate::{Controller, Design, Measurement, Real, Reference};
 
     #[test]
     fn exp_m1_series_matches_the_library() {
         for x in [
             -1e-12, -1e-4, -1e-3, -0.0123, -0.25, -0.26, -1.0, -3.7, -20.0, -49.9, 1e-5, 0.3, 2.0,
         ] {
-            let want = libm_exp_m1(x);
+            let want = num_traits::Float::exp_m1(x);
             let got = exp_m1(x);
             assert!(
                 (got - want).abs() <= 4.0 * f64::EPSILON * want.abs(),
@@ -552,221 +755,6 @@ mod tests {
         }
         assert_eq!(exp_m1(-60.0), -1.0);
         assert!(exp_m1(f64::NAN).is_nan());
-    }
-
-    use crate::controller::second_order::{Prrl2Smc, Prrl2SmcSqrt, ReachingTerm};
-    use crate::observer::{Encoder, ModelObserver, Observed};
-    use crate::{Controller, Design, Eker2Smc, Measurement, Real, Reference, Sign};
-
-    /// Configurations around the designed one: each field scaled, the
-    /// other equivalent form, no bumpless start, the start on the surface.
-    fn configs<T: Real>() -> [SecondOrderConfig<T>; 9] {
-        let base = Design::<T>::paper().second_order();
-        let mut out = [base; 9];
-        out[1].beta = base.beta * T::c(3.7);
-        out[2].dt = T::c(1e-3);
-        out[3].lambda1 = T::zero();
-        out[4].form = EquivalentForm::PrintedE12;
-        out[5].bumpless = false;
-        out[6].kp = T::c(0.0);
-        out[6].ki = T::c(123.4);
-        out[7].model.bn = T::c(25.0);
-        out[7].u_max = T::c(24.0);
-        out[8].on_surface = true;
-        out
-    }
-
-    /// Every field of the configuration spoiled in turn, one way each.
-    fn spoiled<T: Real>() -> impl Iterator<Item = SecondOrderConfig<T>> {
-        let base = Design::<T>::paper().second_order();
-        let bad = [T::nan(), -T::one(), T::zero(), T::infinity(), T::c(1e-38)];
-        (0..11).flat_map(move |field| {
-            bad.into_iter().map(move |b| {
-                let mut c = base;
-                match field {
-                    0 => c.model.an = b,
-                    1 => c.model.bn = b,
-                    2 => c.model.cn = b,
-                    3 => c.kp = b,
-                    4 => c.ki = b,
-                    5 => c.kd = b,
-                    6 => c.beta = b,
-                    7 => c.lambda1 = b,
-                    8 => c.ks = b,
-                    9 => c.dt = b,
-                    _ => c.u_max = b,
-                }
-                c
-            })
-        })
-    }
-
-    fn em1<T: Real>(c: &SecondOrderConfig<T>) -> T {
-        (-c.beta * c.dt).exp_m1()
-    }
-
-    fn steps_alike<T: Real, C: Controller<T>>(mut a: C, mut b: C) {
-        for k in 0..200 {
-            let y = T::c(f64::from(k) * 0.004);
-            let r = Reference::constant(T::one());
-            let m = Measurement::full(y, T::c(0.3));
-            assert_eq!(a.step(&r, &m), b.step(&r, &m));
-        }
-    }
-
-    macro_rules! same_as_runtime {
-        ($name:ident, $t:ty) => {
-            #[test]
-            fn $name() {
-                for c in configs::<$t>() {
-                    let term = ReachingTerm(SqrtRate::<$t>::new_const(20.0).unwrap());
-                    let w = Tanh::<$t>::new_const(50.0).unwrap();
-                    let k = Prrl2SmcSqrt::<$t>::new_const(&c, em1(&c), term, w).unwrap();
-                    let r = Prrl2SmcSqrt::<$t>::prrl_sqrt(c, 20.0, 50.0).unwrap();
-                    assert_eq!(k, r, "{c:?}");
-                    steps_alike(k, r);
-                    let term = ReachingTerm(PowerRate::<$t>::new_const(20.0, 0.7).unwrap());
-                    let k = Prrl2Smc::<$t>::new_const(&c, em1(&c), term, w).unwrap();
-                    assert_eq!(k, Prrl2Smc::<$t>::prrl(c, 20.0, 0.7, 50.0).unwrap());
-                    let k = Eker2Smc::<$t, Sign>::new_const(
-                        &c,
-                        em1(&c),
-                        crate::controller::second_order::MeasuredRate,
-                        Sign,
-                    )
-                    .unwrap();
-                    assert_eq!(k, Eker2Smc::<$t, Sign>::eker(c, Sign).unwrap());
-                }
-                // a bad number: the error of the run-time constructor
-                let mut n = 0;
-                for c in spoiled::<$t>() {
-                    let term = ReachingTerm(SqrtRate::<$t>::new_const(20.0).unwrap());
-                    let w = Tanh::<$t>::new_const(50.0).unwrap();
-                    let want = Prrl2SmcSqrt::<$t>::prrl_sqrt(c, 20.0, 50.0).err();
-                    let got = Prrl2SmcSqrt::<$t>::new_const(&c, em1(&c), term, w).err();
-                    // the only difference: a non-finite exp_m1 of a spoiled
-                    // beta or dt, named for what it is
-                    if want.is_some() {
-                        n += 1;
-                        assert_eq!(got, want, "{c:?}");
-                    } else {
-                        assert_eq!(got, None, "{c:?}");
-                    }
-                }
-                assert!(n > 30, "only {n} spoiled configurations were rejected");
-                // the laws' own checks
-                for (k, alpha) in [
-                    (0.0, 0.5),
-                    (-1.0, 0.5),
-                    (20.0, 1.0),
-                    (20.0, 0.0),
-                    (<$t>::NAN, 0.5),
-                ] {
-                    assert_eq!(
-                        PowerRate::<$t>::new_const(k, alpha).err(),
-                        PowerRate::<$t>::new(k, alpha).err()
-                    );
-                    assert_eq!(
-                        SqrtRate::<$t>::new_const(k).err(),
-                        SqrtRate::<$t>::new(k).err()
-                    );
-                }
-                for omega in [0.0, -1.0, <$t>::INFINITY, 1e-39] {
-                    assert_eq!(
-                        Tanh::<$t>::new_const(omega).err(),
-                        Tanh::<$t>::new(omega).err()
-                    );
-                }
-                // a stale exp_m1 (a sample period changed since it was computed)
-                let c = Design::<$t>::paper().second_order();
-                let stale = (-c.beta * 1e-3).exp_m1();
-                let term = ReachingTerm(SqrtRate::<$t>::new_const(20.0).unwrap());
-                let w = Tanh::<$t>::new_const(50.0).unwrap();
-                assert!(matches!(
-                    Prrl2SmcSqrt::<$t>::new_const(&c, stale, term, w),
-                    Err(Error::OutOfRange {
-                        name: "exp_m1_beta_dt",
-                        ..
-                    })
-                ));
-            }
-        };
-    }
-    same_as_runtime!(const_2smc_equals_runtime_f32, f32);
-    same_as_runtime!(const_2smc_equals_runtime_f64, f64);
-
-    macro_rules! observer_same_as_runtime {
-        ($name:ident, $t:ty) => {
-            #[test]
-            fn $name() {
-                let d = Design::<$t>::paper();
-                let m = d.spec.model;
-                for (cpr, bits, dt, bw) in [
-                    (65_536, 16, 1e-4, 320.0),
-                    (8192, 32, 2e-4, 320.0),
-                    (4096, 12, 1e-3, 250.0),
-                    (1000, 8, 1e-4, 2.0e4),
-                ] {
-                    let enc = Encoder::new(cpr, bits).unwrap();
-                    let (dt, bw) = (dt as $t, bw as $t);
-                    let pole = ModelObserver::<$t>::pole(bw, dt);
-                    let k = ModelObserver::<$t>::new_const(&m, enc, dt, bw, pole);
-                    let r = ModelObserver::<$t>::new(&m, enc, dt, bw);
-                    assert_eq!(k, r, "{cpr} {bits} {dt} {bw}");
-                }
-                // bad numbers: the run-time errors
-                let enc = Encoder::new(65_536, 16).unwrap();
-                let bad = [<$t>::NAN, -1.0, 0.0, <$t>::INFINITY];
-                for b in bad {
-                    for (dt, bw) in [(b, 320.0), (1e-4, b), (1e-4, 3.0e4)] {
-                        let pole = if (dt * bw).is_finite() {
-                            ModelObserver::<$t>::pole(bw, dt)
-                        } else {
-                            0.5
-                        };
-                        assert_eq!(
-                            ModelObserver::<$t>::new_const(&m, enc, dt, bw, pole).err(),
-                            ModelObserver::<$t>::new(&m, enc, dt, bw).err(),
-                            "{dt} {bw}"
-                        );
-                    }
-                    let mut mb = m;
-                    mb.cn = b;
-                    let pole = ModelObserver::<$t>::pole(320.0, 1e-4);
-                    assert_eq!(
-                        ModelObserver::<$t>::new_const(&mb, enc, 1e-4, 320.0, pole).err(),
-                        ModelObserver::<$t>::new(&mb, enc, 1e-4, 320.0).err()
-                    );
-                }
-                // a stale pole (the bandwidth changed since it was computed)
-                let stale = ModelObserver::<$t>::pole(300.0, 1e-4);
-                assert!(matches!(
-                    ModelObserver::<$t>::new_const(&m, enc, 1e-4, 320.0, stale),
-                    Err(Error::OutOfRange { name: "pole", .. })
-                ));
-                // the wrapper checks the periods as `new` does
-                let c = d.second_order();
-                let term = ReachingTerm(SqrtRate::<$t>::new_const(20.0).unwrap());
-                let w = Tanh::<$t>::new_const(1.5).unwrap();
-                let ctrl = Prrl2SmcSqrt::<$t>::new_const(&c, em1(&c), term, w).unwrap();
-                let obs = ModelObserver::<$t>::new(&m, enc, c.dt, 320.0).unwrap();
-                assert_eq!(
-                    Observed::<Prrl2SmcSqrt<$t>, ModelObserver<$t>>::new_const(ctrl, obs).unwrap(),
-                    Observed::new(ctrl, obs).unwrap()
-                );
-                let slow = ModelObserver::<$t>::new(&m, enc, 2e-4, 320.0).unwrap();
-                assert_eq!(
-                    Observed::<Prrl2SmcSqrt<$t>, ModelObserver<$t>>::new_const(ctrl, slow).err(),
-                    Observed::new(ctrl, slow).err()
-                );
-            }
-        };
-    }
-    observer_same_as_runtime!(const_observer_equals_runtime_f32, f32);
-    observer_same_as_runtime!(const_observer_equals_runtime_f64, f64);
-
-    fn libm_exp_m1(x: f64) -> f64 {
-        num_traits::Float::exp_m1(x)
     }
 
     #[test]
@@ -784,4 +772,84 @@ mod tests {
             Err(Error::NonFinite("exp_m1_beta_dt"))
         );
     }
+
+    /// The designed 2-SMC, its observer and the wrapper built by the
+    /// compiler's path equal the run-time ones and step alike; a stale
+    /// transcendental number is the error naming it.
+    fn const_equals_runtime<T: Real>(
+        build: impl Fn(&SecondOrderConfig<T>, T) -> Result<Prrl2SmcSqrt<T>>,
+        observer: impl Fn(&NominalModel<T>, Encoder, T, T, f64) -> Result<ModelObserver<T>>,
+        observed: impl Fn(
+            Prrl2SmcSqrt<T>,
+            ModelObserver<T>,
+        ) -> Result<Observed<Prrl2SmcSqrt<T>, ModelObserver<T>>>,
+    ) {
+        let d = Design::<T>::paper();
+        let c = d.second_order();
+        let em1 = (-c.beta * c.dt).exp_m1();
+        let mut k = build(&c, em1).unwrap();
+        let mut r = Prrl2SmcSqrt::<T>::prrl_sqrt(c, T::c(20.0), T::c(50.0)).unwrap();
+        assert_eq!(k, r);
+        for n in 0..200 {
+            let m = Measurement::full(T::c(f64::from(n) * 0.004), T::c(0.3));
+            let rf = Reference::constant(T::one());
+            assert_eq!(k.step(&rf, &m), r.step(&rf, &m));
+        }
+        let stale = (-c.beta * T::c(1e-3)).exp_m1();
+        assert!(matches!(
+            build(&c, stale),
+            Err(Error::OutOfRange {
+                name: "exp_m1_beta_dt",
+                ..
+            })
+        ));
+        let (enc, bw) = (Encoder::new(65_536, 16).unwrap(), T::c(320.0));
+        let pole = ModelObserver::<T>::pole(bw, c.dt);
+        let obs = observer(&d.spec.model, enc, c.dt, bw, pole).unwrap();
+        assert_eq!(
+            obs,
+            ModelObserver::new(&d.spec.model, enc, c.dt, bw).unwrap()
+        );
+        let stale = ModelObserver::<T>::pole(T::c(300.0), c.dt);
+        assert!(matches!(
+            observer(&d.spec.model, enc, c.dt, bw, stale),
+            Err(Error::OutOfRange { name: "pole", .. })
+        ));
+        let ctrl = build(&c, em1).unwrap();
+        assert_eq!(
+            observed(ctrl, obs).unwrap(),
+            Observed::new(ctrl, obs).unwrap()
+        );
+        let slow = ModelObserver::new(&d.spec.model, enc, T::c(2e-4), bw).unwrap();
+        assert_eq!(observed(ctrl, slow).err(), Observed::new(ctrl, slow).err());
+    }
+
+    macro_rules! const_equals_runtime {
+        ($name:ident, $t:ty) => {
+            #[test]
+            fn $name() {
+                const_equals_runtime::<$t>(
+                    |c, em1| {
+                        let term = ReachingTerm(SqrtRate::<$t>::new_const(20.0)?);
+                        let w = Tanh::<$t>::new_const(50.0)?;
+                        Prrl2SmcSqrt::<$t>::new_const(c, em1, term, w)
+                    },
+                    |m, enc, dt, bw, pole| ModelObserver::<$t>::new_const(m, enc, dt, bw, pole),
+                    |c, o| Observed::<Prrl2SmcSqrt<$t>, ModelObserver<$t>>::new_const(c, o),
+                );
+                let (dt, tau) = (1e-4, 2e-4);
+                let pole = crate::derivative::filtered::pole::<$t>(dt, tau);
+                assert_eq!(
+                    FilteredDifference::<$t>::new_const(dt, tau, pole),
+                    FilteredDifference::<$t>::new(dt, tau)
+                );
+                assert!(matches!(
+                    FilteredDifference::<$t>::new_const(dt, 0.0, pole),
+                    Err(Error::OutOfRange { name: "pole", .. })
+                ));
+            }
+        };
+    }
+    const_equals_runtime!(const_equals_runtime_f32, f32);
+    const_equals_runtime!(const_equals_runtime_f64, f64);
 }

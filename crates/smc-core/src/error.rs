@@ -75,6 +75,12 @@ pub type Result<T> = core::result::Result<T, Error>;
 /// Parameter checks shared by every constructor (of this crate and of the
 /// crates built on it): each returns the value checked, or the [`Error`]
 /// naming `name`.
+///
+/// Each rule has one body, a `const fn` over `f64` (which holds every
+/// `f32` exactly, so a comparison gives the same answer in either
+/// precision): the generic checks call it, and so do the constructors of
+/// [`crate::const_build`], which run in `const` context where the
+/// generic ones cannot.
 pub mod check {
     use super::{Error, Result};
     use crate::real::Real;
@@ -82,31 +88,17 @@ pub mod check {
     /// `x` must be finite.
     #[inline]
     pub fn finite<T: Real>(name: &'static str, x: T) -> Result<T> {
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(Error::NonFinite(name))
-        }
+        finite_f64(name, x.to_f64_lossless()).map(|()| x)
     }
     /// `x` must be finite and `> 0`.
     #[inline]
     pub fn positive<T: Real>(name: &'static str, x: T) -> Result<T> {
-        let x = finite(name, x)?;
-        if x > T::zero() {
-            Ok(x)
-        } else {
-            Err(Error::NotPositive(name))
-        }
+        positive_f64(name, x.to_f64_lossless()).map(|()| x)
     }
     /// `x` must be finite and `>= 0`.
     #[inline]
     pub fn non_negative<T: Real>(name: &'static str, x: T) -> Result<T> {
-        let x = finite(name, x)?;
-        if x >= T::zero() {
-            Ok(x)
-        } else {
-            Err(Error::Negative(name))
-        }
+        non_negative_f64(name, x.to_f64_lossless()).map(|()| x)
     }
     /// `x` must be finite and `> 0` with a finite reciprocal; returns
     /// `1 / x`. A positive `x` so small that `1 / x` overflows is
@@ -115,14 +107,7 @@ pub mod check {
     #[inline]
     pub fn reciprocal<T: Real>(name: &'static str, x: T) -> Result<T> {
         let inv = T::one() / positive(name, x)?;
-        if inv.is_finite() {
-            Ok(inv)
-        } else {
-            Err(Error::OutOfRange {
-                name,
-                range: "(0, inf) with a finite reciprocal",
-            })
-        }
+        finite_reciprocal_f64(name, inv.to_f64_lossless()).map(|()| inv)
     }
     /// Two sample periods `a` and `b` (s) must agree to 1e-9 relative:
     /// the parts of a loop that are stepped together (a controller and its
@@ -130,12 +115,7 @@ pub mod check {
     /// [`Error::Inconsistent`] naming `dt`, with `why`.
     #[inline]
     pub fn same_period<T: Real>(a: T, b: T, why: &'static str) -> Result<()> {
-        let (a, b) = (a.to_f64_lossless(), b.to_f64_lossless());
-        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
-            Err(Error::Inconsistent { name: "dt", why })
-        } else {
-            Ok(())
-        }
+        same_period_f64(a.to_f64_lossless(), b.to_f64_lossless(), why)
     }
     /// `x` must be finite and in the open interval `(lo, hi)`.
     #[inline]
@@ -146,11 +126,66 @@ pub mod check {
         hi: T,
         range: &'static str,
     ) -> Result<T> {
-        let x = finite(name, x)?;
-        if x > lo && x < hi {
-            Ok(x)
+        let (lo, hi) = (lo.to_f64_lossless(), hi.to_f64_lossless());
+        open_interval_f64(name, x.to_f64_lossless(), lo, hi, range).map(|()| x)
+    }
+
+    /// The rule of [`finite`].
+    pub(crate) const fn finite_f64(name: &'static str, x: f64) -> Result<()> {
+        if x.is_finite() {
+            Ok(())
         } else {
-            Err(Error::OutOfRange { name, range })
+            Err(Error::NonFinite(name))
+        }
+    }
+    /// The rule of [`positive`].
+    pub(crate) const fn positive_f64(name: &'static str, x: f64) -> Result<()> {
+        match finite_f64(name, x) {
+            Ok(()) if x > 0.0 => Ok(()),
+            Ok(()) => Err(Error::NotPositive(name)),
+            Err(e) => Err(e),
+        }
+    }
+    /// The rule of [`non_negative`].
+    pub(crate) const fn non_negative_f64(name: &'static str, x: f64) -> Result<()> {
+        match finite_f64(name, x) {
+            Ok(()) if x >= 0.0 => Ok(()),
+            Ok(()) => Err(Error::Negative(name)),
+            Err(e) => Err(e),
+        }
+    }
+    /// The second half of [`reciprocal`]: `inv = 1 / x`, computed in the
+    /// precision of `x`, must be finite.
+    pub(crate) const fn finite_reciprocal_f64(name: &'static str, inv: f64) -> Result<()> {
+        if inv.is_finite() {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange {
+                name,
+                range: "(0, inf) with a finite reciprocal",
+            })
+        }
+    }
+    /// The rule of [`same_period`].
+    pub(crate) const fn same_period_f64(a: f64, b: f64, why: &'static str) -> Result<()> {
+        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+            Err(Error::Inconsistent { name: "dt", why })
+        } else {
+            Ok(())
+        }
+    }
+    /// The rule of [`open_interval`].
+    pub(crate) const fn open_interval_f64(
+        name: &'static str,
+        x: f64,
+        lo: f64,
+        hi: f64,
+        range: &'static str,
+    ) -> Result<()> {
+        match finite_f64(name, x) {
+            Ok(()) if x > lo && x < hi => Ok(()),
+            Ok(()) => Err(Error::OutOfRange { name, range }),
+            Err(e) => Err(e),
         }
     }
 }

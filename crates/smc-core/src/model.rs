@@ -77,13 +77,10 @@ pub struct NominalModel<T> {
 
 impl<T: Real> NominalModel<T> {
     /// Validated model: `an`, `bn` finite and non-negative, `cn` positive
-    /// (a negative input gain would flip every control law).
+    /// (a negative input gain would flip every control law). The body is
+    /// [`new_const`](NominalModel::<f32>::new_const).
     pub fn new(an: T, bn: T, cn: T) -> Result<Self> {
-        Ok(Self {
-            an: check::non_negative("an", an)?,
-            bn: check::non_negative("bn", bn)?,
-            cn: check::positive("cn", cn)?,
-        })
+        T::nominal_model(an, bn, cn)
     }
 
     /// The model of an FOPDT fit with the dead time replaced by a lag

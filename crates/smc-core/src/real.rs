@@ -6,11 +6,16 @@
 //! lossless-enough way to write literals, so that code reads `T::c(0.5)`
 //! instead of `T::from(0.5).unwrap()` (which would hide a panic path).
 
+use crate::const_build::dispatch::PerPrecision;
 use core::fmt::Debug;
 use num_traits::{Float, FloatConst};
 
-/// A floating-point scalar: implemented for `f32` and `f64`.
-pub trait Real: Float + FloatConst + Debug + Default + Send + Sync + 'static {
+/// A floating-point scalar: implemented for `f32` and `f64`, and sealed
+/// (its supertrait `PerPrecision` takes every constructor to its body for
+/// the precision, see [`crate::const_build`]).
+pub trait Real:
+    Float + FloatConst + Debug + Default + Send + Sync + 'static + PerPrecision
+{
     /// Converts an `f64` literal or parameter to `Self` (rounding to nearest
     /// for `f32`). Never panics.
     fn c(x: f64) -> Self;

@@ -2,7 +2,7 @@
 //! checking the inputs, saturating the command, and the fault output.
 
 use super::{FaultPolicy, Measurement, Output, Reference, Status};
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::model::NominalModel;
 use crate::real::{Real, clamp_sym};
 
@@ -130,26 +130,29 @@ pub(crate) fn saturate<T: Real>(u_raw: T, u_max: T) -> Option<(T, Status)> {
     Some((u, status))
 }
 
-/// Validated parameters shared by the model-based controllers.
+/// Validated parameters shared by the model-based controllers. (`pub` in
+/// a crate-private module: the constructor dispatch of
+/// [`crate::const_build`] names it.)
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Plant<T> {
+pub struct Plant<T> {
+    /// The nominal model.
     pub model: NominalModel<T>,
+    /// The input limit, V.
     pub u_max: T,
+    /// The sample period, s.
     pub dt: T,
 }
 
 impl<T: Real> Plant<T> {
-    pub fn new(model: NominalModel<T>, dt: T, u_max: T) -> Result<Self> {
-        Ok(Self {
-            model: NominalModel::new(model.an, model.bn, model.cn)?,
-            dt: check::positive("dt", dt)?,
-            u_max: check::positive("u_max", u_max)?,
-        })
+    /// The model, then `dt > 0`, then `u_max > 0`; the body is in
+    /// [`crate::const_build`].
+    pub(crate) fn new(model: NominalModel<T>, dt: T, u_max: T) -> Result<Self> {
+        T::plant(model, dt, u_max)
     }
 
     /// `yr'' + An ym' + Bn ym`: the model part of `e''` (Eq. 9, D = 0).
     #[inline(always)]
-    pub fn model_terms(&self, inp: &Inputs<T>) -> T {
+    pub(crate) fn model_terms(&self, inp: &Inputs<T>) -> T {
         inp.r_ddot + self.model.an * inp.y_dot + self.model.bn * inp.y
     }
 }

@@ -52,7 +52,7 @@
 
 use super::common::{FaultGuard, Inputs, Plant, fault_policy_methods, read_inputs};
 use super::{Controller, Measurement, Output, Reference, Status};
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::model::NominalModel;
 use crate::reaching::{PowerRate, ReachingLaw, SqrtRate};
 use crate::real::{Real, clamp_sym};
@@ -211,6 +211,29 @@ pub struct SecondOrderSmc<T, E, W> {
     pub(crate) last_inputs: Inputs<T>,
 }
 
+impl<T: Copy> SecondOrderSmc<T, (), ()> {
+    /// The controller with its equivalent-control term and switching
+    /// function: the last step of every constructor, whose checked body
+    /// builds the rest.
+    pub(crate) const fn with_law<E, W>(self, term: E, w: W) -> SecondOrderSmc<T, E, W> {
+        SecondOrderSmc {
+            plant: self.plant,
+            surface: self.surface,
+            term,
+            w,
+            lambda1: self.lambda1,
+            ks: self.ks,
+            inv_kd_cn: self.inv_kd_cn,
+            bn_used: self.bn_used,
+            bumpless: self.bumpless,
+            on_surface: self.on_surface,
+            state: self.state,
+            faults: self.faults,
+            last_inputs: self.last_inputs,
+        }
+    }
+}
+
 /// The paper's controller: 2-SMC with the power rate reaching law and
 /// `tanh` switching.
 pub type Prrl2Smc<T> = SecondOrderSmc<T, ReachingTerm<PowerRate<T>>, Tanh<T>>;
@@ -226,33 +249,14 @@ pub type Prrl2SmcSqrt<T> = SecondOrderSmc<T, ReachingTerm<SqrtRate<T>>, Tanh<T>>
 pub type Eker2Smc<T, W = Sign> = SecondOrderSmc<T, MeasuredRate, W>;
 
 impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E, W> {
-    /// Builds the controller from validated parameters.
+    /// Builds the controller from validated parameters: those of the
+    /// plant (model, `dt`, `u_max`), of the surface ([`PidSurface::new`]),
+    /// then `lambda1`, `ks` and `kd*cn`, then `on_surface`. The body is
+    /// `new_const`'s ([`crate::const_build`]), given `exp_m1(-beta dt)` as
+    /// this build computes it.
     pub fn new(config: SecondOrderConfig<T>, term: E, w: W) -> Result<Self> {
-        let plant = Plant::new(config.model, config.dt, config.u_max)?;
-        let surface = PidSurface::new(config.kp, config.ki, config.kd, config.beta, config.dt)?;
-        let lambda1 = check::non_negative("lambda1", config.lambda1)?;
-        let ks = check::non_negative("ks", config.ks)?;
-        let inv_kd_cn = check::reciprocal("kd*cn", config.kd * plant.model.cn)?;
-        check_on_surface(config.on_surface, config.bumpless, config.ki > T::zero())?;
-        let bn_used = match config.form {
-            EquivalentForm::Derived => plant.model.bn,
-            EquivalentForm::PrintedE12 => T::zero(),
-        };
-        Ok(Self {
-            plant,
-            surface,
-            term,
-            w,
-            lambda1,
-            ks,
-            inv_kd_cn,
-            bn_used,
-            bumpless: config.bumpless,
-            on_surface: config.on_surface,
-            state: SecondOrderState::default(),
-            faults: FaultGuard::default(),
-            last_inputs: Inputs::default(),
-        })
+        let em1 = (-config.beta * config.dt).exp_m1();
+        Ok(T::second_order(&config, em1)?.with_law(term, w))
     }
 
     /// The configuration the controller runs with (its equivalent-control

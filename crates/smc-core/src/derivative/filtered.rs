@@ -17,7 +17,7 @@
 //! the low-pass by about `tau` more.
 
 use super::DerivativeEstimator;
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::real::Real;
 
 /// The pole `a = exp(-dt / tau)` of the exactly discretised low-pass;
@@ -76,17 +76,11 @@ impl<T: Real> FilteredDifference<T> {
     /// [`Error::NotPositive`](crate::Error::NotPositive) naming `dt`;
     /// [`Error::NonFinite`](crate::Error::NonFinite),
     /// [`Error::Negative`](crate::Error::Negative) naming `tau`.
+    ///
+    /// The body is [`new_const`](FilteredDifference::<f32>::new_const)'s,
+    /// given the pole this build computes.
     pub fn new(dt: T, tau: T) -> Result<Self> {
-        let dt = check::positive("dt", dt)?;
-        let tau = check::non_negative("tau", tau)?;
-        Ok(Self {
-            dt,
-            tau,
-            a: pole(dt, tau),
-            y_prev: T::zero(),
-            d: T::zero(),
-            started: false,
-        })
+        T::filtered_difference(dt, tau, pole(dt, tau))
     }
 
     /// The low-pass time constant `tau`, s.

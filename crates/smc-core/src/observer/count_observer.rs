@@ -25,10 +25,11 @@
 //! the limit keeps a glitch of any size (a bit flip, a counter reset) a
 //! bounded disturbance whose effect decays at the observer's rate.
 
-use super::{Encoder, Estimate};
+use super::Estimate;
 use crate::real::Real;
 
 /// The observer's matrices and state; `N` = 3 (tracking) or 4 (model).
+/// Built by `from_f64` ([`crate::const_build`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct CountObserver<T, const N: usize> {
     /// Transition matrix, per sample.
@@ -60,52 +61,6 @@ pub(crate) struct CountObserver<T, const N: usize> {
 }
 
 impl<T: Real, const N: usize> CountObserver<T, N> {
-    /// From matrices computed in `f64` (rounded once to `T`).
-    pub(crate) fn new(
-        enc: &Encoder,
-        dt: f64,
-        f: &[[f64; N]; N],
-        g: &[f64; N],
-        l: &[f64; N],
-    ) -> Self {
-        let cast = |v: &[f64; N]| {
-            let mut out = [T::zero(); N];
-            for (o, x) in out.iter_mut().zip(v) {
-                *o = T::c(*x);
-            }
-            out
-        };
-        let mut ft = [[T::zero(); N]; N];
-        for (row, src) in ft.iter_mut().zip(f) {
-            *row = cast(src);
-        }
-        let bits = u32::from(enc.counter_bits);
-        let to_speed = 60.0 / (f64::from(enc.cpr) * dt * crate::RPM_PER_UNIT);
-        // Half the counter's range, or half a revolution.
-        let half_range = (1u64 << (bits - 1)) as f64;
-        let nu_max = half_range.min(0.5 * f64::from(enc.cpr));
-        Self {
-            f: ft,
-            g: cast(g),
-            l: cast(l),
-            nu_max: T::c(nu_max),
-            anchor: 0,
-            x: [T::zero(); N],
-            u: T::zero(),
-            started: false,
-            mask: if bits == 32 {
-                u32::MAX
-            } else {
-                (1u32 << bits) - 1
-            },
-            shift: 32 - bits,
-            to_speed: T::c(to_speed),
-            to_accel: T::c(to_speed / dt),
-            to_dist: T::c(to_speed / (dt * dt)),
-            dt: T::c(dt),
-        }
-    }
-
     /// The count's signed distance from the anchor, modulo `2^bits`.
     #[inline(always)]
     fn offset(&self, count: u32) -> i32 {

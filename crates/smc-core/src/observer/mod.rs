@@ -48,7 +48,7 @@ use crate::error::{Error, Result, check};
 use crate::real::Real;
 
 pub mod count_observer;
-mod linalg;
+pub(crate) mod linalg;
 pub mod model;
 pub mod tracking;
 
@@ -98,8 +98,8 @@ impl Encoder {
 
     /// One count per sample period, in krpm: the resolution of a speed
     /// computed by differencing the count at sample period `dt` (s).
-    pub fn speed_resolution(&self, dt: f64) -> f64 {
-        60.0 / (f64::from(self.cpr) * dt * crate::RPM_PER_UNIT)
+    pub const fn speed_resolution(&self, dt: f64) -> f64 {
+        60.0 / ((self.cpr as f64) * dt * crate::RPM_PER_UNIT)
     }
 }
 
@@ -172,29 +172,15 @@ impl<T: Real, O: EncoderObserver<T> + ?Sized> EncoderObserver<T> for &mut O {
     }
 }
 
-/// The bandwidth (rad/s) and the sample period (s) of an observer,
-/// checked: both finite and positive, `bandwidth dt <= 2` (beyond that the
-/// discrete poles `exp(-bandwidth dt) < 0.14` leave nothing to filter and
-/// the correction is the raw count), and the conversions to model units
-/// finite. Returns the discrete pole.
-pub(crate) fn check_rate<T: Real>(enc: &Encoder, dt: T, bandwidth: T) -> Result<(f64, f64, f64)> {
-    let dt = check::positive("dt", dt)?.to_f64_lossless();
-    let bw = check::positive("bandwidth", bandwidth)?.to_f64_lossless();
-    if bw * dt > 2.0 {
-        return Err(Error::OutOfRange {
-            name: "bandwidth",
-            range: "(0, 2 / dt]",
-        });
-    }
-    let to_speed = enc.speed_resolution(dt);
-    let to_dist = to_speed / (dt * dt);
-    if !(to_dist.is_finite() && to_speed > 0.0 && T::c(to_dist).is_finite()) {
-        return Err(Error::OutOfRange {
-            name: "dt",
-            range: "a sample period whose unit conversions are finite",
-        });
-    }
-    Ok((dt, bw, num_traits::Float::exp(-bw * dt)))
+/// The error of a wrapper whose observer runs at another rate than its
+/// controller.
+pub(crate) const PERIODS_DIFFER: &str =
+    "the observer's sample period differs from the controller's";
+
+/// `exp(-bandwidth dt)` in `f64`: the discrete pole of an observer's
+/// error modes, as this build computes it.
+pub(crate) fn discrete_pole<T: Real>(bandwidth: T, dt: T) -> f64 {
+    num_traits::Float::exp(-bandwidth.to_f64_lossless() * dt.to_f64_lossless())
 }
 
 /// A controller fed by an encoder observer.
@@ -247,16 +233,17 @@ impl<C, O> Observed<C, O> {
         C: Controller<T>,
         O: EncoderObserver<T>,
     {
-        check::same_period(
-            inner.dt(),
-            observer.dt(),
-            "the observer's sample period differs from the controller's",
-        )?;
-        Ok(Self {
+        check::same_period(inner.dt(), observer.dt(), PERIODS_DIFFER)?;
+        Ok(Self::unchecked(inner, observer))
+    }
+
+    /// `inner` fed by `observer`, the periods checked by the caller.
+    pub(crate) const fn unchecked(inner: C, observer: O) -> Self {
+        Self {
             inner,
             observer,
             feed_forward: false,
-        })
+        }
     }
 
     /// The same wrapper with the disturbance feed-forward on or off.

@@ -27,7 +27,7 @@
 //! [`ModelObserver::designed`] applies it.
 
 use super::count_observer::CountObserver;
-use super::{Encoder, EncoderObserver, Estimate, check_rate, linalg};
+use super::{Encoder, EncoderObserver, Estimate, linalg};
 use crate::design::Design;
 use crate::error::{Error, Result};
 use crate::model::NominalModel;
@@ -119,24 +119,11 @@ impl<T: Real> ModelObserver<T> {
     /// [`TrackingObserver::new`](super::TrackingObserver::new) for `dt`
     /// and `bandwidth`; [`Error::OutOfRange`] naming `dt` when the model
     /// cannot be discretised at `dt` (`An dt` or `Bn dt^2` beyond 1e5).
+    ///
+    /// The body is [`new_const`](ModelObserver::<f32>::new_const)'s, given
+    /// the [`pole`](Self::pole) this build computes.
     pub fn new(model: &NominalModel<T>, encoder: Encoder, dt: T, bandwidth: T) -> Result<Self> {
-        let model = NominalModel::new(model.an, model.bn, model.cn)?;
-        let encoder = Encoder::new(encoder.cpr, encoder.counter_bits)?;
-        let (dt64, _, p) = check_rate(&encoder, dt, bandwidth)?;
-        let (f, g, l) = matrices(
-            model.an.to_f64_lossless(),
-            model.bn.to_f64_lossless(),
-            model.cn.to_f64_lossless(),
-            encoder.cpr,
-            dt64,
-            p,
-        )?;
-        Ok(Self {
-            core: CountObserver::new(&encoder, dt64, &f, &g, &l),
-            model,
-            bandwidth,
-            encoder,
-        })
+        T::model_observer(model, encoder, dt, bandwidth, Self::pole(bandwidth, dt))
     }
 
     /// `exp(-bandwidth dt)` in `f64`, the pole every error mode of the
@@ -146,7 +133,7 @@ impl<T: Real> ModelObserver<T> {
     /// the `libm` crate's; a host build with `std` may use the platform's,
     /// which can differ in the last bit.
     pub fn pole(bandwidth: T, dt: T) -> f64 {
-        num_traits::Float::exp(-bandwidth.to_f64_lossless() * dt.to_f64_lossless())
+        super::discrete_pole(bandwidth, dt)
     }
 
     /// The observer of a design: its model and sample period, and the

@@ -477,7 +477,7 @@ fn position_stays_anchored() {
     let enc = Encoder::new(65_536, 32).unwrap();
     let f = [[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]];
     let l = linalg::current_observer_gain(&f, 0.9).unwrap();
-    let mut o = CountObserver::<f32, 3>::new(&enc, 1e-4, &f, &[0.0; 3], &l);
+    let mut o = CountObserver::<f32, 3>::from_f64(&enc, 1e-4, &f, &[0.0; 3], &l);
     for k in 0..100_000u32 {
         o.update(k.wrapping_mul(1_000_003));
         let (_, x) = o.position_counts();

@@ -24,8 +24,8 @@
 //! not as dithering (the state itself runs on, so no bias builds up).
 
 use super::count_observer::CountObserver;
-use super::{Encoder, EncoderObserver, Estimate, check_rate, linalg};
-use crate::error::{Error, Result};
+use super::{Encoder, EncoderObserver, Estimate};
+use crate::error::Result;
 use crate::real::Real;
 
 /// The default bandwidth, rad/s (before the `0.25 / dt` cap).
@@ -56,12 +56,12 @@ pub fn default_bandwidth(dt: f64) -> f64 {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingObserver<T> {
-    core: CountObserver<T, 3>,
-    bandwidth: T,
-    encoder: Encoder,
+    pub(crate) core: CountObserver<T, 3>,
+    pub(crate) bandwidth: T,
+    pub(crate) encoder: Encoder,
     /// Half the speed correction of one count, counts per sample.
-    dead_band: T,
-    standstill: bool,
+    pub(crate) dead_band: T,
+    pub(crate) standstill: bool,
 }
 
 impl<T: Real> TrackingObserver<T> {
@@ -72,23 +72,10 @@ impl<T: Real> TrackingObserver<T> {
     /// or `bandwidth`; [`Error::OutOfRange`] naming `bandwidth` when
     /// `bandwidth dt > 2`, or `dt` when it is too small for the unit
     /// conversions.
+    /// The body is in [`crate::const_build`].
     pub fn new(encoder: Encoder, dt: T, bandwidth: T) -> Result<Self> {
-        let encoder = Encoder::new(encoder.cpr, encoder.counter_bits)?;
-        let (dt64, _, p) = check_rate(&encoder, dt, bandwidth)?;
-        let f = [[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]];
-        let l = linalg::current_observer_gain(&f, p).ok_or(Error::OutOfRange {
-            name: "bandwidth",
-            range: "a bandwidth whose gains are finite",
-        })?;
-        let core = CountObserver::new(&encoder, dt64, &f, &[0.0; 3], &l);
-        let dead_band = T::c(0.5 * l[1]);
-        Ok(Self {
-            core,
-            bandwidth,
-            encoder,
-            dead_band,
-            standstill: true,
-        })
+        let pole = super::discrete_pole(bandwidth, dt);
+        T::tracking_observer(encoder, dt, bandwidth, pole)
     }
 
     /// [`new`](Self::new) with [`default_bandwidth`]`(dt)`.

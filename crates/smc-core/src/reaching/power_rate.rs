@@ -1,7 +1,7 @@
 //! Power-rate reaching law `s' = -k |s|^alpha sign(s)` (Eq. 21).
 
 use super::ReachingLaw;
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::real::{Real, sign, signed_pow};
 
 /// `rate(s) = k |s|^alpha sign(s)`, `k > 0`, `0 < alpha < 1` (Eq. 21, after
@@ -24,14 +24,11 @@ pub struct PowerRate<T> {
 }
 
 impl<T: Real> PowerRate<T> {
-    /// `k > 0` (units of `s^(1-alpha)`/s) and `alpha` in `(0, 1)`.
+    /// `k > 0` (units of `s^(1-alpha)`/s) and `alpha` in `(0, 1)`, checked
+    /// in that order. The body is
+    /// [`new_const`](PowerRate::<f32>::new_const).
     pub fn new(k: T, alpha: T) -> Result<Self> {
-        let alpha = check::open_interval("alpha", alpha, T::zero(), T::one(), "(0, 1)")?;
-        Ok(Self {
-            k: check::positive("k", k)?,
-            alpha,
-            half: alpha == T::c(0.5),
-        })
+        T::power_rate(k, alpha)
     }
     /// The gain `k`.
     pub fn k(&self) -> T {

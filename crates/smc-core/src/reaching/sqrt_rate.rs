@@ -2,7 +2,7 @@
 //! `s' = -k |s|^(1/2) sign(s)`.
 
 use super::ReachingLaw;
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::real::{Real, sign};
 
 /// `rate(s) = k sqrt(|s|) sign(s)`, `k > 0`: [`PowerRate`](super::PowerRate)
@@ -18,11 +18,10 @@ pub struct SqrtRate<T> {
 }
 
 impl<T: Real> SqrtRate<T> {
-    /// `k > 0` (units of `s^(1/2)`/s). Error naming `k`.
+    /// `k > 0` (units of `s^(1/2)`/s). Error naming `k`. The body is
+    /// [`new_const`](SqrtRate::<f32>::new_const).
     pub fn new(k: T) -> Result<Self> {
-        Ok(Self {
-            k: check::positive("k", k)?,
-        })
+        T::sqrt_rate(k)
     }
     /// The gain `k`.
     pub fn k(&self) -> T {

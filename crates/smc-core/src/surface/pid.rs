@@ -2,7 +2,7 @@
 //! `s' + beta s = kp e + ki int(e) + kd e'`.
 
 use super::{SlidingSurface, Windup};
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::real::Real;
 
 /// The PID surface. `s` is a filter state, not an algebraic function of
@@ -42,27 +42,11 @@ pub struct PidSurfaceState<T> {
 impl<T: Real> PidSurface<T> {
     /// Gains `kp, ki >= 0`, `kd > 0` (the 2-SMC divides by `kd Cn`),
     /// `beta > 0` (1/s, with `1 / beta` finite: the bumpless start divides
-    /// by it), `dt > 0` (s).
+    /// by it), `dt > 0` (s), checked in that order; then `beta*dt`, which
+    /// must be large enough that the filter's gain `(1 - exp(-beta dt)) /
+    /// beta` is positive. The body is in [`crate::const_build`].
     pub fn new(kp: T, ki: T, kd: T, beta: T, dt: T) -> Result<Self> {
-        let kp = check::non_negative("kp", kp)?;
-        let ki = check::non_negative("ki", ki)?;
-        let kd = check::positive("kd", kd)?;
-        let beta = check::positive("beta", beta)?;
-        // the bumpless start divides by beta
-        check::reciprocal("beta", beta)?;
-        let dt = check::positive("dt", dt)?;
-        let em1 = (-beta * dt).exp_m1();
-        let gain = -em1 / beta;
-        check::positive("beta*dt", gain)?;
-        Ok(Self {
-            kp,
-            ki,
-            kd,
-            beta,
-            dt,
-            decay: T::one() + em1,
-            gain,
-        })
+        T::pid_surface([kp, ki, kd], beta, dt, (-beta * dt).exp_m1())
     }
     /// `kp`.
     pub fn kp(&self) -> T {

@@ -1,7 +1,7 @@
 //! `w(x) = tanh(x / Omega)` (Eq. 17; the paper prints "sin", docs/PAPER.md, E4).
 
 use super::SwitchingFunction;
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::real::Real;
 
 /// Hyperbolic-tangent switching `tanh(x / omega)`: slope `1/omega` at 0,
@@ -15,11 +15,10 @@ pub struct Tanh<T> {
 
 impl<T: Real> Tanh<T> {
     /// `omega > 0` (with `1 / omega` finite): the width of the smooth region, in the units of the
-    /// switched variable (for the 2-SMC, units of `s'`).
+    /// switched variable (for the 2-SMC, units of `s'`). The body is
+    /// [`new_const`](Tanh::<f32>::new_const).
     pub fn new(omega: T) -> Result<Self> {
-        Ok(Self {
-            inv_omega: check::reciprocal("omega", omega)?,
-        })
+        T::tanh_switching(omega)
     }
     /// The width `omega`.
     pub fn omega(&self) -> T {
