@@ -68,11 +68,11 @@ impl<T: Real> TrackingObserver<T> {
     /// A tracking observer on `encoder` at sample period `dt` (s) with its
     /// triple pole at `bandwidth` (rad/s), with the standstill dead band.
     ///
-    /// Errors: [`Error::NonFinite`] or [`Error::NotPositive`] naming `dt`
-    /// or `bandwidth`; [`Error::OutOfRange`] naming `bandwidth` when
-    /// `bandwidth dt > 2`, or `dt` when it is too small for the unit
-    /// conversions.
-    /// The body is in [`crate::const_build`].
+    /// Errors: [`Error::NonFinite`](crate::Error::NonFinite) or
+    /// [`Error::NotPositive`](crate::Error::NotPositive) naming `dt` or
+    /// `bandwidth`; [`Error::OutOfRange`](crate::Error::OutOfRange) naming
+    /// `bandwidth` when `bandwidth dt > 2`, or `dt` when it is too small
+    /// for the unit conversions. The body is in [`crate::const_build`].
     pub fn new(encoder: Encoder, dt: T, bandwidth: T) -> Result<Self> {
         let pole = super::discrete_pole(bandwidth, dt);
         T::tracking_observer(encoder, dt, bandwidth, pole)
