@@ -23,28 +23,6 @@
 //! math library returns, the controller is the one `new` builds there,
 //! bit for bit (`PartialEq`, tested on the host and on the Cortex-M4F).
 //!
-//! # One body per constructor
-//!
-//! Each of these types has one constructor body per precision, a
-//! `const fn` written once for `f32` and `f64` by a macro in this module:
-//! `new_const` is that body, and the generic run-time `new` reaches it
-//! through [`Real`](crate::Real), whose sealed supertrait
-//! `PerPrecision` (implemented here for `f32` and `f64`, and nowhere
-//! else) forwards each constructor to the body of its precision. So the
-//! two constructions agree by construction: the same checks, in the same
-//! order, the same errors, the same arithmetic in the same precision. A
-//! body cannot be generic (the arithmetic of [`Real`](crate::Real) is
-//! trait methods, which a `const fn` cannot call), and checks written
-//! once over `f64` alone would still leave two bodies to keep in step;
-//! hence the dispatch. The rules themselves are the `const fn`s of
-//! [`check`](crate::error::check), over `f64`.
-//!
-//! The one difference is where a transcendental number comes from. The
-//! run-time constructor computes it (`exp_m1`, `exp`) with the build's
-//! math library before the body runs, and the body takes it as it is;
-//! `new_const` takes it as an argument, and the body first checks it
-//! against the compiler's own series evaluation.
-//!
 //! ```
 //! use smc_core::{EquivalentForm, NominalModel, Prrl2SmcSqrt, SecondOrderConfig, SqrtRate, Tanh};
 //!
@@ -80,6 +58,37 @@
 //! use smc_core::Tanh;
 //! const W: Tanh<f32> = match Tanh::<f32>::new_const(-50.0) { Ok(w) => w, Err(e) => e.fail_build() };
 //! ```
+//!
+//! # One body per constructor
+//!
+//! Each of these types has one constructor body per precision, a
+//! `const fn` written once for `f32` and `f64` by a macro in this module:
+//! `new_const` is that body, and the generic run-time `new` reaches it
+//! through [`Real`](crate::Real), whose sealed supertrait
+//! `PerPrecision` (implemented here for `f32` and `f64`, and nowhere
+//! else) forwards each constructor to the body of its precision. So the
+//! two constructions agree by construction: the same checks, in the same
+//! order, the same errors, the same arithmetic in the same precision. A
+//! body cannot be generic (the arithmetic of [`Real`](crate::Real) is
+//! trait methods, which a `const fn` cannot call), and checks written
+//! once over `f64` alone would still leave two bodies to keep in step;
+//! hence the dispatch. The rules themselves are the `const fn`s of
+//! [`check`](crate::error::check), over `f64`.
+//!
+//! The one difference is where a transcendental number comes from. The
+//! run-time constructor computes it (`exp_m1`, `exp`) with the build's
+//! math library before the body runs, and the body takes it as it is;
+//! `new_const` takes it as an argument, and the body first checks it
+//! against the compiler's own series evaluation. And the 2-SMC's body
+//! builds the controller without its equivalent-control term and
+//! switching function, which are put in last: a `const fn` cannot drop a
+//! value of a generic type on its error path, and the run-time `new`
+//! takes terms and functions that need not be `Copy`.
+//!
+//! The macro also holds the bodies of the parts that have no `new_const`
+//! of their own: the plant parameters of the model-based controllers, the
+//! PID surface, the count observer (and the check of its rate) and the
+//! tracking observer, so that these too are written once.
 
 use crate::controller::common::{FaultGuard, Inputs, Plant};
 use crate::controller::second_order::{

@@ -21,8 +21,9 @@
 //!   differentiating anything.
 //!
 //! Both are discretised exactly at the sample period and place the poles
-//! of their error dynamics at `exp(-bandwidth dt)` (see [`count_observer`] for the
-//! state scaling, the wrap-around of the counter and the glitch limit).
+//! of their error dynamics at `exp(-bandwidth dt)` (see [`count_observer`]
+//! for the state scaling, the wrap-around of the counter and the glitch
+//! limit).
 //! [`Observed`] puts one in front of any [`Controller`]: the controller
 //! gets the observer's speed and acceleration, and the observer gets the
 //! command the controller produced (or the one actually applied, through

@@ -13,10 +13,10 @@
 //! discretised exactly for a command held over each sample (the matrix
 //! exponential of the augmented system, computed once at construction),
 //! with the four poles of the error dynamics at `exp(-bandwidth dt)`
-//! (exact placement, see [`super::count_observer`]). Because `D` is estimated, a
-//! constant mismatch between the model and the plant (friction, a load,
-//! wrong coefficients) leaves no bias on the speed and acceleration
-//! estimates; the estimate of `D` itself is reported in
+//! (exact placement, see [`super::count_observer`]). Because `D` is
+//! estimated, a constant mismatch between the model and the plant
+//! (friction, a load, wrong coefficients) leaves no bias on the speed and
+//! acceleration estimates; the estimate of `D` itself is reported in
 //! [`Estimate::d`](super::Estimate::d).
 //!
 //! **Tuning rule.** The bandwidth is `RATIO` = 2 times the reaching
