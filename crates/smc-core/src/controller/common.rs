@@ -57,6 +57,21 @@ macro_rules! fault_policy_methods {
 }
 pub(crate) use fault_policy_methods;
 
+/// `Controller::dt` and `Controller::u_max` for a controller whose field
+/// `plant` is its [`Plant`]: one definition for every model-based
+/// controller.
+macro_rules! plant_timing {
+    () => {
+        fn dt(&self) -> T {
+            self.plant.dt
+        }
+        fn u_max(&self) -> T {
+            self.plant.u_max
+        }
+    };
+}
+pub(crate) use plant_timing;
+
 /// The fault policy of a controller and its count of consecutive faulted
 /// steps (kept apart from the control state, which a fault never changes).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

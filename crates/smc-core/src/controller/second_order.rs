@@ -645,12 +645,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
         self.state = SecondOrderState::default();
         self.faults.clear();
     }
-    fn dt(&self) -> T {
-        self.plant.dt
-    }
-    fn u_max(&self) -> T {
-        self.plant.u_max
-    }
+    super::common::plant_timing!();
 }
 
 #[cfg(test)]

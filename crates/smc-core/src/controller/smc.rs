@@ -161,12 +161,7 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
     fn reset(&mut self) {
         self.state = SmcState::default();
     }
-    fn dt(&self) -> T {
-        self.plant.dt
-    }
-    fn u_max(&self) -> T {
-        self.plant.u_max
-    }
+    super::common::plant_timing!();
 }
 
 #[cfg(test)]

@@ -262,12 +262,7 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
         self.faults.clear();
         self.rebase = false;
     }
-    fn dt(&self) -> T {
-        self.plant.dt
-    }
-    fn u_max(&self) -> T {
-        self.plant.u_max
-    }
+    super::common::plant_timing!();
 }
 
 #[cfg(test)]
