@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
     for label, res in runs.items():
         i = int(np.searchsorted(res.t, T_LOAD))
         ts = smc.settling_time(res.t[:i], res.y_true[:i], 0.0, SPEED)
-        ov = smc.overshoot_percent(res.y_true[:i], 0.0, SPEED)
+        ov = smc.overshoot(res.y_true[:i], 0.0, SPEED)
         rec = smc.disturbance_recovery(res.t, res.y_true, SPEED, T_LOAD, 0.01)
         print(f"| {label} | {1e3 * ts:.1f} | {ov:.2f} | {rec['peak_deviation']:.1f} | "
               f"{1e3 * rec['recovery_time']:.1f} | {rec['recovery_time'] / tau:.2f} |")

@@ -92,7 +92,7 @@ __all__ = [
     "ise",
     "itae",
     "montecarlo",
-    "overshoot_percent",
+    "overshoot",
     "paper_cases",
     "paper_controllers",
     "paper_design",
@@ -1447,7 +1447,7 @@ def settling_time(
     samples, a band <= 0, `final_value == initial`) raises `ValueError`
     naming the parameter.
     """
-def overshoot_percent(y: _ArrayLike, initial: float, final_value: float) -> float:
+def overshoot(y: _ArrayLike, initial: float, final_value: float) -> float:
     """Overshoot, % of the step (0 when `y` never passes `final_value`)."""
 def steady_state_error(t: _ArrayLike, r: _ArrayLike, y: _ArrayLike, window: float) -> float:
     """Mean of `r - y` over the last `window` seconds."""

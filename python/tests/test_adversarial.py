@@ -119,8 +119,8 @@ CASES: list[Case] = [
     ("reaching_time eps negative", lambda: smc.reaching_time([0.0, 1.0], [1.0, 0.0], -0.1), ValueError, "eps"),
     ("total_variation str", lambda: smc.total_variation("abc"), TypeError, "`u`"),
     ("total_variation objects", lambda: smc.total_variation([object()]), TypeError, "`u`"),  # type: ignore[arg-type]
-    ("overshoot y nan", lambda: smc.overshoot_percent([0.0, NAN], 0.0, 1.0), ValueError, "`y`"),
-    ("overshoot no step", lambda: smc.overshoot_percent([0.0, 1.0], 1.0, 1.0), ValueError, "final_value"),
+    ("overshoot y nan", lambda: smc.overshoot([0.0, NAN], 0.0, 1.0), ValueError, "`y`"),
+    ("overshoot no step", lambda: smc.overshoot([0.0, 1.0], 1.0, 1.0), ValueError, "final_value"),
     ("disturbance_recovery band nan", lambda: smc.disturbance_recovery([0.0, 1.0], [1.0, 1.0], 1.0, 0.5, NAN), ValueError, "band"),
     ("identify_step lengths", lambda: smc.identify_step([0.0, 1.0, 2.0], [0.0, 1.0], 1.0), ValueError, "`y`"),
     # Monte Carlo: negative, huge and fractional counts, NaN bounds

@@ -202,14 +202,14 @@ def test_a_designed_step_does_not_overshoot_its_model() -> None:
         scen = smc.Scenario(plant=plant, reference=smc.StepReference(0.0, step), dt=5e-4, duration=0.5)
         for ctrl in (d.prrl(), d.eker()):
             res = smc.simulate(ctrl, scen)
-            ov = smc.overshoot_percent(res.y_true, 0.0, step)
+            ov = smc.overshoot(res.y_true, 0.0, step)
             assert ov <= 1.0, (step, ctrl.label, ov)
     # the same gains with the integral started at zero undershoot the error
     g = d.gains
     zero = smc.Prrl2Smc(model=GEAR.nominal_model(), kp=g["kp"], ki=g["ki"], kd=g["kd"], beta=g["beta"],
                         lambda1=g["lambda1"], ks=g["ks"], omega=g["omega"], k=g["k"], dt=5e-4, u_max=12.0)
     scen = smc.Scenario(plant=plant, reference=smc.StepReference(0.0, 500.0), dt=5e-4, duration=0.5)
-    assert smc.overshoot_percent(smc.simulate(zero, scen).y_true, 0.0, 500.0) > 10.0
+    assert smc.overshoot(smc.simulate(zero, scen).y_true, 0.0, 500.0) > 10.0
     assert "on_surface" in d.prrl().to_json() and "on_surface" not in zero.to_json()
 
 

@@ -125,7 +125,7 @@ CASES: list[tuple[str, Callable[[], Any], type[Exception], str]] = [
     ("rise final=initial", lambda: smc.rise_time([0, 1], [0, 1], 1.0, 1.0), ValueError, "final_value"),
     ("rise initial str", lambda: smc.rise_time([0, 1], [0, 1], "a", 1.0), TypeError, "initial"),  # type: ignore[arg-type]
     ("settling band", lambda: smc.settling_time([0, 1], [0, 1], 0.0, 1.0, band=0.0), ValueError, "band"),
-    ("overshoot y str", lambda: smc.overshoot_percent("abc", 0.0, 1.0), TypeError, "y"),
+    ("overshoot y str", lambda: smc.overshoot("abc", 0.0, 1.0), TypeError, "y"),
     ("tv short", lambda: smc.total_variation([1.0]), ValueError, "u"),
     ("energy mismatch", lambda: smc.control_energy([0.0, 1.0], [1.0, 2.0, 3.0]), ValueError, "u"),
     ("reaching eps", lambda: smc.reaching_time([0.0, 1.0], [1.0, 0.0], -1.0), ValueError, "eps"),

@@ -23,7 +23,7 @@ def test_first_order_step() -> None:
     assert smc.rise_time(t, y, 0.0, 1000.0) == pytest.approx(T * math.log(9.0), abs=1e-6)
     assert smc.settling_time(t, y, 0.0, 1000.0) == pytest.approx(T * math.log(50.0), abs=1e-6)
     assert smc.settling_time(t, y, 0.0, 1000.0, band=0.05) == pytest.approx(T * math.log(20.0), abs=1e-6)
-    assert smc.overshoot_percent(y, 0.0, 1000.0) == 0.0
+    assert smc.overshoot(y, 0.0, 1000.0) == 0.0
 
 
 def test_second_order_overshoot() -> None:
@@ -32,7 +32,7 @@ def test_second_order_overshoot() -> None:
     t = grid(1e-5, 1.0)
     y = 1 - np.exp(-z * wn * t) * (np.cos(wd * t) + z / math.sqrt(1 - z * z) * np.sin(wd * t))
     expected = 100 * math.exp(-z * math.pi / math.sqrt(1 - z * z))
-    assert smc.overshoot_percent(y, 0.0, 1.0) == pytest.approx(expected, rel=1e-6)
+    assert smc.overshoot(y, 0.0, 1.0) == pytest.approx(expected, rel=1e-6)
 
 
 def test_error_integrals_of_an_exponential() -> None:
@@ -89,7 +89,7 @@ def test_run_metrics_match_numpy_on_the_recorded_arrays() -> None:
     assert m["final_speed"] == y[-1]
     assert m["rise_time"] == smc.rise_time(t, y, y[0], r[-1])
     assert m["settling_time"] == smc.settling_time(t, y, y[0], r[-1], 0.02)
-    assert m["overshoot"] == smc.overshoot_percent(y, y[0], r[-1])
+    assert m["overshoot"] == smc.overshoot(y, y[0], r[-1])
     # The paper's qualitative claims with the designed gains.
     assert m["overshoot"] < 1.0 and m["settling_time"] < 0.1
     # the chattering metrics over the last 40 % of the run
@@ -99,6 +99,14 @@ def test_run_metrics_match_numpy_on_the_recorded_arrays() -> None:
     assert m["rms_s"] == pytest.approx(float(np.sqrt(np.mean(res.s[w] ** 2))), rel=1e-9)
     tv = float(np.sum(np.abs(np.diff(u[w]))))
     assert m["chattering_index"] == pytest.approx(tv / (t[-1] - t[k0]), rel=1e-12)
+
+
+def test_each_metric_function_is_named_as_its_key() -> None:
+    # one name per metric: a step metric of `metrics()` and its function
+    step = [n for n in smc.METRIC_NAMES if n not in ("max_abs_u", "final_speed")]
+    assert len(step) == 10
+    for name in step:
+        assert name in smc.__all__ and callable(getattr(smc, name)), name
 
 
 def test_chattering_metrics_of_a_known_command() -> None:

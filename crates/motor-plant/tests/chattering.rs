@@ -4,12 +4,34 @@
 //! functions on the steady window, bit for bit.
 
 use motor_plant::metrics::{
-    ChatteringMetrics, DEFAULT_CUTOFF_HZ, DEFAULT_WINDOW_FRACTION, MetricError, UNIFORM_RTOL,
-    chattering_index, dominant_frequency, rms, rms_above, std_dev, steady_window, total_variation,
+    ChatteringMetrics, DEFAULT_CUTOFF_HZ, DEFAULT_WINDOW_FRACTION, MetricError, Series, Signal,
+    UNIFORM_RTOL, steady_window,
 };
 use std::f64::consts::{PI, SQRT_2};
 
 type R = Result<f64, MetricError>;
+
+// Each metric on its own inputs, checked for it alone.
+fn chattering_index(t: &[f64], u: &[f64]) -> R {
+    Ok(Series::new(t, "u", u)?.chattering_index())
+}
+fn rms_above_cutoff(t: &[f64], u: &[f64], cutoff_hz: f64) -> R {
+    Series::new(t, "u", u)?
+        .uniform()?
+        .rms_above_cutoff(cutoff_hz)
+}
+fn chattering_frequency(t: &[f64], u: &[f64]) -> R {
+    Series::new(t, "u", u)?.uniform()?.chattering_frequency()
+}
+fn total_variation(u: &[f64]) -> R {
+    Ok(Signal::new("u", u)?.total_variation())
+}
+fn std_dev(u: &[f64]) -> R {
+    Ok(Signal::new("u", u)?.std_dev())
+}
+fn rms(x: &[f64]) -> R {
+    Ok(Signal::new("x", x)?.rms())
+}
 
 /// `t[k] = k h`, `k = 0 .. n - 1`.
 fn grid(h: f64, n: usize) -> Vec<f64> {
@@ -75,69 +97,85 @@ fn chattering_index_is_the_total_variation_per_second() {
 }
 
 #[test]
-fn rms_above_of_sines_on_a_constant() {
+fn rms_above_cutoff_of_sines_on_a_constant() {
     // 10 kHz, 4 s: bins of 0.25 Hz; every tone an integer number of periods.
     let h = 1e-4;
     let t = grid(h, 40_000);
     let c = 6.0;
     let hi = sine(&t, c, 1.5, 250.0, 0.3);
-    close(rms_above(&t, &hi, 50.0).expect("ok"), 1.5 / SQRT_2, 1e-12);
+    close(
+        rms_above_cutoff(&t, &hi, 50.0).expect("ok"),
+        1.5 / SQRT_2,
+        1e-12,
+    );
     let lo = sine(&t, c, 1.5, 20.0, 0.3);
     assert!(
-        rms_above(&t, &lo, 50.0).expect("ok") < 1e-12,
+        rms_above_cutoff(&t, &lo, 50.0).expect("ok") < 1e-12,
         "below the cutoff"
     );
     // Both: only the upper tone; with cutoff 0, all of the AC power, which
     // is the standard deviation (Parseval).
     let both: Vec<f64> = lo.iter().zip(&hi).map(|(l, h)| l + h - c).collect();
-    close(rms_above(&t, &both, 50.0).expect("ok"), 1.5 / SQRT_2, 1e-12);
+    close(
+        rms_above_cutoff(&t, &both, 50.0).expect("ok"),
+        1.5 / SQRT_2,
+        1e-12,
+    );
     let ac = (2.0f64 * 1.5 * 1.5).sqrt() / SQRT_2;
-    close(rms_above(&t, &both, 0.0).expect("ok"), ac, 1e-12);
+    close(rms_above_cutoff(&t, &both, 0.0).expect("ok"), ac, 1e-12);
     close(std_dev(&both).expect("ok"), ac, 1e-12);
     // The cutoff is strict: a tone on a bin just above the cutoff counts.
     let at = sine(&t, c, 1.5, 50.25, 0.0);
-    close(rms_above(&t, &at, 50.0).expect("ok"), 1.5 / SQRT_2, 1e-12);
-    assert!(rms_above(&t, &at, 50.25).expect("ok") < 1e-12);
+    close(
+        rms_above_cutoff(&t, &at, 50.0).expect("ok"),
+        1.5 / SQRT_2,
+        1e-12,
+    );
+    assert!(rms_above_cutoff(&t, &at, 50.25).expect("ok") < 1e-12);
     // A tone at Nyquist (+-A alternating): its single bin, RMS A.
     let nyq: Vec<f64> = (0..t.len())
         .map(|k| c + if k % 2 == 0 { 0.7 } else { -0.7 })
         .collect();
-    close(rms_above(&t, &nyq, 4999.0).expect("ok"), 0.7, 1e-12);
+    close(rms_above_cutoff(&t, &nyq, 4999.0).expect("ok"), 0.7, 1e-12);
     // 10^5 samples of odd length (a prime factor), 1e300 V: no overflow.
     let t = grid(1e-5, 100_003);
     let big = sine(&t, 0.0, 1e300, 1000.0, 0.0);
     let whole = 100_000; // 1 s: 1000 whole periods
     close(
-        rms_above(&t[..whole], &big[..whole], 50.0).expect("ok"),
+        rms_above_cutoff(&t[..whole], &big[..whole], 50.0).expect("ok"),
         1e300 / SQRT_2,
         1e-12,
     );
     // Not whole periods: leakage, small for a tone far above the cutoff.
-    close(rms_above(&t, &big, 50.0).expect("ok"), 1e300 / SQRT_2, 1e-4);
+    close(
+        rms_above_cutoff(&t, &big, 50.0).expect("ok"),
+        1e300 / SQRT_2,
+        1e-4,
+    );
 }
 
 #[test]
-fn dominant_frequency_of_a_sine() {
+fn chattering_frequency_of_a_sine() {
     let h = 1e-4;
     let n = 40_000;
     let t = grid(h, n);
     let bin = 1.0 / (n as f64 * h);
     // On a bin (whole periods): f to rounding.
     let u = sine(&t, 6.0, 0.8, 310.0, 0.4);
-    close(dominant_frequency(&t, &u).expect("ok"), 310.0, 1e-12);
+    close(chattering_frequency(&t, &u).expect("ok"), 310.0, 1e-12);
     // Between bins, any phase: within 0.01 bin.
     for (k, frac) in [(40.0, 0.37), (1240.0, 0.5), (1241.0, 0.13), (3999.0, 0.81)] {
         for phase in [0.0, 1.1, 2.9] {
             let f = (k + frac) * bin;
             let u = sine(&t, -3.0, 2.0, f, phase);
-            let err = (dominant_frequency(&t, &u).expect("ok") - f).abs() / bin;
+            let err = (chattering_frequency(&t, &u).expect("ok") - f).abs() / bin;
             assert!(err < 0.01, "f = {f}: {err} bin");
         }
     }
     // A couple of periods only: within half a bin.
     for periods in [1.25, 1.5, 2.5, 3.5] {
         let f = periods * bin;
-        let err = (dominant_frequency(&t, &sine(&t, 1.0, 1.0, f, 0.2)).expect("ok") - f).abs();
+        let err = (chattering_frequency(&t, &sine(&t, 1.0, 1.0, f, 0.2)).expect("ok") - f).abs();
         assert!(err < 0.5 * bin, "{periods} periods: {} bin", err / bin);
     }
     // Two tones: the larger; 1e-300 V: no underflow.
@@ -146,10 +184,10 @@ fn dominant_frequency_of_a_sine() {
         .zip(sine(&t, 0.0, 1.0, 733.3, 0.0))
         .map(|(a, b)| 1e-300 * (a + b))
         .collect();
-    let f = dominant_frequency(&t, &two).expect("ok");
+    let f = chattering_frequency(&t, &two).expect("ok");
     assert!((f - 733.3).abs() < 0.01 * bin, "{f}");
     assert_eq!(
-        dominant_frequency(&t, &vec![4.2; n]),
+        chattering_frequency(&t, &vec![4.2; n]),
         Err(MetricError::NotReached("a spectral peak: it is constant"))
     );
 }
@@ -219,8 +257,8 @@ fn typed_errors() {
     type Two = fn(&[f64], &[f64]) -> R;
     let two: [(&str, Two); 3] = [
         ("chattering_index", chattering_index),
-        ("rms_above", |t, u| rms_above(t, u, 50.0)),
-        ("dominant_frequency", dominant_frequency),
+        ("rms_above_cutoff", |t, u| rms_above_cutoff(t, u, 50.0)),
+        ("chattering_frequency", chattering_frequency),
     ];
     let mut u_nan = u.clone();
     u_nan[40] = f64::NAN;
@@ -245,30 +283,39 @@ fn typed_errors() {
     let mut t_gap = t.clone();
     t_gap.remove(30); // a missing sample
     let u_gap = &u[..99];
-    assert_eq!(rms_above(&t_gap, u_gap, 50.0), Err(NotUniform("t")));
-    assert_eq!(dominant_frequency(&t_gap, u_gap), Err(NotUniform("t")));
+    assert_eq!(rms_above_cutoff(&t_gap, u_gap, 50.0), Err(NotUniform("t")));
+    assert_eq!(chattering_frequency(&t_gap, u_gap), Err(NotUniform("t")));
     assert!(chattering_index(&t_gap, u_gap).is_ok());
     let jitter: Vec<f64> = t
         .iter()
         .enumerate()
         .map(|(k, &t)| t + if k == 7 { 1e-3 * 1e-5 } else { 0.0 })
         .collect();
-    assert_eq!(dominant_frequency(&jitter, &u), Err(NotUniform("t")));
+    assert_eq!(chattering_frequency(&jitter, &u), Err(NotUniform("t")));
     // A time summed step by step is uniform to far better than UNIFORM_RTOL.
     let mut acc = vec![0.0f64; 100_000];
     for k in 1..acc.len() {
         acc[k] = acc[k - 1] + 1e-4;
     }
     let u_acc = sine(&acc, 0.0, 1.0, 100.0, 0.0);
-    close(dominant_frequency(&acc, &u_acc).expect("ok"), 100.0, 1e-6);
+    close(chattering_frequency(&acc, &u_acc).expect("ok"), 100.0, 1e-6);
     const { assert!(UNIFORM_RTOL > 0.0 && UNIFORM_RTOL < 1e-3) };
     // The cutoff: finite, >= 0, below Nyquist (500 Hz here).
-    assert_eq!(rms_above(&t, &u, f64::NAN), Err(NonFinite("cutoff_hz")));
-    assert_eq!(rms_above(&t, &u, -1.0), Err(BadParameter("cutoff_hz")));
-    assert_eq!(rms_above(&t, &u, 500.0), Err(BadParameter("cutoff_hz")));
-    assert!(rms_above(&t, &u, 499.0).is_ok());
+    assert_eq!(
+        rms_above_cutoff(&t, &u, f64::NAN),
+        Err(NonFinite("cutoff_hz"))
+    );
+    assert_eq!(
+        rms_above_cutoff(&t, &u, -1.0),
+        Err(BadParameter("cutoff_hz"))
+    );
+    assert_eq!(
+        rms_above_cutoff(&t, &u, 500.0),
+        Err(BadParameter("cutoff_hz"))
+    );
+    assert!(rms_above_cutoff(&t, &u, 499.0).is_ok());
     assert!(matches!(
-        dominant_frequency(&t, &[2.0; 100]),
+        chattering_frequency(&t, &[2.0; 100]),
         Err(NotReached(_))
     ));
     assert_eq!(std_dev(&[]), Err(Empty("u")));
@@ -301,8 +348,8 @@ fn same_as_separate(
             let u_fields = match uw {
                 Some(uw) if u.len() == t.len() => [
                     chattering_index(tw, uw),
-                    rms_above(tw, uw, cutoff),
-                    dominant_frequency(tw, uw),
+                    rms_above_cutoff(tw, uw, cutoff),
+                    chattering_frequency(tw, uw),
                     std_dev(uw),
                 ],
                 _ => [mismatch("u"); 4],
@@ -314,7 +361,13 @@ fn same_as_separate(
             [u_fields[0], u_fields[1], u_fields[2], u_fields[3], rms_s]
         }
     };
-    let got = [m.index, m.rms_above, m.dominant_frequency, m.std_u, m.rms_s];
+    let got = [
+        m.chattering_index,
+        m.rms_above_cutoff,
+        m.chattering_frequency,
+        m.std_u,
+        m.rms_s,
+    ];
     for (k, (g, w)) in got.into_iter().zip(want).enumerate() {
         assert_eq!(bits(g), bits(w), "field {k}");
     }
@@ -344,8 +397,8 @@ fn chattering_metrics_equal_the_single_functions() {
     let w = steady_window(&t, fr).expect("ok");
     assert_eq!(w, 12_000..n);
     let m = same_as_separate(&t, &u, &s, fr, cut);
-    close(m.rms_above.expect("ok"), 0.8 / SQRT_2, 1e-6);
-    close(m.dominant_frequency.expect("ok"), 310.0, 1e-6);
+    close(m.rms_above_cutoff.expect("ok"), 0.8 / SQRT_2, 1e-6);
+    close(m.chattering_frequency.expect("ok"), 310.0, 1e-6);
     close(
         m.std_u.expect("ok"),
         (0.3f64.powi(2) + 0.8f64.powi(2)).sqrt() / SQRT_2,
@@ -354,7 +407,7 @@ fn chattering_metrics_equal_the_single_functions() {
     close(m.rms_s.expect("ok"), 0.01 / SQRT_2, 1e-3);
     // The chattering's 4 A f (sampled 32.3 times a period: cos(pi/32) at
     // worst); the ripple's slope is 66 times smaller and averages out.
-    close(m.index.expect("ok"), 4.0 * 0.8 * 310.0, 6e-3);
+    close(m.chattering_index.expect("ok"), 4.0 * 0.8 * 310.0, 6e-3);
     // Other windows and cutoffs.
     same_as_separate(&t, &u, &s, 1.0, cut);
     same_as_separate(&t, &u, &s, 0.123, 400.0);
@@ -364,7 +417,7 @@ fn chattering_metrics_equal_the_single_functions() {
     same_as_separate(&t, &u, &s, f64::NAN, cut);
     same_as_separate(&t, &u, &s, 1e-9, cut);
     let m = same_as_separate(&t, &u, &s, fr, -5.0);
-    assert!(m.index.is_ok() && m.rms_above.is_err());
+    assert!(m.chattering_index.is_ok() && m.rms_above_cutoff.is_err());
     same_as_separate(&t, &u, &s, fr, 5000.0);
     // Bad t: NaN, not increasing, short, non-uniform inside the window only
     // or outside it only.
@@ -377,12 +430,12 @@ fn chattering_metrics_equal_the_single_functions() {
     let mut tj = t.clone();
     tj[15_000] += 1e-6;
     let m = same_as_separate(&tj, &u, &s, fr, cut);
-    assert_eq!(m.dominant_frequency, Err(MetricError::NotUniform("t")));
-    assert!(m.index.is_ok());
+    assert_eq!(m.chattering_frequency, Err(MetricError::NotUniform("t")));
+    assert!(m.chattering_index.is_ok());
     tj[15_000] = t[15_000];
     tj[100] += 1e-6;
     let m = same_as_separate(&tj, &u, &s, fr, cut);
-    assert!(m.dominant_frequency.is_ok(), "outside the window");
+    assert!(m.chattering_frequency.is_ok(), "outside the window");
     // Bad u or s: NaN in the window or before it, lengths, constant.
     let mut ub = u.clone();
     ub[19_000] = f64::INFINITY;
@@ -390,7 +443,7 @@ fn chattering_metrics_equal_the_single_functions() {
     ub[19_000] = u[19_000];
     ub[10] = f64::NAN;
     let m = same_as_separate(&t, &ub, &s, fr, cut);
-    assert!(m.index.is_ok(), "before the window");
+    assert!(m.chattering_index.is_ok(), "before the window");
     let mut sb = s.clone();
     sb[n - 1] = f64::NAN;
     let m = same_as_separate(&t, &u, &sb, fr, cut);
@@ -399,8 +452,8 @@ fn chattering_metrics_equal_the_single_functions() {
     same_as_separate(&t, &u, &s[..100], fr, cut);
     let m = same_as_separate(&t, &vec![3.0; n], &s, fr, cut);
     assert!(matches!(
-        m.dominant_frequency,
+        m.chattering_frequency,
         Err(MetricError::NotReached(_))
     ));
-    assert_eq!(m.rms_above, Ok(0.0));
+    assert_eq!(m.rms_above_cutoff, Ok(0.0));
 }

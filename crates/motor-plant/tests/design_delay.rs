@@ -97,7 +97,9 @@ fn step(d: &Design<f64>) -> (f64, f64) {
     setup.check_sensor(&sc.sensor).expect("matching encoder");
     let mut c = setup.build().expect("valid setup");
     let run = simulate(&sc, &mut c).expect("runs");
-    let ov = metrics::overshoot_percent(&run.y_true, 0.0, 500.0).unwrap();
+    let ov = metrics::Signal::new("y", &run.y_true)
+        .and_then(|y| y.overshoot(0.0, 500.0))
+        .unwrap();
     let std_u = ChatteringMetrics::compute(&run.t, &run.u, &run.s, 0.4, 50.0)
         .std_u
         .unwrap();

@@ -6,7 +6,7 @@
 //! (the paper's start) the same gains undershoot the error by about
 //! `e^-2` = 13.5 % by construction, plus what the reaching phase adds.
 
-use motor_plant::metrics::overshoot_percent;
+use motor_plant::metrics::Signal;
 use motor_plant::reference::ReferenceSpec;
 use motor_plant::{PlantSpec, Scenario, simulate};
 use smc_core::design::{Bandwidth, Design, Requirements};
@@ -44,7 +44,9 @@ fn nominal_step(f: &Fopdt<f64>, final_rpm: f64) -> Scenario {
 
 fn overshoot<C: Controller<f64>>(sc: &Scenario, c: &mut C, final_rpm: f64) -> f64 {
     let run = simulate(sc, c).expect("runs");
-    overshoot_percent(&run.y_true, 0.0, final_rpm).expect("overshoot")
+    Signal::new("y", &run.y_true)
+        .and_then(|y| y.overshoot(0.0, final_rpm))
+        .expect("overshoot")
 }
 
 fn design(lambda: f64) -> Design<f64> {

@@ -5,7 +5,7 @@
 //! same motor leave the offset for far longer.
 
 use motor_plant::disturbance::DisturbanceSpec;
-use motor_plant::metrics::disturbance_recovery;
+use motor_plant::metrics::Series;
 use motor_plant::reference::ReferenceSpec;
 use motor_plant::{PlantSpec, Scenario, simulate};
 use smc_core::design::{Bandwidth, Design, RelativeUncertainty, Requirements};
@@ -49,7 +49,8 @@ fn scenario() -> Scenario {
 
 fn recovery(c: &mut Prrl2Smc<f64>) -> f64 {
     let run = simulate(&scenario(), c).expect("runs");
-    disturbance_recovery(&run.t, &run.y_true, SPEED, T_LOAD, 0.01 * SPEED)
+    Series::new(&run.t, "y", &run.y_true)
+        .and_then(|y| y.disturbance_recovery(SPEED, T_LOAD, 0.01 * SPEED))
         .map_or(f64::INFINITY, |r| r.recovery_time)
 }
 

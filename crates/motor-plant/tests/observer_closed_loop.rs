@@ -59,13 +59,14 @@ fn prrl_with_the_model_observer_meets_the_targets() {
     let observed = run(&sc, &base.with_observer(model_observer(&sc)));
     let (b, o) = (steady(&baseline), steady(&observed));
     let std_u = o.std_u.unwrap();
-    let index = o.index.unwrap();
+    let index = o.chattering_index.unwrap();
     assert!(std_u <= 0.01, "std(u) {std_u} V");
     assert!(index <= 100.0, "chattering index {index} V/s");
     // the baseline chatters: the observer is what makes the difference
     assert!(b.std_u.unwrap() > 50.0 * std_u, "{b:?} vs {o:?}");
-    let settle = metrics::settling_time(&observed.t, &observed.y_true, 0.0, 1000.0, 0.02).unwrap();
-    let overshoot = metrics::overshoot_percent(&observed.y_true, 0.0, 1000.0).unwrap();
+    let y = metrics::Series::new(&observed.t, "y", &observed.y_true).unwrap();
+    let settle = y.settling_time(0.0, 1000.0, 0.02).unwrap();
+    let overshoot = y.signal().overshoot(0.0, 1000.0).unwrap();
     let err = steady_error(&observed);
     assert!(settle <= 0.055, "settling {settle} s");
     assert!(overshoot <= 1.0, "overshoot {overshoot} %");
@@ -102,7 +103,8 @@ fn load_step_on_the_drive_is_rejected() {
     };
     let r = run(&case.scenario, &setup);
     let at = case.disturbance_at.unwrap();
-    let rec = metrics::disturbance_recovery(&r.t, &r.y_true, 1500.0, at, 0.02 * 1500.0)
+    let rec = metrics::Series::new(&r.t, "y", &r.y_true)
+        .and_then(|y| y.disturbance_recovery(1500.0, at, 0.02 * 1500.0))
         .expect("recovers");
     assert!(rec.recovery_time.is_finite(), "{rec:?}");
     let end = *r.y_true.last().unwrap();
@@ -158,14 +160,9 @@ fn disturbance_feed_forward_removes_the_load_offset() {
             .map(|(a, b)| a - b)
             .sum::<f64>()
             / n;
-        let rec = metrics::disturbance_recovery(
-            &r.t,
-            &r.y_true,
-            1500.0,
-            case.disturbance_at.unwrap(),
-            3.0,
-        )
-        .ok();
+        let rec = metrics::Series::new(&r.t, "y", &r.y_true)
+            .and_then(|y| y.disturbance_recovery(1500.0, case.disturbance_at.unwrap(), 3.0))
+            .ok();
         (err, rec)
     };
     let (plain, plain_rec) = offset(false);

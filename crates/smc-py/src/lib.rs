@@ -107,7 +107,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     for f in [
         wrap_pyfunction!(tools::rise_time, m)?,
         wrap_pyfunction!(tools::settling_time, m)?,
-        wrap_pyfunction!(tools::overshoot_percent, m)?,
+        wrap_pyfunction!(tools::overshoot, m)?,
         wrap_pyfunction!(tools::steady_state_error, m)?,
         wrap_pyfunction!(tools::iae, m)?,
         wrap_pyfunction!(tools::ise, m)?,

@@ -231,9 +231,9 @@ pub const CHATTERING_NAMES: [&str; 5] = [
 pub fn chattering_of(c: &m::ChatteringMetrics) -> [f64; 5] {
     let ok = |r: Result<f64, m::MetricError>| r.unwrap_or(f64::NAN);
     [
-        ok(c.index),
-        ok(c.rms_above),
-        ok(c.dominant_frequency),
+        ok(c.chattering_index),
+        ok(c.rms_above_cutoff),
+        ok(c.chattering_frequency),
         ok(c.std_u),
         ok(c.rms_s),
     ]
@@ -294,7 +294,13 @@ pub fn chattering_metrics<'py>(
     }
     let m = m::ChatteringMetrics::compute(&t, &u, &s, window_fraction, cutoff_hz);
     // an error other than "does not apply" is the input's
-    for r in [m.index, m.rms_above, m.dominant_frequency, m.std_u, m.rms_s] {
+    for r in [
+        m.chattering_index,
+        m.rms_above_cutoff,
+        m.chattering_frequency,
+        m.std_u,
+        m.rms_s,
+    ] {
         match r {
             Ok(_) | Err(m::MetricError::NotReached(_)) => {}
             Err(m::MetricError::BadParameter("fraction")) => {
@@ -394,7 +400,7 @@ pub fn metrics_of_signals(
     );
     out[0] = ok(sm.rise_time);
     out[1] = ok(sm.settling_time);
-    out[2] = ok(sm.overshoot_percent);
+    out[2] = ok(sm.overshoot);
     out[3] = ok(sm.steady_state_error);
     out[4] = ok(sm.iae);
     out[5] = ok(sm.ise);

@@ -36,12 +36,12 @@ pub fn rise_time(
     initial: &Bound<'_, PyAny>,
     final_value: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
-    or_nan(m::rise_time(
-        &arr("t", t)?,
-        &arr("y", y)?,
+    let (t, y) = (arr("t", t)?, arr("y", y)?);
+    let (initial, final_value) = (
         float_arg("initial", initial)?,
         float_arg("final_value", final_value)?,
-    ))
+    );
+    or_nan(m::Series::new(&t, "y", &y).and_then(|y| y.rise_time(initial, final_value)))
 }
 
 /// Settling time (s from `t[0]`) into the band `band * |step|` around
@@ -58,29 +58,30 @@ pub fn settling_time(
     final_value: &Bound<'_, PyAny>,
     band: f64,
 ) -> PyResult<f64> {
-    or_nan(m::settling_time(
-        &arr("t", t)?,
-        &arr("y", y)?,
+    let (t, y) = (arr("t", t)?, arr("y", y)?);
+    let (initial, final_value) = (
         float_arg("initial", initial)?,
         float_arg("final_value", final_value)?,
-        band,
-    ))
+    );
+    or_nan(m::Series::new(&t, "y", &y).and_then(|y| y.settling_time(initial, final_value, band)))
 }
 
 /// Overshoot, % of the step (0 when `y` never passes `final_value`).
 #[pyfunction]
 #[pyo3(signature = (y, initial, final_value))]
-pub fn overshoot_percent(
+pub fn overshoot(
     y: &Bound<'_, PyAny>,
     initial: &Bound<'_, PyAny>,
     final_value: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
-    m::overshoot_percent(
-        &arr("y", y)?,
+    let y = arr("y", y)?;
+    let (initial, final_value) = (
         float_arg("initial", initial)?,
         float_arg("final_value", final_value)?,
-    )
-    .map_err(metric_err)
+    );
+    m::Signal::new("y", &y)
+        .and_then(|y| y.overshoot(initial, final_value))
+        .map_err(metric_err)
 }
 
 /// Mean of `r - y` over the last `window` seconds.
@@ -92,42 +93,60 @@ pub fn steady_state_error(
     y: &Bound<'_, PyAny>,
     window: f64,
 ) -> PyResult<f64> {
-    m::steady_state_error(&arr("t", t)?, &arr("r", r)?, &arr("y", y)?, window).map_err(metric_err)
+    let (t, r, y) = (arr("t", t)?, arr("r", r)?, arr("y", y)?);
+    m::Series::new(&t, "y", &y)
+        .and_then(|y| y.steady_state_error(m::Signal::new("r", &r)?, window))
+        .map_err(metric_err)
 }
 
 /// `int |e| dt` (trapezoidal).
 #[pyfunction]
 #[pyo3(signature = (t, e))]
 pub fn iae(t: &Bound<'_, PyAny>, e: &Bound<'_, PyAny>) -> PyResult<f64> {
-    m::iae(&arr("t", t)?, &arr("e", e)?).map_err(metric_err)
+    let (t, e) = (arr("t", t)?, arr("e", e)?);
+    m::Series::new(&t, "e", &e)
+        .map(|e| e.iae())
+        .map_err(metric_err)
 }
 
 /// `int e^2 dt` (trapezoidal).
 #[pyfunction]
 #[pyo3(signature = (t, e))]
 pub fn ise(t: &Bound<'_, PyAny>, e: &Bound<'_, PyAny>) -> PyResult<f64> {
-    m::ise(&arr("t", t)?, &arr("e", e)?).map_err(metric_err)
+    let (t, e) = (arr("t", t)?, arr("e", e)?);
+    m::Series::new(&t, "e", &e)
+        .map(|e| e.ise())
+        .map_err(metric_err)
 }
 
 /// `int (t - t0) |e| dt` (trapezoidal).
 #[pyfunction]
 #[pyo3(signature = (t, e))]
 pub fn itae(t: &Bound<'_, PyAny>, e: &Bound<'_, PyAny>) -> PyResult<f64> {
-    m::itae(&arr("t", t)?, &arr("e", e)?).map_err(metric_err)
+    let (t, e) = (arr("t", t)?, arr("e", e)?);
+    m::Series::new(&t, "e", &e)
+        .map(|e| e.itae())
+        .map_err(metric_err)
 }
 
 /// `sum |u[k+1] - u[k]|` (V): chattering.
 #[pyfunction]
 #[pyo3(signature = (u,))]
 pub fn total_variation(u: &Bound<'_, PyAny>) -> PyResult<f64> {
-    m::total_variation(&arr("u", u)?).map_err(metric_err)
+    let u = arr("u", u)?;
+    m::Signal::new("u", &u)
+        .map(|u| u.total_variation())
+        .map_err(metric_err)
 }
 
 /// `int u^2 dt` of the zero-order-held command (V^2 s).
 #[pyfunction]
 #[pyo3(signature = (t, u))]
 pub fn control_energy(t: &Bound<'_, PyAny>, u: &Bound<'_, PyAny>) -> PyResult<f64> {
-    m::control_energy(&arr("t", t)?, &arr("u", u)?).map_err(metric_err)
+    let (t, u) = (arr("t", t)?, arr("u", u)?);
+    m::Series::new(&t, "u", &u)
+        .map(|u| u.control_energy())
+        .map_err(metric_err)
 }
 
 /// First time (s from `t[0]`) from which `|s| <= eps` holds to the end;
@@ -136,7 +155,8 @@ pub fn control_energy(t: &Bound<'_, PyAny>, u: &Bound<'_, PyAny>) -> PyResult<f6
 #[pyfunction]
 #[pyo3(signature = (t, s, eps))]
 pub fn reaching_time(t: &Bound<'_, PyAny>, s: &Bound<'_, PyAny>, eps: f64) -> PyResult<f64> {
-    or_nan(m::reaching_time(&arr("t", t)?, &arr("s", s)?, eps))
+    let (t, s) = (arr("t", t)?, arr("s", s)?);
+    or_nan(m::Series::new(&t, "s", &s).and_then(|s| s.reaching_time(eps)))
 }
 
 /// Peak deviation from `reference` (rpm) after a disturbance at `t_dist`
@@ -176,18 +196,7 @@ pub fn disturbance_recovery<'py>(
             b * r.abs()
         }
     };
-    let r = match m::disturbance_recovery(&t, &y, reference, t_dist, abs_band) {
-        Ok(r) => r,
-        Err(m::MetricError::NotReached(_)) => {
-            // Never back in the band: the peak still exists, the recovery
-            // time does not (NaN, as the run metrics report it).
-            let mut r =
-                m::disturbance_recovery(&t, &y, reference, t_dist, f64::MAX).map_err(metric_err)?;
-            r.recovery_time = f64::NAN;
-            r
-        }
-        Err(e) => return Err(metric_err(e)),
-    };
+    let r = recovery(&t, &y, reference, t_dist, abs_band).map_err(metric_err)?;
     let d = PyDict::new(py);
     d.set_item("peak_deviation", r.peak_deviation)?;
     d.set_item("t_peak", r.t_peak)?;
@@ -196,9 +205,10 @@ pub fn disturbance_recovery<'py>(
     Ok(d)
 }
 
-/// `motor_plant::metrics::disturbance_recovery` with an absolute `band`,
-/// except that a response that never gets back into the band has a NaN
-/// recovery time (and its peak), as the run metrics report it.
+/// `motor_plant::metrics::Series::disturbance_recovery` of `(t, "y", y)`
+/// with an absolute `band`, except that a response that never gets back
+/// into the band has a NaN recovery time (and its peak), as the run
+/// metrics report it.
 pub fn recovery(
     t: &[f64],
     y: &[f64],
@@ -206,9 +216,10 @@ pub fn recovery(
     t_dist: f64,
     band: f64,
 ) -> Result<m::Recovery, m::MetricError> {
-    match m::disturbance_recovery(t, y, reference, t_dist, band) {
+    let y = m::Series::new(t, "y", y)?;
+    match y.disturbance_recovery(reference, t_dist, band) {
         Err(m::MetricError::NotReached(_)) => {
-            let mut r = m::disturbance_recovery(t, y, reference, t_dist, f64::MAX)?;
+            let mut r = y.disturbance_recovery(reference, t_dist, f64::MAX)?;
             r.recovery_time = f64::NAN;
             Ok(r)
         }

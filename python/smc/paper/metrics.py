@@ -80,7 +80,7 @@ def _transient(
         # settling_time already measures from t[0], the start of the window
         "settling_time_ms": 1e3
         * _nan_if_error(lambda: _native.settling_time(t, y, initial, final, 0.02)),
-        "overshoot_pct": _nan_if_error(lambda: _native.overshoot_percent(y, initial, final)),
+        "overshoot_pct": _nan_if_error(lambda: _native.overshoot(y, initial, final)),
     }
 
 

@@ -508,7 +508,7 @@ pub fn scalar_metrics(run: &crate::Run, opts: &MetricOptions) -> [f64; 12] {
     let fields = [
         sm.rise_time,
         sm.settling_time,
-        sm.overshoot_percent,
+        sm.overshoot,
         sm.steady_state_error,
         sm.iae,
         sm.ise,
