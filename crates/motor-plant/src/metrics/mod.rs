@@ -189,3 +189,13 @@ fn finite(name: &'static str, x: f64) -> Result<f64> {
         Err(MetricError::NonFinite(name))
     }
 }
+
+/// `x`, finite ([`MetricError::NonFinite`]) and positive
+/// ([`MetricError::BadParameter`]), each naming `name`.
+fn positive(name: &'static str, x: f64) -> Result<f64> {
+    let x = finite(name, x)?;
+    if x <= 0.0 {
+        return Err(MetricError::BadParameter(name));
+    }
+    Ok(x)
+}

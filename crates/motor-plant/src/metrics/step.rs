@@ -7,7 +7,7 @@
 //! [`Series::control_energy`], which integrates the zero-order-held command
 //! exactly.
 
-use super::{MetricError, Result, Series, Signal, finite, increasing};
+use super::{MetricError, Result, Series, Signal, finite, increasing, positive};
 
 /// First time (interpolated) at which `y` reaches `level` going in the
 /// direction `up`, from index `from`.
@@ -28,6 +28,21 @@ fn first_crossing(t: &[f64], y: &[f64], level: f64, up: bool, from: usize) -> Op
         }
     }
     None
+}
+
+/// The instant (interpolated linearly) from which `dev(i) <= tol` holds to
+/// the end, searching from `start`, given that it holds at the last sample:
+/// `None` if it holds from `start` on.
+fn last_exit(t: &[f64], start: usize, tol: f64, dev: impl Fn(usize) -> f64) -> Option<f64> {
+    let i = (start..t.len()).rev().find(|&i| dev(i) > tol)?;
+    // The deviation falls to tol between i and i + 1.
+    let (d0, d1) = (dev(i), dev(i + 1));
+    let a = if d0 != d1 {
+        (d0 - tol) / (d0 - d1)
+    } else {
+        1.0
+    };
+    Some(t[i] + a * (t[i + 1] - t[i]))
 }
 
 fn trapezoid(t: &[f64], f: impl Fn(usize) -> f64) -> f64 {
@@ -66,10 +81,7 @@ impl Series<'_> {
         let (t, y) = (self.t, self.x.x);
         let y0 = finite("initial", initial)?;
         let y1 = finite("final_value", final_value)?;
-        let band = finite("band", band)?;
-        if band <= 0.0 {
-            return Err(MetricError::BadParameter("band"));
-        }
+        let band = positive("band", band)?;
         let dy = (y1 - y0).abs();
         if dy == 0.0 {
             return Err(MetricError::BadParameter("final_value"));
@@ -80,19 +92,7 @@ impl Series<'_> {
         if dev(n - 1) > tol {
             return Err(MetricError::NotReached("the settling band"));
         }
-        match (0..n).rev().find(|&i| dev(i) > tol) {
-            None => Ok(0.0),
-            Some(i) => {
-                // Interpolate the instant the deviation falls to tol between i, i+1.
-                let (d0, d1) = (dev(i), dev(i + 1));
-                let a = if d0 != d1 {
-                    (d0 - tol) / (d0 - d1)
-                } else {
-                    1.0
-                };
-                Ok(t[i] + a * (t[i + 1] - t[i]) - t[0])
-            }
-        }
+        Ok(last_exit(t, 0, tol, dev).map_or(0.0, |te| te - t[0]))
     }
 
     /// Steady-state error of this output `y` against the reference `r`
@@ -106,10 +106,7 @@ impl Series<'_> {
             return Err(MetricError::LengthMismatch { a: "t", b: r.name });
         }
         let r = r.x;
-        let window = finite("window", window)?;
-        if window <= 0.0 {
-            return Err(MetricError::BadParameter("window"));
-        }
+        let window = positive("window", window)?;
         let t_from = t[t.len() - 1] - window;
         let (mut sum, mut n) = (0.0, 0usize);
         for i in 0..t.len() {
@@ -129,10 +126,7 @@ impl Series<'_> {
         let (t, y) = (self.t, self.x.x);
         let reference = finite("reference", reference)?;
         let t_dist = finite("t_dist", t_dist)?;
-        let band = finite("band", band)?;
-        if band <= 0.0 {
-            return Err(MetricError::BadParameter("band"));
-        }
+        let band = positive("band", band)?;
         let start = t
             .iter()
             .position(|&x| x >= t_dist)
@@ -149,18 +143,7 @@ impl Series<'_> {
         if dev(n - 1) > band {
             return Err(MetricError::NotReached("the recovery band"));
         }
-        let recovery_time = match (start..n).rev().find(|&i| dev(i) > band) {
-            None => 0.0,
-            Some(i) => {
-                let (d0, d1) = (dev(i), dev(i + 1));
-                let a = if d0 != d1 {
-                    (d0 - band) / (d0 - d1)
-                } else {
-                    1.0
-                };
-                t[i] + a * (t[i + 1] - t[i]) - t_dist
-            }
-        };
+        let recovery_time = last_exit(t, start, band, dev).map_or(0.0, |te| te - t_dist);
         Ok(Recovery {
             peak_deviation: peak,
             t_peak: t[i_peak],
