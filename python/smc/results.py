@@ -156,7 +156,11 @@ class SimulationResult(_Arrays):
         ``control_energy`` of ``u_applied`` (V^2 s), ``reaching_time`` of
         ``|s| <= reaching_eps`` (s), ``max_abs_u`` (V), ``final_speed``
         (rpm). The step runs from the first true speed to the last
-        reference value. A metric that does not apply is NaN.
+        reference value. A metric that does not apply is NaN. Each of the
+        ten from ``rise_time`` to ``reaching_time`` is what the function of
+        its name gives on the run's arrays (``smc.overshoot(y_true,
+        y_true[0], r[-1])``, ``smc.iae(t, r - y_true)``, ...), NaN where
+        that function raises and for a diverged run.
 
         The chattering metrics (``CHATTERING_NAMES``) over the last
         ``chattering_window`` of the run (fraction, default 0.4):

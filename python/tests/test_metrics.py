@@ -102,11 +102,28 @@ def test_run_metrics_match_numpy_on_the_recorded_arrays() -> None:
 
 
 def test_each_metric_function_is_named_as_its_key() -> None:
-    # one name per metric: a step metric of `metrics()` and its function
-    step = [n for n in smc.METRIC_NAMES if n not in ("max_abs_u", "final_speed")]
-    assert len(step) == 10
-    for name in step:
-        assert name in smc.__all__ and callable(getattr(smc, name)), name
+    # one name per metric: a step metric of `metrics()` is the function of
+    # its name on the run's arrays, bit for bit
+    res = smc.simulate(smc.Prrl2Smc(), smc.Scenario(duration=0.3))
+    m = res.metrics()
+    t, r, y = res.t, res.r, res.y_true
+    args = {
+        "rise_time": (t, y, y[0], r[-1]),
+        "settling_time": (t, y, y[0], r[-1], 0.02),
+        "overshoot": (y, y[0], r[-1]),
+        "steady_state_error": (t, r, y, 0.1 * (t[-1] - t[0])),
+        "iae": (t, r - y),
+        "ise": (t, r - y),
+        "itae": (t, r - y),
+        "total_variation": (res.u,),
+        "control_energy": (t, res.u_applied),
+        "reaching_time": (t, res.s, 0.01),
+    }
+    assert list(args) == smc.METRIC_NAMES[: len(args)]
+    for name, a in args.items():
+        assert name in smc.__all__, name
+        got = getattr(smc, name)(*a)
+        assert got == m[name] or (math.isnan(got) and math.isnan(m[name])), name
 
 
 def test_chattering_metrics_of_a_known_command() -> None:
