@@ -131,22 +131,7 @@ pub struct Identified {
 /// First time `y` crosses `level` (interpolated); `rising` gives the
 /// direction. `None` if it never does.
 fn crossing(t: &[f64], y: &[f64], level: f64, rising: bool) -> Option<f64> {
-    let reached = |v: f64| if rising { v >= level } else { v <= level };
-    if reached(y[0]) {
-        return Some(t[0]);
-    }
-    for i in 1..y.len() {
-        if reached(y[i]) {
-            let (y0, y1) = (y[i - 1], y[i]);
-            let a = if y1 != y0 {
-                (level - y0) / (y1 - y0)
-            } else {
-                1.0
-            };
-            return Some(t[i - 1] + a * (t[i] - t[i - 1]));
-        }
-    }
-    None
+    crate::metrics::step::first_crossing(t, y, level, rising, 0)
 }
 
 /// Identifies an FOPDT model from the step response `y` (rpm) sampled at

@@ -11,7 +11,13 @@ use super::{MetricError, Result, Series, Signal, finite, increasing, positive};
 
 /// First time (interpolated) at which `y` reaches `level` going in the
 /// direction `up`, from index `from`.
-fn first_crossing(t: &[f64], y: &[f64], level: f64, up: bool, from: usize) -> Option<f64> {
+pub(crate) fn first_crossing(
+    t: &[f64],
+    y: &[f64],
+    level: f64,
+    up: bool,
+    from: usize,
+) -> Option<f64> {
     let reached = |v: f64| if up { v >= level } else { v <= level };
     if from < y.len() && reached(y[from]) {
         return Some(t[from]);
