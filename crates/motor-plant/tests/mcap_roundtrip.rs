@@ -115,3 +115,55 @@ fn run_reads_back_with_channels_counts_and_values() {
     );
     std::fs::remove_dir_all(&dir).expect("cleanup");
 }
+
+/// FNV-1a over `bytes`, continuing from `h`.
+fn fnv(mut h: u64, bytes: &[u8]) -> u64 {
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// The uncompressed content of a log is pinned: every channel (id, topic,
+/// encoding), its schema (name, encoding, text) and every message (channel,
+/// sequence, times, JSON text), in the order written, hash to a stored
+/// value. The compressed bytes depend on the zstd build; this does not.
+#[test]
+fn channels_schemas_and_messages_are_pinned() {
+    let sc = Scenario {
+        plant: PlantSpec::Drive {
+            params: DriveParams::default(),
+        },
+        dt: 1e-3,
+        substeps: 5,
+        duration: 0.05,
+        disturbances: vec![motor_plant::disturbance::DisturbanceSpec::Step {
+            at: 0.02,
+            amplitude: 1e-3,
+        }],
+        ..Scenario::default()
+    };
+    let mut pi = Pi::new(1.0, 10.0, sc.dt, 12.0);
+    let run = simulate(&sc, &mut pi).expect("runs");
+    let bytes = motor_plant::mcap_log::write_run_to(std::io::Cursor::new(Vec::new()), &run)
+        .expect("writes")
+        .into_inner();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for m in mcap::MessageStream::new(&bytes).expect("stream") {
+        let m = m.expect("message");
+        let c = &m.channel;
+        h = fnv(h, &c.id.to_le_bytes());
+        h = fnv(h, c.topic.as_bytes());
+        h = fnv(h, c.message_encoding.as_bytes());
+        let schema = c.schema.as_ref().expect("schema");
+        h = fnv(h, schema.name.as_bytes());
+        h = fnv(h, schema.encoding.as_bytes());
+        h = fnv(h, &schema.data);
+        h = fnv(h, &m.sequence.to_le_bytes());
+        h = fnv(h, &m.log_time.to_le_bytes());
+        h = fnv(h, &m.publish_time.to_le_bytes());
+        h = fnv(h, &m.data);
+    }
+    assert_eq!(h, 0xed80_f3d2_80ec_7acf, "{h:#018x}");
+}
