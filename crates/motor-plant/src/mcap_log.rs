@@ -11,6 +11,11 @@
 //! | `/disturbance` | `t`, `d` (the plant's disturbance unit) |
 //! | `/measurement` | `t`, `y` rpm, `y_dot` rpm/s (as given to the sensor's output) |
 //!
+//! The layout comes from the signal table [`SIGNALS`]: each signal's
+//! [`LogField`](crate::sim::LogField) names its topic, its field and the
+//! field's description in the topic's schema; a message holds the time,
+//! then its topic's signals in the order of the table.
+//!
 //! Every message is a JSON object (`message_encoding = "json"`) described
 //! by a JSON Schema (`schema encoding = "jsonschema"`). `log_time` and
 //! `publish_time` are the simulated time in nanoseconds. Messages are
@@ -40,7 +45,7 @@ use mcap::{Compression, WriteOptions, Writer};
 use serde::Serialize;
 use serde::ser::SerializeMap;
 
-use crate::sim::{Run, Sample};
+use crate::sim::{Run, SIGNALS, Sample, SignalKind, Value};
 
 /// Topics, in channel order.
 pub const TOPICS: [&str; 5] = [
@@ -51,11 +56,50 @@ pub const TOPICS: [&str; 5] = [
     "/measurement",
 ];
 
-const SCHEMA_REFERENCE: &str = r#"{"title":"motor_plant.Reference","type":"object","properties":{"t":{"type":"number","description":"time, s"},"r":{"type":"number","description":"set point, rpm"},"r_dot":{"type":"number","description":"rpm/s"},"r_ddot":{"type":"number","description":"rpm/s^2"}}}"#;
-const SCHEMA_CONTROLLER: &str = r#"{"title":"motor_plant.Controller","type":"object","properties":{"t":{"type":"number","description":"time, s"},"u":{"type":"number","description":"command, V"},"u_applied":{"type":"number","description":"applied voltage, V"},"u_eq":{"type":"number","description":"equivalent control, V"},"u_sw":{"type":"number","description":"switching control, V"},"s":{"type":"number","description":"sliding variable, controller units"},"s_dot":{"type":"number"},"e":{"type":"number","description":"error, krpm"},"e_dot":{"type":"number","description":"krpm/s"},"status":{"type":"integer","description":"smc_core::Status bits"}}}"#;
-const SCHEMA_PLANT: &str = r#"{"title":"motor_plant.Plant","type":"object","properties":{"t":{"type":"number","description":"time, s"},"y":{"type":"number","description":"true speed, rpm"},"y_dot":{"type":"number","description":"rpm/s"},"states":{"type":"object","description":"plant states by name, plant units","additionalProperties":{"type":"number"}}}}"#;
-const SCHEMA_DISTURBANCE: &str = r#"{"title":"motor_plant.Disturbance","type":"object","properties":{"t":{"type":"number","description":"time, s"},"d":{"type":"number","description":"disturbance, plant unit"}}}"#;
-const SCHEMA_MEASUREMENT: &str = r#"{"title":"motor_plant.Measurement","type":"object","properties":{"t":{"type":"number","description":"time, s"},"y":{"type":"number","description":"measured speed, rpm"},"y_dot":{"type":"number","description":"measured derivative, rpm/s"}}}"#;
+/// The name of each topic's schema, in the order of [`TOPICS`].
+const SCHEMA_NAMES: [&str; 5] = [
+    "motor_plant.Reference",
+    "motor_plant.Controller",
+    "motor_plant.Plant",
+    "motor_plant.Disturbance",
+    "motor_plant.Measurement",
+];
+
+/// The indices in [`SIGNALS`] of the fields of the messages of `topic`:
+/// the time, then the signals logged there, in the order of [`SIGNALS`].
+fn fields_of(topic: &str) -> Vec<usize> {
+    (0..SIGNALS.len())
+        .filter(|&i| SIGNALS[i].log.topic.is_empty() || SIGNALS[i].log.topic == topic)
+        .collect()
+}
+
+/// The JSON Schema of the messages with the given fields.
+fn schema_of(title: &str, fields: &[usize]) -> String {
+    let properties: Vec<String> = fields
+        .iter()
+        .map(|&i| {
+            let s = &SIGNALS[i];
+            let kind = match s.kind {
+                SignalKind::F64 => r#""type":"number""#,
+                SignalKind::U8 => r#""type":"integer""#,
+                SignalKind::States => r#""type":"object""#,
+            };
+            let description = match s.log.description {
+                "" => String::new(),
+                d => format!(r#","description":"{d}""#),
+            };
+            let extra = match s.kind {
+                SignalKind::States => r#","additionalProperties":{"type":"number"}"#,
+                _ => "",
+            };
+            format!(r#""{}":{{{kind}{description}{extra}}}"#, s.log.field)
+        })
+        .collect();
+    format!(
+        r#"{{"title":"{title}","type":"object","properties":{{{}}}}}"#,
+        properties.join(",")
+    )
+}
 
 /// Why a log could not be written.
 #[derive(Debug)]
@@ -110,28 +154,7 @@ impl From<serde_json::Error> for LogError {
     }
 }
 
-#[derive(Serialize)]
-struct ReferenceMsg {
-    t: f64,
-    r: f64,
-    r_dot: f64,
-    r_ddot: f64,
-}
-
-#[derive(Serialize)]
-struct ControllerMsg {
-    t: f64,
-    u: f64,
-    u_applied: f64,
-    u_eq: f64,
-    u_sw: f64,
-    s: f64,
-    s_dot: f64,
-    e: f64,
-    e_dot: f64,
-    status: u8,
-}
-
+/// The plant states, an object keyed by state name.
 struct States<'a> {
     names: &'a [String],
     values: &'a [f64],
@@ -147,25 +170,33 @@ impl Serialize for States<'_> {
     }
 }
 
-#[derive(Serialize)]
-struct PlantMsg<'a> {
-    t: f64,
-    y: f64,
-    y_dot: f64,
-    states: States<'a>,
+/// One message: the `fields` (indices in [`SIGNALS`]) of a sample's
+/// `values`, an object keyed by their field names.
+struct Message<'a> {
+    fields: &'a [usize],
+    values: &'a [Value<'a>],
+    state_names: &'a [String],
 }
 
-#[derive(Serialize)]
-struct DisturbanceMsg {
-    t: f64,
-    d: f64,
-}
-
-#[derive(Serialize)]
-struct MeasurementMsg {
-    t: f64,
-    y: f64,
-    y_dot: f64,
+impl Serialize for Message<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.fields.len()))?;
+        for &i in self.fields {
+            let key = SIGNALS[i].log.field;
+            match self.values[i] {
+                Value::F64(v) => map.serialize_entry(key, &v)?,
+                Value::U8(v) => map.serialize_entry(key, &v)?,
+                Value::States(values) => map.serialize_entry(
+                    key,
+                    &States {
+                        names: self.state_names,
+                        values,
+                    },
+                )?,
+            }
+        }
+        map.end()
+    }
 }
 
 /// Simulated time (s) to MCAP nanoseconds (negative times clamp to 0).
@@ -182,6 +213,8 @@ pub const STREAM_CHUNK_SAMPLES: u32 = 2000;
 pub struct McapWriter<W: Write + Seek> {
     writer: Writer<W>,
     channels: [u16; 5],
+    /// The fields of each topic's messages, indices in [`SIGNALS`].
+    fields: [Vec<usize>; 5],
     sequence: u32,
     state_names: Vec<String>,
     buf: Vec<u8>,
@@ -220,22 +253,18 @@ impl<W: Write + Seek> McapWriter<W> {
             .profile("")
             .library(concat!("motor-plant ", env!("CARGO_PKG_VERSION")));
         let mut writer = options.create(sink)?;
-        let schemas = [
-            ("motor_plant.Reference", SCHEMA_REFERENCE),
-            ("motor_plant.Controller", SCHEMA_CONTROLLER),
-            ("motor_plant.Plant", SCHEMA_PLANT),
-            ("motor_plant.Disturbance", SCHEMA_DISTURBANCE),
-            ("motor_plant.Measurement", SCHEMA_MEASUREMENT),
-        ];
+        let fields = TOPICS.map(fields_of);
         let mut channels = [0u16; 5];
         let meta = BTreeMap::new();
-        for (i, (name, schema)) in schemas.iter().enumerate() {
+        for (i, name) in SCHEMA_NAMES.iter().enumerate() {
+            let schema = schema_of(name, &fields[i]);
             let sid = writer.add_schema(name, "jsonschema", schema.as_bytes())?;
             channels[i] = writer.add_channel(sid, TOPICS[i], "json", &meta)?;
         }
         Ok(Self {
             writer,
             channels,
+            fields,
             sequence: 0,
             state_names: state_names.to_vec(),
             buf: Vec::with_capacity(512),
@@ -255,78 +284,29 @@ impl<W: Write + Seek> McapWriter<W> {
         Ok(())
     }
 
-    fn put<M: Serialize>(&mut self, ch: usize, t: f64, msg: &M) -> Result<(), LogError> {
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, msg)?;
-        let ns = to_ns(t);
-        let header = MessageHeader {
-            channel_id: self.channels[ch],
-            sequence: self.sequence,
-            log_time: ns,
-            publish_time: ns,
-        };
-        self.writer.write_to_known_channel(&header, &self.buf)?;
-        Ok(())
-    }
-
     /// Writes one sample: one message on each of the five topics.
     pub fn write_sample(&mut self, s: &Sample<'_>) -> Result<(), LogError> {
         if s.states.len() != self.state_names.len() {
             return Err(LogError::BadArgument("sample.states"));
         }
-        let t = s.t;
-        self.put(
-            0,
-            t,
-            &ReferenceMsg {
-                t,
-                r: s.r,
-                r_dot: s.r_dot,
-                r_ddot: s.r_ddot,
-            },
-        )?;
-        self.put(
-            1,
-            t,
-            &ControllerMsg {
-                t,
-                u: s.u,
-                u_applied: s.u_applied,
-                u_eq: s.u_eq,
-                u_sw: s.u_sw,
-                s: s.s,
-                s_dot: s.s_dot,
-                e: s.e,
-                e_dot: s.e_dot,
-                status: s.status,
-            },
-        )?;
-        let names = core::mem::take(&mut self.state_names);
-        let res = self.put(
-            2,
-            t,
-            &PlantMsg {
-                t,
-                y: s.y_true,
-                y_dot: s.y_dot_true,
-                states: States {
-                    names: &names,
-                    values: s.states,
-                },
-            },
-        );
-        self.state_names = names;
-        res?;
-        self.put(3, t, &DisturbanceMsg { t, d: s.d })?;
-        self.put(
-            4,
-            t,
-            &MeasurementMsg {
-                t,
-                y: s.y_meas,
-                y_dot: s.y_dot_meas,
-            },
-        )?;
+        let values = s.values();
+        let ns = to_ns(s.t);
+        for (fields, &channel_id) in self.fields.iter().zip(&self.channels) {
+            self.buf.clear();
+            let msg = Message {
+                fields,
+                values: &values,
+                state_names: &self.state_names,
+            };
+            serde_json::to_writer(&mut self.buf, &msg)?;
+            let header = MessageHeader {
+                channel_id,
+                sequence: self.sequence,
+                log_time: ns,
+                publish_time: ns,
+            };
+            self.writer.write_to_known_channel(&header, &self.buf)?;
+        }
         self.sequence = self.sequence.wrapping_add(1);
         self.in_chunk += 1;
         if self.chunk_samples.is_some_and(|n| self.in_chunk >= n) {

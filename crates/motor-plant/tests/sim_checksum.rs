@@ -11,6 +11,7 @@
 use motor_plant::disturbance::DisturbanceSpec;
 use motor_plant::reference::{ReferenceSpec, SmoothShape};
 use motor_plant::sensor::SensorSpec;
+use motor_plant::sim::Column;
 use motor_plant::uncertainty::UncertaintySpec;
 use motor_plant::{
     ControllerSetup, ControllerSpec, DriveParams, PlantSpec, Record, Run, Scenario, simulate,
@@ -431,17 +432,18 @@ fn a_reused_run_gives_the_same_bits_as_a_fresh_one() {
 }
 
 /// The buffers of `run` by the names of [`Record::NAMES`] (`status` as
-/// bits widened to f64).
+/// bits widened to u64).
 fn buffers(run: &Run) -> Vec<(&'static str, Vec<u64>)> {
-    let f = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    let mut out: Vec<_> = Record::NAMES
+    Record::NAMES
         .iter()
-        .zip(f64_fields(run))
-        .map(|(n, v)| (*n, f(v)))
-        .collect();
-    out.push(("status", run.status.iter().map(|&b| u64::from(b)).collect()));
-    out.push(("states", f(&run.states)));
-    out
+        .map(|&name| {
+            let bits = match run.column(name).expect("a signal") {
+                Column::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
+                Column::U8(v) => v.iter().map(|&b| u64::from(b)).collect(),
+            };
+            (name, bits)
+        })
+        .collect()
 }
 
 #[test]
@@ -503,7 +505,7 @@ fn record_names_are_checked_and_round_trip() {
     let run: Run = serde_json::from_str(
         &serde_json::to_string(&Run::default())
             .unwrap()
-            .replace(r#""recorded":["t","r","r_dot","r_ddot","y_true","y_dot_true","y_meas","y_dot_meas","u","u_applied","u_eq","u_sw","s","s_dot","e","e_dot","d","status","states"],"#, ""),
+            .replace(r#""recorded":["t","r","r_dot","r_ddot","y_true","y_dot_true","y_meas","y_dot_meas","u","u_applied","u_eq","u_sw","s","s_dot","e","e_dot","status","d","states"],"#, ""),
     )
     .unwrap();
     assert_eq!(run.recorded, Record::ALL);
