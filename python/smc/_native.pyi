@@ -109,6 +109,9 @@ __version__: str
 # {base class: [(member class, example JSON), ...]} from the Rust family
 # tables (smc_core::spec); not exported.
 _FAMILIES: dict[str, list[tuple[str, str]]]
+# The unit of each signal of SIGNAL_NAMES, in its order, from motor-plant's
+# signal table (empty where it is the plant's own); not exported.
+_SIGNAL_UNITS: list[str]
 RPM_PER_UNIT: float
 METRIC_NAMES: list[str]
 SIGNAL_NAMES: list[str]

@@ -277,13 +277,11 @@ class SimulationResult(_Arrays):
         load torque for the drive)."""
         plant = type(self.scenario().plant).__name__
         d_unit = {"NominalPlant": "krpm/s^2", "FopdtPlant": "krpm/s", "DrivePlant": "N m"}.get(plant, "")
-        return {
-            "t": "s", "r": "rpm", "r_dot": "rpm/s", "r_ddot": "rpm/s^2",
-            "y_true": "rpm", "y_dot_true": "rpm/s", "y_meas": "rpm", "y_dot_meas": "rpm/s",
-            "u": "V", "u_applied": "V", "u_eq": "V", "u_sw": "V",
-            "s": "krpm-based", "s_dot": "krpm-based/s", "e": "krpm", "e_dot": "krpm/s",
-            "status": "bits", "d": d_unit,
-        }
+        # the units of motor-plant's signal table, in the order of SIGNAL_NAMES
+        units = dict(zip(_native.SIGNAL_NAMES, _native._SIGNAL_UNITS, strict=True))
+        del units["states"]
+        units["d"] = d_unit
+        return units
 
 
 def plot_runs(

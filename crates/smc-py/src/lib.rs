@@ -43,6 +43,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RPM_PER_UNIT", smc_core::RPM_PER_UNIT)?;
     m.add("METRIC_NAMES", sim::METRIC_NAMES.to_vec())?;
     m.add("SIGNAL_NAMES", sim::SIGNAL_NAMES.to_vec())?;
+    // not in `__all__`: the units `SimulationResult.units` reads
+    m.setattr("_SIGNAL_UNITS", sim::signal_units())?;
     m.add("CHATTERING_NAMES", sim::CHATTERING_NAMES.to_vec())?;
     // laws
     laws::register_switching(m)?;

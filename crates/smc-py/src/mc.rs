@@ -7,33 +7,36 @@
 //! [`run_seed`]`(b, i)`; from it the uncertainty draw (stream 0), the
 //! sensor noise (stream 1) and the `j`-th noise disturbance (stream
 //! `2 + j`) get their own seeds, [`stream_seed`]`(seed, k)`.
+//!
+//! Layout: the Monte Carlo and the seeds here; one run and its row of
+//! results (`runs`), the worker pool (`pool`), the parameter sweep
+//! (`sweeps`) and the Monte Carlo on motor-plant's batched engine
+//! (`batched`).
 
 mod batched;
+mod pool;
+mod runs;
+mod sweeps;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use motor_plant::Run as CoreRun;
 use motor_plant::Scenario as CoreScenario;
-use motor_plant::controllers::ControllerSetup;
 use motor_plant::disturbance::DisturbanceSpec;
 use motor_plant::rng::splitmix64;
-use motor_plant::sim::Record;
 use motor_plant::uncertainty::{
     Bound as SpreadBound, UncertaintySpec, check_spread, draw_plant, plant_parameters,
 };
 use numpy::IntoPyArray;
-use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rayon::prelude::*;
-use serde_json::Value;
 
 use crate::controllers::Controller;
-use crate::convert::{finite, non_negative, param_err, u64_arg, usize_arg, value_error};
-use crate::sim::{
-    METRIC_NAMES, MetricOptions, Scenario, is_nominal, metrics_of, metrics_of_signals, uniform,
-};
+use crate::convert::{non_negative, param_err, u64_arg, usize_arg, value_error};
+use crate::sim::{MetricOptions, Scenario, is_nominal, uniform};
+use pool::{room, run_parallel};
+use runs::{check_span_in, put_rows, run_one, span_of};
+pub use sweeps::sweep;
 
 /// The seed of run `index` of a Monte Carlo with base seed `base`: two
 /// SplitMix64 steps, a bijection of `index` for a fixed `base`.
@@ -80,333 +83,6 @@ impl Progress {
     fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
     }
-}
-
-/// One finished run: its metrics, whether it ran and whether it diverged,
-/// the recovery metrics after a disturbance (peak deviation rpm, recovery
-/// time s; NaN without one), and whether it failed with the actuator
-/// saturated (see [`failed_saturated`]).
-#[derive(Debug, Clone, Copy)]
-struct Row {
-    metrics: [f64; 12],
-    ok: bool,
-    diverged: bool,
-    recovery: [f64; 2],
-    failed_saturated: bool,
-}
-
-impl Row {
-    fn failed() -> Self {
-        Row {
-            metrics: [f64::NAN; 12],
-            ok: false,
-            diverged: false,
-            recovery: [f64::NAN; 2],
-            failed_saturated: false,
-        }
-    }
-}
-
-/// Index of the settling time in the metrics of a row.
-const SETTLING: usize = 1;
-
-/// The voltage limit of a run: the smaller of the controller's `u_max`
-/// and the scenario's actuator limit, V.
-fn voltage_limit(setup: &ControllerSetup, scenario: &CoreScenario) -> f64 {
-    scenario
-        .actuator_limit
-        .map_or(setup.u_max, |a| a.min(setup.u_max))
-}
-
-/// Whether a run that did not diverge failed with the actuator saturated:
-/// it did not settle the step (settling time NaN) or, with a disturbance,
-/// did not recover from it (recovery time NaN), and over the final
-/// window of the span that failed (the last `window` seconds, default the
-/// last 10 % of that span, as for the steady-state error) the applied
-/// voltage stayed at the limit `limit` (to 1e-9 relative) with one sign:
-/// the actuator was held at its limit, the plant asking for more.
-fn failed_saturated(
-    run: &CoreRun,
-    metrics: &[f64; 12],
-    recovery: &[f64; 2],
-    opts: &MetricOptions,
-    span: &Span,
-    limit: f64,
-) -> bool {
-    let n = run.t.len();
-    if run.diverged_at.is_some() || n < 2 || run.u_applied.len() != n {
-        return false;
-    }
-    let (from, to) = match span.disturbance_at {
-        Some(td) if recovery[1].is_nan() => (run.t.partition_point(|&x| x < td), n),
-        _ if metrics[SETTLING].is_nan() => span.range(&run.t),
-        _ => return false,
-    };
-    if to < from + 2 {
-        return false;
-    }
-    let t = &run.t[from..to];
-    let window = opts
-        .window
-        .unwrap_or(0.1 * (t[t.len() - 1] - t[0]))
-        .max(0.0);
-    let w0 = t.partition_point(|&x| x < t[t.len() - 1] - window);
-    let u = &run.u_applied[from + w0..to];
-    let at = limit * (1.0 - 1e-9);
-    u.iter().all(|&v| v >= at) || u.iter().all(|&v| v <= -at)
-}
-
-/// Where and how the metrics of a run are taken: the span `[t_start,
-/// t_end]` (s) of the step metrics, and a disturbance time after which the
-/// recovery is measured with a band relative to the reference there.
-#[derive(Debug, Clone, Copy, Default)]
-struct Span {
-    t_start: Option<f64>,
-    t_end: Option<f64>,
-    disturbance_at: Option<f64>,
-    recovery_band: f64,
-}
-
-impl Span {
-    /// `[i0, i1)`: the samples of the step metrics.
-    fn range(&self, t: &[f64]) -> (usize, usize) {
-        let end = self.t_end.or(self.disturbance_at);
-        let i0 = self.t_start.map_or(0, |a| t.partition_point(|&x| x < a));
-        let i1 = end.map_or(t.len(), |b| t.partition_point(|&x| x < b));
-        (i0, i1.max(i0))
-    }
-}
-
-/// The metrics of `run` over `span`, and its recovery after the
-/// disturbance.
-fn span_metrics(run: &CoreRun, opts: &MetricOptions, span: &Span) -> ([f64; 12], [f64; 2]) {
-    let (i0, i1) = span.range(&run.t);
-    let n = run.t.len();
-    let same = [&run.r, &run.y_true, &run.u, &run.u_applied, &run.s]
-        .iter()
-        .all(|v| v.len() == n);
-    let diverged = run.diverged_at.is_some();
-    if !same {
-        return ([f64::NAN; 12], [f64::NAN; 2]);
-    }
-    let metrics = metrics_of_signals(&run.step_response().samples(i0..i1), diverged, opts);
-    let mut rec = [f64::NAN; 2];
-    if let Some(td) = span.disturbance_at
-        && !diverged
-    {
-        let k = run.t.partition_point(|&x| x < td).min(n.saturating_sub(1));
-        if n > 0 {
-            let reference = run.r[k];
-            let band = span.recovery_band * reference.abs();
-            if let Ok(r) = crate::tools::recovery(&run.t, &run.y_true, reference, td, band) {
-                rec = [r.peak_deviation, r.recovery_time];
-            }
-        }
-    }
-    (metrics, rec)
-}
-
-/// One run into `run`, a buffer reused across the runs of one worker
-/// thread (no allocation or page faults per run once it has grown).
-fn run_one(
-    setup: &ControllerSetup,
-    scenario: &CoreScenario,
-    opts: &MetricOptions,
-    span: &Span,
-    run: &mut CoreRun,
-) -> Row {
-    let Ok(mut ctrl) = setup.build() else {
-        return Row::failed();
-    };
-    match motor_plant::simulate_any_into(scenario, &mut ctrl, run) {
-        Ok(()) => {
-            let (metrics, recovery) = if span.t_start.is_none()
-                && span.t_end.is_none()
-                && span.disturbance_at.is_none()
-            {
-                (metrics_of(run, opts), [f64::NAN; 2])
-            } else {
-                span_metrics(run, opts, span)
-            };
-            let limit = voltage_limit(setup, scenario);
-            Row {
-                metrics,
-                ok: true,
-                diverged: run.diverged_at.is_some(),
-                recovery,
-                failed_saturated: failed_saturated(run, &metrics, &recovery, opts, span, limit),
-            }
-        }
-        Err(_) => Row::failed(),
-    }
-}
-
-/// An empty vector with room for `n` items, reserved fallibly: a size the
-/// arguments admit but memory does not raises a `MemoryError` naming
-/// `param` (an infallible `Vec` growth would abort the interpreter).
-fn room<T>(n: usize, param: &str) -> PyResult<Vec<T>> {
-    let mut v = Vec::new();
-    v.try_reserve_exact(n).map_err(|_| {
-        let mib = n.saturating_mul(size_of::<T>()) >> 20;
-        PyMemoryError::new_err(format!(
-            "parameter `{param}`: no memory for the results of {n} runs \
-             (one array of them needs {mib} MiB)"
-        ))
-    })?;
-    Ok(v)
-}
-
-/// A pool of `n_threads` (all cores for `None`) of its own for every call
-/// (not rayon's global one), so that a worker process forked after an
-/// earlier call still works.
-fn pool_of(n_threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = n_threads {
-        builder = builder.num_threads(t);
-    }
-    builder
-        .build()
-        .map_err(|e| value_error(format!("`n_threads`: cannot start the pool: {e}")))
-}
-
-/// Runs `jobs(i)` for every `i` in `0..n` on a pool of `n_threads` (all
-/// cores for `None`), with the GIL released. The results' memory is
-/// reserved before any run (a `MemoryError` naming `param` when it cannot
-/// be); `KeyboardInterrupt` when cancelled.
-fn run_parallel<F>(
-    py: Python<'_>,
-    n: usize,
-    param: &str,
-    n_threads: Option<usize>,
-    progress: Option<&Progress>,
-    job: F,
-) -> PyResult<Vec<Option<Row>>>
-where
-    F: Fn(usize, &mut CoreRun) -> Row + Send + Sync,
-{
-    let pool = pool_of(n_threads)?;
-    let done = progress.map(|p| p.done.clone());
-    let cancel = progress.map(|p| p.cancel.clone());
-    let mut rows: Vec<Option<Row>> = room(n, param)?;
-    py.detach(|| {
-        pool.install(|| {
-            (0..n)
-                .into_par_iter()
-                .map_init(
-                    || CoreRun::recording(Record::METRICS),
-                    |run, i| {
-                        if cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
-                            return None;
-                        }
-                        let row = job(i, run);
-                        if let Some(d) = &done {
-                            d.fetch_add(1, Ordering::Relaxed);
-                        }
-                        Some(row)
-                    },
-                )
-                // into the reserved room: no reallocation
-                .collect_into_vec(&mut rows);
-        });
-    });
-    if rows.iter().any(Option::is_none) {
-        return Err(PyKeyboardInterrupt::new_err("cancelled"));
-    }
-    Ok(rows)
-}
-
-/// One column of the results, reserved fallibly.
-fn column<T>(rows: &[Option<Row>], param: &str, f: impl Fn(&Row) -> T) -> PyResult<Vec<T>> {
-    let mut col = room(rows.len(), param)?;
-    col.extend(rows.iter().flatten().map(f));
-    Ok(col)
-}
-
-fn put_rows(
-    py: Python<'_>,
-    d: &Bound<'_, PyDict>,
-    rows: &[Option<Row>],
-    param: &str,
-    span: &Span,
-) -> PyResult<()> {
-    for (j, name) in METRIC_NAMES.iter().enumerate() {
-        d.set_item(
-            *name,
-            column(rows, param, |r| r.metrics[j])?.into_pyarray(py),
-        )?;
-    }
-    if span.disturbance_at.is_some() {
-        for (j, name) in ["peak_deviation", "recovery_time"].iter().enumerate() {
-            d.set_item(
-                *name,
-                column(rows, param, |r| r.recovery[j])?.into_pyarray(py),
-            )?;
-        }
-    }
-    d.set_item("ok", column(rows, param, |r| r.ok)?.into_pyarray(py))?;
-    d.set_item(
-        "diverged",
-        column(rows, param, |r| r.diverged)?.into_pyarray(py),
-    )?;
-    d.set_item(
-        "failed_saturated",
-        column(rows, param, |r| r.failed_saturated)?.into_pyarray(py),
-    )?;
-    Ok(())
-}
-
-fn span_of(
-    t_start: Option<f64>,
-    t_end: Option<f64>,
-    disturbance_at: Option<f64>,
-    recovery_band: f64,
-) -> PyResult<Span> {
-    let t_start = t_start.map(|x| non_negative("t_start", x)).transpose()?;
-    let t_end = t_end.map(|x| non_negative("t_end", x)).transpose()?;
-    let disturbance_at = disturbance_at
-        .map(|x| non_negative("disturbance_at", x))
-        .transpose()?;
-    if let (Some(a), Some(b)) = (t_start, t_end.or(disturbance_at))
-        && b <= a
-    {
-        return Err(value_error(
-            "`t_end` (or `disturbance_at`) must come after `t_start`",
-        ));
-    }
-    Ok(Span {
-        t_start,
-        t_end,
-        disturbance_at,
-        recovery_band: crate::convert::positive("recovery_band", recovery_band)?,
-    })
-}
-
-/// Refuses a span that starts after the run ends: a `disturbance_at`
-/// after the last sample of a run of `scenario`, or a `t_start` at or
-/// after it, would leave nothing to measure (every run NaN, yet `ok`),
-/// where `disturbance_recovery` refuses the same `t_dist`.
-fn check_span_in(span: &Span, scenario: &CoreScenario) -> PyResult<()> {
-    let n = scenario.samples();
-    let t_last = n.saturating_sub(1) as f64 * scenario.dt;
-    if let Some(at) = span.disturbance_at
-        && at > t_last
-    {
-        return Err(value_error(format!(
-            "`disturbance_at` ({at} s) lies after the end of the run: its duration is {} s, \
-             its last sample at {t_last} s",
-            scenario.duration
-        )));
-    }
-    if let Some(a) = span.t_start
-        && a >= t_last
-    {
-        return Err(value_error(format!(
-            "`t_start` ({a} s) leaves fewer than 2 samples of the run: its duration is {} s, \
-             its last sample at {t_last} s",
-            scenario.duration
-        )));
-    }
-    Ok(())
 }
 
 /// The bounds of `uncertainty` (relative: a fraction for every parameter,
@@ -670,125 +346,6 @@ pub fn montecarlo<'py>(
         d.set_item(format!("dev_{name}"), col.into_pyarray(py))?;
     }
     put_rows(py, &d, &rows, "n_runs", &span)?;
-    Ok(d)
-}
-
-/// Where parameter `name` lives in the JSON form of a setup.
-fn set_param(setup: &mut Value, name: &str, value: f64) -> Result<(), String> {
-    let v = serde_json::Number::from_f64(value)
-        .map(Value::Number)
-        .ok_or_else(|| format!("value of `{name}` must be finite"))?;
-    if name == "dt" {
-        return Err("`dt` cannot be swept (it must equal the scenario's)".to_owned());
-    }
-    if name == "u_max"
-        && let Some(obj) = setup.as_object_mut()
-    {
-        obj.insert(name.to_owned(), v);
-        return Ok(());
-    }
-    let ctrl = setup
-        .get_mut("controller")
-        .and_then(Value::as_object_mut)
-        .ok_or_else(|| "setup has no controller".to_owned())?;
-    if ctrl.contains_key(name) && name != "kind" {
-        ctrl.insert(name.to_owned(), v);
-        return Ok(());
-    }
-    if let Some(surface) = ctrl.get_mut("surface").and_then(Value::as_object_mut)
-        && surface.contains_key(name)
-    {
-        surface.insert(name.to_owned(), v);
-        return Ok(());
-    }
-    Err(format!(
-        "`{name}` is not a numeric parameter of this controller"
-    ))
-}
-
-/// Parameter sweep: one run of `scenario` per row of `values` (shape
-/// `(n_points, len(names))`), with the controller's parameters `names` set
-/// to the row (names as in the controller's keywords, e.g. `"k"`,
-/// `"alpha"`, `"beta"`, `"lambda1"`, `"u_max"`). Every point is validated
-/// before any runs. Returns a dict of metric arrays plus `ok`, `diverged`,
-/// `failed_saturated` (as for `montecarlo`).
-#[pyfunction]
-#[pyo3(signature = (controller, scenario, names, values, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02))]
-#[allow(clippy::too_many_arguments)]
-pub fn sweep<'py>(
-    py: Python<'py>,
-    controller: PyRef<'py, Controller>,
-    scenario: PyRef<'py, Scenario>,
-    names: Vec<String>,
-    values: &Bound<'py, PyAny>,
-    n_threads: Option<&Bound<'py, PyAny>>,
-    progress: Option<PyRef<'py, Progress>>,
-    band: f64,
-    window: Option<f64>,
-    reaching_eps: f64,
-    t_start: Option<f64>,
-    t_end: Option<f64>,
-    disturbance_at: Option<f64>,
-    recovery_band: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let n_threads = n_threads
-        .map(|t| usize_arg("n_threads", t, 1, 1024))
-        .transpose()?;
-    let opts = MetricOptions::new(band, window, reaching_eps)?;
-    let span = span_of(t_start, t_end, disturbance_at, recovery_band)?;
-    if names.is_empty() {
-        return Err(value_error("`names` must not be empty"));
-    }
-    let arr: numpy::PyArrayLike2<'py, f64, numpy::AllowTypeChange> =
-        values.extract().map_err(|_| {
-            crate::convert::type_error("`values` must be a 2-D array of numbers (points x names)")
-        })?;
-    let view = arr.as_array();
-    if view.ncols() != names.len() {
-        return Err(value_error(format!(
-            "`values` has {} columns but `names` has {} entries",
-            view.ncols(),
-            names.len()
-        )));
-    }
-    let base = serde_json::to_value(controller.setup)
-        .map_err(|e| value_error(format!("cannot encode the controller: {e}")))?;
-    let scenario = scenario.spec.clone();
-    check_span_in(&span, &scenario)?;
-    controller
-        .setup
-        .check_sensor(&scenario.sensor)
-        .map_err(crate::convert::param_err)?;
-    if (controller.setup.dt - scenario.dt).abs() > 1e-9 * scenario.dt {
-        return Err(value_error(
-            "parameter `dt`: the controller's dt differs from the scenario's",
-        ));
-    }
-    let mut setups = Vec::with_capacity(view.nrows());
-    for (i, row) in view.rows().into_iter().enumerate() {
-        let mut v = base.clone();
-        for (j, name) in names.iter().enumerate() {
-            finite("values", row[j])
-                .map_err(|_| value_error(format!("`values[{i}, {j}]` ({name}) must be finite")))?;
-            set_param(&mut v, name, row[j]).map_err(|e| value_error(format!("`names`: {e}")))?;
-        }
-        let setup: ControllerSetup =
-            serde_json::from_value(v).map_err(|e| value_error(format!("`values[{i}]`: {e}")))?;
-        setup
-            .build()
-            .map_err(|e| value_error(format!("`values[{i}]`: {e}")))?;
-        setups.push(setup);
-    }
-    let rows = run_parallel(
-        py,
-        setups.len(),
-        "values",
-        n_threads,
-        progress.as_deref(),
-        |i, run| run_one(&setups[i], &scenario, &opts, &span, run),
-    )?;
-    let d = PyDict::new(py);
-    put_rows(py, &d, &rows, "values", &span)?;
     Ok(d)
 }
 

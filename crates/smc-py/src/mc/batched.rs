@@ -19,7 +19,9 @@ use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-use super::{Progress, Row, SETTLING, Span, pool_of, room, run_one};
+use super::Progress;
+use super::pool::{pool_of, room};
+use super::runs::{Row, SETTLING, Span, run_one};
 use crate::convert::value_error;
 use crate::sim::MetricOptions;
 
