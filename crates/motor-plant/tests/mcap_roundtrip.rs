@@ -167,3 +167,27 @@ fn channels_schemas_and_messages_are_pinned() {
     }
     assert_eq!(h, 0xed80_f3d2_80ec_7acf, "{h:#018x}");
 }
+
+/// Every signal of the table is logged: the time in every message, each
+/// other signal on one of the topics, under a field name of its own there.
+#[test]
+fn every_signal_has_a_topic_and_a_field_of_its_own() {
+    use motor_plant::sim::SIGNALS;
+    for s in SIGNALS {
+        let topic = s.log.topic;
+        assert!(
+            (topic.is_empty() && s.name == "t") || TOPICS.contains(&topic),
+            "{}: topic {topic:?}",
+            s.name
+        );
+        let same = SIGNALS
+            .iter()
+            .filter(|o| o.log.field == s.log.field && (o.log.topic == topic || o.name == "t"))
+            .count();
+        assert_eq!(
+            same, 1,
+            "{}: field {:?} twice on {topic}",
+            s.name, s.log.field
+        );
+    }
+}
