@@ -668,11 +668,6 @@ fn pid_config(
         })
 }
 
-/// [`BareController`] under the name motor-plant's simulator matches on
-/// (`spec::Inner::Prrl`); other code names [`BareController`].
-#[doc(hidden)]
-pub type Inner = BareController;
-
 /// Any controller of `smc-core`, built from a [`ControllerSetup`], with `y'`
 /// estimated when the measurement lacks it, and fed by an encoder observer
 /// when it has one and the measurement carries a count (the two apart, as

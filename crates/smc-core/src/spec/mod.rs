@@ -153,8 +153,8 @@ pub mod surface;
 pub mod switching;
 
 pub use controller::{
-    AnyController, BareController, ControllerSetup, ControllerSpec, EncoderSensor, Inner,
-    SecondOrderLaw, SecondOrderSpec, ZnMethod,
+    AnyController, BareController, ControllerSetup, ControllerSpec, EncoderSensor, SecondOrderLaw,
+    SecondOrderSpec, ZnMethod,
 };
 pub use estimator::{AnyEstimator, EstimatorSpec};
 pub use model::ModelSpec;
