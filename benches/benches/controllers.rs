@@ -77,6 +77,12 @@ fn steps_of<T: Precision>(c: &mut Criterion) {
     let tr = Trajectory::<T>::record();
     let mut g = c.benchmark_group(format!("step_{}", T::NAME));
     step(&mut g, "prrl", smc_benches::prrl::<T>(), &tr);
+    step(
+        &mut g,
+        "prrl_implicit",
+        smc_benches::prrl_implicit::<T>(),
+        &tr,
+    );
     step(&mut g, "eker_tanh", smc_benches::eker_tanh::<T>(), &tr);
     step(&mut g, "eker_sign", smc_benches::eker_sign::<T>(), &tr);
     step(&mut g, "smc", smc_benches::smc::<T>(), &tr);

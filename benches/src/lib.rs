@@ -16,8 +16,8 @@ use smc_core::reaching::{ConstantRate, ReachingLaw};
 use smc_core::switching::{Saturation, Sign, SwitchingFunction, Tanh};
 use smc_core::tuning::{self, ZnRule};
 use smc_core::{
-    Controller, Design, Eker2Smc, Fopdt, Measurement, Pid, PidConfig, Prrl2Smc, RPM_PER_UNIT, Real,
-    Reference, Smc, SuperTwisting,
+    Controller, Design, Eker2Smc, Fopdt, Measurement, Pid, PidConfig, Prrl2Smc, Prrl2SmcImplicit,
+    RPM_PER_UNIT, Real, Reference, Smc, SuperTwisting,
 };
 
 pub mod estimates;
@@ -139,6 +139,13 @@ fn design<T: Real>() -> Design<T> {
 pub fn prrl<T: Real>() -> Prrl2Smc<T> {
     let d = design::<T>();
     Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).expect("designed gains are valid")
+}
+
+/// The paper's PRRL 2-SMC with the power rate law discretised implicitly.
+pub fn prrl_implicit<T: Real>() -> Prrl2SmcImplicit<T> {
+    let d = design::<T>();
+    Prrl2SmcImplicit::prrl_implicit(d.second_order(), d.k, d.alpha, d.omega)
+        .expect("designed gains are valid")
 }
 
 /// Eker's 2-SMC with `tanh(s' / Omega)` switching (Eq. 17).

@@ -24,8 +24,8 @@ pub mod tuning;
 pub use controller::pid::{DerivativeOn, Pid, PidConfig};
 pub use controller::{
     Controller, DEFAULT_FAULT_HOLD_STEPS, Eker2Smc, FaultPolicy, Measurement, Output, Prrl2Smc,
-    Prrl2SmcSqrt, Reference, SecondOrderConfig, Smc, SmcConfig, Status, SuperTwisting,
-    SuperTwistingConfig,
+    Prrl2SmcImplicit, Prrl2SmcSqrt, Reference, SecondOrderConfig, Smc, SmcConfig, Status,
+    SuperTwisting, SuperTwistingConfig,
 };
 pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};
 pub use design::{
@@ -43,5 +43,8 @@ pub use speed_loop::{SpeedLoop, Tick};
 pub use controller::second_order::{
     EquivalentForm, EquivalentTerm, MeasuredRate, ReachingTerm, SecondOrderSmc,
 };
-pub use reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw, SqrtRate};
+pub use reaching::{
+    ConstantRate, DoublePower, Exponential, Implicit, ImplicitRate, PowerRate, ReachingLaw,
+    SqrtRate,
+};
 pub use switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};

@@ -13,8 +13,8 @@ use smc_core::controller::smc::SmcConfig;
 use smc_core::controller::super_twisting::SuperTwistingConfig;
 use smc_core::switching::{Sign, Tanh};
 use smc_core::{
-    Controller, Eker2Smc, Measurement, NominalModel, Prrl2Smc, Reference, Smc, Status,
-    SuperTwisting,
+    Controller, Eker2Smc, Measurement, NominalModel, Prrl2Smc, Prrl2SmcImplicit, Reference, Smc,
+    Status, SuperTwisting,
 };
 use strategies::{finite_input, input, prrl_law, sample, second_order_config};
 
@@ -64,6 +64,14 @@ proptest! {
     fn prrl_output_is_bounded(cfg in second_order_config(), (k, alpha, omega) in prrl_law(),
                               samples in prop::collection::vec(sample(input()), 1..40)) {
         let mut c = Prrl2Smc::prrl(cfg, k, alpha, omega).unwrap();
+        drive(&mut c, &samples)?;
+    }
+
+    #[test]
+    fn prrl_implicit_output_is_bounded(cfg in second_order_config(),
+                                       (k, alpha, omega) in prrl_law(),
+                                       samples in prop::collection::vec(sample(input()), 1..40)) {
+        let mut c = Prrl2SmcImplicit::prrl_implicit(cfg, k, alpha, omega).unwrap();
         drive(&mut c, &samples)?;
     }
 

@@ -328,8 +328,8 @@ pub mod smc;
 pub mod super_twisting;
 
 pub use second_order::{
-    Eker2Smc, EquivalentForm, EquivalentTerm, MeasuredRate, Prrl2Smc, Prrl2SmcSqrt, ReachingTerm,
-    SecondOrderConfig, SecondOrderSmc,
+    Eker2Smc, EquivalentForm, EquivalentTerm, MeasuredRate, Prrl2Smc, Prrl2SmcImplicit,
+    Prrl2SmcSqrt, ReachingTerm, SecondOrderConfig, SecondOrderSmc,
 };
 pub use smc::{Smc, SmcConfig};
 pub use super_twisting::{SuperTwisting, SuperTwistingConfig};

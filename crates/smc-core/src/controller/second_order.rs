@@ -54,7 +54,7 @@ use super::common::{FaultGuard, Inputs, Plant, fault_policy_methods, read_inputs
 use super::{Controller, Measurement, Output, Reference, Status};
 use crate::error::Result;
 use crate::model::NominalModel;
-use crate::reaching::{PowerRate, ReachingLaw, SqrtRate};
+use crate::reaching::{Implicit, PowerRate, ReachingLaw, SqrtRate};
 use crate::real::{Real, clamp_sym};
 use crate::surface::{PidSurface, PidSurfaceState, SlidingSurface, Windup};
 use crate::switching::{Sign, SwitchingFunction, Tanh};
@@ -243,6 +243,11 @@ pub type Prrl2Smc<T> = SecondOrderSmc<T, ReachingTerm<PowerRate<T>>, Tanh<T>>;
 /// at `alpha = 0.5`, bit for bit, without a general power in its step (the
 /// smaller firmware).
 pub type Prrl2SmcSqrt<T> = SecondOrderSmc<T, ReachingTerm<SqrtRate<T>>, Tanh<T>>;
+
+/// The paper's controller with the power rate law in its implicit
+/// (backward Euler) discretisation: no numerical chattering in steady
+/// state ([`crate::reaching::implicit`]).
+pub type Prrl2SmcImplicit<T> = SecondOrderSmc<T, ReachingTerm<Implicit<PowerRate<T>, T>>, Tanh<T>>;
 
 /// Eker's 2-SMC with switching function `W` ([`Sign`], Eq. 15, or
 /// [`Tanh`], Eq. 17).
@@ -581,6 +586,17 @@ impl<T: Real> Prrl2Smc<T> {
             ReachingTerm(PowerRate::new(k, alpha)?),
             Tanh::new(omega)?,
         )
+    }
+}
+
+impl<T: Real> Prrl2SmcImplicit<T> {
+    /// The PRRL 2-SMC with the power rate law in its implicit
+    /// discretisation at the controller's sample period
+    /// ([`Implicit`](crate::reaching::Implicit)); the parameters as for
+    /// [`Prrl2Smc::prrl`].
+    pub fn prrl_implicit(config: SecondOrderConfig<T>, k: T, alpha: T, omega: T) -> Result<Self> {
+        let law = Implicit::new(PowerRate::new(k, alpha)?, config.dt)?;
+        Self::new(config, ReachingTerm(law), Tanh::new(omega)?)
     }
 }
 

@@ -16,7 +16,10 @@
 //! instead of circling it.
 //!
 //! [`ImplicitRate::implicit_rate`] gives that rate for each law that has
-//! one:
+//! one, and [`Implicit`] is the law discretised so at a sample period: a
+//! [`ReachingLaw`] itself, so it goes wherever a law goes (the 2-SMC's
+//! [`ReachingTerm`](crate::ReachingTerm), the first-order SMC), with the
+//! controllers unchanged:
 //!
 //! - [`PowerRate`], `rate = k |s|^alpha sign(s)`. With `q = |s~|^alpha`
 //!   the equation is `q^(1/alpha) + h k q = |s|`, convex and increasing in
@@ -43,6 +46,7 @@
 //! unbounded; that is what removes the limit cycle.
 
 use super::{ConstantRate, PowerRate, ReachingLaw};
+use crate::error::{Result, check};
 use crate::real::{Real, sign};
 use crate::switching::Sign;
 
@@ -63,14 +67,55 @@ pub trait ImplicitRate<T: Real>: ReachingLaw<T> {
     fn implicit_rate(&self, s: T, h: T) -> T;
 }
 
+/// A reaching law `R` in its implicit discretisation at the sample period
+/// `dt`: `rate(s)` is `R`'s [`ImplicitRate::implicit_rate`] over `dt`. Give
+/// it the period of the controller that holds it (the specs and the Python
+/// classes do).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Implicit<R, T> {
+    law: R,
+    dt: T,
+}
+
+impl<T: Real, R: ImplicitRate<T>> Implicit<R, T> {
+    /// `law` discretised at the sample period `dt > 0` (s).
+    pub fn new(law: R, dt: T) -> Result<Self> {
+        Ok(Self {
+            law,
+            dt: check::positive("dt", dt)?,
+        })
+    }
+    /// The law.
+    pub fn law(&self) -> &R {
+        &self.law
+    }
+    /// The sample period, s.
+    pub fn dt(&self) -> T {
+        self.dt
+    }
+}
+
+impl<T: Real, R: ImplicitRate<T>> ReachingLaw<T> for Implicit<R, T> {
+    #[inline(always)]
+    fn rate(&self, s: T) -> T {
+        self.law.implicit_rate(s, self.dt)
+    }
+}
+
 impl<T: Real> ImplicitRate<T> for PowerRate<T> {
     #[inline]
     fn implicit_rate(&self, s: T, h: T) -> T {
         let a = s.abs();
         let hk = h * self.k;
         let q = if self.half {
-            let two = T::c(2.0);
-            two * a / (hk + (hk * hk + T::c(4.0) * a).sqrt())
+            let root = (hk * hk + T::c(4.0) * a).sqrt();
+            if root.is_finite() {
+                T::c(2.0) * a / (hk + root)
+            } else {
+                // |s| or h k beyond 1e154: the root's asymptote, the
+                // smaller of its two upper bounds
+                a.sqrt().min(a / hk)
+            }
         } else {
             power_root(a, hk, self.alpha)
         };
@@ -80,9 +125,9 @@ impl<T: Real> ImplicitRate<T> for PowerRate<T> {
 
 /// The root `q >= 0` of `q^(1/alpha) + hk q = a` for `a >= 0`, `hk > 0`
 /// and `alpha` in `(0, 1)`, by [`NEWTON_STEPS`] Newton iterations from
-/// above. An iterate that would not decrease is kept (the root is
-/// reached to rounding), so the result never undershoots by more than
-/// rounding and is 0 at `a = 0`.
+/// above. An iterate that would not decrease, or would be negative, is
+/// not taken, so the result never undershoots the root by more than
+/// rounding, is finite for finite `a`, and is 0 at `a = 0`.
 #[inline]
 fn power_root<T: Real>(a: T, hk: T, alpha: T) -> T {
     if a == T::zero() {
@@ -94,9 +139,11 @@ fn power_root<T: Real>(a: T, hk: T, alpha: T) -> T {
         let qp = q.powf(p - T::one());
         let f = q * qp + hk * q - a;
         let next = q - f / (p * qp + hk);
-        // a decrease only: past the root to rounding, Newton would
-        // oscillate by an ulp, and a NaN (never for valid inputs) stops
-        if next < q {
+        // a decrease to a non-negative value only: past the root to
+        // rounding Newton would oscillate by an ulp, and where `q^(1/alpha)`
+        // overflows (`|s|` near the largest float) the step is not finite
+        // and `q0 = |s|^alpha` is the root to rounding
+        if next < q && next >= T::zero() {
             q = next;
         }
     }
@@ -275,6 +322,33 @@ mod tests {
             let r = law.implicit_rate(s, h);
             assert!((s - h * r).abs() <= 1e-17, "{s}: {r}");
         }
+    }
+
+    /// [`Implicit`] is the implicit rate at its period; finite for every
+    /// finite `s`, the largest included; `dt` checked.
+    #[test]
+    fn implicit_law_is_the_rate_at_its_period() {
+        for alpha in [0.5, 0.3] {
+            let law = PowerRate::new(20.0, alpha).unwrap();
+            let imp = Implicit::new(law, 1e-4).unwrap();
+            assert_eq!(imp.dt(), 1e-4);
+            for s in [-3.0, -1e-9, 0.0, 2e-6, 0.7, 1e12] {
+                assert_eq!(imp.rate(s), law.implicit_rate(s, 1e-4));
+            }
+            for s in [f64::MAX, -f64::MAX, 1e300, f64::MIN_POSITIVE] {
+                let r = imp.rate(s);
+                assert!(r.is_finite() && r.signum() == s.signum(), "{s:e}: {r:e}");
+                assert!(r.abs() <= law.rate(s).abs(), "{s:e}: {r:e}");
+            }
+        }
+        let law = PowerRate::new(20.0, 0.5).unwrap();
+        for dt in [0.0, -1e-4, f64::NAN, f64::INFINITY] {
+            assert!(Implicit::new(law, dt).is_err(), "{dt}");
+        }
+        assert_eq!(
+            Implicit::new(law, 0.0),
+            Err(crate::Error::NotPositive("dt"))
+        );
     }
 
     /// `f32` follows `f64` to its own precision, at `alpha = 1/2` and not.

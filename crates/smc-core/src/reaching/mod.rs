@@ -19,7 +19,7 @@ pub mod sqrt_rate;
 pub use constant_rate::ConstantRate;
 pub use double_power::DoublePower;
 pub use exponential::Exponential;
-pub use implicit::ImplicitRate;
+pub use implicit::{Implicit, ImplicitRate};
 pub use power_rate::PowerRate;
 pub use sqrt_rate::SqrtRate;
 
