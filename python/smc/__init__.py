@@ -45,7 +45,7 @@ from smc._native import (
     PulseDisturbance,
     RampReference,
     Reaching2Smc,
-    ReachingLawBase,
+    ReachingLaw,
     Reference,
     Scenario,
     Sensor,
@@ -85,7 +85,8 @@ from smc.interop import (
 from smc.batch import MonteCarloResult, grid, montecarlo, run_shard, sweep
 from smc.results import SimulationResult, simulate
 
-# design for any plant, identification with fit quality (issue #12)
+# design for any plant, Monte Carlo summaries, plots of runs, recorded
+# load disturbances
 from smc._native import Design, dmax_from_uncertainty
 from smc.batch import MonteCarloSummary
 from smc.results import plot_runs
@@ -109,9 +110,6 @@ from smc._native import Levant as Levant
 from smc._native import TrackingObserver as TrackingObserver
 from smc._native import ModelObserver as ModelObserver
 from smc._native import _FAMILIES
-
-ReachingLaw = ReachingLawBase
-"""Base class of the reaching laws (alias of ``ReachingLawBase``)."""
 
 __all__ = [
     "CHATTERING_NAMES",
@@ -146,7 +144,6 @@ __all__ = [
     "RampReference",
     "Reaching2Smc",
     "ReachingLaw",
-    "ReachingLawBase",
     "Reference",
     "Scenario",
     "Sensor",
@@ -186,7 +183,7 @@ __all__ = [
     "steady_state_error",
     "sweep",
     "total_variation",
-    # issue #12
+    # design for any plant, Monte Carlo summaries, plots, load disturbances
     "Design",
     "MonteCarloSummary",
     "dmax_from_uncertainty",

@@ -54,7 +54,7 @@ __all__ = [
     "RPM_PER_UNIT",
     "RampReference",
     "Reaching2Smc",
-    "ReachingLawBase",
+    "ReachingLaw",
     "Reference",
     "Run",
     "SIGNAL_NAMES",
@@ -82,7 +82,7 @@ __all__ = [
     "Uncertainty",
     "UniformUncertainty",
     "__version__",
-    # issue #12
+    # design for any plant
     "Design",
     "dmax_from_uncertainty",
     "control_energy",
@@ -168,7 +168,7 @@ class Smooth(SwitchingFunction):
 # -- reaching laws ------------------------------------------------------------
 
 @disjoint_base
-class ReachingLawBase:
+class ReachingLaw:
     """Base class of the reaching laws `s' = -rate(s)`. `rate` (or calling the
     law) evaluates `rate(s)` on a float or a numpy array, in units of `s`
     per second.
@@ -181,27 +181,27 @@ class ReachingLawBase:
     def to_json(self) -> str:
         """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> ReachingLawBase:
+    def from_json(cls, text: str) -> ReachingLaw:
         """The law described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class ConstantRate(ReachingLawBase):
+class ConstantRate(ReachingLaw):
     """Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
     `s` per second, `switching` defaults to `Sign()`.
     """
     def __new__(cls, eps: float, switching: SwitchingFunction | None = None) -> Self: ...
 
 @final
-class Exponential(ReachingLawBase):
+class Exponential(ReachingLaw):
     """Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
     `q > 0` (1/s), `switching` defaults to `Sign()`.
     """
     def __new__(cls, eps: float, q: float, switching: SwitchingFunction | None = None) -> Self: ...
 
 @final
-class PowerRate(ReachingLawBase):
+class PowerRate(ReachingLaw):
     """The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
     (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
     Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
@@ -213,7 +213,7 @@ class PowerRate(ReachingLawBase):
         """
 
 @final
-class DoublePower(ReachingLawBase):
+class DoublePower(ReachingLaw):
     """Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
     `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
     """
@@ -969,7 +969,7 @@ class Reaching2Smc(Controller):
     def __new__(
         cls,
         *,
-        reaching: ReachingLawBase,
+        reaching: ReachingLaw,
         kp: float | None = None,
         ki: float | None = None,
         kd: float | None = None,
@@ -1012,7 +1012,7 @@ class SmcReaching(Controller):
     def __new__(
         cls,
         *,
-        reaching: ReachingLawBase,
+        reaching: ReachingLaw,
         lc: float | None = None,
         model: NominalModel | None = None,
         dt: float | None = None,
@@ -1531,7 +1531,7 @@ def paper_controllers() -> list[tuple[str, str, str]]:
     order; `smc.Controller.from_json(setup)` builds each.
     """
 
-# -- design for any plant (issue #12) ----------------------------------------
+# -- design for any plant ----------------------------------------------------
 
 @final
 class Design:

@@ -42,11 +42,11 @@ def _stub_all() -> list[str]:
 
 
 def test_the_families_are_the_rust_tables() -> None:
-    assert set(_native._FAMILIES) == {"SwitchingFunction", "ReachingLawBase", "Differentiator", "EncoderObserver"}
+    assert set(_native._FAMILIES) == {"SwitchingFunction", "ReachingLaw", "Differentiator", "EncoderObserver"}
     names = {base: [n for n, _ in members] for base, members in _native._FAMILIES.items()}
     # the paper's members, in the tables' order (new members come after)
     assert names["SwitchingFunction"][:4] == ["Sign", "Tanh", "Saturation", "Smooth"]
-    assert names["ReachingLawBase"][:4] == ["ConstantRate", "Exponential", "PowerRate", "DoublePower"]
+    assert names["ReachingLaw"][:4] == ["ConstantRate", "Exponential", "PowerRate", "DoublePower"]
     assert names["Differentiator"][:2] == ["FilteredDifference", "Levant"]
     assert names["EncoderObserver"][:2] == ["TrackingObserver", "ModelObserver"]
 

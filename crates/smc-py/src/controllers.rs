@@ -13,7 +13,7 @@ use smc_core::{Controller as CoreController, Measurement, RPM_PER_UNIT, Referenc
 use crate::convert::{json_err, param_err, value_error};
 use crate::data::{to_json, to_py};
 use crate::dynamics::Differentiator;
-use crate::laws::{NominalModel, ReachingLawBase, SwitchingFunction};
+use crate::laws::{NominalModel, ReachingLaw, SwitchingFunction};
 
 /// The breakdown of one control step (pid-rs's `ControlOutput`): `u`,
 /// `u_eq`, `u_sw` in V; `s`, `s_dot` in controller units; `e` in krpm and
@@ -411,7 +411,7 @@ impl Reaching2Smc {
     #[pyo3(signature = (*, reaching, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
-        reaching: PyRef<'py, ReachingLawBase>,
+        reaching: PyRef<'py, ReachingLaw>,
         kp: Option<f64>,
         ki: Option<f64>,
         kd: Option<f64>,
@@ -494,7 +494,7 @@ impl SmcReaching {
     #[new]
     #[pyo3(signature = (*, reaching, lc = None, model = None, dt = None, u_max = None, estimator = None))]
     fn new<'py>(
-        reaching: PyRef<'py, ReachingLawBase>,
+        reaching: PyRef<'py, ReachingLaw>,
         lc: Option<f64>,
         model: Option<PyRef<'py, NominalModel>>,
         dt: Option<f64>,

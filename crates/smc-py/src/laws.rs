@@ -6,7 +6,7 @@ use motor_plant::ModelSpec;
 use motor_plant::controllers::{AnyReaching, AnySwitching, ReachingSpec, SwitchingSpec};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
-use smc_core::reaching::ReachingLaw;
+use smc_core::reaching::ReachingLaw as _;
 use smc_core::surface::{LinearSurface as CoreLinear, PidSurface as CorePid, PidSurfaceState};
 use smc_core::surface::{SlidingSurface, Windup};
 use smc_core::switching::SwitchingFunction as CoreSwitching;
@@ -172,13 +172,13 @@ py_members! {
 /// per second.
 #[pyclass(module = "smc._native", subclass, frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
-pub struct ReachingLawBase {
+pub struct ReachingLaw {
     /// The plain-data form.
     pub spec: ReachingSpec,
     law: AnyReaching,
 }
 
-impl ReachingLawBase {
+impl ReachingLaw {
     fn build(spec: ReachingSpec) -> PyResult<Self> {
         Ok(Self {
             law: spec.build().map_err(param_err)?,
@@ -188,7 +188,7 @@ impl ReachingLawBase {
 }
 
 #[pymethods]
-impl ReachingLawBase {
+impl ReachingLaw {
     /// `rate(s)`, elementwise for an array.
     fn rate<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let law = self.law;
@@ -214,7 +214,7 @@ impl ReachingLawBase {
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
         let py = slf.py();
-        let f = py.get_type::<ReachingLawBase>().getattr("from_json")?;
+        let f = py.get_type::<ReachingLaw>().getattr("from_json")?;
         Ok((f, (to_json(&slf.get().spec)?,)))
     }
     fn __repr__(&self) -> String {
@@ -228,7 +228,7 @@ fn switching_spec(w: Option<PyRef<'_, SwitchingFunction>>) -> SwitchingSpec {
 }
 
 py_members! {
-    base ReachingLawBase, spec ReachingSpec, object reaching_object, register register_reaching;
+    base ReachingLaw, spec ReachingSpec, object reaching_object, register register_reaching;
 
     /// Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
     /// `s` per second, `switching` defaults to `Sign()`.
@@ -651,7 +651,7 @@ pub fn families(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
         members(SwitchingSpec::examples(), SwitchingSpec::name, "")?,
     )?;
     d.set_item(
-        "ReachingLawBase",
+        "ReachingLaw",
         members(ReachingSpec::examples(), ReachingSpec::name, "")?,
     )?;
     d.set_item(

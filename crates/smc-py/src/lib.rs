@@ -123,7 +123,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     ] {
         m.add_function(f)?;
     }
-    // design for any plant (issue #12)
+    // design for any plant
     m.add_class::<design::PyDesign>()?;
     m.add_function(wrap_pyfunction!(design::py_dmax_from_uncertainty, m)?)?;
     Ok(())
