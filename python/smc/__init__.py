@@ -14,6 +14,14 @@ model units (speed in krpm, ``RPM_PER_UNIT = 1000``), so the paper's numbers
 1000
 """
 
+# The members of every family of the Rust tables: the native module's
+# `__all__` is their names (the stub's, written by scripts/stubgen.py, too),
+# so a new member needs no line here. `__all__` below adds the members of
+# the controller parts' families (switching functions, reaching laws,
+# estimators, encoder observers) from `_FAMILIES`;
+# python/tests/test_families.py fails when a member the Rust tables declare
+# is missing from either.
+from smc._native import *  # noqa: F403
 from smc._native import (
     CHATTERING_NAMES,
     EncoderObserver,
@@ -92,23 +100,6 @@ from smc.batch import MonteCarloSummary
 from smc.results import plot_runs
 from smc.interop import load_disturbance
 
-# The members of the families of controller parts (switching functions,
-# reaching laws, estimators, encoder observers): one line each, exported
-# below from the native module's own list (python/tests/test_families.py
-# fails when a member the Rust tables declare is missing here or in the
-# stub).
-from smc._native import Sign as Sign
-from smc._native import Tanh as Tanh
-from smc._native import Saturation as Saturation
-from smc._native import Smooth as Smooth
-from smc._native import ConstantRate as ConstantRate
-from smc._native import Exponential as Exponential
-from smc._native import PowerRate as PowerRate
-from smc._native import DoublePower as DoublePower
-from smc._native import FilteredDifference as FilteredDifference
-from smc._native import Levant as Levant
-from smc._native import TrackingObserver as TrackingObserver
-from smc._native import ModelObserver as ModelObserver
 from smc._native import _FAMILIES
 
 __all__ = [

@@ -1,5 +1,10 @@
-# Hand-written stub of the native module (crates/smc-py), checked against
-# the built extension by `python -m mypy.stubtest smc._native`. The
+# Stub of the native module (crates/smc-py), checked against the built
+# extension by `python -m mypy.stubtest smc._native`. The members of each
+# family (between the `# -- the members of ...` markers) and `__all__` (the
+# members' names, what `from smc._native import *` brings in) are written
+# by `python scripts/stubgen.py` from the `py_family!` tables of
+# crates/smc-py/src and checked by python/tests/test_stubgen.py; the rest
+# is written by hand. The
 # docstrings are the extension's (the Rust doc comments), written by
 # `python scripts/stub_docs.py` and checked by python/tests/test_stub_docs.py:
 # edit the Rust docs, then rerun the script.
@@ -21,89 +26,43 @@ _Float = float
 _ArrayLike = npt.ArrayLike
 _FloatOrArray = float | npt.NDArray[np.float64]
 
+# the members of the families, as the extension's `__all__` has them (scripts/stubgen.py)
 __all__ = [
-    "ConstantRate",
-    "ConstantReference",
-    "Controller",
-    "Differentiator",
-    "Disturbance",
-    "DoublePower",
-    "DrivePlant",
-    "Eker2Smc",
-    "Exponential",
-    "FilteredDifference",
-    "FixedUncertainty",
-    "Fopdt",
-    "FopdtPlant",
-    "Identification",
-    "Levant",
-    "LinearSurface",
-    "METRIC_NAMES",
-    "NoUncertainty",
-    "NoiseDisturbance",
-    "NominalModel",
-    "NominalPlant",
-    "Pid",
-    "PidSurface",
-    "PidZn",
-    "Plant",
-    "PowerRate",
-    "Progress",
     "Prrl2Smc",
-    "PulseDisturbance",
-    "RPM_PER_UNIT",
-    "RampReference",
+    "Eker2Smc",
     "Reaching2Smc",
-    "ReachingLaw",
-    "Reference",
-    "Run",
-    "SIGNAL_NAMES",
-    "CHATTERING_NAMES",
-    "chattering_metrics",
-    "EncoderObserver",
-    "TrackingObserver",
-    "ModelObserver",
-    "Saturation",
-    "Scenario",
-    "Sensor",
-    "Sign",
-    "SineDisturbance",
     "Smc",
     "SmcReaching",
-    "Smooth",
-    "SmoothStepReference",
-    "SquareReference",
-    "StepDisturbance",
-    "StepOutput",
-    "StepReference",
     "SuperTwisting",
-    "SwitchingFunction",
+    "Pid",
+    "PidZn",
+    "FilteredDifference",
+    "Levant",
+    "NominalPlant",
+    "FopdtPlant",
+    "DrivePlant",
+    "Sign",
     "Tanh",
-    "Uncertainty",
+    "Saturation",
+    "Smooth",
+    "ConstantRate",
+    "Exponential",
+    "PowerRate",
+    "DoublePower",
+    "TrackingObserver",
+    "ModelObserver",
+    "ConstantReference",
+    "StepReference",
+    "SquareReference",
+    "RampReference",
+    "SmoothStepReference",
+    "StepDisturbance",
+    "PulseDisturbance",
+    "SineDisturbance",
+    "NoiseDisturbance",
+    "NoUncertainty",
+    "FixedUncertainty",
     "UniformUncertainty",
-    "__version__",
-    # design for any plant
-    "Design",
-    "dmax_from_uncertainty",
-    "control_energy",
-    "disturbance_recovery",
-    "iae",
-    "identify_step",
-    "ise",
-    "itae",
-    "montecarlo",
-    "overshoot_percent",
-    "paper_cases",
-    "paper_controllers",
-    "paper_design",
-    "reaching_time",
-    "rise_time",
-    "run_seed",
-    "settling_time",
-    "simulate",
-    "steady_state_error",
-    "sweep",
-    "total_variation",
 ]
 __version__: str
 # {base class: [(member class, example JSON), ...]} from the Rust family
@@ -133,6 +92,8 @@ class SwitchingFunction:
         """The switching function described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
+
+# -- the members of SwitchingFunction (scripts/stubgen.py) --
 
 @final
 class Sign(SwitchingFunction):
@@ -165,6 +126,8 @@ class Smooth(SwitchingFunction):
     def delta(self) -> float:
         """The width `delta`, units of `x`."""
 
+# -- end of the members of SwitchingFunction --
+
 # -- reaching laws ------------------------------------------------------------
 
 @disjoint_base
@@ -185,6 +148,8 @@ class ReachingLaw:
         """The law described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
+
+# -- the members of ReachingLaw (scripts/stubgen.py) --
 
 @final
 class ConstantRate(ReachingLaw):
@@ -218,6 +183,8 @@ class DoublePower(ReachingLaw):
     `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
     """
     def __new__(cls, k1: float, alpha1: float, k2: float, alpha2: float) -> Self: ...
+
+# -- end of the members of ReachingLaw --
 
 # -- surfaces, models -------------------------------------------------------
 
@@ -364,6 +331,8 @@ class Reference:
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
+# -- the members of Reference (scripts/stubgen.py) --
+
 @final
 class ConstantReference(Reference):
     """A constant set point `value` (rpm)."""
@@ -400,6 +369,8 @@ class SmoothStepReference(Reference):
         cls, initial: float, final_value: float, at: float, duration: float, shape: str = "quintic"
     ) -> Self: ...
 
+# -- end of the members of Reference --
+
 @disjoint_base
 class Disturbance:
     """Base class of the disturbance components. Amplitudes are in the plant's
@@ -418,6 +389,8 @@ class Disturbance:
         """The object described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
+
+# -- the members of Disturbance (scripts/stubgen.py) --
 
 @final
 class StepDisturbance(Disturbance):
@@ -444,6 +417,8 @@ class NoiseDisturbance(Disturbance):
     `bandwidth` (Hz).
     """
     def __new__(cls, rms: float, bandwidth: float, seed: int | None = None) -> Self: ...
+
+# -- end of the members of Disturbance --
 
 @final
 class Sensor:
@@ -500,6 +475,8 @@ class Uncertainty:
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
+# -- the members of Uncertainty (scripts/stubgen.py) --
+
 @final
 class NoUncertainty(Uncertainty):
     """The true plant is the nominal model."""
@@ -518,6 +495,8 @@ class UniformUncertainty(Uncertainty):
     def __new__(
         cls, da_max: float = 0.0, db_max: float = 0.0, dc_max: float = 0.0, seed: int | None = None
     ) -> Self: ...
+
+# -- end of the members of Uncertainty --
 
 # -- differentiators, plants --------------------------------------------------
 
@@ -554,6 +533,8 @@ class Differentiator:
     def dt(self) -> float:
         """The sample period, s."""
 
+# -- the members of Differentiator (scripts/stubgen.py) --
+
 @final
 class FilteredDifference(Differentiator):
     """Backward difference through a first-order low-pass of time constant
@@ -582,6 +563,8 @@ class Levant(Differentiator):
     @property
     def state(self) -> tuple[float, float]:
         """The state `(z0, z1)`: estimates of `y` and `y'`."""
+
+# -- end of the members of Differentiator --
 
 # -- encoder observers ---------------------------------------------------------
 
@@ -639,6 +622,8 @@ class EncoderObserver:
     def to_json(self) -> str:
         """The plain-data form, as JSON text."""
 
+# -- the members of EncoderObserver (scripts/stubgen.py) --
+
 @final
 class TrackingObserver(EncoderObserver):
     """Tracking observer (a phase-locked loop on the count, as ODrive and
@@ -681,6 +666,8 @@ class ModelObserver(EncoderObserver):
         model: NominalModel | None = None,
         feed_forward: bool = False,
     ) -> Self: ...
+
+# -- end of the members of EncoderObserver --
 
 @disjoint_base
 class Plant:
@@ -732,6 +719,8 @@ class Plant:
         """The plant described by JSON text."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
+# -- the members of Plant (scripts/stubgen.py) --
+
 @final
 class NominalPlant(Plant):
     """The nominal second-order plant `y'' = -An y' - Bn y + Cn u + D` with
@@ -779,6 +768,8 @@ class DrivePlant(Plant):
         """Steady-state load speed (rpm) at constant voltage `v` (V) without
         load torque.
         """
+
+# -- end of the members of Plant --
 
 # -- controllers --------------------------------------------------------------
 
@@ -893,6 +884,8 @@ class Controller:
         fields take the designed defaults).
         """
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
+
+# -- the members of Controller (scripts/stubgen.py) --
 
 @final
 class Prrl2Smc(Controller):
@@ -1077,6 +1070,8 @@ class PidZn(Controller):
         dt: float | None = None,
         u_max: float | None = None,
     ) -> Self: ...
+
+# -- end of the members of Controller --
 
 # -- simulation ---------------------------------------------------------------
 

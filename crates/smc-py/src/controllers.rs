@@ -6,13 +6,13 @@ use motor_plant::controllers::{
     AnyController, ControllerSetup, ControllerSpec, EstimatorSpec, SurfaceSpec, ZnMethod,
 };
 use pyo3::prelude::*;
-use pyo3::types::PyType;
 use smc_core::spec::defaults;
 use smc_core::{Controller as CoreController, Measurement, RPM_PER_UNIT, Reference};
 
-use crate::convert::{json_err, param_err, value_error};
+use crate::convert::{param_err, value_error};
 use crate::data::{to_json, to_py};
 use crate::dynamics::Differentiator;
+use crate::family::py_family;
 use crate::laws::{NominalModel, ReachingLaw, SwitchingFunction};
 
 /// The breakdown of one control step (pid-rs's `ControlOutput`): `u`,
@@ -94,152 +94,6 @@ pub fn export_rust(
     export::to_rust(setup, float, form, name).map_err(err)
 }
 
-/// A Python object of the concrete class of `setup.controller`.
-pub fn controller_object(py: Python<'_>, setup: ControllerSetup) -> PyResult<Py<PyAny>> {
-    let base = PyClassInitializer::from(Controller::build(setup)?);
-    Ok(match setup.controller {
-        ControllerSpec::Prrl { .. } => Py::new(py, base.add_subclass(Prrl2Smc))?.into_any(),
-        ControllerSpec::Eker { .. } => Py::new(py, base.add_subclass(Eker2Smc))?.into_any(),
-        ControllerSpec::Reaching2Smc { .. } => {
-            Py::new(py, base.add_subclass(Reaching2Smc))?.into_any()
-        }
-        ControllerSpec::Smc { .. } => Py::new(py, base.add_subclass(Smc))?.into_any(),
-        ControllerSpec::SmcReaching { .. } => {
-            Py::new(py, base.add_subclass(SmcReaching))?.into_any()
-        }
-        ControllerSpec::SuperTwisting { .. } => {
-            Py::new(py, base.add_subclass(SuperTwisting))?.into_any()
-        }
-        ControllerSpec::Pid { .. } => Py::new(py, base.add_subclass(Pid))?.into_any(),
-        ControllerSpec::PidZn { .. } => Py::new(py, base.add_subclass(PidZn))?.into_any(),
-    })
-}
-
-#[pymethods]
-impl Controller {
-    /// One control step with reference `r` (rpm), `r_dot` (rpm/s),
-    /// `r_ddot` (rpm/s^2) and measurement `y` (rpm), `y_dot` (rpm/s, or
-    /// `None` to estimate it). A non-finite input holds the last command
-    /// and raises the fault flag (status bit 4), as the Rust contract says.
-    #[pyo3(signature = (r, y, y_dot = None, *, r_dot = 0.0, r_ddot = 0.0))]
-    fn step(&mut self, r: f64, y: f64, y_dot: Option<f64>, r_dot: f64, r_ddot: f64) -> StepOutput {
-        let k = 1.0 / RPM_PER_UNIT;
-        let o = self.ctrl.step(
-            &Reference::new(r * k, r_dot * k, r_ddot * k),
-            &Measurement {
-                y: y * k,
-                y_dot: y_dot.map(|v| v * k),
-                count: None,
-            },
-        );
-        StepOutput {
-            u: o.u,
-            u_eq: o.u_eq,
-            u_sw: o.u_sw,
-            s: o.s,
-            s_dot: o.s_dot,
-            e: o.e,
-            e_dot: o.e_dot,
-            status: o.status.0,
-        }
-    }
-    /// Back to the freshly built state (the next step is a bumpless start).
-    fn reset(&mut self) {
-        self.ctrl.reset();
-    }
-    /// The same controller fed by the encoder observer `observer` (a
-    /// `TrackingObserver` or `ModelObserver` of this controller's `dt`): in
-    /// a simulation whose sensor has the observer's encoder, the controller
-    /// then takes its speed and acceleration from the observer, fed with
-    /// the raw count and the applied voltage. `None` removes it.
-    fn with_observer(
-        &self,
-        py: Python<'_>,
-        observer: Option<PyRef<'_, crate::observers::EncoderObserver>>,
-    ) -> PyResult<Py<PyAny>> {
-        let mut setup = self.setup;
-        setup.observer = observer.map(|o| o.spec_for(setup.dt)).transpose()?;
-        controller_object(py, setup)
-    }
-    /// Rust source for firmware that builds exactly this controller with
-    /// smc-core (`motor_plant::export::to_rust` of its setup, `to_json()`):
-    /// its law with every number written out (in `float="f32"` the nearest
-    /// f32 of each), its `y'` estimator (stepped with
-    /// `Measurement::speed(y)` it estimates `y'` as `step(r, y)` does here)
-    /// and its encoder observer (stepped with `Measurement::count(n)`).
-    /// Inputs in krpm: this class takes rpm and divides by 1000 first. In
-    /// f64 the Rust controller steps bit for bit like this one.
-    ///
-    /// `form="fn"` (every controller): a function `name() ->
-    /// Result<impl Controller<T>, smc_core::Error>`. `form="const"`:
-    /// `static` items named `name` in upper case, built by the compiler
-    /// with smc-core's const constructors (a bad number fails the build),
-    /// the transcendental numbers (`exp_m1(-beta dt)`, the estimator's
-    /// and the observer's poles) written out as the target computes them
-    /// (the `libm` crate); for `Prrl2Smc`, `Eker2Smc` with `Sign` or
-    /// `Tanh`, `Reaching2Smc` with `PowerRate` and `Sign` or `Tanh`, the
-    /// `FilteredDifference` estimator, and no observer or the
-    /// `ModelObserver`. `ValueError` naming `float`, `form` (what has no
-    /// const constructor), `name` (not an identifier, or a Rust keyword)
-    /// or the number that overflows f32.
-    #[pyo3(signature = (float = "f32", name = "controller", form = "fn"))]
-    fn to_rust(&self, float: &str, name: &str, form: &str) -> PyResult<String> {
-        export_rust(&self.setup, float, name, form)
-    }
-    /// The encoder observer's plain-data form (dict), or `None`.
-    #[getter]
-    fn observer<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.setup.observer.map(|o| to_py(py, &o)).transpose()
-    }
-    /// The sample period, s.
-    #[getter]
-    fn dt(&self) -> f64 {
-        self.setup.dt
-    }
-    /// The input limit, V.
-    #[getter]
-    fn u_max(&self) -> f64 {
-        self.setup.u_max
-    }
-    /// A short label for tables and plots.
-    #[getter]
-    fn label(&self) -> &'static str {
-        self.setup.controller.label()
-    }
-    /// The plain-data setup, as a dict (model units).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.setup)
-    }
-    /// The plain-data setup, as JSON text.
-    fn to_json(&self) -> PyResult<String> {
-        to_json(&self.setup)
-    }
-    /// The controller described by JSON text (as `to_json` gives; missing
-    /// fields take the designed defaults).
-    #[classmethod]
-    fn from_json(_cls: &Bound<'_, PyType>, py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
-        let setup: ControllerSetup = serde_json::from_str(text).map_err(|e| json_err("text", e))?;
-        controller_object(py, setup)
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let f = slf.py().get_type::<Controller>().getattr("from_json")?;
-        Ok((f, (to_json(&slf.borrow().setup)?,)))
-    }
-    fn __repr__(&self) -> PyResult<String> {
-        let name = match self.setup.controller {
-            ControllerSpec::Prrl { .. } => "Prrl2Smc",
-            ControllerSpec::Eker { .. } => "Eker2Smc",
-            ControllerSpec::Reaching2Smc { .. } => "Reaching2Smc",
-            ControllerSpec::Smc { .. } => "Smc",
-            ControllerSpec::SmcReaching { .. } => "SmcReaching",
-            ControllerSpec::SuperTwisting { .. } => "SuperTwisting",
-            ControllerSpec::Pid { .. } => "Pid",
-            ControllerSpec::PidZn { .. } => "PidZn",
-        };
-        Ok(format!("{name}.from_json('{}')", to_json(&self.setup)?))
-    }
-}
-
 /// The parts every controller takes: nominal model, sample period, input
 /// limit and derivative estimator.
 struct Common<'a, 'py> {
@@ -290,356 +144,405 @@ fn surface(
     }
 }
 
-/// The paper's controller: second-order SMC on the PID surface
-/// `s' + beta s = kp e + ki int(e) + kd e'` with the power rate reaching
-/// law `s' = -k |s|^alpha sign(s)` in the equivalent control and
-/// `u_sw = lambda1 s + ks tanh(s'/omega)` (docs/PAPER.md, derived law).
-///
-/// Units (model units, errors in krpm): `kp` 1/s, `ki` 1/s^2, `kd`
-/// dimensionless, `beta` 1/s, `lambda1` V per unit of `s`, `ks` V, `omega`
-/// units of `s'`, `k` units of `s^(1-alpha)`/s, `alpha` in (0, 1); `dt` s,
-/// `u_max` V. `None` takes the designed default of `smc.paper_design()`
-/// (kp 40, ki 2, kd 0.5, beta 160, lambda1 79.49, ks 1.490, omega 1.500,
-/// k 20, alpha 0.5, dt 1e-4, u_max 12). `printed=True` drops the term
-/// `kd Bn ym` as Eq. 25/40 print it (docs/PAPER.md, E12), for ablation only.
-/// `bumpless=True` (default) starts with `s = sigma / beta`, `s' = 0`;
-/// `on_surface=True` (the controllers of an `smc.Design`; needs `ki > 0`)
-/// also sets the error integral so that `s = s' = 0` at the first step:
-/// no reaching phase, and with a design's critically damped surface a
-/// step from rest without overshoot (docs/DESIGN.md).
-#[pyclass(module = "smc._native", extends = Controller)]
-pub struct Prrl2Smc;
-
-#[pymethods]
-impl Prrl2Smc {
-    #[new]
-    #[pyo3(signature = (*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, omega = None, k = None, alpha = None, bumpless = true, on_surface = false, printed = false, model = None, dt = None, u_max = None, estimator = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new<'py>(
-        kp: Option<f64>,
-        ki: Option<f64>,
-        kd: Option<f64>,
-        beta: Option<f64>,
-        lambda1: Option<f64>,
-        ks: Option<f64>,
-        omega: Option<f64>,
-        k: Option<f64>,
-        alpha: Option<f64>,
-        bumpless: bool,
-        on_surface: bool,
-        printed: bool,
-        model: Option<PyRef<'py, NominalModel>>,
-        dt: Option<f64>,
-        u_max: Option<f64>,
-        estimator: Option<PyRef<'py, Differentiator>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ControllerSpec::Prrl {
-            surface: surface(kp, ki, kd, beta, on_surface),
-            lambda1: lambda1.unwrap_or_else(defaults::lambda1),
-            ks: ks.unwrap_or_else(defaults::ks),
-            omega: omega.unwrap_or_else(defaults::omega),
-            k: k.unwrap_or_else(defaults::k),
-            alpha: alpha.unwrap_or_else(defaults::alpha),
-            bumpless,
-            printed,
-        };
-        let c = Common {
-            model,
-            dt,
-            u_max,
-            estimator,
-        }
-        .setup(spec)?;
-        Ok(PyClassInitializer::from(c).add_subclass(Prrl2Smc))
-    }
-}
-
-/// Eker's second-order SMC (Eq. 12-17) on the PID surface: the equivalent
-/// control from `s'' = 0` and `u_sw = lambda1 s + ks w(s')` with
-/// `switching` `w` (default `Tanh(omega=1.5)`, Eq. 17; `Sign()` is
-/// Eq. 15). Units and defaults as `Prrl2Smc`.
-#[pyclass(module = "smc._native", extends = Controller)]
-pub struct Eker2Smc;
-
-#[pymethods]
-impl Eker2Smc {
-    #[new]
-    #[pyo3(signature = (*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new<'py>(
-        kp: Option<f64>,
-        ki: Option<f64>,
-        kd: Option<f64>,
-        beta: Option<f64>,
-        lambda1: Option<f64>,
-        ks: Option<f64>,
-        switching: Option<PyRef<'py, SwitchingFunction>>,
-        bumpless: bool,
-        on_surface: bool,
-        model: Option<PyRef<'py, NominalModel>>,
-        dt: Option<f64>,
-        u_max: Option<f64>,
-        estimator: Option<PyRef<'py, Differentiator>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ControllerSpec::Eker {
-            surface: surface(kp, ki, kd, beta, on_surface),
-            lambda1: lambda1.unwrap_or_else(defaults::lambda1),
-            ks: ks.unwrap_or_else(defaults::ks),
-            switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
-            bumpless,
-        };
-        let c = Common {
-            model,
-            dt,
-            u_max,
-            estimator,
-        }
-        .setup(spec)?;
-        Ok(PyClassInitializer::from(c).add_subclass(Eker2Smc))
-    }
-}
-
-/// A second-order SMC on the PID surface with any `reaching` law in the
-/// equivalent control (the PRRL generalised); `switching` on `s'` defaults
-/// to `Tanh(omega=1.5)`. Units and defaults as `Prrl2Smc`.
-#[pyclass(module = "smc._native", extends = Controller)]
-pub struct Reaching2Smc;
-
-#[pymethods]
-impl Reaching2Smc {
-    #[new]
-    #[pyo3(signature = (*, reaching, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new<'py>(
-        reaching: PyRef<'py, ReachingLaw>,
-        kp: Option<f64>,
-        ki: Option<f64>,
-        kd: Option<f64>,
-        beta: Option<f64>,
-        lambda1: Option<f64>,
-        ks: Option<f64>,
-        switching: Option<PyRef<'py, SwitchingFunction>>,
-        bumpless: bool,
-        on_surface: bool,
-        model: Option<PyRef<'py, NominalModel>>,
-        dt: Option<f64>,
-        u_max: Option<f64>,
-        estimator: Option<PyRef<'py, Differentiator>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ControllerSpec::Reaching2Smc {
-            surface: surface(kp, ki, kd, beta, on_surface),
-            lambda1: lambda1.unwrap_or_else(defaults::lambda1),
-            ks: ks.unwrap_or_else(defaults::ks),
-            switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
-            reaching: reaching.spec,
-            bumpless,
-        };
-        let c = Common {
-            model,
-            dt,
-            u_max,
-            estimator,
-        }
-        .setup(spec)?;
-        Ok(PyClassInitializer::from(c).add_subclass(Reaching2Smc))
-    }
-}
-
-/// First-order (traditional) SMC on `s = e' + lc e` (Eq. 6-9, docs/PAPER.md, E1):
-/// `u = u_eq + k_sw w(s)` with `lc` (1/s, default 80), switching gain
-/// `k_sw` (V, default 1.490) and `switching` (default the boundary layer
-/// `Saturation(phi=6.0)`).
-#[pyclass(module = "smc._native", extends = Controller)]
-pub struct Smc;
-
-#[pymethods]
-impl Smc {
-    #[new]
-    #[pyo3(signature = (*, lc = None, k_sw = None, switching = None, model = None, dt = None, u_max = None, estimator = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new<'py>(
-        lc: Option<f64>,
-        k_sw: Option<f64>,
-        switching: Option<PyRef<'py, SwitchingFunction>>,
-        model: Option<PyRef<'py, NominalModel>>,
-        dt: Option<f64>,
-        u_max: Option<f64>,
-        estimator: Option<PyRef<'py, Differentiator>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ControllerSpec::Smc {
-            lc: lc.unwrap_or_else(defaults::lc),
-            k_sw: k_sw.unwrap_or_else(defaults::ks),
-            switching: switching
-                .map(|w| w.spec)
-                .unwrap_or_else(defaults::boundary_layer),
-        };
-        let c = Common {
-            model,
-            dt,
-            u_max,
-            estimator,
-        }
-        .setup(spec)?;
-        Ok(PyClassInitializer::from(c).add_subclass(Smc))
-    }
-}
-
-/// First-order SMC on `s = e' + lc e` imposing any `reaching` law
-/// `s' = -rate(s)` (rate in krpm/s^2).
-#[pyclass(module = "smc._native", extends = Controller)]
-pub struct SmcReaching;
-
-#[pymethods]
-impl SmcReaching {
-    #[new]
-    #[pyo3(signature = (*, reaching, lc = None, model = None, dt = None, u_max = None, estimator = None))]
-    fn new<'py>(
-        reaching: PyRef<'py, ReachingLaw>,
-        lc: Option<f64>,
-        model: Option<PyRef<'py, NominalModel>>,
-        dt: Option<f64>,
-        u_max: Option<f64>,
-        estimator: Option<PyRef<'py, Differentiator>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ControllerSpec::SmcReaching {
-            lc: lc.unwrap_or_else(defaults::lc),
-            reaching: reaching.spec,
-        };
-        let c = Common {
-            model,
-            dt,
-            u_max,
-            estimator,
-        }
-        .setup(spec)?;
-        Ok(PyClassInitializer::from(c).add_subclass(SmcReaching))
-    }
-}
-
-/// Super-twisting SMC (Levant) on `s = e' + lc e`: `lc` 1/s (default 80),
-/// `k1` (krpm/s^2)^(1/2) and `k2` krpm/s^3 (defaults from
-/// `L = Dmax omega_s`: 536.7 and 140800).
-#[pyclass(module = "smc._native", extends = Controller)]
-pub struct SuperTwisting;
-
-#[pymethods]
-impl SuperTwisting {
-    #[new]
-    #[pyo3(signature = (*, lc = None, k1 = None, k2 = None, model = None, dt = None, u_max = None, estimator = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new<'py>(
-        lc: Option<f64>,
-        k1: Option<f64>,
-        k2: Option<f64>,
-        model: Option<PyRef<'py, NominalModel>>,
-        dt: Option<f64>,
-        u_max: Option<f64>,
-        estimator: Option<PyRef<'py, Differentiator>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ControllerSpec::SuperTwisting {
-            lc: lc.unwrap_or_else(defaults::lc),
-            k1: k1.unwrap_or_else(defaults::k1),
-            k2: k2.unwrap_or_else(defaults::k2),
-        };
-        let c = Common {
-            model,
-            dt,
-            u_max,
-            estimator,
-        }
-        .setup(spec)?;
-        Ok(PyClassInitializer::from(c).add_subclass(SuperTwisting))
-    }
-}
-
-/// Parallel PID `u = kp e + ki int(e) + kd d` with a filtered derivative
-/// (`Tf = kd / (kp n)`), output limit and conditional-integration
-/// anti-windup: `kp` V/krpm, `ki` V/(krpm s), `kd` V s/krpm, filter
-/// coefficient `n` (default 10); the derivative acts on the measurement
-/// unless `derivative_on_error=True`.
-#[pyclass(module = "smc._native", extends = Controller)]
-pub struct Pid;
-
-#[pymethods]
-impl Pid {
-    #[new]
-    #[pyo3(signature = (*, kp, ki, kd, n = None, derivative_on_error = false, dt = None, u_max = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        kp: f64,
-        ki: f64,
-        kd: f64,
-        n: Option<f64>,
-        derivative_on_error: bool,
-        dt: Option<f64>,
-        u_max: Option<f64>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ControllerSpec::Pid {
-            kp,
-            ki,
-            kd,
-            n: n.unwrap_or_else(defaults::pid_n),
-            derivative_on_error,
-        };
-        let common = Common {
-            model: None,
-            dt,
-            u_max,
-            estimator: None,
-        };
-        Ok(PyClassInitializer::from(common.setup(spec)?).add_subclass(Pid))
-    }
-}
-
-/// PID tuned by Ziegler-Nichols from the FOPDT `(k krpm/V, td s, t s)`
-/// (default: the paper's motor); `method` is `"ultimate_gain"` (default)
-/// or `"reaction_curve"`; derivative on the error by default (the textbook
-/// form the rules assume).
-#[pyclass(module = "smc._native", extends = Controller)]
-pub struct PidZn;
-
-#[pymethods]
-impl PidZn {
-    #[new]
-    #[pyo3(signature = (*, method = "ultimate_gain", k = None, td = None, t = None, n = None, derivative_on_error = true, dt = None, u_max = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        method: &str,
-        k: Option<f64>,
-        td: Option<f64>,
-        t: Option<f64>,
-        n: Option<f64>,
-        derivative_on_error: bool,
-        dt: Option<f64>,
-        u_max: Option<f64>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let method = match method {
-            "ultimate_gain" => ZnMethod::UltimateGain,
-            "reaction_curve" => ZnMethod::ReactionCurve,
-            _ => {
-                return Err(value_error(
-                    "`method` must be 'ultimate_gain' or 'reaction_curve'",
-                ));
+py_family! {
+    base Controller(ControllerSetup) { field setup, kind(s) &s.controller => ControllerSpec }
+    members();
+    new |(common, spec)| common.setup(spec);
+    to_dict "The plain-data setup, as a dict (model units).",
+        to_json "The plain-data setup, as JSON text.";
+    from_json "The controller described by JSON text (as `to_json` gives; missing\nfields take the designed defaults).",
+        object controller_object = |setup| Controller::build(setup);
+    repr(c) Ok(format!(
+        "{}.from_json('{}')",
+        Controller::class_name(&c.setup),
+        to_json(&c.setup)?
+    ));
+    register register_controllers;
+    methods {
+        /// One control step with reference `r` (rpm), `r_dot` (rpm/s),
+        /// `r_ddot` (rpm/s^2) and measurement `y` (rpm), `y_dot` (rpm/s, or
+        /// `None` to estimate it). A non-finite input holds the last command
+        /// and raises the fault flag (status bit 4), as the Rust contract says.
+        #[pyo3(signature = (r, y, y_dot = None, *, r_dot = 0.0, r_ddot = 0.0))]
+        fn step(&mut self, r: f64, y: f64, y_dot: Option<f64>, r_dot: f64, r_ddot: f64) -> StepOutput {
+            let k = 1.0 / RPM_PER_UNIT;
+            let o = self.ctrl.step(
+                &Reference::new(r * k, r_dot * k, r_ddot * k),
+                &Measurement {
+                    y: y * k,
+                    y_dot: y_dot.map(|v| v * k),
+                    count: None,
+                },
+            );
+            StepOutput {
+                u: o.u,
+                u_eq: o.u_eq,
+                u_sw: o.u_sw,
+                s: o.s,
+                s_dot: o.s_dot,
+                e: o.e,
+                e_dot: o.e_dot,
+                status: o.status.0,
             }
-        };
-        let p = smc_core::Fopdt::<f64>::paper();
-        let spec = ControllerSpec::PidZn {
-            method,
-            k: k.unwrap_or(p.k),
-            td: td.unwrap_or(p.td),
-            t: t.unwrap_or(p.t),
-            n: n.unwrap_or_else(defaults::pid_n),
-            derivative_on_error,
-        };
-        let common = Common {
-            model: None,
-            dt,
-            u_max,
-            estimator: None,
-        };
-        let c = common.setup(spec)?;
-        crate::convert::warn_gain_unit(py, "k", k.unwrap_or(p.k))?;
-        Ok(PyClassInitializer::from(c).add_subclass(PidZn))
+        }
+        /// Back to the freshly built state (the next step is a bumpless start).
+        fn reset(&mut self) {
+            self.ctrl.reset();
+        }
+        /// The same controller fed by the encoder observer `observer` (a
+        /// `TrackingObserver` or `ModelObserver` of this controller's `dt`): in
+        /// a simulation whose sensor has the observer's encoder, the controller
+        /// then takes its speed and acceleration from the observer, fed with
+        /// the raw count and the applied voltage. `None` removes it.
+        fn with_observer(
+            &self,
+            py: Python<'_>,
+            observer: Option<PyRef<'_, crate::observers::EncoderObserver>>,
+        ) -> PyResult<Py<PyAny>> {
+            let mut setup = self.setup;
+            setup.observer = observer.map(|o| o.spec_for(setup.dt)).transpose()?;
+            controller_object(py, setup)
+        }
+        /// Rust source for firmware that builds exactly this controller with
+        /// smc-core (`motor_plant::export::to_rust` of its setup, `to_json()`):
+        /// its law with every number written out (in `float="f32"` the nearest
+        /// f32 of each), its `y'` estimator (stepped with
+        /// `Measurement::speed(y)` it estimates `y'` as `step(r, y)` does here)
+        /// and its encoder observer (stepped with `Measurement::count(n)`).
+        /// Inputs in krpm: this class takes rpm and divides by 1000 first. In
+        /// f64 the Rust controller steps bit for bit like this one.
+        ///
+        /// `form="fn"` (every controller): a function `name() ->
+        /// Result<impl Controller<T>, smc_core::Error>`. `form="const"`:
+        /// `static` items named `name` in upper case, built by the compiler
+        /// with smc-core's const constructors (a bad number fails the build),
+        /// the transcendental numbers (`exp_m1(-beta dt)`, the estimator's
+        /// and the observer's poles) written out as the target computes them
+        /// (the `libm` crate); for `Prrl2Smc`, `Eker2Smc` with `Sign` or
+        /// `Tanh`, `Reaching2Smc` with `PowerRate` and `Sign` or `Tanh`, the
+        /// `FilteredDifference` estimator, and no observer or the
+        /// `ModelObserver`. `ValueError` naming `float`, `form` (what has no
+        /// const constructor), `name` (not an identifier, or a Rust keyword)
+        /// or the number that overflows f32.
+        #[pyo3(signature = (float = "f32", name = "controller", form = "fn"))]
+        fn to_rust(&self, float: &str, name: &str, form: &str) -> PyResult<String> {
+            export_rust(&self.setup, float, name, form)
+        }
+        /// The encoder observer's plain-data form (dict), or `None`.
+        #[getter]
+        fn observer<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+            self.setup.observer.map(|o| to_py(py, &o)).transpose()
+        }
+        /// The sample period, s.
+        #[getter]
+        fn dt(&self) -> f64 {
+            self.setup.dt
+        }
+        /// The input limit, V.
+        #[getter]
+        fn u_max(&self) -> f64 {
+            self.setup.u_max
+        }
+        /// A short label for tables and plots.
+        #[getter]
+        fn label(&self) -> &'static str {
+            self.setup.controller.label()
+        }
+    }
+
+    /// The paper's controller: second-order SMC on the PID surface
+    /// `s' + beta s = kp e + ki int(e) + kd e'` with the power rate reaching
+    /// law `s' = -k |s|^alpha sign(s)` in the equivalent control and
+    /// `u_sw = lambda1 s + ks tanh(s'/omega)` (docs/PAPER.md, derived law).
+    ///
+    /// Units (model units, errors in krpm): `kp` 1/s, `ki` 1/s^2, `kd`
+    /// dimensionless, `beta` 1/s, `lambda1` V per unit of `s`, `ks` V, `omega`
+    /// units of `s'`, `k` units of `s^(1-alpha)`/s, `alpha` in (0, 1); `dt` s,
+    /// `u_max` V. `None` takes the designed default of `smc.paper_design()`
+    /// (kp 40, ki 2, kd 0.5, beta 160, lambda1 79.49, ks 1.490, omega 1.500,
+    /// k 20, alpha 0.5, dt 1e-4, u_max 12). `printed=True` drops the term
+    /// `kd Bn ym` as Eq. 25/40 print it (docs/PAPER.md, E12), for ablation only.
+    /// `bumpless=True` (default) starts with `s = sigma / beta`, `s' = 0`;
+    /// `on_surface=True` (the controllers of an `smc.Design`; needs `ki > 0`)
+    /// also sets the error integral so that `s = s' = 0` at the first step:
+    /// no reaching phase, and with a design's critically damped surface a
+    /// step from rest without overshoot (docs/DESIGN.md).
+    Prrl2Smc = Prrl(*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, omega = None, k = None, alpha = None, bumpless = true, on_surface = false, printed = false, model = None, dt = None, u_max = None, estimator = None)
+        (
+            kp: Option<f64>,
+            ki: Option<f64>,
+            kd: Option<f64>,
+            beta: Option<f64>,
+            lambda1: Option<f64>,
+            ks: Option<f64>,
+            omega: Option<f64>,
+            k: Option<f64>,
+            alpha: Option<f64>,
+            bumpless: bool,
+            on_surface: bool,
+            printed: bool,
+            model: Option<PyRef<'_, NominalModel>>,
+            dt: Option<f64>,
+            u_max: Option<f64>,
+            estimator: Option<PyRef<'_, Differentiator>>,
+        )
+        => (
+            Common {
+                model,
+                dt,
+                u_max,
+                estimator,
+            },
+            ControllerSpec::Prrl {
+                surface: surface(kp, ki, kd, beta, on_surface),
+                lambda1: lambda1.unwrap_or_else(defaults::lambda1),
+                ks: ks.unwrap_or_else(defaults::ks),
+                omega: omega.unwrap_or_else(defaults::omega),
+                k: k.unwrap_or_else(defaults::k),
+                alpha: alpha.unwrap_or_else(defaults::alpha),
+                bumpless,
+                printed,
+            },
+        );
+        {}
+
+    /// Eker's second-order SMC (Eq. 12-17) on the PID surface: the equivalent
+    /// control from `s'' = 0` and `u_sw = lambda1 s + ks w(s')` with
+    /// `switching` `w` (default `Tanh(omega=1.5)`, Eq. 17; `Sign()` is
+    /// Eq. 15). Units and defaults as `Prrl2Smc`.
+    Eker2Smc = Eker(*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None)
+        (
+            kp: Option<f64>,
+            ki: Option<f64>,
+            kd: Option<f64>,
+            beta: Option<f64>,
+            lambda1: Option<f64>,
+            ks: Option<f64>,
+            switching: Option<PyRef<'_, SwitchingFunction>>,
+            bumpless: bool,
+            on_surface: bool,
+            model: Option<PyRef<'_, NominalModel>>,
+            dt: Option<f64>,
+            u_max: Option<f64>,
+            estimator: Option<PyRef<'_, Differentiator>>,
+        )
+        => (
+            Common {
+                model,
+                dt,
+                u_max,
+                estimator,
+            },
+            ControllerSpec::Eker {
+                surface: surface(kp, ki, kd, beta, on_surface),
+                lambda1: lambda1.unwrap_or_else(defaults::lambda1),
+                ks: ks.unwrap_or_else(defaults::ks),
+                switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
+                bumpless,
+            },
+        );
+        {}
+
+    /// A second-order SMC on the PID surface with any `reaching` law in the
+    /// equivalent control (the PRRL generalised); `switching` on `s'` defaults
+    /// to `Tanh(omega=1.5)`. Units and defaults as `Prrl2Smc`.
+    Reaching2Smc = Reaching2Smc(*, reaching, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None)
+        (
+            reaching: PyRef<'_, ReachingLaw>,
+            kp: Option<f64>,
+            ki: Option<f64>,
+            kd: Option<f64>,
+            beta: Option<f64>,
+            lambda1: Option<f64>,
+            ks: Option<f64>,
+            switching: Option<PyRef<'_, SwitchingFunction>>,
+            bumpless: bool,
+            on_surface: bool,
+            model: Option<PyRef<'_, NominalModel>>,
+            dt: Option<f64>,
+            u_max: Option<f64>,
+            estimator: Option<PyRef<'_, Differentiator>>,
+        )
+        => (
+            Common {
+                model,
+                dt,
+                u_max,
+                estimator,
+            },
+            ControllerSpec::Reaching2Smc {
+                surface: surface(kp, ki, kd, beta, on_surface),
+                lambda1: lambda1.unwrap_or_else(defaults::lambda1),
+                ks: ks.unwrap_or_else(defaults::ks),
+                switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
+                reaching: reaching.spec,
+                bumpless,
+            },
+        );
+        {}
+
+    /// First-order (traditional) SMC on `s = e' + lc e` (Eq. 6-9, docs/PAPER.md, E1):
+    /// `u = u_eq + k_sw w(s)` with `lc` (1/s, default 80), switching gain
+    /// `k_sw` (V, default 1.490) and `switching` (default the boundary layer
+    /// `Saturation(phi=6.0)`).
+    Smc = Smc(*, lc = None, k_sw = None, switching = None, model = None, dt = None, u_max = None, estimator = None)
+        (
+            lc: Option<f64>,
+            k_sw: Option<f64>,
+            switching: Option<PyRef<'_, SwitchingFunction>>,
+            model: Option<PyRef<'_, NominalModel>>,
+            dt: Option<f64>,
+            u_max: Option<f64>,
+            estimator: Option<PyRef<'_, Differentiator>>,
+        )
+        => (
+            Common {
+                model,
+                dt,
+                u_max,
+                estimator,
+            },
+            ControllerSpec::Smc {
+                lc: lc.unwrap_or_else(defaults::lc),
+                k_sw: k_sw.unwrap_or_else(defaults::ks),
+                switching: switching
+                    .map(|w| w.spec)
+                    .unwrap_or_else(defaults::boundary_layer),
+            },
+        );
+        {}
+
+    /// First-order SMC on `s = e' + lc e` imposing any `reaching` law
+    /// `s' = -rate(s)` (rate in krpm/s^2).
+    SmcReaching = SmcReaching(*, reaching, lc = None, model = None, dt = None, u_max = None, estimator = None)
+        (
+            reaching: PyRef<'_, ReachingLaw>,
+            lc: Option<f64>,
+            model: Option<PyRef<'_, NominalModel>>,
+            dt: Option<f64>,
+            u_max: Option<f64>,
+            estimator: Option<PyRef<'_, Differentiator>>,
+        )
+        => (
+            Common {
+                model,
+                dt,
+                u_max,
+                estimator,
+            },
+            ControllerSpec::SmcReaching {
+                lc: lc.unwrap_or_else(defaults::lc),
+                reaching: reaching.spec,
+            },
+        );
+        {}
+
+    /// Super-twisting SMC (Levant) on `s = e' + lc e`: `lc` 1/s (default 80),
+    /// `k1` (krpm/s^2)^(1/2) and `k2` krpm/s^3 (defaults from
+    /// `L = Dmax omega_s`: 536.7 and 140800).
+    SuperTwisting = SuperTwisting(*, lc = None, k1 = None, k2 = None, model = None, dt = None, u_max = None, estimator = None)
+        (
+            lc: Option<f64>,
+            k1: Option<f64>,
+            k2: Option<f64>,
+            model: Option<PyRef<'_, NominalModel>>,
+            dt: Option<f64>,
+            u_max: Option<f64>,
+            estimator: Option<PyRef<'_, Differentiator>>,
+        )
+        => (
+            Common {
+                model,
+                dt,
+                u_max,
+                estimator,
+            },
+            ControllerSpec::SuperTwisting {
+                lc: lc.unwrap_or_else(defaults::lc),
+                k1: k1.unwrap_or_else(defaults::k1),
+                k2: k2.unwrap_or_else(defaults::k2),
+            },
+        );
+        {}
+
+    /// Parallel PID `u = kp e + ki int(e) + kd d` with a filtered derivative
+    /// (`Tf = kd / (kp n)`), output limit and conditional-integration
+    /// anti-windup: `kp` V/krpm, `ki` V/(krpm s), `kd` V s/krpm, filter
+    /// coefficient `n` (default 10); the derivative acts on the measurement
+    /// unless `derivative_on_error=True`.
+    Pid = Pid(*, kp, ki, kd, n = None, derivative_on_error = false, dt = None, u_max = None)
+        (
+            kp: f64,
+            ki: f64,
+            kd: f64,
+            n: Option<f64>,
+            derivative_on_error: bool,
+            dt: Option<f64>,
+            u_max: Option<f64>,
+        )
+        => (
+            Common {
+                model: None,
+                dt,
+                u_max,
+                estimator: None,
+            },
+            ControllerSpec::Pid {
+                kp,
+                ki,
+                kd,
+                n: n.unwrap_or_else(defaults::pid_n),
+                derivative_on_error,
+            },
+        );
+        {}
+
+    /// PID tuned by Ziegler-Nichols from the FOPDT `(k krpm/V, td s, t s)`
+    /// (default: the paper's motor); `method` is `"ultimate_gain"` (default)
+    /// or `"reaction_curve"`; derivative on the error by default (the textbook
+    /// form the rules assume).
+    PidZn = PidZn; {
+        #[new]
+        #[pyo3(signature = (*, method = "ultimate_gain", k = None, td = None, t = None, n = None, derivative_on_error = true, dt = None, u_max = None))]
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            py: Python<'_>,
+            method: &str,
+            k: Option<f64>,
+            td: Option<f64>,
+            t: Option<f64>,
+            n: Option<f64>,
+            derivative_on_error: bool,
+            dt: Option<f64>,
+            u_max: Option<f64>,
+        ) -> PyResult<PyClassInitializer<Self>> {
+            let method = match method {
+                "ultimate_gain" => ZnMethod::UltimateGain,
+                "reaction_curve" => ZnMethod::ReactionCurve,
+                _ => {
+                    return Err(value_error(
+                        "`method` must be 'ultimate_gain' or 'reaction_curve'",
+                    ));
+                }
+            };
+            let p = smc_core::Fopdt::<f64>::paper();
+            let spec = ControllerSpec::PidZn {
+                method,
+                k: k.unwrap_or(p.k),
+                td: td.unwrap_or(p.td),
+                t: t.unwrap_or(p.t),
+                n: n.unwrap_or_else(defaults::pid_n),
+                derivative_on_error,
+            };
+            let common = Common {
+                model: None,
+                dt,
+                u_max,
+                estimator: None,
+            };
+            let c = common.setup(spec)?;
+            crate::convert::warn_gain_unit(py, "k", k.unwrap_or(p.k))?;
+            Ok(PyClassInitializer::from(c).add_subclass(PidZn))
+        }
     }
 }

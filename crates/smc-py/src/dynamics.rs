@@ -12,7 +12,7 @@ use smc_core::{DerivativeEstimator, FilteredDifference as CoreFiltered, Levant a
 use smc_core::{Fopdt as CoreFopdtModel, RPM_PER_UNIT};
 
 use crate::convert::{param_err, positive, u32_arg, value_error, vec_arg};
-use crate::data::{repr_of, to_py};
+use crate::family::{FamilyBase, py_family};
 use crate::laws::NominalModel;
 
 // ---------------------------------------------------------------------------
@@ -121,66 +121,64 @@ impl Differentiator {
     }
 }
 
-/// Backward difference through a first-order low-pass of time constant
-/// `tau` (s, `>= 0`; 0 is the plain difference), at sample period `dt` (s).
-#[pyclass(module = "smc._native", extends = Differentiator)]
-pub struct FilteredDifference;
+py_family! {
+    base Differentiator;
+    members();
+    register register_estimators;
 
-#[pymethods]
-impl FilteredDifference {
-    #[new]
-    #[pyo3(signature = (tau = 1e-3, dt = 1e-4))]
-    fn new(tau: f64, dt: f64) -> PyResult<PyClassInitializer<Self>> {
-        let f = CoreFiltered::new(dt, tau).map_err(param_err)?;
-        Ok(PyClassInitializer::from(Differentiator {
-            est: AnyEstimator::FilteredDifference(f),
-        })
-        .add_subclass(FilteredDifference))
-    }
-    /// The low-pass time constant, s.
-    #[getter]
-    fn tau(slf: PyRef<'_, Self>) -> f64 {
-        match &slf.as_super().est {
-            AnyEstimator::FilteredDifference(f) => f.tau(),
-            AnyEstimator::Levant(_) => f64::NAN,
+    /// Backward difference through a first-order low-pass of time constant
+    /// `tau` (s, `>= 0`; 0 is the plain difference), at sample period `dt` (s).
+    FilteredDifference = FilteredDifference; {
+        #[new]
+        #[pyo3(signature = (tau = 1e-3, dt = 1e-4))]
+        fn new(tau: f64, dt: f64) -> PyResult<PyClassInitializer<Self>> {
+            let f = CoreFiltered::new(dt, tau).map_err(param_err)?;
+            Ok(PyClassInitializer::from(Differentiator {
+                est: AnyEstimator::FilteredDifference(f),
+            })
+            .add_subclass(FilteredDifference))
+        }
+        /// The low-pass time constant, s.
+        #[getter]
+        fn tau(slf: PyRef<'_, Self>) -> f64 {
+            match &slf.as_super().est {
+                AnyEstimator::FilteredDifference(f) => f.tau(),
+                AnyEstimator::Levant(_) => f64::NAN,
+            }
         }
     }
-}
 
-/// Levant's robust exact differentiator for signals with `|y''| <= l`
-/// (units of `y` per s^2), at sample period `dt` (s), with gains
-/// `lambda1 = 1.5`, `lambda0 = 1.1` and `substeps` Euler steps per sample.
-#[pyclass(module = "smc._native", extends = Differentiator)]
-pub struct Levant;
-
-#[pymethods]
-impl Levant {
-    #[new]
-    #[pyo3(signature = (l, dt = 1e-4, *, lambda1 = 1.5, lambda0 = 1.1, substeps = None))]
-    fn new(
-        l: f64,
-        dt: f64,
-        lambda1: f64,
-        lambda0: f64,
-        substeps: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let substeps = match substeps {
-            Some(s) => u16::try_from(u32_arg("substeps", s, 1)?)
-                .map_err(|_| value_error("`substeps` must be an integer in [1, 65535]"))?,
-            None => 1,
-        };
-        let d = CoreLevant::with_gains(l, dt, lambda1, lambda0, substeps).map_err(param_err)?;
-        Ok(PyClassInitializer::from(Differentiator {
-            est: AnyEstimator::Levant(d),
-        })
-        .add_subclass(Levant))
-    }
-    /// The state `(z0, z1)`: estimates of `y` and `y'`.
-    #[getter]
-    fn state(slf: PyRef<'_, Self>) -> (f64, f64) {
-        match &slf.as_super().est {
-            AnyEstimator::Levant(l) => l.state(),
-            AnyEstimator::FilteredDifference(_) => (f64::NAN, f64::NAN),
+    /// Levant's robust exact differentiator for signals with `|y''| <= l`
+    /// (units of `y` per s^2), at sample period `dt` (s), with gains
+    /// `lambda1 = 1.5`, `lambda0 = 1.1` and `substeps` Euler steps per sample.
+    Levant = Levant; {
+        #[new]
+        #[pyo3(signature = (l, dt = 1e-4, *, lambda1 = 1.5, lambda0 = 1.1, substeps = None))]
+        fn new(
+            l: f64,
+            dt: f64,
+            lambda1: f64,
+            lambda0: f64,
+            substeps: Option<&Bound<'_, PyAny>>,
+        ) -> PyResult<PyClassInitializer<Self>> {
+            let substeps = match substeps {
+                Some(s) => u16::try_from(u32_arg("substeps", s, 1)?)
+                    .map_err(|_| value_error("`substeps` must be an integer in [1, 65535]"))?,
+                None => 1,
+            };
+            let d = CoreLevant::with_gains(l, dt, lambda1, lambda0, substeps).map_err(param_err)?;
+            Ok(PyClassInitializer::from(Differentiator {
+                est: AnyEstimator::Levant(d),
+            })
+            .add_subclass(Levant))
+        }
+        /// The state `(z0, z1)`: estimates of `y` and `y'`.
+        #[getter]
+        fn state(slf: PyRef<'_, Self>) -> (f64, f64) {
+            match &slf.as_super().est {
+                AnyEstimator::Levant(l) => l.state(),
+                AnyEstimator::FilteredDifference(_) => (f64::NAN, f64::NAN),
+            }
         }
     }
 }
@@ -255,18 +253,15 @@ impl Plant {
     }
 }
 
-/// A Python object of the concrete class of `spec`.
-pub fn plant_object(py: Python<'_>, spec: PlantSpec) -> PyResult<Py<PyAny>> {
-    let base = PyClassInitializer::from(Plant::build(spec, 1e-4)?);
-    Ok(match spec {
-        PlantSpec::Nominal { .. } => Py::new(py, base.add_subclass(NominalPlant))?.into_any(),
-        PlantSpec::Fopdt { .. } => Py::new(py, base.add_subclass(FopdtPlant))?.into_any(),
-        PlantSpec::Drive { .. } => Py::new(py, base.add_subclass(DrivePlant))?.into_any(),
-    })
-}
-
-#[pymethods]
-impl Plant {
+py_family! {
+    base Plant(PlantSpec) { field spec, kind(s) s => PlantSpec }
+    members();
+    new |(spec, h)| Plant::build(spec, h);
+    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
+    from_json "The plant described by JSON text.",
+        object plant_object = |spec| Plant::build(spec, 1e-4);
+    register register_plants;
+    methods {
     /// The names of this plant's parameters that `perturbed` and the
     /// Monte Carlo's `uncertainty` take (`an`, `bn`, `cn` of the nominal
     /// plant; `k`, `td`, `t` of the FOPDT; the drive's physical ones).
@@ -308,12 +303,7 @@ impl Plant {
         }
         let (spec, _) =
             perturb_plant(&self.spec, &moves).map_err(|e| value_error(e.to_string()))?;
-        let base = PyClassInitializer::from(Plant::build(spec, self.h)?);
-        Ok(match spec {
-            PlantSpec::Nominal { .. } => Py::new(py, base.add_subclass(NominalPlant))?.into_any(),
-            PlantSpec::Fopdt { .. } => Py::new(py, base.add_subclass(FopdtPlant))?.into_any(),
-            PlantSpec::Drive { .. } => Py::new(py, base.add_subclass(DrivePlant))?.into_any(),
-        })
+        FamilyBase::object(py, Plant::build(spec, self.h)?)
     }
     /// Advances by `dt` seconds with voltage `u` (V) and disturbance `d`
     /// held; returns `(y rpm, y_dot rpm/s)` at the end.
@@ -374,142 +364,87 @@ impl Plant {
             Runtime::Drive(..) => CoreDrive::STATE_NAMES.to_vec(),
         }
     }
-    /// The plain-data form, as a dict.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.spec)
     }
-    /// The plain-data form, as JSON text.
-    fn to_json(&self) -> PyResult<String> {
-        crate::data::to_json(&self.spec)
-    }
-    /// The plant described by JSON text.
-    #[classmethod]
-    fn from_json(
-        _cls: &Bound<'_, pyo3::types::PyType>,
-        py: Python<'_>,
-        text: &str,
-    ) -> PyResult<Py<PyAny>> {
-        let spec: PlantSpec =
-            serde_json::from_str(text).map_err(|e| crate::convert::json_err("text", e))?;
-        plant_object(py, spec)
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let f = slf.py().get_type::<Plant>().getattr("from_json")?;
-        Ok((f, (crate::data::to_json(&slf.borrow().spec)?,)))
-    }
-    fn __repr__(&self) -> String {
-        let name = match self.spec {
-            PlantSpec::Nominal { .. } => "NominalPlant",
-            PlantSpec::Fopdt { .. } => "FopdtPlant",
-            PlantSpec::Drive { .. } => "DrivePlant",
-        };
-        repr_of(name, &self.spec)
-    }
-}
 
-/// The nominal second-order plant `y'' = -An y' - Bn y + Cn u + D` with
-/// `model` (default `NominalModel.paper()`); states `[y krpm, y' krpm/s]`,
-/// disturbance `D` in krpm/s^2.
-#[pyclass(module = "smc._native", extends = Plant)]
-pub struct NominalPlant;
+    /// The nominal second-order plant `y'' = -An y' - Bn y + Cn u + D` with
+    /// `model` (default `NominalModel.paper()`); states `[y krpm, y' krpm/s]`,
+    /// disturbance `D` in krpm/s^2.
+    NominalPlant = Nominal(model = None) (model: Option<PyRef<'_, NominalModel>>)
+        => (PlantSpec::Nominal { model: model.map(|m| m.spec).unwrap_or(ModelSpec::Paper) }, 1e-4);
+        {}
 
-#[pymethods]
-impl NominalPlant {
-    #[new]
-    #[pyo3(signature = (model = None))]
-    fn new(model: Option<PyRef<'_, NominalModel>>) -> PyResult<PyClassInitializer<Self>> {
-        let model = model.map(|m| m.spec).unwrap_or(ModelSpec::Paper);
-        Ok(
-            PyClassInitializer::from(Plant::build(PlantSpec::Nominal { model }, 1e-4)?)
-                .add_subclass(NominalPlant),
+    /// The FOPDT `k e^(-td s)/(t s + 1)` with its true dead time (default: the
+    /// paper's motor, `k` krpm/V, `td`, `t` in s); state `[y krpm]`,
+    /// disturbance added to `y'` in krpm/s. `h` (s) is the RK4 substep used
+    /// when stepped from Python (the dead time is a delay line of that step); a
+    /// scenario uses its own `dt / substeps`.
+    FopdtPlant = Fopdt; {
+        #[new]
+        #[pyo3(signature = (k = None, td = None, t = None, *, h = 1e-4))]
+        fn new(
+            py: Python<'_>,
+            k: Option<f64>,
+            td: Option<f64>,
+            t: Option<f64>,
+            h: f64,
+        ) -> PyResult<PyClassInitializer<Self>> {
+            let p = CoreFopdtModel::<f64>::paper();
+            let spec = PlantSpec::Fopdt {
+                k: k.unwrap_or(p.k),
+                td: td.unwrap_or(p.td),
+                t: t.unwrap_or(p.t),
+            };
+            let plant = Plant::build(spec, h)?;
+            crate::convert::warn_gain_unit(py, "k", k.unwrap_or(p.k))?;
+            Ok(PyClassInitializer::from(plant).add_subclass(FopdtPlant))
+        }
+    }
+
+    /// The two-inertia electromechanical drive (docs/PAPER.md, Eq. 27-30), SI
+    /// parameters (defaults: the calibrated motor of motor-plant); states
+    /// `[i A, wm rad/s, wL rad/s, thm rad, thL rad]`, disturbance = load
+    /// torque in N m.
+    DrivePlant = Drive(*, la = None, ra = None, km = None, jm = None, rm = None, jl = None, rl = None, ksh = None, bsh = None, tc_m = None, tc_l = None, w_coulomb = None)
+        (
+            la: Option<f64>,
+            ra: Option<f64>,
+            km: Option<f64>,
+            jm: Option<f64>,
+            rm: Option<f64>,
+            jl: Option<f64>,
+            rl: Option<f64>,
+            ksh: Option<f64>,
+            bsh: Option<f64>,
+            tc_m: Option<f64>,
+            tc_l: Option<f64>,
+            w_coulomb: Option<f64>,
         )
-    }
-}
-
-/// The FOPDT `k e^(-td s)/(t s + 1)` with its true dead time (default: the
-/// paper's motor, `k` krpm/V, `td`, `t` in s); state `[y krpm]`,
-/// disturbance added to `y'` in krpm/s. `h` (s) is the RK4 substep used
-/// when stepped from Python (the dead time is a delay line of that step); a
-/// scenario uses its own `dt / substeps`.
-#[pyclass(module = "smc._native", extends = Plant)]
-pub struct FopdtPlant;
-
-#[pymethods]
-impl FopdtPlant {
-    #[new]
-    #[pyo3(signature = (k = None, td = None, t = None, *, h = 1e-4))]
-    fn new(
-        py: Python<'_>,
-        k: Option<f64>,
-        td: Option<f64>,
-        t: Option<f64>,
-        h: f64,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let p = CoreFopdtModel::<f64>::paper();
-        let spec = PlantSpec::Fopdt {
-            k: k.unwrap_or(p.k),
-            td: td.unwrap_or(p.td),
-            t: t.unwrap_or(p.t),
-        };
-        let plant = Plant::build(spec, h)?;
-        crate::convert::warn_gain_unit(py, "k", k.unwrap_or(p.k))?;
-        Ok(PyClassInitializer::from(plant).add_subclass(FopdtPlant))
-    }
-}
-
-/// The two-inertia electromechanical drive (docs/PAPER.md, Eq. 27-30), SI
-/// parameters (defaults: the calibrated motor of motor-plant); states
-/// `[i A, wm rad/s, wL rad/s, thm rad, thL rad]`, disturbance = load
-/// torque in N m.
-#[pyclass(module = "smc._native", extends = Plant)]
-pub struct DrivePlant;
-
-#[pymethods]
-impl DrivePlant {
-    #[new]
-    #[pyo3(signature = (*, la = None, ra = None, km = None, jm = None, rm = None, jl = None, rl = None, ksh = None, bsh = None, tc_m = None, tc_l = None, w_coulomb = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        la: Option<f64>,
-        ra: Option<f64>,
-        km: Option<f64>,
-        jm: Option<f64>,
-        rm: Option<f64>,
-        jl: Option<f64>,
-        rl: Option<f64>,
-        ksh: Option<f64>,
-        bsh: Option<f64>,
-        tc_m: Option<f64>,
-        tc_l: Option<f64>,
-        w_coulomb: Option<f64>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let d = DriveParams::default();
-        let params = DriveParams {
-            la: la.unwrap_or(d.la),
-            ra: ra.unwrap_or(d.ra),
-            km: km.unwrap_or(d.km),
-            jm: jm.unwrap_or(d.jm),
-            rm: rm.unwrap_or(d.rm),
-            jl: jl.unwrap_or(d.jl),
-            rl: rl.unwrap_or(d.rl),
-            ksh: ksh.unwrap_or(d.ksh),
-            bsh: bsh.unwrap_or(d.bsh),
-            tc_m: tc_m.unwrap_or(d.tc_m),
-            tc_l: tc_l.unwrap_or(d.tc_l),
-            w_coulomb: w_coulomb.unwrap_or(d.w_coulomb),
-        };
-        params.validate().map_err(param_err)?;
-        Ok(
-            PyClassInitializer::from(Plant::build(PlantSpec::Drive { params }, 1e-4)?)
-                .add_subclass(DrivePlant),
-        )
-    }
-    /// Steady-state load speed (rpm) at constant voltage `v` (V) without
-    /// load torque.
-    fn steady_speed_rpm(slf: PyRef<'_, Self>, v: f64) -> f64 {
-        match &slf.as_super().spec {
-            PlantSpec::Drive { params } => params.steady_speed_rpm(v),
-            _ => f64::NAN,
+        => {
+            let d = DriveParams::default();
+            let params = DriveParams {
+                la: la.unwrap_or(d.la),
+                ra: ra.unwrap_or(d.ra),
+                km: km.unwrap_or(d.km),
+                jm: jm.unwrap_or(d.jm),
+                rm: rm.unwrap_or(d.rm),
+                jl: jl.unwrap_or(d.jl),
+                rl: rl.unwrap_or(d.rl),
+                ksh: ksh.unwrap_or(d.ksh),
+                bsh: bsh.unwrap_or(d.bsh),
+                tc_m: tc_m.unwrap_or(d.tc_m),
+                tc_l: tc_l.unwrap_or(d.tc_l),
+                w_coulomb: w_coulomb.unwrap_or(d.w_coulomb),
+            };
+            params.validate().map_err(param_err)?;
+            (PlantSpec::Drive { params }, 1e-4)
+        }; {
+        /// Steady-state load speed (rpm) at constant voltage `v` (V) without
+        /// load torque.
+        fn steady_speed_rpm(slf: PyRef<'_, Self>, v: f64) -> f64 {
+            match &slf.as_super().spec {
+                PlantSpec::Drive { params } => params.steady_speed_rpm(v),
+                _ => f64::NAN,
+            }
         }
     }
 }

@@ -12,56 +12,9 @@ use smc_core::surface::{SlidingSurface, Windup};
 use smc_core::switching::SwitchingFunction as CoreSwitching;
 use smc_core::{Fopdt as CoreFopdt, NominalModel as CoreModel};
 
-use crate::convert::{json_err, map_float_or_array, param_err};
-use crate::data::{repr_of, to_json, to_py};
-
-/// The Python classes of the members of one family (switching functions,
-/// reaching laws): one entry per member, `Name(signature) (arguments) =>
-/// spec; { extra methods }`, generating the class (a subclass of `base`
-/// holding the spec), its constructor, `object` (the Python object of the
-/// class of a spec: a `match` over the spec that does not compile when a
-/// member has no class here) and `register` (adds the base and every
-/// class to the module).
-macro_rules! py_members {
-    (
-        base $Base:ident, spec $Spec:ident, object $object:ident, register $register:ident;
-        $(
-            $(#[$doc:meta])*
-            $V:ident($($sig:tt)*) ($($arg:ident: $aty:ty),*) => $spec:expr; { $($extra:tt)* }
-        )*
-    ) => {
-        $(
-            $(#[$doc])*
-            #[pyclass(module = "smc._native", extends = $Base, frozen)]
-            pub struct $V;
-
-            #[pymethods]
-            impl $V {
-                #[new]
-                #[pyo3(signature = ($($sig)*))]
-                fn new($($arg: $aty),*) -> PyResult<PyClassInitializer<Self>> {
-                    Ok(PyClassInitializer::from($Base::build($spec)?).add_subclass($V))
-                }
-                $($extra)*
-            }
-        )*
-
-        /// A Python object of the concrete class of `spec`.
-        pub fn $object(py: Python<'_>, spec: $Spec) -> PyResult<Py<PyAny>> {
-            let base = PyClassInitializer::from($Base::build(spec)?);
-            Ok(match spec {
-                $( $Spec::$V { .. } => Py::new(py, base.add_subclass($V))?.into_any(), )*
-            })
-        }
-
-        /// Adds the base class and every member's class to `m`.
-        pub fn $register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-            m.add_class::<$Base>()?;
-            $( m.add_class::<$V>()?; )*
-            Ok(())
-        }
-    };
-}
+use crate::convert::{map_float_or_array, param_err};
+use crate::data::to_json;
+use crate::family::py_family;
 
 // ---------------------------------------------------------------------------
 // Switching functions
@@ -85,83 +38,50 @@ impl SwitchingFunction {
     }
 }
 
-#[pymethods]
-impl SwitchingFunction {
-    /// `w(x)`, elementwise for an array.
-    fn eval<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let w = self.w;
-        map_float_or_array(py, "x", x, move |v| w.eval(v))
+py_family! {
+    base SwitchingFunction(SwitchingSpec) { field spec, kind(s) s => SwitchingSpec }
+    members(frozen);
+    new |spec| SwitchingFunction::build(spec);
+    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
+    from_json "The switching function described by JSON text (as `to_json` gives).",
+        object switching_object = |spec| SwitchingFunction::build(spec);
+    register register_switching;
+    methods {
+        /// `w(x)`, elementwise for an array.
+        fn eval<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+            let w = self.w;
+            map_float_or_array(py, "x", x, move |v| w.eval(v))
+        }
+        /// `w(x)`, elementwise for an array.
+        fn __call__<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+            self.eval(py, x)
+        }
     }
-    /// `w(x)`, elementwise for an array.
-    fn __call__<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        self.eval(py, x)
-    }
-    /// The plain-data form, as a dict.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.spec)
-    }
-    /// The plain-data form, as JSON text.
-    fn to_json(&self) -> PyResult<String> {
-        to_json(&self.spec)
-    }
-    /// The switching function described by JSON text (as `to_json` gives).
-    #[classmethod]
-    fn from_json(_cls: &Bound<'_, PyType>, py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
-        let spec: SwitchingSpec = serde_json::from_str(text).map_err(|e| json_err("text", e))?;
-        switching_object(py, spec)
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let py = slf.py();
-        let f = py.get_type::<SwitchingFunction>().getattr("from_json")?;
-        Ok((f, (to_json(&slf.get().spec)?,)))
-    }
-    fn __repr__(&self) -> String {
-        repr_of(self.spec.name(), &self.spec)
-    }
-}
-
-py_members! {
-    base SwitchingFunction, spec SwitchingSpec, object switching_object, register register_switching;
 
     /// The ideal relay `sign(x)` (Eq. 15), with `sign(0) = 0`.
-    Sign() () => SwitchingSpec::Sign; {}
+    Sign = Sign() () => SwitchingSpec::Sign; {}
 
     /// `tanh(x / omega)` (Eq. 17; the paper prints "sin", docs/PAPER.md, E4).
     /// `omega > 0` is the width, in the units of `x` (for the 2-SMC, `s'`).
-    Tanh(omega) (omega: f64) => SwitchingSpec::Tanh { omega }; {
-        /// The width `omega`, units of `x`.
-        #[getter]
-        fn omega(slf: PyRef<'_, Self>) -> f64 {
-            match slf.as_super().spec {
-                SwitchingSpec::Tanh { omega } => omega,
-                _ => f64::NAN,
-            }
-        }
-    }
+    Tanh = Tanh(omega) (omega: f64) => SwitchingSpec::Tanh { omega };
+        get {
+            /// The width `omega`, units of `x`.
+            omega: f64
+        } {}
 
     /// Boundary layer `clamp(x / phi, -1, 1)`; `phi > 0` in the units of `x`.
-    Saturation(phi) (phi: f64) => SwitchingSpec::Saturation { phi }; {
-        /// The half-width `phi`, units of `x`.
-        #[getter]
-        fn phi(slf: PyRef<'_, Self>) -> f64 {
-            match slf.as_super().spec {
-                SwitchingSpec::Saturation { phi } => phi,
-                _ => f64::NAN,
-            }
-        }
-    }
+    Saturation = Saturation(phi) (phi: f64) => SwitchingSpec::Saturation { phi };
+        get {
+            /// The half-width `phi`, units of `x`.
+            phi: f64
+        } {}
 
     /// Rational sigmoid `x / (|x| + delta)`; `delta > 0` in the units of `x`.
-    Smooth(delta) (delta: f64) => SwitchingSpec::Smooth { delta }; {
-        /// The width `delta`, units of `x`.
-        #[getter]
-        fn delta(slf: PyRef<'_, Self>) -> f64 {
-            match slf.as_super().spec {
-                SwitchingSpec::Smooth { delta } => delta,
-                _ => f64::NAN,
-            }
-        }
-    }
+    Smooth = Smooth(delta) (delta: f64) => SwitchingSpec::Smooth { delta };
+        get {
+            /// The width `delta`, units of `x`.
+            delta: f64
+        } {}
 }
 
 // ---------------------------------------------------------------------------
@@ -187,65 +107,47 @@ impl ReachingLaw {
     }
 }
 
-#[pymethods]
-impl ReachingLaw {
-    /// `rate(s)`, elementwise for an array.
-    fn rate<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let law = self.law;
-        map_float_or_array(py, "s", s, move |v| law.rate(v))
-    }
-    /// `rate(s)`, elementwise for an array.
-    fn __call__<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        self.rate(py, s)
-    }
-    /// The plain-data form, as a dict.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.spec)
-    }
-    /// The plain-data form, as JSON text.
-    fn to_json(&self) -> PyResult<String> {
-        to_json(&self.spec)
-    }
-    /// The law described by JSON text (as `to_json` gives).
-    #[classmethod]
-    fn from_json(_cls: &Bound<'_, PyType>, py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
-        let spec: ReachingSpec = serde_json::from_str(text).map_err(|e| json_err("text", e))?;
-        reaching_object(py, spec)
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let py = slf.py();
-        let f = py.get_type::<ReachingLaw>().getattr("from_json")?;
-        Ok((f, (to_json(&slf.get().spec)?,)))
-    }
-    fn __repr__(&self) -> String {
-        repr_of(self.spec.name(), &self.spec)
-    }
-}
-
 /// The switching function argument of a law, `Sign()` when omitted.
 fn switching_spec(w: Option<PyRef<'_, SwitchingFunction>>) -> SwitchingSpec {
     w.map(|w| w.spec).unwrap_or(SwitchingSpec::Sign)
 }
 
-py_members! {
-    base ReachingLaw, spec ReachingSpec, object reaching_object, register register_reaching;
+py_family! {
+    base ReachingLaw(ReachingSpec) { field spec, kind(s) s => ReachingSpec }
+    members(frozen);
+    new |spec| ReachingLaw::build(spec);
+    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
+    from_json "The law described by JSON text (as `to_json` gives).",
+        object reaching_object = |spec| ReachingLaw::build(spec);
+    register register_reaching;
+    methods {
+        /// `rate(s)`, elementwise for an array.
+        fn rate<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+            let law = self.law;
+            map_float_or_array(py, "s", s, move |v| law.rate(v))
+        }
+        /// `rate(s)`, elementwise for an array.
+        fn __call__<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+            self.rate(py, s)
+        }
+    }
 
     /// Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
     /// `s` per second, `switching` defaults to `Sign()`.
-    ConstantRate(eps, switching = None)
+    ConstantRate = ConstantRate(eps, switching = None)
         (eps: f64, switching: Option<PyRef<'_, SwitchingFunction>>)
         => ReachingSpec::ConstantRate { eps, switching: switching_spec(switching) }; {}
 
     /// Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
     /// `q > 0` (1/s), `switching` defaults to `Sign()`.
-    Exponential(eps, q, switching = None)
+    Exponential = Exponential(eps, q, switching = None)
         (eps: f64, q: f64, switching: Option<PyRef<'_, SwitchingFunction>>)
         => ReachingSpec::Exponential { eps, q, switching: switching_spec(switching) }; {}
 
     /// The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
     /// (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
     /// Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
-    PowerRate(k = None, alpha = None)
+    PowerRate = PowerRate(k = None, alpha = None)
         (k: Option<f64>, alpha: Option<f64>)
         => ReachingSpec::PowerRate {
             k: k.unwrap_or_else(smc_core::spec::defaults::k),
@@ -270,7 +172,7 @@ py_members! {
 
     /// Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
     /// `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
-    DoublePower(k1, alpha1, k2, alpha2)
+    DoublePower = DoublePower(k1, alpha1, k2, alpha2)
         (k1: f64, alpha1: f64, k2: f64, alpha2: f64)
         => ReachingSpec::DoublePower { k1, alpha1, k2, alpha2 }; {}
 }
@@ -440,8 +342,16 @@ impl NominalModel {
     }
 }
 
-#[pymethods]
-impl NominalModel {
+py_family! {
+    class NominalModel(ModelSpec) { field spec }
+    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
+    from_json "The model described by JSON text.",
+        object model_object = |spec| NominalModel::from_spec(spec);
+    repr(m) Ok(format!(
+        "NominalModel(an={:?}, bn={:?}, cn={:?})",
+        m.model.an, m.model.bn, m.model.cn
+    ));
+    methods {
     #[new]
     #[pyo3(signature = (an, bn, cn))]
     fn new(an: f64, bn: f64, cn: f64) -> PyResult<Self> {
@@ -499,28 +409,6 @@ impl NominalModel {
     fn transfer_function(&self) -> (Vec<f64>, Vec<f64>) {
         (vec![self.model.cn], vec![1.0, self.model.an, self.model.bn])
     }
-    /// The plain-data form, as a dict.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.spec)
-    }
-    /// The plain-data form, as JSON text.
-    fn to_json(&self) -> PyResult<String> {
-        to_json(&self.spec)
-    }
-    /// The model described by JSON text.
-    #[classmethod]
-    fn from_json(_cls: &Bound<'_, PyType>, text: &str) -> PyResult<Self> {
-        Self::from_spec(serde_json::from_str(text).map_err(|e| json_err("text", e))?)
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let f = slf.get_type().getattr("from_json")?;
-        Ok((f, (to_json(&slf.get().spec)?,)))
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "NominalModel(an={:?}, bn={:?}, cn={:?})",
-            self.model.an, self.model.bn, self.model.cn
-        )
     }
 }
 

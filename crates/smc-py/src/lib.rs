@@ -5,6 +5,7 @@ mod convert;
 mod data;
 mod design;
 mod dynamics;
+mod family;
 mod laws;
 mod mc;
 mod observers;
@@ -44,9 +45,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("METRIC_NAMES", sim::METRIC_NAMES.to_vec())?;
     m.add("SIGNAL_NAMES", sim::SIGNAL_NAMES.to_vec())?;
     m.add("CHATTERING_NAMES", sim::CHATTERING_NAMES.to_vec())?;
+    // the families: `__all__` is their members (what `from smc._native
+    // import *` in the package brings in)
+    let mut members = Vec::new();
     // laws
-    laws::register_switching(m)?;
-    laws::register_reaching(m)?;
+    laws::register_switching(m, &mut members)?;
+    laws::register_reaching(m, &mut members)?;
     // not in `__all__`: the families as the package and its tests see them
     m.setattr("_FAMILIES", laws::families(m.py())?)?;
     m.add_class::<laws::LinearSurface>()?;
@@ -54,45 +58,18 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<laws::NominalModel>()?;
     m.add_class::<laws::Fopdt>()?;
     // signals
-    m.add_class::<signals::Reference>()?;
-    m.add_class::<signals::ConstantReference>()?;
-    m.add_class::<signals::StepReference>()?;
-    m.add_class::<signals::SquareReference>()?;
-    m.add_class::<signals::RampReference>()?;
-    m.add_class::<signals::SmoothStepReference>()?;
-    m.add_class::<signals::Disturbance>()?;
-    m.add_class::<signals::StepDisturbance>()?;
-    m.add_class::<signals::PulseDisturbance>()?;
-    m.add_class::<signals::SineDisturbance>()?;
-    m.add_class::<signals::NoiseDisturbance>()?;
+    signals::register_references(m, &mut members)?;
+    signals::register_disturbances(m, &mut members)?;
     m.add_class::<signals::Sensor>()?;
-    m.add_class::<signals::Uncertainty>()?;
-    m.add_class::<signals::NoUncertainty>()?;
-    m.add_class::<signals::FixedUncertainty>()?;
-    m.add_class::<signals::UniformUncertainty>()?;
+    signals::register_uncertainties(m, &mut members)?;
     // dynamics
-    m.add_class::<dynamics::Differentiator>()?;
-    m.add_class::<dynamics::FilteredDifference>()?;
-    m.add_class::<dynamics::Levant>()?;
-    m.add_class::<dynamics::Plant>()?;
-    m.add_class::<dynamics::NominalPlant>()?;
-    m.add_class::<dynamics::FopdtPlant>()?;
-    m.add_class::<dynamics::DrivePlant>()?;
+    dynamics::register_estimators(m, &mut members)?;
+    dynamics::register_plants(m, &mut members)?;
     // encoder observers
-    m.add_class::<observers::EncoderObserver>()?;
-    m.add_class::<observers::TrackingObserver>()?;
-    m.add_class::<observers::ModelObserver>()?;
+    observers::register_observers(m, &mut members)?;
     // controllers
     m.add_class::<controllers::StepOutput>()?;
-    m.add_class::<controllers::Controller>()?;
-    m.add_class::<controllers::Prrl2Smc>()?;
-    m.add_class::<controllers::Eker2Smc>()?;
-    m.add_class::<controllers::Reaching2Smc>()?;
-    m.add_class::<controllers::Smc>()?;
-    m.add_class::<controllers::SmcReaching>()?;
-    m.add_class::<controllers::SuperTwisting>()?;
-    m.add_class::<controllers::Pid>()?;
-    m.add_class::<controllers::PidZn>()?;
+    controllers::register_controllers(m, &mut members)?;
     // simulation
     m.add_class::<sim::Scenario>()?;
     m.add_class::<sim::Run>()?;
@@ -126,5 +103,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // design for any plant
     m.add_class::<design::PyDesign>()?;
     m.add_function(wrap_pyfunction!(design::py_dmax_from_uncertainty, m)?)?;
+    m.setattr("__all__", members)?;
     Ok(())
 }

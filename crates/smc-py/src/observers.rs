@@ -9,7 +9,8 @@ use smc_core::observer::EncoderObserver as _;
 use smc_core::{Design, RPM_PER_UNIT};
 
 use crate::convert::{int_in, param_err, positive, value_error};
-use crate::data::{repr_of, to_json, to_py};
+use crate::data::repr_of;
+use crate::family::py_family;
 use crate::laws::NominalModel;
 
 /// Base class of the encoder observers: they take the raw count of an
@@ -81,8 +82,19 @@ fn count_arg(obj: &Bound<'_, PyAny>) -> PyResult<u32> {
     Ok(int_in("count", obj, 0, i128::from(u32::MAX))? as u32)
 }
 
-#[pymethods]
-impl EncoderObserver {
+/// The `cpr` argument: counts per revolution, an integer in [1, 2^32).
+fn cpr_arg(cpr: &Bound<'_, PyAny>) -> PyResult<u32> {
+    Ok(int_in("cpr", cpr, 1, i128::from(u32::MAX))? as u32)
+}
+
+py_family! {
+    base EncoderObserver(ObserverSpec) { field spec, kind(s) s => ObserverSpec }
+    members();
+    new |(spec, dt, model)| EncoderObserver::build(spec, dt, model);
+    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
+    repr(o) Ok(repr_of("EncoderObserver", &o.spec));
+    register register_observers;
+    methods {
     /// Feeds the counter value `count` (an integer in [0, 2^32)) and
     /// returns `(y rpm, y_dot rpm/s, d rpm/s^2)`.
     fn update(&mut self, count: &Bound<'_, PyAny>) -> PyResult<(f64, f64, f64)> {
@@ -173,79 +185,61 @@ impl EncoderObserver {
     fn cpr(&self) -> PyResult<u32> {
         Ok(self.spec.encoder().map_err(param_err)?.cpr)
     }
-    /// The plain-data form, as a dict.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.spec)
     }
-    /// The plain-data form, as JSON text.
-    fn to_json(&self) -> PyResult<String> {
-        to_json(&self.spec)
-    }
-    fn __repr__(&self) -> String {
-        repr_of("EncoderObserver", &self.spec)
-    }
-}
 
-/// Tracking observer (a phase-locked loop on the count, as ODrive and
-/// moteus run) with states position, speed and acceleration and a triple
-/// pole at `bandwidth` (rad/s; default `min(1000, 0.25/dt)`), on an
-/// encoder of `cpr` counts per revolution read through a `counter_bits`
-/// counter, at sample period `dt` (s). Knows nothing of the plant; a
-/// standstill dead band reports 0 rpm at rest.
-#[pyclass(module = "smc._native", extends = EncoderObserver)]
-pub struct TrackingObserver;
+    /// Tracking observer (a phase-locked loop on the count, as ODrive and
+    /// moteus run) with states position, speed and acceleration and a triple
+    /// pole at `bandwidth` (rad/s; default `min(1000, 0.25/dt)`), on an
+    /// encoder of `cpr` counts per revolution read through a `counter_bits`
+    /// counter, at sample period `dt` (s). Knows nothing of the plant; a
+    /// standstill dead band reports 0 rpm at rest.
+    TrackingObserver = Tracking(cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4)
+        (
+            cpr: &Bound<'_, PyAny>,
+            counter_bits: Option<&Bound<'_, PyAny>>,
+            bandwidth: Option<f64>,
+            dt: f64,
+        )
+        => (
+            ObserverSpec::Tracking {
+                cpr: cpr_arg(cpr)?,
+                counter_bits: self::counter_bits(counter_bits)?,
+                bandwidth,
+            },
+            dt,
+            None,
+        );
+        {}
 
-#[pymethods]
-impl TrackingObserver {
-    #[new]
-    #[pyo3(signature = (cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4))]
-    fn new(
-        cpr: &Bound<'_, PyAny>,
-        counter_bits: Option<&Bound<'_, PyAny>>,
-        bandwidth: Option<f64>,
-        dt: f64,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ObserverSpec::Tracking {
-            cpr: int_in("cpr", cpr, 1, i128::from(u32::MAX))? as u32,
-            counter_bits: self::counter_bits(counter_bits)?,
-            bandwidth,
-        };
-        Ok(PyClassInitializer::from(EncoderObserver::build(spec, dt, None)?).add_subclass(Self))
-    }
-}
-
-/// Model-based extended state observer: the nominal `model` (default the
-/// paper's) driven by the applied command, corrected by the count, with
-/// the lumped disturbance as a fourth state (no speed bias from model
-/// mismatch), discretised exactly at `dt` (s), four poles at `bandwidth`
-/// (rad/s; default twice the controller's reaching bandwidth, 320 rad/s
-/// for the paper's design, capped at 0.25/dt), on an encoder of `cpr`
-/// counts per revolution read through a `counter_bits` counter. As a
-/// controller's observer it uses the controller's model; with
-/// `feed_forward=True` its disturbance estimate also enters the
-/// controller's equivalent control (a load is then removed at the
-/// observer's bandwidth rather than by the surface's slow integral).
-#[pyclass(module = "smc._native", extends = EncoderObserver)]
-pub struct ModelObserver;
-
-#[pymethods]
-impl ModelObserver {
-    #[new]
-    #[pyo3(signature = (cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4, model = None, feed_forward = false))]
-    fn new(
-        cpr: &Bound<'_, PyAny>,
-        counter_bits: Option<&Bound<'_, PyAny>>,
-        bandwidth: Option<f64>,
-        dt: f64,
-        model: Option<PyRef<'_, NominalModel>>,
-        feed_forward: bool,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let spec = ObserverSpec::Model {
-            cpr: int_in("cpr", cpr, 1, i128::from(u32::MAX))? as u32,
-            counter_bits: self::counter_bits(counter_bits)?,
-            bandwidth,
-            feed_forward,
-        };
-        Ok(PyClassInitializer::from(EncoderObserver::build(spec, dt, model)?).add_subclass(Self))
-    }
+    /// Model-based extended state observer: the nominal `model` (default the
+    /// paper's) driven by the applied command, corrected by the count, with
+    /// the lumped disturbance as a fourth state (no speed bias from model
+    /// mismatch), discretised exactly at `dt` (s), four poles at `bandwidth`
+    /// (rad/s; default twice the controller's reaching bandwidth, 320 rad/s
+    /// for the paper's design, capped at 0.25/dt), on an encoder of `cpr`
+    /// counts per revolution read through a `counter_bits` counter. As a
+    /// controller's observer it uses the controller's model; with
+    /// `feed_forward=True` its disturbance estimate also enters the
+    /// controller's equivalent control (a load is then removed at the
+    /// observer's bandwidth rather than by the surface's slow integral).
+    ModelObserver = Model(cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4, model = None, feed_forward = false)
+        (
+            cpr: &Bound<'_, PyAny>,
+            counter_bits: Option<&Bound<'_, PyAny>>,
+            bandwidth: Option<f64>,
+            dt: f64,
+            model: Option<PyRef<'_, NominalModel>>,
+            feed_forward: bool,
+        )
+        => (
+            ObserverSpec::Model {
+                cpr: cpr_arg(cpr)?,
+                counter_bits: self::counter_bits(counter_bits)?,
+                bandwidth,
+                feed_forward,
+            },
+            dt,
+            model,
+        );
+        {}
 }

@@ -1,0 +1,300 @@
+//! The Python classes of a family (switching functions, reaching laws,
+//! references, disturbances, uncertainties, plants, controllers, `y'`
+//! estimators, encoder observers) from one table per family, the
+//! `py_family!` invocation next to the family's base class.
+//!
+//! A family is a base class holding the plain-data form of its member (a
+//! spec: a `kind`-tagged serde enum, or for the controllers the setup
+//! around one) and one subclass per variant of that enum. What every
+//! family has in common is generated here: the members' classes and
+//! constructors, their getters, and on the base `to_dict`, `to_json`,
+//! `from_json`, pickling (`__reduce__` through `from_json`) and `__repr__`;
+//! `object` (the Python object of the concrete class of a spec: a `match`
+//! that does not compile when a variant has no class) and `register`
+//! (which also lists the members for the module's `__all__`). The
+//! base class itself (its fields, its `build`, its own methods) stays with
+//! the family, as do the members' own methods. The Rust spellings of the
+//! entries are what `scripts/stubgen.py` reads to write the family
+//! sections of the stub.
+
+use pyo3::prelude::*;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::convert::json_err;
+use crate::data::{repr_of, to_json};
+
+/// A base class of a family, holding the plain-data form of its member.
+pub trait FamilyBase: pyo3::PyClass + Sized {
+    /// The plain-data form (what `to_json` writes and `from_json` reads).
+    type Spec: Serialize + DeserializeOwned + Copy;
+    /// This object's plain-data form.
+    fn spec(&self) -> &Self::Spec;
+    /// The name of the Python class of the member `spec` describes.
+    fn class_name(spec: &Self::Spec) -> &'static str;
+    /// `base` as a Python object of its member's class.
+    fn object(py: Python<'_>, base: Self) -> PyResult<Py<PyAny>>;
+    /// The `repr`: by default `Class(field=value, ...)`, which reads back
+    /// as a constructor call.
+    fn repr(&self) -> PyResult<String> {
+        Ok(repr_of(Self::class_name(self.spec()), self.spec()))
+    }
+}
+
+/// The plain-data form read from JSON text (`from_json`).
+pub fn parse_json<S: DeserializeOwned>(text: &str) -> PyResult<S> {
+    serde_json::from_str(text).map_err(|e| json_err("text", e))
+}
+
+/// `__reduce__`: the base's `from_json` and the JSON text, so that a
+/// pickled member is rebuilt (and validated) from its plain-data form.
+pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+    let f = slf.py().get_type::<B>().getattr("from_json")?;
+    Ok((f, (to_json(slf.borrow().spec())?,)))
+}
+
+/// One family's classes; see the module docs. The header:
+///
+/// ```text
+/// base Base(Spec) { field spec, kind(s) <&Kind from s: &Spec> => Kind }
+/// members(<pyclass flags of the members>);
+/// new |<pattern>| <PyResult<Base> from what an entry's constructor gives>;
+/// to_dict "doc", to_json "doc";
+/// from_json "doc", object name = |spec| <PyResult<Base> from spec>;  (optional)
+/// repr(s) <PyResult<String> from s: &Spec>;                        (optional)
+/// register name;
+/// methods { <the base's own methods> }
+/// ```
+///
+/// then one entry per member:
+///
+/// ```text
+/// /// docs
+/// Class = Variant(<pyo3 signature>) (<arguments>) => <constructor value>;
+///     get { /// docs
+///           field: type, ... }                                     (optional)
+///     { <the member's own methods> }
+/// ```
+///
+/// An entry without `(signature) (arguments) => value` writes its own
+/// `#[new]` among its methods. A family without a spec (the `y'`
+/// estimators) has the header `base Base; members(...); register name;`
+/// and gets the members' classes and `register` only.
+macro_rules! py_family {
+    (
+        base $Base:ident($Spec:ty) { field $field:ident, kind($k:ident) $kind:expr => $Kind:ident }
+        members($($flag:ident),*);
+        new |$np:pat_param| $newb:expr;
+        to_dict $dict_doc:literal, to_json $json_doc:literal;
+        $(from_json $from_doc:literal, object $object:ident = |$bs:ident| $build:expr;)?
+        $(repr($rs:ident) $repr:expr;)?
+        register $register:ident;
+        methods { $($base_extra:tt)* }
+        $($entries:tt)*
+    ) => {
+        impl $Base {
+            /// The variant of the family's enum that `spec` holds.
+            fn family_kind($k: &$Spec) -> &$Kind {
+                $kind
+            }
+        }
+
+        crate::family::py_family! {
+            @base $Base($Spec) $field [$dict_doc] [$json_doc]
+            [$($from_doc $object |$bs| $build)?] { $($base_extra)* }
+        }
+
+        crate::family::py_family! {
+            @impl $Base($Spec) $field $Kind [$(let $rs = ; $repr)?] []
+            $($entries)*
+        }
+        crate::family::py_family! {
+            @members $Base $Kind [$($flag),*] [$np] [$newb] [$register] [] $($entries)*
+        }
+    };
+
+    // A class of its own (no members): the base is the concrete class.
+    (
+        class $Base:ident($Spec:ty) { field $field:ident }
+        to_dict $dict_doc:literal, to_json $json_doc:literal;
+        from_json $from_doc:literal, object $object:ident = |$bs:ident| $build:expr;
+        $(repr($rs:ident) $repr:expr;)?
+        methods { $($base_extra:tt)* }
+    ) => {
+        impl crate::family::FamilyBase for $Base {
+            type Spec = $Spec;
+            fn spec(&self) -> &$Spec {
+                &self.$field
+            }
+            fn class_name(_: &$Spec) -> &'static str {
+                stringify!($Base)
+            }
+            fn object(py: Python<'_>, base: Self) -> PyResult<Py<PyAny>> {
+                Ok(Py::new(py, base)?.into_any())
+            }
+            $(
+                fn repr(&self) -> PyResult<String> {
+                    let $rs = self;
+                    $repr
+                }
+            )?
+        }
+
+        crate::family::py_family! {
+            @base $Base($Spec) $field [$dict_doc] [$json_doc]
+            [$from_doc $object |$bs| $build] { $($base_extra)* }
+        }
+    };
+
+    // The base's methods, and `object`.
+    (@base $Base:ident($Spec:ty) $field:ident [$dict_doc:literal] [$json_doc:literal]
+        [$($from_doc:literal $object:ident |$bs:ident| $build:expr)?] { $($base_extra:tt)* }
+    ) => {
+        #[pymethods]
+        impl $Base {
+            $($base_extra)*
+            #[doc = $dict_doc]
+            fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                crate::data::to_py(py, &self.$field)
+            }
+            #[doc = $json_doc]
+            fn to_json(&self) -> PyResult<String> {
+                crate::data::to_json(&self.$field)
+            }
+            $(
+                #[doc = $from_doc]
+                #[classmethod]
+                fn from_json(
+                    _cls: &Bound<'_, pyo3::types::PyType>,
+                    py: Python<'_>,
+                    text: &str,
+                ) -> PyResult<Py<PyAny>> {
+                    $object(py, crate::family::parse_json(text)?)
+                }
+                fn __reduce__<'py>(
+                    slf: &Bound<'py, Self>,
+                ) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+                    crate::family::reduce(slf)
+                }
+            )?
+            fn __repr__(&self) -> PyResult<String> {
+                crate::family::FamilyBase::repr(self)
+            }
+        }
+
+        $(
+            /// A Python object of the concrete class of `spec`.
+            pub fn $object(py: Python<'_>, $bs: $Spec) -> PyResult<Py<PyAny>> {
+                <$Base as crate::family::FamilyBase>::object(py, $build?)
+            }
+        )?
+    };
+
+    (
+        base $Base:ident;
+        members($($flag:ident),*);
+        register $register:ident;
+        $($entries:tt)*
+    ) => {
+        crate::family::py_family! {
+            @members $Base $Base [$($flag),*] [_] [unreachable!()] [$register] [] $($entries)*
+        }
+    };
+
+    // The trait implementation, once every entry's class and variant are
+    // collected.
+    (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident
+        [$(let $rs:ident = ; $repr:expr)?] [$($Class:ident = $V:ident)*]
+    ) => {
+        impl crate::family::FamilyBase for $Base {
+            type Spec = $Spec;
+            fn spec(&self) -> &$Spec {
+                &self.$field
+            }
+            fn class_name(spec: &$Spec) -> &'static str {
+                match *Self::family_kind(spec) {
+                    $( $Kind::$V { .. } => stringify!($Class), )*
+                }
+            }
+            fn object(py: Python<'_>, base: Self) -> PyResult<Py<PyAny>> {
+                let kind = *Self::family_kind(&base.$field);
+                let init = PyClassInitializer::from(base);
+                Ok(match kind {
+                    $( $Kind::$V { .. } => Py::new(py, init.add_subclass($Class))?.into_any(), )*
+                })
+            }
+            $(
+                fn repr(&self) -> PyResult<String> {
+                    let $rs = self;
+                    $repr
+                }
+            )?
+        }
+    };
+    (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt [$($acc:tt)*]
+        $(#[$doc:meta])*
+        $Class:ident = $V:ident $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
+        $(get { $($getters:tt)* })?
+        { $($extra:tt)* }
+        $($rest:tt)*
+    ) => {
+        crate::family::py_family! {
+            @impl $Base($Spec) $field $Kind $r [$($acc)* $Class = $V] $($rest)*
+        }
+    };
+
+    // The members' classes, one entry at a time.
+    (@members $Base:ident $Kind:ident $flags:tt $np:tt $newb:tt [$register:ident] [$($done:ident)*]) => {
+        /// Adds the base class and every member's class to `m`, and the
+        /// members' names to `members`.
+        pub fn $register(m: &Bound<'_, PyModule>, members: &mut Vec<&'static str>) -> PyResult<()> {
+            m.add_class::<$Base>()?;
+            $(
+                m.add_class::<$done>()?;
+                members.push(stringify!($done));
+            )*
+            Ok(())
+        }
+    };
+    (@members $Base:ident $Kind:ident [$($flag:ident),*] [$np:pat_param] [$newb:expr] $reg:tt [$($done:ident)*]
+        $(#[$doc:meta])*
+        $Class:ident = $V:ident $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
+        $(get { $( $(#[$gdoc:meta])* $g:ident: $gty:ty ),* $(,)? })?
+        { $($extra:tt)* }
+        $($rest:tt)*
+    ) => {
+        $(#[$doc])*
+        #[pyclass(module = "smc._native", extends = $Base $(, $flag)*)]
+        pub struct $Class;
+
+        #[pymethods]
+        impl $Class {
+            $(
+                #[new]
+                #[pyo3(signature = ($($sig)*))]
+                #[allow(clippy::too_many_arguments)]
+                fn new($($arg: $aty),*) -> PyResult<PyClassInitializer<Self>> {
+                    let $np = $new;
+                    Ok(PyClassInitializer::from($newb?).add_subclass($Class))
+                }
+            )?
+            $($(
+                $(#[$gdoc])*
+                #[getter]
+                fn $g(slf: PyRef<'_, Self>) -> $gty {
+                    match *$Base::family_kind(crate::family::FamilyBase::spec(&**slf.as_super())) {
+                        $Kind::$V { $g, .. } => $g,
+                        _ => unreachable!("a {} holds its own variant", stringify!($Class)),
+                    }
+                }
+            )*)?
+            $($extra)*
+        }
+
+        crate::family::py_family! {
+            @members $Base $Kind [$($flag),*] [$np] [$newb] $reg [$($done)* $Class] $($rest)*
+        }
+    };
+}
+
+pub(crate) use py_family;
