@@ -8,11 +8,11 @@ one entry per member class, with its docs, its pyo3 signature, its
 arguments' Rust types, its getters and its own methods. This script reads
 those tables and writes, between the markers of each family in the stub,
 one stub class per member (``__new__``, properties, methods, docstrings),
-and the stub's ``__all__``: the members' names, as the extension's
-``__all__`` (crates/smc-py/src/lib.rs) has them. The base
+the members' names at the end of the stub's ``__all__``, and one import
+line per member in python/smc/__init__.py (between its markers). The base
 classes stay written by hand above the markers (their methods are the
 family's own). python/tests/test_stubgen.py fails when the committed stub
-is not what this script writes.
+or package init is not what this script writes.
 
     python scripts/stubgen.py          # rewrite the family sections
     python scripts/stubgen.py --check  # exit 1 when they differ
@@ -34,7 +34,10 @@ STUB = ROOT / "python" / "smc" / "_native.pyi"
 WIDTH = 106
 """The stub's line width (what its hand-written parts are formatted to)."""
 
-ALL_MARKER = "# the members of the families, as the extension's `__all__` has them (scripts/stubgen.py)"
+ALL_MARKER = "    # the members of the families (scripts/stubgen.py)"
+INIT = ROOT / "python" / "smc" / "__init__.py"
+INIT_BEGIN = "# -- the members of the families (scripts/stubgen.py) --"
+INIT_END = "# -- end of the members of the families --"
 
 
 def begin_marker(base: str) -> str:
@@ -377,20 +380,33 @@ def generate(text: str) -> str:
             body += ["", *member_stub(fam.base, member)]
         text = head + begin + "\n" + "\n".join([*body, ""]) + "\n" + end + tail
     head, rest = text.split(ALL_MARKER + "\n", 1)
-    tail = rest[rest.index("]\n") + 2 :]
+    tail = rest[rest.index("]\n") :]
     names = [m.cls for fam in fams for m in fam.members]
-    return head + ALL_MARKER + "\n__all__ = [\n" + "".join(f'    "{n}",\n' for n in names) + "]\n" + tail
+    return head + ALL_MARKER + "\n" + "".join(f'    "{n}",\n' for n in names) + tail
+
+
+def generate_init(text: str) -> str:
+    """The package's `__init__.py` `text` with the members' import lines
+    written from the Rust tables."""
+    head, rest = text.split(INIT_BEGIN + "\n", 1)
+    _, tail = rest.split(INIT_END, 1)
+    names = [m.cls for fam in families() for m in fam.members]
+    return head + INIT_BEGIN + "\n" + "".join(f"from smc._native import {n} as {n}\n" for n in names) + INIT_END + tail
 
 
 def main() -> int:
-    text = STUB.read_text()
-    want = generate(text)
-    if "--check" in sys.argv[1:]:
+    stale = []
+    for path, gen in ((STUB, generate), (INIT, generate_init)):
+        text = path.read_text()
+        want = gen(text)
         if want != text:
-            print("python/smc/_native.pyi: the family sections differ from the Rust tables; run scripts/stubgen.py")
-            return 1
-        return 0
-    STUB.write_text(want)
+            stale.append(path.relative_to(ROOT))
+            if "--check" not in sys.argv[1:]:
+                path.write_text(want)
+    if "--check" in sys.argv[1:]:
+        for path in stale:
+            print(f"{path}: the members differ from the Rust tables; run scripts/stubgen.py")
+        return 1 if stale else 0
     return 0
 
 

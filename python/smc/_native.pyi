@@ -1,10 +1,10 @@
 # Stub of the native module (crates/smc-py), checked against the built
 # extension by `python -m mypy.stubtest smc._native`. The members of each
-# family (between the `# -- the members of ...` markers) and `__all__` (the
-# members' names, what `from smc._native import *` brings in) are written
-# by `python scripts/stubgen.py` from the `py_family!` tables of
-# crates/smc-py/src and checked by python/tests/test_stubgen.py; the rest
-# is written by hand. The
+# family (between the `# -- the members of ...` markers) and their names at
+# the end of `__all__` are written by `python scripts/stubgen.py` from the
+# `py_family!` tables of crates/smc-py/src (as are their import lines in
+# smc/__init__.py) and checked by python/tests/test_stubgen.py; the rest is
+# written by hand. The
 # docstrings are the extension's (the Rust doc comments), written by
 # `python scripts/stub_docs.py` and checked by python/tests/test_stub_docs.py:
 # edit the Rust docs, then rerun the script.
@@ -26,8 +26,55 @@ _Float = float
 _ArrayLike = npt.ArrayLike
 _FloatOrArray = float | npt.NDArray[np.float64]
 
-# the members of the families, as the extension's `__all__` has them (scripts/stubgen.py)
 __all__ = [
+    "Controller",
+    "Differentiator",
+    "Disturbance",
+    "Fopdt",
+    "Identification",
+    "LinearSurface",
+    "METRIC_NAMES",
+    "NominalModel",
+    "PidSurface",
+    "Plant",
+    "Progress",
+    "RPM_PER_UNIT",
+    "ReachingLaw",
+    "Reference",
+    "Run",
+    "SIGNAL_NAMES",
+    "CHATTERING_NAMES",
+    "chattering_metrics",
+    "EncoderObserver",
+    "Scenario",
+    "Sensor",
+    "StepOutput",
+    "SwitchingFunction",
+    "Uncertainty",
+    "__version__",
+    # design for any plant
+    "Design",
+    "dmax_from_uncertainty",
+    "control_energy",
+    "disturbance_recovery",
+    "iae",
+    "identify_step",
+    "ise",
+    "itae",
+    "montecarlo",
+    "overshoot_percent",
+    "paper_cases",
+    "paper_controllers",
+    "paper_design",
+    "reaching_time",
+    "rise_time",
+    "run_seed",
+    "settling_time",
+    "simulate",
+    "steady_state_error",
+    "sweep",
+    "total_variation",
+    # the members of the families (scripts/stubgen.py)
     "Prrl2Smc",
     "Eker2Smc",
     "Reaching2Smc",

@@ -10,12 +10,11 @@
 //! constructors, their getters, and on the base `to_dict`, `to_json`,
 //! `from_json`, pickling (`__reduce__` through `from_json`) and `__repr__`;
 //! `object` (the Python object of the concrete class of a spec: a `match`
-//! that does not compile when a variant has no class) and `register`
-//! (which also lists the members for the module's `__all__`). The
+//! that does not compile when a variant has no class) and `register`. The
 //! base class itself (its fields, its `build`, its own methods) stays with
 //! the family, as do the members' own methods. The Rust spellings of the
-//! entries are what `scripts/stubgen.py` reads to write the family
-//! sections of the stub.
+//! entries are what `scripts/stubgen.py` reads to write the members'
+//! sections of the stub and their import lines in `python/smc/__init__.py`.
 
 use pyo3::prelude::*;
 use serde::Serialize;
@@ -245,14 +244,10 @@ macro_rules! py_family {
 
     // The members' classes, one entry at a time.
     (@members $Base:ident $Kind:ident $flags:tt $np:tt $newb:tt [$register:ident] [$($done:ident)*]) => {
-        /// Adds the base class and every member's class to `m`, and the
-        /// members' names to `members`.
-        pub fn $register(m: &Bound<'_, PyModule>, members: &mut Vec<&'static str>) -> PyResult<()> {
+        /// Adds the base class and every member's class to `m`.
+        pub fn $register(m: &Bound<'_, PyModule>) -> PyResult<()> {
             m.add_class::<$Base>()?;
-            $(
-                m.add_class::<$done>()?;
-                members.push(stringify!($done));
-            )*
+            $( m.add_class::<$done>()?; )*
             Ok(())
         }
     };

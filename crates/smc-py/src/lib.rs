@@ -45,12 +45,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("METRIC_NAMES", sim::METRIC_NAMES.to_vec())?;
     m.add("SIGNAL_NAMES", sim::SIGNAL_NAMES.to_vec())?;
     m.add("CHATTERING_NAMES", sim::CHATTERING_NAMES.to_vec())?;
-    // the families: `__all__` is their members (what `from smc._native
-    // import *` in the package brings in)
-    let mut members = Vec::new();
     // laws
-    laws::register_switching(m, &mut members)?;
-    laws::register_reaching(m, &mut members)?;
+    laws::register_switching(m)?;
+    laws::register_reaching(m)?;
     // not in `__all__`: the families as the package and its tests see them
     m.setattr("_FAMILIES", laws::families(m.py())?)?;
     m.add_class::<laws::LinearSurface>()?;
@@ -58,18 +55,18 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<laws::NominalModel>()?;
     m.add_class::<laws::Fopdt>()?;
     // signals
-    signals::register_references(m, &mut members)?;
-    signals::register_disturbances(m, &mut members)?;
+    signals::register_references(m)?;
+    signals::register_disturbances(m)?;
     m.add_class::<signals::Sensor>()?;
-    signals::register_uncertainties(m, &mut members)?;
+    signals::register_uncertainties(m)?;
     // dynamics
-    dynamics::register_estimators(m, &mut members)?;
-    dynamics::register_plants(m, &mut members)?;
+    dynamics::register_estimators(m)?;
+    dynamics::register_plants(m)?;
     // encoder observers
-    observers::register_observers(m, &mut members)?;
+    observers::register_observers(m)?;
     // controllers
     m.add_class::<controllers::StepOutput>()?;
-    controllers::register_controllers(m, &mut members)?;
+    controllers::register_controllers(m)?;
     // simulation
     m.add_class::<sim::Scenario>()?;
     m.add_class::<sim::Run>()?;
@@ -103,6 +100,5 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // design for any plant
     m.add_class::<design::PyDesign>()?;
     m.add_function(wrap_pyfunction!(design::py_dmax_from_uncertainty, m)?)?;
-    m.setattr("__all__", members)?;
     Ok(())
 }
