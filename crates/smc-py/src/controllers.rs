@@ -287,12 +287,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common {
-                model,
-                dt,
-                u_max,
-                estimator,
-            },
+            Common { model, dt, u_max, estimator },
             ControllerSpec::Prrl {
                 surface: surface(kp, ki, kd, beta, on_surface),
                 lambda1: lambda1.unwrap_or_else(defaults::lambda1),
@@ -327,12 +322,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common {
-                model,
-                dt,
-                u_max,
-                estimator,
-            },
+            Common { model, dt, u_max, estimator },
             ControllerSpec::Eker {
                 surface: surface(kp, ki, kd, beta, on_surface),
                 lambda1: lambda1.unwrap_or_else(defaults::lambda1),
@@ -364,12 +354,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common {
-                model,
-                dt,
-                u_max,
-                estimator,
-            },
+            Common { model, dt, u_max, estimator },
             ControllerSpec::Reaching2Smc {
                 surface: surface(kp, ki, kd, beta, on_surface),
                 lambda1: lambda1.unwrap_or_else(defaults::lambda1),
@@ -396,12 +381,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common {
-                model,
-                dt,
-                u_max,
-                estimator,
-            },
+            Common { model, dt, u_max, estimator },
             ControllerSpec::Smc {
                 lc: lc.unwrap_or_else(defaults::lc),
                 k_sw: k_sw.unwrap_or_else(defaults::ks),
@@ -424,12 +404,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common {
-                model,
-                dt,
-                u_max,
-                estimator,
-            },
+            Common { model, dt, u_max, estimator },
             ControllerSpec::SmcReaching {
                 lc: lc.unwrap_or_else(defaults::lc),
                 reaching: reaching.spec,
@@ -451,12 +426,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common {
-                model,
-                dt,
-                u_max,
-                estimator,
-            },
+            Common { model, dt, u_max, estimator },
             ControllerSpec::SuperTwisting {
                 lc: lc.unwrap_or_else(defaults::lc),
                 k1: k1.unwrap_or_else(defaults::k1),
@@ -481,12 +451,7 @@ py_family! {
             u_max: Option<f64>,
         )
         => (
-            Common {
-                model: None,
-                dt,
-                u_max,
-                estimator: None,
-            },
+            Common { model: None, dt, u_max, estimator: None },
             ControllerSpec::Pid {
                 kp,
                 ki,

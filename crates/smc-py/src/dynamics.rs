@@ -254,10 +254,9 @@ impl Plant {
 }
 
 py_family! {
-    base Plant(PlantSpec) { field spec, kind(s) s => PlantSpec }
+    base Plant(PlantSpec);
     members();
     new |(spec, h)| Plant::build(spec, h);
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     from_json "The plant described by JSON text.",
         object plant_object = |spec| Plant::build(spec, 1e-4);
     register register_plants;

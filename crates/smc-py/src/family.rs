@@ -56,11 +56,12 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 ///
 /// ```text
 /// base Base(Spec) { field spec, kind(s) <&Kind from s: &Spec> => Kind }
+///     (or `base Base(Spec);` when the field `spec` holds the enum itself)
 /// members(<pyclass flags of the members>);
 /// new |<pattern>| <PyResult<Base> from what an entry's constructor gives>;
-/// to_dict "doc", to_json "doc";
+/// to_dict "doc", to_json "doc";                                   (optional)
 /// from_json "doc", object name = |spec| <PyResult<Base> from spec>;  (optional)
-/// repr(s) <PyResult<String> from s: &Spec>;                        (optional)
+/// repr(b) <PyResult<String> from b: &Base>;                        (optional)
 /// register name;
 /// methods { <the base's own methods> }
 /// ```
@@ -80,11 +81,17 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 /// estimators) has the header `base Base; members(...); register name;`
 /// and gets the members' classes and `register` only.
 macro_rules! py_family {
+    // The base holds the family's enum itself in its field `spec`.
+    (base $Base:ident($Spec:ident); $($rest:tt)*) => {
+        crate::family::py_family! {
+            base $Base($Spec) { field spec, kind(s) s => $Spec } $($rest)*
+        }
+    };
     (
         base $Base:ident($Spec:ty) { field $field:ident, kind($k:ident) $kind:expr => $Kind:ident }
         members($($flag:ident),*);
         new |$np:pat_param| $newb:expr;
-        to_dict $dict_doc:literal, to_json $json_doc:literal;
+        $(to_dict $dict_doc:literal, to_json $json_doc:literal;)?
         $(from_json $from_doc:literal, object $object:ident = |$bs:ident| $build:expr;)?
         $(repr($rs:ident) $repr:expr;)?
         register $register:ident;
@@ -99,7 +106,7 @@ macro_rules! py_family {
         }
 
         crate::family::py_family! {
-            @base $Base($Spec) $field [$dict_doc] [$json_doc]
+            @base $Base($Spec) $field [$($dict_doc)?] [$($json_doc)?]
             [$($from_doc $object |$bs| $build)?] { $($base_extra)* }
         }
 
@@ -115,22 +122,35 @@ macro_rules! py_family {
     // A class of its own (no members): the base is the concrete class.
     (
         class $Base:ident($Spec:ty) { field $field:ident }
-        to_dict $dict_doc:literal, to_json $json_doc:literal;
+        $(to_dict $dict_doc:literal, to_json $json_doc:literal;)?
         from_json $from_doc:literal, object $object:ident = |$bs:ident| $build:expr;
         $(repr($rs:ident) $repr:expr;)?
         methods { $($base_extra:tt)* }
+    ) => {
+        crate::family::py_family! {
+            @trait $Base($Spec) $field [$(let $rs = ; $repr)?]
+            class_name(_spec) { stringify!($Base) }
+            object(py, base) { Ok(Py::new(py, base)?.into_any()) }
+        }
+
+        crate::family::py_family! {
+            @base $Base($Spec) $field [$($dict_doc)?] [$($json_doc)?]
+            [$from_doc $object |$bs| $build] { $($base_extra)* }
+        }
+    };
+
+    // `FamilyBase`, from the bodies of `class_name` and `object`.
+    (@trait $Base:ident($Spec:ty) $field:ident [$(let $rs:ident = ; $repr:expr)?]
+        class_name($cs:ident) $class_name:block
+        object($py:ident, $base:ident) $object:block
     ) => {
         impl crate::family::FamilyBase for $Base {
             type Spec = $Spec;
             fn spec(&self) -> &$Spec {
                 &self.$field
             }
-            fn class_name(_: &$Spec) -> &'static str {
-                stringify!($Base)
-            }
-            fn object(py: Python<'_>, base: Self) -> PyResult<Py<PyAny>> {
-                Ok(Py::new(py, base)?.into_any())
-            }
+            fn class_name($cs: &$Spec) -> &'static str $class_name
+            fn object($py: Python<'_>, $base: Self) -> PyResult<Py<PyAny>> $object
             $(
                 fn repr(&self) -> PyResult<String> {
                     let $rs = self;
@@ -138,14 +158,16 @@ macro_rules! py_family {
                 }
             )?
         }
-
-        crate::family::py_family! {
-            @base $Base($Spec) $field [$dict_doc] [$json_doc]
-            [$from_doc $object |$bs| $build] { $($base_extra)* }
-        }
     };
 
-    // The base's methods, and `object`.
+    // The base's methods, and `object`; `to_dict` and `to_json` with the
+    // docs of a spec unless the table gives its own.
+    (@base $Base:ident($Spec:ty) $field:ident [] [] $($rest:tt)*) => {
+        crate::family::py_family! {
+            @base $Base($Spec) $field
+            ["The plain-data form, as a dict."] ["The plain-data form, as JSON text."] $($rest)*
+        }
+    };
     (@base $Base:ident($Spec:ty) $field:ident [$dict_doc:literal] [$json_doc:literal]
         [$($from_doc:literal $object:ident |$bs:ident| $build:expr)?] { $($base_extra:tt)* }
     ) => {
@@ -202,32 +224,21 @@ macro_rules! py_family {
 
     // The trait implementation, once every entry's class and variant are
     // collected.
-    (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident
-        [$(let $rs:ident = ; $repr:expr)?] [$($Class:ident = $V:ident)*]
-    ) => {
-        impl crate::family::FamilyBase for $Base {
-            type Spec = $Spec;
-            fn spec(&self) -> &$Spec {
-                &self.$field
-            }
-            fn class_name(spec: &$Spec) -> &'static str {
+    (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt [$($Class:ident = $V:ident)*]) => {
+        crate::family::py_family! {
+            @trait $Base($Spec) $field $r
+            class_name(spec) {
                 match *Self::family_kind(spec) {
                     $( $Kind::$V { .. } => stringify!($Class), )*
                 }
             }
-            fn object(py: Python<'_>, base: Self) -> PyResult<Py<PyAny>> {
+            object(py, base) {
                 let kind = *Self::family_kind(&base.$field);
                 let init = PyClassInitializer::from(base);
                 Ok(match kind {
                     $( $Kind::$V { .. } => Py::new(py, init.add_subclass($Class))?.into_any(), )*
                 })
             }
-            $(
-                fn repr(&self) -> PyResult<String> {
-                    let $rs = self;
-                    $repr
-                }
-            )?
         }
     };
     (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt [$($acc:tt)*]

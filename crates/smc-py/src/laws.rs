@@ -39,10 +39,9 @@ impl SwitchingFunction {
 }
 
 py_family! {
-    base SwitchingFunction(SwitchingSpec) { field spec, kind(s) s => SwitchingSpec }
+    base SwitchingFunction(SwitchingSpec);
     members(frozen);
     new |spec| SwitchingFunction::build(spec);
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     from_json "The switching function described by JSON text (as `to_json` gives).",
         object switching_object = |spec| SwitchingFunction::build(spec);
     register register_switching;
@@ -113,10 +112,9 @@ fn switching_spec(w: Option<PyRef<'_, SwitchingFunction>>) -> SwitchingSpec {
 }
 
 py_family! {
-    base ReachingLaw(ReachingSpec) { field spec, kind(s) s => ReachingSpec }
+    base ReachingLaw(ReachingSpec);
     members(frozen);
     new |spec| ReachingLaw::build(spec);
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     from_json "The law described by JSON text (as `to_json` gives).",
         object reaching_object = |spec| ReachingLaw::build(spec);
     register register_reaching;
@@ -344,7 +342,6 @@ impl NominalModel {
 
 py_family! {
     class NominalModel(ModelSpec) { field spec }
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     from_json "The model described by JSON text.",
         object model_object = |spec| NominalModel::from_spec(spec);
     repr(m) Ok(format!(

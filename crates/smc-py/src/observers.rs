@@ -88,10 +88,9 @@ fn cpr_arg(cpr: &Bound<'_, PyAny>) -> PyResult<u32> {
 }
 
 py_family! {
-    base EncoderObserver(ObserverSpec) { field spec, kind(s) s => ObserverSpec }
+    base EncoderObserver(ObserverSpec);
     members();
     new |(spec, dt, model)| EncoderObserver::build(spec, dt, model);
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     repr(o) Ok(repr_of("EncoderObserver", &o.spec));
     register register_observers;
     methods {

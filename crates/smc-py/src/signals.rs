@@ -32,10 +32,9 @@ impl Reference {
 }
 
 py_family! {
-    base Reference(ReferenceSpec) { field spec, kind(s) s => ReferenceSpec }
+    base Reference(ReferenceSpec);
     members(frozen);
     new |spec| Reference::build(spec);
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     from_json "The object described by JSON text (as `to_json` gives).",
         object reference_object = |spec| Reference::build(spec);
     register register_references;
@@ -137,10 +136,9 @@ impl Disturbance {
 }
 
 py_family! {
-    base Disturbance(DisturbanceSpec) { field spec, kind(s) s => DisturbanceSpec }
+    base Disturbance(DisturbanceSpec);
     members(frozen);
     new |spec| Disturbance::build(spec);
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     from_json "The object described by JSON text (as `to_json` gives).",
         object disturbance_object = |spec| Disturbance::build(spec);
     register register_disturbances;
@@ -215,7 +213,6 @@ impl Sensor {
 
 py_family! {
     class Sensor(SensorSpec) { field spec }
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     from_json "The object described by JSON text (as `to_json` gives).",
         object sensor_object = |spec| Sensor::build(spec);
     methods {
@@ -278,10 +275,9 @@ impl Uncertainty {
 }
 
 py_family! {
-    base Uncertainty(UncertaintySpec) { field spec, kind(s) s => UncertaintySpec }
+    base Uncertainty(UncertaintySpec);
     members(frozen);
     new |spec| Uncertainty::build(spec);
-    to_dict "The plain-data form, as a dict.", to_json "The plain-data form, as JSON text.";
     from_json "The object described by JSON text (as `to_json` gives).",
         object uncertainty_object = |spec| Uncertainty::build(spec);
     register register_uncertainties;
