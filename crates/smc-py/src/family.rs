@@ -79,7 +79,10 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 /// An entry without `(signature) (arguments) => value` writes its own
 /// `#[new]` among its methods. A family without a spec (the `y'`
 /// estimators) has the header `base Base; members(...); register name;`
-/// and gets the members' classes and `register` only.
+/// and gets the members' classes and `register` only. A class of its own
+/// (the sensor, the nominal model) is `class Base(Spec) { field spec }`
+/// with the `to_dict`, `from_json`, `repr` and `methods` lines: the same
+/// methods, its `object` making the class itself.
 macro_rules! py_family {
     // The base holds the family's enum itself in its field `spec`.
     (base $Base:ident($Spec:ident); $($rest:tt)*) => {
