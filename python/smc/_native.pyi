@@ -1,5 +1,10 @@
-# Hand-written stub of the native module (crates/smc-py), checked against
-# the built extension by `python -m mypy.stubtest smc._native`. The
+# Stub of the native module (crates/smc-py), checked against the built
+# extension by `python -m mypy.stubtest smc._native`. The members of each
+# family (between the `# -- the members of ...` markers) and their names at
+# the end of `__all__` are written by `python scripts/stubgen.py` from the
+# `py_family!` tables of crates/smc-py/src (as are their import lines in
+# smc/__init__.py) and checked by python/tests/test_stubgen.py; the rest is
+# written by hand. The
 # docstrings are the extension's (the Rust doc comments), written by
 # `python scripts/stub_docs.py` and checked by python/tests/test_stub_docs.py:
 # edit the Rust docs, then rerun the script.
@@ -22,67 +27,32 @@ _ArrayLike = npt.ArrayLike
 _FloatOrArray = float | npt.NDArray[np.float64]
 
 __all__ = [
-    "ConstantRate",
-    "ConstantReference",
     "Controller",
     "Differentiator",
     "Disturbance",
-    "DoublePower",
-    "DrivePlant",
-    "Eker2Smc",
-    "Exponential",
-    "FilteredDifference",
-    "FixedUncertainty",
     "Fopdt",
-    "FopdtPlant",
     "Identification",
-    "Levant",
     "LinearSurface",
     "METRIC_NAMES",
-    "NoUncertainty",
-    "NoiseDisturbance",
     "NominalModel",
-    "NominalPlant",
-    "Pid",
     "PidSurface",
-    "PidZn",
     "Plant",
-    "PowerRate",
     "Progress",
-    "Prrl2Smc",
-    "PulseDisturbance",
     "RPM_PER_UNIT",
-    "RampReference",
-    "Reaching2Smc",
-    "ReachingLawBase",
+    "ReachingLaw",
     "Reference",
     "Run",
     "SIGNAL_NAMES",
     "CHATTERING_NAMES",
     "chattering_metrics",
     "EncoderObserver",
-    "TrackingObserver",
-    "ModelObserver",
-    "Saturation",
     "Scenario",
     "Sensor",
-    "Sign",
-    "SineDisturbance",
-    "Smc",
-    "SmcReaching",
-    "Smooth",
-    "SmoothStepReference",
-    "SquareReference",
-    "StepDisturbance",
     "StepOutput",
-    "StepReference",
-    "SuperTwisting",
     "SwitchingFunction",
-    "Tanh",
     "Uncertainty",
-    "UniformUncertainty",
     "__version__",
-    # issue #12
+    # design for any plant
     "Design",
     "dmax_from_uncertainty",
     "control_energy",
@@ -104,6 +74,42 @@ __all__ = [
     "steady_state_error",
     "sweep",
     "total_variation",
+    # the members of the families (scripts/stubgen.py)
+    "Prrl2Smc",
+    "Eker2Smc",
+    "Reaching2Smc",
+    "Smc",
+    "SmcReaching",
+    "SuperTwisting",
+    "Pid",
+    "PidZn",
+    "FilteredDifference",
+    "Levant",
+    "NominalPlant",
+    "FopdtPlant",
+    "DrivePlant",
+    "Sign",
+    "Tanh",
+    "Saturation",
+    "Smooth",
+    "ConstantRate",
+    "Exponential",
+    "PowerRate",
+    "DoublePower",
+    "TrackingObserver",
+    "ModelObserver",
+    "ConstantReference",
+    "StepReference",
+    "SquareReference",
+    "RampReference",
+    "SmoothStepReference",
+    "StepDisturbance",
+    "PulseDisturbance",
+    "SineDisturbance",
+    "NoiseDisturbance",
+    "NoUncertainty",
+    "FixedUncertainty",
+    "UniformUncertainty",
 ]
 __version__: str
 # {base class: [(member class, example JSON), ...]} from the Rust family
@@ -137,6 +143,8 @@ class SwitchingFunction:
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
+# -- the members of SwitchingFunction (scripts/stubgen.py) --
+
 @final
 class Sign(SwitchingFunction):
     """The ideal relay `sign(x)` (Eq. 15), with `sign(0) = 0`."""
@@ -168,10 +176,12 @@ class Smooth(SwitchingFunction):
     def delta(self) -> float:
         """The width `delta`, units of `x`."""
 
+# -- end of the members of SwitchingFunction --
+
 # -- reaching laws ------------------------------------------------------------
 
 @disjoint_base
-class ReachingLawBase:
+class ReachingLaw:
     """Base class of the reaching laws `s' = -rate(s)`. `rate` (or calling the
     law) evaluates `rate(s)` on a float or a numpy array, in units of `s`
     per second.
@@ -184,27 +194,29 @@ class ReachingLawBase:
     def to_json(self) -> str:
         """The plain-data form, as JSON text."""
     @classmethod
-    def from_json(cls, text: str) -> ReachingLawBase:
+    def from_json(cls, text: str) -> ReachingLaw:
         """The law described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
+# -- the members of ReachingLaw (scripts/stubgen.py) --
+
 @final
-class ConstantRate(ReachingLawBase):
+class ConstantRate(ReachingLaw):
     """Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
     `s` per second, `switching` defaults to `Sign()`.
     """
     def __new__(cls, eps: float, switching: SwitchingFunction | None = None) -> Self: ...
 
 @final
-class Exponential(ReachingLawBase):
+class Exponential(ReachingLaw):
     """Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
     `q > 0` (1/s), `switching` defaults to `Sign()`.
     """
     def __new__(cls, eps: float, q: float, switching: SwitchingFunction | None = None) -> Self: ...
 
 @final
-class PowerRate(ReachingLawBase):
+class PowerRate(ReachingLaw):
     """The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
     (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
     Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
@@ -216,11 +228,13 @@ class PowerRate(ReachingLawBase):
         """
 
 @final
-class DoublePower(ReachingLawBase):
+class DoublePower(ReachingLaw):
     """Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
     `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
     """
     def __new__(cls, k1: float, alpha1: float, k2: float, alpha2: float) -> Self: ...
+
+# -- end of the members of ReachingLaw --
 
 # -- surfaces, models -------------------------------------------------------
 
@@ -367,6 +381,8 @@ class Reference:
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
+# -- the members of Reference (scripts/stubgen.py) --
+
 @final
 class ConstantReference(Reference):
     """A constant set point `value` (rpm)."""
@@ -403,6 +419,8 @@ class SmoothStepReference(Reference):
         cls, initial: float, final_value: float, at: float, duration: float, shape: str = "quintic"
     ) -> Self: ...
 
+# -- end of the members of Reference --
+
 @disjoint_base
 class Disturbance:
     """Base class of the disturbance components. Amplitudes are in the plant's
@@ -421,6 +439,8 @@ class Disturbance:
         """The object described by JSON text (as `to_json` gives)."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
+
+# -- the members of Disturbance (scripts/stubgen.py) --
 
 @final
 class StepDisturbance(Disturbance):
@@ -447,6 +467,8 @@ class NoiseDisturbance(Disturbance):
     `bandwidth` (Hz).
     """
     def __new__(cls, rms: float, bandwidth: float, seed: int | None = None) -> Self: ...
+
+# -- end of the members of Disturbance --
 
 @final
 class Sensor:
@@ -503,6 +525,8 @@ class Uncertainty:
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
+# -- the members of Uncertainty (scripts/stubgen.py) --
+
 @final
 class NoUncertainty(Uncertainty):
     """The true plant is the nominal model."""
@@ -521,6 +545,8 @@ class UniformUncertainty(Uncertainty):
     def __new__(
         cls, da_max: float = 0.0, db_max: float = 0.0, dc_max: float = 0.0, seed: int | None = None
     ) -> Self: ...
+
+# -- end of the members of Uncertainty --
 
 # -- differentiators, plants --------------------------------------------------
 
@@ -557,6 +583,8 @@ class Differentiator:
     def dt(self) -> float:
         """The sample period, s."""
 
+# -- the members of Differentiator (scripts/stubgen.py) --
+
 @final
 class FilteredDifference(Differentiator):
     """Backward difference through a first-order low-pass of time constant
@@ -585,6 +613,8 @@ class Levant(Differentiator):
     @property
     def state(self) -> tuple[float, float]:
         """The state `(z0, z1)`: estimates of `y` and `y'`."""
+
+# -- end of the members of Differentiator --
 
 # -- encoder observers ---------------------------------------------------------
 
@@ -642,6 +672,8 @@ class EncoderObserver:
     def to_json(self) -> str:
         """The plain-data form, as JSON text."""
 
+# -- the members of EncoderObserver (scripts/stubgen.py) --
+
 @final
 class TrackingObserver(EncoderObserver):
     """Tracking observer (a phase-locked loop on the count, as ODrive and
@@ -684,6 +716,8 @@ class ModelObserver(EncoderObserver):
         model: NominalModel | None = None,
         feed_forward: bool = False,
     ) -> Self: ...
+
+# -- end of the members of EncoderObserver --
 
 @disjoint_base
 class Plant:
@@ -735,6 +769,8 @@ class Plant:
         """The plant described by JSON text."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
+# -- the members of Plant (scripts/stubgen.py) --
+
 @final
 class NominalPlant(Plant):
     """The nominal second-order plant `y'' = -An y' - Bn y + Cn u + D` with
@@ -782,6 +818,8 @@ class DrivePlant(Plant):
         """Steady-state load speed (rpm) at constant voltage `v` (V) without
         load torque.
         """
+
+# -- end of the members of Plant --
 
 # -- controllers --------------------------------------------------------------
 
@@ -897,6 +935,8 @@ class Controller:
         """
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
+# -- the members of Controller (scripts/stubgen.py) --
+
 @final
 class Prrl2Smc(Controller):
     """The paper's controller: second-order SMC on the PID surface
@@ -972,7 +1012,7 @@ class Reaching2Smc(Controller):
     def __new__(
         cls,
         *,
-        reaching: ReachingLawBase,
+        reaching: ReachingLaw,
         kp: float | None = None,
         ki: float | None = None,
         kd: float | None = None,
@@ -1015,7 +1055,7 @@ class SmcReaching(Controller):
     def __new__(
         cls,
         *,
-        reaching: ReachingLawBase,
+        reaching: ReachingLaw,
         lc: float | None = None,
         model: NominalModel | None = None,
         dt: float | None = None,
@@ -1080,6 +1120,8 @@ class PidZn(Controller):
         dt: float | None = None,
         u_max: float | None = None,
     ) -> Self: ...
+
+# -- end of the members of Controller --
 
 # -- simulation ---------------------------------------------------------------
 
@@ -1534,7 +1576,7 @@ def paper_controllers() -> list[tuple[str, str, str]]:
     order; `smc.Controller.from_json(setup)` builds each.
     """
 
-# -- design for any plant (issue #12) ----------------------------------------
+# -- design for any plant ----------------------------------------------------
 
 @final
 class Design:

@@ -5,6 +5,7 @@ mod convert;
 mod data;
 mod design;
 mod dynamics;
+mod family;
 mod laws;
 mod mc;
 mod observers;
@@ -56,45 +57,18 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<laws::NominalModel>()?;
     m.add_class::<laws::Fopdt>()?;
     // signals
-    m.add_class::<signals::Reference>()?;
-    m.add_class::<signals::ConstantReference>()?;
-    m.add_class::<signals::StepReference>()?;
-    m.add_class::<signals::SquareReference>()?;
-    m.add_class::<signals::RampReference>()?;
-    m.add_class::<signals::SmoothStepReference>()?;
-    m.add_class::<signals::Disturbance>()?;
-    m.add_class::<signals::StepDisturbance>()?;
-    m.add_class::<signals::PulseDisturbance>()?;
-    m.add_class::<signals::SineDisturbance>()?;
-    m.add_class::<signals::NoiseDisturbance>()?;
+    signals::register_references(m)?;
+    signals::register_disturbances(m)?;
     m.add_class::<signals::Sensor>()?;
-    m.add_class::<signals::Uncertainty>()?;
-    m.add_class::<signals::NoUncertainty>()?;
-    m.add_class::<signals::FixedUncertainty>()?;
-    m.add_class::<signals::UniformUncertainty>()?;
+    signals::register_uncertainties(m)?;
     // dynamics
-    m.add_class::<dynamics::Differentiator>()?;
-    m.add_class::<dynamics::FilteredDifference>()?;
-    m.add_class::<dynamics::Levant>()?;
-    m.add_class::<dynamics::Plant>()?;
-    m.add_class::<dynamics::NominalPlant>()?;
-    m.add_class::<dynamics::FopdtPlant>()?;
-    m.add_class::<dynamics::DrivePlant>()?;
+    dynamics::register_estimators(m)?;
+    dynamics::register_plants(m)?;
     // encoder observers
-    m.add_class::<observers::EncoderObserver>()?;
-    m.add_class::<observers::TrackingObserver>()?;
-    m.add_class::<observers::ModelObserver>()?;
+    observers::register_observers(m)?;
     // controllers
     m.add_class::<controllers::StepOutput>()?;
-    m.add_class::<controllers::Controller>()?;
-    m.add_class::<controllers::Prrl2Smc>()?;
-    m.add_class::<controllers::Eker2Smc>()?;
-    m.add_class::<controllers::Reaching2Smc>()?;
-    m.add_class::<controllers::Smc>()?;
-    m.add_class::<controllers::SmcReaching>()?;
-    m.add_class::<controllers::SuperTwisting>()?;
-    m.add_class::<controllers::Pid>()?;
-    m.add_class::<controllers::PidZn>()?;
+    controllers::register_controllers(m)?;
     // simulation
     m.add_class::<sim::Scenario>()?;
     m.add_class::<sim::Run>()?;
@@ -125,7 +99,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     ] {
         m.add_function(f)?;
     }
-    // design for any plant (issue #12)
+    // design for any plant
     m.add_class::<design::PyDesign>()?;
     m.add_function(wrap_pyfunction!(design::py_dmax_from_uncertainty, m)?)?;
     Ok(())
