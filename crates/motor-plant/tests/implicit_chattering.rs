@@ -16,6 +16,8 @@ use smc_core::{Design, Eker2Smc, Prrl2Smc, Prrl2SmcImplicit, Tanh};
 struct Figures {
     std_u: f64,
     rms_above: f64,
+    /// The dominant frequency of the steady command, Hz.
+    frequency: f64,
     settling: f64,
     /// Largest `|r - y|` after `from`, rpm.
     peak_error: f64,
@@ -45,6 +47,7 @@ fn figures(sc: &Scenario, c: &mut impl smc_core::Controller<f64>, from: f64) -> 
     Figures {
         std_u: ch.std_u.expect("std_u"),
         rms_above: ch.rms_above_cutoff.expect("rms"),
+        frequency: ch.chattering_frequency.unwrap_or(f64::NAN),
         settling,
         peak_error,
         steady_error,
@@ -91,7 +94,7 @@ fn case(id: &str, dt: f64) -> (Scenario, f64) {
 #[test]
 #[ignore = "prints the comparison table"]
 fn table() {
-    for dt in [1e-4, 1e-3] {
+    for dt in [1e-4, 2e-4, 5e-4, 1e-3] {
         for id in ["step", "load", "uncertain"] {
             let (sc, from) = case(id, dt);
             let e = figures(&sc, &mut explicit(dt), from);
