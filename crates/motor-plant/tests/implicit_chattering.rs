@@ -168,3 +168,36 @@ fn robustness_costs_order_dt() {
         );
     }
 }
+
+/// The explicit law's limit cycle is where the delay's negative damping
+/// `K(A) h` of the power term's spring meets the loop's damping
+/// (docs/PAPER.md, "Discretisation"): `K = D / h` with
+/// `D = beta + kd Cn ks / Omega`, so the frequency `sqrt(K) / (2 pi)` is
+/// 350 Hz at 10 kHz and falls as `h^(-1/2)`, and the command's amplitude
+/// `K A / (kd Cn)`, with `c beta k A^(-1/2) = K`, grows as `h`.
+#[test]
+fn explicit_limit_cycle_is_the_describing_function_balance() {
+    // the describing function of |x|^(1/2) sign(x): K(A) = c A^(-1/2)
+    let c = 1.113;
+    for dt in [1e-4, 1e-3] {
+        let (d, so) = config(dt);
+        let damping = so.beta + so.kd * so.model.cn * so.ks / d.omega;
+        let (sc, _) = case("step", dt);
+        let e = figures(&sc, &mut explicit(dt), 0.0);
+        let k = damping / dt;
+        let predicted_hz = k.sqrt() / (2.0 * std::f64::consts::PI);
+        let a = (c * so.beta * d.k / k).powi(2);
+        let predicted_rms = k * a / (so.kd * so.model.cn) / std::f64::consts::SQRT_2;
+        let (fr, ur) = (e.frequency / predicted_hz, e.std_u / predicted_rms);
+        assert!(
+            (0.9..1.1).contains(&fr),
+            "dt {dt}: {} Hz against {predicted_hz}",
+            e.frequency
+        );
+        assert!(
+            (0.9..1.15).contains(&ur),
+            "dt {dt}: {} V against {predicted_rms}",
+            e.std_u
+        );
+    }
+}

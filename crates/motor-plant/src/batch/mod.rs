@@ -98,6 +98,8 @@
 pub mod lane;
 pub mod math;
 
+#[cfg(doc)]
+use crate::controllers::ControllerSpec;
 use crate::controllers::{ControllerSetup, ReachingSpec, SwitchingSpec};
 use crate::plant::NominalPlant;
 use crate::reference::ReferenceSpec;

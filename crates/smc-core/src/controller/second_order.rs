@@ -592,7 +592,7 @@ impl<T: Real> Prrl2Smc<T> {
 impl<T: Real> Prrl2SmcImplicit<T> {
     /// The PRRL 2-SMC with the power rate law in its implicit
     /// discretisation at the controller's sample period
-    /// ([`Implicit`](crate::reaching::Implicit)); the parameters as for
+    /// ([`Implicit`]); the parameters as for
     /// [`Prrl2Smc::prrl`].
     pub fn prrl_implicit(config: SecondOrderConfig<T>, k: T, alpha: T, omega: T) -> Result<Self> {
         let law = Implicit::new(PowerRate::new(k, alpha)?, config.dt)?;

@@ -149,17 +149,18 @@ pub mod estimator;
 pub mod model;
 pub mod observer;
 pub mod reaching;
+pub mod second_order;
 pub mod surface;
 pub mod switching;
 
 pub use controller::{
-    AnyController, BareController, ControllerSetup, ControllerSpec, EncoderSensor, SecondOrderLaw,
-    SecondOrderSpec, ZnMethod,
+    AnyController, BareController, ControllerSetup, ControllerSpec, EncoderSensor, ZnMethod,
 };
 pub use estimator::{AnyEstimator, EstimatorSpec};
 pub use model::ModelSpec;
 pub use observer::{AnyObserver, ObserverSpec};
 pub use reaching::{AnyReaching, ReachingSpec};
+pub use second_order::{SecondOrderLaw, SecondOrderSpec};
 pub use surface::SurfaceSpec;
 pub use switching::{AnySwitching, SwitchingSpec};
 
