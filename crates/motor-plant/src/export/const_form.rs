@@ -98,8 +98,6 @@ impl Gen {
                 )
             }
         };
-        let (surface, lambda1, ks, bumpless, printed) =
-            (p.surface, p.lambda1, p.ks, p.bumpless, p.printed);
         let EstimatorSpec::FilteredDifference { tau } = setup.estimator else {
             return Err(no_const("the Levant estimator"));
         };
@@ -121,18 +119,9 @@ impl Gen {
             }
         };
         let m = setup.model.model()?;
-        let fields = self.second_order_fields(
-            setup,
-            &surface,
-            lambda1,
-            ks,
-            bumpless,
-            printed,
-            "    ",
-            ("", ""),
-        );
+        let fields = self.second_order_fields(setup, &p, "    ", ("", ""));
         // the transcendental numbers, as the target computes them (libm)
-        let (dt, beta) = (self.val(setup.dt), self.val(surface.beta));
+        let (dt, beta) = (self.val(setup.dt), self.val(p.surface.beta));
         let em1 = match self.float {
             Float::F32 => f64::from(libm::expm1f(-(beta as f32) * (dt as f32))),
             Float::F64 => libm::expm1(-beta * dt),

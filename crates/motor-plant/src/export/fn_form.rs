@@ -230,8 +230,7 @@ impl Gen {
                 format!("{} is not a 2-SMC controller", setup.controller.name()),
             ));
         };
-        let config =
-            self.second_order_config(setup, &p.surface, p.lambda1, p.ks, p.bumpless, p.printed);
+        let config = self.second_order_config(setup, &p);
         Ok(match p.law {
             SecondOrderLaw::Prrl { omega, k, alpha } => format!(
                 "{config}    \

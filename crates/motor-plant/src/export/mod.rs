@@ -63,7 +63,7 @@ use std::collections::BTreeSet;
 
 use smc_core::spec::{
     AnyObserver, ControllerSetup, ControllerSpec, EstimatorSpec, ObserverSpec, ReachingSpec,
-    SecondOrderLaw, SurfaceSpec, SwitchingSpec, ZnMethod,
+    SecondOrderLaw, SecondOrderSpec, SwitchingSpec, ZnMethod,
 };
 use smc_core::tuning::{self, ZnRule};
 
@@ -340,45 +340,24 @@ impl Gen {
 
     /// `let config = SecondOrderConfig { model, .. };` of a 2-SMC at the
     /// function's `dt` and `u_max`.
-    fn second_order_config(
-        &mut self,
-        setup: &ControllerSetup,
-        surface: &SurfaceSpec,
-        lambda1: f64,
-        ks: f64,
-        bumpless: bool,
-        printed: bool,
-    ) -> String {
-        let f = self.second_order_fields(
-            setup,
-            surface,
-            lambda1,
-            ks,
-            bumpless,
-            printed,
-            "        ",
-            ("dt", "u_max"),
-        );
+    fn second_order_config(&mut self, setup: &ControllerSetup, p: &SecondOrderSpec) -> String {
+        let f = self.second_order_fields(setup, p, "        ", ("dt", "u_max"));
         self.use_("SecondOrderConfig");
         format!("    let config = SecondOrderConfig {{\n        model,\n{f}    }};\n")
     }
 
     /// The fields of a `SecondOrderConfig` literal (after `model`),
     /// indented by `ind`.
-    #[allow(clippy::too_many_arguments)]
     fn second_order_fields(
         &mut self,
         setup: &ControllerSetup,
-        surface: &SurfaceSpec,
-        lambda1: f64,
-        ks: f64,
-        bumpless: bool,
-        printed: bool,
+        p: &SecondOrderSpec,
         ind: &str,
         dt_u_max: (&str, &str),
     ) -> String {
+        let (surface, bumpless) = (&p.surface, p.bumpless);
         self.use_("EquivalentForm");
-        let form = if printed { "PrintedE12" } else { "Derived" };
+        let form = if p.printed { "PrintedE12" } else { "Derived" };
         let (dt, u_max) = if dt_u_max.0.is_empty() {
             (
                 format!("dt: {}", self.lit("dt", setup.dt)),
@@ -400,8 +379,8 @@ impl Gen {
             self.lit("ki", surface.ki),
             self.lit("kd", surface.kd),
             self.lit("beta", surface.beta),
-            self.lit("lambda1", lambda1),
-            self.lit("ks", ks),
+            self.lit("lambda1", p.lambda1),
+            self.lit("ks", p.ks),
             surface.on_surface,
         )
     }

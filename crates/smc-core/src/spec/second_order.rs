@@ -13,7 +13,7 @@ impl ControllerSpec {
     /// what the three share, and the law they differ in; `None` for the
     /// other controllers.
     pub fn second_order(&self) -> Option<SecondOrderSpec> {
-        let (surface, lambda1, ks, bumpless, printed, law) = match *self {
+        Some(match *self {
             ControllerSpec::Prrl {
                 surface,
                 lambda1,
@@ -23,28 +23,28 @@ impl ControllerSpec {
                 alpha,
                 bumpless,
                 printed,
-            } => (
+            } => SecondOrderSpec {
                 surface,
                 lambda1,
                 ks,
                 bumpless,
                 printed,
-                SecondOrderLaw::Prrl { omega, k, alpha },
-            ),
+                law: SecondOrderLaw::Prrl { omega, k, alpha },
+            },
             ControllerSpec::Eker {
                 surface,
                 lambda1,
                 ks,
                 switching,
                 bumpless,
-            } => (
+            } => SecondOrderSpec {
                 surface,
                 lambda1,
                 ks,
                 bumpless,
-                false,
-                SecondOrderLaw::Eker { switching },
-            ),
+                printed: false,
+                law: SecondOrderLaw::Eker { switching },
+            },
             ControllerSpec::Reaching2Smc {
                 surface,
                 lambda1,
@@ -52,26 +52,18 @@ impl ControllerSpec {
                 switching,
                 reaching,
                 bumpless,
-            } => (
+            } => SecondOrderSpec {
                 surface,
                 lambda1,
                 ks,
                 bumpless,
-                false,
-                SecondOrderLaw::Reaching {
+                printed: false,
+                law: SecondOrderLaw::Reaching {
                     reaching,
                     switching,
                 },
-            ),
+            },
             _ => return None,
-        };
-        Some(SecondOrderSpec {
-            surface,
-            lambda1,
-            ks,
-            bumpless,
-            printed,
-            law,
         })
     }
 }
