@@ -63,6 +63,7 @@ proptest! {
             alpha: 0.5,
             bumpless: true,
             printed: false,
+            discretisation: smc_core::Discretisation::Explicit,
         });
         setup.dt = dt;
         setup.u_max = u_max;

@@ -55,6 +55,7 @@ fn batch(c: &mut Criterion) {
         alpha: 0.3,
         bumpless: true,
         printed: false,
+        discretisation: smc_core::Discretisation::Explicit,
     };
     for (name, spec) in [
         ("prrl", ControllerSpec::prrl()),

@@ -271,6 +271,7 @@ fn setup(which: u8, p: &Params, dt: f64) -> ControllerSetup {
                 alpha2: (f64::from(p.alpha) + 0.5) / 256.0,
             },
             bumpless: p.bumpless,
+            discretisation: smc_core::Discretisation::Explicit,
         },
         _ => ControllerSpec::SmcReaching {
             lc: scaled(d.lambda, p.lc),
@@ -281,6 +282,7 @@ fn setup(which: u8, p: &Params, dt: f64) -> ControllerSetup {
                     omega: scaled(d.phi, p.omega),
                 },
             },
+            discretisation: smc_core::Discretisation::Explicit,
         },
     };
     ControllerSetup {

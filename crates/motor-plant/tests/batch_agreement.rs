@@ -172,6 +172,7 @@ fn prrl_user_gains_and_alpha_agree() {
             alpha,
             bumpless,
             printed,
+            discretisation: smc_core::Discretisation::Explicit,
         });
         let r = compare(&setup, &Scenario::default(), 96, 2, paper_bounds(), &OPTS);
         assert_agree(&format!("prrl alpha {alpha}"), r);
@@ -197,6 +198,7 @@ fn start_on_the_surface_agrees() {
         alpha: 0.5,
         bumpless: true,
         printed: false,
+        discretisation: smc_core::Discretisation::Explicit,
     });
     let r = compare(&prrl, &Scenario::default(), 96, 5, paper_bounds(), &OPTS);
     assert_agree("prrl on the surface", r);
@@ -233,6 +235,7 @@ fn eker_and_reaching_agree() {
             alpha: 0.6,
         },
         bumpless: true,
+        discretisation: smc_core::Discretisation::Explicit,
     });
     let r = compare(&setup, &Scenario::default(), 64, 4, paper_bounds(), &OPTS);
     assert_agree("reaching 2-smc", r);

@@ -60,6 +60,7 @@ fn prrl(d: &Design<f64>) -> ControllerSetup {
             alpha: d.alpha,
             bumpless: true,
             printed: false,
+            discretisation: smc_core::Discretisation::Explicit,
         })
     }
     .with_observer(ObserverSpec::Model {

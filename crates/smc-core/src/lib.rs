@@ -44,7 +44,7 @@ pub use controller::second_order::{
     EquivalentForm, EquivalentTerm, MeasuredRate, ReachingTerm, SecondOrderSmc,
 };
 pub use reaching::{
-    ConstantRate, DoublePower, Exponential, Implicit, ImplicitRate, PowerRate, ReachingLaw,
-    SqrtRate,
+    ConstantRate, Discretisation, Discretised, DoublePower, Exponential, Implicit, ImplicitRate,
+    PowerRate, ReachingLaw, SqrtRate,
 };
 pub use switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};

@@ -7,7 +7,9 @@ use motor_plant::controllers::{
 };
 use pyo3::prelude::*;
 use smc_core::spec::defaults;
-use smc_core::{Controller as CoreController, Measurement, RPM_PER_UNIT, Reference};
+use smc_core::{
+    Controller as CoreController, Discretisation, Measurement, RPM_PER_UNIT, Reference,
+};
 
 use crate::convert::{param_err, value_error};
 use crate::data::{to_json, to_py};
@@ -92,6 +94,16 @@ pub fn export_rust(
     let float = Float::parse(float).map_err(err)?;
     let form = Form::parse(form).map_err(err)?;
     export::to_rust(setup, float, form, name).map_err(err)
+}
+
+/// The `discretisation` argument: `"explicit"` (the paper's) or
+/// `"implicit"` (backward Euler, docs/PAPER.md, section Discretisation).
+fn discretisation_arg(name: &str) -> PyResult<Discretisation> {
+    Discretisation::from_name(name).ok_or_else(|| {
+        value_error(format!(
+            "`discretisation` must be 'explicit' or 'implicit', not {name:?}"
+        ))
+    })
 }
 
 /// The parts every controller takes: nominal model, sample period, input
@@ -267,7 +279,7 @@ py_family! {
     /// also sets the error integral so that `s = s' = 0` at the first step:
     /// no reaching phase, and with a design's critically damped surface a
     /// step from rest without overshoot (docs/DESIGN.md).
-    Prrl2Smc = Prrl(*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, omega = None, k = None, alpha = None, bumpless = true, on_surface = false, printed = false, model = None, dt = None, u_max = None, estimator = None)
+    Prrl2Smc = Prrl(*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, omega = None, k = None, alpha = None, bumpless = true, on_surface = false, printed = false, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
             kp: Option<f64>,
             ki: Option<f64>,
@@ -281,6 +293,7 @@ py_family! {
             bumpless: bool,
             on_surface: bool,
             printed: bool,
+            discretisation: &str,
             model: Option<PyRef<'_, NominalModel>>,
             dt: Option<f64>,
             u_max: Option<f64>,
@@ -297,6 +310,7 @@ py_family! {
                 alpha: alpha.unwrap_or_else(defaults::alpha),
                 bumpless,
                 printed,
+                discretisation: discretisation_arg(discretisation)?,
             },
         );
         {}
@@ -336,7 +350,7 @@ py_family! {
     /// A second-order SMC on the PID surface with any `reaching` law in the
     /// equivalent control (the PRRL generalised); `switching` on `s'` defaults
     /// to `Tanh(omega=1.5)`. Units and defaults as `Prrl2Smc`.
-    Reaching2Smc = Reaching2Smc(*, reaching, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None)
+    Reaching2Smc = Reaching2Smc(*, reaching, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
             reaching: PyRef<'_, ReachingLaw>,
             kp: Option<f64>,
@@ -348,6 +362,7 @@ py_family! {
             switching: Option<PyRef<'_, SwitchingFunction>>,
             bumpless: bool,
             on_surface: bool,
+            discretisation: &str,
             model: Option<PyRef<'_, NominalModel>>,
             dt: Option<f64>,
             u_max: Option<f64>,
@@ -362,6 +377,7 @@ py_family! {
                 switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
                 reaching: reaching.spec,
                 bumpless,
+                discretisation: discretisation_arg(discretisation)?,
             },
         );
         {}
@@ -370,11 +386,12 @@ py_family! {
     /// `u = u_eq + k_sw w(s)` with `lc` (1/s, default 80), switching gain
     /// `k_sw` (V, default 1.490) and `switching` (default the boundary layer
     /// `Saturation(phi=6.0)`).
-    Smc = Smc(*, lc = None, k_sw = None, switching = None, model = None, dt = None, u_max = None, estimator = None)
+    Smc = Smc(*, lc = None, k_sw = None, switching = None, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
             lc: Option<f64>,
             k_sw: Option<f64>,
             switching: Option<PyRef<'_, SwitchingFunction>>,
+            discretisation: &str,
             model: Option<PyRef<'_, NominalModel>>,
             dt: Option<f64>,
             u_max: Option<f64>,
@@ -388,16 +405,18 @@ py_family! {
                 switching: switching
                     .map(|w| w.spec)
                     .unwrap_or_else(defaults::boundary_layer),
+                discretisation: discretisation_arg(discretisation)?,
             },
         );
         {}
 
     /// First-order SMC on `s = e' + lc e` imposing any `reaching` law
     /// `s' = -rate(s)` (rate in krpm/s^2).
-    SmcReaching = SmcReaching(*, reaching, lc = None, model = None, dt = None, u_max = None, estimator = None)
+    SmcReaching = SmcReaching(*, reaching, lc = None, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
             reaching: PyRef<'_, ReachingLaw>,
             lc: Option<f64>,
+            discretisation: &str,
             model: Option<PyRef<'_, NominalModel>>,
             dt: Option<f64>,
             u_max: Option<f64>,
@@ -408,6 +427,7 @@ py_family! {
             ControllerSpec::SmcReaching {
                 lc: lc.unwrap_or_else(defaults::lc),
                 reaching: reaching.spec,
+                discretisation: discretisation_arg(discretisation)?,
             },
         );
         {}

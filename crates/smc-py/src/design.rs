@@ -17,7 +17,7 @@ use pyo3::types::{PyDict, PyType};
 use smc_core::design::{
     Bandwidth, Design as CoreDesign, RelativeUncertainty, Requirements, dmax_from_uncertainty,
 };
-use smc_core::{Fopdt as CoreFopdt, RPM_PER_UNIT};
+use smc_core::{Discretisation, Fopdt as CoreFopdt, RPM_PER_UNIT};
 
 use crate::controllers::controller_object;
 use crate::convert::{finite, param_err, type_error, value_error};
@@ -305,6 +305,11 @@ impl PyDesign {
     fn prrl(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         self.build(py, "prrl")
     }
+    /// The PRRL 2-SMC of this design with its power rate law in the
+    /// implicit discretisation (`smc.Prrl2Smc(discretisation="implicit")`).
+    fn prrl_implicit(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.build(py, "prrl_implicit")
+    }
     /// Eker's 2-SMC of this design (`tanh` switching of width `omega`).
     fn eker(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         self.build(py, "eker")
@@ -343,7 +348,7 @@ impl PyDesign {
         Ok(out)
     }
     /// A Rust snippet for firmware that builds this design's `controller`
-    /// (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`: the
+    /// (`"prrl"`, `"prrl_implicit"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`: the
     /// object `controllers()[controller]` holds, with its `y'` estimator)
     /// with smc-core in `float` (`"f32"` or `"f64"`) precision: that
     /// controller's `to_rust(float, name, form)` (see
@@ -394,7 +399,7 @@ impl PyDesign {
     fn setup_of(&self, controller: &str, encoder: Option<(u32, u8)>) -> PyResult<ControllerSetup> {
         let d = &self.d;
         let spec = match controller {
-            "prrl" => ControllerSpec::Prrl {
+            "prrl" | "prrl_implicit" => ControllerSpec::Prrl {
                 surface: self.surface(),
                 lambda1: d.lambda1,
                 ks: d.ks,
@@ -403,6 +408,11 @@ impl PyDesign {
                 alpha: d.alpha,
                 bumpless: true,
                 printed: false,
+                discretisation: if controller == "prrl" {
+                    Discretisation::Explicit
+                } else {
+                    Discretisation::Implicit
+                },
             },
             "eker" => ControllerSpec::Eker {
                 surface: self.surface(),
@@ -415,6 +425,7 @@ impl PyDesign {
                 lc: d.lambda,
                 k_sw: d.ks,
                 switching: SwitchingSpec::Saturation { phi: d.phi },
+                discretisation: Discretisation::Explicit,
             },
             "super_twisting" => ControllerSpec::SuperTwisting {
                 lc: d.lambda,
@@ -436,7 +447,8 @@ impl PyDesign {
             }
             _ => {
                 return Err(value_error(
-                    "`controller` must be 'prrl', 'eker', 'smc', 'super_twisting' or 'pid'",
+                    "`controller` must be 'prrl', 'prrl_implicit', 'eker', 'smc', \
+                     'super_twisting' or 'pid'",
                 ));
             }
         };

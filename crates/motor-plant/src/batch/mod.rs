@@ -14,7 +14,9 @@
 //!   root as the scalar step, any other `alpha` by [`math::pow_pos`]),
 //!   Eker's 2-SMC ([`ControllerSpec::Eker`] with any switching function)
 //!   and the reaching-law 2-SMC with the power rate law
-//!   ([`ControllerSpec::Reaching2Smc`]); no encoder observer;
+//!   ([`ControllerSpec::Reaching2Smc`]), each in the explicit
+//!   discretisation (the implicit one takes the scalar path, whose bits a
+//!   test compares); no encoder observer;
 //! - the scenario: the nominal plant (any model, each run's coefficients
 //!   given by the caller, e.g. from the uncertainty draw), any reference
 //!   (evaluated once per sample for all lanes), ideal sensor with `y'`
@@ -244,6 +246,9 @@ impl BatchSetup {
         let Some(p) = setup.controller.second_order() else {
             return Err(NotCovered("a controller other than the 2-SMCs"));
         };
+        if p.discretisation == smc_core::Discretisation::Implicit {
+            return Err(NotCovered("the implicit discretisation"));
+        }
         let term = match p.law.reaching() {
             None => Term::Measured,
             Some(ReachingSpec::PowerRate { k, alpha }) => Term::PowerRate {

@@ -64,6 +64,9 @@ impl Gen {
                 setup.controller.name()
             )));
         };
+        if p.discretisation == Discretisation::Implicit {
+            return Err(no_const("the implicit discretisation"));
+        }
         let (ctrl_ty, term, w) = match p.law {
             SecondOrderLaw::Prrl { omega, k, alpha } => {
                 let (_, w) = sw_const(self, &SwitchingSpec::Tanh { omega })?;

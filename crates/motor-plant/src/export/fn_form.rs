@@ -39,6 +39,7 @@ impl Gen {
                 lc,
                 k_sw,
                 switching,
+                discretisation: Discretisation::Explicit,
             } => {
                 needs_model = true;
                 let w = self.switching(&switching);
@@ -52,9 +53,37 @@ impl Gen {
                     self.lit("k_sw", k_sw),
                 )
             }
-            ControllerSpec::SmcReaching { lc, reaching } => {
+            ControllerSpec::Smc {
+                lc,
+                k_sw,
+                switching,
+                discretisation: d @ Discretisation::Implicit,
+            } => {
+                needs_model = true;
+                let w = self.switching(&switching);
+                let law = format!(
+                    "{}::new({} * model.cn, {w})?",
+                    self.use_("ConstantRate"),
+                    self.lit("k_sw", k_sw)
+                );
+                let law = self.discretised(law, d);
+                format!(
+                    "    let config = {} {{ model, lc: {}, dt, u_max }};\n    \
+                     // switching gain k_sw (V): the constant rate k_sw Cn\n    \
+                     let controller = {}::new(config, {law})?;\n",
+                    self.use_("SmcConfig"),
+                    self.lit("lc", lc),
+                    self.use_("Smc"),
+                )
+            }
+            ControllerSpec::SmcReaching {
+                lc,
+                reaching,
+                discretisation,
+            } => {
                 needs_model = true;
                 let r = self.reaching(&reaching);
+                let r = self.discretised(r, discretisation);
                 format!(
                     "    let config = {} {{ model, lc: {}, dt, u_max }};\n    \
                      let controller = {}::new(config, {r})?;\n",
@@ -221,6 +250,15 @@ impl Gen {
         }
     }
 
+    /// The law expression `law` in the discretisation `d`: itself, or
+    /// wrapped in [`smc_core::Implicit`] at the function's `dt`.
+    fn discretised(&mut self, law: String, d: Discretisation) -> String {
+        match d {
+            Discretisation::Explicit => law,
+            Discretisation::Implicit => format!("{}::new({law}, dt)?", self.use_("Implicit")),
+        }
+    }
+
     /// The lines that build a 2-SMC controller (`config`, then
     /// `controller`) in the `fn` form.
     fn second_order_fn(&mut self, setup: &ControllerSetup) -> Result<String, ExportError> {
@@ -232,6 +270,19 @@ impl Gen {
         };
         let config = self.second_order_config(setup, &p);
         Ok(match p.law {
+            SecondOrderLaw::Prrl { omega, k, alpha }
+                if p.discretisation == Discretisation::Implicit =>
+            {
+                format!(
+                    "{config}    \
+                     // power rate reaching law (implicit): k, alpha; tanh width omega\n    \
+                     let controller = {}::prrl_implicit(config, {}, {}, {})?;\n",
+                    self.use_("Prrl2SmcImplicit"),
+                    self.lit("k", k),
+                    self.lit("alpha", alpha),
+                    self.lit("omega", omega)
+                )
+            }
             SecondOrderLaw::Prrl { omega, k, alpha } => format!(
                 "{config}    \
                  // power rate reaching law: k, alpha; tanh width omega\n    \
@@ -254,6 +305,7 @@ impl Gen {
                 switching,
             } => {
                 let r = self.reaching(&reaching);
+                let r = self.discretised(r, p.discretisation);
                 let w = self.switching(&switching);
                 format!(
                     "{config}    \

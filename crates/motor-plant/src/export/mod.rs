@@ -61,6 +61,7 @@ mod fn_form;
 use core::fmt;
 use std::collections::BTreeSet;
 
+use smc_core::Discretisation;
 use smc_core::spec::{
     AnyObserver, ControllerSetup, ControllerSpec, EstimatorSpec, ObserverSpec, ReachingSpec,
     SecondOrderLaw, SecondOrderSpec, SwitchingSpec, ZnMethod,

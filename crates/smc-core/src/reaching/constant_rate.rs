@@ -22,6 +22,17 @@ impl<T: Real, W: SwitchingFunction<T>> ConstantRate<T, W> {
             w,
         })
     }
+    /// The switching function `w`.
+    pub fn switching(&self) -> &W {
+        &self.w
+    }
+    /// The same rate `eps` with the switching function `v`.
+    pub(crate) fn with_switching<V>(&self, v: V) -> ConstantRate<T, V> {
+        ConstantRate {
+            eps: self.eps,
+            w: v,
+        }
+    }
 }
 
 impl<T: Real, W: SwitchingFunction<T>> ReachingLaw<T> for ConstantRate<T, W> {

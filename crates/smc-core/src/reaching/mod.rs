@@ -10,6 +10,7 @@
 use crate::real::Real;
 
 pub mod constant_rate;
+pub mod discretised;
 pub mod double_power;
 pub mod exponential;
 pub mod implicit;
@@ -17,6 +18,7 @@ pub mod power_rate;
 pub mod sqrt_rate;
 
 pub use constant_rate::ConstantRate;
+pub use discretised::{Discretisation, Discretised};
 pub use double_power::DoublePower;
 pub use exponential::Exponential;
 pub use implicit::{Implicit, ImplicitRate};

@@ -12,11 +12,11 @@ use super::{defaults, design};
 use crate::NominalModel;
 use crate::controller::second_order::{EquivalentForm, ReachingTerm, SecondOrderSmc};
 use crate::observer::{self, EncoderObserver};
-use crate::reaching::ConstantRate;
+use crate::reaching::{Discretisation, Discretised, PowerRate};
 use crate::tuning::{self, ZnRule};
 use crate::{
     Controller, DerivativeOn, Eker2Smc, Error, Fopdt, Measurement, Output, Pid, PidConfig,
-    Prrl2Smc, Reference, SecondOrderConfig, Smc, SmcConfig, SuperTwisting, SuperTwistingConfig,
+    Reference, SecondOrderConfig, Smc, SmcConfig, SuperTwisting, SuperTwistingConfig, Tanh,
     WithEstimator,
 };
 use serde::{Deserialize, Serialize};
@@ -31,6 +31,14 @@ pub enum ZnMethod {
     /// Process reaction curve (open-loop rules).
     ReactionCurve,
 }
+
+/// A reaching law of a spec in its chosen discretisation.
+pub type DiscretisedReaching = Discretised<AnyReaching, f64>;
+
+/// The PRRL 2-SMC a [`ControllerSpec::Prrl`] builds: [`crate::Prrl2Smc`]
+/// with its power rate law in the spec's [`Discretisation`].
+pub type PrrlDiscretised =
+    SecondOrderSmc<f64, ReachingTerm<Discretised<PowerRate<f64>, f64>>, Tanh<f64>>;
 
 family! {
     /// Which controller, with its own parameters (plant model, sample period
@@ -75,11 +83,14 @@ family! {
         /// without `kd Bn ym` (docs/PAPER.md, E12), for the ablation only.
         #[serde(default)]
         printed: bool,
-    } => Prrl2Smc<f64> = Prrl2Smc::prrl(
+        /// Discretisation of the reaching law (default explicit, the
+        /// paper's; `implicit`: backward Euler, no numerical chattering).
+        #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
+        discretisation: Discretisation,
+    } => PrrlDiscretised = SecondOrderSmc::new(
         second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, printed),
-        k,
-        alpha,
-        omega,
+        ReachingTerm(Discretised::new(PowerRate::new(k, alpha)?, discretisation, dt)?),
+        Tanh::new(omega)?,
     )?,
         example Self::prrl();
     /// Eker's 2-SMC.
@@ -124,9 +135,13 @@ family! {
         /// Bumpless start.
         #[serde(default = "defaults::yes")]
         bumpless: bool,
-    } => SecondOrderSmc<f64, ReachingTerm<AnyReaching>, AnySwitching> = SecondOrderSmc::new(
+        /// Discretisation of the reaching law (default explicit, the
+        /// paper's; `implicit`: backward Euler, no numerical chattering).
+        #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
+        discretisation: Discretisation,
+    } => SecondOrderSmc<f64, ReachingTerm<DiscretisedReaching>, AnySwitching> = SecondOrderSmc::new(
         second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, false),
-        ReachingTerm(reaching.build()?),
+        ReachingTerm(reaching.build_discretised(discretisation, dt)?),
         switching.build()?,
     )?,
         example Self::Reaching2Smc {
@@ -136,6 +151,7 @@ family! {
             switching: defaults::tanh(),
             reaching: ReachingSpec::PowerRate { k: 20.0, alpha: 0.5 },
             bumpless: true,
+            discretisation: Discretisation::Explicit,
         };
     /// First-order SMC `u = u_eq + k_sw w(s)` on `s = e' + lc e`.
     Smc {
@@ -148,7 +164,11 @@ family! {
         /// Switching function (default: boundary layer `phi`).
         #[serde(default = "defaults::boundary_layer")]
         switching: SwitchingSpec,
-    } => Smc<f64, AnyReaching> = first_order(model, dt, u_max, lc, k_sw, switching)?,
+        /// Discretisation of the reaching law (default explicit, the
+        /// paper's; `implicit`: backward Euler, no numerical chattering).
+        #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
+        discretisation: Discretisation,
+    } => Smc<f64, DiscretisedReaching> = first_order(model, dt, u_max, lc, k_sw, switching, discretisation)?,
         example Self::smc();
     /// First-order SMC with any reaching law.
     SmcReaching {
@@ -157,10 +177,18 @@ family! {
         lc: f64,
         /// Reaching law.
         reaching: ReachingSpec,
-    } => Smc<f64, AnyReaching> = Smc::new(SmcConfig { model: *model, lc, dt, u_max }, reaching.build()?)?,
+        /// Discretisation of the reaching law (default explicit, the
+        /// paper's; `implicit`: backward Euler, no numerical chattering).
+        #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
+        discretisation: Discretisation,
+    } => Smc<f64, DiscretisedReaching> = Smc::new(
+        SmcConfig { model: *model, lc, dt, u_max },
+        reaching.build_discretised(discretisation, dt)?,
+    )?,
         example Self::SmcReaching {
             lc: 80.0,
             reaching: ReachingSpec::Exponential { eps: 2.0, q: 5.0, switching: SwitchingSpec::Sign },
+            discretisation: Discretisation::Explicit,
         };
     /// Super-twisting on `s = e' + lc e`.
     SuperTwisting {
@@ -229,7 +257,17 @@ impl ControllerSpec {
             alpha: defaults::alpha(),
             bumpless: true,
             printed: false,
+            discretisation: Discretisation::Explicit,
         }
+    }
+    /// The paper's PRRL 2-SMC with the power rate law in its implicit
+    /// discretisation ([`crate::reaching::implicit`]).
+    pub fn prrl_implicit() -> Self {
+        let mut spec = Self::prrl();
+        if let ControllerSpec::Prrl { discretisation, .. } = &mut spec {
+            *discretisation = Discretisation::Implicit;
+        }
+        spec
     }
     /// The PRRL law exactly as printed (docs/PAPER.md, E12), for the ablation.
     pub fn prrl_printed() -> Self {
@@ -259,6 +297,7 @@ impl ControllerSpec {
             lc: defaults::lc(),
             k_sw: defaults::ks(),
             switching: defaults::boundary_layer(),
+            discretisation: Discretisation::Explicit,
         }
     }
     /// Super-twisting with the designed gains.
@@ -461,7 +500,8 @@ fn first_order(
     lc: f64,
     k_sw: f64,
     switching: SwitchingSpec,
-) -> Result<Smc<f64, AnyReaching>, Error> {
+    discretisation: Discretisation,
+) -> Result<Smc<f64, DiscretisedReaching>, Error> {
     let k_sw = if k_sw.is_finite() && k_sw > 0.0 {
         k_sw
     } else {
@@ -471,7 +511,6 @@ fn first_order(
             Error::NonFinite("k_sw")
         });
     };
-    let law = ConstantRate::new(k_sw * model.cn, switching.build()?)?;
     Smc::new(
         SmcConfig {
             model: *model,
@@ -479,7 +518,11 @@ fn first_order(
             dt,
             u_max,
         },
-        AnyReaching::ConstantRate(law),
+        ReachingSpec::ConstantRate {
+            eps: k_sw * model.cn,
+            switching,
+        }
+        .build_discretised(discretisation, dt)?,
     )
 }
 
@@ -633,13 +676,71 @@ mod tests {
     #[test]
     fn any_controller_equals_the_concrete_one() {
         let d = Design::<f64>::paper();
-        let mut concrete = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).unwrap();
+        let mut concrete = crate::Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).unwrap();
         let mut any = ControllerSetup::default().build().unwrap();
+        let mut implicit =
+            crate::Prrl2SmcImplicit::prrl_implicit(d.second_order(), d.k, d.alpha, d.omega)
+                .unwrap();
+        let mut any_implicit = ControllerSetup::new(ControllerSpec::prrl_implicit())
+            .build()
+            .unwrap();
+        let mut differ = false;
         for k in 0..100 {
             let m = Measurement::full(0.01 * k as f64, 3.0);
             let r = Reference::constant(1.0);
-            assert_eq!(any.step(&r, &m), concrete.step(&r, &m));
+            let (a, b) = (any.step(&r, &m), concrete.step(&r, &m));
+            assert_eq!(a, b);
+            let (ai, bi) = (any_implicit.step(&r, &m), implicit.step(&r, &m));
+            assert_eq!(ai, bi);
+            differ |= ai.u_eq != a.u_eq;
         }
+        assert!(
+            differ,
+            "the implicit law never differed from the explicit one"
+        );
+    }
+
+    /// The discretisation is named in JSON only when it is not the
+    /// default, so every explicit spec writes what it wrote without the
+    /// field; the implicit one round-trips.
+    #[test]
+    fn discretisation_in_json() {
+        let text = serde_json::to_string(&ControllerSpec::prrl()).unwrap();
+        assert!(!text.contains("discretisation"), "{text}");
+        let text = serde_json::to_string(&ControllerSpec::prrl_implicit()).unwrap();
+        assert!(text.contains(r#""discretisation":"implicit""#), "{text}");
+        let back: ControllerSpec = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, ControllerSpec::prrl_implicit());
+        assert!(
+            serde_json::from_str::<ControllerSpec>(
+                r#"{"kind": "prrl", "discretisation": "trapezoidal"}"#
+            )
+            .is_err()
+        );
+    }
+
+    /// A law without an implicit step is refused, naming the parameter;
+    /// the first-order SMC's boundary layer has one.
+    #[test]
+    fn implicit_needs_a_law_that_has_one() {
+        let reaching = ReachingSpec::Exponential {
+            eps: 2.0,
+            q: 5.0,
+            switching: SwitchingSpec::Tanh { omega: 0.5 },
+        };
+        let s = ControllerSetup::new(ControllerSpec::SmcReaching {
+            lc: 80.0,
+            reaching,
+            discretisation: Discretisation::Implicit,
+        });
+        assert_eq!(s.build().unwrap_err().name(), "discretisation");
+        let mut smc = ControllerSpec::smc();
+        if let ControllerSpec::Smc { discretisation, .. } = &mut smc {
+            *discretisation = Discretisation::Implicit;
+        }
+        let mut c = ControllerSetup::new(smc).build().unwrap();
+        let o = c.step(&Reference::constant(1.0), &Measurement::full(0.0, 0.0));
+        assert!(o.u.is_finite());
     }
 
     #[test]
@@ -719,6 +820,7 @@ mod tests {
             alpha: 1.5,
             bumpless: true,
             printed: false,
+            discretisation: Discretisation::Explicit,
         });
         assert_eq!(
             s.build().unwrap_err(),
@@ -731,6 +833,7 @@ mod tests {
             lc: 80.0,
             k_sw: f64::NAN,
             switching: SwitchingSpec::Sign,
+            discretisation: Discretisation::Explicit,
         });
         assert_eq!(s.build().unwrap_err(), Error::NonFinite("k_sw"));
         let s = ControllerSetup {

@@ -3,7 +3,11 @@
 //! here.
 
 use super::switching::{AnySwitching, SwitchingSpec};
-use crate::reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
+use crate::error::Error;
+use crate::reaching::{
+    ConstantRate, Discretisation, Discretised, DoublePower, Exponential, ImplicitRate, PowerRate,
+    ReachingLaw,
+};
 
 family! {
     /// A reaching law `s' = -rate(s)`.
@@ -54,4 +58,61 @@ family! {
         alpha2: f64,
     } => DoublePower<f64> = DoublePower::new(k1, alpha1, k2, alpha2)?,
         example Self::DoublePower { k1: 2.0, alpha1: 1.5, k2: 3.0, alpha2: 0.5 };
+}
+
+/// The laws whose implicit step [`AnyReaching`] has, for the error that
+/// refuses the others.
+const IMPLICIT_LAWS: &str =
+    "the implicit discretisation exists for PowerRate, and ConstantRate with Sign or Saturation";
+
+impl ReachingSpec {
+    /// The law built in the discretisation `d` at the sample period `dt`
+    /// (s) of the controller that holds it. The implicit form is refused,
+    /// naming `discretisation`, for a law that has none.
+    pub fn build_discretised(
+        &self,
+        d: Discretisation,
+        dt: f64,
+    ) -> Result<Discretised<AnyReaching, f64>, Error> {
+        let law = self.build()?;
+        if d == Discretisation::Implicit && !law.has_implicit() {
+            return Err(Error::Inconsistent {
+                name: "discretisation",
+                why: IMPLICIT_LAWS,
+            });
+        }
+        Discretised::new(law, d, dt)
+    }
+}
+
+impl AnyReaching {
+    /// Whether [`ImplicitRate::implicit_rate`] is this law's backward Euler
+    /// step (for the others it is the explicit rate, and
+    /// [`ReachingSpec::build_discretised`] refuses them).
+    pub fn has_implicit(&self) -> bool {
+        match self {
+            AnyReaching::PowerRate(_) => true,
+            AnyReaching::ConstantRate(l) => matches!(
+                l.switching(),
+                AnySwitching::Sign(_) | AnySwitching::Saturation(_)
+            ),
+            AnyReaching::Exponential(_) | AnyReaching::DoublePower(_) => false,
+        }
+    }
+}
+
+impl ImplicitRate<f64> for AnyReaching {
+    #[inline]
+    fn implicit_rate(&self, s: f64, h: f64) -> f64 {
+        match self {
+            AnyReaching::PowerRate(l) => l.implicit_rate(s, h),
+            AnyReaching::ConstantRate(l) => match *l.switching() {
+                AnySwitching::Sign(w) => l.with_switching(w).implicit_rate(s, h),
+                AnySwitching::Saturation(w) => l.with_switching(w).implicit_rate(s, h),
+                _ => l.rate(s),
+            },
+            AnyReaching::Exponential(l) => l.rate(s),
+            AnyReaching::DoublePower(l) => l.rate(s),
+        }
+    }
 }

@@ -7,6 +7,7 @@ use super::controller::ControllerSpec;
 use super::reaching::ReachingSpec;
 use super::surface::SurfaceSpec;
 use super::switching::SwitchingSpec;
+use crate::reaching::Discretisation;
 
 impl ControllerSpec {
     /// The parts of a 2-SMC controller (`Prrl`, `Eker`, `Reaching2Smc`):
@@ -23,12 +24,14 @@ impl ControllerSpec {
                 alpha,
                 bumpless,
                 printed,
+                discretisation,
             } => SecondOrderSpec {
                 surface,
                 lambda1,
                 ks,
                 bumpless,
                 printed,
+                discretisation,
                 law: SecondOrderLaw::Prrl { omega, k, alpha },
             },
             ControllerSpec::Eker {
@@ -43,6 +46,7 @@ impl ControllerSpec {
                 ks,
                 bumpless,
                 printed: false,
+                discretisation: Discretisation::Explicit,
                 law: SecondOrderLaw::Eker { switching },
             },
             ControllerSpec::Reaching2Smc {
@@ -52,12 +56,14 @@ impl ControllerSpec {
                 switching,
                 reaching,
                 bumpless,
+                discretisation,
             } => SecondOrderSpec {
                 surface,
                 lambda1,
                 ks,
                 bumpless,
                 printed: false,
+                discretisation,
                 law: SecondOrderLaw::Reaching {
                     reaching,
                     switching,
@@ -83,6 +89,9 @@ pub struct SecondOrderSpec {
     pub bumpless: bool,
     /// The law as printed (`Prrl` only; `false` for the others).
     pub printed: bool,
+    /// The reaching law's discretisation (explicit for `Eker`, which has
+    /// none).
+    pub discretisation: Discretisation,
     /// What the variants differ in.
     pub law: SecondOrderLaw,
 }

@@ -18,6 +18,10 @@ impl<T: Real> Saturation<T> {
             inv_phi: check::reciprocal("phi", phi)?,
         })
     }
+    /// The reciprocal of the half-width, `1 / phi`.
+    pub fn inv_phi(&self) -> T {
+        self.inv_phi
+    }
 }
 
 impl<T: Real> SwitchingFunction<T> for Saturation<T> {
