@@ -17,6 +17,9 @@ macro_rules! constructors {
             fn power_rate(k: $t, alpha: $t) -> Result<PowerRate<$t>> {
                 PowerRate::<$t>::new_const(k, alpha)
             }
+            fn implicit(dt: $t) -> Result<Implicit<(), $t>> {
+                Implicit::<(), $t>::checked(dt)
+            }
             fn tanh_switching(omega: $t) -> Result<Tanh<$t>> {
                 Tanh::<$t>::new_const(omega)
             }
@@ -90,6 +93,25 @@ macro_rules! constructors {
                     alpha,
                     half: alpha == 0.5,
                 })
+            }
+        }
+
+        impl Implicit<(), $t> {
+            /// The body of [`Implicit::new`], before the law is put in:
+            /// `dt > 0`.
+            const fn checked(dt: $t) -> Result<Self> {
+                const_try!(positive_f64("dt", dt as f64));
+                Ok(Self { law: (), dt })
+            }
+        }
+
+        impl<R: Copy> Implicit<R, $t> {
+            /// [`new`](Implicit::new) in const context (its body), for a
+            /// law built by its `new_const` ([`PowerRate::new_const`]).
+            /// Give it the sample period of the controller that holds it.
+            pub const fn new_const(law: R, dt: $t) -> Result<Self> {
+                let Implicit { law: (), dt } = const_try!(Implicit::<(), $t>::checked(dt));
+                Ok(Self { law, dt })
             }
         }
 

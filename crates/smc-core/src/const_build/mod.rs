@@ -106,7 +106,7 @@ use crate::observer::count_observer::CountObserver;
 use crate::observer::model::matrices;
 use crate::observer::tracking::TrackingObserver;
 use crate::observer::{Encoder, ModelObserver, Observed, PERIODS_DIFFER, linalg};
-use crate::reaching::{PowerRate, SqrtRate};
+use crate::reaching::{Implicit, PowerRate, SqrtRate};
 use crate::surface::{PidSurface, PidSurfaceState};
 use crate::switching::Tanh;
 
@@ -230,6 +230,8 @@ pub(crate) mod dispatch {
         fn sqrt_rate(k: Self) -> Result<SqrtRate<Self>>;
         /// [`PowerRate::new`].
         fn power_rate(k: Self, alpha: Self) -> Result<PowerRate<Self>>;
+        /// [`Implicit::new`] without its law.
+        fn implicit(dt: Self) -> Result<Implicit<(), Self>>;
         /// [`Tanh::new`].
         fn tanh_switching(omega: Self) -> Result<Tanh<Self>>;
         /// The parameters every model-based controller shares.
@@ -388,4 +390,48 @@ mod tests {
     }
     const_equals_runtime!(const_equals_runtime_f32, f32);
     const_equals_runtime!(const_equals_runtime_f64, f64);
+
+    /// The implicit PRRL 2-SMC from the const constructors equals
+    /// `prrl_implicit` and steps alike; a bad period is the error of
+    /// `Implicit::new`.
+    macro_rules! implicit_const_equals_runtime {
+        ($name:ident, $t:ty) => {
+            #[test]
+            fn $name() {
+                use crate::Prrl2SmcImplicit;
+                use crate::reaching::ReachingLaw;
+                let c = Design::<$t>::paper().second_order();
+                let em1 = (-c.beta * c.dt).exp_m1();
+                let build = || -> Result<Prrl2SmcImplicit<$t>> {
+                    let law = PowerRate::<$t>::new_const(20.0, 0.5)?;
+                    let term = ReachingTerm(Implicit::<_, $t>::new_const(law, c.dt)?);
+                    Prrl2SmcImplicit::<$t>::new_const(&c, em1, term, Tanh::<$t>::new_const(50.0)?)
+                };
+                let mut k = build().unwrap();
+                let mut r = Prrl2SmcImplicit::<$t>::prrl_implicit(c, 20.0, 0.5, 50.0).unwrap();
+                assert_eq!(k, r);
+                for n in 0..200 {
+                    let m = Measurement::full(n as $t * 0.004, 0.3);
+                    let rf = Reference::constant(1.0);
+                    assert_eq!(k.step(&rf, &m), r.step(&rf, &m));
+                }
+                let law = PowerRate::<$t>::new_const(20.0, 0.3).unwrap();
+                let (a, b) = (
+                    Implicit::<_, $t>::new_const(law, 1e-4),
+                    Implicit::new(law, 1e-4),
+                );
+                assert_eq!(a, b);
+                assert_eq!(a.unwrap().rate(0.7), b.unwrap().rate(0.7));
+                for dt in [0.0, -1e-4, <$t>::NAN, <$t>::INFINITY] {
+                    assert_eq!(
+                        Implicit::<_, $t>::new_const(law, dt),
+                        Implicit::new(law, dt)
+                    );
+                    assert!(Implicit::<_, $t>::new_const(law, dt).is_err());
+                }
+            }
+        };
+    }
+    implicit_const_equals_runtime!(implicit_const_equals_runtime_f32, f32);
+    implicit_const_equals_runtime!(implicit_const_equals_runtime_f64, f64);
 }

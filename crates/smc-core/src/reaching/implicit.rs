@@ -46,7 +46,7 @@
 //! unbounded; that is what removes the limit cycle.
 
 use super::{ConstantRate, PowerRate, ReachingLaw};
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::real::{Real, sign};
 use crate::switching::Sign;
 
@@ -73,17 +73,16 @@ pub trait ImplicitRate<T: Real>: ReachingLaw<T> {
 /// classes do).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Implicit<R, T> {
-    law: R,
-    dt: T,
+    pub(crate) law: R,
+    pub(crate) dt: T,
 }
 
 impl<T: Real, R: ImplicitRate<T>> Implicit<R, T> {
-    /// `law` discretised at the sample period `dt > 0` (s).
+    /// `law` discretised at the sample period `dt > 0` (s). The body is
+    /// `new_const`'s ([`crate::const_build`]).
     pub fn new(law: R, dt: T) -> Result<Self> {
-        Ok(Self {
-            law,
-            dt: check::positive("dt", dt)?,
-        })
+        let Implicit { law: (), dt } = T::implicit(dt)?;
+        Ok(Self { law, dt })
     }
     /// The law.
     pub fn law(&self) -> &R {
