@@ -5,7 +5,9 @@ usage: footprint.py LLVM_BIN_DIR FIRMWARE_ELF QEMU_LOG
 
 Reads the firmware's `FOOT` and `CALIB` lines from QEMU_LOG, the symbol
 table (llvm-nm) and the disassembly (llvm-objdump) of FIRMWARE_ELF, and
-prints a Markdown table on stdout:
+prints a Markdown table on stdout, and on stderr, for run.sh's checks, a
+`PANICS name n_panic_functions n_indirect_calls names` and an
+`INSNS name mean min max` line (instructions per step) per case:
 
 - step text: size of the `#[inline(never)]` function `step_of::<C>` (the
   controller's step, inlined into it), and the same plus every function it
@@ -127,6 +129,7 @@ def main():
             mean = count(int(kv["step_ticks"]) / steps)
             lo, hi = count(int(kv["min_ticks"])), count(int(kv["max_ticks"]))
             insns = f"{mean:.0f} ({lo:.0f}-{hi:.0f})"
+            print(f"INSNS {name} {mean:.2f} {lo:.0f} {hi:.0f}", file=sys.stderr)
         else:
             insns = "n/a"
         print(f"| {name} | {own} | {total} | {callees} | {kv['struct_bytes']} | "

@@ -3,7 +3,9 @@
 # QEMU's mps2-an386 with a time limit, runs the same computation on the host,
 # and fails unless every RESULT line matches bit for bit. Then prints the
 # footprint table measured from the firmware (Markdown, on stdout) and checks
-# the PRRL 2-SMC targets (<= 4 KiB of step text, <= 64 B of state).
+# the targets of the PRRL 2-SMC (<= 4 KiB of step text with its callees,
+# <= 64 B of state) and of its implicit discretisation (<= 64 B of state, and
+# its step at alpha = 1/2 <= 40 instructions more than the explicit one).
 #
 # Usage: bash tests/embedded/run.sh       (from anywhere; needs no arguments)
 # Installs qemu-system-arm with apt-get if it is missing (as root, or with
@@ -73,22 +75,23 @@ done
 
 "$host" >"$out/host.log"
 grep '^RESULT ' "$out/host.log" >"$out/host.results" || true
-# The controller built by the compiler (a `static`, const constructors)
-# equals the one built at run time and steps alike.
-static_line="$(grep '^RESULT PRRL2SMC_STATIC ' "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true)"
-sqrt_line="$(grep '^RESULT PRRL2SMC_SQRT ' "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true)"
-if [ -n "$static_line" ] && [ "$static_line" = "$sqrt_line" ]; then
-    pass "the const-built PRRL 2-SMC (a static) equals the run-time one and steps alike"
-else
-    fail "the const-built PRRL 2-SMC differs from the run-time one"
-fi
-static_line="$(grep '^RESULT PRRL2SMC_MODELOBS_STATIC ' "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true)"
-obs_line="$(grep '^RESULT PRRL2SMC_MODELOBS ' "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true)"
-if [ -n "$static_line" ] && [ "$static_line" = "$obs_line" ]; then
-    pass "the const-built PRRL 2-SMC + model observer (a static) equals the run-time one and steps alike"
-else
-    fail "the const-built PRRL 2-SMC + model observer differs from the run-time one"
-fi
+# The controllers built by the compiler (a `static`, const constructors)
+# equal the ones built at run time and step alike: each static case's
+# RESULT line equals its run-time twin's.
+result_of() { grep "^RESULT $1 " "$out/host.results" | sed 's/^RESULT [A-Z0-9_]* //' || true; }
+static_twin() {   # STATIC_CASE RUNTIME_CASE WHAT
+    local a b
+    a="$(result_of "$1")"
+    b="$(result_of "$2")"
+    if [ -n "$a" ] && [ "$a" = "$b" ]; then
+        pass "the const-built $3 ($1, a static) equals the run-time one ($2) and steps alike"
+    else
+        fail "the const-built $3 ($1) differs from the run-time one ($2)"
+    fi
+}
+static_twin PRRL2SMC_STATIC PRRL2SMC_SQRT "PRRL 2-SMC"
+static_twin PRRL2SMC_IMPLICIT_STATIC PRRL2SMC_IMPLICIT "implicit PRRL 2-SMC"
+static_twin PRRL2SMC_MODELOBS_STATIC PRRL2SMC_MODELOBS "PRRL 2-SMC + model observer"
 if grep -q '^RESULT SPEEDLOOP_ISR ' "$out/host.results"; then
     pass "the speed loop in a static (SPEED_LOOP) equals the run-time one"
 else
@@ -133,7 +136,8 @@ for profile in $profiles; do
     echo
     echo "Footprint, profile $profile:"
     echo
-    python3 "$here/footprint.py" "$llvm_bin" "$firmware" "$log" 2>"$out/panics-$profile.txt" | tee "$out/footprint-$profile.md"
+    checks="$out/footprint-$profile.checks"
+    python3 "$here/footprint.py" "$llvm_bin" "$firmware" "$log" 2>"$checks" | tee "$out/footprint-$profile.md"
     # No panic path is reachable from any step (checked on the disassembly:
     # the functions each step reaches by direct calls, and no indirect call).
     while read -r _ case n indirect rest; do
@@ -142,17 +146,39 @@ for profile in $profiles; do
         else
             fail "[$profile] $case: $n panic function(s), $indirect indirect call(s) reachable from the step: $rest"
         fi
-    done < <(grep '^PANICS ' "$out/panics-$profile.txt")
-    row="$(grep '^| PRRL2SMC ' "$out/footprint-$profile.md" || true)"
-    if [ -n "$row" ]; then
-        text="$(echo "$row" | awk -F'|' '{gsub(/ /, "", $4); print $4}')"
-        state="$(echo "$row" | awk -F'|' '{gsub(/ /, "", $7); print $7}')"
-        if [ "$text" -le 4096 ]; then pass "[$profile] PRRL2SMC step text ${text} B <= 4096 B"
-        else fail "[$profile] PRRL2SMC step text ${text} B > 4096 B"; fi
-        if [ "$state" != n/a ] && [ "$state" -le 64 ]; then pass "[$profile] PRRL2SMC state ${state} B <= 64 B"
-        else fail "[$profile] PRRL2SMC state ${state} B, target <= 64 B"; fi
+    done < <(grep '^PANICS ' "$checks")
+    # The targets of the PRRL 2-SMC: its step with every function it calls
+    # <= 4 KiB, its state <= 64 B; the state of the implicit one <= 64 B
+    # too (its code is reported, not held to a target: see README.md).
+    for case in PRRL2SMC PRRL2SMC_IMPLICIT; do
+        row="$(grep "^| $case " "$out/footprint-$profile.md" || true)"
+        if [ -z "$row" ]; then
+            fail "[$profile] no $case row in the footprint table"
+            continue
+        fi
+        text="$(awk -F'|' '{gsub(/ /, "", $4); print $4}' <<<"$row")"
+        state="$(awk -F'|' '{gsub(/ /, "", $7); print $7}' <<<"$row")"
+        if [ "$case" = PRRL2SMC ]; then
+            if [ "$text" -le 4096 ]; then pass "[$profile] $case step + callees ${text} B <= 4096 B"
+            else fail "[$profile] $case step + callees ${text} B > 4096 B"; fi
+        else
+            echo "note: [$profile] $case step + callees ${text} B"
+        fi
+        if [ "$state" != n/a ] && [ "$state" -le 64 ]; then pass "[$profile] $case state ${state} B <= 64 B"
+        else fail "[$profile] $case state ${state} B, target <= 64 B"; fi
+    done
+    # The implicit step at alpha = 1/2 costs at most 40 instructions more
+    # than the explicit one (mean over the closed loop, under QEMU -icount).
+    # The most per step is reported alongside.
+    read -r explicit explicit_max < <(awk '$1 == "INSNS" && $2 == "PRRL2SMC" {print $3, $5}' "$checks") || true
+    read -r implicit implicit_max < <(awk '$1 == "INSNS" && $2 == "PRRL2SMC_IMPLICIT" {print $3, $5}' "$checks") || true
+    if [ -n "${explicit:-}" ] && [ -n "${implicit:-}" ]; then
+        extra="$(awk -v a="$implicit" -v b="$explicit" 'BEGIN {printf "%.1f", a - b}')"
+        what="implicit PRRL step ${implicit} instructions (mean; most ${implicit_max}), explicit ${explicit} (most ${explicit_max}): ${extra} more"
+        if awk -v x="$extra" 'BEGIN {exit !(x <= 40)}'; then pass "[$profile] $what (<= 40)"
+        else fail "[$profile] $what (target <= 40)"; fi
     else
-        echo "note: no PRRL2SMC case in this build; footprint targets not checked"
+        fail "[$profile] no instruction counts for PRRL2SMC and PRRL2SMC_IMPLICIT"
     fi
 done
 

@@ -9,12 +9,13 @@ use smc_core::controller::smc::{Smc, SmcConfig, SmcState};
 use smc_core::controller::super_twisting::{
     SuperTwisting, SuperTwistingConfig, SuperTwistingState,
 };
-use smc_core::reaching::ConstantRate;
+use smc_core::reaching::{ConstantRate, Implicit, PowerRate};
 use smc_core::switching::Sign;
 use smc_core::tuning::{ZnRule, ultimate_gain};
 use smc_core::{
     Controller, Design, Encoder, EquivalentForm, Fopdt, Measurement, ModelObserver, NominalModel,
-    Observed, Output, Prrl2SmcSqrt, ReachingTerm, Reference, SpeedLoop, SqrtRate, Status, Tanh,
+    Observed, Output, Prrl2SmcImplicit, Prrl2SmcSqrt, ReachingTerm, Reference, SpeedLoop, SqrtRate,
+    Status, Tanh,
 };
 
 use crate::{H, U_MAX};
@@ -83,6 +84,21 @@ pub fn prrl2smc_sqrt() -> Prrl2SmcSqrt<f32> {
     )
 }
 
+/// The paper's controller with the power rate law in its implicit
+/// (backward Euler) discretisation at the controller's period: the
+/// numbers of [`prrl2smc`] (`alpha = 1/2`, the closed-form root).
+pub fn prrl2smc_implicit() -> Prrl2SmcImplicit<f32> {
+    built(
+        Prrl2SmcImplicit::prrl_implicit(
+            second_order_config(),
+            design().k,
+            design().alpha,
+            design().omega,
+        ),
+        "PRRL2SMC_IMPLICIT",
+    )
+}
+
 /// The designed configuration of [`prrl2smc_sqrt`] written out as numbers
 /// (the f32 bits `Design::<f32>::paper()` gives, as
 /// `smc.Design.to_rust(form="const")` prints them).
@@ -108,6 +124,35 @@ const STATIC_CONFIG: SecondOrderConfig<f32> = SecondOrderConfig {
 /// [`prrl2smc_sqrt`] built by the compiler, in a `static`: the const
 /// constructors, with `exp_m1(-beta dt)` as libm computes it in f32.
 pub static PRRL2SMC_STATIC: Prrl2SmcSqrt<f32> = PRRL2SMC_CONST;
+
+/// [`prrl2smc_implicit`] built by the compiler, in a `static`: the same
+/// configuration and `exp_m1(-beta dt)` as [`PRRL2SMC_STATIC`], the law
+/// discretised at the configuration's period.
+pub static PRRL2SMC_IMPLICIT_STATIC: Prrl2SmcImplicit<f32> =
+    match Prrl2SmcImplicit::<f32>::new_const(
+        &STATIC_CONFIG,
+        EXP_M1_BETA_DT,
+        match PowerRate::<f32>::new_const(20.0, 0.5) {
+            Ok(law) => match Implicit::<PowerRate<f32>, f32>::new_const(law, STATIC_CONFIG.dt) {
+                Ok(r) => ReachingTerm(r),
+                Err(e) => e.fail_build(),
+            },
+            Err(e) => e.fail_build(),
+        },
+        TANH_CONST,
+    ) {
+        Ok(c) => c,
+        Err(e) => e.fail_build(),
+    };
+
+/// `exp_m1(-beta dt)` of [`STATIC_CONFIG`] as libm computes it in f32.
+const EXP_M1_BETA_DT: f32 = f32::from_bits(0xbc82_076c);
+
+/// The designed `tanh` switching (`omega`) of the static cases.
+const TANH_CONST: Tanh<f32> = match Tanh::<f32>::new_const(f32::from_bits(0x3fc0_0001)) {
+    Ok(w) => w,
+    Err(e) => e.fail_build(),
+};
 
 /// [`prrl2smc_observed`] built by the compiler, in a `static`: the model
 /// observer's const constructor with the pole `exp(-320 rad/s * 1e-4 s)`
@@ -143,15 +188,12 @@ const PRRL2SMC_MODELOBS_CONST: Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
 
 const PRRL2SMC_CONST: Prrl2SmcSqrt<f32> = match Prrl2SmcSqrt::<f32>::new_const(
     &STATIC_CONFIG,
-    f32::from_bits(0xbc82_076c),
+    EXP_M1_BETA_DT,
     match SqrtRate::<f32>::new_const(20.0) {
         Ok(r) => ReachingTerm(r),
         Err(e) => e.fail_build(),
     },
-    match Tanh::<f32>::new_const(f32::from_bits(0x3fc0_0001)) {
-        Ok(w) => w,
-        Err(e) => e.fail_build(),
-    },
+    TANH_CONST,
 ) {
     Ok(c) => c,
     Err(e) => e.fail_build(),
@@ -301,6 +343,28 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
         },
         PRRL2SMC_STATIC,
+    );
+    v.visit(
+        &Case {
+            name: "PRRL2SMC_IMPLICIT",
+            struct_bytes: size_of::<Prrl2SmcImplicit<f32>>(),
+            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+        },
+        prrl2smc_implicit(),
+    );
+    // As above: run.sh checks its RESULT line equals PRRL2SMC_IMPLICIT's.
+    let name = if PRRL2SMC_IMPLICIT_STATIC == prrl2smc_implicit() {
+        "PRRL2SMC_IMPLICIT_STATIC"
+    } else {
+        "PRRL2SMC_IMPLICIT_STATIC_DIFFERS_FROM_RUNTIME"
+    };
+    v.visit(
+        &Case {
+            name,
+            struct_bytes: size_of::<Prrl2SmcImplicit<f32>>(),
+            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+        },
+        PRRL2SMC_IMPLICIT_STATIC,
     );
     v.visit(
         &Case {
