@@ -972,6 +972,7 @@ class Prrl2Smc(Controller):
         bumpless: bool = True,
         on_surface: bool = False,
         printed: bool = False,
+        discretisation: str = "explicit",
         model: NominalModel | None = None,
         dt: float | None = None,
         u_max: float | None = None,
@@ -1022,6 +1023,7 @@ class Reaching2Smc(Controller):
         switching: SwitchingFunction | None = None,
         bumpless: bool = True,
         on_surface: bool = False,
+        discretisation: str = "explicit",
         model: NominalModel | None = None,
         dt: float | None = None,
         u_max: float | None = None,
@@ -1041,6 +1043,7 @@ class Smc(Controller):
         lc: float | None = None,
         k_sw: float | None = None,
         switching: SwitchingFunction | None = None,
+        discretisation: str = "explicit",
         model: NominalModel | None = None,
         dt: float | None = None,
         u_max: float | None = None,
@@ -1057,6 +1060,7 @@ class SmcReaching(Controller):
         *,
         reaching: ReachingLaw,
         lc: float | None = None,
+        discretisation: str = "explicit",
         model: NominalModel | None = None,
         dt: float | None = None,
         u_max: float | None = None,
@@ -1685,6 +1689,10 @@ class Design:
         """
     def prrl(self) -> Prrl2Smc:
         """The PRRL 2-SMC of this design (an `smc.Prrl2Smc`)."""
+    def prrl_implicit(self) -> Prrl2Smc:
+        """The PRRL 2-SMC of this design with its power rate law in the
+        implicit discretisation (`smc.Prrl2Smc(discretisation="implicit")`).
+        """
     def eker(self) -> Eker2Smc:
         """Eker's 2-SMC of this design (`tanh` switching of width `omega`)."""
     def smc(self) -> Smc:
@@ -1711,7 +1719,7 @@ class Design:
         encoder: tuple[int, int] | None = None,
     ) -> str:
         """A Rust snippet for firmware that builds this design's `controller`
-        (`"prrl"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`: the
+        (`"prrl"`, `"prrl_implicit"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`: the
         object `controllers()[controller]` holds, with its `y'` estimator)
         with smc-core in `float` (`"f32"` or `"f64"`) precision: that
         controller's `to_rust(float, name, form)` (see

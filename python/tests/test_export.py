@@ -59,6 +59,10 @@ def families() -> dict[str, smc.Controller]:
         "pid_zn_curve": smc.PidZn(method="reaction_curve", derivative_on_error=False),
         "prrl_levant": smc.Prrl2Smc(estimator=smc.Levant(2000.0, substeps=2)),
         "smc_difference": smc.Smc(estimator=smc.FilteredDifference(0.0)),
+        "prrl_implicit": smc.Prrl2Smc(discretisation="implicit"),
+        "r2_power_implicit": smc.Reaching2Smc(reaching=smc.PowerRate(20.0, 0.6), discretisation="implicit"),
+        "smc_implicit": smc.Smc(discretisation="implicit"),
+        "smc_reaching_implicit": smc.SmcReaching(reaching=smc.ConstantRate(200.0), discretisation="implicit"),
     }
 
 
@@ -212,6 +216,7 @@ def test_exports_build_the_python_controllers(tmp_path: Path) -> None:
         ctrls.update(observed(name, c))
     for c in DESIGNED:
         ctrls[f"design_{c}"] = d.controllers()[c]
+    ctrls["design_prrl_implicit"] = d.prrl_implicit()
     ctrls["design_prrl_encoder"] = d.controllers()["prrl"].with_observer(smc.ModelObserver(CPR, counter_bits=BITS))
     (tmp_path / "src").mkdir()
     mods, calls = [], []
@@ -290,7 +295,8 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
     d = design()
     fams = families()
     ctrls: dict[str, smc.Controller] = {}
-    for name in ("prrl", "prrl_printed", "prrl_on_surface", "eker_tanh", "eker_sign", "r2_power"):
+    for name in ("prrl", "prrl_printed", "prrl_on_surface", "eker_tanh", "eker_sign", "r2_power",
+                 "prrl_implicit", "r2_power_implicit"):
         c = fams[name]
         ctrls[name] = c
         ctrls[f"{name}_model"] = c.with_observer(smc.ModelObserver(CPR, counter_bits=BITS))
@@ -307,7 +313,7 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
                     f'    same("{name}_{fl}_{s}", {s}, {name}_{fl}_fn::controller().expect("builds"), '
                     f"{name}_{fl}_const::EXPORTED);"
                 )
-    for c in ("prrl", "eker"):
+    for c in ("prrl", "prrl_implicit", "eker"):
         for fl in ("f32", "f64"):
             modules[f"design_{c}_{fl}_fn"] = d.to_rust(c, fl)
             modules[f"design_{c}_{fl}_const"] = d.to_rust(c, fl, name="exported", form="const")

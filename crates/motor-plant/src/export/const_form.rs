@@ -45,18 +45,33 @@ impl Gen {
                 _ => Err(no_const(&format!("the switching function {}", w.name()))),
             }
         };
-        let power_rate = |g: &mut Gen, k: f64, alpha: f64| {
-            format!(
-                "smc_core::ReachingTerm({})",
-                Gen::tri(
-                    &format!(
-                        "smc_core::PowerRate::<{ty}>::new_const({}, {})",
-                        g.lit("k", k),
-                        g.lit("alpha", alpha)
-                    ),
-                    "    "
-                )
-            )
+        // the power rate term, and its law's type, in the spec's
+        // discretisation
+        let power_rate = |g: &mut Gen, k: f64, alpha: f64, d: Discretisation| {
+            let law = Gen::tri(
+                &format!(
+                    "smc_core::PowerRate::<{ty}>::new_const({}, {})",
+                    g.lit("k", k),
+                    g.lit("alpha", alpha)
+                ),
+                "    ",
+            );
+            match d {
+                Discretisation::Explicit => (
+                    format!("smc_core::PowerRate<{ty}>"),
+                    format!("smc_core::ReachingTerm({law})"),
+                ),
+                Discretisation::Implicit => {
+                    let implicit = format!(
+                        "smc_core::Implicit::<smc_core::PowerRate<{ty}>, {ty}>::new_const(\n    {law},\n    {},\n)",
+                        g.lit("dt", setup.dt)
+                    );
+                    (
+                        format!("smc_core::Implicit<smc_core::PowerRate<{ty}>, {ty}>"),
+                        format!("smc_core::ReachingTerm({})", Gen::tri(&implicit, "    ")),
+                    )
+                }
+            }
         };
         let Some(p) = setup.controller.second_order() else {
             return Err(no_const(&format!(
@@ -64,17 +79,15 @@ impl Gen {
                 setup.controller.name()
             )));
         };
-        if p.discretisation == Discretisation::Implicit {
-            return Err(no_const("the implicit discretisation"));
-        }
         let (ctrl_ty, term, w) = match p.law {
             SecondOrderLaw::Prrl { omega, k, alpha } => {
                 let (_, w) = sw_const(self, &SwitchingSpec::Tanh { omega })?;
-                (
-                    format!("smc_core::Prrl2Smc<{ty}>"),
-                    power_rate(self, k, alpha),
-                    w,
-                )
+                let (_, term) = power_rate(self, k, alpha, p.discretisation);
+                let ctrl = match p.discretisation {
+                    Discretisation::Explicit => "Prrl2Smc",
+                    Discretisation::Implicit => "Prrl2SmcImplicit",
+                };
+                (format!("smc_core::{ctrl}<{ty}>"), term, w)
             }
             SecondOrderLaw::Eker { switching } => {
                 let (wt, w) = sw_const(self, &switching)?;
@@ -92,11 +105,12 @@ impl Gen {
                     return Err(no_const(&format!("the reaching law {}", reaching.name())));
                 };
                 let (wt, w) = sw_const(self, &switching)?;
+                let (law_ty, term) = power_rate(self, k, alpha, p.discretisation);
                 (
                     format!(
-                        "smc_core::SecondOrderSmc<{ty}, smc_core::ReachingTerm<smc_core::PowerRate<{ty}>>, {wt}>"
+                        "smc_core::SecondOrderSmc<{ty}, smc_core::ReachingTerm<{law_ty}>, {wt}>"
                     ),
-                    power_rate(self, k, alpha),
+                    term,
                     w,
                 )
             }

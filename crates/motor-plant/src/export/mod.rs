@@ -394,7 +394,36 @@ mod tests {
 
     fn setups() -> Vec<ControllerSetup> {
         let mut out = Vec::new();
-        for spec in ControllerSpec::examples() {
+        let implicit = [
+            ControllerSpec::prrl_implicit(),
+            ControllerSpec::Reaching2Smc {
+                surface: smc_core::spec::SurfaceSpec::default(),
+                lambda1: 1.0,
+                ks: 1.5,
+                switching: SwitchingSpec::Sign,
+                reaching: ReachingSpec::PowerRate {
+                    k: 20.0,
+                    alpha: 0.7,
+                },
+                bumpless: true,
+                discretisation: Discretisation::Implicit,
+            },
+            ControllerSpec::Smc {
+                lc: 80.0,
+                k_sw: 1.5,
+                switching: SwitchingSpec::Saturation { phi: 6.0 },
+                discretisation: Discretisation::Implicit,
+            },
+            ControllerSpec::SmcReaching {
+                lc: 80.0,
+                reaching: ReachingSpec::ConstantRate {
+                    eps: 200.0,
+                    switching: SwitchingSpec::Sign,
+                },
+                discretisation: Discretisation::Implicit,
+            },
+        ];
+        for spec in ControllerSpec::examples().into_iter().chain(implicit) {
             let base = ControllerSetup::new(spec);
             out.push(base);
             out.push(base.with_observer(ObserverSpec::Tracking {
@@ -421,6 +450,19 @@ mod tests {
             for float in [Float::F32, Float::F64] {
                 let code = to_rust(&s, float, Form::Fn, "ctrl").unwrap();
                 assert!(code.contains("pub fn ctrl()"), "{code}");
+                let implicit =
+                    s.controller
+                        .second_order()
+                        .map(|p| p.discretisation)
+                        .or(match s.controller {
+                            ControllerSpec::Smc { discretisation, .. }
+                            | ControllerSpec::SmcReaching { discretisation, .. } => {
+                                Some(discretisation)
+                            }
+                            _ => None,
+                        })
+                        == Some(Discretisation::Implicit);
+                assert_eq!(code.contains("Implicit"), implicit, "{code}");
                 assert!(code.contains("WithEstimator::checked"), "{code}");
                 assert_eq!(
                     code.contains("Observed::new"),
@@ -454,10 +496,15 @@ mod tests {
                         ..
                     }
             ) && !matches!(s.observer, Some(ObserverSpec::Tracking { .. }));
+            let implicit = s
+                .controller
+                .second_order()
+                .is_some_and(|p| p.discretisation == Discretisation::Implicit);
             match to_rust(&s, Float::F32, Form::Const, "ctrl") {
                 Ok(code) => {
                     assert!(supported, "{s:?}");
                     assert!(code.contains("pub static CTRL: "), "{code}");
+                    assert_eq!(code.contains("Implicit::<"), implicit, "{code}");
                 }
                 Err(e) => {
                     assert!(!supported, "{s:?}: {e}");
