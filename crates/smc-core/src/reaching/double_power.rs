@@ -11,10 +11,10 @@ use crate::real::{Real, signed_pow};
 /// power-rate law).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DoublePower<T> {
-    k1: T,
-    alpha1: T,
-    k2: T,
-    alpha2: T,
+    pub(crate) k1: T,
+    pub(crate) alpha1: T,
+    pub(crate) k2: T,
+    pub(crate) alpha2: T,
 }
 
 impl<T: Real> DoublePower<T> {

@@ -9,8 +9,8 @@ use crate::switching::SwitchingFunction;
 /// approach from far away, so a smaller `eps` (less chattering) suffices.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Exponential<T, W> {
-    eps: T,
-    q: T,
+    pub(crate) eps: T,
+    pub(crate) q: T,
     w: W,
 }
 
