@@ -19,7 +19,10 @@ pub mod sqrt_rate;
 pub use constant_rate::ConstantRate;
 pub use double_power::DoublePower;
 pub use exponential::Exponential;
-pub use implicit::{Implicit, ImplicitRate};
+pub use implicit::{
+    DOUBLE_POWER_STEPS, Discretisation, Implicit, ImplicitRate, ImplicitSuperTwisting,
+    SuperTwistingStep,
+};
 pub use power_rate::PowerRate;
 pub use sqrt_rate::SqrtRate;
 
