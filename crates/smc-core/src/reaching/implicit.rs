@@ -352,8 +352,8 @@ fn double_power_root<T: Real>(a: T, hk1: T, hk2: T, p: T, p1: T, steps: usize) -
 /// `h^2 k2` in `s`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImplicitSuperTwisting<T> {
-    k1: T,
-    k2: T,
+    pub(crate) k1: T,
+    pub(crate) k2: T,
 }
 
 /// The result of one [`ImplicitSuperTwisting::step`].
