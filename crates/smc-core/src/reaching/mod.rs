@@ -21,7 +21,10 @@ pub use constant_rate::ConstantRate;
 pub use discretised::{Discretisation, Discretised};
 pub use double_power::DoublePower;
 pub use exponential::Exponential;
-pub use implicit::{Implicit, ImplicitRate};
+pub use implicit::{
+    DOUBLE_POWER_STEPS, Implicit, ImplicitRate, ImplicitSuperTwisting,
+    SuperTwistingStep,
+};
 pub use power_rate::PowerRate;
 pub use sqrt_rate::SqrtRate;
 
