@@ -62,6 +62,7 @@ def families() -> dict[str, smc.Controller]:
         "prrl_implicit": smc.Prrl2Smc(discretisation="implicit"),
         "r2_power_implicit": smc.Reaching2Smc(reaching=smc.PowerRate(20.0, 0.6), discretisation="implicit"),
         "smc_implicit": smc.Smc(discretisation="implicit"),
+        "super_twisting_implicit": smc.SuperTwisting(discretisation="implicit"),
         "smc_reaching_implicit": smc.SmcReaching(reaching=smc.ConstantRate(200.0), discretisation="implicit"),
     }
 

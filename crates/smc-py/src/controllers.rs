@@ -279,6 +279,9 @@ py_family! {
     /// also sets the error integral so that `s = s' = 0` at the first step:
     /// no reaching phase, and with a design's critically damped surface a
     /// step from rest without overshoot (docs/DESIGN.md).
+    /// `discretisation="implicit"` evaluates the power rate law by its
+    /// backward Euler step (no numerical chattering; docs/PAPER.md,
+    /// Discretisation); the default `"explicit"` is the paper's.
     Prrl2Smc = Prrl(*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, omega = None, k = None, alpha = None, bumpless = true, on_surface = false, printed = false, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
             kp: Option<f64>,
@@ -434,12 +437,14 @@ py_family! {
 
     /// Super-twisting SMC (Levant) on `s = e' + lc e`: `lc` 1/s (default 80),
     /// `k1` (krpm/s^2)^(1/2) and `k2` krpm/s^3 (defaults from
-    /// `L = Dmax omega_s`: 536.7 and 140800).
-    SuperTwisting = SuperTwisting(*, lc = None, k1 = None, k2 = None, model = None, dt = None, u_max = None, estimator = None)
+    /// `L = Dmax omega_s`: 536.7 and 140800). `discretisation="implicit"`:
+    /// the implicit super-twisting algorithm (docs/PAPER.md, Discretisation).
+    SuperTwisting = SuperTwisting(*, lc = None, k1 = None, k2 = None, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
             lc: Option<f64>,
             k1: Option<f64>,
             k2: Option<f64>,
+            discretisation: &str,
             model: Option<PyRef<'_, NominalModel>>,
             dt: Option<f64>,
             u_max: Option<f64>,
@@ -451,6 +456,7 @@ py_family! {
                 lc: lc.unwrap_or_else(defaults::lc),
                 k1: k1.unwrap_or_else(defaults::k1),
                 k2: k2.unwrap_or_else(defaults::k2),
+                discretisation: discretisation_arg(discretisation)?,
             },
         );
         {}

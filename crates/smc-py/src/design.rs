@@ -431,6 +431,7 @@ impl PyDesign {
                 lc: d.lambda,
                 k1: d.k1,
                 k2: d.k2,
+                discretisation: Discretisation::Explicit,
             },
             "pid" => {
                 let f = d.fopdt.ok_or_else(|| {

@@ -92,11 +92,23 @@ impl Gen {
                     self.use_("Smc"),
                 )
             }
-            ControllerSpec::SuperTwisting { lc, k1, k2 } => {
+            ControllerSpec::SuperTwisting {
+                lc,
+                k1,
+                k2,
+                discretisation,
+            } => {
                 needs_model = true;
+                let (ctor, tail) = match discretisation {
+                    Discretisation::Explicit => ("new", String::new()),
+                    Discretisation::Implicit => (
+                        "with_discretisation",
+                        format!(", {}::Implicit", self.use_("Discretisation")),
+                    ),
+                };
                 format!(
-                    "    let controller = {}::new({} {{\n        model,\n        lc: {},\n        \
-                     k1: {},\n        k2: {},\n        dt,\n        u_max,\n    }})?;\n",
+                    "    let controller = {}::{ctor}({} {{\n        model,\n        lc: {},\n        \
+                     k1: {},\n        k2: {},\n        dt,\n        u_max,\n    }}{tail})?;\n",
                     self.use_("SuperTwisting"),
                     self.use_("SuperTwistingConfig"),
                     self.lit("lc", lc),

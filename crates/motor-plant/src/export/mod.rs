@@ -422,6 +422,12 @@ mod tests {
                 },
                 discretisation: Discretisation::Implicit,
             },
+            ControllerSpec::SuperTwisting {
+                lc: 80.0,
+                k1: 500.0,
+                k2: 1e5,
+                discretisation: Discretisation::Implicit,
+            },
         ];
         for spec in ControllerSpec::examples().into_iter().chain(implicit) {
             let base = ControllerSetup::new(spec);
@@ -456,7 +462,8 @@ mod tests {
                         .map(|p| p.discretisation)
                         .or(match s.controller {
                             ControllerSpec::Smc { discretisation, .. }
-                            | ControllerSpec::SmcReaching { discretisation, .. } => {
+                            | ControllerSpec::SmcReaching { discretisation, .. }
+                            | ControllerSpec::SuperTwisting { discretisation, .. } => {
                                 Some(discretisation)
                             }
                             _ => None,
@@ -545,6 +552,7 @@ mod tests {
             lc: 80.0,
             k1: 500.0,
             k2: 1e40,
+            discretisation: smc_core::Discretisation::Explicit,
         });
         let e = to_rust(&big, Float::F32, Form::Fn, "c").unwrap_err();
         assert_eq!(e.name(), "k2", "{e}");

@@ -23,6 +23,18 @@ impl<T: Real, W: SwitchingFunction<T>> Exponential<T, W> {
             w,
         })
     }
+    /// The switching function `w`.
+    pub fn switching(&self) -> &W {
+        &self.w
+    }
+    /// The same rates `eps` and `q` with the switching function `v`.
+    pub(crate) fn with_switching<V>(&self, v: V) -> Exponential<T, V> {
+        Exponential {
+            eps: self.eps,
+            q: self.q,
+            w: v,
+        }
+    }
 }
 
 impl<T: Real, W: SwitchingFunction<T>> ReachingLaw<T> for Exponential<T, W> {

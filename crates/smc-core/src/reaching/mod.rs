@@ -22,8 +22,7 @@ pub use discretised::{Discretisation, Discretised};
 pub use double_power::DoublePower;
 pub use exponential::Exponential;
 pub use implicit::{
-    DOUBLE_POWER_STEPS, Implicit, ImplicitRate, ImplicitSuperTwisting,
-    SuperTwistingStep,
+    DOUBLE_POWER_STEPS, Implicit, ImplicitRate, ImplicitSuperTwisting, SuperTwistingStep,
 };
 pub use power_rate::PowerRate;
 pub use sqrt_rate::SqrtRate;

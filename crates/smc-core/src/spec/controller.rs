@@ -201,8 +201,14 @@ family! {
         /// Integral gain.
         #[serde(default = "defaults::k2")]
         k2: f64,
-    } => SuperTwisting<f64> =
-        SuperTwisting::new(SuperTwistingConfig { model: *model, lc, k1, k2, dt, u_max })?,
+        /// Discretisation (default explicit; `implicit`: the implicit
+        /// super-twisting algorithm).
+        #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
+        discretisation: Discretisation,
+    } => SuperTwisting<f64> = SuperTwisting::with_discretisation(
+        SuperTwistingConfig { model: *model, lc, k1, k2, dt, u_max },
+        discretisation,
+    )?,
         example Self::super_twisting();
     /// PID with explicit gains (V/krpm, V/(krpm s), V s/krpm).
     Pid {
@@ -306,6 +312,7 @@ impl ControllerSpec {
             lc: defaults::lc(),
             k1: defaults::k1(),
             k2: defaults::k2(),
+            discretisation: Discretisation::Explicit,
         }
     }
     /// PID by the Ziegler-Nichols ultimate-gain rules on the paper's FOPDT.

@@ -62,8 +62,8 @@ family! {
 
 /// The laws whose implicit step [`AnyReaching`] has, for the error that
 /// refuses the others.
-const IMPLICIT_LAWS: &str =
-    "the implicit discretisation exists for PowerRate, and ConstantRate with Sign or Saturation";
+const IMPLICIT_LAWS: &str = "the implicit discretisation exists for PowerRate, DoublePower, \
+     ConstantRate with Sign or Saturation, and Exponential with Sign";
 
 impl ReachingSpec {
     /// The law built in the discretisation `d` at the sample period `dt`
@@ -91,12 +91,12 @@ impl AnyReaching {
     /// [`ReachingSpec::build_discretised`] refuses them).
     pub fn has_implicit(&self) -> bool {
         match self {
-            AnyReaching::PowerRate(_) => true,
+            AnyReaching::PowerRate(_) | AnyReaching::DoublePower(_) => true,
             AnyReaching::ConstantRate(l) => matches!(
                 l.switching(),
                 AnySwitching::Sign(_) | AnySwitching::Saturation(_)
             ),
-            AnyReaching::Exponential(_) | AnyReaching::DoublePower(_) => false,
+            AnyReaching::Exponential(l) => matches!(l.switching(), AnySwitching::Sign(_)),
         }
     }
 }
@@ -111,8 +111,117 @@ impl ImplicitRate<f64> for AnyReaching {
                 AnySwitching::Saturation(w) => l.with_switching(w).implicit_rate(s, h),
                 _ => l.rate(s),
             },
-            AnyReaching::Exponential(l) => l.rate(s),
-            AnyReaching::DoublePower(l) => l.rate(s),
+            AnyReaching::Exponential(l) => match *l.switching() {
+                AnySwitching::Sign(w) => l.with_switching(w).implicit_rate(s, h),
+                _ => l.rate(s),
+            },
+            AnyReaching::DoublePower(l) => l.implicit_rate(s, h),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::switching::Sign;
+
+    /// The family's implicit step is its member's, bit for bit, and a law
+    /// without one is refused naming `discretisation`.
+    #[test]
+    fn implicit_dispatch_is_the_members_step() {
+        let h = 1e-3;
+        let laws = [
+            ReachingSpec::PowerRate {
+                k: 20.0,
+                alpha: 0.5,
+            },
+            ReachingSpec::PowerRate {
+                k: 20.0,
+                alpha: 0.3,
+            },
+            ReachingSpec::DoublePower {
+                k1: 2.0,
+                alpha1: 1.5,
+                k2: 3.0,
+                alpha2: 0.5,
+            },
+            ReachingSpec::ConstantRate {
+                eps: 2.0,
+                switching: SwitchingSpec::Sign,
+            },
+            ReachingSpec::ConstantRate {
+                eps: 2.0,
+                switching: SwitchingSpec::Saturation { phi: 0.1 },
+            },
+            ReachingSpec::Exponential {
+                eps: 2.0,
+                q: 5.0,
+                switching: SwitchingSpec::Sign,
+            },
+        ];
+        let concrete = |spec: &ReachingSpec, s: f64| -> f64 {
+            match *spec {
+                ReachingSpec::PowerRate { k, alpha } => {
+                    PowerRate::new(k, alpha).unwrap().implicit_rate(s, h)
+                }
+                ReachingSpec::DoublePower {
+                    k1,
+                    alpha1,
+                    k2,
+                    alpha2,
+                } => DoublePower::new(k1, alpha1, k2, alpha2)
+                    .unwrap()
+                    .implicit_rate(s, h),
+                ReachingSpec::ConstantRate {
+                    eps,
+                    switching: SwitchingSpec::Sign,
+                } => ConstantRate::new(eps, Sign).unwrap().implicit_rate(s, h),
+                ReachingSpec::ConstantRate {
+                    eps,
+                    switching: SwitchingSpec::Saturation { phi },
+                } => {
+                    let w = crate::switching::Saturation::new(phi).unwrap();
+                    ConstantRate::new(eps, w).unwrap().implicit_rate(s, h)
+                }
+                ReachingSpec::Exponential {
+                    eps,
+                    q,
+                    switching: SwitchingSpec::Sign,
+                } => Exponential::new(eps, q, Sign).unwrap().implicit_rate(s, h),
+                _ => unreachable!("not in the list"),
+            }
+        };
+        for spec in laws {
+            let law = spec.build_discretised(Discretisation::Implicit, h).unwrap();
+            let explicit = spec.build_discretised(Discretisation::Explicit, h).unwrap();
+            for s in [-3.0, -0.2, -1e-3, -1e-7, 0.0, 1e-9, 4e-4, 0.05, 2.0] {
+                assert_eq!(
+                    law.rate(s).to_bits(),
+                    concrete(&spec, s).to_bits(),
+                    "{spec:?} {s}"
+                );
+                assert_eq!(
+                    explicit.rate(s).to_bits(),
+                    spec.build().unwrap().rate(s).to_bits()
+                );
+            }
+        }
+        for spec in [
+            ReachingSpec::ConstantRate {
+                eps: 2.0,
+                switching: SwitchingSpec::Tanh { omega: 0.5 },
+            },
+            ReachingSpec::Exponential {
+                eps: 2.0,
+                q: 5.0,
+                switching: SwitchingSpec::Smooth { delta: 0.1 },
+            },
+        ] {
+            let e = spec
+                .build_discretised(Discretisation::Implicit, h)
+                .unwrap_err();
+            assert_eq!(e.name(), "discretisation");
+            assert!(spec.build_discretised(Discretisation::Explicit, h).is_ok());
         }
     }
 }
