@@ -120,7 +120,10 @@ pub struct PaperCase {
 }
 
 /// The controllers of the comparison, in the order of the tables:
-/// `(id, setup)`.
+/// `(id, setup)`. The paper's six (its law in the explicit
+/// discretisation it implies), then the implicit variant of each
+/// sliding-mode controller that has one (`*_implicit`, docs/PAPER.md,
+/// Discretisation; Eker's 2-SMC has no reaching law to discretise).
 pub fn controllers() -> Vec<(&'static str, ControllerSetup)> {
     [
         ("pid_zn", ControllerSpec::pid_zn()),
@@ -129,6 +132,12 @@ pub fn controllers() -> Vec<(&'static str, ControllerSetup)> {
         ("prrl", ControllerSpec::prrl()),
         ("super_twisting", ControllerSpec::super_twisting()),
         ("prrl_printed", ControllerSpec::prrl_printed()),
+        ("prrl_implicit", ControllerSpec::prrl_implicit()),
+        ("smc_implicit", ControllerSpec::smc().implicit()),
+        (
+            "super_twisting_implicit",
+            ControllerSpec::super_twisting().implicit(),
+        ),
     ]
     .into_iter()
     .map(|(id, spec)| (id, ControllerSetup::new(spec)))

@@ -10,19 +10,23 @@ controller of the comparison, then writes into ``DIR``:
 - ``claims.md`` and ``claims.json``: each claim of the paper with our number
   and whether it holds, on which plant;
 - ``RESULTS.md``: both tables with the set-up, as a document;
+- ``observers.md`` and ``discretisation.md``: the encoder-observer study
+  on the drive, and the PRRL 2-SMC's reaching law explicit against
+  implicit at 10 kHz and 1 kHz on the nominal plant;
 - ``figures/*.png``: the paper's figures (tracking, control effort,
   response to the speed change, control signal, phase plane, sliding
   surface, for the 2-SMC and the PRRL 2-SMC) and the combined comparisons
   of Figs. 15-17, plus every controller on the step, the load and the
-  uncertain plant;
+  uncertain plant, and the steady-state command of the explicit and the
+  implicit law (``u_steady_explicit_vs_implicit.png``);
 - ``mcap/*.mcap``: the log of every run (readable by the ``mcap`` reader
   and Foxglove).
 
 The scenarios, plants and controllers are defined once, in Rust
 (``motor_plant::paper``); this package runs them, measures and reports:
 ``metrics`` (the runs and their metrics), ``claims`` (the paper's claims
-and the observer study), ``report`` (tables, documents, the command line)
-and ``figures``.
+and the observer study), ``discretisation`` (the discretisation study),
+``report`` (tables, documents, the command line) and ``figures``.
 """
 
 from __future__ import annotations
@@ -35,17 +39,27 @@ from smc.paper.claims import (
     evaluate_claims,
     observer_study,
 )
+from smc.paper.discretisation import (
+    DISCRETISATION_STUDY_CONTROLLERS,
+    DISCRETISATION_STUDY_DT,
+    DiscretisationRow,
+    discretisation_study,
+)
 from smc.paper.metrics import METRIC_COLUMNS, PLANTS, PaperRun, run_all
 from smc.paper.report import main, write_outputs
 
 __all__ = [
+    "DISCRETISATION_STUDY_CONTROLLERS",
+    "DISCRETISATION_STUDY_DT",
     "METRIC_COLUMNS",
     "OBSERVER_STUDY_ENCODERS",
     "OBSERVER_TARGETS",
     "PLANTS",
     "Claim",
+    "DiscretisationRow",
     "ObserverRow",
     "PaperRun",
+    "discretisation_study",
     "evaluate_claims",
     "main",
     "observer_study",

@@ -83,18 +83,27 @@ def evaluate_claims(runs: Sequence[PaperRun]) -> list[Claim]:
                 _lt(p["total_variation_v"], e["total_variation_v"]),
             )
         )
-        claims.append(
-            Claim(
-                "prrl_chatters_less_steady",
-                "PRRL 2-SMC chatters less than the 2-SMC in steady state "
-                "(std(u) and chattering index, last 40 % of the step)",
-                plant,
-                f"std(u) {p['std_u_v']:.4f} V vs {e['std_u_v']:.4f} V, "
-                f"index {p['chattering_index_v_s']:.1f} V/s vs {e['chattering_index_v_s']:.1f} V/s",
-                _lt(p["std_u_v"], e["std_u_v"])
-                and _lt(p["chattering_index_v_s"], e["chattering_index_v_s"]),
+        implicit = _find(runs, "step", plant, "prrl_implicit")
+        for cid, which, run in (
+            ("prrl_chatters_less_steady", "PRRL 2-SMC", prrl),
+            ("prrl_implicit_chatters_less_steady", "PRRL 2-SMC, implicit discretisation,", implicit),
+        ):
+            if run is None:
+                continue
+            m = run.metrics
+            claims.append(
+                Claim(
+                    cid,
+                    f"{which} chatters less than the 2-SMC in steady state "
+                    "(std(u) and RMS of u above 50 Hz, last 40 % of the step)",
+                    plant,
+                    f"std(u) {m['std_u_v']:.3g} V vs {e['std_u_v']:.3g} V, "
+                    f"RMS above 50 Hz {m['rms_above_cutoff_v']:.3g} V vs "
+                    f"{e['rms_above_cutoff_v']:.3g} V",
+                    _lt(m["std_u_v"], e["std_u_v"])
+                    and _lt(m["rms_above_cutoff_v"], e["rms_above_cutoff_v"]),
+                )
             )
-        )
         for name, other in (("first-order SMC", smc), ("PID", pid)):
             for ctl, run in (("2-SMC", eker), ("PRRL 2-SMC", prrl)):
                 cid = f"{'prrl' if run is prrl else 'eker'}_overshoot_below_{other.controller}"

@@ -17,6 +17,13 @@ from typing import Any
 
 from smc import _native
 from smc.paper.claims import Claim, ObserverRow, evaluate_claims, observer_study
+from smc.paper.discretisation import (
+    DiscretisationRow,
+    discretisation_markdown,
+    discretisation_study,
+    plot_discretisation,
+    study_summary,
+)
 from smc.paper.figures import _plot_all
 from smc.paper.metrics import METRIC_COLUMNS, PLANTS, PaperRun, run_all
 
@@ -78,11 +85,37 @@ def _write_csv(path: Path, runs: Sequence[PaperRun]) -> None:
             w.writerow([r.case, r.plant, r.controller, r.label, *(r.metrics[c] for c in METRIC_COLUMNS)])
 
 
+def _discretisation_section(rows: Sequence[DiscretisationRow]) -> str:
+    if not rows:
+        return "(not run)\n"
+    n = study_summary(rows)
+    (e10, _), (i10, ir10), (k10, kr10) = n[10, "prrl"], n[10, "prrl_implicit"], n[10, "eker"]
+    (e1, _), (i1, ir1), (k1, kr1) = n[1, "prrl"], n[1, "prrl_implicit"], n[1, "eker"]
+    return f"""The nominal plant, ideal sensor, 0 -> 1000 rpm, 0.5 s, designed gains, at
+10 kHz and at 1 kHz; the chattering metrics over the last 40 % of the run.
+The explicit power rate law settles into a limit cycle whose amplitude
+grows with the sample period (std(u) {_fmt(e10)} V at 10 kHz, {_fmt(e1)} V at
+1 kHz); the implicit law has none ({_fmt(i10)} V and {_fmt(i1)} V: four to
+five orders of magnitude less), with the same settling time
+(docs/PAPER.md, section Discretisation, derives both). What remains of
+the implicit law's variation is not chattering but the slow convergence of
+the surface's integral: its spectrum is the harmonics of the window (the
+"chattering frequency" is the window's lowest bins), as is the 2-SMC's,
+whose own drift is smaller at 10 kHz (std(u) {_fmt(k10)} V, RMS above 50 Hz
+{_fmt(kr10)} V against {_fmt(ir10)} V) and larger at 1 kHz ({_fmt(k1)} V and
+{_fmt(kr1)} V against {_fmt(i1)} V and {_fmt(ir1)} V). Figure
+`figures/u_steady_explicit_vs_implicit.png` shows the steady-state command
+of both laws at both rates.
+
+{discretisation_markdown(rows)}"""
+
+
 def results_document(
     runs: Sequence[PaperRun],
     claims: Sequence[Claim],
     command: str,
     observers: Sequence[ObserverRow] = (),
+    discretisation: Sequence[DiscretisationRow] = (),
 ) -> str:
     design = _native.paper_design()
     gains = ", ".join(f"{k} = {v:.4g}" for k, v in design.items())
@@ -112,6 +145,9 @@ counting edges over each period, `y'` by the 1 ms filtered difference;
 equivalent control as well.
 
 {observer_markdown(observers) if observers else "(not run)"}
+## Discretisation of the reaching law
+
+{_discretisation_section(discretisation)}
 ## Metrics
 
 {metrics_markdown(runs)}"""
@@ -134,10 +170,15 @@ def write_outputs(
     (out / "claims.json").write_text(json.dumps([c.to_dict() for c in claims], indent=2) + "\n")
     observers = observer_study()
     (out / "observers.md").write_text(observer_markdown(observers))
-    (out / "RESULTS.md").write_text(results_document(runs, claims, command, observers))
+    study = discretisation_study()
+    (out / "discretisation.md").write_text(discretisation_markdown(study))
+    (out / "RESULTS.md").write_text(results_document(runs, claims, command, observers, study))
     written: dict[str, Any] = {"claims": claims, "figures": [], "mcap": []}
     if figures:
         written["figures"] = _plot_all(runs, out / "figures")
+        written["figures"].append(
+            plot_discretisation(study, out / "figures" / "u_steady_explicit_vs_implicit.png")
+        )
     if mcap:
         mdir = out / "mcap"
         mdir.mkdir(parents=True, exist_ok=True)

@@ -269,11 +269,40 @@ impl ControllerSpec {
     /// The paper's PRRL 2-SMC with the power rate law in its implicit
     /// discretisation ([`crate::reaching::implicit`]).
     pub fn prrl_implicit() -> Self {
-        let mut spec = Self::prrl();
-        if let ControllerSpec::Prrl { discretisation, .. } = &mut spec {
-            *discretisation = Discretisation::Implicit;
+        Self::prrl().implicit()
+    }
+    /// The discretisation of the controller's reaching law (or of the
+    /// super-twisting algorithm); `None` for the controllers without one
+    /// (Eker's 2-SMC, the PIDs).
+    pub fn discretisation(&self) -> Option<Discretisation> {
+        match *self {
+            ControllerSpec::Prrl { discretisation, .. }
+            | ControllerSpec::Reaching2Smc { discretisation, .. }
+            | ControllerSpec::Smc { discretisation, .. }
+            | ControllerSpec::SmcReaching { discretisation, .. }
+            | ControllerSpec::SuperTwisting { discretisation, .. } => Some(discretisation),
+            ControllerSpec::Eker { .. }
+            | ControllerSpec::Pid { .. }
+            | ControllerSpec::PidZn { .. } => None,
         }
-        spec
+    }
+    /// The same controller in the implicit discretisation (unchanged for
+    /// a controller without one, [`discretisation`](Self::discretisation)
+    /// `None`).
+    pub fn implicit(mut self) -> Self {
+        match &mut self {
+            ControllerSpec::Prrl { discretisation, .. }
+            | ControllerSpec::Reaching2Smc { discretisation, .. }
+            | ControllerSpec::Smc { discretisation, .. }
+            | ControllerSpec::SmcReaching { discretisation, .. }
+            | ControllerSpec::SuperTwisting { discretisation, .. } => {
+                *discretisation = Discretisation::Implicit;
+            }
+            ControllerSpec::Eker { .. }
+            | ControllerSpec::Pid { .. }
+            | ControllerSpec::PidZn { .. } => {}
+        }
+        self
     }
     /// The PRRL law exactly as printed (docs/PAPER.md, E12), for the ablation.
     pub fn prrl_printed() -> Self {
@@ -328,7 +357,22 @@ impl ControllerSpec {
     }
     /// A short label for tables and plots.
     pub fn label(&self) -> &'static str {
+        let implicit = Some(Discretisation::Implicit);
         match self {
+            ControllerSpec::Prrl { printed: false, .. } if self.discretisation() == implicit => {
+                "PRRL 2-SMC (implicit)"
+            }
+            ControllerSpec::Smc { .. } | ControllerSpec::SmcReaching { .. }
+                if self.discretisation() == implicit =>
+            {
+                "SMC (implicit)"
+            }
+            ControllerSpec::SuperTwisting { .. } if self.discretisation() == implicit => {
+                "super-twisting (implicit)"
+            }
+            ControllerSpec::Reaching2Smc { .. } if self.discretisation() == implicit => {
+                "reaching-law 2-SMC (implicit)"
+            }
             ControllerSpec::Prrl { printed: false, .. } => "PRRL 2-SMC",
             ControllerSpec::Prrl { printed: true, .. } => "PRRL 2-SMC (as printed)",
             ControllerSpec::Eker {
