@@ -956,6 +956,9 @@ class Prrl2Smc(Controller):
     also sets the error integral so that `s = s' = 0` at the first step:
     no reaching phase, and with a design's critically damped surface a
     step from rest without overshoot (docs/DESIGN.md).
+    `discretisation="implicit"` evaluates the power rate law by its
+    backward Euler step (no numerical chattering; docs/PAPER.md,
+    Discretisation); the default `"explicit"` is the paper's.
     """
     def __new__(
         cls,
@@ -1071,7 +1074,8 @@ class SmcReaching(Controller):
 class SuperTwisting(Controller):
     """Super-twisting SMC (Levant) on `s = e' + lc e`: `lc` 1/s (default 80),
     `k1` (krpm/s^2)^(1/2) and `k2` krpm/s^3 (defaults from
-    `L = Dmax omega_s`: 536.7 and 140800).
+    `L = Dmax omega_s`: 536.7 and 140800). `discretisation="implicit"`:
+    the implicit super-twisting algorithm (docs/PAPER.md, Discretisation).
     """
     def __new__(
         cls,
@@ -1079,6 +1083,7 @@ class SuperTwisting(Controller):
         lc: float | None = None,
         k1: float | None = None,
         k2: float | None = None,
+        discretisation: str = "explicit",
         model: NominalModel | None = None,
         dt: float | None = None,
         u_max: float | None = None,

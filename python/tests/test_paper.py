@@ -29,7 +29,10 @@ def test_every_case_and_controller_runs(full_runs: list[paper.PaperRun]) -> None
         "nominal", "drive", "drive_observer", "fopdt", "fopdt_unlimited"
     }
     controllers = {r.controller for r in full_runs}
-    assert controllers == {"pid_zn", "smc", "eker", "prrl", "super_twisting", "prrl_printed"}
+    assert controllers == {
+        "pid_zn", "smc", "eker", "prrl", "super_twisting", "prrl_printed",
+        "prrl_implicit", "smc_implicit", "super_twisting_implicit",
+    }
     for r in full_runs:
         assert r.result.diverged_at is None, (r.case, r.plant, r.controller)
         assert set(r.metrics) == set(paper.METRIC_COLUMNS)
@@ -52,6 +55,17 @@ def test_results_document_matches_the_claims(full_runs: list[paper.PaperRun]) ->
     doc = (ROOT / "docs" / "RESULTS.md").read_text()
     for c in paper.evaluate_claims(full_runs):
         assert c.text in doc
+
+
+def test_discretisation_study() -> None:
+    """The implicit PRRL 2-SMC has no limit cycle at 10 kHz nor at 1 kHz
+    (std(u) <= 1e-5 V where the explicit law's is millivolts) and settles
+    within 1 % of the explicit law's time."""
+    rows = {(r.dt, r.controller): r.metrics for r in paper.discretisation_study()}
+    for dt in paper.DISCRETISATION_STUDY_DT:
+        explicit, implicit = rows[dt, "prrl"], rows[dt, "prrl_implicit"]
+        assert implicit["std_u"] <= 1e-5 < 1e-3 < explicit["std_u"]
+        assert abs(implicit["settling_time"] / explicit["settling_time"] - 1.0) <= 0.01
 
 
 def test_metric_of_a_known_run(full_runs: list[paper.PaperRun]) -> None:
@@ -83,11 +97,12 @@ def test_command_writes_figures_tables_and_mcap(tmp_path: pathlib.Path) -> None:
         )
     }
     expected.add("u_prrl_drive_baseline_vs_observer.png")
+    expected.add("u_steady_explicit_vs_implicit.png")
     assert expected <= {f.name for f in figures}
     for f in figures:
         assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f.stat().st_size > 5000, f.name
     logs = sorted((out / "mcap").glob("*.mcap"))
-    assert len(logs) == 74  # 3 plants x 4 scenarios x 6 controllers + 2 PID on the FOPDT
+    assert len(logs) == 110  # 3 plants x 4 scenarios x 9 controllers + 2 PID on the FOPDT
     for path in logs:
         with path.open("rb") as f:
             reader = make_reader(f)

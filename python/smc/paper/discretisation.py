@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -113,7 +112,7 @@ def plot_discretisation(rows: Sequence[DiscretisationRow], path: Path) -> Path:
     return path
 
 
-def study_summary(rows: Sequence[DiscretisationRow]) -> dict[str, Any]:
+def study_summary(rows: Sequence[DiscretisationRow]) -> dict[tuple[int, str], tuple[float, float]]:
     """The study's numbers by (rate in kHz, controller id): std(u) and the
     RMS of u above 50 Hz, V; for the results document's text."""
     return {

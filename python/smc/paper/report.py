@@ -85,29 +85,52 @@ def _write_csv(path: Path, runs: Sequence[PaperRun]) -> None:
             w.writerow([r.case, r.plant, r.controller, r.label, *(r.metrics[c] for c in METRIC_COLUMNS)])
 
 
-def _discretisation_section(rows: Sequence[DiscretisationRow]) -> str:
+def _than(a: float, b: float) -> str:
+    return "smaller" if a < b else "larger"
+
+
+def _discretisation_section(
+    rows: Sequence[DiscretisationRow], runs: Sequence[PaperRun]
+) -> str:
     if not rows:
         return "(not run)\n"
     n = study_summary(rows)
     (e10, _), (i10, ir10), (k10, kr10) = n[10, "prrl"], n[10, "prrl_implicit"], n[10, "eker"]
     (e1, _), (i1, ir1), (k1, kr1) = n[1, "prrl"], n[1, "prrl_implicit"], n[1, "eker"]
-    return f"""The nominal plant, ideal sensor, 0 -> 1000 rpm, 0.5 s, designed gains, at
+    text = f"""The nominal plant, ideal sensor, 0 -> 1000 rpm, 0.5 s, designed gains, at
 10 kHz and at 1 kHz; the chattering metrics over the last 40 % of the run.
 The explicit power rate law settles into a limit cycle whose amplitude
 grows with the sample period (std(u) {_fmt(e10)} V at 10 kHz, {_fmt(e1)} V at
-1 kHz); the implicit law has none ({_fmt(i10)} V and {_fmt(i1)} V: four to
-five orders of magnitude less), with the same settling time
-(docs/PAPER.md, section Discretisation, derives both). What remains of
-the implicit law's variation is not chattering but the slow convergence of
-the surface's integral: its spectrum is the harmonics of the window (the
-"chattering frequency" is the window's lowest bins), as is the 2-SMC's,
-whose own drift is smaller at 10 kHz (std(u) {_fmt(k10)} V, RMS above 50 Hz
-{_fmt(kr10)} V against {_fmt(ir10)} V) and larger at 1 kHz ({_fmt(k1)} V and
-{_fmt(kr1)} V against {_fmt(i1)} V and {_fmt(ir1)} V). Figure
+1 kHz); the implicit law has none ({_fmt(i10)} V and {_fmt(i1)} V), with
+the same settling time (docs/PAPER.md, section Discretisation, derives
+both). What remains of the implicit law's variation is not chattering but
+the slow convergence of the surface's integral: its spectrum is the
+harmonics of the window (the "chattering frequency" is the window's
+lowest bins), as is the 2-SMC's, whose own drift is
+{_than(k10, i10)} at 10 kHz (std(u) {_fmt(k10)} V, RMS above 50 Hz
+{_fmt(kr10)} V against {_fmt(i10)} V and {_fmt(ir10)} V) and
+{_than(k1, i1)} at 1 kHz ({_fmt(k1)} V and {_fmt(kr1)} V against
+{_fmt(i1)} V and {_fmt(ir1)} V). Figure
 `figures/u_steady_explicit_vs_implicit.png` shows the steady-state command
 of both laws at both rates.
-
-{discretisation_markdown(rows)}"""
+"""
+    obs = {
+        r.controller: r.metrics["std_u_v"]
+        for r in runs
+        if (r.case, r.plant) == ("step", "drive_observer")
+    }
+    if {"prrl", "prrl_implicit", "eker"} <= set(obs):
+        text += f"""
+On the drive with the model observer (the step, the Metrics table) the
+command's variation is broadband estimation noise from the 16-bit count
+through the observer, not a limit cycle: std(u) {_fmt(obs["prrl"])} V
+explicit, {_fmt(obs["prrl_implicit"])} V implicit, {_fmt(obs["eker"])} V for the
+2-SMC. The implicit step removes the discrete limit cycle but not the
+noise the controller's gains pass; the 2-SMC, whose equivalent control
+takes the estimated `s'` instead of a reaching law of `s`, passes
+{"less" if obs["eker"] < obs["prrl_implicit"] else "more"} of it.
+"""
+    return text + "\n" + discretisation_markdown(rows)
 
 
 def results_document(
@@ -147,7 +170,7 @@ equivalent control as well.
 {observer_markdown(observers) if observers else "(not run)"}
 ## Discretisation of the reaching law
 
-{_discretisation_section(discretisation)}
+{_discretisation_section(discretisation, runs)}
 ## Metrics
 
 {metrics_markdown(runs)}"""

@@ -429,7 +429,7 @@ mod tests {
                 discretisation: Discretisation::Implicit,
             },
         ];
-        for spec in ControllerSpec::examples().into_iter().chain(implicit) {
+        for spec in ControllerSpec::examples().chain(implicit) {
             let base = ControllerSetup::new(spec);
             out.push(base);
             out.push(base.with_observer(ObserverSpec::Tracking {
