@@ -1255,6 +1255,7 @@ class Run:
         reaching_eps: float = 0.01,
         chattering_window: float = 0.4,
         cutoff_hz: float = 50.0,
+        detrend: str = "mean",
     ) -> dict[str, float]:
         """The metrics (see `METRIC_NAMES`, then `CHATTERING_NAMES`) as a dict
         of floats, computed by motor-plant's metrics: `band` is the settling
@@ -1263,7 +1264,9 @@ class Run:
         `|s|` threshold of the reaching time; the chattering metrics are
         taken over the last `chattering_window` of the run (fraction,
         default 0.4) with the spectral cutoff `cutoff_hz` (default 50 Hz,
-        above the designed loop's 25 Hz reaching bandwidth).
+        above the designed loop's 25 Hz reaching bandwidth); `detrend`
+        (`"mean"`, default, or `"linear"`) is what the spectral metrics
+        remove first (`smc.chattering_metrics`).
         """
     def to_mcap(self, path: str) -> str:
         """Writes the run as an MCAP file with motor-plant's writer (topics
@@ -1297,6 +1300,7 @@ def chattering_metrics(
     *,
     window_fraction: float = 0.4,
     cutoff_hz: float = 50.0,
+    detrend: str = "mean",
 ) -> dict[str, float]:
     """The chattering metrics of a recorded command (see `CHATTERING_NAMES`)
     as a dict: `t` (s, uniform), `u` (V) and optionally `s`, over the last
@@ -1308,7 +1312,11 @@ def chattering_metrics(
     functions refuse raises `ValueError` naming the parameter here too: a
     non-finite sample of `t`, `u` or `s`, lengths that differ, a `t` that is
     not strictly increasing or not uniform, a window of fewer than 2
-    samples, a `cutoff_hz` at or above the Nyquist frequency.
+    samples, a `cutoff_hz` at or above the Nyquist frequency. `detrend` is
+    what the spectral metrics (`rms_above_cutoff`, `chattering_frequency`)
+    remove before the DFT: `"mean"` (default) or `"linear"`, the
+    least-squares line, so that a slow drift over the window (a convergence,
+    not chattering) does not leak into every bin.
     """
 
 @final

@@ -145,6 +145,7 @@ class SimulationResult(_Arrays):
         reaching_eps: float = 0.01,
         chattering_window: float = 0.4,
         cutoff_hz: float = 50.0,
+        detrend: str = "mean",
     ) -> dict[str, float]:
         """Step-response and effort metrics, computed in Rust by motor-plant.
 
@@ -167,7 +168,10 @@ class SimulationResult(_Arrays):
         ``chattering_index`` (total variation of ``u`` per second, V/s),
         ``rms_above_cutoff`` (RMS of ``u`` above ``cutoff_hz``, V),
         ``chattering_frequency`` (dominant frequency of ``u``, Hz),
-        ``std_u`` (V) and ``rms_s`` (RMS of ``s``).
+        ``std_u`` (V) and ``rms_s`` (RMS of ``s``). ``detrend`` is what the
+        spectral two remove first: ``"mean"`` (default) or ``"linear"`` (the
+        least-squares line, so that a slow drift is not counted as content
+        at every harmonic of the window; ``smc.chattering_metrics``).
         """
         return self._run.metrics(
             band=band,
@@ -175,6 +179,7 @@ class SimulationResult(_Arrays):
             reaching_eps=reaching_eps,
             chattering_window=chattering_window,
             cutoff_hz=cutoff_hz,
+            detrend=detrend,
         )
 
     def to_pandas(self) -> pd.DataFrame:

@@ -207,3 +207,24 @@ def test_a_direct_metric_call_is_nan_where_run_metrics_are() -> None:
         smc.settling_time(t, y, y[0], r[-1], band=0.0)
     with pytest.raises(ValueError, match="`y`"):
         smc.settling_time(t, y[:-1], y[0], r[-1])
+
+
+def test_linear_detrend_matches_numpy() -> None:
+    """`detrend="linear"`: the spectral metrics of the signal less its
+    least-squares line, as numpy computes it independently; a drift alone
+    leaves nothing above the cutoff."""
+    import numpy as np
+
+    t = np.arange(4000) * 1e-4
+    u = 1.5 + 0.2 * t + 3e-3 * np.sin(2 * np.pi * 173.0 * t) + 1e-3 * np.sin(2 * np.pi * 20.0 * t)
+    got = smc.chattering_metrics(t, u, window_fraction=1.0, cutoff_hz=50.0, detrend="linear")
+    y = u - np.polyval(np.polyfit(t, u, 1), t)
+    spectrum = np.fft.fft(y)
+    f = np.abs(np.fft.fftfreq(len(y), 1e-4))
+    want = np.sqrt(np.sum(np.abs(spectrum[f > 50.0]) ** 2)) / len(y)
+    assert got["rms_above_cutoff"] == pytest.approx(want, rel=1e-9)
+    ramp = smc.chattering_metrics(t, 1.0 + 0.5 * t, window_fraction=1.0, detrend="linear")
+    assert ramp["rms_above_cutoff"] < 1e-14
+    assert smc.chattering_metrics(t, 1.0 + 0.5 * t, window_fraction=1.0)["rms_above_cutoff"] > 1e-3
+    with pytest.raises(ValueError, match="detrend"):
+        smc.chattering_metrics(t, u, detrend="quadratic")

@@ -4,8 +4,8 @@
 //! functions on the steady window, bit for bit.
 
 use motor_plant::metrics::{
-    ChatteringMetrics, DEFAULT_CUTOFF_HZ, DEFAULT_WINDOW_FRACTION, MetricError, Series, Signal,
-    UNIFORM_RTOL, steady_window,
+    ChatteringMetrics, DEFAULT_CUTOFF_HZ, DEFAULT_WINDOW_FRACTION, Detrend, MetricError, Series,
+    Signal, UNIFORM_RTOL, steady_window,
 };
 use std::f64::consts::{PI, SQRT_2};
 
@@ -339,7 +339,7 @@ fn same_as_separate(
     fraction: f64,
     cutoff: f64,
 ) -> ChatteringMetrics {
-    let m = ChatteringMetrics::compute(t, u, s, fraction, cutoff);
+    let m = ChatteringMetrics::compute(t, u, s, fraction, cutoff, Default::default());
     let want: [R; 5] = match steady_window(t, fraction) {
         Err(e) => [Err(e); 5],
         Ok(w) => {
@@ -456,4 +456,54 @@ fn chattering_metrics_equal_the_single_functions() {
         Err(MetricError::NotReached(_))
     ));
     assert_eq!(m.rms_above_cutoff, Ok(0.0));
+}
+
+/// Linear detrending: a ramp leaves nothing above the cutoff (where the
+/// mean-removed spectrum counts its sawtooth at every harmonic), a sine on
+/// a ramp leaves the sine's RMS (less at most a relative `6 / (pi^2 m^2)`
+/// above the cutoff, the part that correlates with `t`, `m` periods) and
+/// its frequency; without a ramp both detrendings agree on the sine to
+/// that fraction.
+#[test]
+fn linear_detrend_removes_a_drift_not_a_tone() {
+    let (h, n) = (1e-4, 2000);
+    let t = grid(h, n);
+    let spectral = |u: &[f64], d: Detrend| {
+        let s = Series::new(&t, "u", u)
+            .unwrap()
+            .uniform()
+            .unwrap()
+            .detrended(d);
+        (s.rms_above_cutoff(50.0).unwrap(), s.chattering_frequency())
+    };
+    let ramp: Vec<f64> = t.iter().map(|&t| 1.5 + 3e-3 * t).collect();
+    let (mean, _) = spectral(&ramp, Detrend::Mean);
+    let (linear, _) = spectral(&ramp, Detrend::Linear);
+    assert!(mean > 1e-6, "the sawtooth of a ramp: {mean:e}");
+    assert!(linear <= 1e-15, "a ramp, linear trend removed: {linear:e}");
+    // 40 periods of 200 Hz over the 0.2 s window
+    let (a, f, m) = (0.01, 200.0, 40.0);
+    let removed = 6.0 / (PI * PI * m * m);
+    let tone: Vec<f64> = t
+        .iter()
+        .map(|&t| 1.5 + 3e-3 * t + a * (2.0 * PI * f * t).sin())
+        .collect();
+    let (rms, freq) = spectral(&tone, Detrend::Linear);
+    let want = a / SQRT_2;
+    assert!((rms / want - 1.0).abs() <= removed, "{rms} against {want}");
+    assert!(
+        (freq.unwrap() - f).abs() <= 0.01 / (n as f64 * h),
+        "{freq:?}"
+    );
+    let pure: Vec<f64> = t.iter().map(|&t| a * (2.0 * PI * f * t).sin()).collect();
+    let (m_rms, _) = spectral(&pure, Detrend::Mean);
+    let (l_rms, _) = spectral(&pure, Detrend::Linear);
+    assert!((m_rms / want - 1.0).abs() <= 1e-12);
+    assert!((l_rms / m_rms - 1.0).abs() <= removed);
+    assert_eq!(Detrend::from_name("linear"), Some(Detrend::Linear));
+    assert_eq!(
+        Detrend::from_name(Detrend::Mean.name()),
+        Some(Detrend::Mean)
+    );
+    assert_eq!(Detrend::from_name("quadratic"), None);
 }

@@ -101,7 +101,7 @@ fn step(d: &Design<f64>) -> (f64, f64) {
     let ov = metrics::Signal::new("y", &run.y_true)
         .and_then(|y| y.overshoot(0.0, 500.0))
         .unwrap();
-    let std_u = ChatteringMetrics::compute(&run.t, &run.u, &run.s, 0.4, 50.0)
+    let std_u = ChatteringMetrics::compute(&run.t, &run.u, &run.s, 0.4, 50.0, Default::default())
         .std_u
         .unwrap();
     (ov, std_u)

@@ -33,6 +33,7 @@ fn figures(sc: &Scenario, c: &mut impl smc_core::Controller<f64>, from: f64) -> 
         &run.s,
         DEFAULT_WINDOW_FRACTION,
         DEFAULT_CUTOFF_HZ,
+        Default::default(),
     );
     let y = Series::new(&run.t, "y", &run.y_true).expect("series");
     let settling = y.settling_time(0.0, 1000.0, 0.02).unwrap_or(f64::NAN);

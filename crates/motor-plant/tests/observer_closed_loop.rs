@@ -28,7 +28,7 @@ fn run(sc: &Scenario, setup: &ControllerSetup) -> Run {
 }
 
 fn steady(run: &Run) -> ChatteringMetrics {
-    ChatteringMetrics::compute(&run.t, &run.u, &run.s, 0.4, 50.0)
+    ChatteringMetrics::compute(&run.t, &run.u, &run.s, 0.4, 50.0, Default::default())
 }
 
 fn steady_error(run: &Run) -> f64 {

@@ -91,19 +91,25 @@ def evaluate_claims(runs: Sequence[PaperRun]) -> list[Claim]:
             if run is None:
                 continue
             m = run.metrics
-            claims.append(
-                Claim(
-                    cid,
-                    f"{which} chatters less than the 2-SMC in steady state "
-                    "(std(u) and RMS of u above 50 Hz, last 40 % of the step)",
-                    plant,
-                    f"std(u) {m['std_u_v']:.3g} V vs {e['std_u_v']:.3g} V, "
-                    f"RMS above 50 Hz {m['rms_above_cutoff_v']:.3g} V vs "
-                    f"{e['rms_above_cutoff_v']:.3g} V",
-                    _lt(m["std_u_v"], e["std_u_v"])
-                    and _lt(m["rms_above_cutoff_v"], e["rms_above_cutoff_v"]),
+            for suffix, key, what, short in (
+                ("std", "std_u_v", "std(u)", "std(u)"),
+                (
+                    "rms50",
+                    "rms_above_cutoff_v",
+                    "RMS of u above 50 Hz, linear trend removed",
+                    "RMS above 50 Hz",
+                ),
+            ):
+                claims.append(
+                    Claim(
+                        f"{cid}_{suffix}",
+                        f"{which} chatters less than the 2-SMC in steady state "
+                        f"({what}, last 40 % of the step)",
+                        plant,
+                        f"{short} {m[key]:.3g} V vs {e[key]:.3g} V",
+                        _lt(m[key], e[key]),
+                    )
                 )
-            )
         for name, other in (("first-order SMC", smc), ("PID", pid)):
             for ctl, run in (("2-SMC", eker), ("PRRL 2-SMC", prrl)):
                 cid = f"{'prrl' if run is prrl else 'eker'}_overshoot_below_{other.controller}"

@@ -53,7 +53,11 @@ def discretisation_study(duration: float = 0.5) -> list[DiscretisationRow]:
                 else _native.Eker2Smc(dt=dt)
             )
             res = SimulationResult(_native.simulate(ctl, scenario))
-            rows.append(DiscretisationRow(dt, cid, label, res.metrics(), res))
+            m = res.metrics()
+            linear = res.metrics(detrend="linear")
+            m["rms_above_cutoff_linear"] = linear["rms_above_cutoff"]
+            m["chattering_frequency_linear"] = linear["chattering_frequency"]
+            rows.append(DiscretisationRow(dt, cid, label, m, res))
     return rows
 
 
@@ -62,18 +66,22 @@ def _fmt(x: float) -> str:
 
 
 def discretisation_markdown(rows: Sequence[DiscretisationRow]) -> str:
-    """The study as a markdown table."""
+    """The study as a markdown table: the spectral metrics with the mean
+    removed and with the linear trend removed."""
     lines = [
-        "| rate | controller | std(u) (V) | RMS of u above 50 Hz (V) | chattering index (V/s) "
-        "| chattering frequency (Hz) | settling 2 % (ms) | overshoot (%) |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        "| rate | controller | std(u) (V) | RMS of u above 50 Hz (V) "
+        "| the same, linear trend removed (V) | chattering index (V/s) "
+        "| chattering frequency (Hz) | the same, linear trend removed (Hz) "
+        "| settling 2 % (ms) | overshoot (%) |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         m = r.metrics
         lines.append(
             f"| {1e-3 / r.dt:.0f} kHz | {r.label} | {_fmt(m['std_u'])} "
-            f"| {_fmt(m['rms_above_cutoff'])} | {_fmt(m['chattering_index'])} "
-            f"| {_fmt(m['chattering_frequency'])} | {_fmt(1e3 * m['settling_time'])} "
+            f"| {_fmt(m['rms_above_cutoff'])} | {_fmt(m['rms_above_cutoff_linear'])} "
+            f"| {_fmt(m['chattering_index'])} | {_fmt(m['chattering_frequency'])} "
+            f"| {_fmt(m['chattering_frequency_linear'])} | {_fmt(1e3 * m['settling_time'])} "
             f"| {_fmt(m['overshoot'])} |"
         )
     return "\n".join(lines) + "\n"
@@ -112,10 +120,17 @@ def plot_discretisation(rows: Sequence[DiscretisationRow], path: Path) -> Path:
     return path
 
 
-def study_summary(rows: Sequence[DiscretisationRow]) -> dict[tuple[int, str], tuple[float, float]]:
-    """The study's numbers by (rate in kHz, controller id): std(u) and the
-    RMS of u above 50 Hz, V; for the results document's text."""
+def study_summary(
+    rows: Sequence[DiscretisationRow],
+) -> dict[tuple[int, str], tuple[float, float, float]]:
+    """The study's numbers by (rate in kHz, controller id): std(u), the
+    RMS of u above 50 Hz and the same with the linear trend removed, V; for
+    the results document's text."""
     return {
-        (round(1e-3 / r.dt), r.controller): (r.metrics["std_u"], r.metrics["rms_above_cutoff"])
+        (round(1e-3 / r.dt), r.controller): (
+            r.metrics["std_u"],
+            r.metrics["rms_above_cutoff"],
+            r.metrics["rms_above_cutoff_linear"],
+        )
         for r in rows
     }

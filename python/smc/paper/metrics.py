@@ -31,7 +31,7 @@ METRIC_COLUMNS: dict[str, str] = {
     "reaching_time_ms": "reaching time, |s| <= 2 % of max |s| (ms)",
     "chattering_index_v_s": "chattering index, last 40 % (V/s)",
     "std_u_v": "std(u), last 40 % (V)",
-    "rms_above_cutoff_v": "RMS of u above 50 Hz, last 40 % (V)",
+    "rms_above_cutoff_v": "RMS of u above 50 Hz, linear trend removed, last 40 % (V)",
 }
 
 #: The plants of the comparison, in table order, with one line each.
@@ -153,7 +153,8 @@ def compute_metrics(case: dict[str, Any], res: SimulationResult) -> dict[str, fl
     chatter = res.metrics()
     m["chattering_index_v_s"] = chatter["chattering_index"]
     m["std_u_v"] = chatter["std_u"]
-    m["rms_above_cutoff_v"] = chatter["rms_above_cutoff"]
+    # a slow drift over the window (a convergence) is not chattering
+    m["rms_above_cutoff_v"] = res.metrics(detrend="linear")["rms_above_cutoff"]
     return m
 
 

@@ -85,18 +85,16 @@ def _write_csv(path: Path, runs: Sequence[PaperRun]) -> None:
             w.writerow([r.case, r.plant, r.controller, r.label, *(r.metrics[c] for c in METRIC_COLUMNS)])
 
 
-def _than(a: float, b: float) -> str:
-    return "smaller" if a < b else "larger"
-
-
 def _discretisation_section(
     rows: Sequence[DiscretisationRow], runs: Sequence[PaperRun]
 ) -> str:
     if not rows:
         return "(not run)\n"
     n = study_summary(rows)
-    (e10, _), (i10, ir10), (k10, kr10) = n[10, "prrl"], n[10, "prrl_implicit"], n[10, "eker"]
-    (e1, _), (i1, ir1), (k1, kr1) = n[1, "prrl"], n[1, "prrl_implicit"], n[1, "eker"]
+    (e10, _, _), (i10, ir10, il10), (k10, kr10, kl10) = (
+        n[10, "prrl"], n[10, "prrl_implicit"], n[10, "eker"]
+    )
+    (e1, _, _), (i1, ir1, il1), (k1, kr1, kl1) = n[1, "prrl"], n[1, "prrl_implicit"], n[1, "eker"]
     text = f"""The nominal plant, ideal sensor, 0 -> 1000 rpm, 0.5 s, designed gains, at
 10 kHz and at 1 kHz; the chattering metrics over the last 40 % of the run.
 The explicit power rate law settles into a limit cycle whose amplitude
@@ -104,15 +102,16 @@ grows with the sample period (std(u) {_fmt(e10)} V at 10 kHz, {_fmt(e1)} V at
 1 kHz); the implicit law has none ({_fmt(i10)} V and {_fmt(i1)} V), with
 the same settling time (docs/PAPER.md, section Discretisation, derives
 both). What remains of the implicit law's variation is not chattering but
-the slow convergence of the surface's integral: its spectrum is the
-harmonics of the window (the "chattering frequency" is the window's
-lowest bins), as is the 2-SMC's, whose own drift is
-{_than(k10, i10)} at 10 kHz (std(u) {_fmt(k10)} V, RMS above 50 Hz
-{_fmt(kr10)} V against {_fmt(i10)} V and {_fmt(ir10)} V) and
-{_than(k1, i1)} at 1 kHz ({_fmt(k1)} V and {_fmt(kr1)} V against
-{_fmt(i1)} V and {_fmt(ir1)} V). Figure
-`figures/u_steady_explicit_vs_implicit.png` shows the steady-state command
-of both laws at both rates.
+the slow convergence of the surface's integral, a drift over the window:
+with only the mean removed, its periodic extension is a sawtooth whose
+harmonics reach above 50 Hz (RMS {_fmt(ir10)} V at 10 kHz, {_fmt(ir1)} V at
+1 kHz; the 2-SMC: {_fmt(kr10)} V and {_fmt(kr1)} V), and the
+"chattering frequency" is the window's lowest bin. With the least-squares
+line removed (the RMS column of the Metrics table and the claims) the
+implicit law's content above 50 Hz is {_fmt(il10)} V at 10 kHz and
+{_fmt(il1)} V at 1 kHz, against the 2-SMC's {_fmt(kl10)} V and {_fmt(kl1)} V.
+Figure `figures/u_steady_explicit_vs_implicit.png` shows the steady-state
+command of both laws at both rates.
 """
     obs = {
         r.controller: r.metrics["std_u_v"]

@@ -35,19 +35,73 @@ fn pow2_scale(x: &[f64]) -> (f64, f64) {
     (s, inv)
 }
 
-/// The DFT of `u` with its mean removed, scaled by [`pow2_scale`].
+/// What the spectral metrics remove from the signal before its DFT.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Detrend {
+    /// The mean: a slow drift of the signal over the window counts, as the
+    /// sawtooth its periodic extension is, at every harmonic of the window.
+    #[default]
+    Mean,
+    /// The least-squares line `a + b t`: a drift that is linear over the
+    /// window counts nowhere, so what is left is oscillation (a slow
+    /// convergence is not chattering). It also removes the part of a tone
+    /// that correlates with `t`: a sine of `m` whole periods loses a
+    /// relative `3 / (pi^2 m^2)` of its RMS, and up to twice that above a
+    /// cutoff below its frequency (3.7e-4 at 40 periods).
+    Linear,
+}
+
+impl Detrend {
+    /// `"mean"` or `"linear"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detrend::Mean => "mean",
+            Detrend::Linear => "linear",
+        }
+    }
+    /// The detrending named `name` (as [`Detrend::name`] gives).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "mean" => Some(Detrend::Mean),
+            "linear" => Some(Detrend::Linear),
+            _ => None,
+        }
+    }
+}
+
+/// The DFT of `u` with its mean (or line, [`Detrend`]) removed, scaled by
+/// [`pow2_scale`].
 #[derive(Debug)]
 struct Spectrum {
     bins: Vec<rustfft::num_complex::Complex<f64>>,
     inv_scale: f64,
 }
 
-fn spectrum(u: &[f64]) -> Spectrum {
+fn spectrum(u: &[f64], detrend: Detrend) -> Spectrum {
     use rustfft::num_complex::Complex;
     let (s, inv_scale) = pow2_scale(u);
     let n = u.len();
     let mean = u.iter().map(|v| v * s).sum::<f64>() / n as f64;
-    let mut bins: Vec<Complex<f64>> = u.iter().map(|v| Complex::new(v * s - mean, 0.0)).collect();
+    // the slope per sample of the least-squares line through the samples
+    // (uniform time: the index is the abscissa), about the centre
+    let centre = (n as f64 - 1.0) / 2.0;
+    let slope = match detrend {
+        Detrend::Mean => 0.0,
+        Detrend::Linear => {
+            let (mut sxy, mut sxx) = (0.0, 0.0);
+            for (k, v) in u.iter().enumerate() {
+                let x = k as f64 - centre;
+                sxy += x * (v * s - mean);
+                sxx += x * x;
+            }
+            sxy / sxx
+        }
+    };
+    let mut bins: Vec<Complex<f64>> = u
+        .iter()
+        .enumerate()
+        .map(|(k, v)| Complex::new(v * s - mean - slope * (k as f64 - centre), 0.0))
+        .collect();
     rustfft::FftPlanner::new()
         .plan_fft_forward(n)
         .process(&mut bins);
@@ -87,22 +141,35 @@ impl<'a> Series<'a> {
         Ok(UniformSeries {
             series: self,
             h,
+            detrend: Detrend::Mean,
             spectrum: OnceCell::new(),
         })
     }
 }
 
 /// A checked series on a uniform time ([`Series::uniform`]), of step `dt`:
-/// the spectral metrics. Its DFT (mean removed, no window function, FFT by
-/// `rustfft`) is computed once, by the first metric that needs it.
+/// the spectral metrics. Its DFT (mean removed, or the least-squares line
+/// with [`UniformSeries::detrended`]; no window function, FFT by `rustfft`)
+/// is computed once, by the first metric that needs it.
 #[derive(Debug)]
 pub struct UniformSeries<'a> {
     series: Series<'a>,
     h: f64,
+    detrend: Detrend,
     spectrum: OnceCell<Spectrum>,
 }
 
 impl<'a> UniformSeries<'a> {
+    /// The series with `detrend` removed before the DFT of its spectral
+    /// metrics (default [`Detrend::Mean`]).
+    pub fn detrended(self, detrend: Detrend) -> Self {
+        Self {
+            detrend,
+            spectrum: OnceCell::new(),
+            ..self
+        }
+    }
+
     /// The series.
     pub fn series(&self) -> Series<'a> {
         self.series
@@ -114,12 +181,14 @@ impl<'a> UniformSeries<'a> {
     }
 
     fn spectrum(&self) -> &Spectrum {
-        self.spectrum.get_or_init(|| spectrum(self.series.x.x))
+        self.spectrum
+            .get_or_init(|| spectrum(self.series.x.x, self.detrend))
     }
 
     /// RMS (V for a command in V) of the content of the signal `u` strictly
     /// above `cutoff_hz` (Hz, in `[0, Nyquist)`, Nyquist `= 1 / (2 dt)`;
-    /// else [`MetricError::BadParameter`]): the mean is removed, the DFT
+    /// else [`MetricError::BadParameter`]): the mean (or the line,
+    /// [`Detrend`]) is removed, the DFT
     /// taken of the whole window and the power of the bins above the
     /// cutoff summed, positive and negative frequencies, by Parseval:
     /// `sqrt(sum |X_k|^2) / n`. No window function is applied: for
@@ -271,9 +340,10 @@ pub struct ChatteringMetrics {
     /// [`Series::chattering_index`] of `(t[w], "u", u[w])`, V/s.
     pub chattering_index: Result<f64>,
     /// [`UniformSeries::rms_above_cutoff`]`(cutoff_hz)` of
-    /// `(t[w], "u", u[w])`, V.
+    /// `(t[w], "u", u[w])` detrended as asked, V.
     pub rms_above_cutoff: Result<f64>,
-    /// [`UniformSeries::chattering_frequency`] of `(t[w], "u", u[w])`, Hz.
+    /// [`UniformSeries::chattering_frequency`] of `(t[w], "u", u[w])`
+    /// detrended as asked, Hz.
     pub chattering_frequency: Result<f64>,
     /// [`Signal::std_dev`] of `("u", u[w])`, V.
     pub std_u: Result<f64>,
@@ -285,8 +355,16 @@ impl ChatteringMetrics {
     /// Computes every field from the time `t` (s), the command `u` (V) and
     /// the sliding variable `s`; `window_fraction` as for [`steady_window`]
     /// (default [`DEFAULT_WINDOW_FRACTION`]), `cutoff_hz` as for
-    /// [`UniformSeries::rms_above_cutoff`] (default [`DEFAULT_CUTOFF_HZ`]).
-    pub fn compute(t: &[f64], u: &[f64], s: &[f64], window_fraction: f64, cutoff_hz: f64) -> Self {
+    /// [`UniformSeries::rms_above_cutoff`] (default [`DEFAULT_CUTOFF_HZ`]),
+    /// `detrend` what the spectral metrics remove ([`Detrend`]).
+    pub fn compute(
+        t: &[f64],
+        u: &[f64],
+        s: &[f64],
+        window_fraction: f64,
+        cutoff_hz: f64,
+        detrend: Detrend,
+    ) -> Self {
         let w = steady_window(t, window_fraction);
         // `t[w]` is checked by `steady_window`: what is left of
         // `Series::new` is each signal's length, then its window.
@@ -301,7 +379,7 @@ impl ChatteringMetrics {
             let u = Signal::new("u", &u[w.clone()])?;
             Ok(Series::on_checked_time(&t[w], u))
         });
-        let uniform = u.and_then(Series::uniform);
+        let uniform = u.and_then(|u| Ok(u.uniform()?.detrended(detrend)));
         let uniform = uniform.as_ref().map_err(|e| *e);
         ChatteringMetrics {
             chattering_index: u.map(|u| u.chattering_index()),

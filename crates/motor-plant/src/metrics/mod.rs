@@ -32,8 +32,8 @@ pub mod chattering;
 pub mod step;
 
 pub use chattering::{
-    ChatteringMetrics, DEFAULT_CUTOFF_HZ, DEFAULT_WINDOW_FRACTION, UNIFORM_RTOL, UniformSeries,
-    steady_window,
+    ChatteringMetrics, DEFAULT_CUTOFF_HZ, DEFAULT_WINDOW_FRACTION, Detrend, UNIFORM_RTOL,
+    UniformSeries, steady_window,
 };
 pub use step::{Recovery, StepMetrics, StepResponse};
 

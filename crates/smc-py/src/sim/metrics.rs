@@ -57,6 +57,15 @@ pub fn chattering_of(c: &m::ChatteringMetrics) -> [f64; 5] {
     ]
 }
 
+/// The `detrend` argument of the spectral metrics: `"mean"` or `"linear"`.
+pub fn detrend_arg(name: &str) -> PyResult<m::Detrend> {
+    m::Detrend::from_name(name).ok_or_else(|| {
+        value_error(format!(
+            "`detrend` must be 'mean' or 'linear', not {name:?}"
+        ))
+    })
+}
+
 /// The chattering metrics of a recorded command (see `CHATTERING_NAMES`)
 /// as a dict: `t` (s, uniform), `u` (V) and optionally `s`, over the last
 /// `window_fraction` of the record, with the spectral cutoff `cutoff_hz`
@@ -67,9 +76,13 @@ pub fn chattering_of(c: &m::ChatteringMetrics) -> [f64; 5] {
 /// functions refuse raises `ValueError` naming the parameter here too: a
 /// non-finite sample of `t`, `u` or `s`, lengths that differ, a `t` that is
 /// not strictly increasing or not uniform, a window of fewer than 2
-/// samples, a `cutoff_hz` at or above the Nyquist frequency.
+/// samples, a `cutoff_hz` at or above the Nyquist frequency. `detrend` is
+/// what the spectral metrics (`rms_above_cutoff`, `chattering_frequency`)
+/// remove before the DFT: `"mean"` (default) or `"linear"`, the
+/// least-squares line, so that a slow drift over the window (a convergence,
+/// not chattering) does not leak into every bin.
 #[pyfunction]
-#[pyo3(signature = (t, u, s = None, *, window_fraction = 0.4, cutoff_hz = 50.0))]
+#[pyo3(signature = (t, u, s = None, *, window_fraction = 0.4, cutoff_hz = 50.0, detrend = "mean"))]
 pub fn chattering_metrics<'py>(
     py: Python<'py>,
     t: &Bound<'py, PyAny>,
@@ -77,8 +90,10 @@ pub fn chattering_metrics<'py>(
     s: Option<&Bound<'py, PyAny>>,
     window_fraction: f64,
     cutoff_hz: f64,
+    detrend: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     check_chattering_options("window_fraction", window_fraction, cutoff_hz)?;
+    let detrend = detrend_arg(detrend)?;
     let t = crate::convert::vec_arg("t", t, 2)?;
     let u = crate::convert::vec_arg("u", u, 2)?;
     if u.len() != t.len() {
@@ -110,7 +125,7 @@ pub fn chattering_metrics<'py>(
             )));
         }
     }
-    let m = m::ChatteringMetrics::compute(&t, &u, &s, window_fraction, cutoff_hz);
+    let m = m::ChatteringMetrics::compute(&t, &u, &s, window_fraction, cutoff_hz, detrend);
     // an error other than "does not apply" is the input's
     for r in [
         m.chattering_index,

@@ -207,8 +207,11 @@ impl Run {
     /// `|s|` threshold of the reaching time; the chattering metrics are
     /// taken over the last `chattering_window` of the run (fraction,
     /// default 0.4) with the spectral cutoff `cutoff_hz` (default 50 Hz,
-    /// above the designed loop's 25 Hz reaching bandwidth).
-    #[pyo3(signature = (*, band = 0.02, window = None, reaching_eps = 0.01, chattering_window = 0.4, cutoff_hz = 50.0))]
+    /// above the designed loop's 25 Hz reaching bandwidth); `detrend`
+    /// (`"mean"`, default, or `"linear"`) is what the spectral metrics
+    /// remove first (`smc.chattering_metrics`).
+    #[pyo3(signature = (*, band = 0.02, window = None, reaching_eps = 0.01, chattering_window = 0.4, cutoff_hz = 50.0, detrend = "mean"))]
+    #[allow(clippy::too_many_arguments)]
     fn metrics<'py>(
         &self,
         py: Python<'py>,
@@ -217,8 +220,10 @@ impl Run {
         reaching_eps: f64,
         chattering_window: f64,
         cutoff_hz: f64,
+        detrend: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let opts = MetricOptions::new(band, window, reaching_eps)?;
+        let detrend = crate::sim::metrics::detrend_arg(detrend)?;
         check_chattering_options("chattering_window", chattering_window, cutoff_hz)?;
         let (t, r, y_true) = (
             self.array(py, "t")?,
@@ -256,6 +261,7 @@ impl Run {
                 signals.s,
                 chattering_window,
                 cutoff_hz,
+                detrend,
             ))
         };
         for (name, v) in CHATTERING_NAMES.iter().zip(chatter) {
