@@ -95,3 +95,75 @@ fn printed_lyapunov_function_does_increase() {
         "expected the printed V to rise, worst rise {rise}"
     );
 }
+
+/// The loop sampled at the controller's period (zero-order hold), the
+/// plant integrated by RK4 in 10 us substeps, from rest towards 1 krpm for
+/// `t_end`: the largest rise of V above its running minimum over the last
+/// half of the run, relative to V at its start (where the loop is near the
+/// surface and only a limit cycle can keep V from settling).
+fn run_sampled<C: Controller<f64>>(mut c: C, v: impl Fn(&Output<f64>) -> f64, t_end: f64) -> f64 {
+    let m = NominalModel::<f64>::paper();
+    let (mut y, mut y_dot) = (0.0, 0.0);
+    let r = Reference::constant(1.0);
+    let dt = c.dt();
+    let substeps = (dt / DT).round() as usize;
+    let n = (t_end / dt).round() as usize;
+    let (mut v_half, mut v_min, mut worst) = (f64::NAN, f64::INFINITY, 0.0f64);
+    for k in 0..n {
+        let o = c.step(&r, &Measurement::full(y, y_dot));
+        let vk = v(&o);
+        if k == n / 2 {
+            v_half = vk;
+        }
+        if k >= n / 2 {
+            worst = worst.max(vk - v_min);
+            v_min = v_min.min(vk);
+        }
+        for _ in 0..substeps {
+            (y, y_dot) = rk4_nominal(&m, y, y_dot, o.u, dt / substeps as f64);
+        }
+    }
+    worst / v_half
+}
+
+/// At 1 kHz, the designed gains: the explicit PRRL's V keeps rising
+/// above its running minimum in steady state (the limit cycle of
+/// docs/PAPER.md, Discretisation: V returns to its level every period),
+/// while the implicit law's V settles.
+#[test]
+fn implicit_lyapunov_settles_where_the_explicit_one_cycles() {
+    let d = smc_core::Design::<f64>::paper();
+    let cfg = SecondOrderConfig {
+        dt: 1e-3,
+        u_max: 1e9,
+        ..d.second_order()
+    };
+    let kd_cn_l1 = cfg.kd * cfg.model.cn * cfg.lambda1;
+    let (beta, k, alpha) = (cfg.beta, d.k, d.alpha);
+    let law = smc_core::PowerRate::new(k, alpha).unwrap();
+    let explicit = Prrl2Smc::prrl(cfg, k, alpha, d.omega).unwrap();
+    let v = |o: &Output<f64>| {
+        kd_cn_l1 * o.s * o.s / 2.0
+            + beta * k * o.s.abs().powf(alpha + 1.0) / (alpha + 1.0)
+            + o.s_dot * o.s_dot / 2.0
+    };
+    let rise_explicit = run_sampled(explicit, v, 0.5);
+    let implicit = smc_core::Prrl2SmcImplicit::prrl_implicit(cfg, k, alpha, d.omega).unwrap();
+    let v_implicit = |o: &Output<f64>| {
+        use smc_core::ImplicitRate;
+        let q = law.implicit_rate(o.s.abs(), cfg.dt) / k;
+        kd_cn_l1 * o.s * o.s / 2.0
+            + beta * k * (q.powf((1.0 + alpha) / alpha) / (1.0 + alpha) + cfg.dt * k * q * q / 2.0)
+            + o.s_dot * o.s_dot / 2.0
+    };
+    let rise_implicit = run_sampled(implicit, v_implicit, 0.5);
+    println!("explicit {rise_explicit:e}, implicit {rise_implicit:e}");
+    assert!(
+        rise_explicit > 0.5,
+        "explicit: V rose by {rise_explicit} V(t/2)"
+    );
+    assert!(
+        rise_implicit < 1e-3,
+        "implicit: V rose by {rise_implicit} V(t/2)"
+    );
+}

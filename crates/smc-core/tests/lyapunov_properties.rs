@@ -6,6 +6,12 @@
 //!
 //! - Eker 2-SMC (tanh):  V = kd Cn l1 s^2/2 + s'^2/2
 //! - PRRL 2-SMC:         V = kd Cn l1 s^2/2 + beta k |s|^(a+1)/(a+1) + s'^2/2
+//! - PRRL 2-SMC, implicit: V = kd Cn l1 s^2/2 + beta k (Q^((1+a)/a)/(1+a)
+//!   + h k Q^2/2) + s'^2/2, with `k Q` the implicit rate at `s` over the
+//!   sample period `h` (`smc_core::reaching::implicit`): the integral of
+//!   that rate from 0 to `|s|`, since `|s| = Q^(1/a) + h k Q`. The implicit
+//!   rate is odd and increasing, so the continuous-time argument holds with
+//!   it in place of `k |s|^a sign(s)`;
 //!
 //! must not rise above its running minimum by more than `TOL * V0`, and a
 //! rise above `TOL_FINE * V0` must at least halve when the same loop is run
@@ -27,8 +33,11 @@ mod strategies;
 
 use proptest::prelude::*;
 use smc_core::controller::second_order::SecondOrderConfig;
+use smc_core::reaching::{ImplicitRate, PowerRate};
 use smc_core::switching::Tanh;
-use smc_core::{Controller, Eker2Smc, Measurement, NominalModel, Output, Prrl2Smc, Reference};
+use smc_core::{
+    Controller, Eker2Smc, Measurement, NominalModel, Output, Prrl2Smc, Prrl2SmcImplicit, Reference,
+};
 use strategies::{near_paper_design, rk4_nominal};
 
 /// Sample period of the integration, s.
@@ -119,5 +128,25 @@ proptest! {
         };
         let build = |dt| Prrl2Smc::prrl(SecondOrderConfig { dt, ..cfg }, k, alpha, omega).unwrap();
         check(|dt| rise(build(dt), r, v))?;
+    }
+
+    #[test]
+    fn prrl_implicit_lyapunov_does_not_rise((cfg, k, alpha, omega) in near_paper_design(DT),
+                                            r in 0.2f64..2.0) {
+        let kd_cn_l1 = cfg.kd * cfg.model.cn * cfg.lambda1;
+        let beta = cfg.beta;
+        let law = PowerRate::new(k, alpha).unwrap();
+        let run = |dt: f64| {
+            let v = |o: &Output<f64>| {
+                let q = law.implicit_rate(o.s.abs(), dt) / k;
+                kd_cn_l1 * o.s * o.s / 2.0
+                    + beta * k * (q.powf((1.0 + alpha) / alpha) / (1.0 + alpha) + dt * k * q * q / 2.0)
+                    + o.s_dot * o.s_dot / 2.0
+            };
+            let c = Prrl2SmcImplicit::prrl_implicit(SecondOrderConfig { dt, ..cfg }, k, alpha, omega)
+                .unwrap();
+            rise(c, r, v)
+        };
+        check(run)?;
     }
 }

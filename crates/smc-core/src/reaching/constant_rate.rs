@@ -27,6 +27,7 @@ impl<T: Real, W: SwitchingFunction<T>> ConstantRate<T, W> {
         &self.w
     }
     /// The same rate `eps` with the switching function `v`.
+    #[cfg(feature = "serde")]
     pub(crate) fn with_switching<V>(&self, v: V) -> ConstantRate<T, V> {
         ConstantRate {
             eps: self.eps,

@@ -28,6 +28,7 @@ impl<T: Real, W: SwitchingFunction<T>> Exponential<T, W> {
         &self.w
     }
     /// The same rates `eps` and `q` with the switching function `v`.
+    #[cfg(feature = "serde")]
     pub(crate) fn with_switching<V>(&self, v: V) -> Exponential<T, V> {
         Exponential {
             eps: self.eps,
