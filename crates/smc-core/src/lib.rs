@@ -35,7 +35,10 @@ pub use design::{
 pub use error::{Error, Result};
 pub use gains::GainReport;
 pub use model::{Fopdt, NominalModel, RPM_PER_UNIT, rpm_to_units, units_to_rpm};
-pub use observer::{Encoder, EncoderObserver, Estimate, ModelObserver, Observed, TrackingObserver};
+pub use observer::{
+    Encoder, EncoderObserver, Estimate, ModelObserver, Observed, SensorFault, Supervised,
+    Supervisor, TrackingObserver,
+};
 pub use real::Real;
 pub use speed_loop::{SpeedLoop, Tick};
 // The names a firmware snippet (`smc.Design.to_rust()`, the examples) uses,

@@ -51,9 +51,11 @@ use crate::real::Real;
 pub mod count_observer;
 pub(crate) mod linalg;
 pub mod model;
+pub mod supervision;
 pub mod tracking;
 
 pub use model::ModelObserver;
+pub use supervision::{Limits, SensorFault, Supervised, Supervisor};
 pub use tracking::TrackingObserver;
 
 /// An incremental encoder as a timer sees it: `cpr` counts per revolution
