@@ -590,3 +590,394 @@ where
         self.observed.u_max()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::Status;
+    use crate::observer::ModelObserver;
+    use crate::{Prrl2Smc, RPM_PER_UNIT};
+
+    const MASK: u32 = 0xffff;
+
+    fn enc() -> Encoder {
+        Encoder::new(65_536, 16).unwrap()
+    }
+
+    fn sup<T: Real>() -> Supervisor<T> {
+        Supervisor::designed(&Design::<T>::paper(), enc()).unwrap()
+    }
+
+    /// Counts per sample per krpm at the paper's rate.
+    fn per_krpm() -> f64 {
+        65_536.0 * RPM_PER_UNIT / 60.0 * 1e-4
+    }
+
+    /// The counter value of a shaft at `pos` counts.
+    fn count_of(pos: f64) -> u32 {
+        (pos.floor() as i64).rem_euclid(1 << 16) as u32
+    }
+
+    /// Feeds `counts` with command `u`; returns the sample (index) at
+    /// which a fault was first latched, and the counts handed on.
+    fn feed<T: Real>(
+        s: &mut Supervisor<T>,
+        counts: impl IntoIterator<Item = u32>,
+        u: f64,
+    ) -> (Option<usize>, std::vec::Vec<u32>) {
+        let mut first = None;
+        let mut out = std::vec::Vec::new();
+        for (k, c) in counts.into_iter().enumerate() {
+            out.push(s.count(c, T::c(u)));
+            if first.is_none() && s.fault().is_some() {
+                first = Some(k);
+            }
+        }
+        (first, out)
+    }
+
+    /// A shaft accelerating at `a` krpm/s from `y0` krpm up to `y_top`,
+    /// then at constant speed, from position `p0` counts: `n` counts.
+    fn ramp(p0: f64, y0: f64, a: f64, y_top: f64, n: usize) -> std::vec::Vec<u32> {
+        let (mut p, mut y) = (p0, y0);
+        (0..n)
+            .map(|_| {
+                let c = count_of(p);
+                let y1 = if (y - y_top) * a < 0.0 {
+                    let y1 = y + a * 1e-4;
+                    if (y1 - y_top) * a > 0.0 { y_top } else { y1 }
+                } else {
+                    y
+                };
+                p += 0.5 * (y + y1) * per_krpm();
+                y = y1;
+                c
+            })
+            .collect()
+    }
+
+    fn limits_of_the_paper<T: Real>() {
+        let l = sup::<T>().limits();
+        let close = |x: T, want: f64, tol: f64| (x.to_f64_lossless() - want).abs() <= tol;
+        assert!(close(l.max_step, 1190.0, 0.5), "{:?}", l.max_step);
+        assert!(
+            close(l.max_step_change, 3.577, 1e-3),
+            "{:?}",
+            l.max_step_change
+        );
+        assert!(close(l.u_large, 2.484, 1e-3), "{:?}", l.u_large);
+        assert!(close(l.d_limit, 8529.2, 0.1), "{:?}", l.d_limit);
+        assert_eq!(l.detect_steps, 46);
+        assert!(close(l.detection_time(T::c(1e-4)), 4.6e-3, 1e-6));
+    }
+
+    #[test]
+    fn the_paper_limits() {
+        limits_of_the_paper::<f32>();
+        limits_of_the_paper::<f64>();
+    }
+
+    #[test]
+    fn errors_name_the_parameter() {
+        let m = NominalModel::<f64>::paper();
+        let f = |m: &NominalModel<f64>, dmax, u_max, e, dt| {
+            Supervisor::from_numbers(m, dmax, u_max, e, dt).map(|_| ())
+        };
+        assert_eq!(
+            f(&m, 0.0, 12.0, enc(), 1e-4),
+            Err(Error::NotPositive("dmax"))
+        );
+        assert_eq!(
+            f(&m, f64::NAN, 12.0, enc(), 1e-4),
+            Err(Error::NonFinite("dmax"))
+        );
+        assert_eq!(
+            f(&m, 800.0, -1.0, enc(), 1e-4),
+            Err(Error::NotPositive("u_max"))
+        );
+        assert_eq!(
+            f(&m, 800.0, 12.0, enc(), 0.0),
+            Err(Error::NotPositive("dt"))
+        );
+        let flat = NominalModel { bn: 0.0, ..m };
+        assert_eq!(
+            f(&flat, 800.0, 12.0, enc(), 1e-4),
+            Err(Error::NotPositive("bn"))
+        );
+        let bad = NominalModel { cn: -1.0, ..m };
+        assert_eq!(
+            f(&bad, 800.0, 12.0, enc(), 1e-4),
+            Err(Error::NotPositive("cn"))
+        );
+        assert!(matches!(
+            f(&m, 800.0, 2.0, enc(), 1e-4),
+            Err(Error::Inconsistent { name: "u_max", .. })
+        ));
+        let narrow = Encoder::new(65_536, 8).unwrap();
+        assert!(matches!(
+            f(&m, 800.0, 12.0, narrow, 1e-4),
+            Err(Error::Inconsistent {
+                name: "counter_bits",
+                ..
+            })
+        ));
+        let l = Limits {
+            detect_steps: 0,
+            ..sup::<f64>().limits()
+        };
+        assert_eq!(
+            Supervisor::new(l, enc()).err(),
+            Some(Error::NotPositive("detect_steps"))
+        );
+        let l = Limits {
+            u_large: f64::INFINITY,
+            ..sup::<f64>().limits()
+        };
+        assert_eq!(
+            Supervisor::new(l, enc()).err(),
+            Some(Error::NonFinite("u_large"))
+        );
+    }
+
+    /// A ramp at 0.95 of the largest acceleration up to 0.95 of the
+    /// largest speed, through the counter's wrap-around (about 110 wraps),
+    /// under full command: no glitch, no fault, every count handed on.
+    fn clean_ramp<T: Real>() {
+        let a_max = 144.36;
+        for (p0, sign) in [(0.0, 1.0), (65_530.0, -1.0)] {
+            let mut s = sup::<T>();
+            let counts = ramp(p0, 0.0, sign * 0.95 * a_max, sign * 0.95 * 10.885, 7_000);
+            let (fault, out) = feed(&mut s, counts.iter().copied(), sign * 12.0);
+            assert_eq!(fault, None, "{:?} {sign}", s.fault());
+            assert_eq!(s.glitches(), 0);
+            assert_eq!(out, counts);
+        }
+    }
+
+    #[test]
+    fn no_false_trip_on_a_ramp_to_the_largest_speed_across_wrap_around() {
+        clean_ramp::<f32>();
+        clean_ramp::<f64>();
+    }
+
+    fn one_glitch<T: Real>() {
+        // a one-sample spike of +30000 at 1 krpm: out and back, two glitches
+        let mut s = sup::<T>();
+        let clean = ramp(100.0, 1.0, 0.0, 1.0, 400);
+        let mut counts = clean.clone();
+        counts[200] = counts[200].wrapping_add(30_000) & MASK;
+        let (fault, out) = feed(&mut s, counts.iter().copied(), 1.2);
+        assert_eq!(fault, None);
+        assert_eq!(s.glitches(), 2);
+        for k in 0..400 {
+            let dev = (out[k] as i64 - clean[k] as i64).abs();
+            assert!(dev <= 2, "{k}: {} vs {}", out[k], clean[k]);
+        }
+        // a persistent jump: one glitch, then the counts follow offset
+        let mut s = sup::<T>();
+        let mut counts = ramp(100.0, 1.0, 0.0, 1.0, 400);
+        for c in &mut counts[200..] {
+            *c = c.wrapping_add(30_000) & MASK;
+        }
+        let (fault, out) = feed(&mut s, counts.iter().copied(), 1.2);
+        assert_eq!((fault, s.glitches()), (None, 1));
+        let d: std::vec::Vec<u32> = out
+            .windows(2)
+            .map(|w| w[1].wrapping_sub(w[0]) & MASK)
+            .collect();
+        assert!(d.iter().all(|&d| (108..=111).contains(&d)), "{d:?}");
+    }
+
+    #[test]
+    fn a_glitch_is_ignored_and_counted() {
+        one_glitch::<f32>();
+        one_glitch::<f64>();
+    }
+
+    /// 300 clean samples at 1 krpm, then `fault(k, count)` from sample 300.
+    fn faulted<T: Real>(
+        f: impl Fn(usize, u32, u32) -> u32,
+        u: f64,
+    ) -> (Supervisor<T>, Option<usize>) {
+        let mut s = sup::<T>();
+        let clean = ramp(0.0, 1.0, 0.0, 1.0, 600);
+        let c0 = clean[300];
+        let counts = clean
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| if k < 300 { c } else { f(k, c, c0) & MASK });
+        let (first, _) = feed(&mut s, counts, u);
+        (s, first.map(|k| k - 300))
+    }
+
+    fn count_faults<T: Real>() {
+        let n = usize::from(sup::<T>().limits().detect_steps);
+        // frozen at speed
+        let (s, at) = faulted::<T>(|_, _, c0| c0, 1.2);
+        assert_eq!(s.fault(), Some(SensorFault::Stuck));
+        assert!(at.unwrap() <= n, "{at:?}");
+        // mirrored at speed (A/B swapped)
+        let (s, at) = faulted::<T>(|_, c, c0| c0.wrapping_sub(c.wrapping_sub(c0)), 1.2);
+        assert_eq!(s.fault(), Some(SensorFault::Reversed));
+        assert!(at.unwrap() <= n, "{at:?}");
+        // garbage (a broken line): a pseudo-random count every sample
+        let (s, at) = faulted::<T>(
+            |k, _, _| {
+                let x = (k as u32).wrapping_mul(0x9e37_79b9);
+                let x = (x ^ (x >> 16)).wrapping_mul(0x85eb_ca6b);
+                x ^ (x >> 13)
+            },
+            1.2,
+        );
+        assert_eq!(s.fault(), Some(SensorFault::Implausible));
+        assert!(at.unwrap() < n + 4, "{at:?}");
+        // still at standstill under a large command, and not under a small one
+        let mut s = sup::<T>();
+        // (sample 0 initialises, the window opens at sample 1)
+        let (at, _) = feed(&mut s, core::iter::repeat_n(7, 200), 12.0);
+        assert_eq!(s.fault(), Some(SensorFault::Stuck));
+        assert_eq!(at, Some(n + 1));
+        let mut s = sup::<T>();
+        let (at, _) = feed(&mut s, core::iter::repeat_n(7, 2000), 2.0);
+        assert_eq!(at, None);
+        // an edge toggling by one count is still "still"
+        let mut s = sup::<T>();
+        let (at, _) = feed(&mut s, (0..200).map(|k| 7 + (k % 2)), -12.0);
+        assert_eq!(at, Some(n + 1));
+        // the command changing sign restarts the window
+        let mut s = sup::<T>();
+        for k in 0..400 {
+            let u = if (k / 40) % 2 == 0 { 12.0 } else { -12.0 };
+            s.count(7, T::c(u));
+        }
+        assert_eq!(s.fault(), None);
+    }
+
+    #[test]
+    fn count_faults_are_detected_within_the_detection_time() {
+        count_faults::<f32>();
+        count_faults::<f64>();
+    }
+
+    fn estimate_faults<T: Real>() {
+        let n = sup::<T>().limits().detect_steps;
+        let lim = sup::<T>().limits().d_limit;
+        let est = |y: f64, d: T| Estimate {
+            y: T::c(y),
+            y_dot: T::zero(),
+            d,
+        };
+        // beyond the limit one sample short of the detection time: nothing
+        let mut s = sup::<T>();
+        for _ in 1..n {
+            assert_eq!(s.check(T::c(1.0), &est(1.0, lim * T::c(1.5))), None);
+        }
+        assert_eq!(s.check(T::c(1.0), &est(1.0, lim * T::c(0.5))), None);
+        for _ in 1..n {
+            assert_eq!(s.check(T::c(1.0), &est(1.0, lim * T::c(1.5))), None);
+        }
+        assert_eq!(
+            s.check(T::c(1.0), &est(1.0, lim * T::c(1.5))),
+            Some(SensorFault::Disturbance)
+        );
+        // the speed and the residual against a large command: reversed
+        let mut s = sup::<T>();
+        let mut at = None;
+        for k in 0..2 * n {
+            if s.check(T::c(12.0), &est(-1.0, -lim * T::c(1.5))).is_some() && at.is_none() {
+                at = Some(k);
+            }
+        }
+        assert_eq!(s.fault(), Some(SensorFault::Reversed));
+        assert_eq!(at, Some(n - 1));
+        // within the limit: nothing, whatever the signs
+        let mut s = sup::<T>();
+        for _ in 0..10 * n {
+            assert_eq!(s.check(T::c(12.0), &est(-1.0, -lim * T::c(0.9))), None);
+        }
+    }
+
+    #[test]
+    fn estimate_faults_are_detected_within_the_detection_time() {
+        estimate_faults::<f32>();
+        estimate_faults::<f64>();
+    }
+
+    #[test]
+    fn a_fault_is_latched_until_cleared() {
+        let (mut s, _) = faulted::<f64>(|_, _, c0| c0, 1.2);
+        assert_eq!(s.fault(), Some(SensorFault::Stuck));
+        let glitches = s.glitches();
+        let clean = ramp(0.0, 1.0, 0.0, 1.0, 3000);
+        let (_, _) = feed(&mut s, clean.iter().copied(), 1.2);
+        assert_eq!(s.fault(), Some(SensorFault::Stuck));
+        s.clear_fault();
+        assert_eq!(s.fault(), None);
+        assert!(s.glitches() >= glitches);
+        let (at, _) = feed(&mut s, clean.iter().copied(), 1.2);
+        assert_eq!(at, None);
+        // a later fault latches the first
+        let mut s = sup::<f64>();
+        feed(&mut s, core::iter::repeat_n(7, 100), 12.0);
+        for _ in 0..100 {
+            s.check(
+                1.0,
+                &Estimate {
+                    y: 1.0,
+                    y_dot: 0.0,
+                    d: 1e5,
+                },
+            );
+        }
+        assert_eq!(s.fault(), Some(SensorFault::Stuck));
+        s.reset();
+        assert_eq!((s.fault(), s.glitches()), (None, 0));
+    }
+
+    /// The supervised loop: a stuck count at standstill under the
+    /// controller's own large command faults it, the policy holds the
+    /// command, then 0; clearing restarts the loop.
+    fn supervised_loop<T: Real>() {
+        let d = Design::<T>::paper();
+        let ctl = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).unwrap();
+        let obs = ModelObserver::designed(&d, enc()).unwrap();
+        let mut l = Supervised::new(Observed::new(ctl, obs).unwrap(), sup::<T>());
+        let r = Reference::constant(T::one());
+        let m = Measurement::<T>::count(1234);
+        let hold = usize::from(crate::DEFAULT_FAULT_HOLD_STEPS);
+        let mut first = None;
+        for k in 0..200 {
+            let o = l.step(&r, &m);
+            assert!(o.u.is_finite() && o.u.abs() <= d.spec.u_max);
+            if o.status.is_fault() && first.is_none() {
+                first = Some((k, o.u));
+            }
+            if let Some((k0, u0)) = first {
+                assert!(o.status.is_fault());
+                if k < k0 + hold {
+                    assert_eq!(o.u, u0);
+                } else {
+                    assert_eq!(o.u, T::zero());
+                    assert!(o.status.is_coasting());
+                }
+            }
+        }
+        let (k0, _) = first.expect("stuck detected");
+        assert!(k0 < 100, "{k0}");
+        assert_eq!(l.fault(), Some(SensorFault::Stuck));
+        l.clear_fault();
+        let o = l.step(&r, &Measurement::count(1234));
+        assert!(!o.status.is_fault());
+        assert!(o.status.contains(Status::ESTIMATED_SPEED));
+        // a step without a count passes through
+        l.reset();
+        let o = l.step(&r, &Measurement::full(T::zero(), T::zero()));
+        assert!(!o.status.is_fault() && !o.status.is_estimated_speed());
+    }
+
+    #[test]
+    fn the_supervised_loop_coasts_through_the_fault_policy() {
+        supervised_loop::<f32>();
+        supervised_loop::<f64>();
+    }
+}
