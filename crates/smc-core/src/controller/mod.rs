@@ -113,9 +113,14 @@ impl Status {
     /// The fault outlasted the [`FaultPolicy`]'s hold: the command is 0
     /// (raised with [`Status::FAULT`]).
     pub const COASTING: Status = Status(1 << 6);
+    /// The encoder supervision latched a sensor fault
+    /// ([`Supervised`](crate::observer::Supervised); raised with
+    /// [`Status::FAULT`]): the command follows the fault policy until the
+    /// fault is cleared.
+    pub const SENSOR_FAULT: Status = Status(1 << 7);
 
     /// Every flag with its name, in bit order (for [`Display`](core::fmt::Display)).
-    pub const NAMES: [(Status, &'static str); 7] = [
+    pub const NAMES: [(Status, &'static str); 8] = [
         (Status::SATURATED, "SATURATED"),
         (Status::WINDUP_HELD, "WINDUP_HELD"),
         (Status::FAULT, "FAULT"),
@@ -123,6 +128,7 @@ impl Status {
         (Status::STARTED, "STARTED"),
         (Status::ESTIMATED_SPEED, "ESTIMATED_SPEED"),
         (Status::COASTING, "COASTING"),
+        (Status::SENSOR_FAULT, "SENSOR_FAULT"),
     ];
 
     /// The command was clamped to `u_max`.
@@ -145,6 +151,11 @@ impl Status {
     #[inline]
     pub const fn is_coasting(self) -> bool {
         self.contains(Status::COASTING)
+    }
+    /// The encoder supervision latched a sensor fault.
+    #[inline]
+    pub const fn is_sensor_fault(self) -> bool {
+        self.contains(Status::SENSOR_FAULT)
     }
     /// `y'` was estimated (by a differentiator or an observer).
     #[inline]

@@ -90,7 +90,7 @@
 //! policy's hold, then 0 with [`Status::COASTING`].
 
 use super::{Encoder, EncoderObserver, Estimate, Observed, observed_step};
-use crate::controller::{Controller, Measurement, Output, Reference};
+use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::design::Design;
 use crate::error::{Error, Result, check};
 use crate::model::NominalModel;
@@ -563,8 +563,9 @@ where
                 y_dot: None,
                 count: Some(n),
             };
-            let out = o.inner.step(reference, &m);
+            let mut out = o.inner.step(reference, &m);
             o.observer.apply(out.u);
+            out.status = out.status.union(Status::SENSOR_FAULT);
             out
         };
         self.u = out.u;
@@ -953,7 +954,7 @@ mod tests {
                 first = Some((k, o.u));
             }
             if let Some((k0, u0)) = first {
-                assert!(o.status.is_fault());
+                assert!(o.status.is_fault() && o.status.is_sensor_fault());
                 if k < k0 + hold {
                     assert_eq!(o.u, u0);
                 } else {
