@@ -14,6 +14,7 @@ pub mod model;
 pub mod observer;
 pub mod reaching;
 pub mod real;
+pub mod setpoint;
 #[cfg(feature = "serde")]
 pub mod spec;
 pub mod speed_loop;
@@ -40,6 +41,7 @@ pub use observer::{
     Supervisor, TrackingObserver,
 };
 pub use real::Real;
+pub use setpoint::{Shaped, Shaper};
 pub use speed_loop::{SpeedLoop, Tick};
 // The names a firmware snippet (`smc.Design.to_rust()`, the examples) uses,
 // so that `use smc_core::*;` or one `use smc_core::{..}` line is enough.
