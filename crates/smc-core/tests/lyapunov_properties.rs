@@ -6,8 +6,8 @@
 //!
 //! - Eker 2-SMC (tanh):  V = kd Cn l1 s^2/2 + s'^2/2
 //! - PRRL 2-SMC:         V = kd Cn l1 s^2/2 + beta k |s|^(a+1)/(a+1) + s'^2/2
-//! - PRRL 2-SMC, implicit: V = kd Cn l1 s^2/2 + beta k (Q^((1+a)/a)/(1+a)
-//!   + h k Q^2/2) + s'^2/2, with `k Q` the implicit rate at `s` over the
+//! - PRRL 2-SMC, implicit: V = kd Cn l1 s^2/2 +
+//!   beta k (Q^((1+a)/a)/(1+a) + h k Q^2/2) + s'^2/2, with `k Q` the implicit rate at `s` over the
 //!   sample period `h` (`smc_core::reaching::implicit`): the integral of
 //!   that rate from 0 to `|s|`, since `|s| = Q^(1/a) + h k Q`. The implicit
 //!   rate is odd and increasing, so the continuous-time argument holds with
