@@ -24,7 +24,7 @@ use core::mem::size_of;
 use cortex_m::peripheral::{SCB, SYST, scb::FpuAccessMode, syst::SystClkSource};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use loop_core::{Case, STEPS, Visit, for_each_case, result_line, run};
+use loop_core::{Case, STEPS, Supervision, Visit, for_each_case, result_line, run};
 use smc_core::{Controller, Measurement, Output, Reference};
 
 /// Every controller's step, behind a call boundary of its own so that its
@@ -73,6 +73,12 @@ impl<C: Controller<f32>> Controller<f32> for Timed<C> {
     }
     fn u_max(&self) -> f32 {
         self.inner.u_max()
+    }
+}
+
+impl<C: Supervision> Supervision for Timed<C> {
+    fn supervision(&self) -> Option<(Option<smc_core::SensorFault>, u32)> {
+        self.inner.supervision()
     }
 }
 
@@ -134,6 +140,12 @@ impl<C: Controller<f32>> Controller<f32> for StackProbe<C> {
     }
 }
 
+impl<C: Supervision> Supervision for StackProbe<C> {
+    fn supervision(&self) -> Option<(Option<smc_core::SensorFault>, u32)> {
+        self.inner.supervision()
+    }
+}
+
 /// Executes exactly `2 n` instructions in its loop (`subs`, `bne`).
 #[inline(never)]
 fn known_loop(n: u32) {
@@ -153,7 +165,7 @@ fn time_known_loop(n: u32) -> u32 {
 struct Firmware;
 
 impl Visit for Firmware {
-    fn visit<C: Controller<f32>>(&mut self, case: &Case, ctrl: C) {
+    fn visit<C: Controller<f32> + Supervision>(&mut self, case: &Case, ctrl: C) {
         // Result and timing from one closed-loop run.
         let mut timed = Timed {
             inner: ctrl,
@@ -162,7 +174,7 @@ impl Visit for Firmware {
             max: 0,
         };
         timed.inner.reset();
-        let result = run(&mut timed);
+        let result = run(&mut timed, case.count_fault);
         hprintln!("{}", result_line(case.name, &result).as_str());
 
         // Stack from a second, identical run (checked to agree).
@@ -171,7 +183,7 @@ impl Visit for Firmware {
             max_used: 0,
         };
         probe.inner.reset();
-        let again = run(&mut probe);
+        let again = run(&mut probe, case.count_fault);
         if again != result {
             hprintln!(
                 "ERROR {} second run differs: {:?} vs {:?}",

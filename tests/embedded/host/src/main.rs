@@ -3,14 +3,14 @@
 
 #![forbid(unsafe_code)]
 
-use loop_core::{Case, Visit, for_each_case, result_line, run};
+use loop_core::{Case, Supervision, Visit, for_each_case, result_line, run};
 use smc_core::Controller;
 
 struct Printer;
 
 impl Visit for Printer {
-    fn visit<C: Controller<f32>>(&mut self, case: &Case, mut ctrl: C) {
-        let r = run(&mut ctrl);
+    fn visit<C: Controller<f32> + Supervision>(&mut self, case: &Case, mut ctrl: C) {
+        let r = run(&mut ctrl, case.count_fault);
         println!("{}", result_line(case.name, &r).as_str());
     }
 }

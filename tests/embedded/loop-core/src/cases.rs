@@ -13,12 +13,12 @@ use smc_core::reaching::{ConstantRate, Implicit, PowerRate};
 use smc_core::switching::Sign;
 use smc_core::tuning::{ZnRule, ultimate_gain};
 use smc_core::{
-    Controller, Design, Encoder, EquivalentForm, Fopdt, Measurement, ModelObserver, NominalModel,
-    Observed, Output, Prrl2SmcImplicit, Prrl2SmcSqrt, ReachingTerm, Reference, SpeedLoop, SqrtRate,
-    Status, Tanh,
+    Controller, Design, Encoder, EncoderObserver, EquivalentForm, Fopdt, Measurement,
+    ModelObserver, NominalModel, Observed, Output, Prrl2SmcImplicit, Prrl2SmcSqrt, ReachingTerm,
+    Reference, SensorFault, SpeedLoop, SqrtRate, Status, Supervised, Supervisor, Tanh,
 };
 
-use crate::{H, U_MAX};
+use crate::{CountFault, H, U_MAX};
 
 /// Static facts about one case.
 #[derive(Debug, Clone, Copy)]
@@ -29,13 +29,42 @@ pub struct Case {
     pub struct_bytes: usize,
     /// `size_of` its mutable state alone, where the type separates it.
     pub state_bytes: Option<usize>,
+    /// The fault injected into the count the loop feeds.
+    pub count_fault: CountFault,
 }
+
+/// What a controller's encoder supervision reports after a run: the
+/// latched fault and the glitches ignored, for a supervised controller
+/// (`None`, the default, for the others).
+pub trait Supervision {
+    /// The latched fault and the glitch count, if supervised.
+    fn supervision(&self) -> Option<(Option<SensorFault>, u32)> {
+        None
+    }
+}
+
+impl<C: Controller<f32>, O: EncoderObserver<f32>> Supervision for Supervised<C, O, f32> {
+    fn supervision(&self) -> Option<(Option<SensorFault>, u32)> {
+        Some((self.fault(), self.supervisor.glitches()))
+    }
+}
+
+impl Supervision for Prrl2Smc<f32> {}
+impl Supervision for Prrl2SmcSqrt<f32> {}
+impl Supervision for Prrl2SmcImplicit<f32> {}
+impl<C, O> Supervision for Observed<C, O> {}
+impl Supervision for SpeedLoopIsr {}
+impl Supervision for Eker2Smc<f32, Sign> {}
+impl Supervision for Smc<f32, ConstantRate<f32, Sign>> {}
+impl Supervision for SuperTwisting<f32> {}
+impl Supervision for Pid<f32> {}
+impl Supervision for Proportional {}
 
 /// Receives each case in turn with its concrete controller type, so that
 /// the firmware can monomorphise its probes per controller.
 pub trait Visit {
     /// Called once per case.
-    fn visit<C: Controller<f32>>(&mut self, case: &Case, ctrl: C);
+    fn visit<C: Controller<f32> + Supervision>(&mut self, case: &Case, ctrl: C);
 }
 
 // Gains: the designed defaults of `smc_core::Design::paper()` (the procedure
@@ -211,6 +240,42 @@ pub fn prrl2smc_observed() -> Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> {
     built(Observed::new(prrl2smc_sqrt(), obs), "PRRL2SMC_MODELOBS")
 }
 
+/// The supervised loop: the designed PRRL 2-SMC (`Prrl2Smc::prrl`) fed
+/// by the model observer on the raw count, behind the encoder supervisor
+/// of the design (`Supervisor::designed`).
+pub type Prrl2SmcSupervised = Supervised<Prrl2Smc<f32>, ModelObserver<f32>, f32>;
+
+/// The same with the exponent in the controller's type, as
+/// [`prrl2smc_observed`] has it.
+pub type Prrl2SmcSqrtSupervised = Supervised<Prrl2SmcSqrt<f32>, ModelObserver<f32>, f32>;
+
+fn encoder(name: &str) -> Encoder {
+    built(Encoder::new(crate::CPR, crate::COUNTER_BITS), name)
+}
+
+/// [`Prrl2SmcSupervised`] as built for the check: the designed controller,
+/// observer and supervisor for the loop's encoder.
+pub fn prrl2smc_supervised() -> Prrl2SmcSupervised {
+    let name = "PRRL2SMC_SUPERVISED";
+    let obs = built(ModelObserver::designed(&design(), encoder(name)), name);
+    let sup = built(Supervisor::designed(&design(), encoder(name)), name);
+    Supervised::new(built(Observed::new(prrl2smc(), obs), name), sup)
+}
+
+/// [`Prrl2SmcSqrtSupervised`] as built for the check.
+pub fn prrl2smc_sqrt_supervised() -> Prrl2SmcSqrtSupervised {
+    let name = "PRRL2SMC_SQRT_SUPERVISED";
+    let sup = built(Supervisor::designed(&design(), encoder(name)), name);
+    Supervised::new(prrl2smc_observed(), sup)
+}
+
+/// The sample the count faults of the supervised cases start at: 0.25 s,
+/// the loop settled at the set point.
+pub const FAULT_FROM: u32 = 2500;
+
+/// The persistent jump of the count in `PRRL2SMC_SUPERVISED_JUMP`, counts.
+pub const JUMP_COUNTS: u32 = 30_000;
+
 /// The example speed loop (`smc_core::speed_loop`) as the timer interrupt
 /// of a firmware: the raw count in, the voltage on an 11 V bus out (the
 /// bus limits the 12 V controller in the transient), disabled for the first
@@ -318,6 +383,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "PRRL2SMC",
             struct_bytes: size_of::<Prrl2Smc<f32>>(),
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+            count_fault: CountFault::None,
         },
         prrl2smc(),
     );
@@ -326,6 +392,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "PRRL2SMC_SQRT",
             struct_bytes: size_of::<Prrl2SmcSqrt<f32>>(),
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+            count_fault: CountFault::None,
         },
         prrl2smc_sqrt(),
     );
@@ -341,6 +408,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name,
             struct_bytes: size_of::<Prrl2SmcSqrt<f32>>(),
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+            count_fault: CountFault::None,
         },
         PRRL2SMC_STATIC,
     );
@@ -349,6 +417,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "PRRL2SMC_IMPLICIT",
             struct_bytes: size_of::<Prrl2SmcImplicit<f32>>(),
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+            count_fault: CountFault::None,
         },
         prrl2smc_implicit(),
     );
@@ -363,6 +432,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name,
             struct_bytes: size_of::<Prrl2SmcImplicit<f32>>(),
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+            count_fault: CountFault::None,
         },
         PRRL2SMC_IMPLICIT_STATIC,
     );
@@ -371,6 +441,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "PRRL2SMC_MODELOBS",
             struct_bytes: size_of::<Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>>>(),
             state_bytes: None,
+            count_fault: CountFault::None,
         },
         prrl2smc_observed(),
     );
@@ -384,8 +455,46 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name,
             struct_bytes: size_of::<Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>>>(),
             state_bytes: None,
+            count_fault: CountFault::None,
         },
         PRRL2SMC_MODELOBS_STATIC,
+    );
+    for (name, count_fault) in [
+        ("PRRL2SMC_SUPERVISED", CountFault::None),
+        (
+            "PRRL2SMC_SUPERVISED_STUCK",
+            CountFault::Stuck { from: FAULT_FROM },
+        ),
+        (
+            "PRRL2SMC_SUPERVISED_SWAPPED",
+            CountFault::Swapped { from: FAULT_FROM },
+        ),
+        (
+            "PRRL2SMC_SUPERVISED_JUMP",
+            CountFault::Jump {
+                from: FAULT_FROM,
+                by: JUMP_COUNTS,
+            },
+        ),
+    ] {
+        v.visit(
+            &Case {
+                name,
+                struct_bytes: size_of::<Prrl2SmcSupervised>(),
+                state_bytes: None,
+                count_fault,
+            },
+            prrl2smc_supervised(),
+        );
+    }
+    v.visit(
+        &Case {
+            name: "PRRL2SMC_SQRT_SUPERVISED",
+            struct_bytes: size_of::<Prrl2SmcSqrtSupervised>(),
+            state_bytes: None,
+            count_fault: CountFault::None,
+        },
+        prrl2smc_sqrt_supervised(),
     );
     let name = if SPEED_LOOP == SpeedLoop::new(prrl2smc_observed()) {
         "SPEEDLOOP_ISR"
@@ -397,6 +506,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name,
             struct_bytes: size_of::<SpeedLoopIsr>(),
             state_bytes: None,
+            count_fault: CountFault::None,
         },
         SpeedLoopIsr::new(),
     );
@@ -405,6 +515,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "EKER2SMC_SIGN",
             struct_bytes: size_of::<Eker2Smc<f32, Sign>>(),
             state_bytes: Some(size_of::<SecondOrderState<f32>>()),
+            count_fault: CountFault::None,
         },
         eker2smc(),
     );
@@ -413,6 +524,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "SMC_SIGN",
             struct_bytes: size_of::<Smc<f32, ConstantRate<f32, Sign>>>(),
             state_bytes: Some(size_of::<SmcState<f32>>()),
+            count_fault: CountFault::None,
         },
         smc(),
     );
@@ -421,6 +533,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "SUPERTWISTING",
             struct_bytes: size_of::<SuperTwisting<f32>>(),
             state_bytes: Some(size_of::<SuperTwistingState<f32>>()),
+            count_fault: CountFault::None,
         },
         super_twisting(),
     );
@@ -429,6 +542,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "PID_ZN",
             struct_bytes: size_of::<Pid<f32>>(),
             state_bytes: Some(size_of::<PidState<f32>>()),
+            count_fault: CountFault::None,
         },
         pid_zn(),
     );
@@ -438,6 +552,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             name: "PIPECHECK_P",
             struct_bytes: size_of::<Proportional>(),
             state_bytes: Some(size_of::<f32>()),
+            count_fault: CountFault::None,
         },
         Proportional::new(5.0),
     );

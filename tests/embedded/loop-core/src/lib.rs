@@ -6,7 +6,10 @@
 //! of `H = 1e-4 s` per controller sample; the command is held over the
 //! substep (zero-order hold). Controller at 10 kHz, reference a constant
 //! 1 krpm from rest, [`STEPS`] = 5000 samples (0.5 s). The measurement is
-//! the exact model state (speed and acceleration): no noise, no estimator.
+//! the exact model state (speed and acceleration) and the encoder count of
+//! the shaft angle; the encoder observer cases read only the count. A case
+//! may corrupt that count from a sample on ([`CountFault`]): the sensor
+//! faults of a real drive, for the supervised cases.
 //!
 //! Everything here is `f32` arithmetic that Rust compiles without
 //! contraction (no fused multiply-add unless asked for), and every
@@ -18,11 +21,11 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-use smc_core::{Controller, Measurement, NominalModel, Output, Reference};
+use smc_core::{Controller, Measurement, NominalModel, Output, Reference, SensorFault, Status};
 
 pub mod cases;
 
-pub use cases::{Case, Visit, for_each_case};
+pub use cases::{Case, Supervision, Visit, for_each_case};
 
 /// Integration step and controller sample period, s.
 pub const H: f32 = 1e-4;
@@ -45,6 +48,71 @@ pub struct LoopResult {
     pub max_abs_u_bits: u32,
     /// Steps whose output raised any status flag other than `STARTED`.
     pub flagged_steps: u32,
+    /// What the encoder supervision saw, for a supervised controller.
+    pub supervision: Option<SupervisionResult>,
+}
+
+/// The encoder supervision's account of one closed-loop run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SupervisionResult {
+    /// The fault latched at the end of the run.
+    pub fault: Option<SensorFault>,
+    /// The first sample (from 0) whose output raised
+    /// [`Status::SENSOR_FAULT`].
+    pub detected_at: Option<u32>,
+    /// Count differences the supervisor ignored as glitches.
+    pub glitches: u32,
+}
+
+/// A sensor fault injected into the count the loop feeds, from sample
+/// `from` on (`c0` is the count the shaft gives at that sample, `c` the
+/// count it gives now, modulo the counter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CountFault {
+    /// The count as the shaft gives it.
+    None,
+    /// The count frozen at `c0` (cable off, encoder supply lost).
+    Stuck {
+        /// First faulted sample.
+        from: u32,
+    },
+    /// The count mirrored about `c0`, `c0 - (c - c0)` (A/B swapped).
+    Swapped {
+        /// First faulted sample.
+        from: u32,
+    },
+    /// The count shifted by `by` counts for good (a counter upset).
+    Jump {
+        /// First faulted sample.
+        from: u32,
+        /// The shift, counts.
+        by: u32,
+    },
+}
+
+impl CountFault {
+    /// The count fed at sample `k` for the shaft's count `c`, `c0` being
+    /// the shaft's count at the first faulted sample.
+    pub fn apply(&self, k: u32, c: u32, c0: u32) -> u32 {
+        let mask = (1u32 << COUNTER_BITS) - 1;
+        match *self {
+            CountFault::None => c,
+            CountFault::Stuck { from } if k >= from => c0,
+            CountFault::Swapped { from } if k >= from => c0.wrapping_sub(c.wrapping_sub(c0)) & mask,
+            CountFault::Jump { from, by } if k >= from => c.wrapping_add(by) & mask,
+            _ => c,
+        }
+    }
+
+    /// The first faulted sample (`u32::MAX` for none).
+    pub fn from(&self) -> u32 {
+        match *self {
+            CountFault::None => u32::MAX,
+            CountFault::Stuck { from }
+            | CountFault::Swapped { from }
+            | CountFault::Jump { from, .. } => from,
+        }
+    }
 }
 
 impl LoopResult {
@@ -124,19 +192,29 @@ impl Plant {
     }
 }
 
-/// Runs the closed loop from rest for [`STEPS`] samples.
-pub fn run<C: Controller<f32>>(ctrl: &mut C) -> LoopResult {
+/// Runs the closed loop from rest for [`STEPS`] samples, the count fed
+/// corrupted by `fault`.
+pub fn run<C: Controller<f32> + Supervision>(ctrl: &mut C, fault: CountFault) -> LoopResult {
     let model = NominalModel::<f32>::paper();
     let reference = Reference::constant(SET_POINT);
     let mut plant = Plant::default();
     let mut checksum = FNV_OFFSET;
     let mut max_abs_u = 0.0f32;
     let mut flagged_steps = 0;
-    for _ in 0..STEPS {
+    let mut detected_at = None;
+    let mut c0 = 0;
+    for k in 0..STEPS {
         // Every case gets the encoder count too; only an encoder observer
         // reads it (the others' results do not depend on it).
-        let m = Measurement::full(plant.y, plant.v).with_count(plant.count());
+        let c = plant.count();
+        if k == fault.from() {
+            c0 = c;
+        }
+        let m = Measurement::full(plant.y, plant.v).with_count(fault.apply(k, c, c0));
         let out: Output<f32> = ctrl.step(&reference, &m);
+        if detected_at.is_none() && out.status.contains(Status::SENSOR_FAULT) {
+            detected_at = Some(k);
+        }
         checksum = fnv1a_u32(checksum, out.u.to_bits());
         max_abs_u = max_abs_u.max(out.u.abs());
         let mut flags = out.status;
@@ -151,6 +229,13 @@ pub fn run<C: Controller<f32>>(ctrl: &mut C) -> LoopResult {
         checksum,
         max_abs_u_bits: max_abs_u.to_bits(),
         flagged_steps,
+        supervision: ctrl
+            .supervision()
+            .map(|(fault, glitches)| SupervisionResult {
+                fault,
+                detected_at,
+                glitches,
+            }),
     }
 }
 
@@ -158,14 +243,14 @@ pub fn run<C: Controller<f32>>(ctrl: &mut C) -> LoopResult {
 /// firmware has no heap; the host uses it too, so both print the same
 /// bytes through the same `core::fmt` code).
 pub struct Line {
-    buf: [u8; 160],
+    buf: [u8; 256],
     len: usize,
 }
 
 impl Default for Line {
     fn default() -> Self {
         Self {
-            buf: [0; 160],
+            buf: [0; 256],
             len: 0,
         }
     }
@@ -193,7 +278,9 @@ impl core::fmt::Write for Line {
 }
 
 /// The result line both sides print and `run.sh` compares:
-/// `RESULT <name> final_speed_bits=0x... checksum=0x... ...`.
+/// `RESULT <name> final_speed_bits=0x... checksum=0x... ...`, and for a
+/// supervised controller `sensor_fault=<name or none> detected_at=<sample
+/// or none> glitches=<n>`.
 pub fn result_line(name: &str, r: &LoopResult) -> Line {
     use core::fmt::Write;
     let mut line = Line::default();
@@ -206,5 +293,17 @@ pub fn result_line(name: &str, r: &LoopResult) -> Line {
         r.max_abs_u(),
         r.flagged_steps
     );
+    if let Some(s) = r.supervision {
+        let _ = write!(
+            line,
+            " sensor_fault={}",
+            s.fault.map_or("none", SensorFault::name)
+        );
+        let _ = match s.detected_at {
+            Some(k) => write!(line, " detected_at={k}"),
+            None => write!(line, " detected_at=none"),
+        };
+        let _ = write!(line, " glitches={}", s.glitches);
+    }
     line
 }
