@@ -5,7 +5,9 @@
 # footprint table measured from the firmware (Markdown, on stdout) and checks
 # the targets of the PRRL 2-SMC (<= 4 KiB of step text with its callees,
 # <= 64 B of state) and of its implicit discretisation (<= 64 B of state, and
-# its step at alpha = 1/2 <= 40 instructions more than the explicit one).
+# its step at alpha = 1/2 <= 40 instructions more than the explicit one),
+# checks the encoder supervision's fault cases, and reports the supervised
+# loop against its targets (<= 4 KiB, <= 500 instructions per step).
 #
 # Usage: bash tests/embedded/run.sh       (from anywhere; needs no arguments)
 # Installs qemu-system-arm with apt-get if it is missing (as root, or with
@@ -92,6 +94,48 @@ static_twin() {   # STATIC_CASE RUNTIME_CASE WHAT
 static_twin PRRL2SMC_STATIC PRRL2SMC_SQRT "PRRL 2-SMC"
 static_twin PRRL2SMC_IMPLICIT_STATIC PRRL2SMC_IMPLICIT "implicit PRRL 2-SMC"
 static_twin PRRL2SMC_MODELOBS_STATIC PRRL2SMC_MODELOBS "PRRL 2-SMC + model observer"
+# The encoder supervision (loop-core's PRRL2SMC_SUPERVISED* cases; the
+# firmware's lines equal these, checked below). On a sound encoder it
+# changes no command: the supervised loop's u bits equal the observed
+# loop's. A persistent jump of the count is one glitch, absorbed whole. A
+# count stuck or mirrored from sample FAULT_FROM on (cases.rs) is the
+# fault it names, detected within the design's detection time, 46 samples
+# (4.6 ms; smc-core's supervision docs) of the first faulted difference.
+field_of() { grep "^RESULT $1 " "$out/host.results" | tr ' ' '\n' | sed -n "s/^$2=//p" || true; }
+fault_from=2500
+detect_steps=46
+a="$(field_of PRRL2SMC_SUPERVISED checksum)"
+if [ -n "$a" ] && [ "$a" = "$(field_of PRRL2SMC_MODELOBS checksum)" ] &&
+    [ "$(field_of PRRL2SMC_SUPERVISED sensor_fault)/$(field_of PRRL2SMC_SUPERVISED glitches)" = none/0 ]; then
+    pass "the supervised PRRL 2-SMC + model observer on a sound encoder: no fault, no glitch, u bit for bit as without supervision"
+else
+    fail "the supervised PRRL 2-SMC on a sound encoder: checksum $a (unsupervised $(field_of PRRL2SMC_MODELOBS checksum)), fault $(field_of PRRL2SMC_SUPERVISED sensor_fault), glitches $(field_of PRRL2SMC_SUPERVISED glitches)"
+fi
+a="$(result_of PRRL2SMC_SQRT_SUPERVISED)"
+if [ -n "$a" ] && [ "$a" = "$(result_of PRRL2SMC_SUPERVISED)" ]; then
+    pass "the supervised loop with the exponent in the controller's type (PRRL2SMC_SQRT_SUPERVISED) steps as PRRL2SMC_SUPERVISED"
+else
+    fail "PRRL2SMC_SQRT_SUPERVISED differs from PRRL2SMC_SUPERVISED"
+fi
+for pair in STUCK:stuck SWAPPED:reversed; do
+    case="PRRL2SMC_SUPERVISED_${pair%%:*}"
+    want="${pair#*:}"
+    got="$(field_of "$case" sensor_fault)"
+    at="$(field_of "$case" detected_at)"
+    if [ "$got" = "$want" ] && [ "$at" -gt "$fault_from" ] 2>/dev/null &&
+        [ "$at" -le $((fault_from + detect_steps)) ]; then
+        pass "$case: $want detected at sample $at, $((at - fault_from)) after the fault (<= $detect_steps)"
+    else
+        fail "$case: fault ${got:-?} at sample ${at:-?}, want $want within $detect_steps samples of $fault_from"
+    fi
+done
+case=PRRL2SMC_SUPERVISED_JUMP
+if [ "$(field_of $case sensor_fault)/$(field_of $case glitches)" = none/1 ] &&
+    [ "$(field_of $case checksum)" = "$(field_of PRRL2SMC_SUPERVISED checksum)" ]; then
+    pass "$case: the +30000-count jump is one glitch, no fault, u bit for bit as on a sound encoder"
+else
+    fail "$case: fault $(field_of $case sensor_fault), glitches $(field_of $case glitches), checksum $(field_of $case checksum)"
+fi
 if grep -q '^RESULT SPEEDLOOP_ISR ' "$out/host.results"; then
     pass "the speed loop in a static (SPEED_LOOP) equals the run-time one"
 else
@@ -167,6 +211,33 @@ for profile in $profiles; do
         if [ "$state" != n/a ] && [ "$state" -le 64 ]; then pass "[$profile] $case state ${state} B <= 64 B"
         else fail "[$profile] $case state ${state} B, target <= 64 B"; fi
     done
+    # The targets of the supervised loop (the designed PRRL 2-SMC, the model
+    # observer, the encoder supervisor): its step with every function it
+    # calls <= 4 KiB, <= 500 instructions per step (mean over the nominal
+    # closed loop). A target not met is a note with the numbers (README.md
+    # says what costs), the observed loop's alone printed alongside.
+    row_of() { grep "^| $1 " "$out/footprint-$profile.md" || true; }
+    col_of() { awk -F'|' -v c="$2" '{gsub(/ /, "", $c); print $c}' <<<"$(row_of "$1")"; }
+    mean_of() { awk -v c="$1" '$1 == "INSNS" && $2 == c {print $3, $4, $5}' "$checks"; }
+    case=PRRL2SMC_SUPERVISED
+    if [ -z "$(row_of $case)" ]; then
+        fail "[$profile] no $case row in the footprint table"
+    else
+        for c in PRRL2SMC_SUPERVISED PRRL2SMC_SQRT_SUPERVISED PRRL2SMC_MODELOBS; do
+            read -r mean lo hi < <(mean_of $c) || true
+            text="$(col_of $c 4)"
+            if [ "$c" = "$case" ]; then
+                what="[$profile] $c step + callees ${text} B"
+                if [ "$text" -le 4096 ]; then pass "$what <= 4096 B"
+                else echo "note: $what (target <= 4096 B, not met)"; fi
+                what="[$profile] $c ${mean} instructions per step (mean; ${lo}-${hi})"
+                if awk -v x="$mean" 'BEGIN {exit !(x <= 500)}'; then pass "$what <= 500"
+                else echo "note: $what (target <= 500, not met)"; fi
+            else
+                echo "note: [$profile]   against $c: step + callees ${text} B, ${mean} instructions per step (mean; ${lo}-${hi})"
+            fi
+        done
+    fi
     # The implicit step at alpha = 1/2 costs at most 40 instructions more
     # than the explicit one (mean over the closed loop, under QEMU -icount).
     # The most per step is reported alongside.
