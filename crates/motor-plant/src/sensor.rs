@@ -48,6 +48,119 @@ pub struct SensorSpec {
     /// Width of the encoder's hardware counter, bits (`2..=32`; the count
     /// wraps modulo `2^counter_bits`), default 32.
     pub counter_bits: u8,
+    /// A fault of the encoder's count from a time on (needs an encoder);
+    /// `None`: a healthy encoder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fault: Option<EncoderFault>,
+}
+
+/// A fault of an encoder's count, from the time `at` (s) on: what the
+/// counter reads instead of the shaft's count. The measured speed (the
+/// count difference per period) and the raw count an encoder observer is
+/// fed both follow the faulty count.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum EncoderFault {
+    /// The count freezes (cable off, encoder supply lost).
+    Stuck {
+        /// Start, s.
+        at: f64,
+    },
+    /// A and B swapped (or the motor leads): the count runs backwards
+    /// from its value at the fault.
+    Swapped {
+        /// Start, s.
+        at: f64,
+    },
+    /// The count jumps by `counts` and keeps the offset (a counter upset).
+    Jump {
+        /// Start, s.
+        at: f64,
+        /// The jump, counts.
+        counts: i64,
+    },
+    /// `n` single-sample glitches of `counts`, one every `every` samples.
+    GlitchBurst {
+        /// Start, s.
+        at: f64,
+        /// Each glitch, counts.
+        counts: i64,
+        /// Samples between glitches (>= 1).
+        every: u32,
+        /// Number of glitches.
+        n: u32,
+    },
+    /// The count freezes for `duration` s, then reads the shaft again.
+    Dropout {
+        /// Start, s.
+        at: f64,
+        /// Length, s.
+        duration: f64,
+    },
+}
+
+impl EncoderFault {
+    /// The name of its kind: `"stuck"`, `"swapped"`, `"jump"`,
+    /// `"glitch_burst"` or `"dropout"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            EncoderFault::Stuck { .. } => "stuck",
+            EncoderFault::Swapped { .. } => "swapped",
+            EncoderFault::Jump { .. } => "jump",
+            EncoderFault::GlitchBurst { .. } => "glitch_burst",
+            EncoderFault::Dropout { .. } => "dropout",
+        }
+    }
+    /// When it starts, s.
+    pub fn at(&self) -> f64 {
+        match *self {
+            EncoderFault::Stuck { at }
+            | EncoderFault::Swapped { at }
+            | EncoderFault::Jump { at, .. }
+            | EncoderFault::GlitchBurst { at, .. }
+            | EncoderFault::Dropout { at, .. } => at,
+        }
+    }
+    fn validate(&self) -> Result<(), ParamError> {
+        check::non_negative("sensor.fault.at", self.at())?;
+        match *self {
+            EncoderFault::GlitchBurst { every: 0, .. } => {
+                Err(ParamError::NotPositive("sensor.fault.every"))
+            }
+            EncoderFault::Dropout { duration, .. } => {
+                check::non_negative("sensor.fault.duration", duration).map(|_| ())
+            }
+            _ => Ok(()),
+        }
+    }
+    /// The count read at sample `k` of a fault that starts at sample `k0`
+    /// with the shaft's count `c0` there, for the shaft's count `c`;
+    /// `samples` converts a duration (s) to whole samples.
+    fn count(&self, k: u64, k0: u64, c0: i64, c: i64, samples: impl Fn(f64) -> u64) -> i64 {
+        let since = k - k0;
+        match *self {
+            EncoderFault::Stuck { .. } => c0,
+            EncoderFault::Swapped { .. } => c0.wrapping_mul(2).wrapping_sub(c),
+            EncoderFault::Jump { counts, .. } => c.wrapping_add(counts),
+            EncoderFault::GlitchBurst {
+                counts, every, n, ..
+            } => {
+                let every = u64::from(every);
+                if since % every == 0 && since / every < u64::from(n) {
+                    c.wrapping_add(counts)
+                } else {
+                    c
+                }
+            }
+            EncoderFault::Dropout { duration, .. } => {
+                if since < samples(duration) {
+                    c0
+                } else {
+                    c
+                }
+            }
+        }
+    }
 }
 
 impl smc_core::spec::EncoderSensor for SensorSpec {
@@ -82,6 +195,7 @@ impl Default for SensorSpec {
             encoder_cpr: None,
             delay_samples: 0,
             counter_bits: 32,
+            fault: None,
         }
     }
 }
@@ -106,6 +220,15 @@ impl SensorSpec {
                 name: "sensor.delay_samples",
                 range: "[0, 1e6]",
             });
+        }
+        if let Some(f) = &self.fault {
+            if self.encoder_cpr.is_none() {
+                return Err(ParamError::Inconsistent {
+                    name: "sensor.fault",
+                    why: "is a fault of the encoder's count: the sensor has no encoder",
+                });
+            }
+            f.validate()?;
         }
         Ok(())
     }
@@ -171,6 +294,7 @@ impl SensorSpec {
             && self.y_dot_noise_rms == 0.0
             && self.encoder_cpr.is_none()
             && self.delay_samples == 0
+            && self.fault.is_none()
     }
 }
 
@@ -242,6 +366,12 @@ pub struct Sensor {
     /// Delay line of readings, length `delay_samples + 1`.
     line: Vec<Reading>,
     head: usize,
+    /// Samples read so far.
+    k: u64,
+    /// The sample the fault starts at, and the shaft's count there once
+    /// reached.
+    fault_at: u64,
+    fault_count: Option<i64>,
 }
 
 impl Sensor {
@@ -276,6 +406,11 @@ impl Sensor {
             mask,
             line: vec![first; len],
             head: 0,
+            k: 0,
+            fault_at: spec
+                .fault
+                .map_or(u64::MAX, |f| (f.at() / dt).round() as u64),
+            fault_count: None,
         })
     }
 
@@ -287,7 +422,17 @@ impl Sensor {
         let (mut ym, count) = match self.spec.encoder_cpr {
             Some(cpr) => {
                 let cpr = f64::from(cpr);
-                let count = (angle * cpr).floor() as i64;
+                let mut count = (angle * cpr).floor() as i64;
+                if let Some(fault) = &self.spec.fault {
+                    if self.k >= self.fault_at {
+                        let c0 = *self.fault_count.get_or_insert(count);
+                        let dt = self.dt;
+                        count = fault.count(self.k, self.fault_at, c0, count, |d| {
+                            (d / dt).round() as u64
+                        });
+                    }
+                }
+                self.k += 1;
                 let edges = count - self.last_count;
                 self.last_count = count;
                 (
@@ -324,6 +469,91 @@ impl Sensor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each fault rewrites the count from its start on as documented; the
+    /// count difference (the measured speed) follows it.
+    #[test]
+    fn encoder_faults_rewrite_the_count() {
+        let dt = 1e-3;
+        let counts = |fault: EncoderFault| -> Vec<i64> {
+            let spec = SensorSpec {
+                encoder_cpr: Some(1000),
+                fault: Some(fault),
+                ..SensorSpec::default()
+            };
+            let mut s = Sensor::new(&spec, dt, 0.0, 0.0, 0.0).expect("valid");
+            // 10 counts a sample: 600 rpm of a 1000-count encoder
+            (0..10)
+                .map(|k| {
+                    i64::from(
+                        s.measure(600.0, 0.0, (k as f64 + 0.5) * 0.01)
+                            .count
+                            .unwrap(),
+                    )
+                })
+                .collect()
+        };
+        let healthy: Vec<i64> = (0..10).map(|k| 10 * k + 5).collect();
+        assert_eq!(
+            counts(EncoderFault::Stuck { at: 0.004 })[3..],
+            [35, 45, 45, 45, 45, 45, 45]
+        );
+        assert_eq!(
+            counts(EncoderFault::Swapped { at: 0.004 })[4..],
+            [45, 35, 25, 15, 5, -5 & 0xFFFF_FFFF]
+        );
+        let jump = counts(EncoderFault::Jump {
+            at: 0.004,
+            counts: 300,
+        });
+        assert_eq!(jump[..4], healthy[..4]);
+        assert!(
+            jump[4..]
+                .iter()
+                .zip(&healthy[4..])
+                .all(|(j, h)| j - h == 300)
+        );
+        let burst = counts(EncoderFault::GlitchBurst {
+            at: 0.002,
+            counts: 7,
+            every: 3,
+            n: 2,
+        });
+        let d: Vec<i64> = burst.iter().zip(&healthy).map(|(b, h)| b - h).collect();
+        assert_eq!(d, [0, 0, 7, 0, 0, 7, 0, 0, 0, 0]);
+        let drop = counts(EncoderFault::Dropout {
+            at: 0.003,
+            duration: 0.002,
+        });
+        assert_eq!(drop[2..7], [25, 35, 35, 55, 65]);
+        // the measured speed is the faulty count's difference
+        let spec = SensorSpec {
+            encoder_cpr: Some(1000),
+            fault: Some(EncoderFault::Stuck { at: 0.0 }),
+            ..SensorSpec::default()
+        };
+        let mut s = Sensor::new(&spec, dt, 0.0, 0.0, 0.0).expect("valid");
+        // frozen at the first sample's count: no motion from there on
+        let _ = s.measure(600.0, 0.0, 0.01);
+        assert_eq!(s.measure(600.0, 0.0, 0.02).y, 0.0);
+        // a fault needs an encoder; a burst needs a spacing
+        let bad = SensorSpec {
+            fault: Some(EncoderFault::Stuck { at: 0.0 }),
+            ..SensorSpec::default()
+        };
+        assert_eq!(bad.validate().unwrap_err().name(), "sensor.fault");
+        let bad = SensorSpec {
+            encoder_cpr: Some(1000),
+            fault: Some(EncoderFault::GlitchBurst {
+                at: 0.0,
+                counts: 1,
+                every: 0,
+                n: 1,
+            }),
+            ..SensorSpec::default()
+        };
+        assert_eq!(bad.validate().unwrap_err().name(), "sensor.fault.every");
+    }
 
     #[test]
     fn delay_by_whole_samples() {

@@ -255,3 +255,42 @@ fn no_false_trip_on_the_paper_scenarios() {
         assert!(run.status.iter().all(|&s| !Status(s).is_fault()), "{id}");
     }
 }
+
+/// The same faults as scenario parts: the sensor's `EncoderFault` and the
+/// setup's supervision (`ControllerSetup::with_supervision`, what Python's
+/// `with_supervision` and `Sensor(fault=...)` build) give the runs of the
+/// hand-built stack with the injected count, bit for bit.
+#[test]
+fn sensor_faults_and_the_supervised_setup_are_the_injected_stack() {
+    use motor_plant::ControllerSetup;
+    use motor_plant::sensor::EncoderFault;
+    use smc_core::spec::{ControllerSpec, ObserverSpec, SupervisionSpec};
+    let setup = ControllerSetup::new(ControllerSpec::prrl())
+        .with_observer(ObserverSpec::Model {
+            cpr: paper::ENCODER_CPR,
+            counter_bits: paper::COUNTER_BITS,
+            bandwidth: None,
+            feed_forward: false,
+        })
+        .with_supervision(SupervisionSpec::default());
+    for (kind, fault) in [
+        (Injected::Stuck, EncoderFault::Stuck { at: FAULT_AT }),
+        (Injected::Swapped, EncoderFault::Swapped { at: FAULT_AT }),
+        (
+            Injected::Jump(30_000),
+            EncoderFault::Jump {
+                at: FAULT_AT,
+                counts: 30_000,
+            },
+        ),
+    ] {
+        let mut sc = case("step", 1.0);
+        sc.sensor.fault = Some(fault);
+        let mut c = setup.build().expect("builds");
+        let run = simulate(&sc, &mut c).expect("runs");
+        let injected = inject(kind);
+        assert_eq!(run.u, injected.run.u, "{kind:?}: the command");
+        assert_eq!(run.y_true, injected.run.y_true, "{kind:?}: the speed");
+        assert_eq!(c.fault(), injected.fault, "{kind:?}");
+    }
+}

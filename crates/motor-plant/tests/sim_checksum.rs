@@ -73,6 +73,7 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
         encoder_cpr: None,
         delay_samples: 0,
         counter_bits: 32,
+        fault: None,
     };
     let encoder = SensorSpec {
         noise_rms: 0.5,
@@ -81,6 +82,7 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
         encoder_cpr: Some(1024),
         delay_samples: 2,
         counter_bits: 32,
+        fault: None,
     };
     let disturbances = vec![
         DisturbanceSpec::Step {

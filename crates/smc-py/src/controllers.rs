@@ -44,6 +44,21 @@ pub struct StepOutput {
     pub status: u8,
 }
 
+impl From<smc_core::Output<f64>> for StepOutput {
+    fn from(o: smc_core::Output<f64>) -> Self {
+        StepOutput {
+            u: o.u,
+            u_eq: o.u_eq,
+            u_sw: o.u_sw,
+            s: o.s,
+            s_dot: o.s_dot,
+            e: o.e,
+            e_dot: o.e_dot,
+            status: o.status.0,
+        }
+    }
+}
+
 #[pymethods]
 impl StepOutput {
     fn __repr__(&self) -> String {
@@ -187,20 +202,73 @@ py_family! {
                     count: None,
                 },
             );
-            StepOutput {
-                u: o.u,
-                u_eq: o.u_eq,
-                u_sw: o.u_sw,
-                s: o.s,
-                s_dot: o.s_dot,
-                e: o.e,
-                e_dot: o.e_dot,
-                status: o.status.0,
+            StepOutput::from(o)
+        }
+        /// One step on the raw count of the encoder (`count`, the counter's
+        /// value this sample, wrapping at its width) with the set point `r`
+        /// (rpm, and `r_dot`, `r_ddot`): the controller's encoder observer
+        /// (`with_observer`) estimates the speed, behind its supervision
+        /// (`with_supervision`) if it has one. Tell it the voltage applied
+        /// over the coming period with `applied(u)` (the command itself
+        /// when nothing limits it). `ValueError` naming `count` without an
+        /// observer.
+        #[pyo3(signature = (r, count, *, r_dot = 0.0, r_ddot = 0.0))]
+        fn step_count(&mut self, r: f64, count: u32, r_dot: f64, r_ddot: f64) -> PyResult<StepOutput> {
+            if self.setup.observer.is_none() {
+                return Err(value_error(
+                    "`count`: this controller has no encoder observer (with_observer)",
+                ));
             }
+            let k = 1.0 / RPM_PER_UNIT;
+            let o = self
+                .ctrl
+                .step(&Reference::new(r * k, r_dot * k, r_ddot * k), &Measurement::count(count));
+            Ok(StepOutput::from(o))
+        }
+        /// Tells the controller the voltage `u` (V) applied over the coming
+        /// period (its encoder observer and supervision use it).
+        fn applied(&mut self, u: f64) {
+            self.ctrl.applied(u);
         }
         /// Back to the freshly built state (the next step is a bumpless start).
         fn reset(&mut self) {
             self.ctrl.reset();
+        }
+        /// The same controller with its encoder supervised
+        /// (`smc_core::observer::supervision`): each count difference
+        /// checked against the largest speed and acceleration the model,
+        /// `u_max` and `dmax` allow (an isolated implausible one is a glitch:
+        /// ignored and counted), and a stuck count, swapped A/B, persistent
+        /// implausible counts or a disturbance estimate beyond
+        /// `Cn u_max + dmax` latched as a fault (`fault`, status bit 128
+        /// with the fault bit 4) that the fault policy turns into a held,
+        /// then zero, command until `clear_fault()`. `dmax` in krpm/s^2
+        /// (default the design's, 800). Needs an encoder observer
+        /// (`with_observer`); `enabled=False` removes the supervision.
+        #[pyo3(signature = (dmax = None, *, enabled = true))]
+        fn with_supervision(&self, py: Python<'_>, dmax: Option<f64>, enabled: bool) -> PyResult<Py<PyAny>> {
+            let mut setup = self.setup;
+            setup.supervision = enabled.then(|| smc_core::spec::SupervisionSpec {
+                dmax: dmax.unwrap_or_else(defaults::dmax),
+            });
+            controller_object(py, setup)
+        }
+        /// The encoder supervision's plain-data form (dict), or `None`.
+        #[getter]
+        fn supervision<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+            self.setup.supervision.map(|s| to_py(py, &s)).transpose()
+        }
+        /// The latched sensor fault (`"stuck"`, `"implausible"`,
+        /// `"disturbance"` or `"reversed"`), or `None`.
+        #[getter]
+        fn fault(&self) -> Option<&'static str> {
+            self.ctrl.fault().map(|f| f.name())
+        }
+        /// Clears the latched sensor fault and restarts the loop (the
+        /// observer re-initialises on the next count, the controller starts
+        /// bumplessly).
+        fn clear_fault(&mut self) {
+            self.ctrl.clear_fault();
         }
         /// The same controller fed by the encoder observer `observer` (a
         /// `TrackingObserver` or `ModelObserver` of this controller's `dt`): in

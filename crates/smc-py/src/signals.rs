@@ -195,8 +195,14 @@ fn seed_arg(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 /// encoder of n lines decoded x4 has 4 n) read through a hardware counter
 /// of `counter_bits` bits (2..32, it wraps; the raw count is what an
 /// encoder observer is fed, the count difference per period is the
-/// measured speed); a delay of `delay_samples` controller samples.
-/// `Sensor()` is ideal.
+/// measured speed); a delay of `delay_samples` controller samples; a
+/// `fault` of the encoder's count from a time on, a dict: `{"kind":
+/// "stuck", "at": t}` (the count freezes), `{"kind": "swapped", "at": t}`
+/// (A/B swapped: it runs backwards), `{"kind": "jump", "at": t, "counts":
+/// n}` (it jumps by `n` and stays offset), `{"kind": "glitch_burst", "at":
+/// t, "counts": n, "every": m, "n": j}` (`j` single-sample glitches of `n`
+/// counts every `m` samples) or `{"kind": "dropout", "at": t, "duration":
+/// d}` (it freezes for `d` s). `Sensor()` is ideal.
 #[pyclass(module = "smc._native", frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sensor {
@@ -217,7 +223,8 @@ py_family! {
         object sensor_object = |spec| Sensor::build(spec);
     methods {
     #[new]
-    #[pyo3(signature = (*, noise_rms = 0.0, y_dot_noise_rms = 0.0, seed = None, encoder_cpr = None, delay_samples = None, counter_bits = None))]
+    #[pyo3(signature = (*, noise_rms = 0.0, y_dot_noise_rms = 0.0, seed = None, encoder_cpr = None, delay_samples = None, counter_bits = None, fault = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         noise_rms: f64,
         y_dot_noise_rms: f64,
@@ -225,7 +232,18 @@ py_family! {
         encoder_cpr: Option<&Bound<'_, PyAny>>,
         delay_samples: Option<&Bound<'_, PyAny>>,
         counter_bits: Option<&Bound<'_, PyAny>>,
+        fault: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let fault = match fault {
+            None => None,
+            Some(f) => {
+                let text: String = f.py().import("json")?.call_method1("dumps", (f,))?.extract()?;
+                Some(
+                    serde_json::from_str::<motor_plant::sensor::EncoderFault>(&text)
+                        .map_err(|e| crate::convert::json_err("fault", e))?,
+                )
+            }
+        };
         let counter_bits = match counter_bits {
             Some(b) => crate::convert::int_in("counter_bits", b, 2, 32)? as u8,
             None => 32,
@@ -242,6 +260,7 @@ py_family! {
                 .transpose()?
                 .unwrap_or(0),
             counter_bits,
+            fault,
         };
         Self::build(spec)
     }

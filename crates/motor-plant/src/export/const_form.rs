@@ -115,6 +115,13 @@ impl Gen {
                 )
             }
         };
+        if setup.supervision.is_some() {
+            return Err(ExportError::refused(
+                "supervision",
+                "'const' is not available for the encoder supervision: smc-core has no const \
+                 constructor for it (use form='fn')",
+            ));
+        }
         let EstimatorSpec::FilteredDifference { tau } = setup.estimator else {
             return Err(no_const("the Levant estimator"));
         };

@@ -21,7 +21,8 @@ impl Gen {
             self.lit("bn", m.bn),
             self.lit("cn", m.cn)
         );
-        let mut needs_model = matches!(setup.observer, Some(ObserverSpec::Model { .. }));
+        let mut needs_model = matches!(setup.observer, Some(ObserverSpec::Model { .. }))
+            || setup.supervision.is_some();
         body.push_str(&format!(
             "    let dt = {};\n    let u_max = {};\n",
             self.lit("dt", setup.dt),
@@ -186,12 +187,26 @@ impl Gen {
                     "    // speed and acceleration from the raw count (steps with Measurement::count)\n    \
                      let observer = {ty_name}::new({args})?;\n"
                 ));
-                if ff {
-                    body.push_str(
-                        "    Ok(Observed::new(controller, observer)?.with_feed_forward(true))\n",
-                    );
+                let observed = if ff {
+                    "Observed::new(controller, observer)?.with_feed_forward(true)"
                 } else {
-                    body.push_str("    Observed::new(controller, observer)\n");
+                    "Observed::new(controller, observer)?"
+                };
+                match setup.supervision {
+                    None => body.push_str(&format!("    Ok({observed})\n")),
+                    Some(sup) => {
+                        self.use_("Supervised");
+                        self.use_("Supervisor");
+                        body.push_str(&format!(
+                            "    let controller = {observed};\n    \
+                             // encoder supervision: limits from the model, u_max, dt, the\n    \
+                             // encoder and the disturbance bound Dmax (krpm/s^2)\n    \
+                             let supervisor = Supervisor::from_numbers(&model, {}, u_max, \
+                             Encoder::new({cpr}, {bits})?, dt)?;\n    \
+                             Ok(Supervised::new(controller, supervisor))\n",
+                            self.lit("dmax", sup.dmax)
+                        ));
+                    }
                 }
             }
             _ => body.push_str("    Ok(controller)\n"),

@@ -437,12 +437,14 @@ mod tests {
                 counter_bits: 16,
                 bandwidth: None,
             }));
-            out.push(base.with_observer(ObserverSpec::Model {
+            let model = base.with_observer(ObserverSpec::Model {
                 cpr: 65_536,
                 counter_bits: 16,
                 bandwidth: None,
                 feed_forward: false,
-            }));
+            });
+            out.push(model);
+            out.push(model.with_supervision(smc_core::spec::SupervisionSpec::default()));
         }
         out
     }
@@ -470,6 +472,11 @@ mod tests {
                         })
                         == Some(Discretisation::Implicit);
                 assert_eq!(code.contains("Implicit"), implicit, "{code}");
+                assert_eq!(
+                    code.contains("Supervised::new"),
+                    s.supervision.is_some(),
+                    "{code}"
+                );
                 assert!(code.contains("WithEstimator::checked"), "{code}");
                 assert_eq!(
                     code.contains("Observed::new"),
@@ -502,7 +509,8 @@ mod tests {
                         switching: SwitchingSpec::Sign | SwitchingSpec::Tanh { .. },
                         ..
                     }
-            ) && !matches!(s.observer, Some(ObserverSpec::Tracking { .. }));
+            ) && !matches!(s.observer, Some(ObserverSpec::Tracking { .. }))
+                && s.supervision.is_none();
             let implicit = s
                 .controller
                 .second_order()
@@ -515,7 +523,12 @@ mod tests {
                 }
                 Err(e) => {
                     assert!(!supported, "{s:?}: {e}");
-                    assert_eq!(e.name(), "form", "{e}");
+                    let name = if s.supervision.is_some() {
+                        "supervision"
+                    } else {
+                        "form"
+                    };
+                    assert!(e.name() == name || e.name() == "form", "{e}");
                 }
             }
         }

@@ -406,9 +406,11 @@ impl<T: Real> Supervisor<T> {
         let d = self.diff(raw, self.prev_raw);
         self.prev_raw = raw;
         let df = T::c(f64::from(d));
-        let change = T::c(f64::from(d) - f64::from(self.last_diff));
+        // |d - last| exact in u32 (no double arithmetic: software on a
+        // single-precision FPU), rounded once
+        let change = T::c(f64::from(d.abs_diff(self.last_diff)));
         let plausible = df.abs() < self.limits.max_step
-            && (!self.primed || change.abs() < self.limits.max_step_change);
+            && (!self.primed || change < self.limits.max_step_change);
         if plausible {
             self.last_diff = d;
             self.primed = true;
@@ -541,6 +543,37 @@ where
     }
 }
 
+/// One step of a supervised loop on the raw count `raw`, the controller
+/// `inner` fed by `observer` as [`observed_step`] feeds it, behind
+/// `supervisor`, with `u` the command applied over the last period (V):
+/// what [`Supervised`] does on a step with a count, for a caller that holds
+/// the three apart (the specs' `AnyController`).
+pub fn supervised_step<T: Real, C: Controller<T>, O: EncoderObserver<T>>(
+    inner: &mut C,
+    observer: &mut O,
+    supervisor: &mut Supervisor<T>,
+    u: T,
+    reference: &Reference<T>,
+    raw: u32,
+    feed_forward: bool,
+) -> Output<T> {
+    let n = supervisor.count(raw, u);
+    let est = observer.estimate();
+    if supervisor.check(u, &est).is_none() {
+        return observed_step(inner, observer, reference, n, feed_forward);
+    }
+    let _ = observer.update(n);
+    let m = Measurement {
+        y: T::nan(),
+        y_dot: None,
+        count: Some(n),
+    };
+    let mut out = inner.step(reference, &m);
+    observer.apply(out.u);
+    out.status = out.status.union(Status::SENSOR_FAULT);
+    out
+}
+
 impl<C, O, T: Real> Controller<T> for Supervised<C, O, T>
 where
     C: Controller<T>,
@@ -550,24 +583,16 @@ where
         let Some(raw) = measurement.count else {
             return self.observed.step(reference, measurement);
         };
-        let n = self.supervisor.count(raw, self.u);
-        let est = self.observed.observer.estimate();
-        let out = if self.supervisor.check(self.u, &est).is_none() {
-            let o = &mut self.observed;
-            observed_step(&mut o.inner, &mut o.observer, reference, n, o.feed_forward)
-        } else {
-            let o = &mut self.observed;
-            let _ = o.observer.update(n);
-            let m = Measurement {
-                y: T::nan(),
-                y_dot: None,
-                count: Some(n),
-            };
-            let mut out = o.inner.step(reference, &m);
-            o.observer.apply(out.u);
-            out.status = out.status.union(Status::SENSOR_FAULT);
-            out
-        };
+        let o = &mut self.observed;
+        let out = supervised_step(
+            &mut o.inner,
+            &mut o.observer,
+            &mut self.supervisor,
+            self.u,
+            reference,
+            raw,
+            o.feed_forward,
+        );
         self.u = out.u;
         out
     }

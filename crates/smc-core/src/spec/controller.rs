@@ -4,7 +4,7 @@
 
 use super::estimator::{AnyEstimator, EstimatorSpec};
 use super::model::ModelSpec;
-use super::observer::{AnyObserver, ObserverSpec};
+use super::observer::{AnyObserver, ObserverSpec, SupervisionSpec};
 use super::reaching::{AnyReaching, ReachingSpec};
 use super::surface::SurfaceSpec;
 use super::switching::{AnySwitching, SwitchingSpec};
@@ -410,6 +410,9 @@ pub struct ControllerSetup {
     /// Encoder observer; `None`: the controller uses the sensor's speed
     /// (with an encoder, the count difference per period).
     pub observer: Option<ObserverSpec>,
+    /// Encoder supervision (needs an observer); `None`: unsupervised.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub supervision: Option<SupervisionSpec>,
 }
 
 impl Default for ControllerSetup {
@@ -430,6 +433,7 @@ impl ControllerSetup {
             u_max: defaults::u_max(),
             estimator: EstimatorSpec::default(),
             observer: None,
+            supervision: None,
         }
     }
 
@@ -437,6 +441,15 @@ impl ControllerSetup {
     pub fn with_observer(self, observer: ObserverSpec) -> Self {
         Self {
             observer: Some(observer),
+            ..self
+        }
+    }
+
+    /// The same setup with its encoder supervised (`supervision`; the
+    /// setup needs an observer to build).
+    pub fn with_supervision(self, supervision: SupervisionSpec) -> Self {
+        Self {
+            supervision: Some(supervision),
             ..self
         }
     }
@@ -502,10 +515,22 @@ impl ControllerSetup {
             Some(o) => Some(o.build(&model, dt, self.omega_s(model.cn))?),
             None => None,
         };
+        let supervisor = match (&self.supervision, &self.observer) {
+            (Some(s), Some(o)) => Some(s.build(o, &model, u_max, dt)?),
+            (Some(_), None) => {
+                return Err(Error::Inconsistent {
+                    name: "supervision",
+                    why: "supervises an encoder observer's count: the setup has no observer",
+                });
+            }
+            (None, _) => None,
+        };
         Ok(AnyController {
             inner: WithEstimator::new(inner, self.estimator.build(dt)?),
             observer,
             feed_forward: feeds_forward,
+            supervisor,
+            u_applied: 0.0,
         })
     }
 }
@@ -638,9 +663,31 @@ pub struct AnyController {
     pub observer: Option<AnyObserver>,
     /// Whether the observer's disturbance estimate is fed forward.
     pub feed_forward: bool,
+    /// The encoder supervision, if any (with an observer).
+    pub supervisor: Option<observer::Supervisor<f64>>,
+    /// The command applied over the current period, V (what the
+    /// supervisor checks the next count against).
+    pub u_applied: f64,
 }
 
 impl AnyController {
+    /// The latched sensor fault of the supervision, if any.
+    pub fn fault(&self) -> Option<observer::SensorFault> {
+        self.supervisor.and_then(|s| s.fault())
+    }
+    /// Clears the supervision's latched fault and restarts the loop (as
+    /// [`Supervised::clear_fault`](observer::Supervised::clear_fault)).
+    pub fn clear_fault(&mut self) {
+        if let Some(s) = &mut self.supervisor {
+            s.clear_fault();
+            self.inner.reset();
+            if let Some(obs) = &mut self.observer {
+                obs.reset();
+            }
+            self.u_applied = 0.0;
+        }
+    }
+
     /// The inner controller alone, where stepping it gives the outputs of
     /// stepping the whole: `y_dot_measured` says the caller gives `y'` at
     /// every sample, so the estimator passes the measurement through and
@@ -665,9 +712,28 @@ impl Controller<f64> for AnyController {
     #[inline(always)]
     fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
         match (&mut self.observer, measurement.count) {
-            (Some(obs), Some(count)) => {
-                observer::observed_step(&mut self.inner, obs, reference, count, self.feed_forward)
-            }
+            (Some(obs), Some(count)) => match &mut self.supervisor {
+                None => observer::observed_step(
+                    &mut self.inner,
+                    obs,
+                    reference,
+                    count,
+                    self.feed_forward,
+                ),
+                Some(sup) => {
+                    let out = observer::supervision::supervised_step(
+                        &mut self.inner,
+                        obs,
+                        sup,
+                        self.u_applied,
+                        reference,
+                        count,
+                        self.feed_forward,
+                    );
+                    self.u_applied = out.u;
+                    out
+                }
+            },
             _ => self.inner.step(reference, measurement),
         }
     }
@@ -676,12 +742,17 @@ impl Controller<f64> for AnyController {
         if let Some(obs) = &mut self.observer {
             obs.apply(u);
         }
+        self.u_applied = u;
     }
     fn reset(&mut self) {
         self.inner.reset();
         if let Some(obs) = &mut self.observer {
             obs.reset();
         }
+        if let Some(sup) = &mut self.supervisor {
+            sup.reset();
+        }
+        self.u_applied = 0.0;
     }
     fn dt(&self) -> f64 {
         self.inner.dt()
@@ -749,6 +820,70 @@ mod tests {
             differ,
             "the implicit law never differed from the explicit one"
         );
+    }
+
+    /// A supervised setup steps as the core's `Supervised` stack built by
+    /// hand, bit for bit, through a stuck count that latches the fault and
+    /// past `clear_fault`; without an observer it is refused naming
+    /// `supervision`; JSON names it only when present.
+    #[test]
+    fn supervised_setup_is_the_supervised_stack() {
+        use crate::observer::{Encoder, Observed, SensorFault, Supervised, Supervisor};
+        let d = Design::<f64>::paper();
+        let obs = ObserverSpec::Model {
+            cpr: 65_536,
+            counter_bits: 16,
+            bandwidth: None,
+            feed_forward: false,
+        };
+        let setup = ControllerSetup::default()
+            .with_observer(obs)
+            .with_supervision(SupervisionSpec::default());
+        let mut any = setup.build().unwrap();
+        let enc = Encoder::new(65_536, 16).unwrap();
+        let model = d.spec.model;
+        let inner = WithEstimator::new(
+            ControllerSpec::prrl()
+                .build(&model, d.spec.dt, d.spec.u_max)
+                .unwrap(),
+            EstimatorSpec::default().build(d.spec.dt).unwrap(),
+        );
+        let observer = obs
+            .build(&model, d.spec.dt, setup.omega_s(model.cn))
+            .unwrap();
+        let mut stack = Supervised::new(
+            Observed::new(inner, observer).unwrap(),
+            Supervisor::designed(&d, enc).unwrap(),
+        );
+        let r = Reference::constant(1.0);
+        let mut count = 0u32;
+        for k in 0..3000 {
+            // up to 1000 rpm of a 65,536-count encoder (about 109 counts a
+            // sample) within the drive's acceleration, frozen from sample
+            // 1500 (the cable is off)
+            if k < 1500 {
+                count = count.wrapping_add((k / 10).min(109)) & 0xFFFF;
+            }
+            if k == 2500 {
+                assert_eq!(any.fault(), Some(SensorFault::Stuck));
+                any.clear_fault();
+                stack.clear_fault();
+            }
+            let (a, b) = (
+                any.step(&r, &Measurement::count(count)),
+                stack.step(&r, &Measurement::count(count)),
+            );
+            assert_eq!(a, b, "sample {k}");
+            any.applied(a.u);
+            stack.applied(b.u);
+        }
+        let bare = ControllerSetup::default().with_supervision(SupervisionSpec::default());
+        assert_eq!(bare.build().unwrap_err().name(), "supervision");
+        let text = serde_json::to_string(&ControllerSetup::default()).unwrap();
+        assert!(!text.contains("supervision"), "{text}");
+        let text = serde_json::to_string(&setup).unwrap();
+        let back: ControllerSetup = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, setup);
     }
 
     /// The discretisation is named in JSON only when it is not the

@@ -18,6 +18,10 @@ pub fn dt() -> f64 {
 pub fn u_max() -> f64 {
     design().spec.u_max
 }
+/// Disturbance bound `Dmax`, krpm/s^2: the design's (800).
+pub fn dmax() -> f64 {
+    design().spec.dmax
+}
 /// `lambda1` (V per unit of `s`): the design's.
 pub fn lambda1() -> f64 {
     design().lambda1

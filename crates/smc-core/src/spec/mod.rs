@@ -158,7 +158,7 @@ pub use controller::{
 };
 pub use estimator::{AnyEstimator, EstimatorSpec};
 pub use model::ModelSpec;
-pub use observer::{AnyObserver, ObserverSpec};
+pub use observer::{AnyObserver, ObserverSpec, SupervisionSpec};
 pub use reaching::{AnyReaching, ReachingSpec};
 pub use second_order::{SecondOrderLaw, SecondOrderSpec};
 pub use surface::SurfaceSpec;

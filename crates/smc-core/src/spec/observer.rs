@@ -119,3 +119,37 @@ impl ObserverSpec {
         )
     }
 }
+
+/// Encoder supervision of a setup with an observer
+/// ([`crate::observer::supervision`]): the limits follow from the setup's
+/// model, input limit, sample period and encoder, and the disturbance
+/// bound `dmax`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SupervisionSpec {
+    /// Disturbance bound `Dmax`, krpm/s^2 (default the design's, 800).
+    pub dmax: f64,
+}
+
+impl Default for SupervisionSpec {
+    fn default() -> Self {
+        Self {
+            dmax: super::defaults::dmax(),
+        }
+    }
+}
+
+impl SupervisionSpec {
+    /// The supervisor of the encoder `observer` reads, for the `model`, the
+    /// input limit `u_max` (V) and the sample period `dt` (s).
+    pub fn build(
+        &self,
+        observer: &ObserverSpec,
+        model: &crate::NominalModel<f64>,
+        u_max: f64,
+        dt: f64,
+    ) -> Result<observer::Supervisor<f64>, crate::Error> {
+        let (cpr, bits) = observer.encoder_cpr_bits();
+        observer::Supervisor::from_numbers(model, self.dmax, u_max, Encoder::new(cpr, bits)?, dt)
+    }
+}
