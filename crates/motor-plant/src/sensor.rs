@@ -146,7 +146,7 @@ impl EncoderFault {
                 counts, every, n, ..
             } => {
                 let every = u64::from(every);
-                if since % every == 0 && since / every < u64::from(n) {
+                if since.is_multiple_of(every) && since / every < u64::from(n) {
                     c.wrapping_add(counts)
                 } else {
                     c
@@ -423,14 +423,12 @@ impl Sensor {
             Some(cpr) => {
                 let cpr = f64::from(cpr);
                 let mut count = (angle * cpr).floor() as i64;
-                if let Some(fault) = &self.spec.fault {
-                    if self.k >= self.fault_at {
-                        let c0 = *self.fault_count.get_or_insert(count);
-                        let dt = self.dt;
-                        count = fault.count(self.k, self.fault_at, c0, count, |d| {
-                            (d / dt).round() as u64
-                        });
-                    }
+                if let Some(fault) = self.spec.fault.filter(|_| self.k >= self.fault_at) {
+                    let c0 = *self.fault_count.get_or_insert(count);
+                    let dt = self.dt;
+                    count = fault.count(self.k, self.fault_at, c0, count, |d| {
+                        (d / dt).round() as u64
+                    });
                 }
                 self.k += 1;
                 let edges = count - self.last_count;
