@@ -18,6 +18,7 @@
 //! | [`tanh_small`] | `|x| < 0.5` | 2 ulp; exact at 0, -0, subnormals | 2 ulp (1.5 million points) |
 //! | [`div_by`] | all `f64`, divisors tested: 1000, 3, 7, 0.1, 60, 1e-3 | bit for bit the division | equal (5 million points each) |
 //! | [`pow_pos`] | `x` in `[0, inf]`, `p` in `(0, 1)` | 2 ulp; `0^p = 0`, `inf^p = inf`, subnormal `x` included | 1 ulp (0.74 million points, 49 exponents) |
+//! | [`pow_pos`] | `p` in `(1, 99]`, `x^p < e^709.78` (inf above) | `2 + p/3` ulp | 2 ulp to `p = 7`, 28 at `p = 99` (25 exponents, 0.1 million points each) |
 //!
 //! `tanh x` for `|x| < 0.5`, where a controller's switching function
 //! spends nearly all of a run, is the odd polynomial [`tanh_small`]
@@ -581,5 +582,45 @@ mod tests {
         assert_eq!(pow_pos::<f64>(f64::INFINITY, 0.3), f64::INFINITY);
         assert!(pow_pos::<f64>(f64::NAN, 0.3).is_nan());
         assert!(pow_pos::<f64>(-1.0, 0.3).is_nan());
+    }
+
+    /// Exponents above 1 (`1/alpha - 1` of the implicit power rate law's
+    /// Newton iteration, `alpha` in `[0.01, 0.5)`), wherever `x^p` is
+    /// below `e^709.78` (above it, where `powf` is still finite up to
+    /// `e^709.78271`, `pow_pos` gives inf), subnormal results included:
+    /// within `2 + p/3` ulp of `powf` (2 ulp up to `p = 7`, 28 at
+    /// `p = 99`, growing with `p` at the same `x`, so from the rounding of
+    /// `ln x` that `p` multiplies, above the bound `ln_dd` states).
+    #[test]
+    fn pow_above_one_within_its_bound() {
+        let all: Vec<f64> = points(-1074, 1024)
+            .into_iter()
+            .filter(|x| *x >= 0.0)
+            .collect();
+        let mut rng = Rng::new(6);
+        let mut ps = vec![
+            1.0 / 0.3 - 1.0,
+            1.0 / 0.01 - 1.0,
+            1.5,
+            1.0 / 0.45 - 1.0,
+            7.0,
+        ];
+        ps.extend((0..20).map(|_| 1.0 / rng.uniform(0.01, 0.5) - 1.0));
+        for p in ps {
+            let xs: Vec<f64> = all
+                .iter()
+                .copied()
+                .filter(|x| p * x.ln() < 709.78)
+                .collect();
+            let (d, x) = worst(|x| pow_pos::<f64>(x, p), |x| x.powf(p), &xs);
+            println!(
+                "pow p = {p}: worst {d} ulp at {x:e} over {} points",
+                xs.len()
+            );
+            assert!(d as f64 <= 2.0 + p / 3.0, "pow({x:e}, {p}): {d} ulp");
+        }
+        assert_eq!(pow_pos::<f64>(0.0, 2.5), 0.0);
+        assert_eq!(pow_pos::<f64>(1e-300, 99.0), 0.0);
+        assert_eq!(pow_pos::<f64>(1e300, 99.0), f64::INFINITY);
     }
 }
