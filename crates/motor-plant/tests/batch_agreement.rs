@@ -371,3 +371,121 @@ fn huge_set_points_agree_or_go_to_the_scalar_path() {
     // the overflowing sum is caught, not missed
     assert!(flagged_any);
 }
+
+/// The PRRL with its power rate law in the implicit discretisation.
+fn implicit_prrl(k: f64, alpha: f64) -> ControllerSetup {
+    ControllerSetup::new(ControllerSpec::Prrl {
+        surface: SurfaceSpec::default(),
+        lambda1: 0.8,
+        ks: 0.7,
+        omega: 40.0,
+        k,
+        alpha,
+        bumpless: true,
+        printed: false,
+        discretisation: smc_core::Discretisation::Implicit,
+    })
+}
+
+/// The implicit discretisation is covered: the PRRL and the power-rate
+/// reaching-law 2-SMC take the batched path; an implicit law other than
+/// the power rate does not.
+#[test]
+fn implicit_setup_is_covered() {
+    let reaching = |reaching| {
+        ControllerSetup::new(ControllerSpec::Reaching2Smc {
+            surface: SurfaceSpec::default(),
+            lambda1: 0.5,
+            ks: 0.5,
+            switching: SwitchingSpec::Tanh { omega: 30.0 },
+            reaching,
+            bumpless: true,
+            discretisation: smc_core::Discretisation::Implicit,
+        })
+    };
+    let power = reaching(ReachingSpec::PowerRate {
+        k: 30.0,
+        alpha: 0.6,
+    });
+    for setup in [implicit_prrl(20.0, 0.5), implicit_prrl(20.0, 0.3), power] {
+        assert!(matches!(
+            BatchSetup::new(&setup, &Scenario::default(), &OPTS),
+            Ok(Ok(_))
+        ));
+    }
+    let double = reaching(ReachingSpec::DoublePower {
+        k1: 2.0,
+        alpha1: 1.5,
+        k2: 3.0,
+        alpha2: 0.5,
+    });
+    assert!(matches!(
+        BatchSetup::new(&double, &Scenario::default(), &OPTS),
+        Ok(Err(_))
+    ));
+}
+
+/// The implicit PRRL at `alpha = 1/2` (the closed form, the lanes'
+/// operations the scalar step's), `0.3` and `0.7` (the Newton iteration,
+/// with the lane-wise power), the designed gain and a larger one.
+#[test]
+fn implicit_prrl_agrees() {
+    for (k, alpha) in [(20.0, 0.5), (200.0, 0.5), (20.0, 0.3), (15.0, 0.7)] {
+        let r = compare(
+            &implicit_prrl(k, alpha),
+            &Scenario::default(),
+            96,
+            12,
+            paper_bounds(),
+            &OPTS,
+        );
+        assert_agree(&format!("implicit prrl k {k} alpha {alpha}"), r);
+    }
+}
+
+/// The reaching-law 2-SMC with the implicit power rate law agrees; at
+/// `alpha = 1/2` with a switching function of IEEE operations only (the
+/// saturation, or the sign), every operation of the lane is the scalar
+/// step's, and the metrics are the scalar run's bit for bit.
+#[test]
+fn implicit_reaching_agrees() {
+    for (alpha, switching) in [
+        (0.6, SwitchingSpec::Smooth { delta: 10.0 }),
+        (0.5, SwitchingSpec::Tanh { omega: 30.0 }),
+        (0.5, SwitchingSpec::Saturation { phi: 20.0 }),
+        (0.5, SwitchingSpec::Sign),
+    ] {
+        let setup = ControllerSetup::new(ControllerSpec::Reaching2Smc {
+            surface: SurfaceSpec::default(),
+            lambda1: 0.5,
+            ks: 0.5,
+            switching,
+            reaching: ReachingSpec::PowerRate { k: 30.0, alpha },
+            bumpless: true,
+            discretisation: smc_core::Discretisation::Implicit,
+        });
+        let ieee = alpha == 0.5 && !matches!(switching, SwitchingSpec::Tanh { .. });
+        if ieee {
+            let mut compared = 0;
+            for (s, o, run) in lanes(&setup, &Scenario::default(), 64, 13, paper_bounds(), &OPTS) {
+                let want = scalar_metrics(&run, &OPTS);
+                match o {
+                    LaneOutcome::Done { metrics } => {
+                        compared += 1;
+                        assert_eq!(
+                            metrics.map(f64::to_bits),
+                            want.map(f64::to_bits),
+                            "{switching:?} {s:?}"
+                        );
+                    }
+                    other => panic!("{other:?}"),
+                }
+            }
+            assert!(compared > 0);
+            println!("implicit reaching {switching:?}: {compared} runs bit for bit");
+        } else {
+            let r = compare(&setup, &Scenario::default(), 64, 13, paper_bounds(), &OPTS);
+            assert_agree(&format!("implicit reaching alpha {alpha} {switching:?}"), r);
+        }
+    }
+}

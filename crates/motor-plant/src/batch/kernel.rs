@@ -8,6 +8,7 @@ use super::lane::{Lane, Mk, V, W};
 use super::{BatchSetup, Coefficients, LANES, LaneOutcome, Switch, Term, math};
 use crate::plant::Rk4Map;
 use smc_core::RPM_PER_UNIT;
+use smc_core::reaching::implicit::NEWTON_STEPS;
 
 /// Vectors per group.
 const C: usize = LANES / W;
@@ -214,6 +215,89 @@ impl TermFn for PowTerm {
     }
 }
 
+/// `beta k q sign(s)`, the power rate law's implicit step at `alpha =
+/// 1/2` (`smc_core::reaching::implicit`, `half_root`): `q = 2 |s| / (hk +
+/// sqrt(hk^2 + 4 |s|))`, or `min(sqrt|s|, |s| / hk)` where the square root
+/// overflows (`|s|` or `hk` beyond about 1e154), in the scalar step's
+/// operations and order, the branch a selection per lane.
+#[derive(Clone, Copy)]
+struct ImplicitSqrtTerm {
+    beta: f64,
+    k: f64,
+    hk: f64,
+}
+
+impl TermFn for ImplicitSqrtTerm {
+    #[inline(always)]
+    fn term(&self, s: V, _sd: V) -> V {
+        let a = s.abs();
+        let hk = c(self.hk);
+        let root = (hk * hk + c(4.0) * a).sqrt();
+        let closed = c(2.0) * a / (hk + root);
+        // the overflow fallback is computed only where some lane needs it;
+        // `root < inf` is `root.is_finite()` for a root that is not
+        // negative (a NaN takes the fallback, NaN too), a second test so
+        // that the branch's mask is not kept packed for the selection
+        // (see `math::div_by`)
+        let q = if root.is_finite().all() {
+            closed
+        } else {
+            V::select(root.lt(c(f64::INFINITY)), closed, a.sqrt().min(a / hk))
+        };
+        c(self.beta) * (c(self.k) * (sign(s) * q))
+    }
+}
+
+/// `beta k q sign(s)`, the power rate law's implicit step at any `alpha`
+/// (`smc_core::reaching::implicit`, `power_root`): `q` the root of
+/// `q^p + hk q = |s|` (`p = 1 / alpha`, `pm1 = p - 1`) by
+/// [`NEWTON_STEPS`] Newton iterations from `min(|s|^alpha, |s| / hk)`, an
+/// iterate taken only where it decreases to a value `>= 0`, 0 at `s = 0`;
+/// the scalar step's operations and order, with its `powf` replaced by
+/// [`math::pow_pos`] (so the same root to rounding, not bit for bit).
+#[derive(Clone, Copy)]
+struct ImplicitPowTerm {
+    beta: f64,
+    k: f64,
+    hk: f64,
+    alpha: f64,
+    p: f64,
+    pm1: f64,
+}
+
+impl ImplicitPowTerm {
+    /// `p = 1 / alpha` and `pm1 = p - 1` as the scalar step forms them.
+    #[inline(always)]
+    fn new(beta: f64, k: f64, hk: f64, alpha: f64) -> Self {
+        let p = 1.0 / alpha;
+        Self {
+            beta,
+            k,
+            hk,
+            alpha,
+            p,
+            pm1: p - 1.0,
+        }
+    }
+}
+
+impl TermFn for ImplicitPowTerm {
+    #[inline(always)]
+    fn term(&self, s: V, _sd: V) -> V {
+        let a = s.abs();
+        let (hk, p, pm1) = (c(self.hk), c(self.p), c(self.pm1));
+        let mut q = math::pow_pos(a, c(self.alpha)).min(a / hk);
+        for _ in 0..NEWTON_STEPS {
+            let qp = math::pow_pos(q, pm1);
+            let f = q * qp + hk * q - a;
+            let next = q - f / (p * qp + hk);
+            q = V::select(next.lt(q) & next.ge(c(0.0)), next, q);
+        }
+        let q = V::select(a.eq(c(0.0)), c(0.0), q);
+        c(self.beta) * (c(self.k) * (sign(s) * q))
+    }
+}
+
 /// Eker's `-beta s'`.
 #[derive(Clone, Copy)]
 struct MeasuredTerm {
@@ -321,6 +405,12 @@ impl TermFn for AnyTerm {
         match self.term {
             Term::PowerRate { half: true, k, .. } => SqrtTerm { beta, k }.term(s, sd),
             Term::PowerRate { k, alpha, .. } => PowTerm { beta, k, alpha }.term(s, sd),
+            Term::ImplicitPowerRate {
+                half: true, k, hk, ..
+            } => ImplicitSqrtTerm { beta, k, hk }.term(s, sd),
+            Term::ImplicitPowerRate { k, alpha, hk, .. } => {
+                ImplicitPowTerm::new(beta, k, hk, alpha).term(s, sd)
+            }
             Term::Measured => MeasuredTerm { beta }.term(s, sd),
         }
     }
@@ -727,4 +817,120 @@ fn finish(g: &Group, l: usize, n: usize, y1: f64, count: f64, eps: f64) -> [f64;
         at(&g.max_u),
         at(&g.y_prev),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use smc_core::{Discretisation, Discretised, PowerRate, ReachingLaw};
+
+    /// `beta` times the scalar step's implicit power rate (the 2-SMC's
+    /// reaching term) at each `s`.
+    fn scalar(beta: f64, k: f64, alpha: f64, h: f64, s: &[f64]) -> Vec<f64> {
+        let law = PowerRate::new(k, alpha).unwrap();
+        let d = Discretised::new(law, Discretisation::Implicit, h).unwrap();
+        s.iter().map(|&s| beta * d.rate(s)).collect()
+    }
+
+    /// `term` over `s`, eight lanes at a time (zero-padded).
+    fn lanes(term: impl TermFn, s: &[f64]) -> Vec<f64> {
+        s.chunks(W)
+            .flat_map(|ch| {
+                let mut v = [0.0; W];
+                v[..ch.len()].copy_from_slice(ch);
+                let r = term.term(V(v), c(0.0));
+                r.0[..ch.len()].to_vec()
+            })
+            .collect()
+    }
+
+    /// `s` over every binade of `f64`, both signs, and the edge cases
+    /// (zeros, subnormals, the largest values, where `sqrt(hk^2 + 4 |s|)`
+    /// overflows).
+    fn points() -> Vec<f64> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            -f64::MAX,
+            4.5e307,
+            1e-300,
+        ];
+        for e in -1074..1024 {
+            for m in [1.0, 1.37, 1.9999] {
+                let x = m * 2f64.powi(e);
+                if x.is_finite() && x > 0.0 {
+                    v.push(x);
+                    v.push(-x);
+                }
+            }
+        }
+        v
+    }
+
+    /// At `alpha = 1/2` the lane term is the scalar one bit for bit, on
+    /// both sides of the overflow fallback (`hk` up to 1e200, `|s|` up to
+    /// the largest `f64`), in lanes that mix both.
+    #[test]
+    fn implicit_sqrt_term_is_the_scalar_bit_for_bit() {
+        let s = points();
+        for (beta, k, h) in [
+            (80.0, 20.0, 1e-4),
+            (3.0, 1e-3, 1e-2),
+            (1.0, 1e200, 1e-4),
+            (0.7, 5e155, 1.0),
+        ] {
+            let want = scalar(beta, k, 0.5, h, &s);
+            let got = lanes(ImplicitSqrtTerm { beta, k, hk: h * k }, &s);
+            for ((x, g), w) in s.iter().zip(&got).zip(&want) {
+                assert_eq!(
+                    g.to_bits(),
+                    w.to_bits(),
+                    "k {k} h {h} s {x:e}: {g:e} vs {w:e}"
+                );
+            }
+        }
+        // NaN in, NaN out
+        let nan = lanes(
+            ImplicitSqrtTerm {
+                beta: 1.0,
+                k: 1.0,
+                hk: 1e-4,
+            },
+            &[f64::NAN],
+        );
+        assert!(nan[0].is_nan());
+    }
+
+    /// At `alpha != 1/2` the lane term is the scalar one to rounding (the
+    /// lane-wise power within 2 ulp of `powf`, through the Newton
+    /// iteration that converges to the same root): within `1e-14`
+    /// relative over every binade of `|s|` up to 1e100 (5.2e-16 seen), and
+    /// 0 at 0.
+    #[test]
+    fn implicit_pow_term_is_the_scalar_to_rounding() {
+        let s: Vec<f64> = points().into_iter().filter(|x| x.abs() <= 1e100).collect();
+        let mut worst: f64 = 0.0;
+        for alpha in [0.01, 0.3, 0.6, 0.7, 0.99] {
+            for (beta, k, h) in [(80.0, 20.0, 1e-4), (2.0, 300.0, 1e-3), (1.0, 1e-2, 1e-5)] {
+                let want = scalar(beta, k, alpha, h, &s);
+                let got = lanes(ImplicitPowTerm::new(beta, k, h * k, alpha), &s);
+                for ((x, g), w) in s.iter().zip(&got).zip(&want) {
+                    if *w == 0.0 {
+                        assert_eq!(g.to_bits(), w.to_bits(), "alpha {alpha} s {x:e}");
+                        continue;
+                    }
+                    let rel = (g - w).abs() / w.abs();
+                    assert!(
+                        rel <= 1e-14,
+                        "alpha {alpha} k {k} h {h} s {x:e}: {g:e} vs {w:e} ({rel:e})"
+                    );
+                    worst = worst.max(rel);
+                }
+            }
+        }
+        println!("implicit power term: worst relative difference {worst:e}");
+    }
 }

@@ -144,6 +144,16 @@ impl std::error::Error for NotCovered {}
 enum Term {
     /// `beta k |s|^alpha sign(s)`; `half`: `alpha = 1/2` (a square root).
     PowerRate { k: f64, alpha: f64, half: bool },
+    /// The power rate law's implicit (backward Euler) step at the
+    /// controller's period `h`, `beta k q sign(s)` with `q` the root of
+    /// `q^(1/alpha) + h k q = |s|`; `hk = h k` as the scalar step forms it;
+    /// `half`: `alpha = 1/2` (the closed form).
+    ImplicitPowerRate {
+        k: f64,
+        alpha: f64,
+        half: bool,
+        hk: f64,
+    },
     /// Eker's `-beta s'`.
     Measured,
 }
@@ -246,11 +256,17 @@ impl BatchSetup {
         let Some(p) = setup.controller.second_order() else {
             return Err(NotCovered("a controller other than the 2-SMCs"));
         };
-        if p.discretisation == smc_core::Discretisation::Implicit {
-            return Err(NotCovered("the implicit discretisation"));
-        }
+        let implicit = p.discretisation == smc_core::Discretisation::Implicit;
         let term = match p.law.reaching() {
             None => Term::Measured,
+            Some(ReachingSpec::PowerRate { k, alpha }) if implicit => Term::ImplicitPowerRate {
+                k,
+                alpha,
+                half: alpha == 0.5,
+                // `h * self.k` of the scalar step, with `h` the
+                // controller's period
+                hk: setup.dt * k,
+            },
             Some(ReachingSpec::PowerRate { k, alpha }) => Term::PowerRate {
                 k,
                 alpha,
