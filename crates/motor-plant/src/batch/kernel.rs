@@ -361,12 +361,13 @@ impl SwitchFn for SmoothSw {
 #[inline(always)]
 pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [LaneOutcome]) {
     // a loop monomorphised for the PRRL with the tanh switching (the
-    // paper's design, at alpha = 1/2 and at any other alpha), where the
-    // lane code carries no dispatch; every other pairing of a term and a
-    // switching function shares one loop that chooses them by a branch
-    // per vector (taken the same way in every sample, so predicted), which
-    // keeps the build time and the code size in check (monomorphising all
-    // 12 pairings per instruction set would take minutes to compile;
+    // paper's design, at alpha = 1/2 and at any other alpha, and at
+    // alpha = 1/2 in the implicit discretisation), where the lane code
+    // carries no dispatch; every other pairing of a term and a switching
+    // function shares one loop that chooses them by a branch per vector
+    // (taken the same way in every sample, so predicted), which keeps the
+    // build time and the code size in check (monomorphising all 20
+    // pairings per instruction set would take minutes to compile;
     // BENCHMARKS.md, "Shared loop")
     let beta = b.beta;
     match (b.term, b.switch) {
@@ -385,6 +386,18 @@ pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [Lane
             plants,
             out,
             PowTerm { beta, k, alpha },
+            TanhSw(inv_omega),
+        ),
+        (
+            Term::ImplicitPowerRate {
+                half: true, k, hk, ..
+            },
+            Switch::Tanh { inv_omega },
+        ) => group_loop(
+            b,
+            plants,
+            out,
+            ImplicitSqrtTerm { beta, k, hk },
             TanhSw(inv_omega),
         ),
         (term, switch) => group_loop(b, plants, out, AnyTerm { term, beta }, AnySwitch(switch)),

@@ -10,13 +10,17 @@
 //! [`NotCovered`]):
 //!
 //! - the controller: the PRRL 2-SMC ([`ControllerSpec::Prrl`], any gains,
-//!   any start (bumpless, on the surface or neither), derived or printed law, `alpha = 1/2` by a square
-//!   root as the scalar step, any other `alpha` by [`math::pow_pos`]),
-//!   Eker's 2-SMC ([`ControllerSpec::Eker`] with any switching function)
-//!   and the reaching-law 2-SMC with the power rate law
-//!   ([`ControllerSpec::Reaching2Smc`]), each in the explicit
-//!   discretisation (the implicit one takes the scalar path, whose bits a
-//!   test compares); no encoder observer;
+//!   any start (bumpless, on the surface or neither), derived or printed
+//!   law), Eker's 2-SMC ([`ControllerSpec::Eker`] with any switching
+//!   function) and the reaching-law 2-SMC with the power rate law
+//!   ([`ControllerSpec::Reaching2Smc`], any switching function); the power
+//!   rate law in either discretisation: explicit, `alpha = 1/2` by a
+//!   square root as the scalar step, any other `alpha` by
+//!   [`math::pow_pos`]; implicit (`smc_core::reaching::implicit`), `alpha
+//!   = 1/2` by the scalar step's closed form (its overflow fallback a
+//!   selection per lane), any other `alpha` by its fixed count of Newton
+//!   iterations with [`math::pow_pos`] for `powf`; another reaching law
+//!   (implicit or not) or an encoder observer is not covered;
 //! - the scenario: the nominal plant (any model, each run's coefficients
 //!   given by the caller, e.g. from the uncertainty draw), any reference
 //!   (evaluated once per sample for all lanes), ideal sensor with `y'`
@@ -51,14 +55,23 @@
 //! [`crate::sim`] (the substep as its map, [`crate::plant::Rk4Map`], with
 //! the same coefficients from the same function) and the metrics of [`crate::metrics::StepMetrics`]
 //! (reproduced by [`scalar_metrics`]), with two exceptions: `tanh` of
-//! `|x| >= 0.5` (and `|s|^alpha` for `alpha != 1/2`) are this module's
-//! lane-wise routines ([`math`], within 2 ulp of the platform's, which
-//! the scalar step takes there; below 0.5 both take the polynomial of
-//! `smc_core::math`, and `alpha = 1/2` the correctly rounded square root),
-//! so a lane agrees
-//! with its scalar run to rounding, not bit for bit (tested to 1e-9
-//! relative on every metric; the largest difference seen is 4e-12, on the
-//! steady-state error, a difference of nearly equal numbers). The metric
+//! `|x| >= 0.5` and the powers of `alpha != 1/2` (`|s|^alpha`, and in the
+//! implicit step also the `q^(1/alpha - 1)` of each Newton iteration) are
+//! this module's lane-wise routines ([`math`], within 2 ulp of the
+//! platform's, which the scalar step takes there, and within `2 + p/3`
+//! ulp for the exponents `p = 1/alpha - 1 > 1`; below 0.5 both take the
+//! polynomial of `smc_core::math`, and `alpha = 1/2` the correctly rounded
+//! square root, in both discretisations), so a lane agrees with its scalar
+//! run to rounding, not bit for bit (tested to 1e-9 relative on every
+//! metric; the largest difference seen is 4e-12, on the steady-state
+//! error, a difference of nearly equal numbers; 3e-13 for the implicit
+//! PRRL at `alpha = 0.3`). The implicit Newton iteration converges to the
+//! root whatever the rounding of the power, so its rate is the scalar
+//! one's within `1e-14` relative (5e-16 seen; the kernel's tests). At
+//! `alpha = 1/2` with a switching function of IEEE operations only (sign,
+//! saturation, smooth) every operation is the scalar step's, and a run's
+//! metrics are the scalar run's bit for bit (tested for the implicit
+//! reaching-law 2-SMC with the sign and the saturation). The metric
 //! sums run in the scalar order, from the same starting values. The
 //! metrics need no recorded signal: a group's whole state is about 21 KB,
 //! whatever the run length.
@@ -68,12 +81,15 @@
 //! not written out: eight copies of a vector's code, 85 KB per loop on
 //! AVX2, would not fit the instruction cache; see `opaque` in the kernel).
 //!
-//! Two loops are monomorphised, the PRRL with the `tanh` switching at
-//! `alpha = 1/2` and at any other `alpha`; every other pairing of a term
-//! and a switching function runs one shared loop that chooses them by a
-//! branch per vector (monomorphising all 12 pairings, for each of the
-//! three instruction sets, would take minutes to compile; BENCHMARKS.md,
-//! "Shared loop").
+//! Three loops are monomorphised, the PRRL with the `tanh` switching at
+//! `alpha = 1/2` and at any other `alpha` in the explicit discretisation,
+//! and at `alpha = 1/2` in the implicit one (the third adds about 2 s, 4 %,
+//! to the release build of this crate); every other pairing of a term and
+//! a switching function (the implicit PRRL at `alpha != 1/2`, whose
+//! Newton iterations cost far more than the branch, among them) runs one
+//! shared loop that chooses them by a branch per vector (monomorphising
+//! all 20 pairings, for each of the three instruction sets, would take
+//! minutes to compile; BENCHMARKS.md, "Shared loop").
 //! On the portable baseline the FMA of [`math::div_by`] is the library's
 //! software `fma`: exact, and slower than the division it replaces there.
 //!
