@@ -3,7 +3,9 @@
 //! `dB`, `dC` drawn within 20 %, over 0.5 s at 10 kHz (5000 samples), with the
 //! instruction set chosen at run time and with the portable code, and the
 //! same for Eker's 2-SMC and a PRRL at `alpha = 0.3` (the lane-wise
-//! power). Throughput is in lane-steps (one sample of one run), so the
+//! power), and the designed PRRL and the one at `alpha = 0.3` in the
+//! implicit discretisation (the closed form; the Newton iteration with
+//! the lane-wise power). Throughput is in lane-steps (one sample of one run), so the
 //! reported time per element is the cost of one lane-step.
 
 use std::hint::black_box;
@@ -57,13 +59,21 @@ fn batch(c: &mut Criterion) {
         printed: false,
         discretisation: smc_core::Discretisation::Explicit,
     };
+    let implicit = |mut spec: ControllerSpec| {
+        if let ControllerSpec::Prrl { discretisation, .. } = &mut spec {
+            *discretisation = smc_core::Discretisation::Implicit;
+        }
+        spec
+    };
     for (name, spec) in [
         ("prrl", ControllerSpec::prrl()),
+        ("prrl_implicit", implicit(ControllerSpec::prrl())),
         (
             "eker_tanh",
             ControllerSpec::eker(SwitchingSpec::Tanh { omega: 50.0 }),
         ),
         ("prrl_alpha_0.3", prrl_03),
+        ("prrl_alpha_0.3_implicit", implicit(prrl_03)),
     ] {
         let setup = ControllerSetup::new(spec);
         let b = BatchSetup::new(&setup, &scenario, &opts)
