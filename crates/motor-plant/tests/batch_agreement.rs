@@ -1,8 +1,9 @@
 //! The batched Monte Carlo engine against the scalar simulation: every
 //! metric of every lane within 1e-9 relative of the scalar run's (NaN
 //! where it is NaN), over many runs with drawn plant parameters, for the
-//! controllers and scenarios the engine covers, including runs that do
-//! not settle; a lane is left to the scalar path exactly when its run
+//! controllers and scenarios the engine covers (the power rate law in
+//! both discretisations; bit for bit where every operation of the lane is
+//! an IEEE one), including runs that do not settle; a lane is left to the scalar path exactly when its run
 //! diverges there (or, near the largest `f64`, may overflow); and the
 //! results are independent of the grouping.
 
