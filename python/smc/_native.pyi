@@ -478,8 +478,14 @@ class Sensor:
     encoder of n lines decoded x4 has 4 n) read through a hardware counter
     of `counter_bits` bits (2..32, it wraps; the raw count is what an
     encoder observer is fed, the count difference per period is the
-    measured speed); a delay of `delay_samples` controller samples.
-    `Sensor()` is ideal.
+    measured speed); a delay of `delay_samples` controller samples; a
+    `fault` of the encoder's count from a time on, a dict: `{"kind":
+    "stuck", "at": t}` (the count freezes), `{"kind": "swapped", "at": t}`
+    (A/B swapped: it runs backwards), `{"kind": "jump", "at": t, "counts":
+    n}` (it jumps by `n` and stays offset), `{"kind": "glitch_burst", "at":
+    t, "counts": n, "every": m, "n": j}` (`j` single-sample glitches of `n`
+    counts every `m` samples) or `{"kind": "dropout", "at": t, "duration":
+    d}` (it freezes for `d` s). `Sensor()` is ideal.
     """
     def __new__(
         cls,
@@ -490,6 +496,7 @@ class Sensor:
         encoder_cpr: int | None = None,
         delay_samples: int | None = None,
         counter_bits: int | None = None,
+        fault: dict[str, Any] | None = None,
     ) -> Self: ...
     @property
     def ideal(self) -> bool:
@@ -829,7 +836,8 @@ class StepOutput:
     `u_eq`, `u_sw` in V; `s`, `s_dot` in controller units; `e` in krpm and
     `e_dot` in krpm/s (model units, as the controller sees them); `status`
     the bit set of `smc_core::Status` (1 saturated, 2 windup held, 4 fault,
-    8 estimated derivative, 16 started).
+    8 estimated derivative, 16 started, 32 estimated speed, 64 coasting,
+    128 sensor fault).
     """
     @property
     def u(self) -> float:
@@ -880,8 +888,55 @@ class Controller:
         `None` to estimate it). A non-finite input holds the last command
         and raises the fault flag (status bit 4), as the Rust contract says.
         """
+    def step_count(
+        self,
+        r: float,
+        count: int,
+        *,
+        r_dot: float = 0.0,
+        r_ddot: float = 0.0,
+    ) -> StepOutput:
+        """One step on the raw count of the encoder (`count`, the counter's
+        value this sample, wrapping at its width) with the set point `r`
+        (rpm, and `r_dot`, `r_ddot`): the controller's encoder observer
+        (`with_observer`) estimates the speed, behind its supervision
+        (`with_supervision`) if it has one. Tell it the voltage applied
+        over the coming period with `applied(u)` (the command itself
+        when nothing limits it). `ValueError` naming `count` without an
+        observer.
+        """
+    def applied(self, u: float) -> None:
+        """Tells the controller the voltage `u` (V) applied over the coming
+        period (its encoder observer and supervision use it).
+        """
     def reset(self) -> None:
         """Back to the freshly built state (the next step is a bumpless start)."""
+    def with_supervision(self, dmax: float | None = None, *, enabled: bool = True) -> Controller:
+        """The same controller with its encoder supervised
+        (`smc_core::observer::supervision`): each count difference
+        checked against the largest speed and acceleration the model,
+        `u_max` and `dmax` allow (an isolated implausible one is a glitch:
+        ignored and counted), and a stuck count, swapped A/B, persistent
+        implausible counts or a disturbance estimate beyond
+        `Cn u_max + dmax` latched as a fault (`fault`, status bit 128
+        with the fault bit 4) that the fault policy turns into a held,
+        then zero, command until `clear_fault()`. `dmax` in krpm/s^2
+        (default the design's, 800). Needs an encoder observer
+        (`with_observer`); `enabled=False` removes the supervision.
+        """
+    @property
+    def supervision(self) -> dict[str, Any] | None:
+        """The encoder supervision's plain-data form (dict), or `None`."""
+    @property
+    def fault(self) -> str | None:
+        """The latched sensor fault (`"stuck"`, `"implausible"`,
+        `"disturbance"` or `"reversed"`), or `None`.
+        """
+    def clear_fault(self) -> None:
+        """Clears the latched sensor fault and restarts the loop (the
+        observer re-initialises on the next count, the controller starts
+        bumplessly).
+        """
     def with_observer(self, observer: EncoderObserver | None) -> Controller:
         """The same controller fed by the encoder observer `observer` (a
         `TrackingObserver` or `ModelObserver` of this controller's `dt`): in

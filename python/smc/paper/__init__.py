@@ -10,9 +10,10 @@ controller of the comparison, then writes into ``DIR``:
 - ``claims.md`` and ``claims.json``: each claim of the paper with our number
   and whether it holds, on which plant;
 - ``RESULTS.md``: both tables with the set-up, as a document;
-- ``observers.md`` and ``discretisation.md``: the encoder-observer study
-  on the drive, and the PRRL 2-SMC's reaching law explicit against
-  implicit at 10 kHz and 1 kHz on the nominal plant;
+- ``observers.md``, ``discretisation.md`` and ``faults.md``: the
+  encoder-observer study on the drive, the PRRL 2-SMC's reaching law
+  explicit against implicit at 10 kHz and 1 kHz on the nominal plant, and
+  the encoder faults on the supervised drive;
 - ``figures/*.png``: the paper's figures (tracking, control effort,
   response to the speed change, control signal, phase plane, sliding
   surface, for the 2-SMC and the PRRL 2-SMC) and the combined comparisons
@@ -26,6 +27,7 @@ The scenarios, plants and controllers are defined once, in Rust
 (``motor_plant::paper``); this package runs them, measures and reports:
 ``metrics`` (the runs and their metrics), ``claims`` (the paper's claims
 and the observer study), ``discretisation`` (the discretisation study),
+``faults`` (the encoder-fault study),
 ``report`` (tables, documents, the command line) and ``figures``.
 """
 
@@ -45,22 +47,26 @@ from smc.paper.discretisation import (
     DiscretisationRow,
     discretisation_study,
 )
+from smc.paper.faults import FAULTS, FaultRow, fault_study
 from smc.paper.metrics import METRIC_COLUMNS, PLANTS, PaperRun, run_all
 from smc.paper.report import main, write_outputs
 
 __all__ = [
     "DISCRETISATION_STUDY_CONTROLLERS",
     "DISCRETISATION_STUDY_DT",
+    "FAULTS",
     "METRIC_COLUMNS",
     "OBSERVER_STUDY_ENCODERS",
     "OBSERVER_TARGETS",
     "PLANTS",
     "Claim",
     "DiscretisationRow",
+    "FaultRow",
     "ObserverRow",
     "PaperRun",
     "discretisation_study",
     "evaluate_claims",
+    "fault_study",
     "main",
     "observer_study",
     "run_all",

@@ -17,6 +17,7 @@ from typing import Any
 
 from smc import _native
 from smc.paper.claims import Claim, ObserverRow, evaluate_claims, observer_study
+from smc.paper.faults import FaultRow, fault_markdown, fault_study
 from smc.paper.discretisation import (
     DiscretisationRow,
     discretisation_markdown,
@@ -138,6 +139,7 @@ def results_document(
     command: str,
     observers: Sequence[ObserverRow] = (),
     discretisation: Sequence[DiscretisationRow] = (),
+    faults: Sequence[FaultRow] = (),
 ) -> str:
     design = _native.paper_design()
     gains = ", ".join(f"{k} = {v:.4g}" for k, v in design.items())
@@ -170,6 +172,18 @@ equivalent control as well.
 ## Discretisation of the reaching law
 
 {_discretisation_section(discretisation, runs)}
+## Encoder faults on the drive
+
+The drive through its 16-bit encoder at 10 kHz, the designed PRRL 2-SMC
+fed by the model observer behind the encoder supervision
+(`Controller.with_supervision()`: its limits from the model, `u_max`,
+`Dmax` and the encoder), 0 -> 1000 rpm, and a fault of the encoder's
+count from 0.2 s (`Sensor(fault=...)`). A stuck or swapped encoder latches
+a sensor fault and the fault policy coasts the drive (command 0 after its
+hold); a jump, a glitch burst or a short dropout is ridden through
+(isolated implausible counts are re-anchored), the speed kept.
+
+{fault_markdown(faults) if faults else "(not run)"}
 ## Metrics
 
 {metrics_markdown(runs)}"""
@@ -194,7 +208,11 @@ def write_outputs(
     (out / "observers.md").write_text(observer_markdown(observers))
     study = discretisation_study()
     (out / "discretisation.md").write_text(discretisation_markdown(study))
-    (out / "RESULTS.md").write_text(results_document(runs, claims, command, observers, study))
+    faults = fault_study()
+    (out / "faults.md").write_text(fault_markdown(faults))
+    (out / "RESULTS.md").write_text(
+        results_document(runs, claims, command, observers, study, faults)
+    )
     written: dict[str, Any] = {"claims": claims, "figures": [], "mcap": []}
     if figures:
         written["figures"] = _plot_all(runs, out / "figures")
