@@ -209,6 +209,7 @@ fn start_on_the_surface_agrees() {
         ks: 0.7,
         switching: SwitchingSpec::Tanh { omega: 30.0 },
         bumpless: true,
+        discretisation: smc_core::Discretisation::Explicit,
     });
     let r = compare(&eker, &Scenario::default(), 64, 6, paper_bounds(), &OPTS);
     assert_agree("eker on the surface", r);

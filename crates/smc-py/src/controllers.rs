@@ -390,8 +390,10 @@ py_family! {
     /// Eker's second-order SMC (Eq. 12-17) on the PID surface: the equivalent
     /// control from `s'' = 0` and `u_sw = lambda1 s + ks w(s')` with
     /// `switching` `w` (default `Tanh(omega=1.5)`, Eq. 17; `Sign()` is
-    /// Eq. 15). Units and defaults as `Prrl2Smc`.
-    Eker2Smc = Eker(*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, model = None, dt = None, u_max = None, estimator = None)
+    /// Eq. 15). Units and defaults as `Prrl2Smc`. `discretisation="implicit"`
+    /// (with `Sign()` or `Saturation`) takes the switching term's backward
+    /// Euler step, the boundary layer widened by `dt kd Cn ks`.
+    Eker2Smc = Eker(*, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
             kp: Option<f64>,
             ki: Option<f64>,
@@ -402,6 +404,7 @@ py_family! {
             switching: Option<PyRef<'_, SwitchingFunction>>,
             bumpless: bool,
             on_surface: bool,
+            discretisation: &str,
             model: Option<PyRef<'_, NominalModel>>,
             dt: Option<f64>,
             u_max: Option<f64>,
@@ -415,6 +418,7 @@ py_family! {
                 ks: ks.unwrap_or_else(defaults::ks),
                 switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
                 bumpless,
+                discretisation: discretisation_arg(discretisation)?,
             },
         );
         {}

@@ -420,6 +420,7 @@ impl PyDesign {
                 ks: d.ks,
                 switching: SwitchingSpec::Tanh { omega: d.omega },
                 bumpless: true,
+                discretisation: smc_core::Discretisation::Explicit,
             },
             "smc" => ControllerSpec::Smc {
                 lc: d.lambda,

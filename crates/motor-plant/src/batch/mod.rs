@@ -290,7 +290,16 @@ impl BatchSetup {
             },
             Some(_) => return Err(NotCovered("a controller other than the 2-SMCs")),
         };
-        let switch = switch_of(&p.law.switching());
+        let cn = setup
+            .model
+            .model()
+            .map_err(|_| NotCovered("an invalid model"))?
+            .cn;
+        // an implicit Eker's switching is its widened boundary layer, as built
+        let switching = p
+            .switching(cn, setup.dt)
+            .map_err(|_| NotCovered("a switching function without an implicit form"))?;
+        let switch = switch_of(&switching);
         let (surface, lambda1, ks, bumpless, printed) =
             (p.surface, p.lambda1, p.ks, p.bumpless, p.printed);
         // the model and surface constants exactly as smc-core computes

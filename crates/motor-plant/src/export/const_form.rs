@@ -89,7 +89,8 @@ impl Gen {
                 };
                 (format!("smc_core::{ctrl}<{ty}>"), term, w)
             }
-            SecondOrderLaw::Eker { switching } => {
+            SecondOrderLaw::Eker { .. } => {
+                let switching = p.switching(setup.model.model()?.cn, setup.dt)?;
                 let (wt, w) = sw_const(self, &switching)?;
                 (
                     format!("smc_core::Eker2Smc<{ty}, {wt}>"),

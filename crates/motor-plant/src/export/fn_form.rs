@@ -319,8 +319,9 @@ impl Gen {
                 self.lit("alpha", alpha),
                 self.lit("omega", omega)
             ),
-            SecondOrderLaw::Eker { switching } => {
-                let w = self.switching(&switching);
+            SecondOrderLaw::Eker { .. } => {
+                // the implicit form's layer is written out, as built
+                let w = self.switching(&p.switching(setup.model.model()?.cn, setup.dt)?);
                 format!(
                     "{config}    \
                      let controller = {}::eker(config, {w})?;\n",

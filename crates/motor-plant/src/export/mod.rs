@@ -428,6 +428,7 @@ mod tests {
                 k2: 1e5,
                 discretisation: Discretisation::Implicit,
             },
+            ControllerSpec::eker(SwitchingSpec::Sign).implicit(),
         ];
         for spec in ControllerSpec::examples().chain(implicit) {
             let base = ControllerSetup::new(spec);
@@ -458,19 +459,9 @@ mod tests {
             for float in [Float::F32, Float::F64] {
                 let code = to_rust(&s, float, Form::Fn, "ctrl").unwrap();
                 assert!(code.contains("pub fn ctrl()"), "{code}");
-                let implicit =
-                    s.controller
-                        .second_order()
-                        .map(|p| p.discretisation)
-                        .or(match s.controller {
-                            ControllerSpec::Smc { discretisation, .. }
-                            | ControllerSpec::SmcReaching { discretisation, .. }
-                            | ControllerSpec::SuperTwisting { discretisation, .. } => {
-                                Some(discretisation)
-                            }
-                            _ => None,
-                        })
-                        == Some(Discretisation::Implicit);
+                // an implicit Eker is written as its widened boundary layer
+                let implicit = s.controller.discretisation() == Some(Discretisation::Implicit)
+                    && !matches!(s.controller, ControllerSpec::Eker { .. });
                 assert_eq!(code.contains("Implicit"), implicit, "{code}");
                 assert_eq!(
                     code.contains("Supervised::new"),
@@ -502,6 +493,7 @@ mod tests {
                 ControllerSpec::Prrl { .. }
                     | ControllerSpec::Eker {
                         switching: SwitchingSpec::Sign | SwitchingSpec::Tanh { .. },
+                        discretisation: Discretisation::Explicit,
                         ..
                     }
                     | ControllerSpec::Reaching2Smc {
@@ -511,10 +503,8 @@ mod tests {
                     }
             ) && !matches!(s.observer, Some(ObserverSpec::Tracking { .. }))
                 && s.supervision.is_none();
-            let implicit = s
-                .controller
-                .second_order()
-                .is_some_and(|p| p.discretisation == Discretisation::Implicit);
+            let implicit = s.controller.discretisation() == Some(Discretisation::Implicit)
+                && !matches!(s.controller, ControllerSpec::Eker { .. });
             match to_rust(&s, Float::F32, Form::Const, "ctrl") {
                 Ok(code) => {
                     assert!(supported, "{s:?}");

@@ -110,9 +110,14 @@ family! {
         /// Bumpless start.
         #[serde(default = "defaults::yes")]
         bumpless: bool,
+        /// Discretisation of the switching term (default explicit;
+        /// `implicit`: with `Sign` or `Saturation`, the boundary layer
+        /// widened by `dt kd Cn ks`, [`SwitchingSpec::implicit`]).
+        #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
+        discretisation: Discretisation,
     } => Eker2Smc<f64, AnySwitching> = Eker2Smc::eker(
         second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, false),
-        switching.build()?,
+        eker_switching(switching, discretisation, dt * surface.kd * model.cn * ks)?.build()?,
     )?,
         example Self::eker_tanh();
     /// A 2-SMC on the PID surface with any reaching law in the equivalent
@@ -271,19 +276,18 @@ impl ControllerSpec {
     pub fn prrl_implicit() -> Self {
         Self::prrl().implicit()
     }
-    /// The discretisation of the controller's reaching law (or of the
-    /// super-twisting algorithm); `None` for the controllers without one
-    /// (Eker's 2-SMC, the PIDs).
+    /// The discretisation of the controller's reaching law (of the
+    /// super-twisting algorithm, of Eker's switching term); `None` for the
+    /// PIDs.
     pub fn discretisation(&self) -> Option<Discretisation> {
         match *self {
             ControllerSpec::Prrl { discretisation, .. }
             | ControllerSpec::Reaching2Smc { discretisation, .. }
             | ControllerSpec::Smc { discretisation, .. }
             | ControllerSpec::SmcReaching { discretisation, .. }
-            | ControllerSpec::SuperTwisting { discretisation, .. } => Some(discretisation),
-            ControllerSpec::Eker { .. }
-            | ControllerSpec::Pid { .. }
-            | ControllerSpec::PidZn { .. } => None,
+            | ControllerSpec::SuperTwisting { discretisation, .. }
+            | ControllerSpec::Eker { discretisation, .. } => Some(discretisation),
+            ControllerSpec::Pid { .. } | ControllerSpec::PidZn { .. } => None,
         }
     }
     /// The same controller in the implicit discretisation (unchanged for
@@ -295,12 +299,11 @@ impl ControllerSpec {
             | ControllerSpec::Reaching2Smc { discretisation, .. }
             | ControllerSpec::Smc { discretisation, .. }
             | ControllerSpec::SmcReaching { discretisation, .. }
-            | ControllerSpec::SuperTwisting { discretisation, .. } => {
+            | ControllerSpec::SuperTwisting { discretisation, .. }
+            | ControllerSpec::Eker { discretisation, .. } => {
                 *discretisation = Discretisation::Implicit;
             }
-            ControllerSpec::Eker { .. }
-            | ControllerSpec::Pid { .. }
-            | ControllerSpec::PidZn { .. } => {}
+            ControllerSpec::Pid { .. } | ControllerSpec::PidZn { .. } => {}
         }
         self
     }
@@ -320,6 +323,7 @@ impl ControllerSpec {
             ks: defaults::ks(),
             switching,
             bumpless: true,
+            discretisation: Discretisation::Explicit,
         }
     }
     /// Eker's 2-SMC with `tanh(s'/Omega)` (Eq. 17).
@@ -373,6 +377,7 @@ impl ControllerSpec {
             ControllerSpec::Reaching2Smc { .. } if self.discretisation() == implicit => {
                 "reaching-law 2-SMC (implicit)"
             }
+            ControllerSpec::Eker { .. } if self.discretisation() == implicit => "2-SMC (implicit)",
             ControllerSpec::Prrl { printed: false, .. } => "PRRL 2-SMC",
             ControllerSpec::Prrl { printed: true, .. } => "PRRL 2-SMC (as printed)",
             ControllerSpec::Eker {
@@ -564,6 +569,20 @@ fn second_order(
         } else {
             EquivalentForm::Derived
         },
+    }
+}
+
+/// Eker's switching function on `s'` in the discretisation `d`: the
+/// switching term enters `s''` as `kd Cn ks w(s')` (Eq. 16), so its implicit
+/// step is over `width = dt kd Cn ks` ([`SwitchingSpec::implicit`]).
+fn eker_switching(
+    switching: SwitchingSpec,
+    d: Discretisation,
+    width: f64,
+) -> Result<SwitchingSpec, Error> {
+    match d {
+        Discretisation::Explicit => Ok(switching),
+        Discretisation::Implicit => switching.implicit(width),
     }
 }
 
@@ -902,6 +921,35 @@ mod tests {
                 r#"{"kind": "prrl", "discretisation": "trapezoidal"}"#
             )
             .is_err()
+        );
+    }
+
+    /// Eker's implicit sign is the boundary layer of width `dt kd Cn ks`,
+    /// bit for bit; a smooth switching function has no implicit form.
+    #[test]
+    fn implicit_eker_is_the_widened_layer() {
+        let d = Design::<f64>::paper();
+        let mut implicit = ControllerSpec::eker(SwitchingSpec::Sign);
+        if let ControllerSpec::Eker { discretisation, .. } = &mut implicit {
+            *discretisation = Discretisation::Implicit;
+        }
+        let phi = d.spec.dt * d.spec.kd * d.spec.model.cn * d.ks;
+        let layer = ControllerSpec::eker(SwitchingSpec::Saturation { phi });
+        let (mut a, mut b) = (
+            ControllerSetup::new(implicit).build().unwrap(),
+            ControllerSetup::new(layer).build().unwrap(),
+        );
+        for k in 0..200 {
+            let m = Measurement::full(0.005 * k as f64, 2.0);
+            let r = Reference::constant(1.0);
+            assert_eq!(a.step(&r, &m), b.step(&r, &m));
+        }
+        assert_eq!(
+            ControllerSetup::new(ControllerSpec::eker_tanh().implicit())
+                .build()
+                .unwrap_err()
+                .name(),
+            "discretisation"
         );
     }
 

@@ -40,13 +40,14 @@ impl ControllerSpec {
                 ks,
                 switching,
                 bumpless,
+                discretisation,
             } => SecondOrderSpec {
                 surface,
                 lambda1,
                 ks,
                 bumpless,
                 printed: false,
-                discretisation: Discretisation::Explicit,
+                discretisation,
                 law: SecondOrderLaw::Eker { switching },
             },
             ControllerSpec::Reaching2Smc {
@@ -89,11 +90,27 @@ pub struct SecondOrderSpec {
     pub bumpless: bool,
     /// The law as printed (`Prrl` only; `false` for the others).
     pub printed: bool,
-    /// The reaching law's discretisation (explicit for `Eker`, which has
-    /// none).
+    /// The discretisation of the reaching law (`Eker`: of its switching
+    /// term, [`SecondOrderSpec::switching`]).
     pub discretisation: Discretisation,
     /// What the variants differ in.
     pub law: SecondOrderLaw,
+}
+
+impl SecondOrderSpec {
+    /// The switching function on `s'` the controller is built with, for
+    /// the model's `cn` and the sample period `dt` (s): the law's, or for an
+    /// implicit `Eker` its implicit form ([`SwitchingSpec::implicit`]).
+    pub fn switching(&self, cn: f64, dt: f64) -> Result<SwitchingSpec, crate::Error> {
+        match self.law {
+            SecondOrderLaw::Eker { switching }
+                if self.discretisation == Discretisation::Implicit =>
+            {
+                switching.implicit(dt * self.surface.kd * cn * self.ks)
+            }
+            law => Ok(law.switching()),
+        }
+    }
 }
 
 /// The law of a 2-SMC controller: how its equivalent control and

@@ -32,3 +32,31 @@ family! {
         delta: f64,
     } => Smooth<f64> = Smooth::new(delta)?, example Self::Smooth { delta: 0.2 };
 }
+
+impl SwitchingSpec {
+    /// The switching term `g w(x)` of a loop `x' = -g w(x) + ...` in its
+    /// implicit (backward Euler) discretisation over `width = h g` (units
+    /// of `x`): the sign becomes the boundary layer `sat(x / width)` (the
+    /// classic implicit sign), a boundary layer of half-width `phi` the
+    /// layer `phi + width` (as for the reaching laws,
+    /// [`crate::reaching::discretised`]). The smooth functions have no such
+    /// form: an error naming `discretisation`. A `width` that is not finite
+    /// and positive (from parameters the controller refuses itself) leaves
+    /// the function as it is.
+    pub fn implicit(&self, width: f64) -> Result<SwitchingSpec, crate::Error> {
+        if !(width.is_finite() && width > 0.0) {
+            return Ok(*self);
+        }
+        match *self {
+            SwitchingSpec::Sign => Ok(SwitchingSpec::Saturation { phi: width }),
+            SwitchingSpec::Saturation { phi } => Ok(SwitchingSpec::Saturation { phi: phi + width }),
+            SwitchingSpec::Tanh { .. } | SwitchingSpec::Smooth { .. } => {
+                Err(crate::Error::Inconsistent {
+                    name: "discretisation",
+                    why: "the implicit discretisation of a switching function exists for Sign and \
+                      Saturation",
+                })
+            }
+        }
+    }
+}
