@@ -829,7 +829,8 @@ class StepOutput:
     `u_eq`, `u_sw` in V; `s`, `s_dot` in controller units; `e` in krpm and
     `e_dot` in krpm/s (model units, as the controller sees them); `status`
     the bit set of `smc_core::Status` (1 saturated, 2 windup held, 4 fault,
-    8 estimated derivative, 16 started).
+    8 estimated derivative, 16 started, 32 estimated speed, 64 coasting,
+    128 sensor fault).
     """
     @property
     def u(self) -> float:
