@@ -724,14 +724,38 @@ class Plant:
     """Base class of the plants. As a scenario's `plant` it is plain data; it
     can also be stepped from Python: `step(u, dt)` holds the voltage `u`
     (V) for `dt` seconds (RK4 in `substeps` substeps, disturbance `d` held,
-    in the plant's disturbance unit) and returns the speed (rpm) and its
-    derivative (rpm/s).
+    in the plant's disturbance unit, or `disturbance` sampled as `simulate`
+    samples a scenario's) and returns the speed (rpm) and its derivative
+    (rpm/s).
     """
     def step(
-        self, u: float, dt: float, *, d: float = 0.0, substeps: int | None = None
+        self,
+        u: float,
+        dt: float,
+        *,
+        d: float = 0.0,
+        t: float | None = None,
+        disturbance: Disturbance | Sequence[Disturbance] | None = None,
+        substeps: int | None = None,
     ) -> tuple[float, float]:
-        """Advances by `dt` seconds with voltage `u` (V) and disturbance `d`
-        held; returns `(y rpm, y_dot rpm/s)` at the end.
+        """Advances by `dt` seconds with voltage `u` (V) held, in `substeps`
+        RK4 substeps of `h = dt / substeps` (default 1), and returns
+        `(y rpm, y_dot rpm/s)` at the end, with the disturbance there acting.
+
+        The disturbance (the plant's unit) is either `d`, held over the
+        step, or `disturbance` (a disturbance or a sequence of them, summed,
+        as a scenario's `disturbances`), sampled at the start, middle and
+        end of each substep exactly as `simulate` samples it: `t` (s,
+        required with `disturbance`) is the time at the start of the step,
+        substep `i` starts at `t + i h`, and the start of the step takes the
+        sample of the end of the previous step when this step continues it
+        (the same disturbance, `t` within `h / 2` of where that step ended,
+        as in a loop over `t = k dt`), else `disturbance.eval(t)`. Stepping
+        with `t = k dt`, `k = 0, 1, ...`, the `dt` and `substeps` of a
+        scenario then integrates the plant bit for bit as `simulate` does
+        (`d` gives the value `simulate` records at the next sample).
+        `ValueError` naming `t` when it is missing or not finite, naming `d`
+        when both `d` and `disturbance` are given.
         """
     def output(self, u: float = 0.0, d: float = 0.0) -> tuple[float, float]:
         """`(y rpm, y_dot rpm/s)` in the current state with `u` (V) and `d`
@@ -739,6 +763,12 @@ class Plant:
         """
     def reset(self) -> None:
         """Back to rest (and an empty delay line)."""
+    @property
+    def d(self) -> float:
+        """The disturbance acting in the current state (the plant's unit): the
+        `d` held over the last step, or `disturbance` sampled at its end
+        (what `simulate` records as `d` at the next sample); 0 at rest.
+        """
     @property
     def state(self) -> npt.NDArray[np.float64]:
         """The state vector, plant units (see `state_names`)."""

@@ -2,6 +2,7 @@
 //! plants.
 
 use motor_plant::controllers::{AnyEstimator, EstimatorSpec};
+use motor_plant::disturbance::{Disturbance as CoreDisturbance, DisturbanceSpec};
 use motor_plant::plant::{DriveParams, DrivePlant as CoreDrive, FopdtPlant as CoreFopdt};
 use motor_plant::plant::{NominalPlant as CoreNominal, Plant as CorePlant};
 use motor_plant::{ModelSpec, PlantSpec};
@@ -231,8 +232,9 @@ macro_rules! each_plant {
 /// Base class of the plants. As a scenario's `plant` it is plain data; it
 /// can also be stepped from Python: `step(u, dt)` holds the voltage `u`
 /// (V) for `dt` seconds (RK4 in `substeps` substeps, disturbance `d` held,
-/// in the plant's disturbance unit) and returns the speed (rpm) and its
-/// derivative (rpm/s).
+/// in the plant's disturbance unit, or `disturbance` sampled as `simulate`
+/// samples a scenario's) and returns the speed (rpm) and its derivative
+/// (rpm/s).
 #[pyclass(module = "smc._native", subclass)]
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -240,6 +242,16 @@ pub struct Plant {
     pub spec: PlantSpec,
     rt: Runtime,
     h: f64,
+    /// The disturbance acting in the current state: the `d` held over the
+    /// last step, or the disturbance sampled at its end (0 at rest).
+    d: f64,
+    /// The components of the last `disturbance` stepped with, ready to be
+    /// sampled (its noise generators advance with the time).
+    dist: Option<(Vec<DisturbanceSpec>, CoreDisturbance)>,
+    /// The time at which the last step with `disturbance` ended, computed
+    /// as `simulate` computes the end of its last substep; `None` after a
+    /// step with `d` held and at rest.
+    t_end: Option<f64>,
 }
 
 impl Plant {
@@ -249,8 +261,38 @@ impl Plant {
             rt: runtime(&spec, h)?,
             spec,
             h,
+            d: 0.0,
+            dist: None,
+            t_end: None,
         })
     }
+}
+
+/// The components of a `disturbance` argument: one disturbance or a
+/// sequence of them (summed, as a scenario's `disturbances`).
+fn disturbance_specs(obj: &Bound<'_, PyAny>) -> PyResult<Vec<DisturbanceSpec>> {
+    use crate::signals::Disturbance;
+    if let Ok(d) = obj.cast::<Disturbance>() {
+        return Ok(vec![d.get().spec]);
+    }
+    let not_one = || {
+        crate::convert::type_error(format!(
+            "`disturbance` must be a disturbance or a sequence of disturbances, not {}",
+            crate::convert::type_name(obj)
+        ))
+    };
+    let mut v = Vec::new();
+    for item in obj.try_iter().map_err(|_| not_one())? {
+        let item = item?;
+        let d = item.cast::<Disturbance>().map_err(|_| {
+            crate::convert::type_error(format!(
+                "`disturbance` must hold disturbances, not {}",
+                crate::convert::type_name(&item)
+            ))
+        })?;
+        v.push(d.get().spec);
+    }
+    Ok(v)
 }
 
 py_family! {
@@ -304,14 +346,32 @@ py_family! {
             perturb_plant(&self.spec, &moves).map_err(|e| value_error(e.to_string()))?;
         FamilyBase::object(py, Plant::build(spec, self.h)?)
     }
-    /// Advances by `dt` seconds with voltage `u` (V) and disturbance `d`
-    /// held; returns `(y rpm, y_dot rpm/s)` at the end.
-    #[pyo3(signature = (u, dt, *, d = 0.0, substeps = None))]
+    /// Advances by `dt` seconds with voltage `u` (V) held, in `substeps`
+    /// RK4 substeps of `h = dt / substeps` (default 1), and returns
+    /// `(y rpm, y_dot rpm/s)` at the end, with the disturbance there acting.
+    ///
+    /// The disturbance (the plant's unit) is either `d`, held over the
+    /// step, or `disturbance` (a disturbance or a sequence of them, summed,
+    /// as a scenario's `disturbances`), sampled at the start, middle and
+    /// end of each substep exactly as `simulate` samples it: `t` (s,
+    /// required with `disturbance`) is the time at the start of the step,
+    /// substep `i` starts at `t + i h`, and the start of the step takes the
+    /// sample of the end of the previous step when this step continues it
+    /// (the same disturbance, `t` within `h / 2` of where that step ended,
+    /// as in a loop over `t = k dt`), else `disturbance.eval(t)`. Stepping
+    /// with `t = k dt`, `k = 0, 1, ...`, the `dt` and `substeps` of a
+    /// scenario then integrates the plant bit for bit as `simulate` does
+    /// (`d` gives the value `simulate` records at the next sample).
+    /// `ValueError` naming `t` when it is missing or not finite, naming `d`
+    /// when both `d` and `disturbance` are given.
+    #[pyo3(signature = (u, dt, *, d = 0.0, t = None, disturbance = None, substeps = None))]
     fn step(
         &mut self,
         u: f64,
         dt: f64,
         d: f64,
+        t: Option<f64>,
+        disturbance: Option<&Bound<'_, PyAny>>,
         substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f64, f64)> {
         let u = crate::convert::finite("u", u)?;
@@ -328,12 +388,58 @@ py_family! {
                 self.h
             )));
         }
-        let out = each_plant!(&mut self.rt, p, x => {
-            for _ in 0..n {
-                p.advance(x, u, [d, d, d], h);
+        let Some(disturbance) = disturbance else {
+            if t.is_some_and(|t| !t.is_finite()) {
+                return Err(value_error("`t` must be finite"));
             }
-            p.output(x, u, d)
+            let out = each_plant!(&mut self.rt, p, x => {
+                for _ in 0..n {
+                    p.advance(x, u, [d, d, d], h);
+                }
+                p.output(x, u, d)
+            });
+            self.d = d;
+            self.t_end = None;
+            return Ok((out.y, out.y_dot));
+        };
+        if d != 0.0 {
+            return Err(value_error(
+                "`d`: give the disturbance as `d` (held) or as `disturbance` (sampled), not both",
+            ));
+        }
+        let t = t.ok_or_else(|| {
+            value_error("`t`: the time at the start of the step is required with `disturbance`")
+        })?;
+        let t = crate::convert::finite("t", t)?;
+        let specs = disturbance_specs(disturbance)?;
+        if self.dist.as_ref().is_none_or(|(s, _)| *s != specs) {
+            let rt = CoreDisturbance::new(&specs).map_err(param_err)?;
+            self.dist = Some((specs, rt));
+            self.t_end = None;
+        }
+        let Some((_, dist)) = self.dist.as_mut() else {
+            unreachable!("set above")
+        };
+        // the start of the step: the end of the previous one when this step
+        // continues it (`simulate` carries that sample over), else d(t)
+        let mut d0 = match self.t_end {
+            Some(end) if (t - end).abs() <= 0.5 * h => self.d,
+            _ => dist.eval(t),
+        };
+        let mut end = t;
+        // the substep instants and samples of motor-plant's closed loop
+        let out = each_plant!(&mut self.rt, p, x => {
+            for i in 0..n {
+                let t0 = t + f64::from(i) * h;
+                let (dm, d1) = (dist.eval(t0 + 0.5 * h), dist.eval(t0 + h));
+                p.advance(x, u, [d0, dm, d1], h);
+                d0 = d1;
+                end = t0 + h;
+            }
+            p.output(x, u, d0)
         });
+        self.d = d0;
+        self.t_end = Some(end);
         Ok((out.y, out.y_dot))
     }
     /// `(y rpm, y_dot rpm/s)` in the current state with `u` (V) and `d`
@@ -346,7 +452,16 @@ py_family! {
     /// Back to rest (and an empty delay line).
     fn reset(&mut self) -> PyResult<()> {
         self.rt = runtime(&self.spec, self.h)?;
+        self.d = 0.0;
+        self.t_end = None;
         Ok(())
+    }
+    /// The disturbance acting in the current state (the plant's unit): the
+    /// `d` held over the last step, or `disturbance` sampled at its end
+    /// (what `simulate` records as `d` at the next sample); 0 at rest.
+    #[getter]
+    fn d(&self) -> f64 {
+        self.d
     }
     /// The state vector, plant units (see `state_names`).
     #[getter]
