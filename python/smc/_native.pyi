@@ -1248,6 +1248,61 @@ class Run:
     the metrics read those arrays in place and `to_mcap` copies them back
     into a motor-plant run.
     """
+    @classmethod
+    def from_arrays(
+        cls,
+        t: _ArrayLike,
+        r: _ArrayLike,
+        y_true: _ArrayLike,
+        u: _ArrayLike,
+        *,
+        r_dot: _ArrayLike | None = None,
+        r_ddot: _ArrayLike | None = None,
+        y_dot_true: _ArrayLike | None = None,
+        y_meas: _ArrayLike | None = None,
+        y_dot_meas: _ArrayLike | None = None,
+        u_applied: _ArrayLike | None = None,
+        u_eq: _ArrayLike | None = None,
+        u_sw: _ArrayLike | None = None,
+        s: _ArrayLike | None = None,
+        s_dot: _ArrayLike | None = None,
+        e: _ArrayLike | None = None,
+        e_dot: _ArrayLike | None = None,
+        status: _ArrayLike | None = None,
+        d: _ArrayLike | None = None,
+        states: _ArrayLike | None = None,
+        state_names: list[str] | None = None,
+        dt: float | None = None,
+        controller: Controller | None = None,
+        scenario: Scenario | None = None,
+    ) -> Run:
+        """A run built from arrays (a bench log, a loop of one's own), with
+        everything a simulated run has: its signals, the metrics and the
+        MCAP log are motor-plant's, the same code as a simulation's.
+
+        `t` (s, finite, strictly increasing, at least one sample), `r`
+        (rpm), `y_true` (rpm) and `u` (V) are required; every other signal
+        of `SIGNAL_NAMES` may be given by its name (1-D, one value per
+        sample, units of the signal table). Those not given are filled:
+        `y_meas = y_true`, `y_dot_meas = y_dot_true`, `u_applied = u`,
+        `e = (r - y_meas) / 1000` and `e_dot = (r_dot - y_dot_meas) / 1000`
+        (krpm, krpm/s, as the controllers define them), `status` 0, and NaN
+        for the rest (`r_dot`, `r_ddot`, `y_dot_true`, `u_eq`, `u_sw`, `s`,
+        `s_dot`, `d`), so a metric that reads an absent signal (the reaching
+        time and `rms_s` read `s`) is NaN. `status` holds integers in
+        [0, 255]. `states` (samples x states, plant units; 1-D for one
+        state) defaults to no column, `state_names` to the names of the
+        `scenario`'s plant when their number matches, else `x0`, `x1`, ...
+        `dt` (s) defaults to the `scenario`'s, else the mean spacing of `t`
+        (NaN for one sample). `controller` and `scenario` say what produced
+        the run, when known (the MCAP log's metadata holds them).
+
+        `ValueError` naming the parameter: a signal whose length differs
+        from `t`'s, a `t` not finite or not strictly increasing, an array
+        of more dimensions than its signal has, a `status` value that is
+        not a bit set, a `dt` not positive; `TypeError` naming it for what
+        is not an array of numbers.
+        """
     def signals(self) -> dict[str, npt.NDArray[Any]]:
         """Every recorded signal as a dict of read-only numpy arrays, time `t`
         first (in the order of `SIGNAL_NAMES`; only those of `record` when
@@ -1268,15 +1323,23 @@ class Run:
         there.
         """
     @property
-    def controller_json(self) -> str:
-        """The controller setup, as JSON text."""
+    def controller_json(self) -> str | None:
+        """The controller setup, as JSON text (`None` for a run built from
+        arrays without `controller`).
+        """
     @property
-    def scenario_json(self) -> str:
-        """The scenario, as JSON text."""
-    def controller(self) -> Controller:
-        """A fresh controller object of the run's setup."""
-    def scenario(self) -> Scenario:
-        """The scenario object."""
+    def scenario_json(self) -> str | None:
+        """The scenario, as JSON text (`None` for a run built from arrays
+        without `scenario`).
+        """
+    def controller(self) -> Controller | None:
+        """A fresh controller object of the run's setup (`None` for a run
+        built from arrays without `controller`).
+        """
+    def scenario(self) -> Scenario | None:
+        """The scenario object (`None` for a run built from arrays without
+        `scenario`).
+        """
     def __len__(self) -> int: ...
     def metrics(
         self,
@@ -1305,7 +1368,8 @@ class Run:
         `/measurement`; JSON messages, zstd chunks), atomically, with a
         metadata record `smc.run` holding the `controller` and `scenario`
         that produced it (their JSON, as `to_json` gives) and the
-        `library` version. Returns the path written.
+        `library` version (a run built from arrays has the entries it was
+        given). Returns the path written.
         """
 
 def simulate(

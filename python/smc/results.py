@@ -68,7 +68,8 @@ class _Arrays(Mapping[str, npt.NDArray[Any]]):
 
 
 class SimulationResult(_Arrays):
-    """A recorded closed-loop run.
+    """A recorded closed-loop run: simulated (``smc.simulate``) or built
+    from arrays (:meth:`from_arrays`: a bench log, a loop of one's own).
 
     Signals are numpy arrays of one entry per controller sample, ``t``
     first (see ``names``); access them as ``res["u"]`` or ``res.u``. The
@@ -88,12 +89,106 @@ class SimulationResult(_Arrays):
             a.setflags(write=False)
         super().__init__(signals)
 
+    @classmethod
+    def from_arrays(
+        cls,
+        t: npt.ArrayLike,
+        r: npt.ArrayLike,
+        y_true: npt.ArrayLike,
+        u: npt.ArrayLike,
+        *,
+        r_dot: npt.ArrayLike | None = None,
+        r_ddot: npt.ArrayLike | None = None,
+        y_dot_true: npt.ArrayLike | None = None,
+        y_meas: npt.ArrayLike | None = None,
+        y_dot_meas: npt.ArrayLike | None = None,
+        u_applied: npt.ArrayLike | None = None,
+        u_eq: npt.ArrayLike | None = None,
+        u_sw: npt.ArrayLike | None = None,
+        s: npt.ArrayLike | None = None,
+        s_dot: npt.ArrayLike | None = None,
+        e: npt.ArrayLike | None = None,
+        e_dot: npt.ArrayLike | None = None,
+        status: npt.ArrayLike | None = None,
+        d: npt.ArrayLike | None = None,
+        states: npt.ArrayLike | None = None,
+        state_names: Sequence[str] | None = None,
+        dt: float | None = None,
+        controller: _native.Controller | None = None,
+        scenario: _native.Scenario | None = None,
+    ) -> SimulationResult:
+        """A result built from arrays (a bench log, a run of one's own loop)
+        with everything a simulated one has: ``metrics()``, ``plot()``,
+        ``to_pandas()``, ``to_mcap()`` and :func:`plot_runs`. The run is
+        built in Rust as a motor-plant run, so the metrics and the MCAP log
+        are the same code as a simulation's.
+
+        ``t`` (s, finite, strictly increasing), ``r`` (rpm), ``y_true``
+        (rpm) and ``u`` (V) are required; any other signal of
+        ``SIGNAL_NAMES`` may be given by name (1-D, one value per sample,
+        the units of the module docs). Those not given are filled:
+        ``y_meas = y_true``, ``y_dot_meas = y_dot_true``,
+        ``u_applied = u``, ``e = (r - y_meas) / 1000`` and
+        ``e_dot = (r_dot - y_dot_meas) / 1000`` (krpm, krpm/s, as the
+        controllers define them), ``status`` 0, NaN for the rest (``r_dot``,
+        ``r_ddot``, ``y_dot_true``, ``u_eq``, ``u_sw``, ``s``, ``s_dot``,
+        ``d``). ``metrics()`` returns every metric, NaN where one is
+        undefined: without ``s`` the reaching time and ``rms_s`` are NaN.
+        ``states`` (samples x states, plant units) defaults to no column;
+        ``state_names`` to the names of ``scenario``'s plant when their
+        number matches, else ``x0``, ``x1``, ...; ``dt`` (s) to
+        ``scenario.dt``, else the mean spacing of ``t``. ``controller`` and
+        ``scenario`` record what produced the run, when known: then
+        ``controller()`` and ``scenario()`` return them and the MCAP log's
+        metadata holds them.
+
+        Raises ``ValueError`` naming the parameter for a signal whose
+        length differs from ``t``'s, a ``t`` that is not finite or not
+        strictly increasing, an array of the wrong number of dimensions, a
+        ``status`` outside the bit sets [0, 255], a ``dt`` that is not
+        positive; ``TypeError`` naming it for what is not an array of
+        numbers.
+        """
+        return cls(
+            _native.Run.from_arrays(
+                t,
+                r,
+                y_true,
+                u,
+                r_dot=r_dot,
+                r_ddot=r_ddot,
+                y_dot_true=y_dot_true,
+                y_meas=y_meas,
+                y_dot_meas=y_dot_meas,
+                u_applied=u_applied,
+                u_eq=u_eq,
+                u_sw=u_sw,
+                s=s,
+                s_dot=s_dot,
+                e=e,
+                e_dot=e_dot,
+                status=status,
+                d=d,
+                states=states,
+                state_names=None if state_names is None else list(state_names),
+                dt=dt,
+                controller=controller,
+                scenario=scenario,
+            )
+        )
+
     def __repr__(self) -> str:
         n = self.n_samples
         return (
-            f"SimulationResult({self.controller().label}, {n} samples, dt={self.dt} s, "
+            f"SimulationResult({self._label()}, {n} samples, dt={self.dt} s, "
             f"signals={list(self._arrays)})"
         )
+
+    def _label(self) -> str:
+        """The controller's label, ``"arrays"`` for a result built from
+        arrays without a controller."""
+        c = self._run.controller()
+        return "arrays" if c is None else c.label
 
     # -- metadata ----------------------------------------------------------
     @property
@@ -129,12 +224,24 @@ class SimulationResult(_Arrays):
         return self._run
 
     def controller(self) -> _native.Controller:
-        """A fresh controller of the setup that produced the run."""
-        return self._run.controller()
+        """A fresh controller of the setup that produced the run.
+
+        Raises ``ValueError`` for a result built from arrays without
+        ``controller``."""
+        c = self._run.controller()
+        if c is None:
+            raise ValueError("this result was built from arrays without `controller`")
+        return c
 
     def scenario(self) -> _native.Scenario:
-        """The scenario that was simulated."""
-        return self._run.scenario()
+        """The scenario that was simulated.
+
+        Raises ``ValueError`` for a result built from arrays without
+        ``scenario``."""
+        sc = self._run.scenario()
+        if sc is None:
+            raise ValueError("this result was built from arrays without `scenario`")
+        return sc
 
     # -- analysis and export ---------------------------------------------
     def metrics(
@@ -258,7 +365,7 @@ class SimulationResult(_Arrays):
             fig = axes[0].figure
             own = False
         t = self._arrays["t"]
-        name_of_run = label if label is not None else self.controller().label
+        name_of_run = label if label is not None else self._label()
         steps = {"u", "u_applied", "u_eq", "u_sw", "status"}
         units = self.units()
         for a, name in zip(axes, signals):
@@ -283,8 +390,10 @@ class SimulationResult(_Arrays):
     def units(self) -> dict[str, str]:
         """The unit of every 1-D signal (``d`` in the plant's disturbance
         unit: krpm/s^2 for the nominal plant, krpm/s for the FOPDT, N m of
-        load torque for the drive)."""
-        plant = type(self.scenario().plant).__name__
+        load torque for the drive; empty for a result built from arrays
+        without ``scenario``)."""
+        sc = self._run.scenario()
+        plant = "" if sc is None else type(sc.plant).__name__
         d_unit = {"NominalPlant": "krpm/s^2", "FopdtPlant": "krpm/s", "DrivePlant": "N m"}.get(plant, "")
         # the units of motor-plant's signal table, in the order of SIGNAL_NAMES
         units = dict(zip(_native.SIGNAL_NAMES, _native._SIGNAL_UNITS, strict=True))

@@ -34,8 +34,12 @@ pub struct Run {
     /// (time first): 1-D f64 arrays, `status` 1-D uint8, `states`
     /// `(samples x states)`, a view of the run's row-major buffer.
     arrays: Vec<(&'static str, Py<PyAny>)>,
-    setup: ControllerSetup,
-    scenario: CoreScenario,
+    /// The controller that produced the run (`None` for a run built from
+    /// arrays without one).
+    setup: Option<ControllerSetup>,
+    /// The scenario that produced the run (`None` for a run built from
+    /// arrays without one).
+    scenario: Option<CoreScenario>,
 }
 
 /// Names of the recorded signals, time first, in the order `signals()`
@@ -73,8 +77,8 @@ impl Run {
     fn new(
         py: Python<'_>,
         mut run: CoreRun,
-        setup: ControllerSetup,
-        scenario: CoreScenario,
+        setup: Option<ControllerSetup>,
+        scenario: Option<CoreScenario>,
     ) -> PyResult<Self> {
         let (len, n_states, rec) = (run.len(), run.n_states, run.recorded);
         let mut arrays = Vec::with_capacity(SIGNALS.len());
@@ -146,8 +150,253 @@ impl Run {
     }
 }
 
+/// The signals of [`Run::from_arrays`] by name, in the order of
+/// [`SIGNALS`] (the states apart).
+type Given<'a, 'py> = [(&'static str, Option<&'a Bound<'py, PyAny>>); 18];
+
+/// A motor-plant run holding the given signals (every signal of the table:
+/// those not given filled as [`Run::from_arrays`] documents), validated;
+/// errors name the parameter.
+fn core_run_of(
+    given: &Given<'_, '_>,
+    states: Option<&Bound<'_, PyAny>>,
+    state_names: Option<Vec<String>>,
+    scenario: Option<&CoreScenario>,
+) -> PyResult<CoreRun> {
+    use numpy::{AllowTypeChange, PyArrayLikeDyn};
+    let t = crate::convert::vec_arg("t", given[0].1.expect("t is required"), 1)?;
+    let n = t.len();
+    if let Some(k) = t.iter().position(|x| !x.is_finite()) {
+        return Err(value_error(format!(
+            "`t` must be finite: t[{k}] = {:?}",
+            t[k]
+        )));
+    }
+    if let Some(k) = t.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(value_error(format!(
+            "`t` must be strictly increasing: t[{}] = {:?} follows t[{k}] = {:?}",
+            k + 1,
+            t[k + 1],
+            t[k]
+        )));
+    }
+    let mut run = CoreRun {
+        t,
+        ..CoreRun::default()
+    };
+    for &(name, obj) in &given[1..] {
+        let values = match obj {
+            Some(obj) => {
+                let v = crate::convert::vec_arg(name, obj, 0)?;
+                if v.len() != n {
+                    return Err(value_error(format!(
+                        "`{name}` has {} samples, `t` has {n}: every signal needs one per sample",
+                        v.len()
+                    )));
+                }
+                v
+            }
+            None => {
+                // the controller's error, in its units (krpm): (r - y) / 1000
+                let diff = |a: &[f64], b: &[f64]| -> Vec<f64> {
+                    a.iter()
+                        .zip(b)
+                        .map(|(a, b)| (a - b) / smc_core::RPM_PER_UNIT)
+                        .collect()
+                };
+                match name {
+                    "y_meas" => run.y_true.clone(),
+                    "y_dot_meas" => run.y_dot_true.clone(),
+                    "u_applied" => run.u.clone(),
+                    "e" => diff(&run.r, &run.y_meas),
+                    "e_dot" => diff(&run.r_dot, &run.y_dot_meas),
+                    "status" => vec![0.0; n],
+                    _ => vec![f64::NAN; n],
+                }
+            }
+        };
+        match run.column_mut(name) {
+            Some(ColumnMut::F64(buf)) => *buf = values,
+            Some(ColumnMut::U8(buf)) => {
+                *buf = values
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &x)| {
+                        if x.fract() == 0.0 && (0.0..=255.0).contains(&x) {
+                            Ok(x as u8)
+                        } else {
+                            Err(value_error(format!(
+                                "`{name}` must hold integers in [0, 255] (the controller's \
+                                 status bits): {name}[{k}] = {x:?}"
+                            )))
+                        }
+                    })
+                    .collect::<PyResult<_>>()?;
+            }
+            None => unreachable!("a name of the signal table"),
+        }
+    }
+    let (flat, n_states) = match states {
+        None => (Vec::new(), 0),
+        Some(obj) => {
+            let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
+                crate::convert::type_error(format!(
+                    "`states` must be a 2-D array of numbers (samples x states), not {}",
+                    crate::convert::type_name(obj)
+                ))
+            })?;
+            let view = arr.as_array();
+            let (rows, cols) = match *view.shape() {
+                [rows] => (rows, 1),
+                [rows, cols] => (rows, cols),
+                _ => {
+                    return Err(value_error(format!(
+                        "`states` must be 2-D (samples x states), got {} dimensions",
+                        view.ndim()
+                    )));
+                }
+            };
+            if rows != n {
+                return Err(value_error(format!(
+                    "`states` has {rows} rows, `t` has {n} samples: one row per sample"
+                )));
+            }
+            (view.iter().copied().collect(), cols)
+        }
+    };
+    run.states = flat;
+    run.n_states = n_states;
+    run.state_names = match state_names {
+        Some(names) if names.len() == n_states => names,
+        Some(names) => {
+            return Err(value_error(format!(
+                "`state_names` has {} names for {n_states} columns of `states`",
+                names.len()
+            )));
+        }
+        None => match scenario.map(|sc| plant_state_names(&sc.plant)) {
+            Some(names) if names.len() == n_states => {
+                names.iter().map(|s| (*s).to_owned()).collect()
+            }
+            _ => (0..n_states).map(|j| format!("x{j}")).collect(),
+        },
+    };
+    Ok(run)
+}
+
+/// The state names of a scenario's plant.
+fn plant_state_names(plant: &motor_plant::PlantSpec) -> &'static [&'static str] {
+    use motor_plant::PlantSpec;
+    use motor_plant::plant::{DrivePlant, FopdtPlant, NominalPlant, Plant};
+    match plant {
+        PlantSpec::Nominal { .. } => &<NominalPlant as Plant<2>>::STATE_NAMES,
+        PlantSpec::Fopdt { .. } => &<FopdtPlant as Plant<1>>::STATE_NAMES,
+        PlantSpec::Drive { .. } => &<DrivePlant as Plant<5>>::STATE_NAMES,
+    }
+}
+
 #[pymethods]
 impl Run {
+    /// A run built from arrays (a bench log, a loop of one's own), with
+    /// everything a simulated run has: its signals, the metrics and the
+    /// MCAP log are motor-plant's, the same code as a simulation's.
+    ///
+    /// `t` (s, finite, strictly increasing, at least one sample), `r`
+    /// (rpm), `y_true` (rpm) and `u` (V) are required; every other signal
+    /// of `SIGNAL_NAMES` may be given by its name (1-D, one value per
+    /// sample, units of the signal table). Those not given are filled:
+    /// `y_meas = y_true`, `y_dot_meas = y_dot_true`, `u_applied = u`,
+    /// `e = (r - y_meas) / 1000` and `e_dot = (r_dot - y_dot_meas) / 1000`
+    /// (krpm, krpm/s, as the controllers define them), `status` 0, and NaN
+    /// for the rest (`r_dot`, `r_ddot`, `y_dot_true`, `u_eq`, `u_sw`, `s`,
+    /// `s_dot`, `d`), so a metric that reads an absent signal (the reaching
+    /// time and `rms_s` read `s`) is NaN. `status` holds integers in
+    /// [0, 255]. `states` (samples x states, plant units; 1-D for one
+    /// state) defaults to no column, `state_names` to the names of the
+    /// `scenario`'s plant when their number matches, else `x0`, `x1`, ...
+    /// `dt` (s) defaults to the `scenario`'s, else the mean spacing of `t`
+    /// (NaN for one sample). `controller` and `scenario` say what produced
+    /// the run, when known (the MCAP log's metadata holds them).
+    ///
+    /// `ValueError` naming the parameter: a signal whose length differs
+    /// from `t`'s, a `t` not finite or not strictly increasing, an array
+    /// of more dimensions than its signal has, a `status` value that is
+    /// not a bit set, a `dt` not positive; `TypeError` naming it for what
+    /// is not an array of numbers.
+    #[classmethod]
+    #[pyo3(signature = (t, r, y_true, u, *, r_dot = None, r_ddot = None, y_dot_true = None, y_meas = None, y_dot_meas = None, u_applied = None, u_eq = None, u_sw = None, s = None, s_dot = None, e = None, e_dot = None, status = None, d = None, states = None, state_names = None, dt = None, controller = None, scenario = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_arrays<'py>(
+        _cls: &Bound<'py, pyo3::types::PyType>,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        r: &Bound<'py, PyAny>,
+        y_true: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        r_dot: Option<&Bound<'py, PyAny>>,
+        r_ddot: Option<&Bound<'py, PyAny>>,
+        y_dot_true: Option<&Bound<'py, PyAny>>,
+        y_meas: Option<&Bound<'py, PyAny>>,
+        y_dot_meas: Option<&Bound<'py, PyAny>>,
+        u_applied: Option<&Bound<'py, PyAny>>,
+        u_eq: Option<&Bound<'py, PyAny>>,
+        u_sw: Option<&Bound<'py, PyAny>>,
+        s: Option<&Bound<'py, PyAny>>,
+        s_dot: Option<&Bound<'py, PyAny>>,
+        e: Option<&Bound<'py, PyAny>>,
+        e_dot: Option<&Bound<'py, PyAny>>,
+        status: Option<&Bound<'py, PyAny>>,
+        d: Option<&Bound<'py, PyAny>>,
+        states: Option<&Bound<'py, PyAny>>,
+        state_names: Option<Vec<String>>,
+        dt: Option<f64>,
+        controller: Option<PyRef<'py, Controller>>,
+        scenario: Option<PyRef<'py, Scenario>>,
+    ) -> PyResult<Self> {
+        let given: Given<'_, 'py> = [
+            ("t", Some(t)),
+            ("r", Some(r)),
+            ("r_dot", r_dot),
+            ("r_ddot", r_ddot),
+            ("y_true", Some(y_true)),
+            ("y_dot_true", y_dot_true),
+            ("y_meas", y_meas),
+            ("y_dot_meas", y_dot_meas),
+            ("u", Some(u)),
+            ("u_applied", u_applied),
+            ("u_eq", u_eq),
+            ("u_sw", u_sw),
+            ("s", s),
+            ("s_dot", s_dot),
+            ("e", e),
+            ("e_dot", e_dot),
+            ("status", status),
+            ("d", d),
+        ];
+        debug_assert!(
+            given
+                .iter()
+                .map(|g| g.0)
+                .eq(SIGNAL_NAMES[..given.len()].iter().copied())
+        );
+        let setup = controller.map(|c| c.setup);
+        let scenario = scenario.map(|s| s.spec.clone());
+        let dt = dt.map(|v| crate::convert::positive("dt", v)).transpose()?;
+        let mut run = core_run_of(&given, states, state_names, scenario.as_ref())?;
+        let n = run.len();
+        run.dt = dt.or(scenario.as_ref().map(|s| s.dt)).unwrap_or(if n > 1 {
+            (run.t[n - 1] - run.t[0]) / (n - 1) as f64
+        } else {
+            f64::NAN
+        });
+        run.substeps = scenario.as_ref().map_or(1, |s| s.substeps);
+        run.measure_y_dot = scenario
+            .as_ref()
+            .map_or(y_dot_meas.is_some() || y_dot_true.is_some(), |s| {
+                s.measure_y_dot
+            });
+        Run::new(py, run, setup, scenario)
+    }
     /// Every recorded signal as a dict of read-only numpy arrays, time `t`
     /// first (in the order of `SIGNAL_NAMES`; only those of `record` when
     /// the run was simulated with it); `status` is uint8 and `states` is
@@ -177,25 +426,27 @@ impl Run {
     fn diverged_at(&self) -> Option<f64> {
         self.meta.diverged_at
     }
-    /// The controller setup, as JSON text.
+    /// The controller setup, as JSON text (`None` for a run built from
+    /// arrays without `controller`).
     #[getter]
-    fn controller_json(&self) -> PyResult<String> {
-        to_json(&self.setup)
+    fn controller_json(&self) -> PyResult<Option<String>> {
+        self.setup.as_ref().map(to_json).transpose()
     }
-    /// The scenario, as JSON text.
+    /// The scenario, as JSON text (`None` for a run built from arrays
+    /// without `scenario`).
     #[getter]
-    fn scenario_json(&self) -> PyResult<String> {
-        to_json(&self.scenario)
+    fn scenario_json(&self) -> PyResult<Option<String>> {
+        self.scenario.as_ref().map(to_json).transpose()
     }
-    /// A fresh controller object of the run's setup.
-    fn controller(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        controller_object(py, self.setup)
+    /// A fresh controller object of the run's setup (`None` for a run
+    /// built from arrays without `controller`).
+    fn controller(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        self.setup.map(|s| controller_object(py, s)).transpose()
     }
-    /// The scenario object.
-    fn scenario(&self) -> Scenario {
-        Scenario {
-            spec: self.scenario.clone(),
-        }
+    /// The scenario object (`None` for a run built from arrays without
+    /// `scenario`).
+    fn scenario(&self) -> Option<Scenario> {
+        self.scenario.clone().map(|spec| Scenario { spec })
     }
     fn __len__(&self) -> usize {
         self.len
@@ -274,12 +525,17 @@ impl Run {
     /// `/measurement`; JSON messages, zstd chunks), atomically, with a
     /// metadata record `smc.run` holding the `controller` and `scenario`
     /// that produced it (their JSON, as `to_json` gives) and the
-    /// `library` version. Returns the path written.
+    /// `library` version (a run built from arrays has the entries it was
+    /// given). Returns the path written.
     fn to_mcap(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<String> {
         let run = self.to_core(py)?;
         let mut meta = std::collections::BTreeMap::new();
-        meta.insert("controller".to_owned(), to_json(&self.setup)?);
-        meta.insert("scenario".to_owned(), to_json(&self.scenario)?);
+        if let Some(setup) = &self.setup {
+            meta.insert("controller".to_owned(), to_json(setup)?);
+        }
+        if let Some(scenario) = &self.scenario {
+            meta.insert("scenario".to_owned(), to_json(scenario)?);
+        }
         meta.insert(
             "library".to_owned(),
             concat!("smc ", env!("CARGO_PKG_VERSION")).to_owned(),
@@ -323,7 +579,7 @@ pub fn simulate(
     if let Some(at) = run.diverged_at {
         crate::convert::user_warning(py, divergence_warning(&scenario, at))?;
     }
-    Run::new(py, run, setup, scenario)
+    Run::new(py, run, Some(setup), Some(scenario))
 }
 
 fn run_setup(
