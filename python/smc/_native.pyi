@@ -731,14 +731,38 @@ class Plant:
     """Base class of the plants. As a scenario's `plant` it is plain data; it
     can also be stepped from Python: `step(u, dt)` holds the voltage `u`
     (V) for `dt` seconds (RK4 in `substeps` substeps, disturbance `d` held,
-    in the plant's disturbance unit) and returns the speed (rpm) and its
-    derivative (rpm/s).
+    in the plant's disturbance unit, or `disturbance` sampled as `simulate`
+    samples a scenario's) and returns the speed (rpm) and its derivative
+    (rpm/s).
     """
     def step(
-        self, u: float, dt: float, *, d: float = 0.0, substeps: int | None = None
+        self,
+        u: float,
+        dt: float,
+        *,
+        d: float = 0.0,
+        t: float | None = None,
+        disturbance: Disturbance | Sequence[Disturbance] | None = None,
+        substeps: int | None = None,
     ) -> tuple[float, float]:
-        """Advances by `dt` seconds with voltage `u` (V) and disturbance `d`
-        held; returns `(y rpm, y_dot rpm/s)` at the end.
+        """Advances by `dt` seconds with voltage `u` (V) held, in `substeps`
+        RK4 substeps of `h = dt / substeps` (default 1), and returns
+        `(y rpm, y_dot rpm/s)` at the end, with the disturbance there acting.
+
+        The disturbance (the plant's unit) is either `d`, held over the
+        step, or `disturbance` (a disturbance or a sequence of them, summed,
+        as a scenario's `disturbances`), sampled at the start, middle and
+        end of each substep exactly as `simulate` samples it: `t` (s,
+        required with `disturbance`) is the time at the start of the step,
+        substep `i` starts at `t + i h`, and the start of the step takes the
+        sample of the end of the previous step when this step continues it
+        (the same disturbance, `t` within `h / 2` of where that step ended,
+        as in a loop over `t = k dt`), else `disturbance.eval(t)`. Stepping
+        with `t = k dt`, `k = 0, 1, ...`, the `dt` and `substeps` of a
+        scenario then integrates the plant bit for bit as `simulate` does
+        (`d` gives the value `simulate` records at the next sample).
+        `ValueError` naming `t` when it is missing or not finite, naming `d`
+        when both `d` and `disturbance` are given.
         """
     def output(self, u: float = 0.0, d: float = 0.0) -> tuple[float, float]:
         """`(y rpm, y_dot rpm/s)` in the current state with `u` (V) and `d`
@@ -746,6 +770,12 @@ class Plant:
         """
     def reset(self) -> None:
         """Back to rest (and an empty delay line)."""
+    @property
+    def d(self) -> float:
+        """The disturbance acting in the current state (the plant's unit): the
+        `d` held over the last step, or `disturbance` sampled at its end
+        (what `simulate` records as `d` at the next sample); 0 at rest.
+        """
     @property
     def state(self) -> npt.NDArray[np.float64]:
         """The state vector, plant units (see `state_names`)."""
@@ -1272,6 +1302,61 @@ class Run:
     the metrics read those arrays in place and `to_mcap` copies them back
     into a motor-plant run.
     """
+    @classmethod
+    def from_arrays(
+        cls,
+        t: _ArrayLike,
+        r: _ArrayLike,
+        y_true: _ArrayLike,
+        u: _ArrayLike,
+        *,
+        r_dot: _ArrayLike | None = None,
+        r_ddot: _ArrayLike | None = None,
+        y_dot_true: _ArrayLike | None = None,
+        y_meas: _ArrayLike | None = None,
+        y_dot_meas: _ArrayLike | None = None,
+        u_applied: _ArrayLike | None = None,
+        u_eq: _ArrayLike | None = None,
+        u_sw: _ArrayLike | None = None,
+        s: _ArrayLike | None = None,
+        s_dot: _ArrayLike | None = None,
+        e: _ArrayLike | None = None,
+        e_dot: _ArrayLike | None = None,
+        status: _ArrayLike | None = None,
+        d: _ArrayLike | None = None,
+        states: _ArrayLike | None = None,
+        state_names: list[str] | None = None,
+        dt: float | None = None,
+        controller: Controller | None = None,
+        scenario: Scenario | None = None,
+    ) -> Run:
+        """A run built from arrays (a bench log, a loop of one's own), with
+        everything a simulated run has: its signals, the metrics and the
+        MCAP log are motor-plant's, the same code as a simulation's.
+
+        `t` (s, finite, strictly increasing, at least one sample), `r`
+        (rpm), `y_true` (rpm) and `u` (V) are required; every other signal
+        of `SIGNAL_NAMES` may be given by its name (1-D, one value per
+        sample, units of the signal table). Those not given are filled:
+        `y_meas = y_true`, `y_dot_meas = y_dot_true`, `u_applied = u`,
+        `e = (r - y_meas) / 1000` and `e_dot = (r_dot - y_dot_meas) / 1000`
+        (krpm, krpm/s, as the controllers define them), `status` 0, and NaN
+        for the rest (`r_dot`, `r_ddot`, `y_dot_true`, `u_eq`, `u_sw`, `s`,
+        `s_dot`, `d`), so a metric that reads an absent signal (the reaching
+        time and `rms_s` read `s`) is NaN. `status` holds integers in
+        [0, 255]. `states` (samples x states, plant units; 1-D for one
+        state) defaults to no column, `state_names` to the names of the
+        `scenario`'s plant when their number matches, else `x0`, `x1`, ...
+        `dt` (s) defaults to the `scenario`'s, else the mean spacing of `t`
+        (NaN for one sample). `controller` and `scenario` say what produced
+        the run, when known (the MCAP log's metadata holds them).
+
+        `ValueError` naming the parameter: a signal whose length differs
+        from `t`'s, a `t` not finite or not strictly increasing, an array
+        of more dimensions than its signal has, a `status` value that is
+        not a bit set, a `dt` not positive; `TypeError` naming it for what
+        is not an array of numbers.
+        """
     def signals(self) -> dict[str, npt.NDArray[Any]]:
         """Every recorded signal as a dict of read-only numpy arrays, time `t`
         first (in the order of `SIGNAL_NAMES`; only those of `record` when
@@ -1292,15 +1377,23 @@ class Run:
         there.
         """
     @property
-    def controller_json(self) -> str:
-        """The controller setup, as JSON text."""
+    def controller_json(self) -> str | None:
+        """The controller setup, as JSON text (`None` for a run built from
+        arrays without `controller`).
+        """
     @property
-    def scenario_json(self) -> str:
-        """The scenario, as JSON text."""
-    def controller(self) -> Controller:
-        """A fresh controller object of the run's setup."""
-    def scenario(self) -> Scenario:
-        """The scenario object."""
+    def scenario_json(self) -> str | None:
+        """The scenario, as JSON text (`None` for a run built from arrays
+        without `scenario`).
+        """
+    def controller(self) -> Controller | None:
+        """A fresh controller object of the run's setup (`None` for a run
+        built from arrays without `controller`).
+        """
+    def scenario(self) -> Scenario | None:
+        """The scenario object (`None` for a run built from arrays without
+        `scenario`).
+        """
     def __len__(self) -> int: ...
     def metrics(
         self,
@@ -1329,7 +1422,8 @@ class Run:
         `/measurement`; JSON messages, zstd chunks), atomically, with a
         metadata record `smc.run` holding the `controller` and `scenario`
         that produced it (their JSON, as `to_json` gives) and the
-        `library` version. Returns the path written.
+        `library` version (a run built from arrays has the entries it was
+        given). Returns the path written.
         """
 
 def simulate(
