@@ -110,9 +110,9 @@ def _bits(x: float) -> str:
 
 def _inputs_table() -> str:
     r, y, y_dot, counts = inputs()
-    k = 1.0 / smc.RPM_PER_UNIT  # the Python API's rpm -> krpm, as the bindings do it
+    k = smc.RPM_PER_UNIT  # the Python API's rpm -> krpm, as the bindings (and simulate) do it
     rows = ",\n".join(
-        f"    ({_bits(a * k)}, {_bits(b * k)}, {_bits(c * k)}, {int(n)})" for a, b, c, n in zip(r, y, y_dot, counts)
+        f"    ({_bits(a / k)}, {_bits(b / k)}, {_bits(c / k)}, {int(n)})" for a, b, c, n in zip(r, y, y_dot, counts)
     )
     return f"const INPUTS: [(u64, u64, u64, u32); {N}] = [\n{rows}\n];\n"
 

@@ -14,9 +14,8 @@ observer), then the plant integrated over ``[t_k, t_k + dt]`` in
 middle and end of each: ``Plant.step(u, dt, t=t_k, disturbance=...,
 substeps=...)``.
 
-The plant's integration is bit for bit ``simulate``'s; the whole loop
-is not yet, by the controller's conversion of its inputs to krpm (the
-strict xfail below says how).
+The plant's integration is bit for bit ``simulate``'s, and so is the
+whole loop (the controller converts rpm to krpm as ``simulate`` does).
 """
 
 from __future__ import annotations
@@ -106,12 +105,6 @@ def test_user_loop_follows_simulate() -> None:
     assert np.array_equal(loop["d"], res.d)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Controller.step converts rpm to krpm as `x * (1 / 1000)` where simulate "
-    "divides, `x / 1000`: the two differ in the last bit for about one speed in seven, "
-    "so the commands part after a few hundred samples (by ~1e-13 V)",
-)
 def test_user_loop_equals_simulate_bit_for_bit() -> None:
     sc = scenario()
     res = smc.simulate(smc.Prrl2Smc(), sc)

@@ -193,12 +193,13 @@ py_family! {
         /// and raises the fault flag (status bit 4), as the Rust contract says.
         #[pyo3(signature = (r, y, y_dot = None, *, r_dot = 0.0, r_ddot = 0.0))]
         fn step(&mut self, r: f64, y: f64, y_dot: Option<f64>, r_dot: f64, r_ddot: f64) -> StepOutput {
-            let k = 1.0 / RPM_PER_UNIT;
+            // rpm -> krpm divided, as the simulation does it
+            let k = RPM_PER_UNIT;
             let o = self.ctrl.step(
-                &Reference::new(r * k, r_dot * k, r_ddot * k),
+                &Reference::new(r / k, r_dot / k, r_ddot / k),
                 &Measurement {
-                    y: y * k,
-                    y_dot: y_dot.map(|v| v * k),
+                    y: y / k,
+                    y_dot: y_dot.map(|v| v / k),
                     count: None,
                 },
             );
@@ -219,10 +220,10 @@ py_family! {
                     "`count`: this controller has no encoder observer (with_observer)",
                 ));
             }
-            let k = 1.0 / RPM_PER_UNIT;
+            let k = RPM_PER_UNIT;
             let o = self
                 .ctrl
-                .step(&Reference::new(r * k, r_dot * k, r_ddot * k), &Measurement::count(count));
+                .step(&Reference::new(r / k, r_dot / k, r_ddot / k), &Measurement::count(count));
             Ok(StepOutput::from(o))
         }
         /// Tells the controller the voltage `u` (V) applied over the coming
