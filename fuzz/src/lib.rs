@@ -1,22 +1,52 @@
-//! Input types and contract checks shared by the fuzz targets.
+//! Input types, contract checks and the bodies of the fuzz targets (one
+//! module and one `pub fn <target>(data: &[u8])` each, called by the
+//! target's `fuzz_target!` and by the stable replay test
+//! `tests/replay.rs`).
 //!
-//! The contract under test is the one of `smc_core::Controller::step`:
-//! `u` finite and `|u| <= u_max` whatever the inputs; a step with a
-//! non-finite input raises `Status::FAULT`, returns the last good command
-//! (0 with `Status::COASTING` once the fault outlasts the default policy's
-//! hold)
-//! and leaves the controller's state untouched; the next finite sample
-//! proceeds normally (no FAULT).
+//! The contract of `construct` and `step_sequence` is the one of
+//! `smc_core::Controller::step` under the default
+//! [`FaultPolicy`](smc_core::FaultPolicy) (see [`run_ops`]):
+//!
+//! - `u` finite and `|u| <= u_max` whatever the inputs, no NaN in the
+//!   breakdown;
+//! - a step with a non-finite input raises `Status::FAULT`; its command
+//!   is the last good command while the fault has lasted at most
+//!   `DEFAULT_FAULT_HOLD_STEPS` consecutive steps, then 0 with
+//!   `Status::COASTING`;
+//! - a faulted step leaves the controller's control state as it was:
+//!   everything but the fault policy's count of consecutive faulted
+//!   steps, which is what a faulted step advances (compared as
+//!   [`control_state`]);
+//! - the next finite sample steps normally (no FAULT; see
+//!   [`moderate_case`] for when this is asserted).
+//!
+//! `observer_sequence` has its own contract (see its module).
 
 use core::fmt::Debug;
 
-use libfuzzer_sys::arbitrary::{self, Arbitrary, Unstructured};
+pub mod construct;
+pub mod step_sequence;
+
+pub use construct::construct;
+pub use step_sequence::step_sequence;
+
+use arbitrary::{self, Arbitrary, Unstructured};
 use smc_core::reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
 use smc_core::switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};
 use smc_core::{
     Controller, DerivativeEstimator, FilteredDifference, Levant, Measurement, Output, Real,
     Reference, Status,
 };
+
+/// Decodes a fuzz input as `fuzz_target!(|case: T| ...)` does: `None`
+/// for an input shorter than `T`'s size hint or one `T` cannot be built
+/// from (libFuzzer's "reject"), else `T::arbitrary_take_rest`.
+pub fn decode<'a, T: Arbitrary<'a>>(data: &'a [u8]) -> Option<T> {
+    if data.len() < T::size_hint(0).0 {
+        return None;
+    }
+    T::arbitrary_take_rest(Unstructured::new(data)).ok()
+}
 
 /// A scalar input in which special values are frequent: NaN, +-inf,
 /// subnormals, `f64::MAX`, values that overflow `f32`, raw bit patterns,
@@ -244,12 +274,48 @@ pub fn check_output<T: Real>(o: &Output<T>, u_max: T, what: &dyn Debug) {
     }
 }
 
-/// Runs `ops` on `c` and checks the contract at every step.
+/// The control state of a controller, as a faulted step must leave it:
+/// its `Debug` form (exact for floats: the shortest form that reads back
+/// to the same value; NaN equals NaN) with the value of every field
+/// `faulted` masked. That field is the count of consecutive faulted steps
+/// of the controller's fault guard (`FaultGuard { policy, faulted }`),
+/// the one part of the controller a faulted step advances; the policy
+/// itself and every other field (gains, filter states, the last command,
+/// `started`, re-tuning flags) are compared. Panics when no such field is
+/// found, so that a renamed field fails loudly instead of comparing the
+/// count.
+pub fn control_state<S: Debug>(c: &S) -> String {
+    const KEY: &str = "faulted: ";
+    let full = format!("{c:?}");
+    let mut out = String::with_capacity(full.len());
+    let mut rest = full.as_str();
+    let mut found = false;
+    while let Some(k) = rest.find(KEY) {
+        found = true;
+        out.push_str(&rest[..k + KEY.len()]);
+        rest = rest[k + KEY.len()..].trim_start_matches(|ch: char| ch.is_ascii_digit());
+        out.push('_');
+    }
+    out.push_str(rest);
+    assert!(found, "no fault count `{KEY}` in {full}");
+    out
+}
+
+/// Runs `ops` on `c` and checks the contract at every step (see the
+/// [crate docs](crate)).
 ///
 /// `rebuild(dt)` builds a fresh controller for sample period `dt`;
-/// `core(c)` is the part of the controller whose state a fault must leave
-/// untouched (for a [`smc_core::WithEstimator`] the inner controller: the
-/// estimator keeps running on a finite `y`, as documented).
+/// `core(c)` is the controller whose control state a fault must leave
+/// untouched, compared as [`control_state`] (for a
+/// [`smc_core::WithEstimator`] the inner controller: the estimator keeps
+/// running on a finite `y`, as documented).
+///
+/// The COASTING clause counts consecutive faulted steps twice: since the
+/// last good step, and since the last good step, reset or rebuild. A
+/// faulted step may coast only when the first count exceeds the hold, and
+/// must when the second does (a reset returns to the fresh controller,
+/// whose count is 0; the first bound alone is what holds for a
+/// controller whose reset keeps the count).
 pub fn run_ops<T, C, S>(
     mut c: C,
     base_dt: T,
@@ -259,19 +325,25 @@ pub fn run_ops<T, C, S>(
 ) where
     T: Real,
     C: Controller<T> + Clone + Debug,
-    S: PartialEq + Debug,
+    S: Debug,
 {
+    let hold = u32::from(smc_core::DEFAULT_FAULT_HOLD_STEPS);
     let mut last_u = T::zero();
+    // consecutive faulted steps: since the last good step; since the last
+    // good step, reset or rebuild
+    let (mut since_good, mut since_fresh) = (0u32, 0u32);
     for op in ops {
         match *op {
             Op::Reset => {
                 c.reset();
                 last_u = T::zero();
+                since_fresh = 0;
             }
             Op::Rebuild(b) => {
                 if let Some(fresh) = rebuild(base_dt * T::c(factor(b))) {
                     c = fresh;
                     last_u = T::zero();
+                    (since_good, since_fresh) = (0, 0);
                 }
             }
             Op::Step(x) => {
@@ -288,24 +360,37 @@ pub fn run_ops<T, C, S>(
                     && m.y.is_finite()
                     && m.y_dot.is_none_or(|v| v.is_finite()));
                 for _ in 0..=x.repeat {
-                    let before = core(&c);
+                    let before = control_state(&core(&c));
                     let o = c.step(&r, &m);
                     check_output(&o, c.u_max(), &(&r, &m));
                     if bad {
                         assert!(o.status.contains(Status::FAULT), "no FAULT: {r:?} {m:?}");
                     }
                     if o.status.contains(Status::FAULT) {
-                        // the default fault policy: held, or 0 once the
-                        // fault outlasts its hold
+                        since_good = since_good.saturating_add(1);
+                        since_fresh = since_fresh.saturating_add(1);
                         if o.status.contains(Status::COASTING) {
                             assert_eq!(o.u, T::zero(), "a coasting fault must output 0");
+                            assert!(
+                                since_good > hold,
+                                "coasting after {since_good} faulted steps, within the hold of {hold}"
+                            );
                         } else {
                             assert_eq!(o.u, last_u, "a fault must hold the last command");
+                            assert!(
+                                since_fresh <= hold,
+                                "no COASTING after {since_fresh} faulted steps (hold {hold})"
+                            );
                         }
-                        assert_eq!(core(&c), before, "a fault changed the state");
+                        assert_eq!(
+                            control_state(&core(&c)),
+                            before,
+                            "a fault changed the control state"
+                        );
                         recovers(&c);
                     } else {
                         last_u = o.u;
+                        (since_good, since_fresh) = (0, 0);
                     }
                 }
             }
