@@ -27,7 +27,7 @@ demo:
 	bash scripts/demo.sh --out out/paper
 
 ## Everything CI checks, in order of increasing cost.
-test: self-contained lint test-rust test-properties doc package embedded-build embedded-test python-test test-reliability
+test: self-contained lint test-rust test-properties doc package embedded-build embedded-test fuzz-replay python-test test-reliability
 	@echo "make test: all checks passed"
 
 ## Random exploration of the property tests: 100,000 fresh cases per
@@ -81,6 +81,13 @@ embedded-build:
 ## for bit with the host; installs qemu-system-arm if missing.
 embedded-test:
 	bash tests/embedded/run.sh
+
+## Every committed corpus file of every fuzz target through the target's
+## body, on the pinned stable toolchain without libFuzzer (fuzz/ is its own
+## workspace; fuzz/README.md has the contracts and the nightly runs).
+.PHONY: fuzz-replay
+fuzz-replay:
+	$(CARGO) test --manifest-path fuzz/Cargo.toml --locked
 
 ## The Python package: builds it into .venv, stubtest, mypy, pytest (the
 ## Dask cluster and README tests included), the API reference, the abi3
