@@ -25,9 +25,11 @@
 use core::fmt::Debug;
 
 pub mod construct;
+pub mod observer_sequence;
 pub mod step_sequence;
 
 pub use construct::construct;
+pub use observer_sequence::observer_sequence;
 pub use step_sequence::step_sequence;
 
 use arbitrary::{self, Arbitrary, Unstructured};

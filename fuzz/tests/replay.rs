@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 const TARGETS: &[(&str, fn(&[u8]))] = &[
     ("construct", smc_fuzz::construct),
     ("step_sequence", smc_fuzz::step_sequence),
+    ("observer_sequence", smc_fuzz::observer_sequence),
 ];
 
 fn root() -> PathBuf {
