@@ -7,9 +7,12 @@ use std::fs;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
+/// A target's body.
+type Body = fn(&[u8]);
+
 /// Every target, by the name of its `fuzz_targets/<name>.rs` and
 /// `corpus/<name>/`.
-const TARGETS: &[(&str, fn(&[u8]))] = &[
+const TARGETS: &[(&str, Body)] = &[
     ("construct", smc_fuzz::construct),
     ("step_sequence", smc_fuzz::step_sequence),
     ("observer_sequence", smc_fuzz::observer_sequence),
