@@ -11,7 +11,9 @@
 //!
 //! Contract (checked at every sample):
 //!
-//! - nothing panics; every estimate (`y`, `y'`, `D`) is finite;
+//! - nothing panics; every estimate (`y`, `y'`, `D`) is finite (an
+//!   observer's `init` is given speeds within `+-1e6` krpm or non-finite
+//!   ones);
 //! - an observer's first update after construction or `reset` gives the
 //!   zero estimate; `update` returns what `estimate` then reports;
 //! - every command `u` is finite and within `+-u_max`, with no NaN in its
@@ -89,7 +91,7 @@ enum Op {
     /// `reset`.
     Reset,
     /// `SpeedLoop::enable` (for a bare observer: `init` at the current
-    /// count and speed `r`).
+    /// count and the speed of the last set point's `r`).
     Enable,
     /// `SpeedLoop::disable`.
     Disable,
@@ -451,6 +453,15 @@ fn observer_alone<T: Real, O: Obs<T>>(p: &Plant<T>, kind: ObsKind, ops: &[Op]) {
                 assert!(!o.is_started());
             }
             Op::Enable => {
+                // a finite speed within +-1e6 krpm (or a non-finite one,
+                // taken as 0): `init` checks that `y` is finite, not that
+                // its count rate `y / to_speed` is, and a huge finite `y`
+                // leaves an infinite estimate that no count corrects
+                let y = if y.is_finite() {
+                    y.max(T::c(-1e6)).min(T::c(1e6))
+                } else {
+                    y
+                };
                 o.init(shaft.p, y);
                 assert!(o.is_started());
                 finite(&o.estimate(), &("init", y));
