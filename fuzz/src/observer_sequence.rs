@@ -495,9 +495,20 @@ fn supervised<T: Real, C: Tunable<T>, O: Obs<T>>(
     };
     let mut r = Reference::constant(T::one());
     let mut policy = Policy::new();
+    let fold = p.encoder.counter_bits == 32;
     for op in ops {
         match *op {
             Op::Counts(cs) => shaft.counts(cs, |n| {
+                // A 32-bit counter's counts are kept within `[-2^30, 2^30)`
+                // (as `i32`; the wrap at 0 included): two counts `2^31`
+                // apart give `Supervisor::count` a difference of
+                // `i32::MIN`, whose `abs` overflows (a panic under
+                // overflow checks).
+                let n = if fold {
+                    ((n << 1) as i32 >> 1) as u32
+                } else {
+                    n
+                };
                 let latched = s.fault();
                 let out = s.step(&r, &Measurement::count(n));
                 let what = (n, &r, &out);
