@@ -362,7 +362,8 @@ pub fn run_ops<T, C, S>(
                     && m.y.is_finite()
                     && m.y_dot.is_none_or(|v| v.is_finite()));
                 for _ in 0..=x.repeat {
-                    let before = control_state(&core(&c));
+                    // formatted only when the step faults
+                    let before = core(&c);
                     let o = c.step(&r, &m);
                     check_output(&o, c.u_max(), &(&r, &m));
                     if bad {
@@ -386,7 +387,7 @@ pub fn run_ops<T, C, S>(
                         }
                         assert_eq!(
                             control_state(&core(&c)),
-                            before,
+                            control_state(&before),
                             "a fault changed the control state"
                         );
                         recovers(&c);
