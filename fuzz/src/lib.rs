@@ -316,8 +316,7 @@ pub fn control_state<S: Debug>(c: &S) -> String {
 /// last good step, and since the last good step, reset or rebuild. A
 /// faulted step may coast only when the first count exceeds the hold, and
 /// must when the second does (a reset returns to the fresh controller,
-/// whose count is 0, except that `Smc::reset` keeps the count: the first
-/// bound is what holds for it).
+/// whose count is 0).
 pub fn run_ops<T, C, S>(
     mut c: C,
     base_dt: T,

@@ -11,9 +11,9 @@
 //!
 //! Contract (checked at every sample):
 //!
-//! - nothing panics; every estimate (`y`, `y'`, `D`) is finite (an
-//!   observer's `init` is given speeds within `+-1e6` krpm or non-finite
-//!   ones);
+//! - nothing panics; every estimate (`y`, `y'`, `D`) is finite (`init`
+//!   at any speed included: one whose count rate is not finite starts at
+//!   rest);
 //! - an observer's first update after construction or `reset` gives the
 //!   zero estimate; `update` returns what `estimate` then reports;
 //! - every command `u` is finite and within `+-u_max`, with no NaN in its
@@ -453,15 +453,6 @@ fn observer_alone<T: Real, O: Obs<T>>(p: &Plant<T>, kind: ObsKind, ops: &[Op]) {
                 assert!(!o.is_started());
             }
             Op::Enable => {
-                // a finite speed within +-1e6 krpm (or a non-finite one,
-                // taken as 0): `init` checks that `y` is finite, not that
-                // its count rate `y / to_speed` is, and a huge finite `y`
-                // leaves an infinite estimate that no count corrects
-                let y = if y.is_finite() {
-                    y.max(T::c(-1e6)).min(T::c(1e6))
-                } else {
-                    y
-                };
                 o.init(shaft.p, y);
                 assert!(o.is_started());
                 finite(&o.estimate(), &("init", y));
@@ -495,20 +486,9 @@ fn supervised<T: Real, C: Tunable<T>, O: Obs<T>>(
     };
     let mut r = Reference::constant(T::one());
     let mut policy = Policy::new();
-    let fold = p.encoder.counter_bits == 32;
     for op in ops {
         match *op {
             Op::Counts(cs) => shaft.counts(cs, |n| {
-                // A 32-bit counter's counts are kept within `[-2^30, 2^30)`
-                // (as `i32`; the wrap at 0 included): two counts `2^31`
-                // apart give `Supervisor::count` a difference of
-                // `i32::MIN`, whose `abs` overflows (a panic under
-                // overflow checks).
-                let n = if fold {
-                    ((n << 1) as i32 >> 1) as u32
-                } else {
-                    n
-                };
                 let latched = s.fault();
                 let out = s.step(&r, &Measurement::count(n));
                 let what = (n, &r, &out);

@@ -1072,7 +1072,9 @@ class Eker2Smc(Controller):
     """Eker's second-order SMC (Eq. 12-17) on the PID surface: the equivalent
     control from `s'' = 0` and `u_sw = lambda1 s + ks w(s')` with
     `switching` `w` (default `Tanh(omega=1.5)`, Eq. 17; `Sign()` is
-    Eq. 15). Units and defaults as `Prrl2Smc`.
+    Eq. 15). Units and defaults as `Prrl2Smc`. `discretisation="implicit"`
+    (with `Sign()` or `Saturation`) takes the switching term's backward
+    Euler step, the boundary layer widened by `dt kd Cn ks`.
     """
     def __new__(
         cls,
@@ -1086,6 +1088,7 @@ class Eker2Smc(Controller):
         switching: SwitchingFunction | None = None,
         bumpless: bool = True,
         on_surface: bool = False,
+        discretisation: str = "explicit",
         model: NominalModel | None = None,
         dt: float | None = None,
         u_max: float | None = None,

@@ -36,7 +36,7 @@
 //! # Limits from the design
 //!
 //! [`Shaper::designed`] takes, for a drive designed by
-//! [`Design`](crate::Design) and set points up to `r_max` (krpm):
+//! [`Design`] and set points up to `r_max` (krpm):
 //!
 //! - `a_max = Cn ks / 2`: `r''` enters the command as `r'' / Cn`, and
 //!   its largest change (from `+a_max` to `-a_max`) is then the switching

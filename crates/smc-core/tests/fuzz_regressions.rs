@@ -1,8 +1,9 @@
 //! Regression tests of the crashes the fuzz targets (`fuzz/`) found, each
-//! reduced to the inputs that triggered it. All were breaches of the
-//! recovery clause of the step contract: after a huge but finite sample,
-//! the next ordinary sample faulted, and so did every later one, because a
-//! faulting step keeps the state that made it fault.
+//! reduced to the inputs that triggered it. Those of `step_sequence` were
+//! breaches of the recovery clause of the step contract: after a huge but
+//! finite sample, the next ordinary sample faulted, and so did every later
+//! one, because a faulting step keeps the state that made it fault. Those
+//! of `observer_sequence` are at the end.
 
 use smc_core::controller::pid::{DerivativeOn, PidConfig};
 use smc_core::controller::smc::SmcConfig;
@@ -204,4 +205,62 @@ fn second_order_faults_on_a_nan_s_dot() {
     }
     assert!(o.u.abs() <= 12.0);
     ordinary(&mut c);
+}
+
+/// `observer_sequence`: two counts `2^31` apart on a 32-bit counter gave
+/// the supervisor a difference of `i32::MIN`, whose `abs` overflowed (a
+/// panic under overflow checks). Fixed in `supervision.rs`
+/// (`unsigned_abs`): the jump is an implausible difference.
+#[test]
+fn supervisor_takes_a_half_range_jump() {
+    use smc_core::observer::{Encoder, Supervisor};
+    let d = smc_core::Design::<f64>::paper();
+    let mut s = Supervisor::designed(&d, Encoder::new(4096, 32).unwrap()).unwrap();
+    let _ = s.count(0, 0.0);
+    let _ = s.count(0x8000_0000, 0.0);
+    let _ = s.count(0, 5.0);
+    assert_eq!(s.glitches(), 2);
+}
+
+/// `observer_sequence`: `init` at a finite speed whose count rate
+/// overflows (`-f64::MAX` krpm) left an infinite estimate that no count
+/// corrected. Fixed in `count_observer.rs`: such a speed starts at rest.
+#[test]
+fn observer_init_at_a_huge_speed_stays_finite() {
+    use smc_core::observer::{Encoder, EncoderObserver, ModelObserver, TrackingObserver};
+    let d = smc_core::Design::<f64>::paper();
+    let enc = Encoder::new(65_536, 16).unwrap();
+    let mut m = ModelObserver::designed(&d, enc).unwrap();
+    let mut t = TrackingObserver::new(enc, 1e-4, 2000.0).unwrap();
+    m.init(0, -f64::MAX);
+    t.init(0, f64::MAX);
+    for k in 1..50u32 {
+        let (a, b) = (m.update(k * 10), t.update(k * 10));
+        for v in [a.y, a.y_dot, a.d, b.y, b.y_dot] {
+            assert!(v.is_finite(), "{a:?} {b:?}");
+        }
+    }
+}
+
+/// `observer_sequence`: `Smc::reset` kept its count of consecutive faulted
+/// steps, so after a reset its first fault coasted at once. Fixed in
+/// `smc.rs`: the reset clears it, as every other controller's does.
+#[test]
+fn smc_reset_clears_the_fault_count() {
+    let cfg = SmcConfig {
+        model: NominalModel::paper(),
+        lc: 80.0,
+        dt: 1e-4,
+        u_max: 12.0,
+    };
+    let mut c = Smc::classic(cfg, 1.5, Sign).unwrap();
+    let nan = Measurement::speed(f64::NAN);
+    for _ in 0..50 {
+        let _ = c.step(&Reference::constant(1.0), &nan);
+    }
+    c.reset();
+    let fresh = Smc::classic(cfg, 1.5, Sign).unwrap();
+    assert_eq!(c, fresh);
+    let o = c.step(&Reference::constant(1.0), &nan);
+    assert!(o.status.is_fault() && !o.status.is_coasting(), "{o:?}");
 }

@@ -357,15 +357,16 @@ mod status_tests {
         let s = Status::SATURATED | Status::ESTIMATED_SPEED;
         assert_eq!(s.to_string(), "SATURATED|ESTIMATED_SPEED");
         assert!(s.is_saturated() && s.is_estimated_speed() && !s.is_fault());
-        assert_eq!(Status(1 << 7 | 1).to_string(), "SATURATED|0x80");
-        assert_eq!(Status(1 << 7).to_string(), "0x80");
+        assert_eq!(Status(1 << 7 | 1).to_string(), "SATURATED|SENSOR_FAULT");
+        assert_eq!(Status::SENSOR_FAULT.to_string(), "SENSOR_FAULT");
         let all = Status::NAMES.iter().fold(Status::NONE, |a, (f, _)| a | *f);
         assert!(
             all.is_windup_held()
                 && all.is_coasting()
                 && all.is_estimated_derivative()
                 && all.is_started()
+                && all.is_sensor_fault()
         );
-        assert_eq!(all.0, 0x7f);
+        assert_eq!(all.0, 0xff);
     }
 }

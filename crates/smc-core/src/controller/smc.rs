@@ -160,6 +160,7 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
     }
     fn reset(&mut self) {
         self.state = SmcState::default();
+        self.faults.clear();
     }
     super::common::plant_timing!();
 }

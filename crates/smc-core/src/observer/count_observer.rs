@@ -131,8 +131,11 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
         self.reset();
         self.anchor = count & self.mask;
         self.x[0] = T::c(0.5);
-        if y.is_finite() {
-            self.x[1] = y / self.to_speed;
+        // a speed whose count rate is not finite (beyond the float range)
+        // starts at rest, as a non-finite one does
+        let rate = y / self.to_speed;
+        if rate.is_finite() {
+            self.x[1] = rate;
         }
         self.started = true;
     }

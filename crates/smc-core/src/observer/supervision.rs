@@ -49,7 +49,7 @@
 //!   `theta(t) >= c_s (a t^3 / 6 - b t^2 / 2)`, whose largest excursion
 //!   over `[0, T]` is smallest for `b = a T / 3`, where it is
 //!   `2 c_s a T^3 / 81`), so its count leaves `+-1` of where it was
-//!   [4.52 ms]; `detect_steps = ceil(t_detect / dt)` [46]. Every check
+//!   [4.52 ms]; `detect_steps = ceil(t_detect / dt)` [46 samples]. Every check
 //!   needs its condition to persist this long.
 //!
 //! # Checks
@@ -426,7 +426,7 @@ impl<T: Real> Supervisor<T> {
             self.offset = self
                 .offset
                 .wrapping_add(d.wrapping_sub(self.last_diff) as u32);
-            self.run_still &= d.abs() <= 1;
+            self.run_still &= d.unsigned_abs() <= 1;
             self.run_reversed &= i64::from(d) * i64::from(self.last_diff) < 0;
             self.level = self.level.saturating_add(1);
             if self.level >= self.limits.detect_steps {
@@ -445,7 +445,7 @@ impl<T: Real> Supervisor<T> {
         } else {
             0
         };
-        if s == 0 || s != self.still_sign || self.diff(raw, self.still_at).abs() > 1 {
+        if s == 0 || s != self.still_sign || self.diff(raw, self.still_at).unsigned_abs() > 1 {
             self.still_at = raw;
             self.still_sign = s;
             self.still_steps = 0;
