@@ -6,6 +6,7 @@ use super::estimator::{AnyEstimator, EstimatorSpec};
 use super::model::ModelSpec;
 use super::observer::{AnyObserver, ObserverSpec, SupervisionSpec};
 use super::reaching::{AnyReaching, ReachingSpec};
+use super::setpoint::ShaperSpec;
 use super::surface::SurfaceSpec;
 use super::switching::{AnySwitching, SwitchingSpec};
 use super::{defaults, design};
@@ -13,6 +14,7 @@ use crate::NominalModel;
 use crate::controller::second_order::{EquivalentForm, ReachingTerm, SecondOrderSmc};
 use crate::observer::{self, EncoderObserver};
 use crate::reaching::{Discretisation, Discretised, PowerRate};
+use crate::setpoint::{Shaped, Shaper};
 use crate::tuning::{self, ZnRule};
 use crate::{
     Controller, DerivativeOn, Eker2Smc, Error, Fopdt, Measurement, Output, Pid, PidConfig,
@@ -418,6 +420,11 @@ pub struct ControllerSetup {
     /// Encoder supervision (needs an observer); `None`: unsupervised.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub supervision: Option<SupervisionSpec>,
+    /// Set-point shaping: the controller steps on a rate- and
+    /// acceleration-limited trajectory to the reference's `r` (its own
+    /// derivatives are then ignored); `None`: on the reference as given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<ShaperSpec>,
 }
 
 impl Default for ControllerSetup {
@@ -439,6 +446,7 @@ impl ControllerSetup {
             estimator: EstimatorSpec::default(),
             observer: None,
             supervision: None,
+            shaper: None,
         }
     }
 
@@ -455,6 +463,15 @@ impl ControllerSetup {
     pub fn with_supervision(self, supervision: SupervisionSpec) -> Self {
         Self {
             supervision: Some(supervision),
+            ..self
+        }
+    }
+
+    /// The same setup with its set point shaped within the limits of
+    /// `shaper` (see [`crate::setpoint`]).
+    pub fn with_shaper(self, shaper: ShaperSpec) -> Self {
+        Self {
+            shaper: Some(shaper),
             ..self
         }
     }
@@ -530,11 +547,16 @@ impl ControllerSetup {
             }
             (None, _) => None,
         };
+        let shaper = match &self.shaper {
+            Some(s) => Some(s.build(dt)?),
+            None => None,
+        };
         Ok(AnyController {
             inner: WithEstimator::new(inner, self.estimator.build(dt)?),
             observer,
             feed_forward: feeds_forward,
             supervisor,
+            shaper,
             u_applied: 0.0,
         })
     }
@@ -684,6 +706,10 @@ pub struct AnyController {
     pub feed_forward: bool,
     /// The encoder supervision, if any (with an observer).
     pub supervisor: Option<observer::Supervisor<f64>>,
+    /// The set-point shaper, if any: it sits between the observer and the
+    /// controller, as [`Shaped`] inside [`Observed`](observer::Observed),
+    /// so it starts from the estimate.
+    pub shaper: Option<Shaper<f64>>,
     /// The command applied over the current period, V (what the
     /// supervisor checks the next count against).
     pub u_applied: f64,
@@ -700,6 +726,9 @@ impl AnyController {
         if let Some(s) = &mut self.supervisor {
             s.clear_fault();
             self.inner.reset();
+            if let Some(sh) = &mut self.shaper {
+                sh.unanchor();
+            }
             if let Some(obs) = &mut self.observer {
                 obs.reset();
             }
@@ -719,7 +748,7 @@ impl AnyController {
     /// saves the estimator, the observer check and a level of dispatch per
     /// sample (motor-plant's `simulate_any_into`).
     pub fn measured_inner(&mut self, y_dot_measured: bool) -> Option<&mut BareController> {
-        if y_dot_measured && self.observer.is_none() {
+        if y_dot_measured && self.observer.is_none() && self.shaper.is_none() {
             Some(&mut self.inner.inner)
         } else {
             None
@@ -727,33 +756,77 @@ impl AnyController {
     }
 }
 
+/// One step of the stack `inner` behind the encoder observer and its
+/// supervision, when the setup has them and the measurement carries a
+/// count (as [`AnyController::step`] runs it, with or without the shaper
+/// in `inner`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn step_stack<C: Controller<f64>>(
+    inner: &mut C,
+    observer: &mut Option<AnyObserver>,
+    supervisor: &mut Option<observer::Supervisor<f64>>,
+    u_applied: &mut f64,
+    feed_forward: bool,
+    reference: &Reference<f64>,
+    measurement: &Measurement<f64>,
+) -> Output<f64> {
+    match (observer, measurement.count) {
+        (Some(obs), Some(count)) => match supervisor {
+            None => observer::observed_step(inner, obs, reference, count, feed_forward),
+            Some(sup) => {
+                let out = observer::supervision::supervised_step(
+                    inner,
+                    obs,
+                    sup,
+                    *u_applied,
+                    reference,
+                    count,
+                    feed_forward,
+                );
+                *u_applied = out.u;
+                out
+            }
+        },
+        _ => inner.step(reference, measurement),
+    }
+}
+
 impl Controller<f64> for AnyController {
     #[inline(always)]
     fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
-        match (&mut self.observer, measurement.count) {
-            (Some(obs), Some(count)) => match &mut self.supervisor {
-                None => observer::observed_step(
-                    &mut self.inner,
-                    obs,
+        let Self {
+            inner,
+            observer,
+            feed_forward,
+            supervisor,
+            shaper,
+            u_applied,
+        } = self;
+        match shaper {
+            None => step_stack(
+                inner,
+                observer,
+                supervisor,
+                u_applied,
+                *feed_forward,
+                reference,
+                measurement,
+            ),
+            Some(sh) => {
+                let mut shaped = Shaped::new(inner, *sh);
+                let out = step_stack(
+                    &mut shaped,
+                    observer,
+                    supervisor,
+                    u_applied,
+                    *feed_forward,
                     reference,
-                    count,
-                    self.feed_forward,
-                ),
-                Some(sup) => {
-                    let out = observer::supervision::supervised_step(
-                        &mut self.inner,
-                        obs,
-                        sup,
-                        self.u_applied,
-                        reference,
-                        count,
-                        self.feed_forward,
-                    );
-                    self.u_applied = out.u;
-                    out
-                }
-            },
-            _ => self.inner.step(reference, measurement),
+                    measurement,
+                );
+                *sh = shaped.shaper;
+                out
+            }
         }
     }
     #[inline(always)]
@@ -770,6 +843,9 @@ impl Controller<f64> for AnyController {
         }
         if let Some(sup) = &mut self.supervisor {
             sup.reset();
+        }
+        if let Some(sh) = &mut self.shaper {
+            sh.unanchor();
         }
         self.u_applied = 0.0;
     }
@@ -839,6 +915,100 @@ mod tests {
             differ,
             "the implicit law never differed from the explicit one"
         );
+    }
+
+    /// A shaped setup steps as the core's `Shaped` stack built by hand,
+    /// bit for bit: on the measured speed (the shaper outside the
+    /// estimator) and behind the model observer (the shaper inside
+    /// `Observed`, anchored on the estimate), through a set-point step, a
+    /// reset and a non-finite set point; JSON names it only when present,
+    /// and a bad limit is refused naming it.
+    #[test]
+    fn shaped_setup_is_the_shaped_stack() {
+        use crate::observer::Observed;
+        use crate::setpoint::{Shaped, Shaper};
+        let d = Design::<f64>::paper();
+        let spec = ShaperSpec::designed(&d, 2.0).unwrap();
+        let model = d.spec.model;
+        let inner = || {
+            WithEstimator::new(
+                ControllerSpec::prrl()
+                    .build(&model, d.spec.dt, d.spec.u_max)
+                    .unwrap(),
+                EstimatorSpec::default().build(d.spec.dt).unwrap(),
+            )
+        };
+        let shaper = Shaper::new(spec.v_max, spec.a_max, d.spec.dt).unwrap();
+        let set_point = |k: usize| match k {
+            0..1500 => 1.0,
+            1500..1510 => f64::NAN,
+            1510..3000 => 2.0,
+            _ => 0.5,
+        };
+        // on the measured speed, a first-order lag standing in for the motor
+        let setup = ControllerSetup::default().with_shaper(spec);
+        let mut any = setup.build().unwrap();
+        let mut stack = Shaped::new(inner(), shaper);
+        let mut y = 0.0;
+        for k in 0..4000 {
+            if k == 3500 {
+                any.reset();
+                stack.reset();
+            }
+            let r = Reference::constant(set_point(k));
+            let (a, b) = (
+                any.step(&r, &Measurement::speed(y)),
+                stack.step(&r, &Measurement::speed(y)),
+            );
+            assert_eq!(a, b, "sample {k}");
+            y += d.spec.dt * (model.cn * a.u - model.bn * y) / 4.0;
+        }
+        // behind the model observer, on a count
+        let obs = ObserverSpec::Model {
+            cpr: 65_536,
+            counter_bits: 16,
+            bandwidth: None,
+            feed_forward: false,
+        };
+        let setup = ControllerSetup::default()
+            .with_observer(obs)
+            .with_shaper(spec);
+        let mut any = setup.build().unwrap();
+        let observer = obs
+            .build(&model, d.spec.dt, setup.omega_s(model.cn))
+            .unwrap();
+        let mut stack = Observed::new(Shaped::new(inner(), shaper), observer).unwrap();
+        let mut count = 0u32;
+        for k in 0..3000 {
+            count = count.wrapping_add((k / 10).min(109) as u32) & 0xFFFF;
+            let r = Reference::constant(set_point(k));
+            let (a, b) = (
+                any.step(&r, &Measurement::count(count)),
+                stack.step(&r, &Measurement::count(count)),
+            );
+            assert_eq!(a, b, "sample {k}");
+            any.applied(a.u);
+            stack.applied(b.u);
+        }
+        let text = serde_json::to_string(&ControllerSetup::default()).unwrap();
+        assert!(!text.contains("shaper"), "{text}");
+        let text = serde_json::to_string(&setup).unwrap();
+        assert!(text.contains("\"shaper\":{\"v_max\""), "{text}");
+        let back: ControllerSetup = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, setup);
+        for (bad, name) in [
+            (ShaperSpec { v_max: 0.0, ..spec }, "v_max"),
+            (
+                ShaperSpec {
+                    a_max: f64::NAN,
+                    ..spec
+                },
+                "a_max",
+            ),
+        ] {
+            let e = ControllerSetup::default().with_shaper(bad).build();
+            assert_eq!(e.unwrap_err().name(), name);
+        }
     }
 
     /// A supervised setup steps as the core's `Supervised` stack built by

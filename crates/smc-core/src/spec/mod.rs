@@ -27,6 +27,7 @@
 //! | `y'` estimators | `estimator.rs` | [`EstimatorSpec`] | [`AnyEstimator`] | [`DerivativeEstimator`](crate::DerivativeEstimator) |
 //! | encoder observers | `observer.rs` | [`ObserverSpec`] | [`AnyObserver`] | [`EncoderObserver`](crate::EncoderObserver) |
 //! | defaults | `defaults.rs` | - | - | - |
+//! | set-point shaping | `setpoint.rs` | [`ShaperSpec`] | [`Shaper`](crate::setpoint::Shaper) | - |
 //! | sliding surface | `surface.rs` | [`SurfaceSpec`] | - | - |
 //! | nominal model | `model.rs` | [`ModelSpec`] | [`NominalModel`](crate::NominalModel) | - |
 //! | controllers | `controller.rs` | [`ControllerSpec`] (in a [`ControllerSetup`]) | [`BareController`] (in an [`AnyController`]) | [`Controller`](crate::Controller) |
@@ -150,6 +151,7 @@ pub mod model;
 pub mod observer;
 pub mod reaching;
 pub mod second_order;
+pub mod setpoint;
 pub mod surface;
 pub mod switching;
 
@@ -161,6 +163,7 @@ pub use model::ModelSpec;
 pub use observer::{AnyObserver, ObserverSpec, SupervisionSpec};
 pub use reaching::{AnyReaching, ReachingSpec};
 pub use second_order::{SecondOrderLaw, SecondOrderSpec};
+pub use setpoint::ShaperSpec;
 pub use surface::SurfaceSpec;
 pub use switching::{AnySwitching, SwitchingSpec};
 
