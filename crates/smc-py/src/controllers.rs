@@ -254,6 +254,53 @@ py_family! {
             });
             controller_object(py, setup)
         }
+        /// The same controller with its set point shaped
+        /// (`smc_core::setpoint`): it steps on a reference that moves to
+        /// the set point `r` within the rate `v_max` (rpm/s) and the
+        /// acceleration `a_max` (rpm/s^2) and stops there without passing
+        /// it (`r_dot`, `r_ddot` given to `step` are then ignored); the
+        /// trajectory starts at the measured (or, with an encoder observer,
+        /// the estimated) speed after a reset, a fault or a non-finite set
+        /// point, so a restart is bumpless. `Design.shaper()` gives the
+        /// limits a design allows. `enabled=False` removes the shaping.
+        /// `ValueError` naming `v_max` or `a_max`.
+        #[pyo3(signature = (v_max = None, a_max = None, *, enabled = true))]
+        fn with_shaper(
+            &self,
+            py: Python<'_>,
+            v_max: Option<f64>,
+            a_max: Option<f64>,
+            enabled: bool,
+        ) -> PyResult<Py<PyAny>> {
+            let mut setup = self.setup;
+            setup.shaper = if enabled {
+                let (Some(v), Some(a)) = (v_max, a_max) else {
+                    return Err(value_error(if v_max.is_none() {
+                        "`v_max`: give the rate limit (rpm/s), e.g. from Design.shaper()"
+                    } else {
+                        "`a_max`: give the acceleration limit (rpm/s^2), e.g. from Design.shaper()"
+                    }));
+                };
+                Some(smc_core::spec::ShaperSpec {
+                    v_max: v / RPM_PER_UNIT,
+                    a_max: a / RPM_PER_UNIT,
+                })
+            } else {
+                None
+            };
+            controller_object(py, setup)
+        }
+        /// The set-point shaper's limits, `{"v_max": rpm/s, "a_max":
+        /// rpm/s^2}` (as `with_shaper` takes them; `to_json()` holds them in
+        /// krpm/s and krpm/s^2), or `None`.
+        #[getter]
+        fn shaper(&self) -> Option<std::collections::BTreeMap<&'static str, f64>> {
+            self.setup.shaper.map(|s| {
+                [("v_max", s.v_max * RPM_PER_UNIT), ("a_max", s.a_max * RPM_PER_UNIT)]
+                    .into_iter()
+                    .collect()
+            })
+        }
         /// The encoder supervision's plain-data form (dict), or `None`.
         #[getter]
         fn supervision<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {

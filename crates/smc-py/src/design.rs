@@ -301,6 +301,34 @@ impl PyDesign {
     fn bounded_by(&self) -> Option<&'static str> {
         self.d.bandwidth_bound
     }
+    /// The set-point shaper's limits this design allows for set points
+    /// up to `r_max` (rpm; default the design's operating speed, 1000 rpm
+    /// for `Design.paper()`):
+    /// `{"v_max": rpm/s, "a_max": rpm/s^2}`, for `Controller.with_shaper`.
+    /// `a_max = Cn ks / 2` (a reversal of `r''` changes the command by at
+    /// most the switching gain `ks`); `v_max` is the rate whose `An r'`
+    /// still fits in the command at `r_max` with the switching gain, the
+    /// disturbance bound and `a_max` (docs/DESIGN.md). `ValueError` naming
+    /// `r_max` when nothing is left for a rate at that speed.
+    #[pyo3(signature = (r_max = None))]
+    fn shaper(
+        &self,
+        r_max: Option<f64>,
+    ) -> PyResult<std::collections::BTreeMap<&'static str, f64>> {
+        // the paper's design has no operating point: its 1000 rpm step
+        let r_max = match (r_max, self.d.envelope) {
+            (Some(r), _) => r / RPM_PER_UNIT,
+            (None, Some(env)) => env.speed,
+            (None, None) => 1.0,
+        };
+        let s = smc_core::spec::ShaperSpec::designed(&self.d, r_max).map_err(param_err)?;
+        Ok([
+            ("v_max", s.v_max * RPM_PER_UNIT),
+            ("a_max", s.a_max * RPM_PER_UNIT),
+        ]
+        .into_iter()
+        .collect())
+    }
     /// The PRRL 2-SMC of this design (an `smc.Prrl2Smc`).
     fn prrl(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         self.build(py, "prrl")

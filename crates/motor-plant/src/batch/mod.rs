@@ -257,6 +257,9 @@ impl BatchSetup {
         if setup.observer.is_some() {
             return Err(NotCovered("an encoder observer"));
         }
+        if setup.shaper.is_some() {
+            return Err(NotCovered("a set-point shaper"));
+        }
         if !matches!(scenario.plant, PlantSpec::Nominal { .. }) {
             return Err(NotCovered("a plant other than the nominal one"));
         }

@@ -116,6 +116,13 @@ impl Gen {
                 )
             }
         };
+        if setup.shaper.is_some() {
+            return Err(ExportError::refused(
+                "shaper",
+                "'const' is not available for the set-point shaper: smc-core has no const \
+                 constructor for it (use form='fn')",
+            ));
+        }
         if setup.supervision.is_some() {
             return Err(ExportError::refused(
                 "supervision",

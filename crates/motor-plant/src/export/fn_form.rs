@@ -165,6 +165,17 @@ impl Gen {
              let controller = {}::checked(controller, {est})?;\n",
             self.use_("WithEstimator")
         ));
+        if let Some(sh) = setup.shaper {
+            body.push_str(&format!(
+                "    // set-point shaping: the reference within the rate v_max (krpm/s) and\n    \
+                 // the acceleration a_max (krpm/s^2) limits\n    \
+                 let controller = {}::new(controller, {}::new({}, {}, dt)?);\n",
+                self.use_("Shaped"),
+                self.use_("Shaper"),
+                self.lit("v_max", sh.v_max),
+                self.lit("a_max", sh.a_max),
+            ));
+        }
         match (setup.observer, observer_bw) {
             (Some(obs), Some(bw)) => {
                 let (cpr, bits) = obs.encoder_cpr_bits();

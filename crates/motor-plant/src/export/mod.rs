@@ -446,6 +446,12 @@ mod tests {
             });
             out.push(model);
             out.push(model.with_supervision(smc_core::spec::SupervisionSpec::default()));
+            let shaper = smc_core::spec::ShaperSpec {
+                v_max: 20.0,
+                a_max: 500.0,
+            };
+            out.push(base.with_shaper(shaper));
+            out.push(model.with_shaper(shaper));
         }
         out
     }
@@ -469,6 +475,7 @@ mod tests {
                     "{code}"
                 );
                 assert!(code.contains("WithEstimator::checked"), "{code}");
+                assert_eq!(code.contains("Shaped::new"), s.shaper.is_some(), "{code}");
                 assert_eq!(
                     code.contains("Observed::new"),
                     s.observer.is_some(),
@@ -502,7 +509,8 @@ mod tests {
                         ..
                     }
             ) && !matches!(s.observer, Some(ObserverSpec::Tracking { .. }))
-                && s.supervision.is_none();
+                && s.supervision.is_none()
+                && s.shaper.is_none();
             let implicit = s.controller.discretisation() == Some(Discretisation::Implicit)
                 && !matches!(s.controller, ControllerSpec::Eker { .. });
             match to_rust(&s, Float::F32, Form::Const, "ctrl") {
@@ -515,6 +523,8 @@ mod tests {
                     assert!(!supported, "{s:?}: {e}");
                     let name = if s.supervision.is_some() {
                         "supervision"
+                    } else if s.shaper.is_some() {
+                        "shaper"
                     } else {
                         "form"
                     };
