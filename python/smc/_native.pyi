@@ -954,6 +954,26 @@ class Controller:
         (default the design's, 800). Needs an encoder observer
         (`with_observer`); `enabled=False` removes the supervision.
         """
+    def with_shaper(
+        self, v_max: float | None = None, a_max: float | None = None, *, enabled: bool = True
+    ) -> Controller:
+        """The same controller with its set point shaped
+        (`smc_core::setpoint`): it steps on a reference that moves to
+        the set point `r` within the rate `v_max` (rpm/s) and the
+        acceleration `a_max` (rpm/s^2) and stops there without passing
+        it (`r_dot`, `r_ddot` given to `step` are then ignored); the
+        trajectory starts at the measured (or, with an encoder observer,
+        the estimated) speed after a reset, a fault or a non-finite set
+        point, so a restart is bumpless. `Design.shaper()` gives the
+        limits a design allows. `enabled=False` removes the shaping.
+        `ValueError` naming `v_max` or `a_max`.
+        """
+    @property
+    def shaper(self) -> dict[str, float] | None:
+        """The set-point shaper's limits, `{"v_max": rpm/s, "a_max":
+        rpm/s^2}` (as `with_shaper` takes them; `to_json()` holds them in
+        krpm/s and krpm/s^2), or `None`.
+        """
     @property
     def supervision(self) -> dict[str, Any] | None:
         """The encoder supervision's plain-data form (dict), or `None`."""
@@ -1851,6 +1871,17 @@ class Design:
         derives each.
         The paper's preset has no operating point: no `uncertainty`,
         `speed` or `command`.
+        """
+    def shaper(self, r_max: float | None = None) -> dict[str, float]:
+        """The set-point shaper's limits this design allows for set points
+        up to `r_max` (rpm; default the design's operating speed, 1000 rpm
+        for `Design.paper()`):
+        `{"v_max": rpm/s, "a_max": rpm/s^2}`, for `Controller.with_shaper`.
+        `a_max = Cn ks / 2` (a reversal of `r''` changes the command by at
+        most the switching gain `ks`); `v_max` is the rate whose `An r'`
+        still fits in the command at `r_max` with the switching gain, the
+        disturbance bound and `a_max` (docs/DESIGN.md). `ValueError` naming
+        `r_max` when nothing is left for a rate at that speed.
         """
     def prrl(self) -> Prrl2Smc:
         """The PRRL 2-SMC of this design (an `smc.Prrl2Smc`)."""

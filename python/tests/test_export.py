@@ -64,6 +64,8 @@ def families() -> dict[str, smc.Controller]:
         "smc_implicit": smc.Smc(discretisation="implicit"),
         "super_twisting_implicit": smc.SuperTwisting(discretisation="implicit"),
         "smc_reaching_implicit": smc.SmcReaching(reaching=smc.ConstantRate(200.0), discretisation="implicit"),
+        "prrl_shaped": smc.Prrl2Smc().with_shaper(20_000.0, 500_000.0),
+        "eker_shaped": smc.Eker2Smc().with_shaper(20_000.0, 500_000.0),
     }
 
 
