@@ -299,7 +299,7 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
     fams = families()
     ctrls: dict[str, smc.Controller] = {}
     for name in ("prrl", "prrl_printed", "prrl_on_surface", "eker_tanh", "eker_sign", "r2_power",
-                 "prrl_implicit", "r2_power_implicit"):
+                 "prrl_implicit", "r2_power_implicit", "prrl_shaped", "eker_shaped"):
         c = fams[name]
         ctrls[name] = c
         ctrls[f"{name}_model"] = c.with_observer(smc.ModelObserver(CPR, counter_bits=BITS))

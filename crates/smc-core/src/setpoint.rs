@@ -55,12 +55,12 @@ use crate::real::{Real, clamp_sym, sign};
 /// [module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shaper<T> {
-    v_max: T,
-    a_max: T,
-    dt: T,
-    r: T,
-    v: T,
-    anchored: bool,
+    pub(crate) v_max: T,
+    pub(crate) a_max: T,
+    pub(crate) dt: T,
+    pub(crate) r: T,
+    pub(crate) v: T,
+    pub(crate) anchored: bool,
 }
 
 impl<T: Real> Shaper<T> {
@@ -68,15 +68,10 @@ impl<T: Real> Shaper<T> {
     /// (krpm/s^2), sample period `dt > 0` (s). Not anchored: the first
     /// [`next`](Self::next) starts at the set point unless
     /// [`anchor`](Self::anchor) gives a start.
+    /// The body is [`new_const`](Shaper::<f32>::new_const), its const
+    /// form.
     pub fn new(v_max: T, a_max: T, dt: T) -> Result<Self> {
-        Ok(Self {
-            v_max: check::positive("v_max", v_max)?,
-            a_max: check::positive("a_max", a_max)?,
-            dt: check::positive("dt", dt)?,
-            r: T::zero(),
-            v: T::zero(),
-            anchored: false,
-        })
+        T::shaper(v_max, a_max, dt)
     }
 
     /// The limits of the [module docs](self) for the drive of `design`
@@ -336,6 +331,22 @@ mod tests {
         }
         s.anchor(f64::INFINITY, 0.0);
         assert!(!s.is_anchored());
+    }
+
+    /// The const constructor is the run-time one: the same value in a
+    /// `const`, the same errors.
+    #[test]
+    fn const_construction_is_the_run_time_one() {
+        const S32: Shaper<f32> = match Shaper::<f32>::new_const(20.0, 500.0, 1e-4) {
+            Ok(s) => s,
+            Err(e) => e.fail_build(),
+        };
+        assert_eq!(S32, Shaper::new(20.0_f32, 500.0, 1e-4).unwrap());
+        for (v, a, h) in [(0.0, 1.0, 1e-4), (1.0, f64::NAN, 1e-4), (1.0, 1.0, -1.0)] {
+            assert_eq!(Shaper::<f64>::new_const(v, a, h), Shaper::new(v, a, h));
+            let (v, a, h) = (v as f32, a as f32, h as f32);
+            assert_eq!(Shaper::<f32>::new_const(v, a, h), Shaper::new(v, a, h));
+        }
     }
 
     /// The designed limits of the paper's drive, and the error naming

@@ -116,13 +116,6 @@ impl Gen {
                 )
             }
         };
-        if setup.shaper.is_some() {
-            return Err(ExportError::refused(
-                "shaper",
-                "'const' is not available for the set-point shaper: smc-core has no const \
-                 constructor for it (use form='fn')",
-            ));
-        }
         if setup.supervision.is_some() {
             return Err(ExportError::refused(
                 "supervision",
@@ -206,13 +199,36 @@ impl Gen {
         );
         let with_est =
             format!("smc_core::WithEstimator<{ctrl_ty}, smc_core::FilteredDifference<{ty}>>");
+        let mut inner_value =
+            format!("smc_core::WithEstimator::new({up}_CONTROLLER, {up}_ESTIMATOR)");
+        let with_est = match setup.shaper {
+            None => with_est,
+            Some(sh) => {
+                out.push_str(&format!(
+                    "/// The set-point shaper: the reference within the rate v_max (krpm/s)\n\
+                     /// and the acceleration a_max (krpm/s^2) limits.\n\
+                     pub const {up}_SHAPER: smc_core::Shaper<{ty}> = {};\n\n",
+                    Gen::tri(
+                        &format!(
+                            "smc_core::Shaper::<{ty}>::new_const({}, {}, {})",
+                            self.lit("v_max", sh.v_max),
+                            self.lit("a_max", sh.a_max),
+                            self.lit("dt", setup.dt)
+                        ),
+                        ""
+                    ),
+                ));
+                inner_value = format!("smc_core::Shaped::new({inner_value}, {up}_SHAPER)");
+                format!("smc_core::Shaped<{with_est}, {ty}>")
+            }
+        };
         match obs {
             None => out.push_str(&format!(
                 "/// The controller with its `y'` estimator, built by the compiler; copy\n\
                  /// it (or put it in your interrupt's state) and call `step` once every\n\
                  /// {:?} s with `Measurement::speed(y)` (`y'` estimated) or\n\
                  /// `Measurement::full(y, y_dot)`.\n\
-                 pub static {up}: {with_est} = smc_core::WithEstimator::new({up}_CONTROLLER, {up}_ESTIMATOR);\n",
+                 pub static {up}: {with_est} = {inner_value};\n",
                 setup.dt
             )),
             Some((cpr, bits, ff, bw)) => {
@@ -222,7 +238,7 @@ impl Gen {
                 let built = Gen::tri(
                     &format!(
                         "smc_core::Observed::<{with_est}, smc_core::ModelObserver<{ty}>>::new_const(\n    \
-                         smc_core::WithEstimator::new({up}_CONTROLLER, {up}_ESTIMATOR),\n    {up}_OBSERVER,\n)"
+                         {inner_value},\n    {up}_OBSERVER,\n)"
                     ),
                     "",
                 );

@@ -509,8 +509,7 @@ mod tests {
                         ..
                     }
             ) && !matches!(s.observer, Some(ObserverSpec::Tracking { .. }))
-                && s.supervision.is_none()
-                && s.shaper.is_none();
+                && s.supervision.is_none();
             let implicit = s.controller.discretisation() == Some(Discretisation::Implicit)
                 && !matches!(s.controller, ControllerSpec::Eker { .. });
             match to_rust(&s, Float::F32, Form::Const, "ctrl") {
@@ -518,13 +517,15 @@ mod tests {
                     assert!(supported, "{s:?}");
                     assert!(code.contains("pub static CTRL: "), "{code}");
                     assert_eq!(code.contains("Implicit::<"), implicit, "{code}");
+                    assert_eq!(
+                        code.contains("Shaper::<f32>::new_const"),
+                        s.shaper.is_some()
+                    );
                 }
                 Err(e) => {
                     assert!(!supported, "{s:?}: {e}");
                     let name = if s.supervision.is_some() {
                         "supervision"
-                    } else if s.shaper.is_some() {
-                        "shaper"
                     } else {
                         "form"
                     };

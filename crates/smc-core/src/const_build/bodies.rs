@@ -63,6 +63,26 @@ macro_rules! constructors {
             fn filtered_difference(dt: $t, tau: $t, pole: $t) -> Result<FilteredDifference<$t>> {
                 FilteredDifference::<$t>::checked(dt, tau, Transcendental::Computed(pole))
             }
+            fn shaper(v_max: $t, a_max: $t, dt: $t) -> Result<Shaper<$t>> {
+                Shaper::<$t>::new_const(v_max, a_max, dt)
+            }
+        }
+
+        impl Shaper<$t> {
+            /// [`new`](Shaper::new) in const context (its body).
+            pub const fn new_const(v_max: $t, a_max: $t, dt: $t) -> Result<Self> {
+                const_try!(positive_f64("v_max", v_max as f64));
+                const_try!(positive_f64("a_max", a_max as f64));
+                const_try!(positive_f64("dt", dt as f64));
+                Ok(Self {
+                    v_max,
+                    a_max,
+                    dt,
+                    r: 0.0,
+                    v: 0.0,
+                    anchored: false,
+                })
+            }
         }
 
         impl NominalModel<$t> {
@@ -477,6 +497,23 @@ macro_rules! constructors {
                 observer: ModelObserver<$t>,
             ) -> Result<Self> {
                 let (a, b) = (inner.inner.plant.dt as f64, observer.core.dt as f64);
+                const_try!(same_period_f64(a, b, PERIODS_DIFFER));
+                Ok(Self::unchecked(inner, observer))
+            }
+        }
+
+        impl<E: Copy, W: Copy, D: Copy>
+            Observed<Shaped<WithEstimator<SecondOrderSmc<$t, E, W>, D>, $t>, ModelObserver<$t>>
+        {
+            /// [`new`](Observed::new) in const context, for a 2-SMC with its
+            /// `y'` estimator behind a set-point shaper, fed by the model
+            /// observer: the two sample periods must agree (to 1e-9
+            /// relative), else [`Error::Inconsistent`] naming `dt`.
+            pub const fn new_const(
+                inner: Shaped<WithEstimator<SecondOrderSmc<$t, E, W>, D>, $t>,
+                observer: ModelObserver<$t>,
+            ) -> Result<Self> {
+                let (a, b) = (inner.inner.inner.plant.dt as f64, observer.core.dt as f64);
                 const_try!(same_period_f64(a, b, PERIODS_DIFFER));
                 Ok(Self::unchecked(inner, observer))
             }

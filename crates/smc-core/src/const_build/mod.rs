@@ -12,7 +12,8 @@
 //! ([`FilteredDifference::new_const`](crate::FilteredDifference::<f32>::new_const))
 //! and the wrapper that feeds a 2-SMC from the observer
 //! (`Observed::new_const`, for a [`SecondOrderSmc`] and a
-//! [`ModelObserver`]). The transcendental numbers of a construction are
+//! [`ModelObserver`]), and the set-point shaper
+//! ([`Shaper::new_const`](crate::setpoint::Shaper::<f32>::new_const)). The transcendental numbers of a construction are
 //! arguments, computed offline: `exp_m1(-beta dt)` of the surface filter
 //! (by [`Design::exp_m1_beta_dt`](crate::Design::exp_m1_beta_dt), or
 //! `smc.Design.to_rust(..., form="const")` in Python), the observer's pole
@@ -107,6 +108,7 @@ use crate::observer::model::matrices;
 use crate::observer::tracking::TrackingObserver;
 use crate::observer::{Encoder, ModelObserver, Observed, PERIODS_DIFFER, linalg};
 use crate::reaching::{Implicit, PowerRate, SqrtRate};
+use crate::setpoint::{Shaped, Shaper};
 use crate::surface::{PidSurface, PidSurfaceState};
 use crate::switching::Tanh;
 
@@ -268,6 +270,8 @@ pub(crate) mod dispatch {
         /// (`0` for `tau = 0`).
         fn filtered_difference(dt: Self, tau: Self, pole: Self)
         -> Result<FilteredDifference<Self>>;
+        /// [`Shaper::new`].
+        fn shaper(v_max: Self, a_max: Self, dt: Self) -> Result<Shaper<Self>>;
     }
 }
 
