@@ -1028,8 +1028,8 @@ class Controller:
         and the observer's poles) written out as the target computes them
         (the `libm` crate); for `Prrl2Smc`, `Eker2Smc` with `Sign` or
         `Tanh`, `Reaching2Smc` with `PowerRate` and `Sign` or `Tanh`, the
-        `FilteredDifference` estimator, and no observer or the
-        `ModelObserver`. `ValueError` naming `float`, `form` (what has no
+        `FilteredDifference` estimator, no observer or the
+        `ModelObserver`, with or without the set-point shaper. `ValueError` naming `float`, `form` (what has no
         const constructor), `name` (not an identifier, or a Rust keyword)
         or the number that overflows f32.
         """

@@ -87,3 +87,33 @@ def test_a_uart_step_on_the_drive_moves_the_command_less_than_ks() -> None:
     # the same step unshaped saturates the command
     _, u0, _ = _step_run(shaped=False)
     assert np.max(np.abs(u0)) == 12.0
+
+
+def _reversal_overshoots(res: smc.SimulationResult, half_period: float) -> list[float]:
+    """The overshoot (% of the step) of each set-point change of a square
+    wave after the first, in the direction of the change."""
+    t, r, y = np.asarray(res.t), np.asarray(res.r), np.asarray(res.y_true)
+    out = []
+    for k in range(1, int(round(t[-1] / half_period))):
+        seg = (t >= k * half_period) & (t < (k + 1) * half_period)
+        new, old = r[seg][-1], r[t < k * half_period][-1]
+        sign = np.sign(new - old)
+        out.append(max(0.0, float(np.max(sign * (y[seg] - new)))) / abs(new - old) * 100.0)
+    return out
+
+
+def test_later_set_point_steps_of_a_design_do_not_overshoot() -> None:
+    """A design from requirements starts on its surface at the first
+    sample, so its first step does not overshoot; a later set-point
+    change enters the surface away from zero and overshoots by 20-25 %
+    (the README's own motor, a square wave). With the design's shaper each
+    change stays below 1 %."""
+    f = smc.Fopdt(0.125, 0.004, 0.06)
+    d = smc.Design(f, u_max=24.0, uncertainty=0.2, speed=1200.0)
+    sc = smc.Scenario(plant=smc.FopdtPlant(f.k, f.td, f.t), reference=smc.SquareReference(900.0, 300.0, 0.6),
+                      duration=1.8)
+    plain = _reversal_overshoots(smc.simulate(d.prrl(), sc), 0.3)
+    shaped = _reversal_overshoots(smc.simulate(d.prrl().with_shaper(**d.shaper()), sc), 0.3)
+    assert len(plain) == len(shaped) == 5
+    assert min(plain) > 15.0
+    assert max(shaped) < 1.0

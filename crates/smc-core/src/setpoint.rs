@@ -38,12 +38,19 @@
 //! [`Shaper::designed`] takes, for a drive designed by
 //! [`Design`] and set points up to `r_max` (krpm):
 //!
-//! - `a_max = Cn ks / 2`: `r''` enters the command as `r'' / Cn`, and
-//!   its largest change (from `+a_max` to `-a_max`) is then the switching
-//!   gain `ks`, the command change the design already admits per sample;
-//! - `v_max = (Cn (u_max - ks) - Bn r_max - Dmax - a_max) / An`: the rate
-//!   whose term `An r'` still fits in the command at the top speed with
-//!   the switching term, the disturbance bound and the acceleration
+//! - `a_max = min(Cn ks / 2, lambda v_max)`: `r''` enters the command
+//!   as `r'' / Cn`, and at `Cn ks / 2` its largest change (from `+a_max`
+//!   to `-a_max`) is the switching gain `ks`, the command change the
+//!   design already admits per sample; and at `lambda v_max` the rate
+//!   takes no less than `1/lambda`, the time constant of the error
+//!   dynamics, to reach `v_max`, so that the error the unmodelled part of
+//!   the plant (a dead time) leaves while `r''` jumps has settled when it
+//!   jumps back (on the README's own motor, `lambda` 46 rad/s with a
+//!   4 ms dead time, `Cn ks / 2` alone leaves 1.9 % overshoot on a
+//!   500 rpm step, the minimum 0.16 %);
+//! - `v_max` the rate whose term `An r'` still fits in the command at the
+//!   top speed with the switching term, the disturbance bound and the
+//!   acceleration, `An v_max + a_max = Cn (u_max - ks) - Bn r_max - Dmax`
 //!   (an error naming `r_max` when nothing is left).
 
 use crate::controller::{Controller, Measurement, Output, Reference};
@@ -80,23 +87,37 @@ impl<T: Real> Shaper<T> {
     pub fn designed(design: &Design<T>, r_max: T) -> Result<Self> {
         let r_max = check::positive("r_max", r_max)?;
         let m = design.spec.model;
-        let a_max = m.cn * design.ks / T::c(2.0);
-        let left = m.cn * (design.spec.u_max - design.ks) - m.bn * r_max - design.spec.dmax - a_max;
+        let a_switching = m.cn * design.ks / T::c(2.0);
+        // what the command leaves for the rate and acceleration terms
+        let left = m.cn * (design.spec.u_max - design.ks) - m.bn * r_max - design.spec.dmax;
         // a NaN (from a non-finite design number) is refused too
         if left.is_nan() || left <= T::zero() {
             return Err(Error::Inconsistent {
                 name: "r_max",
                 why: "the command has nothing left for the rate at this speed \
-                      (Cn (u_max - ks) - Bn r_max - Dmax - a_max <= 0)",
+                      (Cn (u_max - ks) - Bn r_max - Dmax <= 0)",
             });
         }
-        let v_max = if m.an > T::zero() {
-            left / m.an
+        let lambda = design.lambda;
+        let (v_max, a_max) = if m.an > T::zero() {
+            // An v + a = left with a = min(a_switching, lambda v)
+            let v = (left - a_switching) / m.an;
+            if lambda * v >= a_switching {
+                (v, a_switching)
+            } else {
+                let v = left / (m.an + lambda);
+                (v, lambda * v)
+            }
         } else {
             // no speed damping in the model: the rate costs no command;
-            // limit it to reaching r_max in the time of the acceleration
-            // limit alone
-            (a_max * r_max).sqrt()
+            // the time of the acceleration limit to reach r_max, with
+            // a = min(a_switching, lambda v)
+            let v = (a_switching * r_max).sqrt();
+            if lambda * v >= a_switching {
+                (v, a_switching)
+            } else {
+                (lambda * r_max, lambda * lambda * r_max)
+            }
         };
         Self::new(v_max, a_max, design.spec.dt)
     }
@@ -356,10 +377,21 @@ mod tests {
         let d = Design::<f64>::paper();
         let s = Shaper::designed(&d, 2.0).unwrap();
         let m = d.spec.model;
+        // the paper's lambda v_max is above Cn ks / 2
         assert!((s.a_max() - m.cn * d.ks / 2.0).abs() <= 1e-12 * s.a_max());
+        assert!(d.lambda * s.v_max() > s.a_max());
         let left = m.cn * (d.spec.u_max - d.ks) - m.bn * 2.0 - d.spec.dmax - s.a_max();
         assert!((s.v_max() * m.an - left).abs() <= 1e-9 * left);
         assert_eq!(Shaper::designed(&d, 9.0).unwrap_err().name(), "r_max");
+        // a slow error dynamics: the acceleration limit is lambda v_max,
+        // and the budget is spent on the rate and acceleration together
+        let mut slow = d;
+        slow.lambda = 5.0;
+        let s = Shaper::designed(&slow, 2.0).unwrap();
+        assert!((s.a_max() - 5.0 * s.v_max()).abs() <= 1e-12 * s.a_max());
+        assert!(s.a_max() < m.cn * d.ks / 2.0);
+        let left = m.cn * (d.spec.u_max - d.ks) - m.bn * 2.0 - d.spec.dmax;
+        assert!((s.v_max() * m.an + s.a_max() - left).abs() <= 1e-9 * left);
         assert_eq!(Shaper::designed(&d, 0.0).unwrap_err().name(), "r_max");
         let f = Shaper::<f32>::designed(&Design::<f32>::paper(), 2.0).unwrap();
         assert!(f.a_max() > 0.0 && f.v_max() > 0.0);
