@@ -1,5 +1,6 @@
 //! Elementary functions of this crate's own, where the platform's are
-//! slower than a controller's step can afford: `tanh` of a small argument.
+//! slower than a controller's step can afford: `tanh` of a small argument
+//! in `f64`, and `tanh` in `f32`.
 //!
 //! A `tanh` switching function (the paper's 2-SMC, Eker's) evaluates
 //! `tanh(s' / omega)` once per step, and on the sliding surface `s'` is
@@ -20,7 +21,9 @@
 //! from one computed with the platform's `tanh` by rounding only, and it
 //! is the same on every platform wherever the polynomial is used.
 //!
-//! `f32` takes the platform's `tanhf` throughout (see [`Real::tanh_own`]).
+//! `f32` takes [`tanh_f32`] throughout, in `f32` arithmetic alone: on a
+//! Cortex-M4F it replaces the `libm` crate's software `tanhf` (see
+//! [`Real::tanh_own`]).
 //!
 //! The batched Monte Carlo engine of `motor-plant` evaluates the same
 //! polynomial with the same coefficients in the same order
@@ -94,8 +97,83 @@ pub fn tanh_f64(x: f64) -> f64 {
     }
 }
 
+/// `|x|` below which [`tanh_f32`] takes its polynomial; above it
+/// `tanh x > 1/2`, so the exponential branch's `1 - 2 / (e^(2|x|) + 1)`
+/// loses no bit to cancellation.
+pub const TANH32_SMALL: f32 = 0.5625;
+
+/// `(tanh(sqrt w) - sqrt w) / w^(3/2)` on `w` in `[0, 0.5625^2]`, lowest
+/// degree first: a weighted least-squares fit on Chebyshev nodes (in
+/// `f64`, rounded to `f32`); with [`tanh_f32`]'s evaluation the result
+/// is within 0.78 ulp of `tanh x` for every `f32` below
+/// [`TANH32_SMALL`].
+pub const TANH32_SMALL_C: [f32; 5] = [
+    -0.333_333_13,
+    0.133_324_27,
+    -0.053_835_12,
+    0.020_999_18,
+    -0.006_169_445,
+];
+
+/// `|x|` from which `tanh x` rounds to `1` in `f32` (`1 - tanh 9.1 =
+/// 2.5e-8`, below half the spacing of `f32` under 1).
+pub const TANH32_ONE: f32 = 9.1;
+
+/// `tanh(x)` in `f32` arithmetic alone, for a step on a microcontroller
+/// without the `libm` crate's `tanhf` (`expm1f` and a quotient in
+/// software, about 80 instructions on a Cortex-M4F):
+///
+/// - `|x| <` [`TANH32_SMALL`]: `a + a (w P(w))`, `w = a^2`, `P` of
+///   [`TANH32_SMALL_C`] (Horner);
+/// - up to [`TANH32_ONE`]: `1 - 2 / (E + 1)`, `E = e^(2a) = 2^k e^r`
+///   with `k` the nearest integer to `2a / ln 2`, `r = 2a - k ln 2`
+///   (`ln 2` split in two so that `k ln2_hi` is exact, `|r| <= ln 2 / 2`)
+///   and `e^r - 1` its Taylor polynomial to degree 7 (truncation below
+///   `6e-9` relative);
+/// - beyond: `1`.
+///
+/// The sign is put back last, so the function is odd; NaN gives NaN.
+/// Within 1.42 ulp of the true value over every `f32` (checked against
+/// `f64`'s `tanh`, exhaustively on the host in release, on a dense sample
+/// in the tests below).
+#[inline(always)]
+pub fn tanh_f32(x: f32) -> f32 {
+    use num_traits::Float;
+    let a = x.abs();
+    let t = if a < TANH32_SMALL {
+        let w = a * a;
+        let c = &TANH32_SMALL_C;
+        let p = (((c[4] * w + c[3]) * w + c[2]) * w + c[1]) * w + c[0];
+        a + a * (w * p)
+    } else if a < TANH32_ONE {
+        const INV_LN2: f32 = core::f32::consts::LOG2_E;
+        // 0x3f31_7200: 16 significant bits, so k ln2_hi is exact for k < 2^8
+        const LN2_HI: f32 = 0.693_145_75;
+        const LN2_LO: f32 = 1.428_606_8e-6;
+        let y = a + a;
+        // 1 <= k <= 27: the conversion truncates a positive number
+        let k = (y * INV_LN2 + 0.5) as i32;
+        let kf = k as f32;
+        let r = (y - kf * LN2_HI) - kf * LN2_LO;
+        let q = ((((((1.0 / 5040.0) * r + 1.0 / 720.0) * r + 1.0 / 120.0) * r + 1.0 / 24.0) * r
+            + 1.0 / 6.0)
+            * r
+            + 0.5)
+            * r;
+        let em1 = r + r * q;
+        let scale = f32::from_bits(((k + 127) as u32) << 23);
+        let e = (1.0 + em1) * scale;
+        1.0 - 2.0 / (e + 1.0)
+    } else if a.is_nan() {
+        a
+    } else {
+        1.0
+    };
+    t.copysign(x)
+}
+
 /// `tanh(x)` by this crate's routine for `T` ([`Real::tanh_own`]): in
-/// `f64` [`tanh_f64`], in `f32` the platform's `tanhf`.
+/// `f64` [`tanh_f64`], in `f32` [`tanh_f32`].
 #[inline(always)]
 pub fn tanh<T: Real>(x: T) -> T {
     x.tanh_own()
@@ -163,8 +241,8 @@ mod tests {
         let below = f64::from_bits(0.5f64.to_bits() - 1);
         assert!(tanh_f64(below) <= tanh_f64(0.5));
         assert_eq!(tanh_f64(-0.3), -tanh_f64(0.3));
-        // f32 is the platform's
-        assert_eq!(tanh(0.3_f32), 0.3_f32.tanh());
+        // f32 is this crate's
+        assert_eq!(tanh(0.3_f32), tanh_f32(0.3));
         assert_eq!(tanh(0.3_f64), tanh_f64(0.3));
     }
 
@@ -263,6 +341,77 @@ mod tests {
             "tanh on (0, 0.5): ours within {:.3} ulp (at {:e}), the platform's within {:.3} ulp",
             worst_ours.0, worst_ours.1, worst_platform
         );
+    }
+
+    /// Distance of the f32 `v` from the true value `reference` (an f64
+    /// with far more precision than f32 needs), in ulp of f32 at the
+    /// reference (below 1, the spacing under 1).
+    fn ulp32(v: f32, reference: f64) -> f64 {
+        let rounded = reference as f32;
+        let spacing = if rounded.abs() == 1.0 {
+            2f64.powi(-24)
+        } else {
+            f64::from(f32::from_bits(rounded.abs().to_bits() + 1) - rounded.abs())
+        };
+        (f64::from(v) - reference).abs() / spacing
+    }
+
+    /// Every 7th f32 of (0, 10) (about 1.6e8 / 7), both signs, within
+    /// 1.5 ulp of `f64`'s tanh; odd; 0, -0, subnormals, 1 beyond
+    /// [`TANH32_ONE`], the infinities and NaN. (The exhaustive sweep, every
+    /// f32, is this test with `TANH32_STEP=1`, in release.)
+    #[test]
+    fn tanh_f32_within_one_and_a_half_ulp_everywhere() {
+        let step: u32 = std::env::var("TANH32_STEP")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(if cfg!(debug_assertions) { 61 } else { 7 });
+        let mut worst = (0.0_f64, 0.0_f32);
+        let end = 10.0_f32.to_bits();
+        let mut bits = 1u32;
+        while bits < end {
+            let x = f32::from_bits(bits);
+            let e = ulp32(tanh_f32(x), f64::from(x).tanh());
+            if e > worst.0 {
+                worst = (e, x);
+            }
+            assert_eq!(tanh_f32(-x).to_bits(), (-tanh_f32(x)).to_bits());
+            bits += step;
+        }
+        assert!(worst.0 <= 1.5, "tanh({:e}): {} ulp", worst.1, worst.0);
+        // printed for the docs (--nocapture)
+        println!(
+            "tanh_f32 on (0, 10), every {step}th f32: within {:.3} ulp (at {:e})",
+            worst.0, worst.1
+        );
+        for x in [0.0_f32, -0.0, 1e-45, -1e-45, 1e-39] {
+            assert_eq!(tanh_f32(x).to_bits(), x.to_bits(), "{x:e}");
+        }
+        for x in [9.1_f32, 20.0, 1e30, f32::MAX, f32::INFINITY] {
+            assert_eq!(tanh_f32(x), 1.0);
+            assert_eq!(tanh_f32(-x), -1.0);
+        }
+        assert!(tanh_f32(f32::NAN).is_nan());
+        // the branch edges are continuous to an ulp
+        for edge in [TANH32_SMALL, TANH32_ONE] {
+            let below = f32::from_bits(edge.to_bits() - 1);
+            let gap = tanh_f32(edge).to_bits() as i64 - tanh_f32(below).to_bits() as i64;
+            assert!((0..=2).contains(&gap), "{edge}: {gap}");
+        }
+    }
+
+    #[test]
+    fn tanh_f32_is_monotone() {
+        let mut prev = 0.0_f32;
+        let end = 10.0_f32.to_bits();
+        let step = if cfg!(debug_assertions) { 97 } else { 3 };
+        let mut bits = 1u32;
+        while bits < end {
+            let t = tanh_f32(f32::from_bits(bits));
+            assert!(t >= prev, "not monotone at {:e}", f32::from_bits(bits));
+            prev = t;
+            bits += step;
+        }
     }
 
     #[test]

@@ -24,7 +24,8 @@ pub trait Real:
     /// `tanh(self)` by this crate's routine ([`crate::math::tanh`]): in
     /// `f64` a polynomial for `|x| < 0.5` (within 2 ulp of the
     /// platform's, and closer to the true value) and the platform's
-    /// `tanh` elsewhere; in `f32` the platform's `tanhf`.
+    /// `tanh` elsewhere; in `f32` [`crate::math::tanh_f32`], in `f32`
+    /// arithmetic alone.
     fn tanh_own(self) -> Self;
 }
 
@@ -39,7 +40,7 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn tanh_own(self) -> Self {
-        Float::tanh(self)
+        crate::math::tanh_f32(self)
     }
 }
 
