@@ -8,6 +8,7 @@ import json
 import math
 import pathlib
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 
@@ -156,3 +157,50 @@ def test_cli_rejects_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
         cli_main(["paper", "--horizon", "-1"])
     with pytest.raises(ValueError, match="horizon"):
         paper.run_all(float("nan"))
+
+
+def test_extra_controllers_run_every_case_labelled_by_their_law(tmp_path: pathlib.Path) -> None:
+    """A researcher's controllers join the comparison: from Python
+    (`run_all(extra=...)`) and from a JSON file (`--controllers`); each
+    runs every case on every plant, is labelled by its law, and equals its
+    own `simulate` on the same scenario."""
+    import smc
+
+    double = smc.Reaching2Smc(reaching=smc.DoublePower(2.0, 1.5, 3.0, 0.5))
+    power = smc.Reaching2Smc(reaching=smc.PowerRate(20.0, 0.6), switching=smc.Sign())
+    runs = paper.run_all(0.2, progress=False, pid_on_fopdt=False,
+                         extra={"double": double, "power": (power, "my power law")})
+    by = {(r.case, r.plant, r.controller): r for r in runs}
+    cases = {(r.case, r.plant) for r in runs}
+    assert len(cases) == 12
+    for case, plant in cases:
+        assert (case, plant, "double") in by and (case, plant, "power") in by
+    label = by[("step", "nominal", "double")].label
+    assert label == "reaching-law 2-SMC: DoublePower(k1=2, alpha1=1.5, k2=3, alpha2=0.5), Tanh(omega=1.5)"
+    assert by[("step", "nominal", "power")].label == "my power law"
+    # two reaching-law 2-SMCs with different laws: two labels
+    assert paper.law_label(double) != paper.law_label(power)
+    assert paper.law_label(smc.Prrl2Smc()) == "PRRL 2-SMC"
+    # the run is the controller's own simulation of the case
+    case = next(c for c in smc._native.paper_cases(0.2) if c["id"] == "step" and c["plant"] == "nominal")
+    own = smc.simulate(double, smc.Scenario.from_json(case["scenario"]))
+    assert np.array_equal(own.u, by[("step", "nominal", "double")].result.u)
+    with pytest.raises(ValueError, match="already"):
+        paper.run_all(0.2, progress=False, extra={"prrl": double})
+    with pytest.raises(TypeError, match="extra"):
+        paper.run_all(0.2, progress=False, extra={"x": lambda s: s})
+    # the same from a file, on the command line
+    spec = json.loads(double.to_json())
+    spec["label"] = "double power, from a file"
+    path = tmp_path / "mine.json"
+    path.write_text(json.dumps({"double": spec, "power": json.loads(power.to_json())}))
+    out = tmp_path / "paper"
+    assert cli_main(["paper", "--out", str(out), "--horizon", "0.2", "--no-progress", "--no-figures",
+                     "--no-mcap", "--controllers", str(path)]) == 0
+    text = (out / "metrics.md").read_text()
+    assert "double power, from a file" in text
+    assert "reaching-law 2-SMC: PowerRate(k=20, alpha=0.6), Sign" in text
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"x": {"controller": {"kind": "nonsense"}}}))
+    with pytest.raises(SystemExit):
+        cli_main(["paper", "--out", str(out), "--controllers", str(bad)])

@@ -48,7 +48,7 @@ from smc.paper.discretisation import (
     discretisation_study,
 )
 from smc.paper.faults import FAULTS, FaultRow, fault_study
-from smc.paper.metrics import METRIC_COLUMNS, PLANTS, PaperRun, run_all
+from smc.paper.metrics import METRIC_COLUMNS, PLANTS, PaperRun, law_label, load_controllers, run_all
 from smc.paper.report import main, write_outputs
 
 __all__ = [
@@ -67,6 +67,8 @@ __all__ = [
     "discretisation_study",
     "evaluate_claims",
     "fault_study",
+    "law_label",
+    "load_controllers",
     "main",
     "observer_study",
     "run_all",

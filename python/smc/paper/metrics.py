@@ -7,8 +7,9 @@ from __future__ import annotations
 import json
 import math
 import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -158,8 +159,102 @@ def compute_metrics(case: dict[str, Any], res: SimulationResult) -> dict[str, fl
     return m
 
 
+def _law(spec: Any) -> str:
+    """A member of a family as ``Name(param=value, ...)`` from its JSON
+    (``{"kind": "double_power", "k1": 2.0, ...}``), nested members too."""
+    if not isinstance(spec, dict) or "kind" not in spec:
+        return repr(spec)
+    name = "".join(w.capitalize() for w in str(spec["kind"]).split("_"))
+    args = ", ".join(
+        f"{k}={_law(v) if isinstance(v, dict) else (f'{v:g}' if isinstance(v, float) else v)}"
+        for k, v in spec.items()
+        if k != "kind"
+    )
+    return f"{name}({args})" if args else name
+
+
+def law_label(controller: _native.Controller) -> str:
+    """A label that names the controller's law, for tables and plots: the
+    family's label (``controller.label``), then the reaching law and the
+    switching function of the families that take them, with their
+    parameters: ``"reaching-law 2-SMC: DoublePower(k1=2, alpha1=1.5, k2=3,
+    alpha2=0.5), Tanh(omega=1.5)"``. Families without a law of their own
+    (the PRRL 2-SMC, the PID, ...) keep the family's label."""
+    spec = json.loads(controller.to_json())["controller"]
+    parts = [_law(spec[key]) for key in ("reaching", "switching") if isinstance(spec.get(key), dict)]
+    return f"{controller.label}: {', '.join(parts)}" if parts else controller.label
+
+
+def _extra_controllers(
+    extra: Mapping[str, Any] | Sequence[Any] | None, taken: set[str]
+) -> list[tuple[str, str, str]]:
+    """``(id, label, setup JSON)`` of the user's controllers for
+    ``run_all(extra=...)``, checked: each a ``smc.Controller`` (or a
+    ``(controller, label)`` pair), each id new."""
+    if extra is None:
+        return []
+    if isinstance(extra, Mapping):
+        items = list(extra.items())
+    elif isinstance(extra, Sequence) and not isinstance(extra, (str, bytes)):
+        items = [(f"extra_{i + 1}", c) for i, c in enumerate(extra)]
+    else:
+        raise TypeError(
+            "`extra` must be a mapping of id to controller or a sequence of controllers, "
+            f"got {type(extra).__name__}"
+        )
+    out = []
+    for cid, item in items:
+        label = None
+        if isinstance(item, tuple) and len(item) == 2:
+            item, label = item
+        if not isinstance(item, _native.Controller):
+            raise TypeError(f"`extra[{cid!r}]` must be an smc.Controller, got {type(item).__name__}")
+        if not isinstance(cid, str) or not cid.isidentifier():
+            raise ValueError(f"`extra`: the id {cid!r} must be an identifier (it names files)")
+        if cid in taken:
+            raise ValueError(f"`extra`: the id {cid!r} is already a controller of the comparison")
+        if label is not None and not isinstance(label, str):
+            raise TypeError(f"`extra[{cid!r}]`: the label must be a str, got {type(label).__name__}")
+        taken.add(cid)
+        out.append((cid, label if label is not None else law_label(item), item.to_json()))
+    return out
+
+
+def load_controllers(path: str | Path) -> dict[str, tuple[_native.Controller, str | None]]:
+    """The controllers of a JSON file for ``python -m smc paper
+    --controllers FILE``: an object mapping each id to a setup as
+    ``Controller.to_json()`` writes it, optionally with a ``"label"``
+    beside its fields (or a list of such setups, ids ``extra_1``, ...).
+    ``ValueError`` naming the file and the entry that does not build."""
+    text = Path(path).read_text()
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ValueError(f"`{path}`: not JSON ({e})") from None
+    if isinstance(data, list):
+        data = {f"extra_{i + 1}": d for i, d in enumerate(data)}
+    if not isinstance(data, dict):
+        raise ValueError(f"`{path}`: must hold an object of id to setup, or a list of setups")
+    out: dict[str, tuple[_native.Controller, str | None]] = {}
+    for cid, setup in data.items():
+        if not isinstance(setup, dict):
+            raise ValueError(f"`{path}`: the entry {cid!r} must be an object (a controller setup)")
+        setup = dict(setup)
+        label = setup.pop("label", None)
+        try:
+            ctrl = _native.Controller.from_json(json.dumps(setup))
+        except ValueError as e:
+            raise ValueError(f"`{path}`: the entry {cid!r}: {e}") from None
+        out[cid] = (ctrl, label)
+    return out
+
+
 def run_all(
-    horizon: float = 1.0, *, progress: bool = True, pid_on_fopdt: bool = True
+    horizon: float = 1.0,
+    *,
+    progress: bool = True,
+    pid_on_fopdt: bool = True,
+    extra: Mapping[str, Any] | Sequence[Any] | None = None,
 ) -> list[PaperRun]:
     """Simulates every case with every controller.
 
@@ -168,11 +263,19 @@ def run_all(
     its true dead time (case ``step``, plant ``fopdt``), and once more
     without the 12 V limit (plant ``fopdt_unlimited``), where the paper's
     PID overshoot claim is checked.
+
+    ``extra``: the user's controllers, run on every case and plant after
+    the comparison's own: a mapping of id (an identifier, new) to an
+    ``smc.Controller`` or a ``(controller, label)`` pair, or a sequence of
+    controllers (ids ``extra_1``, ...). Each is labelled by its law
+    (``law_label``) unless a label is given; on the drive-with-observer
+    plant it takes the plant's encoder observer, as every controller does.
     """
     if not isinstance(horizon, (int, float)) or not math.isfinite(horizon) or horizon <= 0:
         raise ValueError(f"`horizon` must be a positive finite number, got {horizon!r}")
     cases = list(_native.paper_cases(float(horizon)))
     controllers = list(_native.paper_controllers())
+    controllers += _extra_controllers(extra, {c[0] for c in controllers})
     jobs: list[tuple[dict[str, Any], str, str, str]] = [
         (case, cid, label, setup) for case in cases for cid, label, setup in controllers
     ]

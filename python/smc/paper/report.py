@@ -26,7 +26,7 @@ from smc.paper.discretisation import (
     study_summary,
 )
 from smc.paper.figures import _plot_all
-from smc.paper.metrics import METRIC_COLUMNS, PLANTS, PaperRun, run_all
+from smc.paper.metrics import METRIC_COLUMNS, PLANTS, PaperRun, load_controllers, run_all
 
 def observer_markdown(rows: Sequence[ObserverRow]) -> str:
     lines = [
@@ -262,6 +262,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--no-mcap", action="store_true", help="skip the MCAP logs")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument(
+        "--controllers",
+        default=None,
+        metavar="FILE",
+        help="also run the controllers of this JSON file (an object of id to setup, as "
+        "Controller.to_json() writes it, with an optional \"label\"), each labelled by its law",
+    )
+    parser.add_argument(
         "--results-doc",
         default=None,
         help="also write RESULTS.md to this path and claims.json beside it (e.g. docs/RESULTS.md)",
@@ -271,7 +278,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error("--horizon must be a positive number")
     out = Path(args.out)
     t0 = time.perf_counter()
-    runs = run_all(args.horizon, progress=not args.no_progress)
+    extra = None
+    if args.controllers:
+        try:
+            extra = load_controllers(args.controllers)
+        except (OSError, ValueError) as e:
+            parser.error(str(e))
+    runs = run_all(args.horizon, progress=not args.no_progress, extra=extra)
     command = "python -m smc paper" + ("" if args.horizon == 1.0 else f" --horizon {args.horizon}")
     written = write_outputs(
         runs, out, figures=not args.no_figures, mcap=not args.no_mcap, command=command
