@@ -954,6 +954,8 @@ class Controller:
         (default the design's, 800). Needs an encoder observer
         (`with_observer`); `enabled=False` removes the supervision.
         """
+    def set_observer_bandwidth(self, bandwidth: float) -> None:
+        ...
     def with_shaper(
         self, v_max: float | None = None, a_max: float | None = None, *, enabled: bool = True
     ) -> Controller:
@@ -1877,11 +1879,13 @@ class Design:
         up to `r_max` (rpm; default the design's operating speed, 1000 rpm
         for `Design.paper()`):
         `{"v_max": rpm/s, "a_max": rpm/s^2}`, for `Controller.with_shaper`.
-        `a_max = Cn ks / 2` (a reversal of `r''` changes the command by at
-        most the switching gain `ks`); `v_max` is the rate whose `An r'`
-        still fits in the command at `r_max` with the switching gain, the
-        disturbance bound and `a_max` (docs/DESIGN.md). `ValueError` naming
-        `r_max` when nothing is left for a rate at that speed.
+        `a_max = min(Cn ks / 2, lambda v_max)` (a reversal of `r''`
+        changes the command by at most the switching gain `ks`, and the
+        rate takes at least `1/lambda` to reach `v_max`); `v_max` is the
+        rate whose `An r'` still fits in the command at `r_max` with the
+        switching gain, the disturbance bound and `a_max` (docs/DESIGN.md).
+        `ValueError` naming `r_max` when nothing is left for a rate at that
+        speed.
         """
     def prrl(self) -> Prrl2Smc:
         """The PRRL 2-SMC of this design (an `smc.Prrl2Smc`)."""

@@ -138,7 +138,6 @@ pub const TANH32_ONE: f32 = 9.1;
 /// in the tests below).
 #[inline(always)]
 pub fn tanh_f32(x: f32) -> f32 {
-    use num_traits::Float;
     let a = x.abs();
     let t = if a < TANH32_SMALL {
         let w = a * a;

@@ -357,6 +357,17 @@ py_family! {
         fn to_rust(&self, float: &str, name: &str, form: &str) -> PyResult<String> {
             export_rust(&self.setup, float, name, form)
         }
+        /// Live re-tuning of the encoder observer's bandwidth (rad/s): its
+        /// gains become those of an observer built at `bandwidth`, its
+        /// estimate is kept (no restart), and the remaining error decays at
+        /// the new rate; `observer` and `to_json()` show the new bandwidth.
+        /// `ValueError` naming `bandwidth` (nothing changes), or `observer`
+        /// when the controller has none.
+        fn set_observer_bandwidth(&mut self, bandwidth: f64) -> PyResult<()> {
+            self.ctrl.set_observer_bandwidth(bandwidth).map_err(param_err)?;
+            self.setup.observer = self.setup.observer.map(|o| o.with_bandwidth(bandwidth));
+            Ok(())
+        }
         /// The encoder observer's plain-data form (dict), or `None`.
         #[getter]
         fn observer<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {

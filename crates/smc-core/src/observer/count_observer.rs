@@ -147,6 +147,16 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
         self.started = false;
     }
 
+    /// The state of `old` (estimate, anchor, command, whether started) in
+    /// this observer's matrices: for a live re-tuning, where only the
+    /// gains change.
+    pub(crate) fn take_state(&mut self, old: &Self) {
+        self.x = old.x;
+        self.anchor = old.anchor;
+        self.u = old.u;
+        self.started = old.started;
+    }
+
     #[inline(always)]
     pub(crate) fn speed_counts(&self) -> T {
         self.x[1]

@@ -154,6 +154,21 @@ impl<T: Real> ModelObserver<T> {
         self.bandwidth
     }
 
+    /// Live re-tuning: the four poles moved to `bandwidth` (rad/s), the
+    /// estimate kept. The observer becomes the one [`new`](Self::new)
+    /// builds at `bandwidth` (the same gains, bit for bit) holding this
+    /// one's state, so the next estimate continues from the last; the
+    /// error then decays at the new rate. On an error (those of `new`,
+    /// naming `bandwidth`) nothing changes. It runs the construction
+    /// (the model's matrix exponential and the pole placement, in `f64`),
+    /// so on a microcontroller call it between interrupts, not from one.
+    pub fn set_bandwidth(&mut self, bandwidth: T) -> Result<()> {
+        let mut fresh = Self::new(&self.model, self.encoder, self.core.dt, bandwidth)?;
+        fresh.core.take_state(&self.core);
+        *self = fresh;
+        Ok(())
+    }
+
     /// The encoder.
     pub fn encoder(&self) -> Encoder {
         self.encoder

@@ -536,3 +536,98 @@ fn feed_forward_passes_the_disturbance_estimate() {
         }
     }
 }
+
+/// A live re-tuning of the bandwidth: the observer gets the gains of one
+/// built at the new bandwidth, bit for bit, keeps its estimate (no
+/// restart: the next update corrects the estimate it had), and the remaining
+/// error then decays at the new rate (fitted within 1 %); a bad bandwidth
+/// is refused naming it, with nothing changed.
+#[test]
+fn bandwidth_retunes_live() {
+    let m = NominalModel::<f64>::paper();
+    let dt = 1e-4;
+    let enc = Encoder::new(1 << 24, 32).unwrap();
+    let u = 2.0;
+    let (v0, acc) = (0.2, 3.0);
+    let ramp = |t: f64| (v0 + acc * t, (v0 * t + 0.5 * acc * t * t) * 1000.0 / 60.0);
+    let (bw1, bw2, at) = (100.0, 1000.0, 100);
+    for model_based in [true, false] {
+        let motion = |t: f64| {
+            if model_based {
+                closed_form(&m, u, 0.0, t)
+            } else {
+                ramp(t)
+            }
+        };
+        let mut model_obs = ModelObserver::new(&m, enc, dt, bw1).unwrap();
+        let mut track = TrackingObserver::new(enc, dt, bw1)
+            .unwrap()
+            .without_dead_band();
+        let (y0, th0) = motion(0.0);
+        if model_based {
+            model_obs.init(count_of(th0, enc.cpr), y0 + 0.5);
+            model_obs.apply(u);
+        } else {
+            track.init(count_of(th0, enc.cpr), y0 + 0.5);
+        }
+        let mut errors = Vec::new();
+        let mut before = Estimate::<f64>::default();
+        for k in 1..3000 {
+            if k == at {
+                if model_based {
+                    let keep = model_obs;
+                    assert_eq!(
+                        model_obs.set_bandwidth(-1.0).unwrap_err().name(),
+                        "bandwidth"
+                    );
+                    assert_eq!(model_obs, keep);
+                    model_obs.set_bandwidth(bw2).unwrap();
+                    let fresh = ModelObserver::new(&m, enc, dt, bw2).unwrap();
+                    assert_eq!(model_obs.gains(), fresh.gains());
+                    assert_eq!(model_obs.bandwidth(), bw2);
+                    assert_eq!(model_obs.estimate(), keep.estimate());
+                } else {
+                    let keep = track;
+                    assert_eq!(
+                        track.set_bandwidth(f64::NAN).unwrap_err().name(),
+                        "bandwidth"
+                    );
+                    assert_eq!(track, keep);
+                    track.set_bandwidth(bw2).unwrap();
+                    let fresh = TrackingObserver::new(enc, dt, bw2).unwrap();
+                    assert_eq!(track.gains(), fresh.gains());
+                    assert_eq!(track.dead_band(), 0.0, "the dead-band choice is kept");
+                    assert_eq!(track.estimate(), keep.estimate());
+                }
+            }
+            let (y, th) = motion(k as f64 * dt);
+            let est = if model_based {
+                let e = model_obs.update(count_of(th, enc.cpr));
+                model_obs.apply(u);
+                e
+            } else {
+                track.update(count_of(th, enc.cpr))
+            };
+            if k == at {
+                // the error is still there to decay at the new rate
+                assert!((before.y - y).abs() > 1e-3, "{before:?} at {y}");
+            }
+            let kk = (k - at) as f64 * bw2 * dt;
+            if k >= at && (1.0..8.0).contains(&kk) {
+                errors.push(est.y - y);
+            }
+            before = est;
+        }
+        let stride = (1.0 / (bw2 * dt)).round() as usize;
+        let pole = if model_based {
+            fitted_pole::<4>(&errors, stride)
+        } else {
+            fitted_pole::<3>(&errors, stride)
+        };
+        let (rate, want) = (pole.ln(), -bw2 * dt);
+        assert!(
+            (rate / want - 1.0).abs() < 0.01,
+            "model {model_based}: fitted {rate} per sample after the re-tuning, designed {want}"
+        );
+    }
+}

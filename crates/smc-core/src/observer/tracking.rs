@@ -96,6 +96,21 @@ impl<T: Real> TrackingObserver<T> {
         self.bandwidth
     }
 
+    /// Live re-tuning: the triple pole moved to `bandwidth` (rad/s), the
+    /// estimate and the dead-band choice kept. The observer becomes the
+    /// one [`new`](Self::new) builds at `bandwidth` (the same gains and
+    /// dead band, bit for bit) holding this one's state. On an error
+    /// (those of `new`, naming `bandwidth`) nothing changes. Cheap (a
+    /// closed-form pole placement and one `exp`), but it is a
+    /// construction: call it between interrupts.
+    pub fn set_bandwidth(&mut self, bandwidth: T) -> Result<()> {
+        let mut fresh = Self::new(self.encoder, self.core.dt, bandwidth)?;
+        fresh.core.take_state(&self.core);
+        fresh.standstill = self.standstill;
+        *self = fresh;
+        Ok(())
+    }
+
     /// The encoder.
     pub fn encoder(&self) -> Encoder {
         self.encoder

@@ -736,6 +736,19 @@ impl AnyController {
         }
     }
 
+    /// Live re-tuning of the encoder observer's bandwidth (rad/s), its
+    /// estimate kept ([`AnyObserver::set_bandwidth`]). Errors: naming
+    /// `bandwidth` (nothing changes), or `observer` when there is none.
+    pub fn set_observer_bandwidth(&mut self, bandwidth: f64) -> Result<(), Error> {
+        match &mut self.observer {
+            Some(obs) => obs.set_bandwidth(bandwidth),
+            None => Err(Error::Inconsistent {
+                name: "observer",
+                why: "the controller has no encoder observer to re-tune",
+            }),
+        }
+    }
+
     /// The inner controller alone, where stepping it gives the outputs of
     /// stepping the whole: `y_dot_measured` says the caller gives `y'` at
     /// every sample, so the estimator passes the measurement through and

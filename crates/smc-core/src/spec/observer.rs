@@ -79,7 +79,29 @@ fn model_bandwidth(given: Option<f64>, omega_s: f64, dt: f64) -> f64 {
     given.unwrap_or_else(|| observer::model::default_bandwidth(omega_s, dt))
 }
 
+impl AnyObserver {
+    /// Live re-tuning of the bandwidth (rad/s), the estimate kept: the
+    /// member's `set_bandwidth`; on an error (naming `bandwidth`) nothing
+    /// changes.
+    pub fn set_bandwidth(&mut self, bandwidth: f64) -> Result<(), crate::Error> {
+        match self {
+            AnyObserver::Tracking(o) => o.set_bandwidth(bandwidth),
+            AnyObserver::Model(o) => o.set_bandwidth(bandwidth),
+        }
+    }
+}
+
 impl ObserverSpec {
+    /// The same spec with its bandwidth given (rad/s).
+    pub fn with_bandwidth(mut self, bw: f64) -> Self {
+        match &mut self {
+            ObserverSpec::Tracking { bandwidth, .. } | ObserverSpec::Model { bandwidth, .. } => {
+                *bandwidth = Some(bw);
+            }
+        }
+        self
+    }
+
     /// The counts per revolution and counter width of the encoder it
     /// expects, unchecked.
     pub fn encoder_cpr_bits(&self) -> (u32, u8) {
