@@ -8,7 +8,8 @@
 //! results are independent of the grouping.
 
 use motor_plant::batch::{
-    BatchSetup, Coefficients, LANES, LaneOutcome, MetricOptions, lane_plant, scalar_metrics,
+    BatchSetup, Coefficients, LANES, LaneOutcome, MetricOptions, lane_plant, scalar_chattering,
+    scalar_metrics,
 };
 use motor_plant::controllers::{ReachingSpec, SurfaceSpec, SwitchingSpec};
 use motor_plant::rng::Rng;
@@ -94,22 +95,30 @@ fn compare(
     seed: u64,
     bounds: (f64, f64, f64),
     opts: &MetricOptions,
-) -> ([f64; 12], usize, usize) {
-    let mut worst = [0.0f64; 12];
+) -> ([f64; 15], usize, usize) {
+    let mut worst = [0.0f64; 15];
     let (mut to_scalar, mut compared) = (0, 0);
     for (s, o, run) in lanes(setup, base, n, seed, bounds, opts) {
-        let want = scalar_metrics(&run, opts);
+        let mut want = [f64::NAN; 15];
+        want[..12].copy_from_slice(&scalar_metrics(&run, opts));
+        want[12..].copy_from_slice(&scalar_chattering(&run, opts));
         match o {
             LaneOutcome::NeedsScalar => {
                 assert!(left_the_common_path(&run), "{s:?}");
                 to_scalar += 1;
             }
-            LaneOutcome::Done { metrics } => {
+            LaneOutcome::Done {
+                metrics: m,
+                chattering,
+            } => {
+                let mut metrics = [f64::NAN; 15];
+                metrics[..12].copy_from_slice(&m);
+                metrics[12..].copy_from_slice(&chattering);
                 // a lane that the engine finished did not diverge, and
                 // took the common path throughout
                 assert!(!left_the_common_path(&run), "{s:?}");
                 compared += 1;
-                for j in 0..12 {
+                for j in 0..15 {
                     let (g, w) = (metrics[j], want[j]);
                     let rel = if g.is_nan() && w.is_nan() {
                         0.0
@@ -129,13 +138,14 @@ fn compare(
     (worst, to_scalar, compared)
 }
 
-fn assert_agree(name: &str, r: ([f64; 12], usize, usize)) {
+fn assert_agree(name: &str, r: ([f64; 15], usize, usize)) {
     let (worst, _, compared) = r;
     assert!(compared > 0, "{name}: nothing compared");
     for (j, w) in worst.iter().enumerate() {
         assert!(
             *w <= 1e-9,
-            "{name}: metric {j} (in the order of scalar_metrics) differs by {w:e} relative"
+            "{name}: metric {j} (in the order of scalar_metrics, then scalar_chattering) \
+             differs by {w:e} relative"
         );
     }
     println!("{name}: {compared} runs, worst {worst:?}");
@@ -307,7 +317,14 @@ fn grouping_does_not_matter() {
     let mut all = vec![LaneOutcome::Pending; plants.len()];
     b.run(&plants, &mut all);
     let bits = |o: &LaneOutcome| match o {
-        LaneOutcome::Done { metrics } => metrics.map(f64::to_bits).to_vec(),
+        LaneOutcome::Done {
+            metrics,
+            chattering,
+        } => metrics
+            .iter()
+            .chain(chattering)
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>(),
         other => panic!("{other:?}"),
     };
     for off in [1, 7, LANES - 1] {
@@ -348,7 +365,7 @@ fn huge_set_points_agree_or_go_to_the_scalar_path() {
         for (_, o, run) in &all {
             match *o {
                 LaneOutcome::NeedsScalar => flagged += 1,
-                LaneOutcome::Done { metrics } => {
+                LaneOutcome::Done { metrics, .. } => {
                     assert!(!left_the_common_path(run));
                     let want = scalar_metrics(run, &opts);
                     for (g, w) in metrics.iter().zip(&want) {
@@ -469,22 +486,39 @@ fn implicit_reaching_agrees() {
         let ieee = alpha == 0.5 && !matches!(switching, SwitchingSpec::Tanh { .. });
         if ieee {
             let mut compared = 0;
+            let mut worst_std = 0.0f64;
             for (s, o, run) in lanes(&setup, &Scenario::default(), 64, 13, paper_bounds(), &OPTS) {
                 let want = scalar_metrics(&run, &OPTS);
+                let offline = scalar_chattering(&run, &OPTS);
                 match o {
-                    LaneOutcome::Done { metrics } => {
+                    LaneOutcome::Done {
+                        metrics,
+                        chattering,
+                    } => {
                         compared += 1;
                         assert_eq!(
                             metrics.map(f64::to_bits),
                             want.map(f64::to_bits),
                             "{switching:?} {s:?}"
                         );
+                        // the same commands: the total variation and the
+                        // chattering index bit for bit, the streamed
+                        // standard deviation the two-pass one's of the
+                        // recorded window within 1e-12 relative
+                        assert_eq!(chattering[0].to_bits(), offline[0].to_bits());
+                        assert_eq!(chattering[1].to_bits(), offline[1].to_bits());
+                        let rel = (chattering[2] - offline[2]).abs() / offline[2];
+                        assert!(offline[2] > 0.0 && rel <= 1e-12, "{switching:?}: std {rel:e}");
+                        worst_std = worst_std.max(rel);
                     }
                     other => panic!("{other:?}"),
                 }
             }
             assert!(compared > 0);
-            println!("implicit reaching {switching:?}: {compared} runs bit for bit");
+            println!(
+                "implicit reaching {switching:?}: {compared} runs bit for bit, \
+                 streamed std within {worst_std:e}"
+            );
         } else {
             let r = compare(&setup, &Scenario::default(), 64, 13, paper_bounds(), &OPTS);
             assert_agree(&format!("implicit reaching alpha {alpha} {switching:?}"), r);

@@ -43,6 +43,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("RPM_PER_UNIT", smc_core::RPM_PER_UNIT)?;
     m.add("METRIC_NAMES", sim::METRIC_NAMES.to_vec())?;
+    m.add("MC_CHATTERING_NAMES", mc::MC_CHATTERING_NAMES.to_vec())?;
     m.add("SIGNAL_NAMES", sim::SIGNAL_NAMES.to_vec())?;
     // not in `__all__`: the units `SimulationResult.units` reads
     m.setattr("_SIGNAL_UNITS", sim::signal_units())?;
@@ -77,6 +78,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mc::Progress>()?;
     m.add_function(wrap_pyfunction!(mc::montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(mc::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(mc::sweep_controllers, m)?)?;
+    m.add_function(wrap_pyfunction!(mc::montecarlo_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(mc::py_run_seed, m)?)?;
     // tools
     m.add_class::<tools::Identification>()?;

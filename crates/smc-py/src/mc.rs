@@ -14,6 +14,7 @@
 //! (`batched`).
 
 mod batched;
+mod params;
 mod pool;
 mod runs;
 mod sweeps;
@@ -36,7 +37,8 @@ use crate::convert::{non_negative, param_err, u64_arg, usize_arg, value_error};
 use crate::sim::{MetricOptions, Scenario, is_nominal, uniform};
 use pool::{room, run_parallel};
 use runs::{check_span_in, put_rows, run_one, span_of};
-pub use sweeps::sweep;
+pub use runs::MC_CHATTERING_NAMES;
+pub use sweeps::{sweep, sweep_controllers};
 
 /// The seed of run `index` of a Monte Carlo with base seed `base`: two
 /// SplitMix64 steps, a bijection of `index` for a fixed `base`.
@@ -155,6 +157,107 @@ fn warn_tiny_bounds(py: Python<'_>, base: &CoreScenario, bounds: (f64, f64, f64)
     Ok(())
 }
 
+/// What a Monte Carlo draws per run: the scenario, the bounds of the
+/// nominal plant's deviations and the spread of the plant's parameters.
+struct Draws {
+    base: CoreScenario,
+    bounds: Option<(f64, f64, f64)>,
+    spread: Vec<(&'static str, SpreadBound)>,
+}
+
+impl Draws {
+    /// The checked arguments of a Monte Carlo's draw (`da_max`, `db_max`,
+    /// `dc_max` as `bounds`).
+    fn new(
+        py: Python<'_>,
+        scenario: &CoreScenario,
+        bounds: (f64, f64, f64),
+        uncertainty: Option<&Bound<'_, PyAny>>,
+        uncertainty_abs: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let bounds = (
+            non_negative("da_max", bounds.0)?,
+            non_negative("db_max", bounds.1)?,
+            non_negative("dc_max", bounds.2)?,
+        );
+        let bounds = (bounds != (0.0, 0.0, 0.0)).then_some(bounds);
+        let base = scenario.clone();
+        if bounds.is_some() && !is_nominal(&base) {
+            return Err(value_error(
+                "`da_max`, `db_max`, `dc_max`: deviations apply to the nominal plant only; \
+                 for any plant pass `uncertainty` (fractions) or `uncertainty_abs`",
+            ));
+        }
+        if let Some(b) = bounds {
+            warn_tiny_bounds(py, &base, b)?;
+        }
+        let spread = spread_of(&base.plant, uncertainty, uncertainty_abs)?;
+        Ok(Self {
+            base,
+            bounds,
+            spread,
+        })
+    }
+
+    /// The scenario of the run seeded `seed` (the deviations, the noise,
+    /// the plant) and the relative changes of the spread's parameters
+    /// (NaN where the draw is refused: the run keeps the scenario's plant).
+    fn scenario_of(&self, seed: u64) -> (CoreScenario, Vec<f64>) {
+        let mut s = seeded(&self.base, self.bounds, seed);
+        if self.spread.is_empty() {
+            return (s, Vec::new());
+        }
+        match draw_plant(&s.plant, &self.spread, stream_seed(seed, SPREAD_STREAM)) {
+            Ok((plant, devs)) => {
+                s.plant = plant;
+                (s, devs)
+            }
+            Err(_) => (s, vec![f64::NAN; self.spread.len()]),
+        }
+    }
+}
+
+/// The scenarios of Monte Carlo runs `start .. start + n_runs`, exactly as
+/// `montecarlo` with the same `scenario`, spread (`da_max`, `db_max`,
+/// `dc_max`, `uncertainty`, `uncertainty_abs`) and `seed` runs them: run
+/// `i`'s plant drawn, its deviations and its noise seeded from
+/// `run_seed(seed, i)`. `simulate(controller, scenarios[k])` is run
+/// `start + k` of the Monte Carlo, bit for bit on its scalar path.
+#[pyfunction]
+#[pyo3(signature = (scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn montecarlo_scenarios(
+    py: Python<'_>,
+    scenario: PyRef<'_, Scenario>,
+    n_runs: &Bound<'_, PyAny>,
+    da_max: f64,
+    db_max: f64,
+    dc_max: f64,
+    uncertainty: Option<&Bound<'_, PyAny>>,
+    uncertainty_abs: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    start: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<Scenario>> {
+    let n = usize_arg("n_runs", n_runs, 0, 10_000_000)?;
+    let base_seed = seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0);
+    let start = start.map(|s| u64_arg("start", s)).transpose()?.unwrap_or(0);
+    let draws = Draws::new(
+        py,
+        &scenario.spec,
+        (da_max, db_max, dc_max),
+        uncertainty,
+        uncertainty_abs,
+    )?;
+    let mut out = room(n, "n_runs")?;
+    for i in 0..n {
+        let seed = run_seed(base_seed, start.wrapping_add(i as u64));
+        out.push(Scenario {
+            spec: draws.scenario_of(seed).0,
+        });
+    }
+    Ok(out)
+}
+
 /// The scenario of Monte Carlo run seeded `seed`.
 fn seeded(base: &CoreScenario, bounds: Option<(f64, f64, f64)>, seed: u64) -> CoreScenario {
     let mut s = base.clone();
@@ -215,7 +318,7 @@ fn seeded(base: &CoreScenario, bounds: Option<(f64, f64, f64)>, seed: u64) -> Co
 /// scalar path; `"batched"` insists (an error naming what is not covered),
 /// `"scalar"` takes the scalar path.
 #[pyfunction]
-#[pyo3(signature = (controller, scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, engine = None))]
+#[pyo3(signature = (controller, scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, cutoff_hz = None, engine = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn montecarlo<'py>(
     py: Python<'py>,
@@ -238,6 +341,7 @@ pub fn montecarlo<'py>(
     t_end: Option<f64>,
     disturbance_at: Option<f64>,
     recovery_band: f64,
+    cutoff_hz: Option<f64>,
     engine: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = usize_arg("n_runs", n_runs, 0, 100_000_000)?;
@@ -247,39 +351,18 @@ pub fn montecarlo<'py>(
         .map(|t| usize_arg("n_threads", t, 1, 1024))
         .transpose()?;
     let opts = MetricOptions::new(band, window, reaching_eps)?;
-    let span = span_of(t_start, t_end, disturbance_at, recovery_band)?;
-    let bounds = (
-        non_negative("da_max", da_max)?,
-        non_negative("db_max", db_max)?,
-        non_negative("dc_max", dc_max)?,
-    );
-    let bounds = (bounds != (0.0, 0.0, 0.0)).then_some(bounds);
-    let base = scenario.spec.clone();
-    if bounds.is_some() && !is_nominal(&base) {
-        return Err(value_error(
-            "`da_max`, `db_max`, `dc_max`: deviations apply to the nominal plant only; \
-             for any plant pass `uncertainty` (fractions) or `uncertainty_abs`",
-        ));
-    }
-    if let Some(b) = bounds {
-        warn_tiny_bounds(py, &base, b)?;
-    }
-    let spread = spread_of(&base.plant, uncertainty, uncertainty_abs)?;
+    let span = span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?;
+    let draws = Draws::new(
+        py,
+        &scenario.spec,
+        (da_max, db_max, dc_max),
+        uncertainty,
+        uncertainty_abs,
+    )?;
+    let (base, spread) = (&draws.base, &draws.spread);
     let setup = controller.setup;
     // The scenario of run `seed`: the deviations, the noise, the plant.
-    let scenario_of = |seed: u64| -> (CoreScenario, Vec<f64>) {
-        let mut s = seeded(&base, bounds, seed);
-        if spread.is_empty() {
-            return (s, Vec::new());
-        }
-        match draw_plant(&s.plant, &spread, stream_seed(seed, SPREAD_STREAM)) {
-            Ok((plant, devs)) => {
-                s.plant = plant;
-                (s, devs)
-            }
-            Err(_) => (s, vec![f64::NAN; spread.len()]),
-        }
-    };
+    let scenario_of = |seed: u64| draws.scenario_of(seed);
     // Check the configuration once, up front, so that a bad one raises
     // rather than filling the result with failed runs.
     let probe = scenario_of(run_seed(base_seed, start)).0;

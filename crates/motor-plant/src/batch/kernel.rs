@@ -96,6 +96,13 @@ struct Group {
     reach_t: L,
     max_u: L,
     s_last: L,
+    // the chattering of the steady window: its first command (the shift
+    // of the sums), the sums of u - u_0 and (u - u_0)^2, and the total
+    // variation over the window
+    w_u0: L,
+    w_s1: L,
+    w_s2: L,
+    w_tv: L,
 }
 
 impl Group {
@@ -145,6 +152,10 @@ impl Group {
             reach_t: z,
             max_u: z,
             s_last: z,
+            w_u0: z,
+            w_s1: z,
+            w_s2: z,
+            w_tv: splat(-0.0),
         };
         for l in 0..LANES {
             let (a, b, cc) = plants.get(l).copied().unwrap_or(pad);
@@ -555,6 +566,8 @@ fn group_loop(
     let t_from = t_last - window;
     let (band, eps) = (c(b.opts.band), c(b.opts.reaching_eps));
     let mut sse_count = 0usize;
+    // the time of the window's first sample
+    let mut t_w0 = f64::NAN;
     let mut t_prev_s = 0.0;
     // some sample's r, r' or r'' was not finite (every lane to the scalar
     // path, whose step faults on it)
@@ -573,8 +586,12 @@ fn group_loop(
         let first = k == 0;
         let fm = Mk::splat(first);
         let in_window = t_s >= t_from;
+        let w_first = in_window && sse_count == 0;
         if in_window {
             sse_count += 1;
+        }
+        if w_first {
+            t_w0 = t_s;
         }
         let (t, t_prev, t_next) = (c(t_s), c(t_prev_s), c((k + 1) as f64 * dt));
         let dts = c(t_s - t_prev_s);
@@ -713,6 +730,20 @@ fn group_loop(
             g.y_min[js] = min_nn(g.y_min[j], y);
             if in_window {
                 g.sse[j] = g.sse[j] + (r_rpm - y);
+                // the chattering of the window, as `steady_chattering` on
+                // the recorded command: the total variation in the
+                // scalar order, the standard deviation from sums shifted
+                // by the window's first command (d exact by Sterbenz's
+                // lemma near it, so the sums hold no cancellation of the
+                // mean)
+                if w_first {
+                    g.w_u0[j] = u;
+                } else {
+                    g.w_tv[j] = g.w_tv[j] + (u - g.u_prev[j]).abs();
+                }
+                let d = u - g.w_u0[j];
+                g.w_s1[j] = g.w_s1[j] + d;
+                g.w_s2[j] = g.w_s2[j] + d * d;
             }
             // the integrals and sums, from the second sample on
             if !first {
@@ -770,9 +801,26 @@ fn group_loop(
         } else {
             LaneOutcome::Done {
                 metrics: finish(&g, l, n, r_fin_s, count, b.opts.reaching_eps),
+                chattering: finish_chattering(&g, l, n, count, t_last - t_w0),
             }
         };
     }
+}
+
+/// The chattering of lane `l` at the end of a run of `n` samples with
+/// `count` samples in the steady window, of duration `span` (s), as
+/// `scalar_chattering` gives it: total variation, chattering index
+/// (`Series::chattering_index`: the total variation over the window's
+/// duration) and standard deviation (population, from the shifted sums:
+/// `sqrt((S2 - S1 (S1 / count)) / count)`).
+fn finish_chattering(g: &Group, l: usize, n: usize, count: f64, span: f64) -> [f64; 3] {
+    if n < 2 || count < 2.0 {
+        return [f64::NAN; 3];
+    }
+    let at = |v: &L| v[l / W].0[l % W];
+    let (tv, s1, s2) = (at(&g.w_tv), at(&g.w_s1), at(&g.w_s2));
+    let var = ((s2 - s1 * (s1 / count)) / count).max(0.0);
+    [tv, tv / span, var.sqrt()]
 }
 
 /// The metrics of lane `l` at the end of a run of `n` samples, as

@@ -29,7 +29,14 @@
 //! - the metrics: the twelve of a Monte Carlo row over the whole run (rise
 //!   and settling time, overshoot, steady-state error, IAE, ISE, ITAE,
 //!   total variation, control energy, reaching time, max `|u|`, final
-//!   speed), with any band, window and reaching threshold.
+//!   speed), with any band, window and reaching threshold, and the
+//!   chattering of the command over the steady window of the steady-state
+//!   error ([`scalar_chattering`]: total variation, chattering index and
+//!   standard deviation, streamed: the sums of `u - u_0` and `(u - u_0)^2`
+//!   about the window's first command `u_0`, equal to the two-pass
+//!   standard deviation of the recorded window within 1e-12 relative,
+//!   tested); the RMS above a cutoff, a spectral metric, is not streamed
+//!   (not covered).
 //!
 //! # Layout and lanes
 //!
@@ -475,6 +482,10 @@ pub enum LaneOutcome {
     Done {
         /// The metrics.
         metrics: [f64; 12],
+        /// The chattering of the command over the steady window, in the
+        /// order of [`scalar_chattering`]: total variation (V), chattering
+        /// index (V/s), standard deviation (V).
+        chattering: [f64; 3],
     },
     /// The run diverged, or took a path the batched step does not
     /// reproduce (a fault or a restart of the controller), or may have
@@ -483,6 +494,23 @@ pub enum LaneOutcome {
 }
 
 mod kernel;
+
+/// The chattering of a recorded scalar run, as the Monte Carlo's row
+/// defines it (the reference the batched engine reproduces):
+/// [`steady_chattering`](crate::metrics::steady_chattering) of the command
+/// `u` over the steady window of the step metrics (the last `window`
+/// seconds, default the last 10 % of the run): total variation (V),
+/// chattering index (V/s), standard deviation (V); all NaN for a diverged
+/// run or a window of fewer than 2 samples.
+pub fn scalar_chattering(run: &crate::Run, opts: &MetricOptions) -> [f64; 3] {
+    let n = run.t.len();
+    if n < 2 || run.diverged_at.is_some() {
+        return [f64::NAN; 3];
+    }
+    let duration = run.t[n - 1] - run.t[0];
+    let window = opts.window.unwrap_or(0.1 * duration).max(f64::MIN_POSITIVE);
+    crate::metrics::steady_chattering(&run.t, &run.u, window)
+}
 
 /// The metrics of a recorded scalar run, as the Monte Carlo's row defines
 /// them (the reference the batched engine reproduces): all NaN for a

@@ -390,3 +390,55 @@ impl ChatteringMetrics {
         }
     }
 }
+
+/// The steady window of the step metrics: the index range of the samples
+/// with `t >= t.last() - window` (`window` in s), where
+/// [`crate::metrics::Series::steady_state_error`] takes its mean. Empty for
+/// an empty `t`.
+pub fn step_window(t: &[f64], window: f64) -> core::ops::Range<usize> {
+    let Some(&last) = t.last() else {
+        return 0..0;
+    };
+    let from = last - window;
+    t.partition_point(|&x| x < from)..t.len()
+}
+
+/// The chattering of the command `u` (V) over the steady window of the
+/// step metrics ([`step_window`]`(t, window)`, the last `window` seconds,
+/// where the steady-state error is taken), as a Monte Carlo row holds
+/// it: `[total variation (V), chattering index (V/s), standard deviation
+/// (V)]`, each exactly [`Signal::total_variation`],
+/// [`Series::chattering_index`] and [`Signal::std_dev`] of the window's
+/// samples. All NaN where the window holds fewer than 2 samples, a sample
+/// of `u` there is not finite, `t` and `u` differ in length or `t` does
+/// not increase strictly over the window.
+pub fn steady_chattering(t: &[f64], u: &[f64], window: f64) -> [f64; 3] {
+    let nan = [f64::NAN; 3];
+    if t.len() != u.len() {
+        return nan;
+    }
+    let w = step_window(t, window);
+    match Series::new(&t[w.clone()], "u", &u[w]) {
+        Ok(s) => [
+            s.signal().total_variation(),
+            s.chattering_index(),
+            s.signal().std_dev(),
+        ],
+        Err(_) => nan,
+    }
+}
+
+/// [`UniformSeries::rms_above_cutoff`]`(cutoff_hz)` (mean removed) of the
+/// command `u` over the steady window of the step metrics
+/// ([`step_window`]), V; NaN where the window is not a uniform series of
+/// at least 2 finite samples or `cutoff_hz` is out of its range.
+pub fn steady_rms_above_cutoff(t: &[f64], u: &[f64], window: f64, cutoff_hz: f64) -> f64 {
+    if t.len() != u.len() {
+        return f64::NAN;
+    }
+    let w = step_window(t, window);
+    Series::new(&t[w.clone()], "u", &u[w])
+        .and_then(Series::uniform)
+        .and_then(|s| s.rms_above_cutoff(cutoff_hz))
+        .unwrap_or(f64::NAN)
+}

@@ -33,7 +33,7 @@ pub mod step;
 
 pub use chattering::{
     ChatteringMetrics, DEFAULT_CUTOFF_HZ, DEFAULT_WINDOW_FRACTION, Detrend, UNIFORM_RTOL,
-    UniformSeries, steady_window,
+    UniformSeries, steady_chattering, steady_rms_above_cutoff, steady_window, step_window,
 };
 pub use step::{Recovery, StepMetrics, StepResponse};
 

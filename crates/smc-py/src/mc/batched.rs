@@ -49,6 +49,11 @@ pub(super) fn choose(
         Err(batch::NotCovered(
             "metrics over a span (t_start, t_end or disturbance_at)",
         ))
+    } else if span.cutoff_hz.is_some() {
+        Err(batch::NotCovered(
+            "the RMS of the command above a cutoff (`cutoff_hz`), a spectral metric of the \
+             recorded command",
+        ))
     } else {
         let o = batch::MetricOptions {
             band: opts.band,
@@ -123,8 +128,12 @@ where
                             // or not; one that did not settle is redone on
                             // the scalar path, which records the command
                             // `failed_saturated` reads
-                            LaneOutcome::Done { metrics } if !metrics[SETTLING].is_nan() => Row {
+                            LaneOutcome::Done {
                                 metrics,
+                                chattering: [tv, ci, sd],
+                            } if !metrics[SETTLING].is_nan() => Row {
+                                metrics,
+                                chattering: [tv, ci, sd, f64::NAN],
                                 ok: true,
                                 diverged: false,
                                 recovery: [f64::NAN; 2],

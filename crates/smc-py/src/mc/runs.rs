@@ -20,6 +20,9 @@ use crate::sim::{METRIC_NAMES, MetricOptions, metrics_of, metrics_of_signals};
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Row {
     pub(super) metrics: [f64; 12],
+    /// The chattering of the command over the steady window (see
+    /// [`MC_CHATTERING_NAMES`]); the RMS above the cutoff NaN without one.
+    pub(super) chattering: [f64; 4],
     pub(super) ok: bool,
     pub(super) diverged: bool,
     pub(super) recovery: [f64; 2],
@@ -30,12 +33,51 @@ impl Row {
     pub(super) fn failed() -> Self {
         Row {
             metrics: [f64::NAN; 12],
+            chattering: [f64::NAN; 4],
             ok: false,
             diverged: false,
             recovery: [f64::NAN; 2],
             failed_saturated: false,
         }
     }
+}
+
+/// Names of the chattering columns of a Monte Carlo or a sweep, in the
+/// order of [`Row::chattering`]: over the steady window of the step
+/// metrics (the last `window` seconds of the span, default its last 10 %,
+/// where the steady-state error is taken), the total variation of the
+/// command `u` (V), its chattering index (total variation per second,
+/// V/s), its standard deviation (V) and, with `cutoff_hz` only (a
+/// spectral metric, scalar path), its RMS above the cutoff (V).
+pub const MC_CHATTERING_NAMES: [&str; 4] = [
+    "steady_total_variation",
+    "steady_chattering_index",
+    "steady_std_u",
+    "steady_rms_above_cutoff",
+];
+
+/// The chattering columns of `run` over `span` (see
+/// [`MC_CHATTERING_NAMES`]): motor-plant's `steady_chattering` of the
+/// command over the steady window of the span's step metrics, and with a
+/// cutoff its `steady_rms_above_cutoff`; all NaN for a diverged run or a
+/// span of fewer than 2 samples.
+pub(super) fn chattering_of_run(run: &CoreRun, opts: &MetricOptions, span: &Span) -> [f64; 4] {
+    let nan = [f64::NAN; 4];
+    let (i0, i1) = span.range(&run.t);
+    if run.diverged_at.is_some() || run.u.len() != run.t.len() || i1 < i0 + 2 {
+        return nan;
+    }
+    let (t, u) = (&run.t[i0..i1], &run.u[i0..i1]);
+    let duration = t[t.len() - 1] - t[0];
+    let window = opts
+        .window
+        .unwrap_or(0.1 * duration)
+        .max(f64::MIN_POSITIVE);
+    let [tv, ci, sd] = motor_plant::metrics::steady_chattering(t, u, window);
+    let rms = span.cutoff_hz.map_or(f64::NAN, |c| {
+        motor_plant::metrics::steady_rms_above_cutoff(t, u, window, c)
+    });
+    [tv, ci, sd, rms]
 }
 
 /// Index of the settling time in the metrics of a row.
@@ -96,6 +138,9 @@ pub(super) struct Span {
     pub(super) t_end: Option<f64>,
     pub(super) disturbance_at: Option<f64>,
     pub(super) recovery_band: f64,
+    /// The cutoff (Hz) of the column `steady_rms_above_cutoff`; `None`:
+    /// no such column.
+    pub(super) cutoff_hz: Option<f64>,
 }
 
 impl Span {
@@ -166,6 +211,7 @@ pub(super) fn run_one(
             let limit = voltage_limit(setup, scenario);
             Row {
                 metrics,
+                chattering: chattering_of_run(run, opts, span),
                 ok: true,
                 diverged: run.diverged_at.is_some(),
                 recovery,
@@ -208,6 +254,13 @@ pub(super) fn put_rows(
             )?;
         }
     }
+    let n_chattering = if span.cutoff_hz.is_some() { 4 } else { 3 };
+    for (j, name) in MC_CHATTERING_NAMES.iter().enumerate().take(n_chattering) {
+        d.set_item(
+            *name,
+            column(rows, param, |r| r.chattering[j])?.into_pyarray(py),
+        )?;
+    }
     d.set_item("ok", column(rows, param, |r| r.ok)?.into_pyarray(py))?;
     d.set_item(
         "diverged",
@@ -225,7 +278,9 @@ pub(super) fn span_of(
     t_end: Option<f64>,
     disturbance_at: Option<f64>,
     recovery_band: f64,
+    cutoff_hz: Option<f64>,
 ) -> PyResult<Span> {
+    let cutoff_hz = cutoff_hz.map(|c| non_negative("cutoff_hz", c)).transpose()?;
     let t_start = t_start.map(|x| non_negative("t_start", x)).transpose()?;
     let t_end = t_end.map(|x| non_negative("t_end", x)).transpose()?;
     let disturbance_at = disturbance_at
@@ -243,6 +298,7 @@ pub(super) fn span_of(
         t_end,
         disturbance_at,
         recovery_band: crate::convert::positive("recovery_band", recovery_band)?,
+        cutoff_hz,
     })
 }
 
@@ -251,6 +307,15 @@ pub(super) fn span_of(
 /// after it, would leave nothing to measure (every run NaN, yet `ok`),
 /// where `disturbance_recovery` refuses the same `t_dist`.
 pub(super) fn check_span_in(span: &Span, scenario: &CoreScenario) -> PyResult<()> {
+    if let Some(c) = span.cutoff_hz
+        && c >= 0.5 / scenario.dt
+    {
+        return Err(value_error(format!(
+            "`cutoff_hz` ({c} Hz) must lie below the Nyquist frequency of the scenario's \
+             sample period, {} Hz",
+            0.5 / scenario.dt
+        )));
+    }
     let n = scenario.samples();
     let t_last = n.saturating_sub(1) as f64 * scenario.dt;
     if let Some(at) = span.disturbance_at

@@ -4,56 +4,30 @@
 use motor_plant::controllers::ControllerSetup;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde_json::Value;
 
 use super::Progress;
+use super::params::{check_name, set_param};
 use super::pool::run_parallel;
 use super::runs::{check_span_in, put_rows, run_one, span_of};
 use crate::controllers::Controller;
 use crate::convert::{finite, usize_arg, value_error};
 use crate::sim::{MetricOptions, Scenario};
 
-/// Where parameter `name` lives in the JSON form of a setup.
-fn set_param(setup: &mut Value, name: &str, value: f64) -> Result<(), String> {
-    let v = serde_json::Number::from_f64(value)
-        .map(Value::Number)
-        .ok_or_else(|| format!("value of `{name}` must be finite"))?;
-    if name == "dt" {
-        return Err("`dt` cannot be swept (it must equal the scenario's)".to_owned());
-    }
-    if name == "u_max"
-        && let Some(obj) = setup.as_object_mut()
-    {
-        obj.insert(name.to_owned(), v);
-        return Ok(());
-    }
-    let ctrl = setup
-        .get_mut("controller")
-        .and_then(Value::as_object_mut)
-        .ok_or_else(|| "setup has no controller".to_owned())?;
-    if ctrl.contains_key(name) && name != "kind" {
-        ctrl.insert(name.to_owned(), v);
-        return Ok(());
-    }
-    if let Some(surface) = ctrl.get_mut("surface").and_then(Value::as_object_mut)
-        && surface.contains_key(name)
-    {
-        surface.insert(name.to_owned(), v);
-        return Ok(());
-    }
-    Err(format!(
-        "`{name}` is not a numeric parameter of this controller"
-    ))
-}
-
 /// Parameter sweep: one run of `scenario` per row of `values` (shape
 /// `(n_points, len(names))`), with the controller's parameters `names` set
-/// to the row (names as in the controller's keywords, e.g. `"k"`,
-/// `"alpha"`, `"beta"`, `"lambda1"`, `"u_max"`). Every point is validated
-/// before any runs. Returns a dict of metric arrays plus `ok`, `diverged`,
-/// `failed_saturated` (as for `montecarlo`).
+/// to the row. A name is plain, a numeric field of the controller
+/// (`"k"`, `"alpha"`, `"lambda1"`), `"u_max"` or a field of its surface
+/// (`"beta"`, `"kp"`), or dotted, a path into the controller's JSON
+/// (`to_json()`): `"reaching.k2"`, `"switching.omega"`, `"surface.kd"`,
+/// and from the setup's root `"estimator.tau"`, `"observer.<field>"`,
+/// `"model.an"`. Only numbers are sweepable (not a kind, a
+/// discretisation, a boolean), nor `dt`; an unknown name raises
+/// `ValueError` listing the valid ones. Every point is validated before
+/// any runs. Returns a dict of metric arrays, the chattering columns
+/// (`MC_CHATTERING_NAMES`), `ok`, `diverged`, `failed_saturated` (as for
+/// `montecarlo`).
 #[pyfunction]
-#[pyo3(signature = (controller, scenario, names, values, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02))]
+#[pyo3(signature = (controller, scenario, names, values, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, cutoff_hz = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -70,12 +44,13 @@ pub fn sweep<'py>(
     t_end: Option<f64>,
     disturbance_at: Option<f64>,
     recovery_band: f64,
+    cutoff_hz: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n_threads = n_threads
         .map(|t| usize_arg("n_threads", t, 1, 1024))
         .transpose()?;
     let opts = MetricOptions::new(band, window, reaching_eps)?;
-    let span = span_of(t_start, t_end, disturbance_at, recovery_band)?;
+    let span = span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?;
     if names.is_empty() {
         return Err(value_error("`names` must not be empty"));
     }
@@ -104,6 +79,9 @@ pub fn sweep<'py>(
             "parameter `dt`: the controller's dt differs from the scenario's",
         ));
     }
+    for name in &names {
+        check_name(&base, name).map_err(|e| value_error(format!("`names`: {e}")))?;
+    }
     let mut setups = Vec::with_capacity(view.nrows());
     for (i, row) in view.rows().into_iter().enumerate() {
         let mut v = base.clone();
@@ -129,5 +107,78 @@ pub fn sweep<'py>(
     )?;
     let d = PyDict::new(py);
     put_rows(py, &d, &rows, "values", &span)?;
+    Ok(d)
+}
+
+/// One run of `scenario` per controller of `controllers` (a sequence of
+/// controllers, built by the caller, e.g. by a factory per point of a
+/// grid), with the results of `sweep` (the metric arrays, the chattering
+/// columns, `ok`, `diverged`, `failed_saturated`), in the order of
+/// `controllers`. Every controller is checked against the scenario (its
+/// `dt`, its sensor) before any run; an error names its index.
+#[pyfunction]
+#[pyo3(signature = (controllers, scenario, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, cutoff_hz = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_controllers<'py>(
+    py: Python<'py>,
+    controllers: &Bound<'py, PyAny>,
+    scenario: PyRef<'py, Scenario>,
+    n_threads: Option<&Bound<'py, PyAny>>,
+    progress: Option<PyRef<'py, Progress>>,
+    band: f64,
+    window: Option<f64>,
+    reaching_eps: f64,
+    t_start: Option<f64>,
+    t_end: Option<f64>,
+    disturbance_at: Option<f64>,
+    recovery_band: f64,
+    cutoff_hz: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let n_threads = n_threads
+        .map(|t| usize_arg("n_threads", t, 1, 1024))
+        .transpose()?;
+    let opts = MetricOptions::new(band, window, reaching_eps)?;
+    let span = span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?;
+    let scenario = scenario.spec.clone();
+    check_span_in(&span, &scenario)?;
+    let items = controllers.try_iter().map_err(|_| {
+        crate::convert::type_error("`controllers` must be a sequence of controllers")
+    })?;
+    let mut setups: Vec<ControllerSetup> = Vec::new();
+    for (i, item) in items.enumerate() {
+        let item = item?;
+        let c = item.cast::<Controller>().map_err(|_| {
+            crate::convert::type_error(format!(
+                "`controllers[{i}]` must be a controller, not {}",
+                item.get_type()
+                    .name()
+                    .map_or_else(|_| "?".to_owned(), |n| n.to_string())
+            ))
+        })?;
+        let setup = c.borrow().setup;
+        setup
+            .check_sensor(&scenario.sensor)
+            .map_err(|e| value_error(format!("`controllers[{i}]`: {e}")))?;
+        if (setup.dt - scenario.dt).abs() > 1e-9 * scenario.dt {
+            return Err(value_error(format!(
+                "`controllers[{i}]`: its dt ({}) differs from the scenario's ({})",
+                setup.dt, scenario.dt
+            )));
+        }
+        setup
+            .build()
+            .map_err(|e| value_error(format!("`controllers[{i}]`: {e}")))?;
+        setups.push(setup);
+    }
+    let rows = run_parallel(
+        py,
+        setups.len(),
+        "controllers",
+        n_threads,
+        progress.as_deref(),
+        |i, run| run_one(&setups[i], &scenario, &opts, &span, run),
+    )?;
+    let d = PyDict::new(py);
+    put_rows(py, &d, &rows, "controllers", &span)?;
     Ok(d)
 }
