@@ -19,6 +19,7 @@ from smc._native import (
     EncoderObserver,
     chattering_metrics,
     METRIC_NAMES,
+    MC_CHATTERING_NAMES,
     RPM_PER_UNIT,
     SIGNAL_NAMES,
     Controller,
@@ -59,7 +60,16 @@ from smc.interop import (
     model_from_coefficients,
     model_from_transfer_function,
 )
-from smc.batch import MonteCarloResult, grid, montecarlo, run_shard, sweep
+from smc.batch import (
+    MonteCarloResult,
+    draw_plants,
+    draw_scenarios,
+    grid,
+    montecarlo,
+    run_shard,
+    sweep,
+    sweep_factory,
+)
 from smc.results import SimulationResult, simulate
 
 # design for any plant, Monte Carlo summaries, plots of runs, recorded
@@ -119,6 +129,7 @@ __all__ = [
     "EncoderObserver",
     "chattering_metrics",
     "METRIC_NAMES",
+    "MC_CHATTERING_NAMES",
     "RPM_PER_UNIT",
     "SIGNAL_NAMES",
     "ConstantReference",
@@ -166,6 +177,8 @@ __all__ = [
     "__version__",
     "control_energy",
     "disturbance_recovery",
+    "draw_plants",
+    "draw_scenarios",
     "grid",
     "iae",
     "identify_step",
@@ -185,6 +198,7 @@ __all__ = [
     "simulate",
     "steady_state_error",
     "sweep",
+    "sweep_factory",
     "total_variation",
     # design for any plant, Monte Carlo summaries, plots, load disturbances
     "Design",

@@ -35,14 +35,27 @@ from smc.results import _Arrays
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
-__all__ = ["MonteCarloResult", "MonteCarloSummary", "montecarlo", "sweep", "run_shard"]
+__all__ = [
+    "MonteCarloResult",
+    "MonteCarloSummary",
+    "montecarlo",
+    "sweep",
+    "sweep_factory",
+    "grid",
+    "draw_plants",
+    "draw_scenarios",
+    "run_shard",
+]
 
 _POLL_S = 0.05
 
 
 class MonteCarloResult(_Arrays):
     """Per-run arrays of a Monte Carlo or a sweep: the metrics (see
-    ``smc.METRIC_NAMES``), ``ok`` (the run could be built and simulated),
+    ``smc.METRIC_NAMES``), the chattering of the command over the steady
+    window (see ``smc.MC_CHATTERING_NAMES``: ``steady_total_variation``,
+    ``steady_chattering_index``, ``steady_std_u``, and with ``cutoff_hz``
+    ``steady_rms_above_cutoff``), ``ok`` (the run could be built and simulated),
     ``diverged``, ``failed_saturated`` (the run did not settle, or did not
     recover from the disturbance, with the actuator held at its voltage
     limit: see :class:`MonteCarloSummary`), and for a Monte Carlo ``run``, ``seed``, ``da``, ``db``,
@@ -145,6 +158,10 @@ METRIC_UNITS = {
     "reaching_time": "s",
     "max_abs_u": "V",
     "final_speed": "rpm",
+    "steady_total_variation": "V",
+    "steady_chattering_index": "V/s",
+    "steady_std_u": "V",
+    "steady_rms_above_cutoff": "V",
     "peak_deviation": "rpm",
     "recovery_time": "s",
     "da": "1/s",
@@ -369,9 +386,14 @@ def run_shard(payload: str) -> dict[str, npt.NDArray[Any]]:
     its columns. Module-level and given plain data, so it pickles for any
     executor."""
     p = json.loads(payload)
-    controller = _native.Controller.from_json(p["controller"])
     scenario = _native.Scenario.from_json(p["scenario"])
     opts = p["metrics"]
+    if p["kind"] == "controllers":
+        controllers = [_native.Controller.from_json(c) for c in p["controllers"]]
+        return dict(
+            _native.sweep_controllers(controllers, scenario, n_threads=p["n_threads"], **opts)
+        )
+    controller = _native.Controller.from_json(p["controller"])
     if p["kind"] == "montecarlo":
         return dict(
             _native.montecarlo(
@@ -450,6 +472,7 @@ def montecarlo(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
+    cutoff_hz: float | None = None,
     engine: str = "auto",
 ) -> MonteCarloResult:
     """``n_runs`` closed-loop runs of ``controller`` (default ``Prrl2Smc()``)
@@ -481,6 +504,19 @@ def montecarlo(
     settle (or recover) with the actuator held at its voltage limit.
     ``summary()`` counts the runs by outcome and tabulates the metrics.
 
+    Chattering, per run, of the command ``u`` over the steady window of
+    the step metrics (the last ``window`` seconds of the span, default its
+    last 10 %: where the steady-state error is taken; not the last 40 % of
+    ``SimulationResult.metrics()``'s ``chattering_window``):
+    ``steady_total_variation`` (V), ``steady_chattering_index`` (V/s, the
+    total variation per second of the window), ``steady_std_u`` (V,
+    population standard deviation) and, with ``cutoff_hz`` (Hz, below the
+    Nyquist frequency), ``steady_rms_above_cutoff`` (V, the RMS of the
+    window's content above the cutoff, mean removed: a spectral metric of
+    the recorded command, so ``cutoff_hz`` takes the scalar path, and
+    ``engine="batched"`` refuses it). The batched engine streams the other
+    three while the runs go.
+
     ``n_threads`` (default all cores) sizes the Rust pool; the result does
     not depend on it. With ``executor``, the runs are split into ``shards``
     contiguous index ranges (default: 4 per worker, or 8) submitted as
@@ -511,6 +547,7 @@ def montecarlo(
         "t_end": t_end,
         "disturbance_at": disturbance_at,
         "recovery_band": recovery_band,
+        "cutoff_hz": cutoff_hz,
         "engine": engine,
     }
     spread: dict[str, Any] = {
@@ -583,14 +620,34 @@ def _default_shards(executor: Executor) -> int:
     return 4 * int(workers) if isinstance(workers, int) and workers > 0 else 8
 
 
-def grid(**axes: Sequence[float] | npt.ArrayLike) -> tuple[list[str], npt.NDArray[np.float64]]:
+def grid(
+    axes: Mapping[str, Sequence[float] | npt.ArrayLike] | None = None,
+    /,
+    **kw_axes: Sequence[float] | npt.ArrayLike,
+) -> tuple[list[str], npt.NDArray[np.float64]]:
     """The cartesian product of parameter axes, as ``(names, values)`` with
-    one row per point (the last axis varying fastest)."""
-    if not axes:
+    one row per point (the last axis varying fastest). The axes are given
+    as keywords (``grid(k=[10, 20], alpha=[0.3, 0.7])``) or as a mapping,
+    whose names may be dotted paths into the controller's JSON, which
+    keywords cannot spell (``grid({"reaching.k2": [1, 2], "k": [10,
+    20]})``), or both (the mapping's axes first); a name given twice raises
+    ``ValueError``."""
+    if axes is not None and not isinstance(axes, Mapping):
+        raise TypeError(
+            f"grid() takes a mapping of axes (name: values), not {type(axes).__name__}"
+        )
+    merged: dict[str, Sequence[float] | npt.ArrayLike] = dict(axes or {})
+    for k, v in kw_axes.items():
+        if k in merged:
+            raise ValueError(f"axis `{k}` is given twice (in the mapping and as a keyword)")
+        merged[k] = v
+    if not merged:
         raise ValueError("grid() needs at least one axis")
-    names = list(axes)
+    names = list(merged)
     arrays = []
-    for k, v in axes.items():
+    for k, v in merged.items():
+        if not isinstance(k, str):
+            raise TypeError(f"axis names must be strings, not {type(k).__name__}")
         a = np.asarray(v, dtype=np.float64)
         if a.ndim != 1 or a.size == 0:
             raise ValueError(f"`{k}` must be a non-empty 1-D sequence of numbers")
@@ -599,9 +656,67 @@ def grid(**axes: Sequence[float] | npt.ArrayLike) -> tuple[list[str], npt.NDArra
     return names, np.stack([m.ravel() for m in mesh], axis=1)
 
 
+def _points(
+    axes: object, kw_axes: Mapping[str, Sequence[float] | npt.ArrayLike]
+) -> tuple[list[str], npt.NDArray[np.float64]]:
+    """The points of a sweep: a grid of ``axes`` (a mapping) and
+    ``kw_axes``, or ``axes`` as ``(names, values)`` points (what
+    :func:`grid` returns, or any rows)."""
+    if isinstance(axes, tuple):
+        if kw_axes:
+            raise ValueError("give the points as `(names, values)` or as axes, not both")
+        if len(axes) != 2:
+            raise ValueError("points must be a pair `(names, values)`")
+        names, values = axes
+        names = [str(n) for n in names] if not isinstance(names, str) else [names]
+        arr = np.asarray(values, dtype=np.float64)
+        if arr.ndim != 2 or arr.shape[1] != len(names):
+            raise ValueError(
+                f"`values` must be a 2-D array of {len(names)} columns (one per name), "
+                f"not of shape {arr.shape}"
+            )
+        if len(set(names)) != len(names):
+            raise ValueError(f"`names` has a name twice: {names}")
+        return names, arr
+    return grid(axes, **kw_axes)  # type: ignore[arg-type]
+
+
+def _metric_opts(
+    band: float,
+    window: float | None,
+    reaching_eps: float,
+    t_start: float | None,
+    t_end: float | None,
+    disturbance_at: float | None,
+    recovery_band: float,
+    cutoff_hz: float | None,
+) -> dict[str, Any]:
+    return {
+        "band": band,
+        "window": window,
+        "reaching_eps": reaching_eps,
+        "t_start": t_start,
+        "t_end": t_end,
+        "disturbance_at": disturbance_at,
+        "recovery_band": recovery_band,
+        "cutoff_hz": cutoff_hz,
+    }
+
+
+def _check_executor(executor: object) -> Executor:
+    if not isinstance(executor, Executor):
+        raise TypeError(
+            f"`executor` must be a concurrent.futures.Executor, not {type(executor).__name__}"
+        )
+    return executor
+
+
 def sweep(
     controller: _native.Controller | None = None,
     scenario: _native.Scenario | None = None,
+    axes: Mapping[str, Sequence[float] | npt.ArrayLike]
+    | tuple[Sequence[str], npt.ArrayLike]
+    | None = None,
     *,
     n_threads: int | None = None,
     progress: bool | _native.Progress = False,
@@ -614,30 +729,42 @@ def sweep(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
-    **axes: Sequence[float] | npt.ArrayLike,
+    cutoff_hz: float | None = None,
+    **kw_axes: Sequence[float] | npt.ArrayLike,
 ) -> MonteCarloResult:
     """One run per point of the grid of controller parameters given as
     keyword axes, e.g. ``sweep(Prrl2Smc(), k=[10, 20, 40], alpha=[0.3,
     0.5, 0.7])`` (names as the controller's keywords; values in its
-    units). Every point is validated before any run. Returns the swept
-    parameters as columns next to the metrics. ``n_threads``,
+    units), or as a mapping ``axes``, whose names may be dotted paths into
+    the controller's JSON (``controller.to_json()``), e.g.
+    ``sweep(Reaching2Smc(reaching=DoublePower(...)), scen, {"reaching.k2":
+    [1, 2, 4], "k": [10, 20]})``; ``axes`` may also be points
+    ``(names, values)`` (as :func:`grid` returns them, or any rows).
+
+    A plain name is a numeric field of the controller (``k``, ``alpha``,
+    ``lambda1``), ``u_max``, or a field of its surface (``kp``, ``beta``);
+    a dotted one reaches any numeric field of the setup:
+    ``reaching.<field>``, ``switching.<field>``, ``surface.<field>`` inside
+    the controller, and ``estimator.<field>``, ``observer.<field>``,
+    ``model.<field>`` in the rest of the setup. Kinds, discretisations and
+    booleans are not sweepable, nor ``dt``; an unknown name raises
+    ``ValueError`` listing the valid ones. Every point is validated before
+    any run. Returns the swept parameters as columns next to the metrics
+    and the chattering columns (see :func:`montecarlo`). ``n_threads``,
     ``progress``, ``executor``, ``shards`` and the metric options
     (``band``, ``window``, ``reaching_eps``, ``t_start``, ``t_end``,
-    ``disturbance_at``, ``recovery_band``) as :func:`montecarlo`.
+    ``disturbance_at``, ``recovery_band``, ``cutoff_hz``) as
+    :func:`montecarlo`. For parameters no JSON field holds (a design
+    input, a derived gain), :func:`sweep_factory` builds each controller
+    with a function of yours.
     """
     controller = controller if controller is not None else _native.Prrl2Smc()
     scenario = scenario if scenario is not None else _native.Scenario()
     progress = _check_progress(progress, executor)
-    names, values = grid(**axes)
-    opts: dict[str, Any] = {
-        "band": band,
-        "window": window,
-        "reaching_eps": reaching_eps,
-        "t_start": t_start,
-        "t_end": t_end,
-        "disturbance_at": disturbance_at,
-        "recovery_band": recovery_band,
-    }
+    names, values = _points(axes, kw_axes)
+    opts = _metric_opts(
+        band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
+    )
     columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
     if executor is None:
 
@@ -650,10 +777,7 @@ def sweep(
 
         out = _run_in_thread(work, values.shape[0], progress, "sweep")
     else:
-        if not isinstance(executor, Executor):
-            raise TypeError(
-                f"`executor` must be a concurrent.futures.Executor, not {type(executor).__name__}"
-            )
+        executor = _check_executor(executor)
         _native.sweep(controller, scenario, names, values[:0], n_threads=n_threads, **opts)
         ranges = _shard_ranges(
             values.shape[0], _default_shards(executor) if shards is None else _check_shards(shards)
@@ -675,3 +799,182 @@ def sweep(
         out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, "sweep")
     columns.update(out)
     return MonteCarloResult(columns)
+
+
+def sweep_factory(
+    factory: Callable[..., _native.Controller],
+    scenario: _native.Scenario | None = None,
+    axes: Mapping[str, Sequence[float] | npt.ArrayLike]
+    | tuple[Sequence[str], npt.ArrayLike]
+    | None = None,
+    *,
+    as_dict: bool = False,
+    n_threads: int | None = None,
+    progress: bool | _native.Progress = False,
+    executor: Executor | None = None,
+    shards: int | None = None,
+    band: float = 0.02,
+    window: float | None = None,
+    reaching_eps: float = 0.01,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    disturbance_at: float | None = None,
+    recovery_band: float = 0.02,
+    cutoff_hz: float | None = None,
+    **kw_axes: Sequence[float] | npt.ArrayLike,
+) -> MonteCarloResult:
+    """One run per point of a grid (or of points ``(names, values)``),
+    each with the controller ``factory`` builds for it: ``factory(**row)``
+    with the point's parameters as keyword arguments (floats), or
+    ``factory(row)`` with one dict when ``as_dict`` (for names that are not
+    identifiers, e.g. dotted ones). E.g. ``sweep_factory(lambda omega_s,
+    alpha: Prrl2Smc.design(omega_s=omega_s, alpha=alpha), scen,
+    omega_s=[100, 160], alpha=[0.3, 0.5])``: a parameter of the design, not
+    of the controller's JSON.
+
+    The factory is called here, in this process, for every point first;
+    each result must be a controller (``TypeError`` naming the point
+    otherwise), and every controller is checked against the scenario (its
+    ``dt``, its sensor) before any run. The runs then go, as for
+    :func:`sweep`, through the native pool, with the same columns: the
+    point's parameters, the metrics, the chattering columns, ``ok``,
+    ``diverged``, ``failed_saturated``. With ``executor`` the built
+    controllers travel to the workers as JSON (the factory is not called
+    there, so it need not pickle). Other arguments as :func:`sweep`."""
+    if not callable(factory) or isinstance(factory, _native.Controller):
+        raise TypeError(
+            "`factory` must be a callable mapping a point's parameters to a controller "
+            f"(for one controller use smc.sweep), not {type(factory).__name__}"
+        )
+    scenario = scenario if scenario is not None else _native.Scenario()
+    progress = _check_progress(progress, executor)
+    names, values = _points(axes, kw_axes)
+    if not as_dict:
+        bad = [n for n in names if not n.isidentifier()]
+        if bad:
+            raise ValueError(
+                f"parameter names {bad} cannot be keyword arguments; pass as_dict=True to "
+                "call the factory with one dict per point"
+            )
+    controllers: list[_native.Controller] = []
+    for i, row in enumerate(values):
+        point = {n: float(v) for n, v in zip(names, row)}
+        built = factory(point) if as_dict else factory(**point)
+        if not isinstance(built, _native.Controller):
+            raise TypeError(
+                f"`factory` returned {type(built).__name__} for point {i} ({point}), "
+                "not a controller"
+            )
+        controllers.append(built)
+    opts = _metric_opts(
+        band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
+    )
+    columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
+    if executor is None:
+
+        def work(prog: _native.Progress) -> dict[str, Any]:
+            return dict(
+                _native.sweep_controllers(
+                    controllers, scenario, n_threads=n_threads, progress=prog, **opts
+                )
+            )
+
+        out = _run_in_thread(work, len(controllers), progress, "sweep")
+    else:
+        executor = _check_executor(executor)
+        # every controller checked here, before any shard runs
+        _native.sweep_controllers(controllers, scenario, n_threads=n_threads, check_only=True, **opts)
+        ranges = _shard_ranges(
+            len(controllers), _default_shards(executor) if shards is None else _check_shards(shards)
+        )
+        payloads = [
+            json.dumps(
+                {
+                    "kind": "controllers",
+                    "controllers": [c.to_json() for c in controllers[start : start + count]],
+                    "scenario": scenario.to_json(),
+                    "n_threads": n_threads,
+                    "metrics": opts,
+                }
+            )
+            for start, count in ranges
+        ]
+        out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, "sweep")
+    columns.update(out)
+    return MonteCarloResult(columns)
+
+
+def draw_scenarios(
+    scenario: _native.Scenario | None = None,
+    n_runs: int = 1000,
+    *,
+    da_max: float = 0.0,
+    db_max: float = 0.0,
+    dc_max: float = 0.0,
+    uncertainty: float | Mapping[str, float] | None = None,
+    uncertainty_abs: Mapping[str, float] | None = None,
+    seed: int = 0,
+    start: int = 0,
+) -> list[_native.Scenario]:
+    """The scenarios of Monte Carlo runs ``start .. start + n_runs``
+    exactly as :func:`montecarlo` with the same ``scenario``, spread and
+    ``seed`` runs them: the plant drawn, the nominal deviations and the
+    sensor and disturbance noise seeded from ``run_seed(seed, i)``. So
+    ``simulate(controller, draw_scenarios(...)[k])`` is run ``start + k``
+    of the Monte Carlo: its metrics are that row's, bit for bit against
+    the scalar path (``engine="scalar"``; the batched engine agrees to
+    rounding)."""
+    scenario = scenario if scenario is not None else _native.Scenario()
+    return list(
+        _native.montecarlo_scenarios(
+            scenario,
+            _check_count("n_runs", n_runs),
+            da_max=da_max,
+            db_max=db_max,
+            dc_max=dc_max,
+            uncertainty=dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
+            uncertainty_abs=dict(uncertainty_abs) if uncertainty_abs is not None else None,
+            seed=seed,
+            start=_check_count("start", start),
+        )
+    )
+
+
+def draw_plants(
+    scenario: _native.Scenario | _native.Plant | None = None,
+    n_runs: int = 1000,
+    *,
+    da_max: float = 0.0,
+    db_max: float = 0.0,
+    dc_max: float = 0.0,
+    uncertainty: float | Mapping[str, float] | None = None,
+    uncertainty_abs: Mapping[str, float] | None = None,
+    seed: int = 0,
+    start: int = 0,
+) -> list[_native.Plant]:
+    """The plants the Monte Carlo draws for runs ``start .. start +
+    n_runs`` (same arguments as :func:`montecarlo`; ``scenario`` may be a
+    plant, taken as ``Scenario(plant=...)``), each a plant object on its
+    own: a nominal plant's drawn deviations are folded into its
+    coefficients (a ``NominalPlant`` of ``NominalModel(an=..., bn=...,
+    cn=...)``, the simulator's numbers bit for bit), so a loop of your own,
+    ``simulate(controller, Scenario(plant=p, ...))`` with the rest of the
+    scenario as given, runs on exactly the Monte Carlo's plants. The
+    sensor and disturbance noise are re-seeded per run too: for a scenario
+    with noise, :func:`draw_scenarios` gives the whole run."""
+    if isinstance(scenario, _native.Plant):
+        scenario = _native.Scenario(plant=scenario)
+    scenario = scenario if scenario is not None else _native.Scenario()
+    return list(
+        _native.montecarlo_plants(
+            scenario,
+            _check_count("n_runs", n_runs),
+            da_max=da_max,
+            db_max=db_max,
+            dc_max=dc_max,
+            uncertainty=dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
+            uncertainty_abs=dict(uncertainty_abs) if uncertainty_abs is not None else None,
+            seed=seed,
+            start=_check_count("start", start),
+        )
+    )

@@ -508,7 +508,10 @@ fn implicit_reaching_agrees() {
                         assert_eq!(chattering[0].to_bits(), offline[0].to_bits());
                         assert_eq!(chattering[1].to_bits(), offline[1].to_bits());
                         let rel = (chattering[2] - offline[2]).abs() / offline[2];
-                        assert!(offline[2] > 0.0 && rel <= 1e-12, "{switching:?}: std {rel:e}");
+                        assert!(
+                            offline[2] > 0.0 && rel <= 1e-12,
+                            "{switching:?}: std {rel:e}"
+                        );
                         worst_std = worst_std.max(rel);
                     }
                     other => panic!("{other:?}"),

@@ -80,6 +80,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mc::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(mc::sweep_controllers, m)?)?;
     m.add_function(wrap_pyfunction!(mc::montecarlo_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(mc::montecarlo_plants, m)?)?;
     m.add_function(wrap_pyfunction!(mc::py_run_seed, m)?)?;
     // tools
     m.add_class::<tools::Identification>()?;

@@ -36,8 +36,8 @@ use crate::controllers::Controller;
 use crate::convert::{non_negative, param_err, u64_arg, usize_arg, value_error};
 use crate::sim::{MetricOptions, Scenario, is_nominal, uniform};
 use pool::{room, run_parallel};
-use runs::{check_span_in, put_rows, run_one, span_of};
 pub use runs::MC_CHATTERING_NAMES;
+use runs::{check_span_in, put_rows, run_one, span_of};
 pub use sweeps::{sweep, sweep_controllers};
 
 /// The seed of run `index` of a Monte Carlo with base seed `base`: two
@@ -254,6 +254,68 @@ pub fn montecarlo_scenarios(
         out.push(Scenario {
             spec: draws.scenario_of(seed).0,
         });
+    }
+    Ok(out)
+}
+
+/// The plants of Monte Carlo runs `start .. start + n_runs`, as
+/// `montecarlo` with the same arguments draws them (see
+/// `montecarlo_scenarios`), each on its own: a nominal plant's drawn
+/// deviations (`da_max`, `db_max`, `dc_max`, or the scenario's own
+/// uncertainty) folded into its coefficients (`NominalPlant` of a
+/// `NominalModel(an, bn, cn)` of the deviated values, the simulator's
+/// numbers bit for bit). The run's sensor noise and noise disturbances are
+/// seeded per run too: for a scenario with them, `montecarlo_scenarios`
+/// gives the whole run.
+#[pyfunction]
+#[pyo3(signature = (scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn montecarlo_plants(
+    py: Python<'_>,
+    scenario: PyRef<'_, Scenario>,
+    n_runs: &Bound<'_, PyAny>,
+    da_max: f64,
+    db_max: f64,
+    dc_max: f64,
+    uncertainty: Option<&Bound<'_, PyAny>>,
+    uncertainty_abs: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    start: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<Py<PyAny>>> {
+    let runs = montecarlo_scenarios(
+        py,
+        scenario,
+        n_runs,
+        da_max,
+        db_max,
+        dc_max,
+        uncertainty,
+        uncertainty_abs,
+        seed,
+        start,
+    )?;
+    let mut out = room(runs.len(), "n_runs")?;
+    for (k, run) in runs.into_iter().enumerate() {
+        let s = run.spec;
+        let plant = match s.plant {
+            motor_plant::PlantSpec::Nominal { model } if !s.uncertainty.is_none() => {
+                let folded = s
+                    .uncertainty
+                    .resolve()
+                    .map_err(|e| value_error(format!("run {k}: {e}")))
+                    .and_then(|dev| {
+                        let m = model.model().map_err(param_err)?;
+                        motor_plant::plant::NominalPlant::with_deviations(&m, &dev)
+                            .map_err(|e| value_error(format!("run {k}: {e}")))
+                    })?;
+                let (an, bn, cn) = folded.coefficients();
+                motor_plant::PlantSpec::Nominal {
+                    model: motor_plant::ModelSpec::Coefficients { an, bn, cn },
+                }
+            }
+            other => other,
+        };
+        out.push(crate::dynamics::plant_object(py, plant)?);
     }
     Ok(out)
 }

@@ -98,8 +98,9 @@ struct Group {
     s_last: L,
     // the chattering of the steady window: its first command (the shift
     // of the sums), the sums of u - u_0 and (u - u_0)^2, and the total
-    // variation over the window
+    // variation over the window, and the previous sample's command
     w_u0: L,
+    w_last: L,
     w_s1: L,
     w_s2: L,
     w_tv: L,
@@ -153,6 +154,7 @@ impl Group {
             max_u: z,
             s_last: z,
             w_u0: z,
+            w_last: z,
             w_s1: z,
             w_s2: z,
             w_tv: splat(-0.0),
@@ -730,20 +732,6 @@ fn group_loop(
             g.y_min[js] = min_nn(g.y_min[j], y);
             if in_window {
                 g.sse[j] = g.sse[j] + (r_rpm - y);
-                // the chattering of the window, as `steady_chattering` on
-                // the recorded command: the total variation in the
-                // scalar order, the standard deviation from sums shifted
-                // by the window's first command (d exact by Sterbenz's
-                // lemma near it, so the sums hold no cancellation of the
-                // mean)
-                if w_first {
-                    g.w_u0[j] = u;
-                } else {
-                    g.w_tv[j] = g.w_tv[j] + (u - g.u_prev[j]).abs();
-                }
-                let d = u - g.w_u0[j];
-                g.w_s1[j] = g.w_s1[j] + d;
-                g.w_s2[j] = g.w_s2[j] + d * d;
             }
             // the integrals and sums, from the second sample on
             if !first {
@@ -783,6 +771,29 @@ fn group_loop(
             }
             g.x0[j] = x0;
             g.x1[j] = x1;
+        }
+        // the chattering of the steady window, as `steady_chattering` on
+        // the recorded command: the total variation in the scalar order,
+        // the standard deviation from sums shifted by the window's first
+        // command `u_0` (`u - u_0` exact by Sterbenz's lemma near it, so
+        // the sums hold no cancellation of the mean). A loop of its own
+        // over this sample's commands (stored in `u_prev` above), run in
+        // the window's samples only: in the loop above, the branch made
+        // the compiler duplicate that loop's body for each side (a fifth
+        // slower, the body no longer fitting the instruction cache).
+        if in_window {
+            for j in 0..C {
+                let u = g.u_prev[j];
+                if w_first {
+                    g.w_u0[j] = u;
+                } else {
+                    g.w_tv[j] = g.w_tv[j] + (u - g.w_last[j]).abs();
+                }
+                let d = u - g.w_u0[j];
+                g.w_s1[j] = g.w_s1[j] + d;
+                g.w_s2[j] = g.w_s2[j] + d * d;
+                g.w_last[j] = u;
+            }
         }
         t_prev_s = t_s;
         if k % 256 == 255 && (refs_bad || (0..C).all(|j| g.probe[j].ne(c(0.0)).all())) {

@@ -110,7 +110,9 @@ fn field<'a>(setup: &'a mut Value, name: &str) -> Result<&'a mut Value, String> 
     }
     let parts: Vec<&str> = name.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
-        return Err(format!("`{name}` is not a valid dotted name (an empty part)"));
+        return Err(format!(
+            "`{name}` is not a valid dotted name (an empty part)"
+        ));
     }
     let in_controller = setup
         .get("controller")
@@ -150,7 +152,11 @@ fn numeric_field<'a>(setup: &'a mut Value, name: &str) -> Result<&'a mut Value, 
         }
     };
     if last == "kind" || !at.is_number() {
-        let kind = if last == "kind" { "a kind" } else { type_of(at) };
+        let kind = if last == "kind" {
+            "a kind"
+        } else {
+            type_of(at)
+        };
         let why = format!("`{name}` is {kind}, not a number: it cannot be swept");
         return Err(valid(&snapshot, why));
     }
@@ -238,7 +244,10 @@ mod tests {
     fn refusals_list_the_valid_names() {
         let mut s = setup();
         let e = set_param(&mut s, "k2", 1.0).unwrap_err();
-        assert!(e.starts_with("`k2` is not a numeric parameter of this controller"), "{e}");
+        assert!(
+            e.starts_with("`k2` is not a numeric parameter of this controller"),
+            "{e}"
+        );
         assert!(
             e.ends_with(
                 "valid names: lambda1, u_max, beta, kd, ki, kp, reaching.k1, reaching.k2, \
@@ -254,12 +263,27 @@ mod tests {
             ("observer", "unset"),
         ] {
             let e = set_param(&mut s, name, 1.0).unwrap_err();
-            assert!(e.contains(what) && e.contains("cannot be swept"), "{name}: {e}");
+            assert!(
+                e.contains(what) && e.contains("cannot be swept"),
+                "{name}: {e}"
+            );
             assert!(e.contains("valid names: lambda1"), "{e}");
         }
-        assert!(set_param(&mut s, "dt", 1e-3).unwrap_err().contains("`dt` cannot"));
-        assert!(set_param(&mut s, "reaching..k2", 1.0).unwrap_err().contains("empty part"));
-        assert!(set_param(&mut s, "observer.l1", 1.0).unwrap_err().contains("not a numeric"));
+        assert!(
+            set_param(&mut s, "dt", 1e-3)
+                .unwrap_err()
+                .contains("`dt` cannot")
+        );
+        assert!(
+            set_param(&mut s, "reaching..k2", 1.0)
+                .unwrap_err()
+                .contains("empty part")
+        );
+        assert!(
+            set_param(&mut s, "observer.l1", 1.0)
+                .unwrap_err()
+                .contains("not a numeric")
+        );
         assert_eq!(s, setup(), "a refused name changes nothing");
     }
 

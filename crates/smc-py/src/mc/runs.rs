@@ -69,10 +69,7 @@ pub(super) fn chattering_of_run(run: &CoreRun, opts: &MetricOptions, span: &Span
     }
     let (t, u) = (&run.t[i0..i1], &run.u[i0..i1]);
     let duration = t[t.len() - 1] - t[0];
-    let window = opts
-        .window
-        .unwrap_or(0.1 * duration)
-        .max(f64::MIN_POSITIVE);
+    let window = opts.window.unwrap_or(0.1 * duration).max(f64::MIN_POSITIVE);
     let [tv, ci, sd] = motor_plant::metrics::steady_chattering(t, u, window);
     let rms = span.cutoff_hz.map_or(f64::NAN, |c| {
         motor_plant::metrics::steady_rms_above_cutoff(t, u, window, c)
@@ -280,7 +277,9 @@ pub(super) fn span_of(
     recovery_band: f64,
     cutoff_hz: Option<f64>,
 ) -> PyResult<Span> {
-    let cutoff_hz = cutoff_hz.map(|c| non_negative("cutoff_hz", c)).transpose()?;
+    let cutoff_hz = cutoff_hz
+        .map(|c| non_negative("cutoff_hz", c))
+        .transpose()?;
     let t_start = t_start.map(|x| non_negative("t_start", x)).transpose()?;
     let t_end = t_end.map(|x| non_negative("t_end", x)).transpose()?;
     let disturbance_at = disturbance_at

@@ -115,9 +115,10 @@ pub fn sweep<'py>(
 /// grid), with the results of `sweep` (the metric arrays, the chattering
 /// columns, `ok`, `diverged`, `failed_saturated`), in the order of
 /// `controllers`. Every controller is checked against the scenario (its
-/// `dt`, its sensor) before any run; an error names its index.
+/// `dt`, its sensor) before any run; an error names its index. With
+/// `check_only`, nothing runs: the columns of zero runs.
 #[pyfunction]
-#[pyo3(signature = (controllers, scenario, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, cutoff_hz = None))]
+#[pyo3(signature = (controllers, scenario, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, cutoff_hz = None, check_only = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_controllers<'py>(
     py: Python<'py>,
@@ -133,6 +134,7 @@ pub fn sweep_controllers<'py>(
     disturbance_at: Option<f64>,
     recovery_band: f64,
     cutoff_hz: Option<f64>,
+    check_only: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n_threads = n_threads
         .map(|t| usize_arg("n_threads", t, 1, 1024))
@@ -169,6 +171,9 @@ pub fn sweep_controllers<'py>(
             .build()
             .map_err(|e| value_error(format!("`controllers[{i}]`: {e}")))?;
         setups.push(setup);
+    }
+    if check_only {
+        setups.clear();
     }
     let rows = run_parallel(
         py,
