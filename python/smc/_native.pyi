@@ -34,6 +34,7 @@ __all__ = [
     "Identification",
     "LinearSurface",
     "METRIC_NAMES",
+    "MC_CHATTERING_NAMES",
     "NominalModel",
     "PidSurface",
     "Plant",
@@ -62,6 +63,8 @@ __all__ = [
     "ise",
     "itae",
     "montecarlo",
+    "montecarlo_plants",
+    "montecarlo_scenarios",
     "overshoot",
     "paper_cases",
     "paper_controllers",
@@ -73,6 +76,7 @@ __all__ = [
     "simulate",
     "steady_state_error",
     "sweep",
+    "sweep_controllers",
     "total_variation",
     # the members of the families (scripts/stubgen.py)
     "Prrl2Smc",
@@ -120,6 +124,7 @@ _FAMILIES: dict[str, list[tuple[str, str]]]
 _SIGNAL_UNITS: list[str]
 RPM_PER_UNIT: float
 METRIC_NAMES: list[str]
+MC_CHATTERING_NAMES: list[str]
 SIGNAL_NAMES: list[str]
 CHATTERING_NAMES: list[str]
 
@@ -1489,10 +1494,10 @@ class Progress:
     def cancelled(self) -> bool:
         """True once `cancel()` was called."""
 
-# The native layer of the public `smc.montecarlo` and `smc.sweep`
+# The native layer of the public `smc.montecarlo`, `smc.sweep`,
+# `smc.sweep_factory`, `smc.draw_scenarios` and `smc.draw_plants`
 # (python/smc/batch.py, which adds the defaults for `controller` and
-# `scenario`, the tqdm bar, Ctrl-C, executors and the keyword grid of a
-# sweep). The options they share have the same names and defaults here;
+# `scenario`, the tqdm bar, Ctrl-C, executors and the grid of a sweep). The options they share have the same names and defaults here;
 # `seed`/`start` None mean 0.
 def montecarlo(
     controller: Controller,
@@ -1515,6 +1520,7 @@ def montecarlo(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
+    cutoff_hz: float | None = None,
     engine: str | None = None,
 ) -> dict[str, npt.NDArray[Any]]:
     """Monte Carlo: runs `start .. start + n_runs` of `controller` on
@@ -1545,6 +1551,13 @@ def montecarlo(
     its last 10 %). A `disturbance_at` after the run's last sample, or a
     `t_start` at or after it, raises `ValueError`.
 
+    Chattering (`MC_CHATTERING_NAMES`), over the steady window of the step
+    metrics (the last `window` seconds of the span, default its last 10 %):
+    `steady_total_variation` (V), `steady_chattering_index` (V/s),
+    `steady_std_u` (V) of the command `u`, and with `cutoff_hz` (Hz, below
+    the Nyquist frequency) `steady_rms_above_cutoff` (V), a spectral metric
+    of the recorded command that the batched engine does not cover.
+
     `engine`: `"auto"` (default) runs the configurations motor-plant's
     batched engine covers on it (the runs side by side in SIMD lanes; the
     metrics agree with the scalar path's to rounding) and the others on the
@@ -1566,13 +1579,86 @@ def sweep(
     t_end: float | None = None,
     disturbance_at: float | None = None,
     recovery_band: float = 0.02,
+    cutoff_hz: float | None = None,
 ) -> dict[str, npt.NDArray[Any]]:
     """Parameter sweep: one run of `scenario` per row of `values` (shape
     `(n_points, len(names))`), with the controller's parameters `names` set
-    to the row (names as in the controller's keywords, e.g. `"k"`,
-    `"alpha"`, `"beta"`, `"lambda1"`, `"u_max"`). Every point is validated
-    before any runs. Returns a dict of metric arrays plus `ok`, `diverged`,
-    `failed_saturated` (as for `montecarlo`).
+    to the row. A name is plain, a numeric field of the controller
+    (`"k"`, `"alpha"`, `"lambda1"`), `"u_max"` or a field of its surface
+    (`"beta"`, `"kp"`), or dotted, a path into the controller's JSON
+    (`to_json()`): `"reaching.k2"`, `"switching.omega"`, `"surface.kd"`,
+    and from the setup's root `"estimator.tau"`, `"observer.<field>"`,
+    `"model.an"`. Only numbers are sweepable (not a kind, a
+    discretisation, a boolean), nor `dt`; an unknown name raises
+    `ValueError` listing the valid ones. Every point is validated before
+    any runs. Returns a dict of metric arrays, the chattering columns
+    (`MC_CHATTERING_NAMES`), `ok`, `diverged`, `failed_saturated` (as for
+    `montecarlo`).
+    """
+def sweep_controllers(
+    controllers: Sequence[Controller],
+    scenario: Scenario,
+    *,
+    n_threads: int | None = None,
+    progress: Progress | None = None,
+    band: float = 0.02,
+    window: float | None = None,
+    reaching_eps: float = 0.01,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    disturbance_at: float | None = None,
+    recovery_band: float = 0.02,
+    cutoff_hz: float | None = None,
+    check_only: bool = False,
+) -> dict[str, npt.NDArray[Any]]:
+    """One run of `scenario` per controller of `controllers` (a sequence of
+    controllers, built by the caller, e.g. by a factory per point of a
+    grid), with the results of `sweep` (the metric arrays, the chattering
+    columns, `ok`, `diverged`, `failed_saturated`), in the order of
+    `controllers`. Every controller is checked against the scenario (its
+    `dt`, its sensor) before any run; an error names its index. With
+    `check_only`, nothing runs: the columns of zero runs.
+    """
+def montecarlo_scenarios(
+    scenario: Scenario,
+    n_runs: int,
+    *,
+    da_max: float = 0.0,
+    db_max: float = 0.0,
+    dc_max: float = 0.0,
+    uncertainty: float | dict[str, float] | None = None,
+    uncertainty_abs: dict[str, float] | None = None,
+    seed: int | None = None,
+    start: int | None = None,
+) -> list[Scenario]:
+    """The scenarios of Monte Carlo runs `start .. start + n_runs`, exactly as
+    `montecarlo` with the same `scenario`, spread (`da_max`, `db_max`,
+    `dc_max`, `uncertainty`, `uncertainty_abs`) and `seed` runs them: run
+    `i`'s plant drawn, its deviations and its noise seeded from
+    `run_seed(seed, i)`. `simulate(controller, scenarios[k])` is run
+    `start + k` of the Monte Carlo, bit for bit on its scalar path.
+    """
+def montecarlo_plants(
+    scenario: Scenario,
+    n_runs: int,
+    *,
+    da_max: float = 0.0,
+    db_max: float = 0.0,
+    dc_max: float = 0.0,
+    uncertainty: float | dict[str, float] | None = None,
+    uncertainty_abs: dict[str, float] | None = None,
+    seed: int | None = None,
+    start: int | None = None,
+) -> list[Plant]:
+    """The plants of Monte Carlo runs `start .. start + n_runs`, as
+    `montecarlo` with the same arguments draws them (see
+    `montecarlo_scenarios`), each on its own: a nominal plant's drawn
+    deviations (`da_max`, `db_max`, `dc_max`, or the scenario's own
+    uncertainty) folded into its coefficients (`NominalPlant` of a
+    `NominalModel(an, bn, cn)` of the deviated values, the simulator's
+    numbers bit for bit). The run's sensor noise and noise disturbances are
+    seeded per run too: for a scenario with them, `montecarlo_scenarios`
+    gives the whole run.
     """
 def run_seed(base: int, index: int) -> int:
     """`run_seed(base, index)` for Python (documentation and tests)."""

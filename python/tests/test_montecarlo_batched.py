@@ -39,7 +39,9 @@ def assert_agree(ctrl: smc.Controller, scen: smc.Scenario, n: int, **kw: object)
     for k in sorted(NOT_METRICS):
         np.testing.assert_array_equal(fast[k], slow[k], err_msg=k)
     metrics = [k for k in fast if k not in NOT_METRICS]
-    assert len(metrics) == 12
+    # the step metrics and the steady window's chattering (no RMS above a
+    # cutoff: a spectral metric, scalar path only)
+    assert metrics == [*smc.METRIC_NAMES, *smc.MC_CHATTERING_NAMES[:3]]
     worst = {m: max_rel(fast[m], slow[m]) for m in metrics}
     for m, w in worst.items():
         assert w <= 1e-9, f"{m}: {w:e}"

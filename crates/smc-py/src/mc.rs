@@ -374,6 +374,13 @@ fn seeded(base: &CoreScenario, bounds: Option<(f64, f64, f64)>, seed: u64) -> Co
 /// its last 10 %). A `disturbance_at` after the run's last sample, or a
 /// `t_start` at or after it, raises `ValueError`.
 ///
+/// Chattering (`MC_CHATTERING_NAMES`), over the steady window of the step
+/// metrics (the last `window` seconds of the span, default its last 10 %):
+/// `steady_total_variation` (V), `steady_chattering_index` (V/s),
+/// `steady_std_u` (V) of the command `u`, and with `cutoff_hz` (Hz, below
+/// the Nyquist frequency) `steady_rms_above_cutoff` (V), a spectral metric
+/// of the recorded command that the batched engine does not cover.
+///
 /// `engine`: `"auto"` (default) runs the configurations motor-plant's
 /// batched engine covers on it (the runs side by side in SIMD lanes; the
 /// metrics agree with the scalar path's to rounding) and the others on the

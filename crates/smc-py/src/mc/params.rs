@@ -182,7 +182,7 @@ pub fn set_param(setup: &mut Value, name: &str, value: f64) -> Result<(), String
                 "`{name}` is an integer parameter; {value} is not an integer"
             ));
         }
-        if at.is_u64() && value >= 0.0 && value < 1.8e19 {
+        if at.is_u64() && (0.0..1.8e19).contains(&value) {
             Value::from(value as u64)
         } else if value.abs() < 9.2e18 {
             Value::from(value as i64)
@@ -260,7 +260,7 @@ mod tests {
             ("discretisation", "text"),
             ("reaching.kind", "a kind"),
             ("surface", "a group of parameters"),
-            ("observer", "unset"),
+            ("controller.bumpless", "a boolean"),
         ] {
             let e = set_param(&mut s, name, 1.0).unwrap_err();
             assert!(
