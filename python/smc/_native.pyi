@@ -960,7 +960,14 @@ class Controller:
         (`with_observer`); `enabled=False` removes the supervision.
         """
     def set_observer_bandwidth(self, bandwidth: float) -> None:
-        ...
+
+        """Live re-tuning of the encoder observer's bandwidth (rad/s): its
+        gains become those of an observer built at `bandwidth`, its
+        estimate is kept (no restart), and the remaining error decays at
+        the new rate; `observer` and `to_json()` show the new bandwidth.
+        `ValueError` naming `bandwidth` (nothing changes), or `observer`
+        when the controller has none.
+        """
     def with_shaper(
         self, v_max: float | None = None, a_max: float | None = None, *, enabled: bool = True
     ) -> Controller:

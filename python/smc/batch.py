@@ -58,7 +58,8 @@ class MonteCarloResult(_Arrays):
     ``steady_rms_above_cutoff``), ``ok`` (the run could be built and simulated),
     ``diverged``, ``failed_saturated`` (the run did not settle, or did not
     recover from the disturbance, with the actuator held at its voltage
-    limit: see :class:`MonteCarloSummary`), and for a Monte Carlo ``run``, ``seed``, ``da``, ``db``,
+    limit: see :class:`MonteCarloSummary`), ``sensor_fault`` (the
+    controller's encoder supervision latched a fault at some sample), and for a Monte Carlo ``run``, ``seed``, ``da``, ``db``,
     ``dc`` (the drawn deviations, model units), for a sweep one column per
     swept parameter."""
 
@@ -98,7 +99,7 @@ class MonteCarloResult(_Arrays):
         ps = [float(p) for p in percentiles]
         if not ps or any(not (0.0 <= p <= 100.0) for p in ps):
             raise ValueError("`percentiles` must be numbers in [0, 100]")
-        skip = {"run", "seed", "ok", "diverged", "failed_saturated"}
+        skip = {"run", "seed", "ok", "diverged", "failed_saturated", "sensor_fault"}
         rows: dict[str, dict[str, float]] = {}
         for name, col in self._arrays.items():
             if name in skip or col.dtype.kind != "f":
@@ -141,6 +142,7 @@ class MonteCarloResult(_Arrays):
             n_failed_saturated=count("failed_saturated") or 0,
             n_diverged=count("diverged") or 0,
             n_not_run=n - ok if ok is not None else 0,
+            n_sensor_fault=count("sensor_fault") or 0,
         )
 
 
@@ -189,7 +191,9 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
       the actuator gives (column ``failed_saturated``);
     - ``n_diverged``: the plant state became non-finite;
     - ``n_not_run``: the run could not be built or simulated (``ok``
-      false: a plant draw refused).
+      false: a plant draw refused);
+    - ``n_sensor_fault``: the controller's encoder supervision latched a
+      sensor fault (column ``sensor_fault``; 0 without supervision).
 
     ``settled`` is the fraction of runs that settled the step and, with a
     disturbance, also recovered from it (what every metric needs)."""
@@ -204,6 +208,7 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         "n_failed_saturated",
         "n_diverged",
         "n_not_run",
+        "n_sensor_fault",
     )
 
     def __init__(
@@ -218,6 +223,7 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         n_failed_saturated: int = 0,
         n_diverged: int = 0,
         n_not_run: int = 0,
+        n_sensor_fault: int = 0,
     ) -> None:
         self._rows = rows
         self.n_runs = n_runs
@@ -228,6 +234,7 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         self.n_failed_saturated = n_failed_saturated
         self.n_diverged = n_diverged
         self.n_not_run = n_not_run
+        self.n_sensor_fault = n_sensor_fault
 
     def __getitem__(self, name: str) -> Mapping[str, float]:
         try:
@@ -259,6 +266,8 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
             lines.append(f"- diverged: {self._share(self.n_diverged)}")
         if self.n_not_run:
             lines.append(f"- not run (a plant draw refused): {self._share(self.n_not_run)}")
+        if self.n_sensor_fault:
+            lines.append(f"- sensor fault latched (encoder supervision): {self._share(self.n_sensor_fault)}")
         return lines
 
     def __str__(self) -> str:

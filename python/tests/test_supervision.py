@@ -75,3 +75,34 @@ def test_setup_json_and_errors() -> None:
         smc.Sensor(encoder_cpr=CPR, fault={"kind": "melted", "at": 0.1})
     with pytest.raises(ValueError, match="sensor.fault"):
         smc.Sensor(fault={"kind": "stuck", "at": 0.1})
+
+
+def test_no_false_trip_in_a_2000_run_monte_carlo() -> None:
+    """The supervised PRRL 2-SMC behind the model observer on the drive
+    through its 16-bit encoder, 2000 drives drawn within +-20 % of every
+    parameter, 0 -> 1000 rpm: no run latches a sensor fault, and every run
+    settles; the column is not constant by construction (a stuck encoder
+    in the same Monte Carlo trips every run)."""
+    drive = smc.Scenario(
+        plant=smc.DrivePlant(),
+        sensor=smc.Sensor(encoder_cpr=CPR, counter_bits=BITS),
+        substeps=10,
+        measure_y_dot=False,
+        duration=0.25,
+    )
+    res = smc.montecarlo(supervised(), drive, n_runs=2000, uncertainty=0.2, seed=7, progress=False)
+    assert res.n_runs == 2000
+    assert not np.any(res["sensor_fault"]), np.flatnonzero(res["sensor_fault"])[:10]
+    assert np.all(np.isfinite(res["settling_time"]))
+    summary = res.summary()
+    assert summary.n_sensor_fault == 0 and summary.n_settled == 2000
+    stuck = smc.Scenario(
+        plant=smc.DrivePlant(),
+        sensor=smc.Sensor(encoder_cpr=CPR, counter_bits=BITS, fault={"kind": "stuck", "at": 0.1}),
+        substeps=10,
+        measure_y_dot=False,
+        duration=0.25,
+    )
+    tripped = smc.montecarlo(supervised(), stuck, n_runs=20, uncertainty=0.2, seed=7, progress=False)
+    assert np.all(tripped["sensor_fault"])
+    assert "sensor fault latched" in str(tripped.summary())

@@ -371,7 +371,8 @@ fn seeded(base: &CoreScenario, bounds: Option<(f64, f64, f64)>, seed: u64) -> Co
 /// `disturbance_at` did not recover, and the applied voltage stayed at the
 /// limit, the smaller of `u_max` and the actuator limit, with one sign
 /// over the final window of that span: the last `window` seconds, default
-/// its last 10 %). A `disturbance_at` after the run's last sample, or a
+/// its last 10 %), `sensor_fault` (the controller's encoder supervision
+/// latched a fault at some sample). A `disturbance_at` after the run's last sample, or a
 /// `t_start` at or after it, raises `ValueError`.
 ///
 /// Chattering (`MC_CHATTERING_NAMES`), over the steady window of the step

@@ -138,6 +138,8 @@ where
                                 diverged: false,
                                 recovery: [f64::NAN; 2],
                                 failed_saturated: false,
+                                // the engine runs no encoder supervision
+                                sensor_fault: false,
                             },
                             _ => {
                                 let run = scratch.get_or_insert_with(CoreRun::default);

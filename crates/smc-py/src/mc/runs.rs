@@ -27,6 +27,9 @@ pub(super) struct Row {
     pub(super) diverged: bool,
     pub(super) recovery: [f64; 2],
     pub(super) failed_saturated: bool,
+    /// The controller's encoder supervision latched a sensor fault
+    /// ([`smc_core::Status::SENSOR_FAULT`]) during the run.
+    pub(super) sensor_fault: bool,
 }
 
 impl Row {
@@ -38,6 +41,7 @@ impl Row {
             diverged: false,
             recovery: [f64::NAN; 2],
             failed_saturated: false,
+            sensor_fault: false,
         }
     }
 }
@@ -213,6 +217,8 @@ pub(super) fn run_one(
                 diverged: run.diverged_at.is_some(),
                 recovery,
                 failed_saturated: failed_saturated(run, &metrics, &recovery, opts, span, limit),
+                // latched until cleared, which a run never does
+                sensor_fault: ctrl.fault().is_some(),
             }
         }
         Err(_) => Row::failed(),
@@ -266,6 +272,10 @@ pub(super) fn put_rows(
     d.set_item(
         "failed_saturated",
         column(rows, param, |r| r.failed_saturated)?.into_pyarray(py),
+    )?;
+    d.set_item(
+        "sensor_fault",
+        column(rows, param, |r| r.sensor_fault)?.into_pyarray(py),
     )?;
     Ok(())
 }

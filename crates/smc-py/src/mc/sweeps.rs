@@ -24,7 +24,7 @@ use crate::sim::{MetricOptions, Scenario};
 /// discretisation, a boolean), nor `dt`; an unknown name raises
 /// `ValueError` listing the valid ones. Every point is validated before
 /// any runs. Returns a dict of metric arrays, the chattering columns
-/// (`MC_CHATTERING_NAMES`), `ok`, `diverged`, `failed_saturated` (as for
+/// (`MC_CHATTERING_NAMES`), `ok`, `diverged`, `failed_saturated`, `sensor_fault` (as for
 /// `montecarlo`).
 #[pyfunction]
 #[pyo3(signature = (controller, scenario, names, values, *, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, cutoff_hz = None))]
@@ -113,7 +113,7 @@ pub fn sweep<'py>(
 /// One run of `scenario` per controller of `controllers` (a sequence of
 /// controllers, built by the caller, e.g. by a factory per point of a
 /// grid), with the results of `sweep` (the metric arrays, the chattering
-/// columns, `ok`, `diverged`, `failed_saturated`), in the order of
+/// columns, `ok`, `diverged`, `failed_saturated`, `sensor_fault`), in the order of
 /// `controllers`. Every controller is checked against the scenario (its
 /// `dt`, its sensor) before any run; an error names its index. With
 /// `check_only`, nothing runs: the columns of zero runs.
