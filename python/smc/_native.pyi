@@ -1577,7 +1577,8 @@ def montecarlo(
     `disturbance_at` did not recover, and the applied voltage stayed at the
     limit, the smaller of `u_max` and the actuator limit, with one sign
     over the final window of that span: the last `window` seconds, default
-    its last 10 %). A `disturbance_at` after the run's last sample, or a
+    its last 10 %), `sensor_fault` (the controller's encoder supervision
+    latched a fault at some sample). A `disturbance_at` after the run's last sample, or a
     `t_start` at or after it, raises `ValueError`.
 
     Chattering (`MC_CHATTERING_NAMES`), over the steady window of the step
@@ -1621,7 +1622,7 @@ def sweep(
     discretisation, a boolean), nor `dt`; an unknown name raises
     `ValueError` listing the valid ones. Every point is validated before
     any runs. Returns a dict of metric arrays, the chattering columns
-    (`MC_CHATTERING_NAMES`), `ok`, `diverged`, `failed_saturated` (as for
+    (`MC_CHATTERING_NAMES`), `ok`, `diverged`, `failed_saturated`, `sensor_fault` (as for
     `montecarlo`).
     """
 def sweep_controllers(
@@ -1643,7 +1644,7 @@ def sweep_controllers(
     """One run of `scenario` per controller of `controllers` (a sequence of
     controllers, built by the caller, e.g. by a factory per point of a
     grid), with the results of `sweep` (the metric arrays, the chattering
-    columns, `ok`, `diverged`, `failed_saturated`), in the order of
+    columns, `ok`, `diverged`, `failed_saturated`, `sensor_fault`), in the order of
     `controllers`. Every controller is checked against the scenario (its
     `dt`, its sensor) before any run; an error names its index. With
     `check_only`, nothing runs: the columns of zero runs.

@@ -14,7 +14,7 @@ import pytest
 import smc
 
 # the columns that are not metrics (the rest are)
-NOT_METRICS = {"run", "seed", "da", "db", "dc", "ok", "diverged", "failed_saturated"}
+NOT_METRICS = {"run", "seed", "da", "db", "dc", "ok", "diverged", "failed_saturated", "sensor_fault"}
 # compare.py's spread: dA, dB, dC within 20 % of An, Bn, Cn
 AN, BN, CN = 118.16329728882623, 783.5762419683435, 644.0996708979784
 BENCH = dict(da_max=0.2 * AN, db_max=0.2 * BN, dc_max=0.2 * CN)
