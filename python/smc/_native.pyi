@@ -1756,6 +1756,13 @@ class Identification:
         `edge_count_dt`).
         """
     @property
+    def steps(self) -> int:
+
+        """The number of steps of the input `u` when it is a staircase (two
+        to eight steps, each level held for at least 8 samples), of which
+        the last was fitted, from the level before it; 1 otherwise.
+        """
+    @property
     def poor(self) -> bool:
         """True when R^2 is below `POOR_FIT_R2` (0.99): an FOPDT does not
         describe the log.
@@ -1839,7 +1846,11 @@ def identify_step(
     probably starts before the step: pass `u` or `t_step`). Warns too when
     the log is quantised (`quantum`: the crossing times move by a level)
     and when the input steps from a non-zero offset at which the plant's
-    gain differs from the step's (`offset_gain`: friction). `edge_count_dt`
+    gain differs from the step's (`offset_gain`: friction). An input `u`
+    that is a staircase (steps of two sizes, say 0 -> 3 V -> 6 V, each
+    level held until the speed settles) is fitted on its last step from the
+    level before it (`steps`), so friction shows as that level's gain
+    differing from the step's, with the same warning. `edge_count_dt`
     (s): the speed was measured by counting encoder edges per period of
     that length, whose mean over the period lags the speed by about half a
     period; that lag (`edge_lag`) is taken off the dead time.

@@ -161,3 +161,27 @@ def test_a_gain_that_depends_on_the_step_size_warns() -> None:
     # without the dead zone the gains agree: no warning (warnings are errors here)
     y = K * 1000.0 * (2.0 + 4.0 * (1.0 - np.exp(-a / T)))
     assert smc.identify_step(t, y, u=u).offset_gain is None
+
+
+def test_a_staircase_of_two_step_sizes_warns_of_friction() -> None:
+    """0 -> 3 V -> 6 V, each level held ten time constants, on a plant with
+    a 0.5 V dead zone: the last step is fitted (k exact), and the gain at
+    3 V, k (3 - 0.5) / 3, warns that the gain depends on the step size."""
+    h, a1, a2 = 1e-4, 0.05, 1.5
+    t = np.arange(30000) * h
+
+    def resp(at: float) -> np.ndarray:
+        return 1.0 - np.exp(-np.maximum(t - at - TD, 0.0) / T)
+
+    u = np.where(t >= a2, 6.0, np.where(t >= a1, 3.0, 0.0))
+    y = K * 1000.0 * (2.5 * resp(a1) + 3.0 * resp(a2))
+    with pytest.warns(UserWarning, match="the gain depends on the step size") as rec:
+        id_ = smc.identify_step(t, y, u=u)
+    assert "from u0 = 3 V" in str(rec[0].message), rec[0].message
+    assert "0.500 V" in str(rec[0].message), rec[0].message
+    assert id_.steps == 2 and id_.t_step == a2 and id_.step == 3.0
+    assert id_.fopdt.k == pytest.approx(K, rel=1e-4)
+    assert id_.offset_gain == pytest.approx(K * 2.5 / 3.0, rel=1e-4)
+    # no dead zone: no warning (warnings are errors here)
+    y = K * 1000.0 * (3.0 * resp(a1) + 3.0 * resp(a2))
+    assert smc.identify_step(t, y, u=u).offset_gain is None

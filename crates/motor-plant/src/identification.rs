@@ -195,7 +195,13 @@ pub enum Excitation<'a> {
     /// The input voltage (V) at every sample of `t`: the step's time is
     /// the first sample where the input has moved half of the way from
     /// its first value to its final one (the mean of the last
-    /// [`TAIL_FRACTION`]), its size the final minus the first value.
+    /// [`TAIL_FRACTION`]), its size the final minus the first value. A
+    /// staircase ([`staircase`]: two to [`MAX_STAIRS`] steps, each level
+    /// held for at least 8 samples) is fitted on its last step, from the
+    /// level before it, whose speed is the mean of that level's last
+    /// fifth (so the level must be held until the speed settles); with
+    /// friction, the gain at that level then differs from the step's
+    /// ([`IdentNotes::offset_gain`]).
     Input(&'a [f64]),
     /// A step of `size` V applied at time `at` (s, on the axis of `t`).
     Step {
@@ -263,6 +269,40 @@ pub struct IdentNotes {
     /// counting ([`IdentOptions::edge_count_dt`], [`edge_count_lag`]); 0
     /// otherwise.
     pub edge_lag: f64,
+    /// The number of steps of a staircase input ([`staircase`]), of which
+    /// the last was fitted; 1 otherwise.
+    pub steps: usize,
+}
+
+/// The most steps an input may take to be read as a staircase.
+pub const MAX_STAIRS: usize = 8;
+
+/// The samples at which a piecewise-constant input `u` steps, when it is
+/// a staircase: between 1 and [`MAX_STAIRS`] changes (a change is a move
+/// of more than `1e-9 max |u|` from the previous sample; changes on
+/// consecutive samples are one step, at the last of them) with every
+/// level, the first and the last included, held for at least 8 samples.
+/// `None` otherwise (a noisy logged input, a ramp).
+pub fn staircase(u: &[f64]) -> Option<Vec<usize>> {
+    let scale = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let tol = 1e-9 * scale;
+    let mut steps: Vec<usize> = Vec::new();
+    for i in 1..u.len() {
+        if (u[i] - u[i - 1]).abs() > tol {
+            match steps.last_mut() {
+                Some(last) if *last + 1 == i => *last = i,
+                _ => steps.push(i),
+            }
+            if steps.len() > MAX_STAIRS {
+                return None;
+            }
+        }
+    }
+    let mut edges = vec![0];
+    edges.extend(&steps);
+    edges.push(u.len());
+    let held = edges.windows(2).all(|w| w[1] - w[0] >= 8);
+    (!steps.is_empty() && held).then_some(steps)
 }
 
 /// The relative difference between the plant's gain at the input's
@@ -414,6 +454,9 @@ pub fn identify_with(
         return Err(IdentError::NotMonotonic("t"));
     }
     let n = t.len();
+    // the first sample of the idle part before the fitted step
+    let mut idle_from = 0;
+    let mut steps = 1;
     let (size, at, u0) = match excitation {
         Excitation::Step { size, at } => {
             if !size.is_finite() {
@@ -436,15 +479,30 @@ pub fn identify_with(
             }
             let tail = ((n as f64 * TAIL_FRACTION).ceil() as usize).clamp(1, n);
             let u_end = u[n - tail..].iter().sum::<f64>() / tail as f64;
-            let du = u_end - u[0];
-            if du == 0.0 {
-                return Err(IdentError::ZeroStep("u"));
+            match staircase(u) {
+                Some(stairs) if stairs.len() >= 2 => {
+                    // the last step, from the settled end of the level before
+                    let (prev, last) = (stairs[stairs.len() - 2], stairs[stairs.len() - 1]);
+                    idle_from = prev + (last - prev) * 4 / 5;
+                    steps = stairs.len();
+                    let du = u_end - u[last - 1];
+                    if du == 0.0 {
+                        return Err(IdentError::ZeroStep("u"));
+                    }
+                    (du, t[last], Some(u[last - 1]))
+                }
+                _ => {
+                    let du = u_end - u[0];
+                    if du == 0.0 {
+                        return Err(IdentError::ZeroStep("u"));
+                    }
+                    let i = u
+                        .iter()
+                        .position(|&v| (v - u[0]).abs() >= 0.5 * du.abs())
+                        .ok_or(IdentError::ZeroStep("u"))?;
+                    (du, t[i], Some(u[0]))
+                }
             }
-            let i = u
-                .iter()
-                .position(|&v| (v - u[0]).abs() >= 0.5 * du.abs())
-                .ok_or(IdentError::ZeroStep("u"))?;
-            (du, t[i], Some(u[0]))
         }
     };
     // from the step on
@@ -452,8 +510,8 @@ pub fn identify_with(
     if n - i0 < 8 {
         return Err(IdentError::LevelNotReached("t_step"));
     }
-    let y0_idle = if i0 > 0 {
-        y[..i0].iter().sum::<f64>() / i0 as f64
+    let y0_idle = if i0 > idle_from {
+        y[idle_from..i0].iter().sum::<f64>() / (i0 - idle_from) as f64
     } else {
         y[0]
     };
@@ -511,6 +569,7 @@ pub fn identify_with(
         quantised: quantum(ys, dy),
         offset_gain,
         edge_lag,
+        steps,
     };
     Ok(StepFit {
         fopdt,
@@ -943,6 +1002,70 @@ mod tests {
         let fine: Vec<f64> = clean.iter().map(|v| (v / 2.5).round() * 2.5).collect();
         let t: Vec<f64> = (0..clean.len()).map(|i| i as f64 * dt).collect();
         assert_eq!(identify(&t, &fine, exc).unwrap().notes.quantised, None);
+    }
+
+    /// A staircase 0 -> 3 V -> 6 V (each level held until the speed
+    /// settles) on a plant with a dead zone of 0.5 V: the last step is
+    /// fitted, `k` exactly, and the gain at 3 V, `k (3 - 0.5) / 3`, is
+    /// flagged; without the dead zone nothing is. The staircase reader
+    /// refuses ramps, noise and too many steps.
+    #[test]
+    fn a_staircase_fits_its_last_step_and_flags_friction() {
+        let f = Fopdt::<f64>::paper();
+        let h = 1e-4;
+        let t: Vec<f64> = (0..30_000).map(|i| i as f64 * h).collect();
+        let gain = f.k * RPM_PER_UNIT;
+        // each level held ten time constants (the first one's transient
+        // then leaves 5e-5 of the step in the second's fit)
+        let (a1, a2) = (0.05, 1.5);
+        let u: Vec<f64> = t
+            .iter()
+            .map(|&x| {
+                if x >= a2 {
+                    6.0
+                } else if x >= a1 {
+                    3.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        assert_eq!(staircase(&u), Some(vec![500, 15_000]));
+        for (dead_zone, flagged) in [(0.5, true), (0.0, false)] {
+            let response = |x: f64, at: f64| {
+                let a = x - at - f.td;
+                if a <= 0.0 {
+                    0.0
+                } else {
+                    1.0 - (-a / f.t).exp()
+                }
+            };
+            let y: Vec<f64> = t
+                .iter()
+                .map(|&x| gain * ((3.0 - dead_zone) * response(x, a1) + 3.0 * response(x, a2)))
+                .collect();
+            let id = identify(&t, &y, Excitation::Input(&u)).expect("identifies");
+            assert_eq!(id.notes.steps, 2);
+            assert_eq!(id.t_step, a2);
+            assert_eq!(id.step, 3.0);
+            assert!((id.fopdt.k / f.k - 1.0).abs() < 1e-4, "{id:?}");
+            assert!((id.fopdt.td / f.td - 1.0).abs() < 1e-3, "{id:?}");
+            match id.notes.offset_gain {
+                Some(k0) => {
+                    assert!(flagged);
+                    assert!((k0 / f.k - 2.5 / 3.0).abs() < 1e-4, "{k0}");
+                }
+                None => assert!(!flagged, "{id:?}"),
+            }
+        }
+        // not staircases
+        let ramp: Vec<f64> = (0..100).map(|i| i as f64).collect();
+        assert_eq!(staircase(&ramp), None);
+        let many: Vec<f64> = (0..200).map(|i| (i / 10) as f64).collect();
+        assert_eq!(staircase(&many), None);
+        let short = [0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+        assert_eq!(staircase(&short), None);
+        assert_eq!(staircase(&[2.0; 20]), None);
     }
 
     /// A plant with a dead zone (friction: `y = k (u - 0.5 V)` at steady

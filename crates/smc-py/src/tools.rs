@@ -268,6 +268,10 @@ pub struct Identification {
     /// The lag of edge counting taken off `td` (s; 0 without
     /// `edge_count_dt`).
     pub edge_lag: f64,
+    /// The number of steps of the input `u` when it is a staircase (two
+    /// to eight steps, each level held for at least 8 samples), of which
+    /// the last was fitted, from the level before it; 1 otherwise.
+    pub steps: usize,
 }
 
 #[pymethods]
@@ -309,7 +313,11 @@ const IDLE_SUSPECT_TD_OVER_T: f64 = 0.25;
 /// probably starts before the step: pass `u` or `t_step`). Warns too when
 /// the log is quantised (`quantum`: the crossing times move by a level)
 /// and when the input steps from a non-zero offset at which the plant's
-/// gain differs from the step's (`offset_gain`: friction). `edge_count_dt`
+/// gain differs from the step's (`offset_gain`: friction). An input `u`
+/// that is a staircase (steps of two sizes, say 0 -> 3 V -> 6 V, each
+/// level held until the speed settles) is fitted on its last step from the
+/// level before it (`steps`), so friction shows as that level's gain
+/// differing from the step's, with the same warning. `edge_count_dt`
 /// (s): the speed was measured by counting encoder edges per period of
 /// that length, whose mean over the period lags the speed by about half a
 /// period; that lag (`edge_lag`) is taken off the dead time.
@@ -377,9 +385,18 @@ pub fn identify_step(
         ))?;
     }
     if let Some(k0) = id.notes.offset_gain {
+        // the level the fitted step left: the first, or a staircase's
+        // level before its last step
+        let before = t.partition_point(|&x| x < id.t_step).saturating_sub(1);
         let u0 = u
             .as_ref()
-            .and_then(|u| u.first().copied())
+            .and_then(|u| {
+                if id.notes.steps >= 2 {
+                    u.get(before).copied()
+                } else {
+                    u.first().copied()
+                }
+            })
             .unwrap_or(f64::NAN);
         warn(format!(
             "identify_step: the gain depends on the step size: the step from u0 = {u0} V \
@@ -430,6 +447,7 @@ pub fn identify_step(
         quantum: id.notes.quantised.map(|(q, _)| q),
         offset_gain: id.notes.offset_gain,
         edge_lag: id.notes.edge_lag,
+        steps: id.notes.steps,
     })
 }
 
