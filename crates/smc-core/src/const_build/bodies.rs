@@ -313,11 +313,13 @@ macro_rules! constructors {
                     lt[i] = l[i] as $t;
                     i += 1;
                 }
-                let bits = encoder.counter_bits as u32;
                 let to_speed = encoder.speed_resolution(dt);
                 // Half the counter's range, or half a revolution.
-                let half_range = (1u64 << (bits - 1)) as f64;
-                let nu_max = half_range.min(0.5 * (encoder.cpr as f64));
+                let nu_max = encoder.half_range().min(0.5 * (encoder.cpr as f64));
+                let (phase, wrap, shift) = match counter::of(encoder) {
+                    Ok(p) => (IDLE, p.mask, p.shift),
+                    Err(m) => (IDLE | MODULAR, m.0, 0),
+                };
                 Self {
                     f: ft,
                     g: gt,
@@ -326,13 +328,9 @@ macro_rules! constructors {
                     anchor: 0,
                     x: [0.0; N],
                     u: 0.0,
-                    started: false,
-                    mask: if bits == 32 {
-                        u32::MAX
-                    } else {
-                        (1u32 << bits) - 1
-                    },
-                    shift: 32 - bits,
+                    phase,
+                    wrap,
+                    shift,
                     to_speed: to_speed as $t,
                     to_accel: (to_speed / dt) as $t,
                     to_dist: (to_speed / (dt * dt)) as $t,
@@ -353,7 +351,7 @@ macro_rules! constructors {
                 pole: Transcendental<f64>,
             ) -> Result<Self> {
                 let model = const_try!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
-                let encoder = const_try!(Encoder::new(encoder.cpr, encoder.counter_bits));
+                let encoder = const_try!(encoder.validated());
                 let dt64 = const_try!(CountObserver::<$t, 4>::checked_rate(
                     &encoder, dt, bandwidth
                 ));
@@ -400,7 +398,7 @@ macro_rules! constructors {
             /// The body of [`TrackingObserver::new`], given the pole
             /// `exp(-bandwidth dt)`.
             const fn checked(encoder: Encoder, dt: $t, bandwidth: $t, pole: f64) -> Result<Self> {
-                let encoder = const_try!(Encoder::new(encoder.cpr, encoder.counter_bits));
+                let encoder = const_try!(encoder.validated());
                 let dt64 = const_try!(CountObserver::<$t, 3>::checked_rate(
                     &encoder, dt, bandwidth
                 ));

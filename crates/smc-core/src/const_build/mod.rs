@@ -102,10 +102,10 @@ use crate::error::check::{
 };
 use crate::error::{Error, Result};
 use crate::model::NominalModel;
-use crate::observer::count_observer::CountObserver;
+use crate::observer::count_observer::{CountObserver, IDLE, MODULAR};
 use crate::observer::model::matrices;
 use crate::observer::tracking::TrackingObserver;
-use crate::observer::{Encoder, ModelObserver, Observed, PERIODS_DIFFER, linalg};
+use crate::observer::{Encoder, ModelObserver, Observed, PERIODS_DIFFER, counter, linalg};
 use crate::reaching::{Implicit, PowerRate, SqrtRate};
 use crate::surface::{PidSurface, PidSurfaceState};
 use crate::switching::Tanh;

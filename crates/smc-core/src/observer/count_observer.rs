@@ -17,16 +17,32 @@
 //! in `[N, N + 1)`, whose middle is `N + 1/2`), correct (`x += L nu`), and
 //! move the integer part of `x[0]` into the anchor.
 //!
-//! The count is a free-running hardware counter of `bits` bits: the
-//! difference to the anchor is taken modulo `2^bits` and read as signed,
-//! so the counter may wrap any number of times. The innovation is limited
-//! to half the counter range or half a revolution, whichever is smaller:
-//! a count farther away than that cannot be told apart from an alias, and
+//! The count is a hardware counter of `N` values ([`Encoder`](super::Encoder):
+//! `2^bits`, or a counter modulus): the difference to the anchor is taken
+//! modulo `N` and read as signed, so the counter may wrap any number of
+//! times, and the anchor is kept in `[0, N)`. The innovation is limited to
+//! half the counter range or half a revolution, whichever is smaller: a
+//! count farther away than that cannot be told apart from an alias, and
 //! the limit keeps a glitch of any size (a bit flip, a counter reset) a
-//! bounded disturbance whose effect decays at the observer's rate.
+//! bounded disturbance whose effect decays at the observer's rate. A raw
+//! value at or beyond a counter modulus is no count: the step predicts
+//! without a correction (and the first count waits for a valid one).
+//!
+//! The step on a running `2^bits` counter is the common case and the
+//! cheap one: one test of `phase` tells it from every other (not started,
+//! another modulus), which is taken out of line.
 
 use super::Estimate;
+use super::counter::{Counter, Modulus, PowerOfTwo};
 use crate::real::Real;
+
+/// `phase`: started, on a `2^bits` counter.
+pub(crate) const RUNNING: u8 = 0;
+/// `phase` bit: not started (the next valid count initialises).
+pub(crate) const IDLE: u8 = 1;
+/// `phase` bit: a counter whose modulus is not a power of two (`wrap` is
+/// the modulus).
+pub(crate) const MODULAR: u8 = 2;
 
 /// The observer's matrices and state; `N` = 3 (tracking) or 4 (model).
 /// Built by `from_f64` ([`crate::const_build`]).
@@ -40,16 +56,18 @@ pub(crate) struct CountObserver<T, const N: usize> {
     pub(crate) l: [T; N],
     /// Largest innovation taken, counts.
     pub(crate) nu_max: T,
-    /// Integer anchor of the position, counts (wrapping, masked).
+    /// Integer anchor of the position, counts, in `[0, N)`.
     pub(crate) anchor: u32,
     /// Scaled states, see the module docs.
     pub(crate) x: [T; N],
     /// Command applied over the current sample period, V.
     pub(crate) u: T,
-    pub(crate) started: bool,
-    /// Counter mask `2^bits - 1` and the shift that sign-extends a
-    /// `bits`-bit difference.
-    pub(crate) mask: u32,
+    /// [`RUNNING`], or the bits [`IDLE`] and [`MODULAR`].
+    pub(crate) phase: u8,
+    /// A `2^bits` counter: the mask `2^bits - 1` and the shift that
+    /// sign-extends a `bits`-bit difference; with [`MODULAR`], the
+    /// modulus (and `shift` 0).
+    pub(crate) wrap: u32,
     pub(crate) shift: u32,
     /// From counts per sample (and per sample^2, ^3) to krpm (krpm/s,
     /// krpm/s^2): `60 / (cpr dt RPM_PER_UNIT)`, then divided by `dt` once
@@ -61,23 +79,55 @@ pub(crate) struct CountObserver<T, const N: usize> {
 }
 
 impl<T: Real, const N: usize> CountObserver<T, N> {
-    /// The count's signed distance from the anchor, modulo `2^bits`.
+    /// The `2^bits` counter (meaningful without [`MODULAR`]).
     #[inline(always)]
-    fn offset(&self, count: u32) -> i32 {
-        let d = (count & self.mask).wrapping_sub(self.anchor) << self.shift;
-        (d as i32) >> self.shift
+    fn power_of_two(&self) -> PowerOfTwo {
+        PowerOfTwo {
+            mask: self.wrap,
+            shift: self.shift,
+        }
     }
 
     #[inline]
-    #[allow(clippy::needless_range_loop)] // x = F x + G u, read as algebra
     pub(crate) fn update(&mut self, count: u32) -> Estimate<T> {
-        if !self.started {
-            self.anchor = count & self.mask;
+        if self.phase != RUNNING {
+            return self.update_other(count);
+        }
+        let c = self.power_of_two();
+        self.track(c, c.reduce(count));
+        self.estimate()
+    }
+
+    /// The step when not started or on a counter of another modulus.
+    #[cold]
+    #[inline(never)]
+    fn update_other(&mut self, count: u32) -> Estimate<T> {
+        if self.phase & MODULAR == 0 {
+            self.start(self.power_of_two().reduce(count));
+        } else if self.phase & IDLE != 0 {
+            self.start(Modulus(self.wrap).reduce(count));
+        } else {
+            let c = Modulus(self.wrap);
+            self.track(c, c.reduce(count));
+        }
+        self.estimate()
+    }
+
+    /// Initialises at the count `count` (at rest), or waits for one.
+    fn start(&mut self, count: Option<u32>) {
+        if let Some(count) = count {
+            self.anchor = count;
             self.x = [T::zero(); N];
             self.x[0] = T::c(0.5);
-            self.started = true;
-            return self.estimate();
+            self.phase &= !IDLE;
         }
+    }
+
+    /// Predicts, corrects with `count` (none: predicts only) and
+    /// re-anchors, on the counter `c`.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // x = F x + G u, read as algebra
+    fn track<C: Counter>(&mut self, c: C, count: Option<u32>) {
         // Predict.
         let mut p = [T::zero(); N];
         for i in 0..N {
@@ -87,24 +137,25 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
             }
             p[i] = s;
         }
-        // Innovation, limited.
-        let z = T::c(f64::from(self.offset(count))) + T::c(0.5);
-        let nu = crate::real::clamp_sym(z - p[0], self.nu_max);
         let mut x = p;
-        for i in 0..N {
-            x[i] = x[i] + self.l[i] * nu;
+        if let Some(count) = count {
+            // Innovation, limited.
+            let z = T::c(f64::from(c.diff(count, self.anchor))) + T::c(0.5);
+            let nu = crate::real::clamp_sym(z - p[0], self.nu_max);
+            for i in 0..N {
+                x[i] = x[i] + self.l[i] * nu;
+            }
         }
         if !x.iter().all(|v| v.is_finite()) {
-            return self.estimate();
+            return;
         }
         // Re-anchor: the integer part of the position moves to the anchor.
         let whole = x[0].floor();
         if let Some(n) = whole.to_i32() {
             x[0] = x[0] - whole;
-            self.anchor = self.anchor.wrapping_add(n as u32) & self.mask;
+            self.anchor = c.advance(self.anchor, n);
         }
         self.x = x;
-        self.estimate()
     }
 
     /// The command of the coming period. A command is a fault, taken as
@@ -129,7 +180,16 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
 
     pub(crate) fn init(&mut self, count: u32, y: T) {
         self.reset();
-        self.anchor = count & self.mask;
+        let count = if self.phase & MODULAR == 0 {
+            self.power_of_two().reduce(count)
+        } else {
+            Modulus(self.wrap).reduce(count)
+        };
+        // a raw value beyond a counter modulus is no count: not started
+        let Some(count) = count else {
+            return;
+        };
+        self.anchor = count;
         self.x[0] = T::c(0.5);
         // a speed whose count rate is not finite (beyond the float range)
         // starts at rest, as a non-finite one does
@@ -137,14 +197,14 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
         if rate.is_finite() {
             self.x[1] = rate;
         }
-        self.started = true;
+        self.phase &= !IDLE;
     }
 
     pub(crate) fn reset(&mut self) {
         self.x = [T::zero(); N];
         self.anchor = 0;
         self.u = T::zero();
-        self.started = false;
+        self.phase |= IDLE;
     }
 
     #[inline(always)]
@@ -171,7 +231,7 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
     }
 
     pub(crate) fn is_started(&self) -> bool {
-        self.started
+        self.phase & IDLE == 0
     }
 
     pub(crate) fn dt(&self) -> T {

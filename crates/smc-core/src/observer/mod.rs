@@ -49,6 +49,7 @@ use crate::error::{Error, Result, check};
 use crate::real::Real;
 
 pub mod count_observer;
+pub(crate) mod counter;
 pub(crate) mod linalg;
 pub mod model;
 pub mod supervision;
@@ -60,30 +61,103 @@ pub use tracking::TrackingObserver;
 
 /// An incremental encoder as a timer sees it: `cpr` counts per revolution
 /// of the measured shaft (a quadrature encoder of `n` lines decoded x4
-/// gives `4 n`) into a free-running counter of `counter_bits` bits that
-/// wraps modulo `2^counter_bits`.
+/// gives `4 n`) into a hardware counter of `counter_bits` bits. The
+/// counter wraps modulo `2^counter_bits` (a free-running timer), or modulo
+/// `counter_modulus` when that is given (a timer whose auto-reload
+/// register is set to `counter_modulus - 1`, often `cpr - 1` so that the
+/// count is the shaft's angle).
+///
+/// Every consumer of the count (the observers, the [`Supervisor`], the
+/// simulated sensor) takes the difference of two counts modulo the
+/// counter's [`modulus`](Self::modulus), read as signed in `[-N/2, N/2)`
+/// ([`difference`](Self::difference)), so the counter may wrap any number
+/// of times. A `2^bits` counter (also a `counter_modulus` that is a power
+/// of two) is computed with a mask and a sign-extending shift; any other
+/// modulus with compares and adds. With a `counter_modulus`, a raw value
+/// at or beyond it is no count the counter can hold: the observers ignore
+/// it and the supervisor takes it for a glitch.
+///
+/// ```
+/// use smc_core::observer::Encoder;
+///
+/// // a 1000-line encoder decoded x4 on a 16-bit timer reloading at 3999
+/// let enc = Encoder::quadrature(1000, 16).unwrap().modulo(4000).unwrap();
+/// assert_eq!(enc.modulus(), 4000);
+/// assert_eq!(enc.difference(3, 3998), Some(5)); // across the wrap
+/// assert_eq!(enc.difference(4000, 0), None); // no value of this counter
+/// assert_eq!(Encoder::new(4000, 16).unwrap().difference(3, 3998), Some(-3995));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Encoder {
     /// Counts per revolution (after quadrature decoding), `>= 1`.
     pub cpr: u32,
     /// Width of the hardware counter, bits, `2..=32`.
     pub counter_bits: u8,
+    /// The counter's modulus when it is not `2^counter_bits`, in
+    /// `[2, 2^counter_bits]`; `None`: `2^counter_bits`.
+    pub counter_modulus: Option<u32>,
 }
 
 impl Encoder {
-    /// A validated encoder. Errors: [`Error::NotPositive`] naming `cpr`,
-    /// [`Error::OutOfRange`] naming `counter_bits`.
+    /// A validated encoder on a counter of `2^counter_bits` counts.
+    /// Errors: [`Error::NotPositive`] naming `cpr`, [`Error::OutOfRange`]
+    /// naming `counter_bits`.
     pub const fn new(cpr: u32, counter_bits: u8) -> Result<Self> {
-        if cpr == 0 {
+        Self {
+            cpr,
+            counter_bits,
+            counter_modulus: None,
+        }
+        .validated()
+    }
+
+    /// A validated encoder of `cpr` counts per revolution on a 32-bit
+    /// counter that counts modulo `modulus` (`Encoder::new(cpr,
+    /// 32)?.modulo(modulus)`). Errors: those of [`new`](Self::new) and
+    /// [`modulo`](Self::modulo).
+    pub const fn with_modulus(cpr: u32, modulus: u32) -> Result<Self> {
+        Self {
+            cpr,
+            counter_bits: 32,
+            counter_modulus: Some(modulus),
+        }
+        .validated()
+    }
+
+    /// The same encoder on a counter that counts modulo `modulus` (an
+    /// auto-reload register at `modulus - 1`) instead of
+    /// `2^counter_bits`. Error: [`Error::OutOfRange`] naming
+    /// `counter_modulus` unless `2 <= modulus <= 2^counter_bits` (the
+    /// counter holds values up to `modulus - 1`).
+    pub const fn modulo(self, modulus: u32) -> Result<Self> {
+        Self {
+            counter_modulus: Some(modulus),
+            ..self
+        }
+        .validated()
+    }
+
+    /// This encoder if its fields are valid (see [`new`](Self::new) and
+    /// [`modulo`](Self::modulo)).
+    pub const fn validated(self) -> Result<Self> {
+        if self.cpr == 0 {
             return Err(Error::NotPositive("cpr"));
         }
-        if counter_bits < 2 || counter_bits > 32 {
+        if self.counter_bits < 2 || self.counter_bits > 32 {
             return Err(Error::OutOfRange {
                 name: "counter_bits",
                 range: "[2, 32]",
             });
         }
-        Ok(Self { cpr, counter_bits })
+        if let Some(n) = self.counter_modulus {
+            if n < 2 || (n as u64) > (1u64 << self.counter_bits) {
+                return Err(Error::OutOfRange {
+                    name: "counter_modulus",
+                    range: "[2, 2^counter_bits]",
+                });
+            }
+        }
+        Ok(self)
     }
 
     /// A quadrature encoder of `lines` lines per revolution decoded x4
@@ -96,6 +170,43 @@ impl Encoder {
                 name: "lines",
                 range: "[1, 2^30)",
             }),
+        }
+    }
+
+    /// The number of values of the counter, `N`: `counter_modulus`, or
+    /// `2^counter_bits` (`counter_bits` clamped to `[2, 32]`).
+    pub const fn modulus(&self) -> u64 {
+        match self.counter_modulus {
+            Some(n) => n as u64,
+            None => {
+                let bits = if self.counter_bits < 2 {
+                    2
+                } else if self.counter_bits > 32 {
+                    32
+                } else {
+                    self.counter_bits
+                };
+                1u64 << bits
+            }
+        }
+    }
+
+    /// Half the counter's range, `N / 2` counts: a count that moves by
+    /// this much or more between two reads cannot be told from an alias.
+    pub const fn half_range(&self) -> f64 {
+        self.modulus() as f64 / 2.0
+    }
+
+    /// The signed difference `a - b` of two counter values modulo the
+    /// counter, in `[-N/2, N/2)` (`N` the [`modulus`](Self::modulus));
+    /// `None` when either is no value of a counter with a
+    /// `counter_modulus` (at or beyond it). The high bits of a value
+    /// beyond `2^counter_bits` are ignored on a counter without one.
+    pub fn difference(&self, a: u32, b: u32) -> Option<i32> {
+        use counter::Counter;
+        match counter::of(self) {
+            Ok(p) => Some(p.diff(p.reduce(a)?, p.reduce(b)?)),
+            Err(m) => Some(m.diff(m.reduce(a)?, m.reduce(b)?)),
         }
     }
 

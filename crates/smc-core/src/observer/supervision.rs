@@ -89,6 +89,8 @@
 //! applies: [`Status::FAULT`], the last good command held for the
 //! policy's hold, then 0 with [`Status::COASTING`].
 
+use super::count_observer::{IDLE, MODULAR, RUNNING};
+use super::counter::{self, Counter, Modulus, PowerOfTwo};
 use super::{Encoder, EncoderObserver, Estimate, Observed, observed_step};
 use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::design::Design;
@@ -158,8 +160,9 @@ impl<T: Real> Limits<T> {
     /// by it) or `bn` (the speed bound divides by it);
     /// [`Error::Inconsistent`] naming `u_max` when `u_large >= u_max` (no
     /// command could tell a stuck encoder from a stall), `counter_bits`
-    /// when `max_step` reaches half the counter's range (a difference
-    /// could not be told from an alias), `dt` when `detect_steps` would
+    /// (`counter_modulus` when the encoder has one) when `max_step`
+    /// reaches half the counter's range, `N / 2` (a difference could not
+    /// be told from an alias), `dt` when `detect_steps` would
     /// exceed `u16::MAX`.
     pub fn from_numbers(
         model: &NominalModel<T>,
@@ -188,10 +191,13 @@ impl<T: Real> Limits<T> {
                 why: "below 2 Dmax / Cn: no command tells a stuck encoder from a stall",
             });
         }
-        let half_range = f64::from(1u32 << (encoder.counter_bits - 1).min(31));
-        if max_step >= half_range {
+        if max_step >= encoder.half_range() {
             return Err(Error::Inconsistent {
-                name: "counter_bits",
+                name: if encoder.counter_modulus.is_some() {
+                    "counter_modulus"
+                } else {
+                    "counter_bits"
+                },
                 why: "the counter wraps by half its range within one sample at the largest speed",
             });
         }
@@ -231,9 +237,14 @@ impl<T: Real> Limits<T> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Supervisor<T> {
     limits: Limits<T>,
-    mask: u32,
+    /// A `2^bits` counter: the mask `2^bits - 1` and the shift that
+    /// sign-extends a `bits`-bit difference; with [`MODULAR`], the
+    /// modulus (and `shift` 0).
+    wrap: u32,
     shift: u32,
-    started: bool,
+    /// [`RUNNING`], or the bits [`IDLE`] and [`MODULAR`] (as the count
+    /// observer's).
+    phase: u8,
     /// The last raw count.
     prev_raw: u32,
     /// What is subtracted from a raw count to give the count handed on.
@@ -274,7 +285,8 @@ fn sign<T: Real>(x: T) -> i8 {
 impl<T: Real> Supervisor<T> {
     /// A supervisor with `limits` for `encoder`'s counter. Errors:
     /// [`Error::NotPositive`] naming the field of `limits` that is not
-    /// finite and positive (`detect_steps` included).
+    /// finite and positive (`detect_steps` included); those of
+    /// [`Encoder::validated`].
     pub fn new(limits: Limits<T>, encoder: Encoder) -> Result<Self> {
         check::positive("max_step", limits.max_step)?;
         check::positive("max_step_change", limits.max_step_change)?;
@@ -283,16 +295,16 @@ impl<T: Real> Supervisor<T> {
         if limits.detect_steps == 0 {
             return Err(Error::NotPositive("detect_steps"));
         }
-        let bits = u32::from(encoder.counter_bits);
+        let encoder = encoder.validated()?;
+        let (phase, wrap, shift) = match counter::of(&encoder) {
+            Ok(p) => (IDLE, p.mask, p.shift),
+            Err(m) => (IDLE | MODULAR, m.0, 0),
+        };
         Ok(Self {
             limits,
-            mask: if bits >= 32 {
-                u32::MAX
-            } else {
-                (1u32 << bits) - 1
-            },
-            shift: 32 - bits,
-            started: false,
+            wrap,
+            shift,
+            phase,
             prev_raw: 0,
             offset: 0,
             last_diff: 0,
@@ -357,7 +369,7 @@ impl<T: Real> Supervisor<T> {
     /// Returns to the freshly built state.
     pub fn reset(&mut self) {
         *self = Self {
-            started: false,
+            phase: self.phase | IDLE,
             prev_raw: 0,
             offset: 0,
             last_diff: 0,
@@ -377,12 +389,6 @@ impl<T: Real> Supervisor<T> {
         };
     }
 
-    /// The signed difference `a - b` modulo the counter.
-    #[inline(always)]
-    fn diff(&self, a: u32, b: u32) -> i32 {
-        ((a.wrapping_sub(b) & self.mask) << self.shift) as i32 >> self.shift
-    }
-
     fn latch(&mut self, fault: SensorFault) {
         if self.fault.is_none() {
             self.fault = Some(fault);
@@ -394,16 +400,88 @@ impl<T: Real> Supervisor<T> {
     /// hand to the observer: `raw` re-anchored past every glitch (the
     /// previous count advanced by the last accepted difference when this
     /// difference is a glitch).
+    ///
+    /// On a counter with a modulus ([`Encoder::counter_modulus`]), a raw
+    /// value at or beyond it is a glitch (neither still nor reversed): the
+    /// count handed on is the previous one advanced by the last accepted
+    /// difference, and the next difference is taken from there; before
+    /// the first valid count, the value is handed on unchanged (an
+    /// observer ignores it too).
     pub fn count(&mut self, raw: u32, u: T) -> u32 {
-        let raw = raw & self.mask;
-        if !self.started {
-            self.started = true;
-            self.prev_raw = raw;
-            self.still_at = raw;
-            self.offset = 0;
-            return raw;
+        if self.phase != RUNNING {
+            return self.count_other(raw, u);
         }
-        let d = self.diff(raw, self.prev_raw);
+        self.count_on(
+            PowerOfTwo {
+                mask: self.wrap,
+                shift: self.shift,
+            },
+            raw,
+            u,
+        )
+    }
+
+    /// [`count`](Self::count) when not started or on a counter of another
+    /// modulus.
+    #[cold]
+    #[inline(never)]
+    fn count_other(&mut self, raw: u32, u: T) -> u32 {
+        let count = if self.phase & MODULAR == 0 {
+            PowerOfTwo {
+                mask: self.wrap,
+                shift: self.shift,
+            }
+            .reduce(raw)
+        } else {
+            Modulus(self.wrap).reduce(raw)
+        };
+        match count {
+            Some(c) if self.phase & IDLE != 0 => {
+                self.phase &= !IDLE;
+                self.prev_raw = c;
+                self.still_at = c;
+                self.offset = 0;
+                c
+            }
+            None if self.phase & IDLE != 0 => {
+                self.glitch(false, false);
+                raw
+            }
+            _ => self.count_on(Modulus(self.wrap), raw, u),
+        }
+    }
+
+    /// A glitch: counted, and the leaky counter raised (a fault when it
+    /// reaches the detection time); `still`: the count did not move,
+    /// `reversed`: it ran against the accepted motion.
+    #[inline(always)]
+    fn glitch(&mut self, still: bool, reversed: bool) {
+        self.glitches = self.glitches.saturating_add(1);
+        self.run_still &= still;
+        self.run_reversed &= reversed;
+        self.level = self.level.saturating_add(1);
+        if self.level >= self.limits.detect_steps {
+            self.latch(if self.run_still {
+                SensorFault::Stuck
+            } else if self.run_reversed {
+                SensorFault::Reversed
+            } else {
+                SensorFault::Implausible
+            });
+        }
+    }
+
+    /// [`count`](Self::count) once started, on the counter `c`.
+    #[inline(always)]
+    fn count_on<C: Counter>(&mut self, c: C, raw: u32, u: T) -> u32 {
+        let Some(raw) = c.reduce(raw) else {
+            // no value of the counter: the previous count advanced by the
+            // last accepted difference, and the next difference from there
+            self.glitch(false, false);
+            self.prev_raw = c.advance(self.prev_raw, self.last_diff);
+            return c.sub(self.prev_raw, self.offset);
+        };
+        let d = c.diff(raw, self.prev_raw);
         self.prev_raw = raw;
         let df = T::c(f64::from(d));
         // |d - last| exact in u32 (no double arithmetic: software on a
@@ -422,22 +500,11 @@ impl<T: Real> Supervisor<T> {
                 self.run_reversed = true;
             }
         } else {
-            self.glitches = self.glitches.saturating_add(1);
-            self.offset = self
-                .offset
-                .wrapping_add(d.wrapping_sub(self.last_diff) as u32);
-            self.run_still &= d.unsigned_abs() <= 1;
-            self.run_reversed &= i64::from(d) * i64::from(self.last_diff) < 0;
-            self.level = self.level.saturating_add(1);
-            if self.level >= self.limits.detect_steps {
-                self.latch(if self.run_still {
-                    SensorFault::Stuck
-                } else if self.run_reversed {
-                    SensorFault::Reversed
-                } else {
-                    SensorFault::Implausible
-                });
-            }
+            self.offset = c.shift_offset(self.offset, d, self.last_diff);
+            self.glitch(
+                d.unsigned_abs() <= 1,
+                i64::from(d) * i64::from(self.last_diff) < 0,
+            );
         }
         // Stuck: a still count under a large command of one sign.
         let s = if u.abs() >= self.limits.u_large {
@@ -445,7 +512,7 @@ impl<T: Real> Supervisor<T> {
         } else {
             0
         };
-        if s == 0 || s != self.still_sign || self.diff(raw, self.still_at).unsigned_abs() > 1 {
+        if s == 0 || s != self.still_sign || c.diff(raw, self.still_at).unsigned_abs() > 1 {
             self.still_at = raw;
             self.still_sign = s;
             self.still_steps = 0;
@@ -455,7 +522,7 @@ impl<T: Real> Supervisor<T> {
                 self.latch(SensorFault::Stuck);
             }
         }
-        raw.wrapping_sub(self.offset) & self.mask
+        c.sub(raw, self.offset)
     }
 
     /// Checks the observer's estimate `est` against the command `u` (V)
