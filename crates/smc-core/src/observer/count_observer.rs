@@ -78,6 +78,23 @@ pub(crate) struct CountObserver<T, const N: usize> {
     pub(crate) dt: T,
 }
 
+/// A step off the fast path that the wrapping observer completes: step as
+/// on a running `2^32` counter on `count` (the offset from the anchor),
+/// then hand this to [`CountObserver::end_other`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Resume {
+    count: u32,
+    anchor: u32,
+    modulus: u32,
+}
+
+impl Resume {
+    /// The count to step on.
+    pub(crate) fn count(&self) -> u32 {
+        self.count
+    }
+}
+
 impl<T: Real, const N: usize> CountObserver<T, N> {
     /// The `2^bits` counter (meaningful without [`MODULAR`]).
     #[inline(always)]
@@ -88,29 +105,128 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
         }
     }
 
-    #[inline]
-    pub(crate) fn update(&mut self, count: u32) -> Estimate<T> {
-        if self.phase != RUNNING {
-            return self.update_other(count);
-        }
+    /// True when started on a `2^bits` counter: the step is
+    /// [`update_running`](Self::update_running); otherwise it is
+    /// [`begin_other`](Self::begin_other).
+    #[inline(always)]
+    pub(crate) fn is_running(&self) -> bool {
+        self.phase == RUNNING
+    }
+
+    /// The step, started on a `2^bits` counter: predict, correct, re-anchor.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // x = F x + G u, read as algebra
+    pub(crate) fn update_running(&mut self, count: u32) -> Estimate<T> {
         let c = self.power_of_two();
-        self.track(c, c.reduce(count));
+        // Predict.
+        let mut p = [T::zero(); N];
+        for i in 0..N {
+            let mut s = self.g[i] * self.u;
+            for j in 0..N {
+                s = s + self.f[i][j] * self.x[j];
+            }
+            p[i] = s;
+        }
+        // Innovation, limited.
+        let z = T::c(f64::from(c.diff(count & c.mask, self.anchor))) + T::c(0.5);
+        let nu = crate::real::clamp_sym(z - p[0], self.nu_max);
+        let mut x = p;
+        for i in 0..N {
+            x[i] = x[i] + self.l[i] * nu;
+        }
+        if !x.iter().all(|v| v.is_finite()) {
+            return self.estimate();
+        }
+        // Re-anchor: the integer part of the position moves to the anchor.
+        let whole = x[0].floor();
+        if let Some(n) = whole.to_i32() {
+            x[0] = x[0] - whole;
+            self.anchor = c.advance(self.anchor, n);
+        }
+        self.x = x;
         self.estimate()
     }
 
-    /// The step when not started or on a counter of another modulus.
+    /// The step when not running: the first count initialises (a raw
+    /// value beyond a counter modulus is none: the observer waits), and
+    /// `None` is returned. On a running counter of another modulus, the
+    /// step is that of a `2^32` counter on the count's offset from the
+    /// anchor (modulo the counter): the observer is switched to it and the
+    /// offset returned, for the caller to step on with
+    /// [`update_running`](Self::update_running) and to switch back with
+    /// [`end_other`](Self::end_other). (The wrapping observer steps through
+    /// its own out-of-line `update`, so the step's code exists once.) A
+    /// raw value beyond the modulus is taken as the count the prediction
+    /// expects, so the correction is within half a count of none.
     #[cold]
     #[inline(never)]
-    fn update_other(&mut self, count: u32) -> Estimate<T> {
+    pub(crate) fn begin_other(&mut self, count: u32) -> Option<Resume> {
         if self.phase & MODULAR == 0 {
             self.start(self.power_of_two().reduce(count));
-        } else if self.phase & IDLE != 0 {
-            self.start(Modulus(self.wrap).reduce(count));
-        } else {
-            let c = Modulus(self.wrap);
-            self.track(c, c.reduce(count));
+            return None;
         }
-        self.estimate()
+        let m = Modulus(self.wrap);
+        if self.phase & IDLE != 0 {
+            self.start(m.reduce(count));
+            return None;
+        }
+        let offset = match m.reduce(count) {
+            Some(c) => m.diff(c, self.anchor),
+            None => self.predicted_offset(),
+        };
+        let resume = Resume {
+            count: offset as u32,
+            anchor: self.anchor,
+            modulus: m.0,
+        };
+        let whole = PowerOfTwo::of_bits(32);
+        self.phase = RUNNING;
+        self.wrap = whole.mask;
+        self.shift = whole.shift;
+        self.anchor = 0;
+        Some(resume)
+    }
+
+    /// Back to the counter of another modulus after the step on
+    /// [`Resume::count`]: the whole counts the step moved into the anchor
+    /// move the anchor, modulo the counter.
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn end_other(&mut self, resume: Resume) {
+        let m = Modulus(resume.modulus);
+        let moved = self.anchor as i32;
+        self.phase = MODULAR;
+        self.wrap = m.0;
+        self.shift = 0;
+        self.anchor = m.advance(resume.anchor, moved);
+    }
+
+    /// The predicted position's whole counts from the anchor (0 when not
+    /// finite or beyond `i32`).
+    #[allow(clippy::needless_range_loop)]
+    fn predicted_offset(&self) -> i32 {
+        let mut s = self.g[0] * self.u;
+        for j in 0..N {
+            s = s + self.f[0][j] * self.x[j];
+        }
+        s.floor().to_i32().unwrap_or(0)
+    }
+
+    /// The whole step, for the tests (the observers step through
+    /// `is_running`, `update_running` and `begin_other` themselves).
+    #[cfg(test)]
+    pub(crate) fn update(&mut self, count: u32) -> Estimate<T> {
+        if self.is_running() {
+            return self.update_running(count);
+        }
+        match self.begin_other(count) {
+            None => self.estimate(),
+            Some(r) => {
+                let e = self.update_running(r.count());
+                self.end_other(r);
+                e
+            }
+        }
     }
 
     /// Initialises at the count `count` (at rest), or waits for one.
@@ -121,41 +237,6 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
             self.x[0] = T::c(0.5);
             self.phase &= !IDLE;
         }
-    }
-
-    /// Predicts, corrects with `count` (none: predicts only) and
-    /// re-anchors, on the counter `c`.
-    #[inline(always)]
-    #[allow(clippy::needless_range_loop)] // x = F x + G u, read as algebra
-    fn track<C: Counter>(&mut self, c: C, count: Option<u32>) {
-        // Predict.
-        let mut p = [T::zero(); N];
-        for i in 0..N {
-            let mut s = self.g[i] * self.u;
-            for j in 0..N {
-                s = s + self.f[i][j] * self.x[j];
-            }
-            p[i] = s;
-        }
-        let mut x = p;
-        if let Some(count) = count {
-            // Innovation, limited.
-            let z = T::c(f64::from(c.diff(count, self.anchor))) + T::c(0.5);
-            let nu = crate::real::clamp_sym(z - p[0], self.nu_max);
-            for i in 0..N {
-                x[i] = x[i] + self.l[i] * nu;
-            }
-        }
-        if !x.iter().all(|v| v.is_finite()) {
-            return;
-        }
-        // Re-anchor: the integer part of the position moves to the anchor.
-        let whole = x[0].floor();
-        if let Some(n) = whole.to_i32() {
-            x[0] = x[0] - whole;
-            self.anchor = c.advance(self.anchor, n);
-        }
-        self.x = x;
     }
 
     /// The command of the coming period. A command is a fault, taken as

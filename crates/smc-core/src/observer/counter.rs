@@ -219,7 +219,10 @@ mod tests {
             }
         }
         for _ in 0..20_000 {
-            pairs.push(((next() % u64::from(n)) as u32, (next() % u64::from(n)) as u32));
+            pairs.push((
+                (next() % u64::from(n)) as u32,
+                (next() % u64::from(n)) as u32,
+            ));
         }
         for (a, b) in pairs {
             let want = reference(a, b, u64::from(n));
@@ -234,17 +237,23 @@ mod tests {
             assert_eq!(m.advance(b, d), a, "advance({b}, {d}) mod {n}");
             let by = next() as i32;
             let moved = (i64::from(a) + i64::from(by)).rem_euclid(i64::from(n));
-            assert_eq!(i64::from(m.advance(a, by)), moved, "advance({a}, {by}) mod {n}");
+            assert_eq!(
+                i64::from(m.advance(a, by)),
+                moved,
+                "advance({a}, {by}) mod {n}"
+            );
             let last = m.diff(b, a);
             let off = (next() % u64::from(n)) as u32;
-            let want =
-                (i64::from(off) + i64::from(d) - i64::from(last)).rem_euclid(i64::from(n));
+            let want = (i64::from(off) + i64::from(d) - i64::from(last)).rem_euclid(i64::from(n));
             assert_eq!(i64::from(m.shift_offset(off, d, last)), want);
         }
         assert_eq!(m.reduce(n - 1), Some(n - 1));
         assert_eq!(m.reduce(n), None);
         assert_eq!(m.reduce(u32::MAX), None);
-        assert_eq!(m.advance(0, i32::MIN), ((-(1i64 << 31)).rem_euclid(i64::from(n))) as u32);
+        assert_eq!(
+            m.advance(0, i32::MIN),
+            ((-(1i64 << 31)).rem_euclid(i64::from(n))) as u32
+        );
     }
 
     #[test]

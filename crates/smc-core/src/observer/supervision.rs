@@ -422,33 +422,64 @@ impl<T: Real> Supervisor<T> {
     }
 
     /// [`count`](Self::count) when not started or on a counter of another
-    /// modulus.
+    /// modulus. On a running counter of another modulus, the step is that
+    /// of a `2^32` counter on offsets from the last raw count (through
+    /// [`count`](Self::count) itself, so that its code exists once): the
+    /// raw count's offset `d`, the window start's such that their
+    /// difference is the modular one, no offset; the count handed on is
+    /// the last one handed on moved by what that step hands on.
     #[cold]
     #[inline(never)]
     fn count_other(&mut self, raw: u32, u: T) -> u32 {
-        let count = if self.phase & MODULAR == 0 {
-            PowerOfTwo {
-                mask: self.wrap,
-                shift: self.shift,
-            }
-            .reduce(raw)
-        } else {
-            Modulus(self.wrap).reduce(raw)
-        };
-        match count {
-            Some(c) if self.phase & IDLE != 0 => {
-                self.phase &= !IDLE;
-                self.prev_raw = c;
-                self.still_at = c;
-                self.offset = 0;
-                c
-            }
-            None if self.phase & IDLE != 0 => {
+        if self.phase & IDLE != 0 {
+            let count = if self.phase & MODULAR == 0 {
+                PowerOfTwo {
+                    mask: self.wrap,
+                    shift: self.shift,
+                }
+                .reduce(raw)
+            } else {
+                Modulus(self.wrap).reduce(raw)
+            };
+            let Some(c) = count else {
                 self.glitch(false, false);
-                raw
-            }
-            _ => self.count_on(Modulus(self.wrap), raw, u),
+                return raw;
+            };
+            self.phase &= !IDLE;
+            self.prev_raw = c;
+            self.still_at = c;
+            self.offset = 0;
+            return c;
         }
+        let m = Modulus(self.wrap);
+        let base = self.prev_raw;
+        let handed = m.sub(base, self.offset);
+        let Some(raw) = m.reduce(raw) else {
+            // no value of the counter: the previous count advanced by the
+            // last accepted difference, and the next difference from there
+            self.glitch(false, false);
+            self.prev_raw = m.advance(base, self.last_diff);
+            return m.advance(handed, self.last_diff);
+        };
+        let d = m.diff(raw, base);
+        let still_at = self.still_at;
+        let whole = PowerOfTwo::of_bits(32);
+        self.phase = RUNNING;
+        self.wrap = whole.mask;
+        self.shift = whole.shift;
+        self.prev_raw = 0;
+        self.still_at = d.wrapping_sub(m.diff(raw, still_at)) as u32;
+        self.offset = 0;
+        let moved = self.count(d as u32, u) as i32;
+        let restarted = self.still_at == d as u32;
+        self.phase = MODULAR;
+        self.wrap = m.0;
+        self.shift = 0;
+        self.prev_raw = raw;
+        self.still_at = if restarted { raw } else { still_at };
+        let out = m.advance(handed, moved);
+        self.offset = m.sub(raw, out);
+        out
     }
 
     /// A glitch: counted, and the leaky counter raised (a fault when it
@@ -471,16 +502,10 @@ impl<T: Real> Supervisor<T> {
         }
     }
 
-    /// [`count`](Self::count) once started, on the counter `c`.
+    /// [`count`](Self::count) once started, on the `2^bits` counter `c`.
     #[inline(always)]
-    fn count_on<C: Counter>(&mut self, c: C, raw: u32, u: T) -> u32 {
-        let Some(raw) = c.reduce(raw) else {
-            // no value of the counter: the previous count advanced by the
-            // last accepted difference, and the next difference from there
-            self.glitch(false, false);
-            self.prev_raw = c.advance(self.prev_raw, self.last_diff);
-            return c.sub(self.prev_raw, self.offset);
-        };
+    fn count_on(&mut self, c: PowerOfTwo, raw: u32, u: T) -> u32 {
+        let raw = raw & c.mask;
         let d = c.diff(raw, self.prev_raw);
         self.prev_raw = raw;
         let df = T::c(f64::from(d));
@@ -1025,6 +1050,138 @@ mod tests {
         assert_eq!(s.fault(), Some(SensorFault::Stuck));
         s.reset();
         assert_eq!((s.fault(), s.glitches()), (None, 0));
+    }
+
+    /// A shaft of `n` counts seen through a counter of `modulus` counts.
+    fn modular(counts: &[i64], modulus: u32) -> std::vec::Vec<u32> {
+        counts
+            .iter()
+            .map(|&c| c.rem_euclid(i64::from(modulus)) as u32)
+            .collect()
+    }
+
+    /// A counter of any modulus is supervised as a 32-bit one: the same
+    /// glitches and faults at the same samples, and the counts handed on
+    /// the same modulo the counter, through a ramp across many wraps, a
+    /// spike, a jump, a frozen and a mirrored count.
+    fn modular_supervision<T: Real>() {
+        let d = Design::<T>::paper();
+        let e32 = Encoder::new(4000, 32).unwrap();
+        // a ramp at 0.95 of the largest acceleration (a_max dt c_s counts
+        // per sample^2) up to 0.9 of the largest speed, from `p0` counts
+        let c_s = 4000.0 * RPM_PER_UNIT / 60.0 * 1e-4;
+        let shaft = |p0: f64, sign: f64, n: usize| -> std::vec::Vec<i64> {
+            let (mut p, mut y) = (p0, 0.0f64);
+            (0..n)
+                .map(|_| {
+                    let c = p.floor() as i64;
+                    let y1 = (y + sign * 0.95 * 144.36 * 1e-4).abs().min(0.9 * 10.885);
+                    let y1 = sign * y1;
+                    p += 0.5 * (y + y1) * c_s;
+                    y = y1;
+                    c
+                })
+                .collect()
+        };
+        type Fault = fn(usize, i64, i64) -> i64;
+        let faults: [(&str, Fault); 5] = [
+            ("clean", |_, c, _| c),
+            ("spike", |k, c, _| if k == 3000 { c + 1500 } else { c }),
+            ("jump", |k, c, _| if k >= 3000 { c - 1500 } else { c }),
+            ("stuck", |k, c, c0| if k >= 3000 { c0 } else { c }),
+            (
+                "mirrored",
+                |k, c, c0| if k >= 3000 { 2 * c0 - c } else { c },
+            ),
+        ];
+        for modulus in [4000u32, 4001, 3 * 4000 + 7] {
+            let en = Encoder::new(4000, 16).unwrap().modulo(modulus).unwrap();
+            for (p0, sign) in [(0.0, 1.0), (-7.0, -1.0)] {
+                let clean = shaft(p0, sign, 6000);
+                for (name, f) in faults {
+                    let counts: std::vec::Vec<i64> = (0..clean.len())
+                        .map(|k| f(k, clean[k], clean[3000]))
+                        .collect();
+                    let mut a = Supervisor::<T>::designed(&d, en).unwrap();
+                    let mut b = Supervisor::<T>::designed(&d, e32).unwrap();
+                    let u = sign * 12.0;
+                    let raw32 = counts.iter().map(|&c| c as u32);
+                    let (fa, oa) = feed(&mut a, modular(&counts, modulus), u);
+                    let (fb, ob) = feed(&mut b, raw32, u);
+                    assert_eq!((fa, a.fault()), (fb, b.fault()), "{name} {modulus}");
+                    assert_eq!(a.glitches(), b.glitches(), "{name} {modulus}");
+                    let ob: std::vec::Vec<i64> = ob.iter().map(|&c| i64::from(c as i32)).collect();
+                    assert_eq!(oa, modular(&ob, modulus), "{name} {modulus} {sign}");
+                    let want = match name {
+                        "stuck" => Some(SensorFault::Stuck),
+                        "mirrored" => Some(SensorFault::Reversed),
+                        _ => None,
+                    };
+                    assert_eq!(a.fault(), want, "{name} {modulus}");
+                    if name == "clean" {
+                        assert_eq!((fa, a.glitches()), (None, 0));
+                        // many wraps
+                        let span = (counts[5999] - counts[0]).unsigned_abs();
+                        assert!(span > 20 * u64::from(modulus), "{span}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_counter_of_any_modulus_is_supervised_as_a_32_bit_one() {
+        modular_supervision::<f32>();
+        modular_supervision::<f64>();
+    }
+
+    /// A raw value at or beyond the modulus is a glitch: the count handed
+    /// on is the previous one advanced by the last accepted difference; a
+    /// stream of them is an implausible count; before the first valid
+    /// count it is handed on as it is.
+    #[test]
+    fn a_value_beyond_the_modulus_is_a_glitch() {
+        let d = Design::<f64>::paper();
+        let en = Encoder::with_modulus(4000, 4000).unwrap();
+        let mut s = Supervisor::designed(&d, en).unwrap();
+        assert_eq!(s.count(4000, 0.0), 4000);
+        assert_eq!(s.glitches(), 1);
+        // 12 counts per sample across the wrap, one bad value in 50
+        let mut last = None;
+        for k in 0..2000u32 {
+            let good = (100 + 12 * k) % 4000;
+            let raw = if k % 50 == 25 { 4000 + k } else { good };
+            let out = s.count(raw, 1.0);
+            assert!(out < 4000);
+            if k > 0 {
+                assert_eq!(out, good, "{k}");
+            }
+            last = Some(out);
+        }
+        assert_eq!(s.fault(), None);
+        assert_eq!(s.glitches(), 1 + 40);
+        assert!(last.is_some());
+        // a stream of them
+        let n = usize::from(s.limits().detect_steps);
+        for k in 0..n {
+            let out = s.count(u32::MAX, 1.0);
+            assert!(out < 4000);
+            assert_eq!(s.fault().is_some(), k + 1 >= n, "{k}");
+        }
+        assert_eq!(s.fault(), Some(SensorFault::Implausible));
+        // the half range of the modulus bounds the speed: 2000 counts per
+        // sample reaches it
+        let m = NominalModel::<f64>::paper();
+        let e = Encoder::with_modulus(65_536, 2000).unwrap();
+        assert!(matches!(
+            Supervisor::from_numbers(&m, 800.0, 12.0, e, 1e-4),
+            Err(Error::Inconsistent {
+                name: "counter_modulus",
+                ..
+            })
+        ));
+        let e = Encoder::with_modulus(65_536, 2400).unwrap();
+        assert!(Supervisor::from_numbers(&m, 800.0, 12.0, e, 1e-4).is_ok());
     }
 
     /// The supervised loop: a stuck count at standstill under the

@@ -236,6 +236,89 @@ fn counter_wraps() {
     }
 }
 
+/// A counter of any modulus (an auto-reload register) that wraps many
+/// times gives exactly the estimates of a 32-bit one, forwards and in
+/// reverse, through `init` too; a modulus that is a power of two is the
+/// counter of that width, bit for bit.
+#[test]
+fn counter_of_any_modulus_wraps() {
+    let dt = 2e-4;
+    let d = Design::<f64>::paper();
+    let e32 = Encoder::new(4000, 32).unwrap();
+    for modulus in [4000u32, 4001, 8191, 12_000, 65_536] {
+        let en = Encoder::new(4000, 16).unwrap().modulo(modulus).unwrap();
+        // counts per sample, the shaft accelerating from rest would lag
+        // by more than half the counter at ten times these
+        for speed in [123.4567, -98.725, 0.3] {
+            let krpm = speed * en.speed_resolution(dt);
+            let mut a = ModelObserver::new(&d.spec.model, en, dt, 300.0).unwrap();
+            let mut b = ModelObserver::new(&d.spec.model, e32, dt, 300.0).unwrap();
+            let mut c = TrackingObserver::new(en, dt, 1000.0).unwrap();
+            let mut e = TrackingObserver::new(e32, dt, 1000.0).unwrap();
+            for k in 0..20_000u32 {
+                let n = (f64::from(k) * speed).floor() as i64;
+                let wrapped = n.rem_euclid(i64::from(modulus)) as u32;
+                if k == 5000 {
+                    a.init(wrapped, krpm);
+                    b.init(n as u32, krpm);
+                }
+                let (x, y) = (a.update(wrapped), b.update(n as u32));
+                assert_eq!(x, y, "modulus {modulus}, speed {speed}, sample {k}");
+                a.apply(1.0);
+                b.apply(1.0);
+                assert_eq!(c.update(wrapped), e.update(n as u32), "{modulus} {k}");
+            }
+        }
+    }
+    let e16 = Encoder::new(4000, 16).unwrap();
+    let en = e16.modulo(65_536).unwrap();
+    let a = ModelObserver::new(&d.spec.model, en, dt, 300.0).unwrap();
+    let b = ModelObserver::new(&d.spec.model, e16, dt, 300.0).unwrap();
+    assert_eq!(a.core, b.core);
+}
+
+/// A raw value at or beyond the counter's modulus is no count: before the
+/// first valid count it starts nothing, later the observer takes the
+/// count its prediction expects (the estimates stay finite and follow
+/// the shaft).
+#[test]
+fn a_value_beyond_the_modulus_is_no_count() {
+    let dt = 1e-4;
+    let d = Design::<f64>::paper();
+    let en = Encoder::with_modulus(4000, 4000).unwrap();
+    let mut a = ModelObserver::new(&d.spec.model, en, dt, 300.0).unwrap();
+    let mut t = TrackingObserver::new(en, dt, 1000.0).unwrap();
+    a.init(4000, 1.0);
+    assert!(!a.is_started());
+    for bad in [4000, u32::MAX] {
+        assert_eq!(a.update(bad), Estimate::default());
+        assert_eq!(t.update(bad), Estimate::default());
+        assert!(!a.is_started() && !t.is_started());
+    }
+    // 1 krpm at 10 kHz: 6.667 counts per sample
+    let speed = 4000.0 * 1000.0 / 60.0 * dt;
+    let mut k_bad = 0;
+    for k in 0..30_000u32 {
+        let n = (f64::from(k) * speed).floor() as i64;
+        let raw = if k % 97 == 50 {
+            k_bad += 1;
+            4000 + k
+        } else {
+            n.rem_euclid(4000) as u32
+        };
+        let x = a.update(raw);
+        let y = t.update(raw);
+        assert!(x.y.is_finite() && x.y_dot.is_finite() && x.d.is_finite());
+        assert!(y.y.is_finite());
+        a.apply(0.0);
+    }
+    assert!(k_bad > 300);
+    assert!((t.estimate().y - 1.0).abs() < 0.02, "{:?}", t.estimate());
+    assert!(a.estimate().y > 0.5, "{:?}", a.estimate());
+    let (anchor, _) = a.core.position_counts();
+    assert!(anchor < 4000);
+}
+
 /// A glitch of any size gives finite estimates, and its effect decays:
 /// 2000 samples later the estimate is back within 1e-9 krpm of the
 /// glitch-free run.

@@ -125,10 +125,31 @@ impl<T: Real> TrackingObserver<T> {
     }
 }
 
+impl<T: Real> TrackingObserver<T> {
+    /// The step off the count observer's fast path (see
+    /// `CountObserver::begin_other`): through this observer's own
+    /// `update`, so that the step's code exists once.
+    #[cold]
+    #[inline(never)]
+    fn update_other(&mut self, count: u32) -> Estimate<T> {
+        match self.core.begin_other(count) {
+            None => self.report(self.core.estimate()),
+            Some(r) => {
+                let e = self.update(r.count());
+                self.core.end_other(r);
+                e
+            }
+        }
+    }
+}
+
 impl<T: Real> EncoderObserver<T> for TrackingObserver<T> {
     #[inline]
     fn update(&mut self, count: u32) -> Estimate<T> {
-        let e = self.core.update(count);
+        if !self.core.is_running() {
+            return self.update_other(count);
+        }
+        let e = self.core.update_running(count);
         self.report(e)
     }
     fn apply(&mut self, _u: T) {}
