@@ -93,6 +93,7 @@ pub fn observer() -> ObserverSpec {
     ObserverSpec::Model {
         cpr: ENCODER_CPR,
         counter_bits: COUNTER_BITS,
+        counter_modulus: None,
         bandwidth: None,
         feed_forward: false,
     }

@@ -7,7 +7,9 @@
 //!    counts per revolution (a quadrature encoder of `n` lines decoded x4
 //!    has `4 n`) the timer's position counter reads
 //!    `N_k = floor(angle_k * cpr)` at sample `k`, kept modulo
-//!    `2^counter_bits` as a hardware counter wraps; that raw value is the
+//!    `2^counter_bits` as a hardware counter wraps (modulo
+//!    `counter_modulus` when given: a timer whose auto-reload register is
+//!    at `counter_modulus - 1`); that raw value is the
 //!    `count` of the [`Reading`], what an encoder observer is fed. The
 //!    speed is what simple firmware computes by counting edges over the
 //!    last controller period: `y = (N_k - N_{k-1}) / cpr / dt * 60` rpm. It
@@ -48,6 +50,12 @@ pub struct SensorSpec {
     /// Width of the encoder's hardware counter, bits (`2..=32`; the count
     /// wraps modulo `2^counter_bits`), default 32.
     pub counter_bits: u8,
+    /// The counter's modulus when it is not `2^counter_bits`, in
+    /// `[2, 2^counter_bits]` (an auto-reload register at
+    /// `counter_modulus - 1`, often `encoder_cpr - 1`); `None`:
+    /// `2^counter_bits`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub counter_modulus: Option<u32>,
     /// A fault of the encoder's count from a time on (needs an encoder);
     /// `None`: a healthy encoder.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -170,6 +178,9 @@ impl smc_core::spec::EncoderSensor for SensorSpec {
     fn counter_bits(&self) -> u8 {
         self.counter_bits
     }
+    fn counter_modulus(&self) -> Option<u32> {
+        self.counter_modulus
+    }
 }
 
 /// What the sensor gives at one controller sample.
@@ -195,6 +206,7 @@ impl Default for SensorSpec {
             encoder_cpr: None,
             delay_samples: 0,
             counter_bits: 32,
+            counter_modulus: None,
             fault: None,
         }
     }
@@ -215,6 +227,14 @@ impl SensorSpec {
                 range: "[2, 32]",
             });
         }
+        if let Some(n) = self.counter_modulus
+            && (n < 2 || u64::from(n) > 1u64 << self.counter_bits)
+        {
+            return Err(ParamError::OutOfRange {
+                name: "sensor.counter_modulus",
+                range: "[2, 2^counter_bits]",
+            });
+        }
         if self.delay_samples > 1_000_000 {
             return Err(ParamError::OutOfRange {
                 name: "sensor.delay_samples",
@@ -233,10 +253,31 @@ impl SensorSpec {
         Ok(())
     }
 
+    /// The number of values of the encoder's counter, `N`:
+    /// `counter_modulus`, or `2^counter_bits` (`counter_bits` clamped to
+    /// `[2, 32]`).
+    pub fn counter_range(&self) -> u64 {
+        match self.counter_modulus {
+            Some(n) => u64::from(n),
+            None => 1u64 << self.counter_bits.clamp(2, 32),
+        }
+    }
+
+    /// The parameter that sets the counter's range: `sensor.counter_modulus`
+    /// when given, else `sensor.counter_bits`.
+    pub fn counter_parameter(&self) -> &'static str {
+        if self.counter_modulus.is_some() {
+            "sensor.counter_modulus"
+        } else {
+            "sensor.counter_bits"
+        }
+    }
+
     /// The largest speed (rpm) whose count this sensor's counter follows
     /// when read every `dt` (s): the count may change by less than half
-    /// the counter's range, `2^(counter_bits - 1)` counts, per sample, so
-    /// `60 2^(counter_bits - 1) / (encoder_cpr dt)` rpm (strictly below
+    /// the counter's range, `N / 2` counts ([`counter_range`](Self::counter_range)
+    /// `N`: `2^(counter_bits - 1)`, or half the `counter_modulus`), per
+    /// sample, so `60 (N / 2) / (encoder_cpr dt)` rpm (strictly below
     /// it). A faster shaft moves the count by half the range or more
     /// between two reads, and the wrapped count is then the same as that
     /// of a slower shaft, or of one turning the other way (an alias): an
@@ -244,7 +285,7 @@ impl SensorSpec {
     /// wrapping counter, locks to that alias. `None` without an encoder.
     pub fn max_speed_rpm(&self, dt: f64) -> Option<f64> {
         let cpr = self.encoder_cpr?;
-        let half_range = (1u64 << self.counter_bits.clamp(2, 32).saturating_sub(1)) as f64;
+        let half_range = self.counter_range() as f64 / 2.0;
         Some(60.0 * half_range / (f64::from(cpr) * dt))
     }
 
@@ -266,6 +307,7 @@ impl SensorSpec {
             .unwrap_or(64);
         Some(Aliasing {
             counter_bits: self.counter_bits,
+            counter_modulus: self.counter_modulus,
             encoder_cpr: cpr,
             dt,
             max_speed_rpm: max,
@@ -276,13 +318,14 @@ impl SensorSpec {
 
     /// Checks that the counter follows `speed_rpm` (rpm) read every `dt`
     /// (s) ([`max_speed_rpm`](Self::max_speed_rpm)). Error:
-    /// [`ParamError::Inconsistent`] naming `sensor.counter_bits`, whose
-    /// message is [`ALIASING`] (the numbers: [`aliasing`](Self::aliasing)).
+    /// [`ParamError::Inconsistent`] naming `sensor.counter_bits`
+    /// (`sensor.counter_modulus` when given: [`counter_parameter`](Self::counter_parameter)),
+    /// whose message is [`ALIASING`] (the numbers: [`aliasing`](Self::aliasing)).
     pub fn check_speed(&self, dt: f64, speed_rpm: f64) -> Result<(), ParamError> {
         match self.aliasing(dt, speed_rpm) {
             None => Ok(()),
             Some(_) => Err(ParamError::Inconsistent {
-                name: "sensor.counter_bits",
+                name: self.counter_parameter(),
                 why: ALIASING,
             }),
         }
@@ -302,7 +345,8 @@ impl SensorSpec {
 pub const ALIASING: &str = "the counter cannot follow the speed: the count changes by half the \
      counter's range or more per sample, so an encoder observer (or edge counting on the \
      wrapping counter) locks to an alias; the largest speed followed is \
-     60 2^(counter_bits - 1) / (encoder_cpr dt) rpm (a wider counter, fewer counts per \
+     60 2^(counter_bits - 1) / (encoder_cpr dt) rpm, 60 (counter_modulus / 2) / \
+     (encoder_cpr dt) with a counter modulus (a wider counter, fewer counts per \
      revolution or a shorter dt follow faster)";
 
 /// A sensor whose counter cannot follow a speed, with the numbers
@@ -311,6 +355,8 @@ pub const ALIASING: &str = "the counter cannot follow the speed: the count chang
 pub struct Aliasing {
     /// Width of the counter, bits.
     pub counter_bits: u8,
+    /// The counter's modulus when it is not `2^counter_bits`.
+    pub counter_modulus: Option<u32>,
     /// Counts per revolution of the encoder.
     pub encoder_cpr: u32,
     /// Sample period, s.
@@ -320,27 +366,48 @@ pub struct Aliasing {
     /// The speed it was asked to follow, rpm.
     pub speed_rpm: f64,
     /// The narrowest counter that follows `speed_rpm`, bits (beyond 32:
-    /// none does at this `encoder_cpr` and `dt`).
+    /// none does at this `encoder_cpr` and `dt`); a counter modulus must
+    /// exceed twice the counts per sample at `speed_rpm`.
     pub counter_bits_needed: u32,
+}
+
+impl Aliasing {
+    /// The counts per sample at `speed_rpm`.
+    pub fn counts_per_sample(&self) -> f64 {
+        self.speed_rpm * f64::from(self.encoder_cpr) * self.dt / 60.0
+    }
 }
 
 impl core::fmt::Display for Aliasing {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let (range, half) = match self.counter_modulus {
+            Some(n) => (
+                format!("counter of modulus {n} (`counter_modulus`)"),
+                f64::from(n) / 2.0,
+            ),
+            None => (
+                format!("{}-bit counter (`counter_bits`)", self.counter_bits),
+                (1u64 << (self.counter_bits.clamp(2, 32) - 1)) as f64,
+            ),
+        };
         write!(
             f,
-            "a {}-bit counter (`counter_bits`) on an encoder of {} counts per revolution \
+            "a {range} on an encoder of {} counts per revolution \
              (`encoder_cpr`) read every dt = {} s follows at most {:.1} rpm (the count must \
-             change by less than half the counter's range, {} counts, per sample), but the \
+             change by less than half the counter's range, {half} counts, per sample), but the \
              speeds to follow reach {} rpm: an encoder observer of this count locks to an \
              alias",
-            self.counter_bits,
-            self.encoder_cpr,
-            self.dt,
-            self.max_speed_rpm,
-            1u64 << (self.counter_bits.clamp(2, 32) - 1),
-            self.speed_rpm,
+            self.encoder_cpr, self.dt, self.max_speed_rpm, self.speed_rpm,
         )?;
-        if self.counter_bits_needed <= 32 {
+        if self.counter_modulus.is_some() {
+            // the smallest modulus N with N / 2 > counts per sample
+            let n = (2.0 * self.counts_per_sample()).floor() + 1.0;
+            write!(
+                f,
+                "; a counter modulus of {n} or more follows it (or fewer counts per revolution, \
+                 or a shorter dt)"
+            )
+        } else if self.counter_bits_needed <= 32 {
             write!(
                 f,
                 "; a counter of {} bits or more follows it (or fewer counts per revolution, \
@@ -361,8 +428,8 @@ pub struct Sensor {
     dt: f64,
     rng: Rng,
     last_count: i64,
-    /// `2^counter_bits - 1`.
-    mask: u64,
+    /// The counter's range `N` ([`SensorSpec::counter_range`]).
+    range: i64,
     /// Delay line of readings, length `delay_samples + 1`.
     line: Vec<Reading>,
     head: usize,
@@ -392,18 +459,20 @@ impl Sensor {
             Some(cpr) => (angle0 * f64::from(cpr)).floor() as i64,
             None => 0,
         };
-        let mask = (1u64 << spec.counter_bits) - 1;
+        let range = spec.counter_range() as i64;
         let first = Reading {
             y: y0,
             y_dot: y_dot0,
-            count: spec.encoder_cpr.map(|_| (last_count as u64 & mask) as u32),
+            count: spec
+                .encoder_cpr
+                .map(|_| last_count.rem_euclid(range) as u32),
         };
         Ok(Self {
             spec: *spec,
             dt,
             rng: Rng::new(spec.seed),
             last_count,
-            mask,
+            range,
             line: vec![first; len],
             head: 0,
             k: 0,
@@ -435,7 +504,7 @@ impl Sensor {
                 self.last_count = count;
                 (
                     edges as f64 / cpr / self.dt * 60.0,
-                    Some((count as u64 & self.mask) as u32),
+                    Some(count.rem_euclid(self.range) as u32),
                 )
             }
             None => (y, None),

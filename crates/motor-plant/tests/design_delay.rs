@@ -66,6 +66,7 @@ fn prrl(d: &Design<f64>) -> ControllerSetup {
     .with_observer(ObserverSpec::Model {
         cpr: CPR,
         counter_bits: 16,
+        counter_modulus: None,
         bandwidth: None,
         feed_forward: false,
     })

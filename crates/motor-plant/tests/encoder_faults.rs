@@ -269,6 +269,7 @@ fn sensor_faults_and_the_supervised_setup_are_the_injected_stack() {
         .with_observer(ObserverSpec::Model {
             cpr: paper::ENCODER_CPR,
             counter_bits: paper::COUNTER_BITS,
+            counter_modulus: None,
             bandwidth: None,
             feed_forward: false,
         })

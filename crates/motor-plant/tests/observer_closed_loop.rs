@@ -46,6 +46,7 @@ fn model_observer(sc: &Scenario) -> ObserverSpec {
     ObserverSpec::Model {
         cpr: sc.sensor.encoder_cpr.unwrap(),
         counter_bits: sc.sensor.counter_bits,
+        counter_modulus: None,
         bandwidth: None,
         feed_forward: false,
     }
@@ -117,6 +118,7 @@ fn a_mismatched_encoder_is_refused() {
     let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
         cpr: 8192,
         counter_bits: 16,
+        counter_modulus: None,
         bandwidth: None,
         feed_forward: false,
     });
@@ -125,6 +127,7 @@ fn a_mismatched_encoder_is_refused() {
     let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
         cpr: 65_536,
         counter_bits: 32,
+        counter_modulus: None,
         bandwidth: None,
         feed_forward: false,
     });
@@ -148,6 +151,7 @@ fn disturbance_feed_forward_removes_the_load_offset() {
             ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
                 cpr: sc.sensor.encoder_cpr.unwrap(),
                 counter_bits: sc.sensor.counter_bits,
+                counter_modulus: None,
                 bandwidth: None,
                 feed_forward: ff,
             });

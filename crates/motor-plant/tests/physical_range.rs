@@ -110,6 +110,7 @@ fn a_sensor_that_aliases_at_the_scenario_speeds_is_refused() {
             ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
                 cpr: 1 << 20,
                 counter_bits: 8,
+                counter_modulus: None,
                 bandwidth: None,
                 feed_forward: false,
             });

@@ -73,6 +73,7 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
         encoder_cpr: None,
         delay_samples: 0,
         counter_bits: 32,
+        counter_modulus: None,
         fault: None,
     };
     let encoder = SensorSpec {
@@ -82,6 +83,7 @@ fn scenarios() -> Vec<(&'static str, Scenario, ControllerSpec)> {
         encoder_cpr: Some(1024),
         delay_samples: 2,
         counter_bits: 32,
+        counter_modulus: None,
         fault: None,
     };
     let disturbances = vec![
@@ -553,6 +555,7 @@ fn the_setup_loop_gives_the_bits_of_the_any_controller_loop() {
         observer: Some(motor_plant::controllers::ObserverSpec::Model {
             cpr: 4096,
             counter_bits: sc.sensor.counter_bits,
+            counter_modulus: None,
             bandwidth: None,
             feed_forward: false,
         }),

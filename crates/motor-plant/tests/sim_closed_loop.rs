@@ -117,6 +117,7 @@ fn realistic_drive() -> Scenario {
             encoder_cpr: Some(2048),
             delay_samples: 1,
             counter_bits: 32,
+            counter_modulus: None,
             fault: None,
         },
         reference: ReferenceSpec::SmoothStep {

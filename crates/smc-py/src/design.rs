@@ -352,10 +352,12 @@ impl PyDesign {
     /// object `controllers()[controller]` holds, with its `y'` estimator)
     /// with smc-core in `float` (`"f32"` or `"f64"`) precision: that
     /// controller's `to_rust(float, name, form)` (see
-    /// `Controller.to_rust`). Given `encoder=(cpr, counter_bits)`, the
-    /// controller is fed by the model-based encoder observer at the
-    /// tuning rule's bandwidth, as `with_observer(ModelObserver(cpr,
-    /// counter_bits=counter_bits))` builds it. Its f64 controller steps bit
+    /// `Controller.to_rust`). Given `encoder=(cpr, counter_bits)` or
+    /// `encoder=(cpr, counter_bits, counter_modulus)`, the controller is
+    /// fed by the model-based encoder observer at the tuning rule's
+    /// bandwidth, as `with_observer(ModelObserver(cpr,
+    /// counter_bits=counter_bits, counter_modulus=counter_modulus))` builds
+    /// it. Its f64 controller steps bit
     /// for bit like the Python one (given inputs in krpm: the Python API
     /// divides rpm by 1000 first). `form="const"`: `static` items built by
     /// the compiler (the 2-SMC controllers `"prrl"` and `"eker"` only).
@@ -367,7 +369,7 @@ impl PyDesign {
         float: &str,
         name: &str,
         form: &str,
-        encoder: Option<(u32, u8)>,
+        encoder: Option<EncoderArg>,
     ) -> PyResult<String> {
         let setup = self.setup_of(controller, encoder)?;
         let text = crate::controllers::export_rust(&setup, float, name, form)?;
@@ -391,12 +393,22 @@ impl PyDesign {
     }
 }
 
+/// The `encoder` argument of `Design.to_rust`: `(cpr, counter_bits)` or
+/// `(cpr, counter_bits, counter_modulus)`.
+#[derive(Debug, Clone, Copy, FromPyObject)]
+pub enum EncoderArg {
+    /// `(cpr, counter_bits, counter_modulus)`.
+    Modulus(u32, u8, u32),
+    /// `(cpr, counter_bits)`.
+    Bits(u32, u8),
+}
+
 impl PyDesign {
     /// The setup of the design's `controller` (`"prrl"`, `"eker"`,
     /// `"smc"`, `"super_twisting"` or `"pid"`), with the model observer on
     /// `encoder` when given: what [`build`](PyDesign::build) builds and
     /// [`to_rust`](PyDesign::to_rust) exports.
-    fn setup_of(&self, controller: &str, encoder: Option<(u32, u8)>) -> PyResult<ControllerSetup> {
+    fn setup_of(&self, controller: &str, encoder: Option<EncoderArg>) -> PyResult<ControllerSetup> {
         let d = &self.d;
         let spec = match controller {
             "prrl" | "prrl_implicit" => ControllerSpec::Prrl {
@@ -459,12 +471,22 @@ impl PyDesign {
         setup.dt = d.spec.dt;
         setup.u_max = d.spec.u_max;
         setup.estimator = EstimatorSpec::default();
-        if let Some((cpr, counter_bits)) = encoder {
-            smc_core::Encoder::new(cpr, counter_bits)
-                .map_err(|e| value_error(format!("`encoder`: {e}")))?;
+        if let Some(e) = encoder {
+            let (cpr, counter_bits, counter_modulus) = match e {
+                EncoderArg::Bits(cpr, bits) => (cpr, bits, None),
+                EncoderArg::Modulus(cpr, bits, n) => (cpr, bits, Some(n)),
+            };
+            smc_core::Encoder {
+                cpr,
+                counter_bits,
+                counter_modulus,
+            }
+            .validated()
+            .map_err(|e| value_error(format!("`encoder`: {e}")))?;
             setup.observer = Some(motor_plant::controllers::ObserverSpec::Model {
                 cpr,
                 counter_bits,
+                counter_modulus,
                 bandwidth: None,
                 feed_forward: false,
             });

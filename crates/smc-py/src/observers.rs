@@ -78,6 +78,13 @@ fn counter_bits(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u8> {
         .map_or(32, |b| b as u8))
 }
 
+/// The `counter_modulus` argument: an integer in `[2, 2^32)` (its bound
+/// by `counter_bits` is the encoder's check), `None` when omitted.
+pub(crate) fn counter_modulus(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u32>> {
+    obj.map(|n| int_in("counter_modulus", n, 2, i128::from(u32::MAX)).map(|n| n as u32))
+        .transpose()
+}
+
 fn count_arg(obj: &Bound<'_, PyAny>) -> PyResult<u32> {
     Ok(int_in("count", obj, 0, i128::from(u32::MAX))? as u32)
 }
@@ -184,18 +191,26 @@ py_family! {
     fn cpr(&self) -> PyResult<u32> {
         Ok(self.spec.encoder().map_err(param_err)?.cpr)
     }
+    /// The counter's modulus, `None` for `2^counter_bits`.
+    #[getter]
+    fn counter_modulus(&self) -> Option<u32> {
+        self.spec.counter_modulus()
+    }
     }
 
     /// Tracking observer (a phase-locked loop on the count, as ODrive and
     /// moteus run) with states position, speed and acceleration and a triple
     /// pole at `bandwidth` (rad/s; default `min(1000, 0.25/dt)`), on an
     /// encoder of `cpr` counts per revolution read through a `counter_bits`
-    /// counter, at sample period `dt` (s). Knows nothing of the plant; a
+    /// counter (that counts modulo `counter_modulus` when given: an
+    /// auto-reload register at `counter_modulus - 1`, `2 <= counter_modulus
+    /// <= 2^counter_bits`), at sample period `dt` (s). Knows nothing of the plant; a
     /// standstill dead band reports 0 rpm at rest.
-    TrackingObserver = Tracking(cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4)
+    TrackingObserver = Tracking(cpr, *, counter_bits = None, counter_modulus = None, bandwidth = None, dt = 1e-4)
         (
             cpr: &Bound<'_, PyAny>,
             counter_bits: Option<&Bound<'_, PyAny>>,
+            counter_modulus: Option<&Bound<'_, PyAny>>,
             bandwidth: Option<f64>,
             dt: f64,
         )
@@ -203,6 +218,7 @@ py_family! {
             ObserverSpec::Tracking {
                 cpr: cpr_arg(cpr)?,
                 counter_bits: self::counter_bits(counter_bits)?,
+                counter_modulus: self::counter_modulus(counter_modulus)?,
                 bandwidth,
             },
             dt,
@@ -216,15 +232,17 @@ py_family! {
     /// mismatch), discretised exactly at `dt` (s), four poles at `bandwidth`
     /// (rad/s; default twice the controller's reaching bandwidth, 320 rad/s
     /// for the paper's design, capped at 0.25/dt), on an encoder of `cpr`
-    /// counts per revolution read through a `counter_bits` counter. As a
+    /// counts per revolution read through a `counter_bits` counter (that
+    /// counts modulo `counter_modulus` when given). As a
     /// controller's observer it uses the controller's model; with
     /// `feed_forward=True` its disturbance estimate also enters the
     /// controller's equivalent control (a load is then removed at the
     /// observer's bandwidth rather than by the surface's slow integral).
-    ModelObserver = Model(cpr, *, counter_bits = None, bandwidth = None, dt = 1e-4, model = None, feed_forward = false)
+    ModelObserver = Model(cpr, *, counter_bits = None, counter_modulus = None, bandwidth = None, dt = 1e-4, model = None, feed_forward = false)
         (
             cpr: &Bound<'_, PyAny>,
             counter_bits: Option<&Bound<'_, PyAny>>,
+            counter_modulus: Option<&Bound<'_, PyAny>>,
             bandwidth: Option<f64>,
             dt: f64,
             model: Option<PyRef<'_, NominalModel>>,
@@ -234,6 +252,7 @@ py_family! {
             ObserverSpec::Model {
                 cpr: cpr_arg(cpr)?,
                 counter_bits: self::counter_bits(counter_bits)?,
+                counter_modulus: self::counter_modulus(counter_modulus)?,
                 bandwidth,
                 feed_forward,
             },

@@ -195,7 +195,10 @@ fn seed_arg(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 /// encoder of n lines decoded x4 has 4 n) read through a hardware counter
 /// of `counter_bits` bits (2..32, it wraps; the raw count is what an
 /// encoder observer is fed, the count difference per period is the
-/// measured speed); a delay of `delay_samples` controller samples; a
+/// measured speed) that counts modulo `counter_modulus` when given (an
+/// auto-reload register at `counter_modulus - 1`, often `encoder_cpr -
+/// 1`; `2 <= counter_modulus <= 2^counter_bits`) rather than
+/// `2^counter_bits`; a delay of `delay_samples` controller samples; a
 /// `fault` of the encoder's count from a time on, a dict: `{"kind":
 /// "stuck", "at": t}` (the count freezes), `{"kind": "swapped", "at": t}`
 /// (A/B swapped: it runs backwards), `{"kind": "jump", "at": t, "counts":
@@ -223,7 +226,7 @@ py_family! {
         object sensor_object = |spec| Sensor::build(spec);
     methods {
     #[new]
-    #[pyo3(signature = (*, noise_rms = 0.0, y_dot_noise_rms = 0.0, seed = None, encoder_cpr = None, delay_samples = None, counter_bits = None, fault = None))]
+    #[pyo3(signature = (*, noise_rms = 0.0, y_dot_noise_rms = 0.0, seed = None, encoder_cpr = None, delay_samples = None, counter_bits = None, counter_modulus = None, fault = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         noise_rms: f64,
@@ -232,6 +235,7 @@ py_family! {
         encoder_cpr: Option<&Bound<'_, PyAny>>,
         delay_samples: Option<&Bound<'_, PyAny>>,
         counter_bits: Option<&Bound<'_, PyAny>>,
+        counter_modulus: Option<&Bound<'_, PyAny>>,
         fault: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let fault = match fault {
@@ -260,6 +264,7 @@ py_family! {
                 .transpose()?
                 .unwrap_or(0),
             counter_bits,
+            counter_modulus: crate::observers::counter_modulus(counter_modulus)?,
             fault,
         };
         Self::build(spec)

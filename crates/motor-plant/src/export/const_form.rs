@@ -131,11 +131,12 @@ impl Gen {
             Some(ObserverSpec::Model {
                 cpr,
                 counter_bits,
+                counter_modulus,
                 feed_forward,
                 ..
             }) => Some((
                 cpr,
-                counter_bits,
+                (counter_bits, counter_modulus),
                 feed_forward,
                 observer_bw.unwrap_or(f64::NAN),
             )),
@@ -208,7 +209,18 @@ impl Gen {
                  pub static {up}: {with_est} = smc_core::WithEstimator::new({up}_CONTROLLER, {up}_ESTIMATOR);\n",
                 setup.dt
             )),
-            Some((cpr, bits, ff, bw)) => {
+            Some((cpr, (bits, modulus), ff, bw)) => {
+                let (encoder, counting) = match modulus {
+                    None => (format!("smc_core::Encoder::new({cpr}, {bits})"), String::new()),
+                    // Encoder::validated is the const check of every field
+                    Some(n) => (
+                        format!(
+                            "smc_core::Encoder {{\n        cpr: {cpr},\n        counter_bits: {bits},\n        \
+                             counter_modulus: Some({n}),\n    }}\n    .validated()"
+                        ),
+                        format!(" counting modulo {n}"),
+                    ),
+                };
                 let bw_v = self.val(bw);
                 let pole = libm::exp(-bw_v * dt);
                 let full = format!("smc_core::Observed<{with_est}, smc_core::ModelObserver<{ty}>>");
@@ -229,7 +241,7 @@ impl Gen {
                      /// (bandwidth {bw:?} rad/s).\n\
                      pub const {up}_OBSERVER_POLE: f64 = {pole:?};\n\n\
                      /// The model-based encoder observer on the raw count of a {bits}-bit\n\
-                     /// counter of {cpr} counts per revolution.\n\
+                     /// counter{counting} of {cpr} counts per revolution.\n\
                      pub const {up}_OBSERVER: smc_core::ModelObserver<{ty}> = {};\n\n\
                      /// The controller with its `y'` estimator, fed by the observer{}, built\n\
                      /// by the compiler; step it once every {:?} s with `Measurement::count(n)`.\n\
@@ -237,7 +249,7 @@ impl Gen {
                     Gen::tri(
                         &format!(
                             "smc_core::ModelObserver::<{ty}>::new_const(\n    &{up}_CONFIG.model,\n    {},\n    {},\n    {},\n    {up}_OBSERVER_POLE,\n)",
-                            Gen::tri(&format!("smc_core::Encoder::new({cpr}, {bits})"), "    "),
+                            Gen::tri(&encoder, "    "),
                             self.lit("dt", setup.dt),
                             self.lit("bandwidth", bw),
                         ),

@@ -168,17 +168,22 @@ impl Gen {
         match (setup.observer, observer_bw) {
             (Some(obs), Some(bw)) => {
                 let (cpr, bits) = obs.encoder_cpr_bits();
+                // a counter of another modulus than 2^bits: `modulo`
+                let enc = match obs.counter_modulus() {
+                    None => format!("Encoder::new({cpr}, {bits})?"),
+                    Some(n) => format!("Encoder::new({cpr}, {bits})?.modulo({n})?"),
+                };
                 self.use_("Encoder");
                 let bw_lit = self.lit("bandwidth", bw);
                 let (ty_name, args, ff) = match obs {
                     ObserverSpec::Tracking { .. } => (
                         self.use_("TrackingObserver"),
-                        format!("Encoder::new({cpr}, {bits})?, dt, {bw_lit}"),
+                        format!("{enc}, dt, {bw_lit}"),
                         false,
                     ),
                     ObserverSpec::Model { feed_forward, .. } => (
                         self.use_("ModelObserver"),
-                        format!("&model, Encoder::new({cpr}, {bits})?, dt, {bw_lit}"),
+                        format!("&model, {enc}, dt, {bw_lit}"),
                         feed_forward,
                     ),
                 };
@@ -202,7 +207,7 @@ impl Gen {
                              // encoder supervision: limits from the model, u_max, dt, the\n    \
                              // encoder and the disturbance bound Dmax (krpm/s^2)\n    \
                              let supervisor = Supervisor::from_numbers(&model, {}, u_max, \
-                             Encoder::new({cpr}, {bits})?, dt)?;\n    \
+                             {enc}, dt)?;\n    \
                              Ok(Supervised::new(controller, supervisor))\n",
                             self.lit("dmax", sup.dmax)
                         ));

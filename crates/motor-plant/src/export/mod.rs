@@ -436,11 +436,13 @@ mod tests {
             out.push(base.with_observer(ObserverSpec::Tracking {
                 cpr: 4096,
                 counter_bits: 16,
+                counter_modulus: None,
                 bandwidth: None,
             }));
             let model = base.with_observer(ObserverSpec::Model {
                 cpr: 65_536,
                 counter_bits: 16,
+                counter_modulus: None,
                 bandwidth: None,
                 feed_forward: false,
             });
@@ -533,6 +535,41 @@ mod tests {
             "form"
         );
         assert!(to_rust(&levant, Float::F64, Form::Fn, "c").is_ok());
+    }
+
+    /// A counter of another modulus is written where the encoder is:
+    /// `modulo` in the fn form (observer and supervisor), the field in the
+    /// const form; without one, neither.
+    #[test]
+    fn the_counter_modulus_is_exported() {
+        let obs = ObserverSpec::Model {
+            cpr: 4000,
+            counter_bits: 16,
+            counter_modulus: Some(4000),
+            bandwidth: None,
+            feed_forward: false,
+        };
+        let base = ControllerSetup::default().with_observer(obs);
+        let sup = base.with_supervision(smc_core::spec::SupervisionSpec::default());
+        let code = to_rust(&sup, Float::F32, Form::Fn, "ctrl").unwrap();
+        assert_eq!(
+            code.matches("Encoder::new(4000, 16)?.modulo(4000)?")
+                .count(),
+            2,
+            "{code}"
+        );
+        let code = to_rust(&base, Float::F32, Form::Const, "ctrl").unwrap();
+        assert!(code.contains("counter_modulus: Some(4000),"), "{code}");
+        assert!(code.contains(".validated()"), "{code}");
+        assert!(code.contains("counting modulo 4000"), "{code}");
+        let plain = base.with_observer(obs.with_counter_modulus(None));
+        for form in [Form::Fn, Form::Const] {
+            let code = to_rust(&plain, Float::F32, form, "ctrl").unwrap();
+            assert!(
+                !code.contains("modulo") && !code.contains("counter_modulus"),
+                "{code}"
+            );
+        }
     }
 
     #[test]

@@ -149,13 +149,13 @@ impl Encoder {
                 range: "[2, 32]",
             });
         }
-        if let Some(n) = self.counter_modulus {
-            if n < 2 || (n as u64) > (1u64 << self.counter_bits) {
-                return Err(Error::OutOfRange {
-                    name: "counter_modulus",
-                    range: "[2, 2^counter_bits]",
-                });
-            }
+        if let Some(n) = self.counter_modulus
+            && (n < 2 || (n as u64) > (1u64 << self.counter_bits))
+        {
+            return Err(Error::OutOfRange {
+                name: "counter_modulus",
+                range: "[2, 2^counter_bits]",
+            });
         }
         Ok(self)
     }

@@ -460,9 +460,11 @@ impl ControllerSetup {
     }
 
     /// Checks that the encoder the observer expects is the one `sensor`
-    /// has (counts per revolution and counter width): a mismatch would
-    /// scale every speed estimate silently. Error naming
-    /// `sensor.encoder_cpr` or `sensor.counter_bits`.
+    /// has (counts per revolution, and counter width or modulus): a
+    /// mismatch would scale every speed estimate silently, or wrap the
+    /// count where the observer does not. Error naming
+    /// `sensor.encoder_cpr`, `sensor.counter_modulus` (the counters'
+    /// moduli differ, one given) or `sensor.counter_bits`.
     pub fn check_sensor<S: EncoderSensor + ?Sized>(&self, sensor: &S) -> Result<(), Error> {
         let Some(obs) = &self.observer else {
             return Ok(());
@@ -472,6 +474,15 @@ impl ControllerSetup {
             return Err(Error::Inconsistent {
                 name: "sensor.encoder_cpr",
                 why: "differs from the cpr of the controller's encoder observer (or the sensor has no encoder)",
+            });
+        }
+        let modulus = obs.counter_modulus();
+        if (modulus.is_some() || sensor.counter_modulus().is_some())
+            && sensor.counter_modulus() != modulus
+        {
+            return Err(Error::Inconsistent {
+                name: "sensor.counter_modulus",
+                why: "differs from the counter_modulus of the controller's encoder observer",
             });
         }
         if sensor.counter_bits() != bits {
@@ -789,6 +800,11 @@ pub trait EncoderSensor {
     fn encoder_cpr(&self) -> Option<u32>;
     /// Width of its hardware counter, bits.
     fn counter_bits(&self) -> u8;
+    /// Its counter's modulus when it is not `2^counter_bits` (default
+    /// `None`).
+    fn counter_modulus(&self) -> Option<u32> {
+        None
+    }
 }
 
 #[cfg(test)]
@@ -852,6 +868,7 @@ mod tests {
         let obs = ObserverSpec::Model {
             cpr: 65_536,
             counter_bits: 16,
+            counter_modulus: None,
             bandwidth: None,
             feed_forward: false,
         };

@@ -5,7 +5,8 @@ use crate::observer::{self, Encoder, EncoderObserver, Estimate, ModelObserver, T
 
 family! {
     /// An encoder observer that feeds the controller from the raw count (see
-    /// [`crate::observer`]). The encoder (`cpr`, `counter_bits`) is the
+    /// [`crate::observer`]). The encoder (`cpr`, `counter_bits`,
+    /// `counter_modulus`) is the
     /// firmware's knowledge of its hardware and must match the scenario's
     /// sensor ([`ControllerSetup::check_sensor`](super::ControllerSetup::check_sensor)).
     pub enum ObserverSpec;
@@ -31,15 +32,21 @@ family! {
         /// Width of the hardware counter, bits.
         #[serde(default = "d_counter_bits")]
         counter_bits: u8,
+        /// The counter's modulus when it is not `2^counter_bits` (an
+        /// auto-reload register at `counter_modulus - 1`), in
+        /// `[2, 2^counter_bits]`; `None` (absent from JSON):
+        /// `2^counter_bits`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        counter_modulus: Option<u32>,
         /// Bandwidth, rad/s; `None`: the tuning rule,
         /// `min(1000, 0.25 / dt)`.
         #[serde(default)]
         bandwidth: Option<f64>,
     } => TrackingObserver<f64> = TrackingObserver::new(
-        Encoder::new(cpr, counter_bits)?,
+        encoder(cpr, counter_bits, counter_modulus)?,
         dt,
         tracking_bandwidth(bandwidth, dt),
-    )?, example Self::Tracking { cpr: 4096, counter_bits: 16, bandwidth: None };
+    )?, example Self::Tracking { cpr: 4096, counter_bits: 16, counter_modulus: None, bandwidth: None };
     /// Model-based extended state observer on the setup's nominal model.
     Model {
         /// Counts per revolution (after x4 decoding).
@@ -47,6 +54,12 @@ family! {
         /// Width of the hardware counter, bits.
         #[serde(default = "d_counter_bits")]
         counter_bits: u8,
+        /// The counter's modulus when it is not `2^counter_bits` (an
+        /// auto-reload register at `counter_modulus - 1`), in
+        /// `[2, 2^counter_bits]`; `None` (absent from JSON):
+        /// `2^counter_bits`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        counter_modulus: Option<u32>,
         /// Bandwidth, rad/s; `None`: the tuning rule,
         /// `min(2 omega_s, 0.25 / dt)` with `omega_s = sqrt(kd Cn lambda1)`
         /// of a 2-SMC controller (the design's reaching bandwidth for the
@@ -59,14 +72,29 @@ family! {
         feed_forward: bool,
     } => ModelObserver<f64> = ModelObserver::new(
         model,
-        Encoder::new(cpr, counter_bits)?,
+        encoder(cpr, counter_bits, counter_modulus)?,
         dt,
         model_bandwidth(bandwidth, omega_s, dt),
-    )?, example Self::Model { cpr: 4096, counter_bits: 32, bandwidth: Some(300.0), feed_forward: true };
+    )?, example Self::Model { cpr: 4096, counter_bits: 32, counter_modulus: None, bandwidth: Some(300.0), feed_forward: true };
 }
 
 fn d_counter_bits() -> u8 {
     32
+}
+
+/// The encoder of the fields `cpr`, `counter_bits` and `counter_modulus`;
+/// the error names the invalid one.
+fn encoder(
+    cpr: u32,
+    counter_bits: u8,
+    counter_modulus: Option<u32>,
+) -> Result<Encoder, crate::Error> {
+    Encoder {
+        cpr,
+        counter_bits,
+        counter_modulus,
+    }
+    .validated()
 }
 
 /// The bandwidth of a tracking observer: `given`, or the tuning rule.
@@ -93,10 +121,39 @@ impl ObserverSpec {
         }
     }
 
-    /// The encoder it expects.
+    /// The counter modulus of the encoder it expects (`None`:
+    /// `2^counter_bits`), unchecked.
+    pub fn counter_modulus(&self) -> Option<u32> {
+        match *self {
+            ObserverSpec::Tracking {
+                counter_modulus, ..
+            }
+            | ObserverSpec::Model {
+                counter_modulus, ..
+            } => counter_modulus,
+        }
+    }
+
+    /// The same observer on a counter of `modulus` counts (`None`:
+    /// `2^counter_bits`), unchecked.
+    pub fn with_counter_modulus(self, modulus: Option<u32>) -> Self {
+        let mut s = self;
+        match &mut s {
+            ObserverSpec::Tracking {
+                counter_modulus, ..
+            }
+            | ObserverSpec::Model {
+                counter_modulus, ..
+            } => *counter_modulus = modulus,
+        }
+        s
+    }
+
+    /// The encoder it expects. Errors: those of [`Encoder::validated`]
+    /// (naming `cpr`, `counter_bits` or `counter_modulus`).
     pub fn encoder(&self) -> Result<Encoder, crate::Error> {
         let (cpr, bits) = self.encoder_cpr_bits();
-        Encoder::new(cpr, bits)
+        encoder(cpr, bits, self.counter_modulus())
     }
 
     /// The bandwidth given, or that of the tuning rule for sample period
@@ -149,7 +206,6 @@ impl SupervisionSpec {
         u_max: f64,
         dt: f64,
     ) -> Result<observer::Supervisor<f64>, crate::Error> {
-        let (cpr, bits) = observer.encoder_cpr_bits();
-        observer::Supervisor::from_numbers(model, self.dmax, u_max, Encoder::new(cpr, bits)?, dt)
+        observer::Supervisor::from_numbers(model, self.dmax, u_max, observer.encoder()?, dt)
     }
 }

@@ -25,7 +25,8 @@ use crate::signals::{
 /// 0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s, the controller's limit (12 V for
 /// the defaults), ideal sensor. A sensor whose counter cannot follow the
 /// scenario's speeds (twice the reference's peak) is refused: the count
-/// would alias (`ValueError` naming `sensor.counter_bits`, with the
+/// would alias (`ValueError` naming `sensor.counter_bits`, or
+/// `sensor.counter_modulus` when the sensor has one, with the
 /// largest speed it follows).
 #[pyclass(module = "smc._native", frozen)]
 #[derive(Debug, Clone)]
@@ -190,14 +191,14 @@ pub fn scenario_err(scenario: &CoreScenario, e: motor_plant::SimError) -> PyErr 
     use motor_plant::{ParamError, SimError};
     if let (
         SimError::Param(ParamError::Inconsistent {
-            name: "sensor.counter_bits",
+            name: name @ ("sensor.counter_bits" | "sensor.counter_modulus"),
             ..
         }),
         Some(a),
     ) = (e, scenario.aliasing())
     {
         return value_error(format!(
-            "invalid scenario: parameter `sensor.counter_bits`: {a} (the scenario's speeds \
+            "invalid scenario: parameter `{name}`: {a} (the scenario's speeds \
              are {} times the reference's peak of {} rpm)",
             motor_plant::scenario::SPEED_MARGIN,
             scenario.reference.peak()
