@@ -67,13 +67,20 @@ BITS = {16: 0, 32: 1}
 
 
 def header(harness, single, observer, controller, cpr="paper", bits=16, dt=0,
-           bandwidth=0, model=(0, 0, 0), u_max=0, dmax=0, feed_forward=False):
+           bandwidth=0, model=(0, 0, 0), u_max=0, dmax=0, feed_forward=False, modulus=None):
+    """`modulus`: None (2^bits), "cpr" or a number."""
     b = variant(HARNESS[harness], 3) + boolean(single)
     b += variant(OBSERVER[observer], 3) + variant(CONTROLLER[controller], 3)
     b += variant(CPR[cpr], 4)
     b += variant(BITS[bits], 3) if bits in BITS else variant(2, 3) + u8(bits)
     b += i8(dt) + i8(bandwidth) + b"".join(i8(m) for m in model)
     b += i8(u_max) + i8(dmax) + boolean(feed_forward)
+    if modulus is None:
+        b += variant(0, 3)
+    elif modulus == "cpr":
+        b += variant(1, 3)
+    else:
+        b += variant(2, 3) + u32(modulus)
     return b
 
 
@@ -170,6 +177,21 @@ SCENARIOS = {
     + ramp(0, 2, 100) + ramp(200, 0, 255) + jump(0xFFFF_0000) + command(math.nan) + command(12.0)
     + ramp(200, -3, 150) + raw(12345) + ENABLE + set_point(1.5) + ENABLE + ramp(160, 0, 20)
     + retune(40) + ramp(160, 0, 30) + RESET + stuck(3),
+    # a 500-line encoder on a 16-bit timer reloading at 1999: the count
+    # wraps every revolution; raw values beyond it, a jump, a stuck count
+    # latched and cleared
+    "supervised-prrl-f64-modulo-cpr": header("supervised", False, "model", "prrl", cpr="small",
+                                             modulus="cpr")
+    + set_point(1.0) + ramp(0, 1, 30) + ramp(30, 0, 255) + near_wrap(2) + ramp(30, 0, 40)
+    + raw(2000) + ramp(30, 0, 20) + raw(0xFFFF_FFFF) + raw(70000) + ramp(30, 0, 20) + jump(900)
+    + ramp(30, 0, 50) + stuck(120) + CLEAR + ramp(0, 1, 60) + set_point(-1.0) + ramp(60, -2, 80),
+    # a counter of an odd modulus, observers alone: a raw value beyond it
+    # first (nothing starts), wraps both ways, init, reset
+    "observer-model-f32-modulo-odd": header("observer", True, "model", "pid", cpr="quadrature",
+                                            modulus=4001)
+    + raw(4001) + raw(5) + ramp(0, 2, 100) + ramp(200, 0, 200) + raw(123456) + ramp(200, -4, 100)
+    + near_wrap(0) + ENABLE + set_point(1.0) + ENABLE + ramp(-200, 0, 60) + RESET + raw(9999)
+    + stuck(3),
     "observer-tracking-f64": header("observer", False, "tracking", "super_twisting", bits=12, cpr="quadrature")
     + ramp(0, 1, 200) + near_wrap(0) + dither(-1, 100) + command(math.inf) + jump(2048)
     + ramp(-30, 0, 100) + retune(-60) + ramp(-30, 0, 50),

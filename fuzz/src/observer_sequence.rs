@@ -1,6 +1,8 @@
 //! Arbitrary encoder count sequences (ramps at any speed and
 //! acceleration, jumps, stuck counts, raw values, wrap-around of 16- and
-//! 32-bit counters and others), commands, set points, re-tunes, fault
+//! 32-bit counters and others, and of counters of any modulus: the counts
+//! per revolution or an arbitrary one, raw values at or beyond it
+//! included), commands, set points, re-tunes, fault
 //! clears, resets, enables and bus voltages fed, in f32 and f64, to
 //!
 //! - an encoder observer alone (`ModelObserver`, `TrackingObserver` with
@@ -15,7 +17,8 @@
 //!   at any speed included: one whose count rate is not finite starts at
 //!   rest);
 //! - an observer's first update after construction or `reset` gives the
-//!   zero estimate; `update` returns what `estimate` then reports;
+//!   zero estimate (a raw value beyond a counter modulus starts nothing);
+//!   `update` returns what `estimate` then reports;
 //! - every command `u` is finite and within `+-u_max`, with no NaN in its
 //!   breakdown; a `SpeedLoop` duty is finite and within `[-1, 1]`, the
 //!   applied voltage within `+-vbus` (and `+-u_max`); a tick disabled or
@@ -55,7 +58,8 @@ fn mild(b: i8) -> f64 {
 }
 
 /// How the next counts are made from the shaft's count `p` (a `u32`
-/// that wraps; the counter keeps its low bits).
+/// that wraps; the counter keeps its low bits, or its value modulo a
+/// counter modulus).
 #[derive(Debug, Clone, Copy, Arbitrary)]
 enum Counts {
     /// `1 + n` samples at `speed` counts per sample, the speed changing
@@ -65,7 +69,8 @@ enum Counts {
     Jump(u32),
     /// `1 + n` samples of the same count (cable off).
     Stuck(u8),
-    /// One sample of an arbitrary raw value (the shaft's count set to it).
+    /// One sample of an arbitrary raw value (the shaft's count set to it;
+    /// read as it is, beyond a counter modulus too).
     Raw(u32),
     /// The count set to `b` counts below the counter's wrap.
     NearWrap(u8),
@@ -141,6 +146,17 @@ enum Bits {
     Any(u8),
 }
 
+/// The counter's modulus.
+#[derive(Debug, Clone, Copy, Arbitrary)]
+enum Modulus {
+    /// `2^bits`.
+    None,
+    /// The counts per revolution (an auto-reload register at `cpr - 1`).
+    Cpr,
+    /// Any value.
+    Any(u32),
+}
+
 #[derive(Debug, Clone, Copy, Arbitrary)]
 struct Header {
     harness: Harness,
@@ -157,6 +173,7 @@ struct Header {
     u_max: i8,
     dmax: i8,
     feed_forward: bool,
+    modulus: Modulus,
 }
 
 /// A decoded input: the header, then operations until the bytes run out.
@@ -298,16 +315,37 @@ impl<T: Real> Obs<T> for TrackingObserver<T> {
 struct Shaft {
     p: u32,
     mask: u32,
+    /// The counter modulus, if any: every count but a raw value is the
+    /// shaft's count modulo it.
+    modulus: Option<u32>,
     samples: usize,
 }
 
 impl Shaft {
+    fn new<T>(p: &Plant<T>) -> Self {
+        Self {
+            p: 0,
+            mask: p.encoder_mask(),
+            modulus: p.encoder.counter_modulus,
+            samples: 0,
+        }
+    }
+
+    /// The counter's value at the shaft's count `x`.
+    fn read(&self, x: u32) -> u32 {
+        match self.modulus {
+            Some(n) => x.checked_rem(n).unwrap_or(x),
+            None => x,
+        }
+    }
+
     /// Calls `f` with each count of `c`, within the sample budget.
     fn counts(&mut self, c: Counts, mut f: impl FnMut(u32)) {
-        let mut emit = |s: &mut Self, x: u32| {
+        // `raw`: the value as it is, not the counter's reading of it
+        let mut emit_as = |s: &mut Self, x: u32, raw: bool| {
             if s.samples < MAX_SAMPLES {
                 s.samples += 1;
-                f(x);
+                f(if raw { x } else { s.read(x) });
             }
         };
         match c {
@@ -316,25 +354,29 @@ impl Shaft {
                 for _ in 0..=n {
                     self.p = self.p.wrapping_add(v as u32);
                     v = v.saturating_add(i32::from(accel));
-                    emit(self, self.p);
+                    emit_as(self, self.p, false);
                 }
             }
             Counts::Jump(j) => {
                 self.p = self.p.wrapping_add(j);
-                emit(self, self.p);
+                emit_as(self, self.p, false);
             }
             Counts::Stuck(n) => {
                 for _ in 0..=n {
-                    emit(self, self.p);
+                    emit_as(self, self.p, false);
                 }
             }
             Counts::Raw(x) => {
                 self.p = x;
-                emit(self, self.p);
+                emit_as(self, self.p, true);
             }
             Counts::NearWrap(b) => {
-                self.p = self.mask.wrapping_sub(u32::from(b));
-                emit(self, self.p);
+                let top = match self.modulus {
+                    Some(n) => n.wrapping_sub(1),
+                    None => self.mask,
+                };
+                self.p = top.wrapping_sub(u32::from(b));
+                emit_as(self, self.p, false);
             }
             Counts::Dither { d, n } => {
                 for k in 0..=n {
@@ -343,7 +385,7 @@ impl Shaft {
                     } else {
                         self.p.wrapping_add(i32::from(d) as u32)
                     };
-                    emit(self, x);
+                    emit_as(self, x, false);
                 }
             }
         }
@@ -419,11 +461,7 @@ fn observer_alone<T: Real, O: Obs<T>>(p: &Plant<T>, kind: ObsKind, ops: &[Op]) {
     let Some(mut o) = O::build(p, kind) else {
         return;
     };
-    let mut shaft = Shaft {
-        p: 0,
-        mask: p.encoder_mask(),
-        samples: 0,
-    };
+    let mut shaft = Shaft::new(p);
     let mut y = T::zero();
     for op in ops {
         match *op {
@@ -431,7 +469,9 @@ fn observer_alone<T: Real, O: Obs<T>>(p: &Plant<T>, kind: ObsKind, ops: &[Op]) {
                 let first = !o.is_started();
                 let e = o.update(n);
                 finite(&e, &(n, &o));
-                assert!(o.is_started());
+                // a raw value beyond a counter modulus is no count
+                let count = p.encoder.difference(n, 0).is_some();
+                assert_eq!(o.is_started(), count || !first, "{n} {:?}", p.encoder);
                 assert_eq!(e, o.estimate(), "update and estimate differ");
                 if first {
                     assert_eq!(e, Estimate::default(), "the first count only initialises");
@@ -453,7 +493,7 @@ fn observer_alone<T: Real, O: Obs<T>>(p: &Plant<T>, kind: ObsKind, ops: &[Op]) {
                 assert!(!o.is_started());
             }
             Op::Enable => {
-                o.init(shaft.p, y);
+                o.init(shaft.read(shaft.p), y);
                 assert!(o.is_started());
                 finite(&o.estimate(), &("init", y));
             }
@@ -479,11 +519,7 @@ fn supervised<T: Real, C: Tunable<T>, O: Obs<T>>(
     };
     let mut s = Supervised::new(obs.with_feed_forward(feed_forward), sup);
     let u_max = s.u_max();
-    let mut shaft = Shaft {
-        p: 0,
-        mask: p.encoder_mask(),
-        samples: 0,
-    };
+    let mut shaft = Shaft::new(p);
     let mut r = Reference::constant(T::one());
     let mut policy = Policy::new();
     for op in ops {
@@ -546,11 +582,7 @@ fn speed_loop<T: Real, C: Tunable<T>, O: Obs<T>>(
     };
     let mut sl = SpeedLoop::new(obs.with_feed_forward(feed_forward));
     let u_max = sl.controller().u_max();
-    let mut shaft = Shaft {
-        p: 0,
-        mask: p.encoder_mask(),
-        samples: 0,
-    };
+    let mut shaft = Shaft::new(p);
     let mut r = Reference::constant(T::one());
     let mut vbus = T::c(24.0);
     let mut policy = Policy::new();
@@ -649,7 +681,12 @@ fn run<T: Real>(h: &Header, ops: &[Op]) {
         Bits::B32 => 32,
         Bits::Any(b) => b,
     };
-    let Ok(encoder) = Encoder::new(cpr, bits) else {
+    let encoder = Encoder::new(cpr, bits).and_then(|e| match h.modulus {
+        Modulus::None => Ok(e),
+        Modulus::Cpr => e.modulo(cpr),
+        Modulus::Any(n) => e.modulo(n),
+    });
+    let Ok(encoder) = encoder else {
         return;
     };
     let d = Design::<f64>::paper();
