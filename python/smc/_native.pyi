@@ -478,7 +478,10 @@ class Sensor:
     encoder of n lines decoded x4 has 4 n) read through a hardware counter
     of `counter_bits` bits (2..32, it wraps; the raw count is what an
     encoder observer is fed, the count difference per period is the
-    measured speed); a delay of `delay_samples` controller samples; a
+    measured speed) that counts modulo `counter_modulus` when given (an
+    auto-reload register at `counter_modulus - 1`, often `encoder_cpr -
+    1`; `2 <= counter_modulus <= 2^counter_bits`) rather than
+    `2^counter_bits`; a delay of `delay_samples` controller samples; a
     `fault` of the encoder's count from a time on, a dict: `{"kind":
     "stuck", "at": t}` (the count freezes), `{"kind": "swapped", "at": t}`
     (A/B swapped: it runs backwards), `{"kind": "jump", "at": t, "counts":
@@ -496,6 +499,7 @@ class Sensor:
         encoder_cpr: int | None = None,
         delay_samples: int | None = None,
         counter_bits: int | None = None,
+        counter_modulus: int | None = None,
         fault: dict[str, Any] | None = None,
     ) -> Self: ...
     @property
@@ -674,6 +678,9 @@ class EncoderObserver:
     @property
     def cpr(self) -> int:
         """Counts per revolution."""
+    @property
+    def counter_modulus(self) -> int | None:
+        """The counter's modulus, `None` for `2^counter_bits`."""
     def to_dict(self) -> dict[str, Any]:
         """The plain-data form, as a dict."""
     def to_json(self) -> str:
@@ -687,7 +694,9 @@ class TrackingObserver(EncoderObserver):
     moteus run) with states position, speed and acceleration and a triple
     pole at `bandwidth` (rad/s; default `min(1000, 0.25/dt)`), on an
     encoder of `cpr` counts per revolution read through a `counter_bits`
-    counter, at sample period `dt` (s). Knows nothing of the plant; a
+    counter (that counts modulo `counter_modulus` when given: an
+    auto-reload register at `counter_modulus - 1`, `2 <= counter_modulus
+    <= 2^counter_bits`), at sample period `dt` (s). Knows nothing of the plant; a
     standstill dead band reports 0 rpm at rest.
     """
     def __new__(
@@ -695,6 +704,7 @@ class TrackingObserver(EncoderObserver):
         cpr: int,
         *,
         counter_bits: int | None = None,
+        counter_modulus: int | None = None,
         bandwidth: float | None = None,
         dt: float = 0.0001,
     ) -> Self: ...
@@ -707,7 +717,8 @@ class ModelObserver(EncoderObserver):
     mismatch), discretised exactly at `dt` (s), four poles at `bandwidth`
     (rad/s; default twice the controller's reaching bandwidth, 320 rad/s
     for the paper's design, capped at 0.25/dt), on an encoder of `cpr`
-    counts per revolution read through a `counter_bits` counter. As a
+    counts per revolution read through a `counter_bits` counter (that
+    counts modulo `counter_modulus` when given). As a
     controller's observer it uses the controller's model; with
     `feed_forward=True` its disturbance estimate also enters the
     controller's equivalent control (a load is then removed at the
@@ -718,6 +729,7 @@ class ModelObserver(EncoderObserver):
         cpr: int,
         *,
         counter_bits: int | None = None,
+        counter_modulus: int | None = None,
         bandwidth: float | None = None,
         dt: float = 0.0001,
         model: NominalModel | None = None,
@@ -1235,7 +1247,8 @@ class Scenario:
     0 -> 1000 rpm at t = 0, 10 kHz, 0.5 s, the controller's limit (12 V for
     the defaults), ideal sensor. A sensor whose counter cannot follow the
     scenario's speeds (twice the reference's peak) is refused: the count
-    would alias (`ValueError` naming `sensor.counter_bits`, with the
+    would alias (`ValueError` naming `sensor.counter_bits`, or
+    `sensor.counter_modulus` when the sensor has one, with the
     largest speed it follows).
     """
     def __new__(
@@ -1881,17 +1894,19 @@ class Design:
         float: str = "f32",
         name: str = "controller",
         form: str = "fn",
-        encoder: tuple[int, int] | None = None,
+        encoder: tuple[int, int] | tuple[int, int, int] | None = None,
     ) -> str:
         """A Rust snippet for firmware that builds this design's `controller`
         (`"prrl"`, `"prrl_implicit"`, `"eker"`, `"smc"`, `"super_twisting"` or `"pid"`: the
         object `controllers()[controller]` holds, with its `y'` estimator)
         with smc-core in `float` (`"f32"` or `"f64"`) precision: that
         controller's `to_rust(float, name, form)` (see
-        `Controller.to_rust`). Given `encoder=(cpr, counter_bits)`, the
-        controller is fed by the model-based encoder observer at the
-        tuning rule's bandwidth, as `with_observer(ModelObserver(cpr,
-        counter_bits=counter_bits))` builds it. Its f64 controller steps bit
+        `Controller.to_rust`). Given `encoder=(cpr, counter_bits)` or
+        `encoder=(cpr, counter_bits, counter_modulus)`, the controller is
+        fed by the model-based encoder observer at the tuning rule's
+        bandwidth, as `with_observer(ModelObserver(cpr,
+        counter_bits=counter_bits, counter_modulus=counter_modulus))` builds
+        it. Its f64 controller steps bit
         for bit like the Python one (given inputs in krpm: the Python API
         divides rpm by 1000 first). `form="const"`: `static` items built by
         the compiler (the 2-SMC controllers `"prrl"` and `"eker"` only).

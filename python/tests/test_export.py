@@ -219,6 +219,13 @@ def test_exports_build_the_python_controllers(tmp_path: Path) -> None:
         ctrls[f"design_{c}"] = d.controllers()[c]
     ctrls["design_prrl_implicit"] = d.prrl_implicit()
     ctrls["design_prrl_encoder"] = d.controllers()["prrl"].with_observer(smc.ModelObserver(CPR, counter_bits=BITS))
+    # a counter of another modulus (the counts here wrap at 2^16: values
+    # beyond 40,000 are none of its counts; supervised, that is a fault,
+    # which this test does not expect)
+    modulo = smc.ModelObserver(CPR, counter_bits=BITS, counter_modulus=40_000)
+    ctrls["prrl_model_modulo"] = families()["prrl"].with_observer(modulo)
+    ctrls["prrl_tracking_modulo"] = families()["prrl"].with_observer(
+        smc.TrackingObserver(CPR, counter_bits=BITS, counter_modulus=40_000))
     (tmp_path / "src").mkdir()
     mods, calls = [], []
     for name, c in ctrls.items():
@@ -302,6 +309,8 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
         ctrls[name] = c
         ctrls[f"{name}_model"] = c.with_observer(smc.ModelObserver(CPR, counter_bits=BITS))
     ctrls["prrl_ff"] = fams["prrl"].with_observer(smc.ModelObserver(CPR, counter_bits=BITS, feed_forward=True))
+    ctrls["prrl_model_modulo"] = fams["prrl"].with_observer(
+        smc.ModelObserver(CPR, counter_bits=BITS, counter_modulus=40_000))
     ctrls["prrl_plain_difference"] = smc.Prrl2Smc(estimator=smc.FilteredDifference(0.0))
     modules: dict[str, str] = {}
     calls = []

@@ -167,3 +167,75 @@ def test_feed_forward_on_a_pid_is_refused() -> None:
         # without feed-forward the observer feeds the PID
         assert pid.with_observer(smc.ModelObserver(65536, counter_bits=16)).observer is not None
     assert smc.Prrl2Smc().with_observer(smc.ModelObserver(65536, counter_bits=16, feed_forward=True)).observer
+
+
+def modulo_scenario(modulus: int | None, **kw: object) -> smc.Scenario:
+    """The drive read through a 1000-line encoder (4000 counts per
+    revolution) on a 16-bit timer, counting modulo `modulus` when given."""
+    return smc.Scenario(
+        plant=smc.DrivePlant(),
+        sensor=smc.Sensor(encoder_cpr=4000, counter_bits=16, counter_modulus=modulus),
+        substeps=10,
+        measure_y_dot=False,
+        **kw,  # type: ignore[arg-type]
+    )
+
+
+def test_a_counter_of_any_modulus() -> None:
+    # 1000 rpm at 10 kHz on 4000 counts per revolution: 6.67 counts per
+    # sample, the counter modulo 4000 wraps 33 times in 2 s
+    n = np.floor(np.arange(20000) * (4000 * 1000 / 60 * 1e-4)).astype(np.int64)
+    for cls in (smc.ModelObserver, smc.TrackingObserver):
+        mod = cls(4000, counter_bits=16, counter_modulus=4000)
+        wide = cls(4000, counter_bits=32)
+        assert mod.counter_modulus == 4000 and wide.counter_modulus is None
+        a, b = mod.update_many(n % 4000), wide.update_many(n)
+        for x, y in zip(a, b):
+            np.testing.assert_array_equal(x, y)
+        assert abs(float(np.mean(a[0][-5000:])) - 1000.0) < 0.5
+        assert json.loads(mod.to_json())["counter_modulus"] == 4000
+        assert "counter_modulus" not in json.loads(wide.to_json())
+    # in closed loop: the loop of the 16-bit counter, bit for bit, and
+    # the supervision does not trip on the wrap
+    for supervised in (False, True):
+        runs = []
+        for m in (None, 4000):
+            ctl = smc.Prrl2Smc().with_observer(smc.ModelObserver(4000, counter_bits=16, counter_modulus=m))
+            if supervised:
+                ctl = ctl.with_supervision()
+            runs.append(smc.simulate(ctl, modulo_scenario(m, duration=1.0)))
+        np.testing.assert_array_equal(runs[0].u, runs[1].u)
+        np.testing.assert_array_equal(runs[0].status, runs[1].status)
+        assert not np.any(runs[1].status & 128)  # SENSOR_FAULT
+    sensor = smc.Sensor(encoder_cpr=4000, counter_bits=16, counter_modulus=4000)
+    assert json.loads(sensor.to_json())["counter_modulus"] == 4000
+    assert "counter_modulus" not in json.loads(smc.Sensor(encoder_cpr=4000).to_json())
+    assert smc.Sensor.from_json(sensor.to_json()) == sensor
+    text = smc.Design.paper().to_rust("prrl", encoder=(4000, 16, 4000))
+    assert "Encoder::new(4000, 16)?.modulo(4000)?" in text
+    assert "modulo" not in smc.Design.paper().to_rust("prrl", encoder=(4000, 16))
+
+
+def test_a_bad_counter_modulus_is_refused_by_name() -> None:
+    for bad in (0, 1, 70000):
+        with pytest.raises(ValueError, match="counter_modulus"):
+            smc.ModelObserver(4000, counter_bits=16, counter_modulus=bad)
+        with pytest.raises(ValueError, match="counter_modulus"):
+            smc.TrackingObserver(4000, counter_bits=16, counter_modulus=bad)
+        with pytest.raises(ValueError, match="counter_modulus"):
+            smc.Sensor(encoder_cpr=4000, counter_bits=16, counter_modulus=bad)
+    with pytest.raises(TypeError, match="counter_modulus"):
+        smc.Sensor(encoder_cpr=4000, counter_modulus=4000.5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="counter_modulus"):
+        smc.Design.paper().to_rust("prrl", encoder=(4000, 16, 1))
+    # a counter too short for the scenario's speeds (2000 rpm: 13.3
+    # counts per sample, half of 26 is less)
+    with pytest.raises(ValueError, match="sensor.counter_modulus.*counter of modulus 26"):
+        modulo_scenario(26, duration=0.01)
+    modulo_scenario(27, duration=0.01)
+    # the observer's counter must be the sensor's
+    ctl = smc.Prrl2Smc().with_observer(smc.ModelObserver(4000, counter_bits=16, counter_modulus=4000))
+    with pytest.raises(ValueError, match="sensor.counter_modulus"):
+        smc.simulate(ctl, modulo_scenario(None, duration=0.01))
+    with pytest.raises(ValueError, match="sensor.counter_modulus"):
+        smc.simulate(ctl, modulo_scenario(4001, duration=0.01))

@@ -58,7 +58,10 @@ def main():
 
     # Direct call/branch edges between functions, from the disassembly.
     edges, fused, indirect, current = {}, {}, {}, None
-    branch = re.compile(r"\s(bl|b|b\.w|bx|blx)(?:\.w)?\s+0x([0-9a-f]+)\s")
+    # calls, branches and conditional branches (a conditional tail call
+    # reaches its target as a call does)
+    cond = "eq|ne|cs|hs|cc|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le"
+    branch = re.compile(rf"\s(bl|b(?:{cond})?|bx|blx)(?:\.w)?\s+0x([0-9a-f]+)\s")
     for l in tool(bin_dir, "llvm-objdump", "-d", "--no-show-raw-insn", elf).splitlines():
         m = re.match(r"([0-9a-f]+) <.*>:$", l)
         if m:

@@ -74,8 +74,9 @@ pub use tracking::TrackingObserver;
 /// of times. A `2^bits` counter (also a `counter_modulus` that is a power
 /// of two) is computed with a mask and a sign-extending shift; any other
 /// modulus with compares and adds. With a `counter_modulus`, a raw value
-/// at or beyond it is no count the counter can hold: the observers ignore
-/// it and the supervisor takes it for a glitch.
+/// at or beyond it is no count the counter can hold: an observer does not
+/// start on it and, once started, takes the count its prediction expects
+/// instead; the supervisor takes it for a glitch.
 ///
 /// ```
 /// use smc_core::observer::Encoder;
@@ -233,12 +234,14 @@ pub struct Estimate<T> {
 /// stepped once per sample at its fixed sample period.
 ///
 /// Contract: no method panics or allocates; every estimate is finite
-/// whatever the counts (wrap-around, glitches of any size); the first
-/// count after construction or [`reset`](Self::reset) only initialises
-/// (the shaft taken at rest at that count: estimate 0).
+/// whatever the counts (wrap-around, glitches of any size, values beyond
+/// a counter modulus); the first count after construction or
+/// [`reset`](Self::reset) only initialises (the shaft taken at rest at
+/// that count: estimate 0; a value beyond a counter modulus is no count
+/// and initialises nothing).
 pub trait EncoderObserver<T: Real> {
-    /// Feeds the counter value read at this sample and returns the
-    /// estimate.
+    /// Feeds the counter value read at this sample (modulo
+    /// [`Encoder::modulus`]) and returns the estimate.
     fn update(&mut self, count: u32) -> Estimate<T>;
     /// The command (V) that will act over the coming sample period. The
     /// tracking observer ignores it. A command that is not finite, or that
@@ -250,7 +253,8 @@ pub trait EncoderObserver<T: Real> {
     /// the estimates stay finite whatever the command.
     fn apply(&mut self, u: T);
     /// Starts at the counter value `count` with a known speed `y` (krpm; a
-    /// non-finite `y` is taken as 0) instead of at rest.
+    /// non-finite `y` is taken as 0) instead of at rest (a `count` beyond
+    /// a counter modulus starts nothing: the observer is reset).
     fn init(&mut self, count: u32, y: T);
     /// Returns to the freshly built state.
     fn reset(&mut self);
