@@ -138,7 +138,8 @@ impl Scenario {
     /// What aliases when the sensor is read every `dt` at the scenario's
     /// speeds ([`speed_to_follow_rpm`](Self::speed_to_follow_rpm)), with
     /// the numbers: the explanation of the error [`validate`](Self::validate)
-    /// returns naming `sensor.counter_bits`. `None` when it follows them.
+    /// returns naming `sensor.counter_bits` (`sensor.counter_modulus` when
+    /// the sensor has one). `None` when it follows them.
     pub fn aliasing(&self) -> Option<crate::sensor::Aliasing> {
         self.sensor.aliasing(self.dt, self.speed_to_follow_rpm())
     }

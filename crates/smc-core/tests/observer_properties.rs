@@ -161,3 +161,85 @@ proptest! {
         prop_assert!((x.y - y.y).abs() < 1e-9, "model {:?} vs {:?}", x, y);
     }
 }
+
+/// A counter of `modulus` values read by the observers and the
+/// supervisor: the motion modulo it, raw values anywhere (beyond it too)
+/// at random samples.
+#[derive(Debug, Clone)]
+struct ModularCounts {
+    modulus: u32,
+    start: u32,
+    speed: f64,
+    raw: Vec<(usize, u32)>,
+    len: usize,
+}
+
+fn modular_counts() -> impl Strategy<Value = ModularCounts> {
+    (
+        prop_oneof![Just(65_536u32), Just(4000u32), Just(3u32), 2u32..=u32::MAX],
+        any::<u32>(),
+        prop_oneof![Just(0.0), -3000.0..3000.0f64, -0.5..0.5f64],
+        prop::collection::vec((0usize..2000, any::<u32>()), 0..6),
+        200usize..2000,
+    )
+        .prop_map(|(modulus, start, speed, raw, len)| ModularCounts {
+            modulus,
+            start,
+            speed,
+            raw,
+            len,
+        })
+}
+
+impl ModularCounts {
+    fn sequence(&self) -> Vec<u32> {
+        let n = i64::from(self.modulus);
+        let mut pos = f64::from(self.start);
+        (0..self.len)
+            .map(|k| {
+                pos += self.speed;
+                match self.raw.iter().find(|r| r.0 == k) {
+                    Some(&(_, x)) => x,
+                    None => (pos.floor() as i64).rem_euclid(n) as u32,
+                }
+            })
+            .collect()
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// Counters of any modulus: the estimates finite whatever the counts
+    /// (values beyond the modulus included), and the supervisor hands on
+    /// a count of the counter once it has one (a value beyond it, before
+    /// the first count, unchanged).
+    #[test]
+    fn any_modulus_gives_finite_estimates_and_counts_of_the_counter(c in modular_counts(), u in -1e6..1e6f64) {
+        let enc = Encoder::with_modulus(65_536, c.modulus).unwrap();
+        let d = Design::<f64>::paper();
+        let mut t = TrackingObserver::new(enc, 1e-4, 1000.0).unwrap();
+        let mut m = ModelObserver::designed(&d, enc).unwrap();
+        // the limits of the paper's design need 2380 counts of range or
+        // more; a narrower counter is supervised with a wider one's
+        let wide = Encoder::with_modulus(65_536, c.modulus.max(1 << 16)).unwrap();
+        let limits = smc_core::observer::Limits::designed(&d, wide).unwrap();
+        let mut s = smc_core::observer::Supervisor::new(limits, enc).unwrap();
+        let mut started = false;
+        for (k, n) in c.sequence().into_iter().enumerate() {
+            let a = t.update(n);
+            let b = m.update(n);
+            prop_assert!(finite(&a), "tracking at {}: {:?}", k, a);
+            prop_assert!(finite(&b), "model at {}: {:?}", k, b);
+            prop_assert_eq!(m.is_started(), started || n < c.modulus);
+            let h = s.count(n, u * ((k % 5) as f64 - 2.0));
+            started |= n < c.modulus;
+            if started {
+                prop_assert!(h < c.modulus, "handed on {} at {}", h, k);
+            } else {
+                prop_assert_eq!(h, n);
+            }
+            m.apply(u * ((k % 3) as f64 - 1.0));
+        }
+    }
+}

@@ -212,11 +212,12 @@ impl Gen {
             Some((cpr, (bits, modulus), ff, bw)) => {
                 let (encoder, counting) = match modulus {
                     None => (format!("smc_core::Encoder::new({cpr}, {bits})"), String::new()),
-                    // Encoder::validated is the const check of every field
+                    // Encoder::validated is the const check of every field (the
+                    // literal in parentheses: it is a `match` scrutinee)
                     Some(n) => (
                         format!(
-                            "smc_core::Encoder {{\n        cpr: {cpr},\n        counter_bits: {bits},\n        \
-                             counter_modulus: Some({n}),\n    }}\n    .validated()"
+                            "(smc_core::Encoder {{\n        cpr: {cpr},\n        counter_bits: {bits},\n        \
+                             counter_modulus: Some({n}),\n    }})\n    .validated()"
                         ),
                         format!(" counting modulo {n}"),
                     ),

@@ -17,16 +17,19 @@
 //! in `[N, N + 1)`, whose middle is `N + 1/2`), correct (`x += L nu`), and
 //! move the integer part of `x[0]` into the anchor.
 //!
-//! The count is a hardware counter of `N` values ([`Encoder`](super::Encoder):
+//! The count is a hardware counter of `M` values ([`Encoder`](super::Encoder):
 //! `2^bits`, or a counter modulus): the difference to the anchor is taken
-//! modulo `N` and read as signed, so the counter may wrap any number of
-//! times, and the anchor is kept in `[0, N)`. The innovation is limited to
+//! modulo `M` and read as signed, so the counter may wrap any number of
+//! times, and the anchor is kept in `[0, M)`. The innovation is limited to
 //! half the counter range or half a revolution, whichever is smaller: a
 //! count farther away than that cannot be told apart from an alias, and
 //! the limit keeps a glitch of any size (a bit flip, a counter reset) a
 //! bounded disturbance whose effect decays at the observer's rate. A raw
-//! value at or beyond a counter modulus is no count: the step predicts
-//! without a correction (and the first count waits for a valid one).
+//! value at or beyond a counter modulus is no count: the step takes the
+//! count the prediction expects instead (a correction within half a
+//! count of none), and the first count waits for a valid one.
+//!
+//! (`N` below is the number of states, not the counter's modulus.)
 //!
 //! The step on a running `2^bits` counter is the common case and the
 //! cheap one: one test of `phase` tells it from every other (not started,
@@ -56,7 +59,8 @@ pub(crate) struct CountObserver<T, const N: usize> {
     pub(crate) l: [T; N],
     /// Largest innovation taken, counts.
     pub(crate) nu_max: T,
-    /// Integer anchor of the position, counts, in `[0, N)`.
+    /// Integer anchor of the position, counts, in `[0, M)` (`M` the
+    /// counter's modulus).
     pub(crate) anchor: u32,
     /// Scaled states, see the module docs.
     pub(crate) x: [T; N],
