@@ -89,6 +89,8 @@
 //! applies: [`Status::FAULT`], the last good command held for the
 //! policy's hold, then 0 with [`Status::COASTING`].
 
+use super::count_observer::{IDLE, MODULAR, RUNNING};
+use super::counter::{self, Counter, Modulus, PowerOfTwo};
 use super::{Encoder, EncoderObserver, Estimate, Observed, observed_step};
 use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::design::Design;
@@ -158,8 +160,9 @@ impl<T: Real> Limits<T> {
     /// by it) or `bn` (the speed bound divides by it);
     /// [`Error::Inconsistent`] naming `u_max` when `u_large >= u_max` (no
     /// command could tell a stuck encoder from a stall), `counter_bits`
-    /// when `max_step` reaches half the counter's range (a difference
-    /// could not be told from an alias), `dt` when `detect_steps` would
+    /// (`counter_modulus` when the encoder has one) when `max_step`
+    /// reaches half the counter's range, `N / 2` (a difference could not
+    /// be told from an alias), `dt` when `detect_steps` would
     /// exceed `u16::MAX`.
     pub fn from_numbers(
         model: &NominalModel<T>,
@@ -188,10 +191,13 @@ impl<T: Real> Limits<T> {
                 why: "below 2 Dmax / Cn: no command tells a stuck encoder from a stall",
             });
         }
-        let half_range = f64::from(1u32 << (encoder.counter_bits - 1).min(31));
-        if max_step >= half_range {
+        if max_step >= encoder.half_range() {
             return Err(Error::Inconsistent {
-                name: "counter_bits",
+                name: if encoder.counter_modulus.is_some() {
+                    "counter_modulus"
+                } else {
+                    "counter_bits"
+                },
                 why: "the counter wraps by half its range within one sample at the largest speed",
             });
         }
@@ -231,9 +237,14 @@ impl<T: Real> Limits<T> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Supervisor<T> {
     limits: Limits<T>,
-    mask: u32,
+    /// A `2^bits` counter: the mask `2^bits - 1` and the shift that
+    /// sign-extends a `bits`-bit difference; with [`MODULAR`], the
+    /// modulus (and `shift` 0).
+    wrap: u32,
     shift: u32,
-    started: bool,
+    /// [`RUNNING`], or the bits [`IDLE`] and [`MODULAR`] (as the count
+    /// observer's).
+    phase: u8,
     /// The last raw count.
     prev_raw: u32,
     /// What is subtracted from a raw count to give the count handed on.
@@ -274,7 +285,8 @@ fn sign<T: Real>(x: T) -> i8 {
 impl<T: Real> Supervisor<T> {
     /// A supervisor with `limits` for `encoder`'s counter. Errors:
     /// [`Error::NotPositive`] naming the field of `limits` that is not
-    /// finite and positive (`detect_steps` included).
+    /// finite and positive (`detect_steps` included); those of
+    /// [`Encoder::validated`].
     pub fn new(limits: Limits<T>, encoder: Encoder) -> Result<Self> {
         check::positive("max_step", limits.max_step)?;
         check::positive("max_step_change", limits.max_step_change)?;
@@ -283,16 +295,16 @@ impl<T: Real> Supervisor<T> {
         if limits.detect_steps == 0 {
             return Err(Error::NotPositive("detect_steps"));
         }
-        let bits = u32::from(encoder.counter_bits);
+        let encoder = encoder.validated()?;
+        let (phase, wrap, shift) = match counter::of(&encoder) {
+            Ok(p) => (IDLE, p.mask, p.shift),
+            Err(m) => (IDLE | MODULAR, m.0, 0),
+        };
         Ok(Self {
             limits,
-            mask: if bits >= 32 {
-                u32::MAX
-            } else {
-                (1u32 << bits) - 1
-            },
-            shift: 32 - bits,
-            started: false,
+            wrap,
+            shift,
+            phase,
             prev_raw: 0,
             offset: 0,
             last_diff: 0,
@@ -357,7 +369,7 @@ impl<T: Real> Supervisor<T> {
     /// Returns to the freshly built state.
     pub fn reset(&mut self) {
         *self = Self {
-            started: false,
+            phase: self.phase | IDLE,
             prev_raw: 0,
             offset: 0,
             last_diff: 0,
@@ -377,12 +389,6 @@ impl<T: Real> Supervisor<T> {
         };
     }
 
-    /// The signed difference `a - b` modulo the counter.
-    #[inline(always)]
-    fn diff(&self, a: u32, b: u32) -> i32 {
-        ((a.wrapping_sub(b) & self.mask) << self.shift) as i32 >> self.shift
-    }
-
     fn latch(&mut self, fault: SensorFault) {
         if self.fault.is_none() {
             self.fault = Some(fault);
@@ -394,16 +400,113 @@ impl<T: Real> Supervisor<T> {
     /// hand to the observer: `raw` re-anchored past every glitch (the
     /// previous count advanced by the last accepted difference when this
     /// difference is a glitch).
+    ///
+    /// On a counter with a modulus ([`Encoder::counter_modulus`]), a raw
+    /// value at or beyond it is a glitch (neither still nor reversed): the
+    /// count handed on is the previous one advanced by the last accepted
+    /// difference, and the next difference is taken from there; before
+    /// the first valid count, the value is handed on unchanged (an
+    /// observer ignores it too).
     pub fn count(&mut self, raw: u32, u: T) -> u32 {
-        let raw = raw & self.mask;
-        if !self.started {
-            self.started = true;
-            self.prev_raw = raw;
-            self.still_at = raw;
-            self.offset = 0;
-            return raw;
+        if self.phase != RUNNING {
+            return self.count_other(raw, u);
         }
-        let d = self.diff(raw, self.prev_raw);
+        self.count_on(
+            PowerOfTwo {
+                mask: self.wrap,
+                shift: self.shift,
+            },
+            raw,
+            u,
+        )
+    }
+
+    /// [`count`](Self::count) when not started or on a counter of another
+    /// modulus. On a running counter of another modulus, the step is that
+    /// of a `2^32` counter on offsets from the last raw count (through
+    /// [`count`](Self::count) itself, so that its code exists once): the
+    /// raw count's offset `d`, the window start's such that their
+    /// difference is the modular one, no offset; the count handed on is
+    /// the last one handed on moved by what that step hands on.
+    #[cold]
+    #[inline(never)]
+    fn count_other(&mut self, raw: u32, u: T) -> u32 {
+        if self.phase & IDLE != 0 {
+            let count = if self.phase & MODULAR == 0 {
+                PowerOfTwo {
+                    mask: self.wrap,
+                    shift: self.shift,
+                }
+                .reduce(raw)
+            } else {
+                Modulus(self.wrap).reduce(raw)
+            };
+            let Some(c) = count else {
+                self.glitch(false, false);
+                return raw;
+            };
+            self.phase &= !IDLE;
+            self.prev_raw = c;
+            self.still_at = c;
+            self.offset = 0;
+            return c;
+        }
+        let m = Modulus(self.wrap);
+        let base = self.prev_raw;
+        let handed = m.sub(base, self.offset);
+        let Some(raw) = m.reduce(raw) else {
+            // no value of the counter: the previous count advanced by the
+            // last accepted difference, and the next difference from there
+            self.glitch(false, false);
+            self.prev_raw = m.advance(base, self.last_diff);
+            return m.advance(handed, self.last_diff);
+        };
+        let d = m.diff(raw, base);
+        let still_at = self.still_at;
+        let whole = PowerOfTwo::of_bits(32);
+        self.phase = RUNNING;
+        self.wrap = whole.mask;
+        self.shift = whole.shift;
+        self.prev_raw = 0;
+        self.still_at = d.wrapping_sub(m.diff(raw, still_at)) as u32;
+        self.offset = 0;
+        let moved = self.count(d as u32, u) as i32;
+        let restarted = self.still_at == d as u32;
+        self.phase = MODULAR;
+        self.wrap = m.0;
+        self.shift = 0;
+        self.prev_raw = raw;
+        self.still_at = if restarted { raw } else { still_at };
+        let out = m.advance(handed, moved);
+        self.offset = m.sub(raw, out);
+        out
+    }
+
+    /// A glitch: counted, and the leaky counter raised (a fault when it
+    /// reaches the detection time); `still`: the count did not move,
+    /// `reversed`: it ran against the accepted motion.
+    #[inline(always)]
+    fn glitch(&mut self, still: bool, reversed: bool) {
+        self.glitches = self.glitches.saturating_add(1);
+        self.run_still &= still;
+        self.run_reversed &= reversed;
+        self.level = self.level.saturating_add(1);
+        if self.level >= self.limits.detect_steps {
+            self.latch(if self.run_still {
+                SensorFault::Stuck
+            } else if self.run_reversed {
+                SensorFault::Reversed
+            } else {
+                SensorFault::Implausible
+            });
+        }
+    }
+
+    /// [`count`](Self::count) once started, on the `2^bits` counter `c`.
+    #[inline(always)]
+    fn count_on(&mut self, c: PowerOfTwo, raw: u32, u: T) -> u32 {
+        let raw = raw & c.mask;
+        let d = c.diff(raw, self.prev_raw);
         self.prev_raw = raw;
         let df = T::c(f64::from(d));
         // |d - last| exact in u32 (no double arithmetic: software on a
@@ -422,22 +525,11 @@ impl<T: Real> Supervisor<T> {
                 self.run_reversed = true;
             }
         } else {
-            self.glitches = self.glitches.saturating_add(1);
-            self.offset = self
-                .offset
-                .wrapping_add(d.wrapping_sub(self.last_diff) as u32);
-            self.run_still &= d.unsigned_abs() <= 1;
-            self.run_reversed &= i64::from(d) * i64::from(self.last_diff) < 0;
-            self.level = self.level.saturating_add(1);
-            if self.level >= self.limits.detect_steps {
-                self.latch(if self.run_still {
-                    SensorFault::Stuck
-                } else if self.run_reversed {
-                    SensorFault::Reversed
-                } else {
-                    SensorFault::Implausible
-                });
-            }
+            self.offset = c.shift_offset(self.offset, d, self.last_diff);
+            self.glitch(
+                d.unsigned_abs() <= 1,
+                i64::from(d) * i64::from(self.last_diff) < 0,
+            );
         }
         // Stuck: a still count under a large command of one sign.
         let s = if u.abs() >= self.limits.u_large {
@@ -445,7 +537,7 @@ impl<T: Real> Supervisor<T> {
         } else {
             0
         };
-        if s == 0 || s != self.still_sign || self.diff(raw, self.still_at).unsigned_abs() > 1 {
+        if s == 0 || s != self.still_sign || c.diff(raw, self.still_at).unsigned_abs() > 1 {
             self.still_at = raw;
             self.still_sign = s;
             self.still_steps = 0;
@@ -455,7 +547,7 @@ impl<T: Real> Supervisor<T> {
                 self.latch(SensorFault::Stuck);
             }
         }
-        raw.wrapping_sub(self.offset) & self.mask
+        c.sub(raw, self.offset)
     }
 
     /// Checks the observer's estimate `est` against the command `u` (V)
@@ -958,6 +1050,138 @@ mod tests {
         assert_eq!(s.fault(), Some(SensorFault::Stuck));
         s.reset();
         assert_eq!((s.fault(), s.glitches()), (None, 0));
+    }
+
+    /// A shaft of `n` counts seen through a counter of `modulus` counts.
+    fn modular(counts: &[i64], modulus: u32) -> std::vec::Vec<u32> {
+        counts
+            .iter()
+            .map(|&c| c.rem_euclid(i64::from(modulus)) as u32)
+            .collect()
+    }
+
+    /// A counter of any modulus is supervised as a 32-bit one: the same
+    /// glitches and faults at the same samples, and the counts handed on
+    /// the same modulo the counter, through a ramp across many wraps, a
+    /// spike, a jump, a frozen and a mirrored count.
+    fn modular_supervision<T: Real>() {
+        let d = Design::<T>::paper();
+        let e32 = Encoder::new(4000, 32).unwrap();
+        // a ramp at 0.95 of the largest acceleration (a_max dt c_s counts
+        // per sample^2) up to 0.9 of the largest speed, from `p0` counts
+        let c_s = 4000.0 * RPM_PER_UNIT / 60.0 * 1e-4;
+        let shaft = |p0: f64, sign: f64, n: usize| -> std::vec::Vec<i64> {
+            let (mut p, mut y) = (p0, 0.0f64);
+            (0..n)
+                .map(|_| {
+                    let c = p.floor() as i64;
+                    let y1 = (y + sign * 0.95 * 144.36 * 1e-4).abs().min(0.9 * 10.885);
+                    let y1 = sign * y1;
+                    p += 0.5 * (y + y1) * c_s;
+                    y = y1;
+                    c
+                })
+                .collect()
+        };
+        type Fault = fn(usize, i64, i64) -> i64;
+        let faults: [(&str, Fault); 5] = [
+            ("clean", |_, c, _| c),
+            ("spike", |k, c, _| if k == 3000 { c + 1500 } else { c }),
+            ("jump", |k, c, _| if k >= 3000 { c - 1500 } else { c }),
+            ("stuck", |k, c, c0| if k >= 3000 { c0 } else { c }),
+            (
+                "mirrored",
+                |k, c, c0| if k >= 3000 { 2 * c0 - c } else { c },
+            ),
+        ];
+        for modulus in [4000u32, 4001, 3 * 4000 + 7] {
+            let en = Encoder::new(4000, 16).unwrap().modulo(modulus).unwrap();
+            for (p0, sign) in [(0.0, 1.0), (-7.0, -1.0)] {
+                let clean = shaft(p0, sign, 6000);
+                for (name, f) in faults {
+                    let counts: std::vec::Vec<i64> = (0..clean.len())
+                        .map(|k| f(k, clean[k], clean[3000]))
+                        .collect();
+                    let mut a = Supervisor::<T>::designed(&d, en).unwrap();
+                    let mut b = Supervisor::<T>::designed(&d, e32).unwrap();
+                    let u = sign * 12.0;
+                    let raw32 = counts.iter().map(|&c| c as u32);
+                    let (fa, oa) = feed(&mut a, modular(&counts, modulus), u);
+                    let (fb, ob) = feed(&mut b, raw32, u);
+                    assert_eq!((fa, a.fault()), (fb, b.fault()), "{name} {modulus}");
+                    assert_eq!(a.glitches(), b.glitches(), "{name} {modulus}");
+                    let ob: std::vec::Vec<i64> = ob.iter().map(|&c| i64::from(c as i32)).collect();
+                    assert_eq!(oa, modular(&ob, modulus), "{name} {modulus} {sign}");
+                    let want = match name {
+                        "stuck" => Some(SensorFault::Stuck),
+                        "mirrored" => Some(SensorFault::Reversed),
+                        _ => None,
+                    };
+                    assert_eq!(a.fault(), want, "{name} {modulus}");
+                    if name == "clean" {
+                        assert_eq!((fa, a.glitches()), (None, 0));
+                        // many wraps
+                        let span = (counts[5999] - counts[0]).unsigned_abs();
+                        assert!(span > 20 * u64::from(modulus), "{span}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_counter_of_any_modulus_is_supervised_as_a_32_bit_one() {
+        modular_supervision::<f32>();
+        modular_supervision::<f64>();
+    }
+
+    /// A raw value at or beyond the modulus is a glitch: the count handed
+    /// on is the previous one advanced by the last accepted difference; a
+    /// stream of them is an implausible count; before the first valid
+    /// count it is handed on as it is.
+    #[test]
+    fn a_value_beyond_the_modulus_is_a_glitch() {
+        let d = Design::<f64>::paper();
+        let en = Encoder::with_modulus(4000, 4000).unwrap();
+        let mut s = Supervisor::designed(&d, en).unwrap();
+        assert_eq!(s.count(4000, 0.0), 4000);
+        assert_eq!(s.glitches(), 1);
+        // 12 counts per sample across the wrap, one bad value in 50
+        let mut last = None;
+        for k in 0..2000u32 {
+            let good = (100 + 12 * k) % 4000;
+            let raw = if k % 50 == 25 { 4000 + k } else { good };
+            let out = s.count(raw, 1.0);
+            assert!(out < 4000);
+            if k > 0 {
+                assert_eq!(out, good, "{k}");
+            }
+            last = Some(out);
+        }
+        assert_eq!(s.fault(), None);
+        assert_eq!(s.glitches(), 1 + 40);
+        assert!(last.is_some());
+        // a stream of them
+        let n = usize::from(s.limits().detect_steps);
+        for k in 0..n {
+            let out = s.count(u32::MAX, 1.0);
+            assert!(out < 4000);
+            assert_eq!(s.fault().is_some(), k + 1 >= n, "{k}");
+        }
+        assert_eq!(s.fault(), Some(SensorFault::Implausible));
+        // the half range of the modulus bounds the speed: 2000 counts per
+        // sample reaches it
+        let m = NominalModel::<f64>::paper();
+        let e = Encoder::with_modulus(65_536, 2000).unwrap();
+        assert!(matches!(
+            Supervisor::from_numbers(&m, 800.0, 12.0, e, 1e-4),
+            Err(Error::Inconsistent {
+                name: "counter_modulus",
+                ..
+            })
+        ));
+        let e = Encoder::with_modulus(65_536, 2400).unwrap();
+        assert!(Supervisor::from_numbers(&m, 800.0, 12.0, e, 1e-4).is_ok());
     }
 
     /// The supervised loop: a stuck count at standstill under the
