@@ -778,9 +778,9 @@ fn group_loop(
         // command `u_0` (`u - u_0` exact by Sterbenz's lemma near it, so
         // the sums hold no cancellation of the mean). A loop of its own
         // over this sample's commands (stored in `u_prev` above), run in
-        // the window's samples only: in the loop above, the branch made
-        // the compiler duplicate that loop's body for each side (a fifth
-        // slower, the body no longer fitting the instruction cache).
+        // the window's samples only: in the loop above, the branch would
+        // make the compiler duplicate that loop's body for each side (a
+        // fifth slower: the body would not fit the instruction cache).
         if in_window {
             for j in 0..C {
                 let u = g.u_prev[j];
