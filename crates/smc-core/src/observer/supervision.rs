@@ -300,7 +300,14 @@ impl<T: Real> Supervisor<T> {
             Ok(p) => (IDLE, p.mask, p.shift),
             Err(m) => (IDLE | MODULAR, m.0, 0),
         };
-        Ok(Self {
+        Ok(Self::fresh(limits, wrap, shift, phase))
+    }
+
+    /// The freshly built state for the configuration `limits`, `wrap`,
+    /// `shift` and the counter's `phase` bits (with [`IDLE`]): what
+    /// [`new`](Self::new) builds and [`reset`](Self::reset) returns to.
+    fn fresh(limits: Limits<T>, wrap: u32, shift: u32, phase: u8) -> Self {
+        Self {
             limits,
             wrap,
             shift,
@@ -320,7 +327,7 @@ impl<T: Real> Supervisor<T> {
             reversed_steps: 0,
             disturbance_steps: 0,
             fault: None,
-        })
+        }
     }
 
     /// The supervisor of a design seen through `encoder`
@@ -368,25 +375,7 @@ impl<T: Real> Supervisor<T> {
 
     /// Returns to the freshly built state.
     pub fn reset(&mut self) {
-        *self = Self {
-            phase: self.phase | IDLE,
-            prev_raw: 0,
-            offset: 0,
-            last_diff: 0,
-            primed: false,
-            level: 0,
-            run_still: true,
-            run_reversed: true,
-            glitches: 0,
-            still_at: 0,
-            still_sign: 0,
-            still_steps: 0,
-            reversed_sign: 0,
-            reversed_steps: 0,
-            disturbance_steps: 0,
-            fault: None,
-            ..*self
-        };
+        *self = Self::fresh(self.limits, self.wrap, self.shift, self.phase | IDLE);
     }
 
     fn latch(&mut self, fault: SensorFault) {
