@@ -38,6 +38,10 @@ pub enum Error {
         /// What does not fit.
         why: &'static str,
     },
+    /// A law's formula (the parameter `formula`) is refused: the fault and
+    /// the byte span of the text at fault.
+    #[cfg(feature = "formula")]
+    Formula(crate::formula::FormulaError),
 }
 
 impl Error {
@@ -49,6 +53,8 @@ impl Error {
             | Error::Negative(n)
             | Error::OutOfRange { name: n, .. }
             | Error::Inconsistent { name: n, .. } => n,
+            #[cfg(feature = "formula")]
+            Error::Formula(_) => "formula",
         }
     }
 }
@@ -63,6 +69,8 @@ impl fmt::Display for Error {
                 write!(f, "parameter `{name}` must lie in {range}")
             }
             Error::Inconsistent { name, why } => write!(f, "parameter `{name}`: {why}"),
+            #[cfg(feature = "formula")]
+            Error::Formula(e) => write!(f, "parameter `formula`: {e}"),
         }
     }
 }

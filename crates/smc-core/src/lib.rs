@@ -8,6 +8,8 @@ pub mod controller;
 pub mod derivative;
 pub mod design;
 pub mod error;
+#[cfg(feature = "formula")]
+pub mod formula;
 pub mod gains;
 pub mod math;
 pub mod model;
@@ -53,3 +55,5 @@ pub use reaching::{
     PowerRate, ReachingLaw, SqrtRate,
 };
 pub use switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};
+#[cfg(feature = "formula")]
+pub use {reaching::FormulaRate, switching::FormulaSwitching};

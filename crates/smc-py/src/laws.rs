@@ -5,7 +5,9 @@
 use motor_plant::ModelSpec;
 use motor_plant::controllers::{AnyReaching, AnySwitching, ReachingSpec, SwitchingSpec};
 use pyo3::prelude::*;
-use pyo3::types::PyType;
+use pyo3::types::{PyDict, PyType};
+use smc_core::Error as ParamError;
+use smc_core::formula::{Fault, Formula, MAX_NAME, MAX_PARAMS, Params, Text};
 use smc_core::reaching::ReachingLaw as _;
 use smc_core::surface::{LinearSurface as CoreLinear, PidSurface as CorePid, PidSurfaceState};
 use smc_core::surface::{SlidingSurface, Windup};
@@ -81,6 +83,46 @@ py_family! {
             /// The width `delta`, units of `x`.
             delta: f64
         } {}
+
+    /// A switching function written as a formula in `x`, for example
+    /// `FormulaSwitching("x/sqrt(x^2 + delta^2)", delta=0.1)`. The language:
+    /// numbers, `x`, the parameters, `+ - * / ^` (or `**`), and `abs`,
+    /// `sign`, `sat`, `sqrt`, `cbrt`, `exp`, `ln`, `tanh`, `atan`, `min`,
+    /// `max`, `pow`. The parameters are given as keywords or as the dict
+    /// `params` (at most 8; every one must occur). It is compiled in Rust
+    /// and checked when it is made: `w(0) = 0`, and over
+    /// `x = ±1e-9 ... ±1e6` `w(x)` is finite, in `[-1, 1]` and never of the
+    /// sign opposite to `x`.
+    FormulaSwitching = FormulaSwitching; {
+        #[new]
+        #[pyo3(signature = (expr, params = None, **kwargs))]
+        fn new(
+            expr: &str,
+            params: Option<&Bound<'_, PyDict>>,
+            kwargs: Option<&Bound<'_, PyDict>>,
+        ) -> PyResult<PyClassInitializer<Self>> {
+            let f = formula_of(expr, params, kwargs)?;
+            let spec = SwitchingSpec::FormulaSwitching { expr: f.expr, params: f.params };
+            spec.build().map_err(|e| formula_err(&f, "x", e))?;
+            Ok(PyClassInitializer::from(SwitchingFunction::build(spec)?).add_subclass(Self))
+        }
+        /// The formula's text.
+        #[getter]
+        fn expr(slf: PyRef<'_, Self>) -> String {
+            match slf.as_super().spec {
+                SwitchingSpec::FormulaSwitching { expr, .. } => expr.as_str().to_owned(),
+                _ => String::new(),
+            }
+        }
+        /// The parameters, by name.
+        #[getter]
+        fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+            match slf.as_super().spec {
+                SwitchingSpec::FormulaSwitching { params, .. } => params_dict(slf.py(), &params),
+                _ => Ok(PyDict::new(slf.py())),
+            }
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -173,6 +215,139 @@ py_family! {
     DoublePower = DoublePower(k1, alpha1, k2, alpha2)
         (k1: f64, alpha1: f64, k2: f64, alpha2: f64)
         => ReachingSpec::DoublePower { k1, alpha1, k2, alpha2 }; {}
+
+    /// A reaching law written as a formula in `s`, for example the adaptive
+    /// power rate
+    /// `FormulaRate("k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s", k=20, phi=0.5, q=1)`.
+    /// The language: numbers, `s`, the parameters, `+ - * / ^` (or `**`,
+    /// right-associative; `-s^2` is `-(s^2)`), and `abs`, `sign` (0 at 0),
+    /// `sat` (clamp to [-1, 1]), `sqrt`, `cbrt`, `exp`, `ln`, `tanh`,
+    /// `atan`, `min`, `max`, `pow`; no comparisons or conditionals. The
+    /// parameters are given as keywords or as the dict `params` (at most 8;
+    /// every one must occur). It is compiled in Rust (no Python runs while
+    /// it is evaluated), runs wherever a shipped law runs (`simulate`, the
+    /// Monte Carlo, sweeps by `reaching.<name>`, executors, `to_rust`), and
+    /// is checked when it is made: `rate(0) = 0`, and over
+    /// `s = ±1e-9 ... ±1e6` `rate(s)` is finite and has the sign of `s`.
+    FormulaRate = FormulaRate; {
+        #[new]
+        #[pyo3(signature = (expr, params = None, **kwargs))]
+        fn new(
+            expr: &str,
+            params: Option<&Bound<'_, PyDict>>,
+            kwargs: Option<&Bound<'_, PyDict>>,
+        ) -> PyResult<PyClassInitializer<Self>> {
+            let f = formula_of(expr, params, kwargs)?;
+            let spec = ReachingSpec::FormulaRate { expr: f.expr, params: f.params };
+            spec.build().map_err(|e| formula_err(&f, "s", e))?;
+            Ok(PyClassInitializer::from(ReachingLaw::build(spec)?).add_subclass(Self))
+        }
+        /// The formula's text.
+        #[getter]
+        fn expr(slf: PyRef<'_, Self>) -> String {
+            match slf.as_super().spec {
+                ReachingSpec::FormulaRate { expr, .. } => expr.as_str().to_owned(),
+                _ => String::new(),
+            }
+        }
+        /// The parameters, by name.
+        #[getter]
+        fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+            match slf.as_super().spec {
+                ReachingSpec::FormulaRate { params, .. } => params_dict(slf.py(), &params),
+                _ => Ok(PyDict::new(slf.py())),
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Formulas
+
+/// The formula `expr` with the parameters of the dict `params` and the
+/// keywords `kwargs` (not both naming one), checked for its text and
+/// parameters.
+fn formula_of(
+    expr: &str,
+    params: Option<&Bound<'_, PyDict>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Formula> {
+    let mut p = Params::EMPTY;
+    for (key, value) in params.into_iter().chain(kwargs).flat_map(|d| d.iter()) {
+        let name: String = key
+            .extract()
+            .map_err(|_| crate::convert::value_error("formula parameter names must be strings"))?;
+        let v: f64 = value.extract().map_err(|_| {
+            crate::convert::value_error(format!("formula parameter `{name}` must be a number"))
+        })?;
+        if p.get(&name).is_some() {
+            return Err(crate::convert::value_error(format!(
+                "formula parameter `{name}` is given twice (in `params` and as a keyword)"
+            )));
+        }
+        p.push(&name, v).map_err(|e| {
+            let why = match e.fault {
+                Fault::TooManyParameters => format!("at most {MAX_PARAMS} parameters"),
+                Fault::NonFiniteParameter(_) => "must be finite".to_owned(),
+                _ => format!("a name is an identifier of at most {MAX_NAME} bytes"),
+            };
+            crate::convert::value_error(format!("formula parameter `{name}`: {why}"))
+        })?;
+    }
+    let text = Text::new(expr).map_err(|e| crate::convert::value_error(format!("formula: {e}")))?;
+    Ok(Formula {
+        expr: text,
+        params: p,
+    })
+}
+
+/// The error of building the formula `f` in `var`, with its text, the part
+/// at fault and the names it may use.
+fn formula_err(f: &Formula, var: &str, e: ParamError) -> PyErr {
+    let ParamError::Formula(fe) = e else {
+        return param_err(e);
+    };
+    let text = f.expr.as_str();
+    let names: Vec<&str> = f.params.iter().map(|(n, _)| n).collect();
+    let param = |i: u8| names.get(usize::from(i)).copied().unwrap_or("?");
+    let part = text
+        .get(usize::from(fe.start)..usize::from(fe.end))
+        .filter(|p| !p.is_empty());
+    let why = match fe.fault {
+        Fault::UnknownName => format!(
+            "unknown name `{}`; the variable is `{var}` and the parameters are {}",
+            part.unwrap_or("?"),
+            if names.is_empty() {
+                "none".to_owned()
+            } else {
+                names.join(", ")
+            }
+        ),
+        Fault::UnknownFunction => format!(
+            "unknown function `{}`; the functions are abs, sign, sat, sqrt, cbrt, exp, ln, tanh, \
+             atan, min, max, pow",
+            part.unwrap_or("?")
+        ),
+        Fault::UnusedParameter(i) => format!("parameter `{}` does not occur in it", param(i)),
+        Fault::BadParameterName(i) => format!(
+            "parameter `{}`: a name is an identifier, and not the variable `{var}`",
+            param(i)
+        ),
+        _ => match part {
+            Some(p) => format!("{fe} at `{p}`"),
+            None => fe.to_string(),
+        },
+    };
+    crate::convert::value_error(format!("formula `{text}`: {why}"))
+}
+
+/// The parameters as a dict, in their order.
+fn params_dict<'py>(py: Python<'py>, p: &Params) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (n, v) in p.iter() {
+        d.set_item(n, v)?;
+    }
+    Ok(d)
 }
 
 // ---------------------------------------------------------------------------

@@ -220,15 +220,18 @@ pub struct BatchSetup {
     opts: MetricOptions,
 }
 
-fn switch_of(spec: &SwitchingSpec) -> Switch {
-    match *spec {
+fn switch_of(spec: &SwitchingSpec) -> Result<Switch, NotCovered> {
+    Ok(match *spec {
         SwitchingSpec::Tanh { omega } => Switch::Tanh {
             inv_omega: 1.0 / omega,
         },
         SwitchingSpec::Sign => Switch::Sign,
         SwitchingSpec::Saturation { phi } => Switch::Saturation { inv_phi: 1.0 / phi },
         SwitchingSpec::Smooth { delta } => Switch::Smooth { delta },
-    }
+        SwitchingSpec::FormulaSwitching { .. } => {
+            return Err(NotCovered("a switching function given as a formula"));
+        }
+    })
 }
 
 impl BatchSetup {
@@ -309,7 +312,7 @@ impl BatchSetup {
         let switching = p
             .switching(cn, setup.dt)
             .map_err(|_| NotCovered("a switching function without an implicit form"))?;
-        let switch = switch_of(&switching);
+        let switch = switch_of(&switching)?;
         let (surface, lambda1, ks, bumpless, printed) =
             (p.surface, p.lambda1, p.ks, p.bumpless, p.printed);
         // the model and surface constants exactly as smc-core computes

@@ -62,6 +62,7 @@ use core::fmt;
 use std::collections::BTreeSet;
 
 use smc_core::Discretisation;
+use smc_core::formula::{Params, Text};
 use smc_core::spec::{
     AnyObserver, ControllerSetup, ControllerSpec, EstimatorSpec, ObserverSpec, ReachingSpec,
     SecondOrderLaw, SecondOrderSpec, SwitchingSpec, ZnMethod,
@@ -302,7 +303,21 @@ impl Gen {
                     self.lit("delta", delta)
                 )
             }
+            SwitchingSpec::FormulaSwitching { expr, params } => {
+                let args = self.formula_args(&expr, &params);
+                format!("{}::new({args})?", self.use_("FormulaSwitching"))
+            }
         }
+    }
+
+    /// The arguments of a formula's constructor: its text as a Rust string
+    /// literal and its parameters as `&[("name", value), ...]`.
+    fn formula_args(&mut self, expr: &Text, params: &Params) -> String {
+        let pairs: Vec<String> = params
+            .iter()
+            .map(|(n, v)| format!("({n:?}, {})", self.lit("params", v)))
+            .collect();
+        format!("{:?}, &[{}]", expr.as_str(), pairs.join(", "))
     }
 
     /// A reaching law, built at run time.
@@ -335,6 +350,10 @@ impl Gen {
                     self.lit("alpha2", alpha2),
                 ];
                 format!("{}::new({})?", self.use_("DoublePower"), args.join(", "))
+            }
+            ReachingSpec::FormulaRate { expr, params } => {
+                let args = self.formula_args(&expr, &params);
+                format!("{}::new({args})?", self.use_("FormulaRate"))
             }
         }
     }

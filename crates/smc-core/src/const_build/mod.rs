@@ -211,6 +211,8 @@ impl Error {
             Error::OutOfRange { name, .. } | Error::Inconsistent { name, .. } => {
                 panic!("{}", name)
             }
+            #[cfg(feature = "formula")]
+            Error::Formula(_) => panic!("formula"),
         }
     }
 }

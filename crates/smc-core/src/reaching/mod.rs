@@ -13,6 +13,8 @@ pub mod constant_rate;
 pub mod discretised;
 pub mod double_power;
 pub mod exponential;
+#[cfg(feature = "formula")]
+pub mod formula;
 pub mod implicit;
 pub mod power_rate;
 pub mod sqrt_rate;
@@ -21,6 +23,8 @@ pub use constant_rate::ConstantRate;
 pub use discretised::{Discretisation, Discretised};
 pub use double_power::DoublePower;
 pub use exponential::Exponential;
+#[cfg(feature = "formula")]
+pub use formula::FormulaRate;
 pub use implicit::{
     DOUBLE_POWER_STEPS, Implicit, ImplicitRate, ImplicitSuperTwisting, SuperTwistingStep,
 };

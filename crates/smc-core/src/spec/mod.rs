@@ -69,6 +69,10 @@ macro_rules! family {
         )*
     ) => {
         $(#[$spec_meta])*
+        // A formula member is a few hundred bytes and the others a few
+        // words; the specs are `Copy` data without a heap, so it is held
+        // inline rather than boxed.
+        #[allow(clippy::large_enum_variant)]
         #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
         #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
         pub enum $Spec {
@@ -76,6 +80,7 @@ macro_rules! family {
         }
 
         $(#[$any_meta])*
+        #[allow(clippy::large_enum_variant)] // as the spec's
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub enum $Any {
             $(

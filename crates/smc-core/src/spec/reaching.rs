@@ -4,9 +4,10 @@
 
 use super::switching::{AnySwitching, SwitchingSpec};
 use crate::error::Error;
+use crate::formula::{Formula, Params, Text};
 use crate::reaching::{
-    ConstantRate, Discretisation, Discretised, DoublePower, Exponential, ImplicitRate, PowerRate,
-    ReachingLaw,
+    ConstantRate, Discretisation, Discretised, DoublePower, Exponential, FormulaRate, ImplicitRate,
+    PowerRate, ReachingLaw,
 };
 
 family! {
@@ -58,6 +59,35 @@ family! {
         alpha2: f64,
     } => DoublePower<f64> = DoublePower::new(k1, alpha1, k2, alpha2)?,
         example Self::DoublePower { k1: 2.0, alpha1: 1.5, k2: 3.0, alpha2: 0.5 };
+    /// `rate(s)` given by a formula in `s` ([`crate::formula`]).
+    FormulaRate {
+        /// The formula, for example `k*abs(s)^alpha*sign(s) + q*s`.
+        expr: Text,
+        /// Its parameters by name, `{"k": 20, ...}`.
+        params: Params,
+    } => FormulaRate<f64> = FormulaRate::from_formula(&Formula { expr, params })?,
+        example Self::formula_example();
+}
+
+impl ReachingSpec {
+    /// The law `rate(s) = expr` with `params`; its text and parameters are
+    /// checked here, the formula itself when it is built.
+    pub fn formula(expr: &str, params: &[(&str, f64)]) -> Result<Self, Error> {
+        let Formula { expr, params } = Formula::new(expr, params).map_err(Error::Formula)?;
+        Ok(Self::FormulaRate { expr, params })
+    }
+
+    /// The example of [`ReachingSpec::FormulaRate`]: the adaptive power rate.
+    fn formula_example() -> Self {
+        Self::formula(
+            "k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s",
+            &[("k", 20.0), ("phi", 0.5), ("q", 1.0)],
+        )
+        .unwrap_or(Self::PowerRate {
+            k: 20.0,
+            alpha: 0.5,
+        })
+    }
 }
 
 /// The laws whose implicit step [`AnyReaching`] has, for the error that
@@ -97,6 +127,7 @@ impl AnyReaching {
                 AnySwitching::Sign(_) | AnySwitching::Saturation(_)
             ),
             AnyReaching::Exponential(l) => matches!(l.switching(), AnySwitching::Sign(_)),
+            AnyReaching::FormulaRate(_) => false,
         }
     }
 }
@@ -116,6 +147,7 @@ impl ImplicitRate<f64> for AnyReaching {
                 _ => l.rate(s),
             },
             AnyReaching::DoublePower(l) => l.implicit_rate(s, h),
+            AnyReaching::FormulaRate(l) => l.rate(s),
         }
     }
 }

@@ -115,6 +115,7 @@ impl SecondOrderSpec {
 
 /// The law of a 2-SMC controller: how its equivalent control and
 /// switching are formed.
+#[allow(clippy::large_enum_variant)] // a formula law inline, as in the specs
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SecondOrderLaw {
     /// `Prrl`: the power rate law `k |s|^alpha sign(s)` in the derived

@@ -1,7 +1,8 @@
 //! Switching functions `w` as data: one entry per member of
 //! [`crate::switching`].
 
-use crate::switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};
+use crate::formula::{Formula, Params, Text};
+use crate::switching::{FormulaSwitching, Saturation, Sign, Smooth, SwitchingFunction, Tanh};
 
 family! {
     /// A switching function `w`.
@@ -31,9 +32,29 @@ family! {
         /// Width.
         delta: f64,
     } => Smooth<f64> = Smooth::new(delta)?, example Self::Smooth { delta: 0.2 };
+    /// `w(x)` given by a formula in `x` ([`crate::formula`]).
+    FormulaSwitching {
+        /// The formula, for example `x/sqrt(x^2 + delta^2)`.
+        expr: Text,
+        /// Its parameters by name, `{"delta": 0.1}`.
+        params: Params,
+    } => FormulaSwitching<f64> = FormulaSwitching::from_formula(&Formula { expr, params })?,
+        example Self::formula_example();
 }
 
 impl SwitchingSpec {
+    /// The function `w(x) = expr` with `params`; its text and parameters
+    /// are checked here, the formula itself when it is built.
+    pub fn formula(expr: &str, params: &[(&str, f64)]) -> Result<Self, crate::Error> {
+        let Formula { expr, params } = Formula::new(expr, params).map_err(crate::Error::Formula)?;
+        Ok(Self::FormulaSwitching { expr, params })
+    }
+
+    /// The example of [`SwitchingSpec::FormulaSwitching`].
+    fn formula_example() -> Self {
+        Self::formula("x/sqrt(x^2 + delta^2)", &[("delta", 0.2)]).unwrap_or(Self::Sign)
+    }
+
     /// The switching term `g w(x)` of a loop `x' = -g w(x) + ...` in its
     /// implicit (backward Euler) discretisation over `width = h g` (units
     /// of `x`): the sign becomes the boundary layer `sat(x / width)` (the
@@ -50,13 +71,13 @@ impl SwitchingSpec {
         match *self {
             SwitchingSpec::Sign => Ok(SwitchingSpec::Saturation { phi: width }),
             SwitchingSpec::Saturation { phi } => Ok(SwitchingSpec::Saturation { phi: phi + width }),
-            SwitchingSpec::Tanh { .. } | SwitchingSpec::Smooth { .. } => {
-                Err(crate::Error::Inconsistent {
-                    name: "discretisation",
-                    why: "the implicit discretisation of a switching function exists for Sign and \
+            SwitchingSpec::Tanh { .. }
+            | SwitchingSpec::Smooth { .. }
+            | SwitchingSpec::FormulaSwitching { .. } => Err(crate::Error::Inconsistent {
+                name: "discretisation",
+                why: "the implicit discretisation of a switching function exists for Sign and \
                       Saturation",
-                })
-            }
+            }),
         }
     }
 }

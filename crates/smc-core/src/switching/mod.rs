@@ -7,11 +7,15 @@
 
 use crate::real::Real;
 
+#[cfg(feature = "formula")]
+pub mod formula;
 pub mod saturation;
 pub mod sign;
 pub mod smooth;
 pub mod tanh;
 
+#[cfg(feature = "formula")]
+pub use formula::FormulaSwitching;
 pub use saturation::Saturation;
 pub use sign::Sign;
 pub use smooth::Smooth;

@@ -1,0 +1,573 @@
+//! Laws written as data: a formula in one variable and named parameters,
+//! compiled once into a [`Program`] that evaluates it without allocating,
+//! in `f32` or `f64`.
+//!
+//! A [`FormulaRate`](crate::reaching::FormulaRate) is a reaching law
+//! `rate(s)` and a [`FormulaSwitching`](crate::switching::FormulaSwitching)
+//! a switching function `w(x)`, each from such a formula; with the `serde`
+//! feature they are members of their families ([`crate::spec`]) and run
+//! wherever a shipped law runs.
+//!
+//! # The language
+//!
+//! - numbers (`2`, `0.5`, `1e-3`), the variable (`s` for a reaching law,
+//!   `x` for a switching function) and the parameters by name;
+//! - `+ - * /`, `^` or `**` (power, right-associative: `2^3^2 = 2^9`), unary
+//!   minus binding looser than the power (`-s^2 = -(s^2)`), parentheses;
+//! - the functions `abs`, `sign` (0 at 0), `sat` (clamp to `[-1, 1]`),
+//!   `sqrt`, `cbrt`, `exp`, `ln`, `tanh`, `atan`, `min(a, b)`, `max(a, b)`
+//!   and `pow(a, b)`.
+//!
+//! There are no comparisons, conditionals or remainders: a law is arithmetic
+//! on its variable, and a case split is written with `sign`, `abs`, `sat`,
+//! `min` or `max`. Every operation is the one the crate's own laws use
+//! (`powf` for a power, [`crate::math::tanh`], [`crate::real::sign`]), so
+//! a formula of a shipped law gives its numbers, in the same order of
+//! operations.
+//!
+//! # Parsing
+//!
+//! The text is parsed by the `nanoexpr` crate (feature `formula`, which
+//! `serde` turns on): a `no_std`, allocation-free, `forbid(unsafe_code)`
+//! parser with bounded nesting and errors that carry the byte span of the
+//! fault. It evaluates as it parses, over any number type; this module
+//! evaluates the text once over a tracing number that records each
+//! operation instead of computing it, which gives the [`Program`]: a
+//! straight line of at most [`MAX_CODE`] operations on registers, with
+//! operations on constants folded (in `f64`) and repeated ones shared. No
+//! name is looked up when the program runs. Evaluation is this module's,
+//! not the parser's: the parser's compiled form resolves names by string at
+//! each evaluation and is not `Copy`, which the specs must be.
+//!
+//! # Capacity
+//!
+//! A formula holds at most [`MAX_TEXT`] bytes of text, [`MAX_PARAMS`]
+//! parameters with names of at most [`MAX_NAME`] bytes, [`MAX_CODE`]
+//! operations and [`SLOTS`] registers (the variable, the parameters, the
+//! constants and the results). Beyond any of them it is refused, naming
+//! `formula`.
+
+mod compile;
+#[cfg(feature = "serde")]
+mod serde_impls;
+
+pub use compile::compile;
+
+use crate::real::{Real, clamp_sym, sign};
+use core::fmt;
+
+/// Most bytes of a formula's text.
+pub const MAX_TEXT: usize = 160;
+/// Most parameters of a formula.
+pub const MAX_PARAMS: usize = 8;
+/// Most bytes of a parameter's name.
+pub const MAX_NAME: usize = 16;
+/// Most operations of a compiled formula.
+pub const MAX_CODE: usize = 40;
+/// Registers of a compiled formula: the variable, the parameters, the
+/// constants and one per operation.
+pub const SLOTS: usize = 64;
+
+/// Why a formula was refused. The span is the byte range of the text at
+/// fault (`0..0` where the fault is not in the text).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FormulaError {
+    /// What is wrong.
+    pub fault: Fault,
+    /// First byte of the text at fault.
+    pub start: u16,
+    /// One past the last byte of the text at fault.
+    pub end: u16,
+}
+
+/// What is wrong with a formula.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Fault {
+    /// Not a formula of the language (a character, a token or a parenthesis
+    /// where none may be).
+    Syntax,
+    /// A name that is neither the variable nor a parameter.
+    UnknownName,
+    /// A function the language does not have.
+    UnknownFunction,
+    /// A function called with the wrong number of arguments.
+    ArgumentCount,
+    /// A comparison, a conditional, a remainder or a factorial.
+    Unsupported,
+    /// An operation on constants whose result is not finite.
+    NonFiniteConstant,
+    /// Longer than the capacity (text, operations or registers).
+    TooLong,
+    /// Parameter number `.0` (in the order given) has a name that is not an
+    /// identifier, is too long, is the variable or repeats another.
+    BadParameterName(u8),
+    /// Parameter number `.0` is not finite.
+    NonFiniteParameter(u8),
+    /// Parameter number `.0` does not occur in the formula (a typo in its
+    /// name, or in the formula).
+    UnusedParameter(u8),
+    /// More than [`MAX_PARAMS`] parameters.
+    TooManyParameters,
+    /// The formula does not depend on the variable.
+    Constant,
+    /// The value at the variable [`CHECK_GRID`]`[.0]` is not finite.
+    NotFiniteAt(u8),
+    /// A reaching law whose rate at [`CHECK_GRID`]`[.0]` does not have the
+    /// sign of `s`, or a switching function whose value there opposes `x`.
+    WrongSignAt(u8),
+    /// The value at 0 is not 0.
+    NonZeroAtZero,
+    /// A switching function whose value at [`CHECK_GRID`]`[.0]` is outside
+    /// `[-1, 1]`.
+    UnboundedAt(u8),
+}
+
+/// The values of the variable at which a formula is checked when it is
+/// built, besides 0: each of them and its negative.
+pub const CHECK_GRID: [f64; 14] = [
+    1e-9, 1e-6, 1e-4, 1e-3, 1e-2, 0.1, 0.3, 1.0, 3.0, 10.0, 100.0, 1e3, 1e4, 1e6,
+];
+
+impl FormulaError {
+    /// An error of the text between `start` and `end`.
+    pub const fn at(fault: Fault, start: usize, end: usize) -> Self {
+        const fn clip(x: usize) -> u16 {
+            if x > u16::MAX as usize {
+                u16::MAX
+            } else {
+                x as u16
+            }
+        }
+        Self {
+            fault,
+            start: clip(start),
+            end: clip(end),
+        }
+    }
+    /// An error that is not in the text.
+    pub const fn whole(fault: Fault) -> Self {
+        Self::at(fault, 0, 0)
+    }
+}
+
+impl fmt::Display for FormulaError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let grid = |i: u8| CHECK_GRID.get(usize::from(i) % CHECK_GRID.len()).copied();
+        match self.fault {
+            Fault::Syntax => write!(f, "not a formula")?,
+            Fault::UnknownName => write!(f, "unknown name")?,
+            Fault::UnknownFunction => write!(f, "unknown function")?,
+            Fault::ArgumentCount => write!(f, "wrong number of arguments")?,
+            Fault::Unsupported => write!(
+                f,
+                "comparisons, conditionals, remainders and factorials are not part of a formula"
+            )?,
+            Fault::NonFiniteConstant => write!(f, "an operation on constants is not finite")?,
+            Fault::TooLong => write!(
+                f,
+                "too long (at most {MAX_TEXT} bytes, {MAX_CODE} operations and {SLOTS} registers)"
+            )?,
+            Fault::BadParameterName(i) => write!(
+                f,
+                "parameter {i}: a name is an identifier of at most {MAX_NAME} bytes, \
+                 neither the variable nor another parameter's"
+            )?,
+            Fault::NonFiniteParameter(i) => write!(f, "parameter {i} is not finite")?,
+            Fault::UnusedParameter(i) => write!(f, "parameter {i} does not occur in the formula")?,
+            Fault::TooManyParameters => write!(f, "more than {MAX_PARAMS} parameters")?,
+            Fault::Constant => write!(f, "the formula does not depend on its variable")?,
+            Fault::NotFiniteAt(i) => write!(f, "not finite at {:?}", grid(i))?,
+            Fault::WrongSignAt(i) => write!(f, "the wrong sign at ±{:?}", grid(i))?,
+            Fault::NonZeroAtZero => write!(f, "not 0 at 0")?,
+            Fault::UnboundedAt(i) => write!(f, "outside [-1, 1] at ±{:?}", grid(i))?,
+        }
+        if self.end > self.start {
+            write!(f, " (bytes {}..{})", self.start, self.end)?;
+        }
+        Ok(())
+    }
+}
+
+/// A parameter's name: an identifier of at most [`MAX_NAME`] bytes.
+#[derive(Clone, Copy, PartialEq, Eq, Default)]
+pub struct Name {
+    len: u8,
+    bytes: [u8; MAX_NAME],
+}
+
+impl Name {
+    /// `text` as a name, or `None` if it is not an identifier (ASCII letter
+    /// or `_`, then letters, digits or `_`) of at most [`MAX_NAME`] bytes.
+    pub fn new(text: &str) -> Option<Self> {
+        let b = text.as_bytes();
+        let first_ok = b
+            .first()
+            .is_some_and(|c| c.is_ascii_alphabetic() || *c == b'_');
+        let rest_ok = b.iter().all(|c| c.is_ascii_alphanumeric() || *c == b'_');
+        if !first_ok || !rest_ok || b.len() > MAX_NAME {
+            return None;
+        }
+        let mut bytes = [0; MAX_NAME];
+        bytes[..b.len()].copy_from_slice(b);
+        Some(Self {
+            len: b.len() as u8,
+            bytes,
+        })
+    }
+    /// The name.
+    pub fn as_str(&self) -> &str {
+        // Built from a `&str` of ASCII bytes only, so always valid.
+        core::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or("")
+    }
+}
+
+impl fmt::Debug for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self.as_str(), f)
+    }
+}
+
+/// A formula's text, at most [`MAX_TEXT`] bytes of UTF-8.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct Text {
+    len: u8,
+    bytes: [u8; MAX_TEXT],
+}
+
+impl Text {
+    /// `text`, or the [`Fault::TooLong`] error beyond [`MAX_TEXT`] bytes.
+    pub fn new(text: &str) -> Result<Self, FormulaError> {
+        let b = text.as_bytes();
+        if b.len() > MAX_TEXT {
+            return Err(FormulaError::at(Fault::TooLong, MAX_TEXT, b.len()));
+        }
+        let mut bytes = [0; MAX_TEXT];
+        bytes[..b.len()].copy_from_slice(b);
+        Ok(Self {
+            len: b.len() as u8,
+            bytes,
+        })
+    }
+    /// The text.
+    pub fn as_str(&self) -> &str {
+        // Built from a whole `&str`, so always valid.
+        core::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or("")
+    }
+}
+
+impl fmt::Debug for Text {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self.as_str(), f)
+    }
+}
+
+/// A formula's parameters: names and values, in the order given.
+#[derive(Clone, Copy, PartialEq)]
+pub struct Params {
+    len: u8,
+    names: [Name; MAX_PARAMS],
+    values: [f64; MAX_PARAMS],
+}
+
+impl Params {
+    /// No parameters.
+    pub const EMPTY: Params = Params {
+        len: 0,
+        names: [Name {
+            len: 0,
+            bytes: [0; MAX_NAME],
+        }; MAX_PARAMS],
+        values: [0.0; MAX_PARAMS],
+    };
+
+    /// The parameters `pairs`, checked for their number, their names (each
+    /// an identifier, none repeated) and finite values.
+    pub fn new(pairs: &[(&str, f64)]) -> Result<Self, FormulaError> {
+        let mut p = Self::EMPTY;
+        for &(name, value) in pairs {
+            p.push(name, value)?;
+        }
+        Ok(p)
+    }
+
+    /// Appends one parameter, with the checks of [`Params::new`].
+    pub fn push(&mut self, name: &str, value: f64) -> Result<(), FormulaError> {
+        let i = usize::from(self.len);
+        if i >= MAX_PARAMS {
+            return Err(FormulaError::whole(Fault::TooManyParameters));
+        }
+        let bad = FormulaError::whole(Fault::BadParameterName(i as u8));
+        let n = Name::new(name).ok_or(bad)?;
+        if self.iter().any(|(other, _)| other == name) {
+            return Err(bad);
+        }
+        if !value.is_finite() {
+            return Err(FormulaError::whole(Fault::NonFiniteParameter(i as u8)));
+        }
+        self.names[i] = n;
+        self.values[i] = value;
+        self.len += 1;
+        Ok(())
+    }
+
+    /// How many parameters.
+    pub fn len(&self) -> usize {
+        usize::from(self.len)
+    }
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// The name and value of each parameter, in order.
+    pub fn iter(&self) -> impl Iterator<Item = (&str, f64)> + '_ {
+        (0..self.len()).map(|i| (self.names[i].as_str(), self.values[i]))
+    }
+    /// The value of parameter `name`.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.iter().find(|(n, _)| *n == name).map(|(_, v)| v)
+    }
+}
+
+impl fmt::Debug for Params {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_map().entries(self.iter()).finish()
+    }
+}
+
+/// One operation of a [`Program`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(missing_docs)] // each is the function or operator of its name
+pub enum Op {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Neg,
+    Abs,
+    Sign,
+    Sat,
+    Sqrt,
+    Cbrt,
+    Exp,
+    Ln,
+    Tanh,
+    Atan,
+    Min,
+    Max,
+}
+
+impl Op {
+    /// The operation applied to `a` (and `b` for the binary ones).
+    #[inline(always)]
+    pub fn apply<T: Real>(self, a: T, b: T) -> T {
+        match self {
+            Op::Add => a + b,
+            Op::Sub => a - b,
+            Op::Mul => a * b,
+            Op::Div => a / b,
+            Op::Pow => a.powf(b),
+            Op::Neg => -a,
+            Op::Abs => a.abs(),
+            Op::Sign => sign(a),
+            Op::Sat => clamp_sym(a, T::one()),
+            Op::Sqrt => a.sqrt(),
+            Op::Cbrt => a.cbrt(),
+            Op::Exp => a.exp(),
+            Op::Ln => a.ln(),
+            Op::Tanh => crate::math::tanh(a),
+            Op::Atan => a.atan(),
+            // NaN in either operand gives NaN (the controller then refuses
+            // the command), rather than the other operand.
+            Op::Min => {
+                if b < a || b.is_nan() {
+                    b
+                } else {
+                    a
+                }
+            }
+            Op::Max => {
+                if b > a || b.is_nan() {
+                    b
+                } else {
+                    a
+                }
+            }
+        }
+    }
+}
+
+/// One step of a [`Program`]: register `dst` gets `op(r[a], r[b])` (`b`
+/// unused by a unary operation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Instr {
+    /// The operation.
+    pub op: Op,
+    /// First operand's register.
+    pub a: u8,
+    /// Second operand's register.
+    pub b: u8,
+    /// The register written.
+    pub dst: u8,
+}
+
+/// A compiled formula: registers `0` (the variable), `1..=P` (the
+/// parameters), then the constants, then one per operation, which run in
+/// order; the result is register `out`. `Copy`, allocation-free, in `f32`
+/// or `f64`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Program<T> {
+    init: [T; SLOTS],
+    code: [Instr; MAX_CODE],
+    len: u8,
+    out: u8,
+    params: u8,
+}
+
+impl<T: Real> Program<T> {
+    /// `f(v)`.
+    #[inline]
+    pub fn eval(&self, v: T) -> T {
+        let mut r = self.init;
+        r[0] = v;
+        for ins in self.code() {
+            let a = r[usize::from(ins.a) % SLOTS];
+            let b = r[usize::from(ins.b) % SLOTS];
+            r[usize::from(ins.dst) % SLOTS] = ins.op.apply(a, b);
+        }
+        r[usize::from(self.out) % SLOTS]
+    }
+
+    /// The same program in another precision (constants and parameters
+    /// rounded to it).
+    pub fn cast<U: Real>(&self) -> Program<U> {
+        Program {
+            init: self.init.map(|x| U::c(x.to_f64_lossless())),
+            code: self.code,
+            len: self.len,
+            out: self.out,
+            params: self.params,
+        }
+    }
+
+    /// How many operations run per evaluation.
+    pub fn ops(&self) -> usize {
+        usize::from(self.len)
+    }
+
+    /// The operations, in the order they run.
+    pub fn code(&self) -> &[Instr] {
+        &self.code[..usize::from(self.len) % (MAX_CODE + 1)]
+    }
+
+    /// The same program with parameter `i` (in the order given) set to
+    /// `value`.
+    pub fn with_param(mut self, i: usize, value: T) -> Self {
+        if i < usize::from(self.params) {
+            self.init[1 + i] = value;
+        }
+        self
+    }
+}
+
+/// The checks of a built law on [`CHECK_GRID`], both signs, and at 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Contract {
+    /// A reaching law: finite, 0 at 0, `s rate(s) > 0`.
+    Rate,
+    /// A switching function: finite, 0 at 0, in `[-1, 1]`, `x w(x) >= 0`.
+    Switching,
+}
+
+impl Contract {
+    /// The first violation of the contract by `p`, if any.
+    pub(crate) fn check(self, p: &Program<f64>) -> Result<(), FormulaError> {
+        let err = |f| Err(FormulaError::whole(f));
+        let z = p.eval(0.0);
+        if !z.is_finite() {
+            return err(Fault::NotFiniteAt(0));
+        }
+        if z != 0.0 {
+            return err(Fault::NonZeroAtZero);
+        }
+        for (i, &g) in CHECK_GRID.iter().enumerate() {
+            let i = i as u8;
+            for v in [g, -g] {
+                let w = p.eval(v);
+                if !w.is_finite() {
+                    return err(Fault::NotFiniteAt(i));
+                }
+                let ok = match self {
+                    Contract::Rate => v * w > 0.0,
+                    Contract::Switching => v * w >= 0.0,
+                };
+                if !ok {
+                    return err(Fault::WrongSignAt(i));
+                }
+                if self == Contract::Switching && w.abs() > 1.0 {
+                    return err(Fault::UnboundedAt(i));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A law's formula as data: the text and its parameters, from which the
+/// law is compiled when it is built.
+#[derive(Clone, Copy, PartialEq)]
+pub struct Formula {
+    /// The text.
+    pub expr: Text,
+    /// The parameters.
+    pub params: Params,
+}
+
+impl fmt::Debug for Formula {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Formula")
+            .field("expr", &self.expr)
+            .field("params", &self.params)
+            .finish()
+    }
+}
+
+impl Formula {
+    /// The text and parameters, checked for their capacity and names (the
+    /// formula itself is checked when it is compiled).
+    pub fn new(expr: &str, params: &[(&str, f64)]) -> Result<Self, FormulaError> {
+        Ok(Self {
+            expr: Text::new(expr)?,
+            params: Params::new(params)?,
+        })
+    }
+
+    /// The text and parameters given in any precision (the values are
+    /// kept in `f64`, which holds an `f32` exactly).
+    pub fn from_pairs<T: Real>(expr: &str, params: &[(&str, T)]) -> Result<Self, FormulaError> {
+        let mut p = Params::EMPTY;
+        for &(n, v) in params {
+            p.push(n, v.to_f64_lossless())?;
+        }
+        Ok(Self {
+            expr: Text::new(expr)?,
+            params: p,
+        })
+    }
+
+    /// The compiled formula in the variable `var`, checked against
+    /// `contract`.
+    pub(crate) fn program(
+        &self,
+        var: &str,
+        contract: Contract,
+    ) -> Result<Program<f64>, FormulaError> {
+        let p = compile(self.expr.as_str(), var, &self.params)?;
+        contract.check(&p)?;
+        Ok(p)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,260 @@
+use super::*;
+use crate::reaching::{FormulaRate, PowerRate, ReachingLaw};
+use crate::switching::{FormulaSwitching, SwitchingFunction};
+
+/// Values of `s` over many decades, both signs and 0.
+fn points() -> impl Iterator<Item = f64> {
+    (-120..=120_i32)
+        .map(|i| {
+            let m = [1.0, 1.37, 2.9, 7.77][i.unsigned_abs() as usize % 4];
+            let x = m * 10f64.powf(f64::from(i) / 20.0);
+            if i % 2 == 0 { x } else { -x }
+        })
+        .chain([0.0, -0.0])
+}
+
+fn program(expr: &str, params: &[(&str, f64)]) -> Program<f64> {
+    compile(expr, "s", &Params::new(params).unwrap()).unwrap()
+}
+
+fn fault(expr: &str, params: &[(&str, f64)]) -> FormulaError {
+    match FormulaRate::<f64>::new(expr, params) {
+        Err(crate::Error::Formula(f)) => f,
+        other => panic!("{expr}: {other:?}"),
+    }
+}
+
+/// The adaptive power rate written in Rust, in the formula's order of
+/// operations.
+fn adaptive<T: Real>(s: T, k: T, phi: T, q: T) -> T {
+    let a = T::c(0.5) + T::c(0.4) * crate::math::tanh(s.abs() / phi);
+    k * s.abs().powf(a) * sign(s) + q * s
+}
+
+const ADAPTIVE: &str = "k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s";
+
+#[test]
+fn adaptive_power_rate_equals_its_rust_form() {
+    let (k, phi, q) = (20.0, 0.5, 1.0);
+    let law = FormulaRate::new(ADAPTIVE, &[("k", k), ("phi", phi), ("q", q)]).unwrap();
+    for s in points() {
+        assert_eq!(
+            law.rate(s).to_bits(),
+            adaptive(s, k, phi, q).to_bits(),
+            "s = {s}"
+        );
+    }
+    let law32 = FormulaRate::new(ADAPTIVE, &[("k", 20.0_f32), ("phi", 0.5), ("q", 1.0)]).unwrap();
+    for s in points() {
+        let s = s as f32;
+        assert_eq!(
+            law32.rate(s).to_bits(),
+            adaptive(s, 20.0, 0.5, 1.0).to_bits(),
+            "s = {s}"
+        );
+    }
+    // abs(s) is computed once
+    let abs = law
+        .program()
+        .code()
+        .iter()
+        .filter(|i| i.op == Op::Abs)
+        .count();
+    assert_eq!(abs, 1);
+}
+
+#[test]
+fn the_power_rate_as_a_formula_is_the_power_rate() {
+    for alpha in [0.3, 0.5, 0.77] {
+        let shipped = PowerRate::new(20.0, alpha).unwrap();
+        let general =
+            FormulaRate::new("k*(sign(s)*abs(s)^alpha)", &[("k", 20.0), ("alpha", alpha)]).unwrap();
+        let root = FormulaRate::new("k*(sign(s)*sqrt(abs(s)))", &[("k", 20.0)]).unwrap();
+        for s in points() {
+            let want = shipped.rate(s).to_bits();
+            if alpha == 0.5 {
+                assert_eq!(root.rate(s).to_bits(), want, "s = {s}");
+            } else {
+                assert_eq!(general.rate(s).to_bits(), want, "s = {s}");
+            }
+        }
+    }
+}
+
+/// Precedence and associativity, every function, and the folding of
+/// constants, against the same arithmetic written in Rust.
+#[test]
+fn the_language() {
+    type Case = (&'static str, fn(f64) -> f64);
+    let cases: &[Case] = &[
+        ("-s^2 + 3*s", |s| -(s.powf(2.0)) + 3.0 * s),
+        ("s*2^3^0.5", |s| s * 2f64.powf(3f64.powf(0.5))),
+        ("s**3 - s/4", |s| s.powf(3.0) - s / 4.0),
+        ("(1 + 2)*s - -s", |s| 3.0 * s - -s),
+        ("pow(abs(s), 1.5)*sign(s)", |s| s.abs().powf(1.5) * sign(s)),
+        ("sat(s/0.1) + atan(s)", |s| {
+            clamp_sym(s / 0.1, 1.0) + s.atan()
+        }),
+        ("cbrt(s) + s*exp(-abs(s))", |s| {
+            s.cbrt() + s * (-s.abs()).exp()
+        }),
+        ("s*ln(1 + abs(s))", |s| s * (1.0 + s.abs()).ln()),
+        ("min(s, 2) + max(s, -2)", |s| {
+            Op::Min.apply(s, 2.0) + Op::Max.apply(s, -2.0)
+        }),
+        ("tanh(s)", crate::math::tanh),
+        ("s*sqrt(2)", |s| s * 2f64.sqrt()),
+    ];
+    for (expr, f) in cases {
+        let p = program(expr, &[]);
+        for s in points() {
+            assert_eq!(p.eval(s).to_bits(), f(s).to_bits(), "{expr} at {s}");
+        }
+    }
+    // `(1 + 2)` and `sqrt(2)` are constants: folded, no operation
+    assert_eq!(program("s*sqrt(2)", &[]).ops(), 1);
+    assert_eq!(program("(1 + 2)*s", &[]).ops(), 1);
+    // min and max keep a NaN
+    assert!(Op::Min.apply(1.0, f64::NAN).is_nan());
+    assert!(Op::Max.apply(f64::NAN, 1.0).is_nan());
+}
+
+#[test]
+fn parameters_are_registers_and_can_be_set() {
+    let p = program("k*s + q", &[("k", 2.0), ("q", 0.0)]);
+    assert_eq!(p.eval(3.0), 6.0);
+    let p = p.with_param(0, 5.0).with_param(1, 1.0);
+    assert_eq!(p.eval(3.0), 16.0);
+    assert_eq!(p.with_param(7, 9.0), p);
+}
+
+#[test]
+fn refusals_name_the_fault_and_its_span() {
+    let e = fault("k*abs(s)^a", &[("k", 1.0)]);
+    assert_eq!((e.fault, e.start, e.end), (Fault::UnknownName, 9, 10));
+    let e = fault("k*absx(s)", &[("k", 1.0)]);
+    assert_eq!(e.fault, Fault::UnknownFunction);
+    assert_eq!(fault("tanh(s, 2)", &[]).fault, Fault::ArgumentCount);
+    assert_eq!(fault("min(s)", &[]).fault, Fault::ArgumentCount);
+    assert_eq!(fault("s > 0 ? 1 : -1", &[]).fault, Fault::Unsupported);
+    assert_eq!(fault("s % 2", &[]).fault, Fault::Unsupported);
+    assert_eq!(fault("s*3!", &[]).fault, Fault::Unsupported);
+    assert_eq!(fault("2*(s", &[]).fault, Fault::Syntax);
+    assert_eq!(fault("2 * * s", &[]).fault, Fault::Syntax);
+    let e = fault("s*ln(0)", &[]);
+    assert_eq!((e.fault, e.start, e.end), (Fault::NonFiniteConstant, 2, 7));
+    assert_eq!(fault("s/(1-1)", &[]).fault, Fault::NotFiniteAt(0));
+    assert_eq!(
+        fault("k*s", &[("k", 1.0), ("q", 2.0)]).fault,
+        Fault::UnusedParameter(1)
+    );
+    assert_eq!(fault("k", &[("k", 1.0)]).fault, Fault::Constant);
+    assert_eq!(fault("3", &[]).fault, Fault::Constant);
+    assert_eq!(
+        fault("s*k", &[("s", 1.0), ("k", 1.0)]).fault,
+        Fault::BadParameterName(0)
+    );
+    assert_eq!(
+        fault("s*k", &[("k", 1.0), ("k", 2.0)]).fault,
+        Fault::BadParameterName(1)
+    );
+    assert_eq!(
+        fault("s*k", &[("1k", 1.0)]).fault,
+        Fault::BadParameterName(0)
+    );
+    assert_eq!(
+        fault("s*k", &[("k", f64::NAN)]).fault,
+        Fault::NonFiniteParameter(0)
+    );
+    let many: Vec<(String, f64)> = (0..9).map(|i| (format!("p{i}"), 1.0)).collect();
+    let many: Vec<(&str, f64)> = many.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    assert_eq!(fault("s", &many).fault, Fault::TooManyParameters);
+    assert_eq!(fault(&"s+".repeat(100), &[]).fault, Fault::TooLong);
+    let deep = format!("{}s{}", "(".repeat(60), ")".repeat(60));
+    assert_eq!(fault(&deep, &[]).fault, Fault::TooLong);
+    let long: String = (0..MAX_CODE + 1).map(|i| format!("+s^{}", i + 2)).collect();
+    assert_eq!(fault(&long[1..], &[]).fault, Fault::TooLong);
+    // the contract of a reaching law
+    assert_eq!(fault("-k*s", &[("k", 1.0)]).fault, Fault::WrongSignAt(0));
+    assert_eq!(fault("s + 1", &[]).fault, Fault::NonZeroAtZero);
+    assert_eq!(fault("s*ln(abs(s))^2", &[]).fault, Fault::NotFiniteAt(0));
+    assert_eq!(fault("s*exp(s^2)", &[]).fault, Fault::NotFiniteAt(10));
+    assert_eq!(fault("s - s^3", &[]).fault, Fault::WrongSignAt(7));
+    // the message
+    let e = crate::Error::Formula(fault("k*abs(s)^a", &[("k", 1.0)]));
+    assert_eq!(e.name(), "formula");
+    assert_eq!(
+        e.to_string(),
+        "parameter `formula`: unknown name (bytes 9..10)"
+    );
+}
+
+#[test]
+fn switching_functions_are_checked_for_their_bounds() {
+    let w = FormulaSwitching::new("x/sqrt(x^2 + delta^2)", &[("delta", 0.1_f64)]).unwrap();
+    assert_eq!(w.eval(0.0), 0.0);
+    assert!((w.eval(1e6) - 1.0).abs() < 1e-12);
+    assert!(w.eval(-0.05) < 0.0);
+    let refused = |expr: &str| match FormulaSwitching::<f64>::new(expr, &[]) {
+        Err(crate::Error::Formula(e)) => e.fault,
+        other => panic!("{expr}: {other:?}"),
+    };
+    assert_eq!(refused("2*tanh(x)"), Fault::UnboundedAt(7));
+    assert_eq!(refused("-sat(x)"), Fault::WrongSignAt(0));
+    assert_eq!(refused("sat(x) + 0.5"), Fault::NonZeroAtZero);
+    // the reaching law's variable is not the switching function's
+    assert_eq!(refused("tanh(s)"), Fault::UnknownName);
+    // a dead zone is allowed: never opposite to x
+    FormulaSwitching::<f64>::new("sat(max(abs(x) - 0.01, 0)*100)*sign(x)", &[]).unwrap();
+}
+
+#[test]
+fn text_and_names_hold_their_capacity() {
+    assert_eq!(
+        Text::new(&"s".repeat(MAX_TEXT)).unwrap().as_str().len(),
+        MAX_TEXT
+    );
+    assert_eq!(
+        Text::new(&"s".repeat(MAX_TEXT + 1)).unwrap_err().fault,
+        Fault::TooLong
+    );
+    assert_eq!(Text::new("k·s").unwrap().as_str(), "k·s");
+    assert!(Name::new(&"a".repeat(MAX_NAME)).is_some());
+    assert!(Name::new(&"a".repeat(MAX_NAME + 1)).is_none());
+    assert!(Name::new("").is_none());
+    assert!(Name::new("_k2").is_some());
+    let p = Params::new(&[("k", 1.0), ("phi", 0.5)]).unwrap();
+    assert_eq!(p.get("phi"), Some(0.5));
+    assert_eq!(p.iter().map(|(n, _)| n).collect::<Vec<_>>(), ["k", "phi"]);
+    assert_eq!(format!("{p:?}"), r#"{"k": 1.0, "phi": 0.5}"#);
+}
+
+#[cfg(feature = "serde")]
+#[test]
+fn json_forms() {
+    let spec =
+        crate::spec::ReachingSpec::formula(ADAPTIVE, &[("k", 20.0), ("phi", 0.5), ("q", 1.0)])
+            .unwrap();
+    let text = serde_json::to_string(&spec).unwrap();
+    assert_eq!(
+        text,
+        format!(
+            r#"{{"kind":"formula_rate","expr":"{ADAPTIVE}","params":{{"k":20.0,"phi":0.5,"q":1.0}}}}"#
+        )
+    );
+    let back: crate::spec::ReachingSpec = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, spec);
+    let bad = r#"{"kind":"formula_rate","expr":"s","params":{"1k":2}}"#;
+    let e = serde_json::from_str::<crate::spec::ReachingSpec>(bad).unwrap_err();
+    assert!(e.to_string().contains("formula parameter `1k`"), "{e}");
+    let long = format!(
+        r#"{{"kind":"formula_rate","expr":"{}","params":{{}}}}"#,
+        "s".repeat(200)
+    );
+    let e = serde_json::from_str::<crate::spec::ReachingSpec>(&long).unwrap_err();
+    assert!(e.to_string().contains("formula: too long"), "{e}");
+    // a bad formula reads (it is data) and is refused when built
+    let unknown = r#"{"kind":"formula_rate","expr":"k*s","params":{}}"#;
+    let spec: crate::spec::ReachingSpec = serde_json::from_str(unknown).unwrap();
+    assert_eq!(spec.build().unwrap_err().name(), "formula");
+}
