@@ -283,6 +283,8 @@ def _py_type(rust: str, in_new: bool) -> str:
         return "int" if in_new else "_ArrayLike"
     if re.fullmatch(r"Bound<'\w+, PyAny>", rust):
         return "Any"
+    if re.fullmatch(r"&?Bound<'\w+, PyDict>", rust):
+        return "dict[str, float]"
     simple = {"f64": "float", "bool": "bool", "&str": "str", "String": "str", "u32": "int", "u64": "int"}
     assert rust in simple, f"no Python type for the Rust type {rust!r}"
     return simple[rust]
@@ -309,6 +311,10 @@ def _params(sig: str | None, params: list[tuple[str, str]], in_new: bool) -> lis
             out.append(item)
             continue
         name, _, default = (s.strip() for s in item.partition("="))
+        if name.startswith("**"):
+            # keyword arguments: a dict of floats (a formula's parameters)
+            out.append(f"{name}: float")
+            continue
         text = f"{name}: {_py_type(types[name], in_new)}"
         if default:
             text += f" = {_py_default(default)}"

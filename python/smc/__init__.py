@@ -103,10 +103,12 @@ from smc._native import Sign as Sign
 from smc._native import Tanh as Tanh
 from smc._native import Saturation as Saturation
 from smc._native import Smooth as Smooth
+from smc._native import FormulaSwitching as FormulaSwitching
 from smc._native import ConstantRate as ConstantRate
 from smc._native import Exponential as Exponential
 from smc._native import PowerRate as PowerRate
 from smc._native import DoublePower as DoublePower
+from smc._native import FormulaRate as FormulaRate
 from smc._native import TrackingObserver as TrackingObserver
 from smc._native import ModelObserver as ModelObserver
 from smc._native import ConstantReference as ConstantReference

@@ -96,10 +96,12 @@ __all__ = [
     "Tanh",
     "Saturation",
     "Smooth",
+    "FormulaSwitching",
     "ConstantRate",
     "Exponential",
     "PowerRate",
     "DoublePower",
+    "FormulaRate",
     "TrackingObserver",
     "ModelObserver",
     "ConstantReference",
@@ -181,6 +183,26 @@ class Smooth(SwitchingFunction):
     def delta(self) -> float:
         """The width `delta`, units of `x`."""
 
+@final
+class FormulaSwitching(SwitchingFunction):
+    """A switching function written as a formula in `x`, for example
+    `FormulaSwitching("x/sqrt(x^2 + delta^2)", delta=0.1)`. The language:
+    numbers, `x`, the parameters, `+ - * / ^` (or `**`), and `abs`,
+    `sign`, `sat`, `sqrt`, `cbrt`, `exp`, `ln`, `tanh`, `atan`, `min`,
+    `max`, `pow`. The parameters are given as keywords or as the dict
+    `params` (at most 8; every one must occur). It is compiled in Rust
+    and checked when it is made: `w(0) = 0`, and over
+    `x = ±1e-9 ... ±1e6` `w(x)` is finite, in `[-1, 1]` and never of the
+    sign opposite to `x`.
+    """
+    def __new__(cls, expr: str, params: dict[str, float] | None = None, **kwargs: float) -> Self: ...
+    @property
+    def expr(self) -> str:
+        """The formula's text."""
+    @property
+    def params(self) -> dict[str, float]:
+        """The parameters, by name."""
+
 # -- end of the members of SwitchingFunction --
 
 # -- reaching laws ------------------------------------------------------------
@@ -238,6 +260,30 @@ class DoublePower(ReachingLaw):
     `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
     """
     def __new__(cls, k1: float, alpha1: float, k2: float, alpha2: float) -> Self: ...
+
+@final
+class FormulaRate(ReachingLaw):
+    """A reaching law written as a formula in `s`, for example the adaptive
+    power rate
+    `FormulaRate("k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s", k=20, phi=0.5, q=1)`.
+    The language: numbers, `s`, the parameters, `+ - * / ^` (or `**`,
+    right-associative; `-s^2` is `-(s^2)`), and `abs`, `sign` (0 at 0),
+    `sat` (clamp to [-1, 1]), `sqrt`, `cbrt`, `exp`, `ln`, `tanh`,
+    `atan`, `min`, `max`, `pow`; no comparisons or conditionals. The
+    parameters are given as keywords or as the dict `params` (at most 8;
+    every one must occur). It is compiled in Rust (no Python runs while
+    it is evaluated), runs wherever a shipped law runs (`simulate`, the
+    Monte Carlo, sweeps by `reaching.<name>`, executors, `to_rust`), and
+    is checked when it is made: `rate(0) = 0`, and over
+    `s = ±1e-9 ... ±1e6` `rate(s)` is finite and has the sign of `s`.
+    """
+    def __new__(cls, expr: str, params: dict[str, float] | None = None, **kwargs: float) -> Self: ...
+    @property
+    def expr(self) -> str:
+        """The formula's text."""
+    @property
+    def params(self) -> dict[str, float]:
+        """The parameters, by name."""
 
 # -- end of the members of ReachingLaw --
 

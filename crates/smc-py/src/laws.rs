@@ -334,8 +334,8 @@ fn formula_err(f: &Formula, var: &str, e: ParamError) -> PyErr {
             param(i)
         ),
         _ => match part {
-            Some(p) => format!("{fe} at `{p}`"),
-            None => fe.to_string(),
+            Some(p) => format!("{} at `{p}`", fe.fault),
+            None => fe.fault.to_string(),
         },
     };
     crate::convert::value_error(format!("formula `{text}`: {why}"))

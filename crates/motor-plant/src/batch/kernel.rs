@@ -438,6 +438,7 @@ impl TermFn for AnyTerm {
                 ImplicitPowTerm::new(beta, k, hk, alpha).term(s, sd)
             }
             Term::Measured => MeasuredTerm { beta }.term(s, sd),
+            Term::Formula(ref p) => c(beta) * V(s.0.map(|x| p.eval(x))),
         }
     }
 }

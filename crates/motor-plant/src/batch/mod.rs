@@ -179,6 +179,10 @@ enum Term {
     },
     /// Eker's `-beta s'`.
     Measured,
+    /// `beta rate(s)` of a law given as a formula, evaluated lane by lane
+    /// by the scalar law's own program (so bit for bit with the scalar
+    /// path).
+    Formula(smc_core::formula::Program<f64>),
 }
 
 /// The switching function on `s'`.
@@ -301,6 +305,12 @@ impl BatchSetup {
                 alpha,
                 half: alpha == 0.5,
             },
+            Some(ReachingSpec::FormulaRate { expr, params }) if !implicit => {
+                let f = smc_core::formula::Formula { expr, params };
+                let law = smc_core::FormulaRate::<f64>::from_formula(&f)
+                    .map_err(|_| NotCovered("an invalid formula"))?;
+                Term::Formula(*law.program())
+            }
             Some(_) => return Err(NotCovered("a controller other than the 2-SMCs")),
         };
         let cn = setup

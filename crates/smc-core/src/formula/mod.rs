@@ -116,6 +116,8 @@ pub enum Fault {
     /// A reaching law whose rate at [`CHECK_GRID`]`[.0]` does not have the
     /// sign of `s`, or a switching function whose value there opposes `x`.
     WrongSignAt(u8),
+    /// The value at 0 is not finite.
+    NotFiniteAtZero,
     /// The value at 0 is not 0.
     NonZeroAtZero,
     /// A switching function whose value at [`CHECK_GRID`]`[.0]` is outside
@@ -151,37 +153,44 @@ impl FormulaError {
     }
 }
 
-impl fmt::Display for FormulaError {
+impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let grid = |i: u8| CHECK_GRID.get(usize::from(i) % CHECK_GRID.len()).copied();
-        match self.fault {
-            Fault::Syntax => write!(f, "not a formula")?,
-            Fault::UnknownName => write!(f, "unknown name")?,
-            Fault::UnknownFunction => write!(f, "unknown function")?,
-            Fault::ArgumentCount => write!(f, "wrong number of arguments")?,
+        let grid = |i: u8| CHECK_GRID[usize::from(i) % CHECK_GRID.len()];
+        match *self {
+            Fault::Syntax => write!(f, "not a formula"),
+            Fault::UnknownName => write!(f, "unknown name"),
+            Fault::UnknownFunction => write!(f, "unknown function"),
+            Fault::ArgumentCount => write!(f, "wrong number of arguments"),
             Fault::Unsupported => write!(
                 f,
                 "comparisons, conditionals, remainders and factorials are not part of a formula"
-            )?,
-            Fault::NonFiniteConstant => write!(f, "an operation on constants is not finite")?,
+            ),
+            Fault::NonFiniteConstant => write!(f, "an operation on constants is not finite"),
             Fault::TooLong => write!(
                 f,
                 "too long (at most {MAX_TEXT} bytes, {MAX_CODE} operations and {SLOTS} registers)"
-            )?,
+            ),
             Fault::BadParameterName(i) => write!(
                 f,
                 "parameter {i}: a name is an identifier of at most {MAX_NAME} bytes, \
                  neither the variable nor another parameter's"
-            )?,
-            Fault::NonFiniteParameter(i) => write!(f, "parameter {i} is not finite")?,
-            Fault::UnusedParameter(i) => write!(f, "parameter {i} does not occur in the formula")?,
-            Fault::TooManyParameters => write!(f, "more than {MAX_PARAMS} parameters")?,
-            Fault::Constant => write!(f, "the formula does not depend on its variable")?,
-            Fault::NotFiniteAt(i) => write!(f, "not finite at {:?}", grid(i))?,
-            Fault::WrongSignAt(i) => write!(f, "the wrong sign at ±{:?}", grid(i))?,
-            Fault::NonZeroAtZero => write!(f, "not 0 at 0")?,
-            Fault::UnboundedAt(i) => write!(f, "outside [-1, 1] at ±{:?}", grid(i))?,
+            ),
+            Fault::NonFiniteParameter(i) => write!(f, "parameter {i} is not finite"),
+            Fault::UnusedParameter(i) => write!(f, "parameter {i} does not occur in the formula"),
+            Fault::TooManyParameters => write!(f, "more than {MAX_PARAMS} parameters"),
+            Fault::Constant => write!(f, "the formula does not depend on its variable"),
+            Fault::NotFiniteAt(i) => write!(f, "not finite at ±{}", grid(i)),
+            Fault::NotFiniteAtZero => write!(f, "not finite at 0"),
+            Fault::WrongSignAt(i) => write!(f, "the wrong sign at ±{}", grid(i)),
+            Fault::NonZeroAtZero => write!(f, "not 0 at 0"),
+            Fault::UnboundedAt(i) => write!(f, "outside [-1, 1] at ±{}", grid(i)),
         }
+    }
+}
+
+impl fmt::Display for FormulaError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.fault)?;
         if self.end > self.start {
             write!(f, " (bytes {}..{})", self.start, self.end)?;
         }
@@ -486,7 +495,7 @@ impl Contract {
         let err = |f| Err(FormulaError::whole(f));
         let z = p.eval(0.0);
         if !z.is_finite() {
-            return err(Fault::NotFiniteAt(0));
+            return err(Fault::NotFiniteAtZero);
         }
         if z != 0.0 {
             return err(Fault::NonZeroAtZero);

@@ -143,7 +143,7 @@ fn refusals_name_the_fault_and_its_span() {
     assert_eq!(fault("2 * * s", &[]).fault, Fault::Syntax);
     let e = fault("s*ln(0)", &[]);
     assert_eq!((e.fault, e.start, e.end), (Fault::NonFiniteConstant, 2, 7));
-    assert_eq!(fault("s/(1-1)", &[]).fault, Fault::NotFiniteAt(0));
+    assert_eq!(fault("s/(1-1)", &[]).fault, Fault::NotFiniteAtZero);
     assert_eq!(
         fault("k*s", &[("k", 1.0), ("q", 2.0)]).fault,
         Fault::UnusedParameter(1)
@@ -177,7 +177,11 @@ fn refusals_name_the_fault_and_its_span() {
     // the contract of a reaching law
     assert_eq!(fault("-k*s", &[("k", 1.0)]).fault, Fault::WrongSignAt(0));
     assert_eq!(fault("s + 1", &[]).fault, Fault::NonZeroAtZero);
-    assert_eq!(fault("s*ln(abs(s))^2", &[]).fault, Fault::NotFiniteAt(0));
+    assert_eq!(fault("s*ln(abs(s))^2", &[]).fault, Fault::NotFiniteAtZero);
+    assert_eq!(
+        fault("s/(abs(s) - 1e-9)^2", &[]).fault,
+        Fault::NotFiniteAt(0)
+    );
     assert_eq!(fault("s*exp(s^2)", &[]).fault, Fault::NotFiniteAt(10));
     assert_eq!(fault("s - s^3", &[]).fault, Fault::WrongSignAt(7));
     // the message

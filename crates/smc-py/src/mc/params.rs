@@ -8,7 +8,8 @@
 //! part is one of the controller's fields (`"reaching.k2"`,
 //! `"switching.omega"`, `"surface.lambda1"`), else from the setup's root
 //! (`"estimator.tau"`, `"observer.l1"`, `"model.an"`, `"controller.k"`).
-//! Only numbers are sweepable: a kind, a discretisation, a boolean or an
+//! A formula's parameters are named as its fields (`"reaching.k"` for
+//! the `k` of a `FormulaRate`'s `params`). Only numbers are sweepable: a kind, a discretisation, a boolean or an
 //! unset (null) field is not; nor is `dt`, which must equal the
 //! scenario's.
 
@@ -74,10 +75,15 @@ pub fn numeric_names(setup: &Value) -> Vec<String> {
     plain
 }
 
-/// The numeric leaves of `obj`, named `prefix.field` (recursively).
+/// The numeric leaves of `obj`, named `prefix.field` (recursively; a
+/// formula's parameters as `prefix.name`).
 fn leaves(obj: &Map<String, Value>, prefix: &str, out: &mut Vec<String>) {
     for (k, v) in obj {
         if k == "kind" {
+            continue;
+        }
+        if let (true, Value::Object(o)) = (k == "params" && obj.contains_key("expr"), v) {
+            leaves(o, prefix, out);
             continue;
         }
         let name = format!("{prefix}.{k}");
@@ -124,10 +130,16 @@ fn field<'a>(setup: &'a mut Value, name: &str) -> Result<&'a mut Value, String> 
         setup
     };
     for p in &parts {
-        at = at
-            .as_object_mut()
-            .and_then(|o| o.get_mut(*p))
-            .ok_or_else(missing)?;
+        let o = at.as_object_mut().ok_or_else(missing)?;
+        // a formula's parameters are named as the formula's own fields
+        // (`reaching.k` for `reaching.params.k`)
+        let in_params = o.contains_key("expr") && !o.contains_key(*p);
+        let next = if in_params {
+            o.get_mut("params").and_then(|q| q.get_mut(*p))
+        } else {
+            o.get_mut(*p)
+        };
+        at = next.ok_or_else(missing)?;
     }
     Ok(at)
 }
