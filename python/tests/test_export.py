@@ -66,6 +66,9 @@ def families() -> dict[str, smc.Controller]:
         "smc_reaching_implicit": smc.SmcReaching(reaching=smc.ConstantRate(200.0), discretisation="implicit"),
         "prrl_shaped": smc.Prrl2Smc().with_shaper(20_000.0, 500_000.0),
         "eker_shaped": smc.Eker2Smc().with_shaper(20_000.0, 500_000.0),
+        "r2_formula": smc.Reaching2Smc(
+            reaching=smc.FormulaRate("k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s", k=20.0, phi=0.5, q=1.0)),
+        "eker_formula": smc.Eker2Smc(switching=smc.FormulaSwitching("x/sqrt(x^2 + delta^2)", delta=0.2)),
     }
 
 
@@ -198,7 +201,7 @@ def test_snippet_text_and_refusals() -> None:
     # what has no const constructor: refused naming `form`
     fams = families()
     for name in ("smc", "smc_reaching", "super_twisting", "pid", "pid_zn", "eker_sat", "eker_smooth",
-                 "r2_constant", "r2_exponential", "r2_double", "prrl_levant"):
+                 "r2_constant", "r2_exponential", "r2_double", "prrl_levant", "r2_formula", "eker_formula"):
         with pytest.raises(ValueError, match="`form`"):
             fams[name].to_rust("f32", form="const")
     with pytest.raises(ValueError, match="`form`.*tracking"):

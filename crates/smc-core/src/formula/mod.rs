@@ -179,11 +179,11 @@ impl fmt::Display for Fault {
             Fault::UnusedParameter(i) => write!(f, "parameter {i} does not occur in the formula"),
             Fault::TooManyParameters => write!(f, "more than {MAX_PARAMS} parameters"),
             Fault::Constant => write!(f, "the formula does not depend on its variable"),
-            Fault::NotFiniteAt(i) => write!(f, "not finite at ±{}", grid(i)),
+            Fault::NotFiniteAt(i) => write!(f, "not finite at ±{:e}", grid(i)),
             Fault::NotFiniteAtZero => write!(f, "not finite at 0"),
-            Fault::WrongSignAt(i) => write!(f, "the wrong sign at ±{}", grid(i)),
+            Fault::WrongSignAt(i) => write!(f, "the wrong sign at ±{:e}", grid(i)),
             Fault::NonZeroAtZero => write!(f, "not 0 at 0"),
-            Fault::UnboundedAt(i) => write!(f, "outside [-1, 1] at ±{}", grid(i)),
+            Fault::UnboundedAt(i) => write!(f, "outside [-1, 1] at ±{:e}", grid(i)),
         }
     }
 }
