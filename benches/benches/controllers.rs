@@ -107,7 +107,47 @@ fn steps(c: &mut Criterion) {
         .build()
         .expect("the default controller builds");
     step(&mut g, "prrl", any, &tr);
+    // a law written as a formula (the adaptive power rate), against the
+    // same law written in Rust in the same controller
+    let formula = adaptive_setup().build().expect("the formula builds");
+    step(&mut g, "adaptive_formula", formula, &tr);
+    let d = Design::<f64>::paper();
+    let by_hand = smc_core::SecondOrderSmc::new(
+        d.second_order(),
+        smc_core::ReachingTerm(Adaptive),
+        Tanh::new(d.omega).expect("omega > 0"),
+    )
+    .expect("valid");
+    step(&mut g, "adaptive_rust", by_hand, &tr);
     g.finish();
+}
+
+/// The adaptive power rate of `ADAPTIVE` written in Rust.
+#[derive(Debug, Clone, Copy)]
+struct Adaptive;
+
+const ADAPTIVE: &str = "k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s";
+
+impl<T: Real> ReachingLaw<T> for Adaptive {
+    fn rate(&self, s: T) -> T {
+        let a = T::c(0.5) + T::c(0.4) * smc_core::math::tanh(s.abs() / T::c(0.5));
+        T::c(20.0) * s.abs().powf(a) * smc_core::real::sign(s) + s
+    }
+}
+
+/// The paper's 2-SMC set-up with the adaptive power rate as a formula.
+fn adaptive_setup() -> motor_plant::ControllerSetup {
+    use smc_core::spec::{ControllerSpec, ReachingSpec, SurfaceSpec, defaults};
+    let params = [("k", 20.0), ("phi", 0.5), ("q", 1.0)];
+    motor_plant::ControllerSetup::new(ControllerSpec::Reaching2Smc {
+        surface: SurfaceSpec::default(),
+        lambda1: defaults::lambda1(),
+        ks: defaults::ks(),
+        switching: defaults::tanh(),
+        reaching: ReachingSpec::formula(ADAPTIVE, &params).expect("the formula is valid"),
+        bumpless: true,
+        discretisation: smc_core::Discretisation::Explicit,
+    })
 }
 
 fn law<T: Real, R: ReachingLaw<T>>(
@@ -135,6 +175,10 @@ fn laws_of<T: Precision>(c: &mut Criterion) {
     law(&mut g, "power_rate", pr, &tr);
     let dp = DoublePower::new(d.k, T::c(1.5), d.k, d.alpha).expect("valid");
     law(&mut g, "double_power", dp, &tr);
+    let params = [("k", T::c(20.0)), ("phi", T::c(0.5)), ("q", T::one())];
+    let formula = smc_core::FormulaRate::new(ADAPTIVE, &params).expect("valid");
+    law(&mut g, "adaptive_formula", formula, &tr);
+    law(&mut g, "adaptive_rust", Adaptive, &tr);
     g.finish();
 }
 
