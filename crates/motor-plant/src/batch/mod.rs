@@ -164,6 +164,7 @@ impl std::error::Error for NotCovered {}
 
 /// The equivalent-control term of the 2-SMC.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(clippy::large_enum_variant)] // a formula's program, read in place
 enum Term {
     /// `beta k |s|^alpha sign(s)`; `half`: `alpha = 1/2` (a square root).
     PowerRate { k: f64, alpha: f64, half: bool },
