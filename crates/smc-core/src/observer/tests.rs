@@ -50,6 +50,104 @@ fn fitted_pole<const N: usize>(errors: &[f64], m: usize) -> f64 {
     (a[N - 1] / N as f64).powf(1.0 / m as f64)
 }
 
+/// The set-up of the decay tests: the two observers on an encoder so
+/// finely resolved that the quantisation is negligible, at the sample
+/// period `dt` and the bandwidth `bw`, and the one under test
+/// (`model_based`). The model-based observer watches the paper's model
+/// driven by a constant command `u` from rest (closed form) and is told
+/// `u` after each count; the tracking observer, whose model is a constant
+/// acceleration, watches a shaft accelerating at `RAMP_ACC` from
+/// `RAMP_V0`.
+struct Either {
+    model_based: bool,
+    m: NominalModel<f64>,
+    enc: Encoder,
+    dt: f64,
+    u: f64,
+    model_obs: ModelObserver<f64>,
+    track: TrackingObserver<f64>,
+}
+
+/// Initial speed (krpm) and acceleration (krpm/s) of the tracking
+/// observer's motion in `Either`.
+const RAMP_V0: f64 = 0.2;
+const RAMP_ACC: f64 = 3.0;
+
+impl Either {
+    fn new(bw: f64, model_based: bool) -> Self {
+        let m = NominalModel::<f64>::paper();
+        let dt = 1e-4;
+        let enc = Encoder::new(1 << 24, 32).unwrap();
+        Either {
+            model_based,
+            m,
+            enc,
+            dt,
+            u: 2.0,
+            model_obs: ModelObserver::new(&m, enc, dt, bw).unwrap(),
+            track: TrackingObserver::new(enc, dt, bw)
+                .unwrap()
+                .without_dead_band(),
+        }
+    }
+
+    /// The watched motion at `t`: speed (krpm), position (rev).
+    fn motion(&self, t: f64) -> (f64, f64) {
+        let (v0, acc) = (RAMP_V0, RAMP_ACC);
+        if self.model_based {
+            closed_form(&self.m, self.u, 0.0, t)
+        } else {
+            (v0 + acc * t, (v0 * t + 0.5 * acc * t * t) * 1000.0 / 60.0)
+        }
+    }
+
+    /// Starts the observer under test at the count of `t = 0` with a
+    /// speed error of 0.5 krpm.
+    fn start(&mut self) {
+        let (y0, th0) = self.motion(0.0);
+        let count = count_of(th0, self.enc.cpr);
+        if self.model_based {
+            self.model_obs.init(count, y0 + 0.5);
+            self.model_obs.apply(self.u);
+        } else {
+            self.track.init(count, y0 + 0.5);
+        }
+    }
+
+    /// Updates the observer under test with the count of sample `k`:
+    /// its estimate and the true speed.
+    fn update(&mut self, k: i32) -> (Estimate<f64>, f64) {
+        let (y, th) = self.motion(f64::from(k) * self.dt);
+        let count = count_of(th, self.enc.cpr);
+        let est = if self.model_based {
+            let e = self.model_obs.update(count);
+            self.model_obs.apply(self.u);
+            e
+        } else {
+            self.track.update(count)
+        };
+        (est, y)
+    }
+}
+
+/// Asserts that the recorded `errors` decay at the designed rate
+/// `-bw dt` per sample (fitted within 1 %, over a stride of one time
+/// constant); the model-based observer's error obeys a fourth-order
+/// recurrence, the tracking observer's a third-order one.
+fn assert_designed_rate(errors: &[f64], bw: f64, dt: f64, model_based: bool, what: &str) {
+    let stride = (1.0 / (bw * dt)).round() as usize;
+    let pole = if model_based {
+        fitted_pole::<4>(errors, stride)
+    } else {
+        fitted_pole::<3>(errors, stride)
+    };
+    let (rate, want) = (pole.ln(), -bw * dt);
+    assert!(
+        (rate / want - 1.0).abs() < 0.01,
+        "{what} model {model_based}: fitted {rate} per sample, designed {want}"
+    );
+}
+
 /// On the exact model, with a position so finely resolved that the
 /// quantisation is negligible, a wrong initial speed decays at the
 /// designed rate `-bandwidth dt` per sample (fitted within 1 %), and the
@@ -59,50 +157,19 @@ fn fitted_pole<const N: usize>(errors: &[f64], m: usize) -> f64 {
 /// a shaft under constant acceleration.
 #[test]
 fn error_decays_at_the_designed_rate() {
-    let m = NominalModel::<f64>::paper();
-    let dt = 1e-4;
-    let enc = Encoder::new(1 << 24, 32).unwrap();
-    let u = 2.0;
-    // speed (krpm) and position (rev) of each motion
-    let model_motion = |t: f64| closed_form(&m, u, 0.0, t);
-    let (v0, acc) = (0.2, 3.0); // krpm, krpm/s
-    let ramp = |t: f64| (v0 + acc * t, (v0 * t + 0.5 * acc * t * t) * 1000.0 / 60.0);
     for (bw, model_based) in [
         (300.0, true),
         (1000.0, true),
         (300.0, false),
         (1000.0, false),
     ] {
-        let mut model_obs = ModelObserver::new(&m, enc, dt, bw).unwrap();
-        let mut track = TrackingObserver::new(enc, dt, bw)
-            .unwrap()
-            .without_dead_band();
-        let motion = |t: f64| {
-            if model_based {
-                model_motion(t)
-            } else {
-                ramp(t)
-            }
-        };
-        // Start with a speed error of 0.5 krpm.
-        let (y0, th0) = motion(0.0);
-        if model_based {
-            model_obs.init(count_of(th0, enc.cpr), y0 + 0.5);
-            model_obs.apply(u);
-        } else {
-            track.init(count_of(th0, enc.cpr), y0 + 0.5);
-        }
+        let mut obs = Either::new(bw, model_based);
+        let dt = obs.dt;
+        obs.start();
         let mut errors = Vec::new();
         let mut last = (Estimate::default(), 0.0);
         for k in 1..4000 {
-            let (y, th) = motion(k as f64 * dt);
-            let est = if model_based {
-                let e = model_obs.update(count_of(th, enc.cpr));
-                model_obs.apply(u);
-                e
-            } else {
-                track.update(count_of(th, enc.cpr))
-            };
+            let (est, y) = obs.update(k);
             // From 1 to 12 time constants: the error stands far above the
             // quantisation of the count throughout.
             let kk = k as f64 * bw * dt;
@@ -111,24 +178,14 @@ fn error_decays_at_the_designed_rate() {
             }
             last = (est, y);
         }
-        let stride = (1.0 / (bw * dt)).round() as usize;
-        let pole = if model_based {
-            fitted_pole::<4>(&errors, stride)
-        } else {
-            fitted_pole::<3>(&errors, stride)
-        };
-        let (rate, want) = (pole.ln(), -bw * dt);
-        assert!(
-            (rate / want - 1.0).abs() < 0.01,
-            "bw {bw} model {model_based}: fitted {rate} per sample, designed {want}"
-        );
+        assert_designed_rate(&errors, bw, dt, model_based, &format!("bw {bw}"));
         let (est, y) = last;
         assert!((est.y - y).abs() < 1e-6, "{est:?} vs {y}");
         if model_based {
             // D is 0; its estimate carries the count quantisation / dt^3
             assert!(est.d.abs() < 0.5, "{est:?}");
         } else {
-            assert!((est.y_dot - acc).abs() < 1e-3, "{est:?}");
+            assert!((est.y_dot - RAMP_ACC).abs() < 1e-3, "{est:?}");
         }
     }
 }
@@ -627,70 +684,42 @@ fn feed_forward_passes_the_disturbance_estimate() {
 /// is refused naming it, with nothing changed.
 #[test]
 fn bandwidth_retunes_live() {
-    let m = NominalModel::<f64>::paper();
-    let dt = 1e-4;
-    let enc = Encoder::new(1 << 24, 32).unwrap();
-    let u = 2.0;
-    let (v0, acc) = (0.2, 3.0);
-    let ramp = |t: f64| (v0 + acc * t, (v0 * t + 0.5 * acc * t * t) * 1000.0 / 60.0);
     let (bw1, bw2, at) = (100.0, 1000.0, 100);
     for model_based in [true, false] {
-        let motion = |t: f64| {
-            if model_based {
-                closed_form(&m, u, 0.0, t)
-            } else {
-                ramp(t)
-            }
-        };
-        let mut model_obs = ModelObserver::new(&m, enc, dt, bw1).unwrap();
-        let mut track = TrackingObserver::new(enc, dt, bw1)
-            .unwrap()
-            .without_dead_band();
-        let (y0, th0) = motion(0.0);
-        if model_based {
-            model_obs.init(count_of(th0, enc.cpr), y0 + 0.5);
-            model_obs.apply(u);
-        } else {
-            track.init(count_of(th0, enc.cpr), y0 + 0.5);
-        }
+        let mut obs = Either::new(bw1, model_based);
+        let (m, enc, dt) = (obs.m, obs.enc, obs.dt);
+        obs.start();
         let mut errors = Vec::new();
         let mut before = Estimate::<f64>::default();
         for k in 1..3000 {
             if k == at {
                 if model_based {
-                    let keep = model_obs;
+                    let keep = obs.model_obs;
                     assert_eq!(
-                        model_obs.set_bandwidth(-1.0).unwrap_err().name(),
+                        obs.model_obs.set_bandwidth(-1.0).unwrap_err().name(),
                         "bandwidth"
                     );
-                    assert_eq!(model_obs, keep);
-                    model_obs.set_bandwidth(bw2).unwrap();
+                    assert_eq!(obs.model_obs, keep);
+                    obs.model_obs.set_bandwidth(bw2).unwrap();
                     let fresh = ModelObserver::new(&m, enc, dt, bw2).unwrap();
-                    assert_eq!(model_obs.gains(), fresh.gains());
-                    assert_eq!(model_obs.bandwidth(), bw2);
-                    assert_eq!(model_obs.estimate(), keep.estimate());
+                    assert_eq!(obs.model_obs.gains(), fresh.gains());
+                    assert_eq!(obs.model_obs.bandwidth(), bw2);
+                    assert_eq!(obs.model_obs.estimate(), keep.estimate());
                 } else {
-                    let keep = track;
+                    let keep = obs.track;
                     assert_eq!(
-                        track.set_bandwidth(f64::NAN).unwrap_err().name(),
+                        obs.track.set_bandwidth(f64::NAN).unwrap_err().name(),
                         "bandwidth"
                     );
-                    assert_eq!(track, keep);
-                    track.set_bandwidth(bw2).unwrap();
+                    assert_eq!(obs.track, keep);
+                    obs.track.set_bandwidth(bw2).unwrap();
                     let fresh = TrackingObserver::new(enc, dt, bw2).unwrap();
-                    assert_eq!(track.gains(), fresh.gains());
-                    assert_eq!(track.dead_band(), 0.0, "the dead-band choice is kept");
-                    assert_eq!(track.estimate(), keep.estimate());
+                    assert_eq!(obs.track.gains(), fresh.gains());
+                    assert_eq!(obs.track.dead_band(), 0.0, "the dead-band choice is kept");
+                    assert_eq!(obs.track.estimate(), keep.estimate());
                 }
             }
-            let (y, th) = motion(k as f64 * dt);
-            let est = if model_based {
-                let e = model_obs.update(count_of(th, enc.cpr));
-                model_obs.apply(u);
-                e
-            } else {
-                track.update(count_of(th, enc.cpr))
-            };
+            let (est, y) = obs.update(k);
             if k == at {
                 // the error is still there to decay at the new rate
                 assert!((before.y - y).abs() > 1e-3, "{before:?} at {y}");
@@ -701,16 +730,6 @@ fn bandwidth_retunes_live() {
             }
             before = est;
         }
-        let stride = (1.0 / (bw2 * dt)).round() as usize;
-        let pole = if model_based {
-            fitted_pole::<4>(&errors, stride)
-        } else {
-            fitted_pole::<3>(&errors, stride)
-        };
-        let (rate, want) = (pole.ln(), -bw2 * dt);
-        assert!(
-            (rate / want - 1.0).abs() < 0.01,
-            "model {model_based}: fitted {rate} per sample after the re-tuning, designed {want}"
-        );
+        assert_designed_rate(&errors, bw2, dt, model_based, "after the re-tuning:");
     }
 }
