@@ -118,6 +118,23 @@ pub fn clamp_sym<T: Real>(x: T, limit: T) -> T {
     }
 }
 
+/// Defines each `#[test] fn name` as the generic check `check` run in both
+/// precisions, `check::<f32>()` then `check::<f64>()`.
+#[cfg(test)]
+macro_rules! test_in_f32_and_f64 {
+    ($($name:ident => $check:ident;)+) => {
+        $(
+            #[test]
+            fn $name() {
+                $check::<f32>();
+                $check::<f64>();
+            }
+        )+
+    };
+}
+#[cfg(test)]
+pub(crate) use test_in_f32_and_f64;
+
 #[cfg(test)]
 mod tests {
     use super::*;

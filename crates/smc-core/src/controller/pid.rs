@@ -636,10 +636,8 @@ mod tests {
         assert_eq!(step(&mut twin, 1.0, 0.95), o);
     }
 
-    #[test]
-    fn non_finite_inputs() {
-        faults::<f32>();
-        faults::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        non_finite_inputs => faults;
     }
 
     fn reset<T: Real>() {
@@ -656,10 +654,8 @@ mod tests {
         assert_eq!(Controller::<T>::u_max(&pid), T::c(4.0));
     }
 
-    #[test]
-    fn reset_restarts() {
-        reset::<f32>();
-        reset::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        reset_restarts => reset;
     }
 
     #[test]

@@ -191,10 +191,8 @@ mod tests {
         assert_eq!(f.update(T::c(1.25)), T::c(-0.5));
     }
 
-    #[test]
-    fn plain_difference() {
-        plain::<f32>();
-        plain::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        plain_difference => plain;
     }
 
     /// A ramp of slope 3 starting at an offset: the first estimate is 0
@@ -247,10 +245,8 @@ mod tests {
         assert!(f.is_started());
     }
 
-    #[test]
-    fn non_finite_samples_keep_state() {
-        faults::<f32>();
-        faults::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        non_finite_samples_keep_state => faults;
     }
 
     #[test]

@@ -313,10 +313,8 @@ mod tests {
         assert_eq!(d.state(), (T::one(), T::c(3.0)));
     }
 
-    #[test]
-    fn non_finite_samples_keep_state() {
-        faults::<f32>();
-        faults::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        non_finite_samples_keep_state => faults;
     }
 
     #[test]

@@ -275,10 +275,8 @@ mod tests {
         assert_eq!(seen_y_dot(&c), Some(T::c(2.0)));
     }
 
-    #[test]
-    fn wrapper_fills_and_passes_through() {
-        wrapper::<f32>();
-        wrapper::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        wrapper_fills_and_passes_through => wrapper;
     }
 
     #[test]

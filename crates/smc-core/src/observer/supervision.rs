@@ -778,10 +778,8 @@ mod tests {
         assert!(close(l.detection_time(T::c(1e-4)), 4.6e-3, 1e-6));
     }
 
-    #[test]
-    fn the_paper_limits() {
-        limits_of_the_paper::<f32>();
-        limits_of_the_paper::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        the_paper_limits => limits_of_the_paper;
     }
 
     #[test]
@@ -861,10 +859,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn no_false_trip_on_a_ramp_to_the_largest_speed_across_wrap_around() {
-        clean_ramp::<f32>();
-        clean_ramp::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        no_false_trip_on_a_ramp_to_the_largest_speed_across_wrap_around => clean_ramp;
     }
 
     fn one_glitch<T: Real>() {
@@ -895,10 +891,8 @@ mod tests {
         assert!(d.iter().all(|&d| (108..=111).contains(&d)), "{d:?}");
     }
 
-    #[test]
-    fn a_glitch_is_ignored_and_counted() {
-        one_glitch::<f32>();
-        one_glitch::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        a_glitch_is_ignored_and_counted => one_glitch;
     }
 
     /// 300 clean samples at 1 krpm, then `fault(k, count)` from sample 300.
@@ -960,10 +954,8 @@ mod tests {
         assert_eq!(s.fault(), None);
     }
 
-    #[test]
-    fn count_faults_are_detected_within_the_detection_time() {
-        count_faults::<f32>();
-        count_faults::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        count_faults_are_detected_within_the_detection_time => count_faults;
     }
 
     fn estimate_faults<T: Real>() {
@@ -1004,10 +996,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn estimate_faults_are_detected_within_the_detection_time() {
-        estimate_faults::<f32>();
-        estimate_faults::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        estimate_faults_are_detected_within_the_detection_time => estimate_faults;
     }
 
     #[test]
@@ -1118,10 +1108,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_counter_of_any_modulus_is_supervised_as_a_32_bit_one() {
-        modular_supervision::<f32>();
-        modular_supervision::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        a_counter_of_any_modulus_is_supervised_as_a_32_bit_one => modular_supervision;
     }
 
     /// A raw value at or beyond the modulus is a glitch: the count handed
@@ -1214,9 +1202,7 @@ mod tests {
         assert!(!o.status.is_fault() && !o.status.is_estimated_speed());
     }
 
-    #[test]
-    fn the_supervised_loop_coasts_through_the_fault_policy() {
-        supervised_loop::<f32>();
-        supervised_loop::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        the_supervised_loop_coasts_through_the_fault_policy => supervised_loop;
     }
 }
