@@ -118,6 +118,13 @@ pub fn clamp_sym<T: Real>(x: T, limit: T) -> T {
     }
 }
 
+/// Asserts `|got - want| <= tol`, `got` compared in f64.
+#[cfg(test)]
+pub(crate) fn assert_close<T: Real>(got: T, want: f64, tol: f64) {
+    let g = got.to_f64_lossless();
+    assert!((g - want).abs() <= tol, "got {g}, want {want} (tol {tol})");
+}
+
 /// Defines each `#[test] fn name` as the generic check `check` run in both
 /// precisions, `check::<f32>()` then `check::<f64>()`.
 #[cfg(test)]

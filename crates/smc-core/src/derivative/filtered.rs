@@ -114,42 +114,14 @@ impl<T: Real> DerivativeEstimator<T> for FilteredDifference<T> {
         self.d
     }
 
-    fn init(&mut self, y: T, y_dot: T) {
-        if y.is_finite() {
-            self.y_prev = y;
-            self.d = if y_dot.is_finite() { y_dot } else { T::zero() };
-            self.started = true;
-        }
-    }
-
-    fn reset(&mut self) {
-        self.y_prev = T::zero();
-        self.d = T::zero();
-        self.started = false;
-    }
-
-    fn estimate(&self) -> T {
-        self.d
-    }
-
-    fn is_started(&self) -> bool {
-        self.started
-    }
-
-    fn dt(&self) -> T {
-        self.dt
-    }
+    super::tracked_state_methods!(y_prev, d);
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::Error;
-
-    fn close<T: Real>(got: T, want: f64, tol: f64) {
-        let g = got.to_f64_lossless();
-        assert!((g - want).abs() <= tol, "got {g}, want {want} (tol {tol})");
-    }
+    use crate::real::assert_close as close;
 
     /// dt = 0.1, tau = 0.1, a = exp(-1) = 0.36787944117144233.
     /// y = 0, 1, 3, 3:

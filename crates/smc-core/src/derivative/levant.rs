@@ -166,41 +166,13 @@ impl<T: Real> DerivativeEstimator<T> for Levant<T> {
         self.z1
     }
 
-    fn init(&mut self, y: T, y_dot: T) {
-        if y.is_finite() {
-            self.z0 = y;
-            self.z1 = if y_dot.is_finite() { y_dot } else { T::zero() };
-            self.started = true;
-        }
-    }
-
-    fn reset(&mut self) {
-        self.z0 = T::zero();
-        self.z1 = T::zero();
-        self.started = false;
-    }
-
-    fn estimate(&self) -> T {
-        self.z1
-    }
-
-    fn is_started(&self) -> bool {
-        self.started
-    }
-
-    fn dt(&self) -> T {
-        self.dt
-    }
+    super::tracked_state_methods!(z0, z1);
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn close<T: Real>(got: T, want: f64, tol: f64) {
-        let g = got.to_f64_lossless();
-        assert!((g - want).abs() <= tol, "got {g}, want {want} (tol {tol})");
-    }
+    use crate::real::assert_close as close;
 
     /// L = 4 (sqrt L = 2), dt = 0.1, lambda1 = 1.5, lambda0 = 1.1, so
     /// k1 = 3, k0 = 4.4. Samples f = 0, 1, 1:

@@ -28,6 +28,41 @@ use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::error::Result;
 use crate::real::Real;
 
+/// `init`, `reset`, `estimate`, `is_started` and `dt` of an estimator that
+/// tracks the signal in the field `$y` and its derivative in `$d`, with
+/// the flag `started` and the sample period `dt`: one definition for every
+/// estimator.
+macro_rules! tracked_state_methods {
+    ($y:ident, $d:ident) => {
+        fn init(&mut self, y: T, y_dot: T) {
+            if y.is_finite() {
+                self.$y = y;
+                self.$d = if y_dot.is_finite() { y_dot } else { T::zero() };
+                self.started = true;
+            }
+        }
+
+        fn reset(&mut self) {
+            self.$y = T::zero();
+            self.$d = T::zero();
+            self.started = false;
+        }
+
+        fn estimate(&self) -> T {
+            self.$d
+        }
+
+        fn is_started(&self) -> bool {
+            self.started
+        }
+
+        fn dt(&self) -> T {
+            self.dt
+        }
+    };
+}
+pub(crate) use tracked_state_methods;
+
 pub mod filtered;
 pub mod levant;
 
