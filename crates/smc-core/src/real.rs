@@ -126,15 +126,16 @@ pub(crate) fn assert_close<T: Real>(got: T, want: f64, tol: f64) {
 }
 
 /// Defines each `#[test] fn name` as the generic check `check` run in both
-/// precisions, `check::<f32>()` then `check::<f64>()`.
+/// precisions, `check::<f32>()` then `check::<f64>()`; with
+/// `check(tol32, tol64)` each run gets its precision's tolerance.
 #[cfg(test)]
 macro_rules! test_in_f32_and_f64 {
-    ($($name:ident => $check:ident;)+) => {
+    ($($name:ident => $check:ident $(($tol32:expr, $tol64:expr))?;)+) => {
         $(
             #[test]
             fn $name() {
-                $check::<f32>();
-                $check::<f64>();
+                $check::<f32>($($tol32)?);
+                $check::<f64>($($tol64)?);
             }
         )+
     };

@@ -285,10 +285,8 @@ mod tests {
         assert!((mag * ku - 1.0).abs() < tol * 10.0);
     }
 
-    #[test]
-    fn paper_ultimate_point() {
-        paper::<f32>(1e-5);
-        paper::<f64>(1e-13);
+    crate::real::test_in_f32_and_f64! {
+        paper_ultimate_point => paper(1e-5, 1e-13);
     }
 
     /// Against a plain f64 bisection (80 halvings of [pi/2, pi]) over a

@@ -484,10 +484,8 @@ mod tests {
         close(o.u, 0.4 + 0.17 + 0.1 * d2, tol);
     }
 
-    #[test]
-    fn hand_computed_steps() {
-        hand_steps::<f32>(1e-5);
-        hand_steps::<f64>(1e-12);
+    crate::real::test_in_f32_and_f64! {
+        hand_computed_steps => hand_steps(1e-5, 1e-12);
     }
 
     /// Derivative on measurement: a step of r causes no kick, a change of
@@ -516,10 +514,8 @@ mod tests {
         close(o.u, 4.9 + 0.1 * (2.0 + d), tol);
     }
 
-    #[test]
-    fn derivative_on_measurement() {
-        on_measurement::<f32>(1e-5);
-        on_measurement::<f64>(1e-12);
+    crate::real::test_in_f32_and_f64! {
+        derivative_on_measurement => on_measurement(1e-5, 1e-12);
     }
 
     /// kp = 1, ki = 100, dt = 0.01, u_max = 5, r = 10, y = 0: e = 10,
@@ -573,10 +569,8 @@ mod tests {
         close(o.u, 3.0, tol);
     }
 
-    #[test]
-    fn anti_windup() {
-        windup::<f32>(1e-5);
-        windup::<f64>(1e-12);
+    crate::real::test_in_f32_and_f64! {
+        anti_windup => windup(1e-5, 1e-12);
     }
 
     fn faults<T: Real>() {

@@ -702,14 +702,8 @@ mod tests {
         assert!(o.status.is_empty());
     }
 
-    #[test]
-    fn prrl_hand_computed_f64() {
-        prrl_two_steps::<f64>(1e-12);
-    }
-
-    #[test]
-    fn prrl_hand_computed_f32() {
-        prrl_two_steps::<f32>(2e-5);
+    crate::real::test_in_f32_and_f64! {
+        prrl_hand_computed => prrl_two_steps(2e-5, 1e-12);
     }
 
     #[test]
@@ -870,10 +864,8 @@ mod tests {
         );
     }
 
-    #[test]
-    fn live_retune_is_bumpless() {
-        retune_is_bumpless::<f32>(1e-4);
-        retune_is_bumpless::<f64>(1e-4);
+    crate::real::test_in_f32_and_f64! {
+        live_retune_is_bumpless => retune_is_bumpless(1e-4, 1e-4);
     }
 
     #[test]

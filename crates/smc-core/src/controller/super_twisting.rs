@@ -358,14 +358,8 @@ mod tests {
         ));
     }
 
-    #[test]
-    fn hand_computed_f64() {
-        hand_computed::<f64>(1e-12);
-    }
-
-    #[test]
-    fn hand_computed_f32() {
-        hand_computed::<f32>(2e-5);
+    crate::real::test_in_f32_and_f64! {
+        hand_computed_steps => hand_computed(2e-5, 1e-12);
     }
 
     #[test]

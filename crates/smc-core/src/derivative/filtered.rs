@@ -147,10 +147,8 @@ mod tests {
         close(f.estimate(), 0.367_879_441_171_442_33 * d2, tol * 30.0);
     }
 
-    #[test]
-    fn hand_computed_steps() {
-        hand_steps::<f32>(1e-6);
-        hand_steps::<f64>(1e-13);
+    crate::real::test_in_f32_and_f64! {
+        hand_computed_steps => hand_steps(1e-6, 1e-13);
     }
 
     /// tau = 0 is the plain backward difference: y = 1, 1.5, 1.25 at

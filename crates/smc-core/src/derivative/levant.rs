@@ -196,10 +196,8 @@ mod tests {
         close(d.state().0, z0, tol);
     }
 
-    #[test]
-    fn hand_computed_steps() {
-        hand_steps::<f32>(1e-6);
-        hand_steps::<f64>(1e-14);
+    crate::real::test_in_f32_and_f64! {
+        hand_computed_steps => hand_steps(1e-6, 1e-14);
     }
 
     /// Two sub-steps of h = 0.05 on the sample f = 1 after z0 = z1 = 0:
@@ -216,10 +214,8 @@ mod tests {
         );
     }
 
-    #[test]
-    fn hand_computed_substeps() {
-        substeps::<f32>(1e-6);
-        substeps::<f64>(1e-14);
+    crate::real::test_in_f32_and_f64! {
+        hand_computed_substeps => substeps(1e-6, 1e-14);
     }
 
     /// f = A sin(w t) with A = 1 krpm, w = 2 pi 5 rad/s, so
