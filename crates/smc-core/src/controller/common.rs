@@ -16,6 +16,25 @@ pub(crate) struct Inputs<T> {
     pub r_ddot: T,
 }
 
+impl<T: Real> Inputs<T> {
+    /// The output of a step on these inputs: the command `u`, its parts
+    /// `u_eq` and `u_sw`, the sliding variable `s` and its derivative,
+    /// this sample's errors and `status`.
+    #[inline(always)]
+    pub fn output(&self, u: T, u_eq: T, u_sw: T, s: T, s_dot: T, status: Status) -> Output<T> {
+        Output {
+            u,
+            u_eq,
+            u_sw,
+            s,
+            s_dot,
+            e: self.e,
+            e_dot: self.e_dot,
+            status,
+        }
+    }
+}
+
 /// Reads one sample; `None` when an input is non-finite or y' is missing.
 #[inline(always)]
 pub(crate) fn read_inputs<T: Real>(r: &Reference<T>, m: &Measurement<T>) -> Option<Inputs<T>> {

@@ -508,16 +508,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         };
         self.last_inputs = *inp;
         self.faults.clear();
-        Some(Output {
-            u,
-            u_eq,
-            u_sw,
-            s,
-            s_dot,
-            e: inp.e,
-            e_dot: inp.e_dot,
-            status,
-        })
+        Some(inp.output(u, u_eq, u_sw, s, s_dot, status))
     }
 
     /// The bumpless (or zero) initial surface state for the first sample.

@@ -147,16 +147,7 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
         next.last_u = u;
         self.state = next;
         self.faults.clear();
-        Output {
-            u,
-            u_eq,
-            u_sw,
-            s,
-            s_dot,
-            e: inp.e,
-            e_dot: inp.e_dot,
-            status,
-        }
+        inp.output(u, u_eq, u_sw, s, s_dot, status)
     }
     fn reset(&mut self) {
         self.state = SmcState::default();

@@ -250,16 +250,7 @@ impl<T: Real> SuperTwisting<T> {
         self.surface
             .advance(&mut next.surface, inp.e, inp.e_dot, windup);
         next.last_u = u;
-        let out = Output {
-            u,
-            u_eq,
-            u_sw,
-            s,
-            s_dot,
-            e: inp.e,
-            e_dot: inp.e_dot,
-            status,
-        };
+        let out = inp.output(u, u_eq, u_sw, s, s_dot, status);
         Some((out, next))
     }
 
