@@ -134,9 +134,8 @@ fn crossing(t: &[f64], y: &[f64], level: f64, rising: bool) -> Option<f64> {
     crate::metrics::step::first_crossing(t, y, level, rising, 0)
 }
 
-/// Identifies an FOPDT model from the step response `y` (rpm) sampled at
-/// times `t` (s) after a step of `step` V applied at `t[0]`.
-pub fn identify_step(t: &[f64], y: &[f64], step: f64) -> Result<Identified, IdentError> {
+/// A log's arrays: as long as each other, at least 8 samples.
+fn check_log_lengths(t: &[f64], y: &[f64]) -> Result<(), IdentError> {
     if t.len() != y.len() {
         return Err(IdentError::LengthMismatch {
             t: t.len(),
@@ -146,12 +145,11 @@ pub fn identify_step(t: &[f64], y: &[f64], step: f64) -> Result<Identified, Iden
     if t.len() < 8 {
         return Err(IdentError::TooShort { len: t.len() });
     }
-    if !step.is_finite() {
-        return Err(IdentError::NonFinite("step"));
-    }
-    if step == 0.0 {
-        return Err(IdentError::ZeroStep("step"));
-    }
+    Ok(())
+}
+
+/// A log's values: finite, the times strictly increasing.
+fn check_log_values(t: &[f64], y: &[f64]) -> Result<(), IdentError> {
     if t.iter().any(|v| !v.is_finite()) {
         return Err(IdentError::NonFinite("t"));
     }
@@ -161,6 +159,20 @@ pub fn identify_step(t: &[f64], y: &[f64], step: f64) -> Result<Identified, Iden
     if t.windows(2).any(|w| w[1] <= w[0]) {
         return Err(IdentError::NotMonotonic("t"));
     }
+    Ok(())
+}
+
+/// Identifies an FOPDT model from the step response `y` (rpm) sampled at
+/// times `t` (s) after a step of `step` V applied at `t[0]`.
+pub fn identify_step(t: &[f64], y: &[f64], step: f64) -> Result<Identified, IdentError> {
+    check_log_lengths(t, y)?;
+    if !step.is_finite() {
+        return Err(IdentError::NonFinite("step"));
+    }
+    if step == 0.0 {
+        return Err(IdentError::ZeroStep("step"));
+    }
+    check_log_values(t, y)?;
     let n = y.len();
     let tail = ((n as f64 * TAIL_FRACTION).ceil() as usize).clamp(1, n);
     let y_final = y[n - tail..].iter().sum::<f64>() / tail as f64;
@@ -435,24 +447,8 @@ pub fn identify_with(
             return Err(IdentError::ZeroStep("edge_count_dt"));
         }
     }
-    if t.len() != y.len() {
-        return Err(IdentError::LengthMismatch {
-            t: t.len(),
-            y: y.len(),
-        });
-    }
-    if t.len() < 8 {
-        return Err(IdentError::TooShort { len: t.len() });
-    }
-    if t.iter().any(|v| !v.is_finite()) {
-        return Err(IdentError::NonFinite("t"));
-    }
-    if y.iter().any(|v| !v.is_finite()) {
-        return Err(IdentError::NonFinite("y"));
-    }
-    if t.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(IdentError::NotMonotonic("t"));
-    }
+    check_log_lengths(t, y)?;
+    check_log_values(t, y)?;
     let n = t.len();
     // the first sample of the idle part before the fitted step
     let mut idle_from = 0;
@@ -855,40 +851,19 @@ mod tests {
     fn identify_errors_name_the_input() {
         let t: Vec<f64> = (0..20).map(f64::from).collect();
         let y: Vec<f64> = t.iter().map(|x| 1.0 - (-x / 3.0).exp()).collect();
-        assert_eq!(
-            identify(&t, &y, Excitation::Input(&[0.0; 3])),
-            Err(IdentError::InputLength { t: 20, u: 3 })
-        );
-        assert_eq!(
-            identify(&t, &y, Excitation::Input(&[1.0; 20])),
-            Err(IdentError::ZeroStep("u"))
-        );
-        assert_eq!(
-            identify(
-                &t,
-                &y,
-                Excitation::Step {
-                    size: 1.0,
-                    at: f64::NAN
-                }
+        let step = |size, at| Excitation::Step { size, at };
+        for (excitation, err) in [
+            (
+                Excitation::Input(&[0.0; 3]),
+                IdentError::InputLength { t: 20, u: 3 },
             ),
-            Err(IdentError::NonFinite("t_step"))
-        );
-        assert_eq!(
-            identify(&t, &y, Excitation::Step { size: 0.0, at: 0.0 }),
-            Err(IdentError::ZeroStep("step"))
-        );
-        assert_eq!(
-            identify(
-                &t,
-                &y,
-                Excitation::Step {
-                    size: 1.0,
-                    at: 15.0
-                }
-            ),
-            Err(IdentError::LevelNotReached("t_step"))
-        );
+            (Excitation::Input(&[1.0; 20]), IdentError::ZeroStep("u")),
+            (step(1.0, f64::NAN), IdentError::NonFinite("t_step")),
+            (step(0.0, 0.0), IdentError::ZeroStep("step")),
+            (step(1.0, 15.0), IdentError::LevelNotReached("t_step")),
+        ] {
+            assert_eq!(identify(&t, &y, excitation), Err(err));
+        }
     }
 
     /// The FOPDT response of `f` to `du` V at `idle` s, as edge counting
