@@ -56,20 +56,19 @@ fn left_the_common_path(run: &motor_plant::Run) -> bool {
         })
 }
 
-/// The drawn runs of `base` whose plant is accepted, each with the
-/// engine's outcome and its scalar run.
+/// The drawn `runs` (as `draws` gives them) whose plant is accepted, each
+/// with the engine's outcome and its scalar run. The engine is set up on
+/// the first run's scenario: the runs differ only in the uncertainty
+/// drawn, which the engine takes from each lane's plant.
 fn lanes(
     setup: &ControllerSetup,
-    base: &Scenario,
-    n: usize,
-    seed: u64,
-    bounds: (f64, f64, f64),
+    runs: &[(Scenario, Option<Coefficients>)],
     opts: &MetricOptions,
 ) -> Vec<(Scenario, LaneOutcome, motor_plant::Run)> {
+    let base = &runs.first().expect("some runs").0;
     let b = BatchSetup::new(setup, base, opts)
         .expect("valid")
         .expect("covered");
-    let runs = draws(base, n, seed, bounds);
     let ok: Vec<_> = runs.iter().filter(|(_, p)| p.is_some()).collect();
     let plants: Vec<_> = ok.iter().filter_map(|(_, p)| *p).collect();
     let mut out = vec![LaneOutcome::Pending; plants.len()];
@@ -90,15 +89,12 @@ fn lanes(
 /// diverged, faulted or restarted) and the count of lanes compared.
 fn compare(
     setup: &ControllerSetup,
-    base: &Scenario,
-    n: usize,
-    seed: u64,
-    bounds: (f64, f64, f64),
+    runs: &[(Scenario, Option<Coefficients>)],
     opts: &MetricOptions,
 ) -> ([f64; 15], usize, usize) {
     let mut worst = [0.0f64; 15];
     let (mut to_scalar, mut compared) = (0, 0);
-    for (s, o, run) in lanes(setup, base, n, seed, bounds, opts) {
+    for (s, o, run) in lanes(setup, runs, opts) {
         let mut want = [f64::NAN; 15];
         want[..12].copy_from_slice(&scalar_metrics(&run, opts));
         want[12..].copy_from_slice(&scalar_chattering(&run, opts));
@@ -157,11 +153,18 @@ fn paper_bounds() -> (f64, f64, f64) {
     (23.6, 156.7, 128.8)
 }
 
+/// Asserts that the engine agrees with the scalar path (`assert_agree`)
+/// for `setup` on `n` runs of the default scenario with the benchmark's
+/// spread drawn from `seed`.
+fn assert_agrees_on_default(what: &str, setup: &ControllerSetup, n: usize, seed: u64) {
+    let runs = draws(&Scenario::default(), n, seed, paper_bounds());
+    assert_agree(what, compare(setup, &runs, &OPTS));
+}
+
 #[test]
 fn prrl_designed_agrees() {
     let setup = ControllerSetup::default();
-    let r = compare(&setup, &Scenario::default(), 200, 1, paper_bounds(), &OPTS);
-    assert_agree("prrl", r);
+    assert_agrees_on_default("prrl", &setup, 200, 1);
 }
 
 #[test]
@@ -185,8 +188,7 @@ fn prrl_user_gains_and_alpha_agree() {
             printed,
             discretisation: smc_core::Discretisation::Explicit,
         });
-        let r = compare(&setup, &Scenario::default(), 96, 2, paper_bounds(), &OPTS);
-        assert_agree(&format!("prrl alpha {alpha}"), r);
+        assert_agrees_on_default(&format!("prrl alpha {alpha}"), &setup, 96, 2);
     }
 }
 
@@ -211,8 +213,7 @@ fn start_on_the_surface_agrees() {
         printed: false,
         discretisation: smc_core::Discretisation::Explicit,
     });
-    let r = compare(&prrl, &Scenario::default(), 96, 5, paper_bounds(), &OPTS);
-    assert_agree("prrl on the surface", r);
+    assert_agrees_on_default("prrl on the surface", &prrl, 96, 5);
     let eker = ControllerSetup::new(ControllerSpec::Eker {
         surface,
         lambda1: 0.8,
@@ -221,8 +222,7 @@ fn start_on_the_surface_agrees() {
         bumpless: true,
         discretisation: smc_core::Discretisation::Explicit,
     });
-    let r = compare(&eker, &Scenario::default(), 64, 6, paper_bounds(), &OPTS);
-    assert_agree("eker on the surface", r);
+    assert_agrees_on_default("eker on the surface", &eker, 64, 6);
 }
 
 #[test]
@@ -234,8 +234,7 @@ fn eker_and_reaching_agree() {
         SwitchingSpec::Smooth { delta: 5.0 },
     ] {
         let setup = ControllerSetup::new(ControllerSpec::eker(sw));
-        let r = compare(&setup, &Scenario::default(), 64, 3, paper_bounds(), &OPTS);
-        assert_agree(&format!("eker {sw:?}"), r);
+        assert_agrees_on_default(&format!("eker {sw:?}"), &setup, 64, 3);
     }
     let setup = ControllerSetup::new(ControllerSpec::Reaching2Smc {
         surface: SurfaceSpec::default(),
@@ -249,8 +248,7 @@ fn eker_and_reaching_agree() {
         bumpless: true,
         discretisation: smc_core::Discretisation::Explicit,
     });
-    let r = compare(&setup, &Scenario::default(), 64, 4, paper_bounds(), &OPTS);
-    assert_agree("reaching 2-smc", r);
+    assert_agrees_on_default("reaching 2-smc", &setup, 64, 4);
 }
 
 /// Scenarios off the default: substeps, no limit, a tight limit (never
@@ -267,11 +265,11 @@ fn scenarios_off_the_default_agree() {
     };
     assert_agree(
         "substeps",
-        compare(&setup, &s, 64, 5, paper_bounds(), &OPTS),
+        compare(&setup, &draws(&s, 64, 5, paper_bounds()), &OPTS),
     );
     s.actuator_limit = Some(1.0);
     s.substeps = 1;
-    let (w, _, _) = compare(&setup, &s, 64, 6, paper_bounds(), &OPTS);
+    let (w, _, _) = compare(&setup, &draws(&s, 64, 6, paper_bounds()), &OPTS);
     assert_agree("tight limit", (w, 0, 1));
     let opts = MetricOptions {
         band: 0.05,
@@ -284,7 +282,7 @@ fn scenarios_off_the_default_agree() {
     };
     assert_agree(
         "options",
-        compare(&setup, &short, 64, 7, (10.0, 3000.0, 100.0), &opts),
+        compare(&setup, &draws(&short, 64, 7, (10.0, 3000.0, 100.0)), &opts),
     );
     // dt = 30 ms: An dt = 3.5, beyond RK4's stability bound (2.79)
     let slow = ControllerSetup {
@@ -296,7 +294,7 @@ fn scenarios_off_the_default_agree() {
         duration: 30.0,
         ..Scenario::default()
     };
-    let r = compare(&slow, &s, 64, 8, (60.0, 2000.0, 60.0), &OPTS);
+    let r = compare(&slow, &draws(&s, 64, 8, (60.0, 2000.0, 60.0)), &OPTS);
     assert!(r.1 > 0, "no diverged run");
     assert_agree("diverging", r);
     // refused draws (Bn + dB < 0 for some) are skipped by lane_plant
@@ -360,7 +358,7 @@ fn huge_set_points_agree_or_go_to_the_scalar_path() {
             duration: 0.05,
             ..Scenario::default()
         };
-        let all = lanes(&setup, &base, 64, 11, paper_bounds(), &opts);
+        let all = lanes(&setup, &draws(&base, 64, 11, paper_bounds()), &opts);
         let mut flagged = 0;
         for (_, o, run) in &all {
             match *o {
@@ -450,15 +448,8 @@ fn implicit_setup_is_covered() {
 #[test]
 fn implicit_prrl_agrees() {
     for (k, alpha) in [(20.0, 0.5), (200.0, 0.5), (20.0, 0.3), (15.0, 0.7)] {
-        let r = compare(
-            &implicit_prrl(k, alpha),
-            &Scenario::default(),
-            96,
-            12,
-            paper_bounds(),
-            &OPTS,
-        );
-        assert_agree(&format!("implicit prrl k {k} alpha {alpha}"), r);
+        let what = format!("implicit prrl k {k} alpha {alpha}");
+        assert_agrees_on_default(&what, &implicit_prrl(k, alpha), 96, 12);
     }
 }
 
@@ -487,7 +478,11 @@ fn implicit_reaching_agrees() {
         if ieee {
             let mut compared = 0;
             let mut worst_std = 0.0f64;
-            for (s, o, run) in lanes(&setup, &Scenario::default(), 64, 13, paper_bounds(), &OPTS) {
+            for (s, o, run) in lanes(
+                &setup,
+                &draws(&Scenario::default(), 64, 13, paper_bounds()),
+                &OPTS,
+            ) {
                 let want = scalar_metrics(&run, &OPTS);
                 let offline = scalar_chattering(&run, &OPTS);
                 match o {
@@ -523,8 +518,12 @@ fn implicit_reaching_agrees() {
                  streamed std within {worst_std:e}"
             );
         } else {
-            let r = compare(&setup, &Scenario::default(), 64, 13, paper_bounds(), &OPTS);
-            assert_agree(&format!("implicit reaching alpha {alpha} {switching:?}"), r);
+            assert_agrees_on_default(
+                &format!("implicit reaching alpha {alpha} {switching:?}"),
+                &setup,
+                64,
+                13,
+            );
         }
     }
 }
