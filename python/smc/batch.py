@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import math
 import threading
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor
 from typing import TYPE_CHECKING, Any
 
@@ -30,7 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from smc import _native
-from smc.results import _Arrays
+from smc.results import _Arrays, _Named
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -73,7 +73,7 @@ class MonteCarloResult(_Arrays):
     @property
     def n_runs(self) -> int:
         """Number of runs."""
-        first = next(iter(self._arrays.values()), None)
+        first = next(iter(self._items.values()), None)
         return 0 if first is None else int(first.shape[0])
 
     def to_pandas(self) -> pd.DataFrame:
@@ -82,10 +82,10 @@ class MonteCarloResult(_Arrays):
             import pandas as pd
         except ImportError as e:  # pragma: no cover
             raise ImportError("to_pandas() needs pandas: pip install 'smc[pandas]'") from e
-        return pd.DataFrame(self._arrays)
+        return pd.DataFrame(self._items)
 
     def __repr__(self) -> str:
-        return f"MonteCarloResult({self.n_runs} runs, columns={list(self._arrays)})"
+        return f"MonteCarloResult({self.n_runs} runs, columns={list(self._items)})"
 
     def summary(self, percentiles: Sequence[float] = (5.0, 50.0, 95.0)) -> MonteCarloSummary:
         """A step_info-like table of every metric over the runs: how many
@@ -101,7 +101,7 @@ class MonteCarloResult(_Arrays):
             raise ValueError("`percentiles` must be numbers in [0, 100]")
         skip = {"run", "seed", "ok", "diverged", "failed_saturated", "sensor_fault"}
         rows: dict[str, dict[str, float]] = {}
-        for name, col in self._arrays.items():
+        for name, col in self._items.items():
             if name in skip or col.dtype.kind != "f":
                 continue
             if name in ("da", "db", "dc") and not np.any(col):
@@ -118,7 +118,7 @@ class MonteCarloResult(_Arrays):
                     row[key] = math.nan
             rows[name] = row
         n = self.n_runs
-        a = self._arrays
+        a = self._items
 
         def count(name: str) -> int | None:
             return int(np.count_nonzero(a[name])) if name in a else None
@@ -172,7 +172,7 @@ METRIC_UNITS = {
 }
 
 
-class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
+class MonteCarloSummary(_Named[Mapping[str, float]]):
     """The summary of a :class:`MonteCarloResult`: one row per metric
     (``summary["settling_time"]["p95"]``), the runs counted by outcome,
     and ``str()`` the counts over a Markdown table.
@@ -199,7 +199,6 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
     disturbance, also recovered from it (what every metric needs)."""
 
     __slots__ = (
-        "_rows",
         "n_runs",
         "settled",
         "percentiles",
@@ -210,6 +209,8 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         "n_not_run",
         "n_sensor_fault",
     )
+
+    _KIND = "metric"
 
     def __init__(
         self,
@@ -225,7 +226,7 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         n_not_run: int = 0,
         n_sensor_fault: int = 0,
     ) -> None:
-        self._rows = rows
+        super().__init__(rows)
         self.n_runs = n_runs
         self.settled = settled
         self.percentiles = percentiles
@@ -235,18 +236,6 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         self.n_diverged = n_diverged
         self.n_not_run = n_not_run
         self.n_sensor_fault = n_sensor_fault
-
-    def __getitem__(self, name: str) -> Mapping[str, float]:
-        try:
-            return self._rows[name]
-        except KeyError:
-            raise KeyError(f"no metric {name!r}; the metrics are {', '.join(self._rows)}") from None
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._rows)
-
-    def __len__(self) -> int:
-        return len(self._rows)
 
     def _share(self, k: int) -> str:
         pct = 100.0 * k / self.n_runs if self.n_runs else math.nan
@@ -279,7 +268,7 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
             "| " + " | ".join(head) + " |",
             "|" + "---|" * len(head),
         ]
-        for name, row in self._rows.items():
+        for name, row in self._items.items():
             unit = METRIC_UNITS.get(name, "fraction" if name.startswith("dev_") else "")
             cells = [name, unit, f"{int(row['n'])}", *(f"{row[k]:.6g}" for k in stats)]
             lines.append("| " + " | ".join(cells) + " |")

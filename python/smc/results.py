@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterator, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -28,43 +28,54 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["SimulationResult", "plot_runs", "simulate"]
 
 
-class _Arrays(Mapping[str, npt.NDArray[Any]]):
+_V = TypeVar("_V")
+
+
+class _Named(Mapping[str, _V]):
+    """A read-only mapping from names; a missing name is a ``KeyError``
+    that lists the names there are (``_KIND`` says what an entry is
+    called)."""
+
+    __slots__ = ("_items",)
+    #: What an entry is called in the error messages.
+    _KIND: ClassVar[str] = "entry"
+
+    def __init__(self, items: Mapping[str, _V]) -> None:
+        self._items = items
+
+    def __getitem__(self, name: str) -> _V:
+        try:
+            return self._items[name]
+        except KeyError:
+            raise KeyError(f"no {self._KIND} {name!r}; the {self._KIND}s are {', '.join(self._items)}") from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+
+class _Arrays(_Named[npt.NDArray[Any]]):
     """The result mapping shared by ``SimulationResult`` (its signals) and
     ``smc.MonteCarloResult`` (its columns): read-only, from names to numpy
     arrays, each also an attribute; a missing name is a ``KeyError`` (an
     ``AttributeError`` as an attribute) that lists the names there are."""
 
-    __slots__ = ("_arrays",)
-    #: What an entry is called in the error messages.
-    _KIND: ClassVar[str] = "entry"
+    __slots__ = ()
     #: What a missing attribute is said not to be.
     _ATTRIBUTE: ClassVar[str] = "entry"
-
-    def __init__(self, arrays: dict[str, npt.NDArray[Any]]) -> None:
-        self._arrays = arrays
-
-    def __getitem__(self, name: str) -> npt.NDArray[Any]:
-        try:
-            return self._arrays[name]
-        except KeyError:
-            raise KeyError(f"no {self._KIND} {name!r}; the {self._KIND}s are {', '.join(self._arrays)}") from None
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._arrays)
-
-    def __len__(self) -> int:
-        return len(self._arrays)
 
     def __getattr__(self, name: str) -> npt.NDArray[Any]:
         if name.startswith("_"):
             raise AttributeError(name)
         try:
-            return self._arrays[name]
+            return self._items[name]
         except KeyError:
             raise AttributeError(f"{type(self).__name__} has no {self._ATTRIBUTE} {name!r}") from None
 
     def __dir__(self) -> list[str]:
-        return sorted(set(super().__dir__()) | set(self._arrays))
+        return sorted(set(super().__dir__()) | set(self._items))
 
 
 class SimulationResult(_Arrays):
@@ -181,7 +192,7 @@ class SimulationResult(_Arrays):
         n = self.n_samples
         return (
             f"SimulationResult({self._label()}, {n} samples, dt={self.dt} s, "
-            f"signals={list(self._arrays)})"
+            f"signals={list(self._items)})"
         )
 
     def _label(self) -> str:
@@ -194,7 +205,7 @@ class SimulationResult(_Arrays):
     @property
     def names(self) -> list[str]:
         """The signal names, time ``t`` first."""
-        return list(self._arrays)
+        return list(self._items)
 
     @property
     def n_samples(self) -> int:
@@ -298,12 +309,12 @@ class SimulationResult(_Arrays):
         except ImportError as e:  # pragma: no cover - depends on the env
             raise ImportError("to_pandas() needs pandas: pip install 'smc[pandas]'") from e
         cols: dict[str, npt.NDArray[Any]] = {
-            k: v for k, v in self._arrays.items() if k not in ("t", "states")
+            k: v for k, v in self._items.items() if k not in ("t", "states")
         }
-        states = self._arrays["states"]
+        states = self._items["states"]
         for j, name in enumerate(self.state_names):
             cols[f"state:{name}"] = states[:, j]
-        return pd.DataFrame(cols, index=pd.Index(self._arrays["t"], name="t"))
+        return pd.DataFrame(cols, index=pd.Index(self._items["t"], name="t"))
 
     def to_mcap(self, path: str | os.PathLike[str]) -> str:
         """Writes the run as an MCAP file with motor-plant's Rust writer
@@ -350,7 +361,7 @@ class SimulationResult(_Arrays):
         except ImportError as e:  # pragma: no cover - depends on the env
             raise ImportError("plot() needs matplotlib: pip install 'smc[plot]'") from e
         for s in signals:
-            if s not in self._arrays or s == "states":
+            if s not in self._items or s == "states":
                 raise ValueError(f"`signals`: no 1-D signal {s!r}")
         if ax is None:
             fig = Figure(figsize=figsize or (7.0, 2.2 * len(signals)))
@@ -364,16 +375,16 @@ class SimulationResult(_Arrays):
                 )
             fig = axes[0].figure
             own = False
-        t = self._arrays["t"]
+        t = self._items["t"]
         name_of_run = label if label is not None else self._label()
         steps = {"u", "u_applied", "u_eq", "u_sw", "status"}
         units = self.units()
         for a, name in zip(axes, signals):
             if reference and name in ("y_true", "y_meas"):
-                a.plot(t, self._arrays["r"], color="0.5", lw=1.0, ls="--", label="r")
+                a.plot(t, self._items["r"], color="0.5", lw=1.0, ls="--", label="r")
             a.plot(
                 t,
-                self._arrays[name],
+                self._items[name],
                 drawstyle="steps-post" if name in steps else "default",
                 lw=1.0,
                 label=f"{name} ({name_of_run})",
