@@ -31,6 +31,14 @@ __all__ = ["SimulationResult", "plot_runs", "simulate"]
 _V = TypeVar("_V")
 
 
+def _recorded(value: _V | None, what: str) -> _V:
+    """``value``, the run's record of ``what``; ``ValueError`` when the run
+    has none (a result built from arrays without it)."""
+    if value is None:
+        raise ValueError(f"this result was built from arrays without `{what}`")
+    return value
+
+
 class _Named(Mapping[str, _V]):
     """A read-only mapping from names; a missing name is a ``KeyError``
     that lists the names there are (``_KIND`` says what an entry is
@@ -239,20 +247,14 @@ class SimulationResult(_Arrays):
 
         Raises ``ValueError`` for a result built from arrays without
         ``controller``."""
-        c = self._run.controller()
-        if c is None:
-            raise ValueError("this result was built from arrays without `controller`")
-        return c
+        return _recorded(self._run.controller(), "controller")
 
     def scenario(self) -> _native.Scenario:
         """The scenario that was simulated.
 
         Raises ``ValueError`` for a result built from arrays without
         ``scenario``."""
-        sc = self._run.scenario()
-        if sc is None:
-            raise ValueError("this result was built from arrays without `scenario`")
-        return sc
+        return _recorded(self._run.scenario(), "scenario")
 
     # -- analysis and export ---------------------------------------------
     def metrics(

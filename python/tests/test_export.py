@@ -361,20 +361,17 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
     for call in calls:
         label = call.split('"')[1]
         assert f"same {label}" in out.stdout, label
-    # a mistyped number: the build fails, naming the parameter
     good = modules["prrl_f32_const"]
-    bad = re.sub(r"lambda1: [0-9.e+-]+", "lambda1: -1.0", good, count=1)
-    assert bad != good
-    (tmp_path / "src" / "prrl_f32_const.rs").write_text(bad)
-    out = subprocess.run(["cargo", "build", "--quiet", "--offline"], cwd=tmp_path, env=env,
-                         capture_output=True, text=True, timeout=900)
-    assert out.returncode != 0
-    assert "evaluation panicked: lambda1" in out.stderr, out.stderr[-3000:]
-    # a stale estimator pole (tau changed since it was computed)
-    bad = re.sub(r"(EXPORTED_ESTIMATOR_POLE: f32 = )[0-9.e+-]+", r"\g<1>0.5", good, count=1)
-    assert bad != good
-    (tmp_path / "src" / "prrl_f32_const.rs").write_text(bad)
-    out = subprocess.run(["cargo", "build", "--quiet", "--offline"], cwd=tmp_path, env=env,
-                         capture_output=True, text=True, timeout=900)
-    assert out.returncode != 0
-    assert "evaluation panicked: pole" in out.stderr, out.stderr[-3000:]
+    for pattern, replacement, panic in [
+        # a mistyped number: the build fails, naming the parameter
+        (r"lambda1: [0-9.e+-]+", "lambda1: -1.0", "lambda1"),
+        # a stale estimator pole (tau changed since it was computed)
+        (r"(EXPORTED_ESTIMATOR_POLE: f32 = )[0-9.e+-]+", r"\g<1>0.5", "pole"),
+    ]:
+        bad = re.sub(pattern, replacement, good, count=1)
+        assert bad != good
+        (tmp_path / "src" / "prrl_f32_const.rs").write_text(bad)
+        out = subprocess.run(["cargo", "build", "--quiet", "--offline"], cwd=tmp_path, env=env,
+                             capture_output=True, text=True, timeout=900)
+        assert out.returncode != 0
+        assert f"evaluation panicked: {panic}" in out.stderr, out.stderr[-3000:]
