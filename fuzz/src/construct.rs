@@ -7,7 +7,7 @@
 
 use crate::{AnyEst, AnyLaw, AnySw, Num, check_output, recovers};
 use arbitrary::{self, Arbitrary};
-use motor_plant::controllers::{ControllerSetup, ControllerSpec, SwitchingSpec};
+use motor_plant::controllers::ControllerSetup;
 use serde_json::Value;
 use smc_core::controller::pid::{DerivativeOn, PidConfig};
 use smc_core::controller::second_order::{EquivalentForm, SecondOrderConfig, SecondOrderSmc};
@@ -438,15 +438,7 @@ fn build_setup(setup: &ControllerSetup) {
 }
 
 fn setup_case(which: u8, edits: &[(u8, Num)], md: Option<Model>) {
-    let spec = match which % 7 {
-        0 => ControllerSpec::prrl(),
-        1 => ControllerSpec::prrl_printed(),
-        2 => ControllerSpec::eker_tanh(),
-        3 => ControllerSpec::eker(SwitchingSpec::Sign),
-        4 => ControllerSpec::smc(),
-        5 => ControllerSpec::super_twisting(),
-        _ => ControllerSpec::pid_zn(),
-    };
+    let spec = crate::designed_spec(which % 7);
     let Ok(mut v) = serde_json::to_value(ControllerSetup::new(spec)) else {
         return;
     };

@@ -100,6 +100,22 @@ std::thread_local! {
     static MODERATE: core::cell::Cell<bool> = const { core::cell::Cell::new(true) };
 }
 
+/// The designed controller setups the targets pick from: `k` 0 to 5 the
+/// PRRL, the PRRL as printed, Eker's with tanh and with sign, the SMC and
+/// the super-twisting controller, any other `k` the Ziegler-Nichols PID.
+pub fn designed_spec(k: u8) -> motor_plant::controllers::ControllerSpec {
+    use motor_plant::controllers::{ControllerSpec, SwitchingSpec};
+    match k {
+        0 => ControllerSpec::prrl(),
+        1 => ControllerSpec::prrl_printed(),
+        2 => ControllerSpec::eker_tanh(),
+        3 => ControllerSpec::eker(SwitchingSpec::Sign),
+        4 => ControllerSpec::smc(),
+        5 => ControllerSpec::super_twisting(),
+        _ => ControllerSpec::pid_zn(),
+    }
+}
+
 /// Starts a case: every parameter read with [`Num::get`] is moderate so
 /// far.
 pub fn begin_case() {

@@ -502,22 +502,25 @@ fn observer_alone<T: Real, O: Obs<T>>(p: &Plant<T>, kind: ObsKind, ops: &[Op]) {
     }
 }
 
-fn supervised<T: Real, C: Tunable<T>, O: Obs<T>>(
+/// The controller `C` fed by the observer `O` of kind `kind` on `p`, its
+/// disturbance estimate fed forward or not, or `None` where `p` builds
+/// neither or the two do not fit together.
+fn observed<T: Real, C: Tunable<T>, O: Obs<T>>(
     p: &Plant<T>,
     kind: ObsKind,
     feed_forward: bool,
-    ops: &[Op],
-) {
+) -> Option<Observed<C, O>> {
     let (Some(c), Some(o)) = (C::build(p), O::build(p, kind)) else {
-        return;
+        return None;
     };
-    let Ok(obs) = Observed::new(c, o) else {
-        return;
-    };
+    Some(Observed::new(c, o).ok()?.with_feed_forward(feed_forward))
+}
+
+fn supervised<T: Real, C: Tunable<T>, O: Obs<T>>(p: &Plant<T>, obs: Observed<C, O>, ops: &[Op]) {
     let Ok(sup) = Supervisor::from_numbers(&p.model, p.dmax, p.u_max, p.encoder, p.dt) else {
         return;
     };
-    let mut s = Supervised::new(obs.with_feed_forward(feed_forward), sup);
+    let mut s = Supervised::new(obs, sup);
     let u_max = s.u_max();
     let mut shaft = Shaft::new(p);
     let mut r = Reference::constant(T::one());
@@ -568,19 +571,8 @@ fn supervised<T: Real, C: Tunable<T>, O: Obs<T>>(
     }
 }
 
-fn speed_loop<T: Real, C: Tunable<T>, O: Obs<T>>(
-    p: &Plant<T>,
-    kind: ObsKind,
-    feed_forward: bool,
-    ops: &[Op],
-) {
-    let (Some(c), Some(o)) = (C::build(p), O::build(p, kind)) else {
-        return;
-    };
-    let Ok(obs) = Observed::new(c, o) else {
-        return;
-    };
-    let mut sl = SpeedLoop::new(obs.with_feed_forward(feed_forward));
+fn speed_loop<T: Real, C: Tunable<T>, O: Obs<T>>(p: &Plant<T>, obs: Observed<C, O>, ops: &[Op]) {
+    let mut sl = SpeedLoop::new(obs);
     let u_max = sl.controller().u_max();
     let mut shaft = Shaft::new(p);
     let mut r = Reference::constant(T::one());
@@ -654,13 +646,14 @@ impl<T> Plant<T> {
 
 fn with_controller<T: Real, O: Obs<T>>(h: &Header, p: &Plant<T>, ops: &[Op]) {
     macro_rules! go {
-        ($c:ty) => {
+        ($c:ty) => {{
+            let obs = || observed::<T, $c, O>(p, h.observer, h.feed_forward);
             match h.harness {
                 Harness::Observer => observer_alone::<T, O>(p, h.observer, ops),
-                Harness::Supervised => supervised::<T, $c, O>(p, h.observer, h.feed_forward, ops),
-                Harness::SpeedLoop => speed_loop::<T, $c, O>(p, h.observer, h.feed_forward, ops),
+                Harness::Supervised => obs().map_or((), |obs| supervised(p, obs, ops)),
+                Harness::SpeedLoop => obs().map_or((), |obs| speed_loop(p, obs, ops)),
             }
-        };
+        }};
     }
     match h.controller {
         CtlKind::Prrl => go!(Prrl2Smc<T>),

@@ -248,13 +248,6 @@ fn setup(which: u8, p: &Params, dt: f64) -> ControllerSetup {
         on_surface: false,
     };
     let spec = match which % 9 {
-        0 => ControllerSpec::prrl(),
-        1 => ControllerSpec::prrl_printed(),
-        2 => ControllerSpec::eker_tanh(),
-        3 => ControllerSpec::eker(SwitchingSpec::Sign),
-        4 => ControllerSpec::smc(),
-        5 => ControllerSpec::super_twisting(),
-        6 => ControllerSpec::pid_zn(),
         7 => ControllerSpec::Reaching2Smc {
             surface,
             lambda1: scaled(d.lambda1, p.lambda1),
@@ -271,7 +264,7 @@ fn setup(which: u8, p: &Params, dt: f64) -> ControllerSetup {
             bumpless: p.bumpless,
             discretisation: smc_core::Discretisation::Explicit,
         },
-        _ => ControllerSpec::SmcReaching {
+        8 => ControllerSpec::SmcReaching {
             lc: scaled(d.lambda, p.lc),
             reaching: ReachingSpec::Exponential {
                 eps: scaled(d.ks * 644.0, p.ks),
@@ -282,6 +275,7 @@ fn setup(which: u8, p: &Params, dt: f64) -> ControllerSetup {
             },
             discretisation: smc_core::Discretisation::Explicit,
         },
+        k => crate::designed_spec(k),
     };
     ControllerSetup {
         dt,
