@@ -345,23 +345,34 @@ mod tests {
         close(u.pu, 2.0, 1e-6);
     }
 
+    /// Asserts the P, PI and PID gains `gains` gives against `(kp, ti,
+    /// td)`: `kp` of each, `ti` of PI and PID (none for P), `td` of PID
+    /// (zero for the others); returns the three.
+    fn assert_rule_table<T: Real>(
+        gains: impl Fn(ZnRule) -> StandardGains<T>,
+        (kp, ti, td): ([f64; 3], [f64; 2], f64),
+        rel: f64,
+    ) -> [StandardGains<T>; 3] {
+        let [p, pi, pid] = [ZnRule::P, ZnRule::Pi, ZnRule::Pid].map(gains);
+        close(p.kp, kp[0], rel);
+        assert_eq!((p.ti, p.td), (None, T::zero()));
+        close(pi.kp, kp[1], rel);
+        close(pi.ti.unwrap(), ti[0], rel);
+        assert_eq!(pi.td, T::zero());
+        close(pid.kp, kp[2], rel);
+        close(pid.ti.unwrap(), ti[1], rel);
+        close(pid.td, td, rel);
+        [p, pi, pid]
+    }
+
     fn rules_ultimate<T: Real>(rel: f64) {
         let u = UltimatePoint {
             ku: T::c(30.0),
             pu: T::c(0.04),
             wu: T::c(157.0),
         };
-        let p = u.rule(ZnRule::P);
-        close(p.kp, 15.0, rel);
-        assert_eq!((p.ti, p.td), (None, T::zero()));
-        let pi = u.rule(ZnRule::Pi);
-        close(pi.kp, 13.5, rel);
-        close(pi.ti.unwrap(), 0.04 / 1.2, rel);
-        assert_eq!(pi.td, T::zero());
-        let pid = u.rule(ZnRule::Pid);
-        close(pid.kp, 18.0, rel);
-        close(pid.ti.unwrap(), 0.02, rel);
-        close(pid.td, 0.005, rel);
+        let want = ([15.0, 13.5, 18.0], [0.04 / 1.2, 0.02], 0.005);
+        let [p, pi, pid] = assert_rule_table(|rule| u.rule(rule), want, rel);
         // parallel: ki = 18 / 0.02 = 900, kd = 18 * 0.005 = 0.09
         let g = pid.parallel();
         close(g.kp, 18.0, rel);
@@ -381,17 +392,8 @@ mod tests {
             td: T::c(0.5),
             t: T::c(4.0),
         };
-        let p = reaction_curve(&f, ZnRule::P).unwrap();
-        close(p.kp, 4.0, rel);
-        assert_eq!((p.ti, p.td), (None, T::zero()));
-        let pi = reaction_curve(&f, ZnRule::Pi).unwrap();
-        close(pi.kp, 3.6, rel);
-        close(pi.ti.unwrap(), 0.5 / 0.3, rel);
-        assert_eq!(pi.td, T::zero());
-        let pid = reaction_curve(&f, ZnRule::Pid).unwrap();
-        close(pid.kp, 4.8, rel);
-        close(pid.ti.unwrap(), 1.0, rel);
-        close(pid.td, 0.25, rel);
+        let want = ([4.0, 3.6, 4.8], [0.5 / 0.3, 1.0], 0.25);
+        let [_, _, pid] = assert_rule_table(|rule| reaction_curve(&f, rule).unwrap(), want, rel);
         let g = pid.parallel();
         close(g.ki, 4.8, rel);
         close(g.kd, 1.2, rel);
