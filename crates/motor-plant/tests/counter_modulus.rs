@@ -5,10 +5,12 @@
 //! model-based observer (and the supervisor): the loop runs exactly as
 //! through a 16-bit counter, whose count wraps 16 times less often.
 
+mod common;
+
 use motor_plant::controllers::{ControllerSetup, ControllerSpec, ObserverSpec};
-use motor_plant::paper::{self, PaperPlant};
+use motor_plant::paper::PaperPlant;
 use motor_plant::sensor::SensorSpec;
-use motor_plant::{ParamError, Run, Scenario, SimError, simulate};
+use motor_plant::{Run, Scenario, simulate};
 use smc_core::spec::SupervisionSpec;
 
 const CPR: u32 = 4000;
@@ -17,11 +19,7 @@ const CPR: u32 = 4000;
 /// read through a 16-bit counter that counts modulo `modulus` (`None`:
 /// 65,536).
 fn drive_step(modulus: Option<u32>, duration: f64) -> Scenario {
-    let mut sc = paper::cases(1.0)
-        .into_iter()
-        .find(|c| c.id == "step" && c.plant == PaperPlant::Drive)
-        .expect("the drive step")
-        .scenario;
+    let mut sc = common::paper_scenario("step", PaperPlant::Drive, 1.0);
     sc.duration = duration;
     sc.sensor.encoder_cpr = Some(CPR);
     sc.sensor.counter_bits = 16;
@@ -152,16 +150,7 @@ fn the_sensor_counts_modulo_its_modulus() {
 fn a_modulus_that_aliases_or_differs_is_refused() {
     let sc = drive_step(Some(26), 0.1);
     let err = sc.validate().unwrap_err();
-    assert!(
-        matches!(
-            err,
-            SimError::Param(ParamError::Inconsistent {
-                name: "sensor.counter_modulus",
-                ..
-            })
-        ),
-        "{err}"
-    );
+    common::assert_inconsistent(&err, "sensor.counter_modulus");
     let a = sc.aliasing().expect("aliases");
     let msg = a.to_string();
     for part in [

@@ -10,6 +10,8 @@
 //! speed stays within 2 % of the set point, no reversal). The paper's
 //! scenarios on the `drive_observer` plant raise no fault.
 
+mod common;
+
 use motor_plant::paper::{self, PaperPlant};
 use motor_plant::{Run, Scenario, simulate};
 use smc_core::observer::{
@@ -34,6 +36,22 @@ fn stack() -> Stack {
     let obs = ModelObserver::designed(&d, enc).unwrap();
     let sup = Supervisor::designed(&d, enc).unwrap();
     Supervised::new(Observed::new(ctl, obs).unwrap(), sup)
+}
+
+/// `applied`, `dt` and `u_max` of a wrapping controller: those of its
+/// `inner` one.
+macro_rules! forward_to_inner {
+    () => {
+        fn applied(&mut self, u: f64) {
+            self.inner.applied(u);
+        }
+        fn dt(&self) -> f64 {
+            self.inner.dt()
+        }
+        fn u_max(&self) -> f64 {
+            self.inner.u_max()
+        }
+    };
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,19 +89,11 @@ impl<C: Controller<f64>> Controller<f64> for Inject<C> {
         self.k += 1;
         self.inner.step(r, &m)
     }
-    fn applied(&mut self, u: f64) {
-        self.inner.applied(u);
-    }
     fn reset(&mut self) {
         self.inner.reset();
         self.k = 0;
     }
-    fn dt(&self) -> f64 {
-        self.inner.dt()
-    }
-    fn u_max(&self) -> f64 {
-        self.inner.u_max()
-    }
+    forward_to_inner!();
 }
 
 /// The stack, recording the largest disturbance estimate.
@@ -99,27 +109,15 @@ impl Controller<f64> for Watch {
         self.d_peak = self.d_peak.max(d);
         o
     }
-    fn applied(&mut self, u: f64) {
-        self.inner.applied(u);
-    }
     fn reset(&mut self) {
         self.inner.reset();
         self.d_peak = 0.0;
     }
-    fn dt(&self) -> f64 {
-        self.inner.dt()
-    }
-    fn u_max(&self) -> f64 {
-        self.inner.u_max()
-    }
+    forward_to_inner!();
 }
 
 fn case(id: &str, horizon: f64) -> Scenario {
-    paper::cases(horizon)
-        .into_iter()
-        .find(|c| c.id == id && c.plant == PaperPlant::DriveObserver)
-        .expect("a drive_observer case")
-        .scenario
+    common::paper_scenario(id, PaperPlant::DriveObserver, horizon)
 }
 
 struct Outcome {

@@ -5,17 +5,15 @@
 //! (8192 counts/rev) at 5 kHz. The figures themselves are in
 //! docs/RESULTS.md (`python -m smc paper`, its observer study).
 
+mod common;
+
 use motor_plant::controllers::{ControllerSetup, ControllerSpec, ObserverSpec};
 use motor_plant::metrics::{self, ChatteringMetrics};
-use motor_plant::paper::{self, PaperPlant};
+use motor_plant::paper::PaperPlant;
 use motor_plant::{Run, Scenario, simulate};
 
 fn drive_step(cpr: u32, dt: f64) -> Scenario {
-    let mut sc = paper::cases(1.0)
-        .into_iter()
-        .find(|c| c.id == "step" && c.plant == PaperPlant::Drive)
-        .expect("the drive step")
-        .scenario;
+    let mut sc = common::paper_scenario("step", PaperPlant::Drive, 1.0);
     sc.dt = dt;
     sc.sensor.encoder_cpr = Some(cpr);
     sc
@@ -31,8 +29,9 @@ fn steady(run: &Run) -> ChatteringMetrics {
     ChatteringMetrics::compute(&run.t, &run.u, &run.s, 0.4, 50.0, Default::default())
 }
 
-fn steady_error(run: &Run) -> f64 {
-    let w = metrics::steady_window(&run.t, 0.4).unwrap();
+/// The mean of `r - y_true` (rpm) over the last `fraction` of the run.
+fn steady_error(run: &Run, fraction: f64) -> f64 {
+    let w = metrics::steady_window(&run.t, fraction).unwrap();
     let n = w.len() as f64;
     run.r[w.clone()]
         .iter()
@@ -42,13 +41,15 @@ fn steady_error(run: &Run) -> f64 {
         / n
 }
 
-fn model_observer(sc: &Scenario) -> ObserverSpec {
+/// The model observer on the encoder of `sc`, its disturbance estimate
+/// fed forward or not.
+fn model_observer(sc: &Scenario, feed_forward: bool) -> ObserverSpec {
     ObserverSpec::Model {
         cpr: sc.sensor.encoder_cpr.unwrap(),
         counter_bits: sc.sensor.counter_bits,
         counter_modulus: None,
         bandwidth: None,
-        feed_forward: false,
+        feed_forward,
     }
 }
 
@@ -57,7 +58,7 @@ fn prrl_with_the_model_observer_meets_the_targets() {
     let sc = drive_step(65_536, 1e-4);
     let base = ControllerSetup::new(ControllerSpec::prrl());
     let baseline = run(&sc, &base);
-    let observed = run(&sc, &base.with_observer(model_observer(&sc)));
+    let observed = run(&sc, &base.with_observer(model_observer(&sc, false)));
     let (b, o) = (steady(&baseline), steady(&observed));
     let std_u = o.std_u.unwrap();
     let index = o.chattering_index.unwrap();
@@ -68,7 +69,7 @@ fn prrl_with_the_model_observer_meets_the_targets() {
     let y = metrics::Series::new(&observed.t, "y", &observed.y_true).unwrap();
     let settle = y.settling_time(0.0, 1000.0, 0.02).unwrap();
     let overshoot = y.signal().overshoot(0.0, 1000.0).unwrap();
-    let err = steady_error(&observed);
+    let err = steady_error(&observed, 0.4);
     assert!(settle <= 0.055, "settling {settle} s");
     assert!(overshoot <= 1.0, "overshoot {overshoot} %");
     assert!(err.abs() <= 0.5, "steady error of the true speed {err} rpm");
@@ -84,20 +85,17 @@ fn same_rules_at_5_khz_with_a_2048_line_encoder() {
         dt: 2e-4,
         ..ControllerSetup::new(ControllerSpec::prrl())
     }
-    .with_observer(model_observer(&sc));
+    .with_observer(model_observer(&sc, false));
     let observed = run(&sc, &setup);
     let std_u = steady(&observed).std_u.unwrap();
-    let err = steady_error(&observed);
+    let err = steady_error(&observed, 0.4);
     assert!(std_u <= 0.05, "std(u) {std_u} V");
     assert!(err.abs() <= 1.0, "steady error {err} rpm");
 }
 
 #[test]
 fn load_step_on_the_drive_is_rejected() {
-    let case = paper::cases(1.0)
-        .into_iter()
-        .find(|c| c.id == "load" && c.plant == PaperPlant::DriveObserver)
-        .expect("the load case");
+    let case = common::paper_case("load", PaperPlant::DriveObserver, 1.0);
     let setup = ControllerSetup {
         observer: case.observer,
         ..ControllerSetup::new(ControllerSpec::prrl())
@@ -115,24 +113,21 @@ fn load_step_on_the_drive_is_rejected() {
 #[test]
 fn a_mismatched_encoder_is_refused() {
     let sc = drive_step(65_536, 1e-4);
-    let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
-        cpr: 8192,
-        counter_bits: 16,
-        counter_modulus: None,
-        bandwidth: None,
-        feed_forward: false,
-    });
-    let err = setup.check_sensor(&sc.sensor).unwrap_err();
-    assert!(err.to_string().contains("sensor.encoder_cpr"), "{err}");
-    let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
-        cpr: 65_536,
-        counter_bits: 32,
-        counter_modulus: None,
-        bandwidth: None,
-        feed_forward: false,
-    });
-    let err = setup.check_sensor(&sc.sensor).unwrap_err();
-    assert!(err.to_string().contains("sensor.counter_bits"), "{err}");
+    for (cpr, counter_bits, name) in [
+        (8192, 16, "sensor.encoder_cpr"),
+        (65_536, 32, "sensor.counter_bits"),
+    ] {
+        let observer = ObserverSpec::Model {
+            cpr,
+            counter_bits,
+            counter_modulus: None,
+            bandwidth: None,
+            feed_forward: false,
+        };
+        let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(observer);
+        let err = setup.check_sensor(&sc.sensor).unwrap_err();
+        assert!(err.to_string().contains(name), "{err}");
+    }
 }
 
 /// The disturbance feed-forward removes the load at the observer's
@@ -141,29 +136,13 @@ fn a_mismatched_encoder_is_refused() {
 /// is slow), with it the true speed is back at the set point.
 #[test]
 fn disturbance_feed_forward_removes_the_load_offset() {
-    let case = paper::cases(1.0)
-        .into_iter()
-        .find(|c| c.id == "load" && c.plant == PaperPlant::DriveObserver)
-        .expect("the load case");
+    let case = common::paper_case("load", PaperPlant::DriveObserver, 1.0);
     let offset = |ff: bool| {
         let sc = &case.scenario;
         let setup =
-            ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
-                cpr: sc.sensor.encoder_cpr.unwrap(),
-                counter_bits: sc.sensor.counter_bits,
-                counter_modulus: None,
-                bandwidth: None,
-                feed_forward: ff,
-            });
+            ControllerSetup::new(ControllerSpec::prrl()).with_observer(model_observer(sc, ff));
         let r = run(sc, &setup);
-        let tail = metrics::steady_window(&r.t, 0.1).unwrap();
-        let n = tail.len() as f64;
-        let err = r.r[tail.clone()]
-            .iter()
-            .zip(&r.y_true[tail])
-            .map(|(a, b)| a - b)
-            .sum::<f64>()
-            / n;
+        let err = steady_error(&r, 0.1);
         let rec = metrics::Series::new(&r.t, "y", &r.y_true)
             .and_then(|y| y.disturbance_recovery(1500.0, case.disturbance_at.unwrap(), 3.0))
             .ok();

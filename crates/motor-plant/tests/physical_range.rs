@@ -2,11 +2,13 @@
 //! leaves the physical range stops there with `diverged_at` set, and a
 //! sensor whose counter aliases at the scenario's speeds is refused.
 
+mod common;
+
 use motor_plant::controllers::{ControllerSetup, ControllerSpec, ObserverSpec};
 use motor_plant::reference::ReferenceSpec;
 use motor_plant::sensor::SensorSpec;
 use motor_plant::sim::MAX_SPEED_RPM;
-use motor_plant::{DriveParams, ParamError, PlantSpec, Scenario, SimError, simulate};
+use motor_plant::{DriveParams, PlantSpec, Scenario, simulate};
 
 /// The PRRL 2-SMC at `dt = 2000 s` on the nominal plant: RK4 with a step
 /// of 2000 s is unstable, the speed grows by about 1e20 per sample and
@@ -95,16 +97,7 @@ fn a_sensor_that_aliases_at_the_scenario_speeds_is_refused() {
             ..Scenario::default()
         };
         let err = sc.validate().unwrap_err();
-        assert!(
-            matches!(
-                err,
-                SimError::Param(ParamError::Inconsistent {
-                    name: "sensor.counter_bits",
-                    ..
-                })
-            ),
-            "{err}"
-        );
+        common::assert_inconsistent(&err, "sensor.counter_bits");
         assert_eq!(sc.speed_to_follow_rpm(), 2000.0);
         let setup =
             ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {

@@ -6,6 +6,8 @@
 //! command by more than the design's switching gain `ks`, and the speed
 //! passes the set point by at most 1 %.
 
+mod common;
+
 use motor_plant::paper::{self, PaperPlant};
 use motor_plant::reference::ReferenceSpec;
 use motor_plant::{Run, Scenario, simulate};
@@ -15,11 +17,7 @@ use smc_core::{Controller, Design, Prrl2Smc, Shaped, Shaper};
 /// The drive and encoder of the paper's `drive_observer` plant, with the
 /// UART set point: 0, then `sp` rpm from 50 ms.
 fn scenario(sp: f64) -> Scenario {
-    let base = paper::cases(1.0)
-        .into_iter()
-        .find(|c| c.id == "step" && c.plant == PaperPlant::DriveObserver)
-        .expect("the paper's step on the drive")
-        .scenario;
+    let base = common::paper_scenario("step", PaperPlant::DriveObserver, 1.0);
     Scenario {
         reference: ReferenceSpec::Step {
             initial: 0.0,

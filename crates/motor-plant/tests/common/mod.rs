@@ -1,8 +1,32 @@
-//! Small controllers implementing `smc_core::Controller` for the tests.
+//! Small controllers implementing `smc_core::Controller` for the tests,
+//! and the scenarios and assertions several tests share.
 
 #![allow(dead_code)]
 
+use motor_plant::paper::{self, PaperCase, PaperPlant};
+use motor_plant::{ParamError, Scenario, SimError};
 use smc_core::{Controller, Measurement, Output, Reference, Status};
+
+/// The paper's case `id` on `plant`, cases of `horizon` s.
+pub fn paper_case(id: &str, plant: PaperPlant, horizon: f64) -> PaperCase {
+    paper::cases(horizon)
+        .into_iter()
+        .find(|c| c.id == id && c.plant == plant)
+        .unwrap_or_else(|| panic!("the paper's case {id} on {plant:?}"))
+}
+
+/// The scenario of the paper's case `id` on `plant`, cases of `horizon` s.
+pub fn paper_scenario(id: &str, plant: PaperPlant, horizon: f64) -> Scenario {
+    paper_case(id, plant, horizon).scenario
+}
+
+/// Asserts that `err` is the parameter error `Inconsistent` naming `name`.
+pub fn assert_inconsistent(err: &SimError, name: &str) {
+    assert!(
+        matches!(err, SimError::Param(ParamError::Inconsistent { name: n, .. }) if *n == name),
+        "{err}"
+    );
+}
 
 /// A PI speed controller in model units: `u = kp e + ki int(e)`, clamped
 /// to `u_max`, integrator held while saturated.
