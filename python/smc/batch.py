@@ -537,73 +537,89 @@ def montecarlo(
     scenario = scenario if scenario is not None else _native.Scenario()
     n = _check_count("n_runs", n_runs)
     progress = _check_progress(progress, executor)
-    opts: dict[str, Any] = {
-        "band": band,
-        "window": window,
-        "reaching_eps": reaching_eps,
-        "t_start": t_start,
-        "t_end": t_end,
-        "disturbance_at": disturbance_at,
-        "recovery_band": recovery_band,
-        "cutoff_hz": cutoff_hz,
-        "engine": engine,
-    }
-    spread: dict[str, Any] = {
+    opts = _metric_opts(
+        band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
+    )
+    opts["engine"] = engine
+    spread = _spread(uncertainty, uncertainty_abs)
+
+    def work(prog: _native.Progress) -> dict[str, Any]:
+        return dict(
+            _native.montecarlo(
+                controller,
+                scenario,
+                n,
+                da_max=da_max,
+                db_max=db_max,
+                dc_max=dc_max,
+                seed=seed,
+                n_threads=n_threads,
+                progress=prog,
+                **spread,
+                **opts,
+            )
+        )
+
+    def check() -> None:
+        _native.montecarlo(
+            controller, scenario, 0, da_max=da_max, db_max=db_max, dc_max=dc_max,
+            seed=seed, n_threads=n_threads, **spread, **opts,
+        )
+
+    def payload(start: int, count: int) -> dict[str, Any]:
+        return {
+            "kind": "montecarlo",
+            "controller": controller.to_json(),
+            "scenario": scenario.to_json(),
+            "count": count,
+            "start": start,
+            "seed": seed,
+            "da_max": da_max,
+            "db_max": db_max,
+            "dc_max": dc_max,
+            "spread": spread,
+            "n_threads": n_threads,
+            "metrics": opts,
+        }
+
+    return MonteCarloResult(
+        _dispatch(n, progress, executor, shards, "Monte Carlo", work, check, payload)
+    )
+
+
+def _spread(
+    uncertainty: float | Mapping[str, float] | None, uncertainty_abs: Mapping[str, float] | None
+) -> dict[str, Any]:
+    """The spread arguments of the native Monte Carlo calls, mappings as
+    plain dicts."""
+    return {
         "uncertainty": dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
         "uncertainty_abs": dict(uncertainty_abs) if uncertainty_abs is not None else None,
     }
+
+
+def _dispatch(
+    n: int,
+    progress: bool | _native.Progress,
+    executor: Executor | None,
+    shards: int | None,
+    desc: str,
+    work: Callable[[_native.Progress], dict[str, Any]],
+    check: Callable[[], None],
+    payload: Callable[[int, int], dict[str, Any]],
+) -> dict[str, Any]:
+    """The columns of ``n`` runs: ``work`` in a helper thread here, or,
+    with ``executor``, ``check`` first (every argument validated here, so
+    that a bad one raises in the caller rather than in a worker), then
+    shards of contiguous ranges, each the :func:`run_shard` of the JSON of
+    ``payload(start, count)``, merged in order."""
     if executor is None:
-
-        def work(prog: _native.Progress) -> dict[str, Any]:
-            return dict(
-                _native.montecarlo(
-                    controller,
-                    scenario,
-                    n,
-                    da_max=da_max,
-                    db_max=db_max,
-                    dc_max=dc_max,
-                    seed=seed,
-                    n_threads=n_threads,
-                    progress=prog,
-                    **spread,
-                    **opts,
-                )
-            )
-
-        return MonteCarloResult(_run_in_thread(work, n, progress, "Monte Carlo"))
-    if not isinstance(executor, Executor):
-        raise TypeError(
-            f"`executor` must be a concurrent.futures.Executor, not {type(executor).__name__}"
-        )
-    # Validate everything here, so that bad arguments raise in the caller
-    # rather than in a worker.
-    _native.montecarlo(
-        controller, scenario, 0, da_max=da_max, db_max=db_max, dc_max=dc_max,
-        seed=seed, n_threads=n_threads, **spread, **opts,
-    )
+        return _run_in_thread(work, n, progress, desc)
+    executor = _check_executor(executor)
+    check()
     ranges = _shard_ranges(n, _default_shards(executor) if shards is None else _check_shards(shards))
-    payloads = [
-        json.dumps(
-            {
-                "kind": "montecarlo",
-                "controller": controller.to_json(),
-                "scenario": scenario.to_json(),
-                "count": count,
-                "start": start,
-                "seed": seed,
-                "da_max": da_max,
-                "db_max": db_max,
-                "dc_max": dc_max,
-                "spread": spread,
-                "n_threads": n_threads,
-                "metrics": opts,
-            }
-        )
-        for start, count in ranges
-    ]
-    counts = [c for _, c in ranges]
-    return MonteCarloResult(_run_on_executor(executor, payloads, counts, progress is True, "Monte Carlo"))
+    payloads = [json.dumps(payload(start, count)) for start, count in ranges]
+    return _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, desc)
 
 
 def _check_shards(shards: object) -> int:
@@ -764,38 +780,29 @@ def sweep(
         band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
     )
     columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
-    if executor is None:
 
-        def work(prog: _native.Progress) -> dict[str, Any]:
-            return dict(
-                _native.sweep(
-                    controller, scenario, names, values, n_threads=n_threads, progress=prog, **opts
-                )
+    def work(prog: _native.Progress) -> dict[str, Any]:
+        return dict(
+            _native.sweep(
+                controller, scenario, names, values, n_threads=n_threads, progress=prog, **opts
             )
-
-        out = _run_in_thread(work, values.shape[0], progress, "sweep")
-    else:
-        executor = _check_executor(executor)
-        _native.sweep(controller, scenario, names, values[:0], n_threads=n_threads, **opts)
-        ranges = _shard_ranges(
-            values.shape[0], _default_shards(executor) if shards is None else _check_shards(shards)
         )
-        payloads = [
-            json.dumps(
-                {
-                    "kind": "sweep",
-                    "controller": controller.to_json(),
-                    "scenario": scenario.to_json(),
-                    "names": names,
-                    "values": values[start : start + count].tolist(),
-                    "n_threads": n_threads,
-                    "metrics": opts,
-                }
-            )
-            for start, count in ranges
-        ]
-        out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, "sweep")
-    columns.update(out)
+
+    def check() -> None:
+        _native.sweep(controller, scenario, names, values[:0], n_threads=n_threads, **opts)
+
+    def payload(start: int, count: int) -> dict[str, Any]:
+        return {
+            "kind": "sweep",
+            "controller": controller.to_json(),
+            "scenario": scenario.to_json(),
+            "names": names,
+            "values": values[start : start + count].tolist(),
+            "n_threads": n_threads,
+            "metrics": opts,
+        }
+
+    columns.update(_dispatch(values.shape[0], progress, executor, shards, "sweep", work, check, payload))
     return MonteCarloResult(columns)
 
 
@@ -868,37 +875,26 @@ def sweep_factory(
         band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
     )
     columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
-    if executor is None:
 
-        def work(prog: _native.Progress) -> dict[str, Any]:
-            return dict(
-                _native.sweep_controllers(
-                    controllers, scenario, n_threads=n_threads, progress=prog, **opts
-                )
-            )
-
-        out = _run_in_thread(work, len(controllers), progress, "sweep")
-    else:
-        executor = _check_executor(executor)
-        # every controller checked here, before any shard runs
-        _native.sweep_controllers(controllers, scenario, n_threads=n_threads, check_only=True, **opts)
-        ranges = _shard_ranges(
-            len(controllers), _default_shards(executor) if shards is None else _check_shards(shards)
+    def work(prog: _native.Progress) -> dict[str, Any]:
+        return dict(
+            _native.sweep_controllers(controllers, scenario, n_threads=n_threads, progress=prog, **opts)
         )
-        payloads = [
-            json.dumps(
-                {
-                    "kind": "controllers",
-                    "controllers": [c.to_json() for c in controllers[start : start + count]],
-                    "scenario": scenario.to_json(),
-                    "n_threads": n_threads,
-                    "metrics": opts,
-                }
-            )
-            for start, count in ranges
-        ]
-        out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, "sweep")
-    columns.update(out)
+
+    def check() -> None:
+        _native.sweep_controllers(controllers, scenario, n_threads=n_threads, check_only=True, **opts)
+
+    def payload(start: int, count: int) -> dict[str, Any]:
+        return {
+            "kind": "controllers",
+            "controllers": [c.to_json() for c in controllers[start : start + count]],
+            "scenario": scenario.to_json(),
+            "n_threads": n_threads,
+            "metrics": opts,
+        }
+
+    n = len(controllers)
+    columns.update(_dispatch(n, progress, executor, shards, "sweep", work, check, payload))
     return MonteCarloResult(columns)
 
 
@@ -930,8 +926,7 @@ def draw_scenarios(
             da_max=da_max,
             db_max=db_max,
             dc_max=dc_max,
-            uncertainty=dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
-            uncertainty_abs=dict(uncertainty_abs) if uncertainty_abs is not None else None,
+            **_spread(uncertainty, uncertainty_abs),
             seed=seed,
             start=_check_count("start", start),
         )
@@ -970,8 +965,7 @@ def draw_plants(
             da_max=da_max,
             db_max=db_max,
             dc_max=dc_max,
-            uncertainty=dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
-            uncertainty_abs=dict(uncertainty_abs) if uncertainty_abs is not None else None,
+            **_spread(uncertainty, uncertainty_abs),
             seed=seed,
             start=_check_count("start", start),
         )
