@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import math
 import threading
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor
 from typing import TYPE_CHECKING, Any
 
@@ -30,7 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from smc import _native
-from smc.results import _Arrays
+from smc.results import _Arrays, _Named
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -73,7 +73,7 @@ class MonteCarloResult(_Arrays):
     @property
     def n_runs(self) -> int:
         """Number of runs."""
-        first = next(iter(self._arrays.values()), None)
+        first = next(iter(self._items.values()), None)
         return 0 if first is None else int(first.shape[0])
 
     def to_pandas(self) -> pd.DataFrame:
@@ -82,10 +82,10 @@ class MonteCarloResult(_Arrays):
             import pandas as pd
         except ImportError as e:  # pragma: no cover
             raise ImportError("to_pandas() needs pandas: pip install 'smc[pandas]'") from e
-        return pd.DataFrame(self._arrays)
+        return pd.DataFrame(self._items)
 
     def __repr__(self) -> str:
-        return f"MonteCarloResult({self.n_runs} runs, columns={list(self._arrays)})"
+        return f"MonteCarloResult({self.n_runs} runs, columns={list(self._items)})"
 
     def summary(self, percentiles: Sequence[float] = (5.0, 50.0, 95.0)) -> MonteCarloSummary:
         """A step_info-like table of every metric over the runs: how many
@@ -101,7 +101,7 @@ class MonteCarloResult(_Arrays):
             raise ValueError("`percentiles` must be numbers in [0, 100]")
         skip = {"run", "seed", "ok", "diverged", "failed_saturated", "sensor_fault"}
         rows: dict[str, dict[str, float]] = {}
-        for name, col in self._arrays.items():
+        for name, col in self._items.items():
             if name in skip or col.dtype.kind != "f":
                 continue
             if name in ("da", "db", "dc") and not np.any(col):
@@ -118,7 +118,7 @@ class MonteCarloResult(_Arrays):
                     row[key] = math.nan
             rows[name] = row
         n = self.n_runs
-        a = self._arrays
+        a = self._items
 
         def count(name: str) -> int | None:
             return int(np.count_nonzero(a[name])) if name in a else None
@@ -172,7 +172,7 @@ METRIC_UNITS = {
 }
 
 
-class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
+class MonteCarloSummary(_Named[Mapping[str, float]]):
     """The summary of a :class:`MonteCarloResult`: one row per metric
     (``summary["settling_time"]["p95"]``), the runs counted by outcome,
     and ``str()`` the counts over a Markdown table.
@@ -199,7 +199,6 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
     disturbance, also recovered from it (what every metric needs)."""
 
     __slots__ = (
-        "_rows",
         "n_runs",
         "settled",
         "percentiles",
@@ -210,6 +209,8 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         "n_not_run",
         "n_sensor_fault",
     )
+
+    _KIND = "metric"
 
     def __init__(
         self,
@@ -225,7 +226,7 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         n_not_run: int = 0,
         n_sensor_fault: int = 0,
     ) -> None:
-        self._rows = rows
+        super().__init__(rows)
         self.n_runs = n_runs
         self.settled = settled
         self.percentiles = percentiles
@@ -235,18 +236,6 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
         self.n_diverged = n_diverged
         self.n_not_run = n_not_run
         self.n_sensor_fault = n_sensor_fault
-
-    def __getitem__(self, name: str) -> Mapping[str, float]:
-        try:
-            return self._rows[name]
-        except KeyError:
-            raise KeyError(f"no metric {name!r}; the metrics are {', '.join(self._rows)}") from None
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._rows)
-
-    def __len__(self) -> int:
-        return len(self._rows)
 
     def _share(self, k: int) -> str:
         pct = 100.0 * k / self.n_runs if self.n_runs else math.nan
@@ -279,7 +268,7 @@ class MonteCarloSummary(Mapping[str, Mapping[str, float]]):
             "| " + " | ".join(head) + " |",
             "|" + "---|" * len(head),
         ]
-        for name, row in self._rows.items():
+        for name, row in self._items.items():
             unit = METRIC_UNITS.get(name, "fraction" if name.startswith("dev_") else "")
             cells = [name, unit, f"{int(row['n'])}", *(f"{row[k]:.6g}" for k in stats)]
             lines.append("| " + " | ".join(cells) + " |")
@@ -548,73 +537,89 @@ def montecarlo(
     scenario = scenario if scenario is not None else _native.Scenario()
     n = _check_count("n_runs", n_runs)
     progress = _check_progress(progress, executor)
-    opts: dict[str, Any] = {
-        "band": band,
-        "window": window,
-        "reaching_eps": reaching_eps,
-        "t_start": t_start,
-        "t_end": t_end,
-        "disturbance_at": disturbance_at,
-        "recovery_band": recovery_band,
-        "cutoff_hz": cutoff_hz,
-        "engine": engine,
-    }
-    spread: dict[str, Any] = {
+    opts = _metric_opts(
+        band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
+    )
+    opts["engine"] = engine
+    spread = _spread(uncertainty, uncertainty_abs)
+
+    def work(prog: _native.Progress) -> dict[str, Any]:
+        return dict(
+            _native.montecarlo(
+                controller,
+                scenario,
+                n,
+                da_max=da_max,
+                db_max=db_max,
+                dc_max=dc_max,
+                seed=seed,
+                n_threads=n_threads,
+                progress=prog,
+                **spread,
+                **opts,
+            )
+        )
+
+    def check() -> None:
+        _native.montecarlo(
+            controller, scenario, 0, da_max=da_max, db_max=db_max, dc_max=dc_max,
+            seed=seed, n_threads=n_threads, **spread, **opts,
+        )
+
+    def payload(start: int, count: int) -> dict[str, Any]:
+        return {
+            "kind": "montecarlo",
+            "controller": controller.to_json(),
+            "scenario": scenario.to_json(),
+            "count": count,
+            "start": start,
+            "seed": seed,
+            "da_max": da_max,
+            "db_max": db_max,
+            "dc_max": dc_max,
+            "spread": spread,
+            "n_threads": n_threads,
+            "metrics": opts,
+        }
+
+    return MonteCarloResult(
+        _dispatch(n, progress, executor, shards, "Monte Carlo", work, check, payload)
+    )
+
+
+def _spread(
+    uncertainty: float | Mapping[str, float] | None, uncertainty_abs: Mapping[str, float] | None
+) -> dict[str, Any]:
+    """The spread arguments of the native Monte Carlo calls, mappings as
+    plain dicts."""
+    return {
         "uncertainty": dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
         "uncertainty_abs": dict(uncertainty_abs) if uncertainty_abs is not None else None,
     }
+
+
+def _dispatch(
+    n: int,
+    progress: bool | _native.Progress,
+    executor: Executor | None,
+    shards: int | None,
+    desc: str,
+    work: Callable[[_native.Progress], dict[str, Any]],
+    check: Callable[[], None],
+    payload: Callable[[int, int], dict[str, Any]],
+) -> dict[str, Any]:
+    """The columns of ``n`` runs: ``work`` in a helper thread here, or,
+    with ``executor``, ``check`` first (every argument validated here, so
+    that a bad one raises in the caller rather than in a worker), then
+    shards of contiguous ranges, each the :func:`run_shard` of the JSON of
+    ``payload(start, count)``, merged in order."""
     if executor is None:
-
-        def work(prog: _native.Progress) -> dict[str, Any]:
-            return dict(
-                _native.montecarlo(
-                    controller,
-                    scenario,
-                    n,
-                    da_max=da_max,
-                    db_max=db_max,
-                    dc_max=dc_max,
-                    seed=seed,
-                    n_threads=n_threads,
-                    progress=prog,
-                    **spread,
-                    **opts,
-                )
-            )
-
-        return MonteCarloResult(_run_in_thread(work, n, progress, "Monte Carlo"))
-    if not isinstance(executor, Executor):
-        raise TypeError(
-            f"`executor` must be a concurrent.futures.Executor, not {type(executor).__name__}"
-        )
-    # Validate everything here, so that bad arguments raise in the caller
-    # rather than in a worker.
-    _native.montecarlo(
-        controller, scenario, 0, da_max=da_max, db_max=db_max, dc_max=dc_max,
-        seed=seed, n_threads=n_threads, **spread, **opts,
-    )
+        return _run_in_thread(work, n, progress, desc)
+    executor = _check_executor(executor)
+    check()
     ranges = _shard_ranges(n, _default_shards(executor) if shards is None else _check_shards(shards))
-    payloads = [
-        json.dumps(
-            {
-                "kind": "montecarlo",
-                "controller": controller.to_json(),
-                "scenario": scenario.to_json(),
-                "count": count,
-                "start": start,
-                "seed": seed,
-                "da_max": da_max,
-                "db_max": db_max,
-                "dc_max": dc_max,
-                "spread": spread,
-                "n_threads": n_threads,
-                "metrics": opts,
-            }
-        )
-        for start, count in ranges
-    ]
-    counts = [c for _, c in ranges]
-    return MonteCarloResult(_run_on_executor(executor, payloads, counts, progress is True, "Monte Carlo"))
+    payloads = [json.dumps(payload(start, count)) for start, count in ranges]
+    return _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, desc)
 
 
 def _check_shards(shards: object) -> int:
@@ -775,38 +780,29 @@ def sweep(
         band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
     )
     columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
-    if executor is None:
 
-        def work(prog: _native.Progress) -> dict[str, Any]:
-            return dict(
-                _native.sweep(
-                    controller, scenario, names, values, n_threads=n_threads, progress=prog, **opts
-                )
+    def work(prog: _native.Progress) -> dict[str, Any]:
+        return dict(
+            _native.sweep(
+                controller, scenario, names, values, n_threads=n_threads, progress=prog, **opts
             )
-
-        out = _run_in_thread(work, values.shape[0], progress, "sweep")
-    else:
-        executor = _check_executor(executor)
-        _native.sweep(controller, scenario, names, values[:0], n_threads=n_threads, **opts)
-        ranges = _shard_ranges(
-            values.shape[0], _default_shards(executor) if shards is None else _check_shards(shards)
         )
-        payloads = [
-            json.dumps(
-                {
-                    "kind": "sweep",
-                    "controller": controller.to_json(),
-                    "scenario": scenario.to_json(),
-                    "names": names,
-                    "values": values[start : start + count].tolist(),
-                    "n_threads": n_threads,
-                    "metrics": opts,
-                }
-            )
-            for start, count in ranges
-        ]
-        out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, "sweep")
-    columns.update(out)
+
+    def check() -> None:
+        _native.sweep(controller, scenario, names, values[:0], n_threads=n_threads, **opts)
+
+    def payload(start: int, count: int) -> dict[str, Any]:
+        return {
+            "kind": "sweep",
+            "controller": controller.to_json(),
+            "scenario": scenario.to_json(),
+            "names": names,
+            "values": values[start : start + count].tolist(),
+            "n_threads": n_threads,
+            "metrics": opts,
+        }
+
+    columns.update(_dispatch(values.shape[0], progress, executor, shards, "sweep", work, check, payload))
     return MonteCarloResult(columns)
 
 
@@ -879,37 +875,26 @@ def sweep_factory(
         band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
     )
     columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
-    if executor is None:
 
-        def work(prog: _native.Progress) -> dict[str, Any]:
-            return dict(
-                _native.sweep_controllers(
-                    controllers, scenario, n_threads=n_threads, progress=prog, **opts
-                )
-            )
-
-        out = _run_in_thread(work, len(controllers), progress, "sweep")
-    else:
-        executor = _check_executor(executor)
-        # every controller checked here, before any shard runs
-        _native.sweep_controllers(controllers, scenario, n_threads=n_threads, check_only=True, **opts)
-        ranges = _shard_ranges(
-            len(controllers), _default_shards(executor) if shards is None else _check_shards(shards)
+    def work(prog: _native.Progress) -> dict[str, Any]:
+        return dict(
+            _native.sweep_controllers(controllers, scenario, n_threads=n_threads, progress=prog, **opts)
         )
-        payloads = [
-            json.dumps(
-                {
-                    "kind": "controllers",
-                    "controllers": [c.to_json() for c in controllers[start : start + count]],
-                    "scenario": scenario.to_json(),
-                    "n_threads": n_threads,
-                    "metrics": opts,
-                }
-            )
-            for start, count in ranges
-        ]
-        out = _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, "sweep")
-    columns.update(out)
+
+    def check() -> None:
+        _native.sweep_controllers(controllers, scenario, n_threads=n_threads, check_only=True, **opts)
+
+    def payload(start: int, count: int) -> dict[str, Any]:
+        return {
+            "kind": "controllers",
+            "controllers": [c.to_json() for c in controllers[start : start + count]],
+            "scenario": scenario.to_json(),
+            "n_threads": n_threads,
+            "metrics": opts,
+        }
+
+    n = len(controllers)
+    columns.update(_dispatch(n, progress, executor, shards, "sweep", work, check, payload))
     return MonteCarloResult(columns)
 
 
@@ -941,8 +926,7 @@ def draw_scenarios(
             da_max=da_max,
             db_max=db_max,
             dc_max=dc_max,
-            uncertainty=dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
-            uncertainty_abs=dict(uncertainty_abs) if uncertainty_abs is not None else None,
+            **_spread(uncertainty, uncertainty_abs),
             seed=seed,
             start=_check_count("start", start),
         )
@@ -981,8 +965,7 @@ def draw_plants(
             da_max=da_max,
             db_max=db_max,
             dc_max=dc_max,
-            uncertainty=dict(uncertainty) if isinstance(uncertainty, Mapping) else uncertainty,
-            uncertainty_abs=dict(uncertainty_abs) if uncertainty_abs is not None else None,
+            **_spread(uncertainty, uncertainty_abs),
             seed=seed,
             start=_check_count("start", start),
         )

@@ -118,6 +118,31 @@ pub fn clamp_sym<T: Real>(x: T, limit: T) -> T {
     }
 }
 
+/// Asserts `|got - want| <= tol`, `got` compared in f64.
+#[cfg(test)]
+pub(crate) fn assert_close<T: Real>(got: T, want: f64, tol: f64) {
+    let g = got.to_f64_lossless();
+    assert!((g - want).abs() <= tol, "got {g}, want {want} (tol {tol})");
+}
+
+/// Defines each `#[test] fn name` as the generic check `check` run in both
+/// precisions, `check::<f32>()` then `check::<f64>()`; with
+/// `check(tol32, tol64)` each run gets its precision's tolerance.
+#[cfg(test)]
+macro_rules! test_in_f32_and_f64 {
+    ($($name:ident => $check:ident $(($tol32:expr, $tol64:expr))?;)+) => {
+        $(
+            #[test]
+            fn $name() {
+                $check::<f32>($($tol32)?);
+                $check::<f64>($($tol64)?);
+            }
+        )+
+    };
+}
+#[cfg(test)]
+pub(crate) use test_in_f32_and_f64;
+
 #[cfg(test)]
 mod tests {
     use super::*;

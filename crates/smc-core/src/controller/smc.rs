@@ -147,16 +147,7 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
         next.last_u = u;
         self.state = next;
         self.faults.clear();
-        Output {
-            u,
-            u_eq,
-            u_sw,
-            s,
-            s_dot,
-            e: inp.e,
-            e_dot: inp.e_dot,
-            status,
-        }
+        inp.output(u, u_eq, u_sw, s, s_dot, status)
     }
     fn reset(&mut self) {
         self.state = SmcState::default();
@@ -194,14 +185,8 @@ mod tests {
         assert!(ok(o.u, 1.060_790_754_257_907_6));
     }
 
-    #[test]
-    fn hand_computed_f64() {
-        hand_computed::<f64>(1e-12);
-    }
-
-    #[test]
-    fn hand_computed_f32() {
-        hand_computed::<f32>(2e-5);
+    crate::real::test_in_f32_and_f64! {
+        hand_computed_steps => hand_computed(2e-5, 1e-12);
     }
 
     #[test]

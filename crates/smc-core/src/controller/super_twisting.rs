@@ -250,16 +250,7 @@ impl<T: Real> SuperTwisting<T> {
         self.surface
             .advance(&mut next.surface, inp.e, inp.e_dot, windup);
         next.last_u = u;
-        let out = Output {
-            u,
-            u_eq,
-            u_sw,
-            s,
-            s_dot,
-            e: inp.e,
-            e_dot: inp.e_dot,
-            status,
-        };
+        let out = inp.output(u, u_eq, u_sw, s, s_dot, status);
         Some((out, next))
     }
 
@@ -358,14 +349,8 @@ mod tests {
         ));
     }
 
-    #[test]
-    fn hand_computed_f64() {
-        hand_computed::<f64>(1e-12);
-    }
-
-    #[test]
-    fn hand_computed_f32() {
-        hand_computed::<f32>(2e-5);
+    crate::real::test_in_f32_and_f64! {
+        hand_computed_steps => hand_computed(2e-5, 1e-12);
     }
 
     #[test]

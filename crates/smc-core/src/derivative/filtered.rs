@@ -114,42 +114,14 @@ impl<T: Real> DerivativeEstimator<T> for FilteredDifference<T> {
         self.d
     }
 
-    fn init(&mut self, y: T, y_dot: T) {
-        if y.is_finite() {
-            self.y_prev = y;
-            self.d = if y_dot.is_finite() { y_dot } else { T::zero() };
-            self.started = true;
-        }
-    }
-
-    fn reset(&mut self) {
-        self.y_prev = T::zero();
-        self.d = T::zero();
-        self.started = false;
-    }
-
-    fn estimate(&self) -> T {
-        self.d
-    }
-
-    fn is_started(&self) -> bool {
-        self.started
-    }
-
-    fn dt(&self) -> T {
-        self.dt
-    }
+    super::tracked_state_methods!(y_prev, d);
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::Error;
-
-    fn close<T: Real>(got: T, want: f64, tol: f64) {
-        let g = got.to_f64_lossless();
-        assert!((g - want).abs() <= tol, "got {g}, want {want} (tol {tol})");
-    }
+    use crate::real::assert_close as close;
 
     /// dt = 0.1, tau = 0.1, a = exp(-1) = 0.36787944117144233.
     /// y = 0, 1, 3, 3:
@@ -175,10 +147,8 @@ mod tests {
         close(f.estimate(), 0.367_879_441_171_442_33 * d2, tol * 30.0);
     }
 
-    #[test]
-    fn hand_computed_steps() {
-        hand_steps::<f32>(1e-6);
-        hand_steps::<f64>(1e-13);
+    crate::real::test_in_f32_and_f64! {
+        hand_computed_steps => hand_steps(1e-6, 1e-13);
     }
 
     /// tau = 0 is the plain backward difference: y = 1, 1.5, 1.25 at
@@ -191,10 +161,8 @@ mod tests {
         assert_eq!(f.update(T::c(1.25)), T::c(-0.5));
     }
 
-    #[test]
-    fn plain_difference() {
-        plain::<f32>();
-        plain::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        plain_difference => plain;
     }
 
     /// A ramp of slope 3 starting at an offset: the first estimate is 0
@@ -247,10 +215,8 @@ mod tests {
         assert!(f.is_started());
     }
 
-    #[test]
-    fn non_finite_samples_keep_state() {
-        faults::<f32>();
-        faults::<f64>();
+    crate::real::test_in_f32_and_f64! {
+        non_finite_samples_keep_state => faults;
     }
 
     #[test]
