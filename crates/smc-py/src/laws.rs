@@ -109,18 +109,12 @@ py_family! {
         /// The formula's text.
         #[getter]
         fn expr(slf: PyRef<'_, Self>) -> String {
-            match slf.as_super().spec {
-                SwitchingSpec::FormulaSwitching { expr, .. } => expr.as_str().to_owned(),
-                _ => String::new(),
-            }
+            formula_expr(slf.as_super().spec.as_formula())
         }
         /// The parameters, by name.
         #[getter]
         fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
-            match slf.as_super().spec {
-                SwitchingSpec::FormulaSwitching { params, .. } => params_dict(slf.py(), &params),
-                _ => Ok(PyDict::new(slf.py())),
-            }
+            formula_params(slf.py(), slf.as_super().spec.as_formula())
         }
     }
 }
@@ -245,18 +239,12 @@ py_family! {
         /// The formula's text.
         #[getter]
         fn expr(slf: PyRef<'_, Self>) -> String {
-            match slf.as_super().spec {
-                ReachingSpec::FormulaRate { expr, .. } => expr.as_str().to_owned(),
-                _ => String::new(),
-            }
+            formula_expr(slf.as_super().spec.as_formula())
         }
         /// The parameters, by name.
         #[getter]
         fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
-            match slf.as_super().spec {
-                ReachingSpec::FormulaRate { params, .. } => params_dict(slf.py(), &params),
-                _ => Ok(PyDict::new(slf.py())),
-            }
+            formula_params(slf.py(), slf.as_super().spec.as_formula())
         }
     }
 }
@@ -341,10 +329,16 @@ fn formula_err(f: &Formula, var: &str, e: ParamError) -> PyErr {
     crate::convert::value_error(format!("formula `{text}`: {why}"))
 }
 
-/// The parameters as a dict, in their order.
-fn params_dict<'py>(py: Python<'py>, p: &Params) -> PyResult<Bound<'py, PyDict>> {
+/// The text of the formula `f` of a member's spec (empty for none).
+fn formula_expr(f: Option<Formula>) -> String {
+    f.map(|f| f.expr.as_str().to_owned()).unwrap_or_default()
+}
+
+/// The parameters of the formula `f` of a member's spec as a dict, in
+/// their order (empty for none).
+fn formula_params(py: Python<'_>, f: Option<Formula>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    for (n, v) in p.iter() {
+    for (n, v) in f.iter().flat_map(|f| f.params.iter()) {
         d.set_item(n, v)?;
     }
     Ok(d)

@@ -77,6 +77,15 @@ impl ReachingSpec {
         Ok(Self::FormulaRate { expr, params })
     }
 
+    /// The formula of a [`ReachingSpec::FormulaRate`], `None` for the
+    /// other members.
+    pub fn as_formula(&self) -> Option<Formula> {
+        match *self {
+            Self::FormulaRate { expr, params } => Some(Formula { expr, params }),
+            _ => None,
+        }
+    }
+
     /// The example of [`ReachingSpec::FormulaRate`]: the adaptive power rate.
     fn formula_example() -> Self {
         Self::formula(

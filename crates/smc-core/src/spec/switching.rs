@@ -50,6 +50,15 @@ impl SwitchingSpec {
         Ok(Self::FormulaSwitching { expr, params })
     }
 
+    /// The formula of a [`SwitchingSpec::FormulaSwitching`], `None` for
+    /// the other members.
+    pub fn as_formula(&self) -> Option<Formula> {
+        match *self {
+            Self::FormulaSwitching { expr, params } => Some(Formula { expr, params }),
+            _ => None,
+        }
+    }
+
     /// The example of [`SwitchingSpec::FormulaSwitching`].
     fn formula_example() -> Self {
         Self::formula("x/sqrt(x^2 + delta^2)", &[("delta", 0.2)]).unwrap_or(Self::Sign)
