@@ -151,13 +151,16 @@ impl Counter for Modulus {
     }
 }
 
-/// The counter of `encoder`: a power of two (`2^counter_bits`, or a
-/// counter modulus that is a power of two) or another modulus.
+/// The counter of `encoder`: `2^counter_bits` (also a counter modulus
+/// equal to it), or another modulus. A power-of-two modulus below the
+/// register's width takes the modular path, which refuses a raw value at
+/// or beyond the modulus; a mask would take it for a count.
 pub(crate) const fn of(encoder: &Encoder) -> Result<PowerOfTwo, Modulus> {
+    let bits = encoder.counter_bits as u32;
     match encoder.counter_modulus {
-        Some(n) if !n.is_power_of_two() => Err(Modulus(n)),
-        Some(n) => Ok(PowerOfTwo::of_bits(n.trailing_zeros())),
-        None => Ok(PowerOfTwo::of_bits(encoder.counter_bits as u32)),
+        Some(n) if bits < 32 && n == 1 << bits => Ok(PowerOfTwo::of_bits(bits)),
+        Some(n) => Err(Modulus(n)),
+        None => Ok(PowerOfTwo::of_bits(bits)),
     }
 }
 
@@ -301,7 +304,8 @@ mod tests {
         assert_eq!(of(&e), Ok(PowerOfTwo::of_bits(16)));
         assert_eq!(of(&e.modulo(4000).unwrap()), Err(Modulus(4000)));
         assert_eq!(of(&e.modulo(65_536).unwrap()), Ok(PowerOfTwo::of_bits(16)));
-        assert_eq!(of(&e.modulo(1024).unwrap()), Ok(PowerOfTwo::of_bits(10)));
+        // a power of two below the width refuses the raw values beyond it
+        assert_eq!(of(&e.modulo(1024).unwrap()), Err(Modulus(1024)));
         let e32 = Encoder::with_modulus(4000, 3).unwrap();
         assert_eq!(of(&e32), Err(Modulus(3)));
     }

@@ -71,10 +71,12 @@ pub use tracking::TrackingObserver;
 /// simulated sensor) takes the difference of two counts modulo the
 /// counter's [`modulus`](Self::modulus), read as signed in `[-N/2, N/2)`
 /// ([`difference`](Self::difference)), so the counter may wrap any number
-/// of times. A `2^bits` counter (also a `counter_modulus` that is a power
-/// of two) is computed with a mask and a sign-extending shift; any other
-/// modulus with compares and adds. With a `counter_modulus`, a raw value
-/// at or beyond it is no count the counter can hold: an observer does not
+/// of times. A `2^bits` counter (also a `counter_modulus` equal to
+/// `2^counter_bits`) is computed with a mask and a sign-extending shift,
+/// which ignores the bits of a raw value above the counter's width; any
+/// other modulus (a power of two below the width too) with compares and
+/// adds. With a `counter_modulus` below `2^counter_bits`, a raw value at
+/// or beyond it is no count the counter can hold: an observer does not
 /// start on it and, once started, takes the count its prediction expects
 /// instead; the supervisor takes it for a glitch.
 ///

@@ -376,6 +376,29 @@ fn a_value_beyond_the_modulus_is_no_count() {
     assert!(anchor < 4000);
 }
 
+/// A power-of-two modulus below the register's width refuses the values
+/// at or beyond it too (a mask would read 65536 as the count 0); at the
+/// register's width it is the mask, whose register holds no such value.
+#[test]
+fn a_power_of_two_modulus_below_the_width_is_a_modulus() {
+    let d = Design::<f64>::paper();
+    let en = Encoder::with_modulus(65_536, 65_536).unwrap();
+    let mut m = ModelObserver::designed(&d, en).unwrap();
+    let mut t = TrackingObserver::new(en, 1e-4, 1000.0).unwrap();
+    for bad in [65_536, 65_537, u32::MAX] {
+        assert_eq!(m.update(bad), Estimate::default());
+        assert_eq!(t.update(bad), Estimate::default());
+        assert!(!m.is_started() && !t.is_started());
+    }
+    assert_eq!(en.difference(65_536, 0), None);
+    assert_eq!(en.difference(1, 65_535), Some(2));
+    m.update(0);
+    assert!(m.is_started());
+    let limits = crate::observer::Limits::designed(&d, en).unwrap();
+    let mut s = crate::observer::Supervisor::new(limits, en).unwrap();
+    assert_eq!(s.count(65_536, 0.0), 65_536);
+}
+
 /// A glitch of any size gives finite estimates, and its effect decays:
 /// 2000 samples later the estimate is back within 1e-9 krpm of the
 /// glitch-free run.
