@@ -42,6 +42,22 @@ fn ticks_between(start: u32, end: u32) -> u32 {
     start.wrapping_sub(end) & SYST_MASK
 }
 
+/// `reset`, `dt` and `u_max` of a measuring wrapper: those of its
+/// `inner` controller.
+macro_rules! forward_to_inner {
+    () => {
+        fn reset(&mut self) {
+            self.inner.reset()
+        }
+        fn dt(&self) -> f32 {
+            self.inner.dt()
+        }
+        fn u_max(&self) -> f32 {
+            self.inner.u_max()
+        }
+    };
+}
+
 /// Times each step with SysTick. The counter wraps every 2^24 ticks; one
 /// step is far shorter, so the difference of two reads is exact.
 struct Timed<C> {
@@ -65,15 +81,7 @@ impl<C: Controller<f32>> Controller<f32> for Timed<C> {
         self.max = self.max.max(dt);
         out
     }
-    fn reset(&mut self) {
-        self.inner.reset()
-    }
-    fn dt(&self) -> f32 {
-        self.inner.dt()
-    }
-    fn u_max(&self) -> f32 {
-        self.inner.u_max()
-    }
+    forward_to_inner!();
 }
 
 impl<C: Supervision> Supervision for Timed<C> {
@@ -129,15 +137,7 @@ impl<C: Controller<f32>> Controller<f32> for StackProbe<C> {
         self.max_used = self.max_used.max(sp - lowest);
         out
     }
-    fn reset(&mut self) {
-        self.inner.reset()
-    }
-    fn dt(&self) -> f32 {
-        self.inner.dt()
-    }
-    fn u_max(&self) -> f32 {
-        self.inner.u_max()
-    }
+    forward_to_inner!();
 }
 
 impl<C: Supervision> Supervision for StackProbe<C> {
