@@ -76,11 +76,18 @@ macro_rules! fault_policy_methods {
 }
 pub(crate) use fault_policy_methods;
 
-/// `Controller::dt` and `Controller::u_max` for a controller whose field
-/// `plant` is its [`Plant`]: one definition for every model-based
-/// controller.
-macro_rules! plant_timing {
-    () => {
+/// `Controller::reset`, `Controller::dt` and `Controller::u_max` for a
+/// controller whose fields are `state` (its control state, reset to the
+/// default), `faults` (its [`FaultGuard`], cleared), `plant` (its
+/// [`Plant`]) and the flags `$flag` (cleared): one definition for every
+/// model-based controller.
+macro_rules! reset_and_timing {
+    ($($flag:ident),*) => {
+        fn reset(&mut self) {
+            self.state = Default::default();
+            self.faults.clear();
+            $(self.$flag = false;)*
+        }
         fn dt(&self) -> T {
             self.plant.dt
         }
@@ -89,7 +96,7 @@ macro_rules! plant_timing {
         }
     };
 }
-pub(crate) use plant_timing;
+pub(crate) use reset_and_timing;
 
 /// The fault policy of a controller and its count of consecutive faulted
 /// steps (kept apart from the control state, which a fault never changes).

@@ -648,11 +648,7 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
         }
         self.faults.output(self.state.last_u)
     }
-    fn reset(&mut self) {
-        self.state = SecondOrderState::default();
-        self.faults.clear();
-    }
-    super::common::plant_timing!();
+    super::common::reset_and_timing!();
 }
 
 #[cfg(test)]

@@ -149,11 +149,7 @@ impl<T: Real, R: ReachingLaw<T>> Controller<T> for Smc<T, R> {
         self.faults.clear();
         inp.output(u, u_eq, u_sw, s, s_dot, status)
     }
-    fn reset(&mut self) {
-        self.state = SmcState::default();
-        self.faults.clear();
-    }
-    super::common::plant_timing!();
+    super::common::reset_and_timing!();
 }
 
 #[cfg(test)]

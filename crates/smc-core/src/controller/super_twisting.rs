@@ -308,12 +308,7 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
             None => self.faults.output(self.state.last_u),
         }
     }
-    fn reset(&mut self) {
-        self.state = SuperTwistingState::default();
-        self.faults.clear();
-        self.rebase = false;
-    }
-    super::common::plant_timing!();
+    super::common::reset_and_timing!(rebase);
 }
 
 #[cfg(test)]
