@@ -76,6 +76,26 @@ macro_rules! fault_policy_methods {
 }
 pub(crate) use fault_policy_methods;
 
+/// The live re-tuning of a controller with the fields `state`, `faults`
+/// and `rebase`: it becomes `$fresh` (the controller of the new
+/// configuration, built first so that an error leaves it unchanged) with
+/// its control state and fault count kept, and, once started, the next
+/// step rebased onto the new law. One definition for every re-tunable
+/// controller with a rebase.
+macro_rules! retune_keeping_state {
+    ($this:ident, $fresh:expr) => {{
+        let fresh = $fresh;
+        let (state, faults) = ($this.state, $this.faults);
+        *$this = Self {
+            state,
+            faults,
+            rebase: state.started,
+            ..fresh
+        };
+    }};
+}
+pub(crate) use retune_keeping_state;
+
 /// `Controller::reset`, `Controller::dt` and `Controller::u_max` for a
 /// controller whose fields are `state` (its control state, reset to the
 /// default), `faults` (its [`FaultGuard`], cleared), `plant` (its

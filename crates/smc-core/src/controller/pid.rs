@@ -235,14 +235,7 @@ impl<T: Real> Pid<T> {
     /// integral to move, and `u` follows the new gains at once). The
     /// derivative filter's state is kept.
     pub fn set_config(&mut self, config: PidConfig<T>) -> Result<()> {
-        let fresh = Self::new(config)?;
-        let (state, faults) = (self.state, self.faults);
-        *self = Self {
-            state,
-            faults,
-            rebase: state.started,
-            ..fresh
-        };
+        super::common::retune_keeping_state!(self, Self::new(config)?);
         Ok(())
     }
 

@@ -166,14 +166,10 @@ impl<T: Real> SuperTwisting<T> {
     /// new law (`v` is the only state that shapes `u`, so it is the one
     /// moved).
     pub fn set_config(&mut self, config: SuperTwistingConfig<T>) -> Result<()> {
-        let fresh = Self::with_discretisation(config, self.discretisation)?;
-        let (state, faults) = (self.state, self.faults);
-        *self = Self {
-            state,
-            faults,
-            rebase: state.started,
-            ..fresh
-        };
+        super::common::retune_keeping_state!(
+            self,
+            Self::with_discretisation(config, self.discretisation)?
+        );
         Ok(())
     }
 
