@@ -281,18 +281,7 @@ fn disturbance_specs(obj: &Bound<'_, PyAny>) -> PyResult<Vec<DisturbanceSpec>> {
             crate::convert::type_name(obj)
         ))
     };
-    let mut v = Vec::new();
-    for item in obj.try_iter().map_err(|_| not_one())? {
-        let item = item?;
-        let d = item.cast::<Disturbance>().map_err(|_| {
-            crate::convert::type_error(format!(
-                "`disturbance` must hold disturbances, not {}",
-                crate::convert::type_name(&item)
-            ))
-        })?;
-        v.push(d.get().spec);
-    }
-    Ok(v)
+    crate::signals::disturbance_sequence(obj, "disturbance", not_one)
 }
 
 py_family! {

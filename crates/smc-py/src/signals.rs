@@ -181,6 +181,28 @@ py_family! {
         => DisturbanceSpec::Noise { rms, bandwidth, seed: seed_arg(seed)? }; {}
 }
 
+/// The specs of the disturbances in the sequence `obj`, the argument
+/// `name`: `not_a_sequence()` when it is not one, a `TypeError` naming
+/// `name` for an item that is not a disturbance.
+pub(crate) fn disturbance_sequence(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    not_a_sequence: impl FnOnce() -> PyErr,
+) -> PyResult<Vec<DisturbanceSpec>> {
+    let mut v = Vec::new();
+    for item in obj.try_iter().map_err(|_| not_a_sequence())? {
+        let item = item?;
+        let d = item.cast::<Disturbance>().map_err(|_| {
+            crate::convert::type_error(format!(
+                "`{name}` must hold disturbances, not {}",
+                crate::convert::type_name(&item)
+            ))
+        })?;
+        v.push(d.get().spec);
+    }
+    Ok(v)
+}
+
 /// The `seed` argument: a non-negative integer below 2^64, 0 when omitted.
 fn seed_arg(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
     Ok(seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0))

@@ -10,8 +10,7 @@ use crate::convert::{json_err, sim_err, u32_arg, value_error};
 use crate::data::{to_json, to_py};
 use crate::dynamics::{Plant, plant_object};
 use crate::signals::{
-    Disturbance, Reference, Sensor, Uncertainty, disturbance_object, reference_object,
-    uncertainty_object,
+    Reference, Sensor, Uncertainty, disturbance_object, reference_object, uncertainty_object,
 };
 
 /// A closed-loop simulation, plain data: plant, uncertainty, disturbances,
@@ -60,20 +59,9 @@ impl Scenario {
             spec.uncertainty = u.spec;
         }
         if let Some(ds) = disturbances {
-            let mut v = Vec::new();
-            for item in ds.try_iter().map_err(|_| {
+            spec.disturbances = crate::signals::disturbance_sequence(ds, "disturbances", || {
                 crate::convert::type_error("`disturbances` must be a sequence of disturbances")
-            })? {
-                let item = item?;
-                let d = item.cast::<Disturbance>().map_err(|_| {
-                    crate::convert::type_error(format!(
-                        "`disturbances` must hold disturbances, not {}",
-                        crate::convert::type_name(&item)
-                    ))
-                })?;
-                v.push(d.get().spec);
-            }
-            spec.disturbances = v;
+            })?;
         }
         if let Some(s) = sensor {
             spec.sensor = s.spec;
