@@ -99,34 +99,39 @@ pub fn steady_state_error(
         .map_err(metric_err)
 }
 
+/// `metric` of the series `(t, name, x)`; invalid input raises
+/// `ValueError` naming the parameter.
+fn series_metric(
+    t: &Bound<'_, PyAny>,
+    name: &'static str,
+    x: &Bound<'_, PyAny>,
+    metric: fn(&m::Series<'_>) -> f64,
+) -> PyResult<f64> {
+    let (t, x) = (arr("t", t)?, arr(name, x)?);
+    m::Series::new(&t, name, &x)
+        .map(|x| metric(&x))
+        .map_err(metric_err)
+}
+
 /// `int |e| dt` (trapezoidal).
 #[pyfunction]
 #[pyo3(signature = (t, e))]
 pub fn iae(t: &Bound<'_, PyAny>, e: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let (t, e) = (arr("t", t)?, arr("e", e)?);
-    m::Series::new(&t, "e", &e)
-        .map(|e| e.iae())
-        .map_err(metric_err)
+    series_metric(t, "e", e, |x| x.iae())
 }
 
 /// `int e^2 dt` (trapezoidal).
 #[pyfunction]
 #[pyo3(signature = (t, e))]
 pub fn ise(t: &Bound<'_, PyAny>, e: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let (t, e) = (arr("t", t)?, arr("e", e)?);
-    m::Series::new(&t, "e", &e)
-        .map(|e| e.ise())
-        .map_err(metric_err)
+    series_metric(t, "e", e, |x| x.ise())
 }
 
 /// `int (t - t0) |e| dt` (trapezoidal).
 #[pyfunction]
 #[pyo3(signature = (t, e))]
 pub fn itae(t: &Bound<'_, PyAny>, e: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let (t, e) = (arr("t", t)?, arr("e", e)?);
-    m::Series::new(&t, "e", &e)
-        .map(|e| e.itae())
-        .map_err(metric_err)
+    series_metric(t, "e", e, |x| x.itae())
 }
 
 /// `sum |u[k+1] - u[k]|` (V): chattering.
@@ -143,10 +148,7 @@ pub fn total_variation(u: &Bound<'_, PyAny>) -> PyResult<f64> {
 #[pyfunction]
 #[pyo3(signature = (t, u))]
 pub fn control_energy(t: &Bound<'_, PyAny>, u: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let (t, u) = (arr("t", t)?, arr("u", u)?);
-    m::Series::new(&t, "u", &u)
-        .map(|u| u.control_energy())
-        .map_err(metric_err)
+    series_metric(t, "u", u, |x| x.control_energy())
 }
 
 /// First time (s from `t[0]`) from which `|s| <= eps` holds to the end;
