@@ -8,6 +8,8 @@
 //! the lane-wise power). Throughput is in lane-steps (one sample of one run), so the
 //! reported time per element is the cost of one lane-step.
 
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -17,13 +19,6 @@ use motor_plant::controllers::{SurfaceSpec, SwitchingSpec};
 use motor_plant::rng::Rng;
 use motor_plant::{ControllerSetup, ControllerSpec, Scenario};
 use smc_core::NominalModel;
-
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(3))
-        .sample_size(20)
-}
 
 /// `LANES` plants with `dB`, `dC` drawn within 20 % of `Bn`, `Cn`.
 fn plants() -> Vec<Coefficients> {
@@ -94,7 +89,7 @@ fn batch(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = config();
+    config = common::config(Duration::from_secs(3), 20);
     targets = batch
 }
 criterion_main!(benches);

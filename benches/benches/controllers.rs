@@ -14,6 +14,8 @@
 //! it runs (`motor_plant::cpu`): left dirty by whatever ran before, they
 //! make the same step take 1.5x its time.
 
+mod common;
+
 use std::hint::black_box;
 use std::time::{Duration, SystemTime};
 
@@ -26,13 +28,6 @@ use smc_core::{Controller, Design, Real};
 
 /// Settings that keep the whole `cargo bench` within a few minutes on two
 /// cores: 50 samples over 2 s after 0.5 s of warm-up per benchmark.
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(50)
-}
-
 /// Names of the precisions, used in the group names.
 trait Precision: Real {
     const NAME: &'static str;
@@ -110,16 +105,19 @@ fn steps(c: &mut Criterion) {
     g.finish();
 }
 
-fn law<T: Real, R: ReachingLaw<T>>(
+/// Benchmarks `f` of `subject` (behind `black_box`) on the replayed
+/// samples `xs`, one per iteration.
+fn replay<T: Real, S>(
     g: &mut BenchmarkGroup<'_, WallTime>,
     id: &str,
-    law: R,
-    tr: &Trajectory<T>,
+    subject: S,
+    xs: &[T],
+    f: impl Fn(&S, T) -> T,
 ) {
-    let law = black_box(law);
-    let mut cycle = Cycle::new(tr.len());
+    let subject = black_box(subject);
+    let mut cycle = Cycle::new(xs.len());
     bench(g, id, |b| {
-        b.iter(|| law.rate(black_box(tr.s[cycle.next_index()])))
+        b.iter(|| f(&subject, black_box(xs[cycle.next_index()])))
     });
 }
 
@@ -128,13 +126,13 @@ fn laws_of<T: Precision>(c: &mut Criterion) {
     let d = Design::<T>::paper();
     let mut g = c.benchmark_group(format!("reaching_{}", T::NAME));
     let sign_rate = ConstantRate::new(d.k, Sign).expect("k > 0");
-    law(&mut g, "constant_rate", sign_rate, &tr);
+    replay(&mut g, "constant_rate", sign_rate, &tr.s, |l, s| l.rate(s));
     let exp = Exponential::new(d.k, d.beta, Sign).expect("k, beta > 0");
-    law(&mut g, "exponential", exp, &tr);
+    replay(&mut g, "exponential", exp, &tr.s, |l, s| l.rate(s));
     let pr = PowerRate::new(d.k, d.alpha).expect("valid");
-    law(&mut g, "power_rate", pr, &tr);
+    replay(&mut g, "power_rate", pr, &tr.s, |l, s| l.rate(s));
     let dp = DoublePower::new(d.k, T::c(1.5), d.k, d.alpha).expect("valid");
-    law(&mut g, "double_power", dp, &tr);
+    replay(&mut g, "double_power", dp, &tr.s, |l, s| l.rate(s));
     g.finish();
 }
 
@@ -143,33 +141,17 @@ fn laws(c: &mut Criterion) {
     laws_of::<f64>(c);
 }
 
-fn switch<T: Real, W: SwitchingFunction<T>>(
-    g: &mut BenchmarkGroup<'_, WallTime>,
-    id: &str,
-    w: W,
-    tr: &Trajectory<T>,
-) {
-    let w = black_box(w);
-    let mut cycle = Cycle::new(tr.len());
-    bench(g, id, |b| {
-        b.iter(|| w.eval(black_box(tr.s_dot[cycle.next_index()])))
-    });
-}
-
 fn switching_of<T: Precision>(c: &mut Criterion) {
     let tr = Trajectory::<T>::record();
     let omega = Design::<T>::paper().omega;
     let mut g = c.benchmark_group(format!("switching_{}", T::NAME));
-    switch(&mut g, "sign", Sign, &tr);
-    switch(&mut g, "tanh", Tanh::new(omega).expect("omega > 0"), &tr);
+    replay(&mut g, "sign", Sign, &tr.s_dot, |w, x| w.eval(x));
+    let tanh = Tanh::new(omega).expect("omega > 0");
+    replay(&mut g, "tanh", tanh, &tr.s_dot, |w, x| w.eval(x));
     let sat = Saturation::new(omega).expect("omega > 0");
-    switch(&mut g, "saturation", sat, &tr);
-    switch(
-        &mut g,
-        "smooth",
-        Smooth::new(omega).expect("omega > 0"),
-        &tr,
-    );
+    replay(&mut g, "saturation", sat, &tr.s_dot, |w, x| w.eval(x));
+    let smooth = Smooth::new(omega).expect("omega > 0");
+    replay(&mut g, "smooth", smooth, &tr.s_dot, |w, x| w.eval(x));
     g.finish();
 }
 
@@ -223,7 +205,7 @@ fn floors(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = config();
+    config = common::config(Duration::from_secs(2), 50);
     targets = steps, laws, switching, floors
 }
 

@@ -4,6 +4,8 @@
 //! `motor_plant::simulate` (fresh buffers) and `simulate_into` (reused). The binary ends with the per-sample cost of the
 //! whole runs from the estimates of this run.
 
+mod common;
+
 use std::hint::black_box;
 use std::time::{Duration, SystemTime};
 
@@ -11,13 +13,6 @@ use criterion::{Criterion, Throughput, criterion_group};
 use motor_plant::{DriveParams, DrivePlant, NominalPlant, Plant, PlantSpec, Scenario};
 use smc_benches::{Cycle, estimates};
 use smc_core::{Controller, Measurement, NominalModel, Output, RPM_PER_UNIT, Reference};
-
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(50)
-}
 
 /// Voltages replayed by the RK4 benchmarks: a deterministic sweep over
 /// `[-12, 12]` V, so that every step integrates a different input.
@@ -137,7 +132,7 @@ fn whole_runs(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = config();
+    config = common::config(Duration::from_secs(2), 50);
     targets = rk4, closed_loop_step, whole_runs
 }
 
