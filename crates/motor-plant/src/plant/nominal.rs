@@ -262,18 +262,15 @@ impl Plant<2> for NominalPlant {
 mod tests {
     use super::*;
 
+    /// The paper's plant with the deviations `da`, `db`, `dc`.
+    fn deviated(da: f64, db: f64, dc: f64) -> Result<NominalPlant, ParamError> {
+        NominalPlant::with_deviations(&NominalModel::paper(), &Deviations { da, db, dc })
+    }
+
     #[test]
     fn deviations_enter_as_in_eq3() {
         let m = NominalModel::<f64>::paper();
-        let p = NominalPlant::with_deviations(
-            &m,
-            &Deviations {
-                da: 1.0,
-                db: 2.0,
-                dc: 3.0,
-            },
-        )
-        .expect("valid");
+        let p = deviated(1.0, 2.0, 3.0).expect("valid");
         let x = Vector2::new(0.5, 10.0);
         let dx = p.derivative(&x, 1.0, 4.0);
         let expect = -(m.an + 1.0) * 10.0 - (m.bn + 2.0) * 0.5 + (m.cn + 3.0) + 4.0;
@@ -283,26 +280,9 @@ mod tests {
 
     #[test]
     fn bad_deviation_named() {
-        let m = NominalModel::<f64>::paper();
-        let e = NominalPlant::with_deviations(
-            &m,
-            &Deviations {
-                da: 0.0,
-                db: 0.0,
-                dc: -1e4,
-            },
-        )
-        .expect_err("Cn + dC < 0");
+        let e = deviated(0.0, 0.0, -1e4).expect_err("Cn + dC < 0");
         assert_eq!(e.name(), "uncertainty.dc");
-        let e = NominalPlant::with_deviations(
-            &m,
-            &Deviations {
-                da: f64::NAN,
-                db: 0.0,
-                dc: 0.0,
-            },
-        )
-        .expect_err("nan");
+        let e = deviated(f64::NAN, 0.0, 0.0).expect_err("nan");
         assert_eq!(e, ParamError::NonFinite("uncertainty.da"));
     }
 }
