@@ -100,14 +100,9 @@ impl<T: Real> DerivativeEstimator<T> for FilteredDifference<T> {
     /// initialises (estimate 0). A non-finite `y`, or a difference that
     /// overflows, leaves the state untouched and returns the last estimate.
     fn update(&mut self, y: T) -> T {
-        if !y.is_finite() {
-            return self.d;
-        }
-        if !self.started {
-            self.init(y, T::zero());
-            return self.d;
-        }
-        if let Some(d) = step(self.a, self.dt, self.y_prev, self.d, y) {
+        if super::steps_on(self, y)
+            && let Some(d) = step(self.a, self.dt, self.y_prev, self.d, y)
+        {
             self.y_prev = y;
             self.d = d;
         }

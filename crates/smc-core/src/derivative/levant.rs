@@ -143,11 +143,7 @@ impl<T: Real> DerivativeEstimator<T> for Levant<T> {
     /// result would not be finite) leaves the state untouched and returns
     /// the last estimate.
     fn update(&mut self, y: T) -> T {
-        if !y.is_finite() {
-            return self.z1;
-        }
-        if !self.started {
-            self.init(y, T::zero());
+        if !super::steps_on(self, y) {
             return self.z1;
         }
         let (mut z0, mut z1) = (self.z0, self.z1);

@@ -28,6 +28,21 @@ use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::error::Result;
 use crate::real::Real;
 
+/// Whether `update` steps on the sample `y`: not when it is non-finite
+/// (the state is kept) nor when it is the first after construction or
+/// reset (it initialises `estimator`, estimate 0).
+#[inline(always)]
+pub(crate) fn steps_on<T: Real>(estimator: &mut impl DerivativeEstimator<T>, y: T) -> bool {
+    if !y.is_finite() {
+        return false;
+    }
+    if !estimator.is_started() {
+        estimator.init(y, T::zero());
+        return false;
+    }
+    true
+}
+
 /// `init`, `reset`, `estimate`, `is_started` and `dt` of an estimator that
 /// tracks the signal in the field `$y` and its derivative in `$d`, with
 /// the flag `started` and the sample period `dt`: one definition for every
