@@ -47,24 +47,36 @@ pub fn second_order_config() -> impl Strategy<Value = SecondOrderConfig<f64>> {
             Just(EquivalentForm::PrintedE12)
         ],
     )
-        .prop_map(
-            |(model, (kp, ki, kd, beta), (lambda1, ks), (dt, u_max), bumpless, form)| {
-                SecondOrderConfig {
-                    model,
-                    kp,
-                    ki,
-                    kd,
-                    beta,
-                    lambda1,
-                    ks,
-                    dt,
-                    u_max,
-                    bumpless,
-                    on_surface: false,
-                    form,
-                }
-            },
-        )
+        .prop_map(|(model, surface, gains, timing, bumpless, form)| {
+            second_order(model, surface, gains, timing, bumpless, form)
+        })
+}
+
+/// The configuration of `model` with the surface `(kp, ki, kd, beta)`,
+/// the gains `(lambda1, ks)` and the timing `(dt, u_max)`, off the
+/// surface at the start.
+fn second_order(
+    model: NominalModel<f64>,
+    (kp, ki, kd, beta): (f64, f64, f64, f64),
+    (lambda1, ks): (f64, f64),
+    (dt, u_max): (f64, f64),
+    bumpless: bool,
+    form: EquivalentForm,
+) -> SecondOrderConfig<f64> {
+    SecondOrderConfig {
+        model,
+        kp,
+        ki,
+        kd,
+        beta,
+        lambda1,
+        ks,
+        dt,
+        u_max,
+        bumpless,
+        on_surface: false,
+        form,
+    }
 }
 
 /// Power-rate law parameters `(k, alpha)` and `tanh` width `omega`.
@@ -132,21 +144,10 @@ pub fn near_paper_design(
         any::<bool>(),
     )
         .prop_map(
-            move |((kp, ki, kd, beta), (lambda1, ks, omega), (k, alpha), bumpless)| {
-                let cfg = SecondOrderConfig {
-                    model: NominalModel::paper(),
-                    kp,
-                    ki,
-                    kd,
-                    beta,
-                    lambda1,
-                    ks,
-                    dt,
-                    u_max: 1e9,
-                    bumpless,
-                    on_surface: false,
-                    form: EquivalentForm::Derived,
-                };
+            move |(surface, (lambda1, ks, omega), (k, alpha), bumpless)| {
+                let paper = NominalModel::paper();
+                let form = EquivalentForm::Derived;
+                let cfg = second_order(paper, surface, (lambda1, ks), (dt, 1e9), bumpless, form);
                 (cfg, k, alpha, omega)
             },
         )
