@@ -49,6 +49,9 @@ def targets(tree: ast.Module) -> Iterator[tuple[ast.ClassDef | ast.FunctionDef, 
             for item in node.body:
                 if isinstance(item, ast.FunctionDef) and not item.name.startswith("__"):
                     attr = cls.__dict__.get(item.name) if cls is not None else None
+                    # a static method's own docs, not those of `staticmethod`
+                    if isinstance(attr, staticmethod):
+                        attr = attr.__func__
                     yield item, _runtime_doc(attr)
 
 

@@ -190,7 +190,7 @@ class FormulaSwitching(SwitchingFunction):
     numbers, `x`, the parameters, `+ - * / ^` (or `**`), and `abs`,
     `sign`, `sat`, `sqrt`, `cbrt`, `exp`, `ln`, `tanh`, `atan`, `min`,
     `max`, `pow`. The parameters are given as keywords or as the dict
-    `params` (at most 8; every one must occur). It is compiled in Rust
+    `params` (at most 12; every one must occur). It is compiled in Rust
     and checked when it is made: `w(0) = 0`, and over
     `x = ±1e-9 ... ±1e6` `w(x)` is finite, in `[-1, 1]` and never of the
     sign opposite to `x`.
@@ -216,6 +216,19 @@ class ReachingLaw:
     def rate(self, s: _ArrayLike) -> Any:
         """`rate(s)`, elementwise for an array."""
     def __call__(self, s: _ArrayLike) -> Any: ...
+    def __add__(self, value: ReachingLaw, /) -> FormulaRate: ...
+    def __radd__(self, value: ReachingLaw, /) -> FormulaRate: ...
+    @staticmethod
+    def sum(*laws: ReachingLaw, q: float = 0.0) -> FormulaRate:
+        """The law `rate(s) = sum_i rate_i(s) + q s` of `laws` and a linear
+        term (`q` in 1/s; none when 0), as one `FormulaRate`: each shipped
+        law is written as the formula of its own operations, its
+        parameters named `name_i` for the `i`-th law (`k_1`, `eps_2`,
+        sweepable as `reaching.k_1`), the linear gain `q`. A sum of laws
+        with `Sign` or `Smooth` switching is their sum bit for bit, with
+        `Tanh` or `Saturation` to rounding. A law with a formula
+        switching function cannot join (write one formula instead).
+        """
     def to_dict(self) -> dict[str, Any]:
         """The plain-data form, as a dict."""
     def to_json(self) -> str:
@@ -270,7 +283,7 @@ class FormulaRate(ReachingLaw):
     right-associative; `-s^2` is `-(s^2)`), and `abs`, `sign` (0 at 0),
     `sat` (clamp to [-1, 1]), `sqrt`, `cbrt`, `exp`, `ln`, `tanh`,
     `atan`, `min`, `max`, `pow`; no comparisons or conditionals. The
-    parameters are given as keywords or as the dict `params` (at most 8;
+    parameters are given as keywords or as the dict `params` (at most 12;
     every one must occur). It is compiled in Rust (no Python runs while
     it is evaluated), runs wherever a shipped law runs (`simulate`, the
     Monte Carlo, sweeps by `reaching.<name>`, executors, `to_rust`), and

@@ -130,3 +130,37 @@ def test_sweep_by_a_formula_parameter_on_an_executor() -> None:
     assert local["iae"][i] == pytest.approx(one["iae"], rel=1e-12)
     with pytest.raises(ValueError, match=r"valid names: .*reaching\.k, reaching\.phi, reaching\.q"):
         smc.sweep(ctrl, SCEN, {"reaching.kk": [1.0]})
+
+
+# -- sums of laws -------------------------------------------------------------
+
+
+def test_a_sum_of_laws_is_their_sum() -> None:
+    parts = [smc.PowerRate(20.0, 0.5), smc.Exponential(2.0, 5.0), smc.DoublePower(2.0, 1.5, 3.0, 0.3)]
+    law = smc.ReachingLaw.sum(*parts, q=0.7)
+    assert isinstance(law, smc.FormulaRate)
+    assert law.params == {"k_1": 20.0, "eps_2": 2.0, "q_2": 5.0, "k1_3": 2.0, "alpha1_3": 1.5,
+                          "k2_3": 3.0, "alpha2_3": 0.3, "q": 0.7}
+    s = np.concatenate([-np.logspace(-6, 3, 50), [0.0], np.logspace(-6, 3, 50)])
+    want = ((parts[0].rate(s) + parts[1].rate(s)) + parts[2].rate(s)) + 0.7 * s
+    np.testing.assert_array_equal(law.rate(s), want)
+    # `+` is the sum without a linear term; a sum runs as any law
+    two = parts[0] + parts[1]
+    np.testing.assert_array_equal(two.rate(s), parts[0].rate(s) + parts[1].rate(s))
+    res = smc.sweep(smc.Reaching2Smc(reaching=law), SCEN, {"reaching.k_1": [10.0, 20.0], "reaching.q": [0.0, 2.0]})
+    assert np.all(np.isfinite(res["iae"]))
+
+
+def test_a_sum_with_tanh_agrees_to_rounding_and_refusals() -> None:
+    tanh = smc.ConstantRate(2.0, smc.Tanh(0.3))
+    law = tanh + smc.PowerRate(20.0, 0.6)
+    s = np.linspace(-3.0, 3.0, 301)
+    np.testing.assert_allclose(law.rate(s), tanh.rate(s) + smc.PowerRate(20.0, 0.6).rate(s), rtol=1e-14)
+    linear = smc.ReachingLaw.sum(q=3.0)
+    assert linear.rate(2.0) == 6.0 and linear.expr == "q*s"
+    with pytest.raises(ValueError, match="`reaching`"):
+        smc.ReachingLaw.sum(smc.ConstantRate(1.0, smc.FormulaSwitching("tanh(x)")))
+    with pytest.raises(ValueError, match="`formula`"):
+        smc.ReachingLaw.sum(smc.FormulaRate("q*s", q=2.0), q=1.0)
+    with pytest.raises(ValueError, match="`q` must be finite"):
+        smc.ReachingLaw.sum(tanh, q=float("inf"))

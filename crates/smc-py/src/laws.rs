@@ -89,7 +89,7 @@ py_family! {
     /// numbers, `x`, the parameters, `+ - * / ^` (or `**`), and `abs`,
     /// `sign`, `sat`, `sqrt`, `cbrt`, `exp`, `ln`, `tanh`, `atan`, `min`,
     /// `max`, `pow`. The parameters are given as keywords or as the dict
-    /// `params` (at most 8; every one must occur). It is compiled in Rust
+    /// `params` (at most 12; every one must occur). It is compiled in Rust
     /// and checked when it is made: `w(0) = 0`, and over
     /// `x = ±1e-9 ... ±1e6` `w(x)` is finite, in `[-1, 1]` and never of the
     /// sign opposite to `x`.
@@ -164,6 +164,25 @@ py_family! {
         fn __call__<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
             self.rate(py, s)
         }
+        /// `a + b`: the law `rate_a(s) + rate_b(s)`, a `FormulaRate`
+        /// (`ReachingLaw.sum(a, b)`).
+        fn __add__(&self, py: Python<'_>, other: PyRef<'_, ReachingLaw>) -> PyResult<Py<PyAny>> {
+            law_sum(py, &[self.spec, other.spec], 0.0)
+        }
+        /// The law `rate(s) = sum_i rate_i(s) + q s` of `laws` and a linear
+        /// term (`q` in 1/s; none when 0), as one `FormulaRate`: each shipped
+        /// law is written as the formula of its own operations, its
+        /// parameters named `name_i` for the `i`-th law (`k_1`, `eps_2`,
+        /// sweepable as `reaching.k_1`), the linear gain `q`. A sum of laws
+        /// with `Sign` or `Smooth` switching is their sum bit for bit, with
+        /// `Tanh` or `Saturation` to rounding. A law with a formula
+        /// switching function cannot join (write one formula instead).
+        #[staticmethod]
+        #[pyo3(signature = (*laws, q = 0.0))]
+        fn sum(py: Python<'_>, laws: Vec<PyRef<'_, ReachingLaw>>, q: f64) -> PyResult<Py<PyAny>> {
+            let specs: Vec<ReachingSpec> = laws.iter().map(|l| l.spec).collect();
+            law_sum(py, &specs, q)
+        }
     }
 
     /// Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
@@ -217,7 +236,7 @@ py_family! {
     /// right-associative; `-s^2` is `-(s^2)`), and `abs`, `sign` (0 at 0),
     /// `sat` (clamp to [-1, 1]), `sqrt`, `cbrt`, `exp`, `ln`, `tanh`,
     /// `atan`, `min`, `max`, `pow`; no comparisons or conditionals. The
-    /// parameters are given as keywords or as the dict `params` (at most 8;
+    /// parameters are given as keywords or as the dict `params` (at most 12;
     /// every one must occur). It is compiled in Rust (no Python runs while
     /// it is evaluated), runs wherever a shipped law runs (`simulate`, the
     /// Monte Carlo, sweeps by `reaching.<name>`, executors, `to_rust`), and
@@ -327,6 +346,15 @@ fn formula_err(f: &Formula, var: &str, e: ParamError) -> PyErr {
         },
     };
     crate::convert::value_error(format!("formula `{text}`: {why}"))
+}
+
+/// The sum of `laws` and `q s` as a `FormulaRate` object.
+fn law_sum(py: Python<'_>, laws: &[ReachingSpec], q: f64) -> PyResult<Py<PyAny>> {
+    if !q.is_finite() {
+        return Err(crate::convert::value_error("`q` must be finite"));
+    }
+    let spec = ReachingSpec::sum(laws, q).map_err(param_err)?;
+    reaching_object(py, spec)
 }
 
 /// The text of the formula `f` of a member's spec (empty for none).

@@ -57,9 +57,9 @@ use crate::real::{Real, clamp_sym, sign};
 use core::fmt;
 
 /// Most bytes of a formula's text.
-pub const MAX_TEXT: usize = 160;
+pub const MAX_TEXT: usize = 240;
 /// Most parameters of a formula.
-pub const MAX_PARAMS: usize = 8;
+pub const MAX_PARAMS: usize = 12;
 /// Most bytes of a parameter's name.
 pub const MAX_NAME: usize = 16;
 /// Most operations of a compiled formula.

@@ -166,10 +166,13 @@ fn refusals_name_the_fault_and_its_span() {
         fault("s*k", &[("k", f64::NAN)]).fault,
         Fault::NonFiniteParameter(0)
     );
-    let many: Vec<(String, f64)> = (0..9).map(|i| (format!("p{i}"), 1.0)).collect();
+    let many: Vec<(String, f64)> = (0..=MAX_PARAMS).map(|i| (format!("p{i}"), 1.0)).collect();
     let many: Vec<(&str, f64)> = many.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     assert_eq!(fault("s", &many).fault, Fault::TooManyParameters);
-    assert_eq!(fault(&"s+".repeat(100), &[]).fault, Fault::TooLong);
+    assert_eq!(
+        fault(&format!("{}s", "s+".repeat(MAX_TEXT / 2 + 5)), &[]).fault,
+        Fault::TooLong
+    );
     let deep = format!("{}s{}", "(".repeat(60), ")".repeat(60));
     assert_eq!(fault(&deep, &[]).fault, Fault::TooLong);
     let long: String = (0..MAX_CODE + 1).map(|i| format!("+s^{}", i + 2)).collect();
@@ -253,7 +256,7 @@ fn json_forms() {
     assert!(e.to_string().contains("formula parameter `1k`"), "{e}");
     let long = format!(
         r#"{{"kind":"formula_rate","expr":"{}","params":{{}}}}"#,
-        "s".repeat(200)
+        "s".repeat(MAX_TEXT + 40)
     );
     let e = serde_json::from_str::<crate::spec::ReachingSpec>(&long).unwrap_err();
     assert!(e.to_string().contains("formula: too long"), "{e}");
