@@ -525,7 +525,8 @@ def montecarlo(
     ``reaching_eps`` are the metric options of ``SimulationResult.metrics``.
 
     ``engine``: ``"auto"`` runs the configurations the batched engine
-    covers (the 2-SMCs on the nominal plant with an ideal sensor, ``y'``
+    covers (the 2-SMCs with the power rate law, a formula law or Eker's
+    term, on the nominal plant with an ideal sensor, ``y'``
     measured, no disturbance, metrics over the whole run) side by side in
     SIMD lanes, with the metrics computed while the runs go (equal to the
     scalar path's to rounding: its ``tanh`` of arguments beyond 0.5 and

@@ -331,9 +331,9 @@ fn formula_err(f: &Formula, var: &str, e: ParamError) -> PyErr {
             }
         ),
         Fault::UnknownFunction => format!(
-            "unknown function `{}`; the functions are abs, sign, sat, sqrt, cbrt, exp, ln, tanh, \
-             atan, min, max, pow",
-            part.unwrap_or("?")
+            "unknown function `{}`; the functions are {}",
+            part.unwrap_or("?"),
+            smc_core::formula::FUNCTIONS.join(", ")
         ),
         Fault::UnusedParameter(i) => format!("parameter `{}` does not occur in it", param(i)),
         Fault::BadParameterName(i) => format!(

@@ -56,6 +56,11 @@ pub use compile::compile;
 use crate::real::{Real, clamp_sym, sign};
 use core::fmt;
 
+/// The functions of the language, by name.
+pub const FUNCTIONS: [&str; 12] = [
+    "abs", "sign", "sat", "sqrt", "cbrt", "exp", "ln", "tanh", "atan", "min", "max", "pow",
+];
+
 /// Most bytes of a formula's text.
 pub const MAX_TEXT: usize = 240;
 /// Most parameters of a formula.

@@ -265,3 +265,18 @@ fn json_forms() {
     let spec: crate::spec::ReachingSpec = serde_json::from_str(unknown).unwrap();
     assert_eq!(spec.build().unwrap_err().name(), "formula");
 }
+
+/// `FUNCTIONS` lists what the compiler takes, and nothing else.
+#[test]
+fn every_listed_function_compiles() {
+    for f in FUNCTIONS {
+        let args = if ["min", "max", "pow"].contains(&f) {
+            "(s, 2)"
+        } else {
+            "(s)"
+        };
+        compile(&format!("{f}{args}"), "s", &Params::EMPTY).unwrap();
+    }
+    let e = compile("erf(s)", "s", &Params::EMPTY).unwrap_err();
+    assert_eq!(e.fault, Fault::UnknownFunction);
+}
