@@ -1,6 +1,10 @@
-//! Elementary functions of this crate's own, where the platform's are
-//! slower than a controller's step can afford: `tanh` of a small argument
-//! in `f64`, and `tanh` in `f32`.
+//! Elementary functions of this crate's own: `tanh` where the platform's
+//! is slower than a controller's step can afford (a small argument in
+//! `f64`, and `f32` throughout), and `exp` and `exp_m1` as `const fn`s
+//! ([`exp`](fn@exp), [`exp_m1`], [`exp_f32`], [`exp_m1_f32`]; see the
+//! [`exp` module](mod@exp)), which every constructor uses for the decays of
+//! its sample period, so that a controller built by the compiler in a
+//! `static` is the one built at run time, on any platform.
 //!
 //! A `tanh` switching function (the paper's 2-SMC, Eker's) evaluates
 //! `tanh(s' / omega)` once per step, and on the sliding surface `s'` is
@@ -31,6 +35,9 @@
 //! lanes and this scalar step give the same bits for `|x| < 0.5`.
 
 use core::ops::{Add, Mul};
+
+pub mod exp;
+pub use exp::{exp, exp_f32, exp_m1, exp_m1_f32};
 
 use crate::real::Real;
 
