@@ -27,6 +27,13 @@ pub trait Real:
     /// `tanh` elsewhere; in `f32` [`crate::math::tanh_f32`], in `f32`
     /// arithmetic alone.
     fn tanh_own(self) -> Self;
+    /// `exp(self)` by this crate's `const` routine, the one every
+    /// constructor uses: [`crate::math::exp`] (correctly rounded) in
+    /// `f64`, [`crate::math::exp_f32`] in `f32`.
+    fn exp_own(self) -> Self;
+    /// `exp(self) - 1` likewise: [`crate::math::exp_m1`] in `f64`,
+    /// [`crate::math::exp_m1_f32`] in `f32`.
+    fn exp_m1_own(self) -> Self;
 }
 
 impl Real for f32 {
@@ -42,6 +49,14 @@ impl Real for f32 {
     fn tanh_own(self) -> Self {
         crate::math::tanh_f32(self)
     }
+    #[inline]
+    fn exp_own(self) -> Self {
+        crate::math::exp_f32(self)
+    }
+    #[inline]
+    fn exp_m1_own(self) -> Self {
+        crate::math::exp_m1_f32(self)
+    }
 }
 
 impl Real for f64 {
@@ -56,6 +71,14 @@ impl Real for f64 {
     #[inline(always)]
     fn tanh_own(self) -> Self {
         crate::math::tanh_f64(self)
+    }
+    #[inline]
+    fn exp_own(self) -> Self {
+        crate::math::exp(self)
+    }
+    #[inline]
+    fn exp_m1_own(self) -> Self {
+        crate::math::exp_m1(self)
     }
 }
 

@@ -39,10 +39,13 @@
 //! assert!(tick.status.is_estimated_speed());
 //! ```
 
+use core::fmt;
 use core::marker::PhantomData;
 
-use crate::controller::{Controller, Measurement, Reference, Status};
-use crate::observer::{EncoderObserver, Observed};
+use crate::controller::second_order::SecondOrderConfig;
+use crate::controller::{Controller, Measurement, Prrl2Smc, Reference, Status};
+use crate::error::Result;
+use crate::observer::{Encoder, EncoderObserver, ModelObserver, Observed};
 use crate::real::Real;
 
 /// What one tick of the loop gives the bridge.
@@ -149,10 +152,123 @@ impl<T: Real, C: Controller<T>, O: EncoderObserver<T>> SpeedLoop<T, C, O> {
     }
 }
 
+/// The designed PRRL 2-SMC fed by the model-based observer on the raw
+/// count: the loop a [`LoopDesign`] builds.
+pub type PrrlSpeedLoop<T> = SpeedLoop<T, Prrl2Smc<T>, ModelObserver<T>>;
+
+/// Every number of a designed speed loop ([`PrrlSpeedLoop`]), in a form a
+/// `const` item can hold: [`Design::loop_design`](crate::Design::loop_design)
+/// gives it, [`PrrlSpeedLoop::from_design`] builds the loop at run time
+/// and `PrrlSpeedLoop::<f32>::new_const` (or `::<f64>`) in a `static`,
+/// the same loop bit for bit.
+///
+/// Its `Display` writes it as a Rust expression with every number exact
+/// (each float in its shortest form that reads back to the same bits),
+/// for a build script to write into `OUT_DIR` and the firmware to
+/// `include!`; the crate README shows the recipe. A non-finite number is
+/// written as `f32::NAN` (or the infinity), which the const constructor
+/// then refuses, naming it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopDesign<T> {
+    /// The 2-SMC's configuration.
+    pub config: SecondOrderConfig<T>,
+    /// Power-rate gain `k`.
+    pub k: T,
+    /// Power-rate exponent `alpha`, in `(0, 1)`.
+    pub alpha: T,
+    /// `tanh` width `Omega`, units of `s'`.
+    pub omega: T,
+    /// The observer's bandwidth, rad/s.
+    pub observer_bandwidth: T,
+    /// The encoder and counter the observer reads.
+    pub encoder: Encoder,
+}
+
+impl<T: Real> PrrlSpeedLoop<T> {
+    /// The loop of `d`, disabled: [`Prrl2Smc::prrl`] of its configuration
+    /// and law, fed by [`ModelObserver::new`] of its model, encoder,
+    /// sample period and bandwidth; the errors of those, in that order.
+    pub fn from_design(d: &LoopDesign<T>) -> Result<Self> {
+        let ctl = Prrl2Smc::prrl(d.config, d.k, d.alpha, d.omega)?;
+        let c = &d.config;
+        let obs = ModelObserver::new(&c.model, d.encoder, c.dt, d.observer_bandwidth)?;
+        Ok(SpeedLoop::new(Observed::new(ctl, obs)?))
+    }
+}
+
+/// A float as a Rust literal of type `ty` that reads back to its bits.
+fn write_float(
+    f: &mut fmt::Formatter<'_>,
+    ty: &str,
+    x: f64,
+    exact: impl fmt::Debug,
+) -> fmt::Result {
+    if x.is_nan() {
+        write!(f, "{ty}::NAN")
+    } else if x.is_infinite() {
+        let sign = if x < 0.0 { "-" } else { "" };
+        write!(f, "{sign}{ty}::INFINITY")
+    } else {
+        write!(f, "{exact:?}")
+    }
+}
+
+impl<T: Real> fmt::Display for LoopDesign<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let ty = core::any::type_name::<T>();
+        let c = &self.config;
+        let num = |f: &mut fmt::Formatter<'_>, name: &str, x: T| -> fmt::Result {
+            write!(f, " {name}: ")?;
+            write_float(f, ty, x.to_f64_lossless(), x)?;
+            write!(f, ",")
+        };
+        writeln!(f, "smc_core::speed_loop::LoopDesign {{")?;
+        writeln!(f, "    config: smc_core::SecondOrderConfig {{")?;
+        write!(f, "        model: smc_core::NominalModel {{")?;
+        num(f, "an", c.model.an)?;
+        num(f, "bn", c.model.bn)?;
+        num(f, "cn", c.model.cn)?;
+        write!(f, " }},\n       ")?;
+        for (name, x) in [
+            ("kp", c.kp),
+            ("ki", c.ki),
+            ("kd", c.kd),
+            ("beta", c.beta),
+            ("lambda1", c.lambda1),
+            ("ks", c.ks),
+            ("dt", c.dt),
+            ("u_max", c.u_max),
+        ] {
+            num(f, name, x)?;
+        }
+        writeln!(
+            f,
+            "\n        bumpless: {}, on_surface: {}, form: smc_core::EquivalentForm::{:?},",
+            c.bumpless, c.on_surface, c.form
+        )?;
+        write!(f, "    }},\n   ")?;
+        for (name, x) in [
+            ("k", self.k),
+            ("alpha", self.alpha),
+            ("omega", self.omega),
+            ("observer_bandwidth", self.observer_bandwidth),
+        ] {
+            num(f, name, x)?;
+        }
+        let e = &self.encoder;
+        write!(
+            f,
+            "\n    encoder: smc_core::Encoder {{ cpr: {}, counter_bits: {}, counter_modulus: {:?} }},\n}}",
+            e.cpr, e.counter_bits, e.counter_modulus
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Design, Encoder, FaultPolicy, ModelObserver, Prrl2Smc};
+    use crate::{Design, FaultPolicy};
+    extern crate std;
 
     type Loop = SpeedLoop<f64, Prrl2Smc<f64>, ModelObserver<f64>>;
 
@@ -184,6 +300,115 @@ mod tests {
 
     fn count(theta: f64) -> u32 {
         ((theta * 65_536.0).floor() as i64 & 0xFFFF) as u32
+    }
+
+    /// The paper's design for a 16-bit, 65536-count encoder, as
+    /// `Design::<f32>::paper().loop_design(..)` writes it.
+    const PAPER_F32: &str = "smc_core::speed_loop::LoopDesign {
+    config: smc_core::SecondOrderConfig {
+        model: smc_core::NominalModel { an: 118.1633, bn: 783.57623, cn: 644.0997, },
+        kp: 40.0, ki: 2.0, kd: 0.5, beta: 160.0, lambda1: 79.49081, ks: 1.4904526, dt: 0.0001, u_max: 12.0,
+        bumpless: true, on_surface: false, form: smc_core::EquivalentForm::Derived,
+    },
+    k: 20.0, alpha: 0.5, omega: 1.5000001, observer_bandwidth: 320.0,
+    encoder: smc_core::Encoder { cpr: 65536, counter_bits: 16, counter_modulus: None },
+}";
+
+    /// [`PAPER_F32`] as code, built by the compiler.
+    static PAPER_LOOP: PrrlSpeedLoop<f32> = {
+        use crate as smc_core;
+        const D: LoopDesign<f32> = smc_core::speed_loop::LoopDesign {
+            config: smc_core::SecondOrderConfig {
+                model: smc_core::NominalModel {
+                    an: 118.1633,
+                    bn: 783.57623,
+                    cn: 644.0997,
+                },
+                kp: 40.0,
+                ki: 2.0,
+                kd: 0.5,
+                beta: 160.0,
+                lambda1: 79.49081,
+                ks: 1.4904526,
+                dt: 0.0001,
+                u_max: 12.0,
+                bumpless: true,
+                on_surface: false,
+                form: smc_core::EquivalentForm::Derived,
+            },
+            k: 20.0,
+            alpha: 0.5,
+            omega: 1.5000001,
+            observer_bandwidth: 320.0,
+            encoder: smc_core::Encoder {
+                cpr: 65536,
+                counter_bits: 16,
+                counter_modulus: None,
+            },
+        };
+        match PrrlSpeedLoop::<f32>::new_const(&D) {
+            Ok(l) => l,
+            Err(e) => e.fail_build(),
+        }
+    };
+
+    /// The loop in a `static`, from the design's written numbers, is the
+    /// loop built at run time from the design, bit for bit, and steps
+    /// alike.
+    #[test]
+    fn a_static_loop_is_the_designed_loop() {
+        let enc = Encoder::new(65_536, 16).unwrap();
+        let d = Design::<f32>::paper().loop_design(enc);
+        assert_eq!(std::format!("{d}"), PAPER_F32);
+        let mut run_time = PrrlSpeedLoop::from_design(&d).unwrap();
+        let mut built = PAPER_LOOP;
+        assert_eq!(built, run_time);
+        let by_hand = {
+            let dd = Design::<f32>::paper();
+            let ctl = Prrl2Smc::prrl(dd.second_order(), dd.k, dd.alpha, dd.omega).unwrap();
+            let obs = ModelObserver::designed(&dd, enc).unwrap();
+            SpeedLoop::new(Observed::new(ctl, obs).unwrap())
+        };
+        assert_eq!(run_time, by_hand);
+        built.enable();
+        run_time.enable();
+        let r = Reference::constant(1.0_f32);
+        for k in 0..500_u32 {
+            let count = (k * k / 40) & 0xFFFF;
+            assert_eq!(built.tick(&r, count, 24.0), run_time.tick(&r, count, 24.0));
+        }
+    }
+
+    /// `new_const` and `from_design` agree in f64, and on every refusal.
+    #[test]
+    fn const_and_run_time_refuse_alike() {
+        let good = Design::<f64>::paper().loop_design(Encoder::quadrature(1000, 16).unwrap());
+        assert_eq!(
+            PrrlSpeedLoop::<f64>::new_const(&good),
+            PrrlSpeedLoop::from_design(&good)
+        );
+        let mut bad = [good; 6];
+        bad[0].k = -1.0;
+        bad[1].alpha = 1.0;
+        bad[2].omega = f64::NAN;
+        bad[3].observer_bandwidth = 1e9;
+        bad[4].encoder.cpr = 0;
+        bad[5].config.lambda1 = -2.0;
+        for d in &bad {
+            let e = PrrlSpeedLoop::from_design(d);
+            assert!(e.is_err());
+            assert_eq!(PrrlSpeedLoop::<f64>::new_const(d), e);
+        }
+    }
+
+    #[test]
+    fn non_finite_numbers_are_written_as_constants() {
+        let mut d = Design::<f64>::paper().loop_design(Encoder::new(1024, 16).unwrap());
+        d.k = f64::NAN;
+        d.omega = f64::NEG_INFINITY;
+        let text = std::format!("{d}");
+        assert!(text.contains(" k: f64::NAN,"), "{text}");
+        assert!(text.contains(" omega: -f64::INFINITY,"), "{text}");
     }
 
     #[test]

@@ -146,52 +146,28 @@ impl Gen {
         };
         let m = setup.model.model()?;
         let fields = self.second_order_fields(setup, &p, "    ", ("", ""));
-        // the transcendental numbers, as the target computes them (libm)
-        let (dt, beta) = (self.val(setup.dt), self.val(p.surface.beta));
-        let em1 = match self.float {
-            Float::F32 => f64::from(libm::expm1f(-(beta as f32) * (dt as f32))),
-            Float::F64 => libm::expm1(-beta * dt),
-        };
-        let tau_v = self.val(tau);
-        let est_pole = if tau_v > 0.0 {
-            match self.float {
-                Float::F32 => f64::from(libm::expf(-(dt as f32) / (tau_v as f32))),
-                Float::F64 => libm::exp(-dt / tau_v),
-            }
-        } else {
-            0.0
-        };
         let mut out = format!(
             "/// The configuration of the 2-SMC.\n\
              pub const {up}_CONFIG: smc_core::SecondOrderConfig<{ty}> = smc_core::SecondOrderConfig {{\n    \
              model: smc_core::NominalModel {{\n        an: {},\n        bn: {},\n        cn: {},\n    }},\n\
              {fields}}};\n\n\
-             /// `exp_m1(-beta dt)`, the surface filter's decay minus one, as the\n\
-             /// target computes it (checked by the compiler against the\n\
-             /// configuration).\n\
-             pub const {up}_EXP_M1_BETA_DT: {ty} = {};\n\n\
              /// The 2-SMC alone (it needs `y'` measured).\n\
              pub const {up}_CONTROLLER: {ctrl_ty} = {};\n\n\
-             /// `exp(-dt / tau)`, the pole of the `y'` estimator's low-pass, as the\n\
-             /// target computes it.\n\
-             pub const {up}_ESTIMATOR_POLE: {ty} = {};\n\n\
              /// The `y'` estimator (filtered difference, tau = {tau:?} s).\n\
              pub const {up}_ESTIMATOR: smc_core::FilteredDifference<{ty}> = {};\n\n",
             self.lit("an", m.an),
             self.lit("bn", m.bn),
             self.lit("cn", m.cn),
-            self.lit("exp_m1_beta_dt", em1),
             Gen::tri(
                 &format!(
-                    "{}::new_const(\n    &{up}_CONFIG,\n    {up}_EXP_M1_BETA_DT,\n    {term},\n    {w},\n)",
+                    "{}::new_const(\n    &{up}_CONFIG,\n    {term},\n    {w},\n)",
                     ctrl_ty.replacen('<', "::<", 1)
                 ),
                 ""
             ),
-            self.lit("pole", est_pole),
             Gen::tri(
                 &format!(
-                    "smc_core::FilteredDifference::<{ty}>::new_const({}, {}, {up}_ESTIMATOR_POLE)",
+                    "smc_core::FilteredDifference::<{ty}>::new_const({}, {})",
                     self.lit("dt", setup.dt),
                     self.lit("tau", tau)
                 ),
@@ -248,8 +224,6 @@ impl Gen {
                         format!(" counting modulo {n}"),
                     ),
                 };
-                let bw_v = self.val(bw);
-                let pole = libm::exp(-bw_v * dt);
                 let full = format!("smc_core::Observed<{with_est}, smc_core::ModelObserver<{ty}>>");
                 let built = Gen::tri(
                     &format!(
@@ -264,18 +238,16 @@ impl Gen {
                     built
                 };
                 out.push_str(&format!(
-                    "/// `exp(-bandwidth dt)`, the observer's pole, as the target computes it\n\
-                     /// (bandwidth {bw:?} rad/s).\n\
-                     pub const {up}_OBSERVER_POLE: f64 = {pole:?};\n\n\
-                     /// The model-based encoder observer on the raw count of a {bits}-bit\n\
-                     /// counter{counting} of {cpr} counts per revolution.\n\
+                    "/// The model-based encoder observer on the raw count of a {bits}-bit\n\
+                     /// counter{counting} of {cpr} counts per revolution (bandwidth\n\
+                     /// {bw:?} rad/s).\n\
                      pub const {up}_OBSERVER: smc_core::ModelObserver<{ty}> = {};\n\n\
                      /// The controller with its `y'` estimator, fed by the observer{}, built\n\
                      /// by the compiler; step it once every {:?} s with `Measurement::count(n)`.\n\
                      pub static {up}: {full} = {built};\n",
                     Gen::tri(
                         &format!(
-                            "smc_core::ModelObserver::<{ty}>::new_const(\n    &{up}_CONFIG.model,\n    {},\n    {},\n    {},\n    {up}_OBSERVER_POLE,\n)",
+                            "smc_core::ModelObserver::<{ty}>::new_const(\n    &{up}_CONFIG.model,\n    {},\n    {},\n    {},\n)",
                             Gen::tri(&encoder, "    "),
                             self.lit("dt", setup.dt),
                             self.lit("bandwidth", bw),

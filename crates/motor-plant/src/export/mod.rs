@@ -25,10 +25,9 @@
 //!   smc_core::Error>` built at run time; every setup that builds.
 //! - [`Form::Const`]: `static` items built by the compiler with the const
 //!   constructors of [`smc_core::const_build`] (a bad number fails the build),
-//!   with the transcendental numbers of the construction (`exp_m1(-beta
-//!   dt)` of the surface filter, the estimator's pole `exp(-dt / tau)`, the
-//!   observer's pole `exp(-bandwidth dt)`) written out as the target
-//!   computes them (the `libm` crate, which smc-core uses without `std`).
+//!   which compute the decays of the sample period (`exp_m1(-beta dt)`, the
+//!   poles) by the same `const fn`s as the run-time build, so the `static`
+//!   is the simulated controller, bit for bit in `f64`.
 //!   The const constructors cover the 2-SMC controllers whose laws have
 //!   one (`Prrl`; `Eker` with `Sign` or `Tanh`; `Reaching2Smc` with the
 //!   power rate law and `Sign` or `Tanh`), the filtered-difference
@@ -262,14 +261,6 @@ impl Gen {
                 }
                 format!("{v:?}_f32")
             }
-        }
-    }
-
-    /// The value the target holds for `x` (in `f64`).
-    fn val(&self, x: f64) -> f64 {
-        match self.float {
-            Float::F64 => x,
-            Float::F32 => f64::from(x as f32),
         }
     }
 

@@ -6,7 +6,7 @@ use super::*;
 
 /// The constructor bodies of one precision, and its dispatch.
 macro_rules! constructors {
-    ($t:ty) => {
+    ($t:ty, $exp:path, $exp_m1:path) => {
         impl dispatch::PerPrecision for $t {
             fn nominal_model(an: $t, bn: $t, cn: $t) -> Result<NominalModel<$t>> {
                 NominalModel::<$t>::new_const(an, bn, cn)
@@ -26,42 +26,29 @@ macro_rules! constructors {
             fn plant(model: NominalModel<$t>, dt: $t, u_max: $t) -> Result<Plant<$t>> {
                 Plant::<$t>::checked(model, dt, u_max)
             }
-            fn pid_surface(
-                gains: [$t; 3],
-                beta: $t,
-                dt: $t,
-                exp_m1_beta_dt: $t,
-            ) -> Result<PidSurface<$t>> {
-                let em1 = Transcendental::Computed(exp_m1_beta_dt);
-                PidSurface::<$t>::checked(gains, beta, dt, em1)
+            fn pid_surface(gains: [$t; 3], beta: $t, dt: $t) -> Result<PidSurface<$t>> {
+                PidSurface::<$t>::checked(gains, beta, dt)
             }
-            fn second_order(
-                config: &SecondOrderConfig<$t>,
-                exp_m1_beta_dt: $t,
-            ) -> Result<SecondOrderSmc<$t, (), ()>> {
-                let em1 = Transcendental::Computed(exp_m1_beta_dt);
-                SecondOrderSmc::<$t, (), ()>::checked(config, em1)
+            fn second_order(config: &SecondOrderConfig<$t>) -> Result<SecondOrderSmc<$t, (), ()>> {
+                SecondOrderSmc::<$t, (), ()>::checked(config)
             }
             fn model_observer(
                 model: &NominalModel<$t>,
                 encoder: Encoder,
                 dt: $t,
                 bandwidth: $t,
-                pole: f64,
             ) -> Result<ModelObserver<$t>> {
-                let pole = Transcendental::Computed(pole);
-                ModelObserver::<$t>::checked(model, encoder, dt, bandwidth, pole)
+                ModelObserver::<$t>::new_const(model, encoder, dt, bandwidth)
             }
             fn tracking_observer(
                 encoder: Encoder,
                 dt: $t,
                 bandwidth: $t,
-                pole: f64,
             ) -> Result<TrackingObserver<$t>> {
-                TrackingObserver::<$t>::checked(encoder, dt, bandwidth, pole)
+                TrackingObserver::<$t>::checked(encoder, dt, bandwidth)
             }
-            fn filtered_difference(dt: $t, tau: $t, pole: $t) -> Result<FilteredDifference<$t>> {
-                FilteredDifference::<$t>::checked(dt, tau, Transcendental::Computed(pole))
+            fn filtered_difference(dt: $t, tau: $t) -> Result<FilteredDifference<$t>> {
+                FilteredDifference::<$t>::new_const(dt, tau)
             }
             fn shaper(v_max: $t, a_max: $t, dt: $t) -> Result<Shaper<$t>> {
                 Shaper::<$t>::new_const(v_max, a_max, dt)
@@ -158,15 +145,7 @@ macro_rules! constructors {
 
         impl PidSurface<$t> {
             /// The body of [`PidSurface::new`], for gains `[kp, ki, kd]`.
-            /// An offline `exp_m1(-beta dt)` must agree with the compiler's
-            /// (to 1e-5 relative in `f32`, 1e-12 in `f64`), else
-            /// [`Error::OutOfRange`] naming `exp_m1_beta_dt`.
-            const fn checked(
-                [kp, ki, kd]: [$t; 3],
-                beta: $t,
-                dt: $t,
-                exp_m1_beta_dt: Transcendental<$t>,
-            ) -> Result<Self> {
+            const fn checked([kp, ki, kd]: [$t; 3], beta: $t, dt: $t) -> Result<Self> {
                 const_try!(non_negative_f64("kp", kp as f64));
                 const_try!(non_negative_f64("ki", ki as f64));
                 const_try!(positive_f64("kd", kd as f64));
@@ -174,16 +153,7 @@ macro_rules! constructors {
                 // the bumpless start divides by beta
                 const_try!(finite_reciprocal_f64("beta", (1.0 / beta) as f64));
                 const_try!(positive_f64("dt", dt as f64));
-                let em1 = exp_m1_beta_dt.value();
-                if exp_m1_beta_dt.is_offline() {
-                    let rel = if <$t>::EPSILON as f64 > 1e-10 {
-                        1e-5
-                    } else {
-                        1e-12
-                    };
-                    let want = exp_m1((-beta * dt) as f64);
-                    const_try!(agrees("exp_m1_beta_dt", em1 as f64, want, rel));
-                }
+                let em1 = $exp_m1(-beta * dt);
                 let gain = -em1 / beta;
                 const_try!(positive_f64("beta*dt", gain as f64));
                 Ok(Self {
@@ -202,18 +172,10 @@ macro_rules! constructors {
             /// The body of [`SecondOrderSmc::new`], before the term and
             /// the switching function are put in
             /// ([`with_law`](SecondOrderSmc::with_law)).
-            const fn checked(
-                c: &SecondOrderConfig<$t>,
-                exp_m1_beta_dt: Transcendental<$t>,
-            ) -> Result<Self> {
+            const fn checked(c: &SecondOrderConfig<$t>) -> Result<Self> {
                 let plant = const_try!(Plant::<$t>::checked(c.model, c.dt, c.u_max));
                 let gains = [c.kp, c.ki, c.kd];
-                let surface = const_try!(PidSurface::<$t>::checked(
-                    gains,
-                    c.beta,
-                    c.dt,
-                    exp_m1_beta_dt
-                ));
+                let surface = const_try!(PidSurface::<$t>::checked(gains, c.beta, c.dt));
                 const_try!(non_negative_f64("lambda1", c.lambda1 as f64));
                 const_try!(non_negative_f64("ks", c.ks as f64));
                 let kd_cn = c.kd * plant.model.cn;
@@ -258,23 +220,10 @@ macro_rules! constructors {
         impl<E: Copy, W: Copy> SecondOrderSmc<$t, E, W> {
             /// [`new`](SecondOrderSmc::new) in const context (its body),
             /// with the equivalent-control term and switching function
-            /// already built (by their `new_const`) and `exp_m1_beta_dt`,
-            /// the value of `exp_m1(-beta dt)` in this precision, computed
-            /// offline ([`Design::exp_m1_beta_dt`](crate::Design::exp_m1_beta_dt)).
-            /// The checks and errors of `new`, and
-            /// [`Error::OutOfRange`] naming `exp_m1_beta_dt` (after the
-            /// checks of `beta` and `dt`) when that value is not
-            /// `exp(-beta dt) - 1` (to 1e-5 relative in `f32`, 1e-12 in
-            /// `f64`). With the value the target's `exp_m1` gives, the
-            /// controller equals the one `new` builds there.
-            pub const fn new_const(
-                config: &SecondOrderConfig<$t>,
-                exp_m1_beta_dt: $t,
-                term: E,
-                w: W,
-            ) -> Result<Self> {
-                let em1 = Transcendental::Offline(exp_m1_beta_dt);
-                let base = const_try!(SecondOrderSmc::<$t, (), ()>::checked(config, em1));
+            /// already built (by their `new_const`): the checks and errors
+            /// of `new`, and the controller it builds, bit for bit.
+            pub const fn new_const(config: &SecondOrderConfig<$t>, term: E, w: W) -> Result<Self> {
+                let base = const_try!(SecondOrderSmc::<$t, (), ()>::checked(config));
                 Ok(base.with_law(term, w))
             }
         }
@@ -360,26 +309,21 @@ macro_rules! constructors {
         }
 
         impl ModelObserver<$t> {
-            /// The body of [`ModelObserver::new`]. An offline pole must
-            /// agree with the compiler's evaluation to 1e-12 relative, else
-            /// [`Error::OutOfRange`] naming `pole`.
-            const fn checked(
+            /// [`new`](ModelObserver::new) in const context (its body): the
+            /// checks and errors of `new`, and the observer it builds, bit
+            /// for bit.
+            pub const fn new_const(
                 model: &NominalModel<$t>,
                 encoder: Encoder,
                 dt: $t,
                 bandwidth: $t,
-                pole: Transcendental<f64>,
             ) -> Result<Self> {
                 let model = const_try!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
                 let encoder = const_try!(encoder.validated());
                 let dt64 = const_try!(CountObserver::<$t, 4>::checked_rate(
                     &encoder, dt, bandwidth
                 ));
-                let p = pole.value();
-                if pole.is_offline() {
-                    let want = 1.0 + exp_m1(-(bandwidth as f64) * dt64);
-                    const_try!(agrees("pole", p, want, 1e-12));
-                }
+                let p = crate::math::exp(-(bandwidth as f64) * dt64);
                 let (f, g, l) = const_try!(matrices(
                     model.an as f64,
                     model.bn as f64,
@@ -395,33 +339,16 @@ macro_rules! constructors {
                     encoder,
                 })
             }
-
-            /// [`new`](ModelObserver::new) in const context (its body),
-            /// given `pole = exp(-bandwidth dt)` in `f64` computed offline
-            /// ([`ModelObserver::pole`]), which must agree with the
-            /// compiler's evaluation to 1e-12 relative (else
-            /// [`Error::OutOfRange`] naming `pole`, after the checks of
-            /// `dt` and `bandwidth`).
-            pub const fn new_const(
-                model: &NominalModel<$t>,
-                encoder: Encoder,
-                dt: $t,
-                bandwidth: $t,
-                pole: f64,
-            ) -> Result<Self> {
-                let pole = Transcendental::Offline(pole);
-                Self::checked(model, encoder, dt, bandwidth, pole)
-            }
         }
 
         impl TrackingObserver<$t> {
-            /// The body of [`TrackingObserver::new`], given the pole
-            /// `exp(-bandwidth dt)`.
-            const fn checked(encoder: Encoder, dt: $t, bandwidth: $t, pole: f64) -> Result<Self> {
+            /// The body of [`TrackingObserver::new`].
+            const fn checked(encoder: Encoder, dt: $t, bandwidth: $t) -> Result<Self> {
                 let encoder = const_try!(encoder.validated());
                 let dt64 = const_try!(CountObserver::<$t, 3>::checked_rate(
                     &encoder, dt, bandwidth
                 ));
+                let pole = crate::math::exp(-(bandwidth as f64) * dt64);
                 let f = [[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]];
                 let Some(l) = linalg::current_observer_gain(&f, pole) else {
                     return Err(Error::OutOfRange {
@@ -440,28 +367,13 @@ macro_rules! constructors {
         }
 
         impl FilteredDifference<$t> {
-            /// The body of [`FilteredDifference::new`]. An offline pole
-            /// must agree with the compiler's evaluation (to 1e-5 relative
-            /// in `f32`, 1e-12 in `f64`), and be `0` for `tau = 0`, else
-            /// [`Error::OutOfRange`] naming `pole`.
-            const fn checked(dt: $t, tau: $t, pole: Transcendental<$t>) -> Result<Self> {
+            /// [`new`](FilteredDifference::new) in const context (its
+            /// body): `dt > 0`, `tau >= 0`, the pole `exp(-dt / tau)` (`0`
+            /// for `tau = 0`, the plain difference).
+            pub const fn new_const(dt: $t, tau: $t) -> Result<Self> {
                 const_try!(positive_f64("dt", dt as f64));
                 const_try!(non_negative_f64("tau", tau as f64));
-                let a = pole.value();
-                if pole.is_offline() && tau > 0.0 {
-                    let rel = if <$t>::EPSILON as f64 > 1e-10 {
-                        1e-5
-                    } else {
-                        1e-12
-                    };
-                    let want = 1.0 + exp_m1(-(dt as f64) / (tau as f64));
-                    const_try!(agrees("pole", a as f64, want, rel));
-                } else if pole.is_offline() && a != 0.0 {
-                    return Err(Error::OutOfRange {
-                        name: "pole",
-                        range: "0 (the plain difference, tau = 0)",
-                    });
-                }
+                let a = if tau > 0.0 { $exp(-dt / tau) } else { 0.0 };
                 Ok(Self {
                     dt,
                     tau,
@@ -470,16 +382,6 @@ macro_rules! constructors {
                     d: 0.0,
                     started: false,
                 })
-            }
-
-            /// [`new`](FilteredDifference::new) in const context (its
-            /// body), given `pole = exp(-dt / tau)` in this precision
-            /// computed offline (`0` for `tau = 0`, the plain difference),
-            /// which must agree with the compiler's evaluation (to 1e-5
-            /// relative in `f32`, 1e-12 in `f64`; else
-            /// [`Error::OutOfRange`] naming `pole`).
-            pub const fn new_const(dt: $t, tau: $t, pole: $t) -> Result<Self> {
-                Self::checked(dt, tau, Transcendental::Offline(pole))
             }
         }
 
@@ -517,6 +419,32 @@ macro_rules! constructors {
             }
         }
 
+        impl crate::speed_loop::PrrlSpeedLoop<$t> {
+            /// [`from_design`](crate::speed_loop::PrrlSpeedLoop::from_design)
+            /// in const context: the same checks and errors, and the same
+            /// loop, bit for bit.
+            pub const fn new_const(d: &crate::speed_loop::LoopDesign<$t>) -> Result<Self> {
+                let law = const_try!(PowerRate::<$t>::new_const(d.k, d.alpha));
+                let w = const_try!(Tanh::<$t>::new_const(d.omega));
+                let ctl = const_try!(SecondOrderSmc::<$t, _, _>::new_const(
+                    &d.config,
+                    crate::controller::second_order::ReachingTerm(law),
+                    w
+                ));
+                let c = &d.config;
+                let obs = const_try!(ModelObserver::<$t>::new_const(
+                    &c.model,
+                    d.encoder,
+                    c.dt,
+                    d.observer_bandwidth
+                ));
+                let observed = const_try!(
+                    Observed::<SecondOrderSmc<$t, _, _>, ModelObserver<$t>>::new_const(ctl, obs)
+                );
+                Ok(crate::speed_loop::SpeedLoop::new(observed))
+            }
+        }
+
         impl<E: Copy, W: Copy> Observed<SecondOrderSmc<$t, E, W>, ModelObserver<$t>> {
             /// [`new`](Observed::new) in const context, for a 2-SMC fed by
             /// the model observer: the two sample periods must agree (to
@@ -533,5 +461,5 @@ macro_rules! constructors {
     };
 }
 
-constructors!(f32);
-constructors!(f64);
+constructors!(f32, crate::math::exp_f32, crate::math::exp_m1_f32);
+constructors!(f64, crate::math::exp, crate::math::exp_m1);

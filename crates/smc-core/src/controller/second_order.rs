@@ -257,11 +257,9 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     /// Builds the controller from validated parameters: those of the
     /// plant (model, `dt`, `u_max`), of the surface ([`PidSurface::new`]),
     /// then `lambda1`, `ks` and `kd*cn`, then `on_surface`. The body is
-    /// `new_const`'s ([`crate::const_build`]), given `exp_m1(-beta dt)` as
-    /// this build computes it.
+    /// `new_const`'s ([`crate::const_build`]).
     pub fn new(config: SecondOrderConfig<T>, term: E, w: W) -> Result<Self> {
-        let em1 = (-config.beta * config.dt).exp_m1();
-        Ok(T::second_order(&config, em1)?.with_law(term, w))
+        Ok(T::second_order(&config)?.with_law(term, w))
     }
 
     /// The configuration the controller runs with (its equivalent-control

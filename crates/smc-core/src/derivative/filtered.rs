@@ -20,13 +20,13 @@ use super::DerivativeEstimator;
 use crate::error::Result;
 use crate::real::Real;
 
-/// The pole `a = exp(-dt / tau)` of the exactly discretised low-pass;
-/// `tau = 0` gives `a = 0` (no filtering). `dt > 0`, `tau >= 0` are the
-/// caller's to check.
+/// The pole `a = exp(-dt / tau)` of the exactly discretised low-pass
+/// ([`Real::exp_own`], the constructors' `exp`); `tau = 0` gives `a = 0`
+/// (no filtering). `dt > 0`, `tau >= 0` are the caller's to check.
 #[inline]
 pub(crate) fn pole<T: Real>(dt: T, tau: T) -> T {
     if tau > T::zero() {
-        (-dt / tau).exp()
+        (-dt / tau).exp_own()
     } else {
         T::zero()
     }
@@ -80,7 +80,7 @@ impl<T: Real> FilteredDifference<T> {
     /// The body is [`new_const`](FilteredDifference::<f32>::new_const)'s,
     /// given the pole this build computes.
     pub fn new(dt: T, tau: T) -> Result<Self> {
-        T::filtered_difference(dt, tau, pole(dt, tau))
+        T::filtered_difference(dt, tau)
     }
 
     /// The low-pass time constant `tau`, s.

@@ -546,14 +546,10 @@ impl<T: Real> Design<T> {
 
     /// `exp_m1(-beta dt)`, the one number of a 2-SMC that takes a
     /// transcendental function to compute (the decay of its surface
-    /// filter), as this build computes it: the argument that the const
-    /// constructors ([`crate::const_build`]) take, computed offline. Built
-    /// without `std` (firmware), `exp_m1` is the `libm` crate's; a host
-    /// build with `std` may compute it with the platform's library, which
-    /// can differ in the last bit, so export it from a build like the
-    /// target's (`smc.Design.to_rust(..., form="const")` does).
+    /// filter), as every construction computes it, run-time or `const`
+    /// ([`Real::exp_m1_own`]: the same bits on every platform).
     pub fn exp_m1_beta_dt(&self) -> T {
-        (-self.beta * self.spec.dt).exp_m1()
+        (-self.beta * self.spec.dt).exp_m1_own()
     }
 
     /// The second-order configuration (derived equivalent control, bumpless
@@ -573,6 +569,27 @@ impl<T: Real> Design<T> {
             bumpless: true,
             on_surface: s.on_surface,
             form: EquivalentForm::Derived,
+        }
+    }
+
+    /// Every number of the designed speed loop on `encoder`
+    /// ([`crate::speed_loop::PrrlSpeedLoop`]): the
+    /// [`second_order`](Self::second_order) configuration, the power rate
+    /// law (`k`, `alpha`), the `tanh` width and the observer bandwidth of
+    /// [`ModelObserver::designed`](crate::ModelObserver::designed). Write
+    /// it out (its `Display`) to build the loop in a `static`.
+    pub fn loop_design(&self, encoder: crate::Encoder) -> crate::speed_loop::LoopDesign<T> {
+        let bw = crate::observer::model::default_bandwidth(
+            self.omega_s.to_f64_lossless(),
+            self.spec.dt.to_f64_lossless(),
+        );
+        crate::speed_loop::LoopDesign {
+            config: self.second_order(),
+            k: self.k,
+            alpha: self.alpha,
+            omega: self.omega,
+            observer_bandwidth: T::c(bw),
+            encoder,
         }
     }
 

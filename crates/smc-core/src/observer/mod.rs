@@ -298,9 +298,9 @@ pub(crate) const PERIODS_DIFFER: &str =
     "the observer's sample period differs from the controller's";
 
 /// `exp(-bandwidth dt)` in `f64`: the discrete pole of an observer's
-/// error modes, as this build computes it.
+/// error modes, as every construction computes it ([`crate::math::exp`]).
 pub(crate) fn discrete_pole<T: Real>(bandwidth: T, dt: T) -> f64 {
-    num_traits::Float::exp(-bandwidth.to_f64_lossless() * dt.to_f64_lossless())
+    crate::math::exp(-bandwidth.to_f64_lossless() * dt.to_f64_lossless())
 }
 
 /// A controller fed by an encoder observer.

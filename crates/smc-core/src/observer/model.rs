@@ -120,18 +120,15 @@ impl<T: Real> ModelObserver<T> {
     /// and `bandwidth`; [`Error::OutOfRange`] naming `dt` when the model
     /// cannot be discretised at `dt` (`An dt` or `Bn dt^2` beyond 1e5).
     ///
-    /// The body is [`new_const`](ModelObserver::<f32>::new_const)'s, given
-    /// the [`pole`](Self::pole) this build computes.
+    /// The body is [`new_const`](ModelObserver::<f32>::new_const)'s.
     pub fn new(model: &NominalModel<T>, encoder: Encoder, dt: T, bandwidth: T) -> Result<Self> {
-        T::model_observer(model, encoder, dt, bandwidth, Self::pole(bandwidth, dt))
+        T::model_observer(model, encoder, dt, bandwidth)
     }
 
     /// `exp(-bandwidth dt)` in `f64`, the pole every error mode of the
-    /// observer is placed at, as this build computes it: the argument the
-    /// const constructor ([`new_const`](ModelObserver::<f32>::new_const))
-    /// takes, computed offline. Built without `std` (firmware), `exp` is
-    /// the `libm` crate's; a host build with `std` may use the platform's,
-    /// which can differ in the last bit.
+    /// observer is placed at, as every construction computes it
+    /// ([`crate::math::exp`], correctly rounded, the same on every
+    /// platform and in `const` evaluation).
     pub fn pole(bandwidth: T, dt: T) -> f64 {
         super::discrete_pole(bandwidth, dt)
     }

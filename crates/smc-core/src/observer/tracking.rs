@@ -74,8 +74,7 @@ impl<T: Real> TrackingObserver<T> {
     /// `bandwidth` when `bandwidth dt > 2`, or `dt` when it is too small
     /// for the unit conversions. The body is in [`crate::const_build`].
     pub fn new(encoder: Encoder, dt: T, bandwidth: T) -> Result<Self> {
-        let pole = super::discrete_pole(bandwidth, dt);
-        T::tracking_observer(encoder, dt, bandwidth, pole)
+        T::tracking_observer(encoder, dt, bandwidth)
     }
 
     /// [`new`](Self::new) with [`default_bandwidth`]`(dt)`.

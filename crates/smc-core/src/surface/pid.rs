@@ -12,8 +12,8 @@ use crate::real::Real;
 /// Discretisation at the sample period `dt`, with `e` and `e'` held over
 /// the period (zero-order hold, as the controller sees them):
 /// - the `beta` filter exactly: `s[k+1] = a s[k] + (1 - a)/beta sigma[k]`,
-///   `a = exp(-beta dt)` (computed with `expm1` for accuracy at small
-///   `beta dt`);
+///   `a = exp(-beta dt)` (computed as `1 + expm1(-beta dt)` for accuracy
+///   at small `beta dt`, by [`crate::math::exp_m1`]);
 /// - the integral by the rectangle rule, `z[k+1] = z[k] + dt e[k]`, exact
 ///   for the held `e`.
 ///
@@ -46,7 +46,7 @@ impl<T: Real> PidSurface<T> {
     /// must be large enough that the filter's gain `(1 - exp(-beta dt)) /
     /// beta` is positive. The body is in [`crate::const_build`].
     pub fn new(kp: T, ki: T, kd: T, beta: T, dt: T) -> Result<Self> {
-        T::pid_surface([kp, ki, kd], beta, dt, (-beta * dt).exp_m1())
+        T::pid_surface([kp, ki, kd], beta, dt)
     }
     /// `kp`.
     pub fn kp(&self) -> T {

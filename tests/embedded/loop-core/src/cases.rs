@@ -151,16 +151,16 @@ const STATIC_CONFIG: SecondOrderConfig<f32> = SecondOrderConfig {
 };
 
 /// [`prrl2smc_sqrt`] built by the compiler, in a `static`: the const
-/// constructors, with `exp_m1(-beta dt)` as libm computes it in f32.
+/// constructors, which compute `exp_m1(-beta dt)` as the run-time build
+/// does.
 pub static PRRL2SMC_STATIC: Prrl2SmcSqrt<f32> = PRRL2SMC_CONST;
 
 /// [`prrl2smc_implicit`] built by the compiler, in a `static`: the same
-/// configuration and `exp_m1(-beta dt)` as [`PRRL2SMC_STATIC`], the law
-/// discretised at the configuration's period.
+/// configuration as [`PRRL2SMC_STATIC`], the law discretised at the
+/// configuration's period.
 pub static PRRL2SMC_IMPLICIT_STATIC: Prrl2SmcImplicit<f32> =
     match Prrl2SmcImplicit::<f32>::new_const(
         &STATIC_CONFIG,
-        EXP_M1_BETA_DT,
         match PowerRate::<f32>::new_const(20.0, 0.5) {
             Ok(law) => match Implicit::<PowerRate<f32>, f32>::new_const(law, STATIC_CONFIG.dt) {
                 Ok(r) => ReachingTerm(r),
@@ -174,9 +174,6 @@ pub static PRRL2SMC_IMPLICIT_STATIC: Prrl2SmcImplicit<f32> =
         Err(e) => e.fail_build(),
     };
 
-/// `exp_m1(-beta dt)` of [`STATIC_CONFIG`] as libm computes it in f32.
-const EXP_M1_BETA_DT: f32 = f32::from_bits(0xbc82_076c);
-
 /// The designed `tanh` switching (`omega`) of the static cases.
 const TANH_CONST: Tanh<f32> = match Tanh::<f32>::new_const(f32::from_bits(0x3fc0_0001)) {
     Ok(w) => w,
@@ -184,8 +181,8 @@ const TANH_CONST: Tanh<f32> = match Tanh::<f32>::new_const(f32::from_bits(0x3fc0
 };
 
 /// [`prrl2smc_observed`] built by the compiler, in a `static`: the model
-/// observer's const constructor with the pole `exp(-320 rad/s * 1e-4 s)`
-/// as libm computes it in f64 (the designed bandwidth, `2 omega_s`).
+/// observer's const constructor at the designed bandwidth (`2 omega_s`,
+/// 320 rad/s).
 pub static PRRL2SMC_MODELOBS_STATIC: Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
     PRRL2SMC_MODELOBS_CONST;
 
@@ -205,7 +202,6 @@ const PRRL2SMC_MODELOBS_CONST: Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
             },
             H,
             320.0,
-            f64::from_bits(0x3fee_fe01_846b_5044),
         ) {
             Ok(o) => o,
             Err(e) => e.fail_build(),
@@ -217,7 +213,6 @@ const PRRL2SMC_MODELOBS_CONST: Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
 
 const PRRL2SMC_CONST: Prrl2SmcSqrt<f32> = match Prrl2SmcSqrt::<f32>::new_const(
     &STATIC_CONFIG,
-    EXP_M1_BETA_DT,
     match SqrtRate::<f32>::new_const(20.0) {
         Ok(r) => ReachingTerm(r),
         Err(e) => e.fail_build(),

@@ -119,5 +119,8 @@ fn const_evaluation_is_the_run_time_one() {
         assert_eq!(E[i].to_bits(), exp(x).to_bits());
         assert_eq!(M[i].to_bits(), exp_m1(x).to_bits());
     }
-    assert_eq!(M32.to_bits(), exp_m1_f32(core::hint::black_box(-0.016)).to_bits());
+    assert_eq!(
+        M32.to_bits(),
+        exp_m1_f32(core::hint::black_box(-0.016)).to_bits()
+    );
 }
