@@ -262,8 +262,8 @@ def test_exports_build_the_python_controllers(tmp_path: Path) -> None:
         'smc-core = { path = "CORE", features = ["serde"] }\n'
         'serde_json = { version = "1.0", features = ["float_roundtrip"] }\n'
         # The bindings are built with num-traits' `std` (nalgebra enables
-        # it), so powf/exp are the host's; enable it here too, so that the
-        # f64 comparison is bit for bit (firmware uses libm's).
+        # it), so powf is the host's; enable it here too, so that the f64
+        # comparison is bit for bit (firmware uses libm's).
         'num-traits = { version = "0.2.19", default-features = false, features = ["std", "libm"] }\n',
     )
     out = subprocess.run(
@@ -302,9 +302,9 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
     """form="const": the statics the compiler builds step bit for bit like
     the controllers the fn form builds at run time, for every setup the
     const constructors cover, both floats, with the estimator (y alone)
-    and the model observer (the raw count), on a build without std (the
-    transcendental numbers are libm's, as on a microcontroller); a bad
-    number fails the build and the message names the parameter."""
+    and the model observer (the raw count), on a build without std (as on
+    a microcontroller); a bad number fails the build and the message names
+    the parameter."""
     d = design()
     fams = families()
     ctrls: dict[str, smc.Controller] = {}
@@ -355,8 +355,7 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
     for mod, text in modules.items():
         (tmp_path / "src" / f"{mod}.rs").write_text(text)
     (tmp_path / "src" / "main.rs").write_text(main)
-    # num-traits without `std`: smc-core computes exp_m1 and exp with the
-    # libm crate, as on a microcontroller
+    # num-traits without `std`, as on a microcontroller
     env = _cargo(tmp_path, 'smc-core = { path = "CORE" }\n')
     out = subprocess.run(["cargo", "run", "--quiet", "--offline"], cwd=tmp_path, env=env,
                          capture_output=True, text=True, timeout=1800)
@@ -368,8 +367,8 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
     for pattern, replacement, panic in [
         # a mistyped number: the build fails, naming the parameter
         (r"lambda1: [0-9.e+-]+", "lambda1: -1.0", "lambda1"),
-        # a stale estimator pole (tau changed since it was computed)
-        (r"(EXPORTED_ESTIMATOR_POLE: f32 = )[0-9.e+-]+", r"\g<1>0.5", "pole"),
+        # a negative time constant of the estimator
+        (r"(FilteredDifference::<f32>::new_const\([^,]+, )[^)]+\)", r"\g<1>-1.0_f32)", "tau"),
     ]:
         bad = re.sub(pattern, replacement, good, count=1)
         assert bad != good

@@ -345,9 +345,8 @@ py_family! {
         /// Result<impl Controller<T>, smc_core::Error>`. `form="const"`:
         /// `static` items named `name` in upper case, built by the compiler
         /// with smc-core's const constructors (a bad number fails the build),
-        /// the transcendental numbers (`exp_m1(-beta dt)`, the estimator's
-        /// and the observer's poles) written out as the target computes them
-        /// (the `libm` crate); for `Prrl2Smc`, `Eker2Smc` with `Sign` or
+        /// which compute the decays of the sample period as the run-time build
+        /// does; for `Prrl2Smc`, `Eker2Smc` with `Sign` or
         /// `Tanh`, `Reaching2Smc` with `PowerRate` and `Sign` or `Tanh`, the
         /// `FilteredDifference` estimator, no observer or the
         /// `ModelObserver`, with or without the set-point shaper. `ValueError` naming `float`, `form` (what has no
