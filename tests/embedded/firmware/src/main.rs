@@ -24,7 +24,10 @@ use core::mem::size_of;
 use cortex_m::peripheral::{SCB, SYST, scb::FpuAccessMode, syst::SystClkSource};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use loop_core::{Case, STEPS, Supervision, Visit, for_each_case, result_line, run};
+use loop_core::{
+    Case, STEPS, Supervision, Visit, VisitRetune, for_each_case, for_each_retune_case, result_line,
+    run, run_retuned,
+};
 use smc_core::{Controller, Measurement, Output, Reference};
 
 /// Every controller's step, behind a call boundary of its own so that its
@@ -32,6 +35,14 @@ use smc_core::{Controller, Measurement, Output, Reference};
 #[inline(never)]
 fn step_of<C: Controller<f32>>(c: &mut C, r: &Reference<f32>, m: &Measurement<f32>) -> Output<f32> {
     c.step(r, m)
+}
+
+/// A live re-tune (`retune(c, i)`), behind a call boundary of its own as
+/// [`step_of`] is: its size with the functions it calls is the re-tune's
+/// code, its ticks the re-tune's instructions.
+#[inline(never)]
+fn retune_of<C, F: Fn(&mut C, usize) -> bool>(c: &mut C, i: usize, retune: &F) -> bool {
+    retune(c, i)
 }
 
 /// SysTick is a 24-bit down counter.
@@ -214,6 +225,60 @@ impl Visit for Firmware {
     }
 }
 
+impl VisitRetune for Firmware {
+    /// The closed loop with its re-tunes: the `RESULT` line, and a `FOOT`
+    /// line whose function is [`retune_of`] and whose ticks and stack are
+    /// those of the re-tune calls (`steps` = the number of re-tunes).
+    fn visit_retune<C: Controller<f32>, F: Fn(&mut C, usize) -> bool>(
+        &mut self,
+        case: &Case,
+        mut ctrl: C,
+        retune: F,
+    ) {
+        let (mut ticks, mut min, mut max, mut calls, mut stack) = (0u64, u32::MAX, 0u32, 0u32, 0);
+        let result = run_retuned(&mut ctrl, |c, i| {
+            let sp = cortex_m::register::msp::read() as usize;
+            let bottom = sp - PAINT_BYTES;
+            // SAFETY: as in `StackProbe::step`: free stack below this
+            // frame, nothing else runs (no interrupt is enabled).
+            for a in (bottom..sp).step_by(4) {
+                unsafe { core::ptr::write_volatile(a as *mut u32, PAINT) };
+            }
+            let t0 = SYST::get_current();
+            let ok = retune_of(c, i, &retune);
+            let dt = ticks_between(t0, SYST::get_current());
+            let mut lowest = sp;
+            for a in (bottom..sp).step_by(4) {
+                // SAFETY: the same words as above, now read back.
+                if unsafe { core::ptr::read_volatile(a as *const u32) } != PAINT {
+                    lowest = a;
+                    break;
+                }
+            }
+            stack = stack.max(sp - lowest);
+            ticks += u64::from(dt);
+            min = min.min(dt);
+            max = max.max(dt);
+            calls += 1;
+            ok
+        });
+        hprintln!("{}", result_line(case.name, &result).as_str());
+        let retune_fn = retune_of::<C, F> as fn(&mut C, usize, &F) -> bool;
+        hprintln!(
+            "FOOT {} step_fn={:#010x} struct_bytes={} state_bytes={} stack_bytes={} step_ticks={} min_ticks={} max_ticks={} steps={}",
+            case.name,
+            retune_fn as usize & !1,
+            case.struct_bytes,
+            case.state_bytes.map_or(-1, |b| b as i64),
+            stack,
+            ticks,
+            min,
+            max,
+            calls
+        );
+    }
+}
+
 #[entry]
 fn main() -> ! {
     let mut p = match cortex_m::Peripherals::take() {
@@ -265,6 +330,7 @@ fn main() -> ! {
     );
 
     for_each_case(&mut Firmware);
+    for_each_retune_case(&mut Firmware);
 
     hprintln!("DONE");
     debug::exit(debug::EXIT_SUCCESS);

@@ -3,7 +3,10 @@
 
 #![forbid(unsafe_code)]
 
-use loop_core::{Case, Supervision, Visit, for_each_case, result_line, run};
+use loop_core::{
+    Case, Supervision, Visit, VisitRetune, for_each_case, for_each_retune_case, result_line, run,
+    run_retuned,
+};
 use smc_core::Controller;
 
 struct Printer;
@@ -15,6 +18,19 @@ impl Visit for Printer {
     }
 }
 
+impl VisitRetune for Printer {
+    fn visit_retune<C: Controller<f32>, F: Fn(&mut C, usize) -> bool>(
+        &mut self,
+        case: &Case,
+        mut ctrl: C,
+        retune: F,
+    ) {
+        let r = run_retuned(&mut ctrl, retune);
+        println!("{}", result_line(case.name, &r).as_str());
+    }
+}
+
 fn main() {
     for_each_case(&mut Printer);
+    for_each_retune_case(&mut Printer);
 }

@@ -24,8 +24,10 @@
 use smc_core::{Controller, Measurement, NominalModel, Output, Reference, SensorFault, Status};
 
 pub mod cases;
+pub mod retune;
 
 pub use cases::{Case, Supervision, Visit, for_each_case};
+pub use retune::{VisitRetune, for_each_retune_case, run_retuned};
 
 /// Integration step and controller sample period, s.
 pub const H: f32 = 1e-4;
