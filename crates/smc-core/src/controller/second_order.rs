@@ -322,7 +322,13 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     /// (3 to 10 mostly, at most 18 in this module's tests over every
     /// shipped law family in f32 and f64; at a jump of the law, where no
     /// `s` gives the last command, 41 in f32 and 89 in f64; at most 320 by
-    /// construction). A controller stepped in an
+    /// construction). On the Cortex-M4F of `tests/embedded` (f32, the
+    /// `RETUNE_*` cases, a re-tune of `lambda1` in the closed loop), a
+    /// re-tune executes about 2,900 instructions for the PRRL 2-SMC,
+    /// 1,500 for its implicit form and 760 for Eker's with `sign`, and
+    /// its code with the functions it calls is 5.5 KB for the PRRL 2-SMC
+    /// (the libm functions shared with the step included; 2.2 KB of it
+    /// the construction, 3.3 KB the rebase). A controller stepped in an
     /// interrupt is re-tuned without a critical section around this work
     /// by [`retuned`](Self::retuned) on a copy, outside the interrupt,
     /// and [`adopt`](Self::adopt), a comparison and a copy, in the
