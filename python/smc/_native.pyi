@@ -2109,6 +2109,19 @@ class Design:
         divides rpm by 1000 first). `form="const"`: `static` items built by
         the compiler (the 2-SMC controllers `"prrl"` and `"eker"` only).
         """
+    def loop_design(
+        self, encoder: tuple[int, int] | tuple[int, int, int], float: str = "f32"
+    ) -> str:
+        """The numbers of this design's speed loop on `encoder` (`(cpr,
+        counter_bits)` or `(cpr, counter_bits, counter_modulus)`) as Rust
+        source: the expression `smc_core::speed_loop::LoopDesign { ... }`
+        that `Design::loop_design` writes in Rust (every number exact; in
+        `float="f32"` the nearest f32 of each), for firmware to build the
+        loop in a `static` with `PrrlSpeedLoop::<f32>::new_const(&...)`:
+        the PRRL 2-SMC fed by the model observer at the tuning rule's
+        bandwidth, the controller `to_rust("prrl", encoder=encoder)` builds.
+        `ValueError` naming `float` or the encoder's parameter.
+        """
 
 def dmax_from_uncertainty(
     model: NominalModel | Fopdt,

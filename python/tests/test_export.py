@@ -210,6 +210,30 @@ def test_snippet_text_and_refusals() -> None:
         smc.SuperTwisting(k2=1e40).to_rust("f32")
 
 
+def test_loop_design_text_and_refusals() -> None:
+    """The speed loop's numbers: every number as the Rust literal of the
+    design's own (the nearest f32 in f32), the encoder written out; bad
+    arguments refused naming them. (The compile test below builds the
+    loop from this text.)"""
+    d = design()
+    for fl in ("f32", "f64"):
+        text = d.loop_design((1000, 16, 4000), float=fl)
+        assert text.startswith("smc_core::speed_loop::LoopDesign {") and text.endswith("}")
+        assert "encoder: smc_core::Encoder { cpr: 1000, counter_bits: 16, counter_modulus: Some(4000) }" in text
+        lam = re.search(r" lambda1: ([^,]+),", text)
+        assert lam is not None
+        want = d.gains["lambda1"]
+        if fl == "f32":  # the shortest literal of the f32, read as an f32
+            assert np.float32(lam.group(1)) == np.float32(want)
+        else:
+            assert float(lam.group(1)) == want
+    assert "counter_modulus: None" in d.loop_design((CPR, BITS))
+    with pytest.raises(ValueError, match="float"):
+        d.loop_design((CPR, BITS), float="f16")
+    with pytest.raises(ValueError, match="`encoder`"):
+        d.loop_design((0, 16))
+
+
 @pytest.mark.skipif(shutil.which("cargo") is None, reason="needs cargo")
 def test_exports_build_the_python_controllers(tmp_path: Path) -> None:
     """Every family x float x sensing, `fn` form, in one scratch crate
@@ -342,6 +366,19 @@ def test_const_exports_equal_the_fn_exports(tmp_path: Path) -> None:
     modules["design_enc_f32_const"] = enc
     calls.append('    same("design_enc_f32_2", 2, design_enc_f32_fn::controller().expect("builds"), '
                  "design_enc_f32_const::EXPORTED);")
+    # the designed speed loop from its numbers, built by the compiler: its
+    # controller is the one the fn export of the design builds
+    for fl in ("f32", "f64"):
+        numbers = d.loop_design((CPR, BITS), float=fl)
+        assert numbers.startswith("smc_core::speed_loop::LoopDesign {")
+        modules[f"design_loop_{fl}"] = (
+            f"pub static LOOP: smc_core::speed_loop::PrrlSpeedLoop<{fl}> =\n"
+            f"    match smc_core::speed_loop::PrrlSpeedLoop::<{fl}>::new_const(&{numbers}) {{\n"
+            "        Ok(l) => l,\n        Err(e) => e.fail_build(),\n    };\n"
+        )
+        modules[f"design_enc_{fl}_fn_loop"] = d.to_rust("prrl", fl, encoder=(CPR, BITS))
+        calls.append(f'    same("design_loop_{fl}_2", 2, design_enc_{fl}_fn_loop::controller().expect("builds"), '
+                     f"*design_loop_{fl}::LOOP.controller());")
     main = (
         "\n".join(f"mod {m};" for m in modules) + "\n" + RUN + _inputs_table()
         + "fn same<T: Real, A: Controller<T>, B: Controller<T>>(name: &str, sensing: u8, a: A, b: B) {\n"

@@ -196,6 +196,40 @@ impl<T: Real> PrrlSpeedLoop<T> {
     }
 }
 
+impl LoopDesign<f64> {
+    /// The same loop with every number the nearest `f32` (a design made
+    /// in `f64`, for a single-precision target; the Python export writes
+    /// this too).
+    pub fn nearest_f32(&self) -> LoopDesign<f32> {
+        let c = &self.config;
+        LoopDesign {
+            config: SecondOrderConfig {
+                model: crate::NominalModel {
+                    an: c.model.an as f32,
+                    bn: c.model.bn as f32,
+                    cn: c.model.cn as f32,
+                },
+                kp: c.kp as f32,
+                ki: c.ki as f32,
+                kd: c.kd as f32,
+                beta: c.beta as f32,
+                lambda1: c.lambda1 as f32,
+                ks: c.ks as f32,
+                dt: c.dt as f32,
+                u_max: c.u_max as f32,
+                bumpless: c.bumpless,
+                on_surface: c.on_surface,
+                form: c.form,
+            },
+            k: self.k as f32,
+            alpha: self.alpha as f32,
+            omega: self.omega as f32,
+            observer_bandwidth: self.observer_bandwidth as f32,
+            encoder: self.encoder,
+        }
+    }
+}
+
 /// A float as a Rust literal of type `ty` that reads back to its bits.
 fn write_float(
     f: &mut fmt::Formatter<'_>,

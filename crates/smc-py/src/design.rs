@@ -406,6 +406,27 @@ impl PyDesign {
         self.warn_unless_holds(py, "firmware")?;
         Ok(text)
     }
+    /// The numbers of this design's speed loop on `encoder` (`(cpr,
+    /// counter_bits)` or `(cpr, counter_bits, counter_modulus)`) as Rust
+    /// source: the expression `smc_core::speed_loop::LoopDesign { ... }`
+    /// that `Design::loop_design` writes in Rust (every number exact; in
+    /// `float="f32"` the nearest f32 of each), for firmware to build the
+    /// loop in a `static` with `PrrlSpeedLoop::<f32>::new_const(&...)`:
+    /// the PRRL 2-SMC fed by the model observer at the tuning rule's
+    /// bandwidth, the controller `to_rust("prrl", encoder=encoder)` builds.
+    /// `ValueError` naming `float` or the encoder's parameter.
+    #[pyo3(signature = (encoder, float = "f32"))]
+    fn loop_design(&self, py: Python<'_>, encoder: EncoderArg, float: &str) -> PyResult<String> {
+        use motor_plant::export::Float;
+        let float = Float::parse(float).map_err(|e| value_error(e.to_string()))?;
+        let d = self.d.loop_design(encoder.encoder()?);
+        let text = match float {
+            Float::F64 => d.to_string(),
+            Float::F32 => d.nearest_f32().to_string(),
+        };
+        self.warn_unless_holds(py, "firmware")?;
+        Ok(text)
+    }
     fn __str__(&self) -> String {
         self.d.to_string()
     }
@@ -431,6 +452,23 @@ pub enum EncoderArg {
     Modulus(u32, u8, u32),
     /// `(cpr, counter_bits)`.
     Bits(u32, u8),
+}
+
+impl EncoderArg {
+    /// The encoder it names, validated: a `ValueError` naming `encoder`.
+    fn encoder(self) -> PyResult<smc_core::Encoder> {
+        let (cpr, counter_bits, counter_modulus) = match self {
+            EncoderArg::Bits(cpr, bits) => (cpr, bits, None),
+            EncoderArg::Modulus(cpr, bits, n) => (cpr, bits, Some(n)),
+        };
+        smc_core::Encoder {
+            cpr,
+            counter_bits,
+            counter_modulus,
+        }
+        .validated()
+        .map_err(|e| value_error(format!("`encoder`: {e}")))
+    }
 }
 
 impl PyDesign {
@@ -502,17 +540,11 @@ impl PyDesign {
         setup.u_max = d.spec.u_max;
         setup.estimator = EstimatorSpec::default();
         if let Some(e) = encoder {
-            let (cpr, counter_bits, counter_modulus) = match e {
-                EncoderArg::Bits(cpr, bits) => (cpr, bits, None),
-                EncoderArg::Modulus(cpr, bits, n) => (cpr, bits, Some(n)),
-            };
-            smc_core::Encoder {
+            let smc_core::Encoder {
                 cpr,
                 counter_bits,
                 counter_modulus,
-            }
-            .validated()
-            .map_err(|e| value_error(format!("`encoder`: {e}")))?;
+            } = e.encoder()?;
             setup.observer = Some(motor_plant::controllers::ObserverSpec::Model {
                 cpr,
                 counter_bits,

@@ -27,10 +27,16 @@ macro_rules! constructors {
                 Plant::<$t>::checked(model, dt, u_max)
             }
             fn pid_surface(gains: [$t; 3], beta: $t, dt: $t) -> Result<PidSurface<$t>> {
-                PidSurface::<$t>::checked(gains, beta, dt)
+                PidSurface::<$t>::checked(gains, beta, dt, None)
             }
             fn second_order(config: &SecondOrderConfig<$t>) -> Result<SecondOrderSmc<$t, (), ()>> {
-                SecondOrderSmc::<$t, (), ()>::checked(config)
+                SecondOrderSmc::<$t, (), ()>::checked(config, None)
+            }
+            fn second_order_on(
+                config: &SecondOrderConfig<$t>,
+                surface: &PidSurface<$t>,
+            ) -> Result<SecondOrderSmc<$t, (), ()>> {
+                SecondOrderSmc::<$t, (), ()>::checked(config, Some(surface))
             }
             fn model_observer(
                 model: &NominalModel<$t>,
@@ -144,11 +150,25 @@ macro_rules! constructors {
         }
 
         impl PidSurface<$t> {
-            /// The body of [`PidSurface::new`], for gains `[kp, ki, kd]`.
-            const fn checked([kp, ki, kd]: [$t; 3], beta: $t, dt: $t) -> Result<Self> {
+            /// The body of [`PidSurface::new`], for gains `[kp, ki, kd]`;
+            /// given `reuse`, a surface of the same `beta` and `dt` (bit
+            /// for bit), its decay is taken instead of computed again (the
+            /// same numbers: they are functions of `beta` and `dt` alone).
+            const fn checked(
+                [kp, ki, kd]: [$t; 3],
+                beta: $t,
+                dt: $t,
+                reuse: Option<&PidSurface<$t>>,
+            ) -> Result<Self> {
                 const_try!(non_negative_f64("kp", kp as f64));
                 const_try!(non_negative_f64("ki", ki as f64));
                 const_try!(positive_f64("kd", kd as f64));
+                if let Some(old) = reuse
+                    && old.beta.to_bits() == beta.to_bits()
+                    && old.dt.to_bits() == dt.to_bits()
+                {
+                    return Ok(Self { kp, ki, kd, ..*old });
+                }
                 const_try!(positive_f64("beta", beta as f64));
                 // the bumpless start divides by beta
                 const_try!(finite_reciprocal_f64("beta", (1.0 / beta) as f64));
@@ -171,11 +191,16 @@ macro_rules! constructors {
         impl SecondOrderSmc<$t, (), ()> {
             /// The body of [`SecondOrderSmc::new`], before the term and
             /// the switching function are put in
-            /// ([`with_law`](SecondOrderSmc::with_law)).
-            const fn checked(c: &SecondOrderConfig<$t>) -> Result<Self> {
+            /// ([`with_law`](SecondOrderSmc::with_law)); `reuse`: the
+            /// surface of the controller being re-tuned (see
+            /// [`PidSurface`]'s body).
+            const fn checked(
+                c: &SecondOrderConfig<$t>,
+                reuse: Option<&PidSurface<$t>>,
+            ) -> Result<Self> {
                 let plant = const_try!(Plant::<$t>::checked(c.model, c.dt, c.u_max));
                 let gains = [c.kp, c.ki, c.kd];
-                let surface = const_try!(PidSurface::<$t>::checked(gains, c.beta, c.dt));
+                let surface = const_try!(PidSurface::<$t>::checked(gains, c.beta, c.dt, reuse));
                 const_try!(non_negative_f64("lambda1", c.lambda1 as f64));
                 const_try!(non_negative_f64("ks", c.ks as f64));
                 let kd_cn = c.kd * plant.model.cn;
@@ -223,7 +248,7 @@ macro_rules! constructors {
             /// already built (by their `new_const`): the checks and errors
             /// of `new`, and the controller it builds, bit for bit.
             pub const fn new_const(config: &SecondOrderConfig<$t>, term: E, w: W) -> Result<Self> {
-                let base = const_try!(SecondOrderSmc::<$t, (), ()>::checked(config));
+                let base = const_try!(SecondOrderSmc::<$t, (), ()>::checked(config, None));
                 Ok(base.with_law(term, w))
             }
         }

@@ -161,6 +161,12 @@ pub(crate) mod dispatch {
         /// [`SecondOrderSmc::new`] without its term and switching
         /// function.
         fn second_order(config: &SecondOrderConfig<Self>) -> Result<SecondOrderSmc<Self, (), ()>>;
+        /// The same for a re-tuning of a controller on `surface`: its
+        /// decay is reused when `beta` and `dt` are unchanged.
+        fn second_order_on(
+            config: &SecondOrderConfig<Self>,
+            surface: &PidSurface<Self>,
+        ) -> Result<SecondOrderSmc<Self, (), ()>>;
         /// [`ModelObserver::new`].
         fn model_observer(
             model: &NominalModel<Self>,
@@ -254,6 +260,34 @@ mod tests {
     }
     const_equals_runtime!(const_equals_runtime_f32, f32);
     const_equals_runtime!(const_equals_runtime_f64, f64);
+
+    /// A re-tuning's build, which reuses the surface's decay when `beta`
+    /// and `dt` are unchanged, is the fresh build, and refuses alike.
+    fn reused_surface_is_the_fresh_one<T: Real>() {
+        use dispatch::PerPrecision;
+        let c = Design::<T>::paper().second_order();
+        let old = T::second_order(&c).unwrap();
+        let mut changes = [c; 6];
+        changes[0].lambda1 = T::c(60.0);
+        changes[1].kp = T::c(55.0);
+        changes[2].beta = T::c(170.0);
+        changes[3].dt = T::c(2e-4);
+        changes[4].kd = -T::one();
+        changes[5].ki = T::nan();
+        for c2 in &changes {
+            assert_eq!(
+                T::second_order_on(c2, &old.surface),
+                T::second_order(c2),
+                "{c2:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn reused_surface_is_the_fresh_one_f32_f64() {
+        reused_surface_is_the_fresh_one::<f32>();
+        reused_surface_is_the_fresh_one::<f64>();
+    }
 
     /// A controller in a `static`, built by the compiler, equals the one
     /// built at run time from the same numbers: the decays of the sample

@@ -412,13 +412,15 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     }
 
     /// The controller of the new configuration with this one's state,
-    /// fault count and last inputs, not yet rebased.
+    /// fault count and last inputs, not yet rebased: the one
+    /// [`new`](Self::new) builds, without computing the surface filter's
+    /// decay again when `beta` and `dt` are unchanged.
     fn rebuilt(&self, config: SecondOrderConfig<T>, term: E, w: W) -> Result<Self> {
         Ok(Self {
             state: self.state,
             faults: self.faults,
             last_inputs: self.last_inputs,
-            ..Self::new(config, term, w)?
+            ..T::second_order_on(&config, &self.surface)?.with_law(term, w)
         })
     }
 
