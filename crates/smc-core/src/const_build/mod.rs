@@ -264,7 +264,6 @@ mod tests {
     /// A re-tuning's build, which reuses the surface's decay when `beta`
     /// and `dt` are unchanged, is the fresh build, and refuses alike.
     fn reused_surface_is_the_fresh_one<T: Real>() {
-        use dispatch::PerPrecision;
         let c = Design::<T>::paper().second_order();
         let old = T::second_order(&c).unwrap();
         let mut changes = [c; 6];
