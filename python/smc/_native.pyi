@@ -1965,6 +1965,11 @@ class Design:
       design makes within the input limit and the speed it holds;
     - `dead_time` (s): the plant's true dead time (default: an `smc.Fopdt`'s
       `td`; none for an `smc.NominalModel`);
+    - `encoder_cpr`: the counts per revolution of the encoder whose count
+      difference is the controllers' speed (no observer): the `y'`
+      estimator's time constant `estimator_tau` is then chosen for that
+      resolution (one count moves the command by at most `ks / 2`) and its
+      lag checked (`estimator`: `tau omega_s < 0.6`); default none (1 ms);
     - optional: `kd` (0.5), `ratio` (2, `omega_s / lambda`), `margin` (1.2
       on `ks > Dmax/Cn` and on the command), `alpha` (0.5), `step` (rpm,
       the reference step the reaching time refers to, default 1000).
@@ -1996,6 +2001,7 @@ class Design:
         bandwidth: float | None = None,
         settling_time: float | None = None,
         dead_time: float | None = None,
+        encoder_cpr: int | None = None,
         kd: float = 0.5,
         ratio: float = 2.0,
         margin: float = 1.2,
@@ -2034,6 +2040,13 @@ class Design:
         `"delay"`, `"sampling"`, ... (or, when no bandwidth meets every
         condition, the first that fails); `None` when the bandwidth was
         given.
+        """
+    @property
+    def estimator_tau(self) -> float:
+        """The time constant (s) of the `y'` estimator (a filtered
+        difference) of the design's controllers: for `encoder_cpr`, chosen
+        so that one count of the count-difference speed moves the command
+        by at most `ks / 2`; otherwise 1 ms.
         """
     def report(self) -> dict[str, dict[str, Any]]:
         """Every condition of the design, by name, each a dict with `rule`,

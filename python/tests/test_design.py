@@ -213,6 +213,32 @@ def test_a_designed_step_does_not_overshoot_its_model() -> None:
     assert "on_surface" in d.prrl().to_json() and "on_surface" not in zero.to_json()
 
 
+def test_a_count_difference_design_chooses_its_estimator() -> None:
+    """Told the encoder whose count difference is the speed, the design
+    lengthens the y' estimator so that one count (29 rpm at 2 kHz) moves
+    the command by at most ks/2; the designed steps then stay within 1 %
+    overshoot, where the 1 ms default overshoots the small one."""
+    kw = dict(u_max=12.0, dt=5e-4, uncertainty=0.1, speed=2000.0)
+    d = smc.Design(GEAR, encoder_cpr=4096, **kw)  # type: ignore[arg-type]
+    plain = smc.Design(GEAR, **kw)  # type: ignore[arg-type]
+    assert d.holds and d.gains == plain.gains
+    assert plain.estimator_tau == 1e-3 and "estimator" not in plain.report()
+    tau = d.estimator_tau
+    rep = d.report()["estimator"]
+    assert rep["holds"] and rep["value"] == pytest.approx(tau * d.gains["omega_s"]) and rep["bound"] == 0.6
+    assert d.prrl().to_dict()["estimator"] == {"kind": "filtered_difference", "tau": tau}
+    plant = smc.FopdtPlant(0.25, 0.002, 0.035)
+    sensor = smc.Sensor(encoder_cpr=4096, counter_bits=16)
+    for step in (100.0, 500.0, 2000.0):
+        scen = smc.Scenario(plant=plant, reference=smc.StepReference(0.0, step), dt=5e-4, duration=0.8,
+                            sensor=sensor, measure_y_dot=False)
+        assert smc.overshoot(smc.simulate(d.prrl(), scen).y_true, 0.0, step) <= 1.0, step
+        if step == 100.0:
+            assert smc.overshoot(smc.simulate(plain.prrl(), scen).y_true, 0.0, step) > 2.0
+    with pytest.raises(ValueError, match="encoder_cpr"):
+        smc.Design(GEAR, encoder_cpr=0, **kw)  # type: ignore[arg-type]
+
+
 def test_export_refuses_what_would_not_compile() -> None:
     d = own_design()
     for kw in ("fn", "type", "self", "_", "match"):

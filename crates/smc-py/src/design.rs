@@ -123,6 +123,11 @@ pub fn gains_dict<'py>(py: Python<'py>, d: &CoreDesign<f64>) -> PyResult<Bound<'
 ///   design makes within the input limit and the speed it holds;
 /// - `dead_time` (s): the plant's true dead time (default: an `smc.Fopdt`'s
 ///   `td`; none for an `smc.NominalModel`);
+/// - `encoder_cpr`: the counts per revolution of the encoder whose count
+///   difference is the controllers' speed (no observer): the `y'`
+///   estimator's time constant `estimator_tau` is then chosen for that
+///   resolution (one count moves the command by at most `ks / 2`) and its
+///   lag checked (`estimator`: `tau omega_s < 0.6`); default none (1 ms);
 /// - optional: `kd` (0.5), `ratio` (2, `omega_s / lambda`), `margin` (1.2
 ///   on `ks > Dmax/Cn` and on the command), `alpha` (0.5), `step` (rpm,
 ///   the reference step the reaching time refers to, default 1000).
@@ -148,7 +153,7 @@ pub struct PyDesign {
 #[pymethods]
 impl PyDesign {
     #[new]
-    #[pyo3(signature = (model, *, dt = 1e-4, u_max = 12.0, dmax = None, uncertainty = None, speed = None, accel = 0.0, load = 0.0, bandwidth = None, settling_time = None, dead_time = None, kd = 0.5, ratio = 2.0, margin = 1.2, alpha = 0.5, step = 1000.0))]
+    #[pyo3(signature = (model, *, dt = 1e-4, u_max = 12.0, dmax = None, uncertainty = None, speed = None, accel = 0.0, load = 0.0, bandwidth = None, settling_time = None, dead_time = None, encoder_cpr = None, kd = 0.5, ratio = 2.0, margin = 1.2, alpha = 0.5, step = 1000.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &Bound<'_, PyAny>,
@@ -162,6 +167,7 @@ impl PyDesign {
         bandwidth: Option<f64>,
         settling_time: Option<f64>,
         dead_time: Option<f64>,
+        encoder_cpr: Option<u32>,
         kd: f64,
         ratio: f64,
         margin: f64,
@@ -214,6 +220,7 @@ impl PyDesign {
         req.uncertainty = rel;
         req.load = load;
         req.dead_time = dead_time;
+        req.encoder_cpr = encoder_cpr;
         let d = CoreDesign::from_requirements(m, fopdt, &req).map_err(param_err)?;
         Ok(Self { d, model: spec })
     }
@@ -300,6 +307,14 @@ impl PyDesign {
     #[getter]
     fn bounded_by(&self) -> Option<&'static str> {
         self.d.bandwidth_bound
+    }
+    /// The time constant (s) of the `y'` estimator (a filtered
+    /// difference) of the design's controllers: for `encoder_cpr`, chosen
+    /// so that one count of the count-difference speed moves the command
+    /// by at most `ks / 2`; otherwise 1 ms.
+    #[getter]
+    fn estimator_tau(&self) -> f64 {
+        self.d.estimator_tau()
     }
     /// The set-point shaper's limits this design allows for set points
     /// up to `r_max` (rpm; default the design's operating speed, 1000 rpm
@@ -538,7 +553,9 @@ impl PyDesign {
         setup.model = self.model;
         setup.dt = d.spec.dt;
         setup.u_max = d.spec.u_max;
-        setup.estimator = EstimatorSpec::default();
+        setup.estimator = EstimatorSpec::FilteredDifference {
+            tau: d.estimator_tau(),
+        };
         if let Some(e) = encoder {
             let smc_core::Encoder {
                 cpr,

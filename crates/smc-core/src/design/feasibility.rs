@@ -80,6 +80,11 @@ pub struct Envelope<T> {
     /// The plant's true dead time, s, when known (an FOPDT's `Td`, which
     /// the model replaces by a lag); `None`: the model is the plant.
     pub dead_time: Option<T>,
+    /// The counts per revolution of the encoder whose count difference is
+    /// the measured speed, when the design is for that sensing
+    /// ([`estimator_tau`]); `None`: the speed's resolution is not a
+    /// concern of the design (a fine encoder, or an observer).
+    pub encoder_cpr: Option<u32>,
 }
 
 /// One named condition of a design: `value < bound` (`at_most`) or
@@ -140,6 +145,9 @@ pub struct Feasibility<T> {
     pub sampling: Check<T>,
     /// The delay index `sup |T| |Delta - 1| < 1`.
     pub delay: Check<T>,
+    /// `tau omega_s < 0.6`: the lag of the `y'` estimator the design
+    /// chose for a count-difference speed ([`estimator_tau`]).
+    pub estimator: Option<Check<T>>,
 }
 
 impl<T: Real> Feasibility<T> {
@@ -153,6 +161,7 @@ impl<T: Real> Feasibility<T> {
             self.command,
             Some(self.sampling),
             Some(self.delay),
+            self.estimator,
         ]
         .into_iter()
         .flatten()
@@ -341,7 +350,50 @@ pub(crate) fn evaluate<T: Real>(
         command,
         sampling,
         delay,
+        estimator: envelope.and_then(|e| e.encoder_cpr).map(|cpr| Check {
+            name: "estimator",
+            rule: "tau omega_s < 0.6 (the y' estimator's lag at the reaching bandwidth)",
+            value: estimator_tau(model, lambda, gains.ks.value, dt, Some(cpr)) * omega_s,
+            bound: T::c(ESTIMATOR_LAG_LIMIT),
+            at_most: true,
+        }),
     }
+}
+
+/// The time constant (s) of a `y'` estimator without a rule of the
+/// design's: the filtered difference's default.
+pub const DEFAULT_ESTIMATOR_TAU: f64 = 1e-3;
+
+/// The bound of `tau omega_s`, the phase lag `atan(tau omega_s)` (31 deg)
+/// the `y'` estimator adds at the reaching bandwidth.
+pub const ESTIMATOR_LAG_LIMIT: f64 = 0.6;
+
+/// The `y'` estimator's time constant (s) for a speed measured as the
+/// count difference of an encoder of `cpr` counts per revolution, sampled
+/// every `dt`: one count per sample is a speed step of `q = 60 / (cpr
+/// dt)` rpm, which the filtered difference turns into a `y'` pulse of
+/// about `q / tau`. The command takes `y'` with the gain `(An + 6
+/// lambda) / Cn` at most (through the equivalent control, `(An - 2
+/// lambda) / Cn`, and the switching term at the centre of its boundary
+/// layer, `-4 lambda / Cn`, bounded without counting on their partial
+/// cancellation), so `tau = 2 q (An + 6 lambda) / (Cn ks)` keeps the
+/// command's answer to one count below `ks / 2`, half the switching
+/// gain. Never below [`DEFAULT_ESTIMATOR_TAU`]; that for `cpr = None`.
+pub fn estimator_tau<T: Real>(
+    model: &NominalModel<T>,
+    lambda: T,
+    ks: T,
+    dt: T,
+    cpr: Option<u32>,
+) -> T {
+    let floor = T::c(DEFAULT_ESTIMATOR_TAU);
+    let Some(cpr) = cpr else {
+        return floor;
+    };
+    // krpm per count per sample
+    let q = T::c(0.06) / (T::c(f64::from(cpr)) * dt);
+    let tau = T::c(2.0) * q * (model.an + T::c(6.0) * lambda) / (model.cn * ks);
+    if tau.is_nan() { floor } else { tau.max(floor) }
 }
 
 #[cfg(test)]

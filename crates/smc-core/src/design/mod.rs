@@ -421,6 +421,21 @@ impl<T: Real> Design<T> {
         ))
     }
 
+    /// The time constant (s) of the `y'` estimator (a filtered
+    /// difference) the design's controllers take: for a design from
+    /// requirements with an `encoder_cpr`, the rule of
+    /// [`feasibility::estimator_tau`] for that resolution; otherwise
+    /// [`feasibility::DEFAULT_ESTIMATOR_TAU`] (1 ms).
+    pub fn estimator_tau(&self) -> T {
+        feasibility::estimator_tau(
+            &self.spec.model,
+            self.lambda,
+            self.ks,
+            self.spec.dt,
+            self.envelope.and_then(|e| e.encoder_cpr),
+        )
+    }
+
     /// True when every condition of [`feasibility`](Self::feasibility)
     /// holds.
     pub fn holds(&self) -> bool {

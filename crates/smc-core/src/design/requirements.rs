@@ -86,6 +86,12 @@ pub struct Requirements<T> {
     /// The plant's true dead time, s (default `None`;
     /// [`Design::from_fopdt`] takes the FOPDT's `Td`).
     pub dead_time: Option<T>,
+    /// The counts per revolution of the encoder whose count difference
+    /// measures the speed, when the controller reads it without an
+    /// observer (default `None`): the design then chooses the `y'`
+    /// estimator's time constant for that resolution
+    /// ([`Design::estimator_tau`]) and checks its lag (`estimator`).
+    pub encoder_cpr: Option<u32>,
 }
 
 impl<T: Real> Requirements<T> {
@@ -105,6 +111,7 @@ impl<T: Real> Requirements<T> {
             uncertainty: None,
             load: T::zero(),
             dead_time: None,
+            encoder_cpr: None,
         }
     }
 
@@ -138,11 +145,15 @@ impl<T: Real> Requirements<T> {
             Some(td) => Some(check::non_negative("dead_time", td)?),
             None => None,
         };
+        if self.encoder_cpr == Some(0) {
+            return Err(crate::Error::NotPositive("encoder_cpr"));
+        }
         Ok(Envelope {
             speed,
             uncertainty,
             load: check::finite("load", self.load)?.abs(),
             dead_time,
+            encoder_cpr: self.encoder_cpr,
         })
     }
 }

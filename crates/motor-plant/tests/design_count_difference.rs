@@ -1,0 +1,165 @@
+//! A design for a speed measured as an encoder's count difference (no
+//! observer): on a 12 V gearmotor read at 2 kHz through a 4096-count
+//! encoder, one count per sample is 29 rpm. Told the encoder
+//! (`Requirements::encoder_cpr`), the design chooses the `y'` estimator's
+//! time constant so that one count moves the command by at most `ks / 2`
+//! (`Design::estimator_tau`), and the designed PRRL 2-SMC steps 100, 500
+//! and 2000 rpm within 1 % overshoot; with the default 1 ms estimator the
+//! 100 rpm step overshoots by more.
+
+use motor_plant::controllers::{ControllerSetup, ControllerSpec, SurfaceSpec};
+use motor_plant::metrics;
+use motor_plant::reference::ReferenceSpec;
+use motor_plant::{PlantSpec, Scenario, simulate};
+use smc_core::design::feasibility::{DEFAULT_ESTIMATOR_TAU, ESTIMATOR_LAG_LIMIT};
+use smc_core::design::{
+    Bandwidth, Design, RelativeUncertainty, Requirements, dmax_from_uncertainty,
+};
+use smc_core::spec::{EstimatorSpec, ModelSpec};
+use smc_core::{Fopdt, NominalModel};
+
+const CPR: u32 = 4096;
+const DT: f64 = 5e-4;
+
+fn gearmotor() -> Fopdt<f64> {
+    Fopdt {
+        k: 0.25,
+        td: 0.002,
+        t: 0.035,
+    }
+}
+
+/// From requirements only: 12 V, 10 % uncertainty at 2000 rpm, the
+/// fastest bandwidth, and the encoder when `encoder` is set.
+fn design(encoder: Option<u32>) -> Design<f64> {
+    let f = gearmotor();
+    let model = NominalModel::from_fopdt(&f).unwrap();
+    let rel = RelativeUncertainty {
+        an: 0.1,
+        bn: 0.1,
+        cn: 0.1,
+    };
+    let dmax = dmax_from_uncertainty(&model, rel, 2.0, 0.0, 0.0).unwrap();
+    let mut req = Requirements::new(DT, 12.0, dmax, Bandwidth::Fastest);
+    req.speed = Some(2.0);
+    req.uncertainty = Some(rel);
+    req.encoder_cpr = encoder;
+    Design::from_fopdt(f, &req).unwrap()
+}
+
+fn prrl(d: &Design<f64>, tau: f64) -> ControllerSetup {
+    let f = gearmotor();
+    let s = &d.spec;
+    ControllerSetup {
+        model: ModelSpec::FromFopdt {
+            k: f.k,
+            td: f.td,
+            t: f.t,
+        },
+        dt: s.dt,
+        u_max: s.u_max,
+        estimator: EstimatorSpec::FilteredDifference { tau },
+        ..ControllerSetup::new(ControllerSpec::Prrl {
+            surface: SurfaceSpec {
+                kp: s.kp,
+                ki: s.ki,
+                kd: s.kd,
+                beta: d.beta,
+                on_surface: s.on_surface,
+            },
+            lambda1: d.lambda1,
+            ks: d.ks,
+            omega: d.omega,
+            k: d.k,
+            alpha: d.alpha,
+            bumpless: true,
+            printed: false,
+            discretisation: smc_core::Discretisation::Explicit,
+        })
+    }
+}
+
+/// Overshoot (%) of the true speed on a step to `rpm`, the speed measured
+/// as the count difference.
+fn overshoot(setup: &ControllerSetup, rpm: f64) -> f64 {
+    let f = gearmotor();
+    let mut sc = Scenario {
+        plant: PlantSpec::Fopdt {
+            k: f.k,
+            td: f.td,
+            t: f.t,
+        },
+        reference: ReferenceSpec::Step {
+            initial: 0.0,
+            final_value: rpm,
+            at: 0.0,
+        },
+        dt: DT,
+        duration: 0.8,
+        substeps: 5,
+        measure_y_dot: false,
+        ..Scenario::default()
+    };
+    sc.sensor.encoder_cpr = Some(CPR);
+    sc.sensor.counter_bits = 16;
+    let mut c = setup.build().expect("valid setup");
+    let run = simulate(&sc, &mut c).expect("runs");
+    metrics::Signal::new("y", &run.y_true)
+        .and_then(|y| y.overshoot(0.0, rpm))
+        .unwrap()
+}
+
+#[test]
+fn the_estimator_is_chosen_for_the_count_and_the_steps_do_not_overshoot() {
+    let d = design(Some(CPR));
+    assert!(d.holds(), "{d}");
+    let tau = d.estimator_tau();
+    // the rule, from the design's numbers
+    let m = &d.spec.model;
+    let q = 0.06 / (f64::from(CPR) * DT);
+    let want = 2.0 * q * (m.an + 6.0 * d.lambda) / (m.cn * d.ks);
+    assert_eq!(tau, want.max(DEFAULT_ESTIMATOR_TAU));
+    assert!(tau > 4.0 * DEFAULT_ESTIMATOR_TAU, "{tau}");
+    let check = d
+        .feasibility()
+        .unwrap()
+        .estimator
+        .expect("an encoder was given");
+    assert!(check.holds() && check.value == tau * d.omega_s);
+    assert_eq!(check.bound, ESTIMATOR_LAG_LIMIT);
+    // the encoder changes the estimator only, not the gains
+    let plain = design(None);
+    assert_eq!(plain.lambda, d.lambda);
+    assert_eq!(plain.estimator_tau(), DEFAULT_ESTIMATOR_TAU);
+    assert!(plain.feasibility().unwrap().estimator.is_none());
+    for rpm in [100.0, 500.0, 2000.0] {
+        let ov = overshoot(&prrl(&d, tau), rpm);
+        println!("{rpm} rpm: overshoot {ov:.3} % (tau {:.2} ms)", tau * 1e3);
+        assert!(ov <= 1.0, "{rpm} rpm: {ov} %");
+    }
+    let ov = overshoot(&prrl(&d, DEFAULT_ESTIMATOR_TAU), 100.0);
+    assert!(ov > 2.0, "with 1 ms: {ov} %");
+}
+
+#[test]
+fn a_coarser_encoder_bounds_the_bandwidth_by_the_estimator() {
+    // 256 counts per revolution: a count per sample is 469 rpm
+    let d = design(Some(256));
+    let f = d.feasibility().unwrap();
+    let e = f.estimator.expect("an encoder was given");
+    assert!(d.holds(), "{d}");
+    assert_eq!(d.bandwidth_bound, Some("estimator"), "{d}");
+    assert!(e.margin() >= 0.0 && e.margin() < 1e-6, "{e:?}");
+    assert!(d.lambda < design(Some(CPR)).lambda);
+}
+
+#[test]
+fn a_zero_count_encoder_is_refused() {
+    let f = gearmotor();
+    let mut req = Requirements::new(DT, 12.0, 50.0, Bandwidth::Lambda(40.0));
+    req.encoder_cpr = Some(0);
+    assert_eq!(
+        Design::from_fopdt(f, &req).unwrap_err(),
+        smc_core::Error::NotPositive("encoder_cpr")
+    );
+}
