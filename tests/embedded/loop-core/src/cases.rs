@@ -19,6 +19,7 @@ use smc_core::{
 };
 
 use crate::{CountFault, H, U_MAX};
+use smc_core::speed_loop::{LoopDesign, PrrlSpeedLoop};
 
 /// Static facts about one case.
 #[derive(Debug, Clone, Copy)]
@@ -185,6 +186,27 @@ const TANH_CONST: Tanh<f32> = match Tanh::<f32>::new_const(f32::from_bits(0x3fc0
 /// 320 rad/s).
 pub static PRRL2SMC_MODELOBS_STATIC: Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>> =
     PRRL2SMC_MODELOBS_CONST;
+
+/// The designed speed loop (`PrrlSpeedLoop`: the PRRL 2-SMC with the
+/// general power rate law, fed by the model observer) from its numbers,
+/// as `Design::<f32>::paper().loop_design(..)` writes them, built by the
+/// compiler: equal to `PrrlSpeedLoop::from_design` at run time (checked
+/// with the [`SPEED_LOOP`] case).
+pub static DESIGNED_LOOP: PrrlSpeedLoop<f32> = match PrrlSpeedLoop::<f32>::new_const(&LoopDesign {
+    config: STATIC_CONFIG,
+    k: 20.0,
+    alpha: 0.5,
+    omega: f32::from_bits(0x3fc0_0001),
+    observer_bandwidth: 320.0,
+    encoder: Encoder {
+        cpr: crate::CPR,
+        counter_bits: crate::COUNTER_BITS,
+        counter_modulus: None,
+    },
+}) {
+    Ok(l) => l,
+    Err(e) => e.fail_build(),
+};
 
 /// The example speed loop around it, built by the compiler too (disabled,
 /// as `SpeedLoop::new` leaves it).
@@ -491,7 +513,10 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
         },
         prrl2smc_sqrt_supervised(),
     );
-    let name = if SPEED_LOOP == SpeedLoop::new(prrl2smc_observed()) {
+    let designed = design().loop_design(encoder("DESIGNED_LOOP"));
+    let name = if SPEED_LOOP == SpeedLoop::new(prrl2smc_observed())
+        && DESIGNED_LOOP == built(PrrlSpeedLoop::from_design(&designed), "DESIGNED_LOOP")
+    {
         "SPEEDLOOP_ISR"
     } else {
         "SPEEDLOOP_ISR_STATIC_DIFFERS_FROM_RUNTIME"
