@@ -16,7 +16,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::ParamError;
 use crate::rng::Rng;
-use smc_core::error::check;
 
 /// One disturbance component, plain data. Times in s, frequencies in Hz,
 /// amplitudes in the plant's disturbance unit.
@@ -73,8 +72,7 @@ impl DisturbanceSpec {
     pub fn validate(&self) -> Result<(), ParamError> {
         match *self {
             DisturbanceSpec::Step { at, amplitude } => {
-                check::finite("disturbance.at", at)?;
-                check::finite("disturbance.amplitude", amplitude)?;
+                check_fields!("disturbance"; finite at, finite amplitude);
             }
             DisturbanceSpec::Pulse {
                 start,
@@ -82,10 +80,7 @@ impl DisturbanceSpec {
                 width,
                 amplitude,
             } => {
-                check::finite("disturbance.start", start)?;
-                check::positive("disturbance.period", period)?;
-                check::positive("disturbance.width", width)?;
-                check::finite("disturbance.amplitude", amplitude)?;
+                check_fields!("disturbance"; finite start, positive period, positive width, finite amplitude);
                 if width > period {
                     return Err(ParamError::Inconsistent {
                         name: "disturbance.width",
@@ -98,13 +93,10 @@ impl DisturbanceSpec {
                 frequency,
                 phase,
             } => {
-                check::finite("disturbance.amplitude", amplitude)?;
-                check::positive("disturbance.frequency", frequency)?;
-                check::finite("disturbance.phase", phase)?;
+                check_fields!("disturbance"; finite amplitude, positive frequency, finite phase);
             }
             DisturbanceSpec::Noise { rms, bandwidth, .. } => {
-                check::non_negative("disturbance.rms", rms)?;
-                check::positive("disturbance.bandwidth", bandwidth)?;
+                check_fields!("disturbance"; non_negative rms, positive bandwidth);
             }
         }
         Ok(())

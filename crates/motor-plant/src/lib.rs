@@ -2,6 +2,20 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+/// Checks fields with the rules of [`smc_core::error::check`], each under
+/// the name `"<prefix>.<field>"`, returning early with the first error:
+/// `check_fields!("reference"; finite at, positive period)` checks the
+/// bindings `at` and `period`, `check_fields!("plant", self; positive la)`
+/// the field `self.la`.
+macro_rules! check_fields {
+    ($prefix:literal; $($rule:ident $field:ident),+ $(,)?) => {
+        $( smc_core::error::check::$rule(concat!($prefix, ".", stringify!($field)), $field)?; )+
+    };
+    ($prefix:literal, $owner:ident; $($rule:ident $field:ident),+ $(,)?) => {
+        $( smc_core::error::check::$rule(concat!($prefix, ".", stringify!($field)), $owner.$field)?; )+
+    };
+}
+
 pub mod batch;
 pub mod controllers;
 pub mod cpu;

@@ -12,7 +12,6 @@ use core::f64::consts::PI;
 use serde::{Deserialize, Serialize};
 
 use crate::ParamError;
-use smc_core::error::check;
 
 /// Shape of a [`ReferenceSpec::SmoothStep`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -116,16 +115,14 @@ impl ReferenceSpec {
     pub fn validate(&self) -> Result<(), ParamError> {
         match *self {
             ReferenceSpec::Constant { value } => {
-                check::finite("reference.value", value)?;
+                check_fields!("reference"; finite value);
             }
             ReferenceSpec::Step {
                 initial,
                 final_value,
                 at,
             } => {
-                check::finite("reference.initial", initial)?;
-                check::finite("reference.final_value", final_value)?;
-                check::finite("reference.at", at)?;
+                check_fields!("reference"; finite initial, finite final_value, finite at);
             }
             ReferenceSpec::Square {
                 offset,
@@ -133,10 +130,7 @@ impl ReferenceSpec {
                 period,
                 start,
             } => {
-                check::finite("reference.offset", offset)?;
-                check::finite("reference.amplitude", amplitude)?;
-                check::positive("reference.period", period)?;
-                check::finite("reference.start", start)?;
+                check_fields!("reference"; finite offset, finite amplitude, positive period, finite start);
             }
             ReferenceSpec::Ramp {
                 initial,
@@ -144,10 +138,7 @@ impl ReferenceSpec {
                 at,
                 final_value,
             } => {
-                check::finite("reference.initial", initial)?;
-                check::finite("reference.slope", slope)?;
-                check::finite("reference.at", at)?;
-                check::finite("reference.final_value", final_value)?;
+                check_fields!("reference"; finite initial, finite slope, finite at, finite final_value);
                 if (final_value - initial) * slope < 0.0 || (slope == 0.0 && final_value != initial)
                 {
                     return Err(ParamError::Inconsistent {
@@ -163,10 +154,7 @@ impl ReferenceSpec {
                 duration,
                 ..
             } => {
-                check::finite("reference.initial", initial)?;
-                check::finite("reference.final_value", final_value)?;
-                check::finite("reference.at", at)?;
-                check::positive("reference.duration", duration)?;
+                check_fields!("reference"; finite initial, finite final_value, finite at, positive duration);
             }
         }
         Ok(())

@@ -216,8 +216,7 @@ impl SensorSpec {
     /// Checks the configuration (noise RMS non-negative and finite, a
     /// given `encoder_cpr` non-zero, delay at most 1e6 samples).
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::non_negative("sensor.noise_rms", self.noise_rms)?;
-        check::non_negative("sensor.y_dot_noise_rms", self.y_dot_noise_rms)?;
+        check_fields!("sensor", self; non_negative noise_rms, non_negative y_dot_noise_rms);
         if self.encoder_cpr == Some(0) {
             return Err(ParamError::NotPositive("sensor.encoder_cpr"));
         }

@@ -5,10 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::ParamError;
-use crate::plant::Deviations;
+use crate::plant::{Deviations, DriveParams};
 use crate::rng::Rng;
 use crate::{ModelSpec, PlantSpec};
-use smc_core::error::check;
 
 /// How the true plant deviates from the nominal model. Applies to the
 /// nominal plant only; the FOPDT and drive plants are perturbed by editing
@@ -64,9 +63,7 @@ impl UncertaintySpec {
                 dc_max,
                 seed,
             } => {
-                let da_max = check::non_negative("uncertainty.da_max", da_max)?;
-                let db_max = check::non_negative("uncertainty.db_max", db_max)?;
-                let dc_max = check::non_negative("uncertainty.dc_max", dc_max)?;
+                check_fields!("uncertainty"; non_negative da_max, non_negative db_max, non_negative dc_max);
                 let mut rng = Rng::new(seed);
                 Ok(Deviations {
                     da: rng.uniform(-da_max, da_max),
@@ -132,21 +129,22 @@ impl std::error::Error for SpreadError {}
 pub const NOMINAL_PARAMETERS: &[&str] = &["an", "bn", "cn"];
 /// The parameters of the FOPDT plant.
 pub const FOPDT_PARAMETERS: &[&str] = &["k", "td", "t"];
-/// The physical parameters of the drive.
-pub const DRIVE_PARAMETERS: &[&str] = &[
-    "la",
-    "ra",
-    "km",
-    "jm",
-    "rm",
-    "jl",
-    "rl",
-    "ksh",
-    "bsh",
-    "tc_m",
-    "tc_l",
-    "w_coulomb",
-];
+/// The drive's parameters: their names ([`DRIVE_PARAMETERS`]) and their
+/// fields ([`drive_parameters_mut`]), from one list.
+macro_rules! drive_parameters {
+    ($($field:ident),+ $(,)?) => {
+        /// The physical parameters of the drive.
+        pub const DRIVE_PARAMETERS: &[&str] = &[$(stringify!($field)),+];
+
+        /// Mutable access to the drive's parameters, in the order of
+        /// [`DRIVE_PARAMETERS`].
+        fn drive_parameters_mut(p: &mut DriveParams) -> Vec<(&'static str, &mut f64)> {
+            vec![$((stringify!($field), &mut p.$field)),+]
+        }
+    };
+}
+
+drive_parameters!(la, ra, km, jm, rm, jl, rl, ksh, bsh, tc_m, tc_l, w_coulomb);
 
 /// The names of `plant`'s parameters (and the plant's kind).
 pub fn plant_parameters(plant: &PlantSpec) -> (&'static str, &'static [&'static str]) {
@@ -174,20 +172,7 @@ fn parameters_mut(plant: &mut PlantSpec) -> Result<Vec<(&'static str, &mut f64)>
         } => vec![("an", an), ("bn", bn), ("cn", cn)],
         PlantSpec::Nominal { .. } => Vec::new(),
         PlantSpec::Fopdt { k, td, t } => vec![("k", k), ("td", td), ("t", t)],
-        PlantSpec::Drive { params: p } => vec![
-            ("la", &mut p.la),
-            ("ra", &mut p.ra),
-            ("km", &mut p.km),
-            ("jm", &mut p.jm),
-            ("rm", &mut p.rm),
-            ("jl", &mut p.jl),
-            ("rl", &mut p.rl),
-            ("ksh", &mut p.ksh),
-            ("bsh", &mut p.bsh),
-            ("tc_m", &mut p.tc_m),
-            ("tc_l", &mut p.tc_l),
-            ("w_coulomb", &mut p.w_coulomb),
-        ],
+        PlantSpec::Drive { params } => drive_parameters_mut(params),
     })
 }
 

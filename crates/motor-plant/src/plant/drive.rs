@@ -128,18 +128,21 @@ impl DriveParams {
     /// inertias, stiffness and `w_coulomb` positive; frictions and damping
     /// non-negative; all finite.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("plant.la", self.la)?;
-        check::positive("plant.ra", self.ra)?;
-        check::positive("plant.km", self.km)?;
-        check::positive("plant.jm", self.jm)?;
-        check::non_negative("plant.rm", self.rm)?;
-        check::positive("plant.jl", self.jl)?;
-        check::non_negative("plant.rl", self.rl)?;
-        check::positive("plant.ksh", self.ksh)?;
-        check::non_negative("plant.bsh", self.bsh)?;
-        check::non_negative("plant.tc_m", self.tc_m)?;
-        check::non_negative("plant.tc_l", self.tc_l)?;
-        check::positive("plant.w_coulomb", self.w_coulomb)?;
+        check_fields!(
+            "plant", self;
+            positive la,
+            positive ra,
+            positive km,
+            positive jm,
+            non_negative rm,
+            positive jl,
+            non_negative rl,
+            positive ksh,
+            non_negative bsh,
+            non_negative tc_m,
+            non_negative tc_l,
+            positive w_coulomb,
+        );
         Ok(())
     }
 

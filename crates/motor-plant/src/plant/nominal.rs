@@ -15,7 +15,6 @@ use smc_core::{NominalModel, RPM_PER_UNIT};
 
 use super::{Plant, PlantOutput};
 use crate::ParamError;
-use smc_core::error::check;
 
 /// Deviations of the true plant from the nominal model (docs/PAPER.md, E13).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -31,9 +30,7 @@ pub struct Deviations {
 impl Deviations {
     /// Checks that every deviation is finite.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::finite("uncertainty.da", self.da)?;
-        check::finite("uncertainty.db", self.db)?;
-        check::finite("uncertainty.dc", self.dc)?;
+        check_fields!("uncertainty", self; finite da, finite db, finite dc);
         Ok(())
     }
 }
