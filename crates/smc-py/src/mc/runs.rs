@@ -9,8 +9,9 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::pool::room;
-use crate::convert::{non_negative, value_error};
+use super::Progress;
+use super::pool::{room, run_parallel};
+use crate::convert::{non_negative, usize_arg, value_error};
 use crate::sim::{METRIC_NAMES, MetricOptions, metrics_of, metrics_of_signals};
 
 /// One finished run: its metrics, whether it ran and whether it diverged,
@@ -280,35 +281,92 @@ pub(super) fn put_rows(
     Ok(())
 }
 
-pub(super) fn span_of(
-    t_start: Option<f64>,
-    t_end: Option<f64>,
-    disturbance_at: Option<f64>,
-    recovery_band: f64,
-    cutoff_hz: Option<f64>,
-) -> PyResult<Span> {
-    let cutoff_hz = cutoff_hz
-        .map(|c| non_negative("cutoff_hz", c))
-        .transpose()?;
-    let t_start = t_start.map(|x| non_negative("t_start", x)).transpose()?;
-    let t_end = t_end.map(|x| non_negative("t_end", x)).transpose()?;
-    let disturbance_at = disturbance_at
-        .map(|x| non_negative("disturbance_at", x))
-        .transpose()?;
-    if let (Some(a), Some(b)) = (t_start, t_end.or(disturbance_at))
-        && b <= a
-    {
-        return Err(value_error(
-            "`t_end` (or `disturbance_at`) must come after `t_start`",
-        ));
+/// What every batch of runs (the Monte Carlo, the sweeps) takes besides
+/// its runs: the pool's size, the metric options and the span the metrics
+/// are taken over.
+pub(super) struct Batch {
+    pub(super) n_threads: Option<usize>,
+    pub(super) opts: MetricOptions,
+    pub(super) span: Span,
+}
+
+impl Batch {
+    /// From the Python arguments, checked in their order (the error names
+    /// the first bad one).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn new(
+        n_threads: Option<&Bound<'_, PyAny>>,
+        band: f64,
+        window: Option<f64>,
+        reaching_eps: f64,
+        t_start: Option<f64>,
+        t_end: Option<f64>,
+        disturbance_at: Option<f64>,
+        recovery_band: f64,
+        cutoff_hz: Option<f64>,
+    ) -> PyResult<Self> {
+        let n_threads = n_threads
+            .map(|t| usize_arg("n_threads", t, 1, 1024))
+            .transpose()?;
+        let opts = MetricOptions::new(band, window, reaching_eps)?;
+        let cutoff_hz = cutoff_hz
+            .map(|c| non_negative("cutoff_hz", c))
+            .transpose()?;
+        let t_start = t_start.map(|x| non_negative("t_start", x)).transpose()?;
+        let t_end = t_end.map(|x| non_negative("t_end", x)).transpose()?;
+        let disturbance_at = disturbance_at
+            .map(|x| non_negative("disturbance_at", x))
+            .transpose()?;
+        if let (Some(a), Some(b)) = (t_start, t_end.or(disturbance_at))
+            && b <= a
+        {
+            return Err(value_error(
+                "`t_end` (or `disturbance_at`) must come after `t_start`",
+            ));
+        }
+        let span = Span {
+            t_start,
+            t_end,
+            disturbance_at,
+            recovery_band: crate::convert::positive("recovery_band", recovery_band)?,
+            cutoff_hz,
+        };
+        Ok(Self {
+            n_threads,
+            opts,
+            span,
+        })
     }
-    Ok(Span {
-        t_start,
-        t_end,
-        disturbance_at,
-        recovery_band: crate::convert::positive("recovery_band", recovery_band)?,
-        cutoff_hz,
-    })
+
+    /// One run of `scenario` per setup of `setups` on the pool, as the
+    /// dict of the result columns; `param` (the argument the setups come
+    /// from) names a memory error.
+    pub(super) fn run_setups<'py>(
+        &self,
+        py: Python<'py>,
+        setups: &[ControllerSetup],
+        scenario: &CoreScenario,
+        param: &str,
+        progress: Option<&Progress>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let rows = run_parallel(
+            py,
+            setups.len(),
+            param,
+            self.n_threads,
+            progress,
+            |i, run| run_one(&setups[i], scenario, &self.opts, &self.span, run),
+        )?;
+        let d = PyDict::new(py);
+        put_rows(py, &d, &rows, param, &self.span)?;
+        Ok(d)
+    }
+}
+
+/// Whether the controller of `setup` samples at another period than
+/// `scenario` (beyond 1e-9 relative).
+pub(super) fn dt_differs(setup: &ControllerSetup, scenario: &CoreScenario) -> bool {
+    (setup.dt - scenario.dt).abs() > 1e-9 * scenario.dt
 }
 
 /// Refuses a span that starts after the run ends: a `disturbance_at`

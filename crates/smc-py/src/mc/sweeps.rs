@@ -7,11 +7,10 @@ use pyo3::types::PyDict;
 
 use super::Progress;
 use super::params::{check_name, set_param};
-use super::pool::run_parallel;
-use super::runs::{check_span_in, put_rows, run_one, span_of};
+use super::runs::{Batch, check_span_in, dt_differs};
 use crate::controllers::Controller;
-use crate::convert::{finite, usize_arg, value_error};
-use crate::sim::{MetricOptions, Scenario};
+use crate::convert::{finite, value_error};
+use crate::sim::Scenario;
 
 /// Parameter sweep: one run of `scenario` per row of `values` (shape
 /// `(n_points, len(names))`), with the controller's parameters `names` set
@@ -46,11 +45,17 @@ pub fn sweep<'py>(
     recovery_band: f64,
     cutoff_hz: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let n_threads = n_threads
-        .map(|t| usize_arg("n_threads", t, 1, 1024))
-        .transpose()?;
-    let opts = MetricOptions::new(band, window, reaching_eps)?;
-    let span = span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?;
+    let batch = Batch::new(
+        n_threads,
+        band,
+        window,
+        reaching_eps,
+        t_start,
+        t_end,
+        disturbance_at,
+        recovery_band,
+        cutoff_hz,
+    )?;
     if names.is_empty() {
         return Err(value_error("`names` must not be empty"));
     }
@@ -69,12 +74,12 @@ pub fn sweep<'py>(
     let base = serde_json::to_value(controller.setup)
         .map_err(|e| value_error(format!("cannot encode the controller: {e}")))?;
     let scenario = scenario.spec.clone();
-    check_span_in(&span, &scenario)?;
+    check_span_in(&batch.span, &scenario)?;
     controller
         .setup
         .check_sensor(&scenario.sensor)
         .map_err(crate::convert::param_err)?;
-    if (controller.setup.dt - scenario.dt).abs() > 1e-9 * scenario.dt {
+    if dt_differs(&controller.setup, &scenario) {
         return Err(value_error(
             "parameter `dt`: the controller's dt differs from the scenario's",
         ));
@@ -97,17 +102,7 @@ pub fn sweep<'py>(
             .map_err(|e| value_error(format!("`values[{i}]`: {e}")))?;
         setups.push(setup);
     }
-    let rows = run_parallel(
-        py,
-        setups.len(),
-        "values",
-        n_threads,
-        progress.as_deref(),
-        |i, run| run_one(&setups[i], &scenario, &opts, &span, run),
-    )?;
-    let d = PyDict::new(py);
-    put_rows(py, &d, &rows, "values", &span)?;
-    Ok(d)
+    batch.run_setups(py, &setups, &scenario, "values", progress.as_deref())
 }
 
 /// One run of `scenario` per controller of `controllers` (a sequence of
@@ -136,13 +131,19 @@ pub fn sweep_controllers<'py>(
     cutoff_hz: Option<f64>,
     check_only: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let n_threads = n_threads
-        .map(|t| usize_arg("n_threads", t, 1, 1024))
-        .transpose()?;
-    let opts = MetricOptions::new(band, window, reaching_eps)?;
-    let span = span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?;
+    let batch = Batch::new(
+        n_threads,
+        band,
+        window,
+        reaching_eps,
+        t_start,
+        t_end,
+        disturbance_at,
+        recovery_band,
+        cutoff_hz,
+    )?;
     let scenario = scenario.spec.clone();
-    check_span_in(&span, &scenario)?;
+    check_span_in(&batch.span, &scenario)?;
     let items = controllers.try_iter().map_err(|_| {
         crate::convert::type_error("`controllers` must be a sequence of controllers")
     })?;
@@ -161,7 +162,7 @@ pub fn sweep_controllers<'py>(
         setup
             .check_sensor(&scenario.sensor)
             .map_err(|e| value_error(format!("`controllers[{i}]`: {e}")))?;
-        if (setup.dt - scenario.dt).abs() > 1e-9 * scenario.dt {
+        if dt_differs(&setup, &scenario) {
             return Err(value_error(format!(
                 "`controllers[{i}]`: its dt ({}) differs from the scenario's ({})",
                 setup.dt, scenario.dt
@@ -175,15 +176,5 @@ pub fn sweep_controllers<'py>(
     if check_only {
         setups.clear();
     }
-    let rows = run_parallel(
-        py,
-        setups.len(),
-        "controllers",
-        n_threads,
-        progress.as_deref(),
-        |i, run| run_one(&setups[i], &scenario, &opts, &span, run),
-    )?;
-    let d = PyDict::new(py);
-    put_rows(py, &d, &rows, "controllers", &span)?;
-    Ok(d)
+    batch.run_setups(py, &setups, &scenario, "controllers", progress.as_deref())
 }
