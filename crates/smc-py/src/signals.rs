@@ -11,24 +11,36 @@ use pyo3::prelude::*;
 use crate::convert::{param_err, u32_arg, u64_arg, value_error, vec_arg};
 use crate::family::py_family;
 
+/// A class holding a checked plain-data form: the struct (its field
+/// `spec`) with the given docs and pyclass flags, and its `build`, which
+/// refuses a `spec` that `spec.<check>()` refuses.
+macro_rules! spec_class {
+    ($(#[$doc:meta])* $Name:ident($Spec:ty) [$($flag:ident),*], checked by $check:ident) => {
+        $(#[$doc])*
+        #[pyclass(module = "smc._native", $($flag,)* frozen, eq)]
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct $Name {
+            /// The plain-data form.
+            pub spec: $Spec,
+        }
+
+        impl $Name {
+            fn build(spec: $Spec) -> PyResult<Self> {
+                spec.$check().map_err(param_err)?;
+                Ok(Self { spec })
+            }
+        }
+    };
+}
+
 // ---------------------------------------------------------------------------
 // References
 
-/// Base class of the speed references (rpm). `eval(t)` gives
-/// `(r, r', r'')` in rpm, rpm/s, rpm/s^2 for a float or an array of times
-/// (s).
-#[pyclass(module = "smc._native", subclass, frozen, eq)]
-#[derive(Debug, Clone, PartialEq)]
-pub struct Reference {
-    /// The plain-data form.
-    pub spec: ReferenceSpec,
-}
-
-impl Reference {
-    fn build(spec: ReferenceSpec) -> PyResult<Self> {
-        spec.validate().map_err(param_err)?;
-        Ok(Self { spec })
-    }
+spec_class! {
+    /// Base class of the speed references (rpm). `eval(t)` gives
+    /// `(r, r', r'')` in rpm, rpm/s, rpm/s^2 for a float or an array of times
+    /// (s).
+    Reference(ReferenceSpec) [subclass], checked by validate
 }
 
 py_family! {
@@ -117,22 +129,12 @@ type Arr<'py> = Bound<'py, PyArray1<f64>>;
 // ---------------------------------------------------------------------------
 // Disturbances
 
-/// Base class of the disturbance components. Amplitudes are in the plant's
-/// disturbance unit: `D` of the nominal model in krpm/s^2 (model units), a
-/// `y'` term of the FOPDT in krpm/s, the load torque of the drive in N m.
-/// `eval(t)` samples the component on a float or a 1-D array of times (s).
-#[pyclass(module = "smc._native", subclass, frozen, eq)]
-#[derive(Debug, Clone, PartialEq)]
-pub struct Disturbance {
-    /// The plain-data form.
-    pub spec: DisturbanceSpec,
-}
-
-impl Disturbance {
-    fn build(spec: DisturbanceSpec) -> PyResult<Self> {
-        spec.validate().map_err(param_err)?;
-        Ok(Self { spec })
-    }
+spec_class! {
+    /// Base class of the disturbance components. Amplitudes are in the plant's
+    /// disturbance unit: `D` of the nominal model in krpm/s^2 (model units), a
+    /// `y'` term of the FOPDT in krpm/s, the load torque of the drive in N m.
+    /// `eval(t)` samples the component on a float or a 1-D array of times (s).
+    Disturbance(DisturbanceSpec) [subclass], checked by validate
 }
 
 py_family! {
@@ -211,35 +213,25 @@ fn seed_arg(seed: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 // ---------------------------------------------------------------------------
 // Sensor
 
-/// The speed sensor: Gaussian noise of RMS `noise_rms` (rpm) on the speed
-/// and `y_dot_noise_rms` (rpm/s) on its derivative, from `seed`; an
-/// optional encoder of `encoder_cpr` counts per revolution (a quadrature
-/// encoder of n lines decoded x4 has 4 n) read through a hardware counter
-/// of `counter_bits` bits (2..32, it wraps; the raw count is what an
-/// encoder observer is fed, the count difference per period is the
-/// measured speed) that counts modulo `counter_modulus` when given (an
-/// auto-reload register at `counter_modulus - 1`, often `encoder_cpr -
-/// 1`; `2 <= counter_modulus <= 2^counter_bits`) rather than
-/// `2^counter_bits`; a delay of `delay_samples` controller samples; a
-/// `fault` of the encoder's count from a time on, a dict: `{"kind":
-/// "stuck", "at": t}` (the count freezes), `{"kind": "swapped", "at": t}`
-/// (A/B swapped: it runs backwards), `{"kind": "jump", "at": t, "counts":
-/// n}` (it jumps by `n` and stays offset), `{"kind": "glitch_burst", "at":
-/// t, "counts": n, "every": m, "n": j}` (`j` single-sample glitches of `n`
-/// counts every `m` samples) or `{"kind": "dropout", "at": t, "duration":
-/// d}` (it freezes for `d` s). `Sensor()` is ideal.
-#[pyclass(module = "smc._native", frozen, eq)]
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sensor {
-    /// The plain-data form.
-    pub spec: SensorSpec,
-}
-
-impl Sensor {
-    fn build(spec: SensorSpec) -> PyResult<Self> {
-        spec.validate().map_err(param_err)?;
-        Ok(Self { spec })
-    }
+spec_class! {
+    /// The speed sensor: Gaussian noise of RMS `noise_rms` (rpm) on the speed
+    /// and `y_dot_noise_rms` (rpm/s) on its derivative, from `seed`; an
+    /// optional encoder of `encoder_cpr` counts per revolution (a quadrature
+    /// encoder of n lines decoded x4 has 4 n) read through a hardware counter
+    /// of `counter_bits` bits (2..32, it wraps; the raw count is what an
+    /// encoder observer is fed, the count difference per period is the
+    /// measured speed) that counts modulo `counter_modulus` when given (an
+    /// auto-reload register at `counter_modulus - 1`, often `encoder_cpr -
+    /// 1`; `2 <= counter_modulus <= 2^counter_bits`) rather than
+    /// `2^counter_bits`; a delay of `delay_samples` controller samples; a
+    /// `fault` of the encoder's count from a time on, a dict: `{"kind":
+    /// "stuck", "at": t}` (the count freezes), `{"kind": "swapped", "at": t}`
+    /// (A/B swapped: it runs backwards), `{"kind": "jump", "at": t, "counts":
+    /// n}` (it jumps by `n` and stays offset), `{"kind": "glitch_burst", "at":
+    /// t, "counts": n, "every": m, "n": j}` (`j` single-sample glitches of `n`
+    /// counts every `m` samples) or `{"kind": "dropout", "at": t, "duration":
+    /// d}` (it freezes for `d` s). `Sensor()` is ideal.
+    Sensor(SensorSpec) [], checked by validate
 }
 
 py_family! {
@@ -302,22 +294,12 @@ py_family! {
 // ---------------------------------------------------------------------------
 // Uncertainty
 
-/// Base class of the parameter uncertainty of the nominal plant:
-/// deviations `dA` (1/s, multiplies `y'`), `dB` (1/s^2, multiplies `y`) and
-/// `dC` (krpm/(V s^2), multiplies `u`) added to the nominal model
-/// (docs/PAPER.md, E13).
-#[pyclass(module = "smc._native", subclass, frozen, eq)]
-#[derive(Debug, Clone, PartialEq)]
-pub struct Uncertainty {
-    /// The plain-data form.
-    pub spec: UncertaintySpec,
-}
-
-impl Uncertainty {
-    fn build(spec: UncertaintySpec) -> PyResult<Self> {
-        spec.resolve().map_err(param_err)?;
-        Ok(Self { spec })
-    }
+spec_class! {
+    /// Base class of the parameter uncertainty of the nominal plant:
+    /// deviations `dA` (1/s, multiplies `y'`), `dB` (1/s^2, multiplies `y`) and
+    /// `dC` (krpm/(V s^2), multiplies `u`) added to the nominal model
+    /// (docs/PAPER.md, E13).
+    Uncertainty(UncertaintySpec) [subclass], checked by resolve
 }
 
 py_family! {
