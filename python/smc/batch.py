@@ -623,6 +623,27 @@ def _dispatch(
     return _run_on_executor(executor, payloads, [c for _, c in ranges], progress is True, desc)
 
 
+def _swept(
+    names: list[str],
+    values: npt.NDArray[np.float64],
+    n: int,
+    progress: bool | _native.Progress,
+    executor: Executor | None,
+    shards: int | None,
+    work: Callable[[_native.Progress], dict[str, Any]],
+    check: Callable[[], None],
+    payload: Callable[[int, int], dict[str, Any]],
+) -> MonteCarloResult:
+    """The result of a sweep of ``n`` runs over the points ``values``: the
+    points' parameters ``names`` as the first columns, then the columns of
+    the runs (see :func:`_dispatch`)."""
+    columns: dict[str, npt.NDArray[Any]] = {
+        name: values[:, j].copy() for j, name in enumerate(names)
+    }
+    columns.update(_dispatch(n, progress, executor, shards, "sweep", work, check, payload))
+    return MonteCarloResult(columns)
+
+
 def _check_shards(shards: object) -> int:
     k = _check_count("shards", shards)
     if k < 1:
@@ -780,7 +801,6 @@ def sweep(
     opts = _metric_opts(
         band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
     )
-    columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
 
     def work(prog: _native.Progress) -> dict[str, Any]:
         return dict(
@@ -803,8 +823,7 @@ def sweep(
             "metrics": opts,
         }
 
-    columns.update(_dispatch(values.shape[0], progress, executor, shards, "sweep", work, check, payload))
-    return MonteCarloResult(columns)
+    return _swept(names, values, values.shape[0], progress, executor, shards, work, check, payload)
 
 
 def sweep_factory(
@@ -875,7 +894,6 @@ def sweep_factory(
     opts = _metric_opts(
         band, window, reaching_eps, t_start, t_end, disturbance_at, recovery_band, cutoff_hz
     )
-    columns: dict[str, npt.NDArray[Any]] = {n: values[:, j].copy() for j, n in enumerate(names)}
 
     def work(prog: _native.Progress) -> dict[str, Any]:
         return dict(
@@ -894,9 +912,7 @@ def sweep_factory(
             "metrics": opts,
         }
 
-    n = len(controllers)
-    columns.update(_dispatch(n, progress, executor, shards, "sweep", work, check, payload))
-    return MonteCarloResult(columns)
+    return _swept(names, values, len(controllers), progress, executor, shards, work, check, payload)
 
 
 def draw_scenarios(
