@@ -34,10 +34,10 @@ use pyo3::types::PyDict;
 
 use crate::controllers::Controller;
 use crate::convert::{non_negative, param_err, u64_arg, usize_arg, value_error};
-use crate::sim::{Scenario, is_nominal, uniform};
-use pool::{room, run_parallel};
+use crate::sim::{MetricOptions, Scenario, is_nominal, uniform};
+use pool::{room, run_parallel, threads_arg};
 pub use runs::MC_CHATTERING_NAMES;
-use runs::{Batch, check_span_in, dt_differs, put_rows, run_one};
+use runs::{check_span_in, dt_differs, put_rows, run_one, span_of};
 pub use sweeps::{sweep, sweep_controllers};
 
 /// The seed of run `index` of a Monte Carlo with base seed `base`: two
@@ -417,21 +417,9 @@ pub fn montecarlo<'py>(
     let n = usize_arg("n_runs", n_runs, 0, 100_000_000)?;
     let base_seed = seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0);
     let start = start.map(|s| u64_arg("start", s)).transpose()?.unwrap_or(0);
-    let Batch {
-        n_threads,
-        opts,
-        span,
-    } = Batch::new(
-        n_threads,
-        band,
-        window,
-        reaching_eps,
-        t_start,
-        t_end,
-        disturbance_at,
-        recovery_band,
-        cutoff_hz,
-    )?;
+    let n_threads = threads_arg(n_threads)?;
+    let opts = MetricOptions::new(band, window, reaching_eps)?;
+    let span = span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?;
     let draws = Draws::new(
         py,
         &scenario.spec,

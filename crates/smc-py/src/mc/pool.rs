@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use super::Progress;
 use super::runs::Row;
-use crate::convert::value_error;
+use crate::convert::{usize_arg, value_error};
 
 /// An empty vector with room for `n` items, reserved fallibly: a size the
 /// arguments admit but memory does not raises a `MemoryError` naming
@@ -40,6 +40,13 @@ pub(super) fn pool_of(n_threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
     builder
         .build()
         .map_err(|e| value_error(format!("`n_threads`: cannot start the pool: {e}")))
+}
+
+/// The `n_threads` argument: `None` for all cores, else 1 to 1024.
+pub(super) fn threads_arg(n_threads: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    n_threads
+        .map(|t| usize_arg("n_threads", t, 1, 1024))
+        .transpose()
 }
 
 /// Runs `jobs(i)` for every `i` in `0..n` on a pool of `n_threads` (all

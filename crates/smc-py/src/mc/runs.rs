@@ -11,7 +11,7 @@ use pyo3::types::PyDict;
 
 use super::Progress;
 use super::pool::{room, run_parallel};
-use crate::convert::{non_negative, usize_arg, value_error};
+use crate::convert::{non_negative, value_error};
 use crate::sim::{METRIC_NAMES, MetricOptions, metrics_of, metrics_of_signals};
 
 /// One finished run: its metrics, whether it ran and whether it diverged,
@@ -282,8 +282,8 @@ pub(super) fn put_rows(
 }
 
 /// What every batch of runs (the Monte Carlo, the sweeps) takes besides
-/// its runs: the pool's size, the metric options and the span the metrics
-/// are taken over.
+/// its runs: the pool's size ([`threads_arg`](super::pool::threads_arg)), the metric
+/// options and the span the metrics are taken over ([`span_of`]).
 pub(super) struct Batch {
     pub(super) n_threads: Option<usize>,
     pub(super) opts: MetricOptions,
@@ -291,53 +291,6 @@ pub(super) struct Batch {
 }
 
 impl Batch {
-    /// From the Python arguments, checked in their order (the error names
-    /// the first bad one).
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn new(
-        n_threads: Option<&Bound<'_, PyAny>>,
-        band: f64,
-        window: Option<f64>,
-        reaching_eps: f64,
-        t_start: Option<f64>,
-        t_end: Option<f64>,
-        disturbance_at: Option<f64>,
-        recovery_band: f64,
-        cutoff_hz: Option<f64>,
-    ) -> PyResult<Self> {
-        let n_threads = n_threads
-            .map(|t| usize_arg("n_threads", t, 1, 1024))
-            .transpose()?;
-        let opts = MetricOptions::new(band, window, reaching_eps)?;
-        let cutoff_hz = cutoff_hz
-            .map(|c| non_negative("cutoff_hz", c))
-            .transpose()?;
-        let t_start = t_start.map(|x| non_negative("t_start", x)).transpose()?;
-        let t_end = t_end.map(|x| non_negative("t_end", x)).transpose()?;
-        let disturbance_at = disturbance_at
-            .map(|x| non_negative("disturbance_at", x))
-            .transpose()?;
-        if let (Some(a), Some(b)) = (t_start, t_end.or(disturbance_at))
-            && b <= a
-        {
-            return Err(value_error(
-                "`t_end` (or `disturbance_at`) must come after `t_start`",
-            ));
-        }
-        let span = Span {
-            t_start,
-            t_end,
-            disturbance_at,
-            recovery_band: crate::convert::positive("recovery_band", recovery_band)?,
-            cutoff_hz,
-        };
-        Ok(Self {
-            n_threads,
-            opts,
-            span,
-        })
-    }
-
     /// One run of `scenario` per setup of `setups` on the pool, as the
     /// dict of the result columns; `param` (the argument the setups come
     /// from) names a memory error.
@@ -367,6 +320,38 @@ impl Batch {
 /// `scenario` (beyond 1e-9 relative).
 pub(super) fn dt_differs(setup: &ControllerSetup, scenario: &CoreScenario) -> bool {
     (setup.dt - scenario.dt).abs() > 1e-9 * scenario.dt
+}
+
+/// The span of the metrics, from the Python arguments.
+pub(super) fn span_of(
+    t_start: Option<f64>,
+    t_end: Option<f64>,
+    disturbance_at: Option<f64>,
+    recovery_band: f64,
+    cutoff_hz: Option<f64>,
+) -> PyResult<Span> {
+    let cutoff_hz = cutoff_hz
+        .map(|c| non_negative("cutoff_hz", c))
+        .transpose()?;
+    let t_start = t_start.map(|x| non_negative("t_start", x)).transpose()?;
+    let t_end = t_end.map(|x| non_negative("t_end", x)).transpose()?;
+    let disturbance_at = disturbance_at
+        .map(|x| non_negative("disturbance_at", x))
+        .transpose()?;
+    if let (Some(a), Some(b)) = (t_start, t_end.or(disturbance_at))
+        && b <= a
+    {
+        return Err(value_error(
+            "`t_end` (or `disturbance_at`) must come after `t_start`",
+        ));
+    }
+    Ok(Span {
+        t_start,
+        t_end,
+        disturbance_at,
+        recovery_band: crate::convert::positive("recovery_band", recovery_band)?,
+        cutoff_hz,
+    })
 }
 
 /// Refuses a span that starts after the run ends: a `disturbance_at`

@@ -7,10 +7,11 @@ use pyo3::types::PyDict;
 
 use super::Progress;
 use super::params::{check_name, set_param};
-use super::runs::{Batch, check_span_in, dt_differs};
+use super::pool::threads_arg;
+use super::runs::{Batch, check_span_in, dt_differs, span_of};
 use crate::controllers::Controller;
 use crate::convert::{finite, value_error};
-use crate::sim::Scenario;
+use crate::sim::{MetricOptions, Scenario};
 
 /// Parameter sweep: one run of `scenario` per row of `values` (shape
 /// `(n_points, len(names))`), with the controller's parameters `names` set
@@ -45,17 +46,11 @@ pub fn sweep<'py>(
     recovery_band: f64,
     cutoff_hz: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let batch = Batch::new(
-        n_threads,
-        band,
-        window,
-        reaching_eps,
-        t_start,
-        t_end,
-        disturbance_at,
-        recovery_band,
-        cutoff_hz,
-    )?;
+    let batch = Batch {
+        n_threads: threads_arg(n_threads)?,
+        opts: MetricOptions::new(band, window, reaching_eps)?,
+        span: span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?,
+    };
     if names.is_empty() {
         return Err(value_error("`names` must not be empty"));
     }
@@ -131,17 +126,11 @@ pub fn sweep_controllers<'py>(
     cutoff_hz: Option<f64>,
     check_only: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let batch = Batch::new(
-        n_threads,
-        band,
-        window,
-        reaching_eps,
-        t_start,
-        t_end,
-        disturbance_at,
-        recovery_band,
-        cutoff_hz,
-    )?;
+    let batch = Batch {
+        n_threads: threads_arg(n_threads)?,
+        opts: MetricOptions::new(band, window, reaching_eps)?,
+        span: span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?,
+    };
     let scenario = scenario.spec.clone();
     check_span_in(&batch.span, &scenario)?;
     let items = controllers.try_iter().map_err(|_| {
