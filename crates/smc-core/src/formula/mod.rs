@@ -203,11 +203,46 @@ impl fmt::Display for FormulaError {
     }
 }
 
-/// A parameter's name: an identifier of at most [`MAX_NAME`] bytes.
-#[derive(Clone, Copy, PartialEq, Eq, Default)]
-pub struct Name {
+/// At most `N` bytes of UTF-8 (`N` below 256) held in place: what a
+/// [`Name`] and a [`Text`] are made of.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Inline<const N: usize> {
     len: u8,
-    bytes: [u8; MAX_NAME],
+    bytes: [u8; N],
+}
+
+impl<const N: usize> Inline<N> {
+    /// No text.
+    const EMPTY: Self = Self {
+        len: 0,
+        bytes: [0; N],
+    };
+
+    /// `text`, which the caller has checked to be at most `N` bytes.
+    fn of(text: &str) -> Self {
+        let b = text.as_bytes();
+        let mut bytes = [0; N];
+        bytes[..b.len()].copy_from_slice(b);
+        Self {
+            len: b.len() as u8,
+            bytes,
+        }
+    }
+
+    /// The text; built from a whole `&str`, so always valid.
+    fn as_str(&self) -> &str {
+        core::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or("")
+    }
+}
+
+/// A parameter's name: an identifier of at most [`MAX_NAME`] bytes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct Name(Inline<MAX_NAME>);
+
+impl Default for Name {
+    fn default() -> Self {
+        Name(Inline::EMPTY)
+    }
 }
 
 impl Name {
@@ -222,17 +257,11 @@ impl Name {
         if !first_ok || !rest_ok || b.len() > MAX_NAME {
             return None;
         }
-        let mut bytes = [0; MAX_NAME];
-        bytes[..b.len()].copy_from_slice(b);
-        Some(Self {
-            len: b.len() as u8,
-            bytes,
-        })
+        Some(Self(Inline::of(text)))
     }
     /// The name.
     pub fn as_str(&self) -> &str {
-        // Built from a `&str` of ASCII bytes only, so always valid.
-        core::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or("")
+        self.0.as_str()
     }
 }
 
@@ -244,10 +273,7 @@ impl fmt::Debug for Name {
 
 /// A formula's text, at most [`MAX_TEXT`] bytes of UTF-8.
 #[derive(Clone, Copy, PartialEq, Eq)]
-pub struct Text {
-    len: u8,
-    bytes: [u8; MAX_TEXT],
-}
+pub struct Text(Inline<MAX_TEXT>);
 
 impl Text {
     /// `text`, or the [`Fault::TooLong`] error beyond [`MAX_TEXT`] bytes.
@@ -256,17 +282,11 @@ impl Text {
         if b.len() > MAX_TEXT {
             return Err(FormulaError::at(Fault::TooLong, MAX_TEXT, b.len()));
         }
-        let mut bytes = [0; MAX_TEXT];
-        bytes[..b.len()].copy_from_slice(b);
-        Ok(Self {
-            len: b.len() as u8,
-            bytes,
-        })
+        Ok(Self(Inline::of(text)))
     }
     /// The text.
     pub fn as_str(&self) -> &str {
-        // Built from a whole `&str`, so always valid.
-        core::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or("")
+        self.0.as_str()
     }
 }
 
@@ -288,10 +308,7 @@ impl Params {
     /// No parameters.
     pub const EMPTY: Params = Params {
         len: 0,
-        names: [Name {
-            len: 0,
-            bytes: [0; MAX_NAME],
-        }; MAX_PARAMS],
+        names: [Name(Inline::EMPTY); MAX_PARAMS],
         values: [0.0; MAX_PARAMS],
     };
 
