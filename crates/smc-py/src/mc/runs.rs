@@ -9,7 +9,8 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::pool::room;
+use super::Progress;
+use super::pool::{room, run_parallel};
 use crate::convert::{non_negative, value_error};
 use crate::sim::{METRIC_NAMES, MetricOptions, metrics_of, metrics_of_signals};
 
@@ -280,6 +281,48 @@ pub(super) fn put_rows(
     Ok(())
 }
 
+/// What every batch of runs (the Monte Carlo, the sweeps) takes besides
+/// its runs: the pool's size ([`threads_arg`](super::pool::threads_arg)), the metric
+/// options and the span the metrics are taken over ([`span_of`]).
+pub(super) struct Batch {
+    pub(super) n_threads: Option<usize>,
+    pub(super) opts: MetricOptions,
+    pub(super) span: Span,
+}
+
+impl Batch {
+    /// One run of `scenario` per setup of `setups` on the pool, as the
+    /// dict of the result columns; `param` (the argument the setups come
+    /// from) names a memory error.
+    pub(super) fn run_setups<'py>(
+        &self,
+        py: Python<'py>,
+        setups: &[ControllerSetup],
+        scenario: &CoreScenario,
+        param: &str,
+        progress: Option<&Progress>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let rows = run_parallel(
+            py,
+            setups.len(),
+            param,
+            self.n_threads,
+            progress,
+            |i, run| run_one(&setups[i], scenario, &self.opts, &self.span, run),
+        )?;
+        let d = PyDict::new(py);
+        put_rows(py, &d, &rows, param, &self.span)?;
+        Ok(d)
+    }
+}
+
+/// Whether the controller of `setup` samples at another period than
+/// `scenario` (beyond 1e-9 relative).
+pub(super) fn dt_differs(setup: &ControllerSetup, scenario: &CoreScenario) -> bool {
+    (setup.dt - scenario.dt).abs() > 1e-9 * scenario.dt
+}
+
+/// The span of the metrics, from the Python arguments.
 pub(super) fn span_of(
     t_start: Option<f64>,
     t_end: Option<f64>,
