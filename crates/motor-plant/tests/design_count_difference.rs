@@ -7,15 +7,15 @@
 //! and 2000 rpm within 1 % overshoot; with the default 1 ms estimator the
 //! 100 rpm step overshoots by more.
 
-use motor_plant::controllers::{ControllerSetup, ControllerSpec, SurfaceSpec};
+mod common;
+
+use motor_plant::controllers::{ControllerSetup, Designed, EstimatorSpec};
 use motor_plant::metrics;
-use motor_plant::reference::ReferenceSpec;
-use motor_plant::{PlantSpec, Scenario, simulate};
+use motor_plant::simulate;
 use smc_core::design::feasibility::{DEFAULT_ESTIMATOR_TAU, ESTIMATOR_LAG_LIMIT};
 use smc_core::design::{
     Bandwidth, Design, RelativeUncertainty, Requirements, dmax_from_uncertainty,
 };
-use smc_core::spec::{EstimatorSpec, ModelSpec};
 use smc_core::{Fopdt, NominalModel};
 
 const CPR: u32 = 4096;
@@ -47,61 +47,21 @@ fn design(encoder: Option<u32>) -> Design<f64> {
     Design::from_fopdt(f, &req).unwrap()
 }
 
+/// The design's PRRL 2-SMC on the count difference, its `y'` estimator's
+/// time constant `tau`.
 fn prrl(d: &Design<f64>, tau: f64) -> ControllerSetup {
-    let f = gearmotor();
-    let s = &d.spec;
+    let setup =
+        ControllerSetup::designed(d, common::fopdt_model(&gearmotor()), Designed::Prrl, None);
     ControllerSetup {
-        model: ModelSpec::FromFopdt {
-            k: f.k,
-            td: f.td,
-            t: f.t,
-        },
-        dt: s.dt,
-        u_max: s.u_max,
         estimator: EstimatorSpec::FilteredDifference { tau },
-        ..ControllerSetup::new(ControllerSpec::Prrl {
-            surface: SurfaceSpec {
-                kp: s.kp,
-                ki: s.ki,
-                kd: s.kd,
-                beta: d.beta,
-                on_surface: s.on_surface,
-            },
-            lambda1: d.lambda1,
-            ks: d.ks,
-            omega: d.omega,
-            k: d.k,
-            alpha: d.alpha,
-            bumpless: true,
-            printed: false,
-            discretisation: smc_core::Discretisation::Explicit,
-        })
+        ..setup.unwrap()
     }
 }
 
 /// Overshoot (%) of the true speed on a step to `rpm`, the speed measured
 /// as the count difference.
 fn overshoot(setup: &ControllerSetup, rpm: f64) -> f64 {
-    let f = gearmotor();
-    let mut sc = Scenario {
-        plant: PlantSpec::Fopdt {
-            k: f.k,
-            td: f.td,
-            t: f.t,
-        },
-        reference: ReferenceSpec::Step {
-            initial: 0.0,
-            final_value: rpm,
-            at: 0.0,
-        },
-        dt: DT,
-        duration: 0.8,
-        substeps: 5,
-        measure_y_dot: false,
-        ..Scenario::default()
-    };
-    sc.sensor.encoder_cpr = Some(CPR);
-    sc.sensor.counter_bits = 16;
+    let sc = common::fopdt_step(&gearmotor(), rpm, DT, 0.8, CPR);
     let mut c = setup.build().expect("valid setup");
     let run = simulate(&sc, &mut c).expect("runs");
     metrics::Signal::new("y", &run.y_true)
@@ -132,6 +92,9 @@ fn the_estimator_is_chosen_for_the_count_and_the_steps_do_not_overshoot() {
     assert_eq!(plain.lambda, d.lambda);
     assert_eq!(plain.estimator_tau(), DEFAULT_ESTIMATOR_TAU);
     assert!(plain.feasibility().unwrap().estimator.is_none());
+    let designed =
+        ControllerSetup::designed(&d, common::fopdt_model(&gearmotor()), Designed::Prrl, None);
+    assert_eq!(designed.unwrap(), prrl(&d, tau));
     for rpm in [100.0, 500.0, 2000.0] {
         let ov = overshoot(&prrl(&d, tau), rpm);
         println!("{rpm} rpm: overshoot {ov:.3} % (tau {:.2} ms)", tau * 1e3);

@@ -8,14 +8,14 @@
 //! (ignored; run it with `--ignored --nocapture`) prints the table of
 //! docs/DESIGN.md.
 
-use motor_plant::controllers::{ControllerSetup, ControllerSpec, ObserverSpec, SurfaceSpec};
+mod common;
+
+use motor_plant::controllers::{ControllerSetup, Designed};
 use motor_plant::metrics::{self, ChatteringMetrics};
-use motor_plant::reference::ReferenceSpec;
-use motor_plant::{PlantSpec, Scenario, simulate};
-use smc_core::Fopdt;
+use motor_plant::simulate;
 use smc_core::design::feasibility::delay_index;
 use smc_core::design::{Bandwidth, Design, Requirements};
-use smc_core::spec::ModelSpec;
+use smc_core::{Encoder, Fopdt};
 
 const CPR: u32 = 4096;
 
@@ -35,66 +35,20 @@ fn design(dt: f64, bandwidth: Bandwidth<f64>) -> Design<f64> {
 
 /// The design's PRRL 2-SMC fed by the model observer.
 fn prrl(d: &Design<f64>) -> ControllerSetup {
-    let f = gearmotor();
-    let s = &d.spec;
-    ControllerSetup {
-        model: ModelSpec::FromFopdt {
-            k: f.k,
-            td: f.td,
-            t: f.t,
-        },
-        dt: s.dt,
-        u_max: s.u_max,
-        ..ControllerSetup::new(ControllerSpec::Prrl {
-            surface: SurfaceSpec {
-                kp: s.kp,
-                ki: s.ki,
-                kd: s.kd,
-                beta: d.beta,
-                on_surface: s.on_surface,
-            },
-            lambda1: d.lambda1,
-            ks: d.ks,
-            omega: d.omega,
-            k: d.k,
-            alpha: d.alpha,
-            bumpless: true,
-            printed: false,
-            discretisation: smc_core::Discretisation::Explicit,
-        })
-    }
-    .with_observer(ObserverSpec::Model {
-        cpr: CPR,
-        counter_bits: 16,
-        counter_modulus: None,
-        bandwidth: None,
-        feed_forward: false,
-    })
+    let enc = Encoder::new(CPR, 16).unwrap();
+    ControllerSetup::designed(
+        d,
+        common::fopdt_model(&gearmotor()),
+        Designed::Prrl,
+        Some(enc),
+    )
+    .unwrap()
 }
 
 /// Overshoot (%) and steady std(u) (V) of a 500 rpm step on the FOPDT
 /// with its true dead time.
 fn step(d: &Design<f64>) -> (f64, f64) {
-    let f = gearmotor();
-    let mut sc = Scenario {
-        plant: PlantSpec::Fopdt {
-            k: f.k,
-            td: f.td,
-            t: f.t,
-        },
-        reference: ReferenceSpec::Step {
-            initial: 0.0,
-            final_value: 500.0,
-            at: 0.0,
-        },
-        dt: d.spec.dt,
-        duration: 0.6,
-        substeps: 5,
-        measure_y_dot: false,
-        ..Scenario::default()
-    };
-    sc.sensor.encoder_cpr = Some(CPR);
-    sc.sensor.counter_bits = 16;
+    let sc = common::fopdt_step(&gearmotor(), 500.0, d.spec.dt, 0.6, CPR);
     let setup = prrl(d);
     setup.check_sensor(&sc.sensor).expect("matching encoder");
     let mut c = setup.build().expect("valid setup");

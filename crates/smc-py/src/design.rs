@@ -9,15 +9,13 @@
 //! The gains themselves are in the controllers' model units (krpm).
 
 use motor_plant::ModelSpec;
-use motor_plant::controllers::{
-    ControllerSetup, ControllerSpec, EstimatorSpec, SurfaceSpec, SwitchingSpec, ZnMethod,
-};
+use motor_plant::controllers::{ControllerSetup, Designed};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
 use smc_core::design::{
     Bandwidth, Design as CoreDesign, RelativeUncertainty, Requirements, dmax_from_uncertainty,
 };
-use smc_core::{Discretisation, Fopdt as CoreFopdt, RPM_PER_UNIT};
+use smc_core::{Fopdt as CoreFopdt, RPM_PER_UNIT};
 
 use crate::controllers::controller_object;
 use crate::convert::{finite, param_err, type_error, value_error};
@@ -492,96 +490,16 @@ impl PyDesign {
     /// `encoder` when given: what [`build`](PyDesign::build) builds and
     /// [`to_rust`](PyDesign::to_rust) exports.
     fn setup_of(&self, controller: &str, encoder: Option<EncoderArg>) -> PyResult<ControllerSetup> {
-        let d = &self.d;
-        let spec = match controller {
-            "prrl" | "prrl_implicit" => ControllerSpec::Prrl {
-                surface: self.surface(),
-                lambda1: d.lambda1,
-                ks: d.ks,
-                omega: d.omega,
-                k: d.k,
-                alpha: d.alpha,
-                bumpless: true,
-                printed: false,
-                discretisation: if controller == "prrl" {
-                    Discretisation::Explicit
-                } else {
-                    Discretisation::Implicit
-                },
-            },
-            "eker" => ControllerSpec::Eker {
-                surface: self.surface(),
-                lambda1: d.lambda1,
-                ks: d.ks,
-                switching: SwitchingSpec::Tanh { omega: d.omega },
-                bumpless: true,
-                discretisation: smc_core::Discretisation::Explicit,
-            },
-            "smc" => ControllerSpec::Smc {
-                lc: d.lambda,
-                k_sw: d.ks,
-                switching: SwitchingSpec::Saturation { phi: d.phi },
-                discretisation: Discretisation::Explicit,
-            },
-            "super_twisting" => ControllerSpec::SuperTwisting {
-                lc: d.lambda,
-                k1: d.k1,
-                k2: d.k2,
-                discretisation: Discretisation::Explicit,
-            },
-            "pid" => {
-                let f = d.fopdt.ok_or_else(|| {
-                    value_error("`controller`: this design has no PID (no FOPDT equivalent)")
-                })?;
-                ControllerSpec::PidZn {
-                    method: ZnMethod::UltimateGain,
-                    k: f.k,
-                    td: f.td,
-                    t: f.t,
-                    n: smc_core::controller::pid::DEFAULT_FILTER_N,
-                    derivative_on_error: true,
-                }
-            }
-            _ => {
-                return Err(value_error(
-                    "`controller` must be 'prrl', 'prrl_implicit', 'eker', 'smc', \
-                     'super_twisting' or 'pid'",
-                ));
-            }
-        };
-        let mut setup = ControllerSetup::new(spec);
-        setup.model = self.model;
-        setup.dt = d.spec.dt;
-        setup.u_max = d.spec.u_max;
-        setup.estimator = EstimatorSpec::FilteredDifference {
-            tau: d.estimator_tau(),
-        };
-        if let Some(e) = encoder {
-            let smc_core::Encoder {
-                cpr,
-                counter_bits,
-                counter_modulus,
-            } = e.encoder()?;
-            setup.observer = Some(motor_plant::controllers::ObserverSpec::Model {
-                cpr,
-                counter_bits,
-                counter_modulus,
-                bandwidth: None,
-                feed_forward: false,
-            });
-        }
-        Ok(setup)
+        let which = Designed::from_name(controller).ok_or_else(|| {
+            value_error(
+                "`controller` must be 'prrl', 'prrl_implicit', 'eker', 'smc', \
+                 'super_twisting' or 'pid'",
+            )
+        })?;
+        let encoder = encoder.map(EncoderArg::encoder).transpose()?;
+        ControllerSetup::designed(&self.d, self.model, which, encoder).map_err(param_err)
     }
 
-    fn surface(&self) -> SurfaceSpec {
-        SurfaceSpec {
-            kp: self.d.spec.kp,
-            ki: self.d.spec.ki,
-            kd: self.d.spec.kd,
-            beta: self.d.beta,
-            on_surface: self.d.spec.on_surface,
-        }
-    }
     /// A `UserWarning` naming every condition that fails, when the design
     /// does not hold.
     fn warn_unless_holds(&self, py: Python<'_>, what: &str) -> PyResult<()> {

@@ -119,3 +119,44 @@ impl Controller<f64> for Constant {
         self.u.abs()
     }
 }
+
+/// A step from rest to `rpm` on the FOPDT `f` with its true dead time,
+/// sampled every `dt` for `duration` s (5 substeps), `y'` not measured,
+/// the speed read through an encoder of `cpr` counts on a 16-bit counter.
+pub fn fopdt_step(
+    f: &smc_core::Fopdt<f64>,
+    rpm: f64,
+    dt: f64,
+    duration: f64,
+    cpr: u32,
+) -> Scenario {
+    let mut sc = Scenario {
+        plant: motor_plant::PlantSpec::Fopdt {
+            k: f.k,
+            td: f.td,
+            t: f.t,
+        },
+        reference: motor_plant::reference::ReferenceSpec::Step {
+            initial: 0.0,
+            final_value: rpm,
+            at: 0.0,
+        },
+        dt,
+        duration,
+        substeps: 5,
+        measure_y_dot: false,
+        ..Scenario::default()
+    };
+    sc.sensor.encoder_cpr = Some(cpr);
+    sc.sensor.counter_bits = 16;
+    sc
+}
+
+/// The FOPDT as the model a controller setup names.
+pub fn fopdt_model(f: &smc_core::Fopdt<f64>) -> smc_core::spec::ModelSpec {
+    smc_core::spec::ModelSpec::FromFopdt {
+        k: f.k,
+        td: f.td,
+        t: f.t,
+    }
+}

@@ -151,6 +151,7 @@ macro_rules! family {
 
 pub mod controller;
 pub mod defaults;
+pub mod designed;
 pub mod estimator;
 pub mod model;
 pub mod observer;
@@ -163,6 +164,7 @@ pub mod switching;
 pub use controller::{
     AnyController, BareController, ControllerSetup, ControllerSpec, EncoderSensor, ZnMethod,
 };
+pub use designed::Designed;
 pub use estimator::{AnyEstimator, EstimatorSpec};
 pub use model::ModelSpec;
 pub use observer::{AnyObserver, ObserverSpec, SupervisionSpec};
