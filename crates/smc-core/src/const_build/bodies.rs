@@ -59,6 +59,108 @@ macro_rules! constructors {
             fn shaper(v_max: $t, a_max: $t, dt: $t) -> Result<Shaper<$t>> {
                 Shaper::<$t>::new_const(v_max, a_max, dt)
             }
+            fn supervisor_limits(
+                model: &NominalModel<$t>,
+                dmax: $t,
+                u_max: $t,
+                encoder: Encoder,
+                dt: $t,
+            ) -> Result<Limits<$t>> {
+                Limits::<$t>::from_numbers_const(model, dmax, u_max, encoder, dt)
+            }
+            fn supervisor(limits: Limits<$t>, encoder: Encoder) -> Result<Supervisor<$t>> {
+                Supervisor::<$t>::new_const(limits, encoder)
+            }
+        }
+
+        impl Limits<$t> {
+            /// [`from_numbers`](Limits::from_numbers) in const context (its
+            /// body): the same checks, errors and thresholds (the
+            /// detection time's cube root by [`crate::math::cbrt`]).
+            pub const fn from_numbers_const(
+                model: &NominalModel<$t>,
+                dmax: $t,
+                u_max: $t,
+                encoder: Encoder,
+                dt: $t,
+            ) -> Result<Self> {
+                let m = const_try!(NominalModel::<$t>::new_const(model.an, model.bn, model.cn));
+                const_try!(positive_f64("dmax", dmax as f64));
+                const_try!(positive_f64("u_max", u_max as f64));
+                const_try!(positive_f64("dt", dt as f64));
+                const_try!(positive_f64("an", m.an as f64));
+                const_try!(positive_f64("bn", m.bn as f64));
+                let (dmax, u_max, dt) = (dmax as f64, u_max as f64, dt as f64);
+                let (an, bn, cn) = (m.an as f64, m.bn as f64, m.cn as f64);
+                let cs = encoder.cpr as f64 * crate::RPM_PER_UNIT / 60.0;
+                let y_max = (cn * u_max + dmax) / bn;
+                let a_max = 2.0 * (cn * u_max + dmax) / an;
+                let max_step = cs * y_max * dt + 1.0;
+                let max_step_change = cs * a_max * dt * dt + 2.0;
+                let u_large = 2.0 * dmax / cn;
+                let d_limit = cn * u_max + dmax;
+                if u_large >= u_max {
+                    return Err(Error::Inconsistent {
+                        name: "u_max",
+                        why: "below 2 Dmax / Cn: no command tells a stuck encoder from a stall",
+                    });
+                }
+                if max_step >= encoder.half_range() {
+                    return Err(Error::Inconsistent {
+                        name: if encoder.counter_modulus.is_some() {
+                            "counter_modulus"
+                        } else {
+                            "counter_bits"
+                        },
+                        why: "the counter wraps by half its range within one sample at the largest speed",
+                    });
+                }
+                let a = cn * u_large - dmax;
+                let samples = crate::math::cbrt(81.0 / (cs * a)) / dt;
+                if !(samples > 0.0 && samples <= u16::MAX as f64) {
+                    return Err(Error::Inconsistent {
+                        name: "dt",
+                        why: "the detection time spans more than 65535 samples",
+                    });
+                }
+                // the ceiling, for 0 < samples <= 65535
+                let whole = samples as u16;
+                let steps = if (whole as f64) < samples { whole + 1 } else { whole };
+                Ok(Self {
+                    max_step: max_step as $t,
+                    max_step_change: max_step_change as $t,
+                    u_large: u_large as $t,
+                    d_limit: d_limit as $t,
+                    detect_steps: steps,
+                })
+            }
+        }
+
+        impl Supervisor<$t> {
+            /// [`new`](Supervisor::new) in const context (its body): the
+            /// same checks and errors.
+            pub const fn new_const(limits: Limits<$t>, encoder: Encoder) -> Result<Self> {
+                const_try!(positive_f64("max_step", limits.max_step as f64));
+                const_try!(positive_f64("max_step_change", limits.max_step_change as f64));
+                const_try!(positive_f64("u_large", limits.u_large as f64));
+                const_try!(positive_f64("d_limit", limits.d_limit as f64));
+                if limits.detect_steps == 0 {
+                    return Err(Error::NotPositive("detect_steps"));
+                }
+                let encoder = const_try!(encoder.validated());
+                let (phase, wrap, shift) = match counter::of(&encoder) {
+                    Ok(p) => (IDLE, p.mask, p.shift),
+                    Err(m) => (IDLE | MODULAR, m.0, 0),
+                };
+                Ok(Self::fresh(limits, wrap, shift, phase))
+            }
+        }
+
+        impl<C, O> Supervised<C, O, $t> {
+            /// [`new`](Supervised::new) in const context.
+            pub const fn new_const(observed: Observed<C, O>, supervisor: Supervisor<$t>) -> Self {
+                Self::from_parts(observed, supervisor, 0.0)
+            }
         }
 
         impl Shaper<$t> {

@@ -97,7 +97,10 @@ use crate::model::NominalModel;
 use crate::observer::count_observer::{CountObserver, IDLE, MODULAR};
 use crate::observer::model::matrices;
 use crate::observer::tracking::TrackingObserver;
-use crate::observer::{Encoder, ModelObserver, Observed, PERIODS_DIFFER, counter, linalg};
+use crate::observer::{
+    Encoder, Limits, ModelObserver, Observed, PERIODS_DIFFER, Supervised, Supervisor, counter,
+    linalg,
+};
 use crate::reaching::{Implicit, PowerRate, SqrtRate};
 use crate::setpoint::{Shaped, Shaper};
 use crate::surface::{PidSurface, PidSurfaceState};
@@ -184,6 +187,16 @@ pub(crate) mod dispatch {
         fn filtered_difference(dt: Self, tau: Self) -> Result<FilteredDifference<Self>>;
         /// [`Shaper::new`].
         fn shaper(v_max: Self, a_max: Self, dt: Self) -> Result<Shaper<Self>>;
+        /// [`Limits::from_numbers`].
+        fn supervisor_limits(
+            model: &NominalModel<Self>,
+            dmax: Self,
+            u_max: Self,
+            encoder: Encoder,
+            dt: Self,
+        ) -> Result<Limits<Self>>;
+        /// [`Supervisor::new`].
+        fn supervisor(limits: Limits<Self>, encoder: Encoder) -> Result<Supervisor<Self>>;
     }
 }
 
@@ -286,6 +299,73 @@ mod tests {
     fn reused_surface_is_the_fresh_one_f32_f64() {
         reused_surface_is_the_fresh_one::<f32>();
         reused_surface_is_the_fresh_one::<f64>();
+    }
+
+    /// The encoder supervisor in a `static`, built by the compiler from
+    /// the paper design's numbers, is `Supervisor::designed`; the
+    /// supervised loop around it too; and the detection time is the one
+    /// the platform's `cbrt` gives over a sweep of designs.
+    #[test]
+    fn a_static_supervisor_is_the_designed_one() {
+        const ENC: Encoder = Encoder {
+            cpr: 65_536,
+            counter_bits: 16,
+            counter_modulus: None,
+        };
+        const MODEL: NominalModel<f32> = NominalModel {
+            an: 118.163_3,
+            bn: 783.576_23,
+            cn: 644.099_7,
+        };
+        static SUP: Supervisor<f32> =
+            match Limits::<f32>::from_numbers_const(&MODEL, 800.0, 12.0, ENC, 1e-4) {
+                Ok(l) => match Supervisor::<f32>::new_const(l, ENC) {
+                    Ok(s) => s,
+                    Err(e) => e.fail_build(),
+                },
+                Err(e) => e.fail_build(),
+            };
+        let d = Design::<f32>::paper();
+        assert_eq!(d.spec.model, MODEL);
+        assert_eq!(SUP, Supervisor::designed(&d, ENC).unwrap());
+        let c = d.second_order();
+        let ctl = Prrl2SmcSqrt::<f32>::prrl_sqrt(c, 20.0, 1.5).unwrap();
+        let obs = ModelObserver::<f32>::new(&MODEL, ENC, 1e-4, 320.0).unwrap();
+        let observed = Observed::new(ctl, obs).unwrap();
+        assert_eq!(
+            Supervised::<_, _, f32>::new_const(observed, SUP),
+            Supervised::new(observed, Supervisor::designed(&d, ENC).unwrap())
+        );
+        // the refusals of the run-time path
+        for (dmax, u_max, dt) in [(-1.0, 12.0, 1e-4), (800.0, 2.0, 1e-4), (800.0, 12.0, 0.0)] {
+            assert_eq!(
+                Limits::<f64>::from_numbers_const(&NominalModel::paper(), dmax, u_max, ENC, dt),
+                Limits::from_numbers(&NominalModel::paper(), dmax, u_max, ENC, dt)
+            );
+            assert!(Limits::from_numbers(&NominalModel::paper(), dmax, u_max, ENC, dt).is_err());
+        }
+        let mut bad = Limits::<f64>::designed(&Design::paper(), ENC).unwrap();
+        bad.detect_steps = 0;
+        assert_eq!(
+            Supervisor::<f64>::new_const(bad, ENC),
+            Err(Error::NotPositive("detect_steps"))
+        );
+        // the detection time with the platform's cube root
+        let m = NominalModel::<f64>::paper();
+        let mut checked = 0;
+        for i in 0..2000 {
+            let dmax = 10.0 + f64::from(i) * 1.7;
+            let dt = 2e-5 * (1.0 + f64::from(i % 37));
+            let Ok(l) = Limits::from_numbers(&m, dmax, 12.0, ENC, dt) else {
+                continue;
+            };
+            let cs = 65_536.0 * crate::RPM_PER_UNIT / 60.0;
+            let a = m.cn * (2.0 * dmax / m.cn) - dmax;
+            let want = (num_traits::Float::cbrt(81.0 / (cs * a)) / dt).ceil();
+            assert_eq!(f64::from(l.detect_steps), want, "dmax {dmax} dt {dt}");
+            checked += 1;
+        }
+        assert!(checked > 1500, "{checked}");
     }
 
     /// A controller in a `static`, built by the compiler, equals the one

@@ -36,7 +36,9 @@
 
 use core::ops::{Add, Mul};
 
+mod cbrt;
 pub mod exp;
+pub use cbrt::cbrt;
 pub use exp::{exp, exp_f32, exp_m1, exp_m1_f32};
 
 use crate::real::Real;

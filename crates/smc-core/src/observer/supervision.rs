@@ -90,11 +90,11 @@
 //! policy's hold, then 0 with [`Status::COASTING`].
 
 use super::count_observer::{IDLE, MODULAR, RUNNING};
-use super::counter::{self, Counter, Modulus, PowerOfTwo};
+use super::counter::{Counter, Modulus, PowerOfTwo};
 use super::{Encoder, EncoderObserver, Estimate, Observed, observed_step};
 use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::design::Design;
-use crate::error::{Error, Result, check};
+use crate::error::Result;
 use crate::model::NominalModel;
 use crate::real::Real;
 
@@ -164,6 +164,8 @@ impl<T: Real> Limits<T> {
     /// reaches half the counter's range, `N / 2` (a difference could not
     /// be told from an alias), `dt` when `detect_steps` would
     /// exceed `u16::MAX`.
+    ///
+    /// The body is [`from_numbers_const`](Limits::<f32>::from_numbers_const)'s.
     pub fn from_numbers(
         model: &NominalModel<T>,
         dmax: T,
@@ -171,52 +173,7 @@ impl<T: Real> Limits<T> {
         encoder: Encoder,
         dt: T,
     ) -> Result<Self> {
-        let m = NominalModel::new(model.an, model.bn, model.cn)?;
-        let dmax = check::positive("dmax", dmax)?.to_f64_lossless();
-        let u_max = check::positive("u_max", u_max)?.to_f64_lossless();
-        let dt = check::positive("dt", dt)?.to_f64_lossless();
-        let an = check::positive("an", m.an)?.to_f64_lossless();
-        let bn = check::positive("bn", m.bn)?.to_f64_lossless();
-        let cn = m.cn.to_f64_lossless();
-        let cs = f64::from(encoder.cpr) * crate::RPM_PER_UNIT / 60.0;
-        let y_max = (cn * u_max + dmax) / bn;
-        let a_max = 2.0 * (cn * u_max + dmax) / an;
-        let max_step = cs * y_max * dt + 1.0;
-        let max_step_change = cs * a_max * dt * dt + 2.0;
-        let u_large = 2.0 * dmax / cn;
-        let d_limit = cn * u_max + dmax;
-        if u_large >= u_max {
-            return Err(Error::Inconsistent {
-                name: "u_max",
-                why: "below 2 Dmax / Cn: no command tells a stuck encoder from a stall",
-            });
-        }
-        if max_step >= encoder.half_range() {
-            return Err(Error::Inconsistent {
-                name: if encoder.counter_modulus.is_some() {
-                    "counter_modulus"
-                } else {
-                    "counter_bits"
-                },
-                why: "the counter wraps by half its range within one sample at the largest speed",
-            });
-        }
-        let a = cn * u_large - dmax;
-        let t_detect = num_traits::Float::cbrt(81.0 / (cs * a));
-        let steps = num_traits::Float::ceil(t_detect / dt);
-        if !(steps >= 1.0 && steps <= f64::from(u16::MAX)) {
-            return Err(Error::Inconsistent {
-                name: "dt",
-                why: "the detection time spans more than 65535 samples",
-            });
-        }
-        Ok(Self {
-            max_step: T::c(max_step),
-            max_step_change: T::c(max_step_change),
-            u_large: T::c(u_large),
-            d_limit: T::c(d_limit),
-            detect_steps: steps as u16,
-        })
+        T::supervisor_limits(model, dmax, u_max, encoder, dt)
     }
 
     /// The thresholds of a design (its model, `Dmax`, `u_max` and `dt`)
@@ -271,6 +228,21 @@ pub struct Supervisor<T> {
     fault: Option<SensorFault>,
 }
 
+impl<C, O, T> Supervised<C, O, T> {
+    /// The wrapper with the applied command `u` (0 V for a fresh one).
+    pub(crate) const fn from_parts(
+        observed: Observed<C, O>,
+        supervisor: Supervisor<T>,
+        u: T,
+    ) -> Self {
+        Self {
+            observed,
+            supervisor,
+            u,
+        }
+    }
+}
+
 /// The sign of `x` as -1, 0 or 1 (0 for NaN).
 fn sign<T: Real>(x: T) -> i8 {
     if x > T::zero() {
@@ -287,26 +259,16 @@ impl<T: Real> Supervisor<T> {
     /// [`Error::NotPositive`] naming the field of `limits` that is not
     /// finite and positive (`detect_steps` included); those of
     /// [`Encoder::validated`].
+    ///
+    /// The body is [`new_const`](Supervisor::<f32>::new_const)'s.
     pub fn new(limits: Limits<T>, encoder: Encoder) -> Result<Self> {
-        check::positive("max_step", limits.max_step)?;
-        check::positive("max_step_change", limits.max_step_change)?;
-        check::positive("u_large", limits.u_large)?;
-        check::positive("d_limit", limits.d_limit)?;
-        if limits.detect_steps == 0 {
-            return Err(Error::NotPositive("detect_steps"));
-        }
-        let encoder = encoder.validated()?;
-        let (phase, wrap, shift) = match counter::of(&encoder) {
-            Ok(p) => (IDLE, p.mask, p.shift),
-            Err(m) => (IDLE | MODULAR, m.0, 0),
-        };
-        Ok(Self::fresh(limits, wrap, shift, phase))
+        T::supervisor(limits, encoder)
     }
 
     /// The freshly built state for the configuration `limits`, `wrap`,
     /// `shift` and the counter's `phase` bits (with [`IDLE`]): what
     /// [`new`](Self::new) builds and [`reset`](Self::reset) returns to.
-    fn fresh(limits: Limits<T>, wrap: u32, shift: u32, phase: u8) -> Self {
+    pub(crate) const fn fresh(limits: Limits<T>, wrap: u32, shift: u32, phase: u8) -> Self {
         Self {
             limits,
             wrap,
@@ -602,11 +564,7 @@ where
 {
     /// `observed` behind `supervisor`.
     pub fn new(observed: Observed<C, O>, supervisor: Supervisor<T>) -> Self {
-        Self {
-            observed,
-            supervisor,
-            u: T::zero(),
-        }
+        Self::from_parts(observed, supervisor, T::zero())
     }
 
     /// The latched fault, if any.
@@ -702,6 +660,7 @@ where
 mod tests {
     use super::*;
     use crate::controller::Status;
+    use crate::error::Error;
     use crate::observer::ModelObserver;
     use crate::{Prrl2Smc, RPM_PER_UNIT};
 

@@ -19,6 +19,7 @@ use smc_core::{
 };
 
 use crate::{CountFault, H, U_MAX};
+use smc_core::observer::Limits;
 use smc_core::speed_loop::{LoopDesign, PrrlSpeedLoop};
 
 /// Static facts about one case.
@@ -286,6 +287,38 @@ pub fn prrl2smc_sqrt_supervised() -> Prrl2SmcSqrtSupervised {
     Supervised::new(prrl2smc_observed(), sup)
 }
 
+/// [`prrl2smc_sqrt_supervised`] built by the compiler, in a `static`: the
+/// supervisor's const constructors from the design's numbers (its model,
+/// `Dmax` = 800 krpm/s^2, `u_max`, the encoder, `dt`).
+pub static PRRL2SMC_SQRT_SUPERVISED_STATIC: Prrl2SmcSqrtSupervised =
+    Supervised::<_, _, f32>::new_const(
+        PRRL2SMC_MODELOBS_CONST,
+        match Limits::<f32>::from_numbers_const(
+            &STATIC_CONFIG.model,
+            800.0,
+            U_MAX,
+            Encoder {
+                cpr: crate::CPR,
+                counter_bits: crate::COUNTER_BITS,
+                counter_modulus: None,
+            },
+            H,
+        ) {
+            Ok(limits) => match Supervisor::<f32>::new_const(
+                limits,
+                Encoder {
+                    cpr: crate::CPR,
+                    counter_bits: crate::COUNTER_BITS,
+                    counter_modulus: None,
+                },
+            ) {
+                Ok(s) => s,
+                Err(e) => e.fail_build(),
+            },
+            Err(e) => e.fail_build(),
+        },
+    );
+
 /// The sample the count faults of the supervised cases start at: 0.25 s,
 /// the loop settled at the set point.
 pub const FAULT_FROM: u32 = 2500;
@@ -504,14 +537,21 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
             prrl2smc_supervised(),
         );
     }
+    // the static is stepped; the case is renamed (and run.sh fails on the
+    // missing line) unless it equals the run-time construction
+    let name = if PRRL2SMC_SQRT_SUPERVISED_STATIC == prrl2smc_sqrt_supervised() {
+        "PRRL2SMC_SQRT_SUPERVISED"
+    } else {
+        "PRRL2SMC_SQRT_SUPERVISED_STATIC_DIFFERS_FROM_RUNTIME"
+    };
     v.visit(
         &Case {
-            name: "PRRL2SMC_SQRT_SUPERVISED",
+            name,
             struct_bytes: size_of::<Prrl2SmcSqrtSupervised>(),
             state_bytes: None,
             count_fault: CountFault::None,
         },
-        prrl2smc_sqrt_supervised(),
+        PRRL2SMC_SQRT_SUPERVISED_STATIC,
     );
     let designed = design().loop_design(encoder("DESIGNED_LOOP"));
     let name = if SPEED_LOOP == SpeedLoop::new(prrl2smc_observed())
