@@ -960,23 +960,10 @@ mod tests {
     fn retune_is_bumpless<T: Real>(tol: f64) {
         let d = crate::Design::<T>::paper();
         let mut c = Prrl2Smc::prrl(d.second_order(), d.k, d.alpha, d.omega).unwrap();
-        let m = d.spec.model;
+        assert_eq!(d.spec.model, NominalModel::paper());
         let (mut y, mut v) = (T::zero(), T::zero());
-        let h = d.spec.dt;
         let load = T::c(-300.0);
-        let step = |c: &mut Prrl2Smc<T>, y: &mut T, v: &mut T| {
-            let o = c.step(&Reference::constant(T::one()), &Measurement::full(*y, *v));
-            let f = |y: T, v: T| (v, m.accel(y, v, o.u, load));
-            let (k1y, k1v) = f(*y, *v);
-            let half = h * T::c(0.5);
-            let (k2y, k2v) = f(*y + half * k1y, *v + half * k1v);
-            let (k3y, k3v) = f(*y + half * k2y, *v + half * k2v);
-            let (k4y, k4v) = f(*y + h * k3y, *v + h * k3v);
-            let sixth = h / T::c(6.0);
-            *y = *y + sixth * (k1y + T::c(2.0) * k2y + T::c(2.0) * k3y + k4y);
-            *v = *v + sixth * (k1v + T::c(2.0) * k2v + T::c(2.0) * k3v + k4v);
-            o
-        };
+        let step = |c: &mut Prrl2Smc<T>, y: &mut T, v: &mut T| plant_step(c, y, v, load);
         let mut last = Output::default();
         for _ in 0..3000 {
             last = step(&mut c, &mut y, &mut v);

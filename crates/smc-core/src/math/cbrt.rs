@@ -31,14 +31,7 @@ pub const fn cbrt(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn ulps(a: f64, b: f64) -> u64 {
-        let key = |v: f64| {
-            let b = v.to_bits() as i64;
-            if b < 0 { i64::MIN - b } else { b }
-        };
-        key(a).abs_diff(key(b))
-    }
+    use crate::math::ulps;
     #[test]
     fn cbrt_within_one_ulp_of_the_platform() {
         let mut x = 1e-310_f64;

@@ -187,21 +187,20 @@ pub fn tanh<T: Real>(x: T) -> T {
     x.tanh_own()
 }
 
+/// Distance between two finite `f64`s in units in the last place (0 for
+/// equal bits), for the accuracy tests of this module.
+#[cfg(test)]
+pub(crate) fn ulps(a: f64, b: f64) -> u64 {
+    let key = |v: f64| {
+        let b = v.to_bits() as i64;
+        if b < 0 { i64::MIN - b } else { b }
+    };
+    key(a).abs_diff(key(b))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Distance in units in the last place (0 for equal bits).
-    fn ulps(a: f64, b: f64) -> u64 {
-        if a.to_bits() == b.to_bits() {
-            return 0;
-        }
-        let key = |v: f64| {
-            let b = v.to_bits() as i64;
-            if b < 0 { i64::MIN - b } else { b }
-        };
-        key(a).abs_diff(key(b))
-    }
 
     #[test]
     fn small_arguments_within_two_ulp_of_the_platform() {

@@ -194,15 +194,58 @@ impl Plant {
     }
 }
 
+/// What a run accumulates of its commands: their checksum, the largest
+/// `|u|` and the flagged steps.
+pub(crate) struct Tally {
+    checksum: u32,
+    max_abs_u: f32,
+    flagged_steps: u32,
+}
+
+impl Tally {
+    pub(crate) fn new() -> Self {
+        Self {
+            checksum: FNV_OFFSET,
+            max_abs_u: 0.0,
+            flagged_steps: 0,
+        }
+    }
+
+    /// One step's output (`STARTED` alone is no flag).
+    pub(crate) fn add(&mut self, out: &Output<f32>) {
+        self.checksum = fnv1a_u32(self.checksum, out.u.to_bits());
+        self.max_abs_u = self.max_abs_u.max(out.u.abs());
+        let mut flags = out.status;
+        flags.0 &= !Status::STARTED.0;
+        if !flags.is_empty() {
+            self.flagged_steps += 1;
+        }
+    }
+
+    /// A step flagged for another reason (a refused re-tune).
+    pub(crate) fn flag(&mut self) {
+        self.flagged_steps += 1;
+    }
+
+    /// The run's result, its final speed `y` (krpm).
+    pub(crate) fn result(self, y: f32, supervision: Option<SupervisionResult>) -> LoopResult {
+        LoopResult {
+            final_speed_bits: y.to_bits(),
+            checksum: self.checksum,
+            max_abs_u_bits: self.max_abs_u.to_bits(),
+            flagged_steps: self.flagged_steps,
+            supervision,
+        }
+    }
+}
+
 /// Runs the closed loop from rest for [`STEPS`] samples, the count fed
 /// corrupted by `fault`.
 pub fn run<C: Controller<f32> + Supervision>(ctrl: &mut C, fault: CountFault) -> LoopResult {
     let model = NominalModel::<f32>::paper();
     let reference = Reference::constant(SET_POINT);
     let mut plant = Plant::default();
-    let mut checksum = FNV_OFFSET;
-    let mut max_abs_u = 0.0f32;
-    let mut flagged_steps = 0;
+    let mut tally = Tally::new();
     let mut detected_at = None;
     let mut c0 = 0;
     for k in 0..STEPS {
@@ -217,28 +260,17 @@ pub fn run<C: Controller<f32> + Supervision>(ctrl: &mut C, fault: CountFault) ->
         if detected_at.is_none() && out.status.contains(Status::SENSOR_FAULT) {
             detected_at = Some(k);
         }
-        checksum = fnv1a_u32(checksum, out.u.to_bits());
-        max_abs_u = max_abs_u.max(out.u.abs());
-        let mut flags = out.status;
-        flags.0 &= !smc_core::Status::STARTED.0;
-        if !flags.is_empty() {
-            flagged_steps += 1;
-        }
+        tally.add(&out);
         plant.rk4(&model, out.u, H);
     }
-    LoopResult {
-        final_speed_bits: plant.y.to_bits(),
-        checksum,
-        max_abs_u_bits: max_abs_u.to_bits(),
-        flagged_steps,
-        supervision: ctrl
-            .supervision()
-            .map(|(fault, glitches)| SupervisionResult {
-                fault,
-                detected_at,
-                glitches,
-            }),
-    }
+    let supervision = ctrl
+        .supervision()
+        .map(|(fault, glitches)| SupervisionResult {
+            fault,
+            detected_at,
+            glitches,
+        });
+    tally.result(plant.y, supervision)
 }
 
 /// A fixed-size text buffer for formatting without allocation (the

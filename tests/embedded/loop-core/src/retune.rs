@@ -13,7 +13,7 @@ use smc_core::switching::SwitchingFunction;
 use smc_core::{Controller, Measurement, NominalModel, Reference};
 
 use crate::cases::{Case, eker2smc, prrl2smc, prrl2smc_implicit, prrl2smc_sqrt};
-use crate::{CountFault, FNV_OFFSET, H, LoopResult, Plant, SET_POINT, STEPS, fnv1a_u32};
+use crate::{CountFault, H, LoopResult, Plant, SET_POINT, STEPS, Tally};
 
 /// The samples before which the controller is re-tuned.
 pub const RETUNE_AT: [u32; 4] = [1000, 2000, 3000, 4000];
@@ -54,35 +54,21 @@ pub fn run_retuned<C: Controller<f32>>(
     let model = NominalModel::<f32>::paper();
     let reference = Reference::constant(SET_POINT);
     let mut plant = Plant::default();
-    let mut checksum = FNV_OFFSET;
-    let mut max_abs_u = 0.0f32;
-    let mut flagged_steps = 0;
+    let mut tally = Tally::new();
     let mut next = 0;
     for k in 0..STEPS {
         if next < RETUNE_AT.len() && k == RETUNE_AT[next] {
             if !retune(ctrl, next) {
-                flagged_steps += 1;
+                tally.flag();
             }
             next += 1;
         }
         let m = Measurement::full(plant.y, plant.v);
         let out = ctrl.step(&reference, &m);
-        checksum = fnv1a_u32(checksum, out.u.to_bits());
-        max_abs_u = max_abs_u.max(out.u.abs());
-        let mut flags = out.status;
-        flags.0 &= !smc_core::Status::STARTED.0;
-        if !flags.is_empty() {
-            flagged_steps += 1;
-        }
+        tally.add(&out);
         plant.rk4(&model, out.u, H);
     }
-    LoopResult {
-        final_speed_bits: plant.y.to_bits(),
-        checksum,
-        max_abs_u_bits: max_abs_u.to_bits(),
-        flagged_steps,
-        supervision: None,
-    }
+    tally.result(plant.y, None)
 }
 
 /// The case's facts: its name and sizes.

@@ -2,14 +2,7 @@ use super::*;
 
 mod reference;
 
-/// Distance in units in the last place between two finite `f64`s.
-fn ulps(a: f64, b: f64) -> u64 {
-    let key = |v: f64| {
-        let b = v.to_bits() as i64;
-        if b < 0 { i64::MIN - b } else { b }
-    };
-    key(a).abs_diff(key(b))
-}
+use crate::math::ulps;
 
 #[test]
 fn f64_is_correctly_rounded_against_the_decimal_reference() {
