@@ -239,6 +239,37 @@ def test_a_count_difference_design_chooses_its_estimator() -> None:
         smc.Design(GEAR, encoder_cpr=0, **kw)  # type: ignore[arg-type]
 
 
+def test_a_count_too_coarse_for_any_bandwidth_is_named() -> None:
+    """The README's own motor at 10 kHz: 16384 counts hold (bounded by the
+    estimator's lag) and step within 1 %; 4000 counts (150 rpm per count)
+    need an estimator that lags the model's damping term at any bandwidth,
+    and the design says so; the model observer steps the same motor
+    through the same encoder within 1 %."""
+    own = smc.Fopdt(k=0.125, td=0.004, t=0.06)
+    plant = smc.FopdtPlant(0.125, 0.004, 0.06)
+    kw = dict(u_max=24.0, uncertainty=0.2, speed=1200.0)
+
+    def overshoots(ctrl: smc.Controller, cpr: int) -> list[float]:
+        sensor = smc.Sensor(encoder_cpr=cpr, counter_bits=16)
+        out = []
+        for step in (100.0, 500.0, 1200.0):
+            scen = smc.Scenario(plant=plant, reference=smc.StepReference(0.0, step), dt=1e-4, duration=0.8,
+                                sensor=sensor, measure_y_dot=False)
+            out.append(smc.overshoot(smc.simulate(ctrl, scen).y_true, 0.0, step))
+        return out
+
+    fine = smc.Design(own, encoder_cpr=16384, **kw)  # type: ignore[arg-type]
+    assert fine.holds and fine.bounded_by == "estimator"
+    assert max(overshoots(fine.prrl(), 16384)) <= 1.0
+    coarse = smc.Design(own, encoder_cpr=4000, **kw)  # type: ignore[arg-type]
+    assert not coarse.holds and coarse.bounded_by == "estimator_damping"
+    assert not coarse.report()["estimator_damping"]["holds"]
+    with pytest.warns(UserWarning, match="estimator_damping"):
+        coarse.prrl()
+    observed = smc.Design(own, **kw).prrl().with_observer(smc.ModelObserver(4000, counter_bits=16))  # type: ignore[arg-type]
+    assert max(overshoots(observed, 4000)) <= 1.0
+
+
 def test_export_refuses_what_would_not_compile() -> None:
     d = own_design()
     for kw in ("fn", "type", "self", "_", "match"):

@@ -12,7 +12,9 @@ mod common;
 use motor_plant::controllers::{ControllerSetup, Designed, EstimatorSpec};
 use motor_plant::metrics;
 use motor_plant::simulate;
-use smc_core::design::feasibility::{DEFAULT_ESTIMATOR_TAU, ESTIMATOR_LAG_LIMIT};
+use smc_core::design::feasibility::{
+    DEFAULT_ESTIMATOR_TAU, ESTIMATOR_DAMPING_LIMIT, ESTIMATOR_LAG_LIMIT,
+};
 use smc_core::design::{
     Bandwidth, Design, RelativeUncertainty, Requirements, dmax_from_uncertainty,
 };
@@ -91,7 +93,8 @@ fn the_estimator_is_chosen_for_the_count_and_the_steps_do_not_overshoot() {
     let plain = design(None);
     assert_eq!(plain.lambda, d.lambda);
     assert_eq!(plain.estimator_tau(), DEFAULT_ESTIMATOR_TAU);
-    assert!(plain.feasibility().unwrap().estimator.is_none());
+    let f = plain.feasibility().unwrap();
+    assert!(f.estimator.is_none() && f.estimator_damping.is_none());
     let designed =
         ControllerSetup::designed(&d, common::fopdt_model(&gearmotor()), Designed::Prrl, None);
     assert_eq!(designed.unwrap(), prrl(&d, tau));
@@ -104,16 +107,61 @@ fn the_estimator_is_chosen_for_the_count_and_the_steps_do_not_overshoot() {
     assert!(ov > 2.0, "with 1 ms: {ov} %");
 }
 
+/// The README's own motor (24 V, 125 rpm/V, 4 ms, 60 ms) at 10 kHz, 20 %
+/// uncertainty at 1200 rpm, read through an encoder of `cpr` counts.
+fn own_motor(cpr: u32) -> (Fopdt<f64>, Design<f64>) {
+    let f = Fopdt {
+        k: 0.125,
+        td: 0.004,
+        t: 0.06,
+    };
+    let model = NominalModel::from_fopdt(&f).unwrap();
+    let rel = RelativeUncertainty {
+        an: 0.2,
+        bn: 0.2,
+        cn: 0.2,
+    };
+    let dmax = dmax_from_uncertainty(&model, rel, 1.2, 0.0, 0.0).unwrap();
+    let mut req = Requirements::new(1e-4, 24.0, dmax, Bandwidth::Fastest);
+    req.speed = Some(1.2);
+    req.uncertainty = Some(rel);
+    req.encoder_cpr = Some(cpr);
+    (f, Design::from_fopdt(f, &req).unwrap())
+}
+
 #[test]
-fn a_coarser_encoder_bounds_the_bandwidth_by_the_estimator() {
-    // 256 counts per revolution: a count per sample is 469 rpm
-    let d = design(Some(256));
-    let f = d.feasibility().unwrap();
-    let e = f.estimator.expect("an encoder was given");
+fn the_estimators_lag_bounds_the_design() {
+    // a 16384-count encoder: 37 rpm per count at 10 kHz; the lag at the
+    // reaching bandwidth bounds it, and the steps stay within 1 %
+    let (f, d) = own_motor(16_384);
     assert!(d.holds(), "{d}");
     assert_eq!(d.bandwidth_bound, Some("estimator"), "{d}");
+    let e = d.feasibility().unwrap().estimator.unwrap();
     assert!(e.margin() >= 0.0 && e.margin() < 1e-6, "{e:?}");
-    assert!(d.lambda < design(Some(CPR)).lambda);
+    let setup =
+        ControllerSetup::designed(&d, common::fopdt_model(&f), Designed::Prrl, None).unwrap();
+    for rpm in [100.0, 500.0, 1200.0] {
+        let sc = common::fopdt_step(&f, rpm, 1e-4, 0.8, 16_384);
+        let run = simulate(&sc, &mut setup.build().unwrap()).unwrap();
+        let ov = metrics::Signal::new("y", &run.y_true)
+            .and_then(|y| y.overshoot(0.0, rpm))
+            .unwrap();
+        assert!(ov <= 1.0, "{rpm} rpm: {ov} %");
+    }
+    // 4000 counts (150 rpm per count): the estimator the noise needs lags
+    // the model's damping term too much at any bandwidth; the design says
+    // so (at the bound, its lag alone overshoots a step by 21 %)
+    let (_, coarse) = own_motor(4000);
+    assert!(!coarse.holds(), "{coarse}");
+    let f = coarse.feasibility().unwrap();
+    assert!(f.estimator_damping.unwrap().value > 2.0 * ESTIMATOR_DAMPING_LIMIT);
+    let failing = f.first_failure().map(|c| c.name);
+    assert!(
+        matches!(failing, Some("estimator" | "estimator_damping")),
+        "{failing:?}"
+    );
+    // at the slowest bandwidth only the damping term's bound fails
+    assert_eq!(coarse.bandwidth_bound, Some("estimator_damping"));
 }
 
 #[test]

@@ -146,8 +146,12 @@ pub struct Feasibility<T> {
     /// The delay index `sup |T| |Delta - 1| < 1`.
     pub delay: Check<T>,
     /// `tau omega_s < 0.6`: the lag of the `y'` estimator the design
-    /// chose for a count-difference speed ([`estimator_tau`]).
+    /// chose for a count-difference speed ([`estimator_tau`]) at the
+    /// reaching bandwidth.
     pub estimator: Option<Check<T>>,
+    /// `An tau < 4`: the same lag against the model's damping term, which
+    /// the equivalent control computes from the estimated `y'`.
+    pub estimator_damping: Option<Check<T>>,
 }
 
 impl<T: Real> Feasibility<T> {
@@ -162,6 +166,7 @@ impl<T: Real> Feasibility<T> {
             Some(self.sampling),
             Some(self.delay),
             self.estimator,
+            self.estimator_damping,
         ]
         .into_iter()
         .flatten()
@@ -330,6 +335,9 @@ pub(crate) fn evaluate<T: Real>(
             at_most: true,
         }
     });
+    let tau = envelope
+        .and_then(|e| e.encoder_cpr)
+        .map(|cpr| estimator_tau(model, lambda, gains.ks.value, dt, Some(cpr)));
     Feasibility {
         lambda1: Check {
             name: "lambda1",
@@ -350,11 +358,18 @@ pub(crate) fn evaluate<T: Real>(
         command,
         sampling,
         delay,
-        estimator: envelope.and_then(|e| e.encoder_cpr).map(|cpr| Check {
+        estimator: tau.map(|tau| Check {
             name: "estimator",
             rule: "tau omega_s < 0.6 (the y' estimator's lag at the reaching bandwidth)",
-            value: estimator_tau(model, lambda, gains.ks.value, dt, Some(cpr)) * omega_s,
+            value: tau * omega_s,
             bound: T::c(ESTIMATOR_LAG_LIMIT),
+            at_most: true,
+        }),
+        estimator_damping: tau.map(|tau| Check {
+            name: "estimator_damping",
+            rule: "An tau < 4 (the y' estimator's lag against the model's damping term)",
+            value: model.an * tau,
+            bound: T::c(ESTIMATOR_DAMPING_LIMIT),
             at_most: true,
         }),
     }
@@ -365,8 +380,15 @@ pub(crate) fn evaluate<T: Real>(
 pub const DEFAULT_ESTIMATOR_TAU: f64 = 1e-3;
 
 /// The bound of `tau omega_s`, the phase lag `atan(tau omega_s)` (31 deg)
-/// the `y'` estimator adds at the reaching bandwidth.
+/// the `y'` estimator adds at the reaching bandwidth. With
+/// [`ESTIMATOR_DAMPING_LIMIT`], the bound the closed loop of
+/// docs/DESIGN.md shows on two motors; neither is derived.
 pub const ESTIMATOR_LAG_LIMIT: f64 = 0.6;
+
+/// The bound of `An tau`: the equivalent control takes `An y'` from the
+/// estimate, which lags the true `y'` by about `tau`, an error of about
+/// `An tau y''` against the `y''` the control feeds forward.
+pub const ESTIMATOR_DAMPING_LIMIT: f64 = 4.0;
 
 /// The `y'` estimator's time constant (s) for a speed measured as the
 /// count difference of an encoder of `cpr` counts per revolution, sampled
