@@ -1969,7 +1969,9 @@ class Design:
       difference is the controllers' speed (no observer): the `y'`
       estimator's time constant `estimator_tau` is then chosen for that
       resolution (one count moves the command by at most `ks / 2`) and its
-      lag checked (`estimator`: `tau omega_s < 0.6`); default none (1 ms);
+      lag checked (`estimator`: `tau omega_s < 0.6`; `estimator_damping`:
+      `An tau < 4`, which an encoder too coarse for any bandwidth fails);
+      default none (1 ms);
     - optional: `kd` (0.5), `ratio` (2, `omega_s / lambda`), `margin` (1.2
       on `ks > Dmax/Cn` and on the command), `alpha` (0.5), `step` (rpm,
       the reference step the reaching time refers to, default 1000).
