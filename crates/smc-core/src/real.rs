@@ -28,7 +28,7 @@ pub trait Real:
     /// arithmetic alone.
     fn tanh_own(self) -> Self;
     /// `exp(self)` by this crate's `const` routine, the one every
-    /// constructor uses: [`crate::math::exp`] (correctly rounded) in
+    /// constructor uses: [`crate::math::exp`](fn@crate::math::exp) (correctly rounded) in
     /// `f64`, [`crate::math::exp_f32`] in `f32`.
     fn exp_own(self) -> Self;
     /// `exp(self) - 1` likewise: [`crate::math::exp_m1`] in `f64`,

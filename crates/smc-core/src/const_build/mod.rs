@@ -16,11 +16,15 @@
 //! ([`Shaper::new_const`](crate::setpoint::Shaper::<f32>::new_const)),
 //! and the designed speed loop
 //! ([`PrrlSpeedLoop::new_const`](crate::speed_loop::PrrlSpeedLoop::<f32>::new_const),
-//! from a [`LoopDesign`](crate::speed_loop::LoopDesign)). The
+//! from a [`LoopDesign`](crate::speed_loop::LoopDesign)), and the encoder
+//! supervisor
+//! ([`Limits::from_numbers_const`](crate::observer::Limits::<f32>::from_numbers_const),
+//! [`Supervisor::new_const`](crate::Supervisor::<f32>::new_const),
+//! `Supervised::new_const`). The
 //! transcendental numbers of a construction (`exp_m1(-beta dt)` of the
 //! surface filter, the observer's pole `exp(-bandwidth dt)`, the
 //! estimator's `exp(-dt / tau)`) are computed in the body by the
-//! `const fn`s of [`crate::math::exp`], which the run-time constructor
+//! `const fn`s of [`crate::math::exp`](mod@crate::math::exp), which the run-time constructor
 //! runs too: the controller is the one `new` builds, bit for bit, on every
 //! platform (`PartialEq`, tested on the host and on the Cortex-M4F).
 //!
@@ -73,8 +77,8 @@
 //! hence the dispatch. The rules themselves are the `const fn`s of
 //! [`check`](crate::error::check), over `f64`.
 //!
-//! The 2-SMC's body builds the controller without its equivalent-control term and
-//! switching function, which are put in last: a `const fn` cannot drop a
+//! The 2-SMC's body builds the controller without its equivalent-control
+//! term and switching function, which are put in last: a `const fn` cannot drop a
 //! value of a generic type on its error path, and the run-time `new`
 //! takes terms and functions that need not be `Copy`.
 //!

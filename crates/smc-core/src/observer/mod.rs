@@ -298,7 +298,7 @@ pub(crate) const PERIODS_DIFFER: &str =
     "the observer's sample period differs from the controller's";
 
 /// `exp(-bandwidth dt)` in `f64`: the discrete pole of an observer's
-/// error modes, as every construction computes it ([`crate::math::exp`]).
+/// error modes, as every construction computes it ([`crate::math::exp`](fn@crate::math::exp)).
 pub(crate) fn discrete_pole<T: Real>(bandwidth: T, dt: T) -> f64 {
     crate::math::exp(-bandwidth.to_f64_lossless() * dt.to_f64_lossless())
 }

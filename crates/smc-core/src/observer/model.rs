@@ -127,7 +127,7 @@ impl<T: Real> ModelObserver<T> {
 
     /// `exp(-bandwidth dt)` in `f64`, the pole every error mode of the
     /// observer is placed at, as every construction computes it
-    /// ([`crate::math::exp`], correctly rounded, the same on every
+    /// ([`crate::math::exp`](fn@crate::math::exp), correctly rounded, the same on every
     /// platform and in `const` evaluation).
     pub fn pole(bandwidth: T, dt: T) -> f64 {
         super::discrete_pole(bandwidth, dt)

@@ -94,6 +94,8 @@ use super::counter::{Counter, Modulus, PowerOfTwo};
 use super::{Encoder, EncoderObserver, Estimate, Observed, observed_step};
 use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::design::Design;
+#[cfg(doc)]
+use crate::error::Error;
 use crate::error::Result;
 use crate::model::NominalModel;
 use crate::real::Real;
