@@ -270,6 +270,28 @@ def test_a_count_too_coarse_for_any_bandwidth_is_named() -> None:
     assert max(overshoots(observed, 4000)) <= 1.0
 
 
+def test_a_2000_run_monte_carlo_over_25_percent() -> None:
+    """From requirements only, +-25 % on k, Td and T: the README's own
+    motor (1200 rpm, a 2.9 V load) holds, and all 2000 runs settle the step
+    and recover from the load (the slowest plant takes 0.56 s to recover,
+    so the load comes at 1 s of a 2 s run); the gearmotor at 2000 rpm
+    cannot, and its design names the command."""
+    own = smc.Fopdt(k=0.125, td=0.004, t=0.06)
+    motor = smc.FopdtPlant(0.125, 0.004, 0.06)
+    load = smc.load_disturbance(motor, 2.9)
+    d = smc.Design(own, u_max=24.0, uncertainty=0.25, speed=1200.0, load=abs(load))
+    assert d.holds
+    scen = smc.Scenario(plant=motor, reference=smc.StepReference(0.0, 1200.0), dt=1e-4, duration=2.0,
+                        disturbances=[smc.StepDisturbance(at=1.0, amplitude=load)])
+    mc = smc.montecarlo(d.prrl(), scen, 2000, uncertainty=0.25, seed=12, disturbance_at=1.0,
+                        recovery_band=0.01, progress=False)
+    summary = mc.summary()
+    assert summary.n_runs == 2000 and summary.settled >= 0.99, str(summary)
+    assert summary.n_recovered >= 0.99 * 2000, str(summary)
+    gear = smc.Design(GEAR, u_max=12.0, dt=5e-4, uncertainty=0.25, speed=2000.0)
+    assert not gear.holds and "command" in failing(gear)
+
+
 def test_export_refuses_what_would_not_compile() -> None:
     d = own_design()
     for kw in ("fn", "type", "self", "_", "match"):
