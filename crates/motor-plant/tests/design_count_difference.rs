@@ -31,22 +31,36 @@ fn gearmotor() -> Fopdt<f64> {
     }
 }
 
-/// From requirements only: 12 V, 10 % uncertainty at 2000 rpm, the
-/// fastest bandwidth, and the encoder when `encoder` is set.
-fn design(encoder: Option<u32>) -> Design<f64> {
-    let f = gearmotor();
+/// The design of `f` from requirements only: sample period `dt` (s),
+/// input limit `u_max` (V), relative uncertainty `rel` of every
+/// coefficient at the operating `speed` (krpm), the fastest bandwidth, and
+/// the encoder of `cpr` counts when given.
+fn designed(
+    f: Fopdt<f64>,
+    dt: f64,
+    u_max: f64,
+    rel: f64,
+    speed: f64,
+    cpr: Option<u32>,
+) -> Design<f64> {
     let model = NominalModel::from_fopdt(&f).unwrap();
     let rel = RelativeUncertainty {
-        an: 0.1,
-        bn: 0.1,
-        cn: 0.1,
+        an: rel,
+        bn: rel,
+        cn: rel,
     };
-    let dmax = dmax_from_uncertainty(&model, rel, 2.0, 0.0, 0.0).unwrap();
-    let mut req = Requirements::new(DT, 12.0, dmax, Bandwidth::Fastest);
-    req.speed = Some(2.0);
+    let dmax = dmax_from_uncertainty(&model, rel, speed, 0.0, 0.0).unwrap();
+    let mut req = Requirements::new(dt, u_max, dmax, Bandwidth::Fastest);
+    req.speed = Some(speed);
     req.uncertainty = Some(rel);
-    req.encoder_cpr = encoder;
+    req.encoder_cpr = cpr;
     Design::from_fopdt(f, &req).unwrap()
+}
+
+/// The gearmotor at 2 kHz: 12 V, 10 % uncertainty at 2000 rpm, the
+/// encoder when `encoder` is set.
+fn design(encoder: Option<u32>) -> Design<f64> {
+    designed(gearmotor(), DT, 12.0, 0.1, 2.0, encoder)
 }
 
 /// The design's PRRL 2-SMC on the count difference, its `y'` estimator's
@@ -115,18 +129,7 @@ fn own_motor(cpr: u32) -> (Fopdt<f64>, Design<f64>) {
         td: 0.004,
         t: 0.06,
     };
-    let model = NominalModel::from_fopdt(&f).unwrap();
-    let rel = RelativeUncertainty {
-        an: 0.2,
-        bn: 0.2,
-        cn: 0.2,
-    };
-    let dmax = dmax_from_uncertainty(&model, rel, 1.2, 0.0, 0.0).unwrap();
-    let mut req = Requirements::new(1e-4, 24.0, dmax, Bandwidth::Fastest);
-    req.speed = Some(1.2);
-    req.uncertainty = Some(rel);
-    req.encoder_cpr = Some(cpr);
-    (f, Design::from_fopdt(f, &req).unwrap())
+    (f, designed(f, 1e-4, 24.0, 0.2, 1.2, Some(cpr)))
 }
 
 #[test]
