@@ -42,7 +42,7 @@ pub use identification::{
 pub use plant::{DriveParams, DrivePlant, FopdtPlant, NominalPlant, Plant, PlantOutput};
 pub use sim::{
     ModelSpec, PlantSpec, Record, Run, Sample, Scenario, SimError, simulate, simulate_any_into,
-    simulate_into, simulate_plant, simulate_plant_into,
+    simulate_built_into, simulate_into, simulate_plant, simulate_plant_into,
 };
 /// The parameter error of every check of this crate: smc-core's
 /// [`smc_core::Error`], named for the scenario's parameters it reports.

@@ -26,8 +26,8 @@ pub mod tuning;
 
 pub use controller::pid::{DerivativeOn, Pid, PidConfig};
 pub use controller::{
-    Controller, DEFAULT_FAULT_HOLD_STEPS, Eker2Smc, FaultPolicy, Measurement, Output, Prrl2Smc,
-    Prrl2SmcImplicit, Prrl2SmcSqrt, Reference, SecondOrderConfig, Smc, SmcConfig, Status,
+    Controller, DEFAULT_FAULT_HOLD_STEPS, Eker2Smc, FaultPolicy, Measurement, Narrowed, Output,
+    Prrl2Smc, Prrl2SmcImplicit, Prrl2SmcSqrt, Reference, SecondOrderConfig, Smc, SmcConfig, Status,
     SuperTwisting, SuperTwistingConfig,
 };
 pub use derivative::{DerivativeEstimator, FilteredDifference, Levant, WithEstimator};

@@ -3,10 +3,11 @@
 
 use motor_plant::ModelSpec;
 use motor_plant::controllers::{
-    AnyController, ControllerSetup, ControllerSpec, EstimatorSpec, SurfaceSpec, ZnMethod,
+    ControllerSetup, ControllerSpec, EstimatorSpec, SurfaceSpec, ZnMethod,
 };
 use pyo3::prelude::*;
 use smc_core::spec::defaults;
+use smc_core::spec::{AnyFloat, Float};
 use smc_core::{
     Controller as CoreController, Discretisation, Measurement, RPM_PER_UNIT, Reference,
 };
@@ -75,20 +76,22 @@ impl StepOutput {
 /// (rpm/s) and returns a `StepOutput`. Without `y_dot` the controller's
 /// `estimator` supplies it. `to_dict()` / `to_json()` give the plain-data
 /// setup of motor-plant (model units), which `smc.simulate` and the Monte
-/// Carlo build controllers from.
+/// Carlo build controllers from. `with_float("f32")` gives the same
+/// controller built and stepped in f32, as the f32 firmware export builds
+/// it.
 #[pyclass(module = "smc._native", subclass)]
 #[derive(Debug, Clone)]
 pub struct Controller {
     /// The plain-data setup.
     pub setup: ControllerSetup,
-    ctrl: AnyController,
+    ctrl: AnyFloat,
 }
 
 impl Controller {
-    /// Validates and builds `setup`.
+    /// Validates and builds `setup` in its precision.
     pub fn build(setup: ControllerSetup) -> PyResult<Self> {
         Ok(Self {
-            ctrl: setup.build().map_err(param_err)?,
+            ctrl: setup.build_any().map_err(param_err)?,
             setup,
         })
     }
@@ -107,7 +110,7 @@ pub fn export_rust(
         ExportError::Invalid(e) => param_err(e),
         e => value_error(e.to_string()),
     };
-    let float = Float::parse(float).map_err(err)?;
+    let float = Float::parse(float).map_err(param_err)?;
     let form = Form::parse(form).map_err(err)?;
     export::to_rust(setup, float, form, name).map_err(err)
 }
@@ -234,6 +237,26 @@ py_family! {
         /// Back to the freshly built state (the next step is a bumpless start).
         fn reset(&mut self) {
             self.ctrl.reset();
+        }
+        /// The same controller built in the precision `float`: `"f32"`, as
+        /// on a microcontroller with a single-precision FPU (every number
+        /// of the setup rounded to the nearest f32 where it reaches a
+        /// constructor, as `to_rust("f32")` writes it, and each step's
+        /// inputs, in krpm, rounded to f32; its outputs widened exactly),
+        /// or `"f64"` (the default). The f32 controller steps bit for bit
+        /// like the f32 export's; `smc.simulate` and the scalar Monte Carlo
+        /// run it as it is (the batched engine runs f64 only and leaves it
+        /// to the scalar path), and `to_json()` names it (`"float": "f32"`).
+        /// `ValueError` naming `float`.
+        fn with_float(&self, py: Python<'_>, float: &str) -> PyResult<Py<PyAny>> {
+            let float = Float::parse(float).map_err(param_err)?;
+            controller_object(py, self.setup.with_float(float))
+        }
+        /// The precision the controller steps in, `"f64"` or `"f32"`
+        /// (`with_float`).
+        #[getter]
+        fn float(&self) -> &'static str {
+            self.setup.float.ty()
         }
         /// The same controller with its encoder supervised
         /// (`smc_core::observer::supervision`): each count difference

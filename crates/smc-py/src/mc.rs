@@ -438,7 +438,7 @@ pub fn montecarlo<'py>(
         .validate()
         .map_err(|e| crate::sim::scenario_err(&probe, e))?;
     check_span_in(&span, &probe)?;
-    setup.build().map_err(param_err)?;
+    setup.build_any().map_err(param_err)?;
     setup
         .check_sensor(&base.sensor)
         .map_err(crate::convert::param_err)?;

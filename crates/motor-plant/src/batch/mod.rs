@@ -250,7 +250,7 @@ impl BatchSetup {
         opts: &MetricOptions,
     ) -> Result<Result<Self, NotCovered>, BatchError> {
         // the scalar path's validation, with its errors
-        setup.build().map_err(BatchError::Controller)?;
+        setup.build_any().map_err(BatchError::Controller)?;
         scenario.validate().map_err(BatchError::Scenario)?;
         if !(opts.band.is_finite() && opts.band > 0.0) {
             return Err(BatchError::Option("band"));
@@ -269,6 +269,9 @@ impl BatchSetup {
         scenario: &Scenario,
         opts: &MetricOptions,
     ) -> Result<Self, NotCovered> {
+        if setup.float != smc_core::spec::Float::F64 {
+            return Err(NotCovered("an f32 controller"));
+        }
         if setup.observer.is_some() {
             return Err(NotCovered("an encoder observer"));
         }

@@ -68,32 +68,10 @@ use smc_core::spec::{
 };
 use smc_core::tuning::{self, ZnRule};
 
-/// The precision of the generated controller.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Float {
-    /// `f32` (single-precision FPU microcontrollers).
-    F32,
-    /// `f64`: bit for bit the simulated controller.
-    F64,
-}
-
-impl Float {
-    /// `"f32"` or `"f64"`; otherwise an error naming `float`.
-    pub fn parse(text: &str) -> Result<Self, ExportError> {
-        match text {
-            "f32" => Ok(Float::F32),
-            "f64" => Ok(Float::F64),
-            _ => Err(ExportError::refused("float", "must be 'f32' or 'f64'")),
-        }
-    }
-    /// The Rust type's name.
-    pub fn ty(self) -> &'static str {
-        match self {
-            Float::F32 => "f32",
-            Float::F64 => "f64",
-        }
-    }
-}
+/// The precision of the generated controller (smc-core's
+/// [`Float`](smc_core::spec::Float): `parse` refuses anything but `"f32"`
+/// and `"f64"`, naming `float`).
+pub use smc_core::spec::Float;
 
 /// The shape of the generated code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -202,7 +180,9 @@ pub fn to_rust(
     name: &str,
 ) -> Result<String, ExportError> {
     check_name(name)?;
-    let built = setup.build()?;
+    // in f64 whatever the setup's own precision: the checks, and the bandwidth
+    // its observer's rule gives
+    let built = setup.build_as::<f64>()?;
     let mut g = Gen {
         float,
         uses: BTreeSet::new(),

@@ -8,6 +8,12 @@ use smc_core::error::check;
 use smc_core::{Controller, Fopdt};
 
 use super::closed_loop::run_loop;
+
+/// How far (relative) a controller's sample period may be from the
+/// scenario's: four times `f32`'s machine epsilon (`2^-23`), so that a
+/// controller built in `f32` from the scenario's period (the nearest
+/// `f32`, within `2^-24`) runs; anything further is refused, naming `dt`.
+pub const DT_TOLERANCE: f64 = 4.0 * f32::EPSILON as f64;
 use super::{PlantSpec, Record, Run, Scenario, SimError};
 use crate::ParamError;
 use crate::disturbance::Disturbance;
@@ -93,6 +99,22 @@ pub fn simulate_any_into(
     }
 }
 
+/// [`simulate_into`] for the controller a setup builds in its own
+/// precision ([`ControllerSetup::build_any`](crate::ControllerSetup::build_any)):
+/// an `f64` one by [`simulate_any_into`], an `f32` one as it is (through
+/// its [`Narrowed`](smc_core::Narrowed) wrapper, so each sample reaches it
+/// rounded to `f32`, as in firmware).
+pub fn simulate_built_into(
+    scenario: &Scenario,
+    controller: &mut smc_core::spec::AnyFloat,
+    run: &mut Run,
+) -> Result<(), SimError> {
+    match controller {
+        smc_core::spec::AnyFloat::F64(c) => simulate_any_into(scenario, c, run),
+        smc_core::spec::AnyFloat::F32(c) => simulate_into(scenario, c, run),
+    }
+}
+
 /// Runs `scenario` with a given `plant` in place of `scenario.plant` (which
 /// is then ignored, as is `scenario.uncertainty`): the entry point for a
 /// plant of one's own. Monomorphised for the plant and the controller.
@@ -115,7 +137,8 @@ pub fn simulate_plant_into<const N: usize, P: Plant<N>, C: Controller<f64>>(
 ) -> Result<(), SimError> {
     let dt = check::positive("dt", scenario.dt)?;
     let c_dt = controller.dt();
-    if !c_dt.is_finite() || (c_dt - dt).abs() > 1e-9 * dt {
+    // within f32's rounding: an f32 controller's period is the nearest f32
+    if !c_dt.is_finite() || (c_dt - dt).abs() > DT_TOLERANCE * dt {
         return Err(ParamError::Inconsistent {
             name: "dt",
             why: "differs from the controller's sample period",

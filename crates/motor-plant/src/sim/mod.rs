@@ -71,7 +71,10 @@ mod entry;
 mod signals;
 
 pub use crate::scenario::{MAX_SAMPLES, ModelSpec, PlantSpec, Scenario, SimError};
-pub use entry::{simulate, simulate_any_into, simulate_into, simulate_plant, simulate_plant_into};
+pub use entry::{
+    DT_TOLERANCE, simulate, simulate_any_into, simulate_built_into, simulate_into, simulate_plant,
+    simulate_plant_into,
+};
 pub(crate) use signals::Value;
 pub use signals::{Column, ColumnMut, LogField, Record, Run, SIGNALS, Sample, Signal, SignalKind};
 

@@ -333,11 +333,13 @@ impl<T: crate::Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
 }
 
 pub(crate) mod common;
+pub mod narrowed;
 pub mod pid;
 pub mod second_order;
 pub mod smc;
 pub mod super_twisting;
 
+pub use narrowed::Narrowed;
 pub use second_order::{
     Eker2Smc, EquivalentForm, EquivalentTerm, MeasuredRate, Prrl2Smc, Prrl2SmcImplicit,
     Prrl2SmcSqrt, ReachingTerm, SecondOrderConfig, SecondOrderSmc,

@@ -17,9 +17,9 @@ use crate::reaching::{Discretisation, Discretised, PowerRate};
 use crate::setpoint::{Shaped, Shaper};
 use crate::tuning::{self, ZnRule};
 use crate::{
-    Controller, DerivativeOn, Eker2Smc, Error, Fopdt, Measurement, Output, Pid, PidConfig,
-    Reference, SecondOrderConfig, Smc, SmcConfig, SuperTwisting, SuperTwistingConfig, Tanh,
-    WithEstimator,
+    Controller, DerivativeOn, Eker2Smc, Error, Fopdt, Measurement, Narrowed, Output, Pid,
+    PidConfig, Reference, SecondOrderConfig, Smc, SmcConfig, SuperTwisting, SuperTwistingConfig,
+    Tanh, WithEstimator,
 };
 use serde::{Deserialize, Serialize};
 
@@ -34,13 +34,14 @@ pub enum ZnMethod {
     ReactionCurve,
 }
 
-/// A reaching law of a spec in its chosen discretisation.
-pub type DiscretisedReaching = Discretised<AnyReaching, f64>;
+/// A reaching law of a spec in its chosen discretisation, in the
+/// precision `T`.
+pub type DiscretisedReaching<T = f64> = Discretised<AnyReaching<T>, T>;
 
 /// The PRRL 2-SMC a [`ControllerSpec::Prrl`] builds: [`crate::Prrl2Smc`]
 /// with its power rate law in the spec's [`Discretisation`].
-pub type PrrlDiscretised =
-    SecondOrderSmc<f64, ReachingTerm<Discretised<PowerRate<f64>, f64>>, Tanh<f64>>;
+pub type PrrlDiscretised<T = f64> =
+    SecondOrderSmc<T, ReachingTerm<Discretised<PowerRate<T>, T>>, Tanh<T>>;
 
 family! {
     /// Which controller, with its own parameters (plant model, sample period
@@ -52,10 +53,10 @@ family! {
     build(model: &NominalModel<f64>, dt: f64, u_max: f64);
     dispatch {
         #[inline(always)]
-        mut fn step(reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64>;
+        mut fn step(reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T>;
         mut fn reset();
-        ref fn dt() -> f64;
-        ref fn u_max() -> f64;
+        ref fn dt() -> T;
+        ref fn u_max() -> T;
     }
 
     /// The paper's PRRL 2-SMC (derived law, `tanh` switching).
@@ -89,10 +90,14 @@ family! {
         /// paper's; `implicit`: backward Euler, no numerical chattering).
         #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
         discretisation: Discretisation,
-    } => PrrlDiscretised = SecondOrderSmc::new(
-        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, printed),
-        ReachingTerm(Discretised::new(PowerRate::new(k, alpha)?, discretisation, dt)?),
-        Tanh::new(omega)?,
+    } => PrrlDiscretised<T> = SecondOrderSmc::new(
+        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, printed)?,
+        ReachingTerm(Discretised::new(
+            PowerRate::new(T::c(k), T::c(alpha))?,
+            discretisation,
+            T::c(dt),
+        )?),
+        Tanh::new(T::c(omega))?,
     )?,
         example Self::prrl();
     /// Eker's 2-SMC.
@@ -117,9 +122,9 @@ family! {
         /// widened by `dt kd Cn ks`, [`SwitchingSpec::implicit`]).
         #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
         discretisation: Discretisation,
-    } => Eker2Smc<f64, AnySwitching> = Eker2Smc::eker(
-        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, false),
-        eker_switching(switching, discretisation, dt * surface.kd * model.cn * ks)?.build()?,
+    } => Eker2Smc<T, AnySwitching<T>> = Eker2Smc::eker(
+        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, false)?,
+        eker_switching(switching, discretisation, dt * surface.kd * model.cn * ks)?.build_as()?,
     )?,
         example Self::eker_tanh();
     /// A 2-SMC on the PID surface with any reaching law in the equivalent
@@ -146,10 +151,10 @@ family! {
         /// paper's; `implicit`: backward Euler, no numerical chattering).
         #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
         discretisation: Discretisation,
-    } => SecondOrderSmc<f64, ReachingTerm<DiscretisedReaching>, AnySwitching> = SecondOrderSmc::new(
-        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, false),
-        ReachingTerm(reaching.build_discretised(discretisation, dt)?),
-        switching.build()?,
+    } => SecondOrderSmc<T, ReachingTerm<DiscretisedReaching<T>>, AnySwitching<T>> = SecondOrderSmc::new(
+        second_order(model, dt, u_max, &surface, lambda1, ks, bumpless, false)?,
+        ReachingTerm(reaching.build_discretised_as(discretisation, dt)?),
+        switching.build_as()?,
     )?,
         example Self::Reaching2Smc {
             surface: SurfaceSpec::default(),
@@ -175,7 +180,7 @@ family! {
         /// paper's; `implicit`: backward Euler, no numerical chattering).
         #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
         discretisation: Discretisation,
-    } => Smc<f64, DiscretisedReaching> = first_order(model, dt, u_max, lc, k_sw, switching, discretisation)?,
+    } => Smc<T, DiscretisedReaching<T>> = first_order(model, dt, u_max, lc, k_sw, switching, discretisation)?,
         example Self::smc();
     /// First-order SMC with any reaching law.
     SmcReaching {
@@ -188,9 +193,9 @@ family! {
         /// paper's; `implicit`: backward Euler, no numerical chattering).
         #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
         discretisation: Discretisation,
-    } => Smc<f64, DiscretisedReaching> = Smc::new(
-        SmcConfig { model: *model, lc, dt, u_max },
-        reaching.build_discretised(discretisation, dt)?,
+    } => Smc<T, DiscretisedReaching<T>> = Smc::new(
+        SmcConfig { model: super::model_as(model)?, lc: T::c(lc), dt: T::c(dt), u_max: T::c(u_max) },
+        reaching.build_discretised_as(discretisation, dt)?,
     )?,
         example Self::SmcReaching {
             lc: 80.0,
@@ -212,8 +217,15 @@ family! {
         /// super-twisting algorithm).
         #[serde(default, skip_serializing_if = "Discretisation::is_explicit")]
         discretisation: Discretisation,
-    } => SuperTwisting<f64> = SuperTwisting::with_discretisation(
-        SuperTwistingConfig { model: *model, lc, k1, k2, dt, u_max },
+    } => SuperTwisting<T> = SuperTwisting::with_discretisation(
+        SuperTwistingConfig {
+            model: super::model_as(model)?,
+            lc: T::c(lc),
+            k1: T::c(k1),
+            k2: T::c(k2),
+            dt: T::c(dt),
+            u_max: T::c(u_max),
+        },
         discretisation,
     )?,
         example Self::super_twisting();
@@ -231,7 +243,7 @@ family! {
         /// Derivative on error or on measurement.
         #[serde(default)]
         derivative_on_error: bool,
-    } => Pid<f64> = Pid::new(pid_config(kp, ki, kd, n, derivative_on_error, dt, u_max))?,
+    } => Pid<T> = Pid::new(pid_config(kp, ki, kd, n, derivative_on_error, dt, u_max))?,
         example Self::Pid { kp: 2.0, ki: 20.0, kd: 0.01, n: 10.0, derivative_on_error: false };
     /// PID tuned by Ziegler-Nichols from an FOPDT (default: the paper's).
     PidZn {
@@ -254,7 +266,7 @@ family! {
         /// default here) or on measurement.
         #[serde(default = "defaults::yes")]
         derivative_on_error: bool,
-    } => Pid<f64> = pid_zn(dt, u_max, method, k, td, t, n, derivative_on_error)?,
+    } => Pid<T> = pid_zn(dt, u_max, method, k, td, t, n, derivative_on_error)?,
         example Self::pid_zn();
 }
 
@@ -425,6 +437,127 @@ pub struct ControllerSetup {
     /// derivatives are then ignored); `None`: on the reference as given.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shaper: Option<ShaperSpec>,
+    /// The precision the controller steps in (default `f64`; JSON names it
+    /// only when it is `f32`): [`build_any`](Self::build_any) builds it so.
+    #[serde(skip_serializing_if = "Float::is_f64")]
+    pub float: Float,
+}
+
+/// The floating-point precision of a built controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Float {
+    /// `f64`, the simulation's precision.
+    #[default]
+    F64,
+    /// `f32`, as on a microcontroller with a single-precision FPU: every
+    /// number of the setup rounded to the nearest `f32`, and each step's
+    /// inputs too ([`Narrowed`](crate::Narrowed)).
+    F32,
+}
+
+impl Float {
+    /// `"f32"` or `"f64"`; otherwise an error naming `float`.
+    pub fn parse(text: &str) -> Result<Self, Error> {
+        match text {
+            "f32" => Ok(Float::F32),
+            "f64" => Ok(Float::F64),
+            _ => Err(Error::Inconsistent {
+                name: "float",
+                why: "must be 'f32' or 'f64'",
+            }),
+        }
+    }
+    /// The Rust type's name, `"f32"` or `"f64"`.
+    pub fn ty(self) -> &'static str {
+        match self {
+            Float::F32 => "f32",
+            Float::F64 => "f64",
+        }
+    }
+    /// Whether this is `f64` (the default).
+    pub fn is_f64(&self) -> bool {
+        *self == Float::F64
+    }
+}
+
+/// A controller built in its setup's precision ([`ControllerSetup::float`]),
+/// stepped in `f64` by the simulation: the `f32` one through [`Narrowed`]
+/// (each input rounded to the nearest `f32`, each output widened exactly).
+// held inline like the `Any*` families: no heap in `no_std`
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnyFloat {
+    /// Built in `f64`.
+    F64(AnyController<f64>),
+    /// Built in `f32`.
+    F32(Narrowed<AnyController<f32>>),
+}
+
+impl AnyFloat {
+    /// The latched sensor fault of the supervision, if any.
+    pub fn fault(&self) -> Option<observer::SensorFault> {
+        match self {
+            AnyFloat::F64(c) => c.fault(),
+            AnyFloat::F32(c) => c.0.fault(),
+        }
+    }
+    /// [`AnyController::clear_fault`].
+    pub fn clear_fault(&mut self) {
+        match self {
+            AnyFloat::F64(c) => c.clear_fault(),
+            AnyFloat::F32(c) => c.0.clear_fault(),
+        }
+    }
+    /// [`AnyController::set_observer_bandwidth`].
+    pub fn set_observer_bandwidth(&mut self, bandwidth: f64) -> Result<(), Error> {
+        match self {
+            AnyFloat::F64(c) => c.set_observer_bandwidth(bandwidth),
+            AnyFloat::F32(c) => c.0.set_observer_bandwidth(bandwidth),
+        }
+    }
+    /// The precision it was built in.
+    pub fn float(&self) -> Float {
+        match self {
+            AnyFloat::F64(_) => Float::F64,
+            AnyFloat::F32(_) => Float::F32,
+        }
+    }
+}
+
+impl Controller<f64> for AnyFloat {
+    #[inline]
+    fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
+        match self {
+            AnyFloat::F64(c) => c.step(reference, measurement),
+            AnyFloat::F32(c) => c.step(reference, measurement),
+        }
+    }
+    #[inline]
+    fn applied(&mut self, u: f64) {
+        match self {
+            AnyFloat::F64(c) => c.applied(u),
+            AnyFloat::F32(c) => c.applied(u),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            AnyFloat::F64(c) => c.reset(),
+            AnyFloat::F32(c) => c.reset(),
+        }
+    }
+    fn dt(&self) -> f64 {
+        match self {
+            AnyFloat::F64(c) => c.dt(),
+            AnyFloat::F32(c) => c.dt(),
+        }
+    }
+    fn u_max(&self) -> f64 {
+        match self {
+            AnyFloat::F64(c) => c.u_max(),
+            AnyFloat::F32(c) => c.u_max(),
+        }
+    }
 }
 
 impl Default for ControllerSetup {
@@ -447,7 +580,13 @@ impl ControllerSetup {
             observer: None,
             supervision: None,
             shaper: None,
+            float: Float::F64,
         }
+    }
+
+    /// The same setup built in the precision `float`.
+    pub fn with_float(self, float: Float) -> Self {
+        Self { float, ..self }
     }
 
     /// The same setup fed by the encoder observer `observer`.
@@ -526,11 +665,41 @@ impl ControllerSetup {
         }
     }
 
-    /// Validates every parameter and builds the controller.
+    /// Validates every parameter and builds the controller in `f64`. An
+    /// `f32` setup ([`float`](Self::float)) is refused, naming `float`:
+    /// build it with [`build_any`](Self::build_any) (or
+    /// [`build_as`](Self::build_as)`::<f32>`).
     pub fn build(&self) -> Result<AnyController, Error> {
+        if self.float != Float::F64 {
+            return Err(Error::Inconsistent {
+                name: "float",
+                why: "the setup is f32: this path builds f64 controllers only (build_any                       builds either)",
+            });
+        }
+        self.build_as::<f64>()
+    }
+
+    /// Validates every parameter and builds the controller in its
+    /// precision ([`float`](Self::float)).
+    pub fn build_any(&self) -> Result<AnyFloat, Error> {
+        Ok(match self.float {
+            Float::F64 => AnyFloat::F64(self.build_as::<f64>()?),
+            Float::F32 => AnyFloat::F32(Narrowed(self.build_as::<f32>()?)),
+        })
+    }
+
+    /// Validates every parameter and builds the controller in the
+    /// precision `T`, whatever [`float`](Self::float) says: every number
+    /// of the setup, and every number it derives in `f64` (the model's
+    /// coefficients, the Ziegler-Nichols gains, the observer's bandwidth
+    /// by its rule, Eker's implicit boundary layer), rounded to the
+    /// nearest `T` where it reaches a constructor of `T`. This is the
+    /// controller the firmware export writes for `T` (motor-plant's
+    /// `export::to_rust`); in `f64` it is [`build`](Self::build)'s.
+    pub fn build_as<T: crate::Real>(&self) -> Result<AnyController<T>, Error> {
         let model = self.model.model()?;
         let (dt, u_max) = (self.dt, self.u_max);
-        let inner = self.controller.build(&model, dt, u_max)?;
+        let inner = self.controller.build_as::<T>(&model, dt, u_max)?;
         let feeds_forward = self.observer.is_some_and(|o| o.feed_forward());
         if feeds_forward
             && matches!(
@@ -545,11 +714,11 @@ impl ControllerSetup {
             });
         }
         let observer = match &self.observer {
-            Some(o) => Some(o.build(&model, dt, self.omega_s(model.cn))?),
+            Some(o) => Some(o.build_as::<T>(&model, dt, self.omega_s(model.cn))?),
             None => None,
         };
         let supervisor = match (&self.supervision, &self.observer) {
-            (Some(s), Some(o)) => Some(s.build(o, &model, u_max, dt)?),
+            (Some(s), Some(o)) => Some(s.build_as::<T>(o, &model, u_max, dt)?),
             (Some(_), None) => {
                 return Err(Error::Inconsistent {
                     name: "supervision",
@@ -559,23 +728,23 @@ impl ControllerSetup {
             (None, _) => None,
         };
         let shaper = match &self.shaper {
-            Some(s) => Some(s.build(dt)?),
+            Some(s) => Some(s.build_as::<T>(dt)?),
             None => None,
         };
         Ok(AnyController {
-            inner: WithEstimator::new(inner, self.estimator.build(dt)?),
+            inner: WithEstimator::new(inner, self.estimator.build_as::<T>(dt)?),
             observer,
             feed_forward: feeds_forward,
             supervisor,
             shaper,
-            u_applied: 0.0,
+            u_applied: T::zero(),
         })
     }
 }
 
-/// The configuration of a 2-SMC on the PID surface.
+/// The configuration of a 2-SMC on the PID surface, in the precision `T`.
 #[allow(clippy::too_many_arguments)]
-fn second_order(
+fn second_order<T: crate::Real>(
     model: &NominalModel<f64>,
     dt: f64,
     u_max: f64,
@@ -584,17 +753,17 @@ fn second_order(
     ks: f64,
     bumpless: bool,
     printed: bool,
-) -> SecondOrderConfig<f64> {
-    SecondOrderConfig {
-        model: *model,
-        kp: surface.kp,
-        ki: surface.ki,
-        kd: surface.kd,
-        beta: surface.beta,
-        lambda1,
-        ks,
-        dt,
-        u_max,
+) -> Result<SecondOrderConfig<T>, Error> {
+    Ok(SecondOrderConfig {
+        model: super::model_as(model)?,
+        kp: T::c(surface.kp),
+        ki: T::c(surface.ki),
+        kd: T::c(surface.kd),
+        beta: T::c(surface.beta),
+        lambda1: T::c(lambda1),
+        ks: T::c(ks),
+        dt: T::c(dt),
+        u_max: T::c(u_max),
         bumpless,
         on_surface: surface.on_surface,
         form: if printed {
@@ -602,7 +771,7 @@ fn second_order(
         } else {
             EquivalentForm::Derived
         },
-    }
+    })
 }
 
 /// Eker's switching function on `s'` in the discretisation `d`: the
@@ -620,8 +789,9 @@ fn eker_switching(
 }
 
 /// The first-order SMC `u = u_eq + k_sw w(s)`: the constant-rate law
-/// `eps = k_sw Cn` (error naming `k_sw`).
-fn first_order(
+/// `eps = k_sw Cn`, the product in `T` (as [`Smc::classic`] forms it;
+/// error naming `k_sw`).
+fn first_order<T: crate::Real>(
     model: &NominalModel<f64>,
     dt: f64,
     u_max: f64,
@@ -629,35 +799,34 @@ fn first_order(
     k_sw: f64,
     switching: SwitchingSpec,
     discretisation: Discretisation,
-) -> Result<Smc<f64, DiscretisedReaching>, Error> {
-    let k_sw = if k_sw.is_finite() && k_sw > 0.0 {
-        k_sw
-    } else {
-        return Err(if k_sw.is_finite() {
-            Error::NotPositive("k_sw")
-        } else {
-            Error::NonFinite("k_sw")
+) -> Result<Smc<T, DiscretisedReaching<T>>, Error> {
+    let model = super::model_as::<T>(model)?;
+    let k_sw = crate::error::check::positive("k_sw", T::c(k_sw))?;
+    let law = AnyReaching::ConstantRate(crate::ConstantRate::new(
+        k_sw * model.cn,
+        switching.build_as()?,
+    )?);
+    if discretisation == Discretisation::Implicit && !law.has_implicit() {
+        return Err(Error::Inconsistent {
+            name: "discretisation",
+            why: super::reaching::IMPLICIT_LAWS,
         });
-    };
+    }
     Smc::new(
         SmcConfig {
-            model: *model,
-            lc,
-            dt,
-            u_max,
+            model,
+            lc: T::c(lc),
+            dt: T::c(dt),
+            u_max: T::c(u_max),
         },
-        ReachingSpec::ConstantRate {
-            eps: k_sw * model.cn,
-            switching,
-        }
-        .build_discretised(discretisation, dt)?,
+        Discretised::new(law, discretisation, T::c(dt))?,
     )
 }
 
 /// The PID tuned by the Ziegler-Nichols rules `method` on the FOPDT
 /// `(k, td, t)`.
 #[allow(clippy::too_many_arguments)]
-fn pid_zn(
+fn pid_zn<T: crate::Real>(
     dt: f64,
     u_max: f64,
     method: ZnMethod,
@@ -666,7 +835,7 @@ fn pid_zn(
     t: f64,
     n: f64,
     derivative_on_error: bool,
-) -> Result<Pid<f64>, Error> {
+) -> Result<Pid<T>, Error> {
     let f = Fopdt::new(k, td, t)?;
     let gains = match method {
         ZnMethod::UltimateGain => tuning::ultimate_gain(&f, ZnRule::Pid)?,
@@ -684,7 +853,7 @@ fn pid_zn(
     ))
 }
 
-fn pid_config(
+fn pid_config<T: crate::Real>(
     kp: f64,
     ki: f64,
     kd: f64,
@@ -692,9 +861,9 @@ fn pid_config(
     on_error: bool,
     dt: f64,
     u_max: f64,
-) -> PidConfig<f64> {
-    PidConfig::new(kp, ki, kd, dt, u_max)
-        .with_filter(n)
+) -> PidConfig<T> {
+    PidConfig::new(T::c(kp), T::c(ki), T::c(kd), T::c(dt), T::c(u_max))
+        .with_filter(T::c(n))
         .with_derivative_on(if on_error {
             DerivativeOn::Error
         } else {
@@ -707,26 +876,30 @@ fn pid_config(
 /// when it has one and the measurement carries a count (the two apart, as
 /// [`crate::observer::observed_step`] lets them be, so that a setup
 /// without an observer steps exactly as before).
+///
+/// In the precision `T`: `f64` ([`ControllerSetup::build`]) or `f32`, the
+/// controller the `f32` firmware export builds
+/// ([`ControllerSetup::build_as`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AnyController {
+pub struct AnyController<T: crate::Real = f64> {
     /// The controller and its estimator.
-    pub inner: WithEstimator<BareController, AnyEstimator>,
+    pub inner: WithEstimator<BareController<T>, AnyEstimator<T>>,
     /// The encoder observer, if any.
-    pub observer: Option<AnyObserver>,
+    pub observer: Option<AnyObserver<T>>,
     /// Whether the observer's disturbance estimate is fed forward.
     pub feed_forward: bool,
     /// The encoder supervision, if any (with an observer).
-    pub supervisor: Option<observer::Supervisor<f64>>,
+    pub supervisor: Option<observer::Supervisor<T>>,
     /// The set-point shaper, if any: it sits between the observer and the
     /// controller, as [`Shaped`] inside [`Observed`](observer::Observed),
     /// so it starts from the estimate.
-    pub shaper: Option<Shaper<f64>>,
+    pub shaper: Option<Shaper<T>>,
     /// The command applied over the current period, V (what the
     /// supervisor checks the next count against).
-    pub u_applied: f64,
+    pub u_applied: T,
 }
 
-impl AnyController {
+impl<T: crate::Real> AnyController<T> {
     /// The latched sensor fault of the supervision, if any.
     pub fn fault(&self) -> Option<observer::SensorFault> {
         self.supervisor.and_then(|s| s.fault())
@@ -743,16 +916,17 @@ impl AnyController {
             if let Some(obs) = &mut self.observer {
                 obs.reset();
             }
-            self.u_applied = 0.0;
+            self.u_applied = T::zero();
         }
     }
 
-    /// Live re-tuning of the encoder observer's bandwidth (rad/s), its
-    /// estimate kept ([`AnyObserver::set_bandwidth`]). Errors: naming
-    /// `bandwidth` (nothing changes), or `observer` when there is none.
+    /// Live re-tuning of the encoder observer's bandwidth (rad/s, rounded
+    /// to the nearest `T`), its estimate kept
+    /// ([`AnyObserver::set_bandwidth`]). Errors: naming `bandwidth`
+    /// (nothing changes), or `observer` when there is none.
     pub fn set_observer_bandwidth(&mut self, bandwidth: f64) -> Result<(), Error> {
         match &mut self.observer {
-            Some(obs) => obs.set_bandwidth(bandwidth),
+            Some(obs) => obs.set_bandwidth(T::c(bandwidth)),
             None => Err(Error::Inconsistent {
                 name: "observer",
                 why: "the controller has no encoder observer to re-tune",
@@ -771,7 +945,7 @@ impl AnyController {
     /// controller of [`BareController`] uses it). A loop that checks this once
     /// saves the estimator, the observer check and a level of dispatch per
     /// sample (motor-plant's `simulate_any_into`).
-    pub fn measured_inner(&mut self, y_dot_measured: bool) -> Option<&mut BareController> {
+    pub fn measured_inner(&mut self, y_dot_measured: bool) -> Option<&mut BareController<T>> {
         if y_dot_measured && self.observer.is_none() && self.shaper.is_none() {
             Some(&mut self.inner.inner)
         } else {
@@ -786,15 +960,15 @@ impl AnyController {
 /// in `inner`).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn step_stack<C: Controller<f64>>(
+fn step_stack<T: crate::Real, C: Controller<T>>(
     inner: &mut C,
-    observer: &mut Option<AnyObserver>,
-    supervisor: &mut Option<observer::Supervisor<f64>>,
-    u_applied: &mut f64,
+    observer: &mut Option<AnyObserver<T>>,
+    supervisor: &mut Option<observer::Supervisor<T>>,
+    u_applied: &mut T,
     feed_forward: bool,
-    reference: &Reference<f64>,
-    measurement: &Measurement<f64>,
-) -> Output<f64> {
+    reference: &Reference<T>,
+    measurement: &Measurement<T>,
+) -> Output<T> {
     match (observer, measurement.count) {
         (Some(obs), Some(count)) => match supervisor {
             None => observer::observed_step(inner, obs, reference, count, feed_forward),
@@ -816,9 +990,9 @@ fn step_stack<C: Controller<f64>>(
     }
 }
 
-impl Controller<f64> for AnyController {
+impl<T: crate::Real> Controller<T> for AnyController<T> {
     #[inline(always)]
-    fn step(&mut self, reference: &Reference<f64>, measurement: &Measurement<f64>) -> Output<f64> {
+    fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
         let Self {
             inner,
             observer,
@@ -854,7 +1028,7 @@ impl Controller<f64> for AnyController {
         }
     }
     #[inline(always)]
-    fn applied(&mut self, u: f64) {
+    fn applied(&mut self, u: T) {
         if let Some(obs) = &mut self.observer {
             obs.apply(u);
         }
@@ -871,12 +1045,12 @@ impl Controller<f64> for AnyController {
         if let Some(sh) = &mut self.shaper {
             sh.unanchor();
         }
-        self.u_applied = 0.0;
+        self.u_applied = T::zero();
     }
-    fn dt(&self) -> f64 {
+    fn dt(&self) -> T {
         self.inner.dt()
     }
-    fn u_max(&self) -> f64 {
+    fn u_max(&self) -> T {
         self.inner.u_max()
     }
 }
@@ -917,6 +1091,105 @@ mod tests {
             assert!(o.u.is_finite() && o.u.abs() <= 12.0, "{spec:?}");
             assert!(o.status.contains(crate::Status::ESTIMATED_DERIVATIVE));
         }
+    }
+
+    /// An f32 setup: every example of every family builds in f32; `build`
+    /// refuses it naming `float`, `build_any` builds the f32 controller,
+    /// which steps as `build_as::<f32>` on the rounded inputs, and differs
+    /// from the f64 one only by f32's rounding; JSON names the precision
+    /// only when it is f32.
+    #[test]
+    fn an_f32_setup_builds_the_f32_controller() {
+        for spec in ControllerSpec::examples() {
+            let setup = ControllerSetup::new(spec);
+            setup.build_as::<f32>().unwrap();
+            let obs = ObserverSpec::Model {
+                cpr: 65_536,
+                counter_bits: 16,
+                counter_modulus: None,
+                bandwidth: None,
+                feed_forward: false,
+            };
+            if !matches!(spec, ControllerSpec::Pid { .. } | ControllerSpec::PidZn { .. }) {
+                setup
+                    .with_observer(obs)
+                    .with_supervision(SupervisionSpec::default())
+                    .with_shaper(ShaperSpec {
+                        v_max: 20.0,
+                        a_max: 500.0,
+                    })
+                    .build_as::<f32>()
+                    .unwrap();
+            }
+        }
+        let setup = ControllerSetup::default().with_float(Float::F32);
+        assert_eq!(setup.build().unwrap_err().name(), "float");
+        let text = serde_json::to_string(&setup).unwrap();
+        assert!(text.contains(r#""float":"f32""#), "{text}");
+        assert_eq!(serde_json::from_str::<ControllerSetup>(&text).unwrap(), setup);
+        let text = serde_json::to_string(&ControllerSetup::default()).unwrap();
+        assert!(!text.contains("float"), "{text}");
+        let AnyFloat::F32(mut any) = setup.build_any().unwrap() else {
+            panic!("not built in f32");
+        };
+        let mut bare = setup.build_as::<f32>().unwrap();
+        let mut wide = ControllerSetup::default().build().unwrap();
+        let mut differ = false;
+        for k in 0..500 {
+            let y = 0.002 * k as f64 + 1e-11;
+            let r = Reference::constant(1.0);
+            let a = any.step(&r, &Measurement::speed(y));
+            let b = bare.step(&Reference::constant(1.0f32), &Measurement::speed(y as f32));
+            let w = wide.step(&r, &Measurement::speed(y));
+            assert_eq!(a.u.to_bits(), f64::from(b.u).to_bits(), "sample {k}");
+            assert_eq!(a.status, b.status);
+            assert!((a.u - w.u).abs() <= 1e-3 * 12.0, "sample {k}: {} vs {}", a.u, w.u);
+            differ |= a.u != w.u;
+        }
+        assert!(differ, "the f32 controller gave the f64 one's bits throughout");
+    }
+
+    /// In f32 each number reaches its constructor rounded to the nearest
+    /// f32, as the firmware export writes it: the PRRL 2-SMC of the spec
+    /// is the one built by hand from the rounded numbers, bit for bit; a
+    /// number beyond f32's range is refused naming it.
+    #[test]
+    fn f32_builds_from_the_rounded_numbers() {
+        let d = Design::<f64>::paper();
+        let m = d.spec.model;
+        let c = |x: f64| x as f32;
+        let config = SecondOrderConfig {
+            model: NominalModel::new(c(m.an), c(m.bn), c(m.cn)).unwrap(),
+            kp: c(d.spec.kp),
+            ki: c(d.spec.ki),
+            kd: c(d.spec.kd),
+            beta: c(d.beta),
+            lambda1: c(d.lambda1),
+            ks: c(d.ks),
+            dt: c(d.spec.dt),
+            u_max: c(d.spec.u_max),
+            bumpless: true,
+            on_surface: false,
+            form: EquivalentForm::Derived,
+        };
+        let mut by_hand = WithEstimator::new(
+            crate::Prrl2Smc::prrl(config, c(d.k), c(d.alpha), c(d.omega)).unwrap(),
+            crate::FilteredDifference::new(c(d.spec.dt), c(1e-3)).unwrap(),
+        );
+        let mut built = ControllerSetup::default().build_as::<f32>().unwrap();
+        for k in 0..300 {
+            let m = Measurement::speed(0.004 * k as f32);
+            let r = Reference::constant(1.0f32);
+            assert_eq!(built.step(&r, &m), by_hand.step(&r, &m), "sample {k}");
+        }
+        let big = ControllerSetup::new(ControllerSpec::SuperTwisting {
+            lc: 80.0,
+            k1: 500.0,
+            k2: 1e40,
+            discretisation: Discretisation::Explicit,
+        });
+        assert!(big.build().is_ok());
+        assert_eq!(big.build_as::<f32>().unwrap_err().name(), "k2");
     }
 
     #[test]

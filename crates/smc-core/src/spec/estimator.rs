@@ -10,19 +10,19 @@ family! {
     build(dt: f64);
     dispatch {
         #[inline(always)]
-        mut fn update(y: f64) -> f64;
-        mut fn init(y: f64, y_dot: f64) ;
+        mut fn update(y: T) -> T;
+        mut fn init(y: T, y_dot: T) ;
         mut fn reset() ;
-        ref fn estimate() -> f64;
+        ref fn estimate() -> T;
         ref fn is_started() -> bool;
-        ref fn dt() -> f64;
+        ref fn dt() -> T;
     }
 
     /// Backward difference through a first-order low-pass.
     FilteredDifference {
         /// Filter time constant, s (0: plain difference).
         tau: f64,
-    } => FilteredDifference<f64> = FilteredDifference::new(dt, tau)?,
+    } => FilteredDifference<T> = FilteredDifference::new(T::c(dt), T::c(tau))?,
         example Self::FilteredDifference { tau: 1e-3 };
     /// Levant's robust exact differentiator. The gains and the substeps
     /// may be left out of the JSON form (Levant's `lambda1 = 1.5`,
@@ -39,7 +39,7 @@ family! {
         /// Euler steps per sample, `1..=65535`.
         #[serde(default = "levant_substeps")]
         substeps: u16,
-    } => Levant<f64> = Levant::with_gains(l, dt, lambda1, lambda0, substeps)?,
+    } => Levant<T> = Levant::with_gains(T::c(l), T::c(dt), T::c(lambda1), T::c(lambda0), substeps)?,
         example Self::levant(2000.0);
 }
 

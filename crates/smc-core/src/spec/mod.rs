@@ -80,9 +80,12 @@ macro_rules! family {
         }
 
         $(#[$any_meta])*
+        ///
+        /// In the precision `T` ([`Real`](crate::Real)): `f64` by default,
+        /// `f32` as on a microcontroller ([`build_as`](Self::build_as)).
         #[allow(clippy::large_enum_variant)] // as the spec's
         #[derive(Debug, Clone, Copy, PartialEq)]
-        pub enum $Any {
+        pub enum $Any<T: crate::Real = f64> {
             $(
                 #[doc = concat!("Built from [`", stringify!($Spec), "::", stringify!($V), "`].")]
                 $V($Built),
@@ -102,10 +105,20 @@ macro_rules! family {
                 }
             }
 
-            /// Validates and builds; the error names the first invalid
-            /// parameter.
-            #[allow(unused_variables)] // a field read elsewhere (a flag)
+            /// Validates and builds in `f64`; the error names the first
+            /// invalid parameter.
             pub fn build(&self, $($ctx: $ctx_ty),*) -> Result<$Any, crate::Error> {
+                self.build_as::<f64>($($ctx),*)
+            }
+
+            /// Validates and builds in the precision `T`: every number of
+            /// the spec (and of the context, which is in `f64`) rounded to
+            /// the nearest `T` where it reaches a constructor, so an `f32`
+            /// member is the one the `f32` firmware export constructs from
+            /// the same spec. The error names the first invalid parameter
+            /// (a number beyond `f32`'s range is not finite there).
+            #[allow(unused_variables)] // a field read elsewhere (a flag)
+            pub fn build_as<T: crate::Real>(&self, $($ctx: $ctx_ty),*) -> Result<$Any<T>, crate::Error> {
                 Ok(match *self {
                     $( Self::$V $({ $($f),* })? => $Any::$V($build), )*
                 })
@@ -123,7 +136,7 @@ macro_rules! family {
     (@dispatch $Any:ident $Trait:ident $vs:tt
         $( $(#[$mmeta:meta])* $recv:ident fn $m:ident($($arg:ident: $aty:ty),*) $(-> $ret:ty)?; )*
     ) => {
-        impl $Trait<f64> for $Any {
+        impl<T: crate::Real> $Trait<T> for $Any<T> {
             $( family!(@method $recv [$(#[$mmeta])*] $Trait $vs $m ($($arg: $aty),*) $(-> $ret)?); )*
         }
     };
@@ -162,7 +175,8 @@ pub mod surface;
 pub mod switching;
 
 pub use controller::{
-    AnyController, BareController, ControllerSetup, ControllerSpec, EncoderSensor, ZnMethod,
+    AnyController, AnyFloat, BareController, ControllerSetup, ControllerSpec, EncoderSensor, Float,
+    ZnMethod,
 };
 pub use designed::Designed;
 pub use estimator::{AnyEstimator, EstimatorSpec};
@@ -173,6 +187,34 @@ pub use second_order::{SecondOrderLaw, SecondOrderSpec};
 pub use setpoint::ShaperSpec;
 pub use surface::SurfaceSpec;
 pub use switching::{AnySwitching, SwitchingSpec};
+
+/// The model `m` in the precision `T`: its coefficients rounded to the
+/// nearest `T` and validated again (as the firmware export writes and
+/// builds it; in `f64` the same model).
+fn model_as<T: crate::Real>(
+    m: &crate::NominalModel<f64>,
+) -> Result<crate::NominalModel<T>, crate::Error> {
+    crate::NominalModel::new(T::c(m.an), T::c(m.bn), T::c(m.cn))
+}
+
+/// The formula `expr` with its `params` rounded to the nearest `T` (as
+/// the firmware export writes them; in `f64` unchanged), for the
+/// formula members' [`build_as`](ReachingSpec::build_as).
+fn formula_as<T: crate::Real>(
+    expr: crate::formula::Text,
+    params: crate::formula::Params,
+) -> Result<crate::formula::Formula, crate::Error> {
+    let mut rounded = crate::formula::Params::EMPTY;
+    for (name, v) in params.iter() {
+        rounded
+            .push(name, T::c(v).to_f64_lossless())
+            .map_err(crate::Error::Formula)?;
+    }
+    Ok(crate::formula::Formula {
+        expr,
+        params: rounded,
+    })
+}
 
 /// The design every default comes from.
 pub(crate) fn design() -> crate::Design<f64> {

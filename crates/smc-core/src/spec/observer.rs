@@ -15,14 +15,14 @@ family! {
     build(model: &NominalModel<f64>, dt: f64, omega_s: f64);
     dispatch {
         #[inline(always)]
-        mut fn update(count: u32) -> Estimate<f64>;
+        mut fn update(count: u32) -> Estimate<T>;
         #[inline(always)]
-        mut fn apply(u: f64);
-        mut fn init(count: u32, y: f64);
+        mut fn apply(u: T);
+        mut fn init(count: u32, y: T);
         mut fn reset();
-        ref fn estimate() -> Estimate<f64>;
+        ref fn estimate() -> Estimate<T>;
         ref fn is_started() -> bool;
-        ref fn dt() -> f64;
+        ref fn dt() -> T;
     }
 
     /// Tracking observer (PLL): position, speed, acceleration, triple pole.
@@ -42,10 +42,10 @@ family! {
         /// `min(1000, 0.25 / dt)`.
         #[serde(default)]
         bandwidth: Option<f64>,
-    } => TrackingObserver<f64> = TrackingObserver::new(
+    } => TrackingObserver<T> = TrackingObserver::new(
         encoder(cpr, counter_bits, counter_modulus)?,
-        dt,
-        tracking_bandwidth(bandwidth, dt),
+        T::c(dt),
+        T::c(tracking_bandwidth(bandwidth, dt)),
     )?, example Self::Tracking { cpr: 4096, counter_bits: 16, counter_modulus: None, bandwidth: None };
     /// Model-based extended state observer on the setup's nominal model.
     Model {
@@ -70,11 +70,11 @@ family! {
         /// control (see [`crate::observer::Observed`]); default off.
         #[serde(default)]
         feed_forward: bool,
-    } => ModelObserver<f64> = ModelObserver::new(
-        model,
+    } => ModelObserver<T> = ModelObserver::new(
+        &super::model_as(model)?,
         encoder(cpr, counter_bits, counter_modulus)?,
-        dt,
-        model_bandwidth(bandwidth, omega_s, dt),
+        T::c(dt),
+        T::c(model_bandwidth(bandwidth, omega_s, dt)),
     )?, example Self::Model { cpr: 4096, counter_bits: 32, counter_modulus: None, bandwidth: Some(300.0), feed_forward: true };
 }
 
@@ -107,11 +107,11 @@ fn model_bandwidth(given: Option<f64>, omega_s: f64, dt: f64) -> f64 {
     given.unwrap_or_else(|| observer::model::default_bandwidth(omega_s, dt))
 }
 
-impl AnyObserver {
+impl<T: crate::Real> AnyObserver<T> {
     /// Live re-tuning of the bandwidth (rad/s), the estimate kept: the
     /// member's `set_bandwidth`; on an error (naming `bandwidth`) nothing
     /// changes.
-    pub fn set_bandwidth(&mut self, bandwidth: f64) -> Result<(), crate::Error> {
+    pub fn set_bandwidth(&mut self, bandwidth: T) -> Result<(), crate::Error> {
         match self {
             AnyObserver::Tracking(o) => o.set_bandwidth(bandwidth),
             AnyObserver::Model(o) => o.set_bandwidth(bandwidth),
@@ -228,6 +228,24 @@ impl SupervisionSpec {
         u_max: f64,
         dt: f64,
     ) -> Result<observer::Supervisor<f64>, crate::Error> {
-        observer::Supervisor::from_numbers(model, self.dmax, u_max, observer.encoder()?, dt)
+        self.build_as(observer, model, u_max, dt)
+    }
+
+    /// [`build`](Self::build) in the precision `T` (each number rounded to
+    /// the nearest `T`, the model's coefficients too).
+    pub fn build_as<T: crate::Real>(
+        &self,
+        observer: &ObserverSpec,
+        model: &crate::NominalModel<f64>,
+        u_max: f64,
+        dt: f64,
+    ) -> Result<observer::Supervisor<T>, crate::Error> {
+        observer::Supervisor::from_numbers(
+            &super::model_as(model)?,
+            T::c(self.dmax),
+            T::c(u_max),
+            observer.encoder()?,
+            T::c(dt),
+        )
     }
 }

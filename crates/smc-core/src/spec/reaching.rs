@@ -18,7 +18,7 @@ family! {
     build();
     dispatch {
         #[inline(always)]
-        ref fn rate(s: f64) -> f64;
+        ref fn rate(s: T) -> T;
     }
 
     /// `eps w(s)`.
@@ -27,7 +27,7 @@ family! {
         eps: f64,
         /// Switching function.
         switching: SwitchingSpec,
-    } => ConstantRate<f64, AnySwitching> = ConstantRate::new(eps, switching.build()?)?,
+    } => ConstantRate<T, AnySwitching<T>> = ConstantRate::new(T::c(eps), switching.build_as()?)?,
         example Self::ConstantRate { eps: 2.0, switching: SwitchingSpec::Sign };
     /// `eps w(s) + q s`.
     Exponential {
@@ -37,7 +37,7 @@ family! {
         q: f64,
         /// Switching function.
         switching: SwitchingSpec,
-    } => Exponential<f64, AnySwitching> = Exponential::new(eps, q, switching.build()?)?,
+    } => Exponential<T, AnySwitching<T>> = Exponential::new(T::c(eps), T::c(q), switching.build_as()?)?,
         example Self::Exponential { eps: 2.0, q: 5.0, switching: SwitchingSpec::Tanh { omega: 0.5 } };
     /// `k |s|^alpha sign(s)` (Eq. 21).
     PowerRate {
@@ -45,7 +45,7 @@ family! {
         k: f64,
         /// Exponent in (0, 1).
         alpha: f64,
-    } => PowerRate<f64> = PowerRate::new(k, alpha)?,
+    } => PowerRate<T> = PowerRate::new(T::c(k), T::c(alpha))?,
         example Self::PowerRate { k: 20.0, alpha: 0.5 };
     /// `k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`.
     DoublePower {
@@ -57,7 +57,7 @@ family! {
         k2: f64,
         /// Near-field exponent in (0, 1).
         alpha2: f64,
-    } => DoublePower<f64> = DoublePower::new(k1, alpha1, k2, alpha2)?,
+    } => DoublePower<T> = DoublePower::new(T::c(k1), T::c(alpha1), T::c(k2), T::c(alpha2))?,
         example Self::DoublePower { k1: 2.0, alpha1: 1.5, k2: 3.0, alpha2: 0.5 };
     /// `rate(s)` given by a formula in `s` ([`crate::formula`]).
     FormulaRate {
@@ -65,7 +65,7 @@ family! {
         expr: Text,
         /// Its parameters by name, `{"k": 20, ...}`.
         params: Params,
-    } => FormulaRate<f64> = FormulaRate::from_formula(&Formula { expr, params })?,
+    } => FormulaRate<T> = FormulaRate::from_formula(&super::formula_as::<T>(expr, params)?)?,
         example Self::formula_example();
 }
 
@@ -291,7 +291,7 @@ impl ReachingSpec {
 
 /// The laws whose implicit step [`AnyReaching`] has, for the error that
 /// refuses the others.
-const IMPLICIT_LAWS: &str = "the implicit discretisation exists for PowerRate, DoublePower, \
+pub(super) const IMPLICIT_LAWS: &str = "the implicit discretisation exists for PowerRate, DoublePower, \
      ConstantRate with Sign or Saturation, and Exponential with Sign";
 
 impl ReachingSpec {
@@ -303,18 +303,28 @@ impl ReachingSpec {
         d: Discretisation,
         dt: f64,
     ) -> Result<Discretised<AnyReaching, f64>, Error> {
-        let law = self.build()?;
+        self.build_discretised_as(d, dt)
+    }
+
+    /// [`build_discretised`](Self::build_discretised) in the precision `T`
+    /// (as [`build_as`](Self::build_as); `dt` rounded to the nearest `T`).
+    pub fn build_discretised_as<T: crate::Real>(
+        &self,
+        d: Discretisation,
+        dt: f64,
+    ) -> Result<Discretised<AnyReaching<T>, T>, Error> {
+        let law = self.build_as::<T>()?;
         if d == Discretisation::Implicit && !law.has_implicit() {
             return Err(Error::Inconsistent {
                 name: "discretisation",
                 why: IMPLICIT_LAWS,
             });
         }
-        Discretised::new(law, d, dt)
+        Discretised::new(law, d, T::c(dt))
     }
 }
 
-impl AnyReaching {
+impl<T: crate::Real> AnyReaching<T> {
     /// Whether [`ImplicitRate::implicit_rate`] is this law's backward Euler
     /// step (for the others it is the explicit rate, and
     /// [`ReachingSpec::build_discretised`] refuses them).
@@ -331,9 +341,9 @@ impl AnyReaching {
     }
 }
 
-impl ImplicitRate<f64> for AnyReaching {
+impl<T: crate::Real> ImplicitRate<T> for AnyReaching<T> {
     #[inline]
-    fn implicit_rate(&self, s: f64, h: f64) -> f64 {
+    fn implicit_rate(&self, s: T, h: T) -> T {
         match self {
             AnyReaching::PowerRate(l) => l.implicit_rate(s, h),
             AnyReaching::ConstantRate(l) => match *l.switching() {

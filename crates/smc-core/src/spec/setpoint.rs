@@ -33,6 +33,12 @@ impl ShaperSpec {
     /// The shaper at the sample period `dt` (s); the error names `v_max`,
     /// `a_max` or `dt`.
     pub fn build(&self, dt: f64) -> Result<Shaper<f64>, Error> {
-        Shaper::new(self.v_max, self.a_max, dt)
+        self.build_as(dt)
+    }
+
+    /// [`build`](Self::build) in the precision `T` (each number rounded to
+    /// the nearest `T`).
+    pub fn build_as<T: crate::Real>(&self, dt: f64) -> Result<Shaper<T>, Error> {
+        Shaper::new(T::c(self.v_max), T::c(self.a_max), T::c(dt))
     }
 }

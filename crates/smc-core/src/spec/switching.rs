@@ -12,7 +12,7 @@ family! {
     build();
     dispatch {
         #[inline(always)]
-        ref fn eval(x: f64) -> f64;
+        ref fn eval(x: T) -> T;
     }
 
     /// `sign(x)`.
@@ -21,24 +21,24 @@ family! {
     Tanh {
         /// Width, units of the switched variable.
         omega: f64,
-    } => Tanh<f64> = Tanh::new(omega)?, example Self::Tanh { omega: 0.5 };
+    } => Tanh<T> = Tanh::new(T::c(omega))?, example Self::Tanh { omega: 0.5 };
     /// `sat(x / phi)`.
     Saturation {
         /// Boundary-layer half-width.
         phi: f64,
-    } => Saturation<f64> = Saturation::new(phi)?, example Self::Saturation { phi: 0.1 };
+    } => Saturation<T> = Saturation::new(T::c(phi))?, example Self::Saturation { phi: 0.1 };
     /// `x / (|x| + delta)`.
     Smooth {
         /// Width.
         delta: f64,
-    } => Smooth<f64> = Smooth::new(delta)?, example Self::Smooth { delta: 0.2 };
+    } => Smooth<T> = Smooth::new(T::c(delta))?, example Self::Smooth { delta: 0.2 };
     /// `w(x)` given by a formula in `x` ([`crate::formula`]).
     FormulaSwitching {
         /// The formula, for example `x/sqrt(x^2 + delta^2)`.
         expr: Text,
         /// Its parameters by name, `{"delta": 0.1}`.
         params: Params,
-    } => FormulaSwitching<f64> = FormulaSwitching::from_formula(&Formula { expr, params })?,
+    } => FormulaSwitching<T> = FormulaSwitching::from_formula(&super::formula_as::<T>(expr, params)?)?,
         example Self::formula_example();
 }
 

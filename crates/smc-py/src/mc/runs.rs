@@ -197,10 +197,10 @@ pub(super) fn run_one(
     span: &Span,
     run: &mut CoreRun,
 ) -> Row {
-    let Ok(mut ctrl) = setup.build() else {
+    let Ok(mut ctrl) = setup.build_any() else {
         return Row::failed();
     };
-    match motor_plant::simulate_any_into(scenario, &mut ctrl, run) {
+    match motor_plant::simulate_built_into(scenario, &mut ctrl, run) {
         Ok(()) => {
             let (metrics, recovery) = if span.t_start.is_none()
                 && span.t_end.is_none()

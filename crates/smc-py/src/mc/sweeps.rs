@@ -93,7 +93,7 @@ pub fn sweep<'py>(
         let setup: ControllerSetup =
             serde_json::from_value(v).map_err(|e| value_error(format!("`values[{i}]`: {e}")))?;
         setup
-            .build()
+            .build_any()
             .map_err(|e| value_error(format!("`values[{i}]`: {e}")))?;
         setups.push(setup);
     }
@@ -158,7 +158,7 @@ pub fn sweep_controllers<'py>(
             )));
         }
         setup
-            .build()
+            .build_any()
             .map_err(|e| value_error(format!("`controllers[{i}]`: {e}")))?;
         setups.push(setup);
     }

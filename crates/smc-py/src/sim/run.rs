@@ -588,12 +588,12 @@ fn run_setup(
     scenario: &CoreScenario,
     record: Record,
 ) -> PyResult<CoreRun> {
-    let mut ctrl = setup.build().map_err(crate::convert::param_err)?;
+    let mut ctrl = setup.build_any().map_err(crate::convert::param_err)?;
     setup
         .check_sensor(&scenario.sensor)
         .map_err(crate::convert::param_err)?;
     let mut run = CoreRun::recording(record);
-    py.detach(|| motor_plant::simulate_any_into(scenario, &mut ctrl, &mut run))
+    py.detach(|| motor_plant::simulate_built_into(scenario, &mut ctrl, &mut run))
         .map_err(|e| scenario_err(scenario, e))?;
     Ok(run)
 }
