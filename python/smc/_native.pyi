@@ -978,7 +978,9 @@ class Controller:
     (rpm/s) and returns a `StepOutput`. Without `y_dot` the controller's
     `estimator` supplies it. `to_dict()` / `to_json()` give the plain-data
     setup of motor-plant (model units), which `smc.simulate` and the Monte
-    Carlo build controllers from.
+    Carlo build controllers from. `with_float("f32")` gives the same
+    controller built and stepped in f32, as the f32 firmware export builds
+    it.
     """
     def step(
         self,
@@ -1017,6 +1019,18 @@ class Controller:
         """
     def reset(self) -> None:
         """Back to the freshly built state (the next step is a bumpless start)."""
+    def with_float(self, float: str) -> Controller:
+        """The same controller built in the precision `float`: `"f32"`, as
+        on a microcontroller with a single-precision FPU (every number
+        of the setup rounded to the nearest f32 where it reaches a
+        constructor, as `to_rust("f32")` writes it, and each step's
+        inputs, in krpm, rounded to f32; its outputs widened exactly),
+        or `"f64"` (the default). The f32 controller steps bit for bit
+        like the f32 export's; `smc.simulate` and the scalar Monte Carlo
+        run it as it is (the batched engine runs f64 only and leaves it
+        to the scalar path), and `to_json()` names it (`"float": "f32"`).
+        `ValueError` naming `float`.
+        """
     def with_supervision(self, dmax: float | None = None, *, enabled: bool = True) -> Controller:
         """The same controller with its encoder supervised
         (`smc_core::observer::supervision`): each count difference
@@ -1123,6 +1137,12 @@ class Controller:
         fields take the designed defaults).
         """
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
+    # last: below it, `float` in this class would name the property
+    @property
+    def float(self) -> str:
+        """The precision the controller steps in, `"f64"` or `"f32"`
+        (`with_float`).
+        """
 
 # -- the members of Controller (scripts/stubgen.py) --
 

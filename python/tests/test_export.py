@@ -8,8 +8,10 @@ estimator; the raw count, through either observer). In f64 the outputs
 are the Python controller's bit for bit (for the count, which Python
 does not step, the outputs of the controller built in Rust from the
 Python object's JSON, `ControllerSetup::build`, the object Python holds).
-Python has no f32 controllers: the f32 export is checked against the f64
-outputs within f32's drift, and bit for bit against its const form."""
+In f32 the outputs are bit for bit those of the Python object's f32
+controller (`with_float("f32")`; for the count, `build_as::<f32>` of its
+JSON), and within f32's drift of the f64 outputs; the const form equals
+the fn form bit for bit."""
 
 from __future__ import annotations
 
@@ -271,13 +273,18 @@ def test_exports_build_the_python_controllers(tmp_path: Path) -> None:
             for s in sensings:
                 calls.append(f'    run("{mod}_{s}", {s}, {mod}::controller().expect("builds"));')
         for s in sensings:
-            # the controller Python holds, built in Rust from its JSON
+            # the controller Python holds, built in Rust from its JSON, in
+            # f64 and (the f32 object's JSON) in f32
             calls.append(f'    reference("{name}_ref_{s}", {s}, r#"{c.to_json()}"#);')
+            calls.append(f'    reference("{name}_ref32_{s}", {s}, r#"{c.with_float("f32").to_json()}"#);')
     main = (
         "\n".join(mods) + "\n" + RUN + _inputs_table()
         + "fn reference(name: &str, sensing: u8, json: &str) {\n"
         + "    let setup: smc_core::spec::ControllerSetup = serde_json::from_str(json).unwrap();\n"
-        + "    run::<f64, _>(name, sensing, setup.build().unwrap());\n}\n"
+        + "    match setup.float {\n"
+        + "        smc_core::spec::Float::F64 => run::<f64, _>(name, sensing, setup.build().unwrap()),\n"
+        + "        smc_core::spec::Float::F32 => run::<f32, _>(name, sensing, setup.build_as::<f32>().unwrap()),\n"
+        + "    }\n}\n"
         + "fn main() {\n" + "\n".join(calls) + "\n}\n"
     )
     (tmp_path / "src" / "main.rs").write_text(main)
@@ -309,6 +316,14 @@ def test_exports_build_the_python_controllers(tmp_path: Path) -> None:
             assert np.array_equal(status, ref_status), (name, s)
             assert not np.any(status & FAULT), (name, s)
             u32, status32 = got[f"{name}_f32_{s}"]
+            ref32_u, ref32_status = got[f"{name}_ref32_{s}"]
+            assert np.array_equal(u32.view(np.uint64), ref32_u.view(np.uint64)), (name, s)
+            assert np.array_equal(status32, ref32_status), (name, s)
+            if s < 2:
+                # the f32 controller Python holds steps as the f32 export
+                want_u, want_status = python_run(c.with_float("f32"), measured=s == 0)
+                assert np.array_equal(u32.view(np.uint64), want_u.view(np.uint64)), (name, s)
+                assert np.array_equal(status32, want_status), (name, s)
             assert np.all(np.isfinite(u32)) and not np.any(status32 & FAULT), (name, s)
             u_max = c.u_max
             assert np.max(np.abs(u32 - ref_u)) <= TOLERANCE.get(name, 0.01) * u_max, (

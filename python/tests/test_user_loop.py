@@ -105,10 +105,13 @@ def test_user_loop_follows_simulate() -> None:
     assert np.array_equal(loop["d"], res.d)
 
 
-def test_user_loop_equals_simulate_bit_for_bit() -> None:
+@pytest.mark.parametrize("float_", ["f64", "f32"])
+def test_user_loop_equals_simulate_bit_for_bit(float_: str) -> None:
+    """In both precisions: an f32 controller (`with_float`) steps on the
+    same numbers in the user's loop as in `simulate`."""
     sc = scenario()
-    res = smc.simulate(smc.Prrl2Smc(), sc)
-    loop = run_loop(smc.Prrl2Smc(), sc)
+    res = smc.simulate(smc.Prrl2Smc().with_float(float_), sc)
+    loop = run_loop(smc.Prrl2Smc().with_float(float_), sc)
     assert np.array_equal(loop["y_true"], res.y_true)
     assert np.array_equal(loop["u"], res.u)
 
