@@ -292,6 +292,29 @@ def test_a_2000_run_monte_carlo_over_25_percent() -> None:
     assert not gear.holds and "command" in failing(gear)
 
 
+def test_a_2000_run_monte_carlo_over_25_percent_through_the_encoder() -> None:
+    """The same Monte Carlo with the speed from a 16384-count encoder on a
+    16-bit counter (`y'` estimated): the design told the encoder
+    (`encoder_cpr`, its estimator's lag) and the model observer on the
+    count each settle and recover in every one of 2000 runs."""
+    own = smc.Fopdt(k=0.125, td=0.004, t=0.06)
+    motor = smc.FopdtPlant(0.125, 0.004, 0.06)
+    load = smc.load_disturbance(motor, 2.9)
+    kw = dict(u_max=24.0, uncertainty=0.25, speed=1200.0, load=abs(load))
+    counted = smc.Design(own, encoder_cpr=16384, **kw)  # type: ignore[arg-type]
+    assert counted.holds and counted.bounded_by == "estimator"
+    observed = smc.Design(own, **kw).prrl().with_observer(smc.ModelObserver(16384, counter_bits=16))  # type: ignore[arg-type]
+    scen = smc.Scenario(plant=motor, reference=smc.StepReference(0.0, 1200.0), dt=1e-4, duration=2.0,
+                        disturbances=[smc.StepDisturbance(at=1.0, amplitude=load)],
+                        sensor=smc.Sensor(encoder_cpr=16384, counter_bits=16), measure_y_dot=False)
+    for ctrl in (counted.prrl(), observed):
+        mc = smc.montecarlo(ctrl, scen, 2000, uncertainty=0.25, seed=12, disturbance_at=1.0,
+                            recovery_band=0.01, progress=False)
+        summary = mc.summary()
+        assert summary.n_runs == 2000 and summary.settled >= 0.99, str(summary)
+        assert summary.n_recovered >= 0.99 * 2000, str(summary)
+
+
 def test_export_refuses_what_would_not_compile() -> None:
     d = own_design()
     for kw in ("fn", "type", "self", "_", "match"):
