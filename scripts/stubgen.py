@@ -273,6 +273,9 @@ def _py_type(rust: str, in_new: bool) -> str:
     m = re.fullmatch(r"PyRef<'\w+, (\w+)>", rust)
     if m:
         return m.group(1)
+    if re.fullmatch(r"LawArg<'\w+>", rust):
+        # crates/smc-py/src/controllers.rs: a law as data, or a callable
+        return "ReachingLaw | CallableRate | Callable[[float], float]"
     m = re.fullmatch(r"\((.*)\)", rust)
     if m:
         return "tuple[" + ", ".join(_py_type(t, in_new) for t in _split(m.group(1))) + "]"

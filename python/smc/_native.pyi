@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, final
 
 import numpy as np
@@ -40,6 +40,7 @@ __all__ = [
     "Plant",
     "Progress",
     "RPM_PER_UNIT",
+    "CallableRate",
     "ReachingLaw",
     "Reference",
     "Run",
@@ -299,6 +300,37 @@ class FormulaRate(ReachingLaw):
         """The parameters, by name."""
 
 # -- end of the members of ReachingLaw --
+
+@final
+class CallableRate:
+    """A reaching law `s' = -rate(s)` given as a Python callable `func(s) ->
+    float` (`s` in the controller's units, the rate in units of `s` per
+    second), for `Reaching2Smc(reaching=...)` and `SmcReaching(reaching=...)`.
+    Checked when it is built as a formula law is: on a grid of `s` from
+    ±1e-9 to ±1e6 and at 0 the value must be a finite float, 0 at 0, with
+    the sign of `s` (`ValueError` naming `reaching` and the failing `s`).
+
+    It is the slow path: each step calls `func` (several times the cost of
+    the same law as a `FormulaRate`: `benches/callable_law.py`), and the law
+    has no plain-data form. A controller holding one
+    steps (`step`) and runs in `smc.simulate` (explicit discretisation, f64,
+    without an encoder observer, shaper or supervision); `to_json`,
+    pickling, `smc.montecarlo`, sweeps, executors and `to_rust` refuse it
+    with a `ValueError` naming `reaching`. An exception raised by `func`
+    during a step is raised by that `step` (or `smc.simulate`), the command
+    of that step being the controller's fault output. Write the law as
+    `smc.FormulaRate` to run it everywhere at native speed.
+    """
+    def __new__(cls, func: Callable[[float], float], *, name: str | None = None) -> Self: ...
+    def rate(self, s: float) -> float:
+        """`rate(s)`, by the callable."""
+    @property
+    def func(self) -> Callable[[float], float]:
+        """The callable."""
+    @property
+    def name(self) -> str:
+        """The law's name (the callable's `__name__` unless given)."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 # -- surfaces, models -------------------------------------------------------
 
@@ -995,6 +1027,8 @@ class Controller:
         `r_ddot` (rpm/s^2) and measurement `y` (rpm), `y_dot` (rpm/s, or
         `None` to estimate it). A non-finite input holds the last command
         and raises the fault flag (status bit 4), as the Rust contract says.
+        An exception raised by a reaching law given as a Python callable
+        (`CallableRate`) is raised here.
         """
     def step_count(
         self,
@@ -1228,7 +1262,7 @@ class Reaching2Smc(Controller):
     def __new__(
         cls,
         *,
-        reaching: ReachingLaw,
+        reaching: ReachingLaw | CallableRate | Callable[[float], float],
         kp: float | None = None,
         ki: float | None = None,
         kd: float | None = None,
@@ -1273,7 +1307,7 @@ class SmcReaching(Controller):
     def __new__(
         cls,
         *,
-        reaching: ReachingLaw,
+        reaching: ReachingLaw | CallableRate | Callable[[float], float],
         lc: float | None = None,
         discretisation: str = "explicit",
         model: NominalModel | None = None,

@@ -33,9 +33,13 @@ _V = TypeVar("_V")
 
 def _recorded(value: _V | None, what: str) -> _V:
     """``value``, the run's record of ``what``; ``ValueError`` when the run
-    has none (a result built from arrays without it)."""
+    has none (a result built from arrays without it, or a run of a
+    controller whose law is a Python callable, which has no plain data)."""
     if value is None:
-        raise ValueError(f"this result was built from arrays without `{what}`")
+        raise ValueError(
+            f"this result has no `{what}`: it was built from arrays without `{what}`, or its "
+            "controller's law is a Python callable (CallableRate), which has no plain-data form"
+        )
     return value
 
 

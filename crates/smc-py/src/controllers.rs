@@ -12,11 +12,13 @@ use smc_core::{
     Controller as CoreController, Discretisation, Measurement, RPM_PER_UNIT, Reference,
 };
 
+use crate::callable::{CallableController, CallableRate};
 use crate::convert::{param_err, value_error};
 use crate::data::{to_json, to_py};
 use crate::dynamics::Differentiator;
 use crate::family::py_family;
 use crate::laws::{NominalModel, ReachingLaw, SwitchingFunction};
+use motor_plant::controllers::ReachingSpec;
 
 /// The breakdown of one control step (pid-rs's `ControlOutput`): `u`,
 /// `u_eq`, `u_sw` in V; `s`, `s_dot` in controller units; `e` in krpm and
@@ -82,20 +84,171 @@ impl StepOutput {
 #[pyclass(module = "smc._native", subclass)]
 #[derive(Debug, Clone)]
 pub struct Controller {
-    /// The plain-data setup.
-    pub setup: ControllerSetup,
-    ctrl: AnyFloat,
+    /// The plain-data setup; for a law given as a Python callable, the
+    /// setup around a reaching law that does not build (read it through
+    /// [`Controller::data`], which refuses that one).
+    setup: ControllerSetup,
+    ctrl: Stepper,
+}
+
+/// What a controller object steps.
+// held inline as the specs are; one per Python object
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+enum Stepper {
+    /// Built from the plain-data setup.
+    Data(AnyFloat),
+    /// With a reaching law given as a Python callable.
+    Callable(CallableController),
 }
 
 impl Controller {
     /// Validates and builds `setup` in its precision.
     pub fn build(setup: ControllerSetup) -> PyResult<Self> {
         Ok(Self {
-            ctrl: setup.build_any().map_err(param_err)?,
+            ctrl: Stepper::Data(setup.build_any().map_err(param_err)?),
             setup,
         })
     }
+
+    /// `setup`'s controller with the reaching law `rate` in place of the
+    /// setup's (a `Reaching2Smc` or `SmcReaching`, explicit, in f64).
+    fn with_callable(setup: ControllerSetup, rate: &CallableRate) -> PyResult<Self> {
+        if setup.controller.discretisation() != Some(Discretisation::Explicit) {
+            return Err(value_error(
+                "`discretisation`: a law given as a Python callable runs in the explicit                  discretisation only (its implicit step is not known)",
+            ));
+        }
+        let model = setup.model.model().map_err(param_err)?;
+        let (dt, u_max) = (setup.dt, setup.u_max);
+        let est = setup.estimator.build(dt).map_err(param_err)?;
+        let law = crate::callable::law_of(rate);
+        let ctrl = match (setup.controller, setup.controller.second_order()) {
+            (ControllerSpec::Reaching2Smc { .. }, Some(p)) => {
+                let w = p.switching(model.cn, dt).map_err(param_err)?;
+                CallableController::SecondOrder(smc_core::WithEstimator::new(
+                    smc_core::SecondOrderSmc::new(
+                        p.config(&model, dt, u_max).map_err(param_err)?,
+                        smc_core::ReachingTerm(law),
+                        w.build().map_err(param_err)?,
+                    )
+                    .map_err(param_err)?,
+                    est,
+                ))
+            }
+            (ControllerSpec::SmcReaching { lc, .. }, _) => {
+                CallableController::FirstOrder(smc_core::WithEstimator::new(
+                    smc_core::Smc::new(
+                        smc_core::SmcConfig {
+                            model,
+                            lc,
+                            dt,
+                            u_max,
+                        },
+                        law,
+                    )
+                    .map_err(param_err)?,
+                    est,
+                ))
+            }
+            _ => {
+                return Err(value_error(
+                    "`reaching`: a CallableRate is the law of Reaching2Smc or SmcReaching",
+                ));
+            }
+        };
+        Ok(Self {
+            setup,
+            ctrl: Stepper::Callable(ctrl),
+        })
+    }
+
+    /// The plain-data setup (what simulations, studies and exports build
+    /// from); a `ValueError` naming `reaching` for a law given as a Python
+    /// callable, which has none.
+    pub fn data(&self) -> PyResult<ControllerSetup> {
+        match self.ctrl {
+            Stepper::Data(_) => Ok(self.setup),
+            Stepper::Callable(_) => Err(value_error(crate::callable::UNPLAIN)),
+        }
+    }
+
+    /// The setup a `with_*` method starts from; a `ValueError` naming
+    /// `reaching` for a law given as a Python callable.
+    fn to_extend(&self) -> PyResult<ControllerSetup> {
+        match self.ctrl {
+            Stepper::Data(_) => Ok(self.setup),
+            Stepper::Callable(_) => Err(value_error(CALLABLE_BARE)),
+        }
+    }
+
+    /// The controller with a callable law, if this is one.
+    pub fn callable(&self) -> Option<&CallableController> {
+        match &self.ctrl {
+            Stepper::Callable(c) => Some(c),
+            Stepper::Data(_) => None,
+        }
+    }
+
+    /// One step, the callable's error (if it raised) raised.
+    fn step_with(
+        &mut self,
+        reference: &Reference<f64>,
+        measurement: &Measurement<f64>,
+    ) -> PyResult<StepOutput> {
+        let o = match &mut self.ctrl {
+            Stepper::Data(c) => c.step(reference, measurement),
+            Stepper::Callable(c) => {
+                let o = c.step(reference, measurement);
+                if let Some(e) = c.take_error() {
+                    return Err(e);
+                }
+                o
+            }
+        };
+        Ok(StepOutput::from(o))
+    }
 }
+
+impl CoreController<f64> for Stepper {
+    fn step(
+        &mut self,
+        reference: &Reference<f64>,
+        measurement: &Measurement<f64>,
+    ) -> smc_core::Output<f64> {
+        match self {
+            Stepper::Data(c) => c.step(reference, measurement),
+            Stepper::Callable(c) => c.step(reference, measurement),
+        }
+    }
+    fn applied(&mut self, u: f64) {
+        match self {
+            Stepper::Data(c) => c.applied(u),
+            Stepper::Callable(c) => c.applied(u),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            Stepper::Data(c) => c.reset(),
+            Stepper::Callable(c) => c.reset(),
+        }
+    }
+    fn dt(&self) -> f64 {
+        match self {
+            Stepper::Data(c) => c.dt(),
+            Stepper::Callable(c) => c.dt(),
+        }
+    }
+    fn u_max(&self) -> f64 {
+        match self {
+            Stepper::Data(c) => c.u_max(),
+            Stepper::Callable(c) => c.u_max(),
+        }
+    }
+}
+
+/// The refusal of `with_*` for a law given as a Python callable.
+const CALLABLE_BARE: &str = "`reaching`: a controller whose law is a Python callable steps      in f64 without an encoder observer, set-point shaper or supervision (the slow path); write      the law as smc.FormulaRate for those";
 
 /// `motor_plant::export::to_rust` of `setup` with the Python spelling of
 /// its arguments; every error a `ValueError` naming the parameter.
@@ -132,6 +285,60 @@ struct Common<'a, 'py> {
     dt: Option<f64>,
     u_max: Option<f64>,
     estimator: Option<PyRef<'a, Differentiator>>,
+    /// A reaching law given as a Python callable, in place of the spec's.
+    law: Option<CallableRate>,
+}
+
+/// The `reaching` argument: a law as data, a `CallableRate`, or any
+/// Python callable `rate(s) -> float` (made a `CallableRate`).
+#[derive(FromPyObject)]
+pub enum LawArg<'py> {
+    /// A shipped or formula law.
+    Data(PyRef<'py, ReachingLaw>),
+    /// A `CallableRate`.
+    Callable(PyRef<'py, CallableRate>),
+    /// Any other object, which must be callable.
+    Other(Bound<'py, PyAny>),
+}
+
+impl LawArg<'_> {
+    /// The spec of a law as data; for a callable one, a power rate that
+    /// does not build (NaN gain), so that no path can run it in place of
+    /// the callable unseen.
+    fn spec(&self) -> ReachingSpec {
+        match self {
+            LawArg::Data(l) => l.spec,
+            LawArg::Callable(_) | LawArg::Other(_) => ReachingSpec::PowerRate {
+                k: f64::NAN,
+                alpha: f64::NAN,
+            },
+        }
+    }
+    /// The callable law, if this is one (checked as `CallableRate` checks
+    /// it).
+    fn callable(&self) -> PyResult<Option<CallableRate>> {
+        Ok(match self {
+            LawArg::Data(_) => None,
+            LawArg::Callable(c) => Some((**c).clone()),
+            LawArg::Other(f) => {
+                // the package's own objects (a switching function is callable
+                // too) are never a law given as a callable by accident
+                let module = f
+                    .get_type()
+                    .module()
+                    .map(|m| m.to_string())
+                    .unwrap_or_default();
+                if module == "smc._native" {
+                    return Err(crate::convert::type_error(format!(
+                        "`reaching` must be a reaching law (a ReachingLaw, a CallableRate or a \
+                         function rate(s) -> float), not {}",
+                        crate::convert::type_name(f)
+                    )));
+                }
+                Some(CallableRate::checked(f.clone(), None)?)
+            }
+        })
+    }
 }
 
 impl Common<'_, '_> {
@@ -154,7 +361,10 @@ impl Common<'_, '_> {
         } else {
             setup.estimator = EstimatorSpec::default();
         }
-        Controller::build(setup)
+        match &self.law {
+            None => Controller::build(setup),
+            Some(law) => Controller::with_callable(setup, law),
+        }
     }
 }
 
@@ -183,30 +393,41 @@ py_family! {
         to_json "The plain-data setup, as JSON text.";
     from_json "The controller described by JSON text (as `to_json` gives; missing\nfields take the designed defaults).",
         object controller_object = |setup| Controller::build(setup);
-    repr(c) Ok(format!(
-        "{}.from_json('{}')",
-        Controller::class_name(&c.setup),
-        to_json(&c.setup)?
-    ));
+    repr(c) Ok(match &c.ctrl {
+        Stepper::Data(_) => format!(
+            "{}.from_json('{}')",
+            Controller::class_name(&c.setup),
+            to_json(&c.setup)?
+        ),
+        Stepper::Callable(_) => format!(
+            "<{} with a reaching law given as a Python callable>",
+            Controller::class_name(&c.setup)
+        ),
+    });
+    plain(c) match c.ctrl {
+        Stepper::Data(_) => Ok(&c.setup),
+        Stepper::Callable(_) => Err(value_error(crate::callable::UNPLAIN)),
+    };
     register register_controllers;
     methods {
         /// One control step with reference `r` (rpm), `r_dot` (rpm/s),
         /// `r_ddot` (rpm/s^2) and measurement `y` (rpm), `y_dot` (rpm/s, or
         /// `None` to estimate it). A non-finite input holds the last command
         /// and raises the fault flag (status bit 4), as the Rust contract says.
+        /// An exception raised by a reaching law given as a Python callable
+        /// (`CallableRate`) is raised here.
         #[pyo3(signature = (r, y, y_dot = None, *, r_dot = 0.0, r_ddot = 0.0))]
-        fn step(&mut self, r: f64, y: f64, y_dot: Option<f64>, r_dot: f64, r_ddot: f64) -> StepOutput {
+        fn step(&mut self, r: f64, y: f64, y_dot: Option<f64>, r_dot: f64, r_ddot: f64) -> PyResult<StepOutput> {
             // rpm -> krpm divided, as the simulation does it
             let k = RPM_PER_UNIT;
-            let o = self.ctrl.step(
+            self.step_with(
                 &Reference::new(r / k, r_dot / k, r_ddot / k),
                 &Measurement {
                     y: y / k,
                     y_dot: y_dot.map(|v| v / k),
                     count: None,
                 },
-            );
-            StepOutput::from(o)
+            )
         }
         /// One step on the raw count of the encoder (`count`, the counter's
         /// value this sample, wrapping at its width) with the set point `r`
@@ -224,10 +445,7 @@ py_family! {
                 ));
             }
             let k = RPM_PER_UNIT;
-            let o = self
-                .ctrl
-                .step(&Reference::new(r / k, r_dot / k, r_ddot / k), &Measurement::count(count));
-            Ok(StepOutput::from(o))
+            self.step_with(&Reference::new(r / k, r_dot / k, r_ddot / k), &Measurement::count(count))
         }
         /// Tells the controller the voltage `u` (V) applied over the coming
         /// period (its encoder observer and supervision use it).
@@ -250,7 +468,7 @@ py_family! {
         /// `ValueError` naming `float`.
         fn with_float(&self, py: Python<'_>, float: &str) -> PyResult<Py<PyAny>> {
             let float = Float::parse(float).map_err(param_err)?;
-            controller_object(py, self.setup.with_float(float))
+            controller_object(py, self.to_extend()?.with_float(float))
         }
         /// The precision the controller steps in, `"f64"` or `"f32"`
         /// (`with_float`).
@@ -271,7 +489,7 @@ py_family! {
         /// (`with_observer`); `enabled=False` removes the supervision.
         #[pyo3(signature = (dmax = None, *, enabled = true))]
         fn with_supervision(&self, py: Python<'_>, dmax: Option<f64>, enabled: bool) -> PyResult<Py<PyAny>> {
-            let mut setup = self.setup;
+            let mut setup = self.to_extend()?;
             setup.supervision = enabled.then(|| smc_core::spec::SupervisionSpec {
                 dmax: dmax.unwrap_or_else(defaults::dmax),
             });
@@ -295,7 +513,7 @@ py_family! {
             a_max: Option<f64>,
             enabled: bool,
         ) -> PyResult<Py<PyAny>> {
-            let mut setup = self.setup;
+            let mut setup = self.to_extend()?;
             setup.shaper = if enabled {
                 let (Some(v), Some(a)) = (v_max, a_max) else {
                     return Err(value_error(if v_max.is_none() {
@@ -333,13 +551,18 @@ py_family! {
         /// `"disturbance"` or `"reversed"`), or `None`.
         #[getter]
         fn fault(&self) -> Option<&'static str> {
-            self.ctrl.fault().map(|f| f.name())
+            match &self.ctrl {
+                Stepper::Data(c) => c.fault().map(|f| f.name()),
+                Stepper::Callable(_) => None,
+            }
         }
         /// Clears the latched sensor fault and restarts the loop (the
         /// observer re-initialises on the next count, the controller starts
         /// bumplessly).
         fn clear_fault(&mut self) {
-            self.ctrl.clear_fault();
+            if let Stepper::Data(c) = &mut self.ctrl {
+                c.clear_fault();
+            }
         }
         /// The same controller fed by the encoder observer `observer` (a
         /// `TrackingObserver` or `ModelObserver` of this controller's `dt`): in
@@ -351,7 +574,7 @@ py_family! {
             py: Python<'_>,
             observer: Option<PyRef<'_, crate::observers::EncoderObserver>>,
         ) -> PyResult<Py<PyAny>> {
-            let mut setup = self.setup;
+            let mut setup = self.to_extend()?;
             setup.observer = observer.map(|o| o.spec_for(setup.dt)).transpose()?;
             controller_object(py, setup)
         }
@@ -377,7 +600,7 @@ py_family! {
         /// or the number that overflows f32.
         #[pyo3(signature = (float = "f32", name = "controller", form = "fn"))]
         fn to_rust(&self, float: &str, name: &str, form: &str) -> PyResult<String> {
-            export_rust(&self.setup, float, name, form)
+            export_rust(&self.data()?, float, name, form)
         }
         /// Live re-tuning of the encoder observer's bandwidth (rad/s): its
         /// gains become those of an observer built at `bandwidth`, its
@@ -386,7 +609,12 @@ py_family! {
         /// `ValueError` naming `bandwidth` (nothing changes), or `observer`
         /// when the controller has none.
         fn set_observer_bandwidth(&mut self, bandwidth: f64) -> PyResult<()> {
-            self.ctrl.set_observer_bandwidth(bandwidth).map_err(param_err)?;
+            match &mut self.ctrl {
+                Stepper::Data(c) => c.set_observer_bandwidth(bandwidth).map_err(param_err)?,
+                Stepper::Callable(_) => return Err(value_error(
+                    "`observer`: the controller has no encoder observer to re-tune",
+                )),
+            }
             self.setup.observer = self.setup.observer.map(|o| o.with_bandwidth(bandwidth));
             Ok(())
         }
@@ -453,7 +681,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common { model, dt, u_max, estimator },
+            Common { model, dt, u_max, estimator, law: None },
             ControllerSpec::Prrl {
                 surface: surface(kp, ki, kd, beta, on_surface),
                 lambda1: lambda1.unwrap_or_else(defaults::lambda1),
@@ -492,7 +720,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common { model, dt, u_max, estimator },
+            Common { model, dt, u_max, estimator, law: None },
             ControllerSpec::Eker {
                 surface: surface(kp, ki, kd, beta, on_surface),
                 lambda1: lambda1.unwrap_or_else(defaults::lambda1),
@@ -509,7 +737,7 @@ py_family! {
     /// to `Tanh(omega=1.5)`. Units and defaults as `Prrl2Smc`.
     Reaching2Smc = Reaching2Smc(*, reaching, kp = None, ki = None, kd = None, beta = None, lambda1 = None, ks = None, switching = None, bumpless = true, on_surface = false, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
-            reaching: PyRef<'_, ReachingLaw>,
+            reaching: LawArg<'_>,
             kp: Option<f64>,
             ki: Option<f64>,
             kd: Option<f64>,
@@ -526,13 +754,13 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common { model, dt, u_max, estimator },
+            Common { model, dt, u_max, estimator, law: reaching.callable()? },
             ControllerSpec::Reaching2Smc {
                 surface: surface(kp, ki, kd, beta, on_surface),
                 lambda1: lambda1.unwrap_or_else(defaults::lambda1),
                 ks: ks.unwrap_or_else(defaults::ks),
                 switching: switching.map(|w| w.spec).unwrap_or_else(defaults::tanh),
-                reaching: reaching.spec,
+                reaching: reaching.spec(),
                 bumpless,
                 discretisation: discretisation_arg(discretisation)?,
             },
@@ -555,7 +783,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common { model, dt, u_max, estimator },
+            Common { model, dt, u_max, estimator, law: None },
             ControllerSpec::Smc {
                 lc: lc.unwrap_or_else(defaults::lc),
                 k_sw: k_sw.unwrap_or_else(defaults::ks),
@@ -571,7 +799,7 @@ py_family! {
     /// `s' = -rate(s)` (rate in krpm/s^2).
     SmcReaching = SmcReaching(*, reaching, lc = None, discretisation = "explicit", model = None, dt = None, u_max = None, estimator = None)
         (
-            reaching: PyRef<'_, ReachingLaw>,
+            reaching: LawArg<'_>,
             lc: Option<f64>,
             discretisation: &str,
             model: Option<PyRef<'_, NominalModel>>,
@@ -580,10 +808,10 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common { model, dt, u_max, estimator },
+            Common { model, dt, u_max, estimator, law: reaching.callable()? },
             ControllerSpec::SmcReaching {
                 lc: lc.unwrap_or_else(defaults::lc),
-                reaching: reaching.spec,
+                reaching: reaching.spec(),
                 discretisation: discretisation_arg(discretisation)?,
             },
         );
@@ -605,7 +833,7 @@ py_family! {
             estimator: Option<PyRef<'_, Differentiator>>,
         )
         => (
-            Common { model, dt, u_max, estimator },
+            Common { model, dt, u_max, estimator, law: None },
             ControllerSpec::SuperTwisting {
                 lc: lc.unwrap_or_else(defaults::lc),
                 k1: k1.unwrap_or_else(defaults::k1),
@@ -631,7 +859,7 @@ py_family! {
             u_max: Option<f64>,
         )
         => (
-            Common { model: None, dt, u_max, estimator: None },
+            Common { model: None, dt, u_max, estimator: None, law: None },
             ControllerSpec::Pid {
                 kp,
                 ki,
@@ -684,6 +912,7 @@ py_family! {
                 dt,
                 u_max,
                 estimator: None,
+                law: None,
             };
             let c = common.setup(spec)?;
             crate::convert::warn_gain_unit(py, "k", k.unwrap_or(p.k))?;

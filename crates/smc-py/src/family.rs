@@ -38,6 +38,12 @@ pub trait FamilyBase: pyo3::PyClass + Sized {
     fn repr(&self) -> PyResult<String> {
         Ok(repr_of(Self::class_name(self.spec()), self.spec()))
     }
+    /// The plain-data form for `to_dict`, `to_json` and pickling: by
+    /// default [`spec`](Self::spec); an error for an object that has none
+    /// (a controller whose law is a Python callable).
+    fn plain(&self) -> PyResult<&Self::Spec> {
+        Ok(self.spec())
+    }
 }
 
 /// The plain-data form read from JSON text (`from_json`).
@@ -49,7 +55,7 @@ pub fn parse_json<S: DeserializeOwned>(text: &str) -> PyResult<S> {
 /// pickled member is rebuilt (and validated) from its plain-data form.
 pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
     let f = slf.py().get_type::<B>().getattr("from_json")?;
-    Ok((f, (to_json(slf.borrow().spec())?,)))
+    Ok((f, (to_json(slf.borrow().plain()?)?,)))
 }
 
 /// One family's classes; see the module docs. The header:
@@ -62,6 +68,7 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 /// to_dict "doc", to_json "doc";                                   (optional)
 /// from_json "doc", object name = |spec| <PyResult<Base> from spec>;  (optional)
 /// repr(b) <PyResult<String> from b: &Base>;                        (optional)
+/// plain(b) <PyResult<&Spec> from b: &Base>;                        (optional)
 /// register name;
 /// methods { <the base's own methods> }
 /// ```
@@ -97,6 +104,7 @@ macro_rules! py_family {
         $(to_dict $dict_doc:literal, to_json $json_doc:literal;)?
         $(from_json $from_doc:literal, object $object:ident = |$bs:ident| $build:expr;)?
         $(repr($rs:ident) $repr:expr;)?
+        $(plain($ps:ident) $plain:expr;)?
         register $register:ident;
         methods { $($base_extra:tt)* }
         $($entries:tt)*
@@ -114,7 +122,7 @@ macro_rules! py_family {
         }
 
         crate::family::py_family! {
-            @impl $Base($Spec) $field $Kind [$(let $rs = ; $repr)?] []
+            @impl $Base($Spec) $field $Kind [$(let $rs = ; $repr)?] [$(let $ps = ; $plain)?] []
             $($entries)*
         }
         crate::family::py_family! {
@@ -131,7 +139,7 @@ macro_rules! py_family {
         methods { $($base_extra:tt)* }
     ) => {
         crate::family::py_family! {
-            @trait $Base($Spec) $field [$(let $rs = ; $repr)?]
+            @trait $Base($Spec) $field [$(let $rs = ; $repr)?] []
             class_name(_spec) { stringify!($Base) }
             object(py, base) { Ok(Py::new(py, base)?.into_any()) }
         }
@@ -144,6 +152,7 @@ macro_rules! py_family {
 
     // `FamilyBase`, from the bodies of `class_name` and `object`.
     (@trait $Base:ident($Spec:ty) $field:ident [$(let $rs:ident = ; $repr:expr)?]
+        [$(let $ps:ident = ; $plain:expr)?]
         class_name($cs:ident) $class_name:block
         object($py:ident, $base:ident) $object:block
     ) => {
@@ -158,6 +167,12 @@ macro_rules! py_family {
                 fn repr(&self) -> PyResult<String> {
                     let $rs = self;
                     $repr
+                }
+            )?
+            $(
+                fn plain(&self) -> PyResult<&$Spec> {
+                    let $ps = self;
+                    $plain
                 }
             )?
         }
@@ -179,11 +194,11 @@ macro_rules! py_family {
             $($base_extra)*
             #[doc = $dict_doc]
             fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                crate::data::to_py(py, &self.$field)
+                crate::data::to_py(py, crate::family::FamilyBase::plain(self)?)
             }
             #[doc = $json_doc]
             fn to_json(&self) -> PyResult<String> {
-                crate::data::to_json(&self.$field)
+                crate::data::to_json(crate::family::FamilyBase::plain(self)?)
             }
             $(
                 #[doc = $from_doc]
@@ -227,9 +242,9 @@ macro_rules! py_family {
 
     // The trait implementation, once every entry's class and variant are
     // collected.
-    (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt [$($Class:ident = $V:ident)*]) => {
+    (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt $p:tt [$($Class:ident = $V:ident)*]) => {
         crate::family::py_family! {
-            @trait $Base($Spec) $field $r
+            @trait $Base($Spec) $field $r $p
             class_name(spec) {
                 match *Self::family_kind(spec) {
                     $( $Kind::$V { .. } => stringify!($Class), )*
@@ -244,7 +259,7 @@ macro_rules! py_family {
             }
         }
     };
-    (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt [$($acc:tt)*]
+    (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt $p:tt [$($acc:tt)*]
         $(#[$doc:meta])*
         $Class:ident = $V:ident $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
         $(get { $($getters:tt)* })?
@@ -252,7 +267,7 @@ macro_rules! py_family {
         $($rest:tt)*
     ) => {
         crate::family::py_family! {
-            @impl $Base($Spec) $field $Kind $r [$($acc)* $Class = $V] $($rest)*
+            @impl $Base($Spec) $field $Kind $r $p [$($acc)* $Class = $V] $($rest)*
         }
     };
 

@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod callable;
 mod controllers;
 mod convert;
 mod data;
@@ -51,6 +52,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // laws
     laws::register_switching(m)?;
     laws::register_reaching(m)?;
+    m.add_class::<callable::CallableRate>()?;
     // not in `__all__`: the families as the package and its tests see them
     m.setattr("_FAMILIES", laws::families(m.py())?)?;
     m.add_class::<laws::LinearSurface>()?;

@@ -428,7 +428,7 @@ pub fn montecarlo<'py>(
         uncertainty_abs,
     )?;
     let (base, spread) = (&draws.base, &draws.spread);
-    let setup = controller.setup;
+    let setup = controller.data()?;
     // The scenario of run `seed`: the deviations, the noise, the plant.
     let scenario_of = |seed: u64| draws.scenario_of(seed);
     // Check the configuration once, up front, so that a bad one raises

@@ -744,7 +744,7 @@ impl ControllerSetup {
 
 /// The configuration of a 2-SMC on the PID surface, in the precision `T`.
 #[allow(clippy::too_many_arguments)]
-fn second_order<T: crate::Real>(
+pub(super) fn second_order<T: crate::Real>(
     model: &NominalModel<f64>,
     dt: f64,
     u_max: f64,
@@ -1110,7 +1110,10 @@ mod tests {
                 bandwidth: None,
                 feed_forward: false,
             };
-            if !matches!(spec, ControllerSpec::Pid { .. } | ControllerSpec::PidZn { .. }) {
+            if !matches!(
+                spec,
+                ControllerSpec::Pid { .. } | ControllerSpec::PidZn { .. }
+            ) {
                 setup
                     .with_observer(obs)
                     .with_supervision(SupervisionSpec::default())
@@ -1126,7 +1129,10 @@ mod tests {
         assert_eq!(setup.build().unwrap_err().name(), "float");
         let text = serde_json::to_string(&setup).unwrap();
         assert!(text.contains(r#""float":"f32""#), "{text}");
-        assert_eq!(serde_json::from_str::<ControllerSetup>(&text).unwrap(), setup);
+        assert_eq!(
+            serde_json::from_str::<ControllerSetup>(&text).unwrap(),
+            setup
+        );
         let text = serde_json::to_string(&ControllerSetup::default()).unwrap();
         assert!(!text.contains("float"), "{text}");
         let AnyFloat::F32(mut any) = setup.build_any().unwrap() else {
@@ -1143,10 +1149,18 @@ mod tests {
             let w = wide.step(&r, &Measurement::speed(y));
             assert_eq!(a.u.to_bits(), f64::from(b.u).to_bits(), "sample {k}");
             assert_eq!(a.status, b.status);
-            assert!((a.u - w.u).abs() <= 1e-3 * 12.0, "sample {k}: {} vs {}", a.u, w.u);
+            assert!(
+                (a.u - w.u).abs() <= 1e-3 * 12.0,
+                "sample {k}: {} vs {}",
+                a.u,
+                w.u
+            );
             differ |= a.u != w.u;
         }
-        assert!(differ, "the f32 controller gave the f64 one's bits throughout");
+        assert!(
+            differ,
+            "the f32 controller gave the f64 one's bits throughout"
+        );
     }
 
     /// In f32 each number reaches its constructor rounded to the nearest

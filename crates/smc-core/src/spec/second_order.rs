@@ -98,6 +98,28 @@ pub struct SecondOrderSpec {
 }
 
 impl SecondOrderSpec {
+    /// The configuration the controller is built with on `model` at the
+    /// sample period `dt` (s) and input limit `u_max` (V), in the precision
+    /// `T` (each number rounded to the nearest `T`); the error names the
+    /// model's invalid coefficient.
+    pub fn config<T: crate::Real>(
+        &self,
+        model: &crate::NominalModel<f64>,
+        dt: f64,
+        u_max: f64,
+    ) -> Result<crate::SecondOrderConfig<T>, crate::Error> {
+        super::controller::second_order(
+            model,
+            dt,
+            u_max,
+            &self.surface,
+            self.lambda1,
+            self.ks,
+            self.bumpless,
+            self.printed,
+        )
+    }
+
     /// The switching function on `s'` the controller is built with, for
     /// the model's `cn` and the sample period `dt` (s): the law's, or for an
     /// implicit `Eker` its implicit form ([`SwitchingSpec::implicit`]).

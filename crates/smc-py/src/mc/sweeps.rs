@@ -66,15 +66,15 @@ pub fn sweep<'py>(
             names.len()
         )));
     }
-    let base = serde_json::to_value(controller.setup)
+    let setup = controller.data()?;
+    let base = serde_json::to_value(setup)
         .map_err(|e| value_error(format!("cannot encode the controller: {e}")))?;
     let scenario = scenario.spec.clone();
     check_span_in(&batch.span, &scenario)?;
-    controller
-        .setup
+    setup
         .check_sensor(&scenario.sensor)
         .map_err(crate::convert::param_err)?;
-    if dt_differs(&controller.setup, &scenario) {
+    if dt_differs(&setup, &scenario) {
         return Err(value_error(
             "parameter `dt`: the controller's dt differs from the scenario's",
         ));
@@ -147,7 +147,7 @@ pub fn sweep_controllers<'py>(
                     .map_or_else(|_| "?".to_owned(), |n| n.to_string())
             ))
         })?;
-        let setup = c.borrow().setup;
+        let setup = c.borrow().data()?;
         setup
             .check_sensor(&scenario.sensor)
             .map_err(|e| value_error(format!("`controllers[{i}]`: {e}")))?;

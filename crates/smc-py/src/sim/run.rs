@@ -379,7 +379,7 @@ impl Run {
                 .map(|g| g.0)
                 .eq(SIGNAL_NAMES[..given.len()].iter().copied())
         );
-        let setup = controller.map(|c| c.setup);
+        let setup = controller.map(|c| c.data()).transpose()?;
         let scenario = scenario.map(|s| s.spec.clone());
         let dt = dt.map(|v| crate::convert::positive("dt", v)).transpose()?;
         let mut run = core_run_of(&given, states, state_names, scenario.as_ref())?;
@@ -564,9 +564,24 @@ pub fn simulate(
     scenario: Option<PyRef<'_, Scenario>>,
     record: Option<Vec<String>>,
 ) -> PyResult<Run> {
-    let setup = controller.map(|c| c.setup).unwrap_or_default();
     let scenario = scenario.map(|s| s.spec.clone()).unwrap_or_default();
-    let record = match record {
+    if let Some(c) = controller.as_ref().and_then(|c| c.callable()) {
+        return simulate_callable(py, c.clone(), &scenario, record_of(record)?);
+    }
+    let setup = controller
+        .map(|c| c.data())
+        .transpose()?
+        .unwrap_or_default();
+    let run = run_setup(py, &setup, &scenario, record_of(record)?)?;
+    if let Some(at) = run.diverged_at {
+        crate::convert::user_warning(py, divergence_warning(&scenario, at))?;
+    }
+    Run::new(py, run, Some(setup), Some(scenario))
+}
+
+/// The `record` argument.
+fn record_of(record: Option<Vec<String>>) -> PyResult<Record> {
+    Ok(match record {
         None => Record::ALL,
         Some(names) => Record::from_names(&names).map_err(|_| {
             value_error(format!(
@@ -574,12 +589,30 @@ pub fn simulate(
                 SIGNAL_NAMES.join(", ")
             ))
         })?,
-    };
-    let run = run_setup(py, &setup, &scenario, record)?;
-    if let Some(at) = run.diverged_at {
-        crate::convert::user_warning(py, divergence_warning(&scenario, at))?;
+    })
+}
+
+/// `simulate` of a controller whose reaching law is a Python callable:
+/// the same loop, with the interpreter kept for the run (the law calls
+/// back into it); the first exception the law raised is raised here. The
+/// result has no plain-data controller (`controller()` refuses, and its
+/// MCAP log names none).
+fn simulate_callable(
+    py: Python<'_>,
+    mut ctrl: crate::callable::CallableController,
+    scenario: &CoreScenario,
+    record: Record,
+) -> PyResult<Run> {
+    let mut run = CoreRun::recording(record);
+    let r = motor_plant::simulate_into(scenario, &mut ctrl, &mut run);
+    if let Some(e) = ctrl.take_error() {
+        return Err(e);
     }
-    Run::new(py, run, Some(setup), Some(scenario))
+    r.map_err(|e| scenario_err(scenario, e))?;
+    if let Some(at) = run.diverged_at {
+        crate::convert::user_warning(py, divergence_warning(scenario, at))?;
+    }
+    Run::new(py, run, None, Some(scenario.clone()))
 }
 
 fn run_setup(

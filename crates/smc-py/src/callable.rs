@@ -1,0 +1,251 @@
+//! A reaching law given as a Python callable: the slow path for what a
+//! formula cannot say. The law calls back into Python at every step, so it
+//! runs where Python is (the object's `step` and `smc.simulate`, which keep
+//! the interpreter for the run) and nowhere else: it has no plain-data form,
+//! so JSON, pickling, the Monte Carlo, sweeps, executor shards and the
+//! firmware export refuse a controller that holds one, naming `reaching`.
+
+use std::sync::{Arc, Mutex};
+
+use pyo3::prelude::*;
+use smc_core::formula::CHECK_GRID;
+use smc_core::spec::{AnyEstimator, AnySwitching};
+use smc_core::{Controller as CoreController, ReachingLaw, ReachingTerm, SecondOrderSmc, Smc};
+
+use crate::convert::{type_error, value_error};
+
+/// A reaching law `s' = -rate(s)` given as a Python callable `func(s) ->
+/// float` (`s` in the controller's units, the rate in units of `s` per
+/// second), for `Reaching2Smc(reaching=...)` and `SmcReaching(reaching=...)`.
+/// Checked when it is built as a formula law is: on a grid of `s` from
+/// ±1e-9 to ±1e6 and at 0 the value must be a finite float, 0 at 0, with
+/// the sign of `s` (`ValueError` naming `reaching` and the failing `s`).
+///
+/// It is the slow path: each step calls `func` (several times the cost of
+/// the same law as a `FormulaRate`: `benches/callable_law.py`), and the law
+/// has no plain-data form. A controller holding one
+/// steps (`step`) and runs in `smc.simulate` (explicit discretisation, f64,
+/// without an encoder observer, shaper or supervision); `to_json`,
+/// pickling, `smc.montecarlo`, sweeps, executors and `to_rust` refuse it
+/// with a `ValueError` naming `reaching`. An exception raised by `func`
+/// during a step is raised by that `step` (or `smc.simulate`), the command
+/// of that step being the controller's fault output. Write the law as
+/// `smc.FormulaRate` to run it everywhere at native speed.
+#[pyclass(module = "smc._native", frozen)]
+#[derive(Debug, Clone)]
+pub struct CallableRate {
+    func: Arc<Py<PyAny>>,
+    name: String,
+}
+
+impl CallableRate {
+    /// `func` as a law, checked (see the class docs).
+    pub fn checked(func: Bound<'_, PyAny>, name: Option<String>) -> PyResult<Self> {
+        if !func.is_callable() {
+            return Err(type_error(format!(
+                "`reaching`: a CallableRate takes a callable rate(s) -> float, not {}",
+                crate::convert::type_name(&func)
+            )));
+        }
+        let name = match name {
+            Some(n) => n,
+            None => func
+                .getattr("__name__")
+                .and_then(|n| n.extract::<String>())
+                .unwrap_or_else(|_| "rate".to_owned()),
+        };
+        let call = |s: f64| -> PyResult<f64> {
+            let v = func.call1((s,)).map_err(|e| {
+                let msg = format!("`reaching`: {name}({s:e}) raised: {e}");
+                value_error(msg)
+            })?;
+            v.extract::<f64>().map_err(|_| {
+                value_error(format!(
+                    "`reaching`: {name}({s:e}) returned {}, not a float",
+                    crate::convert::type_name(&v)
+                ))
+            })
+        };
+        let at_zero = call(0.0)?;
+        if at_zero != 0.0 {
+            return Err(value_error(format!(
+                "`reaching`: {name}(0) = {at_zero:e}; a reaching law is 0 at s = 0"
+            )));
+        }
+        for s in CHECK_GRID.iter().flat_map(|&g| [g, -g]) {
+            let v = call(s)?;
+            if !v.is_finite() || v.signum() != s.signum() || v == 0.0 {
+                return Err(value_error(format!(
+                    "`reaching`: {name}({s:e}) = {v:e}; a reaching law is finite and has the \
+                     sign of s (so that V = s^2/2 decreases)"
+                )));
+            }
+        }
+        Ok(Self {
+            func: Arc::new(func.unbind()),
+            name,
+        })
+    }
+}
+
+#[pymethods]
+impl CallableRate {
+    #[new]
+    #[pyo3(signature = (func, *, name = None))]
+    fn new(func: Bound<'_, PyAny>, name: Option<String>) -> PyResult<Self> {
+        Self::checked(func, name)
+    }
+
+    /// `rate(s)`, by the callable.
+    fn rate(&self, py: Python<'_>, s: f64) -> PyResult<f64> {
+        self.func.bind(py).call1((s,))?.extract()
+    }
+
+    /// The callable.
+    #[getter]
+    fn func(&self, py: Python<'_>) -> Py<PyAny> {
+        self.func.clone_ref(py)
+    }
+
+    /// The law's name (the callable's `__name__` unless given).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let f = self.func.bind(py).repr()?;
+        Ok(format!("CallableRate({f}, name={:?})", self.name))
+    }
+
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(value_error(UNPLAIN))
+    }
+}
+
+/// The refusal of every path that needs a law as data.
+pub const UNPLAIN: &str = "`reaching`: a law given as a Python callable (CallableRate) has no \
+     plain-data form; it runs in step() and smc.simulate only. Write it as smc.FormulaRate to \
+     use JSON, pickling, the Monte Carlo, sweeps, executors or the export";
+
+/// The law inside a controller: each `rate` a call into Python. An
+/// exception, or a result that is not a float, gives NaN (which the
+/// controller's fault policy turns into its fault output) and is kept for
+/// the caller to raise ([`PyRate::take_error`]).
+#[derive(Debug)]
+pub struct PyRate {
+    func: Arc<Py<PyAny>>,
+    error: Mutex<Option<PyErr>>,
+}
+
+impl Clone for PyRate {
+    /// The same callable, without the error of the original.
+    fn clone(&self) -> Self {
+        Self {
+            func: Arc::clone(&self.func),
+            error: Mutex::new(None),
+        }
+    }
+}
+
+impl PyRate {
+    /// The first error raised since the last call, if any.
+    pub fn take_error(&self) -> Option<PyErr> {
+        self.error.lock().ok().and_then(|mut e| e.take())
+    }
+}
+
+impl ReachingLaw<f64> for PyRate {
+    fn rate(&self, s: f64) -> f64 {
+        Python::attach(|py| {
+            match self
+                .func
+                .bind(py)
+                .call1((s,))
+                .and_then(|v| v.extract::<f64>())
+            {
+                Ok(v) => v,
+                Err(e) => {
+                    if let Ok(mut slot) = self.error.lock()
+                        && slot.is_none()
+                    {
+                        *slot = Some(e);
+                    }
+                    f64::NAN
+                }
+            }
+        })
+    }
+}
+
+/// The controllers a callable law can be part of, with their `y'`
+/// estimator.
+// one per controller object, held inline
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum CallableController {
+    /// `Reaching2Smc`.
+    SecondOrder(
+        smc_core::WithEstimator<
+            SecondOrderSmc<f64, ReachingTerm<PyRate>, AnySwitching>,
+            AnyEstimator,
+        >,
+    ),
+    /// `SmcReaching`.
+    FirstOrder(smc_core::WithEstimator<Smc<f64, PyRate>, AnyEstimator>),
+}
+
+impl CallableController {
+    /// The callable's first error since the last call, if any.
+    pub fn take_error(&self) -> Option<PyErr> {
+        match self {
+            CallableController::SecondOrder(c) => c.inner.term().0.take_error(),
+            CallableController::FirstOrder(c) => c.inner.law().take_error(),
+        }
+    }
+}
+
+impl CoreController<f64> for CallableController {
+    fn step(
+        &mut self,
+        reference: &smc_core::Reference<f64>,
+        measurement: &smc_core::Measurement<f64>,
+    ) -> smc_core::Output<f64> {
+        match self {
+            CallableController::SecondOrder(c) => c.step(reference, measurement),
+            CallableController::FirstOrder(c) => c.step(reference, measurement),
+        }
+    }
+    fn applied(&mut self, u: f64) {
+        match self {
+            CallableController::SecondOrder(c) => c.applied(u),
+            CallableController::FirstOrder(c) => c.applied(u),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            CallableController::SecondOrder(c) => c.reset(),
+            CallableController::FirstOrder(c) => c.reset(),
+        }
+    }
+    fn dt(&self) -> f64 {
+        match self {
+            CallableController::SecondOrder(c) => c.dt(),
+            CallableController::FirstOrder(c) => c.dt(),
+        }
+    }
+    fn u_max(&self) -> f64 {
+        match self {
+            CallableController::SecondOrder(c) => c.u_max(),
+            CallableController::FirstOrder(c) => c.u_max(),
+        }
+    }
+}
+
+/// The law of `rate` as the controller's.
+pub fn law_of(rate: &CallableRate) -> PyRate {
+    PyRate {
+        func: Arc::clone(&rate.func),
+        error: Mutex::new(None),
+    }
+}
