@@ -115,6 +115,34 @@ pub fn all_finite<T: Real, const N: usize>(xs: [T; N]) -> bool {
     sum == T::zero()
 }
 
+/// `floor(x)` as an `i32` and as a `T`, for a finite `x`: `Some` exactly
+/// when `x.floor().to_i32()` is (`floor(x)` in `[-2^31, 2^31)`), with the
+/// same integer, and the same number as `x.floor()` but for the sign of a
+/// zero (+0 where `floor(-0)` is -0). By a truncating conversion and one
+/// compare instead of `floor`, which on a target without a rounding
+/// instruction (the Cortex-M4F) is a routine of integer operations
+/// (about 20 instructions) before the range test. A non-finite `x` gives
+/// `None`, as `floor` does.
+#[inline(always)]
+pub(crate) fn floor_i32<T: Real>(x: T) -> Option<(i32, T)> {
+    // floor(x) >= -2^31 exactly when x >= -2^31, < 2^31 when x < 2^31
+    if !(x >= T::c(-2_147_483_648.0) && x < T::c(2_147_483_648.0)) {
+        return None;
+    }
+    // in range, the truncation toward zero is exact, and so is its
+    // conversion back (beyond 2^24 in f32 the number is an integer)
+    let t = x.to_i32().unwrap_or(0);
+    let tf = T::c(f64::from(t));
+    // a negative number with a fraction is truncated up: one less (t >
+    // -2^31 there, so no overflow)
+    if tf > x {
+        let n = t - 1;
+        Some((n, T::c(f64::from(n))))
+    } else {
+        Some((t, tf))
+    }
+}
+
 /// `|x|^p sign(x)`, the signed power used by the power-rate and
 /// super-twisting laws. Continuous at 0 for `p > 0`; returns 0 at 0.
 #[inline(always)]
@@ -186,6 +214,88 @@ mod tests {
             }
         }
         assert!(all_finite::<T, 0>([]));
+    }
+
+    /// `floor_i32` is `floor` and `to_i32`, the sign of a zero aside.
+    fn floor_i32_is_floor<T: Real>(xs: &[T]) {
+        for &x in xs {
+            for x in [x, -x] {
+                let want = x.floor().to_i32().map(|n| (n, x.floor()));
+                let got = floor_i32(x);
+                assert_eq!(got.map(|g| g.0), want.map(|w| w.0), "{x:?}");
+                if let (Some(g), Some(w)) = (got, want) {
+                    assert!(g.1 == w.1, "{x:?}");
+                    assert_eq!(
+                        (x - g.1 + T::zero()).to_f64_lossless().to_bits(),
+                        (x - w.1).to_f64_lossless().to_bits(),
+                        "{x:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn floor_i32_matches_floor() {
+        let mut xs32 = std::vec![
+            0.0f32,
+            0.5,
+            1.0,
+            1.5,
+            2.0,
+            f32::MIN_POSITIVE,
+            1e-45,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NAN
+        ];
+        let mut xs64 = std::vec![
+            0.0f64,
+            0.5,
+            1.0,
+            1.5,
+            2.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN
+        ];
+        for p in [
+            2_147_483_648.0f64,
+            2_147_483_647.0,
+            16_777_216.0,
+            8_388_608.0,
+        ] {
+            for d in [-1.5, -1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 1.5] {
+                xs64.push(p + d);
+                xs32.push((p + d) as f32);
+            }
+            let f = p as f32;
+            xs32.extend([
+                f32::from_bits(f.to_bits() - 1),
+                f,
+                f32::from_bits(f.to_bits() + 1),
+            ]);
+            xs64.extend([
+                f64::from_bits(p.to_bits() - 1),
+                f64::from_bits(p.to_bits() + 1),
+            ]);
+        }
+        // every f32 of a dense sweep of bit patterns
+        let mut b = 0u32;
+        while b < 0x7f80_0000 {
+            xs32.push(f32::from_bits(b));
+            b += 997;
+        }
+        for i in 0..200_000u64 {
+            xs64.push(f64::from_bits(i.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 2));
+            xs64.push((i as f64) * 0.37 - 30_000.0);
+        }
+        floor_i32_is_floor(&xs32);
+        floor_i32_is_floor(&xs64);
+        assert_eq!(floor_i32(-0.0f32).map(|g| g.0), Some(0));
+        assert_eq!((-0.0f32 - floor_i32(-0.0f32).unwrap().1 + 0.0).to_bits(), 0);
     }
 
     #[test]

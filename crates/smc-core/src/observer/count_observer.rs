@@ -138,13 +138,15 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
         for i in 0..N {
             x[i] = x[i] + self.l[i] * nu;
         }
-        if !x.iter().all(|v| v.is_finite()) {
+        if !crate::real::all_finite(x) {
             return self.estimate();
         }
-        // Re-anchor: the integer part of the position moves to the anchor.
-        let whole = x[0].floor();
-        if let Some(n) = whole.to_i32() {
-            x[0] = x[0] - whole;
+        // Re-anchor: the integer part of the position moves to the anchor
+        // (when it is within i32). `x - floor(x)` is never -0, and `+ 0`
+        // makes the one difference of `whole`, +0 where `floor(-0)` is -0,
+        // none.
+        if let Some((n, whole)) = crate::real::floor_i32(x[0]) {
+            x[0] = x[0] - whole + T::zero();
             self.anchor = c.advance(self.anchor, n);
         }
         self.x = x;
