@@ -642,16 +642,12 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
     /// (Self::saturated), out of line. The next state is chosen by a
     /// branch on the command, not selected by it, so that on a processor
     /// that speculates it stays off the critical path of the square root
-    /// and the `tanh` of the law. On a bare-metal target (`target_os =
-    /// "none"`) it is out of line, so that the law, which the second attempt
-    /// (from a fresh state) evaluates too, exists once in the firmware (0.8 KiB instead of
-    /// 1.5); elsewhere it is inlined into the step, which saves a call and
-    /// the trip of the command through memory on the loop's critical path
-    /// (11 ns of 78 per closed-loop step on the x86-64 benchmark machine).
-    /// Inlining changes no result (Rust neither contracts nor reorders
-    /// floating-point operations).
-    #[cfg_attr(target_os = "none", inline(never))]
-    #[cfg_attr(not(target_os = "none"), inline(always))]
+    /// and the `tanh` of the law. Inlined into [`run`](Self::run), its one
+    /// caller, which saves a call and the trip of the command through
+    /// memory (on the Cortex-M4F of `tests/embedded`, 19 instructions of
+    /// 244 per step with the call). Inlining changes no result (Rust
+    /// neither contracts nor reorders floating-point operations).
+    #[inline(always)]
     fn attempt(
         &mut self,
         surface: PidSurfaceState<T>,
@@ -684,6 +680,45 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         self.last_inputs = *inp;
         self.faults.clear();
         Some(inp.output(u, u_eq, u_sw, s, s_dot, status))
+    }
+
+    /// The step on checked inputs: the law (one attempt) from the current
+    /// state, or from the start state when `fresh` or not started; should
+    /// that fail, once more from a fresh state ([`retry`](Self::retry)).
+    /// The law is inlined here, at one place, and the output is written
+    /// straight to the caller's (no `Option` of it to copy, no inputs
+    /// stored for a call). On a bare-metal target (`target_os = "none"`)
+    /// out of line, so that it exists once in the firmware however many
+    /// callers the step has; the second attempt calls it again through
+    /// the cold `retry` rather than in a loop, which would have the
+    /// optimiser peel the loop (the law twice) or hoist the parameters'
+    /// loads out of it (spilled to the stack on every step).
+    #[cfg_attr(target_os = "none", inline(never))]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    fn run(&mut self, inp: &Inputs<T>, fresh: bool) -> Output<T> {
+        let fresh = fresh || !self.state.started;
+        let (surface, status) = if fresh {
+            (self.started_state(inp.e, inp.e_dot), Status::STARTED)
+        } else {
+            (self.state.surface, Status::NONE)
+        };
+        if let Some(out) = self.attempt(surface, status, inp) {
+            return out;
+        }
+        if fresh {
+            return self.faults.output(self.state.last_u);
+        }
+        self.retry(inp)
+    }
+
+    /// The second attempt of a step, from a fresh state, as after
+    /// [`reset`](Controller::reset) (`Status::STARTED`): a state that would
+    /// overflow (`z`, `s` integrated from huge but finite past samples) or
+    /// a NaN command must not fault every later step too. Cold.
+    #[cold]
+    #[inline(never)]
+    fn retry(&mut self, inp: &Inputs<T>) -> Output<T> {
+        self.run(inp, true)
     }
 
     /// The bumpless (or zero) initial surface state for the first sample.
@@ -798,30 +833,10 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> Controller<T>
     #[cfg_attr(target_os = "none", inline)]
     #[cfg_attr(not(target_os = "none"), inline(always))]
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
-        if let Some(inp) = read_inputs(reference, measurement) {
-            let mut fresh = !self.state.started;
-            let (mut surface, mut status) = if fresh {
-                (self.started_state(inp.e, inp.e_dot), Status::STARTED)
-            } else {
-                (self.state.surface, Status::NONE)
-            };
-            // At most two attempts, the second from a fresh state. In the
-            // step rather than in a cold function returning the output: such
-            // a function writes its output to memory, and the common path's
-            // output then goes through that memory as well (16 stores and
-            // loads per sample in the simulation loop).
-            loop {
-                if let Some(out) = self.attempt(surface, status, &inp) {
-                    return out;
-                }
-                if fresh {
-                    break;
-                }
-                (surface, status, fresh) =
-                    (self.started_state(inp.e, inp.e_dot), Status::STARTED, true);
-            }
+        match read_inputs(reference, measurement) {
+            Some(inp) => self.run(&inp, false),
+            None => self.faults.output(self.state.last_u),
         }
-        self.faults.output(self.state.last_u)
     }
     super::common::reset_and_timing!();
 }
