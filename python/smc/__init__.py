@@ -61,22 +61,15 @@ from smc.interop import (
     model_from_coefficients,
     model_from_transfer_function,
 )
-from smc.batch import (
-    MonteCarloResult,
-    draw_plants,
-    draw_scenarios,
-    grid,
-    montecarlo,
-    run_shard,
-    sweep,
-    sweep_factory,
-)
+from smc.batch import draw_plants, draw_scenarios, montecarlo, run_shard
+from smc.mc_results import MonteCarloResult
+from smc.studies import grid, sweep, sweep_factory
 from smc.results import SimulationResult, simulate
 
 # design for any plant, Monte Carlo summaries, plots of runs, recorded
 # load disturbances
 from smc._native import Design, dmax_from_uncertainty
-from smc.batch import MonteCarloSummary
+from smc.mc_results import MonteCarloSummary
 from smc.results import plot_runs
 from smc.interop import load_disturbance
 

@@ -1171,11 +1171,10 @@ class Controller:
         fields take the designed defaults).
         """
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
-    # last: below it, `float` in this class would name the property
     @property
-    def float(self) -> str:
+    def precision(self) -> str:
         """The precision the controller steps in, `"f64"` or `"f32"`
-        (`with_float`).
+        (`with_float`; the `float` of its plain data).
         """
 
 # -- the members of Controller (scripts/stubgen.py) --
@@ -1650,8 +1649,9 @@ class Progress:
 
 # The native layer of the public `smc.montecarlo`, `smc.sweep`,
 # `smc.sweep_factory`, `smc.draw_scenarios` and `smc.draw_plants`
-# (python/smc/batch.py, which adds the defaults for `controller` and
-# `scenario`, the tqdm bar, Ctrl-C, executors and the grid of a sweep). The options they share have the same names and defaults here;
+# (python/smc/batch.py and studies.py, which add the defaults for
+# `controller` and `scenario`, the tqdm bar, Ctrl-C, executors and the grid
+# of a sweep). The options they share have the same names and defaults here;
 # `seed`/`start` None mean 0.
 def montecarlo(
     controller: Controller,

@@ -28,11 +28,11 @@ def controllers() -> list[smc.Controller]:
 def test_with_float_round_trips_and_names_the_precision() -> None:
     for c in controllers():
         c32 = c.with_float("f32")
-        assert (c.float, c32.float) == ("f64", "f32")
+        assert (c.precision, c32.precision) == ("f64", "f32")
         assert type(c32) is type(c)
         assert '"float":"f32"' in c32.to_json() and "float" not in c.to_json()
         for back in (type(c).from_json(c32.to_json()), pickle.loads(pickle.dumps(c32)), eval(repr(c32), vars(smc))):
-            assert back.float == "f32" and back.to_json() == c32.to_json()
+            assert back.precision == "f32" and back.to_json() == c32.to_json()
         assert c32.with_float("f64").to_json() == c.to_json()
     with pytest.raises(ValueError, match="`float`"):
         smc.Prrl2Smc().with_float("f16")
@@ -62,7 +62,7 @@ def test_simulate_runs_the_f32_controller() -> None:
     assert np.max(np.abs(r32.y_true - r64.y_true)) <= 1e-3 * 1000.0
     m32, m64 = r32.metrics(), r64.metrics()
     assert abs(m32["settling_time"] - m64["settling_time"]) <= 1e-3
-    assert r32.controller().float == "f32"
+    assert r32.controller().precision == "f32"
 
 
 def test_monte_carlo_runs_f32_on_the_scalar_path() -> None:

@@ -471,9 +471,9 @@ py_family! {
             controller_object(py, self.to_extend()?.with_float(float))
         }
         /// The precision the controller steps in, `"f64"` or `"f32"`
-        /// (`with_float`).
+        /// (`with_float`; the `float` of its plain data).
         #[getter]
-        fn float(&self) -> &'static str {
+        fn precision(&self) -> &'static str {
             self.setup.float.ty()
         }
         /// The same controller with its encoder supervised
