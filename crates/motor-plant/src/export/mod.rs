@@ -69,7 +69,7 @@ use smc_core::spec::{
 use smc_core::tuning::{self, ZnRule};
 
 /// The precision of the generated controller (smc-core's
-/// [`Float`](smc_core::spec::Float): `parse` refuses anything but `"f32"`
+/// [`Float`]: `parse` refuses anything but `"f32"`
 /// and `"f64"`, naming `float`).
 pub use smc_core::spec::Float;
 

@@ -30,7 +30,8 @@
 //! | set-point shaping | `setpoint.rs` | [`ShaperSpec`] | [`Shaper`](crate::setpoint::Shaper) | - |
 //! | sliding surface | `surface.rs` | [`SurfaceSpec`] | - | - |
 //! | nominal model | `model.rs` | [`ModelSpec`] | [`NominalModel`](crate::NominalModel) | - |
-//! | controllers | `controller.rs` | [`ControllerSpec`] (in a [`ControllerSetup`]) | [`BareController`] (in an [`AnyController`]) | [`Controller`](crate::Controller) |
+//! | controllers | `controller.rs` | [`ControllerSpec`] | [`BareController`] | [`Controller`](crate::Controller) |
+//! | the setup around one | `setup.rs` | [`ControllerSetup`] (with its precision, [`Float`]) | [`AnyController`] (`any_controller.rs`), [`AnyFloat`] | [`Controller`](crate::Controller) |
 //!
 //! The members of a family are one table, a `family!` invocation: each
 //! entry declares the variant of the spec (its fields, their docs and
@@ -82,7 +83,7 @@ macro_rules! family {
         $(#[$any_meta])*
         ///
         /// In the precision `T` ([`Real`](crate::Real)): `f64` by default,
-        /// `f32` as on a microcontroller ([`build_as`](Self::build_as)).
+        /// `f32` as on a microcontroller (the spec's `build_as`).
         #[allow(clippy::large_enum_variant)] // as the spec's
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub enum $Any<T: crate::Real = f64> {
@@ -162,6 +163,7 @@ macro_rules! family {
     };
 }
 
+pub mod any_controller;
 pub mod controller;
 pub mod defaults;
 pub mod designed;
@@ -171,13 +173,12 @@ pub mod observer;
 pub mod reaching;
 pub mod second_order;
 pub mod setpoint;
+pub mod setup;
 pub mod surface;
 pub mod switching;
 
-pub use controller::{
-    AnyController, AnyFloat, BareController, ControllerSetup, ControllerSpec, EncoderSensor, Float,
-    ZnMethod,
-};
+pub use any_controller::AnyController;
+pub use controller::{BareController, ControllerSpec, ZnMethod};
 pub use designed::Designed;
 pub use estimator::{AnyEstimator, EstimatorSpec};
 pub use model::ModelSpec;
@@ -185,6 +186,7 @@ pub use observer::{AnyObserver, ObserverSpec, SupervisionSpec};
 pub use reaching::{AnyReaching, ReachingSpec};
 pub use second_order::{SecondOrderLaw, SecondOrderSpec};
 pub use setpoint::ShaperSpec;
+pub use setup::{AnyFloat, ControllerSetup, EncoderSensor, Float};
 pub use surface::SurfaceSpec;
 pub use switching::{AnySwitching, SwitchingSpec};
 
