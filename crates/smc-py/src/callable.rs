@@ -4,15 +4,24 @@
 //! the interpreter for the run) and nowhere else: it has no plain-data form,
 //! so JSON, pickling, the Monte Carlo, sweeps, executor shards and the
 //! firmware export refuse a controller that holds one, naming `reaching`.
+//! Here too is what a controller object steps ([`Stepper`]): the controller
+//! of its plain data, or one with such a law.
 
 use std::sync::{Arc, Mutex};
 
 use pyo3::prelude::*;
 use smc_core::formula::CHECK_GRID;
 use smc_core::spec::{AnyEstimator, AnySwitching};
-use smc_core::{Controller as CoreController, ReachingLaw, ReachingTerm, SecondOrderSmc, Smc};
+use smc_core::{
+    Controller as CoreController, Measurement, ReachingLaw, ReachingTerm, Reference,
+    SecondOrderSmc, Smc,
+};
 
-use crate::convert::{type_error, value_error};
+use motor_plant::controllers::{ControllerSetup, ControllerSpec};
+use smc_core::Discretisation;
+use smc_core::spec::AnyFloat;
+
+use crate::convert::{param_err, type_error, value_error};
 
 /// A reaching law `s' = -rate(s)` given as a Python callable `func(s) ->
 /// float` (`s` in the controller's units, the rate in units of `s` per
@@ -123,6 +132,11 @@ impl CallableRate {
     }
 }
 
+/// The refusal of a `with_*` method for a law given as a Python callable.
+pub const CALLABLE_BARE: &str = "`reaching`: a controller whose law is a Python callable steps \
+     in f64 without an encoder observer, set-point shaper or supervision (the slow path); write \
+     the law as smc.FormulaRate for those";
+
 /// The refusal of every path that needs a law as data.
 pub const UNPLAIN: &str = "`reaching`: a law given as a Python callable (CallableRate) has no \
      plain-data form; it runs in step() and smc.simulate only. Write it as smc.FormulaRate to \
@@ -196,6 +210,60 @@ pub enum CallableController {
 }
 
 impl CallableController {
+    /// `setup`'s controller with the reaching law `rate` in place of the
+    /// setup's: a `Reaching2Smc` or `SmcReaching`, explicit, in f64, with the
+    /// setup's estimator (the observer, shaper and supervision, which a
+    /// controller object with a callable law refuses to take, are not
+    /// read). `ValueError` naming `discretisation`, `reaching` or the
+    /// parameter that does not build.
+    pub fn build(setup: &ControllerSetup, rate: &CallableRate) -> PyResult<Self> {
+        if setup.controller.discretisation() != Some(Discretisation::Explicit) {
+            return Err(value_error(
+                "`discretisation`: a law given as a Python callable runs in the explicit \
+                 discretisation only (its implicit step is not known)",
+            ));
+        }
+        let model = setup.model.model().map_err(param_err)?;
+        let (dt, u_max) = (setup.dt, setup.u_max);
+        let est = setup.estimator.build(dt).map_err(param_err)?;
+        let law = law_of(rate);
+        let ctrl = match (setup.controller, setup.controller.second_order()) {
+            (ControllerSpec::Reaching2Smc { .. }, Some(p)) => {
+                let w = p.switching(model.cn, dt).map_err(param_err)?;
+                Self::SecondOrder(smc_core::WithEstimator::new(
+                    smc_core::SecondOrderSmc::new(
+                        p.config(&model, dt, u_max).map_err(param_err)?,
+                        smc_core::ReachingTerm(law),
+                        w.build().map_err(param_err)?,
+                    )
+                    .map_err(param_err)?,
+                    est,
+                ))
+            }
+            (ControllerSpec::SmcReaching { lc, .. }, _) => {
+                Self::FirstOrder(smc_core::WithEstimator::new(
+                    smc_core::Smc::new(
+                        smc_core::SmcConfig {
+                            model,
+                            lc,
+                            dt,
+                            u_max,
+                        },
+                        law,
+                    )
+                    .map_err(param_err)?,
+                    est,
+                ))
+            }
+            _ => {
+                return Err(value_error(
+                    "`reaching`: a CallableRate is the law of Reaching2Smc or SmcReaching",
+                ));
+            }
+        };
+        Ok(ctrl)
+    }
+
     /// The callable's first error since the last call, if any.
     pub fn take_error(&self) -> Option<PyErr> {
         match self {
@@ -247,5 +315,53 @@ pub fn law_of(rate: &CallableRate) -> PyRate {
     PyRate {
         func: Arc::clone(&rate.func),
         error: Mutex::new(None),
+    }
+}
+
+/// What a controller object steps.
+// held inline as the specs are; one per Python object
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum Stepper {
+    /// Built from the plain-data setup.
+    Data(AnyFloat),
+    /// With a reaching law given as a Python callable.
+    Callable(CallableController),
+}
+
+impl CoreController<f64> for Stepper {
+    fn step(
+        &mut self,
+        reference: &Reference<f64>,
+        measurement: &Measurement<f64>,
+    ) -> smc_core::Output<f64> {
+        match self {
+            Stepper::Data(c) => c.step(reference, measurement),
+            Stepper::Callable(c) => c.step(reference, measurement),
+        }
+    }
+    fn applied(&mut self, u: f64) {
+        match self {
+            Stepper::Data(c) => c.applied(u),
+            Stepper::Callable(c) => c.applied(u),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            Stepper::Data(c) => c.reset(),
+            Stepper::Callable(c) => c.reset(),
+        }
+    }
+    fn dt(&self) -> f64 {
+        match self {
+            Stepper::Data(c) => c.dt(),
+            Stepper::Callable(c) => c.dt(),
+        }
+    }
+    fn u_max(&self) -> f64 {
+        match self {
+            Stepper::Data(c) => c.u_max(),
+            Stepper::Callable(c) => c.u_max(),
+        }
     }
 }

@@ -1,76 +1,20 @@
 //! The controllers, built from `motor_plant::controllers::ControllerSetup`
 //! exactly as the Rust simulation builds them.
 
-use motor_plant::ModelSpec;
-use motor_plant::controllers::{
-    ControllerSetup, ControllerSpec, EstimatorSpec, SurfaceSpec, ZnMethod,
-};
+use motor_plant::controllers::{ControllerSetup, ControllerSpec, ZnMethod};
 use pyo3::prelude::*;
+use smc_core::spec::Float;
 use smc_core::spec::defaults;
-use smc_core::spec::{AnyFloat, Float};
-use smc_core::{
-    Controller as CoreController, Discretisation, Measurement, RPM_PER_UNIT, Reference,
-};
+use smc_core::{Controller as CoreController, Measurement, RPM_PER_UNIT, Reference};
 
-use crate::callable::{CallableController, CallableRate};
+use crate::callable::{CallableController, CallableRate, Stepper};
+use crate::controller_args::{Common, LawArg, discretisation_arg, surface};
 use crate::convert::{param_err, value_error};
 use crate::data::{to_json, to_py};
 use crate::dynamics::Differentiator;
 use crate::family::py_family;
-use crate::laws::{NominalModel, ReachingLaw, SwitchingFunction};
-use motor_plant::controllers::ReachingSpec;
-
-/// The breakdown of one control step (pid-rs's `ControlOutput`): `u`,
-/// `u_eq`, `u_sw` in V; `s`, `s_dot` in controller units; `e` in krpm and
-/// `e_dot` in krpm/s (model units, as the controller sees them); `status`
-/// the bit set of `smc_core::Status` (1 saturated, 2 windup held, 4 fault,
-/// 8 estimated derivative, 16 started, 32 estimated speed, 64 coasting,
-/// 128 sensor fault).
-#[pyclass(module = "smc._native", frozen, get_all)]
-#[derive(Debug, Clone, Copy)]
-pub struct StepOutput {
-    /// Command, V.
-    pub u: f64,
-    /// Equivalent control, V.
-    pub u_eq: f64,
-    /// Switching control, V.
-    pub u_sw: f64,
-    /// Sliding variable.
-    pub s: f64,
-    /// Its derivative.
-    pub s_dot: f64,
-    /// Error, krpm.
-    pub e: f64,
-    /// Error derivative, krpm/s.
-    pub e_dot: f64,
-    /// Status bits.
-    pub status: u8,
-}
-
-impl From<smc_core::Output<f64>> for StepOutput {
-    fn from(o: smc_core::Output<f64>) -> Self {
-        StepOutput {
-            u: o.u,
-            u_eq: o.u_eq,
-            u_sw: o.u_sw,
-            s: o.s,
-            s_dot: o.s_dot,
-            e: o.e,
-            e_dot: o.e_dot,
-            status: o.status.0,
-        }
-    }
-}
-
-#[pymethods]
-impl StepOutput {
-    fn __repr__(&self) -> String {
-        format!(
-            "StepOutput(u={:?}, u_eq={:?}, u_sw={:?}, s={:?}, s_dot={:?}, e={:?}, e_dot={:?}, status={})",
-            self.u, self.u_eq, self.u_sw, self.s, self.s_dot, self.e, self.e_dot, self.status
-        )
-    }
-}
+use crate::laws::{NominalModel, SwitchingFunction};
+use crate::step_output::StepOutput;
 
 /// Base class of the controllers. Every controller runs at the fixed
 /// sample period `dt` (s) and limits its command to `u_max` (V);
@@ -91,17 +35,6 @@ pub struct Controller {
     ctrl: Stepper,
 }
 
-/// What a controller object steps.
-// held inline as the specs are; one per Python object
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone)]
-enum Stepper {
-    /// Built from the plain-data setup.
-    Data(AnyFloat),
-    /// With a reaching law given as a Python callable.
-    Callable(CallableController),
-}
-
 impl Controller {
     /// Validates and builds `setup` in its precision.
     pub fn build(setup: ControllerSetup) -> PyResult<Self> {
@@ -112,54 +45,11 @@ impl Controller {
     }
 
     /// `setup`'s controller with the reaching law `rate` in place of the
-    /// setup's (a `Reaching2Smc` or `SmcReaching`, explicit, in f64).
-    fn with_callable(setup: ControllerSetup, rate: &CallableRate) -> PyResult<Self> {
-        if setup.controller.discretisation() != Some(Discretisation::Explicit) {
-            return Err(value_error(
-                "`discretisation`: a law given as a Python callable runs in the explicit                  discretisation only (its implicit step is not known)",
-            ));
-        }
-        let model = setup.model.model().map_err(param_err)?;
-        let (dt, u_max) = (setup.dt, setup.u_max);
-        let est = setup.estimator.build(dt).map_err(param_err)?;
-        let law = crate::callable::law_of(rate);
-        let ctrl = match (setup.controller, setup.controller.second_order()) {
-            (ControllerSpec::Reaching2Smc { .. }, Some(p)) => {
-                let w = p.switching(model.cn, dt).map_err(param_err)?;
-                CallableController::SecondOrder(smc_core::WithEstimator::new(
-                    smc_core::SecondOrderSmc::new(
-                        p.config(&model, dt, u_max).map_err(param_err)?,
-                        smc_core::ReachingTerm(law),
-                        w.build().map_err(param_err)?,
-                    )
-                    .map_err(param_err)?,
-                    est,
-                ))
-            }
-            (ControllerSpec::SmcReaching { lc, .. }, _) => {
-                CallableController::FirstOrder(smc_core::WithEstimator::new(
-                    smc_core::Smc::new(
-                        smc_core::SmcConfig {
-                            model,
-                            lc,
-                            dt,
-                            u_max,
-                        },
-                        law,
-                    )
-                    .map_err(param_err)?,
-                    est,
-                ))
-            }
-            _ => {
-                return Err(value_error(
-                    "`reaching`: a CallableRate is the law of Reaching2Smc or SmcReaching",
-                ));
-            }
-        };
+    /// setup's ([`CallableController::build`]).
+    pub fn with_callable(setup: ControllerSetup, rate: &CallableRate) -> PyResult<Self> {
         Ok(Self {
+            ctrl: Stepper::Callable(CallableController::build(&setup, rate)?),
             setup,
-            ctrl: Stepper::Callable(ctrl),
         })
     }
 
@@ -178,7 +68,7 @@ impl Controller {
     fn to_extend(&self) -> PyResult<ControllerSetup> {
         match self.ctrl {
             Stepper::Data(_) => Ok(self.setup),
-            Stepper::Callable(_) => Err(value_error(CALLABLE_BARE)),
+            Stepper::Callable(_) => Err(value_error(crate::callable::CALLABLE_BARE)),
         }
     }
 
@@ -210,46 +100,6 @@ impl Controller {
     }
 }
 
-impl CoreController<f64> for Stepper {
-    fn step(
-        &mut self,
-        reference: &Reference<f64>,
-        measurement: &Measurement<f64>,
-    ) -> smc_core::Output<f64> {
-        match self {
-            Stepper::Data(c) => c.step(reference, measurement),
-            Stepper::Callable(c) => c.step(reference, measurement),
-        }
-    }
-    fn applied(&mut self, u: f64) {
-        match self {
-            Stepper::Data(c) => c.applied(u),
-            Stepper::Callable(c) => c.applied(u),
-        }
-    }
-    fn reset(&mut self) {
-        match self {
-            Stepper::Data(c) => c.reset(),
-            Stepper::Callable(c) => c.reset(),
-        }
-    }
-    fn dt(&self) -> f64 {
-        match self {
-            Stepper::Data(c) => c.dt(),
-            Stepper::Callable(c) => c.dt(),
-        }
-    }
-    fn u_max(&self) -> f64 {
-        match self {
-            Stepper::Data(c) => c.u_max(),
-            Stepper::Callable(c) => c.u_max(),
-        }
-    }
-}
-
-/// The refusal of `with_*` for a law given as a Python callable.
-const CALLABLE_BARE: &str = "`reaching`: a controller whose law is a Python callable steps      in f64 without an encoder observer, set-point shaper or supervision (the slow path); write      the law as smc.FormulaRate for those";
-
 /// `motor_plant::export::to_rust` of `setup` with the Python spelling of
 /// its arguments; every error a `ValueError` naming the parameter.
 pub fn export_rust(
@@ -266,123 +116,6 @@ pub fn export_rust(
     let float = Float::parse(float).map_err(param_err)?;
     let form = Form::parse(form).map_err(err)?;
     export::to_rust(setup, float, form, name).map_err(err)
-}
-
-/// The `discretisation` argument: `"explicit"` (the paper's) or
-/// `"implicit"` (backward Euler, docs/PAPER.md, section Discretisation).
-fn discretisation_arg(name: &str) -> PyResult<Discretisation> {
-    Discretisation::from_name(name).ok_or_else(|| {
-        value_error(format!(
-            "`discretisation` must be 'explicit' or 'implicit', not {name:?}"
-        ))
-    })
-}
-
-/// The parts every controller takes: nominal model, sample period, input
-/// limit and derivative estimator.
-struct Common<'a, 'py> {
-    model: Option<PyRef<'py, NominalModel>>,
-    dt: Option<f64>,
-    u_max: Option<f64>,
-    estimator: Option<PyRef<'a, Differentiator>>,
-    /// A reaching law given as a Python callable, in place of the spec's.
-    law: Option<CallableRate>,
-}
-
-/// The `reaching` argument: a law as data, a `CallableRate`, or any
-/// Python callable `rate(s) -> float` (made a `CallableRate`).
-#[derive(FromPyObject)]
-pub enum LawArg<'py> {
-    /// A shipped or formula law.
-    Data(PyRef<'py, ReachingLaw>),
-    /// A `CallableRate`.
-    Callable(PyRef<'py, CallableRate>),
-    /// Any other object, which must be callable.
-    Other(Bound<'py, PyAny>),
-}
-
-impl LawArg<'_> {
-    /// The spec of a law as data; for a callable one, a power rate that
-    /// does not build (NaN gain), so that no path can run it in place of
-    /// the callable unseen.
-    fn spec(&self) -> ReachingSpec {
-        match self {
-            LawArg::Data(l) => l.spec,
-            LawArg::Callable(_) | LawArg::Other(_) => ReachingSpec::PowerRate {
-                k: f64::NAN,
-                alpha: f64::NAN,
-            },
-        }
-    }
-    /// The callable law, if this is one (checked as `CallableRate` checks
-    /// it).
-    fn callable(&self) -> PyResult<Option<CallableRate>> {
-        Ok(match self {
-            LawArg::Data(_) => None,
-            LawArg::Callable(c) => Some((**c).clone()),
-            LawArg::Other(f) => {
-                // the package's own objects (a switching function is callable
-                // too) are never a law given as a callable by accident
-                let module = f
-                    .get_type()
-                    .module()
-                    .map(|m| m.to_string())
-                    .unwrap_or_default();
-                if module == "smc._native" {
-                    return Err(crate::convert::type_error(format!(
-                        "`reaching` must be a reaching law (a ReachingLaw, a CallableRate or a \
-                         function rate(s) -> float), not {}",
-                        crate::convert::type_name(f)
-                    )));
-                }
-                Some(CallableRate::checked(f.clone(), None)?)
-            }
-        })
-    }
-}
-
-impl Common<'_, '_> {
-    fn setup(self, controller: ControllerSpec) -> PyResult<Controller> {
-        let mut setup = ControllerSetup::new(controller);
-        if let Some(m) = self.model {
-            setup.model = m.spec;
-        } else {
-            setup.model = ModelSpec::Paper;
-        }
-        if let Some(dt) = self.dt {
-            setup.dt = dt;
-        }
-        if let Some(u_max) = self.u_max {
-            setup.u_max = u_max;
-        }
-        if let Some(est) = self.estimator {
-            crate::convert::positive("dt", setup.dt)?;
-            setup.estimator = est.estimator_spec(setup.dt)?;
-        } else {
-            setup.estimator = EstimatorSpec::default();
-        }
-        match &self.law {
-            None => Controller::build(setup),
-            Some(law) => Controller::with_callable(setup, law),
-        }
-    }
-}
-
-fn surface(
-    kp: Option<f64>,
-    ki: Option<f64>,
-    kd: Option<f64>,
-    beta: Option<f64>,
-    on_surface: bool,
-) -> SurfaceSpec {
-    let d = SurfaceSpec::default();
-    SurfaceSpec {
-        kp: kp.unwrap_or(d.kp),
-        ki: ki.unwrap_or(d.ki),
-        kd: kd.unwrap_or(d.kd),
-        beta: beta.unwrap_or(d.beta),
-        on_surface,
-    }
 }
 
 py_family! {

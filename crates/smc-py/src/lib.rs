@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod callable;
+mod controller_args;
 mod controllers;
 mod convert;
 mod data;
@@ -13,6 +14,7 @@ mod observers;
 mod paper;
 mod signals;
 mod sim;
+mod step_output;
 mod tools;
 
 use pyo3::prelude::*;
@@ -70,7 +72,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // encoder observers
     observers::register_observers(m)?;
     // controllers
-    m.add_class::<controllers::StepOutput>()?;
+    m.add_class::<step_output::StepOutput>()?;
     controllers::register_controllers(m)?;
     // simulation
     m.add_class::<sim::Scenario>()?;

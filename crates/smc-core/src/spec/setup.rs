@@ -280,7 +280,8 @@ impl ControllerSetup {
         if self.float != Float::F64 {
             return Err(Error::Inconsistent {
                 name: "float",
-                why: "the setup is f32: this path builds f64 controllers only (build_any                       builds either)",
+                why: "the setup is f32: this path builds f64 controllers only (build_any \
+                      builds either)",
             });
         }
         self.build_as::<f64>()
