@@ -14,7 +14,8 @@ use crate::callable::CallableRate;
 use crate::controllers::Controller;
 use crate::convert::value_error;
 use crate::dynamics::Differentiator;
-use crate::laws::{NominalModel, ReachingLaw};
+use crate::laws::ReachingLaw;
+use crate::models::NominalModel;
 
 /// The `discretisation` argument: `"explicit"` (the paper's) or
 /// `"implicit"` (backward Euler, docs/PAPER.md, section Discretisation).

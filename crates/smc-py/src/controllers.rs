@@ -13,7 +13,8 @@ use crate::convert::{param_err, value_error};
 use crate::data::{to_json, to_py};
 use crate::dynamics::Differentiator;
 use crate::family::py_family;
-use crate::laws::{NominalModel, SwitchingFunction};
+use crate::laws::SwitchingFunction;
+use crate::models::NominalModel;
 use crate::step_output::StepOutput;
 
 /// Base class of the controllers. Every controller runs at the fixed

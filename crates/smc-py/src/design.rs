@@ -19,7 +19,7 @@ use smc_core::{Fopdt as CoreFopdt, RPM_PER_UNIT};
 
 use crate::controllers::controller_object;
 use crate::convert::{finite, param_err, type_error, value_error};
-use crate::laws::{Fopdt, NominalModel};
+use crate::models::{Fopdt, NominalModel};
 
 /// A relative uncertainty: one fraction for `An`, `Bn`, `Cn`, or a
 /// triple `(an, bn, cn)`.

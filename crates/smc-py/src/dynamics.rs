@@ -14,7 +14,7 @@ use smc_core::{Fopdt as CoreFopdtModel, RPM_PER_UNIT};
 
 use crate::convert::{param_err, positive, u32_arg, value_error, vec_arg};
 use crate::family::{FamilyBase, py_family};
-use crate::laws::NominalModel;
+use crate::models::NominalModel;
 
 // ---------------------------------------------------------------------------
 // Differentiators

@@ -10,11 +10,13 @@ mod dynamics;
 mod family;
 mod laws;
 mod mc;
+mod models;
 mod observers;
 mod paper;
 mod signals;
 mod sim;
 mod step_output;
+mod surfaces;
 mod tools;
 
 use pyo3::prelude::*;
@@ -57,10 +59,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<callable::CallableRate>()?;
     // not in `__all__`: the families as the package and its tests see them
     m.setattr("_FAMILIES", laws::families(m.py())?)?;
-    m.add_class::<laws::LinearSurface>()?;
-    m.add_class::<laws::PidSurface>()?;
-    m.add_class::<laws::NominalModel>()?;
-    m.add_class::<laws::Fopdt>()?;
+    m.add_class::<surfaces::LinearSurface>()?;
+    m.add_class::<surfaces::PidSurface>()?;
+    m.add_class::<models::NominalModel>()?;
+    m.add_class::<models::Fopdt>()?;
     // signals
     signals::register_references(m)?;
     signals::register_disturbances(m)?;

@@ -11,7 +11,7 @@ use smc_core::{Design, RPM_PER_UNIT};
 use crate::convert::{int_in, param_err, positive, value_error};
 use crate::data::repr_of;
 use crate::family::py_family;
-use crate::laws::NominalModel;
+use crate::models::NominalModel;
 
 /// Base class of the encoder observers: they take the raw count of an
 /// encoder's hardware counter (wrapping) once per sample and estimate the

@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{float_arg, ident_err, metric_err, vec_arg};
-use crate::laws::{Fopdt, NominalModel};
+use crate::models::{Fopdt, NominalModel};
 
 fn arr(name: &str, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     vec_arg(name, x, 0)
