@@ -150,6 +150,31 @@ pub fn signed_pow<T: Real>(x: T, p: T) -> T {
     sign(x) * x.abs().powf(p)
 }
 
+/// `sqrt(x)` as a control step takes it: the platform's square root, but
+/// in `f32` on a target without an operating system this crate's
+/// `crate::math::sqrt_f32` (the same bits, in 36 instructions with the call on a
+/// Cortex-M4F where the `libm` crate's `sqrtf` takes 51). Correctly
+/// rounded either way.
+#[inline(always)]
+pub(crate) fn sqrt<T: Real>(x: T) -> T {
+    x.sqrt_step()
+}
+
+/// The `f32` square root of [`sqrt`]: `crate::math::sqrt_f32` on a
+/// target without an operating system; elsewhere the platform's (one
+/// instruction on x86-64, four times faster than the routine there).
+#[inline(always)]
+pub(crate) fn sqrt_f32_step(x: f32) -> f32 {
+    #[cfg(target_os = "none")]
+    {
+        crate::math::sqrt_f32(x)
+    }
+    #[cfg(not(target_os = "none"))]
+    {
+        Float::sqrt(x)
+    }
+}
+
 /// Clamps `x` to `[-limit, limit]`; `limit` must be non-negative. NaN stays NaN
 /// (callers check finiteness separately). `Float::max` alone would not keep
 /// it: `NaN.max(-limit)` is `-limit`, which made `Saturation` map a NaN

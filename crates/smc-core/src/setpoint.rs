@@ -56,7 +56,7 @@
 use crate::controller::{Controller, Measurement, Output, Reference};
 use crate::design::Design;
 use crate::error::{Error, Result, check};
-use crate::real::{Real, clamp_sym, sign};
+use crate::real::{Real, clamp_sym, sign, sqrt};
 
 /// A rate- and acceleration-limited trajectory to a set point (see the
 /// [module docs](self)).
@@ -176,7 +176,7 @@ impl<T: Real> Shaper<T> {
         // `n` whole braking samples, `n = floor(sqrt(1/4 + 2x) - 1/2)`,
         // `x = dist / (a h^2)` (the root taken without cancellation)
         let x = dist / (a * h * h);
-        let n = (T::c(2.0) * x / ((T::c(0.25) + T::c(2.0) * x).sqrt() + T::c(0.5))).floor();
+        let n = (T::c(2.0) * x / (sqrt(T::c(0.25) + T::c(2.0) * x) + T::c(0.5))).floor();
         let n1 = n + T::one();
         let braking = (dist / (h * n1) + a * h * n / T::c(2.0)).min(a * h * n1);
         let aim = sign(e) * braking.min(self.v_max);

@@ -6,7 +6,7 @@ use super::*;
 
 /// The constructor bodies of one precision, and its dispatch.
 macro_rules! constructors {
-    ($t:ty, $exp:path, $exp_m1:path) => {
+    ($t:ty, $exp:path, $exp_m1:path, $sqrt:path) => {
         impl dispatch::PerPrecision for $t {
             fn nominal_model(an: $t, bn: $t, cn: $t) -> Result<NominalModel<$t>> {
                 NominalModel::<$t>::new_const(an, bn, cn)
@@ -70,6 +70,10 @@ macro_rules! constructors {
             }
             fn supervisor(limits: Limits<$t>, encoder: Encoder) -> Result<Supervisor<$t>> {
                 Supervisor::<$t>::new_const(limits, encoder)
+            }
+            #[inline(always)]
+            fn sqrt_step(self) -> $t {
+                $sqrt(self)
             }
         }
 
@@ -588,5 +592,15 @@ macro_rules! constructors {
     };
 }
 
-constructors!(f32, crate::math::exp_f32, crate::math::exp_m1_f32);
-constructors!(f64, crate::math::exp, crate::math::exp_m1);
+constructors!(
+    f32,
+    crate::math::exp_f32,
+    crate::math::exp_m1_f32,
+    crate::real::sqrt_f32_step
+);
+constructors!(
+    f64,
+    crate::math::exp,
+    crate::math::exp_m1,
+    num_traits::Float::sqrt
+);

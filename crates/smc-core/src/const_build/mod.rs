@@ -201,6 +201,8 @@ pub(crate) mod dispatch {
         ) -> Result<Limits<Self>>;
         /// [`Supervisor::new`].
         fn supervisor(limits: Limits<Self>, encoder: Encoder) -> Result<Supervisor<Self>>;
+        /// The square root a step takes (`crate::real::sqrt`).
+        fn sqrt_step(self) -> Self;
     }
 }
 

@@ -41,7 +41,7 @@ use crate::error::{Result, check};
 use crate::model::NominalModel;
 use crate::reaching::Discretisation;
 use crate::reaching::implicit::ImplicitSuperTwisting;
-use crate::real::{Real, sign};
+use crate::real::{Real, sign, sqrt};
 use crate::surface::linear::LinearSurfaceState;
 use crate::surface::{LinearSurface, SlidingSurface, Windup};
 
@@ -220,7 +220,7 @@ impl<T: Real> SuperTwisting<T> {
             // constant-0.5 `powf` into `sqrt` in release builds only, which
             // would make debug and release results differ in the last bit.
             Discretisation::Explicit => (
-                self.k1 * sign(s) * s.abs().sqrt() + next.v,
+                self.k1 * sign(s) * sqrt(s.abs()) + next.v,
                 next.v + self.plant.dt * self.k2 * sign(s),
             ),
             Discretisation::Implicit => {
@@ -284,7 +284,7 @@ impl<T: Real> Controller<T> for SuperTwisting<T> {
             let (s, _, u_eq) = self.parts(&self.state, &inp);
             let rate = (self.state.last_u - u_eq) * self.plant.model.cn;
             let v = match self.discretisation {
-                Discretisation::Explicit => rate - self.k1 * sign(s) * s.abs().sqrt(),
+                Discretisation::Explicit => rate - self.k1 * sign(s) * sqrt(s.abs()),
                 Discretisation::Implicit => self.implicit_law().v_for_rate(s, rate, self.plant.dt),
             };
             if v.is_finite() {

@@ -23,7 +23,7 @@
 
 use super::DerivativeEstimator;
 use crate::error::{Error, Result, check};
-use crate::real::{Real, sign};
+use crate::real::{Real, sign, sqrt};
 
 /// Default `lambda1` (gain of the square-root term), Levant 1998.
 pub const LAMBDA1: f64 = 1.5;
@@ -150,7 +150,7 @@ impl<T: Real> DerivativeEstimator<T> for Levant<T> {
         for _ in 0..self.substeps {
             let sigma = z0 - y;
             let sg = sign(sigma);
-            let dz0 = -self.k1 * sigma.abs().sqrt() * sg + z1;
+            let dz0 = -self.k1 * sqrt(sigma.abs()) * sg + z1;
             let dz1 = -self.k0 * sg;
             z0 = z0 + self.h * dz0;
             z1 = z1 + self.h * dz1;

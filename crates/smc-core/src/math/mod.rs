@@ -38,8 +38,12 @@ use core::ops::{Add, Mul};
 
 mod cbrt;
 pub mod exp;
+#[cfg(any(test, target_os = "none"))]
+mod sqrt;
 pub use cbrt::cbrt;
 pub use exp::{exp, exp_f32, exp_m1, exp_m1_f32};
+#[cfg(target_os = "none")]
+pub(crate) use sqrt::sqrt_f32;
 
 use crate::real::Real;
 

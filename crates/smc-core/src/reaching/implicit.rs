@@ -68,7 +68,7 @@
 
 use super::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
 use crate::error::{Result, check};
-use crate::real::{Real, sign};
+use crate::real::{Real, sign, sqrt};
 use crate::switching::Sign;
 
 /// The Newton iterations of the power rate law's implicit step at
@@ -152,13 +152,13 @@ impl<T: Real> ImplicitRate<T> for PowerRate<T> {
 /// form without cancellation, `2 a / (hk + sqrt(hk^2 + 4 a))`.
 #[inline(always)]
 fn half_root<T: Real>(a: T, hk: T) -> T {
-    let root = (hk * hk + T::c(4.0) * a).sqrt();
+    let root = sqrt(hk * hk + T::c(4.0) * a);
     if root.is_finite() {
         T::c(2.0) * a / (hk + root)
     } else {
         // |s| or h k beyond 1e154: the root's asymptote, the
         // smaller of its two upper bounds
-        a.sqrt().min(a / hk)
+        sqrt(a).min(a / hk)
     }
 }
 
@@ -403,7 +403,7 @@ impl<T: Real> ImplicitSuperTwisting<T> {
     #[inline]
     pub fn v_for_rate(&self, s: T, rate: T, h: T) -> T {
         let s_end = s - h * rate;
-        rate - sign(s_end) * (self.k1 * s_end.abs().sqrt() + h * self.k2)
+        rate - sign(s_end) * (self.k1 * sqrt(s_end.abs()) + h * self.k2)
     }
 }
 

@@ -2,7 +2,7 @@
 
 use super::ReachingLaw;
 use crate::error::Result;
-use crate::real::{Real, sign, signed_pow};
+use crate::real::{Real, sign, signed_pow, sqrt};
 
 /// `rate(s) = k |s|^alpha sign(s)`, `k > 0`, `0 < alpha < 1` (Eq. 21, after
 /// Gao & Hung 1993): fast far from the surface, slowing near it, and
@@ -49,7 +49,7 @@ impl<T: Real> ReachingLaw<T> for PowerRate<T> {
     #[inline(always)]
     fn rate(&self, s: T) -> T {
         if self.half {
-            self.k * (sign(s) * s.abs().sqrt())
+            self.k * (sign(s) * sqrt(s.abs()))
         } else {
             self.k * signed_pow(s, self.alpha)
         }

@@ -3,7 +3,7 @@
 
 use super::ReachingLaw;
 use crate::error::Result;
-use crate::real::{Real, sign};
+use crate::real::{Real, sign, sqrt};
 
 /// `rate(s) = k sqrt(|s|) sign(s)`, `k > 0`: [`PowerRate`](super::PowerRate)
 /// with its exponent fixed at the designed `alpha = 1/2` (Gao and Hung's
@@ -32,7 +32,7 @@ impl<T: Real> SqrtRate<T> {
 impl<T: Real> ReachingLaw<T> for SqrtRate<T> {
     #[inline(always)]
     fn rate(&self, s: T) -> T {
-        self.k * (sign(s) * s.abs().sqrt())
+        self.k * (sign(s) * sqrt(s.abs()))
     }
 }
 
