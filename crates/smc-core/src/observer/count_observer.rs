@@ -208,14 +208,15 @@ impl<T: Real, const N: usize> CountObserver<T, N> {
     }
 
     /// The predicted position's whole counts from the anchor (0 when not
-    /// finite or beyond `i32`).
+    /// finite or beyond `i32`): `floor` by [`crate::real::floor_i32`], the
+    /// same integer without the software `floor` of a Cortex-M4F.
     #[allow(clippy::needless_range_loop)]
     fn predicted_offset(&self) -> i32 {
         let mut s = self.g[0] * self.u;
         for j in 0..N {
             s = s + self.f[0][j] * self.x[j];
         }
-        s.floor().to_i32().unwrap_or(0)
+        crate::real::floor_i32(s).map_or(0, |(n, _)| n)
     }
 
     /// The whole step, for the tests (the observers step through
