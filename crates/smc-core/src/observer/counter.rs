@@ -115,7 +115,10 @@ impl Counter for Modulus {
     fn reduce(self, raw: u32) -> Option<u32> {
         if raw < self.0 { Some(raw) } else { None }
     }
-    #[inline]
+    // out of line, as `advance`: the other-modulus paths of the supervisor
+    // and the observers call them several times each, and one copy of
+    // each is smaller than the inlined ones
+    #[inline(never)]
     fn diff(self, a: u32, b: u32) -> i32 {
         let r = self.sub(a, b);
         // r in [0, N): below ceil(N/2) it is the difference, else r - N
@@ -135,7 +138,7 @@ impl Counter for Modulus {
             a.wrapping_add(self.0.wrapping_sub(b))
         }
     }
-    #[inline]
+    #[inline(never)]
     fn advance(self, a: u32, by: i32) -> u32 {
         let k = by.unsigned_abs().checked_rem(self.0).unwrap_or(0);
         if by < 0 {
