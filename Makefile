@@ -48,9 +48,12 @@ test-rust:
 	$(CARGO) test --workspace
 
 ## The core safety properties at 10,000 cases each (bounded finite output,
-## Lyapunov non-increase), in release mode.
+## Lyapunov non-increase), in release mode; and the firmware's own f32
+## square root against IEEE sqrt on all 2^32 inputs (about 26 s of
+## processor time).
 test-properties:
 	PROPTEST_CASES=10000 $(CARGO) test -p smc-core --release --test core_properties --test lyapunov_properties
+	$(CARGO) test -p smc-core --release --lib -- --ignored sqrt_every_f32
 
 doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps

@@ -151,11 +151,11 @@ mod tests {
     }
 
     /// Every `f32`, all 2^32 bit patterns, split over the machine's
-    /// threads: run it in release before any change to [`sqrt_f32`]
-    /// (`cargo test -p smc-core --release --lib -- --ignored sqrt_every_f32`;
+    /// threads, in release: `make test-properties` runs it (alone:
+    /// `cargo test -p smc-core --release --lib -- --ignored sqrt_every_f32`;
     /// about 26 s of processor time).
     #[test]
-    #[ignore = "every f32: about 26 s of processor time in release, run before changing sqrt_f32"]
+    #[ignore = "every f32: about 26 s of processor time in release; make test-properties runs it"]
     fn sqrt_every_f32() {
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as u64;
         let total = 1_u64 << 32;
