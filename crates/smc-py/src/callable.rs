@@ -142,6 +142,44 @@ pub const UNPLAIN: &str = "`reaching`: a law given as a Python callable (Callabl
      plain-data form; it runs in step() and smc.simulate only. Write it as smc.FormulaRate to \
      use JSON, pickling, the Monte Carlo, sweeps, executors or the export";
 
+/// The `Controller<f64>` of an enum whose variants each hold one, by
+/// dispatch to the variant's.
+macro_rules! dispatch_controller {
+    ($Enum:ident: $($V:ident),+) => {
+        impl CoreController<f64> for $Enum {
+            fn step(
+                &mut self,
+                reference: &Reference<f64>,
+                measurement: &Measurement<f64>,
+            ) -> smc_core::Output<f64> {
+                match self {
+                    $( $Enum::$V(c) => c.step(reference, measurement), )+
+                }
+            }
+            fn applied(&mut self, u: f64) {
+                match self {
+                    $( $Enum::$V(c) => c.applied(u), )+
+                }
+            }
+            fn reset(&mut self) {
+                match self {
+                    $( $Enum::$V(c) => c.reset(), )+
+                }
+            }
+            fn dt(&self) -> f64 {
+                match self {
+                    $( $Enum::$V(c) => c.dt(), )+
+                }
+            }
+            fn u_max(&self) -> f64 {
+                match self {
+                    $( $Enum::$V(c) => c.u_max(), )+
+                }
+            }
+        }
+    };
+}
+
 /// The law inside a controller: each `rate` a call into Python. An
 /// exception, or a result that is not a float, gives NaN (which the
 /// controller's fault policy turns into its fault output) and is kept for
@@ -273,42 +311,7 @@ impl CallableController {
     }
 }
 
-impl CoreController<f64> for CallableController {
-    fn step(
-        &mut self,
-        reference: &smc_core::Reference<f64>,
-        measurement: &smc_core::Measurement<f64>,
-    ) -> smc_core::Output<f64> {
-        match self {
-            CallableController::SecondOrder(c) => c.step(reference, measurement),
-            CallableController::FirstOrder(c) => c.step(reference, measurement),
-        }
-    }
-    fn applied(&mut self, u: f64) {
-        match self {
-            CallableController::SecondOrder(c) => c.applied(u),
-            CallableController::FirstOrder(c) => c.applied(u),
-        }
-    }
-    fn reset(&mut self) {
-        match self {
-            CallableController::SecondOrder(c) => c.reset(),
-            CallableController::FirstOrder(c) => c.reset(),
-        }
-    }
-    fn dt(&self) -> f64 {
-        match self {
-            CallableController::SecondOrder(c) => c.dt(),
-            CallableController::FirstOrder(c) => c.dt(),
-        }
-    }
-    fn u_max(&self) -> f64 {
-        match self {
-            CallableController::SecondOrder(c) => c.u_max(),
-            CallableController::FirstOrder(c) => c.u_max(),
-        }
-    }
-}
+dispatch_controller!(CallableController: SecondOrder, FirstOrder);
 
 /// The law of `rate` as the controller's.
 pub fn law_of(rate: &CallableRate) -> PyRate {
@@ -329,39 +332,4 @@ pub enum Stepper {
     Callable(CallableController),
 }
 
-impl CoreController<f64> for Stepper {
-    fn step(
-        &mut self,
-        reference: &Reference<f64>,
-        measurement: &Measurement<f64>,
-    ) -> smc_core::Output<f64> {
-        match self {
-            Stepper::Data(c) => c.step(reference, measurement),
-            Stepper::Callable(c) => c.step(reference, measurement),
-        }
-    }
-    fn applied(&mut self, u: f64) {
-        match self {
-            Stepper::Data(c) => c.applied(u),
-            Stepper::Callable(c) => c.applied(u),
-        }
-    }
-    fn reset(&mut self) {
-        match self {
-            Stepper::Data(c) => c.reset(),
-            Stepper::Callable(c) => c.reset(),
-        }
-    }
-    fn dt(&self) -> f64 {
-        match self {
-            Stepper::Data(c) => c.dt(),
-            Stepper::Callable(c) => c.dt(),
-        }
-    }
-    fn u_max(&self) -> f64 {
-        match self {
-            Stepper::Data(c) => c.u_max(),
-            Stepper::Callable(c) => c.u_max(),
-        }
-    }
-}
+dispatch_controller!(Stepper: Data, Callable);
