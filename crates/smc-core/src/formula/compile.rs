@@ -2,6 +2,7 @@
 //! [`Node`], a number that records each operation on the [`Tape`] instead
 //! of computing it.
 
+use super::exec::Exec;
 use super::{Fault, MAX_TEXT};
 use super::{FormulaError, Instr, MAX_CODE, MAX_PARAMS, Op, Params, Program, SLOTS};
 use core::cell::RefCell;
@@ -268,11 +269,43 @@ pub fn compile(text: &str, var: &str, params: &Params) -> Result<Program<f64>, F
         _ => return Err(FormulaError::whole(Fault::Constant)),
     };
     debug_assert!(b.params <= MAX_PARAMS);
+    // registers renumbered: the variable and the parameters, then the
+    // constants in the order they were met, then one per operation
+    let fixed = 1 + b.params + b.consts.count_ones() as usize;
+    let mut map = [0u8; SLOTS];
+    let mut init = [0.0; SLOTS];
+    let mut next_const = 1 + b.params;
+    let mut op_index = 0;
+    for (r, m) in map.iter_mut().enumerate().take(b.next) {
+        if r <= b.params {
+            *m = r as u8;
+            init[r] = b.init[r];
+        } else if b.consts & (1 << r) != 0 {
+            *m = next_const as u8;
+            init[next_const] = b.init[r];
+            next_const += 1;
+        } else {
+            *m = (fixed + op_index) as u8;
+            op_index += 1;
+        }
+    }
+    let at = |r: u8| map[usize::from(r) % SLOTS];
+    let mut code = b.code;
+    for ins in &mut code[..b.len] {
+        *ins = Instr {
+            op: ins.op,
+            a: at(ins.a),
+            b: at(ins.b),
+            dst: at(ins.dst),
+        };
+    }
+    let out = at(out);
     Ok(Program {
-        init: b.init,
-        code: b.code,
+        init,
+        code,
         len: b.len as u8,
         out,
         params: b.params as u8,
+        exec: Exec::new(&code[..b.len], fixed, out),
     })
 }

@@ -48,10 +48,12 @@
 //! `formula`.
 
 mod compile;
+mod exec;
 #[cfg(feature = "serde")]
 mod serde_impls;
 
 pub use compile::compile;
+pub use exec::Arith;
 
 use crate::real::{Real, clamp_sym, sign};
 use core::fmt;
@@ -72,6 +74,8 @@ pub const MAX_CODE: usize = 40;
 /// Registers of a compiled formula: the variable, the parameters, the
 /// constants and one per operation.
 pub const SLOTS: usize = 64;
+/// Registers of the file [`Program::eval_lanes`] evaluates on.
+pub const LANE_REGISTERS: usize = 16;
 
 /// Why a formula was refused. The span is the byte range of the text at
 /// fault (`0..0` where the fault is not in the text).
@@ -447,6 +451,15 @@ pub struct Instr {
 /// parameters), then the constants, then one per operation, which run in
 /// order; the result is register `out`. `Copy`, allocation-free, in `f32`
 /// or `f64`.
+///
+/// It runs in an evaluation form of its own, derived when it is compiled:
+/// groups of operations fused into one step (a multiply and an add, a
+/// product with a sign, the signed power `k |s|^p sign(s)`, `tanh` of a
+/// quotient...), each computed as the operations it stands for, so with
+/// their bits; and the registers of the values allocated by liveness, so
+/// that a file of 8 or 16 of them holds most laws. [`eval`](Self::eval)
+/// runs it on the smallest such file, [`eval_lanes`](Self::eval_lanes) on
+/// vectors of lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Program<T> {
     init: [T; SLOTS],
@@ -454,12 +467,56 @@ pub struct Program<T> {
     len: u8,
     out: u8,
     params: u8,
+    exec: exec::Exec,
 }
 
 impl<T: Real> Program<T> {
     /// `f(v)`.
     #[inline]
     pub fn eval(&self, v: T) -> T {
+        // the smallest register file that holds the program
+        let regs = self.exec.registers();
+        if regs <= 8 {
+            self.run::<8>(v)
+        } else if regs <= 16 {
+            self.run::<16>(v)
+        } else if regs <= 32 {
+            self.run::<32>(v)
+        } else {
+            self.run::<SLOTS>(v)
+        }
+    }
+
+    /// `f(v)` in the arithmetic `L`, a number (as [`eval`](Self::eval))
+    /// or a vector of lanes, each lane evaluated as `eval` would given
+    /// `L`'s operations, with `splat(x)` the `L` of each parameter and
+    /// constant `x`; `None` for a program of more than
+    /// [`LANE_REGISTERS`] registers (see [`registers`](Self::registers)).
+    /// Written for a wide `L`: one copy of each step's code, on a file of
+    /// [`LANE_REGISTERS`] registers.
+    #[inline(always)]
+    pub fn eval_lanes<L: Arith>(&self, v: L, splat: impl Fn(T) -> L) -> Option<L> {
+        if self.exec.registers() > LANE_REGISTERS {
+            return None;
+        }
+        let mut r: [L; LANE_REGISTERS] = core::array::from_fn(|i| splat(self.init[i % SLOTS]));
+        r[0] = v;
+        Some(self.exec.run_loop(&mut r))
+    }
+
+    /// `f(v)` on a file of `N` registers, at least the evaluation form's.
+    #[inline(always)]
+    fn run<const N: usize>(&self, v: T) -> T {
+        let mut r: [T; N] = core::array::from_fn(|i| self.init[i % SLOTS]);
+        r[0] = v;
+        self.exec.run(&mut r)
+    }
+
+    /// `f(v)` by the operations of [`code`](Self::code), one at a time on
+    /// the whole register file (the reference the evaluation form is
+    /// tested against).
+    #[cfg(test)]
+    pub(crate) fn eval_reference(&self, v: T) -> T {
         let mut r = self.init;
         r[0] = v;
         for ins in self.code() {
@@ -479,12 +536,24 @@ impl<T: Real> Program<T> {
             len: self.len,
             out: self.out,
             params: self.params,
+            exec: self.exec,
         }
     }
 
     /// How many operations run per evaluation.
     pub fn ops(&self) -> usize {
         usize::from(self.len)
+    }
+
+    /// How many steps of the evaluation form run per evaluation (at most
+    /// [`ops`](Self::ops): fused operations are one step).
+    pub fn steps(&self) -> usize {
+        self.exec.len()
+    }
+
+    /// How many registers the evaluation form uses.
+    pub fn registers(&self) -> usize {
+        self.exec.registers()
     }
 
     /// The operations, in the order they run.

@@ -280,3 +280,107 @@ fn every_listed_function_compiles() {
     let e = compile("erf(s)", "s", &Params::EMPTY).unwrap_err();
     assert_eq!(e.fault, Fault::UnknownFunction);
 }
+
+/// The evaluation form (fused steps, the accumulator, the allocated
+/// registers) gives the bits of the operations one at a time, in `f64`
+/// and `f32`, on formulas that take every fusion and none.
+#[test]
+fn the_evaluation_form_is_the_operations_bit_for_bit() {
+    let cases: &[(&str, &[(&str, f64)])] = &[
+        (ADAPTIVE, &[("k", 20.0), ("phi", 0.5), ("q", 1.0)]),
+        ("k*(sign(s)*abs(s)^alpha)", &[("k", 20.0), ("alpha", 0.3)]),
+        ("k*(sign(s)*sqrt(abs(s)))", &[("k", 20.0)]),
+        ("s/(abs(s) + d)", &[("d", 0.1)]),
+        ("s*s - 2*s*s + s*3 - 0.5*s*s*s", &[]),
+        (
+            "a*s + b*s^2 - (c*s - s*d)",
+            &[("a", 1.0), ("b", 2.0), ("c", 3.0), ("d", 4.0)],
+        ),
+        ("tanh(s/w) + tanh(s*w) + tanh(s)*w", &[("w", 0.7)]),
+        ("sign(s)*sign(s)*s + s*sign(s) + sign(s)*abs(s)", &[]),
+        ("abs(s)^2 + abs(s)^0.5*abs(s) + pow(abs(s), s)", &[]),
+        (
+            "min(s, 2) + max(s, -2)*exp(-abs(s)) + atan(s) + cbrt(s) + ln(1 + abs(s))",
+            &[],
+        ),
+        ("sat(s/0.1) - -s + sat(s)*s*s", &[]),
+        ("(s + 1)*(s - 1) - (s*s - 1) + s", &[]),
+    ];
+    for (expr, params) in cases {
+        let p = program(expr, params);
+        assert!(p.steps() <= p.ops(), "{expr}");
+        assert!(p.registers() <= SLOTS, "{expr}");
+        let p32 = p.cast::<f32>();
+        for s in points() {
+            assert_eq!(
+                p.eval(s).to_bits(),
+                p.eval_reference(s).to_bits(),
+                "{expr} at {s}"
+            );
+            let s = s as f32;
+            assert_eq!(
+                p32.eval(s).to_bits(),
+                p32.eval_reference(s).to_bits(),
+                "{expr} at {s}"
+            );
+        }
+        for s in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, 5e-324] {
+            let (a, b) = (p.eval(s), p.eval_reference(s));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "{expr} at {s}"
+            );
+        }
+    }
+    // the adaptive power rate: 11 operations in 4 steps on few registers
+    let p = program(ADAPTIVE, &[("k", 20.0), ("phi", 0.5), ("q", 1.0)]);
+    assert_eq!((p.ops(), p.steps()), (11, 4));
+    assert!(p.registers() <= 8, "{}", p.registers());
+    // a long formula still runs in the registers it has
+    let long: String = (0..MAX_CODE / 2).map(|i| format!("+s^{}", i + 2)).collect();
+    let p = program(&long[1..], &[]);
+    for s in points() {
+        assert_eq!(p.eval(s).to_bits(), p.eval_reference(s).to_bits(), "{s}");
+    }
+}
+
+/// The power rate law's formulas are one step each.
+#[test]
+fn the_power_rate_is_one_step() {
+    let p = program("k*(sign(s)*abs(s)^alpha)", &[("k", 20.0), ("alpha", 0.3)]);
+    assert_eq!((p.ops(), p.steps()), (5, 1));
+    let p = program("k*abs(s)^alpha*sign(s)", &[("k", 20.0), ("alpha", 0.3)]);
+    assert_eq!((p.ops(), p.steps()), (5, 1));
+    let p = program("abs(s)^alpha*sign(s)", &[("alpha", 0.3)]);
+    assert_eq!((p.ops(), p.steps()), (4, 1));
+}
+
+/// Four lanes, each the scalar arithmetic: the evaluation on lanes is
+/// `eval` lane by lane, bit for bit.
+#[derive(Clone, Copy)]
+struct Four([f64; 4]);
+
+impl Arith for Four {
+    fn apply(op: Op, a: Self, b: Self) -> Self {
+        Four(core::array::from_fn(|i| op.apply(a.0[i], b.0[i])))
+    }
+}
+
+#[test]
+fn lanes_evaluate_as_the_scalar_program() {
+    let p = program(ADAPTIVE, &[("k", 20.0), ("phi", 0.5), ("q", 1.0)]);
+    let xs: Vec<f64> = points().collect();
+    for ch in xs.chunks(4) {
+        let v = Four(core::array::from_fn(|i| ch.get(i).copied().unwrap_or(1.0)));
+        let got = p.eval_lanes(v, |x| Four([x; 4])).expect("few registers");
+        for (g, x) in got.0.iter().zip(v.0) {
+            assert_eq!(g.to_bits(), p.eval(x).to_bits(), "{x}");
+        }
+    }
+    // a program beyond the lanes' register file is refused
+    let long: String = (0..MAX_CODE / 2).map(|i| format!("+s*{}", i + 2)).collect();
+    let big = program(&long[1..], &[]);
+    if big.registers() > LANE_REGISTERS {
+        assert!(big.eval_lanes(Four([1.0; 4]), |x| Four([x; 4])).is_none());
+    }
+}
