@@ -122,9 +122,9 @@ fn the_batched_engine_runs_the_formula_as_the_scalar_path() {
         let LaneOutcome::Done { metrics, .. } = o else {
             panic!("lane {o:?}");
         };
-        // the law lane by lane is the scalar law's; the rest of the lane
-        // (the vector tanh of the switching) agrees within the engine's
-        // bound (batch_agreement.rs)
+        // the law on the vectors (its tanh and power the lane-wise ones)
+        // and the rest of the lane (the vector tanh of the switching) agree
+        // within the engine's bound (batch_agreement.rs)
         for (g, w) in metrics.iter().zip(want) {
             let same = g == &w || (g.is_nan() && w.is_nan());
             assert!(same || (g - w).abs() <= 1e-9 * w.abs(), "{g} vs {w}");

@@ -417,6 +417,27 @@ pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [Lane
     }
 }
 
+/// `beta rate(s)` of a law written as a formula: its program run once for
+/// the eight lanes, each operation on the vector (`super::formula`), or
+/// lane by lane by the scalar program where it needs more registers than
+/// the vector evaluation has.
+#[derive(Clone, Copy)]
+struct FormulaTerm<'a> {
+    program: &'a smc_core::formula::Program<f64>,
+    beta: f64,
+}
+
+impl TermFn for FormulaTerm<'_> {
+    #[inline(always)]
+    fn term(&self, s: V, _sd: V) -> V {
+        let p = self.program;
+        let rate = p
+            .eval_lanes(s, V::splat)
+            .unwrap_or_else(|| V(s.0.map(|x| p.eval(x))));
+        c(self.beta) * rate
+    }
+}
+
 /// Any term, chosen by a branch.
 #[derive(Clone, Copy)]
 struct AnyTerm {
@@ -438,7 +459,10 @@ impl TermFn for AnyTerm {
                 ImplicitPowTerm::new(beta, k, hk, alpha).term(s, sd)
             }
             Term::Measured => MeasuredTerm { beta }.term(s, sd),
-            Term::Formula(ref p) => c(beta) * V(s.0.map(|x| p.eval(x))),
+            // the program once for the eight lanes, each operation on the
+            // vector (`super::formula`); lane by lane where it needs more
+            // registers than the vector evaluation has
+            Term::Formula(ref program) => FormulaTerm { program, beta }.term(s, sd),
         }
     }
 }

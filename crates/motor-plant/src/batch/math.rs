@@ -332,6 +332,22 @@ fn exp_dd<L: Lane>(h: L, l: L) -> L {
     L::select(h.lt(c(-745.2)), c(0.0), out)
 }
 
+/// `e^x`, lane-wise, for `x` in `[-708, 709.7]` (normal results; within
+/// 2 ulp of the platform's `exp` there, tested), from the double-double
+/// exponential of [`pow_pos`]; NaN for NaN.
+#[inline(always)]
+pub fn exp<L: Lane>(x: L) -> L {
+    L::select(x.is_nan(), x, exp_dd(x, c(0.0)))
+}
+
+/// `ln x`, lane-wise, for a normal positive finite `x` (within 1 ulp of
+/// the platform's `ln` there, tested): the head of the double-double
+/// logarithm of [`pow_pos`]; meaningless elsewhere.
+#[inline(always)]
+pub fn ln_normal<L: Lane>(x: L) -> L {
+    ln_dd(x).0
+}
+
 /// `x^p` for `x >= 0` (or inf) and `p` in `(0, 1)`, lane-wise (see the
 /// module docs for its error bound): 0 at 0, inf at inf, NaN for NaN or a
 /// negative `x`.
@@ -494,6 +510,39 @@ mod tests {
                 assert_eq!(g.to_bits(), tanh::<f64>(*x).to_bits());
             }
         }
+    }
+
+    #[test]
+    fn exp_and_ln_within_their_bounds() {
+        let mut rng = Rng::new(13);
+        let mut xs: Vec<f64> = points(-1074, 10)
+            .into_iter()
+            .filter(|x| x.abs() <= 708.0)
+            .collect();
+        xs.extend((0..500_000).map(|_| rng.uniform(-708.0, 709.7)));
+        xs.extend((0..500_000).map(|_| rng.uniform(-2.0, 2.0)));
+        xs.extend([-708.0, 709.7, 0.0, -0.0, 1.0, -1.0]);
+        let (d, x) = worst(exp::<f64>, f64::exp, &xs);
+        println!("exp: worst {d} ulp at {x:e} over {} points", xs.len());
+        assert!(d <= 2, "exp({x:e}): {d} ulp");
+        assert!(exp::<f64>(f64::NAN).is_nan());
+        let mut ys: Vec<f64> = points(-1022, 1024)
+            .into_iter()
+            .filter(|x| x.is_finite() && *x >= f64::MIN_POSITIVE)
+            .collect();
+        ys.extend((0..500_000).map(|_| rng.uniform(0.5, 2.0)));
+        ys.extend((0..500_000).map(|_| 10f64.powf(rng.uniform(-300.0, 300.0))));
+        ys.extend([
+            1.0,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            1.0 + f64::EPSILON,
+            1.0 - f64::EPSILON / 2.0,
+        ]);
+        let (d, x) = worst(ln_normal::<f64>, f64::ln, &ys);
+        println!("ln: worst {d} ulp at {x:e} over {} points", ys.len());
+        assert!(d <= 1, "ln({x:e}): {d} ulp");
+        assert_eq!(ln_normal::<f64>(1.0), 0.0);
     }
 
     #[test]

@@ -19,8 +19,13 @@
 //!   [`math::pow_pos`]; implicit (`smc_core::reaching::implicit`), `alpha
 //!   = 1/2` by the scalar step's closed form (its overflow fallback a
 //!   selection per lane), any other `alpha` by its fixed count of Newton
-//!   iterations with [`math::pow_pos`] for `powf`; another reaching law
-//!   (implicit or not) or an encoder observer is not covered;
+//!   iterations with [`math::pow_pos`] for `powf`; a reaching law written
+//!   as a formula (`smc_core::FormulaRate`, explicit), its program run
+//!   once per vector of eight lanes, each operation a vector operation
+//!   (the lane-wise `tanh`, `exp`, `ln` and power of [`math`] where every
+//!   lane is in their domain, within 1e-14 relative of the scalar law,
+//!   tested); another reaching law (implicit or not) or an encoder
+//!   observer is not covered;
 //! - the scenario: the nominal plant (any model, each run's coefficients
 //!   given by the caller, e.g. from the uncertainty draw), any reference
 //!   (evaluated once per sample for all lanes), ideal sensor with `y'`
@@ -180,9 +185,12 @@ enum Term {
     },
     /// Eker's `-beta s'`.
     Measured,
-    /// `beta rate(s)` of a law given as a formula, evaluated lane by lane
-    /// by the scalar law's own program (so bit for bit with the scalar
-    /// path).
+    /// `beta rate(s)` of a law given as a formula (explicit), its program
+    /// run once for the eight lanes of a vector, each operation a vector
+    /// operation (`formula`: the IEEE ones the scalar law's bits, `tanh`,
+    /// `exp`, `ln` and the power [`math`]'s lane-wise routines), or lane by
+    /// lane by the scalar program where it needs more registers than the
+    /// vector evaluation has.
     Formula(smc_core::formula::Program<f64>),
 }
 
@@ -510,6 +518,7 @@ pub enum LaneOutcome {
     NeedsScalar,
 }
 
+mod formula;
 mod kernel;
 
 /// The chattering of a recorded scalar run, as the Monte Carlo's row
