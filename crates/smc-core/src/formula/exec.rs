@@ -417,38 +417,11 @@ impl Exec {
 
     /// The value, on the register file `r` (the variable in register 0,
     /// the parameters and constants in theirs), of at least
-    /// [`registers`](Self::registers) registers.
+    /// [`registers`](Self::registers) registers. One dispatch per step, at
+    /// one site (eight sites written out, one per step of a short program,
+    /// were no faster and eight times the code).
     #[inline(always)]
     pub(crate) fn run<L: Arith, const N: usize>(&self, r: &mut [L; N]) -> L {
-        let len = usize::from(self.len).min(MAX_CODE);
-        // eight dispatches written out, each its own indirect branch: in a
-        // program of up to eight steps each goes to the same operation at
-        // every evaluation, which the predictor learns by its address
-        for chunk in self.steps[..len].chunks(8) {
-            macro_rules! step {
-                ($k:expr) => {
-                    if let Some(st) = chunk.get($k) {
-                        let v = st.kind.eval(st, r);
-                        r[usize::from(st.dst) % N] = v;
-                    }
-                };
-            }
-            step!(0);
-            step!(1);
-            step!(2);
-            step!(3);
-            step!(4);
-            step!(5);
-            step!(6);
-            step!(7);
-        }
-        r[usize::from(self.out) % N]
-    }
-
-    /// [`run`](Self::run) as a loop, one copy of the code of each kind of
-    /// step (for a wide `L`, whose operations are long).
-    #[inline(always)]
-    pub(crate) fn run_loop<L: Arith, const N: usize>(&self, r: &mut [L; N]) -> L {
         let len = usize::from(self.len).min(MAX_CODE);
         for st in &self.steps[..len] {
             let v = st.kind.eval(st, r);

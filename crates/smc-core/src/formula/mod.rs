@@ -492,8 +492,7 @@ impl<T: Real> Program<T> {
     /// `L`'s operations, with `splat(x)` the `L` of each parameter and
     /// constant `x`; `None` for a program of more than
     /// [`LANE_REGISTERS`] registers (see [`registers`](Self::registers)).
-    /// Written for a wide `L`: one copy of each step's code, on a file of
-    /// [`LANE_REGISTERS`] registers.
+    /// On a file of [`LANE_REGISTERS`] registers.
     #[inline(always)]
     pub fn eval_lanes<L: Arith>(&self, v: L, splat: impl Fn(T) -> L) -> Option<L> {
         if self.exec.registers() > LANE_REGISTERS {
@@ -501,13 +500,15 @@ impl<T: Real> Program<T> {
         }
         let mut r: [L; LANE_REGISTERS] = core::array::from_fn(|i| splat(self.init[i % SLOTS]));
         r[0] = v;
-        Some(self.exec.run_loop(&mut r))
+        Some(self.exec.run(&mut r))
     }
 
     /// `f(v)` on a file of `N` registers, at least the evaluation form's.
     #[inline(always)]
     fn run<const N: usize>(&self, v: T) -> T {
-        let mut r: [T; N] = core::array::from_fn(|i| self.init[i % SLOTS]);
+        // the first N registers of the program, copied as one block
+        let mut r: [T; N] = [T::zero(); N];
+        r.copy_from_slice(&self.init[..N.min(SLOTS)]);
         r[0] = v;
         self.exec.run(&mut r)
     }
