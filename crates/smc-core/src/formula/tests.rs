@@ -384,3 +384,72 @@ fn lanes_evaluate_as_the_scalar_program() {
         assert!(big.eval_lanes(Four([1.0; 4]), |x| Four([x; 4])).is_none());
     }
 }
+
+/// A random formula in `s` and the parameters `k1`, `k2` of at most `depth`
+/// levels, from the generator state `x`.
+fn random_formula(x: &mut u64, depth: u32) -> String {
+    let mut next = |n: u64| {
+        *x = x
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (*x >> 33) % n
+    };
+    if depth == 0 || next(5) == 0 {
+        return ["s", "s", "k1", "k2", "0.5", "2", "abs(s)", "sign(s)"][next(8) as usize].into();
+    }
+    let leaf = next(16);
+    let mut sub = || random_formula(x, depth - 1);
+    match leaf {
+        0 => format!("({} + {})", sub(), sub()),
+        1 => format!("({} - {})", sub(), sub()),
+        2 | 3 => format!("({} * {})", sub(), sub()),
+        4 => format!("({} / {})", sub(), sub()),
+        5 => format!("abs({})^{}", sub(), sub()),
+        6 => format!("sign({})", sub()),
+        7 => format!("abs({})", sub()),
+        8 => format!("tanh({})", sub()),
+        9 => format!("-{}", sub()),
+        10 => format!("sat({})", sub()),
+        11 => format!("min({}, {})", sub(), sub()),
+        12 => format!("sqrt(abs({}))", sub()),
+        13 => format!("({} * abs(s)^{} * sign(s))", sub(), sub()),
+        14 => format!("({} + {} * {})", sub(), sub(), sub()),
+        _ => format!("exp(-abs({}))", sub()),
+    }
+}
+
+/// The evaluation form of thousands of random formulas (sharing, fusion
+/// and register reuse in every combination) gives the bits of their
+/// operations one at a time.
+#[test]
+fn random_formulas_evaluate_as_their_operations() {
+    let mut x = 0x5eed_u64;
+    let xs: Vec<f64> = points().step_by(7).collect();
+    let (mut compiled, mut ops, mut steps) = (0, 0, 0);
+    for _ in 0..4000 {
+        let text = random_formula(&mut x, 4);
+        let given = [("k1", 0.7), ("k2", -1.3)];
+        let used: Vec<(&str, f64)> = given
+            .into_iter()
+            .filter(|(n, _)| text.contains(n))
+            .collect();
+        let Ok(p) = compile(&text, "s", &Params::new(&used).unwrap()) else {
+            continue;
+        };
+        compiled += 1;
+        assert!(p.steps() <= p.ops() && p.registers() <= SLOTS, "{text}");
+        ops += p.ops();
+        steps += p.steps();
+        for &s in &xs {
+            let (g, w) = (p.eval(s), p.eval_reference(s));
+            assert!(
+                g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()),
+                "{text} at {s}: {g} vs {w}"
+            );
+        }
+    }
+    assert!(compiled > 1000, "{compiled}");
+    // fused: fewer steps than operations
+    println!("{compiled} formulas, {ops} operations in {steps} steps");
+    assert!(steps * 10 < ops * 9, "{ops} operations in {steps} steps");
+}
