@@ -132,17 +132,11 @@ impl<T: Real> ReachingLaw<T> for Adaptive {
 
 /// The paper's 2-SMC set-up with the adaptive power rate as a formula.
 fn adaptive_setup() -> motor_plant::ControllerSetup {
-    use smc_core::spec::{ControllerSpec, ReachingSpec, SurfaceSpec, defaults};
+    use smc_core::spec::{ControllerSpec, ReachingSpec};
     let params = [("k", 20.0), ("phi", 0.5), ("q", 1.0)];
-    motor_plant::ControllerSetup::new(ControllerSpec::Reaching2Smc {
-        surface: SurfaceSpec::default(),
-        lambda1: defaults::lambda1(),
-        ks: defaults::ks(),
-        switching: defaults::tanh(),
-        reaching: ReachingSpec::formula(ADAPTIVE, &params).expect("the formula is valid"),
-        bumpless: true,
-        discretisation: smc_core::Discretisation::Explicit,
-    })
+    motor_plant::ControllerSetup::new(ControllerSpec::reaching_2smc(
+        ReachingSpec::formula(ADAPTIVE, &params).expect("the formula is valid"),
+    ))
 }
 
 /// Benchmarks `f` of `subject` (behind `black_box`) on the replayed

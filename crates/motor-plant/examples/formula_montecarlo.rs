@@ -15,25 +15,15 @@
 use std::time::Instant;
 
 use motor_plant::batch::{BatchSetup, LaneOutcome, MetricOptions, lane_plant, scalar_metrics};
-use motor_plant::controllers::{ReachingSpec, SurfaceSpec};
+use motor_plant::controllers::ReachingSpec;
 use motor_plant::uncertainty::UncertaintySpec;
 use motor_plant::{ControllerSetup, ControllerSpec, Scenario, simulate};
-use smc_core::Discretisation;
-use smc_core::spec::defaults;
 
 const ADAPTIVE: &str = "k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s";
 
 fn formula_setup(expr: &str, params: &[(&str, f64)]) -> ControllerSetup {
     let reaching = ReachingSpec::formula(expr, params).expect("valid");
-    ControllerSetup::new(ControllerSpec::Reaching2Smc {
-        surface: SurfaceSpec::default(),
-        lambda1: defaults::lambda1(),
-        ks: defaults::ks(),
-        switching: defaults::tanh(),
-        reaching,
-        bumpless: true,
-        discretisation: Discretisation::Explicit,
-    })
+    ControllerSetup::new(ControllerSpec::reaching_2smc(reaching))
 }
 
 /// Seconds of the best of `rounds` calls of `f`.

@@ -6,7 +6,7 @@
 //! engine's 1e-9 relative bound).
 
 use motor_plant::batch::{BatchSetup, LaneOutcome, MetricOptions, lane_plant, scalar_metrics};
-use motor_plant::controllers::{ReachingSpec, SurfaceSpec, SwitchingSpec};
+use motor_plant::controllers::{ReachingSpec, SwitchingSpec};
 use motor_plant::disturbance::DisturbanceSpec;
 use motor_plant::uncertainty::UncertaintySpec;
 use motor_plant::{ControllerSetup, ControllerSpec, Scenario, simulate};
@@ -33,15 +33,7 @@ impl ReachingLaw<f64> for Adaptive {
 
 fn setup() -> ControllerSetup {
     let reaching = ReachingSpec::formula(ADAPTIVE, &[("k", K), ("phi", PHI), ("q", Q)]).unwrap();
-    ControllerSetup::new(ControllerSpec::Reaching2Smc {
-        surface: SurfaceSpec::default(),
-        lambda1: defaults::lambda1(),
-        ks: defaults::ks(),
-        switching: defaults::tanh(),
-        reaching,
-        bumpless: true,
-        discretisation: Discretisation::Explicit,
-    })
+    ControllerSetup::new(ControllerSpec::reaching_2smc(reaching))
 }
 
 fn scenario() -> Scenario {

@@ -150,15 +150,7 @@ family! {
         ReachingTerm(reaching.build_discretised_as(discretisation, dt)?),
         switching.build_as()?,
     )?,
-        example Self::Reaching2Smc {
-            surface: SurfaceSpec::default(),
-            lambda1: defaults::lambda1(),
-            ks: defaults::ks(),
-            switching: defaults::tanh(),
-            reaching: ReachingSpec::PowerRate { k: 20.0, alpha: 0.5 },
-            bumpless: true,
-            discretisation: Discretisation::Explicit,
-        };
+        example Self::reaching_2smc(ReachingSpec::PowerRate { k: 20.0, alpha: 0.5 });
     /// First-order SMC `u = u_eq + k_sw w(s)` on `s = e' + lc e`.
     Smc {
         /// Surface slope, 1/s.
@@ -330,6 +322,20 @@ impl ControllerSpec {
             lambda1: defaults::lambda1(),
             ks: defaults::ks(),
             switching,
+            bumpless: true,
+            discretisation: Discretisation::Explicit,
+        }
+    }
+    /// The 2-SMC with the designed surface and gains, `tanh(s'/Omega)`
+    /// switching and `reaching` in the equivalent control (the PRRL
+    /// generalised), explicit.
+    pub fn reaching_2smc(reaching: ReachingSpec) -> Self {
+        ControllerSpec::Reaching2Smc {
+            surface: SurfaceSpec::default(),
+            lambda1: defaults::lambda1(),
+            ks: defaults::ks(),
+            switching: defaults::tanh(),
+            reaching,
             bumpless: true,
             discretisation: Discretisation::Explicit,
         }
