@@ -9,17 +9,14 @@
 
 use std::sync::{Arc, Mutex};
 
+use motor_plant::controllers::{ControllerSetup, ControllerSpec};
 use pyo3::prelude::*;
 use smc_core::formula::CHECK_GRID;
-use smc_core::spec::{AnyEstimator, AnySwitching};
+use smc_core::spec::{AnyEstimator, AnyFloat, AnySwitching};
 use smc_core::{
-    Controller as CoreController, Measurement, ReachingLaw, ReachingTerm, Reference,
-    SecondOrderSmc, Smc,
+    Controller as CoreController, Discretisation, Measurement, ReachingLaw, ReachingTerm,
+    Reference, SecondOrderSmc, Smc,
 };
-
-use motor_plant::controllers::{ControllerSetup, ControllerSpec};
-use smc_core::Discretisation;
-use smc_core::spec::AnyFloat;
 
 use crate::convert::{param_err, type_error, value_error};
 
