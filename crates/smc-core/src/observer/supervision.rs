@@ -91,7 +91,7 @@
 
 use super::count_observer::{IDLE, MODULAR, RUNNING};
 use super::counter::{Counter, Modulus, PowerOfTwo};
-use super::{Encoder, EncoderObserver, Estimate, Observed, observed_step};
+use super::{Encoder, EncoderObserver, Estimate, Observed};
 use crate::controller::{Controller, Measurement, Output, Reference, Status};
 use crate::design::Design;
 #[cfg(doc)]
@@ -585,7 +585,7 @@ where
 }
 
 /// One step of a supervised loop on the raw count `raw`, the controller
-/// `inner` fed by `observer` as [`observed_step`] feeds it, behind
+/// `inner` fed by `observer` as [`observed_step`](super::observed_step) feeds it, behind
 /// `supervisor`, with `u` the command applied over the last period (V):
 /// what [`Supervised`] does on a step with a count, for a caller that holds
 /// the three apart (the specs' `AnyController`).
@@ -598,21 +598,60 @@ pub fn supervised_step<T: Real, C: Controller<T>, O: EncoderObserver<T>>(
     raw: u32,
     feed_forward: bool,
 ) -> Output<T> {
+    let (r, m, flags) = supervised_inputs(observer, supervisor, u, reference, raw, feed_forward);
+    let mut out = inner.step(&r, &m);
+    out.status.insert(flags);
+    observer.apply(out.u);
+    out
+}
+
+/// The supervisor's and the observer's part of [`supervised_step`]: the
+/// reference and the measurement for the controller's step, and the flags
+/// to raise in its output. While no fault is latched they are those of
+/// [`observed_step`](super::observed_step) (the estimate of the
+/// re-anchored count, the feed-forward); once latched, a NaN speed on the
+/// plain reference, the observer fed on. The controller's step is then
+/// one call, so that its code exists once in the supervised loop's.
+#[inline(always)]
+fn supervised_inputs<T: Real, O: EncoderObserver<T>>(
+    observer: &mut O,
+    supervisor: &mut Supervisor<T>,
+    u: T,
+    reference: &Reference<T>,
+    raw: u32,
+    feed_forward: bool,
+) -> (Reference<T>, Measurement<T>, Status) {
     let n = supervisor.count(raw, u);
     let est = observer.estimate();
-    if supervisor.check(u, &est).is_none() {
-        return observed_step(inner, observer, reference, n, feed_forward);
+    let sound = supervisor.check(u, &est).is_none();
+    let est = observer.update(n);
+    if sound {
+        let m = Measurement {
+            y: est.y,
+            y_dot: Some(est.y_dot),
+            count: Some(n),
+        };
+        let r = if feed_forward {
+            Reference {
+                r_ddot: reference.r_ddot - est.d,
+                ..*reference
+            }
+        } else {
+            *reference
+        };
+        (
+            r,
+            m,
+            Status::ESTIMATED_SPEED.union(Status::ESTIMATED_DERIVATIVE),
+        )
+    } else {
+        let m = Measurement {
+            y: T::nan(),
+            y_dot: None,
+            count: Some(n),
+        };
+        (*reference, m, Status::SENSOR_FAULT)
     }
-    let _ = observer.update(n);
-    let m = Measurement {
-        y: T::nan(),
-        y_dot: None,
-        count: Some(n),
-    };
-    let mut out = inner.step(reference, &m);
-    observer.apply(out.u);
-    out.status = out.status.union(Status::SENSOR_FAULT);
-    out
 }
 
 impl<C, O, T: Real> Controller<T> for Supervised<C, O, T>
@@ -621,20 +660,28 @@ where
     O: EncoderObserver<T>,
 {
     fn step(&mut self, reference: &Reference<T>, measurement: &Measurement<T>) -> Output<T> {
-        let Some(raw) = measurement.count else {
-            return self.observed.step(reference, measurement);
-        };
+        // One call of the controller's step for both kinds of sample (its
+        // code inlined once): without a count, the plain step of
+        // `Observed` on the measurement as it is (no observer, no flag,
+        // the applied command kept); with one, `supervised_step`'s.
         let o = &mut self.observed;
-        let out = supervised_step(
-            &mut o.inner,
-            &mut o.observer,
-            &mut self.supervisor,
-            self.u,
-            reference,
-            raw,
-            o.feed_forward,
-        );
-        self.u = out.u;
+        let (r, m, flags) = match measurement.count {
+            Some(raw) => supervised_inputs(
+                &mut o.observer,
+                &mut self.supervisor,
+                self.u,
+                reference,
+                raw,
+                o.feed_forward,
+            ),
+            None => (*reference, *measurement, Status::NONE),
+        };
+        let mut out = o.inner.step(&r, &m);
+        if measurement.count.is_some() {
+            out.status.insert(flags);
+            o.observer.apply(out.u);
+            self.u = out.u;
+        }
         out
     }
 
