@@ -384,36 +384,41 @@ impl<T: Real> Supervisor<T> {
     #[cold]
     #[inline(never)]
     fn count_other(&mut self, raw: u32, u: T) -> u32 {
-        if self.phase & IDLE != 0 {
-            let count = if self.phase & MODULAR == 0 {
-                PowerOfTwo {
-                    mask: self.wrap,
-                    shift: self.shift,
-                }
-                .reduce(raw)
-            } else {
-                Modulus(self.wrap).reduce(raw)
-            };
-            let Some(c) = count else {
-                self.glitch(false, false);
-                return raw;
-            };
-            self.phase &= !IDLE;
-            self.prev_raw = c;
-            self.still_at = c;
-            self.offset = 0;
-            return c;
-        }
+        // not started, or running on another modulus (`phase` is not
+        // RUNNING): a `2^bits` counter here is one not started
+        let idle = self.phase & IDLE != 0;
         let m = Modulus(self.wrap);
+        let count = if self.phase & MODULAR == 0 {
+            PowerOfTwo {
+                mask: self.wrap,
+                shift: self.shift,
+            }
+            .reduce(raw)
+        } else {
+            m.reduce(raw)
+        };
         let base = self.prev_raw;
-        let handed = m.sub(base, self.offset);
-        let Some(raw) = m.reduce(raw) else {
-            // no value of the counter: the previous count advanced by the
-            // last accepted difference, and the next difference from there
+        let Some(raw) = count else {
+            // no value of the counter (one glitch, the same for both):
+            // before the first count, the value handed on unchanged;
+            // once started, the previous count advanced by the last
+            // accepted difference, and the next difference from there
             self.glitch(false, false);
+            if idle {
+                return raw;
+            }
+            let handed = m.sub(base, self.offset);
             self.prev_raw = m.advance(base, self.last_diff);
             return m.advance(handed, self.last_diff);
         };
+        if idle {
+            self.phase &= !IDLE;
+            self.prev_raw = raw;
+            self.still_at = raw;
+            self.offset = 0;
+            return raw;
+        }
+        let handed = m.sub(base, self.offset);
         let d = m.diff(raw, base);
         let still_at = self.still_at;
         let whole = PowerOfTwo::of_bits(32);
