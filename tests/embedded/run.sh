@@ -6,8 +6,10 @@
 # the targets of the PRRL 2-SMC (<= 4 KiB of step text with its callees,
 # <= 64 B of state) and of its implicit discretisation (<= 64 B of state, and
 # its step at alpha = 1/2 <= 40 instructions more than the explicit one),
-# checks the encoder supervision's fault cases, and reports the supervised
-# loop against its targets (<= 4 KiB, <= 500 instructions per step).
+# checks the encoder supervision's fault cases, and checks the supervised
+# loop against its targets (<= 4 KiB, <= 500 instructions per step) and the
+# PRRL step against its 220 instructions (failures in the release profile,
+# notes in the size profile).
 #
 # Usage: bash tests/embedded/run.sh       (from anywhere; needs no arguments)
 # Installs qemu-system-arm with apt-get if it is missing (as root, or with
@@ -211,33 +213,39 @@ for profile in $profiles; do
         if [ "$state" != n/a ] && [ "$state" -le 64 ]; then pass "[$profile] $case state ${state} B <= 64 B"
         else fail "[$profile] $case state ${state} B, target <= 64 B"; fi
     done
-    # The targets of the supervised loop (the designed PRRL 2-SMC, the model
-    # observer, the encoder supervisor): its step with every function it
-    # calls <= 4 KiB, <= 500 instructions per step (mean over the nominal
-    # closed loop). A target not met is a note with the numbers (README.md
-    # says what costs), the observed loop's alone printed alongside.
+    # The instruction and size targets: the PRRL 2-SMC's step <= 220
+    # instructions (mean over the nominal closed loop); the supervised loop
+    # (the designed PRRL 2-SMC, the model observer, the encoder supervisor)
+    # <= 500 instructions per step, and with the exponent in the
+    # controller's type (PRRL2SMC_SQRT_SUPERVISED; any alpha links libm's
+    # powf, about 1.9 KB) its step with every function it calls <= 4 KiB.
+    # They fail the run in the release profile, the one firmware ships;
+    # in the size profile they are notes with the numbers.
     row_of() { grep "^| $1 " "$out/footprint-$profile.md" || true; }
     col_of() { awk -F'|' -v c="$2" '{gsub(/ /, "", $c); print $c}' <<<"$(row_of "$1")"; }
     mean_of() { awk -v c="$1" '$1 == "INSNS" && $2 == c {print $3, $4, $5}' "$checks"; }
-    case=PRRL2SMC_SUPERVISED
-    if [ -z "$(row_of $case)" ]; then
-        fail "[$profile] no $case row in the footprint table"
-    else
-        for c in PRRL2SMC_SUPERVISED PRRL2SMC_SQRT_SUPERVISED PRRL2SMC_MODELOBS; do
-            read -r mean lo hi < <(mean_of $c) || true
+    target() {
+        if [ "$1" = yes ]; then pass "[$profile] $2"
+        elif [ "$profile" = release ]; then fail "[$profile] $2 (target not met)"
+        else echo "note: [$profile] $2 (target not met)"; fi
+    }
+    for c in PRRL2SMC PRRL2SMC_SUPERVISED PRRL2SMC_SQRT_SUPERVISED; do
+        if [ -z "$(row_of $c)" ]; then
+            fail "[$profile] no $c row in the footprint table"
+            continue
+        fi
+        read -r mean lo hi < <(mean_of $c) || true
+        limit=500
+        [ "$c" = PRRL2SMC ] && limit=220
+        ok="$(awk -v x="$mean" -v l="$limit" 'BEGIN {print (x <= l) ? "yes" : "no"}')"
+        target "$ok" "$c ${mean} instructions per step (mean; ${lo}-${hi}), target <= $limit"
+        if [ "$c" = PRRL2SMC_SQRT_SUPERVISED ]; then
             text="$(col_of $c 4)"
-            if [ "$c" = "$case" ]; then
-                what="[$profile] $c step + callees ${text} B"
-                if [ "$text" -le 4096 ]; then pass "$what <= 4096 B"
-                else echo "note: $what (target <= 4096 B, not met)"; fi
-                what="[$profile] $c ${mean} instructions per step (mean; ${lo}-${hi})"
-                if awk -v x="$mean" 'BEGIN {exit !(x <= 500)}'; then pass "$what <= 500"
-                else echo "note: $what (target <= 500, not met)"; fi
-            else
-                echo "note: [$profile]   against $c: step + callees ${text} B, ${mean} instructions per step (mean; ${lo}-${hi})"
-            fi
-        done
-    fi
+            ok=no
+            [ "$text" -le 4096 ] && ok=yes
+            target "$ok" "$c step + callees ${text} B, target <= 4096 B"
+        fi
+    done
     # The implicit step at alpha = 1/2 costs at most 40 instructions more
     # than the explicit one (mean over the closed loop, under QEMU -icount).
     # The most per step is reported alongside.
