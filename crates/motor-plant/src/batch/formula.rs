@@ -14,6 +14,7 @@
 //! rounding, not bit for bit, as the shipped laws' lanes do (see the
 //! module docs of [`super`]).
 
+use super::kernel::sign;
 #[cfg(test)]
 use super::lane::W;
 use super::lane::{Lane, V};
@@ -43,16 +44,6 @@ fn pow(x: V, p: V) -> V {
     } else {
         lanes(Op::Pow, x, p)
     }
-}
-
-/// `sign(x)` with `sign(0) = 0` (NaN: 0), as `smc_core::real::sign`.
-#[inline(always)]
-fn sign(x: V) -> V {
-    V::select(
-        x.gt(c(0.0)),
-        c(1.0),
-        V::select(x.lt(c(0.0)), c(-1.0), c(0.0)),
-    )
 }
 
 impl Arith for V {

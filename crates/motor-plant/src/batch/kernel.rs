@@ -30,9 +30,10 @@ const fn splat(x: f64) -> L {
 
 const FALSE: M = [Mk([0; W]); C];
 
-/// `sign(x)` with `sign(0) = 0`, as `smc_core::real::sign`.
+/// `sign(x)` with `sign(0) = 0` (NaN: 0), as `smc_core::real::sign`; the
+/// vector interpreter of formulas uses it too.
 #[inline(always)]
-fn sign(x: V) -> V {
+pub(super) fn sign(x: V) -> V {
     V::select(
         x.gt(c(0.0)),
         c(1.0),
