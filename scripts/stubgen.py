@@ -82,9 +82,12 @@ def _balanced(text: str, i: int) -> int:
 
 
 def _until(text: str, i: int, stop: str) -> int:
-    """The index of the first `stop` character at depth 0 from `i`."""
+    """The index of the first `stop` character at depth 0 from `i`
+    (outside strings and comments)."""
     while text[i] != stop:
-        if text[i] == '"':
+        if text.startswith("//", i):
+            i = text.index("\n", i)
+        elif text[i] == '"':
             i = _skip_string(text, i)
         elif text[i] in "([{":
             i = _balanced(text, i)
@@ -234,13 +237,100 @@ def _members(text: str) -> list[Member]:
         out.append(member)
 
 
+def _table_entries(text: str) -> list[tuple[str, str, list[tuple[str, str]]]]:
+    """The entries of a members' table of crates/smc-core (the grammar of
+    `family!`): each member's name, docs and fields (name and docs)."""
+    out = []
+    i = 0
+    while True:
+        docs = []
+        while True:
+            m = re.compile(r"\s*(///[^\n]*)").match(text, i)
+            if not m:
+                break
+            docs.append(m.group(1).strip())
+            i = m.end()
+        m = re.compile(r"\s*(\w+)\s*").match(text, i)
+        if not m:
+            assert not text[i:].strip(), f"cannot read the table at: {text[i : i + 80]!r}"
+            return out
+        name, i = m.group(1), m.end()
+        fields = []
+        if text[i] == "{":
+            j = _balanced(text, i)
+            for f in re.finditer(r"((?:\s*///[^\n]*)*)\s*(\w+)\s*:\s*([^,]+?)\s*(?:,|$)", text[i + 1 : j - 1]):
+                lines = [line.strip() for line in f.group(1).strip().split("\n") if line.strip()]
+                fields.append((f.group(2), _docs(lines)))
+            i = j
+        i = _until(text, i, ";") + 1
+        out.append((name, _docs(docs), fields))
+
+
+SWITCHING_DEFAULT = "The switching function `switching` defaults to `Sign()`."
+"""The docstring line of a derived class with a `switching` field
+(crates/smc-py/src/laws.rs, `reaching_classes!`)."""
+
+
+def _derived_members(table: pathlib.Path, text: str) -> list[Member]:
+    """The members of a family whose classes crates/smc-py derives from a
+    members' table of crates/smc-core (`reaching_classes!` in `text`, the
+    source of crates/smc-py/src/laws.rs): each derived class takes its
+    fields in order (`switching` an optional switching function, the
+    others floats with a getter); an arm of `reaching_class!` writes its
+    member's entry itself, after the table's docs (`[$($doc)*]`) or
+    without them (`[]`)."""
+    body = table.read_text()
+    start = body.index("$($pre)*") + len("$($pre)*")
+    end = _until(body, start, "}")
+    custom = {}
+    arm = re.compile(
+        r"\(\$head:tt \$acc:tt (?:\[\$\(\$doc:tt\)\*\]|\$doc:tt) (\w+) \$fields:tt \$rest:tt\) => \{\s*"
+        r"reaching_classes!\(@push \$head \$acc (\[\$\(\$doc\)\*\]|\[\]) "
+    )
+    for m in arm.finditer(text):
+        j = _balanced(text, m.end())
+        [entry] = _members(text[m.end() + 1 : j - 1])
+        custom[m.group(1)] = (entry, m.group(2) != "[]")
+    out = []
+    for name, doc, fields in _table_entries(body[start:end]):
+        if name in custom:
+            entry, with_docs = custom.pop(name)
+            if with_docs:
+                entry.doc = "\n".join(d for d in (doc, entry.doc) if d)
+            out.append(entry)
+            continue
+        member = Member(name, doc)
+        sig = []
+        for f, fdoc in fields:
+            if f == "switching":
+                member.doc += "\n" + SWITCHING_DEFAULT
+                sig.append("switching = None")
+                member.args.append(("switching", "Option<PyRef<'_, SwitchingFunction>>"))
+            else:
+                sig.append(f)
+                member.args.append((f, "f64"))
+                member.getters.append((f, "f64", fdoc))
+        member.sig = ", ".join(sig)
+        out.append(member)
+    assert not custom, f"arms of reaching_class! for members the table lacks: {sorted(custom)}"
+    return out
+
+
 def families() -> list[Family]:
-    """Every `py_family!` table of crates/smc-py/src with members, in the
-    order of the files and of the tables in them."""
+    """Every `py_family!` table of crates/smc-py/src with members (and
+    the reaching laws, derived from their table in crates/smc-core), in
+    the order of the files and of the tables in them."""
     out = []
     for path in sorted(SRC.glob("*.rs")):
         text = path.read_text()
-        for m in re.finditer(r"(?m)^py_family! \{", text):
+        derived = text.find("smc_core::reaching_table!(reaching_classes {")
+        for m in re.finditer(r"(?m)^py_family! \{|^smc_core::reaching_table!\(reaching_classes \{", text):
+            if m.start() == derived:
+                base = re.search(r"base (\w+)\(", text[m.end() :])
+                assert base
+                table = ROOT / "crates" / "smc-core" / "src" / "reaching" / "mod.rs"
+                out.append(Family(base.group(1), path.name, _derived_members(table, text)))
+                continue
             start = m.end() - 1
             block = text[start + 1 : _balanced(text, start) - 1]
             head = re.match(r"\s*(base|class)\s+(\w+)", block)

@@ -244,25 +244,43 @@ class ReachingLaw:
 
 @final
 class ConstantRate(ReachingLaw):
-    """Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
-    `s` per second, `switching` defaults to `Sign()`.
+    """Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0`
+    in units of `s` per second.
+    The switching function `switching` defaults to `Sign()`.
     """
     def __new__(cls, eps: float, switching: SwitchingFunction | None = None) -> Self: ...
+    @property
+    def eps(self) -> float:
+        """The rate `eps`, units of `s` per second."""
 
 @final
 class Exponential(ReachingLaw):
-    """Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
-    `q > 0` (1/s), `switching` defaults to `Sign()`.
+    """Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of
+    `s`/s), `q > 0` (1/s).
+    The switching function `switching` defaults to `Sign()`.
     """
     def __new__(cls, eps: float, q: float, switching: SwitchingFunction | None = None) -> Self: ...
+    @property
+    def eps(self) -> float:
+        """The rate `eps`, units of `s` per second."""
+    @property
+    def q(self) -> float:
+        """The proportional rate `q`, 1/s."""
 
 @final
 class PowerRate(ReachingLaw):
     """The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
-    (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
+    (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second),
+    `0 < alpha < 1`.
     Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
     """
     def __new__(cls, k: float | None = None, alpha: float | None = None) -> Self: ...
+    @property
+    def k(self) -> float:
+        """The gain `k`, units of `s^(1-alpha)` per second."""
+    @property
+    def alpha(self) -> float:
+        """The exponent `alpha`, in (0, 1)."""
     def reaching_time(self, s0: _ArrayLike) -> Any:
         """Finite reaching time (s) of `s' = -rate(s)` from `s0`,
         `|s0|^(1-alpha) / (k (1-alpha))`; elementwise for an array.
@@ -270,10 +288,23 @@ class PowerRate(ReachingLaw):
 
 @final
 class DoublePower(ReachingLaw):
-    """Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
+    """Double power
+    `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
     `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
     """
     def __new__(cls, k1: float, alpha1: float, k2: float, alpha2: float) -> Self: ...
+    @property
+    def k1(self) -> float:
+        """The far-field gain `k1`."""
+    @property
+    def alpha1(self) -> float:
+        """The far-field exponent `alpha1`, above 1."""
+    @property
+    def k2(self) -> float:
+        """The near-field gain `k2`."""
+    @property
+    def alpha2(self) -> float:
+        """The near-field exponent `alpha2`, in (0, 1)."""
 
 @final
 class FormulaRate(ReachingLaw):

@@ -143,126 +143,195 @@ fn switching_spec(w: Option<PyRef<'_, SwitchingFunction>>) -> SwitchingSpec {
     w.map(|w| w.spec).unwrap_or(SwitchingSpec::Sign)
 }
 
-py_family! {
-    base ReachingLaw(ReachingSpec);
-    members(frozen);
-    new |spec| ReachingLaw::build(spec);
-    from_json "The law described by JSON text (as `to_json` gives).",
-        object reaching_object = |spec| ReachingLaw::build(spec);
-    register register_reaching;
-    methods {
-        /// `rate(s)`, elementwise for an array.
-        fn rate<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-            let law = self.law;
-            map_float_or_array(py, "s", s, move |v| law.rate(v))
-        }
-        /// `rate(s)`, elementwise for an array.
-        fn __call__<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-            self.rate(py, s)
-        }
-        /// `a + b`: the law `rate_a(s) + rate_b(s)`, a `FormulaRate`
-        /// (`ReachingLaw.sum(a, b)`).
-        fn __add__(&self, py: Python<'_>, other: PyRef<'_, ReachingLaw>) -> PyResult<Py<PyAny>> {
-            law_sum(py, &[self.spec, other.spec], 0.0)
-        }
-        /// The law `rate(s) = sum_i rate_i(s) + q s` of `laws` and a linear
-        /// term (`q` in 1/s; none when 0), as one `FormulaRate`: each shipped
-        /// law is written as the formula of its own operations, its
-        /// parameters named `name_i` for the `i`-th law (`k_1`, `eps_2`,
-        /// sweepable as `reaching.k_1`), the linear gain `q`. A sum of laws
-        /// with `Sign` or `Smooth` switching is their sum bit for bit, with
-        /// `Tanh` or `Saturation` to rounding. A law with a formula
-        /// switching function cannot join (write one formula instead).
-        #[staticmethod]
-        #[pyo3(signature = (*laws, q = 0.0))]
-        fn sum(py: Python<'_>, laws: Vec<PyRef<'_, ReachingLaw>>, q: f64) -> PyResult<Py<PyAny>> {
-            let specs: Vec<ReachingSpec> = laws.iter().map(|l| l.spec).collect();
-            law_sum(py, &specs, q)
-        }
-    }
+/// The reaching laws' classes, from the members' table of `smc-core`
+/// (`smc_core::reaching_table!`): a member's class, constructor,
+/// docstring and getters follow from its entry, so a new law needs no line
+/// here. The derived class takes the fields as arguments in their order, a
+/// field named `switching` as an optional `SwitchingFunction` (`Sign()`
+/// when omitted, said in the docstring) and every other field as a float
+/// with a getter; the members whose class is written here instead are the
+/// arms of `reaching_class!`.
+macro_rules! reaching_classes {
+    // The entries, one at a time, into `acc`; then the family.
+    (@entry $head:tt [$($acc:tt)*]) => {
+        reaching_classes!(@family $head $($acc)*);
+    };
+    (@family { $($head:tt)* } $($acc:tt)*) => {
+        py_family! { $($head)* $($acc)* }
+    };
+    (@entry $head:tt $acc:tt
+        $(#[$doc:meta])* $V:ident $fields:tt => $built:ty = $build:expr, example $ex:expr;
+        $($rest:tt)*
+    ) => {
+        reaching_class! { $head $acc [$(#[$doc])*] $V $fields [$($rest)*] }
+    };
+    // A member written by an arm of `reaching_class!`.
+    (@push $head:tt [$($acc:tt)*] [$($doc:tt)*] { $($entry:tt)* } [$($rest:tt)*]) => {
+        reaching_classes!(@entry $head [$($acc)* $($doc)* $($entry)*] $($rest)*);
+    };
+    // A member's class derived from its fields: signature, arguments,
+    // value and getters gathered one field at a time.
+    (@derive $head:tt $acc:tt $doc:tt $V:ident
+        { $( $(#[$fdoc:meta])* $f:ident: $fty:ty ),* $(,)? } $rest:tt
+    ) => {
+        reaching_classes!(@field $head $acc $doc $V [] [] [] [] [$( [$(#[$fdoc])*] $f )*] $rest);
+    };
+    (@field $head:tt $acc:tt [$($doc:tt)*] $V:ident [$($sig:tt)*] [$($arg:tt)*] [$($val:tt)*] $get:tt
+        [[$($fdoc:tt)*] switching $($more:tt)*] $rest:tt
+    ) => {
+        reaching_classes!(@field $head $acc
+            [$($doc)* #[doc = " The switching function `switching` defaults to `Sign()`."]] $V
+            [$($sig)* switching = None,]
+            [$($arg)* switching: Option<PyRef<'_, SwitchingFunction>>,]
+            [$($val)* switching: switching_spec(switching),]
+            $get [$($more)*] $rest);
+    };
+    (@field $head:tt $acc:tt $doc:tt $V:ident [$($sig:tt)*] [$($arg:tt)*] [$($val:tt)*] [$($get:tt)*]
+        [[$($fdoc:tt)*] $f:ident $($more:tt)*] $rest:tt
+    ) => {
+        reaching_classes!(@field $head $acc $doc $V
+            [$($sig)* $f,] [$($arg)* $f: f64,] [$($val)* $f,] [$($get)* $($fdoc)* $f: f64,]
+            [$($more)*] $rest);
+    };
+    (@field $head:tt $acc:tt $doc:tt $V:ident [$($sig:tt)*] [$($arg:tt)*] [$($val:tt)*] [$($get:tt)*]
+        [] $rest:tt
+    ) => {
+        reaching_classes!(@push $head $acc $doc {
+            $V = $V($($sig)*) ($($arg)*) => ReachingSpec::$V { $($val)* };
+                get { $($get)* } {}
+        } $rest);
+    };
+}
 
-    /// Constant rate `rate(s) = eps w(s)` (Gao and Hung): `eps > 0` in units of
-    /// `s` per second, `switching` defaults to `Sign()`.
-    ConstantRate = ConstantRate(eps, switching = None)
-        (eps: f64, switching: Option<PyRef<'_, SwitchingFunction>>)
-        => ReachingSpec::ConstantRate { eps, switching: switching_spec(switching) }; {}
-
-    /// Exponential `rate(s) = eps w(s) + q s`: `eps > 0` (units of `s`/s),
-    /// `q > 0` (1/s), `switching` defaults to `Sign()`.
-    Exponential = Exponential(eps, q, switching = None)
-        (eps: f64, q: f64, switching: Option<PyRef<'_, SwitchingFunction>>)
-        => ReachingSpec::Exponential { eps, q, switching: switching_spec(switching) }; {}
-
-    /// The power rate law of the paper, `rate(s) = k |s|^alpha sign(s)`
-    /// (Eq. 21): `k > 0` (units of `s^(1-alpha)` per second), `0 < alpha < 1`.
-    /// Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
-    PowerRate = PowerRate(k = None, alpha = None)
-        (k: Option<f64>, alpha: Option<f64>)
-        => ReachingSpec::PowerRate {
-            k: k.unwrap_or_else(smc_core::spec::defaults::k),
-            alpha: alpha.unwrap_or_else(smc_core::spec::defaults::alpha),
-        }; {
-        /// Finite reaching time (s) of `s' = -rate(s)` from `s0`,
-        /// `|s0|^(1-alpha) / (k (1-alpha))`; elementwise for an array.
-        fn reaching_time<'py>(
-            slf: PyRef<'_, Self>,
-            py: Python<'py>,
-            s0: &Bound<'py, PyAny>,
-        ) -> PyResult<Bound<'py, PyAny>> {
-            match slf.as_super().spec {
-                ReachingSpec::PowerRate { k, alpha } => {
-                    let law = smc_core::reaching::PowerRate::new(k, alpha).map_err(param_err)?;
-                    map_float_or_array(py, "s0", s0, move |v| law.reaching_time(v))
+/// The members of the reaching laws whose Python class is written here (a
+/// default that is the paper's design, a method of their own, arguments
+/// that are not the fields); every other member's is derived
+/// (`reaching_classes!`). An arm receives the family's header, the classes
+/// so far, the member's docs from the table, its name, its fields and the
+/// members still to come.
+macro_rules! reaching_class {
+    // the designed `k` and `alpha` by default, and the reaching time
+    ($head:tt $acc:tt [$($doc:tt)*] PowerRate $fields:tt $rest:tt) => {
+        reaching_classes!(@push $head $acc [$($doc)*] {
+            /// Defaults: the designed `k = 20`, `alpha = 0.5` (`smc.paper_design()`).
+            PowerRate = PowerRate(k = None, alpha = None)
+                (k: Option<f64>, alpha: Option<f64>)
+                => ReachingSpec::PowerRate {
+                    k: k.unwrap_or_else(smc_core::spec::defaults::k),
+                    alpha: alpha.unwrap_or_else(smc_core::spec::defaults::alpha),
+                };
+                get {
+                    /// The gain `k`, units of `s^(1-alpha)` per second.
+                    k: f64,
+                    /// The exponent `alpha`, in (0, 1).
+                    alpha: f64,
+                } {
+                /// Finite reaching time (s) of `s' = -rate(s)` from `s0`,
+                /// `|s0|^(1-alpha) / (k (1-alpha))`; elementwise for an array.
+                fn reaching_time<'py>(
+                    slf: PyRef<'_, Self>,
+                    py: Python<'py>,
+                    s0: &Bound<'py, PyAny>,
+                ) -> PyResult<Bound<'py, PyAny>> {
+                    match slf.as_super().spec {
+                        ReachingSpec::PowerRate { k, alpha } => {
+                            let law = smc_core::reaching::PowerRate::new(k, alpha).map_err(param_err)?;
+                            map_float_or_array(py, "s0", s0, move |v| law.reaching_time(v))
+                        }
+                        _ => Err(crate::convert::value_error("not a power rate law")),
+                    }
                 }
-                _ => Err(crate::convert::value_error("not a power rate law")),
+            }
+        } $rest);
+    };
+    // a formula's text and parameters (keywords or a dict), and its checks
+    ($head:tt $acc:tt $doc:tt FormulaRate $fields:tt $rest:tt) => {
+        reaching_classes!(@push $head $acc [] {
+            /// A reaching law written as a formula in `s`, for example the adaptive
+            /// power rate
+            /// `FormulaRate("k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s", k=20, phi=0.5, q=1)`.
+            /// The language: numbers, `s`, the parameters, `+ - * / ^` (or `**`,
+            /// right-associative; `-s^2` is `-(s^2)`), and `abs`, `sign` (0 at 0),
+            /// `sat` (clamp to [-1, 1]), `sqrt`, `cbrt`, `exp`, `ln`, `tanh`,
+            /// `atan`, `min`, `max`, `pow`; no comparisons or conditionals. The
+            /// parameters are given as keywords or as the dict `params` (at most 12;
+            /// every one must occur). It is compiled in Rust (no Python runs while
+            /// it is evaluated), runs wherever a shipped law runs (`simulate`, the
+            /// Monte Carlo, sweeps by `reaching.<name>`, executors, `to_rust`), and
+            /// is checked when it is made: `rate(0) = 0`, and over
+            /// `s = ±1e-9 ... ±1e6` `rate(s)` is finite and has the sign of `s`.
+            FormulaRate = FormulaRate; {
+                #[new]
+                #[pyo3(signature = (expr, params = None, **kwargs))]
+                fn new(
+                    expr: &str,
+                    params: Option<&Bound<'_, PyDict>>,
+                    kwargs: Option<&Bound<'_, PyDict>>,
+                ) -> PyResult<PyClassInitializer<Self>> {
+                    let f = formula_of(expr, params, kwargs)?;
+                    let spec = ReachingSpec::FormulaRate { expr: f.expr, params: f.params };
+                    spec.build().map_err(|e| formula_err(&f, "s", e))?;
+                    Ok(PyClassInitializer::from(ReachingLaw::build(spec)?).add_subclass(Self))
+                }
+                /// The formula's text.
+                #[getter]
+                fn expr(slf: PyRef<'_, Self>) -> String {
+                    formula_expr(slf.as_super().spec.as_formula())
+                }
+                /// The parameters, by name.
+                #[getter]
+                fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+                    formula_params(slf.py(), slf.as_super().spec.as_formula())
+                }
+            }
+        } $rest);
+    };
+    ($head:tt $acc:tt $doc:tt $V:ident $fields:tt $rest:tt) => {
+        reaching_classes!(@derive $head $acc $doc $V $fields $rest);
+    };
+}
+
+smc_core::reaching_table!(reaching_classes {
+    @entry {
+        base ReachingLaw(ReachingSpec);
+        members(frozen);
+        new |spec| ReachingLaw::build(spec);
+        from_json "The law described by JSON text (as `to_json` gives).",
+            object reaching_object = |spec| ReachingLaw::build(spec);
+        register register_reaching;
+        methods {
+            /// `rate(s)`, elementwise for an array.
+            fn rate<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+                let law = self.law;
+                map_float_or_array(py, "s", s, move |v| law.rate(v))
+            }
+            /// `rate(s)`, elementwise for an array.
+            fn __call__<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+                self.rate(py, s)
+            }
+            /// `a + b`: the law `rate_a(s) + rate_b(s)`, a `FormulaRate`
+            /// (`ReachingLaw.sum(a, b)`).
+            fn __add__(&self, py: Python<'_>, other: PyRef<'_, ReachingLaw>) -> PyResult<Py<PyAny>> {
+                law_sum(py, &[self.spec, other.spec], 0.0)
+            }
+            /// The law `rate(s) = sum_i rate_i(s) + q s` of `laws` and a linear
+            /// term (`q` in 1/s; none when 0), as one `FormulaRate`: each shipped
+            /// law is written as the formula of its own operations, its
+            /// parameters named `name_i` for the `i`-th law (`k_1`, `eps_2`,
+            /// sweepable as `reaching.k_1`), the linear gain `q`. A sum of laws
+            /// with `Sign` or `Smooth` switching is their sum bit for bit, with
+            /// `Tanh` or `Saturation` to rounding. A law with a formula
+            /// switching function cannot join (write one formula instead).
+            #[staticmethod]
+            #[pyo3(signature = (*laws, q = 0.0))]
+            fn sum(py: Python<'_>, laws: Vec<PyRef<'_, ReachingLaw>>, q: f64) -> PyResult<Py<PyAny>> {
+                let specs: Vec<ReachingSpec> = laws.iter().map(|l| l.spec).collect();
+                law_sum(py, &specs, q)
             }
         }
-    }
 
-    /// Double power `rate(s) = k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`:
-    /// `k1, k2 > 0`, `alpha1 > 1`, `0 < alpha2 < 1`.
-    DoublePower = DoublePower(k1, alpha1, k2, alpha2)
-        (k1: f64, alpha1: f64, k2: f64, alpha2: f64)
-        => ReachingSpec::DoublePower { k1, alpha1, k2, alpha2 }; {}
-
-    /// A reaching law written as a formula in `s`, for example the adaptive
-    /// power rate
-    /// `FormulaRate("k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s", k=20, phi=0.5, q=1)`.
-    /// The language: numbers, `s`, the parameters, `+ - * / ^` (or `**`,
-    /// right-associative; `-s^2` is `-(s^2)`), and `abs`, `sign` (0 at 0),
-    /// `sat` (clamp to [-1, 1]), `sqrt`, `cbrt`, `exp`, `ln`, `tanh`,
-    /// `atan`, `min`, `max`, `pow`; no comparisons or conditionals. The
-    /// parameters are given as keywords or as the dict `params` (at most 12;
-    /// every one must occur). It is compiled in Rust (no Python runs while
-    /// it is evaluated), runs wherever a shipped law runs (`simulate`, the
-    /// Monte Carlo, sweeps by `reaching.<name>`, executors, `to_rust`), and
-    /// is checked when it is made: `rate(0) = 0`, and over
-    /// `s = ±1e-9 ... ±1e6` `rate(s)` is finite and has the sign of `s`.
-    FormulaRate = FormulaRate; {
-        #[new]
-        #[pyo3(signature = (expr, params = None, **kwargs))]
-        fn new(
-            expr: &str,
-            params: Option<&Bound<'_, PyDict>>,
-            kwargs: Option<&Bound<'_, PyDict>>,
-        ) -> PyResult<PyClassInitializer<Self>> {
-            let f = formula_of(expr, params, kwargs)?;
-            let spec = ReachingSpec::FormulaRate { expr: f.expr, params: f.params };
-            spec.build().map_err(|e| formula_err(&f, "s", e))?;
-            Ok(PyClassInitializer::from(ReachingLaw::build(spec)?).add_subclass(Self))
-        }
-        /// The formula's text.
-        #[getter]
-        fn expr(slf: PyRef<'_, Self>) -> String {
-            formula_expr(slf.as_super().spec.as_formula())
-        }
-        /// The parameters, by name.
-        #[getter]
-        fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
-            formula_params(slf.py(), slf.as_super().spec.as_formula())
-        }
-    }
-}
+    } []
+});
 
 // ---------------------------------------------------------------------------
 // Formulas

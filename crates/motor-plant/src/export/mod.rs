@@ -61,9 +61,8 @@ use core::fmt;
 use std::collections::BTreeSet;
 
 use smc_core::Discretisation;
-use smc_core::formula::{Params, Text};
 use smc_core::spec::{
-    AnyObserver, ControllerSetup, ControllerSpec, EstimatorSpec, ObserverSpec, ReachingSpec,
+    AnyObserver, ControllerSetup, ControllerSpec, EstimatorSpec, Field, ObserverSpec, ReachingSpec,
     SecondOrderLaw, SecondOrderSpec, SwitchingSpec, ZnMethod,
 };
 use smc_core::tuning::{self, ZnRule};
@@ -253,80 +252,48 @@ impl Gen {
         name
     }
 
-    /// A switching function, built at run time.
-    fn switching(&mut self, w: &SwitchingSpec) -> String {
-        match *w {
-            SwitchingSpec::Sign => self.use_("Sign").to_owned(),
-            SwitchingSpec::Tanh { omega } => {
-                format!("{}::new({})?", self.use_("Tanh"), self.lit("omega", omega))
-            }
-            SwitchingSpec::Saturation { phi } => {
-                format!(
-                    "{}::new({})?",
-                    self.use_("Saturation"),
-                    self.lit("phi", phi)
-                )
-            }
-            SwitchingSpec::Smooth { delta } => {
-                format!(
-                    "{}::new({})?",
-                    self.use_("Smooth"),
-                    self.lit("delta", delta)
-                )
-            }
-            SwitchingSpec::FormulaSwitching { expr, params } => {
-                let args = self.formula_args(&expr, &params);
-                format!("{}::new({args})?", self.use_("FormulaSwitching"))
-            }
+    /// A member of a family (a switching function, a reaching law), built
+    /// at run time: `Name::new(field, ...)?` with its fields in declaration
+    /// order, which is the order of its constructor's arguments (a member
+    /// without fields is its unit value, `Sign`); numbers as literals,
+    /// switching functions as they are built, a formula as its text and
+    /// `&[("name", value), ...]`.
+    fn member<'a>(
+        &mut self,
+        name: &'static str,
+        fields: impl FnOnce(&mut dyn FnMut(&'static str, Field<'a>)),
+    ) -> String {
+        let mut args = Vec::new();
+        fields(&mut |field, value| {
+            args.push(match value {
+                Field::Number(v) => self.lit(field, v),
+                Field::Switching(w) => self.switching(w),
+                Field::Text(t) => format!("{:?}", t.as_str()),
+                Field::Params(p) => {
+                    let pairs: Vec<String> = p
+                        .iter()
+                        .map(|(n, v)| format!("({n:?}, {})", self.lit("params", v)))
+                        .collect();
+                    format!("&[{}]", pairs.join(", "))
+                }
+            })
+        });
+        let ty = self.use_(name);
+        if args.is_empty() {
+            ty.to_owned()
+        } else {
+            format!("{ty}::new({})?", args.join(", "))
         }
     }
 
-    /// The arguments of a formula's constructor: its text as a Rust string
-    /// literal and its parameters as `&[("name", value), ...]`.
-    fn formula_args(&mut self, expr: &Text, params: &Params) -> String {
-        let pairs: Vec<String> = params
-            .iter()
-            .map(|(n, v)| format!("({n:?}, {})", self.lit("params", v)))
-            .collect();
-        format!("{:?}, &[{}]", expr.as_str(), pairs.join(", "))
+    /// A switching function, built at run time.
+    fn switching(&mut self, w: &SwitchingSpec) -> String {
+        self.member(w.name(), |visit| w.for_each_field(visit))
     }
 
     /// A reaching law, built at run time.
     fn reaching(&mut self, r: &ReachingSpec) -> String {
-        match *r {
-            ReachingSpec::ConstantRate { eps, switching } => {
-                let eps = self.lit("eps", eps);
-                let w = self.switching(&switching);
-                format!("{}::new({eps}, {w})?", self.use_("ConstantRate"))
-            }
-            ReachingSpec::Exponential { eps, q, switching } => {
-                let (eps, q) = (self.lit("eps", eps), self.lit("q", q));
-                let w = self.switching(&switching);
-                format!("{}::new({eps}, {q}, {w})?", self.use_("Exponential"))
-            }
-            ReachingSpec::PowerRate { k, alpha } => {
-                let (k, alpha) = (self.lit("k", k), self.lit("alpha", alpha));
-                format!("{}::new({k}, {alpha})?", self.use_("PowerRate"))
-            }
-            ReachingSpec::DoublePower {
-                k1,
-                alpha1,
-                k2,
-                alpha2,
-            } => {
-                let args = [
-                    self.lit("k1", k1),
-                    self.lit("alpha1", alpha1),
-                    self.lit("k2", k2),
-                    self.lit("alpha2", alpha2),
-                ];
-                format!("{}::new({})?", self.use_("DoublePower"), args.join(", "))
-            }
-            ReachingSpec::FormulaRate { expr, params } => {
-                let args = self.formula_args(&expr, &params);
-                format!("{}::new({args})?", self.use_("FormulaRate"))
-            }
-        }
+        self.member(r.name(), |visit| r.for_each_field(visit))
     }
 
     /// `let config = SecondOrderConfig { model, .. };` of a 2-SMC at the

@@ -23,7 +23,7 @@
 //! | family | file | spec | built | trait |
 //! |---|---|---|---|---|
 //! | switching functions | `switching.rs` | [`SwitchingSpec`] | [`AnySwitching`] | [`SwitchingFunction`](crate::SwitchingFunction) |
-//! | reaching laws | `reaching.rs` | [`ReachingSpec`] | [`AnyReaching`] | [`ReachingLaw`](crate::ReachingLaw) |
+//! | reaching laws | `reaching.rs` (the table: `reaching/mod.rs`) | [`ReachingSpec`] | [`AnyReaching`] | [`ReachingLaw`](crate::ReachingLaw) |
 //! | `y'` estimators | `estimator.rs` | [`EstimatorSpec`] | [`AnyEstimator`] | [`DerivativeEstimator`](crate::DerivativeEstimator) |
 //! | encoder observers | `observer.rs` | [`ObserverSpec`] | [`AnyObserver`] | [`EncoderObserver`](crate::EncoderObserver) |
 //! | defaults | `defaults.rs` | - | - | - |
@@ -40,12 +40,15 @@
 //! the `Any*` enum, `build`, the trait implementation that dispatches to
 //! the member with a `match` (no `dyn`, no allocation), `NAMES` (the
 //! members' names, which are also the names of their Python classes) and
-//! `examples()`. A new reaching law is therefore its file in `reaching/`
-//! and one entry in `spec/reaching.rs` (JSON and the dispatch follow); the
-//! bindings' class table does not compile without its class, and the
-//! Python tests, which list the members from `NAMES` and `examples()`,
-//! fail when it has no class in the package, no stub entry or no JSON
-//! round trip.
+//! `examples()`. The reaching laws' table is `reaching_table!` in
+//! `reaching/mod.rs`, beside the laws' modules, because the Python classes
+//! are derived from it too: a new reaching law is its file in `reaching/`
+//! and one entry there (JSON, the dispatch, the Python class and the
+//! firmware export follow; see [`crate::reaching`]). For the other
+//! families the bindings' class table does not compile without a new
+//! member's class, and the Python tests, which list the members from
+//! `NAMES` and `examples()`, fail when one has no class in the package,
+//! no stub entry or no JSON round trip.
 //!
 //! Defaults (every field with one may be omitted in JSON) are those of
 //! [`Design::paper`](crate::Design::paper), each read by one rule of
@@ -130,6 +133,21 @@ macro_rules! family {
             pub fn examples() -> impl Iterator<Item = Self> {
                 [$($ex),*].into_iter()
             }
+
+            /// Calls `visit` with the name and value of each field of this
+            /// member, in declaration order (the order of the arguments of
+            /// its constructor, which is how the firmware export writes
+            /// it); `F` is what every field's type converts to, a
+            /// [`Field`](crate::spec::Field) for the laws and switching
+            /// functions.
+            pub fn for_each_field<'a, F>(&'a self, mut visit: impl FnMut(&'static str, F))
+            where
+                $($($( F: From<&'a $fty>, )*)?)*
+            {
+                match self {
+                    $( Self::$V $({ $($f),* })? => { $($( visit(stringify!($f), F::from($f)); )*)? } )*
+                }
+            }
         }
 
         family!(@dispatch $Any $Trait [$($V)*] $($methods)*);
@@ -161,6 +179,45 @@ macro_rules! family {
             family!(@arms self $Trait::$m [$($V)*] ($($arg),*))
         }
     };
+}
+
+/// The value of one field of a reaching law or a switching function
+/// ([`ReachingSpec::for_each_field`]): what a writer of constructors (the
+/// firmware export) reads without a `match` per member.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Field<'a> {
+    /// A number (a gain, an exponent, a width).
+    Number(f64),
+    /// A switching function.
+    Switching(&'a SwitchingSpec),
+    /// A formula's text.
+    Text(&'a crate::formula::Text),
+    /// A formula's parameters.
+    Params(&'a crate::formula::Params),
+}
+
+impl From<&f64> for Field<'_> {
+    fn from(v: &f64) -> Self {
+        Self::Number(*v)
+    }
+}
+
+impl<'a> From<&'a SwitchingSpec> for Field<'a> {
+    fn from(w: &'a SwitchingSpec) -> Self {
+        Self::Switching(w)
+    }
+}
+
+impl<'a> From<&'a crate::formula::Text> for Field<'a> {
+    fn from(t: &'a crate::formula::Text) -> Self {
+        Self::Text(t)
+    }
+}
+
+impl<'a> From<&'a crate::formula::Params> for Field<'a> {
+    fn from(p: &'a crate::formula::Params) -> Self {
+        Self::Params(p)
+    }
 }
 
 pub mod any_controller;

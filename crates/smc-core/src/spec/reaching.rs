@@ -1,16 +1,14 @@
-//! Reaching laws `s' = -rate(s)` as data: one entry per member of
-//! [`crate::reaching`]. A new law is its file in `reaching/` and one entry
-//! here.
+//! Reaching laws `s' = -rate(s)` as data: the spec and built enums from
+//! the members' table in [`crate::reaching`] (`reaching_table!`), and what
+//! the data form does beyond building (sums of laws, the discretised
+//! build, the implicit step's dispatch).
 
 use super::switching::{AnySwitching, SwitchingSpec};
 use crate::error::Error;
 use crate::formula::{Formula, Params, Text};
-use crate::reaching::{
-    ConstantRate, Discretisation, Discretised, DoublePower, Exponential, FormulaRate, ImplicitRate,
-    PowerRate, ReachingLaw,
-};
+use crate::reaching::{Discretisation, Discretised, ImplicitRate, ReachingLaw};
 
-family! {
+crate::reaching_table!(family {
     /// A reaching law `s' = -rate(s)`.
     pub enum ReachingSpec;
     /// A built reaching law.
@@ -20,54 +18,7 @@ family! {
         #[inline(always)]
         ref fn rate(s: T) -> T;
     }
-
-    /// `eps w(s)`.
-    ConstantRate {
-        /// Rate, units of `s` per second.
-        eps: f64,
-        /// Switching function.
-        switching: SwitchingSpec,
-    } => ConstantRate<T, AnySwitching<T>> = ConstantRate::new(T::c(eps), switching.build_as()?)?,
-        example Self::ConstantRate { eps: 2.0, switching: SwitchingSpec::Sign };
-    /// `eps w(s) + q s`.
-    Exponential {
-        /// Rate, units of `s` per second.
-        eps: f64,
-        /// Proportional rate, 1/s.
-        q: f64,
-        /// Switching function.
-        switching: SwitchingSpec,
-    } => Exponential<T, AnySwitching<T>> = Exponential::new(T::c(eps), T::c(q), switching.build_as()?)?,
-        example Self::Exponential { eps: 2.0, q: 5.0, switching: SwitchingSpec::Tanh { omega: 0.5 } };
-    /// `k |s|^alpha sign(s)` (Eq. 21).
-    PowerRate {
-        /// Gain.
-        k: f64,
-        /// Exponent in (0, 1).
-        alpha: f64,
-    } => PowerRate<T> = PowerRate::new(T::c(k), T::c(alpha))?,
-        example Self::PowerRate { k: 20.0, alpha: 0.5 };
-    /// `k1 |s|^alpha1 sign(s) + k2 |s|^alpha2 sign(s)`.
-    DoublePower {
-        /// Far-field gain.
-        k1: f64,
-        /// Far-field exponent (> 1).
-        alpha1: f64,
-        /// Near-field gain.
-        k2: f64,
-        /// Near-field exponent in (0, 1).
-        alpha2: f64,
-    } => DoublePower<T> = DoublePower::new(T::c(k1), T::c(alpha1), T::c(k2), T::c(alpha2))?,
-        example Self::DoublePower { k1: 2.0, alpha1: 1.5, k2: 3.0, alpha2: 0.5 };
-    /// `rate(s)` given by a formula in `s` ([`crate::formula`]).
-    FormulaRate {
-        /// The formula, for example `k*abs(s)^alpha*sign(s) + q*s`.
-        expr: Text,
-        /// Its parameters by name, `{"k": 20, ...}`.
-        params: Params,
-    } => FormulaRate<T> = FormulaRate::from_formula(&super::formula_as::<T>(expr, params)?)?,
-        example Self::formula_example();
-}
+});
 
 impl ReachingSpec {
     /// The law `rate(s) = expr` with `params`; its text and parameters are
@@ -138,8 +89,8 @@ const SUM_TOO_LONG: Error = Error::Formula(crate::formula::FormulaError::whole(
 /// The refusal of a law a sum cannot hold.
 const NOT_IN_A_SUM: Error = Error::Inconsistent {
     name: "reaching",
-    why: "a sum holds the shipped laws with Sign, Tanh, Saturation or Smooth switching, and \
-          formula laws; write a law with a formula switching function into one formula",
+    why: "a sum holds ConstantRate, Exponential, PowerRate and DoublePower with Sign, Tanh, \
+          Saturation or Smooth switching, and formula laws; write another law into one formula",
 };
 
 /// The parameter `name_i` of value `v`.
@@ -231,6 +182,9 @@ fn write_law(
             }
             write!(text, "({})", expr.as_str()).map_err(long)
         }
+        // a law whose formula is not written here does not join a sum
+        #[allow(unreachable_patterns)]
+        _ => Err(NOT_IN_A_SUM),
     }
 }
 
@@ -336,7 +290,8 @@ impl<T: crate::Real> AnyReaching<T> {
                 AnySwitching::Sign(_) | AnySwitching::Saturation(_)
             ),
             AnyReaching::Exponential(l) => matches!(l.switching(), AnySwitching::Sign(_)),
-            AnyReaching::FormulaRate(_) => false,
+            // the formulas, and a law whose implicit step is not dispatched here
+            _ => false,
         }
     }
 }
@@ -356,7 +311,8 @@ impl<T: crate::Real> ImplicitRate<T> for AnyReaching<T> {
                 _ => l.rate(s),
             },
             AnyReaching::DoublePower(l) => l.implicit_rate(s, h),
-            AnyReaching::FormulaRate(l) => l.rate(s),
+            // the laws without an implicit step (`has_implicit`)
+            other => other.rate(s),
         }
     }
 }
@@ -364,6 +320,7 @@ impl<T: crate::Real> ImplicitRate<T> for AnyReaching<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reaching::{ConstantRate, DoublePower, Exponential, PowerRate};
     use crate::switching::Sign;
 
     /// The family's implicit step is its member's, bit for bit, and a law
