@@ -1,18 +1,21 @@
 """The family sections of the stub python/smc/_native.pyi, from the Rust
-tables of crates/smc-py.
+tables of crates/smc-py (and, for the reaching laws, of crates/smc-core).
 
 Each family of the native module (switching functions, reaching laws,
 references, disturbances, uncertainties, `y'` estimators, plants, encoder
 observers, controllers) is one ``py_family!`` table in crates/smc-py/src:
 one entry per member class, with its docs, its pyo3 signature, its
-arguments' Rust types, its getters and its own methods. This script reads
-those tables and writes, between the markers of each family in the stub,
-one stub class per member (``__new__``, properties, methods, docstrings),
-the members' names at the end of the stub's ``__all__``, and one import
-line per member in python/smc/__init__.py (between its markers). The base
-classes stay written by hand above the markers (their methods are the
-family's own). python/tests/test_stubgen.py fails when the committed stub
-or package init is not what this script writes.
+arguments' Rust types, its getters and its own methods. The reaching
+laws' classes are derived from their members' table in
+crates/smc-core/src/reaching/mod.rs (``reaching_classes!`` in
+crates/smc-py/src/laws.rs), read here by the same conventions. This script
+reads those tables and writes, between the markers of each family in the
+stub, one stub class per member (``__new__``, properties, methods,
+docstrings), and the members' names as the stub's ``__all__`` (what the
+package's ``from smc._native import *`` takes, as the extension's
+``__all__`` does). The base classes stay written by hand above the markers
+(their methods are the family's own). python/tests/test_stubgen.py fails
+when the committed stub is not what this script writes.
 
     python scripts/stubgen.py          # rewrite the family sections
     python scripts/stubgen.py --check  # exit 1 when they differ
@@ -34,11 +37,7 @@ STUB = ROOT / "python" / "smc" / "_native.pyi"
 WIDTH = 106
 """The stub's line width (what its hand-written parts are formatted to)."""
 
-ALL_MARKER = "    # the members of the families (scripts/stubgen.py)"
-INIT = ROOT / "python" / "smc" / "__init__.py"
-INIT_BEGIN = "# -- the members of the families (scripts/stubgen.py) --"
-INIT_END = "# -- end of the members of the families --"
-
+ALL_MARKER = "    # the members of the families, what `from smc._native import *` takes (scripts/stubgen.py)"
 
 def begin_marker(base: str) -> str:
     return f"# -- the members of {base} (scripts/stubgen.py) --"
@@ -484,18 +483,9 @@ def generate(text: str) -> str:
     return head + ALL_MARKER + "\n" + "".join(f'    "{n}",\n' for n in names) + tail
 
 
-def generate_init(text: str) -> str:
-    """The package's `__init__.py` `text` with the members' import lines
-    written from the Rust tables."""
-    head, rest = text.split(INIT_BEGIN + "\n", 1)
-    _, tail = rest.split(INIT_END, 1)
-    names = [m.cls for fam in families() for m in fam.members]
-    return head + INIT_BEGIN + "\n" + "".join(f"from smc._native import {n} as {n}\n" for n in names) + INIT_END + tail
-
-
 def main() -> int:
     stale = []
-    for path, gen in ((STUB, generate), (INIT, generate_init)):
+    for path, gen in ((STUB, generate),):
         text = path.read_text()
         want = gen(text)
         if want != text:

@@ -73,51 +73,14 @@ from smc.mc_results import MonteCarloSummary
 from smc.results import plot_runs
 from smc.interop import load_disturbance
 
-# The members of the families (each a class of its family's base): one
-# import line each, written by scripts/stubgen.py from the Rust tables.
-# `__all__` below lists those of the controller parts' families (switching
-# functions, reaching laws, estimators, encoder observers) from `_FAMILIES`;
+# The members of the families (each a class of its family's base): the
+# extension's `__all__`, from the Rust tables (the stub's `__all__` is the
+# same list, written by scripts/stubgen.py). `__all__` below lists those of
+# the controller parts' families (switching functions, reaching laws,
+# estimators, encoder observers) from `_FAMILIES`;
 # python/tests/test_families.py fails when a member the Rust tables declare
 # is missing from the package or the stub.
-# -- the members of the families (scripts/stubgen.py) --
-from smc._native import Prrl2Smc as Prrl2Smc
-from smc._native import Eker2Smc as Eker2Smc
-from smc._native import Reaching2Smc as Reaching2Smc
-from smc._native import Smc as Smc
-from smc._native import SmcReaching as SmcReaching
-from smc._native import SuperTwisting as SuperTwisting
-from smc._native import Pid as Pid
-from smc._native import PidZn as PidZn
-from smc._native import FilteredDifference as FilteredDifference
-from smc._native import Levant as Levant
-from smc._native import NominalPlant as NominalPlant
-from smc._native import FopdtPlant as FopdtPlant
-from smc._native import DrivePlant as DrivePlant
-from smc._native import Sign as Sign
-from smc._native import Tanh as Tanh
-from smc._native import Saturation as Saturation
-from smc._native import Smooth as Smooth
-from smc._native import FormulaSwitching as FormulaSwitching
-from smc._native import ConstantRate as ConstantRate
-from smc._native import Exponential as Exponential
-from smc._native import PowerRate as PowerRate
-from smc._native import DoublePower as DoublePower
-from smc._native import FormulaRate as FormulaRate
-from smc._native import TrackingObserver as TrackingObserver
-from smc._native import ModelObserver as ModelObserver
-from smc._native import ConstantReference as ConstantReference
-from smc._native import StepReference as StepReference
-from smc._native import SquareReference as SquareReference
-from smc._native import RampReference as RampReference
-from smc._native import SmoothStepReference as SmoothStepReference
-from smc._native import StepDisturbance as StepDisturbance
-from smc._native import PulseDisturbance as PulseDisturbance
-from smc._native import SineDisturbance as SineDisturbance
-from smc._native import NoiseDisturbance as NoiseDisturbance
-from smc._native import NoUncertainty as NoUncertainty
-from smc._native import FixedUncertainty as FixedUncertainty
-from smc._native import UniformUncertainty as UniformUncertainty
-# -- end of the members of the families --
+from smc._native import *  # noqa: F403
 from smc._native import _FAMILIES
 
 __all__ = [

@@ -1,7 +1,8 @@
-"""The family sections of the stub, and the members' import lines of the
-package, are what scripts/stubgen.py writes from the ``py_family!`` tables
-of crates/smc-py: a member added, removed or changed in Rust and not
-regenerated fails here. Regenerate with ``python scripts/stubgen.py``."""
+"""The family sections of the stub and its `__all__` are what
+scripts/stubgen.py writes from the ``py_family!`` tables of crates/smc-py
+(and the reaching laws' table of crates/smc-core): a member added, removed
+or changed in Rust and not regenerated fails here. Regenerate with
+``python scripts/stubgen.py``."""
 
 from __future__ import annotations
 
@@ -27,8 +28,6 @@ def test_the_stub_is_the_generated_one() -> None:
     stubgen = _stubgen()
     text = stubgen.STUB.read_text()
     assert stubgen.generate(text) == text, "run `python scripts/stubgen.py`"
-    init = stubgen.INIT.read_text()
-    assert stubgen.generate_init(init) == init, "run `python scripts/stubgen.py`"
 
 
 def test_every_family_and_member_is_read() -> None:

@@ -46,6 +46,36 @@ pub trait FamilyBase: pyo3::PyClass + Sized {
     }
 }
 
+/// The module attribute listing the members of the families as they are
+/// registered; [`members_as_all`] makes it the module's `__all__`.
+const MEMBERS: &str = "_MEMBERS";
+
+/// Adds the members `names` of a family to the module's list of members.
+pub fn add_members(m: &Bound<'_, PyModule>, names: &[&str]) -> PyResult<()> {
+    let list = match m.getattr(MEMBERS) {
+        Ok(list) => list,
+        Err(_) => {
+            let list = pyo3::types::PyList::empty(m.py()).into_any();
+            m.setattr(MEMBERS, &list)?;
+            list
+        }
+    };
+    for name in names {
+        list.call_method1("append", (*name,))?;
+    }
+    Ok(())
+}
+
+/// Makes the members of the families, once all are registered, the
+/// module's `__all__`: what `from smc._native import *` in the package's
+/// `__init__` takes (every other name it imports by name). The stub's
+/// `__all__` is the same list, written by `scripts/stubgen.py`.
+pub fn members_as_all(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let list = m.getattr(MEMBERS)?;
+    m.setattr("__all__", list)?;
+    m.delattr(MEMBERS)
+}
+
 /// The plain-data form read from JSON text (`from_json`).
 pub fn parse_json<S: DeserializeOwned>(text: &str) -> PyResult<S> {
     serde_json::from_str(text).map_err(|e| json_err("text", e))
@@ -277,7 +307,7 @@ macro_rules! py_family {
         pub fn $register(m: &Bound<'_, PyModule>) -> PyResult<()> {
             m.add_class::<$Base>()?;
             $( m.add_class::<$done>()?; )*
-            Ok(())
+            crate::family::add_members(m, &[$(stringify!($done)),*])
         }
     };
     (@members $Base:ident $Kind:ident [$($flag:ident),*] [$np:pat_param] [$newb:expr] $reg:tt [$($done:ident)*]

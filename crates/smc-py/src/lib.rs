@@ -112,5 +112,5 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // design for any plant
     m.add_class::<design::PyDesign>()?;
     m.add_function(wrap_pyfunction!(design::py_dmax_from_uncertainty, m)?)?;
-    Ok(())
+    family::members_as_all(m)
 }
