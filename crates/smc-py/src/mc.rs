@@ -13,6 +13,69 @@
 //! (`sweeps`) and the Monte Carlo on motor-plant's batched engine
 //! (`batched`).
 
+/// A `#[pyfunction]` of a batch of runs (the Monte Carlo, the sweeps):
+/// its own arguments, positional then keyword-only (with their defaults),
+/// then the options every batch takes, keyword-only: `n_threads`,
+/// `progress`, the metric options `band`, `window`, `reaching_eps` and the
+/// span `t_start`, `t_end`, `disturbance_at`, `recovery_band`,
+/// `cutoff_hz`, then its trailing keyword-only arguments. The body sees
+/// the progress handle as `$progress` and the other options as `$batch`, a
+/// closure that checks them into a [`Batch`](runs::Batch) where the body
+/// calls it (so that the arguments are checked in the body's order).
+macro_rules! batch_pyfunction {
+    (
+        $(#[$attr:meta])*
+        pub fn $name:ident<$lt:lifetime>(
+            $py:ident;
+            $($arg:ident: $ty:ty),*;
+            * $(, $karg:ident: $kty:ty = $kdef:tt)*;
+            batch($batch:ident, $progress:ident)
+            $(, $targ:ident: $tty:ty = $tdef:tt)* $(,)?
+        ) -> $ret:ty $body:block
+    ) => {
+        $(#[$attr])*
+        #[pyfunction]
+        #[pyo3(signature = (
+            $($arg,)* *, $($karg = $kdef,)*
+            n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01,
+            t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02,
+            cutoff_hz = None $(, $targ = $tdef)*
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        pub fn $name<$lt>(
+            $py: Python<$lt>,
+            $($arg: $ty,)*
+            $($karg: $kty,)*
+            n_threads: Option<&Bound<$lt, PyAny>>,
+            $progress: Option<PyRef<$lt, $crate::mc::Progress>>,
+            band: f64,
+            window: Option<f64>,
+            reaching_eps: f64,
+            t_start: Option<f64>,
+            t_end: Option<f64>,
+            disturbance_at: Option<f64>,
+            recovery_band: f64,
+            cutoff_hz: Option<f64>,
+            $($targ: $tty,)*
+        ) -> $ret {
+            let $batch = || -> PyResult<$crate::mc::runs::Batch> {
+                Ok($crate::mc::runs::Batch {
+                    n_threads: $crate::mc::pool::threads_arg(n_threads)?,
+                    opts: $crate::sim::MetricOptions::new(band, window, reaching_eps)?,
+                    span: $crate::mc::runs::span_of(
+                        t_start,
+                        t_end,
+                        disturbance_at,
+                        recovery_band,
+                        cutoff_hz,
+                    )?,
+                })
+            };
+            $body
+        }
+    };
+}
+
 mod batched;
 mod params;
 mod pool;
@@ -34,10 +97,10 @@ use pyo3::types::PyDict;
 
 use crate::controllers::Controller;
 use crate::convert::{non_negative, param_err, u64_arg, usize_arg, value_error};
-use crate::sim::{MetricOptions, Scenario, is_nominal, uniform};
-use pool::{room, run_parallel, threads_arg};
+use crate::sim::{Scenario, is_nominal, uniform};
+use pool::{room, run_parallel};
 pub use runs::MC_CHATTERING_NAMES;
-use runs::{check_span_in, dt_differs, put_rows, run_one, span_of};
+use runs::{Batch, check_span_in, dt_differs, put_rows, run_one};
 pub use sweeps::{sweep, sweep_controllers};
 
 /// The seed of run `index` of a Monte Carlo with base seed `base`: two
@@ -346,158 +409,151 @@ fn seeded(base: &CoreScenario, bounds: Option<(f64, f64, f64)>, seed: u64) -> Co
     s
 }
 
-/// Monte Carlo: runs `start .. start + n_runs` of `controller` on
-/// `scenario` with the noise re-seeded, run `i` from `run_seed(seed, i)`,
-/// and the plant drawn per run:
-///
-/// - `uncertainty`: relative bounds on the plant's own parameters (any
-///   plant: `an`, `bn`, `cn` of the nominal one, `k`, `td`, `t` of the
-///   FOPDT, the drive's physical parameters), a fraction for all of them
-///   (0.2: each within +-20 %) or a dict of fractions by name;
-///   `uncertainty_abs`: a dict of absolute bounds in the parameters'
-///   units. Each parameter is drawn uniformly; columns `dev_<name>` give
-///   the relative change drawn.
-/// - `da_max`, `db_max`, `dc_max`: absolute bounds of the nominal plant's
-///   deviations (model units; all zero keeps the scenario's own
-///   uncertainty, re-seeded when it is uniform); a bound under 1 % of its
-///   coefficient warns.
-///
-/// Metrics: over `[t_start, t_end]` (s; default the whole run, or up to
-/// `disturbance_at`), and with `disturbance_at` (s) the recovery after it:
-/// columns `peak_deviation` (rpm) and `recovery_time` (s, NaN when never
-/// back within `recovery_band` times the reference there). Returns a dict
-/// of arrays: `run`, `seed`, `da`, `db`, `dc`, the metrics, `ok`,
-/// `diverged`, `failed_saturated` (the run did not settle, or with
-/// `disturbance_at` did not recover, and the applied voltage stayed at the
-/// limit, the smaller of `u_max` and the actuator limit, with one sign
-/// over the final window of that span: the last `window` seconds, default
-/// its last 10 %), `sensor_fault` (the controller's encoder supervision
-/// latched a fault at some sample). A `disturbance_at` after the run's last sample, or a
-/// `t_start` at or after it, raises `ValueError`.
-///
-/// Chattering (`MC_CHATTERING_NAMES`), over the steady window of the step
-/// metrics (the last `window` seconds of the span, default its last 10 %):
-/// `steady_total_variation` (V), `steady_chattering_index` (V/s),
-/// `steady_std_u` (V) of the command `u`, and with `cutoff_hz` (Hz, below
-/// the Nyquist frequency) `steady_rms_above_cutoff` (V), a spectral metric
-/// of the recorded command that the batched engine does not cover.
-///
-/// `engine`: `"auto"` (default) runs the configurations motor-plant's
-/// batched engine covers on it (the runs side by side in SIMD lanes; the
-/// metrics agree with the scalar path's to rounding) and the others on the
-/// scalar path; `"batched"` insists (an error naming what is not covered),
-/// `"scalar"` takes the scalar path.
-#[pyfunction]
-#[pyo3(signature = (controller, scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None, n_threads = None, progress = None, band = 0.02, window = None, reaching_eps = 0.01, t_start = None, t_end = None, disturbance_at = None, recovery_band = 0.02, cutoff_hz = None, engine = None))]
-#[allow(clippy::too_many_arguments)]
-pub fn montecarlo<'py>(
-    py: Python<'py>,
-    controller: PyRef<'py, Controller>,
-    scenario: PyRef<'py, Scenario>,
-    n_runs: &Bound<'py, PyAny>,
-    da_max: f64,
-    db_max: f64,
-    dc_max: f64,
-    uncertainty: Option<&Bound<'py, PyAny>>,
-    uncertainty_abs: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    start: Option<&Bound<'py, PyAny>>,
-    n_threads: Option<&Bound<'py, PyAny>>,
-    progress: Option<PyRef<'py, Progress>>,
-    band: f64,
-    window: Option<f64>,
-    reaching_eps: f64,
-    t_start: Option<f64>,
-    t_end: Option<f64>,
-    disturbance_at: Option<f64>,
-    recovery_band: f64,
-    cutoff_hz: Option<f64>,
-    engine: Option<&str>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let n = usize_arg("n_runs", n_runs, 0, 100_000_000)?;
-    let base_seed = seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0);
-    let start = start.map(|s| u64_arg("start", s)).transpose()?.unwrap_or(0);
-    let n_threads = threads_arg(n_threads)?;
-    let opts = MetricOptions::new(band, window, reaching_eps)?;
-    let span = span_of(t_start, t_end, disturbance_at, recovery_band, cutoff_hz)?;
-    let draws = Draws::new(
-        py,
-        &scenario.spec,
-        (da_max, db_max, dc_max),
-        uncertainty,
-        uncertainty_abs,
-    )?;
-    let (base, spread) = (&draws.base, &draws.spread);
-    let setup = controller.data()?;
-    // The scenario of run `seed`: the deviations, the noise, the plant.
-    let scenario_of = |seed: u64| draws.scenario_of(seed);
-    // Check the configuration once, up front, so that a bad one raises
-    // rather than filling the result with failed runs.
-    let probe = scenario_of(run_seed(base_seed, start)).0;
-    probe
-        .validate()
-        .map_err(|e| crate::sim::scenario_err(&probe, e))?;
-    check_span_in(&span, &probe)?;
-    setup.build_any().map_err(param_err)?;
-    setup
-        .check_sensor(&base.sensor)
-        .map_err(crate::convert::param_err)?;
-    if dt_differs(&setup, base) {
-        return Err(value_error(
-            "parameter `dt`: the controller's dt differs from the scenario's",
-        ));
-    }
-    let index = |i: usize| start.wrapping_add(i as u64);
-    // The per-run columns first, so that most of the memory a size needs
-    // is known to be there before hours of runs.
-    let mut runs: Vec<u64> = room(n, "n_runs")?;
-    runs.extend((0..n).map(index));
-    let mut seeds: Vec<u64> = room(n, "n_runs")?;
-    seeds.extend(runs.iter().map(|&i| run_seed(base_seed, i)));
-    let mut dev = (room(n, "n_runs")?, room(n, "n_runs")?, room(n, "n_runs")?);
-    // the batched engine where it covers the configuration (`engine`)
-    let rows = match batched::choose(engine, &setup, &probe, &opts, &span)? {
-        Some(b) => batched::run(
-            py,
-            n,
+batch_pyfunction! {
+    /// Monte Carlo: runs `start .. start + n_runs` of `controller` on
+    /// `scenario` with the noise re-seeded, run `i` from `run_seed(seed, i)`,
+    /// and the plant drawn per run:
+    ///
+    /// - `uncertainty`: relative bounds on the plant's own parameters (any
+    ///   plant: `an`, `bn`, `cn` of the nominal one, `k`, `td`, `t` of the
+    ///   FOPDT, the drive's physical parameters), a fraction for all of them
+    ///   (0.2: each within +-20 %) or a dict of fractions by name;
+    ///   `uncertainty_abs`: a dict of absolute bounds in the parameters'
+    ///   units. Each parameter is drawn uniformly; columns `dev_<name>` give
+    ///   the relative change drawn.
+    /// - `da_max`, `db_max`, `dc_max`: absolute bounds of the nominal plant's
+    ///   deviations (model units; all zero keeps the scenario's own
+    ///   uncertainty, re-seeded when it is uniform); a bound under 1 % of its
+    ///   coefficient warns.
+    ///
+    /// Metrics: over `[t_start, t_end]` (s; default the whole run, or up to
+    /// `disturbance_at`), and with `disturbance_at` (s) the recovery after it:
+    /// columns `peak_deviation` (rpm) and `recovery_time` (s, NaN when never
+    /// back within `recovery_band` times the reference there). Returns a dict
+    /// of arrays: `run`, `seed`, `da`, `db`, `dc`, the metrics, `ok`,
+    /// `diverged`, `failed_saturated` (the run did not settle, or with
+    /// `disturbance_at` did not recover, and the applied voltage stayed at the
+    /// limit, the smaller of `u_max` and the actuator limit, with one sign
+    /// over the final window of that span: the last `window` seconds, default
+    /// its last 10 %), `sensor_fault` (the controller's encoder supervision
+    /// latched a fault at some sample). A `disturbance_at` after the run's last sample, or a
+    /// `t_start` at or after it, raises `ValueError`.
+    ///
+    /// Chattering (`MC_CHATTERING_NAMES`), over the steady window of the step
+    /// metrics (the last `window` seconds of the span, default its last 10 %):
+    /// `steady_total_variation` (V), `steady_chattering_index` (V/s),
+    /// `steady_std_u` (V) of the command `u`, and with `cutoff_hz` (Hz, below
+    /// the Nyquist frequency) `steady_rms_above_cutoff` (V), a spectral metric
+    /// of the recorded command that the batched engine does not cover.
+    ///
+    /// `engine`: `"auto"` (default) runs the configurations motor-plant's
+    /// batched engine covers on it (the runs side by side in SIMD lanes; the
+    /// metrics agree with the scalar path's to rounding) and the others on the
+    /// scalar path; `"batched"` insists (an error naming what is not covered),
+    /// `"scalar"` takes the scalar path.
+    pub fn montecarlo<'py>(
+        py;
+        controller: PyRef<'py, Controller>,
+        scenario: PyRef<'py, Scenario>,
+        n_runs: &Bound<'py, PyAny>;
+        *,
+        da_max: f64 = 0.0,
+        db_max: f64 = 0.0,
+        dc_max: f64 = 0.0,
+        uncertainty: Option<&Bound<'py, PyAny>> = None,
+        uncertainty_abs: Option<&Bound<'py, PyAny>> = None,
+        seed: Option<&Bound<'py, PyAny>> = None,
+        start: Option<&Bound<'py, PyAny>> = None;
+        batch(batch, progress),
+        engine: Option<&str> = None,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = usize_arg("n_runs", n_runs, 0, 100_000_000)?;
+        let base_seed = seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0);
+        let start = start.map(|s| u64_arg("start", s)).transpose()?.unwrap_or(0);
+        let Batch {
             n_threads,
-            progress.as_deref(),
-            &b,
-            &setup,
-            &opts,
-            &span,
-            |i| scenario_of(run_seed(base_seed, index(i))).0,
-        )?,
-        None => run_parallel(py, n, "n_runs", n_threads, progress.as_deref(), |i, run| {
-            let (s, _) = scenario_of(run_seed(base_seed, index(i)));
-            run_one(&setup, &s, &opts, &span, run)
-        })?,
-    };
-    let d = PyDict::new(py);
-    let mut spread_cols: Vec<Vec<f64>> = spread
-        .iter()
-        .map(|_| room(n, "n_runs"))
-        .collect::<PyResult<_>>()?;
-    for &s in &seeds {
-        let (sc, devs) = scenario_of(s);
-        let dv = sc.uncertainty.resolve().unwrap_or_default();
-        dev.0.push(dv.da);
-        dev.1.push(dv.db);
-        dev.2.push(dv.dc);
-        for (col, v) in spread_cols.iter_mut().zip(devs) {
-            col.push(v);
+            opts,
+            span,
+        } = batch()?;
+        let draws = Draws::new(
+            py,
+            &scenario.spec,
+            (da_max, db_max, dc_max),
+            uncertainty,
+            uncertainty_abs,
+        )?;
+        let (base, spread) = (&draws.base, &draws.spread);
+        let setup = controller.data()?;
+        // The scenario of run `seed`: the deviations, the noise, the plant.
+        let scenario_of = |seed: u64| draws.scenario_of(seed);
+        // Check the configuration once, up front, so that a bad one raises
+        // rather than filling the result with failed runs.
+        let probe = scenario_of(run_seed(base_seed, start)).0;
+        probe
+            .validate()
+            .map_err(|e| crate::sim::scenario_err(&probe, e))?;
+        check_span_in(&span, &probe)?;
+        setup.build_any().map_err(param_err)?;
+        setup
+            .check_sensor(&base.sensor)
+            .map_err(crate::convert::param_err)?;
+        if dt_differs(&setup, base) {
+            return Err(value_error(
+                "parameter `dt`: the controller's dt differs from the scenario's",
+            ));
         }
+        let index = |i: usize| start.wrapping_add(i as u64);
+        // The per-run columns first, so that most of the memory a size needs
+        // is known to be there before hours of runs.
+        let mut runs: Vec<u64> = room(n, "n_runs")?;
+        runs.extend((0..n).map(index));
+        let mut seeds: Vec<u64> = room(n, "n_runs")?;
+        seeds.extend(runs.iter().map(|&i| run_seed(base_seed, i)));
+        let mut dev = (room(n, "n_runs")?, room(n, "n_runs")?, room(n, "n_runs")?);
+        // the batched engine where it covers the configuration (`engine`)
+        let rows = match batched::choose(engine, &setup, &probe, &opts, &span)? {
+            Some(b) => batched::run(
+                py,
+                n,
+                n_threads,
+                progress.as_deref(),
+                &b,
+                &setup,
+                &opts,
+                &span,
+                |i| scenario_of(run_seed(base_seed, index(i))).0,
+            )?,
+            None => run_parallel(py, n, "n_runs", n_threads, progress.as_deref(), |i, run| {
+                let (s, _) = scenario_of(run_seed(base_seed, index(i)));
+                run_one(&setup, &s, &opts, &span, run)
+            })?,
+        };
+        let d = PyDict::new(py);
+        let mut spread_cols: Vec<Vec<f64>> = spread
+            .iter()
+            .map(|_| room(n, "n_runs"))
+            .collect::<PyResult<_>>()?;
+        for &s in &seeds {
+            let (sc, devs) = scenario_of(s);
+            let dv = sc.uncertainty.resolve().unwrap_or_default();
+            dev.0.push(dv.da);
+            dev.1.push(dv.db);
+            dev.2.push(dv.dc);
+            for (col, v) in spread_cols.iter_mut().zip(devs) {
+                col.push(v);
+            }
+        }
+        d.set_item("run", runs.into_pyarray(py))?;
+        d.set_item("seed", seeds.into_pyarray(py))?;
+        d.set_item("da", dev.0.into_pyarray(py))?;
+        d.set_item("db", dev.1.into_pyarray(py))?;
+        d.set_item("dc", dev.2.into_pyarray(py))?;
+        for ((name, _), col) in spread.iter().zip(spread_cols) {
+            d.set_item(format!("dev_{name}"), col.into_pyarray(py))?;
+        }
+        put_rows(py, &d, &rows, "n_runs", &span)?;
+        Ok(d)
     }
-    d.set_item("run", runs.into_pyarray(py))?;
-    d.set_item("seed", seeds.into_pyarray(py))?;
-    d.set_item("da", dev.0.into_pyarray(py))?;
-    d.set_item("db", dev.1.into_pyarray(py))?;
-    d.set_item("dc", dev.2.into_pyarray(py))?;
-    for ((name, _), col) in spread.iter().zip(spread_cols) {
-        d.set_item(format!("dev_{name}"), col.into_pyarray(py))?;
-    }
-    put_rows(py, &d, &rows, "n_runs", &span)?;
-    Ok(d)
 }
 
 /// `run_seed(base, index)` for Python (documentation and tests).
