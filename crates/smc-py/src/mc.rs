@@ -280,107 +280,100 @@ impl Draws {
     }
 }
 
-/// The scenarios of Monte Carlo runs `start .. start + n_runs`, exactly as
-/// `montecarlo` with the same `scenario`, spread (`da_max`, `db_max`,
-/// `dc_max`, `uncertainty`, `uncertainty_abs`) and `seed` runs them: run
-/// `i`'s plant drawn, its deviations and its noise seeded from
-/// `run_seed(seed, i)`. `simulate(controller, scenarios[k])` is run
-/// `start + k` of the Monte Carlo, bit for bit on its scalar path.
-#[pyfunction]
-#[pyo3(signature = (scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None))]
-#[allow(clippy::too_many_arguments)]
-pub fn montecarlo_scenarios(
-    py: Python<'_>,
-    scenario: PyRef<'_, Scenario>,
-    n_runs: &Bound<'_, PyAny>,
-    da_max: f64,
-    db_max: f64,
-    dc_max: f64,
-    uncertainty: Option<&Bound<'_, PyAny>>,
-    uncertainty_abs: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    start: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Vec<Scenario>> {
-    let n = usize_arg("n_runs", n_runs, 0, 10_000_000)?;
-    let base_seed = seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0);
-    let start = start.map(|s| u64_arg("start", s)).transpose()?.unwrap_or(0);
-    let draws = Draws::new(
-        py,
-        &scenario.spec,
-        (da_max, db_max, dc_max),
-        uncertainty,
-        uncertainty_abs,
-    )?;
-    let mut out = room(n, "n_runs")?;
-    for i in 0..n {
-        let seed = run_seed(base_seed, start.wrapping_add(i as u64));
-        out.push(Scenario {
-            spec: draws.scenario_of(seed).0,
-        });
-    }
-    Ok(out)
+/// A `#[pyfunction]` on the runs a Monte Carlo draws, without running
+/// them: its arguments are `scenario`, `n_runs` and, keyword-only, the
+/// draw's `da_max`, `db_max`, `dc_max`, `uncertainty`, `uncertainty_abs`,
+/// `seed` and `start`, as `montecarlo` takes them; the body sees the
+/// scenarios of runs `start .. start + n_runs` as `$runs` (a
+/// `Vec<CoreScenario>`), drawn as `montecarlo` draws them.
+macro_rules! draw_pyfunction {
+    (
+        $(#[$attr:meta])*
+        pub fn $name:ident($py:ident, $runs:ident) -> $ret:ty $body:block
+    ) => {
+        $(#[$attr])*
+        #[pyfunction]
+        #[pyo3(signature = (scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None))]
+        #[allow(clippy::too_many_arguments)]
+        pub fn $name(
+            $py: Python<'_>,
+            scenario: PyRef<'_, Scenario>,
+            n_runs: &Bound<'_, PyAny>,
+            da_max: f64,
+            db_max: f64,
+            dc_max: f64,
+            uncertainty: Option<&Bound<'_, PyAny>>,
+            uncertainty_abs: Option<&Bound<'_, PyAny>>,
+            seed: Option<&Bound<'_, PyAny>>,
+            start: Option<&Bound<'_, PyAny>>,
+        ) -> $ret {
+            let n = usize_arg("n_runs", n_runs, 0, 10_000_000)?;
+            let base_seed = seed.map(|s| u64_arg("seed", s)).transpose()?.unwrap_or(0);
+            let start = start.map(|s| u64_arg("start", s)).transpose()?.unwrap_or(0);
+            let draws = Draws::new(
+                $py,
+                &scenario.spec,
+                (da_max, db_max, dc_max),
+                uncertainty,
+                uncertainty_abs,
+            )?;
+            let mut $runs: Vec<CoreScenario> = room(n, "n_runs")?;
+            for i in 0..n {
+                let seed = run_seed(base_seed, start.wrapping_add(i as u64));
+                $runs.push(draws.scenario_of(seed).0);
+            }
+            $body
+        }
+    };
 }
 
-/// The plants of Monte Carlo runs `start .. start + n_runs`, as
-/// `montecarlo` with the same arguments draws them (see
-/// `montecarlo_scenarios`), each on its own: a nominal plant's drawn
-/// deviations (`da_max`, `db_max`, `dc_max`, or the scenario's own
-/// uncertainty) folded into its coefficients (`NominalPlant` of a
-/// `NominalModel(an, bn, cn)` of the deviated values, the simulator's
-/// numbers bit for bit). The run's sensor noise and noise disturbances are
-/// seeded per run too: for a scenario with them, `montecarlo_scenarios`
-/// gives the whole run.
-#[pyfunction]
-#[pyo3(signature = (scenario, n_runs, *, da_max = 0.0, db_max = 0.0, dc_max = 0.0, uncertainty = None, uncertainty_abs = None, seed = None, start = None))]
-#[allow(clippy::too_many_arguments)]
-pub fn montecarlo_plants(
-    py: Python<'_>,
-    scenario: PyRef<'_, Scenario>,
-    n_runs: &Bound<'_, PyAny>,
-    da_max: f64,
-    db_max: f64,
-    dc_max: f64,
-    uncertainty: Option<&Bound<'_, PyAny>>,
-    uncertainty_abs: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    start: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Vec<Py<PyAny>>> {
-    let runs = montecarlo_scenarios(
-        py,
-        scenario,
-        n_runs,
-        da_max,
-        db_max,
-        dc_max,
-        uncertainty,
-        uncertainty_abs,
-        seed,
-        start,
-    )?;
-    let mut out = room(runs.len(), "n_runs")?;
-    for (k, run) in runs.into_iter().enumerate() {
-        let s = run.spec;
-        let plant = match s.plant {
-            motor_plant::PlantSpec::Nominal { model } if !s.uncertainty.is_none() => {
-                let folded = s
-                    .uncertainty
-                    .resolve()
-                    .map_err(|e| value_error(format!("run {k}: {e}")))
-                    .and_then(|dev| {
-                        let m = model.model().map_err(param_err)?;
-                        motor_plant::plant::NominalPlant::with_deviations(&m, &dev)
-                            .map_err(|e| value_error(format!("run {k}: {e}")))
-                    })?;
-                let (an, bn, cn) = folded.coefficients();
-                motor_plant::PlantSpec::Nominal {
-                    model: motor_plant::ModelSpec::Coefficients { an, bn, cn },
-                }
-            }
-            other => other,
-        };
-        out.push(crate::dynamics::plant_object(py, plant)?);
+draw_pyfunction! {
+    /// The scenarios of Monte Carlo runs `start .. start + n_runs`, exactly as
+    /// `montecarlo` with the same `scenario`, spread (`da_max`, `db_max`,
+    /// `dc_max`, `uncertainty`, `uncertainty_abs`) and `seed` runs them: run
+    /// `i`'s plant drawn, its deviations and its noise seeded from
+    /// `run_seed(seed, i)`. `simulate(controller, scenarios[k])` is run
+    /// `start + k` of the Monte Carlo, bit for bit on its scalar path.
+    pub fn montecarlo_scenarios(py, runs) -> PyResult<Vec<Scenario>> {
+        Ok(runs.into_iter().map(|spec| Scenario { spec }).collect())
     }
-    Ok(out)
+}
+
+draw_pyfunction! {
+    /// The plants of Monte Carlo runs `start .. start + n_runs`, as
+    /// `montecarlo` with the same arguments draws them (see
+    /// `montecarlo_scenarios`), each on its own: a nominal plant's drawn
+    /// deviations (`da_max`, `db_max`, `dc_max`, or the scenario's own
+    /// uncertainty) folded into its coefficients (`NominalPlant` of a
+    /// `NominalModel(an, bn, cn)` of the deviated values, the simulator's
+    /// numbers bit for bit). The run's sensor noise and noise disturbances are
+    /// seeded per run too: for a scenario with them, `montecarlo_scenarios`
+    /// gives the whole run.
+    pub fn montecarlo_plants(py, runs) -> PyResult<Vec<Py<PyAny>>> {
+        let mut out = room(runs.len(), "n_runs")?;
+        for (k, s) in runs.into_iter().enumerate() {
+            let plant = match s.plant {
+                motor_plant::PlantSpec::Nominal { model } if !s.uncertainty.is_none() => {
+                    let folded = s
+                        .uncertainty
+                        .resolve()
+                        .map_err(|e| value_error(format!("run {k}: {e}")))
+                        .and_then(|dev| {
+                            let m = model.model().map_err(param_err)?;
+                            motor_plant::plant::NominalPlant::with_deviations(&m, &dev)
+                                .map_err(|e| value_error(format!("run {k}: {e}")))
+                        })?;
+                    let (an, bn, cn) = folded.coefficients();
+                    motor_plant::PlantSpec::Nominal {
+                        model: motor_plant::ModelSpec::Coefficients { an, bn, cn },
+                    }
+                }
+                other => other,
+            };
+            out.push(crate::dynamics::plant_object(py, plant)?);
+        }
+        Ok(out)
+    }
 }
 
 /// The scenario of Monte Carlo run seeded `seed`.
