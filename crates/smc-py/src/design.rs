@@ -87,8 +87,21 @@ pub fn py_dmax_from_uncertainty(
     load: f64,
 ) -> PyResult<f64> {
     let (_, m, _) = plant_of(model)?;
+    dmax_at(&m, relative(uncertainty)?, speed, accel, load)
+}
+
+/// [`dmax_from_uncertainty`] with the operating `speed` (rpm) and the
+/// largest acceleration `accel` (rpm/s) of this boundary, in krpm and
+/// krpm/s for smc-core.
+fn dmax_at(
+    m: &smc_core::NominalModel<f64>,
+    uncertainty: RelativeUncertainty<f64>,
+    speed: f64,
+    accel: f64,
+    load: f64,
+) -> PyResult<f64> {
     let k = 1.0 / RPM_PER_UNIT;
-    dmax_from_uncertainty(&m, relative(uncertainty)?, speed * k, accel * k, load).map_err(param_err)
+    dmax_from_uncertainty(m, uncertainty, speed * k, accel * k, load).map_err(param_err)
 }
 
 /// The gains every design has, by name (model units): `kp`, `ki`, `kd`,
@@ -183,7 +196,7 @@ impl PyDesign {
                 let speed = speed.ok_or_else(|| {
                     value_error("`speed` (rpm): the operating speed is needed with `uncertainty`")
                 })?;
-                dmax_from_uncertainty(&m, u, speed * k, accel * k, load).map_err(param_err)?
+                dmax_at(&m, u, speed, accel, load)?
             }
             (Some(_), Some(_)) => {
                 return Err(value_error(
