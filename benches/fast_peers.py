@@ -35,6 +35,19 @@ def rk4(a, b, c, x0, x1, u, dt):
             x1 + (k11 + (k21 + k31) * 2.0 + k41) * w)
 
 
+def errors(x0, x1, r):
+    """What the law sees of the state ``(x0, x1)`` (krpm, krpm/s) for the
+    reference ``r`` (krpm): the recorded speed ``y`` (rpm), the measured
+    speed and acceleration ``ym``, ``ydm`` (krpm, krpm/s, through rpm as
+    ours records them) and the error ``e`` with its derivative ``e_dot``;
+    plain arithmetic, as ``rk4``."""
+    y = x0 * RPM
+    y_dot = x1 * RPM
+    ym = y / RPM
+    ydm = y_dot / RPM
+    return y, ym, ydm, r - ym, 0.0 - ydm
+
+
 def params_tuple(p, dt: float, u_max: float) -> tuple:
     """The numbers of the law, in a flat tuple (numba and JAX take them so)."""
     return (p.kp, p.ki, p.kd, p.beta, p.lambda1, p.ks, p.inv_omega, p.k, p.alpha,
@@ -52,6 +65,7 @@ def numba_runner():
     import numpy as np
 
     rk4_nb = nb.njit(inline="always")(rk4)
+    errors_nb = nb.njit(inline="always")(errors)
 
     @nb.njit(inline="always")
     def sign(x):
@@ -62,12 +76,7 @@ def numba_runner():
         (kp, ki, kd, beta, lambda1, ks, inv_omega, k, alpha,
          an, bn, cn, inv_kd_cn, decay, gain, dt, u_max) = pr
         x0, x1, z, s, started = st
-        y = x0 * RPM
-        y_dot = x1 * RPM
-        ym = y / RPM
-        ydm = y_dot / RPM
-        e = r - ym
-        e_dot = 0.0 - ydm
+        y, ym, ydm, e, e_dot = errors_nb(x0, x1, r)
         if not started:
             z = 0.0
             s = (kp * e + ki * z + kd * e_dot) / beta
@@ -152,12 +161,7 @@ def jax_runner(pr: tuple, r: float, n: int):
     def make_step(a, b, c):
         def step(st, _):
             x0, x1, z, s, started = st
-            y = x0 * RPM
-            y_dot = x1 * RPM
-            ym = y / RPM
-            ydm = y_dot / RPM
-            e = r - ym
-            e_dot = 0.0 - ydm
+            y, ym, ydm, e, e_dot = errors(x0, x1, r)
             z = jnp.where(started, z, 0.0)
             s = jnp.where(started, s, (kp * e + ki * z + kd * e_dot) / beta)
             sigma = kp * e + ki * z + kd * e_dot
