@@ -192,21 +192,32 @@ def _fns(text: str) -> list[Fn]:
             docs, attrs = [], []
 
 
+def _entry_head(text: str, i: int, head: str) -> tuple[list[str], re.Match[str]] | None:
+    """The `///` lines of the entry of a table at `text[i]` and the match
+    of `head` after them; None at the end of the table (an error when
+    anything but blanks is left)."""
+    docs = []
+    while True:
+        m = re.compile(r"\s*(///[^\n]*)").match(text, i)
+        if not m:
+            break
+        docs.append(m.group(1))
+        i = m.end()
+    m = re.compile(head).match(text, i)
+    if not m:
+        assert not text[i:].strip(), f"cannot read the entry at: {text[i : i + 80]!r}"
+        return None
+    return docs, m
+
+
 def _members(text: str) -> list[Member]:
     out: list[Member] = []
     i = 0
     while True:
-        docs = []
-        while True:
-            m = re.compile(r"\s*(///[^\n]*)").match(text, i)
-            if not m:
-                break
-            docs.append(m.group(1))
-            i = m.end()
-        m = re.compile(r"\s*(\w+)\s*=\s*(\w+)\s*").match(text, i)
-        if not m:
-            assert not text[i:].strip(), f"cannot read the entry at: {text[i : i + 80]!r}"
+        head = _entry_head(text, i, r"\s*(\w+)\s*=\s*(\w+)\s*")
+        if head is None:
             return out
+        docs, m = head
         member = Member(m.group(1), _docs(docs))
         i = m.end()
         if text[i] == "(":
@@ -242,17 +253,10 @@ def _table_entries(text: str) -> list[tuple[str, str, list[tuple[str, str]]]]:
     out = []
     i = 0
     while True:
-        docs = []
-        while True:
-            m = re.compile(r"\s*(///[^\n]*)").match(text, i)
-            if not m:
-                break
-            docs.append(m.group(1).strip())
-            i = m.end()
-        m = re.compile(r"\s*(\w+)\s*").match(text, i)
-        if not m:
-            assert not text[i:].strip(), f"cannot read the table at: {text[i : i + 80]!r}"
+        head = _entry_head(text, i, r"\s*(\w+)\s*")
+        if head is None:
             return out
+        docs, m = head
         name, i = m.group(1), m.end()
         fields = []
         if text[i] == "{":
