@@ -70,3 +70,29 @@ def test_every_member_has_a_class_a_stub_entry_and_a_json_round_trip(base: str, 
     assert json.loads(obj.to_json()) == json.loads(text)
     assert pickle.loads(pickle.dumps(obj)) == obj
     assert repr(obj).startswith(f"{name}(")
+
+
+LAWS = [(name, text) for base, name, text in MEMBERS if base == "ReachingLaw" and name != "FormulaRate"]
+
+
+@pytest.mark.parametrize(("name", "text"), LAWS, ids=[m[0] for m in LAWS])
+def test_a_reaching_law_class_takes_its_fields_in_order_and_reads_its_numbers(name: str, text: str) -> None:
+    # the classes derived from the members' table of smc-core: the data
+    # form's fields are the constructor's arguments in their order, each
+    # number a getter, `switching` an optional switching function
+    data = json.loads(text)
+    kind = data.pop("kind")
+    args = []
+    for field, value in data.items():
+        if field == "switching":
+            args.append(smc.SwitchingFunction.from_json(json.dumps(value)))
+        else:
+            args.append(value)
+    law = getattr(smc, name)(*args)
+    assert json.loads(law.to_json()) == {"kind": kind, **data}
+    for field, value in data.items():
+        if field != "switching":
+            assert getattr(law, field) == value
+    if "switching" in data:
+        without = getattr(smc, name)(*args[:-1])
+        assert json.loads(without.to_json())["switching"] == {"kind": "sign"}
