@@ -220,6 +220,35 @@ impl<'a> From<&'a crate::formula::Params> for Field<'a> {
     }
 }
 
+/// `formula` and `as_formula` of a family whose member `$V` is a formula
+/// (`$what`: what the formula gives, for the docs).
+macro_rules! formula_member {
+    ($Spec:ident::$V:ident, $what:literal) => {
+        impl $Spec {
+            #[doc = concat!(
+                        "The member ", $what, " with `params`; its text and parameters are checked \
+                 here, the formula itself when it is built."
+                    )]
+            pub fn formula(expr: &str, params: &[(&str, f64)]) -> Result<Self, crate::Error> {
+                let crate::formula::Formula { expr, params } =
+                    crate::formula::Formula::new(expr, params).map_err(crate::Error::Formula)?;
+                Ok(Self::$V { expr, params })
+            }
+
+            #[doc = concat!(
+                        "The formula of a [`", stringify!($Spec), "::", stringify!($V),
+                        "`], `None` for the other members."
+                    )]
+            pub fn as_formula(&self) -> Option<crate::formula::Formula> {
+                match *self {
+                    Self::$V { expr, params } => Some(crate::formula::Formula { expr, params }),
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
 pub mod any_controller;
 pub mod controller;
 pub mod defaults;

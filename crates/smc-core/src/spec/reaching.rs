@@ -20,23 +20,9 @@ crate::reaching_table!(family {
     }
 });
 
+formula_member!(ReachingSpec::FormulaRate, "`rate(s) = expr`");
+
 impl ReachingSpec {
-    /// The law `rate(s) = expr` with `params`; its text and parameters are
-    /// checked here, the formula itself when it is built.
-    pub fn formula(expr: &str, params: &[(&str, f64)]) -> Result<Self, Error> {
-        let Formula { expr, params } = Formula::new(expr, params).map_err(Error::Formula)?;
-        Ok(Self::FormulaRate { expr, params })
-    }
-
-    /// The formula of a [`ReachingSpec::FormulaRate`], `None` for the
-    /// other members.
-    pub fn as_formula(&self) -> Option<Formula> {
-        match *self {
-            Self::FormulaRate { expr, params } => Some(Formula { expr, params }),
-            _ => None,
-        }
-    }
-
     /// The example of [`ReachingSpec::FormulaRate`]: the adaptive power rate.
     fn formula_example() -> Self {
         Self::formula(

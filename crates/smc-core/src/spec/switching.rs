@@ -42,23 +42,9 @@ family! {
         example Self::formula_example();
 }
 
+formula_member!(SwitchingSpec::FormulaSwitching, "`w(x) = expr`");
+
 impl SwitchingSpec {
-    /// The function `w(x) = expr` with `params`; its text and parameters
-    /// are checked here, the formula itself when it is built.
-    pub fn formula(expr: &str, params: &[(&str, f64)]) -> Result<Self, crate::Error> {
-        let Formula { expr, params } = Formula::new(expr, params).map_err(crate::Error::Formula)?;
-        Ok(Self::FormulaSwitching { expr, params })
-    }
-
-    /// The formula of a [`SwitchingSpec::FormulaSwitching`], `None` for
-    /// the other members.
-    pub fn as_formula(&self) -> Option<Formula> {
-        match *self {
-            Self::FormulaSwitching { expr, params } => Some(Formula { expr, params }),
-            _ => None,
-        }
-    }
-
     /// The example of [`SwitchingSpec::FormulaSwitching`].
     fn formula_example() -> Self {
         Self::formula("x/sqrt(x^2 + delta^2)", &[("delta", 0.2)]).unwrap_or(Self::Sign)
