@@ -90,6 +90,20 @@ impl<T: crate::Real> Measurement<T> {
     }
 }
 
+/// The predicates of [`Status`]: `$name(self)` is true when the flag
+/// `$flag` is raised. One body for every flag.
+macro_rules! flag_predicates {
+    ($($(#[$doc:meta])+ $name:ident => $flag:ident;)+) => {
+        $(
+            $(#[$doc])+
+            #[inline]
+            pub const fn $name(self) -> bool {
+                self.contains(Status::$flag)
+            }
+        )+
+    };
+}
+
 /// Status flags of one step, a bit set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 pub struct Status(pub u8);
@@ -131,46 +145,24 @@ impl Status {
         (Status::SENSOR_FAULT, "SENSOR_FAULT"),
     ];
 
-    /// The command was clamped to `u_max`.
-    #[inline]
-    pub const fn is_saturated(self) -> bool {
-        self.contains(Status::SATURATED)
-    }
-    /// Anti-windup held an integrator.
-    #[inline]
-    pub const fn is_windup_held(self) -> bool {
-        self.contains(Status::WINDUP_HELD)
-    }
-    /// An input was non-finite: the state was kept and the command is the
-    /// held one or 0 (see [`is_coasting`](Self::is_coasting)).
-    #[inline]
-    pub const fn is_fault(self) -> bool {
-        self.contains(Status::FAULT)
-    }
-    /// The fault outlasted the hold of the [`FaultPolicy`]: the command is 0.
-    #[inline]
-    pub const fn is_coasting(self) -> bool {
-        self.contains(Status::COASTING)
-    }
-    /// The encoder supervision latched a sensor fault.
-    #[inline]
-    pub const fn is_sensor_fault(self) -> bool {
-        self.contains(Status::SENSOR_FAULT)
-    }
-    /// `y'` was estimated (by a differentiator or an observer).
-    #[inline]
-    pub const fn is_estimated_derivative(self) -> bool {
-        self.contains(Status::ESTIMATED_DERIVATIVE)
-    }
-    /// `y` and `y'` came from an encoder observer.
-    #[inline]
-    pub const fn is_estimated_speed(self) -> bool {
-        self.contains(Status::ESTIMATED_SPEED)
-    }
-    /// The first step after construction or reset.
-    #[inline]
-    pub const fn is_started(self) -> bool {
-        self.contains(Status::STARTED)
+    flag_predicates! {
+        /// The command was clamped to `u_max`.
+        is_saturated => SATURATED;
+        /// Anti-windup held an integrator.
+        is_windup_held => WINDUP_HELD;
+        /// An input was non-finite: the state was kept and the command is the
+        /// held one or 0 (see [`is_coasting`](Self::is_coasting)).
+        is_fault => FAULT;
+        /// The fault outlasted the hold of the [`FaultPolicy`]: the command is 0.
+        is_coasting => COASTING;
+        /// The encoder supervision latched a sensor fault.
+        is_sensor_fault => SENSOR_FAULT;
+        /// `y'` was estimated (by a differentiator or an observer).
+        is_estimated_derivative => ESTIMATED_DERIVATIVE;
+        /// `y` and `y'` came from an encoder observer.
+        is_estimated_speed => ESTIMATED_SPEED;
+        /// The first step after construction or reset.
+        is_started => STARTED;
     }
 
     /// True when every flag of `other` is raised in `self`.
