@@ -36,51 +36,60 @@ pub trait Real:
     fn exp_m1_own(self) -> Self;
 }
 
-impl Real for f32 {
-    #[inline(always)]
-    fn c(x: f64) -> Self {
-        x as f32
-    }
-    #[inline(always)]
-    fn to_f64_lossless(self) -> f64 {
-        f64::from(self)
-    }
-    #[inline(always)]
-    fn tanh_own(self) -> Self {
-        crate::math::tanh_f32(self)
-    }
-    #[inline]
-    fn exp_own(self) -> Self {
-        crate::math::exp_f32(self)
-    }
-    #[inline]
-    fn exp_m1_own(self) -> Self {
-        crate::math::exp_m1_f32(self)
-    }
+/// `impl Real` for one precision: `c` and `to_f64_lossless` by the
+/// conversions given (`|x| ...` of an `f64`, `|v| ...` of a `Self`),
+/// `tanh_own`, `exp_own` and `exp_m1_own` by the crate's routines named.
+macro_rules! impl_real {
+    (
+        $t:ty,
+        c: |$x:ident| $c:expr,
+        to_f64: |$v:ident| $to_f64:expr,
+        tanh: $tanh:path,
+        exp: $exp:path,
+        exp_m1: $exp_m1:path $(,)?
+    ) => {
+        impl Real for $t {
+            #[inline(always)]
+            fn c($x: f64) -> Self {
+                $c
+            }
+            #[inline(always)]
+            fn to_f64_lossless(self) -> f64 {
+                let $v = self;
+                $to_f64
+            }
+            #[inline(always)]
+            fn tanh_own(self) -> Self {
+                $tanh(self)
+            }
+            #[inline]
+            fn exp_own(self) -> Self {
+                $exp(self)
+            }
+            #[inline]
+            fn exp_m1_own(self) -> Self {
+                $exp_m1(self)
+            }
+        }
+    };
 }
 
-impl Real for f64 {
-    #[inline(always)]
-    fn c(x: f64) -> Self {
-        x
-    }
-    #[inline(always)]
-    fn to_f64_lossless(self) -> f64 {
-        self
-    }
-    #[inline(always)]
-    fn tanh_own(self) -> Self {
-        crate::math::tanh_f64(self)
-    }
-    #[inline]
-    fn exp_own(self) -> Self {
-        crate::math::exp(self)
-    }
-    #[inline]
-    fn exp_m1_own(self) -> Self {
-        crate::math::exp_m1(self)
-    }
-}
+impl_real!(
+    f32,
+    c: |x| x as f32,
+    to_f64: |v| f64::from(v),
+    tanh: crate::math::tanh_f32,
+    exp: crate::math::exp_f32,
+    exp_m1: crate::math::exp_m1_f32,
+);
+impl_real!(
+    f64,
+    c: |x| x,
+    to_f64: |v| v,
+    tanh: crate::math::tanh_f64,
+    exp: crate::math::exp,
+    exp_m1: crate::math::exp_m1,
+);
 
 /// `sign(x)` with `sign(0) = 0` (the convention of the sliding-mode
 /// literature; `Float::signum` returns 1 for +0).
