@@ -241,12 +241,7 @@ impl<T: Real, C: Controller<T>> Controller<T> for Shaped<C, T> {
         self.inner.reset();
         self.shaper.unanchor();
     }
-    fn dt(&self) -> T {
-        self.inner.dt()
-    }
-    fn u_max(&self) -> T {
-        self.inner.u_max()
-    }
+    crate::controller::common::timing_of!(inner);
     fn applied(&mut self, u: T) {
         self.inner.applied(u);
     }

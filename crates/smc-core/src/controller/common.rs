@@ -118,6 +118,20 @@ macro_rules! reset_and_timing {
 }
 pub(crate) use reset_and_timing;
 
+/// `Controller::dt` and `Controller::u_max` of a wrapper: those of the
+/// controller in its field `$inner`. One definition for every wrapper.
+macro_rules! timing_of {
+    ($inner:ident) => {
+        fn dt(&self) -> T {
+            self.$inner.dt()
+        }
+        fn u_max(&self) -> T {
+            self.$inner.u_max()
+        }
+    };
+}
+pub(crate) use timing_of;
+
 /// The fault policy of a controller and its count of consecutive faulted
 /// steps (kept apart from the control state, which a fault never changes).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -230,13 +230,7 @@ impl<T: Real, C: Controller<T>, D: DerivativeEstimator<T>> Controller<T> for Wit
         self.inner.applied(u);
     }
 
-    fn dt(&self) -> T {
-        self.inner.dt()
-    }
-
-    fn u_max(&self) -> T {
-        self.inner.u_max()
-    }
+    crate::controller::common::timing_of!(inner);
 }
 
 #[cfg(test)]
