@@ -47,6 +47,35 @@ pub(crate) const IDLE: u8 = 1;
 /// the modulus).
 pub(crate) const MODULAR: u8 = 2;
 
+/// `update_other` of an encoder observer on a [`CountObserver`] in its
+/// field `core`, with the observer's own method `$report` (where given)
+/// applied to the estimate the core returns on a start. One definition
+/// for both encoder observers.
+macro_rules! update_other {
+    ($($report:ident)?) => {
+        /// The step off the count observer's fast path (see
+        /// `CountObserver::begin_other`): through this observer's own
+        /// `update`, so that the step's code exists once.
+        #[cold]
+        #[inline(never)]
+        fn update_other(&mut self, count: u32) -> Estimate<T> {
+            match self.core.begin_other(count) {
+                None => {
+                    let e = self.core.estimate();
+                    $(let e = self.$report(e);)?
+                    e
+                }
+                Some(r) => {
+                    let e = self.update(r.count());
+                    self.core.end_other(r);
+                    e
+                }
+            }
+        }
+    };
+}
+pub(crate) use update_other;
+
 /// The observer's matrices and state; `N` = 3 (tracking) or 4 (model).
 /// Built by `from_f64` ([`crate::const_build`]).
 #[derive(Debug, Clone, Copy, PartialEq)]

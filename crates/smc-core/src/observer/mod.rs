@@ -375,19 +375,17 @@ impl<C, O> Observed<C, O> {
     }
 }
 
-/// One step of `inner` fed by `observer` with the counter value `count`,
-/// with the disturbance estimate fed forward when `feed_forward` (what
-/// [`Observed`] does on a step with a count; exposed for containers that
-/// hold the two apart).
+/// The reference and the measurement of a step on the estimate `est` of
+/// the counter value `count`: `y`, `y'` estimated, and with `feed_forward`
+/// the estimated disturbance `d` taken off `r''`. Shared by
+/// [`observed_step`] and the supervised step.
 #[inline(always)]
-pub fn observed_step<T: Real, C: Controller<T> + ?Sized, O: EncoderObserver<T> + ?Sized>(
-    inner: &mut C,
-    observer: &mut O,
+pub(crate) fn observed_inputs<T: Real>(
+    est: &Estimate<T>,
     reference: &Reference<T>,
     count: u32,
     feed_forward: bool,
-) -> Output<T> {
-    let est = observer.update(count);
+) -> (Reference<T>, Measurement<T>) {
     let m = Measurement {
         y: est.y,
         y_dot: Some(est.y_dot),
@@ -401,6 +399,23 @@ pub fn observed_step<T: Real, C: Controller<T> + ?Sized, O: EncoderObserver<T> +
     } else {
         *reference
     };
+    (r, m)
+}
+
+/// One step of `inner` fed by `observer` with the counter value `count`,
+/// with the disturbance estimate fed forward when `feed_forward` (what
+/// [`Observed`] does on a step with a count; exposed for containers that
+/// hold the two apart).
+#[inline(always)]
+pub fn observed_step<T: Real, C: Controller<T> + ?Sized, O: EncoderObserver<T> + ?Sized>(
+    inner: &mut C,
+    observer: &mut O,
+    reference: &Reference<T>,
+    count: u32,
+    feed_forward: bool,
+) -> Output<T> {
+    let est = observer.update(count);
+    let (r, m) = observed_inputs(&est, reference, count, feed_forward);
     let mut out = inner.step(&r, &m);
     out.status
         .insert(Status::ESTIMATED_SPEED.union(Status::ESTIMATED_DERIVATIVE));
@@ -433,13 +448,7 @@ impl<T: Real, C: Controller<T>, O: EncoderObserver<T>> Controller<T> for Observe
         self.observer.reset();
     }
 
-    fn dt(&self) -> T {
-        self.inner.dt()
-    }
-
-    fn u_max(&self) -> T {
-        self.inner.u_max()
-    }
+    crate::controller::common::timing_of!(inner);
 }
 
 #[cfg(test)]

@@ -631,19 +631,7 @@ fn supervised_inputs<T: Real, O: EncoderObserver<T>>(
     let sound = supervisor.check(u, &est).is_none();
     let est = observer.update(n);
     if sound {
-        let m = Measurement {
-            y: est.y,
-            y_dot: Some(est.y_dot),
-            count: Some(n),
-        };
-        let r = if feed_forward {
-            Reference {
-                r_ddot: reference.r_ddot - est.d,
-                ..*reference
-            }
-        } else {
-            *reference
-        };
+        let (r, m) = super::observed_inputs(&est, reference, n, feed_forward);
         (
             r,
             m,
@@ -701,13 +689,7 @@ where
         self.u = T::zero();
     }
 
-    fn dt(&self) -> T {
-        self.observed.dt()
-    }
-
-    fn u_max(&self) -> T {
-        self.observed.u_max()
-    }
+    crate::controller::common::timing_of!(observed);
 }
 
 #[cfg(test)]

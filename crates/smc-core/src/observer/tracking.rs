@@ -140,21 +140,7 @@ impl<T: Real> TrackingObserver<T> {
 }
 
 impl<T: Real> TrackingObserver<T> {
-    /// The step off the count observer's fast path (see
-    /// `CountObserver::begin_other`): through this observer's own
-    /// `update`, so that the step's code exists once.
-    #[cold]
-    #[inline(never)]
-    fn update_other(&mut self, count: u32) -> Estimate<T> {
-        match self.core.begin_other(count) {
-            None => self.report(self.core.estimate()),
-            Some(r) => {
-                let e = self.update(r.count());
-                self.core.end_other(r);
-                e
-            }
-        }
-    }
+    super::count_observer::update_other!(report);
 }
 
 impl<T: Real> EncoderObserver<T> for TrackingObserver<T> {
