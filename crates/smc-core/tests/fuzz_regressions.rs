@@ -8,8 +8,22 @@
 use smc_core::controller::pid::{DerivativeOn, PidConfig};
 use smc_core::controller::smc::SmcConfig;
 use smc_core::controller::super_twisting::SuperTwistingConfig;
+use smc_core::reaching::ConstantRate;
 use smc_core::switching::Sign;
 use smc_core::{Controller, Measurement, NominalModel, Pid, Reference, Smc, Status, SuperTwisting};
+
+/// The classic first-order SMC on the paper's model with surface gain
+/// `lc`, sample period `dt`, input limit `u_max` and `sign` switching of
+/// gain `k_sw`.
+fn classic_smc(lc: f64, dt: f64, u_max: f64, k_sw: f64) -> Smc<f64, ConstantRate<f64, Sign>> {
+    let cfg = SmcConfig {
+        model: NominalModel::paper(),
+        lc,
+        dt,
+        u_max,
+    };
+    Smc::classic(cfg, k_sw, Sign).unwrap()
+}
 
 fn ordinary<C: Controller<f64>>(c: &mut C) {
     for _ in 0..3 {
@@ -28,13 +42,7 @@ fn ordinary<C: Controller<f64>>(c: &mut C) {
 /// Fixed in `smc.rs`: the logged `s'` is saturated, not a fault.
 #[test]
 fn smc_recovers_after_a_huge_sample_at_a_tiny_dt() {
-    let cfg = SmcConfig {
-        model: NominalModel::paper(),
-        lc: 33_735.72,
-        dt: 4.87e-12,
-        u_max: 3.79,
-    };
-    let mut c = Smc::classic(cfg, 1.49, Sign).unwrap();
+    let mut c = classic_smc(33_735.72, 4.87e-12, 3.79, 1.49);
     c.step(&Reference::constant(-1e300), &Measurement::full(0.0, 0.0));
     ordinary(&mut c);
 }
@@ -188,7 +196,7 @@ fn saturation_keeps_nan() {
 /// `construct` (second run): with `w = sign`, which maps NaN to 0, a 2-SMC
 /// step whose `s' = sigma - beta s` was `inf - inf` (a set point of
 /// `f64::MAX` on extreme gains) went on with a NaN `s'` in its breakdown.
-/// Fixed in `second_order.rs`: a NaN `s'` faults the step. Checked here at
+/// Fixed in `second_order/step.rs`: a NaN `s'` faults the step. Checked here at
 /// a set point of `f64::MAX`: nothing NaN reaches the output, and the next
 /// ordinary sample steps normally.
 #[test]
@@ -247,19 +255,13 @@ fn observer_init_at_a_huge_speed_stays_finite() {
 /// `smc.rs`: the reset clears it, as every other controller's does.
 #[test]
 fn smc_reset_clears_the_fault_count() {
-    let cfg = SmcConfig {
-        model: NominalModel::paper(),
-        lc: 80.0,
-        dt: 1e-4,
-        u_max: 12.0,
-    };
-    let mut c = Smc::classic(cfg, 1.5, Sign).unwrap();
+    let mut c = classic_smc(80.0, 1e-4, 12.0, 1.5);
     let nan = Measurement::speed(f64::NAN);
     for _ in 0..50 {
         let _ = c.step(&Reference::constant(1.0), &nan);
     }
     c.reset();
-    let fresh = Smc::classic(cfg, 1.5, Sign).unwrap();
+    let fresh = classic_smc(80.0, 1e-4, 12.0, 1.5);
     assert_eq!(c, fresh);
     let o = c.step(&Reference::constant(1.0), &nan);
     assert!(o.status.is_fault() && !o.status.is_coasting(), "{o:?}");

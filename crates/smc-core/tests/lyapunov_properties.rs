@@ -104,14 +104,20 @@ fn check(run: impl Fn(f64) -> Result<(f64, f64), TestCaseError>) -> Result<(), T
     Ok(())
 }
 
+/// The Lyapunov function of the closed loop of `cfg` at the output `o`,
+/// `kd Cn lambda1 s^2 / 2 + reaching + s'^2 / 2`: `reaching` is the
+/// reaching term's part at `o` (0 for Eker's law).
+fn lyapunov(cfg: &SecondOrderConfig<f64>, o: &Output<f64>, reaching: f64) -> f64 {
+    cfg.kd * cfg.model.cn * cfg.lambda1 * o.s * o.s / 2.0 + reaching + o.s_dot * o.s_dot / 2.0
+}
+
 proptest! {
     #![proptest_config(config())]
 
     #[test]
     fn eker_tanh_lyapunov_does_not_rise((cfg, _k, _alpha, omega) in near_paper_design(DT),
                                         r in 0.2f64..2.0) {
-        let kd_cn_l1 = cfg.kd * cfg.model.cn * cfg.lambda1;
-        let v = |o: &Output<f64>| kd_cn_l1 * o.s * o.s / 2.0 + o.s_dot * o.s_dot / 2.0;
+        let v = |o: &Output<f64>| lyapunov(&cfg, o, 0.0);
         let build = |dt| Eker2Smc::eker(SecondOrderConfig { dt, ..cfg }, Tanh::new(omega).unwrap()).unwrap();
         check(|dt| rise(build(dt), r, v))?;
     }
@@ -119,12 +125,8 @@ proptest! {
     #[test]
     fn prrl_lyapunov_does_not_rise((cfg, k, alpha, omega) in near_paper_design(DT),
                                    r in 0.2f64..2.0) {
-        let kd_cn_l1 = cfg.kd * cfg.model.cn * cfg.lambda1;
-        let beta = cfg.beta;
         let v = |o: &Output<f64>| {
-            kd_cn_l1 * o.s * o.s / 2.0
-                + beta * k * o.s.abs().powf(alpha + 1.0) / (alpha + 1.0)
-                + o.s_dot * o.s_dot / 2.0
+            lyapunov(&cfg, o, cfg.beta * k * o.s.abs().powf(alpha + 1.0) / (alpha + 1.0))
         };
         let build = |dt| Prrl2Smc::prrl(SecondOrderConfig { dt, ..cfg }, k, alpha, omega).unwrap();
         check(|dt| rise(build(dt), r, v))?;
@@ -133,15 +135,14 @@ proptest! {
     #[test]
     fn prrl_implicit_lyapunov_does_not_rise((cfg, k, alpha, omega) in near_paper_design(DT),
                                             r in 0.2f64..2.0) {
-        let kd_cn_l1 = cfg.kd * cfg.model.cn * cfg.lambda1;
-        let beta = cfg.beta;
         let law = PowerRate::new(k, alpha).unwrap();
         let run = |dt: f64| {
             let v = |o: &Output<f64>| {
                 let q = law.implicit_rate(o.s.abs(), dt) / k;
-                kd_cn_l1 * o.s * o.s / 2.0
-                    + beta * k * (q.powf((1.0 + alpha) / alpha) / (1.0 + alpha) + dt * k * q * q / 2.0)
-                    + o.s_dot * o.s_dot / 2.0
+                let reaching = cfg.beta
+                    * k
+                    * (q.powf((1.0 + alpha) / alpha) / (1.0 + alpha) + dt * k * q * q / 2.0);
+                lyapunov(&cfg, o, reaching)
             };
             let c = Prrl2SmcImplicit::prrl_implicit(SecondOrderConfig { dt, ..cfg }, k, alpha, omega)
                 .unwrap();
