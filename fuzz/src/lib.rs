@@ -144,6 +144,17 @@ pub fn factor(b: i8) -> f64 {
     10f64.powf(f64::from(b) / 16.0)
 }
 
+/// `$body` on the value inside `$value`, one of the variants of the enum
+/// `$enum` named, bound to `$x`: the dispatch of the run-time choices
+/// below, one arm per variant.
+macro_rules! dispatch {
+    ($value:expr, $enum:ident { $($variant:ident),+ }, $x:ident => $body:expr) => {
+        match $value {
+            $($enum::$variant($x) => $body,)+
+        }
+    };
+}
+
 /// A switching function chosen at run time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AnySw<T> {
@@ -159,12 +170,7 @@ pub enum AnySw<T> {
 
 impl<T: Real> SwitchingFunction<T> for AnySw<T> {
     fn eval(&self, x: T) -> T {
-        match self {
-            AnySw::Sign(w) => w.eval(x),
-            AnySw::Tanh(w) => w.eval(x),
-            AnySw::Sat(w) => w.eval(x),
-            AnySw::Smooth(w) => w.eval(x),
-        }
+        dispatch!(self, AnySw { Sign, Tanh, Sat, Smooth }, w => w.eval(x))
     }
 }
 
@@ -183,12 +189,7 @@ pub enum AnyLaw<T> {
 
 impl<T: Real> ReachingLaw<T> for AnyLaw<T> {
     fn rate(&self, s: T) -> T {
-        match self {
-            AnyLaw::Constant(r) => r.rate(s),
-            AnyLaw::Exponential(r) => r.rate(s),
-            AnyLaw::PowerRate(r) => r.rate(s),
-            AnyLaw::DoublePower(r) => r.rate(s),
-        }
+        dispatch!(self, AnyLaw { Constant, Exponential, PowerRate, DoublePower }, r => r.rate(s))
     }
 }
 
@@ -203,40 +204,22 @@ pub enum AnyEst<T> {
 
 impl<T: Real> DerivativeEstimator<T> for AnyEst<T> {
     fn update(&mut self, y: T) -> T {
-        match self {
-            AnyEst::Filtered(e) => e.update(y),
-            AnyEst::Levant(e) => e.update(y),
-        }
+        dispatch!(self, AnyEst { Filtered, Levant }, e => e.update(y))
     }
     fn init(&mut self, y: T, y_dot: T) {
-        match self {
-            AnyEst::Filtered(e) => e.init(y, y_dot),
-            AnyEst::Levant(e) => e.init(y, y_dot),
-        }
+        dispatch!(self, AnyEst { Filtered, Levant }, e => e.init(y, y_dot))
     }
     fn reset(&mut self) {
-        match self {
-            AnyEst::Filtered(e) => e.reset(),
-            AnyEst::Levant(e) => e.reset(),
-        }
+        dispatch!(self, AnyEst { Filtered, Levant }, e => e.reset())
     }
     fn estimate(&self) -> T {
-        match self {
-            AnyEst::Filtered(e) => e.estimate(),
-            AnyEst::Levant(e) => e.estimate(),
-        }
+        dispatch!(self, AnyEst { Filtered, Levant }, e => e.estimate())
     }
     fn is_started(&self) -> bool {
-        match self {
-            AnyEst::Filtered(e) => e.is_started(),
-            AnyEst::Levant(e) => e.is_started(),
-        }
+        dispatch!(self, AnyEst { Filtered, Levant }, e => e.is_started())
     }
     fn dt(&self) -> T {
-        match self {
-            AnyEst::Filtered(e) => DerivativeEstimator::dt(e),
-            AnyEst::Levant(e) => DerivativeEstimator::dt(e),
-        }
+        dispatch!(self, AnyEst { Filtered, Levant }, e => DerivativeEstimator::dt(e))
     }
 }
 
