@@ -9,7 +9,8 @@ mod common;
 use std::hint::black_box;
 use std::time::{Duration, SystemTime};
 
-use criterion::{Criterion, Throughput, criterion_group};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group};
 use motor_plant::{DriveParams, DrivePlant, NominalPlant, Plant, PlantSpec, Scenario};
 use smc_benches::{Cycle, estimates};
 use smc_core::{Controller, Measurement, NominalModel, Output, RPM_PER_UNIT, Reference};
@@ -27,27 +28,33 @@ fn rk4(c: &mut Criterion) {
     let mut g = c.benchmark_group("rk4");
     let mut cycle = Cycle::new(u.len());
 
-    let mut nominal = black_box(NominalPlant::new(&NominalModel::paper()));
-    let mut x = nominal.initial_state();
-    g.bench_function("nominal", |b| {
-        b.iter(|| {
-            let ui = black_box(u[cycle.next_index()]);
-            nominal.advance(&mut x, ui, [0.0; 3], black_box(1e-4));
-            x[0]
-        })
-    });
-
-    let mut drive =
+    let nominal = black_box(NominalPlant::new(&NominalModel::paper()));
+    bench_rk4::<2, _, 0>(&mut g, "nominal", nominal, &u, &mut cycle, 1e-4);
+    let drive =
         black_box(DrivePlant::new(&DriveParams::default()).expect("default drive is valid"));
-    let mut x = drive.initial_state();
-    g.bench_function("drive", |b| {
+    bench_rk4::<5, _, 2>(&mut g, "drive", drive, &u, &mut cycle, 1e-5);
+    g.finish();
+}
+
+/// The benchmark `name` of one RK4 step of `dt` s of `plant` from its
+/// state at rest on, on the voltages `u` in turn; the step returns the
+/// state's component `OUT` (the speed).
+fn bench_rk4<const N: usize, P: Plant<N>, const OUT: usize>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    mut plant: P,
+    u: &[f64],
+    cycle: &mut Cycle,
+    dt: f64,
+) {
+    let mut x = plant.initial_state();
+    g.bench_function(name, |b| {
         b.iter(|| {
             let ui = black_box(u[cycle.next_index()]);
-            drive.advance(&mut x, ui, [0.0; 3], black_box(1e-5));
-            x[2]
+            plant.advance(&mut x, ui, [0.0; 3], black_box(dt));
+            x[OUT]
         })
     });
-    g.finish();
 }
 
 /// What one recorded sample holds in the hand-written loop.
