@@ -35,6 +35,19 @@ pub struct Case {
     pub count_fault: CountFault,
 }
 
+impl Case {
+    /// The case `name` of the controller `_ctrl` (its size), its state
+    /// `state_bytes` large, with no fault in the count.
+    pub fn of<C>(name: &'static str, state_bytes: Option<usize>, _ctrl: &C) -> Self {
+        Self {
+            name,
+            struct_bytes: size_of::<C>(),
+            state_bytes,
+            count_fault: CountFault::None,
+        }
+    }
+}
+
 /// What a controller's encoder supervision reports after a run: the
 /// latched fault and the glitches ignored, for a supervised controller
 /// (`None`, the default, for the others).
@@ -426,89 +439,59 @@ pub fn pid_zn() -> Pid<f32> {
     built(gains.pid_config(H, U_MAX).and_then(Pid::new), "PID_ZN")
 }
 
+/// The state size of every second-order SMC case.
+const SECOND_ORDER_STATE: Option<usize> = Some(size_of::<SecondOrderState<f32>>());
+
+/// The name of a case stepped from a static: `name` when the static
+/// equals the run-time construction (`same`), else `differs` (and
+/// run.sh fails on the missing line).
+fn static_name(same: bool, name: &'static str, differs: &'static str) -> &'static str {
+    if same { name } else { differs }
+}
+
+/// Visits `ctrl` as the case `name`, its state `state_bytes` large, with
+/// no fault in the count.
+fn visit_case<V: Visit, C: Controller<f32> + Supervision>(
+    v: &mut V,
+    name: &'static str,
+    state_bytes: Option<usize>,
+    ctrl: C,
+) {
+    v.visit(&Case::of(name, state_bytes, &ctrl), ctrl);
+}
+
 /// Visits every case, in the order the lines are printed.
 pub fn for_each_case<V: Visit>(v: &mut V) {
-    v.visit(
-        &Case {
-            name: "PRRL2SMC",
-            struct_bytes: size_of::<Prrl2Smc<f32>>(),
-            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
-            count_fault: CountFault::None,
-        },
-        prrl2smc(),
-    );
-    v.visit(
-        &Case {
-            name: "PRRL2SMC_SQRT",
-            struct_bytes: size_of::<Prrl2SmcSqrt<f32>>(),
-            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
-            count_fault: CountFault::None,
-        },
-        prrl2smc_sqrt(),
-    );
+    visit_case(v, "PRRL2SMC", SECOND_ORDER_STATE, prrl2smc());
+    visit_case(v, "PRRL2SMC_SQRT", SECOND_ORDER_STATE, prrl2smc_sqrt());
     // The static equals the run-time construction field for field (then
     // its RESULT line equals PRRL2SMC_SQRT's, which run.sh checks).
-    let name = if PRRL2SMC_STATIC == prrl2smc_sqrt() {
-        "PRRL2SMC_STATIC"
-    } else {
-        "PRRL2SMC_STATIC_DIFFERS_FROM_RUNTIME"
-    };
-    v.visit(
-        &Case {
-            name,
-            struct_bytes: size_of::<Prrl2SmcSqrt<f32>>(),
-            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
-            count_fault: CountFault::None,
-        },
-        PRRL2SMC_STATIC,
+    let name = static_name(
+        PRRL2SMC_STATIC == prrl2smc_sqrt(),
+        "PRRL2SMC_STATIC",
+        "PRRL2SMC_STATIC_DIFFERS_FROM_RUNTIME",
     );
-    v.visit(
-        &Case {
-            name: "PRRL2SMC_IMPLICIT",
-            struct_bytes: size_of::<Prrl2SmcImplicit<f32>>(),
-            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
-            count_fault: CountFault::None,
-        },
+    visit_case(v, name, SECOND_ORDER_STATE, PRRL2SMC_STATIC);
+    visit_case(
+        v,
+        "PRRL2SMC_IMPLICIT",
+        SECOND_ORDER_STATE,
         prrl2smc_implicit(),
     );
     // As above: run.sh checks its RESULT line equals PRRL2SMC_IMPLICIT's.
-    let name = if PRRL2SMC_IMPLICIT_STATIC == prrl2smc_implicit() {
-        "PRRL2SMC_IMPLICIT_STATIC"
-    } else {
-        "PRRL2SMC_IMPLICIT_STATIC_DIFFERS_FROM_RUNTIME"
-    };
-    v.visit(
-        &Case {
-            name,
-            struct_bytes: size_of::<Prrl2SmcImplicit<f32>>(),
-            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
-            count_fault: CountFault::None,
-        },
-        PRRL2SMC_IMPLICIT_STATIC,
+    let name = static_name(
+        PRRL2SMC_IMPLICIT_STATIC == prrl2smc_implicit(),
+        "PRRL2SMC_IMPLICIT_STATIC",
+        "PRRL2SMC_IMPLICIT_STATIC_DIFFERS_FROM_RUNTIME",
     );
-    v.visit(
-        &Case {
-            name: "PRRL2SMC_MODELOBS",
-            struct_bytes: size_of::<Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>>>(),
-            state_bytes: None,
-            count_fault: CountFault::None,
-        },
-        prrl2smc_observed(),
+    visit_case(v, name, SECOND_ORDER_STATE, PRRL2SMC_IMPLICIT_STATIC);
+    visit_case(v, "PRRL2SMC_MODELOBS", None, prrl2smc_observed());
+    let name = static_name(
+        PRRL2SMC_MODELOBS_STATIC == prrl2smc_observed(),
+        "PRRL2SMC_MODELOBS_STATIC",
+        "PRRL2SMC_MODELOBS_STATIC_DIFFERS_FROM_RUNTIME",
     );
-    let name = if PRRL2SMC_MODELOBS_STATIC == prrl2smc_observed() {
-        "PRRL2SMC_MODELOBS_STATIC"
-    } else {
-        "PRRL2SMC_MODELOBS_STATIC_DIFFERS_FROM_RUNTIME"
-    };
-    v.visit(
-        &Case {
-            name,
-            struct_bytes: size_of::<Observed<Prrl2SmcSqrt<f32>, ModelObserver<f32>>>(),
-            state_bytes: None,
-            count_fault: CountFault::None,
-        },
-        PRRL2SMC_MODELOBS_STATIC,
-    );
+    visit_case(v, name, None, PRRL2SMC_MODELOBS_STATIC);
     for (name, count_fault) in [
         ("PRRL2SMC_SUPERVISED", CountFault::None),
         (
@@ -539,20 +522,12 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
     }
     // the static is stepped; the case is renamed (and run.sh fails on the
     // missing line) unless it equals the run-time construction
-    let name = if PRRL2SMC_SQRT_SUPERVISED_STATIC == prrl2smc_sqrt_supervised() {
-        "PRRL2SMC_SQRT_SUPERVISED"
-    } else {
-        "PRRL2SMC_SQRT_SUPERVISED_STATIC_DIFFERS_FROM_RUNTIME"
-    };
-    v.visit(
-        &Case {
-            name,
-            struct_bytes: size_of::<Prrl2SmcSqrtSupervised>(),
-            state_bytes: None,
-            count_fault: CountFault::None,
-        },
-        PRRL2SMC_SQRT_SUPERVISED_STATIC,
+    let name = static_name(
+        PRRL2SMC_SQRT_SUPERVISED_STATIC == prrl2smc_sqrt_supervised(),
+        "PRRL2SMC_SQRT_SUPERVISED",
+        "PRRL2SMC_SQRT_SUPERVISED_STATIC_DIFFERS_FROM_RUNTIME",
     );
+    visit_case(v, name, None, PRRL2SMC_SQRT_SUPERVISED_STATIC);
     let designed = design().loop_design(encoder("DESIGNED_LOOP"));
     let name = if SPEED_LOOP == SpeedLoop::new(prrl2smc_observed())
         && DESIGNED_LOOP == built(PrrlSpeedLoop::from_design(&designed), "DESIGNED_LOOP")
@@ -561,59 +536,21 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
     } else {
         "SPEEDLOOP_ISR_STATIC_DIFFERS_FROM_RUNTIME"
     };
-    v.visit(
-        &Case {
-            name,
-            struct_bytes: size_of::<SpeedLoopIsr>(),
-            state_bytes: None,
-            count_fault: CountFault::None,
-        },
-        SpeedLoopIsr::new(),
-    );
-    v.visit(
-        &Case {
-            name: "EKER2SMC_SIGN",
-            struct_bytes: size_of::<Eker2Smc<f32, Sign>>(),
-            state_bytes: Some(size_of::<SecondOrderState<f32>>()),
-            count_fault: CountFault::None,
-        },
-        eker2smc(),
-    );
-    v.visit(
-        &Case {
-            name: "SMC_SIGN",
-            struct_bytes: size_of::<Smc<f32, ConstantRate<f32, Sign>>>(),
-            state_bytes: Some(size_of::<SmcState<f32>>()),
-            count_fault: CountFault::None,
-        },
-        smc(),
-    );
-    v.visit(
-        &Case {
-            name: "SUPERTWISTING",
-            struct_bytes: size_of::<SuperTwisting<f32>>(),
-            state_bytes: Some(size_of::<SuperTwistingState<f32>>()),
-            count_fault: CountFault::None,
-        },
+    visit_case(v, name, None, SpeedLoopIsr::new());
+    visit_case(v, "EKER2SMC_SIGN", SECOND_ORDER_STATE, eker2smc());
+    visit_case(v, "SMC_SIGN", Some(size_of::<SmcState<f32>>()), smc());
+    visit_case(
+        v,
+        "SUPERTWISTING",
+        Some(size_of::<SuperTwistingState<f32>>()),
         super_twisting(),
     );
-    v.visit(
-        &Case {
-            name: "PID_ZN",
-            struct_bytes: size_of::<Pid<f32>>(),
-            state_bytes: Some(size_of::<PidState<f32>>()),
-            count_fault: CountFault::None,
-        },
-        pid_zn(),
-    );
+    visit_case(v, "PID_ZN", Some(size_of::<PidState<f32>>()), pid_zn());
     // Not a library controller: checks the pipeline itself.
-    v.visit(
-        &Case {
-            name: "PIPECHECK_P",
-            struct_bytes: size_of::<Proportional>(),
-            state_bytes: Some(size_of::<f32>()),
-            count_fault: CountFault::None,
-        },
+    visit_case(
+        v,
+        "PIPECHECK_P",
+        Some(size_of::<f32>()),
         Proportional::new(5.0),
     );
 }

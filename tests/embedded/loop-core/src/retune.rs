@@ -13,7 +13,7 @@ use smc_core::switching::SwitchingFunction;
 use smc_core::{Controller, Measurement, NominalModel, Reference};
 
 use crate::cases::{Case, eker2smc, prrl2smc, prrl2smc_implicit, prrl2smc_sqrt};
-use crate::{CountFault, H, LoopResult, Plant, SET_POINT, STEPS, Tally};
+use crate::{H, LoopResult, Plant, SET_POINT, STEPS, Tally};
 
 /// The samples before which the controller is re-tuned.
 pub const RETUNE_AT: [u32; 4] = [1000, 2000, 3000, 4000];
@@ -72,13 +72,8 @@ pub fn run_retuned<C: Controller<f32>>(
 }
 
 /// The case's facts: its name and sizes.
-fn case<C>(name: &'static str, _: &C) -> Case {
-    Case {
-        name,
-        struct_bytes: size_of::<C>(),
-        state_bytes: Some(size_of::<SecondOrderState<f32>>()),
-        count_fault: CountFault::None,
-    }
+fn case<C>(name: &'static str, c: &C) -> Case {
+    Case::of(name, Some(size_of::<SecondOrderState<f32>>()), c)
 }
 
 /// Visits every re-tune case, in the order the lines are printed.
