@@ -5,7 +5,7 @@
 
 use super::switching::{AnySwitching, SwitchingSpec};
 use crate::error::Error;
-use crate::formula::{Formula, Params, Text};
+use crate::formula::{Params, Text};
 use crate::reaching::{Discretisation, Discretised, ImplicitRate, ReachingLaw};
 
 crate::reaching_table!(family {

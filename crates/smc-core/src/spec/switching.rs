@@ -1,7 +1,7 @@
 //! Switching functions `w` as data: one entry per member of
 //! [`crate::switching`].
 
-use crate::formula::{Formula, Params, Text};
+use crate::formula::{Params, Text};
 use crate::switching::{FormulaSwitching, Saturation, Sign, Smooth, SwitchingFunction, Tanh};
 
 family! {
