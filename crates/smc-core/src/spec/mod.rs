@@ -334,22 +334,18 @@ mod tests {
 
     #[test]
     fn every_member_builds_and_round_trips() {
-        let names = |it: &mut dyn Iterator<Item = &'static str>| it.collect::<Vec<_>>();
-        assert_eq!(
-            names(&mut SwitchingSpec::examples().map(|s| s.name())),
-            SwitchingSpec::NAMES
-        );
-        assert_eq!(
-            names(&mut ReachingSpec::examples().map(|s| s.name())),
-            ReachingSpec::NAMES
-        );
-        assert_eq!(
-            names(&mut EstimatorSpec::examples().map(|s| s.name())),
-            EstimatorSpec::NAMES
-        );
-        assert_eq!(
-            names(&mut ObserverSpec::examples().map(|s| s.name())),
-            ObserverSpec::NAMES
+        // one example per member, in the order of the names
+        macro_rules! examples_are_the_names {
+            ($($S:ident),*) => {
+                $( assert_eq!($S::examples().map(|s| s.name()).collect::<Vec<_>>(), $S::NAMES); )*
+            };
+        }
+        examples_are_the_names!(
+            SwitchingSpec,
+            ReachingSpec,
+            EstimatorSpec,
+            ObserverSpec,
+            ControllerSpec
         );
         check_family(SwitchingSpec::NAMES, SwitchingSpec::examples(), |s| {
             s.build().unwrap()
@@ -364,10 +360,6 @@ mod tests {
         check_family(ObserverSpec::NAMES, ObserverSpec::examples(), |s| {
             s.build(&model, 1e-4, 100.0).unwrap()
         });
-        assert_eq!(
-            names(&mut ControllerSpec::examples().map(|s| s.name())),
-            ControllerSpec::NAMES
-        );
         check_family(ControllerSpec::NAMES, ControllerSpec::examples(), |s| {
             s.build(&model, 1e-4, 12.0).unwrap()
         });
