@@ -19,6 +19,7 @@
 //! | [`div_by`] | all `f64`, divisors tested: 1000, 3, 7, 0.1, 60, 1e-3 | bit for bit the division | equal (5 million points each) |
 //! | [`pow_pos`] | `x` in `[0, inf]`, `p` in `(0, 1)` | 2 ulp; `0^p = 0`, `inf^p = inf`, subnormal `x` included | 1 ulp (0.74 million points, 49 exponents) |
 //! | [`pow_pos`] | `p` in `(1, 99]`, `x^p < e^709.78` (inf above) | `2 + p/3` ulp | 2 ulp to `p = 7`, 28 at `p = 99` (25 exponents, 0.1 million points each) |
+//! | [`pow_unit`] | `x` in `[2^-1000, 2^1000]` or `±0`, `p` in `(0, 1)` | 2 ulp; `(±0)^p = +0` | 1 ulp (0.83 million points at 11 exponents, 40,000 at 40 more) |
 //!
 //! `tanh x` for `|x| < 0.5`, where a controller's switching function
 //! spends nearly all of a run, is the odd polynomial [`tanh_small`]
@@ -46,6 +47,22 @@
 //! `pow_pos` computes `exp(p ln x)` with `ln x` in double-double
 //! precision (head and tail), so that the exponent's rounding error, which
 //! a plain `exp(p * ln(x))` multiplies by `|p ln x|`, stays below an ulp.
+//!
+//! `pow_unit` is the same `exp(p ln x)`, in double-double likewise, in
+//! about 80 operations where `pow_pos` takes about 190 (with AVX-512, a
+//! third of its time per vector when vectors are independent, half when
+//! each waits for the last): the exact products are fused multiply-adds (its
+//! error, `p ln x`'s, in one), `ln x` of the reduced significand is
+//! fdlibm's polynomial of degree 7 in `f^2` (error below `2^-58.45`,
+//! against 14 terms of the series) with one division, the exponential's
+//! series by Estrin's scheme (a chain of 5 operations instead of 20), and
+//! the range is one where no end needs a selection (`x^p` normal, `2^k`
+//! one factor, no subnormal scaling). The error of `ln x` stays below
+//! `2^-60` absolute, so `p ln x`'s below `2^-59`, which moves `e^(p ln x)`
+//! by well under an ulp. Where a lane of a formula's power is outside
+//! that range, the formula takes `pow_pos` (`super::formula`); the
+//! shipped laws take `pow_pos` throughout, so their bits do not depend on
+//! `pow_unit`.
 
 use super::lane::Lane;
 
@@ -73,23 +90,27 @@ fn pow2i<L: Lane>(k: L) -> L {
     (k + c(TWO52 + 1023.0)).shl52()
 }
 
+/// The Taylor coefficients `1/3!, 1/4!, ..., 1/13!` of
+/// `(expm1(r) - r - r^2/2) / r^3`.
+const EXPM1_TAIL: [f64; 11] = [
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
+];
+
 /// `expm1(r) - r - r^2/2` divided by `r^3`, for `|r| <= ln 2 / 2`:
-/// `1/6 + r/24 + ...` to degree 13 of `expm1`.
+/// `1/6 + r/24 + ...` to degree 13 of `expm1` (Horner's scheme).
 #[inline(always)]
 fn expm1_tail<L: Lane>(r: L) -> L {
-    const C: [f64; 11] = [
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40320.0,
-        1.0 / 362_880.0,
-        1.0 / 3_628_800.0,
-        1.0 / 39_916_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 6_227_020_800.0,
-    ];
+    const C: [f64; 11] = EXPM1_TAIL;
     let mut p: L = c(C[10]);
     for k in C[..10].iter().rev() {
         p = p * r + c(*k);
@@ -374,6 +395,116 @@ pub fn pow_pos<L: Lane>(x: L, p: L) -> L {
     L::select(x.is_nan() | x.lt(c(0.0)), c(f64::NAN), out)
 }
 
+/// `2^-1000` and `2^1000`: the range of `x` where [`pow_unit`] holds
+/// (with `x = 0`), far enough inside the normal numbers that `x^p` for `p`
+/// in `(0, 1)` is normal and `2^k` one factor.
+pub const POW_UNIT_LOW: f64 = f64::from_bits(0x0170_0000_0000_0000);
+/// See [`POW_UNIT_LOW`].
+pub const POW_UNIT_HIGH: f64 = f64::from_bits(0x7e70_0000_0000_0000);
+
+/// The coefficients `Lg1..Lg7` of fdlibm's `log` (`e_log.c`): `R(z) =
+/// z (Lg1 + Lg2 z + ... + Lg7 z^6)` approximates `ln((1 + f) / (1 - f)) / f
+/// - 2` at `z = f^2` for `|f| <= 0.1716` within `2^-58.45`.
+const LG: [f64; 7] = [
+    f64::from_bits(0x3fe5_5555_5555_5593),
+    f64::from_bits(0x3fd9_9999_9997_fa04),
+    f64::from_bits(0x3fd2_4924_9422_9359),
+    f64::from_bits(0x3fcc_71c5_1d8e_78af),
+    f64::from_bits(0x3fc7_4664_96cb_03de),
+    f64::from_bits(0x3fc3_9a09_d078_c69f),
+    f64::from_bits(0x3fc2_f112_df3e_5244),
+];
+
+/// `ln x` of `x` in `[2^-1000, 2^1000]` ([`POW_UNIT_LOW`],
+/// [`POW_UNIT_HIGH`]) as a double-double `(hi, lo)` with `|lo| <=
+/// ulp(hi)`, its absolute error below `2^-60`, with fused multiply-adds
+/// and fdlibm's polynomial of degree 7 in `f^2` (for [`pow_unit`]).
+#[inline(always)]
+fn ln_dd_unit<L: Lane>(x: L) -> (L, L) {
+    // x = m 2^e with m in [sqrt(1/2), sqrt(2))
+    let e0 = x.exponent_field() - c(TWO52 + 1023.0);
+    let m0 = x.significand();
+    let hi_m = m0.gt(c(core::f64::consts::SQRT_2));
+    let m = L::select(hi_m, c::<L>(0.5) * m0, m0);
+    let e = L::select(hi_m, e0 + c(1.0), e0);
+    // ln m = 2 atanh(f) = 2f + f R(f^2), f = (m - 1) / (m + 1)
+    let num = m - c(1.0); // exact
+    let den = m + c(1.0); // exact: m in [0.70, 1.42]
+    let rd = c::<L>(1.0) / den;
+    let f = num * rd;
+    // f's error, (num - f den) / den: the residual in one rounding
+    let f_lo = (-f).mul_add(den, num) * rd;
+    let z = f * f;
+    let w = z * z;
+    // fdlibm's evaluation: two chains of three in w
+    let t1 = w * w.mul_add(w.mul_add(c(LG[5]), c(LG[3])), c(LG[1]));
+    let t2 = z * w.mul_add(w.mul_add(w.mul_add(c(LG[6]), c(LG[4])), c(LG[2])), c(LG[0]));
+    let tail = f.mul_add(t1 + t2, c::<L>(2.0) * f_lo);
+    let two_f = c::<L>(2.0) * f; // exact
+    // e ln2 + 2f, the big terms summed exactly (|e ln2| >= |2f| unless
+    // e = 0, where the sum is exact: a fast two-sum)
+    let eh = e * c(LN2_HI); // exact
+    let s1 = eh + two_f;
+    let err = two_f - (s1 - eh);
+    let lo = err + e.mul_add(c(LN2_LO), tail);
+    let hi = s1 + lo;
+    (hi, lo - (hi - s1))
+}
+
+/// `e^r - 1 - r - r^2/2` divided by `r^3`, for `|r| <= ln 2 / 2`, by
+/// Estrin's scheme with fused multiply-adds (the coefficients of
+/// [`expm1_tail`], a chain of 5 dependent operations instead of 20).
+#[inline(always)]
+fn expm1_tail_estrin<L: Lane>(r: L) -> L {
+    const C: [f64; 11] = EXPM1_TAIL;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let pair = |i: usize| r.mul_add(c(C[i + 1]), c(C[i]));
+    let b0 = r2.mul_add(pair(2), pair(0));
+    let b1 = r2.mul_add(pair(6), pair(4));
+    let b2 = r2.mul_add(c(C[10]), pair(8));
+    r8.mul_add(b2, r4.mul_add(b1, b0))
+}
+
+/// `e^(h + l)` for `|h| < 694` and `|l| <= ulp(h)`, with fused
+/// multiply-adds (for [`pow_unit`]; the result is normal, `2^k` one
+/// factor).
+#[inline(always)]
+fn exp_dd_unit<L: Lane>(h: L, l: L) -> L {
+    let k = (h * c(INV_LN2)).round_ties_even();
+    let rh = (-k).mul_add(c(LN2_HI), h); // exact
+    let rl = (-k).mul_add(c(LN2_LO), l);
+    let r = rh + rl;
+    let cc = (rh - r) + rl;
+    let r2 = r * r;
+    // e^r - 1 = r + r^2/2 + r^3 tail(r), and e^cc ~ 1 + cc
+    let q = (r2 * r).mul_add(expm1_tail_estrin(r), cc.mul_add(r, cc));
+    let p = r + r2.mul_add(c(0.5), q);
+    (c::<L>(1.0) + p) * pow2i(k)
+}
+
+/// `x^p` for `x` in `[2^-1000, 2^1000]` ([`POW_UNIT_LOW`],
+/// [`POW_UNIT_HIGH`]) or `x = ±0` (`+0`), and `p` in `(0, 1)`, lane-wise
+/// (see the module docs for its error bound): `exp(p ln x)` as
+/// [`pow_pos`], with `ln x` and the product by `p` in double-double, in
+/// fewer operations (fused multiply-adds for the exact products, fdlibm's
+/// polynomial for the logarithm, Estrin's scheme for the exponential, and
+/// none of the selections of the ends of the range); meaningless
+/// elsewhere. On the portable baseline its fused multiply-adds are the
+/// library's (as [`div_by`]'s): the same bits, slower. For a reaching law written as a formula, whose exponent is
+/// a lane's value (`super::formula`); the shipped laws keep [`pow_pos`].
+#[inline(always)]
+pub fn pow_unit<L: Lane>(x: L, p: L) -> L {
+    let zero = x.eq(c(0.0));
+    let (lh, ll) = ln_dd_unit(L::select(zero, c(1.0), x));
+    // p (lh + ll) as a double-double (the product's error exact in one
+    // fused multiply-add)
+    let h = p * lh;
+    let l = p.mul_add(ll, p.mul_add(lh, -h));
+    L::select(zero, c(0.0), exp_dd_unit(h, l))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -631,6 +762,62 @@ mod tests {
         assert_eq!(pow_pos::<f64>(f64::INFINITY, 0.3), f64::INFINITY);
         assert!(pow_pos::<f64>(f64::NAN, 0.3).is_nan());
         assert!(pow_pos::<f64>(-1.0, 0.3).is_nan());
+    }
+
+    /// [`pow_unit`] over its range (a dense sweep of every binade from
+    /// `2^-1000` to `2^1000`, random points, the ends, 0 and -0), at the
+    /// exponents of `pow_within_two_ulp` and random ones, and its lanes
+    /// against its scalar form.
+    #[test]
+    fn pow_unit_within_two_ulp() {
+        let mut xs: Vec<f64> = points(-1000, 1000)
+            .into_iter()
+            .filter(|x| (POW_UNIT_LOW..=POW_UNIT_HIGH).contains(x))
+            .collect();
+        let mut rng = Rng::new(15);
+        xs.extend((0..300_000).map(|_| rng.uniform(0.0, 10.0)));
+        xs.extend((0..300_000).map(|_| 10f64.powf(rng.uniform(-12.0, 6.0))));
+        xs.extend((0..100_000).map(|_| rng.uniform(0.9, 1.1)));
+        xs.extend([POW_UNIT_LOW, POW_UNIT_HIGH, 1.0, 0.0, -0.0]);
+        let mut ps = vec![
+            0.5,
+            0.3,
+            0.7,
+            0.1,
+            0.9,
+            0.25,
+            0.618_033_988_749_894_9,
+            1e-3,
+            0.999,
+            f64::EPSILON,
+            1.0 - f64::EPSILON,
+        ];
+        let mut pr = Rng::new(17);
+        ps.extend((0..40).map(|_| pr.uniform(0.01, 0.99)));
+        let mut all = 0;
+        for (i, &p) in ps.iter().enumerate() {
+            // the fixed exponents over every point, the random ones over
+            // a part
+            let xs = if i < 11 { &xs[..] } else { &xs[..40_000] };
+            let (d, x) = worst(|x| pow_unit::<f64>(x, p), |x| x.powf(p), xs);
+            all = all.max(d);
+            assert!(d <= 2, "pow_unit({x:e}, {p}): {d} ulp");
+        }
+        println!(
+            "pow_unit: worst {all} ulp over {} points, {} exponents",
+            xs.len(),
+            ps.len()
+        );
+        assert_eq!(pow_unit::<f64>(0.0, 0.3).to_bits(), 0);
+        assert_eq!(pow_unit::<f64>(-0.0, 0.3).to_bits(), 0);
+        use super::super::lane::{V, W};
+        for chunk in xs.chunks_exact(W).take(50_000) {
+            let v = V(core::array::from_fn(|i| chunk[i]));
+            let p = V(core::array::from_fn(|i| 0.5 + 0.4 * (i as f64 / 8.0)));
+            for (k, g) in pow_unit(v, p).0.iter().enumerate() {
+                assert_eq!(g.to_bits(), pow_unit::<f64>(chunk[k], p.0[k]).to_bits());
+            }
+        }
     }
 
     /// Exponents above 1 (`1/alpha - 1` of the implicit power rate law's
