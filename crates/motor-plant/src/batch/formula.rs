@@ -7,12 +7,13 @@
 //! `max`, negation) give each lane the bits of the scalar operation;
 //! `tanh`, `exp`, `ln` and the power are [`math`]'s lane-wise routines
 //! (within 2 ulp of the platform's, which the scalar law calls; the power
-//! where [`math::pow_pos`] holds, `x >= +0` and `p` in `(0, 1)` or `(1,
-//! 99]`), each taken when every lane of the vector is in its domain, the
-//! scalar operation lane by lane otherwise; `cbrt` and `atan` are the
-//! scalar operations lane by lane. So a lane agrees with the scalar law to
-//! rounding, not bit for bit, as the shipped laws' lanes do (see the
-//! module docs of [`super`]).
+//! where [`math::pow_unit`] holds, `x` zero or in `[2^-1000, 2^1000]` and
+//! `p` in `(0, 1)`, else where [`math::pow_pos`] holds, `x >= +0` and `p`
+//! in `(0, 1)` or `(1, 99]`), each taken when every lane of the vector is
+//! in its domain, the scalar operation lane by lane otherwise; `cbrt` and
+//! `atan` are the scalar operations lane by lane. So a lane agrees with
+//! the scalar law to rounding, not bit for bit, as the shipped laws' lanes
+//! do (see the module docs of [`super`]).
 
 use super::kernel::sign;
 #[cfg(test)]
@@ -32,11 +33,20 @@ fn lanes(op: Op, a: V, b: V) -> V {
     V(core::array::from_fn(|i| op.apply(a.0[i], b.0[i])))
 }
 
-/// `x^p`: [`math::pow_pos`] where every lane has `x >= +0` (not -0, whose
-/// odd integral powers are -0) and `p` in `(0, 1)` or `(1, 99]`, its
-/// domain; `powf` lane by lane otherwise.
+/// `x^p`: [`math::pow_unit`] where every lane has `x` zero or in
+/// `[2^-1000, 2^1000]` and `p` in `(0, 1)` (a power rate law's exponent),
+/// its domain (where `(-0)^p` is `+0`, `p` being no odd integer);
+/// [`math::pow_pos`] where every lane has `x >= +0` (not -0, whose odd
+/// integral powers are -0) and `p` in `(0, 1)` or `(1, 99]`, its domain;
+/// `powf` lane by lane otherwise.
 #[inline(always)]
 fn pow(x: V, p: V) -> V {
+    let unit = (x.ge(c(math::POW_UNIT_LOW)) & x.le(c(math::POW_UNIT_HIGH)) | x.eq(c(0.0)))
+        & p.gt(c(0.0))
+        & p.lt(c(1.0));
+    if unit.all() {
+        return math::pow_unit(x, p);
+    }
     let base = x.ge(c(0.0)) & c(1.0).copysign(x).gt(c(0.0));
     let exponent = p.gt(c(0.0)) & p.le(c(99.0)) & p.ne(c(1.0));
     if (base & exponent).all() {
