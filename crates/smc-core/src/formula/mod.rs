@@ -495,12 +495,32 @@ impl<T: Real> Program<T> {
     /// On a file of [`LANE_REGISTERS`] registers.
     #[inline(always)]
     pub fn eval_lanes<L: Arith>(&self, v: L, splat: impl Fn(T) -> L) -> Option<L> {
+        let mut file = self.lane_file(splat)?;
+        Some(self.eval_lanes_on(&mut file, v))
+    }
+
+    /// The register file of [`eval_lanes`](Self::eval_lanes) in the
+    /// arithmetic `L`: the parameters and constants, `splat(x)` each, in
+    /// theirs; `None` for a program of more than [`LANE_REGISTERS`]
+    /// registers.
+    pub fn lane_file<L: Arith>(&self, splat: impl Fn(T) -> L) -> Option<[L; LANE_REGISTERS]> {
         if self.exec.registers() > LANE_REGISTERS {
             return None;
         }
-        let mut r: [L; LANE_REGISTERS] = core::array::from_fn(|i| splat(self.init[i % SLOTS]));
-        r[0] = v;
-        Some(self.exec.run(&mut r))
+        Some(core::array::from_fn(|i| splat(self.init[i % SLOTS])))
+    }
+
+    /// `f(v)` as [`eval_lanes`](Self::eval_lanes), on a `file` of this
+    /// program's [`lane_file`](Self::lane_file). An evaluation writes the
+    /// variable's register and those of its intermediate values, each
+    /// before it reads it, and never those of the parameters and
+    /// constants, so one file serves every evaluation: a caller that
+    /// evaluates many times (the batched engine, every sample of a run)
+    /// builds it once instead of splatting every register each time.
+    #[inline(always)]
+    pub fn eval_lanes_on<L: Arith>(&self, file: &mut [L; LANE_REGISTERS], v: L) -> L {
+        file[0] = v;
+        self.exec.run(file)
     }
 
     /// `f(v)` on a file of `N` registers, at least the evaluation form's.

@@ -382,6 +382,32 @@ fn lanes_evaluate_as_the_scalar_program() {
     let big = program(&long[1..], &[]);
     if big.registers() > LANE_REGISTERS {
         assert!(big.eval_lanes(Four([1.0; 4]), |x| Four([x; 4])).is_none());
+        assert!(big.lane_file(|x| Four([x; 4])).is_none());
+    }
+}
+
+/// One register file, built once, serves every evaluation: each gives
+/// the bits of the scalar program, whatever the evaluations before it
+/// left in the file.
+#[test]
+fn one_lane_file_serves_every_evaluation() {
+    let xs: Vec<f64> = points().collect();
+    for (text, params) in [
+        (ADAPTIVE, &[("k", 20.0), ("phi", 0.5), ("q", 1.0)][..]),
+        (
+            "s*exp(-abs(s)) + k*s*s - sign(s)*min(abs(s), 2)",
+            &[("k", 3.0)][..],
+        ),
+    ] {
+        let p = program(text, params);
+        let mut file = p.lane_file(|x| Four([x; 4])).expect("few registers");
+        for ch in xs.chunks(4) {
+            let v = Four(core::array::from_fn(|i| ch.get(i).copied().unwrap_or(1.0)));
+            let got = p.eval_lanes_on(&mut file, v);
+            for (g, x) in got.0.iter().zip(v.0) {
+                assert_eq!(g.to_bits(), p.eval(x).to_bits(), "{text} at {x}");
+            }
+        }
     }
 }
 
