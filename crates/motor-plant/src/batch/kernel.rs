@@ -8,6 +8,7 @@ use super::lane::{Lane, Mk, V, W};
 use super::{BatchSetup, Coefficients, LANES, LaneOutcome, Switch, Term, math};
 use crate::plant::Rk4Map;
 use smc_core::RPM_PER_UNIT;
+use smc_core::formula::LANE_REGISTERS;
 use smc_core::reaching::implicit::NEWTON_STEPS;
 
 /// Vectors per group.
@@ -192,7 +193,7 @@ impl Group {
 /// inlined methods rather than closures, which the compiler may keep out
 /// of line and so out of the SIMD context).
 trait TermFn: Copy {
-    fn term(&self, s: V, sd: V) -> V;
+    fn term(&mut self, s: V, sd: V) -> V;
 }
 
 /// A switching function `w(s')`.
@@ -209,7 +210,7 @@ struct SqrtTerm {
 
 impl TermFn for SqrtTerm {
     #[inline(always)]
-    fn term(&self, s: V, _sd: V) -> V {
+    fn term(&mut self, s: V, _sd: V) -> V {
         c(self.beta) * (c(self.k) * (sign(s) * s.abs().sqrt()))
     }
 }
@@ -224,7 +225,7 @@ struct PowTerm {
 
 impl TermFn for PowTerm {
     #[inline(always)]
-    fn term(&self, s: V, _sd: V) -> V {
+    fn term(&mut self, s: V, _sd: V) -> V {
         c(self.beta) * (c(self.k) * (sign(s) * math::pow_pos(s.abs(), c(self.alpha))))
     }
 }
@@ -243,7 +244,7 @@ struct ImplicitSqrtTerm {
 
 impl TermFn for ImplicitSqrtTerm {
     #[inline(always)]
-    fn term(&self, s: V, _sd: V) -> V {
+    fn term(&mut self, s: V, _sd: V) -> V {
         let a = s.abs();
         let hk = c(self.hk);
         let root = (hk * hk + c(4.0) * a).sqrt();
@@ -297,7 +298,7 @@ impl ImplicitPowTerm {
 
 impl TermFn for ImplicitPowTerm {
     #[inline(always)]
-    fn term(&self, s: V, _sd: V) -> V {
+    fn term(&mut self, s: V, _sd: V) -> V {
         let a = s.abs();
         let (hk, p, pm1) = (c(self.hk), c(self.p), c(self.pm1));
         let mut q = math::pow_pos(a, c(self.alpha)).min(a / hk);
@@ -320,7 +321,7 @@ struct MeasuredTerm {
 
 impl TermFn for MeasuredTerm {
     #[inline(always)]
-    fn term(&self, _s: V, sd: V) -> V {
+    fn term(&mut self, _s: V, sd: V) -> V {
         c(-self.beta) * sd
     }
 }
@@ -414,41 +415,37 @@ pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [Lane
             ImplicitSqrtTerm { beta, k, hk },
             TanhSw(inv_omega),
         ),
-        (term, switch) => group_loop(b, plants, out, AnyTerm { term, beta }, AnySwitch(switch)),
+        (term, switch) => group_loop(b, plants, out, AnyTerm::new(term, beta), AnySwitch(switch)),
     }
 }
 
-/// `beta rate(s)` of a law written as a formula: its program run once for
-/// the eight lanes, each operation on the vector (`super::formula`), or
-/// lane by lane by the scalar program where it needs more registers than
-/// the vector evaluation has.
-#[derive(Clone, Copy)]
-struct FormulaTerm<'a> {
-    program: &'a smc_core::formula::Program<f64>,
-    beta: f64,
-}
-
-impl TermFn for FormulaTerm<'_> {
-    #[inline(always)]
-    fn term(&self, s: V, _sd: V) -> V {
-        let p = self.program;
-        let rate = p
-            .eval_lanes(s, V::splat)
-            .unwrap_or_else(|| V(s.0.map(|x| p.eval(x))));
-        c(self.beta) * rate
-    }
-}
-
-/// Any term, chosen by a branch.
+/// Any term, chosen by a branch; for a law written as a formula, with the
+/// register file its program runs on for the eight lanes
+/// (`super::formula`), built once for the group: its parameters and
+/// constants splatted, each evaluation writing the variable and the
+/// intermediate values only (`None` for another term, or a program of
+/// more registers than the vector evaluation has, which runs lane by lane
+/// by the scalar program).
 #[derive(Clone, Copy)]
 struct AnyTerm {
     term: Term,
     beta: f64,
+    file: Option<[V; LANE_REGISTERS]>,
+}
+
+impl AnyTerm {
+    fn new(term: Term, beta: f64) -> AnyTerm {
+        let file = match term {
+            Term::Formula(ref program) => program.lane_file(V::splat),
+            _ => None,
+        };
+        AnyTerm { term, beta, file }
+    }
 }
 
 impl TermFn for AnyTerm {
     #[inline(always)]
-    fn term(&self, s: V, sd: V) -> V {
+    fn term(&mut self, s: V, sd: V) -> V {
         let beta = self.beta;
         match self.term {
             Term::PowerRate { half: true, k, .. } => SqrtTerm { beta, k }.term(s, sd),
@@ -463,7 +460,13 @@ impl TermFn for AnyTerm {
             // the program once for the eight lanes, each operation on the
             // vector (`super::formula`); lane by lane where it needs more
             // registers than the vector evaluation has
-            Term::Formula(ref program) => FormulaTerm { program, beta }.term(s, sd),
+            Term::Formula(ref program) => {
+                let rate = match self.file {
+                    Some(ref mut file) => program.eval_lanes_on(file, s),
+                    None => V(s.0.map(|x| program.eval(x))),
+                };
+                c(beta) * rate
+            }
         }
     }
 }
@@ -569,7 +572,7 @@ fn group_loop(
     b: &BatchSetup,
     plants: &[Coefficients],
     out: &mut [LaneOutcome],
-    term: impl TermFn,
+    mut term: impl TermFn,
     sw: impl SwitchFn,
 ) {
     let n = b.n;
@@ -931,7 +934,7 @@ mod tests {
     }
 
     /// `term` over `s`, eight lanes at a time (zero-padded).
-    fn lanes(term: impl TermFn, s: &[f64]) -> Vec<f64> {
+    fn lanes(mut term: impl TermFn, s: &[f64]) -> Vec<f64> {
         s.chunks(W)
             .flat_map(|ch| {
                 let mut v = [0.0; W];
