@@ -292,17 +292,24 @@ fn two_prod<L: Lane>(a: L, b: L) -> (L, L) {
     (p, err)
 }
 
-/// `ln x` of a normal positive `x` as a double-double `(hi, lo)`, with
-/// `|lo| < ulp(hi)` and an error below `2^-62 |ln x|` (plus `2^-70` near
-/// `x = 1`).
+/// `(e, m)` with `x = m 2^e` and `m` in `[sqrt(1/2), sqrt(2))`, for a
+/// normal positive `x` (exact).
 #[inline(always)]
-fn ln_dd<L: Lane>(x: L) -> (L, L) {
-    // x = m 2^e with m in [sqrt(1/2), sqrt(2))
+fn split_sqrt2<L: Lane>(x: L) -> (L, L) {
     let e0 = x.exponent_field() - c(TWO52 + 1023.0);
     let m0 = x.significand();
     let hi_m = m0.gt(c(core::f64::consts::SQRT_2));
     let m = L::select(hi_m, c::<L>(0.5) * m0, m0);
     let e = L::select(hi_m, e0 + c(1.0), e0);
+    (e, m)
+}
+
+/// `ln x` of a normal positive `x` as a double-double `(hi, lo)`, with
+/// `|lo| < ulp(hi)` and an error below `2^-62 |ln x|` (plus `2^-70` near
+/// `x = 1`).
+#[inline(always)]
+fn ln_dd<L: Lane>(x: L) -> (L, L) {
+    let (e, m) = split_sqrt2(x);
     // ln m = 2 atanh(f), f = (m - 1) / (m + 1), |f| <= 0.1716
     let num = m - c(1.0); // exact
     let den = m + c(1.0); // exact: m in [0.70, 1.42]
@@ -421,12 +428,7 @@ const LG: [f64; 7] = [
 /// and fdlibm's polynomial of degree 7 in `f^2` (for [`pow_unit`]).
 #[inline(always)]
 fn ln_dd_unit<L: Lane>(x: L) -> (L, L) {
-    // x = m 2^e with m in [sqrt(1/2), sqrt(2))
-    let e0 = x.exponent_field() - c(TWO52 + 1023.0);
-    let m0 = x.significand();
-    let hi_m = m0.gt(c(core::f64::consts::SQRT_2));
-    let m = L::select(hi_m, c::<L>(0.5) * m0, m0);
-    let e = L::select(hi_m, e0 + c(1.0), e0);
+    let (e, m) = split_sqrt2(x);
     // ln m = 2 atanh(f) = 2f + f R(f^2), f = (m - 1) / (m + 1)
     let num = m - c(1.0); // exact
     let den = m + c(1.0); // exact: m in [0.70, 1.42]
