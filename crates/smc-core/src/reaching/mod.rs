@@ -12,17 +12,16 @@
 //! order of its fields) and one entry in the members' table below,
 //! `reaching_table!`: the fields of its data form with their docs and
 //! units, how it is built and an example. The data form
-//! (`spec::ReachingSpec`, feature `serde`; JSON), the built enum and
-//! its dispatch, the Python class (`crates/smc-py`: constructor, getters,
+//! (`spec::ReachingSpec`, feature `serde`; JSON), the built enum and its
+//! dispatch, the Python class (`crates/smc-py`: constructor, getters,
 //! docstring, pickling), the firmware export (`Name::new(fields, ...)?`)
 //! and the families' tests follow from the entry; then
-//! `scripts/stubgen.py` writes the class into the Python stub. A field named
-//! `switching` is a `spec::SwitchingSpec`
-//! (optional in Python, `Sign()` by default); every other field is a
-//! number. A new law joins sums of laws
-//! (`ReachingSpec::sum`) and the implicit
-//! discretisation where `spec/reaching.rs` writes its formula and its
-//! implicit step; until then both refuse it, naming the parameter.
+//! `scripts/stubgen.py` writes the class into the Python stub. A field
+//! named `switching` is a `spec::SwitchingSpec` (optional in Python,
+//! `Sign()` by default); every other field is a number. A new law joins
+//! sums of laws (`ReachingSpec::sum`) and the implicit discretisation
+//! where `spec/reaching.rs` writes its formula and its implicit step;
+//! until then both refuse it, naming the parameter.
 
 use crate::real::Real;
 
