@@ -562,6 +562,20 @@ mod tests {
         v
     }
 
+    /// The fixed exponents of the power tests: the paper's 1/2, values
+    /// across `(0, 1)` and near its ends.
+    const POW_EXPONENTS: [f64; 9] = [
+        0.5,
+        0.3,
+        0.7,
+        0.1,
+        0.9,
+        0.25,
+        0.618_033_988_749_894_9,
+        1e-3,
+        0.999,
+    ];
+
     fn worst(f: impl Fn(f64) -> f64, g: impl Fn(f64) -> f64, xs: &[f64]) -> (u64, f64) {
         let mut w = (0, 0.0);
         for &x in xs {
@@ -736,17 +750,7 @@ mod tests {
         let mut rng = Rng::new(5);
         xs.extend((0..300_000).map(|_| rng.uniform(0.0, 10.0)));
         xs.extend((0..300_000).map(|_| 10f64.powf(rng.uniform(-12.0, 6.0))));
-        for p in [
-            0.5,
-            0.3,
-            0.7,
-            0.1,
-            0.9,
-            0.25,
-            0.618_033_988_749_894_9,
-            1e-3,
-            0.999,
-        ] {
+        for p in POW_EXPONENTS {
             let (d, x) = worst(|x| pow_pos::<f64>(x, p), |x| x.powf(p), &xs);
             println!(
                 "pow p = {p}: worst {d} ulp at {x:e} over {} points",
@@ -781,19 +785,8 @@ mod tests {
         xs.extend((0..300_000).map(|_| 10f64.powf(rng.uniform(-12.0, 6.0))));
         xs.extend((0..100_000).map(|_| rng.uniform(0.9, 1.1)));
         xs.extend([POW_UNIT_LOW, POW_UNIT_HIGH, 1.0, 0.0, -0.0]);
-        let mut ps = vec![
-            0.5,
-            0.3,
-            0.7,
-            0.1,
-            0.9,
-            0.25,
-            0.618_033_988_749_894_9,
-            1e-3,
-            0.999,
-            f64::EPSILON,
-            1.0 - f64::EPSILON,
-        ];
+        let mut ps = POW_EXPONENTS.to_vec();
+        ps.extend([f64::EPSILON, 1.0 - f64::EPSILON]);
         let mut pr = Rng::new(17);
         ps.extend((0..40).map(|_| pr.uniform(0.01, 0.99)));
         let mut all = 0;
