@@ -28,84 +28,59 @@ impl<T: Real> Arith for T {
     }
 }
 
-/// What a step computes, of its operands `a`, `b`, `c`: one operation
-/// (`op(a, b)`), or the group of operations of its name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Kind {
-    Add,
-    Sub,
-    Mul,
-    Div,
-    Pow,
-    Neg,
-    Abs,
-    Sign,
-    Sat,
-    Sqrt,
-    Cbrt,
-    Exp,
-    Ln,
-    Tanh,
-    Atan,
-    Min,
-    Max,
-    /// `a*b + c`.
-    MulAdd,
-    /// `c + a*b`.
-    AddMul,
-    /// `a*b - c`.
-    MulSub,
-    /// `c - a*b`.
-    SubMul,
-    /// `a * sign(b)`.
-    MulSign,
-    /// `sign(a) * b`.
-    SignMul,
-    /// `abs(a)^b`.
-    AbsPow,
-    /// `a * abs(b)^c`.
-    MulAbsPow,
-    /// `(a * abs(b)^c) * sign(b)`.
-    MulAbsPowSign,
-    /// `abs(a)^b * sign(a)`.
-    AbsPowSign,
-    /// `sign(a) * abs(a)^b`.
-    SignAbsPow,
-    /// `c * (sign(a) * abs(a)^b)`.
-    MulSignAbsPow,
-    /// `abs(a) / b`.
-    AbsDiv,
-    /// `tanh(a / b)`.
-    DivTanh,
-    /// `tanh(a * b)`.
-    MulTanh,
-    /// `tanh(abs(a) / b)`.
-    AbsDivTanh,
+macro_rules! kinds {
+    ($($op:ident),*) => {
+        /// What a step computes, of its operands `a`, `b`, `c`: one
+        /// operation (`op(a, b)`), or the group of operations of its name.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub(crate) enum Kind {
+            $($op,)*
+            /// `a*b + c`.
+            MulAdd,
+            /// `c + a*b`.
+            AddMul,
+            /// `a*b - c`.
+            MulSub,
+            /// `c - a*b`.
+            SubMul,
+            /// `a * sign(b)`.
+            MulSign,
+            /// `sign(a) * b`.
+            SignMul,
+            /// `abs(a)^b`.
+            AbsPow,
+            /// `a * abs(b)^c`.
+            MulAbsPow,
+            /// `(a * abs(b)^c) * sign(b)`.
+            MulAbsPowSign,
+            /// `abs(a)^b * sign(a)`.
+            AbsPowSign,
+            /// `sign(a) * abs(a)^b`.
+            SignAbsPow,
+            /// `c * (sign(a) * abs(a)^b)`.
+            MulSignAbsPow,
+            /// `abs(a) / b`.
+            AbsDiv,
+            /// `tanh(a / b)`.
+            DivTanh,
+            /// `tanh(a * b)`.
+            MulTanh,
+            /// `tanh(abs(a) / b)`.
+            AbsDivTanh,
+        }
+
+        impl Kind {
+            const fn of(op: Op) -> Kind {
+                match op {
+                    $(Op::$op => Kind::$op),*
+                }
+            }
+        }
+    };
 }
+with_ops!(kinds);
 
 impl Kind {
-    const fn of(op: Op) -> Kind {
-        match op {
-            Op::Add => Kind::Add,
-            Op::Sub => Kind::Sub,
-            Op::Mul => Kind::Mul,
-            Op::Div => Kind::Div,
-            Op::Pow => Kind::Pow,
-            Op::Neg => Kind::Neg,
-            Op::Abs => Kind::Abs,
-            Op::Sign => Kind::Sign,
-            Op::Sat => Kind::Sat,
-            Op::Sqrt => Kind::Sqrt,
-            Op::Cbrt => Kind::Cbrt,
-            Op::Exp => Kind::Exp,
-            Op::Ln => Kind::Ln,
-            Op::Tanh => Kind::Tanh,
-            Op::Atan => Kind::Atan,
-            Op::Min => Kind::Min,
-            Op::Max => Kind::Max,
-        }
-    }
-
     /// How many of the operands `a`, `b`, `c` it reads.
     const fn arity(self) -> usize {
         match self {

@@ -47,6 +47,64 @@
 //! constants and the results). Beyond any of them it is refused, naming
 //! `formula`.
 
+/// Calls `$m!` with the names of the operations, in order: the one list
+/// that [`Op`] and the evaluation form's kinds of step are made from.
+macro_rules! with_ops {
+    ($m:ident) => {
+        $m!(
+            Add, Sub, Mul, Div, Pow, Neg, Abs, Sign, Sat, Sqrt, Cbrt, Exp, Ln, Tanh, Atan, Min, Max
+        );
+    };
+}
+
+/// A member of a family given by a formula in `$var`: the struct (one
+/// compiled program checked against `$contract`), its constructors, and
+/// the family's trait, whose method evaluates the program. The docs of the
+/// struct, of `new` and of `from_formula` are given in that order.
+macro_rules! formula_member {
+    (
+        $(#[$doc:meta])*
+        $name:ident: $family:ident::$method:ident($var:ident), $contract:expr;
+        $(#[$new_doc:meta])*
+        new;
+        $(#[$from_doc:meta])*
+        from_formula;
+    ) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct $name<T> {
+            program: Program<T>,
+        }
+
+        impl<T: Real> $name<T> {
+            $(#[$new_doc])*
+            pub fn new(expr: &str, params: &[(&str, T)]) -> Result<Self> {
+                let f = Formula::from_pairs(expr, params).map_err(Error::Formula)?;
+                Self::from_formula(&f)
+            }
+
+            $(#[$from_doc])*
+            pub fn from_formula(f: &Formula) -> Result<Self> {
+                let program = f.program_in(stringify!($var), $contract)?;
+                Ok(Self { program })
+            }
+
+            /// The compiled formula.
+            pub fn program(&self) -> &Program<T> {
+                &self.program
+            }
+        }
+
+        impl<T: Real> $family<T> for $name<T> {
+            #[inline]
+            fn $method(&self, $var: T) -> T {
+                self.program.eval($var)
+            }
+        }
+    };
+}
+pub(crate) use formula_member;
+
 mod compile;
 mod exec;
 #[cfg(feature = "serde")]
@@ -263,17 +321,27 @@ impl Name {
         }
         Some(Self(Inline::of(text)))
     }
-    /// The name.
-    pub fn as_str(&self) -> &str {
-        self.0.as_str()
-    }
 }
 
-impl fmt::Debug for Name {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self.as_str(), f)
-    }
+/// `as_str` (documented by `$doc`) and a `Debug` that shows the string,
+/// for each text held in an [`Inline`].
+macro_rules! inline_text {
+    ($($t:ident $doc:literal),*) => {$(
+        impl $t {
+            #[doc = $doc]
+            pub fn as_str(&self) -> &str {
+                self.0.as_str()
+            }
+        }
+
+        impl fmt::Debug for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                fmt::Debug::fmt(self.as_str(), f)
+            }
+        }
+    )*};
 }
+inline_text!(Name "The name.", Text "The text.");
 
 /// A formula's text, at most [`MAX_TEXT`] bytes of UTF-8.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -287,16 +355,6 @@ impl Text {
             return Err(FormulaError::at(Fault::TooLong, MAX_TEXT, b.len()));
         }
         Ok(Self(Inline::of(text)))
-    }
-    /// The text.
-    pub fn as_str(&self) -> &str {
-        self.0.as_str()
-    }
-}
-
-impl fmt::Debug for Text {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self.as_str(), f)
     }
 }
 
@@ -370,28 +428,17 @@ impl fmt::Debug for Params {
     }
 }
 
-/// One operation of a [`Program`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[allow(missing_docs)] // each is the function or operator of its name
-pub enum Op {
-    Add,
-    Sub,
-    Mul,
-    Div,
-    Pow,
-    Neg,
-    Abs,
-    Sign,
-    Sat,
-    Sqrt,
-    Cbrt,
-    Exp,
-    Ln,
-    Tanh,
-    Atan,
-    Min,
-    Max,
+macro_rules! op_enum {
+    ($($op:ident),*) => {
+        /// One operation of a [`Program`].
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        #[allow(missing_docs)] // each is the function or operator of its name
+        pub enum Op {
+            $($op),*
+        }
+    };
 }
+with_ops!(op_enum);
 
 impl Op {
     /// The operation applied to `a` (and `b` for the binary ones).
@@ -687,6 +734,17 @@ impl Formula {
         let p = compile(self.expr.as_str(), var, &self.params)?;
         contract.check(&p)?;
         Ok(p)
+    }
+
+    /// [`program`](Self::program) in the precision `T`, refused as
+    /// [`Error::Formula`](crate::Error::Formula).
+    pub(crate) fn program_in<T: Real>(
+        &self,
+        var: &str,
+        contract: Contract,
+    ) -> crate::Result<Program<T>> {
+        let p = self.program(var, contract).map_err(crate::Error::Formula)?;
+        Ok(p.cast())
     }
 }
 
