@@ -26,13 +26,16 @@ impl<T: Real, E: EquivalentTerm<T>, W: SwitchingFunction<T>> SecondOrderSmc<T, E
         }
         let m = &self.plant.model;
         let model_terms = inp.r_ddot + m.an * inp.y_dot + self.bn_used * inp.y;
+        // the switching term first: it does not wait on the reaching term,
+        // so where the reaching term is a call (a law written as a
+        // formula) the core computes it while the call runs
+        let u_sw = self.lambda1 * s + self.ks * self.w.eval(s_dot);
         let beta = self.surface.beta();
         let numerator = self.surface.ki() * inp.e
             + self.surface.kp() * inp.e_dot
             + self.surface.kd() * model_terms
             + self.term.term(beta, s, s_dot);
         let u_eq = numerator * self.inv_kd_cn;
-        let u_sw = self.lambda1 * s + self.ks * self.w.eval(s_dot);
         Some((u_eq, u_sw, s, s_dot))
     }
 
