@@ -14,10 +14,12 @@
 
 use std::time::Instant;
 
-use motor_plant::batch::{BatchSetup, LaneOutcome, MetricOptions, lane_plant, scalar_metrics};
+use motor_plant::batch::{BatchSetup, LaneOutcome, lane_plant, scalar_metrics};
 use motor_plant::controllers::ReachingSpec;
-use motor_plant::uncertainty::UncertaintySpec;
-use motor_plant::{ControllerSetup, ControllerSpec, Scenario, simulate};
+use motor_plant::{ControllerSetup, ControllerSpec, simulate};
+
+#[path = "../tests/common/monte_carlo.rs"]
+mod monte_carlo;
 
 const ADAPTIVE: &str = "k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s";
 
@@ -41,27 +43,9 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(2048);
     let rounds: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(5);
-    let opts = MetricOptions {
-        band: 0.02,
-        window: None,
-        reaching_eps: 0.01,
-    };
-    let base = Scenario {
-        duration: 0.2,
-        ..Scenario::default()
-    };
-    let scenarios: Vec<Scenario> = (0..runs as u64)
-        .map(|i| {
-            let mut sc = base.clone();
-            sc.uncertainty = UncertaintySpec::Uniform {
-                da_max: 0.2,
-                db_max: 0.2,
-                dc_max: 0.2,
-                seed: 1000 + i,
-            };
-            sc
-        })
-        .collect();
+    let opts = monte_carlo::OPTS;
+    let base = monte_carlo::base();
+    let scenarios = monte_carlo::drawn(&base, runs as u64, 1000);
     let plants: Vec<_> = scenarios
         .iter()
         .map(|sc| lane_plant(sc).expect("nominal"))

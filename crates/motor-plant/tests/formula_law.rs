@@ -5,10 +5,12 @@
 //! batched Monte Carlo engine runs it as the scalar path does (within the
 //! engine's 1e-9 relative bound).
 
-use motor_plant::batch::{BatchSetup, LaneOutcome, MetricOptions, lane_plant, scalar_metrics};
+mod common;
+
+use common::monte_carlo;
+use motor_plant::batch::{BatchSetup, LaneOutcome, lane_plant, scalar_metrics};
 use motor_plant::controllers::{ReachingSpec, SwitchingSpec};
 use motor_plant::disturbance::DisturbanceSpec;
-use motor_plant::uncertainty::UncertaintySpec;
 use motor_plant::{ControllerSetup, ControllerSpec, Scenario, simulate};
 use smc_core::controller::second_order::{ReachingTerm, SecondOrderSmc};
 use smc_core::real::sign;
@@ -82,29 +84,11 @@ fn the_formula_runs_as_the_law_written_in_rust() {
 
 #[test]
 fn the_batched_engine_runs_the_formula_as_the_scalar_path() {
-    let opts = MetricOptions {
-        band: 0.02,
-        window: None,
-        reaching_eps: 0.01,
-    };
-    let base = Scenario {
-        duration: 0.2,
-        ..Scenario::default()
-    };
+    let opts = monte_carlo::OPTS;
+    let base = monte_carlo::base();
     let s = setup();
     let b = BatchSetup::new(&s, &base, &opts).unwrap().expect("covered");
-    let scens: Vec<Scenario> = (0..16)
-        .map(|i| {
-            let mut sc = base.clone();
-            sc.uncertainty = UncertaintySpec::Uniform {
-                da_max: 0.2,
-                db_max: 0.2,
-                dc_max: 0.2,
-                seed: 100 + i,
-            };
-            sc
-        })
-        .collect();
+    let scens = monte_carlo::drawn(&base, 16, 100);
     let plants: Vec<_> = scens.iter().map(|sc| lane_plant(sc).unwrap()).collect();
     let mut out = vec![LaneOutcome::Pending; plants.len()];
     b.run(&plants, &mut out);

@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod monte_carlo;
+
 use motor_plant::paper::{self, PaperCase, PaperPlant};
 use motor_plant::{ParamError, Scenario, SimError};
 use smc_core::{Controller, Measurement, Output, Reference, Status};
