@@ -82,80 +82,60 @@ pub trait Lane:
     fn all(m: Self::M) -> bool;
 }
 
+/// A method of `Lane for f64` that is the `f64` method of its name.
+macro_rules! f64_method {
+    ($name:ident($($arg:ident),*) -> $ret:ty) => {
+        #[inline(always)]
+        fn $name(self, $($arg: Self),*) -> $ret {
+            f64::$name(self, $($arg),*)
+        }
+    };
+}
+
+/// The comparisons of [`Lane`], each `$cmp!(name, operator)` with the
+/// macro `$cmp` of the implementation.
+macro_rules! comparisons {
+    ($cmp:ident) => {
+        $cmp!(lt, <);
+        $cmp!(gt, >);
+        $cmp!(le, <=);
+        $cmp!(ge, >=);
+        $cmp!(ne, !=);
+        $cmp!(eq, ==);
+    };
+}
+
+/// A comparison of `Lane for f64`: the operator.
+macro_rules! f64_cmp {
+    ($name:ident, $op:tt) => {
+        #[inline(always)]
+        fn $name(self, o: Self) -> bool {
+            self $op o
+        }
+    };
+}
+
 impl Lane for f64 {
     type M = bool;
     #[inline(always)]
     fn splat(x: f64) -> Self {
         x
     }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f64::sqrt(self)
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        f64::max(self, o)
-    }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        f64::min(self, o)
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> bool {
-        self < o
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> bool {
-        self > o
-    }
-    #[inline(always)]
-    fn le(self, o: Self) -> bool {
-        self <= o
-    }
-    #[inline(always)]
-    fn ge(self, o: Self) -> bool {
-        self >= o
-    }
-    #[inline(always)]
-    fn ne(self, o: Self) -> bool {
-        self != o
-    }
-    #[inline(always)]
-    fn eq(self, o: Self) -> bool {
-        self == o
-    }
-    #[inline(always)]
-    fn is_nan(self) -> bool {
-        f64::is_nan(self)
-    }
-    #[inline(always)]
-    fn is_finite(self) -> bool {
-        f64::is_finite(self)
-    }
+    f64_method!(abs() -> Self);
+    f64_method!(sqrt() -> Self);
+    f64_method!(max(o) -> Self);
+    f64_method!(min(o) -> Self);
+    comparisons!(f64_cmp);
+    f64_method!(is_nan() -> bool);
+    f64_method!(is_finite() -> bool);
     #[inline(always)]
     fn select(m: bool, a: Self, b: Self) -> Self {
         if m { a } else { b }
     }
-    #[inline(always)]
-    fn round_ties_even(self) -> Self {
-        f64::round_ties_even(self)
-    }
-    #[inline(always)]
-    fn copysign(self, sign: Self) -> Self {
-        f64::copysign(self, sign)
-    }
-    #[inline(always)]
-    fn signum(self) -> Self {
-        f64::signum(self)
-    }
-    #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        f64::mul_add(self, a, b)
-    }
+    f64_method!(round_ties_even() -> Self);
+    f64_method!(copysign(sign) -> Self);
+    f64_method!(signum() -> Self);
+    f64_method!(mul_add(a, b) -> Self);
     #[inline(always)]
     fn shl52(self) -> Self {
         f64::from_bits(self.to_bits() << 52)
@@ -256,6 +236,22 @@ macro_rules! v_map {
     };
 }
 
+/// A method of `Lane for V`: the `f64` method of its name, lane by lane.
+macro_rules! v_method {
+    ($name:ident()) => {
+        #[inline(always)]
+        fn $name(self) -> Self {
+            v_map!(self, f64::$name)
+        }
+    };
+    ($name:ident($($arg:ident),+)) => {
+        #[inline(always)]
+        fn $name(self, $($arg: Self),+) -> Self {
+            V(core::array::from_fn(|i| self.0[i].$name($($arg.0[i]),+)))
+        }
+    };
+}
+
 macro_rules! v_cmp {
     ($name:ident, $op:tt) => {
         #[inline(always)]
@@ -271,28 +267,11 @@ impl Lane for V {
     fn splat(x: f64) -> Self {
         V([x; W])
     }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        v_map!(self, f64::abs)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        v_map!(self, f64::sqrt)
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        V(core::array::from_fn(|i| self.0[i].max(o.0[i])))
-    }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        V(core::array::from_fn(|i| self.0[i].min(o.0[i])))
-    }
-    v_cmp!(lt, <);
-    v_cmp!(gt, >);
-    v_cmp!(le, <=);
-    v_cmp!(ge, >=);
-    v_cmp!(ne, !=);
-    v_cmp!(eq, ==);
+    v_method!(abs());
+    v_method!(sqrt());
+    v_method!(max(o));
+    v_method!(min(o));
+    comparisons!(v_cmp);
     #[inline(always)]
     fn is_nan(self) -> Mk {
         Mk(self.0.map(|x| mask(x.is_nan())))
@@ -310,22 +289,10 @@ impl Lane for V {
             if m.0[i] != 0 { a.0[i] } else { b.0[i] }
         }))
     }
-    #[inline(always)]
-    fn round_ties_even(self) -> Self {
-        v_map!(self, f64::round_ties_even)
-    }
-    #[inline(always)]
-    fn copysign(self, sign: Self) -> Self {
-        V(core::array::from_fn(|i| self.0[i].copysign(sign.0[i])))
-    }
-    #[inline(always)]
-    fn signum(self) -> Self {
-        v_map!(self, f64::signum)
-    }
-    #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        V(core::array::from_fn(|i| self.0[i].mul_add(a.0[i], b.0[i])))
-    }
+    v_method!(round_ties_even());
+    v_method!(copysign(sign));
+    v_method!(signum());
+    v_method!(mul_add(a, b));
     #[inline(always)]
     fn shl52(self) -> Self {
         v_map!(self, |x| f64::from_bits(x.to_bits() << 52))
