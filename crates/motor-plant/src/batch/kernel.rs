@@ -385,38 +385,30 @@ pub(super) fn run_group(b: &BatchSetup, plants: &[Coefficients], out: &mut [Lane
     // pairings per instruction set would take minutes to compile;
     // BENCHMARKS.md, "Shared loop")
     let beta = b.beta;
-    match (b.term, b.switch) {
-        (Term::PowerRate { half: true, k, .. }, Switch::Tanh { inv_omega }) => {
-            group_loop(b, plants, out, SqrtTerm { beta, k }, TanhSw(inv_omega))
-        }
-        (
+    if let Switch::Tanh { inv_omega } = b.switch {
+        let tanh = TanhSw(inv_omega);
+        match b.term {
+            Term::PowerRate { half: true, k, .. } => {
+                return group_loop(b, plants, out, SqrtTerm { beta, k }, tanh);
+            }
             Term::PowerRate {
                 k,
                 alpha,
                 half: false,
-            },
-            Switch::Tanh { inv_omega },
-        ) => group_loop(
-            b,
-            plants,
-            out,
-            PowTerm { beta, k, alpha },
-            TanhSw(inv_omega),
-        ),
-        (
+            } => return group_loop(b, plants, out, PowTerm { beta, k, alpha }, tanh),
             Term::ImplicitPowerRate {
                 half: true, k, hk, ..
-            },
-            Switch::Tanh { inv_omega },
-        ) => group_loop(
-            b,
-            plants,
-            out,
-            ImplicitSqrtTerm { beta, k, hk },
-            TanhSw(inv_omega),
-        ),
-        (term, switch) => group_loop(b, plants, out, AnyTerm::new(term, beta), AnySwitch(switch)),
+            } => return group_loop(b, plants, out, ImplicitSqrtTerm { beta, k, hk }, tanh),
+            _ => {}
+        }
     }
+    group_loop(
+        b,
+        plants,
+        out,
+        AnyTerm::new(b.term, beta),
+        AnySwitch(b.switch),
+    )
 }
 
 /// Any term, chosen by a branch; for a law written as a formula, with the
