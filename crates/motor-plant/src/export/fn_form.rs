@@ -3,6 +3,9 @@
 
 use super::*;
 
+/// The comment line on the switching gain of a first-order SMC.
+const K_SW_NOTE: &str = "    // switching gain k_sw (V): the constant rate k_sw Cn\n";
+
 impl Gen {
     /// The `fn` form.
     pub(super) fn fn_form(
@@ -44,15 +47,9 @@ impl Gen {
             } => {
                 needs_model = true;
                 let w = self.switching(&switching);
-                format!(
-                    "    let config = {} {{ model, lc: {}, dt, u_max }};\n    \
-                     // switching gain k_sw (V): the constant rate k_sw Cn\n    \
-                     let controller = {}::classic(config, {}, {w})?;\n",
-                    self.use_("SmcConfig"),
-                    self.lit("lc", lc),
-                    self.use_("Smc"),
-                    self.lit("k_sw", k_sw),
-                )
+                self.smc_fn(lc, K_SW_NOTE, |g| {
+                    format!("classic(config, {}, {w})", g.lit("k_sw", k_sw))
+                })
             }
             ControllerSpec::Smc {
                 lc,
@@ -68,14 +65,7 @@ impl Gen {
                     self.lit("k_sw", k_sw)
                 );
                 let law = self.discretised(law, d);
-                format!(
-                    "    let config = {} {{ model, lc: {}, dt, u_max }};\n    \
-                     // switching gain k_sw (V): the constant rate k_sw Cn\n    \
-                     let controller = {}::new(config, {law})?;\n",
-                    self.use_("SmcConfig"),
-                    self.lit("lc", lc),
-                    self.use_("Smc"),
-                )
+                self.smc_fn(lc, K_SW_NOTE, |_| format!("new(config, {law})"))
             }
             ControllerSpec::SmcReaching {
                 lc,
@@ -85,13 +75,7 @@ impl Gen {
                 needs_model = true;
                 let r = self.reaching(&reaching);
                 let r = self.discretised(r, discretisation);
-                format!(
-                    "    let config = {} {{ model, lc: {}, dt, u_max }};\n    \
-                     let controller = {}::new(config, {r})?;\n",
-                    self.use_("SmcConfig"),
-                    self.lit("lc", lc),
-                    self.use_("Smc"),
-                )
+                self.smc_fn(lc, "", |_| format!("new(config, {r})"))
             }
             ControllerSpec::SuperTwisting {
                 lc,
@@ -293,6 +277,21 @@ impl Gen {
         }
     }
 
+    /// The lines that build a first-order SMC in the `fn` form: `config`
+    /// with the sliding gain `lc`, the comment lines `note`, then
+    /// `controller` as `Smc::` and what `ctor` writes (its constructor and
+    /// arguments, the literals after `lc`'s).
+    fn smc_fn(&mut self, lc: f64, note: &str, ctor: impl FnOnce(&mut Gen) -> String) -> String {
+        let config = self.use_("SmcConfig");
+        let lc = self.lit("lc", lc);
+        let smc = self.use_("Smc");
+        let ctor = ctor(self);
+        format!(
+            "    let config = {config} {{ model, lc: {lc}, dt, u_max }};\n{note}    \
+             let controller = {smc}::{ctor}?;\n"
+        )
+    }
+
     /// The law expression `law` in the discretisation `d`: itself, or
     /// wrapped in [`smc_core::Implicit`] at the function's `dt`.
     fn discretised(&mut self, law: String, d: Discretisation) -> String {
@@ -313,28 +312,23 @@ impl Gen {
         };
         let config = self.second_order_config(setup, &p);
         Ok(match p.law {
-            SecondOrderLaw::Prrl { omega, k, alpha }
-                if p.discretisation == Discretisation::Implicit =>
-            {
+            SecondOrderLaw::Prrl { omega, k, alpha } => {
+                let (ty, ctor, which) = match p.discretisation {
+                    Discretisation::Explicit => ("Prrl2Smc", "prrl", ""),
+                    Discretisation::Implicit => {
+                        ("Prrl2SmcImplicit", "prrl_implicit", " (implicit)")
+                    }
+                };
                 format!(
                     "{config}    \
-                     // power rate reaching law (implicit): k, alpha; tanh width omega\n    \
-                     let controller = {}::prrl_implicit(config, {}, {}, {})?;\n",
-                    self.use_("Prrl2SmcImplicit"),
+                     // power rate reaching law{which}: k, alpha; tanh width omega\n    \
+                     let controller = {}::{ctor}(config, {}, {}, {})?;\n",
+                    self.use_(ty),
                     self.lit("k", k),
                     self.lit("alpha", alpha),
                     self.lit("omega", omega)
                 )
             }
-            SecondOrderLaw::Prrl { omega, k, alpha } => format!(
-                "{config}    \
-                 // power rate reaching law: k, alpha; tanh width omega\n    \
-                 let controller = {}::prrl(config, {}, {}, {})?;\n",
-                self.use_("Prrl2Smc"),
-                self.lit("k", k),
-                self.lit("alpha", alpha),
-                self.lit("omega", omega)
-            ),
             SecondOrderLaw::Eker { .. } => {
                 // the implicit form's layer is written out, as built
                 let w = self.switching(&p.switching(setup.model.model()?.cn, setup.dt)?);
