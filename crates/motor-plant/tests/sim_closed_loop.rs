@@ -60,6 +60,11 @@ fn default_scenario_records_every_buffer_with_exact_length() {
     assert!(run.diverged_at.is_none());
 }
 
+/// The run of `sc`, sampled every 1 ms, under a constant command of 1 V.
+fn one_volt(sc: &Scenario) -> motor_plant::Run {
+    simulate(sc, &mut Constant { u: 1.0, dt: 1e-3 }).expect("runs")
+}
+
 #[test]
 fn zero_order_hold_matches_closed_form_open_loop() {
     // A constant 1 V command from t = 0: the recorded true speed at t_k is
@@ -70,8 +75,7 @@ fn zero_order_hold_matches_closed_form_open_loop() {
         duration: 0.3,
         ..Scenario::default()
     };
-    let mut c = Constant { u: 1.0, dt: 1e-3 };
-    let run = simulate(&sc, &mut c).expect("runs");
+    let run = one_volt(&sc);
     let p = NominalPlant::new(&NominalModel::paper());
     for (k, &y) in run.y_true.iter().enumerate() {
         let exact = p.step_response(1.0, run.t[k]).expect("real poles") * 1000.0;
@@ -195,8 +199,7 @@ fn fopdt_plant_shows_its_dead_time() {
         duration: 0.1,
         ..Scenario::default()
     };
-    let mut c = Constant { u: 1.0, dt: 1e-3 };
-    let run = simulate(&sc, &mut c).expect("runs");
+    let run = one_volt(&sc);
     // Dead until 9 ms, then the FOPDT response.
     for (k, &t) in run.t.iter().enumerate() {
         let exact = if t <= 0.009 {
@@ -223,9 +226,7 @@ fn uncertainty_changes_the_plant() {
         },
         ..base.clone()
     };
-    let mut c = Constant { u: 1.0, dt: 1e-3 };
-    let a = simulate(&base, &mut c).expect("runs");
-    let b = simulate(&unc, &mut c).expect("runs");
+    let (a, b) = (one_volt(&base), one_volt(&unc));
     let ratio = b.y_true.last().expect("ne") / a.y_true.last().expect("ne");
     let m = NominalModel::<f64>::paper();
     assert!(
