@@ -91,11 +91,9 @@ fn steps_of<T: Precision>(c: &mut Criterion) {
     g.finish();
 }
 
-fn steps(c: &mut Criterion) {
-    steps_of::<f32>(c);
-    steps_of::<f64>(c);
-    // The dispatching controller that motor-plant and the Python package
-    // build from data, for comparison with the concrete type.
+/// The dispatching controller that motor-plant and the Python package
+/// build from data, for comparison with the concrete type.
+fn steps_any(c: &mut Criterion) {
     let tr = Trajectory::<f64>::record();
     let mut g = c.benchmark_group("step_any_f64");
     let any = motor_plant::ControllerSetup::default()
@@ -174,11 +172,6 @@ fn laws_of<T: Precision>(c: &mut Criterion) {
     g.finish();
 }
 
-fn laws(c: &mut Criterion) {
-    laws_of::<f32>(c);
-    laws_of::<f64>(c);
-}
-
 fn switching_of<T: Precision>(c: &mut Criterion) {
     let tr = Trajectory::<T>::record();
     let omega = Design::<T>::paper().omega;
@@ -191,11 +184,6 @@ fn switching_of<T: Precision>(c: &mut Criterion) {
     let smooth = Smooth::new(omega).expect("omega > 0");
     replay(&mut g, "smooth", smooth, &tr.s_dot, |w, x| w.eval(x));
     g.finish();
-}
-
-fn switching(c: &mut Criterion) {
-    switching_of::<f32>(c);
-    switching_of::<f64>(c);
 }
 
 fn floors_of<T: Precision>(c: &mut Criterion) {
@@ -236,15 +224,13 @@ fn floors_of<T: Precision>(c: &mut Criterion) {
     g.finish();
 }
 
-fn floors(c: &mut Criterion) {
-    floors_of::<f32>(c);
-    floors_of::<f64>(c);
-}
-
 criterion_group! {
     name = benches;
     config = common::config(Duration::from_secs(2), 50);
-    targets = steps, laws, switching, floors
+    targets = steps_of::<f32>, steps_of::<f64>, steps_any,
+        laws_of::<f32>, laws_of::<f64>,
+        switching_of::<f32>, switching_of::<f64>,
+        floors_of::<f32>, floors_of::<f64>
 }
 
 /// The ratio of the PRRL step to its floor, from the estimates this run
