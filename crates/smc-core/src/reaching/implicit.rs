@@ -418,6 +418,28 @@ mod tests {
         (-150..=80).map(|e| 10f64.powf(f64::from(e) / 10.0))
     }
 
+    /// The implicit rate of `law` over `h` is zero at zero, odd, positive
+    /// and non-decreasing over the `grid`, and never above the explicit
+    /// rate; `what` names the law in a failure.
+    fn assert_odd_monotone_below<L: ImplicitRate<f64>>(
+        law: &L,
+        h: f64,
+        what: impl core::fmt::Display,
+    ) {
+        assert_eq!(law.implicit_rate(0.0, h), 0.0);
+        let mut prev = 0.0;
+        for s in grid() {
+            let r = law.implicit_rate(s, h);
+            assert_eq!(law.implicit_rate(-s, h), -r, "{what}: odd at {s:e}");
+            assert!(
+                r > 0.0 && r >= prev,
+                "{what}: {r:e} after {prev:e} at {s:e}"
+            );
+            assert!(r <= law.rate(s), "{what}: above the explicit rate at {s:e}");
+            prev = r;
+        }
+    }
+
     /// The step solves its equation: with `q = implicit_rate(s) / k`,
     /// `q^(1/alpha) + h k q = |s|` to a relative residual of `1e-12`, over
     /// 23 decades of `s` and 18 of `h k`; and the end of the step
@@ -454,22 +476,7 @@ mod tests {
     fn odd_monotone_and_below_the_explicit_rate() {
         for alpha in ALPHAS {
             let law = PowerRate::new(3.0, alpha).unwrap();
-            let h = 1e-3;
-            assert_eq!(law.implicit_rate(0.0, h), 0.0);
-            let mut prev = 0.0;
-            for s in grid() {
-                let r = law.implicit_rate(s, h);
-                assert_eq!(law.implicit_rate(-s, h), -r, "odd at {s:e}");
-                assert!(
-                    r > 0.0 && r >= prev,
-                    "alpha {alpha}: {r:e} after {prev:e} at {s:e}"
-                );
-                assert!(
-                    r <= law.rate(s),
-                    "alpha {alpha}: above the explicit rate at {s:e}"
-                );
-                prev = r;
-            }
+            assert_odd_monotone_below(&law, 1e-3, format_args!("alpha {alpha}"));
         }
     }
 
@@ -710,22 +717,8 @@ mod tests {
     /// explicit rate, for the exponential and double-power laws.
     #[test]
     fn exponential_and_double_power_odd_monotone_below() {
-        fn check<L: ImplicitRate<f64>>(law: &L, h: f64, what: &str) {
-            assert_eq!(law.implicit_rate(0.0, h), 0.0);
-            let mut prev = 0.0;
-            for s in grid() {
-                let r = law.implicit_rate(s, h);
-                assert_eq!(law.implicit_rate(-s, h), -r, "{what}: odd at {s:e}");
-                assert!(
-                    r > 0.0 && r >= prev,
-                    "{what}: {r:e} after {prev:e} at {s:e}"
-                );
-                assert!(r <= law.rate(s), "{what}: above the explicit rate at {s:e}");
-                prev = r;
-            }
-        }
         for h in [1e-5, 1e-3, 0.1] {
-            check(
+            assert_odd_monotone_below(
                 &Exponential::new(2.0, 30.0, Sign).unwrap(),
                 h,
                 "exponential",
@@ -733,7 +726,7 @@ mod tests {
             for a1 in ALPHA1S {
                 for a2 in [0.01, 0.3, 0.5, 0.9] {
                     let law = DoublePower::new(3.0, a1, 7.0, a2).unwrap();
-                    check(&law, h, "double power");
+                    assert_odd_monotone_below(&law, h, "double power");
                 }
             }
         }
