@@ -4,23 +4,47 @@ mod reference;
 
 use crate::math::ulps;
 
+/// A function under test, with its name for the failure messages.
+type Named<F> = (&'static str, fn(F) -> F);
+
+/// Each row `(x, exp(x), exp(x) - 1)` of `table`, as bits, is what the
+/// pair `funcs` (named, `exp` then `exp_m1`) gives to the bit.
+fn assert_correctly_rounded<B, F>(
+    table: &[(B, B, B)],
+    from_bits: fn(B) -> F,
+    to_bits: fn(F) -> B,
+    funcs: [Named<F>; 2],
+) where
+    B: Copy + PartialEq + core::fmt::Debug,
+    F: Copy + core::fmt::LowerExp,
+{
+    let [(exp_name, exp), (exp_m1_name, exp_m1)] = funcs;
+    for &(x, e, em1) in table {
+        let x = from_bits(x);
+        assert_eq!(to_bits(exp(x)), e, "{exp_name}({x:e})");
+        assert_eq!(to_bits(exp_m1(x)), em1, "{exp_m1_name}({x:e})");
+    }
+}
+
 #[test]
 fn f64_is_correctly_rounded_against_the_decimal_reference() {
-    for &(x, e, em1) in reference::F64 {
-        let x = f64::from_bits(x);
-        assert_eq!(exp(x).to_bits(), e, "exp({x:e})");
-        assert_eq!(exp_m1(x).to_bits(), em1, "exp_m1({x:e})");
-    }
+    assert_correctly_rounded(
+        reference::F64,
+        f64::from_bits,
+        f64::to_bits,
+        [("exp", exp), ("exp_m1", exp_m1)],
+    );
     assert!(reference::F64.len() > 500);
 }
 
 #[test]
 fn f32_is_correctly_rounded_against_the_decimal_reference() {
-    for &(x, e, em1) in reference::F32 {
-        let x = f32::from_bits(x);
-        assert_eq!(exp_f32(x).to_bits(), e, "exp_f32({x:e})");
-        assert_eq!(exp_m1_f32(x).to_bits(), em1, "exp_m1_f32({x:e})");
-    }
+    assert_correctly_rounded(
+        reference::F32,
+        f32::from_bits,
+        f32::to_bits,
+        [("exp_f32", exp_f32), ("exp_m1_f32", exp_m1_f32)],
+    );
 }
 
 /// Within one ulp of the platform's functions over a wide sweep (they
