@@ -372,6 +372,58 @@ mod tests {
     use crate::spec::*;
     use crate::{Discretisation, EquivalentForm, NominalModel, SecondOrderConfig};
 
+    /// The model observer of a 65,536-count encoder on a 16-bit counter,
+    /// its bandwidth by the tuning rule, without feed-forward.
+    fn model_observer() -> ObserverSpec {
+        ObserverSpec::Model {
+            cpr: 65_536,
+            counter_bits: 16,
+            counter_modulus: None,
+            bandwidth: None,
+            feed_forward: false,
+        }
+    }
+
+    /// The default setup's controller and estimator on the design `d`,
+    /// built by hand.
+    fn prrl_with_estimator(d: &Design<f64>) -> WithEstimator<BareController, AnyEstimator> {
+        WithEstimator::new(
+            ControllerSpec::prrl()
+                .build(&d.spec.model, d.spec.dt, d.spec.u_max)
+                .unwrap(),
+            EstimatorSpec::default().build(d.spec.dt).unwrap(),
+        )
+    }
+
+    /// The observer `setup` builds on the design `d`, built by hand.
+    fn observer_of(setup: &ControllerSetup, d: &Design<f64>) -> AnyObserver {
+        let model = d.spec.model;
+        setup
+            .observer
+            .unwrap()
+            .build(&model, d.spec.dt, setup.omega_s(model.cn))
+            .unwrap()
+    }
+
+    /// Steps `any` and the stack built by hand on the count `count`
+    /// towards `r`, checks they give the same output (sample `k`) and
+    /// applies it to both.
+    fn step_alike_on_count(
+        any: &mut AnyController,
+        stack: &mut impl Controller<f64>,
+        r: &Reference<f64>,
+        count: u32,
+        k: impl core::fmt::Display,
+    ) {
+        let (a, b) = (
+            any.step(r, &Measurement::count(count)),
+            stack.step(r, &Measurement::count(count)),
+        );
+        assert_eq!(a, b, "sample {k}");
+        any.applied(a.u);
+        stack.applied(b.u);
+    }
+
     #[test]
     fn every_default_builds_and_steps() {
         for spec in [
@@ -400,19 +452,12 @@ mod tests {
         for spec in ControllerSpec::examples() {
             let setup = ControllerSetup::new(spec);
             setup.build_as::<f32>().unwrap();
-            let obs = ObserverSpec::Model {
-                cpr: 65_536,
-                counter_bits: 16,
-                counter_modulus: None,
-                bandwidth: None,
-                feed_forward: false,
-            };
             if !matches!(
                 spec,
                 ControllerSpec::Pid { .. } | ControllerSpec::PidZn { .. }
             ) {
                 setup
-                    .with_observer(obs)
+                    .with_observer(model_observer())
                     .with_supervision(SupervisionSpec::default())
                     .with_shaper(ShaperSpec {
                         v_max: 20.0,
@@ -543,14 +588,6 @@ mod tests {
         let d = Design::<f64>::paper();
         let spec = ShaperSpec::designed(&d, 2.0).unwrap();
         let model = d.spec.model;
-        let inner = || {
-            WithEstimator::new(
-                ControllerSpec::prrl()
-                    .build(&model, d.spec.dt, d.spec.u_max)
-                    .unwrap(),
-                EstimatorSpec::default().build(d.spec.dt).unwrap(),
-            )
-        };
         let shaper = Shaper::new(spec.v_max, spec.a_max, d.spec.dt).unwrap();
         let set_point = |k: usize| match k {
             0..1500 => 1.0,
@@ -561,7 +598,7 @@ mod tests {
         // on the measured speed, a first-order lag standing in for the motor
         let setup = ControllerSetup::default().with_shaper(spec);
         let mut any = setup.build().unwrap();
-        let mut stack = Shaped::new(inner(), shaper);
+        let mut stack = Shaped::new(prrl_with_estimator(&d), shaper);
         let mut y = 0.0;
         for k in 0..4000 {
             if k == 3500 {
@@ -577,32 +614,17 @@ mod tests {
             y += d.spec.dt * (model.cn * a.u - model.bn * y) / 4.0;
         }
         // behind the model observer, on a count
-        let obs = ObserverSpec::Model {
-            cpr: 65_536,
-            counter_bits: 16,
-            counter_modulus: None,
-            bandwidth: None,
-            feed_forward: false,
-        };
         let setup = ControllerSetup::default()
-            .with_observer(obs)
+            .with_observer(model_observer())
             .with_shaper(spec);
         let mut any = setup.build().unwrap();
-        let observer = obs
-            .build(&model, d.spec.dt, setup.omega_s(model.cn))
-            .unwrap();
-        let mut stack = Observed::new(Shaped::new(inner(), shaper), observer).unwrap();
+        let shaped = Shaped::new(prrl_with_estimator(&d), shaper);
+        let mut stack = Observed::new(shaped, observer_of(&setup, &d)).unwrap();
         let mut count = 0u32;
         for k in 0..3000 {
             count = count.wrapping_add((k / 10).min(109) as u32) & 0xFFFF;
             let r = Reference::constant(set_point(k));
-            let (a, b) = (
-                any.step(&r, &Measurement::count(count)),
-                stack.step(&r, &Measurement::count(count)),
-            );
-            assert_eq!(a, b, "sample {k}");
-            any.applied(a.u);
-            stack.applied(b.u);
+            step_alike_on_count(&mut any, &mut stack, &r, count, k);
         }
         let text = serde_json::to_string(&ControllerSetup::default()).unwrap();
         assert!(!text.contains("shaper"), "{text}");
@@ -633,30 +655,13 @@ mod tests {
     fn supervised_setup_is_the_supervised_stack() {
         use crate::observer::{Encoder, Observed, SensorFault, Supervised, Supervisor};
         let d = Design::<f64>::paper();
-        let obs = ObserverSpec::Model {
-            cpr: 65_536,
-            counter_bits: 16,
-            counter_modulus: None,
-            bandwidth: None,
-            feed_forward: false,
-        };
         let setup = ControllerSetup::default()
-            .with_observer(obs)
+            .with_observer(model_observer())
             .with_supervision(SupervisionSpec::default());
         let mut any = setup.build().unwrap();
         let enc = Encoder::new(65_536, 16).unwrap();
-        let model = d.spec.model;
-        let inner = WithEstimator::new(
-            ControllerSpec::prrl()
-                .build(&model, d.spec.dt, d.spec.u_max)
-                .unwrap(),
-            EstimatorSpec::default().build(d.spec.dt).unwrap(),
-        );
-        let observer = obs
-            .build(&model, d.spec.dt, setup.omega_s(model.cn))
-            .unwrap();
         let mut stack = Supervised::new(
-            Observed::new(inner, observer).unwrap(),
+            Observed::new(prrl_with_estimator(&d), observer_of(&setup, &d)).unwrap(),
             Supervisor::designed(&d, enc).unwrap(),
         );
         let r = Reference::constant(1.0);
@@ -673,13 +678,7 @@ mod tests {
                 any.clear_fault();
                 stack.clear_fault();
             }
-            let (a, b) = (
-                any.step(&r, &Measurement::count(count)),
-                stack.step(&r, &Measurement::count(count)),
-            );
-            assert_eq!(a, b, "sample {k}");
-            any.applied(a.u);
-            stack.applied(b.u);
+            step_alike_on_count(&mut any, &mut stack, &r, count, k);
         }
         let bare = ControllerSetup::default().with_supervision(SupervisionSpec::default());
         assert_eq!(bare.build().unwrap_err().name(), "supervision");
