@@ -14,63 +14,56 @@ impl ControllerSpec {
     /// what the three share, and the law they differ in; `None` for the
     /// other controllers.
     pub fn second_order(&self) -> Option<SecondOrderSpec> {
-        Some(match *self {
+        let law = match *self {
             ControllerSpec::Prrl {
-                surface,
-                lambda1,
-                ks,
-                omega,
-                k,
-                alpha,
-                bumpless,
-                printed,
-                discretisation,
-            } => SecondOrderSpec {
-                surface,
-                lambda1,
-                ks,
-                bumpless,
-                printed,
-                discretisation,
-                law: SecondOrderLaw::Prrl { omega, k, alpha },
-            },
-            ControllerSpec::Eker {
-                surface,
-                lambda1,
-                ks,
-                switching,
-                bumpless,
-                discretisation,
-            } => SecondOrderSpec {
-                surface,
-                lambda1,
-                ks,
-                bumpless,
-                printed: false,
-                discretisation,
-                law: SecondOrderLaw::Eker { switching },
-            },
+                omega, k, alpha, ..
+            } => SecondOrderLaw::Prrl { omega, k, alpha },
+            ControllerSpec::Eker { switching, .. } => SecondOrderLaw::Eker { switching },
             ControllerSpec::Reaching2Smc {
-                surface,
-                lambda1,
-                ks,
                 switching,
                 reaching,
-                bumpless,
-                discretisation,
-            } => SecondOrderSpec {
-                surface,
-                lambda1,
-                ks,
-                bumpless,
-                printed: false,
-                discretisation,
-                law: SecondOrderLaw::Reaching {
-                    reaching,
-                    switching,
-                },
+                ..
+            } => SecondOrderLaw::Reaching {
+                reaching,
+                switching,
             },
             _ => return None,
+        };
+        let (ControllerSpec::Prrl {
+            surface,
+            lambda1,
+            ks,
+            bumpless,
+            discretisation,
+            ..
+        }
+        | ControllerSpec::Eker {
+            surface,
+            lambda1,
+            ks,
+            bumpless,
+            discretisation,
+            ..
+        }
+        | ControllerSpec::Reaching2Smc {
+            surface,
+            lambda1,
+            ks,
+            bumpless,
+            discretisation,
+            ..
+        }) = *self
+        else {
+            return None;
+        };
+        Some(SecondOrderSpec {
+            surface,
+            lambda1,
+            ks,
+            bumpless,
+            printed: matches!(*self, ControllerSpec::Prrl { printed: true, .. }),
+            discretisation,
+            law,
         })
     }
 }
