@@ -186,24 +186,12 @@ mod tests {
     }
 
     fn faults<T: Real>() {
-        let mut f = FilteredDifference::<T>::new(T::c(0.1), T::c(0.2)).unwrap();
-        // a non-finite first sample does not start the estimator
-        assert_eq!(f.update(T::nan()), T::zero());
-        assert!(!f.is_started());
-        f.update(T::one());
-        let d = f.update(T::c(2.0));
-        let before = f;
-        for bad in [T::nan(), T::infinity(), T::neg_infinity()] {
-            assert_eq!(f.update(bad), d);
-            assert_eq!(f, before);
-        }
+        let fresh = FilteredDifference::<T>::new(T::c(0.1), T::c(0.2)).unwrap();
+        let mut f = crate::derivative::assert_non_finite_samples_keep_state(fresh, T::nan());
         // an overflowing difference keeps the state
         let mut g = FilteredDifference::<T>::new(T::c(0.1), T::zero()).unwrap();
         g.update(-T::max_value());
         assert_eq!(g.update(T::max_value()), T::zero());
-        // reset returns to a fresh estimator
-        f.reset();
-        assert_eq!(f, FilteredDifference::new(T::c(0.1), T::c(0.2)).unwrap());
         // init with a given value: the estimate starts there
         f.init(T::one(), T::c(4.0));
         assert_eq!(f.estimate(), T::c(4.0));

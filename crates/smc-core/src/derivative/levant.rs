@@ -254,16 +254,8 @@ mod tests {
     }
 
     fn faults<T: Real>() {
-        let mut d = Levant::<T>::new(T::c(10.0), T::c(0.01)).unwrap();
-        assert_eq!(d.update(T::infinity()), T::zero());
-        assert!(!d.is_started());
-        d.update(T::one());
-        let z = d.update(T::c(2.0));
-        let before = d;
-        for bad in [T::nan(), T::infinity(), T::neg_infinity()] {
-            assert_eq!(d.update(bad), z);
-            assert_eq!(d, before);
-        }
+        let fresh = Levant::<T>::new(T::c(10.0), T::c(0.01)).unwrap();
+        let mut d = crate::derivative::assert_non_finite_samples_keep_state(fresh, T::infinity());
         // a step that overflows is rejected
         let mut big = Levant::<T>::new(T::c(10.0), T::c(0.01)).unwrap();
         big.update(-T::max_value());
@@ -271,8 +263,6 @@ mod tests {
         big.update(T::max_value());
         assert!(big.state().0.is_finite() && big.state().1.is_finite());
         assert_eq!(big.state(), s);
-        d.reset();
-        assert_eq!(d, Levant::new(T::c(10.0), T::c(0.01)).unwrap());
         d.init(T::one(), T::c(3.0));
         assert_eq!(d.state(), (T::one(), T::c(3.0)));
     }

@@ -78,6 +78,32 @@ macro_rules! tracked_state_methods {
 }
 pub(crate) use tracked_state_methods;
 
+/// The contract on non-finite samples of an estimator built as `fresh`: the
+/// non-finite first sample `first` neither starts it nor moves its estimate
+/// from 0; once started, each non-finite sample returns the last estimate
+/// and leaves the state as it was; `reset` returns it to `fresh`. Returns
+/// the reset estimator.
+#[cfg(test)]
+pub(crate) fn assert_non_finite_samples_keep_state<T, D>(fresh: D, first: T) -> D
+where
+    T: Real,
+    D: DerivativeEstimator<T> + Copy + PartialEq + core::fmt::Debug,
+{
+    let mut d = fresh;
+    assert_eq!(d.update(first), T::zero());
+    assert!(!d.is_started());
+    d.update(T::one());
+    let last = d.update(T::c(2.0));
+    let before = d;
+    for bad in [T::nan(), T::infinity(), T::neg_infinity()] {
+        assert_eq!(d.update(bad), last);
+        assert_eq!(d, before);
+    }
+    d.reset();
+    assert_eq!(d, fresh);
+    d
+}
+
 pub mod filtered;
 pub mod levant;
 
