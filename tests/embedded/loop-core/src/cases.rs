@@ -449,6 +449,28 @@ fn static_name(same: bool, name: &'static str, differs: &'static str) -> &'stati
     if same { name } else { differs }
 }
 
+/// Visits the static `$stat` as a case (`visit_case`), named `$name`
+/// (default: the static's own name) when it equals the run-time
+/// construction `$runtime`, else the static's name with
+/// `_DIFFERS_FROM_RUNTIME` (and run.sh fails on the missing line).
+macro_rules! visit_static {
+    ($v:expr, $stat:ident, $state_bytes:expr, $runtime:expr) => {
+        visit_static!($v, stringify!($stat), $stat, $state_bytes, $runtime)
+    };
+    ($v:expr, $name:expr, $stat:ident, $state_bytes:expr, $runtime:expr) => {
+        visit_case(
+            $v,
+            static_name(
+                $stat == $runtime,
+                $name,
+                concat!(stringify!($stat), "_DIFFERS_FROM_RUNTIME"),
+            ),
+            $state_bytes,
+            $stat,
+        )
+    };
+}
+
 /// Visits `ctrl` as the case `name`, its state `state_bytes` large, with
 /// no fault in the count.
 fn visit_case<V: Visit, C: Controller<f32> + Supervision>(
@@ -466,12 +488,7 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
     visit_case(v, "PRRL2SMC_SQRT", SECOND_ORDER_STATE, prrl2smc_sqrt());
     // The static equals the run-time construction field for field (then
     // its RESULT line equals PRRL2SMC_SQRT's, which run.sh checks).
-    let name = static_name(
-        PRRL2SMC_STATIC == prrl2smc_sqrt(),
-        "PRRL2SMC_STATIC",
-        "PRRL2SMC_STATIC_DIFFERS_FROM_RUNTIME",
-    );
-    visit_case(v, name, SECOND_ORDER_STATE, PRRL2SMC_STATIC);
+    visit_static!(v, PRRL2SMC_STATIC, SECOND_ORDER_STATE, prrl2smc_sqrt());
     visit_case(
         v,
         "PRRL2SMC_IMPLICIT",
@@ -479,19 +496,14 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
         prrl2smc_implicit(),
     );
     // As above: run.sh checks its RESULT line equals PRRL2SMC_IMPLICIT's.
-    let name = static_name(
-        PRRL2SMC_IMPLICIT_STATIC == prrl2smc_implicit(),
-        "PRRL2SMC_IMPLICIT_STATIC",
-        "PRRL2SMC_IMPLICIT_STATIC_DIFFERS_FROM_RUNTIME",
+    visit_static!(
+        v,
+        PRRL2SMC_IMPLICIT_STATIC,
+        SECOND_ORDER_STATE,
+        prrl2smc_implicit()
     );
-    visit_case(v, name, SECOND_ORDER_STATE, PRRL2SMC_IMPLICIT_STATIC);
     visit_case(v, "PRRL2SMC_MODELOBS", None, prrl2smc_observed());
-    let name = static_name(
-        PRRL2SMC_MODELOBS_STATIC == prrl2smc_observed(),
-        "PRRL2SMC_MODELOBS_STATIC",
-        "PRRL2SMC_MODELOBS_STATIC_DIFFERS_FROM_RUNTIME",
-    );
-    visit_case(v, name, None, PRRL2SMC_MODELOBS_STATIC);
+    visit_static!(v, PRRL2SMC_MODELOBS_STATIC, None, prrl2smc_observed());
     for (name, count_fault) in [
         ("PRRL2SMC_SUPERVISED", CountFault::None),
         (
@@ -522,12 +534,13 @@ pub fn for_each_case<V: Visit>(v: &mut V) {
     }
     // the static is stepped; the case is renamed (and run.sh fails on the
     // missing line) unless it equals the run-time construction
-    let name = static_name(
-        PRRL2SMC_SQRT_SUPERVISED_STATIC == prrl2smc_sqrt_supervised(),
+    visit_static!(
+        v,
         "PRRL2SMC_SQRT_SUPERVISED",
-        "PRRL2SMC_SQRT_SUPERVISED_STATIC_DIFFERS_FROM_RUNTIME",
+        PRRL2SMC_SQRT_SUPERVISED_STATIC,
+        None,
+        prrl2smc_sqrt_supervised()
     );
-    visit_case(v, name, None, PRRL2SMC_SQRT_SUPERVISED_STATIC);
     let designed = design().loop_design(encoder("DESIGNED_LOOP"));
     let name = if SPEED_LOOP == SpeedLoop::new(prrl2smc_observed())
         && DESIGNED_LOOP == built(PrrlSpeedLoop::from_design(&designed), "DESIGNED_LOOP")
