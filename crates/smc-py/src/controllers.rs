@@ -144,6 +144,12 @@ py_family! {
     };
     register register_controllers;
     methods {
+        get setup {
+            /// The sample period, s.
+            dt: f64,
+            /// The input limit, V.
+            u_max: f64,
+        }
         /// One control step with reference `r` (rpm), `r_dot` (rpm/s),
         /// `r_ddot` (rpm/s^2) and measurement `y` (rpm), `y_dot` (rpm/s, or
         /// `None` to estimate it). A non-finite input holds the last command
@@ -356,16 +362,6 @@ py_family! {
         #[getter]
         fn observer<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
             self.setup.observer.map(|o| to_py(py, &o)).transpose()
-        }
-        /// The sample period, s.
-        #[getter]
-        fn dt(&self) -> f64 {
-            self.setup.dt
-        }
-        /// The input limit, V.
-        #[getter]
-        fn u_max(&self) -> f64 {
-            self.setup.u_max
         }
         /// A short label for tables and plots.
         #[getter]

@@ -100,7 +100,7 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 /// repr(b) <PyResult<String> from b: &Base>;                        (optional)
 /// plain(b) <PyResult<&Spec> from b: &Base>;                        (optional)
 /// register name;
-/// methods { <the base's own methods> }
+/// methods { <the base's own methods; a `get` list of py_methods! first> }
 /// ```
 ///
 /// then one entry per member:
@@ -219,7 +219,7 @@ macro_rules! py_family {
     (@base $Base:ident($Spec:ty) $field:ident [$dict_doc:literal] [$json_doc:literal]
         [$($from_doc:literal $object:ident |$bs:ident| $build:expr)?] { $($base_extra:tt)* }
     ) => {
-        #[pymethods]
+        crate::family::py_methods! {
         impl $Base {
             $($base_extra)*
             #[doc = $dict_doc]
@@ -249,6 +249,7 @@ macro_rules! py_family {
             fn __repr__(&self) -> PyResult<String> {
                 crate::family::FamilyBase::repr(self)
             }
+        }
         }
 
         $(
@@ -352,3 +353,44 @@ macro_rules! py_family {
 }
 
 pub(crate) use py_family;
+
+/// A `#[pymethods]` block that may open with getters of fields:
+///
+/// ```text
+/// impl Class {
+///     get <field> { /// docs
+///                   name: Type, ... }                             (optional)
+///     <the other methods>
+/// }
+/// ```
+///
+/// Each entry of `get` is the getter `name` returning the `Copy` field
+/// `self.<field>.name` of type `Type`, with the entry's docs.
+macro_rules! py_methods {
+    (
+        impl $T:ident {
+            get $field:ident { $( $(#[$doc:meta])* $g:ident: $gty:ty ),* $(,)? }
+            $($rest:tt)*
+        }
+    ) => {
+        #[pymethods]
+        impl $T {
+            $(
+                $(#[$doc])*
+                #[getter]
+                fn $g(&self) -> $gty {
+                    self.$field.$g
+                }
+            )*
+            $($rest)*
+        }
+    };
+    (impl $T:ident { $($rest:tt)* }) => {
+        #[pymethods]
+        impl $T {
+            $($rest)*
+        }
+    };
+}
+
+pub(crate) use py_methods;

@@ -7,7 +7,7 @@ use pyo3::types::PyType;
 use smc_core::{Fopdt as CoreFopdt, NominalModel as CoreModel};
 
 use crate::convert::param_err;
-use crate::family::py_family;
+use crate::family::{py_family, py_methods};
 
 /// The nominal model `Cn / (s^2 + An s + Bn)` from armature voltage (V) to
 /// speed in model units (krpm): `an >= 0` (1/s), `bn >= 0` (1/s^2), `cn > 0`
@@ -42,6 +42,14 @@ py_family! {
         m.model.an, m.model.bn, m.model.cn
     ));
     methods {
+    get model {
+        /// `An`, 1/s.
+        an: f64,
+        /// `Bn`, 1/s^2.
+        bn: f64,
+        /// `Cn`, krpm/(V s^2).
+        cn: f64,
+    }
     #[new]
     #[pyo3(signature = (an, bn, cn))]
     fn new(an: f64, bn: f64, cn: f64) -> PyResult<Self> {
@@ -65,21 +73,6 @@ py_family! {
         let m = Self::from_spec(ModelSpec::FromFopdt { k, td, t })?;
         crate::convert::warn_gain_unit(_cls.py(), "k", k)?;
         Ok(m)
-    }
-    /// `An`, 1/s.
-    #[getter]
-    fn an(&self) -> f64 {
-        self.model.an
-    }
-    /// `Bn`, 1/s^2.
-    #[getter]
-    fn bn(&self) -> f64 {
-        self.model.bn
-    }
-    /// `Cn`, krpm/(V s^2).
-    #[getter]
-    fn cn(&self) -> f64 {
-        self.model.cn
     }
     /// Steady-state gain `Cn / Bn`, krpm/V (`inf` for `Bn = 0`).
     fn dc_gain(&self) -> f64 {
@@ -136,8 +129,16 @@ pub struct Fopdt {
     pub fopdt: CoreFopdt<f64>,
 }
 
-#[pymethods]
+py_methods! {
 impl Fopdt {
+    get fopdt {
+        /// Gain, krpm/V.
+        k: f64,
+        /// Dead time, s.
+        td: f64,
+        /// Time constant, s.
+        t: f64,
+    }
     #[new]
     #[pyo3(signature = (k = None, td = None, t = None))]
     fn new(py: Python<'_>, k: Option<f64>, td: Option<f64>, t: Option<f64>) -> PyResult<Self> {
@@ -146,21 +147,6 @@ impl Fopdt {
             .map_err(param_err)?;
         crate::convert::warn_gain_unit(py, "k", fopdt.k)?;
         Ok(Self { fopdt })
-    }
-    /// Gain, krpm/V.
-    #[getter]
-    fn k(&self) -> f64 {
-        self.fopdt.k
-    }
-    /// Dead time, s.
-    #[getter]
-    fn td(&self) -> f64 {
-        self.fopdt.td
-    }
-    /// Time constant, s.
-    #[getter]
-    fn t(&self) -> f64 {
-        self.fopdt.t
     }
     /// The nominal model with the dead time replaced by a lag (Eq. 42).
     fn nominal_model(&self) -> PyResult<NominalModel> {
@@ -200,4 +186,5 @@ impl Fopdt {
             self.fopdt.k, self.fopdt.td, self.fopdt.t
         )
     }
+}
 }

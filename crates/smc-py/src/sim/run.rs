@@ -17,6 +17,7 @@ use super::scenario::{Scenario, scenario_err};
 use crate::controllers::{Controller, controller_object};
 use crate::convert::{log_err, value_error};
 use crate::data::to_json;
+use crate::family::py_methods;
 
 /// A recorded run. When the run finishes its signal buffers are moved, not
 /// copied, into read-only numpy arrays (`signals()` hands out the same
@@ -295,8 +296,16 @@ fn plant_state_names(plant: &motor_plant::PlantSpec) -> &'static [&'static str] 
     }
 }
 
-#[pymethods]
+py_methods! {
 impl Run {
+    get meta {
+        /// Controller sample period, s.
+        dt: f64,
+        /// Time (s) of the first sample whose speed left the physical range
+        /// (|y| <= 1e7 rpm, or not finite), if the run diverged; the run stops
+        /// there.
+        diverged_at: Option<f64>,
+    }
     /// A run built from arrays (a bench log, a loop of one's own), with
     /// everything a simulated run has: its signals, the metrics and the
     /// MCAP log are motor-plant's, the same code as a simulation's.
@@ -413,18 +422,6 @@ impl Run {
     #[getter]
     fn state_names(&self) -> Vec<String> {
         self.meta.state_names.clone()
-    }
-    /// Controller sample period, s.
-    #[getter]
-    fn dt(&self) -> f64 {
-        self.meta.dt
-    }
-    /// Time (s) of the first sample whose speed left the physical range
-    /// (|y| <= 1e7 rpm, or not finite), if the run diverged; the run stops
-    /// there.
-    #[getter]
-    fn diverged_at(&self) -> Option<f64> {
-        self.meta.diverged_at
     }
     /// The controller setup, as JSON text (`None` for a run built from
     /// arrays without `controller`).
@@ -545,6 +542,7 @@ impl Run {
             .map_err(log_err)?;
         Ok(written.to_string_lossy().into_owned())
     }
+}
 }
 
 /// Runs the closed loop in Rust with the GIL released: `controller`

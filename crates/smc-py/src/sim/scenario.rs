@@ -9,6 +9,7 @@ use pyo3::types::PyType;
 use crate::convert::{json_err, sim_err, u32_arg, value_error};
 use crate::data::{to_json, to_py};
 use crate::dynamics::{Plant, plant_object};
+use crate::family::py_methods;
 use crate::signals::{
     Reference, Sensor, Uncertainty, disturbance_object, reference_object, uncertainty_object,
 };
@@ -34,8 +35,20 @@ pub struct Scenario {
     pub spec: CoreScenario,
 }
 
-#[pymethods]
+py_methods! {
 impl Scenario {
+    get spec {
+        /// Controller sample period, s.
+        dt: f64,
+        /// RK4 substeps per sample.
+        substeps: u32,
+        /// Simulated time, s.
+        duration: f64,
+        /// Actuator limit, V (`None`: the controller's own `u_max` only).
+        actuator_limit: Option<f64>,
+        /// Whether `y'` is given to the controller.
+        measure_y_dot: bool,
+    }
     #[new]
     #[pyo3(signature = (*, plant = None, uncertainty = None, disturbances = None, sensor = None, reference = None, dt = 1e-4, substeps = None, duration = 0.5, actuator_limit = None, measure_y_dot = true))]
     #[allow(clippy::too_many_arguments)]
@@ -79,31 +92,6 @@ impl Scenario {
         spec.measure_y_dot = measure_y_dot;
         spec.validate().map_err(|e| scenario_err(&spec, e))?;
         Ok(Self { spec })
-    }
-    /// Controller sample period, s.
-    #[getter]
-    fn dt(&self) -> f64 {
-        self.spec.dt
-    }
-    /// RK4 substeps per sample.
-    #[getter]
-    fn substeps(&self) -> u32 {
-        self.spec.substeps
-    }
-    /// Simulated time, s.
-    #[getter]
-    fn duration(&self) -> f64 {
-        self.spec.duration
-    }
-    /// Actuator limit, V (`None`: the controller's own `u_max` only).
-    #[getter]
-    fn actuator_limit(&self) -> Option<f64> {
-        self.spec.actuator_limit
-    }
-    /// Whether `y'` is given to the controller.
-    #[getter]
-    fn measure_y_dot(&self) -> bool {
-        self.spec.measure_y_dot
     }
     /// Number of recorded samples, `round(duration / dt)`.
     #[getter]
@@ -171,6 +159,7 @@ impl Scenario {
     fn __repr__(&self) -> PyResult<String> {
         Ok(format!("Scenario.from_json('{}')", to_json(&self.spec)?))
     }
+}
 }
 
 /// The error of a scenario that does not validate: `sim_err`, with the
