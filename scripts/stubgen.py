@@ -28,7 +28,9 @@ from __future__ import annotations
 import pathlib
 import re
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SRC = ROOT / "crates" / "smc-py" / "src"
@@ -210,14 +212,39 @@ def _entry_head(text: str, i: int, head: str) -> tuple[list[str], re.Match[str]]
     return docs, m
 
 
-def _members(text: str) -> list[Member]:
-    out: list[Member] = []
+_T = TypeVar("_T")
+
+
+def _entries(text: str, head: str, read: Callable[[list[str], re.Match[str]], tuple[_T, int]]) -> list[_T]:
+    """The entries of a table `text`, one after the other: `read` gets the
+    `///` lines of an entry and the match of `head` after them
+    (`_entry_head`) and gives the entry and the index after it."""
+    out: list[_T] = []
     i = 0
     while True:
-        head = _entry_head(text, i, r"\s*(\w+)\s*=\s*(\w+)\s*")
-        if head is None:
+        head_match = _entry_head(text, i, head)
+        if head_match is None:
             return out
-        docs, m = head
+        entry, i = read(*head_match)
+        out.append(entry)
+
+
+_FIELD = re.compile(r"((?:\s*///[^\n]*)*)\s*(\w+)\s*:\s*([^,]+?)\s*(?:,|$)")
+"""A field of a braced list, `/// docs name: Type,`."""
+
+
+def _fields(body: str) -> list[tuple[str, str, str]]:
+    """The fields of the braced list `body` (a `get` list, a table's
+    fields): name, type and docs."""
+    out = []
+    for f in _FIELD.finditer(body):
+        lines = [line.strip() for line in f.group(1).strip().split("\n") if line.strip()]
+        out.append((f.group(2), f.group(3), _docs(lines)))
+    return out
+
+
+def _members(text: str) -> list[Member]:
+    def read(docs: list[str], m: re.Match[str]) -> tuple[Member, int]:
         member = Member(m.group(1), _docs(docs))
         i = m.end()
         if text[i] == "(":
@@ -231,42 +258,34 @@ def _members(text: str) -> list[Member]:
             i = _until(text, j, ";")
         assert text[i] == ";", f"expected `;` after {member.cls}"
         i += 1
-        m = re.compile(r"\s*get\s*").match(text, i)
-        if m:
-            i = m.end()
+        get = re.compile(r"\s*get\s*").match(text, i)
+        if get:
+            i = get.end()
             j = _balanced(text, i)
-            body = text[i + 1 : j - 1]
-            for g in re.finditer(r"((?:\s*///[^\n]*)*)\s*(\w+)\s*:\s*([^,]+?)\s*(?:,|$)", body):
-                doc = _docs([line.strip() for line in g.group(1).strip().split("\n") if line.strip()])
-                member.getters.append((g.group(2), g.group(3), doc))
+            member.getters = _fields(text[i + 1 : j - 1])
             i = j
         i = text.index("{", i)
         j = _balanced(text, i)
         member.methods = _fns(text[i + 1 : j - 1])
-        i = j
-        out.append(member)
+        return member, j
+
+    return _entries(text, r"\s*(\w+)\s*=\s*(\w+)\s*", read)
 
 
 def _table_entries(text: str) -> list[tuple[str, str, list[tuple[str, str]]]]:
     """The entries of a members' table of crates/smc-core (the grammar of
     `family!`): each member's name, docs and fields (name and docs)."""
-    out = []
-    i = 0
-    while True:
-        head = _entry_head(text, i, r"\s*(\w+)\s*")
-        if head is None:
-            return out
-        docs, m = head
+
+    def read(docs: list[str], m: re.Match[str]) -> tuple[tuple[str, str, list[tuple[str, str]]], int]:
         name, i = m.group(1), m.end()
         fields = []
         if text[i] == "{":
             j = _balanced(text, i)
-            for f in re.finditer(r"((?:\s*///[^\n]*)*)\s*(\w+)\s*:\s*([^,]+?)\s*(?:,|$)", text[i + 1 : j - 1]):
-                lines = [line.strip() for line in f.group(1).strip().split("\n") if line.strip()]
-                fields.append((f.group(2), _docs(lines)))
+            fields = [(f, doc) for f, _, doc in _fields(text[i + 1 : j - 1])]
             i = j
-        i = _until(text, i, ";") + 1
-        out.append((name, _docs(docs), fields))
+        return (name, _docs(docs), fields), _until(text, i, ";") + 1
+
+    return _entries(text, r"\s*(\w+)\s*", read)
 
 
 SWITCHING_DEFAULT = "The switching function `switching` defaults to `Sign()`."
