@@ -94,6 +94,20 @@ fn cpr_arg(cpr: &Bound<'_, PyAny>) -> PyResult<u32> {
     Ok(int_in("cpr", cpr, 1, i128::from(u32::MAX))? as u32)
 }
 
+/// The encoder arguments of an observer's constructor, `(cpr,
+/// counter_bits, counter_modulus)`, checked in that order.
+fn encoder_args(
+    cpr: &Bound<'_, PyAny>,
+    counter_bits: Option<&Bound<'_, PyAny>>,
+    counter_modulus: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(u32, u8, Option<u32>)> {
+    Ok((
+        cpr_arg(cpr)?,
+        self::counter_bits(counter_bits)?,
+        self::counter_modulus(counter_modulus)?,
+    ))
+}
+
 py_family! {
     base EncoderObserver(ObserverSpec);
     members();
@@ -214,16 +228,10 @@ py_family! {
             bandwidth: Option<f64>,
             dt: f64,
         )
-        => (
-            ObserverSpec::Tracking {
-                cpr: cpr_arg(cpr)?,
-                counter_bits: self::counter_bits(counter_bits)?,
-                counter_modulus: self::counter_modulus(counter_modulus)?,
-                bandwidth,
-            },
-            dt,
-            None,
-        );
+        => {
+            let (cpr, counter_bits, counter_modulus) = encoder_args(cpr, counter_bits, counter_modulus)?;
+            (ObserverSpec::Tracking { cpr, counter_bits, counter_modulus, bandwidth }, dt, None)
+        };
         {}
 
     /// Model-based extended state observer: the nominal `model` (default the
@@ -248,16 +256,13 @@ py_family! {
             model: Option<PyRef<'_, NominalModel>>,
             feed_forward: bool,
         )
-        => (
-            ObserverSpec::Model {
-                cpr: cpr_arg(cpr)?,
-                counter_bits: self::counter_bits(counter_bits)?,
-                counter_modulus: self::counter_modulus(counter_modulus)?,
-                bandwidth,
-                feed_forward,
-            },
-            dt,
-            model,
-        );
+        => {
+            let (cpr, counter_bits, counter_modulus) = encoder_args(cpr, counter_bits, counter_modulus)?;
+            (
+                ObserverSpec::Model { cpr, counter_bits, counter_modulus, bandwidth, feed_forward },
+                dt,
+                model,
+            )
+        };
         {}
 }
