@@ -243,11 +243,26 @@ def _fields(body: str) -> list[tuple[str, str, str]]:
     return out
 
 
+FORMULA_MEMBER = (
+    "expr, params = None, **kwargs",
+    [("expr", "&str"), ("params", "Option<&Bound<'_, PyDict>>"), ("kwargs", "Option<&Bound<'_, PyDict>>")],
+    [("expr", "String", "The formula's text."), ("params", "Bound<'_, PyDict>", "The parameters, by name.")],
+)
+"""The signature, arguments and getters of a member that is a formula
+(`Class = Variant formula("x");`, crates/smc-py/src/family.rs)."""
+
+
 def _members(text: str) -> list[Member]:
     def read(docs: list[str], m: re.Match[str]) -> tuple[Member, int]:
         member = Member(m.group(1), _docs(docs))
         i = m.end()
-        if text[i] == "(":
+        formula = re.compile(r'formula\("\w+"\)\s*').match(text, i)
+        if formula:
+            # py_family!'s formula member: its constructor and getters
+            sig, args, getters = FORMULA_MEMBER
+            member.sig, member.args, member.getters = sig, list(args), list(getters)
+            i = formula.end()
+        elif text[i] == "(":
             j = _balanced(text, i)
             member.sig = text[i + 1 : j - 1]
             i = text.index("(", j)

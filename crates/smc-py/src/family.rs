@@ -114,9 +114,12 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 /// ```
 ///
 /// An entry without `(signature) (arguments) => value` writes its own
-/// `#[new]` among its methods. A family without a spec (the `y'`
-/// estimators) has the header `base Base; members(...); register name;`
-/// and gets the members' classes and `register` only. A class of its own
+/// `#[new]` among its methods. A member that is a formula in the variable
+/// `x` is `Class = Variant formula("x"); { <its own methods> }`: its
+/// constructor `(expr, params = None, **kwargs)` and the getters `expr`
+/// and `params`. A family without a spec (the `y'` estimators) has the
+/// header `base Base; members(...); register name;` and gets the
+/// members' classes and `register` only. A class of its own
 /// (the sensor, the nominal model) is `class Base(Spec) { field spec }`
 /// with the `to_dict`, `from_json`, `repr` and `methods` lines: the same
 /// methods, its `object` making the class itself.
@@ -292,7 +295,8 @@ macro_rules! py_family {
     };
     (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt $p:tt [$($acc:tt)*]
         $(#[$doc:meta])*
-        $Class:ident = $V:ident $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
+        $Class:ident = $V:ident $(formula($var:literal))?
+            $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
         $(get { $($getters:tt)* })?
         { $($extra:tt)* }
         $($rest:tt)*
@@ -313,7 +317,8 @@ macro_rules! py_family {
     };
     (@members $Base:ident $Kind:ident [$($flag:ident),*] [$np:pat_param] [$newb:expr] $reg:tt [$($done:ident)*]
         $(#[$doc:meta])*
-        $Class:ident = $V:ident $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
+        $Class:ident = $V:ident $(formula($var:literal))?
+            $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
         $(get { $( $(#[$gdoc:meta])* $g:ident: $gty:ty ),* $(,)? })?
         { $($extra:tt)* }
         $($rest:tt)*
@@ -331,6 +336,38 @@ macro_rules! py_family {
                 fn new($($arg: $aty),*) -> PyResult<PyClassInitializer<Self>> {
                     let $np = $new;
                     Ok(PyClassInitializer::from($newb?).add_subclass($Class))
+                }
+            )?
+            // a formula in the variable `var`: its text and parameters
+            // (keywords or a dict), checked when it is made
+            $(
+                #[new]
+                #[pyo3(signature = (expr, params = None, **kwargs))]
+                fn new(
+                    expr: &str,
+                    params: Option<&Bound<'_, pyo3::types::PyDict>>,
+                    kwargs: Option<&Bound<'_, pyo3::types::PyDict>>,
+                ) -> PyResult<PyClassInitializer<Self>> {
+                    let f = crate::laws::formula_of(expr, params, kwargs)?;
+                    let spec = $Kind::$V { expr: f.expr, params: f.params };
+                    spec.build().map_err(|e| crate::laws::formula_err(&f, $var, e))?;
+                    let $np = spec;
+                    Ok(PyClassInitializer::from($newb?).add_subclass($Class))
+                }
+                /// The formula's text.
+                #[getter]
+                fn expr(slf: PyRef<'_, Self>) -> String {
+                    crate::laws::formula_expr(
+                        $Base::family_kind(crate::family::FamilyBase::spec(&**slf.as_super())).as_formula(),
+                    )
+                }
+                /// The parameters, by name.
+                #[getter]
+                fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+                    crate::laws::formula_params(
+                        slf.py(),
+                        $Base::family_kind(crate::family::FamilyBase::spec(&**slf.as_super())).as_formula(),
+                    )
                 }
             )?
             $($(

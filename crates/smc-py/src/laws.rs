@@ -89,30 +89,7 @@ py_family! {
     /// and checked when it is made: `w(0) = 0`, and over
     /// `x = ±1e-9 ... ±1e6` `w(x)` is finite, in `[-1, 1]` and never of the
     /// sign opposite to `x`.
-    FormulaSwitching = FormulaSwitching; {
-        #[new]
-        #[pyo3(signature = (expr, params = None, **kwargs))]
-        fn new(
-            expr: &str,
-            params: Option<&Bound<'_, PyDict>>,
-            kwargs: Option<&Bound<'_, PyDict>>,
-        ) -> PyResult<PyClassInitializer<Self>> {
-            let f = formula_of(expr, params, kwargs)?;
-            let spec = SwitchingSpec::FormulaSwitching { expr: f.expr, params: f.params };
-            spec.build().map_err(|e| formula_err(&f, "x", e))?;
-            Ok(PyClassInitializer::from(SwitchingFunction::build(spec)?).add_subclass(Self))
-        }
-        /// The formula's text.
-        #[getter]
-        fn expr(slf: PyRef<'_, Self>) -> String {
-            formula_expr(slf.as_super().spec.as_formula())
-        }
-        /// The parameters, by name.
-        #[getter]
-        fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
-            formula_params(slf.py(), slf.as_super().spec.as_formula())
-        }
-    }
+    FormulaSwitching = FormulaSwitching formula("x"); {}
 }
 
 // ---------------------------------------------------------------------------
@@ -260,30 +237,7 @@ macro_rules! reaching_class {
             /// Monte Carlo, sweeps by `reaching.<name>`, executors, `to_rust`), and
             /// is checked when it is made: `rate(0) = 0`, and over
             /// `s = ±1e-9 ... ±1e6` `rate(s)` is finite and has the sign of `s`.
-            FormulaRate = FormulaRate; {
-                #[new]
-                #[pyo3(signature = (expr, params = None, **kwargs))]
-                fn new(
-                    expr: &str,
-                    params: Option<&Bound<'_, PyDict>>,
-                    kwargs: Option<&Bound<'_, PyDict>>,
-                ) -> PyResult<PyClassInitializer<Self>> {
-                    let f = formula_of(expr, params, kwargs)?;
-                    let spec = ReachingSpec::FormulaRate { expr: f.expr, params: f.params };
-                    spec.build().map_err(|e| formula_err(&f, "s", e))?;
-                    Ok(PyClassInitializer::from(ReachingLaw::build(spec)?).add_subclass(Self))
-                }
-                /// The formula's text.
-                #[getter]
-                fn expr(slf: PyRef<'_, Self>) -> String {
-                    formula_expr(slf.as_super().spec.as_formula())
-                }
-                /// The parameters, by name.
-                #[getter]
-                fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
-                    formula_params(slf.py(), slf.as_super().spec.as_formula())
-                }
-            }
+            FormulaRate = FormulaRate formula("s"); {}
         } $rest);
     };
     ($head:tt $acc:tt $doc:tt $V:ident $fields:tt $rest:tt) => {
@@ -339,7 +293,7 @@ smc_core::reaching_table!(reaching_classes {
 /// The formula `expr` with the parameters of the dict `params` and the
 /// keywords `kwargs` (not both naming one), checked for its text and
 /// parameters.
-fn formula_of(
+pub(crate) fn formula_of(
     expr: &str,
     params: Option<&Bound<'_, PyDict>>,
     kwargs: Option<&Bound<'_, PyDict>>,
@@ -375,7 +329,7 @@ fn formula_of(
 
 /// The error of building the formula `f` in `var`, with its text, the part
 /// at fault and the names it may use.
-fn formula_err(f: &Formula, var: &str, e: ParamError) -> PyErr {
+pub(crate) fn formula_err(f: &Formula, var: &str, e: ParamError) -> PyErr {
     let ParamError::Formula(fe) = e else {
         return param_err(e);
     };
@@ -423,13 +377,13 @@ fn law_sum(py: Python<'_>, laws: &[ReachingSpec], q: f64) -> PyResult<Py<PyAny>>
 }
 
 /// The text of the formula `f` of a member's spec (empty for none).
-fn formula_expr(f: Option<Formula>) -> String {
+pub(crate) fn formula_expr(f: Option<Formula>) -> String {
     f.map(|f| f.expr.as_str().to_owned()).unwrap_or_default()
 }
 
 /// The parameters of the formula `f` of a member's spec as a dict, in
 /// their order (empty for none).
-fn formula_params(py: Python<'_>, f: Option<Formula>) -> PyResult<Bound<'_, PyDict>> {
+pub(crate) fn formula_params(py: Python<'_>, f: Option<Formula>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     for (n, v) in f.iter().flat_map(|f| f.params.iter()) {
         d.set_item(n, v)?;
