@@ -100,7 +100,7 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 /// repr(b) <PyResult<String> from b: &Base>;                        (optional)
 /// plain(b) <PyResult<&Spec> from b: &Base>;                        (optional)
 /// register name;
-/// methods { <the base's own methods> }
+/// methods { <the base's own methods; a `get` list of py_methods! first> }
 /// ```
 ///
 /// then one entry per member:
@@ -114,9 +114,12 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 /// ```
 ///
 /// An entry without `(signature) (arguments) => value` writes its own
-/// `#[new]` among its methods. A family without a spec (the `y'`
-/// estimators) has the header `base Base; members(...); register name;`
-/// and gets the members' classes and `register` only. A class of its own
+/// `#[new]` among its methods. A member that is a formula in the variable
+/// `x` is `Class = Variant formula("x"); { <its own methods> }`: its
+/// constructor `(expr, params = None, **kwargs)` and the getters `expr`
+/// and `params`. A family without a spec (the `y'` estimators) has the
+/// header `base Base; members(...); register name;` and gets the
+/// members' classes and `register` only. A class of its own
 /// (the sensor, the nominal model) is `class Base(Spec) { field spec }`
 /// with the `to_dict`, `from_json`, `repr` and `methods` lines: the same
 /// methods, its `object` making the class itself.
@@ -219,7 +222,7 @@ macro_rules! py_family {
     (@base $Base:ident($Spec:ty) $field:ident [$dict_doc:literal] [$json_doc:literal]
         [$($from_doc:literal $object:ident |$bs:ident| $build:expr)?] { $($base_extra:tt)* }
     ) => {
-        #[pymethods]
+        crate::family::py_methods! {
         impl $Base {
             $($base_extra)*
             #[doc = $dict_doc]
@@ -249,6 +252,7 @@ macro_rules! py_family {
             fn __repr__(&self) -> PyResult<String> {
                 crate::family::FamilyBase::repr(self)
             }
+        }
         }
 
         $(
@@ -291,7 +295,8 @@ macro_rules! py_family {
     };
     (@impl $Base:ident($Spec:ty) $field:ident $Kind:ident $r:tt $p:tt [$($acc:tt)*]
         $(#[$doc:meta])*
-        $Class:ident = $V:ident $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
+        $Class:ident = $V:ident $(formula($var:literal))?
+            $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
         $(get { $($getters:tt)* })?
         { $($extra:tt)* }
         $($rest:tt)*
@@ -312,7 +317,8 @@ macro_rules! py_family {
     };
     (@members $Base:ident $Kind:ident [$($flag:ident),*] [$np:pat_param] [$newb:expr] $reg:tt [$($done:ident)*]
         $(#[$doc:meta])*
-        $Class:ident = $V:ident $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
+        $Class:ident = $V:ident $(formula($var:literal))?
+            $(($($sig:tt)*) ($($arg:ident: $aty:ty),* $(,)?) => $new:expr)?;
         $(get { $( $(#[$gdoc:meta])* $g:ident: $gty:ty ),* $(,)? })?
         { $($extra:tt)* }
         $($rest:tt)*
@@ -330,6 +336,38 @@ macro_rules! py_family {
                 fn new($($arg: $aty),*) -> PyResult<PyClassInitializer<Self>> {
                     let $np = $new;
                     Ok(PyClassInitializer::from($newb?).add_subclass($Class))
+                }
+            )?
+            // a formula in the variable `var`: its text and parameters
+            // (keywords or a dict), checked when it is made
+            $(
+                #[new]
+                #[pyo3(signature = (expr, params = None, **kwargs))]
+                fn new(
+                    expr: &str,
+                    params: Option<&Bound<'_, pyo3::types::PyDict>>,
+                    kwargs: Option<&Bound<'_, pyo3::types::PyDict>>,
+                ) -> PyResult<PyClassInitializer<Self>> {
+                    let f = crate::laws::formula_of(expr, params, kwargs)?;
+                    let spec = $Kind::$V { expr: f.expr, params: f.params };
+                    spec.build().map_err(|e| crate::laws::formula_err(&f, $var, e))?;
+                    let $np = spec;
+                    Ok(PyClassInitializer::from($newb?).add_subclass($Class))
+                }
+                /// The formula's text.
+                #[getter]
+                fn expr(slf: PyRef<'_, Self>) -> String {
+                    crate::laws::formula_expr(
+                        $Base::family_kind(crate::family::FamilyBase::spec(&**slf.as_super())).as_formula(),
+                    )
+                }
+                /// The parameters, by name.
+                #[getter]
+                fn params<'py>(slf: PyRef<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+                    crate::laws::formula_params(
+                        slf.py(),
+                        $Base::family_kind(crate::family::FamilyBase::spec(&**slf.as_super())).as_formula(),
+                    )
                 }
             )?
             $($(
@@ -352,3 +390,44 @@ macro_rules! py_family {
 }
 
 pub(crate) use py_family;
+
+/// A `#[pymethods]` block that may open with getters of fields:
+///
+/// ```text
+/// impl Class {
+///     get <field> { /// docs
+///                   name: Type, ... }                             (optional)
+///     <the other methods>
+/// }
+/// ```
+///
+/// Each entry of `get` is the getter `name` returning the `Copy` field
+/// `self.<field>.name` of type `Type`, with the entry's docs.
+macro_rules! py_methods {
+    (
+        impl $T:ident {
+            get $field:ident { $( $(#[$doc:meta])* $g:ident: $gty:ty ),* $(,)? }
+            $($rest:tt)*
+        }
+    ) => {
+        #[pymethods]
+        impl $T {
+            $(
+                $(#[$doc])*
+                #[getter]
+                fn $g(&self) -> $gty {
+                    self.$field.$g
+                }
+            )*
+            $($rest)*
+        }
+    };
+    (impl $T:ident { $($rest:tt)* }) => {
+        #[pymethods]
+        impl $T {
+            $($rest)*
+        }
+    };
+}
+
+pub(crate) use py_methods;
