@@ -58,6 +58,9 @@ struct Group {
     // surface filter state
     z: L,
     s: L,
+    // the equivalent-control term's part in `s` (`TermFn::of_s`) of the
+    // next sample
+    of_s: L,
     // the check of every lane (see the probe in `group_loop`): zero
     // while the lane's run has stayed on the common path of the scalar
     // step, NaN from the sample on where it may have left it
@@ -123,6 +126,7 @@ impl Group {
             x1: z,
             z,
             s: z,
+            of_s: z,
             probe: z,
             y_init: z,
             l10: z,
@@ -191,9 +195,35 @@ impl Group {
 
 /// The equivalent-control term `term(s, s')` of a 2-SMC (structs with
 /// inlined methods rather than closures, which the compiler may keep out
-/// of line and so out of the SIMD context).
+/// of line and so out of the SIMD context), in two parts: [`of_s`] of the
+/// state `s` alone (the whole of a reaching law's term), which
+/// `group_loop` computes as soon as the sample before has made `s`, and
+/// [`with_sd`], which adds what needs this sample's `s'` (Eker's term).
+///
+/// [`of_s`]: TermFn::of_s
+/// [`with_sd`]: TermFn::with_sd
 trait TermFn: Copy {
-    fn term(&mut self, s: V, sd: V) -> V;
+    /// The part of the term that depends on `s` only.
+    fn of_s(&mut self, s: V) -> V;
+    /// The term, from [`of_s`](TermFn::of_s)'s value and `s'`.
+    #[inline(always)]
+    fn with_sd(&self, of_s: V, _sd: V) -> V {
+        of_s
+    }
+    /// [`of_s`](TermFn::of_s) of each vector of a group's `s`.
+    #[inline(always)]
+    fn of_s_group(&mut self, s: &L, out: &mut L) {
+        for j in 0..C {
+            let j = opaque(j);
+            out[j] = self.of_s(s[j]);
+        }
+    }
+    /// The term of `(s, s')` at once.
+    #[cfg(test)]
+    fn term(&mut self, s: V, sd: V) -> V {
+        let a = self.of_s(s);
+        self.with_sd(a, sd)
+    }
 }
 
 /// A switching function `w(s')`.
@@ -210,7 +240,7 @@ struct SqrtTerm {
 
 impl TermFn for SqrtTerm {
     #[inline(always)]
-    fn term(&mut self, s: V, _sd: V) -> V {
+    fn of_s(&mut self, s: V) -> V {
         c(self.beta) * (c(self.k) * (sign(s) * s.abs().sqrt()))
     }
 }
@@ -225,7 +255,7 @@ struct PowTerm {
 
 impl TermFn for PowTerm {
     #[inline(always)]
-    fn term(&mut self, s: V, _sd: V) -> V {
+    fn of_s(&mut self, s: V) -> V {
         c(self.beta) * (c(self.k) * (sign(s) * math::pow_pos(s.abs(), c(self.alpha))))
     }
 }
@@ -244,7 +274,7 @@ struct ImplicitSqrtTerm {
 
 impl TermFn for ImplicitSqrtTerm {
     #[inline(always)]
-    fn term(&mut self, s: V, _sd: V) -> V {
+    fn of_s(&mut self, s: V) -> V {
         let a = s.abs();
         let hk = c(self.hk);
         let root = (hk * hk + c(4.0) * a).sqrt();
@@ -298,7 +328,7 @@ impl ImplicitPowTerm {
 
 impl TermFn for ImplicitPowTerm {
     #[inline(always)]
-    fn term(&mut self, s: V, _sd: V) -> V {
+    fn of_s(&mut self, s: V) -> V {
         let a = s.abs();
         let (hk, p, pm1) = (c(self.hk), c(self.p), c(self.pm1));
         let mut q = math::pow_pos(a, c(self.alpha)).min(a / hk);
@@ -321,7 +351,12 @@ struct MeasuredTerm {
 
 impl TermFn for MeasuredTerm {
     #[inline(always)]
-    fn term(&mut self, _s: V, sd: V) -> V {
+    fn of_s(&mut self, _s: V) -> V {
+        c(0.0)
+    }
+
+    #[inline(always)]
+    fn with_sd(&self, _of_s: V, sd: V) -> V {
         c(-self.beta) * sd
     }
 }
@@ -423,32 +458,42 @@ struct AnyTerm {
     term: Term,
     beta: f64,
     file: Option<[V; LANE_REGISTERS]>,
+    /// The file of the group's evaluation (`TermFn::of_s_group`): each
+    /// register a column per vector of the group.
+    block: Option<[[V; C]; LANE_REGISTERS]>,
 }
 
 impl AnyTerm {
     fn new(term: Term, beta: f64) -> AnyTerm {
-        let file = match term {
-            Term::Formula(ref program) => program.lane_file(V::splat),
-            _ => None,
+        let (file, block) = match term {
+            Term::Formula(ref program) => {
+                (program.lane_file(V::splat), program.block_file(V::splat))
+            }
+            _ => (None, None),
         };
-        AnyTerm { term, beta, file }
+        AnyTerm {
+            term,
+            beta,
+            file,
+            block,
+        }
     }
 }
 
 impl TermFn for AnyTerm {
     #[inline(always)]
-    fn term(&mut self, s: V, sd: V) -> V {
+    fn of_s(&mut self, s: V) -> V {
         let beta = self.beta;
         match self.term {
-            Term::PowerRate { half: true, k, .. } => SqrtTerm { beta, k }.term(s, sd),
-            Term::PowerRate { k, alpha, .. } => PowTerm { beta, k, alpha }.term(s, sd),
+            Term::PowerRate { half: true, k, .. } => SqrtTerm { beta, k }.of_s(s),
+            Term::PowerRate { k, alpha, .. } => PowTerm { beta, k, alpha }.of_s(s),
             Term::ImplicitPowerRate {
                 half: true, k, hk, ..
-            } => ImplicitSqrtTerm { beta, k, hk }.term(s, sd),
+            } => ImplicitSqrtTerm { beta, k, hk }.of_s(s),
             Term::ImplicitPowerRate { k, alpha, hk, .. } => {
-                ImplicitPowTerm::new(beta, k, hk, alpha).term(s, sd)
+                ImplicitPowTerm::new(beta, k, hk, alpha).of_s(s)
             }
-            Term::Measured => MeasuredTerm { beta }.term(s, sd),
+            Term::Measured => MeasuredTerm { beta }.of_s(s),
             // the program once for the eight lanes, each operation on the
             // vector (`super::formula`); lane by lane where it needs more
             // registers than the vector evaluation has
@@ -459,6 +504,33 @@ impl TermFn for AnyTerm {
                 };
                 c(beta) * rate
             }
+        }
+    }
+
+    #[inline(always)]
+    fn of_s_group(&mut self, s: &L, out: &mut L) {
+        match (&self.term, &mut self.block) {
+            (Term::Formula(program), Some(block)) => {
+                let rate = program.eval_block_on(block, s);
+                for j in 0..C {
+                    let j = opaque(j);
+                    out[j] = c(self.beta) * rate[j];
+                }
+            }
+            _ => {
+                for j in 0..C {
+                    let j = opaque(j);
+                    out[j] = self.of_s(s[j]);
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn with_sd(&self, of_s: V, sd: V) -> V {
+        match self.term {
+            Term::Measured => MeasuredTerm { beta: self.beta }.with_sd(of_s, sd),
+            _ => of_s,
         }
     }
 }
@@ -646,7 +718,10 @@ fn group_loop(
             let sigma = kp * e + ki * z0 + kd * ed;
             let sd = sigma - beta * s0;
             let model_terms = rddm + an * myd + bn * my;
-            let numerator = ki * e + kp * ed + kd * model_terms + term.term(s0, sd);
+            // the term's part in `s`, made in the sample before (its state
+            // `s` is that sample's `s_adm`), except at the first
+            let of_s = if first { term.of_s(s0) } else { g.of_s[j] };
+            let numerator = ki * e + kp * ed + kd * model_terms + term.with_sd(of_s, sd);
             let u_eq = numerator * inv;
             let u_sw = lambda1 * s0 + ks * sw.eval(sd);
             let u_raw = u_eq + u_sw;
@@ -698,6 +773,11 @@ fn group_loop(
             // the group's time there (BENCHMARKS.md, "Masked stores").
             g.z[j] = z_adm;
             g.s[j] = s_adm;
+            // the next sample's term in `s`, here, where nothing of this
+            // sample waits for it: the work after it (the metrics and the
+            // plant) overlaps its chain of dependent operations, which
+            // would otherwise lie on the path from the speed to the
+            // command (the same operations on the same `s`: the same bits)
 
             // the metrics, as StepMetrics::compute on the recorded signals;
             // the fields fixed by the first sample computed only then
@@ -793,6 +873,14 @@ fn group_loop(
             g.x0[j] = x0;
             g.x1[j] = x1;
         }
+        // the next sample's terms in `s`, once `s` is known for the whole
+        // group: a loop of independent evaluations (a formula's program
+        // runs once for the group, see `AnyTerm`), whose chains of
+        // dependent operations the processor overlaps, instead of one
+        // chain in each vector's step, where it lies on the path from the
+        // speed to the command (the same operations on the same `s`: the
+        // same bits)
+        term.of_s_group(&g.s, &mut g.of_s);
         // the chattering of the steady window, as `steady_chattering` on
         // the recorded command: the total variation in the scalar order,
         // the standard deviation from sums shifted by the window's first

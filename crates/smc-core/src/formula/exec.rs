@@ -30,11 +30,7 @@ impl<T: Real> Arith for T {
 
 macro_rules! kinds {
     ($($op:ident),*) => {
-        /// What a step computes, of its operands `a`, `b`, `c`: one
-        /// operation (`op(a, b)`), or the group of operations of its name.
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        pub(crate) enum Kind {
-            $($op,)*
+        kinds!(@ [$($op),*] [
             /// `a*b + c`.
             MulAdd,
             /// `c + a*b`.
@@ -67,12 +63,36 @@ macro_rules! kinds {
             MulTanh,
             /// `tanh(abs(a) / b)`.
             AbsDivTanh,
+        ]);
+    };
+    (@ [$($op:ident),*] [$($(#[$doc:meta])* $fused:ident,)*]) => {
+        /// What a step computes, of its operands `a`, `b`, `c`: one
+        /// operation (`op(a, b)`), or the group of operations of its name.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub(crate) enum Kind {
+            $($op,)*
+            $($(#[$doc])* $fused,)*
         }
 
         impl Kind {
             const fn of(op: Op) -> Kind {
                 match op {
                     $(Op::$op => Kind::$op),*
+                }
+            }
+
+            /// Step `st` (of this kind) on every column of the block
+            /// register file `r`: the kind chosen once, then a loop over
+            /// the columns (see [`Exec::run_block`]).
+            #[inline(always)]
+            fn block<L: Arith, const N: usize, const B: usize>(
+                self,
+                st: &Step,
+                r: &mut [[L; B]; N],
+            ) {
+                match self {
+                    $(Kind::$op => columns(Kind::$op, st, r),)*
+                    $(Kind::$fused => columns(Kind::$fused, st, r),)*
                 }
             }
         }
@@ -108,10 +128,18 @@ impl Kind {
     /// The value of step `st` (of this kind) on the registers `r`.
     #[inline(always)]
     fn eval<L: Arith, const N: usize>(self, st: &Step, r: &[L; N]) -> L {
+        self.eval_with(
+            || r[usize::from(st.a) % N],
+            || r[usize::from(st.b) % N],
+            || r[usize::from(st.c) % N],
+        )
+    }
+
+    /// The value of a step of this kind whose operands are `a()`, `b()`,
+    /// `c()` (each read only where the kind uses it).
+    #[inline(always)]
+    fn eval_with<L: Arith>(self, a: impl Fn() -> L, b: impl Fn() -> L, c: impl Fn() -> L) -> L {
         let f = L::apply;
-        let a = || r[usize::from(st.a) % N];
-        let b = || r[usize::from(st.b) % N];
-        let c = || r[usize::from(st.c) % N];
         let un = |op: Op, x: L| f(op, x, x);
         match self {
             Kind::Add => f(Op::Add, a(), b()),
@@ -162,6 +190,22 @@ impl Kind {
             Kind::MulTanh => un(Op::Tanh, f(Op::Mul, a(), b())),
             Kind::AbsDivTanh => un(Op::Tanh, f(Op::Div, un(Op::Abs, a()), b())),
         }
+    }
+}
+
+/// Step `st` of kind `kind` on every column of the block register file
+/// `r`. The column's index goes through [`core::hint::black_box`], so that
+/// the compiler keeps one copy of the kind's code in a loop rather than
+/// writing out `B` copies (an elementary function is a few hundred
+/// instructions of vector code).
+#[inline(always)]
+fn columns<L: Arith, const N: usize, const B: usize>(kind: Kind, st: &Step, r: &mut [[L; B]; N]) {
+    let at = |x: u8| usize::from(x) % N;
+    let (a, b, c, d) = (at(st.a), at(st.b), at(st.c), at(st.dst));
+    for i in 0..B {
+        let i = core::hint::black_box(i) % B;
+        let v = kind.eval_with(|| r[a][i], || r[b][i], || r[c][i]);
+        r[d][i] = v;
     }
 }
 
@@ -401,6 +445,25 @@ impl Exec {
         for st in &self.steps[..len] {
             let v = st.kind.eval(st, r);
             r[usize::from(st.dst) % N] = v;
+        }
+        r[usize::from(self.out) % N]
+    }
+
+    /// The value in each of the `B` columns of the block register file
+    /// `r` (a register is `B` numbers or vectors, column `i` of every
+    /// register an evaluation of its own), as [`run`](Self::run) on each
+    /// column: the same operations on the same values, so the same bits.
+    /// One dispatch per step for all the columns, and a loop of
+    /// independent evaluations of the step's operation, whose chains of
+    /// dependent operations the processor overlaps.
+    #[inline(always)]
+    pub(crate) fn run_block<L: Arith, const N: usize, const B: usize>(
+        &self,
+        r: &mut [[L; B]; N],
+    ) -> [L; B] {
+        let len = usize::from(self.len).min(MAX_CODE);
+        for st in &self.steps[..len] {
+            st.kind.block(st, r);
         }
         r[usize::from(self.out) % N]
     }

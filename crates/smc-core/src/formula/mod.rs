@@ -570,6 +570,33 @@ impl<T: Real> Program<T> {
         self.exec.run(file)
     }
 
+    /// The register file of [`eval_block_on`](Self::eval_block_on): as
+    /// [`lane_file`](Self::lane_file), each register `B` copies (its
+    /// columns).
+    pub fn block_file<L: Arith, const B: usize>(
+        &self,
+        splat: impl Fn(T) -> L,
+    ) -> Option<[[L; B]; LANE_REGISTERS]> {
+        let file = self.lane_file(splat)?;
+        Some(file.map(|x| [x; B]))
+    }
+
+    /// `f(v[i])` for each of the `B` values (or vectors of lanes) of `v`,
+    /// as [`eval_lanes_on`](Self::eval_lanes_on) on each (the same bits),
+    /// on a `file` of this program's [`block_file`](Self::block_file): the
+    /// program runs once, each of its steps on the `B` columns in turn, so
+    /// its dispatch is paid once for them all and the `B` evaluations of a
+    /// step, independent, overlap in the processor.
+    #[inline(always)]
+    pub fn eval_block_on<L: Arith, const B: usize>(
+        &self,
+        file: &mut [[L; B]; LANE_REGISTERS],
+        v: &[L; B],
+    ) -> [L; B] {
+        file[0] = *v;
+        self.exec.run_block(file)
+    }
+
     /// `f(v)` on a file of `N` registers, at least the evaluation form's.
     #[inline(always)]
     fn run<const N: usize>(&self, v: T) -> T {

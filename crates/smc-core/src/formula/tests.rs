@@ -411,6 +411,52 @@ fn one_lane_file_serves_every_evaluation() {
     }
 }
 
+/// The block evaluation (the program once for `B` columns) gives each
+/// column the bits of the scalar program, for the adaptive law and for
+/// random formulas (every kind of step), with one file over many blocks.
+#[test]
+fn blocks_evaluate_as_the_scalar_program() {
+    let xs: Vec<f64> = points().collect();
+    let check = |p: &Program<f64>, text: &str| {
+        let Some(mut file) = p.block_file::<Four, 3>(|x| Four([x; 4])) else {
+            assert!(p.registers() > LANE_REGISTERS, "{text}");
+            return false;
+        };
+        for ch in xs.chunks(12) {
+            let at = |i: usize| ch.get(i).copied().unwrap_or(1.0);
+            let v: [Four; 3] =
+                core::array::from_fn(|c| Four(core::array::from_fn(|l| at(4 * c + l))));
+            let got = p.eval_block_on(&mut file, &v);
+            for (gc, vc) in got.iter().zip(&v) {
+                for (g, &x) in gc.0.iter().zip(&vc.0) {
+                    let w = p.eval(x);
+                    assert!(
+                        g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()),
+                        "{text} at {x}: {g} vs {w}"
+                    );
+                }
+            }
+        }
+        true
+    };
+    let adaptive = program(ADAPTIVE, &[("k", 20.0), ("phi", 0.5), ("q", 1.0)]);
+    assert!(check(&adaptive, ADAPTIVE));
+    let mut x = 0xb10c_u64;
+    let mut checked = 0;
+    for _ in 0..600 {
+        let text = random_formula(&mut x, 4);
+        let given = [("k1", 0.7), ("k2", -1.3)];
+        let used: Vec<(&str, f64)> = given
+            .into_iter()
+            .filter(|(n, _)| text.contains(n))
+            .collect();
+        if let Ok(p) = compile(&text, "s", &Params::new(&used).unwrap()) {
+            checked += usize::from(check(&p, &text));
+        }
+    }
+    assert!(checked > 150, "{checked}");
+}
+
 /// A random formula in `s` and the parameters `k1`, `k2` of at most `depth`
 /// levels, from the generator state `x`.
 fn random_formula(x: &mut u64, depth: u32) -> String {
