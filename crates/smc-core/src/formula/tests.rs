@@ -444,13 +444,8 @@ fn blocks_evaluate_as_the_scalar_program() {
     let mut x = 0xb10c_u64;
     let mut checked = 0;
     for _ in 0..600 {
-        let text = random_formula(&mut x, 4);
-        let given = [("k1", 0.7), ("k2", -1.3)];
-        let used: Vec<(&str, f64)> = given
-            .into_iter()
-            .filter(|(n, _)| text.contains(n))
-            .collect();
-        if let Ok(p) = compile(&text, "s", &Params::new(&used).unwrap()) {
+        let (text, compiled) = random_program(&mut x);
+        if let Ok(p) = compiled {
             checked += usize::from(check(&p, &text));
         }
     }
@@ -490,6 +485,18 @@ fn random_formula(x: &mut u64, depth: u32) -> String {
     }
 }
 
+/// A random formula of at most 4 levels ([`random_formula`]) and its
+/// compilation, with `k1 = 0.7` and `k2 = -1.3` where it uses them.
+fn random_program(x: &mut u64) -> (String, core::result::Result<Program<f64>, FormulaError>) {
+    let text = random_formula(x, 4);
+    let used: Vec<(&str, f64)> = [("k1", 0.7), ("k2", -1.3)]
+        .into_iter()
+        .filter(|(n, _)| text.contains(n))
+        .collect();
+    let compiled = compile(&text, "s", &Params::new(&used).unwrap());
+    (text, compiled)
+}
+
 /// The evaluation form of thousands of random formulas (sharing, fusion
 /// and register reuse in every combination) gives the bits of their
 /// operations one at a time.
@@ -499,13 +506,8 @@ fn random_formulas_evaluate_as_their_operations() {
     let xs: Vec<f64> = points().step_by(7).collect();
     let (mut compiled, mut ops, mut steps) = (0, 0, 0);
     for _ in 0..4000 {
-        let text = random_formula(&mut x, 4);
-        let given = [("k1", 0.7), ("k2", -1.3)];
-        let used: Vec<(&str, f64)> = given
-            .into_iter()
-            .filter(|(n, _)| text.contains(n))
-            .collect();
-        let Ok(p) = compile(&text, "s", &Params::new(&used).unwrap()) else {
+        let (text, program) = random_program(&mut x);
+        let Ok(p) = program else {
             continue;
         };
         compiled += 1;
