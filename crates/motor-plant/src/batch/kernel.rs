@@ -551,6 +551,12 @@ impl SwitchFn for AnySwitch {
     }
 }
 
+/// `term.of_s(s)` out of line, for the first sample of a run.
+#[inline(never)]
+fn first_of_s(term: &mut impl TermFn, s: V) -> V {
+    term.of_s(s)
+}
+
 /// The index of a vector of the group, hidden from the optimiser.
 ///
 /// The loop over the `C` vectors of a group is a loop, not written out:
@@ -720,7 +726,11 @@ fn group_loop(
             let model_terms = rddm + an * myd + bn * my;
             // the term's part in `s`, made in the sample before (its state
             // `s` is that sample's `s_adm`), except at the first
-            let of_s = if first { term.of_s(s0) } else { g.of_s[j] };
+            let of_s = if first {
+                first_of_s(&mut term, s0)
+            } else {
+                g.of_s[j]
+            };
             let numerator = ki * e + kp * ed + kd * model_terms + term.with_sd(of_s, sd);
             let u_eq = numerator * inv;
             let u_sw = lambda1 * s0 + ks * sw.eval(sd);
