@@ -197,8 +197,9 @@ impl Group {
 /// inlined methods rather than closures, which the compiler may keep out
 /// of line and so out of the SIMD context), in two parts: [`of_s`] of the
 /// state `s` alone (the whole of a reaching law's term), which
-/// `group_loop` computes as soon as the sample before has made `s`, and
-/// [`with_sd`], which adds what needs this sample's `s'` (Eker's term).
+/// `group_loop` computes for the next sample once every vector of the
+/// group has made its `s`, and [`with_sd`], which adds what needs the
+/// sample's `s'` (Eker's term).
 ///
 /// [`of_s`]: TermFn::of_s
 /// [`with_sd`]: TermFn::with_sd
@@ -783,11 +784,6 @@ fn group_loop(
             // the group's time there (BENCHMARKS.md, "Masked stores").
             g.z[j] = z_adm;
             g.s[j] = s_adm;
-            // the next sample's term in `s`, here, where nothing of this
-            // sample waits for it: the work after it (the metrics and the
-            // plant) overlaps its chain of dependent operations, which
-            // would otherwise lie on the path from the speed to the
-            // command (the same operations on the same `s`: the same bits)
 
             // the metrics, as StepMetrics::compute on the recorded signals;
             // the fields fixed by the first sample computed only then

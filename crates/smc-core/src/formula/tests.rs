@@ -413,7 +413,8 @@ fn one_lane_file_serves_every_evaluation() {
 
 /// The block evaluation (the program once for `B` columns) gives each
 /// column the bits of the scalar program, for the adaptive law and for
-/// random formulas (every kind of step), with one file over many blocks.
+/// random formulas (their fused and plain steps), with one file over many
+/// blocks.
 #[test]
 fn blocks_evaluate_as_the_scalar_program() {
     let xs: Vec<f64> = points().collect();
