@@ -214,10 +214,7 @@ trait TermFn: Copy {
     /// [`of_s`](TermFn::of_s) of each vector of a group's `s`.
     #[inline(always)]
     fn of_s_group(&mut self, s: &L, out: &mut L) {
-        for j in 0..C {
-            let j = opaque(j);
-            out[j] = self.of_s(s[j]);
-        }
+        of_s_each(self, s, out);
     }
     /// The term of `(s, s')` at once.
     #[cfg(test)]
@@ -518,12 +515,7 @@ impl TermFn for AnyTerm {
                     out[j] = c(self.beta) * rate[j];
                 }
             }
-            _ => {
-                for j in 0..C {
-                    let j = opaque(j);
-                    out[j] = self.of_s(s[j]);
-                }
-            }
+            _ => of_s_each(self, s, out),
         }
     }
 
@@ -549,6 +541,15 @@ impl SwitchFn for AnySwitch {
             Switch::Saturation { inv_phi } => SatSw(inv_phi).eval(x),
             Switch::Smooth { delta } => SmoothSw(delta).eval(x),
         }
+    }
+}
+
+/// `term.of_s` of each vector of `s`, one vector at a time.
+#[inline(always)]
+fn of_s_each(term: &mut impl TermFn, s: &L, out: &mut L) {
+    for j in 0..C {
+        let j = opaque(j);
+        out[j] = term.of_s(s[j]);
     }
 }
 
