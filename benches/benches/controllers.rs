@@ -21,7 +21,10 @@ use std::time::{Duration, SystemTime};
 
 use criterion::measurement::WallTime;
 use criterion::{Bencher, BenchmarkGroup, Criterion, criterion_group};
-use smc_benches::{Cycle, Trajectory, estimates, floor, prrl_floor_params};
+use smc_benches::{
+    ADAPTIVE, Adaptive, Cycle, Trajectory, adaptive_2smc, adaptive_setup, estimates, floor,
+    prrl_floor_params,
+};
 use smc_core::reaching::{ConstantRate, DoublePower, Exponential, PowerRate, ReachingLaw};
 use smc_core::switching::{Saturation, Sign, Smooth, SwitchingFunction, Tanh};
 use smc_core::{Controller, Design, Real};
@@ -104,37 +107,8 @@ fn steps_any(c: &mut Criterion) {
     // same law written in Rust in the same controller
     let formula = adaptive_setup().build().expect("the formula builds");
     step(&mut g, "adaptive_formula", formula, &tr);
-    let d = Design::<f64>::paper();
-    let by_hand = smc_core::SecondOrderSmc::new(
-        d.second_order(),
-        smc_core::ReachingTerm(Adaptive),
-        Tanh::new(d.omega).expect("omega > 0"),
-    )
-    .expect("valid");
-    step(&mut g, "adaptive_rust", by_hand, &tr);
+    step(&mut g, "adaptive_rust", adaptive_2smc(Adaptive), &tr);
     g.finish();
-}
-
-/// The adaptive power rate of `ADAPTIVE` written in Rust.
-#[derive(Debug, Clone, Copy)]
-struct Adaptive;
-
-const ADAPTIVE: &str = "k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s";
-
-impl<T: Real> ReachingLaw<T> for Adaptive {
-    fn rate(&self, s: T) -> T {
-        let a = T::c(0.5) + T::c(0.4) * smc_core::math::tanh(s.abs() / T::c(0.5));
-        T::c(20.0) * s.abs().powf(a) * smc_core::real::sign(s) + s
-    }
-}
-
-/// The paper's 2-SMC set-up with the adaptive power rate as a formula.
-fn adaptive_setup() -> motor_plant::ControllerSetup {
-    use smc_core::spec::{ControllerSpec, ReachingSpec};
-    let params = [("k", 20.0), ("phi", 0.5), ("q", 1.0)];
-    motor_plant::ControllerSetup::new(ControllerSpec::reaching_2smc(
-        ReachingSpec::formula(ADAPTIVE, &params).expect("the formula is valid"),
-    ))
 }
 
 /// Benchmarks `f` of `subject` (behind `black_box`) on the replayed

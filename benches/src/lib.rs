@@ -135,6 +135,47 @@ fn design<T: Real>() -> Design<T> {
     Design::paper()
 }
 
+/// The adaptive power rate `k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s)
+/// + q*s` as a formula (with [`ADAPTIVE_PARAMS`]): a law the crate does not
+/// ship, whose exponent changes with `|s|`.
+pub const ADAPTIVE: &str = "k*abs(s)^(0.5 + 0.4*tanh(abs(s)/phi))*sign(s) + q*s";
+/// The parameters of [`ADAPTIVE`].
+pub const ADAPTIVE_PARAMS: [(&str, f64); 3] = [("k", 20.0), ("phi", 0.5), ("q", 1.0)];
+
+/// [`ADAPTIVE`] written in Rust, its parameters constants.
+#[derive(Debug, Clone, Copy)]
+pub struct Adaptive;
+
+impl<T: Real> ReachingLaw<T> for Adaptive {
+    fn rate(&self, s: T) -> T {
+        let a = T::c(0.5) + T::c(0.4) * smc_core::math::tanh(s.abs() / T::c(0.5));
+        T::c(20.0) * s.abs().powf(a) * smc_core::real::sign(s) + s
+    }
+}
+
+/// The paper's 2-SMC set-up with [`ADAPTIVE`] as a formula, as the Python
+/// package and the Monte Carlo build it.
+pub fn adaptive_setup() -> motor_plant::ControllerSetup {
+    use smc_core::spec::{ControllerSpec, ReachingSpec};
+    motor_plant::ControllerSetup::new(ControllerSpec::reaching_2smc(
+        ReachingSpec::formula(ADAPTIVE, &ADAPTIVE_PARAMS).expect("the formula is valid"),
+    ))
+}
+
+/// The paper's 2-SMC (designed surface, `tanh` switching) with the
+/// reaching law `law` in its equivalent control, a concrete type.
+pub fn adaptive_2smc<L: ReachingLaw<f64>>(
+    law: L,
+) -> SecondOrderSmc<f64, smc_core::ReachingTerm<L>, Tanh<f64>> {
+    let d = design::<f64>();
+    SecondOrderSmc::new(
+        d.second_order(),
+        smc_core::ReachingTerm(law),
+        Tanh::new(d.omega).expect("omega > 0"),
+    )
+    .expect("designed gains are valid")
+}
+
 /// The paper's PRRL 2-SMC with the designed gains.
 pub fn prrl<T: Real>() -> Prrl2Smc<T> {
     let d = design::<T>();
