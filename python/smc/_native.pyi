@@ -504,7 +504,11 @@ class Disturbance:
     `eval(t)` samples the component on a float or a 1-D array of times (s).
     """
     def eval(self, t: _ArrayLike) -> Any:
-        """`d(t)` for a float or a 1-D array of times (s)."""
+        """`d(t)` for a float or a 1-D array of times (s). Noise draws its
+        knots in order from `t = 0`: its value at `t` costs time in
+        proportion to `t * bandwidth` (an array, in any order, once for
+        its largest time), with the GIL released.
+        """
     def to_dict(self) -> dict[str, Any]:
         """The plain-data form, as a dict."""
     def to_json(self) -> str:
@@ -892,6 +896,12 @@ class Plant:
     def from_json(cls, text: str) -> Plant:
         """The plant described by JSON text."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
+    def __copy__(self) -> Self:
+        """A copy in the same state (and, for a FOPDT plant, with the same substep
+        `h`). A plant rebuilt from a pickle or JSON starts at rest.
+        """
+    def __deepcopy__(self, _memo: Any) -> Self:
+        """As `__copy__`: the state is copied, not shared."""
 
 # -- the members of Plant (scripts/stubgen.py) --
 
@@ -909,7 +919,8 @@ class FopdtPlant(Plant):
     paper's motor, `k` krpm/V, `td`, `t` in s); state `[y krpm]`,
     disturbance added to `y'` in krpm/s. `h` (s) is the RK4 substep used
     when stepped from Python (the dead time is a delay line of that step); a
-    scenario uses its own `dt / substeps`.
+    scenario uses its own `dt / substeps`. `h` is not part of the plain
+    data: a plant rebuilt from JSON or a pickle has the default.
     """
     def __new__(
         cls, k: float | None = None, td: float | None = None, t: float | None = None, *, h: float = 0.0001
@@ -1141,8 +1152,9 @@ class Controller:
         `Tanh`, `Reaching2Smc` with `PowerRate` and `Sign` or `Tanh`, the
         `FilteredDifference` estimator, no observer or the
         `ModelObserver`, with or without the set-point shaper. `ValueError` naming `float`, `form` (what has no
-        const constructor), `name` (not an identifier, or a Rust keyword)
-        or the number that overflows f32.
+        const constructor), `name` (not an identifier, or a Rust keyword),
+        the number that overflows f32, or one that f32 loses (as
+        `with_float("f32")` names it: a `dt` that rounds to 0).
         """
     @classmethod
     def from_json(cls, text: str) -> Controller:
@@ -1150,6 +1162,12 @@ class Controller:
         fields take the designed defaults).
         """
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
+    def __copy__(self) -> Self:
+        """A copy with the state as it is: its next `step` gives what the original's
+        would. A controller rebuilt from a pickle or JSON starts at rest.
+        """
+    def __deepcopy__(self, _memo: Any) -> Self:
+        """As `__copy__`: the state is copied, not shared."""
     @property
     def precision(self) -> str:
         """The precision the controller steps in, `"f64"` or `"f32"`

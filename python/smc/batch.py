@@ -246,7 +246,8 @@ def montecarlo(
       physical parameters of a ``DrivePlant``), one fraction for all
       (``0.2``: each within +-20 %) or a dict of fractions by name;
     - ``uncertainty_abs``: a dict of absolute bounds (the parameters' own
-      units);
+      units), each in place of a fraction for every parameter (a
+      parameter in both dicts raises ``ValueError``);
     - ``da_max``, ``db_max``, ``dc_max``: the nominal plant's deviations
       drawn in ``[-da_max, da_max]`` (1/s), ``[-db_max, db_max]``
       (1/s^2), ``[-dc_max, dc_max]`` (krpm/(V s^2)), absolute bounds (one
@@ -375,6 +376,9 @@ def _dispatch(
     that a bad one raises in the caller rather than in a worker), then
     shards of contiguous ranges, each the :func:`run_shard` of the JSON of
     ``payload(start, count)``, merged in order."""
+    if shards is not None:
+        # checked with or without an executor: a bad value is a mistake either way
+        _check_shards(shards)
     if executor is None:
         return _run_in_thread(work, n, progress, desc)
     executor = _check_executor(executor)

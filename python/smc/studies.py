@@ -77,6 +77,22 @@ def grid(
     return names, np.stack([m.ravel() for m in mesh], axis=1)
 
 
+def _integral_names(
+    axes: object, kw_axes: Mapping[str, Sequence[float] | npt.ArrayLike]
+) -> set[str]:
+    """The names of the axes given as integers (Python or numpy ints), or
+    every name when points ``(names, values)`` are integers."""
+    def integral(v: object) -> bool:
+        return np.asarray(v).dtype.kind in "iu"
+
+    if isinstance(axes, tuple) and len(axes) == 2:
+        names = [axes[0]] if isinstance(axes[0], str) else list(axes[0])
+        return {str(n) for n in names} if integral(axes[1]) else set()
+    merged = dict(axes) if isinstance(axes, Mapping) else {}
+    merged.update(kw_axes)
+    return {str(k) for k, v in merged.items() if integral(v)}
+
+
 def _points(
     axes: object, kw_axes: Mapping[str, Sequence[float] | npt.ArrayLike]
 ) -> tuple[list[str], npt.NDArray[np.float64]]:
@@ -99,6 +115,11 @@ def _points(
         if len(set(names)) != len(names):
             raise ValueError(f"`names` has a name twice: {names}")
         return names, arr
+    if not axes and not kw_axes:
+        raise ValueError(
+            "`axes`: a sweep needs at least one axis (a mapping `axes`, keyword axes such "
+            "as k=[10, 20], or points `(names, values)`)"
+        )
     return grid(axes, **kw_axes)  # type: ignore[arg-type]
 
 
@@ -205,12 +226,14 @@ def sweep_factory(
 ) -> MonteCarloResult:
     """One run per point of a grid (or of points ``(names, values)``),
     each with the controller ``factory`` builds for it: ``factory(**row)``
-    with the point's parameters as keyword arguments (floats), or
-    ``factory(row)`` with one dict when ``as_dict`` (for names that are not
-    identifiers, e.g. dotted ones). E.g. ``sweep_factory(lambda omega_s,
-    alpha: Prrl2Smc.design(omega_s=omega_s, alpha=alpha), scen,
-    omega_s=[100, 160], alpha=[0.3, 0.5])``: a parameter of the design, not
-    of the controller's JSON.
+    with the point's parameters as keyword arguments, or ``factory(row)``
+    with one dict when ``as_dict`` (for names that are not identifiers,
+    e.g. dotted ones). A parameter is a float, or an ``int`` where its axis
+    is given as integers (all the points when they are). E.g.
+    ``sweep_factory(lambda bandwidth, cpr: Design(Fopdt(), dmax=5.0,
+    bandwidth=bandwidth, encoder_cpr=cpr).prrl(), scen, bandwidth=[100.0,
+    160.0], cpr=[1024, 4096])``: inputs of the design, not fields of the
+    controller's JSON.
 
     The factory is called here, in this process, for every point first;
     each result must be a controller (``TypeError`` naming the point
@@ -229,6 +252,7 @@ def sweep_factory(
     scenario = scenario if scenario is not None else _native.Scenario()
     progress = _check_progress(progress, executor)
     names, values = _points(axes, kw_axes)
+    integral = _integral_names(axes, kw_axes)
     if not as_dict:
         bad = [n for n in names if not n.isidentifier()]
         if bad:
@@ -238,7 +262,7 @@ def sweep_factory(
             )
     controllers: list[_native.Controller] = []
     for i, row in enumerate(values):
-        point = {n: float(v) for n, v in zip(names, row)}
+        point = {n: int(v) if n in integral else float(v) for n, v in zip(names, row)}
         built = factory(point) if as_dict else factory(**point)
         if not isinstance(built, _native.Controller):
             raise TypeError(

@@ -146,13 +146,14 @@ CASES: list[tuple[str, Callable[[], Any], type[Exception], str]] = [
     ("mc threads 0", lambda: smc.montecarlo(smc.Prrl2Smc(), SCEN, 2, n_threads=0), ValueError, "n_threads"),
     ("mc executor", lambda: smc.montecarlo(smc.Prrl2Smc(), SCEN, 2, executor=object()), TypeError, "executor"),  # type: ignore[arg-type]
     ("mc shards 0", lambda: smc.montecarlo(smc.Prrl2Smc(), SCEN, 2, executor=__import__("concurrent.futures").futures.ThreadPoolExecutor(1), shards=0), ValueError, "shards"),
+    ("mc shards without executor", lambda: smc.montecarlo(smc.Prrl2Smc(), SCEN, 2, shards=-1), ValueError, "shards"),
     ("mc on fopdt", lambda: smc.montecarlo(smc.Prrl2Smc(), smc.Scenario(plant=smc.FopdtPlant(), duration=0.01), 2, da_max=1.0), ValueError, "da_max"),
     ("mc dt mismatch", lambda: smc.montecarlo(smc.Prrl2Smc(dt=1e-3), SCEN, 2), ValueError, "dt"),
     ("sweep unknown", lambda: smc.sweep(smc.Prrl2Smc(), SCEN, kk=[1.0]), ValueError, "kk"),
     ("sweep empty axis", lambda: smc.sweep(smc.Prrl2Smc(), SCEN, k=[]), ValueError, "k"),
     ("sweep bad value", lambda: smc.sweep(smc.Prrl2Smc(), SCEN, alpha=[0.5, 2.0]), ValueError, "alpha"),
     ("sweep dt", lambda: smc.sweep(smc.Prrl2Smc(), SCEN, dt=[1e-4]), ValueError, "dt"),
-    ("sweep no axes", lambda: smc.sweep(smc.Prrl2Smc(), SCEN), ValueError, "axis"),
+    ("sweep no axes", lambda: smc.sweep(smc.Prrl2Smc(), SCEN), ValueError, "`axes`: a sweep needs at least one axis"),
     ("native sweep columns", lambda: smc._native.sweep(smc.Prrl2Smc(), SCEN, ["k"], np.zeros((2, 2))), ValueError, "values"),
     ("run_seed negative", lambda: smc.run_seed(-1, 0), ValueError, "base"),
     # interop
@@ -166,6 +167,21 @@ CASES: list[tuple[str, Callable[[], Any], type[Exception], str]] = [
     ("coeff unstable", lambda: smc.model_from_coefficients([1.0], [1.0, -2.0, 3.0]), ValueError, "den"),
     ("coeff unit", lambda: smc.model_from_coefficients([1.0], [1.0, 2.0, 3.0], speed_unit="rad/s"), ValueError, "speed_unit"),
     ("tf object", lambda: smc.model_from_transfer_function(3.0), TypeError, "tf"),
+    # each names the argument the user gave, and states the rule it breaks
+    ("scenario duration below dt", lambda: smc.Scenario(dt=1.0, duration=0.5), ValueError, "`duration` must lie in [dt"),
+    ("mc absolute bound", lambda: smc.montecarlo(smc.Prrl2Smc(), SCEN, 2, uncertainty_abs={"an": -1.0}), ValueError, "`uncertainty_abs.an` must be finite and non-negative"),
+    ("mc bound twice", lambda: smc.montecarlo(smc.Prrl2Smc(), SCEN, 2, uncertainty={"an": 0.01}, uncertainty_abs={"an": 50.0}), ValueError, "`uncertainty_abs.an`: `an` has a relative bound in `uncertainty` too"),
+    ("mc relative bound", lambda: smc.montecarlo(smc.Prrl2Smc(), SCEN, 2, uncertainty={"an": 1.5}), ValueError, "`uncertainty.an` must be a fraction in [0, 1)"),
+    ("perturbed relative", lambda: smc.FopdtPlant().perturbed({"k": 1.5}), ValueError, "`relative.k` must be a signed fraction with |f| < 1, got 1.5"),
+    ("perturbed absolute", lambda: smc.FopdtPlant().perturbed(absolute={"td": NAN}), ValueError, "`absolute.td` must be finite"),
+    ("perturbed unknown", lambda: smc.FopdtPlant().perturbed({"kk": 0.1}), ValueError, "`relative`: the fopdt plant has no parameter `kk`"),
+    ("identify edge_count_dt", lambda: smc.identify_step(np.arange(20.0), 1 - np.exp(-np.arange(20.0) / 3), 1.0, edge_count_dt=-1.0), ValueError, "`edge_count_dt` must be positive"),
+    ("identify step past the log", lambda: smc.identify_step(np.arange(20.0), 1 - np.exp(-np.arange(20.0) / 3), 1.0, t_step=15.0), ValueError, "`t_step` (15 s) leaves 5 samples"),
+    ("step_count negative", lambda: smc.Prrl2Smc().with_observer(smc.TrackingObserver(4096)).step_count(1000.0, -5), ValueError, "`count` must be an integer"),
+    ("design encoder_cpr negative", lambda: smc.Design(smc.Fopdt(), dmax=5.0, encoder_cpr=-1), ValueError, "`encoder_cpr` must be an integer"),
+    ("from_arrays None", lambda: smc.SimulationResult.from_arrays(np.arange(4.0), np.ones(4), np.ones(4), [None] * 4), TypeError, "`u` must be a 1-D array of numbers, not list of object"),
+    ("from_arrays text", lambda: smc.SimulationResult.from_arrays(np.arange(4.0), ["a"] * 4, np.ones(4), np.ones(4)), TypeError, "`r` must be a 1-D array of numbers, not list of <U1"),
+    ("f32 export of a number lost in f32", lambda: smc.Prrl2Smc(dt=1e-300).to_rust("f32"), ValueError, "`dt` must be positive"),
 ]
 
 

@@ -99,6 +99,21 @@ def test_dt_and_twice_refused() -> None:
         smc.grid({"k": [1.0]}, k=[2.0])
 
 
+def test_two_names_of_one_field_refused() -> None:
+    for a, b in [("kp", "surface.kp"), ("k", "controller.k")]:
+        with pytest.raises(ValueError, match=f"`{a}` and `{b}` are the same parameter"):
+            smc.sweep(smc.Prrl2Smc(), SCEN, {a: [1.0], b: [80.0]})
+
+
+def test_model_coefficients_sweep_on_the_paper_model() -> None:
+    paper = smc.NominalModel.paper()
+    res = smc.sweep(smc.Prrl2Smc(), SCEN, {"model.an": [100.0, paper.an]})
+    explicit = smc.Prrl2Smc(model=smc.NominalModel(an=100.0, bn=paper.bn, cn=paper.cn))
+    assert res["iae"][0] == smc.simulate(explicit, SCEN).metrics()["iae"]
+    # the paper's own coefficients: the paper's controller, bit for bit
+    assert res["iae"][1] == smc.simulate(smc.Prrl2Smc(), SCEN).metrics()["iae"]
+
+
 def test_names_validated_before_any_run_with_an_executor() -> None:
     with ThreadPoolExecutor(2) as ex, pytest.raises(ValueError, match="valid names"):
         smc.sweep(smc.Prrl2Smc(), SCEN, {"reaching.k9": [1.0, 2.0]}, executor=ex)
@@ -135,6 +150,20 @@ def test_factory_with_a_dict_and_dotted_names() -> None:
     np.testing.assert_array_equal(res["iae"], ref["iae"])
     with pytest.raises(ValueError, match="as_dict"):
         smc.sweep_factory(make, SCEN, {"reaching.k2": [2.0]})
+
+
+def test_factory_gets_ints_for_an_axis_of_integers() -> None:
+    seen: list[tuple[type, type]] = []
+
+    def make(bandwidth: float, cpr: int) -> smc.Controller:
+        seen.append((type(bandwidth), type(cpr)))
+        design = smc.Design(smc.Fopdt(), dmax=5.0, bandwidth=bandwidth, encoder_cpr=cpr)
+        return design.prrl()
+
+    with pytest.warns(UserWarning, match="does not hold"):
+        res = smc.sweep_factory(make, SCEN, bandwidth=[100.0, 160.0], cpr=[1024, 4096])
+    assert seen == [(float, int)] * 4
+    assert list(res["cpr"]) == [1024, 4096, 1024, 4096]
 
 
 def test_factory_checked_before_any_run() -> None:

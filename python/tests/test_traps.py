@@ -3,6 +3,7 @@ wrong number that must be refused or computed right."""
 
 from __future__ import annotations
 
+import copy
 import inspect
 import math
 import pickle
@@ -33,6 +34,49 @@ def test_controller_json_and_pickle_round_trip_bit_for_bit() -> None:
             for name in ("k", "lambda1"):
                 assert math.isclose(a[name], b[name], rel_tol=0.0, abs_tol=0.0), (name, a[name], b[name])
             assert a["surface"]["beta"] == b["surface"]["beta"]
+
+
+def test_a_copy_keeps_the_state_a_pickle_starts_at_rest() -> None:
+    c = smc.Prrl2Smc()
+    for k in range(50):
+        c.step(1000.0, 10.0 * k, 100.0)
+    copies = [copy.copy(c), copy.deepcopy(c)]
+    rebuilt = pickle.loads(pickle.dumps(c))
+    fresh = smc.Prrl2Smc()
+    want = c.step(1000.0, 600.0, 100.0)
+    for d in copies:
+        assert type(d) is smc.Prrl2Smc and d is not c
+        assert repr(d.step(1000.0, 600.0, 100.0)) == repr(want)
+    assert repr(rebuilt.step(1000.0, 600.0, 100.0)) == repr(fresh.step(1000.0, 600.0, 100.0))
+    # the copy's state is its own
+    c.step(1000.0, 0.0, 0.0)
+    assert repr(copies[0].step(1000.0, 700.0, 0.0)) == repr(copies[1].step(1000.0, 700.0, 0.0))
+
+    f = smc.FopdtPlant(h=5e-5)
+    for _ in range(400):  # past the dead time of 9 ms
+        f.step(6.0, 5e-5)
+    g = copy.deepcopy(f)
+    assert repr(g) == repr(f) == "FopdtPlant(k=0.822, t=0.1418, td=0.009, h=5e-5)"
+    assert g.step(6.0, 5e-5) == f.step(6.0, 5e-5) != (0.0, 0.0)
+    assert repr(smc.FopdtPlant()) == "FopdtPlant(k=0.822, t=0.1418, td=0.009)"
+
+
+def test_an_observers_repr_names_its_class_and_reads_back() -> None:
+    for obs in (smc.TrackingObserver(4096, dt=1e-3), smc.ModelObserver(2048, counter_bits=16)):
+        text = repr(obs)
+        assert text.startswith(type(obs).__name__ + "(") and "dt=" in text, text
+        back = eval(text, vars(smc))
+        assert type(back) is type(obs) and repr(back) == text and back.dt == obs.dt
+
+
+def test_noise_at_a_time_does_not_depend_on_the_order_of_the_times() -> None:
+    noise = smc.NoiseDisturbance(rms=1e-3, bandwidth=200.0, seed=3)
+    t = np.linspace(0.0, 2.0, 4001)
+    ascending = noise.eval(t)
+    np.testing.assert_array_equal(noise.eval(t[::-1]), ascending[::-1])
+    shuffled = np.random.default_rng(1).permutation(t.size)
+    np.testing.assert_array_equal(noise.eval(t[shuffled]), ascending[shuffled])
+    assert all(noise.eval(float(t[i])) == ascending[i] for i in (0, 1, 2000, 4000))
 
 
 def test_executor_shards_equal_a_local_run_bit_for_bit() -> None:

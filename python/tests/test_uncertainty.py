@@ -21,9 +21,9 @@ def test_plant_perturbed_relative_and_absolute() -> None:
     assert n.to_dict()["model"]["bn"] == pytest.approx(1.1 * smc.NominalModel.paper().bn)
     dr = smc.DrivePlant().perturbed({"jl": 0.3})
     assert dr.to_dict()["params"]["jl"] == pytest.approx(1.3 * smc.DrivePlant().to_dict()["params"]["jl"])
-    with pytest.raises(ValueError, match="no parameter `an`"):
+    with pytest.raises(ValueError, match="`relative`: the fopdt plant has no parameter `an`"):
         p.perturbed({"an": 0.1})
-    with pytest.raises(ValueError, match="uncertainty.k"):
+    with pytest.raises(ValueError, match=r"`relative.k` must be a signed fraction with \|f\| < 1"):
         p.perturbed({"k": -1.0})
 
 
@@ -44,6 +44,9 @@ def test_montecarlo_relative_uncertainty_on_the_fopdt_plant() -> None:
     res = smc.montecarlo(ctrl, scen, 10, uncertainty={"td": 0.5}, uncertainty_abs={"k": 0.01})
     assert set(res) >= {"dev_k", "dev_td"} and "dev_t" not in res
     assert np.all(np.abs(res["dev_k"]) <= 0.01 / OWN[0] + 1e-12)
+    # one fraction for every parameter, an absolute bound in its place for one
+    res = smc.montecarlo(ctrl, scen, 10, uncertainty=0.2, uncertainty_abs={"k": 0.0})
+    assert np.all(res["dev_k"] == 0.0) and np.std(res["dev_td"]) > 0.05
 
 
 def test_montecarlo_uncertainty_on_the_drive() -> None:

@@ -78,6 +78,16 @@ pub enum IdentError {
     NoResponse,
     /// The response never reaches the named level (`"t28"` or `"t63"`).
     LevelNotReached(&'static str),
+    /// The named input must be positive.
+    NotPositive(&'static str),
+    /// The step time `at` (s) leaves fewer than 8 samples of the log
+    /// after it (`left` of them): the fit has no response to read.
+    StepTooLate {
+        /// The step time, s.
+        at: f64,
+        /// Samples of the log at or after it.
+        left: usize,
+    },
     /// The fitted parameters are not a valid FOPDT or nominal model (for
     /// example a negative dead time, or a negative gain).
     Model(smc_core::Error),
@@ -100,6 +110,12 @@ impl fmt::Display for IdentError {
             IdentError::ZeroStep(p) => write!(f, "`{p}` must be non-zero"),
             IdentError::NoResponse => write!(f, "`y`: the response does not change"),
             IdentError::LevelNotReached(l) => write!(f, "`y` never reaches the {l} level"),
+            IdentError::NotPositive(p) => write!(f, "`{p}` must be positive"),
+            IdentError::StepTooLate { at, left } => write!(
+                f,
+                "`t_step` ({at} s) leaves {left} samples of the log after it; the fit needs at \
+                 least 8"
+            ),
             IdentError::Model(e) => write!(f, "identified model rejected: {e}"),
         }
     }
@@ -431,7 +447,7 @@ pub fn identify(t: &[f64], y: &[f64], excitation: Excitation<'_>) -> Result<Step
 /// [`IdentNotes`] say whether the log is quantised ([`quantum`]) and,
 /// for an input that steps from a non-zero offset, whether the gain
 /// depends on the step size ([`GAIN_SPREAD`]). Errors as [`identify`],
-/// and `NonFinite("edge_count_dt")` / `ZeroStep("edge_count_dt")` for a
+/// and `NonFinite("edge_count_dt")` / `NotPositive("edge_count_dt")` for a
 /// period that is not finite and positive.
 pub fn identify_with(
     t: &[f64],
@@ -444,7 +460,7 @@ pub fn identify_with(
             return Err(IdentError::NonFinite("edge_count_dt"));
         }
         if p <= 0.0 {
-            return Err(IdentError::ZeroStep("edge_count_dt"));
+            return Err(IdentError::NotPositive("edge_count_dt"));
         }
     }
     check_log_lengths(t, y)?;
@@ -504,7 +520,7 @@ pub fn identify_with(
     // from the step on
     let i0 = t.partition_point(|&x| x < at);
     if n - i0 < 8 {
-        return Err(IdentError::LevelNotReached("t_step"));
+        return Err(IdentError::StepTooLate { at, left: n - i0 });
     }
     let y0_idle = if i0 > idle_from {
         y[idle_from..i0].iter().sum::<f64>() / (i0 - idle_from) as f64
@@ -860,7 +876,10 @@ mod tests {
             (Excitation::Input(&[1.0; 20]), IdentError::ZeroStep("u")),
             (step(1.0, f64::NAN), IdentError::NonFinite("t_step")),
             (step(0.0, 0.0), IdentError::ZeroStep("step")),
-            (step(1.0, 15.0), IdentError::LevelNotReached("t_step")),
+            (
+                step(1.0, 15.0),
+                IdentError::StepTooLate { at: 15.0, left: 5 },
+            ),
         ] {
             assert_eq!(identify(&t, &y, excitation), Err(err));
         }
@@ -943,7 +962,7 @@ mod tests {
                 Excitation::Input(&u),
                 &IdentOptions::edge_count(0.0)
             ),
-            Err(IdentError::ZeroStep("edge_count_dt"))
+            Err(IdentError::NotPositive("edge_count_dt"))
         );
     }
 

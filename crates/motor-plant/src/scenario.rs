@@ -193,8 +193,10 @@ impl Scenario {
         if self.substeps == 0 {
             return Err(ParamError::NotPositive("substeps").into());
         }
-        let n = (duration / dt).round();
-        if !(1.0..=MAX_SAMPLES as f64).contains(&n) {
+        // at least one period (to rounding: `duration / dt` is a count of
+        // samples), at most `MAX_SAMPLES` of them
+        let periods = duration / dt;
+        if !(periods >= 1.0 - 1e-9 && periods.round() <= MAX_SAMPLES as f64) {
             return Err(ParamError::OutOfRange {
                 name: "duration",
                 range: "[dt, 1e8 dt]",

@@ -99,9 +99,11 @@ pub enum SpreadError {
         /// Its parameters.
         known: &'static [&'static str],
     },
-    /// A bound is out of range (named `uncertainty.<name>`): not finite,
-    /// negative, or a relative bound of 1 or more.
-    BadBound(String),
+    /// A bound on the parameter of that name is out of range: not finite,
+    /// negative, or a relative bound of 1 or more. Named
+    /// `uncertainty.<name>` for a relative bound, `uncertainty_abs.<name>`
+    /// for an absolute one (the Monte Carlo's arguments).
+    BadBound(String, Bound),
     /// The nominal plant's model is invalid.
     Model(smc_core::Error),
 }
@@ -114,9 +116,14 @@ impl core::fmt::Display for SpreadError {
                 "`uncertainty`: the {plant} plant has no parameter `{name}`; its parameters are {}",
                 known.join(", ")
             ),
-            SpreadError::BadBound(name) => write!(
+            SpreadError::BadBound(name, Bound::Relative(_)) => write!(
                 f,
-                "`uncertainty.{name}` must be finite and non-negative (a relative bound below 1)"
+                "`uncertainty.{name}` must be a fraction in [0, 1) (a relative bound)"
+            ),
+            SpreadError::BadBound(name, Bound::Absolute(_)) => write!(
+                f,
+                "`uncertainty_abs.{name}` must be finite and non-negative (an absolute bound, in \
+                 the parameter's unit)"
             ),
             SpreadError::Model(e) => write!(f, "`plant`: {e}"),
         }
@@ -196,7 +203,7 @@ pub fn check_spread(
             Bound::Absolute(a) => a.is_finite() && a >= 0.0,
         };
         if !ok {
-            return Err(SpreadError::BadBound(name.clone()));
+            return Err(SpreadError::BadBound(name.clone(), *b));
         }
     }
     Ok(known
@@ -362,7 +369,15 @@ mod tests {
             Bound::Absolute(f64::NAN),
         ] {
             let e = check_spread(&fopdt, &[("td".into(), b)]).unwrap_err();
-            assert_eq!(e, SpreadError::BadBound("td".into()));
+            assert!(
+                matches!(&e, SpreadError::BadBound(n, _) if n == "td"),
+                "{e:?}"
+            );
+            let arg = match b {
+                Bound::Relative(_) => "`uncertainty.td`",
+                Bound::Absolute(_) => "`uncertainty_abs.td`",
+            };
+            assert!(e.to_string().starts_with(arg), "{e}");
         }
     }
 }

@@ -142,6 +142,7 @@ py_family! {
         Stepper::Data(_) => Ok(&c.setup),
         Stepper::Callable(_) => Err(value_error(crate::callable::UNPLAIN)),
     };
+    copy "A copy with the state as it is: its next `step` gives what the original's\nwould. A controller rebuilt from a pickle or JSON starts at rest.";
     register register_controllers;
     methods {
         get setup {
@@ -178,7 +179,14 @@ py_family! {
         /// when nothing limits it). `ValueError` naming `count` without an
         /// observer.
         #[pyo3(signature = (r, count, *, r_dot = 0.0, r_ddot = 0.0))]
-        fn step_count(&mut self, r: f64, count: u32, r_dot: f64, r_ddot: f64) -> PyResult<StepOutput> {
+        fn step_count(
+            &mut self,
+            r: f64,
+            count: &Bound<'_, PyAny>,
+            r_dot: f64,
+            r_ddot: f64,
+        ) -> PyResult<StepOutput> {
+            let count = crate::convert::u32_arg("count", count, 0)?;
             if self.setup.observer.is_none() {
                 return Err(value_error(
                     "`count`: this controller has no encoder observer (with_observer)",
@@ -336,8 +344,9 @@ py_family! {
         /// `Tanh`, `Reaching2Smc` with `PowerRate` and `Sign` or `Tanh`, the
         /// `FilteredDifference` estimator, no observer or the
         /// `ModelObserver`, with or without the set-point shaper. `ValueError` naming `float`, `form` (what has no
-        /// const constructor), `name` (not an identifier, or a Rust keyword)
-        /// or the number that overflows f32.
+        /// const constructor), `name` (not an identifier, or a Rust keyword),
+        /// the number that overflows f32, or one that f32 loses (as
+        /// `with_float("f32")` names it: a `dt` that rounds to 0).
         #[pyo3(signature = (float = "f32", name = "controller", form = "fn"))]
         fn to_rust(&self, float: &str, name: &str, form: &str) -> PyResult<String> {
             export_rust(&self.data()?, float, name, form)

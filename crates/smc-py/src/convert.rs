@@ -154,17 +154,33 @@ pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
         .unwrap_or_else(|_| "object".to_owned())
 }
 
-/// A 1-D float array argument (anything numpy converts to float64), as an
-/// owned vector. Errors name `name`: a `TypeError` when it does not convert,
-/// a `ValueError` when it is not one-dimensional or (with `min_len`) too
-/// short.
+/// A 1-D float array argument (numbers: what numpy holds as booleans,
+/// integers or floats, converted to float64), as an owned vector. Errors
+/// name `name`: a `TypeError` for anything else (a list holding `None` or
+/// text, which numpy would turn into NaN or refuse), a `ValueError` when it
+/// is not one-dimensional or (with `min_len`) too short.
 pub fn vec_arg(name: &str, obj: &Bound<'_, PyAny>, min_len: usize) -> PyResult<Vec<f64>> {
-    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
+    let not_numbers = |what: String| {
         type_error(format!(
-            "`{name}` must be a 1-D array of numbers, not {}",
-            type_name(obj)
+            "`{name}` must be a 1-D array of numbers, not {what}"
         ))
-    })?;
+    };
+    let given = obj
+        .py()
+        .import("numpy")?
+        .call_method1("asarray", (obj,))
+        .map_err(|_| not_numbers(type_name(obj)))?;
+    let dtype = given.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
+        return Err(not_numbers(format!(
+            "{} of {}",
+            type_name(obj),
+            dtype.str()?
+        )));
+    }
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> =
+        given.extract().map_err(|_| not_numbers(type_name(obj)))?;
     let view = arr.as_array();
     if view.ndim() != 1 {
         return Err(value_error(format!(

@@ -180,7 +180,7 @@ impl PyDesign {
         bandwidth: Option<f64>,
         settling_time: Option<f64>,
         dead_time: Option<f64>,
-        encoder_cpr: Option<u32>,
+        encoder_cpr: Option<&Bound<'_, PyAny>>,
         kd: f64,
         ratio: f64,
         margin: f64,
@@ -233,7 +233,9 @@ impl PyDesign {
         req.uncertainty = rel;
         req.load = load;
         req.dead_time = dead_time;
-        req.encoder_cpr = encoder_cpr;
+        req.encoder_cpr = encoder_cpr
+            .map(|c| crate::convert::u32_arg("encoder_cpr", c, 0))
+            .transpose()?;
         let d = CoreDesign::from_requirements(m, fopdt, &req).map_err(param_err)?;
         Ok(Self { d, model: spec })
     }

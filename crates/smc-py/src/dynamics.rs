@@ -254,7 +254,23 @@ pub struct Plant {
     t_end: Option<f64>,
 }
 
+/// The RK4 substep of a plant stepped from Python when none is given, s
+/// (what one rebuilt from its plain data has).
+const DEFAULT_H: f64 = 1e-4;
+
 impl Plant {
+    /// `Class(field=value, ...)`, with `h` where a FOPDT plant's is not the
+    /// default (its dead time is a delay line of that step).
+    fn repr(&self) -> String {
+        let r = crate::data::repr_of(<Plant as FamilyBase>::class_name(&self.spec), &self.spec);
+        match (&self.spec, r.strip_suffix(')')) {
+            (PlantSpec::Fopdt { .. }, Some(head)) if self.h != DEFAULT_H => {
+                format!("{head}, h={:?})", self.h)
+            }
+            _ => r,
+        }
+    }
+
     fn build(spec: PlantSpec, h: f64) -> PyResult<Self> {
         let h = positive("h", h)?;
         Ok(Self {
@@ -289,7 +305,9 @@ py_family! {
     members();
     new |(spec, h)| Plant::build(spec, h);
     from_json "The plant described by JSON text.",
-        object plant_object = |spec| Plant::build(spec, 1e-4);
+        object plant_object = |spec| Plant::build(spec, DEFAULT_H);
+    repr(p) Ok(p.repr());
+    copy "A copy in the same state (and, for a FOPDT plant, with the same substep\n`h`). A plant rebuilt from a pickle or JSON starts at rest.";
     register register_plants;
     methods {
     /// The names of this plant's parameters that `perturbed` and the
@@ -313,7 +331,7 @@ py_family! {
         relative: Option<std::collections::BTreeMap<String, f64>>,
         absolute: Option<std::collections::BTreeMap<String, f64>>,
     ) -> PyResult<Py<PyAny>> {
-        use motor_plant::uncertainty::{Bound, check_spread, perturb_plant};
+        use motor_plant::uncertainty::{Bound, SpreadError, check_spread, perturb_plant};
         let mut moves = Vec::new();
         let items = relative
             .into_iter()
@@ -326,8 +344,19 @@ py_family! {
             } else {
                 Bound::Absolute(v.abs())
             };
-            let checked =
-                check_spread(&self.spec, &[(name, b)]).map_err(|e| value_error(e.to_string()))?;
+            let checked = check_spread(&self.spec, &[(name.clone(), b)]).map_err(|e| match e {
+                SpreadError::BadBound(..) if rel => value_error(format!(
+                    "`relative.{name}` must be a signed fraction with |f| < 1, got {v}"
+                )),
+                SpreadError::BadBound(..) => {
+                    value_error(format!("`absolute.{name}` must be finite, got {v}"))
+                }
+                SpreadError::UnknownParameter { .. } => {
+                    let arg = if rel { "relative" } else { "absolute" };
+                    value_error(e.to_string().replacen("`uncertainty`", &format!("`{arg}`"), 1))
+                }
+                _ => value_error(e.to_string()),
+            })?;
             let x = if v < 0.0 { -1.0 } else { 1.0 };
             moves.extend(checked.into_iter().map(|(n, b)| (n, b, x)));
         }
@@ -473,14 +502,15 @@ py_family! {
     /// `model` (default `NominalModel.paper()`); states `[y krpm, y' krpm/s]`,
     /// disturbance `D` in krpm/s^2.
     NominalPlant = Nominal(model = None) (model: Option<PyRef<'_, NominalModel>>)
-        => (PlantSpec::Nominal { model: model.map(|m| m.spec).unwrap_or(ModelSpec::Paper) }, 1e-4);
+        => (PlantSpec::Nominal { model: model.map(|m| m.spec).unwrap_or(ModelSpec::Paper) }, DEFAULT_H);
         {}
 
     /// The FOPDT `k e^(-td s)/(t s + 1)` with its true dead time (default: the
     /// paper's motor, `k` krpm/V, `td`, `t` in s); state `[y krpm]`,
     /// disturbance added to `y'` in krpm/s. `h` (s) is the RK4 substep used
     /// when stepped from Python (the dead time is a delay line of that step); a
-    /// scenario uses its own `dt / substeps`.
+    /// scenario uses its own `dt / substeps`. `h` is not part of the plain
+    /// data: a plant rebuilt from JSON or a pickle has the default.
     FopdtPlant = Fopdt; {
         #[new]
         #[pyo3(signature = (k = None, td = None, t = None, *, h = 1e-4))]
@@ -539,7 +569,7 @@ py_family! {
                 w_coulomb: w_coulomb.unwrap_or(d.w_coulomb),
             };
             params.validate().map_err(param_err)?;
-            (PlantSpec::Drive { params }, 1e-4)
+            (PlantSpec::Drive { params }, DEFAULT_H)
         }; {
         /// Steady-state load speed (rpm) at constant voltage `v` (V) without
         /// load torque.

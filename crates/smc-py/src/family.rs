@@ -88,6 +88,13 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
     Ok((f, (to_json(slf.borrow().plain()?)?,)))
 }
 
+/// `copy.copy` and `copy.deepcopy` of a member that has a state (a
+/// controller, a plant): an object of the same class, its state as it
+/// is. Pickling goes through the plain-data form and gives one at rest.
+pub fn copy_of<B: FamilyBase + Clone>(slf: &Bound<'_, B>) -> PyResult<Py<PyAny>> {
+    B::object(slf.py(), slf.borrow().clone())
+}
+
 /// One family's classes; see the module docs. The header:
 ///
 /// ```text
@@ -99,6 +106,7 @@ pub fn reduce<'py, B: FamilyBase>(slf: &Bound<'py, B>) -> PyResult<(Bound<'py, P
 /// from_json "doc", object name = |spec| <PyResult<Base> from spec>;  (optional)
 /// repr(b) <PyResult<String> from b: &Base>;                        (optional)
 /// plain(b) <PyResult<&Spec> from b: &Base>;                        (optional)
+/// copy "doc";                      (optional: `__copy__`, `__deepcopy__`)
 /// register name;
 /// methods { <the base's own methods; a `get` list of py_methods! first> }
 /// ```
@@ -138,6 +146,7 @@ macro_rules! py_family {
         $(from_json $from_doc:literal, object $object:ident = |$bs:ident| $build:expr;)?
         $(repr($rs:ident) $repr:expr;)?
         $(plain($ps:ident) $plain:expr;)?
+        $(copy $copy_doc:literal;)?
         register $register:ident;
         methods { $($base_extra:tt)* }
         $($entries:tt)*
@@ -151,7 +160,7 @@ macro_rules! py_family {
 
         crate::family::py_family! {
             @base $Base($Spec) $field [$($dict_doc)?] [$($json_doc)?]
-            [$($from_doc $object |$bs| $build)?] { $($base_extra)* }
+            [$($from_doc $object |$bs| $build)?] [$($copy_doc)?] { $($base_extra)* }
         }
 
         crate::family::py_family! {
@@ -179,7 +188,7 @@ macro_rules! py_family {
 
         crate::family::py_family! {
             @base $Base($Spec) $field [$($dict_doc)?] [$($json_doc)?]
-            [$from_doc $object |$bs| $build] { $($base_extra)* }
+            [$from_doc $object |$bs| $build] [] { $($base_extra)* }
         }
     };
 
@@ -220,7 +229,8 @@ macro_rules! py_family {
         }
     };
     (@base $Base:ident($Spec:ty) $field:ident [$dict_doc:literal] [$json_doc:literal]
-        [$($from_doc:literal $object:ident |$bs:ident| $build:expr)?] { $($base_extra:tt)* }
+        [$($from_doc:literal $object:ident |$bs:ident| $build:expr)?] [$($copy_doc:literal)?]
+        { $($base_extra:tt)* }
     ) => {
         crate::family::py_methods! {
         impl $Base {
@@ -247,6 +257,19 @@ macro_rules! py_family {
                     slf: &Bound<'py, Self>,
                 ) -> PyResult<(Bound<'py, PyAny>, (String,))> {
                     crate::family::reduce(slf)
+                }
+            )?
+            $(
+                #[doc = $copy_doc]
+                fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Py<PyAny>> {
+                    crate::family::copy_of(slf)
+                }
+                /// As `__copy__`: the state is copied, not shared.
+                fn __deepcopy__(
+                    slf: &Bound<'_, Self>,
+                    _memo: &Bound<'_, PyAny>,
+                ) -> PyResult<Py<PyAny>> {
+                    crate::family::copy_of(slf)
                 }
             )?
             fn __repr__(&self) -> PyResult<String> {

@@ -152,7 +152,9 @@ impl Progress {
 
 /// The bounds of `uncertainty` (relative: a fraction for every parameter,
 /// or a dict of fractions) and `uncertainty_abs` (a dict of absolute
-/// bounds in the parameters' units) on `plant`'s parameters.
+/// bounds in the parameters' units, each in place of the one fraction for
+/// every parameter; a parameter in both dicts is refused) on `plant`'s
+/// parameters.
 fn spread_of(
     plant: &motor_plant::PlantSpec,
     relative: Option<&Bound<'_, PyAny>>,
@@ -183,6 +185,19 @@ fn spread_of(
                 "`uncertainty_abs` must be a dict of absolute bounds by parameter name",
             )
         })?;
+        // a fraction for every parameter gives way to an absolute bound;
+        // one parameter in both dicts is ambiguous
+        let by_name = relative.is_some_and(|r| r.extract::<f64>().is_err());
+        if let Some(k) = m
+            .keys()
+            .find(|k| by_name && bounds.iter().any(|(n, _)| n == *k))
+        {
+            return Err(value_error(format!(
+                "`uncertainty_abs.{k}`: `{k}` has a relative bound in `uncertainty` too; give \
+                 one of them"
+            )));
+        }
+        bounds.retain(|(n, _)| !m.contains_key(n));
         bounds.extend(m.into_iter().map(|(k, v)| (k, SpreadBound::Absolute(v))));
     }
     check_spread(plant, &bounds).map_err(|e| value_error(e.to_string()))

@@ -49,6 +49,19 @@ impl EncoderObserver {
         Ok(Self { spec, dt, obs })
     }
 
+    /// `Class(field=value, ..., dt=...)`: its class, its plain data and
+    /// its sample period (not the model it was built on).
+    fn repr(&self) -> String {
+        let r = repr_of(
+            <Self as crate::family::FamilyBase>::class_name(&self.spec),
+            &self.spec,
+        );
+        match r.strip_suffix(')') {
+            Some(head) => format!("{head}, dt={:?})", self.dt),
+            None => r,
+        }
+    }
+
     /// Checks that this observer can feed a controller of sample period
     /// `dt` (s).
     pub fn spec_for(&self, dt: f64) -> PyResult<ObserverSpec> {
@@ -112,7 +125,7 @@ py_family! {
     base EncoderObserver(ObserverSpec);
     members();
     new |(spec, dt, model)| EncoderObserver::build(spec, dt, model);
-    repr(o) Ok(repr_of("EncoderObserver", &o.spec));
+    repr(o) Ok(o.repr());
     register register_observers;
     methods {
     /// Feeds the counter value `count` (an integer in [0, 2^32)) and

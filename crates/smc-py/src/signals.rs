@@ -145,17 +145,30 @@ py_family! {
         object disturbance_object = |spec| Disturbance::build(spec);
     register register_disturbances;
     methods {
-        /// `d(t)` for a float or a 1-D array of times (s).
+        /// `d(t)` for a float or a 1-D array of times (s). Noise draws its
+        /// knots in order from `t = 0`: its value at `t` costs time in
+        /// proportion to `t * bandwidth` (an array, in any order, once for
+        /// its largest time), with the GIL released.
         fn eval<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
             let mut d = Dist::new(&[self.spec]).map_err(param_err)?;
             if t.is_instance_of::<pyo3::types::PyFloat>()
                 || t.is_instance_of::<pyo3::types::PyInt>()
             {
                 let x = crate::convert::float_arg("t", t)?;
-                return Ok(pyo3::types::PyFloat::new(py, d.eval(x)).into_any());
+                return Ok(pyo3::types::PyFloat::new(py, py.detach(|| d.eval(x))).into_any());
             }
             let ts = vec_arg("t", t, 0)?;
-            let out: Vec<f64> = ts.iter().map(|&x| d.eval(x)).collect();
+            let out = py.detach(|| {
+                // in increasing time, so that noise draws each knot once (a
+                // value depends on its time only, not on the order)
+                let mut order: Vec<usize> = (0..ts.len()).collect();
+                order.sort_by(|&a, &b| ts[a].total_cmp(&ts[b]));
+                let mut out = vec![0.0; ts.len()];
+                for i in order {
+                    out[i] = d.eval(ts[i]);
+                }
+                out
+            });
             Ok(out.into_pyarray(py).into_any())
         }
     }

@@ -171,7 +171,8 @@ pub fn check_name(name: &str) -> Result<(), ExportError> {
 /// as a function (`Form::Fn`) or `static` items (`Form::Const`) named after
 /// `name` (see the module docs). Errors: the setup's own (it is built
 /// first), `name` not an identifier, a number that overflows `f32`
-/// (naming it), `form` for what has no const constructor.
+/// (naming it), the setup's errors in `f32` (a number that rounds to 0
+/// there), `form` for what has no const constructor.
 pub fn to_rust(
     setup: &ControllerSetup,
     float: Float,
@@ -205,6 +206,12 @@ pub fn to_rust(
                 f32::MAX
             ),
         });
+    }
+    if float == Float::F32 {
+        // the numbers as the f32 code holds them, through the same checks:
+        // one that rounds to 0 (a `dt` of 1e-300) is refused here, not
+        // when the firmware runs
+        setup.build_as::<f32>()?;
     }
     let form_text = match form {
         Form::Fn => "fn",
@@ -446,6 +453,22 @@ mod tests {
                 };
                 assert!(!code.contains(other), "{code}");
             }
+        }
+    }
+
+    /// A number that rounds to 0 in `f32` is refused by the `f32` export,
+    /// naming it, as the `f32` build refuses it; `f64` writes it.
+    #[test]
+    fn a_number_lost_in_f32_is_refused() {
+        let setup = ControllerSetup {
+            dt: 1e-300,
+            ..ControllerSetup::default()
+        };
+        assert!(setup.build_as::<f64>().is_ok());
+        for form in [Form::Fn, Form::Const] {
+            let e = to_rust(&setup, Float::F32, form, "c").unwrap_err();
+            assert_eq!(e.name(), "dt", "{e}");
+            assert!(to_rust(&setup, Float::F64, form, "c").is_ok());
         }
     }
 

@@ -175,10 +175,56 @@ fn numeric_field<'a>(setup: &'a mut Value, name: &str) -> Result<&'a mut Value, 
     Ok(at)
 }
 
-/// Whether `name` is a sweepable parameter of `setup` (the error as
-/// [`set_param`]'s).
-pub fn check_name(setup: &Value, name: &str) -> Result<(), String> {
-    numeric_field(&mut setup.clone(), name).map(|_| ())
+/// Whether every name of `names` is a sweepable parameter of `setup`
+/// (the error as [`set_param`]'s) and no two of them address the same
+/// field (`kp` and `surface.kp`, `k` and `controller.k`): the first
+/// fault found.
+pub fn check_names(setup: &Value, names: &[String]) -> Result<(), String> {
+    let mut s = setup.clone();
+    let mut seen: Vec<(*const Value, &str)> = Vec::with_capacity(names.len());
+    for name in names {
+        // the field's place in `s`, which no call here changes: two names
+        // of one field give one place
+        let at: *const Value = numeric_field(&mut s, name)?;
+        if let Some((_, other)) = seen.iter().find(|(p, _)| *p == at) {
+            return Err(format!(
+                "`{other}` and `{name}` are the same parameter; give it once"
+            ));
+        }
+        seen.push((at, name));
+    }
+    Ok(())
+}
+
+/// The nominal model's coefficients that a sweep may set on any model.
+const COEFFICIENTS: [&str; 3] = ["an", "bn", "cn"];
+
+/// Writes the setup's nominal model as its coefficients (`{"kind":
+/// "coefficients", "an", "bn", "cn"}`, the numbers the model is built
+/// with, so the same model) when `names` sets one of `model.an`,
+/// `model.bn`, `model.cn` and the model has no such field (the paper's
+/// model, or one from a FOPDT). Otherwise `setup` is left as it is.
+pub fn coefficients_for(setup: &mut Value, names: &[String]) -> Result<(), String> {
+    let wanted = names.iter().any(|n| {
+        n.strip_prefix("model.")
+            .is_some_and(|c| COEFFICIENTS.contains(&c))
+    });
+    let Some(model) = setup.get_mut("model") else {
+        return Ok(());
+    };
+    if !wanted || COEFFICIENTS.iter().all(|c| model.get(*c).is_some()) {
+        return Ok(());
+    }
+    let spec: motor_plant::ModelSpec =
+        serde_json::from_value(model.clone()).map_err(|e| format!("`model`: {e}"))?;
+    let m = spec.model().map_err(|e| format!("`model`: {e}"))?;
+    let coefficients = motor_plant::ModelSpec::Coefficients {
+        an: m.an,
+        bn: m.bn,
+        cn: m.cn,
+    };
+    *model = serde_json::to_value(coefficients).map_err(|e| format!("`model`: {e}"))?;
+    Ok(())
 }
 
 /// Sets parameter `name` (plain or dotted, see the module docs) of
@@ -297,6 +343,46 @@ mod tests {
                 .contains("not a numeric")
         );
         assert_eq!(s, setup(), "a refused name changes nothing");
+    }
+
+    #[test]
+    fn two_names_of_one_field_are_refused() {
+        let s = setup();
+        let names = |v: &[&str]| v.iter().map(|n| n.to_string()).collect::<Vec<_>>();
+        check_names(&s, &names(&["kp", "ki", "reaching.k2"])).unwrap();
+        for (a, b) in [
+            ("kp", "surface.kp"),
+            ("lambda1", "controller.lambda1"),
+            ("reaching.k1", "controller.reaching.k1"),
+        ] {
+            let e = check_names(&s, &names(&[a, "ki", b])).unwrap_err();
+            assert_eq!(
+                e,
+                format!("`{a}` and `{b}` are the same parameter; give it once")
+            );
+        }
+        let e = check_names(&s, &names(&["kp", "k2"])).unwrap_err();
+        assert!(e.contains("valid names"), "{e}");
+    }
+
+    #[test]
+    fn the_paper_model_is_swept_through_its_coefficients() {
+        let mut s = setup();
+        coefficients_for(&mut s, &["kp".to_owned()]).unwrap();
+        assert_eq!(s, setup(), "no coefficient named: the model stays");
+        coefficients_for(&mut s, &["model.bn".to_owned()]).unwrap();
+        let m = smc_core::NominalModel::<f64>::paper();
+        assert_eq!(
+            s["model"],
+            json!({"kind": "coefficients", "an": m.an, "bn": m.bn, "cn": m.cn})
+        );
+        set_param(&mut s, "model.bn", 2.0).unwrap();
+        assert_eq!(s["model"]["bn"], 2.0);
+        // a FOPDT's own fields stay sweepable as they are
+        let mut f = setup();
+        f["model"] = json!({"kind": "from_fopdt", "k": 0.8, "td": 0.01, "t": 0.1});
+        coefficients_for(&mut f, &["model.k".to_owned()]).unwrap();
+        assert_eq!(f["model"]["kind"], "from_fopdt");
     }
 
     #[test]

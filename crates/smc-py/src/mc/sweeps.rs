@@ -5,7 +5,7 @@ use motor_plant::controllers::ControllerSetup;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::params::{check_name, set_param};
+use super::params::{check_names, coefficients_for, set_param};
 use super::runs::{check_span_in, dt_differs};
 use crate::controllers::Controller;
 use crate::convert::{finite, value_error};
@@ -51,8 +51,9 @@ batch_pyfunction! {
             )));
         }
         let setup = controller.data()?;
-        let base = serde_json::to_value(setup)
+        let mut base = serde_json::to_value(setup)
             .map_err(|e| value_error(format!("cannot encode the controller: {e}")))?;
+        coefficients_for(&mut base, &names).map_err(value_error)?;
         let scenario = scenario.spec.clone();
         check_span_in(&batch.span, &scenario)?;
         setup
@@ -63,9 +64,7 @@ batch_pyfunction! {
                 "parameter `dt`: the controller's dt differs from the scenario's",
             ));
         }
-        for name in &names {
-            check_name(&base, name).map_err(|e| value_error(format!("`names`: {e}")))?;
-        }
+        check_names(&base, &names).map_err(|e| value_error(format!("`names`: {e}")))?;
         let mut setups = Vec::with_capacity(view.nrows());
         for (i, row) in view.rows().into_iter().enumerate() {
             let mut v = base.clone();
