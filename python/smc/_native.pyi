@@ -1128,7 +1128,9 @@ class Controller:
         """The input limit, V."""
     @property
     def label(self) -> str:
-        """A short label for tables and plots."""
+        """A short label for tables and plots; `" (f32)"` after it for a
+        controller that steps in f32.
+        """
     def to_dict(self) -> dict[str, Any]:
         """The plain-data setup, as a dict (model units)."""
     def to_json(self) -> str:

@@ -34,6 +34,8 @@ def test_with_float_round_trips_and_names_the_precision() -> None:
         for back in (type(c).from_json(c32.to_json()), pickle.loads(pickle.dumps(c32)), eval(repr(c32), vars(smc))):
             assert back.precision == "f32" and back.to_json() == c32.to_json()
         assert c32.with_float("f64").to_json() == c.to_json()
+        # a table or a plot of both tells them apart
+        assert c32.label == c.label + " (f32)" and "f32" not in c.label
     with pytest.raises(ValueError, match="`float`"):
         smc.Prrl2Smc().with_float("f16")
 

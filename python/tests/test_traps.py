@@ -61,12 +61,26 @@ def test_a_copy_keeps_the_state_a_pickle_starts_at_rest() -> None:
     assert repr(smc.FopdtPlant()) == "FopdtPlant(k=0.822, t=0.1418, td=0.009)"
 
 
-def test_an_observers_repr_names_its_class_and_reads_back() -> None:
-    for obs in (smc.TrackingObserver(4096, dt=1e-3), smc.ModelObserver(2048, counter_bits=16)):
-        text = repr(obs)
-        assert text.startswith(type(obs).__name__ + "(") and "dt=" in text, text
+def test_a_repr_is_a_call_that_builds_the_object_again() -> None:
+    objects = [
+        smc.Exponential(1.0, 5.0),
+        smc.ConstantRate(5.0, smc.Tanh(1.0)),
+        smc.NominalPlant(),
+        smc.NominalPlant(model=smc.NominalModel(100.0, 2000.0, 3000.0)),
+        smc.NominalPlant(model=smc.NominalModel.from_fopdt(0.8, 0.01, 0.1)),
+        smc.DrivePlant(jl=1e-5),
+        smc.FopdtPlant(h=5e-5),
+        smc.FormulaRate("k*s", k=2.0),
+        smc.Sensor(noise_rms=1.0, encoder_cpr=4096),
+        smc.TrackingObserver(4096, dt=1e-3),
+        smc.ModelObserver(2048, counter_bits=16),
+    ]
+    for obj in objects:
+        text = repr(obj)
         back = eval(text, vars(smc))
-        assert type(back) is type(obs) and repr(back) == text and back.dt == obs.dt
+        assert type(back) is type(obj) and repr(back) == text, text
+        assert back.to_json() == obj.to_json(), text
+    assert repr(smc.TrackingObserver(4096, dt=1e-3)).endswith("dt=0.001)")
 
 
 def test_noise_at_a_time_does_not_depend_on_the_order_of_the_times() -> None:

@@ -372,10 +372,15 @@ py_family! {
         fn observer<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
             self.setup.observer.map(|o| to_py(py, &o)).transpose()
         }
-        /// A short label for tables and plots.
+        /// A short label for tables and plots; `" (f32)"` after it for a
+        /// controller that steps in f32.
         #[getter]
-        fn label(&self) -> &'static str {
-            self.setup.controller.label()
+        fn label(&self) -> String {
+            let label = self.setup.controller.label();
+            match self.setup.float {
+                smc_core::spec::Float::F32 => format!("{label} (f32)"),
+                smc_core::spec::Float::F64 => label.to_owned(),
+            }
         }
     }
 

@@ -33,14 +33,42 @@ fn fmt_value(v: &Value) -> String {
     }
 }
 
+/// The field `name` of a plain-data form as the Python expression that
+/// gives it: a switching function (`switching`) as its class's call, a
+/// nominal model (`model`) as `NominalModel`'s, other values as numbers,
+/// text, `None` or a dict.
+fn fmt_field(name: &str, v: &Value) -> String {
+    use crate::family::FamilyBase;
+    use motor_plant::ModelSpec;
+    use motor_plant::controllers::SwitchingSpec;
+    match name {
+        "switching" => match serde_json::from_value::<SwitchingSpec>(v.clone()) {
+            Ok(w) => repr_of(crate::laws::SwitchingFunction::class_name(&w), &w),
+            Err(_) => fmt_value(v),
+        },
+        "model" => match serde_json::from_value::<ModelSpec>(v.clone()) {
+            Ok(ModelSpec::Paper) => "NominalModel.paper()".to_owned(),
+            Ok(ModelSpec::PaperPrinted) => "NominalModel.paper_printed()".to_owned(),
+            Ok(ModelSpec::FromFopdt { k, td, t }) => {
+                format!("NominalModel.from_fopdt(k={k:?}, td={td:?}, t={t:?})")
+            }
+            Ok(ModelSpec::Coefficients { an, bn, cn }) => {
+                format!("NominalModel(an={an:?}, bn={bn:?}, cn={cn:?})")
+            }
+            Err(_) => fmt_value(v),
+        },
+        _ => fmt_value(v),
+    }
+}
+
 /// `Name(field=value, ...)` from the serde form of a value, leaving out the
-/// `kind` tag.
+/// `kind` tag: a call that builds the value again (see [`fmt_field`]).
 pub fn repr_of<T: Serialize>(name: &str, value: &T) -> String {
     let fields = match serde_json::to_value(value) {
         Ok(Value::Object(map)) => map
             .iter()
             .filter(|(k, _)| k.as_str() != "kind")
-            .map(|(k, v)| format!("{k}={}", fmt_value(v)))
+            .map(|(k, v)| format!("{k}={}", fmt_field(k, v)))
             .collect::<Vec<_>>()
             .join(", "),
         _ => String::new(),

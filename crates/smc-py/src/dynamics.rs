@@ -259,10 +259,15 @@ pub struct Plant {
 const DEFAULT_H: f64 = 1e-4;
 
 impl Plant {
-    /// `Class(field=value, ...)`, with `h` where a FOPDT plant's is not the
-    /// default (its dead time is a delay line of that step).
+    /// `Class(field=value, ...)`, a call that builds the plant again: the
+    /// drive's parameters as its keywords, and `h` where a FOPDT plant's is
+    /// not the default (its dead time is a delay line of that step).
     fn repr(&self) -> String {
-        let r = crate::data::repr_of(<Plant as FamilyBase>::class_name(&self.spec), &self.spec);
+        let class = <Plant as FamilyBase>::class_name(&self.spec);
+        let r = match &self.spec {
+            PlantSpec::Drive { params } => crate::data::repr_of(class, params),
+            spec => crate::data::repr_of(class, spec),
+        };
         match (&self.spec, r.strip_suffix(')')) {
             (PlantSpec::Fopdt { .. }, Some(head)) if self.h != DEFAULT_H => {
                 format!("{head}, h={:?})", self.h)
