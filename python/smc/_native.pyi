@@ -432,6 +432,7 @@ class Fopdt:
         """
     def ultimate_point(self) -> tuple[float, float]:
         """The ultimate point `(ku V/krpm, pu s)` of the FOPDT in a P loop."""
+    def __reduce__(self) -> tuple[Any, tuple[float, float, float]]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 # -- references, disturbances, sensor, uncertainty ---------------------------
@@ -764,6 +765,12 @@ class EncoderObserver:
         """The plain-data form, as a dict."""
     def to_json(self) -> str:
         """The plain-data form, as JSON text."""
+    def __copy__(self) -> Self:
+        """A copy with the estimate as it is: its next `update` gives what the
+        original's would.
+        """
+    def __deepcopy__(self, _memo: Any) -> Self:
+        """As `__copy__`: the state is copied, not shared."""
 
 # -- the members of EncoderObserver (scripts/stubgen.py) --
 

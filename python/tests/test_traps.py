@@ -60,6 +60,15 @@ def test_a_copy_keeps_the_state_a_pickle_starts_at_rest() -> None:
     assert g.step(6.0, 5e-5) == f.step(6.0, 5e-5) != (0.0, 0.0)
     assert repr(smc.FopdtPlant()) == "FopdtPlant(k=0.822, t=0.1418, td=0.009)"
 
+    obs = smc.TrackingObserver(4096, dt=1e-3)
+    for k in range(30):
+        obs.update(k * 7)
+    twin = copy.deepcopy(obs)
+    assert twin.update(30 * 7) == obs.update(30 * 7) != (0.0, 0.0, 0.0)
+
+    model = smc.Fopdt(0.5, 0.004, 0.05)
+    assert pickle.loads(pickle.dumps(model)) == model == copy.deepcopy(model)
+
 
 def test_a_repr_is_a_call_that_builds_the_object_again() -> None:
     objects = [

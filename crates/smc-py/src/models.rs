@@ -186,5 +186,11 @@ impl Fopdt {
             self.fopdt.k, self.fopdt.td, self.fopdt.t
         )
     }
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (f64, f64, f64))> {
+        let f = slf.get().fopdt;
+        Ok((slf.get_type().into_any(), (f.k, f.td, f.t)))
+    }
 }
 }

@@ -126,6 +126,7 @@ py_family! {
     members();
     new |(spec, dt, model)| EncoderObserver::build(spec, dt, model);
     repr(o) Ok(o.repr());
+    copy "A copy with the estimate as it is: its next `update` gives what the\noriginal's would.";
     register register_observers;
     methods {
     /// Feeds the counter value `count` (an integer in [0, 2^32)) and
