@@ -88,3 +88,52 @@ proptest! {
         prop_assert!(same_bits(limit, back.actuator_limit.unwrap_or(f64::NAN)));
     }
 }
+
+/// A misspelt field of a scenario's JSON, at any depth, is refused naming
+/// it, as a controller setup's is: it would otherwise take its default
+/// and run another scenario than the one written.
+#[test]
+fn a_misspelt_field_is_refused_naming_it() {
+    let cases = [
+        (r#"{"duraton": 2.0}"#, "duraton"),
+        (
+            r#"{"plant": {"kind": "nominal", "modle": {"kind": "paper"}}}"#,
+            "modle",
+        ),
+        (
+            r#"{"plant": {"kind": "nominal", "model": {"kind": "coefficients", "an": 50, "bn": 100, "cn": 300, "dn": 7}}}"#,
+            "dn",
+        ),
+        (
+            r#"{"plant": {"kind": "drive", "params": {"jll": 1e-5}}}"#,
+            "jll",
+        ),
+        (
+            r#"{"sensor": {"encoder_cpr": 1024, "counter_bit": 16}}"#,
+            "counter_bit",
+        ),
+        (
+            r#"{"reference": {"kind": "step", "initial": 0, "final": 1, "at": 0}}"#,
+            "final",
+        ),
+        (
+            r#"{"disturbances": [{"kind": "step", "at": 0.1, "amplitud": 1}]}"#,
+            "amplitud",
+        ),
+        (
+            r#"{"uncertainty": {"kind": "fixed", "da": 1, "dbb": 2}}"#,
+            "dbb",
+        ),
+    ];
+    for (text, field) in cases {
+        let e = serde_json::from_str::<Scenario>(text).expect_err(text);
+        assert!(
+            e.to_string().contains(&format!("unknown field `{field}`")),
+            "{text}: {e}"
+        );
+    }
+    serde_json::from_str::<Scenario>(
+        r#"{"plant": {"kind": "nominal", "model": {"kind": "paper"}}, "duration": 0.2}"#,
+    )
+    .expect("a scenario without a typo");
+}

@@ -20,7 +20,7 @@ use crate::rng::Rng;
 /// One disturbance component, plain data. Times in s, frequencies in Hz,
 /// amplitudes in the plant's disturbance unit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DisturbanceSpec {
     /// `amplitude` from `at` on (0 before).
     Step {

@@ -39,7 +39,7 @@ pub struct RefSample {
 
 /// A speed reference, plain data. Times in s, speeds in rpm.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ReferenceSpec {
     /// Constant `value` rpm.
     Constant {

@@ -21,7 +21,7 @@ use smc_core::error::check;
 
 /// Which plant a scenario simulates.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PlantSpec {
     /// The nominal second-order model (with the scenario's uncertainty).
     Nominal {
@@ -55,9 +55,10 @@ impl Default for PlantSpec {
 }
 
 /// A closed-loop simulation, plain data. Missing fields of a JSON scenario
-/// take the values of [`Scenario::default`].
+/// take the values of [`Scenario::default`]; an unknown one, at any depth
+/// (a misspelt name), is refused, naming it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct Scenario {
     /// The plant.
     pub plant: PlantSpec,

@@ -34,7 +34,7 @@ use smc_core::error::check;
 
 /// Sensor configuration, plain data.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct SensorSpec {
     /// RMS of the Gaussian noise on the speed, rpm (0: none).
     pub noise_rms: f64,

@@ -13,7 +13,7 @@ use crate::{ModelSpec, PlantSpec};
 /// nominal plant only; the FOPDT and drive plants are perturbed by editing
 /// their parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum UncertaintySpec {
     /// The true plant is the nominal model.
     #[default]
@@ -78,7 +78,12 @@ impl UncertaintySpec {
 /// A bound on one parameter of a plant: relative (a fraction of its
 /// value, `0.2` for +-20 %) or absolute (in the parameter's unit).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", content = "value", rename_all = "snake_case")]
+#[serde(
+    tag = "kind",
+    content = "value",
+    rename_all = "snake_case",
+    deny_unknown_fields
+)]
 pub enum Bound {
     /// `value (1 + f x)`, `x` uniform in `[-1, 1]`; `f` in `[0, 1)`.
     Relative(f64),

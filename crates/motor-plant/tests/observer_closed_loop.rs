@@ -7,7 +7,7 @@
 
 mod common;
 
-use motor_plant::controllers::{ControllerSetup, ControllerSpec, ObserverSpec};
+use motor_plant::controllers::{ControllerSetup, ControllerSpec, Float, ObserverSpec};
 use motor_plant::metrics::{self, ChatteringMetrics};
 use motor_plant::paper::PaperPlant;
 use motor_plant::{Run, Scenario, simulate};
@@ -127,7 +127,32 @@ fn a_mismatched_encoder_is_refused() {
         let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(observer);
         let err = setup.check_sensor(&sc.sensor).unwrap_err();
         assert!(err.to_string().contains(name), "{err}");
+        // the entry points that take a built controller refuse it too,
+        // before anything runs, in either precision
+        let mut run = motor_plant::Run::default();
+        let mut built = setup.build().expect("valid");
+        let err = motor_plant::simulate_any_into(&sc, &mut built, &mut run).unwrap_err();
+        assert!(err.to_string().contains(name), "{err}");
+        for float in [Float::F64, Float::F32] {
+            let mut any = setup.with_float(float).build_any().expect("valid");
+            let err = motor_plant::simulate_built_into(&sc, &mut any, &mut run).unwrap_err();
+            assert!(err.to_string().contains(name), "{err}");
+        }
+        assert!(run.t.is_empty(), "nothing ran");
     }
+    // a sensor without an encoder
+    let setup = ControllerSetup::new(ControllerSpec::prrl()).with_observer(ObserverSpec::Model {
+        cpr: 65_536,
+        counter_bits: 16,
+        counter_modulus: None,
+        bandwidth: None,
+        feed_forward: false,
+    });
+    let plain = motor_plant::Scenario::default();
+    let mut built = setup.build().expect("valid");
+    let err = motor_plant::simulate_any_into(&plain, &mut built, &mut motor_plant::Run::default())
+        .unwrap_err();
+    assert!(err.to_string().contains("sensor.encoder_cpr"), "{err}");
 }
 
 /// The disturbance feed-forward removes the load at the observer's

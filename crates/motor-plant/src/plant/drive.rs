@@ -76,7 +76,7 @@ pub const RAD_S_PER_RPM: f64 = TAU / 60.0;
 
 /// Parameters of the two-inertia drive, SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct DriveParams {
     /// Armature inductance `La`, H (motor winding plus series choke).
     pub la: f64,

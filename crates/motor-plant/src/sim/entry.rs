@@ -84,11 +84,17 @@ pub fn simulate_into<C: Controller<f64>>(
 /// run: it is reset (as `simulate_into` resets the whole controller
 /// first), so a caller who steps the controller afterwards with speed-only
 /// samples starts it cold. Otherwise this is `simulate_into` itself.
+///
+/// The encoder its observer reads must be the scenario's sensor's
+/// ([`AnyController::check_sensor`](crate::AnyController::check_sensor)):
+/// an error naming `sensor.encoder_cpr`, `sensor.counter_bits` or
+/// `sensor.counter_modulus` otherwise, before anything runs.
 pub fn simulate_any_into(
     scenario: &Scenario,
     controller: &mut crate::AnyController,
     run: &mut Run,
 ) -> Result<(), SimError> {
+    controller.check_sensor(&scenario.sensor)?;
     // the whole reset (the estimator included) before the inner one is
     // stepped alone
     controller.reset();
@@ -103,12 +109,14 @@ pub fn simulate_any_into(
 /// precision ([`ControllerSetup::build_any`](crate::ControllerSetup::build_any)):
 /// an `f64` one by [`simulate_any_into`], an `f32` one as it is (through
 /// its [`Narrowed`](smc_core::Narrowed) wrapper, so each sample reaches it
-/// rounded to `f32`, as in firmware).
+/// rounded to `f32`, as in firmware). Its observer's encoder is checked
+/// against the scenario's sensor as in [`simulate_any_into`].
 pub fn simulate_built_into(
     scenario: &Scenario,
     controller: &mut smc_core::spec::AnyFloat,
     run: &mut Run,
 ) -> Result<(), SimError> {
+    controller.check_sensor(&scenario.sensor)?;
     match controller {
         smc_core::spec::AnyFloat::F64(c) => simulate_any_into(scenario, c, run),
         smc_core::spec::AnyFloat::F32(c) => simulate_into(scenario, c, run),

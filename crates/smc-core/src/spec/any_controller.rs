@@ -38,6 +38,15 @@ pub struct AnyController<T: crate::Real = f64> {
 }
 
 impl<T: crate::Real> AnyController<T> {
+    /// Checks that the encoder its observer reads, if it has one, is the
+    /// one `sensor` has ([`check_encoder`](super::check_encoder)).
+    pub fn check_sensor<S: super::EncoderSensor + ?Sized>(&self, sensor: &S) -> Result<(), Error> {
+        match &self.observer {
+            Some(obs) => super::check_encoder(obs.encoder(), sensor),
+            None => Ok(()),
+        }
+    }
+
     /// The latched sensor fault of the supervision, if any.
     pub fn fault(&self) -> Option<observer::SensorFault> {
         self.supervisor.and_then(|s| s.fault())

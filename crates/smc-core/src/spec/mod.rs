@@ -272,7 +272,7 @@ pub use observer::{AnyObserver, ObserverSpec, SupervisionSpec};
 pub use reaching::{AnyReaching, ReachingSpec};
 pub use second_order::{SecondOrderLaw, SecondOrderSpec};
 pub use setpoint::ShaperSpec;
-pub use setup::{AnyFloat, ControllerSetup, EncoderSensor, Float};
+pub use setup::{AnyFloat, ControllerSetup, EncoderSensor, Float, check_encoder};
 pub use surface::SurfaceSpec;
 pub use switching::{AnySwitching, SwitchingSpec};
 

@@ -5,7 +5,7 @@ use crate::{Fopdt, NominalModel};
 /// A nominal model `Cn / (s^2 + An s + Bn)`: the one a controller is
 /// designed on, or the plant of a nominal scenario.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, Default)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ModelSpec {
     /// [`NominalModel::paper`]: computed from `(k, Td, T) = (0.822, 0.009,
     /// 0.1418)`, `An = 118.1633`.

@@ -108,6 +108,14 @@ fn model_bandwidth(given: Option<f64>, omega_s: f64, dt: f64) -> f64 {
 }
 
 impl<T: crate::Real> AnyObserver<T> {
+    /// The encoder it reads.
+    pub fn encoder(&self) -> Encoder {
+        match self {
+            AnyObserver::Tracking(o) => o.encoder(),
+            AnyObserver::Model(o) => o.encoder(),
+        }
+    }
+
     /// Live re-tuning of the bandwidth (rad/s), the estimate kept: the
     /// member's `set_bandwidth`; on an error (naming `bandwidth`) nothing
     /// changes.

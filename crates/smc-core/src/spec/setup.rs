@@ -11,7 +11,7 @@ use super::model::ModelSpec;
 use super::observer::{ObserverSpec, SupervisionSpec};
 use super::setpoint::ShaperSpec;
 use super::{defaults, design};
-use crate::observer;
+use crate::observer::{self, Encoder};
 use crate::{Controller, Error, Measurement, Narrowed, Output, Reference, WithEstimator};
 use serde::{Deserialize, Serialize};
 
@@ -102,6 +102,15 @@ pub enum AnyFloat {
 }
 
 impl AnyFloat {
+    /// Checks that the encoder its observer reads, if it has one, is the
+    /// one `sensor` has ([`check_encoder`]).
+    pub fn check_sensor<S: EncoderSensor + ?Sized>(&self, sensor: &S) -> Result<(), Error> {
+        match self {
+            AnyFloat::F64(c) => c.check_sensor(sensor),
+            AnyFloat::F32(c) => c.0.check_sensor(sensor),
+        }
+    }
+
     /// The latched sensor fault of the supervision, if any.
     pub fn fault(&self) -> Option<observer::SensorFault> {
         match self {
@@ -223,38 +232,22 @@ impl ControllerSetup {
     }
 
     /// Checks that the encoder the observer expects is the one `sensor`
-    /// has (counts per revolution, and counter width or modulus): a
-    /// mismatch would scale every speed estimate silently, or wrap the
-    /// count where the observer does not. Error naming
-    /// `sensor.encoder_cpr`, `sensor.counter_modulus` (the counters'
-    /// moduli differ, one given) or `sensor.counter_bits`.
+    /// has ([`check_encoder`]).
     pub fn check_sensor<S: EncoderSensor + ?Sized>(&self, sensor: &S) -> Result<(), Error> {
-        let Some(obs) = &self.observer else {
-            return Ok(());
-        };
-        let (cpr, bits) = obs.encoder_cpr_bits();
-        if sensor.encoder_cpr() != Some(cpr) {
-            return Err(Error::Inconsistent {
-                name: "sensor.encoder_cpr",
-                why: "differs from the cpr of the controller's encoder observer (or the sensor has no encoder)",
-            });
+        match &self.observer {
+            Some(obs) => {
+                let (cpr, counter_bits) = obs.encoder_cpr_bits();
+                check_encoder(
+                    Encoder {
+                        cpr,
+                        counter_bits,
+                        counter_modulus: obs.counter_modulus(),
+                    },
+                    sensor,
+                )
+            }
+            None => Ok(()),
         }
-        let modulus = obs.counter_modulus();
-        if (modulus.is_some() || sensor.counter_modulus().is_some())
-            && sensor.counter_modulus() != modulus
-        {
-            return Err(Error::Inconsistent {
-                name: "sensor.counter_modulus",
-                why: "differs from the counter_modulus of the controller's encoder observer",
-            });
-        }
-        if sensor.counter_bits() != bits {
-            return Err(Error::Inconsistent {
-                name: "sensor.counter_bits",
-                why: "differs from the counter_bits of the controller's encoder observer",
-            });
-        }
-        Ok(())
     }
 
     /// The reaching bandwidth `omega_s` (rad/s) the observer's tuning rule
@@ -348,6 +341,37 @@ impl ControllerSetup {
             u_applied: T::zero(),
         })
     }
+}
+
+/// Checks that `encoder`, what an encoder observer expects, is the one
+/// `sensor` has (counts per revolution, and counter width or modulus): a
+/// mismatch would scale every speed estimate silently, or wrap the count
+/// where the observer does not. Error naming `sensor.encoder_cpr` (also
+/// for a sensor without an encoder), `sensor.counter_modulus` (the
+/// counters' moduli differ, one given) or `sensor.counter_bits`.
+pub fn check_encoder<S: EncoderSensor + ?Sized>(encoder: Encoder, sensor: &S) -> Result<(), Error> {
+    if sensor.encoder_cpr() != Some(encoder.cpr) {
+        return Err(Error::Inconsistent {
+            name: "sensor.encoder_cpr",
+            why: "differs from the cpr of the controller's encoder observer (or the sensor has no encoder)",
+        });
+    }
+    let modulus = encoder.counter_modulus;
+    if (modulus.is_some() || sensor.counter_modulus().is_some())
+        && sensor.counter_modulus() != modulus
+    {
+        return Err(Error::Inconsistent {
+            name: "sensor.counter_modulus",
+            why: "differs from the counter_modulus of the controller's encoder observer",
+        });
+    }
+    if sensor.counter_bits() != encoder.counter_bits {
+        return Err(Error::Inconsistent {
+            name: "sensor.counter_bits",
+            why: "differs from the counter_bits of the controller's encoder observer",
+        });
+    }
+    Ok(())
 }
 
 /// A speed sensor with (or without) an encoder, as
