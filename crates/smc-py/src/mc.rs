@@ -162,6 +162,8 @@ fn spread_of(
 ) -> PyResult<Vec<(&'static str, SpreadBound)>> {
     let (_, known) = plant_parameters(plant);
     let mut bounds: Vec<(String, SpreadBound)> = Vec::new();
+    // whether `uncertainty` is a dict, whose names an absolute bound may not repeat
+    let mut by_name = false;
     if let Some(r) = relative {
         if let Ok(f) = r.extract::<f64>() {
             bounds.extend(
@@ -177,6 +179,7 @@ fn spread_of(
                 )
             })?;
             bounds.extend(m.into_iter().map(|(k, v)| (k, SpreadBound::Relative(v))));
+            by_name = true;
         }
     }
     if let Some(a) = absolute {
@@ -187,11 +190,8 @@ fn spread_of(
         })?;
         // a fraction for every parameter gives way to an absolute bound;
         // one parameter in both dicts is ambiguous
-        let by_name = relative.is_some_and(|r| r.extract::<f64>().is_err());
-        if let Some(k) = m
-            .keys()
-            .find(|k| by_name && bounds.iter().any(|(n, _)| n == *k))
-        {
+        let twice = m.keys().find(|k| bounds.iter().any(|(n, _)| n == *k));
+        if let (true, Some(k)) = (by_name, twice) {
             return Err(value_error(format!(
                 "`uncertainty_abs.{k}`: `{k}` has a relative bound in `uncertainty` too; give \
                  one of them"
